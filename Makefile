@@ -1,0 +1,30 @@
+# Set-up and checks. `make demo` and `make test` build .venv themselves from requirements.txt.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+WORLD ?= worlds/demo.yaml
+PYTEST_ARGS ?=
+
+.PHONY: venv test lint demo bags bench clean
+
+venv: $(STAMP)
+
+$(STAMP): requirements.txt setup.py setup.cfg package.xml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+lint: venv
+	$(BIN)/ruff check .
+	$(BIN)/mypy
+
+test: lint
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+demo: venv
+	$(BIN)/pronav demo $(WORLD)
+
+clean:
+	rm -rf $(VENV) build install log .mypy_cache .ruff_cache .pytest_cache

@@ -1,0 +1,107 @@
+"""One typed table of node parameters: declared, described, range-checked, documented.
+
+A node lists its parameters once as ParameterSpec rows. From that table it declares each
+parameter with a ParameterDescriptor (description and range), validates every run-time update
+in one callback, and the tests check README tables and config/*.yaml against the same rows.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+ParameterValue = bool | int | float | str
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """One parameter: name, default (its type is the parameter's type), description, limits.
+
+    minimum/maximum are inclusive bounds for numbers; choices lists the allowed strings;
+    read_only parameters are fixed at start-up (set them from YAML or the command line).
+    """
+
+    name: str
+    default: ParameterValue
+    description: str
+    minimum: float | None = None
+    maximum: float | None = None
+    choices: tuple[str, ...] = ()
+    read_only: bool = False
+
+    def descriptor(self) -> ParameterDescriptor:
+        descriptor = ParameterDescriptor(
+            name=self.name, description=self.description, read_only=self.read_only
+        )
+        if self.choices:
+            descriptor.additional_constraints = "one of: " + ", ".join(self.choices)
+        if isinstance(self.default, bool) or (self.minimum is None and self.maximum is None):
+            return descriptor
+        low = -1e300 if self.minimum is None else self.minimum
+        high = 1e300 if self.maximum is None else self.maximum
+        if isinstance(self.default, int):
+            descriptor.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=0)]
+        else:
+            descriptor.floating_point_range = [
+                FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)
+            ]
+        return descriptor
+
+    def check(self, value: object) -> str | None:
+        """The reason `value` is refused, or None when it is acceptable."""
+        expected = type(self.default)
+        if expected is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if type(value) is not expected:
+            return (f"{self.name} = {value!r} has type {type(value).__name__}, "
+                    f"expected {expected.__name__}")
+        if isinstance(value, float) and value != value:
+            return f"{self.name} = nan is not a number"
+        if isinstance(value, int | float) and not isinstance(value, bool):
+            if self.minimum is not None and value < self.minimum:
+                return f"{self.name} = {value} must be >= {self.minimum}"
+            if self.maximum is not None and value > self.maximum:
+                return f"{self.name} = {value} must be <= {self.maximum}"
+        if self.choices and value not in self.choices:
+            return f"{self.name} = {value!r} must be one of {', '.join(self.choices)}"
+        return None
+
+
+def declare_parameters(node: Node, specs: Sequence[ParameterSpec]) -> dict[str, ParameterValue]:
+    """Declare every parameter of `specs` on `node` and return their start-up values.
+
+    A start-up value that fails its check raises ValueError naming the parameter and the reason,
+    so a bad YAML file stops the node with a clear message instead of running with it.
+    """
+    values: dict[str, ParameterValue] = {}
+    for spec in specs:
+        value = node.declare_parameter(spec.name, spec.default, spec.descriptor()).value
+        reason = spec.check(value)
+        if reason is not None:
+            raise ValueError(f"parameter {reason}")
+        values[spec.name] = float(value) if isinstance(spec.default, float) else value
+    return values
+
+
+def check_updates(
+    specs: Mapping[str, ParameterSpec], parameters: Iterable[Parameter]
+) -> SetParametersResult:
+    """The verdict on a run-time update: refused, with every reason, if any value is invalid."""
+    reasons = []
+    for parameter in parameters:
+        spec = specs.get(parameter.name)
+        if spec is None:
+            continue  # parameters of rclpy itself, such as use_sim_time
+        reason = spec.check(parameter.value)
+        if reason is not None:
+            reasons.append(reason)
+    return SetParametersResult(successful=not reasons, reason="; ".join(reasons))
