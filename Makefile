@@ -26,5 +26,17 @@ test: lint
 demo: venv
 	$(BIN)/pronav demo $(WORLD)
 
+# Reference bags (bags/reference/, about 1 MB): ROS-free closed-loop runs of shipped worlds,
+# each checked to replay exactly. Regenerate after an intended change of the controller.
+REFERENCE_WORLDS ?= demo fig11_rectangle corridor
+bags: venv
+	rm -rf bags/reference
+	mkdir -p bags/reference
+	for world in $(REFERENCE_WORLDS); do \
+		$(BIN)/pronav run worlds/$$world.yaml --bag bags/reference/$$world || exit 1; \
+		$(BIN)/pronav replay bags/reference/$$world || exit 1; \
+	done
+	du -sh bags/reference
+
 clean:
 	rm -rf $(VENV) build install log .mypy_cache .ruff_cache .pytest_cache

@@ -26,6 +26,9 @@ setup(
     entry_points={
         "console_scripts": [
             "pronav = pronav_ros.cli:main",
+            "recorder = pronav_ros.recorder_node:main",
+            "controller = pronav_ros.controller_node:main",
+            "simulator = sim_node.node:main",
         ],
     },
 )

@@ -12,6 +12,14 @@ import sys
 from collections.abc import Sequence
 
 SUBCOMMAND_MODULES: tuple[str, ...] = (
+    "predict",
+    "plan",
+    "run",
+    "bench",
+    "replay",
+    "plot",
+    "bag_info",
+    "demo",
 )
 
 

@@ -1,0 +1,91 @@
+"""Controllers by name: the navigator in its modes and the baselines, built for a robot's limits.
+
+`pronav run`, `pronav bench` and the tests pick controllers here, so that every one of them sees
+the same limits and the same Observation. A factory takes RobotLimits and returns a fresh
+Controller.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+from types import MappingProxyType
+
+from pronav_core.baselines import (
+    DwaConfig,
+    DynamicWindow,
+    PotentialField,
+    PotentialFieldConfig,
+    PurePursuit,
+    PurePursuitConfig,
+    RobotLimits,
+)
+from pronav_core.navigator import Navigator, NavigatorConfig
+from pronav_core.types import Controller
+
+ControllerFactory = Callable[[RobotLimits], Controller]
+
+
+class UnknownControllerError(KeyError):
+    """A controller name that the registry does not know."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+def navigator_config(limits: RobotLimits, avoidance_mode: str | None = None) -> NavigatorConfig:
+    """The navigator's defaults with the robot's limits; `avoidance_mode` None keeps the default."""
+    config = dataclasses.replace(
+        NavigatorConfig(),
+        linear_speed=limits.v_max,
+        max_angular_speed=limits.w_max,
+        max_linear_accel=limits.a_max,
+        max_angular_accel=limits.alpha_max,
+        robot_radius=limits.radius,
+        goal_tolerance=limits.goal_tolerance,
+    )
+    if avoidance_mode is None:
+        return config
+    return dataclasses.replace(config, avoidance_mode=avoidance_mode)
+
+
+def _pronav(avoidance_mode: str | None) -> ControllerFactory:
+    def factory(limits: RobotLimits) -> Controller:
+        return Navigator(navigator_config(limits, avoidance_mode))
+
+    return factory
+
+
+def _pure_pursuit(limits: RobotLimits) -> Controller:
+    return PurePursuit(PurePursuitConfig(limits=limits))
+
+
+def _potential_field(limits: RobotLimits) -> Controller:
+    return PotentialField(PotentialFieldConfig(limits=limits))
+
+
+def _dwa(limits: RobotLimits) -> Controller:
+    return DynamicWindow(DwaConfig(limits=limits))
+
+
+CONTROLLERS: Mapping[str, ControllerFactory] = MappingProxyType({
+    "pronav": _pronav(None),
+    "pronav-paper": _pronav("paper"),
+    "pronav-family": _pronav("family"),
+    "pure-pursuit": _pure_pursuit,
+    "potential-field": _potential_field,
+    "dwa": _dwa,
+})
+DEFAULT_CONTROLLER = "pronav"
+# What `pronav bench` compares when no --controller is given.
+BENCH_CONTROLLERS = ("pronav-paper", "pronav-family", "pure-pursuit", "potential-field", "dwa")
+
+
+def make_controller(name: str, limits: RobotLimits) -> Controller:
+    """A fresh controller `name` for a robot with `limits`."""
+    try:
+        factory = CONTROLLERS[name]
+    except KeyError:
+        known = ", ".join(CONTROLLERS)
+        raise UnknownControllerError(f"unknown controller {name!r} (known: {known})") from None
+    return factory(limits)

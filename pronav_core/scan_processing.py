@@ -1,0 +1,118 @@
+"""Laser scan to obstacles (Section 6.1): valid beams -> points -> clusters -> inflated circles.
+
+Vectorized over beams: no Python loop over beams or clusters. A scan is in the robot frame
+(REP-117 ranges); the circles come out in the odometry frame, inflated by
+robot_radius + safety_margin so that the robot is a point vehicle for (45)-(48).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from pronav_core.types import FloatArray, Pose2D, Scan
+
+
+class ScanGeometry(Protocol):
+    """The configuration values the scan processing reads (NavigatorConfig has them)."""
+
+    @property
+    def cluster_gap(self) -> float: ...
+
+    @property
+    def cluster_size(self) -> float: ...
+
+    @property
+    def inflation(self) -> float: ...
+
+
+@dataclass(frozen=True)
+class ScanObstacles:
+    """What one scan says about the obstacles around the robot.
+
+    points: valid returns (k, 2) in the robot frame (the safety layer uses them as they are);
+    centres (m, 2) in the odometry frame, local_centres (m, 2) the same in the robot frame,
+    and radii (m,) of the enclosing circles, inflated; raw_radii (m,): before inflation.
+    """
+
+    points: FloatArray
+    centres: FloatArray
+    local_centres: FloatArray
+    radii: FloatArray
+    raw_radii: FloatArray
+    fov: tuple[float, float]  # robot-frame angles (rad) of the first and last beam
+    range_max: float
+
+
+def valid_beams(scan: Scan) -> np.ndarray:
+    """Mask of the beams with a valid range (REP-117): finite and range_min <= r <= range_max."""
+    ranges = scan.ranges
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges <= scan.range_max)
+
+
+def scan_points(scan: Scan) -> FloatArray:
+    """The valid returns as points (k, 2) in the robot frame, in beam order."""
+    mask = valid_beams(scan)
+    angles = scan.angles[mask]
+    ranges = scan.ranges[mask]
+    return np.stack((ranges * np.cos(angles), ranges * np.sin(angles)), axis=-1)
+
+
+def cluster_starts(points: FloatArray, beam_index: np.ndarray, gap: float,
+                   size: float) -> np.ndarray:
+    """Indices where a new cluster begins, for points in beam order.
+
+    A cluster ends where two consecutive returns are farther apart than `gap` or an invalid
+    beam lies between them; a cluster whose chain of points grows longer than `size` is cut
+    into pieces of at most `size` so that its enclosing circle stays tight.
+    """
+    if points.shape[0] == 0:
+        return np.empty(0, dtype=np.intp)
+    steps = np.hypot(*np.diff(points, axis=0).T)
+    breaks = (steps > gap) | (np.diff(beam_index) > 1)
+    starts = np.flatnonzero(np.concatenate(([True], breaks)))
+    chain = np.concatenate(([0.0], np.cumsum(np.where(breaks, 0.0, steps))))
+    cluster = np.cumsum(np.concatenate(([True], breaks))) - 1
+    piece = np.floor((chain - chain[starts][cluster]) / size).astype(np.intp)
+    new_piece = np.concatenate(([True], (np.diff(piece) != 0) | breaks))
+    return np.flatnonzero(new_piece)
+
+
+def enclosing_circles(points: FloatArray, starts: np.ndarray) -> tuple[FloatArray, FloatArray]:
+    """An enclosing circle per cluster (centre at the middle of the bounding box).
+
+    Not the minimal circle, but it encloses every point, and for the short clusters made by
+    `cluster_starts` it is within a few per cent of it.
+    """
+    lower = np.minimum.reduceat(points, starts, axis=0)
+    upper = np.maximum.reduceat(points, starts, axis=0)
+    centres = 0.5 * (lower + upper)
+    counts = np.diff(np.append(starts, points.shape[0]))
+    distances = np.hypot(*(points - np.repeat(centres, counts, axis=0)).T)
+    return centres, np.maximum.reduceat(distances, starts)
+
+
+def scan_obstacles(scan: Scan, pose: Pose2D, config: ScanGeometry) -> ScanObstacles:
+    """Scan (robot frame) to inflated obstacle circles in the odometry frame (Section 6.1)."""
+    mask = valid_beams(scan)
+    beam_index = np.flatnonzero(mask)
+    angles = scan.angle_min + scan.angle_increment * beam_index
+    ranges = scan.ranges[mask]
+    points = np.stack((ranges * np.cos(angles), ranges * np.sin(angles)), axis=-1)
+    fov = (scan.angle_min, scan.angle_min + scan.angle_increment * (scan.ranges.size - 1))
+    if points.shape[0] == 0:
+        empty = np.empty(0)
+        return ScanObstacles(points, np.empty((0, 2)), np.empty((0, 2)), empty, empty, fov,
+                             scan.range_max)
+    starts = cluster_starts(points, beam_index, config.cluster_gap, config.cluster_size)
+    centres, radii = enclosing_circles(points, starts)
+    cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
+    odom = np.empty_like(centres)
+    odom[:, 0] = pose.x + cos_yaw * centres[:, 0] - sin_yaw * centres[:, 1]
+    odom[:, 1] = pose.y + sin_yaw * centres[:, 0] + cos_yaw * centres[:, 1]
+    return ScanObstacles(points, odom, centres, radii + config.inflation, radii, fov,
+                         scan.range_max)

@@ -1,0 +1,8 @@
+"""Bags: rosbag2 (MCAP, metadata version 9) writing, reading, replay; free of rclpy.
+
+Modules, one concern each, as rosbags does it: `errors` (BagError), `topics` (names, types and
+offered QoS of what a run records), `writer` (a bag written in parts of `split_seconds`),
+`reader` (every message of a bag, counted against the bag's own counts), `convert` (core types
+to and from rosbags messages), `episode` (EpisodeBagWriter for `run_episode(on_step=...)`),
+`replay` (a bag's inputs through the core navigator, its commands compared).
+"""

@@ -1,0 +1,1 @@
+"""Benchmarks: suites of worlds, closed-loop runs of every controller, reports and perf."""

@@ -1,0 +1,176 @@
+"""Closed-loop runs of controllers on the cases of a suite, in worker processes, with progress.
+
+Every run is `sim_node.episode.run_episode` of a fresh controller from the registry on one case:
+the same engine, laser and limits for every controller. A controller that raises is recorded
+as a failed run with its error, so that one bad step does not lose the whole bench.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+import time
+import traceback
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from tqdm import tqdm
+
+from pronav_core.baselines import RobotLimits
+from pronav_core.controllers import make_controller
+from pronav_core.types import FloatArray
+from pronav_ros.bench.suites import Case
+from sim_node import barn
+from sim_node.episode import run_episode
+from sim_node.world import World
+
+TRAJECTORY_POINTS = 400  # a run keeps at most this many (x, y) samples for the plots
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """Outcome and measures of one controller on one case; path is a thinned (k, 2) trajectory."""
+
+    world: str
+    controller: str
+    success: bool
+    collision: bool
+    timeout: bool
+    time: float
+    path_length: float
+    min_clearance: float
+    mean_abs_w: float
+    final_state: str
+    wall_time: float
+    reference_length: float | None = None
+    optimal_time: float | None = None
+    error: str | None = None
+    path: FloatArray = field(default_factory=lambda: np.empty((0, 2)))
+
+    @property
+    def path_ratio(self) -> float | None:
+        """Path length over the reference length, for a successful run with a reference."""
+        if not self.success or not self.reference_length:
+            return None
+        return self.path_length / self.reference_length
+
+    def score(self, lower_clip: float) -> float | None:
+        """BARN score of this run (None without an optimal time)."""
+        if self.optimal_time is None:
+            return None
+        return float(barn.score(self.success, self.time, self.optimal_time, lower_clip))
+
+    def as_json(self) -> dict[str, object]:
+        """The record without its path, JSON-ready, with the derived measures."""
+        return {
+            "world": self.world, "controller": self.controller, "success": self.success,
+            "collision": self.collision, "timeout": self.timeout, "time": self.time,
+            "path_length": self.path_length, "min_clearance": self.min_clearance,
+            "mean_abs_w": self.mean_abs_w, "final_state": self.final_state,
+            "wall_time": self.wall_time, "reference_length": self.reference_length,
+            "optimal_time": self.optimal_time, "path_ratio": self.path_ratio,
+            "score": self.score(barn.SCORE_LOWER_CLIP),
+            "score_pre_2026": self.score(barn.SCORE_LOWER_CLIP_PRE_2026), "error": self.error,
+        }
+
+
+def robot_limits(world: World) -> RobotLimits:
+    """The limits a controller is built with: the world's, its first robot's radius, tolerance."""
+    spec = world.robot()
+    lim = world.limits
+    return RobotLimits(
+        v_max=lim.v_max, w_max=lim.w_max, a_max=lim.a_max, alpha_max=lim.alpha_max,
+        radius=spec.radius, goal_tolerance=world.goal_tolerance,
+    )
+
+
+def _thin(x: FloatArray, y: FloatArray) -> FloatArray:
+    stride = max(1, int(np.ceil(x.size / TRAJECTORY_POINTS)))
+    keep = np.r_[np.arange(0, x.size, stride), x.size - 1] if x.size else np.arange(0)
+    return np.column_stack((x[keep], y[keep]))
+
+
+def run_case(case: Case, controller_name: str, control_rate: float = 20.0) -> RunRecord:
+    """One closed-loop run of a fresh `controller_name` on `case`."""
+    controller = make_controller(controller_name, robot_limits(case.world))
+    start = time.perf_counter()
+    try:
+        result = run_episode(case.world, controller, control_rate=control_rate)
+    except Exception as error:
+        detail = traceback.format_exception_only(type(error), error)[-1].strip()
+        return RunRecord(
+            world=case.name, controller=controller_name, success=False, collision=False,
+            timeout=False, time=math.nan, path_length=math.nan, min_clearance=math.nan,
+            mean_abs_w=math.nan, final_state="ERROR", wall_time=time.perf_counter() - start,
+            reference_length=case.reference_length, optimal_time=case.optimal_time, error=detail,
+        )
+    trajectory = result.trajectory
+    return RunRecord(
+        world=case.name, controller=controller_name, success=result.success,
+        collision=result.collision, timeout=result.timeout,
+        time=result.time, path_length=result.path_length, min_clearance=result.min_clearance,
+        mean_abs_w=result.mean_abs_w, final_state=result.final_state,
+        wall_time=time.perf_counter() - start, reference_length=case.reference_length,
+        optimal_time=case.optimal_time, path=_thin(trajectory.x, trajectory.y),
+    )
+
+
+_WORKER_CASES: Sequence[Case] = ()
+
+
+def _init_worker(cases: Sequence[Case]) -> None:
+    global _WORKER_CASES
+    _WORKER_CASES = cases
+
+
+def _run_task(task: tuple[int, str]) -> tuple[int, RunRecord]:
+    index, controller_name = task
+    return index, run_case(_WORKER_CASES[index], controller_name)
+
+
+def default_workers() -> int:
+    """One worker per core this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def run_bench(
+    cases: Sequence[Case],
+    controllers: Sequence[str],
+    *,
+    workers: int | None = None,
+    progress: bool = True,
+    on_record: Callable[[RunRecord], None] | None = None,
+) -> list[RunRecord]:
+    """Every controller on every case, in `workers` processes (default: one per core).
+
+    Records come back in (controller, case) order whatever the order the workers finish in.
+    """
+    for name in controllers:  # unknown names fail here, before any worker starts
+        make_controller(name, RobotLimits())
+    tasks = [(index, name) for name in controllers for index in range(len(cases))]
+    order = {task: position for position, task in enumerate(tasks)}
+    records: list[RunRecord | None] = [None] * len(tasks)
+    count = workers or default_workers()
+    bar = tqdm(total=len(tasks), unit="run", disable=not progress, dynamic_ncols=True)
+
+    def finished(results: Iterator[tuple[int, RunRecord]]) -> None:
+        for index, record in results:
+            records[order[(index, record.controller)]] = record
+            bar.set_postfix_str(f"{record.controller} {record.world}", refresh=False)
+            bar.update()
+            if on_record is not None:
+                on_record(record)
+
+    try:
+        if count <= 1:
+            _init_worker(cases)
+            finished(_run_task(task) for task in tasks)
+        else:
+            context = multiprocessing.get_context("fork")
+            with context.Pool(count, initializer=_init_worker, initargs=(cases,)) as pool:
+                finished(pool.imap_unordered(_run_task, tasks))
+    finally:
+        bar.close()
+    return [record for record in records if record is not None]

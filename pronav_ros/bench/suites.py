@@ -1,0 +1,172 @@
+"""Suites of worlds for `pronav bench`: the paper's Section 7, BARN, seeded random worlds, a folder.
+
+A Case is one world with its reference: for BARN the challenge's reference path length and
+optimal time OT (the score needs OT); elsewhere the shortest grid path of the robot's disc
+(reference.py), so every suite reports a path length relative to a reference.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from pronav_core.types import FloatArray, Goal, Pose2D
+from pronav_ros.bench.reference import shortest_path
+from sim_node import barn
+from sim_node.perf import PAPER_WORLDS, WORLDS_DIR
+from sim_node.world import LaserSpec, Limits, RobotSpec, World, WorldFileError, load_world
+
+NAMED_SUITES = ("paper", "barn", "random")
+WORLD_SUFFIXES = (".yaml", ".yml")
+
+
+class SuiteError(ValueError):
+    """A suite name that is neither known nor a folder of world files, or an empty folder."""
+
+
+@dataclass(frozen=True, eq=False)
+class Case:
+    """One world of a suite and its reference (None where there is none)."""
+
+    name: str
+    world: World
+    reference_length: float | None = None
+    optimal_time: float | None = None  # BARN's OT = reference length / 2 m/s
+    reference_path: FloatArray = field(default_factory=lambda: np.empty((0, 2)))
+
+
+def _with_grid_reference(name: str, world: World) -> Case:
+    found = shortest_path(world)
+    if found is None:
+        return Case(name, world)
+    length, path = found
+    return Case(name, world, reference_length=length, reference_path=path)
+
+
+def folder_suite(folder: str | Path) -> list[Case]:
+    """Every world file (*.yaml) in `folder`, sorted by name, with its grid reference."""
+    directory = Path(folder)
+    if not directory.is_dir():
+        raise SuiteError(f"{folder}: not a known suite ({', '.join(NAMED_SUITES)}) nor a folder")
+    files = sorted(p for p in directory.iterdir() if p.suffix in WORLD_SUFFIXES)
+    if not files:
+        raise SuiteError(f"{folder}: holds no world file (*.yaml)")
+    return [_with_grid_reference(path.stem, load_world(path)) for path in files]
+
+
+def paper_suite() -> list[Case]:
+    """The worlds of the paper's Section 7 shipped in worlds/."""
+    cases = []
+    for name in PAPER_WORLDS:
+        path = WORLDS_DIR / f"{name}.yaml"
+        if not path.is_file():
+            raise SuiteError(f"{path}: paper world missing")
+        cases.append(_with_grid_reference(name, load_world(path)))
+    return cases
+
+
+def barn_suite(indices: Sequence[int] | None = None) -> list[Case]:
+    """The BARN worlds (all 300 by default) with the challenge's reference and OT."""
+    cases = []
+    for index in range(barn.WORLD_COUNT) if indices is None else indices:
+        ref = barn.reference(index)
+        cases.append(Case(f"barn_{index:03d}", barn.barn_world(index), ref.path_length,
+                          ref.optimal_time, ref.path))
+    return cases
+
+
+# Random worlds: (kind, obstacle area fraction) and how many of each.
+RANDOM_DENSITIES = (("forest", 0.06), ("forest", 0.12), ("forest", 0.18),
+                    ("clutter", 0.06), ("clutter", 0.12), ("clutter", 0.18))
+RANDOM_PER_DENSITY = 10
+RANDOM_FIELD = (2.0, 12.0, -4.0, 4.0)  # x_lo, x_hi, y_lo, y_hi of the obstacle field (m)
+RANDOM_START = Pose2D(0.0, 0.0, 0.0)
+RANDOM_GOAL = Goal(14.0, 0.0)
+RANDOM_LIMITS = Limits(v_max=1.0, w_max=2.0, a_max=2.0, alpha_max=4.0)
+RANDOM_LASER = LaserSpec(beams=360, fov=2.0 * math.pi, range_min=0.05, range_max=8.0, rate=20.0)
+RANDOM_TIMEOUT = 60.0
+RANDOM_CLEAR = 0.8  # m kept free around start and goal beyond the robot's radius
+
+
+def _box(rng: np.random.Generator, centre: FloatArray) -> FloatArray:
+    half = rng.uniform(0.15, 0.6, size=2)
+    angle = rng.uniform(0.0, math.pi)
+    corners = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]) * half
+    rotation = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+    return np.asarray(centre + corners @ rotation.T, dtype=np.float64)
+
+
+def random_world(kind: str, density: float, seed: int) -> World:
+    """A seeded random world: a `forest` of circles or a `clutter` of circles and boxes covering
+    about `density` of the field RANDOM_FIELD, the robot crossing it from RANDOM_START to
+    RANDOM_GOAL (start heading random). Start and goal are kept clear."""
+    rng = np.random.default_rng(seed)
+    x_lo, x_hi, y_lo, y_hi = RANDOM_FIELD
+    area = (x_hi - x_lo) * (y_hi - y_lo) * density
+    circles: list[tuple[float, float, float]] = []
+    polygons: list[FloatArray] = []
+    covered = 0.0
+    keep_clear = np.array([[RANDOM_START.x, RANDOM_START.y], [RANDOM_GOAL.x, RANDOM_GOAL.y]])
+    while covered < area:
+        centre = rng.uniform((x_lo, y_lo), (x_hi, y_hi))
+        if kind == "clutter" and rng.random() < 0.5:
+            box = _box(rng, centre)
+            reach = float(np.max(np.hypot(*(box - centre).T)))
+            if np.min(np.hypot(*(keep_clear - centre).T)) < reach + 0.25 + RANDOM_CLEAR:
+                continue
+            polygons.append(box)
+            edges = np.roll(box, -1, axis=0) - box
+            covered += abs(float(edges[0, 0] * edges[1, 1] - edges[0, 1] * edges[1, 0]))
+            continue
+        radius = rng.uniform(0.1, 0.5) if kind == "forest" else rng.uniform(0.1, 0.3)
+        if np.min(np.hypot(*(keep_clear - centre).T)) < radius + 0.25 + RANDOM_CLEAR:
+            continue
+        circles.append((float(centre[0]), float(centre[1]), radius))
+        covered += math.pi * radius * radius
+    yaw = float(rng.uniform(-math.pi, math.pi))
+    robot = RobotSpec(pose=Pose2D(RANDOM_START.x, RANDOM_START.y, yaw), radius=0.25,
+                      goal=RANDOM_GOAL)
+    return World(
+        robots=(robot,), laser=RANDOM_LASER, limits=RANDOM_LIMITS, timeout=RANDOM_TIMEOUT,
+        goal_tolerance=0.25, circles=np.array(circles, dtype=np.float64).reshape(-1, 3),
+        polygons=tuple(polygons), source=f"<random {kind} {density} seed {seed}>",
+    )
+
+
+def random_suite(seed: int = 0, per_density: int = RANDOM_PER_DENSITY) -> list[Case]:
+    """`per_density` solvable worlds of every RANDOM_DENSITIES entry, seeded from `seed`.
+
+    A world whose goal the disc cannot reach (no grid path) is replaced by the next seed.
+    """
+    cases = []
+    for group, (kind, density) in enumerate(RANDOM_DENSITIES):
+        attempt = 0
+        made = 0
+        while made < per_density:
+            world_seed = seed * 1_000_003 + group * 10_007 + attempt
+            attempt += 1
+            world = random_world(kind, density, world_seed)
+            case = _with_grid_reference(f"{kind}_{round(density * 100):02d}_{made:02d}", world)
+            if case.reference_length is None:
+                continue
+            cases.append(case)
+            made += 1
+    return cases
+
+
+def load_suite(name: str, *, seed: int = 0) -> list[Case]:
+    """The suite `name` (paper, barn, random) or every world file of the folder `name`."""
+    if name == "paper":
+        return paper_suite()
+    if name == "barn":
+        return barn_suite()
+    if name == "random":
+        return random_suite(seed)
+    try:
+        return folder_suite(name)
+    except WorldFileError as error:
+        raise SuiteError(str(error)) from None

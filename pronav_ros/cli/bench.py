@@ -1,0 +1,120 @@
+"""`pronav bench`: controllers side by side on a suite of worlds, or performance figures.
+
+    pronav bench --suite barn --controller pronav dwa --json barn.json --out docs/bench
+    pronav bench --suite random --workers 2
+    pronav bench --suite path/to/worlds/        # every *.yaml of the folder
+    pronav bench --perf --json perf.json
+
+Suites: paper (Section 7 worlds of worlds/), barn (the 300 BARN worlds of worlds/barn), random
+(seeded forests and clutter of three densities), or a folder. Every controller runs every world
+through the same engine, laser and limits (ROS-free), in worker processes. Prints a markdown
+table per controller: success, collision and timeout rates; mean time, path length over the
+reference, minimum clearance and mean |w| of the successful runs; BARN score with the 2 OT and
+the pre-2026 4 OT clips. --out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from pronav_core.controllers import BENCH_CONTROLLERS, CONTROLLERS
+from pronav_ros.bench.suites import NAMED_SUITES, SuiteError, load_suite
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    parser = subparsers.add_parser(
+        "bench", help="controllers side by side on a suite of worlds, or --perf figures",
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    mode = parser.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--suite", help=f"{', '.join(NAMED_SUITES)} or a folder of world files")
+    mode.add_argument("--perf", action="store_true", help="performance figures (see --parts)")
+    parser.add_argument("--controller", nargs="+", action="extend", metavar="NAME",
+                        help=f"controllers to compare (default: {' '.join(BENCH_CONTROLLERS)}; "
+                        f"known: {', '.join(CONTROLLERS)})")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="worker processes (default: one per core)")
+    parser.add_argument("--json", metavar="FILE", help="write summaries and runs as JSON")
+    parser.add_argument("--out", metavar="DIR", help="write the table and PNG plots here")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the random suite")
+    parser.add_argument("--limit", type=int, default=None,
+                        help="run only the first LIMIT worlds of the suite")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--parts", default="navigator,engine,latency,lockstep,barn",
+                        help="with --perf: comma-separated parts to measure "
+                        "(navigator, engine, latency, lockstep, barn)")
+    parser.set_defaults(func=main)
+
+
+def _suite_label(name: str) -> str:
+    return name if name in NAMED_SUITES else Path(name).resolve().name
+
+
+def run_suite(args: argparse.Namespace) -> int:
+    from pronav_ros.bench import report
+    from pronav_ros.bench.runner import default_workers, run_bench
+
+    controllers = list(dict.fromkeys(args.controller or BENCH_CONTROLLERS))
+    unknown = [name for name in controllers if name not in CONTROLLERS]
+    if unknown:
+        print(f"pronav bench: unknown controller {', '.join(unknown)} "
+              f"(known: {', '.join(CONTROLLERS)})", file=sys.stderr)
+        return 2
+    if args.workers is not None and args.workers < 1:
+        print(f"pronav bench: --workers {args.workers} must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        cases = load_suite(args.suite, seed=args.seed)
+    except (SuiteError, OSError) as error:
+        print(f"pronav bench: {error}", file=sys.stderr)
+        return 2
+    if args.limit is not None:
+        cases = cases[: max(args.limit, 0)]
+    label = _suite_label(args.suite)
+    workers = args.workers or default_workers()
+    records = run_bench(cases, controllers, workers=workers, progress=not args.no_progress)
+    summaries = report.summarize(records, controllers)
+    table = report.markdown_table(summaries)
+    print(f"suite {label}: {len(cases)} worlds, {len(controllers)} controllers, "
+          f"{workers} workers")
+    print(table)
+    if args.json:
+        document = {
+            "suite": label, "worlds": len(cases), "controllers": controllers,
+            "workers": workers, "seed": args.seed if args.suite == "random" else None,
+            "summary": [s.as_json() for s in summaries],
+            "runs": [r.as_json() for r in records],
+        }
+        json_path = Path(args.json)
+        json_path.parent.mkdir(parents=True, exist_ok=True)
+        json_path.write_text(json.dumps(report.json_ready(document), indent=1) + "\n")
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / f"{label}.md").write_text(table)
+        report.plot_paths(cases, records, controllers, out / f"{label}_paths.png")
+        report.plot_rates(summaries, out / f"{label}_rates.png", f"{label}: {len(cases)} worlds")
+    return 0
+
+
+def run_perf(args: argparse.Namespace) -> int:
+    from pronav_ros.bench import perf
+
+    parts = [part.strip() for part in args.parts.split(",") if part.strip()]
+    unknown = [part for part in parts if part not in perf.PARTS]
+    if unknown:
+        print(f"pronav bench: unknown --parts {', '.join(unknown)} "
+              f"(known: {', '.join(perf.PARTS)})", file=sys.stderr)
+        return 2
+    figures = perf.measure(parts, workers=args.workers, progress=not args.no_progress)
+    print(perf.markdown(figures))
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=1) + "\n")
+    return 0
+
+
+def main(args: argparse.Namespace) -> int:
+    return run_perf(args) if args.perf else run_suite(args)

@@ -1,0 +1,346 @@
+"""`pronav demo [WORLD]`: simulator, controller and recorder over DDS, one goal, a summary, a PNG.
+
+The three nodes run as separate processes on a private DDS domain (pronav_ros.launcher), in
+lockstep sim time (the simulator's real_time_factor 0, the controller answering every odometry
+message). The demo sends the world's goal on `goal_pose` as RViz's "2D Goal Pose" does
+(PoseStamped in frame odom), waits for REACHED or FAILED on the controller's ~/state, stops
+every node with SIGINT (the controller sends its zero Twist, the recorder closes its bag), prints
+what happened and draws it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.utilities import try_shutdown
+from std_msgs.msg import String
+
+from pronav_core.navigator import AVOIDANCE_MODES
+from pronav_core.types import NavState, Pose2D
+from pronav_ros import conversions
+from pronav_ros.launcher import (
+    CONTROLLER_NODE,
+    LauncherError,
+    NodeProcess,
+    controller_parameters_for,
+    domain_environment,
+    simulator_parameters_for,
+    find_executable,
+    private_domain,
+    start_node,
+    write_parameters_file,
+)
+from sim_node.engine import Engine
+from sim_node.world import World, WorldFileError, load_world
+
+DEFAULT_WORLD = Path("worlds/demo.yaml")
+DEFAULT_OUTPUT = Path("bags/demo")
+STATE_TOPIC = f"/{CONTROLLER_NODE}/state"
+SUBGOAL_TOPIC = f"/{CONTROLLER_NODE}/subgoal"
+STARTUP_TIMEOUT = 60.0
+"""Wall seconds for every node to come up (imports, discovery) before the demo gives up."""
+STATE_COLOURS = {"ALIGNING": "tab:purple", "TRACKING": "tab:blue", "AVOIDING": "tab:orange",
+                 "STALE": "tab:gray", "REACHED": "tab:green", "FAILED": "tab:red",
+                 "IDLE": "tab:gray"}
+
+
+class DemoError(RuntimeError):
+    """The demo could not run: a node did not start or died, or the world has no goal."""
+
+
+@dataclass
+class Observed:
+    """What the demo's own node saw of the run (odometry in sim time, states, subgoals)."""
+
+    times: list[float] = field(default_factory=list)
+    xy: list[tuple[float, float]] = field(default_factory=list)
+    states_at_samples: list[str] = field(default_factory=list)
+    states: list[str] = field(default_factory=list)
+    subgoals: list[tuple[float, float]] = field(default_factory=list)
+
+    @property
+    def state(self) -> str | None:
+        return self.states[-1] if self.states else None
+
+
+@dataclass(frozen=True)
+class DemoResult:
+    """The outcome of one demo run and where its files are."""
+
+    result: str
+    time: float
+    path_length: float
+    min_clearance: float
+    bag: Path | None
+    figure: Path
+    logs: Path
+    wall_time: float
+
+
+class DemoMonitor:
+    """The demo's own node on the private domain: sends the goal, watches the run."""
+
+    def __init__(self, domain_id: int) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = Node("pronav_demo", context=self.context,
+                         parameter_overrides=[Parameter("use_sim_time", value=True)])
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.observed = Observed()
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.goal_pub = self.node.create_publisher(PoseStamped, "goal_pose", 10)
+        self.node.create_subscription(Odometry, "odom", self._on_odometry, 100)
+        self.node.create_subscription(String, STATE_TOPIC, self._on_state, latched)
+        self.node.create_subscription(PoseStamped, SUBGOAL_TOPIC, self._on_subgoal, 10)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        try_shutdown(context=self.context)
+
+    def _on_odometry(self, msg: Odometry) -> None:
+        observed = self.observed
+        observed.times.append(conversions.stamp_to_seconds(msg.header.stamp))
+        observed.xy.append((msg.pose.pose.position.x, msg.pose.pose.position.y))
+        observed.states_at_samples.append(observed.state or "IDLE")
+
+    def _on_state(self, msg: String) -> None:
+        self.observed.states.append(msg.data)
+
+    def _on_subgoal(self, msg: PoseStamped) -> None:
+        point = (msg.pose.position.x, msg.pose.position.y)
+        if not self.observed.subgoals or self.observed.subgoals[-1] != point:
+            self.observed.subgoals.append(point)
+
+    def spin_until(self, done: Callable[[], bool], timeout: float,
+                   alive: Callable[[], None]) -> bool:
+        """Spin until done() (True) or `timeout` wall seconds (False); alive() may raise."""
+        deadline = time.monotonic() + timeout
+        while not done():
+            if time.monotonic() > deadline:
+                return False
+            alive()
+            self.executor.spin_once(timeout_sec=0.05)
+        return True
+
+    def send_goal(self, x: float, y: float) -> None:
+        """The goal as RViz's "2D Goal Pose" sends it: PoseStamped in frame odom, now."""
+        goal = PoseStamped()
+        goal.header.frame_id = "odom"
+        goal.header.stamp = self.node.get_clock().now().to_msg()
+        goal.pose.position.x = x
+        goal.pose.position.y = y
+        goal.pose.orientation.w = 1.0
+        self.goal_pub.publish(goal)
+
+
+def path_length(xy: np.ndarray) -> float:
+    if xy.shape[0] < 2:
+        return 0.0
+    return float(np.hypot(*np.diff(xy, axis=0).T).sum())
+
+
+def min_clearance(world: World, xy: np.ndarray) -> float:
+    """Smallest distance (m) from the robot's disc to an obstacle along the odometry path."""
+    engine = Engine(world)
+    spec = world.robot()
+    clearances = []
+    for x, y in xy.tolist():
+        engine.set_pose(spec.name, Pose2D(x, y, 0.0))
+        clearances.append(engine.clearance(spec.name))
+    return min(clearances, default=math.inf)
+
+
+def draw_run(world: World, observed: Observed, result: DemoResult, world_name: str,
+             mode: str) -> Path:
+    """PNG: obstacles, start, goal region, the path coloured by state, intermediary goals."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, Polygon
+
+    figure = Figure(figsize=(8.0, 6.0), layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.add_subplot()
+    for x, y, radius in np.asarray(world.circles).reshape(-1, 3).tolist():
+        axes.add_patch(Circle((x, y), radius, color="0.35"))
+    for polygon in world.polygons:
+        axes.add_patch(Polygon(np.asarray(polygon), closed=True, color="0.35"))
+    spec = world.robot()
+    axes.add_patch(Circle((spec.pose.x, spec.pose.y), spec.radius, fill=False, color="black"))
+    if spec.goal is not None:
+        axes.add_patch(Circle((spec.goal.x, spec.goal.y), world.goal_tolerance, alpha=0.3,
+                              color="tab:green"))
+        axes.plot([spec.goal.x], [spec.goal.y], "*", color="tab:green", markersize=14)
+    xy = np.asarray(observed.xy, dtype=np.float64).reshape(-1, 2)
+    states = observed.states_at_samples
+    for start in range(1, xy.shape[0]):
+        colour = STATE_COLOURS.get(states[start], "black")
+        axes.plot(xy[start - 1:start + 1, 0], xy[start - 1:start + 1, 1], color=colour,
+                  linewidth=2.0, solid_capstyle="round")
+    if observed.subgoals:
+        subgoals = np.asarray(observed.subgoals)
+        axes.plot(subgoals[:, 0], subgoals[:, 1], "x", color="tab:orange", markersize=6)
+    handles = [Line2D([], [], color=STATE_COLOURS[name], linewidth=2.0, label=name)
+               for name in ("ALIGNING", "TRACKING", "AVOIDING")]
+    handles.append(Line2D([], [], color="tab:orange", marker="x", linestyle="none",
+                          label="intermediary goal"))
+    handles.append(Line2D([], [], color="tab:green", marker="*", linestyle="none", label="goal"))
+    axes.legend(handles=handles, loc="best", fontsize="small")
+    axes.set_aspect("equal", adjustable="datalim")
+    axes.autoscale_view()
+    axes.grid(True, linewidth=0.5)
+    axes.set_xlabel("x (m, odom)")
+    axes.set_ylabel("y (m, odom)")
+    axes.set_title(
+        f"pronav demo: {world_name} ({mode}): {result.result} in {result.time:.1f} s, "
+        f"path {result.path_length:.1f} m, clearance {result.min_clearance:.2f} m",
+        fontsize=10)
+    result.figure.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(result.figure, dpi=110)
+    return result.figure
+
+
+class Nodes:
+    """The demo's node processes, stopped in the order that loses nothing."""
+
+    def __init__(self) -> None:
+        self.processes: dict[str, NodeProcess] = {}
+
+    def check_alive(self) -> None:
+        for name, process in self.processes.items():
+            if not process.running():
+                raise DemoError(f"{name} exited with status {process.process.returncode}:\n"
+                                + _tail(process.log()))
+
+    def stop(self) -> dict[str, int]:
+        """Controller first (zero Twist), then the recorder (bag closed), then the simulator."""
+        order = ("controller", "recorder", "simulator")
+        return {name: self.processes[name].stop() for name in order if name in self.processes}
+
+
+def _tail(text: str, lines: int = 15) -> str:
+    return "\n".join(text.splitlines()[-lines:])
+
+
+def run_demo(world_path: Path, mode: str | None, output: Path, timeout: float | None) -> tuple[
+        DemoResult, Observed, World]:
+    """Run the world's robot to its goal over DDS; the result, what was seen and the world."""
+    world = load_world(world_path)
+    spec = world.robot()
+    if spec.goal is None:
+        raise DemoError(f"{world_path}: the world has no goal to send")
+    run_dir = output / f"{world_path.stem}_{datetime.now().strftime('%Y%m%d_%H%M%S')}"
+    logs = run_dir / "logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    bag = run_dir / "bag"
+    wall_start = time.monotonic()
+    with private_domain() as domain_id:
+        env = domain_environment(domain_id)
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        nodes = Nodes()
+        monitor = DemoMonitor(domain_id)
+        try:
+            params_file = write_parameters_file(
+                logs / "controller.yaml", CONTROLLER_NODE, controller_parameters_for(world, mode))
+            recording = find_executable("recorder") is not None
+            if recording:
+                nodes.processes["recorder"] = start_node(
+                    "recorder", {"use_sim_time": True, "output": str(bag)}, env, logs)
+            nodes.processes["controller"] = start_node("controller", {}, env, logs, params_file)
+            nodes.processes["simulator"] = start_node(
+                "simulator", simulator_parameters_for(world_path), env, logs)
+            observed = monitor.observed
+            subscribers = 2 if recording else 1
+            ready = monitor.spin_until(
+                lambda: bool(observed.times) and observed.state is not None
+                and monitor.node.count_subscribers("/goal_pose") >= subscribers,
+                STARTUP_TIMEOUT, nodes.check_alive)
+            if not ready:
+                raise DemoError("the nodes did not come up within "
+                                f"{STARTUP_TIMEOUT:g} s; logs in {logs}")
+            states_before = len(observed.states)
+            start_time = observed.times[-1]
+            monitor.send_goal(spec.goal.x, spec.goal.y)
+            sim_timeout = world.timeout
+            wall_timeout = timeout if timeout is not None else max(120.0, 2.0 * sim_timeout)
+            final = {NavState.REACHED.value, NavState.FAILED.value}
+            monitor.spin_until(
+                lambda: any(state in final for state in observed.states[states_before:])
+                or observed.times[-1] - start_time > sim_timeout,
+                wall_timeout, nodes.check_alive)
+            outcome = next((state for state in observed.states[states_before:] if state in final),
+                           "TIMEOUT")
+            end_time = observed.times[-1]
+        finally:
+            statuses = nodes.stop()
+            monitor.close()
+    xy = np.asarray(observed.xy, dtype=np.float64).reshape(-1, 2)
+    result = DemoResult(
+        result=outcome, time=end_time - start_time, path_length=path_length(xy),
+        min_clearance=min_clearance(world, xy), bag=bag if recording and bag.exists() else None,
+        figure=run_dir / f"{world_path.stem}.png", logs=logs,
+        wall_time=time.monotonic() - wall_start)
+    failed = {name: status for name, status in statuses.items() if status != 0}
+    if failed:
+        raise DemoError(f"nodes did not stop cleanly: {failed}; logs in {logs}")
+    return result, observed, world
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "demo", help="simulator + controller + recorder over DDS: one goal, a summary and a PNG",
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("world", nargs="?", type=Path, default=DEFAULT_WORLD,
+                        help=f"world file (default {DEFAULT_WORLD})")
+    parser.add_argument("--mode", choices=AVOIDANCE_MODES, default=None,
+                        help="avoidance_mode of the controller (default: the navigator's)")
+    parser.add_argument("--output", type=Path, default=DEFAULT_OUTPUT,
+                        help=f"folder for the run's bag, figure and logs "
+                             f"(default {DEFAULT_OUTPUT})")
+    parser.add_argument("--timeout", type=float, default=None,
+                        help="wall-clock seconds before giving up (default max(120, 2 x the "
+                             "world's timeout))")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Exit status 0 when the goal is REACHED, 1 otherwise, 2 when the demo could not run."""
+    try:
+        result, observed, world = run_demo(args.world, args.mode, args.output, args.timeout)
+    except (WorldFileError, DemoError, LauncherError) as error:
+        print(f"pronav demo: {error}")
+        return 2
+    mode = args.mode or str(controller_parameters_for(world)["avoidance_mode"])
+    draw_run(world, observed, result, str(args.world), mode)
+    bag = str(result.bag) if result.bag is not None else "none (recorder not installed)"
+    speedup = result.time / result.wall_time if result.wall_time > 0 else math.nan
+    print(f"pronav demo: {args.world} (avoidance_mode {mode})")
+    print(f"  result         {result.result}")
+    print(f"  time           {result.time:.2f} s sim time ({result.wall_time:.1f} s wall, "
+          f"{speedup:.1f}x real time)")
+    print(f"  path length    {result.path_length:.2f} m")
+    print(f"  min clearance  {result.min_clearance:.3f} m")
+    print(f"  bag            {bag}")
+    print(f"  figure         {result.figure}")
+    print(f"  logs           {result.logs}")
+    return 0 if result.result == NavState.REACHED.value else 1

@@ -1,0 +1,67 @@
+"""`pronav replay BAG`: the bag's inputs through the core navigator, commands compared.
+
+Exit status: 0 within tolerance, 1 above it, 2 when the bag cannot be replayed (missing,
+truncated or corrupt, or without the navigator's parameters).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from pronav_ros.bags.errors import BagError
+from pronav_ros.bags.reader import read_bag
+from pronav_ros.bags.replay import DEFAULT_TOLERANCE, replay
+
+EXIT_ABOVE_TOLERANCE = 1
+EXIT_BAD_BAG = 2
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "replay", help="replay a bag through the core navigator and compare the commands",
+        description="Feed the bag's odom, scan and goal_pose, in time order, to the core "
+                    "navigator with the parameters stored in the bag, and compare its commands "
+                    "with the recorded cmd_vel. Exit 0 within tolerance, 1 above, 2 on a bag "
+                    "that cannot be replayed (missing, truncated, corrupt, no parameters).")
+    parser.add_argument("bag", help="bag directory (with metadata.yaml)")
+    parser.add_argument("--json", action="store_true", help="print JSON instead of text")
+    parser.add_argument("--tolerance", type=float, default=DEFAULT_TOLERANCE, metavar="T",
+                        help="largest |dv| (m/s) or |dw| (rad/s) accepted "
+                             f"(default {DEFAULT_TOLERANCE:g})")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        outcome = replay(read_bag(args.bag), tolerance=args.tolerance)
+    except BagError as error:
+        print(f"pronav replay: error: {error}", file=sys.stderr)
+        return EXIT_BAD_BAG
+    comparison = outcome.comparison
+    status = 0 if comparison.passed else EXIT_ABOVE_TOLERANCE
+    if args.json:
+        print(json.dumps({
+            "bag": args.bag, **comparison.as_dict(),
+            "navigator_steps": outcome.navigator_steps,
+            "node_commands": outcome.node_commands,
+            "refused_inputs": list(outcome.refused_inputs),
+            "defaulted_parameters": list(outcome.defaulted_parameters),
+        }, indent=2))
+        return status
+    worst = comparison.worst
+    print(f"{args.bag}: {len(comparison.steps)} recorded commands: {outcome.navigator_steps} "
+          f"navigator steps replayed, {outcome.node_commands} zeros of the node itself, "
+          f"{len(outcome.refused_inputs)} inputs refused")
+    where = f" at t = {worst.time:.3f} s" if worst is not None else ""
+    print(f"largest difference: {comparison.max_difference:.3g} "
+          f"(|dv| {comparison.max_dv:.3g} m/s, |dw| {comparison.max_dw:.3g} rad/s){where}; "
+          f"tolerance {comparison.tolerance:g}: {'PASS' if status == 0 else 'FAIL'}")
+    if outcome.defaulted_parameters:
+        print("parameters not in the bag (defaults used): "
+              + ", ".join(outcome.defaulted_parameters))
+    if status:
+        print(comparison.diff_table())
+    return status

@@ -1,0 +1,95 @@
+"""`pronav run WORLD.yaml`: one ROS-free closed-loop run in the simulator's engine.
+
+    pronav run worlds/fig11_rectangle.yaml --controller dwa --json --plot run.png --bag bags/run
+
+Prints the outcome (success, collision, timeout, time, path length, clearance, smoothness);
+--plot draws the path, --bag records the run as the recorder node records a live one. Exit
+status 0 on success, 1 when the run failed, 2 on a bad world file or controller name.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from pronav_core.controllers import CONTROLLERS, DEFAULT_CONTROLLER, make_controller
+from pronav_core.navigator import Navigator
+from pronav_core.types import Controller
+from pronav_ros.bench.runner import robot_limits
+from sim_node.episode import EpisodeResult, run_episode
+from sim_node.world import World, WorldFileError, load_world
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    parser = subparsers.add_parser(
+        "run", help="one ROS-free closed-loop run of a controller in a world",
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("world", help="world file (YAML)")
+    parser.add_argument("--controller", default=DEFAULT_CONTROLLER, choices=sorted(CONTROLLERS),
+                        help=f"controller to run (default {DEFAULT_CONTROLLER})")
+    parser.add_argument("--control-rate", type=float, default=20.0,
+                        help="control steps per second of sim time (default 20)")
+    parser.add_argument("--json", action="store_true", help="print the outcome as JSON")
+    parser.add_argument("--plot", metavar="FILE.png", help="draw the path into this PNG")
+    parser.add_argument("--bag", metavar="DIR", help="record the run as a rosbag2 bag (MCAP)")
+    parser.set_defaults(func=main)
+
+
+def outcome(result: EpisodeResult, controller: str, world: str) -> dict[str, Any]:
+    """The JSON of a run: outcome and measures."""
+    event = result.collision_event
+    return {
+        "world": world, "controller": controller, "success": result.success,
+        "collision": result.collision, "timeout": result.timeout, "time": result.time,
+        "path_length": result.path_length, "min_clearance": result.min_clearance,
+        "mean_abs_w": result.mean_abs_w, "final_state": result.final_state,
+        "collision_with": None if event is None else event.obstacle,
+    }
+
+
+def _run(world: World, controller: Controller, args: argparse.Namespace) -> EpisodeResult:
+    if not args.bag:
+        return run_episode(world, controller, control_rate=args.control_rate)
+    from pronav_ros.bags.episode import EpisodeBagWriter  # rosbags only when a bag is asked for
+
+    config = controller.config if isinstance(controller, Navigator) else None
+    with EpisodeBagWriter(args.bag, config, world_file=str(Path(args.world).resolve())) as writer:
+        result = run_episode(world, writer.wrap(controller), control_rate=args.control_rate,
+                             on_step=writer.on_step)
+        writer.set_outcome(outcome(result, args.controller, args.world))
+    return result
+
+
+def _plot(world: World, result: EpisodeResult, title: str, path: str) -> None:
+    from pronav_ros.bench.report import plot_run  # matplotlib only when a plot is asked for
+
+    plot_run(world, result, title, Path(path))
+
+
+def main(args: argparse.Namespace) -> int:
+    try:
+        world = load_world(args.world)
+    except WorldFileError as error:
+        print(f"pronav run: {error}", file=sys.stderr)
+        return 2
+    controller = make_controller(args.controller, robot_limits(world))
+    result = _run(world, controller, args)
+    report = outcome(result, args.controller, args.world)
+    if args.plot:
+        verdict = "success" if result.success else "collision" if result.collision else "timeout"
+        _plot(world, result, f"{Path(args.world).stem}: {args.controller}, {verdict} "
+              f"in {result.time:.1f} s", args.plot)
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        verdict = "SUCCESS" if result.success else "COLLISION" if result.collision else "TIMEOUT"
+        print(f"{verdict} {args.controller} on {args.world}: time {result.time:.2f} s, path "
+              f"{result.path_length:.2f} m, min clearance {result.min_clearance:.3f} m, mean |w| "
+              f"{result.mean_abs_w:.3f} rad/s, final state {result.final_state}")
+        if result.collision_event is not None:
+            print(f"  collided with {result.collision_event.obstacle}")
+    return 0 if result.success else 1

@@ -1,0 +1,508 @@
+"""Node `pronav_controller` (executable `controller`): the navigator over ROS 2.
+
+A thin adapter: messages -> `conversions` -> core types -> `Navigator.step` -> messages. The node
+owns what the core cannot know: frames, the age of its inputs (STALE), the control timing, the
+parameters and the log.
+
+Topics (relative names, so a namespace puts a robot's controller beside its simulator):
+  subscribes  odom (nav_msgs/Odometry), goal_pose (geometry_msgs/PoseStamped, as RViz's
+              "2D Goal Pose"), scan (sensor_msgs/LaserScan, sensor-data QoS)
+  publishes   cmd_vel (Twist, or TwistStamped with use_stamped_cmd_vel), ~/state
+              (std_msgs/String, transient local: the NavState name), ~/plan (nav_msgs/Path, the
+              predicted path (42)), ~/subgoal (PoseStamped: the point steered to now),
+              ~/histogram (MarkerArray: the polar histogram (51) of the obstacles the current
+              scan shows in the active region, red rays blocked, green free),
+              ~/diagnostics (diagnostic_msgs/DiagnosticArray: N, a, range, LOS angle, mode, ...)
+
+Control: a step on every odometry message (control_frequency 0, the lockstep simulator's mode)
+or on a timer of the node clock (sim time with use_sim_time). While a goal is active every step
+publishes a command; REACHED, FAILED, STALE and shutdown publish a zero Twist. An input older
+than its timeout, on the node clock or on the steady clock (a simulator that died stops /clock
+too), makes the state STALE and stops the robot; the goal resumes when the inputs return.
+A rejected message is logged once per cause, then at most every REJECTION_LOG_PERIOD seconds
+with a count; the previous good value stays in use until it grows stale.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import sys
+import threading
+import time
+import traceback
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from types import FrameType
+
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import Odometry, Path
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
+from rclpy.duration import Duration
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.signals import SignalHandlerOptions
+from rclpy.timer import Timer
+from rclpy.utilities import ok, try_shutdown
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import String
+from visualization_msgs.msg import MarkerArray
+
+from pronav_core.histogram import sector_histogram
+from pronav_core.navigator import Navigator
+from pronav_core.obstacles import Circles
+from pronav_core.scan_processing import scan_obstacles
+from pronav_core.types import (
+    STOP,
+    Command,
+    Goal,
+    NavState,
+    Observation,
+    Pose2D,
+    Scan,
+    StepResult,
+    Velocity,
+)
+from pronav_ros import conversions
+from pronav_ros.controller_params import (
+    NODE_NAME,
+    NodeSettings,
+    controller_parameter_specs,
+    navigator_config,
+)
+from pronav_ros.parameters import ParameterValue, check_updates, declare_parameters
+
+REJECTION_LOG_PERIOD = 10.0
+"""Seconds between two log lines about the same cause of rejected input."""
+WATCHDOG_PERIOD = 0.05
+"""Seconds (steady clock) between two checks of the inputs' age."""
+SHUTDOWN_ACK_TIMEOUT = 0.5
+"""Seconds to wait at shutdown for the final zero Twist to be acknowledged by subscribers."""
+STOPPED_STATES = frozenset({NavState.REACHED, NavState.FAILED, NavState.STALE})
+FINAL_STATES = frozenset({NavState.REACHED, NavState.FAILED})
+
+
+class ControllerStartupError(RuntimeError):
+    """The node cannot start: a parameter from YAML or the command line is unknown or invalid."""
+
+
+@dataclass(frozen=True)
+class Receipt:
+    """When an input arrived, on the node clock (sim time with use_sim_time) and steady clock."""
+
+    node_time: float
+    steady_time: float
+
+
+@dataclass(frozen=True)
+class OdometryInput:
+    time: float
+    pose: Pose2D
+    velocity: Velocity
+    received: Receipt
+
+
+@dataclass(frozen=True)
+class ScanInput:
+    scan: Scan
+    received: Receipt
+
+
+class CauseLog:
+    """Logs each cause once, then at most once per `period` seconds with the count in between."""
+
+    def __init__(self, log: Callable[[str], object], period: float = REJECTION_LOG_PERIOD) -> None:
+        self._log = log
+        self._period = period
+        self._seen: dict[str, tuple[float, int]] = {}
+
+    def report(self, cause: str, message: str) -> None:
+        now = time.monotonic()
+        seen = self._seen.get(cause)
+        if seen is None:
+            self._log(message)
+            self._seen[cause] = (now, 0)
+        elif now - seen[0] >= self._period:
+            self._log(f"{message} (and {seen[1]} more times since)")
+            self._seen[cause] = (now, 0)
+        else:
+            self._seen[cause] = (seen[0], seen[1] + 1)
+
+
+class ControllerNode(Node):
+    """The `pronav_controller` node: odometry, scan and goal in; cmd_vel and views out."""
+
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME)
+        self._specs = {spec.name: spec for spec in controller_parameter_specs()}
+        self._values = self._declare_parameters()
+        self._settings = NodeSettings.from_values(self._values)
+        self._navigator = Navigator(navigator_config(self._values))
+        logger = self.get_logger()
+        self._parameter_log = CauseLog(logger.get_child("parameters").warning)
+        self.add_pre_set_parameters_callback(self._log_refusals)
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        # rclpy fixes one severity per logger and call site: one child logger per CauseLog
+        self._rejections = CauseLog(logger.get_child("inputs").warning)
+        self._goal_log = CauseLog(logger.get_child("goals").info)
+        self._faults = CauseLog(logger.get_child("navigator").error)
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._odometry: OdometryInput | None = None
+        self._scan: ScanInput | None = None
+        self._goal: Goal | None = None
+        self._state = NavState.IDLE
+        self._reason = "no goal"
+        self._odometry_answered = True
+
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        command_type = TwistStamped if self._settings.use_stamped_cmd_vel else Twist
+        self._cmd_pub = self.create_publisher(command_type, "cmd_vel", reliable)
+        self._state_pub = self.create_publisher(String, "~/state", latched)
+        self._plan_pub = self.create_publisher(Path, "~/plan", reliable)
+        self._subgoal_pub = self.create_publisher(PoseStamped, "~/subgoal", reliable)
+        self._histogram_pub = self.create_publisher(MarkerArray, "~/histogram", reliable)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, "~/diagnostics", reliable)
+        self.create_subscription(Odometry, "odom", self._on_odometry, reliable)
+        self.create_subscription(LaserScan, "scan", self._on_scan, qos_profile_sensor_data)
+        self.create_subscription(PoseStamped, "goal_pose", self._on_goal, reliable)
+        self._control_timer: Timer | None = None
+        self._restart_control_timer()
+        self.create_timer(WATCHDOG_PERIOD, self._watchdog, clock=self._steady)
+        self._publish_state()
+        logger.info(
+            f"ready: odometry in '{self._settings.odom_frame}', "
+            f"{self._describe_control()}, mode {self._navigator.config.avoidance_mode}"
+        )
+
+    # ------------------------------------------------------------ parameters
+    def _declare_parameters(self) -> dict[str, ParameterValue]:
+        """Declare the table; an unknown, mistyped or out-of-range start-up value stops the node."""
+        unknown = sorted(name for name in self._parameter_overrides
+                         if name not in self._specs and not self.has_parameter(name))
+        if unknown:
+            raise ControllerStartupError(
+                f"unknown parameter(s) {', '.join(unknown)}; "
+                f"known: {', '.join(sorted(self._specs))}")
+        try:
+            values = declare_parameters(self, list(self._specs.values()))
+            navigator_config(values)
+        except (ValueError, ParameterException) as error:
+            raise ControllerStartupError(str(error)) from error
+        return values
+
+    def _log_refusals(self, parameters: list[Parameter]) -> list[Parameter]:
+        """Before rclpy's checks: an integer for a double parameter becomes that double
+        (`ros2 param set ... linear_speed 1`), and the reason of every refusal is logged, since
+        rclpy refuses wrong types, ranges and read-only parameters silently."""
+        updates = []
+        for parameter in parameters:
+            spec = self._specs.get(parameter.name)
+            if spec is not None and isinstance(spec.default, float) and (
+                    parameter.type_ is Parameter.Type.INTEGER):
+                parameter = Parameter(parameter.name, Parameter.Type.DOUBLE,
+                                      float(parameter.value))
+            updates.append(parameter)
+            if spec is None:
+                continue
+            reason = (f"{spec.name} is read-only (set it at start-up)" if spec.read_only
+                      else spec.check(parameter.value))
+            if reason is not None:
+                self._parameter_log.report(reason, f"parameter update refused: {reason}")
+        return updates
+
+    def _check_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        """Run-time update: each value checked against its row, then the whole config built."""
+        verdict = check_updates(self._specs, parameters)
+        if verdict.successful:
+            try:
+                navigator_config(self._updated_values(parameters))
+            except ValueError as error:
+                verdict = SetParametersResult(successful=False, reason=str(error))
+                self._parameter_log.report(str(error), f"parameter update refused: {error}")
+        return verdict
+
+    def _apply_parameters(self, parameters: list[Parameter]) -> None:
+        """Accepted update: a new NavigatorConfig; the law restarts from the current pose."""
+        changed = [p.name for p in parameters if p.name in self._specs]
+        if not changed:
+            return
+        self._values = self._updated_values(parameters)
+        control_frequency = self._settings.control_frequency
+        self._settings = NodeSettings.from_values(self._values)
+        self._navigator = Navigator(navigator_config(self._values))
+        if self._settings.control_frequency != control_frequency:
+            self._restart_control_timer()
+        self.get_logger().info(
+            "parameters set: " + ", ".join(f"{name} = {self._values[name]!r}" for name in changed))
+
+    def _updated_values(self, parameters: Sequence[Parameter]) -> dict[str, ParameterValue]:
+        values = dict(self._values)
+        for parameter in parameters:
+            spec = self._specs.get(parameter.name)
+            if spec is not None:
+                value = parameter.value
+                values[parameter.name] = float(value) if isinstance(spec.default, float) else value
+        return values
+
+    def _restart_control_timer(self) -> None:
+        if self._control_timer is not None:
+            self.destroy_timer(self._control_timer)
+            self._control_timer = None
+        if self._settings.control_frequency > 0.0:
+            self._control_timer = self.create_timer(
+                1.0 / self._settings.control_frequency, self._control_step)
+
+    def _describe_control(self) -> str:
+        if self._settings.control_frequency > 0.0:
+            return f"control at {self._settings.control_frequency:g} Hz"
+        return "control on every odometry message"
+
+    # ---------------------------------------------------------------- inputs
+    def _receipt(self) -> Receipt:
+        return Receipt(self.get_clock().now().nanoseconds * 1e-9,
+                       self._steady.now().nanoseconds * 1e-9)
+
+    def _reject(self, topic: str, error: conversions.ConversionError) -> None:
+        self._rejections.report(f"{topic} {error.cause}", f"{topic} message refused: {error}")
+
+    def _on_odometry(self, msg: Odometry) -> None:
+        try:
+            pose, velocity = conversions.odometry_to_state(msg, self._settings.odom_frame)
+        except conversions.ConversionError as error:
+            self._reject("odom", error)
+            return
+        stamp = conversions.stamp_to_seconds(msg.header.stamp)
+        previous = self._odometry
+        if previous is not None and stamp < previous.time:
+            self.get_logger().warning(
+                f"odometry time went back from {previous.time:.3f} s to {stamp:.3f} s "
+                "(simulation reset?): the navigator restarts from the current pose")
+            self._navigator.reset()
+        self._odometry = OdometryInput(stamp, pose, velocity, self._receipt())
+        self._odometry_answered = False
+        if self._settings.control_frequency == 0.0:
+            self._control_step()
+
+    def _on_scan(self, msg: LaserScan) -> None:
+        try:
+            scan = conversions.scan_to_core(msg)
+        except conversions.ConversionError as error:
+            self._reject("scan", error)
+            return
+        self._scan = ScanInput(scan, self._receipt())
+
+    def _on_goal(self, msg: PoseStamped) -> None:
+        try:
+            goal = conversions.goal_from_pose(msg, self._settings.odom_frame)
+        except conversions.ConversionError as error:
+            self._reject("goal_pose", error)
+            return
+        previous, self._goal = self._goal, goal
+        if previous is None:
+            self._goal_log.report("new", f"goal ({goal.x:.3f}, {goal.y:.3f}) accepted")
+        elif goal != previous:
+            self._goal_log.report(
+                "preempt", f"goal ({goal.x:.3f}, {goal.y:.3f}) replaces "
+                f"({previous.x:.3f}, {previous.y:.3f})")
+        if self._settings.control_frequency == 0.0 and not self._odometry_answered:
+            self._control_step()  # answer the last odometry now: a lockstep simulator waits
+
+    # --------------------------------------------------------------- control
+    def _age(self, received: Receipt) -> float:
+        """Age (s) of an input: the larger on the node and the steady clock; inf when the node
+        clock went back past it (it belongs to a timeline that was reset)."""
+        node_age = self.get_clock().now().nanoseconds * 1e-9 - received.node_time
+        if node_age < 0.0:
+            return math.inf
+        return max(node_age, self._steady.now().nanoseconds * 1e-9 - received.steady_time)
+
+    def _stale_reason(self) -> str | None:
+        settings = self._settings
+        if self._odometry is None:
+            return "no odometry received yet"
+        age = self._age(self._odometry.received)
+        if age > settings.odom_timeout:
+            return f"odometry {age:.2f} s old (odom_timeout {settings.odom_timeout:g} s)"
+        if self._scan is None:
+            return "no scan received yet"
+        age = self._age(self._scan.received)
+        if age > settings.scan_timeout:
+            return f"scan {age:.2f} s old (scan_timeout {settings.scan_timeout:g} s)"
+        return None
+
+    def _watchdog(self) -> None:
+        """Stop the robot when inputs grow stale even if no control step runs (no odometry)."""
+        if self._goal is None or self._state is NavState.STALE:
+            return
+        reason = self._stale_reason()
+        if reason is not None:
+            self._stop(NavState.STALE, reason)
+
+    def _control_step(self) -> None:
+        goal = self._goal
+        if goal is None:
+            return
+        reason = self._stale_reason()
+        if reason is not None:
+            self._stop(NavState.STALE, reason)
+            return
+        odometry, scan = self._odometry, self._scan
+        assert odometry is not None and scan is not None
+        if self._state is NavState.STALE:
+            self.get_logger().info("inputs are fresh again: resuming the goal")
+            self._navigator.reset()
+        observation = Observation(odometry.time, odometry.pose, odometry.velocity, goal,
+                                  scan.scan)
+        try:
+            result = self._navigator.step(observation)
+        except Exception as error:  # a navigator fault must stop the robot, not kill the node
+            self._navigator_fault(type(error).__name__, f"navigator step raised {error!r}\n"
+                                  + traceback.format_exc())
+            return
+        command = result.command
+        if not (math.isfinite(command.v) and math.isfinite(command.w)):
+            self._navigator_fault("non-finite command", f"navigator commanded {command}")
+            return
+        if result.state in STOPPED_STATES:
+            command = STOP
+        self._publish_command(command)
+        self._set_state(result.state, self._result_reason(result))
+        self._publish_views(observation, result)
+        if result.state in FINAL_STATES:
+            self._goal = None
+            self._navigator.reset()
+
+    def _navigator_fault(self, cause: str, message: str) -> None:
+        """The navigator failed at a step: robot stopped, state FAILED, goal dropped."""
+        self._faults.report(cause, message)
+        self._stop(NavState.FAILED, message.splitlines()[0])
+        self._goal = None
+        self._navigator.reset()
+
+    def _result_reason(self, result: StepResult) -> str:
+        goal_range = result.diagnostics.get("range")
+        if isinstance(goal_range, float) and math.isfinite(goal_range):
+            return f"{goal_range:.3f} m to the goal"
+        return result.state.value.lower()
+
+    def _stop(self, state: NavState, reason: str) -> None:
+        self._publish_command(STOP)
+        self._set_state(state, reason)
+        self._publish_diagnostics(state, reason, {})
+
+    # -------------------------------------------------------------- outputs
+    def _publish_command(self, command: Command) -> None:
+        self._odometry_answered = True
+        if self._settings.use_stamped_cmd_vel:
+            self._cmd_pub.publish(conversions.command_to_twist_stamped(
+                command, self.get_clock().now().to_msg(), self._settings.base_frame))
+        else:
+            self._cmd_pub.publish(conversions.command_to_twist(command))
+
+    def _set_state(self, state: NavState, reason: str) -> None:
+        self._reason = reason
+        if state is self._state:
+            return
+        previous, self._state = self._state, state
+        logger = self.get_logger()
+        if state is NavState.REACHED:
+            logger.info(f"REACHED: {reason}")
+        elif state in STOPPED_STATES:
+            logger.warning(f"{state.value}: {reason}; robot stopped")
+        else:
+            logger.debug(f"{previous.value} -> {state.value}: {reason}")
+        self._publish_state()
+
+    def _publish_state(self) -> None:
+        self._state_pub.publish(String(data=self._state.value))
+
+    def _publish_views(self, observation: Observation, result: StepResult) -> None:
+        """Plan, subgoal, histogram and diagnostics, each only when someone listens."""
+        stamp = self.get_clock().now().to_msg()
+        frame = self._settings.odom_frame
+        if self._plan_pub.get_subscription_count() > 0:
+            self._plan_pub.publish(conversions.plan_to_path(result.plan, stamp, frame))
+        if self._subgoal_pub.get_subscription_count() > 0 and observation.goal is not None:
+            target = result.subgoal if result.subgoal is not None else observation.goal
+            self._subgoal_pub.publish(conversions.goal_to_pose(target, stamp, frame))
+        if self._histogram_pub.get_subscription_count() > 0 and observation.scan is not None:
+            self._histogram_pub.publish(self._histogram(observation, stamp))
+        self._publish_diagnostics(result.state, self._reason, result.diagnostics)
+
+    def _histogram(self, observation: Observation, stamp: Time) -> MarkerArray:
+        """The polar histogram (51) of the scan's obstacles in the active region, as rays."""
+        assert observation.scan is not None
+        config = self._navigator.config
+        pose = observation.pose
+        obstacles = scan_obstacles(observation.scan, pose, config)
+        histogram = sector_histogram((pose.x, pose.y), Circles(obstacles.centres, obstacles.radii),
+                                     active_range=config.active_region)
+        return conversions.histogram_to_markers(histogram.centres, histogram.counts, pose,
+                                                config.active_region, stamp,
+                                                self._settings.odom_frame)
+
+    def _publish_diagnostics(self, state: NavState, reason: str,
+                             values: Mapping[str, float | str]) -> None:
+        if self._diagnostics_pub.get_subscription_count() == 0:
+            return
+        self._diagnostics_pub.publish(conversions.diagnostics_to_array(
+            f"{self.get_fully_qualified_name()}: navigation", state, f"{state.value}: {reason}",
+            values, self.get_clock().now().to_msg()))
+
+    def stop_robot(self) -> None:
+        """Publish a zero Twist and wait (bounded) until subscribers have it: the shutdown path."""
+        self._publish_command(STOP)
+        self._cmd_pub.wait_for_all_acked(Duration(seconds=SHUTDOWN_ACK_TIMEOUT))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of `controller`: spin until Ctrl-C or SIGTERM, then stop the robot and exit.
+
+    rclpy's own signal handlers would shut the context down before the zero Twist could be
+    sent, so the node installs its own and leaves the spin loop itself.
+    """
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+
+    def request_stop(signum: int, frame: FrameType | None) -> None:
+        del signum, frame
+        stop.set()
+
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    try:
+        node = ControllerNode()
+    except ControllerStartupError as error:
+        print(f"{NODE_NAME}: {error}", file=sys.stderr)
+        try_shutdown()
+        return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=WATCHDOG_PERIOD)
+    except ExternalShutdownException:
+        return 0
+    finally:
+        if ok():
+            node.stop_robot()
+        executor.shutdown()
+        node.destroy_node()
+        try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

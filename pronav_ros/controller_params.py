@@ -1,0 +1,113 @@
+"""The controller node's parameter table: every NavigatorConfig field plus the node's own.
+
+The navigator's rows come from the NavigatorConfig field metadata (description, minimum,
+maximum, choices), so the core and the node cannot disagree on a name, a default or a range.
+config/controller.yaml and the README's "Controller node" table are checked against this table.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from pronav_core.navigator import NavigatorConfig
+from pronav_ros.parameters import ParameterSpec, ParameterValue
+
+NODE_NAME = "pronav_controller"
+
+
+def navigator_parameter_specs() -> tuple[ParameterSpec, ...]:
+    """One ParameterSpec per NavigatorConfig field, in declaration order."""
+    specs = []
+    for field in dataclasses.fields(NavigatorConfig):
+        metadata = field.metadata
+        default = field.default
+        if isinstance(default, int) and not isinstance(default, bool) and field.type == "float":
+            default = float(default)
+        specs.append(ParameterSpec(
+            name=field.name,
+            default=default,  # type: ignore[arg-type]
+            description=str(metadata["description"]),
+            minimum=metadata.get("minimum"),
+            maximum=metadata.get("maximum"),
+            choices=tuple(metadata.get("choices") or ()),
+        ))
+    return tuple(specs)
+
+
+NODE_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
+    ParameterSpec(
+        "control_frequency", 20.0,
+        "Control steps per second (Hz, node clock); 0 = one step on every odometry message "
+        "(use 0 with the simulator in lockstep, real_time_factor 0)",
+        minimum=0.0, maximum=1000.0,
+    ),
+    ParameterSpec(
+        "odom_timeout", 0.5,
+        "Odometry older than this (s, on the node clock and on the steady clock) stops the "
+        "robot: state STALE until odometry returns",
+        minimum=0.01, maximum=60.0,
+    ),
+    ParameterSpec(
+        "scan_timeout", 0.5,
+        "A scan older than this (s, on the node clock and on the steady clock) stops the "
+        "robot: state STALE until scans return",
+        minimum=0.01, maximum=60.0,
+    ),
+    ParameterSpec(
+        "use_stamped_cmd_vel", False,
+        "Publish cmd_vel as geometry_msgs/TwistStamped instead of Twist (Nav2's "
+        "enable_stamped_cmd_vel)",
+        read_only=True,
+    ),
+    ParameterSpec(
+        "odom_frame", "odom",
+        "Frame of the odometry pose; odometry and goals in any other frame are refused",
+        read_only=True,
+    ),
+    ParameterSpec(
+        "base_frame", "base_link",
+        "Robot frame: frame of the stamped command; scans are taken as measured in it",
+        read_only=True,
+    ),
+)
+
+
+def controller_parameter_specs() -> tuple[ParameterSpec, ...]:
+    """The whole table of the controller node: the navigator's rows, then the node's."""
+    return navigator_parameter_specs() + NODE_PARAMETER_SPECS
+
+
+@dataclass(frozen=True)
+class NodeSettings:
+    """The node-only parameters, typed."""
+
+    control_frequency: float
+    odom_timeout: float
+    scan_timeout: float
+    use_stamped_cmd_vel: bool
+    odom_frame: str
+    base_frame: str
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, ParameterValue]) -> NodeSettings:
+        return cls(
+            control_frequency=float(values["control_frequency"]),
+            odom_timeout=float(values["odom_timeout"]),
+            scan_timeout=float(values["scan_timeout"]),
+            use_stamped_cmd_vel=bool(values["use_stamped_cmd_vel"]),
+            odom_frame=str(values["odom_frame"]),
+            base_frame=str(values["base_frame"]),
+        )
+
+
+def navigator_config(values: Mapping[str, ParameterValue]) -> NavigatorConfig:
+    """NavigatorConfig from parameter values (extra, node-only names are left out).
+
+    Raises ValueError (or the config's own error) when the values do not make a valid config.
+    """
+    names = {field.name for field in dataclasses.fields(NavigatorConfig)}
+    arguments: dict[str, Any] = {name: value for name, value in values.items() if name in names}
+    return NavigatorConfig(**arguments)

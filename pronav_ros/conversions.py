@@ -1,0 +1,276 @@
+"""Message <-> core conversions of the controller node: pure functions, no node, no state.
+
+Incoming messages become `pronav_core.types` values or raise `ConversionError`, which names the
+field, the bad value and why it is refused, so the node can log each cause once and keep running.
+Outgoing core results become messages for RViz and the robot base.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist, TwistStamped
+from nav_msgs.msg import Odometry, Path
+from numpy.typing import ArrayLike
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import ColorRGBA, Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+from pronav_core.types import Command, FloatArray, Goal, NavState, Pose2D, Scan, Velocity
+
+QUATERNION_NORM_TOLERANCE = 1e-2
+"""|q| may differ from 1 by this much (float32 rounding in drivers); more is a broken source."""
+MAX_SCAN_BEAMS = 20_000
+"""Longest scan accepted; real planar lasers have a few thousand beams."""
+MAX_COORDINATE = 1e6
+"""Largest |x| or |y| (m) accepted for a pose or a goal: beyond it float64 steps exceed 1e-10 m
+and such a value is a unit or frame error upstream, not a place to drive to."""
+
+
+class ConversionError(ValueError):
+    """A message field that cannot become a core value: the field, its value and the reason.
+
+    `cause` ("field: reason") identifies the kind of fault regardless of the value, so that the
+    node logs each cause once, not once per message.
+    """
+
+    def __init__(self, field: str, value: object, reason: str) -> None:
+        super().__init__(f"{field} = {value!r}: {reason}")
+        self.field = field
+        self.value = value
+        self.reason = reason
+
+    @property
+    def cause(self) -> str:
+        return f"{self.field}: {self.reason}"
+
+
+def stamp_to_seconds(stamp: Time) -> float:
+    """A builtin_interfaces/Time as seconds."""
+    return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
+
+
+def _finite(field: str, value: float) -> float:
+    if not math.isfinite(value):
+        raise ConversionError(field, value, "not a finite number")
+    return float(value)
+
+
+def _coordinate(field: str, value: float) -> float:
+    if abs(_finite(field, value)) > MAX_COORDINATE:
+        raise ConversionError(field, value, f"beyond {MAX_COORDINATE:g} m from the frame origin")
+    return float(value)
+
+
+def yaw_from_quaternion(q: Quaternion, field: str = "orientation") -> float:
+    """The yaw (rad, counter-clockwise about z, REP-103) of a unit quaternion.
+
+    Refuses non-finite components and a norm away from 1 by more than QUATERNION_NORM_TOLERANCE
+    (a zero quaternion is no rotation at all; a norm of 2 is a broken source, not a rotation).
+    """
+    components = (q.x, q.y, q.z, q.w)
+    if not all(math.isfinite(c) for c in components):
+        raise ConversionError(field, components, "quaternion with a non-finite component")
+    norm = math.sqrt(sum(c * c for c in components))
+    if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
+        raise ConversionError(field, components, f"quaternion norm {norm:.6g} is not 1")
+    x, y, z, w = (c / norm for c in components)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def odometry_to_pose(msg: Odometry) -> Pose2D:
+    """The planar pose (x, y, yaw) of nav_msgs/Odometry, in msg.header.frame_id."""
+    position = msg.pose.pose.position
+    return Pose2D(
+        x=_coordinate("pose.position.x", position.x),
+        y=_coordinate("pose.position.y", position.y),
+        yaw=yaw_from_quaternion(msg.pose.pose.orientation, "pose.orientation"),
+    )
+
+
+def odometry_to_velocity(msg: Odometry) -> Velocity:
+    """The body velocity (forward v, yaw rate w) of nav_msgs/Odometry (twist in child frame)."""
+    return Velocity(
+        v=_finite("twist.linear.x", msg.twist.twist.linear.x),
+        w=_finite("twist.angular.z", msg.twist.twist.angular.z),
+    )
+
+
+def odometry_to_state(msg: Odometry, odometry_frame: str) -> tuple[Pose2D, Velocity]:
+    """Pose and velocity of nav_msgs/Odometry, refused unless it is in `odometry_frame`."""
+    if msg.header.frame_id != odometry_frame:
+        raise ConversionError(
+            "header.frame_id", msg.header.frame_id,
+            f"odometry must be in odom_frame '{odometry_frame}'",
+        )
+    return odometry_to_pose(msg), odometry_to_velocity(msg)
+
+
+def scan_to_core(msg: LaserScan) -> Scan:
+    """sensor_msgs/LaserScan as a core Scan, its ranges kept as REP-117 defines them.
+
+    The geometry must be consistent: finite angles, angle_increment > 0, 0 <= range_min <
+    range_max, between 1 and MAX_SCAN_BEAMS ranges, and as many ranges as the angles span
+    (angle_max - angle_min) / angle_increment + 1, give or take one beam (drivers differ on
+    whether angle_max is included). NaN and +-inf ranges are kept: the navigator uses valid
+    beams only.
+    """
+    angle_min = _finite("angle_min", msg.angle_min)
+    angle_max = _finite("angle_max", msg.angle_max)
+    increment = _finite("angle_increment", msg.angle_increment)
+    if increment <= 0.0:
+        raise ConversionError("angle_increment", increment, "must be > 0")
+    range_min = _finite("range_min", msg.range_min)
+    range_max = _finite("range_max", msg.range_max)
+    if range_min < 0.0:
+        raise ConversionError("range_min", range_min, "must be >= 0")
+    if range_max <= range_min:
+        raise ConversionError("range_max", range_max, f"must be > range_min = {range_min}")
+    count = len(msg.ranges)
+    if count == 0:
+        raise ConversionError("ranges", "[]", "empty scan")
+    if count > MAX_SCAN_BEAMS:
+        raise ConversionError("len(ranges)", count, f"more than {MAX_SCAN_BEAMS} beams")
+    spanned = (angle_max - angle_min) / increment + 1.0
+    if abs(count - spanned) > 1.0 + 1e-6:
+        raise ConversionError(
+            "len(ranges)", count,
+            f"angles [{angle_min:.6g}, {angle_max:.6g}] by {increment:.6g} "
+            f"span {spanned:.1f} beams",
+        )
+    ranges = np.array(msg.ranges, dtype=np.float64)
+    ranges.setflags(write=False)
+    return Scan(angle_min, increment, range_min, range_max, ranges)
+
+
+def goal_from_pose(msg: PoseStamped, odometry_frame: str) -> Goal:
+    """geometry_msgs/PoseStamped (RViz's "2D Goal Pose") as a Goal in the odometry frame.
+
+    There is no transform here: a goal in any frame other than `odometry_frame` is refused. The
+    orientation is ignored (the law steers to a position, not a final heading).
+    """
+    if msg.header.frame_id != odometry_frame:
+        raise ConversionError(
+            "header.frame_id", msg.header.frame_id,
+            f"goals must be in the odometry frame '{odometry_frame}' (no transforms here)",
+        )
+    return Goal(
+        x=_coordinate("pose.position.x", msg.pose.position.x),
+        y=_coordinate("pose.position.y", msg.pose.position.y),
+    )
+
+
+def command_to_twist(command: Command) -> Twist:
+    """The unicycle command (1) as geometry_msgs/Twist: linear.x = v, angular.z = w."""
+    twist = Twist()
+    twist.linear.x = float(command.v)
+    twist.angular.z = float(command.w)
+    return twist
+
+
+def command_to_twist_stamped(command: Command, stamp: Time, frame: str) -> TwistStamped:
+    """The unicycle command (1) as geometry_msgs/TwistStamped in the robot frame."""
+    return TwistStamped(header=Header(stamp=stamp, frame_id=frame), twist=command_to_twist(command))
+
+
+def _yaw_quaternion(yaw: float) -> Quaternion:
+    return Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * yaw), w=math.cos(0.5 * yaw))
+
+
+def plan_to_path(plan: FloatArray, stamp: Time, frame: str) -> Path:
+    """A predicted path (k, 2) in the odometry frame as nav_msgs/Path, each pose facing along it."""
+    header = Header(stamp=stamp, frame_id=frame)
+    points = np.asarray(plan, dtype=np.float64).reshape(-1, 2)
+    if points.shape[0] == 0:
+        return Path(header=header)
+    steps = np.diff(points, axis=0)
+    yaws = np.arctan2(steps[:, 1], steps[:, 0])
+    yaws = np.append(yaws, yaws[-1]) if yaws.size else np.zeros(1)
+    poses = []
+    for (x, y), yaw in zip(points.tolist(), yaws.tolist(), strict=True):
+        pose = PoseStamped(header=header)
+        pose.pose.position.x = x
+        pose.pose.position.y = y
+        pose.pose.orientation = _yaw_quaternion(yaw)
+        poses.append(pose)
+    return Path(header=header, poses=poses)
+
+
+def goal_to_pose(goal: Goal, stamp: Time, frame: str) -> PoseStamped:
+    """A goal (the navigator's intermediary goal) as geometry_msgs/PoseStamped."""
+    pose = PoseStamped(header=Header(stamp=stamp, frame_id=frame))
+    pose.pose.position.x = float(goal.x)
+    pose.pose.position.y = float(goal.y)
+    pose.pose.orientation.w = 1.0
+    return pose
+
+
+FREE_COLOUR = ColorRGBA(r=0.1, g=0.8, b=0.2, a=0.6)
+BLOCKED_COLOUR = ColorRGBA(r=0.9, g=0.1, b=0.1, a=0.8)
+HISTOGRAM_NAMESPACE = "pronav_histogram"
+
+
+def histogram_to_markers(
+    directions: ArrayLike, blocked: ArrayLike, pose: Pose2D, length: float, stamp: Time,
+    frame: str,
+) -> MarkerArray:
+    """The polar histogram (51) as rays from the robot: red where blocked, green where free.
+
+    directions: sector directions (rad) in the odometry frame; blocked: the histogram value of
+    each sector (> 0: some obstacle cone covers it). One LINE_LIST marker, so RViz replaces it
+    at every step; an empty histogram deletes it.
+    """
+    marker = Marker(header=Header(stamp=stamp, frame_id=frame), ns=HISTOGRAM_NAMESPACE, id=0)
+    marker.pose.orientation.w = 1.0
+    angles = np.asarray(directions, dtype=np.float64).ravel()
+    if angles.size == 0:
+        marker.action = Marker.DELETE
+        return MarkerArray(markers=[marker])
+    marker.type = Marker.LINE_LIST
+    marker.action = Marker.ADD
+    marker.scale.x = 0.02
+    ends = np.column_stack(
+        (pose.x + length * np.cos(angles), pose.y + length * np.sin(angles))
+    ).tolist()
+    origin = Point(x=float(pose.x), y=float(pose.y), z=0.0)
+    is_blocked = (np.asarray(blocked, dtype=np.float64).ravel() > 0.0).tolist()
+    for (x, y), sector_blocked in zip(ends, is_blocked, strict=True):
+        colour = BLOCKED_COLOUR if sector_blocked else FREE_COLOUR
+        marker.points.extend((origin, Point(x=x, y=y, z=0.0)))
+        marker.colors.extend((colour, colour))
+    return MarkerArray(markers=[marker])
+
+
+DIAGNOSTIC_LEVELS: Mapping[NavState, bytes] = {
+    NavState.IDLE: DiagnosticStatus.OK,
+    NavState.ALIGNING: DiagnosticStatus.OK,
+    NavState.TRACKING: DiagnosticStatus.OK,
+    NavState.AVOIDING: DiagnosticStatus.OK,
+    NavState.REACHED: DiagnosticStatus.OK,
+    NavState.STALE: DiagnosticStatus.WARN,
+    NavState.FAILED: DiagnosticStatus.ERROR,
+}
+
+
+def diagnostics_to_array(
+    name: str, state: NavState, message: str, values: Mapping[str, float | str], stamp: Time,
+) -> DiagnosticArray:
+    """The navigator's diagnostics (N, a, range, LOS angle, mode, ...) as one DiagnosticStatus.
+
+    Level: OK while navigating or done, WARN when STALE, ERROR when FAILED; floats are written
+    with repr precision so a recorded run can be read back exactly.
+    """
+    key_values = [KeyValue(key="state", value=state.value)]
+    key_values.extend(
+        KeyValue(key=key, value=repr(value) if isinstance(value, float) else str(value))
+        for key, value in values.items()
+    )
+    status = DiagnosticStatus(
+        level=DIAGNOSTIC_LEVELS[state], name=name, message=message, hardware_id=name,
+        values=key_values,
+    )
+    return DiagnosticArray(header=Header(stamp=stamp), status=[status])

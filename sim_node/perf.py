@@ -1,0 +1,163 @@
+"""Performance figures of the engine, called by `pronav bench --perf` (a benchmark, not a test).
+
+measure_engine_step: wall time of one engine step plus one laser scan (what the simulator node
+does per laser period) in a seeded clutter of circles; measure_paper_realtime_factor: sim time
+over wall time of ROS-free closed-loop runs of the paper's Section 7 worlds, for the simulator
+alone and with the controller in the loop.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pronav_core.types import (
+    Command,
+    Controller,
+    FloatArray,
+    NavState,
+    Observation,
+    Pose2D,
+    StepResult,
+)
+from sim_node.engine import Engine
+from sim_node.episode import run_episode
+from sim_node.world import LaserSpec, RobotSpec, World, load_world
+
+WORLDS_DIR = Path(__file__).resolve().parent.parent / "worlds"
+PAPER_WORLDS = ("fig07_goals", "fig08_left", "fig09_right", "fig11_rectangle",
+                "fig14_multi_obstacle")
+PERF_PATH_RADIUS = 3.0  # the robot drives a circle of this radius about the origin
+PERF_SPEED = 1.0
+PERF_DT = 0.05
+
+
+def clutter_world(
+    beams: int = 1081, circles: int = 300, range_max: float = 10.0, seed: int = 0,
+    side: float = 40.0,
+) -> World:
+    """`circles` seeded random circles (radius 0.1-0.5 m) in a square of `side` metres about the
+    origin, leaving free the ring the robot drives; a 270 deg laser of `beams` beams."""
+    rng = np.random.default_rng(seed)
+    accepted: list[FloatArray] = []
+    while sum(len(a) for a in accepted) < circles:
+        centres = rng.uniform(-side / 2.0, side / 2.0, size=(circles, 2))
+        radii = rng.uniform(0.1, 0.5, size=circles)
+        ring_gap = np.abs(np.hypot(centres[:, 0], centres[:, 1]) - PERF_PATH_RADIUS)
+        keep = ring_gap > radii + 0.25 + 0.3
+        accepted.append(np.column_stack((centres, radii))[keep])
+    obstacles = np.concatenate(accepted)[:circles]
+    robot = RobotSpec(pose=Pose2D(PERF_PATH_RADIUS, 0.0, math.pi / 2.0))
+    laser = LaserSpec(beams=beams, fov=math.radians(270.0), range_max=range_max, rate=20.0)
+    return World(robots=(robot,), laser=laser, circles=obstacles, source="<perf clutter>")
+
+
+def measure_engine_step(
+    beams: int = 1081, circles: int = 300, repeats: int = 2000, range_max: float = 10.0,
+) -> FloatArray:
+    """Seconds per engine step (dt 0.05 s) plus scan, `repeats` samples after a warm-up.
+
+    The robot drives a circle (v 1 m/s) through the clutter, so the scan changes every step.
+    """
+    world = clutter_world(beams=beams, circles=circles, range_max=range_max)
+    engine = Engine(world)
+    command = {"robot": Command(PERF_SPEED, PERF_SPEED / PERF_PATH_RADIUS)}
+    for _ in range(50):
+        engine.step(command, PERF_DT)
+        engine.scan()
+    samples = np.empty(repeats)
+    for index in range(repeats):
+        start = time.perf_counter()
+        engine.step(command, PERF_DT)
+        engine.scan()
+        samples[index] = time.perf_counter() - start
+    if engine.collision_count():
+        raise RuntimeError("the perf robot collided: the clutter world is wrong")
+    return samples
+
+
+def default_controller(world: World) -> Controller:
+    """The product: the registry's default navigator, built for the world's robot and limits."""
+    from pronav_core.baselines import RobotLimits
+    from pronav_core.controllers import DEFAULT_CONTROLLER, make_controller
+
+    limits = world.limits
+    return make_controller(DEFAULT_CONTROLLER, RobotLimits(
+        v_max=limits.v_max, w_max=limits.w_max, a_max=limits.a_max, alpha_max=limits.alpha_max,
+        radius=world.robot().radius, goal_tolerance=world.goal_tolerance,
+    ))
+
+
+@dataclass(frozen=True)
+class RealtimeFactors:
+    """Sim time over wall time of the paper runs: of the simulator alone (the engine and the
+    episode loop replaying the controller's recorded commands) and of the closed loop."""
+
+    simulator: float
+    closed_loop: float
+    sim_time: float
+    runs: int
+
+
+class _Recorder:
+    """An on_step hook keeping the commands of a run."""
+
+    def __init__(self) -> None:
+        self.commands: list[Command] = []
+
+    def on_step(self, observation: Observation, result: StepResult) -> None:
+        del observation
+        self.commands.append(result.command)
+
+
+class _Replay:
+    """A controller that answers with recorded commands: leaves only the simulator's cost."""
+
+    def __init__(self, commands: list[Command]) -> None:
+        self.commands = commands
+        self.index = 0
+
+    def reset(self) -> None:
+        self.index = 0
+
+    def step(self, observation: Observation) -> StepResult:
+        command = self.commands[min(self.index, len(self.commands) - 1)]
+        self.index += 1
+        return StepResult(command, NavState.TRACKING)
+
+
+def measure_paper_realtime_factor(
+    controller_factory: Callable[[World], Controller] = default_controller,
+    worlds: Sequence[str | Path] | None = None,
+    control_rate: float = 20.0,
+) -> RealtimeFactors:
+    """Real-time factors of closed-loop runs of the paper worlds (every robot of each world).
+
+    Each run is made twice: with the controller (closed_loop), then replaying its commands
+    (simulator: ray casting, collision sweeps, clearance and the episode loop, no controller).
+    """
+    paths = [WORLDS_DIR / f"{name}.yaml" for name in PAPER_WORLDS] if worlds is None else worlds
+    sim_time = closed_wall = replay_wall = 0.0
+    runs = 0
+    for path in paths:
+        world = load_world(path)
+        for spec in world.robots:
+            recorder = _Recorder()
+            start = time.perf_counter()
+            result = run_episode(world, controller_factory(world), control_rate=control_rate,
+                                 robot=spec.name, on_step=recorder.on_step)
+            closed_wall += time.perf_counter() - start
+            start = time.perf_counter()
+            replayed = run_episode(world, _Replay(recorder.commands), control_rate=control_rate,
+                                   robot=spec.name)
+            replay_wall += time.perf_counter() - start
+            if replayed.time != result.time:
+                raise RuntimeError(f"{path}: the replay diverged from the closed-loop run")
+            sim_time += result.time
+            runs += 1
+    return RealtimeFactors(sim_time / replay_wall, sim_time / closed_wall, sim_time, runs)

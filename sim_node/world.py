@@ -1,0 +1,389 @@
+"""World files of the simulator: robots, goals, laser, limits and obstacles, validated.
+
+One YAML schema serves the node and the command line (every key optional, defaults below)::
+
+    robot: {name: robot, x: 0.0, y: 0.0, yaw: 0.0, radius: 0.25}  # or robots: [{name: r1, ...}]
+    goal: {x: 10.0, y: 0.0}          # optional; with robots:, each robot has its own goal: key
+    laser: {beams: 360, fov: 6.283185307179586, range_min: 0.05, range_max: 10.0, rate: 20.0,
+            noise_std: 0.0}
+    limits: {v_max: 1.0, w_max: 2.0, a_max: 2.0, alpha_max: 4.0}
+    timeout: 100.0                   # seconds of sim time for a run
+    goal_tolerance: 0.25             # metres: success radius of a run
+    obstacles:                       # default: none
+      - {type: circle, x: 5.0, y: 0.0, radius: 1.0}
+      - {type: polygon, points: [[4, -2], [7, -2], [7, 2], [4, 2]]}
+
+Obstacle keys have no defaults. A world without `robot` and `robots` has one robot named
+"robot" at the origin. An unknown key, a wrong type, a value out of range or a robot whose disc
+overlaps an obstacle or another robot raises WorldFileError naming the file, the key and the value.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from pronav_core.types import FloatArray, Goal, Pose2D
+from sim_node.geometry import PolygonSet, distance_to_circles
+
+DEFAULT_ROBOT_NAME = "robot"
+FULL_CIRCLE = 2.0 * math.pi
+FULL_CIRCLE_TOLERANCE = 1e-3  # rad: a fov this close to 2 pi (as 6.2832 is) is a full circle
+ROBOT_NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+
+
+class WorldFileError(ValueError):
+    """A world file (or dictionary) that cannot be read or is invalid; the message says where."""
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """A disc robot: its name (also its ROS namespace), start pose, radius (m) and optional goal."""
+
+    name: str = DEFAULT_ROBOT_NAME
+    pose: Pose2D = field(default_factory=lambda: Pose2D(0.0, 0.0, 0.0))
+    radius: float = 0.25
+    goal: Goal | None = None
+
+
+@dataclass(frozen=True)
+class LaserSpec:
+    """A planar laser at the robot centre, beams spread symmetrically about the heading.
+
+    A full circle (fov = 2 pi) has beams spaced 2 pi / beams from -pi (no duplicate beam);
+    a smaller field of view has beams spaced fov / (beams - 1), both edges included.
+    Ranges outside [range_min, range_max] are reported as REP-117 says (-inf, +inf).
+    """
+
+    beams: int = 360
+    fov: float = FULL_CIRCLE
+    range_min: float = 0.05
+    range_max: float = 10.0
+    rate: float = 20.0
+    noise_std: float = 0.0
+
+    @property
+    def angle_min(self) -> float:
+        """Angle of the first beam in the robot frame (rad)."""
+        return -math.pi if self.full_circle else -0.5 * self.fov
+
+    @property
+    def angle_increment(self) -> float:
+        """Angle between neighbouring beams (rad)."""
+        if self.full_circle:
+            return FULL_CIRCLE / self.beams
+        return self.fov / max(self.beams - 1, 1)
+
+    @property
+    def full_circle(self) -> bool:
+        """Whether the fan covers the whole circle (fov within FULL_CIRCLE_TOLERANCE of 2 pi)."""
+        return self.fov >= FULL_CIRCLE - FULL_CIRCLE_TOLERANCE
+
+    @property
+    def angles(self) -> FloatArray:
+        """Beam angles in the robot frame (rad), shape (beams,)."""
+        return self.angle_min + self.angle_increment * np.arange(self.beams, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Unicycle limits: |v| <= v_max, |w| <= w_max, |dv/dt| <= a_max, |dw/dt| <= alpha_max."""
+
+    v_max: float = 1.0
+    w_max: float = 2.0
+    a_max: float = 2.0
+    alpha_max: float = 4.0
+
+
+@dataclass(frozen=True, eq=False)
+class World:
+    """A simulated world: robots, laser, limits, run settings and static obstacles.
+
+    circles: (n, 3) array of x, y, radius; polygons: sequence of (k, 2) vertex arrays (k >= 3,
+    any orientation, simple polygons). source names where the world came from, for messages.
+    """
+
+    robots: tuple[RobotSpec, ...] = (RobotSpec(),)
+    laser: LaserSpec = LaserSpec()
+    limits: Limits = Limits()
+    timeout: float = 100.0
+    goal_tolerance: float = 0.25
+    circles: FloatArray = field(default_factory=lambda: np.empty((0, 3)))
+    polygons: Sequence[FloatArray] = ()
+    source: str = "<world>"
+
+    def robot(self, name: str | None = None) -> RobotSpec:
+        """The robot called `name`; the first robot when name is None."""
+        if name is None:
+            return self.robots[0]
+        for spec in self.robots:
+            if spec.name == name:
+                return spec
+        raise KeyError(f"{self.source}: no robot named {name!r}")
+
+
+def load_world(path: str | Path) -> World:
+    """Read and validate the world file at `path`."""
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as error:
+        raise WorldFileError(f"{source}: cannot read the world file: {error.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise WorldFileError(f"{source}: not valid YAML: {error}") from None
+    if data is None:
+        data = {}
+    return world_from_dict(data, source)
+
+
+def world_from_dict(data: object, source: str = "<world>") -> World:
+    """Validate a world given as the mapping a YAML file holds; `source` names it in errors."""
+    reader = _Reader(source)
+    top = reader.mapping(data, "")
+    reader.no_unknown_keys(
+        top, "", {"robot", "robots", "goal", "laser", "limits", "timeout", "goal_tolerance",
+                  "obstacles"}
+    )
+    laser = _laser(reader, top.get("laser", {}))
+    limits = _limits(reader, top.get("limits", {}))
+    timeout = reader.number(top, "", "timeout", 100.0, positive=True)
+    goal_tolerance = reader.number(top, "", "goal_tolerance", 0.25, positive=True)
+    robots = _robots(reader, top)
+    circles, polygons = _obstacles(reader, top.get("obstacles", []))
+    world = World(
+        robots=robots, laser=laser, limits=limits, timeout=timeout,
+        goal_tolerance=goal_tolerance, circles=circles, polygons=tuple(polygons), source=source,
+    )
+    _check_start_poses(reader, world, "robots" if "robots" in top else "robot")
+    return world
+
+
+class _Reader:
+    """Typed access to nested YAML values, every error naming the file and the key path."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, key: str, message: str) -> WorldFileError:
+        where = f"{self.source}: {key}" if key else f"{self.source}:"
+        return WorldFileError(f"{where} {message}")
+
+    def mapping(self, value: object, key: str) -> Mapping[str, Any]:
+        if not isinstance(value, Mapping):
+            raise self.fail(key, f"= {value!r} must be a mapping")
+        return value
+
+    def no_unknown_keys(self, data: Mapping[str, Any], key: str, allowed: set[str]) -> None:
+        for name in data:
+            if name not in allowed:
+                raise self.fail(
+                    _join(key, str(name)),
+                    f"is not a known key (known: {', '.join(sorted(allowed))})",
+                )
+
+    def number(
+        self, data: Mapping[str, Any], key: str, name: str, default: float | None, *,
+        positive: bool = False, non_negative: bool = False,
+    ) -> float:
+        path = _join(key, name)
+        if name not in data:
+            if default is None:
+                raise self.fail(key or name, f"misses the key {name!r}")
+            return default
+        value = data[name]
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.fail(path, f"= {value!r} must be a number")
+        number = float(value)
+        if not math.isfinite(number):
+            raise self.fail(path, f"= {number} must be finite")
+        if positive and number <= 0.0:
+            raise self.fail(path, f"= {number} must be > 0")
+        if non_negative and number < 0.0:
+            raise self.fail(path, f"= {number} must be >= 0")
+        return number
+
+    def integer(self, data: Mapping[str, Any], key: str, name: str, default: int) -> int:
+        value = data.get(name, default)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.fail(_join(key, name), f"= {value!r} must be an integer")
+        if value < 1:
+            raise self.fail(_join(key, name), f"= {value} must be >= 1")
+        return value
+
+    def sequence(self, value: object, key: str) -> Sequence[Any]:
+        if isinstance(value, str | bytes) or not isinstance(value, Sequence):
+            raise self.fail(key, f"= {value!r} must be a list")
+        return value
+
+
+def _join(key: str, name: str) -> str:
+    return f"{key}.{name}" if key else name
+
+
+def _laser(reader: _Reader, value: object) -> LaserSpec:
+    data = reader.mapping(value, "laser")
+    defaults = LaserSpec()
+    reader.no_unknown_keys(
+        data, "laser", {"beams", "fov", "range_min", "range_max", "rate", "noise_std"}
+    )
+    laser = LaserSpec(
+        beams=reader.integer(data, "laser", "beams", defaults.beams),
+        fov=reader.number(data, "laser", "fov", defaults.fov, positive=True),
+        range_min=reader.number(data, "laser", "range_min", defaults.range_min, non_negative=True),
+        range_max=reader.number(data, "laser", "range_max", defaults.range_max, positive=True),
+        rate=reader.number(data, "laser", "rate", defaults.rate, positive=True),
+        noise_std=reader.number(data, "laser", "noise_std", defaults.noise_std, non_negative=True),
+    )
+    if laser.fov > FULL_CIRCLE + FULL_CIRCLE_TOLERANCE:
+        raise reader.fail("laser.fov", f"= {laser.fov} must be <= 2 pi")
+    if laser.range_max <= laser.range_min:
+        raise reader.fail(
+            "laser.range_max", f"= {laser.range_max} must be > range_min = {laser.range_min}"
+        )
+    return laser
+
+
+def _limits(reader: _Reader, value: object) -> Limits:
+    data = reader.mapping(value, "limits")
+    defaults = Limits()
+    reader.no_unknown_keys(data, "limits", {"v_max", "w_max", "a_max", "alpha_max"})
+    return Limits(
+        v_max=reader.number(data, "limits", "v_max", defaults.v_max, positive=True),
+        w_max=reader.number(data, "limits", "w_max", defaults.w_max, positive=True),
+        a_max=reader.number(data, "limits", "a_max", defaults.a_max, positive=True),
+        alpha_max=reader.number(data, "limits", "alpha_max", defaults.alpha_max, positive=True),
+    )
+
+
+def _goal(reader: _Reader, value: object, key: str) -> Goal:
+    data = reader.mapping(value, key)
+    reader.no_unknown_keys(data, key, {"x", "y"})
+    return Goal(reader.number(data, key, "x", None), reader.number(data, key, "y", None))
+
+
+def _robot(
+    reader: _Reader, value: object, key: str, default_name: str, goal_allowed: bool
+) -> RobotSpec:
+    data = reader.mapping(value, key)
+    allowed = {"name", "x", "y", "yaw", "radius"} | ({"goal"} if goal_allowed else set())
+    reader.no_unknown_keys(data, key, allowed)
+    name = data.get("name", default_name)
+    if not isinstance(name, str) or not ROBOT_NAME_PATTERN.fullmatch(name):
+        raise reader.fail(
+            _join(key, "name"), f"= {name!r} must be a name of letters, digits and _ "
+            "starting with a letter (it becomes a ROS namespace)",
+        )
+    pose = Pose2D(
+        reader.number(data, key, "x", 0.0),
+        reader.number(data, key, "y", 0.0),
+        reader.number(data, key, "yaw", 0.0),
+    )
+    radius = reader.number(data, key, "radius", RobotSpec().radius, positive=True)
+    goal = _goal(reader, data["goal"], _join(key, "goal")) if "goal" in data else None
+    return RobotSpec(name=name, pose=pose, radius=radius, goal=goal)
+
+
+def _robots(reader: _Reader, top: Mapping[str, Any]) -> tuple[RobotSpec, ...]:
+    if "robot" in top and "robots" in top:
+        raise reader.fail("robots", "cannot be given together with robot")
+    if "robots" in top:
+        if "goal" in top:
+            raise reader.fail("goal", "cannot be given with robots: give each robot a goal key")
+        entries = reader.sequence(top["robots"], "robots")
+        if not entries:
+            raise reader.fail("robots", "= [] must list at least one robot")
+        robots = tuple(
+            _robot(reader, entry, f"robots[{index}]", f"r{index + 1}", goal_allowed=True)
+            for index, entry in enumerate(entries)
+        )
+        names = [robot.name for robot in robots]
+        for index, name in enumerate(names):
+            if name in names[:index]:
+                raise reader.fail(f"robots[{index}].name", f"= {name!r} is used twice")
+        return robots
+    robot = _robot(reader, top.get("robot", {}), "robot", DEFAULT_ROBOT_NAME, goal_allowed=False)
+    if "goal" in top:
+        robot = RobotSpec(robot.name, robot.pose, robot.radius, _goal(reader, top["goal"], "goal"))
+    return (robot,)
+
+
+def _obstacles(reader: _Reader, value: object) -> tuple[FloatArray, list[FloatArray]]:
+    circles: list[tuple[float, float, float]] = []
+    polygons: list[FloatArray] = []
+    for index, entry in enumerate(reader.sequence(value, "obstacles")):
+        key = f"obstacles[{index}]"
+        data = reader.mapping(entry, key)
+        kind = data.get("type")
+        if kind == "circle":
+            reader.no_unknown_keys(data, key, {"type", "x", "y", "radius"})
+            circles.append((
+                reader.number(data, key, "x", None),
+                reader.number(data, key, "y", None),
+                reader.number(data, key, "radius", None, positive=True),
+            ))
+        elif kind == "polygon":
+            reader.no_unknown_keys(data, key, {"type", "points"})
+            polygons.append(_polygon(reader, data, key))
+        else:
+            raise reader.fail(_join(key, "type"), f"= {kind!r} must be 'circle' or 'polygon'")
+    circle_array = np.array(circles, dtype=np.float64).reshape(-1, 3)
+    return circle_array, polygons
+
+
+def _polygon(reader: _Reader, data: Mapping[str, Any], key: str) -> FloatArray:
+    if "points" not in data:
+        raise reader.fail(key, "misses the key 'points'")
+    points_key = _join(key, "points")
+    points = reader.sequence(data["points"], points_key)
+    vertices: list[tuple[float, float]] = []
+    for index, point in enumerate(points):
+        point_key = f"{points_key}[{index}]"
+        pair = reader.sequence(point, point_key)
+        if len(pair) != 2:
+            raise reader.fail(point_key, f"= {point!r} must be a pair [x, y]")
+        coordinates = {"x": pair[0], "y": pair[1]}
+        vertices.append((
+            reader.number(coordinates, point_key, "x", None),
+            reader.number(coordinates, point_key, "y", None),
+        ))
+    if len(vertices) < 3:
+        raise reader.fail(points_key, f"= {points!r} must have at least 3 points")
+    array = np.array(vertices, dtype=np.float64)
+    x, y = array[:, 0], array[:, 1]
+    area = 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    if abs(area) < 1e-12:
+        raise reader.fail(points_key, f"= {points!r} encloses no area")
+    return array
+
+
+def _check_start_poses(reader: _Reader, world: World, key: str) -> None:
+    """Refuse a robot whose disc overlaps an obstacle or another robot at the start."""
+    polygon_set = PolygonSet(world.polygons)
+    for index, robot in enumerate(world.robots):
+        robot_key = f"robots[{index}]" if key == "robots" else "robot"
+        centre = np.array([robot.pose.x, robot.pose.y])
+        where = f"= ({robot.pose.x}, {robot.pose.y}) radius {robot.radius}"
+        if world.circles.size:
+            gaps = distance_to_circles(centre, world.circles) - robot.radius
+            hit = int(np.argmin(gaps))
+            if gaps[hit] < 0.0:
+                cx, cy, cr = world.circles[hit]
+                raise reader.fail(
+                    robot_key, f"{where} overlaps obstacle circle at ({cx}, {cy}) radius {cr}"
+                )
+        if polygon_set.edge_count and polygon_set.signed_distance(centre) < robot.radius:
+            points = world.polygons[polygon_set.nearest_polygon(centre)].tolist()
+            raise reader.fail(robot_key, f"{where} overlaps obstacle polygon {points}")
+        for other in world.robots[:index]:
+            gap = math.hypot(robot.pose.x - other.pose.x, robot.pose.y - other.pose.y)
+            if gap < robot.radius + other.radius:
+                raise reader.fail(robot_key, f"{where} overlaps robot {other.name!r}")

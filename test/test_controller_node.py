@@ -1,0 +1,233 @@
+"""The `controller` node in its own process over real DDS; the test process plays the robot.
+
+The probe publishes odometry and scans of a robot standing still (so the node's inputs are
+under the test's control), sends goals, records cmd_vel and ~/state, and sets parameters.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pytest
+import yaml
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Odometry
+from rclpy.qos import qos_profile_sensor_data
+from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import String
+
+from pronav_ros.controller_params import NODE_NAME, controller_parameter_specs
+from pronav_ros.parameters import ParameterSpec
+
+pytestmark = pytest.mark.dds
+STATE_TOPIC = f"/{NODE_NAME}/state"
+WAIT = 20.0  # seconds: bound on every wait, never asserted on
+
+
+@pytest.fixture
+def probe(dds_domain: int, monkeypatch: pytest.MonkeyPatch) -> Iterator[Probe]:
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    probe = Probe(dds_domain)
+    yield probe
+    probe.close()
+
+
+@pytest.fixture
+def start_controller(
+    dds_env: dict[str, str], tmp_path: Path
+) -> Iterator[Callable[..., NodeProcess]]:
+    started: list[NodeProcess] = []
+
+    def start(**parameters: object) -> NodeProcess:
+        values: dict[str, object] = {"control_frequency": 0.0}
+        values.update(parameters)
+        node = NodeProcess("controller", [executable("controller"), *ros_arguments(values)],
+                           dds_env, tmp_path / f"controller{len(started)}.log")
+        started.append(node)
+        return node
+
+    yield start
+    for node in started:
+        node.stop()
+
+
+class StandingRobot:
+    """Odometry (at a fixed pose) and an empty 360-beam scan at 50 Hz from the probe."""
+
+    def __init__(self, probe: Probe, x: float = 0.0, y: float = 0.0) -> None:
+        self.probe = probe
+        self.odom_pub = probe.publisher(Odometry, "odom")
+        self.scan_pub = probe.publisher(LaserScan, "scan", qos_profile_sensor_data)
+        self.goal_pub = probe.publisher(PoseStamped, "goal_pose")
+        self.odometry = Odometry()
+        self.odometry.header.frame_id = "odom"
+        self.odometry.child_frame_id = "base_link"
+        self.odometry.pose.pose.position.x = x
+        self.odometry.pose.pose.position.y = y
+        self.odometry.pose.pose.orientation.w = 1.0
+        self.scan = LaserScan(angle_min=-math.pi, angle_max=math.pi - math.pi / 180,
+                              angle_increment=math.pi / 180, range_min=0.05, range_max=10.0,
+                              ranges=[math.inf] * 360)
+        self.scan.header.frame_id = "base_link"
+        self.sending_odometry = True
+        self.sending_scans = True
+        probe.node.create_timer(0.02, self._publish)
+        assert probe.wait_for_subscribers([self.odom_pub, self.scan_pub, self.goal_pub])
+
+    def _publish(self) -> None:
+        stamp = self.probe.node.get_clock().now().to_msg()
+        if self.sending_odometry:
+            self.odometry.header.stamp = stamp
+            self.odom_pub.publish(self.odometry)
+        if self.sending_scans:
+            self.scan.header.stamp = stamp
+            self.scan_pub.publish(self.scan)
+
+    def send_goal(self, x: float, y: float, frame: str = "odom") -> None:
+        goal = PoseStamped()
+        goal.header.frame_id = frame
+        goal.header.stamp = self.probe.node.get_clock().now().to_msg()
+        goal.pose.position.x = x
+        goal.pose.position.y = y
+        goal.pose.orientation.w = 1.0
+        self.goal_pub.publish(goal)
+
+
+def is_zero(twist: Twist) -> bool:
+    return (twist.linear.x, twist.linear.y, twist.linear.z,
+            twist.angular.x, twist.angular.y, twist.angular.z) == (0.0,) * 6
+
+
+def last_state(states: list[String]) -> str | None:
+    return states[-1].data if states else None
+
+
+def wait_for_log(probe: Probe, node: NodeProcess, text: str) -> bool:
+    return probe.spin_until(lambda: text in node.log(), WAIT)
+
+
+def test_stale_odometry_stops_the_robot_and_the_goal_resumes_when_it_returns(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    commands = probe.record(Twist, "cmd_vel")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = start_controller(odom_timeout=0.3, scan_timeout=0.3)
+    robot = StandingRobot(probe)
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: bool(commands) and commands[-1].linear.x > 0.0
+                            and last_state(states) == "TRACKING", WAIT)
+
+    robot.sending_odometry = False
+    assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
+    assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
+    assert "STALE: odometry" in controller.log()
+
+    robot.sending_odometry = True
+    assert probe.spin_until(
+        lambda: last_state(states) == "TRACKING" and commands[-1].linear.x > 0.0, WAIT)
+
+    robot.sending_scans = False
+    assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
+    assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
+    assert "STALE: scan" in controller.log()
+    assert controller.running()
+
+
+def test_goal_in_another_frame_is_refused_once_with_the_reason(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    commands = probe.record(Twist, "cmd_vel")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = start_controller()
+    robot = StandingRobot(probe)
+    for _ in range(20):
+        robot.send_goal(5.0, 0.0, frame="map")
+    refusal = ("[pronav_controller.inputs]: goal_pose message refused: header.frame_id = "
+               "'map': goals must be in the odometry frame 'odom'")
+    assert wait_for_log(probe, controller, refusal)
+    probe.spin_for(0.3)
+    assert commands == []
+    assert last_state(states) == "IDLE"
+    assert controller.log().count("goal_pose message refused") == 1
+
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: last_state(states) == "TRACKING", WAIT)
+    assert controller.running()
+
+
+def refused_values(spec: ParameterSpec) -> list[object]:
+    """A value of the wrong type and every out-of-range or unknown value for `spec`."""
+    default = spec.default
+    values: list[object] = ["text" if not isinstance(default, str) else 1.5]
+    if isinstance(default, int) and not isinstance(default, bool):
+        values.append(1.5)
+    if spec.minimum is not None:
+        values.append(type(default)(spec.minimum - 1))
+    if spec.maximum is not None:
+        values.append(type(default)(spec.maximum + 1))
+    if spec.choices:
+        values.append("not-a-choice")
+    if spec.read_only:
+        values.append(default)
+    return values
+
+
+def test_every_parameter_refuses_wrong_types_and_out_of_range_values_at_run_time(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    controller = start_controller()
+    specs = controller_parameter_specs()
+    attempts = [(spec.name, value) for spec in specs for value in refused_values(spec)]
+    results = probe.set_parameters(NODE_NAME, attempts)
+    assert len(results) == len(attempts)
+    log = controller.log()
+    for (name, value), result in zip(attempts, results, strict=True):
+        assert not result.successful, f"{name} = {value!r} was accepted"
+        assert result.reason
+        assert f"parameter update refused: {name} " in log
+    names = [spec.name for spec in specs]
+    started_with = {spec.name: spec.default for spec in specs} | {"control_frequency": 0.0}
+    assert probe.get_parameters(NODE_NAME, names) == [started_with[name] for name in names]
+
+    accepted = probe.set_parameters(NODE_NAME, {"navigation_constant": 2.0, "linear_speed": 1})
+    assert [result.successful for result in accepted] == [True, True]
+    assert probe.get_parameters(NODE_NAME, ["navigation_constant", "linear_speed"]) == [2.0, 1.0]
+    assert "parameters set: navigation_constant = 2.0" in controller.log()
+    assert controller.running()
+
+
+def test_sigterm_sends_a_zero_twist_and_exits_cleanly(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    commands = probe.record(Twist, "cmd_vel")
+    controller = start_controller()
+    robot = StandingRobot(probe)
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: bool(commands) and commands[-1].linear.x > 0.0, WAIT)
+    robot.sending_odometry = False  # no more control steps: the last command is the shutdown's
+    probe.spin_for(0.1)
+    driving = len(commands)
+    assert controller.stop(signal.SIGTERM) == 0
+    assert probe.spin_until(lambda: len(commands) > driving, WAIT)
+    assert is_zero(commands[-1])
+
+
+@pytest.mark.parametrize(("parameters", "message"), [
+    ({"navigation_constant": 0.5}, "navigation_constant"),
+    ({"navigaton_constant": 3.0}, "unknown parameter(s) navigaton_constant"),
+    ({"avoidance_mode": "sideways"}, "avoidance_mode = 'sideways' must be one of family, paper"),
+])
+def test_bad_parameter_file_stops_the_node_with_the_reason(
+    dds_env: dict[str, str], tmp_path: Path, parameters: dict[str, object], message: str
+) -> None:
+    params_file = tmp_path / "bad.yaml"
+    params_file.write_text(yaml.safe_dump({NODE_NAME: {"ros__parameters": parameters}}))
+    node = NodeProcess("controller", [executable("controller"), "--ros-args", "--params-file",
+                                      str(params_file)], dds_env, tmp_path / "bad.log")
+    node.process.wait(WAIT)
+    assert node.stop() == 2
+    assert message in node.log()
