@@ -38,5 +38,17 @@ bags: venv
 	done
 	du -sh bags/reference
 
+# docs/benchmarks.md and its plots (docs/bench/): the paper, random and BARN suites with every
+# controller, then the performance figures; about half an hour on 2 cores.
+BENCH_DIR := docs/bench
+bench: venv
+	mkdir -p $(BENCH_DIR)
+	for suite in paper random barn; do \
+		$(BIN)/pronav bench --suite $$suite --json $(BENCH_DIR)/$$suite.json \
+			--out $(BENCH_DIR) || exit 1; \
+	done
+	$(BIN)/pronav bench --perf --json $(BENCH_DIR)/perf.json
+	$(BIN)/python -m pronav_ros.bench.docs $(BENCH_DIR) docs/benchmarks.md
+
 clean:
 	rm -rf $(VENV) build install log .mypy_cache .ruff_cache .pytest_cache

@@ -16,6 +16,7 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/worlds", glob("worlds/*.yaml")),
+        (f"share/{PACKAGE}/worlds/barn", glob("worlds/barn/*")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -29,10 +29,10 @@ import numpy as np
 
 from pronav_core.angles import wrap_to_pi
 from pronav_core.guidance import LawParameters, candidate_paths, wrap
+from pronav_core.navigation_function import CostToGo, cost_to_go
 from pronav_core.scan_processing import ScanObstacles
 from pronav_core.switching import continuity_deviation
 from pronav_core.types import FloatArray, Goal, Pose2D, Velocity
-
 
 # The family mode rejects a path whose disc comes closer than this (m) to a scanned obstacle;
 # the safety margin is a cost, not a wall, so that narrow passages stay passable.
@@ -173,6 +173,20 @@ def free_profiles(directions: FloatArray, centres: FloatArray, radii: FloatArray
         entry = np.where(ahead & (depth2 > 0.0), along - np.sqrt(np.abs(depth2)), limit)
         profiles.append(np.clip(entry.min(axis=1), 0.0, limit))
     return tuple(profiles)
+
+
+def surface_clearance(points: FloatArray, centres: FloatArray,
+                      raw_radii: FloatArray) -> FloatArray:
+    """Distance (m) from each point (n, k, 2) to the nearest enclosing circle's edge.
+
+    inf without circles; NaN points give NaN.
+    """
+    if centres.shape[0] == 0:
+        return np.full(points.shape[:2], np.inf)
+    dx = points[..., 0, None] - centres[:, 0]
+    dy = points[..., 1, None] - centres[:, 1]
+    clearance: FloatArray = (np.sqrt(dx * dx + dy * dy) - raw_radii).min(axis=-1)
+    return clearance
 
 
 def path_clearance(paths: FloatArray, centres: FloatArray, radii: FloatArray) -> FloatArray:
@@ -316,6 +330,10 @@ class FamilyAvoidance:
     SWITCH_COST = 0.6  # m of cost for changing target
     REALIGN_COST = 0.3  # m of cost for stopping to turn
     SPEED_HORIZON = 1.5  # s of path over which the clearance sets the speed
+    NF_CELL = 0.25  # m, cell of the navigation function's grid
+    NF_HALF_WIDTH = 4.0  # m, the grid spans the robot +- this
+    NF_INFLATION = 0.8  # x robot_radius: blocked cells around returns (optimistic, see module)
+    NF_PERIOD = 0.25  # s between refreshes of the navigation function
 
     def __init__(self, config: AvoidanceSettings) -> None:
         self.config = config
@@ -324,7 +342,9 @@ class FamilyAvoidance:
         self.reset()
 
     def reset(self) -> None:
-        self._choice: tuple[Goal, float, float] | None = None  # last target (odom), N, penalty
+        self._choice: tuple[Goal, float] | None = None  # the last target (odom) and its N
+        self._ctg: CostToGo | None = None
+        self._ctg_time = -math.inf
         self._turning = False  # turning in place toward the chosen target
         self.last_family: CandidateFamily | None = None
 
@@ -349,42 +369,42 @@ class FamilyAvoidance:
 
         horizon = min(config.active_region, obstacles.range_max)
         directions = self._directions_for(obstacles.fov)
-        step = float(directions[1] - directions[0])
         local, radii = obstacles.local_centres, obstacles.radii
-        # hard: the disc touches (safety_margin left out); margin: the inflated circles of 6.1;
-        # soft: comfortable clearance beyond them
-        hard, margin, soft = free_profiles(
-            directions, local, radii, (CONTACT_MARGIN - config.safety_margin, 0.0,
-                                       self.CLEARANCE_PREFERENCE), obstacles.range_max)
-        goal_local = np.array(to_local(goal.x, goal.y))
+        near = np.hypot(local[:, 0], local[:, 1]) - radii < horizon + self.CLEARANCE_PREFERENCE
+        near_centres, near_raw = local[near], obstacles.raw_radii[near]
+        # free length of each ray before the inflated circles (6.1): where subgoals can lie
+        (margin,) = free_profiles(directions, local[near], radii[near], (0.0,), horizon)
+        ctg = self._cost_to_go(context, obstacles)
 
-        # targets: the goal, the best free-ray end per sector, the previous target
+        def to_odom(points: FloatArray) -> FloatArray:
+            odom = np.empty_like(points)
+            odom[..., 0] = pose.x + cos_yaw * points[..., 0] - sin_yaw * points[..., 1]
+            odom[..., 1] = pose.y + sin_yaw * points[..., 0] + cos_yaw * points[..., 1]
+            return odom
+
+        # targets: the goal, the navigation function's way, the previous target and, per
+        # sector, the end of the free ray with the least cost-to-go
         reach = np.minimum(margin - self.TARGET_BACKOFF, horizon)
         ends = reach[:, None] * np.stack((np.cos(directions), np.sin(directions)), axis=-1)
-        # a ray cut short ends in front of an obstacle: what lies beyond is probably blocked too
-        shortfall = np.maximum(min(horizon, math.hypot(*goal_local)) - reach, 0.0)
-        estimate = reach + np.hypot(ends[:, 0] - goal_local[0], ends[:, 1] - goal_local[1]) + (
-            shortfall)
+        estimate = reach + ctg.at(to_odom(ends))
         per = len(self.N_VALUES) + 1
-        sectors = max(config.family_candidates // per - 2, 1)
+        sectors = max(config.family_candidates // per - 3, 1)
         sector = np.arange(directions.size) * sectors // directions.size
         estimate = np.where(reach >= self.MIN_SUBGOAL_RANGE, estimate, np.inf)
         order = np.lexsort((estimate, sector))
         firsts = order[np.unique(sector[order], return_index=True)[1]]
         firsts = firsts[np.isfinite(estimate[firsts])]
-        rows = [goal_local[None, :], ends[firsts]]
-        target_shortfall = [np.zeros(1), shortfall[firsts]]
-        previous_index = 0
+        way = np.array(to_local(*ctg.descend((pose.x, pose.y), horizon)))
+        rows = [np.array(to_local(goal.x, goal.y))[None, :], way[None, :], ends[firsts]]
+        previous_index = -1
         if self._choice is not None and self._choice[0] != goal:
             previous = np.array(to_local(self._choice[0].x, self._choice[0].y))
             if math.hypot(*previous) > self.MIN_SUBGOAL_RANGE:
                 rows.append(previous[None, :])
-                target_shortfall.append(np.array([self._choice[2]]))
-                previous_index = 1 + firsts.size
-            else:
-                previous_index = -1
+                previous_index = 2 + firsts.size
+        elif self._choice is not None:
+            previous_index = 0
         targets = np.concatenate(rows)
-        penalty = np.concatenate(target_shortfall)
         n_targets = targets.shape[0]
         target_range = np.hypot(targets[:, 0], targets[:, 1])
         target_sigma = np.arctan2(targets[:, 1], targets[:, 0])
@@ -403,22 +423,19 @@ class FamilyAvoidance:
                          continuity_deviation(1.0, heading, 0.0, N_grid, sigma_c))
         points = candidate_paths(target_range[index], sigma_c, N_grid, a_all, horizon,
                                  config.path_samples) + targets[index][:, None, :]
-        rho = np.hypot(points[..., 0], points[..., 1])
-        slot = (np.arctan2(points[..., 1], points[..., 0]) - directions[0]) / step
-        seen = (slot >= 0.0) & (slot <= directions.size - 1)
-        low = np.clip(np.nan_to_num(slot).astype(np.intp), 0, directions.size - 2)
-        near_start = rho < 0.05
-        free = near_start | (seen & (rho < np.minimum(hard[low], hard[low + 1])))
-        inflated = near_start | (seen & (rho < np.minimum(margin[low], margin[low + 1])))
-        comfortable = near_start | (seen & (rho < np.minimum(soft[low], soft[low + 1])))
-        feasible = free.all(axis=1)
-
-        steps = np.hypot(*np.diff(np.nan_to_num(points), axis=1).transpose(2, 0, 1))
-        tails = np.nan_to_num(points[:, -1])
-        detour = blocked_detour(tails, goal_local, local, radii)
+        # clearance (m) of the disc centre from the obstacle surfaces at every path point
+        surface = surface_clearance(points, near_centres, near_raw)
+        contact = config.robot_radius + CONTACT_MARGIN
+        start = surface_clearance(np.zeros((1, 1, 2)), near_centres, near_raw)[0, 0]
+        # a point only blocks when the disc touches there and is deeper than it is now
+        blocked = (surface < contact) & (surface < start - 1e-3)
+        feasible = ~blocked.any(axis=1) & np.isfinite(points[:, :, 0]).all(axis=1)
+        inflated = surface >= config.robot_radius + config.safety_margin
+        comfortable = surface >= (config.robot_radius + config.safety_margin
+                                  + self.CLEARANCE_PREFERENCE)
+        steps = np.hypot(*np.diff(points, axis=1).transpose(2, 0, 1))
         turn = np.abs(wrap_to_pi(sigma_c - heading))
-        cost = (steps.sum(axis=1) + np.hypot(tails[:, 0] - goal_local[0],
-                                             tails[:, 1] - goal_local[1]) + detour + penalty[index]
+        cost = (steps.sum(axis=1) + ctg.at(to_odom(points[:, -1]))
                 + self.MARGIN_WEIGHT * (1.0 - inflated.mean(axis=1))
                 + self.SOFT_WEIGHT * (1.0 - comfortable.mean(axis=1)))
         cost += np.where(realign, self.REALIGN_COST + turn / config.max_angular_speed
@@ -433,7 +450,7 @@ class FamilyAvoidance:
         diagnostics: dict[str, float | str] = {"candidates": float(cost.size),
                                                "feasible": float(feasible.sum())}
         if not feasible[best]:
-            return self._turn_to_free(context, hard, directions, diagnostics)
+            return self._turn_to_free(context, margin, directions, diagnostics)
         chosen = int(index[best])
         if chosen == 0:
             target = goal
@@ -441,7 +458,7 @@ class FamilyAvoidance:
             tx, ty = targets[chosen]
             target = Goal(pose.x + cos_yaw * tx - sin_yaw * ty, pose.y + sin_yaw * tx + cos_yaw * ty)
         N = float(N_grid[best])
-        self._choice = (target, N, float(penalty[chosen]))
+        self._choice = (target, N)
         self._turning = bool(realign[best]) and turn[best] > 0.5 * config.heading_tolerance
         if realign[best]:
             sigma = law.sigma + wrap(float(target_sigma[chosen]) + pose.yaw - law.sigma)
@@ -455,8 +472,9 @@ class FamilyAvoidance:
             new_law = law
         else:
             new_law = law.switched(target, N, pose.x, pose.y)
-        ahead = points[best][rho[best] <= max(self.SPEED_HORIZON * config.linear_speed, 0.5)]
-        clearance = float(path_clearance(ahead[None], local, radii)[0])
+        ahead = np.hypot(points[best, :, 0], points[best, :, 1]) <= max(
+            self.SPEED_HORIZON * config.linear_speed, 0.5)
+        clearance = float(surface[best][ahead].min()) - config.robot_radius - config.safety_margin
         diagnostics["clearance"] = clearance
         diagnostics["cost"] = float(cost[best])
         speed = float(np.clip(0.5 + (clearance + config.safety_margin)
@@ -464,6 +482,25 @@ class FamilyAvoidance:
                               0.5, 1.0))
         return Guidance(new_law, avoiding=chosen != 0, speed_factor=speed,
                         realign=bool(realign[best]), diagnostics=diagnostics)
+
+    def _cost_to_go(self, context: AvoidanceContext, obstacles: ScanObstacles) -> CostToGo:
+        """The navigation function, refreshed every NF_PERIOD or when the goal or robot moved."""
+        pose, goal = context.pose, context.goal
+        ctg = self._ctg
+        if (ctg is None or context.time - self._ctg_time >= self.NF_PERIOD
+                or context.time < self._ctg_time
+                or math.hypot(goal.x - ctg.goal[0], goal.y - ctg.goal[1]) > self.NF_CELL
+                or abs(pose.x - ctg.origin[0] - self.NF_HALF_WIDTH) > self.NF_HALF_WIDTH / 2
+                or abs(pose.y - ctg.origin[1] - self.NF_HALF_WIDTH) > self.NF_HALF_WIDTH / 2):
+            cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
+            points = obstacles.points
+            odom = np.stack((pose.x + cos_yaw * points[:, 0] - sin_yaw * points[:, 1],
+                             pose.y + sin_yaw * points[:, 0] + cos_yaw * points[:, 1]), axis=-1)
+            ctg = cost_to_go(odom, (pose.x, pose.y), (goal.x, goal.y), cell=self.NF_CELL,
+                             half_width=self.NF_HALF_WIDTH,
+                             inflation=self.NF_INFLATION * self.config.robot_radius)
+            self._ctg, self._ctg_time = ctg, context.time
+        return ctg
 
     def _directions_for(self, fov: tuple[float, float]) -> FloatArray:
         if fov != self._fov:
@@ -480,7 +517,7 @@ class FamilyAvoidance:
         N = self.config.navigation_constant
         sigma = context.law.sigma + wrap(heading - context.law.sigma)
         law = LawParameters(N=N, a=-(N - 1.0) * sigma, target=target, sigma=sigma)
-        self._choice = (target, N, 0.0)
+        self._choice = (target, N)
         self._turning = True
         return Guidance(law, avoiding=True, speed_factor=0.5, realign=True,
                         diagnostics={**diagnostics, "event": "no free path"})

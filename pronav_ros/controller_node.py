@@ -82,6 +82,11 @@ from pronav_ros.parameters import ParameterValue, check_updates, declare_paramet
 
 REJECTION_LOG_PERIOD = 10.0
 """Seconds between two log lines about the same cause of rejected input."""
+DIAGNOSTICS_PERIOD = 1.0
+"""Seconds (steady clock) between two diagnostics messages while no goal is active (with a
+goal, every control step publishes them)."""
+GOAL_LOG_PERIOD = 1.0
+"""Seconds between two log lines about goals of the same kind (new, moving, preempting)."""
 WATCHDOG_PERIOD = 0.05
 """Seconds (steady clock) between two checks of the inputs' age."""
 SHUTDOWN_ACK_TIMEOUT = 0.5
@@ -131,7 +136,7 @@ class CauseLog:
             self._log(message)
             self._seen[cause] = (now, 0)
         elif now - seen[0] >= self._period:
-            self._log(f"{message} (and {seen[1]} more times since)")
+            self._log(f"{message} (and {seen[1]} more times since)" if seen[1] else message)
             self._seen[cause] = (now, 0)
         else:
             self._seen[cause] = (seen[0], seen[1] + 1)
@@ -154,7 +159,7 @@ class ControllerNode(Node):
 
         # rclpy fixes one severity per logger and call site: one child logger per CauseLog
         self._rejections = CauseLog(logger.get_child("inputs").warning)
-        self._goal_log = CauseLog(logger.get_child("goals").info)
+        self._goal_log = CauseLog(logger.get_child("goals").info, GOAL_LOG_PERIOD)
         self._faults = CauseLog(logger.get_child("navigator").error)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._odometry: OdometryInput | None = None
@@ -163,6 +168,7 @@ class ControllerNode(Node):
         self._state = NavState.IDLE
         self._reason = "no goal"
         self._odometry_answered = True
+        self._diagnostics_time = -math.inf
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -312,7 +318,13 @@ class ControllerNode(Node):
         previous, self._goal = self._goal, goal
         if previous is None:
             self._goal_log.report("new", f"goal ({goal.x:.3f}, {goal.y:.3f}) accepted")
-        elif goal != previous:
+        elif goal == previous:
+            pass
+        elif math.hypot(goal.x - previous.x, goal.y - previous.y) <= (
+                self._navigator.config.goal_jump_distance):
+            self._goal_log.report("moving", f"goal moves to ({goal.x:.3f}, {goal.y:.3f}): "
+                                  "intercepting it")
+        else:
             self._goal_log.report(
                 "preempt", f"goal ({goal.x:.3f}, {goal.y:.3f}) replaces "
                 f"({previous.x:.3f}, {previous.y:.3f})")
@@ -343,8 +355,14 @@ class ControllerNode(Node):
         return None
 
     def _watchdog(self) -> None:
-        """Stop the robot when inputs grow stale even if no control step runs (no odometry)."""
-        if self._goal is None or self._state is NavState.STALE:
+        """Stop the robot when inputs grow stale even if no control step runs (no odometry);
+        without a goal, publish the diagnostics (input ages) every DIAGNOSTICS_PERIOD."""
+        if self._goal is None:
+            now = self._steady.now().nanoseconds * 1e-9
+            if now - self._diagnostics_time >= DIAGNOSTICS_PERIOD:
+                self._publish_diagnostics(self._state, self._reason, {})
+            return
+        if self._state is NavState.STALE:
             return
         reason = self._stale_reason()
         if reason is not None:
@@ -455,11 +473,16 @@ class ControllerNode(Node):
 
     def _publish_diagnostics(self, state: NavState, reason: str,
                              values: Mapping[str, float | str]) -> None:
+        """The navigator's values and the age (s) of the last odometry and scan (inf: none)."""
+        self._diagnostics_time = self._steady.now().nanoseconds * 1e-9
         if self._diagnostics_pub.get_subscription_count() == 0:
             return
+        ages = {"odometry_age": math.inf if self._odometry is None else (
+                    self._age(self._odometry.received)),
+                "scan_age": math.inf if self._scan is None else self._age(self._scan.received)}
         self._diagnostics_pub.publish(conversions.diagnostics_to_array(
             f"{self.get_fully_qualified_name()}: navigation", state, f"{state.value}: {reason}",
-            values, self.get_clock().now().to_msg()))
+            {**values, **ages}, self.get_clock().now().to_msg()))
 
     def stop_robot(self) -> None:
         """Publish a zero Twist and wait (bounded) until subscribers have it: the shutdown path."""

@@ -76,8 +76,11 @@ def yaw_from_quaternion(q: Quaternion, field: str = "orientation") -> float:
     if not all(math.isfinite(c) for c in components):
         raise ConversionError(field, components, "quaternion with a non-finite component")
     norm = math.sqrt(sum(c * c for c in components))
+    if norm <= QUATERNION_NORM_TOLERANCE:
+        raise ConversionError(field, components, "quaternion of zero length")
     if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
-        raise ConversionError(field, components, f"quaternion norm {norm:.6g} is not 1")
+        # no norm in the reason: a drifting norm is one cause, logged once, not once a message
+        raise ConversionError(field, components, "quaternion of non-unit length")
     x, y, z, w = (c / norm for c in components)
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
@@ -117,7 +120,8 @@ def scan_to_core(msg: LaserScan) -> Scan:
     range_max, between 1 and MAX_SCAN_BEAMS ranges, and as many ranges as the angles span
     (angle_max - angle_min) / angle_increment + 1, give or take one beam (drivers differ on
     whether angle_max is included). NaN and +-inf ranges are kept: the navigator uses valid
-    beams only.
+    beams only. A scan without a single usable beam (every range NaN or a finite value outside
+    [range_min, range_max]) says nothing about the surroundings and is refused.
     """
     angle_min = _finite("angle_min", msg.angle_min)
     angle_max = _finite("angle_max", msg.angle_max)
@@ -143,6 +147,11 @@ def scan_to_core(msg: LaserScan) -> Scan:
             f"span {spanned:.1f} beams",
         )
     ranges = np.array(msg.ranges, dtype=np.float64)
+    with np.errstate(invalid="ignore"):
+        usable = np.isinf(ranges) | ((ranges >= range_min) & (ranges <= range_max))
+    if not usable.any():
+        raise ConversionError("ranges", f"{count} beams", "no usable beam: every range is NaN "
+                              "or outside [range_min, range_max]")
     ranges.setflags(write=False)
     return Scan(angle_min, increment, range_min, range_max, ranges)
 
@@ -182,22 +191,30 @@ def _yaw_quaternion(yaw: float) -> Quaternion:
 
 
 def plan_to_path(plan: FloatArray, stamp: Time, frame: str) -> Path:
-    """A predicted path (k, 2) in the odometry frame as nav_msgs/Path, each pose facing along it."""
+    """A predicted path (k, 2) in the odometry frame as nav_msgs/Path, each pose facing along it.
+
+    Fields are assigned in place (message constructors cost more than the path's geometry)."""
     header = Header(stamp=stamp, frame_id=frame)
+    path = Path()
+    path.header = header
     points = np.asarray(plan, dtype=np.float64).reshape(-1, 2)
     if points.shape[0] == 0:
-        return Path(header=header)
+        return path
     steps = np.diff(points, axis=0)
-    yaws = np.arctan2(steps[:, 1], steps[:, 0])
-    yaws = np.append(yaws, yaws[-1]) if yaws.size else np.zeros(1)
+    yaws = np.arctan2(steps[:, 1], steps[:, 0]) if steps.size else np.zeros(1)
+    yaws = np.append(yaws, yaws[-1]) if steps.size else yaws
     poses = []
-    for (x, y), yaw in zip(points.tolist(), yaws.tolist(), strict=True):
-        pose = PoseStamped(header=header)
+    for (x, y), z, w in zip(points.tolist(), np.sin(0.5 * yaws).tolist(),
+                            np.cos(0.5 * yaws).tolist(), strict=True):
+        pose = PoseStamped()
+        pose.header = header
         pose.pose.position.x = x
         pose.pose.position.y = y
-        pose.pose.orientation = _yaw_quaternion(yaw)
+        pose.pose.orientation.z = z
+        pose.pose.orientation.w = w
         poses.append(pose)
-    return Path(header=header, poses=poses)
+    path.poses = poses
+    return path
 
 
 def goal_to_pose(goal: Goal, stamp: Time, frame: str) -> PoseStamped:
@@ -274,3 +291,18 @@ def diagnostics_to_array(
         values=key_values,
     )
     return DiagnosticArray(header=Header(stamp=stamp), status=[status])
+
+
+def diagnostics_values(array: DiagnosticArray) -> dict[str, str]:
+    """The key/value pairs of the first status of a DiagnosticArray (empty when none)."""
+    if not array.status:
+        return {}
+    return {pair.key: pair.value for pair in array.status[0].values}
+
+
+def inputs_fresh(values: Mapping[str, str], limit: float) -> bool:
+    """True when diagnostics from the controller show odometry and a scan younger than limit."""
+    try:
+        return float(values["odometry_age"]) < limit and float(values["scan_age"]) < limit
+    except (KeyError, ValueError):
+        return False

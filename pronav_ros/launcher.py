@@ -79,10 +79,12 @@ def find_executable(name: str) -> str | None:
     return shutil.which(name, path=search)
 
 
-def ros_arguments(parameters: Mapping[str, ParameterValue],
-                  params_file: Path | None = None) -> list[str]:
-    """`--ros-args [--params-file FILE] -p name:=value ...` for a node's command line."""
+def ros_arguments(parameters: Mapping[str, ParameterValue], params_file: Path | None = None,
+                  namespace: str = "") -> list[str]:
+    """`--ros-args [-r __ns:=NS] [--params-file FILE] -p name:=value ...` for a node."""
     arguments = ["--ros-args"]
+    if namespace:
+        arguments += ["-r", f"__ns:={namespace}"]
     if params_file is not None:
         arguments += ["--params-file", str(params_file)]
     for name, value in parameters.items():
@@ -91,11 +93,11 @@ def ros_arguments(parameters: Mapping[str, ParameterValue],
     return arguments
 
 
-def write_parameters_file(path: Path, node_name: str,
-                          values: Mapping[str, ParameterValue]) -> Path:
-    """A `--params-file` YAML: {node_name: {ros__parameters: values}}."""
-    path.write_text(yaml.safe_dump({node_name: {"ros__parameters": dict(values)}},
-                                   sort_keys=False))
+def write_parameters_file(path: Path, node_name: str, values: Mapping[str, ParameterValue],
+                          namespace: str = "") -> Path:
+    """A `--params-file` YAML: {[namespace/]node_name: {ros__parameters: values}}."""
+    key = f"{namespace.rstrip('/')}/{node_name}" if namespace else node_name
+    path.write_text(yaml.safe_dump({key: {"ros__parameters": dict(values)}}, sort_keys=False))
     return path
 
 
@@ -155,13 +157,16 @@ class NodeProcess:
 
 
 def start_node(executable: str, parameters: Mapping[str, ParameterValue], env: Mapping[str, str],
-               log_dir: Path, params_file: Path | None = None) -> NodeProcess:
+               log_dir: Path, params_file: Path | None = None,
+               namespace: str = "") -> NodeProcess:
     """Start the package's `executable` with parameters; LauncherError if it is not installed."""
     path = find_executable(executable)
     if path is None:
         raise LauncherError(f"executable {executable!r} is not installed (run `make venv`)")
-    return NodeProcess(executable, [path, *ros_arguments(parameters, params_file)], env,
-                       log_dir / f"{executable}.log")
+    log_name = f"{namespace.strip('/').replace('/', '_')}_{executable}" if namespace else (
+        executable)
+    return NodeProcess(executable, [path, *ros_arguments(parameters, params_file, namespace)],
+                       env, log_dir / f"{log_name}.log")
 
 
 __all__ = ["CONTROLLER_NODE", "LauncherError", "NodeProcess", "controller_parameters_for",

@@ -65,21 +65,22 @@ class _RobotState:
 @dataclass(frozen=True)
 class _Surroundings:
     """Obstacles around one robot: circles (the world's, then the other robots' discs) and
-    distances from the robot centre to each circle's boundary and to each polygon edge."""
+    distances from the robot centre to each circle's boundary and to each polygon edge;
+    nearest is the smallest of them (inf if there is nothing)."""
 
     circles: FloatArray
     other_robots: list[str]
     circle_distances: FloatArray
     edge_distances: FloatArray
+    nearest: float = field(init=False)
 
-    def nearest_gap(self) -> float:
-        """Distance from the centre to the nearest boundary, inf if there is none."""
+    def __post_init__(self) -> None:
         nearest = math.inf
         if self.circle_distances.size:
             nearest = float(self.circle_distances.min())
         if self.edge_distances.size:
             nearest = min(nearest, float(self.edge_distances.min()))
-        return nearest
+        object.__setattr__(self, "nearest", nearest)
 
 
 def _wrap(angle: float) -> float:
@@ -96,6 +97,8 @@ class Engine:
     def __init__(self, world: World, seed: int = 0) -> None:
         self.world = world
         self._polygons = PolygonSet(world.polygons)
+        self._angle_min = world.laser.angle_min
+        self._angle_increment = world.laser.angle_increment
         self._seed = seed
         self.reset()
 
@@ -149,7 +152,7 @@ class Engine:
         state = self._state(name)
         centre = np.array([pose.x, pose.y])
         around = self._surroundings_at(name, centre)
-        nearest = min(around.nearest_gap(), math.inf if not self._polygons.edge_count else
+        nearest = min(around.nearest, math.inf if not self._polygons.edge_count else
                       self._polygons.signed_distance(centre))
         if nearest < state.spec.radius:
             raise ValueError(f"pose ({pose.x}, {pose.y}) puts robot {name!r} of radius "
@@ -246,7 +249,7 @@ class Engine:
             return math.inf, None, touched
         around = self._surroundings(name)
         reach_limit = abs(motion.v) * motion.duration + CONTACT_TOLERANCE
-        if around.nearest_gap() - motion.radius > reach_limit:
+        if around.nearest - motion.radius > reach_limit:
             return math.inf, None, touched  # nothing within reach of this step
         centre = np.array([motion.x, motion.y])
         heading = np.array([math.cos(motion.yaw), math.sin(motion.yaw)]) * motion.v
@@ -308,19 +311,19 @@ class Engine:
         state = self._state(name)
         laser = self.world.laser
         origin = np.array([state.x, state.y])
-        angle_min = state.yaw + laser.angle_min
-        circles = self._surroundings(name).circles
-        ranges = np.minimum(
-            cast_circles(origin, angle_min, laser.angle_increment, laser.beams, circles,
-                         laser.range_max),
-            cast_segments(origin, angle_min, laser.angle_increment, laser.beams,
-                          self._polygons.starts, self._polygons.ends, laser.range_max),
-        )
+        angle_min = state.yaw + self._angle_min
+        around = self._surroundings(name)
+        ranges = cast_circles(origin, angle_min, self._angle_increment, laser.beams,
+                              around.circles, laser.range_max, around.circle_distances)
+        if self._polygons.edge_count:
+            ranges = np.minimum(ranges, cast_segments(
+                origin, angle_min, self._angle_increment, laser.beams, self._polygons.starts,
+                self._polygons.ends, laser.range_max, around.edge_distances))
         if laser.noise_std > 0.0:
             ranges = ranges + self._rng.normal(0.0, laser.noise_std, ranges.size)
-        ranges[ranges > laser.range_max] = np.inf
+            ranges[ranges > laser.range_max] = np.inf  # without noise the cast has done this
         ranges[ranges < laser.range_min] = -np.inf
-        return Scan(laser.angle_min, laser.angle_increment, laser.range_min, laser.range_max,
+        return Scan(self._angle_min, self._angle_increment, laser.range_min, laser.range_max,
                     ranges)
 
     def clearance(self, name: str = DEFAULT_ROBOT_NAME) -> float:
@@ -328,4 +331,4 @@ class Engine:
 
         The engine never lets a disc into an obstacle, so the nearest boundary gives it.
         """
-        return self._surroundings(name).nearest_gap() - self._state(name).spec.radius
+        return self._surroundings(name).nearest - self._state(name).spec.radius

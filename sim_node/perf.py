@@ -161,3 +161,24 @@ def measure_paper_realtime_factor(
             sim_time += result.time
             runs += 1
     return RealtimeFactors(sim_time / replay_wall, sim_time / closed_wall, sim_time, runs)
+
+
+def main() -> int:
+    """`python -m sim_node.perf`: print the simulator's figures."""
+    import platform
+
+    print(f"machine: {platform.machine()}, {platform.processor() or 'cpu ?'}, "
+          f"python {platform.python_version()}, numpy {np.__version__}")
+    for range_max in (10.0, 30.0):
+        samples = measure_engine_step(range_max=range_max) * 1e3
+        print(f"engine step + 1081-beam scan, 300 circles, range_max {range_max:g} m: median "
+              f"{np.median(samples):.3f} ms, p99 {np.percentile(samples, 99):.3f} ms")
+    factors = measure_paper_realtime_factor()
+    print(f"paper worlds ({factors.runs} runs, {factors.sim_time:.1f} s sim): simulator alone "
+          f"{factors.simulator:.0f}x real time, closed loop with the navigator "
+          f"{factors.closed_loop:.0f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from pronav_core.types import FloatArray
+from sim_node.geometry import distance_to_segments
 
 TWO_PI = 2.0 * math.pi
 DENSE_PAIRS = 4096  # fewer (beam, circle) pairs than this are all intersected, without culling
@@ -30,42 +31,42 @@ def beam_directions(angle_increment: float, beams: int) -> tuple[FloatArray, Flo
     return cos_beam, sin_beam
 
 
-def _to_fan_frame(vectors: FloatArray, angle_min: float) -> FloatArray:
-    """World vectors (n, 2) in the frame whose x axis is the first beam (rotated by angle_min)."""
+def _to_fan_frame(x: FloatArray, y: FloatArray, angle_min: float) -> tuple[FloatArray, FloatArray]:
+    """World vector components in the frame whose x axis is the first beam (at angle_min)."""
     cos_min, sin_min = math.cos(angle_min), math.sin(angle_min)
-    result: FloatArray = np.column_stack((
-        cos_min * vectors[:, 0] + sin_min * vectors[:, 1],
-        -sin_min * vectors[:, 0] + cos_min * vectors[:, 1],
-    ))
-    return result
+    return cos_min * x + sin_min * y, cos_min * y - sin_min * x
 
 
 def cast_circles(
     origin: FloatArray, angle_min: float, angle_increment: float, beams: int,
-    circles: FloatArray, max_range: float,
+    circles: FloatArray, max_range: float, gaps: FloatArray | None = None,
 ) -> FloatArray:
     """Range along each beam to the nearest of the circles (n, 3: x, y, r); +inf if none.
 
-    A beam that starts inside a circle returns 0.
+    gaps, if given, are the distances from the origin to each circle's boundary (as
+    geometry.distance_to_circles gives them), saving their computation. A beam that starts
+    inside a circle returns 0.
     """
     ranges = np.full(beams, np.inf)
     if circles.shape[0] == 0:
         return ranges
-    offsets = circles[:, :2] - origin
-    distances = np.hypot(offsets[:, 0], offsets[:, 1])
-    near = distances - circles[:, 2] <= max_range
-    if not near.any():
+    if gaps is None:
+        gaps = np.hypot(circles[:, 0] - origin[0], circles[:, 1] - origin[1]) - circles[:, 2]
+    near = np.flatnonzero(gaps <= max_range)
+    if near.size == 0:
         return ranges
-    offsets = _to_fan_frame(offsets[near], angle_min)
-    distances, radii = distances[near], circles[near, 2]
+    radii = circles[near, 2]
+    distances = gaps[near] + radii
+    offset_x, offset_y = _to_fan_frame(circles[near, 0] - origin[0], circles[near, 1] - origin[1],
+                                       angle_min)
     count = radii.size
     cos_beam, sin_beam = beam_directions(angle_increment, beams)
     if beams * count <= DENSE_PAIRS:
-        along = np.outer(cos_beam, offsets[:, 0]) + np.outer(sin_beam, offsets[:, 1])
+        along = np.outer(cos_beam, offset_x) + np.outer(sin_beam, offset_y)
         return _nearest_circle_hits(along, distances * distances - radii * radii, max_range)
     inside = distances <= radii
     half_width = np.arcsin(np.minimum(radii / np.maximum(distances, 1e-300), 1.0))
-    bearing = np.mod(np.arctan2(offsets[:, 1], offsets[:, 0]), TWO_PI)
+    bearing = np.mod(np.arctan2(offset_y, offset_x), TWO_PI)
     # cone [bearing - h, bearing + h] and its copies 2 pi either side; one beam of margin
     shifts = np.array([0.0, -TWO_PI, TWO_PI])[:, None]
     low = np.ceil((bearing - half_width + shifts) / angle_increment).astype(np.intp) - 1
@@ -80,8 +81,8 @@ def cast_circles(
     circle_of_pair = np.repeat(np.tile(np.arange(count), 3), counts)
     first_pair = np.cumsum(counts) - counts
     beam_of_pair = np.arange(total) - np.repeat(first_pair - low, counts)
-    along = (cos_beam[beam_of_pair] * offsets[circle_of_pair, 0]
-             + sin_beam[beam_of_pair] * offsets[circle_of_pair, 1])
+    along = (cos_beam[beam_of_pair] * offset_x[circle_of_pair]
+             + sin_beam[beam_of_pair] * offset_y[circle_of_pair])
     gap = distances[circle_of_pair] ** 2 - radii[circle_of_pair] ** 2
     hit_range = _nearest_circle_hits(along, gap, max_range)
     hit = np.isfinite(hit_range)
@@ -106,31 +107,31 @@ def _nearest_circle_hits(along: FloatArray, gap: FloatArray, max_range: float) -
 
 def cast_segments(
     origin: FloatArray, angle_min: float, angle_increment: float, beams: int,
-    starts: FloatArray, ends: FloatArray, max_range: float,
+    starts: FloatArray, ends: FloatArray, max_range: float, distances: FloatArray | None = None,
 ) -> FloatArray:
-    """Range along each beam to the nearest segment starts[i] -> ends[i] (m, 2); +inf if none."""
-    ranges = np.full(beams, np.inf)
+    """Range along each beam to the nearest segment starts[i] -> ends[i] (m, 2); +inf if none.
+
+    distances, if given, are the distances from the origin to each segment (as
+    geometry.distance_to_segments gives them), saving their computation.
+    """
     if starts.shape[0] == 0:
-        return ranges
-    edges = ends - starts
-    relative = starts - origin
-    along = np.clip(
-        -np.einsum("ij,ij->i", relative, edges) / np.einsum("ij,ij->i", edges, edges), 0.0, 1.0
-    )
-    closest = relative + along[:, None] * edges
-    near = np.hypot(closest[:, 0], closest[:, 1]) <= max_range
-    if not near.any():
-        return ranges
-    relative = _to_fan_frame(relative[near], angle_min)
-    edges = _to_fan_frame(edges[near], angle_min)
+        return np.full(beams, np.inf)
+    if distances is None:
+        distances = distance_to_segments(origin, starts, ends)
+    near = np.flatnonzero(distances <= max_range)
+    if near.size == 0:
+        return np.full(beams, np.inf)
+    start_x, start_y = _to_fan_frame(starts[near, 0] - origin[0], starts[near, 1] - origin[1],
+                                     angle_min)
+    edge_x, edge_y = _to_fan_frame(ends[near, 0] - starts[near, 0], ends[near, 1] - starts[near, 1],
+                                   angle_min)
     cos_beam, sin_beam = beam_directions(angle_increment, beams)
-    dx, dy = cos_beam[:, None], sin_beam[:, None]
-    # origin + t d = start + s e  =>  t = (p x e) / (d x e), s = (p x d) / (d x e), p = start - o
-    denominator = dx * edges[:, 1] - dy * edges[:, 0]
-    p_cross_e = relative[:, 0] * edges[:, 1] - relative[:, 1] * edges[:, 0]
+    # origin + t d = start + s e  =>  t = (p x e) / (d x e), s = (p x d) / (d x e), p = start - o;
+    # a parallel beam (d x e = 0) gives inf or nan, which the comparisons below refuse
+    denominator = np.outer(cos_beam, edge_y) - np.outer(sin_beam, edge_x)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        t = p_cross_e / denominator
-        s = (relative[:, 0] * dy - relative[:, 1] * dx) / denominator
-    valid = (denominator != 0.0) & (t >= 0.0) & (s >= 0.0) & (s <= 1.0) & (t <= max_range)
-    result: FloatArray = np.where(valid, t, np.inf).min(axis=1)
+        t = (start_x * edge_y - start_y * edge_x) / denominator
+        s = (np.outer(sin_beam, start_x) - np.outer(cos_beam, start_y)) / denominator
+    t[~((t >= 0.0) & (t <= max_range) & (s >= 0.0) & (s <= 1.0))] = np.inf
+    result: FloatArray = t.min(axis=1)
     return result

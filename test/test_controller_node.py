@@ -6,6 +6,7 @@ under the test's control), sends goals, records cmd_vel and ~/state, and sets pa
 
 from __future__ import annotations
 
+import copy
 import math
 import signal
 from collections.abc import Callable, Iterator
@@ -231,3 +232,112 @@ def test_bad_parameter_file_stops_the_node_with_the_reason(
     node.process.wait(WAIT)
     assert node.stop() == 2
     assert message in node.log()
+
+
+def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
+    """(logged cause, message) for each way a scan can be inconsistent."""
+    def changed(**fields: object) -> LaserScan:
+        msg = copy.deepcopy(good)
+        for name, value in fields.items():
+            setattr(msg, name, value)
+        return msg
+
+    return [
+        ("len(ranges) = 100", changed(ranges=[1.0] * 100)),
+        ("angle_increment = 0.0: must be > 0", changed(angle_increment=0.0)),
+        ("angle_increment = -0.5: must be > 0", changed(angle_increment=-0.5)),
+        ("ranges = '[]': empty scan", changed(ranges=[])),
+        ("range_max = 0.01: must be > range_min", changed(range_max=0.01)),
+        ("len(ranges) = 30000: more than", changed(ranges=[1.0] * 30000,
+                                                    angle_increment=2 * math.pi / 30000)),
+    ]
+
+
+def bad_odometry(good: Odometry) -> list[tuple[str, Odometry]]:
+    def changed(edit: Callable[[Odometry], None]) -> Odometry:
+        msg = copy.deepcopy(good)
+        edit(msg)
+        return msg
+
+    def zero_quaternion(msg: Odometry) -> None:
+        msg.pose.pose.orientation.w = 0.0
+
+    def long_quaternion(msg: Odometry) -> None:
+        msg.pose.pose.orientation.w = 2.0
+
+    def nan_position(msg: Odometry) -> None:
+        msg.pose.pose.position.x = math.nan
+
+    def infinite_position(msg: Odometry) -> None:
+        msg.pose.pose.position.y = -math.inf
+
+    def other_frame(msg: Odometry) -> None:
+        msg.header.frame_id = "map"
+
+    return [
+        ("quaternion norm 0 is not 1", changed(zero_quaternion)),
+        ("quaternion norm 2 is not 1", changed(long_quaternion)),
+        ("pose.position.x = nan: not a finite number", changed(nan_position)),
+        ("pose.position.y = -inf: not a finite number", changed(infinite_position)),
+        ("header.frame_id = 'map': odometry must be in odom_frame 'odom'", changed(other_frame)),
+    ]
+
+
+def test_bad_scans_and_odometry_are_refused_once_per_cause_and_the_robot_stops(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    commands = probe.record(Twist, "cmd_vel")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = start_controller(odom_timeout=0.3, scan_timeout=0.3)
+    robot = StandingRobot(probe)
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: last_state(states) == "TRACKING", WAIT)
+    for bad, publish, good in ((bad_scans(robot.scan), robot.scan_pub, "sending_scans"),
+                               (bad_odometry(robot.odometry), robot.odom_pub,
+                                "sending_odometry")):
+        setattr(robot, good, False)
+        for _ in range(5):
+            for _, msg in bad:
+                publish.publish(msg)
+            probe.spin_for(0.05)
+        assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
+        assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
+        for cause, _ in bad:
+            assert wait_for_log(probe, controller, cause), cause
+            assert controller.log().count(cause) == 1, cause
+        setattr(robot, good, True)
+        assert probe.spin_until(
+            lambda: last_state(states) == "TRACKING" and commands[-1].linear.x > 0.0, WAIT)
+    assert controller.running()
+
+
+@pytest.mark.parametrize(("x", "y", "cause"), [
+    (math.nan, 0.0, "pose.position.x = nan: not a finite number"),
+    (0.0, 1e9, "pose.position.y = 1000000000.0: beyond 1e+06 m"),
+])
+def test_goal_that_is_not_a_place_is_refused_and_the_robot_keeps_still(
+    probe: Probe, start_controller: Callable[..., NodeProcess], x: float, y: float, cause: str
+) -> None:
+    commands = probe.record(Twist, "cmd_vel")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = start_controller()
+    robot = StandingRobot(probe)
+    robot.send_goal(x, y)
+    assert wait_for_log(probe, controller, cause)
+    assert commands == [] and last_state(states) == "IDLE"
+
+
+def test_a_burst_of_goals_is_followed_without_flooding_the_log(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = start_controller()
+    robot = StandingRobot(probe)
+    for index in range(300):
+        robot.send_goal(5.0 + 3.0 * (index % 2), 2.0 * (index % 3))
+        probe.spin_for(0.002)
+    robot.send_goal(0.1, 0.0)  # at the robot: reached at once
+    assert probe.spin_until(lambda: last_state(states) == "REACHED", WAIT)
+    goal_lines = [line for line in controller.log().splitlines() if ".goals]" in line]
+    assert 1 <= len(goal_lines) <= 10, goal_lines
+    assert controller.running()

@@ -128,7 +128,7 @@ def test_a_sigkill_loses_no_more_than_the_last_split_seconds(
         tmp_path: Path, dds_env: dict[str, str]) -> None:
     bag_path = tmp_path / "bag"
     with recording(bag_path, dds_env) as (talker, recorder):
-        talker.wait_for(lambda line: line.startswith("sent 350 "))
+        talker.wait_for(lambda line: line.startswith("sent 390 "))
         killed_at = time.monotonic()
         recorder.process.kill()
         recorder.process.wait()

@@ -105,13 +105,38 @@ def test_culled_cast_equals_every_beam_against_every_circle(
     origin = np.array(origin)
     increment = 2.0 * math.pi / beams
     ranges = cast_circles(origin, angle_min, increment, beams, circles, max_range)
-    reference = brute_force_circles(origin, angle_min + increment * np.arange(beams), circles)
-    reference[reference > max_range] = np.inf
-    np.testing.assert_allclose(ranges, reference, rtol=0, atol=1e-9)
+    angles = angle_min + increment * np.arange(beams)
+    # grazing beams may round either way: bracket the answer by circles 1e-9 m smaller and larger
+    grown, shrunk = circles.copy(), circles.copy()
+    grown[:, 2] += 1e-9
+    shrunk[:, 2] -= 1e-9
+    nearest_possible = brute_force_circles(origin, angles, grown)
+    farthest_possible = brute_force_circles(origin, angles, shrunk)
+    nearest_possible[nearest_possible > max_range + 1e-9] = np.inf
+    farthest_possible[farthest_possible > max_range - 1e-9] = np.inf
+    assert (np.isfinite(ranges) | np.isinf(farthest_possible)).all(), "a hit was missed"
+    assert (np.isinf(ranges) | np.isfinite(nearest_possible)).all(), "a hit was invented"
+    both = np.isfinite(ranges) & np.isfinite(farthest_possible)
+    assert (ranges[both] <= farthest_possible[both] + 1e-9).all()
+    hits = np.isfinite(ranges)
+    assert (ranges[hits] >= nearest_possible[hits] - 1e-9).all()
 
 
-def beam_points(origin, angle, lengths):
-    return origin + np.outer(lengths, [math.cos(angle), math.sin(angle)])
+def points_before_hits(origin, angle_min, increment, ranges, max_range, samples=200):
+    """Points along each beam from the origin up to (not including) its range, (beams, samples, 2),
+    and the end point of each beam."""
+    reach = np.where(np.isfinite(ranges), ranges, max_range)
+    angles = angle_min + increment * np.arange(ranges.size)
+    directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    fractions = np.linspace(0.0, 1.0, samples, endpoint=False)
+    points = origin + (reach[:, None, None] * fractions[None, :, None]) * directions[:, None, :]
+    return points, origin + reach[:, None] * directions
+
+
+def gap_to_circles(points, circles):
+    """Distance from each point (..., 2) to the nearest circle boundary (negative inside)."""
+    offsets = points[..., None, :] - circles[:, :2]
+    return (np.hypot(offsets[..., 0], offsets[..., 1]) - circles[:, 2]).min(axis=-1)
 
 
 @settings(max_examples=100, deadline=None)
@@ -126,16 +151,23 @@ def test_a_beam_never_passes_through_a_circle_and_stops_on_the_nearest(circles, 
     if distance_to_circles(origin, circles).min() <= 0.0:
         return  # the laser is inside an obstacle: range 0, covered above
     beams, max_range = 64, 25.0
-    ranges = cast_circles(origin, angle_min, 2 * math.pi / beams, beams, circles, max_range)
-    for index, measured in enumerate(ranges):
-        angle = angle_min + index * 2 * math.pi / beams
-        reach = measured if np.isfinite(measured) else max_range
-        before = beam_points(origin, angle, np.linspace(0.0, reach, 200)[:-1])
-        clear = np.array([distance_to_circles(p, circles).min() for p in before])
-        assert (clear > -1e-9).all(), f"beam {index} passes through a circle"
-        if np.isfinite(measured):
-            end = beam_points(origin, angle, np.array([measured]))[0]
-            assert abs(distance_to_circles(end, circles).min()) < 1e-7, "range is not on a circle"
+    increment = 2 * math.pi / beams
+    ranges = cast_circles(origin, angle_min, increment, beams, circles, max_range)
+    before, ends = points_before_hits(origin, angle_min, increment, ranges, max_range)
+    assert (gap_to_circles(before, circles) > -1e-9).all(), "a beam passes through a circle"
+    hits = np.isfinite(ranges)
+    assert (np.abs(gap_to_circles(ends[hits], circles)) < 1e-7).all(), "range is not on a circle"
+
+
+def inside_any(points, polygons: PolygonSet):
+    """Whether each point (k, 2) lies inside any of the polygons (even-odd rule, vectorized)."""
+    px, py = points[:, :1], points[:, 1:]
+    (x0, y0), (x1, y1) = polygons.starts.T, polygons.ends.T
+    straddles = (y0 > py) != (y1 > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        crossings = straddles & (x0 + (py - y0) * (x1 - x0) / (y1 - y0) > px)
+    owners = np.eye(polygons.count, dtype=int)[polygons.owner]
+    return ((crossings.astype(int) @ owners) % 2 == 1).any(axis=1)
 
 
 polygon_strategy = st.tuples(coordinate, coordinate, st.floats(0.2, 4.0), st.floats(0.2, 4.0),
@@ -163,11 +195,8 @@ def test_a_beam_never_passes_through_a_polygon_and_stops_on_its_boundary(shapes,
     increment = 2 * math.pi / beams
     ranges = cast_segments(origin, angle_min, increment, beams, polygons.starts, polygons.ends,
                            max_range)
-    for index, measured in enumerate(ranges):
-        angle = angle_min + index * increment
-        reach = measured if np.isfinite(measured) else max_range
-        before = beam_points(origin, angle, np.linspace(0.0, reach, 200)[:-1])
-        assert not any(polygons.inside(p).any() for p in before), f"beam {index} passes through"
-        if np.isfinite(measured):
-            end = beam_points(origin, angle, np.array([measured]))[0]
-            assert distance_to_segments(end, polygons.starts, polygons.ends).min() < 1e-7
+    before, ends = points_before_hits(origin, angle_min, increment, ranges, max_range)
+    assert not inside_any(before.reshape(-1, 2), polygons).any(), "a beam passes through"
+    hits = np.isfinite(ranges)
+    for end in ends[hits]:
+        assert distance_to_segments(end, polygons.starts, polygons.ends).min() < 1e-7

@@ -12,14 +12,14 @@ import multiprocessing
 import os
 import time
 import traceback
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 from tqdm import tqdm
 
 from pronav_core.baselines import RobotLimits
-from pronav_core.controllers import make_controller
+from pronav_core.controllers import CONTROLLERS, ControllerFactory, UnknownControllerError
 from pronav_core.types import FloatArray
 from pronav_ros.bench.suites import Case
 from sim_node import barn
@@ -92,9 +92,13 @@ def _thin(x: FloatArray, y: FloatArray) -> FloatArray:
     return np.column_stack((x[keep], y[keep]))
 
 
-def run_case(case: Case, controller_name: str, control_rate: float = 20.0) -> RunRecord:
-    """One closed-loop run of a fresh `controller_name` on `case`."""
-    controller = make_controller(controller_name, robot_limits(case.world))
+def run_case(
+    case: Case, controller_name: str, control_rate: float = 20.0,
+    factories: Mapping[str, ControllerFactory] = CONTROLLERS,
+) -> RunRecord:
+    """One closed-loop run of a fresh `controller_name` (from `factories`) on `case`."""
+    limits = robot_limits(case.world)
+    controller = factories[controller_name](limits)
     start = time.perf_counter()
     try:
         result = run_episode(case.world, controller, control_rate=control_rate)
@@ -118,16 +122,18 @@ def run_case(case: Case, controller_name: str, control_rate: float = 20.0) -> Ru
 
 
 _WORKER_CASES: Sequence[Case] = ()
+_WORKER_FACTORIES: Mapping[str, ControllerFactory] = CONTROLLERS
 
 
-def _init_worker(cases: Sequence[Case]) -> None:
-    global _WORKER_CASES
+def _init_worker(cases: Sequence[Case], factories: Mapping[str, ControllerFactory]) -> None:
+    global _WORKER_CASES, _WORKER_FACTORIES
     _WORKER_CASES = cases
+    _WORKER_FACTORIES = factories
 
 
 def _run_task(task: tuple[int, str]) -> tuple[int, RunRecord]:
     index, controller_name = task
-    return index, run_case(_WORKER_CASES[index], controller_name)
+    return index, run_case(_WORKER_CASES[index], controller_name, factories=_WORKER_FACTORIES)
 
 
 def default_workers() -> int:
@@ -142,13 +148,18 @@ def run_bench(
     workers: int | None = None,
     progress: bool = True,
     on_record: Callable[[RunRecord], None] | None = None,
+    factories: Mapping[str, ControllerFactory] = CONTROLLERS,
 ) -> list[RunRecord]:
     """Every controller on every case, in `workers` processes (default: one per core).
 
-    Records come back in (controller, case) order whatever the order the workers finish in.
+    `factories` maps the names to controller factories (default: the registry; the baselines'
+    tuning passes its candidate configurations). Records come back in (controller, case) order
+    whatever the order the workers finish in.
     """
-    for name in controllers:  # unknown names fail here, before any worker starts
-        make_controller(name, RobotLimits())
+    unknown = [name for name in controllers if name not in factories]
+    if unknown:  # before any worker starts
+        known = ", ".join(factories)
+        raise UnknownControllerError(f"unknown controller {', '.join(unknown)} (known: {known})")
     tasks = [(index, name) for name in controllers for index in range(len(cases))]
     order = {task: position for position, task in enumerate(tasks)}
     records: list[RunRecord | None] = [None] * len(tasks)
@@ -165,11 +176,12 @@ def run_bench(
 
     try:
         if count <= 1:
-            _init_worker(cases)
+            _init_worker(cases, factories)
             finished(_run_task(task) for task in tasks)
         else:
             context = multiprocessing.get_context("fork")
-            with context.Pool(count, initializer=_init_worker, initargs=(cases,)) as pool:
+            with context.Pool(count, initializer=_init_worker,
+                              initargs=(cases, factories)) as pool:
                 finished(pool.imap_unordered(_run_task, tasks))
     finally:
         bar.close()

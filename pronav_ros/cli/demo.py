@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.context import Context
@@ -41,9 +42,9 @@ from pronav_ros.launcher import (
     NodeProcess,
     controller_parameters_for,
     domain_environment,
-    simulator_parameters_for,
     find_executable,
     private_domain,
+    simulator_parameters_for,
     start_node,
     write_parameters_file,
 )
@@ -54,6 +55,9 @@ DEFAULT_WORLD = Path("worlds/demo.yaml")
 DEFAULT_OUTPUT = Path("bags/demo")
 STATE_TOPIC = f"/{CONTROLLER_NODE}/state"
 SUBGOAL_TOPIC = f"/{CONTROLLER_NODE}/subgoal"
+DIAGNOSTICS_TOPIC = f"/{CONTROLLER_NODE}/diagnostics"
+FRESH = 0.5
+"""Inputs younger than this (s) on the controller's diagnostics: the loop is closed."""
 STARTUP_TIMEOUT = 60.0
 """Wall seconds for every node to come up (imports, discovery) before the demo gives up."""
 STATE_COLOURS = {"ALIGNING": "tab:purple", "TRACKING": "tab:blue", "AVOIDING": "tab:orange",
@@ -88,6 +92,7 @@ class DemoResult:
     time: float
     path_length: float
     min_clearance: float
+    collisions: list[str]
     bag: Path | None
     figure: Path
     logs: Path
@@ -105,12 +110,18 @@ class DemoMonitor:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.observed = Observed()
+        self.goal: tuple[float, float] | None = None
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.goal_pub = self.node.create_publisher(PoseStamped, "goal_pose", 10)
         self.node.create_subscription(Odometry, "odom", self._on_odometry, 100)
         self.node.create_subscription(String, STATE_TOPIC, self._on_state, latched)
         self.node.create_subscription(PoseStamped, SUBGOAL_TOPIC, self._on_subgoal, 10)
+        self.diagnostics_subscription = self.node.create_subscription(
+            DiagnosticArray, DIAGNOSTICS_TOPIC, self._on_diagnostics, 10)
+        self.diagnostics: dict[str, str] = {}
+        self.collisions: list[str] = []
+        self.node.create_subscription(String, "collision", self._on_collision, 10)
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -126,9 +137,17 @@ class DemoMonitor:
     def _on_state(self, msg: String) -> None:
         self.observed.states.append(msg.data)
 
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        self.diagnostics = conversions.diagnostics_values(msg)
+
+    def _on_collision(self, msg: String) -> None:
+        self.collisions.append(msg.data)
+
     def _on_subgoal(self, msg: PoseStamped) -> None:
+        """Intermediary goals only: outside avoidance the subgoal is the goal itself."""
         point = (msg.pose.position.x, msg.pose.position.y)
-        if not self.observed.subgoals or self.observed.subgoals[-1] != point:
+        if point != self.goal and (not self.observed.subgoals
+                                   or self.observed.subgoals[-1] != point):
             self.observed.subgoals.append(point)
 
     def spin_until(self, done: Callable[[], bool], timeout: float,
@@ -144,6 +163,7 @@ class DemoMonitor:
 
     def send_goal(self, x: float, y: float) -> None:
         """The goal as RViz's "2D Goal Pose" sends it: PoseStamped in frame odom, now."""
+        self.goal = (x, y)
         goal = PoseStamped()
         goal.header.frame_id = "odom"
         goal.header.stamp = self.node.get_clock().now().to_msg()
@@ -253,7 +273,6 @@ def run_demo(world_path: Path, mode: str | None, output: Path, timeout: float | 
     logs = run_dir / "logs"
     logs.mkdir(parents=True, exist_ok=True)
     bag = run_dir / "bag"
-    wall_start = time.monotonic()
     with private_domain() as domain_id:
         env = domain_environment(domain_id)
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
@@ -270,36 +289,44 @@ def run_demo(world_path: Path, mode: str | None, output: Path, timeout: float | 
             nodes.processes["simulator"] = start_node(
                 "simulator", simulator_parameters_for(world_path), env, logs)
             observed = monitor.observed
-            subscribers = 2 if recording else 1
+            recorders = 1 if recording else 0
+            graph = monitor.node
             ready = monitor.spin_until(
                 lambda: bool(observed.times) and observed.state is not None
-                and monitor.node.count_subscribers("/goal_pose") >= subscribers,
+                and conversions.inputs_fresh(monitor.diagnostics, FRESH)
+                and graph.count_subscribers("/goal_pose") >= 1 + recorders,
                 STARTUP_TIMEOUT, nodes.check_alive)
             if not ready:
                 raise DemoError("the nodes did not come up within "
                                 f"{STARTUP_TIMEOUT:g} s; logs in {logs}")
+            # with a goal the controller publishes diagnostics at every step: not needed here
+            monitor.node.destroy_subscription(monitor.diagnostics_subscription)
             states_before = len(observed.states)
             start_time = observed.times[-1]
+            wall_start = time.monotonic()
             monitor.send_goal(spec.goal.x, spec.goal.y)
             sim_timeout = world.timeout
             wall_timeout = timeout if timeout is not None else max(120.0, 2.0 * sim_timeout)
             final = {NavState.REACHED.value, NavState.FAILED.value}
             monitor.spin_until(
                 lambda: any(state in final for state in observed.states[states_before:])
-                or observed.times[-1] - start_time > sim_timeout,
+                or bool(monitor.collisions) or observed.times[-1] - start_time > sim_timeout,
                 wall_timeout, nodes.check_alive)
-            outcome = next((state for state in observed.states[states_before:] if state in final),
-                           "TIMEOUT")
+            outcome = "COLLISION" if monitor.collisions else next(
+                (state for state in observed.states[states_before:] if state in final), "TIMEOUT")
+            collisions = list(monitor.collisions)
             end_time = observed.times[-1]
+            wall_time = time.monotonic() - wall_start
         finally:
             statuses = nodes.stop()
             monitor.close()
     xy = np.asarray(observed.xy, dtype=np.float64).reshape(-1, 2)
     result = DemoResult(
         result=outcome, time=end_time - start_time, path_length=path_length(xy),
-        min_clearance=min_clearance(world, xy), bag=bag if recording and bag.exists() else None,
+        min_clearance=min_clearance(world, xy), collisions=collisions,
+        bag=bag if recording and bag.exists() else None,
         figure=run_dir / f"{world_path.stem}.png", logs=logs,
-        wall_time=time.monotonic() - wall_start)
+        wall_time=wall_time)
     failed = {name: status for name, status in statuses.items() if status != 0}
     if failed:
         raise DemoError(f"nodes did not stop cleanly: {failed}; logs in {logs}")
@@ -336,10 +363,11 @@ def run(args: argparse.Namespace) -> int:
     speedup = result.time / result.wall_time if result.wall_time > 0 else math.nan
     print(f"pronav demo: {args.world} (avoidance_mode {mode})")
     print(f"  result         {result.result}")
-    print(f"  time           {result.time:.2f} s sim time ({result.wall_time:.1f} s wall, "
-          f"{speedup:.1f}x real time)")
+    print(f"  time           {result.time:.2f} s sim time, goal to {result.result} "
+          f"({result.wall_time:.1f} s wall: {speedup:.1f}x real time)")
     print(f"  path length    {result.path_length:.2f} m")
     print(f"  min clearance  {result.min_clearance:.3f} m")
+    print(f"  collisions     {'; '.join(result.collisions) if result.collisions else 'none'}")
     print(f"  bag            {bag}")
     print(f"  figure         {result.figure}")
     print(f"  logs           {result.logs}")

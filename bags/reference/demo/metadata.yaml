@@ -7,7 +7,7 @@ rosbag2_bagfile_information:
     nanoseconds: 24150000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 2092
+  message_count: 2081
   topics_with_message_count:
   - topic_metadata:
       name: /pronav_controller/parameters
@@ -184,7 +184,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: std_msgs/msg/String
       type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-    message_count: 6
+    message_count: 7
   - topic_metadata:
       name: /pronav_controller/plan
       offered_qos_profiles:
@@ -228,19 +228,19 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-    message_count: 95
+    message_count: 83
   compression_format: ''
   compression_mode: ''
   files:
   - duration:
       nanoseconds: 24150000000
-    message_count: 2092
+    message_count: 2081
     path: demo_0.mcap
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
     pronav.outcome: '{"collision": false, "collision_with": null, "controller": "pronav",
-      "final_state": "TRACKING", "mean_abs_w": 0.15640990973772942, "min_clearance":
-      0.24049514512544135, "path_length": 21.759701209577777, "success": true, "time":
+      "final_state": "TRACKING", "mean_abs_w": 0.23825324165868578, "min_clearance":
+      0.19117444369643316, "path_length": 21.42136344462053, "success": true, "time":
       24.200000000000003, "timeout": false, "world": "worlds/demo.yaml"}'
   ros_distro: rosbags

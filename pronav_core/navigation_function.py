@@ -1,0 +1,136 @@
+"""A local navigation function: the cost-to-go (m) to the goal around the robot, from a scan.
+
+The family mode of the navigator ranks the ends of its candidate paths (42) by the distance
+that is left from there to the goal. A straight line ignores the obstacles in between and leads
+into pockets; this module gives instead the length of the shortest 8-connected way on a coarse
+grid (odometry frame, centred on the robot) whose blocked cells are those within `inflation` of
+a scan return. Beyond the grid the way is taken straight to the goal (each boundary cell starts
+at its distance to the goal), so a goal far away still pulls the right way. Unseen cells are
+free: the function is optimistic about what the laser has not seen.
+
+One Dijkstra run (scipy.sparse.csgraph) on a grid of a few hundred cells; the navigator refreshes
+it a few times per second, not at every control step.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from pronav_core.types import FloatArray
+
+_NEIGHBOURS = ((0, 1, 1.0), (1, 0, 1.0), (1, 1, math.sqrt(2.0)), (1, -1, math.sqrt(2.0)))
+
+
+@functools.lru_cache(maxsize=4)
+def _grid_edges(size: int) -> tuple[np.ndarray, np.ndarray, FloatArray]:
+    """(from, to, length in cells) of every 8-connected pair of a size x size grid, once."""
+    index = np.arange(size * size).reshape(size, size)
+    sources, targets, lengths = [], [], []
+    for d_row, d_col, length in _NEIGHBOURS:
+        rows = slice(0, size - d_row)
+        cols = slice(max(0, -d_col), size - max(0, d_col))
+        shifted_cols = slice(max(0, d_col), size + min(0, d_col))
+        a = index[rows, cols]
+        b = index[d_row:, shifted_cols]
+        sources.append(a.ravel())
+        targets.append(b.ravel())
+        lengths.append(np.full(a.size, length))
+    return np.concatenate(sources), np.concatenate(targets), np.concatenate(lengths)
+
+
+@dataclass(frozen=True)
+class CostToGo:
+    """Cost-to-go values (m) on a square grid of the odometry frame.
+
+    values[i, j] belongs to the cell centred at origin + cell * (i, j) (x along i, y along j);
+    inf where the goal cannot be reached from.
+    """
+
+    origin: tuple[float, float]
+    cell: float
+    values: FloatArray
+    goal: tuple[float, float]
+
+    def at(self, points: FloatArray) -> FloatArray:
+        """Cost-to-go at points (..., 2) of the odometry frame; straight to the goal off-grid."""
+        size = self.values.shape[0]
+        i = np.rint((points[..., 0] - self.origin[0]) / self.cell)
+        j = np.rint((points[..., 1] - self.origin[1]) / self.cell)
+        inside = (i >= 0) & (i < size) & (j >= 0) & (j < size)
+        i = np.clip(np.nan_to_num(i), 0, size - 1).astype(np.intp)
+        j = np.clip(np.nan_to_num(j), 0, size - 1).astype(np.intp)
+        straight = np.hypot(points[..., 0] - self.goal[0], points[..., 1] - self.goal[1])
+        value: FloatArray = np.where(inside, self.values[i, j], straight)
+        return value
+
+    def descend(self, start: tuple[float, float], distance: float) -> tuple[float, float]:
+        """The point reached from `start` by `distance` (m) of steepest descent on the grid."""
+        size = self.values.shape[0]
+        i = min(max(round((start[0] - self.origin[0]) / self.cell), 0), size - 1)
+        j = min(max(round((start[1] - self.origin[1]) / self.cell), 0), size - 1)
+        padded = np.pad(self.values, 1, constant_values=np.inf)
+        for _ in range(max(1, round(distance / self.cell))):
+            window = padded[i:i + 3, j:j + 3]
+            best = int(np.argmin(window))
+            d_i, d_j = divmod(best, 3)
+            if window[d_i, d_j] >= padded[i + 1, j + 1]:
+                break  # at the goal or in a minimum
+            i, j = i + d_i - 1, j + d_j - 1
+        return self.origin[0] + self.cell * i, self.origin[1] + self.cell * j
+
+
+def cost_to_go(points: FloatArray, robot: tuple[float, float], goal: tuple[float, float], *,
+               cell: float, half_width: float, inflation: float) -> CostToGo:
+    """The navigation function around `robot` for scan returns `points` (k, 2), odometry frame.
+
+    Cells within `inflation` (m) of a return are blocked. A blocked cell takes the value of its
+    best free neighbour plus one cell, so that a point just inside the inflation still has a
+    finite, larger cost instead of none.
+    """
+    size = 2 * math.ceil(half_width / cell) + 1
+    origin = (robot[0] - cell * (size // 2), robot[1] - cell * (size // 2))
+    occupied = np.zeros((size, size), dtype=bool)
+    if points.shape[0]:
+        i = np.rint((points[:, 0] - origin[0]) / cell).astype(np.intp)
+        j = np.rint((points[:, 1] - origin[1]) / cell).astype(np.intp)
+        keep = (i >= 0) & (i < size) & (j >= 0) & (j < size)
+        occupied[i[keep], j[keep]] = True
+    blocked = ndimage.distance_transform_edt(~occupied) * cell < inflation if (
+        occupied.any()) else occupied
+    free = ~blocked.ravel()
+    sources, targets, lengths = _grid_edges(size)
+    usable = free[sources] & free[targets]
+    # the source node (index size^2) enters the grid where the way to the goal starts
+    cells_x = origin[0] + cell * np.arange(size)
+    cells_y = origin[1] + cell * np.arange(size)
+    goal_i = round((goal[0] - origin[0]) / cell)
+    goal_j = round((goal[1] - origin[1]) / cell)
+    virtual = size * size
+    if 0 <= goal_i < size and 0 <= goal_j < size and free[goal_i * size + goal_j]:
+        entry = np.array([goal_i * size + goal_j])
+        entry_cost = np.zeros(1)
+    else:
+        border = np.zeros((size, size), dtype=bool)
+        border[[0, -1], :] = True
+        border[:, [0, -1]] = True
+        entry = np.flatnonzero(border.ravel() & free)
+        gx, gy = np.meshgrid(cells_x, cells_y, indexing="ij")
+        entry_cost = np.hypot(gx.ravel()[entry] - goal[0], gy.ravel()[entry] - goal[1]) / cell
+    graph = coo_matrix(
+        (np.concatenate((lengths[usable], entry_cost + 1e-9)),
+         (np.concatenate((sources[usable], np.full(entry.size, virtual))),
+          np.concatenate((targets[usable], entry)))),
+        shape=(virtual + 1, virtual + 1)).tocsr()
+    distance = dijkstra(graph, directed=False, indices=virtual)[:virtual].reshape(size, size)
+    values = distance * cell
+    if blocked.any():
+        nearest_free = ndimage.minimum_filter(np.where(blocked, np.inf, values), size=3) + cell
+        values = np.where(blocked, nearest_free, values)
+    return CostToGo(origin, cell, values, goal)
