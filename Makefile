@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 WORLD ?= worlds/demo.yaml
 PYTEST_ARGS ?=
 
-.PHONY: venv test lint demo bags bench clean
+.PHONY: venv test lint demo bags bench tune clean
 
 venv: $(STAMP)
 
@@ -49,6 +49,15 @@ bench: venv
 	done
 	$(BIN)/pronav bench --perf --json $(BENCH_DIR)/perf.json
 	$(BIN)/python -m pronav_ros.bench.docs $(BENCH_DIR) docs/benchmarks.md
+
+# The baselines' sweeps on a random suite of seed 100 (docs/bench/tuning_*.json, shown on the
+# benchmarks page); their winners are the baselines' defaults. About an hour on 2 cores.
+tune: venv
+	mkdir -p $(BENCH_DIR)
+	for controller in dwa potential-field; do \
+		$(BIN)/python -m pronav_ros.bench.tuning --controller $$controller \
+			--json $(BENCH_DIR)/tuning_$$controller.json || exit 1; \
+	done
 
 clean:
 	rm -rf $(VENV) build install log .mypy_cache .ruff_cache .pytest_cache

@@ -1,9 +1,9 @@
-# Parameters of the controller node (node name pronav_controller), with their defaults.
+# Parameters of the controller node (pronav_controller), with their defaults.
 #   ros2 run pronav_ros controller --ros-args --params-file config/controller.yaml
 # Every value is range-checked at start-up (a bad value stops the node with the reason) and
 # at run time (ros2 param set refuses it with the reason). Units are SI: m, rad, s.
-# This file, the node's parameter table (pronav_ros/controller_params.py) and the README
-# table agree: a test checks names and defaults.
+# Written by `python -m pronav_ros.controller_docs` from the node's parameter table
+# (pronav_ros/controller_params.py); a test checks that they agree.
 pronav_controller:
   ros__parameters:
 
@@ -57,13 +57,13 @@ pronav_controller:
     cluster_gap: 0.3
     # Largest extent (m) of one obstacle cluster; longer walls are split so that their enclosing
     # circles stay tight. Range: [0.02, 10].
-    cluster_size: 0.3
+    cluster_size: 0.15
     # Paths (42) predicted per step in family mode (bounded cost). Range: [4, 256].
     family_candidates: 48
-    # Points per predicted path (42). Range: [4, 200].
+    # Points per predicted path (42): each family candidate and the published plan. Range: [4, 200].
     path_samples: 24
 
-    # --- node: timing, inputs and frames ---
+    # --- node: timing, inputs, frames ---
     # Control steps per second (Hz, node clock); 0 = one step on every odometry message (use 0 with
     # the simulator in lockstep, real_time_factor 0). Range: [0, 1000].
     control_frequency: 20.0

@@ -17,15 +17,17 @@ from pronav_core.types import FloatArray
 TWO_PI = 2.0 * math.pi
 
 
-def wrap_to_pi(angle: ArrayLike) -> FloatArray:
-    """Wrap angles to (-pi, pi] (elementwise)."""
-    wrapped: FloatArray = np.pi - np.mod(np.pi - np.asarray(angle, dtype=np.float64), TWO_PI)
+def wrap_to_2pi(angle: ArrayLike) -> FloatArray:
+    """Wrap angles to [0, 2 pi): the paper's convention for the initial LOS angle sigma(t0)."""
+    remainder = np.mod(np.asarray(angle, dtype=np.float64), TWO_PI)
+    # np.mod rounds a tiny negative angle up to exactly 2 pi
+    wrapped: FloatArray = np.where(remainder >= TWO_PI, 0.0, remainder)
     return wrapped
 
 
-def wrap_to_2pi(angle: ArrayLike) -> FloatArray:
-    """Wrap angles to [0, 2 pi): the paper's convention for the initial LOS angle sigma(t0)."""
-    wrapped: FloatArray = np.mod(np.asarray(angle, dtype=np.float64), TWO_PI)
+def wrap_to_pi(angle: ArrayLike) -> FloatArray:
+    """Wrap angles to (-pi, pi] (elementwise)."""
+    wrapped: FloatArray = np.pi - wrap_to_2pi(np.pi - np.asarray(angle, dtype=np.float64))
     return wrapped
 
 

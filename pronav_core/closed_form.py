@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy import special
 
-from pronav_core.angles import TWO_PI, wrap_to_pi
+from pronav_core.angles import TWO_PI, wrap_to_2pi, wrap_to_pi
 from pronav_core.errors import DegenerateGeometryError, NavigationConstantError
 from pronav_core.kinematics import line_of_sight
 from pronav_core.types import BoolArray, FloatArray
@@ -218,6 +218,49 @@ def deviated_pursuit_time(r0: ArrayLike, a: ArrayLike, v: ArrayLike) -> FloatArr
     return time
 
 
+def _law_points(
+    r0: float, sigma0: float, M: FloatArray, a: FloatArray, n_range: int, n_angle: int
+) -> tuple[FloatArray, FloatArray]:
+    """(r, sigma) samples (m, n_range + n_angle) of (42) for M > 0 and u0 > 0, start to goal."""
+    x0 = M * sigma0 + a
+    n_eq = equilibrium_index(x0)
+    toward = np.where(x0 >= TWO_PI * n_eq, 1.0, -1.0)
+    u0 = np.abs(x0 - TWO_PI * n_eq)
+    s = np.sin(u0)
+    # Range-spaced samples: tau runs over the total range variation V = (peak - 1) + peak,
+    # rising from r0 to the peak while u > pi/2 (r' = -v cos x > 0), then falling to zero.
+    with np.errstate(over="ignore", invalid="ignore"):
+        peak = np.where(u0 > 0.5 * math.pi, s ** (-1.0 / M), 1.0)
+        tau = (2.0 * peak - 1.0) * np.linspace(0.0, 1.0, n_range)[None, :]
+        rising = tau < peak - 1.0
+        rho = np.where(rising, 1.0 + tau, np.maximum(2.0 * peak - 1.0 - tau, 0.0))
+        arcsin = np.arcsin(np.minimum(s * rho**M, 1.0))
+    u_range = np.where(rising, math.pi - arcsin, arcsin)
+    u_range[:, 0] = u0[:, 0]
+    u_range[:, -1] = 0.0
+    u_angle = u0 * np.linspace(1.0, 0.0, n_angle + 2)[None, 1:-1]
+    u = -np.sort(-np.concatenate([u_range, u_angle], axis=1), axis=1)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        r = r0 * np.exp((np.log(np.sin(u)) - np.log(s)) / M)
+    r[:, 0] = r0
+    r[:, -1] = 0.0
+    sigma = (TWO_PI * n_eq + toward * u - a) / M
+    return r, sigma
+
+
+def _pursuit_points(
+    r0: float, sigma0: float, a: FloatArray, n_range: int, n_angle: int
+) -> tuple[FloatArray, FloatArray]:
+    """(r, sigma) samples of a straight approach (a = 0) or of the logarithmic spiral
+    sigma = sigma0 + tan(a) ln(r / r0) of deviated pursuit (N = 1, from (22))."""
+    rho_line = np.linspace(1.0, 0.0, n_range)
+    rho_spiral = np.geomspace(1.0, _PURSUIT_SPIRAL_END, n_angle + 2)[1:-1]
+    rho = -np.sort(-np.concatenate([rho_line, rho_spiral]))[None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        turn = np.where(rho > 0.0, np.tan(a) * np.log(rho), 0.0)
+    return np.broadcast_to(r0 * rho, turn.shape), sigma0 + turn
+
+
 def closed_form_paths(
     r0: float, sigma0: float, N: ArrayLike, a: ArrayLike, samples: int = 64
 ) -> FloatArray:
@@ -228,7 +271,7 @@ def closed_form_paths(
     are NaN. Half the samples are evenly spaced in range travelled (r swings out and back when
     u0 > pi/2) and half evenly spaced in LOS angle, merged in order along the path, so that no
     segment is long in range or in angle. N = 1: the straight line (a = 0) or the logarithmic
-    spiral sigma = sigma0 + tan(a) ln(r / r0) of deviated pursuit.
+    spiral of deviated pursuit; N > 1 with x0 = 2 pi n: the straight line.
     """
     if samples < 4:
         raise ValueError(f"samples = {samples} must be >= 4")
@@ -236,51 +279,46 @@ def closed_form_paths(
         np.atleast_1d(np.asarray(N, dtype=np.float64)),
         np.atleast_1d(np.asarray(a, dtype=np.float64)),
     )
-    M = navigation_offset(N_)[:, None]
-    a_col = a_[:, None]
-    x0 = M * sigma0 + a_col
-    n_eq = equilibrium_index(x0)
-    toward = np.where(x0 >= TWO_PI * n_eq, 1.0, -1.0)
-    u0 = np.abs(x0 - TWO_PI * n_eq)
-    s = np.sin(u0)
-    safe_M = np.where(M > 0.0, M, 1.0)
+    M = navigation_offset(N_)
+    x0 = M * sigma0 + a_
+    straight = (M > 0.0) & (_distance_to_equilibrium(x0) == 0.0)
+    reaches = reaches_goal(sigma0, N_, a_) & np.isfinite(peak_range_ratio(sigma0, N_, a_))
+    law = reaches & (M > 0.0) & ~straight
+    pursuit = reaches & ((M == 0.0) | straight)
     n_range = samples // 2
-    n_angle = samples - n_range
-
-    # Range-spaced samples: tau runs over the total range variation V = (peak - 1) + peak.
-    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-        peak = np.where(u0 > 0.5 * math.pi, s ** (-1.0 / safe_M), 1.0)
-        tau = (2.0 * peak - 1.0) * np.linspace(0.0, 1.0, n_range)[None, :]
-        rising = tau < peak - 1.0
-        rho = np.where(rising, 1.0 + tau, np.maximum(2.0 * peak - 1.0 - tau, 0.0))
-        arcsin = np.arcsin(np.minimum(s * rho**safe_M, 1.0))
-    u_range = np.where(rising, math.pi - arcsin, arcsin)
-    u_range[:, 0] = u0[:, 0]
-    u_range[:, -1] = 0.0
-    u_angle = u0 * np.linspace(1.0, 0.0, n_angle + 2)[None, 1:-1]
-    u = -np.sort(-np.concatenate([u_range, u_angle], axis=1), axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r_pn = r0 * np.exp((np.log(np.sin(u)) - np.log(s)) / safe_M)
-    r_pn[:, 0] = r0
-    r_pn[:, -1] = 0.0
-    sigma_pn = (TWO_PI * n_eq + toward * u - a_col) / safe_M
-
-    # N = 1, and N > 1 with u0 = 0: the range falls, sigma follows the spiral (constant if a = 0).
-    rho_line = np.linspace(1.0, 0.0, n_range)
-    rho_spiral = np.geomspace(1.0, _PURSUIT_SPIRAL_END, n_angle + 2)[1:-1]
-    rho_pursuit = -np.sort(-np.concatenate([rho_line, rho_spiral]))[None, :]
-    straight = (M > 0.0) & (u0 == 0.0) | (M == 0.0) & (wrap_to_pi(a_col) == 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        spiral_turn = np.where(straight, 0.0, np.tan(a_col)) * np.log(rho_pursuit)
-    sigma_pursuit = sigma0 + np.where(rho_pursuit > 0.0, spiral_turn, 0.0)
-    use_pursuit = (M == 0.0) | straight
-    r = np.where(use_pursuit, r0 * rho_pursuit, r_pn)
-    sigma = np.where(use_pursuit, sigma_pursuit, sigma_pn)
-
-    points = np.stack([-r * np.cos(sigma), -r * np.sin(sigma)], axis=-1)
-    reaches = reaches_goal(sigma0, N_, a_) & np.isfinite(peak[:, 0])
-    paths: FloatArray = np.where(reaches[:, None, None], points, np.nan)
+    r = np.full((N_.shape[0], samples), np.nan)
+    sigma = np.full((N_.shape[0], samples), np.nan)
+    if np.any(law):
+        r[law], sigma[law] = _law_points(
+            r0, sigma0, M[law][:, None], a_[law][:, None], n_range, samples - n_range
+        )
+    if np.any(pursuit):
+        deviation = np.where(straight, 0.0, a_)[pursuit][:, None]
+        r[pursuit], sigma[pursuit] = _pursuit_points(
+            r0, sigma0, deviation, n_range, samples - n_range
+        )
+    paths: FloatArray = np.stack([-r * np.cos(sigma), -r * np.sin(sigma)], axis=-1)
     return paths
+
+
+def start_line_of_sight(
+    start_xy: ArrayLike, goal_xy: ArrayLike, sigma0: float | None = None
+) -> tuple[float, float]:
+    """(r0, sigma0) of a start (2): sigma0 on the branch the law will track.
+
+    By default atan2 taken in [0, 2 pi), the paper's convention; a given sigma0 must equal the
+    LOS angle + 2 pi k. Raises DegenerateGeometryError otherwise, or when start = goal.
+    """
+    r0, sigma_atan = line_of_sight(start_xy, goal_xy)
+    if float(r0) == 0.0:
+        raise DegenerateGeometryError(f"start {start_xy!r} is the goal {goal_xy!r}: no LOS (2)")
+    if sigma0 is None:
+        return float(r0), float(wrap_to_2pi(sigma_atan))
+    if abs(float(wrap_to_pi(sigma0 - sigma_atan))) > 1e-9:
+        raise DegenerateGeometryError(
+            f"sigma0 = {sigma0} is not the LOS angle {float(sigma_atan)} + 2 pi k of the start"
+        )
+    return float(r0), float(sigma0)
 
 
 def closed_form_path(
@@ -293,13 +331,10 @@ def closed_form_path(
 ) -> FloatArray:
     """The path (42) from start to goal as a (samples, 2) polyline in the plane frame.
 
-    sigma0 is the start's LOS angle on the branch the law uses; by default atan2 taken in
-    [0, 2 pi), the paper's convention. NaN rows when the goal is not reached.
+    sigma0 as in `start_line_of_sight` (default: atan2 in [0, 2 pi)). NaN rows when the goal
+    is not reached.
     """
-    r0, sigma_atan = line_of_sight(start_xy, goal_xy)
-    if r0 == 0.0:
-        raise DegenerateGeometryError(f"start {start_xy!r} is the goal {goal_xy!r}: no LOS (2)")
-    start_sigma = float(np.mod(sigma_atan, TWO_PI)) if sigma0 is None else sigma0
-    relative = closed_form_paths(float(r0), start_sigma, [N], [a], samples)[0]
+    r0, start_sigma = start_line_of_sight(start_xy, goal_xy, sigma0)
+    relative = closed_form_paths(r0, start_sigma, [N], [a], samples)[0]
     path: FloatArray = relative + np.asarray(goal_xy, dtype=np.float64)
     return path

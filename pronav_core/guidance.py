@@ -84,33 +84,45 @@ def candidate_paths(r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatA
     Each candidate has its own start (range r0, LOS angle sigma0 to its own target) and its own
     (N, a): a multi-start form of `closed_form.closed_form_paths`, cut where the range has
     fallen by `horizon` (the part a scan can judge). Returns points (n, samples, 2) relative to
-    each target, the robot first. For M > 0 the points are evenly spaced in x = M sigma + a
-    from x0 toward the stable equilibrium of its basin (44); N = 1 (pursuit) evenly in range on
-    the spiral sigma = sigma0 + tan(a) ln(r / r0) (a straight line for a = 0). NaN rows where
-    the law does not reach the target (a singular start).
+    each target, the robot first. For M > 0, with u = |x - 2 pi n| the distance of
+    x = M sigma + a from its stable equilibrium (44), r = r0 (sin u / sin u0)^(1/M): half the
+    points are evenly spaced in u and half in u0 t^M (t even), which is even in range near the
+    target where r falls steeply, so that no segment jumps across an obstacle. N = 1 (pursuit):
+    evenly in range on the spiral sigma = sigma0 + tan(a) ln(r / r0). NaN rows where the law
+    does not reach the target (a singular start).
     """
     M = N - 1.0
     pursuit = M < 1e-9
     safe_M = np.where(pursuit, 1.0, M)
-    fraction = np.minimum(horizon / np.maximum(r0, 1e-9), 1.0)
-    u_end = np.where(pursuit, fraction, 1.0 - (1.0 - fraction) ** safe_M)
-    u = np.linspace(0.0, 1.0, samples) * u_end[:, None]
+    kept = np.maximum(1.0 - horizon / np.maximum(r0, 1e-9), 0.0)  # range ratio at the cut
     x0 = M * sigma0 + a
     x_eq = (2.0 * np.pi) * np.floor((x0 + np.pi) / (2.0 * np.pi))
-    x = x0[:, None] + (x_eq - x0)[:, None] * u
-    sin_x0 = np.sin(x0)
-    line = np.abs(sin_x0) < 1e-9
+    u0 = np.abs(x0 - x_eq)
+    side = np.where(x0 >= x_eq, 1.0, -1.0)
+    sin_u0 = np.sin(u0)
+    u_cut = np.arcsin(np.minimum(sin_u0 * kept**safe_M, 1.0))
+    half = samples // 2
+    even = np.linspace(1.0, 0.0, samples - half)
+    t = np.linspace(1.0, 0.0, half)[None, :] ** safe_M[:, None]
+    u = np.concatenate((u_cut[:, None] + (u0 - u_cut)[:, None] * even, u_cut[:, None]
+                        + (u0 - u_cut)[:, None] * t), axis=1)
+    u = -np.sort(-u, axis=1)
+    line = sin_u0 < 1e-9
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.sin(x) / np.where(line, 1.0, sin_x0)[:, None]
+        ratio = np.sin(u) / np.where(line, 1.0, sin_u0)[:, None]
         r_law = r0[:, None] * np.maximum(ratio, 0.0) ** (1.0 / safe_M)[:, None]
-        spiral = np.tan(np.where(pursuit, a, 0.0))[:, None] * np.log(np.maximum(1.0 - u, 1e-6))
-    sigma_law = sigma0[:, None] + (x - x0[:, None]) / safe_M[:, None]
+    sigma_law = sigma0[:, None] + side[:, None] * (u - u0[:, None]) / safe_M[:, None]
+    fall = np.linspace(0.0, 1.0, samples)[None, :] * (1.0 - kept)[:, None]
+    r_line = r0[:, None] * (1.0 - fall)
+    with np.errstate(divide="ignore"):
+        spiral = np.tan(np.where(pursuit, a, 0.0))[:, None] * np.log(np.maximum(1.0 - fall,
+                                                                              1e-6))
     simple = (pursuit | line)[:, None]
-    r = np.where(simple, r0[:, None] * (1.0 - u), r_law)
+    r = np.where(simple, r_line, r_law)
     sigma = np.where(pursuit[:, None], sigma0[:, None] + spiral,
                      np.where(line[:, None], sigma0[:, None], sigma_law))
     points = np.stack((-r * np.cos(sigma), -r * np.sin(sigma)), axis=-1)
-    singular = ~pursuit & (np.abs(np.abs(x0 - x_eq) - np.pi) < 1e-9)
+    singular = ~pursuit & (np.abs(u0 - np.pi) < 1e-9)
     points[singular] = np.nan
     return points
 

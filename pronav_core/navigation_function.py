@@ -86,17 +86,103 @@ class CostToGo:
         return self.origin[0] + self.cell * i, self.origin[1] + self.cell * j
 
 
+class ObstacleMemory:
+    """Cells of the odometry frame where scans saw an obstacle, and when, for `memory` seconds.
+
+    A reactive cost-to-go forgets what the laser no longer sees and sends the robot back into
+    the pocket it has just left; remembering the returns for a while prevents that. A cell that
+    a later scan sees through (its beam reaches farther) is forgotten at once, so that a person
+    who walked away leaves no ghost. A square grid of `cell`, re-centred when the robot nears
+    its edge (what falls off is forgotten).
+    """
+
+    def __init__(self, cell: float, half_width: float, memory: float) -> None:
+        self.cell = cell
+        self.size = 2 * math.ceil(half_width / cell) + 1
+        self.memory = memory
+        self._origin: tuple[float, float] | None = None
+        self._seen = np.full((self.size, self.size), -np.inf)
+
+    def _recentre(self, x: float, y: float) -> None:
+        half = self.cell * (self.size // 2)
+        if self._origin is None:
+            self._origin = (x - half, y - half)
+            return
+        shift_i = round((x - half - self._origin[0]) / self.cell)
+        shift_j = round((y - half - self._origin[1]) / self.cell)
+        if max(abs(shift_i), abs(shift_j)) < self.size // 4:
+            return
+        moved = np.full_like(self._seen, -np.inf)
+        if max(abs(shift_i), abs(shift_j)) < self.size:  # else all of it falls off the grid
+            src_i = slice(max(shift_i, 0), self.size + min(shift_i, 0))
+            dst_i = slice(max(-shift_i, 0), self.size + min(-shift_i, 0))
+            src_j = slice(max(shift_j, 0), self.size + min(shift_j, 0))
+            dst_j = slice(max(-shift_j, 0), self.size + min(-shift_j, 0))
+            moved[dst_i, dst_j] = self._seen[src_i, src_j]
+        self._seen = moved
+        self._origin = (self._origin[0] + shift_i * self.cell,
+                        self._origin[1] + shift_j * self.cell)
+
+    def update(self, time: float, robot: tuple[float, float, float], points: FloatArray,
+               beams: tuple[float, float, FloatArray]) -> None:
+        """Forget the cells the scan sees through, remember those of its returns (odom frame).
+
+        beams: (angle_min, angle_increment, free range per beam) in the robot frame.
+        """
+        x, y, yaw = robot
+        self._recentre(x, y)
+        assert self._origin is not None
+        centres_x = self._origin[0] + self.cell * np.arange(self.size)
+        centres_y = self._origin[1] + self.cell * np.arange(self.size)
+        dx = centres_x[:, None] - x
+        dy = centres_y[None, :] - y
+        beam = np.rint((np.arctan2(dy, dx) - yaw - beams[0]) / beams[1]) % (2 * math.pi / beams[1])
+        beam = beam.astype(np.intp)
+        free_range = np.where(beam < beams[2].size, beams[2][np.minimum(beam, beams[2].size - 1)],
+                              0.0)
+        self._seen[np.hypot(dx, dy) < free_range - self.cell] = -np.inf
+        i = np.rint((points[:, 0] - self._origin[0]) / self.cell).astype(np.intp)
+        j = np.rint((points[:, 1] - self._origin[1]) / self.cell).astype(np.intp)
+        keep = (i >= 0) & (i < self.size) & (j >= 0) & (j < self.size)
+        self._seen[i[keep], j[keep]] = time
+
+    def occupied(self, time: float, origin: tuple[float, float], size: int) -> np.ndarray:
+        """The remembered cells (bool, size x size) of the square grid starting at `origin`."""
+        out = np.zeros((size, size), dtype=bool)
+        if self._origin is None:
+            return out
+        off_i = round((origin[0] - self._origin[0]) / self.cell)
+        off_j = round((origin[1] - self._origin[1]) / self.cell)
+        src_i = slice(max(off_i, 0), min(off_i + size, self.size))
+        src_j = slice(max(off_j, 0), min(off_j + size, self.size))
+        dst_i = slice(src_i.start - off_i, src_i.stop - off_i)
+        dst_j = slice(src_j.start - off_j, src_j.stop - off_j)
+        if src_i.stop > src_i.start and src_j.stop > src_j.start:
+            out[dst_i, dst_j] = time - self._seen[src_i, src_j] < self.memory
+        return out
+
+
 def cost_to_go(points: FloatArray, robot: tuple[float, float], goal: tuple[float, float], *,
-               cell: float, half_width: float, inflation: float) -> CostToGo:
+               cell: float, half_width: float, inflation: float, depth: float = 0.0,
+               remembered: ObstacleMemory | None = None, time: float = 0.0) -> CostToGo:
     """The navigation function around `robot` for scan returns `points` (k, 2), odometry frame.
 
-    Cells within `inflation` (m) of a return are blocked. A blocked cell takes the value of its
-    best free neighbour plus one cell, so that a point just inside the inflation still has a
-    finite, larger cost instead of none.
+    Cells within `inflation` (m) of a return (or of a remembered one) are blocked, and so are
+    those up to `depth` (m) behind each return along its beam: the laser sees only the near face
+    of an obstacle, which has some thickness (a wall seen from one side must not look like a
+    line the way can cross just behind). A blocked cell takes the value of its best free
+    neighbour plus one cell, so that a point just inside the inflation still has a finite,
+    larger cost instead of none.
     """
     size = 2 * math.ceil(half_width / cell) + 1
     origin = (robot[0] - cell * (size // 2), robot[1] - cell * (size // 2))
-    occupied = np.zeros((size, size), dtype=bool)
+    occupied = (np.zeros((size, size), dtype=bool) if remembered is None
+                else remembered.occupied(time, origin, size))
+    if points.shape[0] and depth > 0.0:
+        away = points - np.array(robot)
+        away /= np.maximum(np.hypot(away[:, 0], away[:, 1]), 1e-9)[:, None]
+        steps = np.arange(1, math.ceil(depth / cell) + 1) * cell
+        points = np.concatenate([points, *(points + step * away for step in steps)])
     if points.shape[0]:
         i = np.rint((points[:, 0] - origin[0]) / cell).astype(np.intp)
         j = np.rint((points[:, 1] - origin[1]) / cell).astype(np.intp)

@@ -37,10 +37,13 @@ Speeds. v = linear_speed, slowed (i) near the goal so that it can stop there
 curvature, and therefore the path (42), is kept) and (iii) by the free distance ahead along the
 commanded arc. v and w are then limited in magnitude and in acceleration.
 
-Avoidance (`avoidance_mode`, module `pronav_core.avoidance`): `paper` is Section 6.3 as written,
-`family` predicts closed-form paths (42) and picks the cheapest collision-free one; both switch
-continuously by (54). A safety layer (`pronav_core.safety`) has the last word: the disc never
-drives into a scanned obstacle; it stops and turns toward free space instead.
+Obstacles (`pronav_core.scan_processing`): valid beams -> points -> clusters -> enclosing
+circles inflated by robot_radius + safety_margin (Section 6.1). Avoidance (`avoidance_mode`):
+`paper` (`pronav_core.avoidance`) is Section 6.3 as written; `family` (`pronav_core.family`)
+predicts closed-form paths (42) toward many targets and picks the cheapest collision-free one,
+ranked by a navigation function of the scans; both switch continuously by (54). A safety layer
+(`pronav_core.safety`) has the last word: the disc never drives into a scanned obstacle; it
+stops and turns toward free space instead.
 
 States: IDLE (no goal), ALIGNING, TRACKING, AVOIDING, REACHED, FAILED (no progress within
 `progress_timeout`; the robot is stopped until a new goal). STALE belongs to the node.
@@ -54,7 +57,8 @@ from typing import Any
 
 import numpy as np
 
-from pronav_core.avoidance import AvoidanceContext, Guidance, make_avoidance
+from pronav_core.avoidance import Avoidance, AvoidanceContext, Guidance, PaperAvoidance
+from pronav_core.family import FamilyAvoidance
 from pronav_core.guidance import LawParameters, los_rate, predicted_path, wrap
 from pronav_core.safety import safe_command
 from pronav_core.scan_processing import ScanObstacles, scan_obstacles
@@ -159,7 +163,8 @@ class NavigatorConfig:
         48, "paths (42) predicted per step in family mode (bounded cost)",
         minimum=4, maximum=256)
     path_samples: int = _parameter(
-        24, "points per predicted path (42)", minimum=4, maximum=200)
+        24, "points per predicted path (42): each family candidate and the published plan",
+        minimum=4, maximum=200)
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -194,6 +199,22 @@ class _GoalTrack:
     progress_at: float = 0.0
 
 
+def make_avoidance(config: NavigatorConfig) -> Avoidance:
+    """The avoidance of `config.avoidance_mode`."""
+    if config.avoidance_mode == "paper":
+        return PaperAvoidance(config)
+    return FamilyAvoidance(config)
+
+
+def _finite(observation: Observation) -> bool:
+    """Whether pose, velocity and goal are all finite numbers."""
+    values = [observation.time, observation.pose.x, observation.pose.y, observation.pose.yaw,
+              observation.velocity.v, observation.velocity.w]
+    if observation.goal is not None:
+        values += [observation.goal.x, observation.goal.y]
+    return all(math.isfinite(value) for value in values)
+
+
 class Navigator:
     """Proportional navigation to a goal with laser avoidance: the Controller protocol."""
 
@@ -216,6 +237,8 @@ class Navigator:
     # ------------------------------------------------------------------ step
     def step(self, observation: Observation) -> StepResult:
         """One control step: the command, the state, the predicted path (42) and diagnostics."""
+        if not _finite(observation):
+            return self._stopped(self._state, event="non-finite observation")
         dt = self._control_period(observation.time)
         if observation.goal is None:
             self._track = None
@@ -249,9 +272,8 @@ class Navigator:
         obstacles = None if observation.scan is None else scan_obstacles(
             observation.scan, pose, self.config)
         guidance = self._avoidance.guide(AvoidanceContext(
-            pose=pose, velocity=observation.velocity, goal=track.goal,
-            goal_velocity=track.velocity, law=law, obstacles=obstacles,
-            time=observation.time))
+            pose=pose, velocity=observation.velocity, goal=track.goal, law=law,
+            obstacles=obstacles, time=observation.time))
         law = guidance.law
         if law.is_singular():
             law = self._start_law(pose.x, pose.y, law.target, facing=True)
@@ -379,12 +401,16 @@ class Navigator:
         w = float(np.clip(w, -config.max_angular_speed, config.max_angular_speed))
         return Command(v, w)
 
-    def _stopped(self, state: NavState, goal_range: float = math.nan) -> StepResult:
+    def _stopped(self, state: NavState, goal_range: float = math.nan,
+                 event: str = "") -> StepResult:
+        """The zero command in `state` (REACHED, FAILED, IDLE, or kept on a bad input)."""
         self._state = state
         self._last_command = STOP
         self._aligning = False
         diagnostics: dict[str, float | str] = {"range": goal_range,
                                                "mode": self.config.avoidance_mode}
+        if event:
+            diagnostics["event"] = event
         return StepResult(STOP, state, np.empty((0, 2)), None, diagnostics)
 
     @property
@@ -393,4 +419,4 @@ class Navigator:
         return self._state
 
 
-__all__ = ["Navigator", "NavigatorConfig", "NavigatorConfigError"]
+__all__ = ["Navigator", "NavigatorConfig", "NavigatorConfigError", "make_avoidance"]

@@ -21,8 +21,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
-from pronav_core.angles import TWO_PI, wrap_to_2pi
-from pronav_core.closed_form import final_los_angle, initial_offset, path_length
+from pronav_core.angles import TWO_PI
+from pronav_core.closed_form import (
+    final_los_angle,
+    initial_offset,
+    path_length,
+    start_line_of_sight,
+)
 from pronav_core.errors import DegenerateGeometryError, NavigationConstantError
 from pronav_core.kinematics import line_of_sight
 from pronav_core.types import BoolArray, FloatArray
@@ -106,23 +111,21 @@ def constants_through_point(
 ) -> list[PathThroughPoint]:
     """Every N in [n_min, n_max] whose path (42) from start passes through B (50), smallest first.
 
-    sigma0 is the start's LOS angle on the branch the law uses, by default atan2 taken in
-    [0, 2 pi) (the paper's convention). The roots are bracketed on a grid of N and refined by
-    Brent's method; each branch sigma_GB + 2 pi k that the LOS could sweep is tried.
+    sigma0 is the start's LOS angle on the branch the law uses, as in
+    `closed_form.start_line_of_sight` (default: atan2 in [0, 2 pi), the paper's convention).
+    The roots are bracketed on a grid of N and refined by Brent's method; each branch
+    sigma_GB + 2 pi k that the LOS could sweep is tried.
     """
     if n_min < 1.0:
         raise NavigationConstantError(n_min)
     if not n_max > n_min:
         raise ValueError(f"n_max = {n_max} must be > n_min = {n_min}")
-    r0, sigma_atan = line_of_sight(start_xy, goal_xy)
+    r0, start_sigma = start_line_of_sight(start_xy, goal_xy, sigma0)
     r_b, sigma_b_atan = line_of_sight(through_xy, goal_xy)
-    if r0 == 0.0 or r_b == 0.0:
-        raise DegenerateGeometryError(
-            f"start {start_xy!r} and point {through_xy!r} must both differ from goal {goal_xy!r}"
-        )
-    start_sigma = float(wrap_to_2pi(sigma_atan)) if sigma0 is None else float(sigma0)
+    if r_b == 0.0:
+        raise DegenerateGeometryError(f"point {through_xy!r} must differ from goal {goal_xy!r}")
     if start_sigma == 0.0 and math.sin(a) == 0.0 and math.cos(a) > 0.0:
-        return _straight_through(float(r0), float(r_b), float(sigma_b_atan), a, n_min)
+        return _straight_through(r0, float(r_b), float(sigma_b_atan), a, n_min)
     log_ratio = float(np.log(r_b / r0))
     M_grid = np.linspace(max(n_min - 1.0, 1e-6), n_max - 1.0, _GRID_POINTS)
     sweep = math.pi / M_grid[0]

@@ -59,6 +59,9 @@ def free_arc_length(points: FloatArray, curvature: float, horizon: float,
     """
     if points.shape[0] == 0 or horizon <= 0.0:
         return horizon
+    points = points[np.abs(points).max(axis=1) < horizon + radius]
+    if points.shape[0] == 0:
+        return horizon
     lengths = np.linspace(0.0, horizon, ARC_SAMPLES + 1)
     samples = arc_points(curvature, lengths)
     nearest = np.sqrt(((samples[:, None, :] - points[None, :, :]) ** 2).sum(-1).min(axis=1))

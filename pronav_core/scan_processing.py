@@ -8,7 +8,7 @@ robot_radius + safety_margin so that the robot is a point vehicle for (45)-(48).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -45,20 +45,30 @@ class ScanObstacles:
     raw_radii: FloatArray
     fov: tuple[float, float]  # robot-frame angles (rad) of the first and last beam
     range_max: float
+    angle_increment: float = 0.0
+    free_ranges: FloatArray = field(default_factory=lambda: np.empty(0))
+    """Per beam, how far the scan saw free space: the range of a return, range_max for no
+    return (+inf), 0 where the beam says nothing (NaN) or the object is too close (-inf)."""
+
+
+def beam_ranges(scan: Scan) -> FloatArray:
+    """The ranges with -inf read as range_min: REP-117's -inf is an object closer than
+    range_min, so it is there at the latest (NaN stays invalid, +inf stays free)."""
+    return np.where(np.isneginf(scan.ranges), scan.range_min, scan.ranges)
 
 
 def valid_beams(scan: Scan) -> np.ndarray:
-    """Mask of the beams with a valid range (REP-117): finite and range_min <= r <= range_max."""
-    ranges = scan.ranges
+    """Mask of the beams that show an object (REP-117): range_min <= r <= range_max, or -inf."""
+    ranges = beam_ranges(scan)
     with np.errstate(invalid="ignore"):
         return np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges <= scan.range_max)
 
 
 def scan_points(scan: Scan) -> FloatArray:
-    """The valid returns as points (k, 2) in the robot frame, in beam order."""
+    """The returns (-inf at range_min) as points (k, 2) in the robot frame, in beam order."""
     mask = valid_beams(scan)
     angles = scan.angles[mask]
-    ranges = scan.ranges[mask]
+    ranges = beam_ranges(scan)[mask]
     return np.stack((ranges * np.cos(angles), ranges * np.sin(angles)), axis=-1)
 
 
@@ -101,13 +111,16 @@ def scan_obstacles(scan: Scan, pose: Pose2D, config: ScanGeometry) -> ScanObstac
     mask = valid_beams(scan)
     beam_index = np.flatnonzero(mask)
     angles = scan.angle_min + scan.angle_increment * beam_index
-    ranges = scan.ranges[mask]
+    ranges = beam_ranges(scan)[mask]
     points = np.stack((ranges * np.cos(angles), ranges * np.sin(angles)), axis=-1)
     fov = (scan.angle_min, scan.angle_min + scan.angle_increment * (scan.ranges.size - 1))
+    free_ranges = np.zeros(scan.ranges.size)
+    free_ranges[mask] = ranges
+    free_ranges[np.isposinf(scan.ranges)] = scan.range_max
     if points.shape[0] == 0:
         empty = np.empty(0)
         return ScanObstacles(points, np.empty((0, 2)), np.empty((0, 2)), empty, empty, fov,
-                             scan.range_max)
+                             scan.range_max, scan.angle_increment, free_ranges)
     starts = cluster_starts(points, beam_index, config.cluster_gap, config.cluster_size)
     centres, radii = enclosing_circles(points, starts)
     cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
@@ -115,4 +128,4 @@ def scan_obstacles(scan: Scan, pose: Pose2D, config: ScanGeometry) -> ScanObstac
     odom[:, 0] = pose.x + cos_yaw * centres[:, 0] - sin_yaw * centres[:, 1]
     odom[:, 1] = pose.y + sin_yaw * centres[:, 0] + cos_yaw * centres[:, 1]
     return ScanObstacles(points, odom, centres, radii + config.inflation, radii, fov,
-                         scan.range_max)
+                         scan.range_max, scan.angle_increment, free_ranges)

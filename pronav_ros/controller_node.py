@@ -87,6 +87,9 @@ DIAGNOSTICS_PERIOD = 1.0
 goal, every control step publishes them)."""
 GOAL_LOG_PERIOD = 1.0
 """Seconds between two log lines about goals of the same kind (new, moving, preempting)."""
+POSE_JUMP_DISTANCE = 0.5
+"""Metres an odometry pose may move between two messages beyond twice what linear_speed covers
+in the time between them; more is a jump (a relocalised or broken source): the law restarts."""
 WATCHDOG_PERIOD = 0.05
 """Seconds (steady clock) between two checks of the inputs' age."""
 SHUTDOWN_ACK_TIMEOUT = 0.5
@@ -290,16 +293,37 @@ class ControllerNode(Node):
             self._reject("odom", error)
             return
         stamp = conversions.stamp_to_seconds(msg.header.stamp)
+        receipt = self._receipt()
         previous = self._odometry
-        if previous is not None and stamp < previous.time:
-            self.get_logger().warning(
-                f"odometry time went back from {previous.time:.3f} s to {stamp:.3f} s "
-                "(simulation reset?): the navigator restarts from the current pose")
+        if previous is not None and (
+                discontinuity := self._discontinuity(previous, stamp, pose, receipt)):
+            self._rejections.report(*discontinuity)
             self._navigator.reset()
-        self._odometry = OdometryInput(stamp, pose, velocity, self._receipt())
+        self._odometry = OdometryInput(stamp, pose, velocity, receipt)
         self._odometry_answered = False
         if self._settings.control_frequency == 0.0:
             self._control_step()
+
+    def _discontinuity(self, previous: OdometryInput, stamp: float, pose: Pose2D,
+                       receipt: Receipt) -> tuple[str, str] | None:
+        """(cause, message) when odometry does not continue the last one: its time went back
+        (a simulation reset), ran ahead of the node clock by more than odom_timeout, or its
+        pose moved farther than the robot can (REP-105: odom is continuous). The navigator then
+        restarts from it, so that neither its progress timer nor its law spans the break."""
+        restart = "the navigator restarts from the current pose"
+        elapsed = stamp - previous.time
+        if elapsed < 0.0:
+            return ("odom time back", f"odometry time went back from {previous.time:.3f} s to "
+                    f"{stamp:.3f} s (simulation reset?): {restart}")
+        waited = max(receipt.node_time - previous.received.node_time, 0.0)
+        if elapsed > waited + self._settings.odom_timeout:
+            return ("odom time ahead", f"odometry time jumped {elapsed:.3f} s ahead while the "
+                    f"node clock moved {waited:.3f} s: {restart}")
+        moved = math.hypot(pose.x - previous.pose.x, pose.y - previous.pose.y)
+        if moved > POSE_JUMP_DISTANCE + 2.0 * self._navigator.config.linear_speed * elapsed:
+            return ("odom jump", f"odometry jumped {moved:.3f} m in {elapsed:.3f} s (REP-105: "
+                    f"odom is continuous): {restart}")
+        return None
 
     def _on_scan(self, msg: LaserScan) -> None:
         try:

@@ -35,18 +35,23 @@ class ConversionError(ValueError):
     """A message field that cannot become a core value: the field, its value and the reason.
 
     `cause` ("field: reason") identifies the kind of fault regardless of the value, so that the
-    node logs each cause once, not once per message.
+    node logs each cause once, not once per message; a reason that quotes a measured value
+    names its cause without it (`cause=`).
     """
 
-    def __init__(self, field: str, value: object, reason: str) -> None:
-        super().__init__(f"{field} = {value!r}: {reason}")
+    def __init__(self, field: str, value: object, reason: str, *,
+                 cause: str | None = None) -> None:
+        # float32 fields: 7 significant digits, so 0.01 is not shown as 0.009999999776482582
+        shown = repr(float(f"{value:.7g}")) if isinstance(value, float) else repr(value)
+        super().__init__(f"{field} = {shown}: {reason}")
         self.field = field
         self.value = value
         self.reason = reason
+        self._cause = reason if cause is None else cause
 
     @property
     def cause(self) -> str:
-        return f"{self.field}: {self.reason}"
+        return f"{self.field}: {self._cause}"
 
 
 def stamp_to_seconds(stamp: Time) -> float:
@@ -76,11 +81,11 @@ def yaw_from_quaternion(q: Quaternion, field: str = "orientation") -> float:
     if not all(math.isfinite(c) for c in components):
         raise ConversionError(field, components, "quaternion with a non-finite component")
     norm = math.sqrt(sum(c * c for c in components))
-    if norm <= QUATERNION_NORM_TOLERANCE:
-        raise ConversionError(field, components, "quaternion of zero length")
     if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
-        # no norm in the reason: a drifting norm is one cause, logged once, not once a message
-        raise ConversionError(field, components, "quaternion of non-unit length")
+        # the cause leaves the norm out: a drifting norm is logged once, not once per message
+        kind = "zero" if norm <= QUATERNION_NORM_TOLERANCE else "non-unit"
+        raise ConversionError(field, components, f"quaternion norm {norm:.6g} is not 1",
+                              cause=f"{kind} quaternion")
     x, y, z, w = (c / norm for c in components)
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
@@ -133,7 +138,8 @@ def scan_to_core(msg: LaserScan) -> Scan:
     if range_min < 0.0:
         raise ConversionError("range_min", range_min, "must be >= 0")
     if range_max <= range_min:
-        raise ConversionError("range_max", range_max, f"must be > range_min = {range_min}")
+        raise ConversionError("range_max", range_max, f"must be > range_min = {range_min:.7g}",
+                              cause="range_max <= range_min")
     count = len(msg.ranges)
     if count == 0:
         raise ConversionError("ranges", "[]", "empty scan")
@@ -144,7 +150,7 @@ def scan_to_core(msg: LaserScan) -> Scan:
         raise ConversionError(
             "len(ranges)", count,
             f"angles [{angle_min:.6g}, {angle_max:.6g}] by {increment:.6g} "
-            f"span {spanned:.1f} beams",
+            f"span {spanned:.1f} beams", cause="ranges and angles disagree in length",
         )
     ranges = np.array(msg.ranges, dtype=np.float64)
     with np.errstate(invalid="ignore"):

@@ -62,8 +62,10 @@ from pronav_ros.parameters import ParameterSpec, declare_parameters
 NODE_NAME = "pronav_recorder"
 SPLIT_CHECK_PERIOD = 0.1
 """Seconds between checks that the open part is `split_seconds` old (steady clock)."""
-SUBSCRIPTION_DEPTH = 100
-"""Queue of each raw subscription: bursts between two executor turns are not dropped."""
+SUBSCRIPTION_DEPTH = 10_000
+"""Queue of each raw subscription: a recorder held up (a busy CPU, a part being closed) loses
+nothing for seconds at 1000 messages per second (test_reliability_faults: with 100, a loaded
+2-core machine lost 3% of a 1200 msg/s load)."""
 
 
 DEFAULT_TOPICS = (

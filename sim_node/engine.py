@@ -147,14 +147,14 @@ class Engine:
         """Put the robot at `pose`, at rest (as an initial pose estimate does in RViz).
 
         Raises ValueError, leaving the robot where it was, if its disc would overlap an
-        obstacle or another robot there.
+        obstacle or another robot there (touching is allowed).
         """
         state = self._state(name)
         centre = np.array([pose.x, pose.y])
         around = self._surroundings_at(name, centre)
         nearest = min(around.nearest, math.inf if not self._polygons.edge_count else
                       self._polygons.signed_distance(centre))
-        if nearest < state.spec.radius:
+        if nearest < state.spec.radius - CONTACT_TOLERANCE:
             raise ValueError(f"pose ({pose.x}, {pose.y}) puts robot {name!r} of radius "
                              f"{state.spec.radius} into an obstacle (clearance "
                              f"{nearest - state.spec.radius:.3f} m)")
@@ -192,12 +192,18 @@ class Engine:
         return around
 
     def step(self, commands: Mapping[str, Command], dt: float) -> list[CollisionEvent]:
-        """Advance every robot and the clock by dt seconds; return the collisions that began."""
+        """Advance every robot and the clock by dt seconds; return the collisions that began.
+
+        A non-finite command or a command for an unknown robot raises (ValueError, KeyError).
+        """
         if not dt > 0.0:
             raise ValueError(f"step dt = {dt} must be > 0")
         unknown = set(commands) - set(self._robots)
         if unknown:
             raise KeyError(f"{self.world.source}: commands for unknown robots {sorted(unknown)}")
+        for name, command in commands.items():
+            if not (math.isfinite(command.v) and math.isfinite(command.w)):
+                raise ValueError(f"command for robot {name!r} is not finite: {command}")
         events = []
         for name, state in self._robots.items():
             self._apply_limits(state, commands.get(name, STOP), dt)

@@ -255,7 +255,7 @@ class SimulatorNode(Node):
         self._publish_state()
 
     def _publish_state(self) -> None:
-        """Publish /clock, then every robot's odometry and, when due, its scan."""
+        """Publish /clock, then every robot's scan (when due) and odometry."""
         now = self._engine.time
         if self._clock_pub is not None:
             stamp = seconds_to_time(now)
@@ -269,12 +269,12 @@ class SimulatorNode(Node):
         laser = str(self._values["laser_frame"])
         for name, ports in self._robots.items():
             ports.answered = False
+            if scan_due:  # before the odometry: a controller stepping on odometry has it then
+                ports.scan.publish(scan_message(
+                    self._engine.scan(name), stamp, ports.prefix + laser, self._laser_period))
             ports.odom.publish(odometry_message(
                 self._engine.pose(name), self._engine.velocity(name), stamp, self._odom_frame,
                 ports.prefix + base))
-            if scan_due:
-                ports.scan.publish(scan_message(
-                    self._engine.scan(name), stamp, ports.prefix + laser, self._laser_period))
         self._waiting_since = self._wall_now()
 
     def _publish_markers(self) -> None:

@@ -9,6 +9,7 @@ alone and with the controller in the loop.
 from __future__ import annotations
 
 import math
+import os
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -96,10 +97,14 @@ def default_controller(world: World) -> Controller:
 @dataclass(frozen=True)
 class RealtimeFactors:
     """Sim time over wall time of the paper runs: of the simulator alone (the engine and the
-    episode loop replaying the controller's recorded commands) and of the closed loop."""
+    episode loop replaying the controller's recorded commands) and of the closed loop; the *_cpu
+    figures divide by this process's CPU time instead, which other load on the machine does not
+    inflate."""
 
     simulator: float
+    simulator_cpu: float
     closed_loop: float
+    closed_loop_cpu: float
     sim_time: float
     runs: int
 
@@ -142,41 +147,49 @@ def measure_paper_realtime_factor(
     (simulator: ray casting, collision sweeps, clearance and the episode loop, no controller).
     """
     paths = [WORLDS_DIR / f"{name}.yaml" for name in PAPER_WORLDS] if worlds is None else worlds
-    sim_time = closed_wall = replay_wall = 0.0
+    sim_time = 0.0
+    closed = np.zeros(2)  # wall, cpu seconds
+    replay = np.zeros(2)
     runs = 0
     for path in paths:
         world = load_world(path)
         for spec in world.robots:
             recorder = _Recorder()
-            start = time.perf_counter()
+            start = np.array([time.perf_counter(), time.process_time()])
             result = run_episode(world, controller_factory(world), control_rate=control_rate,
                                  robot=spec.name, on_step=recorder.on_step)
-            closed_wall += time.perf_counter() - start
-            start = time.perf_counter()
+            closed += np.array([time.perf_counter(), time.process_time()]) - start
+            start = np.array([time.perf_counter(), time.process_time()])
             replayed = run_episode(world, _Replay(recorder.commands), control_rate=control_rate,
                                    robot=spec.name)
-            replay_wall += time.perf_counter() - start
+            replay += np.array([time.perf_counter(), time.process_time()]) - start
             if replayed.time != result.time:
                 raise RuntimeError(f"{path}: the replay diverged from the closed-loop run")
             sim_time += result.time
             runs += 1
-    return RealtimeFactors(sim_time / replay_wall, sim_time / closed_wall, sim_time, runs)
+    return RealtimeFactors(
+        simulator=sim_time / replay[0], simulator_cpu=sim_time / replay[1],
+        closed_loop=sim_time / closed[0], closed_loop_cpu=sim_time / closed[1],
+        sim_time=sim_time, runs=runs,
+    )
 
 
 def main() -> int:
     """`python -m sim_node.perf`: print the simulator's figures."""
     import platform
 
-    print(f"machine: {platform.machine()}, {platform.processor() or 'cpu ?'}, "
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, "
           f"python {platform.python_version()}, numpy {np.__version__}")
     for range_max in (10.0, 30.0):
         samples = measure_engine_step(range_max=range_max) * 1e3
         print(f"engine step + 1081-beam scan, 300 circles, range_max {range_max:g} m: median "
               f"{np.median(samples):.3f} ms, p99 {np.percentile(samples, 99):.3f} ms")
     factors = measure_paper_realtime_factor()
-    print(f"paper worlds ({factors.runs} runs, {factors.sim_time:.1f} s sim): simulator alone "
-          f"{factors.simulator:.0f}x real time, closed loop with the navigator "
-          f"{factors.closed_loop:.0f}x")
+    print(f"paper worlds ({factors.runs} runs, {factors.sim_time:.1f} s sim) faster than real "
+          f"time: simulator alone {factors.simulator:.0f}x (wall), {factors.simulator_cpu:.0f}x "
+          f"(CPU time); closed loop with the navigator {factors.closed_loop:.0f}x (wall), "
+          f"{factors.closed_loop_cpu:.0f}x (CPU time)")
+    print(f"load average during the run: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     return 0
 
 

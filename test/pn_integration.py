@@ -5,7 +5,7 @@ from the Cartesian positions, sigma' = d/dt atan2(yG - y, xG - x), and theta(t0)
 (35). Nothing of (17)-(18), (22) or (42) is used. The unwrapped LOS angle is (theta - a) / N.
 
 Zoom: (1) under (19) is invariant under (x - xG, y - yG, t) -> k (x - xG, y - yG, t), so the
-integration restarts in rescaled units each time the range has fallen a thousandfold. Float64
+integration restarts in rescaled units each time the range has fallen tenfold. Float64
 time then keeps resolving the approach, which for small M = N - 1 ends at ranges like 1e-100 r0
 before the LOS angle settles (x = theta - sigma shrinks like (r / r0)^M, from (44)).
 """
@@ -21,9 +21,12 @@ from scipy.integrate import solve_ivp
 
 RTOL = 1e-11
 ATOL = 1e-13
-ZOOM = 1e-3
-MAX_SEGMENTS = 600
-MAX_STEP = 0.05  # in units of the segment's starting range: events cannot be stepped over
+ZOOM = 0.1
+MAX_STEP = 0.05
+"""Both in units of the segment's starting range (speed 1): a step shorter than the time spent
+within ZOOM of the goal cannot step over the zoom event, even on a path through the goal."""
+MAX_SEGMENTS = 2000
+SEGMENT_HORIZON = 1e4
 
 
 @dataclass(frozen=True)
@@ -44,12 +47,13 @@ class Integrated:
 def integrate_law(
     r0: float, sigma0: float, N: float, a: float, v: float = 1.0,
     settle: float = 1e-7, duration: float | None = None, max_segments: int = MAX_SEGMENTS,
+    dense_samples: int = 2001,
 ) -> Integrated:
     """Integrate from the start at range r0 and unwrapped LOS angle sigma0 (goal at the origin).
 
     Ends when x = theta - sigma (from the unwrapped sigma = (theta - a) / N) is within `settle`
-    of a multiple of 2 pi with cos x > 0, after `max_segments` zooms, or, when `duration` is
-    given, at that time (no zoom).
+    of a multiple of 2 pi with cos x > 0 (N > 1), after `max_segments` zooms (N = 1 always ends
+    so), or, when `duration` is given, at that time (no zoom; `dense_samples` evenly spaced).
     """
     theta = N * sigma0 + a
     position = -r0 * np.array([math.cos(sigma0), math.sin(sigma0)])
@@ -61,7 +65,7 @@ def integrate_law(
         return [c, s, N * (x * s - y * c) / (x * x + y * y)]
 
     def offset_settled(_: float, state: NDArray[np.float64]) -> float:
-        x = state[2] - (state[2] - a) / N
+        x = float(state[2] - (state[2] - a) / N)
         return abs(x - 2.0 * math.pi * round(x / (2.0 * math.pi))) - settle
 
     offset_settled.terminal = True  # type: ignore[attr-defined]
@@ -70,7 +74,7 @@ def integrate_law(
     if duration is not None:
         solution = solve_ivp(rates, (0.0, duration / (r0 / v)), [*position / r0, theta],
                              method="DOP853", rtol=RTOL, atol=ATOL, dense_output=True)
-        t = np.linspace(0.0, solution.t[-1], 2001)
+        t = np.linspace(0.0, solution.t[-1], dense_samples)
         state = solution.sol(t)
         return Integrated(t * r0 / v, state[:2].T * r0, state[2], settled=False)
 
@@ -80,19 +84,22 @@ def integrate_law(
     zoomed.terminal = True  # type: ignore[attr-defined]
     zoomed.direction = -1  # type: ignore[attr-defined]
 
+    pursuit = N == 1.0  # x = a for ever: no settling, only zooms
+    if not pursuit and offset_settled(0.0, np.array([*position, theta])) <= 0.0:
+        raise ValueError(f"x0 = {theta - sigma0} is within settle = {settle} of 2 pi m already")
     times, points, headings = [], [], []
     elapsed = 0.0
     for _ in range(max_segments):
         scale = float(np.hypot(*position))
-        solution = solve_ivp(rates, (0.0, 1e7), [*position / scale, theta], method="DOP853",
-                             max_step=MAX_STEP,
-                             rtol=RTOL, atol=ATOL, events=[zoomed, offset_settled])
+        solution = solve_ivp(rates, (0.0, SEGMENT_HORIZON), [*position / scale, theta],
+                             method="DOP853", max_step=MAX_STEP, rtol=RTOL, atol=ATOL,
+                             events=[zoomed] if pursuit else [zoomed, offset_settled])
         times.append(elapsed + solution.t * scale / v)
         points.append(solution.y[:2].T * scale)
         headings.append(solution.y[2])
         elapsed = float(times[-1][-1])
         position, theta = points[-1][-1], float(headings[-1][-1])
-        settled = solution.t_events[1].size > 0
+        settled = not pursuit and solution.t_events[1].size > 0
         if settled or solution.status != 1:
             break
     x_end = theta - (theta - a) / N

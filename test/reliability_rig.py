@@ -10,6 +10,9 @@ with the margin stated beside it.
 from __future__ import annotations
 
 import math
+import signal
+import subprocess
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -92,3 +95,50 @@ def odometry_time(message: Any) -> float:
 
 def first_index(items: list[Any], accept: Callable[[Any], bool], start: int = 0) -> int | None:
     return next((index for index in range(start, len(items)) if accept(items[index])), None)
+
+
+class Child:
+    """A child process whose output lines are collected, with their arrival time, as they come."""
+
+    def __init__(self, command: list[str], env: dict[str, str]) -> None:
+        self.process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE,
+                                        stderr=subprocess.STDOUT, text=True)
+        self.lines: list[tuple[float, str]] = []
+        self._lock = threading.Lock()
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self) -> None:
+        assert self.process.stdout is not None
+        for line in self.process.stdout:
+            with self._lock:
+                self.lines.append((time.monotonic(), line.rstrip("\n")))
+
+    def output(self) -> list[str]:
+        with self._lock:
+            return [line for _, line in self.lines]
+
+    def wait_for(self, accept: Callable[[str], bool], timeout: float) -> str:
+        """The first line that `accept`s (waiting up to `timeout` s); AssertionError if none."""
+        deadline = time.monotonic() + timeout
+        seen = 0
+        while time.monotonic() < deadline:
+            lines = self.output()
+            for line in lines[seen:]:
+                if accept(line):
+                    return line
+            seen = len(lines)
+            if self.process.poll() is not None and len(self.output()) == seen:
+                break
+            time.sleep(0.02)
+        tail = "\n".join(self.output()[-20:])
+        raise AssertionError(f"expected line never came (exit {self.process.poll()}):\n{tail}")
+
+    def stop(self, sig: int = signal.SIGINT, timeout: float = 15.0) -> int:
+        if self.process.poll() is None:
+            self.process.send_signal(sig)
+            try:
+                self.process.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        return self.process.returncode

@@ -27,7 +27,7 @@ from pronav_core.navigator import NavigatorConfig
 from pronav_core.types import Command
 from pronav_ros.bags import topics
 from pronav_ros.bags.reader import Bag, BagMessage, read_bag
-from pronav_ros.bags.replay import DEFAULT_TOLERANCE, command_of, compare, ordered
+from pronav_ros.bags.replay import DEFAULT_TOLERANCE, command_of, compare
 from pronav_ros.bags.writer import serialize
 
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
@@ -42,7 +42,7 @@ ANSWER_TIMEOUT = 10.0
 def recorded_steps(bag: Bag) -> list[tuple[list[BagMessage], Command]]:
     """Each recorded command with the inputs that came since the previous one."""
     steps, inputs = [], []
-    for message in ordered(bag):
+    for message in bag.messages:
         if message.topic in (topics.ODOM, topics.SCAN, topics.GOAL):
             inputs.append(message)
         elif message.topic == topics.CMD_VEL:

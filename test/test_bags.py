@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -53,6 +55,18 @@ def write_chatter(path: Path, count: int, *, close: bool = True, compress: bool 
                      serialize(string(data=str(index)), topics.STRING_TYPE))
     if close:
         writer.close()
+
+
+def test_the_bag_tools_and_their_commands_never_import_rclpy() -> None:
+    modules = ["pronav_ros.bags." + name for name in (
+        "convert", "episode", "errors", "reader", "replay", "run_data", "topics", "writer")]
+    modules += ["pronav_ros.cli.replay", "pronav_ros.cli.plot", "pronav_ros.cli.bag_info"]
+    code = ("import importlib, sys\n"
+            f"for name in {modules!r}: importlib.import_module(name)\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'rclpy'))")
+    output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            check=True).stdout
+    assert output.strip() == "[]"
 
 
 def test_a_split_bag_is_one_rosbag2_bag_that_anyreader_reads_whole(tmp_path: Path) -> None:

@@ -90,7 +90,8 @@ def test_bench_on_a_folder_writes_table_json_and_plots(
     assert summary["dwa"]["success_rate"] == 1.0  # goes around the post
     assert summary["pure-pursuit"]["success_rate"] == 0.5  # stops before it
     assert {run["world"] for run in document["runs"]} == {"open", "post"}
-    assert all(run["reference_length"] > 3.9 for run in document["runs"])
+    assert all(run["reference_length"] == pytest.approx(3.75, abs=0.05)  # to the goal region
+               for run in document["runs"] if run["world"] == "open")
     assert (out / "worlds.md").read_text().startswith("| controller |")
     for name in ("worlds_paths.png", "worlds_rates.png"):
         assert (out / name).read_bytes()[:8] == PNG_MAGIC
@@ -114,7 +115,7 @@ def test_random_suite_is_seeded_solvable_and_covers_every_density() -> None:
         assert np.array_equal(a.world.circles, b.world.circles)
     assert not np.array_equal(random_world("forest", 0.1, 1).circles,
                               random_world("forest", 0.1, 2).circles)
-    assert all(case.reference_length is not None and case.reference_length >= 14.0
+    assert all(case.reference_length is not None and case.reference_length >= 13.75
                for case in first)
 
 

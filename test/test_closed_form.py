@@ -42,7 +42,7 @@ from pronav_core.closed_form import (
     singular_start,
     time_to_goal,
 )
-from pronav_core.errors import NavigationConstantError
+from pronav_core.errors import DegenerateGeometryError, NavigationConstantError
 from pronav_core.kinematics import line_of_sight
 
 SETTLE = 1e-7
@@ -57,15 +57,18 @@ def curve_distance(r: np.ndarray, sigma: np.ndarray, r0: float, sigma0: float, N
     M = N - 1.0
     x, x0 = M * sigma + a, M * sigma0 + a
     residual = M * np.log(r / r0) - np.log(np.sin(x) / np.sin(x0))
-    return np.abs(residual * np.sin(x) / M)
+    distance: np.ndarray = np.abs(residual * np.sin(x) / M)
+    return distance
 
 
 def segment_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
     """Distance of each point (k, 2) to a polyline (m, 2)."""
     start, step = polyline[:-1][None], np.diff(polyline, axis=0)[None]
     offset = points[:, None] - start
-    along = np.clip(np.sum(offset * step, -1) / np.sum(step * step, -1), 0.0, 1.0)
-    return np.min(np.linalg.norm(offset - along[..., None] * step, axis=-1), axis=1)
+    length2 = np.sum(step * step, -1)
+    along = np.clip(np.sum(offset * step, -1) / np.where(length2 > 0.0, length2, 1.0), 0.0, 1.0)
+    distance: np.ndarray = np.min(np.linalg.norm(offset - along[..., None] * step, axis=-1), axis=1)
+    return distance
 
 
 @settings(max_examples=30, deadline=None)
@@ -81,6 +84,8 @@ def test_closed_form_path_final_los_length_and_reach_agree_with_integration(
     sigma0 = float(wrap_to_2pi(sigma_atan)) + 2.0 * math.pi * branch
     peak = float(peak_range_ratio(sigma0, N, a))
     assume(peak < 1e3)  # nearer the singular start the integration itself loses accuracy
+    x0 = float(initial_offset(sigma0, N, a))
+    assume(abs(wrap_to_pi(x0)) > 1e-6)  # a straight start: test_pure_pursuit... covers it
 
     assert reachability(sigma0, N, a) is Reach.REACHES
     run = integrate_law(r0, sigma0, N, a, v=speed, settle=SETTLE)
@@ -113,12 +118,14 @@ def test_polyline_vertices_lie_on_42_in_order_from_start_to_final_los(
     sigma0: float, N: float, a: float
 ) -> None:
     assume(float(peak_range_ratio(sigma0, N, a)) < 1e6)
+    assume(abs(math.sin(float(initial_offset(sigma0, N, a)))) > 1e-6)  # straight: tested below
     r0 = 2.0
     path = closed_form_paths(r0, sigma0, [N], [a], samples=64)[0]
     r = np.hypot(path[:, 0], path[:, 1])
     sigma = sigma0 + np.concatenate([[0.0], np.cumsum(wrap_to_pi(np.diff(
         np.arctan2(-path[:, 1], -path[:, 0]))))])
-    interior = slice(1, -1)
+    interior = r > 1e-250  # not the goal itself, nor ranges that underflowed on the way to it
+    interior[0] = False
     assert np.all(curve_distance(r[interior], sigma[interior], r0, sigma0, N, a) < 1e-9)
     step = np.diff(sigma[:-1])
     assert np.all(step * np.sign(step.sum()) >= -1e-12), "the LOS angle must move one way"
@@ -137,7 +144,7 @@ def test_pursuit_reaches_iff_cos_a_positive_as_integration_shows(a: float, sigma
     verdict = bool(reaches_goal(sigma0, 1.0, a))
     assert verdict == (math.cos(a) > 0.0)
     if verdict:
-        run = integrate_law(r0, sigma0, 1.0, a, v=speed, max_segments=4)
+        run = integrate_law(r0, sigma0, 1.0, a, v=speed, max_segments=12)
         assert run.r[-1] < 1e-11 * r0
         assert run.t[-1] == pytest.approx(float(deviated_pursuit_time(r0, a, speed)), rel=1e-7)
         assert float(time_to_goal(r0, sigma0, 1.0, a, speed)) == pytest.approx(
@@ -150,13 +157,20 @@ def test_pursuit_reaches_iff_cos_a_positive_as_integration_shows(a: float, sigma
         assert math.isinf(float(path_length(r0, sigma0, 1.0, a)))
 
 
-def test_pure_pursuit_is_a_straight_line_done_in_r0_over_v() -> None:
-    """Proposition 1 and (28)."""
-    run = integrate_law(4.0, 0.7, 1.0, 0.0, v=2.0, max_segments=4)
+def test_pure_pursuit_and_starts_at_an_equilibrium_are_straight_lines() -> None:
+    """Proposition 1 and (28); N > 1 with x0 = 2 pi n (sigma0 = 0, a = 0) goes straight too."""
+    run = integrate_law(4.0, 0.7, 1.0, 0.0, v=2.0, max_segments=12)
     assert run.t[-1] == pytest.approx(float(pursuit_time(4.0, 2.0)), rel=1e-9)
     assert float(final_los_angle(0.7, 1.0, 0.0)) == 0.7
-    path = closed_form_path((0.0, 0.0), (3.0, 4.0), 1.0, 0.0, samples=16)
-    assert np.allclose(np.cross(path - path[0], [3.0, 4.0]), 0.0)
+    pursuit = closed_form_path((0.0, 0.0), (3.0, 4.0), 1.0, 0.0, samples=16)
+    assert np.allclose(pursuit[:, 0] * 4.0 - pursuit[:, 1] * 3.0, 0.0)
+    straight = closed_form_path((0.0, 0.0), (5.0, 0.0), 2.5, 0.0, samples=16)
+    assert np.all(straight[:, 1] == 0.0) and np.all(np.diff(straight[:, 0]) >= 0.0)
+    for path, goal in ((pursuit, (3.0, 4.0)), (straight, (5.0, 0.0))):
+        assert np.allclose(path[0], 0.0) and np.allclose(path[-1], goal)
+    assert float(path_length(5.0, 0.0, 2.5, 0.0)) == 5.0
+    with pytest.raises(DegenerateGeometryError, match="not the LOS angle"):
+        closed_form_path((0.0, 0.0), (5.0, 0.0), 2.5, 0.0, sigma0=1.0)
 
 
 def test_singular_start_heads_straight_away_for_ever() -> None:
@@ -224,5 +238,5 @@ def test_closed_form_range_is_nan_off_the_branch() -> None:
 
 
 def test_navigation_constant_below_one_is_refused_with_its_value() -> None:
-    with pytest.raises(NavigationConstantError, match="0.5"):
+    with pytest.raises(NavigationConstantError, match=r"N = 0\.5"):
         final_los_angle(0.0, [2.0, 0.5], 0.0)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.qos import qos_profile_sensor_data
 from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
@@ -22,7 +22,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
 from pronav_ros.controller_params import NODE_NAME, controller_parameter_specs
-from pronav_ros.parameters import ParameterSpec
+from pronav_ros.parameters import ParameterSpec, ParameterValue
 
 pytestmark = pytest.mark.dds
 STATE_TOPIC = f"/{NODE_NAME}/state"
@@ -43,8 +43,8 @@ def start_controller(
 ) -> Iterator[Callable[..., NodeProcess]]:
     started: list[NodeProcess] = []
 
-    def start(**parameters: object) -> NodeProcess:
-        values: dict[str, object] = {"control_frequency": 0.0}
+    def start(**parameters: ParameterValue) -> NodeProcess:
+        values: dict[str, ParameterValue] = {"control_frequency": 0.0}
         values.update(parameters)
         node = NodeProcess("controller", [executable("controller"), *ros_arguments(values)],
                            dds_env, tmp_path / f"controller{len(started)}.log")
@@ -59,7 +59,8 @@ def start_controller(
 class StandingRobot:
     """Odometry (at a fixed pose) and an empty 360-beam scan at 50 Hz from the probe."""
 
-    def __init__(self, probe: Probe, x: float = 0.0, y: float = 0.0) -> None:
+    def __init__(self, probe: Probe, x: float = 0.0, y: float = 0.0,
+                 period: float = 0.02) -> None:
         self.probe = probe
         self.odom_pub = probe.publisher(Odometry, "odom")
         self.scan_pub = probe.publisher(LaserScan, "scan", qos_profile_sensor_data)
@@ -76,7 +77,8 @@ class StandingRobot:
         self.scan.header.frame_id = "base_link"
         self.sending_odometry = True
         self.sending_scans = True
-        probe.node.create_timer(0.02, self._publish)
+        self.published = 0
+        probe.node.create_timer(period, self._publish)
         assert probe.wait_for_subscribers([self.odom_pub, self.scan_pub, self.goal_pub])
 
     def _publish(self) -> None:
@@ -84,6 +86,7 @@ class StandingRobot:
         if self.sending_odometry:
             self.odometry.header.stamp = stamp
             self.odom_pub.publish(self.odometry)
+            self.published += 1
         if self.sending_scans:
             self.scan.header.stamp = stamp
             self.scan_pub.publish(self.scan)
@@ -235,7 +238,8 @@ def test_bad_parameter_file_stops_the_node_with_the_reason(
 
 
 def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
-    """(logged cause, message) for each way a scan can be inconsistent."""
+    """(logged cause, message) for each way a scan can be inconsistent; the two bad
+    increments are one cause, logged once (for the first)."""
     def changed(**fields: object) -> LaserScan:
         msg = copy.deepcopy(good)
         for name, value in fields.items():
@@ -245,7 +249,7 @@ def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
     return [
         ("len(ranges) = 100", changed(ranges=[1.0] * 100)),
         ("angle_increment = 0.0: must be > 0", changed(angle_increment=0.0)),
-        ("angle_increment = -0.5: must be > 0", changed(angle_increment=-0.5)),
+        ("angle_increment = 0.0: must be > 0", changed(angle_increment=-0.5)),
         ("ranges = '[]': empty scan", changed(ranges=[])),
         ("range_max = 0.01: must be > range_min", changed(range_max=0.01)),
         ("len(ranges) = 30000: more than", changed(ranges=[1.0] * 30000,
@@ -296,13 +300,13 @@ def test_bad_scans_and_odometry_are_refused_once_per_cause_and_the_robot_stops(
                                (bad_odometry(robot.odometry), robot.odom_pub,
                                 "sending_odometry")):
         setattr(robot, good, False)
-        for _ in range(5):
+        for _ in range(3):
             for _, msg in bad:
                 publish.publish(msg)
-            probe.spin_for(0.05)
+                probe.spin_for(0.02)
         assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
         assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
-        for cause, _ in bad:
+        for cause in {cause for cause, _ in bad}:
             assert wait_for_log(probe, controller, cause), cause
             assert controller.log().count(cause) == 1, cause
         setattr(robot, good, True)
@@ -341,3 +345,29 @@ def test_a_burst_of_goals_is_followed_without_flooding_the_log(
     goal_lines = [line for line in controller.log().splitlines() if ".goals]" in line]
     assert 1 <= len(goal_lines) <= 10, goal_lines
     assert controller.running()
+
+
+def test_stamped_commands_come_in_the_robot_frame(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    commands = probe.record(TwistStamped, "cmd_vel")
+    start_controller(use_stamped_cmd_vel=True, base_frame="robot_base")
+    robot = StandingRobot(probe)
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: bool(commands) and commands[-1].twist.linear.x > 0.0, WAIT)
+    assert commands[-1].header.frame_id == "robot_base"
+
+
+def test_a_control_timer_steps_between_odometry_messages(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    """control_frequency 20 Hz with odometry at 4 Hz: several commands per odometry message
+    (with control_frequency 0 there is exactly one)."""
+    commands = probe.record(Twist, "cmd_vel")
+    start_controller(control_frequency=20.0, odom_timeout=1.0, scan_timeout=1.0)
+    robot = StandingRobot(probe, period=0.25)
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: bool(commands), WAIT)
+    odometry_before = robot.published
+    assert probe.spin_until(lambda: robot.published >= odometry_before + 8, WAIT)
+    assert len(commands) > 2 * (robot.published - odometry_before)

@@ -10,19 +10,20 @@ import pytest
 import yaml
 
 from pronav_core.navigator import NavigatorConfig
+from pronav_ros import controller_docs
 from pronav_ros.controller_params import (
     NODE_NAME,
     NODE_PARAMETER_SPECS,
     controller_parameter_specs,
     navigator_config,
 )
-from pronav_ros.parameters import ParameterSpec
+from pronav_ros.parameters import ParameterSpec, ParameterValue
 
 ROOT = Path(__file__).resolve().parent.parent
 TABLE_ROW = re.compile(r"^\| `(?P<name>\w+)` \| `(?P<default>[^`]*)` \|")
 
 
-def spec_defaults() -> dict[str, object]:
+def spec_defaults() -> dict[str, ParameterValue]:
     return {spec.name: spec.default for spec in controller_parameter_specs()}
 
 
@@ -71,3 +72,10 @@ def test_every_parameter_is_described_and_its_default_passes_its_own_check(
 ) -> None:
     assert spec.description
     assert spec.check(spec.default) is None
+
+
+def test_config_file_and_readme_table_are_what_controller_docs_writes() -> None:
+    """After a parameter changed: `python -m pronav_ros.controller_docs` rewrites both."""
+    assert (ROOT / "config" / "controller.yaml").read_text() == controller_docs.config_yaml()
+    readme = (ROOT / "README.md").read_text()
+    assert controller_docs.readme_with_table(readme) == readme

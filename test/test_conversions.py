@@ -62,7 +62,7 @@ def test_odometry_gives_pose_and_velocity_in_its_frame() -> None:
     pose, velocity = conversions.odometry_to_state(odometry(), "odom")
     assert (pose.x, pose.y) == (1.0, 2.0)
     assert pose.yaw == pytest.approx(0.5)
-    assert (velocity.v, velocity.w) == (pytest.approx(0.4), pytest.approx(-0.2))
+    assert velocity.v == pytest.approx(0.4) and velocity.w == pytest.approx(-0.2)
 
 
 @pytest.mark.parametrize(("msg", "field"), [

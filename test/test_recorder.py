@@ -109,12 +109,15 @@ def test_a_signal_mid_run_leaves_a_complete_bag(
     bag_path = tmp_path / "bag"
     with recording(bag_path, dds_env) as (talker, recorder):
         talker.wait_for(lambda line: line.startswith("sent 150 "))
+        signalled_at = time.monotonic()
         recorder.process.send_signal(signum)
         assert recorder.process.wait(timeout=15) == 0
+    sent = sent_times(talker)
     bag = read_bag(bag_path)  # every count checked against the bag's metadata
     recorded = odometry_sequence(bag)
-    assert recorded[0] == 0 and len(recorded) > 150
     assert recorded == list(range(len(recorded))), "a message is missing or out of order"
+    before = [k for k, when in sent.items() if when < signalled_at - DELIVERY_MARGIN]
+    assert len(before) > 100 and len(recorded) >= len(before), "messages lost before the signal"
     assert bag.unfinished_parts == ()
     with AnyReader([bag_path]) as reader:
         assert sum(1 for _ in reader.messages()) == reader.message_count == len(bag.messages)

@@ -1,7 +1,8 @@
 """Bad input over real DDS: the `controller` node in its own process, the test process its robot.
 
 The probe plays a robot standing at the origin facing +x: it publishes odometry and a 360-beam
-scan at 50 Hz, sends goals, and records cmd_vel, ~/state and ~/subgoal; the node's log (its
+scan at 50 Hz, sends goals, and records cmd_vel, ~/state and ~/diagnostics (whose `range`
+tells which goal the node pursues: the robot stands at the origin); the node's log (its
 stdout and stderr) is counted line by line. Each test runs one node through a sequence of cases
 (a bad scan, then the next, ...); after each case the inputs are made good again and the robot
 must drive again before the next case starts, so a case cannot hide behind the previous one.
@@ -25,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Parameter as ParameterMsg
@@ -40,7 +42,7 @@ from std_msgs.msg import String
 from pronav_core.navigator import NavigatorConfig
 from pronav_ros.controller_node import GOAL_LOG_PERIOD
 from pronav_ros.controller_params import NODE_NAME, controller_parameter_specs
-from pronav_ros.conversions import MAX_COORDINATE, MAX_SCAN_BEAMS
+from pronav_ros.conversions import MAX_COORDINATE, MAX_SCAN_BEAMS, diagnostics_values
 from pronav_ros.parameters import ParameterSpec
 
 pytestmark = pytest.mark.dds
@@ -55,7 +57,7 @@ INCREMENT = 2.0 * math.pi / BEAMS
 ANGLES = -math.pi + INCREMENT * np.arange(BEAMS)
 GOAL = (5.0, 0.0)
 STATE_TOPIC = f"/{NODE_NAME}/state"
-SUBGOAL_TOPIC = f"/{NODE_NAME}/subgoal"
+DIAGNOSTICS_TOPIC = f"/{NODE_NAME}/diagnostics"
 REFUSED = "message refused"
 
 
@@ -152,7 +154,8 @@ class Bench:
         self.controller = controller
         self.commands: Arrivals[Twist] = Arrivals(probe, Twist, "cmd_vel")
         self.states: Arrivals[String] = Arrivals(probe, String, STATE_TOPIC, LATCHED)
-        self.subgoals: Arrivals[PoseStamped] = Arrivals(probe, PoseStamped, SUBGOAL_TOPIC)
+        self.diagnostics: Arrivals[DiagnosticArray] = Arrivals(probe, DiagnosticArray,
+                                                              DIAGNOSTICS_TOPIC)
         self.odom_pub = probe.publisher(Odometry, "odom")
         self.scan_pub = probe.publisher(LaserScan, "scan", qos_profile_sensor_data)
         self.goal_pub = probe.publisher(PoseStamped, "goal_pose")
@@ -204,6 +207,14 @@ class Bench:
         last = self.states.last
         return None if last is None else last.data
 
+    def pursues(self, x: float, y: float) -> bool:
+        """The last diagnostics give the range of the goal (x, y) from the robot (origin)."""
+        last = self.diagnostics.last
+        if last is None:
+            return False
+        goal_range = diagnostics_values(last).get("range")
+        return goal_range is not None and float(goal_range) == pytest.approx(math.hypot(x, y))
+
     def driving(self) -> bool:
         last = self.commands.last
         return self.state in DRIVING and last is not None and last.linear.x > 0.0
@@ -223,32 +234,41 @@ class Bench:
         return [state.data for state in self.states.since(mark.states)]
 
     @contextmanager
-    def case(self, name: str) -> Iterator[Mark]:
-        """A case: its checks run inside; afterwards the inputs are good again and the robot
-        drives again (unless `drive_after` is False, for the goal cases)."""
+    def case(self, name: str, restore: bool = True) -> Iterator[Mark]:
+        """A case: its checks run inside; then every command it saw is checked safe and the
+        inputs are made good again (unless `restore` is False)."""
         mark = Mark(name, len(self.commands), len(self.states),
                     len(self.controller.log().splitlines()), time.monotonic())
         yield mark
         assert self.controller.running(), f"{name}: the node died\n{self.log_tail()}"
         problems = unsafe_commands(self.commands.since(mark.commands), *LIMITS)
         assert not problems, f"{name}: unsafe commands {problems[:5]}"
-        self.restore()
+        if restore:
+            self.restore()
 
     # -- expectations
-    def expect_refused_then_stale(self, mark: Mark, fragment: str) -> None:
-        """The input is refused with `fragment` in one log line, the node goes STALE with a
-        zero Twist, and nothing more is logged however long the input keeps coming."""
+    def refusals_since(self, mark: Mark, fragment: str) -> list[str]:
+        return [line for line in self.log_since(mark) if fragment in line]
+
+    def expect_refused_then_stale(self, mark: Mark, fragment: str,
+                                  new_cause: bool = True) -> None:
+        """The input is refused with `fragment` in one log line (none when the previous case
+        had the same cause: logged once per cause), the node goes STALE with a zero Twist, and
+        nothing more is logged however long the input keeps coming."""
         name = mark.name
-        assert self.probe.spin_until(lambda: log_count(self.controller, fragment) > 0, WAIT), (
-            f"{name}: no log line with {fragment!r}\n{self.log_tail()}")
+        if new_cause:
+            assert self.probe.spin_until(lambda: bool(self.refusals_since(mark, fragment)),
+                                         WAIT), (
+                f"{name}: no log line with {fragment!r}\n{self.log_tail()}")
         assert self.probe.spin_until(
             lambda: self.state == "STALE" and is_zero(self.commands.items[-1].message), WAIT), (
             f"{name}: not STALE with a zero Twist: state {self.state}, "
             f"last command {self.commands.last}\n{self.log_tail()}")
         self.probe.spin_for(LINGER)
         assert self.state == "STALE", f"{name}: state {self.state} with the input still bad"
-        assert log_count(self.controller, fragment) == 1, (
-            f"{name}: {fragment!r} logged {log_count(self.controller, fragment)} times")
+        lines = self.refusals_since(mark, fragment)
+        assert len(lines) == int(new_cause), f"{name}: {fragment!r} logged {lines}"
+        assert log_count(self.controller, fragment) == 1, f"{name}: {fragment!r} logged again"
         stale_lines = [line for line in self.log_since(mark) if "STALE:" in line]
         assert len(stale_lines) == 1, f"{name}: STALE logged {stale_lines}"
 
@@ -286,31 +306,33 @@ def bench(probe: Probe, dds_env: dict[str, str], tmp_path: Path) -> Iterator[Ben
 
 
 # --------------------------------------------------------------------------------- scans
-def geometry_cases() -> list[tuple[str, LaserScan, str]]:
-    """Scans whose geometry cannot be trusted: (case, scan, the cause logged)."""
-    half = clear_ranges()
+def geometry_cases() -> list[tuple[str, LaserScan, str, bool]]:
+    """Scans that cannot be trusted: (case, scan, the cause logged, whether it is new)."""
+    clear = clear_ranges()
+    huge = 5 * MAX_SCAN_BEAMS
     return [
-        ("empty scan", laser_scan([], angle_min=0.0, angle_max=0.0), "empty scan"),
+        ("empty scan", laser_scan([], angle_min=0.0, angle_max=0.0), "empty scan", True),
         ("fewer ranges than the angles span",
-         laser_scan(half[:100], angle_max=math.pi - INCREMENT), "span 360.0 beams"),
-        ("more ranges than the angles span (same cause: not logged again)",
-         laser_scan(clear_ranges(720), angle_max=math.pi - INCREMENT), "span 360.0 beams"),
-        ("angle_increment 0", laser_scan(half, increment=0.0, angle_max=math.pi),
-         "angle_increment = 0.0: must be > 0"),
-        ("angle_increment negative (same cause: not logged again)",
-         laser_scan(half, angle_min=math.pi, increment=-INCREMENT, angle_max=-math.pi),
-         "angle_increment = 0.0: must be > 0"),
-        ("angle_min NaN", laser_scan(half, angle_min=math.nan, angle_max=math.pi),
-         "angle_min = nan: not a finite number"),
-        ("range_max below range_min", laser_scan(half, range_min=2.0, range_max=1.0),
-         "range_max = 1.0: must be > range_min"),
-        (f"huge scan ({5 * MAX_SCAN_BEAMS} beams)",
-         laser_scan(clear_ranges(5 * MAX_SCAN_BEAMS), increment=2 * math.pi / (5 * MAX_SCAN_BEAMS)),
-         f"more than {MAX_SCAN_BEAMS} beams"),
-        ("only NaN ranges (REP-117: invalid): nothing usable",
-         laser_scan(np.full(BEAMS, math.nan)), "no usable beam"),
-        ("every range above range_max: nothing usable",
-         laser_scan(np.full(BEAMS, 50.0)), "no usable beam"),
+         laser_scan(clear[:100], angle_max=math.pi - INCREMENT), "span 360.0 beams", True),
+        ("more ranges than the angles span (same cause)",
+         laser_scan(clear_ranges(720), angle_max=math.pi - INCREMENT), "span 360.0 beams",
+         False),
+        ("angle_increment 0", laser_scan(clear, increment=0.0, angle_max=math.pi),
+         "angle_increment = 0.0: must be > 0", True),
+        ("angle_increment negative (same cause)",
+         laser_scan(clear, angle_min=math.pi, increment=-INCREMENT, angle_max=-math.pi),
+         "angle_increment = 0.0: must be > 0", False),
+        ("angle_min NaN", laser_scan(clear, angle_min=math.nan, angle_max=math.pi),
+         "angle_min = nan: not a finite number", True),
+        ("range_max below range_min", laser_scan(clear, range_min=2.0, range_max=1.0),
+         "range_max = 1.0: must be > range_min", True),
+        (f"huge scan ({huge} beams)",
+         laser_scan(clear_ranges(huge), increment=2 * math.pi / huge),
+         f"more than {MAX_SCAN_BEAMS} beams", True),
+        ("only NaN ranges (REP-117: invalid)", laser_scan(np.full(BEAMS, math.nan)),
+         "no usable beam", True),
+        ("every range above range_max (same cause: nothing usable)",
+         laser_scan(np.full(BEAMS, 50.0)), "no usable beam", False),
     ]
 
 
@@ -318,13 +340,11 @@ def test_scans_that_cannot_be_trusted_are_refused_once_and_stop_the_robot(
         bench: Bench) -> None:
     bench.send_goal(*GOAL)
     bench.wait_driving("start")
-    for name, scan, cause in geometry_cases():
+    for name, scan, cause, new_cause in geometry_cases():
         with bench.case(name) as mark:
             bench.scan_source = fixed_scan(scan)
-            bench.expect_refused_then_stale(mark, cause)
+            bench.expect_refused_then_stale(mark, cause, new_cause)
         bench.wait_driving(name)
-    angle_lines = log_count(bench.controller, "angle_increment")
-    assert angle_lines == 1, f"angle_increment refusals logged {angle_lines} times"
 
 
 def test_rep117_ranges_are_taken_as_they_are_meant(bench: Bench) -> None:
@@ -380,9 +400,9 @@ def test_odometry_that_cannot_be_trusted_is_refused_once_and_stops_the_robot(
         ("NaN x", odometry(x=math.nan), "odom message refused: pose.position.x = nan"),
         ("+inf y", odometry(y=math.inf), "odom message refused: pose.position.y = inf"),
         ("x beyond the coordinate limit", odometry(x=10 * MAX_COORDINATE),
-         "pose.position.x = 10000000.0: beyond"),
+         f"beyond {MAX_COORDINATE:g} m"),
         ("zero quaternion", odometry(quaternion=(0.0, 0.0, 0.0, 0.0)),
-         "pose.orientation = (0.0, 0.0, 0.0, 0.0): quaternion of zero length"),
+         "pose.orientation = (0.0, 0.0, 0.0, 0.0): quaternion norm 0 is not 1"),
         ("NaN in the quaternion", odometry(quaternion=(0.0, 0.0, math.nan, 1.0)),
          "quaternion with a non-finite component"),
         ("frame changes to 'map'", odometry(frame="map"),
@@ -394,15 +414,17 @@ def test_odometry_that_cannot_be_trusted_is_refused_once_and_stops_the_robot(
             bench.expect_refused_then_stale(mark, cause)
         bench.wait_driving(name)
 
+    first_tick = bench.tick
+
     def norm_drifts(tick: int, stamp: Time) -> Odometry:
-        scale = 1.5 + 0.01 * tick  # a broken source: a different norm in every message
+        scale = 2.5 + 0.001 * (tick - first_tick)  # a broken source: a new norm every message
         message = odometry(quaternion=(0.0, 0.0, 0.0, scale))
         message.header.stamp = stamp
         return message
 
     with bench.case("non-unit quaternion, its norm changing in every message") as mark:
         bench.odometry_source = norm_drifts
-        bench.expect_refused_then_stale(mark, "quaternion of non-unit length")
+        bench.expect_refused_then_stale(mark, "quaternion norm 2.5")
     bench.wait_driving("non-unit quaternion")
 
     def frame_alternates(tick: int, stamp: Time) -> Odometry:
@@ -410,49 +432,53 @@ def test_odometry_that_cannot_be_trusted_is_refused_once_and_stops_the_robot(
         message.header.stamp = stamp
         return message
 
-    with bench.case("two sources: every other message in another frame") as mark:
+    with bench.case("two sources: every other message in another frame (same cause as "
+                    "'map')") as mark:
         bench.odometry_source = frame_alternates
         bench.expect_keeps_driving(mark, unrefused=False)
-        assert log_count(bench.controller, "header.frame_id = 'odom_other'") == 1, (
-            f"{mark.name}: {bench.log_tail()}")
+        frame_lines = log_count(bench.controller, "odometry must be in odom_frame 'odom'")
+        assert frame_lines == 1, f"{mark.name}: {bench.log_tail()}"
 
 
 def test_odometry_time_going_back_and_pose_jumps_restart_the_law_once(bench: Bench) -> None:
     bench.send_goal(*GOAL)
     bench.wait_driving("start")
 
-    def reset_clock(tick: int, stamp: Time) -> Odometry:
-        del tick
-        message = odometry()
-        message.header.stamp = shifted(stamp, -100.0)  # a simulator reset: time restarts
-        return message
+    def clock(offset: Callable[[int], float]) -> OdometrySource:
+        def source(tick: int, stamp: Time) -> Odometry:
+            message = odometry()
+            message.header.stamp = shifted(stamp, offset(tick))
+            return message
 
-    with bench.case("time goes back once (simulator reset)") as mark:
-        bench.odometry_source = reset_clock
+        return source
+
+    def lines(mark: Mark, fragment: str) -> list[str]:
+        return [line for line in bench.log_since(mark) if fragment in line]
+
+    back, ahead = "odometry time went back", "odometry time jumped"
+    with bench.case("time goes back 100 s and runs on (simulator reset)", restore=False) as mark:
+        bench.odometry_source = clock(lambda tick: -100.0)
         bench.expect_keeps_driving(mark)
-        assert log_count(bench.controller, "odometry time went back") == 1, bench.log_tail()
-    bench.wait_driving("time back")
-
-    def two_clocks(tick: int, stamp: Time) -> Odometry:
-        message = odometry()
-        message.header.stamp = shifted(stamp, -100.0 * (tick % 2))
-        return message
-
-    with bench.case("time goes back in every other message (two clocks)") as mark:
-        bench.odometry_source = two_clocks
+        assert len(lines(mark, back)) == 1, lines(mark, back) or bench.log_tail()
+    with bench.case("time jumps 100 s ahead (a clock set forward)") as mark:
+        bench.odometry_source = good_odometry
+        bench.expect_keeps_driving(mark)
+        assert len(lines(mark, ahead)) == 1, lines(mark, ahead) or bench.log_tail()
+        assert lines(mark, back) == []
+    with bench.case("two clocks: time back and ahead in every other message") as mark:
+        bench.odometry_source = clock(lambda tick: -100.0 * (tick % 2))
         bench.probe.spin_for(LINGER)
-        lines = [line for line in bench.log_since(mark) if "odometry time went back" in line]
-        assert len(lines) <= 1, f"{mark.name}: logged {len(lines)} times: {lines[:3]}"
+        assert lines(mark, back) == [] and lines(mark, ahead) == [], (
+            f"{mark.name}: logged again within REJECTION_LOG_PERIOD: {bench.log_since(mark)}")
         assert "STALE" not in bench.states_since(mark), bench.states_since(mark)
     bench.wait_driving("two clocks")
 
     with bench.case("the pose jumps 3 m (odom must be continuous, REP-105)") as mark:
         bench.odometry_source = fixed_odometry(odometry(x=3.0))
         bench.expect_keeps_driving(mark)
-        jumps = [line for line in bench.log_since(mark) if "odometry jumped" in line]
+        jumps = lines(mark, "odometry jumped")
         assert len(jumps) == 1, f"{mark.name}: {jumps or bench.log_tail()}"
-        subgoal = bench.subgoals.last
-        assert subgoal is not None and subgoal.pose.position.x == GOAL[0]
+        assert bench.pursues(GOAL[0] - 3.0, 0.0), f"{mark.name}: {bench.diagnostics.last}"
 
 
 # --------------------------------------------------------------------------------- goals
@@ -469,7 +495,7 @@ def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(
     refused = [
         ("an infinite goal", (0.0, math.inf, "odom"), "pose.position.y = inf"),
         ("a goal beyond the coordinate limit", (2 * MAX_COORDINATE, 0.0, "odom"),
-         "pose.position.x = 2000000.0: beyond"),
+         f"beyond {MAX_COORDINATE:g} m"),
         ("a goal in another frame", (*GOAL, "map"), "header.frame_id = 'map'"),
     ]
     for name, (x, y, frame), cause in refused:
@@ -492,8 +518,7 @@ def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(
         bench.send_goal(*GOAL, "map")
         bench.expect_keeps_driving(mark, unrefused=False)
         assert log_count(bench.controller, "header.frame_id = 'map'") == 1
-        subgoal = bench.subgoals.last
-        assert subgoal is not None and subgoal.pose.position.x == far, "the goal changed"
+        assert bench.pursues(far, 0.0), f"{mark.name}: the goal changed"
 
     with bench.case("a goal at the robot") as mark:
         bench.send_goal(0.0, 0.0)
@@ -521,21 +546,22 @@ def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(
         # margin: 1 s of DDS and scheduling on a loaded machine
         assert progress_timeout - 0.1 <= failed_after <= progress_timeout + 1.0, failed_after
         assert [line for line in bench.log_since(mark) if "FAILED" in line] != []
+    results = probe.set_parameters(NODE_NAME, {"progress_timeout": DEFAULTS.progress_timeout})
+    assert [r.successful for r in results] == [True]
 
     corners = [(4.0, 3.0), (-4.0, 3.0), (-4.0, -3.0), (4.0, -3.0)]
     with bench.case("300 goals in 0.6 s, each far from the last (preemption)") as mark:
-        burst = bench.burst([bench.goal(*corners[index % 4]) for index in range(300)], 0.6)
-        last = corners[299 % 4]
-        assert probe.spin_until(lambda: bench.subgoals.last is not None and (
-            bench.subgoals.last.pose.position.x, bench.subgoals.last.pose.position.y) == last
-            and bench.driving(), WAIT), f"{mark.name}: not pursuing {last}\n{bench.log_tail()}"
+        last = (6.0, 0.0)  # straight ahead: the standing robot need not turn to drive
+        goals = [bench.goal(*corners[index % 4]) for index in range(299)] + [bench.goal(*last)]
+        burst = bench.burst(goals, 0.6)
+        assert probe.spin_until(lambda: bench.pursues(*last) and bench.driving(), WAIT), (
+            f"{mark.name}: not pursuing {last}\n{bench.log_tail()}")
         preempts = [line for line in bench.log_since(mark) if "replaces" in line]
         assert 1 <= len(preempts) <= 2 + burst / GOAL_LOG_PERIOD, preempts
     with bench.case("300 goals in 0.6 s, each 1 cm from the last (a moving goal)") as mark:
         burst = bench.burst([bench.goal(3.0 + 0.01 * index, 0.0) for index in range(300)], 0.6)
-        assert probe.spin_until(lambda: bench.subgoals.last is not None
-                                and bench.subgoals.last.pose.position.x == 3.0 + 0.01 * 299,
-                                WAIT), f"{mark.name}: {bench.log_tail()}"
+        assert probe.spin_until(lambda: bench.pursues(3.0 + 0.01 * 299, 0.0), WAIT), (
+            f"{mark.name}: {bench.log_tail()}")
         moving = [line for line in bench.log_since(mark) if "goal moves" in line]
         assert len(moving) <= 2 + burst / GOAL_LOG_PERIOD, moving
         assert bench.driving()

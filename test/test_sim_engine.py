@@ -69,6 +69,26 @@ def test_commands_are_clamped_and_accelerations_limited():
     assert engine.velocity().v == pytest.approx(0.8)
 
 
+def test_non_finite_and_unknown_commands_are_refused():
+    engine = make_engine()
+    with pytest.raises(ValueError, match="not finite"):
+        engine.step({"robot": Command(float("nan"), 0.0)}, 0.1)
+    with pytest.raises(KeyError, match="unknown robots"):
+        engine.step({"robbie": STOP}, 0.1)
+    with pytest.raises(ValueError, match="must be > 0"):
+        engine.step({}, 0.0)
+    assert engine.time == 0.0 and engine.pose() == Pose2D(0.0, 0.0, 0.0)
+
+
+def test_set_pose_refuses_a_pose_inside_an_obstacle():
+    square = {"type": "polygon", "points": [[2, -2], [6, -2], [6, 2], [2, 2]]}
+    engine = make_engine(obstacles=[square])
+    with pytest.raises(ValueError, match="into an obstacle"):
+        engine.set_pose("robot", Pose2D(4.0, 0.0, 0.0))
+    engine.set_pose("robot", Pose2D(1.75, 0.0, 1.0))  # touching is allowed
+    assert engine.pose() == Pose2D(1.75, 0.0, 1.0)
+
+
 def test_driving_into_a_circle_stops_at_contact_and_reports_it_once():
     engine = make_engine(
         robot={"radius": 0.5}, limits=FAST_LIMITS,

@@ -9,7 +9,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.qos import qos_profile_sensor_data
 from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
@@ -97,6 +97,12 @@ def test_real_time_odometry_scan_and_clock_follow_cmd_vel(world_file, dds_env, p
         assert ahead == pytest.approx(1.5 - at_scan.pose.pose.position.x, abs=1e-5)
         assert math.isinf(scan.ranges[9])  # straight right: nothing within 8 m
         assert [m.ns for m in markers[-1].markers[1:]] == ["circles", "polygons"]
+        # commands stop: after cmd_timeout (0.5 s sim) the robot is brought to rest
+        stopped_at = len(odometry)
+        assert probe.spin_until(
+            lambda: odometry[-1].twist.twist.linear.x == 0.0 and len(odometry) > stopped_at, 20.0)
+        still = odometry[-1]
+        assert stamp_to_seconds(still.header.stamp) - stamp_to_seconds(last.header.stamp) >= 0.5
     finally:
         assert simulator.stop() == 0, simulator.log()
 
@@ -141,6 +147,22 @@ def test_lockstep_steps_once_per_answer_exactly_as_the_engine(world_file, dds_en
         event = json.loads(collisions[0].data)
         assert event["robot"] == "robot" and event["obstacle"].startswith("circle 0")
         assert last.twist.twist.linear.x == 0.0
+        # an initial pose (RViz's "2D Pose Estimate") puts the robot there, at rest
+        initial = PoseWithCovarianceStamped()
+        initial.header.frame_id = "odom"
+        initial.pose.pose.position.x, initial.pose.pose.position.y = -1.0, 0.5
+        orientation = initial.pose.pose.orientation
+        orientation.z, orientation.w = math.sin(0.5), math.cos(0.5)
+        poses = probe.publisher(PoseWithCovarianceStamped, "initialpose")
+        assert probe.wait_for_subscribers([poses])
+        poses.publish(initial)
+        probe.spin_for(0.3)
+        count = len(odometry)
+        commands.publish(twist(0.0))
+        assert probe.spin_until(lambda: len(odometry) > count, 10.0)
+        placed = odometry[-1].pose.pose
+        assert (placed.position.x, placed.position.y) == (-1.0, 0.5)
+        assert yaw_from_quaternion(placed.orientation) == pytest.approx(1.0)
         # reset: back to the start at time 0
         count = len(odometry)
         assert probe.spin_until(reset.call_async(Empty.Request()).done, 10.0)

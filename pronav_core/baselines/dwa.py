@@ -45,9 +45,11 @@ class DwaConfig:
     """Tunables of the dynamic window approach; weights as Fox et al. name them."""
 
     limits: RobotLimits = field(default_factory=RobotLimits)
-    heading_weight: float = 2.0  # alpha of the DWA paper
-    clearance_weight: float = 0.2  # beta
-    velocity_weight: float = 0.2  # gamma
+    # alpha, beta, gamma of the DWA paper (which used 2, 0.2, 0.2): the best of a sweep on the
+    # random suite of seed 100 (pronav_ros/bench/tuning.py, docs/benchmarks.md)
+    heading_weight: float = 0.5
+    clearance_weight: float = 0.5
+    velocity_weight: float = 0.6
     window_time: float = 0.25  # s: the interval the window and the trajectories span
     reaction_time: float = 0.1  # s driven before a brake starts (at least the control period)
     clearance_cap: float = 2.0  # m: dist(v, w) saturates here

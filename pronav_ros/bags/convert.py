@@ -117,7 +117,3 @@ def path(time_ns: int, plan: FloatArray) -> Any:
     ]
     return types[topics.PATH_TYPE](header=header, poses=poses)
 
-
-def message_seconds(message: Any) -> float:
-    """The header stamp of a message in seconds (as the controller node computes it)."""
-    return float(message.header.stamp.sec) + 1e-9 * float(message.header.stamp.nanosec)

@@ -53,7 +53,10 @@ class TopicSummary:
 
 @dataclass(frozen=True)
 class Bag:
-    """A bag read whole: its topics, its messages in time order and its custom data.
+    """A bag read whole: its topics, its messages and its custom data.
+
+    messages are in time order, at equal times in the order they were written (the order the
+    recorder received them: with sim-time stamps many messages share a time).
 
     unfinished_parts lists part directories a killed writer left behind (their messages are
     not in the bag; see BagWriter).

@@ -1,7 +1,9 @@
 """A bag's inputs through the core navigator, its commands compared with the recorded cmd_vel.
 
-The replay walks the bag in time order (at equal times, inputs before outputs) and does what
-the controller node (`pronav_ros.controller_node`) does with each message:
+The replay walks the bag in time order, at equal times in the order the messages were written,
+which is the order the recorder received them (with sim-time stamps many share a time; a
+ROS-free run writes a step's inputs, then its outputs), and does what the controller node
+(`pronav_ros.controller_node`) does with each message:
 - odom, scan, goal_pose are converted by the node's own functions (`pronav_ros.conversions`,
   which duck-type rosbags messages as well as rclpy ones); a refused message leaves the previous
   good value in use; odometry time going back resets the navigator;
@@ -36,7 +38,6 @@ DEFAULT_TOLERANCE = 1e-6
 NAVIGATOR_FIELDS = tuple(item.name for item in dataclasses.fields(NavigatorConfig))
 STOPPED_STATES = frozenset({NavState.REACHED, NavState.FAILED, NavState.STALE})
 FINAL_STATES = frozenset({NavState.REACHED, NavState.FAILED})
-OUTPUT_TOPICS = frozenset({topics.CMD_VEL, topics.STATE, topics.PLAN, topics.SUBGOAL})
 
 
 @dataclass(frozen=True)
@@ -140,9 +141,6 @@ def navigator_config(parameters: dict[str, Any]) -> NavigatorConfig:
                               if name in parameters})
 
 
-def ordered(bag: Bag) -> list[BagMessage]:
-    """The bag's messages in time order, inputs before outputs at equal times."""
-    return sorted(bag.messages, key=lambda m: (m.timestamp, m.topic in OUTPUT_TOPICS))
 
 
 @dataclass
@@ -259,7 +257,7 @@ def replay(
                        "pronav navigator, nothing to replay")
     mirror.on_parameters(stored[0])  # in force from the start, also if recorded late
     compared: list[StepDifference] = []
-    for message in ordered(bag):
+    for message in bag.messages:
         if message.topic == topics.CONTROLLER_PARAMETERS:
             mirror.on_parameters(message)
         elif message.topic in (topics.ODOM, topics.SCAN, topics.GOAL):

@@ -60,6 +60,61 @@ def _suite_section(folder: Path, page_dir: Path, name: str, title: str, text: st
     return lines
 
 
+def _load(path: Path) -> dict[str, Any] | None:
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _verdict(ok: bool) -> str:
+    return "met" if ok else "**not met**"
+
+
+def bars(folder: Path) -> list[str]:
+    """The issue's bars, each with the measured figure and whether it is met."""
+    rows: list[tuple[str, str, str]] = []
+    barn = _load(folder / "barn.json")
+    if barn is not None:
+        by_name = {row["controller"]: row for row in barn["summary"]}
+        pronav = by_name.get(f"pronav-{NavigatorConfig().avoidance_mode}") or by_name.get("pronav")
+        dwa = by_name.get("dwa")
+        if pronav is not None:
+            rows.append(("BARN success >= 90 %", f"{100 * pronav['success_rate']:.1f} %",
+                         _verdict(pronav["success_rate"] >= 0.9)))
+            rows.append(("BARN collisions <= 2 %", f"{100 * pronav['collision_rate']:.1f} %",
+                         _verdict(pronav["collision_rate"] <= 0.02)))
+            if dwa is not None:
+                rows.append(("BARN success above DWA's",
+                             f"{100 * pronav['success_rate']:.1f} % vs "
+                             f"{100 * dwa['success_rate']:.1f} %",
+                             _verdict(pronav["success_rate"] > dwa["success_rate"])))
+                rows.append(("BARN score above DWA's (2 OT)",
+                             f"{pronav['score']:.4f} vs {dwa['score']:.4f}",
+                             _verdict(pronav["score"] > dwa["score"])))
+    figures = _load(folder / "perf.json")
+    if figures is not None:
+        default_mode = NavigatorConfig().avoidance_mode
+        step = figures.get("navigator_step", {}).get(default_mode, {}).get("1081")
+        if step is not None:
+            rows.append((f"navigator step, 1081 beams, {default_mode} mode: median <= 1 ms",
+                         f"{step['median_ms']:.3f} ms", _verdict(step["median_ms"] <= 1.0)))
+        if "latency" in figures:
+            ratio = figures["latency"]["ratio_median"]
+            rows.append(("latency ratio controller / bare relay <= 1.5", f"{ratio:.2f}",
+                         _verdict(ratio <= 1.5)))
+        if "lockstep" in figures:
+            factor = figures["lockstep"]["real_time_factor"]
+            rows.append(("lockstep closed loop >= 20 x real time", f"{factor:.1f} x",
+                         _verdict(factor >= 20.0)))
+        if "barn_suite" in figures:
+            wall = figures["barn_suite"]["wall_time_s"]
+            rows.append(("BARN suite (default controller, default workers) < 5 min",
+                         f"{wall / 60.0:.1f} min", _verdict(wall < 300.0)))
+    if not rows:
+        return []
+    lines = ["## The bars of the benchmark issue", "", "| bar | measured | |", "|---|---|---|"]
+    lines += [f"| {bar} | {value} | {verdict} |" for bar, value, verdict in rows]
+    return [*lines, ""]
+
+
 def page(folder: Path, page_dir: Path) -> str:
     """The markdown of docs/benchmarks.md (in `page_dir`) from the JSON files in `folder`."""
     default_mode = NavigatorConfig().avoidance_mode
@@ -87,6 +142,7 @@ def page(folder: Path, page_dir: Path) -> str:
         "in a local minimum, a FAILED navigator).",
         "",
     ]
+    lines += bars(folder)
     for name, title, text in SUITES:
         lines += _suite_section(folder, page_dir, name, title, text)
     perf_path = folder / "perf.json"

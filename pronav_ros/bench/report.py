@@ -148,12 +148,13 @@ def _draw_world(axes: Axes, case: Case) -> None:
                   linewidth=0.8)
 
 
-def _view(case: Case, records: Sequence[RunRecord]) -> tuple[float, float, float, float]:
+def _view(case: Case, paths: Sequence[np.ndarray]) -> tuple[float, float, float, float]:
+    """Axis limits showing start, goal, the paths and every obstacle."""
     spec = case.world.robot()
     points = [np.array([[spec.pose.x, spec.pose.y]])]
     if spec.goal is not None:
         points.append(np.array([[spec.goal.x, spec.goal.y]]))
-    points += [r.path for r in records if r.path.size]
+    points += [path for path in paths if path.size]
     if case.world.circles.size:
         points.append(case.world.circles[:, :2])
     points += [np.asarray(p) for p in case.world.polygons]
@@ -171,7 +172,7 @@ def plot_paths(
     A cross marks a collision, a square a run that timed out or failed where it stopped.
     """
     picked = [cases[int(i)] for i in np.unique(np.linspace(0, len(cases) - 1, max_worlds).round())]
-    columns = min(4, len(picked))
+    columns = min(3 if len(picked) <= 6 else 4, len(picked))
     rows = math.ceil(len(picked) / columns)
     figure, axes_grid = plt.subplots(rows, columns, figsize=(4.2 * columns, 4.0 * rows),
                                      squeeze=False)
@@ -189,7 +190,7 @@ def plot_paths(
                 marker = "x" if record.collision else "s"
                 axes.plot(record.path[-1, 0], record.path[-1, 1], marker, color=line.get_color(),
                           markersize=7, markerfacecolor="none")
-        x0, x1, y0, y1 = _view(case, shown)
+        x0, x1, y0, y1 = _view(case, [record.path for record in shown])
         axes.set_xlim(x0, x1)
         axes.set_ylim(y0, y1)
         axes.set_aspect("equal")
@@ -209,7 +210,7 @@ def plot_rates(summaries: Sequence[Summary], path: Path, title: str) -> None:
     """Stacked bars of success, collision and timeout rates per controller (and BARN score)."""
     with_score = any(s.score is not None for s in summaries)
     figure, axes_list = plt.subplots(1, 2 if with_score else 1,
-                                     figsize=(11 if with_score else 6.5, 4.0), squeeze=False)
+                                     figsize=(13 if with_score else 7.5, 4.0), squeeze=False)
     axes = axes_list[0, 0]
     names = [s.controller for s in summaries]
     x = np.arange(len(names))
@@ -228,7 +229,7 @@ def plot_rates(summaries: Sequence[Summary], path: Path, title: str) -> None:
     axes.set_ylim(0.0, 1.0)
     axes.set_ylabel("fraction of runs")
     axes.set_title(title)
-    axes.legend(fontsize=8, loc="lower right")
+    axes.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     if with_score:
         axes = axes_list[0, 1]
         width = 0.38
@@ -252,19 +253,13 @@ def plot_run(world: World, result: EpisodeResult, title: str, path: Path) -> Non
     _draw_world(axes, case)
     trajectory = result.trajectory
     points = axes.scatter(trajectory.x, trajectory.y, c=trajectory.v, s=4, cmap="viridis")
-    figure.colorbar(points, ax=axes, label="v (m/s)")
+    figure.colorbar(points, ax=axes, label="v (m/s)", shrink=0.7)
     if result.collision_event is not None:
         axes.plot(result.collision_event.x, result.collision_event.y, "x", color="red",
                   markersize=10)
-    spec = world.robot()
-    corners = [np.column_stack((trajectory.x, trajectory.y)),
-               np.array([[spec.pose.x, spec.pose.y]])]
-    if spec.goal is not None:
-        corners.append(np.array([[spec.goal.x, spec.goal.y]]))
-    extent = np.vstack(corners)
-    low, high = extent.min(axis=0) - 1.0, extent.max(axis=0) + 1.0
-    axes.set_xlim(low[0], high[0])
-    axes.set_ylim(low[1], high[1])
+    x0, x1, y0, y1 = _view(case, [np.column_stack((trajectory.x, trajectory.y))])
+    axes.set_xlim(x0, x1)
+    axes.set_ylim(y0, y1)
     axes.set_aspect("equal")
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")

@@ -2,7 +2,8 @@
 
 A Case is one world with its reference: for BARN the challenge's reference path length and
 optimal time OT (the score needs OT); elsewhere the shortest grid path of the robot's disc
-(reference.py), so every suite reports a path length relative to a reference.
+(reference.py) to the goal region (less the goal tolerance, where a run ends), so every suite
+reports a path length relative to a reference.
 """
 
 from __future__ import annotations
@@ -40,11 +41,13 @@ class Case:
 
 
 def _with_grid_reference(name: str, world: World) -> Case:
+    """The case with the shortest grid path to the goal region (a run ends within tolerance)."""
     found = shortest_path(world)
     if found is None:
         return Case(name, world)
     length, path = found
-    return Case(name, world, reference_length=length, reference_path=path)
+    return Case(name, world, reference_length=max(length - world.goal_tolerance, 0.0),
+                reference_path=path)
 
 
 def folder_suite(folder: str | Path) -> list[Case]:

@@ -30,10 +30,12 @@ from pronav_ros.bench.report import Summary, json_ready, markdown_table, summari
 from pronav_ros.bench.runner import run_bench
 from pronav_ros.bench.suites import random_suite
 
+# A first sweep (heading 1, 2 x clearance 0.2, 0.5, 1 x velocity 0.1, 0.3) put its best at the
+# edge (heading 1, clearance 1, velocity 0.3, 90 % success); this grid surrounds that point.
 DWA_GRID: Mapping[str, Sequence[float]] = {
-    "heading_weight": (1.0, 2.0),
-    "clearance_weight": (0.2, 0.5, 1.0),
-    "velocity_weight": (0.1, 0.3),
+    "heading_weight": (0.5, 1.0, 2.0),
+    "clearance_weight": (0.5, 1.0, 2.0),
+    "velocity_weight": (0.3, 0.6),
 }
 POTENTIAL_FIELD_GRID: Mapping[str, Sequence[float]] = {
     "repulsive_gain": (0.01, 0.03, 0.1, 0.3),

@@ -229,6 +229,7 @@ def draw_run(world: World, observed: Observed, result: DemoResult, world_name: s
     axes.set_aspect("equal", adjustable="datalim")
     axes.autoscale_view()
     axes.grid(True, linewidth=0.5)
+    axes.set_axisbelow(True)
     axes.set_xlabel("x (m, odom)")
     axes.set_ylabel("y (m, odom)")
     axes.set_title(

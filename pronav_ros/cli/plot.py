@@ -144,14 +144,17 @@ def _draw_path(axes: Axes, recorded: RecordedRun, world_file: str | None,
                chosen: list[float]) -> None:
     source = _draw_obstacles(axes, world_file, recorded)
     axes.plot(recorded.x, recorded.y, color="tab:blue", lw=2, label="robot path")
-    axes.plot(recorded.x[0], recorded.y[0], "o", color="tab:blue", label="start")
+    axes.plot(recorded.x[0], recorded.y[0], "o", color="tab:blue", ms=9, zorder=5, label="start")
     goals = np.unique(np.column_stack((recorded.goal_x, recorded.goal_y))[
         np.isfinite(recorded.goal_x)], axis=0)
     axes.plot(goals[:, 0], goals[:, 1], "*", color="tab:red", ms=16, label="goal")
-    if recorded.subgoals:
-        subgoals = np.array([(goal.x, goal.y) for _, goal in recorded.subgoals])
-        axes.plot(subgoals[:, 0], subgoals[:, 1], "x", color="tab:orange", ms=5, alpha=0.6,
-                  label="intermediary goals")
+    subgoals = np.array([(goal.x, goal.y) for _, goal in recorded.subgoals]).reshape(-1, 2)
+    # the node publishes the goal itself as ~/subgoal outside avoidance: not an intermediary one
+    at_goal = (np.hypot(subgoals[:, None, 0] - goals[None, :, 0],
+                        subgoals[:, None, 1] - goals[None, :, 1]) < 1e-6).any(axis=1)
+    if (~at_goal).any():
+        axes.plot(subgoals[~at_goal, 0], subgoals[~at_goal, 1], "x", color="tab:orange", ms=5,
+                  alpha=0.6, label="intermediary goals")
     plan_times = np.array([time for time, _ in recorded.plans])
     labelled = False
     for switch in recorded.switches():
@@ -164,7 +167,7 @@ def _draw_path(axes: Axes, recorded: RecordedRun, world_file: str | None,
         labelled = True
     for time in chosen:
         at = _odom_index(recorded, time)
-        axes.plot(recorded.x[at], recorded.y[at], "s", color="tab:purple", ms=6)
+        axes.plot(recorded.x[at], recorded.y[at], "s", color="tab:purple", ms=5, zorder=4)
     axes.set_aspect("equal", adjustable="datalim")
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")

@@ -16,7 +16,6 @@ import math
 import sys
 from typing import Any
 
-from pronav_core.angles import wrap_to_2pi
 from pronav_core.closed_form import (
     Reach,
     closed_form_path,
@@ -24,10 +23,10 @@ from pronav_core.closed_form import (
     initial_offset,
     path_length,
     reachability,
+    start_line_of_sight,
     time_to_goal,
 )
 from pronav_core.errors import PronavError
-from pronav_core.kinematics import line_of_sight
 from pronav_core.law import pn_heading
 
 EXIT_BAD_INPUT = 2
@@ -63,12 +62,9 @@ def prediction(
 ) -> dict[str, Any]:
     """The JSON of a prediction. final_los is null where there is no limit (deviated pursuit,
     or no reach); path_length and time_to_goal are null where the goal is not reached."""
-    r0, sigma_atan = line_of_sight(start, goal)
-    if float(r0) == 0.0:
-        raise PronavError(f"start {start} is the goal {goal}: no line of sight (2)")
     if not speed > 0.0:
         raise PronavError(f"speed {speed} must be > 0")
-    s0 = float(wrap_to_2pi(sigma_atan)) if sigma0 is None else sigma0
+    r0, s0 = start_line_of_sight(start, goal, sigma0)
     verdict = reachability(s0, N, a)
     return {
         "reaches": verdict is Reach.REACHES,

@@ -240,7 +240,7 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
   custom_data:
     pronav.outcome: '{"collision": false, "collision_with": null, "controller": "pronav",
-      "final_state": "TRACKING", "mean_abs_w": 0.319542972395027, "min_clearance":
-      0.08292173092133098, "path_length": 12.005039204711652, "success": true, "time":
+      "final_state": "TRACKING", "mean_abs_w": 0.31809420727853566, "min_clearance":
+      0.08292173092133098, "path_length": 12.021933164238133, "success": true, "time":
       14.0, "timeout": false, "world": "worlds/fig11_rectangle.yaml"}'
   ros_distro: rosbags
