@@ -117,11 +117,12 @@ class FamilyAvoidance:
     SOFT_WEIGHT = 1.0  # m of cost for a path entirely within the comfortable clearance
     SWITCH_COST = 0.6  # m of cost for changing target
     SAME_TARGET = 0.75  # m: a target this close to the previous one is no change
+    CHORD = 0.5
     TURN_WEIGHT = 0.5  # share of the time spent turning that counts as lost distance
     REALIGN_COST = 0.3  # m of cost for stopping to turn
     SPEED_HORIZON = 1.5  # s of path over which the clearance sets the speed
     NF_CELL = 0.25  # m, cell of the navigation function's grid
-    NF_HALF_WIDTH = 4.0  # m, its grid spans the robot +- this
+    NF_HALF_WIDTH = 6.0  # m, its grid spans the robot +- this
     NF_INFLATION = 0.8  # x robot_radius: its blocked cells around returns (optimistic)
     NF_DEPTH = 0.5  # m behind each return also blocked (obstacles have a far side)
     NF_PERIOD = 0.25  # s between refreshes of the navigation function
@@ -220,7 +221,7 @@ class FamilyAvoidance:
         # between two samples L apart the chord passes nearer an obstacle than both ends: a
         # point obstacle at sqrt(c^2 + L^2 / 4) from the ends is at c from the chord's middle
         contact = config.robot_radius + CONTACT_MARGIN
-        half_step = 0.5 * np.maximum(np.pad(steps, ((0, 0), (1, 0))),
+        half_step = self.CHORD * np.maximum(np.pad(steps, ((0, 0), (1, 0))),
                                      np.pad(steps, ((0, 0), (0, 1))))
         blocked = ((surface < np.sqrt(contact * contact + half_step * half_step))
                    & (surface < surface[:, :1] - 1e-3))

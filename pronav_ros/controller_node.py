@@ -20,7 +20,9 @@ publishes a command; REACHED, FAILED, STALE and shutdown publish a zero Twist. A
 than its timeout, on the node clock or on the steady clock (a simulator that died stops /clock
 too), makes the state STALE and stops the robot; the goal resumes when the inputs return.
 A rejected message is logged once per cause, then at most every REJECTION_LOG_PERIOD seconds
-with a count; the previous good value stays in use until it grows stale.
+with a count; the previous good value stays in use until it grows stale. Odometry that does not
+continue the last one (time back or ahead, a pose jump) restarts the navigator from it, logged
+the same way.
 """
 
 from __future__ import annotations

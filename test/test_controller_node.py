@@ -153,6 +153,7 @@ def test_goal_in_another_frame_is_refused_once_with_the_reason(
     refusal = ("[pronav_controller.inputs]: goal_pose message refused: header.frame_id = "
                "'map': goals must be in the odometry frame 'odom'")
     assert wait_for_log(probe, controller, refusal)
+    assert probe.spin_until(lambda: last_state(states) is not None, WAIT)
     probe.spin_for(0.3)
     assert commands == []
     assert last_state(states) == "IDLE"
@@ -328,6 +329,7 @@ def test_goal_that_is_not_a_place_is_refused_and_the_robot_keeps_still(
     robot = StandingRobot(probe)
     robot.send_goal(x, y)
     assert wait_for_log(probe, controller, cause)
+    assert probe.spin_until(lambda: last_state(states) is not None, WAIT)
     assert commands == [] and last_state(states) == "IDLE"
 
 

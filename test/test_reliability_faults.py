@@ -334,8 +334,11 @@ def test_lost_scans_are_driven_through_and_a_gap_longer_than_scan_timeout_stops_
     stopped_at = odometry_time(loop.odometry.last)
     print(f"scans lost: STALE {stale_at - last_scan:.3f} s (sim) after the last scan, robot "
           f"stopped {stopped_at - last_scan:.3f} s after (scan_timeout {scan_timeout:g} s)")
-    assert stale_at - last_scan <= scan_timeout + 3 * STEP + EPS
-    assert stopped_at - last_scan <= scan_timeout + 1.0 / 2.0 + 3 * STEP + EPS  # v_max / a_max
+    # slack: the relay's hop and the steps in which the controller has the scan, sees it
+    # stale and publishes the zero
+    assert stale_at - last_scan <= scan_timeout + 4 * STEP + EPS
+    # then the simulator brakes at a_max = 2 m/s² from at most v_max = 1 m/s
+    assert stopped_at - stale_at <= 1.0 / 2.0 + 2 * STEP + EPS
     assert [s.data for s in loop.states.since(blackout)] == ["STALE"]
     assert "STALE: scan" in loop.controller.log()
 

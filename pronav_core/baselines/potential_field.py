@@ -30,8 +30,10 @@ class PotentialFieldConfig:
     """Tunables of the potential field."""
 
     limits: RobotLimits = field(default_factory=RobotLimits)
-    repulsive_gain: float = 0.5  # scales the FIRAS gradient against the unit attraction
-    influence: float = 1.0  # m from the disc's edge beyond which a point does not repel
+    # Gain and influence: the best of a sweep on the random suite of seed 100
+    # (pronav_ros/bench/tuning.py, docs/benchmarks.md).
+    repulsive_gain: float = 0.03  # scales the FIRAS gradient against the unit attraction
+    influence: float = 1.5  # m from the disc's edge beyond which a point does not repel
     heading_gain: float = 3.0  # w = heading_gain * angle of the force
     slow_clearance: float = 0.6  # m: v falls linearly to 0 as the clearance falls to 0
     beam_stride: int = 1
