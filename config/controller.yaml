@@ -43,7 +43,8 @@ pronav_controller:
     # Clearance (m) added to robot_radius when obstacles are inflated (Section 6.1). Range: [0, 2].
     safety_margin: 0.1
     # Distance r0 (m) within which an obstacle on the collision course triggers avoidance (Section
-    # 6.3). Range: [0.1, 50].
+    # 6.3); in family mode the length of the predicted paths judged against the scan. Range: [0.1,
+    # 50].
     active_region: 3.0
     # 'paper' = Section 6.3 as written, 'family' = choose among predicted closed-form paths (42).
     # Range: one of family, paper.

@@ -117,7 +117,6 @@ class FamilyAvoidance:
     SOFT_WEIGHT = 1.0  # m of cost for a path entirely within the comfortable clearance
     SWITCH_COST = 0.6  # m of cost for changing target
     SAME_TARGET = 0.75  # m: a target this close to the previous one is no change
-    CHORD = 0.5
     TURN_WEIGHT = 0.5  # share of the time spent turning that counts as lost distance
     REALIGN_COST = 0.3  # m of cost for stopping to turn
     SPEED_HORIZON = 1.5  # s of path over which the clearance sets the speed
@@ -125,6 +124,8 @@ class FamilyAvoidance:
     NF_HALF_WIDTH = 6.0  # m, its grid spans the robot +- this
     NF_INFLATION = 0.8  # x robot_radius: its blocked cells around returns (optimistic)
     NF_DEPTH = 0.5  # m behind each return also blocked (obstacles have a far side)
+    NF_CAUTION = 1.2  # x robot_radius: cells this near a return cost more to cross
+    NF_CAUTION_COST = 2.0  # extra cost factor of those cells
     NF_PERIOD = 0.25  # s between refreshes of the navigation function
     MEMORY_HALF_WIDTH = 12.0  # m around the robot where past returns are remembered
     MEMORY_TIME = 60.0  # s a return is remembered unless a later scan sees through it
@@ -221,7 +222,7 @@ class FamilyAvoidance:
         # between two samples L apart the chord passes nearer an obstacle than both ends: a
         # point obstacle at sqrt(c^2 + L^2 / 4) from the ends is at c from the chord's middle
         contact = config.robot_radius + CONTACT_MARGIN
-        half_step = self.CHORD * np.maximum(np.pad(steps, ((0, 0), (1, 0))),
+        half_step = 0.5 * np.maximum(np.pad(steps, ((0, 0), (1, 0))),
                                      np.pad(steps, ((0, 0), (0, 1))))
         blocked = ((surface < np.sqrt(contact * contact + half_step * half_step))
                    & (surface < surface[:, :1] - 1e-3))
@@ -305,7 +306,10 @@ class FamilyAvoidance:
             ctg = cost_to_go(odom, (pose.x, pose.y), (goal.x, goal.y), cell=self.NF_CELL,
                              half_width=self.NF_HALF_WIDTH,
                              inflation=self.NF_INFLATION * self.config.robot_radius,
-                             depth=self.NF_DEPTH, remembered=self._memory, time=context.time)
+                             depth=self.NF_DEPTH,
+                             caution=self.NF_CAUTION * self.config.robot_radius,
+                             caution_cost=self.NF_CAUTION_COST, remembered=self._memory,
+                             time=context.time)
             self._ctg, self._ctg_time = ctg, context.time
         return ctg
 

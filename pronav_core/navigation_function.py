@@ -164,15 +164,17 @@ class ObstacleMemory:
 
 def cost_to_go(points: FloatArray, robot: tuple[float, float], goal: tuple[float, float], *,
                cell: float, half_width: float, inflation: float, depth: float = 0.0,
+               caution: float = 0.0, caution_cost: float = 0.0,
                remembered: ObstacleMemory | None = None, time: float = 0.0) -> CostToGo:
     """The navigation function around `robot` for scan returns `points` (k, 2), odometry frame.
 
     Cells within `inflation` (m) of a return (or of a remembered one) are blocked, and so are
     those up to `depth` (m) behind each return along its beam: the laser sees only the near face
     of an obstacle, which has some thickness (a wall seen from one side must not look like a
-    line the way can cross just behind). A blocked cell takes the value of its best free
-    neighbour plus one cell, so that a point just inside the inflation still has a finite,
-    larger cost instead of none.
+    line the way can cross just behind). Crossing a cell within `caution` (m) of a return costs
+    (1 + caution_cost) times its length, so the way prefers wide passages. A blocked cell takes
+    the value of its best free neighbour plus one cell, so that a point just inside the
+    inflation still has a finite, larger cost instead of none.
     """
     size = 2 * math.ceil(half_width / cell) + 1
     origin = (robot[0] - cell * (size // 2), robot[1] - cell * (size // 2))
@@ -188,11 +190,15 @@ def cost_to_go(points: FloatArray, robot: tuple[float, float], goal: tuple[float
         j = np.rint((points[:, 1] - origin[1]) / cell).astype(np.intp)
         keep = (i >= 0) & (i < size) & (j >= 0) & (j < size)
         occupied[i[keep], j[keep]] = True
-    blocked = ndimage.distance_transform_edt(~occupied) * cell < inflation if (
-        occupied.any()) else occupied
+    clearance = (ndimage.distance_transform_edt(~occupied) * cell if occupied.any()
+                 else np.full((size, size), np.inf))
+    blocked = clearance < inflation
     free = ~blocked.ravel()
+    # cells within `caution` of a return cost more to cross: narrow gaps are a last resort
+    weight = np.where(clearance < caution, 1.0 + caution_cost, 1.0).ravel()
     sources, targets, lengths = _grid_edges(size)
     usable = free[sources] & free[targets]
+    lengths = lengths * 0.5 * (weight[sources] + weight[targets])
     # the source node (index size^2) enters the grid where the way to the goal starts
     cells_x = origin[0] + cell * np.arange(size)
     cells_y = origin[1] + cell * np.arange(size)

@@ -143,7 +143,8 @@ class NavigatorConfig:
         minimum=0.0, maximum=2.0)
     active_region: float = _parameter(
         3.0, "distance r0 (m) within which an obstacle on the collision course triggers "
-        "avoidance (Section 6.3)", minimum=0.1, maximum=50.0)
+        "avoidance (Section 6.3); in family mode the length of the predicted paths judged "
+        "against the scan", minimum=0.1, maximum=50.0)
     avoidance_mode: str = _parameter(
         "family", "'paper' = Section 6.3 as written, 'family' = choose among predicted "
         "closed-form paths (42)", choices=AVOIDANCE_MODES)

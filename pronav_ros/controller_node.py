@@ -1,8 +1,9 @@
 """Node `pronav_controller` (executable `controller`): the navigator over ROS 2.
 
-A thin adapter: messages -> `conversions` -> core types -> `Navigator.step` -> messages. The node
-owns what the core cannot know: frames, the age of its inputs (STALE), the control timing, the
-parameters and the log.
+A thin adapter: messages -> `conversions` -> core inputs -> `ControlSupervisor` -> messages. The
+supervisor (`pronav_core.supervisor`, shared with `pronav replay`) holds every rule around the
+navigator: input staleness, odometry discontinuities, the goal's lifecycle, control timing. The
+node owns what only ROS has: topics and frames, the clocks and timers, parameters and the log.
 
 Topics (relative names, so a namespace puts a robot's controller beside its simulator):
   subscribes  odom (nav_msgs/Odometry), goal_pose (geometry_msgs/PoseStamped, as RViz's
@@ -12,7 +13,10 @@ Topics (relative names, so a namespace puts a robot's controller beside its simu
               predicted path (42)), ~/subgoal (PoseStamped: the point steered to now),
               ~/histogram (MarkerArray: the polar histogram (51) of the obstacles the current
               scan shows in the active region, red rays blocked, green free),
-              ~/diagnostics (diagnostic_msgs/DiagnosticArray: N, a, range, LOS angle, mode, ...)
+              ~/diagnostics (diagnostic_msgs/DiagnosticArray: N, a, range, LOS angle, mode, ...,
+              the input ages and, with each command, what it answered: its number, trigger and
+              value and the header stamps of the odometry, scan and goal it used, so that a
+              bag replays in cause order; see conversions.command_record_values)
 
 Control: a step on every odometry message (control_frequency 0, the lockstep simulator's mode)
 or on a timer of the node clock (sim time with use_sim_time). While a goal is active every step
@@ -32,9 +36,7 @@ import signal
 import sys
 import threading
 import time
-import traceback
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from types import FrameType
 
 import rclpy
@@ -59,20 +61,22 @@ from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from pronav_core.histogram import sector_histogram
-from pronav_core.navigator import Navigator
 from pronav_core.obstacles import Circles
 from pronav_core.scan_processing import scan_obstacles
-from pronav_core.types import (
-    STOP,
-    Command,
-    Goal,
-    NavState,
-    Observation,
-    Pose2D,
-    Scan,
-    StepResult,
-    Velocity,
+from pronav_core.supervisor import (
+    STOPPED_STATES,
+    ControlOutput,
+    ControlSupervisor,
+    GoalInput,
+    Instant,
+    Notice,
+    NoticeKind,
+    OdometryInput,
+    Response,
+    ScanInput,
+    SupervisorTiming,
 )
+from pronav_core.types import STOP, Command, NavState, Observation, StepResult
 from pronav_ros import conversions
 from pronav_ros.controller_params import (
     NODE_NAME,
@@ -89,41 +93,14 @@ DIAGNOSTICS_PERIOD = 1.0
 goal, every control step publishes them)."""
 GOAL_LOG_PERIOD = 1.0
 """Seconds between two log lines about goals of the same kind (new, moving, preempting)."""
-POSE_JUMP_DISTANCE = 0.5
-"""Metres an odometry pose may move between two messages beyond twice what linear_speed covers
-in the time between them; more is a jump (a relocalised or broken source): the law restarts."""
 WATCHDOG_PERIOD = 0.05
 """Seconds (steady clock) between two checks of the inputs' age."""
 SHUTDOWN_ACK_TIMEOUT = 0.5
 """Seconds to wait at shutdown for the final zero Twist to be acknowledged by subscribers."""
-STOPPED_STATES = frozenset({NavState.REACHED, NavState.FAILED, NavState.STALE})
-FINAL_STATES = frozenset({NavState.REACHED, NavState.FAILED})
 
 
 class ControllerStartupError(RuntimeError):
     """The node cannot start: a parameter from YAML or the command line is unknown or invalid."""
-
-
-@dataclass(frozen=True)
-class Receipt:
-    """When an input arrived, on the node clock (sim time with use_sim_time) and steady clock."""
-
-    node_time: float
-    steady_time: float
-
-
-@dataclass(frozen=True)
-class OdometryInput:
-    time: float
-    pose: Pose2D
-    velocity: Velocity
-    received: Receipt
-
-
-@dataclass(frozen=True)
-class ScanInput:
-    scan: Scan
-    received: Receipt
 
 
 class CauseLog:
@@ -155,7 +132,8 @@ class ControllerNode(Node):
         self._specs = {spec.name: spec for spec in controller_parameter_specs()}
         self._values = self._declare_parameters()
         self._settings = NodeSettings.from_values(self._values)
-        self._navigator = Navigator(navigator_config(self._values))
+        self._supervisor = ControlSupervisor(navigator_config(self._values),
+                                             SupervisorTiming.from_parameters(self._values))
         logger = self.get_logger()
         self._parameter_log = CauseLog(logger.get_child("parameters").warning)
         self.add_pre_set_parameters_callback(self._log_refusals)
@@ -164,15 +142,13 @@ class ControllerNode(Node):
 
         # rclpy fixes one severity per logger and call site: one child logger per CauseLog
         self._rejections = CauseLog(logger.get_child("inputs").warning)
-        self._goal_log = CauseLog(logger.get_child("goals").info, GOAL_LOG_PERIOD)
-        self._faults = CauseLog(logger.get_child("navigator").error)
+        self._notice_logs = {
+            NoticeKind.DISCONTINUITY: self._rejections,
+            NoticeKind.GOAL: CauseLog(logger.get_child("goals").info, GOAL_LOG_PERIOD),
+            NoticeKind.FAULT: CauseLog(logger.get_child("navigator").error),
+        }
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._odometry: OdometryInput | None = None
-        self._scan: ScanInput | None = None
-        self._goal: Goal | None = None
-        self._state = NavState.IDLE
-        self._reason = "no goal"
-        self._odometry_answered = True
+        self._commands_sent = 0
         self._diagnostics_time = -math.inf
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -194,7 +170,7 @@ class ControllerNode(Node):
         self._publish_state()
         logger.info(
             f"ready: odometry in '{self._settings.odom_frame}', "
-            f"{self._describe_control()}, mode {self._navigator.config.avoidance_mode}"
+            f"{self._describe_control()}, mode {self._supervisor.config.avoidance_mode}"
         )
 
     # ------------------------------------------------------------ parameters
@@ -252,7 +228,8 @@ class ControllerNode(Node):
         self._values = self._updated_values(parameters)
         control_frequency = self._settings.control_frequency
         self._settings = NodeSettings.from_values(self._values)
-        self._navigator = Navigator(navigator_config(self._values))
+        self._supervisor.configure(navigator_config(self._values),
+                                   SupervisorTiming.from_parameters(self._values))
         if self._settings.control_frequency != control_frequency:
             self._restart_control_timer()
         self.get_logger().info(
@@ -281,8 +258,8 @@ class ControllerNode(Node):
         return "control on every odometry message"
 
     # ---------------------------------------------------------------- inputs
-    def _receipt(self) -> Receipt:
-        return Receipt(self.get_clock().now().nanoseconds * 1e-9,
+    def _now(self) -> Instant:
+        return Instant(self.get_clock().now().nanoseconds * 1e-9,
                        self._steady.now().nanoseconds * 1e-9)
 
     def _reject(self, topic: str, error: conversions.ConversionError) -> None:
@@ -294,38 +271,8 @@ class ControllerNode(Node):
         except conversions.ConversionError as error:
             self._reject("odom", error)
             return
-        stamp = conversions.stamp_to_seconds(msg.header.stamp)
-        receipt = self._receipt()
-        previous = self._odometry
-        if previous is not None and (
-                discontinuity := self._discontinuity(previous, stamp, pose, receipt)):
-            self._rejections.report(*discontinuity)
-            self._navigator.reset()
-        self._odometry = OdometryInput(stamp, pose, velocity, receipt)
-        self._odometry_answered = False
-        if self._settings.control_frequency == 0.0:
-            self._control_step()
-
-    def _discontinuity(self, previous: OdometryInput, stamp: float, pose: Pose2D,
-                       receipt: Receipt) -> tuple[str, str] | None:
-        """(cause, message) when odometry does not continue the last one: its time went back
-        (a simulation reset), ran ahead of the node clock by more than odom_timeout, or its
-        pose moved farther than the robot can (REP-105: odom is continuous). The navigator then
-        restarts from it, so that neither its progress timer nor its law spans the break."""
-        restart = "the navigator restarts from the current pose"
-        elapsed = stamp - previous.time
-        if elapsed < 0.0:
-            return ("odom time back", f"odometry time went back from {previous.time:.3f} s to "
-                    f"{stamp:.3f} s (simulation reset?): {restart}")
-        waited = max(receipt.node_time - previous.received.node_time, 0.0)
-        if elapsed > waited + self._settings.odom_timeout:
-            return ("odom time ahead", f"odometry time jumped {elapsed:.3f} s ahead while the "
-                    f"node clock moved {waited:.3f} s: {restart}")
-        moved = math.hypot(pose.x - previous.pose.x, pose.y - previous.pose.y)
-        if moved > POSE_JUMP_DISTANCE + 2.0 * self._navigator.config.linear_speed * elapsed:
-            return ("odom jump", f"odometry jumped {moved:.3f} m in {elapsed:.3f} s (REP-105: "
-                    f"odom is continuous): {restart}")
-        return None
+        self._respond(self._supervisor.on_odometry(OdometryInput(
+            conversions.stamp_to_seconds(msg.header.stamp), pose, velocity, self._now())))
 
     def _on_scan(self, msg: LaserScan) -> None:
         try:
@@ -333,7 +280,8 @@ class ControllerNode(Node):
         except conversions.ConversionError as error:
             self._reject("scan", error)
             return
-        self._scan = ScanInput(scan, self._receipt())
+        self._supervisor.on_scan(ScanInput(conversions.stamp_to_seconds(msg.header.stamp), scan,
+                                           self._now()))
 
     def _on_goal(self, msg: PoseStamped) -> None:
         try:
@@ -341,138 +289,75 @@ class ControllerNode(Node):
         except conversions.ConversionError as error:
             self._reject("goal_pose", error)
             return
-        previous, self._goal = self._goal, goal
-        if previous is None:
-            self._goal_log.report("new", f"goal ({goal.x:.3f}, {goal.y:.3f}) accepted")
-        elif goal == previous:
-            pass
-        elif math.hypot(goal.x - previous.x, goal.y - previous.y) <= (
-                self._navigator.config.goal_jump_distance):
-            self._goal_log.report("moving", f"goal moves to ({goal.x:.3f}, {goal.y:.3f}): "
-                                  "intercepting it")
-        else:
-            self._goal_log.report(
-                "preempt", f"goal ({goal.x:.3f}, {goal.y:.3f}) replaces "
-                f"({previous.x:.3f}, {previous.y:.3f})")
-        if self._settings.control_frequency == 0.0 and not self._odometry_answered:
-            self._control_step()  # answer the last odometry now: a lockstep simulator waits
+        self._respond(self._supervisor.on_goal(GoalInput(
+            conversions.stamp_to_seconds(msg.header.stamp), goal, self._now())))
 
     # --------------------------------------------------------------- control
-    def _age(self, received: Receipt) -> float:
-        """Age (s) of an input: the larger on the node and the steady clock; inf when the node
-        clock went back past it (it belongs to a timeline that was reset)."""
-        node_age = self.get_clock().now().nanoseconds * 1e-9 - received.node_time
-        if node_age < 0.0:
-            return math.inf
-        return max(node_age, self._steady.now().nanoseconds * 1e-9 - received.steady_time)
-
-    def _stale_reason(self) -> str | None:
-        settings = self._settings
-        if self._odometry is None:
-            return "no odometry received yet"
-        age = self._age(self._odometry.received)
-        if age > settings.odom_timeout:
-            return f"odometry {age:.2f} s old (odom_timeout {settings.odom_timeout:g} s)"
-        if self._scan is None:
-            return "no scan received yet"
-        age = self._age(self._scan.received)
-        if age > settings.scan_timeout:
-            return f"scan {age:.2f} s old (scan_timeout {settings.scan_timeout:g} s)"
-        return None
+    def _control_step(self) -> None:
+        self._respond(self._supervisor.on_timer(self._now()))
 
     def _watchdog(self) -> None:
         """Stop the robot when inputs grow stale even if no control step runs (no odometry);
         without a goal, publish the diagnostics (input ages) every DIAGNOSTICS_PERIOD."""
-        if self._goal is None:
+        if self._supervisor.goal is None:
             now = self._steady.now().nanoseconds * 1e-9
             if now - self._diagnostics_time >= DIAGNOSTICS_PERIOD:
-                self._publish_diagnostics(self._state, self._reason, {})
+                self._publish_diagnostics(self._supervisor.state, self._supervisor.reason, {})
             return
-        if self._state is NavState.STALE:
-            return
-        reason = self._stale_reason()
-        if reason is not None:
-            self._stop(NavState.STALE, reason)
+        self._respond(self._supervisor.on_watchdog(self._now()))
 
-    def _control_step(self) -> None:
-        goal = self._goal
-        if goal is None:
+    def _respond(self, response: Response) -> None:
+        """Log the supervisor's notices, then publish its command, state and views."""
+        for notice in response.notices:
+            self._log(notice)
+        output = response.output
+        if output is None:
             return
-        reason = self._stale_reason()
-        if reason is not None:
-            self._stop(NavState.STALE, reason)
-            return
-        odometry, scan = self._odometry, self._scan
-        assert odometry is not None and scan is not None
-        if self._state is NavState.STALE:
-            self.get_logger().info("inputs are fresh again: resuming the goal")
-            self._navigator.reset()
-        observation = Observation(odometry.time, odometry.pose, odometry.velocity, goal,
-                                  scan.scan)
-        try:
-            result = self._navigator.step(observation)
-        except Exception as error:  # a navigator fault must stop the robot, not kill the node
-            self._navigator_fault(type(error).__name__, f"navigator step raised {error!r}\n"
-                                  + traceback.format_exc())
-            return
-        command = result.command
-        if not (math.isfinite(command.v) and math.isfinite(command.w)):
-            self._navigator_fault("non-finite command", f"navigator commanded {command}")
-            return
-        if result.state in STOPPED_STATES:
-            command = STOP
-        self._publish_command(command)
-        self._set_state(result.state, self._result_reason(result))
-        self._publish_views(observation, result)
-        if result.state in FINAL_STATES:
-            self._goal = None
-            self._navigator.reset()
+        sequence = self._publish_command(output.command)
+        self._show_state(output)
+        record = conversions.command_record_values(sequence, output)
+        if output.observation is not None and output.result is not None:
+            self._publish_views(output.observation, output.result, output.reason, record)
+        else:
+            self._publish_diagnostics(output.state, output.reason, record)
 
-    def _navigator_fault(self, cause: str, message: str) -> None:
-        """The navigator failed at a step: robot stopped, state FAILED, goal dropped."""
-        self._faults.report(cause, message)
-        self._stop(NavState.FAILED, message.splitlines()[0])
-        self._goal = None
-        self._navigator.reset()
-
-    def _result_reason(self, result: StepResult) -> str:
-        goal_range = result.diagnostics.get("range")
-        if isinstance(goal_range, float) and math.isfinite(goal_range):
-            return f"{goal_range:.3f} m to the goal"
-        return result.state.value.lower()
-
-    def _stop(self, state: NavState, reason: str) -> None:
-        self._publish_command(STOP)
-        self._set_state(state, reason)
-        self._publish_diagnostics(state, reason, {})
+    def _log(self, notice: Notice) -> None:
+        cause_log = self._notice_logs.get(notice.kind)
+        if cause_log is None:
+            self.get_logger().info(notice.message)
+        else:
+            cause_log.report(notice.cause, notice.message)
 
     # -------------------------------------------------------------- outputs
-    def _publish_command(self, command: Command) -> None:
-        self._odometry_answered = True
+    def _publish_command(self, command: Command) -> int:
+        """Publish a command; its number (1 for the first this node sends)."""
+        self._commands_sent += 1
         if self._settings.use_stamped_cmd_vel:
             self._cmd_pub.publish(conversions.command_to_twist_stamped(
                 command, self.get_clock().now().to_msg(), self._settings.base_frame))
         else:
             self._cmd_pub.publish(conversions.command_to_twist(command))
+        return self._commands_sent
 
-    def _set_state(self, state: NavState, reason: str) -> None:
-        self._reason = reason
-        if state is self._state:
+    def _show_state(self, output: ControlOutput) -> None:
+        """Log and publish a change of state."""
+        if not output.state_changed:
             return
-        previous, self._state = self._state, state
+        state, reason = output.state, output.reason
         logger = self.get_logger()
         if state is NavState.REACHED:
             logger.info(f"REACHED: {reason}")
         elif state in STOPPED_STATES:
             logger.warning(f"{state.value}: {reason}; robot stopped")
         else:
-            logger.debug(f"{previous.value} -> {state.value}: {reason}")
+            logger.debug(f"{output.previous_state.value} -> {state.value}: {reason}")
         self._publish_state()
 
     def _publish_state(self) -> None:
-        self._state_pub.publish(String(data=self._state.value))
+        self._state_pub.publish(String(data=self._supervisor.state.value))
 
-    def _publish_views(self, observation: Observation, result: StepResult) -> None:
+    def _publish_views(self, observation: Observation, result: StepResult, reason: str,
+                       record: Mapping[str, float | str]) -> None:
         """Plan, subgoal, histogram and diagnostics, each only when someone listens."""
         stamp = self.get_clock().now().to_msg()
         frame = self._settings.odom_frame
@@ -483,12 +368,12 @@ class ControllerNode(Node):
             self._subgoal_pub.publish(conversions.goal_to_pose(target, stamp, frame))
         if self._histogram_pub.get_subscription_count() > 0 and observation.scan is not None:
             self._histogram_pub.publish(self._histogram(observation, stamp))
-        self._publish_diagnostics(result.state, self._reason, result.diagnostics)
+        self._publish_diagnostics(result.state, reason, {**result.diagnostics, **record})
 
     def _histogram(self, observation: Observation, stamp: Time) -> MarkerArray:
         """The polar histogram (51) of the scan's obstacles in the active region, as rays."""
         assert observation.scan is not None
-        config = self._navigator.config
+        config = self._supervisor.config
         pose = observation.pose
         obstacles = scan_obstacles(observation.scan, pose, config)
         histogram = sector_histogram((pose.x, pose.y), Circles(obstacles.centres, obstacles.radii),
@@ -499,16 +384,15 @@ class ControllerNode(Node):
 
     def _publish_diagnostics(self, state: NavState, reason: str,
                              values: Mapping[str, float | str]) -> None:
-        """The navigator's values and the age (s) of the last odometry and scan (inf: none)."""
+        """The given values and the age (s) of the last odometry and scan (inf: none)."""
         self._diagnostics_time = self._steady.now().nanoseconds * 1e-9
         if self._diagnostics_pub.get_subscription_count() == 0:
             return
-        ages = {"odometry_age": math.inf if self._odometry is None else (
-                    self._age(self._odometry.received)),
-                "scan_age": math.inf if self._scan is None else self._age(self._scan.received)}
+        odometry_age, scan_age = self._supervisor.input_ages(self._now())
         self._diagnostics_pub.publish(conversions.diagnostics_to_array(
             f"{self.get_fully_qualified_name()}: navigation", state, f"{state.value}: {reason}",
-            {**values, **ages}, self.get_clock().now().to_msg()))
+            {**values, "odometry_age": odometry_age, "scan_age": scan_age},
+            self.get_clock().now().to_msg()))
 
     def stop_robot(self) -> None:
         """Publish a zero Twist and wait (bounded) until subscribers have it: the shutdown path."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -20,6 +21,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
+from pronav_core.supervisor import AnsweredInputs, ControlOutput, Trigger
 from pronav_core.types import Command, FloatArray, Goal, NavState, Pose2D, Scan, Velocity
 
 QUATERNION_NORM_TOLERANCE = 1e-2
@@ -312,3 +314,59 @@ def inputs_fresh(values: Mapping[str, str], limit: float) -> bool:
         return float(values["odometry_age"]) < limit and float(values["scan_age"]) < limit
     except (KeyError, ValueError):
         return False
+
+
+COMMAND_SEQUENCE = "command_sequence"
+"""Diagnostics key of a command's number: 1 for the node's first command, then one more each."""
+ANSWERED_STAMP_KEYS = {"odometry": "odometry_stamp", "scan": "scan_stamp", "goal": "goal_stamp"}
+"""Diagnostics keys of the header stamps (s) of the inputs a command answered."""
+
+
+@dataclass(frozen=True)
+class CommandRecord:
+    """What the diagnostics published with a command say about it: its number, its trigger,
+    its value, the state, and the header stamps of the inputs it answered."""
+
+    sequence: int
+    trigger: Trigger
+    command: Command
+    state: str
+    answered: AnsweredInputs
+
+
+def command_record_values(sequence: int, output: ControlOutput) -> dict[str, float | str]:
+    """The diagnostics values of a published command (see CommandRecord), so that a replay can
+    pair each recorded cmd_vel with the inputs it answered, whatever order a recorder received
+    the topics in. Floats are written exactly (diagnostics_to_array uses repr)."""
+    values: dict[str, float | str] = {
+        COMMAND_SEQUENCE: str(sequence), "command_trigger": output.trigger.value,
+        "command_v": float(output.command.v), "command_w": float(output.command.w)}
+    for name, key in ANSWERED_STAMP_KEYS.items():
+        stamp = getattr(output.answered, name)
+        if stamp is not None:
+            values[key] = float(stamp)
+    return values
+
+
+def command_record(values: Mapping[str, str]) -> CommandRecord | None:
+    """The CommandRecord in diagnostics values; None when they were not published with a command.
+
+    Raises ConversionError when a record is there but broken."""
+    if COMMAND_SEQUENCE not in values:
+        return None
+    key = COMMAND_SEQUENCE
+    try:
+        sequence = int(values[key])
+        key = "command_trigger"
+        trigger = Trigger(values[key])
+        key = "command_v"
+        command = Command(float(values[key]), float(values["command_w"]))
+        key = "state"
+        state = values[key]
+        key = "stamps"
+        stamps = {name: float(values[stamp_key]) if stamp_key in values else None
+                  for name, stamp_key in ANSWERED_STAMP_KEYS.items()}
+    except (KeyError, ValueError) as error:
+        raise ConversionError(key, values.get(key), f"not a command record: {error!r}",
+                              cause="broken command record") from None
+    return CommandRecord(sequence, trigger, command, state, AnsweredInputs(**stamps))

@@ -70,9 +70,11 @@ nothing for seconds at 1000 messages per second (test_reliability_faults: with 1
 
 DEFAULT_TOPICS = (
     "odom", "scan", "goal_pose", "cmd_vel", topics.CLOCK, topics.STATE, topics.PLAN, topics.SUBGOAL,
+    topics.DIAGNOSTICS,
 )
 """What the recorder subscribes to by default: what EpisodeBagWriter writes, the robot's own
-topics relative (a namespace applies to them); the parameters topics come on top."""
+topics relative (a namespace applies to them); the parameters topics come on top. The
+controller's diagnostics say which inputs each command answered: `pronav replay` pairs them."""
 
 
 RECORDER_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (

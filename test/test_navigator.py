@@ -35,10 +35,11 @@ from sim_node.world import World, world_from_dict
 CONFIG = NavigatorConfig(linear_speed=1.0, max_angular_speed=2.0, max_linear_accel=2.0,
                          max_angular_accel=4.0, robot_radius=0.25)
 LIMITS = {"v_max": 1.0, "w_max": 2.0, "a_max": 2.0, "alpha_max": 4.0}
+AHEAD = Goal(10.0, 0.0)
 
 
 def observe(x: float = 0.0, y: float = 0.0, yaw: float = 0.0, v: float = 0.0,
-            goal: Goal | None = Goal(10.0, 0.0), time: float = 0.0,
+            goal: Goal | None = AHEAD, time: float = 0.0,
             scan: Scan | None = None) -> Observation:
     return Observation(time, Pose2D(x, y, yaw), Velocity(v, 0.0), goal, scan)
 

@@ -1,33 +1,55 @@
-"""A bag's inputs through the core navigator, its commands compared with the recorded cmd_vel.
+"""A bag's inputs through the controller's supervisor; its commands against the recorded cmd_vel.
 
-The replay walks the bag in time order, at equal times in the order the messages were written,
-which is the order the recorder received them (with sim-time stamps many share a time; a
-ROS-free run writes a step's inputs, then its outputs), and does what the controller node
-(`pronav_ros.controller_node`) does with each message:
-- odom, scan, goal_pose are converted by the node's own functions (`pronav_ros.conversions`,
-  which duck-type rosbags messages as well as rclpy ones); a refused message leaves the previous
-  good value in use; odometry time going back resets the navigator;
-- /pronav_controller/parameters (see `topics`) sets the NavigatorConfig; a change starts a new
-  navigator, as an accepted parameter update does in the node;
-- each recorded cmd_vel is predicted: without a goal, or when odometry or scan is missing or
-  older than odom_timeout / scan_timeout (bag time), the node publishes a zero command without
-  stepping; with control_frequency 0 a command that no new odom or goal_pose triggered is the
-  node's own zero (watchdog, shutdown); otherwise the navigator steps on an Observation whose
-  time is the odometry header stamp, and the command is zero in REACHED, FAILED and STALE;
-  REACHED and FAILED drop the goal; fresh inputs after STALE reset the navigator.
-A bag of a ROS-free run (EpisodeBagWriter: one odom and one cmd_vel per step) replays the same
-way, step for step. The first mismatching commands are listed as a readable diff.
+The replay makes the calls the controller node (`pronav_ros.controller_node`) makes, on the
+very same ControlSupervisor (`pronav_core.supervisor`: staleness, odometry discontinuities, the
+goal's lifecycle, control timing) and with the node's own conversions (`pronav_ros.conversions`,
+which duck-type rosbags messages as well as rclpy ones):
+- /pronav_controller/parameters (see `topics`) configures it: the NavigatorConfig and the node's
+  timing (control_frequency, odom_timeout, scan_timeout; a bag without timeouts, a ROS-free
+  run's, never grows stale); a change starts a new navigator, as in the node;
+- odom, scan and goal_pose become its inputs, received at their bag time (never before an input
+  fed earlier: the node received them in that order); a refused message leaves the previous
+  good value in use;
+- each recorded cmd_vel is compared with the supervisor's command for it.
+
+Which inputs a command answered. A recorder receives topics in its own order, not in the order
+the controller did (a lockstep simulator's next scan can reach it before the command that
+answered the previous one). The node therefore publishes with each command, on ~/diagnostics,
+its number, its trigger and the header stamps of the odometry, scan and goal it answered
+(`conversions.command_record_values`). When the bag holds these records, each recorded cmd_vel
+is paired with its record and fed exactly the inputs it answered: every input up to the named
+ones, in bag order, the one that triggered the step last; then the call that triggered it is
+made (that odometry or goal message, a timer tick, a watchdog check). A command without a
+record (the zero the node sends at shutdown) is the node's own zero.
+Without records (a ROS-free run, whose EpisodeBagWriter writes each step's inputs before its
+command: bag order is cause order) inputs are fed in bag order, and a recorded command is the
+last one the supervisor gave since the previous cmd_vel; with none, a watchdog check (control
+timer tick with control_frequency > 0) at its time, or else the node's own zero.
+The first mismatching commands are listed as a readable diff.
 """
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
+import math
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from pronav_core.navigator import Navigator, NavigatorConfig
-from pronav_core.types import STOP, Command, Controller, Goal, NavState, Observation, Pose2D, Scan
+from pronav_core.supervisor import (
+    ControlOutput,
+    ControlSupervisor,
+    GoalInput,
+    Instant,
+    OdometryInput,
+    Response,
+    ScanInput,
+    SupervisorTiming,
+    Trigger,
+)
+from pronav_core.types import STOP, Command, Controller, NavState
 from pronav_ros import conversions
 from pronav_ros.bags import topics
 from pronav_ros.bags.errors import BagError
@@ -36,8 +58,9 @@ from pronav_ros.bags.reader import Bag, BagMessage
 DEFAULT_TOLERANCE = 1e-6
 """Largest |dv| (m/s) or |dw| (rad/s) accepted between a replayed and a recorded command."""
 NAVIGATOR_FIELDS = tuple(item.name for item in dataclasses.fields(NavigatorConfig))
-STOPPED_STATES = frozenset({NavState.REACHED, NavState.FAILED, NavState.STALE})
-FINAL_STATES = frozenset({NavState.REACHED, NavState.FAILED})
+INPUT_TOPICS = (topics.ODOM, topics.SCAN, topics.GOAL)
+TRIGGER_TOPICS = {Trigger.ODOMETRY: topics.ODOM, Trigger.GOAL: topics.GOAL}
+"""The input whose arrival made the node step, for the triggers that are an input."""
 
 
 @dataclass(frozen=True)
@@ -119,13 +142,16 @@ class Comparison:
 
 @dataclass(frozen=True)
 class Replay:
-    """The outcome of replaying a bag: the comparison, and what the node did on its own."""
+    """The outcome of replaying a bag: the comparison, and what the node did on its own.
+
+    paired_commands: recorded commands fed the inputs their record names (0: bag order)."""
 
     comparison: Comparison
     navigator_steps: int
     node_commands: int  # zeros the node sends without a navigator step (no goal, stale, ...)
     refused_inputs: tuple[str, ...]
     defaulted_parameters: tuple[str, ...]
+    paired_commands: int = 0
 
 
 def command_of(message: BagMessage) -> Command:
@@ -143,34 +169,86 @@ def navigator_config(parameters: dict[str, Any]) -> NavigatorConfig:
 
 
 
-@dataclass
-class _Odometry:
-    time: float
-    pose: Pose2D
-    velocity: Any
-    received: float
+def command_records(bag: Bag) -> dict[int, conversions.CommandRecord]:
+    """The records of the controller's diagnostics, by the position in bag.messages of the
+    recorded cmd_vel each belongs to; empty when the bag has none or they do not line up.
+
+    The node numbers its commands from 1; the recorder has them all from the first it received,
+    and so the records: the first recorded cmd_vel is command 1, or the first command with a
+    record (the two subscriptions matched at different times). An alignment holds when every
+    paired record carries the very command recorded on cmd_vel."""
+    records: dict[int, conversions.CommandRecord] = {}
+    for message in bag.on(topics.DIAGNOSTICS):
+        try:
+            record = conversions.command_record(conversions.diagnostics_values(message.message))
+        except conversions.ConversionError as error:
+            raise BagError(f"{bag.path}: {message.topic} at {message.timestamp} ns: "
+                           f"{error}") from None
+        if record is not None:
+            records[record.sequence] = record
+    if not records:
+        return {}
+    commands = [position for position, message in enumerate(bag.messages)
+                if message.topic == topics.CMD_VEL]
+    for first in dict.fromkeys((1, min(records))):
+        paired = {position: records[first + index] for index, position in enumerate(commands)
+                  if first + index in records}
+        if paired and all(command_of(bag.messages[position]) == record.command
+                          for position, record in paired.items()):
+            return paired
+    return {}
 
 
-@dataclass
-class _NodeMirror:
-    """The controller node's inputs and control logic, driven by bag messages."""
+def _stamp(message: BagMessage) -> float:
+    return conversions.stamp_to_seconds(message.message.header.stamp)
 
-    bag: Bag
-    make_controller: Callable[[NavigatorConfig], Controller]
-    parameters: dict[str, Any] = field(default_factory=dict)
-    controller: Controller | None = None
-    odometry: _Odometry | None = None
-    scan: tuple[Scan, float] | None = None
-    goal: Goal | None = None
-    triggered: bool = False
-    stale: bool = False
-    refused: list[str] = field(default_factory=list)
-    steps: int = 0
-    node_commands: int = 0
+
+class _Inputs:
+    """One input topic of the bag (messages with their positions in bag.messages), each fed
+    once, in bag order, up to a named message."""
+
+    def __init__(self, bag: Bag, topic: str) -> None:
+        self.messages = [(position, message) for position, message in enumerate(bag.messages)
+                         if message.topic == topic]
+        self.next = 0
+        self._by_stamp: dict[float, list[int]] = {}
+        for index, (_, message) in enumerate(self.messages):
+            self._by_stamp.setdefault(_stamp(message), []).append(index)
+
+    def up_to(self, stamp: float | None) -> list[tuple[int, BagMessage]]:
+        """The messages not fed yet up to the first one with header stamp `stamp`, that one
+        last (none when no message still to feed has it: fed already, or never recorded)."""
+        indices = self._by_stamp.get(stamp, []) if stamp is not None else []
+        found = bisect.bisect_left(indices, self.next)
+        if found == len(indices):
+            return []
+        end = indices[found] + 1
+        messages, self.next = self.messages[self.next:end], end
+        return messages
+
+
+class _Player:
+    """The controller node's calls on a ControlSupervisor, made from bag messages."""
+
+    def __init__(self, bag: Bag, make_controller: Callable[[NavigatorConfig], Controller]
+                 ) -> None:
+        self.bag = bag
+        self.make_controller = make_controller
+        self.parameters: dict[str, Any] = {}
+        self.supervisor: ControlSupervisor | None = None
+        self.latest = -math.inf  # receipt (s) of the last input fed
+        self.refused: list[str] = []
+        self.steps = 0
+        self.node_commands = 0
+        self.compared: list[StepDifference] = []
 
     @property
     def frame(self) -> str:
         return str(self.parameters.get("odom_frame", "odom"))
+
+    def _supervisor(self) -> ControlSupervisor:
+        assert self.supervisor is not None, "replay() sets the parameters first"
+        return self.supervisor
 
     def on_parameters(self, message: BagMessage) -> None:
         try:
@@ -178,70 +256,105 @@ class _NodeMirror:
         except ValueError as error:
             raise BagError(f"{self.bag.path}: {message.topic} at {message.timestamp} ns: "
                            f"{error}") from None
-        if parameters == self.parameters and self.controller is not None:
+        if parameters == self.parameters and self.supervisor is not None:
             return
         try:
             config = navigator_config(parameters)
+            timing = SupervisorTiming.from_parameters(parameters)
         except (TypeError, ValueError) as error:
             raise BagError(f"{self.bag.path}: stored navigator parameters are invalid: "
                            f"{error}") from None
         self.parameters = parameters
-        self.controller = self.make_controller(config)
+        if self.supervisor is None:
+            self.supervisor = ControlSupervisor(config, timing, self.make_controller)
+        else:
+            self.supervisor.configure(config, timing)
 
-    def on_input(self, message: BagMessage) -> None:
+    def feed(self, message: BagMessage) -> ControlOutput | None:
+        """One input message to the supervisor; the command it answers with, if any."""
+        supervisor = self._supervisor()
+        self.latest = max(self.latest, message.time)
+        received = Instant.on_one_clock(self.latest)
+        msg = message.message
         try:
             if message.topic == topics.ODOM:
-                pose, velocity = conversions.odometry_to_state(message.message, self.frame)
-                stamp = conversions.stamp_to_seconds(message.message.header.stamp)
-                if self.odometry is not None and stamp < self.odometry.time:
-                    self._controller().reset()
-                self.odometry = _Odometry(stamp, pose, velocity, message.time)
-                self.triggered = True
-            elif message.topic == topics.SCAN:
-                self.scan = (conversions.scan_to_core(message.message), message.time)
-            elif message.topic == topics.GOAL:
-                self.goal = conversions.goal_from_pose(message.message, self.frame)
-                self.triggered = True
+                pose, velocity = conversions.odometry_to_state(msg, self.frame)
+                return self._counted(supervisor.on_odometry(
+                    OdometryInput(_stamp(message), pose, velocity, received)))
+            if message.topic == topics.SCAN:
+                supervisor.on_scan(ScanInput(_stamp(message), conversions.scan_to_core(msg),
+                                             received))
+                return None
+            goal = conversions.goal_from_pose(msg, self.frame)
+            return self._counted(supervisor.on_goal(GoalInput(_stamp(message), goal, received)))
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
+            return None
 
-    def _controller(self) -> Controller:
-        assert self.controller is not None, "replay() sets the parameters first"
-        return self.controller
+    def between_steps(self, time: float, stale: bool = False) -> ControlOutput | None:
+        """The command at `time` that no input triggered: a control timer tick, or a watchdog
+        check (`stale`: the node found its inputs stale, on its steady clock, which no bag
+        holds: the check takes that clock as late as can be)."""
+        supervisor = self._supervisor()
+        now = max(time, self.latest)
+        if supervisor.timing.control_frequency > 0.0:
+            return self._counted(supervisor.on_timer(Instant.on_one_clock(now)))
+        return self._counted(supervisor.on_watchdog(Instant(now, math.inf if stale else now)))
 
-    def _is_stale(self, now: float) -> bool:
-        if self.odometry is None or self.scan is None:
-            return True
-        odom_timeout = float(self.parameters.get("odom_timeout", float("inf")))
-        scan_timeout = float(self.parameters.get("scan_timeout", float("inf")))
-        return (now - self.odometry.received > odom_timeout
-                or now - self.scan[1] > scan_timeout)
+    def _counted(self, response: Response) -> ControlOutput | None:
+        if response.output is not None and response.output.result is not None:
+            self.steps += 1
+        return response.output
 
-    def predict(self, message: BagMessage) -> tuple[Command, str]:
-        """The command the node sent for this cmd_vel, and the state it was in."""
-        controller = self._controller()
-        triggered, self.triggered = self.triggered, False
-        per_odometry = float(self.parameters.get("control_frequency", 0.0)) == 0.0
-        if self.goal is None or (per_odometry and not triggered):
+    def compare(self, message: BagMessage, output: ControlOutput | None) -> None:
+        """The recorded cmd_vel `message` against the supervisor's command for it."""
+        if output is None or output.result is None:
             self.node_commands += 1
-            return STOP, "no step"
-        if self._is_stale(message.time):
-            self.stale = True
-            self.node_commands += 1
-            return STOP, NavState.STALE.value
-        if self.stale:
-            controller.reset()
-            self.stale = False
-        odometry, scan = self.odometry, self.scan
-        assert odometry is not None and scan is not None
-        result = controller.step(Observation(odometry.time, odometry.pose, odometry.velocity,
-                                             self.goal, scan[0]))
-        self.steps += 1
-        if result.state in FINAL_STATES:
-            self.goal = None
-            controller.reset()
-        command = STOP if result.state in STOPPED_STATES else result.command
-        return command, result.state.value
+        command, state = (STOP, "no step") if output is None else (
+            output.command, output.state.value)
+        self.compared.append(StepDifference(message.time - self.bag.start, command_of(message),
+                                            command, state))
+
+    def in_bag_order(self) -> None:
+        """Inputs fed as they come; each command the last one given since the previous."""
+        given: ControlOutput | None = None
+        for message in self.bag.messages:
+            if message.topic == topics.CONTROLLER_PARAMETERS:
+                self.on_parameters(message)
+            elif message.topic in INPUT_TOPICS:
+                output = self.feed(message)
+                given = output if output is not None else given
+            elif message.topic == topics.CMD_VEL:
+                self.compare(message, given if given is not None else self.between_steps(
+                    message.time))
+                given = None
+
+    def as_answered(self, records: dict[int, conversions.CommandRecord]) -> None:
+        """Each recorded command fed the inputs its record names (see the module doc)."""
+        inputs = {topic: _Inputs(self.bag, topic) for topic in INPUT_TOPICS}
+        for position, message in enumerate(self.bag.messages):
+            if message.topic == topics.CONTROLLER_PARAMETERS:
+                self.on_parameters(message)
+            elif message.topic == topics.CMD_VEL:
+                record = records.get(position)
+                self.compare(message, None if record is None else self.answer(
+                    record, message.time, inputs))
+
+    def answer(self, record: conversions.CommandRecord, time: float,
+               inputs: dict[str, _Inputs]) -> ControlOutput | None:
+        """The command of `record`: the inputs it names fed (the trigger last), then the call
+        that made the node answer."""
+        answered = record.answered
+        named = {topics.ODOM: inputs[topics.ODOM].up_to(answered.odometry),
+                 topics.SCAN: inputs[topics.SCAN].up_to(answered.scan),
+                 topics.GOAL: inputs[topics.GOAL].up_to(answered.goal)}
+        trigger_topic = TRIGGER_TOPICS.get(record.trigger)
+        trigger = named[trigger_topic].pop() if trigger_topic and named[trigger_topic] else None
+        for _, message in sorted(item for items in named.values() for item in items):
+            self.feed(message)
+        if trigger is not None:
+            return self.feed(trigger[1])
+        return self.between_steps(time, stale=record.state == NavState.STALE.value)
 
 
 def replay(
@@ -249,28 +362,23 @@ def replay(
     tolerance: float = DEFAULT_TOLERANCE,
     make_controller: Callable[[NavigatorConfig], Controller] = Navigator,
 ) -> Replay:
-    """Replay the bag through a fresh navigator, as the node would, and compare the commands."""
-    mirror = _NodeMirror(bag, make_controller)
+    """Replay the bag through a fresh supervisor, as the node would, and compare the commands."""
+    player = _Player(bag, make_controller)
     stored = bag.on(topics.CONTROLLER_PARAMETERS)
     if not stored:
         raise BagError(f"{bag.path}: no {topics.CONTROLLER_PARAMETERS}: not recorded from the "
                        "pronav navigator, nothing to replay")
-    mirror.on_parameters(stored[0])  # in force from the start, also if recorded late
-    compared: list[StepDifference] = []
-    for message in bag.messages:
-        if message.topic == topics.CONTROLLER_PARAMETERS:
-            mirror.on_parameters(message)
-        elif message.topic in (topics.ODOM, topics.SCAN, topics.GOAL):
-            mirror.on_input(message)
-        elif message.topic == topics.CMD_VEL:
-            command, state = mirror.predict(message)
-            compared.append(StepDifference(message.time - bag.start, command_of(message),
-                                           command, state))
-    if not compared:
+    player.on_parameters(stored[0])  # in force from the start, also if recorded late
+    records = command_records(bag)
+    if records:
+        player.as_answered(records)
+    else:
+        player.in_bag_order()
+    if not player.compared:
         raise BagError(f"{bag.path}: no {topics.CMD_VEL} messages to compare")
-    defaulted = tuple(name for name in NAVIGATOR_FIELDS if name not in mirror.parameters)
-    return Replay(Comparison(tuple(compared), tolerance), mirror.steps, mirror.node_commands,
-                  tuple(mirror.refused), defaulted)
+    defaulted = tuple(name for name in NAVIGATOR_FIELDS if name not in player.parameters)
+    return Replay(Comparison(tuple(player.compared), tolerance), player.steps,
+                  player.node_commands, tuple(player.refused), defaulted, len(records))
 
 
 def compare(

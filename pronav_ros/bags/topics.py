@@ -38,6 +38,8 @@ CLOCK = "/clock"
 STATE = f"{CONTROLLER_NODE}/state"
 PLAN = f"{CONTROLLER_NODE}/plan"
 SUBGOAL = f"{CONTROLLER_NODE}/subgoal"
+DIAGNOSTICS = f"{CONTROLLER_NODE}/diagnostics"
+"""The controller's diagnostics: with each command, the inputs it answered (replay pairs them)."""
 CONTROLLER_PARAMETERS = f"{CONTROLLER_NODE}{PARAMETERS_SUFFIX}"
 SIMULATOR_PARAMETERS = f"{SIMULATOR_NODE}{PARAMETERS_SUFFIX}"
 
@@ -49,6 +51,7 @@ TWIST_STAMPED_TYPE = "geometry_msgs/msg/TwistStamped"
 CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
 STRING_TYPE = "std_msgs/msg/String"
 PATH_TYPE = "nav_msgs/msg/Path"
+DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
 
 PARAMETER_NODES: tuple[str, ...] = (CONTROLLER_NODE, SIMULATOR_NODE)
 """Nodes whose parameters the recorder stores by default, as `<node>/parameters`."""

@@ -172,11 +172,14 @@ def plot_paths(
     A cross marks a collision, a square a run that timed out or failed where it stopped.
     """
     picked = [cases[int(i)] for i in np.unique(np.linspace(0, len(cases) - 1, max_worlds).round())]
-    columns = min(3 if len(picked) <= 6 else 4, len(picked))
-    rows = math.ceil(len(picked) / columns)
-    figure, axes_grid = plt.subplots(rows, columns, figsize=(4.2 * columns, 4.0 * rows),
-                                     squeeze=False)
     by_key = {(r.world, r.controller): r for r in records}
+    x0, x1, y0, y1 = _view(picked[0], [])
+    aspect = min(max((x1 - x0) / (y1 - y0), 0.3), 2.0)  # panel width over height
+    columns = min(3 if len(picked) <= 6 else 4 if aspect > 0.6 else 6, len(picked))
+    rows = math.ceil(len(picked) / columns)
+    width = 4.0 * aspect + 0.6
+    figure, axes_grid = plt.subplots(rows, columns, figsize=(width * columns, 4.0 * rows),
+                                     squeeze=False)
     for axes, case in zip(axes_grid.ravel(), picked, strict=False):
         _draw_world(axes, case)
         shown = [by_key[(case.name, c)] for c in controllers if (case.name, c) in by_key]

@@ -1,4 +1,4 @@
-"""`pronav replay BAG`: the bag's inputs through the core navigator, commands compared.
+"""`pronav replay BAG`: the bag's inputs through the controller's rules and the core navigator.
 
 Exit status: 0 within tolerance, 1 above it, 2 when the bag cannot be replayed (missing,
 truncated or corrupt, or without the navigator's parameters).
@@ -22,10 +22,12 @@ EXIT_BAD_BAG = 2
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "replay", help="replay a bag through the core navigator and compare the commands",
-        description="Feed the bag's odom, scan and goal_pose, in time order, to the core "
-                    "navigator with the parameters stored in the bag, and compare its commands "
-                    "with the recorded cmd_vel. Exit 0 within tolerance, 1 above, 2 on a bag "
-                    "that cannot be replayed (missing, truncated, corrupt, no parameters).")
+        description="Feed the bag's odom, scan and goal_pose to the controller's supervisor "
+                    "and core navigator with the parameters stored in the bag, each recorded "
+                    "command the inputs it answered (named in the controller's diagnostics; "
+                    "time order without them), and compare its commands with the recorded "
+                    "cmd_vel. Exit 0 within tolerance, 1 above, 2 on a bag that cannot be "
+                    "replayed (missing, truncated, corrupt, no parameters).")
     parser.add_argument("bag", help="bag directory (with metadata.yaml)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of text")
     parser.add_argument("--tolerance", type=float, default=DEFAULT_TOLERANCE, metavar="T",
@@ -47,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
             "bag": args.bag, **comparison.as_dict(),
             "navigator_steps": outcome.navigator_steps,
             "node_commands": outcome.node_commands,
+            "paired_commands": outcome.paired_commands,
             "refused_inputs": list(outcome.refused_inputs),
             "defaulted_parameters": list(outcome.defaulted_parameters),
         }, indent=2))
@@ -55,6 +58,9 @@ def run(args: argparse.Namespace) -> int:
     print(f"{args.bag}: {len(comparison.steps)} recorded commands: {outcome.navigator_steps} "
           f"navigator steps replayed, {outcome.node_commands} zeros of the node itself, "
           f"{len(outcome.refused_inputs)} inputs refused")
+    print(f"pairing: {outcome.paired_commands} commands fed the inputs they answered (the "
+          "controller's diagnostics)" if outcome.paired_commands else
+          "pairing: bag order (no command records in the controller's diagnostics)")
     where = f" at t = {worst.time:.3f} s" if worst is not None else ""
     print(f"largest difference: {comparison.max_difference:.3g} "
           f"(|dv| {comparison.max_dv:.3g} m/s, |dw| {comparison.max_dw:.3g} rad/s){where}; "
