@@ -88,7 +88,8 @@ class Guidance:
     """The law to follow now; avoiding is True while it targets an intermediary goal.
 
     speed_factor in (0, 1] scales the cruise speed (clearance-aware speed); realign asks the
-    navigator to turn in place to the law's heading first ((35)(ii)).
+    navigator to turn in place to the law's heading first ((35)(ii)); plan, when given, is the
+    law's path (42) from here in the odometry frame, already predicted (k, 2).
     """
 
     law: LawParameters
@@ -96,6 +97,7 @@ class Guidance:
     speed_factor: float = 1.0
     realign: bool = False
     diagnostics: dict[str, float | str] = field(default_factory=dict)
+    plan: FloatArray | None = None
 
 
 class Avoidance(Protocol):

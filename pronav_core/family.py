@@ -15,7 +15,8 @@ such paths in the robot frame and follows the cheapest collision-free one:
   margin is a cost, not a wall, so that narrow passages stay passable.
 - Cost in metres: path length + cost-to-go from its end + the time spent turning (as distance
   at cruise speed) + the share of the path within the safety margin and within the comfortable
-  clearance + stopping to turn + changing target (hysteresis).
+  clearance + stopping to turn + changing target (hysteresis), less a small preference for
+  the goal itself (so that free space is TRACKING, not AVOIDING).
 
 The winner becomes the law: (54) switches the deviation so that N1 sigma_G1 + a1 equals the
 heading (or (35)(i) restarts it at the actual heading when the two have drifted apart). The
@@ -108,15 +109,17 @@ class CandidateFamily:
 class FamilyAvoidance:
     """Choose among predicted closed-form paths (42) for many (N, target); switch by (54)."""
 
-    N_VALUES = (1.5, 2.5, 4.0, 7.0)
-    RAY_DIRECTIONS = 121  # over the laser's field of view
+    N_VALUES = (2.0, 4.0, 7.0)
+    RAY_DIRECTIONS = 91  # over the laser's field of view
     CLEARANCE_PREFERENCE = 0.3  # m beyond the safety margin that counts as comfortable
     MIN_SUBGOAL_RANGE = 0.5  # m: nearer targets are not proposed (and a kept one is done)
     TARGET_BACKOFF = 0.15  # m short of the end of a free ray
     MARGIN_WEIGHT = 3.0  # m of cost for a path entirely within the safety margin
     SOFT_WEIGHT = 1.0  # m of cost for a path entirely within the comfortable clearance
     SWITCH_COST = 0.6  # m of cost for changing target
+    GOAL_PREFERENCE = 0.2  # m of cost taken off the paths to the goal itself (no subgoal)
     SAME_TARGET = 0.75  # m: a target this close to the previous one is no change
+    UNSEEN_RADIUS = 0.3  # m: path points farther out must lie in the laser's field of view
     TURN_WEIGHT = 0.5  # share of the time spent turning that counts as lost distance
     REALIGN_COST = 0.3  # m of cost for stopping to turn
     SPEED_HORIZON = 1.5  # s of path over which the clearance sets the speed
@@ -141,6 +144,8 @@ class FamilyAvoidance:
         self._turning = False  # turning in place toward the chosen target
         self._ctg: CostToGo | None = None
         self._ctg_time = -math.inf
+        self._way_cache: tuple[CostToGo, tuple[int, int, float], tuple[float, float]] | None = (
+            None)
         self._memory = ObstacleMemory(self.NF_CELL, self.MEMORY_HALF_WIDTH, self.MEMORY_TIME)
         self.last_family: CandidateFamily | None = None
 
@@ -185,7 +190,7 @@ class FamilyAvoidance:
         estimate = np.where(reach >= self.MIN_SUBGOAL_RANGE, reach + ctg.at(to_odom(ends)),
                             np.inf)
         ends = ends[sector_minima(estimate, max(config.family_candidates // per - 3, 1))]
-        way = to_local(*ctg.descend((pose.x, pose.y), horizon))
+        way = to_local(*self._way(ctg, pose.x, pose.y, horizon))
         rows = [to_local(goal.x, goal.y)[None, :], way[None, :], ends]
         previous_index = -1  # the row of the previous target, if it is still proposed
         if self._choice is not None and self._choice[0] == goal:
@@ -222,11 +227,18 @@ class FamilyAvoidance:
         # between two samples L apart the chord passes nearer an obstacle than both ends: a
         # point obstacle at sqrt(c^2 + L^2 / 4) from the ends is at c from the chord's middle
         contact = config.robot_radius + CONTACT_MARGIN
-        half_step = 0.5 * np.maximum(np.pad(steps, ((0, 0), (1, 0))),
-                                     np.pad(steps, ((0, 0), (0, 1))))
+        half_step = np.empty_like(surface)
+        half_step[:, 0], half_step[:, -1] = steps[:, 0], steps[:, -1]
+        np.maximum(steps[:, :-1], steps[:, 1:], out=half_step[:, 1:-1])
+        half_step *= 0.5
         blocked = ((surface < np.sqrt(contact * contact + half_step * half_step))
                    & (surface < surface[:, :1] - 1e-3))
-        feasible = ~blocked.any(axis=1) & np.isfinite(points[:, :, 0]).all(axis=1)
+        # what the laser does not see (behind a 270 deg scanner) is not known to be free
+        bearing = np.arctan2(points[..., 1], points[..., 0])
+        unseen = ((bearing < obstacles.fov[0]) | (bearing > obstacles.fov[1])) & (
+            np.hypot(points[..., 0], points[..., 1]) > self.UNSEEN_RADIUS)
+        feasible = (~(blocked | unseen).any(axis=1)
+                    & np.isfinite(points[:, :, 0]).all(axis=1))
         within_margin = surface < config.robot_radius + config.safety_margin
         uncomfortable = surface < (config.robot_radius + config.safety_margin
                                    + self.CLEARANCE_PREFERENCE)
@@ -249,6 +261,7 @@ class FamilyAvoidance:
                 self.SAME_TARGET)
             same[0] = previous_index == 0
             cost += np.where(same[index], 0.02 * np.abs(N - self._choice[1]), self.SWITCH_COST)
+        cost[index == 0] -= self.GOAL_PREFERENCE
         cost = np.where(feasible, cost, np.inf)
         best = int(np.argmin(cost))
         self.last_family = CandidateFamily(points, cost, index, N, realign)
@@ -270,7 +283,8 @@ class FamilyAvoidance:
         speed = float(np.clip(0.5 + clearance / (2.0 * (self.CLEARANCE_PREFERENCE
                                                        + config.safety_margin)), 0.5, 1.0))
         return Guidance(new_law, avoiding=chosen != 0, speed_factor=speed,
-                        realign=bool(realign[best]), diagnostics=diagnostics)
+                        realign=bool(realign[best]), diagnostics=diagnostics,
+                        plan=to_odom(points[best]))
 
     def _adopt(self, context: AvoidanceContext, target: Goal, N: float, realign: bool,
                anchored: bool) -> LawParameters:
@@ -312,6 +326,14 @@ class FamilyAvoidance:
                              time=context.time)
             self._ctg, self._ctg_time = ctg, context.time
         return ctg
+
+    def _way(self, ctg: CostToGo, x: float, y: float, horizon: float) -> tuple[float, float]:
+        """The navigation function's way point, computed once per grid and robot cell."""
+        key = (round(x / self.NF_CELL), round(y / self.NF_CELL), horizon)
+        cached = self._way_cache
+        if cached is None or cached[0] is not ctg or cached[1] != key:
+            cached = self._way_cache = (ctg, key, ctg.descend((x, y), horizon))
+        return cached[2]
 
     def _directions_for(self, fov: tuple[float, float]) -> FloatArray:
         if fov != self._fov:

@@ -164,7 +164,7 @@ class NavigatorConfig:
         48, "paths (42) predicted per step in family mode (bounded cost)",
         minimum=4, maximum=256)
     path_samples: int = _parameter(
-        24, "points per predicted path (42): each family candidate and the published plan",
+        16, "points per predicted path (42): each family candidate and the published plan",
         minimum=4, maximum=200)
 
     def __post_init__(self) -> None:
@@ -386,7 +386,8 @@ class Navigator:
             "mode": config.avoidance_mode, "safety": "stop" if safety_acted else "",
             **guidance.diagnostics,
         }
-        plan = predicted_path(pose.x, pose.y, law, config.path_samples)
+        plan = guidance.plan if guidance.plan is not None and law is guidance.law and (
+            not safety_acted) else predicted_path(pose.x, pose.y, law, config.path_samples)
         subgoal = law.target if guidance.avoiding else None
         return StepResult(command, state, plan, subgoal, diagnostics)
 

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.qos import qos_profile_sensor_data
@@ -21,7 +22,14 @@ from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
+from pronav_core.supervisor import Trigger
 from pronav_ros.controller_params import NODE_NAME, controller_parameter_specs
+from pronav_ros.conversions import (
+    CommandRecord,
+    command_record,
+    diagnostics_values,
+    stamp_to_seconds,
+)
 from pronav_ros.parameters import ParameterSpec, ParameterValue
 
 pytestmark = pytest.mark.dds
@@ -78,11 +86,14 @@ class StandingRobot:
         self.sending_odometry = True
         self.sending_scans = True
         self.published = 0
+        self.stamps: set[float] = set()  # header stamps (s) of the odometry and scans sent
+        self.goal_stamps: list[float] = []
         probe.node.create_timer(period, self._publish)
         assert probe.wait_for_subscribers([self.odom_pub, self.scan_pub, self.goal_pub])
 
     def _publish(self) -> None:
         stamp = self.probe.node.get_clock().now().to_msg()
+        self.stamps.add(stamp_to_seconds(stamp))
         if self.sending_odometry:
             self.odometry.header.stamp = stamp
             self.odom_pub.publish(self.odometry)
@@ -98,6 +109,7 @@ class StandingRobot:
         goal.pose.position.x = x
         goal.pose.position.y = y
         goal.pose.orientation.w = 1.0
+        self.goal_stamps.append(stamp_to_seconds(goal.header.stamp))
         self.goal_pub.publish(goal)
 
 
@@ -373,3 +385,33 @@ def test_a_control_timer_steps_between_odometry_messages(
     odometry_before = robot.published
     assert probe.spin_until(lambda: robot.published >= odometry_before + 8, WAIT)
     assert len(commands) > 2 * (robot.published - odometry_before)
+
+
+def test_each_command_names_in_the_diagnostics_the_inputs_it_answered(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    """What `pronav replay` pairs a recorded command with: its number, trigger and value and
+    the header stamps of the odometry, scan and goal it answered."""
+    commands = probe.record(Twist, "cmd_vel", 100)
+    diagnostics = probe.record(DiagnosticArray, f"/{NODE_NAME}/diagnostics", 100)
+    start_controller()
+    robot = StandingRobot(probe)
+    robot.send_goal(5.0, 0.0)
+
+    def records() -> list[CommandRecord]:
+        found = (command_record(diagnostics_values(array)) for array in diagnostics)
+        return [record for record in found if record is not None]
+
+    assert probe.spin_until(lambda: len(records()) >= 20 and len(commands) >= 20, WAIT)
+    answered = records()
+    sequences = [record.sequence for record in answered]
+    assert sequences == list(range(sequences[0], sequences[0] + len(sequences)))
+    triggers = {record.sequence: record.trigger for record in answered}
+    assert triggers.get(1, Trigger.GOAL) is Trigger.GOAL  # the goal answers the odometry before
+    assert {trigger for sequence, trigger in triggers.items() if sequence > 1} == {
+        Trigger.ODOMETRY}
+    assert all(record.answered.odometry in robot.stamps and record.answered.scan in robot.stamps
+               and record.answered.goal == robot.goal_stamps[-1] for record in answered)
+    sent = [(twist.linear.x, twist.angular.z) for twist in commands]
+    told = [(record.command.v, record.command.w) for record in answered[:10]]
+    assert any(sent[start:start + len(told)] == told for start in range(len(sent)))

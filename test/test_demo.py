@@ -5,6 +5,7 @@ The demo reserves its own ROS_DOMAIN_ID from the same lock pool as the dds_domai
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -57,6 +58,12 @@ def test_demo_reaches_the_goal_and_leaves_a_summary_a_figure_and_a_bag(tmp_path:
     assert states[-1] == "REACHED"
     assert (commands[-1].linear.x, commands[-1].angular.z) == (0.0, 0.0)
     assert max(command.linear.x for command in commands) > 0.5
+
+    # each command paired with the inputs it answered: the live bag replays exactly
+    replayed = subprocess.run([str(pronav), "replay", str(bag), "--json"], cwd=ROOT,
+                              capture_output=True, text=True, timeout=120)
+    assert replayed.returncode == 0, replayed.stdout + replayed.stderr
+    assert json.loads(replayed.stdout)["paired_commands"] > 100
 
 
 def test_demo_with_a_world_without_goal_says_so(tmp_path: Path) -> None:

@@ -144,7 +144,10 @@ class Comparison:
 class Replay:
     """The outcome of replaying a bag: the comparison, and what the node did on its own.
 
-    paired_commands: recorded commands fed the inputs their record names (0: bag order)."""
+    paired_commands: recorded commands fed the inputs their record names (0: bag order).
+    first_command: the node's number of the first recorded command (paired bags; None
+    otherwise): above 1, the recording began after the run did, and the first commands
+    recorded answer a navigator whose history the bag does not hold."""
 
     comparison: Comparison
     navigator_steps: int
@@ -152,6 +155,7 @@ class Replay:
     refused_inputs: tuple[str, ...]
     defaulted_parameters: tuple[str, ...]
     paired_commands: int = 0
+    first_command: int | None = None
 
 
 def command_of(message: BagMessage) -> Command:
@@ -173,10 +177,10 @@ def command_records(bag: Bag) -> dict[int, conversions.CommandRecord]:
     """The records of the controller's diagnostics, by the position in bag.messages of the
     recorded cmd_vel each belongs to; empty when the bag has none or they do not line up.
 
-    The node numbers its commands from 1; the recorder has them all from the first it received,
-    and so the records: the first recorded cmd_vel is command 1, or the first command with a
-    record (the two subscriptions matched at different times). An alignment holds when every
-    paired record carries the very command recorded on cmd_vel."""
+    The node numbers its commands 1, 2, ...; the recorder has a contiguous run of them on
+    cmd_vel and another on the diagnostics, each from the moment its subscription matched. The
+    alignment is the one under which every record carries the very command recorded beside it
+    (the first record's command places it; the most records paired decides between places)."""
     records: dict[int, conversions.CommandRecord] = {}
     for message in bag.on(topics.DIAGNOSTICS):
         try:
@@ -188,15 +192,21 @@ def command_records(bag: Bag) -> dict[int, conversions.CommandRecord]:
             records[record.sequence] = record
     if not records:
         return {}
-    commands = [position for position, message in enumerate(bag.messages)
-                if message.topic == topics.CMD_VEL]
-    for first in dict.fromkeys((1, min(records))):
-        paired = {position: records[first + index] for index, position in enumerate(commands)
-                  if first + index in records}
-        if paired and all(command_of(bag.messages[position]) == record.command
-                          for position, record in paired.items()):
-            return paired
-    return {}
+    positions = [position for position, message in enumerate(bag.messages)
+                 if message.topic == topics.CMD_VEL]
+    commands = [command_of(bag.messages[position]) for position in positions]
+    first = records[min(records)]
+    best: dict[int, conversions.CommandRecord] = {}
+    for index, command in enumerate(commands):
+        if command != first.command:
+            continue
+        offset = first.sequence - index  # the number of the first recorded cmd_vel
+        paired = {position: records[offset + at] for at, position in enumerate(positions)
+                  if offset + at in records}
+        if len(paired) > len(best) and all(commands[record.sequence - offset] == record.command
+                                           for record in paired.values()):
+            best = paired
+    return best
 
 
 def _stamp(message: BagMessage) -> float:
@@ -370,15 +380,21 @@ def replay(
                        "pronav navigator, nothing to replay")
     player.on_parameters(stored[0])  # in force from the start, also if recorded late
     records = command_records(bag)
+    first_command = None
     if records:
         player.as_answered(records)
+        commands = [position for position, message in enumerate(bag.messages)
+                    if message.topic == topics.CMD_VEL]
+        position, record = min(records.items(), key=lambda item: item[1].sequence)
+        first_command = record.sequence - commands.index(position)
     else:
         player.in_bag_order()
     if not player.compared:
         raise BagError(f"{bag.path}: no {topics.CMD_VEL} messages to compare")
     defaulted = tuple(name for name in NAVIGATOR_FIELDS if name not in player.parameters)
     return Replay(Comparison(tuple(player.compared), tolerance), player.steps,
-                  player.node_commands, tuple(player.refused), defaulted, len(records))
+                  player.node_commands, tuple(player.refused), defaulted, len(records),
+                  first_command)
 
 
 def compare(

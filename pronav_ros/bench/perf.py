@@ -5,7 +5,8 @@ Parts (each reports the median and the 99th percentile where it samples):
   closed loop in a seeded clutter of 300 circles (sim_node.perf.clutter_world), four goals;
 - engine: one engine step plus a 1081-beam scan against 300 circles (sim_node.perf);
 - latency: odometry-to-cmd_vel over DDS of the real `controller` node (control_frequency 0,
-  1081-beam scans arriving every other odometry) and, interleaved in the same run, of a bare
+  1081-beam scans arriving every other odometry, the clutter world's robot driven by its
+  commands, a new goal sent before each is reached) and, interleaved in the same run, of a bare
   rclpy relay (pronav_ros.bench.relay); a probe publishes one odometry, waits for the answer,
   and so on; the ratio of the medians;
 - lockstep: `simulator` (real_time_factor 0) and `controller` processes over DDS, the forest
@@ -156,8 +157,8 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
     from sim_node.messages import odometry_message, scan_message
 
     world = engine_perf.clutter_world(beams=1081, circles=300)
-    goal = Goal(-15.0, 0.0)
-    world = dataclasses.replace(world, robots=(dataclasses.replace(world.robot(), goal=goal),))
+    goals = NAVIGATOR_GOALS
+    world = dataclasses.replace(world, robots=(dataclasses.replace(world.robot(), goal=goals[0]),))
     engine = Engine(world)
     parameters = launcher.controller_parameters_for(world)
     parameters.update(use_sim_time=False, control_frequency=0.0)
@@ -210,11 +211,10 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
 
                 pose_msg = PoseStamped()
                 pose_msg.header.frame_id = "odom"
-                pose_msg.pose.position.x, pose_msg.pose.position.y = goal.x, goal.y
                 pose_msg.pose.orientation.w = 1.0
+                goal_index = -1
                 timings: dict[str, list[float]] = {"controller": [], "relay": []}
                 losses = {"controller": 0, "relay": 0}
-                goal_sent = False
                 for index in range(samples + LATENCY_WARMUP):
                     now = stamp()
                     if index % 2 == 0:
@@ -235,10 +235,15 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
                                 timings[key].append(elapsed)
                             else:
                                 losses[key] += 1
-                    if not goal_sent:
+                    # The next goal before this one is reached, so every odometry is answered.
+                    pose = engine.pose()
+                    goal = goals[goal_index % len(goals)]
+                    if goal_index < 0 or math.hypot(goal.x - pose.x, goal.y - pose.y) < 3.0:
+                        goal_index += 1
+                        goal = goals[goal_index % len(goals)]
                         pose_msg.header.stamp = now
+                        pose_msg.pose.position.x, pose_msg.pose.position.y = goal.x, goal.y
                         goal_pub.publish(pose_msg)
-                        goal_sent = True
                     engine.step({"robot": last.get("controller", Command(0.0, 0.0))}, 0.05)
         finally:
             controller_status = controller.stop()

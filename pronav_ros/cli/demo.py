@@ -56,6 +56,14 @@ DEFAULT_OUTPUT = Path("bags/demo")
 STATE_TOPIC = f"/{CONTROLLER_NODE}/state"
 SUBGOAL_TOPIC = f"/{CONTROLLER_NODE}/subgoal"
 DIAGNOSTICS_TOPIC = f"/{CONTROLLER_NODE}/diagnostics"
+SUBSCRIBERS_BESIDES_THE_RECORDER = {
+    "/goal_pose": 1, "/odom": 2, "/scan": 1, "/cmd_vel": 1, DIAGNOSTICS_TOPIC: 1,
+    f"/{CONTROLLER_NODE}/plan": 0}
+"""Subscribers of recorded topics other than the recorder (controller, simulator, the demo's
+own node): the goal is sent once the recorder is on every one, so the bag holds the whole run
+and replays from its start (a recorder that subscribed late misses the first commands)."""
+SETTLING_STEPS = 2
+"""Simulator steps to wait, once every subscription is in the graph, before the goal is sent."""
 FRESH = 0.5
 """Inputs younger than this (s) on the controller's diagnostics: the loop is closed."""
 STARTUP_TIMEOUT = 60.0
@@ -295,8 +303,15 @@ def run_demo(world_path: Path, mode: str | None, output: Path, timeout: float | 
             ready = monitor.spin_until(
                 lambda: bool(observed.times) and observed.state is not None
                 and conversions.inputs_fresh(monitor.diagnostics, FRESH)
-                and graph.count_subscribers("/goal_pose") >= 1 + recorders,
+                and all(graph.count_subscribers(topic) >= others + recorders
+                        for topic, others in SUBSCRIBERS_BESIDES_THE_RECORDER.items()),
                 STARTUP_TIMEOUT, nodes.check_alive)
+            # a subscription is in the graph before its publishers have matched it: a few more
+            # (idle, lockstep_timeout apart) simulator steps, and the recorder has every message
+            seen = len(observed.times)
+            ready = ready and monitor.spin_until(
+                lambda: len(observed.times) >= seen + SETTLING_STEPS, STARTUP_TIMEOUT,
+                nodes.check_alive)
             if not ready:
                 raise DemoError("the nodes did not come up within "
                                 f"{STARTUP_TIMEOUT:g} s; logs in {logs}")

@@ -50,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
             "navigator_steps": outcome.navigator_steps,
             "node_commands": outcome.node_commands,
             "paired_commands": outcome.paired_commands,
+            "first_command": outcome.first_command,
             "refused_inputs": list(outcome.refused_inputs),
             "defaulted_parameters": list(outcome.defaulted_parameters),
         }, indent=2))
@@ -61,6 +62,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"pairing: {outcome.paired_commands} commands fed the inputs they answered (the "
           "controller's diagnostics)" if outcome.paired_commands else
           "pairing: bag order (no command records in the controller's diagnostics)")
+    if outcome.first_command is not None and outcome.first_command > 1:
+        print(f"warning: the recording starts at the controller's command "
+              f"{outcome.first_command}: the run began before the recorder subscribed, so the "
+              "first commands answer a history the bag does not hold")
     where = f" at t = {worst.time:.3f} s" if worst is not None else ""
     print(f"largest difference: {comparison.max_difference:.3g} "
           f"(|dv| {comparison.max_dv:.3g} m/s, |dw| {comparison.max_dw:.3g} rad/s){where}; "
