@@ -192,14 +192,10 @@ class FamilyAvoidance:
         ends = ends[sector_minima(estimate, max(config.family_candidates // per - 3, 1))]
         way = to_local(*self._way(ctg, pose.x, pose.y, horizon))
         rows = [to_local(goal.x, goal.y)[None, :], way[None, :], ends]
-        previous_index = -1  # the row of the previous target, if it is still proposed
-        if self._choice is not None and self._choice[0] == goal:
-            previous_index = 0
-        elif self._choice is not None:
+        if self._choice is not None and self._choice[0] != goal:
             previous = to_local(self._choice[0].x, self._choice[0].y)
             if math.hypot(*previous) > self.MIN_SUBGOAL_RANGE:
-                rows.append(previous[None, :])
-                previous_index = 2 + ends.shape[0]
+                rows.append(previous[None, :])  # the previous target, while it is not reached
         targets = np.concatenate(rows)
         target_range = np.hypot(targets[:, 0], targets[:, 1])
         target_sigma = np.arctan2(targets[:, 1], targets[:, 0])
@@ -259,7 +255,7 @@ class FamilyAvoidance:
             previous = to_local(self._choice[0].x, self._choice[0].y)
             same = np.hypot(targets[:, 0] - previous[0], targets[:, 1] - previous[1]) < (
                 self.SAME_TARGET)
-            same[0] = previous_index == 0
+            same[0] = True  # back to the goal is never a change to be paid for
             cost += np.where(same[index], 0.02 * np.abs(N - self._choice[1]), self.SWITCH_COST)
         cost[index == 0] -= self.GOAL_PREFERENCE
         cost = np.where(feasible, cost, np.inf)

@@ -4,6 +4,7 @@ Modules, one concern each, as rosbags does it: `errors` (BagError), `topics` (na
 offered QoS of what a run records), `writer` (a bag written in parts of `split_seconds`),
 `reader` (every message of a bag, counted against the bag's own counts), `convert` (core values
 as rosbags messages), `episode` (EpisodeBagWriter for `run_episode(on_step=...)`),
-`replay` (a bag's inputs through the core navigator, as the controller node would, its commands
-compared), `run_data` (a recorded run as arrays, for `pronav plot` and `pronav bag-info`).
+`replay` (a bag's inputs through the controller's own ControlSupervisor and navigator, each
+command fed the inputs it answered, its commands compared), `run_data` (a recorded run as
+arrays, for `pronav plot` and `pronav bag-info`).
 """

@@ -171,8 +171,6 @@ def navigator_config(parameters: dict[str, Any]) -> NavigatorConfig:
                               if name in parameters})
 
 
-
-
 def command_records(bag: Bag) -> dict[int, conversions.CommandRecord]:
     """The records of the controller's diagnostics, by the position in bag.messages of the
     recorded cmd_vel each belongs to; empty when the bag has none or they do not line up.
@@ -301,13 +299,16 @@ class _Player:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
             return None
 
-    def between_steps(self, time: float, stale: bool = False) -> ControlOutput | None:
-        """The command at `time` that no input triggered: a control timer tick, or a watchdog
-        check (`stale`: the node found its inputs stale, on its steady clock, which no bag
-        holds: the check takes that clock as late as can be)."""
+    def between_steps(self, time: float, trigger: Trigger | None = None,
+                      stale: bool = False) -> ControlOutput | None:
+        """The command at `time` that no input triggered: a control timer tick (`trigger`
+        TIMER; without a trigger, whenever control_frequency > 0) or a watchdog check (`stale`:
+        the node found its inputs stale, maybe on its steady clock, which no bag holds: the
+        check then takes that clock as late as can be)."""
         supervisor = self._supervisor()
         now = max(time, self.latest)
-        if supervisor.timing.control_frequency > 0.0:
+        if trigger is Trigger.TIMER or (
+                trigger is None and supervisor.timing.control_frequency > 0.0):
             return self._counted(supervisor.on_timer(Instant.on_one_clock(now)))
         return self._counted(supervisor.on_watchdog(Instant(now, math.inf if stale else now)))
 
@@ -364,7 +365,7 @@ class _Player:
             self.feed(message)
         if trigger is not None:
             return self.feed(trigger[1])
-        return self.between_steps(time, stale=record.state == NavState.STALE.value)
+        return self.between_steps(time, record.trigger, record.state == NavState.STALE.value)
 
 
 def replay(
