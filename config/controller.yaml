@@ -60,9 +60,9 @@ pronav_controller:
     # circles stay tight. Range: [0.02, 10].
     cluster_size: 0.15
     # Paths (42) predicted per step in family mode (bounded cost). Range: [4, 256].
-    family_candidates: 48
+    family_candidates: 36
     # Points per predicted path (42): each family candidate and the published plan. Range: [4, 200].
-    path_samples: 24
+    path_samples: 16
 
     # --- node: timing, inputs, frames ---
     # Control steps per second (Hz, node clock); 0 = one step on every odometry message (use 0 with

@@ -183,7 +183,9 @@ class FamilyAvoidance:
 
         # targets (robot frame): goal, the navigation function's way, free-ray ends, previous
         directions = self._directions_for(obstacles.fov)
-        reach = np.minimum(free_ray_lengths(directions, local, radii, horizon)
+        # free rays end where the disc would touch (the safety margin is left to the cost)
+        touch = raw + config.robot_radius + CONTACT_MARGIN
+        reach = np.minimum(free_ray_lengths(directions, local, touch, horizon)
                            - self.TARGET_BACKOFF, horizon)
         ends = reach[:, None] * np.stack((np.cos(directions), np.sin(directions)), axis=-1)
         per = len(self.N_VALUES) + 1

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pronav_core.angles import wrap_to_pi
+from pronav_core.angles import TWO_PI
 from pronav_core.closed_form import singular_start
 from pronav_core.law import pn_heading
 from pronav_core.switching import continuity_deviation
@@ -23,8 +23,8 @@ SINGULAR_MARGIN = 0.2
 
 
 def wrap(angle: float) -> float:
-    """A scalar angle wrapped to (-pi, pi] by `angles.wrap_to_pi`."""
-    return float(wrap_to_pi(angle))
+    """A scalar angle wrapped to (-pi, pi]: `angles.wrap_to_pi`'s formula without numpy."""
+    return math.pi - (math.pi - angle) % TWO_PI
 
 
 @dataclass
@@ -111,16 +111,15 @@ def candidate_paths(r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatA
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.sin(u) / np.where(line, 1.0, sin_u0)[:, None]
         r_law = r0[:, None] * np.maximum(ratio, 0.0) ** (1.0 / safe_M)[:, None]
-    sigma_law = sigma0[:, None] + side[:, None] * (u - u0[:, None]) / safe_M[:, None]
-    fall = np.linspace(0.0, 1.0, samples)[None, :] * (1.0 - kept)[:, None]
-    r_line = r0[:, None] * (1.0 - fall)
-    with np.errstate(divide="ignore"):
-        spiral = np.tan(np.where(pursuit, a, 0.0))[:, None] * np.log(np.maximum(1.0 - fall,
-                                                                              1e-6))
-    simple = (pursuit | line)[:, None]
-    r = np.where(simple, r_line, r_law)
-    sigma = np.where(pursuit[:, None], sigma0[:, None] + spiral,
-                     np.where(line[:, None], sigma0[:, None], sigma_law))
+    r, sigma = r_law, sigma0[:, None] + side[:, None] * (u - u0[:, None]) / safe_M[:, None]
+    simple = pursuit | line
+    if simple.any():  # straight lines and pursuit spirals: evenly in range
+        fall = np.linspace(0.0, 1.0, samples)[None, :] * (1.0 - kept)[:, None]
+        with np.errstate(divide="ignore"):
+            spiral = np.tan(np.where(pursuit, a, 0.0))[:, None] * np.log(
+                np.maximum(1.0 - fall, 1e-6))
+        r = np.where(simple[:, None], r0[:, None] * (1.0 - fall), r)
+        sigma = np.where(simple[:, None], sigma0[:, None] + spiral, sigma)
     points = np.stack((-r * np.cos(sigma), -r * np.sin(sigma)), axis=-1)
     singular = ~pursuit & (np.abs(u0 - np.pi) < 1e-9)
     points[singular] = np.nan

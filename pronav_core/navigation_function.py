@@ -63,11 +63,10 @@ class CostToGo:
         size = self.values.shape[0]
         i = np.rint((points[..., 0] - self.origin[0]) / self.cell)
         j = np.rint((points[..., 1] - self.origin[1]) / self.cell)
-        inside = (i >= 0) & (i < size) & (j >= 0) & (j < size)
-        i = np.clip(np.nan_to_num(i), 0, size - 1).astype(np.intp)
-        j = np.clip(np.nan_to_num(j), 0, size - 1).astype(np.intp)
+        inside = (i >= 0) & (i < size) & (j >= 0) & (j < size)  # False for NaN too
+        flat = np.where(inside, i * size + j, 0).astype(np.intp)
         straight = np.hypot(points[..., 0] - self.goal[0], points[..., 1] - self.goal[1])
-        value: FloatArray = np.where(inside, self.values[i, j], straight)
+        value: FloatArray = np.where(inside, self.values.ravel()[flat], straight)
         return value
 
     def descend(self, start: tuple[float, float], distance: float) -> tuple[float, float]:

@@ -161,7 +161,7 @@ class NavigatorConfig:
         0.15, "largest extent (m) of one obstacle cluster; longer walls are split so that "
         "their enclosing circles stay tight", minimum=0.02, maximum=10.0)
     family_candidates: int = _parameter(
-        48, "paths (42) predicted per step in family mode (bounded cost)",
+        36, "paths (42) predicted per step in family mode (bounded cost)",
         minimum=4, maximum=256)
     path_samples: int = _parameter(
         16, "points per predicted path (42): each family candidate and the published plan",
@@ -397,11 +397,10 @@ class Navigator:
         last = self._last_command
         dv = config.max_linear_accel * dt
         dw = config.max_angular_accel * dt
-        v = float(np.clip(wanted.v, last.v - dv, last.v + dv))
-        w = float(np.clip(wanted.w, last.w - dw, last.w + dw))
-        v = float(np.clip(v, 0.0, config.linear_speed))
-        w = float(np.clip(w, -config.max_angular_speed, config.max_angular_speed))
-        return Command(v, w)
+        v = min(max(wanted.v, last.v - dv, 0.0), last.v + dv, config.linear_speed)
+        w = min(max(wanted.w, last.w - dw, -config.max_angular_speed), last.w + dw,
+                config.max_angular_speed)
+        return Command(float(v), float(w))
 
     def _stopped(self, state: NavState, goal_range: float = math.nan,
                  event: str = "") -> StepResult:
