@@ -11,8 +11,10 @@ Tolerances, and why:
   sigma within 1e-7 / M of its limit; allowed: 1e-7 / M + 1e-6.
 - Length and time: integrated time plus the range left (the rest of the way is a straight
   approach within 1e-7 rad) against the closed form, relative 1e-7.
-- Polyline: a 400-vertex closed_form_path is within 2e-3 r0 * peak range ratio of every
-  integrated point (chord error of the polyline, measured at most 3e-4).
+- Polyline: a 4000-vertex closed_form_path is within 2e-3 r0 * peak range ratio of every
+  integrated point. The allowance is the polyline's chord error: a path that winds several
+  times around the goal (branches of sigma0 +- 2 pi) showed 2.2e-3 r0 with 400 vertices, and
+  chord error falls as 1 / vertices**2.
 """
 
 from __future__ import annotations
@@ -105,7 +107,7 @@ def test_closed_form_path_final_los_length_and_reach_agree_with_integration(
     assert run.t[-1] + r_end / speed == pytest.approx(
         float(time_to_goal(r0, sigma0, N, a, speed)), rel=1e-7)
 
-    polyline = closed_form_path(start, goal, N, a, sigma0, samples=400)
+    polyline = closed_form_path(start, goal, N, a, sigma0, samples=4000)
     assert np.allclose(polyline[0], start) and np.allclose(polyline[-1], goal)
     assert np.max(segment_distance(run.xy + np.asarray(goal), polyline)) < 2e-3 * r0 * peak
     assert 0.9 * r0 * peak < float(np.max(run.r)) < (1.0 + 1e-6) * r0 * peak  # solver steps

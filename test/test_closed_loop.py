@@ -206,6 +206,18 @@ def assert_reached_and_stopped(loop: ClosedLoop, robot: Robot, goal: tuple[float
                                  STARTUP), f"last command {robot.commands[-1]}"
 
 
+def assert_failed_safely(loop: ClosedLoop, robot: Robot) -> None:
+    assert robot.final_state() == "FAILED", robot.describe()
+    assert robot.collisions == [], robot.describe()
+    assert loop.probe.spin_until(lambda: bool(robot.commands) and is_zero(robot.commands[-1]),
+                                 STARTUP), robot.describe()
+
+
+# Section 6.3 as written keeps no memory of obstacles: from inside a U-trap it turns back into
+# the trap, so the paper mode must give up safely there (FAILED, stopped, no collision).
+PAPER_MODE_LIMITS = {("u_trap", "paper")}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("world", PAPER_WORLDS + SHIPPED_WORLDS)
 def test_world_is_reached_without_collision_in_both_avoidance_modes(
@@ -222,7 +234,10 @@ def test_world_is_reached_without_collision_in_both_avoidance_modes(
             assert result.successful, result.reason
         loop.robot.send_goal(*goal)
         loop.run_to_final()
-        assert_reached_and_stopped(loop, loop.robot, goal)
+        if (world, mode) in PAPER_MODE_LIMITS:
+            assert_failed_safely(loop, loop.robot)
+        else:
+            assert_reached_and_stopped(loop, loop.robot, goal)
 
 
 @pytest.mark.slow
