@@ -406,12 +406,15 @@ def test_each_command_names_in_the_diagnostics_the_inputs_it_answered(
     answered = records()
     sequences = [record.sequence for record in answered]
     assert sequences == list(range(sequences[0], sequences[0] + len(sequences)))
-    triggers = {record.sequence: record.trigger for record in answered}
-    assert triggers.get(1, Trigger.GOAL) is Trigger.GOAL  # the goal answers the odometry before
-    assert {trigger for sequence, trigger in triggers.items() if sequence > 1} == {
-        Trigger.ODOMETRY}
+    # until the goal arrives the watchdog may send its zeros; the goal answers the odometry
+    # before it, and from then on every command answers an odometry message
+    start = next((index for index, record in enumerate(answered)
+                  if record.trigger is not Trigger.WATCHDOG), len(answered))
+    driving = answered[start:]
+    assert driving and driving[0].trigger in (Trigger.GOAL, Trigger.ODOMETRY), answered
+    assert {record.trigger for record in driving[1:]} == {Trigger.ODOMETRY}
     assert all(record.answered.odometry in robot.stamps and record.answered.scan in robot.stamps
-               and record.answered.goal == robot.goal_stamps[-1] for record in answered)
+               and record.answered.goal == robot.goal_stamps[-1] for record in driving)
     sent = [(twist.linear.x, twist.angular.z) for twist in commands]
     told = [(record.command.v, record.command.w) for record in answered[:10]]
     assert any(sent[start:start + len(told)] == told for start in range(len(sent)))
