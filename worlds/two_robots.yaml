@@ -1,11 +1,8 @@
 # Two robots whose straight paths cross: each sees the other as an obstacle in its scan.
-# The simulator node serves them under the namespaces /r1 and /r2. r2 starts 4 m further back,
-# so the two do not reach the crossing together: the navigator treats the other robot as a
-# static obstacle of each scan and does not model reciprocal avoidance of a robot that moves
-# into it (a head-on symmetric meeting can end in contact).
+# The simulator node serves them under the namespaces /r1 and /r2.
 robots:
   - {name: r1, x: 0.0, y: -3.0, yaw: 0.5404195, radius: 0.25, goal: {x: 10.0, y: 3.0}}
-  - {name: r2, x: -4.0, y: 3.0, yaw: -0.4048918, radius: 0.25, goal: {x: 10.0, y: -3.0}}
+  - {name: r2, x: 0.0, y: 3.0, yaw: -0.5404195, radius: 0.25, goal: {x: 10.0, y: -3.0}}
 laser: {beams: 360, fov: 6.283185307179586, range_min: 0.05, range_max: 10.0, rate: 20.0}
 limits: {v_max: 1.0, w_max: 2.0, a_max: 2.0, alpha_max: 4.0}
 timeout: 60.0
