@@ -46,14 +46,15 @@ class ParameterSpec:
             descriptor.additional_constraints = "one of: " + ", ".join(self.choices)
         if isinstance(self.default, bool) or (self.minimum is None and self.maximum is None):
             return descriptor
-        low = -1e300 if self.minimum is None else self.minimum
-        high = 1e300 if self.maximum is None else self.maximum
         if isinstance(self.default, int):
-            descriptor.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=0)]
+            # an open side of an integer range is the int64 limit of the parameter's type
+            descriptor.integer_range = [IntegerRange(
+                from_value=-(2**63) if self.minimum is None else int(self.minimum),
+                to_value=2**63 - 1 if self.maximum is None else int(self.maximum), step=0)]
         else:
-            descriptor.floating_point_range = [
-                FloatingPointRange(from_value=float(low), to_value=float(high), step=0.0)
-            ]
+            descriptor.floating_point_range = [FloatingPointRange(
+                from_value=-1e300 if self.minimum is None else self.minimum,
+                to_value=1e300 if self.maximum is None else self.maximum, step=0.0)]
         return descriptor
 
     def check(self, value: object) -> str | None:

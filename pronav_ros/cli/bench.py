@@ -101,7 +101,7 @@ def run_suite(args: argparse.Namespace) -> int:
 
 
 def run_perf(args: argparse.Namespace) -> int:
-    from pronav_ros.bench import perf
+    import pronav_ros.bench.perf as perf
 
     parts = [part.strip() for part in args.parts.split(",") if part.strip()]
     unknown = [part for part in parts if part not in perf.PARTS]
