@@ -32,12 +32,9 @@ the same way.
 from __future__ import annotations
 
 import math
-import signal
 import sys
-import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
-from types import FrameType
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -49,13 +46,12 @@ from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.signals import SignalHandlerOptions
 from rclpy.timer import Timer
-from rclpy.utilities import ok, try_shutdown
+from rclpy.utilities import try_shutdown
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
@@ -84,6 +80,7 @@ from pronav_ros.controller_params import (
     controller_parameter_specs,
     navigator_config,
 )
+from pronav_ros.node_runner import spin_until_stopped, stop_on_signals
 from pronav_ros.parameters import ParameterValue, check_updates, declare_parameters
 
 REJECTION_LOG_PERIOD = 10.0
@@ -407,35 +404,14 @@ def main(args: list[str] | None = None) -> int:
     sent, so the node installs its own and leaves the spin loop itself.
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = threading.Event()
-
-    def request_stop(signum: int, frame: FrameType | None) -> None:
-        del signum, frame
-        stop.set()
-
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
+    stop = stop_on_signals()
     try:
         node = ControllerNode()
     except ControllerStartupError as error:
         print(f"{NODE_NAME}: {error}", file=sys.stderr)
         try_shutdown()
         return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        while not stop.is_set():
-            executor.spin_once(timeout_sec=WATCHDOG_PERIOD)
-    except ExternalShutdownException:
-        return 0
-    finally:
-        if ok():
-            node.stop_robot()
-        executor.shutdown()
-        node.destroy_node()
-        try_shutdown()
-    return 0
-
+    return spin_until_stopped(node, stop, WATCHDOG_PERIOD, last_word=node.stop_robot)
 
 if __name__ == "__main__":
     sys.exit(main())

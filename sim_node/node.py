@@ -21,13 +21,10 @@ from __future__ import annotations
 
 import functools
 import math
-import signal
 import sys
-import threading
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from types import FrameType
 
 import rclpy
 from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
@@ -36,7 +33,6 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
@@ -57,6 +53,7 @@ from visualization_msgs.msg import MarkerArray
 
 from pronav_core.types import STOP, Command
 from pronav_ros.conversions import ConversionError
+from pronav_ros.node_runner import spin_until_stopped, stop_on_signals
 from pronav_ros.parameters import ParameterSpec, ParameterValue, check_updates, declare_parameters
 from sim_node.engine import Engine
 from sim_node.messages import (
@@ -351,14 +348,7 @@ def main(args: list[str] | None = None) -> int:
     """
     arguments = sys.argv if args is None else args
     rclpy.init(args=arguments, signal_handler_options=SignalHandlerOptions.NO)
-    stop = threading.Event()
-
-    def request_stop(signum: int, frame: FrameType | None) -> None:
-        del signum, frame
-        stop.set()
-
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
+    stop = stop_on_signals()
     plain = remove_ros_args(arguments)[1:]
     if len(plain) > 1 or any(argument.startswith("-") for argument in plain):
         print(f"usage: simulator [WORLD_FILE] [--ros-args ...] (got {plain})", file=sys.stderr)
@@ -371,19 +361,7 @@ def main(args: list[str] | None = None) -> int:
         print(f"{NODE_NAME}: {error}", file=sys.stderr)
         try_shutdown()
         return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        while not stop.is_set():
-            executor.spin_once(timeout_sec=SPIN_PERIOD)
-    except ExternalShutdownException:
-        return 0
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        try_shutdown()
-    return 0
-
+    return spin_until_stopped(node, stop, SPIN_PERIOD)
 
 if __name__ == "__main__":
     sys.exit(main())
