@@ -186,7 +186,8 @@ def path_length(r0: ArrayLike, sigma0: ArrayLike, N: ArrayLike, a: ArrayLike) ->
     u0 = _distance_to_equilibrium(initial_offset(sigma0, N, a))
     s = np.sin(u0)
     hyper = special.hyp2f1(0.5 * p, 0.5, 0.5 * p + 1.0, s * s)
-    with np.errstate(divide="ignore", over="ignore"):
+    # the swing-out term is selected below only where it applies (M > 0, u0 > pi / 2)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
         swing = np.exp(special.betaln(0.5 * p, 0.5) - np.log(safe_M) - p * np.log(s))
     pn_length = np.where(u0 <= 0.5 * math.pi, hyper, swing - hyper)
     with np.errstate(divide="ignore"):

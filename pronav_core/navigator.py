@@ -5,6 +5,13 @@ One object with a pure step (the Controller protocol of `pronav_core.types`): an
 state, predicted plan, subgoal, diagnostics). The controller node, the bag replay and the
 benchmarks all drive this very object.
 
+Scan rate and control rate. What a scan says (its obstacles, and the avoidance's choice of
+target and (N, a) from them) is worked out once per scan, by `plan` as the scan arrives, at the
+pose it was taken from; the steps that follow only apply the law and the safety layer, which
+sees the scan's points from the robot's pose at the step. So an odometry message is answered
+without the avoidance's work in its way, and no step reads an old scan as if it were taken
+where the robot is now. A step whose scan was not planned plans it first, at its own pose.
+
 The law. With sigma the line-of-sight (LOS) angle robot -> target, tracked continuously, the
 robot holds theta = N sigma + a (19) by turning at
 
@@ -68,6 +75,7 @@ from pronav_core.types import (
     Goal,
     NavState,
     Observation,
+    Scan,
     StepResult,
 )
 
@@ -189,6 +197,16 @@ class NavigatorConfig:
         return self.robot_radius + self.safety_margin
 
 
+@dataclass(frozen=True)
+class _ScanPlan:
+    """A scan's share of the work: its obstacles and, when a law was in force for the goal,
+    the avoidance's guidance from them (None: the next step guides)."""
+
+    scan: Scan
+    obstacles: ScanObstacles
+    guidance: Guidance | None
+
+
 @dataclass
 class _GoalTrack:
     """The goal being pursued, its estimated velocity and the progress made toward it."""
@@ -233,7 +251,25 @@ class Navigator:
         self._aligning = False
         self._last_time: float | None = None
         self._last_command = STOP
+        self._plan: _ScanPlan | None = None
         self._avoidance.reset()
+
+    # ------------------------------------------------------------------ plan
+    def plan(self, observation: Observation) -> None:
+        """A new scan, `observation.pose` the pose it was taken from: its obstacles now and,
+        with a law in force for this goal, the avoidance's choice of law (module doc)."""
+        scan = observation.scan
+        if scan is None or not _finite(observation):
+            return
+        obstacles = scan_obstacles(scan, observation.pose, self.config)
+        track, law = self._track, self._law
+        guidance = None
+        if (track is not None and law is not None and observation.goal == track.goal
+                and self._state not in (NavState.FAILED, NavState.REACHED)):
+            if self._law_to_goal:
+                law.target = track.goal
+            guidance = self._guide(observation, law, track.goal, obstacles)
+        self._plan = _ScanPlan(scan, obstacles, guidance)
 
     # ------------------------------------------------------------------ step
     def step(self, observation: Observation) -> StepResult:
@@ -269,19 +305,37 @@ class Navigator:
         elif self._law_to_goal:
             law.target = track.goal
         started = self._law is None
+        plan = self._plan
+        if plan is not None and plan.scan is observation.scan and plan.guidance is not None and (
+                not started):
+            obstacles: ScanObstacles | None = plan.obstacles
+            guidance = plan.guidance
+            law.track_sigma(pose.x, pose.y)
+        else:
+            obstacles = None if observation.scan is None else scan_obstacles(
+                observation.scan, pose, self.config)
+            guidance = self._guide(observation, law, track.goal, obstacles)
+            if observation.scan is not None and obstacles is not None:
+                self._plan = _ScanPlan(observation.scan, obstacles, guidance)
+            law = self._law
+            assert law is not None
+        return self._command(observation, guidance, law, obstacles, goal_range, dt,
+                             started or guidance.realign)
+
+    def _guide(self, observation: Observation, law: LawParameters, goal: Goal,
+               obstacles: ScanObstacles | None) -> Guidance:
+        """The avoidance's guidance at the observation's pose; its law becomes the law."""
+        pose = observation.pose
         law.track_sigma(pose.x, pose.y)
-        obstacles = None if observation.scan is None else scan_obstacles(
-            observation.scan, pose, self.config)
         guidance = self._avoidance.guide(AvoidanceContext(
-            pose=pose, velocity=observation.velocity, goal=track.goal, law=law,
+            pose=pose, velocity=observation.velocity, goal=goal, law=law,
             obstacles=obstacles, time=observation.time))
         law = guidance.law
         if law.is_singular():
             law = self._start_law(pose.x, pose.y, law.target, facing=True)
         self._law = law
         self._law_to_goal = not guidance.avoiding
-        return self._command(observation, guidance, law, obstacles, goal_range, dt,
-                             started or guidance.realign)
+        return guidance
 
     # ------------------------------------------------------------- internals
     def _control_period(self, time: float) -> float:
@@ -365,7 +419,8 @@ class Navigator:
                 v *= config.max_angular_speed / abs(w)
             wanted = Command(v, w)
         command = self._limited(wanted, dt)
-        command, safety_acted = safe_command(command, obstacles, config, self._last_command, dt)
+        command, safety_acted = safe_command(command, obstacles, pose, config,
+                                             self._last_command, dt)
         if safety_acted:
             # re-anchor the law at the heading the robot turns to (35)(i), so that it does not
             # regulate back into the obstacle once it is free

@@ -16,7 +16,7 @@ from typing import Protocol
 import numpy as np
 
 from pronav_core.scan_processing import ScanObstacles
-from pronav_core.types import Command, FloatArray
+from pronav_core.types import Command, FloatArray, Pose2D
 
 ARC_SAMPLES = 12
 # Extra distance (m) kept free in front of the disc when braking, and extra contact radius.
@@ -90,9 +90,10 @@ def freest_direction(points: FloatArray, fov: tuple[float, float], range_max: fl
     return float(directions[int(np.argmax(room - 0.1 * np.abs(directions)))])
 
 
-def safe_command(command: Command, obstacles: ScanObstacles | None, config: SafetyLimits,
-                 last: Command, dt: float) -> tuple[Command, bool]:
-    """The command with its speed limited so the disc can stop before any scanned point.
+def safe_command(command: Command, obstacles: ScanObstacles | None, pose: Pose2D,
+                 config: SafetyLimits, last: Command, dt: float) -> tuple[Command, bool]:
+    """The command with its speed limited so the disc can stop before any scanned point; the
+    scan's points are seen from `pose`, the robot's pose now.
 
     Returns (command, acted): acted is True when the robot was stopped to turn toward free
     space. The stop may brake harder than max_linear_accel: only to avoid a collision.
@@ -103,8 +104,8 @@ def safe_command(command: Command, obstacles: ScanObstacles | None, config: Safe
     speed = max(command.v, last.v)
     horizon = speed * speed / (2.0 * brake) + speed * max(dt, 0.05) + BRAKING_BUFFER + 0.1
     curvature = command.w / command.v
-    free = free_arc_length(obstacles.points, curvature, horizon,
-                           config.robot_radius + CONTACT_MARGIN)
+    points = obstacles.points_from(pose)
+    free = free_arc_length(points, curvature, horizon, config.robot_radius + CONTACT_MARGIN)
     if free >= horizon:
         return command, False
     room = max(free - BRAKING_BUFFER - command.v * max(dt, 0.05), 0.0)
@@ -113,7 +114,7 @@ def safe_command(command: Command, obstacles: ScanObstacles | None, config: Safe
         return command, False
     if v_safe > CREEP_SPEED:
         return Command(v_safe, command.w * v_safe / command.v), False
-    turn = freest_direction(obstacles.points, obstacles.fov, obstacles.range_max,
+    turn = freest_direction(points, obstacles.fov_from(pose), obstacles.range_max,
                             config.robot_radius + CONTACT_MARGIN)
     w = math.copysign(max(min(2.0 * abs(turn), config.max_angular_speed),
                           0.3 * config.max_angular_speed), turn)

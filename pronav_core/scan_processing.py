@@ -33,11 +33,14 @@ class ScanGeometry(Protocol):
 class ScanObstacles:
     """What one scan says about the obstacles around the robot.
 
-    points: valid returns (k, 2) in the robot frame (the safety layer uses them as they are);
-    centres (m, 2) in the odometry frame, local_centres (m, 2) the same in the robot frame,
-    and radii (m,) of the enclosing circles, inflated; raw_radii (m,): before inflation.
+    origin: the robot's pose when the scan was taken; "robot frame" below is the robot frame
+    at that pose (`points_from` re-expresses the returns at a later pose).
+    points: valid returns (k, 2) in the robot frame; centres (m, 2) in the odometry frame,
+    local_centres (m, 2) the same in the robot frame, and radii (m,) of the enclosing circles,
+    inflated; raw_radii (m,): before inflation.
     """
 
+    origin: Pose2D
     points: FloatArray
     centres: FloatArray
     local_centres: FloatArray
@@ -49,6 +52,27 @@ class ScanObstacles:
     free_ranges: FloatArray = field(default_factory=lambda: np.empty(0))
     """Per beam, how far the scan saw free space: the range of a return, range_max for no
     return (+inf), 0 where the beam says nothing (NaN) or the object is too close (-inf)."""
+
+    def points_from(self, pose: Pose2D) -> FloatArray:
+        """The returns in the robot frame at `pose`: the robot has moved since the scan when
+        steps reuse it (the scan's obstacles stay where they were in the odometry frame)."""
+        if pose == self.origin:
+            return self.points
+        cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
+        dx, dy = self.origin.x - pose.x, self.origin.y - pose.y
+        turn = self.origin.yaw - pose.yaw
+        cos_turn, sin_turn = math.cos(turn), math.sin(turn)
+        moved = np.empty_like(self.points)
+        moved[:, 0] = (cos_yaw * dx + sin_yaw * dy + cos_turn * self.points[:, 0]
+                       - sin_turn * self.points[:, 1])
+        moved[:, 1] = (-sin_yaw * dx + cos_yaw * dy + sin_turn * self.points[:, 0]
+                       + cos_turn * self.points[:, 1])
+        return moved
+
+    def fov_from(self, pose: Pose2D) -> tuple[float, float]:
+        """The field of view (rad) in the robot frame at `pose`."""
+        turn = self.origin.yaw - pose.yaw
+        return (self.fov[0] + turn, self.fov[1] + turn)
 
 
 def beam_ranges(scan: Scan) -> FloatArray:
@@ -107,7 +131,8 @@ def enclosing_circles(points: FloatArray, starts: np.ndarray) -> tuple[FloatArra
 
 
 def scan_obstacles(scan: Scan, pose: Pose2D, config: ScanGeometry) -> ScanObstacles:
-    """Scan (robot frame) to inflated obstacle circles in the odometry frame (Section 6.1)."""
+    """Scan (robot frame) to inflated obstacle circles in the odometry frame (Section 6.1);
+    `pose` is the robot's pose when the scan was taken."""
     mask = valid_beams(scan)
     beam_index = np.flatnonzero(mask)
     angles = scan.angle_min + scan.angle_increment * beam_index
@@ -119,7 +144,7 @@ def scan_obstacles(scan: Scan, pose: Pose2D, config: ScanGeometry) -> ScanObstac
     free_ranges[np.isposinf(scan.ranges)] = scan.range_max
     if points.shape[0] == 0:
         empty = np.empty(0)
-        return ScanObstacles(points, np.empty((0, 2)), np.empty((0, 2)), empty, empty, fov,
+        return ScanObstacles(pose, points, np.empty((0, 2)), np.empty((0, 2)), empty, empty, fov,
                              scan.range_max, scan.angle_increment, free_ranges)
     starts = cluster_starts(points, beam_index, config.cluster_gap, config.cluster_size)
     centres, radii = enclosing_circles(points, starts)
@@ -127,5 +152,5 @@ def scan_obstacles(scan: Scan, pose: Pose2D, config: ScanGeometry) -> ScanObstac
     odom = np.empty_like(centres)
     odom[:, 0] = pose.x + cos_yaw * centres[:, 0] - sin_yaw * centres[:, 1]
     odom[:, 1] = pose.y + sin_yaw * centres[:, 0] + cos_yaw * centres[:, 1]
-    return ScanObstacles(points, odom, centres, radii + config.inflation, radii, fov,
+    return ScanObstacles(pose, points, odom, centres, radii + config.inflation, radii, fov,
                          scan.range_max, scan.angle_increment, free_ranges)

@@ -15,7 +15,13 @@ needs rules that no single observation can tell, and they live here, once:
 - goals: a new goal preempts the old one, a goal moved by at most goal_jump_distance is the same
   goal moving (the navigator intercepts it); REACHED and FAILED drop the goal; a navigator that
   raises or commands a non-finite value fails the goal (FAILED) instead of killing the node;
-- commands: zero in REACHED, FAILED and STALE; none at all while there is no goal.
+- commands: zero in REACHED, FAILED and STALE; none at all while there is no goal;
+- scans: the navigator works out what a scan says (`plan`) once the pose it was taken from is
+  known: on its arrival when the latest odometry is not older than it (as on a robot, whose
+  laser publishes at the end of its sweep), the pose moved back along the odometry's arc to the
+  scan's stamp; otherwise on the next odometry message, before that step. The choice depends
+  on stamps and on the order of arrival only, so a replay that feeds the same inputs in the
+  same order makes the same plans.
 
 It is ROS-free: inputs come in as core types with their header stamps and the Instant they were
 received, and every call returns a Response: what to publish (a ControlOutput: command, state,
@@ -33,6 +39,7 @@ import traceback
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
+from pronav_core.kinematics import integrate_unicycle
 from pronav_core.navigator import Navigator, NavigatorConfig
 from pronav_core.types import (
     STOP,
@@ -130,6 +137,7 @@ class Trigger(enum.Enum):
     """What made the supervisor answer with a command."""
 
     ODOMETRY = "odometry"  # control_frequency 0: an odometry message
+    SCAN = "scan"  # the navigator failed working out a scan (a fault: the robot is stopped)
     GOAL = "goal"  # control_frequency 0: a goal while the last odometry was unanswered
     TIMER = "timer"  # a tick of the control timer
     WATCHDOG = "watchdog"  # inputs found stale between steps
@@ -232,6 +240,7 @@ class ControlSupervisor:
         self._state = NavState.IDLE
         self._reason = "no goal"
         self._answered = True  # nothing is waiting for an answer before the first odometry
+        self._scan_planned = True  # the held scan went to the navigator's plan (or needs none)
 
     # ------------------------------------------------------------ configuration
     @property
@@ -294,14 +303,20 @@ class ControlSupervisor:
             self._controller.reset()
         self._odometry = odometry
         self._answered = False
+        planned = self._plan_scan(Trigger.ODOMETRY)
+        if planned.output is not None:
+            return Response(planned.output, notices + planned.notices)
         if self._timing.control_frequency != 0.0:
             return Response(None, notices)
         response = self._step(odometry.received, Trigger.ODOMETRY)
         return Response(response.output, notices + response.notices)
 
-    def on_scan(self, scan: ScanInput) -> None:
-        """A new scan: used from the next step on."""
+    def on_scan(self, scan: ScanInput) -> Response:
+        """A new scan, used from the next step on; planned now when the odometry of its time is
+        in (module doc). A command only when planning failed: the robot is stopped."""
         self._scan = scan
+        self._scan_planned = False
+        return self._plan_scan(Trigger.SCAN)
 
     def on_goal(self, goal: GoalInput) -> Response:
         """A goal: new, the same, moving or preempting; with control_frequency 0 and the last
@@ -361,6 +376,27 @@ class ControlSupervisor:
                            f"{goal.y:.3f}): intercepting it"),)
         return (Notice(NoticeKind.GOAL, "preempt", f"goal ({goal.x:.3f}, {goal.y:.3f}) replaces "
                        f"({previous.x:.3f}, {previous.y:.3f})"),)
+
+    def _plan_scan(self, trigger: Trigger) -> Response:
+        """The held scan to the navigator's plan, once an odometry not older than it is in."""
+        scan, odometry, goal = self._scan, self._odometry, self._goal
+        if self._scan_planned or scan is None or odometry is None or odometry.stamp < scan.stamp:
+            return NO_RESPONSE
+        self._scan_planned = True
+        if goal is None or self._state is NavState.STALE:
+            return NO_RESPONSE  # no goal to plan for; a stale robot's navigator restarts
+        pose, velocity = odometry.pose, odometry.velocity
+        lag = odometry.stamp - scan.stamp
+        if lag > 0.0:
+            x, y, yaw = integrate_unicycle(pose.x, pose.y, pose.yaw, velocity.v, velocity.w,
+                                           -lag)
+            pose = Pose2D(float(x), float(y), float(yaw))
+        try:
+            self._controller.plan(Observation(scan.stamp, pose, velocity, goal.goal, scan.scan))
+        except Exception as error:  # as in a step: a navigator fault stops the robot
+            return self._fault(type(error).__name__, f"navigator plan raised {error!r}\n"
+                               + traceback.format_exc(), trigger, ())
+        return NO_RESPONSE
 
     def _step(self, now: Instant, trigger: Trigger) -> Response:
         """One control step at `now`: STALE, or the navigator's answer with the rules applied."""

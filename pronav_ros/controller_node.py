@@ -19,10 +19,13 @@ Topics (relative names, so a namespace puts a robot's controller beside its simu
               bag replays in cause order; see conversions.command_record_values)
 
 Control: a step on every odometry message (control_frequency 0, the lockstep simulator's mode)
-or on a timer of the node clock (sim time with use_sim_time). While a goal is active every step
-publishes a command; REACHED, FAILED, STALE and shutdown publish a zero Twist. An input older
-than its timeout, on the node clock or on the steady clock (a simulator that died stops /clock
-too), makes the state STALE and stops the robot; the goal resumes when the inputs return.
+or on a timer of the node clock (sim time with use_sim_time). A scan's avoidance work (its
+obstacles, the choice of target and (N, a)) is done in the scan callback once the pose it was
+taken from is known (the supervisor's scan rule), so that a step only applies the law.
+While a goal is active every step publishes a command; REACHED, FAILED, STALE and shutdown
+publish a zero Twist. An input older than its timeout, on the node clock or on the steady
+clock (a simulator that died stops /clock too), makes the state STALE and stops the robot; the
+goal resumes when the inputs return.
 A rejected message is logged once per cause, then at most every REJECTION_LOG_PERIOD seconds
 with a count; the previous good value stays in use until it grows stale. Odometry that does not
 continue the last one (time back or ahead, a pose jump) restarts the navigator from it, logged
@@ -277,8 +280,8 @@ class ControllerNode(Node):
         except conversions.ConversionError as error:
             self._reject("scan", error)
             return
-        self._supervisor.on_scan(ScanInput(conversions.stamp_to_seconds(msg.header.stamp), scan,
-                                           self._now()))
+        self._respond(self._supervisor.on_scan(ScanInput(
+            conversions.stamp_to_seconds(msg.header.stamp), scan, self._now())))
 
     def _on_goal(self, msg: PoseStamped) -> None:
         try:

@@ -252,7 +252,11 @@ class SimulatorNode(Node):
         self._publish_state()
 
     def _publish_state(self) -> None:
-        """Publish /clock, then every robot's scan (when due) and odometry."""
+        """Publish /clock, then every robot's odometry and scan (when due).
+
+        The scan after the odometry of its instant, as a laser driver publishes at the end of
+        its sweep: a controller answers the odometry with what it knows, and works out the scan
+        while the simulator steps (in lockstep the two overlap)."""
         now = self._engine.time
         if self._clock_pub is not None:
             stamp = seconds_to_time(now)
@@ -266,12 +270,12 @@ class SimulatorNode(Node):
         laser = str(self._values["laser_frame"])
         for name, ports in self._robots.items():
             ports.answered = False
-            if scan_due:  # before the odometry: a controller stepping on odometry has it then
-                ports.scan.publish(scan_message(
-                    self._engine.scan(name), stamp, ports.prefix + laser, self._laser_period))
             ports.odom.publish(odometry_message(
                 self._engine.pose(name), self._engine.velocity(name), stamp, self._odom_frame,
                 ports.prefix + base))
+            if scan_due:
+                ports.scan.publish(scan_message(
+                    self._engine.scan(name), stamp, ports.prefix + laser, self._laser_period))
         self._waiting_since = self._wall_now()
 
     def _publish_markers(self) -> None:

@@ -130,6 +130,9 @@ class _Replay:
     def reset(self) -> None:
         self.index = 0
 
+    def plan(self, observation: Observation) -> None:
+        """Recorded commands need no scan."""
+
     def step(self, observation: Observation) -> StepResult:
         command = self.commands[min(self.index, len(self.commands) - 1)]
         self.index += 1

@@ -3,15 +3,25 @@
 Every DDS test gets a ROS_DOMAIN_ID of its own, held by an OS file lock for the test's duration
 (`pronav_ros.launcher.private_domain`, the same pool `pronav demo` draws from), so concurrent test
 runs and demos on one machine never share a domain.
+
+Property tests run the same examples on every machine (profile "ci", the default), so a verdict
+of `make test` reproduces anywhere; HYPOTHESIS_PROFILE=explore draws fresh examples each run, to
+search for new counterexamples (add what it finds as a regression example or a fix).
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 
 import pytest
+from hypothesis import settings
 
 from pronav_ros.launcher import domain_environment, private_domain
+
+settings.register_profile("ci", derandomize=True, database=None, print_blob=True)
+settings.register_profile("explore", print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 @pytest.fixture

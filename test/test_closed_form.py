@@ -63,13 +63,21 @@ def curve_distance(r: np.ndarray, sigma: np.ndarray, r0: float, sigma0: float, N
     return distance
 
 
-def segment_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
-    """Distance of each point (k, 2) to a polyline (m, 2)."""
+def segment_distance(points: np.ndarray, polyline: np.ndarray, chunk: int = 256) -> np.ndarray:
+    """Distance of each point (k, 2) to a polyline (m, 2).
+
+    Points go in chunks: a long run (tens of thousands of samples) against every segment at once
+    would need gigabytes.
+    """
     start, step = polyline[:-1][None], np.diff(polyline, axis=0)[None]
-    offset = points[:, None] - start
     length2 = np.sum(step * step, -1)
-    along = np.clip(np.sum(offset * step, -1) / np.where(length2 > 0.0, length2, 1.0), 0.0, 1.0)
-    distance: np.ndarray = np.min(np.linalg.norm(offset - along[..., None] * step, axis=-1), axis=1)
+    safe_length2 = np.where(length2 > 0.0, length2, 1.0)
+    distance = np.empty(len(points))
+    for first in range(0, len(points), chunk):
+        offset = points[first:first + chunk, None] - start
+        along = np.clip(np.sum(offset * step, -1) / safe_length2, 0.0, 1.0)
+        distance[first:first + chunk] = np.min(
+            np.hypot(*np.moveaxis(offset - along[..., None] * step, -1, 0)), axis=1)
     return distance
 
 
@@ -87,7 +95,10 @@ def test_closed_form_path_final_los_length_and_reach_agree_with_integration(
     peak = float(peak_range_ratio(sigma0, N, a))
     assume(peak < 1e3)  # nearer the singular start the integration itself loses accuracy
     x0 = float(initial_offset(sigma0, N, a))
-    assume(abs(wrap_to_pi(x0)) > 1e-6)  # a straight start: test_pure_pursuit... covers it
+    # sin x0 = 0 is a straight start (test_pure_pursuit... covers it). Near it, the float64
+    # rounding of theta0 = N sigma0 + a (~1e-15 rad) moves sin x0 by 1e-15 / |sin x0| relative,
+    # and the length follows (ln r0 / r_peak = ln(sin x0) / M): rel=1e-7 needs |sin x0| > 1e-6.
+    assume(abs(math.sin(x0)) > 1e-6)
 
     assert reachability(sigma0, N, a) is Reach.REACHES
     run = integrate_law(r0, sigma0, N, a, v=speed, settle=SETTLE)

@@ -199,14 +199,22 @@ def distance(a: tuple[float, float], b: tuple[float, float]) -> float:
 
 
 def assert_reached_and_stopped(loop: ClosedLoop, robot: Robot, goal: tuple[float, float]) -> None:
+    """REACHED, the last command zero, and the robot within tolerance of the goal. The probe
+    may see the state before the odometry that led to it (one executor, several topics): it
+    waits for its odometry to show the robot there, for at most STARTUP seconds."""
     assert robot.final_state() == "REACHED", robot.describe()
+    assert loop.probe.spin_until(
+        lambda: bool(robot.commands) and is_zero(robot.commands[-1])
+        and distance(robot.position, goal) <= loop.world.goal_tolerance + 0.05,
+        STARTUP), robot.describe()
     assert robot.collisions == [], robot.describe()
-    assert distance(robot.position, goal) <= loop.world.goal_tolerance + 0.05, robot.describe()
-    assert loop.probe.spin_until(lambda: bool(robot.commands) and is_zero(robot.commands[-1]),
-                                 STARTUP), f"last command {robot.commands[-1]}"
 
 
-def assert_failed_safely(loop: ClosedLoop, robot: Robot) -> None:
+def assert_ended_safely(loop: ClosedLoop, robot: Robot, goal: tuple[float, float]) -> None:
+    """Either REACHED as above, or FAILED with the robot stopped; never a collision."""
+    if robot.final_state() == "REACHED":
+        assert_reached_and_stopped(loop, robot, goal)
+        return
     assert robot.final_state() == "FAILED", robot.describe()
     assert robot.collisions == [], robot.describe()
     assert loop.probe.spin_until(lambda: bool(robot.commands) and is_zero(robot.commands[-1]),
@@ -214,7 +222,9 @@ def assert_failed_safely(loop: ClosedLoop, robot: Robot) -> None:
 
 
 # Section 6.3 as written keeps no memory of obstacles: from inside a U-trap it turns back into
-# the trap, so the paper mode must give up safely there (FAILED, stopped, no collision).
+# the trap. ROS-free (`pronav run worlds/u_trap.yaml --controller pronav-paper`) it gives up
+# (FAILED); over DDS, where its guidance is a scan behind, it sometimes escapes. Either way it
+# must end safely: stopped, no collision.
 PAPER_MODE_LIMITS = {("u_trap", "paper")}
 
 
@@ -235,7 +245,7 @@ def test_world_is_reached_without_collision_in_both_avoidance_modes(
         loop.robot.send_goal(*goal)
         loop.run_to_final()
         if (world, mode) in PAPER_MODE_LIMITS:
-            assert_failed_safely(loop, loop.robot)
+            assert_ended_safely(loop, loop.robot, goal)
         else:
             assert_reached_and_stopped(loop, loop.robot, goal)
 
@@ -310,7 +320,10 @@ def test_moving_goal_is_intercepted(
     loop.run_to_final()
     assert robot.final_state() == "REACHED", robot.describe()
     assert distance(published[-1], published[0]) > 1.5  # the goal really moved
-    assert distance(robot.position, published[-1]) <= loop.world.goal_tolerance + 0.1
+    # the probe's odometry may lag the state that ended the run: wait for it to catch up
+    assert probe.spin_until(
+        lambda: is_zero(robot.commands[-1])
+        and distance(robot.position, published[-1]) <= loop.world.goal_tolerance + 0.1,
+        STARTUP), robot.describe()
     assert robot.collisions == []
-    assert probe.spin_until(lambda: is_zero(robot.commands[-1]), STARTUP)
 

@@ -26,6 +26,7 @@ from pronav_core.types import (
     Observation,
     Pose2D,
     Scan,
+    StepResult,
     Velocity,
 )
 from sim_node.engine import Engine
@@ -280,6 +281,48 @@ def test_both_modes_go_round_the_papers_rectangle(mode: str) -> None:
     assert not result.collision
 
 
+class WithoutPlan:
+    """The navigator with its scan-time hook ignored: every step works out its scan itself."""
+
+    def __init__(self, navigator: Navigator) -> None:
+        self.navigator = navigator
+
+    def reset(self) -> None:
+        self.navigator.reset()
+
+    def plan(self, observation: Observation) -> None:
+        """Ignored on purpose."""
+
+    def step(self, observation: Observation) -> StepResult:
+        return self.navigator.step(observation)
+
+
+@pytest.mark.parametrize("mode", ["family", "paper"])
+def test_planning_each_scan_where_it_was_taken_changes_no_command(mode: str) -> None:
+    """run_episode plans every new scan at the robot's pose of that instant: the same work the
+    step would do, so the run is the same to the bit."""
+    scene = world([{"type": "polygon", "points": [[4, -2], [7, -2], [7, 2], [4, 2]]}],
+                  start=(10.0, 0.0, math.pi), goal=(0.0, 0.0))
+    config = dataclasses.replace(CONFIG, avoidance_mode=mode)
+    planned = run_episode(scene, Navigator(config))
+    unplanned = run_episode(scene, WithoutPlan(Navigator(config)))
+    assert planned.success and planned.trajectory.t.size > 100
+    for column in ("t", "x", "y", "yaw", "v", "w"):
+        np.testing.assert_array_equal(getattr(planned.trajectory, column),
+                                      getattr(unplanned.trajectory, column))
+
+
+def test_steps_between_scans_follow_the_planned_law_with_the_safety_layer() -> None:
+    """Laser at half the control rate: every other step reuses the last scan's plan; the run
+    still goes round the obstacle without touching it."""
+    scene = dataclasses.replace(
+        world([{"type": "circle", "x": 5.0, "y": 0.0, "radius": 1.0}]),
+        laser=dataclasses.replace(world([]).laser, rate=10.0))
+    result = run_episode(scene, Navigator(CONFIG), control_rate=20.0)
+    assert result.success and not result.collision
+    assert np.abs(result.trajectory.y).max() > 1.0
+
+
 def test_family_mode_leaves_a_u_shaped_trap() -> None:
     scene = world([
         {"type": "polygon", "points": [[6.0, -3.0], [6.4, -3.0], [6.4, 3.0], [6.0, 3.0]]},
@@ -350,16 +393,34 @@ def test_memory_forgets_a_return_that_a_later_scan_sees_through() -> None:
 
 # ---------------------------------------------------------------- safety
 def test_safety_layer_stops_before_a_wall_and_turns_toward_free_space() -> None:
-    obstacles = scan_obstacles(wall_scan(0.35), Pose2D(0.0, 0.0, 0.0), CONFIG)
-    command, acted = safe_command(Command(1.0, 0.0), obstacles, CONFIG, Command(1.0, 0.0), 0.05)
+    origin = Pose2D(0.0, 0.0, 0.0)
+    obstacles = scan_obstacles(wall_scan(0.35), origin, CONFIG)
+    command, acted = safe_command(Command(1.0, 0.0), obstacles, origin, CONFIG,
+                                  Command(1.0, 0.0), 0.05)
     assert acted
     assert command.v == 0.0
     assert abs(command.w) > 0.0
 
 
+def test_safety_layer_sees_an_older_scan_from_where_the_robot_is_now() -> None:
+    """A wall 0.6 m ahead when scanned is 0.35 m ahead after driving 0.25 m: the robot stops.
+
+    Seen from the scan's pose instead, the wall would only slow it (the test below)."""
+    obstacles = scan_obstacles(wall_scan(0.6), Pose2D(1.0, 2.0, 0.5), CONFIG)
+    moved = Pose2D(1.0 + 0.25 * math.cos(0.5), 2.0 + 0.25 * math.sin(0.5), 0.5)
+    command, acted = safe_command(Command(1.0, 0.0), obstacles, moved, CONFIG,
+                                  Command(1.0, 0.0), 0.05)
+    assert acted
+    assert command.v == 0.0
+    turned = Pose2D(1.0, 2.0, 0.5 + math.pi / 2)  # the wall is now on the robot's right
+    assert obstacles.points_from(turned)[:, 1].max() < 0.0
+
+
 def test_safety_layer_slows_so_that_the_robot_can_brake_in_time() -> None:
-    obstacles = scan_obstacles(wall_scan(0.6), Pose2D(0.0, 0.0, 0.0), CONFIG)
-    command, acted = safe_command(Command(1.0, 0.0), obstacles, CONFIG, Command(1.0, 0.0), 0.05)
+    origin = Pose2D(0.0, 0.0, 0.0)
+    obstacles = scan_obstacles(wall_scan(0.6), origin, CONFIG)
+    command, acted = safe_command(Command(1.0, 0.0), obstacles, origin, CONFIG,
+                                  Command(1.0, 0.0), 0.05)
     assert not acted
     free = 0.6 - CONFIG.robot_radius
     assert command.v ** 2 / (2.0 * CONFIG.max_linear_accel) < free

@@ -216,6 +216,9 @@ class DriveToGoal:
     def reset(self) -> None:
         self.observations.clear()
 
+    def plan(self, observation: Observation) -> None:
+        """Steers by the goal alone: nothing to do with a scan."""
+
     def step(self, observation: Observation) -> StepResult:
         self.observations.append(observation)
         assert observation.goal is not None

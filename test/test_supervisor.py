@@ -54,6 +54,23 @@ class CountingNavigator(Navigator):
         super().reset()
 
 
+class PlanRecordingNavigator(CountingNavigator):
+    """The real navigator, recording the observations its plan is given."""
+
+    def __init__(self, config: NavigatorConfig) -> None:
+        self.planned: list[Observation] = []
+        super().__init__(config)
+
+    def plan(self, observation: Observation) -> None:
+        self.planned.append(observation)
+        super().plan(observation)
+
+
+class PlanRaisingNavigator(Navigator):
+    def plan(self, observation: Observation) -> None:
+        raise ValueError("broken scan work")
+
+
 class RaisingNavigator(Navigator):
     def step(self, observation: Observation) -> StepResult:
         raise ZeroDivisionError("broken")
@@ -267,3 +284,85 @@ def test_timing_from_parameters_never_grows_stale_without_timeouts() -> None:
     ) == SupervisorTiming(20.0, 0.5, 1.0)
     with pytest.raises(TypeError, match="odom_timeout = 'soon'"):
         SupervisorTiming.from_parameters({"odom_timeout": "soon"})
+
+
+# ------------------------------------------------------------------ scans
+def planning() -> tuple[ControlSupervisor, PlanRecordingNavigator]:
+    made: list[PlanRecordingNavigator] = []
+
+    def make(config: NavigatorConfig) -> PlanRecordingNavigator:
+        made.append(PlanRecordingNavigator(config))
+        return made[-1]
+
+    supervised = ControlSupervisor(CONFIG, TIMING, make)
+    supervised.on_scan(scan(0.0))
+    supervised.on_goal(goal(0.0))
+    supervised.on_odometry(odometry(0.0))
+    made[0].planned.clear()
+    return supervised, made[0]
+
+
+def test_a_scan_after_the_odometry_of_its_time_is_planned_on_arrival() -> None:
+    supervised, navigator = planning()
+    supervised.on_odometry(odometry(0.05, x=0.05))
+    assert supervised.on_scan(scan(0.05)) == Response()
+    (planned,) = navigator.planned
+    assert planned.time == 0.05 and planned.pose == Pose2D(0.05, 0.0, 0.0)
+    assert planned.scan is OPEN and planned.goal == AHEAD
+    supervised.on_odometry(odometry(0.1, x=0.1))
+    assert len(navigator.planned) == 1  # planned once, the step reuses it
+
+
+def test_a_scan_before_the_odometry_of_its_time_is_planned_with_that_odometry() -> None:
+    supervised, navigator = planning()
+    supervised.on_scan(scan(0.05))
+    assert navigator.planned == []  # the pose at 0.05 s is not known yet
+    response = supervised.on_odometry(odometry(0.05, x=0.05))
+    (planned,) = navigator.planned
+    assert planned.pose == Pose2D(0.05, 0.0, 0.0)
+    assert response.output is not None and response.output.answered.scan == 0.05
+
+
+def test_a_late_scan_is_planned_where_the_robot_was_when_it_was_taken() -> None:
+    """Odometry at 0.1 s, driving 1 m/s while turning 1 rad/s; the scan of 0.05 s arrives after
+    it: planned at the pose 0.05 s back along the arc, not at the latest pose."""
+    supervised, navigator = planning()
+    supervised.on_odometry(OdometryInput(0.1, Pose2D(1.0, 2.0, 0.5), Velocity(1.0, 1.0), at(0.1)))
+    supervised.on_scan(scan(0.05))
+    (planned,) = navigator.planned
+    back = -0.05
+    chord = 2.0 * math.sin(0.5 * back)  # 2 v / w sin(w dt / 2), v = w = 1
+    expected = (1.0 + chord * math.cos(0.5 + 0.5 * back), 2.0 + chord * math.sin(0.5 + 0.5 * back),
+                0.5 + back)
+    assert (planned.pose.x, planned.pose.y, planned.pose.yaw) == pytest.approx(expected, abs=1e-12)
+    assert planned.time == 0.05
+
+
+def test_no_plan_without_a_goal() -> None:
+    made: list[PlanRecordingNavigator] = []
+
+    def make(config: NavigatorConfig) -> PlanRecordingNavigator:
+        made.append(PlanRecordingNavigator(config))
+        return made[-1]
+
+    supervised = ControlSupervisor(CONFIG, TIMING, make)
+    supervised.on_odometry(odometry(0.0))
+    supervised.on_scan(scan(0.0))
+    assert made[0].planned == []
+
+
+def test_a_navigator_failing_on_a_scan_stops_the_robot_and_fails_the_goal() -> None:
+    supervised = supervisor(navigator=PlanRaisingNavigator)
+    supervised.on_scan(scan(0.0))  # before its odometry: planned when that arrives
+    supervised.on_goal(goal(0.0))
+    response = supervised.on_odometry(odometry(0.0))
+    assert response.output is not None
+    assert response.output.command == STOP and response.output.state is NavState.FAILED
+    assert response.output.trigger is Trigger.ODOMETRY
+    assert causes(response) == ["ValueError"]
+    assert supervised.goal is None
+    supervised.on_goal(goal(0.1))
+    supervised.on_odometry(odometry(0.1))
+    response = supervised.on_scan(scan(0.1))  # after its odometry: planned on arrival
+    assert response.output is not None and response.output.trigger is Trigger.SCAN
+    assert response.output.command == STOP and response.output.state is NavState.FAILED

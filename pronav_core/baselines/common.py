@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pronav_core.types import FloatArray, Goal, Pose2D, Scan
+from pronav_core.types import FloatArray, Goal, Observation, Pose2D, Scan
 
 
 class BaselineConfigError(ValueError):
@@ -30,6 +30,13 @@ class RobotLimits:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise BaselineConfigError(f"RobotLimits.{name} = {value} must be finite and > 0")
+
+
+class StepsOnly:
+    """A baseline does all its work in `step`: nothing to prepare as a scan arrives."""
+
+    def plan(self, observation: Observation) -> None:
+        """The Controller protocol's scan-time hook: the step uses the scan itself."""
 
 
 def scan_points(scan: Scan | None, stride: int = 1, max_range: float = math.inf) -> FloatArray:

@@ -32,6 +32,7 @@ import numpy as np
 from pronav_core.baselines.common import (
     BaselineConfigError,
     RobotLimits,
+    StepsOnly,
     goal_in_robot_frame,
     scan_points,
 )
@@ -127,7 +128,7 @@ def arc_distances(
     return dist
 
 
-class DynamicWindow:
+class DynamicWindow(StepsOnly):
     """Controller: the dynamic window approach over the laser scan."""
 
     def __init__(self, config: DwaConfig | None = None) -> None:

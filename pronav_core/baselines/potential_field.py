@@ -19,6 +19,7 @@ import numpy as np
 from pronav_core.baselines.common import (
     BaselineConfigError,
     RobotLimits,
+    StepsOnly,
     goal_in_robot_frame,
     scan_points,
 )
@@ -49,7 +50,7 @@ class PotentialFieldConfig:
             )
 
 
-class PotentialField:
+class PotentialField(StepsOnly):
     """Controller: steer along the sum of attractive and repulsive forces."""
 
     def __init__(self, config: PotentialFieldConfig | None = None) -> None:

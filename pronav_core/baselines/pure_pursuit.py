@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pronav_core.baselines.common import (
     BaselineConfigError,
     RobotLimits,
+    StepsOnly,
     corridor_free_distance,
     goal_in_robot_frame,
     scan_points,
@@ -42,7 +43,7 @@ class PurePursuitConfig:
             )
 
 
-class PurePursuit:
+class PurePursuit(StepsOnly):
     """Controller: pure pursuit (N = 1) with turn in place and a stop before obstacles."""
 
     def __init__(self, config: PurePursuitConfig | None = None) -> None:

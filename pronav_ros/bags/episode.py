@@ -185,8 +185,21 @@ class _AsReceived:
         self._writer = writer
         self._controller = controller
 
+        self._received: tuple[Observation, Observation] | None = None
+
     def reset(self) -> None:
         self._controller.reset()
 
+    def plan(self, observation: Observation) -> None:
+        """The scan's plan on the observation as received; its step reuses that observation
+        (the writer records each step's messages once)."""
+        received = self._writer.receive(observation)
+        self._received = (observation, received)
+        self._controller.plan(received)
+
     def step(self, observation: Observation) -> StepResult:
-        return self._controller.step(self._writer.receive(observation))
+        received = self._received
+        self._received = None
+        if received is None or received[0] is not observation:
+            return self._controller.step(self._writer.receive(observation))
+        return self._controller.step(received[1])

@@ -59,7 +59,8 @@ DEFAULT_TOLERANCE = 1e-6
 """Largest |dv| (m/s) or |dw| (rad/s) accepted between a replayed and a recorded command."""
 NAVIGATOR_FIELDS = tuple(item.name for item in dataclasses.fields(NavigatorConfig))
 INPUT_TOPICS = (topics.ODOM, topics.SCAN, topics.GOAL)
-TRIGGER_TOPICS = {Trigger.ODOMETRY: topics.ODOM, Trigger.GOAL: topics.GOAL}
+TRIGGER_TOPICS = {Trigger.ODOMETRY: topics.ODOM, Trigger.SCAN: topics.SCAN,
+                  Trigger.GOAL: topics.GOAL}
 """The input whose arrival made the node step, for the triggers that are an input."""
 
 
@@ -290,9 +291,8 @@ class _Player:
                 return self._counted(supervisor.on_odometry(
                     OdometryInput(_stamp(message), pose, velocity, received)))
             if message.topic == topics.SCAN:
-                supervisor.on_scan(ScanInput(_stamp(message), conversions.scan_to_core(msg),
-                                             received))
-                return None
+                return self._counted(supervisor.on_scan(ScanInput(
+                    _stamp(message), conversions.scan_to_core(msg), received)))
             goal = conversions.goal_from_pose(msg, self.frame)
             return self._counted(supervisor.on_goal(GoalInput(_stamp(message), goal, received)))
         except conversions.ConversionError as error:

@@ -1,14 +1,17 @@
 """`pronav bench --perf`: how fast the navigator, the engine and the nodes are, machine noted.
 
 Parts (each reports the median and the 99th percentile where it samples):
-- navigator: `Navigator.step` alone, both avoidance modes, scans of 360, 1081 and 2000 beams,
-  closed loop in a seeded clutter of 300 circles (sim_node.perf.clutter_world), four goals;
+- navigator: the navigator's work per control step (the plan of the step's new scan plus the
+  step), both avoidance modes, scans of 360, 1081 and 2000 beams, closed loop in a seeded
+  clutter of 300 circles (sim_node.perf.clutter_world), four goals;
 - engine: one engine step plus a 1081-beam scan against 300 circles (sim_node.perf);
 - latency: odometry-to-cmd_vel over DDS of the real `controller` node (control_frequency 0,
   1081-beam scans arriving every other odometry, the clutter world's robot driven by its
   commands, a new goal sent before each is reached) and, interleaved in the same run, of a bare
   rclpy relay (pronav_ros.bench.relay); a probe publishes one odometry, waits for the answer,
-  and so on; the ratio of the medians;
+  then publishes the scan of that instant (a laser publishes at the end of its sweep, after the
+  odometry of its stamp) and idles to the next period of ODOMETRY_RATE; the ratio of the
+  medians;
 - lockstep: `simulator` (real_time_factor 0) and `controller` processes over DDS, the forest
   world's goal sent on goal_pose, sim time over wall time from the goal to REACHED or FAILED;
 - barn: wall time of the whole BARN suite (300 worlds) with the default controller and workers.
@@ -47,6 +50,7 @@ NAVIGATOR_GOALS = (Goal(-15.0, 0.0), Goal(14.0, 14.0), Goal(0.0, -15.0), Goal(-1
 NAVIGATOR_TIMEOUT = 30.0  # s of sim time per goal
 LATENCY_SAMPLES = 1000
 LATENCY_WARMUP = 50
+ODOMETRY_RATE = 100.0  # Hz of the probe's odometry (robots publish it at 20-100 Hz)
 ANSWER_TIMEOUT = 1.0  # s a probe waits for a cmd_vel before it counts a loss
 LOCKSTEP_WORLD = engine_perf.WORLDS_DIR / "forest.yaml"
 LOCKSTEP_WALL_LIMIT = 300.0  # s
@@ -79,19 +83,27 @@ def stats(samples: FloatArray) -> dict[str, float]:
 
 
 class _Timed:
-    """A controller whose every step is timed (perf_counter around the inner step only)."""
+    """A controller whose every control step is timed: the plan of a new scan plus the step
+    (perf_counter around the inner calls only)."""
 
     def __init__(self, inner: Navigator) -> None:
         self.inner = inner
         self.samples: list[float] = []
+        self._planning = 0.0
 
     def reset(self) -> None:
         self.inner.reset()
 
+    def plan(self, observation: Observation) -> None:
+        start = time.perf_counter()
+        self.inner.plan(observation)
+        self._planning = time.perf_counter() - start
+
     def step(self, observation: Observation) -> StepResult:
         start = time.perf_counter()
         result = self.inner.step(observation)
-        self.samples.append(time.perf_counter() - start)
+        self.samples.append(time.perf_counter() - start + self._planning)
+        self._planning = 0.0
         return result
 
 
@@ -216,9 +228,8 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
                 timings: dict[str, list[float]] = {"controller": [], "relay": []}
                 losses = {"controller": 0, "relay": 0}
                 for index in range(samples + LATENCY_WARMUP):
+                    period_end = time.perf_counter() + 1.0 / ODOMETRY_RATE
                     now = stamp()
-                    if index % 2 == 0:
-                        scan_pub.publish(scan_message(engine.scan(), now, "base_link", 0.025))
                     odometry = odometry_message(engine.pose(), engine.velocity(), now, "odom",
                                                 "base_link")
                     order = ("controller", "relay") if index % 2 == 0 else ("relay", "controller")
@@ -235,6 +246,8 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
                                 timings[key].append(elapsed)
                             else:
                                 losses[key] += 1
+                    if index % 2 == 0:
+                        scan_pub.publish(scan_message(engine.scan(), now, "base_link", 0.025))
                     # The next goal before this one is reached, so every odometry is answered.
                     pose = engine.pose()
                     goal = goals[goal_index % len(goals)]
@@ -244,7 +257,9 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
                         pose_msg.header.stamp = now
                         pose_msg.pose.position.x, pose_msg.pose.position.y = goal.x, goal.y
                         goal_pub.publish(pose_msg)
-                    engine.step({"robot": last.get("controller", Command(0.0, 0.0))}, 0.05)
+                    engine.step({"robot": last.get("controller", Command(0.0, 0.0))},
+                                1.0 / ODOMETRY_RATE)
+                    _spin_until(executor, lambda: False, period_end - time.perf_counter())
         finally:
             controller_status = controller.stop()
             relay.stop()
