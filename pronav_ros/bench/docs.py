@@ -98,11 +98,14 @@ def bars(folder: Path) -> list[str]:
                          f"{step['median_ms']:.3f} ms", _verdict(step["median_ms"] <= 1.0)))
         if "latency" in figures:
             ratio = figures["latency"]["ratio_median"]
-            rows.append(("latency ratio controller / bare relay <= 1.5", f"{ratio:.2f}",
+            rows.append(("latency ratio controller / bare relay <= 1.5 (medians)",
+                         f"{ratio:.2f} (p99s: {figures['latency']['ratio_p99']:.2f})",
                          _verdict(ratio <= 1.5)))
         if "lockstep" in figures:
-            factor = figures["lockstep"]["real_time_factor"]
-            rows.append(("lockstep closed loop >= 20 x real time", f"{factor:.1f} x",
+            lockstep = figures["lockstep"]
+            factor = lockstep["real_time_factor"]
+            rows.append(("lockstep closed loop >= 20 x real time (median of runs)",
+                         f"{factor:.1f} x (lowest {lockstep['lowest_factor']:.1f} x)",
                          _verdict(factor >= 20.0)))
         if "barn_suite" in figures:
             wall = figures["barn_suite"]["wall_time_s"]

@@ -13,7 +13,8 @@ Parts (each reports the median and the 99th percentile where it samples):
   odometry of its stamp) and idles to the next period of ODOMETRY_RATE; the ratio of the
   medians;
 - lockstep: `simulator` (real_time_factor 0) and `controller` processes over DDS, the forest
-  world's goal sent on goal_pose, sim time over wall time from the goal to REACHED or FAILED;
+  world's goal sent on goal_pose, sim time over wall time from the goal to REACHED or FAILED,
+  LOCKSTEP_RUNS runs (the world reset before each): the median and the lowest;
 - barn: wall time of the whole BARN suite (300 worlds) with the default controller and workers.
 The DDS parts run on a private ROS_DOMAIN_ID (pronav_ros.launcher), never on the user's.
 """
@@ -53,7 +54,10 @@ LATENCY_WARMUP = 50
 ODOMETRY_RATE = 100.0  # Hz of the probe's odometry (robots publish it at 20-100 Hz)
 ANSWER_TIMEOUT = 1.0  # s a probe waits for a cmd_vel before it counts a loss
 LOCKSTEP_WORLD = engine_perf.WORLDS_DIR / "forest.yaml"
-LOCKSTEP_WALL_LIMIT = 300.0  # s
+LOCKSTEP_WALL_LIMIT = 300.0  # s per run
+LOCKSTEP_RUNS = 5
+LOCKSTEP_POLL = 0.05  # wall seconds between two looks of the probe at the lockstep loop
+DRAIN_CALLS = 8
 
 
 class PerfError(RuntimeError):
@@ -273,13 +277,21 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
             "controller_states": sorted(set(states)), "beams": 1081}
 
 
-def lockstep(world_file: Path = LOCKSTEP_WORLD) -> dict[str, Any]:
-    """Sim time over wall time of simulator + controller over DDS in lockstep, goal to the end."""
+def lockstep(world_file: Path = LOCKSTEP_WORLD, runs: int = LOCKSTEP_RUNS) -> dict[str, Any]:
+    """Sim time over wall time of simulator + controller over DDS in lockstep, goal to the end.
+
+    `runs` runs of the world's goal, the world reset (~/reset) before each; the median and the
+    lowest factor. The probe keeps out of the loop's way: it reads the newest /clock (best
+    effort, depth 1) only every LOCKSTEP_POLL wall seconds instead of waking for each step, and
+    once more on seeing REACHED or FAILED, which the simulator follows with one more step (the
+    controller's final zero): the sim time counts at most that step too many.
+    """
     from geometry_msgs.msg import PoseStamped
     from rclpy.executors import SingleThreadedExecutor
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
     from std_msgs.msg import String
+    from std_srvs.srv import Empty
 
     from pronav_ros import launcher
     from sim_node.world import load_world
@@ -291,6 +303,8 @@ def lockstep(world_file: Path = LOCKSTEP_WORLD) -> dict[str, Any]:
     reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
     latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    newest = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+    results: list[dict[str, Any]] = []
     with launcher.private_domain() as domain, tempfile.TemporaryDirectory() as logs:
         env = launcher.domain_environment(domain)
         simulator = launcher.start_node("simulator", launcher.simulator_parameters_for(world_file),
@@ -305,14 +319,16 @@ def lockstep(world_file: Path = LOCKSTEP_WORLD) -> dict[str, Any]:
                 def on_clock(message: Clock) -> None:
                     clock["sim"] = message.clock.sec + 1e-9 * message.clock.nanosec
 
-                node.create_subscription(Clock, "/clock", on_clock, qos_profile_sensor_data)
+                node.create_subscription(Clock, "/clock", on_clock, newest)
                 node.create_subscription(String, "/pronav_controller/state",
                                          lambda m: states.append(m.data), latched)
                 goal_pub = node.create_publisher(PoseStamped, "goal_pose", reliable)
+                reset = node.create_client(Empty, "/pronav_simulator/reset")
                 executor = SingleThreadedExecutor(context=node.context)
                 executor.add_node(node)
                 ready = _spin_until(executor, lambda: goal_pub.get_subscription_count() > 0
-                                    and math.isfinite(clock["sim"]), 30.0)
+                                    and math.isfinite(clock["sim"]) and reset.service_is_ready(),
+                                    30.0)
                 if not ready:
                     raise PerfError("simulator or controller not up within 30 s:\n"
                                     + simulator.log()[-2000:] + controller.log()[-2000:])
@@ -320,20 +336,45 @@ def lockstep(world_file: Path = LOCKSTEP_WORLD) -> dict[str, Any]:
                 message.header.frame_id = "odom"
                 message.pose.position.x, message.pose.position.y = goal.x, goal.y
                 message.pose.orientation.w = 1.0
-                sim_start = clock["sim"]
-                wall_start = time.perf_counter()
-                goal_pub.publish(message)
-                finished = _spin_until(
-                    executor, lambda: bool(states) and states[-1] in ("REACHED", "FAILED")
-                    and len(states) > 1, LOCKSTEP_WALL_LIMIT)
-                wall = time.perf_counter() - wall_start
-                sim = clock["sim"] - sim_start
+                for _ in range(runs):
+                    if not _spin_until(executor, reset.call_async(Empty.Request()).done, 10.0):
+                        raise PerfError("the simulator did not reset within 10 s")
+                    clock["sim"] = math.nan
+                    _spin_until(executor, lambda: clock["sim"] < 1.0, 10.0)
+                    seen = len(states)
+                    sim_start = clock["sim"]
+                    wall_start = time.perf_counter()
+                    goal_pub.publish(message)
+
+                    def ended(seen: int = seen) -> bool:
+                        return any(state in ("REACHED", "FAILED") for state in states[seen:])
+
+                    while not ended() and time.perf_counter() - wall_start < LOCKSTEP_WALL_LIMIT:
+                        time.sleep(LOCKSTEP_POLL)
+                        _drain(executor)
+                    wall = time.perf_counter() - wall_start
+                    _drain(executor)
+                    sim = clock["sim"] - sim_start
+                    results.append({"final_state": states[-1] if ended() else "",
+                                    "sim_time_s": sim, "wall_time_s": wall,
+                                    "real_time_factor": sim / wall})
         finally:
             controller.stop()
             simulator.stop()
-    return {"world": str(world_file.name), "final_state": states[-1] if states else "",
-            "finished": finished, "sim_time_s": sim, "wall_time_s": wall,
-            "real_time_factor": sim / wall}
+    factors = [run["real_time_factor"] for run in results]
+    return {"world": str(world_file.name), "runs": results,
+            "finished": all(run["final_state"] for run in results),
+            "final_state": ",".join(sorted({run["final_state"] for run in results})),
+            "sim_time_s": sum(run["sim_time_s"] for run in results),
+            "wall_time_s": sum(run["wall_time_s"] for run in results),
+            "real_time_factor": float(np.median(factors)), "lowest_factor": min(factors)}
+
+
+def _drain(executor: Any) -> None:
+    """Run the callbacks that are ready now, without waiting: the probe has two subscriptions
+    (the newest /clock, the state) and a service client, so DRAIN_CALLS spins cover them."""
+    for _ in range(DRAIN_CALLS):
+        executor.spin_once(timeout_sec=0.0)
 
 
 def barn_wall_time(workers: int | None = None, progress: bool = True) -> dict[str, Any]:
@@ -397,10 +438,13 @@ def markdown(figures: Mapping[str, Any]) -> str:
                   "| | |", ""]
     if "lockstep" in figures:
         s = figures["lockstep"]
-        lines += ["| lockstep closed loop over DDS | sim time (s) | wall time (s) | real-time "
-                  "factor | end |", "|---|---|---|---|---|",
-                  f"| {s['world']} | {s['sim_time_s']:.1f} | {s['wall_time_s']:.1f} | "
-                  f"{s['real_time_factor']:.1f} | {s['final_state']} |", ""]
+        factors = ", ".join(f"{run['real_time_factor']:.1f}" for run in s["runs"])
+        lines += ["| lockstep closed loop over DDS | runs | sim time (s) | wall time (s) | "
+                  "real-time factor: median (lowest) | per run | end |",
+                  "|---|---|---|---|---|---|---|",
+                  f"| {s['world']} | {len(s['runs'])} | {s['sim_time_s']:.1f} | "
+                  f"{s['wall_time_s']:.1f} | {s['real_time_factor']:.1f} "
+                  f"({s['lowest_factor']:.1f}) | {factors} | {s['final_state']} |", ""]
     if "barn_suite" in figures:
         s = figures["barn_suite"]
         lines += ["| BARN suite | worlds | workers | wall time (s) | success |",
