@@ -80,6 +80,17 @@ pronav_controller:
     # Frame of the odometry pose; odometry and goals in any other frame are refused. Range: read-
     # only (start-up only).
     odom_frame: "odom"
-    # Robot frame: frame of the stamped command; scans are taken as measured in it. Range: read-only
-    # (start-up only).
+    # Robot frame: frame of the stamped command and of the laser's pose. Range: read-only (start-up
+    # only).
     base_frame: "base_link"
+    # Frame of the scans; scans in any other frame are refused (no tf: the laser's pose in
+    # base_frame is laser_x, laser_y, laser_yaw). Range: read-only (start-up only).
+    laser_frame: "base_link"
+    # Laser position ahead of the base_frame origin (m). Range: [-10, 10]; read-only (start-up
+    # only).
+    laser_x: 0.0
+    # Laser position left of the base_frame origin (m). Range: [-10, 10]; read-only (start-up only).
+    laser_y: 0.0
+    # Laser yaw in base_frame (rad; pi for a laser mounted backwards). Range: [-3.14159, 3.14159];
+    # read-only (start-up only).
+    laser_yaw: 0.0

@@ -312,9 +312,10 @@ class FamilyAvoidance:
             points = obstacles.points
             odom = np.stack((pose.x + cos_yaw * points[:, 0] - sin_yaw * points[:, 1],
                              pose.y + sin_yaw * points[:, 0] + cos_yaw * points[:, 1]), axis=-1)
-            self._memory.update(context.time, (pose.x, pose.y, pose.yaw), odom,
-                                (obstacles.fov[0], obstacles.angle_increment,
-                                 obstacles.free_ranges))
+            laser = obstacles.laser_pose()  # the beams start there, in the laser's frame
+            self._memory.update(context.time, (laser.x, laser.y, laser.yaw), odom,
+                                (obstacles.fov[0] - obstacles.mount.yaw,
+                                 obstacles.angle_increment, obstacles.free_ranges))
             ctg = cost_to_go(odom, (pose.x, pose.y), (goal.x, goal.y), cell=self.NF_CELL,
                              half_width=self.NF_HALF_WIDTH,
                              inflation=self.NF_INFLATION * self.config.robot_radius,

@@ -126,7 +126,8 @@ class ObstacleMemory:
                beams: tuple[float, float, FloatArray]) -> None:
         """Forget the cells the scan sees through, remember those of its returns (odom frame).
 
-        beams: (angle_min, angle_increment, free range per beam) in the robot frame.
+        robot: the pose (odom frame) the beams start from, the laser's; beams: (angle_min,
+        angle_increment, free range per beam) in its frame.
         """
         x, y, yaw = robot
         self._recentre(x, y)

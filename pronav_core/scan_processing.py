@@ -13,7 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
-from pronav_core.types import FloatArray, Pose2D, Scan
+from pronav_core.types import LASER_AT_ORIGIN, FloatArray, Pose2D, Scan
 
 
 class ScanGeometry(Protocol):
@@ -46,12 +46,21 @@ class ScanObstacles:
     local_centres: FloatArray
     radii: FloatArray
     raw_radii: FloatArray
-    fov: tuple[float, float]  # robot-frame angles (rad) of the first and last beam
+    fov: tuple[float, float]  # robot-frame directions (rad) of the first and last beam
     range_max: float
     angle_increment: float = 0.0
     free_ranges: FloatArray = field(default_factory=lambda: np.empty(0))
     """Per beam, how far the scan saw free space: the range of a return, range_max for no
     return (+inf), 0 where the beam says nothing (NaN) or the object is too close (-inf)."""
+    mount: Pose2D = LASER_AT_ORIGIN
+    """The laser's pose in the robot frame (Scan.mount)."""
+
+    def laser_pose(self) -> Pose2D:
+        """The laser's pose in the odometry frame when the scan was taken."""
+        origin, mount = self.origin, self.mount
+        cos_yaw, sin_yaw = math.cos(origin.yaw), math.sin(origin.yaw)
+        return Pose2D(origin.x + cos_yaw * mount.x - sin_yaw * mount.y,
+                      origin.y + sin_yaw * mount.x + cos_yaw * mount.y, origin.yaw + mount.yaw)
 
     def points_from(self, pose: Pose2D) -> FloatArray:
         """The returns in the robot frame at `pose`: the robot has moved since the scan when
@@ -91,9 +100,7 @@ def valid_beams(scan: Scan) -> np.ndarray:
 def scan_points(scan: Scan) -> FloatArray:
     """The returns (-inf at range_min) as points (k, 2) in the robot frame, in beam order."""
     mask = valid_beams(scan)
-    angles = scan.angles[mask]
-    ranges = beam_ranges(scan)[mask]
-    return np.stack((ranges * np.cos(angles), ranges * np.sin(angles)), axis=-1)
+    return scan.points(beam_ranges(scan)[mask], scan.angles[mask])
 
 
 def cluster_starts(points: FloatArray, beam_index: np.ndarray, gap: float,
@@ -131,21 +138,21 @@ def enclosing_circles(points: FloatArray, starts: np.ndarray) -> tuple[FloatArra
 
 
 def scan_obstacles(scan: Scan, pose: Pose2D, config: ScanGeometry) -> ScanObstacles:
-    """Scan (robot frame) to inflated obstacle circles in the odometry frame (Section 6.1);
-    `pose` is the robot's pose when the scan was taken."""
+    """Scan to inflated obstacle circles in the odometry frame (Section 6.1); `pose` is the
+    robot's pose when the scan was taken, the laser at scan.mount on it."""
     mask = valid_beams(scan)
     beam_index = np.flatnonzero(mask)
     angles = scan.angle_min + scan.angle_increment * beam_index
     ranges = beam_ranges(scan)[mask]
-    points = np.stack((ranges * np.cos(angles), ranges * np.sin(angles)), axis=-1)
-    fov = (scan.angle_min, scan.angle_min + scan.angle_increment * (scan.ranges.size - 1))
+    points = scan.points(ranges, angles)
+    fov = scan.fov
     free_ranges = np.zeros(scan.ranges.size)
     free_ranges[mask] = ranges
     free_ranges[np.isposinf(scan.ranges)] = scan.range_max
     if points.shape[0] == 0:
         empty = np.empty(0)
         return ScanObstacles(pose, points, np.empty((0, 2)), np.empty((0, 2)), empty, empty, fov,
-                             scan.range_max, scan.angle_increment, free_ranges)
+                             scan.range_max, scan.angle_increment, free_ranges, scan.mount)
     starts = cluster_starts(points, beam_index, config.cluster_gap, config.cluster_size)
     centres, radii = enclosing_circles(points, starts)
     cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
@@ -153,4 +160,4 @@ def scan_obstacles(scan: Scan, pose: Pose2D, config: ScanGeometry) -> ScanObstac
     odom[:, 0] = pose.x + cos_yaw * centres[:, 0] - sin_yaw * centres[:, 1]
     odom[:, 1] = pose.y + sin_yaw * centres[:, 0] + cos_yaw * centres[:, 1]
     return ScanObstacles(pose, points, odom, centres, radii + config.inflation, radii, fov,
-                         scan.range_max, scan.angle_increment, free_ranges)
+                         scan.range_max, scan.angle_increment, free_ranges, scan.mount)

@@ -1,15 +1,17 @@
 """Core data types shared by the navigator, the simulator engine, the baselines and the nodes.
 
 All quantities are SI (REP-103): metres, radians, seconds; yaw counter-clockwise from x.
-Poses and goals are in the odometry frame; scans are in the robot frame (laser at base_link).
+Poses and goals are in the odometry frame; a scan is in its laser's frame, whose pose in the
+robot frame (base_link) the scan carries.
 """
 
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,12 +45,17 @@ class Goal:
     y: float
 
 
+LASER_AT_ORIGIN = Pose2D(0.0, 0.0, 0.0)
+
+
 @dataclass(frozen=True)
 class Scan:
-    """A planar laser scan in the robot frame, values as REP-117 defines them.
+    """A planar laser scan, values as REP-117 defines them.
 
-    ranges[i] is measured along angle_min + i * angle_increment; +inf means no return,
-    -inf too close, NaN invalid; a valid range satisfies range_min <= r <= range_max.
+    ranges[i] is measured from the laser along angle_min + i * angle_increment (laser frame);
+    +inf means no return, -inf too close, NaN invalid; a valid range satisfies
+    range_min <= r <= range_max. mount: the laser's pose in the robot frame (x forward, y left,
+    yaw), the robot's origin by default.
     """
 
     angle_min: float
@@ -56,11 +63,29 @@ class Scan:
     range_min: float
     range_max: float
     ranges: FloatArray
+    mount: Pose2D = LASER_AT_ORIGIN
 
     @property
     def angles(self) -> FloatArray:
-        """Beam angles in the robot frame (rad)."""
+        """Beam angles in the laser frame (rad)."""
         return self.angle_min + self.angle_increment * np.arange(self.ranges.size, dtype=np.float64)
+
+    @property
+    def fov(self) -> tuple[float, float]:
+        """Directions (rad, robot frame) of the first and the last beam."""
+        last = self.angle_min + self.angle_increment * (self.ranges.size - 1)
+        return (self.angle_min + self.mount.yaw, last + self.mount.yaw)
+
+    def points(self, ranges: NDArray[np.floating[Any]],
+               angles: NDArray[np.floating[Any]]) -> FloatArray:
+        """Returns at `ranges` along laser-frame `angles` as points (k, 2) in the robot frame."""
+        x, y = ranges * np.cos(angles), ranges * np.sin(angles)
+        mount = self.mount
+        if mount == LASER_AT_ORIGIN:
+            return np.stack((x, y), axis=-1)
+        cos_yaw, sin_yaw = math.cos(mount.yaw), math.sin(mount.yaw)
+        return np.stack((mount.x + cos_yaw * x - sin_yaw * y, mount.y + sin_yaw * x + cos_yaw * y),
+                        axis=-1)
 
 
 @dataclass(frozen=True)

@@ -276,7 +276,7 @@ class ControllerNode(Node):
 
     def _on_scan(self, msg: LaserScan) -> None:
         try:
-            scan = conversions.scan_to_core(msg)
+            scan = conversions.scan_to_core(msg, self._settings.laser)
         except conversions.ConversionError as error:
             self._reject("scan", error)
             return

@@ -8,11 +8,13 @@ config/controller.yaml and the README's "Controller node" table are checked agai
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from pronav_core.navigator import NavigatorConfig
+from pronav_ros.conversions import DEFAULT_LASER, LaserMount
 from pronav_ros.parameters import ParameterSpec, ParameterValue
 
 NODE_NAME = "pronav_controller"
@@ -69,9 +71,24 @@ NODE_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
     ),
     ParameterSpec(
         "base_frame", "base_link",
-        "Robot frame: frame of the stamped command; scans are taken as measured in it",
+        "Robot frame: frame of the stamped command and of the laser's pose",
         read_only=True,
     ),
+    ParameterSpec(
+        "laser_frame", DEFAULT_LASER.frame,
+        "Frame of the scans; scans in any other frame are refused (no tf: the laser's pose in "
+        "base_frame is laser_x, laser_y, laser_yaw)",
+        read_only=True,
+    ),
+    ParameterSpec("laser_x", DEFAULT_LASER.pose.x,
+                  "Laser position ahead of the base_frame origin (m)",
+                  minimum=-10.0, maximum=10.0, read_only=True),
+    ParameterSpec("laser_y", DEFAULT_LASER.pose.y,
+                  "Laser position left of the base_frame origin (m)",
+                  minimum=-10.0, maximum=10.0, read_only=True),
+    ParameterSpec("laser_yaw", DEFAULT_LASER.pose.yaw,
+                  "Laser yaw in base_frame (rad; pi for a laser mounted backwards)",
+                  minimum=-math.pi, maximum=math.pi, read_only=True),
 )
 
 
@@ -90,6 +107,7 @@ class NodeSettings:
     use_stamped_cmd_vel: bool
     odom_frame: str
     base_frame: str
+    laser: LaserMount
 
     @classmethod
     def from_values(cls, values: Mapping[str, ParameterValue]) -> NodeSettings:
@@ -100,7 +118,9 @@ class NodeSettings:
             use_stamped_cmd_vel=bool(values["use_stamped_cmd_vel"]),
             odom_frame=str(values["odom_frame"]),
             base_frame=str(values["base_frame"]),
+            laser=LaserMount.from_parameters(values),
         )
+
 
 
 def navigator_config(values: Mapping[str, ParameterValue]) -> NavigatorConfig:

@@ -120,8 +120,40 @@ def odometry_to_state(msg: Odometry, odometry_frame: str) -> tuple[Pose2D, Veloc
     return odometry_to_pose(msg), odometry_to_velocity(msg)
 
 
-def scan_to_core(msg: LaserScan) -> Scan:
+@dataclass(frozen=True)
+class LaserMount:
+    """Where the scans come from: their frame and the laser's pose in the robot frame (there is
+    no tf here: the node's laser_frame, laser_x, laser_y and laser_yaw parameters)."""
+
+    frame: str
+    pose: Pose2D
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, object]) -> LaserMount:
+        """The mount of the node's parameter values; a name that is missing (a bag recorded
+        before these parameters existed) keeps its default, DEFAULT_LASER."""
+        def number(name: str, default: float) -> float:
+            value = values.get(name, default)
+            if not isinstance(value, int | float):
+                raise TypeError(f"{name} = {value!r} is not a number")
+            return float(value)
+
+        pose = DEFAULT_LASER.pose
+        return cls(str(values.get("laser_frame", DEFAULT_LASER.frame)),
+                   Pose2D(number("laser_x", pose.x), number("laser_y", pose.y),
+                          number("laser_yaw", pose.yaw)))
+
+
+DEFAULT_LASER = LaserMount("base_link", Pose2D(0.0, 0.0, 0.0))
+"""The node's defaults: scans in base_link, the laser at its origin."""
+
+
+def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
     """sensor_msgs/LaserScan as a core Scan, its ranges kept as REP-117 defines them.
+
+    With a mount, a scan in any frame other than mount.frame is refused, and the Scan carries
+    the mount's pose; without one (a ROS-free run's own messages) the laser sits at the robot's
+    origin and the frame is not checked.
 
     The geometry must be consistent: finite angles, angle_increment > 0, 0 <= range_min <
     range_max, between 1 and MAX_SCAN_BEAMS ranges, and as many ranges as the angles span
@@ -130,6 +162,9 @@ def scan_to_core(msg: LaserScan) -> Scan:
     beams only. A scan without a single usable beam (every range NaN or a finite value outside
     [range_min, range_max]) says nothing about the surroundings and is refused.
     """
+    if mount is not None and msg.header.frame_id != mount.frame:
+        raise ConversionError("header.frame_id", msg.header.frame_id,
+                              f"scans must be in laser_frame '{mount.frame}'")
     angle_min = _finite("angle_min", msg.angle_min)
     angle_max = _finite("angle_max", msg.angle_max)
     increment = _finite("angle_increment", msg.angle_increment)
@@ -161,7 +196,9 @@ def scan_to_core(msg: LaserScan) -> Scan:
         raise ConversionError("ranges", f"{count} beams", "no usable beam: every range is NaN "
                               "or outside [range_min, range_max]")
     ranges.setflags(write=False)
-    return Scan(angle_min, increment, range_min, range_max, ranges)
+    if mount is None:
+        return Scan(angle_min, increment, range_min, range_max, ranges)
+    return Scan(angle_min, increment, range_min, range_max, ranges, mount.pose)
 
 
 def goal_from_pose(msg: PoseStamped, odometry_frame: str) -> Goal:

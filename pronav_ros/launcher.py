@@ -104,7 +104,8 @@ def write_parameters_file(path: Path, node_name: str, values: Mapping[str, Param
 def controller_parameters_for(world: World, avoidance_mode: str | None = None,
                               robot: str | None = None) -> dict[str, ParameterValue]:
     """The controller's parameters for a world's robot: its limits, radius and tolerance (as
-    `pronav run` and `pronav bench` configure the navigator), lockstep sim time."""
+    `pronav run` and `pronav bench` configure the navigator), lockstep sim time, and the
+    robot's frames as the simulator names them."""
     spec = world.robot(robot)
     limits = world.limits
     config = navigator_config(RobotLimits(
@@ -113,6 +114,9 @@ def controller_parameters_for(world: World, avoidance_mode: str | None = None,
     ), avoidance_mode)
     values: dict[str, ParameterValue] = dict(dataclasses.asdict(config))
     values.update(use_sim_time=True, control_frequency=0.0)
+    if len(world.robots) > 1:  # the simulator (robot_namespaces auto) prefixes their frames
+        frame = f"{spec.name}/base_link"
+        values.update(base_frame=frame, laser_frame=frame)
     return values
 
 

@@ -113,6 +113,10 @@ def test_bad_configuration_is_refused_with_the_value() -> None:
         RobotLimits(v_max=-1.0)
     with pytest.raises(BaselineConfigError, match="v_samples = 1"):
         DwaConfig(v_samples=1)
+    with pytest.raises(BaselineConfigError, match="influence = nan must be finite and > 0"):
+        PotentialFieldConfig(influence=math.nan)
+    with pytest.raises(BaselineConfigError, match=r"stop_margin = -0\.1 must be finite and >= 0"):
+        PurePursuitConfig(stop_margin=-0.1)
 
 
 def test_registry_builds_every_controller_with_the_robot_limits() -> None:

@@ -259,7 +259,10 @@ def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
             setattr(msg, name, value)
         return msg
 
+    other_frame = changed()
+    other_frame.header.frame_id = "laser"
     return [
+        ("header.frame_id = 'laser': scans must be in laser_frame 'base_link'", other_frame),
         ("len(ranges) = 100", changed(ranges=[1.0] * 100)),
         ("angle_increment = 0.0: must be > 0", changed(angle_increment=0.0)),
         ("angle_increment = 0.0: must be > 0", changed(angle_increment=-0.5)),

@@ -92,6 +92,22 @@ def test_scan_keeps_rep117_values_and_geometry() -> None:
     np.testing.assert_allclose(scan.angles, [-1.0, -0.5, 0.0, 0.5, 1.0])
 
 
+def test_scan_in_another_frame_than_the_lasers_is_refused_and_carries_the_mount() -> None:
+    mount = conversions.LaserMount("base_scan", Pose2D(0.2, 0.0, math.pi))  # looking backwards
+    msg = laser_scan()
+    msg.header.frame_id = "base_link"
+    with pytest.raises(ConversionError, match="scans must be in laser_frame 'base_scan'"):
+        conversions.scan_to_core(msg, mount)
+    msg.header.frame_id = "base_scan"
+    scan = conversions.scan_to_core(msg, mount)
+    assert scan.mount == mount.pose
+    # beam 0: 1 m along -1 rad of the laser, which sits 0.2 m ahead of the robot, turned round
+    np.testing.assert_allclose(scan.points(scan.ranges[:1], scan.angles[:1]),
+                               [[0.2 - math.cos(1.0), math.sin(1.0)]], atol=1e-12)
+    assert scan.fov == pytest.approx((-1.0 + math.pi, 1.0 + math.pi))
+    assert conversions.scan_to_core(msg).mount == Pose2D(0.0, 0.0, 0.0)  # no mount, no check
+
+
 def test_scan_whose_angle_max_excludes_the_last_beam_is_accepted() -> None:
     msg = laser_scan()
     msg.angle_max = msg.angle_min + msg.angle_increment * 5

@@ -402,6 +402,21 @@ def test_safety_layer_stops_before_a_wall_and_turns_toward_free_space() -> None:
     assert abs(command.w) > 0.0
 
 
+def test_scans_of_a_laser_mounted_ahead_are_seen_from_the_robot_centre() -> None:
+    """A wall 0.4 m from a laser mounted 0.2 m ahead is 0.6 m from the robot: the same
+    obstacles and the same command as a centred laser 0.6 m from the wall."""
+    origin = Pose2D(1.0, 2.0, 0.5)
+    mounted = dataclasses.replace(wall_scan(0.4), mount=Pose2D(0.2, 0.0, 0.0))
+    centred = scan_obstacles(wall_scan(0.6), origin, CONFIG)
+    ahead = scan_obstacles(mounted, origin, CONFIG)
+    assert ahead.points[:, 0] == pytest.approx(np.full(len(ahead.points), 0.6))
+    assert ahead.laser_pose().x == pytest.approx(1.0 + 0.2 * math.cos(0.5))
+    commands = [safe_command(Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0),
+                             0.05) for obstacles in (centred, ahead)]
+    assert commands[0][0].v == pytest.approx(commands[1][0].v, abs=0.02)
+    assert not commands[1][1] and commands[1][0].v < 1.0
+
+
 def test_safety_layer_sees_an_older_scan_from_where_the_robot_is_now() -> None:
     """A wall 0.6 m ahead when scanned is 0.35 m ahead after driving 0.25 m: the robot stops.
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -12,6 +13,22 @@ from pronav_core.types import FloatArray, Goal, Observation, Pose2D, Scan
 
 class BaselineConfigError(ValueError):
     """A baseline configuration value is out of its range."""
+
+
+def require(config: object, names: Sequence[str], *, above: float | None = None,
+            at_least: float | None = None) -> None:
+    """BaselineConfigError naming the first of the fields `names` of `config` that is not a
+    finite number above `above` (or at least `at_least`)."""
+    for name in names:
+        value = getattr(config, name)
+        if above is not None:
+            valid, bound = value > above, f"> {above:g}"
+        else:
+            assert at_least is not None, "give a bound"
+            valid, bound = value >= at_least, f">= {at_least:g}"
+        if not (math.isfinite(value) and valid):
+            raise BaselineConfigError(
+                f"{type(config).__name__}.{name} = {value} must be finite and {bound}")
 
 
 @dataclass(frozen=True)
@@ -26,10 +43,8 @@ class RobotLimits:
     goal_tolerance: float = 0.25
 
     def __post_init__(self) -> None:
-        for name in ("v_max", "w_max", "a_max", "alpha_max", "radius", "goal_tolerance"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise BaselineConfigError(f"RobotLimits.{name} = {value} must be finite and > 0")
+        require(self, ("v_max", "w_max", "a_max", "alpha_max", "radius", "goal_tolerance"),
+                above=0.0)
 
 
 class StepsOnly:
@@ -50,9 +65,7 @@ def scan_points(scan: Scan | None, stride: int = 1, max_range: float = math.inf)
     angles = scan.angles[::stride]
     with np.errstate(invalid="ignore"):
         valid = (ranges >= scan.range_min) & (ranges <= min(scan.range_max, max_range))
-    r = ranges[valid]
-    a = angles[valid]
-    return np.column_stack((r * np.cos(a), r * np.sin(a)))
+    return scan.points(ranges[valid], angles[valid])
 
 
 def goal_in_robot_frame(pose: Pose2D, goal: Goal) -> tuple[float, float]:

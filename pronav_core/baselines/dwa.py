@@ -30,10 +30,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pronav_core.baselines.common import (
-    BaselineConfigError,
     RobotLimits,
     StepsOnly,
     goal_in_robot_frame,
+    require,
     scan_points,
 )
 from pronav_core.types import STOP, Command, FloatArray, NavState, Observation, StepResult
@@ -61,20 +61,11 @@ class DwaConfig:
     beam_stride: int = 2
 
     def __post_init__(self) -> None:
-        positive = ("window_time", "clearance_cap", "reaction_time")
-        non_negative = ("heading_weight", "clearance_weight", "velocity_weight", "safety_margin",
-                        "collision_margin")
-        for name in positive:
-            if getattr(self, name) <= 0.0:
-                raise BaselineConfigError(f"DwaConfig.{name} = {getattr(self, name)} must be > 0")
-        for name in non_negative:
-            if getattr(self, name) < 0.0:
-                raise BaselineConfigError(f"DwaConfig.{name} = {getattr(self, name)} must be >= 0")
-        for name in ("v_samples", "w_samples"):
-            if getattr(self, name) < 2:
-                raise BaselineConfigError(f"DwaConfig.{name} = {getattr(self, name)} must be >= 2")
-        if self.beam_stride < 1:
-            raise BaselineConfigError(f"DwaConfig.beam_stride = {self.beam_stride} must be >= 1")
+        require(self, ("window_time", "clearance_cap", "reaction_time"), above=0.0)
+        require(self, ("heading_weight", "clearance_weight", "velocity_weight", "safety_margin",
+                       "collision_margin"), at_least=0.0)
+        require(self, ("v_samples", "w_samples"), at_least=2)
+        require(self, ("beam_stride",), at_least=1)
 
 
 def arc_distances(

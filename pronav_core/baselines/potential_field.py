@@ -17,10 +17,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pronav_core.baselines.common import (
-    BaselineConfigError,
     RobotLimits,
     StepsOnly,
     goal_in_robot_frame,
+    require,
     scan_points,
 )
 from pronav_core.types import STOP, Command, NavState, Observation, StepResult
@@ -40,14 +40,8 @@ class PotentialFieldConfig:
     beam_stride: int = 1
 
     def __post_init__(self) -> None:
-        for name in ("repulsive_gain", "influence", "heading_gain", "slow_clearance"):
-            value = getattr(self, name)
-            if value <= 0.0:
-                raise BaselineConfigError(f"PotentialFieldConfig.{name} = {value} must be > 0")
-        if self.beam_stride < 1:
-            raise BaselineConfigError(
-                f"PotentialFieldConfig.beam_stride = {self.beam_stride} must be >= 1"
-            )
+        require(self, ("repulsive_gain", "influence", "heading_gain", "slow_clearance"), above=0.0)
+        require(self, ("beam_stride",), at_least=1)
 
 
 class PotentialField(StepsOnly):

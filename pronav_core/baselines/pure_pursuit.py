@@ -12,11 +12,11 @@ import math
 from dataclasses import dataclass, field
 
 from pronav_core.baselines.common import (
-    BaselineConfigError,
     RobotLimits,
     StepsOnly,
     corridor_free_distance,
     goal_in_robot_frame,
+    require,
     scan_points,
 )
 from pronav_core.types import STOP, Command, NavState, Observation, StepResult
@@ -33,14 +33,8 @@ class PurePursuitConfig:
     slowdown_radius: float = 1.0  # m: v falls linearly to the goal inside this range
 
     def __post_init__(self) -> None:
-        for name in ("heading_gain", "turn_in_place_error", "slowdown_radius"):
-            value = getattr(self, name)
-            if value <= 0.0:
-                raise BaselineConfigError(f"PurePursuitConfig.{name} = {value} must be > 0")
-        if self.stop_margin < 0.0:
-            raise BaselineConfigError(
-                f"PurePursuitConfig.stop_margin = {self.stop_margin} must be >= 0"
-            )
+        require(self, ("heading_gain", "turn_in_place_error", "slowdown_radius"), above=0.0)
+        require(self, ("stop_margin",), at_least=0.0)
 
 
 class PurePursuit(StepsOnly):

@@ -244,6 +244,7 @@ class _Player:
         self.bag = bag
         self.make_controller = make_controller
         self.parameters: dict[str, Any] = {}
+        self.laser = conversions.DEFAULT_LASER
         self.supervisor: ControlSupervisor | None = None
         self.latest = -math.inf  # receipt (s) of the last input fed
         self.refused: list[str] = []
@@ -274,6 +275,7 @@ class _Player:
             raise BagError(f"{self.bag.path}: stored navigator parameters are invalid: "
                            f"{error}") from None
         self.parameters = parameters
+        self.laser = conversions.LaserMount.from_parameters(parameters)
         if self.supervisor is None:
             self.supervisor = ControlSupervisor(config, timing, self.make_controller)
         else:
@@ -292,7 +294,8 @@ class _Player:
                     OdometryInput(_stamp(message), pose, velocity, received)))
             if message.topic == topics.SCAN:
                 return self._counted(supervisor.on_scan(ScanInput(
-                    _stamp(message), conversions.scan_to_core(msg), received)))
+                    _stamp(message), conversions.scan_to_core(msg, self.laser),
+                    received)))
             goal = conversions.goal_from_pose(msg, self.frame)
             return self._counted(supervisor.on_goal(GoalInput(_stamp(message), goal, received)))
         except conversions.ConversionError as error:
