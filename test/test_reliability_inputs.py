@@ -333,7 +333,14 @@ def geometry_cases() -> list[tuple[str, LaserScan, str, bool]]:
          "no usable beam", True),
         ("every range above range_max (same cause: nothing usable)",
          laser_scan(np.full(BEAMS, 50.0)), "no usable beam", False),
+        ("in frame 'laser', laser_frame 'base_link'", in_frame(laser_scan(clear), "laser"),
+         "scans must be in laser_frame 'base_link'", True),
     ]
+
+
+def in_frame(scan: LaserScan, frame: str) -> LaserScan:
+    scan.header.frame_id = frame
+    return scan
 
 
 def test_scans_that_cannot_be_trusted_are_refused_once_and_stop_the_robot(

@@ -103,12 +103,14 @@ def supervisor(timing: SupervisorTiming = TIMING, navigator: type[Navigator] = C
     return ControlSupervisor(CONFIG, timing, navigator)
 
 
-def counted(timing: SupervisorTiming = TIMING) -> tuple[ControlSupervisor, CountingNavigator]:
-    """A supervisor and the navigator it made (the last, after a configure)."""
+def counted(timing: SupervisorTiming = TIMING,
+            navigator: type[CountingNavigator] = CountingNavigator,
+            ) -> tuple[ControlSupervisor, CountingNavigator]:
+    """A supervisor and the first navigator it made."""
     made: list[CountingNavigator] = []
 
     def make(config: NavigatorConfig) -> CountingNavigator:
-        made.append(CountingNavigator(config))
+        made.append(navigator(config))
         return made[-1]
 
     return ControlSupervisor(CONFIG, timing, make), made[0]
@@ -288,18 +290,14 @@ def test_timing_from_parameters_never_grows_stale_without_timeouts() -> None:
 
 # ------------------------------------------------------------------ scans
 def planning() -> tuple[ControlSupervisor, PlanRecordingNavigator]:
-    made: list[PlanRecordingNavigator] = []
-
-    def make(config: NavigatorConfig) -> PlanRecordingNavigator:
-        made.append(PlanRecordingNavigator(config))
-        return made[-1]
-
-    supervised = ControlSupervisor(CONFIG, TIMING, make)
+    """A supervisor driving to a goal since 0.0 s, and its navigator, nothing planned since."""
+    supervised, navigator = counted(navigator=PlanRecordingNavigator)
+    assert isinstance(navigator, PlanRecordingNavigator)
     supervised.on_scan(scan(0.0))
     supervised.on_goal(goal(0.0))
     supervised.on_odometry(odometry(0.0))
-    made[0].planned.clear()
-    return supervised, made[0]
+    navigator.planned.clear()
+    return supervised, navigator
 
 
 def test_a_scan_after_the_odometry_of_its_time_is_planned_on_arrival() -> None:
@@ -339,16 +337,11 @@ def test_a_late_scan_is_planned_where_the_robot_was_when_it_was_taken() -> None:
 
 
 def test_no_plan_without_a_goal() -> None:
-    made: list[PlanRecordingNavigator] = []
-
-    def make(config: NavigatorConfig) -> PlanRecordingNavigator:
-        made.append(PlanRecordingNavigator(config))
-        return made[-1]
-
-    supervised = ControlSupervisor(CONFIG, TIMING, make)
+    supervised, navigator = counted(navigator=PlanRecordingNavigator)
+    assert isinstance(navigator, PlanRecordingNavigator)
     supervised.on_odometry(odometry(0.0))
     supervised.on_scan(scan(0.0))
-    assert made[0].planned == []
+    assert navigator.planned == []
 
 
 def test_a_navigator_failing_on_a_scan_stops_the_robot_and_fails_the_goal() -> None:

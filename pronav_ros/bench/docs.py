@@ -151,7 +151,7 @@ def page(folder: Path, page_dir: Path) -> str:
     perf_path = folder / "perf.json"
     lines += ["## Performance", ""]
     if perf_path.is_file():
-        lines += [f"Command: `pronav bench --perf --json {perf_path}`.", "",
+        lines += [f"Command: `pronav bench --perf --json {perf_path}`.", "", PERF_METHODS, "",
                   perf.markdown(json.loads(perf_path.read_text())), ""]
     else:
         lines += [f"Not run: `{perf_path}` is missing.", ""]
@@ -165,6 +165,18 @@ def page(folder: Path, page_dir: Path) -> str:
                   f"--json {sweep}`; best first, the registry uses the first row.", "",
                   markdown_table(_summaries({"summary": document["ranked"]})).rstrip(), ""]
     return "\n".join(lines)
+
+
+PERF_METHODS = (
+    "How (`pronav_ros/bench/perf.py`): the navigator step is its work per control step, the "
+    "plan of the step's new scan plus the step, in closed loop through a clutter of 300 "
+    "circles. The latency probe publishes one odometry message to the `controller` process "
+    "and one to a bare rclpy relay, interleaved, each answered before the next, at 100 Hz; "
+    "after each answer it publishes the scan of that instant (every other period), as a laser "
+    "driver publishes at the end of its sweep, so the controller works out the scan between "
+    "two odometry messages and answers odometry with the law alone. The lockstep loop is the "
+    "`simulator` and `controller` processes in lockstep on the forest world, five runs, the "
+    "probe looking at /clock every 50 ms only.")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
