@@ -21,7 +21,16 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
 from pronav_core.navigator import Navigator, NavigatorConfig
-from pronav_core.types import STOP, Goal, NavState, Observation, Pose2D, Scan, Velocity
+from pronav_core.types import (
+    LASER_AT_ORIGIN,
+    STOP,
+    Goal,
+    NavState,
+    Observation,
+    Pose2D,
+    Scan,
+    Velocity,
+)
 from pronav_ros import conversions
 from pronav_ros.conversions import MAX_COORDINATE, MAX_SCAN_BEAMS, ConversionError
 
@@ -174,24 +183,29 @@ def core_scans(draw: st.DrawFn) -> Scan:
         ranges = [math.inf] * start + ranges[start:start + count // 8] + [math.inf] * count
         ranges = ranges[:count]
     range_min = draw(st.floats(0.0, 1.0))
+    mount = draw(mostly(st.just(LASER_AT_ORIGIN), st.builds(  # the node's laser_* ranges
+        Pose2D, st.floats(-10.0, 10.0), st.floats(-10.0, 10.0), st.floats(-math.pi, math.pi))))
     return Scan(angle_min=draw(mostly(st.floats(-4.0, 4.0), st.floats(-1e6, 1e6))),
                 angle_increment=draw(mostly(st.floats(1e-3, 0.1), st.floats(1e-9, 1e3))),
                 range_min=range_min, range_max=range_min + draw(mostly(st.floats(1.0, 30.0),
                                                                        st.floats(0.01, 1e4))),
-                ranges=np.asarray(ranges, dtype=np.float64))
+                ranges=np.asarray(ranges, dtype=np.float64), mount=mount)
 
 
 @st.composite
-def observation_sequences(draw: st.DrawFn) -> list[Observation]:
+def observation_sequences(draw: st.DrawFn) -> list[tuple[Observation | None, Observation]]:
     """A run of 1-12 steps; each value may change between steps (time may stall, jump ahead or
-    go back; the pose may jump; the goal may move, change or disappear)."""
+    go back; the pose may jump; the goal may move, change or disappear). With each step, the
+    observation a new scan was planned with first, if any: taken at the last pose, a little
+    earlier, as the node plans a scan on arrival."""
     time = draw(st.floats(-1e6, 1e6))
     goals = mostly(st.builds(Goal, coordinate, coordinate), st.none())
     scans = mostly(core_scans(), st.none())
     goal, scan = draw(goals), draw(scans)
     pose = Pose2D(draw(coordinate), draw(coordinate), draw(st.floats(-math.pi, math.pi)))
-    observations = []
+    observations: list[tuple[Observation | None, Observation]] = []
     for _ in range(draw(st.integers(1, 12))):
+        scanned_at, scanned_time = pose, time
         time += draw(mostly(st.floats(0.0, 0.2), st.one_of(
             st.just(0.0), st.floats(-100.0, 0.0), st.floats(0.0, 1e4))))
         change = draw(st.integers(0, 5))
@@ -203,20 +217,26 @@ def observation_sequences(draw: st.DrawFn) -> list[Observation]:
                           math.remainder(toward + draw(st.floats(-0.4, 0.4)), 2 * math.pi))
         if draw(st.integers(0, 3)) == 0:
             goal = draw(goals)
-        if draw(st.integers(0, 3)) == 0:
+        new_scan = draw(st.integers(0, 3)) == 0
+        if new_scan:
             scan = draw(scans)
         velocity = Velocity(draw(mostly(plausible, finite_double)),
                             draw(mostly(plausible, finite_double)))
-        observations.append(Observation(time, pose, velocity, goal, scan))
+        planned = Observation(scanned_time, scanned_at, velocity, goal, scan) if (
+            new_scan and draw(st.booleans())) else None
+        observations.append((planned, Observation(time, pose, velocity, goal, scan)))
     return observations
 
 
 @STEP_FUZZ
 @given(configs, observation_sequences())
 def test_the_navigator_answers_anything_with_a_finite_command_within_its_limits(
-        config: NavigatorConfig, observations: list[Observation]) -> None:
+        config: NavigatorConfig,
+        observations: list[tuple[Observation | None, Observation]]) -> None:
     navigator = Navigator(config)
-    for index, observation in enumerate(observations):
+    for index, (planned, observation) in enumerate(observations):
+        if planned is not None:
+            navigator.plan(planned)
         result = navigator.step(observation)
         command = result.command
         where = f"step {index}: {observation.pose}, goal {observation.goal}: {result}"
