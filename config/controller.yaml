@@ -74,6 +74,10 @@ pronav_controller:
     # A scan older than this (s, on the node clock and on the steady clock) stops the robot: state
     # STALE until scans return. Range: [0.01, 60].
     scan_timeout: 0.5
+    # Longest lag (s) of a scan's header stamp behind the latest odometry's that is undone by
+    # placing the scan where the robot was then (back along the odometry's arc); a longer lag is
+    # taken for clocks out of step: the scan is placed at the latest pose, logged. Range: [0, 5].
+    scan_lag_limit: 0.3
     # Publish cmd_vel as geometry_msgs/TwistStamped instead of Twist (Nav2's
     # enable_stamped_cmd_vel). Range: read-only (start-up only).
     use_stamped_cmd_vel: false

@@ -19,7 +19,9 @@ needs rules that no single observation can tell, and they live here, once:
 - scans: the navigator works out what a scan says (`plan`) once the pose it was taken from is
   known: on its arrival when the latest odometry is not older than it (as on a robot, whose
   laser publishes at the end of its sweep), the pose moved back along the odometry's arc to the
-  scan's stamp; otherwise on the next odometry message, before that step. The choice depends
+  scan's stamp (at most scan_lag_limit back: a longer lag means clocks out of step, the scan
+  is placed at the latest pose and a Notice says so); otherwise on the next odometry message,
+  before that step. The choice depends
   on stamps and on the order of arrival only, so a replay that feeds the same inputs in the
   same order makes the same plans.
 
@@ -82,11 +84,15 @@ class SupervisorTiming:
 
     control_frequency: 0 = a step on every odometry message (Hz otherwise: the caller's timer).
     odom_timeout, scan_timeout: age (s) beyond which an input is stale.
+    scan_lag_limit: the longest lag (s) of a scan's stamp behind the latest odometry's that is
+    undone by moving the pose back along the odometry's arc; a longer one is taken for clocks
+    out of step, and the scan is placed at the latest pose (with a Notice).
     """
 
     control_frequency: float = 0.0
     odom_timeout: float = math.inf
     scan_timeout: float = math.inf
+    scan_lag_limit: float = 0.3
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, object]) -> SupervisorTiming:
@@ -102,7 +108,8 @@ class SupervisorTiming:
 
         return cls(control_frequency=number("control_frequency", defaults.control_frequency),
                    odom_timeout=number("odom_timeout", defaults.odom_timeout),
-                   scan_timeout=number("scan_timeout", defaults.scan_timeout))
+                   scan_timeout=number("scan_timeout", defaults.scan_timeout),
+                   scan_lag_limit=number("scan_lag_limit", defaults.scan_lag_limit))
 
 
 @dataclass(frozen=True)
@@ -150,6 +157,7 @@ class NoticeKind(enum.Enum):
     GOAL = "goal"  # a new, moving or preempting goal (information)
     FAULT = "fault"  # the navigator raised or commanded a non-finite value (an error)
     RESUMED = "resumed"  # inputs fresh again after STALE (information)
+    CLOCKS = "clocks"  # scan stamps lag odometry beyond scan_lag_limit (a warning)
 
 
 @dataclass(frozen=True)
@@ -304,8 +312,9 @@ class ControlSupervisor:
         self._odometry = odometry
         self._answered = False
         planned = self._plan_scan(Trigger.ODOMETRY)
+        notices += planned.notices
         if planned.output is not None:
-            return Response(planned.output, notices + planned.notices)
+            return Response(planned.output, notices)
         if self._timing.control_frequency != 0.0:
             return Response(None, notices)
         response = self._step(odometry.received, Trigger.ODOMETRY)
@@ -387,6 +396,13 @@ class ControlSupervisor:
             return NO_RESPONSE  # no goal to plan for; a stale robot's navigator restarts
         pose, velocity = odometry.pose, odometry.velocity
         lag = odometry.stamp - scan.stamp
+        notices: tuple[Notice, ...] = ()
+        if lag > self._timing.scan_lag_limit:
+            notices = (Notice(NoticeKind.CLOCKS, "scan lag",
+                              f"scan stamped {lag:.3f} s before the latest odometry (beyond "
+                              f"scan_lag_limit {self._timing.scan_lag_limit:g} s: are the laser's "
+                              "and the odometry's clocks in step?): placed at the latest pose"),)
+            lag = 0.0
         if lag > 0.0:
             x, y, yaw = integrate_unicycle(pose.x, pose.y, pose.yaw, velocity.v, velocity.w,
                                            -lag)
@@ -395,8 +411,8 @@ class ControlSupervisor:
             self._controller.plan(Observation(scan.stamp, pose, velocity, goal.goal, scan.scan))
         except Exception as error:  # as in a step: a navigator fault stops the robot
             return self._fault(type(error).__name__, f"navigator plan raised {error!r}\n"
-                               + traceback.format_exc(), trigger, ())
-        return NO_RESPONSE
+                               + traceback.format_exc(), trigger, notices)
+        return Response(None, notices)
 
     def _step(self, now: Instant, trigger: Trigger) -> Response:
         """One control step at `now`: STALE, or the navigator's answer with the rules applied."""

@@ -144,6 +144,7 @@ class ControllerNode(Node):
         self._rejections = CauseLog(logger.get_child("inputs").warning)
         self._notice_logs = {
             NoticeKind.DISCONTINUITY: self._rejections,
+            NoticeKind.CLOCKS: self._rejections,
             NoticeKind.GOAL: CauseLog(logger.get_child("goals").info, GOAL_LOG_PERIOD),
             NoticeKind.FAULT: CauseLog(logger.get_child("navigator").error),
         }

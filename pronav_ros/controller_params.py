@@ -59,6 +59,14 @@ NODE_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
         minimum=0.01, maximum=60.0,
     ),
     ParameterSpec(
+        "scan_lag_limit", 0.3,
+        "Longest lag (s) of a scan's header stamp behind the latest odometry's that is undone "
+        "by placing the scan where the robot was then (back along the odometry's arc); a "
+        "longer lag is taken for clocks out of step: the scan is placed at the latest pose, "
+        "logged",
+        minimum=0.0, maximum=5.0,
+    ),
+    ParameterSpec(
         "use_stamped_cmd_vel", False,
         "Publish cmd_vel as geometry_msgs/TwistStamped instead of Twist (Nav2's "
         "enable_stamped_cmd_vel)",

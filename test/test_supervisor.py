@@ -283,7 +283,7 @@ def test_timing_from_parameters_never_grows_stale_without_timeouts() -> None:
         0.0, math.inf, math.inf)
     assert SupervisorTiming.from_parameters(
         {"control_frequency": 20, "odom_timeout": 0.5, "scan_timeout": 1.0, "other": "x"}
-    ) == SupervisorTiming(20.0, 0.5, 1.0)
+    ) == SupervisorTiming(20.0, 0.5, 1.0, 0.3)
     with pytest.raises(TypeError, match="odom_timeout = 'soon'"):
         SupervisorTiming.from_parameters({"odom_timeout": "soon"})
 
@@ -334,6 +334,20 @@ def test_a_late_scan_is_planned_where_the_robot_was_when_it_was_taken() -> None:
                 0.5 + back)
     assert (planned.pose.x, planned.pose.y, planned.pose.yaw) == pytest.approx(expected, abs=1e-12)
     assert planned.time == 0.05
+
+
+def test_a_scan_lagging_beyond_the_limit_is_placed_at_the_latest_pose_and_said() -> None:
+    """A laser clock 1 s behind the odometry's: moving the pose back 1 s along the arc would
+    be a guess, so the scan is placed at the latest pose, and a notice names the lag."""
+    supervised, navigator = planning()
+    supervised.on_scan(scan(0.1, received=at(1.05)))  # waits for the odometry of its time
+    latest = Pose2D(0.5, 0.2, 0.5)
+    response = supervised.on_odometry(OdometryInput(1.1, latest, Velocity(1.0, 1.0), at(1.1)))
+    (planned,) = navigator.planned
+    assert planned.pose == latest and planned.time == 0.1
+    assert response.output is not None and response.output.state is not NavState.STALE
+    (notice,) = response.notices
+    assert notice.kind is NoticeKind.CLOCKS and "1.000 s" in notice.message
 
 
 def test_no_plan_without_a_goal() -> None:
