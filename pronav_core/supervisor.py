@@ -394,21 +394,21 @@ class ControlSupervisor:
         self._scan_planned = True
         if goal is None or self._state is NavState.STALE:
             return NO_RESPONSE  # no goal to plan for; a stale robot's navigator restarts
-        pose, velocity = odometry.pose, odometry.velocity
+        pose, velocity, time = odometry.pose, odometry.velocity, scan.stamp
         lag = odometry.stamp - scan.stamp
         notices: tuple[Notice, ...] = ()
-        if lag > self._timing.scan_lag_limit:
+        if lag > self._timing.scan_lag_limit:  # the stamp is not trusted: the latest pose, time
             notices = (Notice(NoticeKind.CLOCKS, "scan lag",
                               f"scan stamped {lag:.3f} s before the latest odometry (beyond "
                               f"scan_lag_limit {self._timing.scan_lag_limit:g} s: are the laser's "
                               "and the odometry's clocks in step?): placed at the latest pose"),)
-            lag = 0.0
+            lag, time = 0.0, odometry.stamp
         if lag > 0.0:
             x, y, yaw = integrate_unicycle(pose.x, pose.y, pose.yaw, velocity.v, velocity.w,
                                            -lag)
             pose = Pose2D(float(x), float(y), float(yaw))
         try:
-            self._controller.plan(Observation(scan.stamp, pose, velocity, goal.goal, scan.scan))
+            self._controller.plan(Observation(time, pose, velocity, goal.goal, scan.scan))
         except Exception as error:  # as in a step: a navigator fault stops the robot
             return self._fault(type(error).__name__, f"navigator plan raised {error!r}\n"
                                + traceback.format_exc(), trigger, notices)

@@ -344,7 +344,7 @@ def test_a_scan_lagging_beyond_the_limit_is_placed_at_the_latest_pose_and_said()
     latest = Pose2D(0.5, 0.2, 0.5)
     response = supervised.on_odometry(OdometryInput(1.1, latest, Velocity(1.0, 1.0), at(1.1)))
     (planned,) = navigator.planned
-    assert planned.pose == latest and planned.time == 0.1
+    assert planned.pose == latest and planned.time == 1.1
     assert response.output is not None and response.output.state is not NavState.STALE
     (notice,) = response.notices
     assert notice.kind is NoticeKind.CLOCKS and "1.000 s" in notice.message
