@@ -171,17 +171,22 @@ class Notice:
 
 @dataclass(frozen=True)
 class AnsweredInputs:
-    """Header stamps (s) of the odometry, scan and goal a command answers (None: none held)."""
+    """Header stamps (s) of the odometry, scan and goal a command answers (None: none held),
+    and when each was received: what decided their ages, so that a replay can decide alike."""
 
     odometry: float | None
     scan: float | None
     goal: float | None
+    odometry_received: Instant | None
+    scan_received: Instant | None
+    goal_received: Instant | None
 
 
 @dataclass(frozen=True)
 class ControlOutput:
     """A command to publish, why, and in which state.
 
+    time: the moment of the answer (the receipt of the input that triggered it, or the tick).
     observation and result: the navigator's step, None when the supervisor stopped the robot
     without one (STALE, a navigator fault).
     """
@@ -191,6 +196,7 @@ class ControlOutput:
     previous_state: NavState
     reason: str
     trigger: Trigger
+    time: Instant
     answered: AnsweredInputs
     observation: Observation | None = None
     result: StepResult | None = None
@@ -311,7 +317,7 @@ class ControlSupervisor:
             self._controller.reset()
         self._odometry = odometry
         self._answered = False
-        planned = self._plan_scan(Trigger.ODOMETRY)
+        planned = self._plan_scan(Trigger.ODOMETRY, odometry.received)
         notices += planned.notices
         if planned.output is not None:
             return Response(planned.output, notices)
@@ -325,7 +331,7 @@ class ControlSupervisor:
         in (module doc). A command only when planning failed: the robot is stopped."""
         self._scan = scan
         self._scan_planned = False
-        return self._plan_scan(Trigger.SCAN)
+        return self._plan_scan(Trigger.SCAN, scan.received)
 
     def on_goal(self, goal: GoalInput) -> Response:
         """A goal: new, the same, moving or preempting; with control_frequency 0 and the last
@@ -349,7 +355,7 @@ class ControlSupervisor:
         reason = self.stale_reason(now)
         if reason is None:
             return NO_RESPONSE
-        return Response(self._output(STOP, NavState.STALE, reason, Trigger.WATCHDOG))
+        return Response(self._output(STOP, NavState.STALE, reason, Trigger.WATCHDOG, now))
 
     # ---------------------------------------------------------------- internals
     def _discontinuity(self, previous: OdometryInput, odometry: OdometryInput) -> Notice | None:
@@ -386,7 +392,7 @@ class ControlSupervisor:
         return (Notice(NoticeKind.GOAL, "preempt", f"goal ({goal.x:.3f}, {goal.y:.3f}) replaces "
                        f"({previous.x:.3f}, {previous.y:.3f})"),)
 
-    def _plan_scan(self, trigger: Trigger) -> Response:
+    def _plan_scan(self, trigger: Trigger, now: Instant) -> Response:
         """The held scan to the navigator's plan, once an odometry not older than it is in."""
         scan, odometry, goal = self._scan, self._odometry, self._goal
         if self._scan_planned or scan is None or odometry is None or odometry.stamp < scan.stamp:
@@ -411,7 +417,7 @@ class ControlSupervisor:
             self._controller.plan(Observation(time, pose, velocity, goal.goal, scan.scan))
         except Exception as error:  # as in a step: a navigator fault stops the robot
             return self._fault(type(error).__name__, f"navigator plan raised {error!r}\n"
-                               + traceback.format_exc(), trigger, notices)
+                               + traceback.format_exc(), trigger, now, notices)
         return Response(None, notices)
 
     def _step(self, now: Instant, trigger: Trigger) -> Response:
@@ -421,7 +427,7 @@ class ControlSupervisor:
             return NO_RESPONSE
         reason = self.stale_reason(now)
         if reason is not None:
-            return Response(self._output(STOP, NavState.STALE, reason, trigger))
+            return Response(self._output(STOP, NavState.STALE, reason, trigger, now))
         odometry, scan = self._odometry, self._scan
         assert odometry is not None and scan is not None
         notices: tuple[Notice, ...] = ()
@@ -435,23 +441,23 @@ class ControlSupervisor:
             result = self._controller.step(observation)
         except Exception as error:  # a navigator fault must stop the robot, not kill the node
             return self._fault(type(error).__name__, f"navigator step raised {error!r}\n"
-                               + traceback.format_exc(), trigger, notices)
+                               + traceback.format_exc(), trigger, now, notices)
         command = result.command
         if not (math.isfinite(command.v) and math.isfinite(command.w)):
             return self._fault("non-finite command", f"navigator commanded {command}", trigger,
-                               notices)
+                               now, notices)
         if result.state in STOPPED_STATES:
             command = STOP
-        output = self._output(command, result.state, result_reason(result), trigger,
+        output = self._output(command, result.state, result_reason(result), trigger, now,
                               observation, result)
         if result.state in FINAL_STATES:
             self._drop_goal()
         return Response(output, notices)
 
-    def _fault(self, cause: str, message: str, trigger: Trigger,
+    def _fault(self, cause: str, message: str, trigger: Trigger, now: Instant,
                notices: tuple[Notice, ...]) -> Response:
         """The navigator failed at a step: robot stopped, state FAILED, goal dropped."""
-        output = self._output(STOP, NavState.FAILED, message.splitlines()[0], trigger)
+        output = self._output(STOP, NavState.FAILED, message.splitlines()[0], trigger, now)
         self._drop_goal()
         return Response(output, (*notices, Notice(NoticeKind.FAULT, cause, message)))
 
@@ -460,13 +466,17 @@ class ControlSupervisor:
         self._controller.reset()
 
     def _output(self, command: Command, state: NavState, reason: str, trigger: Trigger,
-                observation: Observation | None = None,
+                now: Instant, observation: Observation | None = None,
                 result: StepResult | None = None) -> ControlOutput:
         previous, self._state, self._reason = self._state, state, reason
         self._answered = True
+        odometry, scan, goal = self._odometry, self._scan, self._goal
         answered = AnsweredInputs(
-            odometry=None if self._odometry is None else self._odometry.stamp,
-            scan=None if self._scan is None else self._scan.stamp,
-            goal=None if self._goal is None else self._goal.stamp)
-        return ControlOutput(command, state, previous, reason, trigger, answered, observation,
-                             result)
+            odometry=None if odometry is None else odometry.stamp,
+            scan=None if scan is None else scan.stamp,
+            goal=None if goal is None else goal.stamp,
+            odometry_received=None if odometry is None else odometry.received,
+            scan_received=None if scan is None else scan.received,
+            goal_received=None if goal is None else goal.received)
+        return ControlOutput(command, state, previous, reason, trigger, now, answered,
+                             observation, result)

@@ -54,7 +54,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.signals import SignalHandlerOptions
 from rclpy.timer import Timer
-from rclpy.utilities import try_shutdown
+from rclpy.utilities import ok, try_shutdown
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
@@ -397,6 +397,8 @@ class ControllerNode(Node):
 
     def stop_robot(self) -> None:
         """Publish a zero Twist and wait (bounded) until subscribers have it: the shutdown path."""
+        if not ok():
+            return  # rclpy was shut down elsewhere: nothing can be sent any more
         self._publish_command(STOP)
         self._cmd_pub.wait_for_all_acked(Duration(seconds=SHUTDOWN_ACK_TIMEOUT))
 

@@ -14,7 +14,7 @@ from types import FrameType
 
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.utilities import ok, try_shutdown
+from rclpy.utilities import try_shutdown
 
 
 def stop_on_signals() -> threading.Event:
@@ -32,8 +32,9 @@ def stop_on_signals() -> threading.Event:
 
 def spin_until_stopped(node: Node, stop: threading.Event, period: float,
                        last_word: Callable[[], None] | None = None) -> int:
-    """Spin `node` until `stop` is set or rclpy is shut down; then call `last_word` while the
-    context is still up, destroy the node and shut rclpy down. Returns the exit status 0."""
+    """Spin `node` until `stop` is set or rclpy is shut down; then call `last_word` (the context
+    is still up unless rclpy was shut down elsewhere: see `ok()`), destroy the node and shut
+    rclpy down. Returns the exit status 0."""
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
@@ -42,7 +43,7 @@ def spin_until_stopped(node: Node, stop: threading.Event, period: float,
     except ExternalShutdownException:
         pass
     finally:
-        if last_word is not None and ok():
+        if last_word is not None:
             last_word()
         executor.shutdown()
         node.destroy_node()

@@ -29,8 +29,6 @@ import rclpy
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
-from rclpy.executors import ExternalShutdownException
-from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
@@ -41,6 +39,7 @@ from rclpy.qos import (
     ReliabilityPolicy,
     qos_profile_parameter_events,
 )
+from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.topic_endpoint_info import TopicEndpointInfo
 from rclpy.utilities import try_shutdown
@@ -57,11 +56,14 @@ from pronav_ros.bags import topics
 from pronav_ros.bags.convert import string
 from pronav_ros.bags.errors import BagError
 from pronav_ros.bags.writer import BagWriter, serialize
+from pronav_ros.node_runner import spin_until_stopped, stop_on_signals
 from pronav_ros.parameters import ParameterSpec, declare_parameters
 
 NODE_NAME = "pronav_recorder"
 SPLIT_CHECK_PERIOD = 0.1
 """Seconds between checks that the open part is `split_seconds` old (steady clock)."""
+SPIN_PERIOD = 0.05
+"""Wall seconds between checks of the stop request (Ctrl-C, SIGTERM)."""
 SUBSCRIPTION_DEPTH = 10_000
 """Queue of each raw subscription: a recorder held up (a busy CPU, a part being closed) loses
 nothing for seconds at 1000 messages per second (test_reliability_faults: with 100, a loaded
@@ -271,29 +273,25 @@ class RecorderNode(Node):
     def close(self) -> None:
         """Close the bag (idempotent): every message received so far is in it."""
         self._bag.close()
-        # not the node's logger: after Ctrl-C the context (and /rosout) is already shut down
-        get_logger(NODE_NAME).info(
+        self.get_logger().info(
             f"closed {self._bag.path}: {self._bag.messages_written} messages in "
             f"{time.monotonic() - self._started:.1f} s, {self._bag.parts_closed} parts")
 
 
 def main(args: list[str] | None = None) -> int:
-    rclpy.init(args=args)
+    """Entry point of `recorder`: record until Ctrl-C or SIGTERM, then close the bag and exit.
+
+    As in the other nodes, rclpy's signal handlers are off (`pronav_ros.node_runner`): they shut
+    the context down under a spinning executor, which then raises instead of returning."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = stop_on_signals()
     try:
         node = RecorderNode()
     except (ValueError, BagError) as error:
-        print(f"recorder: {error}", file=sys.stderr)
+        print(f"{NODE_NAME}: {error}", file=sys.stderr)
         try_shutdown()
-        return 1
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.close()
-        node.destroy_node()
-        try_shutdown()
-    return 0
+        return 2
+    return spin_until_stopped(node, stop, SPIN_PERIOD, last_word=node.close)
 
 
 if __name__ == "__main__":

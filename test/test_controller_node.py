@@ -393,8 +393,8 @@ def test_a_control_timer_steps_between_odometry_messages(
 def test_each_command_names_in_the_diagnostics_the_inputs_it_answered(
     probe: Probe, start_controller: Callable[..., NodeProcess]
 ) -> None:
-    """What `pronav replay` pairs a recorded command with: its number, trigger and value and
-    the header stamps of the odometry, scan and goal it answered."""
+    """What `pronav replay` pairs a recorded command with: its number, trigger and value, the
+    header stamps of the odometry, scan and goal it answered, their receipts and its time."""
     commands = probe.record(Twist, "cmd_vel", 100)
     diagnostics = probe.record(DiagnosticArray, f"/{NODE_NAME}/diagnostics", 100)
     start_controller()
@@ -418,6 +418,15 @@ def test_each_command_names_in_the_diagnostics_the_inputs_it_answered(
     assert {record.trigger for record in driving[1:]} == {Trigger.ODOMETRY}
     assert all(record.answered.odometry in robot.stamps and record.answered.scan in robot.stamps
                and record.answered.goal == robot.goal_stamps[-1] for record in driving)
+    # when the node received them and answered, on its two clocks: what decided their ages
+    for record in driving[1:]:
+        received = record.answered
+        assert record.time == received.odometry_received
+        for receipt in (received.scan_received, received.goal_received):
+            assert receipt is not None
+            assert receipt.node <= record.time.node and receipt.steady <= record.time.steady
+    times = [record.time.steady for record in driving]
+    assert times == sorted(times) and len(set(times)) == len(times)
     sent = [(twist.linear.x, twist.angular.z) for twist in commands]
     told = [(record.command.v, record.command.w) for record in answered[:10]]
     assert any(sent[start:start + len(told)] == told for start in range(len(sent)))

@@ -111,7 +111,9 @@ def test_a_signal_mid_run_leaves_a_complete_bag(
         talker.wait_for(lambda line: line.startswith("sent 150 "))
         signalled_at = time.monotonic()
         recorder.process.send_signal(signum)
-        assert recorder.process.wait(timeout=15) == 0
+        status = recorder.process.wait(timeout=15)
+        time.sleep(0.2)  # the reader thread takes the last lines
+        assert status == 0, "recorder output:\n" + "\n".join(recorder.drain()[-30:])
     sent = sent_times(talker)
     bag = read_bag(bag_path)  # every count checked against the bag's metadata
     recorded = odometry_sequence(bag)

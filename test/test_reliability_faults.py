@@ -208,7 +208,9 @@ def assert_reached(loop: Loop, goal: tuple[float, float]) -> None:
 # ---------------------------------------------------------------------- simulator dies
 def test_a_killed_simulator_makes_the_controller_stale_and_a_restarted_one_resumes_the_goal(
         probe: Probe, dds_env: dict[str, str], tmp_path: Path, loops: list[Loop]) -> None:
-    loop = start_loop(loops, probe, dds_env, tmp_path, OPEN_WORLD)
+    # twice real time, not lockstep: a lockstep run passes x = 2 m faster than the probe looks
+    loop = start_loop(loops, probe, dds_env, tmp_path, OPEN_WORLD,
+                      simulator={"real_time_factor": 2.0})
     odom_timeout = float(loop.controller_parameters.get("odom_timeout", 0.5))  # type: ignore[arg-type]
     goal = (8.0, 0.0)
     loop.send_goal(*goal)
@@ -233,13 +235,15 @@ def test_a_killed_simulator_makes_the_controller_stale_and_a_restarted_one_resum
     probe.spin_for(0.5)
     assert loop.state == "STALE" and loop.controller.running()
     stale_mark = len(loop.states)
-    restarted_at = len(loop.odometry)
+    restarted_at, restarted_commands = len(loop.odometry), len(loop.commands)
     loop.simulator = loop.start_simulator()
     assert probe.spin_until(lambda: len(loop.odometry) > restarted_at, WAIT), loop.describe()
     assert probe.spin_until(lambda: "odometry time went back" in loop.controller.log(), WAIT), (
         "the controller did not see the simulator start afresh")
-    assert probe.spin_until(lambda: loop.driving(), WAIT), loop.describe()
+    # what follows the restart is judged from the recorded states and commands, not by looks
+    assert probe.spin_until(lambda: bool(loop.states.since(stale_mark)), WAIT), loop.describe()
     assert next(s.data for s in loop.states.since(stale_mark)) in DRIVING
+    assert any(command.linear.x > 0.0 for command in loop.commands.since(restarted_commands))
     assert_reached(loop, goal)
     assert "resuming the goal" in loop.controller.log()
 

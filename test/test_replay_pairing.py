@@ -3,8 +3,11 @@
 A ROS-free run is recorded in cause order; the test then writes it again as a recorder of a
 live run can receive it: the goal after the first command it answered, every other command
 after the next step's scan and odometry, and beside each command the record the controller
-node publishes on ~/diagnostics (the stamps of the inputs it answered). With the records the
-replay pairs each command with its inputs (difference 0); in bag order it cannot.
+node publishes on ~/diagnostics (the stamps of the inputs it answered, when the node received
+them and when it answered). With the records the replay pairs each command with its inputs
+(difference 0); in bag order it cannot. A recorder whose odometry subscription lags makes its
+receipt times say that scans were stale when the node found them fresh: the records' receipts
+keep the replay exact.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from typing import Any
 import pytest
 
 from pronav_core.navigator import Navigator, NavigatorConfig
-from pronav_core.supervisor import AnsweredInputs, ControlOutput, Trigger
+from pronav_core.supervisor import AnsweredInputs, ControlOutput, Instant, Trigger
 from pronav_core.types import Command, NavState
 from pronav_ros import conversions
 from pronav_ros.bags import topics
@@ -66,22 +69,37 @@ def stamp(message: BagMessage) -> float:
     return conversions.stamp_to_seconds(message.message.header.stamp)
 
 
-def received_out_of_order(bag: Bag, path: Path, with_records: bool) -> Bag:
-    """`bag` written again as a live recorder can receive it (see the module doc)."""
+def received_out_of_order(bag: Bag, path: Path, with_records: bool, odometry_lag: float = 0.0,
+                          stale_after: float | None = None) -> Bag:
+    """`bag` written again as a live recorder can receive it (see the module doc); with
+    `odometry_lag` (s) the recorder receives odometry that much later than the node did, with
+    `stale_after` (s) the run had that odom_timeout and scan_timeout."""
     latest: dict[str, float] = {}
+    receipts: dict[str, Instant] = {}
     steps: list[list[tuple[int, str, Any]]] = [[]]
     sequence = 0
     for message in bag.messages:
         entry = (message.timestamp, message.topic, message.message)
         if message.topic in INPUTS:
             latest[message.topic] = stamp(message)
+            receipts[message.topic] = Instant.on_one_clock(message.time)
+        if message.topic == topics.ODOM:
+            entry = (message.timestamp + round(odometry_lag * 1e9), message.topic,
+                     message.message)
+        if message.topic == topics.CONTROLLER_PARAMETERS and stale_after is not None:
+            parameters = {**topics.parse_parameters_json(message.message.data),
+                          "odom_timeout": stale_after, "scan_timeout": stale_after}
+            text = topics.parameters_json(topics.CONTROLLER_NODE, parameters)
+            entry = (message.timestamp, message.topic, typestore().types[
+                "std_msgs/msg/String"](data=text))
         if message.topic == topics.CMD_VEL:
             sequence += 1
             steps[-1].append(entry)
             answered = AnsweredInputs(latest.get(topics.ODOM), latest.get(topics.SCAN),
-                                      latest.get(topics.GOAL))
+                                      latest.get(topics.GOAL), receipts.get(topics.ODOM),
+                                      receipts.get(topics.SCAN), receipts.get(topics.GOAL))
             output = ControlOutput(command_of(message), NavState.TRACKING, NavState.TRACKING,
-                                   "", Trigger.ODOMETRY, answered)
+                                   "", Trigger.ODOMETRY, receipts[topics.ODOM], answered)
             values: dict[str, float | str] = {"state": NavState.TRACKING.value,
                                               **conversions.command_record_values(sequence,
                                                                                   output)}
@@ -145,17 +163,39 @@ def test_without_the_records_the_same_bag_replays_in_bag_order_and_differs(
     assert len(outcome.comparison.mismatches) > len(outcome.comparison.steps) // 4
 
 
+def test_receipts_in_the_records_keep_a_replay_exact_when_the_recorder_received_late(
+        cause_order_bag: Bag, tmp_path: Path) -> None:
+    lag, timeout = 0.6, 0.5
+    late = received_out_of_order(cause_order_bag, tmp_path / "late", with_records=True,
+                                 odometry_lag=lag, stale_after=timeout)
+    assert late.parameters(topics.CONTROLLER_NODE)["scan_timeout"] == timeout
+    # at the recorder's receipt times, a scan is older than scan_timeout when its odometry
+    # comes: a replay at those times would stop the robot the node drove
+    odometry = [message.time for message in late.on(topics.ODOM)]
+    scans = [message.time for message in late.on(topics.SCAN)]
+    assert odometry[-1] - max(time for time in scans if time <= odometry[-1]) > timeout
+    outcome = replay(late)
+    assert outcome.paired_commands == len(late.on(topics.CMD_VEL))
+    assert outcome.comparison.max_difference == 0.0, outcome.comparison.diff_table()
+    states = {step.state for step in outcome.comparison.steps}
+    assert "TRACKING" in states and "STALE" not in states
+
+
 def test_a_command_record_reads_back_as_written() -> None:
     output = ControlOutput(Command(0.25, -1.0 / 3.0), NavState.STALE,
                            NavState.TRACKING, "scan old", Trigger.WATCHDOG,
-                           AnsweredInputs(12.05, 11.95, None))
+                           Instant(12.75, 1012.5 + 1e-9),
+                           AnsweredInputs(12.05, 11.95, None, Instant(12.06, 1011.8125),
+                                          Instant(0.1 + 0.2, 1011.7), None))
     values = conversions.command_record_values(7, output)
     written = {key: repr(value) if isinstance(value, float) else value
                for key, value in values.items()}
     record = conversions.command_record({"state": "STALE", **written})
     assert record == conversions.CommandRecord(7, Trigger.WATCHDOG, output.command, "STALE",
-                                               output.answered)
+                                               output.time, output.answered)
     assert conversions.command_record({"state": "IDLE", "odometry_age": "0.1"}) is None
     with pytest.raises(conversions.ConversionError, match="command_v"):
         conversions.command_record({**written, "state": "STALE", "command_v": "fast"})
+    with pytest.raises(conversions.ConversionError, match="scan_received"):
+        conversions.command_record({**written, "state": "STALE", "scan_received": "12.0"})
     assert math.isfinite(float(written["odometry_stamp"]))

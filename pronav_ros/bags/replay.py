@@ -7,9 +7,8 @@ which duck-type rosbags messages as well as rclpy ones):
 - /pronav_controller/parameters (see `topics`) configures it: the NavigatorConfig and the node's
   timing (control_frequency, odom_timeout, scan_timeout; a bag without timeouts, a ROS-free
   run's, never grows stale); a change starts a new navigator, as in the node;
-- odom, scan and goal_pose become its inputs, received at their bag time (never before an input
-  fed earlier: the node received them in that order); a refused message leaves the previous
-  good value in use;
+- odom, scan and goal_pose become its inputs; a refused message leaves the previous good value
+  in use;
 - each recorded cmd_vel is compared with the supervisor's command for it.
 
 Which inputs a command answered. A recorder receives topics in its own order, not in the order
@@ -19,12 +18,17 @@ its number, its trigger and the header stamps of the odometry, scan and goal it 
 (`conversions.command_record_values`). When the bag holds these records, each recorded cmd_vel
 is paired with its record and fed exactly the inputs it answered: every input up to the named
 ones, in bag order, the one that triggered the step last; then the call that triggered it is
-made (that odometry or goal message, a timer tick, a watchdog check). A command without a
-record (the zero the node sends at shutdown) is the node's own zero.
+made (that odometry or goal message, a timer tick, a watchdog check). The record also says
+when the node received the named inputs and when it answered, on its node and steady clocks:
+the replay uses these instants (an input fed before a named one of its topic takes that one's
+receipt), so that staleness is decided on the node's clocks and not on the recorder's, which
+may lag or batch on a busy machine. A command without a record (the zero the node sends at
+shutdown) is the node's own zero.
 Without records (a ROS-free run, whose EpisodeBagWriter writes each step's inputs before its
-command: bag order is cause order) inputs are fed in bag order, and a recorded command is the
-last one the supervisor gave since the previous cmd_vel; with none, a watchdog check (control
-timer tick with control_frequency > 0) at its time, or else the node's own zero.
+command: bag order is cause order, bag time is sim time) inputs are fed in bag order, received
+at their bag time, and a recorded command is the last one the supervisor gave since the
+previous cmd_vel; with none, a watchdog check (control timer tick with control_frequency > 0)
+at its time, or else the node's own zero.
 The first mismatching commands are listed as a readable diff.
 """
 
@@ -32,7 +36,6 @@ from __future__ import annotations
 
 import bisect
 import dataclasses
-import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -49,7 +52,7 @@ from pronav_core.supervisor import (
     SupervisorTiming,
     Trigger,
 )
-from pronav_core.types import STOP, Command, Controller, NavState
+from pronav_core.types import STOP, Command, Controller
 from pronav_ros import conversions
 from pronav_ros.bags import topics
 from pronav_ros.bags.errors import BagError
@@ -236,6 +239,14 @@ class _Inputs:
         return messages
 
 
+def _receipt(received: dict[str, Instant | None], topic: str) -> Instant:
+    """The receipt a command record names for `topic` (a record names one for each input it
+    names a stamp of, and only those are fed)."""
+    instant = received[topic]
+    assert instant is not None, f"a command record names a {topic} stamp without its receipt"
+    return instant
+
+
 class _Player:
     """The controller node's calls on a ControlSupervisor, made from bag messages."""
 
@@ -246,7 +257,6 @@ class _Player:
         self.parameters: dict[str, Any] = {}
         self.laser = conversions.DEFAULT_LASER
         self.supervisor: ControlSupervisor | None = None
-        self.latest = -math.inf  # receipt (s) of the last input fed
         self.refused: list[str] = []
         self.steps = 0
         self.node_commands = 0
@@ -281,11 +291,10 @@ class _Player:
         else:
             self.supervisor.configure(config, timing)
 
-    def feed(self, message: BagMessage) -> ControlOutput | None:
-        """One input message to the supervisor; the command it answers with, if any."""
+    def feed(self, message: BagMessage, received: Instant) -> ControlOutput | None:
+        """One input message, received at `received`, to the supervisor; the command it
+        answers with, if any."""
         supervisor = self._supervisor()
-        self.latest = max(self.latest, message.time)
-        received = Instant.on_one_clock(self.latest)
         msg = message.message
         try:
             if message.topic == topics.ODOM:
@@ -302,18 +311,15 @@ class _Player:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
             return None
 
-    def between_steps(self, time: float, trigger: Trigger | None = None,
-                      stale: bool = False) -> ControlOutput | None:
-        """The command at `time` that no input triggered: a control timer tick (`trigger`
-        TIMER; without a trigger, whenever control_frequency > 0) or a watchdog check (`stale`:
-        the node found its inputs stale, maybe on its steady clock, which no bag holds: the
-        check then takes that clock as late as can be)."""
+    def between_steps(self, now: Instant, trigger: Trigger | None = None
+                      ) -> ControlOutput | None:
+        """The command at `now` that no input triggered: a control timer tick (`trigger`
+        TIMER; without a trigger, whenever control_frequency > 0) or a watchdog check."""
         supervisor = self._supervisor()
-        now = max(time, self.latest)
         if trigger is Trigger.TIMER or (
                 trigger is None and supervisor.timing.control_frequency > 0.0):
-            return self._counted(supervisor.on_timer(Instant.on_one_clock(now)))
-        return self._counted(supervisor.on_watchdog(Instant(now, math.inf if stale else now)))
+            return self._counted(supervisor.on_timer(now))
+        return self._counted(supervisor.on_watchdog(now))
 
     def _counted(self, response: Response) -> ControlOutput | None:
         if response.output is not None and response.output.result is not None:
@@ -336,11 +342,11 @@ class _Player:
             if message.topic == topics.CONTROLLER_PARAMETERS:
                 self.on_parameters(message)
             elif message.topic in INPUT_TOPICS:
-                output = self.feed(message)
+                output = self.feed(message, Instant.on_one_clock(message.time))
                 given = output if output is not None else given
             elif message.topic == topics.CMD_VEL:
                 self.compare(message, given if given is not None else self.between_steps(
-                    message.time))
+                    Instant.on_one_clock(message.time)))
                 given = None
 
     def as_answered(self, records: dict[int, conversions.CommandRecord]) -> None:
@@ -351,24 +357,25 @@ class _Player:
                 self.on_parameters(message)
             elif message.topic == topics.CMD_VEL:
                 record = records.get(position)
-                self.compare(message, None if record is None else self.answer(
-                    record, message.time, inputs))
+                self.compare(message, None if record is None else self.answer(record, inputs))
 
-    def answer(self, record: conversions.CommandRecord, time: float,
-               inputs: dict[str, _Inputs]) -> ControlOutput | None:
-        """The command of `record`: the inputs it names fed (the trigger last), then the call
-        that made the node answer."""
+    def answer(self, record: conversions.CommandRecord, inputs: dict[str, _Inputs]
+               ) -> ControlOutput | None:
+        """The command of `record`: the inputs it names fed (the trigger last) at the
+        receipts it names, then the call that made the node answer."""
         answered = record.answered
         named = {topics.ODOM: inputs[topics.ODOM].up_to(answered.odometry),
                  topics.SCAN: inputs[topics.SCAN].up_to(answered.scan),
                  topics.GOAL: inputs[topics.GOAL].up_to(answered.goal)}
+        received = {topics.ODOM: answered.odometry_received, topics.SCAN: answered.scan_received,
+                    topics.GOAL: answered.goal_received}
         trigger_topic = TRIGGER_TOPICS.get(record.trigger)
         trigger = named[trigger_topic].pop() if trigger_topic and named[trigger_topic] else None
         for _, message in sorted(item for items in named.values() for item in items):
-            self.feed(message)
+            self.feed(message, _receipt(received, message.topic))
         if trigger is not None:
-            return self.feed(trigger[1])
-        return self.between_steps(time, record.trigger, record.state == NavState.STALE.value)
+            return self.feed(trigger[1], _receipt(received, trigger[1].topic))
+        return self.between_steps(record.time, record.trigger)
 
 
 def replay(

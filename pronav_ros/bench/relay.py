@@ -13,12 +13,14 @@ from collections.abc import Sequence
 import rclpy
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rclpy.utilities import try_shutdown
+from rclpy.signals import SignalHandlerOptions
+
+from pronav_ros.node_runner import spin_until_stopped, stop_on_signals
 
 NODE_NAME = "pronav_relay"
+SPIN_PERIOD = 0.05  # wall seconds between checks of the stop request
 
 
 class Relay(Node):
@@ -37,16 +39,11 @@ class Relay(Node):
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    rclpy.init(args=list(sys.argv if argv is None else argv))
-    node = Relay()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        try_shutdown()
-    return 0
+    """Spin as the controller node does (`pronav_ros.node_runner`) until Ctrl-C or SIGTERM."""
+    rclpy.init(args=list(sys.argv if argv is None else argv),
+               signal_handler_options=SignalHandlerOptions.NO)
+    stop = stop_on_signals()
+    return spin_until_stopped(Relay(), stop, SPIN_PERIOD)
 
 
 if __name__ == "__main__":
