@@ -8,10 +8,12 @@ needs rules that no single observation can tell, and they live here, once:
 - staleness: an odometry or a scan older than odom_timeout / scan_timeout, on the node clock or
   on the steady clock, stops the robot (state STALE, zero command) at the next step or watchdog
   check; when the inputs are fresh again the goal resumes with a restarted navigator;
-- continuity: odometry whose time goes back (a simulation reset), runs ahead of the node clock by
-  more than odom_timeout, or whose pose moves farther than the robot can (REP-105: odom is
-  continuous) restarts the navigator, so that neither its progress timer nor its law spans the
-  break;
+- continuity: odometry whose time goes back (a simulation reset), jumps ahead (its stamp
+  leads the node clock at receipt by more than odom_timeout beyond the furthest it led since
+  the last break, or since the start and at least 0: so a node that was held up and takes its
+  queued messages at once, stamps apart and receipts together, is not fooled), or
+  whose pose moves farther than the robot can (REP-105: odom is continuous) restarts the
+  navigator, so that neither its progress timer nor its law spans the break;
 - goals: a new goal preempts the old one, a goal moved by at most goal_jump_distance is the same
   goal moving (the navigator intercepts it); REACHED and FAILED drop the goal; a navigator that
   raises or commands a non-finite value fails the goal (FAILED) instead of killing the node;
@@ -255,6 +257,7 @@ class ControlSupervisor:
         self._reason = "no goal"
         self._answered = True  # nothing is waiting for an answer before the first odometry
         self._scan_planned = True  # the held scan went to the navigator's plan (or needs none)
+        self._lead = 0.0  # furthest (s) an odometry stamp led the node clock (module doc)
 
     # ------------------------------------------------------------ configuration
     @property
@@ -312,9 +315,12 @@ class ControlSupervisor:
         """New odometry; with control_frequency 0, a step answering it."""
         notices: tuple[Notice, ...] = ()
         previous = self._odometry
+        lead = odometry.stamp - odometry.received.node
         if previous is not None and (discontinuity := self._discontinuity(previous, odometry)):
             notices = (discontinuity,)
             self._controller.reset()
+            self._lead = lead
+        self._lead = max(self._lead, lead)
         self._odometry = odometry
         self._answered = False
         planned = self._plan_scan(Trigger.ODOMETRY, odometry.received)
@@ -359,9 +365,9 @@ class ControlSupervisor:
 
     # ---------------------------------------------------------------- internals
     def _discontinuity(self, previous: OdometryInput, odometry: OdometryInput) -> Notice | None:
-        """A Notice when odometry does not continue the last one: its time went back, ran ahead
-        of the node clock by more than odom_timeout, or its pose moved farther than the robot
-        can in the time between the two."""
+        """A Notice when odometry does not continue the last one: its time went back, jumped
+        ahead of the node clock (module doc), or its pose moved farther than the robot can in
+        the time between the two."""
         restart = "the navigator restarts from the current pose"
         stamp, pose = odometry.stamp, odometry.pose
         elapsed = stamp - previous.stamp
@@ -369,8 +375,9 @@ class ControlSupervisor:
             return Notice(NoticeKind.DISCONTINUITY, "odom time back",
                           f"odometry time went back from {previous.stamp:.3f} s to "
                           f"{stamp:.3f} s (simulation reset?): {restart}")
-        waited = max(odometry.received.node - previous.received.node, 0.0)
-        if elapsed > waited + self._timing.odom_timeout:
+        lead = stamp - odometry.received.node
+        if lead > self._lead + self._timing.odom_timeout:
+            waited = max(odometry.received.node - previous.received.node, 0.0)
             return Notice(NoticeKind.DISCONTINUITY, "odom time ahead",
                           f"odometry time jumped {elapsed:.3f} s ahead while the node clock "
                           f"moved {waited:.3f} s: {restart}")

@@ -20,6 +20,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.qos import qos_profile_sensor_data
@@ -40,6 +41,7 @@ from pronav_ros.bags import topics
 from pronav_ros.bags.reader import read_bag
 from pronav_ros.controller_node import WATCHDOG_PERIOD
 from pronav_ros.controller_params import NODE_NAME
+from pronav_ros.conversions import command_record, diagnostics_values
 from pronav_ros.launcher import (
     controller_parameters_for,
     simulator_parameters_for,
@@ -103,6 +105,8 @@ class Loop:
         self.commands: Arrivals[Twist] = Arrivals(probe, Twist, "cmd_vel")
         self.states: Arrivals[String] = Arrivals(probe, String, STATE_TOPIC, LATCHED)
         self.collisions: Arrivals[String] = Arrivals(probe, String, "collision")
+        self.diagnostics: Arrivals[DiagnosticArray] = Arrivals(
+            probe, DiagnosticArray, f"/{NODE_NAME}/diagnostics")
         self.goal_pub = probe.publisher(PoseStamped, "goal_pose")
         self.simulator_parameters = simulator_parameters_for(self.world_file) | (simulator or {})
         self.scan_topic = scan_topic
@@ -153,6 +157,15 @@ class Loop:
         stamps = [odometry_time(item.message) for item in self.odometry.items
                   if item.time <= wall]
         return stamps[-1] if stamps else 0.0
+
+    def last_answered_odometry(self) -> float:
+        """The stamp (sim time) of the odometry the controller's last command record answered."""
+        records = (command_record(diagnostics_values(item.message))
+                   for item in self.diagnostics.items)
+        stamps = [record.answered.odometry for record in records
+                  if record is not None and record.answered.odometry is not None]
+        assert stamps, "no command records from the controller"
+        return stamps[-1]
 
     def send_goal(self, x: float, y: float) -> None:
         goal = PoseStamped()
@@ -230,7 +243,8 @@ def test_a_killed_simulator_makes_the_controller_stale_and_a_restarted_one_resum
           f"(odom_timeout {odom_timeout:g} s)")
     # bound: odom_timeout, one watchdog period and the delivery of two messages
     assert odom_timeout - 0.05 <= stopped_after <= odom_timeout + WATCHDOG_PERIOD + DELIVERY
-    assert "STALE: odometry" in loop.controller.log()
+    # the last scan may be a step older than the last odometry (killed between the two)
+    assert "STALE: odometry" in loop.controller.log() or "STALE: scan" in loop.controller.log()
 
     probe.spin_for(0.5)
     assert loop.state == "STALE" and loop.controller.running()
@@ -241,9 +255,10 @@ def test_a_killed_simulator_makes_the_controller_stale_and_a_restarted_one_resum
     assert probe.spin_until(lambda: "odometry time went back" in loop.controller.log(), WAIT), (
         "the controller did not see the simulator start afresh")
     # what follows the restart is judged from the recorded states and commands, not by looks
-    assert probe.spin_until(lambda: bool(loop.states.since(stale_mark)), WAIT), loop.describe()
+    assert probe.spin_until(lambda: any(
+        command.linear.x > 0.0 for command in loop.commands.since(restarted_commands)), WAIT), (
+        loop.describe())
     assert next(s.data for s in loop.states.since(stale_mark)) in DRIVING
-    assert any(command.linear.x > 0.0 for command in loop.commands.since(restarted_commands))
     assert_reached(loop, goal)
     assert "resuming the goal" in loop.controller.log()
 
@@ -263,8 +278,7 @@ def test_a_killed_controller_leaves_the_robot_stopped_by_the_simulator_within_cm
     loop.controller.process.kill()
     loop.controller.process.wait()
     probe.spin_for(2.0)
-    last_command = loop.commands.items[-1]
-    commanded = loop.sim_time_at(last_command.time)
+    commanded = loop.last_answered_odometry()  # exact: the sim time the controller answered
     after = [item.message for item in loop.odometry.items
              if odometry_time(item.message) >= commanded]
     cruise = after[0].twist.twist.linear.x
@@ -276,9 +290,10 @@ def test_a_killed_controller_leaves_the_robot_stopped_by_the_simulator_within_cm
     print(f"controller killed: the simulator slowed the robot {slowed_at - commanded:.3f} s "
           f"(sim) after the last command and stopped it {stopped_at - commanded:.3f} s after "
           f"(cmd_timeout {cmd_timeout:g} s)")
-    # slack: the step the command arrived in, the step that sees the timeout, the step slowing
-    assert cmd_timeout - EPS <= slowed_at - commanded <= cmd_timeout + 3 * STEP + EPS
-    assert stopped_at - commanded <= cmd_timeout + cruise / a_max + 3 * STEP + EPS
+    # slack: the step the command arrived in, the step that sees the timeout, the step slowing,
+    # and the step of a last command whose record the kill cut off
+    assert cmd_timeout - EPS <= slowed_at - commanded <= cmd_timeout + 4 * STEP + EPS
+    assert stopped_at - commanded <= cmd_timeout + cruise / a_max + 4 * STEP + EPS
     assert all(m.twist.twist.linear.x == 0.0 for m in after[stopped:])
     assert loop.collisions.items == []
 

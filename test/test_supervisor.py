@@ -228,6 +228,18 @@ def test_odometry_time_running_ahead_of_the_node_clock_restarts_the_navigator() 
     assert causes(response) == ["odom time ahead"] and navigator.resets == 1
 
 
+def test_odometry_queued_while_the_node_was_held_up_and_taken_at_once_is_no_jump() -> None:
+    supervised, navigator = driving()
+    # the node held up 0.7 s (odom_timeout 0.5), and the odometry's source too (one machine):
+    # the last message before the gap and the first after it come in together
+    supervised.on_scan(scan(0.7, received=at(0.75)))
+    taken = [supervised.on_odometry(odometry(stamp, received=at(0.75))) for stamp in (0.05, 0.7)]
+    assert [causes(response) for response in taken] == [[], []] and navigator.resets == 0
+    # while a clock set forward is still one
+    jumped = supervised.on_odometry(odometry(1.5, received=at(0.8)))
+    assert causes(jumped) == ["odom time ahead"] and navigator.resets == 1
+
+
 def test_a_pose_jump_restarts_the_navigator_and_driving_does_not() -> None:
     supervised, navigator = driving()
     assert causes(supervised.on_odometry(odometry(0.05, x=0.02))) == []
