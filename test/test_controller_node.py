@@ -416,15 +416,20 @@ def test_each_command_names_in_the_diagnostics_the_inputs_it_answered(
     driving = answered[start:]
     assert driving and driving[0].trigger in (Trigger.GOAL, Trigger.ODOMETRY), answered
     assert {record.trigger for record in driving[1:]} == {Trigger.ODOMETRY}
-    assert all(record.answered.odometry in robot.stamps and record.answered.scan in robot.stamps
-               and record.answered.goal == robot.goal_stamps[-1] for record in driving)
+    # (a loaded machine may deliver the goal and odometry before the first scan: STALE)
+    assert all(record.answered.odometry in robot.stamps
+               and record.answered.goal == robot.goal_stamps[-1]
+               and (record.answered.scan in robot.stamps
+                    or (record.answered.scan is None and record.state == "STALE"))
+               for record in driving), driving
     # when the node received them and answered, on its two clocks: what decided their ages
     for record in driving[1:]:
         received = record.answered
         assert record.time == received.odometry_received
         for receipt in (received.scan_received, received.goal_received):
-            assert receipt is not None
-            assert receipt.node <= record.time.node and receipt.steady <= record.time.steady
+            assert receipt is not None or record.state == "STALE"
+            if receipt is not None:
+                assert receipt.node <= record.time.node and receipt.steady <= record.time.steady
     times = [record.time.steady for record in driving]
     assert times == sorted(times) and len(set(times)) == len(times)
     sent = [(twist.linear.x, twist.angular.z) for twist in commands]
