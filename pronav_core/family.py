@@ -56,17 +56,17 @@ def sector_minima(values: FloatArray, sectors: int) -> np.ndarray:
     return finite
 
 
-def free_ray_lengths(directions: FloatArray, centres: FloatArray, radii: FloatArray,
+def free_ray_lengths(units: FloatArray, centres: FloatArray, radii: FloatArray,
                      limit: float) -> FloatArray:
-    """Distance along each direction from the origin before entering a circle (robot frame).
+    """Distance along each direction (unit vectors (n, 2)) from the origin before entering a
+    circle (robot frame).
 
     A circle that contains the origin is shrunk to pass just beside it: from inside an inflated
     circle the robot may still move sideways or away, only not deeper.
     """
     if centres.shape[0] == 0:
-        return np.full(directions.shape, limit)
-    along = np.cos(directions)[:, None] * centres[None, :, 0] + np.sin(directions)[:, None] * (
-        centres[None, :, 1])
+        return np.full(units.shape[0], limit)
+    along = units[:, 0, None] * centres[None, :, 0] + units[:, 1, None] * centres[None, :, 1]
     distance2 = centres[:, 0] ** 2 + centres[:, 1] ** 2
     radius = np.minimum(radii, np.sqrt(distance2) - INSIDE_CLEARANCE)
     depth2 = radius[None, :] ** 2 - (distance2[None, :] - along**2)
@@ -136,7 +136,8 @@ class FamilyAvoidance:
     def __init__(self, config: AvoidanceSettings) -> None:
         self.config = config
         self._fov: tuple[float, float] | None = None
-        self._directions = np.empty(0)
+        self._directions = (np.empty(0), np.empty((0, 2)))
+        self._layouts: dict[int, tuple[FloatArray, np.ndarray, np.ndarray]] = {}
         self.reset()
 
     def reset(self) -> None:
@@ -182,12 +183,12 @@ class FamilyAvoidance:
         local, radii, raw = local[near], radii[near], raw[near]
 
         # targets (robot frame): goal, the navigation function's way, free-ray ends, previous
-        directions = self._directions_for(obstacles.fov)
+        directions, units = self._directions_for(obstacles.fov)
         # free rays end where the disc would touch (the safety margin is left to the cost)
         touch = raw + config.robot_radius + CONTACT_MARGIN
-        reach = np.minimum(free_ray_lengths(directions, local, touch, horizon)
+        reach = np.minimum(free_ray_lengths(units, local, touch, horizon)
                            - self.TARGET_BACKOFF, horizon)
-        ends = reach[:, None] * np.stack((np.cos(directions), np.sin(directions)), axis=-1)
+        ends = reach[:, None] * units
         per = len(self.N_VALUES) + 1
         estimate = np.where(reach >= self.MIN_SUBGOAL_RANGE, reach + ctg.at(to_odom(ends)),
                             np.inf)
@@ -207,9 +208,7 @@ class FamilyAvoidance:
         anchored = abs(heading) > config.heading_tolerance
         if anchored:
             heading = 0.0
-        N = np.tile(np.array([*self.N_VALUES, config.navigation_constant]), targets.shape[0])
-        index = np.repeat(np.arange(targets.shape[0]), per)
-        realign = np.tile(np.arange(per) == per - 1, targets.shape[0])
+        N, index, realign = self._layout(targets.shape[0])
         sigma = target_sigma[index]
         a = np.where(realign, -(N - 1.0) * sigma, continuity_deviation(1.0, heading, 0.0, N, sigma))
         points = candidate_paths(target_range[index], sigma, N, a, horizon,
@@ -334,10 +333,29 @@ class FamilyAvoidance:
             cached = self._way_cache = (ctg, key, ctg.descend((x, y), horizon))
         return cached[2]
 
-    def _directions_for(self, fov: tuple[float, float]) -> FloatArray:
+    def _layout(self, targets: int) -> tuple[FloatArray, np.ndarray, np.ndarray]:
+        """Per candidate its N, its target's index and whether it turns to face the target
+        first: for each target a path per N_VALUES, then the navigation constant's after
+        turning (made once per number of targets; read-only)."""
+        layout = self._layouts.get(targets)
+        if layout is None:
+            per = len(self.N_VALUES) + 1
+            layout = (np.tile(np.array([*self.N_VALUES, self.config.navigation_constant]),
+                              targets),
+                      np.repeat(np.arange(targets), per),
+                      np.tile(np.arange(per) == per - 1, targets))
+            for array in layout:
+                array.flags.writeable = False
+            self._layouts[targets] = layout
+        return layout
+
+    def _directions_for(self, fov: tuple[float, float]) -> tuple[FloatArray, FloatArray]:
+        """RAY_DIRECTIONS angles over the field of view and their unit vectors (n, 2)."""
         if fov != self._fov:
             self._fov = fov
-            self._directions = np.linspace(fov[0], fov[1], self.RAY_DIRECTIONS)
+            directions = np.linspace(fov[0], fov[1], self.RAY_DIRECTIONS)
+            self._directions = (directions,
+                                np.stack((np.cos(directions), np.sin(directions)), axis=-1))
         return self._directions
 
     def _turn_to_free(self, context: AvoidanceContext, directions: FloatArray,

@@ -7,6 +7,7 @@ non-integer N, so the branch chosen at the law's start is kept for the whole law
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -77,6 +78,15 @@ def los_rate(x: float, y: float, yaw: float, v: float, target: Goal,
     return (across - v * math.sin(yaw - sigma)) / r
 
 
+@functools.lru_cache(maxsize=64)
+def even_steps(start: float, stop: float, count: int) -> FloatArray:
+    """np.linspace(start, stop, count), made once per arguments (read-only): the candidates'
+    sample positions are the same every step, and linspace costs more than the rest of a row."""
+    steps = np.linspace(start, stop, count)
+    steps.flags.writeable = False
+    return steps
+
+
 def candidate_paths(r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatArray,
                     horizon: float, samples: int) -> FloatArray:
     """The first `horizon` metres of the paths (42) of many candidates at once.
@@ -102,8 +112,8 @@ def candidate_paths(r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatA
     sin_u0 = np.sin(u0)
     u_cut = np.arcsin(np.minimum(sin_u0 * kept**safe_M, 1.0))
     half = samples // 2
-    even = np.linspace(1.0, 0.0, samples - half)
-    t = np.linspace(1.0, 0.0, half)[None, :] ** safe_M[:, None]
+    even = even_steps(1.0, 0.0, samples - half)
+    t = even_steps(1.0, 0.0, half)[None, :] ** safe_M[:, None]
     u = np.concatenate((u_cut[:, None] + (u0 - u_cut)[:, None] * even, u_cut[:, None]
                         + (u0 - u_cut)[:, None] * t), axis=1)
     u = -np.sort(-u, axis=1)
@@ -114,13 +124,15 @@ def candidate_paths(r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatA
     r, sigma = r_law, sigma0[:, None] + side[:, None] * (u - u0[:, None]) / safe_M[:, None]
     simple = pursuit | line
     if simple.any():  # straight lines and pursuit spirals: evenly in range
-        fall = np.linspace(0.0, 1.0, samples)[None, :] * (1.0 - kept)[:, None]
+        fall = even_steps(0.0, 1.0, samples)[None, :] * (1.0 - kept)[:, None]
         with np.errstate(divide="ignore"):
             spiral = np.tan(np.where(pursuit, a, 0.0))[:, None] * np.log(
                 np.maximum(1.0 - fall, 1e-6))
         r = np.where(simple[:, None], r0[:, None] * (1.0 - fall), r)
         sigma = np.where(simple[:, None], sigma0[:, None] + spiral, sigma)
-    points = np.stack((-r * np.cos(sigma), -r * np.sin(sigma)), axis=-1)
+    points = np.empty((*r.shape, 2))
+    np.multiply(-r, np.cos(sigma), out=points[..., 0])
+    np.multiply(-r, np.sin(sigma), out=points[..., 1])
     singular = ~pursuit & (np.abs(u0 - np.pi) < 1e-9)
     points[singular] = np.nan
     return points
