@@ -1,4 +1,5 @@
-"""`pronav run` and `pronav bench`: outputs, on small worlds; the suites."""
+"""`pronav run` and `pronav bench`: outputs, on small worlds; the suites; the ROS-free perf
+parts on small cases."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
+from pronav_ros.bench import perf
 from pronav_ros.bench.suites import RANDOM_DENSITIES, load_suite, random_suite, random_world
 from pronav_ros.cli import main
 
@@ -124,3 +126,25 @@ def test_named_suites_load() -> None:
     assert len(barn) == 300 and barn[0].optimal_time is not None
     paper = load_suite("paper")
     assert len(paper) >= 4 and all(case.world.robot().goal is not None for case in paper)
+
+
+def test_perf_navigator_and_engine_parts_report_what_they_measured(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setattr(perf, "NAVIGATOR_BEAMS", (90,))  # small cases of the same code
+    monkeypatch.setattr(perf, "NAVIGATOR_GOALS", perf.NAVIGATOR_GOALS[:1])
+    monkeypatch.setattr(perf, "NAVIGATOR_TIMEOUT", 2.0)
+    figures_file = tmp_path / "perf.json"
+    assert main(["bench", "--perf", "--parts", "navigator,engine", "--json", str(figures_file),
+                 "--no-progress"]) == 0
+    figures = json.loads(figures_file.read_text())
+    assert set(figures) == {"machine", "navigator_step", "engine_step"}
+    for mode in perf.NAVIGATOR_MODES:
+        case = figures["navigator_step"][mode]["90"]
+        assert len(case["run_medians_ms"]) == perf.NAVIGATOR_RUNS
+        assert case["median_ms"] == float(np.median(case["run_medians_ms"])) > 0.0
+        assert case["p99_ms"] >= min(case["run_medians_ms"])
+        assert case["samples"] >= perf.NAVIGATOR_RUNS * 30  # 2 s of 20 Hz control per run
+    assert figures["engine_step"]["samples"] > 0
+    table = capsys.readouterr().out
+    assert "| family | 90 |" in table and "engine step + scan" in table

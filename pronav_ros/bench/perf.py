@@ -3,7 +3,9 @@
 Parts (each reports the median and the 99th percentile where it samples):
 - navigator: the navigator's work per control step (the plan of the step's new scan plus the
   step), both avoidance modes, scans of 360, 1081 and 2000 beams, closed loop in a seeded
-  clutter of 300 circles (sim_node.perf.clutter_world), four goals;
+  clutter of 300 circles (sim_node.perf.clutter_world), four goals; NAVIGATOR_RUNS runs of
+  every case, taken in turn: the median is the median of the runs' medians (a burst of a busy
+  host moves one run, not the figure), the 99th percentile is over all samples;
 - engine: one engine step plus a 1081-beam scan against 300 circles (sim_node.perf);
 - latency: odometry-to-cmd_vel over DDS of the real `controller` node (control_frequency 0,
   1081-beam scans arriving every other odometry, the clutter world's robot driven by its
@@ -49,6 +51,7 @@ NAVIGATOR_BEAMS = (360, 1081, 2000)
 NAVIGATOR_MODES = ("paper", "family")
 NAVIGATOR_GOALS = (Goal(-15.0, 0.0), Goal(14.0, 14.0), Goal(0.0, -15.0), Goal(-12.0, 12.0))
 NAVIGATOR_TIMEOUT = 30.0  # s of sim time per goal
+NAVIGATOR_RUNS = 3
 LATENCY_SAMPLES = 1000
 LATENCY_WARMUP = 50
 ODOMETRY_RATE = 100.0  # Hz of the probe's odometry (robots publish it at 20-100 Hz)
@@ -120,6 +123,23 @@ def navigator_step(beams: int, mode: str) -> FloatArray:
         robot = dataclasses.replace(world.robot(), goal=goal)
         run_episode(dataclasses.replace(world, robots=(robot,), timeout=NAVIGATOR_TIMEOUT), timed)
     return np.asarray(timed.samples)
+
+
+def navigator_figures(runs: int = NAVIGATOR_RUNS) -> dict[str, dict[str, dict[str, Any]]]:
+    """Per mode and beam count: stats over all samples of `runs` runs of navigator_step, with
+    the median of the runs' medians as median_ms (module doc) and the runs' medians."""
+    cases = [(mode, beams) for mode in NAVIGATOR_MODES for beams in NAVIGATOR_BEAMS]
+    samples: dict[tuple[str, int], list[FloatArray]] = {case: [] for case in cases}
+    for _ in range(runs):  # each case's runs spread over the whole measurement
+        for mode, beams in cases:
+            samples[mode, beams].append(navigator_step(beams, mode))
+    figures: dict[str, dict[str, dict[str, Any]]] = {mode: {} for mode in NAVIGATOR_MODES}
+    for (mode, beams), run_samples in samples.items():
+        run_medians = [float(np.median(run)) * 1e3 for run in run_samples]
+        figures[mode][str(beams)] = {**stats(np.concatenate(run_samples)),
+                                     "median_ms": float(np.median(run_medians)),
+                                     "run_medians_ms": run_medians}
+    return figures
 
 
 @contextmanager
@@ -393,10 +413,7 @@ def measure(parts: Sequence[str], *, workers: int | None = None,
     """The figures of the given PARTS, with the machine."""
     figures: dict[str, Any] = {"machine": machine()}
     if "navigator" in parts:
-        figures["navigator_step"] = {
-            mode: {str(beams): stats(navigator_step(beams, mode)) for beams in NAVIGATOR_BEAMS}
-            for mode in NAVIGATOR_MODES
-        }
+        figures["navigator_step"] = navigator_figures()
     if "engine" in parts:
         figures["engine_step"] = {**stats(engine_perf.measure_engine_step(1081, 300)),
                                   "beams": 1081, "circles": 300}
@@ -415,12 +432,13 @@ def markdown(figures: Mapping[str, Any]) -> str:
     lines = [f"Machine: {m['cpu']}, {m['cores']} cores ({m['usable_cores']} usable), "
              f"Python {m['python']}, numpy {m['numpy']}, {m['platform']}", ""]
     if "navigator_step" in figures:
-        lines += ["| navigator step | beams | median (ms) | p99 (ms) | samples |",
-                  "|---|---|---|---|---|"]
+        lines += ["| navigator step | beams | median (ms) | runs' medians (ms) | p99 (ms) | "
+                  "samples |", "|---|---|---|---|---|---|"]
         for mode, by_beams in figures["navigator_step"].items():
             for beams, s in by_beams.items():
-                lines.append(f"| {mode} | {beams} | {s['median_ms']:.3f} | {s['p99_ms']:.3f} | "
-                             f"{s['samples']} |")
+                runs = ", ".join(f"{median:.3f}" for median in s["run_medians_ms"])
+                lines.append(f"| {mode} | {beams} | {s['median_ms']:.3f} | {runs} | "
+                             f"{s['p99_ms']:.3f} | {s['samples']} |")
         lines.append("")
     if "engine_step" in figures:
         s = figures["engine_step"]
