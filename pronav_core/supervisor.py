@@ -9,11 +9,11 @@ needs rules that no single observation can tell, and they live here, once:
   on the steady clock, stops the robot (state STALE, zero command) at the next step or watchdog
   check; when the inputs are fresh again the goal resumes with a restarted navigator;
 - continuity: odometry whose time goes back (a simulation reset), jumps ahead (its stamp
-  leads the node clock at receipt by more than odom_timeout beyond the furthest it led since
-  the last break, or since the start and at least 0: so a node that was held up and takes its
-  queued messages at once, stamps apart and receipts together, is not fooled), or
-  whose pose moves farther than the robot can (REP-105: odom is continuous) restarts the
-  navigator, so that neither its progress timer nor its law spans the break;
+  leads the node clock at receipt by more than odom_timeout beyond the furthest it has led
+  since the last break, or since the start and at least 0: a node held up by a busy CPU takes
+  its queued messages together, stamps apart, and is not fooled), or whose pose moves farther
+  than the robot can (REP-105: odom is continuous) restarts the navigator, so that neither its
+  progress timer nor its law spans the break;
 - goals: a new goal preempts the old one, a goal moved by at most goal_jump_distance is the same
   goal moving (the navigator intercepts it); REACHED and FAILED drop the goal; a navigator that
   raises or commands a non-finite value fails the goal (FAILED) instead of killing the node;
@@ -316,7 +316,8 @@ class ControlSupervisor:
         notices: tuple[Notice, ...] = ()
         previous = self._odometry
         lead = odometry.stamp - odometry.received.node
-        if previous is not None and (discontinuity := self._discontinuity(previous, odometry)):
+        if previous is not None and (discontinuity := self._discontinuity(previous, odometry,
+                                                                          lead)):
             notices = (discontinuity,)
             self._controller.reset()
             self._lead = lead
@@ -364,10 +365,11 @@ class ControlSupervisor:
         return Response(self._output(STOP, NavState.STALE, reason, Trigger.WATCHDOG, now))
 
     # ---------------------------------------------------------------- internals
-    def _discontinuity(self, previous: OdometryInput, odometry: OdometryInput) -> Notice | None:
+    def _discontinuity(self, previous: OdometryInput, odometry: OdometryInput,
+                       lead: float) -> Notice | None:
         """A Notice when odometry does not continue the last one: its time went back, jumped
-        ahead of the node clock (module doc), or its pose moved farther than the robot can in
-        the time between the two."""
+        ahead of the node clock (its stamp `lead`s it: module doc), or its pose moved farther
+        than the robot can in the time between the two."""
         restart = "the navigator restarts from the current pose"
         stamp, pose = odometry.stamp, odometry.pose
         elapsed = stamp - previous.stamp
@@ -375,7 +377,6 @@ class ControlSupervisor:
             return Notice(NoticeKind.DISCONTINUITY, "odom time back",
                           f"odometry time went back from {previous.stamp:.3f} s to "
                           f"{stamp:.3f} s (simulation reset?): {restart}")
-        lead = stamp - odometry.received.node
         if lead > self._lead + self._timing.odom_timeout:
             waited = max(odometry.received.node - previous.received.node, 0.0)
             return Notice(NoticeKind.DISCONTINUITY, "odom time ahead",
