@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 WORLD ?= worlds/demo.yaml
 PYTEST_ARGS ?=
 
-.PHONY: venv test lint demo bags bench tune clean
+.PHONY: venv test test-fast lint format demo bags bench tune clean
 
 venv: $(STAMP)
 
@@ -18,10 +18,19 @@ $(STAMP): requirements.txt setup.py setup.cfg package.xml
 
 lint: venv
 	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 	$(BIN)/mypy
+
+format: venv
+	$(BIN)/ruff format .
+	$(BIN)/ruff check --fix .
 
 test: lint
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+# The edit-test loop: the ROS-free tests only (test/unit), no DDS, no lint.
+test-fast: venv
+	$(BIN)/python -m pytest test/unit -q $(PYTEST_ARGS)
 
 demo: venv
 	$(BIN)/pronav demo $(WORLD)

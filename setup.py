@@ -29,7 +29,7 @@ setup(
             "pronav = pronav_ros.cli:main",
             "recorder = pronav_ros.recorder_node:main",
             "controller = pronav_ros.controller_node:main",
-            "simulator = sim_node.node:main",
+            "simulator = pronav_ros.simulator_node:main",
         ],
     },
 )

@@ -7,7 +7,7 @@
 pronav_controller:
   ros__parameters:
 
-    # --- navigator (pronav_core.navigator.NavigatorConfig) ---
+    # --- navigator (pronav_core.navigation.navigator) ---
     # Navigation constant N of the law theta = N sigma + a (19); 1 is pursuit. Range: [1, 20].
     navigation_constant: 3.0
     # Deviation angle a of the law (19) in rad, from the LOS at the law's start (los_reference

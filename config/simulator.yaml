@@ -3,7 +3,7 @@
 # (in the venv: .venv/bin/simulator [WORLD_FILE] --ros-args --params-file config/simulator.yaml)
 # Every value is range-checked at start-up (a bad value stops the node with the reason);
 # real_time_factor, lockstep_timeout and cmd_timeout can also be changed at run time.
-# This file, the node's table (sim_node/node.py) and the README table agree: a test checks it.
+# This file, the node's table (pronav_ros/simulator_node.py) and the README table agree: a test checks it.
 pronav_simulator:
   ros__parameters:
     # World YAML file (sim_node.world schema); empty: the shipped worlds/demo.yaml (start-up only).

@@ -20,7 +20,7 @@ from pronav_core.baselines import (
     PurePursuitConfig,
     RobotLimits,
 )
-from pronav_core.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.navigator import Navigator, NavigatorConfig
 from pronav_core.types import Controller
 
 ControllerFactory = Callable[[RobotLimits], Controller]
@@ -33,8 +33,8 @@ class UnknownControllerError(KeyError):
         return str(self.args[0])
 
 
-def navigator_config(limits: RobotLimits, avoidance_mode: str | None = None) -> NavigatorConfig:
-    """The navigator's defaults with the robot's limits; `avoidance_mode` None keeps the default."""
+def config_for_robot(limits: RobotLimits, avoidance_mode: str | None = None) -> NavigatorConfig:
+    """The navigator's defaults with a robot's limits (`avoidance_mode` None: the default)."""
     config = dataclasses.replace(
         NavigatorConfig(),
         linear_speed=limits.v_max,
@@ -51,7 +51,7 @@ def navigator_config(limits: RobotLimits, avoidance_mode: str | None = None) -> 
 
 def _pronav(avoidance_mode: str | None) -> ControllerFactory:
     def factory(limits: RobotLimits) -> Controller:
-        return Navigator(navigator_config(limits, avoidance_mode))
+        return Navigator(config_for_robot(limits, avoidance_mode))
 
     return factory
 

@@ -144,7 +144,7 @@ class Controller(Protocol):
     def reset(self) -> None:
         """Forget the goal and all internal state."""
 
-    def plan(self, observation: Observation) -> None:
+    def observe_scan(self, observation: Observation) -> None:
         """A new scan arrived, taken at `observation.pose`: do the scan's share of the work now,
         so that the steps that follow answer quickly (a controller may do nothing here)."""
 

@@ -1,9 +1,9 @@
-"""config/controller.yaml and the README's controller parameter table, written from the table.
+"""config/controller.yaml and the parameter table of docs/controller.md, written from the table.
 
     python -m pronav_ros.controller_docs     # rewrite both after a parameter changed
 
 The tests check that both files are what this module writes, so the parameter table of the
-node (pronav_ros.controller_params), the YAML file and the README cannot drift apart.
+node (pronav_ros.controller_params), the YAML file and the documentation cannot drift apart.
 """
 
 from __future__ import annotations
@@ -20,8 +20,8 @@ from pronav_ros.parameters import ParameterSpec, ParameterValue
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIG_FILE = ROOT / "config" / "controller.yaml"
-README_FILE = ROOT / "README.md"
-README_SECTION = "\n## Controller node\n"
+DOC_FILE = ROOT / "docs" / "controller.md"
+DOC_SECTION = "\n## Parameters\n"
 TABLE_HEADER = "| Parameter | Default | Range | Description |"
 CONFIG_HEADER = f"""\
 # Parameters of the controller node ({NODE_NAME}), with their defaults.
@@ -66,7 +66,7 @@ def config_yaml() -> str:
         if kind != section:
             section = kind
             lines.append("")
-            lines.append("    # --- navigator (pronav_core.navigator.NavigatorConfig) ---"
+            lines.append("    # --- navigator (pronav_core.navigation.navigator) ---"
                          if kind == "navigator" else "    # --- node: timing, inputs, frames ---")
         text = spec.description[0].upper() + spec.description[1:]
         limits = _limits(spec)
@@ -90,8 +90,8 @@ def _markdown_range(spec: ParameterSpec) -> str:
     return f"[{low}, {high}]" + (", read-only" if spec.read_only else "")
 
 
-def readme_table() -> str:
-    """The README's parameter table of the controller node (markdown)."""
+def doc_table() -> str:
+    """The parameter table of the controller node (markdown) for docs/controller.md."""
     rows = [TABLE_HEADER, "|---|---|---|---|"]
     for spec in controller_parameter_specs():
         description = spec.description.replace("|", "\\|")
@@ -100,21 +100,21 @@ def readme_table() -> str:
     return "\n".join(rows)
 
 
-def readme_with_table(readme: str) -> str:
-    """`readme` with the table of its "Controller node" section replaced by readme_table()."""
-    head, rest = readme.split(README_SECTION, 1)
+def doc_with_table(doc: str) -> str:
+    """`doc` with the table of its "Parameters" section replaced by doc_table()."""
+    head, rest = doc.split(DOC_SECTION, 1)
     lines = rest.split("\n")
     start = lines.index(TABLE_HEADER)
     end = start
     while end < len(lines) and lines[end].startswith("|"):
         end += 1
-    lines[start:end] = readme_table().split("\n")
-    return head + README_SECTION + "\n".join(lines)
+    lines[start:end] = doc_table().split("\n")
+    return head + DOC_SECTION + "\n".join(lines)
 
 
 def main() -> None:
     CONFIG_FILE.write_text(config_yaml())
-    README_FILE.write_text(readme_with_table(README_FILE.read_text()))
+    DOC_FILE.write_text(doc_with_table(DOC_FILE.read_text()))
 
 
 if __name__ == "__main__":

@@ -1,9 +1,10 @@
 """Node `pronav_controller` (executable `controller`): the navigator over ROS 2.
 
 A thin adapter: messages -> `conversions` -> core inputs -> `ControlSupervisor` -> messages. The
-supervisor (`pronav_core.supervisor`, shared with `pronav replay`) holds every rule around the
-navigator: input staleness, odometry discontinuities, the goal's lifecycle, control timing. The
-node owns what only ROS has: topics and frames, the clocks and timers, parameters and the log.
+supervisor (`pronav_core.navigation.supervisor`, shared with `pronav replay`) holds every rule
+around the navigator: input staleness, odometry discontinuities, the goal's lifecycle, control
+timing. The node owns what only ROS has: topics and frames, the clocks and timers, parameters and
+the log.
 
 Topics (relative names, so a namespace puts a robot's controller beside its simulator):
   subscribes  odom (nav_msgs/Odometry), goal_pose (geometry_msgs/PoseStamped, as RViz's
@@ -16,7 +17,7 @@ Topics (relative names, so a namespace puts a robot's controller beside its simu
               ~/diagnostics (diagnostic_msgs/DiagnosticArray: N, a, range, LOS angle, mode, ...,
               the input ages and, with each command, what it answered: its number, trigger and
               value and the header stamps of the odometry, scan and goal it used, so that a
-              bag replays in cause order; see conversions.command_record_values)
+              bag replays in cause order; see command_record.record_values)
 
 Control: a step on every odometry message (control_frequency 0, the lockstep simulator's mode)
 or on a timer of the node clock (sim time with use_sim_time). A scan's avoidance work (its
@@ -59,10 +60,9 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
-from pronav_core.histogram import sector_histogram
-from pronav_core.obstacles import Circles
-from pronav_core.scan_processing import scan_obstacles
-from pronav_core.supervisor import (
+from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.scan_processing import scan_obstacles
+from pronav_core.navigation.supervisor import (
     STOPPED_STATES,
     ControlOutput,
     ControlSupervisor,
@@ -75,13 +75,14 @@ from pronav_core.supervisor import (
     ScanInput,
     SupervisorTiming,
 )
+from pronav_core.paper.histogram import sector_histogram
+from pronav_core.paper.obstacles import Circles
 from pronav_core.types import STOP, Command, NavState, Observation, StepResult
-from pronav_ros import conversions
+from pronav_ros import command_record, conversions, diagnostics
 from pronav_ros.controller_params import (
     NODE_NAME,
     NodeSettings,
     controller_parameter_specs,
-    navigator_config,
 )
 from pronav_ros.node_runner import spin_until_stopped, stop_on_signals
 from pronav_ros.parameters import ParameterValue, check_updates, declare_parameters
@@ -132,7 +133,7 @@ class ControllerNode(Node):
         self._specs = {spec.name: spec for spec in controller_parameter_specs()}
         self._values = self._declare_parameters()
         self._settings = NodeSettings.from_values(self._values)
-        self._supervisor = ControlSupervisor(navigator_config(self._values),
+        self._supervisor = ControlSupervisor(NavigatorConfig.from_parameters(self._values),
                                              SupervisorTiming.from_parameters(self._values))
         logger = self.get_logger()
         self._parameter_log = CauseLog(logger.get_child("parameters").warning)
@@ -185,7 +186,7 @@ class ControllerNode(Node):
                 f"known: {', '.join(sorted(self._specs))}")
         try:
             values = declare_parameters(self, list(self._specs.values()))
-            navigator_config(values)
+            NavigatorConfig.from_parameters(values)
         except (ValueError, ParameterException) as error:
             raise ControllerStartupError(str(error)) from error
         return values
@@ -215,7 +216,7 @@ class ControllerNode(Node):
         verdict = check_updates(self._specs, parameters)
         if verdict.successful:
             try:
-                navigator_config(self._updated_values(parameters))
+                NavigatorConfig.from_parameters(self._updated_values(parameters))
             except ValueError as error:
                 verdict = SetParametersResult(successful=False, reason=str(error))
                 self._parameter_log.report(str(error), f"parameter update refused: {error}")
@@ -229,7 +230,7 @@ class ControllerNode(Node):
         self._values = self._updated_values(parameters)
         control_frequency = self._settings.control_frequency
         self._settings = NodeSettings.from_values(self._values)
-        self._supervisor.configure(navigator_config(self._values),
+        self._supervisor.configure(NavigatorConfig.from_parameters(self._values),
                                    SupervisorTiming.from_parameters(self._values))
         if self._settings.control_frequency != control_frequency:
             self._restart_control_timer()
@@ -316,7 +317,7 @@ class ControllerNode(Node):
             return
         sequence = self._publish_command(output.command)
         self._show_state(output)
-        record = conversions.command_record_values(sequence, output)
+        record = command_record.record_values(sequence, output)
         if output.observation is not None and output.result is not None:
             self._publish_views(output.observation, output.result, output.reason, record)
         else:
@@ -390,7 +391,7 @@ class ControllerNode(Node):
         if self._diagnostics_pub.get_subscription_count() == 0:
             return
         odometry_age, scan_age = self._supervisor.input_ages(self._now())
-        self._diagnostics_pub.publish(conversions.diagnostics_to_array(
+        self._diagnostics_pub.publish(diagnostics.diagnostics_to_array(
             f"{self.get_fully_qualified_name()}: navigation", state, f"{state.value}: {reason}",
             {**values, "odometry_age": odometry_age, "scan_age": scan_age},
             self.get_clock().now().to_msg()))

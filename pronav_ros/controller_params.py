@@ -2,7 +2,7 @@
 
 The navigator's rows come from the NavigatorConfig field metadata (description, minimum,
 maximum, choices), so the core and the node cannot disagree on a name, a default or a range.
-config/controller.yaml and the README's "Controller node" table are checked against this table.
+config/controller.yaml and the table of docs/controller.md are checked against this table.
 """
 
 from __future__ import annotations
@@ -11,9 +11,8 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
-from pronav_core.navigator import NavigatorConfig
+from pronav_core.navigation.navigator import NavigatorConfig
 from pronav_ros.conversions import DEFAULT_LASER, LaserMount
 from pronav_ros.parameters import ParameterSpec, ParameterValue
 
@@ -128,14 +127,3 @@ class NodeSettings:
             base_frame=str(values["base_frame"]),
             laser=LaserMount.from_parameters(values),
         )
-
-
-
-def navigator_config(values: Mapping[str, ParameterValue]) -> NavigatorConfig:
-    """NavigatorConfig from parameter values (extra, node-only names are left out).
-
-    Raises ValueError (or the config's own error) when the values do not make a valid config.
-    """
-    names = {field.name for field in dataclasses.fields(NavigatorConfig)}
-    arguments: dict[str, Any] = {name: value for name, value in values.items() if name in names}
-    return NavigatorConfig(**arguments)

@@ -1,28 +1,39 @@
-"""Message <-> core conversions of the controller node: pure functions, no node, no state.
+"""Message <-> core conversions of both nodes: pure functions, no node, no state.
 
-Incoming messages become `pronav_core.types` values or raise `ConversionError`, which names the
-field, the bad value and why it is refused, so the node can log each cause once and keep running.
-Outgoing core results become messages for RViz and the robot base.
+Controller side: incoming messages become `pronav_core.types` values or raise `ConversionError`,
+which names the field, the bad value and why it is refused, so the node can log each cause once
+and keep running; outgoing core results become messages for RViz and the robot base.
+Simulator side: the engine's state (`sim_node`) becomes odometry, scans, collision reports and
+obstacle markers, and its inputs (cmd_vel, initialpose) become engine values.
 """
 
 from __future__ import annotations
 
+import array
+import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist, TwistStamped
+from builtin_interfaces.msg import Duration, Time
+from geometry_msgs.msg import (
+    Point,
+    PoseStamped,
+    PoseWithCovarianceStamped,
+    Quaternion,
+    Twist,
+    TwistStamped,
+)
 from nav_msgs.msg import Odometry, Path
 from numpy.typing import ArrayLike
 from sensor_msgs.msg import LaserScan
-from std_msgs.msg import ColorRGBA, Header
+from std_msgs.msg import ColorRGBA, Header, String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from pronav_core.supervisor import AnsweredInputs, ControlOutput, Instant, Trigger
-from pronav_core.types import Command, FloatArray, Goal, NavState, Pose2D, Scan, Velocity
+from pronav_core.types import Command, FloatArray, Goal, Pose2D, Scan, Velocity
+from sim_node.engine import CollisionEvent
+from sim_node.world import World
 
 QUATERNION_NORM_TOLERANCE = 1e-2
 """|q| may differ from 1 by this much (float32 rounding in drivers); more is a broken source."""
@@ -231,10 +242,6 @@ def command_to_twist_stamped(command: Command, stamp: Time, frame: str) -> Twist
     return TwistStamped(header=Header(stamp=stamp, frame_id=frame), twist=command_to_twist(command))
 
 
-def _yaw_quaternion(yaw: float) -> Quaternion:
-    return Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * yaw), w=math.cos(0.5 * yaw))
-
-
 def plan_to_path(plan: FloatArray, stamp: Time, frame: str) -> Path:
     """A predicted path (k, 2) in the odometry frame as nav_msgs/Path, each pose facing along it.
 
@@ -307,134 +314,107 @@ def histogram_to_markers(
     return MarkerArray(markers=[marker])
 
 
-DIAGNOSTIC_LEVELS: Mapping[NavState, bytes] = {
-    NavState.IDLE: DiagnosticStatus.OK,
-    NavState.ALIGNING: DiagnosticStatus.OK,
-    NavState.TRACKING: DiagnosticStatus.OK,
-    NavState.AVOIDING: DiagnosticStatus.OK,
-    NavState.REACHED: DiagnosticStatus.OK,
-    NavState.STALE: DiagnosticStatus.WARN,
-    NavState.FAILED: DiagnosticStatus.ERROR,
-}
+# ------------------------------------------------------------------ simulator
+
+OBSTACLE_HEIGHT = 0.5  # metres: how tall RViz draws the obstacles
+OBSTACLE_COLOR = ColorRGBA(r=0.55, g=0.55, b=0.6, a=0.9)
 
 
-def diagnostics_to_array(
-    name: str, state: NavState, message: str, values: Mapping[str, float | str], stamp: Time,
-) -> DiagnosticArray:
-    """The navigator's diagnostics (N, a, range, LOS angle, mode, ...) as one DiagnosticStatus.
+def seconds_to_time(seconds: float) -> Time:
+    """Sim seconds as builtin_interfaces/Time (nanosecond resolution)."""
+    nanoseconds = round(seconds * 1e9)
+    return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
 
-    Level: OK while navigating or done, WARN when STALE, ERROR when FAILED; floats are written
-    with repr precision so a recorded run can be read back exactly.
+
+def yaw_to_quaternion(yaw: float) -> Quaternion:
+    """A rotation by yaw about z (REP-103)."""
+    return Quaternion(x=0.0, y=0.0, z=math.sin(0.5 * yaw), w=math.cos(0.5 * yaw))
+
+
+def odometry_message(
+    pose: Pose2D, velocity: Velocity, stamp: Time, frame: str, child_frame: str
+) -> Odometry:
+    """nav_msgs/Odometry: pose in `frame`, twist (v forward, w about z) in `child_frame`."""
+    message = Odometry()
+    message.header = Header(stamp=stamp, frame_id=frame)
+    message.child_frame_id = child_frame
+    message.pose.pose.position.x = pose.x
+    message.pose.pose.position.y = pose.y
+    message.pose.pose.orientation = yaw_to_quaternion(pose.yaw)
+    message.twist.twist.linear.x = velocity.v
+    message.twist.twist.angular.z = velocity.w
+    return message
+
+
+def scan_message(scan: Scan, stamp: Time, frame: str, scan_time: float) -> LaserScan:
+    """sensor_msgs/LaserScan with the engine's REP-117 ranges (+inf no return, -inf too close)."""
+    ranges = np.ascontiguousarray(scan.ranges, dtype=np.float32)
+    return LaserScan(
+        header=Header(stamp=stamp, frame_id=frame),
+        angle_min=scan.angle_min,
+        angle_max=scan.angle_min + scan.angle_increment * (ranges.size - 1),
+        angle_increment=scan.angle_increment,
+        time_increment=0.0,
+        scan_time=scan_time,
+        range_min=scan.range_min,
+        range_max=scan.range_max,
+        ranges=array.array("f", ranges.tobytes()),
+    )
+
+
+def collision_message(event: CollisionEvent) -> String:
+    """A collision as std_msgs/String holding JSON: robot, time (s), x, y (m), obstacle."""
+    return String(data=json.dumps({
+        "robot": event.robot, "time": event.time, "x": event.x, "y": event.y,
+        "obstacle": event.obstacle,
+    }))
+
+
+def twist_to_command(message: Twist | TwistStamped) -> Command:
+    """cmd_vel as the unicycle command: linear.x = v, angular.z = w; non-finite is refused."""
+    twist = message.twist if isinstance(message, TwistStamped) else message
+    v, w = twist.linear.x, twist.angular.z
+    if not math.isfinite(v):
+        raise ConversionError("linear.x", v, "not a finite number")
+    if not math.isfinite(w):
+        raise ConversionError("angular.z", w, "not a finite number")
+    return Command(float(v), float(w))
+
+
+def initial_pose_to_pose(message: PoseWithCovarianceStamped, frame: str) -> Pose2D:
+    """An initial pose (as RViz's "2D Pose Estimate" sends it) in `frame` (or no frame)."""
+    if message.header.frame_id not in ("", frame):
+        raise ConversionError("header.frame_id", message.header.frame_id,
+                              f"initial poses must be in the odometry frame '{frame}'")
+    pose = message.pose.pose
+    for name, value in (("pose.position.x", pose.position.x), ("pose.position.y", pose.position.y)):
+        if not math.isfinite(value):
+            raise ConversionError(name, value, "not a finite number")
+    yaw = yaw_from_quaternion(pose.orientation, "pose.orientation")
+    return Pose2D(float(pose.position.x), float(pose.position.y), yaw)
+
+
+def obstacle_markers(world: World, frame: str, stamp: Time) -> MarkerArray:
+    """The world's obstacles for RViz: a cylinder per circle, a closed outline per polygon.
+
+    The first marker (DELETEALL) clears what an earlier world left.
     """
-    key_values = [KeyValue(key="state", value=state.value)]
-    key_values.extend(
-        KeyValue(key=key, value=repr(value) if isinstance(value, float) else str(value))
-        for key, value in values.items()
-    )
-    status = DiagnosticStatus(
-        level=DIAGNOSTIC_LEVELS[state], name=name, message=message, hardware_id=name,
-        values=key_values,
-    )
-    return DiagnosticArray(header=Header(stamp=stamp), status=[status])
-
-
-def diagnostics_values(array: DiagnosticArray) -> dict[str, str]:
-    """The key/value pairs of the first status of a DiagnosticArray (empty when none)."""
-    if not array.status:
-        return {}
-    return {pair.key: pair.value for pair in array.status[0].values}
-
-
-def inputs_fresh(values: Mapping[str, str], limit: float) -> bool:
-    """True when diagnostics from the controller show odometry and a scan younger than limit."""
-    try:
-        return float(values["odometry_age"]) < limit and float(values["scan_age"]) < limit
-    except (KeyError, ValueError):
-        return False
-
-
-COMMAND_SEQUENCE = "command_sequence"
-"""Diagnostics key of a command's number: 1 for the node's first command, then one more each."""
-ANSWERED_STAMP_KEYS = {"odometry": "odometry_stamp", "scan": "scan_stamp", "goal": "goal_stamp"}
-"""Diagnostics keys of the header stamps (s) of the inputs a command answered."""
-RECEIVED_KEYS = {"odometry": "odometry_received", "scan": "scan_received",
-                 "goal": "goal_received"}
-"""Diagnostics keys of when the node received the inputs a command answered (instant_text)."""
-COMMAND_TIME = "command_time"
-"""Diagnostics key of when the node answered (instant_text): with the receipts, what decided
-the inputs' ages, which a recorder's own receipt times do not tell (it may lag, or batch)."""
-
-
-@dataclass(frozen=True)
-class CommandRecord:
-    """What the diagnostics published with a command say about it: its number, its trigger,
-    its value, the state, when it was given, and the inputs it answered (header stamps and
-    receipts)."""
-
-    sequence: int
-    trigger: Trigger
-    command: Command
-    state: str
-    time: Instant
-    answered: AnsweredInputs
-
-
-def command_record_values(sequence: int, output: ControlOutput) -> dict[str, float | str]:
-    """The diagnostics values of a published command (see CommandRecord), so that a replay can
-    pair each recorded cmd_vel with the inputs it answered, whatever order a recorder received
-    the topics in. Floats are written exactly (diagnostics_to_array uses repr)."""
-    values: dict[str, float | str] = {
-        COMMAND_SEQUENCE: str(sequence), "command_trigger": output.trigger.value,
-        "command_v": float(output.command.v), "command_w": float(output.command.w),
-        COMMAND_TIME: instant_text(output.time)}
-    for name, key in ANSWERED_STAMP_KEYS.items():
-        stamp = getattr(output.answered, name)
-        if stamp is not None:
-            values[key] = float(stamp)
-            values[RECEIVED_KEYS[name]] = instant_text(getattr(output.answered,
-                                                               f"{name}_received"))
-    return values
-
-
-def instant_text(instant: Instant) -> str:
-    """An Instant as diagnostics text, exactly: "NODE STEADY"."""
-    return f"{instant.node!r} {instant.steady!r}"
-
-
-def instant_of_text(text: str) -> Instant:
-    """The Instant of instant_text (ValueError when the text is not two numbers)."""
-    node, steady = text.split()
-    return Instant(float(node), float(steady))
-
-
-def command_record(values: Mapping[str, str]) -> CommandRecord | None:
-    """The CommandRecord in diagnostics values; None when they were not published with a command.
-
-    Raises ConversionError when a record is there but broken."""
-    if COMMAND_SEQUENCE not in values:
-        return None
-    key = COMMAND_SEQUENCE
-    try:
-        sequence = int(values[key])
-        key = "command_trigger"
-        trigger = Trigger(values[key])
-        key = "command_v"
-        command = Command(float(values[key]), float(values["command_w"]))
-        key = "state"
-        state = values[key]
-        key = COMMAND_TIME
-        time = instant_of_text(values[key])
-        stamps: dict[str, float | None] = {}
-        receipts: dict[str, Instant | None] = {}
-        for name, stamp_key in ANSWERED_STAMP_KEYS.items():
-            key = stamp_key
-            stamps[name] = float(values[key]) if key in values else None
-            key = RECEIVED_KEYS[name]
-            receipts[key] = None if stamps[name] is None else instant_of_text(values[key])
-    except (KeyError, ValueError) as error:
-        raise ConversionError(key, values.get(key), f"not a command record: {error!r}",
-                              cause="broken command record") from None
-    answered = AnsweredInputs(
-        stamps["odometry"], stamps["scan"], stamps["goal"], receipts["odometry_received"],
-        receipts["scan_received"], receipts["goal_received"])
-    return CommandRecord(sequence, trigger, command, state, time, answered)
+    markers = [Marker(header=Header(stamp=stamp, frame_id=frame), action=Marker.DELETEALL)]
+    for index, (x, y, radius) in enumerate(world.circles.tolist()):
+        marker = Marker(header=Header(stamp=stamp, frame_id=frame), ns="circles", id=index,
+                        type=Marker.CYLINDER, action=Marker.ADD, color=OBSTACLE_COLOR,
+                        lifetime=Duration())
+        marker.pose.position = Point(x=x, y=y, z=0.5 * OBSTACLE_HEIGHT)
+        marker.pose.orientation.w = 1.0
+        marker.scale.x = marker.scale.y = 2.0 * radius
+        marker.scale.z = OBSTACLE_HEIGHT
+        markers.append(marker)
+    for index, polygon in enumerate(world.polygons):
+        marker = Marker(header=Header(stamp=stamp, frame_id=frame), ns="polygons", id=index,
+                        type=Marker.LINE_STRIP, action=Marker.ADD, color=OBSTACLE_COLOR)
+        marker.pose.orientation.w = 1.0
+        marker.scale.x = 0.05
+        closed = np.vstack((polygon, polygon[:1])).tolist()
+        marker.points = [Point(x=px, y=py, z=0.0) for px, py in closed]
+        markers.append(marker)
+    return MarkerArray(markers=markers)

@@ -2,7 +2,7 @@
 
 A node lists its parameters once as ParameterSpec rows. From that table it declares each
 parameter with a ParameterDescriptor (description and range), validates every run-time update
-in one callback, and the tests check README tables and config/*.yaml against the same rows.
+in one callback, and the tests check the tables of docs/ and config/*.yaml against the same rows.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 The controller runs every 1 / control_rate seconds of sim time. A new scan is cast whenever a
 laser period (1 / laser.rate) has elapsed since the last one, at a control instant, and the
 controller always sees the newest scan (None before the first); a new scan goes to the
-controller's `plan` first, taken where the robot is at that instant, as the controller node
+controller's `observe_scan` first, taken where the robot is at that instant, as the controller node
 passes it on arrival. Before each control step the run
 ends with success when the robot centre is within goal_tolerance of the goal, and with timeout
 when the sim time reaches the world's timeout; a collision ends it at once.
@@ -111,7 +111,7 @@ def run_episode(
             scan, last_scan_period = engine.scan(spec.name), scan_period
         observation = Observation(now, pose, velocity, goal, scan)
         if new_scan:
-            controller.plan(observation)
+            controller.observe_scan(observation)
         result = controller.step(observation)
         final_state = result.state.value
         if on_step is not None:

@@ -130,7 +130,7 @@ class _Replay:
     def reset(self) -> None:
         self.index = 0
 
-    def plan(self, observation: Observation) -> None:
+    def observe_scan(self, observation: Observation) -> None:
         """Recorded commands need no scan."""
 
     def step(self, observation: Observation) -> StepResult:

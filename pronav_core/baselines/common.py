@@ -50,7 +50,7 @@ class RobotLimits:
 class StepsOnly:
     """A baseline does all its work in `step`: nothing to prepare as a scan arrives."""
 
-    def plan(self, observation: Observation) -> None:
+    def observe_scan(self, observation: Observation) -> None:
         """The Controller protocol's scan-time hook: the step uses the scan itself."""
 
 

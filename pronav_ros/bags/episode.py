@@ -29,7 +29,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from pronav_core.navigator import NavigatorConfig
+from pronav_core.navigation.navigator import NavigatorConfig
 from pronav_core.types import Controller, Goal, NavState, Observation, Scan, StepResult
 from pronav_ros import conversions
 from pronav_ros.bags import convert, topics
@@ -190,12 +190,12 @@ class _AsReceived:
     def reset(self) -> None:
         self._controller.reset()
 
-    def plan(self, observation: Observation) -> None:
-        """The scan's plan on the observation as received; its step reuses that observation
+    def observe_scan(self, observation: Observation) -> None:
+        """The scan observed as received; its step reuses that observation
         (the writer records each step's messages once)."""
         received = self._writer.receive(observation)
         self._received = (observation, received)
-        self._controller.plan(received)
+        self._controller.observe_scan(received)
 
     def step(self, observation: Observation) -> StepResult:
         received = self._received

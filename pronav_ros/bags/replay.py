@@ -1,9 +1,9 @@
 """A bag's inputs through the controller's supervisor; its commands against the recorded cmd_vel.
 
-The replay makes the calls the controller node (`pronav_ros.controller_node`) makes, on the
-very same ControlSupervisor (`pronav_core.supervisor`: staleness, odometry discontinuities, the
-goal's lifecycle, control timing) and with the node's own conversions (`pronav_ros.conversions`,
-which duck-type rosbags messages as well as rclpy ones):
+The replay makes the calls the controller node (`pronav_ros.controller_node`) makes, on the very
+same ControlSupervisor (`pronav_core.navigation.supervisor`: staleness, odometry discontinuities,
+the goal's lifecycle, control timing) and with the node's own conversions
+(`pronav_ros.conversions`, which duck-type rosbags messages as well as rclpy ones):
 - /pronav_controller/parameters (see `topics`) configures it: the NavigatorConfig and the node's
   timing (control_frequency, odom_timeout, scan_timeout; a bag without timeouts, a ROS-free
   run's, never grows stale); a change starts a new navigator, as in the node;
@@ -15,7 +15,7 @@ Which inputs a command answered. A recorder receives topics in its own order, no
 the controller did (a lockstep simulator's next scan can reach it before the command that
 answered the previous one). The node therefore publishes with each command, on ~/diagnostics,
 its number, its trigger and the header stamps of the odometry, scan and goal it answered
-(`conversions.command_record_values`). When the bag holds these records, each recorded cmd_vel
+(`command_record.record_values`). When the bag holds these records, each recorded cmd_vel
 is paired with its record and fed exactly the inputs it answered: every input up to the named
 ones, in bag order, the one that triggered the step last; then the call that triggered it is
 made (that odometry or goal message, a timer tick, a watchdog check). The record also says
@@ -40,8 +40,8 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from pronav_core.navigator import Navigator, NavigatorConfig
-from pronav_core.supervisor import (
+from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.supervisor import (
     ControlOutput,
     ControlSupervisor,
     GoalInput,
@@ -53,7 +53,7 @@ from pronav_core.supervisor import (
     Trigger,
 )
 from pronav_core.types import STOP, Command, Controller
-from pronav_ros import conversions
+from pronav_ros import command_record, conversions, diagnostics
 from pronav_ros.bags import topics
 from pronav_ros.bags.errors import BagError
 from pronav_ros.bags.reader import Bag, BagMessage
@@ -169,13 +169,7 @@ def command_of(message: BagMessage) -> Command:
     return Command(float(twist.linear.x), float(twist.angular.z))
 
 
-def navigator_config(parameters: dict[str, Any]) -> NavigatorConfig:
-    """The NavigatorConfig of stored parameters (other names, node-only ones, are left out)."""
-    return NavigatorConfig(**{name: parameters[name] for name in NAVIGATOR_FIELDS
-                              if name in parameters})
-
-
-def command_records(bag: Bag) -> dict[int, conversions.CommandRecord]:
+def command_records(bag: Bag) -> dict[int, command_record.CommandRecord]:
     """The records of the controller's diagnostics, by the position in bag.messages of the
     recorded cmd_vel each belongs to; empty when the bag has none or they do not line up.
 
@@ -183,10 +177,10 @@ def command_records(bag: Bag) -> dict[int, conversions.CommandRecord]:
     cmd_vel and another on the diagnostics, each from the moment its subscription matched. The
     alignment is the one under which every record carries the very command recorded beside it
     (the first record's command places it; the most records paired decides between places)."""
-    records: dict[int, conversions.CommandRecord] = {}
+    records: dict[int, command_record.CommandRecord] = {}
     for message in bag.on(topics.DIAGNOSTICS):
         try:
-            record = conversions.command_record(conversions.diagnostics_values(message.message))
+            record = command_record.parse_record(diagnostics.diagnostics_values(message.message))
         except conversions.ConversionError as error:
             raise BagError(f"{bag.path}: {message.topic} at {message.timestamp} ns: "
                            f"{error}") from None
@@ -198,7 +192,7 @@ def command_records(bag: Bag) -> dict[int, conversions.CommandRecord]:
                  if message.topic == topics.CMD_VEL]
     commands = [command_of(bag.messages[position]) for position in positions]
     first = records[min(records)]
-    best: dict[int, conversions.CommandRecord] = {}
+    best: dict[int, command_record.CommandRecord] = {}
     for index, command in enumerate(commands):
         if command != first.command:
             continue
@@ -279,7 +273,7 @@ class _Player:
         if parameters == self.parameters and self.supervisor is not None:
             return
         try:
-            config = navigator_config(parameters)
+            config = NavigatorConfig.from_parameters(parameters)
             timing = SupervisorTiming.from_parameters(parameters)
         except (TypeError, ValueError) as error:
             raise BagError(f"{self.bag.path}: stored navigator parameters are invalid: "
@@ -349,7 +343,7 @@ class _Player:
                     Instant.on_one_clock(message.time)))
                 given = None
 
-    def as_answered(self, records: dict[int, conversions.CommandRecord]) -> None:
+    def as_answered(self, records: dict[int, command_record.CommandRecord]) -> None:
         """Each recorded command fed the inputs its record names (see the module doc)."""
         inputs = {topic: _Inputs(self.bag, topic) for topic in INPUT_TOPICS}
         for position, message in enumerate(self.bag.messages):
@@ -359,7 +353,7 @@ class _Player:
                 record = records.get(position)
                 self.compare(message, None if record is None else self.answer(record, inputs))
 
-    def answer(self, record: conversions.CommandRecord, inputs: dict[str, _Inputs]
+    def answer(self, record: command_record.CommandRecord, inputs: dict[str, _Inputs]
                ) -> ControlOutput | None:
         """The command of `record`: the inputs it names fed (the trigger last) at the
         receipts it names, then the call that made the node answer."""

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from pronav_core.kinematics import line_of_sight
+from pronav_core.paper.kinematics import line_of_sight
 from pronav_core.types import FloatArray, Goal, Pose2D, Scan
 from pronav_ros.bags import topics
 from pronav_ros.bags.episode import OUTCOME_KEY

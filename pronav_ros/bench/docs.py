@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from pronav_core.controllers import DEFAULT_CONTROLLER
-from pronav_core.navigator import NavigatorConfig
+from pronav_core.navigation.navigator import NavigatorConfig
 from pronav_ros.bench import perf
 from pronav_ros.bench.report import Summary, markdown_table
 

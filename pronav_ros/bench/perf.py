@@ -1,7 +1,7 @@
 """`pronav bench --perf`: how fast the navigator, the engine and the nodes are, machine noted.
 
 Parts (each reports the median and the 99th percentile where it samples):
-- navigator: the navigator's work per control step (the plan of the step's new scan plus the
+- navigator: the navigator's work per control step (observing the step's new scan plus the
   step), both avoidance modes, scans of 360, 1081 and 2000 beams, closed loop in a seeded
   clutter of 300 circles (sim_node.perf.clutter_world), four goals; NAVIGATOR_RUNS runs of
   every case, taken in turn: the median is the median of the runs' medians (a burst of a busy
@@ -18,7 +18,7 @@ Parts (each reports the median and the 99th percentile where it samples):
   world's goal sent on goal_pose, sim time over wall time from the goal to REACHED or FAILED,
   LOCKSTEP_RUNS runs (the world reset before each): the median and the lowest;
 - barn: wall time of the whole BARN suite (300 worlds) with the default controller and workers.
-The DDS parts run on a private ROS_DOMAIN_ID (pronav_ros.launcher), never on the user's.
+The DDS parts run on a private ROS_DOMAIN_ID (pronav_ros.cli.launcher), never on the user's.
 """
 
 from __future__ import annotations
@@ -37,8 +37,8 @@ from typing import Any
 
 import numpy as np
 
-from pronav_core.controllers import DEFAULT_CONTROLLER, navigator_config
-from pronav_core.navigator import Navigator
+from pronav_core.controllers import DEFAULT_CONTROLLER, config_for_robot
+from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import Command, FloatArray, Goal, Observation, StepResult
 from pronav_ros.bench.runner import default_workers, robot_limits, run_bench
 from pronav_ros.bench.suites import barn_suite
@@ -90,27 +90,27 @@ def stats(samples: FloatArray) -> dict[str, float]:
 
 
 class _Timed:
-    """A controller whose every control step is timed: the plan of a new scan plus the step
+    """A controller whose every control step is timed: observing a new scan plus the step
     (perf_counter around the inner calls only)."""
 
     def __init__(self, inner: Navigator) -> None:
         self.inner = inner
         self.samples: list[float] = []
-        self._planning = 0.0
+        self._observing = 0.0
 
     def reset(self) -> None:
         self.inner.reset()
 
-    def plan(self, observation: Observation) -> None:
+    def observe_scan(self, observation: Observation) -> None:
         start = time.perf_counter()
-        self.inner.plan(observation)
-        self._planning = time.perf_counter() - start
+        self.inner.observe_scan(observation)
+        self._observing = time.perf_counter() - start
 
     def step(self, observation: Observation) -> StepResult:
         start = time.perf_counter()
         result = self.inner.step(observation)
-        self.samples.append(time.perf_counter() - start + self._planning)
-        self._planning = 0.0
+        self.samples.append(time.perf_counter() - start + self._observing)
+        self._observing = 0.0
         return result
 
 
@@ -118,7 +118,7 @@ def navigator_step(beams: int, mode: str) -> FloatArray:
     """Seconds per navigator step over closed-loop runs to NAVIGATOR_GOALS in the clutter world."""
     world = engine_perf.clutter_world(beams=beams, circles=300)
     limits = robot_limits(world)
-    timed = _Timed(Navigator(navigator_config(limits, mode)))
+    timed = _Timed(Navigator(config_for_robot(limits, mode)))
     for goal in NAVIGATOR_GOALS:
         robot = dataclasses.replace(world.robot(), goal=goal)
         run_episode(dataclasses.replace(world, robots=(robot,), timeout=NAVIGATOR_TIMEOUT), timed)
@@ -189,8 +189,8 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
     from sensor_msgs.msg import LaserScan
     from std_msgs.msg import String
 
-    from pronav_ros import launcher
-    from sim_node.messages import odometry_message, scan_message
+    from pronav_ros.cli import launcher
+    from pronav_ros.conversions import odometry_message, scan_message
 
     world = engine_perf.clutter_world(beams=1081, circles=300)
     goals = NAVIGATOR_GOALS
@@ -313,7 +313,7 @@ def lockstep(world_file: Path = LOCKSTEP_WORLD, runs: int = LOCKSTEP_RUNS) -> di
     from std_msgs.msg import String
     from std_srvs.srv import Empty
 
-    from pronav_ros import launcher
+    from pronav_ros.cli import launcher
     from sim_node.world import load_world
 
     world = load_world(world_file)

@@ -21,7 +21,7 @@ def register(subparsers: Any) -> None:
                     f"Exit status {EXIT_BAD_BAG} on a missing, truncated or corrupt bag.")
     parser.add_argument("bag", help="bag directory (with metadata.yaml)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of text")
-    parser.set_defaults(func=run)
+    parser.set_defaults(func=main)
 
 
 def summary(bag: Bag) -> dict[str, Any]:
@@ -44,7 +44,7 @@ def summary(bag: Bag) -> dict[str, Any]:
     }
 
 
-def run(args: argparse.Namespace) -> int:
+def main(args: argparse.Namespace) -> int:
     try:
         info = summary(read_bag(args.bag))
     except BagError as error:

@@ -1,6 +1,6 @@
 """`pronav demo [WORLD]`: simulator, controller and recorder over DDS, one goal, a summary, a PNG.
 
-The three nodes run as separate processes on a private DDS domain (pronav_ros.launcher), in
+The three nodes run as separate processes on a private DDS domain (pronav_ros.cli.launcher), in
 lockstep sim time (the simulator's real_time_factor 0, the controller answering every odometry
 message). The demo sends the world's goal on `goal_pose` as RViz's "2D Goal Pose" does
 (PoseStamped in frame odom), waits for REACHED or FAILED on the controller's ~/state, stops
@@ -33,10 +33,10 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import try_shutdown
 from std_msgs.msg import String
 
-from pronav_core.navigator import AVOIDANCE_MODES
+from pronav_core.navigation.navigator import AVOIDANCE_MODES
 from pronav_core.types import NavState, Pose2D
-from pronav_ros import conversions
-from pronav_ros.launcher import (
+from pronav_ros import conversions, diagnostics
+from pronav_ros.cli.launcher import (
     CONTROLLER_NODE,
     LauncherError,
     NodeProcess,
@@ -146,7 +146,7 @@ class DemoMonitor:
         self.observed.states.append(msg.data)
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
-        self.diagnostics = conversions.diagnostics_values(msg)
+        self.diagnostics = diagnostics.diagnostics_values(msg)
 
     def _on_collision(self, msg: String) -> None:
         self.collisions.append(msg.data)
@@ -302,7 +302,7 @@ def run_demo(world_path: Path, mode: str | None, output: Path, timeout: float | 
             graph = monitor.node
             ready = monitor.spin_until(
                 lambda: bool(observed.times) and observed.state is not None
-                and conversions.inputs_fresh(monitor.diagnostics, FRESH)
+                and diagnostics.inputs_fresh(monitor.diagnostics, FRESH)
                 and all(graph.count_subscribers(topic) >= others + recorders
                         for topic, others in SUBSCRIBERS_BESIDES_THE_RECORDER.items()),
                 STARTUP_TIMEOUT, nodes.check_alive)
@@ -363,10 +363,10 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--timeout", type=float, default=None,
                         help="wall-clock seconds before giving up (default max(120, 2 x the "
                              "world's timeout))")
-    parser.set_defaults(func=run)
+    parser.set_defaults(func=main)
 
 
-def run(args: argparse.Namespace) -> int:
+def main(args: argparse.Namespace) -> int:
     """Exit status 0 when the goal is REACHED, 1 otherwise, 2 when the demo could not run."""
     try:
         result, observed, world = run_demo(args.world, args.mode, args.output, args.timeout)

@@ -17,9 +17,9 @@ import math
 import sys
 from typing import Any
 
-from pronav_core.closed_form import closed_form_path
 from pronav_core.errors import PronavError
-from pronav_core.predetermined import (
+from pronav_core.paper.closed_form import closed_form_path
+from pronav_core.paper.predetermined import (
     DEFAULT_N_MAX,
     DEFAULT_N_MIN,
     PathThroughPoint,

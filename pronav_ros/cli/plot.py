@@ -20,13 +20,12 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
 
-from pronav_core.avoidance import polar_histogram, tangent_cones
-from pronav_core.navigator import NavigatorConfig
-from pronav_core.scan_processing import scan_obstacles, scan_points
+from pronav_core.navigation.avoidance import polar_histogram, tangent_cones
+from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.scan_processing import scan_obstacles, scan_points
 from pronav_ros.bags import topics
 from pronav_ros.bags.errors import BagError
 from pronav_ros.bags.reader import Bag, read_bag
-from pronav_ros.bags.replay import navigator_config
 from pronav_ros.bags.run_data import RecordedRun, StampedScan
 
 EXIT_BAD_BAG = 2
@@ -46,10 +45,10 @@ def register(subparsers: Any) -> None:
                              "(default: the first switches to AVOIDING, else mid-run)")
     parser.add_argument("--world", metavar="WORLD.yaml",
                         help="world file for the obstacles (default: the one the bag names)")
-    parser.set_defaults(func=run)
+    parser.set_defaults(func=main)
 
 
-def run(args: argparse.Namespace) -> int:
+def main(args: argparse.Namespace) -> int:
     try:
         bag = read_bag(args.bag)
     except BagError as error:
@@ -70,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
 def _config(bag: Bag) -> NavigatorConfig:
     parameters = bag.parameters(topics.CONTROLLER_NODE)
     try:
-        return navigator_config(parameters) if parameters else NavigatorConfig()
+        return NavigatorConfig.from_parameters(parameters) if parameters else NavigatorConfig()
     except (TypeError, ValueError):
         return NavigatorConfig()
 

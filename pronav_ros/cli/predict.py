@@ -16,7 +16,8 @@ import math
 import sys
 from typing import Any
 
-from pronav_core.closed_form import (
+from pronav_core.errors import PronavError
+from pronav_core.paper.closed_form import (
     Reach,
     closed_form_path,
     final_los_angle,
@@ -26,8 +27,7 @@ from pronav_core.closed_form import (
     start_line_of_sight,
     time_to_goal,
 )
-from pronav_core.errors import PronavError
-from pronav_core.law import pn_heading
+from pronav_core.paper.law import pn_heading
 
 EXIT_BAD_INPUT = 2
 PLOT_SAMPLES = 400

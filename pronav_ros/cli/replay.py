@@ -33,10 +33,10 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--tolerance", type=float, default=DEFAULT_TOLERANCE, metavar="T",
                         help="largest |dv| (m/s) or |dw| (rad/s) accepted "
                              f"(default {DEFAULT_TOLERANCE:g})")
-    parser.set_defaults(func=run)
+    parser.set_defaults(func=main)
 
 
-def run(args: argparse.Namespace) -> int:
+def main(args: argparse.Namespace) -> int:
     try:
         outcome = replay(read_bag(args.bag), tolerance=args.tolerance)
     except BagError as error:

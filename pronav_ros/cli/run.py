@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from pronav_core.controllers import CONTROLLERS, DEFAULT_CONTROLLER, make_controller
-from pronav_core.navigator import Navigator
+from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import Controller
 from pronav_ros.bench.runner import robot_limits
 from sim_node.episode import EpisodeResult, run_episode

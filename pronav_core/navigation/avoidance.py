@@ -1,0 +1,227 @@
+"""Laser-based avoidance for the navigator: which target, and which (N, a), to steer by.
+
+Two modes (parameter `avoidance_mode`):
+
+- `paper` (this module): Section 6.3 as written. The polar histogram (51) of the obstacles in
+  the active region says whether the law's heading N sigma + a lies in a cone of collision
+  (45)-(48). When it does and the obstacle's edge is within `active_region` (r_i - d < r0), an
+  intermediary goal G1 is placed in the free direction of the histogram nearest the goal's
+  LOS, at the far edge of the blocking obstacle, and steered to with (N1, a1) from the
+  continuity switch (54). Back to the goal, again by (54), when its LOS and the heading are
+  free, or when G1 is reached.
+- `family` (`pronav_core.navigation.family`): our step beyond the paper, choosing among predicted
+  closed-form paths (42).
+
+`Navigator` picks the mode (`make_avoidance` in `pronav_core.navigation.navigator`).
+
+Both see the world through `AvoidanceContext` and answer a `Guidance`: the law to follow now.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from pronav_core.navigation.guidance import LawParameters, candidate_paths
+from pronav_core.navigation.scan_processing import ScanObstacles
+from pronav_core.paper.histogram import free_directions, sector_histogram
+from pronav_core.paper.obstacles import Circles, on_collision_course, path_clearance
+from pronav_core.paper.obstacles import tangent_cones as cone_bounds
+from pronav_core.types import FloatArray, Goal, Pose2D, Velocity
+
+
+class AvoidanceSettings(Protocol):
+    """The configuration values avoidance reads (NavigatorConfig has them)."""
+
+    @property
+    def navigation_constant(self) -> float: ...
+
+    @property
+    def active_region(self) -> float: ...
+
+    @property
+    def avoidance_mode(self) -> str: ...
+
+    @property
+    def goal_tolerance(self) -> float: ...
+
+    @property
+    def safety_margin(self) -> float: ...
+
+    @property
+    def robot_radius(self) -> float: ...
+
+    @property
+    def family_candidates(self) -> int: ...
+
+    @property
+    def path_samples(self) -> int: ...
+
+    @property
+    def heading_tolerance(self) -> float: ...
+
+    @property
+    def max_angular_speed(self) -> float: ...
+
+    @property
+    def linear_speed(self) -> float: ...
+
+
+@dataclass(frozen=True)
+class AvoidanceContext:
+    """What avoidance sees at one step; `law` is the law in force (toward goal or subgoal),
+    its sigma already tracked at `pose`."""
+
+    pose: Pose2D
+    velocity: Velocity
+    goal: Goal
+    law: LawParameters
+    obstacles: ScanObstacles | None
+    time: float
+
+
+@dataclass(frozen=True)
+class Guidance:
+    """The law to follow now; avoiding is True while it targets an intermediary goal.
+
+    speed_factor in (0, 1] scales the cruise speed (clearance-aware speed); realign asks the
+    navigator to turn in place to the law's heading first ((35)(ii)); plan, when given, is the
+    law's path (42) from here in the odometry frame, already predicted (k, 2).
+    """
+
+    law: LawParameters
+    avoiding: bool
+    speed_factor: float = 1.0
+    realign: bool = False
+    diagnostics: dict[str, float | str] = field(default_factory=dict)
+    plan: FloatArray | None = None
+
+
+class Avoidance(Protocol):
+    """One avoidance mode: reset() and guide(context) -> Guidance."""
+
+    def reset(self) -> None: ...
+
+    def guide(self, context: AvoidanceContext) -> Guidance: ...
+
+
+def tangent_cones(robot_xy: FloatArray, centres: FloatArray,
+                  radii: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Cones of collision (45)(46) as (LOS angle sigma_i, half width, range r_i) per circle.
+
+    The half width is asin(d / r_i) (`obstacles.tangent_cones`), pi inside a circle.
+    """
+    low, high = cone_bounds(robot_xy, Circles(centres, radii))
+    distance = np.hypot(centres[:, 0] - robot_xy[0], centres[:, 1] - robot_xy[1])
+    return 0.5 * (low + high), 0.5 * (high - low), distance
+
+
+def polar_histogram(directions: FloatArray, cone_angle: FloatArray,
+                    cone_half: FloatArray) -> FloatArray:
+    """P (51) at each direction: the number of cones [sigma_i1, sigma_i2] that contain it."""
+    inside = on_collision_course(directions[:, None], cone_angle - cone_half,
+                                 cone_angle + cone_half)
+    histogram: FloatArray = inside.sum(axis=1).astype(np.float64)
+    return histogram
+
+
+def back_to_goal(context: AvoidanceContext, N: float) -> Guidance:
+    """The law toward the final goal again, heading continuous by (54)."""
+    pose = context.pose
+    law = context.law
+    if law.target == context.goal:
+        return Guidance(law, avoiding=False)
+    return Guidance(law.switched(context.goal, N, pose.x, pose.y), avoiding=False,
+                    diagnostics={"event": "back to goal"})
+
+
+class PaperAvoidance:
+    """Section 6.3: intermediary goals in free directions of the histogram (51), switch (54).
+
+    The histogram has `sectors` sectors over the whole turn; only directions the laser sees are
+    chosen. Circles that already contain the robot (it is inside the safety margin) would block
+    every direction; they are left to the safety layer.
+    """
+
+    SECTORS = 72
+    SUBGOAL_REACHED = 0.3  # m: an intermediary goal nearer than this (or goal_tolerance) is done
+    N_STEPS = (1.0, 1.5, 2.0, 3.0)  # factors of N tried until the path (42) to G1 is free
+
+    def __init__(self, config: AvoidanceSettings) -> None:
+        self.config = config
+        self.reset()
+
+    def reset(self) -> None:
+        self._subgoal: Goal | None = None
+
+    def guide(self, context: AvoidanceContext) -> Guidance:
+        config = self.config
+        pose, law, goal = context.pose, context.law, context.goal
+        obstacles = context.obstacles
+        if obstacles is None or obstacles.radii.size == 0:
+            self._subgoal = None
+            return back_to_goal(context, config.navigation_constant)
+        robot = np.array([pose.x, pose.y])
+        distance = np.hypot(*(obstacles.centres - robot).T)
+        goal_range = math.hypot(goal.x - pose.x, goal.y - pose.y)
+        target_range = math.hypot(law.target.x - pose.x, law.target.y - pose.y)
+        edge = distance - obstacles.radii
+        active = (edge > 0.0) & (edge < config.active_region) & (edge < goal_range)
+        circles = Circles(obstacles.centres[active], obstacles.radii[active])
+        low, high = cone_bounds(robot, circles)
+        ahead = edge[active] < target_range
+        on_course = bool((on_collision_course(law.heading(), low, high) & ahead).any())
+        if self._subgoal is not None:
+            goal_sigma = math.atan2(goal.y - pose.y, goal.x - pose.x)
+            goal_free = not bool(on_collision_course(goal_sigma, low, high).any())
+            if (goal_free and not on_course) or target_range < max(config.goal_tolerance,
+                                                                   self.SUBGOAL_REACHED):
+                self._subgoal = None
+                return back_to_goal(context, config.navigation_constant)
+        if not on_course:
+            return Guidance(law, avoiding=self._subgoal is not None)
+        return self._new_subgoal(context, circles, low, high, goal_range)
+
+    def _new_subgoal(self, context: AvoidanceContext, circles: Circles, low: np.ndarray,
+                     high: np.ndarray, goal_range: float) -> Guidance:
+        """G1 in the free direction nearest the goal's LOS, (N1, a1) by (54)."""
+        config = self.config
+        pose, law, goal = context.pose, context.law, context.goal
+        obstacles = context.obstacles
+        assert obstacles is not None
+        robot = np.array([pose.x, pose.y])
+        histogram = sector_histogram(robot, circles, self.SECTORS)
+        directions = free_directions(histogram)
+        relative = (directions - pose.yaw + math.pi) % (2.0 * math.pi) - math.pi
+        directions = directions[(relative >= obstacles.fov[0]) & (relative <= obstacles.fov[1])]
+        if directions.size == 0:
+            return Guidance(law, avoiding=self._subgoal is not None,
+                            diagnostics={"event": "no free direction"})
+        goal_sigma = math.atan2(goal.y - pose.y, goal.x - pose.x)
+        off_goal = np.abs((directions - goal_sigma + math.pi) % (2.0 * math.pi) - math.pi)
+        off_heading = np.abs((directions - pose.yaw + math.pi) % (2.0 * math.pi) - math.pi)
+        direction = float(directions[int(np.argmin(off_goal + 0.5 * off_heading))])
+        blocking = on_collision_course(law.heading(), low, high)
+        distance = np.hypot(*(circles.centres[blocking] - robot).T)
+        reach = min(float(np.max(distance + circles.radii[blocking])), goal_range)
+        subgoal = Goal(pose.x + reach * math.cos(direction), pose.y + reach * math.sin(direction))
+        self._subgoal = subgoal
+        # (54) with N1 = N; a sharper N when the path (42) to G1 would cut an obstacle
+        N = config.navigation_constant
+        for factor in self.N_STEPS:
+            new_law = law.switched(subgoal, factor * config.navigation_constant, pose.x, pose.y)
+            path = candidate_paths(np.array([reach]), np.array([new_law.sigma]),
+                                   np.array([new_law.N]), np.array([new_law.a]), math.inf,
+                                   config.path_samples) + np.array([subgoal.x, subgoal.y])
+            if path_clearance(path, circles)[0] > 0.0:
+                N = new_law.N
+                break
+        return Guidance(law.switched(subgoal, N, pose.x, pose.y), avoiding=True,
+                        diagnostics={"event": "subgoal", "free_directions": float(directions.size)})
+
+
+__all__ = ["Avoidance", "AvoidanceContext", "AvoidanceSettings", "Guidance", "PaperAvoidance",
+           "back_to_goal", "polar_histogram", "tangent_cones"]

@@ -1,0 +1,151 @@
+"""The law's running state for the navigator: (N, a), the target and the tracked LOS angle.
+
+Angles are in the odometry frame. sigma is unwrapped continuously (the paper's "periodic
+aspect", (24)): theta = N sigma + a is not invariant under sigma -> sigma + 2 pi for a
+non-integer N, so the branch chosen at the law's start is kept for the whole law.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pronav_core.angles import TWO_PI
+from pronav_core.paper.closed_form import singular_start
+from pronav_core.paper.law import continuity_deviation, pn_heading
+from pronav_core.types import FloatArray, Goal
+
+# |M sigma0 + a - pi| below this is treated as a singular start: the law heads away (44).
+SINGULAR_MARGIN = 0.2
+
+
+def wrap(angle: float) -> float:
+    """A scalar angle wrapped to (-pi, pi]: `angles.wrap_to_pi`'s formula without numpy."""
+    return math.pi - (math.pi - angle) % TWO_PI
+
+
+@dataclass
+class LawParameters:
+    """The law theta = N sigma + a (19) toward `target`, sigma the last unwrapped LOS angle."""
+
+    N: float
+    a: float
+    target: Goal
+    sigma: float
+
+    def track_sigma(self, x: float, y: float) -> float:
+        """Unwrapped LOS angle (2) from (x, y) to the target, continuous with the last one."""
+        raw = math.atan2(self.target.y - y, self.target.x - x)
+        self.sigma += wrap(raw - self.sigma)
+        return self.sigma
+
+    def heading(self) -> float:
+        """The law's heading N sigma + a (19) at the last tracked sigma (unwrapped)."""
+        return float(pn_heading(self.sigma, self.N, self.a))
+
+    def switched(self, target: Goal, N: float, x: float, y: float) -> LawParameters:
+        """The law toward a new target with the deviation of the continuity condition (54).
+
+        N0 sigma_G + a0 = N1 sigma_G1 + a1: the heading is the same on both sides of the
+        switch. sigma_G1 takes the branch closest to the current sigma.
+        """
+        raw = math.atan2(target.y - y, target.x - x)
+        sigma1 = self.sigma + wrap(raw - self.sigma)
+        a1 = float(continuity_deviation(self.N, self.sigma, self.a, N, sigma1))
+        return LawParameters(N=N, a=a1, target=target, sigma=sigma1)
+
+    def is_singular(self) -> bool:
+        """Whether the law heads (nearly) straight away from its target: x near pi (44)."""
+        return bool(singular_start(self.sigma, self.N, self.a, SINGULAR_MARGIN))
+
+
+def los_rate(x: float, y: float, yaw: float, v: float, target: Goal,
+             target_velocity: tuple[float, float]) -> float:
+    """sigma' from (18) with the measured speed v, plus the target's own motion across the LOS.
+
+    r sigma' = vG . e_perp - v sin(theta - sigma), e_perp = (-sin sigma, cos sigma).
+    """
+    dx, dy = target.x - x, target.y - y
+    r = math.hypot(dx, dy)
+    if r < 1e-9:
+        return 0.0
+    sigma = math.atan2(dy, dx)
+    across = -target_velocity[0] * math.sin(sigma) + target_velocity[1] * math.cos(sigma)
+    return (across - v * math.sin(yaw - sigma)) / r
+
+
+@functools.lru_cache(maxsize=64)
+def even_steps(start: float, stop: float, count: int) -> FloatArray:
+    """np.linspace(start, stop, count), made once per arguments (read-only): the candidates'
+    sample positions are the same every step, and linspace costs more than the rest of a row."""
+    steps = np.linspace(start, stop, count)
+    steps.flags.writeable = False
+    return steps
+
+
+def candidate_paths(r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatArray,
+                    horizon: float, samples: int) -> FloatArray:
+    """The first `horizon` metres of the paths (42) of many candidates at once.
+
+    Each candidate has its own start (range r0, LOS angle sigma0 to its own target) and its own
+    (N, a): a multi-start form of `closed_form.closed_form_paths`, cut where the range has
+    fallen by `horizon` (the part a scan can judge). Returns points (n, samples, 2) relative to
+    each target, the robot first. For M > 0, with u = |x - 2 pi n| the distance of
+    x = M sigma + a from its stable equilibrium (44), r = r0 (sin u / sin u0)^(1/M): half the
+    points are evenly spaced in u and half in u0 t^M (t even), which is even in range near the
+    target where r falls steeply, so that no segment jumps across an obstacle. N = 1 (pursuit):
+    evenly in range on the spiral sigma = sigma0 + tan(a) ln(r / r0). NaN rows where the law
+    does not reach the target (a singular start).
+    """
+    M = N - 1.0
+    pursuit = M < 1e-9
+    safe_M = np.where(pursuit, 1.0, M)
+    kept = np.maximum(1.0 - horizon / np.maximum(r0, 1e-9), 0.0)  # range ratio at the cut
+    x0 = M * sigma0 + a
+    x_eq = (2.0 * np.pi) * np.floor((x0 + np.pi) / (2.0 * np.pi))
+    u0 = np.abs(x0 - x_eq)
+    side = np.where(x0 >= x_eq, 1.0, -1.0)
+    sin_u0 = np.sin(u0)
+    u_cut = np.arcsin(np.minimum(sin_u0 * kept**safe_M, 1.0))
+    half = samples // 2
+    even = even_steps(1.0, 0.0, samples - half)
+    t = even_steps(1.0, 0.0, half)[None, :] ** safe_M[:, None]
+    u = np.concatenate((u_cut[:, None] + (u0 - u_cut)[:, None] * even, u_cut[:, None]
+                        + (u0 - u_cut)[:, None] * t), axis=1)
+    u = -np.sort(-u, axis=1)
+    line = sin_u0 < 1e-9
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.sin(u) / np.where(line, 1.0, sin_u0)[:, None]
+        r_law = r0[:, None] * np.maximum(ratio, 0.0) ** (1.0 / safe_M)[:, None]
+    r, sigma = r_law, sigma0[:, None] + side[:, None] * (u - u0[:, None]) / safe_M[:, None]
+    simple = pursuit | line
+    if simple.any():  # straight lines and pursuit spirals: evenly in range
+        fall = even_steps(0.0, 1.0, samples)[None, :] * (1.0 - kept)[:, None]
+        with np.errstate(divide="ignore"):
+            spiral = np.tan(np.where(pursuit, a, 0.0))[:, None] * np.log(
+                np.maximum(1.0 - fall, 1e-6))
+        r = np.where(simple[:, None], r0[:, None] * (1.0 - fall), r)
+        sigma = np.where(simple[:, None], sigma0[:, None] + spiral, sigma)
+    points = np.empty((*r.shape, 2))
+    np.multiply(-r, np.cos(sigma), out=points[..., 0])
+    np.multiply(-r, np.sin(sigma), out=points[..., 1])
+    singular = ~pursuit & (np.abs(u0 - np.pi) < 1e-9)
+    points[singular] = np.nan
+    return points
+
+
+def predicted_path(x: float, y: float, law: LawParameters, samples: int) -> FloatArray:
+    """The closed-form path (42) from (x, y) to the law's target, odometry frame (k, 2).
+
+    Empty when the law does not reach the target from here (a singular start).
+    """
+    r0 = math.hypot(law.target.x - x, law.target.y - y)
+    relative = candidate_paths(np.array([r0]), np.array([law.sigma]), np.array([law.N]),
+                               np.array([law.a]), math.inf, samples)[0]
+    if not np.isfinite(relative).all():
+        return np.empty((0, 2))
+    path: FloatArray = relative + np.array([law.target.x, law.target.y])
+    return path

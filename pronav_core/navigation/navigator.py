@@ -1,0 +1,489 @@
+"""The navigator: proportional navigation (19)(23) with heading regulation and laser avoidance.
+
+One object with a pure step (the Controller protocol of `pronav_core.types`): an Observation in
+(time, pose and velocity in the odometry frame, goal, laser scan), a StepResult out (command,
+state, predicted plan, subgoal, diagnostics). The controller node, the bag replay and the
+benchmarks all drive this very object.
+
+Scan rate and control rate. What a scan says (its obstacles, and the avoidance's choice of target
+and (N, a) from them) is worked out once per scan, by `observe_scan` as the scan arrives, at the
+pose it was taken from; the steps that follow only apply the law and the safety layer, which sees
+the scan's points from the robot's pose at the step. So an odometry message is answered without the
+avoidance's work in its way, and no step reads an old scan as if it were taken where the robot is
+now. A step whose scan was not observed observes it first, at its own pose.
+
+The law. With sigma the line-of-sight (LOS) angle robot -> target, tracked continuously, the
+robot holds theta = N sigma + a (19) by turning at
+
+    w = N sigma' + k_theta * wrap(N sigma + a - theta)                                 (23)+
+
+where sigma' comes from (18), r sigma' = vG_perp - v sin(theta - sigma), with the *measured*
+speed v and, for a moving goal, the estimated goal velocity across the LOS (so a goal that moves
+is intercepted, as PN was made for). The second term is our feedback: (23) alone only keeps
+theta - N sigma constant, so slip, saturation of w and acceleration limits would leave a
+permanent offset; the feedback pulls the heading back to the law at rate k_theta
+(`heading_gain`). With k_theta = 0 it is the paper's law exactly.
+
+The deviation angle. In the paper sigma is measured in a fixed frame, so the same (N, a) bends
+differently depending on where the goal lies in that frame, and N = 3, a = 0 with the goal at
+90 deg makes the robot head straight away from it. With `los_reference = "start"` (default) the
+angles are measured from the LOS at the moment the law starts: the robot then starts at heading
+sigma0 + a (a is the initial deviation from the LOS; a = 0 is a straight path for every N) and
+the paper's deviation angle is a - (N - 1) sigma0. `los_reference = "odom"` uses the paper's
+convention literally (the odometry x axis), which reproduces the paper's figures.
+
+Heading regulation (35)(ii). The law is applied only once theta = N sigma + a holds within
+`heading_tolerance`; before (at a new goal, after the safety layer turned the robot, or when
+the heading has drifted by more than twice the tolerance) the robot turns in place (ALIGNING)
+until the error is below half the tolerance. A singular start, where the law's heading points
+away from the goal (M sigma0 + a = pi, the unstable equilibrium of (44)), is replaced by the
+heading straight at the target ((35)(i) with a = -(N - 1) sigma0).
+
+Speeds. v = linear_speed, slowed (i) near the goal so that it can stop there
+(v <= sqrt(2 a_max (r - tol / 2))), (ii) when w saturates (v scaled by w_max / |w| so the
+curvature, and therefore the path (42), is kept) and (iii) by the free distance ahead along the
+commanded arc. v and w are then limited in magnitude and in acceleration.
+
+Obstacles (`scan_processing`): valid beams -> points -> clusters -> enclosing circles inflated by
+robot_radius + safety_margin (Section 6.1). Avoidance (`avoidance_mode`): `paper` (`avoidance`) is
+Section 6.3 as written; `family` (`family`) predicts closed-form paths (42) toward many targets and
+picks the cheapest collision-free one, ranked by a navigation function of the scans; both switch
+continuously by (54). A safety layer (`safety`) has the last word: the disc never drives into a
+scanned obstacle; it stops and turns toward free space instead.
+
+States: IDLE (no goal), ALIGNING, TRACKING, AVOIDING, REACHED, FAILED (no progress within
+`progress_timeout`; the robot is stopped until a new goal). STALE belongs to the node.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from pronav_core.navigation.avoidance import Avoidance, AvoidanceContext, Guidance, PaperAvoidance
+from pronav_core.navigation.family import FamilyAvoidance
+from pronav_core.navigation.guidance import LawParameters, los_rate, predicted_path, wrap
+from pronav_core.navigation.safety import safe_command
+from pronav_core.navigation.scan_processing import ScanObstacles, scan_obstacles
+from pronav_core.types import (
+    STOP,
+    Command,
+    Goal,
+    NavState,
+    Observation,
+    Scan,
+    StepResult,
+)
+
+AVOIDANCE_MODES = ("family", "paper")
+LOS_REFERENCES = ("start", "odom")
+# Moving-goal velocity estimates older than this are dropped (the goal has stopped).
+GOAL_VELOCITY_MEMORY = 0.5
+# A control period longer than this (a pause, a replay gap) is not integrated by the limits.
+MAX_CONTROL_PERIOD = 0.25
+
+
+def _parameter(
+    default: Any,
+    description: str,
+    *,
+    minimum: float | None = None,
+    maximum: float | None = None,
+    choices: tuple[str, ...] = (),
+) -> Any:
+    """A NavigatorConfig field with the metadata the controller node builds its parameters from."""
+    metadata = {"description": description, "minimum": minimum, "maximum": maximum,
+                "choices": choices}
+    return field(default=default, metadata=metadata)
+
+
+class NavigatorConfigError(ValueError):
+    """A NavigatorConfig value outside its documented range or choices."""
+
+
+@dataclass(frozen=True)
+class NavigatorConfig:
+    """Every tunable value of the navigator; field names are the ROS parameter names."""
+
+    navigation_constant: float = _parameter(
+        3.0, "navigation constant N of the law theta = N sigma + a (19); 1 is pursuit",
+        minimum=1.0, maximum=20.0)
+    deviation_angle: float = _parameter(
+        0.0, "deviation angle a of the law (19) in rad, from the LOS at the law's start "
+        "(los_reference start) or the paper's absolute one (los_reference odom)",
+        minimum=-math.pi, maximum=math.pi)
+    los_reference: str = _parameter(
+        "start", "direction sigma is measured from: 'start' = the LOS when the law starts "
+        "(rotation invariant), 'odom' = the odometry x axis as in the paper",
+        choices=LOS_REFERENCES)
+    linear_speed: float = _parameter(
+        0.5, "cruise linear speed v (m/s)", minimum=0.01, maximum=10.0)
+    min_linear_speed: float = _parameter(
+        0.05, "lowest speed while approaching the goal (m/s), so that it is reached",
+        minimum=0.0, maximum=1.0)
+    max_angular_speed: float = _parameter(
+        1.5, "limit of |w| (rad/s)", minimum=0.05, maximum=20.0)
+    max_linear_accel: float = _parameter(
+        1.0, "limit of |dv/dt| (m/s^2); also the braking used to slow for the goal and obstacles",
+        minimum=0.01, maximum=50.0)
+    max_angular_accel: float = _parameter(
+        3.0, "limit of |dw/dt| (rad/s^2)", minimum=0.01, maximum=100.0)
+    heading_gain: float = _parameter(
+        2.0, "gain k_theta (1/s) of the feedback that holds theta = N sigma + a; 0 = the "
+        "paper's w = N sigma' alone", minimum=0.0, maximum=20.0)
+    heading_tolerance: float = _parameter(
+        0.35, "heading error (rad) from theta = N sigma + a above which the robot first turns "
+        "in place (ALIGNING, regulation (35)(ii)) until below half of it",
+        minimum=0.01, maximum=math.pi / 2)
+    goal_tolerance: float = _parameter(
+        0.25, "distance (m) to the goal at which it is REACHED", minimum=0.01, maximum=10.0)
+    goal_jump_distance: float = _parameter(
+        1.0, "a goal displaced by more than this (m) between two observations is a new goal "
+        "(preemption); less is the same goal moving (interception)", minimum=0.0, maximum=100.0)
+    robot_radius: float = _parameter(
+        0.2, "radius (m) of the disc enclosing the robot", minimum=0.0, maximum=5.0)
+    safety_margin: float = _parameter(
+        0.1, "clearance (m) added to robot_radius when obstacles are inflated (Section 6.1)",
+        minimum=0.0, maximum=2.0)
+    active_region: float = _parameter(
+        3.0, "distance r0 (m) within which an obstacle on the collision course triggers "
+        "avoidance (Section 6.3); in family mode the length of the predicted paths judged "
+        "against the scan", minimum=0.1, maximum=50.0)
+    avoidance_mode: str = _parameter(
+        "family", "'paper' = Section 6.3 as written, 'family' = choose among predicted "
+        "closed-form paths (42)", choices=AVOIDANCE_MODES)
+    progress_timeout: float = _parameter(
+        30.0, "time (s) without getting progress_distance closer to the goal before FAILED",
+        minimum=0.1, maximum=3600.0)
+    progress_distance: float = _parameter(
+        0.2, "range decrease (m) that counts as progress toward the goal",
+        minimum=0.0, maximum=10.0)
+    cluster_gap: float = _parameter(
+        0.3, "scan points farther apart than this (m) belong to different obstacles",
+        minimum=0.01, maximum=5.0)
+    cluster_size: float = _parameter(
+        0.15, "largest extent (m) of one obstacle cluster; longer walls are split so that "
+        "their enclosing circles stay tight", minimum=0.02, maximum=10.0)
+    family_candidates: int = _parameter(
+        36, "paths (42) predicted per step in family mode (bounded cost)",
+        minimum=4, maximum=256)
+    path_samples: int = _parameter(
+        16, "points per predicted path (42): each family candidate and the published plan",
+        minimum=4, maximum=200)
+
+    def __post_init__(self) -> None:
+        for item in fields(self):
+            value = getattr(self, item.name)
+            minimum = item.metadata["minimum"]
+            maximum = item.metadata["maximum"]
+            choices = item.metadata["choices"]
+            if isinstance(value, float) and not math.isfinite(value):
+                raise NavigatorConfigError(f"{item.name} = {value} must be finite")
+            if minimum is not None and value < minimum:
+                raise NavigatorConfigError(f"{item.name} = {value} must be >= {minimum}")
+            if maximum is not None and value > maximum:
+                raise NavigatorConfigError(f"{item.name} = {value} must be <= {maximum}")
+            if choices and value not in choices:
+                raise NavigatorConfigError(
+                    f"{item.name} = {value!r} must be one of {', '.join(choices)}")
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, object]) -> NavigatorConfig:
+        """The config of parameter values (the node's, or a bag's): names that are not fields
+        (node-only parameters) are left out, missing ones keep their defaults.
+
+        Raises NavigatorConfigError (or TypeError) when the values do not make a valid config.
+        """
+        names = {item.name for item in fields(cls)}
+        arguments: dict[str, Any] = {name: value for name, value in values.items() if name in names}
+        return cls(**arguments)
+
+    @property
+    def inflation(self) -> float:
+        """Radius (m) added to every obstacle circle: robot_radius + safety_margin (6.1)."""
+        return self.robot_radius + self.safety_margin
+
+
+@dataclass(frozen=True)
+class _ScanView:
+    """A scan's share of the work: its obstacles and, when a law was in force for the goal,
+    the avoidance's guidance from them (None: the next step guides)."""
+
+    scan: Scan
+    obstacles: ScanObstacles
+    guidance: Guidance | None
+
+
+@dataclass
+class _GoalTrack:
+    """The goal being pursued, its estimated velocity and the progress made toward it."""
+
+    goal: Goal
+    velocity: tuple[float, float] = (0.0, 0.0)
+    changed_at: float = 0.0
+    best_range: float = math.inf
+    progress_at: float = 0.0
+
+
+def make_avoidance(config: NavigatorConfig) -> Avoidance:
+    """The avoidance of `config.avoidance_mode`."""
+    if config.avoidance_mode == "paper":
+        return PaperAvoidance(config)
+    return FamilyAvoidance(config)
+
+
+def _finite(observation: Observation) -> bool:
+    """Whether pose, velocity and goal are all finite numbers."""
+    values = [observation.time, observation.pose.x, observation.pose.y, observation.pose.yaw,
+              observation.velocity.v, observation.velocity.w]
+    if observation.goal is not None:
+        values += [observation.goal.x, observation.goal.y]
+    return all(math.isfinite(value) for value in values)
+
+
+class Navigator:
+    """Proportional navigation to a goal with laser avoidance: the Controller protocol."""
+
+    def __init__(self, config: NavigatorConfig | None = None) -> None:
+        self.config = config if config is not None else NavigatorConfig()
+        self._avoidance = make_avoidance(self.config)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the goal, the law's parameters and every internal state."""
+        self._track: _GoalTrack | None = None
+        self._state = NavState.IDLE
+        self._law: LawParameters | None = None  # (N, a) in the odometry frame, the target
+        self._law_to_goal = True
+        self._aligning = False
+        self._last_time: float | None = None
+        self._last_command = STOP
+        self._scan_view: _ScanView | None = None
+        self._avoidance.reset()
+
+    # ------------------------------------------------------------------ observe_scan
+    def observe_scan(self, observation: Observation) -> None:
+        """A new scan, `observation.pose` the pose it was taken from: its obstacles now and,
+        with a law in force for this goal, the avoidance's choice of law (module doc)."""
+        scan = observation.scan
+        if scan is None or not _finite(observation):
+            return
+        obstacles = scan_obstacles(scan, observation.pose, self.config)
+        track, law = self._track, self._law
+        guidance = None
+        if (track is not None and law is not None and observation.goal == track.goal
+                and self._state not in (NavState.FAILED, NavState.REACHED)):
+            if self._law_to_goal:
+                law.target = track.goal
+            guidance = self._guide(observation, law, track.goal, obstacles)
+        self._scan_view = _ScanView(scan, obstacles, guidance)
+
+    # ------------------------------------------------------------------ step
+    def step(self, observation: Observation) -> StepResult:
+        """One control step: the command, the state, the predicted path (42) and diagnostics."""
+        if not _finite(observation):
+            return self._stopped(self._state, event="non-finite observation")
+        dt = self._control_period(observation.time)
+        if observation.goal is None:
+            self._track = None
+            self._state = NavState.IDLE
+            return self._stopped(NavState.IDLE)
+        track = self._update_goal(observation)
+        pose = observation.pose
+        goal_range = math.hypot(track.goal.x - pose.x, track.goal.y - pose.y)
+        if self._state is NavState.FAILED:
+            return self._stopped(NavState.FAILED, goal_range)
+        if goal_range <= self.config.goal_tolerance:
+            self._state = NavState.REACHED
+            return self._stopped(NavState.REACHED, goal_range)
+        if self._state is NavState.REACHED and goal_range <= 2.0 * self.config.goal_tolerance:
+            return self._stopped(NavState.REACHED, goal_range)
+        if goal_range < track.best_range - self.config.progress_distance or not math.isfinite(
+                track.best_range):
+            track.best_range = goal_range
+            track.progress_at = observation.time
+        elif observation.time - track.progress_at > self.config.progress_timeout:
+            self._state = NavState.FAILED
+            return self._stopped(NavState.FAILED, goal_range)
+
+        law = self._law
+        if law is None:
+            law = self._start_law(pose.x, pose.y, track.goal)
+        elif self._law_to_goal:
+            law.target = track.goal
+        started = self._law is None
+        view = self._scan_view
+        if view is not None and view.scan is observation.scan and view.guidance is not None and (
+                not started):
+            obstacles: ScanObstacles | None = view.obstacles
+            guidance = view.guidance
+            law.track_sigma(pose.x, pose.y)
+        else:
+            obstacles = None if observation.scan is None else scan_obstacles(
+                observation.scan, pose, self.config)
+            guidance = self._guide(observation, law, track.goal, obstacles)
+            if observation.scan is not None and obstacles is not None:
+                self._scan_view = _ScanView(observation.scan, obstacles, guidance)
+            law = self._law
+            assert law is not None
+        return self._command(observation, guidance, law, obstacles, goal_range, dt,
+                             started or guidance.realign)
+
+    def _guide(self, observation: Observation, law: LawParameters, goal: Goal,
+               obstacles: ScanObstacles | None) -> Guidance:
+        """The avoidance's guidance at the observation's pose; its law becomes the law."""
+        pose = observation.pose
+        law.track_sigma(pose.x, pose.y)
+        guidance = self._avoidance.guide(AvoidanceContext(
+            pose=pose, velocity=observation.velocity, goal=goal, law=law,
+            obstacles=obstacles, time=observation.time))
+        law = guidance.law
+        if law.is_singular():
+            law = self._start_law(pose.x, pose.y, law.target, facing=True)
+        self._law = law
+        self._law_to_goal = not guidance.avoiding
+        return guidance
+
+    # ------------------------------------------------------------- internals
+    def _control_period(self, time: float) -> float:
+        last, self._last_time = self._last_time, time
+        if last is None:
+            return 0.0
+        return min(max(time - last, 0.0), MAX_CONTROL_PERIOD)
+
+    def _update_goal(self, observation: Observation) -> _GoalTrack:
+        """Preempt on a new goal, estimate the velocity of a goal that moves (interception)."""
+        goal = observation.goal
+        assert goal is not None
+        track = self._track
+        if track is None or math.hypot(goal.x - track.goal.x, goal.y - track.goal.y) > (
+                self.config.goal_jump_distance):
+            self._track = _GoalTrack(goal, changed_at=observation.time,
+                                     progress_at=observation.time)
+            self._law = None
+            self._aligning = False
+            self._state = NavState.TRACKING
+            self._avoidance.reset()
+            return self._track
+        if goal != track.goal:
+            elapsed = observation.time - track.changed_at
+            if elapsed > 0.0:
+                track.velocity = ((goal.x - track.goal.x) / elapsed,
+                                  (goal.y - track.goal.y) / elapsed)
+            track.goal = goal
+            track.changed_at = observation.time
+            if self._state is NavState.REACHED:
+                self._state = NavState.TRACKING
+        elif observation.time - track.changed_at > GOAL_VELOCITY_MEMORY:
+            track.velocity = (0.0, 0.0)
+        return track
+
+    def _start_law(self, x: float, y: float, target: Goal, facing: bool = False) -> LawParameters:
+        """(N, a) in the odometry frame at the law's start (35).
+
+        los_reference 'start': a_paper = a - (N - 1) sigma0; 'odom': a as given, sigma0 in
+        [0, 2 pi) as the paper measures it. A singular start, or `facing`, gives the heading
+        straight at the target instead, a = -(N - 1) sigma0 ((35)(i) with theta0 = sigma0).
+        """
+        config = self.config
+        N = config.navigation_constant
+        sigma0 = math.atan2(target.y - y, target.x - x)
+        if config.los_reference == "odom":
+            sigma0 = sigma0 % (2.0 * math.pi)
+            a = config.deviation_angle
+        else:
+            a = config.deviation_angle - (N - 1.0) * sigma0
+        law = LawParameters(N=N, a=a, target=target, sigma=sigma0)
+        if facing or law.is_singular():
+            law.a = -(N - 1.0) * sigma0
+        return law
+
+    def _command(self, observation: Observation, guidance: Guidance, law: LawParameters,
+                 obstacles: ScanObstacles | None, goal_range: float, dt: float,
+                 law_started: bool) -> StepResult:
+        """The law (19)(23) with regulation (35)(ii), speed shaping, limits and safety."""
+        config = self.config
+        pose, velocity = observation.pose, observation.velocity
+        heading_error = wrap(law.heading() - pose.yaw)
+        limit = config.heading_tolerance if law_started else 2.0 * config.heading_tolerance
+        if abs(heading_error) > limit:
+            self._aligning = True
+        elif self._aligning and abs(heading_error) < 0.5 * config.heading_tolerance:
+            self._aligning = False
+        if self._aligning:
+            turn = max(abs(config.heading_gain * heading_error), 0.3 * config.max_angular_speed)
+            wanted = Command(0.0, math.copysign(turn, heading_error))
+        else:
+            moving = self._track.velocity if self._track and not guidance.avoiding else (
+                0.0, 0.0)
+            sigma_rate = los_rate(pose.x, pose.y, pose.yaw, velocity.v, law.target, moving)
+            w = law.N * sigma_rate + config.heading_gain * heading_error
+            v = config.linear_speed * guidance.speed_factor
+            braking = math.sqrt(2.0 * config.max_linear_accel
+                                * max(goal_range - 0.5 * config.goal_tolerance, 0.0))
+            v = min(v, max(braking, config.min_linear_speed))
+            if abs(w) > config.max_angular_speed:
+                v *= config.max_angular_speed / abs(w)
+            wanted = Command(v, w)
+        command = self._limited(wanted, dt)
+        command, safety_acted = safe_command(command, obstacles, pose, config,
+                                             self._last_command, dt)
+        if safety_acted:
+            # re-anchor the law at the heading the robot turns to (35)(i), so that it does not
+            # regulate back into the obstacle once it is free
+            law.a += wrap(pose.yaw - law.heading())
+            self._aligning = False
+        self._last_command = command
+        if self._aligning:
+            state = NavState.ALIGNING
+        elif guidance.avoiding or safety_acted:
+            state = NavState.AVOIDING
+        else:
+            state = NavState.TRACKING
+        self._state = state
+        target_range = math.hypot(law.target.x - pose.x, law.target.y - pose.y)
+        diagnostics: dict[str, float | str] = {
+            "N": law.N, "a": law.a, "range": goal_range, "target_range": target_range,
+            "los_angle": law.sigma, "heading_error": heading_error,
+            "mode": config.avoidance_mode, "safety": "stop" if safety_acted else "",
+            **guidance.diagnostics,
+        }
+        plan = guidance.plan if guidance.plan is not None and law is guidance.law and (
+            not safety_acted) else predicted_path(pose.x, pose.y, law, config.path_samples)
+        subgoal = law.target if guidance.avoiding else None
+        return StepResult(command, state, plan, subgoal, diagnostics)
+
+    def _limited(self, wanted: Command, dt: float) -> Command:
+        """|v|, |w| and their accelerations within the configured limits."""
+        config = self.config
+        last = self._last_command
+        dv = config.max_linear_accel * dt
+        dw = config.max_angular_accel * dt
+        v = min(max(wanted.v, last.v - dv, 0.0), last.v + dv, config.linear_speed)
+        w = min(max(wanted.w, last.w - dw, -config.max_angular_speed), last.w + dw,
+                config.max_angular_speed)
+        return Command(float(v), float(w))
+
+    def _stopped(self, state: NavState, goal_range: float = math.nan,
+                 event: str = "") -> StepResult:
+        """The zero command in `state` (REACHED, FAILED, IDLE, or kept on a bad input)."""
+        self._state = state
+        self._last_command = STOP
+        self._aligning = False
+        diagnostics: dict[str, float | str] = {"range": goal_range,
+                                               "mode": self.config.avoidance_mode}
+        if event:
+            diagnostics["event"] = event
+        return StepResult(STOP, state, np.empty((0, 2)), None, diagnostics)
+
+    @property
+    def state(self) -> NavState:
+        """The state of the last step."""
+        return self._state
+
+
+__all__ = ["Navigator", "NavigatorConfig", "NavigatorConfigError", "make_avoidance"]

@@ -1,0 +1,491 @@
+"""ControlSupervisor: the rules around the navigator that the controller node and the replay share.
+
+The navigator (`pronav_core.navigation.navigator`) answers one Observation at a time. Around
+it a robot needs rules that no single observation can tell, and they live here, once:
+- timing: with control_frequency 0 the navigator steps on every odometry message, and on a goal
+  that comes while the last odometry is still unanswered (a lockstep simulator waits for that
+  answer); otherwise on the ticks of a control timer (`on_timer`);
+- staleness: an odometry or a scan older than odom_timeout / scan_timeout, on the node clock or
+  on the steady clock, stops the robot (state STALE, zero command) at the next step or watchdog
+  check; when the inputs are fresh again the goal resumes with a restarted navigator;
+- continuity: odometry whose time goes back (a simulation reset), jumps ahead (its stamp
+  leads the node clock at receipt by more than odom_timeout beyond the furthest it has led
+  since the last break, or since the start and at least 0: a node held up by a busy CPU takes
+  its queued messages together, stamps apart, and is not fooled), or whose pose moves farther
+  than the robot can (REP-105: odom is continuous) restarts the navigator, so that neither its
+  progress timer nor its law spans the break;
+- goals: a new goal preempts the old one, a goal moved by at most goal_jump_distance is the same
+  goal moving (the navigator intercepts it); REACHED and FAILED drop the goal; a navigator that
+  raises or commands a non-finite value fails the goal (FAILED) instead of killing the node;
+- commands: zero in REACHED, FAILED and STALE; none at all while there is no goal;
+- scans: the navigator works out what a scan says (`observe_scan`) once the pose it was taken
+  from is known: on its arrival when the latest odometry is not older than it (as on a robot, whose
+  laser publishes at the end of its sweep), the pose moved back along the odometry's arc to the
+  scan's stamp (at most scan_lag_limit back: a longer lag means clocks out of step, the scan
+  is placed at the latest pose and a Notice says so); otherwise on the next odometry message,
+  before that step. The choice depends
+  on stamps and on the order of arrival only, so a replay that feeds the same inputs in the
+  same order observes the same scans.
+
+It is ROS-free: inputs come in as core types with their header stamps and the Instant they were
+received, and every call returns a Response: what to publish (a ControlOutput: command, state,
+reason, the navigator's StepResult and the stamps of the inputs it answered) and what to log
+(Notices, each with a cause, so that a node logs each cause once). The controller node
+(`pronav_ros.controller_node`) makes these calls from messages and publishes the results;
+`pronav replay` makes the very same calls from a bag.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import traceback
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.paper.kinematics import integrate_unicycle
+from pronav_core.types import (
+    STOP,
+    Command,
+    Controller,
+    Goal,
+    NavState,
+    Observation,
+    Pose2D,
+    Scan,
+    StepResult,
+    Velocity,
+)
+
+POSE_JUMP_DISTANCE = 0.5
+"""Metres an odometry pose may move between two messages beyond twice what linear_speed covers
+in the time between them; more is a jump (a relocalised or broken source): the law restarts."""
+STOPPED_STATES = frozenset({NavState.REACHED, NavState.FAILED, NavState.STALE})
+"""States in which the command is zero."""
+FINAL_STATES = frozenset({NavState.REACHED, NavState.FAILED})
+"""States that end a goal: it is dropped and the navigator restarts."""
+
+
+@dataclass(frozen=True)
+class Instant:
+    """A moment on the node clock (s; sim time with use_sim_time) and on the steady clock (s)."""
+
+    node: float
+    steady: float
+
+    @classmethod
+    def on_one_clock(cls, time: float) -> Instant:
+        """A moment of a single timeline (a bag's time): both clocks read the same."""
+        return cls(time, time)
+
+
+@dataclass(frozen=True)
+class SupervisorTiming:
+    """The node-only parameters the rules use (the names are the node's parameter names).
+
+    control_frequency: 0 = a step on every odometry message (Hz otherwise: the caller's timer).
+    odom_timeout, scan_timeout: age (s) beyond which an input is stale.
+    scan_lag_limit: the longest lag (s) of a scan's stamp behind the latest odometry's that is
+    undone by moving the pose back along the odometry's arc; a longer one is taken for clocks
+    out of step, and the scan is placed at the latest pose (with a Notice).
+    """
+
+    control_frequency: float = 0.0
+    odom_timeout: float = math.inf
+    scan_timeout: float = math.inf
+    scan_lag_limit: float = 0.3
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, object]) -> SupervisorTiming:
+        """The timing of parameter values; a name that is missing keeps its default here
+        (a bag of a ROS-free run stores no timeouts: its inputs never grow stale)."""
+        defaults = cls()
+
+        def number(name: str, default: float) -> float:
+            value = values.get(name, default)
+            if not isinstance(value, int | float):
+                raise TypeError(f"{name} = {value!r} is not a number")
+            return float(value)
+
+        return cls(control_frequency=number("control_frequency", defaults.control_frequency),
+                   odom_timeout=number("odom_timeout", defaults.odom_timeout),
+                   scan_timeout=number("scan_timeout", defaults.scan_timeout),
+                   scan_lag_limit=number("scan_lag_limit", defaults.scan_lag_limit))
+
+
+@dataclass(frozen=True)
+class OdometryInput:
+    """An odometry message as core values: header stamp (s), pose and velocity, receipt."""
+
+    stamp: float
+    pose: Pose2D
+    velocity: Velocity
+    received: Instant
+
+
+@dataclass(frozen=True)
+class ScanInput:
+    """A laser scan as a core Scan with its header stamp (s) and receipt."""
+
+    stamp: float
+    scan: Scan
+    received: Instant
+
+
+@dataclass(frozen=True)
+class GoalInput:
+    """A goal (already in the odometry frame) with its header stamp (s) and receipt."""
+
+    stamp: float
+    goal: Goal
+    received: Instant
+
+
+class Trigger(enum.Enum):
+    """What made the supervisor answer with a command."""
+
+    ODOMETRY = "odometry"  # control_frequency 0: an odometry message
+    SCAN = "scan"  # the navigator failed working out a scan (a fault: the robot is stopped)
+    GOAL = "goal"  # control_frequency 0: a goal while the last odometry was unanswered
+    TIMER = "timer"  # a tick of the control timer
+    WATCHDOG = "watchdog"  # inputs found stale between steps
+
+
+class NoticeKind(enum.Enum):
+    """What a Notice is about; the node logs each kind with its own logger and severity."""
+
+    DISCONTINUITY = "discontinuity"  # odometry that does not continue the last (a warning)
+    GOAL = "goal"  # a new, moving or preempting goal (information)
+    FAULT = "fault"  # the navigator raised or commanded a non-finite value (an error)
+    RESUMED = "resumed"  # inputs fresh again after STALE (information)
+    CLOCKS = "clocks"  # scan stamps lag odometry beyond scan_lag_limit (a warning)
+
+
+@dataclass(frozen=True)
+class Notice:
+    """Something to log: its kind, its cause (the same for every occurrence) and the message."""
+
+    kind: NoticeKind
+    cause: str
+    message: str
+
+
+@dataclass(frozen=True)
+class AnsweredInputs:
+    """Header stamps (s) of the odometry, scan and goal a command answers (None: none held),
+    and when each was received: what decided their ages, so that a replay can decide alike."""
+
+    odometry: float | None
+    scan: float | None
+    goal: float | None
+    odometry_received: Instant | None
+    scan_received: Instant | None
+    goal_received: Instant | None
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """A command to publish, why, and in which state.
+
+    time: the moment of the answer (the receipt of the input that triggered it, or the tick).
+    observation and result: the navigator's step, None when the supervisor stopped the robot
+    without one (STALE, a navigator fault).
+    """
+
+    command: Command
+    state: NavState
+    previous_state: NavState
+    reason: str
+    trigger: Trigger
+    time: Instant
+    answered: AnsweredInputs
+    observation: Observation | None = None
+    result: StepResult | None = None
+
+    @property
+    def state_changed(self) -> bool:
+        return self.state is not self.previous_state
+
+
+@dataclass(frozen=True)
+class Response:
+    """The answer to one input or tick: a command to publish (or None) and what to log first."""
+
+    output: ControlOutput | None = None
+    notices: tuple[Notice, ...] = ()
+
+
+NO_RESPONSE = Response()
+
+
+def input_age(received: Instant, now: Instant) -> float:
+    """Age (s) of an input: the larger on the node and the steady clock; inf when the node clock
+    went back past it (it belongs to a timeline that was reset)."""
+    node_age = now.node - received.node
+    if node_age < 0.0:
+        return math.inf
+    return max(node_age, now.steady - received.steady)
+
+
+def result_reason(result: StepResult) -> str:
+    """The reason shown with a navigator step: the range to the goal, or the state."""
+    goal_range = result.diagnostics.get("range")
+    if isinstance(goal_range, float) and math.isfinite(goal_range):
+        return f"{goal_range:.3f} m to the goal"
+    return result.state.value.lower()
+
+
+class ControlSupervisor:
+    """The navigator with the node's rules around it (see the module doc): inputs in, commands
+    out. `make_controller` builds the navigator from a config (a replay may pass another)."""
+
+    def __init__(
+        self,
+        config: NavigatorConfig,
+        timing: SupervisorTiming | None = None,
+        make_controller: Callable[[NavigatorConfig], Controller] = Navigator,
+    ) -> None:
+        self._make_controller = make_controller
+        self._config = config
+        self._timing = timing if timing is not None else SupervisorTiming()
+        self._controller = make_controller(config)
+        self._odometry: OdometryInput | None = None
+        self._scan: ScanInput | None = None
+        self._goal: GoalInput | None = None
+        self._state = NavState.IDLE
+        self._reason = "no goal"
+        self._answered = True  # nothing is waiting for an answer before the first odometry
+        self._scan_observed = True  # the held scan was observed (or needs no observing)
+        self._lead = 0.0  # furthest (s) an odometry stamp led the node clock (module doc)
+
+    # ------------------------------------------------------------ configuration
+    @property
+    def config(self) -> NavigatorConfig:
+        return self._config
+
+    @property
+    def timing(self) -> SupervisorTiming:
+        return self._timing
+
+    def configure(self, config: NavigatorConfig, timing: SupervisorTiming) -> None:
+        """Accepted parameters: a new navigator (the law restarts from the current pose); the
+        inputs, the goal and the state are kept."""
+        self._config = config
+        self._timing = timing
+        self._controller = self._make_controller(config)
+
+    # ------------------------------------------------------------------- state
+    @property
+    def state(self) -> NavState:
+        """The state of the last command (IDLE before the first)."""
+        return self._state
+
+    @property
+    def reason(self) -> str:
+        return self._reason
+
+    @property
+    def goal(self) -> Goal | None:
+        """The goal pursued; None before the first and after REACHED or FAILED."""
+        return None if self._goal is None else self._goal.goal
+
+    def input_ages(self, now: Instant) -> tuple[float, float]:
+        """Ages (s) of the last odometry and scan (inf: none yet)."""
+        return (math.inf if self._odometry is None else input_age(self._odometry.received, now),
+                math.inf if self._scan is None else input_age(self._scan.received, now))
+
+    def stale_reason(self, now: Instant) -> str | None:
+        """Why the inputs cannot be used at `now` (none yet, or too old); None when fresh."""
+        timing = self._timing
+        if self._odometry is None:
+            return "no odometry received yet"
+        age = input_age(self._odometry.received, now)
+        if age > timing.odom_timeout:
+            return f"odometry {age:.2f} s old (odom_timeout {timing.odom_timeout:g} s)"
+        if self._scan is None:
+            return "no scan received yet"
+        age = input_age(self._scan.received, now)
+        if age > timing.scan_timeout:
+            return f"scan {age:.2f} s old (scan_timeout {timing.scan_timeout:g} s)"
+        return None
+
+    # ------------------------------------------------------------------ inputs
+    def on_odometry(self, odometry: OdometryInput) -> Response:
+        """New odometry; with control_frequency 0, a step answering it."""
+        notices: tuple[Notice, ...] = ()
+        previous = self._odometry
+        lead = odometry.stamp - odometry.received.node
+        if previous is not None and (discontinuity := self._discontinuity(previous, odometry,
+                                                                          lead)):
+            notices = (discontinuity,)
+            self._controller.reset()
+            self._lead = lead
+        self._lead = max(self._lead, lead)
+        self._odometry = odometry
+        self._answered = False
+        observed = self._observe_scan(Trigger.ODOMETRY, odometry.received)
+        notices += observed.notices
+        if observed.output is not None:
+            return Response(observed.output, notices)
+        if self._timing.control_frequency != 0.0:
+            return Response(None, notices)
+        response = self._step(odometry.received, Trigger.ODOMETRY)
+        return Response(response.output, notices + response.notices)
+
+    def on_scan(self, scan: ScanInput) -> Response:
+        """A new scan, used from the next step on; observed now when the odometry of its time
+        is in (module doc). A command only when observing it failed: the robot is stopped."""
+        self._scan = scan
+        self._scan_observed = False
+        return self._observe_scan(Trigger.SCAN, scan.received)
+
+    def on_goal(self, goal: GoalInput) -> Response:
+        """A goal: new, the same, moving or preempting; with control_frequency 0 and the last
+        odometry unanswered (no goal was active), a step answering it now."""
+        previous = self.goal
+        self._goal = goal
+        notices = self._goal_notices(previous, goal.goal)
+        if self._timing.control_frequency != 0.0 or self._answered:
+            return Response(None, notices)
+        response = self._step(goal.received, Trigger.GOAL)
+        return Response(response.output, notices + response.notices)
+
+    def on_timer(self, now: Instant) -> Response:
+        """A tick of the control timer (control_frequency > 0): a step, if a goal is active."""
+        return self._step(now, Trigger.TIMER)
+
+    def on_watchdog(self, now: Instant) -> Response:
+        """A check between steps: with a goal, inputs grown stale stop the robot (once)."""
+        if self._goal is None or self._state is NavState.STALE:
+            return NO_RESPONSE
+        reason = self.stale_reason(now)
+        if reason is None:
+            return NO_RESPONSE
+        return Response(self._output(STOP, NavState.STALE, reason, Trigger.WATCHDOG, now))
+
+    # ---------------------------------------------------------------- internals
+    def _discontinuity(self, previous: OdometryInput, odometry: OdometryInput,
+                       lead: float) -> Notice | None:
+        """A Notice when odometry does not continue the last one: its time went back, jumped
+        ahead of the node clock (its stamp `lead`s it: module doc), or its pose moved farther
+        than the robot can in the time between the two."""
+        restart = "the navigator restarts from the current pose"
+        stamp, pose = odometry.stamp, odometry.pose
+        elapsed = stamp - previous.stamp
+        if elapsed < 0.0:
+            return Notice(NoticeKind.DISCONTINUITY, "odom time back",
+                          f"odometry time went back from {previous.stamp:.3f} s to "
+                          f"{stamp:.3f} s (simulation reset?): {restart}")
+        if lead > self._lead + self._timing.odom_timeout:
+            waited = max(odometry.received.node - previous.received.node, 0.0)
+            return Notice(NoticeKind.DISCONTINUITY, "odom time ahead",
+                          f"odometry time jumped {elapsed:.3f} s ahead while the node clock "
+                          f"moved {waited:.3f} s: {restart}")
+        moved = math.hypot(pose.x - previous.pose.x, pose.y - previous.pose.y)
+        if moved > POSE_JUMP_DISTANCE + 2.0 * self._config.linear_speed * elapsed:
+            return Notice(NoticeKind.DISCONTINUITY, "odom jump",
+                          f"odometry jumped {moved:.3f} m in {elapsed:.3f} s (REP-105: odom is "
+                          f"continuous): {restart}")
+        return None
+
+    def _goal_notices(self, previous: Goal | None, goal: Goal) -> tuple[Notice, ...]:
+        if previous is None:
+            return (Notice(NoticeKind.GOAL, "new", f"goal ({goal.x:.3f}, {goal.y:.3f}) accepted"),)
+        if goal == previous:
+            return ()
+        if math.hypot(goal.x - previous.x, goal.y - previous.y) <= self._config.goal_jump_distance:
+            return (Notice(NoticeKind.GOAL, "moving", f"goal moves to ({goal.x:.3f}, "
+                           f"{goal.y:.3f}): intercepting it"),)
+        return (Notice(NoticeKind.GOAL, "preempt", f"goal ({goal.x:.3f}, {goal.y:.3f}) replaces "
+                       f"({previous.x:.3f}, {previous.y:.3f})"),)
+
+    def _observe_scan(self, trigger: Trigger, now: Instant) -> Response:
+        """The held scan to the navigator's observe_scan, once an odometry not older than it is
+        in."""
+        scan, odometry, goal = self._scan, self._odometry, self._goal
+        if self._scan_observed or scan is None or odometry is None or odometry.stamp < scan.stamp:
+            return NO_RESPONSE
+        self._scan_observed = True
+        if goal is None or self._state is NavState.STALE:
+            return NO_RESPONSE  # no goal to observe for; a stale robot's navigator restarts
+        pose, velocity, time = odometry.pose, odometry.velocity, scan.stamp
+        lag = odometry.stamp - scan.stamp
+        notices: tuple[Notice, ...] = ()
+        if lag > self._timing.scan_lag_limit:  # the stamp is not trusted: the latest pose, time
+            notices = (Notice(NoticeKind.CLOCKS, "scan lag",
+                              f"scan stamped {lag:.3f} s before the latest odometry (beyond "
+                              f"scan_lag_limit {self._timing.scan_lag_limit:g} s: are the laser's "
+                              "and the odometry's clocks in step?): placed at the latest pose"),)
+            lag, time = 0.0, odometry.stamp
+        if lag > 0.0:
+            x, y, yaw = integrate_unicycle(pose.x, pose.y, pose.yaw, velocity.v, velocity.w,
+                                           -lag)
+            pose = Pose2D(float(x), float(y), float(yaw))
+        try:
+            self._controller.observe_scan(Observation(time, pose, velocity, goal.goal, scan.scan))
+        except Exception as error:  # as in a step: a navigator fault stops the robot
+            return self._fault(type(error).__name__, f"navigator observe_scan raised {error!r}\n"
+                               + traceback.format_exc(), trigger, now, notices)
+        return Response(None, notices)
+
+    def _step(self, now: Instant, trigger: Trigger) -> Response:
+        """One control step at `now`: STALE, or the navigator's answer with the rules applied."""
+        goal = self._goal
+        if goal is None:
+            return NO_RESPONSE
+        reason = self.stale_reason(now)
+        if reason is not None:
+            return Response(self._output(STOP, NavState.STALE, reason, trigger, now))
+        odometry, scan = self._odometry, self._scan
+        assert odometry is not None and scan is not None
+        notices: tuple[Notice, ...] = ()
+        if self._state is NavState.STALE:
+            notices = (Notice(NoticeKind.RESUMED, "resumed",
+                              "inputs are fresh again: resuming the goal"),)
+            self._controller.reset()
+        observation = Observation(odometry.stamp, odometry.pose, odometry.velocity, goal.goal,
+                                  scan.scan)
+        try:
+            result = self._controller.step(observation)
+        except Exception as error:  # a navigator fault must stop the robot, not kill the node
+            return self._fault(type(error).__name__, f"navigator step raised {error!r}\n"
+                               + traceback.format_exc(), trigger, now, notices)
+        command = result.command
+        if not (math.isfinite(command.v) and math.isfinite(command.w)):
+            return self._fault("non-finite command", f"navigator commanded {command}", trigger,
+                               now, notices)
+        if result.state in STOPPED_STATES:
+            command = STOP
+        output = self._output(command, result.state, result_reason(result), trigger, now,
+                              observation, result)
+        if result.state in FINAL_STATES:
+            self._drop_goal()
+        return Response(output, notices)
+
+    def _fault(self, cause: str, message: str, trigger: Trigger, now: Instant,
+               notices: tuple[Notice, ...]) -> Response:
+        """The navigator failed at a step: robot stopped, state FAILED, goal dropped."""
+        output = self._output(STOP, NavState.FAILED, message.splitlines()[0], trigger, now)
+        self._drop_goal()
+        return Response(output, (*notices, Notice(NoticeKind.FAULT, cause, message)))
+
+    def _drop_goal(self) -> None:
+        self._goal = None
+        self._controller.reset()
+
+    def _output(self, command: Command, state: NavState, reason: str, trigger: Trigger,
+                now: Instant, observation: Observation | None = None,
+                result: StepResult | None = None) -> ControlOutput:
+        previous, self._state, self._reason = self._state, state, reason
+        self._answered = True
+        odometry, scan, goal = self._odometry, self._scan, self._goal
+        answered = AnsweredInputs(
+            odometry=None if odometry is None else odometry.stamp,
+            scan=None if scan is None else scan.stamp,
+            goal=None if goal is None else goal.stamp,
+            odometry_received=None if odometry is None else odometry.received,
+            scan_received=None if scan is None else scan.received,
+            goal_received=None if goal is None else goal.received)
+        return ControlOutput(command, state, previous, reason, trigger, now, answered,
+                             observation, result)

@@ -1,0 +1,371 @@
+"""The `simulator` node (`pronav_simulator`): the engine behind odom, scan, /clock and cmd_vel.
+
+A thin adapter: the engine (sim_node.engine) does the physics, messages.py the conversions.
+Per robot it subscribes `cmd_vel` (Twist, or TwistStamped with use_stamped_cmd_vel) and
+`initialpose` (geometry_msgs/PoseWithCovarianceStamped), and publishes `odom` (nav_msgs/Odometry,
+every step), `scan` (sensor_msgs/LaserScan, sensor-data QoS, at the laser's rate) and `collision`
+(std_msgs/String, JSON {robot, time, x, y, obstacle}, once per contact). With several robots, or
+robot_namespaces "always", these live under /<robot name>/ and the robot frames are prefixed
+"<name>/"; every robot's odometry is in the one world frame `odom_frame`. The node publishes
+`/clock` (rosgraph_msgs/Clock) when publish_clock is set, `obstacles` (MarkerArray, latched) and
+serves `~/reset` (std_srvs/Empty: the world back to its start, sim time back to 0).
+
+Timing: real_time_factor > 0 steps the engine at step_rate in sim time, real_time_factor sim
+seconds per wall second. real_time_factor 0 is lockstep: after publishing the odometry of a step
+the node waits until every robot's cmd_vel arrived (its answer), then steps at once; after
+lockstep_timeout wall seconds without an answer it steps anyway with the last commands. Pair it
+with a controller that answers every odometry message (control_frequency 0).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import rclpy
+from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock
+from rclpy.clock_type import ClockType
+from rclpy.exceptions import ParameterException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
+from rclpy.qos import (
+    DurabilityPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_sensor_data,
+)
+from rclpy.signals import SignalHandlerOptions
+from rclpy.timer import Timer
+from rclpy.utilities import remove_ros_args, try_shutdown
+from rosgraph_msgs.msg import Clock as ClockMessage
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import String
+from std_srvs.srv import Empty
+from visualization_msgs.msg import MarkerArray
+
+from pronav_core.types import STOP, Command
+from pronav_ros.conversions import (
+    ConversionError,
+    collision_message,
+    initial_pose_to_pose,
+    obstacle_markers,
+    odometry_message,
+    scan_message,
+    seconds_to_time,
+    twist_to_command,
+)
+from pronav_ros.node_runner import spin_until_stopped, stop_on_signals
+from pronav_ros.parameters import ParameterSpec, ParameterValue, check_updates, declare_parameters
+from sim_node.engine import Engine
+from sim_node.world import World, WorldFileError, load_world
+
+NODE_NAME = "pronav_simulator"
+DEFAULT_WORLD = "demo.yaml"
+MAX_CATCH_UP_STEPS = 50  # real time: more steps due at once than this and the node falls behind
+SPIN_PERIOD = 0.05  # wall seconds between checks of the stop request
+
+SIMULATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec("world_file", "", "World YAML file (sim_node.world schema); empty: the shipped "
+                  "worlds/demo.yaml", read_only=True),
+    ParameterSpec("step_rate", 20.0, "Engine steps per second of sim time; odometry is published "
+                  "at every step", minimum=1.0, maximum=1000.0, read_only=True),
+    ParameterSpec("real_time_factor", 1.0, "Sim seconds per wall second; 0 is lockstep (step as "
+                  "soon as every robot answered the last odometry)", minimum=0.0, maximum=1000.0),
+    ParameterSpec("lockstep_timeout", 1.0, "Lockstep: wall seconds to wait for the cmd_vel "
+                  "answering the last odometry before stepping with the last commands",
+                  minimum=0.001, maximum=60.0),
+    ParameterSpec("cmd_timeout", 0.5, "Sim seconds without cmd_vel after which a robot is "
+                  "commanded to stop; 0 never stops it", minimum=0.0, maximum=3600.0),
+    ParameterSpec("publish_clock", True, "Publish /clock and stamp messages with sim time; false "
+                  "stamps them with the wall clock (for real_time_factor 1)", read_only=True),
+    ParameterSpec("odom_frame", "odom", "Frame of odometry poses and obstacle markers",
+                  read_only=True),
+    ParameterSpec("base_frame", "base_link", "Child frame of the odometry (the robot)",
+                  read_only=True),
+    ParameterSpec("laser_frame", "base_link", "Frame of the scans (the laser sits at the robot "
+                  "centre)", read_only=True),
+    ParameterSpec("use_stamped_cmd_vel", False, "Subscribe cmd_vel as TwistStamped instead of "
+                  "Twist", read_only=True),
+    ParameterSpec("robot_namespaces", "auto", "auto: topics under /<robot name>/ when the world "
+                  "has several robots; always: also for a single robot",
+                  choices=("auto", "always"), read_only=True),
+    ParameterSpec("seed", 0, "Seed of the laser noise", minimum=0, maximum=2**31 - 1,
+                  read_only=True),
+)
+
+
+class SimulatorStartupError(RuntimeError):
+    """The node cannot start: a bad world file or parameter; the message says which."""
+
+
+def shipped_world(name: str = DEFAULT_WORLD) -> Path:
+    """A world file of the package: from the source tree, else from the installed share."""
+    source = Path(__file__).resolve().parent.parent / "worlds" / name
+    if source.is_file():
+        return source
+    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+
+    try:
+        return Path(get_package_share_directory("pronav_ros")) / "worlds" / name
+    except PackageNotFoundError:
+        return source
+
+
+@dataclass
+class _RobotPorts:
+    """One robot's topics and its latest command."""
+
+    name: str
+    prefix: str  # topic and frame prefix: "" or "<name>/"
+    odom: Publisher
+    scan: Publisher
+    collision: Publisher
+    command: Command = STOP
+    command_time: float = -math.inf  # sim time of the latest cmd_vel
+    answered: bool = False
+
+
+class SimulatorNode(Node):
+    """The `pronav_simulator` node."""
+
+    def __init__(self, parameter_overrides: Sequence[Parameter] = ()) -> None:
+        super().__init__(NODE_NAME, parameter_overrides=list(parameter_overrides))
+        self._specs = {spec.name: spec for spec in SIMULATOR_PARAMETERS}
+        unknown = sorted(name for name in self._parameter_overrides
+                         if name not in self._specs and not self.has_parameter(name))
+        if unknown:
+            raise SimulatorStartupError(
+                f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(self._specs)}")
+        try:
+            self._values = declare_parameters(self, SIMULATOR_PARAMETERS)
+        except (ValueError, ParameterException) as error:
+            raise SimulatorStartupError(f"parameter {error}") from None
+        world_file = str(self._values["world_file"]) or str(shipped_world())
+        try:
+            self._world: World = load_world(world_file)
+        except WorldFileError as error:
+            raise SimulatorStartupError(str(error)) from None
+        self._engine = Engine(self._world, seed=int(self._values["seed"]))
+        self._dt = 1.0 / float(self._values["step_rate"])
+        self._laser_period = 1.0 / self._world.laser.rate
+        self._last_scan_period = -1
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._odom_frame = str(self._values["odom_frame"])
+
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        namespaced = len(self._world.robots) > 1 or self._values["robot_namespaces"] == "always"
+        command_type = TwistStamped if self._values["use_stamped_cmd_vel"] else Twist
+        self._robots: dict[str, _RobotPorts] = {}
+        for spec in self._world.robots:
+            prefix = f"{spec.name}/" if namespaced else ""
+            ports = _RobotPorts(
+                name=spec.name, prefix=prefix,
+                odom=self.create_publisher(Odometry, f"{prefix}odom", reliable),
+                scan=self.create_publisher(LaserScan, f"{prefix}scan", qos_profile_sensor_data),
+                collision=self.create_publisher(String, f"{prefix}collision", reliable),
+            )
+            self._robots[spec.name] = ports
+            self.create_subscription(
+                command_type, f"{prefix}cmd_vel", functools.partial(self._on_command, ports),
+                reliable)
+            self.create_subscription(
+                PoseWithCovarianceStamped, f"{prefix}initialpose",
+                functools.partial(self._on_initial_pose, ports), reliable)
+        self._clock_pub = (self.create_publisher(ClockMessage, "/clock", reliable)
+                           if self._values["publish_clock"] else None)
+        self._markers_pub = self.create_publisher(MarkerArray, "obstacles", latched)
+        self.create_service(Empty, "~/reset", self._on_reset)
+        self._rejections: set[str] = set()
+        self._timer: Timer | None = None
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+        self._restart()
+        self.get_logger().info(
+            f"world {world_file}: {len(self._world.robots)} robot(s), "
+            f"{len(self._world.circles)} circle(s), {len(self._world.polygons)} polygon(s); "
+            f"{self._describe_timing()}")
+
+    # ------------------------------------------------------------ timing
+    def _describe_timing(self) -> str:
+        factor = float(self._values["real_time_factor"])
+        rate = f"steps at {1.0 / self._dt:g} Hz"
+        return f"{rate}, lockstep" if factor == 0.0 else f"{rate}, real-time factor {factor:g}"
+
+    def _restart(self) -> None:
+        """(Re)start the timing from the current sim time and publish the current state."""
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+        factor = float(self._values["real_time_factor"])
+        self._wall_start = self._steady.now().nanoseconds * 1e-9
+        self._sim_start = self._engine.time
+        if factor == 0.0:
+            period = min(float(self._values["lockstep_timeout"]) / 4.0, 0.05)
+            self._timer = self.create_timer(period, self._lockstep_watchdog, clock=self._steady)
+        else:
+            period = max(self._dt / factor, 0.001)
+            self._timer = self.create_timer(period, self._real_time_tick, clock=self._steady)
+        self._publish_markers()
+        self._publish_state()
+
+    def _wall_now(self) -> float:
+        return float(self._steady.now().nanoseconds) * 1e-9
+
+    def _real_time_tick(self) -> None:
+        factor = float(self._values["real_time_factor"])
+        target = self._sim_start + (self._wall_now() - self._wall_start) * factor
+        due = math.floor((target - self._engine.time) / self._dt + 1e-9)
+        if due > MAX_CATCH_UP_STEPS:
+            self._reject("timing", f"cannot keep up with real_time_factor {factor:g}: "
+                         f"{due} steps behind, slipping")
+            self._wall_start, self._sim_start = self._wall_now(), self._engine.time
+            due = MAX_CATCH_UP_STEPS
+        for _ in range(due):
+            self._advance()
+
+    def _lockstep_watchdog(self) -> None:
+        if self._wall_now() - self._waiting_since >= float(self._values["lockstep_timeout"]):
+            self._advance()
+
+    def _advance(self) -> None:
+        """One engine step with the robots' current commands, then publish the new state."""
+        now = self._engine.time
+        timeout = float(self._values["cmd_timeout"])
+        commands = {
+            name: ports.command if timeout == 0.0 or now - ports.command_time <= timeout else STOP
+            for name, ports in self._robots.items()
+        }
+        for event in self._engine.step(commands, self._dt):
+            self.get_logger().warning(
+                f"collision: robot {event.robot} touched {event.obstacle} at "
+                f"({event.x:.3f}, {event.y:.3f}), t = {event.time:.3f} s")
+            self._robots[event.robot].collision.publish(collision_message(event))
+        self._publish_state()
+
+    def _publish_state(self) -> None:
+        """Publish /clock, then every robot's odometry and scan (when due).
+
+        The scan after the odometry of its instant, as a laser driver publishes at the end of
+        its sweep: a controller answers the odometry with what it knows, and works out the scan
+        while the simulator steps (in lockstep the two overlap)."""
+        now = self._engine.time
+        if self._clock_pub is not None:
+            stamp = seconds_to_time(now)
+            self._clock_pub.publish(ClockMessage(clock=stamp))
+        else:
+            stamp = self.get_clock().now().to_msg()
+        scan_period = math.floor(now / self._laser_period + 1e-9)
+        scan_due = scan_period != self._last_scan_period
+        self._last_scan_period = scan_period
+        base = str(self._values["base_frame"])
+        laser = str(self._values["laser_frame"])
+        for name, ports in self._robots.items():
+            ports.answered = False
+            ports.odom.publish(odometry_message(
+                self._engine.pose(name), self._engine.velocity(name), stamp, self._odom_frame,
+                ports.prefix + base))
+            if scan_due:
+                ports.scan.publish(scan_message(
+                    self._engine.scan(name), stamp, ports.prefix + laser, self._laser_period))
+        self._waiting_since = self._wall_now()
+
+    def _publish_markers(self) -> None:
+        self._markers_pub.publish(obstacle_markers(
+            self._world, self._odom_frame, seconds_to_time(self._engine.time)))
+
+    # ------------------------------------------------------------ inputs
+    def _reject(self, cause: str, message: str) -> None:
+        """Log a refused input once per cause."""
+        if cause not in self._rejections:
+            self._rejections.add(cause)
+            self.get_logger().warning(message)
+
+    def _on_command(self, ports: _RobotPorts, message: Twist | TwistStamped) -> None:
+        try:
+            ports.command = twist_to_command(message)
+        except ConversionError as error:
+            self._reject(f"cmd_vel {error.cause}", f"{ports.prefix}cmd_vel refused: {error}")
+            return
+        ports.command_time = self._engine.time
+        ports.answered = True
+        if float(self._values["real_time_factor"]) == 0.0 and all(
+            robot.answered for robot in self._robots.values()
+        ):
+            self._advance()
+
+    def _on_initial_pose(self, ports: _RobotPorts, message: PoseWithCovarianceStamped) -> None:
+        try:
+            pose = initial_pose_to_pose(message, self._odom_frame)
+            self._engine.set_pose(ports.name, pose)
+        except ValueError as error:
+            self.get_logger().warning(f"{ports.prefix}initialpose refused: {error}")
+            return
+        self.get_logger().info(
+            f"robot {ports.name} placed at ({pose.x:.3f}, {pose.y:.3f}, {pose.yaw:.3f})")
+
+    def _on_reset(self, request: Empty.Request, response: Empty.Response) -> Empty.Response:
+        del request
+        self._engine.reset()
+        self._last_scan_period = -1
+        for ports in self._robots.values():
+            ports.command, ports.command_time = STOP, -math.inf
+        self.get_logger().info("world reset: sim time 0, robots at their start poses")
+        self._restart()
+        return response
+
+    # ------------------------------------------------------------ parameters
+    def _check_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        verdict = check_updates(self._specs, parameters)
+        if not verdict.successful:
+            self.get_logger().warning(f"parameter update refused: {verdict.reason}")
+        return verdict
+
+    def _apply_parameters(self, parameters: list[Parameter]) -> None:
+        timing_changed = False
+        for parameter in parameters:
+            spec = self._specs.get(parameter.name)
+            if spec is None:
+                continue
+            value: ParameterValue = parameter.value
+            if isinstance(spec.default, float):
+                value = float(value)
+            self._values[parameter.name] = value
+            timing_changed |= parameter.name in ("real_time_factor", "lockstep_timeout")
+        if timing_changed:
+            self._restart()
+            self.get_logger().info(self._describe_timing())
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of `simulator [WORLD_FILE] [--ros-args ...]`: spin until Ctrl-C or SIGTERM.
+
+    A bad world file or parameter prints one line naming it and exits with status 2.
+    """
+    arguments = sys.argv if args is None else args
+    rclpy.init(args=arguments, signal_handler_options=SignalHandlerOptions.NO)
+    stop = stop_on_signals()
+    plain = remove_ros_args(arguments)[1:]
+    if len(plain) > 1 or any(argument.startswith("-") for argument in plain):
+        print(f"usage: simulator [WORLD_FILE] [--ros-args ...] (got {plain})", file=sys.stderr)
+        try_shutdown()
+        return 2
+    overrides = [Parameter("world_file", value=plain[0])] if plain else []
+    try:
+        node = SimulatorNode(overrides)
+    except SimulatorStartupError as error:
+        print(f"{NODE_NAME}: {error}", file=sys.stderr)
+        try_shutdown()
+        return 2
+    return spin_until_stopped(node, stop, SPIN_PERIOD)
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,107 @@
+"""Test-side helpers for DDS tests: a probe node; nodes run as processes (pronav_ros.cli.launcher).
+
+The probe is a real rclpy node in the test process, in its own Context on the test's domain:
+it publishes inputs (odometry, scans, goals), records what the node under test publishes and
+calls its parameter services. Waiting is bounded (`spin_until` returns False on timeout); tests
+assert on what arrived, never on how long it took.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import SetParametersResult
+from rcl_interfaces.srv import GetParameters, SetParameters
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from pronav_ros.cli.launcher import NodeProcess, find_executable, ros_arguments
+
+__all__ = ["LATCHED", "NodeProcess", "Probe", "executable", "ros_arguments"]
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def executable(name: str) -> str:
+    """The path of an installed executable of the package."""
+    found = find_executable(name)
+    if found is None:
+        raise FileNotFoundError(f"executable {name!r} is not installed (run make venv)")
+    return found
+
+
+class Probe:
+    """A node of the test process on the test's DDS domain."""
+
+    def __init__(self, domain_id: int, name: str = "probe") -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = Node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+    def spin_until(self, done: Callable[[], bool], timeout: float) -> bool:
+        """Spin until `done()` holds or `timeout` seconds (wall) passed; return done()."""
+        deadline = time.monotonic() + timeout
+        while not done():
+            if time.monotonic() > deadline:
+                return False
+            self.executor.spin_once(timeout_sec=0.01)
+        return True
+
+    def spin_for(self, seconds: float) -> None:
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def record(self, msg_type: Any, topic: str, qos: QoSProfile | int = 10) -> list[Any]:
+        """Every message that arrives on `topic`, appended to the returned list."""
+        received: list[Any] = []
+        self.node.create_subscription(msg_type, topic, received.append, qos)
+        return received
+
+    def publisher(self, msg_type: Any, topic: str, qos: QoSProfile | int = 10) -> Publisher:
+        return self.node.create_publisher(msg_type, topic, qos)
+
+    def wait_for_subscribers(self, publishers: Iterable[Publisher], timeout: float = 20.0) -> bool:
+        return self.spin_until(
+            lambda: all(p.get_subscription_count() > 0 for p in publishers), timeout)
+
+    def set_parameters(self, node: str, values: Mapping[str, object] | list[tuple[str, object]],
+                       timeout: float = 10.0) -> list[SetParametersResult]:
+        """Set each value through the node's ~/set_parameters service, one result per value
+        (rclpy sets them one by one, in order)."""
+        pairs = list(values.items()) if isinstance(values, Mapping) else values
+        client = self.node.create_client(SetParameters, f"/{node}/set_parameters")
+        assert client.wait_for_service(timeout_sec=timeout), f"no /{node}/set_parameters"
+        request = SetParameters.Request(parameters=[
+            ParameterMsg(name=name, value=Parameter(name, value=value).get_parameter_value())
+            for name, value in pairs])
+        future = client.call_async(request)
+        assert self.spin_until(future.done, timeout), "set_parameters did not answer"
+        self.node.destroy_client(client)
+        return list(future.result().results)
+
+    def get_parameters(self, node: str, names: list[str], timeout: float = 10.0) -> list[Any]:
+        client = self.node.create_client(GetParameters, f"/{node}/get_parameters")
+        assert client.wait_for_service(timeout_sec=timeout), f"no /{node}/get_parameters"
+        future = client.call_async(GetParameters.Request(names=names))
+        assert self.spin_until(future.done, timeout), "get_parameters did not answer"
+        self.node.destroy_client(client)
+        return [Parameter.from_parameter_msg(ParameterMsg(name=name, value=value)).value
+                for name, value in zip(names, future.result().values, strict=True)]
+

@@ -1,0 +1,434 @@
+"""The `controller` node in its own process over real DDS; the test process plays the robot.
+
+The probe publishes odometry and scans of a robot standing still (so the node's inputs are
+under the test's control), sends goals, records cmd_vel and ~/state, and sets parameters.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import signal
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pytest
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.qos import qos_profile_sensor_data
+from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import String
+
+from pronav_core.navigation.supervisor import Trigger
+from pronav_ros.command_record import CommandRecord, parse_record
+from pronav_ros.controller_params import NODE_NAME, controller_parameter_specs
+from pronav_ros.conversions import stamp_to_seconds
+from pronav_ros.diagnostics import diagnostics_values
+from pronav_ros.parameters import ParameterSpec, ParameterValue
+
+pytestmark = pytest.mark.dds
+STATE_TOPIC = f"/{NODE_NAME}/state"
+WAIT = 20.0  # seconds: bound on every wait, never asserted on
+
+
+@pytest.fixture
+def probe(dds_domain: int, monkeypatch: pytest.MonkeyPatch) -> Iterator[Probe]:
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    probe = Probe(dds_domain)
+    yield probe
+    probe.close()
+
+
+@pytest.fixture
+def start_controller(
+    dds_env: dict[str, str], tmp_path: Path
+) -> Iterator[Callable[..., NodeProcess]]:
+    started: list[NodeProcess] = []
+
+    def start(**parameters: ParameterValue) -> NodeProcess:
+        values: dict[str, ParameterValue] = {"control_frequency": 0.0}
+        values.update(parameters)
+        node = NodeProcess("controller", [executable("controller"), *ros_arguments(values)],
+                           dds_env, tmp_path / f"controller{len(started)}.log")
+        started.append(node)
+        return node
+
+    yield start
+    for node in started:
+        node.stop()
+
+
+class StandingRobot:
+    """Odometry (at a fixed pose) and an empty 360-beam scan at 50 Hz from the probe."""
+
+    def __init__(self, probe: Probe, x: float = 0.0, y: float = 0.0,
+                 period: float = 0.02) -> None:
+        self.probe = probe
+        self.odom_pub = probe.publisher(Odometry, "odom")
+        self.scan_pub = probe.publisher(LaserScan, "scan", qos_profile_sensor_data)
+        self.goal_pub = probe.publisher(PoseStamped, "goal_pose")
+        self.odometry = Odometry()
+        self.odometry.header.frame_id = "odom"
+        self.odometry.child_frame_id = "base_link"
+        self.odometry.pose.pose.position.x = x
+        self.odometry.pose.pose.position.y = y
+        self.odometry.pose.pose.orientation.w = 1.0
+        self.scan = LaserScan(angle_min=-math.pi, angle_max=math.pi - math.pi / 180,
+                              angle_increment=math.pi / 180, range_min=0.05, range_max=10.0,
+                              ranges=[math.inf] * 360)
+        self.scan.header.frame_id = "base_link"
+        self.sending_odometry = True
+        self.sending_scans = True
+        self.published = 0
+        self.stamps: set[float] = set()  # header stamps (s) of the odometry and scans sent
+        self.goal_stamps: list[float] = []
+        probe.node.create_timer(period, self._publish)
+        assert probe.wait_for_subscribers([self.odom_pub, self.scan_pub, self.goal_pub])
+
+    def _publish(self) -> None:
+        stamp = self.probe.node.get_clock().now().to_msg()
+        self.stamps.add(stamp_to_seconds(stamp))
+        if self.sending_odometry:
+            self.odometry.header.stamp = stamp
+            self.odom_pub.publish(self.odometry)
+            self.published += 1
+        if self.sending_scans:
+            self.scan.header.stamp = stamp
+            self.scan_pub.publish(self.scan)
+
+    def send_goal(self, x: float, y: float, frame: str = "odom") -> None:
+        goal = PoseStamped()
+        goal.header.frame_id = frame
+        goal.header.stamp = self.probe.node.get_clock().now().to_msg()
+        goal.pose.position.x = x
+        goal.pose.position.y = y
+        goal.pose.orientation.w = 1.0
+        self.goal_stamps.append(stamp_to_seconds(goal.header.stamp))
+        self.goal_pub.publish(goal)
+
+
+def is_zero(twist: Twist) -> bool:
+    return (twist.linear.x, twist.linear.y, twist.linear.z,
+            twist.angular.x, twist.angular.y, twist.angular.z) == (0.0,) * 6
+
+
+def last_state(states: list[String]) -> str | None:
+    return states[-1].data if states else None
+
+
+def wait_for_log(probe: Probe, node: NodeProcess, text: str) -> bool:
+    return probe.spin_until(lambda: text in node.log(), WAIT)
+
+
+def test_stale_odometry_stops_the_robot_and_the_goal_resumes_when_it_returns(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    commands = probe.record(Twist, "cmd_vel")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = start_controller(odom_timeout=0.3, scan_timeout=0.3)
+    robot = StandingRobot(probe)
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: bool(commands) and commands[-1].linear.x > 0.0
+                            and last_state(states) == "TRACKING", WAIT)
+
+    robot.sending_odometry = False
+    assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
+    assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
+    assert "STALE: odometry" in controller.log()
+
+    robot.sending_odometry = True
+    assert probe.spin_until(
+        lambda: last_state(states) == "TRACKING" and commands[-1].linear.x > 0.0, WAIT)
+
+    robot.sending_scans = False
+    assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
+    assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
+    assert "STALE: scan" in controller.log()
+    assert controller.running()
+
+
+def test_goal_in_another_frame_is_refused_once_with_the_reason(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    commands = probe.record(Twist, "cmd_vel")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = start_controller()
+    robot = StandingRobot(probe)
+    for _ in range(20):
+        robot.send_goal(5.0, 0.0, frame="map")
+    refusal = ("[pronav_controller.inputs]: goal_pose message refused: header.frame_id = "
+               "'map': goals must be in the odometry frame 'odom'")
+    assert wait_for_log(probe, controller, refusal)
+    assert probe.spin_until(lambda: last_state(states) is not None, WAIT)
+    probe.spin_for(0.3)
+    assert commands == []
+    assert last_state(states) == "IDLE"
+    assert controller.log().count("goal_pose message refused") == 1
+
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: last_state(states) == "TRACKING", WAIT)
+    assert controller.running()
+
+
+def refused_values(spec: ParameterSpec) -> list[object]:
+    """A value of the wrong type and every out-of-range or unknown value for `spec`."""
+    default = spec.default
+    values: list[object] = ["text" if not isinstance(default, str) else 1.5]
+    if isinstance(default, int) and not isinstance(default, bool):
+        values.append(1.5)
+    if spec.minimum is not None:
+        values.append(type(default)(spec.minimum - 1))
+    if spec.maximum is not None:
+        values.append(type(default)(spec.maximum + 1))
+    if spec.choices:
+        values.append("not-a-choice")
+    if spec.read_only:
+        values.append(default)
+    return values
+
+
+def test_every_parameter_refuses_wrong_types_and_out_of_range_values_at_run_time(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    controller = start_controller()
+    specs = controller_parameter_specs()
+    attempts = [(spec.name, value) for spec in specs for value in refused_values(spec)]
+    results = probe.set_parameters(NODE_NAME, attempts)
+    assert len(results) == len(attempts)
+    log = controller.log()
+    for (name, value), result in zip(attempts, results, strict=True):
+        assert not result.successful, f"{name} = {value!r} was accepted"
+        assert result.reason
+        assert f"parameter update refused: {name} " in log
+    names = [spec.name for spec in specs]
+    started_with = {spec.name: spec.default for spec in specs} | {"control_frequency": 0.0}
+    assert probe.get_parameters(NODE_NAME, names) == [started_with[name] for name in names]
+
+    accepted = probe.set_parameters(NODE_NAME, {"navigation_constant": 2.0, "linear_speed": 1})
+    assert [result.successful for result in accepted] == [True, True]
+    assert probe.get_parameters(NODE_NAME, ["navigation_constant", "linear_speed"]) == [2.0, 1.0]
+    assert "parameters set: navigation_constant = 2.0" in controller.log()
+    assert controller.running()
+
+
+def test_sigterm_sends_a_zero_twist_and_exits_cleanly(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    commands = probe.record(Twist, "cmd_vel")
+    controller = start_controller()
+    robot = StandingRobot(probe)
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: bool(commands) and commands[-1].linear.x > 0.0, WAIT)
+    robot.sending_odometry = False  # no more control steps: the last command is the shutdown's
+    probe.spin_for(0.1)
+    driving = len(commands)
+    assert controller.stop(signal.SIGTERM) == 0
+    assert probe.spin_until(lambda: len(commands) > driving, WAIT)
+    assert is_zero(commands[-1])
+
+
+@pytest.mark.parametrize(("parameters", "message"), [
+    ({"navigation_constant": 0.5}, "navigation_constant"),
+    ({"navigaton_constant": 3.0}, "unknown parameter(s) navigaton_constant"),
+    ({"avoidance_mode": "sideways"}, "avoidance_mode = 'sideways' must be one of family, paper"),
+])
+def test_bad_parameter_file_stops_the_node_with_the_reason(
+    dds_env: dict[str, str], tmp_path: Path, parameters: dict[str, object], message: str
+) -> None:
+    params_file = tmp_path / "bad.yaml"
+    params_file.write_text(yaml.safe_dump({NODE_NAME: {"ros__parameters": parameters}}))
+    node = NodeProcess("controller", [executable("controller"), "--ros-args", "--params-file",
+                                      str(params_file)], dds_env, tmp_path / "bad.log")
+    node.process.wait(WAIT)
+    assert node.stop() == 2
+    assert message in node.log()
+
+
+def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
+    """(logged cause, message) for each way a scan can be inconsistent; the two bad
+    increments are one cause, logged once (for the first)."""
+    def changed(**fields: object) -> LaserScan:
+        msg = copy.deepcopy(good)
+        for name, value in fields.items():
+            setattr(msg, name, value)
+        return msg
+
+    other_frame = changed()
+    other_frame.header.frame_id = "laser"
+    return [
+        ("header.frame_id = 'laser': scans must be in laser_frame 'base_link'", other_frame),
+        ("len(ranges) = 100", changed(ranges=[1.0] * 100)),
+        ("angle_increment = 0.0: must be > 0", changed(angle_increment=0.0)),
+        ("angle_increment = 0.0: must be > 0", changed(angle_increment=-0.5)),
+        ("ranges = '[]': empty scan", changed(ranges=[])),
+        ("range_max = 0.01: must be > range_min", changed(range_max=0.01)),
+        ("len(ranges) = 30000: more than", changed(ranges=[1.0] * 30000,
+                                                    angle_increment=2 * math.pi / 30000)),
+    ]
+
+
+def bad_odometry(good: Odometry) -> list[tuple[str, Odometry]]:
+    def changed(edit: Callable[[Odometry], None]) -> Odometry:
+        msg = copy.deepcopy(good)
+        edit(msg)
+        return msg
+
+    def zero_quaternion(msg: Odometry) -> None:
+        msg.pose.pose.orientation.w = 0.0
+
+    def long_quaternion(msg: Odometry) -> None:
+        msg.pose.pose.orientation.w = 2.0
+
+    def nan_position(msg: Odometry) -> None:
+        msg.pose.pose.position.x = math.nan
+
+    def infinite_position(msg: Odometry) -> None:
+        msg.pose.pose.position.y = -math.inf
+
+    def other_frame(msg: Odometry) -> None:
+        msg.header.frame_id = "map"
+
+    return [
+        ("quaternion norm 0 is not 1", changed(zero_quaternion)),
+        ("quaternion norm 2 is not 1", changed(long_quaternion)),
+        ("pose.position.x = nan: not a finite number", changed(nan_position)),
+        ("pose.position.y = -inf: not a finite number", changed(infinite_position)),
+        ("header.frame_id = 'map': odometry must be in odom_frame 'odom'", changed(other_frame)),
+    ]
+
+
+def test_bad_scans_and_odometry_are_refused_once_per_cause_and_the_robot_stops(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    commands = probe.record(Twist, "cmd_vel")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = start_controller(odom_timeout=0.3, scan_timeout=0.3)
+    robot = StandingRobot(probe)
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: last_state(states) == "TRACKING", WAIT)
+    for bad, publish, good in ((bad_scans(robot.scan), robot.scan_pub, "sending_scans"),
+                               (bad_odometry(robot.odometry), robot.odom_pub,
+                                "sending_odometry")):
+        setattr(robot, good, False)
+        for _ in range(3):
+            for _, msg in bad:
+                publish.publish(msg)
+                probe.spin_for(0.02)
+        assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
+        assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
+        for cause in {cause for cause, _ in bad}:
+            assert wait_for_log(probe, controller, cause), cause
+            assert controller.log().count(cause) == 1, cause
+        setattr(robot, good, True)
+        assert probe.spin_until(
+            lambda: last_state(states) == "TRACKING" and commands[-1].linear.x > 0.0, WAIT)
+    assert controller.running()
+
+
+@pytest.mark.parametrize(("x", "y", "cause"), [
+    (math.nan, 0.0, "pose.position.x = nan: not a finite number"),
+    (0.0, 1e9, "pose.position.y = 1000000000.0: beyond 1e+06 m"),
+])
+def test_goal_that_is_not_a_place_is_refused_and_the_robot_keeps_still(
+    probe: Probe, start_controller: Callable[..., NodeProcess], x: float, y: float, cause: str
+) -> None:
+    commands = probe.record(Twist, "cmd_vel")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = start_controller()
+    robot = StandingRobot(probe)
+    robot.send_goal(x, y)
+    assert wait_for_log(probe, controller, cause)
+    assert probe.spin_until(lambda: last_state(states) is not None, WAIT)
+    assert commands == [] and last_state(states) == "IDLE"
+
+
+def test_a_burst_of_goals_is_followed_without_flooding_the_log(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = start_controller()
+    robot = StandingRobot(probe)
+    for index in range(300):
+        robot.send_goal(5.0 + 3.0 * (index % 2), 2.0 * (index % 3))
+        probe.spin_for(0.002)
+    robot.send_goal(0.1, 0.0)  # at the robot: reached at once
+    assert probe.spin_until(lambda: last_state(states) == "REACHED", WAIT)
+    goal_lines = [line for line in controller.log().splitlines() if ".goals]" in line]
+    assert 1 <= len(goal_lines) <= 10, goal_lines
+    assert controller.running()
+
+
+def test_stamped_commands_come_in_the_robot_frame(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    commands = probe.record(TwistStamped, "cmd_vel")
+    start_controller(use_stamped_cmd_vel=True, base_frame="robot_base")
+    robot = StandingRobot(probe)
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: bool(commands) and commands[-1].twist.linear.x > 0.0, WAIT)
+    assert commands[-1].header.frame_id == "robot_base"
+
+
+def test_a_control_timer_steps_between_odometry_messages(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    """control_frequency 20 Hz with odometry at 4 Hz: several commands per odometry message
+    (with control_frequency 0 there is exactly one)."""
+    commands = probe.record(Twist, "cmd_vel")
+    start_controller(control_frequency=20.0, odom_timeout=1.0, scan_timeout=1.0)
+    robot = StandingRobot(probe, period=0.25)
+    robot.send_goal(5.0, 0.0)
+    assert probe.spin_until(lambda: bool(commands), WAIT)
+    odometry_before = robot.published
+    assert probe.spin_until(lambda: robot.published >= odometry_before + 8, WAIT)
+    assert len(commands) > 2 * (robot.published - odometry_before)
+
+
+def test_each_command_names_in_the_diagnostics_the_inputs_it_answered(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    """What `pronav replay` pairs a recorded command with: its number, trigger and value, the
+    header stamps of the odometry, scan and goal it answered, their receipts and its time."""
+    commands = probe.record(Twist, "cmd_vel", 100)
+    diagnostics = probe.record(DiagnosticArray, f"/{NODE_NAME}/diagnostics", 100)
+    start_controller()
+    robot = StandingRobot(probe)
+    robot.send_goal(5.0, 0.0)
+
+    def records() -> list[CommandRecord]:
+        found = (parse_record(diagnostics_values(array)) for array in diagnostics)
+        return [record for record in found if record is not None]
+
+    assert probe.spin_until(lambda: len(records()) >= 20 and len(commands) >= 20, WAIT)
+    answered = records()
+    sequences = [record.sequence for record in answered]
+    assert sequences == list(range(sequences[0], sequences[0] + len(sequences)))
+    # until the goal arrives the watchdog may send its zeros; the goal answers the odometry
+    # before it, and from then on every command answers an odometry message
+    start = next((index for index, record in enumerate(answered)
+                  if record.trigger is not Trigger.WATCHDOG), len(answered))
+    driving = answered[start:]
+    assert driving and driving[0].trigger in (Trigger.GOAL, Trigger.ODOMETRY), answered
+    assert {record.trigger for record in driving[1:]} == {Trigger.ODOMETRY}
+    # (a loaded machine may deliver the goal and odometry before the first scan: STALE)
+    assert all(record.answered.odometry in robot.stamps
+               and record.answered.goal == robot.goal_stamps[-1]
+               and (record.answered.scan in robot.stamps
+                    or (record.answered.scan is None and record.state == "STALE"))
+               for record in driving), driving
+    # when the node received them and answered, on its two clocks: what decided their ages
+    for record in driving[1:]:
+        received = record.answered
+        assert record.time == received.odometry_received
+        for receipt in (received.scan_received, received.goal_received):
+            assert receipt is not None or record.state == "STALE"
+            if receipt is not None:
+                assert receipt.node <= record.time.node and receipt.steady <= record.time.steady
+    times = [record.time.steady for record in driving]
+    assert times == sorted(times) and len(set(times)) == len(times)
+    sent = [(twist.linear.x, twist.angular.z) for twist in commands]
+    told = [(record.command.v, record.command.w) for record in answered[:10]]
+    assert any(sent[start:start + len(told)] == told for start in range(len(sent)))

@@ -1,0 +1,226 @@
+"""The simulator node over real DDS, in its own process: real time, lockstep, robots, errors."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import subprocess
+from pathlib import Path
+
+import pytest
+from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
+from nav_msgs.msg import Odometry
+from rclpy.qos import qos_profile_sensor_data
+from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import String
+from std_srvs.srv import Empty
+from visualization_msgs.msg import MarkerArray
+
+from pronav_core.types import Command
+from pronav_ros.conversions import stamp_to_seconds, yaw_from_quaternion
+from sim_node.engine import Engine
+from sim_node.world import load_world
+
+pytestmark = pytest.mark.dds
+
+WORLD = """\
+robot: {x: 0.0, y: 0.0, yaw: 0.0, radius: 0.25}
+goal: {x: 5.0, y: 0.0}
+laser: {beams: 36, range_max: 8.0, rate: 10.0}
+limits: {v_max: 1.0, w_max: 2.0, a_max: 2.0, alpha_max: 4.0}
+obstacles:
+  - {type: circle, x: 2.0, y: 0.0, radius: 0.5}
+  - {type: polygon, points: [[-3, -1], [-2, -1], [-2, 1], [-3, 1]]}
+"""
+
+
+@pytest.fixture
+def world_file(tmp_path: Path) -> Path:
+    path = tmp_path / "world.yaml"
+    path.write_text(WORLD)
+    return path
+
+
+@pytest.fixture
+def probe(dds_domain: int):
+    probe = Probe(dds_domain, "sim_probe")
+    yield probe
+    probe.close()
+
+
+def start_simulator(world_file: Path, env: dict[str, str], tmp_path: Path,
+                    **parameters: object) -> NodeProcess:
+    command = [executable("simulator"), str(world_file),
+               *ros_arguments({"step_rate": 20.0, **parameters})]  # type: ignore[dict-item]
+    return NodeProcess("simulator", command, env, tmp_path / "simulator.log")
+
+
+def twist(v: float, w: float = 0.0) -> Twist:
+    message = Twist()
+    message.linear.x, message.angular.z = v, w
+    return message
+
+
+def test_real_time_odometry_scan_and_clock_follow_cmd_vel(world_file, dds_env, probe, tmp_path):
+    simulator = start_simulator(world_file, dds_env, tmp_path, real_time_factor=1.0)
+    try:
+        odometry = probe.record(Odometry, "odom")
+        scans = probe.record(LaserScan, "scan", qos_profile_sensor_data)
+        clocks = probe.record(Clock, "/clock", qos_profile_sensor_data)
+        markers = probe.record(MarkerArray, "obstacles", LATCHED)
+        commands = probe.publisher(Twist, "cmd_vel")
+        assert probe.wait_for_subscribers([commands]), simulator.log()
+        assert probe.spin_until(lambda: odometry and scans and clocks and markers, 20.0)
+        start = stamp_to_seconds(odometry[-1].header.stamp)
+        moving = lambda: odometry and stamp_to_seconds(odometry[-1].header.stamp) > start + 1.0  # noqa: E731
+        while not moving():
+            commands.publish(twist(0.4))
+            probe.spin_for(0.05)
+            assert simulator.running(), simulator.log()
+        last = odometry[-1]
+        assert (last.header.frame_id, last.child_frame_id) == ("odom", "base_link")
+        assert last.twist.twist.linear.x == pytest.approx(0.4)
+        assert 0.1 < last.pose.pose.position.x < 1.0
+        stamps = [stamp_to_seconds(m.clock) for m in clocks]
+        assert all(b > a for a, b in itertools.pairwise(stamps))
+        assert all(round((b - a) / 0.05) >= 1 for a, b in itertools.pairwise(stamps))
+        steps = [stamp_to_seconds(m.header.stamp) / 0.05 for m in odometry]
+        assert all(abs(step - round(step)) < 1e-6 for step in steps)
+        scan = scans[-1]
+        assert len(scan.ranges) == 36 and scan.header.frame_id == "base_link"
+        at_scan = next(m for m in odometry if m.header.stamp == scan.header.stamp)
+        ahead = scan.ranges[18]  # beam 18 of 36 looks straight ahead (angle 0)
+        assert scan.angle_min + 18 * scan.angle_increment == pytest.approx(0.0, abs=1e-6)
+        assert ahead == pytest.approx(1.5 - at_scan.pose.pose.position.x, abs=1e-5)
+        assert math.isinf(scan.ranges[9])  # straight right: nothing within 8 m
+        assert [m.ns for m in markers[-1].markers[1:]] == ["circles", "polygons"]
+        # commands stop: after cmd_timeout (0.5 s sim) the robot is brought to rest
+        stopped_at = len(odometry)
+        assert probe.spin_until(
+            lambda: odometry[-1].twist.twist.linear.x == 0.0 and len(odometry) > stopped_at, 20.0)
+        still = odometry[-1]
+        assert stamp_to_seconds(still.header.stamp) - stamp_to_seconds(last.header.stamp) >= 0.5
+    finally:
+        assert simulator.stop() == 0, simulator.log()
+
+
+def test_lockstep_steps_once_per_answer_exactly_as_the_engine(world_file, dds_env, probe,
+                                                              tmp_path):
+    simulator = start_simulator(world_file, dds_env, tmp_path, real_time_factor=0.0,
+                                lockstep_timeout=30.0)
+    try:
+        odometry = probe.record(Odometry, "odom")
+        clocks = probe.record(Clock, "/clock", qos_profile_sensor_data)
+        collisions = probe.record(String, "collision")
+        commands = probe.publisher(Twist, "cmd_vel")
+        assert probe.wait_for_subscribers([commands]), simulator.log()
+        reset = probe.node.create_client(Empty, "/pronav_simulator/reset")
+        assert reset.wait_for_service(timeout_sec=20.0)
+        # the first odometry may have gone out before we listened: reset to hear t = 0 again
+        assert probe.spin_until(reset.call_async(Empty.Request()).done, 10.0)
+        assert probe.spin_until(lambda: odometry, 10.0)
+        probe.spin_for(0.3)
+        assert {stamp_to_seconds(m.header.stamp) for m in odometry} == {0.0}
+        odometry.clear()
+        plan = [Command(1.0, 0.3 * math.sin(k / 5.0)) for k in range(60)]
+        for command in plan:  # one answer per odometry message
+            answered = len(odometry)
+            commands.publish(twist(command.v, command.w))
+            assert probe.spin_until(lambda n=answered: len(odometry) > n, 10.0), simulator.log()
+        probe.spin_for(0.5)  # no answer: lockstep must not step on its own
+        assert len(odometry) == len(plan)
+        engine = Engine(load_world(world_file))
+        for command in plan:
+            engine.step({"robot": command}, 0.05)
+        last = odometry[-1]
+        assert stamp_to_seconds(last.header.stamp) == pytest.approx(engine.time, abs=1e-9)
+        assert stamp_to_seconds(clocks[-1].clock) == pytest.approx(engine.time, abs=1e-9)
+        pose = engine.pose()
+        assert last.pose.pose.position.x == pose.x and last.pose.pose.position.y == pose.y
+        assert yaw_from_quaternion(last.pose.pose.orientation) == pytest.approx(pose.yaw)
+        # the robot drove into the circle at (2, 0): one collision event, robot stopped
+        assert engine.collision_count() == 1
+        assert probe.spin_until(lambda: collisions, 5.0)
+        event = json.loads(collisions[0].data)
+        assert event["robot"] == "robot" and event["obstacle"].startswith("circle 0")
+        assert last.twist.twist.linear.x == 0.0
+        # an initial pose (RViz's "2D Pose Estimate") puts the robot there, at rest
+        initial = PoseWithCovarianceStamped()
+        initial.header.frame_id = "odom"
+        initial.pose.pose.position.x, initial.pose.pose.position.y = -1.0, 0.5
+        orientation = initial.pose.pose.orientation
+        orientation.z, orientation.w = math.sin(0.5), math.cos(0.5)
+        poses = probe.publisher(PoseWithCovarianceStamped, "initialpose")
+        assert probe.wait_for_subscribers([poses])
+        poses.publish(initial)
+        probe.spin_for(0.3)
+        count = len(odometry)
+        commands.publish(twist(0.0))
+        assert probe.spin_until(lambda: len(odometry) > count, 10.0)
+        placed = odometry[-1].pose.pose
+        assert (placed.position.x, placed.position.y) == (-1.0, 0.5)
+        assert yaw_from_quaternion(placed.orientation) == pytest.approx(1.0)
+        # reset: back to the start at time 0
+        count = len(odometry)
+        assert probe.spin_until(reset.call_async(Empty.Request()).done, 10.0)
+        assert probe.spin_until(lambda: len(odometry) > count, 10.0)
+        assert stamp_to_seconds(odometry[-1].header.stamp) == 0.0
+        assert odometry[-1].pose.pose.position.x == 0.0
+    finally:
+        assert simulator.stop() == 0, simulator.log()
+
+
+def test_several_robots_have_their_own_namespaces_and_see_each_other(dds_env, probe, tmp_path):
+    world_file = Path(__file__).resolve().parents[2] / "worlds" / "two_robots.yaml"
+    simulator = start_simulator(world_file, dds_env, tmp_path, real_time_factor=0.0)
+    try:
+        odometry = {name: probe.record(Odometry, f"/{name}/odom") for name in ("r1", "r2")}
+        scans = {name: probe.record(LaserScan, f"/{name}/scan", qos_profile_sensor_data)
+                 for name in ("r1", "r2")}
+        commands = {name: probe.publisher(Twist, f"/{name}/cmd_vel") for name in ("r1", "r2")}
+        assert probe.wait_for_subscribers(commands.values()), simulator.log()
+        reset = probe.node.create_client(Empty, "/pronav_simulator/reset")
+        assert reset.wait_for_service(timeout_sec=20.0)
+        assert probe.spin_until(reset.call_async(Empty.Request()).done, 10.0)
+        assert probe.spin_until(lambda: all(odometry.values()) and all(scans.values()), 10.0)
+        assert odometry["r1"][-1].child_frame_id == "r1/base_link"
+        assert odometry["r2"][-1].header.frame_id == "odom"
+        assert scans["r2"][-1].header.frame_id == "r2/base_link"
+        assert odometry["r1"][-1].pose.pose.position.y == -3.0
+        assert odometry["r2"][-1].pose.pose.position.y == 3.0
+        # r2 is 6 m from r1, at bearing 90 deg - 0.54 rad in r1's frame: a return at 5.75 m
+        scan = scans["r1"][-1]
+        beam = round((math.pi / 2 - 0.5404195 - scan.angle_min) / scan.angle_increment)
+        assert scan.ranges[beam] == pytest.approx(5.75, abs=0.02)
+        # lockstep waits for both robots: r1's answer alone does not step
+        count = len(odometry["r1"])
+        commands["r1"].publish(twist(0.5))
+        probe.spin_for(0.5)
+        assert len(odometry["r1"]) == count
+        commands["r2"].publish(twist(0.5))
+        assert probe.spin_until(lambda: len(odometry["r1"]) > count, 10.0)
+        assert stamp_to_seconds(odometry["r1"][-1].header.stamp) == pytest.approx(0.05)
+    finally:
+        assert simulator.stop() == 0, simulator.log()
+
+
+@pytest.mark.parametrize(
+    ("content", "expected"),
+    [
+        ("obstacles:\n  - {type: circle, x: 5.0, y: 0.0, radius: -1.0}\n",
+         "obstacles[0].radius = -1.0 must be > 0"),
+        ("robot: {x: 0.0, y: 0.0}\nlaser: {beems: 10}\n", "laser.beems is not a known key"),
+    ],
+)
+def test_a_bad_world_file_stops_the_node_with_a_clear_error(content, expected, dds_env,
+                                                            tmp_path):
+    world_file = tmp_path / "bad.yaml"
+    world_file.write_text(content)
+    result = subprocess.run([executable("simulator"), str(world_file)], env=dds_env,
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert f"{world_file}: {expected}" in result.stderr
+    assert "Traceback" not in result.stderr + result.stdout

@@ -1,0 +1,387 @@
+"""The ControlSupervisor without ROS: the rules the controller node and `pronav replay` share.
+
+A robot stands at the origin facing +x in open space; inputs are given with their stamps and
+receipt Instants by hand, so every rule is exercised at a chosen moment.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.supervisor import (
+    ControlSupervisor,
+    GoalInput,
+    Instant,
+    NoticeKind,
+    OdometryInput,
+    Response,
+    ScanInput,
+    SupervisorTiming,
+    Trigger,
+)
+from pronav_core.types import (
+    STOP,
+    Command,
+    Goal,
+    NavState,
+    Observation,
+    Pose2D,
+    Scan,
+    StepResult,
+    Velocity,
+)
+
+CONFIG = NavigatorConfig()
+TIMING = SupervisorTiming(control_frequency=0.0, odom_timeout=0.5, scan_timeout=0.5)
+OPEN = Scan(-math.pi, 2.0 * math.pi / 360, 0.05, 10.0, np.full(360, math.inf))
+AHEAD = Goal(5.0, 0.0)
+
+
+class CountingNavigator(Navigator):
+    """The real navigator, counting its restarts."""
+
+    def __init__(self, config: NavigatorConfig) -> None:
+        self.resets = 0
+        super().__init__(config)
+        self.resets = 0  # the constructor's own reset is not a restart
+
+    def reset(self) -> None:
+        self.resets += 1
+        super().reset()
+
+
+class PlanRecordingNavigator(CountingNavigator):
+    """The real navigator, recording the observations its plan is given."""
+
+    def __init__(self, config: NavigatorConfig) -> None:
+        self.planned: list[Observation] = []
+        super().__init__(config)
+
+    def observe_scan(self, observation: Observation) -> None:
+        self.planned.append(observation)
+        super().observe_scan(observation)
+
+
+class PlanRaisingNavigator(Navigator):
+    def observe_scan(self, observation: Observation) -> None:
+        raise ValueError("broken scan work")
+
+
+class RaisingNavigator(Navigator):
+    def step(self, observation: Observation) -> StepResult:
+        raise ZeroDivisionError("broken")
+
+
+class NanNavigator(Navigator):
+    def step(self, observation: Observation) -> StepResult:
+        return StepResult(Command(math.nan, 0.0), NavState.TRACKING)
+
+
+def at(time: float) -> Instant:
+    return Instant.on_one_clock(time)
+
+
+def odometry(time: float, x: float = 0.0, received: Instant | None = None) -> OdometryInput:
+    return OdometryInput(time, Pose2D(x, 0.0, 0.0), Velocity(0.0, 0.0),
+                         received if received is not None else at(time))
+
+
+def scan(time: float, received: Instant | None = None) -> ScanInput:
+    return ScanInput(time, OPEN, received if received is not None else at(time))
+
+
+def goal(time: float, where: Goal = AHEAD) -> GoalInput:
+    return GoalInput(time, where, at(time))
+
+
+def supervisor(timing: SupervisorTiming = TIMING, navigator: type[Navigator] = CountingNavigator
+               ) -> ControlSupervisor:
+    return ControlSupervisor(CONFIG, timing, navigator)
+
+
+def counted(timing: SupervisorTiming = TIMING,
+            navigator: type[CountingNavigator] = CountingNavigator,
+            ) -> tuple[ControlSupervisor, CountingNavigator]:
+    """A supervisor and the first navigator it made."""
+    made: list[CountingNavigator] = []
+
+    def make(config: NavigatorConfig) -> CountingNavigator:
+        made.append(navigator(config))
+        return made[-1]
+
+    return ControlSupervisor(CONFIG, timing, make), made[0]
+
+
+def driving(time: float = 0.0) -> tuple[ControlSupervisor, CountingNavigator]:
+    """A supervisor that has answered one odometry with a goal ahead, and its navigator."""
+    supervised, navigator = counted()
+    supervised.on_scan(scan(time))
+    supervised.on_goal(goal(time))
+    supervised.on_odometry(odometry(time))
+    return supervised, navigator
+
+
+def causes(response: Response) -> list[str]:
+    return [notice.cause for notice in response.notices]
+
+
+def test_without_a_goal_no_command_is_given() -> None:
+    supervised = supervisor()
+    supervised.on_scan(scan(0.0))
+    assert supervised.on_odometry(odometry(0.0)) == Response()
+    assert supervised.on_timer(at(0.1)) == Response()
+    assert supervised.on_watchdog(at(5.0)) == Response()
+    assert supervised.state is NavState.IDLE and supervised.goal is None
+
+
+def test_with_control_frequency_0_every_odometry_is_answered_by_a_navigator_step() -> None:
+    supervised, _ = driving()
+    for tick in range(1, 4):
+        output = supervised.on_odometry(odometry(0.05 * tick)).output
+        assert output is not None and output.result is not None
+        assert output.trigger is Trigger.ODOMETRY
+        assert output.observation is not None and output.observation.time == 0.05 * tick
+        assert output.command == output.result.command
+
+
+def test_with_a_control_frequency_odometry_waits_for_the_timer() -> None:
+    timed = SupervisorTiming(control_frequency=20.0, odom_timeout=0.5, scan_timeout=0.5)
+    supervised = supervisor(timed)
+    supervised.on_scan(scan(0.0))
+    assert supervised.on_goal(goal(0.0)).output is None
+    assert supervised.on_odometry(odometry(0.0)).output is None
+    first = supervised.on_timer(at(0.01)).output
+    second = supervised.on_timer(at(0.06)).output
+    assert first is not None and second is not None
+    assert first.trigger is second.trigger is Trigger.TIMER
+    assert first.result is not None and second.result is not None
+
+
+def test_a_goal_that_comes_while_the_last_odometry_is_unanswered_is_answered_at_once() -> None:
+    supervised = supervisor()
+    supervised.on_scan(scan(0.0))
+    assert supervised.on_odometry(odometry(0.0)).output is None  # no goal: unanswered
+    output = supervised.on_goal(goal(0.01)).output
+    assert output is not None and output.trigger is Trigger.GOAL
+    assert output.answered.odometry == 0.0 and output.answered.goal == 0.01
+    assert supervised.on_goal(goal(0.02, Goal(5.0, 3.0))).output is None  # answered already
+
+
+def test_each_command_names_the_stamps_of_the_inputs_it_answered() -> None:
+    supervised = supervisor()
+    supervised.on_goal(goal(0.5))
+    supervised.on_scan(scan(0.9, received=at(1.0)))
+    output = supervised.on_odometry(odometry(1.0)).output
+    assert output is not None
+    assert (output.answered.odometry, output.answered.scan, output.answered.goal) == (
+        1.0, 0.9, 0.5)
+
+
+def test_stale_odometry_stops_the_robot_once_and_the_goal_resumes_on_a_restarted_navigator(
+) -> None:
+    supervised, navigator = driving()
+    assert supervised.on_watchdog(at(0.4)) == Response()
+    stopped = supervised.on_watchdog(at(0.6)).output
+    assert stopped is not None and stopped.command == STOP
+    assert stopped.state is NavState.STALE and stopped.state_changed
+    assert stopped.trigger is Trigger.WATCHDOG and stopped.result is None
+    assert stopped.reason.startswith("odometry 0.60 s old")
+    assert supervised.on_watchdog(at(0.7)) == Response()  # STALE already: said once
+    supervised.on_scan(scan(0.8))
+    resumed = supervised.on_odometry(odometry(0.8))
+    assert causes(resumed) == ["resumed"] and navigator.resets == 1
+    assert resumed.output is not None and resumed.output.state is not NavState.STALE
+    assert resumed.output.previous_state is NavState.STALE and supervised.goal == AHEAD
+
+
+def test_a_stale_scan_stops_the_robot_at_the_step() -> None:
+    supervised, _ = driving()
+    output = supervised.on_odometry(odometry(0.6)).output
+    assert output is not None and output.state is NavState.STALE and output.command == STOP
+    assert output.trigger is Trigger.ODOMETRY and output.reason.startswith("scan 0.60 s old")
+
+
+def test_inputs_age_on_the_later_clock_and_without_end_when_the_node_clock_went_back() -> None:
+    supervised, _ = driving()
+    assert supervised.input_ages(Instant(0.1, 0.7)) == pytest.approx((0.7, 0.7))
+    assert supervised.stale_reason(Instant(0.1, 0.7)) is not None  # steady clock: 0.7 s
+    assert supervised.input_ages(Instant(-1.0, 0.0)) == (math.inf, math.inf)
+    assert supervised.stale_reason(at(0.2)) is None
+
+
+def test_odometry_time_going_back_restarts_the_navigator_with_a_notice() -> None:
+    supervised, navigator = driving(10.0)
+    supervised.on_scan(scan(0.0, received=at(10.05)))
+    response = supervised.on_odometry(odometry(0.0, received=at(10.05)))
+    assert causes(response) == ["odom time back"] and navigator.resets == 1
+    assert response.notices[0].kind is NoticeKind.DISCONTINUITY
+    assert response.output is not None and response.output.result is not None
+
+
+def test_odometry_time_running_ahead_of_the_node_clock_restarts_the_navigator() -> None:
+    supervised, navigator = driving()
+    response = supervised.on_odometry(odometry(100.0, received=at(0.05)))
+    assert causes(response) == ["odom time ahead"] and navigator.resets == 1
+
+
+def test_odometry_queued_while_the_node_was_held_up_and_taken_at_once_is_no_jump() -> None:
+    supervised, navigator = driving()
+    # the node held up 0.7 s (odom_timeout 0.5), and the odometry's source too (one machine):
+    # the last message before the gap and the first after it come in together
+    supervised.on_scan(scan(0.7, received=at(0.75)))
+    taken = [supervised.on_odometry(odometry(stamp, received=at(0.75))) for stamp in (0.05, 0.7)]
+    assert [causes(response) for response in taken] == [[], []] and navigator.resets == 0
+    # while a clock set forward is still one
+    jumped = supervised.on_odometry(odometry(1.5, received=at(0.8)))
+    assert causes(jumped) == ["odom time ahead"] and navigator.resets == 1
+
+
+def test_a_pose_jump_restarts_the_navigator_and_driving_does_not() -> None:
+    supervised, navigator = driving()
+    assert causes(supervised.on_odometry(odometry(0.05, x=0.02))) == []
+    assert causes(supervised.on_odometry(odometry(0.10, x=3.0))) == ["odom jump"]
+    assert navigator.resets == 1
+
+
+def test_new_moving_and_preempting_goals_are_told_apart() -> None:
+    supervised = supervisor()
+    assert causes(supervised.on_goal(goal(0.0))) == ["new"]
+    assert causes(supervised.on_goal(goal(0.1))) == []  # the same goal again
+    assert causes(supervised.on_goal(goal(0.2, Goal(5.5, 0.0)))) == ["moving"]
+    assert causes(supervised.on_goal(goal(0.3, Goal(-5.0, 0.0)))) == ["preempt"]
+    assert supervised.goal == Goal(-5.0, 0.0)
+
+
+def test_reaching_the_goal_commands_zero_drops_the_goal_and_restarts_the_navigator() -> None:
+    supervised, navigator = counted()
+    supervised.on_scan(scan(0.0))
+    supervised.on_goal(goal(0.0, Goal(0.1, 0.0)))
+    output = supervised.on_odometry(odometry(0.0)).output
+    assert output is not None and output.state is NavState.REACHED and output.command == STOP
+    assert supervised.goal is None and navigator.resets == 1
+    assert supervised.on_odometry(odometry(0.05)) == Response()
+    assert causes(supervised.on_goal(goal(0.1))) == ["new"]
+
+
+@pytest.mark.parametrize(("navigator", "cause"), [
+    (RaisingNavigator, "ZeroDivisionError"), (NanNavigator, "non-finite command")])
+def test_a_navigator_fault_fails_the_goal_with_a_zero_command(
+        navigator: type[Navigator], cause: str) -> None:
+    supervised = supervisor(navigator=navigator)
+    supervised.on_scan(scan(0.0))
+    supervised.on_goal(goal(0.0))
+    response = supervised.on_odometry(odometry(0.0))
+    assert causes(response) == [cause] and response.notices[0].kind is NoticeKind.FAULT
+    assert response.output is not None and response.output.command == STOP
+    assert response.output.state is NavState.FAILED and supervised.goal is None
+
+
+def test_new_parameters_restart_the_navigator_and_keep_inputs_and_goal() -> None:
+    supervised, _ = driving()
+    slow = NavigatorConfig(linear_speed=0.2)
+    supervised.configure(slow, TIMING)
+    assert supervised.config == slow and supervised.goal == AHEAD
+    output = supervised.on_timer(at(0.05)).output
+    assert output is not None and output.result is not None
+    assert 0.0 <= output.command.v <= 0.2
+
+
+def test_timing_from_parameters_never_grows_stale_without_timeouts() -> None:
+    assert SupervisorTiming.from_parameters({"control_frequency": 0.0}) == SupervisorTiming(
+        0.0, math.inf, math.inf)
+    assert SupervisorTiming.from_parameters(
+        {"control_frequency": 20, "odom_timeout": 0.5, "scan_timeout": 1.0, "other": "x"}
+    ) == SupervisorTiming(20.0, 0.5, 1.0, 0.3)
+    with pytest.raises(TypeError, match="odom_timeout = 'soon'"):
+        SupervisorTiming.from_parameters({"odom_timeout": "soon"})
+
+
+# ------------------------------------------------------------------ scans
+def planning() -> tuple[ControlSupervisor, PlanRecordingNavigator]:
+    """A supervisor driving to a goal since 0.0 s, and its navigator, nothing planned since."""
+    supervised, navigator = counted(navigator=PlanRecordingNavigator)
+    assert isinstance(navigator, PlanRecordingNavigator)
+    supervised.on_scan(scan(0.0))
+    supervised.on_goal(goal(0.0))
+    supervised.on_odometry(odometry(0.0))
+    navigator.planned.clear()
+    return supervised, navigator
+
+
+def test_a_scan_after_the_odometry_of_its_time_is_planned_on_arrival() -> None:
+    supervised, navigator = planning()
+    supervised.on_odometry(odometry(0.05, x=0.05))
+    assert supervised.on_scan(scan(0.05)) == Response()
+    (planned,) = navigator.planned
+    assert planned.time == 0.05 and planned.pose == Pose2D(0.05, 0.0, 0.0)
+    assert planned.scan is OPEN and planned.goal == AHEAD
+    supervised.on_odometry(odometry(0.1, x=0.1))
+    assert len(navigator.planned) == 1  # planned once, the step reuses it
+
+
+def test_a_scan_before_the_odometry_of_its_time_is_planned_with_that_odometry() -> None:
+    supervised, navigator = planning()
+    supervised.on_scan(scan(0.05))
+    assert navigator.planned == []  # the pose at 0.05 s is not known yet
+    response = supervised.on_odometry(odometry(0.05, x=0.05))
+    (planned,) = navigator.planned
+    assert planned.pose == Pose2D(0.05, 0.0, 0.0)
+    assert response.output is not None and response.output.answered.scan == 0.05
+
+
+def test_a_late_scan_is_planned_where_the_robot_was_when_it_was_taken() -> None:
+    """Odometry at 0.1 s, driving 1 m/s while turning 1 rad/s; the scan of 0.05 s arrives after
+    it: planned at the pose 0.05 s back along the arc, not at the latest pose."""
+    supervised, navigator = planning()
+    supervised.on_odometry(OdometryInput(0.1, Pose2D(1.0, 2.0, 0.5), Velocity(1.0, 1.0), at(0.1)))
+    supervised.on_scan(scan(0.05))
+    (planned,) = navigator.planned
+    back = -0.05
+    chord = 2.0 * math.sin(0.5 * back)  # 2 v / w sin(w dt / 2), v = w = 1
+    expected = (1.0 + chord * math.cos(0.5 + 0.5 * back), 2.0 + chord * math.sin(0.5 + 0.5 * back),
+                0.5 + back)
+    assert (planned.pose.x, planned.pose.y, planned.pose.yaw) == pytest.approx(expected, abs=1e-12)
+    assert planned.time == 0.05
+
+
+def test_a_scan_lagging_beyond_the_limit_is_placed_at_the_latest_pose_and_said() -> None:
+    """A laser clock 1 s behind the odometry's: moving the pose back 1 s along the arc would
+    be a guess, so the scan is placed at the latest pose, and a notice names the lag."""
+    supervised, navigator = planning()
+    supervised.on_scan(scan(0.1, received=at(1.05)))  # waits for the odometry of its time
+    latest = Pose2D(0.5, 0.2, 0.5)
+    response = supervised.on_odometry(OdometryInput(1.1, latest, Velocity(1.0, 1.0), at(1.1)))
+    (planned,) = navigator.planned
+    assert planned.pose == latest and planned.time == 1.1
+    assert response.output is not None and response.output.state is not NavState.STALE
+    (notice,) = response.notices
+    assert notice.kind is NoticeKind.CLOCKS and "1.000 s" in notice.message
+
+
+def test_no_plan_without_a_goal() -> None:
+    supervised, navigator = counted(navigator=PlanRecordingNavigator)
+    assert isinstance(navigator, PlanRecordingNavigator)
+    supervised.on_odometry(odometry(0.0))
+    supervised.on_scan(scan(0.0))
+    assert navigator.planned == []
+
+
+def test_a_navigator_failing_on_a_scan_stops_the_robot_and_fails_the_goal() -> None:
+    supervised = supervisor(navigator=PlanRaisingNavigator)
+    supervised.on_scan(scan(0.0))  # before its odometry: planned when that arrives
+    supervised.on_goal(goal(0.0))
+    response = supervised.on_odometry(odometry(0.0))
+    assert response.output is not None
+    assert response.output.command == STOP and response.output.state is NavState.FAILED
+    assert response.output.trigger is Trigger.ODOMETRY
+    assert causes(response) == ["ValueError"]
+    assert supervised.goal is None
+    supervised.on_goal(goal(0.1))
+    supervised.on_odometry(odometry(0.1))
+    response = supervised.on_scan(scan(0.1))  # after its odometry: planned on arrival
+    assert response.output is not None and response.output.trigger is Trigger.SCAN
+    assert response.output.command == STOP and response.output.state is NavState.FAILED
