@@ -9,8 +9,16 @@ PACKAGE = "pronav_ros"
 setup(
     name=PACKAGE,
     version="0.1.0",
-    packages=find_packages(include=["pronav_ros", "pronav_ros.*", "pronav_core", "pronav_core.*",
-                                    "sim_node", "sim_node.*"]),
+    packages=find_packages(
+        include=[
+            "pronav_ros",
+            "pronav_ros.*",
+            "pronav_core",
+            "pronav_core.*",
+            "sim_node",
+            "sim_node.*",
+        ]
+    ),
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),

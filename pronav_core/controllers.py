@@ -68,14 +68,16 @@ def _dwa(limits: RobotLimits) -> Controller:
     return DynamicWindow(DwaConfig(limits=limits))
 
 
-CONTROLLERS: Mapping[str, ControllerFactory] = MappingProxyType({
-    "pronav": _pronav(None),
-    "pronav-paper": _pronav("paper"),
-    "pronav-family": _pronav("family"),
-    "pure-pursuit": _pure_pursuit,
-    "potential-field": _potential_field,
-    "dwa": _dwa,
-})
+CONTROLLERS: Mapping[str, ControllerFactory] = MappingProxyType(
+    {
+        "pronav": _pronav(None),
+        "pronav-paper": _pronav("paper"),
+        "pronav-family": _pronav("family"),
+        "pure-pursuit": _pure_pursuit,
+        "potential-field": _potential_field,
+        "dwa": _dwa,
+    }
+)
 DEFAULT_CONTROLLER = "pronav"
 # What `pronav bench` compares when no --controller is given.
 BENCH_CONTROLLERS = ("pronav-paper", "pronav-family", "pure-pursuit", "potential-field", "dwa")

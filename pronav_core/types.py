@@ -76,16 +76,18 @@ class Scan:
         last = self.angle_min + self.angle_increment * (self.ranges.size - 1)
         return (self.angle_min + self.mount.yaw, last + self.mount.yaw)
 
-    def points(self, ranges: NDArray[np.floating[Any]],
-               angles: NDArray[np.floating[Any]]) -> FloatArray:
+    def points(
+        self, ranges: NDArray[np.floating[Any]], angles: NDArray[np.floating[Any]]
+    ) -> FloatArray:
         """Returns at `ranges` along laser-frame `angles` as points (k, 2) in the robot frame."""
         x, y = ranges * np.cos(angles), ranges * np.sin(angles)
         mount = self.mount
         if mount == LASER_AT_ORIGIN:
             return np.stack((x, y), axis=-1)
         cos_yaw, sin_yaw = math.cos(mount.yaw), math.sin(mount.yaw)
-        return np.stack((mount.x + cos_yaw * x - sin_yaw * y, mount.y + sin_yaw * x + cos_yaw * y),
-                        axis=-1)
+        return np.stack(
+            (mount.x + cos_yaw * x - sin_yaw * y, mount.y + sin_yaw * x + cos_yaw * y), axis=-1
+        )
 
 
 @dataclass(frozen=True)

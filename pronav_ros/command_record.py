@@ -21,8 +21,7 @@ COMMAND_SEQUENCE = "command_sequence"
 """Diagnostics key of a command's number: 1 for the node's first command, then one more each."""
 ANSWERED_STAMP_KEYS = {"odometry": "odometry_stamp", "scan": "scan_stamp", "goal": "goal_stamp"}
 """Diagnostics keys of the header stamps (s) of the inputs a command answered."""
-RECEIVED_KEYS = {"odometry": "odometry_received", "scan": "scan_received",
-                 "goal": "goal_received"}
+RECEIVED_KEYS = {"odometry": "odometry_received", "scan": "scan_received", "goal": "goal_received"}
 """Diagnostics keys of when the node received the inputs a command answered (instant_text)."""
 COMMAND_TIME = "command_time"
 """Diagnostics key of when the node answered (instant_text): with the receipts, what decided
@@ -48,15 +47,17 @@ def record_values(sequence: int, output: ControlOutput) -> dict[str, float | str
     pair each recorded cmd_vel with the inputs it answered, whatever order a recorder received
     the topics in. Floats are written exactly (diagnostics_to_array uses repr)."""
     values: dict[str, float | str] = {
-        COMMAND_SEQUENCE: str(sequence), "command_trigger": output.trigger.value,
-        "command_v": float(output.command.v), "command_w": float(output.command.w),
-        COMMAND_TIME: instant_text(output.time)}
+        COMMAND_SEQUENCE: str(sequence),
+        "command_trigger": output.trigger.value,
+        "command_v": float(output.command.v),
+        "command_w": float(output.command.w),
+        COMMAND_TIME: instant_text(output.time),
+    }
     for name, key in ANSWERED_STAMP_KEYS.items():
         stamp = getattr(output.answered, name)
         if stamp is not None:
             values[key] = float(stamp)
-            values[RECEIVED_KEYS[name]] = instant_text(getattr(output.answered,
-                                                               f"{name}_received"))
+            values[RECEIVED_KEYS[name]] = instant_text(getattr(output.answered, f"{name}_received"))
     return values
 
 
@@ -96,9 +97,15 @@ def parse_record(values: Mapping[str, str]) -> CommandRecord | None:
             key = RECEIVED_KEYS[name]
             receipts[key] = None if stamps[name] is None else instant_of_text(values[key])
     except (KeyError, ValueError) as error:
-        raise ConversionError(key, values.get(key), f"not a command record: {error!r}",
-                              cause="broken command record") from None
+        raise ConversionError(
+            key, values.get(key), f"not a command record: {error!r}", cause="broken command record"
+        ) from None
     answered = AnsweredInputs(
-        stamps["odometry"], stamps["scan"], stamps["goal"], receipts["odometry_received"],
-        receipts["scan_received"], receipts["goal_received"])
+        stamps["odometry"],
+        stamps["scan"],
+        stamps["goal"],
+        receipts["odometry_received"],
+        receipts["scan_received"],
+        receipts["goal_received"],
+    )
     return CommandRecord(sequence, trigger, command, state, time, answered)

@@ -66,8 +66,11 @@ def config_yaml() -> str:
         if kind != section:
             section = kind
             lines.append("")
-            lines.append("    # --- navigator (pronav_core.navigation.navigator) ---"
-                         if kind == "navigator" else "    # --- node: timing, inputs, frames ---")
+            lines.append(
+                "    # --- navigator (pronav_core.navigation.navigator) ---"
+                if kind == "navigator"
+                else "    # --- node: timing, inputs, frames ---"
+            )
         text = spec.description[0].upper() + spec.description[1:]
         limits = _limits(spec)
         text += f". Range: {limits}." if limits else ("" if text.endswith(".") else ".")
@@ -95,8 +98,10 @@ def doc_table() -> str:
     rows = [TABLE_HEADER, "|---|---|---|---|"]
     for spec in controller_parameter_specs():
         description = spec.description.replace("|", "\\|")
-        rows.append(f"| `{spec.name}` | {_markdown_default(spec.default)} | "
-                    f"{_markdown_range(spec)} | {description} |")
+        rows.append(
+            f"| `{spec.name}` | {_markdown_default(spec.default)} | "
+            f"{_markdown_range(spec)} | {description} |"
+        )
     return "\n".join(rows)
 
 

@@ -133,8 +133,10 @@ class ControllerNode(Node):
         self._specs = {spec.name: spec for spec in controller_parameter_specs()}
         self._values = self._declare_parameters()
         self._settings = NodeSettings.from_values(self._values)
-        self._supervisor = ControlSupervisor(NavigatorConfig.from_parameters(self._values),
-                                             SupervisorTiming.from_parameters(self._values))
+        self._supervisor = ControlSupervisor(
+            NavigatorConfig.from_parameters(self._values),
+            SupervisorTiming.from_parameters(self._values),
+        )
         logger = self.get_logger()
         self._parameter_log = CauseLog(logger.get_child("parameters").warning)
         self.add_pre_set_parameters_callback(self._log_refusals)
@@ -154,8 +156,11 @@ class ControllerNode(Node):
         self._diagnostics_time = -math.inf
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        latched = QoSProfile(
+            depth=1,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
         command_type = TwistStamped if self._settings.use_stamped_cmd_vel else Twist
         self._cmd_pub = self.create_publisher(command_type, "cmd_vel", reliable)
         self._state_pub = self.create_publisher(String, "~/state", latched)
@@ -178,12 +183,16 @@ class ControllerNode(Node):
     # ------------------------------------------------------------ parameters
     def _declare_parameters(self) -> dict[str, ParameterValue]:
         """Declare the table; an unknown, mistyped or out-of-range start-up value stops the node."""
-        unknown = sorted(name for name in self._parameter_overrides
-                         if name not in self._specs and not self.has_parameter(name))
+        unknown = sorted(
+            name
+            for name in self._parameter_overrides
+            if name not in self._specs and not self.has_parameter(name)
+        )
         if unknown:
             raise ControllerStartupError(
                 f"unknown parameter(s) {', '.join(unknown)}; "
-                f"known: {', '.join(sorted(self._specs))}")
+                f"known: {', '.join(sorted(self._specs))}"
+            )
         try:
             values = declare_parameters(self, list(self._specs.values()))
             NavigatorConfig.from_parameters(values)
@@ -198,15 +207,20 @@ class ControllerNode(Node):
         updates = []
         for parameter in parameters:
             spec = self._specs.get(parameter.name)
-            if spec is not None and isinstance(spec.default, float) and (
-                    parameter.type_ is Parameter.Type.INTEGER):
-                parameter = Parameter(parameter.name, Parameter.Type.DOUBLE,
-                                      float(parameter.value))
+            if (
+                spec is not None
+                and isinstance(spec.default, float)
+                and (parameter.type_ is Parameter.Type.INTEGER)
+            ):
+                parameter = Parameter(parameter.name, Parameter.Type.DOUBLE, float(parameter.value))
             updates.append(parameter)
             if spec is None:
                 continue
-            reason = (f"{spec.name} is read-only (set it at start-up)" if spec.read_only
-                      else spec.check(parameter.value))
+            reason = (
+                f"{spec.name} is read-only (set it at start-up)"
+                if spec.read_only
+                else spec.check(parameter.value)
+            )
             if reason is not None:
                 self._parameter_log.report(reason, f"parameter update refused: {reason}")
         return updates
@@ -230,12 +244,15 @@ class ControllerNode(Node):
         self._values = self._updated_values(parameters)
         control_frequency = self._settings.control_frequency
         self._settings = NodeSettings.from_values(self._values)
-        self._supervisor.configure(NavigatorConfig.from_parameters(self._values),
-                                   SupervisorTiming.from_parameters(self._values))
+        self._supervisor.configure(
+            NavigatorConfig.from_parameters(self._values),
+            SupervisorTiming.from_parameters(self._values),
+        )
         if self._settings.control_frequency != control_frequency:
             self._restart_control_timer()
         self.get_logger().info(
-            "parameters set: " + ", ".join(f"{name} = {self._values[name]!r}" for name in changed))
+            "parameters set: " + ", ".join(f"{name} = {self._values[name]!r}" for name in changed)
+        )
 
     def _updated_values(self, parameters: Sequence[Parameter]) -> dict[str, ParameterValue]:
         values = dict(self._values)
@@ -252,7 +269,8 @@ class ControllerNode(Node):
             self._control_timer = None
         if self._settings.control_frequency > 0.0:
             self._control_timer = self.create_timer(
-                1.0 / self._settings.control_frequency, self._control_step)
+                1.0 / self._settings.control_frequency, self._control_step
+            )
 
     def _describe_control(self) -> str:
         if self._settings.control_frequency > 0.0:
@@ -261,8 +279,9 @@ class ControllerNode(Node):
 
     # ---------------------------------------------------------------- inputs
     def _now(self) -> Instant:
-        return Instant(self.get_clock().now().nanoseconds * 1e-9,
-                       self._steady.now().nanoseconds * 1e-9)
+        return Instant(
+            self.get_clock().now().nanoseconds * 1e-9, self._steady.now().nanoseconds * 1e-9
+        )
 
     def _reject(self, topic: str, error: conversions.ConversionError) -> None:
         self._rejections.report(f"{topic} {error.cause}", f"{topic} message refused: {error}")
@@ -273,8 +292,13 @@ class ControllerNode(Node):
         except conversions.ConversionError as error:
             self._reject("odom", error)
             return
-        self._respond(self._supervisor.on_odometry(OdometryInput(
-            conversions.stamp_to_seconds(msg.header.stamp), pose, velocity, self._now())))
+        self._respond(
+            self._supervisor.on_odometry(
+                OdometryInput(
+                    conversions.stamp_to_seconds(msg.header.stamp), pose, velocity, self._now()
+                )
+            )
+        )
 
     def _on_scan(self, msg: LaserScan) -> None:
         try:
@@ -282,8 +306,11 @@ class ControllerNode(Node):
         except conversions.ConversionError as error:
             self._reject("scan", error)
             return
-        self._respond(self._supervisor.on_scan(ScanInput(
-            conversions.stamp_to_seconds(msg.header.stamp), scan, self._now())))
+        self._respond(
+            self._supervisor.on_scan(
+                ScanInput(conversions.stamp_to_seconds(msg.header.stamp), scan, self._now())
+            )
+        )
 
     def _on_goal(self, msg: PoseStamped) -> None:
         try:
@@ -291,8 +318,11 @@ class ControllerNode(Node):
         except conversions.ConversionError as error:
             self._reject("goal_pose", error)
             return
-        self._respond(self._supervisor.on_goal(GoalInput(
-            conversions.stamp_to_seconds(msg.header.stamp), goal, self._now())))
+        self._respond(
+            self._supervisor.on_goal(
+                GoalInput(conversions.stamp_to_seconds(msg.header.stamp), goal, self._now())
+            )
+        )
 
     # --------------------------------------------------------------- control
     def _control_step(self) -> None:
@@ -335,8 +365,11 @@ class ControllerNode(Node):
         """Publish a command; its number (1 for the first this node sends)."""
         self._commands_sent += 1
         if self._settings.use_stamped_cmd_vel:
-            self._cmd_pub.publish(conversions.command_to_twist_stamped(
-                command, self.get_clock().now().to_msg(), self._settings.base_frame))
+            self._cmd_pub.publish(
+                conversions.command_to_twist_stamped(
+                    command, self.get_clock().now().to_msg(), self._settings.base_frame
+                )
+            )
         else:
             self._cmd_pub.publish(conversions.command_to_twist(command))
         return self._commands_sent
@@ -358,8 +391,13 @@ class ControllerNode(Node):
     def _publish_state(self) -> None:
         self._state_pub.publish(String(data=self._supervisor.state.value))
 
-    def _publish_views(self, observation: Observation, result: StepResult, reason: str,
-                       record: Mapping[str, float | str]) -> None:
+    def _publish_views(
+        self,
+        observation: Observation,
+        result: StepResult,
+        reason: str,
+        record: Mapping[str, float | str],
+    ) -> None:
         """Plan, subgoal, histogram and diagnostics, each only when someone listens."""
         stamp = self.get_clock().now().to_msg()
         frame = self._settings.odom_frame
@@ -378,23 +416,37 @@ class ControllerNode(Node):
         config = self._supervisor.config
         pose = observation.pose
         obstacles = scan_obstacles(observation.scan, pose, config)
-        histogram = sector_histogram((pose.x, pose.y), Circles(obstacles.centres, obstacles.radii),
-                                     active_range=config.active_region)
-        return conversions.histogram_to_markers(histogram.centres, histogram.counts, pose,
-                                                config.active_region, stamp,
-                                                self._settings.odom_frame)
+        histogram = sector_histogram(
+            (pose.x, pose.y),
+            Circles(obstacles.centres, obstacles.radii),
+            active_range=config.active_region,
+        )
+        return conversions.histogram_to_markers(
+            histogram.centres,
+            histogram.counts,
+            pose,
+            config.active_region,
+            stamp,
+            self._settings.odom_frame,
+        )
 
-    def _publish_diagnostics(self, state: NavState, reason: str,
-                             values: Mapping[str, float | str]) -> None:
+    def _publish_diagnostics(
+        self, state: NavState, reason: str, values: Mapping[str, float | str]
+    ) -> None:
         """The given values and the age (s) of the last odometry and scan (inf: none)."""
         self._diagnostics_time = self._steady.now().nanoseconds * 1e-9
         if self._diagnostics_pub.get_subscription_count() == 0:
             return
         odometry_age, scan_age = self._supervisor.input_ages(self._now())
-        self._diagnostics_pub.publish(diagnostics.diagnostics_to_array(
-            f"{self.get_fully_qualified_name()}: navigation", state, f"{state.value}: {reason}",
-            {**values, "odometry_age": odometry_age, "scan_age": scan_age},
-            self.get_clock().now().to_msg()))
+        self._diagnostics_pub.publish(
+            diagnostics.diagnostics_to_array(
+                f"{self.get_fully_qualified_name()}: navigation",
+                state,
+                f"{state.value}: {reason}",
+                {**values, "odometry_age": odometry_age, "scan_age": scan_age},
+                self.get_clock().now().to_msg(),
+            )
+        )
 
     def stop_robot(self) -> None:
         """Publish a zero Twist and wait (bounded) until subscribers have it: the shutdown path."""
@@ -419,6 +471,7 @@ def main(args: list[str] | None = None) -> int:
         try_shutdown()
         return 2
     return spin_until_stopped(node, stop, WATCHDOG_PERIOD, last_word=node.stop_robot)
+
 
 if __name__ == "__main__":
     sys.exit(main())

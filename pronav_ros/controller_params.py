@@ -27,75 +27,104 @@ def navigator_parameter_specs() -> tuple[ParameterSpec, ...]:
         default = field.default
         if isinstance(default, int) and not isinstance(default, bool) and field.type == "float":
             default = float(default)
-        specs.append(ParameterSpec(
-            name=field.name,
-            default=default,  # type: ignore[arg-type]
-            description=str(metadata["description"]),
-            minimum=metadata.get("minimum"),
-            maximum=metadata.get("maximum"),
-            choices=tuple(metadata.get("choices") or ()),
-        ))
+        specs.append(
+            ParameterSpec(
+                name=field.name,
+                default=default,  # type: ignore[arg-type]
+                description=str(metadata["description"]),
+                minimum=metadata.get("minimum"),
+                maximum=metadata.get("maximum"),
+                choices=tuple(metadata.get("choices") or ()),
+            )
+        )
     return tuple(specs)
 
 
 NODE_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
-        "control_frequency", 20.0,
+        "control_frequency",
+        20.0,
         "Control steps per second (Hz, node clock); 0 = one step on every odometry message "
         "(use 0 with the simulator in lockstep, real_time_factor 0)",
-        minimum=0.0, maximum=1000.0,
+        minimum=0.0,
+        maximum=1000.0,
     ),
     ParameterSpec(
-        "odom_timeout", 0.5,
+        "odom_timeout",
+        0.5,
         "Odometry older than this (s, on the node clock and on the steady clock) stops the "
         "robot: state STALE until odometry returns",
-        minimum=0.01, maximum=60.0,
+        minimum=0.01,
+        maximum=60.0,
     ),
     ParameterSpec(
-        "scan_timeout", 0.5,
+        "scan_timeout",
+        0.5,
         "A scan older than this (s, on the node clock and on the steady clock) stops the "
         "robot: state STALE until scans return",
-        minimum=0.01, maximum=60.0,
+        minimum=0.01,
+        maximum=60.0,
     ),
     ParameterSpec(
-        "scan_lag_limit", 0.3,
+        "scan_lag_limit",
+        0.3,
         "Longest lag (s) of a scan's header stamp behind the latest odometry's that is undone "
         "by placing the scan where the robot was then (back along the odometry's arc); a "
         "longer lag is taken for clocks out of step: the scan is placed at the latest pose, "
         "logged",
-        minimum=0.0, maximum=5.0,
+        minimum=0.0,
+        maximum=5.0,
     ),
     ParameterSpec(
-        "use_stamped_cmd_vel", False,
+        "use_stamped_cmd_vel",
+        False,
         "Publish cmd_vel as geometry_msgs/TwistStamped instead of Twist (Nav2's "
         "enable_stamped_cmd_vel)",
         read_only=True,
     ),
     ParameterSpec(
-        "odom_frame", "odom",
+        "odom_frame",
+        "odom",
         "Frame of the odometry pose; odometry and goals in any other frame are refused",
         read_only=True,
     ),
     ParameterSpec(
-        "base_frame", "base_link",
+        "base_frame",
+        "base_link",
         "Robot frame: frame of the stamped command and of the laser's pose",
         read_only=True,
     ),
     ParameterSpec(
-        "laser_frame", DEFAULT_LASER.frame,
+        "laser_frame",
+        DEFAULT_LASER.frame,
         "Frame of the scans; scans in any other frame are refused (no tf: the laser's pose in "
         "base_frame is laser_x, laser_y, laser_yaw)",
         read_only=True,
     ),
-    ParameterSpec("laser_x", DEFAULT_LASER.pose.x,
-                  "Laser position ahead of the base_frame origin (m)",
-                  minimum=-10.0, maximum=10.0, read_only=True),
-    ParameterSpec("laser_y", DEFAULT_LASER.pose.y,
-                  "Laser position left of the base_frame origin (m)",
-                  minimum=-10.0, maximum=10.0, read_only=True),
-    ParameterSpec("laser_yaw", DEFAULT_LASER.pose.yaw,
-                  "Laser yaw in base_frame (rad; pi for a laser mounted backwards)",
-                  minimum=-math.pi, maximum=math.pi, read_only=True),
+    ParameterSpec(
+        "laser_x",
+        DEFAULT_LASER.pose.x,
+        "Laser position ahead of the base_frame origin (m)",
+        minimum=-10.0,
+        maximum=10.0,
+        read_only=True,
+    ),
+    ParameterSpec(
+        "laser_y",
+        DEFAULT_LASER.pose.y,
+        "Laser position left of the base_frame origin (m)",
+        minimum=-10.0,
+        maximum=10.0,
+        read_only=True,
+    ),
+    ParameterSpec(
+        "laser_yaw",
+        DEFAULT_LASER.pose.yaw,
+        "Laser yaw in base_frame (rad; pi for a laser mounted backwards)",
+        minimum=-math.pi,
+        maximum=math.pi,
+        read_only=True,
+    ),
 )
 
 

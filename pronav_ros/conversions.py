@@ -52,8 +52,7 @@ class ConversionError(ValueError):
     names its cause without it (`cause=`).
     """
 
-    def __init__(self, field: str, value: object, reason: str, *,
-                 cause: str | None = None) -> None:
+    def __init__(self, field: str, value: object, reason: str, *, cause: str | None = None) -> None:
         # float32 fields: 7 significant digits, so 0.01 is not shown as 0.009999999776482582
         shown = repr(float(f"{value:.7g}")) if isinstance(value, float) else repr(value)
         super().__init__(f"{field} = {shown}: {reason}")
@@ -97,8 +96,9 @@ def yaw_from_quaternion(q: Quaternion, field: str = "orientation") -> float:
     if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
         # the cause leaves the norm out: a drifting norm is logged once, not once per message
         kind = "zero" if norm <= QUATERNION_NORM_TOLERANCE else "non-unit"
-        raise ConversionError(field, components, f"quaternion norm {norm:.6g} is not 1",
-                              cause=f"{kind} quaternion")
+        raise ConversionError(
+            field, components, f"quaternion norm {norm:.6g} is not 1", cause=f"{kind} quaternion"
+        )
     x, y, z, w = (c / norm for c in components)
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
@@ -125,7 +125,8 @@ def odometry_to_state(msg: Odometry, odometry_frame: str) -> tuple[Pose2D, Veloc
     """Pose and velocity of nav_msgs/Odometry, refused unless it is in `odometry_frame`."""
     if msg.header.frame_id != odometry_frame:
         raise ConversionError(
-            "header.frame_id", msg.header.frame_id,
+            "header.frame_id",
+            msg.header.frame_id,
             f"odometry must be in odom_frame '{odometry_frame}'",
         )
     return odometry_to_pose(msg), odometry_to_velocity(msg)
@@ -143,6 +144,7 @@ class LaserMount:
     def from_parameters(cls, values: Mapping[str, object]) -> LaserMount:
         """The mount of the node's parameter values; a name that is missing (a bag recorded
         before these parameters existed) keeps its default, DEFAULT_LASER."""
+
         def number(name: str, default: float) -> float:
             value = values.get(name, default)
             if not isinstance(value, int | float):
@@ -150,9 +152,12 @@ class LaserMount:
             return float(value)
 
         pose = DEFAULT_LASER.pose
-        return cls(str(values.get("laser_frame", DEFAULT_LASER.frame)),
-                   Pose2D(number("laser_x", pose.x), number("laser_y", pose.y),
-                          number("laser_yaw", pose.yaw)))
+        return cls(
+            str(values.get("laser_frame", DEFAULT_LASER.frame)),
+            Pose2D(
+                number("laser_x", pose.x), number("laser_y", pose.y), number("laser_yaw", pose.yaw)
+            ),
+        )
 
 
 DEFAULT_LASER = LaserMount("base_link", Pose2D(0.0, 0.0, 0.0))
@@ -174,8 +179,9 @@ def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
     [range_min, range_max]) says nothing about the surroundings and is refused.
     """
     if mount is not None and msg.header.frame_id != mount.frame:
-        raise ConversionError("header.frame_id", msg.header.frame_id,
-                              f"scans must be in laser_frame '{mount.frame}'")
+        raise ConversionError(
+            "header.frame_id", msg.header.frame_id, f"scans must be in laser_frame '{mount.frame}'"
+        )
     angle_min = _finite("angle_min", msg.angle_min)
     angle_max = _finite("angle_max", msg.angle_max)
     increment = _finite("angle_increment", msg.angle_increment)
@@ -186,8 +192,12 @@ def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
     if range_min < 0.0:
         raise ConversionError("range_min", range_min, "must be >= 0")
     if range_max <= range_min:
-        raise ConversionError("range_max", range_max, f"must be > range_min = {range_min:.7g}",
-                              cause="range_max <= range_min")
+        raise ConversionError(
+            "range_max",
+            range_max,
+            f"must be > range_min = {range_min:.7g}",
+            cause="range_max <= range_min",
+        )
     count = len(msg.ranges)
     if count == 0:
         raise ConversionError("ranges", "[]", "empty scan")
@@ -196,16 +206,21 @@ def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
     spanned = (angle_max - angle_min) / increment + 1.0
     if abs(count - spanned) > 1.0 + 1e-6:
         raise ConversionError(
-            "len(ranges)", count,
+            "len(ranges)",
+            count,
             f"angles [{angle_min:.6g}, {angle_max:.6g}] by {increment:.6g} "
-            f"span {spanned:.1f} beams", cause="ranges and angles disagree in length",
+            f"span {spanned:.1f} beams",
+            cause="ranges and angles disagree in length",
         )
     ranges = np.array(msg.ranges, dtype=np.float64)
     with np.errstate(invalid="ignore"):
         usable = np.isinf(ranges) | ((ranges >= range_min) & (ranges <= range_max))
     if not usable.any():
-        raise ConversionError("ranges", f"{count} beams", "no usable beam: every range is NaN "
-                              "or outside [range_min, range_max]")
+        raise ConversionError(
+            "ranges",
+            f"{count} beams",
+            "no usable beam: every range is NaN or outside [range_min, range_max]",
+        )
     ranges.setflags(write=False)
     if mount is None:
         return Scan(angle_min, increment, range_min, range_max, ranges)
@@ -220,7 +235,8 @@ def goal_from_pose(msg: PoseStamped, odometry_frame: str) -> Goal:
     """
     if msg.header.frame_id != odometry_frame:
         raise ConversionError(
-            "header.frame_id", msg.header.frame_id,
+            "header.frame_id",
+            msg.header.frame_id,
             f"goals must be in the odometry frame '{odometry_frame}' (no transforms here)",
         )
     return Goal(
@@ -256,8 +272,9 @@ def plan_to_path(plan: FloatArray, stamp: Time, frame: str) -> Path:
     yaws = np.arctan2(steps[:, 1], steps[:, 0]) if steps.size else np.zeros(1)
     yaws = np.append(yaws, yaws[-1]) if steps.size else yaws
     poses = []
-    for (x, y), z, w in zip(points.tolist(), np.sin(0.5 * yaws).tolist(),
-                            np.cos(0.5 * yaws).tolist(), strict=True):
+    for (x, y), z, w in zip(
+        points.tolist(), np.sin(0.5 * yaws).tolist(), np.cos(0.5 * yaws).tolist(), strict=True
+    ):
         pose = PoseStamped()
         pose.header = header
         pose.pose.position.x = x
@@ -284,7 +301,11 @@ HISTOGRAM_NAMESPACE = "pronav_histogram"
 
 
 def histogram_to_markers(
-    directions: ArrayLike, blocked: ArrayLike, pose: Pose2D, length: float, stamp: Time,
+    directions: ArrayLike,
+    blocked: ArrayLike,
+    pose: Pose2D,
+    length: float,
+    stamp: Time,
     frame: str,
 ) -> MarkerArray:
     """The polar histogram (51) as rays from the robot: red where blocked, green where free.
@@ -364,10 +385,17 @@ def scan_message(scan: Scan, stamp: Time, frame: str, scan_time: float) -> Laser
 
 def collision_message(event: CollisionEvent) -> String:
     """A collision as std_msgs/String holding JSON: robot, time (s), x, y (m), obstacle."""
-    return String(data=json.dumps({
-        "robot": event.robot, "time": event.time, "x": event.x, "y": event.y,
-        "obstacle": event.obstacle,
-    }))
+    return String(
+        data=json.dumps(
+            {
+                "robot": event.robot,
+                "time": event.time,
+                "x": event.x,
+                "y": event.y,
+                "obstacle": event.obstacle,
+            }
+        )
+    )
 
 
 def twist_to_command(message: Twist | TwistStamped) -> Command:
@@ -384,8 +412,11 @@ def twist_to_command(message: Twist | TwistStamped) -> Command:
 def initial_pose_to_pose(message: PoseWithCovarianceStamped, frame: str) -> Pose2D:
     """An initial pose (as RViz's "2D Pose Estimate" sends it) in `frame` (or no frame)."""
     if message.header.frame_id not in ("", frame):
-        raise ConversionError("header.frame_id", message.header.frame_id,
-                              f"initial poses must be in the odometry frame '{frame}'")
+        raise ConversionError(
+            "header.frame_id",
+            message.header.frame_id,
+            f"initial poses must be in the odometry frame '{frame}'",
+        )
     pose = message.pose.pose
     for name, value in (("pose.position.x", pose.position.x), ("pose.position.y", pose.position.y)):
         if not math.isfinite(value):
@@ -401,17 +432,29 @@ def obstacle_markers(world: World, frame: str, stamp: Time) -> MarkerArray:
     """
     markers = [Marker(header=Header(stamp=stamp, frame_id=frame), action=Marker.DELETEALL)]
     for index, (x, y, radius) in enumerate(world.circles.tolist()):
-        marker = Marker(header=Header(stamp=stamp, frame_id=frame), ns="circles", id=index,
-                        type=Marker.CYLINDER, action=Marker.ADD, color=OBSTACLE_COLOR,
-                        lifetime=Duration())
+        marker = Marker(
+            header=Header(stamp=stamp, frame_id=frame),
+            ns="circles",
+            id=index,
+            type=Marker.CYLINDER,
+            action=Marker.ADD,
+            color=OBSTACLE_COLOR,
+            lifetime=Duration(),
+        )
         marker.pose.position = Point(x=x, y=y, z=0.5 * OBSTACLE_HEIGHT)
         marker.pose.orientation.w = 1.0
         marker.scale.x = marker.scale.y = 2.0 * radius
         marker.scale.z = OBSTACLE_HEIGHT
         markers.append(marker)
     for index, polygon in enumerate(world.polygons):
-        marker = Marker(header=Header(stamp=stamp, frame_id=frame), ns="polygons", id=index,
-                        type=Marker.LINE_STRIP, action=Marker.ADD, color=OBSTACLE_COLOR)
+        marker = Marker(
+            header=Header(stamp=stamp, frame_id=frame),
+            ns="polygons",
+            id=index,
+            type=Marker.LINE_STRIP,
+            action=Marker.ADD,
+            color=OBSTACLE_COLOR,
+        )
         marker.pose.orientation.w = 1.0
         marker.scale.x = 0.05
         closed = np.vstack((polygon, polygon[:1])).tolist()

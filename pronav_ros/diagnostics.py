@@ -27,7 +27,11 @@ DIAGNOSTIC_LEVELS: Mapping[NavState, bytes] = {
 
 
 def diagnostics_to_array(
-    name: str, state: NavState, message: str, values: Mapping[str, float | str], stamp: Time,
+    name: str,
+    state: NavState,
+    message: str,
+    values: Mapping[str, float | str],
+    stamp: Time,
 ) -> DiagnosticArray:
     """The navigator's diagnostics (N, a, range, LOS angle, mode, ...) as one DiagnosticStatus.
 
@@ -40,7 +44,10 @@ def diagnostics_to_array(
         for key, value in values.items()
     )
     status = DiagnosticStatus(
-        level=DIAGNOSTIC_LEVELS[state], name=name, message=message, hardware_id=name,
+        level=DIAGNOSTIC_LEVELS[state],
+        name=name,
+        message=message,
+        hardware_id=name,
         values=key_values,
     )
     return DiagnosticArray(header=Header(stamp=stamp), status=[status])

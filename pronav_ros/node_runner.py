@@ -30,8 +30,9 @@ def stop_on_signals() -> threading.Event:
     return stop
 
 
-def spin_until_stopped(node: Node, stop: threading.Event, period: float,
-                       last_word: Callable[[], None] | None = None) -> int:
+def spin_until_stopped(
+    node: Node, stop: threading.Event, period: float, last_word: Callable[[], None] | None = None
+) -> int:
     """Spin `node` until `stop` is set or rclpy is shut down; then call `last_word` (the context
     is still up unless rclpy was shut down elsewhere: see `ok()`), destroy the node and shut
     rclpy down. Returns the exit status 0."""

@@ -48,13 +48,21 @@ class ParameterSpec:
             return descriptor
         if isinstance(self.default, int):
             # an open side of an integer range is the int64 limit of the parameter's type
-            descriptor.integer_range = [IntegerRange(
-                from_value=-(2**63) if self.minimum is None else int(self.minimum),
-                to_value=2**63 - 1 if self.maximum is None else int(self.maximum), step=0)]
+            descriptor.integer_range = [
+                IntegerRange(
+                    from_value=-(2**63) if self.minimum is None else int(self.minimum),
+                    to_value=2**63 - 1 if self.maximum is None else int(self.maximum),
+                    step=0,
+                )
+            ]
         else:
-            descriptor.floating_point_range = [FloatingPointRange(
-                from_value=-1e300 if self.minimum is None else self.minimum,
-                to_value=1e300 if self.maximum is None else self.maximum, step=0.0)]
+            descriptor.floating_point_range = [
+                FloatingPointRange(
+                    from_value=-1e300 if self.minimum is None else self.minimum,
+                    to_value=1e300 if self.maximum is None else self.maximum,
+                    step=0.0,
+                )
+            ]
         return descriptor
 
     def check(self, value: object) -> str | None:
@@ -63,8 +71,10 @@ class ParameterSpec:
         if expected is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         if type(value) is not expected:
-            return (f"{self.name} = {value!r} has type {type(value).__name__}, "
-                    f"expected {expected.__name__}")
+            return (
+                f"{self.name} = {value!r} has type {type(value).__name__}, "
+                f"expected {expected.__name__}"
+            )
         if isinstance(value, float) and value != value:
             return f"{self.name} = nan is not a number"
         if isinstance(value, int | float) and not isinstance(value, bool):

@@ -71,7 +71,14 @@ nothing for seconds at 1000 messages per second (test_reliability_faults: with 1
 
 
 DEFAULT_TOPICS = (
-    "odom", "scan", "goal_pose", "cmd_vel", topics.CLOCK, topics.STATE, topics.PLAN, topics.SUBGOAL,
+    "odom",
+    "scan",
+    "goal_pose",
+    "cmd_vel",
+    topics.CLOCK,
+    topics.STATE,
+    topics.PLAN,
+    topics.SUBGOAL,
     topics.DIAGNOSTICS,
 )
 """What the recorder subscribes to by default: what EpisodeBagWriter writes, the robot's own
@@ -81,32 +88,44 @@ controller's diagnostics say which inputs each command answered: `pronav replay`
 
 RECORDER_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
-        "topics", ",".join(DEFAULT_TOPICS),
+        "topics",
+        ",".join(DEFAULT_TOPICS),
         "Comma-separated topics to record; relative names resolve in the recorder's namespace",
         read_only=True,
     ),
     ParameterSpec(
-        "parameter_nodes", ",".join(topics.PARAMETER_NODES),
+        "parameter_nodes",
+        ",".join(topics.PARAMETER_NODES),
         "Comma-separated nodes whose parameters are stored as <node>/parameters (JSON)",
         read_only=True,
     ),
     ParameterSpec(
-        "output", "",
+        "output",
+        "",
         "Bag directory to create; empty = bags/<YYYYmmdd_HHMMSS> under the working directory",
         read_only=True,
     ),
     ParameterSpec(
-        "split_seconds", 5.0,
+        "split_seconds",
+        5.0,
         "Length (s, steady clock) of each part of the bag: a SIGKILL loses at most the last "
-        "split_seconds + 0.1 s of messages", minimum=0.1, maximum=3600.0, read_only=True,
+        "split_seconds + 0.1 s of messages",
+        minimum=0.1,
+        maximum=3600.0,
+        read_only=True,
     ),
     ParameterSpec(
-        "discovery_period", 0.5,
+        "discovery_period",
+        0.5,
         "Seconds between looks at the graph for publishers of topics not yet subscribed",
-        minimum=0.01, maximum=60.0, read_only=True,
+        minimum=0.01,
+        maximum=60.0,
+        read_only=True,
     ),
     ParameterSpec(
-        "compress", True, "zstd-compressed MCAP chunks (read by ros2 bag and Foxglove)",
+        "compress",
+        True,
+        "zstd-compressed MCAP chunks (read by ros2 bag and Foxglove)",
         read_only=True,
     ),
 )
@@ -141,7 +160,8 @@ def subscription_qos(publishers: Sequence[TopicEndpointInfo]) -> QoSProfile:
     reliable = all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in publishers)
     latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in publishers)
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=SUBSCRIPTION_DEPTH,
+        history=HistoryPolicy.KEEP_LAST,
+        depth=SUBSCRIPTION_DEPTH,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
     )
@@ -187,8 +207,10 @@ class _ParameterSource:
         if result is None:
             return
         values = result.values  # type: ignore[attr-defined]
-        self.values = {name: parameter_value_to_python(value)
-                       for name, value in zip(names, values, strict=True)}
+        self.values = {
+            name: parameter_value_to_python(value)
+            for name, value in zip(names, values, strict=True)
+        }
         self._recorder.store_parameters(self)
 
     def on_event(self, event: ParameterEvent) -> None:
@@ -209,15 +231,18 @@ class RecorderNode(Node):
         values = declare_parameters(self, RECORDER_PARAMETER_SPECS)
         self._wanted = [self.resolve_topic_name(name) for name in _names(str(values["topics"]))]
         output = str(values["output"]) or str(default_output())
-        self._bag = BagWriter(output, split_seconds=float(values["split_seconds"]),
-                              compress=bool(values["compress"]))
+        self._bag = BagWriter(
+            output, split_seconds=float(values["split_seconds"]), compress=bool(values["compress"])
+        )
         self._bag.open()
         self._recording: dict[str, Any] = {}
-        self._sources = {node: _ParameterSource(self, node)
-                         for node in _names(str(values["parameter_nodes"]))}
+        self._sources = {
+            node: _ParameterSource(self, node) for node in _names(str(values["parameter_nodes"]))
+        }
         if self._sources:
-            self.create_subscription(ParameterEvent, "/parameter_events", self._on_event,
-                                     qos_profile_parameter_events)
+            self.create_subscription(
+                ParameterEvent, "/parameter_events", self._on_event, qos_profile_parameter_events
+            )
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(float(values["discovery_period"]), self._discover, clock=steady)
         self.create_timer(SPLIT_CHECK_PERIOD, self._bag.split_if_due, clock=steady)
@@ -225,7 +250,8 @@ class RecorderNode(Node):
         self.get_logger().info(
             f"recording {', '.join(self._wanted)} and the parameters of "
             f"{', '.join(self._sources) or 'no node'} to {output} "
-            f"(parts of {self._bag.split_seconds:g} s)")
+            f"(parts of {self._bag.split_seconds:g} s)"
+        )
         self._discover()
 
     @property
@@ -247,8 +273,12 @@ class RecorderNode(Node):
                 self.get_logger().error(f"cannot record {topic}: {error}", once=True)
                 continue
             self._recording[topic] = self.create_subscription(
-                cls, topic, functools.partial(self._record, topic),
-                subscription_qos(publishers), raw=True)
+                cls,
+                topic,
+                functools.partial(self._record, topic),
+                subscription_qos(publishers),
+                raw=True,
+            )
             self.get_logger().info(f"recording {topic} ({msgtype})")
         for source in self._sources.values():
             source.poll()
@@ -267,15 +297,19 @@ class RecorderNode(Node):
         if not self._bag.has_topic(source.topic):
             self._bag.add_topic(source.topic, topics.STRING_TYPE, [topics.LATCHED_QOS])
         text = topics.parameters_json(source.node, source.values)
-        self._bag.write(source.topic, self.get_clock().now().nanoseconds,
-                        serialize(string(text), topics.STRING_TYPE))
+        self._bag.write(
+            source.topic,
+            self.get_clock().now().nanoseconds,
+            serialize(string(text), topics.STRING_TYPE),
+        )
 
     def close(self) -> None:
         """Close the bag (idempotent): every message received so far is in it."""
         self._bag.close()
         self.get_logger().info(
             f"closed {self._bag.path}: {self._bag.messages_written} messages in "
-            f"{time.monotonic() - self._started:.1f} s, {self._bag.parts_closed} parts")
+            f"{time.monotonic() - self._started:.1f} s, {self._bag.parts_closed} parts"
+        )
 
 
 def main(args: list[str] | None = None) -> int:

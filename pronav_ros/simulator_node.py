@@ -73,32 +73,79 @@ MAX_CATCH_UP_STEPS = 50  # real time: more steps due at once than this and the n
 SPIN_PERIOD = 0.05  # wall seconds between checks of the stop request
 
 SIMULATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
-    ParameterSpec("world_file", "", "World YAML file (sim_node.world schema); empty: the shipped "
-                  "worlds/demo.yaml", read_only=True),
-    ParameterSpec("step_rate", 20.0, "Engine steps per second of sim time; odometry is published "
-                  "at every step", minimum=1.0, maximum=1000.0, read_only=True),
-    ParameterSpec("real_time_factor", 1.0, "Sim seconds per wall second; 0 is lockstep (step as "
-                  "soon as every robot answered the last odometry)", minimum=0.0, maximum=1000.0),
-    ParameterSpec("lockstep_timeout", 1.0, "Lockstep: wall seconds to wait for the cmd_vel "
-                  "answering the last odometry before stepping with the last commands",
-                  minimum=0.001, maximum=60.0),
-    ParameterSpec("cmd_timeout", 0.5, "Sim seconds without cmd_vel after which a robot is "
-                  "commanded to stop; 0 never stops it", minimum=0.0, maximum=3600.0),
-    ParameterSpec("publish_clock", True, "Publish /clock and stamp messages with sim time; false "
-                  "stamps them with the wall clock (for real_time_factor 1)", read_only=True),
-    ParameterSpec("odom_frame", "odom", "Frame of odometry poses and obstacle markers",
-                  read_only=True),
-    ParameterSpec("base_frame", "base_link", "Child frame of the odometry (the robot)",
-                  read_only=True),
-    ParameterSpec("laser_frame", "base_link", "Frame of the scans (the laser sits at the robot "
-                  "centre)", read_only=True),
-    ParameterSpec("use_stamped_cmd_vel", False, "Subscribe cmd_vel as TwistStamped instead of "
-                  "Twist", read_only=True),
-    ParameterSpec("robot_namespaces", "auto", "auto: topics under /<robot name>/ when the world "
-                  "has several robots; always: also for a single robot",
-                  choices=("auto", "always"), read_only=True),
-    ParameterSpec("seed", 0, "Seed of the laser noise", minimum=0, maximum=2**31 - 1,
-                  read_only=True),
+    ParameterSpec(
+        "world_file",
+        "",
+        "World YAML file (sim_node.world schema); empty: the shipped worlds/demo.yaml",
+        read_only=True,
+    ),
+    ParameterSpec(
+        "step_rate",
+        20.0,
+        "Engine steps per second of sim time; odometry is published at every step",
+        minimum=1.0,
+        maximum=1000.0,
+        read_only=True,
+    ),
+    ParameterSpec(
+        "real_time_factor",
+        1.0,
+        "Sim seconds per wall second; 0 is lockstep (step as "
+        "soon as every robot answered the last odometry)",
+        minimum=0.0,
+        maximum=1000.0,
+    ),
+    ParameterSpec(
+        "lockstep_timeout",
+        1.0,
+        "Lockstep: wall seconds to wait for the cmd_vel "
+        "answering the last odometry before stepping with the last commands",
+        minimum=0.001,
+        maximum=60.0,
+    ),
+    ParameterSpec(
+        "cmd_timeout",
+        0.5,
+        "Sim seconds without cmd_vel after which a robot is commanded to stop; 0 never stops it",
+        minimum=0.0,
+        maximum=3600.0,
+    ),
+    ParameterSpec(
+        "publish_clock",
+        True,
+        "Publish /clock and stamp messages with sim time; false "
+        "stamps them with the wall clock (for real_time_factor 1)",
+        read_only=True,
+    ),
+    ParameterSpec(
+        "odom_frame", "odom", "Frame of odometry poses and obstacle markers", read_only=True
+    ),
+    ParameterSpec(
+        "base_frame", "base_link", "Child frame of the odometry (the robot)", read_only=True
+    ),
+    ParameterSpec(
+        "laser_frame",
+        "base_link",
+        "Frame of the scans (the laser sits at the robot centre)",
+        read_only=True,
+    ),
+    ParameterSpec(
+        "use_stamped_cmd_vel",
+        False,
+        "Subscribe cmd_vel as TwistStamped instead of Twist",
+        read_only=True,
+    ),
+    ParameterSpec(
+        "robot_namespaces",
+        "auto",
+        "auto: topics under /<robot name>/ when the world "
+        "has several robots; always: also for a single robot",
+        choices=("auto", "always"),
+        read_only=True,
+    ),
+    ParameterSpec(
+        "seed", 0, "Seed of the laser noise", minimum=0, maximum=2**31 - 1, read_only=True
+    ),
 )
 
 
@@ -139,11 +186,15 @@ class SimulatorNode(Node):
     def __init__(self, parameter_overrides: Sequence[Parameter] = ()) -> None:
         super().__init__(NODE_NAME, parameter_overrides=list(parameter_overrides))
         self._specs = {spec.name: spec for spec in SIMULATOR_PARAMETERS}
-        unknown = sorted(name for name in self._parameter_overrides
-                         if name not in self._specs and not self.has_parameter(name))
+        unknown = sorted(
+            name
+            for name in self._parameter_overrides
+            if name not in self._specs and not self.has_parameter(name)
+        )
         if unknown:
             raise SimulatorStartupError(
-                f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(self._specs)}")
+                f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(self._specs)}"
+            )
         try:
             self._values = declare_parameters(self, SIMULATOR_PARAMETERS)
         except (ValueError, ParameterException) as error:
@@ -161,28 +212,41 @@ class SimulatorNode(Node):
         self._odom_frame = str(self._values["odom_frame"])
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        latched = QoSProfile(
+            depth=1,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
         namespaced = len(self._world.robots) > 1 or self._values["robot_namespaces"] == "always"
         command_type = TwistStamped if self._values["use_stamped_cmd_vel"] else Twist
         self._robots: dict[str, _RobotPorts] = {}
         for spec in self._world.robots:
             prefix = f"{spec.name}/" if namespaced else ""
             ports = _RobotPorts(
-                name=spec.name, prefix=prefix,
+                name=spec.name,
+                prefix=prefix,
                 odom=self.create_publisher(Odometry, f"{prefix}odom", reliable),
                 scan=self.create_publisher(LaserScan, f"{prefix}scan", qos_profile_sensor_data),
                 collision=self.create_publisher(String, f"{prefix}collision", reliable),
             )
             self._robots[spec.name] = ports
             self.create_subscription(
-                command_type, f"{prefix}cmd_vel", functools.partial(self._on_command, ports),
-                reliable)
+                command_type,
+                f"{prefix}cmd_vel",
+                functools.partial(self._on_command, ports),
+                reliable,
+            )
             self.create_subscription(
-                PoseWithCovarianceStamped, f"{prefix}initialpose",
-                functools.partial(self._on_initial_pose, ports), reliable)
-        self._clock_pub = (self.create_publisher(ClockMessage, "/clock", reliable)
-                           if self._values["publish_clock"] else None)
+                PoseWithCovarianceStamped,
+                f"{prefix}initialpose",
+                functools.partial(self._on_initial_pose, ports),
+                reliable,
+            )
+        self._clock_pub = (
+            self.create_publisher(ClockMessage, "/clock", reliable)
+            if self._values["publish_clock"]
+            else None
+        )
         self._markers_pub = self.create_publisher(MarkerArray, "obstacles", latched)
         self.create_service(Empty, "~/reset", self._on_reset)
         self._rejections: set[str] = set()
@@ -193,7 +257,8 @@ class SimulatorNode(Node):
         self.get_logger().info(
             f"world {world_file}: {len(self._world.robots)} robot(s), "
             f"{len(self._world.circles)} circle(s), {len(self._world.polygons)} polygon(s); "
-            f"{self._describe_timing()}")
+            f"{self._describe_timing()}"
+        )
 
     # ------------------------------------------------------------ timing
     def _describe_timing(self) -> str:
@@ -225,8 +290,10 @@ class SimulatorNode(Node):
         target = self._sim_start + (self._wall_now() - self._wall_start) * factor
         due = math.floor((target - self._engine.time) / self._dt + 1e-9)
         if due > MAX_CATCH_UP_STEPS:
-            self._reject("timing", f"cannot keep up with real_time_factor {factor:g}: "
-                         f"{due} steps behind, slipping")
+            self._reject(
+                "timing",
+                f"cannot keep up with real_time_factor {factor:g}: {due} steps behind, slipping",
+            )
             self._wall_start, self._sim_start = self._wall_now(), self._engine.time
             due = MAX_CATCH_UP_STEPS
         for _ in range(due):
@@ -247,7 +314,8 @@ class SimulatorNode(Node):
         for event in self._engine.step(commands, self._dt):
             self.get_logger().warning(
                 f"collision: robot {event.robot} touched {event.obstacle} at "
-                f"({event.x:.3f}, {event.y:.3f}), t = {event.time:.3f} s")
+                f"({event.x:.3f}, {event.y:.3f}), t = {event.time:.3f} s"
+            )
             self._robots[event.robot].collision.publish(collision_message(event))
         self._publish_state()
 
@@ -270,17 +338,27 @@ class SimulatorNode(Node):
         laser = str(self._values["laser_frame"])
         for name, ports in self._robots.items():
             ports.answered = False
-            ports.odom.publish(odometry_message(
-                self._engine.pose(name), self._engine.velocity(name), stamp, self._odom_frame,
-                ports.prefix + base))
+            ports.odom.publish(
+                odometry_message(
+                    self._engine.pose(name),
+                    self._engine.velocity(name),
+                    stamp,
+                    self._odom_frame,
+                    ports.prefix + base,
+                )
+            )
             if scan_due:
-                ports.scan.publish(scan_message(
-                    self._engine.scan(name), stamp, ports.prefix + laser, self._laser_period))
+                ports.scan.publish(
+                    scan_message(
+                        self._engine.scan(name), stamp, ports.prefix + laser, self._laser_period
+                    )
+                )
         self._waiting_since = self._wall_now()
 
     def _publish_markers(self) -> None:
-        self._markers_pub.publish(obstacle_markers(
-            self._world, self._odom_frame, seconds_to_time(self._engine.time)))
+        self._markers_pub.publish(
+            obstacle_markers(self._world, self._odom_frame, seconds_to_time(self._engine.time))
+        )
 
     # ------------------------------------------------------------ inputs
     def _reject(self, cause: str, message: str) -> None:
@@ -310,7 +388,8 @@ class SimulatorNode(Node):
             self.get_logger().warning(f"{ports.prefix}initialpose refused: {error}")
             return
         self.get_logger().info(
-            f"robot {ports.name} placed at ({pose.x:.3f}, {pose.y:.3f}, {pose.yaw:.3f})")
+            f"robot {ports.name} placed at ({pose.x:.3f}, {pose.y:.3f}, {pose.yaw:.3f})"
+        )
 
     def _on_reset(self, request: Empty.Request, response: Empty.Response) -> Empty.Response:
         del request
@@ -366,6 +445,7 @@ def main(args: list[str] | None = None) -> int:
         try_shutdown()
         return 2
     return spin_until_stopped(node, stop, SPIN_PERIOD)
+
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -152,12 +152,16 @@ class Engine:
         state = self._state(name)
         centre = np.array([pose.x, pose.y])
         around = self._surroundings_at(name, centre)
-        nearest = min(around.nearest, math.inf if not self._polygons.edge_count else
-                      self._polygons.signed_distance(centre))
+        nearest = min(
+            around.nearest,
+            math.inf if not self._polygons.edge_count else self._polygons.signed_distance(centre),
+        )
         if nearest < state.spec.radius - CONTACT_TOLERANCE:
-            raise ValueError(f"pose ({pose.x}, {pose.y}) puts robot {name!r} of radius "
-                             f"{state.spec.radius} into an obstacle (clearance "
-                             f"{nearest - state.spec.radius:.3f} m)")
+            raise ValueError(
+                f"pose ({pose.x}, {pose.y}) puts robot {name!r} of radius "
+                f"{state.spec.radius} into an obstacle (clearance "
+                f"{nearest - state.spec.radius:.3f} m)"
+            )
         state.x, state.y, state.yaw, state.v, state.w = pose.x, pose.y, _wrap(pose.yaw), 0.0, 0.0
         state.reported.clear()
         self._moved()
@@ -177,8 +181,11 @@ class Engine:
             circles=circles,
             other_robots=[s.spec.name for s in others],
             circle_distances=distance_to_circles(centre, circles) if circles.size else _EMPTY,
-            edge_distances=(distance_to_segments(centre, edges.starts, edges.ends)
-                            if edges.edge_count else _EMPTY),
+            edge_distances=(
+                distance_to_segments(centre, edges.starts, edges.ends)
+                if edges.edge_count
+                else _EMPTY
+            ),
         )
 
     def _surroundings(self, name: str) -> _Surroundings:
@@ -238,7 +245,10 @@ class Engine:
                 state.reported.add(obstacle)
                 state.collisions += 1
                 return CollisionEvent(
-                    self._time + index * part + contact_time, state.x, state.y, obstacle,
+                    self._time + index * part + contact_time,
+                    state.x,
+                    state.y,
+                    obstacle,
                     state.spec.name,
                 )
         return None
@@ -265,8 +275,9 @@ class Engine:
             gaps = around.circle_distances - motion.radius
             touching = gaps <= CONTACT_TOLERANCE
             if touching.any():
-                touched.update(self._describe_circle(int(i), other_names)
-                               for i in np.flatnonzero(touching))
+                touched.update(
+                    self._describe_circle(int(i), other_names) for i in np.flatnonzero(touching)
+                )
                 approaching = touching & ((centre - circles[:, :2]) @ heading < 0.0)
                 if approaching.any():
                     obstacle = self._describe_circle(int(np.argmax(approaching)), other_names)
@@ -319,18 +330,36 @@ class Engine:
         origin = np.array([state.x, state.y])
         angle_min = state.yaw + self._angle_min
         around = self._surroundings(name)
-        ranges = cast_circles(origin, angle_min, self._angle_increment, laser.beams,
-                              around.circles, laser.range_max, around.circle_distances)
+        ranges = cast_circles(
+            origin,
+            angle_min,
+            self._angle_increment,
+            laser.beams,
+            around.circles,
+            laser.range_max,
+            around.circle_distances,
+        )
         if self._polygons.edge_count:
-            ranges = np.minimum(ranges, cast_segments(
-                origin, angle_min, self._angle_increment, laser.beams, self._polygons.starts,
-                self._polygons.ends, laser.range_max, around.edge_distances))
+            ranges = np.minimum(
+                ranges,
+                cast_segments(
+                    origin,
+                    angle_min,
+                    self._angle_increment,
+                    laser.beams,
+                    self._polygons.starts,
+                    self._polygons.ends,
+                    laser.range_max,
+                    around.edge_distances,
+                ),
+            )
         if laser.noise_std > 0.0:
             ranges = ranges + self._rng.normal(0.0, laser.noise_std, ranges.size)
             ranges[ranges > laser.range_max] = np.inf  # without noise the cast has done this
         ranges[ranges < laser.range_min] = -np.inf
-        return Scan(self._angle_min, self._angle_increment, laser.range_min, laser.range_max,
-                    ranges)
+        return Scan(
+            self._angle_min, self._angle_increment, laser.range_min, laser.range_max, ranges
+        )
 
     def clearance(self, name: str = DEFAULT_ROBOT_NAME) -> float:
         """Distance (m) from the robot's disc edge to the nearest obstacle or robot; inf if none.

@@ -19,13 +19,14 @@ def distance_to_circles(point: FloatArray, circles: FloatArray) -> FloatArray:
     return result
 
 
-def _along_segments(point: FloatArray, starts: FloatArray, ends: FloatArray) -> tuple[
-    FloatArray, FloatArray, FloatArray
-]:
+def _along_segments(
+    point: FloatArray, starts: FloatArray, ends: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Edge vectors (x, y) and the clipped fraction along each segment nearest to `point`."""
     edge_x, edge_y = ends[:, 0] - starts[:, 0], ends[:, 1] - starts[:, 1]
     along = ((point[0] - starts[:, 0]) * edge_x + (point[1] - starts[:, 1]) * edge_y) / (
-        edge_x * edge_x + edge_y * edge_y)
+        edge_x * edge_x + edge_y * edge_y
+    )
     return edge_x, edge_y, np.clip(along, 0.0, 1.0)
 
 
@@ -34,16 +35,18 @@ def nearest_points_on_segments(
 ) -> FloatArray:
     """The point of each segment starts[i] -> ends[i] (m, 2) nearest to `point` (2,)."""
     edge_x, edge_y, along = _along_segments(point, starts, ends)
-    result: FloatArray = np.column_stack((starts[:, 0] + along * edge_x,
-                                          starts[:, 1] + along * edge_y))
+    result: FloatArray = np.column_stack(
+        (starts[:, 0] + along * edge_x, starts[:, 1] + along * edge_y)
+    )
     return result
 
 
 def distance_to_segments(point: FloatArray, starts: FloatArray, ends: FloatArray) -> FloatArray:
     """Euclidean distance from `point` (2,) to each segment starts[i] -> ends[i] (m, 2)."""
     edge_x, edge_y, along = _along_segments(point, starts, ends)
-    result: FloatArray = np.hypot(point[0] - starts[:, 0] - along * edge_x,
-                                  point[1] - starts[:, 1] - along * edge_y)
+    result: FloatArray = np.hypot(
+        point[0] - starts[:, 0] - along * edge_x, point[1] - starts[:, 1] - along * edge_y
+    )
     return result
 
 

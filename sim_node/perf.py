@@ -31,15 +31,23 @@ from sim_node.episode import run_episode
 from sim_node.world import LaserSpec, RobotSpec, World, load_world
 
 WORLDS_DIR = Path(__file__).resolve().parent.parent / "worlds"
-PAPER_WORLDS = ("fig07_goals", "fig08_left", "fig09_right", "fig11_rectangle",
-                "fig14_multi_obstacle")
+PAPER_WORLDS = (
+    "fig07_goals",
+    "fig08_left",
+    "fig09_right",
+    "fig11_rectangle",
+    "fig14_multi_obstacle",
+)
 PERF_PATH_RADIUS = 3.0  # the robot drives a circle of this radius about the origin
 PERF_SPEED = 1.0
 PERF_DT = 0.05
 
 
 def clutter_world(
-    beams: int = 1081, circles: int = 300, range_max: float = 10.0, seed: int = 0,
+    beams: int = 1081,
+    circles: int = 300,
+    range_max: float = 10.0,
+    seed: int = 0,
     side: float = 40.0,
 ) -> World:
     """`circles` seeded random circles (radius 0.1-0.5 m) in a square of `side` metres about the
@@ -59,7 +67,10 @@ def clutter_world(
 
 
 def measure_engine_step(
-    beams: int = 1081, circles: int = 300, repeats: int = 2000, range_max: float = 10.0,
+    beams: int = 1081,
+    circles: int = 300,
+    repeats: int = 2000,
+    range_max: float = 10.0,
 ) -> FloatArray:
     """Seconds per engine step (dt 0.05 s) plus scan, `repeats` samples after a warm-up.
 
@@ -88,10 +99,17 @@ def default_controller(world: World) -> Controller:
     from pronav_core.controllers import DEFAULT_CONTROLLER, make_controller
 
     limits = world.limits
-    return make_controller(DEFAULT_CONTROLLER, RobotLimits(
-        v_max=limits.v_max, w_max=limits.w_max, a_max=limits.a_max, alpha_max=limits.alpha_max,
-        radius=world.robot().radius, goal_tolerance=world.goal_tolerance,
-    ))
+    return make_controller(
+        DEFAULT_CONTROLLER,
+        RobotLimits(
+            v_max=limits.v_max,
+            w_max=limits.w_max,
+            a_max=limits.a_max,
+            alpha_max=limits.alpha_max,
+            radius=world.robot().radius,
+            goal_tolerance=world.goal_tolerance,
+        ),
+    )
 
 
 @dataclass(frozen=True)
@@ -159,21 +177,30 @@ def measure_paper_realtime_factor(
         for spec in world.robots:
             recorder = _Recorder()
             start = np.array([time.perf_counter(), time.process_time()])
-            result = run_episode(world, controller_factory(world), control_rate=control_rate,
-                                 robot=spec.name, on_step=recorder.on_step)
+            result = run_episode(
+                world,
+                controller_factory(world),
+                control_rate=control_rate,
+                robot=spec.name,
+                on_step=recorder.on_step,
+            )
             closed += np.array([time.perf_counter(), time.process_time()]) - start
             start = np.array([time.perf_counter(), time.process_time()])
-            replayed = run_episode(world, _Replay(recorder.commands), control_rate=control_rate,
-                                   robot=spec.name)
+            replayed = run_episode(
+                world, _Replay(recorder.commands), control_rate=control_rate, robot=spec.name
+            )
             replay += np.array([time.perf_counter(), time.process_time()]) - start
             if replayed.time != result.time:
                 raise RuntimeError(f"{path}: the replay diverged from the closed-loop run")
             sim_time += result.time
             runs += 1
     return RealtimeFactors(
-        simulator=sim_time / replay[0], simulator_cpu=sim_time / replay[1],
-        closed_loop=sim_time / closed[0], closed_loop_cpu=sim_time / closed[1],
-        sim_time=sim_time, runs=runs,
+        simulator=sim_time / replay[0],
+        simulator_cpu=sim_time / replay[1],
+        closed_loop=sim_time / closed[0],
+        closed_loop_cpu=sim_time / closed[1],
+        sim_time=sim_time,
+        runs=runs,
     )
 
 
@@ -181,17 +208,23 @@ def main() -> int:
     """`python -m sim_node.perf`: print the simulator's figures."""
     import platform
 
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, "
-          f"python {platform.python_version()}, numpy {np.__version__}")
+    print(
+        f"machine: {platform.machine()}, {os.cpu_count()} cores, "
+        f"python {platform.python_version()}, numpy {np.__version__}"
+    )
     for range_max in (10.0, 30.0):
         samples = measure_engine_step(range_max=range_max) * 1e3
-        print(f"engine step + 1081-beam scan, 300 circles, range_max {range_max:g} m: median "
-              f"{np.median(samples):.3f} ms, p99 {np.percentile(samples, 99):.3f} ms")
+        print(
+            f"engine step + 1081-beam scan, 300 circles, range_max {range_max:g} m: median "
+            f"{np.median(samples):.3f} ms, p99 {np.percentile(samples, 99):.3f} ms"
+        )
     factors = measure_paper_realtime_factor()
-    print(f"paper worlds ({factors.runs} runs, {factors.sim_time:.1f} s sim) faster than real "
-          f"time: simulator alone {factors.simulator:.0f}x (wall), {factors.simulator_cpu:.0f}x "
-          f"(CPU time); closed loop with the navigator {factors.closed_loop:.0f}x (wall), "
-          f"{factors.closed_loop_cpu:.0f}x (CPU time)")
+    print(
+        f"paper worlds ({factors.runs} runs, {factors.sim_time:.1f} s sim) faster than real "
+        f"time: simulator alone {factors.simulator:.0f}x (wall), {factors.simulator_cpu:.0f}x "
+        f"(CPU time); closed loop with the navigator {factors.closed_loop:.0f}x (wall), "
+        f"{factors.closed_loop_cpu:.0f}x (CPU time)"
+    )
     print(f"load average during the run: {', '.join(f'{x:.1f}' for x in os.getloadavg())}")
     return 0
 

@@ -38,8 +38,13 @@ def _to_fan_frame(x: FloatArray, y: FloatArray, angle_min: float) -> tuple[Float
 
 
 def cast_circles(
-    origin: FloatArray, angle_min: float, angle_increment: float, beams: int,
-    circles: FloatArray, max_range: float, gaps: FloatArray | None = None,
+    origin: FloatArray,
+    angle_min: float,
+    angle_increment: float,
+    beams: int,
+    circles: FloatArray,
+    max_range: float,
+    gaps: FloatArray | None = None,
 ) -> FloatArray:
     """Range along each beam to the nearest of the circles (n, 3: x, y, r); +inf if none.
 
@@ -57,8 +62,9 @@ def cast_circles(
         return ranges
     radii = circles[near, 2]
     distances = gaps[near] + radii
-    offset_x, offset_y = _to_fan_frame(circles[near, 0] - origin[0], circles[near, 1] - origin[1],
-                                       angle_min)
+    offset_x, offset_y = _to_fan_frame(
+        circles[near, 0] - origin[0], circles[near, 1] - origin[1], angle_min
+    )
     count = radii.size
     cos_beam, sin_beam = beam_directions(angle_increment, beams)
     if beams * count <= DENSE_PAIRS:
@@ -81,8 +87,10 @@ def cast_circles(
     circle_of_pair = np.repeat(np.tile(np.arange(count), 3), counts)
     first_pair = np.cumsum(counts) - counts
     beam_of_pair = np.arange(total) - np.repeat(first_pair - low, counts)
-    along = (cos_beam[beam_of_pair] * offset_x[circle_of_pair]
-             + sin_beam[beam_of_pair] * offset_y[circle_of_pair])
+    along = (
+        cos_beam[beam_of_pair] * offset_x[circle_of_pair]
+        + sin_beam[beam_of_pair] * offset_y[circle_of_pair]
+    )
     gap = distances[circle_of_pair] ** 2 - radii[circle_of_pair] ** 2
     hit_range = _nearest_circle_hits(along, gap, max_range)
     hit = np.isfinite(hit_range)
@@ -106,8 +114,14 @@ def _nearest_circle_hits(along: FloatArray, gap: FloatArray, max_range: float) -
 
 
 def cast_segments(
-    origin: FloatArray, angle_min: float, angle_increment: float, beams: int,
-    starts: FloatArray, ends: FloatArray, max_range: float, distances: FloatArray | None = None,
+    origin: FloatArray,
+    angle_min: float,
+    angle_increment: float,
+    beams: int,
+    starts: FloatArray,
+    ends: FloatArray,
+    max_range: float,
+    distances: FloatArray | None = None,
 ) -> FloatArray:
     """Range along each beam to the nearest segment starts[i] -> ends[i] (m, 2); +inf if none.
 
@@ -121,10 +135,12 @@ def cast_segments(
     near = np.flatnonzero(distances <= max_range)
     if near.size == 0:
         return np.full(beams, np.inf)
-    start_x, start_y = _to_fan_frame(starts[near, 0] - origin[0], starts[near, 1] - origin[1],
-                                     angle_min)
-    edge_x, edge_y = _to_fan_frame(ends[near, 0] - starts[near, 0], ends[near, 1] - starts[near, 1],
-                                   angle_min)
+    start_x, start_y = _to_fan_frame(
+        starts[near, 0] - origin[0], starts[near, 1] - origin[1], angle_min
+    )
+    edge_x, edge_y = _to_fan_frame(
+        ends[near, 0] - starts[near, 0], ends[near, 1] - starts[near, 1], angle_min
+    )
     cos_beam, sin_beam = beam_directions(angle_increment, beams)
     # origin + t d = start + s e  =>  t = (p x e) / (d x e), s = (p x d) / (d x e), p = start - o;
     # a parallel beam (d x e = 0) gives inf or nan, which the comparisons below refuse

@@ -43,23 +43,30 @@ class Motion:
         half_turn = 0.5 * self.w * t
         sinc = math.sin(half_turn) / half_turn if abs(half_turn) > 1e-6 else 1.0 - half_turn**2 / 6
         chord = self.v * t * sinc
-        return (self.x + chord * math.cos(self.yaw + half_turn),
-                self.y + chord * math.sin(self.yaw + half_turn), self.yaw + self.w * t)
+        return (
+            self.x + chord * math.cos(self.yaw + half_turn),
+            self.y + chord * math.sin(self.yaw + half_turn),
+            self.yaw + self.w * t,
+        )
 
     def positions(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Centre positions at times t (vectorized `at`)."""
         half_turn = 0.5 * self.w * t
         chord = self.v * t * np.sinc(half_turn / math.pi)
-        return (self.x + chord * np.cos(self.yaw + half_turn),
-                self.y + chord * np.sin(self.yaw + half_turn))
+        return (
+            self.x + chord * np.cos(self.yaw + half_turn),
+            self.y + chord * np.sin(self.yaw + half_turn),
+        )
 
     def to_robot_frame(self, vectors: FloatArray) -> FloatArray:
         """World vectors (n, 2) expressed in the start frame of the robot."""
         cos_yaw, sin_yaw = math.cos(self.yaw), math.sin(self.yaw)
-        result: FloatArray = np.column_stack((
-            cos_yaw * vectors[:, 0] + sin_yaw * vectors[:, 1],
-            -sin_yaw * vectors[:, 0] + cos_yaw * vectors[:, 1],
-        ))
+        result: FloatArray = np.column_stack(
+            (
+                cos_yaw * vectors[:, 0] + sin_yaw * vectors[:, 1],
+                -sin_yaw * vectors[:, 0] + cos_yaw * vectors[:, 1],
+            )
+        )
         return result
 
     def times_of(self, u: FloatArray) -> FloatArray:

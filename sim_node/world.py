@@ -150,8 +150,9 @@ def world_from_dict(data: object, source: str = "<world>") -> World:
     reader = _Reader(source)
     top = reader.mapping(data, "")
     reader.no_unknown_keys(
-        top, "", {"robot", "robots", "goal", "laser", "limits", "timeout", "goal_tolerance",
-                  "obstacles"}
+        top,
+        "",
+        {"robot", "robots", "goal", "laser", "limits", "timeout", "goal_tolerance", "obstacles"},
     )
     laser = _laser(reader, top.get("laser", {}))
     limits = _limits(reader, top.get("limits", {}))
@@ -160,8 +161,14 @@ def world_from_dict(data: object, source: str = "<world>") -> World:
     robots = _robots(reader, top)
     circles, polygons = _obstacles(reader, top.get("obstacles", []))
     world = World(
-        robots=robots, laser=laser, limits=limits, timeout=timeout,
-        goal_tolerance=goal_tolerance, circles=circles, polygons=tuple(polygons), source=source,
+        robots=robots,
+        laser=laser,
+        limits=limits,
+        timeout=timeout,
+        goal_tolerance=goal_tolerance,
+        circles=circles,
+        polygons=tuple(polygons),
+        source=source,
     )
     _check_start_poses(reader, world, "robots" if "robots" in top else "robot")
     return world
@@ -191,8 +198,14 @@ class _Reader:
                 )
 
     def number(
-        self, data: Mapping[str, Any], key: str, name: str, default: float | None, *,
-        positive: bool = False, non_negative: bool = False,
+        self,
+        data: Mapping[str, Any],
+        key: str,
+        name: str,
+        default: float | None,
+        *,
+        positive: bool = False,
+        non_negative: bool = False,
     ) -> float:
         path = _join(key, name)
         if name not in data:
@@ -279,7 +292,8 @@ def _robot(
     name = data.get("name", default_name)
     if not isinstance(name, str) or not ROBOT_NAME_PATTERN.fullmatch(name):
         raise reader.fail(
-            _join(key, "name"), f"= {name!r} must be a name of letters, digits and _ "
+            _join(key, "name"),
+            f"= {name!r} must be a name of letters, digits and _ "
             "starting with a letter (it becomes a ROS namespace)",
         )
     pose = Pose2D(
@@ -325,11 +339,13 @@ def _obstacles(reader: _Reader, value: object) -> tuple[FloatArray, list[FloatAr
         kind = data.get("type")
         if kind == "circle":
             reader.no_unknown_keys(data, key, {"type", "x", "y", "radius"})
-            circles.append((
-                reader.number(data, key, "x", None),
-                reader.number(data, key, "y", None),
-                reader.number(data, key, "radius", None, positive=True),
-            ))
+            circles.append(
+                (
+                    reader.number(data, key, "x", None),
+                    reader.number(data, key, "y", None),
+                    reader.number(data, key, "radius", None, positive=True),
+                )
+            )
         elif kind == "polygon":
             reader.no_unknown_keys(data, key, {"type", "points"})
             polygons.append(_polygon(reader, data, key))
@@ -351,10 +367,12 @@ def _polygon(reader: _Reader, data: Mapping[str, Any], key: str) -> FloatArray:
         if len(pair) != 2:
             raise reader.fail(point_key, f"= {point!r} must be a pair [x, y]")
         coordinates = {"x": pair[0], "y": pair[1]}
-        vertices.append((
-            reader.number(coordinates, point_key, "x", None),
-            reader.number(coordinates, point_key, "y", None),
-        ))
+        vertices.append(
+            (
+                reader.number(coordinates, point_key, "x", None),
+                reader.number(coordinates, point_key, "y", None),
+            )
+        )
     if len(vertices) < 3:
         raise reader.fail(points_key, f"= {points!r} must have at least 3 points")
     array = np.array(vertices, dtype=np.float64)

@@ -15,8 +15,13 @@ class BaselineConfigError(ValueError):
     """A baseline configuration value is out of its range."""
 
 
-def require(config: object, names: Sequence[str], *, above: float | None = None,
-            at_least: float | None = None) -> None:
+def require(
+    config: object,
+    names: Sequence[str],
+    *,
+    above: float | None = None,
+    at_least: float | None = None,
+) -> None:
     """BaselineConfigError naming the first of the fields `names` of `config` that is not a
     finite number above `above` (or at least `at_least`)."""
     for name in names:
@@ -28,7 +33,8 @@ def require(config: object, names: Sequence[str], *, above: float | None = None,
             valid, bound = value >= at_least, f">= {at_least:g}"
         if not (math.isfinite(value) and valid):
             raise BaselineConfigError(
-                f"{type(config).__name__}.{name} = {value} must be finite and {bound}")
+                f"{type(config).__name__}.{name} = {value} must be finite and {bound}"
+            )
 
 
 @dataclass(frozen=True)
@@ -43,8 +49,9 @@ class RobotLimits:
     goal_tolerance: float = 0.25
 
     def __post_init__(self) -> None:
-        require(self, ("v_max", "w_max", "a_max", "alpha_max", "radius", "goal_tolerance"),
-                above=0.0)
+        require(
+            self, ("v_max", "w_max", "a_max", "alpha_max", "radius", "goal_tolerance"), above=0.0
+        )
 
 
 class StepsOnly:

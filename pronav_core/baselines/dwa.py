@@ -62,8 +62,17 @@ class DwaConfig:
 
     def __post_init__(self) -> None:
         require(self, ("window_time", "clearance_cap", "reaction_time"), above=0.0)
-        require(self, ("heading_weight", "clearance_weight", "velocity_weight", "safety_margin",
-                       "collision_margin"), at_least=0.0)
+        require(
+            self,
+            (
+                "heading_weight",
+                "clearance_weight",
+                "velocity_weight",
+                "safety_margin",
+                "collision_margin",
+            ),
+            at_least=0.0,
+        )
         require(self, ("v_samples", "w_samples"), at_least=2)
         require(self, ("beam_stride",), at_least=1)
 

@@ -108,8 +108,9 @@ class Avoidance(Protocol):
     def guide(self, context: AvoidanceContext) -> Guidance: ...
 
 
-def tangent_cones(robot_xy: FloatArray, centres: FloatArray,
-                  radii: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+def tangent_cones(
+    robot_xy: FloatArray, centres: FloatArray, radii: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Cones of collision (45)(46) as (LOS angle sigma_i, half width, range r_i) per circle.
 
     The half width is asin(d / r_i) (`obstacles.tangent_cones`), pi inside a circle.
@@ -119,11 +120,13 @@ def tangent_cones(robot_xy: FloatArray, centres: FloatArray,
     return 0.5 * (low + high), 0.5 * (high - low), distance
 
 
-def polar_histogram(directions: FloatArray, cone_angle: FloatArray,
-                    cone_half: FloatArray) -> FloatArray:
+def polar_histogram(
+    directions: FloatArray, cone_angle: FloatArray, cone_half: FloatArray
+) -> FloatArray:
     """P (51) at each direction: the number of cones [sigma_i1, sigma_i2] that contain it."""
-    inside = on_collision_course(directions[:, None], cone_angle - cone_half,
-                                 cone_angle + cone_half)
+    inside = on_collision_course(
+        directions[:, None], cone_angle - cone_half, cone_angle + cone_half
+    )
     histogram: FloatArray = inside.sum(axis=1).astype(np.float64)
     return histogram
 
@@ -134,8 +137,11 @@ def back_to_goal(context: AvoidanceContext, N: float) -> Guidance:
     law = context.law
     if law.target == context.goal:
         return Guidance(law, avoiding=False)
-    return Guidance(law.switched(context.goal, N, pose.x, pose.y), avoiding=False,
-                    diagnostics={"event": "back to goal"})
+    return Guidance(
+        law.switched(context.goal, N, pose.x, pose.y),
+        avoiding=False,
+        diagnostics={"event": "back to goal"},
+    )
 
 
 class PaperAvoidance:
@@ -177,16 +183,23 @@ class PaperAvoidance:
         if self._subgoal is not None:
             goal_sigma = math.atan2(goal.y - pose.y, goal.x - pose.x)
             goal_free = not bool(on_collision_course(goal_sigma, low, high).any())
-            if (goal_free and not on_course) or target_range < max(config.goal_tolerance,
-                                                                   self.SUBGOAL_REACHED):
+            if (goal_free and not on_course) or target_range < max(
+                config.goal_tolerance, self.SUBGOAL_REACHED
+            ):
                 self._subgoal = None
                 return back_to_goal(context, config.navigation_constant)
         if not on_course:
             return Guidance(law, avoiding=self._subgoal is not None)
         return self._new_subgoal(context, circles, low, high, goal_range)
 
-    def _new_subgoal(self, context: AvoidanceContext, circles: Circles, low: np.ndarray,
-                     high: np.ndarray, goal_range: float) -> Guidance:
+    def _new_subgoal(
+        self,
+        context: AvoidanceContext,
+        circles: Circles,
+        low: np.ndarray,
+        high: np.ndarray,
+        goal_range: float,
+    ) -> Guidance:
         """G1 in the free direction nearest the goal's LOS, (N1, a1) by (54)."""
         config = self.config
         pose, law, goal = context.pose, context.law, context.goal
@@ -198,8 +211,9 @@ class PaperAvoidance:
         relative = (directions - pose.yaw + math.pi) % (2.0 * math.pi) - math.pi
         directions = directions[(relative >= obstacles.fov[0]) & (relative <= obstacles.fov[1])]
         if directions.size == 0:
-            return Guidance(law, avoiding=self._subgoal is not None,
-                            diagnostics={"event": "no free direction"})
+            return Guidance(
+                law, avoiding=self._subgoal is not None, diagnostics={"event": "no free direction"}
+            )
         goal_sigma = math.atan2(goal.y - pose.y, goal.x - pose.x)
         off_goal = np.abs((directions - goal_sigma + math.pi) % (2.0 * math.pi) - math.pi)
         off_heading = np.abs((directions - pose.yaw + math.pi) % (2.0 * math.pi) - math.pi)
@@ -213,15 +227,31 @@ class PaperAvoidance:
         N = config.navigation_constant
         for factor in self.N_STEPS:
             new_law = law.switched(subgoal, factor * config.navigation_constant, pose.x, pose.y)
-            path = candidate_paths(np.array([reach]), np.array([new_law.sigma]),
-                                   np.array([new_law.N]), np.array([new_law.a]), math.inf,
-                                   config.path_samples) + np.array([subgoal.x, subgoal.y])
+            path = candidate_paths(
+                np.array([reach]),
+                np.array([new_law.sigma]),
+                np.array([new_law.N]),
+                np.array([new_law.a]),
+                math.inf,
+                config.path_samples,
+            ) + np.array([subgoal.x, subgoal.y])
             if path_clearance(path, circles)[0] > 0.0:
                 N = new_law.N
                 break
-        return Guidance(law.switched(subgoal, N, pose.x, pose.y), avoiding=True,
-                        diagnostics={"event": "subgoal", "free_directions": float(directions.size)})
+        return Guidance(
+            law.switched(subgoal, N, pose.x, pose.y),
+            avoiding=True,
+            diagnostics={"event": "subgoal", "free_directions": float(directions.size)},
+        )
 
 
-__all__ = ["Avoidance", "AvoidanceContext", "AvoidanceSettings", "Guidance", "PaperAvoidance",
-           "back_to_goal", "polar_histogram", "tangent_cones"]
+__all__ = [
+    "Avoidance",
+    "AvoidanceContext",
+    "AvoidanceSettings",
+    "Guidance",
+    "PaperAvoidance",
+    "back_to_goal",
+    "polar_histogram",
+    "tangent_cones",
+]

@@ -55,14 +55,15 @@ def sector_minima(values: FloatArray, sectors: int) -> np.ndarray:
     """Index of the smallest finite value in each of `sectors` equal runs of `values`."""
     width = -(-values.size // sectors)
     padded = np.full(width * sectors, np.inf)
-    padded[:values.size] = values
+    padded[: values.size] = values
     best = padded.reshape(sectors, width).argmin(axis=1) + width * np.arange(sectors)
     finite: np.ndarray = best[np.isfinite(padded[best])]
     return finite
 
 
-def free_ray_lengths(units: FloatArray, centres: FloatArray, radii: FloatArray,
-                     limit: float) -> FloatArray:
+def free_ray_lengths(
+    units: FloatArray, centres: FloatArray, radii: FloatArray, limit: float
+) -> FloatArray:
     """Distance along each direction (unit vectors (n, 2)) from the origin before entering a
     circle (robot frame).
 
@@ -80,8 +81,7 @@ def free_ray_lengths(units: FloatArray, centres: FloatArray, radii: FloatArray,
     return free
 
 
-def surface_clearance(points: FloatArray, centres: FloatArray,
-                      raw_radii: FloatArray) -> FloatArray:
+def surface_clearance(points: FloatArray, centres: FloatArray, raw_radii: FloatArray) -> FloatArray:
     """Distance (m) from each point (n, k, 2) to the nearest enclosing circle's edge.
 
     inf without circles; NaN points give NaN. The squared distances come from one matrix
@@ -91,8 +91,11 @@ def surface_clearance(points: FloatArray, centres: FloatArray,
         return np.full(points.shape[:2], np.inf)
     flat = points.reshape(-1, 2).astype(np.float32)
     centres32 = centres.astype(np.float32)
-    squared = ((flat * flat).sum(axis=1)[:, None] + (centres32 * centres32).sum(axis=1)[None, :]
-               - 2.0 * (flat @ centres32.T))
+    squared = (
+        (flat * flat).sum(axis=1)[:, None]
+        + (centres32 * centres32).sum(axis=1)[None, :]
+        - 2.0 * (flat @ centres32.T)
+    )
     np.maximum(squared, 0.0, out=squared)
     np.sqrt(squared, out=squared)
     squared -= raw_radii.astype(np.float32)
@@ -150,8 +153,7 @@ class FamilyAvoidance:
         self._turning = False  # turning in place toward the chosen target
         self._ctg: CostToGo | None = None
         self._ctg_time = -math.inf
-        self._way_cache: tuple[CostToGo, tuple[int, int, float], tuple[float, float]] | None = (
-            None)
+        self._way_cache: tuple[CostToGo, tuple[int, int, float], tuple[float, float]] | None = None
         self._memory = ObstacleMemory(self.NF_CELL, self.MEMORY_HALF_WIDTH, self.MEMORY_TIME)
         self.last_family: CandidateFamily | None = None
 
@@ -166,8 +168,9 @@ class FamilyAvoidance:
         if self._turning:
             # a turn in place is finished before the family is predicted again
             if abs(wrap(law.heading() - pose.yaw)) > 0.5 * config.heading_tolerance:
-                return Guidance(law, avoiding=law.target != goal, realign=True,
-                                diagnostics={"event": "turning"})
+                return Guidance(
+                    law, avoiding=law.target != goal, realign=True, diagnostics={"event": "turning"}
+                )
             self._turning = False
         cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
 
@@ -191,12 +194,12 @@ class FamilyAvoidance:
         directions, units = self._directions_for(obstacles.fov)
         # free rays end where the disc would touch (the safety margin is left to the cost)
         touch = raw + config.robot_radius + CONTACT_MARGIN
-        reach = np.minimum(free_ray_lengths(units, local, touch, horizon)
-                           - self.TARGET_BACKOFF, horizon)
+        reach = np.minimum(
+            free_ray_lengths(units, local, touch, horizon) - self.TARGET_BACKOFF, horizon
+        )
         ends = reach[:, None] * units
         per = len(self.N_VALUES) + 1
-        estimate = np.where(reach >= self.MIN_SUBGOAL_RANGE, reach + ctg.at(to_odom(ends)),
-                            np.inf)
+        estimate = np.where(reach >= self.MIN_SUBGOAL_RANGE, reach + ctg.at(to_odom(ends)), np.inf)
         ends = ends[sector_minima(estimate, max(config.family_candidates // per - 3, 1))]
         way = to_local(*self._way(ctg, pose.x, pose.y, horizon))
         rows = [to_local(goal.x, goal.y)[None, :], way[None, :], ends]
@@ -216,12 +219,18 @@ class FamilyAvoidance:
         N, index, realign = self._layout(targets.shape[0])
         sigma = target_sigma[index]
         a = np.where(realign, -(N - 1.0) * sigma, continuity_deviation(1.0, heading, 0.0, N, sigma))
-        points = candidate_paths(target_range[index], sigma, N, a, horizon,
-                                 config.path_samples) + targets[index][:, None, :]
+        points = (
+            candidate_paths(target_range[index], sigma, N, a, horizon, config.path_samples)
+            + targets[index][:, None, :]
+        )
 
         # disc clearance at every point: reject contact, cost the margins
-        box = np.nanmax(np.abs(points)) + config.robot_radius + config.safety_margin + (
-            self.CLEARANCE_PREFERENCE)
+        box = (
+            np.nanmax(np.abs(points))
+            + config.robot_radius
+            + config.safety_margin
+            + (self.CLEARANCE_PREFERENCE)
+        )
         close = np.abs(local).max(axis=1) - raw < box
         surface = surface_clearance(points, local[close], raw[close])
         moves = np.diff(points, axis=1)
@@ -233,42 +242,50 @@ class FamilyAvoidance:
         half_step[:, 0], half_step[:, -1] = steps[:, 0], steps[:, -1]
         np.maximum(steps[:, :-1], steps[:, 1:], out=half_step[:, 1:-1])
         half_step *= 0.5
-        blocked = ((surface < np.sqrt(contact * contact + half_step * half_step))
-                   & (surface < surface[:, :1] - 1e-3))
+        blocked = (surface < np.sqrt(contact * contact + half_step * half_step)) & (
+            surface < surface[:, :1] - 1e-3
+        )
         # what the laser does not see (behind a 270 deg scanner) is not known to be free
         bearing = np.arctan2(points[..., 1], points[..., 0])
         unseen = ((bearing < obstacles.fov[0]) | (bearing > obstacles.fov[1])) & (
-            np.hypot(points[..., 0], points[..., 1]) > self.UNSEEN_RADIUS)
-        feasible = (~(blocked | unseen).any(axis=1)
-                    & np.isfinite(points[:, :, 0]).all(axis=1))
+            np.hypot(points[..., 0], points[..., 1]) > self.UNSEEN_RADIUS
+        )
+        feasible = ~(blocked | unseen).any(axis=1) & np.isfinite(points[:, :, 0]).all(axis=1)
         within_margin = surface < config.robot_radius + config.safety_margin
-        uncomfortable = surface < (config.robot_radius + config.safety_margin
-                                   + self.CLEARANCE_PREFERENCE)
+        uncomfortable = surface < (
+            config.robot_radius + config.safety_margin + self.CLEARANCE_PREFERENCE
+        )
         along = np.arctan2(moves[..., 1], moves[..., 0])
         turning = np.abs(wrap_to_pi(np.diff(along, axis=1))).sum(axis=1) + np.abs(
-            wrap_to_pi(along[:, 0] - heading))
+            wrap_to_pi(along[:, 0] - heading)
+        )
         turn = np.abs(wrap_to_pi(sigma - heading))
         seconds_to_metres = config.linear_speed / config.max_angular_speed
-        cost = (steps.sum(axis=1)
-                + ctg.at(to_odom(points[:, -1]))
-                + self.TURN_WEIGHT * turning * seconds_to_metres
-                + self.MARGIN_WEIGHT * within_margin.mean(axis=1)
-                + self.SOFT_WEIGHT * uncomfortable.mean(axis=1)
-                + np.where(realign, self.REALIGN_COST + turn * seconds_to_metres, 0.0))
+        cost = (
+            steps.sum(axis=1)
+            + ctg.at(to_odom(points[:, -1]))
+            + self.TURN_WEIGHT * turning * seconds_to_metres
+            + self.MARGIN_WEIGHT * within_margin.mean(axis=1)
+            + self.SOFT_WEIGHT * uncomfortable.mean(axis=1)
+            + np.where(realign, self.REALIGN_COST + turn * seconds_to_metres, 0.0)
+        )
         if self._choice is not None:
             # a target near the previous one (the navigation function's way moves with the
             # robot) is the same choice: hysteresis against dithering between two ways
             previous = to_local(self._choice[0].x, self._choice[0].y)
             same = np.hypot(targets[:, 0] - previous[0], targets[:, 1] - previous[1]) < (
-                self.SAME_TARGET)
+                self.SAME_TARGET
+            )
             same[0] = True  # back to the goal is never a change to be paid for
             cost += np.where(same[index], 0.02 * np.abs(N - self._choice[1]), self.SWITCH_COST)
         cost[index == 0] -= self.GOAL_PREFERENCE
         cost = np.where(feasible, cost, np.inf)
         best = int(np.argmin(cost))
         self.last_family = CandidateFamily(points, cost, index, N, realign)
-        diagnostics: dict[str, float | str] = {"candidates": float(cost.size),
-                                               "feasible": float(feasible.sum())}
+        diagnostics: dict[str, float | str] = {
+            "candidates": float(cost.size),
+            "feasible": float(feasible.sum()),
+        }
         if not feasible[best]:
             return self._turn_to_free(context, directions, reach, diagnostics)
 
@@ -278,18 +295,30 @@ class FamilyAvoidance:
         self._turning = bool(realign[best]) and turn[best] > 0.5 * config.heading_tolerance
         new_law = self._adopt(context, target, float(N[best]), bool(realign[best]), anchored)
         ahead = np.hypot(points[best, :, 0], points[best, :, 1]) <= max(
-            self.SPEED_HORIZON * config.linear_speed, 0.5)
+            self.SPEED_HORIZON * config.linear_speed, 0.5
+        )
         clearance = float(surface[best][ahead].min()) - config.robot_radius
         diagnostics["clearance"] = clearance - config.safety_margin
         diagnostics["cost"] = float(cost[best])
-        speed = float(np.clip(0.5 + clearance / (2.0 * (self.CLEARANCE_PREFERENCE
-                                                       + config.safety_margin)), 0.5, 1.0))
-        return Guidance(new_law, avoiding=chosen != 0, speed_factor=speed,
-                        realign=bool(realign[best]), diagnostics=diagnostics,
-                        plan=to_odom(points[best]))
+        speed = float(
+            np.clip(
+                0.5 + clearance / (2.0 * (self.CLEARANCE_PREFERENCE + config.safety_margin)),
+                0.5,
+                1.0,
+            )
+        )
+        return Guidance(
+            new_law,
+            avoiding=chosen != 0,
+            speed_factor=speed,
+            realign=bool(realign[best]),
+            diagnostics=diagnostics,
+            plan=to_odom(points[best]),
+        )
 
-    def _adopt(self, context: AvoidanceContext, target: Goal, N: float, realign: bool,
-               anchored: bool) -> LawParameters:
+    def _adopt(
+        self, context: AvoidanceContext, target: Goal, N: float, realign: bool, anchored: bool
+    ) -> LawParameters:
         """The law of the chosen candidate, in the odometry frame."""
         pose, law = context.pose, context.law
         if not (realign or anchored):
@@ -308,25 +337,46 @@ class FamilyAvoidance:
         pose, goal = context.pose, context.goal
         ctg = self._ctg
         centre = self.NF_CELL * math.ceil(self.NF_HALF_WIDTH / self.NF_CELL)
-        if (ctg is None or not 0.0 <= context.time - self._ctg_time < self.NF_PERIOD
-                or math.hypot(goal.x - ctg.goal[0], goal.y - ctg.goal[1]) > self.NF_CELL
-                or max(abs(pose.x - ctg.origin[0] - centre),
-                       abs(pose.y - ctg.origin[1] - centre)) > 0.5 * self.NF_HALF_WIDTH):
+        if (
+            ctg is None
+            or not 0.0 <= context.time - self._ctg_time < self.NF_PERIOD
+            or math.hypot(goal.x - ctg.goal[0], goal.y - ctg.goal[1]) > self.NF_CELL
+            or max(abs(pose.x - ctg.origin[0] - centre), abs(pose.y - ctg.origin[1] - centre))
+            > 0.5 * self.NF_HALF_WIDTH
+        ):
             cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
             points = obstacles.points
-            odom = np.stack((pose.x + cos_yaw * points[:, 0] - sin_yaw * points[:, 1],
-                             pose.y + sin_yaw * points[:, 0] + cos_yaw * points[:, 1]), axis=-1)
+            odom = np.stack(
+                (
+                    pose.x + cos_yaw * points[:, 0] - sin_yaw * points[:, 1],
+                    pose.y + sin_yaw * points[:, 0] + cos_yaw * points[:, 1],
+                ),
+                axis=-1,
+            )
             laser = obstacles.laser_pose()  # the beams start there, in the laser's frame
-            self._memory.update(context.time, (laser.x, laser.y, laser.yaw), odom,
-                                (obstacles.fov[0] - obstacles.mount.yaw,
-                                 obstacles.angle_increment, obstacles.free_ranges))
-            ctg = cost_to_go(odom, (pose.x, pose.y), (goal.x, goal.y), cell=self.NF_CELL,
-                             half_width=self.NF_HALF_WIDTH,
-                             inflation=self.NF_INFLATION * self.config.robot_radius,
-                             depth=self.NF_DEPTH,
-                             caution=self.NF_CAUTION * self.config.robot_radius,
-                             caution_cost=self.NF_CAUTION_COST, remembered=self._memory,
-                             time=context.time)
+            self._memory.update(
+                context.time,
+                (laser.x, laser.y, laser.yaw),
+                odom,
+                (
+                    obstacles.fov[0] - obstacles.mount.yaw,
+                    obstacles.angle_increment,
+                    obstacles.free_ranges,
+                ),
+            )
+            ctg = cost_to_go(
+                odom,
+                (pose.x, pose.y),
+                (goal.x, goal.y),
+                cell=self.NF_CELL,
+                half_width=self.NF_HALF_WIDTH,
+                inflation=self.NF_INFLATION * self.config.robot_radius,
+                depth=self.NF_DEPTH,
+                caution=self.NF_CAUTION * self.config.robot_radius,
+                caution_cost=self.NF_CAUTION_COST,
+                remembered=self._memory,
+                time=context.time,
+            )
             self._ctg, self._ctg_time = ctg, context.time
         return ctg
 
@@ -345,10 +395,11 @@ class FamilyAvoidance:
         layout = self._layouts.get(targets)
         if layout is None:
             per = len(self.N_VALUES) + 1
-            layout = (np.tile(np.array([*self.N_VALUES, self.config.navigation_constant]),
-                              targets),
-                      np.repeat(np.arange(targets), per),
-                      np.tile(np.arange(per) == per - 1, targets))
+            layout = (
+                np.tile(np.array([*self.N_VALUES, self.config.navigation_constant]), targets),
+                np.repeat(np.arange(targets), per),
+                np.tile(np.arange(per) == per - 1, targets),
+            )
             for array in layout:
                 array.flags.writeable = False
             self._layouts[targets] = layout
@@ -359,12 +410,19 @@ class FamilyAvoidance:
         if fov != self._fov:
             self._fov = fov
             directions = np.linspace(fov[0], fov[1], self.RAY_DIRECTIONS)
-            self._directions = (directions,
-                                np.stack((np.cos(directions), np.sin(directions)), axis=-1))
+            self._directions = (
+                directions,
+                np.stack((np.cos(directions), np.sin(directions)), axis=-1),
+            )
         return self._directions
 
-    def _turn_to_free(self, context: AvoidanceContext, directions: FloatArray,
-                      reach: FloatArray, diagnostics: dict[str, float | str]) -> Guidance:
+    def _turn_to_free(
+        self,
+        context: AvoidanceContext,
+        directions: FloatArray,
+        reach: FloatArray,
+        diagnostics: dict[str, float | str],
+    ) -> Guidance:
         """No candidate is free: turn in place toward the freest direction of the scan."""
         pose, law = context.pose, context.law
         heading = pose.yaw + float(directions[int(np.argmax(reach))])
@@ -373,10 +431,19 @@ class FamilyAvoidance:
         sigma = law.sigma + wrap(heading - law.sigma)
         self._choice = (target, N)
         self._turning = True
-        return Guidance(LawParameters(N=N, a=-(N - 1.0) * sigma, target=target, sigma=sigma),
-                        avoiding=True, speed_factor=0.5, realign=True,
-                        diagnostics={**diagnostics, "event": "no free path"})
+        return Guidance(
+            LawParameters(N=N, a=-(N - 1.0) * sigma, target=target, sigma=sigma),
+            avoiding=True,
+            speed_factor=0.5,
+            realign=True,
+            diagnostics={**diagnostics, "event": "no free path"},
+        )
 
 
-__all__ = ["CandidateFamily", "FamilyAvoidance", "free_ray_lengths", "sector_minima",
-           "surface_clearance"]
+__all__ = [
+    "CandidateFamily",
+    "FamilyAvoidance",
+    "free_ray_lengths",
+    "sector_minima",
+    "surface_clearance",
+]

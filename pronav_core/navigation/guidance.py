@@ -62,8 +62,9 @@ class LawParameters:
         return bool(singular_start(self.sigma, self.N, self.a, SINGULAR_MARGIN))
 
 
-def los_rate(x: float, y: float, yaw: float, v: float, target: Goal,
-             target_velocity: tuple[float, float]) -> float:
+def los_rate(
+    x: float, y: float, yaw: float, v: float, target: Goal, target_velocity: tuple[float, float]
+) -> float:
     """sigma' from (18) with the measured speed v, plus the target's own motion across the LOS.
 
     r sigma' = vG . e_perp - v sin(theta - sigma), e_perp = (-sin sigma, cos sigma).
@@ -86,8 +87,9 @@ def even_steps(start: float, stop: float, count: int) -> FloatArray:
     return steps
 
 
-def candidate_paths(r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatArray,
-                    horizon: float, samples: int) -> FloatArray:
+def candidate_paths(
+    r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatArray, horizon: float, samples: int
+) -> FloatArray:
     """The first `horizon` metres of the paths (42) of many candidates at once.
 
     Each candidate has its own start (range r0, LOS angle sigma0 to its own target) and its own
@@ -113,8 +115,10 @@ def candidate_paths(r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatA
     half = samples // 2
     even = even_steps(1.0, 0.0, samples - half)
     t = even_steps(1.0, 0.0, half)[None, :] ** safe_M[:, None]
-    u = np.concatenate((u_cut[:, None] + (u0 - u_cut)[:, None] * even, u_cut[:, None]
-                        + (u0 - u_cut)[:, None] * t), axis=1)
+    u = np.concatenate(
+        (u_cut[:, None] + (u0 - u_cut)[:, None] * even, u_cut[:, None] + (u0 - u_cut)[:, None] * t),
+        axis=1,
+    )
     u = -np.sort(-u, axis=1)
     line = sin_u0 < 1e-9
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -126,7 +130,8 @@ def candidate_paths(r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatA
         fall = even_steps(0.0, 1.0, samples)[None, :] * (1.0 - kept)[:, None]
         with np.errstate(divide="ignore"):
             spiral = np.tan(np.where(pursuit, a, 0.0))[:, None] * np.log(
-                np.maximum(1.0 - fall, 1e-6))
+                np.maximum(1.0 - fall, 1e-6)
+            )
         r = np.where(simple[:, None], r0[:, None] * (1.0 - fall), r)
         sigma = np.where(simple[:, None], sigma0[:, None] + spiral, sigma)
     points = np.empty((*r.shape, 2))
@@ -143,8 +148,14 @@ def predicted_path(x: float, y: float, law: LawParameters, samples: int) -> Floa
     Empty when the law does not reach the target from here (a singular start).
     """
     r0 = math.hypot(law.target.x - x, law.target.y - y)
-    relative = candidate_paths(np.array([r0]), np.array([law.sigma]), np.array([law.N]),
-                               np.array([law.a]), math.inf, samples)[0]
+    relative = candidate_paths(
+        np.array([r0]),
+        np.array([law.sigma]),
+        np.array([law.N]),
+        np.array([law.a]),
+        math.inf,
+        samples,
+    )[0]
     if not np.isfinite(relative).all():
         return np.empty((0, 2))
     path: FloatArray = relative + np.array([law.target.x, law.target.y])

@@ -76,7 +76,7 @@ class CostToGo:
         j = min(max(round((start[1] - self.origin[1]) / self.cell), 0), size - 1)
         padded = np.pad(self.values, 1, constant_values=np.inf)
         for _ in range(max(1, round(distance / self.cell))):
-            window = padded[i:i + 3, j:j + 3]
+            window = padded[i : i + 3, j : j + 3]
             best = int(np.argmin(window))
             d_i, d_j = divmod(best, 3)
             if window[d_i, d_j] >= padded[i + 1, j + 1]:
@@ -119,11 +119,18 @@ class ObstacleMemory:
             dst_j = slice(max(-shift_j, 0), self.size + min(-shift_j, 0))
             moved[dst_i, dst_j] = self._seen[src_i, src_j]
         self._seen = moved
-        self._origin = (self._origin[0] + shift_i * self.cell,
-                        self._origin[1] + shift_j * self.cell)
+        self._origin = (
+            self._origin[0] + shift_i * self.cell,
+            self._origin[1] + shift_j * self.cell,
+        )
 
-    def update(self, time: float, robot: tuple[float, float, float], points: FloatArray,
-               beams: tuple[float, float, FloatArray]) -> None:
+    def update(
+        self,
+        time: float,
+        robot: tuple[float, float, float],
+        points: FloatArray,
+        beams: tuple[float, float, FloatArray],
+    ) -> None:
         """Forget the cells the scan sees through, remember those of its returns (odom frame).
 
         robot: the pose (odom frame) the beams start from, the laser's; beams: (angle_min,
@@ -138,8 +145,9 @@ class ObstacleMemory:
         dy = centres_y[None, :] - y
         beam = np.rint((np.arctan2(dy, dx) - yaw - beams[0]) / beams[1]) % (2 * math.pi / beams[1])
         beam = beam.astype(np.intp)
-        free_range = np.where(beam < beams[2].size, beams[2][np.minimum(beam, beams[2].size - 1)],
-                              0.0)
+        free_range = np.where(
+            beam < beams[2].size, beams[2][np.minimum(beam, beams[2].size - 1)], 0.0
+        )
         self._seen[np.hypot(dx, dy) < free_range - self.cell] = -np.inf
         i = np.rint((points[:, 0] - self._origin[0]) / self.cell).astype(np.intp)
         j = np.rint((points[:, 1] - self._origin[1]) / self.cell).astype(np.intp)
@@ -162,10 +170,20 @@ class ObstacleMemory:
         return out
 
 
-def cost_to_go(points: FloatArray, robot: tuple[float, float], goal: tuple[float, float], *,
-               cell: float, half_width: float, inflation: float, depth: float = 0.0,
-               caution: float = 0.0, caution_cost: float = 0.0,
-               remembered: ObstacleMemory | None = None, time: float = 0.0) -> CostToGo:
+def cost_to_go(
+    points: FloatArray,
+    robot: tuple[float, float],
+    goal: tuple[float, float],
+    *,
+    cell: float,
+    half_width: float,
+    inflation: float,
+    depth: float = 0.0,
+    caution: float = 0.0,
+    caution_cost: float = 0.0,
+    remembered: ObstacleMemory | None = None,
+    time: float = 0.0,
+) -> CostToGo:
     """The navigation function around `robot` for scan returns `points` (k, 2), odometry frame.
 
     Cells within `inflation` (m) of a return (or of a remembered one) are blocked, and so are
@@ -178,8 +196,11 @@ def cost_to_go(points: FloatArray, robot: tuple[float, float], goal: tuple[float
     """
     size = 2 * math.ceil(half_width / cell) + 1
     origin = (robot[0] - cell * (size // 2), robot[1] - cell * (size // 2))
-    occupied = (np.zeros((size, size), dtype=bool) if remembered is None
-                else remembered.occupied(time, origin, size))
+    occupied = (
+        np.zeros((size, size), dtype=bool)
+        if remembered is None
+        else remembered.occupied(time, origin, size)
+    )
     if points.shape[0] and depth > 0.0:
         away = points - np.array(robot)
         away /= np.maximum(np.hypot(away[:, 0], away[:, 1]), 1e-9)[:, None]
@@ -190,8 +211,11 @@ def cost_to_go(points: FloatArray, robot: tuple[float, float], goal: tuple[float
         j = np.rint((points[:, 1] - origin[1]) / cell).astype(np.intp)
         keep = (i >= 0) & (i < size) & (j >= 0) & (j < size)
         occupied[i[keep], j[keep]] = True
-    clearance = (ndimage.distance_transform_edt(~occupied) * cell if occupied.any()
-                 else np.full((size, size), np.inf))
+    clearance = (
+        ndimage.distance_transform_edt(~occupied) * cell
+        if occupied.any()
+        else np.full((size, size), np.inf)
+    )
     blocked = clearance < inflation
     free = ~blocked.ravel()
     # cells within `caution` of a return cost more to cross: narrow gaps are a last resort
@@ -216,10 +240,15 @@ def cost_to_go(points: FloatArray, robot: tuple[float, float], goal: tuple[float
         gx, gy = np.meshgrid(cells_x, cells_y, indexing="ij")
         entry_cost = np.hypot(gx.ravel()[entry] - goal[0], gy.ravel()[entry] - goal[1]) / cell
     graph = coo_matrix(
-        (np.concatenate((lengths[usable], entry_cost + 1e-9)),
-         (np.concatenate((sources[usable], np.full(entry.size, virtual))),
-          np.concatenate((targets[usable], entry)))),
-        shape=(virtual + 1, virtual + 1)).tocsr()
+        (
+            np.concatenate((lengths[usable], entry_cost + 1e-9)),
+            (
+                np.concatenate((sources[usable], np.full(entry.size, virtual))),
+                np.concatenate((targets[usable], entry)),
+            ),
+        ),
+        shape=(virtual + 1, virtual + 1),
+    ).tocsr()
     distance = dijkstra(graph, directed=False, indices=virtual)[:virtual].reshape(size, size)
     values = distance * cell
     if blocked.any():

@@ -96,8 +96,12 @@ def _parameter(
     choices: tuple[str, ...] = (),
 ) -> Any:
     """A NavigatorConfig field with the metadata the controller node builds its parameters from."""
-    metadata = {"description": description, "minimum": minimum, "maximum": maximum,
-                "choices": choices}
+    metadata = {
+        "description": description,
+        "minimum": minimum,
+        "maximum": maximum,
+        "choices": choices,
+    }
     return field(default=default, metadata=metadata)
 
 
@@ -110,70 +114,119 @@ class NavigatorConfig:
     """Every tunable value of the navigator; field names are the ROS parameter names."""
 
     navigation_constant: float = _parameter(
-        3.0, "navigation constant N of the law theta = N sigma + a (19); 1 is pursuit",
-        minimum=1.0, maximum=20.0)
+        3.0,
+        "navigation constant N of the law theta = N sigma + a (19); 1 is pursuit",
+        minimum=1.0,
+        maximum=20.0,
+    )
     deviation_angle: float = _parameter(
-        0.0, "deviation angle a of the law (19) in rad, from the LOS at the law's start "
+        0.0,
+        "deviation angle a of the law (19) in rad, from the LOS at the law's start "
         "(los_reference start) or the paper's absolute one (los_reference odom)",
-        minimum=-math.pi, maximum=math.pi)
+        minimum=-math.pi,
+        maximum=math.pi,
+    )
     los_reference: str = _parameter(
-        "start", "direction sigma is measured from: 'start' = the LOS when the law starts "
+        "start",
+        "direction sigma is measured from: 'start' = the LOS when the law starts "
         "(rotation invariant), 'odom' = the odometry x axis as in the paper",
-        choices=LOS_REFERENCES)
-    linear_speed: float = _parameter(
-        0.5, "cruise linear speed v (m/s)", minimum=0.01, maximum=10.0)
+        choices=LOS_REFERENCES,
+    )
+    linear_speed: float = _parameter(0.5, "cruise linear speed v (m/s)", minimum=0.01, maximum=10.0)
     min_linear_speed: float = _parameter(
-        0.05, "lowest speed while approaching the goal (m/s), so that it is reached",
-        minimum=0.0, maximum=1.0)
-    max_angular_speed: float = _parameter(
-        1.5, "limit of |w| (rad/s)", minimum=0.05, maximum=20.0)
+        0.05,
+        "lowest speed while approaching the goal (m/s), so that it is reached",
+        minimum=0.0,
+        maximum=1.0,
+    )
+    max_angular_speed: float = _parameter(1.5, "limit of |w| (rad/s)", minimum=0.05, maximum=20.0)
     max_linear_accel: float = _parameter(
-        1.0, "limit of |dv/dt| (m/s^2); also the braking used to slow for the goal and obstacles",
-        minimum=0.01, maximum=50.0)
+        1.0,
+        "limit of |dv/dt| (m/s^2); also the braking used to slow for the goal and obstacles",
+        minimum=0.01,
+        maximum=50.0,
+    )
     max_angular_accel: float = _parameter(
-        3.0, "limit of |dw/dt| (rad/s^2)", minimum=0.01, maximum=100.0)
+        3.0, "limit of |dw/dt| (rad/s^2)", minimum=0.01, maximum=100.0
+    )
     heading_gain: float = _parameter(
-        2.0, "gain k_theta (1/s) of the feedback that holds theta = N sigma + a; 0 = the "
-        "paper's w = N sigma' alone", minimum=0.0, maximum=20.0)
+        2.0,
+        "gain k_theta (1/s) of the feedback that holds theta = N sigma + a; 0 = the "
+        "paper's w = N sigma' alone",
+        minimum=0.0,
+        maximum=20.0,
+    )
     heading_tolerance: float = _parameter(
-        0.35, "heading error (rad) from theta = N sigma + a above which the robot first turns "
+        0.35,
+        "heading error (rad) from theta = N sigma + a above which the robot first turns "
         "in place (ALIGNING, regulation (35)(ii)) until below half of it",
-        minimum=0.01, maximum=math.pi / 2)
+        minimum=0.01,
+        maximum=math.pi / 2,
+    )
     goal_tolerance: float = _parameter(
-        0.25, "distance (m) to the goal at which it is REACHED", minimum=0.01, maximum=10.0)
+        0.25, "distance (m) to the goal at which it is REACHED", minimum=0.01, maximum=10.0
+    )
     goal_jump_distance: float = _parameter(
-        1.0, "a goal displaced by more than this (m) between two observations is a new goal "
-        "(preemption); less is the same goal moving (interception)", minimum=0.0, maximum=100.0)
+        1.0,
+        "a goal displaced by more than this (m) between two observations is a new goal "
+        "(preemption); less is the same goal moving (interception)",
+        minimum=0.0,
+        maximum=100.0,
+    )
     robot_radius: float = _parameter(
-        0.2, "radius (m) of the disc enclosing the robot", minimum=0.0, maximum=5.0)
+        0.2, "radius (m) of the disc enclosing the robot", minimum=0.0, maximum=5.0
+    )
     safety_margin: float = _parameter(
-        0.1, "clearance (m) added to robot_radius when obstacles are inflated (Section 6.1)",
-        minimum=0.0, maximum=2.0)
+        0.1,
+        "clearance (m) added to robot_radius when obstacles are inflated (Section 6.1)",
+        minimum=0.0,
+        maximum=2.0,
+    )
     active_region: float = _parameter(
-        3.0, "distance r0 (m) within which an obstacle on the collision course triggers "
+        3.0,
+        "distance r0 (m) within which an obstacle on the collision course triggers "
         "avoidance (Section 6.3); in family mode the length of the predicted paths judged "
-        "against the scan", minimum=0.1, maximum=50.0)
+        "against the scan",
+        minimum=0.1,
+        maximum=50.0,
+    )
     avoidance_mode: str = _parameter(
-        "family", "'paper' = Section 6.3 as written, 'family' = choose among predicted "
-        "closed-form paths (42)", choices=AVOIDANCE_MODES)
+        "family",
+        "'paper' = Section 6.3 as written, 'family' = choose among predicted "
+        "closed-form paths (42)",
+        choices=AVOIDANCE_MODES,
+    )
     progress_timeout: float = _parameter(
-        30.0, "time (s) without getting progress_distance closer to the goal before FAILED",
-        minimum=0.1, maximum=3600.0)
+        30.0,
+        "time (s) without getting progress_distance closer to the goal before FAILED",
+        minimum=0.1,
+        maximum=3600.0,
+    )
     progress_distance: float = _parameter(
-        0.2, "range decrease (m) that counts as progress toward the goal",
-        minimum=0.0, maximum=10.0)
+        0.2, "range decrease (m) that counts as progress toward the goal", minimum=0.0, maximum=10.0
+    )
     cluster_gap: float = _parameter(
-        0.3, "scan points farther apart than this (m) belong to different obstacles",
-        minimum=0.01, maximum=5.0)
+        0.3,
+        "scan points farther apart than this (m) belong to different obstacles",
+        minimum=0.01,
+        maximum=5.0,
+    )
     cluster_size: float = _parameter(
-        0.15, "largest extent (m) of one obstacle cluster; longer walls are split so that "
-        "their enclosing circles stay tight", minimum=0.02, maximum=10.0)
+        0.15,
+        "largest extent (m) of one obstacle cluster; longer walls are split so that "
+        "their enclosing circles stay tight",
+        minimum=0.02,
+        maximum=10.0,
+    )
     family_candidates: int = _parameter(
-        36, "paths (42) predicted per step in family mode (bounded cost)",
-        minimum=4, maximum=256)
+        36, "paths (42) predicted per step in family mode (bounded cost)", minimum=4, maximum=256
+    )
     path_samples: int = _parameter(
-        16, "points per predicted path (42): each family candidate and the published plan",
-        minimum=4, maximum=200)
+        16,
+        "points per predicted path (42): each family candidate and the published plan",
+        minimum=4,
+        maximum=200,
+    )
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -189,7 +242,8 @@ class NavigatorConfig:
                 raise NavigatorConfigError(f"{item.name} = {value} must be <= {maximum}")
             if choices and value not in choices:
                 raise NavigatorConfigError(
-                    f"{item.name} = {value!r} must be one of {', '.join(choices)}")
+                    f"{item.name} = {value!r} must be one of {', '.join(choices)}"
+                )
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, object]) -> NavigatorConfig:
@@ -238,8 +292,14 @@ def make_avoidance(config: NavigatorConfig) -> Avoidance:
 
 def _finite(observation: Observation) -> bool:
     """Whether pose, velocity and goal are all finite numbers."""
-    values = [observation.time, observation.pose.x, observation.pose.y, observation.pose.yaw,
-              observation.velocity.v, observation.velocity.w]
+    values = [
+        observation.time,
+        observation.pose.x,
+        observation.pose.y,
+        observation.pose.yaw,
+        observation.velocity.v,
+        observation.velocity.w,
+    ]
     if observation.goal is not None:
         values += [observation.goal.x, observation.goal.y]
     return all(math.isfinite(value) for value in values)
@@ -275,8 +335,12 @@ class Navigator:
         obstacles = scan_obstacles(scan, observation.pose, self.config)
         track, law = self._track, self._law
         guidance = None
-        if (track is not None and law is not None and observation.goal == track.goal
-                and self._state not in (NavState.FAILED, NavState.REACHED)):
+        if (
+            track is not None
+            and law is not None
+            and observation.goal == track.goal
+            and self._state not in (NavState.FAILED, NavState.REACHED)
+        ):
             if self._law_to_goal:
                 law.target = track.goal
             guidance = self._guide(observation, law, track.goal, obstacles)
@@ -303,7 +367,8 @@ class Navigator:
         if self._state is NavState.REACHED and goal_range <= 2.0 * self.config.goal_tolerance:
             return self._stopped(NavState.REACHED, goal_range)
         if goal_range < track.best_range - self.config.progress_distance or not math.isfinite(
-                track.best_range):
+            track.best_range
+        ):
             track.best_range = goal_range
             track.progress_at = observation.time
         elif observation.time - track.progress_at > self.config.progress_timeout:
@@ -317,30 +382,50 @@ class Navigator:
             law.target = track.goal
         started = self._law is None
         view = self._scan_view
-        if view is not None and view.scan is observation.scan and view.guidance is not None and (
-                not started):
+        if (
+            view is not None
+            and view.scan is observation.scan
+            and view.guidance is not None
+            and (not started)
+        ):
             obstacles: ScanObstacles | None = view.obstacles
             guidance = view.guidance
             law.track_sigma(pose.x, pose.y)
         else:
-            obstacles = None if observation.scan is None else scan_obstacles(
-                observation.scan, pose, self.config)
+            obstacles = (
+                None
+                if observation.scan is None
+                else scan_obstacles(observation.scan, pose, self.config)
+            )
             guidance = self._guide(observation, law, track.goal, obstacles)
             if observation.scan is not None and obstacles is not None:
                 self._scan_view = _ScanView(observation.scan, obstacles, guidance)
             law = self._law
             assert law is not None
-        return self._command(observation, guidance, law, obstacles, goal_range, dt,
-                             started or guidance.realign)
+        return self._command(
+            observation, guidance, law, obstacles, goal_range, dt, started or guidance.realign
+        )
 
-    def _guide(self, observation: Observation, law: LawParameters, goal: Goal,
-               obstacles: ScanObstacles | None) -> Guidance:
+    def _guide(
+        self,
+        observation: Observation,
+        law: LawParameters,
+        goal: Goal,
+        obstacles: ScanObstacles | None,
+    ) -> Guidance:
         """The avoidance's guidance at the observation's pose; its law becomes the law."""
         pose = observation.pose
         law.track_sigma(pose.x, pose.y)
-        guidance = self._avoidance.guide(AvoidanceContext(
-            pose=pose, velocity=observation.velocity, goal=goal, law=law,
-            obstacles=obstacles, time=observation.time))
+        guidance = self._avoidance.guide(
+            AvoidanceContext(
+                pose=pose,
+                velocity=observation.velocity,
+                goal=goal,
+                law=law,
+                obstacles=obstacles,
+                time=observation.time,
+            )
+        )
         law = guidance.law
         if law.is_singular():
             law = self._start_law(pose.x, pose.y, law.target, facing=True)
@@ -361,9 +446,11 @@ class Navigator:
         assert goal is not None
         track = self._track
         if track is None or math.hypot(goal.x - track.goal.x, goal.y - track.goal.y) > (
-                self.config.goal_jump_distance):
-            self._track = _GoalTrack(goal, changed_at=observation.time,
-                                     progress_at=observation.time)
+            self.config.goal_jump_distance
+        ):
+            self._track = _GoalTrack(
+                goal, changed_at=observation.time, progress_at=observation.time
+            )
             self._law = None
             self._aligning = False
             self._state = NavState.TRACKING
@@ -372,8 +459,10 @@ class Navigator:
         if goal != track.goal:
             elapsed = observation.time - track.changed_at
             if elapsed > 0.0:
-                track.velocity = ((goal.x - track.goal.x) / elapsed,
-                                  (goal.y - track.goal.y) / elapsed)
+                track.velocity = (
+                    (goal.x - track.goal.x) / elapsed,
+                    (goal.y - track.goal.y) / elapsed,
+                )
             track.goal = goal
             track.changed_at = observation.time
             if self._state is NavState.REACHED:
@@ -402,9 +491,16 @@ class Navigator:
             law.a = -(N - 1.0) * sigma0
         return law
 
-    def _command(self, observation: Observation, guidance: Guidance, law: LawParameters,
-                 obstacles: ScanObstacles | None, goal_range: float, dt: float,
-                 law_started: bool) -> StepResult:
+    def _command(
+        self,
+        observation: Observation,
+        guidance: Guidance,
+        law: LawParameters,
+        obstacles: ScanObstacles | None,
+        goal_range: float,
+        dt: float,
+        law_started: bool,
+    ) -> StepResult:
         """The law (19)(23) with regulation (35)(ii), speed shaping, limits and safety."""
         config = self.config
         pose, velocity = observation.pose, observation.velocity
@@ -418,20 +514,21 @@ class Navigator:
             turn = max(abs(config.heading_gain * heading_error), 0.3 * config.max_angular_speed)
             wanted = Command(0.0, math.copysign(turn, heading_error))
         else:
-            moving = self._track.velocity if self._track and not guidance.avoiding else (
-                0.0, 0.0)
+            moving = self._track.velocity if self._track and not guidance.avoiding else (0.0, 0.0)
             sigma_rate = los_rate(pose.x, pose.y, pose.yaw, velocity.v, law.target, moving)
             w = law.N * sigma_rate + config.heading_gain * heading_error
             v = config.linear_speed * guidance.speed_factor
-            braking = math.sqrt(2.0 * config.max_linear_accel
-                                * max(goal_range - 0.5 * config.goal_tolerance, 0.0))
+            braking = math.sqrt(
+                2.0 * config.max_linear_accel * max(goal_range - 0.5 * config.goal_tolerance, 0.0)
+            )
             v = min(v, max(braking, config.min_linear_speed))
             if abs(w) > config.max_angular_speed:
                 v *= config.max_angular_speed / abs(w)
             wanted = Command(v, w)
         command = self._limited(wanted, dt)
-        command, safety_acted = safe_command(command, obstacles, pose, config,
-                                             self._last_command, dt)
+        command, safety_acted = safe_command(
+            command, obstacles, pose, config, self._last_command, dt
+        )
         if safety_acted:
             # re-anchor the law at the heading the robot turns to (35)(i), so that it does not
             # regulate back into the obstacle once it is free
@@ -447,13 +544,21 @@ class Navigator:
         self._state = state
         target_range = math.hypot(law.target.x - pose.x, law.target.y - pose.y)
         diagnostics: dict[str, float | str] = {
-            "N": law.N, "a": law.a, "range": goal_range, "target_range": target_range,
-            "los_angle": law.sigma, "heading_error": heading_error,
-            "mode": config.avoidance_mode, "safety": "stop" if safety_acted else "",
+            "N": law.N,
+            "a": law.a,
+            "range": goal_range,
+            "target_range": target_range,
+            "los_angle": law.sigma,
+            "heading_error": heading_error,
+            "mode": config.avoidance_mode,
+            "safety": "stop" if safety_acted else "",
             **guidance.diagnostics,
         }
-        plan = guidance.plan if guidance.plan is not None and law is guidance.law and (
-            not safety_acted) else predicted_path(pose.x, pose.y, law, config.path_samples)
+        plan = (
+            guidance.plan
+            if guidance.plan is not None and law is guidance.law and (not safety_acted)
+            else predicted_path(pose.x, pose.y, law, config.path_samples)
+        )
         subgoal = law.target if guidance.avoiding else None
         return StepResult(command, state, plan, subgoal, diagnostics)
 
@@ -464,18 +569,24 @@ class Navigator:
         dv = config.max_linear_accel * dt
         dw = config.max_angular_accel * dt
         v = min(max(wanted.v, last.v - dv, 0.0), last.v + dv, config.linear_speed)
-        w = min(max(wanted.w, last.w - dw, -config.max_angular_speed), last.w + dw,
-                config.max_angular_speed)
+        w = min(
+            max(wanted.w, last.w - dw, -config.max_angular_speed),
+            last.w + dw,
+            config.max_angular_speed,
+        )
         return Command(float(v), float(w))
 
-    def _stopped(self, state: NavState, goal_range: float = math.nan,
-                 event: str = "") -> StepResult:
+    def _stopped(
+        self, state: NavState, goal_range: float = math.nan, event: str = ""
+    ) -> StepResult:
         """The zero command in `state` (REACHED, FAILED, IDLE, or kept on a bad input)."""
         self._state = state
         self._last_command = STOP
         self._aligning = False
-        diagnostics: dict[str, float | str] = {"range": goal_range,
-                                               "mode": self.config.avoidance_mode}
+        diagnostics: dict[str, float | str] = {
+            "range": goal_range,
+            "mode": self.config.avoidance_mode,
+        }
         if event:
             diagnostics["event"] = event
         return StepResult(STOP, state, np.empty((0, 2)), None, diagnostics)

@@ -50,8 +50,7 @@ def arc_points(curvature: float, lengths: FloatArray) -> FloatArray:
     return np.stack((np.sin(turn) / curvature, (1.0 - np.cos(turn)) / curvature), axis=-1)
 
 
-def free_arc_length(points: FloatArray, curvature: float, horizon: float,
-                    radius: float) -> float:
+def free_arc_length(points: FloatArray, curvature: float, horizon: float, radius: float) -> float:
     """Arc length (m) the disc can travel along the arc before touching a point (horizon max).
 
     A sample only blocks when the disc there is closer to a point than `radius` and closer
@@ -72,8 +71,9 @@ def free_arc_length(points: FloatArray, curvature: float, horizon: float,
     return float(lengths[max(int(np.argmax(blocked)) - 1, 0)])
 
 
-def freest_direction(points: FloatArray, fov: tuple[float, float], range_max: float,
-                     radius: float) -> float:
+def freest_direction(
+    points: FloatArray, fov: tuple[float, float], range_max: float, radius: float
+) -> float:
     """Robot-frame direction (rad) of the scan with the most room for the disc.
 
     Per direction, the distance along it at which the disc of `radius` would touch a point.
@@ -90,8 +90,14 @@ def freest_direction(points: FloatArray, fov: tuple[float, float], range_max: fl
     return float(directions[int(np.argmax(room - 0.1 * np.abs(directions)))])
 
 
-def safe_command(command: Command, obstacles: ScanObstacles | None, pose: Pose2D,
-                 config: SafetyLimits, last: Command, dt: float) -> tuple[Command, bool]:
+def safe_command(
+    command: Command,
+    obstacles: ScanObstacles | None,
+    pose: Pose2D,
+    config: SafetyLimits,
+    last: Command,
+    dt: float,
+) -> tuple[Command, bool]:
     """The command with its speed limited so the disc can stop before any scanned point; the
     scan's points are seen from `pose`, the robot's pose now.
 
@@ -114,10 +120,12 @@ def safe_command(command: Command, obstacles: ScanObstacles | None, pose: Pose2D
         return command, False
     if v_safe > CREEP_SPEED:
         return Command(v_safe, command.w * v_safe / command.v), False
-    turn = freest_direction(points, obstacles.fov_from(pose), obstacles.range_max,
-                            config.robot_radius + CONTACT_MARGIN)
-    w = math.copysign(max(min(2.0 * abs(turn), config.max_angular_speed),
-                          0.3 * config.max_angular_speed), turn)
+    turn = freest_direction(
+        points, obstacles.fov_from(pose), obstacles.range_max, config.robot_radius + CONTACT_MARGIN
+    )
+    w = math.copysign(
+        max(min(2.0 * abs(turn), config.max_angular_speed), 0.3 * config.max_angular_speed), turn
+    )
     return Command(0.0, w), True
 
 

@@ -59,8 +59,11 @@ class ScanObstacles:
         """The laser's pose in the odometry frame when the scan was taken."""
         origin, mount = self.origin, self.mount
         cos_yaw, sin_yaw = math.cos(origin.yaw), math.sin(origin.yaw)
-        return Pose2D(origin.x + cos_yaw * mount.x - sin_yaw * mount.y,
-                      origin.y + sin_yaw * mount.x + cos_yaw * mount.y, origin.yaw + mount.yaw)
+        return Pose2D(
+            origin.x + cos_yaw * mount.x - sin_yaw * mount.y,
+            origin.y + sin_yaw * mount.x + cos_yaw * mount.y,
+            origin.yaw + mount.yaw,
+        )
 
     def points_from(self, pose: Pose2D) -> FloatArray:
         """The returns in the robot frame at `pose`: the robot has moved since the scan when
@@ -72,10 +75,18 @@ class ScanObstacles:
         turn = self.origin.yaw - pose.yaw
         cos_turn, sin_turn = math.cos(turn), math.sin(turn)
         moved = np.empty_like(self.points)
-        moved[:, 0] = (cos_yaw * dx + sin_yaw * dy + cos_turn * self.points[:, 0]
-                       - sin_turn * self.points[:, 1])
-        moved[:, 1] = (-sin_yaw * dx + cos_yaw * dy + sin_turn * self.points[:, 0]
-                       + cos_turn * self.points[:, 1])
+        moved[:, 0] = (
+            cos_yaw * dx
+            + sin_yaw * dy
+            + cos_turn * self.points[:, 0]
+            - sin_turn * self.points[:, 1]
+        )
+        moved[:, 1] = (
+            -sin_yaw * dx
+            + cos_yaw * dy
+            + sin_turn * self.points[:, 0]
+            + cos_turn * self.points[:, 1]
+        )
         return moved
 
     def fov_from(self, pose: Pose2D) -> tuple[float, float]:
@@ -103,8 +114,9 @@ def scan_points(scan: Scan) -> FloatArray:
     return scan.points(beam_ranges(scan)[mask], scan.angles[mask])
 
 
-def cluster_starts(points: FloatArray, beam_index: np.ndarray, gap: float,
-                   size: float) -> np.ndarray:
+def cluster_starts(
+    points: FloatArray, beam_index: np.ndarray, gap: float, size: float
+) -> np.ndarray:
     """Indices where a new cluster begins, for points in beam order.
 
     A cluster ends where two consecutive returns are farther apart than `gap` or an invalid
@@ -151,13 +163,35 @@ def scan_obstacles(scan: Scan, pose: Pose2D, config: ScanGeometry) -> ScanObstac
     free_ranges[np.isposinf(scan.ranges)] = scan.range_max
     if points.shape[0] == 0:
         empty = np.empty(0)
-        return ScanObstacles(pose, points, np.empty((0, 2)), np.empty((0, 2)), empty, empty, fov,
-                             scan.range_max, scan.angle_increment, free_ranges, scan.mount)
+        return ScanObstacles(
+            pose,
+            points,
+            np.empty((0, 2)),
+            np.empty((0, 2)),
+            empty,
+            empty,
+            fov,
+            scan.range_max,
+            scan.angle_increment,
+            free_ranges,
+            scan.mount,
+        )
     starts = cluster_starts(points, beam_index, config.cluster_gap, config.cluster_size)
     centres, radii = enclosing_circles(points, starts)
     cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
     odom = np.empty_like(centres)
     odom[:, 0] = pose.x + cos_yaw * centres[:, 0] - sin_yaw * centres[:, 1]
     odom[:, 1] = pose.y + sin_yaw * centres[:, 0] + cos_yaw * centres[:, 1]
-    return ScanObstacles(pose, points, odom, centres, radii + config.inflation, radii, fov,
-                         scan.range_max, scan.angle_increment, free_ranges, scan.mount)
+    return ScanObstacles(
+        pose,
+        points,
+        odom,
+        centres,
+        radii + config.inflation,
+        radii,
+        fov,
+        scan.range_max,
+        scan.angle_increment,
+        free_ranges,
+        scan.mount,
+    )

@@ -108,10 +108,12 @@ class SupervisorTiming:
                 raise TypeError(f"{name} = {value!r} is not a number")
             return float(value)
 
-        return cls(control_frequency=number("control_frequency", defaults.control_frequency),
-                   odom_timeout=number("odom_timeout", defaults.odom_timeout),
-                   scan_timeout=number("scan_timeout", defaults.scan_timeout),
-                   scan_lag_limit=number("scan_lag_limit", defaults.scan_lag_limit))
+        return cls(
+            control_frequency=number("control_frequency", defaults.control_frequency),
+            odom_timeout=number("odom_timeout", defaults.odom_timeout),
+            scan_timeout=number("scan_timeout", defaults.scan_timeout),
+            scan_lag_limit=number("scan_lag_limit", defaults.scan_lag_limit),
+        )
 
 
 @dataclass(frozen=True)
@@ -292,8 +294,10 @@ class ControlSupervisor:
 
     def input_ages(self, now: Instant) -> tuple[float, float]:
         """Ages (s) of the last odometry and scan (inf: none yet)."""
-        return (math.inf if self._odometry is None else input_age(self._odometry.received, now),
-                math.inf if self._scan is None else input_age(self._scan.received, now))
+        return (
+            math.inf if self._odometry is None else input_age(self._odometry.received, now),
+            math.inf if self._scan is None else input_age(self._scan.received, now),
+        )
 
     def stale_reason(self, now: Instant) -> str | None:
         """Why the inputs cannot be used at `now` (none yet, or too old); None when fresh."""
@@ -316,8 +320,9 @@ class ControlSupervisor:
         notices: tuple[Notice, ...] = ()
         previous = self._odometry
         lead = odometry.stamp - odometry.received.node
-        if previous is not None and (discontinuity := self._discontinuity(previous, odometry,
-                                                                          lead)):
+        if previous is not None and (
+            discontinuity := self._discontinuity(previous, odometry, lead)
+        ):
             notices = (discontinuity,)
             self._controller.reset()
             self._lead = lead
@@ -365,8 +370,9 @@ class ControlSupervisor:
         return Response(self._output(STOP, NavState.STALE, reason, Trigger.WATCHDOG, now))
 
     # ---------------------------------------------------------------- internals
-    def _discontinuity(self, previous: OdometryInput, odometry: OdometryInput,
-                       lead: float) -> Notice | None:
+    def _discontinuity(
+        self, previous: OdometryInput, odometry: OdometryInput, lead: float
+    ) -> Notice | None:
         """A Notice when odometry does not continue the last one: its time went back, jumped
         ahead of the node clock (its stamp `lead`s it: module doc), or its pose moved farther
         than the robot can in the time between the two."""
@@ -374,19 +380,28 @@ class ControlSupervisor:
         stamp, pose = odometry.stamp, odometry.pose
         elapsed = stamp - previous.stamp
         if elapsed < 0.0:
-            return Notice(NoticeKind.DISCONTINUITY, "odom time back",
-                          f"odometry time went back from {previous.stamp:.3f} s to "
-                          f"{stamp:.3f} s (simulation reset?): {restart}")
+            return Notice(
+                NoticeKind.DISCONTINUITY,
+                "odom time back",
+                f"odometry time went back from {previous.stamp:.3f} s to "
+                f"{stamp:.3f} s (simulation reset?): {restart}",
+            )
         if lead > self._lead + self._timing.odom_timeout:
             waited = max(odometry.received.node - previous.received.node, 0.0)
-            return Notice(NoticeKind.DISCONTINUITY, "odom time ahead",
-                          f"odometry time jumped {elapsed:.3f} s ahead while the node clock "
-                          f"moved {waited:.3f} s: {restart}")
+            return Notice(
+                NoticeKind.DISCONTINUITY,
+                "odom time ahead",
+                f"odometry time jumped {elapsed:.3f} s ahead while the node clock "
+                f"moved {waited:.3f} s: {restart}",
+            )
         moved = math.hypot(pose.x - previous.pose.x, pose.y - previous.pose.y)
         if moved > POSE_JUMP_DISTANCE + 2.0 * self._config.linear_speed * elapsed:
-            return Notice(NoticeKind.DISCONTINUITY, "odom jump",
-                          f"odometry jumped {moved:.3f} m in {elapsed:.3f} s (REP-105: odom is "
-                          f"continuous): {restart}")
+            return Notice(
+                NoticeKind.DISCONTINUITY,
+                "odom jump",
+                f"odometry jumped {moved:.3f} m in {elapsed:.3f} s (REP-105: odom is "
+                f"continuous): {restart}",
+            )
         return None
 
     def _goal_notices(self, previous: Goal | None, goal: Goal) -> tuple[Notice, ...]:
@@ -395,10 +410,20 @@ class ControlSupervisor:
         if goal == previous:
             return ()
         if math.hypot(goal.x - previous.x, goal.y - previous.y) <= self._config.goal_jump_distance:
-            return (Notice(NoticeKind.GOAL, "moving", f"goal moves to ({goal.x:.3f}, "
-                           f"{goal.y:.3f}): intercepting it"),)
-        return (Notice(NoticeKind.GOAL, "preempt", f"goal ({goal.x:.3f}, {goal.y:.3f}) replaces "
-                       f"({previous.x:.3f}, {previous.y:.3f})"),)
+            return (
+                Notice(
+                    NoticeKind.GOAL,
+                    "moving",
+                    f"goal moves to ({goal.x:.3f}, {goal.y:.3f}): intercepting it",
+                ),
+            )
+        return (
+            Notice(
+                NoticeKind.GOAL,
+                "preempt",
+                f"goal ({goal.x:.3f}, {goal.y:.3f}) replaces ({previous.x:.3f}, {previous.y:.3f})",
+            ),
+        )
 
     def _observe_scan(self, trigger: Trigger, now: Instant) -> Response:
         """The held scan to the navigator's observe_scan, once an odometry not older than it is
@@ -413,20 +438,29 @@ class ControlSupervisor:
         lag = odometry.stamp - scan.stamp
         notices: tuple[Notice, ...] = ()
         if lag > self._timing.scan_lag_limit:  # the stamp is not trusted: the latest pose, time
-            notices = (Notice(NoticeKind.CLOCKS, "scan lag",
-                              f"scan stamped {lag:.3f} s before the latest odometry (beyond "
-                              f"scan_lag_limit {self._timing.scan_lag_limit:g} s: are the laser's "
-                              "and the odometry's clocks in step?): placed at the latest pose"),)
+            notices = (
+                Notice(
+                    NoticeKind.CLOCKS,
+                    "scan lag",
+                    f"scan stamped {lag:.3f} s before the latest odometry (beyond "
+                    f"scan_lag_limit {self._timing.scan_lag_limit:g} s: are the laser's "
+                    "and the odometry's clocks in step?): placed at the latest pose",
+                ),
+            )
             lag, time = 0.0, odometry.stamp
         if lag > 0.0:
-            x, y, yaw = integrate_unicycle(pose.x, pose.y, pose.yaw, velocity.v, velocity.w,
-                                           -lag)
+            x, y, yaw = integrate_unicycle(pose.x, pose.y, pose.yaw, velocity.v, velocity.w, -lag)
             pose = Pose2D(float(x), float(y), float(yaw))
         try:
             self._controller.observe_scan(Observation(time, pose, velocity, goal.goal, scan.scan))
         except Exception as error:  # as in a step: a navigator fault stops the robot
-            return self._fault(type(error).__name__, f"navigator observe_scan raised {error!r}\n"
-                               + traceback.format_exc(), trigger, now, notices)
+            return self._fault(
+                type(error).__name__,
+                f"navigator observe_scan raised {error!r}\n" + traceback.format_exc(),
+                trigger,
+                now,
+                notices,
+            )
         return Response(None, notices)
 
     def _step(self, now: Instant, trigger: Trigger) -> Response:
@@ -441,30 +475,40 @@ class ControlSupervisor:
         assert odometry is not None and scan is not None
         notices: tuple[Notice, ...] = ()
         if self._state is NavState.STALE:
-            notices = (Notice(NoticeKind.RESUMED, "resumed",
-                              "inputs are fresh again: resuming the goal"),)
+            notices = (
+                Notice(NoticeKind.RESUMED, "resumed", "inputs are fresh again: resuming the goal"),
+            )
             self._controller.reset()
-        observation = Observation(odometry.stamp, odometry.pose, odometry.velocity, goal.goal,
-                                  scan.scan)
+        observation = Observation(
+            odometry.stamp, odometry.pose, odometry.velocity, goal.goal, scan.scan
+        )
         try:
             result = self._controller.step(observation)
         except Exception as error:  # a navigator fault must stop the robot, not kill the node
-            return self._fault(type(error).__name__, f"navigator step raised {error!r}\n"
-                               + traceback.format_exc(), trigger, now, notices)
+            return self._fault(
+                type(error).__name__,
+                f"navigator step raised {error!r}\n" + traceback.format_exc(),
+                trigger,
+                now,
+                notices,
+            )
         command = result.command
         if not (math.isfinite(command.v) and math.isfinite(command.w)):
-            return self._fault("non-finite command", f"navigator commanded {command}", trigger,
-                               now, notices)
+            return self._fault(
+                "non-finite command", f"navigator commanded {command}", trigger, now, notices
+            )
         if result.state in STOPPED_STATES:
             command = STOP
-        output = self._output(command, result.state, result_reason(result), trigger, now,
-                              observation, result)
+        output = self._output(
+            command, result.state, result_reason(result), trigger, now, observation, result
+        )
         if result.state in FINAL_STATES:
             self._drop_goal()
         return Response(output, notices)
 
-    def _fault(self, cause: str, message: str, trigger: Trigger, now: Instant,
-               notices: tuple[Notice, ...]) -> Response:
+    def _fault(
+        self, cause: str, message: str, trigger: Trigger, now: Instant, notices: tuple[Notice, ...]
+    ) -> Response:
         """The navigator failed at a step: robot stopped, state FAILED, goal dropped."""
         output = self._output(STOP, NavState.FAILED, message.splitlines()[0], trigger, now)
         self._drop_goal()
@@ -474,9 +518,16 @@ class ControlSupervisor:
         self._goal = None
         self._controller.reset()
 
-    def _output(self, command: Command, state: NavState, reason: str, trigger: Trigger,
-                now: Instant, observation: Observation | None = None,
-                result: StepResult | None = None) -> ControlOutput:
+    def _output(
+        self,
+        command: Command,
+        state: NavState,
+        reason: str,
+        trigger: Trigger,
+        now: Instant,
+        observation: Observation | None = None,
+        result: StepResult | None = None,
+    ) -> ControlOutput:
         previous, self._state, self._reason = self._state, state, reason
         self._answered = True
         odometry, scan, goal = self._odometry, self._scan, self._goal
@@ -486,6 +537,8 @@ class ControlSupervisor:
             goal=None if goal is None else goal.stamp,
             odometry_received=None if odometry is None else odometry.received,
             scan_received=None if scan is None else scan.received,
-            goal_received=None if goal is None else goal.received)
-        return ControlOutput(command, state, previous, reason, trigger, now, answered,
-                             observation, result)
+            goal_received=None if goal is None else goal.received,
+        )
+        return ControlOutput(
+            command, state, previous, reason, trigger, now, answered, observation, result
+        )

@@ -95,9 +95,7 @@ def reaches_goal(
     return reaches
 
 
-def reachability(
-    sigma0: float, N: float, a: float, tolerance: float = SINGULAR_TOLERANCE
-) -> Reach:
+def reachability(sigma0: float, N: float, a: float, tolerance: float = SINGULAR_TOLERANCE) -> Reach:
     """The verdict of Propositions 1-3 for one start, with its reason."""
     if bool(singular_start(sigma0, N, a, tolerance)):
         return Reach.SINGULAR

@@ -154,9 +154,7 @@ def tangent_point_rates(
     return relative_rates(heading, sigma, tangent_range[:, None], v)
 
 
-def on_collision_course(
-    heading: ArrayLike, sigma_lo: ArrayLike, sigma_hi: ArrayLike
-) -> BoolArray:
+def on_collision_course(heading: ArrayLike, sigma_lo: ArrayLike, sigma_hi: ArrayLike) -> BoolArray:
     """(47): the heading lies in the cone [sigma_i1, sigma_i2] (compared modulo 2 pi).
 
     Broadcasts: e.g. headings (m, 1) against cones (n,) give (m, n). Boolean array.

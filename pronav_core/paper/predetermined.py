@@ -96,8 +96,11 @@ def _straight_through(
     on_segment = math.isclose(math.sin(sigma_b), 0.0, abs_tol=1e-12) and math.cos(sigma_b) > 0.0
     if not (on_segment and r_b < r0):
         return []
-    return [PathThroughPoint(N=n_min, a=a, side=Side.STRAIGHT, sigma_through=0.0, final_los=0.0,
-                             path_length=r0)]
+    return [
+        PathThroughPoint(
+            N=n_min, a=a, side=Side.STRAIGHT, sigma_through=0.0, final_los=0.0, path_length=r0
+        )
+    ]
 
 
 def constants_through_point(
@@ -148,8 +151,10 @@ def constants_through_point(
             return float(_residual(np.asarray(M), np.asarray(sigma_b), log_ratio, start_sigma, a))
 
         M_root = float(brentq(g, M_grid[column], M_grid[column + 1], xtol=1e-13, rtol=1e-13))
-        if not (bool(_sweeps(np.asarray(M_root), np.asarray(sigma_b), start_sigma, a))
-                and abs(g(M_root)) < 1e-8):
+        if not (
+            bool(_sweeps(np.asarray(M_root), np.asarray(sigma_b), start_sigma, a))
+            and abs(g(M_root)) < 1e-8
+        ):
             continue
         N_root = M_root + 1.0
         roots.append(

@@ -25,8 +25,9 @@ def _types() -> Any:
 
 def stamp(time_ns: int) -> Any:
     """builtin_interfaces/Time of a time in nanoseconds."""
-    return _types()["builtin_interfaces/msg/Time"](sec=time_ns // 1_000_000_000,
-                                                   nanosec=time_ns % 1_000_000_000)
+    return _types()["builtin_interfaces/msg/Time"](
+        sec=time_ns // 1_000_000_000, nanosec=time_ns % 1_000_000_000
+    )
 
 
 def seconds_to_ns(time: float) -> int:
@@ -47,7 +48,8 @@ def _pose(x: float, y: float, yaw: float) -> Any:
     return types["geometry_msgs/msg/Pose"](
         position=types["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=0.0),
         orientation=types["geometry_msgs/msg/Quaternion"](
-            x=0.0, y=0.0, z=math.sin(0.5 * yaw), w=math.cos(0.5 * yaw)),
+            x=0.0, y=0.0, z=math.sin(0.5 * yaw), w=math.cos(0.5 * yaw)
+        ),
     )
 
 
@@ -59,9 +61,11 @@ def odometry(time_ns: int, pose: Pose2D, velocity: Velocity) -> Any:
         header=_header(time_ns, ODOM_FRAME),
         child_frame_id=BASE_FRAME,
         pose=types["geometry_msgs/msg/PoseWithCovariance"](
-            pose=_pose(pose.x, pose.y, pose.yaw), covariance=covariance),
+            pose=_pose(pose.x, pose.y, pose.yaw), covariance=covariance
+        ),
         twist=types["geometry_msgs/msg/TwistWithCovariance"](
-            twist=twist(Command(velocity.v, velocity.w)), covariance=covariance.copy()),
+            twist=twist(Command(velocity.v, velocity.w)), covariance=covariance.copy()
+        ),
     )
 
 
@@ -84,8 +88,9 @@ def laser_scan(time_ns: int, scan: Scan, scan_time: float) -> Any:
 
 def goal_pose(time_ns: int, goal: Goal) -> Any:
     """geometry_msgs/PoseStamped of a goal in `odom` (as RViz's "2D Goal Pose" sends it)."""
-    return _types()[topics.POSE_TYPE](header=_header(time_ns, ODOM_FRAME),
-                                      pose=_pose(goal.x, goal.y, 0.0))
+    return _types()[topics.POSE_TYPE](
+        header=_header(time_ns, ODOM_FRAME), pose=_pose(goal.x, goal.y, 0.0)
+    )
 
 
 def twist(command: Command) -> Any:
@@ -116,4 +121,3 @@ def path(time_ns: int, plan: FloatArray) -> Any:
         for (x, y), yaw in zip(points.tolist(), yaws.tolist(), strict=True)
     ]
     return types[topics.PATH_TYPE](header=header, poses=poses)
-

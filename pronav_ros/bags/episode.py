@@ -94,7 +94,9 @@ class EpisodeBagWriter:
         return self
 
     def __exit__(
-        self, kind: type[BaseException] | None, error: BaseException | None,
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
         traceback: TracebackType | None,
     ) -> None:
         self.close()
@@ -107,8 +109,9 @@ class EpisodeBagWriter:
         """Record one control step: the inputs the controller saw and what it answered."""
         time_ns = convert.seconds_to_ns(observation.time)
         received = self._received
-        inputs = received[1] if received and received[0] is observation else (
-            self._inputs(observation))
+        inputs = (
+            received[1] if received and received[0] is observation else (self._inputs(observation))
+        )
         self._received = None
         for topic, data in inputs:
             self._bag.write(topic, time_ns, data)
@@ -139,7 +142,9 @@ class EpisodeBagWriter:
         assert odom is not None
         pose, velocity = conversions.odometry_to_state(odom, convert.ODOM_FRAME)
         return Observation(
-            time=conversions.stamp_to_seconds(odom.header.stamp), pose=pose, velocity=velocity,
+            time=conversions.stamp_to_seconds(odom.header.stamp),
+            pose=pose,
+            velocity=velocity,
             goal=self._seen_goal if observation.goal is not None else None,
             scan=self._seen_scan if observation.scan is not None else None,
         )
@@ -157,21 +162,35 @@ class EpisodeBagWriter:
             inputs.append((topics.GOAL, convert.goal_pose(time_ns, observation.goal)))
         if observation.scan is not None and observation.scan is not self._scan:
             self._scan = observation.scan
-            inputs.append((topics.SCAN,
-                           convert.laser_scan(time_ns, observation.scan, self._scan_time)))
-        inputs.append((topics.ODOM,
-                       convert.odometry(time_ns, observation.pose, observation.velocity)))
+            inputs.append(
+                (topics.SCAN, convert.laser_scan(time_ns, observation.scan, self._scan_time))
+            )
+        inputs.append(
+            (topics.ODOM, convert.odometry(time_ns, observation.pose, observation.velocity))
+        )
         return [(topic, serialize(message, _TYPES[topic])) for topic, message in inputs]
 
     def _parameters(self) -> list[tuple[str, object]]:
         messages: list[tuple[str, object]] = []
         if self._config is not None:
             parameters = {**dataclasses.asdict(self._config), "control_frequency": 0.0}
-            messages.append((topics.CONTROLLER_PARAMETERS, convert.string(
-                topics.parameters_json(topics.CONTROLLER_NODE, parameters))))
+            messages.append(
+                (
+                    topics.CONTROLLER_PARAMETERS,
+                    convert.string(topics.parameters_json(topics.CONTROLLER_NODE, parameters)),
+                )
+            )
         if self._world_file is not None:
-            messages.append((topics.SIMULATOR_PARAMETERS, convert.string(
-                topics.parameters_json(topics.SIMULATOR_NODE, {"world_file": self._world_file}))))
+            messages.append(
+                (
+                    topics.SIMULATOR_PARAMETERS,
+                    convert.string(
+                        topics.parameters_json(
+                            topics.SIMULATOR_NODE, {"world_file": self._world_file}
+                        )
+                    ),
+                )
+            )
         return messages
 
     def _write(self, topic: str, time_ns: int, message: object) -> None:

@@ -95,10 +95,13 @@ def unfinished_parts(path: Path) -> tuple[Path, ...]:
     """Part directories of a bag whose writer was killed before closing them."""
     if not path.is_dir():
         return ()
-    return tuple(sorted(
-        entry for entry in path.iterdir()
-        if entry.is_dir() and entry.name.startswith(f"{path.name}_")
-    ))
+    return tuple(
+        sorted(
+            entry
+            for entry in path.iterdir()
+            if entry.is_dir() and entry.name.startswith(f"{path.name}_")
+        )
+    )
 
 
 def read_bag(path: str | Path, topics: Collection[str] | None = None) -> Bag:
@@ -121,11 +124,17 @@ def read_bag(path: str | Path, topics: Collection[str] | None = None) -> Bag:
                 expected[connection.topic] += connection.msgcount
             summaries = {
                 topic: TopicSummary(
-                    topic, info.msgtype or "", info.msgcount,
-                    tuple(itertools.chain.from_iterable(
-                        getattr(c.ext, "offered_qos_profiles", ()) for c in info.connections)),
+                    topic,
+                    info.msgtype or "",
+                    info.msgcount,
+                    tuple(
+                        itertools.chain.from_iterable(
+                            getattr(c.ext, "offered_qos_profiles", ()) for c in info.connections
+                        )
+                    ),
                 )
-                for topic, info in reader.topics.items() if topics is None or topic in topics
+                for topic, info in reader.topics.items()
+                if topics is None or topic in topics
             }
             messages: list[BagMessage] = []
             for connection, timestamp, raw in reader.messages(connections=connections):
@@ -137,23 +146,23 @@ def read_bag(path: str | Path, topics: Collection[str] | None = None) -> Bag:
                         f"{timestamp} ns does not decode as {connection.msgtype}: {error}"
                     ) from None
                 messages.append(
-                    BagMessage(connection.topic, connection.msgtype, timestamp, message))
+                    BagMessage(connection.topic, connection.msgtype, timestamp, message)
+                )
             total = reader.message_count
     except BagError:
         raise
     except (AnyReaderError, ReaderError) as error:
         raise BagError(f"{path}: unreadable (truncated or corrupt?): {error}") from None
     except Exception as error:  # rosbags' parsers fail in many ways on damage
-        raise BagError(
-            f"{path}: unreadable (corrupt?): {type(error).__name__}: {error}"
-        ) from None
+        raise BagError(f"{path}: unreadable (corrupt?): {type(error).__name__}: {error}") from None
     if topics is None and len(messages) != total:
         raise BagError(f"{path}: read {len(messages)} of the {total} messages the bag holds")
     read = Counter(message.topic for message in messages)
     short = {topic: count for topic, count in expected.items() if read[topic] != count}
     if short:
-        detail = ", ".join(f"{topic} {read[topic]} of {count}"
-                           for topic, count in sorted(short.items()))
+        detail = ", ".join(
+            f"{topic} {read[topic]} of {count}" for topic, count in sorted(short.items())
+        )
         raise BagError(f"{path}: read fewer messages than the bag holds (corrupt?): {detail}")
     order = sorted(range(len(messages)), key=lambda index: (messages[index].timestamp, index))
     return Bag(

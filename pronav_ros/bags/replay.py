@@ -62,8 +62,11 @@ DEFAULT_TOLERANCE = 1e-6
 """Largest |dv| (m/s) or |dw| (rad/s) accepted between a replayed and a recorded command."""
 NAVIGATOR_FIELDS = tuple(item.name for item in dataclasses.fields(NavigatorConfig))
 INPUT_TOPICS = (topics.ODOM, topics.SCAN, topics.GOAL)
-TRIGGER_TOPICS = {Trigger.ODOMETRY: topics.ODOM, Trigger.SCAN: topics.SCAN,
-                  Trigger.GOAL: topics.GOAL}
+TRIGGER_TOPICS = {
+    Trigger.ODOMETRY: topics.ODOM,
+    Trigger.SCAN: topics.SCAN,
+    Trigger.GOAL: topics.GOAL,
+}
 """The input whose arrival made the node step, for the triggers that are an input."""
 
 
@@ -114,12 +117,15 @@ class Comparison:
 
     def diff_table(self, limit: int = 10) -> str:
         """The first `limit` mismatching commands, one line each, for people."""
-        lines = [f"{'time (s)':>10} {'v recorded':>11} {'v replayed':>11} {'w recorded':>11} "
-                 f"{'w replayed':>11}  replayed state"]
+        lines = [
+            f"{'time (s)':>10} {'v recorded':>11} {'v replayed':>11} {'w recorded':>11} "
+            f"{'w replayed':>11}  replayed state"
+        ]
         for step in self.mismatches[:limit]:
             lines.append(
                 f"{step.time:10.3f} {step.recorded.v:11.6f} {step.replayed.v:11.6f} "
-                f"{step.recorded.w:11.6f} {step.replayed.w:11.6f}  {step.state}")
+                f"{step.recorded.w:11.6f} {step.replayed.w:11.6f}  {step.state}"
+            )
         more = len(self.mismatches) - limit
         if more > 0:
             lines.append(f"... and {more} more")
@@ -136,8 +142,12 @@ class Comparison:
             "tolerance": self.tolerance,
             "mismatches": len(self.mismatches),
             "first_mismatches": [
-                {"time": s.time, "recorded": [s.recorded.v, s.recorded.w],
-                 "replayed": [s.replayed.v, s.replayed.w], "state": s.state}
+                {
+                    "time": s.time,
+                    "recorded": [s.recorded.v, s.recorded.w],
+                    "replayed": [s.replayed.v, s.replayed.w],
+                    "state": s.state,
+                }
                 for s in self.mismatches[:10]
             ],
             "passed": self.passed,
@@ -182,14 +192,16 @@ def command_records(bag: Bag) -> dict[int, command_record.CommandRecord]:
         try:
             record = command_record.parse_record(diagnostics.diagnostics_values(message.message))
         except conversions.ConversionError as error:
-            raise BagError(f"{bag.path}: {message.topic} at {message.timestamp} ns: "
-                           f"{error}") from None
+            raise BagError(
+                f"{bag.path}: {message.topic} at {message.timestamp} ns: {error}"
+            ) from None
         if record is not None:
             records[record.sequence] = record
     if not records:
         return {}
-    positions = [position for position, message in enumerate(bag.messages)
-                 if message.topic == topics.CMD_VEL]
+    positions = [
+        position for position, message in enumerate(bag.messages) if message.topic == topics.CMD_VEL
+    ]
     commands = [command_of(bag.messages[position]) for position in positions]
     first = records[min(records)]
     best: dict[int, command_record.CommandRecord] = {}
@@ -197,10 +209,14 @@ def command_records(bag: Bag) -> dict[int, command_record.CommandRecord]:
         if command != first.command:
             continue
         offset = first.sequence - index  # the number of the first recorded cmd_vel
-        paired = {position: records[offset + at] for at, position in enumerate(positions)
-                  if offset + at in records}
-        if len(paired) > len(best) and all(commands[record.sequence - offset] == record.command
-                                           for record in paired.values()):
+        paired = {
+            position: records[offset + at]
+            for at, position in enumerate(positions)
+            if offset + at in records
+        }
+        if len(paired) > len(best) and all(
+            commands[record.sequence - offset] == record.command for record in paired.values()
+        ):
             best = paired
     return best
 
@@ -214,8 +230,11 @@ class _Inputs:
     once, in bag order, up to a named message."""
 
     def __init__(self, bag: Bag, topic: str) -> None:
-        self.messages = [(position, message) for position, message in enumerate(bag.messages)
-                         if message.topic == topic]
+        self.messages = [
+            (position, message)
+            for position, message in enumerate(bag.messages)
+            if message.topic == topic
+        ]
         self.next = 0
         self._by_stamp: dict[float, list[int]] = {}
         for index, (_, message) in enumerate(self.messages):
@@ -229,7 +248,7 @@ class _Inputs:
         if found == len(indices):
             return []
         end = indices[found] + 1
-        messages, self.next = self.messages[self.next:end], end
+        messages, self.next = self.messages[self.next : end], end
         return messages
 
 
@@ -244,8 +263,7 @@ def _receipt(received: dict[str, Instant | None], topic: str) -> Instant:
 class _Player:
     """The controller node's calls on a ControlSupervisor, made from bag messages."""
 
-    def __init__(self, bag: Bag, make_controller: Callable[[NavigatorConfig], Controller]
-                 ) -> None:
+    def __init__(self, bag: Bag, make_controller: Callable[[NavigatorConfig], Controller]) -> None:
         self.bag = bag
         self.make_controller = make_controller
         self.parameters: dict[str, Any] = {}
@@ -268,16 +286,18 @@ class _Player:
         try:
             parameters = topics.parse_parameters_json(message.message.data)
         except ValueError as error:
-            raise BagError(f"{self.bag.path}: {message.topic} at {message.timestamp} ns: "
-                           f"{error}") from None
+            raise BagError(
+                f"{self.bag.path}: {message.topic} at {message.timestamp} ns: {error}"
+            ) from None
         if parameters == self.parameters and self.supervisor is not None:
             return
         try:
             config = NavigatorConfig.from_parameters(parameters)
             timing = SupervisorTiming.from_parameters(parameters)
         except (TypeError, ValueError) as error:
-            raise BagError(f"{self.bag.path}: stored navigator parameters are invalid: "
-                           f"{error}") from None
+            raise BagError(
+                f"{self.bag.path}: stored navigator parameters are invalid: {error}"
+            ) from None
         self.parameters = parameters
         self.laser = conversions.LaserMount.from_parameters(parameters)
         if self.supervisor is None:
@@ -293,25 +313,30 @@ class _Player:
         try:
             if message.topic == topics.ODOM:
                 pose, velocity = conversions.odometry_to_state(msg, self.frame)
-                return self._counted(supervisor.on_odometry(
-                    OdometryInput(_stamp(message), pose, velocity, received)))
+                return self._counted(
+                    supervisor.on_odometry(OdometryInput(_stamp(message), pose, velocity, received))
+                )
             if message.topic == topics.SCAN:
-                return self._counted(supervisor.on_scan(ScanInput(
-                    _stamp(message), conversions.scan_to_core(msg, self.laser),
-                    received)))
+                return self._counted(
+                    supervisor.on_scan(
+                        ScanInput(
+                            _stamp(message), conversions.scan_to_core(msg, self.laser), received
+                        )
+                    )
+                )
             goal = conversions.goal_from_pose(msg, self.frame)
             return self._counted(supervisor.on_goal(GoalInput(_stamp(message), goal, received)))
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
             return None
 
-    def between_steps(self, now: Instant, trigger: Trigger | None = None
-                      ) -> ControlOutput | None:
+    def between_steps(self, now: Instant, trigger: Trigger | None = None) -> ControlOutput | None:
         """The command at `now` that no input triggered: a control timer tick (`trigger`
         TIMER; without a trigger, whenever control_frequency > 0) or a watchdog check."""
         supervisor = self._supervisor()
         if trigger is Trigger.TIMER or (
-                trigger is None and supervisor.timing.control_frequency > 0.0):
+            trigger is None and supervisor.timing.control_frequency > 0.0
+        ):
             return self._counted(supervisor.on_timer(now))
         return self._counted(supervisor.on_watchdog(now))
 
@@ -324,10 +349,12 @@ class _Player:
         """The recorded cmd_vel `message` against the supervisor's command for it."""
         if output is None or output.result is None:
             self.node_commands += 1
-        command, state = (STOP, "no step") if output is None else (
-            output.command, output.state.value)
-        self.compared.append(StepDifference(message.time - self.bag.start, command_of(message),
-                                            command, state))
+        command, state = (
+            (STOP, "no step") if output is None else (output.command, output.state.value)
+        )
+        self.compared.append(
+            StepDifference(message.time - self.bag.start, command_of(message), command, state)
+        )
 
     def in_bag_order(self) -> None:
         """Inputs fed as they come; each command the last one given since the previous."""
@@ -339,8 +366,12 @@ class _Player:
                 output = self.feed(message, Instant.on_one_clock(message.time))
                 given = output if output is not None else given
             elif message.topic == topics.CMD_VEL:
-                self.compare(message, given if given is not None else self.between_steps(
-                    Instant.on_one_clock(message.time)))
+                self.compare(
+                    message,
+                    given
+                    if given is not None
+                    else self.between_steps(Instant.on_one_clock(message.time)),
+                )
                 given = None
 
     def as_answered(self, records: dict[int, command_record.CommandRecord]) -> None:
@@ -353,16 +384,22 @@ class _Player:
                 record = records.get(position)
                 self.compare(message, None if record is None else self.answer(record, inputs))
 
-    def answer(self, record: command_record.CommandRecord, inputs: dict[str, _Inputs]
-               ) -> ControlOutput | None:
+    def answer(
+        self, record: command_record.CommandRecord, inputs: dict[str, _Inputs]
+    ) -> ControlOutput | None:
         """The command of `record`: the inputs it names fed (the trigger last) at the
         receipts it names, then the call that made the node answer."""
         answered = record.answered
-        named = {topics.ODOM: inputs[topics.ODOM].up_to(answered.odometry),
-                 topics.SCAN: inputs[topics.SCAN].up_to(answered.scan),
-                 topics.GOAL: inputs[topics.GOAL].up_to(answered.goal)}
-        received = {topics.ODOM: answered.odometry_received, topics.SCAN: answered.scan_received,
-                    topics.GOAL: answered.goal_received}
+        named = {
+            topics.ODOM: inputs[topics.ODOM].up_to(answered.odometry),
+            topics.SCAN: inputs[topics.SCAN].up_to(answered.scan),
+            topics.GOAL: inputs[topics.GOAL].up_to(answered.goal),
+        }
+        received = {
+            topics.ODOM: answered.odometry_received,
+            topics.SCAN: answered.scan_received,
+            topics.GOAL: answered.goal_received,
+        }
         trigger_topic = TRIGGER_TOPICS.get(record.trigger)
         trigger = named[trigger_topic].pop() if trigger_topic and named[trigger_topic] else None
         for _, message in sorted(item for items in named.values() for item in items):
@@ -381,15 +418,20 @@ def replay(
     player = _Player(bag, make_controller)
     stored = bag.on(topics.CONTROLLER_PARAMETERS)
     if not stored:
-        raise BagError(f"{bag.path}: no {topics.CONTROLLER_PARAMETERS}: not recorded from the "
-                       "pronav navigator, nothing to replay")
+        raise BagError(
+            f"{bag.path}: no {topics.CONTROLLER_PARAMETERS}: not recorded from the "
+            "pronav navigator, nothing to replay"
+        )
     player.on_parameters(stored[0])  # in force from the start, also if recorded late
     records = command_records(bag)
     first_command = None
     if records:
         player.as_answered(records)
-        commands = [position for position, message in enumerate(bag.messages)
-                    if message.topic == topics.CMD_VEL]
+        commands = [
+            position
+            for position, message in enumerate(bag.messages)
+            if message.topic == topics.CMD_VEL
+        ]
         position, record = min(records.items(), key=lambda item: item[1].sequence)
         first_command = record.sequence - commands.index(position)
     else:
@@ -397,22 +439,36 @@ def replay(
     if not player.compared:
         raise BagError(f"{bag.path}: no {topics.CMD_VEL} messages to compare")
     defaulted = tuple(name for name in NAVIGATOR_FIELDS if name not in player.parameters)
-    return Replay(Comparison(tuple(player.compared), tolerance), player.steps,
-                  player.node_commands, tuple(player.refused), defaulted, len(records),
-                  first_command)
+    return Replay(
+        Comparison(tuple(player.compared), tolerance),
+        player.steps,
+        player.node_commands,
+        tuple(player.refused),
+        defaulted,
+        len(records),
+        first_command,
+    )
 
 
 def compare(
-    times: Sequence[float], recorded: Iterable[Command], replayed: Iterable[Command],
-    tolerance: float, states: Sequence[str] | None = None,
+    times: Sequence[float],
+    recorded: Iterable[Command],
+    replayed: Iterable[Command],
+    tolerance: float,
+    states: Sequence[str] | None = None,
 ) -> Comparison:
     """Two command sequences of the same steps, compared (for a replay through a live node)."""
     recorded, replayed = list(recorded), list(replayed)
     if len(recorded) != len(replayed) or len(recorded) != len(times):
-        raise ValueError(f"{len(times)} times, {len(recorded)} recorded and {len(replayed)} "
-                         "replayed commands: the sequences do not line up")
+        raise ValueError(
+            f"{len(times)} times, {len(recorded)} recorded and {len(replayed)} "
+            "replayed commands: the sequences do not line up"
+        )
     labels = states if states is not None else [""] * len(times)
-    return Comparison(tuple(
-        StepDifference(time, a, b, label)
-        for time, a, b, label in zip(times, recorded, replayed, labels, strict=True)
-    ), tolerance)
+    return Comparison(
+        tuple(
+            StepDifference(time, a, b, label)
+            for time, a, b, label in zip(times, recorded, replayed, labels, strict=True)
+        ),
+        tolerance,
+    )

@@ -27,8 +27,13 @@ def _yaw(orientation: Any) -> float:
 
 def _scan(message: Any) -> Scan:
     ranges = np.asarray(message.ranges, dtype=np.float64)
-    return Scan(float(message.angle_min), float(message.angle_increment),
-                float(message.range_min), float(message.range_max), ranges)
+    return Scan(
+        float(message.angle_min),
+        float(message.angle_increment),
+        float(message.range_min),
+        float(message.range_max),
+        ranges,
+    )
 
 
 @dataclass(frozen=True)
@@ -66,20 +71,32 @@ class RecordedRun:
             return (message.timestamp - start) * 1e-9
 
         odom = bag.on(topics.ODOM)
-        poses = np.array([(m.message.pose.pose.position.x, m.message.pose.pose.position.y,
-                           _yaw(m.message.pose.pose.orientation)) for m in odom],
-                         dtype=np.float64).reshape(-1, 3)
+        poses = np.array(
+            [
+                (
+                    m.message.pose.pose.position.x,
+                    m.message.pose.pose.position.y,
+                    _yaw(m.message.pose.pose.orientation),
+                )
+                for m in odom
+            ],
+            dtype=np.float64,
+        ).reshape(-1, 3)
         odom_time = np.array([seconds(m) for m in odom], dtype=np.float64)
         goals = bag.on(topics.GOAL)
         goal_time = np.array([seconds(m) for m in goals], dtype=np.float64)
-        goal_xy = np.array([(m.message.pose.position.x, m.message.pose.position.y)
-                            for m in goals], dtype=np.float64).reshape(-1, 2)
+        goal_xy = np.array(
+            [(m.message.pose.position.x, m.message.pose.position.y) for m in goals],
+            dtype=np.float64,
+        ).reshape(-1, 2)
         index = np.searchsorted(goal_time, odom_time, side="right") - 1
         padded = np.vstack((goal_xy, [[math.nan, math.nan]]))
         in_force = padded[np.where(index >= 0, index, -1)]
         commands = bag.on(topics.CMD_VEL)
-        twists = [m.message.twist if m.msgtype == topics.TWIST_STAMPED_TYPE else m.message
-                  for m in commands]
+        twists = [
+            m.message.twist if m.msgtype == topics.TWIST_STAMPED_TYPE else m.message
+            for m in commands
+        ]
         scans = []
         for message in bag.on(topics.SCAN):
             at = int(np.searchsorted(odom_time, seconds(message), side="right")) - 1
@@ -87,21 +104,32 @@ class RecordedRun:
                 pose = Pose2D(*(float(value) for value in poses[at]))
                 scans.append(StampedScan(seconds(message), pose, _scan(message.message)))
         plans = tuple(
-            (seconds(m), np.array([(p.pose.position.x, p.pose.position.y)
-                                   for p in m.message.poses], dtype=np.float64).reshape(-1, 2))
-            for m in bag.on(topics.PLAN))
+            (
+                seconds(m),
+                np.array(
+                    [(p.pose.position.x, p.pose.position.y) for p in m.message.poses],
+                    dtype=np.float64,
+                ).reshape(-1, 2),
+            )
+            for m in bag.on(topics.PLAN)
+        )
         simulator = bag.parameters(topics.SIMULATOR_NODE) or {}
         outcome = bag.custom_data.get(OUTCOME_KEY)
         return cls(
-            odom_time=odom_time, x=poses[:, 0], y=poses[:, 1], yaw=poses[:, 2],
-            goal_x=in_force[:, 0], goal_y=in_force[:, 1],
+            odom_time=odom_time,
+            x=poses[:, 0],
+            y=poses[:, 1],
+            yaw=poses[:, 2],
+            goal_x=in_force[:, 0],
+            goal_y=in_force[:, 1],
             command_time=np.array([seconds(m) for m in commands], dtype=np.float64),
             v=np.array([t.linear.x for t in twists], dtype=np.float64),
             w=np.array([t.angular.z for t in twists], dtype=np.float64),
             states=tuple((seconds(m), str(m.message.data)) for m in bag.on(topics.STATE)),
-            subgoals=tuple((seconds(m), Goal(m.message.pose.position.x,
-                                             m.message.pose.position.y))
-                           for m in bag.on(topics.SUBGOAL)),
+            subgoals=tuple(
+                (seconds(m), Goal(m.message.pose.position.x, m.message.pose.position.y))
+                for m in bag.on(topics.SUBGOAL)
+            ),
             plans=plans,
             scans=tuple(scans),
             world_file=simulator.get("world_file") or None,
@@ -110,8 +138,9 @@ class RecordedRun:
 
     def line_of_sight(self) -> tuple[FloatArray, FloatArray]:
         """LOS range r and angle sigma (2) to the goal in force, at each odometry message."""
-        return line_of_sight(np.column_stack((self.x, self.y)),
-                             np.column_stack((self.goal_x, self.goal_y)))
+        return line_of_sight(
+            np.column_stack((self.x, self.y)), np.column_stack((self.goal_x, self.goal_y))
+        )
 
     def switches(self) -> tuple[float, ...]:
         """Times the controller's state changed (the first state counts as no switch)."""
@@ -124,9 +153,15 @@ class RecordedRun:
         """The outcome: a ROS-free run's stored result, else the controller's last state."""
         if self.outcome is not None:
             flags = [key for key in ("success", "collision", "timeout") if self.outcome.get(key)]
-            details = ", ".join(f"{key} {value:.4g}" for key, value in sorted(self.outcome.items())
-                                if isinstance(value, int | float) and not isinstance(value, bool))
-            return f"{'/'.join(flags) or 'unknown'} ({details})" if details else (
-                "/".join(flags) or "unknown")
+            details = ", ".join(
+                f"{key} {value:.4g}"
+                for key, value in sorted(self.outcome.items())
+                if isinstance(value, int | float) and not isinstance(value, bool)
+            )
+            return (
+                f"{'/'.join(flags) or 'unknown'} ({details})"
+                if details
+                else ("/".join(flags) or "unknown")
+            )
         final = self.final_state()
         return f"last controller state {final}" if final else "unknown (no controller state)"

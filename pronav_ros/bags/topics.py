@@ -60,7 +60,10 @@ _INFINITE = QosTime(sec=9223372036, nsec=854775807)  # RMW_DURATION_INFINITE, as
 
 
 def qos(
-    *, depth: int, reliable: bool = True, transient_local: bool = False,
+    *,
+    depth: int,
+    reliable: bool = True,
+    transient_local: bool = False,
 ) -> Qos:
     """A rosbag2 offered QoS profile with rclpy's defaults for what is not given."""
     return Qos(

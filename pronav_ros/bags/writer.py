@@ -41,7 +41,6 @@ BAG_VERSION: Final = 9  # rosbag2 metadata version of ROS 2 Jazzy
 NEVER = 2**63 - 1  # rosbags' starting time of a bag without messages
 
 
-
 @functools.cache
 def typestore() -> Typestore:
     """The ROS 2 Jazzy message types (rosbags' Stores.ROS2_JAZZY), built once."""
@@ -194,7 +193,9 @@ class BagWriter:
     @staticmethod
     def _connect(part: _OpenPart, entry: _Topic) -> None:
         part.connections[entry.name] = part.writer.add_connection(
-            entry.name, entry.msgtype, typestore=typestore(),
+            entry.name,
+            entry.msgtype,
+            typestore=typestore(),
             offered_qos_profiles=list(entry.offered_qos),
         )
 
@@ -226,8 +227,12 @@ def _load_metadata(path: Path) -> dict[str, Any]:
 def _write_metadata(path: Path, information: Mapping[str, Any]) -> None:
     temporary = path / f"{METADATA_FILE}.tmp"
     with temporary.open("w", encoding="utf-8") as stream:
-        yaml.safe_dump({"rosbag2_bagfile_information": dict(information)}, stream,
-                       sort_keys=False, default_flow_style=False)
+        yaml.safe_dump(
+            {"rosbag2_bagfile_information": dict(information)},
+            stream,
+            sort_keys=False,
+            default_flow_style=False,
+        )
         stream.flush()
         os.fsync(stream.fileno())
     os.replace(temporary, path / METADATA_FILE)
@@ -238,8 +243,13 @@ def _merge(parts: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     files = [entry for part in parts for entry in part["files"]]
     timed = [entry for entry in files if entry["message_count"] > 0]
     start = min((e["starting_time"]["nanoseconds_since_epoch"] for e in timed), default=NEVER)
-    end = max((e["starting_time"]["nanoseconds_since_epoch"] + e["duration"]["nanoseconds"]
-               for e in timed), default=NEVER)
+    end = max(
+        (
+            e["starting_time"]["nanoseconds_since_epoch"] + e["duration"]["nanoseconds"]
+            for e in timed
+        ),
+        default=NEVER,
+    )
     topics: dict[tuple[str, str], dict[str, Any]] = {}
     for part in parts:
         for entry in part["topics_with_message_count"]:

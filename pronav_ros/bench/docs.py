@@ -20,22 +20,31 @@ from pronav_ros.bench import perf
 from pronav_ros.bench.report import Summary, markdown_table
 
 SUITES = (
-    ("paper", "The paper's Section 7 scenarios",
-     "The worlds of `worlds/fig*.yaml` (Figs. 7, 8, 9, 11, 14 of Belkhouche & Belkhouche 2007). "
-     "Reference: the shortest grid path of the robot's disc (`pronav_ros/bench/reference.py`)."),
-    ("random", "Random forests and clutter",
-     "60 seeded worlds (seed 0): forests of circles and clutter of circles and boxes covering "
-     "6, 12 and 18 % of a 10 m x 8 m field, 10 worlds each, the robot (v <= 1 m/s, |w| <= 2 "
-     "rad/s, 360-beam laser, random start heading) crossing 14 m; every world is solvable "
-     "(checked on the grid). Reference: the shortest grid path."),
-    ("barn", "BARN: the 300 static worlds",
-     "The BARN Challenge's task in this kinematic simulator (`worlds/barn/README.md`): start "
-     "(-2.25, 3), goal (-2.25, 13), success within 1 m in 100 s, disc of radius 0.25 m, v <= 2 "
-     "m/s, |w| <= 3 rad/s, 270 deg 1081-beam 10 m laser at 40 Hz. Reference and OT: the "
-     "challenge's. Score of a run: success * OT / clip(AT, 2 OT, 8 OT) (best 0.5), and the "
-     "pre-2026 clip at 4 OT (best 0.25). The challenge's own DWA runs in Gazebo with a real "
-     "Jackal (`worlds/barn/dwa_reference_runs.txt`: success 0.85, collision 0.056, timeout "
-     "0.094 over 50 worlds x 10 trials) are harsher than a kinematic disc: indicative only."),
+    (
+        "paper",
+        "The paper's Section 7 scenarios",
+        "The worlds of `worlds/fig*.yaml` (Figs. 7, 8, 9, 11, 14 of Belkhouche & Belkhouche 2007). "
+        "Reference: the shortest grid path of the robot's disc (`pronav_ros/bench/reference.py`).",
+    ),
+    (
+        "random",
+        "Random forests and clutter",
+        "60 seeded worlds (seed 0): forests of circles and clutter of circles and boxes covering "
+        "6, 12 and 18 % of a 10 m x 8 m field, 10 worlds each, the robot (v <= 1 m/s, |w| <= 2 "
+        "rad/s, 360-beam laser, random start heading) crossing 14 m; every world is solvable "
+        "(checked on the grid). Reference: the shortest grid path.",
+    ),
+    (
+        "barn",
+        "BARN: the 300 static worlds",
+        "The BARN Challenge's task in this kinematic simulator (`worlds/barn/README.md`): start "
+        "(-2.25, 3), goal (-2.25, 13), success within 1 m in 100 s, disc of radius 0.25 m, v <= 2 "
+        "m/s, |w| <= 3 rad/s, 270 deg 1081-beam 10 m laser at 40 Hz. Reference and OT: the "
+        "challenge's. Score of a run: success * OT / clip(AT, 2 OT, 8 OT) (best 0.5), and the "
+        "pre-2026 clip at 4 OT (best 0.25). The challenge's own DWA runs in Gazebo with a real "
+        "Jackal (`worlds/barn/dwa_reference_runs.txt`: success 0.85, collision 0.056, timeout "
+        "0.094 over 50 worlds x 10 trials) are harsher than a kinematic disc: indicative only.",
+    ),
 )
 
 
@@ -48,10 +57,17 @@ def _suite_section(folder: Path, page_dir: Path, name: str, title: str, text: st
     if not path.is_file():
         return [f"## {title}", "", f"Not run: `{path}` is missing.", ""]
     document = json.loads(path.read_text())
-    lines = [f"## {title}", "", text, "",
-             f"{document['worlds']} worlds, {document['workers']} workers. "
-             f"Command: `pronav bench --suite {name} --json {path} --out {folder}`.", "",
-             markdown_table(_summaries(document)).rstrip(), ""]
+    lines = [
+        f"## {title}",
+        "",
+        text,
+        "",
+        f"{document['worlds']} worlds, {document['workers']} workers. "
+        f"Command: `pronav bench --suite {name} --json {path} --out {folder}`.",
+        "",
+        markdown_table(_summaries(document)).rstrip(),
+        "",
+    ]
     for suffix, caption in (("rates", "rates per controller"), ("paths", "paths")):
         image = folder / f"{name}_{suffix}.png"
         if image.is_file():
@@ -77,40 +93,76 @@ def bars(folder: Path) -> list[str]:
         pronav = by_name.get(f"pronav-{NavigatorConfig().avoidance_mode}") or by_name.get("pronav")
         dwa = by_name.get("dwa")
         if pronav is not None:
-            rows.append(("BARN success >= 90 %", f"{100 * pronav['success_rate']:.1f} %",
-                         _verdict(pronav["success_rate"] >= 0.9)))
-            rows.append(("BARN collisions <= 2 %", f"{100 * pronav['collision_rate']:.1f} %",
-                         _verdict(pronav["collision_rate"] <= 0.02)))
+            rows.append(
+                (
+                    "BARN success >= 90 %",
+                    f"{100 * pronav['success_rate']:.1f} %",
+                    _verdict(pronav["success_rate"] >= 0.9),
+                )
+            )
+            rows.append(
+                (
+                    "BARN collisions <= 2 %",
+                    f"{100 * pronav['collision_rate']:.1f} %",
+                    _verdict(pronav["collision_rate"] <= 0.02),
+                )
+            )
             if dwa is not None:
-                rows.append(("BARN success above DWA's",
-                             f"{100 * pronav['success_rate']:.1f} % vs "
-                             f"{100 * dwa['success_rate']:.1f} %",
-                             _verdict(pronav["success_rate"] > dwa["success_rate"])))
-                rows.append(("BARN score above DWA's (2 OT)",
-                             f"{pronav['score']:.4f} vs {dwa['score']:.4f}",
-                             _verdict(pronav["score"] > dwa["score"])))
+                rows.append(
+                    (
+                        "BARN success above DWA's",
+                        f"{100 * pronav['success_rate']:.1f} % vs "
+                        f"{100 * dwa['success_rate']:.1f} %",
+                        _verdict(pronav["success_rate"] > dwa["success_rate"]),
+                    )
+                )
+                rows.append(
+                    (
+                        "BARN score above DWA's (2 OT)",
+                        f"{pronav['score']:.4f} vs {dwa['score']:.4f}",
+                        _verdict(pronav["score"] > dwa["score"]),
+                    )
+                )
     figures = _load(folder / "perf.json")
     if figures is not None:
         default_mode = NavigatorConfig().avoidance_mode
         step = figures.get("navigator_step", {}).get(default_mode, {}).get("1081")
         if step is not None:
-            rows.append((f"navigator step, 1081 beams, {default_mode} mode: median <= 1 ms",
-                         f"{step['median_ms']:.3f} ms", _verdict(step["median_ms"] <= 1.0)))
+            rows.append(
+                (
+                    f"navigator step, 1081 beams, {default_mode} mode: median <= 1 ms",
+                    f"{step['median_ms']:.3f} ms",
+                    _verdict(step["median_ms"] <= 1.0),
+                )
+            )
         if "latency" in figures:
             ratio = figures["latency"]["ratio_median"]
-            rows.append(("latency ratio controller / bare relay <= 1.5 (medians)",
-                         f"{ratio:.2f} (p99s: {figures['latency']['ratio_p99']:.2f})",
-                         _verdict(ratio <= 1.5)))
+            rows.append(
+                (
+                    "latency ratio controller / bare relay <= 1.5 (medians)",
+                    f"{ratio:.2f} (p99s: {figures['latency']['ratio_p99']:.2f})",
+                    _verdict(ratio <= 1.5),
+                )
+            )
         if "lockstep" in figures:
             lockstep = figures["lockstep"]
             factor = lockstep["real_time_factor"]
-            rows.append(("lockstep closed loop >= 20 x real time (median of runs)",
-                         f"{factor:.1f} x (lowest {lockstep['lowest_factor']:.1f} x)",
-                         _verdict(factor >= 20.0)))
+            rows.append(
+                (
+                    "lockstep closed loop >= 20 x real time (median of runs)",
+                    f"{factor:.1f} x (lowest {lockstep['lowest_factor']:.1f} x)",
+                    _verdict(factor >= 20.0),
+                )
+            )
         if "barn_suite" in figures:
             wall = figures["barn_suite"]["wall_time_s"]
-            rows.append(("BARN suite (default controller, default workers) < 5 min",
-                         f"{wall / 60.0:.1f} min", _verdict(wall < 300.0)))
+            rows.append(
+                (
+                    "BARN suite (default controller, default workers) < 5 min",
+                    f"{wall / 60.0:.1f} min",
+                    _verdict(wall < 300.0),
+                )
+            )
     if not rows:
         return []
     lines = ["## The bars of the benchmark issue", "", "| bar | measured | |", "|---|---|---|"]
@@ -151,8 +203,14 @@ def page(folder: Path, page_dir: Path) -> str:
     perf_path = folder / "perf.json"
     lines += ["## Performance", ""]
     if perf_path.is_file():
-        lines += [f"Command: `pronav bench --perf --json {perf_path}`.", "", PERF_METHODS, "",
-                  perf.markdown(json.loads(perf_path.read_text())), ""]
+        lines += [
+            f"Command: `pronav bench --perf --json {perf_path}`.",
+            "",
+            PERF_METHODS,
+            "",
+            perf.markdown(json.loads(perf_path.read_text())),
+            "",
+        ]
     else:
         lines += [f"Not run: `{perf_path}` is missing.", ""]
     for controller in ("dwa", "potential-field"):
@@ -160,10 +218,15 @@ def page(folder: Path, page_dir: Path) -> str:
         if not sweep.is_file():
             continue
         document = json.loads(sweep.read_text())
-        lines += [f"## Tuning of `{controller}` (random suite, seed {document['seed']})", "",
-                  f"Command: `python -m pronav_ros.bench.tuning --controller {controller} "
-                  f"--json {sweep}`; best first, the registry uses the first row.", "",
-                  markdown_table(_summaries({"summary": document["ranked"]})).rstrip(), ""]
+        lines += [
+            f"## Tuning of `{controller}` (random suite, seed {document['seed']})",
+            "",
+            f"Command: `python -m pronav_ros.bench.tuning --controller {controller} "
+            f"--json {sweep}`; best first, the registry uses the first row.",
+            "",
+            markdown_table(_summaries({"summary": document["ranked"]})).rstrip(),
+            "",
+        ]
     return "\n".join(lines)
 
 
@@ -177,7 +240,8 @@ PERF_METHODS = (
     "driver publishes at the end of its sweep, so the controller works out the scan between "
     "two odometry messages and answers odometry with the law alone. The lockstep loop is the "
     "`simulator` and `controller` processes in lockstep on the forest world, five runs, the "
-    "probe looking at /clock every 50 ms only.")
+    "probe looking at /clock every 50 ms only."
+)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -77,16 +77,25 @@ def machine() -> dict[str, Any]:
                 model = line.split(":", 1)[1].strip()
                 break
     usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return {"cpu": model, "cores": os.cpu_count(), "usable_cores": usable,
-            "python": platform.python_version(), "numpy": np.__version__,
-            "platform": platform.platform()}
+    return {
+        "cpu": model,
+        "cores": os.cpu_count(),
+        "usable_cores": usable,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "platform": platform.platform(),
+    }
 
 
 def stats(samples: FloatArray) -> dict[str, float]:
     """Median, 99th percentile, mean (ms) and the sample count of durations in seconds."""
     ms = np.asarray(samples, dtype=np.float64) * 1e3
-    return {"median_ms": float(np.median(ms)), "p99_ms": float(np.percentile(ms, 99)),
-            "mean_ms": float(np.mean(ms)), "samples": int(ms.size)}
+    return {
+        "median_ms": float(np.median(ms)),
+        "p99_ms": float(np.percentile(ms, 99)),
+        "mean_ms": float(np.mean(ms)),
+        "samples": int(ms.size),
+    }
 
 
 class _Timed:
@@ -136,9 +145,11 @@ def navigator_figures(runs: int = NAVIGATOR_RUNS) -> dict[str, dict[str, dict[st
     figures: dict[str, dict[str, dict[str, Any]]] = {mode: {} for mode in NAVIGATOR_MODES}
     for (mode, beams), run_samples in samples.items():
         run_medians = [float(np.median(run)) * 1e3 for run in run_samples]
-        figures[mode][str(beams)] = {**stats(np.concatenate(run_samples)),
-                                     "median_ms": float(np.median(run_medians)),
-                                     "run_medians_ms": run_medians}
+        figures[mode][str(beams)] = {
+            **stats(np.concatenate(run_samples)),
+            "median_ms": float(np.median(run_medians)),
+            "run_medians_ms": run_medians,
+        }
     return figures
 
 
@@ -199,14 +210,18 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
     parameters = launcher.controller_parameters_for(world)
     parameters.update(use_sim_time=False, control_frequency=0.0)
     reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    latched = QoSProfile(
+        depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+    )
     with launcher.private_domain() as domain, tempfile.TemporaryDirectory() as logs:
         env = launcher.domain_environment(domain)
         controller = launcher.start_node("controller", parameters, env, Path(logs))
         relay = launcher.NodeProcess(
-            "relay", [sys.executable, "-m", "pronav_ros.bench.relay", "--ros-args", "-r",
-                      "__ns:=/relay"], env, Path(logs) / "relay.log")
+            "relay",
+            [sys.executable, "-m", "pronav_ros.bench.relay", "--ros-args", "-r", "__ns:=/relay"],
+            env,
+            Path(logs) / "relay.log",
+        )
         try:
             with _dds_session(env, domain, "pronav_perf_probe") as node:
                 answers = {"controller": 0, "relay": 0}
@@ -217,6 +232,7 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
                     def callback(message: Twist) -> None:
                         answers[key] += 1
                         last[key] = Command(message.linear.x, message.angular.z)
+
                     return callback
 
                 odom_pub = node.create_publisher(Odometry, "odom", reliable)
@@ -225,22 +241,28 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
                 goal_pub = node.create_publisher(PoseStamped, "goal_pose", reliable)
                 node.create_subscription(Twist, "cmd_vel", on_command("controller"), reliable)
                 node.create_subscription(Twist, "/relay/cmd_vel", on_command("relay"), reliable)
-                node.create_subscription(String, "/pronav_controller/state",
-                                         lambda m: states.append(m.data), latched)
+                node.create_subscription(
+                    String, "/pronav_controller/state", lambda m: states.append(m.data), latched
+                )
                 executor = SingleThreadedExecutor(context=node.context)
                 executor.add_node(node)
 
                 def discovered() -> bool:
-                    return bool(odom_pub.get_subscription_count() > 0
-                            and relay_pub.get_subscription_count() > 0
-                            and scan_pub.get_subscription_count() > 0
-                            and goal_pub.get_subscription_count() > 0
-                            and node.count_publishers("cmd_vel") > 0
-                            and node.count_publishers("/relay/cmd_vel") > 0)
+                    return bool(
+                        odom_pub.get_subscription_count() > 0
+                        and relay_pub.get_subscription_count() > 0
+                        and scan_pub.get_subscription_count() > 0
+                        and goal_pub.get_subscription_count() > 0
+                        and node.count_publishers("cmd_vel") > 0
+                        and node.count_publishers("/relay/cmd_vel") > 0
+                    )
 
                 if not _spin_until(executor, discovered, 30.0):
-                    raise PerfError("controller or relay not discovered within 30 s:\n"
-                                    + controller.log()[-2000:] + relay.log()[-2000:])
+                    raise PerfError(
+                        "controller or relay not discovered within 30 s:\n"
+                        + controller.log()[-2000:]
+                        + relay.log()[-2000:]
+                    )
 
                 def stamp() -> Any:
                     return node.get_clock().now().to_msg()
@@ -254,16 +276,18 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
                 for index in range(samples + LATENCY_WARMUP):
                     period_end = time.perf_counter() + 1.0 / ODOMETRY_RATE
                     now = stamp()
-                    odometry = odometry_message(engine.pose(), engine.velocity(), now, "odom",
-                                                "base_link")
+                    odometry = odometry_message(
+                        engine.pose(), engine.velocity(), now, "odom", "base_link"
+                    )
                     order = ("controller", "relay") if index % 2 == 0 else ("relay", "controller")
                     for key in order:
                         publisher = odom_pub if key == "controller" else relay_pub
                         before = answers[key]
                         start = time.perf_counter()
                         publisher.publish(odometry)
-                        answered = _spin_until(executor, lambda k=key, b=before: answers[k] > b,
-                                               ANSWER_TIMEOUT)
+                        answered = _spin_until(
+                            executor, lambda k=key, b=before: answers[k] > b, ANSWER_TIMEOUT
+                        )
                         elapsed = time.perf_counter() - start
                         if index >= LATENCY_WARMUP:
                             if answered:
@@ -281,8 +305,9 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
                         pose_msg.header.stamp = now
                         pose_msg.pose.position.x, pose_msg.pose.position.y = goal.x, goal.y
                         goal_pub.publish(pose_msg)
-                    engine.step({"robot": last.get("controller", Command(0.0, 0.0))},
-                                1.0 / ODOMETRY_RATE)
+                    engine.step(
+                        {"robot": last.get("controller", Command(0.0, 0.0))}, 1.0 / ODOMETRY_RATE
+                    )
                     _spin_until(executor, lambda: False, period_end - time.perf_counter())
         finally:
             controller_status = controller.stop()
@@ -291,10 +316,15 @@ def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
         raise PerfError(f"no answers (losses {losses}); controller exit {controller_status}")
     ctrl = stats(np.asarray(timings["controller"]))
     bare = stats(np.asarray(timings["relay"]))
-    return {"controller": ctrl, "relay": bare, "losses": losses,
-            "ratio_median": ctrl["median_ms"] / bare["median_ms"],
-            "ratio_p99": ctrl["p99_ms"] / bare["p99_ms"],
-            "controller_states": sorted(set(states)), "beams": 1081}
+    return {
+        "controller": ctrl,
+        "relay": bare,
+        "losses": losses,
+        "ratio_median": ctrl["median_ms"] / bare["median_ms"],
+        "ratio_p99": ctrl["p99_ms"] / bare["p99_ms"],
+        "controller_states": sorted(set(states)),
+        "beams": 1081,
+    }
 
 
 def lockstep(world_file: Path = LOCKSTEP_WORLD, runs: int = LOCKSTEP_RUNS) -> dict[str, Any]:
@@ -321,16 +351,19 @@ def lockstep(world_file: Path = LOCKSTEP_WORLD, runs: int = LOCKSTEP_RUNS) -> di
     if goal is None:
         raise PerfError(f"{world_file}: the lockstep world needs a goal")
     reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    latched = QoSProfile(
+        depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+    )
     newest = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
     results: list[dict[str, Any]] = []
     with launcher.private_domain() as domain, tempfile.TemporaryDirectory() as logs:
         env = launcher.domain_environment(domain)
-        simulator = launcher.start_node("simulator", launcher.simulator_parameters_for(world_file),
-                                        env, Path(logs))
-        controller = launcher.start_node("controller", launcher.controller_parameters_for(world),
-                                         env, Path(logs))
+        simulator = launcher.start_node(
+            "simulator", launcher.simulator_parameters_for(world_file), env, Path(logs)
+        )
+        controller = launcher.start_node(
+            "controller", launcher.controller_parameters_for(world), env, Path(logs)
+        )
         try:
             with _dds_session(env, domain, "pronav_perf_lockstep") as node:
                 clock = {"sim": math.nan}
@@ -340,18 +373,28 @@ def lockstep(world_file: Path = LOCKSTEP_WORLD, runs: int = LOCKSTEP_RUNS) -> di
                     clock["sim"] = message.clock.sec + 1e-9 * message.clock.nanosec
 
                 node.create_subscription(Clock, "/clock", on_clock, newest)
-                node.create_subscription(String, "/pronav_controller/state",
-                                         lambda m: states.append(m.data), latched)
+                node.create_subscription(
+                    String, "/pronav_controller/state", lambda m: states.append(m.data), latched
+                )
                 goal_pub = node.create_publisher(PoseStamped, "goal_pose", reliable)
                 reset = node.create_client(Empty, "/pronav_simulator/reset")
                 executor = SingleThreadedExecutor(context=node.context)
                 executor.add_node(node)
-                ready = _spin_until(executor, lambda: goal_pub.get_subscription_count() > 0
-                                    and math.isfinite(clock["sim"]) and reset.service_is_ready(),
-                                    30.0)
+                ready = _spin_until(
+                    executor,
+                    lambda: (
+                        goal_pub.get_subscription_count() > 0
+                        and math.isfinite(clock["sim"])
+                        and reset.service_is_ready()
+                    ),
+                    30.0,
+                )
                 if not ready:
-                    raise PerfError("simulator or controller not up within 30 s:\n"
-                                    + simulator.log()[-2000:] + controller.log()[-2000:])
+                    raise PerfError(
+                        "simulator or controller not up within 30 s:\n"
+                        + simulator.log()[-2000:]
+                        + controller.log()[-2000:]
+                    )
                 message = PoseStamped()
                 message.header.frame_id = "odom"
                 message.pose.position.x, message.pose.position.y = goal.x, goal.y
@@ -375,19 +418,28 @@ def lockstep(world_file: Path = LOCKSTEP_WORLD, runs: int = LOCKSTEP_RUNS) -> di
                     wall = time.perf_counter() - wall_start
                     _drain(executor)
                     sim = clock["sim"] - sim_start
-                    results.append({"final_state": states[-1] if ended() else "",
-                                    "sim_time_s": sim, "wall_time_s": wall,
-                                    "real_time_factor": sim / wall})
+                    results.append(
+                        {
+                            "final_state": states[-1] if ended() else "",
+                            "sim_time_s": sim,
+                            "wall_time_s": wall,
+                            "real_time_factor": sim / wall,
+                        }
+                    )
         finally:
             controller.stop()
             simulator.stop()
     factors = [run["real_time_factor"] for run in results]
-    return {"world": str(world_file.name), "runs": results,
-            "finished": all(run["final_state"] for run in results),
-            "final_state": ",".join(sorted({run["final_state"] for run in results})),
-            "sim_time_s": sum(run["sim_time_s"] for run in results),
-            "wall_time_s": sum(run["wall_time_s"] for run in results),
-            "real_time_factor": float(np.median(factors)), "lowest_factor": min(factors)}
+    return {
+        "world": str(world_file.name),
+        "runs": results,
+        "finished": all(run["final_state"] for run in results),
+        "final_state": ",".join(sorted({run["final_state"] for run in results})),
+        "sim_time_s": sum(run["sim_time_s"] for run in results),
+        "wall_time_s": sum(run["wall_time_s"] for run in results),
+        "real_time_factor": float(np.median(factors)),
+        "lowest_factor": min(factors),
+    }
 
 
 def _drain(executor: Any) -> None:
@@ -404,19 +456,28 @@ def barn_wall_time(workers: int | None = None, progress: bool = True) -> dict[st
     start = time.perf_counter()
     records = run_bench(cases, [DEFAULT_CONTROLLER], workers=count, progress=progress)
     wall = time.perf_counter() - start
-    return {"controller": DEFAULT_CONTROLLER, "worlds": len(cases), "workers": count,
-            "wall_time_s": wall, "success_rate": sum(r.success for r in records) / len(records)}
+    return {
+        "controller": DEFAULT_CONTROLLER,
+        "worlds": len(cases),
+        "workers": count,
+        "wall_time_s": wall,
+        "success_rate": sum(r.success for r in records) / len(records),
+    }
 
 
-def measure(parts: Sequence[str], *, workers: int | None = None,
-            progress: bool = True) -> dict[str, Any]:
+def measure(
+    parts: Sequence[str], *, workers: int | None = None, progress: bool = True
+) -> dict[str, Any]:
     """The figures of the given PARTS, with the machine."""
     figures: dict[str, Any] = {"machine": machine()}
     if "navigator" in parts:
         figures["navigator_step"] = navigator_figures()
     if "engine" in parts:
-        figures["engine_step"] = {**stats(engine_perf.measure_engine_step(1081, 300)),
-                                  "beams": 1081, "circles": 300}
+        figures["engine_step"] = {
+            **stats(engine_perf.measure_engine_step(1081, 300)),
+            "beams": 1081,
+            "circles": 300,
+        }
     if "latency" in parts:
         figures["latency"] = latency()
     if "lockstep" in parts:
@@ -429,45 +490,67 @@ def measure(parts: Sequence[str], *, workers: int | None = None,
 def markdown(figures: Mapping[str, Any]) -> str:
     """The figures as markdown: the machine, then one table per part measured."""
     m = figures["machine"]
-    lines = [f"Machine: {m['cpu']}, {m['cores']} cores ({m['usable_cores']} usable), "
-             f"Python {m['python']}, numpy {m['numpy']}, {m['platform']}", ""]
+    lines = [
+        f"Machine: {m['cpu']}, {m['cores']} cores ({m['usable_cores']} usable), "
+        f"Python {m['python']}, numpy {m['numpy']}, {m['platform']}",
+        "",
+    ]
     if "navigator_step" in figures:
-        lines += ["| navigator step | beams | median (ms) | runs' medians (ms) | p99 (ms) | "
-                  "samples |", "|---|---|---|---|---|---|"]
+        lines += [
+            "| navigator step | beams | median (ms) | runs' medians (ms) | p99 (ms) | samples |",
+            "|---|---|---|---|---|---|",
+        ]
         for mode, by_beams in figures["navigator_step"].items():
             for beams, s in by_beams.items():
                 runs = ", ".join(f"{median:.3f}" for median in s["run_medians_ms"])
-                lines.append(f"| {mode} | {beams} | {s['median_ms']:.3f} | {runs} | "
-                             f"{s['p99_ms']:.3f} | {s['samples']} |")
+                lines.append(
+                    f"| {mode} | {beams} | {s['median_ms']:.3f} | {runs} | "
+                    f"{s['p99_ms']:.3f} | {s['samples']} |"
+                )
         lines.append("")
     if "engine_step" in figures:
         s = figures["engine_step"]
-        lines += ["| engine step + scan | median (ms) | p99 (ms) | samples |", "|---|---|---|---|",
-                  f"| {s['beams']} beams, {s['circles']} circles | {s['median_ms']:.3f} | "
-                  f"{s['p99_ms']:.3f} | {s['samples']} |", ""]
+        lines += [
+            "| engine step + scan | median (ms) | p99 (ms) | samples |",
+            "|---|---|---|---|",
+            f"| {s['beams']} beams, {s['circles']} circles | {s['median_ms']:.3f} | "
+            f"{s['p99_ms']:.3f} | {s['samples']} |",
+            "",
+        ]
     if "latency" in figures:
         s = figures["latency"]
-        lines += ["| odom -> cmd_vel over DDS | median (ms) | p99 (ms) | samples | lost |",
-                  "|---|---|---|---|---|"]
+        lines += [
+            "| odom -> cmd_vel over DDS | median (ms) | p99 (ms) | samples | lost |",
+            "|---|---|---|---|---|",
+        ]
         for key in ("controller", "relay"):
-            lines.append(f"| {key} | {s[key]['median_ms']:.3f} | {s[key]['p99_ms']:.3f} | "
-                         f"{s[key]['samples']} | {s['losses'][key]} |")
-        lines += [f"| ratio controller / relay | {s['ratio_median']:.2f} | {s['ratio_p99']:.2f} "
-                  "| | |", ""]
+            lines.append(
+                f"| {key} | {s[key]['median_ms']:.3f} | {s[key]['p99_ms']:.3f} | "
+                f"{s[key]['samples']} | {s['losses'][key]} |"
+            )
+        lines += [
+            f"| ratio controller / relay | {s['ratio_median']:.2f} | {s['ratio_p99']:.2f} | | |",
+            "",
+        ]
     if "lockstep" in figures:
         s = figures["lockstep"]
         factors = ", ".join(f"{run['real_time_factor']:.1f}" for run in s["runs"])
-        lines += ["| lockstep closed loop over DDS | runs | sim time (s) | wall time (s) | "
-                  "real-time factor: median (lowest) | per run | end |",
-                  "|---|---|---|---|---|---|---|",
-                  f"| {s['world']} | {len(s['runs'])} | {s['sim_time_s']:.1f} | "
-                  f"{s['wall_time_s']:.1f} | {s['real_time_factor']:.1f} "
-                  f"({s['lowest_factor']:.1f}) | {factors} | {s['final_state']} |", ""]
+        lines += [
+            "| lockstep closed loop over DDS | runs | sim time (s) | wall time (s) | "
+            "real-time factor: median (lowest) | per run | end |",
+            "|---|---|---|---|---|---|---|",
+            f"| {s['world']} | {len(s['runs'])} | {s['sim_time_s']:.1f} | "
+            f"{s['wall_time_s']:.1f} | {s['real_time_factor']:.1f} "
+            f"({s['lowest_factor']:.1f}) | {factors} | {s['final_state']} |",
+            "",
+        ]
     if "barn_suite" in figures:
         s = figures["barn_suite"]
-        lines += ["| BARN suite | worlds | workers | wall time (s) | success |",
-                  "|---|---|---|---|---|",
-                  f"| {s['controller']} | {s['worlds']} | {s['workers']} | "
-                  f"{s['wall_time_s']:.1f} | {100 * s['success_rate']:.1f} % |", ""]
+        lines += [
+            "| BARN suite | worlds | workers | wall time (s) | success |",
+            "|---|---|---|---|---|",
+            f"| {s['controller']} | {s['worlds']} | {s['workers']} | "
+            f"{s['wall_time_s']:.1f} | {100 * s['success_rate']:.1f} % |",
+            "",
+        ]
     return "\n".join(lines)
-

@@ -40,8 +40,10 @@ class Relay(Node):
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Spin as the controller node does (`pronav_ros.node_runner`) until Ctrl-C or SIGTERM."""
-    rclpy.init(args=list(sys.argv if argv is None else argv),
-               signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(
+        args=list(sys.argv if argv is None else argv),
+        signal_handler_options=SignalHandlerOptions.NO,
+    )
     stop = stop_on_signals()
     return spin_until_stopped(Relay(), stop, SPIN_PERIOD)
 

@@ -27,8 +27,12 @@ from sim_node.episode import EpisodeResult
 from sim_node.world import World
 
 COLOURS = {
-    "pronav": "tab:blue", "pronav-family": "tab:blue", "pronav-paper": "tab:cyan",
-    "pure-pursuit": "tab:gray", "potential-field": "tab:orange", "dwa": "tab:red",
+    "pronav": "tab:blue",
+    "pronav-family": "tab:blue",
+    "pronav-paper": "tab:cyan",
+    "pure-pursuit": "tab:gray",
+    "potential-field": "tab:orange",
+    "dwa": "tab:red",
 }
 
 
@@ -85,22 +89,27 @@ def summarize(records: Sequence[RunRecord], controllers: Sequence[str]) -> list[
         n = len(runs)
         has_score = all(r.optimal_time is not None for r in runs)
         ratios = [r.path_ratio for r in ok if r.path_ratio is not None]
-        summaries.append(Summary(
-            controller=name,
-            runs=n,
-            success_rate=len(ok) / n,
-            collision_rate=sum(r.collision for r in runs) / n,
-            timeout_rate=sum(r.timeout for r in runs) / n,
-            errors=sum(r.error is not None for r in runs),
-            mean_time=_mean([r.time for r in ok]),
-            mean_path_ratio=_mean(ratios) if ratios else None,
-            mean_min_clearance=_mean([r.min_clearance for r in ok]),
-            mean_abs_w=_mean([r.mean_abs_w for r in ok]),
-            score=_mean([r.score(barn.SCORE_LOWER_CLIP) for r in runs]) if has_score else None,
-            score_pre_2026=(_mean([r.score(barn.SCORE_LOWER_CLIP_PRE_2026) for r in runs])
-                            if has_score else None),
-            mean_wall_time=_mean([r.wall_time for r in runs]),
-        ))
+        summaries.append(
+            Summary(
+                controller=name,
+                runs=n,
+                success_rate=len(ok) / n,
+                collision_rate=sum(r.collision for r in runs) / n,
+                timeout_rate=sum(r.timeout for r in runs) / n,
+                errors=sum(r.error is not None for r in runs),
+                mean_time=_mean([r.time for r in ok]),
+                mean_path_ratio=_mean(ratios) if ratios else None,
+                mean_min_clearance=_mean([r.min_clearance for r in ok]),
+                mean_abs_w=_mean([r.mean_abs_w for r in ok]),
+                score=_mean([r.score(barn.SCORE_LOWER_CLIP) for r in runs]) if has_score else None,
+                score_pre_2026=(
+                    _mean([r.score(barn.SCORE_LOWER_CLIP_PRE_2026) for r in runs])
+                    if has_score
+                    else None
+                ),
+                mean_wall_time=_mean([r.wall_time for r in runs]),
+            )
+        )
     return summaries
 
 
@@ -113,16 +122,32 @@ def _cell(value: float | None, digits: int, percent: bool = False) -> str:
 def markdown_table(summaries: Sequence[Summary]) -> str:
     """The summaries as a markdown table (BARN score columns only when the suite has OT)."""
     with_score = any(s.score is not None for s in summaries)
-    header = ["controller", "runs", "success", "collision", "timeout", "time (s)",
-              "path / ref", "min clearance (m)", "mean abs w (rad/s)"]
+    header = [
+        "controller",
+        "runs",
+        "success",
+        "collision",
+        "timeout",
+        "time (s)",
+        "path / ref",
+        "min clearance (m)",
+        "mean abs w (rad/s)",
+    ]
     if with_score:
         header += ["score (2 OT)", "score (4 OT, pre-2026)"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for s in summaries:
-        row = [s.controller, str(s.runs), _cell(s.success_rate, 1, True),
-               _cell(s.collision_rate, 1, True), _cell(s.timeout_rate, 1, True),
-               _cell(s.mean_time, 2), _cell(s.mean_path_ratio, 3),
-               _cell(s.mean_min_clearance, 3), _cell(s.mean_abs_w, 3)]
+        row = [
+            s.controller,
+            str(s.runs),
+            _cell(s.success_rate, 1, True),
+            _cell(s.collision_rate, 1, True),
+            _cell(s.timeout_rate, 1, True),
+            _cell(s.mean_time, 2),
+            _cell(s.mean_path_ratio, 3),
+            _cell(s.mean_min_clearance, 3),
+            _cell(s.mean_abs_w, 3),
+        ]
         if with_score:
             row += [_cell(s.score, 4), _cell(s.score_pre_2026, 4)]
         lines.append("| " + " | ".join(row) + " |")
@@ -141,11 +166,19 @@ def _draw_world(axes: Axes, case: Case) -> None:
     spec = case.world.robot()
     axes.plot(spec.pose.x, spec.pose.y, "o", color="black", markersize=4)
     if spec.goal is not None:
-        axes.add_patch(Circle((spec.goal.x, spec.goal.y), case.world.goal_tolerance,
-                              fill=False, color="green", linewidth=1.0))
+        axes.add_patch(
+            Circle(
+                (spec.goal.x, spec.goal.y),
+                case.world.goal_tolerance,
+                fill=False,
+                color="green",
+                linewidth=1.0,
+            )
+        )
     if case.reference_path.size:
-        axes.plot(case.reference_path[:, 0], case.reference_path[:, 1], ":", color="green",
-                  linewidth=0.8)
+        axes.plot(
+            case.reference_path[:, 0], case.reference_path[:, 1], ":", color="green", linewidth=0.8
+        )
 
 
 def _view(case: Case, paths: Sequence[np.ndarray]) -> tuple[float, float, float, float]:
@@ -164,8 +197,11 @@ def _view(case: Case, paths: Sequence[np.ndarray]) -> tuple[float, float, float,
 
 
 def plot_paths(
-    cases: Sequence[Case], records: Sequence[RunRecord], controllers: Sequence[str],
-    path: Path, max_worlds: int = 12,
+    cases: Sequence[Case],
+    records: Sequence[RunRecord],
+    controllers: Sequence[str],
+    path: Path,
+    max_worlds: int = 12,
 ) -> None:
     """A grid of worlds (evenly picked, at most `max_worlds`) with every controller's path.
 
@@ -178,8 +214,9 @@ def plot_paths(
     columns = min(3 if len(picked) <= 6 else 4 if aspect > 0.6 else 6, len(picked))
     rows = math.ceil(len(picked) / columns)
     width = 4.0 * aspect + 0.6
-    figure, axes_grid = plt.subplots(rows, columns, figsize=(width * columns, 4.0 * rows),
-                                     squeeze=False)
+    figure, axes_grid = plt.subplots(
+        rows, columns, figsize=(width * columns, 4.0 * rows), squeeze=False
+    )
     for axes, case in zip(axes_grid.ravel(), picked, strict=False):
         _draw_world(axes, case)
         shown = [by_key[(case.name, c)] for c in controllers if (case.name, c) in by_key]
@@ -187,19 +224,30 @@ def plot_paths(
             colour = COLOURS.get(record.controller)
             if record.path.size == 0:
                 continue
-            line, = axes.plot(record.path[:, 0], record.path[:, 1], color=colour, linewidth=1.2,
-                              label=record.controller)
+            (line,) = axes.plot(
+                record.path[:, 0],
+                record.path[:, 1],
+                color=colour,
+                linewidth=1.2,
+                label=record.controller,
+            )
             if not record.success:
                 marker = "x" if record.collision else "s"
-                axes.plot(record.path[-1, 0], record.path[-1, 1], marker, color=line.get_color(),
-                          markersize=7, markerfacecolor="none")
+                axes.plot(
+                    record.path[-1, 0],
+                    record.path[-1, 1],
+                    marker,
+                    color=line.get_color(),
+                    markersize=7,
+                    markerfacecolor="none",
+                )
         x0, x1, y0, y1 = _view(case, [record.path for record in shown])
         axes.set_xlim(x0, x1)
         axes.set_ylim(y0, y1)
         axes.set_aspect("equal")
         axes.set_title(case.name, fontsize=9)
         axes.tick_params(labelsize=7)
-    for axes in axes_grid.ravel()[len(picked):]:
+    for axes in axes_grid.ravel()[len(picked) :]:
         axes.axis("off")
     handles, labels = axes_grid.ravel()[0].get_legend_handles_labels()
     if handles:
@@ -212,8 +260,9 @@ def plot_paths(
 def plot_rates(summaries: Sequence[Summary], path: Path, title: str) -> None:
     """Stacked bars of success, collision and timeout rates per controller (and BARN score)."""
     with_score = any(s.score is not None for s in summaries)
-    figure, axes_list = plt.subplots(1, 2 if with_score else 1,
-                                     figsize=(13 if with_score else 7.5, 4.0), squeeze=False)
+    figure, axes_list = plt.subplots(
+        1, 2 if with_score else 1, figsize=(13 if with_score else 7.5, 4.0), squeeze=False
+    )
     axes = axes_list[0, 0]
     names = [s.controller for s in summaries]
     x = np.arange(len(names))
@@ -226,8 +275,15 @@ def plot_rates(summaries: Sequence[Summary], path: Path, title: str) -> None:
         axes.bar(x, values, bottom=bottom, color=colour, label=label)
         bottom += np.asarray(values)
     for xi, s in zip(x, summaries, strict=True):
-        axes.text(xi, s.success_rate / 2.0, f"{100 * s.success_rate:.0f}%", ha="center",
-                  va="center", fontsize=8, color="white")
+        axes.text(
+            xi,
+            s.success_rate / 2.0,
+            f"{100 * s.success_rate:.0f}%",
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="white",
+        )
     axes.set_xticks(x, names, rotation=20, fontsize=8)
     axes.set_ylim(0.0, 1.0)
     axes.set_ylabel("fraction of runs")
@@ -236,10 +292,20 @@ def plot_rates(summaries: Sequence[Summary], path: Path, title: str) -> None:
     if with_score:
         axes = axes_list[0, 1]
         width = 0.38
-        axes.bar(x - width / 2, [s.score or 0.0 for s in summaries], width,
-                 label="score, 2 OT clip (best 0.5)", color="tab:blue")
-        axes.bar(x + width / 2, [s.score_pre_2026 or 0.0 for s in summaries], width,
-                 label="score, 4 OT clip (best 0.25)", color="tab:purple")
+        axes.bar(
+            x - width / 2,
+            [s.score or 0.0 for s in summaries],
+            width,
+            label="score, 2 OT clip (best 0.5)",
+            color="tab:blue",
+        )
+        axes.bar(
+            x + width / 2,
+            [s.score_pre_2026 or 0.0 for s in summaries],
+            width,
+            label="score, 4 OT clip (best 0.25)",
+            color="tab:purple",
+        )
         axes.set_xticks(x, names, rotation=20, fontsize=8)
         axes.set_ylabel("mean BARN score")
         axes.set_title("BARN score")
@@ -258,8 +324,9 @@ def plot_run(world: World, result: EpisodeResult, title: str, path: Path) -> Non
     points = axes.scatter(trajectory.x, trajectory.y, c=trajectory.v, s=4, cmap="viridis")
     figure.colorbar(points, ax=axes, label="v (m/s)", shrink=0.7)
     if result.collision_event is not None:
-        axes.plot(result.collision_event.x, result.collision_event.y, "x", color="red",
-                  markersize=10)
+        axes.plot(
+            result.collision_event.x, result.collision_event.y, "x", color="red", markersize=10
+        )
     x0, x1, y0, y1 = _view(case, [np.column_stack((trajectory.x, trajectory.y))])
     axes.set_xlim(x0, x1)
     axes.set_ylim(y0, y1)

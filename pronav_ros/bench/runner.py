@@ -65,14 +65,23 @@ class RunRecord:
     def as_json(self) -> dict[str, object]:
         """The record without its path, JSON-ready, with the derived measures."""
         return {
-            "world": self.world, "controller": self.controller, "success": self.success,
-            "collision": self.collision, "timeout": self.timeout, "time": self.time,
-            "path_length": self.path_length, "min_clearance": self.min_clearance,
-            "mean_abs_w": self.mean_abs_w, "final_state": self.final_state,
-            "wall_time": self.wall_time, "reference_length": self.reference_length,
-            "optimal_time": self.optimal_time, "path_ratio": self.path_ratio,
+            "world": self.world,
+            "controller": self.controller,
+            "success": self.success,
+            "collision": self.collision,
+            "timeout": self.timeout,
+            "time": self.time,
+            "path_length": self.path_length,
+            "min_clearance": self.min_clearance,
+            "mean_abs_w": self.mean_abs_w,
+            "final_state": self.final_state,
+            "wall_time": self.wall_time,
+            "reference_length": self.reference_length,
+            "optimal_time": self.optimal_time,
+            "path_ratio": self.path_ratio,
             "score": self.score(barn.SCORE_LOWER_CLIP),
-            "score_pre_2026": self.score(barn.SCORE_LOWER_CLIP_PRE_2026), "error": self.error,
+            "score_pre_2026": self.score(barn.SCORE_LOWER_CLIP_PRE_2026),
+            "error": self.error,
         }
 
 
@@ -81,8 +90,12 @@ def robot_limits(world: World) -> RobotLimits:
     spec = world.robot()
     lim = world.limits
     return RobotLimits(
-        v_max=lim.v_max, w_max=lim.w_max, a_max=lim.a_max, alpha_max=lim.alpha_max,
-        radius=spec.radius, goal_tolerance=world.goal_tolerance,
+        v_max=lim.v_max,
+        w_max=lim.w_max,
+        a_max=lim.a_max,
+        alpha_max=lim.alpha_max,
+        radius=spec.radius,
+        goal_tolerance=world.goal_tolerance,
     )
 
 
@@ -93,7 +106,9 @@ def _thin(x: FloatArray, y: FloatArray) -> FloatArray:
 
 
 def run_case(
-    case: Case, controller_name: str, control_rate: float = 20.0,
+    case: Case,
+    controller_name: str,
+    control_rate: float = 20.0,
     factories: Mapping[str, ControllerFactory] = CONTROLLERS,
 ) -> RunRecord:
     """One closed-loop run of a fresh `controller_name` (from `factories`) on `case`."""
@@ -105,19 +120,37 @@ def run_case(
     except Exception as error:
         detail = traceback.format_exception_only(type(error), error)[-1].strip()
         return RunRecord(
-            world=case.name, controller=controller_name, success=False, collision=False,
-            timeout=False, time=math.nan, path_length=math.nan, min_clearance=math.nan,
-            mean_abs_w=math.nan, final_state="ERROR", wall_time=time.perf_counter() - start,
-            reference_length=case.reference_length, optimal_time=case.optimal_time, error=detail,
+            world=case.name,
+            controller=controller_name,
+            success=False,
+            collision=False,
+            timeout=False,
+            time=math.nan,
+            path_length=math.nan,
+            min_clearance=math.nan,
+            mean_abs_w=math.nan,
+            final_state="ERROR",
+            wall_time=time.perf_counter() - start,
+            reference_length=case.reference_length,
+            optimal_time=case.optimal_time,
+            error=detail,
         )
     trajectory = result.trajectory
     return RunRecord(
-        world=case.name, controller=controller_name, success=result.success,
-        collision=result.collision, timeout=result.timeout,
-        time=result.time, path_length=result.path_length, min_clearance=result.min_clearance,
-        mean_abs_w=result.mean_abs_w, final_state=result.final_state,
-        wall_time=time.perf_counter() - start, reference_length=case.reference_length,
-        optimal_time=case.optimal_time, path=_thin(trajectory.x, trajectory.y),
+        world=case.name,
+        controller=controller_name,
+        success=result.success,
+        collision=result.collision,
+        timeout=result.timeout,
+        time=result.time,
+        path_length=result.path_length,
+        min_clearance=result.min_clearance,
+        mean_abs_w=result.mean_abs_w,
+        final_state=result.final_state,
+        wall_time=time.perf_counter() - start,
+        reference_length=case.reference_length,
+        optimal_time=case.optimal_time,
+        path=_thin(trajectory.x, trajectory.y),
     )
 
 
@@ -180,8 +213,7 @@ def run_bench(
             finished(_run_task(task) for task in tasks)
         else:
             context = multiprocessing.get_context("fork")
-            with context.Pool(count, initializer=_init_worker,
-                              initargs=(cases, factories)) as pool:
+            with context.Pool(count, initializer=_init_worker, initargs=(cases, factories)) as pool:
                 finished(pool.imap_unordered(_run_task, tasks))
     finally:
         bar.close()

@@ -46,8 +46,9 @@ def _with_grid_reference(name: str, world: World) -> Case:
     if found is None:
         return Case(name, world)
     length, path = found
-    return Case(name, world, reference_length=max(length - world.goal_tolerance, 0.0),
-                reference_path=path)
+    return Case(
+        name, world, reference_length=max(length - world.goal_tolerance, 0.0), reference_path=path
+    )
 
 
 def folder_suite(folder: str | Path) -> list[Case]:
@@ -77,14 +78,27 @@ def barn_suite(indices: Sequence[int] | None = None) -> list[Case]:
     cases = []
     for index in range(barn.WORLD_COUNT) if indices is None else indices:
         ref = barn.reference(index)
-        cases.append(Case(f"barn_{index:03d}", barn.barn_world(index), ref.path_length,
-                          ref.optimal_time, ref.path))
+        cases.append(
+            Case(
+                f"barn_{index:03d}",
+                barn.barn_world(index),
+                ref.path_length,
+                ref.optimal_time,
+                ref.path,
+            )
+        )
     return cases
 
 
 # Random worlds: (kind, obstacle area fraction) and how many of each.
-RANDOM_DENSITIES = (("forest", 0.06), ("forest", 0.12), ("forest", 0.18),
-                    ("clutter", 0.06), ("clutter", 0.12), ("clutter", 0.18))
+RANDOM_DENSITIES = (
+    ("forest", 0.06),
+    ("forest", 0.12),
+    ("forest", 0.18),
+    ("clutter", 0.06),
+    ("clutter", 0.12),
+    ("clutter", 0.18),
+)
 RANDOM_PER_DENSITY = 10
 RANDOM_FIELD = (2.0, 12.0, -4.0, 4.0)  # x_lo, x_hi, y_lo, y_hi of the obstacle field (m)
 RANDOM_START = Pose2D(0.0, 0.0, 0.0)
@@ -131,12 +145,18 @@ def random_world(kind: str, density: float, seed: int) -> World:
         circles.append((float(centre[0]), float(centre[1]), radius))
         covered += math.pi * radius * radius
     yaw = float(rng.uniform(-math.pi, math.pi))
-    robot = RobotSpec(pose=Pose2D(RANDOM_START.x, RANDOM_START.y, yaw), radius=0.25,
-                      goal=RANDOM_GOAL)
+    robot = RobotSpec(
+        pose=Pose2D(RANDOM_START.x, RANDOM_START.y, yaw), radius=0.25, goal=RANDOM_GOAL
+    )
     return World(
-        robots=(robot,), laser=RANDOM_LASER, limits=RANDOM_LIMITS, timeout=RANDOM_TIMEOUT,
-        goal_tolerance=0.25, circles=np.array(circles, dtype=np.float64).reshape(-1, 3),
-        polygons=tuple(polygons), source=f"<random {kind} {density} seed {seed}>",
+        robots=(robot,),
+        laser=RANDOM_LASER,
+        limits=RANDOM_LIMITS,
+        timeout=RANDOM_TIMEOUT,
+        goal_tolerance=0.25,
+        circles=np.array(circles, dtype=np.float64).reshape(-1, 3),
+        polygons=tuple(polygons),
+        source=f"<random {kind} {density} seed {seed}>",
     )
 
 

@@ -43,8 +43,10 @@ POTENTIAL_FIELD_GRID: Mapping[str, Sequence[float]] = {
 }
 GRIDS: Mapping[str, tuple[Mapping[str, Sequence[float]], Callable[..., Controller]]] = {
     "dwa": (DWA_GRID, lambda limits, **values: DynamicWindow(DwaConfig(limits=limits, **values))),
-    "potential-field": (POTENTIAL_FIELD_GRID, lambda limits, **values: PotentialField(
-        PotentialFieldConfig(limits=limits, **values))),
+    "potential-field": (
+        POTENTIAL_FIELD_GRID,
+        lambda limits, **values: PotentialField(PotentialFieldConfig(limits=limits, **values)),
+    ),
 }
 
 
@@ -76,14 +78,24 @@ def rank(summaries: Sequence[Summary]) -> list[Summary]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--controller", choices=sorted(GRIDS), required=True)
     parser.add_argument("--seed", type=int, default=100)
-    parser.add_argument("--per-density", type=int, default=5,
-                        help="worlds per (kind, density) of the random suite (default 5)")
-    parser.add_argument("--set", nargs="+", default=[], metavar="NAME=VALUE",
-                        help="fix further configuration values for every candidate")
+    parser.add_argument(
+        "--per-density",
+        type=int,
+        default=5,
+        help="worlds per (kind, density) of the random suite (default 5)",
+    )
+    parser.add_argument(
+        "--set",
+        nargs="+",
+        default=[],
+        metavar="NAME=VALUE",
+        help="fix further configuration values for every candidate",
+    )
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args(argv)
@@ -96,9 +108,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"{args.controller} sweep on the random suite (seed {args.seed}, {len(cases)} worlds)")
     print(markdown_table(ranked))
     if args.json:
-        document = {"controller": args.controller, "seed": args.seed,
-                    "grid": {k: list(v) for k, v in GRIDS[args.controller][0].items()},
-                    "ranked": [s.as_json() for s in ranked]}
+        document = {
+            "controller": args.controller,
+            "seed": args.seed,
+            "grid": {k: list(v) for k, v in GRIDS[args.controller][0].items()},
+            "ranked": [s.as_json() for s in ranked],
+        }
         Path(args.json).write_text(json.dumps(json_ready(document), indent=1) + "\n")
     return 0
 

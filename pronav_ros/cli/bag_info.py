@@ -16,9 +16,11 @@ EXIT_BAD_BAG = 2
 
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
-        "bag-info", help="topics, types, counts, duration and outcome of a bag",
+        "bag-info",
+        help="topics, types, counts, duration and outcome of a bag",
         description="Read a bag whole (counts checked against its metadata) and summarize it. "
-                    f"Exit status {EXIT_BAD_BAG} on a missing, truncated or corrupt bag.")
+        f"Exit status {EXIT_BAD_BAG} on a missing, truncated or corrupt bag.",
+    )
     parser.add_argument("bag", help="bag directory (with metadata.yaml)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of text")
     parser.set_defaults(func=main)
@@ -32,9 +34,15 @@ def summary(bag: Bag) -> dict[str, Any]:
         "duration": bag.duration,
         "messages": len(bag.messages),
         "topics": [
-            {"name": topic.name, "type": topic.msgtype, "count": topic.count,
-             "qos": [f"{q.reliability.name.lower()}/{q.durability.name.lower()}/"
-                     f"depth {q.depth}" for q in topic.offered_qos]}
+            {
+                "name": topic.name,
+                "type": topic.msgtype,
+                "count": topic.count,
+                "qos": [
+                    f"{q.reliability.name.lower()}/{q.durability.name.lower()}/depth {q.depth}"
+                    for q in topic.offered_qos
+                ],
+            }
             for topic in sorted(bag.topics.values(), key=lambda t: t.name)
         ],
         "world_file": run.world_file,

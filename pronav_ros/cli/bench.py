@@ -26,26 +26,38 @@ from pronav_ros.bench.suites import NAMED_SUITES, SuiteError, load_suite
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = subparsers.add_parser(
-        "bench", help="controllers side by side on a suite of worlds, or --perf figures",
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+        "bench",
+        help="controllers side by side on a suite of worlds, or --perf figures",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     mode = parser.add_mutually_exclusive_group(required=True)
     mode.add_argument("--suite", help=f"{', '.join(NAMED_SUITES)} or a folder of world files")
     mode.add_argument("--perf", action="store_true", help="performance figures (see --parts)")
-    parser.add_argument("--controller", nargs="+", action="extend", metavar="NAME",
-                        help=f"controllers to compare (default: {' '.join(BENCH_CONTROLLERS)}; "
-                        f"known: {', '.join(CONTROLLERS)})")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="worker processes (default: one per core)")
+    parser.add_argument(
+        "--controller",
+        nargs="+",
+        action="extend",
+        metavar="NAME",
+        help=f"controllers to compare (default: {' '.join(BENCH_CONTROLLERS)}; "
+        f"known: {', '.join(CONTROLLERS)})",
+    )
+    parser.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: one per core)"
+    )
     parser.add_argument("--json", metavar="FILE", help="write summaries and runs as JSON")
     parser.add_argument("--out", metavar="DIR", help="write the table and PNG plots here")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random suite")
-    parser.add_argument("--limit", type=int, default=None,
-                        help="run only the first LIMIT worlds of the suite")
+    parser.add_argument(
+        "--limit", type=int, default=None, help="run only the first LIMIT worlds of the suite"
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.add_argument("--parts", default="navigator,engine,latency,lockstep,barn",
-                        help="with --perf: comma-separated parts to measure "
-                        "(navigator, engine, latency, lockstep, barn)")
+    parser.add_argument(
+        "--parts",
+        default="navigator,engine,latency,lockstep,barn",
+        help="with --perf: comma-separated parts to measure "
+        "(navigator, engine, latency, lockstep, barn)",
+    )
     parser.set_defaults(func=main)
 
 
@@ -60,8 +72,11 @@ def run_suite(args: argparse.Namespace) -> int:
     controllers = list(dict.fromkeys(args.controller or BENCH_CONTROLLERS))
     unknown = [name for name in controllers if name not in CONTROLLERS]
     if unknown:
-        print(f"pronav bench: unknown controller {', '.join(unknown)} "
-              f"(known: {', '.join(CONTROLLERS)})", file=sys.stderr)
+        print(
+            f"pronav bench: unknown controller {', '.join(unknown)} "
+            f"(known: {', '.join(CONTROLLERS)})",
+            file=sys.stderr,
+        )
         return 2
     if args.workers is not None and args.workers < 1:
         print(f"pronav bench: --workers {args.workers} must be >= 1", file=sys.stderr)
@@ -78,13 +93,15 @@ def run_suite(args: argparse.Namespace) -> int:
     records = run_bench(cases, controllers, workers=workers, progress=not args.no_progress)
     summaries = report.summarize(records, controllers)
     table = report.markdown_table(summaries)
-    print(f"suite {label}: {len(cases)} worlds, {len(controllers)} controllers, "
-          f"{workers} workers")
+    print(f"suite {label}: {len(cases)} worlds, {len(controllers)} controllers, {workers} workers")
     print(table)
     if args.json:
         document = {
-            "suite": label, "worlds": len(cases), "controllers": controllers,
-            "workers": workers, "seed": args.seed if args.suite == "random" else None,
+            "suite": label,
+            "worlds": len(cases),
+            "controllers": controllers,
+            "workers": workers,
+            "seed": args.seed if args.suite == "random" else None,
             "summary": [s.as_json() for s in summaries],
             "runs": [r.as_json() for r in records],
         }
@@ -106,8 +123,10 @@ def run_perf(args: argparse.Namespace) -> int:
     parts = [part.strip() for part in args.parts.split(",") if part.strip()]
     unknown = [part for part in parts if part not in perf.PARTS]
     if unknown:
-        print(f"pronav bench: unknown --parts {', '.join(unknown)} "
-              f"(known: {', '.join(perf.PARTS)})", file=sys.stderr)
+        print(
+            f"pronav bench: unknown --parts {', '.join(unknown)} (known: {', '.join(perf.PARTS)})",
+            file=sys.stderr,
+        )
         return 2
     figures = perf.measure(parts, workers=args.workers, progress=not args.no_progress)
     print(perf.markdown(figures))

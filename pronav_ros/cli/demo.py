@@ -57,8 +57,13 @@ STATE_TOPIC = f"/{CONTROLLER_NODE}/state"
 SUBGOAL_TOPIC = f"/{CONTROLLER_NODE}/subgoal"
 DIAGNOSTICS_TOPIC = f"/{CONTROLLER_NODE}/diagnostics"
 SUBSCRIBERS_BESIDES_THE_RECORDER = {
-    "/goal_pose": 1, "/odom": 2, "/scan": 1, "/cmd_vel": 1, DIAGNOSTICS_TOPIC: 1,
-    f"/{CONTROLLER_NODE}/plan": 0}
+    "/goal_pose": 1,
+    "/odom": 2,
+    "/scan": 1,
+    "/cmd_vel": 1,
+    DIAGNOSTICS_TOPIC: 1,
+    f"/{CONTROLLER_NODE}/plan": 0,
+}
 """Subscribers of recorded topics other than the recorder (controller, simulator, the demo's
 own node): the goal is sent once the recorder is on every one, so the bag holds the whole run
 and replays from its start (a recorder that subscribed late misses the first commands)."""
@@ -68,9 +73,15 @@ FRESH = 0.5
 """Inputs younger than this (s) on the controller's diagnostics: the loop is closed."""
 STARTUP_TIMEOUT = 60.0
 """Wall seconds for every node to come up (imports, discovery) before the demo gives up."""
-STATE_COLOURS = {"ALIGNING": "tab:purple", "TRACKING": "tab:blue", "AVOIDING": "tab:orange",
-                 "STALE": "tab:gray", "REACHED": "tab:green", "FAILED": "tab:red",
-                 "IDLE": "tab:gray"}
+STATE_COLOURS = {
+    "ALIGNING": "tab:purple",
+    "TRACKING": "tab:blue",
+    "AVOIDING": "tab:orange",
+    "STALE": "tab:gray",
+    "REACHED": "tab:green",
+    "FAILED": "tab:red",
+    "IDLE": "tab:gray",
+}
 
 
 class DemoError(RuntimeError):
@@ -113,20 +124,27 @@ class DemoMonitor:
     def __init__(self, domain_id: int) -> None:
         self.context = Context()
         rclpy.init(context=self.context, domain_id=domain_id)
-        self.node = Node("pronav_demo", context=self.context,
-                         parameter_overrides=[Parameter("use_sim_time", value=True)])
+        self.node = Node(
+            "pronav_demo",
+            context=self.context,
+            parameter_overrides=[Parameter("use_sim_time", value=True)],
+        )
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.observed = Observed()
         self.goal: tuple[float, float] | None = None
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        latched = QoSProfile(
+            depth=1,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
         self.goal_pub = self.node.create_publisher(PoseStamped, "goal_pose", 10)
         self.node.create_subscription(Odometry, "odom", self._on_odometry, 100)
         self.node.create_subscription(String, STATE_TOPIC, self._on_state, latched)
         self.node.create_subscription(PoseStamped, SUBGOAL_TOPIC, self._on_subgoal, 10)
         self.diagnostics_subscription = self.node.create_subscription(
-            DiagnosticArray, DIAGNOSTICS_TOPIC, self._on_diagnostics, 10)
+            DiagnosticArray, DIAGNOSTICS_TOPIC, self._on_diagnostics, 10
+        )
         self.diagnostics: dict[str, str] = {}
         self.collisions: list[str] = []
         self.node.create_subscription(String, "collision", self._on_collision, 10)
@@ -154,12 +172,14 @@ class DemoMonitor:
     def _on_subgoal(self, msg: PoseStamped) -> None:
         """Intermediary goals only: outside avoidance the subgoal is the goal itself."""
         point = (msg.pose.position.x, msg.pose.position.y)
-        if point != self.goal and (not self.observed.subgoals
-                                   or self.observed.subgoals[-1] != point):
+        if point != self.goal and (
+            not self.observed.subgoals or self.observed.subgoals[-1] != point
+        ):
             self.observed.subgoals.append(point)
 
-    def spin_until(self, done: Callable[[], bool], timeout: float,
-                   alive: Callable[[], None]) -> bool:
+    def spin_until(
+        self, done: Callable[[], bool], timeout: float, alive: Callable[[], None]
+    ) -> bool:
         """Spin until done() (True) or `timeout` wall seconds (False); alive() may raise."""
         deadline = time.monotonic() + timeout
         while not done():
@@ -198,8 +218,9 @@ def min_clearance(world: World, xy: np.ndarray) -> float:
     return min(clearances, default=math.inf)
 
 
-def draw_run(world: World, observed: Observed, result: DemoResult, world_name: str,
-             mode: str) -> Path:
+def draw_run(
+    world: World, observed: Observed, result: DemoResult, world_name: str, mode: str
+) -> Path:
     """PNG: obstacles, start, goal region, the path coloured by state, intermediary goals."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -216,22 +237,31 @@ def draw_run(world: World, observed: Observed, result: DemoResult, world_name: s
     spec = world.robot()
     axes.add_patch(Circle((spec.pose.x, spec.pose.y), spec.radius, fill=False, color="black"))
     if spec.goal is not None:
-        axes.add_patch(Circle((spec.goal.x, spec.goal.y), world.goal_tolerance, alpha=0.3,
-                              color="tab:green"))
+        axes.add_patch(
+            Circle((spec.goal.x, spec.goal.y), world.goal_tolerance, alpha=0.3, color="tab:green")
+        )
         axes.plot([spec.goal.x], [spec.goal.y], "*", color="tab:green", markersize=14)
     xy = np.asarray(observed.xy, dtype=np.float64).reshape(-1, 2)
     states = observed.states_at_samples
     for start in range(1, xy.shape[0]):
         colour = STATE_COLOURS.get(states[start], "black")
-        axes.plot(xy[start - 1:start + 1, 0], xy[start - 1:start + 1, 1], color=colour,
-                  linewidth=2.0, solid_capstyle="round")
+        axes.plot(
+            xy[start - 1 : start + 1, 0],
+            xy[start - 1 : start + 1, 1],
+            color=colour,
+            linewidth=2.0,
+            solid_capstyle="round",
+        )
     if observed.subgoals:
         subgoals = np.asarray(observed.subgoals)
         axes.plot(subgoals[:, 0], subgoals[:, 1], "x", color="tab:orange", markersize=6)
-    handles = [Line2D([], [], color=STATE_COLOURS[name], linewidth=2.0, label=name)
-               for name in ("ALIGNING", "TRACKING", "AVOIDING")]
-    handles.append(Line2D([], [], color="tab:orange", marker="x", linestyle="none",
-                          label="intermediary goal"))
+    handles = [
+        Line2D([], [], color=STATE_COLOURS[name], linewidth=2.0, label=name)
+        for name in ("ALIGNING", "TRACKING", "AVOIDING")
+    ]
+    handles.append(
+        Line2D([], [], color="tab:orange", marker="x", linestyle="none", label="intermediary goal")
+    )
     handles.append(Line2D([], [], color="tab:green", marker="*", linestyle="none", label="goal"))
     axes.legend(handles=handles, loc="best", fontsize="small")
     axes.set_aspect("equal", adjustable="datalim")
@@ -243,7 +273,8 @@ def draw_run(world: World, observed: Observed, result: DemoResult, world_name: s
     axes.set_title(
         f"pronav demo: {world_name} ({mode}): {result.result} in {result.time:.1f} s, "
         f"path {result.path_length:.1f} m, clearance {result.min_clearance:.2f} m",
-        fontsize=10)
+        fontsize=10,
+    )
     result.figure.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(result.figure, dpi=110)
     return result.figure
@@ -258,8 +289,10 @@ class Nodes:
     def check_alive(self) -> None:
         for name, process in self.processes.items():
             if not process.running():
-                raise DemoError(f"{name} exited with status {process.process.returncode}:\n"
-                                + _tail(process.log()))
+                raise DemoError(
+                    f"{name} exited with status {process.process.returncode}:\n"
+                    + _tail(process.log())
+                )
 
     def stop(self) -> dict[str, int]:
         """Controller first (zero Twist), then the recorder (bag closed), then the simulator."""
@@ -271,8 +304,9 @@ def _tail(text: str, lines: int = 15) -> str:
     return "\n".join(text.splitlines()[-lines:])
 
 
-def run_demo(world_path: Path, mode: str | None, output: Path, timeout: float | None) -> tuple[
-        DemoResult, Observed, World]:
+def run_demo(
+    world_path: Path, mode: str | None, output: Path, timeout: float | None
+) -> tuple[DemoResult, Observed, World]:
     """Run the world's robot to its goal over DDS; the result, what was seen and the world."""
     world = load_world(world_path)
     spec = world.robot()
@@ -289,32 +323,45 @@ def run_demo(world_path: Path, mode: str | None, output: Path, timeout: float | 
         monitor = DemoMonitor(domain_id)
         try:
             params_file = write_parameters_file(
-                logs / "controller.yaml", CONTROLLER_NODE, controller_parameters_for(world, mode))
+                logs / "controller.yaml", CONTROLLER_NODE, controller_parameters_for(world, mode)
+            )
             recording = find_executable("recorder") is not None
             if recording:
                 nodes.processes["recorder"] = start_node(
-                    "recorder", {"use_sim_time": True, "output": str(bag)}, env, logs)
+                    "recorder", {"use_sim_time": True, "output": str(bag)}, env, logs
+                )
             nodes.processes["controller"] = start_node("controller", {}, env, logs, params_file)
             nodes.processes["simulator"] = start_node(
-                "simulator", simulator_parameters_for(world_path), env, logs)
+                "simulator", simulator_parameters_for(world_path), env, logs
+            )
             observed = monitor.observed
             recorders = 1 if recording else 0
             graph = monitor.node
             ready = monitor.spin_until(
-                lambda: bool(observed.times) and observed.state is not None
-                and diagnostics.inputs_fresh(monitor.diagnostics, FRESH)
-                and all(graph.count_subscribers(topic) >= others + recorders
-                        for topic, others in SUBSCRIBERS_BESIDES_THE_RECORDER.items()),
-                STARTUP_TIMEOUT, nodes.check_alive)
+                lambda: (
+                    bool(observed.times)
+                    and observed.state is not None
+                    and diagnostics.inputs_fresh(monitor.diagnostics, FRESH)
+                    and all(
+                        graph.count_subscribers(topic) >= others + recorders
+                        for topic, others in SUBSCRIBERS_BESIDES_THE_RECORDER.items()
+                    )
+                ),
+                STARTUP_TIMEOUT,
+                nodes.check_alive,
+            )
             # a subscription is in the graph before its publishers have matched it: a few more
             # (idle, lockstep_timeout apart) simulator steps, and the recorder has every message
             seen = len(observed.times)
             ready = ready and monitor.spin_until(
-                lambda: len(observed.times) >= seen + SETTLING_STEPS, STARTUP_TIMEOUT,
-                nodes.check_alive)
+                lambda: len(observed.times) >= seen + SETTLING_STEPS,
+                STARTUP_TIMEOUT,
+                nodes.check_alive,
+            )
             if not ready:
-                raise DemoError("the nodes did not come up within "
-                                f"{STARTUP_TIMEOUT:g} s; logs in {logs}")
+                raise DemoError(
+                    f"the nodes did not come up within {STARTUP_TIMEOUT:g} s; logs in {logs}"
+                )
             # with a goal the controller publishes diagnostics at every step: not needed here
             monitor.node.destroy_subscription(monitor.diagnostics_subscription)
             states_before = len(observed.states)
@@ -325,11 +372,22 @@ def run_demo(world_path: Path, mode: str | None, output: Path, timeout: float | 
             wall_timeout = timeout if timeout is not None else max(120.0, 2.0 * sim_timeout)
             final = {NavState.REACHED.value, NavState.FAILED.value}
             monitor.spin_until(
-                lambda: any(state in final for state in observed.states[states_before:])
-                or bool(monitor.collisions) or observed.times[-1] - start_time > sim_timeout,
-                wall_timeout, nodes.check_alive)
-            outcome = "COLLISION" if monitor.collisions else next(
-                (state for state in observed.states[states_before:] if state in final), "TIMEOUT")
+                lambda: (
+                    any(state in final for state in observed.states[states_before:])
+                    or bool(monitor.collisions)
+                    or observed.times[-1] - start_time > sim_timeout
+                ),
+                wall_timeout,
+                nodes.check_alive,
+            )
+            outcome = (
+                "COLLISION"
+                if monitor.collisions
+                else next(
+                    (state for state in observed.states[states_before:] if state in final),
+                    "TIMEOUT",
+                )
+            )
             collisions = list(monitor.collisions)
             end_time = observed.times[-1]
             wall_time = time.monotonic() - wall_start
@@ -338,11 +396,16 @@ def run_demo(world_path: Path, mode: str | None, output: Path, timeout: float | 
             monitor.close()
     xy = np.asarray(observed.xy, dtype=np.float64).reshape(-1, 2)
     result = DemoResult(
-        result=outcome, time=end_time - start_time, path_length=path_length(xy),
-        min_clearance=min_clearance(world, xy), collisions=collisions,
+        result=outcome,
+        time=end_time - start_time,
+        path_length=path_length(xy),
+        min_clearance=min_clearance(world, xy),
+        collisions=collisions,
         bag=bag if recording and bag.exists() else None,
-        figure=run_dir / f"{world_path.stem}.png", logs=logs,
-        wall_time=wall_time)
+        figure=run_dir / f"{world_path.stem}.png",
+        logs=logs,
+        wall_time=wall_time,
+    )
     failed = {name: status for name, status in statuses.items() if status != 0}
     if failed:
         raise DemoError(f"nodes did not stop cleanly: {failed}; logs in {logs}")
@@ -351,18 +414,36 @@ def run_demo(world_path: Path, mode: str | None, output: Path, timeout: float | 
 
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
-        "demo", help="simulator + controller + recorder over DDS: one goal, a summary and a PNG",
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("world", nargs="?", type=Path, default=DEFAULT_WORLD,
-                        help=f"world file (default {DEFAULT_WORLD})")
-    parser.add_argument("--mode", choices=AVOIDANCE_MODES, default=None,
-                        help="avoidance_mode of the controller (default: the navigator's)")
-    parser.add_argument("--output", type=Path, default=DEFAULT_OUTPUT,
-                        help=f"folder for the run's bag, figure and logs "
-                             f"(default {DEFAULT_OUTPUT})")
-    parser.add_argument("--timeout", type=float, default=None,
-                        help="wall-clock seconds before giving up (default max(120, 2 x the "
-                             "world's timeout))")
+        "demo",
+        help="simulator + controller + recorder over DDS: one goal, a summary and a PNG",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "world",
+        nargs="?",
+        type=Path,
+        default=DEFAULT_WORLD,
+        help=f"world file (default {DEFAULT_WORLD})",
+    )
+    parser.add_argument(
+        "--mode",
+        choices=AVOIDANCE_MODES,
+        default=None,
+        help="avoidance_mode of the controller (default: the navigator's)",
+    )
+    parser.add_argument(
+        "--output",
+        type=Path,
+        default=DEFAULT_OUTPUT,
+        help=f"folder for the run's bag, figure and logs (default {DEFAULT_OUTPUT})",
+    )
+    parser.add_argument(
+        "--timeout",
+        type=float,
+        default=None,
+        help="wall-clock seconds before giving up (default max(120, 2 x the world's timeout))",
+    )
     parser.set_defaults(func=main)
 
 
@@ -379,8 +460,10 @@ def main(args: argparse.Namespace) -> int:
     speedup = result.time / result.wall_time if result.wall_time > 0 else math.nan
     print(f"pronav demo: {args.world} (avoidance_mode {mode})")
     print(f"  result         {result.result}")
-    print(f"  time           {result.time:.2f} s sim time, goal to {result.result} "
-          f"({result.wall_time:.1f} s wall: {speedup:.1f}x real time)")
+    print(
+        f"  time           {result.time:.2f} s sim time, goal to {result.result} "
+        f"({result.wall_time:.1f} s wall: {speedup:.1f}x real time)"
+    )
     print(f"  path length    {result.path_length:.2f} m")
     print(f"  min clearance  {result.min_clearance:.3f} m")
     print(f"  collisions     {'; '.join(result.collisions) if result.collisions else 'none'}")

@@ -81,8 +81,9 @@ def find_executable(name: str) -> str | None:
     return shutil.which(name, path=search)
 
 
-def ros_arguments(parameters: Mapping[str, ParameterValue], params_file: Path | None = None,
-                  namespace: str = "") -> list[str]:
+def ros_arguments(
+    parameters: Mapping[str, ParameterValue], params_file: Path | None = None, namespace: str = ""
+) -> list[str]:
     """`--ros-args [-r __ns:=NS] [--params-file FILE] -p name:=value ...` for a node."""
     arguments = ["--ros-args"]
     if namespace:
@@ -95,25 +96,34 @@ def ros_arguments(parameters: Mapping[str, ParameterValue], params_file: Path | 
     return arguments
 
 
-def write_parameters_file(path: Path, node_name: str, values: Mapping[str, ParameterValue],
-                          namespace: str = "") -> Path:
+def write_parameters_file(
+    path: Path, node_name: str, values: Mapping[str, ParameterValue], namespace: str = ""
+) -> Path:
     """A `--params-file` YAML: {[namespace/]node_name: {ros__parameters: values}}."""
     key = f"{namespace.rstrip('/')}/{node_name}" if namespace else node_name
     path.write_text(yaml.safe_dump({key: {"ros__parameters": dict(values)}}, sort_keys=False))
     return path
 
 
-def controller_parameters_for(world: World, avoidance_mode: str | None = None,
-                              robot: str | None = None) -> dict[str, ParameterValue]:
+def controller_parameters_for(
+    world: World, avoidance_mode: str | None = None, robot: str | None = None
+) -> dict[str, ParameterValue]:
     """The controller's parameters for a world's robot: its limits, radius and tolerance (as
     `pronav run` and `pronav bench` configure the navigator), lockstep sim time, and the
     robot's frames as the simulator names them."""
     spec = world.robot(robot)
     limits = world.limits
-    config = config_for_robot(RobotLimits(
-        v_max=limits.v_max, w_max=limits.w_max, a_max=limits.a_max,
-        alpha_max=limits.alpha_max, radius=spec.radius, goal_tolerance=world.goal_tolerance,
-    ), avoidance_mode)
+    config = config_for_robot(
+        RobotLimits(
+            v_max=limits.v_max,
+            w_max=limits.w_max,
+            a_max=limits.a_max,
+            alpha_max=limits.alpha_max,
+            radius=spec.radius,
+            goal_tolerance=world.goal_tolerance,
+        ),
+        avoidance_mode,
+    )
     values: dict[str, ParameterValue] = dict(dataclasses.asdict(config))
     values.update(use_sim_time=True, control_frequency=0.0)
     if len(world.robots) > 1:  # the simulator (robot_namespaces auto) prefixes their frames
@@ -127,8 +137,12 @@ def simulator_parameters_for(world_file: Path) -> dict[str, ParameterValue]:
 
     A short lockstep_timeout keeps the sim clock moving (slowly) while the controller is idle,
     so that its inputs never look stale when the goal comes."""
-    return {"world_file": str(world_file.resolve()), "real_time_factor": 0.0,
-            "lockstep_timeout": LOCKSTEP_TIMEOUT, "publish_clock": True}
+    return {
+        "world_file": str(world_file.resolve()),
+        "real_time_factor": 0.0,
+        "lockstep_timeout": LOCKSTEP_TIMEOUT,
+        "publish_clock": True,
+    }
 
 
 _RUNNING: weakref.WeakSet[NodeProcess] = weakref.WeakSet()
@@ -145,13 +159,15 @@ def _kill_leftovers() -> None:
 class NodeProcess:
     """A node in its own process; its stdout and stderr go to `log_path`."""
 
-    def __init__(self, name: str, command: list[str], env: Mapping[str, str],
-                 log_path: Path) -> None:
+    def __init__(
+        self, name: str, command: list[str], env: Mapping[str, str], log_path: Path
+    ) -> None:
         self.name = name
         self.log_path = log_path
         self._log = open(log_path, "wb")  # noqa: SIM115 - closed in stop()
-        self.process = subprocess.Popen(command, env=dict(env), stdout=self._log,
-                                        stderr=subprocess.STDOUT)
+        self.process = subprocess.Popen(
+            command, env=dict(env), stdout=self._log, stderr=subprocess.STDOUT
+        )
         _RUNNING.add(self)
 
     def log(self) -> str:
@@ -175,19 +191,39 @@ class NodeProcess:
         return self.process.returncode
 
 
-def start_node(executable: str, parameters: Mapping[str, ParameterValue], env: Mapping[str, str],
-               log_dir: Path, params_file: Path | None = None,
-               namespace: str = "") -> NodeProcess:
+def start_node(
+    executable: str,
+    parameters: Mapping[str, ParameterValue],
+    env: Mapping[str, str],
+    log_dir: Path,
+    params_file: Path | None = None,
+    namespace: str = "",
+) -> NodeProcess:
     """Start the package's `executable` with parameters; LauncherError if it is not installed."""
     path = find_executable(executable)
     if path is None:
         raise LauncherError(f"executable {executable!r} is not installed (run `make venv`)")
-    log_name = f"{namespace.strip('/').replace('/', '_')}_{executable}" if namespace else (
-        executable)
-    return NodeProcess(executable, [path, *ros_arguments(parameters, params_file, namespace)],
-                       env, log_dir / f"{log_name}.log")
+    log_name = (
+        f"{namespace.strip('/').replace('/', '_')}_{executable}" if namespace else (executable)
+    )
+    return NodeProcess(
+        executable,
+        [path, *ros_arguments(parameters, params_file, namespace)],
+        env,
+        log_dir / f"{log_name}.log",
+    )
 
 
-__all__ = ["CONTROLLER_NODE", "LauncherError", "NodeProcess", "controller_parameters_for",
-           "domain_environment", "find_executable", "private_domain", "ros_arguments",
-           "simulator_parameters_for", "start_node", "write_parameters_file"]
+__all__ = [
+    "CONTROLLER_NODE",
+    "LauncherError",
+    "NodeProcess",
+    "controller_parameters_for",
+    "domain_environment",
+    "find_executable",
+    "private_domain",
+    "ros_arguments",
+    "simulator_parameters_for",
+    "start_node",
+    "write_parameters_file",
+]

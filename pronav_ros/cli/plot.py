@@ -35,16 +35,27 @@ MAX_SCAN_POINTS = 20_000
 
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
-        "plot", help="plot a recorded run: path, LOS angle and range, polar histograms",
-        description=__doc__.split("\n\n", 1)[1] if __doc__ else None)
+        "plot",
+        help="plot a recorded run: path, LOS angle and range, polar histograms",
+        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+    )
     parser.add_argument("bag", help="bag directory (with metadata.yaml)")
-    parser.add_argument("--out", required=True, type=Path, metavar="FILE.png",
-                        help="PNG file to write")
-    parser.add_argument("--times", type=float, nargs="+", metavar="T",
-                        help="times (s from the bag's start) of the polar histograms "
-                             "(default: the first switches to AVOIDING, else mid-run)")
-    parser.add_argument("--world", metavar="WORLD.yaml",
-                        help="world file for the obstacles (default: the one the bag names)")
+    parser.add_argument(
+        "--out", required=True, type=Path, metavar="FILE.png", help="PNG file to write"
+    )
+    parser.add_argument(
+        "--times",
+        type=float,
+        nargs="+",
+        metavar="T",
+        help="times (s from the bag's start) of the polar histograms "
+        "(default: the first switches to AVOIDING, else mid-run)",
+    )
+    parser.add_argument(
+        "--world",
+        metavar="WORLD.yaml",
+        help="world file for the obstacles (default: the one the bag names)",
+    )
     parser.set_defaults(func=main)
 
 
@@ -56,8 +67,7 @@ def main(args: argparse.Namespace) -> int:
         return EXIT_BAD_BAG
     recorded = RecordedRun.from_bag(bag)
     if recorded.odom_time.size == 0:
-        print(f"pronav plot: error: {args.bag}: no {topics.ODOM} messages to plot",
-              file=sys.stderr)
+        print(f"pronav plot: error: {args.bag}: no {topics.ODOM} messages to plot", file=sys.stderr)
         return EXIT_BAD_BAG
     figure = plot_run(bag, recorded, args.times, args.world)
     args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -81,16 +91,18 @@ def _histogram_times(recorded: RecordedRun, times: list[float] | None) -> list[f
     return avoiding[:3] or [float(recorded.odom_time[recorded.odom_time.size // 2])]
 
 
-def plot_run(bag: Bag, recorded: RecordedRun, times: list[float] | None,
-             world_file: str | None) -> Figure:
+def plot_run(
+    bag: Bag, recorded: RecordedRun, times: list[float] | None, world_file: str | None
+) -> Figure:
     """The figure of a recorded run (see the module doc)."""
     config = _config(bag)
     chosen = _histogram_times(recorded, times)
     figure = Figure(figsize=(14, 10), layout="constrained")
     top, bottom = cast(Any, figure.subfigures(2, 1, height_ratios=[1.5, 1.0]))
     path_axes, los_axes = top.subplots(1, 2, width_ratios=[1.2, 1.0])
-    polar_axes = bottom.subplots(1, len(chosen), subplot_kw={"projection": "polar"},
-                                 squeeze=False)[0]
+    polar_axes = bottom.subplots(1, len(chosen), subplot_kw={"projection": "polar"}, squeeze=False)[
+        0
+    ]
     world = world_file or recorded.world_file
     _draw_path(path_axes, recorded, world, chosen)
     _draw_los(los_axes, recorded)
@@ -130,8 +142,14 @@ def _draw_obstacles(axes: Axes, world_file: str | None, recorded: RecordedRun) -
     for stamped in recorded.scans:
         points = scan_points(stamped.scan)
         c, s = math.cos(stamped.pose.yaw), math.sin(stamped.pose.yaw)
-        clouds.append(np.column_stack((stamped.pose.x + c * points[:, 0] - s * points[:, 1],
-                                       stamped.pose.y + s * points[:, 0] + c * points[:, 1])))
+        clouds.append(
+            np.column_stack(
+                (
+                    stamped.pose.x + c * points[:, 0] - s * points[:, 1],
+                    stamped.pose.y + s * points[:, 0] + c * points[:, 1],
+                )
+            )
+        )
     cloud = np.vstack(clouds) if clouds else np.empty((0, 2))
     if cloud.shape[0] > MAX_SCAN_POINTS:
         cloud = cloud[:: cloud.shape[0] // MAX_SCAN_POINTS + 1]
@@ -139,21 +157,32 @@ def _draw_obstacles(axes: Axes, world_file: str | None, recorded: RecordedRun) -
     return "obstacles as scanned"
 
 
-def _draw_path(axes: Axes, recorded: RecordedRun, world_file: str | None,
-               chosen: list[float]) -> None:
+def _draw_path(
+    axes: Axes, recorded: RecordedRun, world_file: str | None, chosen: list[float]
+) -> None:
     source = _draw_obstacles(axes, world_file, recorded)
     axes.plot(recorded.x, recorded.y, color="tab:blue", lw=2, label="robot path")
     axes.plot(recorded.x[0], recorded.y[0], "o", color="tab:blue", ms=9, zorder=5, label="start")
-    goals = np.unique(np.column_stack((recorded.goal_x, recorded.goal_y))[
-        np.isfinite(recorded.goal_x)], axis=0)
+    goals = np.unique(
+        np.column_stack((recorded.goal_x, recorded.goal_y))[np.isfinite(recorded.goal_x)], axis=0
+    )
     axes.plot(goals[:, 0], goals[:, 1], "*", color="tab:red", ms=16, label="goal")
     subgoals = np.array([(goal.x, goal.y) for _, goal in recorded.subgoals]).reshape(-1, 2)
     # the node publishes the goal itself as ~/subgoal outside avoidance: not an intermediary one
-    at_goal = (np.hypot(subgoals[:, None, 0] - goals[None, :, 0],
-                        subgoals[:, None, 1] - goals[None, :, 1]) < 1e-6).any(axis=1)
+    at_goal = (
+        np.hypot(subgoals[:, None, 0] - goals[None, :, 0], subgoals[:, None, 1] - goals[None, :, 1])
+        < 1e-6
+    ).any(axis=1)
     if (~at_goal).any():
-        axes.plot(subgoals[~at_goal, 0], subgoals[~at_goal, 1], "x", color="tab:orange", ms=5,
-                  alpha=0.6, label="intermediary goals")
+        axes.plot(
+            subgoals[~at_goal, 0],
+            subgoals[~at_goal, 1],
+            "x",
+            color="tab:orange",
+            ms=5,
+            alpha=0.6,
+            label="intermediary goals",
+        )
     plan_times = np.array([time for time, _ in recorded.plans])
     labelled = False
     for switch in recorded.switches():
@@ -161,8 +190,14 @@ def _draw_path(axes: Axes, recorded: RecordedRun, world_file: str | None,
         if index >= plan_times.size:
             continue
         plan = recorded.plans[index][1]
-        axes.plot(plan[:, 0], plan[:, 1], "--", color="tab:green", lw=1,
-                  label=None if labelled else "predicted path at a switch")
+        axes.plot(
+            plan[:, 0],
+            plan[:, 1],
+            "--",
+            color="tab:green",
+            lw=1,
+            label=None if labelled else "predicted path at a switch",
+        )
         labelled = True
     for time in chosen:
         at = _odom_index(recorded, time)
@@ -207,8 +242,7 @@ def _state_at(recorded: RecordedRun, time: float) -> str:
     return before[-1] if before else "?"
 
 
-def _draw_histogram(axes: Any, recorded: RecordedRun, config: NavigatorConfig,
-                    time: float) -> None:
+def _draw_histogram(axes: Any, recorded: RecordedRun, config: NavigatorConfig, time: float) -> None:
     directions = np.linspace(-math.pi, math.pi, HISTOGRAM_DIRECTIONS, endpoint=False)
     stamped = _scan_at(recorded, time)
     at = _odom_index(recorded, time)
@@ -220,15 +254,16 @@ def _draw_histogram(axes: Any, recorded: RecordedRun, config: NavigatorConfig,
         active = distance - obstacles.radii < config.active_region
         histogram = polar_histogram(directions, angle[active], half[active])
     width = 2.0 * math.pi / HISTOGRAM_DIRECTIONS
-    axes.bar(directions, histogram, width=width, color="tab:red", alpha=0.7,
-             label="P (obstacle cones)")
+    axes.bar(
+        directions, histogram, width=width, color="tab:red", alpha=0.7, label="P (obstacle cones)"
+    )
     top = max(float(histogram.max()), 1.0)
     axes.set_ylim(0.0, top * 1.15)
     _, sigma = recorded.line_of_sight()
     if math.isfinite(sigma[at]):
         axes.plot([sigma[at]] * 2, [0.0, top * 1.1], color="tab:blue", lw=2, label="goal LOS")
-    axes.plot([recorded.yaw[at]] * 2, [0.0, top * 1.1], color="tab:green", lw=2,
-              label="heading")
-    axes.set_title(f"polar histogram (51), t = {time:.2f} s ({_state_at(recorded, time)})",
-                   fontsize=9)
+    axes.plot([recorded.yaw[at]] * 2, [0.0, top * 1.1], color="tab:green", lw=2, label="heading")
+    axes.set_title(
+        f"polar histogram (51), t = {time:.2f} s ({_state_at(recorded, time)})", fontsize=9
+    )
     axes.legend(loc="lower left", fontsize=7, bbox_to_anchor=(-0.25, -0.2))

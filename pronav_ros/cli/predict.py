@@ -35,18 +35,28 @@ PLOT_SAMPLES = 400
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = subparsers.add_parser(
-        "predict", help="closed-form path of the law from a start: reach, final LOS, length",
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+        "predict",
+        help="closed-form path of the law from a start: reach, final LOS, length",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--start", type=float, nargs=2, required=True, metavar=("X", "Y"))
     parser.add_argument("--goal", type=float, nargs=2, required=True, metavar=("X", "Y"))
     parser.add_argument("--N", type=float, required=True, help="navigation constant, N >= 1")
     parser.add_argument("--a", type=float, required=True, help="deviation angle (rad)")
-    parser.add_argument("--sigma0", type=float, metavar="S",
-                        help="initial LOS angle (rad) on the branch the law tracks "
-                             "(default: atan2 in [0, 2 pi))")
-    parser.add_argument("--speed", type=float, default=1.0, metavar="V",
-                        help="linear speed for the time to goal (default 1)")
+    parser.add_argument(
+        "--sigma0",
+        type=float,
+        metavar="S",
+        help="initial LOS angle (rad) on the branch the law tracks (default: atan2 in [0, 2 pi))",
+    )
+    parser.add_argument(
+        "--speed",
+        type=float,
+        default=1.0,
+        metavar="V",
+        help="linear speed for the time to goal (default 1)",
+    )
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.add_argument("--plot", metavar="FILE.png", help="draw the path into this PNG")
     parser.set_defaults(func=main)
@@ -57,8 +67,12 @@ def _finite(value: float) -> float | None:
 
 
 def prediction(
-    start: tuple[float, float], goal: tuple[float, float], N: float, a: float,
-    sigma0: float | None = None, speed: float = 1.0,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    N: float,
+    a: float,
+    sigma0: float | None = None,
+    speed: float = 1.0,
 ) -> dict[str, Any]:
     """The JSON of a prediction. final_los is null where there is no limit (deviated pursuit,
     or no reach); path_length and time_to_goal are null where the goal is not reached."""
@@ -85,15 +99,17 @@ def _text(result: dict[str, Any], speed: float) -> str:
     def number(value: float | None, unit: str = "") -> str:
         return "none" if value is None else f"{value:.6f}{unit}"
 
-    return "\n".join([
-        f"reaches:      {'yes' if result['reaches'] else 'no'} ({result['verdict']})",
-        f"final_los:    {angle(result['final_los'])}",
-        f"path_length:  {number(result['path_length'])}",
-        f"time_to_goal: {number(result['time_to_goal'])} at speed {speed:g}",
-        f"x0:           {angle(result['x0'])}",
-        f"sigma0:       {angle(result['sigma0'])}",
-        f"theta0:       {angle(result['theta0'])} (heading the law needs at the start, (35))",
-    ])
+    return "\n".join(
+        [
+            f"reaches:      {'yes' if result['reaches'] else 'no'} ({result['verdict']})",
+            f"final_los:    {angle(result['final_los'])}",
+            f"path_length:  {number(result['path_length'])}",
+            f"time_to_goal: {number(result['time_to_goal'])} at speed {speed:g}",
+            f"x0:           {angle(result['x0'])}",
+            f"sigma0:       {angle(result['sigma0'])}",
+            f"theta0:       {angle(result['theta0'])} (heading the law needs at the start, (35))",
+        ]
+    )
 
 
 def main(args: argparse.Namespace) -> int:
@@ -109,7 +125,11 @@ def main(args: argparse.Namespace) -> int:
 
         path = closed_form_path(start, goal, args.N, args.a, result["sigma0"], PLOT_SAMPLES)
         drawn = [(f"N = {args.N:g}, a = {args.a:g}", path)] if result["reaches"] else []
-        written = write_path_figure(args.plot, f"pronav predict: {result['verdict']}", drawn,
-                                    [("start", start), ("goal", goal)])
+        written = write_path_figure(
+            args.plot,
+            f"pronav predict: {result['verdict']}",
+            drawn,
+            [("start", start), ("goal", goal)],
+        )
         print(f"wrote {written}", file=sys.stderr)
     return 0

@@ -25,14 +25,24 @@ from sim_node.world import World, WorldFileError, load_world
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = subparsers.add_parser(
-        "run", help="one ROS-free closed-loop run of a controller in a world",
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+        "run",
+        help="one ROS-free closed-loop run of a controller in a world",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("world", help="world file (YAML)")
-    parser.add_argument("--controller", default=DEFAULT_CONTROLLER, choices=sorted(CONTROLLERS),
-                        help=f"controller to run (default {DEFAULT_CONTROLLER})")
-    parser.add_argument("--control-rate", type=float, default=20.0,
-                        help="control steps per second of sim time (default 20)")
+    parser.add_argument(
+        "--controller",
+        default=DEFAULT_CONTROLLER,
+        choices=sorted(CONTROLLERS),
+        help=f"controller to run (default {DEFAULT_CONTROLLER})",
+    )
+    parser.add_argument(
+        "--control-rate",
+        type=float,
+        default=20.0,
+        help="control steps per second of sim time (default 20)",
+    )
     parser.add_argument("--json", action="store_true", help="print the outcome as JSON")
     parser.add_argument("--plot", metavar="FILE.png", help="draw the path into this PNG")
     parser.add_argument("--bag", metavar="DIR", help="record the run as a rosbag2 bag (MCAP)")
@@ -43,10 +53,16 @@ def outcome(result: EpisodeResult, controller: str, world: str) -> dict[str, Any
     """The JSON of a run: outcome and measures."""
     event = result.collision_event
     return {
-        "world": world, "controller": controller, "success": result.success,
-        "collision": result.collision, "timeout": result.timeout, "time": result.time,
-        "path_length": result.path_length, "min_clearance": result.min_clearance,
-        "mean_abs_w": result.mean_abs_w, "final_state": result.final_state,
+        "world": world,
+        "controller": controller,
+        "success": result.success,
+        "collision": result.collision,
+        "timeout": result.timeout,
+        "time": result.time,
+        "path_length": result.path_length,
+        "min_clearance": result.min_clearance,
+        "mean_abs_w": result.mean_abs_w,
+        "final_state": result.final_state,
         "collision_with": None if event is None else event.obstacle,
     }
 
@@ -58,8 +74,9 @@ def _run(world: World, controller: Controller, args: argparse.Namespace) -> Epis
 
     config = controller.config if isinstance(controller, Navigator) else None
     with EpisodeBagWriter(args.bag, config, world_file=str(Path(args.world).resolve())) as writer:
-        result = run_episode(world, writer.wrap(controller), control_rate=args.control_rate,
-                             on_step=writer.on_step)
+        result = run_episode(
+            world, writer.wrap(controller), control_rate=args.control_rate, on_step=writer.on_step
+        )
         writer.set_outcome(outcome(result, args.controller, args.world))
     return result
 
@@ -81,15 +98,21 @@ def main(args: argparse.Namespace) -> int:
     report = outcome(result, args.controller, args.world)
     if args.plot:
         verdict = "success" if result.success else "collision" if result.collision else "timeout"
-        _plot(world, result, f"{Path(args.world).stem}: {args.controller}, {verdict} "
-              f"in {result.time:.1f} s", args.plot)
+        _plot(
+            world,
+            result,
+            f"{Path(args.world).stem}: {args.controller}, {verdict} in {result.time:.1f} s",
+            args.plot,
+        )
     if args.json:
         print(json.dumps(report, indent=2))
     else:
         verdict = "SUCCESS" if result.success else "COLLISION" if result.collision else "TIMEOUT"
-        print(f"{verdict} {args.controller} on {args.world}: time {result.time:.2f} s, path "
-              f"{result.path_length:.2f} m, min clearance {result.min_clearance:.3f} m, mean |w| "
-              f"{result.mean_abs_w:.3f} rad/s, final state {result.final_state}")
+        print(
+            f"{verdict} {args.controller} on {args.world}: time {result.time:.2f} s, path "
+            f"{result.path_length:.2f} m, min clearance {result.min_clearance:.3f} m, mean |w| "
+            f"{result.mean_abs_w:.3f} rad/s, final state {result.final_state}"
+        )
         if result.collision_event is not None:
             print(f"  collided with {result.collision_event.obstacle}")
     return 0 if result.success else 1

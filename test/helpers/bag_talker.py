@@ -36,7 +36,8 @@ def main() -> int:
     odom = node.create_publisher(Odometry, "odom", 10)
     scan = node.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
     state = node.create_publisher(
-        String, "~/state", QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        String, "~/state", QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    )
     try:
         while min(p.get_subscription_count() for p in (odom, scan, state)) == 0:
             rclpy.spin_once(node, timeout_sec=0.05)

@@ -43,8 +43,7 @@ def main() -> int:
     odometry.pose.pose.orientation.w = 1.0
     twist = Twist()
     try:
-        while min(odom.get_subscription_count(), cmd.get_subscription_count()) < (
-                args.subscribers):
+        while min(odom.get_subscription_count(), cmd.get_subscription_count()) < (args.subscribers):
             rclpy.spin_once(node, timeout_sec=0.05)
         print("ready", flush=True)
         sent_odom = sent_cmd = 0

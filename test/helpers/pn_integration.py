@@ -45,8 +45,14 @@ class Integrated:
 
 
 def integrate_law(
-    r0: float, sigma0: float, N: float, a: float, v: float = 1.0,
-    settle: float = 1e-7, duration: float | None = None, max_segments: int = MAX_SEGMENTS,
+    r0: float,
+    sigma0: float,
+    N: float,
+    a: float,
+    v: float = 1.0,
+    settle: float = 1e-7,
+    duration: float | None = None,
+    max_segments: int = MAX_SEGMENTS,
     dense_samples: int = 2001,
 ) -> Integrated:
     """Integrate from the start at range r0 and unwrapped LOS angle sigma0 (goal at the origin).
@@ -72,8 +78,15 @@ def integrate_law(
     offset_settled.direction = -1  # type: ignore[attr-defined]
 
     if duration is not None:
-        solution = solve_ivp(rates, (0.0, duration / (r0 / v)), [*position / r0, theta],
-                             method="DOP853", rtol=RTOL, atol=ATOL, dense_output=True)
+        solution = solve_ivp(
+            rates,
+            (0.0, duration / (r0 / v)),
+            [*position / r0, theta],
+            method="DOP853",
+            rtol=RTOL,
+            atol=ATOL,
+            dense_output=True,
+        )
         t = np.linspace(0.0, solution.t[-1], dense_samples)
         state = solution.sol(t)
         return Integrated(t * r0 / v, state[:2].T * r0, state[2], settled=False)
@@ -91,9 +104,16 @@ def integrate_law(
     elapsed = 0.0
     for _ in range(max_segments):
         scale = float(np.hypot(*position))
-        solution = solve_ivp(rates, (0.0, SEGMENT_HORIZON), [*position / scale, theta],
-                             method="DOP853", max_step=MAX_STEP, rtol=RTOL, atol=ATOL,
-                             events=[zoomed] if pursuit else [zoomed, offset_settled])
+        solution = solve_ivp(
+            rates,
+            (0.0, SEGMENT_HORIZON),
+            [*position / scale, theta],
+            method="DOP853",
+            max_step=MAX_STEP,
+            rtol=RTOL,
+            atol=ATOL,
+            events=[zoomed] if pursuit else [zoomed, offset_settled],
+        )
         times.append(elapsed + solution.t * scale / v)
         points.append(solution.y[:2].T * scale)
         headings.append(solution.y[2])
@@ -103,8 +123,12 @@ def integrate_law(
         if settled or solution.status != 1:
             break
     x_end = theta - (theta - a) / N
-    return Integrated(np.concatenate(times), np.concatenate(points), np.concatenate(headings),
-                      settled=settled and math.cos(x_end) > 0.0)
+    return Integrated(
+        np.concatenate(times),
+        np.concatenate(points),
+        np.concatenate(headings),
+        settled=settled and math.cos(x_end) > 0.0,
+    )
 
 
 def unwrapped_los(run: Integrated, N: float, a: float) -> NDArray[np.float64]:

@@ -43,7 +43,8 @@ class Arrivals(Generic[Message]):
     def __init__(self, probe: Probe, msg_type: Any, topic: str, qos: Any = 1000) -> None:
         self.items: list[Arrival[Message]] = []
         probe.node.create_subscription(
-            msg_type, topic, lambda msg: self.items.append(Arrival(msg, time.monotonic())), qos)
+            msg_type, topic, lambda msg: self.items.append(Arrival(msg, time.monotonic())), qos
+        )
 
     def __len__(self) -> int:
         return len(self.items)
@@ -57,12 +58,19 @@ class Arrivals(Generic[Message]):
 
 
 def is_zero(twist: Twist) -> bool:
-    return (twist.linear.x, twist.linear.y, twist.linear.z,
-            twist.angular.x, twist.angular.y, twist.angular.z) == (0.0,) * 6
+    return (
+        twist.linear.x,
+        twist.linear.y,
+        twist.linear.z,
+        twist.angular.x,
+        twist.angular.y,
+        twist.angular.z,
+    ) == (0.0,) * 6
 
 
-def unsafe_commands(commands: list[Twist], linear_speed: float,
-                    max_angular_speed: float) -> list[str]:
+def unsafe_commands(
+    commands: list[Twist], linear_speed: float, max_angular_speed: float
+) -> list[str]:
     """Why each command is not a safe unicycle command: a non-finite or out-of-limit value, a
     reverse speed, or a component a unicycle does not have (empty list: all are safe)."""
     problems = []
@@ -101,8 +109,9 @@ class Child:
     """A child process whose output lines are collected, with their arrival time, as they come."""
 
     def __init__(self, command: list[str], env: dict[str, str]) -> None:
-        self.process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE,
-                                        stderr=subprocess.STDOUT, text=True)
+        self.process = subprocess.Popen(
+            command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+        )
         self.lines: list[tuple[float, str]] = []
         self._lock = threading.Lock()
         threading.Thread(target=self._read, daemon=True).start()

@@ -27,8 +27,9 @@ from pronav_ros.cli.launcher import NodeProcess, find_executable, ros_arguments
 
 __all__ = ["LATCHED", "NodeProcess", "Probe", "executable", "ros_arguments"]
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
 
 
 def executable(name: str) -> str:
@@ -79,18 +80,26 @@ class Probe:
 
     def wait_for_subscribers(self, publishers: Iterable[Publisher], timeout: float = 20.0) -> bool:
         return self.spin_until(
-            lambda: all(p.get_subscription_count() > 0 for p in publishers), timeout)
+            lambda: all(p.get_subscription_count() > 0 for p in publishers), timeout
+        )
 
-    def set_parameters(self, node: str, values: Mapping[str, object] | list[tuple[str, object]],
-                       timeout: float = 10.0) -> list[SetParametersResult]:
+    def set_parameters(
+        self,
+        node: str,
+        values: Mapping[str, object] | list[tuple[str, object]],
+        timeout: float = 10.0,
+    ) -> list[SetParametersResult]:
         """Set each value through the node's ~/set_parameters service, one result per value
         (rclpy sets them one by one, in order)."""
         pairs = list(values.items()) if isinstance(values, Mapping) else values
         client = self.node.create_client(SetParameters, f"/{node}/set_parameters")
         assert client.wait_for_service(timeout_sec=timeout), f"no /{node}/set_parameters"
-        request = SetParameters.Request(parameters=[
-            ParameterMsg(name=name, value=Parameter(name, value=value).get_parameter_value())
-            for name, value in pairs])
+        request = SetParameters.Request(
+            parameters=[
+                ParameterMsg(name=name, value=Parameter(name, value=value).get_parameter_value())
+                for name, value in pairs
+            ]
+        )
         future = client.call_async(request)
         assert self.spin_until(future.done, timeout), "set_parameters did not answer"
         self.node.destroy_client(client)
@@ -102,6 +111,7 @@ class Probe:
         future = client.call_async(GetParameters.Request(names=names))
         assert self.spin_until(future.done, timeout), "get_parameters did not answer"
         self.node.destroy_client(client)
-        return [Parameter.from_parameter_msg(ParameterMsg(name=name, value=value)).value
-                for name, value in zip(names, future.result().values, strict=True)]
-
+        return [
+            Parameter.from_parameter_msg(ParameterMsg(name=name, value=value)).value
+            for name, value in zip(names, future.result().values, strict=True)
+        ]

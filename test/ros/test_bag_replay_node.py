@@ -34,7 +34,8 @@ pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
 REFERENCE_BAGS = sorted(Path(__file__).resolve().parents[2].glob("bags/reference/*/"))
 NODE_PARAMETERS = {item.name for item in dataclasses.fields(NavigatorConfig)} | {
-    "control_frequency"}
+    "control_frequency"
+}
 SETTLE_TIME = 1.0  # s after matching: until the node's best-effort scan reader matched us too
 ANSWER_TIMEOUT = 10.0
 
@@ -69,9 +70,19 @@ def start_controller(bag: Bag, tmp_path: Path, env: dict[str, str]) -> subproces
     params_file = tmp_path / "controller.yaml"
     params_file.write_text(yaml.safe_dump({"pronav_controller": {"ros__parameters": values}}))
     return subprocess.Popen(
-        [sys.executable, "-m", "pronav_ros.controller_node", "--ros-args",
-         "--params-file", str(params_file)],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        [
+            sys.executable,
+            "-m",
+            "pronav_ros.controller_node",
+            "--ros-args",
+            "--params-file",
+            str(params_file),
+        ],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def barrier(executor: Executor, client: Client) -> None:
@@ -84,7 +95,8 @@ def barrier(executor: Executor, client: Client) -> None:
 
 @pytest.mark.parametrize("bag_path", REFERENCE_BAGS, ids=[path.name for path in REFERENCE_BAGS])
 def test_reference_bag_replays_through_the_live_controller_node(
-        bag_path: Path, tmp_path: Path, dds_env: dict[str, str], context: Context) -> None:
+    bag_path: Path, tmp_path: Path, dds_env: dict[str, str], context: Context
+) -> None:
     bag = read_bag(bag_path)
     steps = recorded_steps(bag)
     controller = start_controller(bag, tmp_path, dds_env)
@@ -92,9 +104,12 @@ def test_reference_bag_replays_through_the_live_controller_node(
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     answers: list[Command] = []
-    node.create_subscription(Twist, "cmd_vel",
-                             lambda twist: answers.append(Command(twist.linear.x,
-                                                                  twist.angular.z)), 100)
+    node.create_subscription(
+        Twist,
+        "cmd_vel",
+        lambda twist: answers.append(Command(twist.linear.x, twist.angular.z)),
+        100,
+    )
     parameters = node.create_client(GetParameters, "/pronav_controller/get_parameters")
     publishers = {
         topics.ODOM: node.create_publisher(Odometry, "odom", QoSProfile(depth=10)),
@@ -103,8 +118,11 @@ def test_reference_bag_replays_through_the_live_controller_node(
     }
     try:
         deadline = time.monotonic() + ANSWER_TIMEOUT
-        while (min(p.get_subscription_count() for p in publishers.values()) == 0
-               or node.count_publishers("cmd_vel") == 0 or not parameters.service_is_ready()):
+        while (
+            min(p.get_subscription_count() for p in publishers.values()) == 0
+            or node.count_publishers("cmd_vel") == 0
+            or not parameters.service_is_ready()
+        ):
             assert controller.poll() is None, controller.communicate()[1]
             assert time.monotonic() < deadline, "the controller node never connected"
             executor.spin_once(timeout_sec=0.05)
@@ -126,8 +144,9 @@ def test_reference_bag_replays_through_the_live_controller_node(
         node.destroy_node()
     recorded = [command for _, command in steps]
     times = [inputs[-1].time - bag.start if inputs else 0.0 for inputs, _ in steps]
-    comparison = compare(times, recorded, answers[:len(steps)], DEFAULT_TOLERANCE)
+    comparison = compare(times, recorded, answers[: len(steps)], DEFAULT_TOLERANCE)
     assert comparison.passed, (
         f"{bag_path.name}: the controller node's commands differ from the recorded ones "
         f"(max {comparison.max_difference:.3g}; if intended, run `make bags`):\n"
-        + comparison.diff_table())
+        + comparison.diff_table()
+    )

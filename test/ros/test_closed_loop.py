@@ -34,8 +34,13 @@ from sim_node.world import load_world
 
 pytestmark = pytest.mark.dds
 ROOT = Path(__file__).resolve().parents[2]
-PAPER_WORLDS = ("fig07_goals", "fig08_left", "fig09_right", "fig11_rectangle",
-                "fig14_multi_obstacle")
+PAPER_WORLDS = (
+    "fig07_goals",
+    "fig08_left",
+    "fig09_right",
+    "fig11_rectangle",
+    "fig14_multi_obstacle",
+)
 SHIPPED_WORLDS = ("demo", "corridor", "forest", "u_trap")
 FINAL = ("REACHED", "FAILED")
 STARTUP = 60.0  # wall seconds: bounds on waits, never asserted on
@@ -63,7 +68,8 @@ class Robot:
         self.goal_pub = probe.publisher(PoseStamped, f"/{prefix}goal_pose")
         self.diagnostics: list[DiagnosticArray] = []
         self.diagnostics_subscription = probe.node.create_subscription(
-            DiagnosticArray, f"/{prefix}{NODE_NAME}/diagnostics", self.diagnostics.append, 10)
+            DiagnosticArray, f"/{prefix}{NODE_NAME}/diagnostics", self.diagnostics.append, 10
+        )
         self.goal_mark = 0
         self.controller: NodeProcess | None = None
 
@@ -71,9 +77,13 @@ class Robot:
     def ready(self) -> bool:
         """The probe sees odometry and the state, and the controller's diagnostics say that
         its odometry and scans are fresh: the loop is closed."""
-        return bool(self.odometry) and bool(self.states) and bool(self.diagnostics) and (
-            self.goal_pub.get_subscription_count() > 0) and diagnostics.inputs_fresh(
-            diagnostics.diagnostics_values(self.diagnostics[-1]), 0.5)
+        return (
+            bool(self.odometry)
+            and bool(self.states)
+            and bool(self.diagnostics)
+            and (self.goal_pub.get_subscription_count() > 0)
+            and diagnostics.inputs_fresh(diagnostics.diagnostics_values(self.diagnostics[-1]), 0.5)
+        )
 
     def stop_listening_to_diagnostics(self) -> None:
         self.probe.node.destroy_subscription(self.diagnostics_subscription)
@@ -99,7 +109,7 @@ class Robot:
         self.goal_pub.publish(goal)
 
     def states_since_goal(self) -> list[str]:
-        return [state.data for state in self.states[self.goal_mark:]]
+        return [state.data for state in self.states[self.goal_mark :]]
 
     def final_state(self) -> str | None:
         return next((state for state in self.states_since_goal() if state in FINAL), None)
@@ -109,21 +119,29 @@ class Robot:
 
     def describe(self) -> str:
         log = self.log()
-        return (f"states {self.states_since_goal()}, at {self.position}, t = {self.time:.2f}, "
-                f"collisions {[c.data for c in self.collisions]}\n"
-                + "\n".join(log.splitlines()[-12:]))
+        return (
+            f"states {self.states_since_goal()}, at {self.position}, t = {self.time:.2f}, "
+            f"collisions {[c.data for c in self.collisions]}\n" + "\n".join(log.splitlines()[-12:])
+        )
 
 
 class ClosedLoop:
     """Simulator and controller(s) of one world, started from the test process."""
 
-    def __init__(self, probe: Probe, world_file: Path, env: dict[str, str], log_dir: Path,
-                 **controller_overrides: object) -> None:
+    def __init__(
+        self,
+        probe: Probe,
+        world_file: Path,
+        env: dict[str, str],
+        log_dir: Path,
+        **controller_overrides: object,
+    ) -> None:
         self.probe = probe
         self.world = load_world(world_file)
         several = len(self.world.robots) > 1
-        self.robots = {spec.name: Robot(probe, spec.name if several else "")
-                       for spec in self.world.robots}
+        self.robots = {
+            spec.name: Robot(probe, spec.name if several else "") for spec in self.world.robots
+        }
         self.processes: list[NodeProcess] = []
         try:
             self._start(world_file, env, log_dir, controller_overrides)
@@ -131,23 +149,30 @@ class ClosedLoop:
             self.stop()  # a loop that did not come up leaves no node behind
             raise
 
-    def _start(self, world_file: Path, env: dict[str, str], log_dir: Path,
-               controller_overrides: dict[str, object]) -> None:
+    def _start(
+        self,
+        world_file: Path,
+        env: dict[str, str],
+        log_dir: Path,
+        controller_overrides: dict[str, object],
+    ) -> None:
         probe = self.probe
         for spec in self.world.robots:
             robot = self.robots[spec.name]
             values = controller_parameters_for(self.world, robot=spec.name)
             values.update(controller_overrides)  # type: ignore[arg-type]
-            params = write_parameters_file(log_dir / f"controller_{spec.name}.yaml", NODE_NAME,
-                                           values, robot.namespace)
-            robot.controller = start_node("controller", {}, env, log_dir, params,
-                                          robot.namespace and f"/{robot.namespace}")
+            params = write_parameters_file(
+                log_dir / f"controller_{spec.name}.yaml", NODE_NAME, values, robot.namespace
+            )
+            robot.controller = start_node(
+                "controller", {}, env, log_dir, params, robot.namespace and f"/{robot.namespace}"
+            )
             self.processes.append(robot.controller)
-        self.simulator = start_node("simulator", simulator_parameters_for(world_file), env,
-                                    log_dir)
+        self.simulator = start_node("simulator", simulator_parameters_for(world_file), env, log_dir)
         self.processes.append(self.simulator)
-        assert probe.spin_until(lambda: all(robot.ready for robot in self.robots.values()),
-                                STARTUP), self.logs()
+        assert probe.spin_until(
+            lambda: all(robot.ready for robot in self.robots.values()), STARTUP
+        ), self.logs()
         for robot in self.robots.values():
             robot.stop_listening_to_diagnostics()  # the controller publishes them per step
 
@@ -168,9 +193,12 @@ class ClosedLoop:
         timeout = self.world.timeout
         start = {id(robot): robot.time for robot in robots}
         self.probe.spin_until(
-            lambda: all(robot.final_state() is not None
-                        or robot.time - start[id(robot)] > timeout for robot in robots),
-            max(120.0, timeout))
+            lambda: all(
+                robot.final_state() is not None or robot.time - start[id(robot)] > timeout
+                for robot in robots
+            ),
+            max(120.0, timeout),
+        )
 
     def reset_world(self) -> None:
         client = self.probe.node.create_client(Empty, "/pronav_simulator/reset")
@@ -181,12 +209,14 @@ class ClosedLoop:
         for robot in self.robots.values():
             robot.odometry.clear()
         assert self.probe.spin_until(
-            lambda: all(r.odometry and r.time < 1.0 for r in self.robots.values()), STARTUP)
+            lambda: all(r.odometry and r.time < 1.0 for r in self.robots.values()), STARTUP
+        )
 
 
 @pytest.fixture
-def closed_loop(probe: Probe, dds_env: dict[str, str],
-                tmp_path: Path) -> Iterator[Callable[..., ClosedLoop]]:
+def closed_loop(
+    probe: Probe, dds_env: dict[str, str], tmp_path: Path
+) -> Iterator[Callable[..., ClosedLoop]]:
     loops: list[ClosedLoop] = []
 
     def start(world_file: Path, **controller_overrides: object) -> ClosedLoop:
@@ -213,9 +243,13 @@ def assert_reached_and_stopped(loop: ClosedLoop, robot: Robot, goal: tuple[float
     waits for its odometry to show the robot there, for at most STARTUP seconds."""
     assert robot.final_state() == "REACHED", robot.describe()
     assert loop.probe.spin_until(
-        lambda: bool(robot.commands) and is_zero(robot.commands[-1])
-        and distance(robot.position, goal) <= loop.world.goal_tolerance + 0.05,
-        STARTUP), robot.describe()
+        lambda: (
+            bool(robot.commands)
+            and is_zero(robot.commands[-1])
+            and distance(robot.position, goal) <= loop.world.goal_tolerance + 0.05
+        ),
+        STARTUP,
+    ), robot.describe()
     assert robot.collisions == [], robot.describe()
 
 
@@ -226,8 +260,9 @@ def assert_ended_safely(loop: ClosedLoop, robot: Robot, goal: tuple[float, float
         return
     assert robot.final_state() == "FAILED", robot.describe()
     assert robot.collisions == [], robot.describe()
-    assert loop.probe.spin_until(lambda: bool(robot.commands) and is_zero(robot.commands[-1]),
-                                 STARTUP), robot.describe()
+    assert loop.probe.spin_until(
+        lambda: bool(robot.commands) and is_zero(robot.commands[-1]), STARTUP
+    ), robot.describe()
 
 
 # Section 6.3 as written keeps no memory of obstacles: from inside a U-trap it turns back into
@@ -275,7 +310,8 @@ def test_two_robots_in_their_namespaces_cross_without_collision(
     loop.robots[first.name].send_goal(*goals[first.name])
     start = (first.pose.x, first.pose.y)
     assert loop.probe.spin_until(
-        lambda: distance(loop.robots[first.name].position, start) > 3.0, 60.0)
+        lambda: distance(loop.robots[first.name].position, start) > 3.0, 60.0
+    )
     loop.robots[second.name].send_goal(*goals[second.name])
     loop.run_to_final()
     for name, robot in loop.robots.items():
@@ -285,11 +321,15 @@ def test_two_robots_in_their_namespaces_cross_without_collision(
 def open_world(tmp_path: Path) -> Path:
     """A world without obstacles: the robot at the origin facing +x."""
     path = tmp_path / "open.yaml"
-    path.write_text(yaml.safe_dump({
-        "robot": {"x": 0.0, "y": 0.0, "yaw": 0.0, "radius": 0.25},
-        "laser": {"beams": 180, "range_max": 10.0},
-        "timeout": 60.0,
-    }))
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "robot": {"x": 0.0, "y": 0.0, "yaw": 0.0, "radius": 0.25},
+                "laser": {"beams": 180, "range_max": 10.0},
+                "timeout": 60.0,
+            }
+        )
+    )
     return path
 
 
@@ -331,8 +371,10 @@ def test_moving_goal_is_intercepted(
     assert distance(published[-1], published[0]) > 1.5  # the goal really moved
     # the probe's odometry may lag the state that ended the run: wait for it to catch up
     assert probe.spin_until(
-        lambda: is_zero(robot.commands[-1])
-        and distance(robot.position, published[-1]) <= loop.world.goal_tolerance + 0.1,
-        STARTUP), robot.describe()
+        lambda: (
+            is_zero(robot.commands[-1])
+            and distance(robot.position, published[-1]) <= loop.world.goal_tolerance + 0.1
+        ),
+        STARTUP,
+    ), robot.describe()
     assert robot.collisions == []
-

@@ -51,8 +51,12 @@ def start_controller(
     def start(**parameters: ParameterValue) -> NodeProcess:
         values: dict[str, ParameterValue] = {"control_frequency": 0.0}
         values.update(parameters)
-        node = NodeProcess("controller", [executable("controller"), *ros_arguments(values)],
-                           dds_env, tmp_path / f"controller{len(started)}.log")
+        node = NodeProcess(
+            "controller",
+            [executable("controller"), *ros_arguments(values)],
+            dds_env,
+            tmp_path / f"controller{len(started)}.log",
+        )
         started.append(node)
         return node
 
@@ -64,8 +68,7 @@ def start_controller(
 class StandingRobot:
     """Odometry (at a fixed pose) and an empty 360-beam scan at 50 Hz from the probe."""
 
-    def __init__(self, probe: Probe, x: float = 0.0, y: float = 0.0,
-                 period: float = 0.02) -> None:
+    def __init__(self, probe: Probe, x: float = 0.0, y: float = 0.0, period: float = 0.02) -> None:
         self.probe = probe
         self.odom_pub = probe.publisher(Odometry, "odom")
         self.scan_pub = probe.publisher(LaserScan, "scan", qos_profile_sensor_data)
@@ -76,9 +79,14 @@ class StandingRobot:
         self.odometry.pose.pose.position.x = x
         self.odometry.pose.pose.position.y = y
         self.odometry.pose.pose.orientation.w = 1.0
-        self.scan = LaserScan(angle_min=-math.pi, angle_max=math.pi - math.pi / 180,
-                              angle_increment=math.pi / 180, range_min=0.05, range_max=10.0,
-                              ranges=[math.inf] * 360)
+        self.scan = LaserScan(
+            angle_min=-math.pi,
+            angle_max=math.pi - math.pi / 180,
+            angle_increment=math.pi / 180,
+            range_min=0.05,
+            range_max=10.0,
+            ranges=[math.inf] * 360,
+        )
         self.scan.header.frame_id = "base_link"
         self.sending_odometry = True
         self.sending_scans = True
@@ -111,8 +119,14 @@ class StandingRobot:
 
 
 def is_zero(twist: Twist) -> bool:
-    return (twist.linear.x, twist.linear.y, twist.linear.z,
-            twist.angular.x, twist.angular.y, twist.angular.z) == (0.0,) * 6
+    return (
+        twist.linear.x,
+        twist.linear.y,
+        twist.linear.z,
+        twist.angular.x,
+        twist.angular.y,
+        twist.angular.z,
+    ) == (0.0,) * 6
 
 
 def last_state(states: list[String]) -> str | None:
@@ -131,8 +145,10 @@ def test_stale_odometry_stops_the_robot_and_the_goal_resumes_when_it_returns(
     controller = start_controller(odom_timeout=0.3, scan_timeout=0.3)
     robot = StandingRobot(probe)
     robot.send_goal(5.0, 0.0)
-    assert probe.spin_until(lambda: bool(commands) and commands[-1].linear.x > 0.0
-                            and last_state(states) == "TRACKING", WAIT)
+    assert probe.spin_until(
+        lambda: bool(commands) and commands[-1].linear.x > 0.0 and last_state(states) == "TRACKING",
+        WAIT,
+    )
 
     robot.sending_odometry = False
     assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
@@ -141,7 +157,8 @@ def test_stale_odometry_stops_the_robot_and_the_goal_resumes_when_it_returns(
 
     robot.sending_odometry = True
     assert probe.spin_until(
-        lambda: last_state(states) == "TRACKING" and commands[-1].linear.x > 0.0, WAIT)
+        lambda: last_state(states) == "TRACKING" and commands[-1].linear.x > 0.0, WAIT
+    )
 
     robot.sending_scans = False
     assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
@@ -159,8 +176,10 @@ def test_goal_in_another_frame_is_refused_once_with_the_reason(
     robot = StandingRobot(probe)
     for _ in range(20):
         robot.send_goal(5.0, 0.0, frame="map")
-    refusal = ("[pronav_controller.inputs]: goal_pose message refused: header.frame_id = "
-               "'map': goals must be in the odometry frame 'odom'")
+    refusal = (
+        "[pronav_controller.inputs]: goal_pose message refused: header.frame_id = "
+        "'map': goals must be in the odometry frame 'odom'"
+    )
     assert wait_for_log(probe, controller, refusal)
     assert probe.spin_until(lambda: last_state(states) is not None, WAIT)
     probe.spin_for(0.3)
@@ -230,18 +249,28 @@ def test_sigterm_sends_a_zero_twist_and_exits_cleanly(
     assert is_zero(commands[-1])
 
 
-@pytest.mark.parametrize(("parameters", "message"), [
-    ({"navigation_constant": 0.5}, "navigation_constant"),
-    ({"navigaton_constant": 3.0}, "unknown parameter(s) navigaton_constant"),
-    ({"avoidance_mode": "sideways"}, "avoidance_mode = 'sideways' must be one of family, paper"),
-])
+@pytest.mark.parametrize(
+    ("parameters", "message"),
+    [
+        ({"navigation_constant": 0.5}, "navigation_constant"),
+        ({"navigaton_constant": 3.0}, "unknown parameter(s) navigaton_constant"),
+        (
+            {"avoidance_mode": "sideways"},
+            "avoidance_mode = 'sideways' must be one of family, paper",
+        ),
+    ],
+)
 def test_bad_parameter_file_stops_the_node_with_the_reason(
     dds_env: dict[str, str], tmp_path: Path, parameters: dict[str, object], message: str
 ) -> None:
     params_file = tmp_path / "bad.yaml"
     params_file.write_text(yaml.safe_dump({NODE_NAME: {"ros__parameters": parameters}}))
-    node = NodeProcess("controller", [executable("controller"), "--ros-args", "--params-file",
-                                      str(params_file)], dds_env, tmp_path / "bad.log")
+    node = NodeProcess(
+        "controller",
+        [executable("controller"), "--ros-args", "--params-file", str(params_file)],
+        dds_env,
+        tmp_path / "bad.log",
+    )
     node.process.wait(WAIT)
     assert node.stop() == 2
     assert message in node.log()
@@ -250,6 +279,7 @@ def test_bad_parameter_file_stops_the_node_with_the_reason(
 def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
     """(logged cause, message) for each way a scan can be inconsistent; the two bad
     increments are one cause, logged once (for the first)."""
+
     def changed(**fields: object) -> LaserScan:
         msg = copy.deepcopy(good)
         for name, value in fields.items():
@@ -265,8 +295,10 @@ def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
         ("angle_increment = 0.0: must be > 0", changed(angle_increment=-0.5)),
         ("ranges = '[]': empty scan", changed(ranges=[])),
         ("range_max = 0.01: must be > range_min", changed(range_max=0.01)),
-        ("len(ranges) = 30000: more than", changed(ranges=[1.0] * 30000,
-                                                    angle_increment=2 * math.pi / 30000)),
+        (
+            "len(ranges) = 30000: more than",
+            changed(ranges=[1.0] * 30000, angle_increment=2 * math.pi / 30000),
+        ),
     ]
 
 
@@ -309,9 +341,10 @@ def test_bad_scans_and_odometry_are_refused_once_per_cause_and_the_robot_stops(
     robot = StandingRobot(probe)
     robot.send_goal(5.0, 0.0)
     assert probe.spin_until(lambda: last_state(states) == "TRACKING", WAIT)
-    for bad, publish, good in ((bad_scans(robot.scan), robot.scan_pub, "sending_scans"),
-                               (bad_odometry(robot.odometry), robot.odom_pub,
-                                "sending_odometry")):
+    for bad, publish, good in (
+        (bad_scans(robot.scan), robot.scan_pub, "sending_scans"),
+        (bad_odometry(robot.odometry), robot.odom_pub, "sending_odometry"),
+    ):
         setattr(robot, good, False)
         for _ in range(3):
             for _, msg in bad:
@@ -324,14 +357,18 @@ def test_bad_scans_and_odometry_are_refused_once_per_cause_and_the_robot_stops(
             assert controller.log().count(cause) == 1, cause
         setattr(robot, good, True)
         assert probe.spin_until(
-            lambda: last_state(states) == "TRACKING" and commands[-1].linear.x > 0.0, WAIT)
+            lambda: last_state(states) == "TRACKING" and commands[-1].linear.x > 0.0, WAIT
+        )
     assert controller.running()
 
 
-@pytest.mark.parametrize(("x", "y", "cause"), [
-    (math.nan, 0.0, "pose.position.x = nan: not a finite number"),
-    (0.0, 1e9, "pose.position.y = 1000000000.0: beyond 1e+06 m"),
-])
+@pytest.mark.parametrize(
+    ("x", "y", "cause"),
+    [
+        (math.nan, 0.0, "pose.position.x = nan: not a finite number"),
+        (0.0, 1e9, "pose.position.y = 1000000000.0: beyond 1e+06 m"),
+    ],
+)
 def test_goal_that_is_not_a_place_is_refused_and_the_robot_keeps_still(
     probe: Probe, start_controller: Callable[..., NodeProcess], x: float, y: float, cause: str
 ) -> None:
@@ -408,17 +445,23 @@ def test_each_command_names_in_the_diagnostics_the_inputs_it_answered(
     assert sequences == list(range(sequences[0], sequences[0] + len(sequences)))
     # until the goal arrives the watchdog may send its zeros; the goal answers the odometry
     # before it, and from then on every command answers an odometry message
-    start = next((index for index, record in enumerate(answered)
-                  if record.trigger is not Trigger.WATCHDOG), len(answered))
+    start = next(
+        (index for index, record in enumerate(answered) if record.trigger is not Trigger.WATCHDOG),
+        len(answered),
+    )
     driving = answered[start:]
     assert driving and driving[0].trigger in (Trigger.GOAL, Trigger.ODOMETRY), answered
     assert {record.trigger for record in driving[1:]} == {Trigger.ODOMETRY}
     # (a loaded machine may deliver the goal and odometry before the first scan: STALE)
-    assert all(record.answered.odometry in robot.stamps
-               and record.answered.goal == robot.goal_stamps[-1]
-               and (record.answered.scan in robot.stamps
-                    or (record.answered.scan is None and record.state == "STALE"))
-               for record in driving), driving
+    assert all(
+        record.answered.odometry in robot.stamps
+        and record.answered.goal == robot.goal_stamps[-1]
+        and (
+            record.answered.scan in robot.stamps
+            or (record.answered.scan is None and record.state == "STALE")
+        )
+        for record in driving
+    ), driving
     # when the node received them and answered, on its two clocks: what decided their ages
     for record in driving[1:]:
         received = record.answered
@@ -431,4 +474,4 @@ def test_each_command_names_in_the_diagnostics_the_inputs_it_answered(
     assert times == sorted(times) and len(set(times)) == len(times)
     sent = [(twist.linear.x, twist.angular.z) for twist in commands]
     told = [(record.command.v, record.command.w) for record in answered[:10]]
-    assert any(sent[start:start + len(told)] == told for start in range(len(sent)))
+    assert any(sent[start : start + len(told)] == told for start in range(len(sent)))

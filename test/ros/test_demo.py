@@ -20,10 +20,9 @@ ROOT = Path(__file__).resolve().parents[2]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
-
 def summary_field(output: str, name: str) -> str:
     line = next(line for line in output.splitlines() if line.strip().startswith(name))
-    return line.strip()[len(name):].strip()
+    return line.strip()[len(name) :].strip()
 
 
 @pytest.mark.dds
@@ -32,8 +31,13 @@ def test_demo_reaches_the_goal_and_leaves_a_summary_a_figure_and_a_bag(tmp_path:
     pronav = Path(sys.executable).parent / "pronav"
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     finished = subprocess.run(
-        [str(pronav), "demo", "worlds/demo.yaml", "--output", str(tmp_path)], cwd=ROOT,
-        env=env, capture_output=True, text=True, timeout=240)
+        [str(pronav), "demo", "worlds/demo.yaml", "--output", str(tmp_path)],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=240,
+    )
     output = finished.stdout
     assert finished.returncode == 0, output + finished.stderr
     assert summary_field(output, "result") == "REACHED"
@@ -48,20 +52,29 @@ def test_demo_reaches_the_goal_and_leaves_a_summary_a_figure_and_a_bag(tmp_path:
     typestore = get_typestore(Stores.ROS2_JAZZY)
     with AnyReader([bag], default_typestore=typestore) as reader:
         counts = {connection.topic: connection.msgcount for connection in reader.connections}
-        states: list[str] = [reader.deserialize(raw, connection.msgtype).data  # type: ignore[attr-defined]
-                  for connection, _, raw in reader.messages()
-                  if connection.topic == "/pronav_controller/state"]
-        commands: list[Any] = [reader.deserialize(raw, connection.msgtype)
-                    for connection, _, raw in reader.messages()
-                    if connection.topic == "/cmd_vel"]
+        states: list[str] = [
+            reader.deserialize(raw, connection.msgtype).data  # type: ignore[attr-defined]
+            for connection, _, raw in reader.messages()
+            if connection.topic == "/pronav_controller/state"
+        ]
+        commands: list[Any] = [
+            reader.deserialize(raw, connection.msgtype)
+            for connection, _, raw in reader.messages()
+            if connection.topic == "/cmd_vel"
+        ]
     assert counts["/odom"] > 100 and counts["/scan"] > 100 and counts["/goal_pose"] == 1
     assert states[-1] == "REACHED"
     assert (commands[-1].linear.x, commands[-1].angular.z) == (0.0, 0.0)
     assert max(command.linear.x for command in commands) > 0.5
 
     # each command paired with the inputs it answered: the live bag replays exactly
-    replayed = subprocess.run([str(pronav), "replay", str(bag), "--json"], cwd=ROOT,
-                              capture_output=True, text=True, timeout=120)
+    replayed = subprocess.run(
+        [str(pronav), "replay", str(bag), "--json"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert replayed.returncode == 0, replayed.stdout + replayed.stderr
     assert json.loads(replayed.stdout)["paired_commands"] > 100
 
@@ -70,7 +83,12 @@ def test_demo_with_a_world_without_goal_says_so(tmp_path: Path) -> None:
     world = tmp_path / "no_goal.yaml"
     world.write_text("robot: {x: 0.0, y: 0.0, yaw: 0.0}\n")
     pronav = Path(sys.executable).parent / "pronav"
-    finished = subprocess.run([str(pronav), "demo", str(world), "--output", str(tmp_path)],
-                              cwd=ROOT, capture_output=True, text=True, timeout=60)
+    finished = subprocess.run(
+        [str(pronav), "demo", str(world), "--output", str(tmp_path)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert finished.returncode == 2
     assert "the world has no goal to send" in finished.stdout

@@ -22,8 +22,12 @@ from pronav_ros.recorder_node import SPLIT_CHECK_PERIOD
 
 pytestmark = pytest.mark.dds
 
-TALKER = [sys.executable, str(Path(__file__).parents[1] / "helpers" / "bag_talker.py"),
-          "--rate", "100"]
+TALKER = [
+    sys.executable,
+    str(Path(__file__).parents[1] / "helpers" / "bag_talker.py"),
+    "--rate",
+    "100",
+]
 SPLIT_SECONDS = 1.0
 DELIVERY_MARGIN = 0.25  # seconds from a publish to the recorder's callback, generous
 TIMEOUT = 30.0
@@ -33,8 +37,9 @@ class Child:
     """A child process whose output lines (stdout and stderr) are collected as they come."""
 
     def __init__(self, command: list[str], env: dict[str, str]) -> None:
-        self.process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE,
-                                        stderr=subprocess.STDOUT, text=True)
+        self.process = subprocess.Popen(
+            command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+        )
         self.lines: list[str] = []
         self._queue: queue.Queue[str] = queue.Queue()
         threading.Thread(target=self._read, daemon=True).start()
@@ -76,8 +81,19 @@ class Child:
 @contextmanager
 def recording(bag: Path, env: dict[str, str]) -> Iterator[tuple[Child, Child]]:
     """The talker and a recorder writing `bag` in parts of SPLIT_SECONDS; both stopped after."""
-    recorder = Child([sys.executable, "-m", "pronav_ros.recorder_node", "--ros-args",
-                      "-p", f"output:={bag}", "-p", f"split_seconds:={SPLIT_SECONDS}"], env)
+    recorder = Child(
+        [
+            sys.executable,
+            "-m",
+            "pronav_ros.recorder_node",
+            "--ros-args",
+            "-p",
+            f"output:={bag}",
+            "-p",
+            f"split_seconds:={SPLIT_SECONDS}",
+        ],
+        env,
+    )
     talker = Child(TALKER, env)
     try:
         recorder.wait_for(lambda line: "recording /odom" in line)
@@ -100,13 +116,16 @@ def sent_times(talker: Child) -> dict[int, float]:
 
 def odometry_sequence(bag: Bag) -> list[int]:
     """The talker's sequence numbers (header.stamp in ms) of the recorded odometry."""
-    return [m.message.header.stamp.sec * 1000 + m.message.header.stamp.nanosec // 1_000_000
-            for m in bag.on(topics.ODOM)]
+    return [
+        m.message.header.stamp.sec * 1000 + m.message.header.stamp.nanosec // 1_000_000
+        for m in bag.on(topics.ODOM)
+    ]
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_mid_run_leaves_a_complete_bag(
-        tmp_path: Path, dds_env: dict[str, str], signum: signal.Signals) -> None:
+    tmp_path: Path, dds_env: dict[str, str], signum: signal.Signals
+) -> None:
     bag_path = tmp_path / "bag"
     with recording(bag_path, dds_env) as (talker, recorder):
         talker.wait_for(lambda line: line.startswith("sent 150 "))
@@ -125,13 +144,13 @@ def test_a_signal_mid_run_leaves_a_complete_bag(
     with AnyReader([bag_path]) as reader:
         assert sum(1 for _ in reader.messages()) == reader.message_count == len(bag.messages)
     assert [q.reliability.name for q in bag.topics[topics.SCAN].offered_qos] == ["BEST_EFFORT"]
-    assert [q.durability.name for q in bag.topics[topics.STATE].offered_qos] == [
-        "TRANSIENT_LOCAL"]
+    assert [q.durability.name for q in bag.topics[topics.STATE].offered_qos] == ["TRANSIENT_LOCAL"]
     assert bag.parameters(topics.CONTROLLER_NODE)["navigation_constant"] == 4.0
 
 
 def test_a_sigkill_loses_no_more_than_the_last_split_seconds(
-        tmp_path: Path, dds_env: dict[str, str]) -> None:
+    tmp_path: Path, dds_env: dict[str, str]
+) -> None:
     bag_path = tmp_path / "bag"
     with recording(bag_path, dds_env) as (talker, recorder):
         talker.wait_for(lambda line: line.startswith("sent 390 "))
@@ -145,6 +164,8 @@ def test_a_sigkill_loses_no_more_than_the_last_split_seconds(
     assert len(bag.unfinished_parts) == 1
     lost_seconds = killed_at - sent[len(recorded)]
     bound = SPLIT_SECONDS + SPLIT_CHECK_PERIOD
-    print(f"SIGKILL after {killed_at - sent[0]:.2f} s of recording: lost the last "
-          f"{lost_seconds:.2f} s (bound {bound:g} s + delivery)")
+    print(
+        f"SIGKILL after {killed_at - sent[0]:.2f} s of recording: lost the last "
+        f"{lost_seconds:.2f} s (bound {bound:g} s + delivery)"
+    )
     assert lost_seconds <= bound + DELIVERY_MARGIN

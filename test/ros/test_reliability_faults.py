@@ -92,10 +92,16 @@ obstacles:
 class Loop:
     """A world's simulator and controller in their own processes, and what the probe sees."""
 
-    def __init__(self, probe: Probe, env: dict[str, str], log_dir: Path, world_text: str,
-                 simulator: dict[str, object] | None = None,
-                 controller: dict[str, object] | None = None,
-                 scan_topic: str = "scan") -> None:
+    def __init__(
+        self,
+        probe: Probe,
+        env: dict[str, str],
+        log_dir: Path,
+        world_text: str,
+        simulator: dict[str, object] | None = None,
+        controller: dict[str, object] | None = None,
+        scan_topic: str = "scan",
+    ) -> None:
         self.probe = probe
         self.env = env
         self.log_dir = log_dir
@@ -107,29 +113,38 @@ class Loop:
         self.states: Arrivals[String] = Arrivals(probe, String, STATE_TOPIC, LATCHED)
         self.collisions: Arrivals[String] = Arrivals(probe, String, "collision")
         self.diagnostics: Arrivals[DiagnosticArray] = Arrivals(
-            probe, DiagnosticArray, f"/{NODE_NAME}/diagnostics")
+            probe, DiagnosticArray, f"/{NODE_NAME}/diagnostics"
+        )
         self.goal_pub = probe.publisher(PoseStamped, "goal_pose")
         self.simulator_parameters = simulator_parameters_for(self.world_file) | (simulator or {})
         self.scan_topic = scan_topic
         self.processes: list[NodeProcess] = []
         self.controller_parameters = controller_parameters_for(self.world) | (controller or {})
-        params = write_parameters_file(log_dir / "controller.yaml", NODE_NAME,
-                                       self.controller_parameters)  # type: ignore[arg-type]
-        self.controller = self._start("controller", [executable("controller"),
-                                                     "--ros-args", "--params-file", str(params)])
+        params = write_parameters_file(
+            log_dir / "controller.yaml", NODE_NAME, self.controller_parameters
+        )  # type: ignore[arg-type]
+        self.controller = self._start(
+            "controller", [executable("controller"), "--ros-args", "--params-file", str(params)]
+        )
         self.simulator = self.start_simulator()
-        assert probe.spin_until(lambda: bool(self.odometry) and self.state == "IDLE"
-                                and self.goal_pub.get_subscription_count() > 0, WAIT), self.logs()
+        assert probe.spin_until(
+            lambda: (
+                bool(self.odometry)
+                and self.state == "IDLE"
+                and self.goal_pub.get_subscription_count() > 0
+            ),
+            WAIT,
+        ), self.logs()
 
     def _start(self, name: str, command: list[str]) -> NodeProcess:
-        process = NodeProcess(name, command, self.env,
-                              self.log_dir / f"{name}{len(self.processes)}.log")
+        process = NodeProcess(
+            name, command, self.env, self.log_dir / f"{name}{len(self.processes)}.log"
+        )
         self.processes.append(process)
         return process
 
     def start_simulator(self) -> NodeProcess:
-        command = [executable("simulator"),
-                   *ros_arguments(self.simulator_parameters)]  # type: ignore[arg-type]
+        command = [executable("simulator"), *ros_arguments(self.simulator_parameters)]  # type: ignore[arg-type]
         if self.scan_topic != "scan":
             command += ["-r", f"scan:={self.scan_topic}"]
         return self._start("simulator", command)
@@ -155,16 +170,19 @@ class Loop:
 
     def sim_time_at(self, wall: float) -> float:
         """Sim time (the last odometry stamp the probe had) at wall time `wall`."""
-        stamps = [odometry_time(item.message) for item in self.odometry.items
-                  if item.time <= wall]
+        stamps = [odometry_time(item.message) for item in self.odometry.items if item.time <= wall]
         return stamps[-1] if stamps else 0.0
 
     def last_answered_odometry(self) -> float:
         """The stamp (sim time) of the odometry the controller's last command record answered."""
-        records = (parse_record(diagnostics_values(item.message))
-                   for item in self.diagnostics.items)
-        stamps = [record.answered.odometry for record in records
-                  if record is not None and record.answered.odometry is not None]
+        records = (
+            parse_record(diagnostics_values(item.message)) for item in self.diagnostics.items
+        )
+        stamps = [
+            record.answered.odometry
+            for record in records
+            if record is not None and record.answered.odometry is not None
+        ]
         assert stamps, "no command records from the controller"
         return stamps[-1]
 
@@ -182,8 +200,10 @@ class Loop:
 
     def describe(self) -> str:
         states = [s.message.data for s in self.states.items]
-        return (f"states {states}, at {self.position}, collisions "
-                f"{[c.message.data for c in self.collisions.items]}\n{self.logs()}")
+        return (
+            f"states {states}, at {self.position}, collisions "
+            f"{[c.message.data for c in self.collisions.items]}\n{self.logs()}"
+        )
 
 
 @pytest.fixture
@@ -202,16 +222,21 @@ def loops(probe: Probe, dds_env: dict[str, str], tmp_path: Path) -> Iterator[lis
         loop.stop()
 
 
-def start_loop(loops: list[Loop], probe: Probe, env: dict[str, str], tmp_path: Path,
-               world: str, **options: object) -> Loop:
+def start_loop(
+    loops: list[Loop],
+    probe: Probe,
+    env: dict[str, str],
+    tmp_path: Path,
+    world: str,
+    **options: object,
+) -> Loop:
     loop = Loop(probe, env, tmp_path, world, **options)  # type: ignore[arg-type]
     loops.append(loop)
     return loop
 
 
 def assert_reached(loop: Loop, goal: tuple[float, float]) -> None:
-    assert loop.probe.spin_until(lambda: loop.state in ("REACHED", "FAILED"), WAIT), (
-        loop.describe())
+    assert loop.probe.spin_until(lambda: loop.state in ("REACHED", "FAILED"), WAIT), loop.describe()
     assert loop.state == "REACHED", loop.describe()
     assert loop.collisions.items == [], loop.describe()
     x, y = loop.position
@@ -221,27 +246,41 @@ def assert_reached(loop: Loop, goal: tuple[float, float]) -> None:
 
 # ---------------------------------------------------------------------- simulator dies
 def test_a_killed_simulator_makes_the_controller_stale_and_a_restarted_one_resumes_the_goal(
-        probe: Probe, dds_env: dict[str, str], tmp_path: Path, loops: list[Loop]) -> None:
+    probe: Probe, dds_env: dict[str, str], tmp_path: Path, loops: list[Loop]
+) -> None:
     # twice real time, not lockstep: a lockstep run passes x = 2 m faster than the probe looks
-    loop = start_loop(loops, probe, dds_env, tmp_path, OPEN_WORLD,
-                      simulator={"real_time_factor": 2.0})
+    loop = start_loop(
+        loops, probe, dds_env, tmp_path, OPEN_WORLD, simulator={"real_time_factor": 2.0}
+    )
     odom_timeout = float(loop.controller_parameters.get("odom_timeout", 0.5))  # type: ignore[arg-type]
     goal = (8.0, 0.0)
     loop.send_goal(*goal)
     assert probe.spin_until(lambda: loop.position[0] > 2.0 and loop.driving(), WAIT), (
-        loop.describe())
+        loop.describe()
+    )
 
     loop.simulator.process.kill()
     loop.simulator.process.wait()
     killed = len(loop.commands)
-    assert probe.spin_until(lambda: loop.state == "STALE" and bool(loop.commands.since(killed))
-                            and is_zero(loop.commands.items[-1].message), WAIT), loop.describe()
+    assert probe.spin_until(
+        lambda: (
+            loop.state == "STALE"
+            and bool(loop.commands.since(killed))
+            and is_zero(loop.commands.items[-1].message)
+        ),
+        WAIT,
+    ), loop.describe()
     last_odometry = loop.odometry.items[-1].time
-    zero = next(item for item in loop.commands.items[killed:]
-                if is_zero(item.message) and item.time > last_odometry)
+    zero = next(
+        item
+        for item in loop.commands.items[killed:]
+        if is_zero(item.message) and item.time > last_odometry
+    )
     stopped_after = zero.time - last_odometry
-    print(f"simulator killed: zero Twist {stopped_after:.3f} s after the last odometry "
-          f"(odom_timeout {odom_timeout:g} s)")
+    print(
+        f"simulator killed: zero Twist {stopped_after:.3f} s after the last odometry "
+        f"(odom_timeout {odom_timeout:g} s)"
+    )
     # bound: odom_timeout, one watchdog period and the delivery of two messages
     assert odom_timeout - 0.05 <= stopped_after <= odom_timeout + WATCHDOG_PERIOD + DELIVERY
     # the last scan may be a step older than the last odometry (killed between the two)
@@ -254,11 +293,13 @@ def test_a_killed_simulator_makes_the_controller_stale_and_a_restarted_one_resum
     loop.simulator = loop.start_simulator()
     assert probe.spin_until(lambda: len(loop.odometry) > restarted_at, WAIT), loop.describe()
     assert probe.spin_until(lambda: "odometry time went back" in loop.controller.log(), WAIT), (
-        "the controller did not see the simulator start afresh")
+        "the controller did not see the simulator start afresh"
+    )
     # what follows the restart is judged from the recorded states and commands, not by looks
-    assert probe.spin_until(lambda: any(
-        command.linear.x > 0.0 for command in loop.commands.since(restarted_commands)), WAIT), (
-        loop.describe())
+    assert probe.spin_until(
+        lambda: any(command.linear.x > 0.0 for command in loop.commands.since(restarted_commands)),
+        WAIT,
+    ), loop.describe()
     assert next(s.data for s in loop.states.since(stale_mark)) in DRIVING
     assert_reached(loop, goal)
     assert "resuming the goal" in loop.controller.log()
@@ -266,31 +307,42 @@ def test_a_killed_simulator_makes_the_controller_stale_and_a_restarted_one_resum
 
 # --------------------------------------------------------------------- controller dies
 def test_a_killed_controller_leaves_the_robot_stopped_by_the_simulator_within_cmd_timeout(
-        probe: Probe, dds_env: dict[str, str], tmp_path: Path, loops: list[Loop]) -> None:
+    probe: Probe, dds_env: dict[str, str], tmp_path: Path, loops: list[Loop]
+) -> None:
     cmd_timeout = 0.3
     a_max = 2.0
-    loop = start_loop(loops, probe, dds_env, tmp_path, OPEN_WORLD.replace(
-        "obstacles:\n  - {type: circle, x: 4.0, y: 1.6, radius: 0.5}\n", ""),
-        simulator={"real_time_factor": 1.0, "cmd_timeout": cmd_timeout})
+    loop = start_loop(
+        loops,
+        probe,
+        dds_env,
+        tmp_path,
+        OPEN_WORLD.replace("obstacles:\n  - {type: circle, x: 4.0, y: 1.6, radius: 0.5}\n", ""),
+        simulator={"real_time_factor": 1.0, "cmd_timeout": cmd_timeout},
+    )
     loop.send_goal(12.0, 0.0)
-    assert probe.spin_until(lambda: loop.odometry.last is not None
-                            and loop.odometry.last.twist.twist.linear.x >= 0.95, WAIT), (
-        loop.describe())
+    assert probe.spin_until(
+        lambda: loop.odometry.last is not None and loop.odometry.last.twist.twist.linear.x >= 0.95,
+        WAIT,
+    ), loop.describe()
     loop.controller.process.kill()
     loop.controller.process.wait()
     probe.spin_for(2.0)
     commanded = loop.last_answered_odometry()  # exact: the sim time the controller answered
-    after = [item.message for item in loop.odometry.items
-             if odometry_time(item.message) >= commanded]
+    after = [
+        item.message for item in loop.odometry.items if odometry_time(item.message) >= commanded
+    ]
     cruise = after[0].twist.twist.linear.x
     slowing = first_index(after, lambda m: m.twist.twist.linear.x < cruise - 1e-6)
-    stopped = first_index(after, lambda m: m.twist.twist.linear.x == 0.0
-                          and m.twist.twist.angular.z == 0.0)
+    stopped = first_index(
+        after, lambda m: m.twist.twist.linear.x == 0.0 and m.twist.twist.angular.z == 0.0
+    )
     assert slowing is not None and stopped is not None, [m.twist.twist.linear.x for m in after]
     slowed_at, stopped_at = odometry_time(after[slowing]), odometry_time(after[stopped])
-    print(f"controller killed: the simulator slowed the robot {slowed_at - commanded:.3f} s "
-          f"(sim) after the last command and stopped it {stopped_at - commanded:.3f} s after "
-          f"(cmd_timeout {cmd_timeout:g} s)")
+    print(
+        f"controller killed: the simulator slowed the robot {slowed_at - commanded:.3f} s "
+        f"(sim) after the last command and stopped it {stopped_at - commanded:.3f} s after "
+        f"(cmd_timeout {cmd_timeout:g} s)"
+    )
     # slack: the step the command arrived in, the step that sees the timeout, the step slowing,
     # and the step of a last command whose record the kill cut off
     assert cmd_timeout - EPS <= slowed_at - commanded <= cmd_timeout + 4 * STEP + EPS
@@ -316,8 +368,9 @@ class LossyScanRelay:
         probe.node.create_subscription(LaserScan, source, self._on_scan, qos_profile_sensor_data)
 
     def _on_scan(self, scan: LaserScan) -> None:
-        drop = self.blackout or (self.dropped_in_a_row < self.max_dropped
-                                 and self.random.random() < 0.5)
+        drop = self.blackout or (
+            self.dropped_in_a_row < self.max_dropped and self.random.random() < 0.5
+        )
         if drop:
             self.dropped += 1
             self.dropped_in_a_row += 1
@@ -328,10 +381,18 @@ class LossyScanRelay:
 
 
 def test_lost_scans_are_driven_through_and_a_gap_longer_than_scan_timeout_stops_the_robot(
-        probe: Probe, dds_env: dict[str, str], tmp_path: Path, loops: list[Loop]) -> None:
+    probe: Probe, dds_env: dict[str, str], tmp_path: Path, loops: list[Loop]
+) -> None:
     scan_timeout = 0.5
-    loop = start_loop(loops, probe, dds_env, tmp_path, BLOCKED_WORLD,
-                      controller={"scan_timeout": scan_timeout}, scan_topic="scan_raw")
+    loop = start_loop(
+        loops,
+        probe,
+        dds_env,
+        tmp_path,
+        BLOCKED_WORLD,
+        controller={"scan_timeout": scan_timeout},
+        scan_topic="scan_raw",
+    )
     # gaps of at most 5 lost scans (0.3 s at 20 Hz) stay below scan_timeout
     relay = LossyScanRelay(probe, "scan_raw", max_dropped=5)
     goal = (7.0, 0.0)
@@ -349,11 +410,15 @@ def test_lost_scans_are_driven_through_and_a_gap_longer_than_scan_timeout_stops_
     last_scan = loop.sim_time_at(relay.relayed[-1][1])  # sim time when the controller had it
     assert probe.spin_until(lambda: loop.state == "STALE", WAIT), loop.describe()
     stale_at = loop.sim_time_at(loop.states.items[-1].time)
-    assert probe.spin_until(lambda: loop.odometry.last is not None
-                            and loop.odometry.last.twist.twist.linear.x == 0.0, WAIT)
+    assert probe.spin_until(
+        lambda: loop.odometry.last is not None and loop.odometry.last.twist.twist.linear.x == 0.0,
+        WAIT,
+    )
     stopped_at = odometry_time(loop.odometry.last)
-    print(f"scans lost: STALE {stale_at - last_scan:.3f} s (sim) after the last scan, robot "
-          f"stopped {stopped_at - last_scan:.3f} s after (scan_timeout {scan_timeout:g} s)")
+    print(
+        f"scans lost: STALE {stale_at - last_scan:.3f} s (sim) after the last scan, robot "
+        f"stopped {stopped_at - last_scan:.3f} s after (scan_timeout {scan_timeout:g} s)"
+    )
     # slack: the relay's hop and the steps in which the controller has the scan, sees it
     # stale and publishes the zero
     assert stale_at - last_scan <= scan_timeout + 4 * STEP + EPS
@@ -368,8 +433,9 @@ def test_lost_scans_are_driven_through_and_a_gap_longer_than_scan_timeout_stops_
 
 
 # --------------------------------------------------------------------- unreachable goal
-def progress_deadline(odometry: list[Odometry], goal: tuple[float, float],
-                      progress_distance: float) -> float:
+def progress_deadline(
+    odometry: list[Odometry], goal: tuple[float, float], progress_distance: float
+) -> float:
     """Sim time of the last progress toward `goal` by the navigator's rule (the range fell
     progress_distance below its best so far)."""
     best, progress_at = math.inf, odometry_time(odometry[0])
@@ -382,10 +448,17 @@ def progress_deadline(odometry: list[Odometry], goal: tuple[float, float],
 
 
 def test_an_enclosed_goal_fails_within_progress_timeout_stopped_and_without_collision(
-        probe: Probe, dds_env: dict[str, str], tmp_path: Path, loops: list[Loop]) -> None:
+    probe: Probe, dds_env: dict[str, str], tmp_path: Path, loops: list[Loop]
+) -> None:
     progress_timeout = 6.0
-    loop = start_loop(loops, probe, dds_env, tmp_path, ENCLOSED_WORLD,
-                      controller={"progress_timeout": progress_timeout})
+    loop = start_loop(
+        loops,
+        probe,
+        dds_env,
+        tmp_path,
+        ENCLOSED_WORLD,
+        controller={"progress_timeout": progress_timeout},
+    )
     goal = (6.0, 0.0)
     sent = len(loop.odometry)
     loop.send_goal(*goal)
@@ -393,22 +466,38 @@ def test_an_enclosed_goal_fails_within_progress_timeout_stopped_and_without_coll
     assert loop.state == "FAILED", loop.describe()
     failed_at = loop.sim_time_at(loop.states.items[-1].time)
     assert probe.spin_until(lambda: is_zero(loop.commands.items[-1].message), WAIT)
-    assert probe.spin_until(lambda: loop.odometry.last is not None and (
-        loop.odometry.last.twist.twist.linear.x, loop.odometry.last.twist.twist.angular.z)
-        == (0.0, 0.0), WAIT), "the robot was not stopped"
+    assert probe.spin_until(
+        lambda: (
+            loop.odometry.last is not None
+            and (loop.odometry.last.twist.twist.linear.x, loop.odometry.last.twist.twist.angular.z)
+            == (0.0, 0.0)
+        ),
+        WAIT,
+    ), "the robot was not stopped"
     resting = loop.position
     probe.spin_for(1.0)
     assert loop.position == resting, "the robot moved after FAILED"
     assert loop.collisions.items == [], loop.describe()
     last_progress = progress_deadline(
-        [item.message for item in loop.odometry.items[sent:]], goal,
-        float(loop.controller_parameters.get("progress_distance",  # type: ignore[arg-type]
-                                             DEFAULTS.progress_distance)))
-    print(f"enclosed goal: FAILED at t = {failed_at:.2f} s (sim), "
-          f"{failed_at - last_progress:.2f} s after the last progress "
-          f"(progress_timeout {progress_timeout:g} s)")
-    assert (progress_timeout - 2 * STEP - EPS <= failed_at - last_progress
-            <= progress_timeout + 3 * STEP + EPS)
+        [item.message for item in loop.odometry.items[sent:]],
+        goal,
+        float(
+            loop.controller_parameters.get(
+                "progress_distance",  # type: ignore[arg-type]
+                DEFAULTS.progress_distance,
+            )
+        ),
+    )
+    print(
+        f"enclosed goal: FAILED at t = {failed_at:.2f} s (sim), "
+        f"{failed_at - last_progress:.2f} s after the last progress "
+        f"(progress_timeout {progress_timeout:g} s)"
+    )
+    assert (
+        progress_timeout - 2 * STEP - EPS
+        <= failed_at - last_progress
+        <= progress_timeout + 3 * STEP + EPS
+    )
 
 
 # ------------------------------------------------------------------ the recorder, loaded
@@ -418,33 +507,66 @@ KILLED_SPLIT = 2.0  # split_seconds of the recorder that is killed
 
 
 def recorder(bag: Path, name: str, split_seconds: float, env: dict[str, str]) -> Child:
-    return Child([executable("recorder"), "--ros-args", "-r", f"__node:={name}",
-                  "-p", f"output:={bag}", "-p", f"split_seconds:={split_seconds}",
-                  "-p", "topics:=odom,cmd_vel", "-p", "discovery_period:=0.1"], env)
+    return Child(
+        [
+            executable("recorder"),
+            "--ros-args",
+            "-r",
+            f"__node:={name}",
+            "-p",
+            f"output:={bag}",
+            "-p",
+            f"split_seconds:={split_seconds}",
+            "-p",
+            "topics:=odom,cmd_vel",
+            "-p",
+            "discovery_period:=0.1",
+        ],
+        env,
+    )
 
 
 def recorded_sequences(bag_path: Path) -> tuple[list[int], list[int]]:
     bag = read_bag(bag_path)  # every count checked against the bag's own metadata
-    return ([m.message.header.stamp.sec for m in bag.on(topics.ODOM)],
-            [round(m.message.linear.x) for m in bag.on(topics.CMD_VEL)])
+    return (
+        [m.message.header.stamp.sec for m in bag.on(topics.ODOM)],
+        [round(m.message.linear.x) for m in bag.on(topics.CMD_VEL)],
+    )
 
 
 @pytest.mark.slow
 def test_the_recorder_keeps_every_message_of_a_30_s_load_and_a_sigkill_loses_at_most_a_part(
-        dds_env: dict[str, str], tmp_path: Path) -> None:
+    dds_env: dict[str, str], tmp_path: Path
+) -> None:
     complete_bag, killed_bag = tmp_path / "complete", tmp_path / "killed"
     complete = recorder(complete_bag, "recorder_complete", 5.0, dds_env)
     killed = recorder(killed_bag, "recorder_killed", KILLED_SPLIT, dds_env)
-    talker = Child([sys.executable, str(Path(__file__).parents[1] / "helpers" / "load_talker.py"),
-                    "--odom-rate", str(ODOM_RATE), "--cmd-rate", str(CMD_RATE),
-                    "--seconds", str(LOAD_SECONDS), "--subscribers", "2"], dds_env)
+    talker = Child(
+        [
+            sys.executable,
+            str(Path(__file__).parents[1] / "helpers" / "load_talker.py"),
+            "--odom-rate",
+            str(ODOM_RATE),
+            "--cmd-rate",
+            str(CMD_RATE),
+            "--seconds",
+            str(LOAD_SECONDS),
+            "--subscribers",
+            "2",
+        ],
+        dds_env,
+    )
     try:
         for child in (complete, killed):
             child.wait_for(lambda line: "recording /cmd_vel" in line, WAIT)
         talker.wait_for(lambda line: line == "ready", WAIT)
-        talker.wait_for(lambda line: line.startswith("tick ")
-                        and int(line.split()[2]) >= ODOM_RATE * (LOAD_SECONDS - 1.0),
-                        LOAD_SECONDS + WAIT)
+        talker.wait_for(
+            lambda line: (
+                line.startswith("tick ")
+                and int(line.split()[2]) >= ODOM_RATE * (LOAD_SECONDS - 1.0)
+            ),
+            LOAD_SECONDS + WAIT,
+        )
         killed.process.send_signal(signal.SIGKILL)
         killed_at = time.monotonic()
         killed.process.wait()
@@ -459,19 +581,27 @@ def test_the_recorder_keeps_every_message_of_a_30_s_load_and_a_sigkill_loses_at_
     assert sent_odom >= ODOM_RATE * LOAD_SECONDS and sent_cmd >= CMD_RATE * LOAD_SECONDS
 
     odom, cmd = recorded_sequences(complete_bag)
-    print(f"recorder under {ODOM_RATE + CMD_RATE} msg/s for {LOAD_SECONDS:g} s: "
-          f"{len(odom)} of {sent_odom} odom, {len(cmd)} of {sent_cmd} cmd_vel recorded")
+    print(
+        f"recorder under {ODOM_RATE + CMD_RATE} msg/s for {LOAD_SECONDS:g} s: "
+        f"{len(odom)} of {sent_odom} odom, {len(cmd)} of {sent_cmd} cmd_vel recorded"
+    )
     assert odom == list(range(sent_odom)), "odom: a message is missing or out of order"
     assert cmd == list(range(sent_cmd)), "cmd_vel: a message is missing or out of order"
 
     odom, cmd = recorded_sequences(killed_bag)
     assert odom == list(range(len(odom))) and cmd == list(range(len(cmd)))
-    ticks = [(float(t), int(n)) for line in talker.output() if line.startswith("tick ")
-             for _, t, n, _ in [line.split()]]
+    ticks = [
+        (float(t), int(n))
+        for line in talker.output()
+        if line.startswith("tick ")
+        for _, t, n, _ in [line.split()]
+    ]
     first_lost = next(t for t, n in ticks if n > len(odom))  # when it was sent (10 ms batches)
     lost_seconds = killed_at - first_lost
     bound = KILLED_SPLIT + SPLIT_CHECK_PERIOD
-    print(f"SIGKILL under load: {len(odom)} odom kept, the last {lost_seconds:.2f} s lost "
-          f"(bound split_seconds + {SPLIT_CHECK_PERIOD:g} s = {bound:g} s)")
+    print(
+        f"SIGKILL under load: {len(odom)} odom kept, the last {lost_seconds:.2f} s lost "
+        f"(bound split_seconds + {SPLIT_CHECK_PERIOD:g} s = {bound:g} s)"
+    )
     assert len(odom) >= ODOM_RATE * (LOAD_SECONDS - 1.0 - bound - DELIVERY)
     assert lost_seconds <= bound + DELIVERY

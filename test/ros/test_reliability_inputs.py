@@ -63,14 +63,24 @@ REFUSED = "message refused"
 
 
 # ------------------------------------------------------------------------------ messages
-def laser_scan(ranges: list[float] | np.ndarray, angle_min: float = -math.pi,
-               increment: float = INCREMENT, angle_max: float | None = None,
-               range_min: float = 0.05, range_max: float = 10.0) -> LaserScan:
+def laser_scan(
+    ranges: list[float] | np.ndarray,
+    angle_min: float = -math.pi,
+    increment: float = INCREMENT,
+    angle_max: float | None = None,
+    range_min: float = 0.05,
+    range_max: float = 10.0,
+) -> LaserScan:
     values = [float(r) for r in ranges]
     if angle_max is None:
         angle_max = angle_min + increment * (len(values) - 1)
-    scan = LaserScan(angle_min=angle_min, angle_max=angle_max, angle_increment=increment,
-                     range_min=range_min, range_max=range_max)
+    scan = LaserScan(
+        angle_min=angle_min,
+        angle_max=angle_max,
+        angle_increment=increment,
+        range_min=range_min,
+        range_max=range_max,
+    )
     scan.ranges = values
     scan.header.frame_id = "base_link"
     return scan
@@ -80,8 +90,9 @@ def clear_ranges(count: int = BEAMS) -> np.ndarray:
     return np.full(count, math.inf)
 
 
-def ranges_to_circle(centre: tuple[float, float], radius: float,
-                     angles: np.ndarray = ANGLES) -> np.ndarray:
+def ranges_to_circle(
+    centre: tuple[float, float], radius: float, angles: np.ndarray = ANGLES
+) -> np.ndarray:
     """The exact ranges of beams from the origin to a disc (+inf where they miss it)."""
     along = np.cos(angles) * centre[0] + np.sin(angles) * centre[1]
     discriminant = along**2 - (centre[0] ** 2 + centre[1] ** 2 - radius**2)
@@ -89,8 +100,12 @@ def ranges_to_circle(centre: tuple[float, float], radius: float,
     return np.where(hit, along - np.sqrt(np.maximum(discriminant, 0.0)), math.inf)
 
 
-def odometry(x: float = 0.0, y: float = 0.0, frame: str = "odom",
-             quaternion: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)) -> Odometry:
+def odometry(
+    x: float = 0.0,
+    y: float = 0.0,
+    frame: str = "odom",
+    quaternion: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0),
+) -> Odometry:
     message = Odometry()
     message.header.frame_id = frame
     message.child_frame_id = "base_link"
@@ -155,8 +170,9 @@ class Bench:
         self.controller = controller
         self.commands: Arrivals[Twist] = Arrivals(probe, Twist, "cmd_vel")
         self.states: Arrivals[String] = Arrivals(probe, String, STATE_TOPIC, LATCHED)
-        self.diagnostics: Arrivals[DiagnosticArray] = Arrivals(probe, DiagnosticArray,
-                                                              DIAGNOSTICS_TOPIC)
+        self.diagnostics: Arrivals[DiagnosticArray] = Arrivals(
+            probe, DiagnosticArray, DIAGNOSTICS_TOPIC
+        )
         self.odom_pub = probe.publisher(Odometry, "odom")
         self.scan_pub = probe.publisher(LaserScan, "scan", qos_profile_sensor_data)
         self.goal_pub = probe.publisher(PoseStamped, "goal_pose")
@@ -165,7 +181,8 @@ class Bench:
         self.tick = 0
         probe.node.create_timer(0.02, self._publish)
         assert probe.wait_for_subscribers([self.odom_pub, self.scan_pub, self.goal_pub]), (
-            controller.log())
+            controller.log()
+        )
         assert probe.spin_until(lambda: self.states.last is not None, WAIT), controller.log()
 
     def _publish(self) -> None:
@@ -223,13 +240,14 @@ class Bench:
     def wait_driving(self, context: str) -> None:
         assert self.probe.spin_until(self.driving, WAIT), (
             f"{context}: the robot does not drive again: state {self.state}, last command "
-            f"{self.commands.last}\n{self.log_tail()}")
+            f"{self.commands.last}\n{self.log_tail()}"
+        )
 
     def log_tail(self, lines: int = 15) -> str:
         return "\n".join(self.controller.log().splitlines()[-lines:])
 
     def log_since(self, mark: Mark) -> list[str]:
-        return self.controller.log().splitlines()[mark.log_lines:]
+        return self.controller.log().splitlines()[mark.log_lines :]
 
     def states_since(self, mark: Mark) -> list[str]:
         return [state.data for state in self.states.since(mark.states)]
@@ -238,8 +256,13 @@ class Bench:
     def case(self, name: str, restore: bool = True) -> Iterator[Mark]:
         """A case: its checks run inside; then every command it saw is checked safe and the
         inputs are made good again (unless `restore` is False)."""
-        mark = Mark(name, len(self.commands), len(self.states),
-                    len(self.controller.log().splitlines()), time.monotonic())
+        mark = Mark(
+            name,
+            len(self.commands),
+            len(self.states),
+            len(self.controller.log().splitlines()),
+            time.monotonic(),
+        )
         yield mark
         assert self.controller.running(), f"{name}: the node died\n{self.log_tail()}"
         problems = unsafe_commands(self.commands.since(mark.commands), *LIMITS)
@@ -251,20 +274,21 @@ class Bench:
     def refusals_since(self, mark: Mark, fragment: str) -> list[str]:
         return [line for line in self.log_since(mark) if fragment in line]
 
-    def expect_refused_then_stale(self, mark: Mark, fragment: str,
-                                  new_cause: bool = True) -> None:
+    def expect_refused_then_stale(self, mark: Mark, fragment: str, new_cause: bool = True) -> None:
         """The input is refused with `fragment` in one log line (none when the previous case
         had the same cause: logged once per cause), the node goes STALE with a zero Twist, and
         nothing more is logged however long the input keeps coming."""
         name = mark.name
         if new_cause:
-            assert self.probe.spin_until(lambda: bool(self.refusals_since(mark, fragment)),
-                                         WAIT), (
-                f"{name}: no log line with {fragment!r}\n{self.log_tail()}")
+            assert self.probe.spin_until(lambda: bool(self.refusals_since(mark, fragment)), WAIT), (
+                f"{name}: no log line with {fragment!r}\n{self.log_tail()}"
+            )
         assert self.probe.spin_until(
-            lambda: self.state == "STALE" and is_zero(self.commands.items[-1].message), WAIT), (
+            lambda: self.state == "STALE" and is_zero(self.commands.items[-1].message), WAIT
+        ), (
             f"{name}: not STALE with a zero Twist: state {self.state}, "
-            f"last command {self.commands.last}\n{self.log_tail()}")
+            f"last command {self.commands.last}\n{self.log_tail()}"
+        )
         self.probe.spin_for(LINGER)
         assert self.state == "STALE", f"{name}: state {self.state} with the input still bad"
         lines = self.refusals_since(mark, fragment)
@@ -277,10 +301,11 @@ class Bench:
         """The input is taken as valid: the robot keeps driving, never STALE."""
         self.probe.spin_for(LINGER)
         assert self.driving(), (
-            f"{mark.name}: state {self.state}, last command {self.commands.last}\n"
-            f"{self.log_tail()}")
+            f"{mark.name}: state {self.state}, last command {self.commands.last}\n{self.log_tail()}"
+        )
         assert "STALE" not in self.states_since(mark), (
-            f"{mark.name}: states {self.states_since(mark)}")
+            f"{mark.name}: states {self.states_since(mark)}"
+        )
         if unrefused:
             refusals = [line for line in self.log_since(mark) if REFUSED in line]
             assert refusals == [], f"{mark.name}: refused {refusals}"
@@ -297,9 +322,12 @@ def probe(dds_domain: int, monkeypatch: pytest.MonkeyPatch) -> Iterator[Probe]:
 @pytest.fixture
 def bench(probe: Probe, dds_env: dict[str, str], tmp_path: Path) -> Iterator[Bench]:
     parameters = {"odom_timeout": INPUT_TIMEOUT, "scan_timeout": INPUT_TIMEOUT}
-    controller = NodeProcess("controller", [executable("controller"),
-                                            *ros_arguments(parameters)],
-                             dds_env, tmp_path / "controller.log")
+    controller = NodeProcess(
+        "controller",
+        [executable("controller"), *ros_arguments(parameters)],
+        dds_env,
+        tmp_path / "controller.log",
+    )
     try:
         yield Bench(probe, controller)
     finally:
@@ -313,29 +341,66 @@ def geometry_cases() -> list[tuple[str, LaserScan, str, bool]]:
     huge = 5 * MAX_SCAN_BEAMS
     return [
         ("empty scan", laser_scan([], angle_min=0.0, angle_max=0.0), "empty scan", True),
-        ("fewer ranges than the angles span",
-         laser_scan(clear[:100], angle_max=math.pi - INCREMENT), "span 360.0 beams", True),
-        ("more ranges than the angles span (same cause)",
-         laser_scan(clear_ranges(720), angle_max=math.pi - INCREMENT), "span 360.0 beams",
-         False),
-        ("angle_increment 0", laser_scan(clear, increment=0.0, angle_max=math.pi),
-         "angle_increment = 0.0: must be > 0", True),
-        ("angle_increment negative (same cause)",
-         laser_scan(clear, angle_min=math.pi, increment=-INCREMENT, angle_max=-math.pi),
-         "angle_increment = 0.0: must be > 0", False),
-        ("angle_min NaN", laser_scan(clear, angle_min=math.nan, angle_max=math.pi),
-         "angle_min = nan: not a finite number", True),
-        ("range_max below range_min", laser_scan(clear, range_min=2.0, range_max=1.0),
-         "range_max = 1.0: must be > range_min", True),
-        (f"huge scan ({huge} beams)",
-         laser_scan(clear_ranges(huge), increment=2 * math.pi / huge),
-         f"more than {MAX_SCAN_BEAMS} beams", True),
-        ("only NaN ranges (REP-117: invalid)", laser_scan(np.full(BEAMS, math.nan)),
-         "no usable beam", True),
-        ("every range above range_max (same cause: nothing usable)",
-         laser_scan(np.full(BEAMS, 50.0)), "no usable beam", False),
-        ("in frame 'laser', laser_frame 'base_link'", in_frame(laser_scan(clear), "laser"),
-         "scans must be in laser_frame 'base_link'", True),
+        (
+            "fewer ranges than the angles span",
+            laser_scan(clear[:100], angle_max=math.pi - INCREMENT),
+            "span 360.0 beams",
+            True,
+        ),
+        (
+            "more ranges than the angles span (same cause)",
+            laser_scan(clear_ranges(720), angle_max=math.pi - INCREMENT),
+            "span 360.0 beams",
+            False,
+        ),
+        (
+            "angle_increment 0",
+            laser_scan(clear, increment=0.0, angle_max=math.pi),
+            "angle_increment = 0.0: must be > 0",
+            True,
+        ),
+        (
+            "angle_increment negative (same cause)",
+            laser_scan(clear, angle_min=math.pi, increment=-INCREMENT, angle_max=-math.pi),
+            "angle_increment = 0.0: must be > 0",
+            False,
+        ),
+        (
+            "angle_min NaN",
+            laser_scan(clear, angle_min=math.nan, angle_max=math.pi),
+            "angle_min = nan: not a finite number",
+            True,
+        ),
+        (
+            "range_max below range_min",
+            laser_scan(clear, range_min=2.0, range_max=1.0),
+            "range_max = 1.0: must be > range_min",
+            True,
+        ),
+        (
+            f"huge scan ({huge} beams)",
+            laser_scan(clear_ranges(huge), increment=2 * math.pi / huge),
+            f"more than {MAX_SCAN_BEAMS} beams",
+            True,
+        ),
+        (
+            "only NaN ranges (REP-117: invalid)",
+            laser_scan(np.full(BEAMS, math.nan)),
+            "no usable beam",
+            True,
+        ),
+        (
+            "every range above range_max (same cause: nothing usable)",
+            laser_scan(np.full(BEAMS, 50.0)),
+            "no usable beam",
+            False,
+        ),
+        (
+            "in frame 'laser', laser_frame 'base_link'",
+            in_frame(laser_scan(clear), "laser"),
+            "scans must be in laser_frame 'base_link'",
+            True,
+        ),
     ]
 
 
@@ -344,8 +409,7 @@ def in_frame(scan: LaserScan, frame: str) -> LaserScan:
     return scan
 
 
-def test_scans_that_cannot_be_trusted_are_refused_once_and_stop_the_robot(
-        bench: Bench) -> None:
+def test_scans_that_cannot_be_trusted_are_refused_once_and_stop_the_robot(bench: Bench) -> None:
     bench.send_goal(*GOAL)
     bench.wait_driving("start")
     for name, scan, cause, new_cause in geometry_cases():
@@ -378,8 +442,8 @@ def test_rep117_ranges_are_taken_as_they_are_meant(bench: Bench) -> None:
     with bench.case("-inf ahead (an object closer than range_min)") as mark:
         bench.scan_source = fixed_scan(laser_scan(too_close))
         assert bench.probe.spin_until(
-            lambda: bench.commands.last is not None and bench.commands.last.linear.x == 0.0,
-            WAIT), f"{mark.name}: still driving: {bench.commands.last}\n{bench.log_tail()}"
+            lambda: bench.commands.last is not None and bench.commands.last.linear.x == 0.0, WAIT
+        ), f"{mark.name}: still driving: {bench.commands.last}\n{bench.log_tail()}"
         stopped_at = len(bench.commands)
         bench.probe.spin_for(LINGER)
         forward = [c.linear.x for c in bench.commands.since(stopped_at) if c.linear.x != 0.0]
@@ -387,10 +451,12 @@ def test_rep117_ranges_are_taken_as_they_are_meant(bench: Bench) -> None:
         assert bench.state == "AVOIDING", f"{mark.name}: state {bench.state}"
         assert "STALE" not in bench.states_since(mark)
     bench.wait_driving("-inf ahead")
-    wall = ranges_to_circle((1.2, 0.0), 0.5, -math.pi + 2 * math.pi / MAX_SCAN_BEAMS
-                            * np.arange(MAX_SCAN_BEAMS))
-    with bench.case(f"the longest scan accepted ({MAX_SCAN_BEAMS} beams), an obstacle ahead"
-                    ) as mark:
+    wall = ranges_to_circle(
+        (1.2, 0.0), 0.5, -math.pi + 2 * math.pi / MAX_SCAN_BEAMS * np.arange(MAX_SCAN_BEAMS)
+    )
+    with bench.case(
+        f"the longest scan accepted ({MAX_SCAN_BEAMS} beams), an obstacle ahead"
+    ) as mark:
         bench.scan_source = fixed_scan(laser_scan(wall, increment=2 * math.pi / MAX_SCAN_BEAMS))
         bench.probe.spin_for(LINGER)
         states = bench.states_since(mark)
@@ -400,21 +466,32 @@ def test_rep117_ranges_are_taken_as_they_are_meant(bench: Bench) -> None:
 
 
 # ------------------------------------------------------------------------------ odometry
-def test_odometry_that_cannot_be_trusted_is_refused_once_and_stops_the_robot(
-        bench: Bench) -> None:
+def test_odometry_that_cannot_be_trusted_is_refused_once_and_stops_the_robot(bench: Bench) -> None:
     bench.send_goal(*GOAL)
     bench.wait_driving("start")
     refused = [
         ("NaN x", odometry(x=math.nan), "odom message refused: pose.position.x = nan"),
         ("+inf y", odometry(y=math.inf), "odom message refused: pose.position.y = inf"),
-        ("x beyond the coordinate limit", odometry(x=10 * MAX_COORDINATE),
-         f"beyond {MAX_COORDINATE:g} m"),
-        ("zero quaternion", odometry(quaternion=(0.0, 0.0, 0.0, 0.0)),
-         "pose.orientation = (0.0, 0.0, 0.0, 0.0): quaternion norm 0 is not 1"),
-        ("NaN in the quaternion", odometry(quaternion=(0.0, 0.0, math.nan, 1.0)),
-         "quaternion with a non-finite component"),
-        ("frame changes to 'map'", odometry(frame="map"),
-         "odom message refused: header.frame_id = 'map'"),
+        (
+            "x beyond the coordinate limit",
+            odometry(x=10 * MAX_COORDINATE),
+            f"beyond {MAX_COORDINATE:g} m",
+        ),
+        (
+            "zero quaternion",
+            odometry(quaternion=(0.0, 0.0, 0.0, 0.0)),
+            "pose.orientation = (0.0, 0.0, 0.0, 0.0): quaternion norm 0 is not 1",
+        ),
+        (
+            "NaN in the quaternion",
+            odometry(quaternion=(0.0, 0.0, math.nan, 1.0)),
+            "quaternion with a non-finite component",
+        ),
+        (
+            "frame changes to 'map'",
+            odometry(frame="map"),
+            "odom message refused: header.frame_id = 'map'",
+        ),
     ]
     for name, message, cause in refused:
         with bench.case(name) as mark:
@@ -440,8 +517,9 @@ def test_odometry_that_cannot_be_trusted_is_refused_once_and_stops_the_robot(
         message.header.stamp = stamp
         return message
 
-    with bench.case("two sources: every other message in another frame (same cause as "
-                    "'map')") as mark:
+    with bench.case(
+        "two sources: every other message in another frame (same cause as 'map')"
+    ) as mark:
         bench.odometry_source = frame_alternates
         bench.expect_keeps_driving(mark, unrefused=False)
         frame_lines = log_count(bench.controller, "odometry must be in odom_frame 'odom'")
@@ -477,7 +555,8 @@ def test_odometry_time_going_back_and_pose_jumps_restart_the_law_once(bench: Ben
         bench.odometry_source = clock(lambda tick: -100.0 * (tick % 2))
         bench.probe.spin_for(LINGER)
         assert lines(mark, back) == [] and lines(mark, ahead) == [], (
-            f"{mark.name}: logged again within REJECTION_LOG_PERIOD: {bench.log_since(mark)}")
+            f"{mark.name}: logged again within REJECTION_LOG_PERIOD: {bench.log_since(mark)}"
+        )
         assert "STALE" not in bench.states_since(mark), bench.states_since(mark)
     bench.wait_driving("two clocks")
 
@@ -490,27 +569,34 @@ def test_odometry_time_going_back_and_pose_jumps_restart_the_law_once(bench: Ben
 
 
 # --------------------------------------------------------------------------------- goals
-def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(
-        bench: Bench) -> None:
+def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(bench: Bench) -> None:
     probe = bench.probe
     with bench.case("a NaN goal, 300 times in 0.6 s") as mark:
         bench.burst([bench.goal(math.nan, 0.0)] * 300, 0.6)
-        assert probe.spin_until(lambda: log_count(
-            bench.controller, "goal_pose message refused: pose.position.x = nan") > 0, WAIT)
+        assert probe.spin_until(
+            lambda: (
+                log_count(bench.controller, "goal_pose message refused: pose.position.x = nan") > 0
+            ),
+            WAIT,
+        )
         probe.spin_for(LINGER)
         assert log_count(bench.controller, "pose.position.x = nan") == 1, bench.log_tail()
         assert bench.state == "IDLE" and bench.commands.since(mark.commands) == []
     refused = [
         ("an infinite goal", (0.0, math.inf, "odom"), "pose.position.y = inf"),
-        ("a goal beyond the coordinate limit", (2 * MAX_COORDINATE, 0.0, "odom"),
-         f"beyond {MAX_COORDINATE:g} m"),
+        (
+            "a goal beyond the coordinate limit",
+            (2 * MAX_COORDINATE, 0.0, "odom"),
+            f"beyond {MAX_COORDINATE:g} m",
+        ),
         ("a goal in another frame", (*GOAL, "map"), "header.frame_id = 'map'"),
     ]
     for name, (x, y, frame), cause in refused:
         with bench.case(name) as mark:
             bench.send_goal(x, y, frame)
             assert probe.spin_until(lambda c=cause: log_count(bench.controller, c) > 0, WAIT), (
-                f"{name}: {bench.log_tail()}")
+                f"{name}: {bench.log_tail()}"
+            )
             probe.spin_for(LINGER)
             assert log_count(bench.controller, cause) == 1
             assert bench.state == "IDLE", f"{name}: state {bench.state}"
@@ -521,8 +607,7 @@ def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(
         bench.send_goal(far, 0.0)
         bench.wait_driving(mark.name)
         bench.expect_keeps_driving(mark)
-    with bench.case("a goal in another frame while driving (same cause: not logged again)"
-                    ) as mark:
+    with bench.case("a goal in another frame while driving (same cause: not logged again)") as mark:
         bench.send_goal(*GOAL, "map")
         bench.expect_keeps_driving(mark, unrefused=False)
         assert log_count(bench.controller, "header.frame_id = 'map'") == 1
@@ -546,7 +631,8 @@ def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(
         sent = time.monotonic()
         bench.send_goal(*centre)
         assert probe.spin_until(lambda: bench.state == "FAILED", WAIT), (
-            f"{mark.name}: states {bench.states_since(mark)}\n{bench.log_tail()}")
+            f"{mark.name}: states {bench.states_since(mark)}\n{bench.log_tail()}"
+        )
         failed_after = time.monotonic() - sent
         assert probe.spin_until(lambda: is_zero(bench.commands.items[-1].message), WAIT)
         forward = [c.linear.x for c in bench.commands.since(mark.commands) if c.linear.x > 0.0]
@@ -563,13 +649,15 @@ def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(
         goals = [bench.goal(*corners[index % 4]) for index in range(299)] + [bench.goal(*last)]
         burst = bench.burst(goals, 0.6)
         assert probe.spin_until(lambda: bench.pursues(*last) and bench.driving(), WAIT), (
-            f"{mark.name}: not pursuing {last}\n{bench.log_tail()}")
+            f"{mark.name}: not pursuing {last}\n{bench.log_tail()}"
+        )
         preempts = [line for line in bench.log_since(mark) if "replaces" in line]
         assert 1 <= len(preempts) <= 2 + burst / GOAL_LOG_PERIOD, preempts
     with bench.case("300 goals in 0.6 s, each 1 cm from the last (a moving goal)") as mark:
         burst = bench.burst([bench.goal(3.0 + 0.01 * index, 0.0) for index in range(300)], 0.6)
         assert probe.spin_until(lambda: bench.pursues(3.0 + 0.01 * 299, 0.0), WAIT), (
-            f"{mark.name}: {bench.log_tail()}")
+            f"{mark.name}: {bench.log_tail()}"
+        )
         moving = [line for line in bench.log_since(mark) if "goal moves" in line]
         assert len(moving) <= 2 + burst / GOAL_LOG_PERIOD, moving
         assert bench.driving()
@@ -598,8 +686,12 @@ def wrong_values(spec: ParameterSpec) -> list[object]:
     """Values of every wrong type, and every out-of-range value, for one parameter."""
     default = spec.default
     values: list[object] = [None, [1.0, 2.0]]  # NOT_SET (deletion) and an array
-    values += [value for value in ("text", 1.5, 7, True) if type(value) is not type(default)
-               and not (isinstance(default, float) and type(value) is int)]
+    values += [
+        value
+        for value in ("text", 1.5, 7, True)
+        if type(value) is not type(default)
+        and not (isinstance(default, float) and type(value) is int)
+    ]
     if isinstance(default, float):
         values += [math.nan, math.inf, -math.inf]
     if spec.minimum is not None:
@@ -616,14 +708,20 @@ def wrong_values(spec: ParameterSpec) -> list[object]:
 
 
 def test_every_parameter_refuses_wrong_types_and_out_of_range_values_while_driving(
-        bench: Bench) -> None:
+    bench: Bench,
+) -> None:
     probe = bench.probe
     specs = controller_parameter_specs()
     started_with = {spec.name: spec.default for spec in specs} | {
-        "odom_timeout": INPUT_TIMEOUT, "scan_timeout": INPUT_TIMEOUT}
+        "odom_timeout": INPUT_TIMEOUT,
+        "scan_timeout": INPUT_TIMEOUT,
+    }
     attempts = [(spec.name, value) for spec in specs for value in wrong_values(spec)]
-    request = SetParameters.Request(parameters=[
-        ParameterMsg(name=name, value=parameter_value(value)) for name, value in attempts])
+    request = SetParameters.Request(
+        parameters=[
+            ParameterMsg(name=name, value=parameter_value(value)) for name, value in attempts
+        ]
+    )
     client = probe.node.create_client(SetParameters, f"/{NODE_NAME}/set_parameters")
     assert client.wait_for_service(timeout_sec=WAIT)
 
@@ -636,12 +734,17 @@ def test_every_parameter_refuses_wrong_types_and_out_of_range_values_while_drivi
     bench.wait_driving("start")
     with bench.case(f"{len(attempts)} wrong values for {len(specs)} parameters") as mark:
         results = set_all()
-        accepted = [attempt for attempt, result in zip(attempts, results, strict=True)
-                    if result.successful or not result.reason]
+        accepted = [
+            attempt
+            for attempt, result in zip(attempts, results, strict=True)
+            if result.successful or not result.reason
+        ]
         assert accepted == [], f"accepted, or refused without a reason: {accepted}"
         refusals = [line for line in bench.log_since(mark) if "parameter update refused" in line]
-        unlogged = sorted({name for name, _ in attempts} - {
-            line.split("parameter update refused: ")[1].split()[0] for line in refusals})
+        unlogged = sorted(
+            {name for name, _ in attempts}
+            - {line.split("parameter update refused: ")[1].split()[0] for line in refusals}
+        )
         assert unlogged == [], f"refused without a log line: {unlogged}"
         logged = len(refusals)
         set_all()
@@ -654,12 +757,14 @@ def test_every_parameter_refuses_wrong_types_and_out_of_range_values_while_drivi
     probe.node.destroy_client(client)
 
     slow = dataclasses.replace(DEFAULTS, linear_speed=0.2, max_angular_speed=0.5)
-    results = probe.set_parameters(NODE_NAME, {"linear_speed": slow.linear_speed,
-                                               "max_angular_speed": slow.max_angular_speed})
+    results = probe.set_parameters(
+        NODE_NAME, {"linear_speed": slow.linear_speed, "max_angular_speed": slow.max_angular_speed}
+    )
     assert [r.successful for r in results] == [True, True]
     mark = len(bench.commands)
     bench.send_goal(0.0, 5.0)  # to the left: the robot turns
     probe.spin_for(LINGER)
-    problems = unsafe_commands(bench.commands.since(mark), slow.linear_speed,
-                               slow.max_angular_speed)
+    problems = unsafe_commands(
+        bench.commands.since(mark), slow.linear_speed, slow.max_angular_speed
+    )
     assert problems == [] and len(bench.commands) > mark, problems[:5]

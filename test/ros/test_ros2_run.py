@@ -36,8 +36,9 @@ def declared_console_scripts() -> list[str]:
             for key, value in zip(node.keys, node.values, strict=True):
                 if isinstance(key, ast.Constant) and key.value == "console_scripts":
                     assert isinstance(value, ast.List)
-                    return [str(ast.literal_eval(item)).split("=")[0].strip()
-                            for item in value.elts]
+                    return [
+                        str(ast.literal_eval(item)).split("=")[0].strip() for item in value.elts
+                    ]
     raise AssertionError("setup.py declares no console_scripts")
 
 
@@ -65,25 +66,56 @@ def workspace(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Workspace]:
     root = tmp_path_factory.mktemp("colcon")
     before = repo_artefacts()
     build = subprocess.run(
-        [str(COLCON), "--log-base", str(root / "log"), "build", "--base-paths", str(REPO),
-         "--build-base", str(root / "build"), "--install-base", str(root / "install")],
-        cwd=root, capture_output=True, text=True, timeout=300, check=False)
+        [
+            str(COLCON),
+            "--log-base",
+            str(root / "log"),
+            "build",
+            "--base-paths",
+            str(REPO),
+            "--build-base",
+            str(root / "build"),
+            "--install-base",
+            str(root / "install"),
+        ],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
     assert build.returncode == 0, build.stdout + build.stderr
-    base_env = {key: value for key, value in os.environ.items()
-                if key not in ("AMENT_PREFIX_PATH", "COLCON_PREFIX_PATH", "PYTHONPATH")}
+    base_env = {
+        key: value
+        for key, value in os.environ.items()
+        if key not in ("AMENT_PREFIX_PATH", "COLCON_PREFIX_PATH", "PYTHONPATH")
+    }
     sourced = subprocess.run(
         ["bash", "-c", f"source {root / 'install' / 'setup.bash'} && env -0"],
-        env=base_env, capture_output=True, timeout=60, check=True)
+        env=base_env,
+        capture_output=True,
+        timeout=60,
+        check=True,
+    )
     env = dict(entry.split("=", 1) for entry in sourced.stdout.decode().split("\0") if entry)
     yield Workspace(root / "install", env, before)
 
 
 def ros2_run_path(workspace: Workspace, executable: str) -> Path:
     """What `ros2 run pronav_ros <executable>` would execute."""
-    query = ("from ament_index_python.packages import get_package_prefix; "
-             f"print(get_package_prefix({PACKAGE!r}))")
-    prefix = subprocess.run([sys.executable, "-c", query], env=workspace.env, cwd=workspace.install,
-                            capture_output=True, text=True, timeout=60, check=True).stdout.strip()
+    query = (
+        "from ament_index_python.packages import get_package_prefix; "
+        f"print(get_package_prefix({PACKAGE!r}))"
+    )
+    prefix = subprocess.run(
+        [sys.executable, "-c", query],
+        env=workspace.env,
+        cwd=workspace.install,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=True,
+    ).stdout.strip()
     return Path(prefix) / "lib" / PACKAGE / executable
 
 
@@ -92,8 +124,9 @@ def test_colcon_build_leaves_nothing_in_the_source_tree(workspace: Workspace) ->
 
 
 def test_installed_entry_points_are_those_setup_py_declares(workspace: Workspace) -> None:
-    [entry_points] = workspace.install.glob(f"{PACKAGE}/lib/python3*/site-packages/"
-                                            f"{PACKAGE}-*.egg-info/entry_points.txt")
+    [entry_points] = workspace.install.glob(
+        f"{PACKAGE}/lib/python3*/site-packages/{PACKAGE}-*.egg-info/entry_points.txt"
+    )
     parser = configparser.ConfigParser()
     parser.read(entry_points)
     assert sorted(parser["console_scripts"]) == sorted(DECLARED)
@@ -106,27 +139,56 @@ def test_ament_index_prefix_is_the_temporary_install(workspace: Workspace) -> No
 
 
 def test_ros2_run_pronav_help(workspace: Workspace) -> None:
-    done = subprocess.run([str(ros2_run_path(workspace, "pronav")), "--help"], env=workspace.env,
-                          cwd=workspace.install, capture_output=True, text=True, timeout=120,
-                          check=False)
+    done = subprocess.run(
+        [str(ros2_run_path(workspace, "pronav")), "--help"],
+        env=workspace.env,
+        cwd=workspace.install,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr
     assert "predict" in done.stdout and "plan" in done.stdout
 
 
 def test_ros2_run_pronav_predict_uses_the_installed_package(workspace: Workspace) -> None:
     done = subprocess.run(
-        [str(ros2_run_path(workspace, "pronav")), "predict", "--start", "20", "0", "--goal", "20",
-         "20", "--N", "3", "--a", "-1.0471975511965976", "--json"],
-        env=workspace.env, cwd=workspace.install, capture_output=True, text=True, timeout=120,
-        check=False)
+        [
+            str(ros2_run_path(workspace, "pronav")),
+            "predict",
+            "--start",
+            "20",
+            "0",
+            "--goal",
+            "20",
+            "20",
+            "--N",
+            "3",
+            "--a",
+            "-1.0471975511965976",
+            "--json",
+        ],
+        env=workspace.env,
+        cwd=workspace.install,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr
     result = json.loads(done.stdout)
     assert result["reaches"] is True
     assert result["final_los"] == pytest.approx(0.5235987755982988)
     where = subprocess.run(
         [sys.executable, "-c", "import pronav_core; print(pronav_core.__file__)"],
-        env=workspace.env, cwd=workspace.install, capture_output=True, text=True, timeout=60,
-        check=True).stdout.strip()
+        env=workspace.env,
+        cwd=workspace.install,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=True,
+    ).stdout.strip()
     assert Path(where).is_relative_to(workspace.install)
 
 

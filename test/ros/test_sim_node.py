@@ -51,10 +51,14 @@ def probe(dds_domain: int):
     probe.close()
 
 
-def start_simulator(world_file: Path, env: dict[str, str], tmp_path: Path,
-                    **parameters: object) -> NodeProcess:
-    command = [executable("simulator"), str(world_file),
-               *ros_arguments({"step_rate": 20.0, **parameters})]  # type: ignore[dict-item]
+def start_simulator(
+    world_file: Path, env: dict[str, str], tmp_path: Path, **parameters: object
+) -> NodeProcess:
+    command = [
+        executable("simulator"),
+        str(world_file),
+        *ros_arguments({"step_rate": 20.0, **parameters}),
+    ]  # type: ignore[dict-item]
     return NodeProcess("simulator", command, env, tmp_path / "simulator.log")
 
 
@@ -100,17 +104,18 @@ def test_real_time_odometry_scan_and_clock_follow_cmd_vel(world_file, dds_env, p
         # commands stop: after cmd_timeout (0.5 s sim) the robot is brought to rest
         stopped_at = len(odometry)
         assert probe.spin_until(
-            lambda: odometry[-1].twist.twist.linear.x == 0.0 and len(odometry) > stopped_at, 20.0)
+            lambda: odometry[-1].twist.twist.linear.x == 0.0 and len(odometry) > stopped_at, 20.0
+        )
         still = odometry[-1]
         assert stamp_to_seconds(still.header.stamp) - stamp_to_seconds(last.header.stamp) >= 0.5
     finally:
         assert simulator.stop() == 0, simulator.log()
 
 
-def test_lockstep_steps_once_per_answer_exactly_as_the_engine(world_file, dds_env, probe,
-                                                              tmp_path):
-    simulator = start_simulator(world_file, dds_env, tmp_path, real_time_factor=0.0,
-                                lockstep_timeout=30.0)
+def test_lockstep_steps_once_per_answer_exactly_as_the_engine(world_file, dds_env, probe, tmp_path):
+    simulator = start_simulator(
+        world_file, dds_env, tmp_path, real_time_factor=0.0, lockstep_timeout=30.0
+    )
     try:
         odometry = probe.record(Odometry, "odom")
         clocks = probe.record(Clock, "/clock", qos_profile_sensor_data)
@@ -178,8 +183,10 @@ def test_several_robots_have_their_own_namespaces_and_see_each_other(dds_env, pr
     simulator = start_simulator(world_file, dds_env, tmp_path, real_time_factor=0.0)
     try:
         odometry = {name: probe.record(Odometry, f"/{name}/odom") for name in ("r1", "r2")}
-        scans = {name: probe.record(LaserScan, f"/{name}/scan", qos_profile_sensor_data)
-                 for name in ("r1", "r2")}
+        scans = {
+            name: probe.record(LaserScan, f"/{name}/scan", qos_profile_sensor_data)
+            for name in ("r1", "r2")
+        }
         commands = {name: probe.publisher(Twist, f"/{name}/cmd_vel") for name in ("r1", "r2")}
         assert probe.wait_for_subscribers(commands.values()), simulator.log()
         reset = probe.node.create_client(Empty, "/pronav_simulator/reset")
@@ -210,17 +217,23 @@ def test_several_robots_have_their_own_namespaces_and_see_each_other(dds_env, pr
 @pytest.mark.parametrize(
     ("content", "expected"),
     [
-        ("obstacles:\n  - {type: circle, x: 5.0, y: 0.0, radius: -1.0}\n",
-         "obstacles[0].radius = -1.0 must be > 0"),
+        (
+            "obstacles:\n  - {type: circle, x: 5.0, y: 0.0, radius: -1.0}\n",
+            "obstacles[0].radius = -1.0 must be > 0",
+        ),
         ("robot: {x: 0.0, y: 0.0}\nlaser: {beems: 10}\n", "laser.beems is not a known key"),
     ],
 )
-def test_a_bad_world_file_stops_the_node_with_a_clear_error(content, expected, dds_env,
-                                                            tmp_path):
+def test_a_bad_world_file_stops_the_node_with_a_clear_error(content, expected, dds_env, tmp_path):
     world_file = tmp_path / "bad.yaml"
     world_file.write_text(content)
-    result = subprocess.run([executable("simulator"), str(world_file)], env=dds_env,
-                            capture_output=True, text=True, timeout=60)
+    result = subprocess.run(
+        [executable("simulator"), str(world_file)],
+        env=dds_env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert result.returncode == 2
     assert f"{world_file}: {expected}" in result.stderr
     assert "Traceback" not in result.stderr + result.stdout

@@ -51,21 +51,36 @@ def write_chatter(path: Path, count: int, *, close: bool = True, compress: bool 
     string = typestore().types[topics.STRING_TYPE]
     for index in range(count):
         clock.now = 0.1 * index
-        writer.write("/chatter", index * 100_000_000,
-                     serialize(string(data=str(index)), topics.STRING_TYPE))
+        writer.write(
+            "/chatter", index * 100_000_000, serialize(string(data=str(index)), topics.STRING_TYPE)
+        )
     if close:
         writer.close()
 
 
 def test_the_bag_tools_and_their_commands_never_import_rclpy() -> None:
-    modules = ["pronav_ros.bags." + name for name in (
-        "convert", "episode", "errors", "reader", "replay", "run_data", "topics", "writer")]
+    modules = [
+        "pronav_ros.bags." + name
+        for name in (
+            "convert",
+            "episode",
+            "errors",
+            "reader",
+            "replay",
+            "run_data",
+            "topics",
+            "writer",
+        )
+    ]
     modules += ["pronav_ros.cli.replay", "pronav_ros.cli.plot", "pronav_ros.cli.bag_info"]
-    code = ("import importlib, sys\n"
-            f"for name in {modules!r}: importlib.import_module(name)\n"
-            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'rclpy'))")
-    output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            check=True).stdout
+    code = (
+        "import importlib, sys\n"
+        f"for name in {modules!r}: importlib.import_module(name)\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'rclpy'))"
+    )
+    output = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
     assert output.strip() == "[]"
 
 
@@ -89,7 +104,8 @@ def test_a_killed_writer_leaves_its_closed_parts_readable(tmp_path: Path) -> Non
 
 
 def test_a_truncated_bag_is_a_clear_error_and_exit_status_2(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     write_chatter(tmp_path / "bag", 25)
     damaged = tmp_path / "bag" / "bag_1.mcap"
     damaged.write_bytes(damaged.read_bytes()[:-40])
@@ -120,8 +136,9 @@ def episode_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("episode") / "run"
     config = NavigatorConfig()
     with EpisodeBagWriter(path, config, world_file="worlds/none.yaml") as writer:
-        result = run_episode(world_from_dict(WORLD), writer.wrap(Navigator(config)),
-                             on_step=writer.on_step)
+        result = run_episode(
+            world_from_dict(WORLD), writer.wrap(Navigator(config)), on_step=writer.on_step
+        )
         writer.set_outcome({"success": result.success, "time": result.time})
     assert result.success
     return path
@@ -134,8 +151,7 @@ def test_a_ros_free_run_replays_bit_for_bit_through_the_core(episode_bag: Path) 
     assert outcome.defaulted_parameters == ()
 
 
-def test_replay_fails_with_a_diff_when_the_controller_behaves_otherwise(
-        episode_bag: Path) -> None:
+def test_replay_fails_with_a_diff_when_the_controller_behaves_otherwise(episode_bag: Path) -> None:
     def changed(config: NavigatorConfig) -> Navigator:
         return Navigator(dataclasses.replace(config, linear_speed=0.8 * config.linear_speed))
 
@@ -148,7 +164,8 @@ def test_replay_fails_with_a_diff_when_the_controller_behaves_otherwise(
 
 
 def test_bag_info_names_topics_counts_and_outcome(
-        episode_bag: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    episode_bag: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     assert pronav(["bag-info", str(episode_bag), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
     counts = {topic["name"]: (topic["type"], topic["count"]) for topic in info["topics"]}
@@ -171,7 +188,8 @@ def test_there_are_reference_bags() -> None:
 
 @pytest.mark.parametrize("bag", REFERENCE_BAGS, ids=[path.name for path in REFERENCE_BAGS])
 def test_reference_bag_replays_within_tolerance_through_the_core(
-        bag: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bag: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     status = pronav(["replay", str(bag), "--json"])
     result = json.loads(capsys.readouterr().out)
     assert status == 0, f"{bag.name}: the controller changed; if intended, run `make bags`"

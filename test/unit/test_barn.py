@@ -30,8 +30,12 @@ def test_cylinders_are_circles_of_0075_and_match_the_occupancy_grid(index: int) 
     assert np.all(world.circles[:, 2] == barn.CYLINDER_RADIUS)
     centres = world.circles[:, :2]
     x0, y0 = barn.GRID_ORIGIN
-    in_field = ((centres[:, 0] >= x0 - 1e-6) & (centres[:, 0] <= x0 + 29 * 0.15 + 1e-6)
-                & (centres[:, 1] >= y0 - 1e-6) & (centres[:, 1] <= y0 + 29 * 0.15 + 1e-6))
+    in_field = (
+        (centres[:, 0] >= x0 - 1e-6)
+        & (centres[:, 0] <= x0 + 29 * 0.15 + 1e-6)
+        & (centres[:, 1] >= y0 - 1e-6)
+        & (centres[:, 1] <= y0 + 29 * 0.15 + 1e-6)
+    )
     rows = np.rint((centres[in_field, 0] - x0) / barn.GRID_CELL).astype(int)
     cols = np.rint((centres[in_field, 1] - y0) / barn.GRID_CELL).astype(int)
     grid = barn.grids()[index]
@@ -49,9 +53,13 @@ def test_reference_lengths_are_the_challenges_and_the_path_is_in_free_cells(inde
     ref = barn.reference(index)
     cells = np.load(barn.data_dir() / "reference_paths.npz")[f"world_{index}"]
     assert np.all(barn.grids()[index][cells[:, 0], cells[:, 1]] == 0)
-    points = np.vstack(([barn.START.x, barn.START.y],
-                        barn.cells_to_xy(cells, barn.CHALLENGE_PATH_ORIGIN),
-                        [barn.GOAL.x, barn.GOAL.y]))
+    points = np.vstack(
+        (
+            [barn.START.x, barn.START.y],
+            barn.cells_to_xy(cells, barn.CHALLENGE_PATH_ORIGIN),
+            [barn.GOAL.x, barn.GOAL.y],
+        )
+    )
     length = float(np.sum(np.hypot(*np.diff(points, axis=0).T)))
     assert length == pytest.approx(ref.path_length, abs=1e-3)
     assert ref.optimal_time == pytest.approx(ref.path_length / 2.0, abs=1e-3)

@@ -31,23 +31,29 @@ from pronav_core.types import Controller, Goal, NavState, Observation, Pose2D, S
 from sim_node.episode import run_episode
 from sim_node.world import LaserSpec, Limits, RobotSpec, World
 
-LIMITS = RobotLimits(v_max=1.0, w_max=2.0, a_max=2.0, alpha_max=4.0, radius=0.25,
-                     goal_tolerance=0.25)
+LIMITS = RobotLimits(
+    v_max=1.0, w_max=2.0, a_max=2.0, alpha_max=4.0, radius=0.25, goal_tolerance=0.25
+)
 
 
 def world_with(circles: list[tuple[float, float, float]], yaw: float = 0.0) -> World:
     robot = RobotSpec(pose=Pose2D(0.0, 0.0, yaw), radius=0.25, goal=Goal(5.0, 0.0))
     return World(
-        robots=(robot,), laser=LaserSpec(beams=360, range_max=8.0),
-        limits=Limits(1.0, 2.0, 2.0, 4.0), timeout=30.0, goal_tolerance=0.25,
+        robots=(robot,),
+        laser=LaserSpec(beams=360, range_max=8.0),
+        limits=Limits(1.0, 2.0, 2.0, 4.0),
+        timeout=30.0,
+        goal_tolerance=0.25,
         circles=np.array(circles, dtype=float).reshape(-1, 3),
     )
 
 
 def baselines() -> list[Controller]:
-    return [PurePursuit(PurePursuitConfig(limits=LIMITS)),
-            PotentialField(PotentialFieldConfig(limits=LIMITS)),
-            DynamicWindow(DwaConfig(limits=LIMITS))]
+    return [
+        PurePursuit(PurePursuitConfig(limits=LIMITS)),
+        PotentialField(PotentialFieldConfig(limits=LIMITS)),
+        DynamicWindow(DwaConfig(limits=LIMITS)),
+    ]
 
 
 @pytest.mark.parametrize("index", range(3), ids=["pure-pursuit", "potential-field", "dwa"])
@@ -80,8 +86,9 @@ def test_arc_distances_known_answers() -> None:
     assert ahead[0] == pytest.approx(1.7)
     # On the unit circle about (0, 1) turning left, (1, 1) is a quarter turn away.
     point = np.array([[1.0, 1.0]])
-    left, right, spin = arc_distances(np.array([1.0, 1.0, 0.0]), np.array([1.0, -1.0, 1.0]),
-                                      point, radius, cap)
+    left, right, spin = arc_distances(
+        np.array([1.0, 1.0, 0.0]), np.array([1.0, -1.0, 1.0]), point, radius, cap
+    )
     assert left == pytest.approx(math.pi / 2 - math.acos(1.0 - radius**2 / 2.0))  # exact chord
     assert right == cap  # turning right never comes near it
     assert spin == cap  # a turn in place drives nowhere
@@ -121,8 +128,14 @@ def test_bad_configuration_is_refused_with_the_value() -> None:
 
 def test_registry_builds_every_controller_with_the_robot_limits() -> None:
     assert set(BENCH_CONTROLLERS) <= set(CONTROLLERS)
-    assert {"pronav", "pronav-paper", "pronav-family", "pure-pursuit", "potential-field",
-            "dwa"} <= set(CONTROLLERS)
+    assert {
+        "pronav",
+        "pronav-paper",
+        "pronav-family",
+        "pure-pursuit",
+        "potential-field",
+        "dwa",
+    } <= set(CONTROLLERS)
     observation = Observation(0.0, Pose2D(0.0, 0.0, 0.0), Velocity(0.0, 0.0), Goal(3.0, 0.0), None)
     for name in CONTROLLERS:
         controller = make_controller(name, LIMITS)

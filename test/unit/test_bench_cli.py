@@ -14,8 +14,7 @@ from pronav_ros.bench import perf
 from pronav_ros.bench.suites import RANDOM_DENSITIES, load_suite, random_suite, random_world
 from pronav_ros.cli import main
 
-RUN_KEYS = {"success", "collision", "timeout", "time", "path_length", "min_clearance",
-            "mean_abs_w"}
+RUN_KEYS = {"success", "collision", "timeout", "time", "path_length", "min_clearance", "mean_abs_w"}
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
@@ -42,11 +41,21 @@ def tiny_suite(tmp_path: Path) -> Path:
     return folder
 
 
-def test_run_json_has_the_outcome_keys(tiny_suite: Path, capsys: pytest.CaptureFixture[str],
-                                       tmp_path: Path) -> None:
+def test_run_json_has_the_outcome_keys(
+    tiny_suite: Path, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
     plot = tmp_path / "run.png"
-    status = main(["run", str(tiny_suite / "open.yaml"), "--controller", "pure-pursuit", "--json",
-                   "--plot", str(plot)])
+    status = main(
+        [
+            "run",
+            str(tiny_suite / "open.yaml"),
+            "--controller",
+            "pure-pursuit",
+            "--json",
+            "--plot",
+            str(plot),
+        ]
+    )
     report = json.loads(capsys.readouterr().out)
     assert set(report) >= RUN_KEYS
     assert status == 0 and report["success"] is True and report["collision"] is False
@@ -67,8 +76,10 @@ def test_run_exits_1_when_the_run_fails_and_2_on_a_bad_world(
 
 def test_run_records_a_bag(tiny_suite: Path, tmp_path: Path) -> None:
     bag = tmp_path / "bag"
-    assert main(["run", str(tiny_suite / "open.yaml"), "--controller", "pronav", "--bag",
-                 str(bag)]) == 0
+    assert (
+        main(["run", str(tiny_suite / "open.yaml"), "--controller", "pronav", "--bag", str(bag)])
+        == 0
+    )
     assert (bag / "metadata.yaml").is_file()
     assert list(bag.glob("*.mcap"))
 
@@ -78,8 +89,23 @@ def test_bench_on_a_folder_writes_table_json_and_plots(
 ) -> None:
     out = tmp_path / "out"
     result = tmp_path / "bench.json"
-    status = main(["bench", "--suite", str(tiny_suite), "--controller", "pure-pursuit", "dwa",
-                   "--workers", "2", "--json", str(result), "--out", str(out), "--no-progress"])
+    status = main(
+        [
+            "bench",
+            "--suite",
+            str(tiny_suite),
+            "--controller",
+            "pure-pursuit",
+            "dwa",
+            "--workers",
+            "2",
+            "--json",
+            str(result),
+            "--out",
+            str(out),
+            "--no-progress",
+        ]
+    )
     assert status == 0
     printed = capsys.readouterr().out
     assert "| controller | runs | success |" in printed and "| dwa | 2 |" in printed
@@ -92,8 +118,11 @@ def test_bench_on_a_folder_writes_table_json_and_plots(
     assert summary["dwa"]["success_rate"] == 1.0  # goes around the post
     assert summary["pure-pursuit"]["success_rate"] == 0.5  # stops before it
     assert {run["world"] for run in document["runs"]} == {"open", "post"}
-    assert all(run["reference_length"] == pytest.approx(3.75, abs=0.05)  # to the goal region
-               for run in document["runs"] if run["world"] == "open")
+    assert all(
+        run["reference_length"] == pytest.approx(3.75, abs=0.05)  # to the goal region
+        for run in document["runs"]
+        if run["world"] == "open"
+    )
     assert (out / "worlds.md").read_text().startswith("| controller |")
     for name in ("worlds_paths.png", "worlds_rates.png"):
         assert (out / name).read_bytes()[:8] == PNG_MAGIC
@@ -115,10 +144,12 @@ def test_random_suite_is_seeded_solvable_and_covers_every_density() -> None:
     assert [case.name for case in first] == [case.name for case in again]
     for a, b in zip(first, again, strict=True):
         assert np.array_equal(a.world.circles, b.world.circles)
-    assert not np.array_equal(random_world("forest", 0.1, 1).circles,
-                              random_world("forest", 0.1, 2).circles)
-    assert all(case.reference_length is not None and case.reference_length >= 13.75
-               for case in first)
+    assert not np.array_equal(
+        random_world("forest", 0.1, 1).circles, random_world("forest", 0.1, 2).circles
+    )
+    assert all(
+        case.reference_length is not None and case.reference_length >= 13.75 for case in first
+    )
 
 
 def test_named_suites_load() -> None:
@@ -129,14 +160,26 @@ def test_named_suites_load() -> None:
 
 
 def test_perf_navigator_and_engine_parts_report_what_they_measured(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-        capsys: pytest.CaptureFixture[str]) -> None:
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
     monkeypatch.setattr(perf, "NAVIGATOR_BEAMS", (90,))  # small cases of the same code
     monkeypatch.setattr(perf, "NAVIGATOR_GOALS", perf.NAVIGATOR_GOALS[:1])
     monkeypatch.setattr(perf, "NAVIGATOR_TIMEOUT", 2.0)
     figures_file = tmp_path / "perf.json"
-    assert main(["bench", "--perf", "--parts", "navigator,engine", "--json", str(figures_file),
-                 "--no-progress"]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                "--perf",
+                "--parts",
+                "navigator,engine",
+                "--json",
+                str(figures_file),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     figures = json.loads(figures_file.read_text())
     assert set(figures) == {"machine", "navigator_step", "engine_step"}
     for mode in perf.NAVIGATOR_MODES:

@@ -54,8 +54,9 @@ navigation_constants = st.floats(1.05, 6.0)
 deviations = st.floats(-math.pi / 2, math.pi / 2, exclude_min=True, exclude_max=True)
 
 
-def curve_distance(r: np.ndarray, sigma: np.ndarray, r0: float, sigma0: float, N: float,
-                   a: float) -> np.ndarray:
+def curve_distance(
+    r: np.ndarray, sigma: np.ndarray, r0: float, sigma0: float, N: float, a: float
+) -> np.ndarray:
     """Distance / r of points (r, sigma) to the curve (42), normal to it (module doc)."""
     M = N - 1.0
     x, x0 = M * sigma + a, M * sigma0 + a
@@ -75,19 +76,29 @@ def segment_distance(points: np.ndarray, polyline: np.ndarray, chunk: int = 256)
     safe_length2 = np.where(length2 > 0.0, length2, 1.0)
     distance = np.empty(len(points))
     for first in range(0, len(points), chunk):
-        offset = points[first:first + chunk, None] - start
+        offset = points[first : first + chunk, None] - start
         along = np.clip(np.sum(offset * step, -1) / safe_length2, 0.0, 1.0)
-        distance[first:first + chunk] = np.min(
-            np.hypot(*np.moveaxis(offset - along[..., None] * step, -1, 0)), axis=1)
+        distance[first : first + chunk] = np.min(
+            np.hypot(*np.moveaxis(offset - along[..., None] * step, -1, 0)), axis=1
+        )
     return distance
 
 
 @settings(max_examples=30, deadline=None)
-@given(start=st.tuples(coordinates, coordinates), goal=st.tuples(coordinates, coordinates),
-       N=navigation_constants, a=deviations, branch=st.integers(-1, 1),
-       speed=st.floats(0.2, 3.0))
+@given(
+    start=st.tuples(coordinates, coordinates),
+    goal=st.tuples(coordinates, coordinates),
+    N=navigation_constants,
+    a=deviations,
+    branch=st.integers(-1, 1),
+    speed=st.floats(0.2, 3.0),
+)
 def test_closed_form_path_final_los_length_and_reach_agree_with_integration(
-    start: tuple[float, float], goal: tuple[float, float], N: float, a: float, branch: int,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    N: float,
+    a: float,
+    branch: int,
     speed: float,
 ) -> None:
     r0, sigma_atan = (float(q) for q in line_of_sight(start, goal))
@@ -114,10 +125,12 @@ def test_closed_form_path_final_los_length_and_reach_agree_with_integration(
     assert abs(sigma[-1] - final) < SETTLE / (N - 1.0) + 1e-6
 
     r_end = float(run.r[-1])
-    assert speed * run.t[-1] + r_end == pytest.approx(float(path_length(r0, sigma0, N, a)),
-                                                      rel=1e-7)
+    assert speed * run.t[-1] + r_end == pytest.approx(
+        float(path_length(r0, sigma0, N, a)), rel=1e-7
+    )
     assert run.t[-1] + r_end / speed == pytest.approx(
-        float(time_to_goal(r0, sigma0, N, a, speed)), rel=1e-7)
+        float(time_to_goal(r0, sigma0, N, a, speed)), rel=1e-7
+    )
 
     polyline = closed_form_path(start, goal, N, a, sigma0, samples=4000)
     assert np.allclose(polyline[0], start) and np.allclose(polyline[-1], goal)
@@ -126,8 +139,7 @@ def test_closed_form_path_final_los_length_and_reach_agree_with_integration(
 
 
 @settings(max_examples=30, deadline=None)
-@given(sigma0=st.floats(0.0, 2.0 * math.pi, exclude_max=True), N=navigation_constants,
-       a=deviations)
+@given(sigma0=st.floats(0.0, 2.0 * math.pi, exclude_max=True), N=navigation_constants, a=deviations)
 def test_polyline_vertices_lie_on_42_in_order_from_start_to_final_los(
     sigma0: float, N: float, a: float
 ) -> None:
@@ -136,8 +148,9 @@ def test_polyline_vertices_lie_on_42_in_order_from_start_to_final_los(
     r0 = 2.0
     path = closed_form_paths(r0, sigma0, [N], [a], samples=64)[0]
     r = np.hypot(path[:, 0], path[:, 1])
-    sigma = sigma0 + np.concatenate([[0.0], np.cumsum(wrap_to_pi(np.diff(
-        np.arctan2(-path[:, 1], -path[:, 0]))))])
+    sigma = sigma0 + np.concatenate(
+        [[0.0], np.cumsum(wrap_to_pi(np.diff(np.arctan2(-path[:, 1], -path[:, 0]))))]
+    )
     interior = r > 1e-250  # not the goal itself, nor ranges that underflowed on the way to it
     interior[0] = False
     assert np.all(curve_distance(r[interior], sigma[interior], r0, sigma0, N, a) < 1e-9)
@@ -162,7 +175,8 @@ def test_pursuit_reaches_iff_cos_a_positive_as_integration_shows(a: float, sigma
         assert run.r[-1] < 1e-11 * r0
         assert run.t[-1] == pytest.approx(float(deviated_pursuit_time(r0, a, speed)), rel=1e-7)
         assert float(time_to_goal(r0, sigma0, 1.0, a, speed)) == pytest.approx(
-            float(deviated_pursuit_time(r0, a, speed)))
+            float(deviated_pursuit_time(r0, a, speed))
+        )
         assert reachability(sigma0, 1.0, a) is Reach.REACHES
     else:
         run = integrate_law(r0, sigma0, 1.0, a, v=speed, duration=20.0)
@@ -216,10 +230,15 @@ def test_starts_either_side_of_the_singular_one_reach_the_goal_of_their_basin(si
     assert 0.9 * peak < float(np.max(run.r)) < (1.0 + 1e-6) * peak  # max over solver steps
 
 
-@pytest.mark.parametrize(("x0", "expected"), [
-    (0.3, "-a/M"), (math.pi - 0.01, "-a/M"), (math.pi + 0.01, "(2pi-a)/M"),
-    (2.0 * math.pi, "(2pi-a)/M"),
-])
+@pytest.mark.parametrize(
+    ("x0", "expected"),
+    [
+        (0.3, "-a/M"),
+        (math.pi - 0.01, "-a/M"),
+        (math.pi + 0.01, "(2pi-a)/M"),
+        (2.0 * math.pi, "(2pi-a)/M"),
+    ],
+)
 def test_final_los_follows_section_5_for_x0_in_0_2pi(x0: float, expected: str) -> None:
     N, a = 2.5, 0.4
     M = N - 1.0

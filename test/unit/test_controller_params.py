@@ -39,7 +39,8 @@ def test_every_navigator_config_field_is_a_node_parameter_with_its_default() -> 
         assert defaults[field.name] == field.default
         assert type(defaults[field.name]) is type(field.default)
     assert not {spec.name for spec in NODE_PARAMETER_SPECS} & {
-        field.name for field in dataclasses.fields(NavigatorConfig)}
+        field.name for field in dataclasses.fields(NavigatorConfig)
+    }
 
 
 def test_the_default_parameters_make_the_default_navigator_config() -> None:
@@ -51,7 +52,8 @@ def test_config_file_sets_every_parameter_to_its_default() -> None:
     values = document[NODE_NAME]["ros__parameters"]
     assert values == spec_defaults()
     assert {name: type(value) for name, value in values.items()} == {
-        name: type(value) for name, value in spec_defaults().items()}
+        name: type(value) for name, value in spec_defaults().items()
+    }
 
 
 def test_config_file_documents_every_parameter_with_a_comment() -> None:

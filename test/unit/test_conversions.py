@@ -36,8 +36,11 @@ def odometry(x: float = 1.0, y: float = 2.0, yaw: float = 0.5, frame: str = "odo
 
 def laser_scan(count: int = 5, angle_min: float = -1.0, increment: float = 0.5) -> LaserScan:
     return LaserScan(
-        angle_min=angle_min, angle_max=angle_min + increment * (count - 1),
-        angle_increment=increment, range_min=0.1, range_max=10.0,
+        angle_min=angle_min,
+        angle_max=angle_min + increment * (count - 1),
+        angle_increment=increment,
+        range_min=0.1,
+        range_max=10.0,
         ranges=[1.0, math.inf, -math.inf, math.nan, 20.0][:count] + [2.0] * max(count - 5, 0),
     )
 
@@ -47,10 +50,15 @@ def test_yaw_of_a_planar_rotation_is_recovered(yaw: float) -> None:
     assert conversions.yaw_from_quaternion(yaw_quaternion(yaw)) == pytest.approx(yaw, abs=1e-9)
 
 
-@pytest.mark.parametrize("components", [
-    (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 2.0), (math.nan, 0.0, 0.0, 1.0),
-    (0.0, 0.0, math.inf, 1.0),
-])
+@pytest.mark.parametrize(
+    "components",
+    [
+        (0.0, 0.0, 0.0, 0.0),
+        (0.0, 0.0, 0.0, 2.0),
+        (math.nan, 0.0, 0.0, 1.0),
+        (0.0, 0.0, math.inf, 1.0),
+    ],
+)
 def test_broken_quaternions_are_refused_with_their_value(components: tuple[float, ...]) -> None:
     x, y, z, w = components
     with pytest.raises(ConversionError, match="quaternion") as raised:
@@ -65,12 +73,15 @@ def test_odometry_gives_pose_and_velocity_in_its_frame() -> None:
     assert velocity.v == pytest.approx(0.4) and velocity.w == pytest.approx(-0.2)
 
 
-@pytest.mark.parametrize(("msg", "field"), [
-    (odometry(x=math.nan), "pose.position.x"),
-    (odometry(y=math.inf), "pose.position.y"),
-    (odometry(x=1e9), "pose.position.x"),
-    (odometry(frame="map"), "header.frame_id"),
-])
+@pytest.mark.parametrize(
+    ("msg", "field"),
+    [
+        (odometry(x=math.nan), "pose.position.x"),
+        (odometry(y=math.inf), "pose.position.y"),
+        (odometry(x=1e9), "pose.position.x"),
+        (odometry(frame="map"), "header.frame_id"),
+    ],
+)
 def test_bad_odometry_is_refused_naming_the_field(msg: Odometry, field: str) -> None:
     with pytest.raises(ConversionError) as raised:
         conversions.odometry_to_state(msg, "odom")
@@ -102,8 +113,11 @@ def test_scan_in_another_frame_than_the_lasers_is_refused_and_carries_the_mount(
     scan = conversions.scan_to_core(msg, mount)
     assert scan.mount == mount.pose
     # beam 0: 1 m along -1 rad of the laser, which sits 0.2 m ahead of the robot, turned round
-    np.testing.assert_allclose(scan.points(scan.ranges[:1], scan.angles[:1]),
-                               [[0.2 - math.cos(1.0), math.sin(1.0)]], atol=1e-12)
+    np.testing.assert_allclose(
+        scan.points(scan.ranges[:1], scan.angles[:1]),
+        [[0.2 - math.cos(1.0), math.sin(1.0)]],
+        atol=1e-12,
+    )
     assert scan.fov == pytest.approx((-1.0 + math.pi, 1.0 + math.pi))
     assert conversions.scan_to_core(msg).mount == Pose2D(0.0, 0.0, 0.0)  # no mount, no check
 
@@ -120,18 +134,23 @@ def _with(msg: LaserScan, **changes: object) -> LaserScan:
     return msg
 
 
-@pytest.mark.parametrize(("msg", "field"), [
-    (_with(laser_scan(), angle_increment=0.0), "angle_increment"),
-    (_with(laser_scan(), angle_increment=-0.5), "angle_increment"),
-    (_with(laser_scan(), angle_min=math.nan), "angle_min"),
-    (_with(laser_scan(), range_max=0.05), "range_max"),
-    (_with(laser_scan(), range_min=-1.0), "range_min"),
-    (_with(laser_scan(), ranges=[]), "ranges"),
-    (_with(laser_scan(), ranges=[1.0] * 9), "len(ranges)"),
-    (_with(laser_scan(), ranges=[1.0] * 3), "len(ranges)"),
-    (laser_scan(count=conversions.MAX_SCAN_BEAMS + 1, angle_min=-3.0, increment=1e-4),
-     "len(ranges)"),
-])
+@pytest.mark.parametrize(
+    ("msg", "field"),
+    [
+        (_with(laser_scan(), angle_increment=0.0), "angle_increment"),
+        (_with(laser_scan(), angle_increment=-0.5), "angle_increment"),
+        (_with(laser_scan(), angle_min=math.nan), "angle_min"),
+        (_with(laser_scan(), range_max=0.05), "range_max"),
+        (_with(laser_scan(), range_min=-1.0), "range_min"),
+        (_with(laser_scan(), ranges=[]), "ranges"),
+        (_with(laser_scan(), ranges=[1.0] * 9), "len(ranges)"),
+        (_with(laser_scan(), ranges=[1.0] * 3), "len(ranges)"),
+        (
+            laser_scan(count=conversions.MAX_SCAN_BEAMS + 1, angle_min=-3.0, increment=1e-4),
+            "len(ranges)",
+        ),
+    ],
+)
 def test_inconsistent_scans_are_refused_naming_the_field(msg: LaserScan, field: str) -> None:
     with pytest.raises(ConversionError) as raised:
         conversions.scan_to_core(msg)
@@ -168,8 +187,9 @@ def test_command_becomes_forward_speed_and_yaw_rate() -> None:
     twist = conversions.command_to_twist(Command(0.3, -0.7))
     assert (twist.linear.x, twist.angular.z) == (0.3, -0.7)
     assert (twist.linear.y, twist.linear.z, twist.angular.x, twist.angular.y) == (0, 0, 0, 0)
-    stamped = conversions.command_to_twist_stamped(Command(0.3, -0.7), odometry().header.stamp,
-                                                   "base_link")
+    stamped = conversions.command_to_twist_stamped(
+        Command(0.3, -0.7), odometry().header.stamp, "base_link"
+    )
     assert stamped.header.frame_id == "base_link" and stamped.twist.angular.z == -0.7
 
 
@@ -185,23 +205,33 @@ def test_plan_becomes_a_path_whose_poses_face_along_it() -> None:
 
 def test_histogram_rays_are_red_where_blocked_and_green_where_free() -> None:
     markers = conversions.histogram_to_markers(
-        np.array([0.0, math.pi / 2]), np.array([2.0, 0.0]), Pose2D(1.0, 1.0, 0.0), 2.0,
-        odometry().header.stamp, "odom")
+        np.array([0.0, math.pi / 2]),
+        np.array([2.0, 0.0]),
+        Pose2D(1.0, 1.0, 0.0),
+        2.0,
+        odometry().header.stamp,
+        "odom",
+    )
     (marker,) = markers.markers
     assert marker.type == Marker.LINE_LIST and len(marker.points) == 4
     assert (marker.points[1].x, marker.points[1].y) == (3.0, 1.0)
     assert marker.points[3].x == pytest.approx(1.0) and marker.points[3].y == 3.0
     assert marker.colors[0] == conversions.BLOCKED_COLOUR
     assert marker.colors[2] == conversions.FREE_COLOUR
-    empty = conversions.histogram_to_markers(np.empty(0), np.empty(0), Pose2D(0, 0, 0), 1.0,
-                                             odometry().header.stamp, "odom")
+    empty = conversions.histogram_to_markers(
+        np.empty(0), np.empty(0), Pose2D(0, 0, 0), 1.0, odometry().header.stamp, "odom"
+    )
     assert empty.markers[0].action == Marker.DELETE
 
 
 def test_diagnostics_carry_state_level_and_values_exactly() -> None:
     array = diagnostics.diagnostics_to_array(
-        "ctl", NavState.FAILED, "FAILED: no progress", {"N": 3.0, "a": 0.1, "mode": "paper"},
-        odometry().header.stamp)
+        "ctl",
+        NavState.FAILED,
+        "FAILED: no progress",
+        {"N": 3.0, "a": 0.1, "mode": "paper"},
+        odometry().header.stamp,
+    )
     (status,) = array.status
     assert status.level == DiagnosticStatus.ERROR
     values = {kv.key: kv.value for kv in status.values}
@@ -211,18 +241,28 @@ def test_diagnostics_carry_state_level_and_values_exactly() -> None:
 
 @given(
     st.lists(st.floats(allow_nan=True, allow_infinity=True, width=32), max_size=50),
-    st.floats(allow_nan=True, allow_infinity=True), st.floats(allow_nan=True, allow_infinity=True),
-    st.floats(allow_nan=True, allow_infinity=True), st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(allow_nan=True, allow_infinity=True),
     st.floats(allow_nan=True, allow_infinity=True),
 )
 def test_any_scan_either_converts_or_is_refused_with_a_conversion_error(
-    ranges: list[float], angle_min: float, angle_max: float, increment: float,
-    range_min: float, range_max: float,
+    ranges: list[float],
+    angle_min: float,
+    angle_max: float,
+    increment: float,
+    range_min: float,
+    range_max: float,
 ) -> None:
     msg = LaserScan(ranges=ranges)
-    for name, value in (("angle_min", angle_min), ("angle_max", angle_max),
-                        ("angle_increment", increment), ("range_min", range_min),
-                        ("range_max", range_max)):
+    for name, value in (
+        ("angle_min", angle_min),
+        ("angle_max", angle_max),
+        ("angle_increment", increment),
+        ("range_min", range_min),
+        ("range_max", range_max),
+    ):
         try:
             setattr(msg, name, value)
         except (AssertionError, ValueError):
@@ -235,15 +275,19 @@ def test_any_scan_either_converts_or_is_refused_with_a_conversion_error(
     assert np.all(np.isfinite(scan.angles)) and scan.angle_increment > 0
 
 
-@given(st.tuples(*[st.floats(allow_nan=True, allow_infinity=True)] * 4),
-       st.tuples(*[st.floats(allow_nan=True, allow_infinity=True)] * 2))
+@given(
+    st.tuples(*[st.floats(allow_nan=True, allow_infinity=True)] * 4),
+    st.tuples(*[st.floats(allow_nan=True, allow_infinity=True)] * 2),
+)
 def test_any_odometry_either_converts_to_finite_values_or_is_refused(
-    quaternion: tuple[float, float, float, float], position: tuple[float, float],
+    quaternion: tuple[float, float, float, float],
+    position: tuple[float, float],
 ) -> None:
     msg = Odometry()
     msg.header.frame_id = "odom"
-    msg.pose.pose.orientation = Quaternion(x=quaternion[0], y=quaternion[1], z=quaternion[2],
-                                           w=quaternion[3])
+    msg.pose.pose.orientation = Quaternion(
+        x=quaternion[0], y=quaternion[1], z=quaternion[2], w=quaternion[3]
+    )
     msg.pose.pose.position.x, msg.pose.pose.position.y = position
     try:
         pose, velocity = conversions.odometry_to_state(msg, "odom")

@@ -17,8 +17,19 @@ from pathlib import Path
 import pronav_core
 
 CORE = Path(pronav_core.__file__).resolve().parent
-ROS_PACKAGES = ("rclpy", "rcl", "rmw", "rosidl", "builtin_interfaces", "rcl_interfaces",
-                "unique_identifier_msgs", "ament_index_python", "launch", "launch_ros", "tf2_ros")
+ROS_PACKAGES = (
+    "rclpy",
+    "rcl",
+    "rmw",
+    "rosidl",
+    "builtin_interfaces",
+    "rcl_interfaces",
+    "unique_identifier_msgs",
+    "ament_index_python",
+    "launch",
+    "launch_ros",
+    "tf2_ros",
+)
 ROS_SUFFIXES = ("_msgs", "_srvs", "_interfaces")
 
 IMPORT_ALL = """
@@ -45,25 +56,42 @@ def static_imports(source: str) -> set[str]:
             names.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             names.add(node.module)
-        elif (isinstance(node, ast.Call) and node.args
-              and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)
-              and ((isinstance(node.func, ast.Attribute) and node.func.attr == "import_module")
-                   or (isinstance(node.func, ast.Name) and node.func.id == "__import__"))):
+        elif (
+            isinstance(node, ast.Call)
+            and node.args
+            and isinstance(node.args[0], ast.Constant)
+            and isinstance(node.args[0].value, str)
+            and (
+                (isinstance(node.func, ast.Attribute) and node.func.attr == "import_module")
+                or (isinstance(node.func, ast.Name) and node.func.id == "__import__")
+            )
+        ):
             names.add(node.args[0].value)
     return names
 
 
 def test_the_checks_recognise_ros_imports() -> None:
-    source = ("import numpy\nfrom geometry_msgs.msg import Twist\n"
-              "def f():\n    import rclpy.node\n    importlib.import_module('std_srvs.srv')\n")
+    source = (
+        "import numpy\nfrom geometry_msgs.msg import Twist\n"
+        "def f():\n    import rclpy.node\n    importlib.import_module('std_srvs.srv')\n"
+    )
     assert {name for name in static_imports(source) if is_ros(name)} == {
-        "geometry_msgs.msg", "rclpy.node", "std_srvs.srv"}
+        "geometry_msgs.msg",
+        "rclpy.node",
+        "std_srvs.srv",
+    }
     assert not is_ros("numpy") and not is_ros("pronav_core.paper.obstacles") and not is_ros("scipy")
 
 
 def test_importing_every_core_module_loads_no_ros_module() -> None:
-    done = subprocess.run([sys.executable, "-c", IMPORT_ALL], capture_output=True, text=True,
-                          timeout=120, check=False, cwd=CORE.parent)
+    done = subprocess.run(
+        [sys.executable, "-c", IMPORT_ALL],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+        cwd=CORE.parent,
+    )
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout)
     assert "pronav_core.paper.closed_form" in report["imported"]

@@ -47,8 +47,7 @@ def test_wrap_to_pi_maps_minus_pi_to_pi() -> None:
 
 @settings(max_examples=50)
 @given(start=angles, steps=st.lists(st.floats(-3.0, 3.0), min_size=1, max_size=30))
-def test_los_tracker_follows_sigma_continuously_across_pi(start: float,
-                                                          steps: list[float]) -> None:
+def test_los_tracker_follows_sigma_continuously_across_pi(start: float, steps: list[float]) -> None:
     tracker = LosTracker()
     assert tracker.sigma is None
     true = start
@@ -69,8 +68,9 @@ def test_line_of_sight_2_is_vectorized_and_measured_robot_to_goal() -> None:
 
 
 @given(x=st.floats(-10, 10), y=st.floats(-10, 10), theta=angles, v=st.floats(0.1, 2.0))
-def test_relative_rates_17_18_are_the_time_derivatives_of_2(x: float, y: float, theta: float,
-                                                            v: float) -> None:
+def test_relative_rates_17_18_are_the_time_derivatives_of_2(
+    x: float, y: float, theta: float, v: float
+) -> None:
     goal = np.array([3.0, -2.0])
     r, sigma = line_of_sight([x, y], goal)
     if float(r) < 0.5:
@@ -80,13 +80,13 @@ def test_relative_rates_17_18_are_the_time_derivatives_of_2(x: float, y: float, 
     xdot, ydot, _ = unicycle_rates(theta, v, 0.0)
     r_next, sigma_next = line_of_sight([x + float(xdot) * dt, y + float(ydot) * dt], goal)
     assert float(r_dot) == pytest.approx(float(r_next - r) / dt, abs=1e-4)
-    assert float(sigma_dot) == pytest.approx(float(wrap_to_pi(sigma_next - sigma)) / dt,
-                                             abs=1e-4)
+    assert float(sigma_dot) == pytest.approx(float(wrap_to_pi(sigma_next - sigma)) / dt, abs=1e-4)
 
 
 @given(sigma=angles, r=st.floats(0.1, 100.0), N=st.floats(1.0, 6.0), a=st.floats(-3.0, 3.0))
-def test_pn_relative_rates_22_are_17_18_under_the_law_19(sigma: float, r: float, N: float,
-                                                         a: float) -> None:
+def test_pn_relative_rates_22_are_17_18_under_the_law_19(
+    sigma: float, r: float, N: float, a: float
+) -> None:
     law = relative_rates(pn_heading(sigma, N, a), sigma, r, 1.5)
     np.testing.assert_allclose(pn_relative_rates(sigma, r, N, a, 1.5), law, atol=1e-12)
 
@@ -98,8 +98,9 @@ def test_law_19_and_turn_rate_23() -> None:
 
 
 @given(theta=angles, v=st.floats(0.0, 2.0), w=st.floats(-3.0, 3.0), dt=st.floats(0.001, 1.0))
-def test_integrate_unicycle_is_the_exact_solution_of_1(theta: float, v: float, w: float,
-                                                       dt: float) -> None:
+def test_integrate_unicycle_is_the_exact_solution_of_1(
+    theta: float, v: float, w: float, dt: float
+) -> None:
     x, y, heading = integrate_unicycle(1.0, 2.0, theta, v, w, dt)
     fine = np.linspace(0.0, dt, 20001)
     headings = theta + w * fine
@@ -135,15 +136,24 @@ def test_38_takes_sigma_in_0_2pi_unless_given() -> None:
     # LOS from (30, 0) to (20, -1) is about -174 deg, i.e. 186 deg in [0, 2 pi)
     sigma = math.atan2(-1.0, -10.0) + 2 * math.pi
     assert float(switching_heading((30.0, 0.0), (20.0, -1.0), 2.0, 0.0)) == pytest.approx(
-        float(wrap_to_pi(2 * sigma)))
+        float(wrap_to_pi(2 * sigma))
+    )
     assert float(switching_heading((30.0, 0.0), (20.0, -1.0), 2.5, 0.1, sigma=1.0)) == (
-        pytest.approx(2.6))
+        pytest.approx(2.6)
+    )
 
 
-@given(N0=st.floats(1.0, 6.0), sigma0=angles, a0=st.floats(-3.0, 3.0), N1=st.floats(1.0, 6.0),
-       sigma1=angles)
-def test_54_keeps_the_heading_continuous_at_the_switch(N0: float, sigma0: float, a0: float,
-                                                       N1: float, sigma1: float) -> None:
+@given(
+    N0=st.floats(1.0, 6.0),
+    sigma0=angles,
+    a0=st.floats(-3.0, 3.0),
+    N1=st.floats(1.0, 6.0),
+    sigma1=angles,
+)
+def test_54_keeps_the_heading_continuous_at_the_switch(
+    N0: float, sigma0: float, a0: float, N1: float, sigma1: float
+) -> None:
     a1 = float(continuity_deviation(N0, sigma0, a0, N1, sigma1))
-    assert float(pn_heading(sigma1, N1, a1)) == pytest.approx(float(pn_heading(sigma0, N0, a0)),
-                                                              abs=1e-9)
+    assert float(pn_heading(sigma1, N1, a1)) == pytest.approx(
+        float(pn_heading(sigma0, N0, a0)), abs=1e-9
+    )

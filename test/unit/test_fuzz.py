@@ -34,10 +34,17 @@ from pronav_core.types import (
 from pronav_ros import conversions
 from pronav_ros.conversions import MAX_COORDINATE, MAX_SCAN_BEAMS, ConversionError
 
-FUZZ = settings(max_examples=150, deadline=None,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-STEP_FUZZ = settings(max_examples=120, deadline=None,
-                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+FUZZ = settings(
+    max_examples=150,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+STEP_FUZZ = settings(
+    max_examples=120,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
+
 
 def mostly(usual: st.SearchStrategy[Any], odd: st.SearchStrategy[Any]) -> st.SearchStrategy[Any]:
     """`usual` three times in four, else `odd`: most runs get far enough to matter."""
@@ -89,13 +96,16 @@ def laser_scans(draw: st.DrawFn) -> LaserScan:
     else:
         angle_min, angle_max, increment = draw(any_single), draw(any_single), draw(any_single)
         range_min, range_max = draw(any_single), draw(any_single)
-    scan = LaserScan(angle_min=float(np.float32(angle_min)),
-                     angle_max=float(np.float32(angle_max)),
-                     angle_increment=float(np.float32(increment)),
-                     range_min=float(np.float32(range_min)),
-                     range_max=float(np.float32(range_max)))
-    scan.ranges = draw(st.lists(st.one_of(any_single, st.floats(0.0, 20.0)),
-                                min_size=count, max_size=count))
+    scan = LaserScan(
+        angle_min=float(np.float32(angle_min)),
+        angle_max=float(np.float32(angle_max)),
+        angle_increment=float(np.float32(increment)),
+        range_min=float(np.float32(range_min)),
+        range_max=float(np.float32(range_max)),
+    )
+    scan.ranges = draw(
+        st.lists(st.one_of(any_single, st.floats(0.0, 20.0)), min_size=count, max_size=count)
+    )
     return scan
 
 
@@ -118,8 +128,7 @@ def test_odometry_becomes_a_finite_planar_state_or_is_refused(message: Odometry)
         assert error.cause and str(error)
         return
     assert message.header.frame_id == "odom"
-    assert all(math.isfinite(value) for value in (pose.x, pose.y, pose.yaw, velocity.v,
-                                                  velocity.w))
+    assert all(math.isfinite(value) for value in (pose.x, pose.y, pose.yaw, velocity.v, velocity.w))
     assert abs(pose.x) <= MAX_COORDINATE and abs(pose.y) <= MAX_COORDINATE
     assert -math.pi <= pose.yaw <= math.pi
 
@@ -132,20 +141,24 @@ def test_a_scan_becomes_a_consistent_core_scan_or_is_refused(message: LaserScan)
     except ConversionError as error:
         assert error.cause and str(error)
         return
-    assert all(math.isfinite(value) for value in (scan.angle_min, scan.angle_increment,
-                                                  scan.range_min, scan.range_max))
+    assert all(
+        math.isfinite(value)
+        for value in (scan.angle_min, scan.angle_increment, scan.range_min, scan.range_max)
+    )
     assert scan.angle_increment > 0.0 and 0.0 <= scan.range_min < scan.range_max
     assert 1 <= scan.ranges.size <= MAX_SCAN_BEAMS and scan.ranges.size == len(message.ranges)
     assert np.all(np.isfinite(scan.angles))
-    usable = np.isinf(scan.ranges) | ((scan.ranges >= scan.range_min)
-                                      & (scan.ranges <= scan.range_max))
+    usable = np.isinf(scan.ranges) | (
+        (scan.ranges >= scan.range_min) & (scan.ranges <= scan.range_max)
+    )
     assert usable.any()
 
 
 @FUZZ
 @given(goal_messages())
 def test_a_goal_becomes_a_finite_place_in_the_odometry_frame_or_is_refused(
-        message: PoseStamped) -> None:
+    message: PoseStamped,
+) -> None:
     try:
         goal = conversions.goal_from_pose(message, "odom")
     except ConversionError as error:
@@ -168,28 +181,44 @@ def _field_strategy(item: dataclasses.Field[Any]) -> st.SearchStrategy[Any]:
     return st.one_of(st.just(float(default)), st.floats(float(low), float(high)))
 
 
-configs = st.builds(NavigatorConfig, **{
-    item.name: _field_strategy(item) for item in dataclasses.fields(NavigatorConfig)})
+configs = st.builds(
+    NavigatorConfig,
+    **{item.name: _field_strategy(item) for item in dataclasses.fields(NavigatorConfig)},
+)
 
 
 @st.composite
 def core_scans(draw: st.DrawFn) -> Scan:
     """What scan_to_core can hand over: finite geometry, any float32 ranges."""
     count = draw(st.integers(1, 400))
-    ranges = draw(st.lists(mostly(st.one_of(st.just(math.inf), st.floats(0.0, 5.0)), any_single),
-                           min_size=count, max_size=count))
+    ranges = draw(
+        st.lists(
+            mostly(st.one_of(st.just(math.inf), st.floats(0.0, 5.0)), any_single),
+            min_size=count,
+            max_size=count,
+        )
+    )
     if draw(st.booleans()):  # open space but for one arc of returns
         start = draw(st.integers(0, count - 1))
-        ranges = [math.inf] * start + ranges[start:start + count // 8] + [math.inf] * count
+        ranges = [math.inf] * start + ranges[start : start + count // 8] + [math.inf] * count
         ranges = ranges[:count]
     range_min = draw(st.floats(0.0, 1.0))
-    mount = draw(mostly(st.just(LASER_AT_ORIGIN), st.builds(  # the node's laser_* ranges
-        Pose2D, st.floats(-10.0, 10.0), st.floats(-10.0, 10.0), st.floats(-math.pi, math.pi))))
-    return Scan(angle_min=draw(mostly(st.floats(-4.0, 4.0), st.floats(-1e6, 1e6))),
-                angle_increment=draw(mostly(st.floats(1e-3, 0.1), st.floats(1e-9, 1e3))),
-                range_min=range_min, range_max=range_min + draw(mostly(st.floats(1.0, 30.0),
-                                                                       st.floats(0.01, 1e4))),
-                ranges=np.asarray(ranges, dtype=np.float64), mount=mount)
+    mount = draw(
+        mostly(
+            st.just(LASER_AT_ORIGIN),
+            st.builds(  # the node's laser_* ranges
+                Pose2D, st.floats(-10.0, 10.0), st.floats(-10.0, 10.0), st.floats(-math.pi, math.pi)
+            ),
+        )
+    )
+    return Scan(
+        angle_min=draw(mostly(st.floats(-4.0, 4.0), st.floats(-1e6, 1e6))),
+        angle_increment=draw(mostly(st.floats(1e-3, 0.1), st.floats(1e-9, 1e3))),
+        range_min=range_min,
+        range_max=range_min + draw(mostly(st.floats(1.0, 30.0), st.floats(0.01, 1e4))),
+        ranges=np.asarray(ranges, dtype=np.float64),
+        mount=mount,
+    )
 
 
 @st.composite
@@ -206,24 +235,35 @@ def observation_sequences(draw: st.DrawFn) -> list[tuple[Observation | None, Obs
     observations: list[tuple[Observation | None, Observation]] = []
     for _ in range(draw(st.integers(1, 12))):
         scanned_at, scanned_time = pose, time
-        time += draw(mostly(st.floats(0.0, 0.2), st.one_of(
-            st.just(0.0), st.floats(-100.0, 0.0), st.floats(0.0, 1e4))))
+        time += draw(
+            mostly(
+                st.floats(0.0, 0.2),
+                st.one_of(st.just(0.0), st.floats(-100.0, 0.0), st.floats(0.0, 1e4)),
+            )
+        )
         change = draw(st.integers(0, 5))
         if change == 0:  # anywhere, any heading
             pose = Pose2D(draw(coordinate), draw(coordinate), draw(st.floats(-math.pi, math.pi)))
         elif goal is not None and change <= 3:  # a small move, facing about toward the goal
             toward = math.atan2(goal.y - pose.y, goal.x - pose.x)
-            pose = Pose2D(pose.x + draw(st.floats(-0.1, 0.1)), pose.y + draw(st.floats(-0.1, 0.1)),
-                          math.remainder(toward + draw(st.floats(-0.4, 0.4)), 2 * math.pi))
+            pose = Pose2D(
+                pose.x + draw(st.floats(-0.1, 0.1)),
+                pose.y + draw(st.floats(-0.1, 0.1)),
+                math.remainder(toward + draw(st.floats(-0.4, 0.4)), 2 * math.pi),
+            )
         if draw(st.integers(0, 3)) == 0:
             goal = draw(goals)
         new_scan = draw(st.integers(0, 3)) == 0
         if new_scan:
             scan = draw(scans)
-        velocity = Velocity(draw(mostly(plausible, finite_double)),
-                            draw(mostly(plausible, finite_double)))
-        planned = Observation(scanned_time, scanned_at, velocity, goal, scan) if (
-            new_scan and draw(st.booleans())) else None
+        velocity = Velocity(
+            draw(mostly(plausible, finite_double)), draw(mostly(plausible, finite_double))
+        )
+        planned = (
+            Observation(scanned_time, scanned_at, velocity, goal, scan)
+            if (new_scan and draw(st.booleans()))
+            else None
+        )
         observations.append((planned, Observation(time, pose, velocity, goal, scan)))
     return observations
 
@@ -231,8 +271,8 @@ def observation_sequences(draw: st.DrawFn) -> list[tuple[Observation | None, Obs
 @STEP_FUZZ
 @given(configs, observation_sequences())
 def test_the_navigator_answers_anything_with_a_finite_command_within_its_limits(
-        config: NavigatorConfig,
-        observations: list[tuple[Observation | None, Observation]]) -> None:
+    config: NavigatorConfig, observations: list[tuple[Observation | None, Observation]]
+) -> None:
     navigator = Navigator(config)
     for index, (planned, observation) in enumerate(observations):
         if planned is not None:

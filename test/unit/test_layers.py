@@ -13,8 +13,13 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 LAYERS = (
-    ("pronav_core", "pronav_core.paper", "pronav_core.types", "pronav_core.angles",
-     "pronav_core.errors"),
+    (
+        "pronav_core",
+        "pronav_core.paper",
+        "pronav_core.types",
+        "pronav_core.angles",
+        "pronav_core.errors",
+    ),
     ("pronav_core.navigation",),
     ("pronav_core.baselines", "pronav_core.controllers"),
     ("sim_node",),
@@ -29,7 +34,8 @@ def layer_of(module: str) -> int | None:
     for index, prefixes in enumerate(LAYERS):
         for prefix in prefixes:
             if (module == prefix or module.startswith(prefix + ".")) and (
-                    best is None or len(prefix) > best[1]):
+                best is None or len(prefix) > best[1]
+            ):
                 best = (index, len(prefix))
     return None if best is None else best[0]
 
@@ -59,8 +65,9 @@ def upward_imports() -> list[str]:
             for name in sorted(imports(path)):
                 other = layer_of(name)
                 if other is not None and other > own:
-                    found.append(f"{module_name(path)} (layer {own}) imports {name} "
-                                 f"(layer {other})")
+                    found.append(
+                        f"{module_name(path)} (layer {own}) imports {name} (layer {other})"
+                    )
     return found
 
 

@@ -33,15 +33,26 @@ from sim_node.engine import Engine
 from sim_node.episode import run_episode
 from sim_node.world import World, world_from_dict
 
-CONFIG = NavigatorConfig(linear_speed=1.0, max_angular_speed=2.0, max_linear_accel=2.0,
-                         max_angular_accel=4.0, robot_radius=0.25)
+CONFIG = NavigatorConfig(
+    linear_speed=1.0,
+    max_angular_speed=2.0,
+    max_linear_accel=2.0,
+    max_angular_accel=4.0,
+    robot_radius=0.25,
+)
 LIMITS = {"v_max": 1.0, "w_max": 2.0, "a_max": 2.0, "alpha_max": 4.0}
 AHEAD = Goal(10.0, 0.0)
 
 
-def observe(x: float = 0.0, y: float = 0.0, yaw: float = 0.0, v: float = 0.0,
-            goal: Goal | None = AHEAD, time: float = 0.0,
-            scan: Scan | None = None) -> Observation:
+def observe(
+    x: float = 0.0,
+    y: float = 0.0,
+    yaw: float = 0.0,
+    v: float = 0.0,
+    goal: Goal | None = AHEAD,
+    time: float = 0.0,
+    scan: Scan | None = None,
+) -> Observation:
     return Observation(time, Pose2D(x, y, yaw), Velocity(v, 0.0), goal, scan)
 
 
@@ -59,13 +70,23 @@ def wall_scan(distance: float, beams: int = 360) -> Scan:
     return ring_scan(ranges)
 
 
-def world(obstacles: list[dict[str, object]], start: tuple[float, float, float] = (0, 0, 0),
-          goal: tuple[float, float] = (10.0, 0.0), timeout: float = 60.0) -> World:
-    return world_from_dict({
-        "robot": {"x": start[0], "y": start[1], "yaw": start[2], "radius": 0.25},
-        "goal": {"x": goal[0], "y": goal[1]},
-        "laser": {"beams": 360, "range_max": 10.0, "rate": 20.0},
-        "limits": LIMITS, "timeout": timeout, "obstacles": obstacles}, "test")
+def world(
+    obstacles: list[dict[str, object]],
+    start: tuple[float, float, float] = (0, 0, 0),
+    goal: tuple[float, float] = (10.0, 0.0),
+    timeout: float = 60.0,
+) -> World:
+    return world_from_dict(
+        {
+            "robot": {"x": start[0], "y": start[1], "yaw": start[2], "radius": 0.25},
+            "goal": {"x": goal[0], "y": goal[1]},
+            "laser": {"beams": 360, "range_max": 10.0, "rate": 20.0},
+            "limits": LIMITS,
+            "timeout": timeout,
+            "obstacles": obstacles,
+        },
+        "test",
+    )
 
 
 # ---------------------------------------------------------------- configuration
@@ -75,13 +96,17 @@ def test_every_config_field_carries_description_range_and_choices() -> None:
         assert item.metadata["description"]
 
 
-@pytest.mark.parametrize(("name", "value", "reason"), [
-    ("navigation_constant", 0.5, ">= 1.0"),
-    ("avoidance_mode", "potential", "one of family, paper"),
-    ("linear_speed", math.nan, "finite"),
-])
-def test_invalid_config_value_is_refused_with_the_reason(name: str, value: object,
-                                                         reason: str) -> None:
+@pytest.mark.parametrize(
+    ("name", "value", "reason"),
+    [
+        ("navigation_constant", 0.5, ">= 1.0"),
+        ("avoidance_mode", "potential", "one of family, paper"),
+        ("linear_speed", math.nan, "finite"),
+    ],
+)
+def test_invalid_config_value_is_refused_with_the_reason(
+    name: str, value: object, reason: str
+) -> None:
     with pytest.raises(NavigatorConfigError, match=reason):
         NavigatorConfig(**{name: value})  # type: ignore[arg-type]
 
@@ -143,8 +168,9 @@ def test_plan_is_the_closed_form_path_to_the_goal_in_the_odometry_frame() -> Non
     assert plan[0] == pytest.approx([1.0, 2.0])
     assert plan[-1] == pytest.approx([9.0, 4.0])
     sigma0 = math.atan2(2.0, 8.0)
-    reference = closed_form_paths(math.hypot(8.0, 2.0), sigma0, [3.0],
-                                  [0.5 - 2.0 * sigma0], 2000)[0] + np.array([9.0, 4.0])
+    reference = closed_form_paths(math.hypot(8.0, 2.0), sigma0, [3.0], [0.5 - 2.0 * sigma0], 2000)[
+        0
+    ] + np.array([9.0, 4.0])
     distance = np.hypot(*(plan[:, None, :] - reference[None, :, :]).transpose(2, 0, 1))
     assert distance.min(axis=1).max() < 0.05
 
@@ -154,8 +180,9 @@ def test_candidate_paths_lie_on_the_closed_form_paths() -> None:
     for _ in range(40):
         r0, sigma0 = rng.uniform(1.0, 8.0), rng.uniform(-3.0, 3.0)
         N, a = rng.choice([1.5, 2.5, 4.0, 7.0]), rng.uniform(-1.5, 1.5)
-        ours = candidate_paths(np.array([r0]), np.array([sigma0]), np.array([N]),
-                               np.array([a]), math.inf, 24)[0]
+        ours = candidate_paths(
+            np.array([r0]), np.array([sigma0]), np.array([N]), np.array([a]), math.inf, 24
+        )[0]
         reference = closed_form_paths(r0, sigma0, [N], [a], 4000)[0]
         if not np.isfinite(reference).all() or np.abs(reference).max() > 4 * r0:
             continue
@@ -183,8 +210,9 @@ def test_speed_drops_near_the_goal_so_that_the_robot_can_stop_there() -> None:
     for distance in (10.0, 0.3):
         navigator = Navigator(CONFIG)
         for k in range(15):
-            command = navigator.step(observe(v=1.0, time=0.05 * k,
-                                             goal=Goal(distance, 0.0))).command
+            command = navigator.step(
+                observe(v=1.0, time=0.05 * k, goal=Goal(distance, 0.0))
+            ).command
         speeds[distance] = command.v
     assert speeds[10.0] == pytest.approx(1.0)
     # v <= sqrt(2 a_max (r - tol / 2)): 0.84 m/s at 0.3 m with a_max = 2 m/s^2
@@ -192,8 +220,9 @@ def test_speed_drops_near_the_goal_so_that_the_robot_can_stop_there() -> None:
 
 
 def test_speed_is_scaled_when_the_turn_rate_saturates() -> None:
-    config = dataclasses.replace(CONFIG, max_angular_accel=100.0, max_linear_accel=50.0,
-                                 deviation_angle=0.8)
+    config = dataclasses.replace(
+        CONFIG, max_angular_accel=100.0, max_linear_accel=50.0, deviation_angle=0.8
+    )
     navigator = Navigator(config)
     goal = Goal(0.6, 0.0)
     navigator.step(observe(yaw=0.8, goal=goal))
@@ -255,8 +284,7 @@ def test_a_wall_is_split_into_tight_inflated_circles_in_the_odometry_frame() -> 
     assert obstacles.raw_radii.max() <= 0.5 * CONFIG.cluster_size + 0.02
     assert obstacles.radii == pytest.approx(obstacles.raw_radii + CONFIG.inflation)
     # the wall is 2 m ahead of a robot facing +y at (1, -1): y = 1 in the odometry frame
-    assert obstacles.centres[:, 1] == pytest.approx(np.full(len(obstacles.radii), 1.0),
-                                                    abs=0.1)
+    assert obstacles.centres[:, 1] == pytest.approx(np.full(len(obstacles.radii), 1.0), abs=0.1)
     points = obstacles.points
     gaps = np.hypot(*(points[:, None, :] - obstacles.local_centres[None, :, :]).transpose(2, 0, 1))
     assert (gaps.min(axis=1) <= obstacles.raw_radii[gaps.argmin(axis=1)] + 1e-9).all()
@@ -274,8 +302,11 @@ def test_both_modes_avoid_an_obstacle_across_the_line_of_sight(mode: str) -> Non
 
 @pytest.mark.parametrize("mode", ["family", "paper"])
 def test_both_modes_go_round_the_papers_rectangle(mode: str) -> None:
-    scene = world([{"type": "polygon", "points": [[4, -2], [7, -2], [7, 2], [4, 2]]}],
-                  start=(10.0, 0.0, math.pi), goal=(0.0, 0.0))
+    scene = world(
+        [{"type": "polygon", "points": [[4, -2], [7, -2], [7, 2], [4, 2]]}],
+        start=(10.0, 0.0, math.pi),
+        goal=(0.0, 0.0),
+    )
     result = run_episode(scene, Navigator(dataclasses.replace(CONFIG, avoidance_mode=mode)))
     assert result.success
     assert not result.collision
@@ -301,15 +332,19 @@ class WithoutPlan:
 def test_planning_each_scan_where_it_was_taken_changes_no_command(mode: str) -> None:
     """run_episode plans every new scan at the robot's pose of that instant: the same work the
     step would do, so the run is the same to the bit."""
-    scene = world([{"type": "polygon", "points": [[4, -2], [7, -2], [7, 2], [4, 2]]}],
-                  start=(10.0, 0.0, math.pi), goal=(0.0, 0.0))
+    scene = world(
+        [{"type": "polygon", "points": [[4, -2], [7, -2], [7, 2], [4, 2]]}],
+        start=(10.0, 0.0, math.pi),
+        goal=(0.0, 0.0),
+    )
     config = dataclasses.replace(CONFIG, avoidance_mode=mode)
     planned = run_episode(scene, Navigator(config))
     unplanned = run_episode(scene, WithoutPlan(Navigator(config)))
     assert planned.success and planned.trajectory.t.size > 100
     for column in ("t", "x", "y", "yaw", "v", "w"):
-        np.testing.assert_array_equal(getattr(planned.trajectory, column),
-                                      getattr(unplanned.trajectory, column))
+        np.testing.assert_array_equal(
+            getattr(planned.trajectory, column), getattr(unplanned.trajectory, column)
+        )
 
 
 def test_steps_between_scans_follow_the_planned_law_with_the_safety_layer() -> None:
@@ -317,18 +352,23 @@ def test_steps_between_scans_follow_the_planned_law_with_the_safety_layer() -> N
     still goes round the obstacle without touching it."""
     scene = dataclasses.replace(
         world([{"type": "circle", "x": 5.0, "y": 0.0, "radius": 1.0}]),
-        laser=dataclasses.replace(world([]).laser, rate=10.0))
+        laser=dataclasses.replace(world([]).laser, rate=10.0),
+    )
     result = run_episode(scene, Navigator(CONFIG), control_rate=20.0)
     assert result.success and not result.collision
     assert np.abs(result.trajectory.y).max() > 1.0
 
 
 def test_family_mode_leaves_a_u_shaped_trap() -> None:
-    scene = world([
-        {"type": "polygon", "points": [[6.0, -3.0], [6.4, -3.0], [6.4, 3.0], [6.0, 3.0]]},
-        {"type": "polygon", "points": [[3.0, 2.6], [6.0, 2.6], [6.0, 3.0], [3.0, 3.0]]},
-        {"type": "polygon", "points": [[3.0, -3.0], [6.0, -3.0], [6.0, -2.6], [3.0, -2.6]]},
-    ], goal=(11.0, 0.0), timeout=90.0)
+    scene = world(
+        [
+            {"type": "polygon", "points": [[6.0, -3.0], [6.4, -3.0], [6.4, 3.0], [6.0, 3.0]]},
+            {"type": "polygon", "points": [[3.0, 2.6], [6.0, 2.6], [6.0, 3.0], [3.0, 3.0]]},
+            {"type": "polygon", "points": [[3.0, -3.0], [6.0, -3.0], [6.0, -2.6], [3.0, -2.6]]},
+        ],
+        goal=(11.0, 0.0),
+        timeout=90.0,
+    )
     result = run_episode(scene, Navigator(CONFIG))
     assert result.success
     assert not result.collision
@@ -336,8 +376,9 @@ def test_family_mode_leaves_a_u_shaped_trap() -> None:
 
 def _context(law: LawParameters, scan: Scan) -> AvoidanceContext:
     pose = Pose2D(0.0, 0.0, 0.0)
-    return AvoidanceContext(pose, Velocity(1.0, 0.0), Goal(10.0, 0.0), law,
-                            scan_obstacles(scan, pose, CONFIG), 0.0)
+    return AvoidanceContext(
+        pose, Velocity(1.0, 0.0), Goal(10.0, 0.0), law, scan_obstacles(scan, pose, CONFIG), 0.0
+    )
 
 
 def test_paper_mode_switches_to_a_free_subgoal_with_a_continuous_heading() -> None:
@@ -372,8 +413,9 @@ def test_family_mode_rejects_every_path_through_a_wall() -> None:
 
 def test_navigation_function_goes_round_a_wall() -> None:
     wall = np.stack((np.full(41, 3.0), np.linspace(-2.0, 2.0, 41)), axis=-1)
-    field = cost_to_go(wall, (0.0, 0.0), (6.0, 0.0), cell=0.25, half_width=5.0,
-                       inflation=0.2, depth=0.5)
+    field = cost_to_go(
+        wall, (0.0, 0.0), (6.0, 0.0), cell=0.25, half_width=5.0, inflation=0.2, depth=0.5
+    )
     here = field.at(np.array([[0.0, 0.0]]))[0]
     assert here > 6.0 + 1.0  # longer than the straight line through the wall
     way = field.descend((0.0, 0.0), 2.5)
@@ -383,8 +425,9 @@ def test_navigation_function_goes_round_a_wall() -> None:
 def test_memory_forgets_a_return_that_a_later_scan_sees_through() -> None:
     memory = ObstacleMemory(cell=0.25, half_width=5.0, memory=60.0)
     beams = (-math.pi, 2.0 * math.pi / 360, np.full(360, 10.0))
-    memory.update(0.0, (0.0, 0.0, 0.0), np.array([[2.0, 0.0]]), (beams[0], beams[1],
-                                                                 np.full(360, 2.0)))
+    memory.update(
+        0.0, (0.0, 0.0, 0.0), np.array([[2.0, 0.0]]), (beams[0], beams[1], np.full(360, 2.0))
+    )
     assert memory.occupied(1.0, (-1.0, -1.0), 17)[12, 4]  # (2, 0) from (-1, -1) in 0.25 cells
     assert memory.occupied(1.0, (-1.0, -1.0), 17).sum() == 1
     memory.update(1.0, (0.0, 0.0, 0.0), np.empty((0, 2)), beams)
@@ -395,8 +438,9 @@ def test_memory_forgets_a_return_that_a_later_scan_sees_through() -> None:
 def test_safety_layer_stops_before_a_wall_and_turns_toward_free_space() -> None:
     origin = Pose2D(0.0, 0.0, 0.0)
     obstacles = scan_obstacles(wall_scan(0.35), origin, CONFIG)
-    command, acted = safe_command(Command(1.0, 0.0), obstacles, origin, CONFIG,
-                                  Command(1.0, 0.0), 0.05)
+    command, acted = safe_command(
+        Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05
+    )
     assert acted
     assert command.v == 0.0
     assert abs(command.w) > 0.0
@@ -411,8 +455,10 @@ def test_scans_of_a_laser_mounted_ahead_are_seen_from_the_robot_centre() -> None
     ahead = scan_obstacles(mounted, origin, CONFIG)
     assert ahead.points[:, 0] == pytest.approx(np.full(len(ahead.points), 0.6))
     assert ahead.laser_pose().x == pytest.approx(1.0 + 0.2 * math.cos(0.5))
-    commands = [safe_command(Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0),
-                             0.05) for obstacles in (centred, ahead)]
+    commands = [
+        safe_command(Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05)
+        for obstacles in (centred, ahead)
+    ]
     assert commands[0][0].v == pytest.approx(commands[1][0].v, abs=0.02)
     assert not commands[1][1] and commands[1][0].v < 1.0
 
@@ -423,8 +469,9 @@ def test_safety_layer_sees_an_older_scan_from_where_the_robot_is_now() -> None:
     Seen from the scan's pose instead, the wall would only slow it (the test below)."""
     obstacles = scan_obstacles(wall_scan(0.6), Pose2D(1.0, 2.0, 0.5), CONFIG)
     moved = Pose2D(1.0 + 0.25 * math.cos(0.5), 2.0 + 0.25 * math.sin(0.5), 0.5)
-    command, acted = safe_command(Command(1.0, 0.0), obstacles, moved, CONFIG,
-                                  Command(1.0, 0.0), 0.05)
+    command, acted = safe_command(
+        Command(1.0, 0.0), obstacles, moved, CONFIG, Command(1.0, 0.0), 0.05
+    )
     assert acted
     assert command.v == 0.0
     turned = Pose2D(1.0, 2.0, 0.5 + math.pi / 2)  # the wall is now on the robot's right
@@ -434,18 +481,22 @@ def test_safety_layer_sees_an_older_scan_from_where_the_robot_is_now() -> None:
 def test_safety_layer_slows_so_that_the_robot_can_brake_in_time() -> None:
     origin = Pose2D(0.0, 0.0, 0.0)
     obstacles = scan_obstacles(wall_scan(0.6), origin, CONFIG)
-    command, acted = safe_command(Command(1.0, 0.0), obstacles, origin, CONFIG,
-                                  Command(1.0, 0.0), 0.05)
+    command, acted = safe_command(
+        Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05
+    )
     assert not acted
     free = 0.6 - CONFIG.robot_radius
-    assert command.v ** 2 / (2.0 * CONFIG.max_linear_accel) < free
+    assert command.v**2 / (2.0 * CONFIG.max_linear_accel) < free
     assert command.v < 1.0
 
 
 def test_safety_layer_keeps_the_disc_out_of_a_wall_it_is_driven_at() -> None:
     """A navigator whose law points straight at a wall (no avoidance possible) never touches it."""
-    scene = world([{"type": "polygon", "points": [[3, -5], [3.5, -5], [3.5, 5], [3, 5]]}],
-                  goal=(6.0, 0.0), timeout=15.0)
+    scene = world(
+        [{"type": "polygon", "points": [[3, -5], [3.5, -5], [3.5, 5], [3, 5]]}],
+        goal=(6.0, 0.0),
+        timeout=15.0,
+    )
     config = dataclasses.replace(CONFIG, avoidance_mode="paper", active_region=0.1)
     result = run_episode(scene, Navigator(config))
     assert not result.collision
@@ -462,8 +513,9 @@ def test_moving_goal_is_intercepted() -> None:
     for k in range(600):
         time = 0.05 * k
         goal = Goal(8.0 + goal_velocity[0] * time, -3.0 + goal_velocity[1] * time)
-        result = navigator.step(Observation(time, engine.pose(), engine.velocity(), goal,
-                                            engine.scan()))
+        result = navigator.step(
+            Observation(time, engine.pose(), engine.velocity(), goal, engine.scan())
+        )
         if result.state is NavState.REACHED:
             reached_at = time
             break
@@ -477,20 +529,29 @@ finite = st.floats(-50.0, 50.0, allow_nan=False)
 
 
 @settings(max_examples=60, deadline=None)
-@given(x=finite, y=finite, yaw=st.floats(-10.0, 10.0), v=st.floats(-3.0, 3.0),
-       gx=finite, gy=finite,
-       ranges=st.lists(st.one_of(st.floats(0.0, 12.0), st.just(math.inf),
-                                 st.just(-math.inf), st.just(math.nan)),
-                       min_size=8, max_size=64),
-       mode=st.sampled_from(["family", "paper"]))
+@given(
+    x=finite,
+    y=finite,
+    yaw=st.floats(-10.0, 10.0),
+    v=st.floats(-3.0, 3.0),
+    gx=finite,
+    gy=finite,
+    ranges=st.lists(
+        st.one_of(st.floats(0.0, 12.0), st.just(math.inf), st.just(-math.inf), st.just(math.nan)),
+        min_size=8,
+        max_size=64,
+    ),
+    mode=st.sampled_from(["family", "paper"]),
+)
 def test_command_is_always_finite_and_within_limits(
-        x: float, y: float, yaw: float, v: float, gx: float, gy: float, ranges: list[float],
-        mode: str) -> None:
+    x: float, y: float, yaw: float, v: float, gx: float, gy: float, ranges: list[float], mode: str
+) -> None:
     navigator = Navigator(dataclasses.replace(CONFIG, avoidance_mode=mode))
     scan = ring_scan(np.array(ranges))
     for k in range(3):
-        result = navigator.step(Observation(0.05 * k, Pose2D(x, y, yaw), Velocity(v, 0.0),
-                                            Goal(gx, gy), scan))
+        result = navigator.step(
+            Observation(0.05 * k, Pose2D(x, y, yaw), Velocity(v, 0.0), Goal(gx, gy), scan)
+        )
         command = result.command
         assert math.isfinite(command.v) and math.isfinite(command.w)
         assert 0.0 <= command.v <= CONFIG.linear_speed

@@ -28,8 +28,9 @@ from pronav_core.paper.obstacles import (
     threatening,
 )
 
-clusters = arrays(np.float64, st.tuples(st.integers(1, 12), st.just(2)),
-                  elements=st.floats(-10.0, 10.0))
+clusters = arrays(
+    np.float64, st.tuples(st.integers(1, 12), st.just(2)), elements=st.floats(-10.0, 10.0)
+)
 
 
 def brute_force_enclosing_radius(points: np.ndarray) -> float:
@@ -114,14 +115,14 @@ def test_centre_and_tangent_point_rates_45_46_tell_approach_from_retreat() -> No
     half = math.asin(0.2)
     np.testing.assert_allclose(edge_r_dot[0], [-math.cos(half)] * 2)
     tangent_range = math.sqrt(96.0)
-    np.testing.assert_allclose(edge_sigma_dot[0], [-math.sin(half) / tangent_range,
-                                                   math.sin(half) / tangent_range])
+    np.testing.assert_allclose(
+        edge_sigma_dot[0], [-math.sin(half) / tangent_range, math.sin(half) / tangent_range]
+    )
 
 
 def test_threatening_needs_both_the_course_and_the_active_region() -> None:
     circles = Circles.from_array([[5.0, 0.0, 1.0], [20.0, 0.0, 1.0], [0.0, 5.0, 1.0]])
-    np.testing.assert_array_equal(threatening([0.0, 0.0], 0.0, circles, 10.0),
-                                  [True, False, False])
+    np.testing.assert_array_equal(threatening([0.0, 0.0], 0.0, circles, 10.0), [True, False, False])
 
 
 def test_path_clearance_detects_a_candidate_path_through_an_obstacle() -> None:
@@ -149,14 +150,16 @@ def test_sector_histogram_leaves_free_exactly_the_directions_no_cone_overlaps() 
     assert histogram.counts.shape == (360,)
     free = free_directions(histogram)
     low, high = tangent_cones([0.0, 0.0], circles)
-    blocked_by_near = on_collision_course(free[:, None], low[:2] - 0.5 * histogram.width,
-                                          high[:2] + 0.5 * histogram.width)
+    blocked_by_near = on_collision_course(
+        free[:, None], low[:2] - 0.5 * histogram.width, high[:2] + 0.5 * histogram.width
+    )
     assert not np.any(blocked_by_near)
     assert free.size == 360 - int(histogram.counts.astype(bool).sum())
     assert np.any(np.abs(free - math.pi) < 0.01)  # the far obstacle is outside the region
     half = math.degrees(math.asin(0.2))
-    assert int(histogram.counts.astype(bool).sum()) in range(2 * int(2 * half), 2 * int(2 * half)
-                                                              + 6)
+    assert int(histogram.counts.astype(bool).sum()) in range(
+        2 * int(2 * half), 2 * int(2 * half) + 6
+    )
 
 
 def test_sector_histogram_counts_overlapping_obstacles_twice() -> None:

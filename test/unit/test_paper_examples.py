@@ -25,8 +25,15 @@ from pronav_ros.cli import main as pronav
 DEG = math.pi / 180.0
 
 
-def integrated_path(start: tuple[float, float], goal: tuple[float, float], N: float, a: float,
-                    sigma0: float, fraction: float = 0.999, samples: int = 20001) -> np.ndarray:
+def integrated_path(
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    N: float,
+    a: float,
+    sigma0: float,
+    fraction: float = 0.999,
+    samples: int = 20001,
+) -> np.ndarray:
     """Dense integrated path in the plane frame over `fraction` of the closed-form time."""
     r0 = float(line_of_sight(start, goal)[0])
     duration = fraction * float(path_length(r0, sigma0, N, a))
@@ -42,8 +49,9 @@ def distance_to_polyline(point: tuple[float, float], polyline: np.ndarray) -> fl
     return float(np.min(np.hypot(*(offset - along[:, None] * step).T)))
 
 
-def rectangle_clearance(path: np.ndarray, low: tuple[float, float],
-                        high: tuple[float, float]) -> float:
+def rectangle_clearance(
+    path: np.ndarray, low: tuple[float, float], high: tuple[float, float]
+) -> float:
     """Smallest distance from the points of a path to an axis-aligned rectangle (0 inside)."""
     dx = np.maximum(np.maximum(low[0] - path[:, 0], path[:, 0] - high[0]), 0.0)
     dy = np.maximum(np.maximum(low[1] - path[:, 1], path[:, 1] - high[1]), 0.0)
@@ -54,10 +62,12 @@ def test_example_1_deviation_for_a_chosen_constant_37() -> None:
     """Robot (20, 0), theta0 = 225 deg, goal (20, 20), sigma0 = 90 deg: (36), (37)."""
     assert float(deviation_for_constant(225 * DEG, 90 * DEG, 3.0)) == pytest.approx(-math.pi / 4)
     assert float(deviation_for_constant(225 * DEG, 90 * DEG, 4.0)) == pytest.approx(
-        -3 * math.pi / 4)
+        -3 * math.pi / 4
+    )
     assert float(constant_for_deviation(225 * DEG, 90 * DEG, -math.pi / 4)) == pytest.approx(3.0)
     assert float(constant_for_deviation(225 * DEG, 90 * DEG, -3 * math.pi / 4)) == pytest.approx(
-        4.0)
+        4.0
+    )
 
 
 @pytest.mark.parametrize("N", [3.0, 4.0])
@@ -67,14 +77,17 @@ def test_example_1_paths_start_with_the_robot_s_own_heading_and_reach_the_goal(N
     assert math.cos(run.theta[0] - 225 * DEG) == pytest.approx(1.0)
     assert run.settled
     assert unwrapped_los(run, N, a)[-1] == pytest.approx(
-        float(final_los_angle(90 * DEG, N, a)), abs=1e-6)
+        float(final_los_angle(90 * DEG, N, a)), abs=1e-6
+    )
 
 
 @pytest.mark.parametrize(("point", "heading"), [((10.0, 0.0), 2.21), ((6.0, 0.0), 1.92)])
-def test_example_1_heading_to_reach_before_the_law_38(point: tuple[float, float],
-                                                       heading: float) -> None:
+def test_example_1_heading_to_reach_before_the_law_38(
+    point: tuple[float, float], heading: float
+) -> None:
     assert float(switching_heading(point, (20.0, 20.0), 2.0, 0.0)) == pytest.approx(
-        heading, abs=0.005)
+        heading, abs=0.005
+    )
 
 
 @pytest.mark.parametrize(("a", "final_deg"), [(-math.pi / 3, 30.0), (math.pi / 3, 150.0)])
@@ -110,14 +123,29 @@ def test_fig_11_right_detour_on_the_paper_branch_crosses_the_rectangle() -> None
     # Paper vs integration: with sigma0 = pi (atan2 in [0, 2 pi)) and a = -35 deg, x0 = 370 deg:
     # nearly straight at the goal, through the obstacle. The integration agrees with (42).
     start, goal, N, a = (10.0, 0.0), (0.0, 0.0), 3.25, -35 * DEG
-    for path in (closed_form_path(start, goal, N, a, samples=4000),
-                 integrated_path(start, goal, N, a, math.pi)):
+    for path in (
+        closed_form_path(start, goal, N, a, samples=4000),
+        integrated_path(start, goal, N, a, math.pi),
+    ):
         assert rectangle_clearance(path, FIG_11_LOW, FIG_11_HIGH) == 0.0
 
 
 def plan(capsys: pytest.CaptureFixture[str], through: tuple[float, float]) -> dict[str, object]:
-    status = pronav(["plan", "--start", "50", "0", "--goal", "50", "50",
-                     "--through", str(through[0]), str(through[1]), "--json"])
+    status = pronav(
+        [
+            "plan",
+            "--start",
+            "50",
+            "0",
+            "--goal",
+            "50",
+            "50",
+            "--through",
+            str(through[0]),
+            str(through[1]),
+            "--json",
+        ]
+    )
     assert status == 0
     result: dict[str, object] = json.loads(capsys.readouterr().out)
     return result
@@ -140,11 +168,17 @@ TABLE_2_RIGHT: list[TableRow] = [
 ]
 
 
-@pytest.mark.parametrize(("through", "paper_N", "N", "r_gb", "sigma_gb"),
-                         TABLE_1_LEFT + TABLE_2_RIGHT)
-def test_tables_1_2_through_pronav_plan(capsys: pytest.CaptureFixture[str],
-                                        through: tuple[float, float], paper_N: float | None,
-                                        N: float, r_gb: float, sigma_gb: float) -> None:
+@pytest.mark.parametrize(
+    ("through", "paper_N", "N", "r_gb", "sigma_gb"), TABLE_1_LEFT + TABLE_2_RIGHT
+)
+def test_tables_1_2_through_pronav_plan(
+    capsys: pytest.CaptureFixture[str],
+    through: tuple[float, float],
+    paper_N: float | None,
+    N: float,
+    r_gb: float,
+    sigma_gb: float,
+) -> None:
     """Start (50, 0), goal (50, 50), a = 0: the smallest N through B_i, and its side."""
     r, sigma = line_of_sight(through, (50.0, 50.0))
     assert float(r) == pytest.approx(r_gb, abs=0.005)

@@ -16,8 +16,12 @@ from pronav_core.paper.predetermined import Side, constants_through_point
 
 
 @settings(max_examples=25, deadline=None)
-@given(sigma0=st.floats(0.0, 2.0 * math.pi, exclude_max=True), N=st.floats(1.3, 6.0),
-       a=st.floats(-1.5, 1.5), fraction=st.floats(0.15, 0.85))
+@given(
+    sigma0=st.floats(0.0, 2.0 * math.pi, exclude_max=True),
+    N=st.floats(1.3, 6.0),
+    a=st.floats(-1.5, 1.5),
+    fraction=st.floats(0.15, 0.85),
+)
 def test_a_point_taken_on_a_path_gives_back_its_navigation_constant(
     sigma0: float, N: float, a: float, fraction: float
 ) -> None:
@@ -37,7 +41,8 @@ def test_a_point_taken_on_a_path_gives_back_its_navigation_constant(
     assert [root.N for root in roots] == sorted(root.N for root in roots)
     for root in roots:  # each root really passes through B on its own path
         assert float(closed_form_range(root.sigma_through, 10.0, sigma0, root.N, a)) == (
-            pytest.approx(r_b, rel=1e-6))
+            pytest.approx(r_b, rel=1e-6)
+        )
         low, high = sorted((sigma0, root.final_los))
         assert low < root.sigma_through < high
 
@@ -61,8 +66,7 @@ def test_degenerate_points_are_refused() -> None:
 def test_default_branch_is_atan2_in_0_2pi() -> None:
     start, goal, through = (50.0, 0.0), (50.0, 50.0), (60.0, 25.0)
     default = constants_through_point(start, goal, through)
-    explicit = constants_through_point(start, goal, through,
-                                       sigma0=float(wrap_to_2pi(math.pi / 2)))
+    explicit = constants_through_point(start, goal, through, sigma0=float(wrap_to_2pi(math.pi / 2)))
     assert [root.N for root in default] == [root.N for root in explicit]
     other_branch = constants_through_point(start, goal, through, sigma0=math.pi / 2 - 2 * math.pi)
     assert [root.N for root in other_branch] != [root.N for root in default]

@@ -25,8 +25,22 @@ def run_json(capsys: pytest.CaptureFixture[str], *argv: str) -> dict[str, object
 def test_predict_reports_reach_final_los_length_time_and_x0(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    result = run_json(capsys, "predict", "--start", "20", "0", "--goal", "20", "20", "--N", "3",
-                      "--a", str(-math.pi / 3), "--speed", "2")
+    result = run_json(
+        capsys,
+        "predict",
+        "--start",
+        "20",
+        "0",
+        "--goal",
+        "20",
+        "20",
+        "--N",
+        "3",
+        "--a",
+        str(-math.pi / 3),
+        "--speed",
+        "2",
+    )
     assert {"reaches", "final_los", "path_length", "time_to_goal", "x0"} <= set(result)
     assert result["reaches"] is True
     assert result["final_los"] == pytest.approx(math.pi / 6)
@@ -49,8 +63,9 @@ def test_predict_sigma0_defaults_to_0_2pi_and_can_be_given(
 
 
 def test_predict_singular_start_does_not_reach(capsys: pytest.CaptureFixture[str]) -> None:
-    result = run_json(capsys, "predict", "--start", "50", "0", "--goal", "50", "50", "--N", "3",
-                      "--a", "0")
+    result = run_json(
+        capsys, "predict", "--start", "50", "0", "--goal", "50", "50", "--N", "3", "--a", "0"
+    )
     assert result["reaches"] is False and result["verdict"] == "singular"
     assert result["final_los"] is None and result["path_length"] is None
     assert result["time_to_goal"] is None
@@ -58,8 +73,26 @@ def test_predict_singular_start_does_not_reach(capsys: pytest.CaptureFixture[str
 
 def test_predict_text_and_plot(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     png = tmp_path / "path.png"
-    assert pronav(["predict", "--start", "10", "0", "--goal", "0", "0", "--N", "3.25", "--a",
-                   "0.6109", "--plot", str(png)]) == 0
+    assert (
+        pronav(
+            [
+                "predict",
+                "--start",
+                "10",
+                "0",
+                "--goal",
+                "0",
+                "0",
+                "--N",
+                "3.25",
+                "--a",
+                "0.6109",
+                "--plot",
+                str(png),
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert "reaches:      yes" in out and "final_los:" in out
     assert png.read_bytes()[:8] == PNG_MAGIC and png.stat().st_size > 10_000
@@ -68,16 +101,18 @@ def test_predict_text_and_plot(capsys: pytest.CaptureFixture[str], tmp_path: Pat
 def test_predict_rejects_a_navigation_constant_below_one(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    assert pronav(["predict", "--start", "0", "0", "--goal", "1", "1", "--N", "0.5",
-                   "--a", "0"]) == 2
+    assert (
+        pronav(["predict", "--start", "0", "0", "--goal", "1", "1", "--N", "0.5", "--a", "0"]) == 2
+    )
     assert "N = 0.5 must be >= 1" in capsys.readouterr().err
 
 
 def test_plan_reports_the_constant_side_final_los_and_length(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    result = run_json(capsys, "plan", "--start", "50", "0", "--goal", "50", "50",
-                      "--through", "60", "25")
+    result = run_json(
+        capsys, "plan", "--start", "50", "0", "--goal", "50", "50", "--through", "60", "25"
+    )
     assert result["N"] == pytest.approx(4.1488, abs=1e-4)
     assert result["side"] == "right"
     assert {"final_los", "path_length", "alternatives"} <= set(result)
@@ -88,18 +123,54 @@ def test_plan_reports_the_constant_side_final_los_and_length(
 
 def test_plan_plot_draws_every_root(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     png = tmp_path / "plan.png"
-    assert pronav(["plan", "--start", "50", "0", "--goal", "50", "50", "--through", "40", "25",
-                   "--plot", str(png)]) == 0
+    assert (
+        pronav(
+            [
+                "plan",
+                "--start",
+                "50",
+                "0",
+                "--goal",
+                "50",
+                "50",
+                "--through",
+                "40",
+                "25",
+                "--plot",
+                str(png),
+            ]
+        )
+        == 0
+    )
     assert "left detour" in capsys.readouterr().out
     assert png.read_bytes()[:8] == PNG_MAGIC
 
 
 def test_plan_exits_1_with_a_clear_message_when_no_constant_passes_through() -> None:
     """The installed console script, as a user runs it: B behind the start."""
-    done = subprocess.run([str(PRONAV), "plan", "--start", "50", "0", "--goal", "50", "50",
-                           "--through", "50", "-10", "--json"],
-                          capture_output=True, text=True, timeout=60, check=False)
+    done = subprocess.run(
+        [
+            str(PRONAV),
+            "plan",
+            "--start",
+            "50",
+            "0",
+            "--goal",
+            "50",
+            "50",
+            "--through",
+            "50",
+            "-10",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert done.returncode == 1
     assert done.stdout == ""
-    assert "no N in [1.05, 10] makes the path from (50.0, 0.0) to (50.0, 50.0) pass through " \
-           "(50.0, -10.0)" in done.stderr
+    assert (
+        "no N in [1.05, 10] makes the path from (50.0, 0.0) to (50.0, 50.0) pass through "
+        "(50.0, -10.0)" in done.stderr
+    )

@@ -45,8 +45,9 @@ def cause_order_bag(tmp_path_factory: pytest.TempPathFactory) -> Bag:
     path = tmp_path_factory.mktemp("pairing") / "run"
     config = NavigatorConfig()
     with EpisodeBagWriter(path, config) as writer:
-        result = run_episode(world_from_dict(WORLD), writer.wrap(Navigator(config)),
-                             on_step=writer.on_step)
+        result = run_episode(
+            world_from_dict(WORLD), writer.wrap(Navigator(config)), on_step=writer.on_step
+        )
     assert result.success
     return read_bag(path)
 
@@ -54,14 +55,19 @@ def cause_order_bag(tmp_path_factory: pytest.TempPathFactory) -> Bag:
 def diagnostics(time_ns: int, values: dict[str, float | str]) -> Any:
     """A rosbags DiagnosticArray as the node writes it (floats with repr)."""
     types = typestore().types
-    pairs = [types["diagnostic_msgs/msg/KeyValue"](
-        key=key, value=repr(value) if isinstance(value, float) else str(value))
-        for key, value in values.items()]
+    pairs = [
+        types["diagnostic_msgs/msg/KeyValue"](
+            key=key, value=repr(value) if isinstance(value, float) else str(value)
+        )
+        for key, value in values.items()
+    ]
     status = types["diagnostic_msgs/msg/DiagnosticStatus"](
-        level=0, name="navigation", message="", hardware_id="", values=pairs)
+        level=0, name="navigation", message="", hardware_id="", values=pairs
+    )
     sec, nanosec = divmod(time_ns, 1_000_000_000)
     header = types["std_msgs/msg/Header"](
-        stamp=types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec), frame_id="")
+        stamp=types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec), frame_id=""
+    )
     return types[topics.DIAGNOSTICS_TYPE](header=header, status=[status])
 
 
@@ -69,8 +75,13 @@ def stamp(message: BagMessage) -> float:
     return conversions.stamp_to_seconds(message.message.header.stamp)
 
 
-def received_out_of_order(bag: Bag, path: Path, with_records: bool, odometry_lag: float = 0.0,
-                          stale_after: float | None = None) -> Bag:
+def received_out_of_order(
+    bag: Bag,
+    path: Path,
+    with_records: bool,
+    odometry_lag: float = 0.0,
+    stale_after: float | None = None,
+) -> Bag:
     """`bag` written again as a live recorder can receive it (see the module doc); with
     `odometry_lag` (s) the recorder receives odometry that much later than the node did, with
     `stale_after` (s) the run had that odom_timeout and scan_timeout."""
@@ -84,28 +95,47 @@ def received_out_of_order(bag: Bag, path: Path, with_records: bool, odometry_lag
             latest[message.topic] = stamp(message)
             receipts[message.topic] = Instant.on_one_clock(message.time)
         if message.topic == topics.ODOM:
-            entry = (message.timestamp + round(odometry_lag * 1e9), message.topic,
-                     message.message)
+            entry = (message.timestamp + round(odometry_lag * 1e9), message.topic, message.message)
         if message.topic == topics.CONTROLLER_PARAMETERS and stale_after is not None:
-            parameters = {**topics.parse_parameters_json(message.message.data),
-                          "odom_timeout": stale_after, "scan_timeout": stale_after}
+            parameters = {
+                **topics.parse_parameters_json(message.message.data),
+                "odom_timeout": stale_after,
+                "scan_timeout": stale_after,
+            }
             text = topics.parameters_json(topics.CONTROLLER_NODE, parameters)
-            entry = (message.timestamp, message.topic, typestore().types[
-                "std_msgs/msg/String"](data=text))
+            entry = (
+                message.timestamp,
+                message.topic,
+                typestore().types["std_msgs/msg/String"](data=text),
+            )
         if message.topic == topics.CMD_VEL:
             sequence += 1
             steps[-1].append(entry)
-            answered = AnsweredInputs(latest.get(topics.ODOM), latest.get(topics.SCAN),
-                                      latest.get(topics.GOAL), receipts.get(topics.ODOM),
-                                      receipts.get(topics.SCAN), receipts.get(topics.GOAL))
-            output = ControlOutput(command_of(message), NavState.TRACKING, NavState.TRACKING,
-                                   "", Trigger.ODOMETRY, receipts[topics.ODOM], answered)
-            values: dict[str, float | str] = {"state": NavState.TRACKING.value,
-                                              **command_record.record_values(sequence,
-                                                                                  output)}
+            answered = AnsweredInputs(
+                latest.get(topics.ODOM),
+                latest.get(topics.SCAN),
+                latest.get(topics.GOAL),
+                receipts.get(topics.ODOM),
+                receipts.get(topics.SCAN),
+                receipts.get(topics.GOAL),
+            )
+            output = ControlOutput(
+                command_of(message),
+                NavState.TRACKING,
+                NavState.TRACKING,
+                "",
+                Trigger.ODOMETRY,
+                receipts[topics.ODOM],
+                answered,
+            )
+            values: dict[str, float | str] = {
+                "state": NavState.TRACKING.value,
+                **command_record.record_values(sequence, output),
+            }
             if with_records:
-                steps[-1].append((message.timestamp, topics.DIAGNOSTICS,
-                                  diagnostics(message.timestamp, values)))
+                steps[-1].append(
+                    (message.timestamp, topics.DIAGNOSTICS, diagnostics(message.timestamp, values))
+                )
             steps.append([])
         else:
             steps[-1].append(entry)
@@ -142,11 +172,13 @@ def received_out_of_order(bag: Bag, path: Path, with_records: bool, odometry_lag
 
 
 def test_commands_paired_with_the_inputs_they_answered_replay_exactly_out_of_order(
-        cause_order_bag: Bag, tmp_path: Path) -> None:
+    cause_order_bag: Bag, tmp_path: Path
+) -> None:
     jumbled = received_out_of_order(cause_order_bag, tmp_path / "live", with_records=True)
     commands = len(jumbled.on(topics.CMD_VEL))
-    received = [message.topic for message in jumbled.messages
-                if message.topic != topics.DIAGNOSTICS]
+    received = [
+        message.topic for message in jumbled.messages if message.topic != topics.DIAGNOSTICS
+    ]
     assert commands > 50 and received != [message.topic for message in cause_order_bag.messages]
     outcome = replay(jumbled)
     assert outcome.paired_commands == commands
@@ -155,7 +187,8 @@ def test_commands_paired_with_the_inputs_they_answered_replay_exactly_out_of_ord
 
 
 def test_without_the_records_the_same_bag_replays_in_bag_order_and_differs(
-        cause_order_bag: Bag, tmp_path: Path) -> None:
+    cause_order_bag: Bag, tmp_path: Path
+) -> None:
     jumbled = received_out_of_order(cause_order_bag, tmp_path / "live", with_records=False)
     outcome = replay(jumbled)
     assert outcome.paired_commands == 0
@@ -164,10 +197,12 @@ def test_without_the_records_the_same_bag_replays_in_bag_order_and_differs(
 
 
 def test_receipts_in_the_records_keep_a_replay_exact_when_the_recorder_received_late(
-        cause_order_bag: Bag, tmp_path: Path) -> None:
+    cause_order_bag: Bag, tmp_path: Path
+) -> None:
     lag, timeout = 0.6, 0.5
-    late = received_out_of_order(cause_order_bag, tmp_path / "late", with_records=True,
-                                 odometry_lag=lag, stale_after=timeout)
+    late = received_out_of_order(
+        cause_order_bag, tmp_path / "late", with_records=True, odometry_lag=lag, stale_after=timeout
+    )
     assert late.parameters(topics.CONTROLLER_NODE)["scan_timeout"] == timeout
     # at the recorder's receipt times, a scan is older than scan_timeout when its odometry
     # comes: a replay at those times would stop the robot the node drove
@@ -182,17 +217,25 @@ def test_receipts_in_the_records_keep_a_replay_exact_when_the_recorder_received_
 
 
 def test_a_command_record_reads_back_as_written() -> None:
-    output = ControlOutput(Command(0.25, -1.0 / 3.0), NavState.STALE,
-                           NavState.TRACKING, "scan old", Trigger.WATCHDOG,
-                           Instant(12.75, 1012.5 + 1e-9),
-                           AnsweredInputs(12.05, 11.95, None, Instant(12.06, 1011.8125),
-                                          Instant(0.1 + 0.2, 1011.7), None))
+    output = ControlOutput(
+        Command(0.25, -1.0 / 3.0),
+        NavState.STALE,
+        NavState.TRACKING,
+        "scan old",
+        Trigger.WATCHDOG,
+        Instant(12.75, 1012.5 + 1e-9),
+        AnsweredInputs(
+            12.05, 11.95, None, Instant(12.06, 1011.8125), Instant(0.1 + 0.2, 1011.7), None
+        ),
+    )
     values = command_record.record_values(7, output)
-    written = {key: repr(value) if isinstance(value, float) else value
-               for key, value in values.items()}
+    written = {
+        key: repr(value) if isinstance(value, float) else value for key, value in values.items()
+    }
     record = command_record.parse_record({"state": "STALE", **written})
-    assert record == command_record.CommandRecord(7, Trigger.WATCHDOG, output.command, "STALE",
-                                               output.time, output.answered)
+    assert record == command_record.CommandRecord(
+        7, Trigger.WATCHDOG, output.command, "STALE", output.time, output.answered
+    )
     assert command_record.parse_record({"state": "IDLE", "odometry_age": "0.1"}) is None
     with pytest.raises(conversions.ConversionError, match="command_v"):
         command_record.parse_record({**written, "state": "STALE", "command_v": "fast"})

@@ -26,16 +26,25 @@ def make_engine(**data) -> Engine:
 def closed_form_pose(x0, y0, yaw0, v, w, t):
     """The unicycle (1) with constant (v, w) integrated by hand."""
     if abs(w) < 1e-6:  # the limit w -> 0, to second order
-        return (x0 + v * t * math.cos(yaw0) - 0.5 * v * w * t * t * math.sin(yaw0),
-                y0 + v * t * math.sin(yaw0) + 0.5 * v * w * t * t * math.cos(yaw0), yaw0 + w * t)
-    return (x0 + v / w * (math.sin(yaw0 + w * t) - math.sin(yaw0)),
-            y0 - v / w * (math.cos(yaw0 + w * t) - math.cos(yaw0)), yaw0 + w * t)
+        return (
+            x0 + v * t * math.cos(yaw0) - 0.5 * v * w * t * t * math.sin(yaw0),
+            y0 + v * t * math.sin(yaw0) + 0.5 * v * w * t * t * math.cos(yaw0),
+            yaw0 + w * t,
+        )
+    return (
+        x0 + v / w * (math.sin(yaw0 + w * t) - math.sin(yaw0)),
+        y0 - v / w * (math.cos(yaw0 + w * t) - math.cos(yaw0)),
+        yaw0 + w * t,
+    )
 
 
 @settings(max_examples=60, deadline=None)
 @given(
-    v=st.floats(-2.0, 2.0), w=st.floats(-3.0, 3.0), yaw=st.floats(-math.pi, math.pi),
-    dt=st.sampled_from([0.01, 0.05, 0.5]), steps=st.integers(1, 40),
+    v=st.floats(-2.0, 2.0),
+    w=st.floats(-3.0, 3.0),
+    yaw=st.floats(-math.pi, math.pi),
+    dt=st.sampled_from([0.01, 0.05, 0.5]),
+    steps=st.integers(1, 40),
 )
 def test_constant_command_follows_the_closed_form_arc(v, w, yaw, dt, steps):
     engine = make_engine(robot={"x": 1.0, "y": -2.0, "yaw": yaw}, limits=FAST_LIMITS)
@@ -91,7 +100,8 @@ def test_set_pose_refuses_a_pose_inside_an_obstacle():
 
 def test_driving_into_a_circle_stops_at_contact_and_reports_it_once():
     engine = make_engine(
-        robot={"radius": 0.5}, limits=FAST_LIMITS,
+        robot={"radius": 0.5},
+        limits=FAST_LIMITS,
         obstacles=[{"type": "circle", "x": 5.0, "y": 0.0, "radius": 1.0}],
     )
     events = []
@@ -115,8 +125,7 @@ def test_driving_into_a_polygon_face_and_corner():
     face = make_engine(robot={"radius": 0.25}, limits=FAST_LIMITS, obstacles=[square])
     [event] = face.step({"robot": Command(1.0, 0.0)}, 10.0)
     assert (event.x, event.y, event.obstacle) == (pytest.approx(3.75), 0.0, "polygon 0")
-    corner = make_engine(robot={"y": 2.1}, limits=FAST_LIMITS,
-                         obstacles=[square])
+    corner = make_engine(robot={"y": 2.1}, limits=FAST_LIMITS, obstacles=[square])
     [event] = corner.step({"robot": Command(1.0, 0.0)}, 10.0)
     assert math.hypot(event.x - 4.0, event.y - 2.0) == pytest.approx(0.25)
     assert event.x < 4.0
@@ -135,22 +144,32 @@ def test_robots_collide_with_each_other_and_see_each_other():
 
 
 def contact_world(obstacle_x, obstacle_y, radius, square_angle):
-    square = (np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * 0.6)
-    rotation = np.array([[math.cos(square_angle), -math.sin(square_angle)],
-                         [math.sin(square_angle), math.cos(square_angle)]])
+    square = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * 0.6
+    rotation = np.array(
+        [
+            [math.cos(square_angle), -math.sin(square_angle)],
+            [math.sin(square_angle), math.cos(square_angle)],
+        ]
+    )
     points = (square @ rotation.T + [-obstacle_x, obstacle_y]).tolist()
     return {
         "robot": {"radius": 0.3},
         "limits": FAST_LIMITS,
-        "obstacles": [{"type": "circle", "x": obstacle_x, "y": obstacle_y, "radius": radius},
-                      {"type": "polygon", "points": points}],
+        "obstacles": [
+            {"type": "circle", "x": obstacle_x, "y": obstacle_y, "radius": radius},
+            {"type": "polygon", "points": points},
+        ],
     }
 
 
 @settings(max_examples=80, deadline=None)
 @given(
-    obstacle_x=st.floats(1.2, 3.0), obstacle_y=st.floats(-2.0, 2.0), radius=st.floats(0.1, 1.0),
-    square_angle=st.floats(0.0, math.pi), v=st.floats(-2.0, 2.0), w=st.floats(-2.0, 2.0),
+    obstacle_x=st.floats(1.2, 3.0),
+    obstacle_y=st.floats(-2.0, 2.0),
+    radius=st.floats(0.1, 1.0),
+    square_angle=st.floats(0.0, math.pi),
+    v=st.floats(-2.0, 2.0),
+    w=st.floats(-2.0, 2.0),
 )
 def test_the_swept_disc_stops_at_its_first_contact_and_never_enters(
     obstacle_x, obstacle_y, radius, square_angle, v, w
@@ -168,8 +187,13 @@ def test_the_swept_disc_stops_at_its_first_contact_and_never_enters(
     motion = Motion(0.0, 0.0, 0.0, v, w, duration, 0.3)
     for t in np.linspace(0.0, end, 300):
         x, y, _ = motion.at(float(t))
-        gap = min(distance_to_circles(np.array([x, y]), world.circles).min(),
-                  polygons.signed_distance(np.array([x, y]))) - 0.3
+        gap = (
+            min(
+                distance_to_circles(np.array([x, y]), world.circles).min(),
+                polygons.signed_distance(np.array([x, y])),
+            )
+            - 0.3
+        )
         assert gap > -1e-7, f"disc inside an obstacle at t = {t}"
     if events:
         assert engine.clearance() == pytest.approx(0.0, abs=1e-7)
@@ -180,8 +204,10 @@ def test_scan_noise_is_seeded_and_ranges_follow_rep_117():
     data = {
         "laser": {"beams": 8, "range_min": 0.5, "range_max": 4.0, "noise_std": 0.01},
         "robot": {"radius": 0.1},
-        "obstacles": [{"type": "circle", "x": 2.0, "y": 0.0, "radius": 0.5},
-                      {"type": "circle", "x": 0.0, "y": 0.6, "radius": 0.3}],
+        "obstacles": [
+            {"type": "circle", "x": 2.0, "y": 0.0, "radius": 0.5},
+            {"type": "circle", "x": 0.0, "y": 0.6, "radius": 0.3},
+        ],
     }
     first, second = Engine(world_from_dict(data)), Engine(world_from_dict(data))
     other_seed = Engine(world_from_dict(data), seed=1)
@@ -197,8 +223,10 @@ def test_scan_noise_is_seeded_and_ranges_follow_rep_117():
 def test_clearance_is_the_gap_from_disc_edge_to_the_nearest_obstacle():
     engine = make_engine(
         robot={"radius": 0.25},
-        obstacles=[{"type": "circle", "x": 3.0, "y": 0.0, "radius": 1.0},
-                   {"type": "polygon", "points": [[-1, 1.5], [1, 1.5], [1, 3], [-1, 3]]}],
+        obstacles=[
+            {"type": "circle", "x": 3.0, "y": 0.0, "radius": 1.0},
+            {"type": "polygon", "points": [[-1, 1.5], [1, 1.5], [1, 3], [-1, 3]]},
+        ],
     )
     assert engine.clearance() == pytest.approx(1.25)
     engine.set_pose("robot", Pose2D(0.0, -1.0, 0.0))
@@ -229,12 +257,19 @@ class DriveToGoal:
 
 
 def test_episode_reaches_a_goal_in_an_empty_world():
-    world = world_from_dict({"robot": {"yaw": math.pi / 2}, "goal": {"x": 5.0, "y": 0.0},
-                             "laser": {"rate": 10.0}, "timeout": 30.0})
+    world = world_from_dict(
+        {
+            "robot": {"yaw": math.pi / 2},
+            "goal": {"x": 5.0, "y": 0.0},
+            "laser": {"rate": 10.0},
+            "timeout": 30.0,
+        }
+    )
     controller = DriveToGoal()
     seen: list[tuple[Observation, StepResult]] = []
-    result = run_episode(world, controller, control_rate=20.0,
-                         on_step=lambda obs, res: seen.append((obs, res)))
+    result = run_episode(
+        world, controller, control_rate=20.0, on_step=lambda obs, res: seen.append((obs, res))
+    )
     assert result.success and not result.collision and not result.timeout
     assert math.hypot(result.trajectory.x[-1] - 5.0, result.trajectory.y[-1]) <= 0.25
     assert 4.75 <= result.path_length <= 7.0
@@ -247,8 +282,12 @@ def test_episode_reaches_a_goal_in_an_empty_world():
 
 
 def test_episode_ends_at_a_collision_with_the_event():
-    world = world_from_dict({"goal": {"x": 10.0, "y": 0.0},
-                             "obstacles": [{"type": "circle", "x": 5.0, "y": 0.0, "radius": 1.0}]})
+    world = world_from_dict(
+        {
+            "goal": {"x": 10.0, "y": 0.0},
+            "obstacles": [{"type": "circle", "x": 5.0, "y": 0.0, "radius": 1.0}],
+        }
+    )
     result = run_episode(world, DriveToGoal())
     assert result.collision and not result.success and not result.timeout
     assert result.collision_event is not None

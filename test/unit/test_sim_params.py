@@ -24,7 +24,8 @@ def test_config_file_sets_every_parameter_to_its_default_with_a_comment() -> Non
     values = yaml.safe_load(text)[NODE_NAME]["ros__parameters"]
     assert values == spec_defaults()
     assert {n: type(v) for n, v in values.items()} == {
-        n: type(v) for n, v in spec_defaults().items()}
+        n: type(v) for n, v in spec_defaults().items()
+    }
     lines = text.splitlines()
     for spec in SIMULATOR_PARAMETERS:
         (index,) = [i for i, line in enumerate(lines) if line.strip().startswith(f"{spec.name}:")]

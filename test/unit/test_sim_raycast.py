@@ -170,8 +170,9 @@ def inside_any(points, polygons: PolygonSet):
     return ((crossings.astype(int) @ owners) % 2 == 1).any(axis=1)
 
 
-polygon_strategy = st.tuples(coordinate, coordinate, st.floats(0.2, 4.0), st.floats(0.2, 4.0),
-                             st.floats(-math.pi, math.pi))
+polygon_strategy = st.tuples(
+    coordinate, coordinate, st.floats(0.2, 4.0), st.floats(0.2, 4.0), st.floats(-math.pi, math.pi)
+)
 
 
 def rectangle(cx, cy, width, height, angle):
@@ -193,8 +194,9 @@ def test_a_beam_never_passes_through_a_polygon_and_stops_on_its_boundary(shapes,
         return
     beams, max_range = 48, 25.0
     increment = 2 * math.pi / beams
-    ranges = cast_segments(origin, angle_min, increment, beams, polygons.starts, polygons.ends,
-                           max_range)
+    ranges = cast_segments(
+        origin, angle_min, increment, beams, polygons.starts, polygons.ends, max_range
+    )
     before, ends = points_before_hits(origin, angle_min, increment, ranges, max_range)
     assert not inside_any(before.reshape(-1, 2), polygons).any(), "a beam passes through"
     hits = np.isfinite(ranges)

@@ -18,7 +18,10 @@ def test_an_empty_world_takes_the_documented_defaults():
     world = world_from_dict({}, "empty.yaml")
     [robot] = world.robots
     assert (robot.name, robot.pose, robot.radius, robot.goal) == (
-        "robot", Pose2D(0.0, 0.0, 0.0), 0.25, None
+        "robot",
+        Pose2D(0.0, 0.0, 0.0),
+        0.25,
+        None,
     )
     assert world.laser == LaserSpec(360, 2 * math.pi, 0.05, 10.0, 20.0, 0.0)
     assert world.limits == Limits(1.0, 2.0, 2.0, 4.0)
@@ -47,10 +50,14 @@ def test_the_issue_example_reads_as_written(tmp_path):
 
 
 def test_several_robots_each_with_a_goal():
-    world = world_from_dict({"robots": [
-        {"name": "r1", "x": 0.0, "goal": {"x": 5.0, "y": 5.0}},
-        {"x": 2.0, "yaw": 1.0},
-    ]})
+    world = world_from_dict(
+        {
+            "robots": [
+                {"name": "r1", "x": 0.0, "goal": {"x": 5.0, "y": 5.0}},
+                {"x": 2.0, "yaw": 1.0},
+            ]
+        }
+    )
     assert [r.name for r in world.robots] == ["r1", "r2"]
     assert world.robot("r1").goal == Goal(5.0, 5.0) and world.robot("r2").goal is None
     assert world.robot().name == "r1"
@@ -63,8 +70,10 @@ def test_several_robots_each_with_a_goal():
         ({"laser": {"beams": 10, "rang_max": 3}}, "bad.yaml: laser.rang_max is not a known key"),
         ({"laser": {"beams": 36.5}}, "bad.yaml: laser.beams = 36.5 must be an integer"),
         ({"laser": {"range_max": "far"}}, "bad.yaml: laser.range_max = 'far' must be a number"),
-        ({"laser": {"range_min": 3.0, "range_max": 2.0}},
-         "bad.yaml: laser.range_max = 2.0 must be > range_min = 3.0"),
+        (
+            {"laser": {"range_min": 3.0, "range_max": 2.0}},
+            "bad.yaml: laser.range_max = 2.0 must be > range_min = 3.0",
+        ),
         ({"limits": {"v_max": True}}, "bad.yaml: limits.v_max = True must be a number"),
         ({"limits": {"w_max": 0}}, "bad.yaml: limits.w_max = 0.0 must be > 0"),
         ({"timeout": -1}, "bad.yaml: timeout = -1.0 must be > 0"),
@@ -72,24 +81,42 @@ def test_several_robots_each_with_a_goal():
         ({"robot": {"x": float("nan")}}, "bad.yaml: robot.x = nan must be finite"),
         ({"robot": [1, 2]}, "bad.yaml: robot = [1, 2] must be a mapping"),
         ({"goal": {"x": 1.0}}, "bad.yaml: goal misses the key 'y'"),
-        ({"obstacles": [{"type": "circle", "x": 5, "y": 0, "radius": -1.0}]},
-         "bad.yaml: obstacles[0].radius = -1.0 must be > 0"),
-        ({"obstacles": [{"type": "circle", "x": 5, "y": 0}]},
-         "bad.yaml: obstacles[0] misses the key 'radius'"),
-        ({"obstacles": [{"type": "square", "x": 5}]},
-         "bad.yaml: obstacles[0].type = 'square' must be 'circle' or 'polygon'"),
-        ({"obstacles": [{"type": "polygon", "points": [[0, 5], [1, 5]]}]},
-         "bad.yaml: obstacles[0].points = [[0, 5], [1, 5]] must have at least 3 points"),
-        ({"obstacles": [{"type": "polygon", "points": [[0, 5], [1, 5], [1, "x"]]}]},
-         "bad.yaml: obstacles[0].points[2].y = 'x' must be a number"),
-        ({"obstacles": [{"type": "circle", "x": 0.3, "y": 0, "radius": 0.1}]},
-         "bad.yaml: robot = (0.0, 0.0) radius 0.25 overlaps obstacle circle at (0.3, 0.0)"),
-        ({"obstacles": [{"type": "polygon", "points": [[-1, -1], [1, -1], [1, 1], [-1, 1]]}]},
-         "bad.yaml: robot = (0.0, 0.0) radius 0.25 overlaps obstacle polygon"),
-        ({"robots": [{"name": "a"}, {"name": "a", "x": 3}]},
-         "bad.yaml: robots[1].name = 'a' is used twice"),
-        ({"robots": [{"name": "a"}, {"name": "b", "x": 0.3}]},
-         "bad.yaml: robots[1] = (0.3, 0.0) radius 0.25 overlaps robot 'a'"),
+        (
+            {"obstacles": [{"type": "circle", "x": 5, "y": 0, "radius": -1.0}]},
+            "bad.yaml: obstacles[0].radius = -1.0 must be > 0",
+        ),
+        (
+            {"obstacles": [{"type": "circle", "x": 5, "y": 0}]},
+            "bad.yaml: obstacles[0] misses the key 'radius'",
+        ),
+        (
+            {"obstacles": [{"type": "square", "x": 5}]},
+            "bad.yaml: obstacles[0].type = 'square' must be 'circle' or 'polygon'",
+        ),
+        (
+            {"obstacles": [{"type": "polygon", "points": [[0, 5], [1, 5]]}]},
+            "bad.yaml: obstacles[0].points = [[0, 5], [1, 5]] must have at least 3 points",
+        ),
+        (
+            {"obstacles": [{"type": "polygon", "points": [[0, 5], [1, 5], [1, "x"]]}]},
+            "bad.yaml: obstacles[0].points[2].y = 'x' must be a number",
+        ),
+        (
+            {"obstacles": [{"type": "circle", "x": 0.3, "y": 0, "radius": 0.1}]},
+            "bad.yaml: robot = (0.0, 0.0) radius 0.25 overlaps obstacle circle at (0.3, 0.0)",
+        ),
+        (
+            {"obstacles": [{"type": "polygon", "points": [[-1, -1], [1, -1], [1, 1], [-1, 1]]}]},
+            "bad.yaml: robot = (0.0, 0.0) radius 0.25 overlaps obstacle polygon",
+        ),
+        (
+            {"robots": [{"name": "a"}, {"name": "a", "x": 3}]},
+            "bad.yaml: robots[1].name = 'a' is used twice",
+        ),
+        (
+            {"robots": [{"name": "a"}, {"name": "b", "x": 0.3}]},
+            "bad.yaml: robots[1] = (0.3, 0.0) radius 0.25 overlaps robot 'a'",
+        ),
         ({"robots": [{"name": "1st"}]}, "bad.yaml: robots[0].name = '1st' must be a name"),
         ({"robots": [{}], "goal": {"x": 1, "y": 1}}, "bad.yaml: goal cannot be given with robots"),
         ({"robot": {}, "robots": [{}]}, "bad.yaml: robots cannot be given together with robot"),

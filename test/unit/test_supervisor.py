@@ -86,8 +86,12 @@ def at(time: float) -> Instant:
 
 
 def odometry(time: float, x: float = 0.0, received: Instant | None = None) -> OdometryInput:
-    return OdometryInput(time, Pose2D(x, 0.0, 0.0), Velocity(0.0, 0.0),
-                         received if received is not None else at(time))
+    return OdometryInput(
+        time,
+        Pose2D(x, 0.0, 0.0),
+        Velocity(0.0, 0.0),
+        received if received is not None else at(time),
+    )
 
 
 def scan(time: float, received: Instant | None = None) -> ScanInput:
@@ -98,14 +102,16 @@ def goal(time: float, where: Goal = AHEAD) -> GoalInput:
     return GoalInput(time, where, at(time))
 
 
-def supervisor(timing: SupervisorTiming = TIMING, navigator: type[Navigator] = CountingNavigator
-               ) -> ControlSupervisor:
+def supervisor(
+    timing: SupervisorTiming = TIMING, navigator: type[Navigator] = CountingNavigator
+) -> ControlSupervisor:
     return ControlSupervisor(CONFIG, timing, navigator)
 
 
-def counted(timing: SupervisorTiming = TIMING,
-            navigator: type[CountingNavigator] = CountingNavigator,
-            ) -> tuple[ControlSupervisor, CountingNavigator]:
+def counted(
+    timing: SupervisorTiming = TIMING,
+    navigator: type[CountingNavigator] = CountingNavigator,
+) -> tuple[ControlSupervisor, CountingNavigator]:
     """A supervisor and the first navigator it made."""
     made: list[CountingNavigator] = []
 
@@ -177,12 +183,12 @@ def test_each_command_names_the_stamps_of_the_inputs_it_answered() -> None:
     supervised.on_scan(scan(0.9, received=at(1.0)))
     output = supervised.on_odometry(odometry(1.0)).output
     assert output is not None
-    assert (output.answered.odometry, output.answered.scan, output.answered.goal) == (
-        1.0, 0.9, 0.5)
+    assert (output.answered.odometry, output.answered.scan, output.answered.goal) == (1.0, 0.9, 0.5)
 
 
-def test_stale_odometry_stops_the_robot_once_and_the_goal_resumes_on_a_restarted_navigator(
-) -> None:
+def test_stale_odometry_stops_the_robot_once_and_the_goal_resumes_on_a_restarted_navigator() -> (
+    None
+):
     supervised, navigator = driving()
     assert supervised.on_watchdog(at(0.4)) == Response()
     stopped = supervised.on_watchdog(at(0.6)).output
@@ -267,10 +273,13 @@ def test_reaching_the_goal_commands_zero_drops_the_goal_and_restarts_the_navigat
     assert causes(supervised.on_goal(goal(0.1))) == ["new"]
 
 
-@pytest.mark.parametrize(("navigator", "cause"), [
-    (RaisingNavigator, "ZeroDivisionError"), (NanNavigator, "non-finite command")])
+@pytest.mark.parametrize(
+    ("navigator", "cause"),
+    [(RaisingNavigator, "ZeroDivisionError"), (NanNavigator, "non-finite command")],
+)
 def test_a_navigator_fault_fails_the_goal_with_a_zero_command(
-        navigator: type[Navigator], cause: str) -> None:
+    navigator: type[Navigator], cause: str
+) -> None:
     supervised = supervisor(navigator=navigator)
     supervised.on_scan(scan(0.0))
     supervised.on_goal(goal(0.0))
@@ -292,7 +301,8 @@ def test_new_parameters_restart_the_navigator_and_keep_inputs_and_goal() -> None
 
 def test_timing_from_parameters_never_grows_stale_without_timeouts() -> None:
     assert SupervisorTiming.from_parameters({"control_frequency": 0.0}) == SupervisorTiming(
-        0.0, math.inf, math.inf)
+        0.0, math.inf, math.inf
+    )
     assert SupervisorTiming.from_parameters(
         {"control_frequency": 20, "odom_timeout": 0.5, "scan_timeout": 1.0, "other": "x"}
     ) == SupervisorTiming(20.0, 0.5, 1.0, 0.3)
@@ -342,8 +352,11 @@ def test_a_late_scan_is_planned_where_the_robot_was_when_it_was_taken() -> None:
     (planned,) = navigator.planned
     back = -0.05
     chord = 2.0 * math.sin(0.5 * back)  # 2 v / w sin(w dt / 2), v = w = 1
-    expected = (1.0 + chord * math.cos(0.5 + 0.5 * back), 2.0 + chord * math.sin(0.5 + 0.5 * back),
-                0.5 + back)
+    expected = (
+        1.0 + chord * math.cos(0.5 + 0.5 * back),
+        2.0 + chord * math.sin(0.5 + 0.5 * back),
+        0.5 + back,
+    )
     assert (planned.pose.x, planned.pose.y, planned.pose.yaw) == pytest.approx(expected, abs=1e-12)
     assert planned.time == 0.05
 
