@@ -35,15 +35,21 @@ test-fast: venv
 demo: venv
 	$(BIN)/pronav demo $(WORLD)
 
-# Reference bags (bags/reference/, about 1 MB): ROS-free closed-loop runs of shipped worlds,
-# each checked to replay exactly. Regenerate after an intended change of the controller.
-REFERENCE_WORLDS ?= demo fig11_rectangle corridor
+# Reference bags (bags/reference/, about 2 MB): ROS-free closed-loop runs of shipped worlds, each
+# checked to replay exactly; together they exercise every mechanism of the navigator (the test
+# test/unit/test_tunables_pinned.py says which tunable each pins). An entry is WORLD or
+# WORLD:CONTROLLER (bag WORLD-MODE). Regenerate after an intended change of the controller.
+REFERENCE_RUNS ?= demo fig11_rectangle corridor turn_back turn_back:pronav-paper
 bags: venv
 	rm -rf bags/reference
 	mkdir -p bags/reference
-	for world in $(REFERENCE_WORLDS); do \
-		$(BIN)/pronav run worlds/$$world.yaml --bag bags/reference/$$world || exit 1; \
-		$(BIN)/pronav replay bags/reference/$$world || exit 1; \
+	for run in $(REFERENCE_RUNS); do \
+		world=$${run%%:*}; controller=$${run#*:}; name=$$world; \
+		if [ "$$controller" = "$$run" ]; then controller=pronav; \
+		else name=$$world-$${controller#pronav-}; fi; \
+		$(BIN)/pronav run worlds/$$world.yaml --controller $$controller \
+			--bag bags/reference/$$name || exit 1; \
+		$(BIN)/pronav replay bags/reference/$$name || exit 1; \
 	done
 	du -sh bags/reference
 

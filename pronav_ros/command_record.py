@@ -31,8 +31,8 @@ the inputs' ages, which a recorder's own receipt times do not tell (it may lag, 
 @dataclass(frozen=True)
 class CommandRecord:
     """What the diagnostics published with a command say about it: its number, its trigger,
-    its value, the state, when it was given, and the inputs it answered (header stamps and
-    receipts)."""
+    its value, the state, when it was given, the inputs it answered (header stamps and
+    receipts), and all the values published with it."""
 
     sequence: int
     trigger: Trigger
@@ -40,6 +40,8 @@ class CommandRecord:
     state: str
     time: Instant
     answered: AnsweredInputs
+    values: Mapping[str, str]
+    """Every value published with the command (the navigator's diagnostics among them)."""
 
 
 def record_values(sequence: int, output: ControlOutput) -> dict[str, float | str]:
@@ -108,4 +110,4 @@ def parse_record(values: Mapping[str, str]) -> CommandRecord | None:
         receipts["scan_received"],
         receipts["goal_received"],
     )
-    return CommandRecord(sequence, trigger, command, state, time, answered)
+    return CommandRecord(sequence, trigger, command, state, time, answered, dict(values))

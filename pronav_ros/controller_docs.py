@@ -1,16 +1,23 @@
-"""config/controller.yaml and the parameter table of docs/controller.md, written from the table.
+"""config/controller.yaml and the tables of docs/controller.md, written from the code.
 
-    python -m pronav_ros.controller_docs     # rewrite both after a parameter changed
+    python -m pronav_ros.controller_docs     # rewrite them after a parameter or constant changed
 
-The tests check that both files are what this module writes, so the parameter table of the
-node (pronav_ros.controller_params), the YAML file and the documentation cannot drift apart.
+The tests check that the files are what this module writes, so the parameter table of the node
+(pronav_ros.controller_params), the navigator's design constants (NavigatorTunables, each
+described by its attribute docstring), the YAML file and the documentation cannot drift apart.
 """
 
 from __future__ import annotations
 
+import ast
+import dataclasses
+import inspect
+import itertools
 import textwrap
 from pathlib import Path
+from typing import Any
 
+from pronav_core.navigation.navigator import NavigatorTunables
 from pronav_ros.controller_params import (
     NODE_NAME,
     NODE_PARAMETER_SPECS,
@@ -23,6 +30,8 @@ CONFIG_FILE = ROOT / "config" / "controller.yaml"
 DOC_FILE = ROOT / "docs" / "controller.md"
 DOC_SECTION = "\n## Parameters\n"
 TABLE_HEADER = "| Parameter | Default | Range | Description |"
+TUNABLES_SECTION = "\n## Design constants\n"
+TUNABLES_HEADER = "| Constant | Value | Meaning |"
 CONFIG_HEADER = f"""\
 # Parameters of the controller node ({NODE_NAME}), with their defaults.
 #   ros2 run pronav_ros controller --ros-args --params-file config/controller.yaml
@@ -105,16 +114,60 @@ def doc_table() -> str:
     return "\n".join(rows)
 
 
-def doc_with_table(doc: str) -> str:
-    """`doc` with the table of its "Parameters" section replaced by doc_table()."""
-    head, rest = doc.split(DOC_SECTION, 1)
+def attribute_docs(cls: type) -> dict[str, str]:
+    """The docstring under each field of a dataclass (its one-line meaning), by field name."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
+    body = tree.body[0].body  # type: ignore[attr-defined]
+    docs = {}
+    for statement, following in itertools.pairwise(body):
+        if (
+            isinstance(statement, ast.AnnAssign)
+            and isinstance(statement.target, ast.Name)
+            and isinstance(following, ast.Expr)
+            and isinstance(following.value, ast.Constant)
+            and isinstance(following.value.value, str)
+        ):
+            docs[statement.target.id] = " ".join(following.value.value.split())
+    return docs
+
+
+def tunable_rows(tunables: Any, prefix: str = "") -> list[tuple[str, object, str]]:
+    """(dotted name, value, meaning) of every design constant, part by part."""
+    rows: list[tuple[str, object, str]] = []
+    meanings = attribute_docs(type(tunables))
+    for item in dataclasses.fields(tunables):
+        value = getattr(tunables, item.name)
+        if dataclasses.is_dataclass(value):
+            rows.extend(tunable_rows(value, f"{prefix}{item.name}."))
+        else:
+            rows.append((f"{prefix}{item.name}", value, meanings[item.name]))
+    return rows
+
+
+def tunables_table() -> str:
+    """The navigator's design constants (markdown) for docs/controller.md."""
+    rows = [TUNABLES_HEADER, "|---|---|---|"]
+    for name, value, meaning in tunable_rows(NavigatorTunables()):
+        escaped = meaning.replace("|", "\\|")
+        rows.append(f"| `{name}` | `{value!r}` | {escaped} |")
+    return "\n".join(rows)
+
+
+def _with_table(doc: str, section: str, header: str, table: str) -> str:
+    head, rest = doc.split(section, 1)
     lines = rest.split("\n")
-    start = lines.index(TABLE_HEADER)
+    start = lines.index(header)
     end = start
     while end < len(lines) and lines[end].startswith("|"):
         end += 1
-    lines[start:end] = doc_table().split("\n")
-    return head + DOC_SECTION + "\n".join(lines)
+    lines[start:end] = table.split("\n")
+    return head + section + "\n".join(lines)
+
+
+def doc_with_table(doc: str) -> str:
+    """`doc` with its "Parameters" and "Design constants" tables rewritten from the code."""
+    doc = _with_table(doc, DOC_SECTION, TABLE_HEADER, doc_table())
+    return _with_table(doc, TUNABLES_SECTION, TUNABLES_HEADER, tunables_table())
 
 
 def main() -> None:

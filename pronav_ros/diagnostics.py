@@ -15,15 +15,26 @@ from std_msgs.msg import Header
 
 from pronav_core.types import NavState
 
-DIAGNOSTIC_LEVELS: Mapping[NavState, bytes] = {
-    NavState.IDLE: DiagnosticStatus.OK,
-    NavState.ALIGNING: DiagnosticStatus.OK,
-    NavState.TRACKING: DiagnosticStatus.OK,
-    NavState.AVOIDING: DiagnosticStatus.OK,
-    NavState.REACHED: DiagnosticStatus.OK,
-    NavState.STALE: DiagnosticStatus.WARN,
-    NavState.FAILED: DiagnosticStatus.ERROR,
+STATE_LEVELS: Mapping[NavState, int] = {
+    NavState.IDLE: 0,
+    NavState.ALIGNING: 0,
+    NavState.TRACKING: 0,
+    NavState.AVOIDING: 0,
+    NavState.REACHED: 0,
+    NavState.STALE: 1,
+    NavState.FAILED: 2,
 }
+"""diagnostic_msgs/DiagnosticStatus level of each state: OK 0, WARN 1, ERROR 2."""
+
+
+def value_text(value: float | str) -> str:
+    """A diagnostics value as text: floats with repr precision, so that they read back exactly."""
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def diagnostic_pairs(state: NavState, values: Mapping[str, float | str]) -> list[tuple[str, str]]:
+    """The key/value pairs the controller publishes: the state first, then the values."""
+    return [("state", state.value), *((key, value_text(value)) for key, value in values.items())]
 
 
 def diagnostics_to_array(
@@ -33,22 +44,14 @@ def diagnostics_to_array(
     values: Mapping[str, float | str],
     stamp: Time,
 ) -> DiagnosticArray:
-    """The navigator's diagnostics (N, a, range, LOS angle, mode, ...) as one DiagnosticStatus.
-
-    Level: OK while navigating or done, WARN when STALE, ERROR when FAILED; floats are written
-    with repr precision so a recorded run can be read back exactly.
-    """
-    key_values = [KeyValue(key="state", value=state.value)]
-    key_values.extend(
-        KeyValue(key=key, value=repr(value) if isinstance(value, float) else str(value))
-        for key, value in values.items()
-    )
+    """The navigator's diagnostics (N, a, range, LOS angle, mode, ...) as one DiagnosticStatus,
+    its level from the state (STATE_LEVELS)."""
     status = DiagnosticStatus(
-        level=DIAGNOSTIC_LEVELS[state],
+        level=bytes([STATE_LEVELS[state]]),
         name=name,
         message=message,
         hardware_id=name,
-        values=key_values,
+        values=[KeyValue(key=key, value=text) for key, text in diagnostic_pairs(state, values)],
     )
     return DiagnosticArray(header=Header(stamp=stamp), status=[status])
 

@@ -144,6 +144,18 @@ def back_to_goal(context: AvoidanceContext, N: float) -> Guidance:
     )
 
 
+@dataclass(frozen=True)
+class PaperTunables:
+    """The paper mode's design constants (not ROS parameters; docs/controller.md)."""
+
+    sectors: int = 72
+    """Sectors of the polar histogram (51) over the whole turn."""
+    subgoal_reached: float = 0.3
+    """m: an intermediary goal nearer than this (or goal_tolerance) is done."""
+    n_steps: tuple[float, ...] = (1.0, 1.5, 2.0, 3.0)
+    """Factors of N tried until the path (42) to G1 is free."""
+
+
 class PaperAvoidance:
     """Section 6.3: intermediary goals in free directions of the histogram (51), switch (54).
 
@@ -152,12 +164,9 @@ class PaperAvoidance:
     every direction; they are left to the safety layer.
     """
 
-    SECTORS = 72
-    SUBGOAL_REACHED = 0.3  # m: an intermediary goal nearer than this (or goal_tolerance) is done
-    N_STEPS = (1.0, 1.5, 2.0, 3.0)  # factors of N tried until the path (42) to G1 is free
-
-    def __init__(self, config: AvoidanceSettings) -> None:
+    def __init__(self, config: AvoidanceSettings, tunables: PaperTunables | None = None) -> None:
         self.config = config
+        self.tunables = tunables if tunables is not None else PaperTunables()
         self.reset()
 
     def reset(self) -> None:
@@ -184,7 +193,7 @@ class PaperAvoidance:
             goal_sigma = math.atan2(goal.y - pose.y, goal.x - pose.x)
             goal_free = not bool(on_collision_course(goal_sigma, low, high).any())
             if (goal_free and not on_course) or target_range < max(
-                config.goal_tolerance, self.SUBGOAL_REACHED
+                config.goal_tolerance, self.tunables.subgoal_reached
             ):
                 self._subgoal = None
                 return back_to_goal(context, config.navigation_constant)
@@ -206,7 +215,7 @@ class PaperAvoidance:
         obstacles = context.obstacles
         assert obstacles is not None
         robot = np.array([pose.x, pose.y])
-        histogram = sector_histogram(robot, circles, self.SECTORS)
+        histogram = sector_histogram(robot, circles, self.tunables.sectors)
         directions = free_directions(histogram)
         relative = (directions - pose.yaw + math.pi) % (2.0 * math.pi) - math.pi
         directions = directions[(relative >= obstacles.fov[0]) & (relative <= obstacles.fov[1])]
@@ -225,7 +234,7 @@ class PaperAvoidance:
         self._subgoal = subgoal
         # (54) with N1 = N; a sharper N when the path (42) to G1 would cut an obstacle
         N = config.navigation_constant
-        for factor in self.N_STEPS:
+        for factor in self.tunables.n_steps:
             new_law = law.switched(subgoal, factor * config.navigation_constant, pose.x, pose.y)
             path = candidate_paths(
                 np.array([reach]),
@@ -251,6 +260,7 @@ __all__ = [
     "AvoidanceSettings",
     "Guidance",
     "PaperAvoidance",
+    "PaperTunables",
     "back_to_goal",
     "polar_histogram",
     "tangent_cones",

@@ -42,13 +42,8 @@ from pronav_core.navigation.avoidance import (
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, wrap
 from pronav_core.navigation.navigation_function import CostToGo, ObstacleMemory, cost_to_go
 from pronav_core.navigation.scan_processing import ScanObstacles
-from pronav_core.paper.law import continuity_deviation
-from pronav_core.types import FloatArray, Goal
-
-# A path is rejected where the disc comes closer than this (m) to a scanned obstacle.
-CONTACT_MARGIN = 0.03
-# A circle grown over the robot's own position is shrunk to this distance (m) from it.
-INSIDE_CLEARANCE = 0.02
+from pronav_core.paper.law import continuity_deviation, deviation_for_constant, facing_deviation
+from pronav_core.types import FloatArray, Goal, Pose2D
 
 
 def sector_minima(values: FloatArray, sectors: int) -> np.ndarray:
@@ -62,19 +57,23 @@ def sector_minima(values: FloatArray, sectors: int) -> np.ndarray:
 
 
 def free_ray_lengths(
-    units: FloatArray, centres: FloatArray, radii: FloatArray, limit: float
+    units: FloatArray,
+    centres: FloatArray,
+    radii: FloatArray,
+    limit: float,
+    inside_clearance: float,
 ) -> FloatArray:
     """Distance along each direction (unit vectors (n, 2)) from the origin before entering a
     circle (robot frame).
 
-    A circle that contains the origin is shrunk to pass just beside it: from inside an inflated
-    circle the robot may still move sideways or away, only not deeper.
+    A circle that contains the origin is shrunk to pass `inside_clearance` beside it: from inside
+    an inflated circle the robot may still move sideways or away, only not deeper.
     """
     if centres.shape[0] == 0:
         return np.full(units.shape[0], limit)
     along = units[:, 0, None] * centres[None, :, 0] + units[:, 1, None] * centres[None, :, 1]
     distance2 = centres[:, 0] ** 2 + centres[:, 1] ** 2
-    radius = np.minimum(radii, np.sqrt(distance2) - INSIDE_CLEARANCE)
+    radius = np.minimum(radii, np.sqrt(distance2) - inside_clearance)
     depth2 = radius[None, :] ** 2 - (distance2[None, :] - along**2)
     entry = np.where((along > 0.0) & (depth2 > 0.0), along - np.sqrt(np.abs(depth2)), limit)
     free: FloatArray = np.clip(entry.min(axis=1), 0.0, limit)
@@ -104,6 +103,69 @@ def surface_clearance(points: FloatArray, centres: FloatArray, raw_radii: FloatA
 
 
 @dataclass(frozen=True)
+class FamilyTunables:
+    """The family mode's design constants, fixed by the benchmarks rather than by a robot.
+
+    Not ROS parameters: they set how the family is built and ranked, not a robot's geometry or
+    limits (those are NavigatorConfig's). docs/controller.md lists them; a test changes each one
+    a little and checks that some reference run notices.
+    """
+
+    n_values: tuple[float, ...] = (2.0, 4.0, 7.0)
+    """N of the paths per target that leave at the law's heading (besides the straight one)."""
+    ray_directions: int = 91
+    """Directions over the laser's field of view whose free rays propose targets."""
+    contact_margin: float = 0.03
+    """m: a path is rejected where the disc comes closer than this to a scanned obstacle."""
+    inside_clearance: float = 0.02
+    """m: a circle grown over the robot's own position is shrunk to this distance from it."""
+    clearance_preference: float = 0.3
+    """m beyond the safety margin that counts as comfortable."""
+    min_subgoal_range: float = 0.5
+    """m: nearer targets are not proposed (and a kept one is done)."""
+    target_backoff: float = 0.15
+    """m short of the end of a free ray."""
+    margin_weight: float = 3.0
+    """m of cost for a path entirely within the safety margin."""
+    soft_weight: float = 1.0
+    """m of cost for a path entirely within the comfortable clearance."""
+    switch_cost: float = 0.6
+    """m of cost for changing target."""
+    goal_preference: float = 0.2
+    """m of cost taken off the paths to the goal itself (no subgoal)."""
+    same_target: float = 0.75
+    """m: a target this close to the previous one is no change."""
+    n_change_cost: float = 0.02
+    """m of cost per unit of N changed toward the same target."""
+    unseen_radius: float = 0.3
+    """m: path points farther out must lie in the laser's field of view."""
+    turn_weight: float = 0.5
+    """Share of the time spent turning that counts as lost distance."""
+    realign_cost: float = 0.3
+    """m of cost for stopping to turn."""
+    speed_horizon: float = 1.5
+    """s of path over which the clearance sets the speed."""
+    nf_cell: float = 0.25
+    """m, cell of the navigation function's grid."""
+    nf_half_width: float = 6.0
+    """m, its grid spans the robot +- this."""
+    nf_inflation: float = 0.8
+    """x robot_radius: its blocked cells around returns (optimistic)."""
+    nf_depth: float = 0.5
+    """m behind each return also blocked (obstacles have a far side)."""
+    nf_caution: float = 1.2
+    """x robot_radius: cells this near a return cost more to cross."""
+    nf_caution_cost: float = 2.0
+    """Extra cost factor of those cells."""
+    nf_period: float = 0.25
+    """s between refreshes of the navigation function."""
+    memory_half_width: float = 12.0
+    """m around the robot where past returns are remembered."""
+    memory_time: float = 60.0
+    """s a return is remembered unless a later scan sees through it."""
+
+
+@dataclass(frozen=True)
 class CandidateFamily:
     """The paths of one family-mode step (robot frame) and their costs (inf: rejected)."""
 
@@ -114,130 +176,236 @@ class CandidateFamily:
     realign: np.ndarray
 
 
+class _RobotFrame:
+    """The robot frame at one pose: odometry-frame points in and out."""
+
+    def __init__(self, pose: Pose2D) -> None:
+        self.pose = pose
+        self.cos_yaw, self.sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
+
+    def to_local(self, x: float, y: float) -> FloatArray:
+        dx, dy = x - self.pose.x, y - self.pose.y
+        return np.array(
+            [self.cos_yaw * dx + self.sin_yaw * dy, -self.sin_yaw * dx + self.cos_yaw * dy]
+        )
+
+    def to_odom(self, points: FloatArray) -> FloatArray:
+        odom = np.empty_like(points)
+        odom[..., 0] = self.pose.x + self.cos_yaw * points[..., 0] - self.sin_yaw * points[..., 1]
+        odom[..., 1] = self.pose.y + self.sin_yaw * points[..., 0] + self.cos_yaw * points[..., 1]
+        return odom
+
+
+@dataclass(frozen=True)
+class _NearCircles:
+    """The scan's circles near enough to matter (robot frame): centres, inflated and raw radii."""
+
+    centres: FloatArray
+    radii: FloatArray
+    raw: FloatArray
+
+
+@dataclass(frozen=True)
+class _Targets:
+    """Candidate targets (robot frame, the goal first), their ranges and LOS angles."""
+
+    points: FloatArray
+    ranges: FloatArray
+    sigma: FloatArray
+
+
+@dataclass(frozen=True)
+class _Candidates:
+    """The family: per path its N, target index, whether it turns first, its LOS angle and its
+    points (n, samples, 2); heading: the direction they leave in (robot frame); anchored: the
+    law's heading had drifted from the actual one, so they leave at the actual one."""
+
+    N: FloatArray
+    index: np.ndarray
+    realign: np.ndarray
+    sigma: FloatArray
+    points: FloatArray
+    heading: float
+    anchored: bool
+
+
+@dataclass(frozen=True)
+class _Clearance:
+    """What the scan says of each path: the disc's distance to the circles at every point, the
+    step lengths, and whether the path is free, within the safety margin, comfortable."""
+
+    surface: FloatArray
+    steps: FloatArray
+    moves: FloatArray
+    feasible: np.ndarray
+    within_margin: np.ndarray
+    uncomfortable: np.ndarray
+
+
 class FamilyAvoidance:
-    """Choose among predicted closed-form paths (42) for many (N, target); switch by (54)."""
+    """Choose among predicted closed-form paths (42) for many (N, target); switch by (54).
 
-    N_VALUES = (2.0, 4.0, 7.0)
-    RAY_DIRECTIONS = 91  # over the laser's field of view
-    CLEARANCE_PREFERENCE = 0.3  # m beyond the safety margin that counts as comfortable
-    MIN_SUBGOAL_RANGE = 0.5  # m: nearer targets are not proposed (and a kept one is done)
-    TARGET_BACKOFF = 0.15  # m short of the end of a free ray
-    MARGIN_WEIGHT = 3.0  # m of cost for a path entirely within the safety margin
-    SOFT_WEIGHT = 1.0  # m of cost for a path entirely within the comfortable clearance
-    SWITCH_COST = 0.6  # m of cost for changing target
-    GOAL_PREFERENCE = 0.2  # m of cost taken off the paths to the goal itself (no subgoal)
-    SAME_TARGET = 0.75  # m: a target this close to the previous one is no change
-    UNSEEN_RADIUS = 0.3  # m: path points farther out must lie in the laser's field of view
-    TURN_WEIGHT = 0.5  # share of the time spent turning that counts as lost distance
-    REALIGN_COST = 0.3  # m of cost for stopping to turn
-    SPEED_HORIZON = 1.5  # s of path over which the clearance sets the speed
-    NF_CELL = 0.25  # m, cell of the navigation function's grid
-    NF_HALF_WIDTH = 6.0  # m, its grid spans the robot +- this
-    NF_INFLATION = 0.8  # x robot_radius: its blocked cells around returns (optimistic)
-    NF_DEPTH = 0.5  # m behind each return also blocked (obstacles have a far side)
-    NF_CAUTION = 1.2  # x robot_radius: cells this near a return cost more to cross
-    NF_CAUTION_COST = 2.0  # extra cost factor of those cells
-    NF_PERIOD = 0.25  # s between refreshes of the navigation function
-    MEMORY_HALF_WIDTH = 12.0  # m around the robot where past returns are remembered
-    MEMORY_TIME = 60.0  # s a return is remembered unless a later scan sees through it
+    `guide` runs the stages in order: the nearby circles and the free rays, the targets, the
+    candidate paths, their clearance, their cost, and the choice (or a turn toward free space
+    when no path is free).
+    """
 
-    def __init__(self, config: AvoidanceSettings) -> None:
+    def __init__(self, config: AvoidanceSettings, tunables: FamilyTunables | None = None) -> None:
         self.config = config
+        self.tunables = tunables if tunables is not None else FamilyTunables()
         self._fov: tuple[float, float] | None = None
         self._directions = (np.empty(0), np.empty((0, 2)))
         self._layouts: dict[int, tuple[FloatArray, np.ndarray, np.ndarray]] = {}
         self.reset()
 
     def reset(self) -> None:
+        tunables = self.tunables
         self._choice: tuple[Goal, float] | None = None  # the last target (odom) and its N
         self._turning = False  # turning in place toward the chosen target
         self._ctg: CostToGo | None = None
         self._ctg_time = -math.inf
         self._way_cache: tuple[CostToGo, tuple[int, int, float], tuple[float, float]] | None = None
-        self._memory = ObstacleMemory(self.NF_CELL, self.MEMORY_HALF_WIDTH, self.MEMORY_TIME)
+        self._memory = ObstacleMemory(
+            tunables.nf_cell, tunables.memory_half_width, tunables.memory_time
+        )
         self.last_family: CandidateFamily | None = None
 
     def guide(self, context: AvoidanceContext) -> Guidance:
-        config = self.config
-        pose, law, goal = context.pose, context.law, context.goal
+        """The law to follow from this scan: the cheapest free candidate's (module doc)."""
         obstacles = context.obstacles
         if obstacles is None:
             self._turning = False
             self._choice = None
-            return back_to_goal(context, config.navigation_constant)
+            return back_to_goal(context, self.config.navigation_constant)
         if self._turning:
-            # a turn in place is finished before the family is predicted again
-            if abs(wrap(law.heading() - pose.yaw)) > 0.5 * config.heading_tolerance:
-                return Guidance(
-                    law, avoiding=law.target != goal, realign=True, diagnostics={"event": "turning"}
-                )
-            self._turning = False
-        cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
-
-        def to_local(x: float, y: float) -> FloatArray:
-            dx, dy = x - pose.x, y - pose.y
-            return np.array([cos_yaw * dx + sin_yaw * dy, -sin_yaw * dx + cos_yaw * dy])
-
-        def to_odom(points: FloatArray) -> FloatArray:
-            odom = np.empty_like(points)
-            odom[..., 0] = pose.x + cos_yaw * points[..., 0] - sin_yaw * points[..., 1]
-            odom[..., 1] = pose.y + sin_yaw * points[..., 0] + cos_yaw * points[..., 1]
-            return odom
-
-        horizon = min(config.active_region, obstacles.range_max)
+            turning = self._continue_turn(context)
+            if turning is not None:
+                return turning
+        frame = _RobotFrame(context.pose)
+        horizon = min(self.config.active_region, obstacles.range_max)
         ctg = self._cost_to_go(context, obstacles)
-        local, radii, raw = obstacles.local_centres, obstacles.radii, obstacles.raw_radii
-        near = np.hypot(local[:, 0], local[:, 1]) - radii < horizon + self.CLEARANCE_PREFERENCE
-        local, radii, raw = local[near], radii[near], raw[near]
-
-        # targets (robot frame): goal, the navigation function's way, free-ray ends, previous
+        near = self._near_circles(obstacles, horizon)
         directions, units = self._directions_for(obstacles.fov)
-        # free rays end where the disc would touch (the safety margin is left to the cost)
-        touch = raw + config.robot_radius + CONTACT_MARGIN
-        reach = np.minimum(
-            free_ray_lengths(units, local, touch, horizon) - self.TARGET_BACKOFF, horizon
+        reach = self._free_reach(units, near, horizon)
+        targets = self._targets(context, frame, ctg, reach, units, horizon)
+        candidates = self._candidates(context, targets, horizon)
+        clearance = self._clearance(candidates.points, near, obstacles.fov)
+        cost = self._cost(frame, ctg, targets, candidates, clearance)
+        best = int(np.argmin(cost))
+        self.last_family = CandidateFamily(
+            candidates.points, cost, candidates.index, candidates.N, candidates.realign
         )
-        ends = reach[:, None] * units
-        per = len(self.N_VALUES) + 1
-        estimate = np.where(reach >= self.MIN_SUBGOAL_RANGE, reach + ctg.at(to_odom(ends)), np.inf)
-        ends = ends[sector_minima(estimate, max(config.family_candidates // per - 3, 1))]
-        way = to_local(*self._way(ctg, pose.x, pose.y, horizon))
-        rows = [to_local(goal.x, goal.y)[None, :], way[None, :], ends]
-        if self._choice is not None and self._choice[0] != goal:
-            previous = to_local(self._choice[0].x, self._choice[0].y)
-            if math.hypot(*previous) > self.MIN_SUBGOAL_RANGE:
-                rows.append(previous[None, :])  # the previous target, while it is not reached
-        targets = np.concatenate(rows)
-        target_range = np.hypot(targets[:, 0], targets[:, 1])
-        target_sigma = np.arctan2(targets[:, 1], targets[:, 0])
+        diagnostics: dict[str, float | str] = {
+            "candidates": float(cost.size),
+            "feasible": float(clearance.feasible.sum()),
+        }
+        if not clearance.feasible[best]:
+            return self._turn_to_free(context, directions, reach, diagnostics)
+        return self._follow(context, frame, targets, candidates, clearance, cost, best, diagnostics)
 
-        # candidates leave at the law's heading, or at the actual one when the two drifted apart
-        heading = wrap(law.heading() - pose.yaw)
+    # ------------------------------------------------------------------ stages
+    def _continue_turn(self, context: AvoidanceContext) -> Guidance | None:
+        """A turn in place is finished before the family is predicted again (None: done)."""
+        law, pose = context.law, context.pose
+        if abs(wrap(law.heading() - pose.yaw)) > 0.5 * self.config.heading_tolerance:
+            return Guidance(
+                law,
+                avoiding=law.target != context.goal,
+                realign=True,
+                diagnostics={"event": "turning"},
+            )
+        self._turning = False
+        return None
+
+    def _near_circles(self, obstacles: ScanObstacles, horizon: float) -> _NearCircles:
+        """The circles whose inflated edge lies within the horizon (and the comfort margin)."""
+        local, radii, raw = obstacles.local_centres, obstacles.radii, obstacles.raw_radii
+        near = (
+            np.hypot(local[:, 0], local[:, 1]) - radii
+            < horizon + self.tunables.clearance_preference
+        )
+        return _NearCircles(local[near], radii[near], raw[near])
+
+    def _free_reach(self, units: FloatArray, near: _NearCircles, horizon: float) -> FloatArray:
+        """Per direction, how far the free ray goes before the disc would touch a circle (the
+        safety margin is left to the cost), less the backoff, at most the horizon."""
+        tunables = self.tunables
+        touch = near.raw + self.config.robot_radius + tunables.contact_margin
+        return np.minimum(
+            free_ray_lengths(units, near.centres, touch, horizon, tunables.inside_clearance)
+            - tunables.target_backoff,
+            horizon,
+        )
+
+    def _targets(
+        self,
+        context: AvoidanceContext,
+        frame: _RobotFrame,
+        ctg: CostToGo,
+        reach: FloatArray,
+        units: FloatArray,
+        horizon: float,
+    ) -> _Targets:
+        """The goal, the navigation function's way, per sector the free-ray end that leaves the
+        least cost-to-go, and the previous target while it is not reached (robot frame)."""
+        tunables, goal, pose = self.tunables, context.goal, context.pose
+        ends = reach[:, None] * units
+        per = len(tunables.n_values) + 1
+        estimate = np.where(
+            reach >= tunables.min_subgoal_range, reach + ctg.at(frame.to_odom(ends)), np.inf
+        )
+        ends = ends[sector_minima(estimate, max(self.config.family_candidates // per - 3, 1))]
+        way = frame.to_local(*self._way(ctg, pose.x, pose.y, horizon))
+        rows = [frame.to_local(goal.x, goal.y)[None, :], way[None, :], ends]
+        if self._choice is not None and self._choice[0] != goal:
+            previous = frame.to_local(self._choice[0].x, self._choice[0].y)
+            if math.hypot(*previous) > tunables.min_subgoal_range:
+                rows.append(previous[None, :])
+        points = np.concatenate(rows)
+        return _Targets(
+            points, np.hypot(points[:, 0], points[:, 1]), np.arctan2(points[:, 1], points[:, 0])
+        )
+
+    def _candidates(
+        self, context: AvoidanceContext, targets: _Targets, horizon: float
+    ) -> _Candidates:
+        """Per target a path (42) per N leaving at the law's heading, a from (54) so that the
+        heading does not jump, and a straight one after turning to face it ((35)(i) with
+        theta0 = sigma0); they leave at the actual heading when the law's drifted away."""
+        config = self.config
+        heading = wrap(context.law.heading() - context.pose.yaw)
         anchored = abs(heading) > config.heading_tolerance
         if anchored:
             heading = 0.0
-        N, index, realign = self._layout(targets.shape[0])
-        sigma = target_sigma[index]
-        a = np.where(realign, -(N - 1.0) * sigma, continuity_deviation(1.0, heading, 0.0, N, sigma))
-        points = (
-            candidate_paths(target_range[index], sigma, N, a, horizon, config.path_samples)
-            + targets[index][:, None, :]
+        N, index, realign = self._layout(targets.points.shape[0])
+        sigma = targets.sigma[index]
+        a = np.where(
+            realign, facing_deviation(sigma, N), continuity_deviation(1.0, heading, 0.0, N, sigma)
         )
+        points = (
+            candidate_paths(targets.ranges[index], sigma, N, a, horizon, config.path_samples)
+            + targets.points[index][:, None, :]
+        )
+        return _Candidates(N, index, realign, sigma, points, heading, anchored)
 
-        # disc clearance at every point: reject contact, cost the margins
+    def _clearance(
+        self, points: FloatArray, near: _NearCircles, fov: tuple[float, float]
+    ) -> _Clearance:
+        """The disc's clearance along every path: contact rejects a path, margins cost."""
+        config, tunables = self.config, self.tunables
         box = (
             np.nanmax(np.abs(points))
             + config.robot_radius
             + config.safety_margin
-            + (self.CLEARANCE_PREFERENCE)
+            + (tunables.clearance_preference)
         )
-        close = np.abs(local).max(axis=1) - raw < box
-        surface = surface_clearance(points, local[close], raw[close])
+        close = np.abs(near.centres).max(axis=1) - near.raw < box
+        surface = surface_clearance(points, near.centres[close], near.raw[close])
         moves = np.diff(points, axis=1)
         steps = np.hypot(moves[..., 0], moves[..., 1])
         # between two samples L apart the chord passes nearer an obstacle than both ends: a
         # point obstacle at sqrt(c^2 + L^2 / 4) from the ends is at c from the chord's middle
-        contact = config.robot_radius + CONTACT_MARGIN
+        contact = config.robot_radius + tunables.contact_margin
         half_step = np.empty_like(surface)
         half_step[:, 0], half_step[:, -1] = steps[:, 0], steps[:, -1]
         np.maximum(steps[:, :-1], steps[:, 1:], out=half_step[:, 1:-1])
@@ -247,62 +415,93 @@ class FamilyAvoidance:
         )
         # what the laser does not see (behind a 270 deg scanner) is not known to be free
         bearing = np.arctan2(points[..., 1], points[..., 0])
-        unseen = ((bearing < obstacles.fov[0]) | (bearing > obstacles.fov[1])) & (
-            np.hypot(points[..., 0], points[..., 1]) > self.UNSEEN_RADIUS
+        unseen = ((bearing < fov[0]) | (bearing > fov[1])) & (
+            np.hypot(points[..., 0], points[..., 1]) > tunables.unseen_radius
         )
-        feasible = ~(blocked | unseen).any(axis=1) & np.isfinite(points[:, :, 0]).all(axis=1)
+        feasible = np.asarray(
+            ~(blocked | unseen).any(axis=1) & np.isfinite(points[:, :, 0]).all(axis=1)
+        )
         within_margin = surface < config.robot_radius + config.safety_margin
         uncomfortable = surface < (
-            config.robot_radius + config.safety_margin + self.CLEARANCE_PREFERENCE
+            config.robot_radius + config.safety_margin + tunables.clearance_preference
         )
-        along = np.arctan2(moves[..., 1], moves[..., 0])
+        return _Clearance(surface, steps, moves, feasible, within_margin, uncomfortable)
+
+    def _cost(
+        self,
+        frame: _RobotFrame,
+        ctg: CostToGo,
+        targets: _Targets,
+        candidates: _Candidates,
+        clearance: _Clearance,
+    ) -> FloatArray:
+        """Cost in metres of every path (inf: not free): length, cost-to-go from its end,
+        turning, margins, stopping to turn, changing target; less the goal preference."""
+        config, tunables = self.config, self.tunables
+        heading, N, index = candidates.heading, candidates.N, candidates.index
+        along = np.arctan2(clearance.moves[..., 1], clearance.moves[..., 0])
         turning = np.abs(wrap_to_pi(np.diff(along, axis=1))).sum(axis=1) + np.abs(
             wrap_to_pi(along[:, 0] - heading)
         )
-        turn = np.abs(wrap_to_pi(sigma - heading))
+        turn = np.abs(wrap_to_pi(candidates.sigma - heading))
         seconds_to_metres = config.linear_speed / config.max_angular_speed
         cost = (
-            steps.sum(axis=1)
-            + ctg.at(to_odom(points[:, -1]))
-            + self.TURN_WEIGHT * turning * seconds_to_metres
-            + self.MARGIN_WEIGHT * within_margin.mean(axis=1)
-            + self.SOFT_WEIGHT * uncomfortable.mean(axis=1)
-            + np.where(realign, self.REALIGN_COST + turn * seconds_to_metres, 0.0)
+            clearance.steps.sum(axis=1)
+            + ctg.at(frame.to_odom(candidates.points[:, -1]))
+            + tunables.turn_weight * turning * seconds_to_metres
+            + tunables.margin_weight * clearance.within_margin.mean(axis=1)
+            + tunables.soft_weight * clearance.uncomfortable.mean(axis=1)
+            + np.where(candidates.realign, tunables.realign_cost + turn * seconds_to_metres, 0.0)
         )
         if self._choice is not None:
             # a target near the previous one (the navigation function's way moves with the
             # robot) is the same choice: hysteresis against dithering between two ways
-            previous = to_local(self._choice[0].x, self._choice[0].y)
-            same = np.hypot(targets[:, 0] - previous[0], targets[:, 1] - previous[1]) < (
-                self.SAME_TARGET
+            previous = frame.to_local(self._choice[0].x, self._choice[0].y)
+            points = targets.points
+            same = (
+                np.hypot(points[:, 0] - previous[0], points[:, 1] - previous[1])
+                < tunables.same_target
             )
             same[0] = True  # back to the goal is never a change to be paid for
-            cost += np.where(same[index], 0.02 * np.abs(N - self._choice[1]), self.SWITCH_COST)
-        cost[index == 0] -= self.GOAL_PREFERENCE
-        cost = np.where(feasible, cost, np.inf)
-        best = int(np.argmin(cost))
-        self.last_family = CandidateFamily(points, cost, index, N, realign)
-        diagnostics: dict[str, float | str] = {
-            "candidates": float(cost.size),
-            "feasible": float(feasible.sum()),
-        }
-        if not feasible[best]:
-            return self._turn_to_free(context, directions, reach, diagnostics)
+            cost += np.where(
+                same[index],
+                tunables.n_change_cost * np.abs(N - self._choice[1]),
+                tunables.switch_cost,
+            )
+        cost[index == 0] -= tunables.goal_preference
+        return np.where(clearance.feasible, cost, np.inf)
 
-        chosen = int(index[best])
-        target = goal if chosen == 0 else Goal(*to_odom(targets[chosen]).tolist())
-        self._choice = (target, float(N[best]))
-        self._turning = bool(realign[best]) and turn[best] > 0.5 * config.heading_tolerance
-        new_law = self._adopt(context, target, float(N[best]), bool(realign[best]), anchored)
+    def _follow(
+        self,
+        context: AvoidanceContext,
+        frame: _RobotFrame,
+        targets: _Targets,
+        candidates: _Candidates,
+        clearance: _Clearance,
+        cost: FloatArray,
+        best: int,
+        diagnostics: dict[str, float | str],
+    ) -> Guidance:
+        """The chosen path's law, its speed from the clearance ahead, its plan."""
+        config, tunables = self.config, self.tunables
+        goal, points = context.goal, candidates.points
+        N, realign = float(candidates.N[best]), bool(candidates.realign[best])
+        chosen = int(candidates.index[best])
+        target = goal if chosen == 0 else Goal(*frame.to_odom(targets.points[chosen]).tolist())
+        turn = abs(float(wrap_to_pi(candidates.sigma[best] - candidates.heading)))
+        self._choice = (target, N)
+        self._turning = realign and turn > 0.5 * config.heading_tolerance
+        new_law = self._adopt(context, target, N, realign, candidates.anchored)
         ahead = np.hypot(points[best, :, 0], points[best, :, 1]) <= max(
-            self.SPEED_HORIZON * config.linear_speed, 0.5
+            tunables.speed_horizon * config.linear_speed, 0.5
         )
-        clearance = float(surface[best][ahead].min()) - config.robot_radius
-        diagnostics["clearance"] = clearance - config.safety_margin
+        clearance_ahead = float(clearance.surface[best][ahead].min()) - config.robot_radius
+        diagnostics["clearance"] = clearance_ahead - config.safety_margin
         diagnostics["cost"] = float(cost[best])
         speed = float(
             np.clip(
-                0.5 + clearance / (2.0 * (self.CLEARANCE_PREFERENCE + config.safety_margin)),
+                0.5
+                + clearance_ahead / (2.0 * (tunables.clearance_preference + config.safety_margin)),
                 0.5,
                 1.0,
             )
@@ -311,9 +510,9 @@ class FamilyAvoidance:
             new_law,
             avoiding=chosen != 0,
             speed_factor=speed,
-            realign=bool(realign[best]),
+            realign=realign,
             diagnostics=diagnostics,
-            plan=to_odom(points[best]),
+            plan=frame.to_odom(points[best]),
         )
 
     def _adopt(
@@ -327,22 +526,27 @@ class FamilyAvoidance:
             return law.switched(target, N, pose.x, pose.y)  # (54)
         sigma = law.sigma + wrap(math.atan2(target.y - pose.y, target.x - pose.x) - law.sigma)
         if realign:  # face the target: theta = sigma, regulated to first (35)(ii)
-            return LawParameters(N=N, a=-(N - 1.0) * sigma, target=target, sigma=sigma)
+            return LawParameters(
+                N=N, a=float(facing_deviation(sigma, N)), target=target, sigma=sigma
+            )
         # (35)(i): the law restarts at the actual heading instead of regulating back to it
         theta = law.heading() + wrap(pose.yaw - law.heading())
-        return LawParameters(N=N, a=theta - N * sigma, target=target, sigma=sigma)
+        return LawParameters(
+            N=N, a=float(deviation_for_constant(theta, sigma, N)), target=target, sigma=sigma
+        )
 
+    # ------------------------------------------------------------ navigation function
     def _cost_to_go(self, context: AvoidanceContext, obstacles: ScanObstacles) -> CostToGo:
-        """The navigation function, refreshed every NF_PERIOD or when the goal or robot moved."""
-        pose, goal = context.pose, context.goal
+        """The navigation function, refreshed every nf_period or when the goal or robot moved."""
+        tunables, pose, goal = self.tunables, context.pose, context.goal
         ctg = self._ctg
-        centre = self.NF_CELL * math.ceil(self.NF_HALF_WIDTH / self.NF_CELL)
+        centre = tunables.nf_cell * math.ceil(tunables.nf_half_width / tunables.nf_cell)
         if (
             ctg is None
-            or not 0.0 <= context.time - self._ctg_time < self.NF_PERIOD
-            or math.hypot(goal.x - ctg.goal[0], goal.y - ctg.goal[1]) > self.NF_CELL
+            or not 0.0 <= context.time - self._ctg_time < tunables.nf_period
+            or math.hypot(goal.x - ctg.goal[0], goal.y - ctg.goal[1]) > tunables.nf_cell
             or max(abs(pose.x - ctg.origin[0] - centre), abs(pose.y - ctg.origin[1] - centre))
-            > 0.5 * self.NF_HALF_WIDTH
+            > 0.5 * tunables.nf_half_width
         ):
             cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
             points = obstacles.points
@@ -368,12 +572,12 @@ class FamilyAvoidance:
                 odom,
                 (pose.x, pose.y),
                 (goal.x, goal.y),
-                cell=self.NF_CELL,
-                half_width=self.NF_HALF_WIDTH,
-                inflation=self.NF_INFLATION * self.config.robot_radius,
-                depth=self.NF_DEPTH,
-                caution=self.NF_CAUTION * self.config.robot_radius,
-                caution_cost=self.NF_CAUTION_COST,
+                cell=tunables.nf_cell,
+                half_width=tunables.nf_half_width,
+                inflation=tunables.nf_inflation * self.config.robot_radius,
+                depth=tunables.nf_depth,
+                caution=tunables.nf_caution * self.config.robot_radius,
+                caution_cost=tunables.nf_caution_cost,
                 remembered=self._memory,
                 time=context.time,
             )
@@ -382,21 +586,24 @@ class FamilyAvoidance:
 
     def _way(self, ctg: CostToGo, x: float, y: float, horizon: float) -> tuple[float, float]:
         """The navigation function's way point, computed once per grid and robot cell."""
-        key = (round(x / self.NF_CELL), round(y / self.NF_CELL), horizon)
+        cell = self.tunables.nf_cell
+        key = (round(x / cell), round(y / cell), horizon)
         cached = self._way_cache
         if cached is None or cached[0] is not ctg or cached[1] != key:
             cached = self._way_cache = (ctg, key, ctg.descend((x, y), horizon))
         return cached[2]
 
+    # ------------------------------------------------------------------ layouts
     def _layout(self, targets: int) -> tuple[FloatArray, np.ndarray, np.ndarray]:
         """Per candidate its N, its target's index and whether it turns to face the target
-        first: for each target a path per N_VALUES, then the navigation constant's after
+        first: for each target a path per n_values, then the navigation constant's after
         turning (made once per number of targets; read-only)."""
         layout = self._layouts.get(targets)
         if layout is None:
-            per = len(self.N_VALUES) + 1
+            n_values = self.tunables.n_values
+            per = len(n_values) + 1
             layout = (
-                np.tile(np.array([*self.N_VALUES, self.config.navigation_constant]), targets),
+                np.tile(np.array([*n_values, self.config.navigation_constant]), targets),
                 np.repeat(np.arange(targets), per),
                 np.tile(np.arange(per) == per - 1, targets),
             )
@@ -406,10 +613,10 @@ class FamilyAvoidance:
         return layout
 
     def _directions_for(self, fov: tuple[float, float]) -> tuple[FloatArray, FloatArray]:
-        """RAY_DIRECTIONS angles over the field of view and their unit vectors (n, 2)."""
+        """ray_directions angles over the field of view and their unit vectors (n, 2)."""
         if fov != self._fov:
             self._fov = fov
-            directions = np.linspace(fov[0], fov[1], self.RAY_DIRECTIONS)
+            directions = np.linspace(fov[0], fov[1], self.tunables.ray_directions)
             self._directions = (
                 directions,
                 np.stack((np.cos(directions), np.sin(directions)), axis=-1),
@@ -432,7 +639,7 @@ class FamilyAvoidance:
         self._choice = (target, N)
         self._turning = True
         return Guidance(
-            LawParameters(N=N, a=-(N - 1.0) * sigma, target=target, sigma=sigma),
+            LawParameters(N=N, a=float(facing_deviation(sigma, N)), target=target, sigma=sigma),
             avoiding=True,
             speed_factor=0.5,
             realign=True,
@@ -443,6 +650,7 @@ class FamilyAvoidance:
 __all__ = [
     "CandidateFamily",
     "FamilyAvoidance",
+    "FamilyTunables",
     "free_ray_lengths",
     "sector_minima",
     "surface_clearance",

@@ -18,9 +18,6 @@ from pronav_core.paper.closed_form import singular_start
 from pronav_core.paper.law import continuity_deviation, pn_heading
 from pronav_core.types import FloatArray, Goal
 
-# |M sigma0 + a - pi| below this is treated as a singular start: the law heads away (44).
-SINGULAR_MARGIN = 0.2
-
 
 def wrap(angle: float) -> float:
     """A scalar angle wrapped to (-pi, pi]: `angles.wrap_to_pi`'s formula without numpy."""
@@ -57,9 +54,10 @@ class LawParameters:
         a1 = float(continuity_deviation(self.N, self.sigma, self.a, N, sigma1))
         return LawParameters(N=N, a=a1, target=target, sigma=sigma1)
 
-    def is_singular(self) -> bool:
-        """Whether the law heads (nearly) straight away from its target: x near pi (44)."""
-        return bool(singular_start(self.sigma, self.N, self.a, SINGULAR_MARGIN))
+    def is_singular(self, margin: float) -> bool:
+        """Whether the law heads (nearly) straight away from its target: x within `margin` of
+        pi (44)."""
+        return bool(singular_start(self.sigma, self.N, self.a, margin))
 
 
 def los_rate(

@@ -59,16 +59,23 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
 
-from pronav_core.navigation.avoidance import Avoidance, AvoidanceContext, Guidance, PaperAvoidance
-from pronav_core.navigation.family import FamilyAvoidance
+from pronav_core.navigation.avoidance import (
+    Avoidance,
+    AvoidanceContext,
+    Guidance,
+    PaperAvoidance,
+    PaperTunables,
+)
+from pronav_core.navigation.family import FamilyAvoidance, FamilyTunables
 from pronav_core.navigation.guidance import LawParameters, los_rate, predicted_path, wrap
-from pronav_core.navigation.safety import safe_command
+from pronav_core.navigation.safety import SafetyTunables, safe_command
 from pronav_core.navigation.scan_processing import ScanObstacles, scan_obstacles
+from pronav_core.paper.law import facing_deviation
 from pronav_core.types import (
     STOP,
     Command,
@@ -81,10 +88,6 @@ from pronav_core.types import (
 
 AVOIDANCE_MODES = ("family", "paper")
 LOS_REFERENCES = ("start", "odom")
-# Moving-goal velocity estimates older than this are dropped (the goal has stopped).
-GOAL_VELOCITY_MEMORY = 0.5
-# A control period longer than this (a pause, a replay gap) is not integrated by the limits.
-MAX_CONTROL_PERIOD = 0.25
 
 
 def _parameter(
@@ -263,6 +266,27 @@ class NavigatorConfig:
 
 
 @dataclass(frozen=True)
+class NavigatorTunables:
+    """The navigator's design constants, part by part: not ROS parameters (they set how the
+    navigator works, not a robot's geometry or limits, which are NavigatorConfig's).
+
+    docs/controller.md lists them; test/unit/test_tunables_pinned.py changes each one a little
+    and checks that some reference run notices (or says why none can).
+    """
+
+    family: FamilyTunables = field(default_factory=FamilyTunables)
+    paper: PaperTunables = field(default_factory=PaperTunables)
+    safety: SafetyTunables = field(default_factory=SafetyTunables)
+    goal_velocity_memory: float = 0.5
+    """s: a moving goal's velocity estimate older than this is dropped (the goal stopped)."""
+    max_control_period: float = 0.25
+    """s: a control period longer than this (a pause, a replay gap) is not integrated by the
+    acceleration limits."""
+    singular_margin: float = 0.2
+    """rad: |M sigma0 + a - pi| below this is a singular start, the law heading away (44)."""
+
+
+@dataclass(frozen=True)
 class _ScanView:
     """A scan's share of the work: its obstacles and, when a law was in force for the goal,
     the avoidance's guidance from them (None: the next step guides)."""
@@ -283,11 +307,11 @@ class _GoalTrack:
     progress_at: float = 0.0
 
 
-def make_avoidance(config: NavigatorConfig) -> Avoidance:
+def make_avoidance(config: NavigatorConfig, tunables: NavigatorTunables) -> Avoidance:
     """The avoidance of `config.avoidance_mode`."""
     if config.avoidance_mode == "paper":
-        return PaperAvoidance(config)
-    return FamilyAvoidance(config)
+        return PaperAvoidance(config, tunables.paper)
+    return FamilyAvoidance(config, tunables.family)
 
 
 def _finite(observation: Observation) -> bool:
@@ -308,9 +332,12 @@ def _finite(observation: Observation) -> bool:
 class Navigator:
     """Proportional navigation to a goal with laser avoidance: the Controller protocol."""
 
-    def __init__(self, config: NavigatorConfig | None = None) -> None:
+    def __init__(
+        self, config: NavigatorConfig | None = None, tunables: NavigatorTunables | None = None
+    ) -> None:
         self.config = config if config is not None else NavigatorConfig()
-        self._avoidance = make_avoidance(self.config)
+        self.tunables = tunables if tunables is not None else NavigatorTunables()
+        self._avoidance = make_avoidance(self.config, self.tunables)
         self.reset()
 
     def reset(self) -> None:
@@ -359,52 +386,64 @@ class Navigator:
         track = self._update_goal(observation)
         pose = observation.pose
         goal_range = math.hypot(track.goal.x - pose.x, track.goal.y - pose.y)
+        ended = self._goal_ended(track, goal_range, observation.time)
+        if ended is not None:
+            return self._stopped(ended, goal_range)
+        started = self._law is None
+        guidance, obstacles = self._step_guidance(observation, track.goal)
+        return self._command(
+            observation, guidance, obstacles, goal_range, dt, started or guidance.realign
+        )
+
+    def _goal_ended(self, track: _GoalTrack, goal_range: float, time: float) -> NavState | None:
+        """REACHED (within goal_tolerance; kept within twice it), FAILED (no progress within
+        progress_timeout, or failed before), or None while the goal is pursued."""
+        config = self.config
         if self._state is NavState.FAILED:
-            return self._stopped(NavState.FAILED, goal_range)
-        if goal_range <= self.config.goal_tolerance:
-            self._state = NavState.REACHED
-            return self._stopped(NavState.REACHED, goal_range)
-        if self._state is NavState.REACHED and goal_range <= 2.0 * self.config.goal_tolerance:
-            return self._stopped(NavState.REACHED, goal_range)
-        if goal_range < track.best_range - self.config.progress_distance or not math.isfinite(
+            return NavState.FAILED
+        if goal_range <= config.goal_tolerance:
+            return NavState.REACHED
+        if self._state is NavState.REACHED and goal_range <= 2.0 * config.goal_tolerance:
+            return NavState.REACHED
+        if goal_range < track.best_range - config.progress_distance or not math.isfinite(
             track.best_range
         ):
             track.best_range = goal_range
-            track.progress_at = observation.time
-        elif observation.time - track.progress_at > self.config.progress_timeout:
-            self._state = NavState.FAILED
-            return self._stopped(NavState.FAILED, goal_range)
+            track.progress_at = time
+        elif time - track.progress_at > config.progress_timeout:
+            return NavState.FAILED
+        return None
 
+    def _step_guidance(
+        self, observation: Observation, goal: Goal
+    ) -> tuple[Guidance, ScanObstacles | None]:
+        """The guidance this step follows and the obstacles it sees: the scan's own when it was
+        observed with this law in force, else worked out now (a new law, or a scan not observed)."""
+        pose = observation.pose
         law = self._law
+        started = law is None
         if law is None:
-            law = self._start_law(pose.x, pose.y, track.goal)
+            law = self._start_law(pose.x, pose.y, goal)
         elif self._law_to_goal:
-            law.target = track.goal
-        started = self._law is None
+            law.target = goal
         view = self._scan_view
         if (
-            view is not None
+            not started
+            and view is not None
             and view.scan is observation.scan
             and view.guidance is not None
-            and (not started)
         ):
-            obstacles: ScanObstacles | None = view.obstacles
-            guidance = view.guidance
             law.track_sigma(pose.x, pose.y)
-        else:
-            obstacles = (
-                None
-                if observation.scan is None
-                else scan_obstacles(observation.scan, pose, self.config)
-            )
-            guidance = self._guide(observation, law, track.goal, obstacles)
-            if observation.scan is not None and obstacles is not None:
-                self._scan_view = _ScanView(observation.scan, obstacles, guidance)
-            law = self._law
-            assert law is not None
-        return self._command(
-            observation, guidance, law, obstacles, goal_range, dt, started or guidance.realign
+            return view.guidance, view.obstacles
+        obstacles = (
+            None
+            if observation.scan is None
+            else scan_obstacles(observation.scan, pose, self.config)
         )
+        guidance = self._guide(observation, law, goal, obstacles)
+        if observation.scan is not None and obstacles is not None:
+            self._scan_view = _ScanView(observation.scan, obstacles, guidance)
+        return guidance, obstacles
 
     def _guide(
         self,
@@ -413,7 +452,10 @@ class Navigator:
         goal: Goal,
         obstacles: ScanObstacles | None,
     ) -> Guidance:
-        """The avoidance's guidance at the observation's pose; its law becomes the law."""
+        """The avoidance's guidance at the observation's pose; its law becomes the law in force.
+
+        A law that would head away from its target (a singular start of (44)) is replaced by
+        the one facing it, and the guidance's predicted path with it."""
         pose = observation.pose
         law.track_sigma(pose.x, pose.y)
         guidance = self._avoidance.guide(
@@ -426,10 +468,10 @@ class Navigator:
                 time=observation.time,
             )
         )
-        law = guidance.law
-        if law.is_singular():
-            law = self._start_law(pose.x, pose.y, law.target, facing=True)
-        self._law = law
+        if guidance.law.is_singular(self.tunables.singular_margin):
+            facing = self._start_law(pose.x, pose.y, guidance.law.target, facing=True)
+            guidance = replace(guidance, law=facing, plan=None)
+        self._law = guidance.law
         self._law_to_goal = not guidance.avoiding
         return guidance
 
@@ -438,7 +480,7 @@ class Navigator:
         last, self._last_time = self._last_time, time
         if last is None:
             return 0.0
-        return min(max(time - last, 0.0), MAX_CONTROL_PERIOD)
+        return min(max(time - last, 0.0), self.tunables.max_control_period)
 
     def _update_goal(self, observation: Observation) -> _GoalTrack:
         """Preempt on a new goal, estimate the velocity of a goal that moves (interception)."""
@@ -467,7 +509,7 @@ class Navigator:
             track.changed_at = observation.time
             if self._state is NavState.REACHED:
                 self._state = NavState.TRACKING
-        elif observation.time - track.changed_at > GOAL_VELOCITY_MEMORY:
+        elif observation.time - track.changed_at > self.tunables.goal_velocity_memory:
             track.velocity = (0.0, 0.0)
         return track
 
@@ -476,7 +518,7 @@ class Navigator:
 
         los_reference 'start': a_paper = a - (N - 1) sigma0; 'odom': a as given, sigma0 in
         [0, 2 pi) as the paper measures it. A singular start, or `facing`, gives the heading
-        straight at the target instead, a = -(N - 1) sigma0 ((35)(i) with theta0 = sigma0).
+        straight at the target instead ((35)(i) with theta0 = sigma0).
         """
         config = self.config
         N = config.navigation_constant
@@ -485,49 +527,38 @@ class Navigator:
             sigma0 = sigma0 % (2.0 * math.pi)
             a = config.deviation_angle
         else:
-            a = config.deviation_angle - (N - 1.0) * sigma0
+            a = config.deviation_angle + float(facing_deviation(sigma0, N))
         law = LawParameters(N=N, a=a, target=target, sigma=sigma0)
-        if facing or law.is_singular():
-            law.a = -(N - 1.0) * sigma0
+        if facing or law.is_singular(self.tunables.singular_margin):
+            law.a = float(facing_deviation(sigma0, N))
         return law
 
     def _command(
         self,
         observation: Observation,
         guidance: Guidance,
-        law: LawParameters,
         obstacles: ScanObstacles | None,
         goal_range: float,
         dt: float,
         law_started: bool,
     ) -> StepResult:
-        """The law (19)(23) with regulation (35)(ii), speed shaping, limits and safety."""
-        config = self.config
-        pose, velocity = observation.pose, observation.velocity
+        """The law's command with regulation, limits and the safety layer's last word."""
+        law, pose = guidance.law, observation.pose
         heading_error = wrap(law.heading() - pose.yaw)
-        limit = config.heading_tolerance if law_started else 2.0 * config.heading_tolerance
-        if abs(heading_error) > limit:
-            self._aligning = True
-        elif self._aligning and abs(heading_error) < 0.5 * config.heading_tolerance:
-            self._aligning = False
-        if self._aligning:
-            turn = max(abs(config.heading_gain * heading_error), 0.3 * config.max_angular_speed)
-            wanted = Command(0.0, math.copysign(turn, heading_error))
-        else:
-            moving = self._track.velocity if self._track and not guidance.avoiding else (0.0, 0.0)
-            sigma_rate = los_rate(pose.x, pose.y, pose.yaw, velocity.v, law.target, moving)
-            w = law.N * sigma_rate + config.heading_gain * heading_error
-            v = config.linear_speed * guidance.speed_factor
-            braking = math.sqrt(
-                2.0 * config.max_linear_accel * max(goal_range - 0.5 * config.goal_tolerance, 0.0)
-            )
-            v = min(v, max(braking, config.min_linear_speed))
-            if abs(w) > config.max_angular_speed:
-                v *= config.max_angular_speed / abs(w)
-            wanted = Command(v, w)
-        command = self._limited(wanted, dt)
+        self._update_aligning(heading_error, law_started)
+        wanted = (
+            self._turn_in_place(heading_error)
+            if self._aligning
+            else self._law_command(observation, guidance, heading_error, goal_range)
+        )
         command, safety_acted = safe_command(
-            command, obstacles, pose, config, self._last_command, dt
+            self._limited(wanted, dt),
+            obstacles,
+            pose,
+            self.config,
+            self._last_command,
+            dt,
+            self.tunables.safety,
         )
         if safety_acted:
             # re-anchor the law at the heading the robot turns to (35)(i), so that it does not
@@ -536,12 +567,61 @@ class Navigator:
             self._aligning = False
         self._last_command = command
         if self._aligning:
-            state = NavState.ALIGNING
+            self._state = NavState.ALIGNING
         elif guidance.avoiding or safety_acted:
-            state = NavState.AVOIDING
+            self._state = NavState.AVOIDING
         else:
-            state = NavState.TRACKING
-        self._state = state
+            self._state = NavState.TRACKING
+        return self._result(observation, guidance, command, heading_error, goal_range, safety_acted)
+
+    def _update_aligning(self, heading_error: float, law_started: bool) -> None:
+        """Regulation (35)(ii): turn in place once the heading is off the law's by more than
+        heading_tolerance (twice it while the law runs), until within half of it."""
+        config = self.config
+        limit = config.heading_tolerance if law_started else 2.0 * config.heading_tolerance
+        if abs(heading_error) > limit:
+            self._aligning = True
+        elif self._aligning and abs(heading_error) < 0.5 * config.heading_tolerance:
+            self._aligning = False
+
+    def _turn_in_place(self, heading_error: float) -> Command:
+        """The turn toward the law's heading, at least 0.3 max_angular_speed."""
+        config = self.config
+        turn = max(abs(config.heading_gain * heading_error), 0.3 * config.max_angular_speed)
+        return Command(0.0, math.copysign(turn, heading_error))
+
+    def _law_command(
+        self, observation: Observation, guidance: Guidance, heading_error: float, goal_range: float
+    ) -> Command:
+        """(23) with the heading feedback, w = N sigma' + k_theta (N sigma + a - theta), at the
+        cruise speed scaled by the guidance, slowed to stop at the goal and to keep the
+        curvature when w saturates (module doc)."""
+        config, law = self.config, guidance.law
+        pose, velocity = observation.pose, observation.velocity
+        moving = self._track.velocity if self._track and not guidance.avoiding else (0.0, 0.0)
+        sigma_rate = los_rate(pose.x, pose.y, pose.yaw, velocity.v, law.target, moving)
+        w = law.N * sigma_rate + config.heading_gain * heading_error
+        v = config.linear_speed * guidance.speed_factor
+        braking = math.sqrt(
+            2.0 * config.max_linear_accel * max(goal_range - 0.5 * config.goal_tolerance, 0.0)
+        )
+        v = min(v, max(braking, config.min_linear_speed))
+        if abs(w) > config.max_angular_speed:
+            v *= config.max_angular_speed / abs(w)
+        return Command(v, w)
+
+    def _result(
+        self,
+        observation: Observation,
+        guidance: Guidance,
+        command: Command,
+        heading_error: float,
+        goal_range: float,
+        safety_acted: bool,
+    ) -> StepResult:
+        """The step's result: the command, the state, the plan (the guidance's predicted path,
+        or the law's from here once the safety layer moved it) and the diagnostics."""
+        config, law, pose = self.config, guidance.law, observation.pose
         target_range = math.hypot(law.target.x - pose.x, law.target.y - pose.y)
         diagnostics: dict[str, float | str] = {
             "N": law.N,
@@ -556,11 +636,11 @@ class Navigator:
         }
         plan = (
             guidance.plan
-            if guidance.plan is not None and law is guidance.law and (not safety_acted)
+            if guidance.plan is not None and not safety_acted
             else predicted_path(pose.x, pose.y, law, config.path_samples)
         )
         subgoal = law.target if guidance.avoiding else None
-        return StepResult(command, state, plan, subgoal, diagnostics)
+        return StepResult(command, self._state, plan, subgoal, diagnostics)
 
     def _limited(self, wanted: Command, dt: float) -> Command:
         """|v|, |w| and their accelerations within the configured limits."""
@@ -597,4 +677,10 @@ class Navigator:
         return self._state
 
 
-__all__ = ["Navigator", "NavigatorConfig", "NavigatorConfigError", "make_avoidance"]
+__all__ = [
+    "Navigator",
+    "NavigatorConfig",
+    "NavigatorConfigError",
+    "NavigatorTunables",
+    "make_avoidance",
+]

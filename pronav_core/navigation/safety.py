@@ -11,6 +11,7 @@ Vectorized over arc samples x scan points.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -18,12 +19,19 @@ import numpy as np
 from pronav_core.navigation.scan_processing import ScanObstacles
 from pronav_core.types import Command, FloatArray, Pose2D
 
-ARC_SAMPLES = 12
-# Extra distance (m) kept free in front of the disc when braking, and extra contact radius.
-BRAKING_BUFFER = 0.05
-CONTACT_MARGIN = 0.02
-# Below this speed (m/s) a blocked robot stops and turns instead of creeping.
-CREEP_SPEED = 0.02
+
+@dataclass(frozen=True)
+class SafetyTunables:
+    """The safety layer's design constants (not ROS parameters; docs/controller.md)."""
+
+    arc_samples: int = 12
+    """Samples of the commanded arc swept against the scan's points."""
+    braking_buffer: float = 0.05
+    """m kept free in front of the disc when braking."""
+    contact_margin: float = 0.02
+    """m added to the robot radius for contact."""
+    creep_speed: float = 0.02
+    """m/s: below this speed a blocked robot stops and turns instead of creeping."""
 
 
 class SafetyLimits(Protocol):
@@ -50,7 +58,9 @@ def arc_points(curvature: float, lengths: FloatArray) -> FloatArray:
     return np.stack((np.sin(turn) / curvature, (1.0 - np.cos(turn)) / curvature), axis=-1)
 
 
-def free_arc_length(points: FloatArray, curvature: float, horizon: float, radius: float) -> float:
+def free_arc_length(
+    points: FloatArray, curvature: float, horizon: float, radius: float, arc_samples: int
+) -> float:
     """Arc length (m) the disc can travel along the arc before touching a point (horizon max).
 
     A sample only blocks when the disc there is closer to a point than `radius` and closer
@@ -61,7 +71,7 @@ def free_arc_length(points: FloatArray, curvature: float, horizon: float, radius
     points = points[np.abs(points).max(axis=1) < horizon + radius]
     if points.shape[0] == 0:
         return horizon
-    lengths = np.linspace(0.0, horizon, ARC_SAMPLES + 1)
+    lengths = np.linspace(0.0, horizon, arc_samples + 1)
     samples = arc_points(curvature, lengths)
     nearest = np.sqrt(((samples[:, None, :] - points[None, :, :]) ** 2).sum(-1).min(axis=1))
     blocked = (nearest < radius) & (nearest < nearest[0] - 1e-6)
@@ -97,6 +107,7 @@ def safe_command(
     config: SafetyLimits,
     last: Command,
     dt: float,
+    tunables: SafetyTunables,
 ) -> tuple[Command, bool]:
     """The command with its speed limited so the disc can stop before any scanned point; the
     scan's points are seen from `pose`, the robot's pose now.
@@ -108,20 +119,29 @@ def safe_command(
         return command, False
     brake = config.max_linear_accel
     speed = max(command.v, last.v)
-    horizon = speed * speed / (2.0 * brake) + speed * max(dt, 0.05) + BRAKING_BUFFER + 0.1
+    horizon = speed * speed / (2.0 * brake) + speed * max(dt, 0.05) + tunables.braking_buffer + 0.1
     curvature = command.w / command.v
     points = obstacles.points_from(pose)
-    free = free_arc_length(points, curvature, horizon, config.robot_radius + CONTACT_MARGIN)
+    free = free_arc_length(
+        points,
+        curvature,
+        horizon,
+        config.robot_radius + tunables.contact_margin,
+        tunables.arc_samples,
+    )
     if free >= horizon:
         return command, False
-    room = max(free - BRAKING_BUFFER - command.v * max(dt, 0.05), 0.0)
+    room = max(free - tunables.braking_buffer - command.v * max(dt, 0.05), 0.0)
     v_safe = math.sqrt(2.0 * brake * room)
     if v_safe >= command.v:
         return command, False
-    if v_safe > CREEP_SPEED:
+    if v_safe > tunables.creep_speed:
         return Command(v_safe, command.w * v_safe / command.v), False
     turn = freest_direction(
-        points, obstacles.fov_from(pose), obstacles.range_max, config.robot_radius + CONTACT_MARGIN
+        points,
+        obstacles.fov_from(pose),
+        obstacles.range_max,
+        config.robot_radius + tunables.contact_margin,
     )
     w = math.copysign(
         max(min(2.0 * abs(turn), config.max_angular_speed), 0.3 * config.max_angular_speed), turn
@@ -129,4 +149,4 @@ def safe_command(
     return Command(0.0, w), True
 
 
-__all__ = ["arc_points", "free_arc_length", "freest_direction", "safe_command"]
+__all__ = ["SafetyTunables", "arc_points", "free_arc_length", "freest_direction", "safe_command"]

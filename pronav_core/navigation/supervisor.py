@@ -542,3 +542,56 @@ class ControlSupervisor:
         return ControlOutput(
             command, state, previous, reason, trigger, now, answered, observation, result
         )
+
+
+class SupervisedController:
+    """A controller under the node's rules, for ROS-free runs: the Controller protocol.
+
+    Each control step's observation becomes the inputs the node would receive, in the order it
+    receives them (a new or moved goal, a new scan, then the odometry), each stamped and
+    received at the observation's time on one clock; the supervisor's answer to the odometry is
+    the step's. So a ROS-free run (`sim_node.episode`) sees what the node does: a laser that
+    stops publishing leaves the robot STALE with a zero command after scan_timeout, and the goal
+    resumes from a restarted controller when scans return. With fresh inputs the answers are
+    the controller's own, bit for bit.
+    """
+
+    def __init__(
+        self,
+        config: NavigatorConfig,
+        timing: SupervisorTiming,
+        make_controller: Callable[[NavigatorConfig], Controller] = Navigator,
+    ) -> None:
+        self.config = config
+        self.timing = timing
+        self._make_controller = make_controller
+        self.reset()
+
+    def reset(self) -> None:
+        self._supervisor = ControlSupervisor(self.config, self.timing, self._make_controller)
+        self._goal: Goal | None = None
+        self._scan: tuple[float, Scan] | None = None
+
+    def observe_scan(self, observation: Observation) -> None:
+        """The scan goes to the supervisor with the step's other inputs, as the node gets it."""
+        if observation.scan is not None:
+            self._scan = (observation.time, observation.scan)
+
+    def step(self, observation: Observation) -> StepResult:
+        now = Instant.on_one_clock(observation.time)
+        if observation.goal is not None and observation.goal != self._goal:
+            self._goal = observation.goal
+            self._supervisor.on_goal(GoalInput(observation.time, observation.goal, now))
+        if self._scan is not None:
+            stamp, scan = self._scan
+            self._supervisor.on_scan(ScanInput(stamp, scan, Instant.on_one_clock(stamp)))
+            self._scan = None
+        response = self._supervisor.on_odometry(
+            OdometryInput(observation.time, observation.pose, observation.velocity, now)
+        )
+        output = response.output
+        if output is None:  # no goal: the node sends nothing, a base holds still
+            return StepResult(STOP, self._supervisor.state)
+        if output.result is not None and output.result.command == output.command:
+            return output.result
+        return StepResult(output.command, output.state, diagnostics={"reason": output.reason})

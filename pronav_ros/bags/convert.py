@@ -7,16 +7,20 @@ Frames follow REP-105: poses, goals and plans in `odom`, the robot (and its lase
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from pronav_core.types import Command, FloatArray, Goal, Pose2D, Scan, Velocity
+from pronav_core.types import Command, FloatArray, Goal, NavState, Pose2D, Scan, Velocity
 from pronav_ros.bags import topics
 from pronav_ros.bags.writer import typestore
+from pronav_ros.diagnostics import STATE_LEVELS, diagnostic_pairs
 
 ODOM_FRAME = "odom"
 BASE_FRAME = "base_link"
+DIAGNOSTICS_NAME = f"{topics.CONTROLLER_NODE}: navigation"
+"""The name of the controller's diagnostic status, as the node gives it."""
 
 
 def _types() -> Any:
@@ -121,3 +125,23 @@ def path(time_ns: int, plan: FloatArray) -> Any:
         for (x, y), yaw in zip(points.tolist(), yaws.tolist(), strict=True)
     ]
     return types[topics.PATH_TYPE](header=header, poses=poses)
+
+
+def diagnostics(
+    time_ns: int, state: NavState, message: str, values: Mapping[str, float | str]
+) -> Any:
+    """diagnostic_msgs/DiagnosticArray of a navigator step, as the controller node writes it
+    (`pronav_ros.diagnostics`: the state first, floats exactly)."""
+    types = _types()
+    pairs = [
+        types["diagnostic_msgs/msg/KeyValue"](key=key, value=text)
+        for key, text in diagnostic_pairs(state, values)
+    ]
+    status = types["diagnostic_msgs/msg/DiagnosticStatus"](
+        level=STATE_LEVELS[state],
+        name=DIAGNOSTICS_NAME,
+        message=message,
+        hardware_id=DIAGNOSTICS_NAME,
+        values=pairs,
+    )
+    return types[topics.DIAGNOSTICS_TYPE](header=_header(time_ns, ""), status=[status])

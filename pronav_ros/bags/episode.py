@@ -8,10 +8,11 @@
 Each control step writes, at the step's time (sim time, from 0): /clock; goal_pose when the goal
 changes; scan when a new scan arrived; odom (header stamp = observation time); cmd_vel; the
 controller's state when it changes; its subgoal when it changes; its plan when the state changes
-and at least every `plan_period`. The navigator's parameters go to /pronav_controller/parameters
-(with control_frequency 0: one step per odometry message, as the ROS-free loop does), the world
-file to /pronav_simulator/parameters (world_file), so `pronav replay` and `pronav plot` find
-both as in a live bag.
+and at least every `plan_period`; its diagnostics (the values of the step's result, as the node
+publishes them on ~/diagnostics, without a command record), which `pronav replay` compares too. The
+navigator's parameters go to /pronav_controller/parameters (with control_frequency 0: one step per
+odometry message, as the ROS-free loop does), the world file to /pronav_simulator/parameters
+(world_file), so `pronav replay` and `pronav plot` find both as in a live bag.
 
 Bit for bit. A live controller sees its inputs after the trip through messages: ranges and
 angles as float32, times as integer nanoseconds, the yaw from a quaternion. `wrap(controller)`
@@ -124,6 +125,11 @@ class EpisodeBagWriter:
         if result.plan.shape[0] > 0 and (due or result.state != self._state):
             self._plan_time = observation.time
             self._write(topics.PLAN, time_ns, convert.path(time_ns, result.plan))
+        self._write(
+            topics.DIAGNOSTICS,
+            time_ns,
+            convert.diagnostics(time_ns, result.state, result.state.value, result.diagnostics),
+        )
         self._state, self._subgoal = result.state, result.subgoal
 
     def receive(self, observation: Observation) -> Observation:

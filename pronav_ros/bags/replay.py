@@ -36,7 +36,8 @@ from __future__ import annotations
 
 import bisect
 import dataclasses
-from collections.abc import Callable, Iterable, Sequence
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -85,11 +86,34 @@ class StepDifference:
 
 
 @dataclass(frozen=True)
+class ValueDifference:
+    """A diagnostics value (the navigator's, published with a command) that differs: its time,
+    its key and both values as text ("" when the replay has none)."""
+
+    time: float
+    key: str
+    recorded: str
+    replayed: str
+
+
+def same_value(recorded: str, replayed: str, tolerance: float) -> bool:
+    """Whether two diagnostics values agree: numbers within `tolerance`, other text exactly."""
+    try:
+        a, b = float(recorded), float(replayed)
+    except ValueError:
+        return recorded == replayed
+    return a == b or abs(a - b) <= tolerance or (math.isnan(a) and math.isnan(b))
+
+
+@dataclass(frozen=True)
 class Comparison:
-    """Recorded against replayed commands, step by step."""
+    """Recorded against replayed commands, step by step, and the diagnostics values recorded
+    with them (the navigator's N, a, costs, clearances, ... when the bag holds them)."""
 
     steps: tuple[StepDifference, ...]
     tolerance: float
+    values_compared: int = 0
+    value_mismatches: tuple[ValueDifference, ...] = ()
 
     @property
     def max_dv(self) -> float:
@@ -113,7 +137,7 @@ class Comparison:
 
     @property
     def passed(self) -> bool:
-        return bool(self.steps) and not self.mismatches
+        return bool(self.steps) and not self.mismatches and not self.value_mismatches
 
     def diff_table(self, limit: int = 10) -> str:
         """The first `limit` mismatching commands, one line each, for people."""
@@ -129,6 +153,15 @@ class Comparison:
         more = len(self.mismatches) - limit
         if more > 0:
             lines.append(f"... and {more} more")
+        if self.value_mismatches:
+            lines.append(f"{'time (s)':>10} {'value':<16} {'recorded':>24} {'replayed':>24}")
+            for value in self.value_mismatches[:limit]:
+                lines.append(
+                    f"{value.time:10.3f} {value.key:<16} {value.recorded:>24} {value.replayed:>24}"
+                )
+            more = len(self.value_mismatches) - limit
+            if more > 0:
+                lines.append(f"... and {more} more values")
         return "\n".join(lines)
 
     def as_dict(self) -> dict[str, Any]:
@@ -149,6 +182,12 @@ class Comparison:
                     "state": s.state,
                 }
                 for s in self.mismatches[:10]
+            ],
+            "values_compared": self.values_compared,
+            "value_mismatches": len(self.value_mismatches),
+            "first_value_mismatches": [
+                {"time": v.time, "key": v.key, "recorded": v.recorded, "replayed": v.replayed}
+                for v in self.value_mismatches[:10]
             ],
             "passed": self.passed,
         }
@@ -260,12 +299,24 @@ def _receipt(received: dict[str, Instant | None], topic: str) -> Instant:
     return instant
 
 
+class _MismatchError(Exception):
+    """A command differed and the replay was asked to end there."""
+
+
 class _Player:
     """The controller node's calls on a ControlSupervisor, made from bag messages."""
 
-    def __init__(self, bag: Bag, make_controller: Callable[[NavigatorConfig], Controller]) -> None:
+    def __init__(
+        self,
+        bag: Bag,
+        make_controller: Callable[[NavigatorConfig], Controller],
+        tolerance: float,
+        stop_at_mismatch: bool,
+    ) -> None:
         self.bag = bag
         self.make_controller = make_controller
+        self.tolerance = tolerance
+        self.stop_at_mismatch = stop_at_mismatch
         self.parameters: dict[str, Any] = {}
         self.laser = conversions.DEFAULT_LASER
         self.supervisor: ControlSupervisor | None = None
@@ -273,6 +324,9 @@ class _Player:
         self.steps = 0
         self.node_commands = 0
         self.compared: list[StepDifference] = []
+        self.values_compared = 0
+        self.value_mismatches: list[ValueDifference] = []
+        self._last_output: ControlOutput | None = None
 
     @property
     def frame(self) -> str:
@@ -352,9 +406,34 @@ class _Player:
         command, state = (
             (STOP, "no step") if output is None else (output.command, output.state.value)
         )
-        self.compared.append(
-            StepDifference(message.time - self.bag.start, command_of(message), command, state)
-        )
+        step = StepDifference(message.time - self.bag.start, command_of(message), command, state)
+        self.compared.append(step)
+        self._last_output = output
+        if self.stop_at_mismatch and not step.difference <= self.tolerance:
+            raise _MismatchError
+
+    def compare_values(self, time: float, recorded: Mapping[str, str]) -> None:
+        """The diagnostics values published with the last compared command against the replayed
+        ones: the state and every value of the navigator's step (other keys are the node's)."""
+        output, tolerance = self._last_output, self.tolerance
+        if output is None:
+            return
+        replayed = {"state": output.state.value}
+        if output.result is not None:
+            replayed.update(
+                (key, diagnostics.value_text(value))
+                for key, value in output.result.diagnostics.items()
+            )
+        mismatched = False
+        for key, text in replayed.items():
+            self.values_compared += 1
+            if not same_value(recorded.get(key, ""), text, tolerance):
+                self.value_mismatches.append(
+                    ValueDifference(time - self.bag.start, key, recorded.get(key, ""), text)
+                )
+                mismatched = True
+        if mismatched and self.stop_at_mismatch:
+            raise _MismatchError
 
     def in_bag_order(self) -> None:
         """Inputs fed as they come; each command the last one given since the previous."""
@@ -373,6 +452,8 @@ class _Player:
                     else self.between_steps(Instant.on_one_clock(message.time)),
                 )
                 given = None
+            elif message.topic == topics.DIAGNOSTICS:
+                self.compare_values(message.time, diagnostics.diagnostics_values(message.message))
 
     def as_answered(self, records: dict[int, command_record.CommandRecord]) -> None:
         """Each recorded command fed the inputs its record names (see the module doc)."""
@@ -383,6 +464,8 @@ class _Player:
             elif message.topic == topics.CMD_VEL:
                 record = records.get(position)
                 self.compare(message, None if record is None else self.answer(record, inputs))
+                if record is not None:
+                    self.compare_values(message.time, record.values)
 
     def answer(
         self, record: command_record.CommandRecord, inputs: dict[str, _Inputs]
@@ -413,9 +496,15 @@ def replay(
     bag: Bag,
     tolerance: float = DEFAULT_TOLERANCE,
     make_controller: Callable[[NavigatorConfig], Controller] = Navigator,
+    *,
+    stop_at_mismatch: bool = False,
 ) -> Replay:
-    """Replay the bag through a fresh supervisor, as the node would, and compare the commands."""
-    player = _Player(bag, make_controller)
+    """Replay the bag through a fresh supervisor, as the node would, and compare the commands.
+
+    stop_at_mismatch: end at the first command beyond `tolerance` (a quick verdict on whether
+    a controller reproduces the bag; the comparison then holds the commands up to that one).
+    """
+    player = _Player(bag, make_controller, tolerance, stop_at_mismatch)
     stored = bag.on(topics.CONTROLLER_PARAMETERS)
     if not stored:
         raise BagError(
@@ -425,8 +514,14 @@ def replay(
     player.on_parameters(stored[0])  # in force from the start, also if recorded late
     records = command_records(bag)
     first_command = None
+    try:
+        if records:
+            player.as_answered(records)
+        else:
+            player.in_bag_order()
+    except _MismatchError:
+        pass
     if records:
-        player.as_answered(records)
         commands = [
             position
             for position, message in enumerate(bag.messages)
@@ -434,13 +529,16 @@ def replay(
         ]
         position, record = min(records.items(), key=lambda item: item[1].sequence)
         first_command = record.sequence - commands.index(position)
-    else:
-        player.in_bag_order()
     if not player.compared:
         raise BagError(f"{bag.path}: no {topics.CMD_VEL} messages to compare")
     defaulted = tuple(name for name in NAVIGATOR_FIELDS if name not in player.parameters)
     return Replay(
-        Comparison(tuple(player.compared), tolerance),
+        Comparison(
+            tuple(player.compared),
+            tolerance,
+            player.values_compared,
+            tuple(player.value_mismatches),
+        ),
         player.steps,
         player.node_commands,
         tuple(player.refused),

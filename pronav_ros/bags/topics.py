@@ -104,6 +104,7 @@ EPISODE_TOPICS: tuple[TopicSpec, ...] = (
     TopicSpec(STATE, STRING_TYPE, LATCHED_QOS),
     TopicSpec(PLAN, PATH_TYPE, DEFAULT_QOS),
     TopicSpec(SUBGOAL, POSE_TYPE, DEFAULT_QOS),
+    TopicSpec(DIAGNOSTICS, DIAGNOSTICS_TYPE, DEFAULT_QOS),
 )
 """What a ROS-free run writes, in the order the messages of one control step are written."""
 

@@ -85,6 +85,11 @@ def main(args: argparse.Namespace) -> int:
             f"{outcome.first_command}: the run began before the recorder subscribed, so the "
             "first commands answer a history the bag does not hold"
         )
+    if comparison.values_compared:
+        print(
+            f"navigator values: {comparison.values_compared} compared (N, a, costs, clearances, "
+            f"...), {len(comparison.value_mismatches)} differ"
+        )
     where = f" at t = {worst.time:.3f} s" if worst is not None else ""
     print(
         f"largest difference: {comparison.max_difference:.3g} "

@@ -158,9 +158,12 @@ def test_replay_fails_with_a_diff_when_the_controller_behaves_otherwise(episode_
     comparison = replay(read_bag(episode_bag), make_controller=changed).comparison
     assert not comparison.passed
     assert comparison.max_difference > 1e-3
+    assert comparison.value_mismatches  # the navigator's values recorded with the commands
     table = comparison.diff_table(limit=3).splitlines()
     assert table[0].split()[:3] == ["time", "(s)", "v"]
-    assert len(table) == 5 and table[-1].startswith("... and")
+    assert table[4].startswith("... and") and table[4].endswith("more")
+    assert table[5].split()[:3] == ["time", "(s)", "value"]
+    assert len(table) == 10 and table[-1].endswith("more values")
 
 
 def test_bag_info_names_topics_counts_and_outcome(

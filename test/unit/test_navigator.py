@@ -16,7 +16,7 @@ from pronav_core.navigation.family import FamilyAvoidance, surface_clearance
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, los_rate
 from pronav_core.navigation.navigation_function import ObstacleMemory, cost_to_go
 from pronav_core.navigation.navigator import Navigator, NavigatorConfig, NavigatorConfigError
-from pronav_core.navigation.safety import safe_command
+from pronav_core.navigation.safety import SafetyTunables, safe_command
 from pronav_core.navigation.scan_processing import scan_obstacles, valid_beams
 from pronav_core.paper.closed_form import closed_form_paths
 from pronav_core.types import (
@@ -40,6 +40,7 @@ CONFIG = NavigatorConfig(
     max_angular_accel=4.0,
     robot_radius=0.25,
 )
+SAFETY = SafetyTunables()
 LIMITS = {"v_max": 1.0, "w_max": 2.0, "a_max": 2.0, "alpha_max": 4.0}
 AHEAD = Goal(10.0, 0.0)
 
@@ -439,7 +440,7 @@ def test_safety_layer_stops_before_a_wall_and_turns_toward_free_space() -> None:
     origin = Pose2D(0.0, 0.0, 0.0)
     obstacles = scan_obstacles(wall_scan(0.35), origin, CONFIG)
     command, acted = safe_command(
-        Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05
+        Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05, SAFETY
     )
     assert acted
     assert command.v == 0.0
@@ -456,7 +457,7 @@ def test_scans_of_a_laser_mounted_ahead_are_seen_from_the_robot_centre() -> None
     assert ahead.points[:, 0] == pytest.approx(np.full(len(ahead.points), 0.6))
     assert ahead.laser_pose().x == pytest.approx(1.0 + 0.2 * math.cos(0.5))
     commands = [
-        safe_command(Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05)
+        safe_command(Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05, SAFETY)
         for obstacles in (centred, ahead)
     ]
     assert commands[0][0].v == pytest.approx(commands[1][0].v, abs=0.02)
@@ -470,7 +471,7 @@ def test_safety_layer_sees_an_older_scan_from_where_the_robot_is_now() -> None:
     obstacles = scan_obstacles(wall_scan(0.6), Pose2D(1.0, 2.0, 0.5), CONFIG)
     moved = Pose2D(1.0 + 0.25 * math.cos(0.5), 2.0 + 0.25 * math.sin(0.5), 0.5)
     command, acted = safe_command(
-        Command(1.0, 0.0), obstacles, moved, CONFIG, Command(1.0, 0.0), 0.05
+        Command(1.0, 0.0), obstacles, moved, CONFIG, Command(1.0, 0.0), 0.05, SAFETY
     )
     assert acted
     assert command.v == 0.0
@@ -482,7 +483,7 @@ def test_safety_layer_slows_so_that_the_robot_can_brake_in_time() -> None:
     origin = Pose2D(0.0, 0.0, 0.0)
     obstacles = scan_obstacles(wall_scan(0.6), origin, CONFIG)
     command, acted = safe_command(
-        Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05
+        Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05, SAFETY
     )
     assert not acted
     free = 0.6 - CONFIG.robot_radius

@@ -27,6 +27,7 @@ from pronav_ros.bags.episode import EpisodeBagWriter
 from pronav_ros.bags.reader import Bag, BagMessage, read_bag
 from pronav_ros.bags.replay import command_of, replay
 from pronav_ros.bags.writer import BagWriter, serialize, typestore
+from pronav_ros.diagnostics import diagnostics_values
 from sim_node.episode import run_episode
 from sim_node.world import world_from_dict
 
@@ -89,7 +90,14 @@ def received_out_of_order(
     receipts: dict[str, Instant] = {}
     steps: list[list[tuple[int, str, Any]]] = [[]]
     sequence = 0
+    # the navigator's values the ROS-free run recorded after each command: the node publishes
+    # them in the one diagnostics message that also carries the command's record
+    navigator_values = [
+        diagnostics_values(message.message) for message in bag.on(topics.DIAGNOSTICS)
+    ]
     for message in bag.messages:
+        if message.topic == topics.DIAGNOSTICS:
+            continue
         entry = (message.timestamp, message.topic, message.message)
         if message.topic in INPUTS:
             latest[message.topic] = stamp(message)
@@ -129,7 +137,7 @@ def received_out_of_order(
                 answered,
             )
             values: dict[str, float | str] = {
-                "state": NavState.TRACKING.value,
+                **navigator_values[sequence - 1],
                 **command_record.record_values(sequence, output),
             }
             if with_records:
@@ -160,9 +168,8 @@ def received_out_of_order(
     writer = BagWriter(path)
     writer.open()
     for summary in bag.topics.values():
-        writer.add_topic(summary.name, summary.msgtype, list(summary.offered_qos))
-    if with_records:
-        writer.add_topic(topics.DIAGNOSTICS, topics.DIAGNOSTICS_TYPE, [topics.DEFAULT_QOS])
+        if summary.name != topics.DIAGNOSTICS or with_records:
+            writer.add_topic(summary.name, summary.msgtype, list(summary.offered_qos))
     types = {summary.name: summary.msgtype for summary in bag.topics.values()}
     types[topics.DIAGNOSTICS] = topics.DIAGNOSTICS_TYPE
     for time_ns, topic, message in order:
@@ -232,9 +239,10 @@ def test_a_command_record_reads_back_as_written() -> None:
     written = {
         key: repr(value) if isinstance(value, float) else value for key, value in values.items()
     }
-    record = command_record.parse_record({"state": "STALE", **written})
+    published = {"state": "STALE", **written}
+    record = command_record.parse_record(published)
     assert record == command_record.CommandRecord(
-        7, Trigger.WATCHDOG, output.command, "STALE", output.time, output.answered
+        7, Trigger.WATCHDOG, output.command, "STALE", output.time, output.answered, published
     )
     assert command_record.parse_record({"state": "IDLE", "odometry_age": "0.1"}) is None
     with pytest.raises(conversions.ConversionError, match="command_v"):

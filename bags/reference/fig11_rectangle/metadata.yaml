@@ -7,7 +7,7 @@ rosbag2_bagfile_information:
     nanoseconds: 13750000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 1206
+  message_count: 1482
   topics_with_message_count:
   - topic_metadata:
       name: /pronav_controller/parameters
@@ -229,12 +229,34 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
     message_count: 61
+  - topic_metadata:
+      name: /pronav_controller/diagnostics
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 854775807
+          sec: 9223372036
+        depth: 10
+        durability: volatile
+        history: keep_last
+        lifespan:
+          nsec: 854775807
+          sec: 9223372036
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 854775807
+          sec: 9223372036
+        reliability: reliable
+      serialization_format: cdr
+      type: diagnostic_msgs/msg/DiagnosticArray
+      type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
+    message_count: 276
   compression_format: ''
   compression_mode: ''
   files:
   - duration:
       nanoseconds: 13750000000
-    message_count: 1206
+    message_count: 1482
     path: fig11_rectangle_0.mcap
     starting_time:
       nanoseconds_since_epoch: 0
