@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 WORLD ?= worlds/demo.yaml
 PYTEST_ARGS ?=
 
-.PHONY: venv test test-fast lint format demo bags bench tune clean
+.PHONY: venv test test-fast lint format demo bags bench tune paper clean
 
 venv: $(STAMP)
 
@@ -67,6 +67,12 @@ tune: venv
 		$(BIN)/python -m pronav_ros.bench.tuning --controller $$controller \
 			--json $(BENCH_DIR)/tuning_$$controller.json || exit 1; \
 	done
+
+# docs/paper.md and its figures (docs/paper/): the paper's equations, Tables 1 and 2 and Figs. 7
+# to 15 recomputed from the closed form, an integration of the law and closed-loop runs; about a
+# minute. test/unit/test_paper_page.py fails when the committed page is out of date.
+paper: venv
+	$(BIN)/python -m pronav_ros.bench.paper docs/paper.md docs/paper/
 
 clean:
 	rm -rf $(VENV) build install log .mypy_cache .ruff_cache .pytest_cache
