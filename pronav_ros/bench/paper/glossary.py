@@ -56,7 +56,7 @@ class Reference:
 
     @property
     def label(self) -> str:
-        """ "(42)" or "(35)(ii)"."""
+        """How it is cited: "(42)" or "(35)(ii)"."""
         return f"({self.number})" + (f"({self.part})" if self.part else "")
 
 

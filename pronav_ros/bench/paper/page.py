@@ -35,7 +35,7 @@ def _f(value: float | None, digits: int = 3) -> str:
 
 
 def _count(count: int, one: str, many: str) -> str:
-    """ "one stretch", "8 stretches"."""
+    """A count in words: "one stretch", "8 stretches"."""
     return f"one {one}" if count == 1 else f"{count} {many}"
 
 
@@ -44,10 +44,10 @@ def _e(value: float) -> str:
     return f"{value:.1e}"
 
 
-def _both(first: float, second: float, digits: int) -> str:
-    """ "34.00" when two numbers print alike, else "33.90 and 34.00"."""
+def _both(first: float, second: float, digits: int, unit: str = "") -> str:
+    """Two numbers: "34.00 s each" when they print alike, else "33.90 s and 34.00 s"."""
     a, b = _f(first, digits), _f(second, digits)
-    return f"both {a}" if a == b else f"{a} and {b}"
+    return f"{a}{unit} each" if a == b else f"{a}{unit} and {b}{unit}"
 
 
 def _deg(value: float, digits: int = 2) -> str:
@@ -230,8 +230,8 @@ def _fig8_section(
         "sampling); σ_left(t) + σ_right(t) = 180° within "
         f"{_e(facts.symmetry_gap_deg)}° at all times.",
         "- Closed loop (`worlds/fig08_left.yaml`, `worlds/fig09_right.yaml`, start heading "
-        f"N σ0 + a as (35) asks; navigator N = 3, a = ∓π/3): both reach the goal in "
-        f"{_f(run_left['time'], 2)} s and {_f(run_right['time'], 2)} s, within "
+        f"N σ0 + a as (35) asks; navigator N = 3, a = ∓π/3): they reach the goal in "
+        f"{_both(run_left['time'], run_right['time'], 2, ' s')}, within "
         f"{_f(max(run_left['gap'], run_right['gap']), 4)} of the closed form; the LOS angle at "
         f"the goal tolerance is {_deg(run_left['final_los_deg'], 3)} and "
         f"{_deg(run_right['final_los_deg'], 3)}; σ_left + σ_right − 180° is "

@@ -254,7 +254,10 @@ def plot_fig15(runs: Mapping[str, Run], folder: Path) -> Path:
         map_axes.plot(*choice.subgoal, "x", color=colour, markersize=7)
         map_axes.annotate(f"{index + 1}", choice.subgoal, xytext=(3, 3), textcoords="offset points")
     robots = np.array([c.robot for c in shown] + [c.subgoal for c in shown])
-    low, high = robots.min(axis=0) - 3.0, robots.max(axis=0) + 3.0
+    centre = 0.5 * (robots.min(axis=0) + robots.max(axis=0))
+    half_width = 0.5 * float(np.ptp(robots[:, 0])) + 2.0
+    half = np.array([half_width, max(0.5 * float(np.ptp(robots[:, 1])) + 2.0, 1.4 * half_width)])
+    low, high = centre - half, centre + half  # a tall box, as tall as the panel
     _plane(map_axes, "robot (o), G1 (x), scanned circles", (low[0], high[0], low[1], high[1]))
     for index, choice in enumerate(shown):
         axes = figure.add_subplot(grid[index // 2, 1 + index % 2])
