@@ -37,6 +37,7 @@ setup(
             "pronav = pronav_ros.cli:main",
             "recorder = pronav_ros.recorder_node:main",
             "controller = pronav_ros.controller_node:main",
+            "managed_controller = pronav_ros.managed_controller_node:main",
             "simulator = pronav_ros.simulator_node:main",
         ],
     },

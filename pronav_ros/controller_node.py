@@ -128,7 +128,9 @@ class CauseLog:
 class ControllerNode(Node):
     """The `pronav_controller` node: odometry, scan and goal in; cmd_vel and views out."""
 
-    def __init__(self) -> None:
+    def __init__(self, *, managed: bool = False) -> None:
+        """Declare the parameters and build the supervisor; then open the topics and timers,
+        unless `managed` (the lifecycle node opens them on configure and activate)."""
         super().__init__(NODE_NAME)
         self._specs = {spec.name: spec for spec in controller_parameter_specs()}
         self._values = self._declare_parameters()
@@ -154,7 +156,13 @@ class ControllerNode(Node):
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._commands_sent = 0
         self._diagnostics_time = -math.inf
+        self._control_timer: Timer | None = None
+        if not managed:
+            self._open_outputs()
+            self._open_inputs()
 
+    def _open_outputs(self) -> None:
+        """Create the publishers: cmd_vel and the views."""
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         latched = QoSProfile(
             depth=1,
@@ -168,14 +176,17 @@ class ControllerNode(Node):
         self._subgoal_pub = self.create_publisher(PoseStamped, "~/subgoal", reliable)
         self._histogram_pub = self.create_publisher(MarkerArray, "~/histogram", reliable)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, "~/diagnostics", reliable)
+
+    def _open_inputs(self) -> None:
+        """Create the subscriptions, the control timer and the watchdog; publish the state."""
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self.create_subscription(Odometry, "odom", self._on_odometry, reliable)
         self.create_subscription(LaserScan, "scan", self._on_scan, qos_profile_sensor_data)
         self.create_subscription(PoseStamped, "goal_pose", self._on_goal, reliable)
-        self._control_timer: Timer | None = None
         self._restart_control_timer()
         self.create_timer(WATCHDOG_PERIOD, self._watchdog, clock=self._steady)
         self._publish_state()
-        logger.info(
+        self.get_logger().info(
             f"ready: odometry in '{self._settings.odom_frame}', "
             f"{self._describe_control()}, mode {self._supervisor.config.avoidance_mode}"
         )

@@ -2,8 +2,9 @@
 `ros2 run pronav_ros <exe>` does: the environment of install/setup.bash, the package prefix from
 the ament index (ament_index_python.packages.get_package_prefix), then <prefix>/lib/pronav_ros/.
 
-`pronav` is run; the node executables (controller, simulator, recorder), checked when setup.py
-declares them, must be installed there and be executable (their own tests run them).
+`pronav` is run; the node executables (controller, managed_controller, simulator, recorder,
+viewer), checked when setup.py declares them, must be installed there and be executable (their
+own tests run them).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 COLCON = Path(sys.executable).with_name("colcon")
 PACKAGE = "pronav_ros"
-NODES = ("controller", "simulator", "recorder")
+NODES = ("controller", "managed_controller", "simulator", "recorder", "viewer")
 BUILD_ARTEFACTS = ("build", "install", "log")
 
 pytestmark = pytest.mark.slow  # a colcon build, a few seconds
