@@ -105,6 +105,27 @@ def write_parameters_file(
     return path
 
 
+def parameters_in_file(path: Path, node_name: str) -> dict[str, ParameterValue]:
+    """The `ros__parameters` a `--params-file` YAML gives the node `node_name` in any namespace:
+    those of every top-level key naming it (`node_name`, `/ns/node_name`, `/**/node_name`) or
+    every node (`/**`), merged in file order; LauncherError if the file gives it none."""
+    try:
+        document = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as error:
+        raise LauncherError(f"{path}: cannot read parameters: {error}") from error
+    values: dict[str, ParameterValue] = {}
+    found = False
+    for key, entry in (document or {}).items() if isinstance(document, dict) else ():
+        if str(key).rsplit("/", 1)[-1] in (node_name, "**") and isinstance(entry, dict):
+            parameters = entry.get("ros__parameters")
+            if isinstance(parameters, dict):
+                values.update(parameters)
+                found = True
+    if not found:
+        raise LauncherError(f"{path}: no ros__parameters for {node_name!r} (or '/**')")
+    return values
+
+
 def controller_parameters_for(
     world: World, avoidance_mode: str | None = None, robot: str | None = None
 ) -> dict[str, ParameterValue]:
@@ -221,6 +242,7 @@ __all__ = [
     "controller_parameters_for",
     "domain_environment",
     "find_executable",
+    "parameters_in_file",
     "private_domain",
     "ros_arguments",
     "simulator_parameters_for",
