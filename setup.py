@@ -43,6 +43,7 @@ setup(
             "controller = pronav_ros.controller_node:main",
             "managed_controller = pronav_ros.managed_controller_node:main",
             "simulator = pronav_ros.simulator_node:main",
+            "viewer = pronav_ros.viewer_node:main",
         ],
     },
 )

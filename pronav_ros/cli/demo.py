@@ -5,7 +5,9 @@ lockstep sim time (the simulator's real_time_factor 0, the controller answering 
 message). The demo sends the world's goal on `goal_pose` as RViz's "2D Goal Pose" does
 (PoseStamped in frame odom), waits for REACHED or FAILED on the controller's ~/state, stops
 every node with SIGINT (the controller sends its zero Twist, the recorder closes its bag), prints
-what happened and draws it.
+what happened and draws it. With --foxglove the viewer node serves the run to Foxglove
+(ws://127.0.0.1:PORT, layout config/foxglove_layout.json) and the simulator runs at real time, so
+that the run can be watched.
 """
 
 from __future__ import annotations
@@ -72,6 +74,10 @@ SETTLING_STEPS = 2
 FRESH = 0.5
 """Inputs younger than this (s) on the controller's diagnostics: the loop is closed."""
 STARTUP_TIMEOUT = 60.0
+FOXGLOVE_PORT = 8765
+"""Default port of the viewer's Foxglove WebSocket server (--foxglove)."""
+WATCHED_REAL_TIME_FACTOR = 1.0
+"""The simulator's real_time_factor with --foxglove: a lockstep run is over in seconds."""
 """Wall seconds for every node to come up (imports, discovery) before the demo gives up."""
 STATE_COLOURS = {
     "ALIGNING": "tab:purple",
@@ -296,7 +302,7 @@ class Nodes:
 
     def stop(self) -> dict[str, int]:
         """Controller first (zero Twist), then the recorder (bag closed), then the simulator."""
-        order = ("controller", "recorder", "simulator")
+        order = ("controller", "recorder", "simulator", "viewer")
         return {name: self.processes[name].stop() for name in order if name in self.processes}
 
 
@@ -305,9 +311,15 @@ def _tail(text: str, lines: int = 15) -> str:
 
 
 def run_demo(
-    world_path: Path, mode: str | None, output: Path, timeout: float | None
+    world_path: Path,
+    mode: str | None,
+    output: Path,
+    timeout: float | None,
+    foxglove_port: int | None = None,
 ) -> tuple[DemoResult, Observed, World]:
-    """Run the world's robot to its goal over DDS; the result, what was seen and the world."""
+    """Run the world's robot to its goal over DDS; the result, what was seen and the world.
+
+    With `foxglove_port` the viewer serves the run there and the simulator runs at real time."""
     world = load_world(world_path)
     spec = world.robot()
     if spec.goal is None:
@@ -331,9 +343,13 @@ def run_demo(
                     "recorder", {"use_sim_time": True, "output": str(bag)}, env, logs
                 )
             nodes.processes["controller"] = start_node("controller", {}, env, logs, params_file)
-            nodes.processes["simulator"] = start_node(
-                "simulator", simulator_parameters_for(world_path), env, logs
-            )
+            simulator = simulator_parameters_for(world_path)
+            if foxglove_port is not None:
+                nodes.processes["viewer"] = start_node(
+                    "viewer", {"use_sim_time": True, "port": foxglove_port}, env, logs
+                )
+                simulator["real_time_factor"] = WATCHED_REAL_TIME_FACTOR
+            nodes.processes["simulator"] = start_node("simulator", simulator, env, logs)
             observed = monitor.observed
             recorders = 1 if recording else 0
             graph = monitor.node
@@ -444,13 +460,33 @@ def register(subparsers: Any) -> None:
         default=None,
         help="wall-clock seconds before giving up (default max(120, 2 x the world's timeout))",
     )
+    parser.add_argument(
+        "--foxglove",
+        action="store_true",
+        help="serve the run to Foxglove (the viewer node) and run the simulator at real time",
+    )
+    parser.add_argument(
+        "--port",
+        type=int,
+        default=FOXGLOVE_PORT,
+        help=f"port of the Foxglove WebSocket server with --foxglove (default {FOXGLOVE_PORT})",
+    )
     parser.set_defaults(func=main)
 
 
 def main(args: argparse.Namespace) -> int:
     """Exit status 0 when the goal is REACHED, 1 otherwise, 2 when the demo could not run."""
+    port = args.port if args.foxglove else None
+    if port is not None:
+        print(
+            f"pronav demo: serving the run to Foxglove on ws://127.0.0.1:{port} "
+            "(layout: config/foxglove_layout.json)",
+            flush=True,
+        )
     try:
-        result, observed, world = run_demo(args.world, args.mode, args.output, args.timeout)
+        result, observed, world = run_demo(
+            args.world, args.mode, args.output, args.timeout, foxglove_port=port
+        )
     except (WorldFileError, DemoError, LauncherError) as error:
         print(f"pronav demo: {error}")
         return 2
