@@ -16,9 +16,10 @@ served by foxglove-sdk's WebSocket server (subprotocol `foxglove.sdk.v1`) on ws:
   pronav_controller/obstacles    SceneUpdate      the controller's tracked obstacles
   pronav_controller/diagnostics  JSON             {name, level, message, values}
   obstacles                      SceneUpdate      the simulator's world
+A message that cannot be converted is not served, its cause logged once (throttled).
 A live server keeps nothing for clients that come later, so the last message of the latched
-topics (the state, the marker arrays: the simulator's world comes once) is logged again for
-each new subscriber.
+topics (the controller's state, the simulator's world, each published once) is logged again
+every RELOG_PERIOD seconds.
 Open Foxglove, "Open connection", Foxglove WebSocket, ws://127.0.0.1:8765, and import the layout
 config/foxglove_layout.json (docs/views.md).
 """
@@ -26,7 +27,6 @@ config/foxglove_layout.json (docs/views.md).
 from __future__ import annotations
 
 import sys
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -35,7 +35,6 @@ import foxglove
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from foxglove import channels
-from foxglove.websocket import ServerListener
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry, Path
 from rclpy.exceptions import ParameterException
@@ -56,8 +55,8 @@ from pronav_ros.parameters import ParameterSpec, declare_parameters
 NODE_NAME = "pronav_viewer"
 SPIN_PERIOD = 0.05
 """Wall seconds between checks of the stop request (Ctrl-C, SIGTERM)."""
-RELOG_PERIOD = 0.1
-"""Wall seconds between looks for new subscribers of latched topics."""
+RELOG_PERIOD = 1.0
+"""Wall seconds between two logs of the last message of each latched topic."""
 
 VIEWER_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
@@ -100,7 +99,7 @@ class Served:
     """A foxglove.channels class name for typed channels, "json:<schema>" for JSON ones."""
     convert: Callable[[Any], Any]
     latched: bool = False
-    """Keep the last message for clients that subscribe later (state, marker arrays)."""
+    """Published once (the state, the world): the last message is logged again periodically."""
 
 
 def _served(
@@ -129,20 +128,10 @@ SERVED: tuple[Served, ...] = (
         f"{CONTROLLER}/subgoal", PoseStamped, RELIABLE, "PoseInFrameChannel", views.pose_stamped
     ),
     _served(
-        f"{CONTROLLER}/histogram",
-        MarkerArray,
-        RELIABLE,
-        "SceneUpdateChannel",
-        views.scene_update,
-        True,
+        f"{CONTROLLER}/histogram", MarkerArray, RELIABLE, "SceneUpdateChannel", views.scene_update
     ),
     _served(
-        f"{CONTROLLER}/obstacles",
-        MarkerArray,
-        RELIABLE,
-        "SceneUpdateChannel",
-        views.scene_update,
-        True,
+        f"{CONTROLLER}/obstacles", MarkerArray, RELIABLE, "SceneUpdateChannel", views.scene_update
     ),
     _served(
         f"{CONTROLLER}/diagnostics",
@@ -161,24 +150,6 @@ class ViewerStartupError(RuntimeError):
     """The server cannot start: the port is taken or the address cannot be bound."""
 
 
-class NewSubscribers(ServerListener):
-    """Notes the topics a client subscribed to (called on the server's thread)."""
-
-    def __init__(self) -> None:
-        self._lock = threading.Lock()
-        self._topics: set[str] = set()
-
-    def on_subscribe(self, client: Any, channel: Any) -> None:
-        with self._lock:
-            self._topics.add(str(channel.topic))
-
-    def take(self) -> set[str]:
-        """The topics subscribed to since the last call."""
-        with self._lock:
-            topics, self._topics = self._topics, set()
-        return topics
-
-
 class ViewerNode(Node):
     """Subscribes to the run and logs it on Foxglove channels served over WebSocket."""
 
@@ -186,38 +157,45 @@ class ViewerNode(Node):
         super().__init__(NODE_NAME)
         values = declare_parameters(self, list(VIEWER_PARAMETER_SPECS))
         self.host, self.port = str(values["host"]), int(values["port"])
-        self._subscribers = NewSubscribers()
         self._latched: dict[str, tuple[Any, Any]] = {}
         """Channel topic -> (channel, last message logged) of the latched topics."""
+        self._skipped = CauseLog(self.get_logger().get_child("markers").warning)
+        self._refused = CauseLog(self.get_logger().get_child("inputs").warning)
+        for served in SERVED:
+            self._serve(served)
+        # the server last: a client then finds every channel registered (a subscription
+        # that follows an advertise too closely can miss a channel still being added)
         try:
-            self._server = foxglove.start_server(
-                name="pronav", host=self.host, port=self.port, server_listener=self._subscribers
-            )
+            self._server = foxglove.start_server(name="pronav", host=self.host, port=self.port)
         except Exception as error:  # foxglove-sdk raises its own RuntimeError subclasses
             raise ViewerStartupError(
                 f"cannot serve on ws://{self.host}:{self.port}: {error}"
             ) from error
-        self._skipped = CauseLog(self.get_logger().get_child("markers").warning)
-        for served in SERVED:
-            self._serve(served)
         self.create_timer(RELOG_PERIOD, self._relog)
         self.get_logger().info(f"serving the run to Foxglove on ws://{self.host}:{self.port}")
 
     def _serve(self, served: Served) -> None:
         """Subscribe the ROS topic; log each message, converted, on its channel."""
         name = self.resolve_topic_name(served.channel)
+        source = self.resolve_topic_name(served.topic)
         if served.kind.startswith("json:"):
             channel = foxglove.Channel(name, schema=views.JSON_SCHEMAS[served.kind[5:]])
         else:
             channel = getattr(channels, served.kind)(name)
 
         def show(msg: Any) -> None:
-            message = served.convert(msg)
+            try:
+                message = served.convert(msg)
+            except (ValueError, TypeError, OverflowError) as error:
+                self._refused.report(
+                    f"{source} {type(error).__name__}", f"{source} message not served: {error}"
+                )
+                return
             if isinstance(message, views.Drawn):
                 for marker_type in message.skipped:
                     self._skipped.report(
-                        f"{served.topic} {marker_type}",
-                        f"{served.topic}: markers of type {marker_type} are not drawn in Foxglove",
+                        f"{source} {marker_type}",
+                        f"{source}: markers of type {marker_type} are not drawn in Foxglove",
                     )
                 message = message.update
             channel.log(message)
@@ -227,11 +205,9 @@ class ViewerNode(Node):
         self.create_subscription(served.msg_type, served.topic, show, served.qos)
 
     def _relog(self) -> None:
-        """Log the last message of each latched topic again for its new subscribers."""
-        for topic in self._subscribers.take():
-            if topic in self._latched:
-                channel, message = self._latched[topic]
-                channel.log(message)
+        """Log the last message of each latched topic again, for clients that came since."""
+        for channel, message in self._latched.values():
+            channel.log(message)
 
     def close(self) -> None:
         """Stop the server (the last word before the node goes)."""

@@ -202,3 +202,19 @@ def test_ros2_run_finds_each_declared_executable(workspace: Workspace, executabl
 
 def test_declared_executables_are_known() -> None:
     assert set(DECLARED) <= {"pronav", *NODES}
+
+
+def test_colcon_installs_the_launch_files_and_the_views_where_ros2_launch_finds_them(
+    workspace: Workspace,
+) -> None:
+    """`ros2 launch pronav_ros FILE` looks in <share>/launch; rviz2 -d and Foxglove take the
+    files from <share>/config."""
+    share = workspace.install / PACKAGE / "share" / PACKAGE
+    shipped = {
+        path.relative_to(REPO).as_posix()
+        for pattern in ("launch/*.launch.py", "config/*.rviz", "config/*.json", "config/*.yaml")
+        for path in REPO.glob(pattern)
+    }
+    assert {"launch/sim.launch.py", "launch/controller.launch.py", "config/pronav.rviz"} <= shipped
+    for relative in shipped:
+        assert (share / relative).read_bytes() == (REPO / relative).read_bytes(), relative

@@ -200,7 +200,8 @@ def test_the_viewer_serves_the_run_to_a_foxglove_client_that_decodes_it(
         assert any(update.entities for update in session.of(f"/{NODE_NAME}/histogram"))
         commands = session.of("/cmd_vel")
         assert max(item["linear"] for item in commands) > 0.5
-        assert commands[-1] == {"linear": 0.0, "angular": 0.0}
+        stop = {"linear": 0.0, "angular": 0.0}  # may come after the state: another channel
+        assert session.run_until(lambda: commands[-1] == stop)
         values = session.of(f"/{NODE_NAME}/diagnostics")[-1]["values"]
         assert isinstance(values["odometry_age"], float)
     finally:
@@ -260,3 +261,43 @@ def test_pronav_demo_with_foxglove_serves_its_run_live(tmp_path: Path) -> None:
     assert "TRACKING" in [item["data"] for item in received[state_topic]]
     assert len(received["/scan"]) > 100
     assert len(received["/obstacles"][-1].entities) == 3
+
+
+def test_a_message_the_viewer_cannot_convert_is_not_served_and_logged_once(
+    probe: Probe, dds_env: dict[str, str], tmp_path: Path
+) -> None:
+    port = free_port()
+    viewer = start_node("viewer", {"port": port}, dds_env, tmp_path)
+    scan_pub = probe.publisher(
+        LaserScan, "/scan", QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+    )
+    client = FoxgloveClient(f"ws://127.0.0.1:{port}")
+    try:
+        client.open()
+        session = Session(client, probe)
+        assert session.run_until(lambda: "/scan" in client.topics())
+        client.subscribe(["/scan"])
+        assert session.run_until(lambda: scan_pub.get_subscription_count() > 0)
+        scan = LaserScan(angle_min=-1.0, angle_increment=0.5, range_max=5.0, ranges=[1.0] * 5)
+        scan.header.frame_id = "base_link"
+        scan.header.stamp.sec = -1  # before the epoch: no Foxglove timestamp
+
+        def published_until(done: Callable[[], bool]) -> bool:
+            """Best effort: publish until it shows (the first messages may be lost)."""
+            for _ in range(200):
+                scan_pub.publish(scan)
+                if session.run_until(done, 0.1):
+                    return True
+            return False
+
+        assert published_until(lambda: "/scan message not served" in viewer.log())
+        scan.header.stamp.sec = 7
+        assert published_until(lambda: bool(session.of("/scan")))
+        assert [served.timestamp.seconds for served in session.of("/scan")] == [7] * len(
+            session.of("/scan")
+        )
+        assert viewer.log().count("/scan message not served") == 1
+        assert viewer.running()
+    finally:
+        client.close()
+        assert viewer.stop() == 0
