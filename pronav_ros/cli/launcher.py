@@ -115,7 +115,8 @@ def parameters_in_file(path: Path, node_name: str) -> dict[str, ParameterValue]:
         raise LauncherError(f"{path}: cannot read parameters: {error}") from error
     values: dict[str, ParameterValue] = {}
     found = False
-    for key, entry in (document or {}).items() if isinstance(document, dict) else ():
+    entries = document.items() if isinstance(document, dict) else ()
+    for key, entry in entries:
         if str(key).rsplit("/", 1)[-1] in (node_name, "**") and isinstance(entry, dict):
             parameters = entry.get("ros__parameters")
             if isinstance(parameters, dict):
