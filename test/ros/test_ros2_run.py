@@ -2,8 +2,9 @@
 `ros2 run pronav_ros <exe>` does: the environment of install/setup.bash, the package prefix from
 the ament index (ament_index_python.packages.get_package_prefix), then <prefix>/lib/pronav_ros/.
 
-`pronav` is run; the node executables (controller, simulator, recorder), checked when setup.py
-declares them, must be installed there and be executable (their own tests run them).
+`pronav` is run; the node executables (controller, managed_controller, simulator, recorder,
+viewer), checked when setup.py declares them, must be installed there and be executable (their
+own tests run them).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 COLCON = Path(sys.executable).with_name("colcon")
 PACKAGE = "pronav_ros"
-NODES = ("controller", "simulator", "recorder")
+NODES = ("controller", "managed_controller", "simulator", "recorder", "viewer")
 BUILD_ARTEFACTS = ("build", "install", "log")
 
 pytestmark = pytest.mark.slow  # a colcon build, a few seconds
@@ -201,3 +202,19 @@ def test_ros2_run_finds_each_declared_executable(workspace: Workspace, executabl
 
 def test_declared_executables_are_known() -> None:
     assert set(DECLARED) <= {"pronav", *NODES}
+
+
+def test_colcon_installs_the_launch_files_and_the_views_where_ros2_launch_finds_them(
+    workspace: Workspace,
+) -> None:
+    """`ros2 launch pronav_ros FILE` looks in <share>/launch; rviz2 -d and Foxglove take the
+    files from <share>/config."""
+    share = workspace.install / PACKAGE / "share" / PACKAGE
+    shipped = {
+        path.relative_to(REPO).as_posix()
+        for pattern in ("launch/*.launch.py", "config/*.rviz", "config/*.json", "config/*.yaml")
+        for path in REPO.glob(pattern)
+    }
+    assert {"launch/sim.launch.py", "launch/controller.launch.py", "config/pronav.rviz"} <= shipped
+    for relative in shipped:
+        assert (share / relative).read_bytes() == (REPO / relative).read_bytes(), relative
