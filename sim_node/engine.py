@@ -8,10 +8,28 @@ first contact the robot stops there and a CollisionEvent is reported (once per c
 into an obstacle already touched is blocked without a new event; moving away is free).
 Robots move one after the other in world order, each against the others' current positions.
 A robot missing from the commands of a step is commanded to stop.
+
+Moving circles (sim_node.motion) are exact functions of sim time. Within a step each is cut into
+pieces of constant velocity (where its keyframe segment changes, or it jumps back in a loop);
+the contact of the robot's disc with a piece is closed-form when the relative motion is linear
+(robot at rest or w = 0) and found by conservative advancement to 1e-9 m on an arc
+(sweep.moving_point_contact_times), so that the first contact is never skipped. Whoever moves
+into whom, a contact is a collision; `robot_at_fault` says whether the robot's velocity had a
+component toward the obstacle then. The robot stops at the contact; the obstacle is no rigid body
+and may pass over it (a robot at rest is still checked against the other moving circles).
+
+Dynamics (world.dynamics, all 0 = the above exactly): command_latency delays each command (a
+queue; a command that takes effect inside a step splits the step there); response_time tau
+makes v and w follow the delayed command through a first-order lag on top of the acceleration
+limits, per piece of length h: v += clip((v_cmd - v)(1 - exp(-h / tau)), -a_max h, a_max h),
+held over the piece; odometry_noise adds seeded Gaussian noise (one draw per step) to the
+reported twist, and the odometry pose (`odometry`) integrates the noisy twist along each piece
+the robot drove. The true pose (`pose`) is used for contacts and the laser.
 """
 
 from __future__ import annotations
 
+import collections
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -26,23 +44,47 @@ from sim_node.geometry import (
     distance_to_segments,
     nearest_points_on_segments,
 )
-from sim_node.raycast import cast_circles, cast_segments
-from sim_node.sweep import CONTACT_TOLERANCE, Motion, edge_contact_times, point_contact_times
+from sim_node.motion import TrackSet
+from sim_node.raycast import cast_circles, cast_rays, cast_segments
+from sim_node.sweep import (
+    CONTACT_TOLERANCE,
+    Motion,
+    edge_contact_times,
+    moving_point_contact_times,
+    point_contact_times,
+)
 from sim_node.world import DEFAULT_ROBOT_NAME, RobotSpec, World
 
 MAX_TURN_PER_SWEEP = math.pi / 2.0  # a step turning more than this is swept in parts
+COMMAND_TIME_TOLERANCE = (
+    1e-9  # s: a command taking effect this close to a step's edge does so there
+)
 _EMPTY: FloatArray = np.empty(0)
+
+ObstacleKey = tuple[str, int | str]
+"""What a robot touched: ("circle", i), ("moving", j), ("polygon", k) or ("robot", name)."""
 
 
 @dataclass(frozen=True)
 class CollisionEvent:
-    """A robot's disc touched an obstacle at sim `time`; (x, y) is the robot centre then."""
+    """A robot's disc touched an obstacle at sim `time`; (x, y) is the robot centre then.
+
+    robot_at_fault: the robot's velocity had a component toward the obstacle at the contact
+    (always so for a still obstacle; a robot at rest, or moving away, hit by a moving circle is
+    not at fault).
+    """
 
     time: float
     x: float
     y: float
     obstacle: str
     robot: str = DEFAULT_ROBOT_NAME
+    robot_at_fault: bool = True
+
+    @property
+    def with_robot(self) -> bool:
+        """Whether the obstacle was another robot."""
+        return self.obstacle.startswith("robot ")
 
 
 @dataclass
@@ -55,21 +97,29 @@ class _RobotState:
     w: float = 0.0
     distance: float = 0.0
     collisions: int = 0
-    reported: set[str] = field(default_factory=set)  # touched obstacles already reported
+    reported: set[ObstacleKey] = field(default_factory=set)  # touched, already reported
+    command: Command = STOP  # in effect (with command_latency)
+    queue: collections.deque[tuple[float, Command]] = field(default_factory=collections.deque)
+    odometry: tuple[float, float, float, float, float] | None = None  # x, y, yaw, v, w if noisy
+    history: list[tuple[float, Motion, float]] = field(default_factory=list)  # for sweep_time
 
     @classmethod
-    def start(cls, spec: RobotSpec) -> _RobotState:
-        return cls(spec, spec.pose.x, spec.pose.y, spec.pose.yaw)
+    def start(cls, spec: RobotSpec, noisy_odometry: bool) -> _RobotState:
+        pose = spec.pose
+        odometry = (pose.x, pose.y, pose.yaw, 0.0, 0.0) if noisy_odometry else None
+        return cls(spec, pose.x, pose.y, pose.yaw, odometry=odometry)
 
 
 @dataclass(frozen=True)
 class _Surroundings:
-    """Obstacles around one robot: circles (the world's, then the other robots' discs) and
+    """Obstacles around one robot: circles (the world's static ones, the other robots' discs,
+    then the moving circles where they are now; the sweep uses the first `swept` of them) and
     distances from the robot centre to each circle's boundary and to each polygon edge;
     nearest is the smallest of them (inf if there is nothing)."""
 
     circles: FloatArray
     other_robots: list[str]
+    swept: int
     circle_distances: FloatArray
     edge_distances: FloatArray
     nearest: float = field(init=False)
@@ -81,6 +131,17 @@ class _Surroundings:
         if self.edge_distances.size:
             nearest = min(nearest, float(self.edge_distances.min()))
         object.__setattr__(self, "nearest", nearest)
+
+
+@dataclass(frozen=True)
+class _Contact:
+    """The first contact of a sweep: time (inf if none), what was touched and whether the
+    robot was at fault; touched: the obstacles touched at the sweep's start."""
+
+    time: float
+    key: ObstacleKey | None
+    touched: set[ObstacleKey]
+    at_fault: bool = True
 
 
 def _wrap(angle: float) -> float:
@@ -99,15 +160,19 @@ class Engine:
         self._polygons = PolygonSet(world.polygons)
         self._angle_min = world.laser.angle_min
         self._angle_increment = world.laser.angle_increment
+        self._tracks = TrackSet([circle.track for circle in world.moving_circles])
+        self._moving_radii = np.array([c.radius for c in world.moving_circles], dtype=np.float64)
         self._seed = seed
         self.reset()
 
     def reset(self, seed: int | None = None) -> None:
-        """Back to the world's start poses at time 0, at rest; reseed the laser noise."""
+        """Back to the world's start poses at time 0, at rest; reseed the noise."""
         if seed is not None:
             self._seed = seed
         self._rng = np.random.default_rng(self._seed)
-        self._robots = {spec.name: _RobotState.start(spec) for spec in self.world.robots}
+        self._odometry_rng = np.random.default_rng([self._seed, 1])
+        noisy = self.world.dynamics.noisy_odometry
+        self._robots = {spec.name: _RobotState.start(spec, noisy) for spec in self.world.robots}
         self._time = 0.0
         self._generation = 0
         self._cache: dict[str, tuple[int, _Surroundings]] = {}
@@ -128,12 +193,24 @@ class Engine:
             raise KeyError(f"{self.world.source}: no robot named {name!r}") from None
 
     def pose(self, name: str = DEFAULT_ROBOT_NAME) -> Pose2D:
+        """The robot's true pose (contacts and the laser use it)."""
         state = self._state(name)
         return Pose2D(state.x, state.y, state.yaw)
 
     def velocity(self, name: str = DEFAULT_ROBOT_NAME) -> Velocity:
+        """The robot's true velocity."""
         state = self._state(name)
         return Velocity(state.v, state.w)
+
+    def odometry(self, name: str = DEFAULT_ROBOT_NAME) -> tuple[Pose2D, Velocity]:
+        """What the robot reports: the twist with its noise and the pose integrated from it.
+
+        Without odometry noise it is the true pose and velocity."""
+        state = self._state(name)
+        if state.odometry is None:
+            return Pose2D(state.x, state.y, state.yaw), Velocity(state.v, state.w)
+        x, y, yaw, v, w = state.odometry
+        return Pose2D(x, y, yaw), Velocity(v, w)
 
     def distance_travelled(self, name: str = DEFAULT_ROBOT_NAME) -> float:
         """Length (m) of the path the robot's centre has driven since the last reset."""
@@ -143,11 +220,18 @@ class Engine:
         """Collisions reported for the robot since the last reset."""
         return self._state(name).collisions
 
+    def moving_obstacles(self, time: float | None = None) -> tuple[FloatArray, FloatArray]:
+        """The moving circles at sim `time` (default now): (x, y, radius) (m, 3) and velocities
+        (vx, vy) (m, 2), in world order."""
+        positions, velocities = self._tracks.state(self._time if time is None else time)
+        return np.column_stack((positions, self._moving_radii)), velocities
+
     def set_pose(self, name: str, pose: Pose2D) -> None:
         """Put the robot at `pose`, at rest (as an initial pose estimate does in RViz).
 
         Raises ValueError, leaving the robot where it was, if its disc would overlap an
-        obstacle or another robot there (touching is allowed).
+        obstacle or another robot there (touching is allowed). The odometry starts there too,
+        and commands still in transit are dropped.
         """
         state = self._state(name)
         centre = np.array([pose.x, pose.y])
@@ -164,6 +248,11 @@ class Engine:
             )
         state.x, state.y, state.yaw, state.v, state.w = pose.x, pose.y, _wrap(pose.yaw), 0.0, 0.0
         state.reported.clear()
+        state.command = STOP
+        state.queue.clear()
+        state.history.clear()
+        if state.odometry is not None:
+            state.odometry = (state.x, state.y, state.yaw, 0.0, 0.0)
         self._moved()
 
     def _moved(self) -> None:
@@ -176,10 +265,14 @@ class Engine:
         if others:
             discs = np.array([[s.x, s.y, s.spec.radius] for s in others])
             circles = np.concatenate((circles, discs))
+        swept = circles.shape[0]
+        if self._tracks.count:
+            circles = np.concatenate((circles, self.moving_obstacles()[0]))
         edges = self._polygons
         return _Surroundings(
             circles=circles,
             other_robots=[s.spec.name for s in others],
+            swept=swept,
             circle_distances=distance_to_circles(centre, circles) if circles.size else _EMPTY,
             edge_distances=(
                 distance_to_segments(centre, edges.starts, edges.ends)
@@ -198,6 +291,7 @@ class Engine:
         self._cache[name] = (self._generation, around)
         return around
 
+    # ------------------------------------------------------------------ stepping
     def step(self, commands: Mapping[str, Command], dt: float) -> list[CollisionEvent]:
         """Advance every robot and the clock by dt seconds; return the collisions that began.
 
@@ -213,75 +307,205 @@ class Engine:
                 raise ValueError(f"command for robot {name!r} is not finite: {command}")
         events = []
         for name, state in self._robots.items():
-            self._apply_limits(state, commands.get(name, STOP), dt)
-            event = self._move(state, dt)
-            if event is not None:
-                events.append(event)
+            events += self._advance(state, commands.get(name, STOP), dt)
         self._time += dt
+        self._moved()
         return events
+
+    def _advance(self, state: _RobotState, command: Command, dt: float) -> list[CollisionEvent]:
+        """One robot over [time, time + dt]: its command pieces, limits, motion and odometry."""
+        driven: list[tuple[float, Motion, float]] = []
+        events: list[CollisionEvent] = []
+        for offset, length, in_effect in self._command_pieces(state, command, dt):
+            self._apply_limits(state, in_effect, length)
+            events += self._move(state, self._time + offset, length, driven)
+        if state.odometry is not None:
+            self._integrate_odometry(state, driven)
+        if self.world.laser.sweep_time > 0.0:
+            self._remember(state, driven)
+        return events
+
+    def _command_pieces(
+        self, state: _RobotState, command: Command, dt: float
+    ) -> list[tuple[float, float, Command]]:
+        """(offset, length, command in effect) pieces of the step [time, time + dt].
+
+        Without latency the step's own command acts over the whole step. With latency the
+        command joins a queue and takes effect command_latency later; one that takes effect
+        inside the step splits it there (within COMMAND_TIME_TOLERANCE of an edge: at the edge)."""
+        latency = self.world.dynamics.command_latency
+        if latency == 0.0:
+            return [(0.0, dt, command)]
+        start = self._time
+        state.queue.append((start + latency, command))
+        queue = state.queue
+        while queue and queue[0][0] <= start + COMMAND_TIME_TOLERANCE:
+            state.command = queue.popleft()[1]
+        pieces = []
+        offset = 0.0
+        current = state.command
+        for effective, queued in queue:
+            change = effective - start
+            if change >= dt - COMMAND_TIME_TOLERANCE:
+                break
+            pieces.append((offset, change - offset, current))
+            offset, current = change, queued
+        pieces.append((offset, dt - offset, current))
+        while queue and queue[0][0] - start < dt - COMMAND_TIME_TOLERANCE:
+            state.command = queue.popleft()[1]
+        return pieces
 
     def _apply_limits(self, state: _RobotState, command: Command, dt: float) -> None:
         limits = self.world.limits
         v_target = _clamp(command.v, -limits.v_max, limits.v_max)
         w_target = _clamp(command.w, -limits.w_max, limits.w_max)
-        state.v += _clamp(v_target - state.v, -limits.a_max * dt, limits.a_max * dt)
-        state.w += _clamp(w_target - state.w, -limits.alpha_max * dt, limits.alpha_max * dt)
+        tau = self.world.dynamics.response_time
+        if tau == 0.0:
+            v_change, w_change = v_target - state.v, w_target - state.w
+        else:
+            share = -math.expm1(-dt / tau)  # 1 - exp(-dt / tau) of the way to the command
+            v_change, w_change = (v_target - state.v) * share, (w_target - state.w) * share
+        state.v += _clamp(v_change, -limits.a_max * dt, limits.a_max * dt)
+        state.w += _clamp(w_change, -limits.alpha_max * dt, limits.alpha_max * dt)
 
-    def _move(self, state: _RobotState, dt: float) -> CollisionEvent | None:
-        parts = max(1, math.ceil(abs(state.w) * dt / MAX_TURN_PER_SWEEP))
-        part = dt / parts
+    def _move(
+        self,
+        state: _RobotState,
+        start: float,
+        duration: float,
+        driven: list[tuple[float, Motion, float]],
+    ) -> list[CollisionEvent]:
+        """Drive (v, w) over [start, start + duration] up to the first contact, then rest."""
+        parts = max(1, math.ceil(abs(state.w) * duration / MAX_TURN_PER_SWEEP))
+        part = duration / parts
         for index in range(parts):
+            part_start = start + index * part
             motion = Motion(state.x, state.y, state.yaw, state.v, state.w, part, state.spec.radius)
-            contact_time, obstacle, touching = self._first_contact(state.spec.name, motion)
-            state.reported &= touching
-            state.x, state.y, yaw = motion.at(min(contact_time, part))
+            contact = self._first_contact(state, motion, part_start)
+            state.reported &= contact.touched
+            moved = min(contact.time, part)
+            state.x, state.y, yaw = motion.at(moved)
             state.yaw = _wrap(yaw)
-            state.distance += abs(state.v) * min(contact_time, part)
+            state.distance += abs(state.v) * moved
+            driven.append((part_start, motion, moved))
             self._moved()
-            if obstacle is not None:
+            if contact.key is not None:
                 state.v = state.w = 0.0
-                if obstacle in state.reported:
-                    return None
-                state.reported.add(obstacle)
-                state.collisions += 1
-                return CollisionEvent(
-                    self._time + index * part + contact_time,
-                    state.x,
-                    state.y,
-                    obstacle,
-                    state.spec.name,
-                )
-        return None
+                events = self._report(state, contact, part_start + contact.time)
+                remaining = duration - (index * part + moved)
+                if remaining > 0.0 and self._tracks.count:
+                    events += self._rest(state, part_start + moved, remaining, driven)
+                elif remaining > 0.0:
+                    rest = Motion(state.x, state.y, state.yaw, 0.0, 0.0, remaining, motion.radius)
+                    driven.append((part_start + moved, rest, remaining))
+                return events
+        return []
 
-    def _first_contact(self, name: str, motion: Motion) -> tuple[float, str | None, set[str]]:
-        """(time, obstacle) of the first contact of the sweep, (inf, None) if none, and the
-        obstacles touched at its start.
+    def _rest(
+        self,
+        state: _RobotState,
+        start: float,
+        duration: float,
+        driven: list[tuple[float, Motion, float]],
+    ) -> list[CollisionEvent]:
+        """A robot stopped by a contact, at rest for the rest of the piece: moving circles may
+        still touch it (each reported once)."""
+        events: list[CollisionEvent] = []
+        met: set[ObstacleKey] = set()  # each circle once per rest, whatever the rounding
+        while duration > 0.0:
+            motion = Motion(state.x, state.y, state.yaw, 0.0, 0.0, duration, state.spec.radius)
+            contact = self._first_contact(state, motion, start)
+            state.reported &= contact.touched | met
+            driven.append((start, motion, duration))
+            if contact.key is None or contact.key in state.reported or contact.key in met:
+                return events
+            met.add(contact.key)
+            events += self._report(state, contact, start + contact.time)
+            start, duration = start + contact.time, duration - contact.time
+        return events
+
+    def _report(self, state: _RobotState, contact: _Contact, time: float) -> list[CollisionEvent]:
+        """The event of a contact, unless it is one already reported (pushing on)."""
+        assert contact.key is not None
+        if contact.key in state.reported:
+            return []
+        state.reported.add(contact.key)
+        state.collisions += 1
+        return [
+            CollisionEvent(
+                time,
+                state.x,
+                state.y,
+                self._describe(contact.key, time),
+                state.spec.name,
+                contact.at_fault,
+            )
+        ]
+
+    def _integrate_odometry(
+        self, state: _RobotState, driven: list[tuple[float, Motion, float]]
+    ) -> None:
+        """The odometry pose moved by the noisy twist (one noise draw per step) along each
+        piece the robot drove, for as long as it drove it."""
+        assert state.odometry is not None
+        dynamics = self.world.dynamics
+        noise_v = float(self._odometry_rng.normal(0.0, dynamics.odometry_noise_v))
+        noise_w = float(self._odometry_rng.normal(0.0, dynamics.odometry_noise_w))
+        x, y, yaw, _, _ = state.odometry
+        for _, motion, duration in driven:
+            reported = Motion(x, y, yaw, motion.v + noise_v, motion.w + noise_w, duration, 0.0)
+            x, y, yaw = reported.at(duration)
+        state.odometry = (x, y, _wrap(yaw), state.v + noise_v, state.w + noise_w)
+
+    def _remember(self, state: _RobotState, driven: list[tuple[float, Motion, float]]) -> None:
+        """Keep the pieces driven within the last sweep_time (a scan's beams look back)."""
+        state.history.extend(driven)
+        horizon = self._time - self.world.laser.sweep_time - 1e-6
+        while len(state.history) > 1 and state.history[1][0] <= horizon:
+            state.history.pop(0)
+
+    # ------------------------------------------------------------------ contacts
+    def _first_contact(self, state: _RobotState, motion: Motion, start: float) -> _Contact:
+        """The first contact of the sweep starting at sim time `start` (static obstacles and
+        other robots, then moving circles), and the obstacles touched at its start."""
+        contact = self._first_static_contact(state.spec.name, motion)
+        if not self._tracks.count:
+            return contact
+        moving = self._first_moving_contact(state, motion, start)
+        touched = contact.touched | moving.touched
+        if moving.time < contact.time:
+            return _Contact(moving.time, moving.key, touched, moving.at_fault)
+        return _Contact(contact.time, contact.key, touched, contact.at_fault)
+
+    def _first_static_contact(self, name: str, motion: Motion) -> _Contact:
+        """(time, obstacle) of the first contact with a still obstacle ((inf, None) if none),
+        and the obstacles touched at its start.
 
         A touched obstacle blocks the motion at once if the motion approaches it; otherwise it
         is left out of the sweep (the disc leaves it or slides along it).
         """
-        touched: set[str] = set()
+        touched: set[ObstacleKey] = set()
         if motion.v == 0.0:
-            return math.inf, None, touched
+            return _Contact(math.inf, None, touched)
         around = self._surroundings(name)
         reach_limit = abs(motion.v) * motion.duration + CONTACT_TOLERANCE
         if around.nearest - motion.radius > reach_limit:
-            return math.inf, None, touched  # nothing within reach of this step
+            return _Contact(math.inf, None, touched)  # nothing within reach of this step
         centre = np.array([motion.x, motion.y])
         heading = np.array([math.cos(motion.yaw), math.sin(motion.yaw)]) * motion.v
-        circles, other_names = around.circles, around.other_robots
+        circles, other_names = around.circles[: around.swept], around.other_robots
         best_time, best_obstacle = math.inf, None
         if circles.shape[0]:
-            gaps = around.circle_distances - motion.radius
+            gaps = around.circle_distances[: around.swept] - motion.radius
             touching = gaps <= CONTACT_TOLERANCE
             if touching.any():
                 touched.update(
-                    self._describe_circle(int(i), other_names) for i in np.flatnonzero(touching)
+                    self._circle_key(int(i), other_names) for i in np.flatnonzero(touching)
                 )
                 approaching = touching & ((centre - circles[:, :2]) @ heading < 0.0)
                 if approaching.any():
-                    obstacle = self._describe_circle(int(np.argmax(approaching)), other_names)
-                    return 0.0, obstacle, touched
+                    obstacle = self._circle_key(int(np.argmax(approaching)), other_names)
+                    return _Contact(0.0, obstacle, touched)
             candidates = np.flatnonzero((gaps <= reach_limit) & ~touching)
             if candidates.size:
                 times = point_contact_times(
@@ -290,19 +514,21 @@ class Engine:
                 hit = int(np.argmin(times))
                 if np.isfinite(times[hit]):
                     best_time = float(times[hit])
-                    best_obstacle = self._describe_circle(int(candidates[hit]), other_names)
+                    best_obstacle = self._circle_key(int(candidates[hit]), other_names)
         if self._polygons.edge_count:
             starts, ends = self._polygons.starts, self._polygons.ends
             gaps = around.edge_distances - motion.radius
             touching = gaps <= CONTACT_TOLERANCE
             if touching.any():
                 touching_edges = np.flatnonzero(touching)
-                touched.update(f"polygon {owner}" for owner in self._polygons.owner[touching_edges])
+                touched.update(
+                    ("polygon", int(owner)) for owner in self._polygons.owner[touching_edges]
+                )
                 nearest = nearest_points_on_segments(centre, starts[touching], ends[touching])
                 towards = (centre - nearest) @ heading < 0.0
                 if towards.any():
                     owner = int(self._polygons.owner[touching_edges[np.argmax(towards)]])
-                    return 0.0, f"polygon {owner}", touched
+                    return _Contact(0.0, ("polygon", owner), touched)
             candidates = np.flatnonzero((gaps <= reach_limit) & ~touching)
             if candidates.size:
                 edge_times = edge_contact_times(motion, starts[candidates], ends[candidates])
@@ -313,18 +539,127 @@ class Engine:
                 hit = int(np.argmin(times))
                 if times[hit] < best_time:
                     best_time = float(times[hit])
-                    best_obstacle = f"polygon {int(self._polygons.owner[candidates[hit]])}"
-        return best_time, best_obstacle, touched
+                    best_obstacle = ("polygon", int(self._polygons.owner[candidates[hit]]))
+        return _Contact(best_time, best_obstacle, touched)
 
-    def _describe_circle(self, index: int, other_names: list[str]) -> str:
+    def _first_moving_contact(self, state: _RobotState, motion: Motion, start: float) -> _Contact:
+        """The first contact with a moving circle in [start, start + motion.duration].
+
+        At the start, a touching circle (gap <= CONTACT_TOLERANCE) is a contact at once when
+        the robot moves toward its centre (blocked, as by a still obstacle), or when it is new
+        (not yet reported) and closing in or overlapping; touching ones are left out of the
+        sweep. The others are cut into pieces of constant velocity (piece_windows) and swept.
+        """
+        tracks = self._tracks
+        positions, velocities = tracks.state(start)
+        reach = self._moving_radii + motion.radius
+        offsets = positions - np.array([motion.x, motion.y])
+        gaps = np.hypot(offsets[:, 0], offsets[:, 1]) - reach
+        heading = np.array([math.cos(motion.yaw), math.sin(motion.yaw)]) * motion.v
+        touching = gaps <= CONTACT_TOLERANCE
+        touched: set[ObstacleKey] = {("moving", int(j)) for j in np.flatnonzero(touching)}
+        if touched:
+            toward = offsets @ heading > 0.0
+            closing = np.einsum("ij,ij->i", offsets, velocities - heading) < 0.0
+            reported = np.array([("moving", j) in state.reported for j in range(tracks.count)])
+            new = ~reported & (closing | (gaps < -CONTACT_TOLERANCE))
+            at_once = touching & (toward | new)
+            if at_once.any():
+                first = int(np.argmax(at_once & new)) if (at_once & new).any() else None
+                hit = first if first is not None else int(np.argmax(at_once))
+                return _Contact(0.0, ("moving", hit), touched, bool(toward[hit]))
+        reach_limit = (abs(motion.v) + tracks.max_speed) * motion.duration + CONTACT_TOLERANCE
+        candidates = np.flatnonzero(
+            ~touching & ((gaps <= reach_limit) | tracks.jumps_within(start, motion.duration))
+        )
+        if candidates.size == 0:
+            return _Contact(math.inf, None, touched)
+        rows, window_start, window_end, centres, piece_velocities = self._pieces(
+            candidates, start, motion.duration
+        )
+        times = moving_point_contact_times(
+            motion,
+            window_start,
+            window_end,
+            centres,
+            piece_velocities,
+            self._moving_radii[rows] + motion.radius,
+        )
+        hit = int(np.argmin(times))
+        if not np.isfinite(times[hit]):
+            return _Contact(math.inf, None, touched)
+        time = float(times[hit])
+        robot_x, robot_y, yaw = motion.at(time)
+        obstacle = centres[hit] + piece_velocities[hit] * (time - window_start[hit])
+        toward_obstacle = motion.v * (
+            math.cos(yaw) * float(obstacle[0] - robot_x)
+            + math.sin(yaw) * float(obstacle[1] - robot_y)
+        )
+        return _Contact(time, ("moving", int(rows[hit])), touched, toward_obstacle > 0.0)
+
+    def _pieces(
+        self, rows: np.ndarray, start: float, duration: float
+    ) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Pieces of constant velocity of the tracks `rows` over [start, start + duration]:
+        (track, window start, window end (both relative to start), position at the window's
+        start, velocity). Each piece's velocity is taken at its middle and its position from
+        there, so a piece lies wholly on one keyframe segment whatever the rounding."""
+        tracks = self._tracks
+        end = start + duration
+        found: list[tuple[np.ndarray, FloatArray, FloatArray]] = []
+        at = np.full(rows.size, start)
+        active = np.arange(rows.size)
+        while active.size:
+            piece_end = np.minimum(tracks.next_change(at[active], rows[active]), end)
+            piece_end = np.maximum(piece_end, np.nextafter(at[active], np.inf))  # always ahead
+            found.append((active, at[active], piece_end))
+            at[active] = piece_end
+            active = active[piece_end < end]
+        index = np.concatenate([piece[0] for piece in found])
+        window_start = np.concatenate([piece[1] for piece in found])
+        window_end = np.concatenate([piece[2] for piece in found])
+        middle = 0.5 * (window_start + window_end)
+        positions, velocities = tracks.state(middle, rows[index])
+        centres = positions - velocities * (middle - window_start)[:, None]
+        return rows[index], window_start - start, window_end - start, centres, velocities
+
+    def _circle_key(self, index: int, other_names: list[str]) -> ObstacleKey:
         count = self.world.circles.shape[0]
         if index >= count:
-            return f"robot {other_names[index - count]}"
-        x, y, r = self.world.circles[index]
-        return f"circle {index} at ({x:.3f}, {y:.3f}) radius {r:.3f}"
+            return ("robot", other_names[index - count])
+        return ("circle", index)
 
+    def _describe(self, key: ObstacleKey, time: float) -> str:
+        """What a report calls an obstacle (a moving circle where it was at `time`)."""
+        kind, index = key
+        if kind == "circle":
+            x, y, r = self.world.circles[int(index)]
+            return f"circle {index} at ({x:.3f}, {y:.3f}) radius {r:.3f}"
+        if kind == "moving":
+            positions, _ = self._tracks.state(time)
+            x, y = positions[int(index)]
+            r = self._moving_radii[int(index)]
+            return f"moving circle {index} at ({x:.3f}, {y:.3f}) radius {r:.3f}"
+        return f"{kind} {index}"
+
+    # ------------------------------------------------------------------ sensing
     def scan(self, name: str = DEFAULT_ROBOT_NAME) -> Scan:
-        """A laser scan from the robot's current pose (REP-117 values, robot frame)."""
+        """A laser scan from the robot's current pose (REP-117 values, robot frame).
+
+        Every obstacle is where it is at the scan's instant; with laser.sweep_time > 0 each beam
+        is taken at its own instant of the sweep (swept_ranges)."""
+        laser = self.world.laser
+        swept = laser.sweep_time > 0.0
+        ranges = self._swept_ranges(name) if swept else self._instant_ranges(name)
+        if laser.noise_std > 0.0:
+            ranges = ranges + self._rng.normal(0.0, laser.noise_std, ranges.size)
+            ranges[ranges > laser.range_max] = np.inf  # without noise the cast has done this
+        ranges[ranges < laser.range_min] = -np.inf
+        return Scan(
+            self._angle_min, self._angle_increment, laser.range_min, laser.range_max, ranges
+        )
+
+    def _instant_ranges(self, name: str) -> FloatArray:
         state = self._state(name)
         laser = self.world.laser
         origin = np.array([state.x, state.y])
@@ -353,17 +688,70 @@ class Engine:
                     around.edge_distances,
                 ),
             )
-        if laser.noise_std > 0.0:
-            ranges = ranges + self._rng.normal(0.0, laser.noise_std, ranges.size)
-            ranges[ranges > laser.range_max] = np.inf  # without noise the cast has done this
-        ranges[ranges < laser.range_min] = -np.inf
-        return Scan(
-            self._angle_min, self._angle_increment, laser.range_min, laser.range_max, ranges
+        return ranges
+
+    def _poses_at(self, name: str, times: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The robot's true (x, y, yaw) at past `times` (sorted), from the pieces it drove."""
+        state = self._state(name)
+        history = state.history
+        if not history:
+            count = times.size
+            return np.full(count, state.x), np.full(count, state.y), np.full(count, state.yaw)
+        starts = np.array([piece[0] for piece in history])
+        params = np.array([(m.x, m.y, m.yaw, m.v, m.w, duration) for _, m, duration in history]).T
+        index = np.maximum(np.searchsorted(starts, times, side="right") - 1, 0)
+        x0, y0, yaw0, v, w, duration = params[:, index]
+        elapsed = np.clip(times - starts[index], 0.0, duration)
+        half_turn = 0.5 * w * elapsed
+        chord = v * elapsed * np.sinc(half_turn / math.pi)
+        x = x0 + chord * np.cos(yaw0 + half_turn)
+        y = y0 + chord * np.sin(yaw0 + half_turn)
+        after = times >= self._time  # the present: where the robot is now
+        return (
+            np.where(after, state.x, x),
+            np.where(after, state.y, y),
+            np.where(after, state.yaw, yaw0 + w * elapsed),
+        )
+
+    def _swept_ranges(self, name: str) -> FloatArray:
+        """Beam i taken at t - sweep_time + i sweep_time / (beams - 1), from the robot's true
+        pose then, against every obstacle (other robots and moving circles) where it was then."""
+        laser = self.world.laser
+        sweep = laser.sweep_time
+        beams = laser.beams
+        times = self._time - sweep + sweep * np.arange(beams) / max(beams - 1, 1)
+        x, y, yaw = self._poses_at(name, times)
+        origins = np.column_stack((x, y))
+        angles = yaw + self._angle_min + self._angle_increment * np.arange(beams)
+        per_beam: list[FloatArray] = []
+        for other in self._robots:
+            if other != name:
+                ox, oy, _ = self._poses_at(other, times)
+                radius = self._state(other).spec.radius
+                per_beam.append(np.stack((ox, oy, np.full(beams, radius)), axis=-1))
+        if self._tracks.count:
+            positions, _ = self._tracks.state(times[:, None])
+            radii = np.broadcast_to(self._moving_radii, (beams, self._tracks.count))
+            per_beam.append(np.concatenate((positions, radii[..., None]), axis=-1))
+        moving = (
+            np.concatenate([block.reshape(beams, -1, 3) for block in per_beam], axis=1)
+            if per_beam
+            else None
+        )
+        return cast_rays(
+            origins,
+            angles,
+            self.world.circles,
+            moving,
+            self._polygons.starts,
+            self._polygons.ends,
+            laser.range_max,
         )
 
     def clearance(self, name: str = DEFAULT_ROBOT_NAME) -> float:
         """Distance (m) from the robot's disc edge to the nearest obstacle or robot; inf if none.
 
-        The engine never lets a disc into an obstacle, so the nearest boundary gives it.
+        The engine never lets a disc into a still obstacle, so the nearest boundary gives it
+        (negative while a moving circle passes over the robot).
         """
         return self._surroundings(name).nearest - self._state(name).spec.radius

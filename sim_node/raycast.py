@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from pronav_core.types import FloatArray
-from sim_node.geometry import distance_to_segments
+from sim_node.geometry import distance_to_circles, distance_to_segments
 
 TWO_PI = 2.0 * math.pi
 DENSE_PAIRS = 4096  # fewer (beam, circle) pairs than this are all intersected, without culling
@@ -151,3 +151,58 @@ def cast_segments(
     t[~((t >= 0.0) & (t <= max_range) & (s >= 0.0) & (s <= 1.0))] = np.inf
     result: FloatArray = t.min(axis=1)
     return result
+
+
+def cast_rays(
+    origins: FloatArray,
+    angles: FloatArray,
+    circles: FloatArray,
+    beam_circles: FloatArray | None,
+    starts: FloatArray,
+    ends: FloatArray,
+    max_range: float,
+) -> FloatArray:
+    """Range along each ray i, from its own origin (b, 2) at its own world angle (b,), to the
+    nearest of the circles (n, 3, the same for every ray), of the ray's own circles
+    beam_circles[i] (b, k, 3; None for none) and of the segments starts -> ends (m, 2); +inf if
+    none within max_range.
+
+    Every (ray, obstacle) pair is intersected (the beams of a laser sweeping while it moves);
+    circles and segments farther than max_range from every origin are left out first.
+    """
+    count = origins.shape[0]
+    ranges = np.full(count, np.inf)
+    if count == 0:
+        return ranges
+    cos_ray, sin_ray = np.cos(angles), np.sin(angles)
+    spread = float(np.max(np.hypot(*(origins - origins[0]).T)))
+    reach = max_range + spread
+    if circles.shape[0]:
+        gaps = distance_to_circles(origins[0], circles)
+        near = circles[gaps <= reach]
+        if near.shape[0]:
+            offset_x = near[None, :, 0] - origins[:, 0:1]
+            offset_y = near[None, :, 1] - origins[:, 1:2]
+            along = cos_ray[:, None] * offset_x + sin_ray[:, None] * offset_y
+            gap = offset_x * offset_x + offset_y * offset_y - near[None, :, 2] ** 2
+            ranges = np.minimum(ranges, _nearest_circle_hits(along, gap, max_range))
+    if beam_circles is not None and beam_circles.shape[1]:
+        offset_x = beam_circles[:, :, 0] - origins[:, 0:1]
+        offset_y = beam_circles[:, :, 1] - origins[:, 1:2]
+        along = cos_ray[:, None] * offset_x + sin_ray[:, None] * offset_y
+        gap = offset_x * offset_x + offset_y * offset_y - beam_circles[:, :, 2] ** 2
+        ranges = np.minimum(ranges, _nearest_circle_hits(along, gap, max_range))
+    if starts.shape[0]:
+        near_edges = distance_to_segments(origins[0], starts, ends) <= reach
+        if near_edges.any():
+            s0, e0 = starts[near_edges], ends[near_edges]
+            edge_x, edge_y = e0[:, 0] - s0[:, 0], e0[:, 1] - s0[:, 1]
+            start_x = s0[None, :, 0] - origins[:, 0:1]
+            start_y = s0[None, :, 1] - origins[:, 1:2]
+            denominator = cos_ray[:, None] * edge_y - sin_ray[:, None] * edge_x
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+                t = (start_x * edge_y - start_y * edge_x) / denominator
+                s = (start_x * sin_ray[:, None] - start_y * cos_ray[:, None]) / denominator
+            t[~((t >= 0.0) & (t <= max_range) & (s >= 0.0) & (s <= 1.0))] = np.inf
+            ranges = np.minimum(ranges, t.min(axis=1))
+    return ranges

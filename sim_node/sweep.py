@@ -145,3 +145,111 @@ def edge_contact_times(motion: Motion, starts: FloatArray, ends: FloatArray) -> 
     all_times[finite & ((along < 0.0) | (along > lengths))] = np.inf
     result: FloatArray = all_times.min(axis=0)
     return result
+
+
+ADVANCEMENT_ITERATIONS = 1000  # conservative advancement: a safety net, far above what it needs
+
+
+def moving_point_contact_times(
+    motion: Motion,
+    start: FloatArray,
+    end: FloatArray,
+    centres: FloatArray,
+    velocities: FloatArray,
+    reach: FloatArray,
+) -> FloatArray:
+    """Earliest time in [start_i, end_i] the disc's centre comes within reach_i of point i
+    moving at constant velocity (n, 2) from centres (n, 2) at start_i; inf if never.
+
+    Times are relative to the start of `motion`. A point already within reach at start_i is
+    met at start_i. With the robot at rest or driving straight (v = 0 or w = 0) the relative
+    motion is linear and the contact time closed-form; on an arc, conservative advancement
+    (moving_arc_contact_times).
+    """
+    if centres.shape[0] == 0:
+        return np.empty(0)
+    if motion.v == 0.0 or motion.w == 0.0:
+        return _linear_contact_times(motion, start, end, centres, velocities, reach)
+    return moving_arc_contact_times(motion, start, end, centres, velocities, reach)
+
+
+def _linear_contact_times(
+    motion: Motion,
+    start: FloatArray,
+    end: FloatArray,
+    centres: FloatArray,
+    velocities: FloatArray,
+    reach: FloatArray,
+) -> FloatArray:
+    """The smallest tau >= 0 with |d + u tau| = reach, d the relative position at start_i and
+    u the relative velocity: tau = c / (-b + sqrt(b^2 - a c)), a = |u|^2, b = d . u,
+    c = |d|^2 - reach^2 (the smaller root without cancellation), when b < 0."""
+    heading = np.array([math.cos(motion.yaw), math.sin(motion.yaw)]) * motion.v
+    robot_at_start = np.array([motion.x, motion.y]) + np.outer(start, heading)
+    d = centres - robot_at_start
+    u = velocities - heading
+    a = np.einsum("ij,ij->i", u, u)
+    b = np.einsum("ij,ij->i", d, u)
+    c = np.einsum("ij,ij->i", d, d) - reach * reach
+    discriminant = b * b - a * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tau = c / (-b + np.sqrt(np.maximum(discriminant, 0.0)))
+    inside = c <= 0.0
+    tau[inside] = 0.0
+    meets = inside | ((b < 0.0) & (discriminant >= 0.0))
+    times = start + tau
+    times[~meets | ~(times <= end)] = np.inf
+    result: FloatArray = times
+    return result
+
+
+def moving_arc_contact_times(
+    motion: Motion,
+    start: FloatArray,
+    end: FloatArray,
+    centres: FloatArray,
+    velocities: FloatArray,
+    reach: FloatArray,
+) -> FloatArray:
+    """moving_point_contact_times for a robot on an arc, by conservative advancement.
+
+    With f(t) = |c(t) - p(t)| - reach the gap, two lower bounds hold while f >= 0: the gap
+    closes no faster than |v| + |u_i| (robot speed plus point speed), so f(t + s) >= f - (|v| +
+    |u_i|) s; and f'' >= -|v w| (the only acceleration is the robot's centripetal one), so
+    f(t + s) >= f + f' s - |v w| s^2 / 2. Each iteration advances t by the larger of the two
+    first zeros of the bounds, which the gap cannot reach before; it stops at f <= 1e-9 m
+    (CONTACT_TOLERANCE: the contact) or past end_i (none). The contact is never skipped; in the
+    worst case (not converged after ADVANCEMENT_ITERATIONS) it is reported early, where it is.
+    """
+    count = centres.shape[0]
+    times = start.astype(np.float64, copy=True)
+    found = np.full(count, np.inf)
+    bound = abs(motion.v) + np.hypot(velocities[:, 0], velocities[:, 1])
+    curvature_bound = abs(motion.v * motion.w)
+    active = np.ones(count, dtype=bool)
+    for _ in range(ADVANCEMENT_ITERATIONS):
+        index = np.flatnonzero(active)
+        if index.size == 0:
+            return found
+        t = times[index]
+        x, y = motion.positions(t)
+        rx = centres[index, 0] + velocities[index, 0] * (t - start[index]) - x
+        ry = centres[index, 1] + velocities[index, 1] * (t - start[index]) - y
+        distance = np.hypot(rx, ry)
+        gap = distance - reach[index]
+        touching = gap <= CONTACT_TOLERANCE
+        found[index[touching]] = t[touching]
+        heading = motion.yaw + motion.w * t
+        closing_x = velocities[index, 0] - motion.v * np.cos(heading)
+        closing_y = velocities[index, 1] - motion.v * np.sin(heading)
+        slope = (rx * closing_x + ry * closing_y) / distance
+        with np.errstate(divide="ignore", invalid="ignore"):
+            first_order = gap / bound[index]
+            second_order = (
+                2.0 * gap / (np.sqrt(slope * slope + 2.0 * curvature_bound * gap) - slope)
+            )
+        advance = np.fmax(first_order, np.nan_to_num(second_order, nan=0.0, posinf=np.inf))
+        times[index] = t + advance
+        active[index[touching | ~(times[index] <= end[index])]] = False
+    found[active] = times[active]  # not converged: reported where the advancement stands
+    return found

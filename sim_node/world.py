@@ -5,17 +5,22 @@ One YAML schema serves the node and the command line (every key optional, defaul
     robot: {name: robot, x: 0.0, y: 0.0, yaw: 0.0, radius: 0.25}  # or robots: [{name: r1, ...}]
     goal: {x: 10.0, y: 0.0}          # optional; with robots:, each robot has its own goal: key
     laser: {beams: 360, fov: 6.283185307179586, range_min: 0.05, range_max: 10.0, rate: 20.0,
-            noise_std: 0.0}
+            noise_std: 0.0, sweep_time: 0.0, dropouts: []}
     limits: {v_max: 1.0, w_max: 2.0, a_max: 2.0, alpha_max: 4.0}
+    dynamics: {command_latency: 0.0, response_time: 0.0, odometry_noise: {v: 0.0, w: 0.0}}
     timeout: 100.0                   # seconds of sim time for a run
     goal_tolerance: 0.25             # metres: success radius of a run
     obstacles:                       # default: none
       - {type: circle, x: 5.0, y: 0.0, radius: 1.0}
+      - {type: circle, x: 5.0, y: 3.0, radius: 0.3, velocity: [0.0, -1.0]}
+      - {type: circle, radius: 0.3, keyframes: [[0, 2, 2], [4, 2, -2]], loop: true}
       - {type: polygon, points: [[4, -2], [7, -2], [7, 2], [4, 2]]}
 
-Obstacle keys have no defaults. A world without `robot` and `robots` has one robot named
-"robot" at the origin. An unknown key, a wrong type, a value out of range or a robot whose disc
-overlaps an obstacle or another robot raises WorldFileError naming the file, the key and the value.
+A goal may move with the same keys as a circle: {x, y, velocity: [vx, vy]} or
+{keyframes: [[t, x, y], ...], loop: false} (sim_node.motion). Obstacle keys have no defaults.
+A world without `robot` and `robots` has one robot named "robot" at the origin. An unknown key,
+a wrong type, a value out of range or a robot whose disc overlaps an obstacle or another robot
+at t = 0 raises WorldFileError naming the file, the key and the value.
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ import yaml
 
 from pronav_core.types import FloatArray, Goal, Pose2D
 from sim_node.geometry import PolygonSet, distance_to_circles
+from sim_node.motion import Track
 
 DEFAULT_ROBOT_NAME = "robot"
 FULL_CIRCLE = 2.0 * math.pi
@@ -45,12 +51,22 @@ class WorldFileError(ValueError):
 
 @dataclass(frozen=True)
 class RobotSpec:
-    """A disc robot: its name (also its ROS namespace), start pose, radius (m) and optional goal."""
+    """A disc robot: its name (also its ROS namespace), start pose, radius (m) and optional goal.
+
+    goal is where the goal is at t = 0; goal_track, if given, moves it (goal_at).
+    """
 
     name: str = DEFAULT_ROBOT_NAME
     pose: Pose2D = field(default_factory=lambda: Pose2D(0.0, 0.0, 0.0))
     radius: float = 0.25
     goal: Goal | None = None
+    goal_track: Track | None = None
+
+    def goal_at(self, time: float) -> Goal | None:
+        """The goal where it is at sim `time` (None without a goal)."""
+        if self.goal_track is None or self.goal is None:
+            return self.goal
+        return Goal(*self.goal_track.at(time))
 
 
 @dataclass(frozen=True)
@@ -60,6 +76,8 @@ class LaserSpec:
     A full circle (fov = 2 pi) has beams spaced 2 pi / beams from -pi (no duplicate beam);
     a smaller field of view has beams spaced fov / (beams - 1), both edges included.
     Ranges outside [range_min, range_max] are reported as REP-117 says (-inf, +inf).
+    sweep_time > 0 takes beam i at t_scan - sweep_time + i sweep_time / (beams - 1) (motion
+    distortion); dropouts are sim-time intervals [start, end) in which no scan is published.
     """
 
     beams: int = 360
@@ -68,6 +86,12 @@ class LaserSpec:
     range_max: float = 10.0
     rate: float = 20.0
     noise_std: float = 0.0
+    sweep_time: float = 0.0
+    dropouts: tuple[tuple[float, float], ...] = ()
+
+    def publishes(self, time: float) -> bool:
+        """Whether the laser publishes a scan at sim `time` (not within a dropout [start, end))."""
+        return not any(start <= time < end for start, end in self.dropouts)
 
     @property
     def angle_min(self) -> float:
@@ -102,12 +126,41 @@ class Limits:
     alpha_max: float = 4.0
 
 
+@dataclass(frozen=True)
+class Dynamics:
+    """How the robot's base answers (all 0: at once and exactly, the ideal unicycle).
+
+    command_latency (s): a command takes effect this long after it was sent; response_time (s):
+    time constant of the first-order lag of v and w toward the command, on top of the
+    acceleration limits; odometry_noise_v (m/s), odometry_noise_w (rad/s): standard deviations of
+    the Gaussian noise on the reported twist, whose integral is the odometry pose.
+    """
+
+    command_latency: float = 0.0
+    response_time: float = 0.0
+    odometry_noise_v: float = 0.0
+    odometry_noise_w: float = 0.0
+
+    @property
+    def noisy_odometry(self) -> bool:
+        return self.odometry_noise_v > 0.0 or self.odometry_noise_w > 0.0
+
+
+@dataclass(frozen=True)
+class MovingCircle:
+    """A circle obstacle of `radius` (m) moving along `track` (sim_node.motion)."""
+
+    radius: float
+    track: Track
+
+
 @dataclass(frozen=True, eq=False)
 class World:
-    """A simulated world: robots, laser, limits, run settings and static obstacles.
+    """A simulated world: robots, laser, limits, dynamics, run settings and obstacles.
 
-    circles: (n, 3) array of x, y, radius; polygons: sequence of (k, 2) vertex arrays (k >= 3,
-    any orientation, simple polygons). source names where the world came from, for messages.
+    circles: (n, 3) array of x, y, radius of the static circles; moving_circles: the circles that
+    move; polygons: sequence of (k, 2) vertex arrays (k >= 3, any orientation, simple polygons).
+    source names where the world came from, for messages.
     """
 
     robots: tuple[RobotSpec, ...] = (RobotSpec(),)
@@ -118,6 +171,8 @@ class World:
     circles: FloatArray = field(default_factory=lambda: np.empty((0, 3)))
     polygons: Sequence[FloatArray] = ()
     source: str = "<world>"
+    moving_circles: tuple[MovingCircle, ...] = ()
+    dynamics: Dynamics = Dynamics()
 
     def robot(self, name: str | None = None) -> RobotSpec:
         """The robot called `name`; the first robot when name is None."""
@@ -152,14 +207,25 @@ def world_from_dict(data: object, source: str = "<world>") -> World:
     reader.no_unknown_keys(
         top,
         "",
-        {"robot", "robots", "goal", "laser", "limits", "timeout", "goal_tolerance", "obstacles"},
+        {
+            "robot",
+            "robots",
+            "goal",
+            "laser",
+            "limits",
+            "dynamics",
+            "timeout",
+            "goal_tolerance",
+            "obstacles",
+        },
     )
     laser = _laser(reader, top.get("laser", {}))
     limits = _limits(reader, top.get("limits", {}))
+    dynamics = _dynamics(reader, top.get("dynamics", {}))
     timeout = reader.number(top, "", "timeout", 100.0, positive=True)
     goal_tolerance = reader.number(top, "", "goal_tolerance", 0.25, positive=True)
     robots = _robots(reader, top)
-    circles, polygons = _obstacles(reader, top.get("obstacles", []))
+    circles, moving, polygons = _obstacles(reader, top.get("obstacles", []))
     world = World(
         robots=robots,
         laser=laser,
@@ -169,6 +235,8 @@ def world_from_dict(data: object, source: str = "<world>") -> World:
         circles=circles,
         polygons=tuple(polygons),
         source=source,
+        moving_circles=tuple(moving),
+        dynamics=dynamics,
     )
     _check_start_poses(reader, world, "robots" if "robots" in top else "robot")
     return world
@@ -237,6 +305,53 @@ class _Reader:
             raise self.fail(key, f"= {value!r} must be a list")
         return value
 
+    def boolean(self, data: Mapping[str, Any], key: str, name: str, default: bool) -> bool:
+        value = data.get(name, default)
+        if not isinstance(value, bool):
+            raise self.fail(_join(key, name), f"= {value!r} must be true or false")
+        return value
+
+    def numbers(self, value: object, key: str, names: tuple[str, ...]) -> tuple[float, ...]:
+        """A list of len(names) finite numbers, e.g. [x, y]; errors name key.names[i]."""
+        items = self.sequence(value, key)
+        if len(items) != len(names):
+            raise self.fail(key, f"= {value!r} must be a list [{', '.join(names)}]")
+        entries = dict(zip(names, items, strict=True))
+        return tuple(self.number(entries, key, name, None) for name in names)
+
+    def track(self, data: Mapping[str, Any], key: str) -> Track:
+        """The motion of a circle or goal: keyframes (+ loop), or x, y (+ velocity)."""
+        if "keyframes" in data:
+            for name in ("x", "y", "velocity"):
+                if name in data:
+                    raise self.fail(_join(key, name), "cannot be given with keyframes")
+            keyframes_key = _join(key, "keyframes")
+            entries = self.sequence(data["keyframes"], keyframes_key)
+            if len(entries) < 2:
+                raise self.fail(keyframes_key, f"= {entries!r} must have at least 2 keyframes")
+            frames = [
+                self.numbers(entry, f"{keyframes_key}[{index}]", ("t", "x", "y"))
+                for index, entry in enumerate(entries)
+            ]
+            for index, (time, _, _) in enumerate(frames):
+                frame_key = f"{keyframes_key}[{index}].t"
+                if index == 0 and time < 0.0:
+                    raise self.fail(frame_key, f"= {time} must be >= 0")
+                if index > 0 and time <= frames[index - 1][0]:
+                    raise self.fail(
+                        frame_key,
+                        f"= {time} must be > the time before it, {frames[index - 1][0]} "
+                        "(keyframe times increase strictly)",
+                    )
+            loop = self.boolean(data, key, "loop", False)
+            array = np.array(frames, dtype=np.float64)
+            return Track(array[:, 0], array[:, 1:], "loop" if loop else "hold")
+        if "loop" in data:
+            raise self.fail(_join(key, "loop"), "needs keyframes")
+        x, y = self.number(data, key, "x", None), self.number(data, key, "y", None)
+        vx, vy = self.numbers(data["velocity"], _join(key, "velocity"), ("vx", "vy"))
+        return Track.constant_velocity(x, y, vx, vy)
+
 
 def _join(key: str, name: str) -> str:
     return f"{key}.{name}" if key else name
@@ -246,7 +361,18 @@ def _laser(reader: _Reader, value: object) -> LaserSpec:
     data = reader.mapping(value, "laser")
     defaults = LaserSpec()
     reader.no_unknown_keys(
-        data, "laser", {"beams", "fov", "range_min", "range_max", "rate", "noise_std"}
+        data,
+        "laser",
+        {
+            "beams",
+            "fov",
+            "range_min",
+            "range_max",
+            "rate",
+            "noise_std",
+            "sweep_time",
+            "dropouts",
+        },
     )
     laser = LaserSpec(
         beams=reader.integer(data, "laser", "beams", defaults.beams),
@@ -255,6 +381,10 @@ def _laser(reader: _Reader, value: object) -> LaserSpec:
         range_max=reader.number(data, "laser", "range_max", defaults.range_max, positive=True),
         rate=reader.number(data, "laser", "rate", defaults.rate, positive=True),
         noise_std=reader.number(data, "laser", "noise_std", defaults.noise_std, non_negative=True),
+        sweep_time=reader.number(
+            data, "laser", "sweep_time", defaults.sweep_time, non_negative=True
+        ),
+        dropouts=_dropouts(reader, data.get("dropouts", [])),
     )
     if laser.fov > FULL_CIRCLE + FULL_CIRCLE_TOLERANCE:
         raise reader.fail("laser.fov", f"= {laser.fov} must be <= 2 pi")
@@ -277,10 +407,43 @@ def _limits(reader: _Reader, value: object) -> Limits:
     )
 
 
-def _goal(reader: _Reader, value: object, key: str) -> Goal:
+def _dropouts(reader: _Reader, value: object) -> tuple[tuple[float, float], ...]:
+    key = "laser.dropouts"
+    intervals = []
+    for index, entry in enumerate(reader.sequence(value, key)):
+        entry_key = f"{key}[{index}]"
+        start, end = reader.numbers(entry, entry_key, ("t_start", "t_end"))
+        if end <= start:
+            raise reader.fail(f"{entry_key}.t_end", f"= {end} must be > t_start = {start}")
+        intervals.append((start, end))
+    return tuple(intervals)
+
+
+def _dynamics(reader: _Reader, value: object) -> Dynamics:
+    data = reader.mapping(value, "dynamics")
+    reader.no_unknown_keys(data, "dynamics", {"command_latency", "response_time", "odometry_noise"})
+    noise = reader.mapping(data.get("odometry_noise", {}), "dynamics.odometry_noise")
+    reader.no_unknown_keys(noise, "dynamics.odometry_noise", {"v", "w"})
+    return Dynamics(
+        command_latency=reader.number(data, "dynamics", "command_latency", 0.0, non_negative=True),
+        response_time=reader.number(data, "dynamics", "response_time", 0.0, non_negative=True),
+        odometry_noise_v=reader.number(
+            noise, "dynamics.odometry_noise", "v", 0.0, non_negative=True
+        ),
+        odometry_noise_w=reader.number(
+            noise, "dynamics.odometry_noise", "w", 0.0, non_negative=True
+        ),
+    )
+
+
+def _goal(reader: _Reader, value: object, key: str) -> tuple[Goal, Track | None]:
+    """A goal and, if it moves, its track (same keys as a moving circle)."""
     data = reader.mapping(value, key)
-    reader.no_unknown_keys(data, key, {"x", "y"})
-    return Goal(reader.number(data, key, "x", None), reader.number(data, key, "y", None))
+    reader.no_unknown_keys(data, key, {"x", "y", "velocity", "keyframes", "loop"})
+    if "keyframes" not in data and "velocity" not in data and "loop" not in data:
+        return Goal(reader.number(data, key, "x", None), reader.number(data, key, "y", None)), None
+    track = reader.track(data, key)
+    return Goal(*track.at(0.0)), track
 
 
 def _robot(
@@ -302,8 +465,10 @@ def _robot(
         reader.number(data, key, "yaw", 0.0),
     )
     radius = reader.number(data, key, "radius", RobotSpec().radius, positive=True)
-    goal = _goal(reader, data["goal"], _join(key, "goal")) if "goal" in data else None
-    return RobotSpec(name=name, pose=pose, radius=radius, goal=goal)
+    goal, track = (
+        _goal(reader, data["goal"], _join(key, "goal")) if "goal" in data else (None, None)
+    )
+    return RobotSpec(name=name, pose=pose, radius=radius, goal=goal, goal_track=track)
 
 
 def _robots(reader: _Reader, top: Mapping[str, Any]) -> tuple[RobotSpec, ...]:
@@ -326,19 +491,30 @@ def _robots(reader: _Reader, top: Mapping[str, Any]) -> tuple[RobotSpec, ...]:
         return robots
     robot = _robot(reader, top.get("robot", {}), "robot", DEFAULT_ROBOT_NAME, goal_allowed=False)
     if "goal" in top:
-        robot = RobotSpec(robot.name, robot.pose, robot.radius, _goal(reader, top["goal"], "goal"))
+        goal, track = _goal(reader, top["goal"], "goal")
+        robot = RobotSpec(robot.name, robot.pose, robot.radius, goal, track)
     return (robot,)
 
 
-def _obstacles(reader: _Reader, value: object) -> tuple[FloatArray, list[FloatArray]]:
+def _obstacles(
+    reader: _Reader, value: object
+) -> tuple[FloatArray, list[MovingCircle], list[FloatArray]]:
     circles: list[tuple[float, float, float]] = []
+    moving: list[MovingCircle] = []
     polygons: list[FloatArray] = []
     for index, entry in enumerate(reader.sequence(value, "obstacles")):
         key = f"obstacles[{index}]"
         data = reader.mapping(entry, key)
         kind = data.get("type")
         if kind == "circle":
-            reader.no_unknown_keys(data, key, {"type", "x", "y", "radius"})
+            reader.no_unknown_keys(
+                data, key, {"type", "x", "y", "radius", "velocity", "keyframes", "loop"}
+            )
+            if "keyframes" in data or "velocity" in data or "loop" in data:
+                track = reader.track(data, key)
+                radius = reader.number(data, key, "radius", None, positive=True)
+                moving.append(MovingCircle(radius, track))
+                continue
             circles.append(
                 (
                     reader.number(data, key, "x", None),
@@ -352,7 +528,7 @@ def _obstacles(reader: _Reader, value: object) -> tuple[FloatArray, list[FloatAr
         else:
             raise reader.fail(_join(key, "type"), f"= {kind!r} must be 'circle' or 'polygon'")
     circle_array = np.array(circles, dtype=np.float64).reshape(-1, 3)
-    return circle_array, polygons
+    return circle_array, moving, polygons
 
 
 def _polygon(reader: _Reader, data: Mapping[str, Any], key: str) -> FloatArray:
@@ -383,20 +559,30 @@ def _polygon(reader: _Reader, data: Mapping[str, Any], key: str) -> FloatArray:
     return array
 
 
+def circles_at(world: World, time: float) -> FloatArray:
+    """Every circle obstacle (x, y, radius) at sim `time`: the static ones, then the moving."""
+    if not world.moving_circles:
+        return world.circles
+    moving = np.array([(*circle.track.at(time), circle.radius) for circle in world.moving_circles])
+    return np.concatenate((world.circles, moving))
+
+
 def _check_start_poses(reader: _Reader, world: World, key: str) -> None:
     """Refuse a robot whose disc overlaps an obstacle or another robot at the start."""
     polygon_set = PolygonSet(world.polygons)
+    circles = circles_at(world, 0.0)
     for index, robot in enumerate(world.robots):
         robot_key = f"robots[{index}]" if key == "robots" else "robot"
         centre = np.array([robot.pose.x, robot.pose.y])
         where = f"= ({robot.pose.x}, {robot.pose.y}) radius {robot.radius}"
-        if world.circles.size:
-            gaps = distance_to_circles(centre, world.circles) - robot.radius
+        if circles.size:
+            gaps = distance_to_circles(centre, circles) - robot.radius
             hit = int(np.argmin(gaps))
             if gaps[hit] < 0.0:
-                cx, cy, cr = world.circles[hit]
+                cx, cy, cr = circles[hit]
+                kind = "circle" if hit < world.circles.shape[0] else "moving circle (at t = 0)"
                 raise reader.fail(
-                    robot_key, f"{where} overlaps obstacle circle at ({cx}, {cy}) radius {cr}"
+                    robot_key, f"{where} overlaps obstacle {kind} at ({cx}, {cy}) radius {cr}"
                 )
         if polygon_set.edge_count and polygon_set.signed_distance(centre) < robot.radius:
             points = world.polygons[polygon_set.nearest_polygon(centre)].tolist()
