@@ -25,6 +25,7 @@ setup(
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/worlds", glob("worlds/*.yaml")),
         (f"share/{PACKAGE}/worlds/barn", glob("worlds/barn/*")),
+        (f"share/{PACKAGE}/worlds/dynabarn", glob("worlds/dynabarn/*")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -3,14 +3,19 @@
 Rates are over all runs of a controller; time, path ratio, clearance and smoothness are means
 over its successful runs (a failed run has no traversal time to compare); BARN scores are means
 over all worlds (a failed run scores 0), with the current (2 OT) and pre-2026 (4 OT) clips.
+Among moving obstacles collisions split into at fault (the robot moved toward what it touched)
+and not; with several robots per world, success and robot-robot collisions are also counted per
+robot (over every driven robot of every run). Suites with groups (DynaBARN's levels, the fleets'
+kinds) get a table per group too.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -53,6 +58,13 @@ class Summary:
     score: float | None  # BARN, 2 OT clip
     score_pre_2026: float | None  # BARN, 4 OT clip
     mean_wall_time: float  # s per run
+    collision_at_fault_rate: float | None = None  # runs whose first robot collided at fault
+    robots: int | None = None  # driven robots over all runs
+    all_robots_success_rate: float | None = None  # runs in which every driven robot succeeded
+    robot_success_rate: float | None = None  # over the driven robots
+    robot_any_collision_rate: float | None = None  # driven robots that collided
+    robot_collision_rate: float | None = None  # driven robots that drove into another robot
+    robot_mean_min_clearance: float | None = None  # m, over the successful robots
 
     def as_json(self) -> dict[str, object]:
         return {name: _finite_or_none(getattr(self, name)) for name in self.__dataclass_fields__}
@@ -108,9 +120,50 @@ def summarize(records: Sequence[RunRecord], controllers: Sequence[str]) -> list[
                     else None
                 ),
                 mean_wall_time=_mean([r.wall_time for r in runs]),
+                **_robot_rates(runs),
             )
         )
     return summaries
+
+
+def _robot_rates(runs: Sequence[RunRecord]) -> dict[str, Any]:
+    """The at-fault rate of the runs and the per-robot rates over every driven robot."""
+    robots = [robot for run in runs for robot in run.robots]
+    count = len(robots)
+
+    def share(key: str) -> float | None:
+        return sum(bool(robot[key]) for robot in robots) / count if count else None
+
+    clearances = [float(r["min_clearance"]) for r in robots if r["success"]]  # type: ignore[arg-type]
+    return {
+        "collision_at_fault_rate": sum(r.collision_at_fault for r in runs) / len(runs),
+        "robots": count,
+        "all_robots_success_rate": (
+            sum(bool(r.robots) and all(bool(x["success"]) for x in r.robots) for r in runs)
+            / len(runs)
+        ),
+        "robot_success_rate": share("success"),
+        "robot_any_collision_rate": share("collision"),
+        "robot_collision_rate": share("robot_collision"),
+        "robot_mean_min_clearance": _mean(clearances) if clearances else None,
+    }
+
+
+def summarize_groups(
+    records: Sequence[RunRecord], controllers: Sequence[str]
+) -> dict[str, list[Summary]]:
+    """Summaries per group of cases, in order of first appearance (empty without groups)."""
+    groups = dict.fromkeys(r.group for r in records if r.group is not None)
+    return {
+        group: summarize([r for r in records if r.group == group], controllers) for group in groups
+    }
+
+
+TABLE_OPTIONS: dict[str, dict[str, bool]] = {
+    "dynabarn": {"fault": True, "pre_2026": False},
+    "fleet": {"fleet": True},
+}
+"""Columns of a suite's table beyond the common ones (markdown_table's options)."""
 
 
 def _cell(value: float | None, digits: int, percent: bool = False) -> str:
@@ -119,37 +172,76 @@ def _cell(value: float | None, digits: int, percent: bool = False) -> str:
     return f"{100.0 * value:.{digits}f} %" if percent else f"{value:.{digits}f}"
 
 
-def markdown_table(summaries: Sequence[Summary]) -> str:
-    """The summaries as a markdown table (BARN score columns only when the suite has OT)."""
-    with_score = any(s.score is not None for s in summaries)
-    header = [
-        "controller",
-        "runs",
-        "success",
-        "collision",
-        "timeout",
-        "time (s)",
-        "path / ref",
-        "min clearance (m)",
-        "mean abs w (rad/s)",
+def _columns(fault: bool, fleet: bool, score: bool, pre_2026: bool) -> list[str]:
+    if fleet:
+        return [
+            "runs",
+            "robots",
+            "all at goal",
+            "robot success",
+            "robot collisions",
+            "robot-robot collisions",
+            "robot timeouts",
+            "min clearance (m)",
+        ]
+    header = ["runs", "success", "collision"]
+    if fault:
+        header += ["at fault", "not at fault"]
+    header += ["timeout", "time (s)", "path / ref", "min clearance (m)", "mean abs w (rad/s)"]
+    if score:
+        header += ["score (2 OT)"] + (["score (4 OT, pre-2026)"] if pre_2026 else [])
+    return header
+
+
+def _row(s: Summary, fault: bool, fleet: bool, score: bool, pre_2026: bool) -> list[str]:
+    if fleet:
+        success, collided = s.robot_success_rate, s.robot_any_collision_rate
+        timeouts = None if success is None or collided is None else 1.0 - success - collided
+        return [
+            str(s.runs),
+            "-" if s.robots is None else str(s.robots),
+            _cell(s.all_robots_success_rate, 1, True),
+            _cell(success, 1, True),
+            _cell(collided, 1, True),
+            _cell(s.robot_collision_rate, 1, True),
+            _cell(timeouts, 1, True),
+            _cell(s.robot_mean_min_clearance, 3),
+        ]
+    row = [str(s.runs), _cell(s.success_rate, 1, True), _cell(s.collision_rate, 1, True)]
+    if fault:
+        at_fault = s.collision_at_fault_rate
+        not_at_fault = None if at_fault is None else s.collision_rate - at_fault
+        row += [_cell(at_fault, 1, True), _cell(not_at_fault, 1, True)]
+    row += [
+        _cell(s.timeout_rate, 1, True),
+        _cell(s.mean_time, 2),
+        _cell(s.mean_path_ratio, 3),
+        _cell(s.mean_min_clearance, 3),
+        _cell(s.mean_abs_w, 3),
     ]
-    if with_score:
-        header += ["score (2 OT)", "score (4 OT, pre-2026)"]
+    if score:
+        row += [_cell(s.score, 4)] + ([_cell(s.score_pre_2026, 4)] if pre_2026 else [])
+    return row
+
+
+def markdown_table(
+    summaries: Sequence[Summary],
+    *,
+    fault: bool = False,
+    fleet: bool = False,
+    pre_2026: bool = True,
+) -> str:
+    """The summaries as a markdown table (BARN score columns only when the suite has OT).
+
+    fault: collisions split into at fault and not; fleet: the rates over every driven robot
+    (runs in which all reached their goals, success, collisions, robot-robot collisions,
+    timeouts, mean minimum clearance of the robots that succeeded) in place of the first
+    robot's; pre_2026: the score with the 4 OT clip beside the 2 OT one."""
+    score = any(s.score is not None for s in summaries)
+    header = ["controller", *_columns(fault, fleet, score, pre_2026)]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for s in summaries:
-        row = [
-            s.controller,
-            str(s.runs),
-            _cell(s.success_rate, 1, True),
-            _cell(s.collision_rate, 1, True),
-            _cell(s.timeout_rate, 1, True),
-            _cell(s.mean_time, 2),
-            _cell(s.mean_path_ratio, 3),
-            _cell(s.mean_min_clearance, 3),
-            _cell(s.mean_abs_w, 3),
-        ]
-        if with_score:
-            row += [_cell(s.score, 4), _cell(s.score_pre_2026, 4)]
+        row = [s.controller, *_row(s, fault, fleet, score, pre_2026)]
         lines.append("| " + " | ".join(row) + " |")
     errors = [f"{s.controller}: {s.errors}" for s in summaries if s.errors]
     if errors:
@@ -158,14 +250,40 @@ def markdown_table(summaries: Sequence[Summary]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def group_table(
+    groups: Mapping[str, Sequence[Summary]],
+    *,
+    fault: bool = False,
+    fleet: bool = False,
+    pre_2026: bool = True,
+) -> str:
+    """Summaries per group (DynaBARN's levels, the fleets' kinds), a row per group and
+    controller, as markdown (columns as markdown_table's)."""
+    score = any(s.score is not None for rows in groups.values() for s in rows)
+    header = ["group", "controller", *_columns(fault, fleet, score, pre_2026)]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for group, rows in groups.items():
+        for s in rows:
+            cells = [group, s.controller, *_row(s, fault, fleet, score, pre_2026)]
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def _draw_world(axes: Axes, case: Case) -> None:
+    """Obstacles (moving circles at t = 0, faint, with their keyframe tracks dashed), every
+    robot's start and goal region, the reference path."""
     for x, y, r in case.world.circles:
         axes.add_patch(Circle((x, y), r, color="0.25", linewidth=0))
+    for circle in case.world.moving_circles:
+        track = circle.track
+        axes.plot(track.points[:, 0], track.points[:, 1], "--", color="0.6", linewidth=0.6)
+        axes.add_patch(Circle(track.at(0.0), circle.radius, color="0.35", alpha=0.35, linewidth=0))
     for polygon in case.world.polygons:
         axes.add_patch(Polygon(np.asarray(polygon), closed=True, color="0.45", linewidth=0))
-    spec = case.world.robot()
-    axes.plot(spec.pose.x, spec.pose.y, "o", color="black", markersize=4)
-    if spec.goal is not None:
+    for spec in case.world.robots:
+        axes.plot(spec.pose.x, spec.pose.y, "o", color="black", markersize=4)
+        if spec.goal is None:
+            continue
         axes.add_patch(
             Circle(
                 (spec.goal.x, spec.goal.y),
@@ -183,13 +301,15 @@ def _draw_world(axes: Axes, case: Case) -> None:
 
 def _view(case: Case, paths: Sequence[np.ndarray]) -> tuple[float, float, float, float]:
     """Axis limits showing start, goal, the paths and every obstacle."""
-    spec = case.world.robot()
-    points = [np.array([[spec.pose.x, spec.pose.y]])]
-    if spec.goal is not None:
-        points.append(np.array([[spec.goal.x, spec.goal.y]]))
+    points = []
+    for spec in case.world.robots:
+        points.append(np.array([[spec.pose.x, spec.pose.y]]))
+        if spec.goal is not None:
+            points.append(np.array([[spec.goal.x, spec.goal.y]]))
     points += [path for path in paths if path.size]
     if case.world.circles.size:
         points.append(case.world.circles[:, :2])
+    points += [circle.track.points for circle in case.world.moving_circles]
     points += [np.asarray(p) for p in case.world.polygons]
     allpoints = np.vstack(points)
     low, high = allpoints.min(axis=0) - 0.7, allpoints.max(axis=0) + 0.7
@@ -222,26 +342,34 @@ def plot_paths(
         shown = [by_key[(case.name, c)] for c in controllers if (case.name, c) in by_key]
         for record in shown:
             colour = COLOURS.get(record.controller)
-            if record.path.size == 0:
-                continue
-            (line,) = axes.plot(
-                record.path[:, 0],
-                record.path[:, 1],
-                color=colour,
-                linewidth=1.2,
-                label=record.controller,
-            )
-            if not record.success:
-                marker = "x" if record.collision else "s"
-                axes.plot(
-                    record.path[-1, 0],
-                    record.path[-1, 1],
-                    marker,
-                    color=line.get_color(),
-                    markersize=7,
-                    markerfacecolor="none",
+            outcomes = [
+                (bool(robot["success"]), bool(robot["collision"])) for robot in record.robots
+            ] or [(record.success, record.collision)]
+            paths = record.robot_paths or (record.path,)
+            for index, (robot_path, (success, collision)) in enumerate(
+                zip(paths, outcomes, strict=False)
+            ):
+                if robot_path.size == 0:
+                    continue
+                (line,) = axes.plot(
+                    robot_path[:, 0],
+                    robot_path[:, 1],
+                    color=colour,
+                    linewidth=1.2,
+                    label=record.controller if index == 0 else None,
                 )
-        x0, x1, y0, y1 = _view(case, [record.path for record in shown])
+                if not success:
+                    axes.plot(
+                        robot_path[-1, 0],
+                        robot_path[-1, 1],
+                        "x" if collision else "s",
+                        color=line.get_color(),
+                        markersize=7,
+                        markerfacecolor="none",
+                    )
+        x0, x1, y0, y1 = _view(
+            case, [path for record in shown for path in (record.robot_paths or (record.path,))]
+        )
         axes.set_xlim(x0, x1)
         axes.set_ylim(y0, y1)
         axes.set_aspect("equal")

@@ -1,8 +1,10 @@
 """Closed-loop runs of controllers on the cases of a suite, in worker processes, with progress.
 
-Every run is `sim_node.episode.run_episode` of a fresh controller from the registry on one case:
-the same engine, laser and limits for every controller. A controller that raises is recorded
-as a failed run with its error, so that one bad step does not lose the whole bench.
+Every run is `sim_node.episode.run_episode` of fresh controllers from the registry on one case,
+one for every robot of the world that has a goal: the same engine, laser and limits for every
+controller. A controller that raises is recorded as a failed run with its error, so that one bad
+step does not lose the whole bench. A record's single-robot fields are the first robot's;
+`robots` has every driven robot's outcome.
 """
 
 from __future__ import annotations
@@ -23,8 +25,8 @@ from pronav_core.controllers import CONTROLLERS, ControllerFactory, UnknownContr
 from pronav_core.types import FloatArray
 from pronav_ros.bench.suites import Case
 from sim_node import barn
-from sim_node.episode import run_episode
-from sim_node.world import World
+from sim_node.episode import EpisodeResult, run_episode
+from sim_node.world import RobotSpec, World
 
 TRAJECTORY_POINTS = 400  # a run keeps at most this many (x, y) samples for the plots
 
@@ -48,6 +50,10 @@ class RunRecord:
     optimal_time: float | None = None
     error: str | None = None
     path: FloatArray = field(default_factory=lambda: np.empty((0, 2)))
+    collision_at_fault: bool = False
+    robots: tuple[dict[str, object], ...] = ()
+    group: str | None = None
+    robot_paths: tuple[FloatArray, ...] = ()  # every driven robot's thinned path, for plots
 
     @property
     def path_ratio(self) -> float | None:
@@ -82,12 +88,32 @@ class RunRecord:
             "score": self.score(barn.SCORE_LOWER_CLIP),
             "score_pre_2026": self.score(barn.SCORE_LOWER_CLIP_PRE_2026),
             "error": self.error,
+            "collision_at_fault": self.collision_at_fault,
+            "robots": [dict(robot) for robot in self.robots],
+            "group": self.group,
         }
 
 
-def robot_limits(world: World) -> RobotLimits:
-    """The limits a controller is built with: the world's, its first robot's radius, tolerance."""
-    spec = world.robot()
+def robot_results(result: EpisodeResult) -> tuple[dict[str, object], ...]:
+    """Every driven robot's outcome, as `--json` gives it."""
+    return tuple(
+        {
+            "name": robot.robot,
+            "success": robot.success,
+            "collision": robot.collision,
+            "robot_collision": robot.robot_collision,
+            "time": robot.time,
+            "path_length": robot.path_length,
+            "min_clearance": robot.min_clearance,
+        }
+        for robot in result.robots
+    )
+
+
+def robot_limits(world: World, spec: RobotSpec | None = None) -> RobotLimits:
+    """The limits a controller is built with: the world's, the robot's radius (default the
+    first robot's) and the goal tolerance."""
+    spec = spec or world.robot()
     lim = world.limits
     return RobotLimits(
         v_max=lim.v_max,
@@ -111,12 +137,18 @@ def run_case(
     control_rate: float = 20.0,
     factories: Mapping[str, ControllerFactory] = CONTROLLERS,
 ) -> RunRecord:
-    """One closed-loop run of a fresh `controller_name` (from `factories`) on `case`."""
-    limits = robot_limits(case.world)
-    controller = factories[controller_name](limits)
+    """One closed-loop run of fresh `controller_name`s (from `factories`) on `case`, one for
+    every robot with a goal."""
+    factory = factories[controller_name]
+    world = case.world
     start = time.perf_counter()
     try:
-        result = run_episode(case.world, controller, control_rate=control_rate)
+        result = run_episode(
+            world,
+            lambda spec: factory(robot_limits(world, spec)),
+            control_rate=control_rate,
+            seed=case.seed,
+        )
     except Exception as error:
         detail = traceback.format_exception_only(type(error), error)[-1].strip()
         return RunRecord(
@@ -134,6 +166,7 @@ def run_case(
             reference_length=case.reference_length,
             optimal_time=case.optimal_time,
             error=detail,
+            group=case.group,
         )
     trajectory = result.trajectory
     return RunRecord(
@@ -151,6 +184,10 @@ def run_case(
         reference_length=case.reference_length,
         optimal_time=case.optimal_time,
         path=_thin(trajectory.x, trajectory.y),
+        collision_at_fault=result.collision_at_fault,
+        robots=robot_results(result),
+        group=case.group,
+        robot_paths=tuple(_thin(r.trajectory.x, r.trajectory.y) for r in result.robots),
     )
 
 

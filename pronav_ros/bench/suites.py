@@ -1,13 +1,17 @@
-"""Suites of worlds for `pronav bench`: the paper's Section 7, BARN, seeded random worlds, a folder.
+"""Suites of worlds for `pronav bench`: the paper's Section 7, BARN, seeded random worlds,
+DynaBARN's moving cylinders, BARN on a real robot, fleets of robots, or a folder.
 
 A Case is one world with its reference: for BARN the challenge's reference path length and
-optimal time OT (the score needs OT); elsewhere the shortest grid path of the robot's disc
-(reference.py) to the goal region (less the goal tolerance, where a run ends), so every suite
-reports a path length relative to a reference.
+optimal time OT (the score needs OT), for DynaBARN its task's (20 m, OT = 10 s); elsewhere the
+shortest grid path of the robot's disc (reference.py) to the goal region (less the goal
+tolerance, where a run ends), so every suite reports a path length relative to a reference
+(the fleets have none: every robot's path is its own). A case may belong to a group (DynaBARN's
+levels, the fleets' kinds), reported apart, and carries the seed of its run's noise.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -17,11 +21,19 @@ import numpy as np
 
 from pronav_core.types import FloatArray, Goal, Pose2D
 from pronav_ros.bench.reference import shortest_path
-from sim_node import barn
+from sim_node import barn, dynabarn
 from sim_node.perf import PAPER_WORLDS, WORLDS_DIR
-from sim_node.world import LaserSpec, Limits, RobotSpec, World, WorldFileError, load_world
+from sim_node.world import (
+    Dynamics,
+    LaserSpec,
+    Limits,
+    RobotSpec,
+    World,
+    WorldFileError,
+    load_world,
+)
 
-NAMED_SUITES = ("paper", "barn", "random")
+NAMED_SUITES = ("paper", "barn", "random", "dynabarn", "barn-real", "fleet")
 WORLD_SUFFIXES = (".yaml", ".yml")
 
 
@@ -38,6 +50,8 @@ class Case:
     reference_length: float | None = None
     optimal_time: float | None = None  # BARN's OT = reference length / 2 m/s
     reference_path: FloatArray = field(default_factory=lambda: np.empty((0, 2)))
+    group: str | None = None  # reported apart: DynaBARN's level, the fleets' kind
+    seed: int = 0  # of the run's noise (laser, odometry)
 
 
 def _with_grid_reference(name: str, world: World) -> Case:
@@ -181,14 +195,165 @@ def random_suite(seed: int = 0, per_density: int = RANDOM_PER_DENSITY) -> list[C
     return cases
 
 
+def dynabarn_suite(indices: Sequence[int] | None = None) -> list[Case]:
+    """The DynaBARN worlds (all 60 by default), grouped by level, with the task's OT."""
+    ot = dynabarn.optimal_time()
+    return [
+        Case(
+            f"dynabarn_{index:02d}",
+            dynabarn.dynabarn_world(index),
+            reference_length=DYNABARN_PATH_LENGTH,
+            optimal_time=ot,
+            group=dynabarn.level(index),
+        )
+        for index in (range(dynabarn.WORLD_COUNT) if indices is None else indices)
+    ]
+
+
+DYNABARN_PATH_LENGTH = 20.0  # m: the task's optimal path (start to goal, less nothing)
+
+# BARN on a real robot: a base that answers 0.1 s late through a 0.1 s lag, brakes at 2 m/s^2,
+# a Hokuyo UST-10LX's +-40 mm (noise_std 0.02 m), and odometry that drifts.
+REAL_LIMITS = Limits(v_max=barn.V_MAX, w_max=barn.W_MAX, a_max=2.0, alpha_max=6.0)
+REAL_LASER_NOISE = 0.02
+REAL_DYNAMICS = Dynamics(
+    command_latency=0.1, response_time=0.1, odometry_noise_v=0.02, odometry_noise_w=0.02
+)
+
+
+def barn_real_world(index: int) -> World:
+    """BARN world `index` on the real robot (REAL_LIMITS, laser noise, REAL_DYNAMICS)."""
+    world = barn.barn_world(index)
+    return dataclasses.replace(
+        world,
+        limits=REAL_LIMITS,
+        laser=dataclasses.replace(world.laser, noise_std=REAL_LASER_NOISE),
+        dynamics=REAL_DYNAMICS,
+        source=f"barn-real/world_{index}",
+    )
+
+
+def barn_real_suite(indices: Sequence[int] | None = None) -> list[Case]:
+    """The BARN worlds on the real robot, BARN's reference and OT; each world's noise seeded
+    by its index."""
+    return [
+        dataclasses.replace(case, world=barn_real_world(index), seed=index)
+        for index, case in zip(
+            range(barn.WORLD_COUNT) if indices is None else indices,
+            barn_suite(indices),
+            strict=True,
+        )
+    ]
+
+
+# Fleets: robots swapping places across a circle, and two streams crossing a corridor.
+FLEET_SIZES = (2, 4, 8)
+FLEET_PER_KIND = 5
+FLEET_CIRCLE_RADIUS = 4.0
+FLEET_ROBOT_RADIUS = 0.25
+FLEET_LIMITS = Limits(v_max=1.0, w_max=2.0, a_max=2.0, alpha_max=4.0)
+FLEET_LASER = LaserSpec(beams=360, fov=2.0 * math.pi, range_min=0.05, range_max=8.0, rate=20.0)
+FLEET_TIMEOUT = 60.0
+CORRIDOR_HALF_LENGTH = 8.0
+CORRIDOR_HALF_WIDTH = 2.0
+CORRIDOR_WALL = 0.2
+CORRIDOR_STREAM = (-7.0, -5.8, -4.6)  # x of one stream's robots, the last one leading
+
+
+def swap_world(count: int, seed: int) -> World:
+    """`count` robots evenly around a circle of FLEET_CIRCLE_RADIUS (a seeded turn of the
+    ring, each angle and heading jittered), each going to the point opposite its start."""
+    rng = np.random.default_rng(seed)
+    offset = rng.uniform(0.0, 2.0 * math.pi)
+    spacing = 2.0 * math.pi / count
+    robots = []
+    for index in range(count):
+        angle = offset + spacing * index + rng.uniform(-0.1, 0.1) * min(spacing, 1.0)
+        x, y = FLEET_CIRCLE_RADIUS * math.cos(angle), FLEET_CIRCLE_RADIUS * math.sin(angle)
+        yaw = math.atan2(-y, -x) + rng.normal(0.0, 0.2)
+        robots.append(
+            RobotSpec(
+                name=f"r{index + 1}",
+                pose=Pose2D(x, y, yaw),
+                radius=FLEET_ROBOT_RADIUS,
+                goal=Goal(-x, -y),
+            )
+        )
+    return _fleet_world(tuple(robots), (), f"<fleet swap {count} seed {seed}>")
+
+
+def corridor_world(seed: int) -> World:
+    """Two streams of three robots entering a closed corridor (16 m x 4 m) from either end,
+    each robot bound for the far end (the leader the farthest), lateral places seeded."""
+    rng = np.random.default_rng(seed)
+    robots = []
+    for stream, direction in (("a", 1.0), ("b", -1.0)):
+        for index, x in enumerate(CORRIDOR_STREAM):
+            start_y, goal_y = rng.uniform(-1.2, 1.2, size=2)
+            goal_x = -CORRIDOR_STREAM[len(CORRIDOR_STREAM) - 1 - index]
+            robots.append(
+                RobotSpec(
+                    name=f"{stream}{index + 1}",
+                    pose=Pose2D(direction * x, start_y, 0.0 if direction > 0 else math.pi),
+                    radius=FLEET_ROBOT_RADIUS,
+                    goal=Goal(direction * goal_x, goal_y),
+                )
+            )
+    length, width, wall = CORRIDOR_HALF_LENGTH, CORRIDOR_HALF_WIDTH, CORRIDOR_WALL
+    walls = (
+        _rectangle(-length - wall, length + wall, width, width + wall),
+        _rectangle(-length - wall, length + wall, -width - wall, -width),
+        _rectangle(length, length + wall, -width, width),
+        _rectangle(-length - wall, -length, -width, width),
+    )
+    return _fleet_world(tuple(robots), walls, f"<fleet corridor seed {seed}>")
+
+
+def _rectangle(x0: float, x1: float, y0: float, y1: float) -> FloatArray:
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64)
+
+
+def _fleet_world(
+    robots: tuple[RobotSpec, ...], polygons: tuple[FloatArray, ...], source: str
+) -> World:
+    return World(
+        robots=robots,
+        laser=FLEET_LASER,
+        limits=FLEET_LIMITS,
+        timeout=FLEET_TIMEOUT,
+        goal_tolerance=0.25,
+        polygons=polygons,
+        source=source,
+    )
+
+
+def fleet_suite(seed: int = 0, per_kind: int = FLEET_PER_KIND) -> list[Case]:
+    """`per_kind` seeded worlds of every swap size and of the corridor, grouped by kind."""
+    cases = []
+    for count in FLEET_SIZES:
+        for index in range(per_kind):
+            world = swap_world(count, seed * 1_000_003 + count * 10_007 + index)
+            cases.append(Case(f"swap{count}_{index:02d}", world, group=f"swap {count}"))
+    for index in range(per_kind):
+        world = corridor_world(seed * 1_000_003 + 99 * 10_007 + index)
+        cases.append(Case(f"corridor_{index:02d}", world, group="corridor"))
+    return cases
+
+
 def load_suite(name: str, *, seed: int = 0) -> list[Case]:
-    """The suite `name` (paper, barn, random) or every world file of the folder `name`."""
+    """The suite `name` (NAMED_SUITES) or every world file of the folder `name`."""
     if name == "paper":
         return paper_suite()
     if name == "barn":
         return barn_suite()
     if name == "random":
         return random_suite(seed)
+    if name == "dynabarn":
+        return dynabarn_suite()
+    if name == "barn-real":
+        return barn_real_suite()
+    if name == "fleet":
+        return fleet_suite(seed)
     try:
         return folder_suite(name)
     except WorldFileError as error:

@@ -6,11 +6,16 @@
     pronav bench --perf --json perf.json
 
 Suites: paper (Section 7 worlds of worlds/), barn (the 300 BARN worlds of worlds/barn), random
-(seeded forests and clutter of three densities), or a folder. Every controller runs every world
-through the same engine, laser and limits (ROS-free), in worker processes. Prints a markdown
-table per controller: success, collision and timeout rates; mean time, path length over the
-reference, minimum clearance and mean |w| of the successful runs; BARN score with the 2 OT and
-the pre-2026 4 OT clips. --out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png.
+(seeded forests and clutter of three densities), dynabarn (the 60 DynaBARN worlds of moving
+cylinders, worlds/dynabarn), barn-real (the BARN worlds on a robot with latency, motor lag,
+braking limits and sensor noise), fleet (seeded worlds of 2, 4 and 8 robots swapping places and
+two streams crossing a corridor, every robot driven), or a folder. Every controller runs every
+world through the same engine, laser and limits (ROS-free), in worker processes. Prints a
+markdown table per controller: success, collision and timeout rates; mean time, path length over
+the reference, minimum clearance and mean |w| of the successful runs; BARN score with the 2 OT
+and the pre-2026 4 OT clips; for dynabarn collisions at fault and not, and a table per level;
+for fleet success and robot-robot collisions per robot, and a table per kind of world.
+--out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png.
 """
 
 from __future__ import annotations
@@ -47,7 +52,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument("--json", metavar="FILE", help="write summaries and runs as JSON")
     parser.add_argument("--out", metavar="DIR", help="write the table and PNG plots here")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random suite")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the random and fleet suites")
     parser.add_argument(
         "--limit", type=int, default=None, help="run only the first LIMIT worlds of the suite"
     )
@@ -92,7 +97,11 @@ def run_suite(args: argparse.Namespace) -> int:
     workers = args.workers or default_workers()
     records = run_bench(cases, controllers, workers=workers, progress=not args.no_progress)
     summaries = report.summarize(records, controllers)
-    table = report.markdown_table(summaries)
+    options = report.TABLE_OPTIONS.get(label, {})
+    table = report.markdown_table(summaries, **options)
+    groups = report.summarize_groups(records, controllers)
+    if groups:
+        table += "\n" + report.group_table(groups, **options)
     print(f"suite {label}: {len(cases)} worlds, {len(controllers)} controllers, {workers} workers")
     print(table)
     if args.json:
@@ -101,8 +110,13 @@ def run_suite(args: argparse.Namespace) -> int:
             "worlds": len(cases),
             "controllers": controllers,
             "workers": workers,
-            "seed": args.seed if args.suite == "random" else None,
+            "seed": args.seed if args.suite in ("random", "fleet") else None,
             "summary": [s.as_json() for s in summaries],
+            **(
+                {"groups": {g: [s.as_json() for s in rows] for g, rows in groups.items()}}
+                if groups
+                else {}
+            ),
             "runs": [r.as_json() for r in records],
         }
         json_path = Path(args.json)

@@ -2,9 +2,11 @@
 
     pronav run worlds/fig11_rectangle.yaml --controller dwa --json --plot run.png --bag bags/run
 
-Prints the outcome (success, collision, timeout, time, path length, clearance, smoothness);
---plot draws the path, --bag records the run as the recorder node records a live one. Exit
-status 0 on success, 1 when the run failed, 2 on a bad world file or controller name.
+Every robot of the world that has a goal is driven, each by its own controller. Prints the
+outcome of the first (success, collision, timeout, time, path length, clearance, smoothness) and
+of every driven robot (`robots` in --json); --plot draws the first robot's path, --bag records
+the first robot's run as the recorder node records a live one. Exit status 0 when every driven
+robot succeeded, 1 when one failed, 2 on a bad world file or controller name.
 """
 
 from __future__ import annotations
@@ -18,8 +20,8 @@ from typing import Any
 from pronav_core.controllers import CONTROLLERS, DEFAULT_CONTROLLER, make_controller
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import Controller
-from pronav_ros.bench.runner import robot_limits
-from sim_node.episode import EpisodeResult, run_episode
+from pronav_ros.bench.runner import robot_limits, robot_results
+from sim_node.episode import EpisodeError, EpisodeResult, run_episode
 from sim_node.world import World, WorldFileError, load_world
 
 
@@ -64,18 +66,36 @@ def outcome(result: EpisodeResult, controller: str, world: str) -> dict[str, Any
         "mean_abs_w": result.mean_abs_w,
         "final_state": result.final_state,
         "collision_with": None if event is None else event.obstacle,
+        "collision_at_fault": result.collision_at_fault,
+        "robots": list(robot_results(result)),
     }
 
 
-def _run(world: World, controller: Controller, args: argparse.Namespace) -> EpisodeResult:
+def _controllers(world: World, name: str) -> dict[str, Controller]:
+    """A fresh controller `name` for every robot of the world that has a goal."""
+    return {
+        spec.name: make_controller(name, robot_limits(world, spec))
+        for spec in world.robots
+        if spec.goal is not None
+    }
+
+
+def _run(
+    world: World, controllers: dict[str, Controller], args: argparse.Namespace
+) -> EpisodeResult:
     if not args.bag:
-        return run_episode(world, controller, control_rate=args.control_rate)
+        return run_episode(world, controllers, control_rate=args.control_rate)
     from pronav_ros.bags.episode import EpisodeBagWriter  # rosbags only when a bag is asked for
 
+    first = next(iter(controllers))
+    controller = controllers[first]
     config = controller.config if isinstance(controller, Navigator) else None
     with EpisodeBagWriter(args.bag, config, world_file=str(Path(args.world).resolve())) as writer:
         result = run_episode(
-            world, writer.wrap(controller), control_rate=args.control_rate, on_step=writer.on_step
+            world,
+            {**controllers, first: writer.wrap(controller)},
+            control_rate=args.control_rate,
+            on_step=writer.on_step,
         )
         writer.set_outcome(outcome(result, args.controller, args.world))
     return result
@@ -93,8 +113,15 @@ def main(args: argparse.Namespace) -> int:
     except WorldFileError as error:
         print(f"pronav run: {error}", file=sys.stderr)
         return 2
-    controller = make_controller(args.controller, robot_limits(world))
-    result = _run(world, controller, args)
+    controllers = _controllers(world, args.controller)
+    if not controllers:
+        print(f"pronav run: {args.world}: no robot has a goal", file=sys.stderr)
+        return 2
+    try:
+        result = _run(world, controllers, args)
+    except EpisodeError as error:
+        print(f"pronav run: {error}", file=sys.stderr)
+        return 2
     report = outcome(result, args.controller, args.world)
     if args.plot:
         verdict = "success" if result.success else "collision" if result.collision else "timeout"
@@ -115,4 +142,10 @@ def main(args: argparse.Namespace) -> int:
         )
         if result.collision_event is not None:
             print(f"  collided with {result.collision_event.obstacle}")
-    return 0 if result.success else 1
+        if len(result.robots) > 1:
+            for robot in result.robots:
+                state = (
+                    "success" if robot.success else "collision" if robot.collision else "timeout"
+                )
+                print(f"  robot {robot.robot}: {state} at {robot.time:.2f} s")
+    return 0 if all(robot.success for robot in result.robots) else 1
