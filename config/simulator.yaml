@@ -34,5 +34,5 @@ pronav_simulator:
     # Auto: topics under /<robot name>/ when the world has several robots; always: also for a single
     # robot. One of: auto, always (start-up only).
     robot_namespaces: "auto"
-    # Seed of the laser noise. Range: [0, 2147483647] (start-up only).
+    # Seed of the laser and odometry noise. Range: [0, 2147483647] (start-up only).
     seed: 0

@@ -339,6 +339,7 @@ def histogram_to_markers(
 
 OBSTACLE_HEIGHT = 0.5  # metres: how tall RViz draws the obstacles
 OBSTACLE_COLOR = ColorRGBA(r=0.55, g=0.55, b=0.6, a=0.9)
+MOVING_COLOR = ColorRGBA(r=0.9, g=0.55, b=0.1, a=0.9)
 
 
 def seconds_to_time(seconds: float) -> Time:
@@ -384,7 +385,8 @@ def scan_message(scan: Scan, stamp: Time, frame: str, scan_time: float) -> Laser
 
 
 def collision_message(event: CollisionEvent) -> String:
-    """A collision as std_msgs/String holding JSON: robot, time (s), x, y (m), obstacle."""
+    """A collision as std_msgs/String holding JSON: robot, time (s), x, y (m), obstacle and
+    robot_at_fault (the robot was moving toward what it touched)."""
     return String(
         data=json.dumps(
             {
@@ -393,9 +395,23 @@ def collision_message(event: CollisionEvent) -> String:
                 "x": event.x,
                 "y": event.y,
                 "obstacle": event.obstacle,
+                "robot_at_fault": event.robot_at_fault,
             }
         )
     )
+
+
+def obstacle_states_message(time: float, circles: FloatArray, velocities: FloatArray) -> String:
+    """The moving circles' true states as std_msgs/String holding JSON (for evaluation only):
+    {"time": t, "obstacles": [{"id", "x", "y", "vx", "vy", "radius"}, ...]}, id the circle's
+    index among the world's moving circles."""
+    obstacles = [
+        {"id": index, "x": x, "y": y, "vx": vx, "vy": vy, "radius": radius}
+        for index, ((x, y, radius), (vx, vy)) in enumerate(
+            zip(circles.tolist(), velocities.tolist(), strict=True)
+        )
+    ]
+    return String(data=json.dumps({"time": time, "obstacles": obstacles}))
 
 
 def twist_to_command(message: Twist | TwistStamped) -> Command:
@@ -425,27 +441,35 @@ def initial_pose_to_pose(message: PoseWithCovarianceStamped, frame: str) -> Pose
     return Pose2D(float(pose.position.x), float(pose.position.y), yaw)
 
 
-def obstacle_markers(world: World, frame: str, stamp: Time) -> MarkerArray:
-    """The world's obstacles for RViz: a cylinder per circle, a closed outline per polygon.
+def _cylinder(namespace: str, index: int, circle: list[float], header: Header) -> Marker:
+    x, y, radius = circle
+    marker = Marker(
+        header=header,
+        ns=namespace,
+        id=index,
+        type=Marker.CYLINDER,
+        action=Marker.ADD,
+        color=MOVING_COLOR if namespace == "moving_circles" else OBSTACLE_COLOR,
+        lifetime=Duration(),
+    )
+    marker.pose.position = Point(x=x, y=y, z=0.5 * OBSTACLE_HEIGHT)
+    marker.pose.orientation.w = 1.0
+    marker.scale.x = marker.scale.y = 2.0 * radius
+    marker.scale.z = OBSTACLE_HEIGHT
+    return marker
+
+
+def obstacle_markers(
+    world: World, frame: str, stamp: Time, moving: FloatArray | None = None
+) -> MarkerArray:
+    """The world's obstacles for RViz: a cylinder per circle, a closed outline per polygon,
+    and a cylinder per moving circle at `moving` (x, y, radius; namespace moving_circles).
 
     The first marker (DELETEALL) clears what an earlier world left.
     """
     markers = [Marker(header=Header(stamp=stamp, frame_id=frame), action=Marker.DELETEALL)]
-    for index, (x, y, radius) in enumerate(world.circles.tolist()):
-        marker = Marker(
-            header=Header(stamp=stamp, frame_id=frame),
-            ns="circles",
-            id=index,
-            type=Marker.CYLINDER,
-            action=Marker.ADD,
-            color=OBSTACLE_COLOR,
-            lifetime=Duration(),
-        )
-        marker.pose.position = Point(x=x, y=y, z=0.5 * OBSTACLE_HEIGHT)
-        marker.pose.orientation.w = 1.0
-        marker.scale.x = marker.scale.y = 2.0 * radius
-        marker.scale.z = OBSTACLE_HEIGHT
-        markers.append(marker)
+    for index, circle in enumerate(world.circles.tolist()):
+        markers.append(_cylinder("circles", index, circle, Header(stamp=stamp, frame_id=frame)))
     for index, polygon in enumerate(world.polygons):
         marker = Marker(
             header=Header(stamp=stamp, frame_id=frame),
@@ -460,4 +484,8 @@ def obstacle_markers(world: World, frame: str, stamp: Time) -> MarkerArray:
         closed = np.vstack((polygon, polygon[:1])).tolist()
         marker.points = [Point(x=px, y=py, z=0.0) for px, py in closed]
         markers.append(marker)
+    if moving is not None:
+        for index, circle in enumerate(moving.tolist()):
+            header = Header(stamp=stamp, frame_id=frame)
+            markers.append(_cylinder("moving_circles", index, circle, header))
     return MarkerArray(markers=markers)

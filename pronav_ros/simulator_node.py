@@ -3,12 +3,18 @@
 A thin adapter: the engine (sim_node.engine) does the physics, messages.py the conversions.
 Per robot it subscribes `cmd_vel` (Twist, or TwistStamped with use_stamped_cmd_vel) and
 `initialpose` (geometry_msgs/PoseWithCovarianceStamped), and publishes `odom` (nav_msgs/Odometry,
-every step), `scan` (sensor_msgs/LaserScan, sensor-data QoS, at the laser's rate) and `collision`
-(std_msgs/String, JSON {robot, time, x, y, obstacle}, once per contact). With several robots, or
-robot_namespaces "always", these live under /<robot name>/ and the robot frames are prefixed
-"<name>/"; every robot's odometry is in the one world frame `odom_frame`. The node publishes
-`/clock` (rosgraph_msgs/Clock) when publish_clock is set, `obstacles` (MarkerArray, latched) and
-serves `~/reset` (std_srvs/Empty: the world back to its start, sim time back to 0).
+every step: what the robot reports, with the world's odometry noise), `scan`
+(sensor_msgs/LaserScan, sensor-data QoS, at the laser's rate, none during the laser's dropouts)
+and `collision` (std_msgs/String, JSON {robot, time, x, y, obstacle, robot_at_fault}, once per
+contact). With several robots, or robot_namespaces "always", these live under /<robot name>/ and
+the robot frames are prefixed "<name>/"; every robot's odometry is in the one world frame
+`odom_frame`. The node publishes `/clock` (rosgraph_msgs/Clock) when publish_clock is set,
+`obstacles` (MarkerArray, latched; with moving circles republished at the laser's rate) and, in
+a world with moving circles, their true states on `~/obstacle_states` (std_msgs/String, JSON
+{time, obstacles: [{id, x, y, vx, vy, radius}]}, at the laser's rate: for evaluation, a
+controller must never read it); it serves `~/reset` (std_srvs/Empty: the world back to its
+start, sim time back to 0). The engine applies the world's dynamics (command latency, motor
+lag, odometry noise) to the commands as they arrive, as in a ROS-free run.
 
 Timing: real_time_factor > 0 steps the engine at step_rate in sim time, real_time_factor sim
 seconds per wall second. real_time_factor 0 is lockstep: after publishing the odometry of a step
@@ -27,6 +33,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import rclpy
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
@@ -57,6 +64,7 @@ from pronav_ros.conversions import (
     collision_message,
     initial_pose_to_pose,
     obstacle_markers,
+    obstacle_states_message,
     odometry_message,
     scan_message,
     seconds_to_time,
@@ -144,7 +152,12 @@ SIMULATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
         read_only=True,
     ),
     ParameterSpec(
-        "seed", 0, "Seed of the laser noise", minimum=0, maximum=2**31 - 1, read_only=True
+        "seed",
+        0,
+        "Seed of the laser and odometry noise",
+        minimum=0,
+        maximum=2**31 - 1,
+        read_only=True,
     ),
 )
 
@@ -248,6 +261,11 @@ class SimulatorNode(Node):
             else None
         )
         self._markers_pub = self.create_publisher(MarkerArray, "obstacles", latched)
+        self._states_pub = (
+            self.create_publisher(String, "~/obstacle_states", reliable)
+            if self._world.moving_circles
+            else None
+        )
         self.create_service(Empty, "~/reset", self._on_reset)
         self._rejections: set[str] = set()
         self._timer: Timer | None = None
@@ -256,7 +274,9 @@ class SimulatorNode(Node):
         self._restart()
         self.get_logger().info(
             f"world {world_file}: {len(self._world.robots)} robot(s), "
-            f"{len(self._world.circles)} circle(s), {len(self._world.polygons)} polygon(s); "
+            f"{len(self._world.circles)} circle(s), "
+            f"{len(self._world.moving_circles)} moving circle(s), "
+            f"{len(self._world.polygons)} polygon(s); "
             f"{self._describe_timing()}"
         )
 
@@ -334,18 +354,16 @@ class SimulatorNode(Node):
         scan_period = math.floor(now / self._laser_period + 1e-9)
         scan_due = scan_period != self._last_scan_period
         self._last_scan_period = scan_period
+        if scan_due and self._world.moving_circles:
+            self._publish_moving(stamp)
+        scan_due = scan_due and self._world.laser.publishes(now)
         base = str(self._values["base_frame"])
         laser = str(self._values["laser_frame"])
         for name, ports in self._robots.items():
             ports.answered = False
+            pose, velocity = self._engine.odometry(name)
             ports.odom.publish(
-                odometry_message(
-                    self._engine.pose(name),
-                    self._engine.velocity(name),
-                    stamp,
-                    self._odom_frame,
-                    ports.prefix + base,
-                )
+                odometry_message(pose, velocity, stamp, self._odom_frame, ports.prefix + base)
             )
             if scan_due:
                 ports.scan.publish(
@@ -356,9 +374,21 @@ class SimulatorNode(Node):
         self._waiting_since = self._wall_now()
 
     def _publish_markers(self) -> None:
+        moving = self._engine.moving_obstacles()[0] if self._world.moving_circles else None
         self._markers_pub.publish(
-            obstacle_markers(self._world, self._odom_frame, seconds_to_time(self._engine.time))
+            obstacle_markers(
+                self._world, self._odom_frame, seconds_to_time(self._engine.time), moving
+            )
         )
+
+    def _publish_moving(self, stamp: Time) -> None:
+        """The moving circles where they are now: the markers and their true states."""
+        circles, velocities = self._engine.moving_obstacles()
+        self._markers_pub.publish(obstacle_markers(self._world, self._odom_frame, stamp, circles))
+        if self._states_pub is not None:
+            self._states_pub.publish(
+                obstacle_states_message(self._engine.time, circles, velocities)
+            )
 
     # ------------------------------------------------------------ inputs
     def _reject(self, cause: str, message: str) -> None:

@@ -1,4 +1,5 @@
-"""The simulator node over real DDS, in its own process: real time, lockstep, robots, errors."""
+"""The simulator node over real DDS, in its own process: real time, lockstep, robots, errors,
+moving obstacles and a base that answers late."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import math
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Odometry
@@ -151,6 +153,7 @@ def test_lockstep_steps_once_per_answer_exactly_as_the_engine(world_file, dds_en
         assert probe.spin_until(lambda: collisions, 5.0)
         event = json.loads(collisions[0].data)
         assert event["robot"] == "robot" and event["obstacle"].startswith("circle 0")
+        assert event["robot_at_fault"] is True
         assert last.twist.twist.linear.x == 0.0
         # an initial pose (RViz's "2D Pose Estimate") puts the robot there, at rest
         initial = PoseWithCovarianceStamped()
@@ -214,6 +217,91 @@ def test_several_robots_have_their_own_namespaces_and_see_each_other(dds_env, pr
         assert simulator.stop() == 0, simulator.log()
 
 
+MOVING_WORLD = """\
+robot: {x: 0.0, y: 0.0, yaw: 0.0, radius: 0.25}
+goal: {x: 6.0, y: 0.0}
+laser: {beams: 36, range_max: 8.0, rate: 10.0, dropouts: [[1.0, 1.5]], sweep_time: 0.05}
+limits: {v_max: 1.0, w_max: 2.0, a_max: 2.0, alpha_max: 4.0}
+dynamics: {command_latency: 0.07, response_time: 0.1, odometry_noise: {v: 0.02, w: 0.03}}
+obstacles:
+  - {type: circle, radius: 0.4, keyframes: [[0, 3, -3], [3, 3, 3]], loop: true}
+  - {type: circle, x: -3.0, y: 2.0, radius: 0.3, velocity: [0.5, 0.0]}
+  - {type: circle, x: 2.0, y: 2.5, radius: 0.3}
+"""
+
+
+def test_a_moving_world_with_a_late_base_steps_exactly_as_the_ros_free_engine(
+    dds_env, probe, tmp_path
+):
+    world_file = tmp_path / "moving.yaml"
+    world_file.write_text(MOVING_WORLD)
+    simulator = start_simulator(
+        world_file, dds_env, tmp_path, real_time_factor=0.0, lockstep_timeout=30.0, seed=3
+    )
+    try:
+        odometry = probe.record(Odometry, "odom")
+        scans = probe.record(LaserScan, "scan", qos_profile_sensor_data)
+        states = probe.record(String, "/pronav_simulator/obstacle_states")
+        markers = probe.record(MarkerArray, "obstacles", LATCHED)
+        commands = probe.publisher(Twist, "cmd_vel")
+        assert probe.wait_for_subscribers([commands]), simulator.log()
+        reset = probe.node.create_client(Empty, "/pronav_simulator/reset")
+        assert reset.wait_for_service(timeout_sec=20.0)
+        assert probe.spin_until(reset.call_async(Empty.Request()).done, 10.0)
+        assert probe.spin_until(lambda: odometry and scans and states, 10.0)
+        probe.spin_for(0.3)
+        for recorded in (odometry, scans, states):
+            recorded.clear()  # from here on: t = 0 again, every message once
+        assert probe.spin_until(reset.call_async(Empty.Request()).done, 10.0)
+        assert probe.spin_until(lambda: odometry and scans and states, 10.0)
+        plan = [Command(1.0, 0.6 * math.sin(k / 7.0)) for k in range(50)]
+        for command in plan:
+            answered = len(odometry)
+            commands.publish(twist(command.v, command.w))
+            assert probe.spin_until(lambda n=answered: len(odometry) > n, 10.0), simulator.log()
+        probe.spin_for(0.5)
+        # the ROS-free engine, stepped with the same commands, scanning at the same instants
+        engine = Engine(load_world(world_file), seed=3)
+        expected_odometry = [engine.odometry()]
+        expected_scans = {0.0: engine.scan().ranges}
+        for command in plan:
+            engine.step({"robot": command}, 0.05)
+            expected_odometry.append(engine.odometry())
+            now = round(engine.time, 9)
+            if round(now / 0.1, 6).is_integer() and not 1.0 <= now < 1.5:
+                expected_scans[now] = engine.scan().ranges
+        assert len(odometry) == len(expected_odometry)
+        for message, (pose, velocity) in zip(odometry, expected_odometry, strict=True):
+            assert message.pose.pose.position.x == pose.x
+            assert message.pose.pose.position.y == pose.y
+            assert yaw_from_quaternion(message.pose.pose.orientation) == pytest.approx(pose.yaw)
+            assert message.twist.twist.linear.x == velocity.v
+            assert message.twist.twist.angular.z == velocity.w
+        assert engine.odometry()[0] != engine.pose()  # the noise made the odometry drift
+        stamps = [round(stamp_to_seconds(m.header.stamp), 9) for m in scans]
+        assert stamps == sorted(expected_scans)  # none in the dropout [1.0, 1.5)
+        for message in scans:
+            expected = expected_scans[round(stamp_to_seconds(message.header.stamp), 9)]
+            np.testing.assert_allclose(np.asarray(message.ranges), expected, rtol=1e-6)
+        # the true states at the laser's rate (also in the dropout), as the engine has them
+        last = json.loads(states[-1].data)
+        assert [round(json.loads(m.data)["time"], 9) for m in states] == [
+            round(0.1 * k, 9) for k in range(26)
+        ]
+        circles, velocities = engine.moving_obstacles(last["time"])
+        assert [o["id"] for o in last["obstacles"]] == [0, 1]
+        for state, circle, velocity in zip(last["obstacles"], circles, velocities, strict=True):
+            assert (state["x"], state["y"], state["radius"]) == pytest.approx(tuple(circle))
+            assert (state["vx"], state["vy"]) == pytest.approx(tuple(velocity))
+        moving = [m for m in markers[-1].markers if m.ns == "moving_circles"]
+        assert [m.ns for m in markers[-1].markers[1:]].count("circles") == 1
+        np.testing.assert_allclose(
+            [(m.pose.position.x, m.pose.position.y) for m in moving], circles[:, :2], atol=1e-9
+        )
+    finally:
+        assert simulator.stop() == 0, simulator.log()
+
+
 @pytest.mark.parametrize(
     ("content", "expected"),
     [
@@ -222,6 +310,27 @@ def test_several_robots_have_their_own_namespaces_and_see_each_other(dds_env, pr
             "obstacles[0].radius = -1.0 must be > 0",
         ),
         ("robot: {x: 0.0, y: 0.0}\nlaser: {beems: 10}\n", "laser.beems is not a known key"),
+        (
+            "obstacles:\n  - {type: circle, radius: 0.3, keyframes: [[0, 5, 0], [0, 6, 0]]}\n",
+            "obstacles[0].keyframes[1].t = 0.0 must be > the time before it, 0.0",
+        ),
+        (
+            "obstacles:\n  - {type: circle, radius: 0.3, keyframes: [[0, 5, 0], [1, 6, 0]],"
+            " loop: maybe}\n",
+            "obstacles[0].loop = 'maybe' must be true or false",
+        ),
+        (
+            "obstacles:\n  - {type: circle, x: 5, y: 0, radius: 0.3, velocity: [1]}\n",
+            "obstacles[0].velocity = [1] must be a list [vx, vy]",
+        ),
+        ("goal: {x: 5, y: 0, velocity: [0, .nan]}\n", "goal.velocity.vy = nan must be finite"),
+        ("laser: {dropouts: [[3.0, 2.0]]}\n", "laser.dropouts[0].t_end = 2.0 must be > t_start"),
+        ("laser: {sweep_time: -1}\n", "laser.sweep_time = -1.0 must be >= 0"),
+        ("dynamics: {lag: 0.1}\n", "dynamics.lag is not a known key"),
+        (
+            "dynamics: {odometry_noise: {w: -0.1}}\n",
+            "dynamics.odometry_noise.w = -0.1 must be >= 0",
+        ),
     ],
 )
 def test_a_bad_world_file_stops_the_node_with_a_clear_error(content, expected, dds_env, tmp_path):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -17,6 +18,8 @@ from visualization_msgs.msg import Marker
 from pronav_core.types import Command, Goal, NavState, Pose2D
 from pronav_ros import conversions, diagnostics
 from pronav_ros.conversions import ConversionError
+from sim_node.engine import CollisionEvent
+from sim_node.world import world_from_dict
 
 
 def yaw_quaternion(yaw: float) -> Quaternion:
@@ -295,3 +298,36 @@ def test_any_odometry_either_converts_to_finite_values_or_is_refused(
         return
     assert all(math.isfinite(value) for value in (pose.x, pose.y, pose.yaw, velocity.v))
     assert -math.pi <= pose.yaw <= math.pi
+
+
+def test_moving_circles_become_markers_of_their_own_and_a_json_of_true_states():
+    world = world_from_dict(
+        {
+            "obstacles": [
+                {"type": "circle", "x": 5.0, "y": 0.0, "radius": 1.0},
+                {"type": "circle", "x": 3.0, "y": 3.0, "radius": 0.3, "velocity": [0.0, -1.0]},
+            ]
+        }
+    )
+    moving = np.array([[3.0, 1.0, 0.3]])
+    markers = conversions.obstacle_markers(
+        world, "odom", conversions.seconds_to_time(2.0), moving
+    ).markers
+    assert [m.ns for m in markers[1:]] == ["circles", "moving_circles"]
+    assert (markers[2].pose.position.x, markers[2].pose.position.y) == (3.0, 1.0)
+    assert markers[2].scale.x == pytest.approx(0.6)
+    assert [
+        m.ns
+        for m in conversions.obstacle_markers(
+            world, "odom", conversions.seconds_to_time(0.0)
+        ).markers[1:]
+    ] == ["circles"]
+    states = json.loads(
+        conversions.obstacle_states_message(2.0, moving, np.array([[0.0, -1.0]])).data
+    )
+    assert states == {
+        "time": 2.0,
+        "obstacles": [{"id": 0, "x": 3.0, "y": 1.0, "vx": 0.0, "vy": -1.0, "radius": 0.3}],
+    }
+    event = CollisionEvent(1.5, 0.0, 0.0, "moving circle 0", "robot", robot_at_fault=False)
+    assert json.loads(conversions.collision_message(event).data)["robot_at_fault"] is False
