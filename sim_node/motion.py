@@ -102,7 +102,23 @@ class TrackSet:
         self._loop = np.array([end == "loop" for end in ends], dtype=bool)
         self._hold = np.array([end == "hold" for end in ends], dtype=bool)
         self._extend = np.array([end == "extend" for end in ends], dtype=bool)
+        self._loop_rows = np.flatnonzero(self._loop)
         self.max_speed = np.array([track.max_speed for track in tracks], dtype=np.float64)
+        # segments (m, K - 1): start time, start point and velocity; padding never used
+        self._tails = self._times[:, 1:].copy()
+        with np.errstate(invalid="ignore"):
+            durations = np.diff(self._times, axis=1)
+            self._segment_vx = np.nan_to_num(np.diff(self._x, axis=1) / durations)
+            self._segment_vy = np.nan_to_num(np.diff(self._y, axis=1) / durations)
+        self._segment_t0 = self._times[:, :-1].copy()
+        self._segment_x0 = self._x[:, :-1].copy()
+        self._segment_y0 = self._y[:, :-1].copy()
+        self._offsets = rows * self._tails.shape[1]
+        self._flat = {
+            name: getattr(self, f"_segment_{name}").ravel()
+            for name in ("t0", "x0", "y0", "vx", "vy")
+        }
+        self._memo: tuple[float, FloatArray, FloatArray, FloatArray] | None = None
         # Local times (in a track's own keyframe clock) at which its velocity changes: the
         # keyframes after the first (extended tracks: not the last one); a looping track's
         # changes for two periods, so one always lies ahead of a local time within a period.
@@ -126,12 +142,16 @@ class TrackSet:
             np.asarray(t, dtype=np.float64), np.broadcast_shapes(np.shape(t), rows.shape)
         )
         before = times < first
-        cycle = np.mod(times - first, period)
-        # a loop's jump back is right-continuous even where rounding leaves t a hair before it
-        cycle = np.where(cycle > period - TIME_EPSILON, 0.0, cycle)
-        local = np.where(self._loop[rows] & ~before, first + cycle, times)
+        local = np.array(times, dtype=np.float64)
+        loop = self._loop[rows] & ~before
+        if loop.any():
+            cycle = np.mod(times - first, period)
+            # a loop's jump back is right-continuous even where rounding leaves t a hair before
+            cycle[cycle > period - TIME_EPSILON] = 0.0
+            local[loop] = (first + cycle)[loop]
+        local[before] = np.broadcast_to(first, local.shape)[before]
         ended = self._hold[rows] & (local >= last)
-        local = np.where(before, first, np.where(ended, last, local))
+        local[ended] = np.broadcast_to(last, local.shape)[ended]
         return times, local, before | ended
 
     def state(
@@ -140,26 +160,67 @@ class TrackSet:
         """Positions and velocities (..., m, 2) of the tracks `rows` (default all) at times t.
 
         t is a float or an array broadcast against the rows, e.g. (m,) for one time per track
-        or (b, 1) for b times of every track."""
+        or (b, 1) for b times of every track. The last answer for all tracks at one time is
+        kept (the engine asks for the same instant several times)."""
+        if rows is None and np.ndim(t) == 0:
+            _, positions, velocities = self._at(float(t))  # type: ignore[arg-type]
+            return positions, velocities
         rows = self._rows if rows is None else rows
         _, local, resting = self._local(t, rows)
         segment = np.minimum(
-            np.sum(self._times[rows, 1:] <= local[..., None], axis=-1), self._last[rows] - 1
-        ).astype(np.intp)
-        t0, t1 = self._times[rows, segment], self._times[rows, segment + 1]
-        x0, y0 = self._x[rows, segment], self._y[rows, segment]
-        duration = t1 - t0
-        vx = (self._x[rows, segment + 1] - x0) / duration
-        vy = (self._y[rows, segment + 1] - y0) / duration
-        elapsed = local - t0
-        positions = np.stack((x0 + vx * elapsed, y0 + vy * elapsed), axis=-1)
+            np.count_nonzero(self._tails[rows] <= local[..., None], axis=-1), self._last[rows] - 1
+        )
+        vx, vy = self._segment_vx[rows, segment], self._segment_vy[rows, segment]
+        elapsed = local - self._segment_t0[rows, segment]
+        positions = np.stack(
+            (
+                self._segment_x0[rows, segment] + vx * elapsed,
+                self._segment_y0[rows, segment] + vy * elapsed,
+            ),
+            axis=-1,
+        )
         velocities = np.stack((vx, vy), axis=-1)
         velocities[resting] = 0.0
         return positions, velocities
 
+    def _at(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Local times, positions and velocities of every track at one time t: `state` and
+        `_local` in fewer numpy calls (the engine's hot path), the last answer kept."""
+        memo = self._memo
+        if memo is not None and memo[0] == t:
+            return memo[1], memo[2], memo[3]
+        first, last = self._first_time, self._last_time
+        local = np.full(self.count, t)
+        loops = self._loop_rows
+        if loops.size:
+            period = self._period[loops]
+            cycle = np.mod(t - first[loops], period)
+            cycle[cycle > period - TIME_EPSILON] = 0.0
+            local[loops] = first[loops] + cycle
+        before = t < first
+        local[before] = first[before]
+        ended = self._hold & (local >= last)
+        local[ended] = last[ended]
+        segment = np.minimum(
+            np.count_nonzero(self._tails <= local[:, None], axis=1), self._last - 1
+        )
+        flat = self._offsets + segment
+        vx, vy = self._flat["vx"][flat], self._flat["vy"][flat]
+        elapsed = local - self._flat["t0"][flat]
+        positions = np.empty((self.count, 2))
+        positions[:, 0] = self._flat["x0"][flat] + vx * elapsed
+        positions[:, 1] = self._flat["y0"][flat] + vy * elapsed
+        velocities = np.empty((self.count, 2))
+        velocities[:, 0], velocities[:, 1] = vx, vy
+        velocities[before | ended] = 0.0
+        for array in (local, positions, velocities):
+            array.flags.writeable = False
+        self._memo = (t, local, positions, velocities)
+        return local, positions, velocities
+
     def jumps_within(self, t: float, duration: float) -> np.ndarray:
         """Per track, whether it jumps (a loop back to its first keyframe) in [t, t + duration]."""
-        _, local, _ = self._local(t, self._rows)
+        local, _, _ = self._at(t)
         result: np.ndarray = self._loop & (local + duration >= self._last_time)
         return result
 

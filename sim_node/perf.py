@@ -1,7 +1,8 @@
 """Performance figures of the engine, called by `pronav bench --perf` (a benchmark, not a test).
 
 measure_engine_step: wall time of one engine step plus one laser scan (what the simulator node
-does per laser period) in a seeded clutter of circles; measure_paper_realtime_factor: sim time
+does per laser period) in a seeded clutter of circles, or among seeded moving circles
+(moving_world); measure_paper_realtime_factor: sim time
 over wall time of ROS-free closed-loop runs of the paper's Section 7 worlds, for the simulator
 alone and with the controller in the loop.
 """
@@ -28,7 +29,8 @@ from pronav_core.types import (
 )
 from sim_node.engine import Engine
 from sim_node.episode import run_episode
-from sim_node.world import LaserSpec, RobotSpec, World, load_world
+from sim_node.motion import Track
+from sim_node.world import LaserSpec, MovingCircle, RobotSpec, World, load_world
 
 WORLDS_DIR = Path(__file__).resolve().parent.parent / "worlds"
 PAPER_WORLDS = (
@@ -66,17 +68,48 @@ def clutter_world(
     return World(robots=(robot,), laser=laser, circles=obstacles, source="<perf clutter>")
 
 
+def moving_world(beams: int = 1081, circles: int = 25, seed: int = 0) -> World:
+    """`circles` seeded moving circles (radius 0.2-0.5 m, 0.5-1.9 m/s, looping) about the ring
+    the robot drives, none crossing it: half go back and forth along a ray between 4.5 m and
+    12 m from the origin, half round a 12-gon of radius 5-12 m; a 270 deg laser of `beams`."""
+    rng = np.random.default_rng(seed)
+    moving = []
+    for index in range(circles):
+        radius = float(rng.uniform(0.2, 0.5))
+        speed = float(rng.uniform(0.5, 1.9))
+        bearing = float(rng.uniform(0.0, 2.0 * math.pi))
+        direction = np.array([math.cos(bearing), math.sin(bearing)])
+        if index % 2 == 0:
+            near, far = PERF_PATH_RADIUS + 1.5, 12.0
+            points = np.array([near * direction, far * direction, near * direction])
+        else:
+            ring = float(rng.uniform(5.0, 12.0))
+            turn = bearing + np.linspace(0.0, 2.0 * math.pi, 13) * rng.choice((-1.0, 1.0))
+            points = ring * np.column_stack((np.cos(turn), np.sin(turn)))
+        lengths = np.hypot(*np.diff(points, axis=0).T)
+        times = np.concatenate(([0.0], np.cumsum(lengths / speed)))
+        moving.append(MovingCircle(radius, Track(times, points, "loop")))
+    robot = RobotSpec(pose=Pose2D(PERF_PATH_RADIUS, 0.0, math.pi / 2.0))
+    laser = LaserSpec(beams=beams, fov=math.radians(270.0), range_max=10.0, rate=20.0)
+    return World(robots=(robot,), laser=laser, moving_circles=tuple(moving), source="<perf moving>")
+
+
 def measure_engine_step(
     beams: int = 1081,
     circles: int = 300,
     repeats: int = 2000,
     range_max: float = 10.0,
+    moving: int = 0,
 ) -> FloatArray:
     """Seconds per engine step (dt 0.05 s) plus scan, `repeats` samples after a warm-up.
 
-    The robot drives a circle (v 1 m/s) through the clutter, so the scan changes every step.
+    The robot drives a circle (v 1 m/s) through the clutter of `circles` still circles, or
+    among `moving` moving ones (moving_world) if moving > 0, so the scan changes every step.
     """
-    world = clutter_world(beams=beams, circles=circles, range_max=range_max)
+    if moving:
+        world = moving_world(beams=beams, circles=moving)
+    else:
+        world = clutter_world(beams=beams, circles=circles, range_max=range_max)
     engine = Engine(world)
     command = {"robot": Command(PERF_SPEED, PERF_SPEED / PERF_PATH_RADIUS)}
     for _ in range(50):
@@ -218,6 +251,11 @@ def main() -> int:
             f"engine step + 1081-beam scan, 300 circles, range_max {range_max:g} m: median "
             f"{np.median(samples):.3f} ms, p99 {np.percentile(samples, 99):.3f} ms"
         )
+    samples = measure_engine_step(moving=25) * 1e3
+    print(
+        f"engine step + 1081-beam scan, 25 moving circles: median {np.median(samples):.3f} ms, "
+        f"p99 {np.percentile(samples, 99):.3f} ms"
+    )
     factors = measure_paper_realtime_factor()
     print(
         f"paper worlds ({factors.runs} runs, {factors.sim_time:.1f} s sim) faster than real "

@@ -17,7 +17,7 @@ from typing import Any
 from pronav_core.controllers import DEFAULT_CONTROLLER
 from pronav_core.navigation.navigator import NavigatorConfig
 from pronav_ros.bench import perf
-from pronav_ros.bench.report import Summary, markdown_table
+from pronav_ros.bench.report import TABLE_OPTIONS, Summary, group_table, markdown_table
 
 SUITES = (
     (
@@ -45,6 +45,43 @@ SUITES = (
         "Jackal (`worlds/barn/dwa_reference_runs.txt`: success 0.85, collision 0.056, timeout "
         "0.094 over 50 worlds x 10 trials) are harsher than a kinematic disc: indicative only.",
     ),
+    (
+        "dynabarn",
+        "DynaBARN: 60 worlds of moving cylinders",
+        "The 60 DynaBARN worlds (Nair, Xiao et al. 2022; `worlds/dynabarn/README.md`): the robot "
+        "enters a 20 m x 20 m arena at (11, 0) and crosses it to (-9, 0) (success within 1 m in "
+        "100 s) among 5-24 cylinders of radius 0.5 m, each looping through its keyframes in "
+        "straight lines at 0.5-0.95 m/s (easy, worlds 0-19), 1.0-1.45 m/s (medium, 20-39) or "
+        "1.4-1.95 m/s (hard, 40-59); robot and laser as BARN's; the laser sees the cylinders "
+        "where they are at each scan. A contact is a collision whoever moved into whom, as in the "
+        "challenge; *at fault* means the robot was moving toward the cylinder at the contact. "
+        "Score: BARN's with OT = 10 s, success * 10 / clip(AT, 20, 80) (best 0.5). Published for "
+        "scale (Gazebo, Jackal): Nav2 DWB success 0.22 and MPPI 0.21 over the 60 worlds, "
+        "0.02-0.03 on the hard third; a kinematic simulator is kinder, so indicative only.",
+    ),
+    (
+        "barn-real",
+        "BARN on a real robot",
+        "The 300 BARN worlds on a base that answers late and a sensor that is not exact: "
+        "commands take effect 0.1 s after they are sent (`command_latency`), v and w follow "
+        "them through a first-order lag of 0.1 s (`response_time`) within a_max 2 m/s^2 and "
+        "alpha_max 6 rad/s^2, the laser has Gaussian noise of 0.02 m (a Hokuyo UST-10LX is "
+        "+-40 mm), the odometry twist noise of 0.02 m/s and 0.02 rad/s, its pose the integral "
+        "(each world's noise seeded by its index). Reference, OT and score as BARN's.",
+    ),
+    (
+        "fleet",
+        "Fleets: robots among robots",
+        "Seeded worlds (seed 0), five of each kind: 2, 4 and 8 robots evenly around a circle of "
+        "radius 4 m (the ring turned and each robot jittered by the seed) swapping places with "
+        "the robot opposite, and two streams of three robots entering a closed corridor of "
+        "16 m x 4 m from either end, each bound for the far end. Every robot is driven by its "
+        "own controller (disc of radius 0.25 m, v <= 1 m/s, |w| <= 2 rad/s, 360-beam 8 m laser "
+        "at 20 Hz, success within 0.25 m in 60 s); a robot that arrives stops and stays, an "
+        "obstacle for the others. Columns over every robot of every run: runs in which all "
+        "reached their goals, robot success, collisions, collisions into another robot, "
+        "timeouts and the mean minimum clearance of the robots that arrived.",
+    ),
 )
 
 
@@ -65,9 +102,18 @@ def _suite_section(folder: Path, page_dir: Path, name: str, title: str, text: st
         f"{document['worlds']} worlds, {document['workers']} workers. "
         f"Command: `pronav bench --suite {name} --json {path} --out {folder}`.",
         "",
-        markdown_table(_summaries(document)).rstrip(),
+        markdown_table(_summaries(document), **TABLE_OPTIONS.get(name, {})).rstrip(),
         "",
     ]
+    groups = document.get("groups")
+    if groups:
+        by_group = {group: [Summary(**row) for row in rows] for group, rows in groups.items()}
+        lines += [
+            "Per group:",
+            "",
+            group_table(by_group, **TABLE_OPTIONS.get(name, {})).rstrip(),
+            "",
+        ]
     for suffix, caption in (("rates", "rates per controller"), ("paths", "paths")):
         image = folder / f"{name}_{suffix}.png"
         if image.is_file():
@@ -163,6 +209,26 @@ def bars(folder: Path) -> list[str]:
                     _verdict(wall < 300.0),
                 )
             )
+        if "engine_moving_step" in figures:
+            moving = figures["engine_moving_step"]
+            rows.append(
+                (
+                    "engine step, 25 moving circles + 1081-beam scan: median <= 0.3 ms",
+                    f"{moving['median_ms']:.3f} ms ({moving['ratio_to_static']:.2f} x the "
+                    "300 still circles in the same run)",
+                    _verdict(moving["median_ms"] <= 0.3),
+                )
+            )
+        if "dynabarn_suite" in figures:
+            suite = figures["dynabarn_suite"]
+            wall = suite["wall_time_s"]
+            rows.append(
+                (
+                    "DynaBARN suite (default controller, 2 cores) < 3 min",
+                    f"{wall / 60.0:.1f} min ({suite['workers']} workers)",
+                    _verdict(wall < 180.0),
+                )
+            )
     if not rows:
         return []
     lines = ["## The bars of the benchmark issue", "", "| bar | measured | |", "|---|---|---|"]
@@ -176,7 +242,7 @@ def page(folder: Path, page_dir: Path) -> str:
     lines = [
         "# Benchmarks",
         "",
-        "Regenerated by `make bench` (about half an hour on 2 cores): it runs the three suites "
+        "Regenerated by `make bench` (about an hour on 2 cores): it runs the suites "
         "and the performance figures below and rewrites this page "
         "(`python -m pronav_ros.bench.docs docs/bench docs/benchmarks.md`).",
         "",

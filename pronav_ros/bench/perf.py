@@ -6,7 +6,9 @@ Parts (each reports the median and the 99th percentile where it samples):
   clutter of 300 circles (sim_node.perf.clutter_world), four goals; NAVIGATOR_RUNS runs of
   every case, taken in turn: the median is the median of the runs' medians (a burst of a busy
   host moves one run, not the figure), the 99th percentile is over all samples;
-- engine: one engine step plus a 1081-beam scan against 300 circles (sim_node.perf);
+- engine: one engine step plus a 1081-beam scan against 300 circles (sim_node.perf), and among
+  25 moving circles (sim_node.perf.moving_world), measured in turn in the same run: the moving
+  figure's median over the static one's is reported beside it;
 - latency: odometry-to-cmd_vel over DDS of the real `controller` node (control_frequency 0,
   1081-beam scans arriving every other odometry, the clutter world's robot driven by its
   commands, a new goal sent before each is reached) and, interleaved in the same run, of a bare
@@ -17,7 +19,8 @@ Parts (each reports the median and the 99th percentile where it samples):
 - lockstep: `simulator` (real_time_factor 0) and `controller` processes over DDS, the forest
   world's goal sent on goal_pose, sim time over wall time from the goal to REACHED or FAILED,
   LOCKSTEP_RUNS runs (the world reset before each): the median and the lowest;
-- barn: wall time of the whole BARN suite (300 worlds) with the default controller and workers.
+- barn: wall time of the whole BARN suite (300 worlds) with the default controller and workers;
+- dynabarn: the same for the DynaBARN suite (60 worlds of moving cylinders).
 The DDS parts run on a private ROS_DOMAIN_ID (pronav_ros.cli.launcher), never on the user's.
 """
 
@@ -41,12 +44,14 @@ from pronav_core.controllers import DEFAULT_CONTROLLER, config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import Command, FloatArray, Goal, Observation, StepResult
 from pronav_ros.bench.runner import default_workers, robot_limits, run_bench
-from pronav_ros.bench.suites import barn_suite
+from pronav_ros.bench.suites import Case, barn_suite, dynabarn_suite
 from sim_node import perf as engine_perf
 from sim_node.engine import Engine
 from sim_node.episode import run_episode
 
-PARTS = ("navigator", "engine", "latency", "lockstep", "barn")
+PARTS = ("navigator", "engine", "latency", "lockstep", "barn", "dynabarn")
+ENGINE_MOVING_CIRCLES = 25
+ENGINE_RUNS = 3  # static and moving measured in turn, each median the median of runs
 NAVIGATOR_BEAMS = (360, 1081, 2000)
 NAVIGATOR_MODES = ("paper", "family")
 NAVIGATOR_GOALS = (Goal(-15.0, 0.0), Goal(14.0, 14.0), Goal(0.0, -15.0), Goal(-12.0, 12.0))
@@ -449,10 +454,50 @@ def _drain(executor: Any) -> None:
         executor.spin_once(timeout_sec=0.0)
 
 
+def engine_figures(runs: int = ENGINE_RUNS) -> dict[str, dict[str, Any]]:
+    """The engine step plus a 1081-beam scan among 300 still circles and among 25 moving ones,
+    `runs` runs of each in turn; the moving median over the static one in the same run."""
+    static: list[FloatArray] = []
+    moving: list[FloatArray] = []
+    for _ in range(runs):
+        static.append(engine_perf.measure_engine_step(1081, 300))
+        moving.append(engine_perf.measure_engine_step(1081, moving=ENGINE_MOVING_CIRCLES))
+
+    def figure(samples: list[FloatArray]) -> dict[str, Any]:
+        run_medians = [float(np.median(run)) * 1e3 for run in samples]
+        return {
+            **stats(np.concatenate(samples)),
+            "median_ms": float(np.median(run_medians)),
+            "run_medians_ms": run_medians,
+        }
+
+    still, motion = figure(static), figure(moving)
+    return {
+        "engine_step": {**still, "beams": 1081, "circles": 300},
+        "engine_moving_step": {
+            **motion,
+            "beams": 1081,
+            "moving_circles": ENGINE_MOVING_CIRCLES,
+            "ratio_to_static": motion["median_ms"] / still["median_ms"],
+        },
+    }
+
+
 def barn_wall_time(workers: int | None = None, progress: bool = True) -> dict[str, Any]:
     """Wall time of the whole BARN suite with the default controller and workers."""
+    return suite_wall_time(barn_suite(), workers, progress)
+
+
+def dynabarn_wall_time(workers: int | None = None, progress: bool = True) -> dict[str, Any]:
+    """Wall time of the whole DynaBARN suite with the default controller and workers."""
+    return suite_wall_time(dynabarn_suite(), workers, progress)
+
+
+def suite_wall_time(
+    cases: list[Case], workers: int | None = None, progress: bool = True
+) -> dict[str, Any]:
+    """Wall time of a suite with the default controller and `workers` (default: per core)."""
     count = workers or default_workers()
-    cases = barn_suite()
     start = time.perf_counter()
     records = run_bench(cases, [DEFAULT_CONTROLLER], workers=count, progress=progress)
     wall = time.perf_counter() - start
@@ -473,17 +518,15 @@ def measure(
     if "navigator" in parts:
         figures["navigator_step"] = navigator_figures()
     if "engine" in parts:
-        figures["engine_step"] = {
-            **stats(engine_perf.measure_engine_step(1081, 300)),
-            "beams": 1081,
-            "circles": 300,
-        }
+        figures.update(engine_figures())
     if "latency" in parts:
         figures["latency"] = latency()
     if "lockstep" in parts:
         figures["lockstep"] = lockstep()
     if "barn" in parts:
         figures["barn_suite"] = barn_wall_time(workers, progress)
+    if "dynabarn" in parts:
+        figures["dynabarn_suite"] = dynabarn_wall_time(workers, progress)
     return figures
 
 
@@ -515,8 +558,15 @@ def markdown(figures: Mapping[str, Any]) -> str:
             "|---|---|---|---|",
             f"| {s['beams']} beams, {s['circles']} circles | {s['median_ms']:.3f} | "
             f"{s['p99_ms']:.3f} | {s['samples']} |",
-            "",
         ]
+        if "engine_moving_step" in figures:
+            m = figures["engine_moving_step"]
+            lines.append(
+                f"| {m['beams']} beams, {m['moving_circles']} moving circles | "
+                f"{m['median_ms']:.3f} ({m['ratio_to_static']:.2f} x the still clutter) | "
+                f"{m['p99_ms']:.3f} | {m['samples']} |"
+            )
+        lines.append("")
     if "latency" in figures:
         s = figures["latency"]
         lines += [
@@ -544,10 +594,12 @@ def markdown(figures: Mapping[str, Any]) -> str:
             f"({s['lowest_factor']:.1f}) | {factors} | {s['final_state']} |",
             "",
         ]
-    if "barn_suite" in figures:
-        s = figures["barn_suite"]
+    for key, title in (("barn_suite", "BARN suite"), ("dynabarn_suite", "DynaBARN suite")):
+        if key not in figures:
+            continue
+        s = figures[key]
         lines += [
-            "| BARN suite | worlds | workers | wall time (s) | success |",
+            f"| {title} | worlds | workers | wall time (s) | success |",
             "|---|---|---|---|---|",
             f"| {s['controller']} | {s['worlds']} | {s['workers']} | "
             f"{s['wall_time_s']:.1f} | {100 * s['success_rate']:.1f} % |",

@@ -59,9 +59,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument(
         "--parts",
-        default="navigator,engine,latency,lockstep,barn",
+        default="navigator,engine,latency,lockstep,barn,dynabarn",
         help="with --perf: comma-separated parts to measure "
-        "(navigator, engine, latency, lockstep, barn)",
+        "(navigator, engine, latency, lockstep, barn, dynabarn)",
     )
     parser.set_defaults(func=main)
 

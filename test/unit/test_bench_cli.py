@@ -181,7 +181,7 @@ def test_perf_navigator_and_engine_parts_report_what_they_measured(
         == 0
     )
     figures = json.loads(figures_file.read_text())
-    assert set(figures) == {"machine", "navigator_step", "engine_step"}
+    assert set(figures) == {"machine", "navigator_step", "engine_step", "engine_moving_step"}
     for mode in perf.NAVIGATOR_MODES:
         case = figures["navigator_step"][mode]["90"]
         assert len(case["run_medians_ms"]) == perf.NAVIGATOR_RUNS
@@ -189,5 +189,9 @@ def test_perf_navigator_and_engine_parts_report_what_they_measured(
         assert case["p99_ms"] >= min(case["run_medians_ms"])
         assert case["samples"] >= perf.NAVIGATOR_RUNS * 30  # 2 s of 20 Hz control per run
     assert figures["engine_step"]["samples"] > 0
+    moving = figures["engine_moving_step"]
+    assert moving["moving_circles"] == 25 and len(moving["run_medians_ms"]) == perf.ENGINE_RUNS
+    assert moving["ratio_to_static"] == moving["median_ms"] / figures["engine_step"]["median_ms"]
     table = capsys.readouterr().out
     assert "| family | 90 |" in table and "engine step + scan" in table
+    assert "25 moving circles" in table

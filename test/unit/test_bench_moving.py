@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
-from pronav_ros.bench import report
+from pronav_ros.bench import docs, report
 from pronav_ros.bench.runner import run_bench
 from pronav_ros.bench.suites import (
     FLEET_SIZES,
@@ -172,3 +172,65 @@ def test_the_fault_split_and_the_levels_table(tmp_path: Path) -> None:
     runs = [record.as_json() for record in records]
     assert [run["group"] for run in runs] == ["easy", "hard"]
     assert all(isinstance(run["collision_at_fault"], bool) for run in runs)
+
+
+def test_the_benchmarks_page_gets_a_section_per_new_suite_from_small_json(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = tmp_path / "bench"
+    for suite in ("dynabarn", "fleet"):
+        arguments = ["bench", "--suite", suite, "--controller", "pure-pursuit", "--limit", "2"]
+        arguments += ["--workers", "2", "--no-progress", "--json", str(folder / f"{suite}.json")]
+        assert main(arguments) == 0
+    capsys.readouterr()
+    (folder / "perf.json").write_text(
+        json.dumps(
+            {
+                "machine": {
+                    "cpu": "test",
+                    "cores": 2,
+                    "usable_cores": 2,
+                    "python": "3",
+                    "numpy": "2",
+                    "platform": "test",
+                },
+                "engine_step": {
+                    "median_ms": 0.1,
+                    "p99_ms": 0.5,
+                    "samples": 10,
+                    "beams": 1081,
+                    "circles": 300,
+                },
+                "engine_moving_step": {
+                    "median_ms": 0.15,
+                    "p99_ms": 0.6,
+                    "samples": 10,
+                    "beams": 1081,
+                    "moving_circles": 25,
+                    "ratio_to_static": 1.5,
+                },
+                "dynabarn_suite": {
+                    "controller": "pronav",
+                    "worlds": 60,
+                    "workers": 2,
+                    "wall_time_s": 150.0,
+                    "success_rate": 0.4,
+                },
+            }
+        )
+    )
+    page = docs.page(folder, tmp_path)
+    dynabarn_section = page.split("## DynaBARN: 60 worlds of moving cylinders", 1)[1]
+    dynabarn_section = dynabarn_section.split("\n## ", 1)[0]
+    assert "2 worlds" in dynabarn_section and "| at fault | not at fault |" in dynabarn_section
+    assert "| easy | pure-pursuit | 2 |" in dynabarn_section and "pre-2026" not in dynabarn_section
+    fleet_section = page.split("## Fleets: robots among robots", 1)[1].split("\n## ", 1)[0]
+    assert "| swap 2 | pure-pursuit | 2 | 4 |" in fleet_section
+    assert "## BARN on a real robot\n\nNot run:" in page
+    assert "| engine step, 25 moving circles + 1081-beam scan: median <= 0.3 ms | 0.150 ms" in page
+    assert (
+        "| DynaBARN suite (default controller, 2 cores) < 3 min | 2.5 min (2 workers) | met |"
+        in page
+    )
+    assert "| 1081 beams, 25 moving circles | 0.150 (1.50 x the still clutter) |" in page
+    assert "| DynaBARN suite | worlds | workers |" in page

@@ -285,3 +285,21 @@ def test_an_invalid_moving_world_is_refused_naming_file_key_and_value(data, mess
     with pytest.raises(WorldFileError) as error:
         world_from_dict(data, "bad.yaml")
     assert str(error.value).startswith(message), str(error.value)
+
+
+@settings(max_examples=40, deadline=None)
+@given(t=st.floats(0.0, 80.0))
+def test_the_one_time_fast_path_agrees_with_the_general_evaluation(t):
+    tracks = TrackSet(
+        (
+            SQUARE_TRACK,
+            Track(SQUARE_TRACK.times, SQUARE_TRACK.points, "loop"),
+            Track.constant_velocity(1.0, -1.0, 0.3, 0.2),
+            Track(np.array([0.0, 0.7, 1.1]), np.array([[0, 0], [3, 1], [-2, 2]]), "loop"),
+        )
+    )
+    fast = tracks.state(t)
+    general = tracks.state(np.full(tracks.count, t), np.arange(tracks.count))
+    np.testing.assert_allclose(fast[0], general[0], atol=1e-12)
+    np.testing.assert_array_equal(fast[1], general[1])
+    assert tracks.state(t)[0] is fast[0]  # the same instant asked again: the kept answer
