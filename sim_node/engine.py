@@ -316,9 +316,13 @@ class Engine:
         """One robot over [time, time + dt]: its command pieces, limits, motion and odometry."""
         driven: list[tuple[float, Motion, float]] = []
         events: list[CollisionEvent] = []
+        stopped = False  # by a contact: at rest for the rest of the step, whatever comes in
         for offset, length, in_effect in self._command_pieces(state, command, dt):
-            self._apply_limits(state, in_effect, length)
-            events += self._move(state, self._time + offset, length, driven)
+            if not stopped:
+                self._apply_limits(state, in_effect, length)
+            piece_events, contact = self._move(state, self._time + offset, length, driven)
+            events += piece_events
+            stopped |= contact
         if state.odometry is not None:
             self._integrate_odometry(state, driven)
         if self.world.laser.sweep_time > 0.0:
@@ -374,8 +378,9 @@ class Engine:
         start: float,
         duration: float,
         driven: list[tuple[float, Motion, float]],
-    ) -> list[CollisionEvent]:
-        """Drive (v, w) over [start, start + duration] up to the first contact, then rest."""
+    ) -> tuple[list[CollisionEvent], bool]:
+        """Drive (v, w) over [start, start + duration] up to the first contact, then rest;
+        the events and whether a contact stopped the robot."""
         parts = max(1, math.ceil(abs(state.w) * duration / MAX_TURN_PER_SWEEP))
         part = duration / parts
         for index in range(parts):
@@ -398,8 +403,8 @@ class Engine:
                 elif remaining > 0.0:
                     rest = Motion(state.x, state.y, state.yaw, 0.0, 0.0, remaining, motion.radius)
                     driven.append((part_start + moved, rest, remaining))
-                return events
-        return []
+                return events, True
+        return [], False
 
     def _rest(
         self,

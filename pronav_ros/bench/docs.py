@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from pronav_core.controllers import DEFAULT_CONTROLLER
+from pronav_core.controllers import BENCH_CONTROLLERS, DEFAULT_CONTROLLER
 from pronav_core.navigation.navigator import NavigatorConfig
 from pronav_ros.bench import perf
 from pronav_ros.bench.report import TABLE_OPTIONS, Summary, group_table, markdown_table
@@ -94,13 +94,18 @@ def _suite_section(folder: Path, page_dir: Path, name: str, title: str, text: st
     if not path.is_file():
         return [f"## {title}", "", f"Not run: `{path}` is missing.", ""]
     document = json.loads(path.read_text())
+    chosen = (
+        ""
+        if tuple(document["controllers"]) == BENCH_CONTROLLERS
+        else (" --controller " + " ".join(document["controllers"]))
+    )
     lines = [
         f"## {title}",
         "",
         text,
         "",
         f"{document['worlds']} worlds, {document['workers']} workers. "
-        f"Command: `pronav bench --suite {name} --json {path} --out {folder}`.",
+        f"Command: `pronav bench --suite {name}{chosen} --json {path} --out {folder}`.",
         "",
         markdown_table(_summaries(document), **TABLE_OPTIONS.get(name, {})).rstrip(),
         "",

@@ -385,8 +385,19 @@ def plot_paths(
     plt.close(figure)
 
 
-def plot_rates(summaries: Sequence[Summary], path: Path, title: str) -> None:
-    """Stacked bars of success, collision and timeout rates per controller (and BARN score)."""
+def plot_rates(
+    summaries: Sequence[Summary],
+    path: Path,
+    title: str,
+    *,
+    fault: bool = False,
+    fleet: bool = False,
+    pre_2026: bool = True,
+) -> None:
+    """Stacked bars of success, collision and timeout rates per controller (and BARN score).
+
+    Options as markdown_table's: fault splits the collisions into at fault and not; fleet
+    stacks the rates over every driven robot; pre_2026 adds the 4 OT score bars."""
     with_score = any(s.score is not None for s in summaries)
     figure, axes_list = plt.subplots(
         1, 2 if with_score else 1, figsize=(13 if with_score else 7.5, 4.0), squeeze=False
@@ -395,18 +406,41 @@ def plot_rates(summaries: Sequence[Summary], path: Path, title: str) -> None:
     names = [s.controller for s in summaries]
     x = np.arange(len(names))
     bottom = np.zeros(len(names))
-    for label, values, colour in (
-        ("success", [s.success_rate for s in summaries], "tab:green"),
-        ("collision", [s.collision_rate for s in summaries], "tab:red"),
-        ("timeout / stuck", [s.timeout_rate for s in summaries], "tab:gray"),
-    ):
+    success = [(s.robot_success_rate or 0.0) if fleet else s.success_rate for s in summaries]
+    if fleet:
+        collided = [s.robot_any_collision_rate or 0.0 for s in summaries]
+        stacks = [
+            ("robots at goal", success, "tab:green"),
+            ("robot collisions", collided, "tab:red"),
+            (
+                "robot timeouts",
+                [1.0 - a - b for a, b in zip(success, collided, strict=True)],
+                "tab:gray",
+            ),
+        ]
+    else:
+        stacks = [("success", success, "tab:green")]
+        if fault:
+            at_fault = [s.collision_at_fault_rate or 0.0 for s in summaries]
+            stacks += [
+                ("collision, at fault", at_fault, "tab:red"),
+                (
+                    "collision, not at fault",
+                    [s.collision_rate - a for s, a in zip(summaries, at_fault, strict=True)],
+                    "lightcoral",
+                ),
+            ]
+        else:
+            stacks.append(("collision", [s.collision_rate for s in summaries], "tab:red"))
+        stacks.append(("timeout / stuck", [s.timeout_rate for s in summaries], "tab:gray"))
+    for label, values, colour in stacks:
         axes.bar(x, values, bottom=bottom, color=colour, label=label)
         bottom += np.asarray(values)
-    for xi, s in zip(x, summaries, strict=True):
+    for xi, rate in zip(x, success, strict=True):
         axes.text(
             xi,
-            s.success_rate / 2.0,
-            f"{100 * s.success_rate:.0f}%",
+            rate / 2.0,
+            f"{100 * rate:.0f}%",
             ha="center",
             va="center",
             fontsize=8,
@@ -414,26 +448,27 @@ def plot_rates(summaries: Sequence[Summary], path: Path, title: str) -> None:
         )
     axes.set_xticks(x, names, rotation=20, fontsize=8)
     axes.set_ylim(0.0, 1.0)
-    axes.set_ylabel("fraction of runs")
+    axes.set_ylabel("fraction of robots" if fleet else "fraction of runs")
     axes.set_title(title)
     axes.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     if with_score:
         axes = axes_list[0, 1]
-        width = 0.38
+        width = 0.38 if pre_2026 else 0.6
         axes.bar(
-            x - width / 2,
+            x - width / 2 if pre_2026 else x,
             [s.score or 0.0 for s in summaries],
             width,
             label="score, 2 OT clip (best 0.5)",
             color="tab:blue",
         )
-        axes.bar(
-            x + width / 2,
-            [s.score_pre_2026 or 0.0 for s in summaries],
-            width,
-            label="score, 4 OT clip (best 0.25)",
-            color="tab:purple",
-        )
+        if pre_2026:
+            axes.bar(
+                x + width / 2,
+                [s.score_pre_2026 or 0.0 for s in summaries],
+                width,
+                label="score, 4 OT clip (best 0.25)",
+                color="tab:purple",
+            )
         axes.set_xticks(x, names, rotation=20, fontsize=8)
         axes.set_ylabel("mean BARN score")
         axes.set_title("BARN score")

@@ -127,7 +127,9 @@ def run_suite(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
         (out / f"{label}.md").write_text(table)
         report.plot_paths(cases, records, controllers, out / f"{label}_paths.png")
-        report.plot_rates(summaries, out / f"{label}_rates.png", f"{label}: {len(cases)} worlds")
+        report.plot_rates(
+            summaries, out / f"{label}_rates.png", f"{label}: {len(cases)} worlds", **options
+        )
     return 0
 
 

@@ -136,3 +136,19 @@ def test_a_reset_and_a_new_pose_reset_the_odometry_and_the_queue():
     for _ in range(4):  # the command sent before the new pose was dropped
         engine.step({"robot": STOP}, 0.05)
     assert engine.pose() == Pose2D(2.0, 1.0, 0.5)
+
+
+def test_after_a_contact_the_robot_rests_until_the_step_ends_even_if_a_command_arrives():
+    engine = engine_with(
+        {"command_latency": 0.07},
+        obstacles=[{"type": "circle", "x": 1.99, "y": 0.0, "radius": 0.5}],
+    )
+    events = []
+    for k in range(27):  # the robot moves from t = 0.07 and touches at x = 1.24, t = 1.31
+        command = Command(1.0, 0.0) if k < 25 else Command(-1.0, 0.0)  # back, from t = 1.32
+        events += engine.step({"robot": command}, 0.05)
+        if k == 26:  # the step [1.30, 1.35]: the contact in its first piece
+            [event] = events
+            assert event.time == pytest.approx(1.31) and engine.pose().x == pytest.approx(1.24)
+    engine.step({"robot": Command(-1.0, 0.0)}, 0.05)
+    assert engine.pose().x == pytest.approx(1.24 - 0.05)
