@@ -1,0 +1,751 @@
+"""Obstacle tracking from a scan: round objects followed by Kalman filters, static or moving.
+
+One `ObstacleTracker.update(scan, pose, time)` per scan, in stages:
+
+1. Objects (`scan_objects.scan_segments`, laser frame, then the odometry frame by `pose` and
+   the scan's mount): the candidates are the segments of the scan that may be one round
+   object, each with the centre and radius of a circle fit of its visible arc; walls, partial
+   views and non-round segments are never measurements. A fitted centre has noise
+   `measurement_noise` per axis, an enclosing circle's (a short segment) `fallback_noise`.
+2. Prediction to the scan's time. State x = (p_x, p_y, v_x, v_y) in the odometry frame,
+   constant velocity driven by white acceleration of spectral density q (`acceleration_noise`):
+
+       x- = F x,   P- = F P F^T + Q,   F = [I  dt I],   Q = q [dt^3/3 I  dt^2/2 I]       (T1)
+                                           [0     I ]         [dt^2/2 I  dt     I ]
+
+3. Gating and association. A candidate z with noise R = s^2 I against a track: innovation
+   nu = z - H x-, H = [I 0], S = H P- H^T + R, squared Mahalanobis distance
+
+       d^2 = nu^T S^-1 nu;                                                               (T2)
+
+   pairs with d^2 > `gate` are impossible, and the assignment problem
+   (scipy.optimize.linear_sum_assignment) picks the pairs of least total d^2.
+4. Update (for the optimal gain the Joseph form (I - K H) P- (I - K H)^T + K R K^T is
+   P- - K S K^T = P- - K H P-):
+
+       K = P- H^T S^-1,   x = x- + K nu,   P = P- - K H P-.                              (T3)
+
+5. Tracks without a measurement. The beam toward the track's predicted centre decides. If it
+   returns nothing, or farther than the centre by `occlusion_margin`, the track is seen absent:
+   a miss. If that beam is out of the fan or the disc beyond range_max, it cannot be seen: a
+   miss too (an object that leaves the field of view ends). Otherwise something hides it, or it
+   merged with a neighbour into a segment that is no candidate: it coasts on its prediction,
+   no miss (occlusion-tolerant). A tentative
+   track (fewer than `birth_hits` hits) ends at its first scan without a hit; a confirmed one
+   after `death_misses` consecutive misses, after `max_unseen_time` without a hit, or once its
+   position is more uncertain than `max_position_sigma` (it could take a neighbour's place).
+6. Births: a candidate in no track's gate starts a tentative track at rest, its velocity's
+   standard deviation `initial_speed_sigma` per axis; it is reported once confirmed.
+7. Static or moving, judged at each hit. Speed s = |v| with standard deviation
+   s_sigma = sqrt(v^T P_vv v) / s. A streak starts when s - `moving_sigmas` s_sigma exceeds
+   `moving_speed`, anchored at that scan's measurement z0; the track becomes moving once the
+   streak has lasted `moving_time` and the measurements have moved away from z0 faster than
+   `moving_speed`, beyond their noise:
+
+       |z - z0| > moving_speed (t - t0) + moving_sigmas sqrt(2) measurement_noise;       (T4)
+
+   a moving track becomes static once s < `moving_speed` has held for `static_time`. Noise, and
+   the view-dependent bias of a static object's fitted centre, stay below these bars; a jump of
+   a centre (a neighbour's segment taken for this one) is not a lasting displacement.
+
+Outputs (`TrackedObstacles`): the confirmed tracks, as arrays and as frozen `Track`s; the
+predicted positions of the moving ones at future times; and which beams of the scan belong to
+moving tracks (the beams of the segments assigned to them, and the returns within their radius
+plus `mask_margin`), which the navigator keeps out of its static obstacle memory.
+
+Time. A scan at the time of the previous one (time stalls) changes no track. A scan earlier than
+the previous one (time went back) or more than `max_unseen_time` after it (every track would
+have ended) resets the tracker first. A scan with a non-finite pose or time, or an impossible
+geometry (non-finite angles, zero increment, not 0 <= range_min < range_max), is refused and
+changes nothing. Tracks whose numbers stop being finite end.
+
+Vectorized over beams, candidates and track-candidate pairs; no Python loop over beams or tracks.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from pronav_core.navigation.scan_objects import IntArray, ScanSegments, full_circle, scan_segments
+from pronav_core.types import BoolArray, FloatArray, Pose2D, Scan
+
+TWO_PI = 2.0 * math.pi
+_IMPOSSIBLE = 1e12  # assignment cost of a pair outside the gate
+
+
+def _tunable(default: Any, meaning: str, minimum: float, maximum: float) -> Any:
+    """A TrackerConfig field: its default, its one-line meaning and its accepted range."""
+    metadata = {"description": meaning, "minimum": minimum, "maximum": maximum}
+    return field(default=default, metadata=metadata)
+
+
+class TrackerConfigError(ValueError):
+    """A TrackerConfig value outside its documented range."""
+
+
+@dataclass(frozen=True)
+class TrackerConfig:
+    """Every tunable value of the obstacle tracker, each with its meaning and accepted range."""
+
+    segment_gap: float = _tunable(
+        0.25, "returns farther apart than this (m) belong to different segments", 0.01, 5.0
+    )
+    min_points: int = _tunable(3, "fewest returns of a segment that may be an object", 1, 1000)
+    max_object_size: float = _tunable(
+        1.5, "largest bounding-box diagonal (m) of a segment that may be an object", 0.05, 20.0
+    )
+    min_radius: float = _tunable(0.05, "smallest radius (m) an object is given", 0.0, 5.0)
+    max_radius: float = _tunable(
+        0.8, "largest radius (m) of a circle fit; beyond, the segment is not round", 0.01, 10.0
+    )
+    fit_min_points: int = _tunable(
+        6, "fewest returns for a circle fit; fewer take the enclosing circle", 3, 1000
+    )
+    fit_tolerance: float = _tunable(
+        0.05, "largest RMS distance (m) of a segment's returns from its fitted circle", 0.0, 5.0
+    )
+    occlusion_margin: float = _tunable(
+        0.1, "a return closer than this (m) in front of an object may hide part of it", 0.0, 5.0
+    )
+    range_margin: float = _tunable(
+        0.2, "a segment ending within this (m) of range_max may go on unseen", 0.0, 5.0
+    )
+    measurement_noise: float = _tunable(
+        0.05, "standard deviation (m) of a fitted centre, per axis", 1e-4, 5.0
+    )
+    fallback_noise: float = _tunable(
+        0.1, "standard deviation (m) of an enclosing circle's centre, per axis", 1e-4, 5.0
+    )
+    acceleration_noise: float = _tunable(
+        0.25, "spectral density q (m^2/s^3) of an object's white acceleration", 0.0, 100.0
+    )
+    initial_speed_sigma: float = _tunable(
+        2.0, "standard deviation (m/s) of a new track's velocity, per axis", 0.01, 20.0
+    )
+    gate: float = _tunable(
+        16.0, "largest squared Mahalanobis distance of a candidate to a track", 0.1, 1000.0
+    )
+    birth_hits: int = _tunable(3, "hits that confirm a track (reported from then on)", 1, 100)
+    death_misses: int = _tunable(
+        5, "consecutive misses (seen absent or out of view) that end a track", 1, 1000
+    )
+    max_unseen_time: float = _tunable(
+        1.0, "time (s) without a hit that ends a track, hidden or not", 0.01, 60.0
+    )
+    partial_radius_tolerance: float = _tunable(
+        0.1, "a partial view must find a track's radius within this (m) to update it", 0.0, 5.0
+    )
+    max_position_sigma: float = _tunable(
+        0.3, "position uncertainty sqrt(var x + var y) (m) that ends a track", 0.01, 10.0
+    )
+    moving_speed: float = _tunable(
+        0.3, "speed (m/s) a track must exceed, with confidence, to be moving", 0.0, 20.0
+    )
+    moving_sigmas: float = _tunable(
+        2.0, "standard deviations by which the speed must clear moving_speed", 0.0, 10.0
+    )
+    moving_time: float = _tunable(
+        0.2, "time (s) the confident speed must last before a track is moving", 0.0, 10.0
+    )
+    static_time: float = _tunable(
+        0.5, "time (s) below moving_speed before a moving track is static again", 0.0, 60.0
+    )
+    radius_smoothing: float = _tunable(
+        0.2, "weight of a new measurement in a track's smoothed radius", 0.0, 1.0
+    )
+    mask_margin: float = _tunable(
+        0.1, "returns within a moving track's radius plus this (m) are its own", 0.0, 5.0
+    )
+
+    def __post_init__(self) -> None:
+        for item in fields(self):
+            value = getattr(self, item.name)
+            low, high = item.metadata["minimum"], item.metadata["maximum"]
+            if not (isinstance(value, int | float) and math.isfinite(value)):
+                raise TrackerConfigError(f"{item.name} = {value!r} must be a finite number")
+            if not low <= value <= high:
+                raise TrackerConfigError(f"{item.name} = {value} must be in [{low}, {high}]")
+        if self.min_radius > self.max_radius:
+            raise TrackerConfigError(
+                f"min_radius = {self.min_radius} must be <= max_radius = {self.max_radius}"
+            )
+
+
+# ----------------------------------------------------------------------------- Kalman filter
+def transition(dt: float) -> FloatArray:
+    """F of (T1): the constant-velocity model over dt (p += dt v, v unchanged)."""
+    matrix = np.eye(4)
+    matrix[0, 2] = matrix[1, 3] = dt
+    return matrix
+
+
+def process_noise(dt: float, acceleration_noise: float) -> FloatArray:
+    """Q of (T1) over dt for white acceleration of spectral density q (m^2/s^3)."""
+    q = acceleration_noise
+    a, b, c = q * dt**3 / 3.0, q * dt**2 / 2.0, q * dt
+    return np.array([[a, 0.0, b, 0.0], [0.0, a, 0.0, b], [b, 0.0, c, 0.0], [0.0, b, 0.0, c]])
+
+
+def kalman_predict(
+    states: FloatArray, covariances: FloatArray, dt: float, acceleration_noise: float
+) -> tuple[FloatArray, FloatArray]:
+    """Predict states (n, 4) and covariances (n, 4, 4) over dt (T1).
+
+    F P F^T is applied as its two block operations: the position rows gain dt times the
+    velocity rows (F P), then the position columns gain dt times the velocity columns.
+    """
+    predicted = states.copy()
+    predicted[:, :2] += dt * states[:, 2:]
+    spread = covariances.copy()
+    spread[:, :2, :] += dt * covariances[:, 2:, :]
+    spread[:, :, :2] += dt * spread[:, :, 2:]
+    spread += process_noise(dt, acceleration_noise)
+    return predicted, spread
+
+
+def _inverse2(
+    a: FloatArray, b: FloatArray, c: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Entries (a', b', c') of the inverses of symmetric 2x2 matrices [[a, b], [b, c]]."""
+    det = a * c - b * b
+    return c / det, -b / det, a / det
+
+
+def mahalanobis_squared(
+    states: FloatArray, covariances: FloatArray, measurements: FloatArray, variances: FloatArray
+) -> FloatArray:
+    """d^2 of (T2) for n tracks x m measurements (n, m); inf where it is not a finite number.
+
+    states (n, 4) and covariances (n, 4, 4) predicted to the measurements' time; measurements
+    (m, 2) positions with noise variances (m,) per axis.
+    """
+    nu_x = measurements[None, :, 0] - states[:, 0, None]
+    nu_y = measurements[None, :, 1] - states[:, 1, None]
+    a = covariances[:, 0, 0, None] + variances[None, :]
+    c = covariances[:, 1, 1, None] + variances[None, :]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        ia, ib, ic = _inverse2(a, covariances[:, 0, 1, None], c)
+        d2 = ia * nu_x * nu_x + 2.0 * ib * nu_x * nu_y + ic * nu_y * nu_y
+        d2[~(d2 >= 0.0)] = np.inf  # NaN too
+    return d2
+
+
+def kalman_update(
+    states: FloatArray, covariances: FloatArray, measurements: FloatArray, variances: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Update states (n, 4) and covariances (n, 4, 4) with positions (n, 2) of noise variances
+    (n,) per axis (T3).
+
+    With M = P- H^T (the first two columns of P-), K = M S^-1 and, for this optimal gain, the
+    Joseph form equals P- - K M^T, computed as such and symmetrized against rounding.
+    """
+    m_x, m_y = covariances[:, :, 0], covariances[:, :, 1]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        ia, ib, ic = _inverse2(
+            covariances[:, 0, 0] + variances, covariances[:, 0, 1], covariances[:, 1, 1] + variances
+        )
+        k_x = ia[:, None] * m_x + ib[:, None] * m_y
+        k_y = ib[:, None] * m_x + ic[:, None] * m_y
+        nu = measurements - states[:, :2]
+        updated = states + k_x * nu[:, 0, None] + k_y * nu[:, 1, None]
+        spread = covariances - k_x[:, :, None] * m_x[:, None, :] - k_y[:, :, None] * m_y[:, None, :]
+    return updated, 0.5 * (spread + spread.transpose(0, 2, 1))
+
+
+def worst_variance(blocks: FloatArray) -> FloatArray:
+    """Largest eigenvalue of symmetric 2x2 matrices (..., 2, 2): the variance on the worst axis."""
+    a, b, c = blocks[..., 0, 0], blocks[..., 0, 1], blocks[..., 1, 1]
+    result: FloatArray = 0.5 * (a + c) + np.sqrt(np.maximum(0.25 * (a - c) ** 2 + b * b, 0.0))
+    return result
+
+
+def speed_sigmas(velocities: FloatArray, covariances: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Speeds s = |v| (n,) and their standard deviations sqrt(v^T P_vv v) / s (n,) (T4);
+    at rest, the standard deviation on the worst velocity axis."""
+    vx, vy = velocities[:, 0], velocities[:, 1]
+    squared = vx * vx + vy * vy
+    pvv = covariances[:, 2:, 2:]
+    along = pvv[:, 0, 0] * vx * vx + 2.0 * pvv[:, 0, 1] * vx * vy + pvv[:, 1, 1] * vy * vy
+    tiny = 1e-18  # (m/s)^2: below, the direction of v means nothing
+    variance = (along + tiny * worst_variance(pvv)) / (squared + tiny)
+    return np.sqrt(squared), np.sqrt(np.maximum(variance, 0.0))
+
+
+def predict_positions(
+    positions: FloatArray, velocities: FloatArray, stamp: float, times: FloatArray
+) -> FloatArray:
+    """Positions (n, k, 2) of n tracks at k absolute times (s), constant velocity from `stamp`."""
+    ahead = np.asarray(times, dtype=np.float64) - stamp
+    result: FloatArray = positions[:, None, :] + ahead[None, :, None] * velocities[:, None, :]
+    return result
+
+
+def position_sigmas(covariances: FloatArray, stamp: float, times: FloatArray) -> FloatArray:
+    """Standard deviations (n, k) on the worst axis of the positions predicted at k absolute
+    times: P_pp + t (P_pv + P_vp) + t^2 P_vv with t = time - stamp (no process noise)."""
+    ahead = (np.asarray(times, dtype=np.float64) - stamp)[None, :, None, None]
+    cov = covariances[:, None, :, :]
+    spread = (
+        cov[..., :2, :2]
+        + ahead * (cov[..., :2, 2:] + cov[..., 2:, :2])
+        + ahead * ahead * cov[..., 2:, 2:]
+    )
+    result: FloatArray = np.sqrt(np.maximum(worst_variance(spread), 0.0))
+    return result
+
+
+def points_near(
+    x: FloatArray, y: FloatArray, centres: FloatArray, radii: FloatArray, margin: float
+) -> BoolArray:
+    """Mask (k,) of the points (x, y) within radius + margin of any of the circles (n, 2)."""
+    if centres.shape[0] == 0 or x.size == 0:
+        return np.zeros(x.size, dtype=bool)
+    dx = x[:, None] - centres[None, :, 0]
+    dy = y[:, None] - centres[None, :, 1]
+    reach = (radii + margin) ** 2
+    near: BoolArray = np.any(dx * dx + dy * dy <= reach[None, :], axis=1)
+    return near
+
+
+# ----------------------------------------------------------------------------- outputs
+@dataclass(frozen=True)
+class Track:
+    """One confirmed track at `stamp` (the scan's time, s), in the odometry frame.
+
+    position (m), velocity (m/s); covariance (4, 4) of (p_x, p_y, v_x, v_y), read-only;
+    radius (m), smoothed; moving: classified moving (module doc, stage 7); age (s) since its
+    first hit; hits: scans in which it was measured.
+    """
+
+    id: int
+    position: tuple[float, float]
+    velocity: tuple[float, float]
+    covariance: FloatArray
+    radius: float
+    moving: bool
+    age: float
+    hits: int
+    stamp: float
+
+    @property
+    def speed(self) -> float:
+        """|velocity| (m/s)."""
+        return math.hypot(*self.velocity)
+
+
+class TrackingStatus(enum.Enum):
+    """What a scan did to the tracker."""
+
+    UPDATED = "updated"  # predicted, associated, updated
+    STALLED = "stalled"  # the time of the previous scan: tracks unchanged
+    RESET = "reset"  # time went back or jumped past max_unseen_time: tracks dropped, then updated
+    REFUSED = "refused"  # non-finite pose or time, impossible scan geometry: nothing changed
+
+
+@dataclass(frozen=True)
+class TrackedObstacles:
+    """The confirmed tracks after one scan, as arrays over tracks, and the moving tracks' beams.
+
+    ids (n,), positions (n, 2), velocities (n, 2), covariances (n, 4, 4), radii, moving, ages,
+    hits (n,): at `time` (the last scan's, s), odometry frame. moving_beams: per beam of the
+    scan, whether its return belongs to a moving track (all False for a refused scan).
+    """
+
+    time: float
+    status: TrackingStatus
+    ids: IntArray
+    positions: FloatArray
+    velocities: FloatArray
+    covariances: FloatArray
+    radii: FloatArray
+    moving: BoolArray
+    ages: FloatArray
+    hits: IntArray
+    moving_beams: BoolArray
+
+    def tracks(self) -> tuple[Track, ...]:
+        """The confirmed tracks as frozen Tracks, in the order of the arrays."""
+        result = []
+        for index in range(self.ids.size):
+            covariance = self.covariances[index].copy()
+            covariance.flags.writeable = False
+            position, velocity = self.positions[index], self.velocities[index]
+            result.append(
+                Track(
+                    int(self.ids[index]),
+                    (float(position[0]), float(position[1])),
+                    (float(velocity[0]), float(velocity[1])),
+                    covariance,
+                    float(self.radii[index]),
+                    bool(self.moving[index]),
+                    float(self.ages[index]),
+                    int(self.hits[index]),
+                    self.time,
+                )
+            )
+        return tuple(result)
+
+    def moving_positions(self, times: Sequence[float] | FloatArray) -> FloatArray:
+        """Predicted positions (n_moving, k, 2) of the moving tracks at k absolute times (s)."""
+        moving = self.moving
+        return predict_positions(
+            self.positions[moving], self.velocities[moving], self.time, np.asarray(times)
+        )
+
+    def moving_position_sigmas(self, times: Sequence[float] | FloatArray) -> FloatArray:
+        """Standard deviations (n_moving, k) of those predicted positions (position_sigmas)."""
+        return position_sigmas(self.covariances[self.moving], self.time, np.asarray(times))
+
+
+# ----------------------------------------------------------------------------- the tracker
+# Columns of the per-track table: radius (m, smoothed), hits, consecutive misses, time of birth
+# and of the last hit, moving (0 or 1), the measurement and time that anchor the current
+# confident streak (NaN time: no streak), since when the speed has been below moving_speed
+# (NaN: it is not).
+RADIUS, HITS, MISSES, BORN, LAST_HIT, MOVING, ANCHOR_X, ANCHOR_Y, ANCHORED, SLOW_SINCE = range(10)
+_COLUMNS = 10
+
+
+@dataclass
+class _Tracks:
+    """Every track, tentative ones included: ids (n,), states (n, 4), covariances (n, 4, 4)
+    and the table (n, _COLUMNS) of the rest, one row per track."""
+
+    ids: IntArray = field(default_factory=lambda: np.empty(0, dtype=np.intp))
+    states: FloatArray = field(default_factory=lambda: np.empty((0, 4)))
+    covariances: FloatArray = field(default_factory=lambda: np.empty((0, 4, 4)))
+    table: FloatArray = field(default_factory=lambda: np.empty((0, _COLUMNS)))
+
+    def keep(self, mask: BoolArray) -> _Tracks:
+        """The tracks where mask holds."""
+        return _Tracks(self.ids[mask], self.states[mask], self.covariances[mask], self.table[mask])
+
+    def extend(self, other: _Tracks) -> _Tracks:
+        """These tracks, then the other's."""
+        return _Tracks(
+            np.concatenate((self.ids, other.ids)),
+            np.concatenate((self.states, other.states)),
+            np.concatenate((self.covariances, other.covariances)),
+            np.concatenate((self.table, other.table)),
+        )
+
+
+def laser_pose(pose: Pose2D, mount: Pose2D) -> Pose2D:
+    """The laser's pose in the odometry frame, for the robot at `pose` and the laser at `mount`
+    in the robot frame."""
+    cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
+    return Pose2D(
+        pose.x + cos_yaw * mount.x - sin_yaw * mount.y,
+        pose.y + sin_yaw * mount.x + cos_yaw * mount.y,
+        pose.yaw + mount.yaw,
+    )
+
+
+def _to_odometry(local: FloatArray, frame: Pose2D) -> FloatArray:
+    """Points (k, 2) of the frame at `frame` (odometry frame) in the odometry frame."""
+    cos_yaw, sin_yaw = math.cos(frame.yaw), math.sin(frame.yaw)
+    rotation = np.array([[cos_yaw, sin_yaw], [-sin_yaw, cos_yaw]])
+    result: FloatArray = local @ rotation + np.array([frame.x, frame.y])
+    return result
+
+
+def _to_frame(odometry: FloatArray, frame: Pose2D) -> FloatArray:
+    """Odometry-frame points (k, 2) in the frame at `frame`."""
+    cos_yaw, sin_yaw = math.cos(frame.yaw), math.sin(frame.yaw)
+    rotation = np.array([[cos_yaw, -sin_yaw], [sin_yaw, cos_yaw]])
+    result: FloatArray = (odometry - np.array([frame.x, frame.y])) @ rotation
+    return result
+
+
+def _acceptable(scan: Scan, pose: Pose2D, time: float) -> bool:
+    """Whether the tracker can use this input at all (module doc, Time)."""
+    numbers = (
+        time, pose.x, pose.y, pose.yaw, scan.angle_min, scan.angle_increment, scan.range_min,
+        scan.range_max, scan.mount.x, scan.mount.y, scan.mount.yaw,
+    )  # fmt: skip
+    return (
+        all(math.isfinite(value) for value in numbers)
+        and scan.angle_increment != 0.0
+        and 0.0 <= scan.range_min < scan.range_max
+        and scan.ranges.ndim == 1
+    )
+
+
+class ObstacleTracker:
+    """Tracks the round objects of successive scans (module doc): one update per scan."""
+
+    def __init__(self, config: TrackerConfig | None = None) -> None:
+        self.config = config if config is not None else TrackerConfig()
+        self._tracks = _Tracks()
+        self._time: float | None = None
+        self._next_id = 1
+
+    def reset(self) -> None:
+        """Forget every track and the last scan's time (ids keep counting up)."""
+        self._tracks = _Tracks()
+        self._time = None
+
+    def update(self, scan: Scan, pose: Pose2D, time: float) -> TrackedObstacles:
+        """Track the objects of a scan taken at `pose` (odometry frame) at `time` (s)."""
+        if not _acceptable(scan, pose, time):
+            return self._report(TrackingStatus.REFUSED, np.zeros(scan.ranges.size, dtype=bool))
+        segments = scan_segments(scan, self.config)
+        laser = laser_pose(pose, scan.mount)
+        owned = np.zeros(segments.counts.size, dtype=bool)
+        with np.errstate(all="ignore"):  # tracks whose numbers are not finite are dropped
+            if time == self._time:
+                status = TrackingStatus.STALLED
+            else:
+                status = TrackingStatus.UPDATED
+                if self._time is not None and not (
+                    0.0 < time - self._time <= self.config.max_unseen_time
+                ):
+                    self.reset()
+                    status = TrackingStatus.RESET
+                dt = 0.0 if self._time is None else time - self._time
+                self._time = time
+                self._track(segments, laser, dt, time, scan, owned)
+            return self._report(status, self._moving_beams(scan, segments, laser, owned))
+
+    # stages ------------------------------------------------------------------------------
+    def _track(
+        self,
+        segments: ScanSegments,
+        laser: Pose2D,
+        dt: float,
+        time: float,
+        scan: Scan,
+        owned: BoolArray,
+    ) -> None:
+        """Stages 2-7 for one scan; marks in `owned` the segments assigned to moving tracks."""
+        config = self.config
+        chosen = np.flatnonzero(segments.candidate | segments.partial)
+        partial = segments.partial[chosen]
+        measurements = _to_odometry(segments.centres[chosen], laser)
+        variances: FloatArray = np.full(chosen.size, config.fallback_noise**2)
+        variances[segments.fitted[chosen] & ~partial] = config.measurement_noise**2
+        radii = segments.radii[chosen]
+        tracks = self._tracks
+        if tracks.ids.size == 0:
+            self._bear(measurements[~partial], variances[~partial], radii[~partial], time)
+            return
+        tracks.states, tracks.covariances = kalman_predict(
+            tracks.states, tracks.covariances, dt, config.acceleration_noise
+        )
+        distances = mahalanobis_squared(tracks.states, tracks.covariances, measurements, variances)
+        if partial.any():
+            self._restrict_partial_views(distances, partial, radii)
+        rows, columns = self._associate(distances)
+        if rows.size:
+            self._hit(
+                rows, measurements[columns], variances[columns], radii[columns],
+                ~partial[columns], time,
+            )  # fmt: skip
+        unmatched = np.ones(tracks.ids.size, dtype=bool)
+        unmatched[rows] = False
+        if unmatched.any():
+            self._count_misses(np.flatnonzero(unmatched), scan, laser)
+        # a candidate near a track, but not its pick, starts no duplicate track
+        free: BoolArray = ~np.any(distances <= config.gate, axis=0) & ~partial
+        free[columns] = False
+        if free.any():
+            self._bear(measurements[free], variances[free], radii[free], time)
+        alive = self._alive(time)
+        table = tracks.table
+        moving = (
+            alive[rows] & (table[rows, MOVING] > 0.0) & (table[rows, HITS] >= config.birth_hits)
+        )
+        owned[chosen[columns[moving]]] = True
+        if not alive.all():
+            self._tracks = self._tracks.keep(alive)
+
+    def _restrict_partial_views(
+        self, distances: FloatArray, partial: BoolArray, radii: FloatArray
+    ) -> None:
+        """Make partial views impossible measurements (d^2 = inf) for tentative tracks and for
+        tracks whose radius they do not find within partial_radius_tolerance."""
+        table = self._tracks.table
+        tentative = table[:, HITS] < self.config.birth_hits
+        mismatch = (
+            np.abs(radii[None, partial] - table[:, RADIUS, None])
+            > self.config.partial_radius_tolerance
+        )
+        views = distances[:, partial]
+        views[tentative[:, None] | mismatch] = np.inf
+        distances[:, partial] = views
+
+    def _associate(self, distances: FloatArray) -> tuple[IntArray, IntArray]:
+        """Track and candidate indices of the gated assignment of least total d^2 (stage 3)."""
+        if distances.size == 0:
+            none = np.empty(0, dtype=np.intp)
+            return none, none
+        gated = distances <= self.config.gate
+        cost = distances.copy()
+        cost[~gated] = _IMPOSSIBLE
+        rows, columns = linear_sum_assignment(cost)
+        kept = gated[rows, columns]
+        return rows[kept].astype(np.intp), columns[kept].astype(np.intp)
+
+    def _hit(
+        self,
+        rows: IntArray,
+        measurements: FloatArray,
+        variances: FloatArray,
+        radii: FloatArray,
+        full: BoolArray,
+        time: float,
+    ) -> None:
+        """The tracks hit by a measurement: Kalman update (T3), counts, and, for the full
+        views (not partial ones), the radius and static or moving (T4, stage 7)."""
+        tracks = self._tracks
+        config = self.config
+        states, covariances = kalman_update(
+            tracks.states[rows], tracks.covariances[rows], measurements, variances
+        )
+        tracks.states[rows], tracks.covariances[rows] = states, covariances
+        table = tracks.table
+        table[rows, HITS] += 1.0
+        table[rows, MISSES] = 0.0
+        table[rows, LAST_HIT] = time
+        if not full.all():
+            rows, measurements, radii = rows[full], measurements[full], radii[full]
+            states, covariances = states[full], covariances[full]
+        row = table[rows]
+        row[:, RADIUS] += config.radius_smoothing * (radii - row[:, RADIUS])
+
+        speeds, sigmas = speed_sigmas(states[:, 2:], covariances)
+        confident = speeds - config.moving_sigmas * sigmas > config.moving_speed
+        starts = confident & np.isnan(row[:, ANCHORED])
+        row[starts, ANCHOR_X : ANCHOR_Y + 1] = measurements[starts]
+        row[starts, ANCHORED] = time
+        row[~confident, ANCHORED] = np.nan
+        elapsed = time - row[:, ANCHORED]
+        moved_x = measurements[:, 0] - row[:, ANCHOR_X]
+        moved_y = measurements[:, 1] - row[:, ANCHOR_Y]
+        reach = config.moving_speed * elapsed + (
+            config.moving_sigmas * math.sqrt(2.0) * config.measurement_noise
+        )
+        becomes_moving = (elapsed >= config.moving_time) & (
+            moved_x * moved_x + moved_y * moved_y > reach * reach
+        )
+        slow_since = np.fmin(row[:, SLOW_SINCE], time)
+        slow_since[speeds >= config.moving_speed] = np.nan
+        row[:, SLOW_SINCE] = slow_since
+        becomes_static = time - slow_since >= config.static_time
+        row[becomes_moving, MOVING] = 1.0
+        row[becomes_static, MOVING] = 0.0
+        tracks.table[rows] = row
+
+    def _count_misses(self, rows: IntArray, scan: Scan, laser: Pose2D) -> None:
+        """A miss for each unmatched track seen absent or out of view (stage 5).
+
+        The beam toward the track's centre decides: it is out of the fan, or the disc is beyond
+        range_max (out of view); it returns farther than the centre by occlusion_margin, or
+        nothing (absent); otherwise (nearer, or NaN) the track is hidden and coasts.
+        """
+        tracks = self._tracks
+        dx = tracks.states[rows, 0] - laser.x
+        dy = tracks.states[rows, 1] - laser.y
+        distance = np.sqrt(dx * dx + dy * dy)
+        beams = scan.ranges.size
+        increment = abs(scan.angle_increment)
+        bearing = (np.arctan2(dy, dx) - (laser.yaw + scan.angle_min)) * math.copysign(
+            1.0, scan.angle_increment
+        )
+        beam = np.rint(np.mod(bearing, TWO_PI) / increment)
+        if full_circle(scan):
+            beam %= beams
+        in_fan = beam <= beams - 1  # NaN compares False
+        seen = scan.ranges[np.where(in_fan, beam, 0).astype(np.intp)]
+        absent = seen > distance + self.config.occlusion_margin
+        beyond = distance - tracks.table[rows, RADIUS] > scan.range_max
+        missed = ~in_fan | beyond | absent
+        tracks.table[rows[missed], MISSES] += 1.0
+
+    def _bear(
+        self, measurements: FloatArray, variances: FloatArray, radii: FloatArray, time: float
+    ) -> None:
+        """A tentative track at rest at each measurement (stage 6)."""
+        count = measurements.shape[0]
+        if count == 0:
+            return
+        states = np.zeros((count, 4))
+        states[:, :2] = measurements
+        covariances = np.zeros((count, 4, 4))
+        covariances[:, 0, 0] = covariances[:, 1, 1] = variances
+        covariances[:, 2, 2] = covariances[:, 3, 3] = self.config.initial_speed_sigma**2
+        table = np.zeros((count, _COLUMNS))
+        table[:, RADIUS] = radii
+        table[:, HITS] = 1.0
+        table[:, BORN] = table[:, LAST_HIT] = time
+        table[:, ANCHORED] = table[:, SLOW_SINCE] = np.nan
+        ids = np.arange(self._next_id, self._next_id + count, dtype=np.intp)
+        self._next_id += count
+        born = _Tracks(ids, states, covariances, table)
+        self._tracks = self._tracks.extend(born) if self._tracks.ids.size else born
+
+    def _alive(self, time: float) -> BoolArray:
+        """Which tracks live on (stage 5): a tentative one only from hit to hit; a confirmed one
+        while missed fewer than death_misses times in a row, seen within max_unseen_time and
+        known within max_position_sigma; none whose numbers are not finite."""
+        tracks = self._tracks
+        config = self.config
+        table = tracks.table
+        position_variance = tracks.covariances[:, 0, 0] + tracks.covariances[:, 1, 1]
+        finite = np.isfinite(tracks.states.sum(axis=1) + tracks.covariances.sum(axis=(1, 2)))
+        alive: BoolArray = (
+            (table[:, MISSES] < config.death_misses)
+            & (time - table[:, LAST_HIT] <= config.max_unseen_time)
+            & ((table[:, HITS] >= config.birth_hits) | (table[:, LAST_HIT] == time))
+            & (position_variance <= config.max_position_sigma**2)
+            & finite
+        )
+        return alive
+
+    def _moving_beams(
+        self, scan: Scan, segments: ScanSegments, laser: Pose2D, owned: BoolArray
+    ) -> BoolArray:
+        """Per beam, whether its return belongs to a moving track: its segment is `owned`
+        (assigned to a moving track), or it lies within a moving track's radius plus
+        mask_margin."""
+        mask = np.zeros(scan.ranges.size, dtype=bool)
+        tracks = self._tracks
+        table = tracks.table
+        moving = (table[:, MOVING] > 0.0) & (table[:, HITS] >= self.config.birth_hits)
+        if not moving.any() or segments.x.size == 0:
+            return mask
+        centres = _to_frame(tracks.states[moving, :2], laser)
+        near = points_near(
+            segments.x, segments.y, centres, table[moving, RADIUS], self.config.mask_margin
+        )
+        near |= segments.per_return(owned)
+        mask[segments.beam[near]] = True
+        return mask
+
+    def _report(self, status: TrackingStatus, moving_beams: BoolArray) -> TrackedObstacles:
+        """The confirmed tracks, as TrackedObstacles at the last scan's time."""
+        tracks = self._tracks
+        shown = tracks.table[:, HITS] >= self.config.birth_hits
+        table = tracks.table[shown]
+        states = tracks.states[shown]
+        stamp = self._time if self._time is not None else 0.0
+        return TrackedObstacles(
+            stamp,
+            status,
+            tracks.ids[shown],
+            states[:, :2],
+            states[:, 2:],
+            tracks.covariances[shown],
+            table[:, RADIUS],
+            table[:, MOVING] > 0.0,
+            stamp - table[:, BORN],
+            table[:, HITS].astype(np.intp),
+            moving_beams,
+        )
