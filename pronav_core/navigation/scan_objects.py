@@ -56,7 +56,6 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from pronav_core.navigation.scan_processing import valid_beams
 from pronav_core.types import BoolArray, FloatArray, Scan
 
 IntArray = NDArray[np.intp]
@@ -153,52 +152,72 @@ def beam_directions(
     return cos_beam, sin_beam
 
 
+def returns(scan: Scan) -> BoolArray:
+    """Mask of the beams that show an object: scan_processing.valid_beams' rule (REP-117,
+    range_min <= r <= range_max, or -inf), in three comparisons for a finite range_max."""
+    ranges = scan.ranges
+    shown: BoolArray = ((ranges >= scan.range_min) & (ranges <= scan.range_max)) | (
+        ranges == -np.inf
+    )
+    return shown
+
+
 def segment_starts(
-    x: FloatArray, y: FloatArray, beam: IntArray, gap: float, circle: int
+    points: FloatArray, beam: IntArray, gap: float, circle: int
 ) -> tuple[IntArray, int]:
-    """Indices of the returns (in beam order) that start a segment, and a shift.
+    """Indices of the returns (points (2, k) in beam order) that start a segment, and a shift.
 
     A segment starts where the previous return is farther than `gap` or not on the previous
     beam. On a full circle of `circle` beams (0: the fan is not one) the first return may
     continue the last one's segment: the shift (> 0) is then the index of the first true start,
     and the returns must be rolled by it (the starts are given after the roll).
     """
-    dx, dy = x[1:] - x[:-1], y[1:] - y[:-1]
-    inner = (dx * dx + dy * dy > gap * gap) | (beam[1:] - beam[:-1] != 1)
-    starts = np.flatnonzero(inner) + 1
-    if circle and starts.size and beam[0] == 0 and beam[-1] == circle - 1:
-        seam_x, seam_y = float(x[0] - x[-1]), float(y[0] - y[-1])
+    steps = points[:, 1:] - points[:, :-1]
+    steps *= steps
+    inner = (steps[0] + steps[1] > gap * gap) | (beam[1:] - beam[:-1] != 1)
+    breaks = inner.nonzero()[0]
+    starts = np.empty(breaks.size + 1, dtype=np.intp)
+    starts[0] = 0
+    np.add(breaks, 1, out=starts[1:])
+    if circle and breaks.size and beam[0] == 0 and beam[-1] == circle - 1:
+        seam_x, seam_y = points[:, 0] - points[:, -1]
         if seam_x * seam_x + seam_y * seam_y <= gap * gap:
-            shift = int(starts[0])
-            return np.append(0, starts[1:] - shift), shift
-    return np.append(0, starts), 0
+            shift = int(starts[1])
+            starts[1:-1] = starts[2:] - shift
+            return starts[:-1], shift
+    return starts, 0
 
 
 def _open_ends(
-    scan: Scan, valid: BoolArray, ranges: FloatArray, beam: IntArray, starts: IntArray,
-    ends: IntArray, config: ObjectGeometry,
+    scan: Scan, valid: BoolArray, ranges: FloatArray, beam: IntArray, ends: IntArray,
+    config: ObjectGeometry,
 ) -> BoolArray:  # fmt: skip
     """Per segment, whether the beam just beyond either end may hide more of it (module doc).
 
-    An end is closed when that beam is in the fan and either returns no closer than the end
-    (less occlusion_margin) or has no return while the end is not at the edge of the range.
+    ends (2 m): the first returns of the m segments, then their last returns. An end is closed
+    when the beam beyond it is in the fan and either returns no closer than the end (less
+    occlusion_margin) or has no return while the end is not at the edge of the range.
     """
     beams = scan.ranges.size
-    outward = np.concatenate((beam[starts] - 1, beam[ends] + 1))
-    end_ranges = ranges[np.concatenate((starts, ends))]
-    inside = (outward >= 0) & (outward < beams)
+    half = ends.size // 2
+    outward = beam[ends]
+    outward[:half] -= 1
+    outward[half:] += 1
+    end_ranges = ranges[ends]
+    inside = None
     if full_circle(scan):
         outward %= beams
-        inside[:] = True
     else:
-        np.clip(outward, 0, beams - 1, out=outward)
+        inside = (outward >= 0) & (outward < beams)
+        np.maximum(outward, 0, out=outward)
+        np.minimum(outward, beams - 1, out=outward)
     beyond = scan.ranges[outward]
-    behind = valid[outward] & (
+    closed = valid[outward] & (
         np.maximum(beyond, scan.range_min) >= end_ranges - config.occlusion_margin
     )
-    free = (beyond == np.inf) & (end_ranges <= scan.range_max - config.range_margin)
-    closed = (behind | free) & inside
-    half = starts.size
+    closed |= (beyond == np.inf) & (end_ranges <= scan.range_max - config.range_margin)
+    if inside is not None:
+        closed &= inside
     result: BoolArray = ~(closed[:half] & closed[half:])
     return result
 
@@ -209,63 +228,75 @@ def scan_segments(scan: Scan, config: ObjectGeometry) -> ScanSegments:
     The ranges are REP-117 (-inf, too close, read as range_min, as scan_processing does); the
     returns, centres and radii come out in the laser frame.
     """
-    valid = valid_beams(scan)
-    beam = np.flatnonzero(valid)
+    valid = returns(scan)
+    beam = valid.nonzero()[0]
     count = beam.size
     if count == 0:
         return ScanSegments.empty()
     ranges = np.maximum(scan.ranges[beam], scan.range_min)  # -inf -> range_min
     cos_beam, sin_beam = beam_directions(scan.angle_min, scan.angle_increment, scan.ranges.size)
-    x, y = ranges * cos_beam[beam], ranges * sin_beam[beam]
+    points = np.empty((2, count))
+    np.multiply(ranges, cos_beam[beam], out=points[0])
+    np.multiply(ranges, sin_beam[beam], out=points[1])
     circle = scan.ranges.size if full_circle(scan) else 0
-    starts, shift = segment_starts(x, y, beam, config.segment_gap, circle)
+    starts, shift = segment_starts(points, beam, config.segment_gap, circle)
     if shift:
-        x, y = np.roll(x, -shift), np.roll(y, -shift)
+        points = np.roll(points, -shift, axis=1)
         beam, ranges = np.roll(beam, -shift), np.roll(ranges, -shift)
-    nexts = np.append(starts[1:], count)
-    counts = nexts - starts
-    low_x, high_x = np.minimum.reduceat(x, starts), np.maximum.reduceat(x, starts)
-    low_y, high_y = np.minimum.reduceat(y, starts), np.maximum.reduceat(y, starts)
-    extents = np.sqrt((high_x - low_x) ** 2 + (high_y - low_y) ** 2)
-    open_ends = _open_ends(scan, valid, ranges, beam, starts, nexts - 1, config)
+    ends = np.empty(2 * starts.size, dtype=np.intp)
+    half = starts.size
+    ends[:half] = starts
+    ends[half:-1] = starts[1:] - 1
+    ends[-1] = count - 1
+    counts = ends[half:] - starts + 1
+    low = np.minimum.reduceat(points, starts, axis=1)
+    high = np.maximum.reduceat(points, starts, axis=1)
+    size = high - low
+    size *= size
+    extents = np.sqrt(size[0] + size[1])
+    open_ends = _open_ends(scan, valid, ranges, beam, ends, config)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        centres, radii, roughness, fitted = _circles(x, y, starts, counts, config)
+        centres, radii, roughness, fitted = _circles(points, starts, counts, config)
         boxes = ~fitted
-        centres[boxes, 0] = 0.5 * (low_x + high_x)[boxes]
-        centres[boxes, 1] = 0.5 * (low_y + high_y)[boxes]
-        radii[boxes] = 0.5 * extents[boxes]
-        np.clip(radii, config.min_radius, config.max_radius, out=radii)
-        long_enough = counts >= config.fit_min_points
+        if boxes.any():
+            low += high
+            low *= 0.5
+            np.copyto(centres, low, where=boxes)
+            np.copyto(radii, 0.5 * extents, where=boxes)
+        np.maximum(radii, config.min_radius, out=radii)
+        np.minimum(radii, config.max_radius, out=radii)
         round_enough = fitted & (roughness <= config.fit_tolerance)
         usable = (counts >= config.min_points) & (extents <= config.max_object_size)
-        candidate = usable & ~open_ends & (~long_enough | round_enough)
+        candidate = usable & ~open_ends & ((counts < config.fit_min_points) | round_enough)
         partial = usable & open_ends & round_enough
     return ScanSegments(
-        x, y, beam, starts, counts, extents, open_ends, centres, radii, fitted, roughness,
-        candidate, partial,
+        points[0], points[1], beam, starts, counts, extents, open_ends, centres.T, radii, fitted,
+        roughness, candidate, partial,
     )  # fmt: skip
 
 
-_FIRST, _SECOND = [0, 0, 1, 0, 1, 2], [0, 1, 1, 2, 2, 2]  # uu, uv, vv, uz, vz, zz
-
-
 def _circles(
-    x: FloatArray, y: FloatArray, starts: IntArray, counts: IntArray, config: ObjectGeometry
+    points: FloatArray, starts: IntArray, counts: IntArray, config: ObjectGeometry
 ) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:
-    """Circle (K) per segment: centres (m, 2), radii, roughness, and whether the fit holds
-    (fit_min_points, a radius in [min_radius, max_radius], the centre behind the arc).
+    """Circle (K) per segment of the returns (2, k): centres (2, m), radii, roughness, and
+    whether the fit holds (fit_min_points, a radius in [min_radius, max_radius], the centre
+    behind the arc).
 
     Degenerate segments (one return, collinear returns) give non-finite values; the caller
     ignores floating-point warnings.
     """
-    mean_x = np.add.reduceat(x, starts) / counts
-    mean_y = np.add.reduceat(y, starts) / counts
-    lifted = np.empty((3, x.size))
-    u, v, z = lifted
-    np.subtract(x, np.repeat(mean_x, counts), out=u)
-    np.subtract(y, np.repeat(mean_y, counts), out=v)
-    np.add(u * u, v * v, out=z)
-    suu, suv, svv, suz, svz, szz = np.add.reduceat(lifted[_FIRST] * lifted[_SECOND], starts, 1)
+    means = np.add.reduceat(points, starts, axis=1) / counts
+    u, v = points - np.repeat(means, counts, axis=1)
+    products = np.empty((6, points.shape[1]))
+    uu, uv, vv, uz, vz, zz = products
+    np.multiply(u, u, out=uu)
+    np.multiply(u, v, out=uv)
+    np.multiply(v, v, out=vv)
+    z = uu + vv
+    np.multiply(u, z, out=uz)
+    np.multiply(v, z, out=vz)
+    np.multiply(z, z, out=zz)
+    suu, suv, svv, suz, svz, szz = np.add.reduceat(products, starts, axis=1)
     sz = suu + svv
     det = 2.0 * (suu * svv - suv * suv)
     a = (svv * suz - suv * svz) / det
@@ -276,14 +307,14 @@ def _circles(
     residual = szz - c * sz - 2.0 * (a * suz + b * svz)
     roughness = np.sqrt(np.maximum(residual, 0.0) / counts) / (2.0 * radii)
     # |centroid + (a, b)| > |centroid|: the centre lies behind the arc, seen from the laser
-    behind = 2.0 * (mean_x * a + mean_y * b) + offset > 0.0
+    behind = 2.0 * (means[0] * a + means[1] * b) + offset > 0.0
     fitted = (
         (counts >= config.fit_min_points)
         & (radii >= config.min_radius)
         & (radii <= config.max_radius)
         & behind
     )
-    centres = np.empty((starts.size, 2))
-    np.add(mean_x, a, out=centres[:, 0])
-    np.add(mean_y, b, out=centres[:, 1])
+    centres = np.empty((2, starts.size))
+    np.add(means[0], a, out=centres[0])
+    np.add(means[1], b, out=centres[1])
     return centres, radii, roughness, fitted

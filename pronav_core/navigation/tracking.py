@@ -4,9 +4,12 @@ One `ObstacleTracker.update(scan, pose, time)` per scan, in stages:
 
 1. Objects (`scan_objects.scan_segments`, laser frame, then the odometry frame by `pose` and
    the scan's mount): the candidates are the segments of the scan that may be one round
-   object, each with the centre and radius of a circle fit of its visible arc; walls, partial
-   views and non-round segments are never measurements. A fitted centre has noise
-   `measurement_noise` per axis, an enclosing circle's (a short segment) `fallback_noise`.
+   object, each with the centre and radius of a circle fit of its visible arc; walls and
+   non-round segments are never measurements. A fitted centre has noise `measurement_noise` per
+   axis, an enclosing circle's (a short segment) `fallback_noise`. Partial views (open segments
+   with a good fit) have `fallback_noise` too and may only update a confirmed track whose radius
+   they find within `partial_radius_tolerance`; they start no track, change no radius and do
+   not count toward moving (stage 7).
 2. Prediction to the scan's time. State x = (p_x, p_y, v_x, v_y) in the odometry frame,
    constant velocity driven by white acceleration of spectral density q (`acceleration_noise`):
 
@@ -20,27 +23,27 @@ One `ObstacleTracker.update(scan, pose, time)` per scan, in stages:
 
    pairs with d^2 > `gate` are impossible, and the assignment problem
    (scipy.optimize.linear_sum_assignment) picks the pairs of least total d^2.
-4. Update (for the optimal gain the Joseph form (I - K H) P- (I - K H)^T + K R K^T is
+4. Update (for this optimal gain the Joseph form (I - K H) P- (I - K H)^T + K R K^T equals
    P- - K S K^T = P- - K H P-):
 
-       K = P- H^T S^-1,   x = x- + K nu,   P = P- - K H P-.                              (T3)
+       K = P- H^T S^-1,   x = x- + K nu,   P = P- - K H P-   (then symmetrized).         (T3)
 
 5. Tracks without a measurement. The beam toward the track's predicted centre decides. If it
    returns nothing, or farther than the centre by `occlusion_margin`, the track is seen absent:
    a miss. If that beam is out of the fan or the disc beyond range_max, it cannot be seen: a
    miss too (an object that leaves the field of view ends). Otherwise something hides it, or it
    merged with a neighbour into a segment that is no candidate: it coasts on its prediction,
-   no miss (occlusion-tolerant). A tentative
-   track (fewer than `birth_hits` hits) ends at its first scan without a hit; a confirmed one
-   after `death_misses` consecutive misses, after `max_unseen_time` without a hit, or once its
-   position is more uncertain than `max_position_sigma` (it could take a neighbour's place).
+   no miss (occlusion-tolerant). A tentative track (fewer than `birth_hits` hits) ends at its
+   first scan without a hit; a confirmed one after `death_misses` consecutive misses, after
+   `max_unseen_time` without a hit, or once its position uncertainty sqrt(P_xx + P_yy) exceeds
+   `max_position_sigma` (it could take a neighbour's measurements).
 6. Births: a candidate in no track's gate starts a tentative track at rest, its velocity's
    standard deviation `initial_speed_sigma` per axis; it is reported once confirmed.
-7. Static or moving, judged at each hit. Speed s = |v| with standard deviation
+7. Static or moving, judged at each hit by a full view. Speed s = |v|, its standard deviation
    s_sigma = sqrt(v^T P_vv v) / s. A streak starts when s - `moving_sigmas` s_sigma exceeds
-   `moving_speed`, anchored at that scan's measurement z0; the track becomes moving once the
-   streak has lasted `moving_time` and the measurements have moved away from z0 faster than
-   `moving_speed`, beyond their noise:
+   `moving_speed`, anchored at that scan's measurement z0 and time t0; the track becomes moving
+   once the streak has lasted `moving_time` and the measurement z has moved away from z0 faster
+   than `moving_speed`, beyond the noise of that displacement:
 
        |z - z0| > moving_speed (t - t0) + moving_sigmas sqrt(2) measurement_noise;       (T4)
 
@@ -112,7 +115,7 @@ class TrackerConfig:
         0.05, "largest RMS distance (m) of a segment's returns from its fitted circle", 0.0, 5.0
     )
     occlusion_margin: float = _tunable(
-        0.1, "a return closer than this (m) in front of an object may hide part of it", 0.0, 5.0
+        0.1, "a return nearer than an object by this (m) may hide it; farther, sees past", 0.0, 5.0
     )
     range_margin: float = _tunable(
         0.2, "a segment ending within this (m) of range_max may go on unseen", 0.0, 5.0
@@ -193,21 +196,25 @@ def process_noise(dt: float, acceleration_noise: float) -> FloatArray:
     return np.array([[a, 0.0, b, 0.0], [0.0, a, 0.0, b], [b, 0.0, c, 0.0], [0.0, b, 0.0, c]])
 
 
+# F = I + dt E, so F kron F = I + dt (I kron E + E kron I) + dt^2 E kron E; with P flattened
+# row by row, vec(F P F^T) = (F kron F) vec(P): the covariance prediction is one product
+_E = transition(1.0) - np.eye(4)
+_KRON_MAPS = tuple(
+    matrix.T.copy()
+    for matrix in (np.eye(16), np.kron(np.eye(4), _E) + np.kron(_E, np.eye(4)), np.kron(_E, _E))
+)
+
+
 def kalman_predict(
     states: FloatArray, covariances: FloatArray, dt: float, acceleration_noise: float
 ) -> tuple[FloatArray, FloatArray]:
-    """Predict states (n, 4) and covariances (n, 4, 4) over dt (T1).
-
-    F P F^T is applied as its two block operations: the position rows gain dt times the
-    velocity rows (F P), then the position columns gain dt times the velocity columns.
-    """
-    predicted = states.copy()
-    predicted[:, :2] += dt * states[:, 2:]
-    spread = covariances.copy()
-    spread[:, :2, :] += dt * covariances[:, 2:, :]
-    spread[:, :, :2] += dt * spread[:, :, 2:]
-    spread += process_noise(dt, acceleration_noise)
-    return predicted, spread
+    """Predict states (n, 4) and covariances (n, 4, 4) over dt (T1); F P F^T as one product
+    with F kron F."""
+    same, once, twice = _KRON_MAPS
+    spread = covariances.reshape(-1, 16) @ (same + dt * (once + dt * twice))
+    spread += process_noise(dt, acceleration_noise).reshape(16)
+    predicted: FloatArray = states @ transition(dt).T
+    return predicted, spread.reshape(-1, 4, 4)
 
 
 def _inverse2(
@@ -266,16 +273,20 @@ def worst_variance(blocks: FloatArray) -> FloatArray:
     return result
 
 
-def speed_sigmas(velocities: FloatArray, covariances: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Speeds s = |v| (n,) and their standard deviations sqrt(v^T P_vv v) / s (n,) (T4);
-    at rest, the standard deviation on the worst velocity axis."""
-    vx, vy = velocities[:, 0], velocities[:, 1]
-    squared = vx * vx + vy * vy
-    pvv = covariances[:, 2:, 2:]
-    along = pvv[:, 0, 0] * vx * vx + 2.0 * pvv[:, 0, 1] * vx * vy + pvv[:, 1, 1] * vy * vy
-    tiny = 1e-18  # (m/s)^2: below, the direction of v means nothing
-    variance = (along + tiny * worst_variance(pvv)) / (squared + tiny)
-    return np.sqrt(squared), np.sqrt(np.maximum(variance, 0.0))
+def confidently_faster(
+    velocities: FloatArray, covariances: FloatArray, speed: float, sigmas: float
+) -> BoolArray:
+    """Whether each track's speed s = |v| clears `speed` by `sigmas` of its standard deviation
+    s_sigma = sqrt(v^T P_vv v) / s (T4): s - sigmas s_sigma > speed, tested without a division
+    as s > speed and (s - speed)^2 s^2 > sigmas^2 v^T P_vv v.
+
+    velocities (n, 2), covariances (n, 4, 4) of the full state.
+    """
+    squared = np.einsum("ni,ni->n", velocities, velocities)
+    along = np.einsum("ni,nij,nj->n", velocities, covariances[:, 2:, 2:], velocities)
+    margin = np.sqrt(squared) - speed
+    result: BoolArray = (margin > 0.0) & (margin * margin * squared > sigmas * sigmas * along)
+    return result
 
 
 def predict_positions(
@@ -310,7 +321,10 @@ def points_near(
     dx = x[:, None] - centres[None, :, 0]
     dy = y[:, None] - centres[None, :, 1]
     reach = (radii + margin) ** 2
-    near: BoolArray = np.any(dx * dx + dy * dy <= reach[None, :], axis=1)
+    dx *= dx
+    dy *= dy
+    dx += dy
+    near: BoolArray = np.logical_or.reduce(dx <= reach[None, :], axis=1)
     return near
 
 
@@ -526,11 +540,14 @@ class ObstacleTracker:
     ) -> None:
         """Stages 2-7 for one scan; marks in `owned` the segments assigned to moving tracks."""
         config = self.config
-        chosen = np.flatnonzero(segments.candidate | segments.partial)
+        chosen = (segments.candidate | segments.partial).nonzero()[0]
         partial = segments.partial[chosen]
         measurements = _to_odometry(segments.centres[chosen], laser)
-        variances: FloatArray = np.full(chosen.size, config.fallback_noise**2)
-        variances[segments.fitted[chosen] & ~partial] = config.measurement_noise**2
+        fallback = config.fallback_noise**2
+        precise = segments.fitted[chosen] & ~partial
+        variances = np.asarray(
+            fallback + (config.measurement_noise**2 - fallback) * precise, dtype=np.float64
+        )
         radii = segments.radii[chosen]
         tracks = self._tracks
         if tracks.ids.size == 0:
@@ -551,14 +568,14 @@ class ObstacleTracker:
         unmatched = np.ones(tracks.ids.size, dtype=bool)
         unmatched[rows] = False
         if unmatched.any():
-            self._count_misses(np.flatnonzero(unmatched), scan, laser)
+            self._count_misses(unmatched.nonzero()[0], scan, laser)
         # a candidate near a track, but not its pick, starts no duplicate track
-        free: BoolArray = ~np.any(distances <= config.gate, axis=0) & ~partial
+        free: BoolArray = ~((distances <= config.gate).any(axis=0) | partial)
         free[columns] = False
         if free.any():
             self._bear(measurements[free], variances[free], radii[free], time)
         alive = self._alive(time)
-        table = tracks.table
+        table = self._tracks.table
         moving = (
             alive[rows] & (table[rows, MOVING] > 0.0) & (table[rows, HITS] >= config.birth_hits)
         )
@@ -619,29 +636,43 @@ class ObstacleTracker:
             states, covariances = states[full], covariances[full]
         row = table[rows]
         row[:, RADIUS] += config.radius_smoothing * (radii - row[:, RADIUS])
+        velocities = states[:, 2:]
+        confident = confidently_faster(
+            velocities, covariances, config.moving_speed, config.moving_sigmas
+        )
+        # a track that is not moving, not on a streak and not confident now stays as it is
+        if (confident | (row[:, MOVING] > 0.0) | (row[:, ANCHORED] == row[:, ANCHORED])).any():
+            self._judge(row, measurements, velocities, confident, time)
+        table[rows] = row
 
-        speeds, sigmas = speed_sigmas(states[:, 2:], covariances)
-        confident = speeds - config.moving_sigmas * sigmas > config.moving_speed
+    def _judge(
+        self,
+        row: FloatArray,
+        measurements: FloatArray,
+        velocities: FloatArray,
+        confident: BoolArray,
+        time: float,
+    ) -> None:
+        """Static or moving (T4) in the table rows of tracks hit by full views (stage 7)."""
+        config = self.config
         starts = confident & np.isnan(row[:, ANCHORED])
         row[starts, ANCHOR_X : ANCHOR_Y + 1] = measurements[starts]
         row[starts, ANCHORED] = time
         row[~confident, ANCHORED] = np.nan
         elapsed = time - row[:, ANCHORED]
-        moved_x = measurements[:, 0] - row[:, ANCHOR_X]
-        moved_y = measurements[:, 1] - row[:, ANCHOR_Y]
+        moved = measurements - row[:, ANCHOR_X : ANCHOR_Y + 1]
+        moved *= moved
         reach = config.moving_speed * elapsed + (
             config.moving_sigmas * math.sqrt(2.0) * config.measurement_noise
         )
         becomes_moving = (elapsed >= config.moving_time) & (
-            moved_x * moved_x + moved_y * moved_y > reach * reach
+            moved[:, 0] + moved[:, 1] > reach * reach
         )
         slow_since = np.fmin(row[:, SLOW_SINCE], time)
-        slow_since[speeds >= config.moving_speed] = np.nan
+        slow_since[np.einsum("ni,ni->n", velocities, velocities) >= config.moving_speed**2] = np.nan
         row[:, SLOW_SINCE] = slow_since
-        becomes_static = time - slow_since >= config.static_time
         row[becomes_moving, MOVING] = 1.0
-        row[becomes_static, MOVING] = 0.0
-        tracks.table[rows] = row
+        row[time - slow_since >= config.static_time, MOVING] = 0.0
 
     def _count_misses(self, rows: IntArray, scan: Scan, laser: Pose2D) -> None:
         """A miss for each unmatched track seen absent or out of view (stage 5).
@@ -651,10 +682,13 @@ class ObstacleTracker:
         nothing (absent); otherwise (nearer, or NaN) the track is hidden and coasts.
         """
         tracks = self._tracks
+        beams = scan.ranges.size
+        if beams == 0:  # a scan of no beam sees nothing
+            tracks.table[rows, MISSES] += 1.0
+            return
         dx = tracks.states[rows, 0] - laser.x
         dy = tracks.states[rows, 1] - laser.y
         distance = np.sqrt(dx * dx + dy * dy)
-        beams = scan.ranges.size
         increment = abs(scan.angle_increment)
         bearing = (np.arctan2(dy, dx) - (laser.yaw + scan.angle_min)) * math.copysign(
             1.0, scan.angle_increment

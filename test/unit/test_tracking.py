@@ -15,7 +15,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pronav_core.navigation.scan_objects import scan_segments
+from pronav_core.navigation.scan_objects import returns, scan_segments
+from pronav_core.navigation.scan_processing import valid_beams
 from pronav_core.navigation.tracking import (
     ObstacleTracker,
     TrackedObstacles,
@@ -288,6 +289,30 @@ def test_no_track_lies_on_a_wall_seen_along_and_end_on_from_a_turning_robot() ->
         assert result.ids.size == 0
 
 
+def test_a_wall_at_the_edge_of_the_range_whose_visible_piece_slides_makes_no_track() -> None:
+    # only about a metre of it is within range_max, and that piece moves with the robot
+    far_wall = polygon_edges([(-20.0, 9.985), (40.0, 9.985), (40.0, 10.3), (-20.0, 10.3)])
+    frames = record(
+        3.0,
+        lambda _: np.empty((0, 3)),
+        lambda time: Pose2D(2.0 * time, 0.0, 1.4),
+        far_wall,
+        seed=17,
+    )
+    assert any(np.isfinite(frame.scan.ranges).any() for frame in frames)
+    assert all(result.ids.size == 0 for result in track(frames))
+
+
+def test_an_object_seen_only_in_part_from_the_start_is_never_reported() -> None:
+    # always half hidden behind a nearer pillar: partial views update tracks, never start one
+    pillar = np.array([2.0, 0.0, 0.3])
+    hidden = np.array([4.0, 0.45, 0.4])
+    frames = record(1.0, lambda _: np.stack((pillar, hidden)), seed=18)
+    for result in track(frames):
+        assert nearest(result, hidden, within=0.5) is None
+        assert nearest(result, pillar, within=0.1) is not None or result.time < 0.1
+
+
 # ----------------------------------------------------------------------------- births, deaths
 def test_an_object_that_appears_is_reported_after_birth_hits_scans() -> None:
     appears = 0.5
@@ -444,6 +469,19 @@ def test_a_mounted_laser_gives_the_same_tracks_in_the_odometry_frame() -> None:
     assert math.hypot(*(result.velocities[0] - [0.0, 1.5])) < 0.15
 
 
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.sampled_from([math.nan, math.inf, -math.inf, -1.0, 0.0, 0.1, 0.5, 9.99, 10.0,
+                              10.01, 1e300]), max_size=40),
+    st.sampled_from([(0.1, 10.0), (0.0, 0.5), (0.5, 0.6)]),
+)  # fmt: skip
+def test_the_returns_are_the_beams_scan_processing_calls_valid(
+    values: list[float], limits: tuple[float, float]
+) -> None:
+    scan = Scan(0.0, 0.01, limits[0], limits[1], np.array(values, dtype=np.float64))
+    np.testing.assert_array_equal(returns(scan), valid_beams(scan))
+
+
 # ----------------------------------------------------------------------------- the filter by hand
 def test_prediction_and_update_match_the_equations_worked_by_hand() -> None:
     state = np.array([[0.0, 0.0, 1.0, 0.0]])
@@ -585,6 +623,18 @@ def test_a_scan_with_a_non_finite_pose_or_time_is_refused_and_changes_nothing() 
     assert later.status is TrackingStatus.UPDATED and later.ids.size == 1
 
 
+def test_a_scan_of_no_beam_sees_nothing_and_counts_a_miss_for_every_track() -> None:
+    frames = record(0.5, lambda _: np.array([3.0, 0.5, 0.3]), seed=19)
+    tracker = ObstacleTracker()
+    for frame in frames:
+        tracker.update(frame.scan, frame.pose, frame.time)
+    empty = Scan(ANGLE_MIN, INCREMENT, RANGE_MIN, RANGE_MAX, np.empty(0))
+    for index in range(1, CONFIG.death_misses + 1):
+        result = tracker.update(empty, frames[-1].pose, frames[-1].time + index / RATE)
+        assert result.moving_beams.shape == (0,)
+    assert result.ids.size == 0
+
+
 def test_the_configuration_refuses_values_out_of_range() -> None:
     with pytest.raises(TrackerConfigError, match="gate"):
         TrackerConfig(gate=-1.0)
@@ -633,7 +683,8 @@ def scans(draw: st.DrawFn) -> Scan:
         circles = np.column_stack(
             (rng.uniform(-6, 6, 8), rng.uniform(-6, 6, 8), rng.uniform(0.1, 0.6, 8))
         )
-        ranges = cast_circles(np.zeros(2), angle_min, INCREMENT, count, circles, 10.0)
+        first = angle_min if math.isfinite(angle_min) else 0.0
+        ranges = cast_circles(np.zeros(2), first, INCREMENT, count, circles, 10.0)
     mount = draw(st.sampled_from([LASER_AT_ORIGIN, Pose2D(0.2, 0.1, 0.5)]))
     return Scan(angle_min, increment, range_min, range_max, np.asarray(ranges, float), mount)
 
