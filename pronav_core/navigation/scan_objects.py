@@ -97,15 +97,15 @@ class ObjectGeometry(Protocol):
 class ScanSegments:
     """The segments of one scan and their circles, in the laser frame (x along angle 0).
 
-    Per valid return (k, in beam order from the first return of a segment): x, y (k,) its
-    position and beam its beam index. Per segment (m): starts (index of its first return),
-    counts, extents (bounding-box diagonal, m), open_ends, centres (m, 2) and radii of its circle
-    (the fit's where fitted, else the bounding box's), fitted, roughness (NaN where no fit
-    exists), candidate (may be an object: module doc), partial (a partial view: module doc).
+    Per valid return (k, in beam order from the first return of a segment): points (2, k) its
+    position (rows x and y) and beam its beam index. Per segment (m): starts (index of its
+    first return), counts, extents (bounding-box diagonal, m), open_ends, centres (m, 2) and
+    radii of its circle (the fit's where fitted, else the bounding box's), fitted, roughness
+    (NaN where no fit exists), candidate (may be an object: module doc), partial (a partial
+    view: module doc).
     """
 
-    x: FloatArray
-    y: FloatArray
+    points: FloatArray
     beam: IntArray
     starts: IntArray
     counts: IntArray
@@ -125,9 +125,21 @@ class ScanSegments:
         flags = np.empty(0, dtype=bool)
         values = np.empty(0)
         return cls(
-            values, values, index, index, index, values, flags, np.empty((0, 2)), values, flags,
+            np.empty((2, 0)), index, index, index, values, flags, np.empty((0, 2)), values, flags,
             values, flags, flags,
         )  # fmt: skip
+
+    @property
+    def x(self) -> FloatArray:
+        """The returns' x (k,), laser frame."""
+        row: FloatArray = self.points[0]
+        return row
+
+    @property
+    def y(self) -> FloatArray:
+        """The returns' y (k,), laser frame."""
+        row: FloatArray = self.points[1]
+        return row
 
     def per_return(self, flags: BoolArray) -> BoolArray:
         """Per-segment flags (m,) spread over the segments' returns (k,)."""
@@ -270,7 +282,7 @@ def scan_segments(scan: Scan, config: ObjectGeometry) -> ScanSegments:
         candidate = usable & ~open_ends & ((counts < config.fit_min_points) | round_enough)
         partial = usable & open_ends & round_enough
     return ScanSegments(
-        points[0], points[1], beam, starts, counts, extents, open_ends, centres.T, radii, fitted,
+        points, beam, starts, counts, extents, open_ends, centres.T, radii, fitted,
         roughness, candidate, partial,
     )  # fmt: skip
 

@@ -231,16 +231,16 @@ def mahalanobis_squared(
     """d^2 of (T2) for n tracks x m measurements (n, m); inf where it is not a finite number.
 
     states (n, 4) and covariances (n, 4, 4) predicted to the measurements' time; measurements
-    (m, 2) positions with noise variances (m,) per axis.
+    (m, 2) positions with noise variances (m,) per axis. Degenerate inputs may raise numpy's
+    floating-point warnings (the tracker ignores them).
     """
-    nu_x = measurements[None, :, 0] - states[:, 0, None]
-    nu_y = measurements[None, :, 1] - states[:, 1, None]
-    a = covariances[:, 0, 0, None] + variances[None, :]
-    c = covariances[:, 1, 1, None] + variances[None, :]
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        ia, ib, ic = _inverse2(a, covariances[:, 0, 1, None], c)
-        d2 = ia * nu_x * nu_x + 2.0 * ib * nu_x * nu_y + ic * nu_y * nu_y
-        d2[~(d2 >= 0.0)] = np.inf  # NaN too
+    nu_x = measurements[:, 0] - states[:, 0, None]
+    nu_y = measurements[:, 1] - states[:, 1, None]
+    a = covariances[:, 0, 0, None] + variances
+    c = covariances[:, 1, 1, None] + variances
+    b = covariances[:, 0, 1, None]
+    d2 = (c * nu_x * nu_x - 2.0 * b * nu_x * nu_y + a * nu_y * nu_y) / (a * c - b * b)
+    d2[~(d2 >= 0.0)] = np.inf  # NaN too
     return d2
 
 
@@ -252,18 +252,21 @@ def kalman_update(
 
     With M = P- H^T (the first two columns of P-), K = M S^-1 and, for this optimal gain, the
     Joseph form equals P- - K M^T, computed as such and symmetrized against rounding.
+    Degenerate inputs may raise numpy's floating-point warnings (the tracker ignores them).
     """
     m_x, m_y = covariances[:, :, 0], covariances[:, :, 1]
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        ia, ib, ic = _inverse2(
-            covariances[:, 0, 0] + variances, covariances[:, 0, 1], covariances[:, 1, 1] + variances
-        )
-        k_x = ia[:, None] * m_x + ib[:, None] * m_y
-        k_y = ib[:, None] * m_x + ic[:, None] * m_y
-        nu = measurements - states[:, :2]
-        updated = states + k_x * nu[:, 0, None] + k_y * nu[:, 1, None]
-        spread = covariances - k_x[:, :, None] * m_x[:, None, :] - k_y[:, :, None] * m_y[:, None, :]
-    return updated, 0.5 * (spread + spread.transpose(0, 2, 1))
+    ia, ib, ic = _inverse2(
+        covariances[:, 0, 0] + variances, covariances[:, 0, 1], covariances[:, 1, 1] + variances
+    )
+    k_x = ia[:, None] * m_x + ib[:, None] * m_y
+    k_y = ib[:, None] * m_x + ic[:, None] * m_y
+    nu = measurements - states[:, :2]
+    updated = states + k_x * nu[:, 0, None] + k_y * nu[:, 1, None]
+    spread = covariances - k_x[:, :, None] * m_x[:, None, :]
+    spread -= k_y[:, :, None] * m_y[:, None, :]
+    spread += spread.transpose(0, 2, 1)
+    spread *= 0.5
+    return updated, spread
 
 
 def worst_variance(blocks: FloatArray) -> FloatArray:
@@ -312,19 +315,19 @@ def position_sigmas(covariances: FloatArray, stamp: float, times: FloatArray) ->
     return result
 
 
-def points_near(
-    x: FloatArray, y: FloatArray, centres: FloatArray, radii: FloatArray, margin: float
-) -> BoolArray:
-    """Mask (k,) of the points (x, y) within radius + margin of any of the circles (n, 2)."""
-    if centres.shape[0] == 0 or x.size == 0:
-        return np.zeros(x.size, dtype=bool)
-    dx = x[:, None] - centres[None, :, 0]
-    dy = y[:, None] - centres[None, :, 1]
-    reach = (radii + margin) ** 2
-    dx *= dx
-    dy *= dy
-    dx += dy
-    near: BoolArray = np.logical_or.reduce(dx <= reach[None, :], axis=1)
+def points_near(points: FloatArray, centres: FloatArray, reach: FloatArray) -> BoolArray:
+    """Mask (k,) of the points (2, k) within `reach` (n,) of any of the centres (n, 2).
+
+    |p - c|^2 <= reach^2 is tested as 2 p.c - |p|^2 >= |c|^2 - reach^2, whose k x n cross
+    terms are one matrix product.
+    """
+    count = points.shape[1]
+    if centres.shape[0] == 0 or count == 0:
+        return np.zeros(count, dtype=bool)
+    cross = points.T @ (2.0 * centres.T)
+    cross -= (points * points).sum(axis=0)[:, None]
+    bound = (centres * centres).sum(axis=1) - reach * reach
+    near: BoolArray = np.logical_or.reduce(cross >= bound[None, :], axis=1)
     return near
 
 
@@ -480,12 +483,13 @@ def _to_frame(odometry: FloatArray, frame: Pose2D) -> FloatArray:
 
 def _acceptable(scan: Scan, pose: Pose2D, time: float) -> bool:
     """Whether the tracker can use this input at all (module doc, Time)."""
+    mount = scan.mount
     numbers = (
         time, pose.x, pose.y, pose.yaw, scan.angle_min, scan.angle_increment, scan.range_min,
-        scan.range_max, scan.mount.x, scan.mount.y, scan.mount.yaw,
+        scan.range_max, mount.x, mount.y, mount.yaw,
     )  # fmt: skip
     return (
-        all(math.isfinite(value) for value in numbers)
+        all(map(math.isfinite, numbers))
         and scan.angle_increment != 0.0
         and 0.0 <= scan.range_min < scan.range_max
         and scan.ranges.ndim == 1
@@ -589,14 +593,10 @@ class ObstacleTracker:
         """Make partial views impossible measurements (d^2 = inf) for tentative tracks and for
         tracks whose radius they do not find within partial_radius_tolerance."""
         table = self._tracks.table
-        tentative = table[:, HITS] < self.config.birth_hits
-        mismatch = (
-            np.abs(radii[None, partial] - table[:, RADIUS, None])
-            > self.config.partial_radius_tolerance
-        )
-        views = distances[:, partial]
-        views[tentative[:, None] | mismatch] = np.inf
-        distances[:, partial] = views
+        barred = np.abs(radii - table[:, RADIUS, None]) > self.config.partial_radius_tolerance
+        barred |= table[:, HITS, None] < self.config.birth_hits
+        barred &= partial
+        distances[barred] = np.inf
 
     def _associate(self, distances: FloatArray) -> tuple[IntArray, IntArray]:
         """Track and candidate indices of the gated assignment of least total d^2 (stage 3)."""
@@ -619,31 +619,27 @@ class ObstacleTracker:
         full: BoolArray,
         time: float,
     ) -> None:
-        """The tracks hit by a measurement: Kalman update (T3), counts, and, for the full
-        views (not partial ones), the radius and static or moving (T4, stage 7)."""
+        """The tracks hit by a measurement: Kalman update (T3), counts, and for full views the
+        radius and static or moving (T4, stage 7); a partial view ends a confident streak."""
         tracks = self._tracks
         config = self.config
         states, covariances = kalman_update(
             tracks.states[rows], tracks.covariances[rows], measurements, variances
         )
         tracks.states[rows], tracks.covariances[rows] = states, covariances
-        table = tracks.table
-        table[rows, HITS] += 1.0
-        table[rows, MISSES] = 0.0
-        table[rows, LAST_HIT] = time
-        if not full.all():
-            rows, measurements, radii = rows[full], measurements[full], radii[full]
-            states, covariances = states[full], covariances[full]
-        row = table[rows]
-        row[:, RADIUS] += config.radius_smoothing * (radii - row[:, RADIUS])
+        row = tracks.table[rows]
+        row[:, HITS] += 1.0
+        row[:, MISSES] = 0.0
+        row[:, LAST_HIT] = time
+        row[:, RADIUS] += (config.radius_smoothing * full) * (radii - row[:, RADIUS])
         velocities = states[:, 2:]
-        confident = confidently_faster(
+        confident = full & confidently_faster(
             velocities, covariances, config.moving_speed, config.moving_sigmas
         )
-        # a track that is not moving, not on a streak and not confident now stays as it is
+        # a track neither moving, nor on a streak, nor confident now stays as it is
         if (confident | (row[:, MOVING] > 0.0) | (row[:, ANCHORED] == row[:, ANCHORED])).any():
             self._judge(row, measurements, velocities, confident, time)
-        table[rows] = row
+        tracks.table[rows] = row
 
     def _judge(
         self,
@@ -653,7 +649,7 @@ class ObstacleTracker:
         confident: BoolArray,
         time: float,
     ) -> None:
-        """Static or moving (T4) in the table rows of tracks hit by full views (stage 7)."""
+        """Static or moving (T4) in the table rows of tracks hit by a measurement (stage 7)."""
         config = self.config
         starts = confident & np.isnan(row[:, ANCHORED])
         row[starts, ANCHOR_X : ANCHOR_Y + 1] = measurements[starts]
@@ -753,12 +749,11 @@ class ObstacleTracker:
         tracks = self._tracks
         table = tracks.table
         moving = (table[:, MOVING] > 0.0) & (table[:, HITS] >= self.config.birth_hits)
-        if not moving.any() or segments.x.size == 0:
+        if not moving.any() or segments.beam.size == 0:
             return mask
         centres = _to_frame(tracks.states[moving, :2], laser)
-        near = points_near(
-            segments.x, segments.y, centres, table[moving, RADIUS], self.config.mask_margin
-        )
+        reach = table[moving, RADIUS] + self.config.mask_margin
+        near = points_near(segments.points, centres, reach)
         near |= segments.per_return(owned)
         mask[segments.beam[near]] = True
         return mask

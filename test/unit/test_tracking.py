@@ -27,6 +27,7 @@ from pronav_core.navigation.tracking import (
     kalman_update,
     laser_pose,
     mahalanobis_squared,
+    points_near,
     position_sigmas,
     predict_positions,
     process_noise,
@@ -569,6 +570,21 @@ def test_predicted_positions_are_vectorized_over_tracks_and_times() -> None:
     np.testing.assert_allclose(
         position_sigmas(covariance, 0.0, np.array([0.0, 1.0])), [[0.2, math.sqrt(1.04)]]
     )
+
+
+def test_points_near_discs_are_found_as_by_the_distance_itself() -> None:
+    points = np.array([[1.0, 2.0, 3.0, 0.0, -1.0], [0.0, 0.0, 0.0, 1.0, -1.0]])
+    centres = np.array([[2.0, 0.0], [0.0, 0.0]])
+    # distances to (2, 0): 1, 0, 1, sqrt 5, sqrt 10; to (0, 0): 1, 2, 3, 1, sqrt 2
+    near = points_near(points, centres, np.array([0.5, 1.2]))
+    np.testing.assert_array_equal(near, [True, True, False, True, False])
+    rng = np.random.default_rng(20)
+    points = rng.uniform(-10.0, 10.0, (2, 400))
+    centres = rng.uniform(-10.0, 10.0, (9, 2))
+    reach = rng.uniform(0.1, 3.0, 9)
+    distances = np.hypot(points[0][:, None] - centres[:, 0], points[1][:, None] - centres[:, 1])
+    expected = (distances <= reach).any(axis=1)
+    np.testing.assert_array_equal(points_near(points, centres, reach), expected)
 
 
 def test_the_moving_tracks_helpers_leave_the_static_ones_out() -> None:
