@@ -10,7 +10,9 @@ The timing interleaves the two, one to one: the navigator drives the clutter wor
 `pronav bench --perf` (perf.navigator_step: 1081 beams, family mode, 300 circles, four goals),
 and after each of its control steps (observing a new scan plus the step, timed as perf does) one
 tracker update on the next recorded scan is timed. So both see the same load, and the ratio of
-their medians is the figure to compare across machines; the medians are this machine's.
+their medians is the figure to compare across machines; the medians are this machine's. RUNS
+runs are made; as both sequences repeat exactly, each sample's best over the runs is reported
+too (its median, and the ratio of those), the figure least moved by a busy host.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ import numpy as np
 from pronav_core.controllers import config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.tracking import ObstacleTracker, TrackedObstacles
-from pronav_core.types import Observation, Pose2D, Scan, StepResult
+from pronav_core.types import FloatArray, Observation, Pose2D, Scan, StepResult
 from pronav_ros.bench.perf import NAVIGATOR_GOALS, NAVIGATOR_TIMEOUT, machine, stats
 from pronav_ros.bench.runner import robot_limits
 from sim_node import perf as engine_perf
@@ -43,6 +45,7 @@ RANGE_MIN, RANGE_MAX = 0.1, 10.0
 RATE = 40.0
 NOISE = 0.02
 ARENA = 10.0  # half side (m) of the square arena
+RUNS = 3
 
 
 def moving_world_scans(seed: int = 0) -> list[tuple[Scan, Pose2D, float]]:
@@ -124,24 +127,48 @@ class _Interleaved:
         return result
 
 
-def measure(seed: int = 0) -> dict[str, Any]:
-    """Tracker and navigator figures of one interleaved run (module doc)."""
-    scans = moving_world_scans(seed)
+def _interleaved_run(
+    scans: list[tuple[Scan, Pose2D, float]],
+) -> tuple[FloatArray, FloatArray, list[TrackedObstacles]]:
+    """One interleaved run (module doc): tracker and navigator seconds per sample, in order."""
     world = engine_perf.clutter_world(beams=BEAMS, circles=300)
     timed = _Interleaved(Navigator(config_for_robot(robot_limits(world), "family")), scans)
     for goal in NAVIGATOR_GOALS:
         robot = dataclasses.replace(world.robot(), goal=goal)
         run_episode(dataclasses.replace(world, robots=(robot,), timeout=NAVIGATOR_TIMEOUT), timed)
-    tracker = np.asarray(timed.tracker_samples)
-    navigator = np.asarray(timed.navigator_samples)
-    steady = timed.results[40:]
+    return np.asarray(timed.tracker_samples), np.asarray(timed.navigator_samples), timed.results
+
+
+def measure(seed: int = 0, runs: int = RUNS) -> dict[str, Any]:
+    """Tracker and navigator figures of `runs` interleaved runs (module doc).
+
+    Both sequences are deterministic (the same steps and scans in the same order every run),
+    so besides the medians over all samples the figures give the median of each sample's best
+    time over the runs: a burst of a busy host inflates one run's sample, rarely all of them.
+    """
+    scans = moving_world_scans(seed)
+    tracker_runs, navigator_runs = [], []
+    for _ in range(runs):
+        tracker, navigator, results = _interleaved_run(scans)
+        tracker_runs.append(tracker)
+        navigator_runs.append(navigator)
+    count = min(run.size for run in navigator_runs)
+    tracker_best = np.min([run[:count] for run in tracker_runs], axis=0)
+    navigator_best = np.min([run[:count] for run in navigator_runs], axis=0)
+    steady = results[40:]
     tracks = np.array([result.ids.size for result in steady])
     moving = np.array([int(result.moving.sum()) for result in steady])
     return {
         "machine": machine(),
-        "tracker": stats(tracker),
-        "navigator_step_1081_family": stats(navigator),
-        "ratio_of_medians": float(np.median(tracker) / np.median(navigator)),
+        "runs": runs,
+        "tracker": stats(np.concatenate(tracker_runs)),
+        "navigator_step_1081_family": stats(np.concatenate(navigator_runs)),
+        "ratio_of_medians": float(
+            np.median(np.concatenate(tracker_runs)) / np.median(np.concatenate(navigator_runs))
+        ),
+        "tracker_best_median_ms": float(np.median(tracker_best) * 1e3),
+        "navigator_best_median_ms": float(np.median(navigator_best) * 1e3),
+        "ratio_of_best_medians": float(np.median(tracker_best) / np.median(navigator_best)),
         "objects": OBJECTS,
         "moving_objects": MOVING,
         "confirmed_tracks_median": float(np.median(tracks)),
@@ -157,9 +184,10 @@ def main(argv: list[str] | None = None) -> int:
     """Print the figures (and write them as JSON with --json)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--runs", type=int, default=RUNS, help="interleaved runs (default 3)")
     parser.add_argument("--json", help="write the figures to this file")
     arguments = parser.parse_args(argv)
-    figures = measure(arguments.seed)
+    figures = measure(arguments.seed, arguments.runs)
     print(f"machine: {figures['machine']['cpu']}, {figures['machine']['usable_cores']} cores")
     print(
         f"tracker update, {OBJECTS} objects ({MOVING} moving), {BEAMS} beams: "
@@ -167,6 +195,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(f"navigator step, 1081 beams, family mode: {_ms(figures['navigator_step_1081_family'])}")
     print(f"ratio of the medians tracker / navigator step: {figures['ratio_of_medians']:.3f}")
+    print(
+        f"best of {figures['runs']} runs per sample: tracker "
+        f"{figures['tracker_best_median_ms']:.3f} ms, navigator "
+        f"{figures['navigator_best_median_ms']:.3f} ms (medians), ratio "
+        f"{figures['ratio_of_best_medians']:.3f}"
+    )
     print(
         f"tracks reported: median {figures['confirmed_tracks_median']:.0f}, "
         f"moving {figures['moving_tracks_median']:.0f}"
