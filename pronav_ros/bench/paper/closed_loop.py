@@ -20,7 +20,6 @@ from typing import Any
 import numpy as np
 
 from pronav_core.controllers import config_for_robot, make_controller
-from pronav_core.navigation.avoidance import PaperAvoidance
 from pronav_core.navigation.navigator import Navigator, NavigatorConfig
 from pronav_core.navigation.scan_processing import scan_obstacles
 from pronav_core.paper.closed_form import closed_form_paths
@@ -160,7 +159,7 @@ class _Recorder:
         goal_range = math.hypot(goal.x - pose.x, goal.y - pose.y)
         active = (edge > 0.0) & (edge < config.active_region) & (edge < goal_range)
         circles = Circles(obstacles.centres[active], obstacles.radii[active])
-        histogram = sector_histogram(robot, circles, PaperAvoidance.SECTORS)
+        histogram = sector_histogram(robot, circles, self.navigator.tunables.paper.sectors)
         direction = math.atan2(subgoal[1] - pose.y, subgoal[0] - pose.x)
         sector = int((direction + math.pi) // histogram.width) % histogram.counts.size
         return SubgoalChoice(
