@@ -4,7 +4,8 @@ Every run is `sim_node.episode.run_episode` of fresh controllers from the regist
 one for every robot of the world that has a goal: the same engine, laser and limits for every
 controller. A controller that raises is recorded as a failed run with its error, so that one bad
 step does not lose the whole bench. A record's single-robot fields are the first robot's;
-`robots` has every driven robot's outcome.
+`robots` has every driven robot's outcome. The runs go to a local pool of forked processes, or
+to a Dask cluster (pronav_ros.bench.cluster), which calls the same `run_case`.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import time
 import traceback
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from tqdm import tqdm
@@ -27,6 +29,9 @@ from pronav_ros.bench.suites import Case
 from sim_node import barn
 from sim_node.episode import EpisodeResult, run_episode
 from sim_node.world import RobotSpec, World
+
+if TYPE_CHECKING:
+    from distributed import Client
 
 TRAJECTORY_POINTS = 400  # a run keeps at most this many (x, y) samples for the plots
 
@@ -216,15 +221,17 @@ def run_bench(
     controllers: Sequence[str],
     *,
     workers: int | None = None,
+    client: Client | None = None,
     progress: bool = True,
     on_record: Callable[[RunRecord], None] | None = None,
     factories: Mapping[str, ControllerFactory] = CONTROLLERS,
 ) -> list[RunRecord]:
-    """Every controller on every case, in `workers` processes (default: one per core).
+    """Every controller on every case, in `workers` processes (default: one per core), or on
+    the Dask cluster of `client` (`cluster.connect`).
 
     `factories` maps the names to controller factories (default: the registry; the baselines'
     tuning passes its candidate configurations). Records come back in (controller, case) order
-    whatever the order the workers finish in.
+    whatever the order the workers finish in; `on_record` sees each as it comes.
     """
     unknown = [name for name in controllers if name not in factories]
     if unknown:  # before any worker starts
@@ -245,7 +252,11 @@ def run_bench(
                 on_record(record)
 
     try:
-        if count <= 1:
+        if client is not None:
+            from pronav_ros.bench.cluster import cluster_results
+
+            finished(cluster_results(client, cases, tasks, factories))
+        elif count <= 1:
             _init_worker(cases, factories)
             finished(_run_task(task) for task in tasks)
         else:

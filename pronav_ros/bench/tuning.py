@@ -1,11 +1,13 @@
 """Fair tuning of the baselines: a sweep of their weights on the random suite (never on BARN).
 
     python -m pronav_ros.bench.tuning --controller dwa --seed 100 --json dwa_sweep.json
+    python -m pronav_ros.bench.tuning --controller dwa --dask tcp://scheduler:8786
 
 Every candidate configuration runs the whole random suite of `seed` (100 by default, so that
 the suite the bench reports, seed 0, is not the one tuned on). Candidates are ranked by success
 rate, then fewer collisions, then shorter mean time; the table goes to stdout. The registry's
 defaults (pronav_core/controllers.py via the configs' defaults) are the winners of this sweep.
+--dask ADDRESS (or local) runs the sweep on a Dask cluster, as `pronav bench --dask` does.
 """
 
 from __future__ import annotations
@@ -97,13 +99,28 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="fix further configuration values for every candidate",
     )
     parser.add_argument("--workers", type=int, default=None)
+    parser.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="run on the Dask scheduler at ADDRESS, or on a LocalCluster with 'local'",
+    )
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args(argv)
     cases = random_suite(args.seed, per_density=args.per_density)
     fixed = {key: float(value) for key, value in (item.split("=", 1) for item in args.set)}
     factories = candidates(args.controller, fixed)
     names = list(factories)
-    records = run_bench(cases, names, workers=args.workers, factories=factories)
+    if args.dask:
+        from pronav_ros.bench import cluster
+
+        try:
+            with cluster.connect(args.dask, args.workers) as client:
+                records = run_bench(cases, names, client=client, factories=factories)
+        except cluster.ClusterError as error:
+            print(f"tuning: {error}", file=sys.stderr)
+            return 1
+    else:
+        records = run_bench(cases, names, workers=args.workers, factories=factories)
     ranked = rank(summarize(records, names))
     print(f"{args.controller} sweep on the random suite (seed {args.seed}, {len(cases)} worlds)")
     print(markdown_table(ranked))

@@ -2,6 +2,7 @@
 
     pronav bench --suite barn --controller pronav dwa --json barn.json --out docs/bench
     pronav bench --suite random --workers 2
+    pronav bench --suite barn --dask tcp://scheduler:8786   # runs on a Dask cluster
     pronav bench --suite path/to/worlds/        # every *.yaml of the folder
     pronav bench --perf --json perf.json
 
@@ -15,7 +16,9 @@ markdown table per controller: success, collision and timeout rates; mean time, 
 the reference, minimum clearance and mean |w| of the successful runs; BARN score with the 2 OT
 and the pre-2026 4 OT clips; for dynabarn collisions at fault and not, and a table per level;
 for fleet success and robot-robot collisions per robot, and a table per kind of world.
---out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png.
+--out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png. --dask ADDRESS sends the runs to a
+Dask scheduler (`dask scheduler`, `dask worker ADDRESS` on each machine), --dask local to a
+LocalCluster of --workers processes: the same records as the local pool, but wall_time.
 """
 
 from __future__ import annotations
@@ -48,7 +51,17 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         f"known: {', '.join(CONTROLLERS)})",
     )
     parser.add_argument(
-        "--workers", type=int, default=None, help="worker processes (default: one per core)"
+        "--workers",
+        type=int,
+        default=None,
+        help="worker processes, here or in the LocalCluster of --dask local "
+        "(default: one per core)",
+    )
+    parser.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="run on the Dask scheduler at ADDRESS (tcp://host:8786), or on a LocalCluster of "
+        "--workers processes with 'local'",
     )
     parser.add_argument("--json", metavar="FILE", help="write summaries and runs as JSON")
     parser.add_argument("--out", metavar="DIR", help="write the table and PNG plots here")
@@ -86,6 +99,12 @@ def run_suite(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         print(f"pronav bench: --workers {args.workers} must be >= 1", file=sys.stderr)
         return 2
+    if args.dask not in (None, "local") and args.workers is not None:
+        print(
+            f"pronav bench: --workers with --dask {args.dask}: the cluster's workers run",
+            file=sys.stderr,
+        )
+        return 2
     try:
         cases = load_suite(args.suite, seed=args.seed)
     except (SuiteError, OSError) as error:
@@ -94,8 +113,21 @@ def run_suite(args: argparse.Namespace) -> int:
     if args.limit is not None:
         cases = cases[: max(args.limit, 0)]
     label = _suite_label(args.suite)
-    workers = args.workers or default_workers()
-    records = run_bench(cases, controllers, workers=workers, progress=not args.no_progress)
+    if args.dask:
+        from pronav_ros.bench import cluster
+
+        try:
+            with cluster.connect(args.dask, args.workers) as client:
+                workers = cluster.thread_count(client)
+                records = run_bench(
+                    cases, controllers, client=client, progress=not args.no_progress
+                )
+        except cluster.ClusterError as error:
+            print(f"pronav bench: {error}", file=sys.stderr)
+            return 1
+    else:
+        workers = args.workers or default_workers()
+        records = run_bench(cases, controllers, workers=workers, progress=not args.no_progress)
     summaries = report.summarize(records, controllers)
     options = report.TABLE_OPTIONS.get(label, {})
     table = report.markdown_table(summaries, **options)
@@ -136,6 +168,9 @@ def run_suite(args: argparse.Namespace) -> int:
 def run_perf(args: argparse.Namespace) -> int:
     import pronav_ros.bench.perf as perf
 
+    if args.dask:
+        print("pronav bench: --dask runs suites (--suite), not --perf", file=sys.stderr)
+        return 2
     parts = [part.strip() for part in args.parts.split(",") if part.strip()]
     unknown = [part for part in parts if part not in perf.PARTS]
     if unknown:
