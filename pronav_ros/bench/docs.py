@@ -298,6 +298,7 @@ def page(folder: Path, page_dir: Path) -> str:
             markdown_table(_summaries({"summary": document["ranked"]})).rstrip(),
             "",
         ]
+    lines += DASK_SECTION
     return "\n".join(lines)
 
 
@@ -313,6 +314,61 @@ PERF_METHODS = (
     "`simulator` and `controller` processes in lockstep on the forest world, five runs, the "
     "probe looking at /clock every 50 ms only."
 )
+
+
+DASK_SECTION = [
+    "## Sweeps on a Dask cluster",
+    "",
+    "A sweep that outgrows one machine (suites x controllers, a tuning grid) runs on a Dask "
+    "cluster (`dask.distributed`) with `--dask ADDRESS` instead of the local processes "
+    "(`--workers K`, the default): the same runs with the same seeds, the records in the same "
+    "order, the same JSON but `wall_time` (`pronav_ros/bench/cluster.py`; "
+    "`test/unit/test_bench_dask.py` checks it with a scheduler and worker processes, one of "
+    "them killed mid-sweep).",
+    "",
+    "On every machine, client and workers, install this checkout: its pinned requirements "
+    "(`dask` and `distributed` among them) and the package, in a virtual environment:",
+    "",
+    "    python3 -m venv .venv",
+    "    .venv/bin/pip install -r requirements.txt",
+    "    .venv/bin/pip install --no-deps -e .        # or: make venv",
+    "",
+    "On one machine start the scheduler (it listens on port 8786; `--no-dashboard` since the "
+    "dashboard needs `bokeh`, which is not pinned), then on every machine that works one "
+    "single-threaded worker process per core (a run is one Python thread):",
+    "",
+    "    .venv/bin/dask scheduler --port 8786 --no-dashboard",
+    "    .venv/bin/dask worker tcp://HOST:8786 --nworkers $(nproc) --nthreads 1",
+    "",
+    "and send the sweep from the client (`--dask local` starts a LocalCluster of `--workers` "
+    "processes on this machine instead):",
+    "",
+    "    .venv/bin/pronav bench --suite barn --dask tcp://HOST:8786 --json barn.json --out out/",
+    "    .venv/bin/python -m pronav_ros.bench.tuning --controller dwa --dask tcp://HOST:8786",
+    "",
+    "What each task carries: the case as the client built it (its World: robots, obstacles, "
+    "the moving obstacles' tracks, laser, limits, dynamics; its reference; the seed of its "
+    "noise), the controller's name and factory (a tuning candidate's configuration with it), "
+    "and a fingerprint of the client's code (the sources of `pronav_core`, `sim_node` and the "
+    "runner, the versions of Python, numpy and scipy). The client reads the world files of "
+    "`worlds/` and the BARN and DynaBARN data; a worker reads none of them, and calls the same "
+    "`run_case` as the local pool. A worker whose fingerprint differs stops the sweep before "
+    "it starts, naming the worker (one that joins later refuses its runs, `WorkerCodeError`, "
+    "and they are retried elsewhere). The records (outcome, measures, every "
+    "robot's record, thinned paths) come back to the client, which shows the progress bar as "
+    "they come and writes the tables, JSON and plots; the JSON's `workers` is the cluster's "
+    "worker threads when the sweep started.",
+    "",
+    "Faults: the runs of a worker that dies are given to the other workers by the scheduler (up "
+    "to `distributed.scheduler.allowed-failures`, 3 by default; past that the sweep stops with "
+    "`KilledWorker`), and `dask worker`'s nanny restarts a dead worker process; a task that "
+    "raises is retried twice (a controller that raises is a failed record, not a raise). The "
+    "client waits 30 s for the scheduler and 60 s for a first worker. Scheduler and workers "
+    "talk plain TCP without authentication: keep them on a trusted network, or set up Dask's "
+    "TLS. Workers on another kind of CPU may pick other SIMD kernels of numpy's sin, cos or exp "
+    "and differ from a local run in the last bits: the fingerprint does not cover the CPU.",
+    "",
+]
 
 
 def main(argv: Sequence[str] | None = None) -> int:
