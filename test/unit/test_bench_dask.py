@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from distributed import Client
 
@@ -148,7 +149,8 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Cluster]:
             client.wait_for_workers(2, timeout=START_TIMEOUT)
         yield cluster
     finally:
-        _stop([*(cluster.workers.values() if cluster else ()), scheduler])
+        _stop(list(cluster.workers.values()) if cluster else [])  # before their scheduler
+        _stop([scheduler])
 
 
 def without_wall_time(value: Any) -> Any:
@@ -248,3 +250,6 @@ def test_a_worker_killed_mid_sweep_loses_no_run(cluster: Cluster) -> None:
     assert without_wall_time([r.as_json() for r in remote]) == without_wall_time(
         [r.as_json() for r in local]
     )
+    for here, there in zip(local, remote, strict=True):  # the plots' paths too
+        assert np.array_equal(here.path, there.path)
+        assert all(map(np.array_equal, here.robot_paths, there.robot_paths))
