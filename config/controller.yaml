@@ -63,6 +63,15 @@ pronav_controller:
     family_candidates: 36
     # Points per predicted path (42): each family candidate and the published plan. Range: [4, 200].
     path_samples: 16
+    # Follow the scan's round objects from scan to scan (Kalman tracks) and avoid the moving ones
+    # where they will be; false: every scan is a still picture.
+    moving_obstacles: true
+    # Time (s) ahead over which moving obstacles are predicted along the paths and the stop checked.
+    # Range: [0.2, 20].
+    prediction_horizon: 3.0
+    # Time (s) from sending a command to the base acting on it: the pose is moved forward by it
+    # along the current arc before the command is chosen. Range: [0, 2].
+    command_latency: 0.0
 
     # --- node: timing, inputs, frames ---
     # Control steps per second (Hz, node clock); 0 = one step on every odometry message (use 0 with

@@ -131,6 +131,8 @@ class StepResult:
     plan: predicted path (k, 2) in the odometry frame, empty when there is none.
     subgoal: the intermediary goal being steered to, if any.
     diagnostics: named values for logging (N, a, range, LOS angle, mode, ...).
+    obstacles: the obstacles the controller tracks (n, 6), odometry frame: x, y, vx, vy,
+    radius, moving (1.0, or 0.0 for one standing still); empty for one that tracks none.
     """
 
     command: Command
@@ -138,6 +140,7 @@ class StepResult:
     plan: FloatArray = field(default_factory=lambda: np.empty((0, 2)))
     subgoal: Goal | None = None
     diagnostics: Mapping[str, float | str] = field(default_factory=dict)
+    obstacles: FloatArray = field(default_factory=lambda: np.empty((0, 6)))
 
 
 class Controller(Protocol):

@@ -4,15 +4,12 @@
 
 The tests check that the files are what this module writes, so the parameter table of the node
 (pronav_ros.controller_params), the navigator's design constants (NavigatorTunables, each
-described by its attribute docstring), the YAML file and the documentation cannot drift apart.
+field carrying its meaning), the YAML file and the documentation cannot drift apart.
 """
 
 from __future__ import annotations
 
-import ast
 import dataclasses
-import inspect
-import itertools
 import textwrap
 from pathlib import Path
 from typing import Any
@@ -114,33 +111,15 @@ def doc_table() -> str:
     return "\n".join(rows)
 
 
-def attribute_docs(cls: type) -> dict[str, str]:
-    """The docstring under each field of a dataclass (its one-line meaning), by field name."""
-    tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
-    body = tree.body[0].body  # type: ignore[attr-defined]
-    docs = {}
-    for statement, following in itertools.pairwise(body):
-        if (
-            isinstance(statement, ast.AnnAssign)
-            and isinstance(statement.target, ast.Name)
-            and isinstance(following, ast.Expr)
-            and isinstance(following.value, ast.Constant)
-            and isinstance(following.value.value, str)
-        ):
-            docs[statement.target.id] = " ".join(following.value.value.split())
-    return docs
-
-
 def tunable_rows(tunables: Any, prefix: str = "") -> list[tuple[str, object, str]]:
     """(dotted name, value, meaning) of every design constant, part by part."""
     rows: list[tuple[str, object, str]] = []
-    meanings = attribute_docs(type(tunables))
     for item in dataclasses.fields(tunables):
         value = getattr(tunables, item.name)
         if dataclasses.is_dataclass(value):
             rows.extend(tunable_rows(value, f"{prefix}{item.name}."))
         else:
-            rows.append((f"{prefix}{item.name}", value, meanings[item.name]))
+            rows.append((f"{prefix}{item.name}", value, str(item.metadata["description"])))
     return rows
 
 

@@ -13,7 +13,8 @@ Topics (relative names, so a namespace puts a robot's controller beside its simu
               (std_msgs/String, transient local: the NavState name), ~/plan (nav_msgs/Path, the
               predicted path (42)), ~/subgoal (PoseStamped: the point steered to now),
               ~/histogram (MarkerArray: the polar histogram (51) of the obstacles the current
-              scan shows in the active region, red rays blocked, green free),
+              scan shows in the active region, red rays blocked, green free), ~/obstacles
+              (MarkerArray: the tracked obstacles, discs, and velocity arrows for the moving),
               ~/diagnostics (diagnostic_msgs/DiagnosticArray: N, a, range, LOS angle, mode, ...,
               the input ages and, with each command, what it answered: its number, trigger and
               value and the header stamps of the odometry, scan and goal it used, so that a
@@ -175,6 +176,7 @@ class ControllerNode(Node):
         self._plan_pub = self.create_publisher(Path, "~/plan", reliable)
         self._subgoal_pub = self.create_publisher(PoseStamped, "~/subgoal", reliable)
         self._histogram_pub = self.create_publisher(MarkerArray, "~/histogram", reliable)
+        self._obstacles_pub = self.create_publisher(MarkerArray, "~/obstacles", reliable)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, "~/diagnostics", reliable)
 
     def _open_inputs(self) -> None:
@@ -409,7 +411,8 @@ class ControllerNode(Node):
         reason: str,
         record: Mapping[str, float | str],
     ) -> None:
-        """Plan, subgoal, histogram and diagnostics, each only when someone listens."""
+        """Plan, subgoal, histogram, tracked obstacles and diagnostics, each only when someone
+        listens."""
         stamp = self.get_clock().now().to_msg()
         frame = self._settings.odom_frame
         if self._plan_pub.get_subscription_count() > 0:
@@ -419,6 +422,10 @@ class ControllerNode(Node):
             self._subgoal_pub.publish(conversions.goal_to_pose(target, stamp, frame))
         if self._histogram_pub.get_subscription_count() > 0 and observation.scan is not None:
             self._histogram_pub.publish(self._histogram(observation, stamp))
+        if self._obstacles_pub.get_subscription_count() > 0:
+            self._obstacles_pub.publish(
+                conversions.tracks_to_markers(result.obstacles, stamp, frame)
+            )
         self._publish_diagnostics(result.state, reason, {**result.diagnostics, **record})
 
     def _histogram(self, observation: Observation, stamp: Time) -> MarkerArray:

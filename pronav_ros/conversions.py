@@ -335,6 +335,54 @@ def histogram_to_markers(
     return MarkerArray(markers=[marker])
 
 
+TRACKED_NAMESPACE = "pronav_tracks"
+STILL_TRACK_COLOUR = ColorRGBA(r=0.3, g=0.5, b=0.9, a=0.5)
+MOVING_TRACK_COLOUR = ColorRGBA(r=0.95, g=0.5, b=0.1, a=0.8)
+TRACK_HEIGHT = 0.1  # metres: how tall RViz draws a tracked disc
+
+
+def tracks_to_markers(tracks: FloatArray, stamp: Time, frame: str) -> MarkerArray:
+    """The obstacles the controller tracks (StepResult.obstacles rows: x, y, vx, vy, radius,
+    moving) as RViz markers: a disc each (orange when it moves, blue when it stands still) and,
+    for the moving ones, an arrow of the distance it covers in one second.
+
+    The first marker (DELETEALL) clears the previous step's, so tracks that ended vanish."""
+    header = Header(stamp=stamp, frame_id=frame)
+    markers = [Marker(header=header, ns=TRACKED_NAMESPACE, action=Marker.DELETEALL)]
+    rows = np.asarray(tracks, dtype=np.float64).reshape(-1, 6)
+    for index, (x, y, vx, vy, radius, moving) in enumerate(rows.tolist()):
+        disc = Marker(
+            header=header,
+            ns=TRACKED_NAMESPACE,
+            id=2 * index,
+            type=Marker.CYLINDER,
+            action=Marker.ADD,
+        )
+        disc.color = MOVING_TRACK_COLOUR if moving else STILL_TRACK_COLOUR
+        disc.pose.position = Point(x=x, y=y, z=0.5 * TRACK_HEIGHT)
+        disc.pose.orientation.w = 1.0
+        disc.scale.x = disc.scale.y = 2.0 * radius
+        disc.scale.z = TRACK_HEIGHT
+        markers.append(disc)
+        if moving:
+            arrow = Marker(
+                header=header,
+                ns=TRACKED_NAMESPACE,
+                id=2 * index + 1,
+                type=Marker.ARROW,
+                action=Marker.ADD,
+                color=MOVING_TRACK_COLOUR,
+            )
+            arrow.pose.orientation.w = 1.0
+            arrow.points = [
+                Point(x=x, y=y, z=TRACK_HEIGHT),
+                Point(x=x + vx, y=y + vy, z=TRACK_HEIGHT),
+            ]
+            arrow.scale.x, arrow.scale.y, arrow.scale.z = 0.05, 0.12, 0.12
+            markers.append(arrow)
+    return MarkerArray(markers=markers)
+
+
 # ------------------------------------------------------------------ simulator
 
 OBSTACLE_HEIGHT = 0.5  # metres: how tall RViz draws the obstacles

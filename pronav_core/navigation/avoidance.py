@@ -2,13 +2,15 @@
 
 Two modes (parameter `avoidance_mode`):
 
-- `paper` (this module): Section 6.3 as written. The polar histogram (51) of the obstacles in
-  the active region says whether the law's heading N sigma + a lies in a cone of collision
-  (45)-(48). When it does and the obstacle's edge is within `active_region` (r_i - d < r0), an
-  intermediary goal G1 is placed in the free direction of the histogram nearest the goal's
-  LOS, at the far edge of the blocking obstacle, and steered to with (N1, a1) from the
-  continuity switch (54). Back to the goal, again by (54), when its LOS and the heading are
-  free, or when G1 is reached.
+- `paper` (this module): Section 6.3 as written. The polar histogram (51) of the obstacles in the
+  active region says whether the law's heading N sigma + a lies in a cone of collision (45)-(48);
+  for a moving obstacle the cone is taken in its frame, on the robot's velocity relative to it at
+  cruise speed ((V1)(V2) of `pronav_core.navigation.moving`), the active region r0 becoming the
+  time r0 / v. When it does and the obstacle's edge is within `active_region` (r_i - d < r0), an
+  intermediary goal G1 is placed in the free direction of the histogram nearest the goal's LOS, at
+  the far edge of the blocking obstacle, and steered to with (N1, a1) from the continuity switch
+  (54). Back to the goal, again by (54), when its LOS and the heading are free, or when G1 is
+  reached.
 - `family` (`pronav_core.navigation.family`): our step beyond the paper, choosing among predicted
   closed-form paths (42).
 
@@ -26,7 +28,9 @@ from typing import Protocol
 import numpy as np
 
 from pronav_core.navigation.guidance import LawParameters, candidate_paths
+from pronav_core.navigation.moving import MovingObstacles, on_relative_collision_course
 from pronav_core.navigation.scan_processing import ScanObstacles
+from pronav_core.navigation.tunables import tunable
 from pronav_core.paper.histogram import free_directions, sector_histogram
 from pronav_core.paper.obstacles import Circles, on_collision_course, path_clearance
 from pronav_core.paper.obstacles import tangent_cones as cone_bounds
@@ -69,6 +73,15 @@ class AvoidanceSettings(Protocol):
     @property
     def linear_speed(self) -> float: ...
 
+    @property
+    def max_linear_accel(self) -> float: ...
+
+    @property
+    def max_angular_accel(self) -> float: ...
+
+    @property
+    def prediction_horizon(self) -> float: ...
+
 
 @dataclass(frozen=True)
 class AvoidanceContext:
@@ -81,6 +94,8 @@ class AvoidanceContext:
     law: LawParameters
     obstacles: ScanObstacles | None
     time: float
+    moving: MovingObstacles = field(default_factory=MovingObstacles.none)
+    """The moving obstacles (odometry frame); `obstacles` holds what stands still."""
 
 
 @dataclass(frozen=True)
@@ -148,12 +163,13 @@ def back_to_goal(context: AvoidanceContext, N: float) -> Guidance:
 class PaperTunables:
     """The paper mode's design constants (not ROS parameters; docs/controller.md)."""
 
-    sectors: int = 72
-    """Sectors of the polar histogram (51) over the whole turn."""
-    subgoal_reached: float = 0.3
-    """m: an intermediary goal nearer than this (or goal_tolerance) is done."""
-    n_steps: tuple[float, ...] = (1.0, 1.5, 2.0, 3.0)
-    """Factors of N tried until the path (42) to G1 is free."""
+    sectors: int = tunable(72, "Sectors of the polar histogram (51) over the whole turn.")
+    subgoal_reached: float = tunable(
+        0.3, "m: an intermediary goal nearer than this (or goal_tolerance) is done."
+    )
+    n_steps: tuple[float, ...] = tunable(
+        (1.0, 1.5, 2.0, 3.0), "Factors of N tried until the path (42) to G1 is free."
+    )
 
 
 class PaperAvoidance:
@@ -176,7 +192,7 @@ class PaperAvoidance:
         config = self.config
         pose, law, goal = context.pose, context.law, context.goal
         obstacles = context.obstacles
-        if obstacles is None or obstacles.radii.size == 0:
+        if obstacles is None or (obstacles.radii.size == 0 and len(context.moving) == 0):
             self._subgoal = None
             return back_to_goal(context, config.navigation_constant)
         robot = np.array([pose.x, pose.y])
@@ -188,10 +204,15 @@ class PaperAvoidance:
         circles = Circles(obstacles.centres[active], obstacles.radii[active])
         low, high = cone_bounds(robot, circles)
         ahead = edge[active] < target_range
-        on_course = bool((on_collision_course(law.heading(), low, high) & ahead).any())
+        goal_sigma = math.atan2(goal.y - pose.y, goal.x - pose.x)
+        contact = self._moving_contact(context, np.array([law.heading(), goal_sigma]))
+        on_course = bool((on_collision_course(law.heading(), low, high) & ahead).any()) or (
+            bool(contact[0] < self._moving_horizon())
+        )
         if self._subgoal is not None:
-            goal_sigma = math.atan2(goal.y - pose.y, goal.x - pose.x)
-            goal_free = not bool(on_collision_course(goal_sigma, low, high).any())
+            goal_free = not bool(on_collision_course(goal_sigma, low, high).any()) and bool(
+                contact[1] >= self._moving_horizon()
+            )
             if (goal_free and not on_course) or target_range < max(
                 config.goal_tolerance, self.tunables.subgoal_reached
             ):
@@ -200,6 +221,27 @@ class PaperAvoidance:
         if not on_course:
             return Guidance(law, avoiding=self._subgoal is not None)
         return self._new_subgoal(context, circles, low, high, goal_range)
+
+    def _moving_horizon(self) -> float:
+        """The active region r0 as a time: what the robot covers of it at cruise speed."""
+        return self.config.active_region / self.config.linear_speed
+
+    def _moving_contact(self, context: AvoidanceContext, headings: FloatArray) -> FloatArray:
+        """Per heading (h,), the first contact (V1)(V2) with a moving obstacle if the robot went
+        that way at cruise speed: the cone of collision in the obstacle's frame; inf for none."""
+        moving = context.moving
+        if len(moving) == 0:
+            return np.full(headings.shape, np.inf)
+        pose = context.pose
+        times = on_relative_collision_course(
+            np.array([pose.x, pose.y]),
+            headings,
+            self.config.linear_speed,
+            moving,
+            self.config.robot_radius + self.config.safety_margin,
+        )
+        result: FloatArray = times.min(axis=1)
+        return result
 
     def _new_subgoal(
         self,
@@ -219,6 +261,7 @@ class PaperAvoidance:
         directions = free_directions(histogram)
         relative = (directions - pose.yaw + math.pi) % (2.0 * math.pi) - math.pi
         directions = directions[(relative >= obstacles.fov[0]) & (relative <= obstacles.fov[1])]
+        directions = directions[self._moving_contact(context, directions) >= self._moving_horizon()]
         if directions.size == 0:
             return Guidance(
                 law, avoiding=self._subgoal is not None, diagnostics={"event": "no free direction"}
@@ -229,7 +272,12 @@ class PaperAvoidance:
         direction = float(directions[int(np.argmin(off_goal + 0.5 * off_heading))])
         blocking = on_collision_course(law.heading(), low, high)
         distance = np.hypot(*(circles.centres[blocking] - robot).T)
-        reach = min(float(np.max(distance + circles.radii[blocking])), goal_range)
+        moving = context.moving
+        beyond = np.hypot(*(moving.centres - robot).T) + moving.radii  # the moving ones' far side
+        reach = min(
+            float(np.max(np.concatenate((distance + circles.radii[blocking], beyond, [0.0])))),
+            goal_range,
+        )
         subgoal = Goal(pose.x + reach * math.cos(direction), pose.y + reach * math.sin(direction))
         self._subgoal = subgoal
         # (54) with N1 = N; a sharper N when the path (42) to G1 would cut an obstacle

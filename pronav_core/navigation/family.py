@@ -7,22 +7,37 @@ such paths in the robot frame and follows the cheapest collision-free one:
 - Targets: the goal; the point the navigation function (`navigation_function`) leads to
   within the horizon; per angular sector, the end of the free ray (before the
   inflated circles of Section 6.1) that leaves the least cost-to-go; the previous target.
-- Per target, one path per N in N_VALUES leaving at the current law heading (a from the
+- Per target, one path per N in n_values leaving at the current law heading (a from the
   continuity switch (54), so the heading does not jump), and one straight path after turning
   in place to face the target ((35)(ii); the navigator regulates the heading first).
 - A path is rejected when the robot's disc would touch a scanned obstacle on it (the enclosing
-  circles of the clusters, robot_radius + CONTACT_MARGIN) deeper than it does now; the safety
+  circles of the clusters, robot_radius + contact_margin) deeper than it does now; the safety
   margin is a cost, not a wall, so that narrow passages stay passable.
 - Cost in metres: path length + cost-to-go from its end + the time spent turning (as distance
   at cruise speed) + the share of the path within the safety margin and within the comfortable
   clearance + stopping to turn + changing target (hysteresis), less a small preference for
   the goal itself (so that free space is TRACKING, not AVOIDING).
 
+- Moving obstacles ((V3)(V4) of `pronav_core.navigation.moving`): every path is timed at each
+  share of the cruise speed (speed_shares), from the current speed at max_linear_accel and,
+  for a path that turns in place first, after the turn, and is rejected where the disc meets a
+  moving obstacle where it will be then (within prediction_horizon); margins to them cost as
+  the static ones do, a slower share costs its lost time. Waiting where the robot stands is an
+  option too while no moving obstacle will reach it; when nothing stays clear of them all, the
+  free path that keeps farthest from them is taken (escaping).
+- Reciprocity. Two robots that each avoid the other's predicted path can dodge the same way
+  forever. A rule both follow breaks the tie: keep right. A path that meets an oncoming moving
+  obstacle (closing on the robot, its closest approach within encounter_distance) with the
+  obstacle on the robot's right costs keep_right_cost, so each of two oncoming robots passes
+  the other on its left and their turns do not mirror each other (a convention, as the sea's
+  rule of the road; a moving person is given the same courtesy).
+
 The winner becomes the law: (54) switches the deviation so that N1 sigma_G1 + a1 equals the
 heading (or (35)(i) restarts it at the actual heading when the two have drifted apart). The
-clearance along the first SPEED_HORIZON seconds of the chosen path scales the speed.
-Everything is vectorized over directions, circles and candidates; the navigation function is
-refreshed every NF_PERIOD seconds.
+clearance along the first speed_horizon seconds of the chosen path, and the share it was timed
+at, scale the speed.
+Everything is vectorized over directions, circles, moving obstacles and candidates; the
+navigation function is refreshed every nf_period seconds.
 """
 
 from __future__ import annotations
@@ -40,8 +55,15 @@ from pronav_core.navigation.avoidance import (
     back_to_goal,
 )
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, wrap
+from pronav_core.navigation.moving import (
+    MovingObstacles,
+    arrival_times,
+    timed_clearance,
+    turning_time,
+)
 from pronav_core.navigation.navigation_function import CostToGo, ObstacleMemory, cost_to_go
 from pronav_core.navigation.scan_processing import ScanObstacles
+from pronav_core.navigation.tunables import tunable
 from pronav_core.paper.law import continuity_deviation, deviation_for_constant, facing_deviation
 from pronav_core.types import FloatArray, Goal, Pose2D
 
@@ -111,58 +133,83 @@ class FamilyTunables:
     a little and checks that some reference run notices.
     """
 
-    n_values: tuple[float, ...] = (2.0, 4.0, 7.0)
-    """N of the paths per target that leave at the law's heading (besides the straight one)."""
-    ray_directions: int = 91
-    """Directions over the laser's field of view whose free rays propose targets."""
-    contact_margin: float = 0.03
-    """m: a path is rejected where the disc comes closer than this to a scanned obstacle."""
-    inside_clearance: float = 0.02
-    """m: a circle grown over the robot's own position is shrunk to this distance from it."""
-    clearance_preference: float = 0.3
-    """m beyond the safety margin that counts as comfortable."""
-    min_subgoal_range: float = 0.5
-    """m: nearer targets are not proposed (and a kept one is done)."""
-    target_backoff: float = 0.15
-    """m short of the end of a free ray."""
-    margin_weight: float = 3.0
-    """m of cost for a path entirely within the safety margin."""
-    soft_weight: float = 1.0
-    """m of cost for a path entirely within the comfortable clearance."""
-    switch_cost: float = 0.6
-    """m of cost for changing target."""
-    goal_preference: float = 0.2
-    """m of cost taken off the paths to the goal itself (no subgoal)."""
-    same_target: float = 0.75
-    """m: a target this close to the previous one is no change."""
-    n_change_cost: float = 0.02
-    """m of cost per unit of N changed toward the same target."""
-    unseen_radius: float = 0.3
-    """m: path points farther out must lie in the laser's field of view."""
-    turn_weight: float = 0.5
-    """Share of the time spent turning that counts as lost distance."""
-    realign_cost: float = 0.3
-    """m of cost for stopping to turn."""
-    speed_horizon: float = 1.5
-    """s of path over which the clearance sets the speed."""
-    nf_cell: float = 0.25
-    """m, cell of the navigation function's grid."""
-    nf_half_width: float = 6.0
-    """m, its grid spans the robot +- this."""
-    nf_inflation: float = 0.8
-    """x robot_radius: its blocked cells around returns (optimistic)."""
-    nf_depth: float = 0.5
-    """m behind each return also blocked (obstacles have a far side)."""
-    nf_caution: float = 1.2
-    """x robot_radius: cells this near a return cost more to cross."""
-    nf_caution_cost: float = 2.0
-    """Extra cost factor of those cells."""
-    nf_period: float = 0.25
-    """s between refreshes of the navigation function."""
-    memory_half_width: float = 12.0
-    """m around the robot where past returns are remembered."""
-    memory_time: float = 60.0
-    """s a return is remembered unless a later scan sees through it."""
+    n_values: tuple[float, ...] = tunable(
+        (2.0, 4.0, 7.0),
+        "N of the paths per target that leave at the law's heading (besides the straight one).",
+    )
+    ray_directions: int = tunable(
+        91, "Directions over the laser's field of view whose free rays propose targets."
+    )
+    contact_margin: float = tunable(
+        0.03, "m: a path is rejected where the disc comes closer than this to a scanned obstacle."
+    )
+    inside_clearance: float = tunable(
+        0.02, "m: a circle grown over the robot's own position is shrunk to this distance from it."
+    )
+    clearance_preference: float = tunable(
+        0.3, "m beyond the safety margin that counts as comfortable."
+    )
+    min_subgoal_range: float = tunable(
+        0.5, "m: nearer targets are not proposed (and a kept one is done)."
+    )
+    target_backoff: float = tunable(0.15, "m short of the end of a free ray.")
+    margin_weight: float = tunable(3.0, "m of cost for a path entirely within the safety margin.")
+    soft_weight: float = tunable(
+        1.0, "m of cost for a path entirely within the comfortable clearance."
+    )
+    switch_cost: float = tunable(0.6, "m of cost for changing target.")
+    goal_preference: float = tunable(
+        0.2, "m of cost taken off the paths to the goal itself (no subgoal)."
+    )
+    same_target: float = tunable(0.75, "m: a target this close to the previous one is no change.")
+    n_change_cost: float = tunable(0.02, "m of cost per unit of N changed toward the same target.")
+    unseen_radius: float = tunable(
+        0.3, "m: path points farther out must lie in the laser's field of view."
+    )
+    turn_weight: float = tunable(
+        0.5, "Share of the time spent turning that counts as lost distance."
+    )
+    realign_cost: float = tunable(0.3, "m of cost for stopping to turn.")
+    speed_horizon: float = tunable(1.5, "s of path over which the clearance sets the speed.")
+    nf_cell: float = tunable(0.25, "m, cell of the navigation function's grid.")
+    nf_half_width: float = tunable(6.0, "m, its grid spans the robot +- this.")
+    nf_inflation: float = tunable(
+        0.8, "x robot_radius: its blocked cells around returns (optimistic)."
+    )
+    nf_depth: float = tunable(0.5, "m behind each return also blocked (obstacles have a far side).")
+    nf_caution: float = tunable(1.2, "x robot_radius: cells this near a return cost more to cross.")
+    nf_caution_cost: float = tunable(2.0, "Extra cost factor of those cells.")
+    nf_period: float = tunable(0.25, "s between refreshes of the navigation function.")
+    memory_half_width: float = tunable(
+        12.0, "m around the robot where past returns are remembered."
+    )
+    memory_time: float = tunable(
+        60.0, "s a return is remembered unless a later scan sees through it."
+    )
+    speed_shares: tuple[float, ...] = tunable(
+        (1.0, 0.55, 0.3),
+        "Shares of the cruise speed at which each path is timed against the moving obstacles.",
+    )
+    moving_sigmas: float = tunable(
+        1.5,
+        "Standard deviations of a moving obstacle's predicted position added to its radius (V4).",
+    )
+    moving_margin: float = tunable(
+        0.1, "m beyond contact kept from a moving obstacle where it will be (its path is a guess)."
+    )
+    time_weight: float = tunable(
+        1.0, "m of cost per second a slower share takes over the path, at cruise speed."
+    )
+    wait_cost: float = tunable(
+        2.0, "m of cost for stopping where the robot is to let the moving obstacles pass."
+    )
+    keep_right_cost: float = tunable(
+        0.8,
+        "m of cost for passing an oncoming moving obstacle on its wrong side (it on the right).",
+    )
+    encounter_distance: float = tunable(
+        1.5, "m: a moving obstacle whose closest approach to a path is nearer is an encounter."
+    )
 
 
 @dataclass(frozen=True)
@@ -242,6 +289,20 @@ class _Clearance:
     uncomfortable: np.ndarray
 
 
+@dataclass(frozen=True)
+class _Timed:
+    """The paths timed against the moving obstacles, per share of the cruise speed (s, n):
+    blocked where the disc meets one where it will be, the extra cost (margins, time,
+    keeping right); wait: whether stopping here stays free, and its extra cost."""
+
+    shares: FloatArray
+    blocked: np.ndarray
+    cost: FloatArray
+    closest: FloatArray
+    wait_free: bool
+    wait_cost: float
+
+
 class FamilyAvoidance:
     """Choose among predicted closed-form paths (42) for many (N, target); switch by (54).
 
@@ -291,17 +352,43 @@ class FamilyAvoidance:
         candidates = self._candidates(context, targets, horizon)
         clearance = self._clearance(candidates.points, near, obstacles.fov)
         cost = self._cost(frame, ctg, targets, candidates, clearance)
-        best = int(np.argmin(cost))
-        self.last_family = CandidateFamily(
-            candidates.points, cost, candidates.index, candidates.N, candidates.realign
-        )
         diagnostics: dict[str, float | str] = {
             "candidates": float(cost.size),
             "feasible": float(clearance.feasible.sum()),
         }
-        if not clearance.feasible[best]:
+        share = 1.0
+        if len(context.moving):
+            timed = self._timed(context, candidates, clearance)
+            options = np.where(timed.blocked, np.inf, cost[None, :] + timed.cost)
+            row, best = divmod(int(np.argmin(options)), cost.size)
+            diagnostics["feasible"] = float(np.isfinite(options).any(axis=0).sum())
+            if timed.wait_free and timed.wait_cost + self._here(frame, ctg) < options[row, best]:
+                self.last_family = CandidateFamily(
+                    candidates.points,
+                    options[row],
+                    candidates.index,
+                    candidates.N,
+                    candidates.realign,
+                )
+                return self._wait(context, diagnostics)
+            if np.isfinite(options[row, best]) or not np.isfinite(cost).any():
+                cost = options[row]
+            else:  # nothing stays clear of them all: the free path keeping farthest from them
+                escape = np.where(np.isfinite(cost)[None, :], timed.closest, -np.inf)
+                row, best = divmod(int(np.argmax(escape)), cost.size)
+                diagnostics["event"] = "escaping"
+            share = float(timed.shares[row])
+            diagnostics["speed_share"] = share
+        else:
+            best = int(np.argmin(cost))
+        self.last_family = CandidateFamily(
+            candidates.points, cost, candidates.index, candidates.N, candidates.realign
+        )
+        if not np.isfinite(cost[best]):
             return self._turn_to_free(context, directions, reach, diagnostics)
-        return self._follow(context, frame, targets, candidates, clearance, cost, best, diagnostics)
+        return self._follow(
+            context, frame, targets, candidates, clearance, cost, best, share, diagnostics
+        )
 
     # ------------------------------------------------------------------ stages
     def _continue_turn(self, context: AvoidanceContext) -> Guidance | None:
@@ -471,6 +558,100 @@ class FamilyAvoidance:
         cost[index == 0] -= tunables.goal_preference
         return np.where(clearance.feasible, cost, np.inf)
 
+    def _timed(
+        self, context: AvoidanceContext, candidates: _Candidates, clearance: _Clearance
+    ) -> _Timed:
+        """Every path timed at each share of the cruise speed, from the current speed at
+        max_linear_accel (after turning in place, for those that turn first), against the moving
+        obstacles where they will be then (V4); the margin, time and keep-right costs; and
+        whether waiting here stays free (module doc)."""
+        config, tunables = self.config, self.tunables
+        moving = context.moving.seen_from(context.pose)
+        points = candidates.points  # (n, k, 2)
+        lengths = np.concatenate(
+            (np.zeros((points.shape[0], 1)), np.cumsum(clearance.steps, axis=1)), axis=1
+        )
+        turns = np.where(
+            candidates.realign,
+            turning_time(
+                np.abs(wrap_to_pi(candidates.sigma)),
+                config.max_angular_speed,
+                config.max_angular_accel,
+            ),
+            0.0,
+        )
+        shares = np.asarray(tunables.speed_shares, dtype=np.float64)
+        start = np.where(candidates.realign, 0.0, context.velocity.v)[None, :, None]
+        ahead = turns[None, :, None] + arrival_times(
+            lengths[None, :, :],
+            start,
+            shares[:, None] * config.linear_speed,
+            config.max_linear_accel,
+        )  # (s, n, k), from now
+        timed = timed_clearance(
+            points[None, :, :, :], context.time + ahead, moving, tunables.moving_sigmas
+        )
+        within = ahead <= config.prediction_horizon
+        contact = config.robot_radius + tunables.contact_margin + tunables.moving_margin
+        # standing here: free until the first instant a moving obstacle comes within contact
+        still = np.linspace(0.0, config.prediction_horizon, 2 * points.shape[1])
+        at_rest = timed_clearance(
+            np.zeros((still.size, 2)), context.time + still, moving, tunables.moving_sigmas
+        )
+        reached = at_rest < contact
+        free_until = float(still[int(np.argmax(reached))]) if reached.any() else math.inf
+        blocked = np.asarray(
+            ((timed < contact) & within).any(axis=2) | (turns > free_until)[None, :]
+        )
+        margin = config.robot_radius + config.safety_margin
+        cost = (
+            tunables.margin_weight * ((timed < margin) & within).mean(axis=2)
+            + tunables.soft_weight
+            * ((timed < margin + tunables.clearance_preference) & within).mean(axis=2)
+            + tunables.time_weight * config.linear_speed * (ahead[:, :, -1] - ahead[:1, :, -1])
+            + tunables.keep_right_cost * self._wrong_side(points, ahead, moving, context.time)
+        )
+        closest = np.where(within, timed, np.inf).min(axis=2)
+        return _Timed(shares, blocked, cost, closest, not reached.any(), tunables.wait_cost)
+
+    def _wrong_side(
+        self, points: FloatArray, ahead: FloatArray, moving: MovingObstacles, now: float
+    ) -> FloatArray:
+        """Per share and path (s, n): whether it meets an oncoming moving obstacle (closing,
+        its closest approach within encounter_distance) with the obstacle on the robot's right,
+        against the rule that both keep right (so that two robots, each applying it, turn apart
+        instead of into each other)."""
+        centres = moving.at(now + ahead)  # (m, s, n, k, 2)
+        relative = centres - points[None, None, :, :, :]
+        distance = np.hypot(relative[..., 0], relative[..., 1])
+        nearest = distance.argmin(axis=-1)  # (m, s, n)
+        closest = np.take_along_axis(distance, nearest[..., None], axis=-1)[..., 0]
+        where = np.take_along_axis(relative, nearest[..., None, None], axis=-2)[..., 0, :]
+        moves = np.diff(points, axis=1)
+        direction = moves[
+            np.arange(points.shape[0])[None, None, :], np.minimum(nearest, moves.shape[1] - 1)
+        ]  # (m, s, n, 2)
+        right = direction[..., 0] * where[..., 1] - direction[..., 1] * where[..., 0] < 0.0
+        start = moving.centres  # robot frame, the robot at the origin
+        oncoming = (start * moving.velocities).sum(axis=1) < 0.0  # closing on the robot
+        encounter = (closest < self.tunables.encounter_distance) & oncoming[:, None, None]
+        result: FloatArray = (encounter & right).any(axis=0).astype(np.float64)
+        return result
+
+    def _here(self, frame: _RobotFrame, ctg: CostToGo) -> float:
+        """The cost-to-go from where the robot is."""
+        return float(ctg.at(frame.to_odom(np.zeros((1, 2))))[0])
+
+    def _wait(self, context: AvoidanceContext, diagnostics: dict[str, float | str]) -> Guidance:
+        """Stop here and let the moving obstacles pass: the law kept, no speed."""
+        law = context.law
+        return Guidance(
+            law,
+            avoiding=law.target != context.goal,
+            speed_factor=0.0,
+            diagnostics={**diagnostics, "event": "waiting"},
+        )
+
     def _follow(
         self,
         context: AvoidanceContext,
@@ -480,9 +661,11 @@ class FamilyAvoidance:
         clearance: _Clearance,
         cost: FloatArray,
         best: int,
+        share: float,
         diagnostics: dict[str, float | str],
     ) -> Guidance:
-        """The chosen path's law, its speed from the clearance ahead, its plan."""
+        """The chosen path's law, its speed from the clearance ahead (and the share of the
+        cruise speed it was timed at against the moving obstacles), its plan."""
         config, tunables = self.config, self.tunables
         goal, points = context.goal, candidates.points
         N, realign = float(candidates.N[best]), bool(candidates.realign[best])
@@ -509,7 +692,7 @@ class FamilyAvoidance:
         return Guidance(
             new_law,
             avoiding=chosen != 0,
-            speed_factor=speed,
+            speed_factor=min(speed, share),
             realign=realign,
             diagnostics=diagnostics,
             plan=frame.to_odom(points[best]),

@@ -41,15 +41,28 @@ heading straight at the target ((35)(i) with a = -(N - 1) sigma0).
 
 Speeds. v = linear_speed, slowed (i) near the goal so that it can stop there
 (v <= sqrt(2 a_max (r - tol / 2))), (ii) when w saturates (v scaled by w_max / |w| so the
-curvature, and therefore the path (42), is kept) and (iii) by the free distance ahead along the
-commanded arc. v and w are then limited in magnitude and in acceleration.
+curvature, and therefore the path (42), is kept), (iii) by the clearance ahead and the share of
+the cruise speed the avoidance chose against moving obstacles. v and w are then limited in
+magnitude and in acceleration.
 
-Obstacles (`scan_processing`): valid beams -> points -> clusters -> enclosing circles inflated by
-robot_radius + safety_margin (Section 6.1). Avoidance (`avoidance_mode`): `paper` (`avoidance`) is
-Section 6.3 as written; `family` (`family`) predicts closed-form paths (42) toward many targets and
-picks the cheapest collision-free one, ranked by a navigation function of the scans; both switch
-continuously by (54). A safety layer (`safety`) has the last word: the disc never drives into a
-scanned obstacle; it stops and turns toward free space instead.
+Obstacles. A scan's round objects are followed from scan to scan (`tracking`: constant-velocity
+Kalman tracks, static or moving; with `moving_obstacles`); what moves (the moving tracks, and
+the fast ones not yet classified) is avoided where it will be ((V1)-(V4) of `moving`), what
+stands still is the scan without the moving tracks' returns (`scan_processing`: valid beams ->
+points -> clusters -> enclosing circles inflated by robot_radius + safety_margin, Section 6.1),
+so moving obstacles leave no trail in the navigation function's memory. Avoidance
+(`avoidance_mode`): `paper` (`avoidance`) is Section 6.3 as written, its cone of collision taken
+in a moving obstacle's frame; `family` (`family`) predicts closed-form paths (42) toward many
+targets, times them against the moving obstacles and picks the cheapest free one (or waits),
+ranked by a navigation function of the scans; both switch continuously by (54). A safety layer
+(`safety`) has the last word: a command is sent only if the base, reaching it within its limits
+and then braking at them, stops short of every return and of the moving obstacles where they
+will be (passive safety); otherwise it brakes at its limits, and at rest turns toward free
+space.
+
+A base that answers late (`command_latency`): the pose, and the speed, the base will have when
+it acts on the command chosen now are predicted from the commands already sent, and the whole
+step (law, avoidance, safety) is worked out for them.
 
 States: IDLE (no goal), ALIGNING, TRACKING, AVOIDING, REACHED, FAILED (no progress within
 `progress_timeout`; the robot is stopped until a new goal). STALE belongs to the node.
@@ -58,6 +71,7 @@ States: IDLE (no goal), ALIGNING, TRACKING, AVOIDING, REACHED, FAILED (no progre
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
@@ -73,17 +87,24 @@ from pronav_core.navigation.avoidance import (
 )
 from pronav_core.navigation.family import FamilyAvoidance, FamilyTunables
 from pronav_core.navigation.guidance import LawParameters, los_rate, predicted_path, wrap
-from pronav_core.navigation.safety import SafetyTunables, safe_command
+from pronav_core.navigation.moving import MovingObstacles
+from pronav_core.navigation.safety import SafetyTunables, SafetyVerdict, safe_command
 from pronav_core.navigation.scan_processing import ScanObstacles, scan_obstacles
+from pronav_core.navigation.tracking import ObstacleTracker, TrackedObstacles, TrackerConfig
+from pronav_core.navigation.tunables import tunable
+from pronav_core.paper.kinematics import integrate_unicycle
 from pronav_core.paper.law import facing_deviation
 from pronav_core.types import (
     STOP,
     Command,
+    FloatArray,
     Goal,
     NavState,
     Observation,
+    Pose2D,
     Scan,
     StepResult,
+    Velocity,
 )
 
 AVOIDANCE_MODES = ("family", "paper")
@@ -230,6 +251,25 @@ class NavigatorConfig:
         minimum=4,
         maximum=200,
     )
+    moving_obstacles: bool = _parameter(
+        True,
+        "follow the scan's round objects from scan to scan (Kalman tracks) and avoid the moving "
+        "ones where they will be; false: every scan is a still picture",
+    )
+    prediction_horizon: float = _parameter(
+        3.0,
+        "time (s) ahead over which moving obstacles are predicted along the paths and the stop "
+        "checked",
+        minimum=0.2,
+        maximum=20.0,
+    )
+    command_latency: float = _parameter(
+        0.0,
+        "time (s) from sending a command to the base acting on it: the pose is moved forward by "
+        "it along the current arc before the command is chosen",
+        minimum=0.0,
+        maximum=2.0,
+    )
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -277,22 +317,36 @@ class NavigatorTunables:
     family: FamilyTunables = field(default_factory=FamilyTunables)
     paper: PaperTunables = field(default_factory=PaperTunables)
     safety: SafetyTunables = field(default_factory=SafetyTunables)
-    goal_velocity_memory: float = 0.5
-    """s: a moving goal's velocity estimate older than this is dropped (the goal stopped)."""
-    max_control_period: float = 0.25
-    """s: a control period longer than this (a pause, a replay gap) is not integrated by the
-    acceleration limits."""
-    singular_margin: float = 0.2
-    """rad: |M sigma0 + a - pi| below this is a singular start, the law heading away (44)."""
+    tracking: TrackerConfig = field(default_factory=TrackerConfig)
+    goal_velocity_memory: float = tunable(
+        0.5, "s: a moving goal's velocity estimate older than this is dropped (the goal stopped)."
+    )
+    max_control_period: float = tunable(
+        0.25,
+        "s: a control period longer than this (a pause, a replay gap) is not integrated by the "
+        "acceleration limits.",
+    )
+    singular_margin: float = tunable(
+        0.2, "rad: |M sigma0 + a - pi| below this is a singular start, the law heading away (44)."
+    )
+    fast_track_speed: float = tunable(
+        0.6,
+        "m/s: a track not yet classified moving is avoided where it will be when it is faster "
+        "than this by fast_track_sigmas of its speed's uncertainty.",
+    )
+    fast_track_sigmas: float = tunable(2.0, "Standard deviations of that margin.")
 
 
 @dataclass(frozen=True)
 class _ScanView:
-    """A scan's share of the work: its obstacles and, when a law was in force for the goal,
-    the avoidance's guidance from them (None: the next step guides)."""
+    """A scan's share of the work: what stands still (its obstacles), what moves (the moving
+    tracks, odometry frame) and, when a law was in force for the goal, the avoidance's guidance
+    from them (None: the next step guides)."""
 
     scan: Scan
     obstacles: ScanObstacles
+    moving: MovingObstacles
+    tracks: TrackedObstacles | None
     guidance: Guidance | None
 
 
@@ -312,6 +366,42 @@ def make_avoidance(config: NavigatorConfig, tunables: NavigatorTunables) -> Avoi
     if config.avoidance_mode == "paper":
         return PaperAvoidance(config, tunables.paper)
     return FamilyAvoidance(config, tunables.family)
+
+
+DRIVE_SUBSTEP = 0.02
+"""s: the pieces in which the latency's prediction integrates the base's ramps."""
+
+
+def _drive(
+    x: float,
+    y: float,
+    yaw: float,
+    v: float,
+    w: float,
+    command: Command,
+    duration: float,
+    config: NavigatorConfig,
+) -> tuple[float, float, float, float, float]:
+    """The base following `command` for `duration` from (x, y, yaw) at (v, w): its speeds
+    move toward it within max_linear_accel and max_angular_accel, the pose follows (1)."""
+    pieces = max(1, math.ceil(duration / DRIVE_SUBSTEP))
+    step = duration / pieces
+    dv, dw = config.max_linear_accel * step, config.max_angular_accel * step
+    for _ in range(pieces):
+        v_next = v + min(max(command.v - v, -dv), dv)
+        w_next = w + min(max(command.w - w, -dw), dw)
+        x_, y_, yaw_ = integrate_unicycle(x, y, yaw, 0.5 * (v + v_next), 0.5 * (w + w_next), step)
+        x, y, yaw, v, w = float(x_), float(y_), float(yaw_), v_next, w_next
+    return x, y, yaw, v, w
+
+
+def _track_rows(tracks: TrackedObstacles | None) -> FloatArray:
+    """The tracks as StepResult.obstacles rows: x, y, vx, vy, radius, moving (1 or 0)."""
+    if tracks is None:
+        return np.empty((0, 6))
+    return np.column_stack(
+        (tracks.positions, tracks.velocities, tracks.radii, tracks.moving.astype(np.float64))
+    )
 
 
 def _finite(observation: Observation) -> bool:
@@ -338,6 +428,7 @@ class Navigator:
         self.config = config if config is not None else NavigatorConfig()
         self.tunables = tunables if tunables is not None else NavigatorTunables()
         self._avoidance = make_avoidance(self.config, self.tunables)
+        self._tracker = ObstacleTracker(self.tunables.tracking)
         self.reset()
 
     def reset(self) -> None:
@@ -349,19 +440,22 @@ class Navigator:
         self._aligning = False
         self._last_time: float | None = None
         self._last_command = STOP
+        self._sent: deque[tuple[float, Command]] = deque()
+        self._now: float | None = None
         self._scan_view: _ScanView | None = None
         self._avoidance.reset()
+        self._tracker.reset()
 
     # ------------------------------------------------------------------ observe_scan
     def observe_scan(self, observation: Observation) -> None:
-        """A new scan, `observation.pose` the pose it was taken from: its obstacles now and,
-        with a law in force for this goal, the avoidance's choice of law (module doc)."""
+        """A new scan, `observation.pose` the pose it was taken from: what stands still and what
+        moves in it now and, with a law in force for this goal, the avoidance's choice of law
+        (module doc)."""
         scan = observation.scan
         if scan is None or not _finite(observation):
             return
-        obstacles = scan_obstacles(scan, observation.pose, self.config)
+        view = self._see(scan, observation.pose, observation.time)
         track, law = self._track, self._law
-        guidance = None
         if (
             track is not None
             and law is not None
@@ -370,8 +464,26 @@ class Navigator:
         ):
             if self._law_to_goal:
                 law.target = track.goal
-            guidance = self._guide(observation, law, track.goal, obstacles)
-        self._scan_view = _ScanView(scan, obstacles, guidance)
+            guidance = self._guide(observation, law, track.goal, view.obstacles, view.moving)
+            view = replace(view, guidance=guidance)
+        self._scan_view = view
+
+    def _see(self, scan: Scan, pose: Pose2D, time: float) -> _ScanView:
+        """The scan's moving tracks (when moving_obstacles is on) and its still obstacles."""
+        if not self.config.moving_obstacles:
+            return _ScanView(
+                scan,
+                scan_obstacles(scan, pose, self.config),
+                MovingObstacles.none(time),
+                None,
+                None,
+            )
+        tracks = self._tracker.update(scan, pose, time)
+        obstacles = scan_obstacles(scan, pose, self.config, tracks.moving_beams)
+        moving = MovingObstacles.of_tracks(
+            tracks, self.tunables.fast_track_speed, self.tunables.fast_track_sigmas
+        )
+        return _ScanView(scan, obstacles, moving, tracks, None)
 
     # ------------------------------------------------------------------ step
     def step(self, observation: Observation) -> StepResult:
@@ -379,6 +491,7 @@ class Navigator:
         if not _finite(observation):
             return self._stopped(self._state, event="non-finite observation")
         dt = self._control_period(observation.time)
+        self._now = observation.time
         if observation.goal is None:
             self._track = None
             self._state = NavState.IDLE
@@ -390,10 +503,34 @@ class Navigator:
         if ended is not None:
             return self._stopped(ended, goal_range)
         started = self._law is None
-        guidance, obstacles = self._step_guidance(observation, track.goal)
-        return self._command(
-            observation, guidance, obstacles, goal_range, dt, started or guidance.realign
-        )
+        ahead = self._ahead(observation)
+        guidance, view = self._step_guidance(ahead, track.goal)
+        return self._command(ahead, guidance, view, goal_range, dt, started or guidance.realign)
+
+    def _ahead(self, observation: Observation) -> Observation:
+        """The observation command_latency later: where the base will be, and how fast, when it
+        acts on the command chosen now. Until then it drives the commands already sent (the
+        one it follows now, then each queued one from its own time; the measured velocity while
+        none is known), reaching each within the acceleration limits from the measured
+        velocity; the unicycle (1) along each piece."""
+        config = self.config
+        latency, now = config.command_latency, observation.time
+        if latency <= 0.0:
+            return observation
+        while len(self._sent) > 1 and self._sent[1][0] + latency <= now:
+            self._sent.popleft()  # the base follows the newest command already in force
+        pose, velocity = observation.pose, observation.velocity
+        x, y, yaw, v, w = pose.x, pose.y, pose.yaw, velocity.v, velocity.w
+        pieces = [(sent + latency, command) for sent, command in self._sent]
+        if not pieces or pieces[0][0] > now:  # nothing it follows is known: it holds its speed
+            pieces.insert(0, (now, Command(v, w)))
+        for index, (start, command) in enumerate(pieces):
+            end = pieces[index + 1][0] if index + 1 < len(pieces) else now + latency
+            duration = end - max(start, now)
+            if duration > 0.0:
+                x, y, yaw, v, w = _drive(x, y, yaw, v, w, command, duration, config)
+        ahead = Pose2D(x, y, yaw)
+        return replace(observation, time=now + latency, pose=ahead, velocity=Velocity(v, w))
 
     def _goal_ended(self, track: _GoalTrack, goal_range: float, time: float) -> NavState | None:
         """REACHED (within goal_tolerance; kept within twice it), FAILED (no progress within
@@ -416,9 +553,10 @@ class Navigator:
 
     def _step_guidance(
         self, observation: Observation, goal: Goal
-    ) -> tuple[Guidance, ScanObstacles | None]:
-        """The guidance this step follows and the obstacles it sees: the scan's own when it was
-        observed with this law in force, else worked out now (a new law, or a scan not observed)."""
+    ) -> tuple[Guidance, _ScanView | None]:
+        """The guidance this step follows and the scan's view it sees: the scan's own when it
+        was observed with this law in force, else worked out now (a new law, or a scan not
+        observed)."""
         pose = observation.pose
         law = self._law
         started = law is None
@@ -434,16 +572,14 @@ class Navigator:
             and view.guidance is not None
         ):
             law.track_sigma(pose.x, pose.y)
-            return view.guidance, view.obstacles
-        obstacles = (
-            None
-            if observation.scan is None
-            else scan_obstacles(observation.scan, pose, self.config)
-        )
-        guidance = self._guide(observation, law, goal, obstacles)
-        if observation.scan is not None and obstacles is not None:
-            self._scan_view = _ScanView(observation.scan, obstacles, guidance)
-        return guidance, obstacles
+            return view.guidance, view
+        if observation.scan is None:
+            return self._guide(observation, law, goal, None, MovingObstacles.none()), None
+        if view is None or view.scan is not observation.scan:
+            view = self._see(observation.scan, pose, observation.time)
+        guidance = self._guide(observation, law, goal, view.obstacles, view.moving)
+        self._scan_view = view = replace(view, guidance=guidance)
+        return guidance, view
 
     def _guide(
         self,
@@ -451,6 +587,7 @@ class Navigator:
         law: LawParameters,
         goal: Goal,
         obstacles: ScanObstacles | None,
+        moving: MovingObstacles,
     ) -> Guidance:
         """The avoidance's guidance at the observation's pose; its law becomes the law in force.
 
@@ -466,6 +603,7 @@ class Navigator:
                 law=law,
                 obstacles=obstacles,
                 time=observation.time,
+                moving=moving,
             )
         )
         if guidance.law.is_singular(self.tunables.singular_margin):
@@ -537,7 +675,7 @@ class Navigator:
         self,
         observation: Observation,
         guidance: Guidance,
-        obstacles: ScanObstacles | None,
+        view: _ScanView | None,
         goal_range: float,
         dt: float,
         law_started: bool,
@@ -551,28 +689,42 @@ class Navigator:
             if self._aligning
             else self._law_command(observation, guidance, heading_error, goal_range)
         )
-        command, safety_acted = safe_command(
-            self._limited(wanted, dt),
-            obstacles,
-            pose,
-            self.config,
-            self._last_command,
-            dt,
-            self.tunables.safety,
-        )
-        if safety_acted:
+        verdict = self._safe(observation, self._limited(wanted, dt), view, dt)
+        if verdict.stopped:
             # re-anchor the law at the heading the robot turns to (35)(i), so that it does not
             # regulate back into the obstacle once it is free
             law.a += wrap(pose.yaw - law.heading())
             self._aligning = False
-        self._last_command = command
+        self._last_command = verdict.command
+        self._record(verdict.command)
         if self._aligning:
             self._state = NavState.ALIGNING
-        elif guidance.avoiding or safety_acted:
+        elif guidance.avoiding or verdict.stopped:
             self._state = NavState.AVOIDING
         else:
             self._state = NavState.TRACKING
-        return self._result(observation, guidance, command, heading_error, goal_range, safety_acted)
+        return self._result(observation, guidance, verdict, view, heading_error, goal_range)
+
+    def _safe(
+        self, observation: Observation, command: Command, view: _ScanView | None, dt: float
+    ) -> SafetyVerdict:
+        """The safety layer on the scan's still returns and moving obstacles, seen from here."""
+        if view is None:
+            return SafetyVerdict(command, False, False)
+        pose, obstacles = observation.pose, view.obstacles
+        velocity = observation.velocity
+        return safe_command(
+            command,
+            Command(velocity.v, velocity.w),
+            obstacles.points_from(pose),
+            obstacles.fov_from(pose),
+            obstacles.range_max,
+            view.moving.seen_from(pose),
+            observation.time,
+            self.config,
+            dt,
+            self.tunables.safety,
+        )
 
     def _update_aligning(self, heading_error: float, law_started: bool) -> None:
         """Regulation (35)(ii): turn in place once the heading is off the law's by more than
@@ -614,15 +766,17 @@ class Navigator:
         self,
         observation: Observation,
         guidance: Guidance,
-        command: Command,
+        verdict: SafetyVerdict,
+        view: _ScanView | None,
         heading_error: float,
         goal_range: float,
-        safety_acted: bool,
     ) -> StepResult:
         """The step's result: the command, the state, the plan (the guidance's predicted path,
-        or the law's from here once the safety layer moved it) and the diagnostics."""
+        or the law's from here once the safety layer stopped it), the tracked obstacles and the
+        diagnostics."""
         config, law, pose = self.config, guidance.law, observation.pose
         target_range = math.hypot(law.target.x - pose.x, law.target.y - pose.y)
+        tracks = None if view is None else view.tracks
         diagnostics: dict[str, float | str] = {
             "N": law.N,
             "a": law.a,
@@ -631,16 +785,26 @@ class Navigator:
             "los_angle": law.sigma,
             "heading_error": heading_error,
             "mode": config.avoidance_mode,
-            "safety": "stop" if safety_acted else "",
+            "safety": "stop" if verdict.stopped else "limit" if verdict.limited else "",
+            "tracks": float(0 if tracks is None else tracks.ids.size),
+            "moving": float(0 if view is None else len(view.moving)),
             **guidance.diagnostics,
         }
         plan = (
             guidance.plan
-            if guidance.plan is not None and not safety_acted
+            if guidance.plan is not None and not verdict.stopped
             else predicted_path(pose.x, pose.y, law, config.path_samples)
         )
         subgoal = law.target if guidance.avoiding else None
-        return StepResult(command, self._state, plan, subgoal, diagnostics)
+        return StepResult(
+            verdict.command, self._state, plan, subgoal, diagnostics, _track_rows(tracks)
+        )
+
+    def _record(self, command: Command) -> None:
+        """Keep what was sent when, for the latency's prediction (a command sent at the
+        step's true time, before `_ahead` moved it)."""
+        if self.config.command_latency > 0.0 and self._now is not None:
+            self._sent.append((self._now, command))
 
     def _limited(self, wanted: Command, dt: float) -> Command:
         """|v|, |w| and their accelerations within the configured limits."""
@@ -662,6 +826,7 @@ class Navigator:
         """The zero command in `state` (REACHED, FAILED, IDLE, or kept on a bad input)."""
         self._state = state
         self._last_command = STOP
+        self._record(STOP)
         self._aligning = False
         diagnostics: dict[str, float | str] = {
             "range": goal_range,

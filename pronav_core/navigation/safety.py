@@ -1,11 +1,25 @@
-"""The last safety layer: the robot's disc never drives into a scanned obstacle.
+"""The last word: a command the base can obey whose way to rest touches nothing the robot saw.
 
-The commanded arc (constant v and w, robot frame) is swept by the disc of `robot_radius` over
-the stopping distance; the raw scan points (not the inflated circles) are the obstacles. The
-speed is limited so the robot can brake before the first contact (v <= sqrt(2 a (s_free -
-buffer))); when that leaves no speed, the robot stops and turns in place toward the freest
-direction of the scan. Turning in place never sweeps new area with a disc, so it is always safe.
-Vectorized over arc samples x scan points.
+Passive safety (inevitable collision states, Fraichard and Asama 2004). Before a command is
+sent, the motion it starts is checked together with the stop that must be able to follow it:
+the base reaches the command from its measured (v, w) at max_linear_accel and
+max_angular_accel, holds it for one control period, then brakes to rest at the same limits, v
+and w ramping down together (the arc it really drives while braking, not the commanded one).
+That motion is swept by the robot's disc against the scan's returns (static) and against the
+moving obstacles where they are predicted at each instant ((V3)(V4) of
+`pronav_core.navigation.moving`). A command whose motion and stop are free is safe. The wanted
+command is tried first, then the same curvature at lower speeds; when none is free the robot
+brakes at its limits, which continues the stop that the previous step found free, and once
+(nearly) at rest turns in place toward the freest direction (a disc turning in place sweeps no
+new area). A motion never counts as blocked by a return it moves away from, so a robot that
+already touches something may leave it.
+
+The guarantee (tested as a property: any scan, speed and limits): while the robot moves, every
+command keeps a stop at its own limits that reaches no return of the scan, so it never enters a
+state from which a collision with a static obstacle it has seen is inevitable; with a moving
+one, as long as that keeps to its predicted course. A robot at rest may still be hit. The
+command_latency of the base is the navigator's: it moves the pose forward along the current arc
+before the command is chosen (`pronav_core.navigation.navigator`).
 """
 
 from __future__ import annotations
@@ -16,22 +30,34 @@ from typing import Protocol
 
 import numpy as np
 
-from pronav_core.navigation.scan_processing import ScanObstacles
-from pronav_core.types import Command, FloatArray, Pose2D
+from pronav_core.navigation.moving import MovingObstacles, timed_clearance
+from pronav_core.navigation.tunables import tunable
+from pronav_core.types import Command, FloatArray
 
 
 @dataclass(frozen=True)
 class SafetyTunables:
     """The safety layer's design constants (not ROS parameters; docs/controller.md)."""
 
-    arc_samples: int = 12
-    """Samples of the commanded arc swept against the scan's points."""
-    braking_buffer: float = 0.05
-    """m kept free in front of the disc when braking."""
-    contact_margin: float = 0.02
-    """m added to the robot radius for contact."""
-    creep_speed: float = 0.02
-    """m/s: below this speed a blocked robot stops and turns instead of creeping."""
+    contact_margin: float = tunable(0.02, "m added to the robot radius for contact.")
+    speed_shares: tuple[float, ...] = tunable(
+        (1.0, 0.7, 0.45, 0.25, 0.1),
+        "Shares of the wanted speed tried, at the same curvature, until one can stop in time.",
+    )
+    substep: float = tunable(0.04, "s between two samples of the swept motion and stop.")
+    creep_speed: float = tunable(
+        0.02, "m/s: at or below this speed a robot that cannot go on turns in place instead."
+    )
+    prediction_sigmas: float = tunable(
+        1.0, "Standard deviations of a moving obstacle's predicted position added to its radius."
+    )
+    freest_directions: int = tunable(
+        37, "Directions over the field of view among which a stopped robot looks for the freest."
+    )
+    min_period: float = tunable(
+        0.05,
+        "s: the shortest control period a command is assumed to be held (the first step has none).",
+    )
 
 
 class SafetyLimits(Protocol):
@@ -44,51 +70,115 @@ class SafetyLimits(Protocol):
     def max_linear_accel(self) -> float: ...
 
     @property
+    def max_angular_accel(self) -> float: ...
+
+    @property
     def max_angular_speed(self) -> float: ...
 
     @property
     def linear_speed(self) -> float: ...
 
 
-def arc_points(curvature: float, lengths: FloatArray) -> FloatArray:
-    """Points (k, 2), robot frame, at arc lengths `lengths` along a circle of `curvature`."""
-    if abs(curvature) < 1e-9:
-        return np.stack((lengths, np.zeros_like(lengths)), axis=-1)
-    turn = curvature * lengths
-    return np.stack((np.sin(turn) / curvature, (1.0 - np.cos(turn)) / curvature), axis=-1)
+@dataclass(frozen=True)
+class SafetyVerdict:
+    """The command to send; limited: slower than wanted to keep a stop in time; stopped: no
+    speed kept one, so the robot brakes (or, at rest, turns toward free space)."""
+
+    command: Command
+    limited: bool
+    stopped: bool
 
 
-def free_arc_length(
-    points: FloatArray, curvature: float, horizon: float, radius: float, arc_samples: int
-) -> float:
-    """Arc length (m) the disc can travel along the arc before touching a point (horizon max).
+def _ramp(start: FloatArray, target: FloatArray, rate: float, times: FloatArray) -> FloatArray:
+    """Values (c, k) moving from start (c,) toward target (c,) at `rate` per second."""
+    step = np.clip((target - start)[:, None], -rate * times[None, :], rate * times[None, :])
+    result: FloatArray = start[:, None] + step
+    return result
 
-    A sample only blocks when the disc there is closer to a point than `radius` and closer
-    than it is now, so a robot that already touches an obstacle may still move away from it.
+
+def stopping_motions(
+    v0: float,
+    w0: float,
+    commands: FloatArray,
+    period: float,
+    accel: float,
+    angular_accel: float,
+    substep: float,
+) -> tuple[FloatArray, FloatArray]:
+    """The motions (robot frame at their start) of each command (c, 2) of (v, w) held for
+    `period`, reached from (v0, w0) at the limits, then brought to rest at the limits.
+
+    Returns the sample times (k,) from 0 and the poses (c, k, 3) there: positions integrated
+    exactly along each substep's arc at its middle's velocities (second order in the substep).
     """
-    if points.shape[0] == 0 or horizon <= 0.0:
-        return horizon
-    points = points[np.abs(points).max(axis=1) < horizon + radius]
-    if points.shape[0] == 0:
-        return horizon
-    lengths = np.linspace(0.0, horizon, arc_samples + 1)
-    samples = arc_points(curvature, lengths)
-    nearest = np.sqrt(((samples[:, None, :] - points[None, :, :]) ** 2).sum(-1).min(axis=1))
-    blocked = (nearest < radius) & (nearest < nearest[0] - 1e-6)
-    blocked[0] = False
-    if not blocked.any():
-        return horizon
-    return float(lengths[max(int(np.argmax(blocked)) - 1, 0)])
+    v_cmd, w_cmd = commands[:, 0], commands[:, 1]
+    v_held = v0 + np.clip(v_cmd - v0, -accel * period, accel * period)
+    w_held = w0 + np.clip(w_cmd - w0, -angular_accel * period, angular_accel * period)
+    stop = period + np.maximum(np.abs(v_held) / accel, np.abs(w_held) / angular_accel)
+    count = max(2, math.ceil(float(stop.max()) / substep) + 1)
+    times = np.linspace(0.0, float(stop.max()), count)
+    middles = 0.5 * (times[:-1] + times[1:])
+    start_v, start_w = np.full_like(v_cmd, v0), np.full_like(w_cmd, w0)
+    holding = middles[None, :] <= period
+    after = np.maximum(middles - period, 0.0)[None, :]
+    v = np.where(
+        holding,
+        _ramp(start_v, v_cmd, accel, middles),
+        np.sign(v_held)[:, None] * np.maximum(np.abs(v_held)[:, None] - accel * after, 0.0),
+    )
+    w = np.where(
+        holding,
+        _ramp(start_w, w_cmd, angular_accel, middles),
+        np.sign(w_held)[:, None] * np.maximum(np.abs(w_held)[:, None] - angular_accel * after, 0.0),
+    )
+    h = np.diff(times)[None, :]
+    turn = w * h
+    headings = np.concatenate((np.zeros((commands.shape[0], 1)), np.cumsum(turn, axis=1)), axis=1)
+    chord = v * h * np.sinc(turn / (2.0 * math.pi))
+    middle = headings[:, :-1] + 0.5 * turn
+    poses = np.zeros((commands.shape[0], count, 3))
+    poses[:, 1:, 0] = np.cumsum(chord * np.cos(middle), axis=1)
+    poses[:, 1:, 1] = np.cumsum(chord * np.sin(middle), axis=1)
+    poses[:, :, 2] = headings
+    return times, poses
+
+
+def blocked_motions(
+    poses: FloatArray,
+    times: FloatArray,
+    points: FloatArray,
+    moving: MovingObstacles,
+    now: float,
+    radius: float,
+    tunables: SafetyTunables,
+) -> np.ndarray:
+    """Which motions (c,) bring the disc within `radius` of a return (robot frame) closer than
+    it is at their start, or of a moving obstacle where it is predicted then."""
+    positions = poses[..., :2]
+    count = positions.shape[0]
+    blocked = np.zeros(count, dtype=bool)
+    reach = float(np.abs(positions).max()) + radius
+    nearby = points[np.abs(points).max(axis=1) < reach] if points.shape[0] else points
+    if nearby.shape[0]:
+        offsets = positions[:, :, None, :] - nearby[None, None, :, :]
+        distances = np.sqrt((offsets * offsets).sum(axis=-1))  # (c, k, p)
+        closer = distances < np.minimum(radius, distances[:, :1, :] - 1e-6)
+        blocked |= closer.any(axis=(1, 2))
+    if len(moving):
+        moving_at = np.broadcast_to(now + times, positions.shape[:2])
+        clearance = timed_clearance(positions, moving_at, moving, tunables.prediction_sigmas)
+        blocked |= (clearance < radius).any(axis=1)
+    return blocked
 
 
 def freest_direction(
-    points: FloatArray, fov: tuple[float, float], range_max: float, radius: float
+    points: FloatArray, fov: tuple[float, float], range_max: float, radius: float, count: int
 ) -> float:
     """Robot-frame direction (rad) of the scan with the most room for the disc.
 
     Per direction, the distance along it at which the disc of `radius` would touch a point.
     """
-    directions = np.linspace(fov[0], fov[1], 37)
+    directions = np.linspace(fov[0], fov[1], count)
     if points.shape[0] == 0:
         return 0.0
     unit = np.stack((np.cos(directions), np.sin(directions)), axis=-1)
@@ -101,52 +191,57 @@ def freest_direction(
 
 
 def safe_command(
-    command: Command,
-    obstacles: ScanObstacles | None,
-    pose: Pose2D,
+    wanted: Command,
+    measured: Command,
+    points: FloatArray,
+    fov: tuple[float, float],
+    range_max: float,
+    moving: MovingObstacles,
+    now: float,
     config: SafetyLimits,
-    last: Command,
-    dt: float,
+    period: float,
     tunables: SafetyTunables,
-) -> tuple[Command, bool]:
-    """The command with its speed limited so the disc can stop before any scanned point; the
-    scan's points are seen from `pose`, the robot's pose now.
+) -> SafetyVerdict:
+    """The wanted command, or the fastest share of it whose motion and stop are free, or a
+    stop at the limits (module doc).
 
-    Returns (command, acted): acted is True when the robot was stopped to turn toward free
-    space. The stop may brake harder than max_linear_accel: only to avoid a collision.
+    measured: the base's (v, w) now; points: the scan's returns in the robot frame at the pose
+    the command is chosen for; moving: the moving obstacles in that frame, predicted from their
+    time; now: the time of that pose; period: the control period (s) the command is held.
     """
-    if obstacles is None or command.v <= 0.0:
-        return command, False
-    brake = config.max_linear_accel
-    speed = max(command.v, last.v)
-    horizon = speed * speed / (2.0 * brake) + speed * max(dt, 0.05) + tunables.braking_buffer + 0.1
-    curvature = command.w / command.v
-    points = obstacles.points_from(pose)
-    free = free_arc_length(
-        points,
-        curvature,
-        horizon,
-        config.robot_radius + tunables.contact_margin,
-        tunables.arc_samples,
+    if wanted.v <= 0.0 and measured.v <= tunables.creep_speed:
+        return SafetyVerdict(wanted, False, False)  # turning in place sweeps no new area
+    radius = config.robot_radius + tunables.contact_margin
+    accel, angular_accel = config.max_linear_accel, config.max_angular_accel
+    shares = np.array(tunables.speed_shares) if wanted.v > 0.0 else np.ones(1)
+    commands = np.stack((wanted.v * shares, wanted.w * shares), axis=-1)
+    times, poses = stopping_motions(
+        measured.v, measured.w, commands, period, accel, angular_accel, tunables.substep
     )
-    if free >= horizon:
-        return command, False
-    room = max(free - tunables.braking_buffer - command.v * max(dt, 0.05), 0.0)
-    v_safe = math.sqrt(2.0 * brake * room)
-    if v_safe >= command.v:
-        return command, False
-    if v_safe > tunables.creep_speed:
-        return Command(v_safe, command.w * v_safe / command.v), False
-    turn = freest_direction(
-        points,
-        obstacles.fov_from(pose),
-        obstacles.range_max,
-        config.robot_radius + tunables.contact_margin,
-    )
+    blocked = blocked_motions(poses, times, points, moving, now, radius, tunables)
+    if not blocked.all():
+        first = int(np.argmin(blocked))
+        command = Command(float(commands[first, 0]), float(commands[first, 1]))
+        return SafetyVerdict(command, first > 0, False)
+    if measured.v > tunables.creep_speed:  # brake along the stop the last command kept
+        v = min(max(measured.v - accel * period, 0.0), config.linear_speed)
+        w = math.copysign(
+            min(max(abs(measured.w) - angular_accel * period, 0.0), config.max_angular_speed),
+            measured.w,
+        )
+        return SafetyVerdict(Command(v, w), True, True)
+    turn = freest_direction(points, fov, range_max, radius, tunables.freest_directions)
     w = math.copysign(
         max(min(2.0 * abs(turn), config.max_angular_speed), 0.3 * config.max_angular_speed), turn
     )
-    return Command(0.0, w), True
+    return SafetyVerdict(Command(0.0, w), True, True)
 
 
-__all__ = ["SafetyTunables", "arc_points", "free_arc_length", "freest_direction", "safe_command"]
+__all__ = [
+    "SafetyTunables",
+    "SafetyVerdict",
+    "blocked_motions",
+    "freest_direction",
+    "safe_command",
+    "stopping_motions",
+]

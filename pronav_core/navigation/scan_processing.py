@@ -13,7 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
-from pronav_core.types import LASER_AT_ORIGIN, FloatArray, Pose2D, Scan
+from pronav_core.types import LASER_AT_ORIGIN, BoolArray, FloatArray, Pose2D, Scan
 
 
 class ScanGeometry(Protocol):
@@ -149,17 +149,26 @@ def enclosing_circles(points: FloatArray, starts: np.ndarray) -> tuple[FloatArra
     return centres, np.maximum.reduceat(distances, starts)
 
 
-def scan_obstacles(scan: Scan, pose: Pose2D, config: ScanGeometry) -> ScanObstacles:
+def scan_obstacles(
+    scan: Scan, pose: Pose2D, config: ScanGeometry, moving_beams: BoolArray | None = None
+) -> ScanObstacles:
     """Scan to inflated obstacle circles in the odometry frame (Section 6.1); `pose` is the
-    robot's pose when the scan was taken, the laser at scan.mount on it."""
-    mask = valid_beams(scan)
+    robot's pose when the scan was taken, the laser at scan.mount on it.
+
+    moving_beams: beams whose returns belong to moving obstacles (the tracker's): they are left
+    out of the points and circles, which hold what stands still, but the space before them
+    still counts as seen free (free_ranges).
+    """
+    valid = valid_beams(scan)
+    mask = valid if moving_beams is None else valid & ~moving_beams
     beam_index = np.flatnonzero(mask)
     angles = scan.angle_min + scan.angle_increment * beam_index
-    ranges = beam_ranges(scan)[mask]
+    every_range = beam_ranges(scan)
+    ranges = every_range[mask]
     points = scan.points(ranges, angles)
     fov = scan.fov
     free_ranges = np.zeros(scan.ranges.size)
-    free_ranges[mask] = ranges
+    free_ranges[valid] = every_range[valid]
     free_ranges[np.isposinf(scan.ranges)] = scan.range_max
     if points.shape[0] == 0:
         empty = np.empty(0)

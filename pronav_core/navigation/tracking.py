@@ -71,22 +71,16 @@ import enum
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
-from typing import Any
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from pronav_core.navigation.scan_objects import IntArray, ScanSegments, full_circle, scan_segments
+from pronav_core.navigation.tunables import tunable
 from pronav_core.types import BoolArray, FloatArray, Pose2D, Scan
 
 TWO_PI = 2.0 * math.pi
 _IMPOSSIBLE = 1e12  # assignment cost of a pair outside the gate
-
-
-def _tunable(default: Any, meaning: str, minimum: float, maximum: float) -> Any:
-    """A TrackerConfig field: its default, its one-line meaning and its accepted range."""
-    metadata = {"description": meaning, "minimum": minimum, "maximum": maximum}
-    return field(default=default, metadata=metadata)
 
 
 class TrackerConfigError(ValueError):
@@ -97,73 +91,73 @@ class TrackerConfigError(ValueError):
 class TrackerConfig:
     """Every tunable value of the obstacle tracker, each with its meaning and accepted range."""
 
-    segment_gap: float = _tunable(
+    segment_gap: float = tunable(
         0.25, "returns farther apart than this (m) belong to different segments", 0.01, 5.0
     )
-    min_points: int = _tunable(3, "fewest returns of a segment that may be an object", 1, 1000)
-    max_object_size: float = _tunable(
+    min_points: int = tunable(3, "fewest returns of a segment that may be an object", 1, 1000)
+    max_object_size: float = tunable(
         1.5, "largest bounding-box diagonal (m) of a segment that may be an object", 0.05, 20.0
     )
-    min_radius: float = _tunable(0.05, "smallest radius (m) an object is given", 0.0, 5.0)
-    max_radius: float = _tunable(
+    min_radius: float = tunable(0.05, "smallest radius (m) an object is given", 0.0, 5.0)
+    max_radius: float = tunable(
         0.8, "largest radius (m) of a circle fit; beyond, the segment is not round", 0.01, 10.0
     )
-    fit_min_points: int = _tunable(
+    fit_min_points: int = tunable(
         6, "fewest returns for a circle fit; fewer take the enclosing circle", 3, 1000
     )
-    fit_tolerance: float = _tunable(
+    fit_tolerance: float = tunable(
         0.05, "largest RMS distance (m) of a segment's returns from its fitted circle", 0.0, 5.0
     )
-    occlusion_margin: float = _tunable(
+    occlusion_margin: float = tunable(
         0.1, "a return nearer than an object by this (m) may hide it; farther, sees past", 0.0, 5.0
     )
-    range_margin: float = _tunable(
+    range_margin: float = tunable(
         0.2, "a segment ending within this (m) of range_max may go on unseen", 0.0, 5.0
     )
-    measurement_noise: float = _tunable(
+    measurement_noise: float = tunable(
         0.05, "standard deviation (m) of a fitted centre, per axis", 1e-4, 5.0
     )
-    fallback_noise: float = _tunable(
+    fallback_noise: float = tunable(
         0.1, "standard deviation (m) of an enclosing circle's centre, per axis", 1e-4, 5.0
     )
-    acceleration_noise: float = _tunable(
+    acceleration_noise: float = tunable(
         0.25, "spectral density q (m^2/s^3) of an object's white acceleration", 0.0, 100.0
     )
-    initial_speed_sigma: float = _tunable(
+    initial_speed_sigma: float = tunable(
         2.0, "standard deviation (m/s) of a new track's velocity, per axis", 0.01, 20.0
     )
-    gate: float = _tunable(
+    gate: float = tunable(
         16.0, "largest squared Mahalanobis distance of a candidate to a track", 0.1, 1000.0
     )
-    birth_hits: int = _tunable(3, "hits that confirm a track (reported from then on)", 1, 100)
-    death_misses: int = _tunable(
+    birth_hits: int = tunable(3, "hits that confirm a track (reported from then on)", 1, 100)
+    death_misses: int = tunable(
         5, "consecutive misses (seen absent or out of view) that end a track", 1, 1000
     )
-    max_unseen_time: float = _tunable(
+    max_unseen_time: float = tunable(
         1.0, "time (s) without a hit that ends a track, hidden or not", 0.01, 60.0
     )
-    partial_radius_tolerance: float = _tunable(
+    partial_radius_tolerance: float = tunable(
         0.1, "a partial view must find a track's radius within this (m) to update it", 0.0, 5.0
     )
-    max_position_sigma: float = _tunable(
+    max_position_sigma: float = tunable(
         0.3, "position uncertainty sqrt(var x + var y) (m) that ends a track", 0.01, 10.0
     )
-    moving_speed: float = _tunable(
+    moving_speed: float = tunable(
         0.3, "speed (m/s) a track must exceed, with confidence, to be moving", 0.0, 20.0
     )
-    moving_sigmas: float = _tunable(
+    moving_sigmas: float = tunable(
         2.0, "standard deviations by which the speed must clear moving_speed", 0.0, 10.0
     )
-    moving_time: float = _tunable(
+    moving_time: float = tunable(
         0.2, "time (s) the confident speed must last before a track is moving", 0.0, 10.0
     )
-    static_time: float = _tunable(
+    static_time: float = tunable(
         0.5, "time (s) below moving_speed before a moving track is static again", 0.0, 60.0
     )
-    radius_smoothing: float = _tunable(
+    radius_smoothing: float = tunable(
         0.2, "weight of a new measurement in a track's smoothed radius", 0.0, 1.0
     )
-    mask_margin: float = _tunable(
+    mask_margin: float = tunable(
         0.1, "returns within a moving track's radius plus this (m) are its own", 0.0, 5.0
     )
 

@@ -20,6 +20,7 @@ from nav_msgs.msg import Odometry
 from ros_probe import LATCHED, Probe
 from std_msgs.msg import String
 from std_srvs.srv import Empty
+from visualization_msgs.msg import Marker, MarkerArray
 
 from pronav_ros import conversions, diagnostics
 from pronav_ros.cli.launcher import (
@@ -298,24 +299,39 @@ def test_world_is_reached_without_collision_in_both_avoidance_modes(
 def test_two_robots_in_their_namespaces_cross_without_collision(
     closed_loop: Callable[..., ClosedLoop],
 ) -> None:
+    """Both leave at once toward each other's side: each navigator tracks the other robot as a
+    moving obstacle and keeps right of it, so they pass each other."""
     loop = closed_loop(ROOT / "worlds" / "two_robots.yaml")
     goals = {}
     for spec in loop.world.robots:
         assert spec.goal is not None
         goals[spec.name] = (spec.goal.x, spec.goal.y)
-    # r2 leaves once r1 is 3 m on its way, so they do not reach the crossing together: each
-    # navigator sees the other robot as a static obstacle of its scan, and a symmetric head-on
-    # meeting is beyond it (no reciprocal avoidance of moving robots).
-    first, second = loop.world.robots
-    loop.robots[first.name].send_goal(*goals[first.name])
-    start = (first.pose.x, first.pose.y)
-    assert loop.probe.spin_until(
-        lambda: distance(loop.robots[first.name].position, start) > 3.0, 60.0
-    )
-    loop.robots[second.name].send_goal(*goals[second.name])
+    for name, robot in loop.robots.items():
+        robot.send_goal(*goals[name])
     loop.run_to_final()
     for name, robot in loop.robots.items():
         assert_reached_and_stopped(loop, robot, goals[name])
+
+
+def test_a_crossing_person_is_tracked_moving_and_the_goal_reached_without_contact(
+    closed_loop: Callable[..., ClosedLoop], probe: Probe
+) -> None:
+    """worlds/crossing.yaml: two people cross the robot's way. The controller node sees them only
+    in its scans; its ~/obstacles markers show them moving (an arrow), and it reaches the goal
+    without a contact."""
+    tracks: list[MarkerArray] = probe.record(MarkerArray, f"/{NODE_NAME}/obstacles", 1000)
+    loop = closed_loop(ROOT / "worlds" / "crossing.yaml")
+    spec = loop.world.robot()
+    assert spec.goal is not None
+    loop.robot.send_goal(spec.goal.x, spec.goal.y)
+    loop.run_to_final()
+    assert_reached_and_stopped(loop, loop.robot, (spec.goal.x, spec.goal.y))
+    arrows = [marker for array in tracks for marker in array.markers if marker.type == Marker.ARROW]
+    assert arrows, "no moving track was ever shown"
+    speeds = [
+        math.hypot(m.points[1].x - m.points[0].x, m.points[1].y - m.points[0].y) for m in arrows
+    ]
+    assert max(speeds) == pytest.approx(0.8, abs=0.25)  # the people walk at about 0.8 m/s
 
 
 def open_world(tmp_path: Path) -> Path:

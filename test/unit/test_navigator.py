@@ -16,7 +16,6 @@ from pronav_core.navigation.family import FamilyAvoidance, surface_clearance
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, los_rate
 from pronav_core.navigation.navigation_function import ObstacleMemory, cost_to_go
 from pronav_core.navigation.navigator import Navigator, NavigatorConfig, NavigatorConfigError
-from pronav_core.navigation.safety import SafetyTunables, safe_command
 from pronav_core.navigation.scan_processing import scan_obstacles, valid_beams
 from pronav_core.paper.closed_form import closed_form_paths
 from pronav_core.types import (
@@ -40,7 +39,6 @@ CONFIG = NavigatorConfig(
     max_angular_accel=4.0,
     robot_radius=0.25,
 )
-SAFETY = SafetyTunables()
 LIMITS = {"v_max": 1.0, "w_max": 2.0, "a_max": 2.0, "alpha_max": 4.0}
 AHEAD = Goal(10.0, 0.0)
 
@@ -436,59 +434,27 @@ def test_memory_forgets_a_return_that_a_later_scan_sees_through() -> None:
 
 
 # ---------------------------------------------------------------- safety
-def test_safety_layer_stops_before_a_wall_and_turns_toward_free_space() -> None:
-    origin = Pose2D(0.0, 0.0, 0.0)
-    obstacles = scan_obstacles(wall_scan(0.35), origin, CONFIG)
-    command, acted = safe_command(
-        Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05, SAFETY
-    )
-    assert acted
-    assert command.v == 0.0
-    assert abs(command.w) > 0.0
-
-
 def test_scans_of_a_laser_mounted_ahead_are_seen_from_the_robot_centre() -> None:
-    """A wall 0.4 m from a laser mounted 0.2 m ahead is 0.6 m from the robot: the same
-    obstacles and the same command as a centred laser 0.6 m from the wall."""
+    """A wall 0.4 m from a laser mounted 0.2 m ahead is 0.6 m from the robot: its returns,
+    seen from the robot's centre, lie where a centred laser 0.6 m from the wall puts them."""
     origin = Pose2D(1.0, 2.0, 0.5)
     mounted = dataclasses.replace(wall_scan(0.4), mount=Pose2D(0.2, 0.0, 0.0))
     centred = scan_obstacles(wall_scan(0.6), origin, CONFIG)
     ahead = scan_obstacles(mounted, origin, CONFIG)
     assert ahead.points[:, 0] == pytest.approx(np.full(len(ahead.points), 0.6))
     assert ahead.laser_pose().x == pytest.approx(1.0 + 0.2 * math.cos(0.5))
-    commands = [
-        safe_command(Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05, SAFETY)
-        for obstacles in (centred, ahead)
-    ]
-    assert commands[0][0].v == pytest.approx(commands[1][0].v, abs=0.02)
-    assert not commands[1][1] and commands[1][0].v < 1.0
+    for obstacles in (centred, ahead):
+        assert obstacles.points_from(origin)[:, 0] == pytest.approx(0.6)
 
 
-def test_safety_layer_sees_an_older_scan_from_where_the_robot_is_now() -> None:
-    """A wall 0.6 m ahead when scanned is 0.35 m ahead after driving 0.25 m: the robot stops.
-
-    Seen from the scan's pose instead, the wall would only slow it (the test below)."""
+def test_an_older_scan_is_seen_from_where_the_robot_is_now() -> None:
+    """A wall 0.6 m ahead when scanned is 0.35 m ahead after driving 0.25 m, and on the
+    robot's right once it has turned left by 90 deg."""
     obstacles = scan_obstacles(wall_scan(0.6), Pose2D(1.0, 2.0, 0.5), CONFIG)
     moved = Pose2D(1.0 + 0.25 * math.cos(0.5), 2.0 + 0.25 * math.sin(0.5), 0.5)
-    command, acted = safe_command(
-        Command(1.0, 0.0), obstacles, moved, CONFIG, Command(1.0, 0.0), 0.05, SAFETY
-    )
-    assert acted
-    assert command.v == 0.0
-    turned = Pose2D(1.0, 2.0, 0.5 + math.pi / 2)  # the wall is now on the robot's right
+    assert obstacles.points_from(moved)[:, 0] == pytest.approx(np.full(len(obstacles.points), 0.35))
+    turned = Pose2D(1.0, 2.0, 0.5 + math.pi / 2)
     assert obstacles.points_from(turned)[:, 1].max() < 0.0
-
-
-def test_safety_layer_slows_so_that_the_robot_can_brake_in_time() -> None:
-    origin = Pose2D(0.0, 0.0, 0.0)
-    obstacles = scan_obstacles(wall_scan(0.6), origin, CONFIG)
-    command, acted = safe_command(
-        Command(1.0, 0.0), obstacles, origin, CONFIG, Command(1.0, 0.0), 0.05, SAFETY
-    )
-    assert not acted
-    free = 0.6 - CONFIG.robot_radius
-    assert command.v**2 / (2.0 * CONFIG.max_linear_accel) < free
-    assert command.v < 1.0
 
 
 def test_safety_layer_keeps_the_disc_out_of_a_wall_it_is_driven_at() -> None:

@@ -1,0 +1,208 @@
+"""Moving obstacles for the navigator: predicted discs, the relative-velocity cone, timed paths.
+
+The paper's cone of collision (45)-(49) takes an obstacle at rest: the robot at p_A with heading
+theta is on a collision course with the circle F_i (centre p_i, radius d_i, grown by the robot's
+own radius) when theta lies in [sigma_i - beta_i, sigma_i + beta_i], beta_i = asin(d_i / r_i),
+r_i = |p_i - p_A| (46)(47). For an obstacle that moves at v_i the same cone holds in the
+obstacle's frame, for the velocity of the robot relative to it (a velocity obstacle, Fiorini and
+Shiller 1998):
+
+    u = v_A - v_i,    v_A = v (cos theta, sin theta)                                       (V1)
+    collision course  <=>  angle(u) in [sigma_i - beta_i, sigma_i + beta_i]  and  r_i > d_i
+
+and the contact, if nothing changes, comes after
+
+    t* = (p.u - sqrt((p.u)^2 - |u|^2 (|p|^2 - d_i^2))) / |u|^2,    p = p_i - p_A          (V2)
+
+With v_i = 0, (V1) is (47). A constant LOS angle sigma_i with a closing range is the same
+statement in the robot's frame (the sailors' rule; PN's sigma' = 0).
+
+Predicted discs. A moving obstacle is a track of `pronav_core.navigation.tracking` (constant
+velocity Kalman filter): at a time t after its last scan it is at p_i + v_i t, with a position
+uncertainty no larger than
+
+    s_i(t) = s_p + s_v t                                                                  (V3)
+
+(s_p, s_v the standard deviations of position and velocity on their worst axis; the bound
+follows from Cauchy-Schwarz on the predicted covariance P_pp + t (P_pv + P_vp) + t^2 P_vv).
+
+Timed paths (family mode, the safety layer). A path sampled at points x_k reached at times t_k
+keeps from obstacle i the clearance
+
+    c_ik = |x_k - p_i - v_i t_k| - d_i - kappa s_i(t_k)                                   (V4)
+
+where d_i is the obstacle's own radius: the robot's is compared by the caller.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pronav_core.navigation.tracking import TrackedObstacles, confidently_faster, worst_variance
+from pronav_core.types import FloatArray, Pose2D
+
+
+@dataclass(frozen=True)
+class MovingObstacles:
+    """Moving obstacles at `time` (s): centres (m, 2) and velocities (m, 2) in one frame (the
+    odometry frame, or a robot frame after `seen_from`), radii (m,), and the standard deviations
+    of position and velocity (m,) of (V3)."""
+
+    time: float
+    centres: FloatArray
+    velocities: FloatArray
+    radii: FloatArray
+    position_sigmas: FloatArray
+    velocity_sigmas: FloatArray
+
+    @classmethod
+    def none(cls, time: float = 0.0) -> MovingObstacles:
+        empty = np.empty(0)
+        return cls(time, np.empty((0, 2)), np.empty((0, 2)), empty, empty, empty)
+
+    @classmethod
+    def of_tracks(
+        cls, tracked: TrackedObstacles, fast_speed: float, sigmas: float
+    ) -> MovingObstacles:
+        """The tracks classified moving, and those not (yet) classified whose speed exceeds
+        `fast_speed` by `sigmas` of its uncertainty (an obstacle that just appeared and comes
+        fast is avoided where it will be before the tracker is sure it moves), with their
+        uncertainty on its worst axis (V3)."""
+        fast = confidently_faster(tracked.velocities, tracked.covariances, fast_speed, sigmas)
+        moving = tracked.moving | fast
+        covariances = tracked.covariances[moving]
+        return cls(
+            tracked.time,
+            tracked.positions[moving],
+            tracked.velocities[moving],
+            tracked.radii[moving],
+            np.sqrt(np.maximum(worst_variance(covariances[:, :2, :2]), 0.0)),
+            np.sqrt(np.maximum(worst_variance(covariances[:, 2:, 2:]), 0.0)),
+        )
+
+    def __len__(self) -> int:
+        return int(self.radii.size)
+
+    def seen_from(self, pose: Pose2D) -> MovingObstacles:
+        """The same obstacles in the robot frame at `pose` (x forward, y left)."""
+        if len(self) == 0:
+            return self
+        cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
+        rotation = np.array([[cos_yaw, sin_yaw], [-sin_yaw, cos_yaw]])
+        offsets = self.centres - np.array([pose.x, pose.y])
+        return MovingObstacles(
+            self.time,
+            offsets @ rotation.T,
+            self.velocities @ rotation.T,
+            self.radii,
+            self.position_sigmas,
+            self.velocity_sigmas,
+        )
+
+    def at(self, times: FloatArray) -> FloatArray:
+        """Centres (m, *times.shape, 2) predicted at absolute `times` (s), constant velocity."""
+        ahead = np.asarray(times, dtype=np.float64) - self.time
+        shape = (len(self),) + (1,) * ahead.ndim + (2,)
+        result: FloatArray = self.centres.reshape(shape) + ahead[
+            None, ..., None
+        ] * self.velocities.reshape(shape)
+        return result
+
+    def sigmas(self, times: FloatArray) -> FloatArray:
+        """The bound (V3) on their position uncertainty (m, *times.shape) at absolute `times`."""
+        ahead = np.maximum(np.asarray(times, dtype=np.float64) - self.time, 0.0)
+        shape = (len(self),) + (1,) * ahead.ndim
+        result: FloatArray = self.position_sigmas.reshape(shape) + ahead[
+            None, ...
+        ] * self.velocity_sigmas.reshape(shape)
+        return result
+
+
+def contact_time(relative: FloatArray, closing: FloatArray, reach: FloatArray) -> FloatArray:
+    """(V2): the first time t >= 0 at which |relative - closing t| = reach, inf if never.
+
+    relative: obstacle centre minus robot (..., 2); closing: robot velocity minus obstacle
+    velocity (..., 2); reach: the sum of the radii (...). 0 where they already overlap.
+    """
+    pu = np.einsum("...i,...i->...", relative, closing)
+    uu = np.einsum("...i,...i->...", closing, closing)
+    gap = np.einsum("...i,...i->...", relative, relative) - reach * reach
+    discriminant = pu * pu - uu * gap
+    with np.errstate(divide="ignore", invalid="ignore"):
+        first = (pu - np.sqrt(np.maximum(discriminant, 0.0))) / uu
+    hits = (discriminant >= 0.0) & (pu > 0.0) & (uu > 0.0)
+    result: FloatArray = np.where(gap <= 0.0, 0.0, np.where(hits, np.maximum(first, 0.0), np.inf))
+    return result
+
+
+def on_relative_collision_course(
+    robot: FloatArray,
+    headings: FloatArray,
+    speed: float,
+    obstacles: MovingObstacles,
+    inflation: float,
+) -> FloatArray:
+    """(V1)-(V2) for each heading (h,) against each obstacle: the time of contact (h, m) of the
+    robot at `robot` (2,) moving at `speed` along the heading, inf when the relative velocity
+    lies outside the cone. The obstacles' radii are grown by `inflation` (the robot's radius)."""
+    relative = obstacles.centres - robot
+    own = speed * np.stack((np.cos(headings), np.sin(headings)), axis=-1)
+    closing = own[:, None, :] - obstacles.velocities[None, :, :]
+    return contact_time(
+        np.broadcast_to(relative, closing.shape), closing, obstacles.radii + inflation
+    )
+
+
+def arrival_times(
+    lengths: FloatArray, v0: FloatArray | float, cruise: FloatArray, accel: float
+) -> FloatArray:
+    """Times (s) at which the robot reaches arc lengths `lengths` (..., k) along a path, from
+    speed v0 (..., 1 or a number) accelerating at `accel` to `cruise` (...,) and holding it
+    (a start above the cruise speed is taken at the cruise speed)."""
+    cruise_ = np.maximum(np.asarray(cruise, dtype=np.float64), 1e-3)[..., None]
+    start = np.minimum(np.maximum(np.asarray(v0, dtype=np.float64), 0.0), cruise_)
+    ramp = (cruise_ * cruise_ - start * start) / (2.0 * accel)  # metres to reach cruise
+    during = (np.sqrt(start * start + 2.0 * accel * np.minimum(lengths, ramp)) - start) / accel
+    after = np.maximum(lengths - ramp, 0.0) / cruise_
+    result: FloatArray = during + after
+    return result
+
+
+def turning_time(angles: FloatArray, rate: float, accel: float) -> FloatArray:
+    """Time (s) to turn in place by `angles` (rad, >= 0) from rest to rest, at most `rate`
+    (rad/s), speeding up and slowing down at `accel` (rad/s^2)."""
+    peak = rate * rate / accel  # the angle turned while reaching the rate and leaving it
+    result: FloatArray = np.where(
+        angles >= peak, angles / rate + rate / accel, 2.0 * np.sqrt(angles / accel)
+    )
+    return result
+
+
+def timed_clearance(
+    points: FloatArray, times: FloatArray, obstacles: MovingObstacles, kappa: float
+) -> FloatArray:
+    """(V4): the distance (..., k) from each path point (..., k, 2) to the nearest moving
+    obstacle's disc where it is predicted at that point's time (..., k), its uncertainty
+    grown by kappa sigmas; inf without obstacles. Points and obstacles in one frame."""
+    if len(obstacles) == 0:
+        return np.full(points.shape[:-1], np.inf)
+    centres = obstacles.at(times)  # (m, ..., k, 2)
+    offsets = points[None, ...] - centres
+    distances = np.hypot(offsets[..., 0], offsets[..., 1])
+    shape = (len(obstacles),) + (1,) * times.ndim
+    clearance = distances - obstacles.radii.reshape(shape) - kappa * obstacles.sigmas(times)
+    result: FloatArray = clearance.min(axis=0)
+    return result
+
+
+__all__ = [
+    "MovingObstacles",
+    "arrival_times",
+    "contact_time",
+    "on_relative_collision_course",
+    "timed_clearance",
+    "turning_time",
+]

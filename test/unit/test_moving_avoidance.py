@@ -1,0 +1,180 @@
+"""The navigator among moving obstacles: it waits for a crossing one, keeps right of an oncoming
+one, leaves no trail of a moving one in its memory, and avoids them in paper mode too.
+
+Closed loops in the simulator's engine (`sim_node.episode`), the obstacles moving as the world
+files say; the navigator sees them only through its scans (the tracker), never their truth.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from pronav_core.navigation.avoidance import AvoidanceContext, Guidance, PaperAvoidance
+from pronav_core.navigation.guidance import LawParameters
+from pronav_core.navigation.moving import MovingObstacles, on_relative_collision_course
+from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.scan_processing import scan_obstacles
+from pronav_core.types import Goal, Observation, Pose2D, Scan, StepResult, Velocity
+from sim_node.engine import Engine
+from sim_node.episode import run_episode
+from sim_node.world import World, world_from_dict
+
+CONFIG = NavigatorConfig(
+    linear_speed=1.0,
+    max_angular_speed=2.0,
+    max_linear_accel=2.0,
+    max_angular_accel=4.0,
+    robot_radius=0.25,
+)
+
+
+def world(obstacles: list[dict[str, object]], goal: tuple[float, float] = (10.0, 0.0)) -> World:
+    return world_from_dict(
+        {
+            "robot": {"x": 0.0, "y": 0.0, "yaw": 0.0, "radius": 0.25},
+            "goal": {"x": goal[0], "y": goal[1]},
+            "laser": {"beams": 541, "fov": 4.71238898038469, "range_max": 10.0, "rate": 20.0},
+            "limits": {"v_max": 1.0, "w_max": 2.0, "a_max": 2.0, "alpha_max": 4.0},
+            "timeout": 40.0,
+            "obstacles": obstacles,
+        },
+        "test",
+    )
+
+
+# a person walking across the robot's way at x = 4, reaching it when the robot would
+CROSSING = {"type": "circle", "radius": 0.3, "keyframes": [[0.0, 4.0, -4.5], [9.0, 4.0, 4.5]]}
+
+
+def test_a_crossing_obstacle_is_waited_for_and_passed_behind() -> None:
+    scene = world([CROSSING])
+    engine = Engine(scene)
+    samples: list[tuple[float, float, float]] = []
+
+    def record(observation: Observation, result: StepResult) -> None:
+        samples.append((observation.time, observation.pose.x, observation.pose.y))
+
+    result = run_episode(scene, Navigator(CONFIG), on_step=record)
+    assert result.success and not result.collision
+    times = np.array([t for t, _, _ in samples])
+    xs = np.array([x for _, x, _ in samples])
+    crossing_at = float(times[np.argmax(xs >= 4.0)])  # when the robot crossed the person's line
+    person_y = -4.5 + crossing_at  # the person walks up at 1 m/s
+    assert person_y > 0.25 + 0.3  # it crossed after the person had passed, not through them
+    straight = run_episode(scene, Navigator(dataclasses.replace(CONFIG, moving_obstacles=False)))
+    assert straight.collision or straight.time < result.time  # the wait was needed, and cost time
+    del engine
+
+
+# an oncoming person in the middle of a 3 m corridor
+CORRIDOR = [
+    {"type": "polygon", "points": [[-2, 1.5], [16, 1.5], [16, 1.8], [-2, 1.8]]},
+    {"type": "polygon", "points": [[-2, -1.8], [16, -1.8], [16, -1.5], [-2, -1.5]]},
+]
+ONCOMING = {"type": "circle", "radius": 0.3, "keyframes": [[0.0, 13.0, 0.1], [16.0, -3.0, 0.1]]}
+
+
+def test_an_oncoming_obstacle_in_a_corridor_is_passed_keeping_right() -> None:
+    scene = world([*CORRIDOR, ONCOMING], goal=(14.0, 0.0))
+    passing: list[float] = []
+
+    def record(observation: Observation, result: StepResult) -> None:
+        person_x = 13.0 - observation.time
+        if abs(person_x - observation.pose.x) < 0.3:
+            passing.append(observation.pose.y - 0.1)  # the robot's side of the person
+
+    result = run_episode(scene, Navigator(CONFIG), on_step=record)
+    assert result.success and not result.collision
+    assert passing and max(passing) < -0.3  # it passed with the person on its left
+
+
+def test_a_moving_obstacle_leaves_no_trail_in_the_static_memory() -> None:
+    """The navigation function's memory remembers what stands still; a person who walked
+    across in front of the robot is not remembered where it was."""
+    scene = world([CROSSING])
+    navigator = Navigator(CONFIG)
+    result = run_episode(scene, navigator)
+    assert result.success
+    family = navigator._avoidance
+    memory = family._memory
+    line = memory.occupied(result.time, (4.0 - memory.cell * 2, -4.0), 2 * round(4.0 / memory.cell))
+    assert not line.any()
+
+
+def test_the_papers_mode_takes_the_cone_in_the_moving_obstacles_frame() -> None:
+    """An obstacle at (3, -2) walking up at 1 m/s: its static cone (LOS -33.7 deg, half angle
+    13.7 deg) leaves the heading 0 free, but the robot's velocity relative to it, (1, -1) at
+    -45 deg, lies in it: (V1) puts the robot on a collision course, and the paper's mode takes
+    an intermediary goal in a direction free in the obstacle's frame."""
+    pose = Pose2D(0.0, 0.0, 0.0)
+    law = LawParameters(N=3.0, a=0.0, target=Goal(10.0, 0.0), sigma=0.0)
+    empty = Scan(-math.pi, 2.0 * math.pi / 360, 0.05, 10.0, np.full(360, np.inf))
+    walker = MovingObstacles(
+        0.0,
+        np.array([[3.0, -2.0]]),
+        np.array([[0.0, 1.0]]),
+        np.array([0.5]),
+        np.zeros(1),
+        np.zeros(1),
+    )
+    config = dataclasses.replace(CONFIG, avoidance_mode="paper")
+
+    def guide(moving: MovingObstacles) -> Guidance:
+        context = AvoidanceContext(
+            pose,
+            Velocity(1.0, 0.0),
+            Goal(10.0, 0.0),
+            law,
+            scan_obstacles(empty, pose, config),
+            0.0,
+            moving,
+        )
+        return PaperAvoidance(config).guide(context)
+
+    assert not guide(MovingObstacles.none()).avoiding
+    avoiding = guide(walker)
+    assert avoiding.avoiding
+    subgoal = avoiding.law.target
+    direction = math.atan2(subgoal.y, subgoal.x)
+    contact = on_relative_collision_course(
+        np.zeros(2),
+        np.array([direction]),
+        config.linear_speed,
+        walker,
+        config.robot_radius + config.safety_margin,
+    )
+    assert contact[0, 0] > config.active_region / config.linear_speed
+
+
+@pytest.mark.parametrize("heading", [0.0, math.pi / 2])
+def test_static_worlds_see_no_moving_obstacle(heading: float) -> None:
+    """Driving past posts and a wall, every track stays still (nothing is predicted to move)."""
+    scene = world_from_dict(
+        {
+            "robot": {"x": 0.0, "y": 0.0, "yaw": heading, "radius": 0.25},
+            "goal": {"x": 10.0, "y": 0.0},
+            "laser": {"beams": 1081, "fov": 4.71238898038469, "range_max": 10.0, "rate": 40.0},
+            "limits": {"v_max": 2.0, "w_max": 3.0, "a_max": 2.0, "alpha_max": 6.0},
+            "timeout": 30.0,
+            "obstacles": [
+                {"type": "circle", "x": 3.0, "y": 1.0, "radius": 0.3},
+                {"type": "circle", "x": 6.0, "y": -1.0, "radius": 0.5},
+                {"type": "polygon", "points": [[0, 2.5], [12, 2.5], [12, 2.8], [0, 2.8]]},
+            ],
+        },
+        "test",
+    )
+    moving: list[float] = []
+
+    def record(observation: Observation, result: StepResult) -> None:
+        moving.append(float(result.diagnostics.get("moving", 0.0)))
+
+    result = run_episode(
+        scene, Navigator(dataclasses.replace(CONFIG, linear_speed=2.0)), on_step=record
+    )
+    assert result.success
+    assert max(moving) == 0.0

@@ -1,0 +1,285 @@
+"""The safety layer: a stop within the base's limits, swept along the arc it really drives.
+
+The guarantee (pronav_core.navigation.safety): while the robot moves, every command it sends
+keeps a stop at its own limits that reaches no return of the scan. A property test draws scans,
+speeds and limits; the other tests are cases worked by hand.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pronav_core.navigation.moving import MovingObstacles
+from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.safety import (
+    SafetyTunables,
+    SafetyVerdict,
+    blocked_motions,
+    safe_command,
+    stopping_motions,
+)
+from pronav_core.types import Command, Goal, Observation, Pose2D, Velocity
+from sim_node.episode import run_episode
+from sim_node.world import world_from_dict
+
+CONFIG = NavigatorConfig(
+    linear_speed=1.0,
+    max_angular_speed=2.0,
+    max_linear_accel=2.0,
+    max_angular_accel=4.0,
+    robot_radius=0.25,
+)
+SAFETY = SafetyTunables()
+FOV = (-math.pi, math.pi)
+NONE = MovingObstacles.none()
+RADIUS = CONFIG.robot_radius + SAFETY.contact_margin
+
+
+def wall(distance: float, half_width: float = 3.0, count: int = 121) -> np.ndarray:
+    """Returns of a wall across the heading at x = distance (robot frame)."""
+    return np.column_stack((np.full(count, distance), np.linspace(-half_width, half_width, count)))
+
+
+def verdict(
+    points: np.ndarray,
+    wanted: Command,
+    measured: Command,
+    moving: MovingObstacles = NONE,
+    config: NavigatorConfig = CONFIG,
+) -> SafetyVerdict:
+    return safe_command(wanted, measured, points, FOV, 10.0, moving, 0.0, config, 0.05, SAFETY)
+
+
+def stop_is_free(
+    points: np.ndarray,
+    measured: Command,
+    command: Command,
+    config: NavigatorConfig = CONFIG,
+    moving: MovingObstacles = NONE,
+) -> bool:
+    times, poses = stopping_motions(
+        measured.v,
+        measured.w,
+        np.array([[command.v, command.w]]),
+        0.05,
+        config.max_linear_accel,
+        config.max_angular_accel,
+        SAFETY.substep,
+    )
+    radius = config.robot_radius + SAFETY.contact_margin
+    return not bool(blocked_motions(poses, times, points, moving, 0.0, radius, SAFETY)[0])
+
+
+def test_the_stopping_motion_brakes_at_the_limits_along_the_arc_it_drives() -> None:
+    """From 1 m/s straight, braking at 2 m/s^2 after a 0.05 s hold: 0.05 + 0.25 m to rest."""
+    times, poses = stopping_motions(1.0, 0.0, np.array([[1.0, 0.0]]), 0.05, 2.0, 4.0, 0.01)
+    assert times[-1] == pytest.approx(0.05 + 0.5)
+    assert poses[0, -1, 0] == pytest.approx(0.05 + 0.25, abs=1e-3)
+    assert np.abs(poses[0, :, 1]).max() == pytest.approx(0.0)
+    # turning while braking: w ramps down at alpha, so the stop bends less than the arc would
+    _, bent = stopping_motions(1.0, 1.0, np.array([[1.0, 1.0]]), 0.05, 2.0, 4.0, 0.01)
+    heading = bent[0, -1, 2]
+    assert 0.05 < heading < 1.0 * (0.05 + 0.25)
+
+
+def test_a_robot_that_cannot_stop_in_time_brakes_at_its_limits_not_harder() -> None:
+    """A wall 0.35 m ahead at 1 m/s: no speed keeps a stop clear, so the robot brakes at
+    max_linear_accel (what a real base can do), never to zero at once."""
+    result = verdict(wall(0.35), Command(1.0, 0.0), Command(1.0, 0.0))
+    assert result.stopped
+    assert result.command.v == pytest.approx(1.0 - CONFIG.max_linear_accel * 0.05)
+    assert result.command.w == 0.0
+
+
+def test_a_robot_at_rest_against_a_wall_turns_toward_free_space() -> None:
+    """Touching a wall ahead, any step forward comes closer: the robot turns in place."""
+    result = verdict(wall(RADIUS, half_width=0.6), Command(1.0, 0.0), Command(0.0, 0.0))
+    assert result.stopped
+    assert result.command.v == 0.0
+    assert abs(result.command.w) >= 0.3 * CONFIG.max_angular_speed
+
+
+def test_a_first_step_from_rest_that_can_still_stop_is_allowed() -> None:
+    """0.1 m from a wall a robot at rest may creep: holding even the full command for one
+    period and braking moves it 5 mm. Passive safety forbids only what cannot stop in time."""
+    result = verdict(wall(RADIUS + 0.1), Command(1.0, 0.0), Command(0.0, 0.0))
+    assert not result.stopped
+
+
+def test_the_robot_slows_so_that_its_stop_stays_short_of_the_wall() -> None:
+    """At 1 m/s the full command's stop (one period held, then 2 m/s^2) takes 0.3 m, slowing to
+    0.9 m/s in that period shortens it to 0.25 m: a wall 0.28 m from the disc's margin makes the
+    robot slow, and a slower command keeps its stop clear."""
+    points = wall(RADIUS + 0.28)
+    result = verdict(points, Command(1.0, 0.0), Command(1.0, 0.0))
+    assert result.limited and not result.stopped
+    assert 0.0 < result.command.v < 1.0
+    assert stop_is_free(points, Command(1.0, 0.0), result.command)
+    assert not stop_is_free(points, Command(1.0, 0.0), Command(1.0, 0.0))
+
+
+def test_free_space_leaves_the_command_as_it_was() -> None:
+    result = verdict(wall(5.0), Command(1.0, 0.5), Command(1.0, 0.4))
+    assert result.command == Command(1.0, 0.5) and not result.limited and not result.stopped
+
+
+def test_a_robot_touching_a_wall_may_drive_away_from_it_but_not_into_it() -> None:
+    behind = wall(-RADIUS + 0.005)  # a wall it backed against
+    assert verdict(behind, Command(0.5, 0.0), Command(0.0, 0.0)).command == Command(0.5, 0.0)
+    ahead = wall(RADIUS - 0.005)
+    assert verdict(ahead, Command(0.5, 0.0), Command(0.0, 0.0)).stopped
+
+
+def test_a_moving_obstacle_crossing_the_stop_slows_the_robot_and_one_going_away_does_not() -> None:
+    """A person 1 m ahead stepping into the robot's lane at 1 m/s meets the stop; the same
+    person stepping out of it does not."""
+    crossing = MovingObstacles(
+        0.0,
+        np.array([[0.8, -0.6]]),
+        np.array([[0.0, 1.0]]),
+        np.array([0.3]),
+        np.zeros(1),
+        np.zeros(1),
+    )
+    leaving = MovingObstacles(
+        0.0,
+        np.array([[0.8, -0.6]]),
+        np.array([[0.0, -1.0]]),
+        np.array([0.3]),
+        np.zeros(1),
+        np.zeros(1),
+    )
+    empty = np.empty((0, 2))
+    into = verdict(empty, Command(1.0, 0.0), Command(1.0, 0.0), crossing)
+    assert into.limited or into.stopped
+    assert verdict(empty, Command(1.0, 0.0), Command(1.0, 0.0), leaving).command == Command(
+        1.0, 0.0
+    )
+
+
+scans = st.lists(
+    st.tuples(st.floats(-3.0, 3.0), st.floats(-3.0, 3.0)), min_size=0, max_size=40
+).map(lambda pairs: np.array(pairs, dtype=float).reshape(-1, 2))
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    points=scans,
+    v0=st.floats(0.0, 2.0),
+    w0=st.floats(-2.0, 2.0),
+    wanted_v=st.floats(0.0, 2.0),
+    wanted_w=st.floats(-2.0, 2.0),
+    accel=st.floats(0.3, 4.0),
+    angular_accel=st.floats(0.5, 8.0),
+)
+def test_while_moving_the_robot_keeps_a_stop_that_reaches_no_return(
+    points: np.ndarray,
+    v0: float,
+    w0: float,
+    wanted_v: float,
+    wanted_w: float,
+    accel: float,
+    angular_accel: float,
+) -> None:
+    """Any scan, speed and limits: if braking now at the limits reaches no return (the state is
+    not already one where a collision is inevitable), the command sent keeps a stop that does
+    not either; and a braking command never asks for more than the limits."""
+    config = NavigatorConfig(
+        linear_speed=2.0,
+        max_angular_speed=2.0,
+        max_linear_accel=accel,
+        max_angular_accel=angular_accel,
+        robot_radius=0.25,
+    )
+    measured = Command(v0, w0)
+    braking = Command(
+        max(v0 - accel * 0.05, 0.0),
+        math.copysign(max(abs(w0) - angular_accel * 0.05, 0.0), w0),
+    )
+    result = verdict(points, Command(wanted_v, wanted_w), measured, config=config)
+    if result.stopped and v0 > SAFETY.creep_speed:
+        assert result.command == braking  # the stop at the limits, no harder
+    assert 0.0 <= result.command.v <= config.linear_speed
+    assert abs(result.command.w) <= config.max_angular_speed
+    turning_in_place = result.command.v == 0.0 and v0 <= SAFETY.creep_speed
+    if stop_is_free(points, measured, braking, config) and not turning_in_place:
+        assert stop_is_free(points, measured, result.command, config)
+
+
+def test_a_robot_driven_at_a_wall_on_a_base_that_brakes_gently_never_touches_it() -> None:
+    """The law points straight at a wall (avoidance off); a_max 0.5 m/s^2 from 1 m/s: the
+    stop starts a metre ahead of it."""
+    scene = world_from_dict(
+        {
+            "robot": {"x": 0.0, "y": 0.0, "yaw": 0.0, "radius": 0.25},
+            "goal": {"x": 8.0, "y": 0.0},
+            "laser": {"beams": 360, "range_max": 10.0, "rate": 20.0},
+            "limits": {"v_max": 1.0, "w_max": 2.0, "a_max": 0.5, "alpha_max": 4.0},
+            "timeout": 15.0,
+            "obstacles": [{"type": "polygon", "points": [[3, -5], [3.5, -5], [3.5, 5], [3, 5]]}],
+        }
+    )
+    config = NavigatorConfig(
+        linear_speed=1.0,
+        max_angular_speed=2.0,
+        max_linear_accel=0.5,
+        max_angular_accel=4.0,
+        robot_radius=0.25,
+        avoidance_mode="paper",
+        active_region=0.1,
+    )
+    result = run_episode(scene, Navigator(config))
+    assert not result.collision
+    assert result.min_clearance > 0.0
+
+
+def test_a_latency_moves_the_pose_forward_before_the_command_is_chosen() -> None:
+    """With command_latency the navigator chooses for where the base will be when it acts: the
+    plan it publishes starts there, 0.2 m ahead at 1 m/s after 0.2 s."""
+    goal = Goal(6.0, 0.0)
+    starts = []
+    for latency in (0.0, 0.2):
+        navigator = Navigator(dataclasses.replace(CONFIG, command_latency=latency))
+        observation = Observation(0.0, Pose2D(0.0, 0.0, 0.0), Velocity(1.0, 0.0), goal, None)
+        starts.append(navigator.step(observation).plan[0])
+    assert starts[0] == pytest.approx([0.0, 0.0])
+    assert starts[1] == pytest.approx([0.2, 0.0])
+
+
+def late_base_at_a_wall(latency: float) -> float:
+    """Clearance of a robot driven straight at a wall (avoidance off) on a base 0.25 s late,
+    the navigator told `latency`."""
+    scene = world_from_dict(
+        {
+            "robot": {"x": 0.0, "y": 0.0, "yaw": 0.0, "radius": 0.25},
+            "goal": {"x": 8.0, "y": 0.0},
+            "laser": {"beams": 360, "range_max": 10.0, "rate": 20.0},
+            "limits": {"v_max": 1.0, "w_max": 2.0, "a_max": 1.0, "alpha_max": 4.0},
+            "dynamics": {"command_latency": 0.25},
+            "timeout": 12.0,
+            "obstacles": [{"type": "polygon", "points": [[3, -5], [3.5, -5], [3.5, 5], [3, 5]]}],
+        }
+    )
+    config = NavigatorConfig(
+        linear_speed=1.0,
+        max_angular_speed=2.0,
+        max_linear_accel=1.0,
+        max_angular_accel=4.0,
+        robot_radius=0.25,
+        avoidance_mode="paper",
+        active_region=0.1,
+        command_latency=latency,
+    )
+    result = run_episode(scene, Navigator(config))
+    return -1.0 if result.collision else result.min_clearance
+
+
+def test_a_base_that_answers_late_stays_clear_when_the_navigator_knows_its_latency() -> None:
+    assert late_base_at_a_wall(0.25) > 0.0
+    assert late_base_at_a_wall(0.25) > late_base_at_a_wall(0.0)
