@@ -39,7 +39,7 @@ demo: venv
 # checked to replay exactly; together they exercise every mechanism of the navigator (the test
 # test/unit/test_tunables_pinned.py says which tunable each pins). An entry is WORLD or
 # WORLD:CONTROLLER (bag WORLD-MODE). Regenerate after an intended change of the controller.
-REFERENCE_RUNS ?= demo fig11_rectangle corridor turn_back turn_back:pronav-paper
+REFERENCE_RUNS ?= demo fig11_rectangle corridor turn_back turn_back:pronav-paper crossing moving_goal
 bags: venv
 	rm -rf bags/reference
 	mkdir -p bags/reference

@@ -34,7 +34,8 @@ class UnknownControllerError(KeyError):
 
 
 def config_for_robot(limits: RobotLimits, avoidance_mode: str | None = None) -> NavigatorConfig:
-    """The navigator's defaults with a robot's limits (`avoidance_mode` None: the default)."""
+    """The navigator's defaults with a robot's limits and its base's delay (`avoidance_mode`
+    None: the default)."""
     config = dataclasses.replace(
         NavigatorConfig(),
         linear_speed=limits.v_max,
@@ -43,6 +44,7 @@ def config_for_robot(limits: RobotLimits, avoidance_mode: str | None = None) -> 
         max_angular_accel=limits.alpha_max,
         robot_radius=limits.radius,
         goal_tolerance=limits.goal_tolerance,
+        command_latency=limits.latency,
     )
     if avoidance_mode is None:
         return config

@@ -128,21 +128,9 @@ def measure_engine_step(
 
 def default_controller(world: World) -> Controller:
     """The product: the registry's default navigator, built for the world's robot and limits."""
-    from pronav_core.baselines import RobotLimits
     from pronav_core.controllers import DEFAULT_CONTROLLER, make_controller
 
-    limits = world.limits
-    return make_controller(
-        DEFAULT_CONTROLLER,
-        RobotLimits(
-            v_max=limits.v_max,
-            w_max=limits.w_max,
-            a_max=limits.a_max,
-            alpha_max=limits.alpha_max,
-            radius=world.robot().radius,
-            goal_tolerance=world.goal_tolerance,
-        ),
-    )
+    return make_controller(DEFAULT_CONTROLLER, world.robot_limits())
 
 
 @dataclass(frozen=True)

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from pronav_core.baselines.common import RobotLimits
 from pronav_core.types import FloatArray, Goal, Pose2D
 from sim_node.geometry import PolygonSet, distance_to_circles
 from sim_node.motion import Track
@@ -182,6 +183,21 @@ class World:
             if spec.name == name:
                 return spec
         raise KeyError(f"{self.source}: no robot named {name!r}")
+
+    def robot_limits(self, spec: RobotSpec | None = None) -> RobotLimits:
+        """What a controller of robot `spec` (default the first) is built with: the world's
+        limits, the robot's radius, the goal tolerance and the base's delay, its latency plus
+        its lag's time constant (what an owner measures from a command to the answer)."""
+        limits, dynamics = self.limits, self.dynamics
+        return RobotLimits(
+            v_max=limits.v_max,
+            w_max=limits.w_max,
+            a_max=limits.a_max,
+            alpha_max=limits.alpha_max,
+            radius=(spec or self.robot()).radius,
+            goal_tolerance=self.goal_tolerance,
+            latency=dynamics.command_latency + dynamics.response_time,
+        )
 
 
 def load_world(path: str | Path) -> World:

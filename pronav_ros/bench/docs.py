@@ -67,7 +67,10 @@ SUITES = (
         "them through a first-order lag of 0.1 s (`response_time`) within a_max 2 m/s^2 and "
         "alpha_max 6 rad/s^2, the laser has Gaussian noise of 0.02 m (a Hokuyo UST-10LX is "
         "+-40 mm), the odometry twist noise of 0.02 m/s and 0.02 rad/s, its pose the integral "
-        "(each world's noise seeded by its index). Reference, OT and score as BARN's.",
+        "(each world's noise seeded by its index). Reference, OT and score as BARN's. The "
+        "navigator is told the base's delay, 0.2 s (its `command_latency` parameter: the "
+        "latency plus the lag's time constant, what an owner measures from a command to the "
+        "answer; `World.robot_limits`); the baselines have no such input.",
     ),
     (
         "fleet",

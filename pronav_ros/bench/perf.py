@@ -43,7 +43,7 @@ import numpy as np
 from pronav_core.controllers import DEFAULT_CONTROLLER, config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import Command, FloatArray, Goal, Observation, StepResult
-from pronav_ros.bench.runner import default_workers, robot_limits, run_bench
+from pronav_ros.bench.runner import default_workers, run_bench
 from pronav_ros.bench.suites import Case, barn_suite, dynabarn_suite
 from sim_node import perf as engine_perf
 from sim_node.engine import Engine
@@ -131,7 +131,7 @@ class _Timed:
 def navigator_step(beams: int, mode: str) -> FloatArray:
     """Seconds per navigator step over closed-loop runs to NAVIGATOR_GOALS in the clutter world."""
     world = engine_perf.clutter_world(beams=beams, circles=300)
-    limits = robot_limits(world)
+    limits = world.robot_limits()
     timed = _Timed(Navigator(config_for_robot(limits, mode)))
     for goal in NAVIGATOR_GOALS:
         robot = dataclasses.replace(world.robot(), goal=goal)

@@ -20,13 +20,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from tqdm import tqdm
 
-from pronav_core.baselines import RobotLimits
 from pronav_core.controllers import CONTROLLERS, ControllerFactory, UnknownControllerError
 from pronav_core.types import FloatArray
 from pronav_ros.bench.suites import Case
 from sim_node import barn
 from sim_node.episode import EpisodeResult, run_episode
-from sim_node.world import RobotSpec, World
 
 TRAJECTORY_POINTS = 400  # a run keeps at most this many (x, y) samples for the plots
 
@@ -110,21 +108,6 @@ def robot_results(result: EpisodeResult) -> tuple[dict[str, object], ...]:
     )
 
 
-def robot_limits(world: World, spec: RobotSpec | None = None) -> RobotLimits:
-    """The limits a controller is built with: the world's, the robot's radius (default the
-    first robot's) and the goal tolerance."""
-    spec = spec or world.robot()
-    lim = world.limits
-    return RobotLimits(
-        v_max=lim.v_max,
-        w_max=lim.w_max,
-        a_max=lim.a_max,
-        alpha_max=lim.alpha_max,
-        radius=spec.radius,
-        goal_tolerance=world.goal_tolerance,
-    )
-
-
 def _thin(x: FloatArray, y: FloatArray) -> FloatArray:
     stride = max(1, int(np.ceil(x.size / TRAJECTORY_POINTS)))
     keep = np.r_[np.arange(0, x.size, stride), x.size - 1] if x.size else np.arange(0)
@@ -145,7 +128,7 @@ def run_case(
     try:
         result = run_episode(
             world,
-            lambda spec: factory(robot_limits(world, spec)),
+            lambda spec: factory(world.robot_limits(spec)),
             control_rate=control_rate,
             seed=case.seed,
         )

@@ -31,7 +31,6 @@ from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.tracking import ObstacleTracker, TrackedObstacles
 from pronav_core.types import FloatArray, Observation, Pose2D, Scan, StepResult
 from pronav_ros.bench.perf import NAVIGATOR_GOALS, NAVIGATOR_TIMEOUT, machine, stats
-from pronav_ros.bench.runner import robot_limits
 from sim_node import perf as engine_perf
 from sim_node.episode import run_episode
 from sim_node.raycast import cast_circles, cast_segments
@@ -132,7 +131,7 @@ def _interleaved_run(
 ) -> tuple[FloatArray, FloatArray, list[TrackedObstacles]]:
     """One interleaved run (module doc): tracker and navigator seconds per sample, in order."""
     world = engine_perf.clutter_world(beams=BEAMS, circles=300)
-    timed = _Interleaved(Navigator(config_for_robot(robot_limits(world), "family")), scans)
+    timed = _Interleaved(Navigator(config_for_robot(world.robot_limits(), "family")), scans)
     for goal in NAVIGATOR_GOALS:
         robot = dataclasses.replace(world.robot(), goal=goal)
         run_episode(dataclasses.replace(world, robots=(robot,), timeout=NAVIGATOR_TIMEOUT), timed)

@@ -24,7 +24,6 @@ from pathlib import Path
 
 import yaml
 
-from pronav_core.baselines import RobotLimits
 from pronav_core.controllers import config_for_robot
 from pronav_ros.controller_params import NODE_NAME as CONTROLLER_NODE
 from pronav_ros.parameters import ParameterValue
@@ -134,18 +133,7 @@ def controller_parameters_for(
     `pronav run` and `pronav bench` configure the navigator), lockstep sim time, and the
     robot's frames as the simulator names them."""
     spec = world.robot(robot)
-    limits = world.limits
-    config = config_for_robot(
-        RobotLimits(
-            v_max=limits.v_max,
-            w_max=limits.w_max,
-            a_max=limits.a_max,
-            alpha_max=limits.alpha_max,
-            radius=spec.radius,
-            goal_tolerance=world.goal_tolerance,
-        ),
-        avoidance_mode,
-    )
+    config = config_for_robot(world.robot_limits(spec), avoidance_mode)
     values: dict[str, ParameterValue] = dict(dataclasses.asdict(config))
     values.update(use_sim_time=True, control_frequency=0.0)
     if len(world.robots) > 1:  # the simulator (robot_namespaces auto) prefixes their frames

@@ -20,7 +20,7 @@ from typing import Any
 from pronav_core.controllers import CONTROLLERS, DEFAULT_CONTROLLER, make_controller
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import Controller
-from pronav_ros.bench.runner import robot_limits, robot_results
+from pronav_ros.bench.runner import robot_results
 from sim_node.episode import EpisodeError, EpisodeResult, run_episode
 from sim_node.world import World, WorldFileError, load_world
 
@@ -74,7 +74,7 @@ def outcome(result: EpisodeResult, controller: str, world: str) -> dict[str, Any
 def _controllers(world: World, name: str) -> dict[str, Controller]:
     """A fresh controller `name` for every robot of the world that has a goal."""
     return {
-        spec.name: make_controller(name, robot_limits(world, spec))
+        spec.name: make_controller(name, world.robot_limits(spec))
         for spec in world.robots
         if spec.goal is not None
     }

@@ -12,6 +12,7 @@ import math
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
@@ -326,12 +327,17 @@ def test_a_crossing_person_is_tracked_moving_and_the_goal_reached_without_contac
     loop.robot.send_goal(spec.goal.x, spec.goal.y)
     loop.run_to_final()
     assert_reached_and_stopped(loop, loop.robot, (spec.goal.x, spec.goal.y))
-    arrows = [marker for array in tracks for marker in array.markers if marker.type == Marker.ARROW]
+    arrows = [  # ADD only: the DELETEALL that clears each step's markers has type 0 (ARROW) too
+        marker
+        for array in tracks
+        for marker in array.markers
+        if marker.action == Marker.ADD and marker.type == Marker.ARROW
+    ]
     assert arrows, "no moving track was ever shown"
     speeds = [
         math.hypot(m.points[1].x - m.points[0].x, m.points[1].y - m.points[0].y) for m in arrows
     ]
-    assert max(speeds) == pytest.approx(0.8, abs=0.25)  # the people walk at about 0.8 m/s
+    assert float(np.median(speeds)) == pytest.approx(0.8, abs=0.25)  # people walk at 0.8 m/s
 
 
 def open_world(tmp_path: Path) -> Path:

@@ -31,9 +31,6 @@ from pronav_ros.viewer_node import SERVED, VIEWER_PARAMETER_SPECS
 
 ROOT = Path(__file__).resolve().parents[2]
 RVIZ = ROOT / "config" / "pronav.rviz"
-WORK_IN_PROGRESS = {"/pronav_controller/obstacles"}
-"""Published by the controller work in progress (the tracked obstacles, a MarkerArray), not yet
-by the code on this branch: shown by the views ahead of it. Empty this set once it merged."""
 TABLE_ROW = re.compile(r"^\| `(?P<name>\w+)` \| `(?P<default>[^`]*)` \|")
 
 
@@ -123,7 +120,7 @@ def test_the_rviz_config_views_the_run_in_the_odometry_frame() -> None:
 
 
 def test_every_topic_the_rviz_config_shows_is_published_by_one_of_our_nodes() -> None:
-    assert rviz_topics(rviz()["Displays"]) <= PUBLISHED | WORK_IN_PROGRESS
+    assert rviz_topics(rviz()["Displays"]) <= PUBLISHED
 
 
 def test_every_topic_an_rviz_tool_sends_is_subscribed_by_one_of_our_nodes() -> None:
@@ -141,7 +138,7 @@ def test_the_scan_is_subscribed_best_effort_and_the_world_transient_local() -> N
 
 def test_the_viewer_serves_only_topics_our_nodes_publish_or_take() -> None:
     topics = {resolve(served.topic, VIEWER) for served in SERVED}
-    assert topics <= PUBLISHED | SUBSCRIBED | WORK_IN_PROGRESS
+    assert topics <= PUBLISHED | SUBSCRIBED
 
 
 def test_the_shipped_foxglove_layout_is_what_the_layout_module_writes() -> None:

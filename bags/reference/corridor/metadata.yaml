@@ -261,8 +261,11 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
-    pronav.outcome: '{"collision": false, "collision_with": null, "controller": "pronav",
-      "final_state": "TRACKING", "mean_abs_w": 0.04321190097961277, "min_clearance":
-      0.20309558078711581, "path_length": 21.879896813298696, "success": true, "time":
-      24.25, "timeout": false, "world": "worlds/corridor.yaml"}'
+    pronav.outcome: '{"collision": false, "collision_at_fault": false, "collision_with":
+      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.04321190097961277,
+      "min_clearance": 0.20309558078711581, "path_length": 21.879896813298696, "robots":
+      [{"collision": false, "min_clearance": 0.20309558078711581, "name": "robot",
+      "path_length": 21.879896813298696, "robot_collision": false, "success": true,
+      "time": 24.25}], "success": true, "time": 24.25, "timeout": false, "world":
+      "worlds/corridor.yaml"}'
   ros_distro: rosbags

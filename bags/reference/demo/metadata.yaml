@@ -261,8 +261,10 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
-    pronav.outcome: '{"collision": false, "collision_with": null, "controller": "pronav",
-      "final_state": "TRACKING", "mean_abs_w": 0.15104545658599636, "min_clearance":
-      0.08292187009283464, "path_length": 19.51136513519594, "success": true, "time":
-      22.8, "timeout": false, "world": "worlds/demo.yaml"}'
+    pronav.outcome: '{"collision": false, "collision_at_fault": false, "collision_with":
+      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.15104545658599636,
+      "min_clearance": 0.08292187009283464, "path_length": 19.51136513519594, "robots":
+      [{"collision": false, "min_clearance": 0.08292187009283464, "name": "robot",
+      "path_length": 19.51136513519594, "robot_collision": false, "success": true,
+      "time": 22.8}], "success": true, "time": 22.8, "timeout": false, "world": "worlds/demo.yaml"}'
   ros_distro: rosbags

@@ -261,8 +261,10 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
-    pronav.outcome: '{"collision": false, "collision_with": null, "controller": "pronav",
-      "final_state": "TRACKING", "mean_abs_w": 0.21291583709683423, "min_clearance":
-      0.05089110658506096, "path_length": 11.622544645413575, "success": true, "time":
-      13.8, "timeout": false, "world": "worlds/fig11_rectangle.yaml"}'
+    pronav.outcome: '{"collision": false, "collision_at_fault": false, "collision_with":
+      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.21291583709683423,
+      "min_clearance": 0.05089110658506096, "path_length": 11.622544645413575, "robots":
+      [{"collision": false, "min_clearance": 0.05089110658506096, "name": "robot",
+      "path_length": 11.622544645413575, "robot_collision": false, "success": true,
+      "time": 13.8}], "success": true, "time": 13.8, "timeout": false, "world": "worlds/fig11_rectangle.yaml"}'
   ros_distro: rosbags

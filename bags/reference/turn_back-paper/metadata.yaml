@@ -261,8 +261,11 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
-    pronav.outcome: '{"collision": false, "collision_with": null, "controller": "pronav-paper",
-      "final_state": "TRACKING", "mean_abs_w": 0.4365997037901637, "min_clearance":
-      0.17049929561309551, "path_length": 9.598078165282448, "success": true, "time":
-      11.700000000000001, "timeout": false, "world": "worlds/turn_back.yaml"}'
+    pronav.outcome: '{"collision": false, "collision_at_fault": false, "collision_with":
+      null, "controller": "pronav-paper", "final_state": "TRACKING", "mean_abs_w":
+      0.4365997037901637, "min_clearance": 0.17049929561309551, "path_length": 9.598078165282448,
+      "robots": [{"collision": false, "min_clearance": 0.17049929561309551, "name":
+      "robot", "path_length": 9.598078165282448, "robot_collision": false, "success":
+      true, "time": 11.700000000000001}], "success": true, "time": 11.700000000000001,
+      "timeout": false, "world": "worlds/turn_back.yaml"}'
   ros_distro: rosbags

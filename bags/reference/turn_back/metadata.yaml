@@ -261,8 +261,11 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
-    pronav.outcome: '{"collision": false, "collision_with": null, "controller": "pronav",
-      "final_state": "TRACKING", "mean_abs_w": 0.40927025602200434, "min_clearance":
-      0.06950715010511105, "path_length": 8.94919423671143, "success": true, "time":
-      12.950000000000001, "timeout": false, "world": "worlds/turn_back.yaml"}'
+    pronav.outcome: '{"collision": false, "collision_at_fault": false, "collision_with":
+      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.40927025602200434,
+      "min_clearance": 0.06950715010511105, "path_length": 8.94919423671143, "robots":
+      [{"collision": false, "min_clearance": 0.06950715010511105, "name": "robot",
+      "path_length": 8.94919423671143, "robot_collision": false, "success": true,
+      "time": 12.950000000000001}], "success": true, "time": 12.950000000000001, "timeout":
+      false, "world": "worlds/turn_back.yaml"}'
   ros_distro: rosbags

@@ -36,7 +36,6 @@ from pronav_core.types import (
 )
 from pronav_ros.bench.paper import figures, tables
 from pronav_ros.bench.paper.integration import distance_to_polyline, polyline_gap
-from pronav_ros.bench.runner import robot_limits
 from sim_node.episode import EpisodeResult, run_episode
 from sim_node.geometry import PolygonSet, distance_to_circles
 from sim_node.perf import WORLDS_DIR
@@ -186,7 +185,7 @@ def law_navigator(
     """The navigator for the world's robot with the paper's (N, a), other parameters default
     (`progress_timeout` too unless given)."""
     config = dataclasses.replace(
-        config_for_robot(robot_limits(world), avoidance_mode),
+        config_for_robot(world.robot_limits(), avoidance_mode),
         navigation_constant=N,
         deviation_angle=a,
         los_reference=los_reference,
@@ -324,7 +323,7 @@ def fig11_runs(facts: Sequence[figures.Fig11Case]) -> tuple[list[Run], dict[str,
         (
             "fig11_potential_field",
             "potential-field",
-            make_controller("potential-field", robot_limits(world)),
+            make_controller("potential-field", world.robot_limits()),
             None,
         ),
     ]
@@ -421,7 +420,7 @@ def fig14_runs() -> tuple[list[Run], dict[str, Any]]:
     """Figs. 14, 15: worlds/fig14_multi_obstacle.yaml (our obstacle layout) with Section 6.3 as
     written (avoidance_mode paper, N = 3) and with the default navigator (family)."""
     world = _paper_world("fig14_multi_obstacle")
-    limits = robot_limits(world)
+    limits = world.robot_limits()
     plans = (
         (
             "fig14_paper",
