@@ -68,15 +68,21 @@ pronav_controller:
     # Control steps per second (Hz, node clock); 0 = one step on every odometry message (use 0 with
     # the simulator in lockstep, real_time_factor 0). Range: [0, 1000].
     control_frequency: 20.0
-    # Odometry older than this (s, on the node clock and on the steady clock) stops the robot: state
+    # Odometry older than this (s, node clock: sim time with use_sim_time) stops the robot: state
     # STALE until odometry returns. Range: [0.01, 60].
     odom_timeout: 0.5
-    # A scan older than this (s, on the node clock and on the steady clock) stops the robot: state
+    # A scan older than this (s, node clock: sim time with use_sim_time) stops the robot: state
     # STALE until scans return. Range: [0.01, 60].
     scan_timeout: 0.5
-    # Longest lag (s) of a scan's header stamp behind the latest odometry's that is undone by
-    # placing the scan where the robot was then (back along the odometry's arc); a longer lag is
-    # taken for clocks out of step: the scan is placed at the latest pose, logged. Range: [0, 5].
+    # Steady seconds the node clock may stand still since the last odometry (fall behind the steady
+    # clock: a stopped /clock, a dead simulator) before the robot is stopped (STALE); keep it above
+    # the lockstep simulator's lockstep_timeout, which holds the sim clock until the slowest robot
+    # answered. Range: [0.01, 60].
+    clock_timeout: 2.0
+    # Longest lag or lead (s) of a scan's header stamp from the latest odometry's that is bridged by
+    # placing the scan where the robot was then (along the odometry's arc, back or forward); a
+    # longer one is taken for clocks out of step: the scan is placed at the latest pose, logged.
+    # Range: [0, 5].
     scan_lag_limit: 0.3
     # Publish cmd_vel as geometry_msgs/TwistStamped instead of Twist (Nav2's
     # enable_stamped_cmd_vel). Range: read-only (start-up only).

@@ -52,7 +52,7 @@ NODE_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
         "odom_timeout",
         0.5,
-        "Odometry older than this (s, on the node clock and on the steady clock) stops the "
+        "Odometry older than this (s, node clock: sim time with use_sim_time) stops the "
         "robot: state STALE until odometry returns",
         minimum=0.01,
         maximum=60.0,
@@ -60,18 +60,28 @@ NODE_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
         "scan_timeout",
         0.5,
-        "A scan older than this (s, on the node clock and on the steady clock) stops the "
+        "A scan older than this (s, node clock: sim time with use_sim_time) stops the "
         "robot: state STALE until scans return",
+        minimum=0.01,
+        maximum=60.0,
+    ),
+    ParameterSpec(
+        "clock_timeout",
+        2.0,
+        "Steady seconds the node clock may stand still since the last odometry (fall behind "
+        "the steady clock: a stopped /clock, a dead simulator) before the robot is stopped "
+        "(STALE); keep it above the lockstep simulator's lockstep_timeout, which holds the "
+        "sim clock until the slowest robot answered",
         minimum=0.01,
         maximum=60.0,
     ),
     ParameterSpec(
         "scan_lag_limit",
         0.3,
-        "Longest lag (s) of a scan's header stamp behind the latest odometry's that is undone "
-        "by placing the scan where the robot was then (back along the odometry's arc); a "
-        "longer lag is taken for clocks out of step: the scan is placed at the latest pose, "
-        "logged",
+        "Longest lag or lead (s) of a scan's header stamp from the latest odometry's that is "
+        "bridged by placing the scan where the robot was then (along the odometry's arc, back "
+        "or forward); a longer one is taken for clocks out of step: the scan is placed at the "
+        "latest pose, logged",
         minimum=0.0,
         maximum=5.0,
     ),

@@ -5,9 +5,15 @@ it a robot needs rules that no single observation can tell, and they live here, 
 - timing: with control_frequency 0 the navigator steps on every odometry message, and on a goal
   that comes while the last odometry is still unanswered (a lockstep simulator waits for that
   answer); otherwise on the ticks of a control timer (`on_timer`);
-- staleness: an odometry or a scan older than odom_timeout / scan_timeout, on the node clock or
-  on the steady clock, stops the robot (state STALE, zero command) at the next step or watchdog
-  check; when the inputs are fresh again the goal resumes with a restarted navigator;
+- staleness: an odometry or a scan older than odom_timeout / scan_timeout on the node clock,
+  or a node clock that stood still for clock_timeout on the steady clock, stops the robot
+  (state STALE, zero command) at the next step or watchdog check; when the inputs are fresh
+  again the goal resumes with a restarted navigator. Ages count on the node clock because the
+  robot lives on it: on sim time nothing moves while the sim clock stands still, and a
+  lockstep simulator holds its clock until the slowest robot has answered, so an input is not
+  old because the loop is slow. The steady clock only tells a clock that stopped (a dead
+  simulator): the wall time since the latest odometry came that the node clock did not follow
+  (steady age minus node age) beyond clock_timeout; on the wall clock the two ages agree;
 - continuity: odometry whose time goes back (a simulation reset), jumps ahead (its stamp
   leads the node clock at receipt by more than odom_timeout beyond the furthest it has led
   since the last break, or since the start and at least 0: a node held up by a busy CPU takes
@@ -18,14 +24,15 @@ it a robot needs rules that no single observation can tell, and they live here, 
   goal moving (the navigator intercepts it); REACHED and FAILED drop the goal; a navigator that
   raises or commands a non-finite value fails the goal (FAILED) instead of killing the node;
 - commands: zero in REACHED, FAILED and STALE; none at all while there is no goal;
-- scans: the navigator works out what a scan says (`observe_scan`) once the pose it was taken
-  from is known: on its arrival when the latest odometry is not older than it (as on a robot, whose
-  laser publishes at the end of its sweep), the pose moved back along the odometry's arc to the
-  scan's stamp (at most scan_lag_limit back: a longer lag means clocks out of step, the scan
-  is placed at the latest pose and a Notice says so); otherwise on the next odometry message,
-  before that step. The choice depends
-  on stamps and on the order of arrival only, so a replay that feeds the same inputs in the
-  same order observes the same scans.
+- scans: the navigator works out what a scan says (`observe_scan`) as the scan arrives, at
+  the pose the robot had at the scan's stamp, from the latest odometry moved along its arc
+  (its twist is known): back to a scan that lags it, forward to a scan that leads it (a laser
+  and an odometry on their own clocks: a scan stamped after the latest odometry is not held
+  for the next one, so its work never delays the answer to an odometry). At most
+  scan_lag_limit either way: a longer lag or lead means clocks out of step, and the scan is
+  placed at the latest pose, with a Notice. A scan that comes before any odometry waits for
+  the first one. The choice depends on stamps and on the order of arrival only, so a replay
+  that feeds the same inputs in the same order observes the same scans.
 
 It is ROS-free: inputs come in as core types with their header stamps and the Instant they were
 received, and every call returns a Response: what to publish (a ControlOutput: command, state,
@@ -85,16 +92,19 @@ class SupervisorTiming:
     """The node-only parameters the rules use (the names are the node's parameter names).
 
     control_frequency: 0 = a step on every odometry message (Hz otherwise: the caller's timer).
-    odom_timeout, scan_timeout: age (s) beyond which an input is stale.
-    scan_lag_limit: the longest lag (s) of a scan's stamp behind the latest odometry's that is
-    undone by moving the pose back along the odometry's arc; a longer one is taken for clocks
-    out of step, and the scan is placed at the latest pose (with a Notice).
+    odom_timeout, scan_timeout: age (s, node clock) beyond which an input is stale.
+    scan_lag_limit: the longest lag or lead (s) of a scan's stamp from the latest odometry's
+    that is bridged by moving the pose along the odometry's arc, back or forward; a longer one
+    is taken for clocks out of step, and the scan is placed at the latest pose (with a Notice).
+    clock_timeout: steady seconds the node clock may stand still (fall behind the steady clock)
+    since the latest odometry before the inputs are stale: a stopped clock, not a slow one.
     """
 
     control_frequency: float = 0.0
     odom_timeout: float = math.inf
     scan_timeout: float = math.inf
     scan_lag_limit: float = 0.3
+    clock_timeout: float = math.inf
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, object]) -> SupervisorTiming:
@@ -113,6 +123,7 @@ class SupervisorTiming:
             odom_timeout=number("odom_timeout", defaults.odom_timeout),
             scan_timeout=number("scan_timeout", defaults.scan_timeout),
             scan_lag_limit=number("scan_lag_limit", defaults.scan_lag_limit),
+            clock_timeout=number("clock_timeout", defaults.clock_timeout),
         )
 
 
@@ -161,7 +172,7 @@ class NoticeKind(enum.Enum):
     GOAL = "goal"  # a new, moving or preempting goal (information)
     FAULT = "fault"  # the navigator raised or commanded a non-finite value (an error)
     RESUMED = "resumed"  # inputs fresh again after STALE (information)
-    CLOCKS = "clocks"  # scan stamps lag odometry beyond scan_lag_limit (a warning)
+    CLOCKS = "clocks"  # scan stamps lag or lead odometry beyond scan_lag_limit (a warning)
 
 
 @dataclass(frozen=True)
@@ -222,12 +233,17 @@ NO_RESPONSE = Response()
 
 
 def input_age(received: Instant, now: Instant) -> float:
-    """Age (s) of an input: the larger on the node and the steady clock; inf when the node clock
-    went back past it (it belongs to a timeline that was reset)."""
+    """Age (s) of an input on the node clock; inf when the node clock went back past it (it
+    belongs to a timeline that was reset)."""
     node_age = now.node - received.node
-    if node_age < 0.0:
-        return math.inf
-    return max(node_age, now.steady - received.steady)
+    return math.inf if node_age < 0.0 else node_age
+
+
+def clock_standstill(received: Instant, now: Instant) -> float:
+    """Steady seconds since `received` that the node clock did not follow: its steady age minus
+    its node age (about 0 on the wall clock, negative on a sim clock faster than the wall, the
+    wall time since it stopped on a sim clock that stopped)."""
+    return (now.steady - received.steady) - (now.node - received.node)
 
 
 def result_reason(result: StepResult) -> str:
@@ -293,7 +309,7 @@ class ControlSupervisor:
         return None if self._goal is None else self._goal.goal
 
     def input_ages(self, now: Instant) -> tuple[float, float]:
-        """Ages (s) of the last odometry and scan (inf: none yet)."""
+        """Ages (s, node clock) of the last odometry and scan (inf: none yet)."""
         return (
             math.inf if self._odometry is None else input_age(self._odometry.received, now),
             math.inf if self._scan is None else input_age(self._scan.received, now),
@@ -307,6 +323,12 @@ class ControlSupervisor:
         age = input_age(self._odometry.received, now)
         if age > timing.odom_timeout:
             return f"odometry {age:.2f} s old (odom_timeout {timing.odom_timeout:g} s)"
+        standstill = clock_standstill(self._odometry.received, now)
+        if standstill > timing.clock_timeout:
+            return (
+                f"node clock stood still {standstill:.2f} s since the last odometry "
+                f"(clock_timeout {timing.clock_timeout:g} s): is the clock source alive?"
+            )
         if self._scan is None:
             return "no scan received yet"
         age = input_age(self._scan.received, now)
@@ -315,8 +337,15 @@ class ControlSupervisor:
         return None
 
     # ------------------------------------------------------------------ inputs
-    def on_odometry(self, odometry: OdometryInput) -> Response:
-        """New odometry; with control_frequency 0, a step answering it."""
+    def on_odometry(self, odometry: OdometryInput, scan: ScanInput | None = None) -> Response:
+        """New odometry; with control_frequency 0, a step answering it.
+
+        `scan`: the scan of the same instant, given together (a ROS-free loop, or a bag of one,
+        works out a step's scan at the step's pose before the step): observed at the odometry's
+        pose before the step. A node gives scans to on_scan as they arrive."""
+        if scan is not None:
+            self._scan = scan
+            self._scan_observed = False
         notices: tuple[Notice, ...] = ()
         previous = self._odometry
         lead = odometry.stamp - odometry.received.node
@@ -339,8 +368,9 @@ class ControlSupervisor:
         return Response(response.output, notices + response.notices)
 
     def on_scan(self, scan: ScanInput) -> Response:
-        """A new scan, used from the next step on; observed now when the odometry of its time
-        is in (module doc). A command only when observing it failed: the robot is stopped."""
+        """A new scan, used from the next step on and observed now, at the pose of its stamp
+        (module doc); before any odometry, observed with the first. A command only when
+        observing it failed: the robot is stopped."""
         self._scan = scan
         self._scan_observed = False
         return self._observe_scan(Trigger.SCAN, scan.received)
@@ -426,33 +456,20 @@ class ControlSupervisor:
         )
 
     def _observe_scan(self, trigger: Trigger, now: Instant) -> Response:
-        """The held scan to the navigator's observe_scan, once an odometry not older than it is
-        in."""
+        """The held scan to the navigator's observe_scan, at the pose of its stamp (module doc),
+        once there is an odometry to place it from."""
         scan, odometry, goal = self._scan, self._odometry, self._goal
-        if self._scan_observed or scan is None or odometry is None or odometry.stamp < scan.stamp:
+        if self._scan_observed or scan is None or odometry is None:
             return NO_RESPONSE
         self._scan_observed = True
         if goal is None or self._state is NavState.STALE:
             return NO_RESPONSE  # no goal to observe for; a stale robot's navigator restarts
-        pose, velocity, time = odometry.pose, odometry.velocity, scan.stamp
-        lag = odometry.stamp - scan.stamp
-        notices: tuple[Notice, ...] = ()
-        if lag > self._timing.scan_lag_limit:  # the stamp is not trusted: the latest pose, time
-            notices = (
-                Notice(
-                    NoticeKind.CLOCKS,
-                    "scan lag",
-                    f"scan stamped {lag:.3f} s before the latest odometry (beyond "
-                    f"scan_lag_limit {self._timing.scan_lag_limit:g} s: are the laser's "
-                    "and the odometry's clocks in step?): placed at the latest pose",
-                ),
-            )
-            lag, time = 0.0, odometry.stamp
-        if lag > 0.0:
-            x, y, yaw = integrate_unicycle(pose.x, pose.y, pose.yaw, velocity.v, velocity.w, -lag)
-            pose = Pose2D(float(x), float(y), float(yaw))
+        pose, notices = self._scan_pose(scan.stamp, odometry)
+        time = scan.stamp if not notices else odometry.stamp
         try:
-            self._controller.observe_scan(Observation(time, pose, velocity, goal.goal, scan.scan))
+            self._controller.observe_scan(
+                Observation(time, pose, odometry.velocity, goal.goal, scan.scan)
+            )
         except Exception as error:  # as in a step: a navigator fault stops the robot
             return self._fault(
                 type(error).__name__,
@@ -462,6 +479,31 @@ class ControlSupervisor:
                 notices,
             )
         return Response(None, notices)
+
+    def _scan_pose(
+        self, stamp: float, odometry: OdometryInput
+    ) -> tuple[Pose2D, tuple[Notice, ...]]:
+        """Where the robot was at a scan's `stamp`: the latest odometry moved along its arc by
+        the scan's lead (back for a lag); the latest pose, with a Notice, beyond
+        scan_lag_limit either way (clocks out of step)."""
+        pose, velocity = odometry.pose, odometry.velocity
+        lead = stamp - odometry.stamp
+        limit = self._timing.scan_lag_limit
+        if abs(lead) > limit:  # the stamp is not trusted: the latest pose and time
+            relation = "before" if lead < 0.0 else "after"
+            return pose, (
+                Notice(
+                    NoticeKind.CLOCKS,
+                    "scan lag" if lead < 0.0 else "scan lead",
+                    f"scan stamped {abs(lead):.3f} s {relation} the latest odometry (beyond "
+                    f"scan_lag_limit {limit:g} s: are the laser's and the odometry's clocks "
+                    "in step?): placed at the latest pose",
+                ),
+            )
+        if lead == 0.0:
+            return pose, ()
+        x, y, yaw = integrate_unicycle(pose.x, pose.y, pose.yaw, velocity.v, velocity.w, lead)
+        return Pose2D(float(x), float(y), float(yaw)), ()
 
     def _step(self, now: Instant, trigger: Trigger) -> Response:
         """One control step at `now`: STALE, or the navigator's answer with the rules applied."""
@@ -547,13 +589,14 @@ class ControlSupervisor:
 class SupervisedController:
     """A controller under the node's rules, for ROS-free runs: the Controller protocol.
 
-    Each control step's observation becomes the inputs the node would receive, in the order it
-    receives them (a new or moved goal, a new scan, then the odometry), each stamped and
-    received at the observation's time on one clock; the supervisor's answer to the odometry is
-    the step's. So a ROS-free run (`sim_node.episode`) sees what the node does: a laser that
-    stops publishing leaves the robot STALE with a zero command after scan_timeout, and the goal
-    resumes from a restarted controller when scans return. With fresh inputs the answers are
-    the controller's own, bit for bit.
+    Each control step's observation becomes the inputs the node would receive (a new or moved
+    goal, then the odometry with the step's new scan given together, as the ROS-free loop works
+    the scan out at the step's pose), each stamped and received at the observation's time on one
+    clock; the supervisor's answer to the odometry is the step's. So a ROS-free run
+    (`sim_node.episode`) sees what the node does: a laser that stops publishing leaves the robot
+    STALE with a zero command after scan_timeout, and the goal resumes from a restarted
+    controller when scans return. With fresh inputs the answers are the controller's own, bit
+    for bit.
     """
 
     def __init__(
@@ -582,12 +625,13 @@ class SupervisedController:
         if observation.goal is not None and observation.goal != self._goal:
             self._goal = observation.goal
             self._supervisor.on_goal(GoalInput(observation.time, observation.goal, now))
+        scan = None
         if self._scan is not None:
-            stamp, scan = self._scan
-            self._supervisor.on_scan(ScanInput(stamp, scan, Instant.on_one_clock(stamp)))
+            stamp, taken = self._scan
+            scan = ScanInput(stamp, taken, Instant.on_one_clock(stamp))
             self._scan = None
         response = self._supervisor.on_odometry(
-            OdometryInput(observation.time, observation.pose, observation.velocity, now)
+            OdometryInput(observation.time, observation.pose, observation.velocity, now), scan
         )
         output = response.output
         if output is None:  # no goal: the node sends nothing, a base holds still

@@ -26,9 +26,10 @@ may lag or batch on a busy machine. A command without a record (the zero the nod
 shutdown) is the node's own zero.
 Without records (a ROS-free run, whose EpisodeBagWriter writes each step's inputs before its
 command: bag order is cause order, bag time is sim time) inputs are fed in bag order, received
-at their bag time, and a recorded command is the last one the supervisor gave since the
-previous cmd_vel; with none, a watchdog check (control timer tick with control_frequency > 0)
-at its time, or else the node's own zero.
+at their bag time, a scan together with the odometry that follows it (the ROS-free loop works a
+step's scan out at the step's pose before the step), and a recorded command is the last one the
+supervisor gave since the previous cmd_vel; with none, a watchdog check (control timer tick with
+control_frequency > 0) at its time, or else the node's own zero.
 The first mismatching commands are listed as a readable diff.
 """
 
@@ -359,30 +360,40 @@ class _Player:
         else:
             self.supervisor.configure(config, timing)
 
-    def feed(self, message: BagMessage, received: Instant) -> ControlOutput | None:
+    def feed(
+        self, message: BagMessage, received: Instant, scan: BagMessage | None = None
+    ) -> ControlOutput | None:
         """One input message, received at `received`, to the supervisor; the command it
-        answers with, if any."""
+        answers with, if any. `scan`: with an odometry message, the scan given together
+        (ControlSupervisor.on_odometry), received at the same instant."""
         supervisor = self._supervisor()
         msg = message.message
         try:
             if message.topic == topics.ODOM:
                 pose, velocity = conversions.odometry_to_state(msg, self.frame)
+                together = None if scan is None else self._scan_input(scan, received)
                 return self._counted(
-                    supervisor.on_odometry(OdometryInput(_stamp(message), pose, velocity, received))
-                )
-            if message.topic == topics.SCAN:
-                return self._counted(
-                    supervisor.on_scan(
-                        ScanInput(
-                            _stamp(message), conversions.scan_to_core(msg, self.laser), received
-                        )
+                    supervisor.on_odometry(
+                        OdometryInput(_stamp(message), pose, velocity, received), together
                     )
                 )
+            if message.topic == topics.SCAN:
+                scan_input = self._scan_input(message, received)
+                return None if scan_input is None else self._counted(supervisor.on_scan(scan_input))
             goal = conversions.goal_from_pose(msg, self.frame)
             return self._counted(supervisor.on_goal(GoalInput(_stamp(message), goal, received)))
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
+            return None if scan is None else self.feed(scan, received)  # the scan on its own
+
+    def _scan_input(self, message: BagMessage, received: Instant) -> ScanInput | None:
+        """A scan message as the supervisor's input; None (and noted) when it is refused."""
+        try:
+            scan = conversions.scan_to_core(message.message, self.laser)
+        except conversions.ConversionError as error:
+            self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
             return None
+        return ScanInput(_stamp(message), scan, received)
 
     def between_steps(self, now: Instant, trigger: Trigger | None = None) -> ControlOutput | None:
         """The command at `now` that no input triggered: a control timer tick (`trigger`
@@ -436,15 +447,26 @@ class _Player:
             raise _MismatchError
 
     def in_bag_order(self) -> None:
-        """Inputs fed as they come; each command the last one given since the previous."""
+        """Inputs fed as they come, a scan with the odometry after it; each command the last
+        one given since the previous."""
         given: ControlOutput | None = None
+        held: BagMessage | None = None  # a scan waiting for the odometry of its step
         for message in self.bag.messages:
             if message.topic == topics.CONTROLLER_PARAMETERS:
                 self.on_parameters(message)
+            elif message.topic == topics.SCAN:
+                if held is not None:  # two scans in one step: the first on its own
+                    self.feed(held, Instant.on_one_clock(held.time))
+                held = message
             elif message.topic in INPUT_TOPICS:
-                output = self.feed(message, Instant.on_one_clock(message.time))
+                together = held if message.topic == topics.ODOM else None
+                held = None if together is not None else held
+                output = self.feed(message, Instant.on_one_clock(message.time), together)
                 given = output if output is not None else given
             elif message.topic == topics.CMD_VEL:
+                if held is not None:  # a scan no odometry followed: on its own
+                    output = self.feed(held, Instant.on_one_clock(held.time))
+                    given, held = output if output is not None else given, None
                 self.compare(
                     message,
                     given

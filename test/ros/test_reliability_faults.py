@@ -252,7 +252,7 @@ def test_a_killed_simulator_makes_the_controller_stale_and_a_restarted_one_resum
     loop = start_loop(
         loops, probe, dds_env, tmp_path, OPEN_WORLD, simulator={"real_time_factor": 2.0}
     )
-    odom_timeout = float(loop.controller_parameters.get("odom_timeout", 0.5))  # type: ignore[arg-type]
+    clock_timeout = float(loop.controller_parameters.get("clock_timeout", 2.0))  # type: ignore[arg-type]
     goal = (8.0, 0.0)
     loop.send_goal(*goal)
     assert probe.spin_until(lambda: loop.position[0] > 2.0 and loop.driving(), WAIT), (
@@ -279,12 +279,12 @@ def test_a_killed_simulator_makes_the_controller_stale_and_a_restarted_one_resum
     stopped_after = zero.time - last_odometry
     print(
         f"simulator killed: zero Twist {stopped_after:.3f} s after the last odometry "
-        f"(odom_timeout {odom_timeout:g} s)"
+        f"(clock_timeout {clock_timeout:g} s)"
     )
-    # bound: odom_timeout, one watchdog period and the delivery of two messages
-    assert odom_timeout - 0.05 <= stopped_after <= odom_timeout + WATCHDOG_PERIOD + DELIVERY
-    # the last scan may be a step older than the last odometry (killed between the two)
-    assert "STALE: odometry" in loop.controller.log() or "STALE: scan" in loop.controller.log()
+    # on sim time the inputs do not age while /clock stands still: the stopped clock is seen
+    # on the steady clock; bound: clock_timeout, one watchdog period and two deliveries
+    assert clock_timeout - 0.05 <= stopped_after <= clock_timeout + WATCHDOG_PERIOD + DELIVERY
+    assert "STALE: node clock stood still" in loop.controller.log()
 
     probe.spin_for(0.5)
     assert loop.state == "STALE" and loop.controller.running()

@@ -1,13 +1,15 @@
 """A live bag replays exactly although its recorder received topics out of cause order.
 
-A ROS-free run is recorded in cause order; the test then writes it again as a recorder of a
-live run can receive it: the goal after the first command it answered, every other command
-after the next step's scan and odometry, and beside each command the record the controller
-node publishes on ~/diagnostics (the stamps of the inputs it answered, when the node received
-them and when it answered). With the records the replay pairs each command with its inputs
-(difference 0); in bag order it cannot. A recorder whose odometry subscription lags makes its
-receipt times say that scans were stale when the node found them fresh: the records' receipts
-keep the replay exact.
+A closed-loop run of the navigator under the node's rules, its inputs given as a node takes them
+(`NodeOrdered`: each scan to on_scan as it comes, just before the odometry of its instant, so
+that it is placed forward from the previous odometry), is recorded in cause order; the test then
+writes it again as a recorder of a live run can receive it: the goal after the first command it
+answered, every other command after the next step's scan and odometry, and beside each command
+the record the controller node publishes on ~/diagnostics (the stamps of the inputs it answered,
+when the node received them and when it answered). With the records the replay pairs each
+command with its inputs (difference 0); in bag order it cannot. A recorder whose odometry
+subscription lags makes its receipt times say that scans were stale when the node found them
+fresh: the records' receipts keep the replay exact.
 """
 
 from __future__ import annotations
@@ -18,9 +20,19 @@ from typing import Any
 
 import pytest
 
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig
-from pronav_core.navigation.supervisor import AnsweredInputs, ControlOutput, Instant, Trigger
-from pronav_core.types import Command, NavState
+from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.supervisor import (
+    AnsweredInputs,
+    ControlOutput,
+    ControlSupervisor,
+    GoalInput,
+    Instant,
+    OdometryInput,
+    ScanInput,
+    SupervisorTiming,
+    Trigger,
+)
+from pronav_core.types import STOP, Command, Goal, NavState, Observation, Scan, StepResult
 from pronav_ros import command_record, conversions
 from pronav_ros.bags import topics
 from pronav_ros.bags.episode import EpisodeBagWriter
@@ -41,13 +53,48 @@ WORLD = {
 INPUTS = (topics.ODOM, topics.SCAN, topics.GOAL)
 
 
+class NodeOrdered:
+    """The navigator under the node's rules (a ControlSupervisor), each step's inputs given as
+    the node's callbacks give them: a new goal, the new scan (on_scan: placed from the previous
+    odometry, moved forward along its arc), then the odometry, answered by a step."""
+
+    def __init__(self, config: NavigatorConfig) -> None:
+        self.config = config
+        self.reset()
+
+    def reset(self) -> None:
+        self._supervisor = ControlSupervisor(self.config, SupervisorTiming())
+        self._goal: Goal | None = None
+        self._scan: tuple[float, Scan] | None = None
+
+    def observe_scan(self, observation: Observation) -> None:
+        if observation.scan is not None:
+            self._scan = (observation.time, observation.scan)
+
+    def step(self, observation: Observation) -> StepResult:
+        now = Instant.on_one_clock(observation.time)
+        if observation.goal is not None and observation.goal != self._goal:
+            self._goal = observation.goal
+            self._supervisor.on_goal(GoalInput(observation.time, observation.goal, now))
+        if self._scan is not None:
+            stamp, scan = self._scan
+            self._supervisor.on_scan(ScanInput(stamp, scan, Instant.on_one_clock(stamp)))
+            self._scan = None
+        output = self._supervisor.on_odometry(
+            OdometryInput(observation.time, observation.pose, observation.velocity, now)
+        ).output
+        if output is None or output.result is None:
+            return StepResult(STOP, self._supervisor.state)
+        return output.result
+
+
 @pytest.fixture(scope="module")
 def cause_order_bag(tmp_path_factory: pytest.TempPathFactory) -> Bag:
     path = tmp_path_factory.mktemp("pairing") / "run"
     config = NavigatorConfig()
     with EpisodeBagWriter(path, config) as writer:
         result = run_episode(
-            world_from_dict(WORLD), writer.wrap(Navigator(config)), on_step=writer.on_step
+            world_from_dict(WORLD), writer.wrap(NodeOrdered(config)), on_step=writer.on_step
         )
     assert result.success
     return read_bag(path)

@@ -20,6 +20,7 @@ from pronav_core.navigation.supervisor import (
     OdometryInput,
     Response,
     ScanInput,
+    SupervisedController,
     SupervisorTiming,
     Trigger,
 )
@@ -34,6 +35,8 @@ from pronav_core.types import (
     StepResult,
     Velocity,
 )
+from sim_node.episode import run_episode
+from sim_node.world import world_from_dict
 
 CONFIG = NavigatorConfig()
 TIMING = SupervisorTiming(control_frequency=0.0, odom_timeout=0.5, scan_timeout=0.5)
@@ -211,12 +214,34 @@ def test_a_stale_scan_stops_the_robot_at_the_step() -> None:
     assert output.trigger is Trigger.ODOMETRY and output.reason.startswith("scan 0.60 s old")
 
 
-def test_inputs_age_on_the_later_clock_and_without_end_when_the_node_clock_went_back() -> None:
+def test_inputs_age_on_the_node_clock_and_without_end_when_the_node_clock_went_back() -> None:
     supervised, _ = driving()
-    assert supervised.input_ages(Instant(0.1, 0.7)) == pytest.approx((0.7, 0.7))
-    assert supervised.stale_reason(Instant(0.1, 0.7)) is not None  # steady clock: 0.7 s
+    assert supervised.input_ages(Instant(0.1, 0.7)) == pytest.approx((0.1, 0.1))
+    assert supervised.stale_reason(Instant(0.1, 0.7)) is None  # the clock moved: not stopped
     assert supervised.input_ages(Instant(-1.0, 0.0)) == (math.inf, math.inf)
     assert supervised.stale_reason(at(0.2)) is None
+
+
+def test_a_slow_sim_clock_keeps_the_inputs_fresh_and_a_stopped_one_makes_them_stale() -> None:
+    """A lockstep simulator holds its clock until the slowest of its robots has answered:
+    here every 0.05 s of sim time takes 1.5 s of wall time (three odom_timeouts), and nothing
+    moves meanwhile, so the robot drives on. A clock that stands still for clock_timeout on
+    the steady clock (a dead simulator), also after one last tick, stops it."""
+    timing = SupervisorTiming(0.0, odom_timeout=0.5, scan_timeout=0.5, clock_timeout=2.0)
+    supervised, _ = counted(timing)
+    supervised.on_goal(GoalInput(0.0, AHEAD, Instant(0.0, 0.0)))
+    for step in range(10):
+        sim, wall = 0.05 * step, 1.5 * step
+        supervised.on_scan(ScanInput(sim, OPEN, Instant(sim, wall)))
+        response = supervised.on_odometry(
+            OdometryInput(sim, Pose2D(0.0, 0.0, 0.0), Velocity(0.0, 0.0), Instant(sim, wall))
+        )
+        assert response.output is not None and response.output.state is not NavState.STALE
+        assert supervised.on_watchdog(Instant(sim, wall + 1.45)) == Response()
+    assert supervised.on_watchdog(Instant(sim + 0.05, wall + 2.0)) == Response()
+    stopped = supervised.on_watchdog(Instant(sim + 0.05, wall + 2.1)).output
+    assert stopped is not None and stopped.state is NavState.STALE
+    assert stopped.reason.startswith("node clock stood still 2.05 s since the last odometry")
 
 
 def test_odometry_time_going_back_restarts_the_navigator_with_a_notice() -> None:
@@ -311,9 +336,11 @@ def test_timing_from_parameters_never_grows_stale_without_timeouts() -> None:
 
 
 # ------------------------------------------------------------------ scans
-def planning() -> tuple[ControlSupervisor, PlanRecordingNavigator]:
+def planning(
+    timing: SupervisorTiming = TIMING,
+) -> tuple[ControlSupervisor, PlanRecordingNavigator]:
     """A supervisor driving to a goal since 0.0 s, and its navigator, nothing planned since."""
-    supervised, navigator = counted(navigator=PlanRecordingNavigator)
+    supervised, navigator = counted(timing, navigator=PlanRecordingNavigator)
     assert isinstance(navigator, PlanRecordingNavigator)
     supervised.on_scan(scan(0.0))
     supervised.on_goal(goal(0.0))
@@ -333,14 +360,39 @@ def test_a_scan_after_the_odometry_of_its_time_is_planned_on_arrival() -> None:
     assert len(navigator.planned) == 1  # planned once, the step reuses it
 
 
-def test_a_scan_before_the_odometry_of_its_time_is_planned_with_that_odometry() -> None:
+def test_a_scan_that_leads_the_odometry_is_planned_on_arrival_forward_along_the_arc() -> None:
+    """Odometry at 0.1 s, driving 1 m/s while turning 1 rad/s; a laser on its own clock stamps
+    a scan 0.05 s later: planned as it arrives, at the pose 0.05 s ahead along the arc, not
+    held for the next odometry (whose answer it would delay)."""
     supervised, navigator = planning()
-    supervised.on_scan(scan(0.05))
-    assert navigator.planned == []  # the pose at 0.05 s is not known yet
-    response = supervised.on_odometry(odometry(0.05, x=0.05))
+    supervised.on_odometry(OdometryInput(0.1, Pose2D(1.0, 2.0, 0.5), Velocity(1.0, 1.0), at(0.1)))
+    assert supervised.on_scan(scan(0.15, received=at(0.11))) == Response()
     (planned,) = navigator.planned
-    assert planned.pose == Pose2D(0.05, 0.0, 0.0)
-    assert response.output is not None and response.output.answered.scan == 0.05
+    ahead = 0.05
+    chord = 2.0 * math.sin(0.5 * ahead)  # 2 v / w sin(w dt / 2), v = w = 1
+    expected = (
+        1.0 + chord * math.cos(0.5 + 0.5 * ahead),
+        2.0 + chord * math.sin(0.5 + 0.5 * ahead),
+        0.5 + ahead,
+    )
+    assert (planned.pose.x, planned.pose.y, planned.pose.yaw) == pytest.approx(expected, abs=1e-12)
+    assert planned.time == 0.15
+    response = supervised.on_odometry(
+        OdometryInput(0.2, Pose2D(1.1, 2.05, 0.6), Velocity(1.0, 1.0), at(0.2))
+    )
+    assert len(navigator.planned) == 1  # the step reuses it
+    assert response.output is not None and response.output.answered.scan == 0.15
+
+
+def test_a_scan_before_any_odometry_is_planned_with_the_first() -> None:
+    supervised, navigator = counted(navigator=PlanRecordingNavigator)
+    assert isinstance(navigator, PlanRecordingNavigator)
+    supervised.on_goal(goal(0.0))
+    supervised.on_scan(scan(0.05))
+    assert navigator.planned == []  # no pose to place it from yet
+    supervised.on_odometry(odometry(0.1, x=0.1))
+    (planned,) = navigator.planned
+    assert planned.pose == Pose2D(0.1, 0.0, 0.0) and planned.time == 0.05  # at rest
 
 
 def test_a_late_scan_is_planned_where_the_robot_was_when_it_was_taken() -> None:
@@ -364,15 +416,31 @@ def test_a_late_scan_is_planned_where_the_robot_was_when_it_was_taken() -> None:
 def test_a_scan_lagging_beyond_the_limit_is_placed_at_the_latest_pose_and_said() -> None:
     """A laser clock 1 s behind the odometry's: moving the pose back 1 s along the arc would
     be a guess, so the scan is placed at the latest pose, and a notice names the lag."""
-    supervised, navigator = planning()
-    supervised.on_scan(scan(0.1, received=at(1.05)))  # waits for the odometry of its time
+    supervised, navigator = planning(SupervisorTiming())  # no timeouts: nothing grows stale
     latest = Pose2D(0.5, 0.2, 0.5)
-    response = supervised.on_odometry(OdometryInput(1.1, latest, Velocity(1.0, 1.0), at(1.1)))
+    supervised.on_odometry(OdometryInput(1.1, latest, Velocity(1.0, 1.0), at(1.1)))
+    response = supervised.on_scan(scan(0.1, received=at(1.12)))
     (planned,) = navigator.planned
     assert planned.pose == latest and planned.time == 1.1
-    assert response.output is not None and response.output.state is not NavState.STALE
+    assert response.output is None
     (notice,) = response.notices
-    assert notice.kind is NoticeKind.CLOCKS and "1.000 s" in notice.message
+    assert notice.kind is NoticeKind.CLOCKS and "1.000 s before" in notice.message
+
+
+def test_a_scan_leading_beyond_the_limit_is_placed_at_the_latest_pose_and_said() -> None:
+    """A laser clock 1 s ahead of the odometry's: the same, the notice names the lead."""
+    supervised, navigator = planning()
+    latest = Pose2D(0.5, 0.2, 0.5)
+    supervised.on_odometry(OdometryInput(0.1, latest, Velocity(1.0, 1.0), at(0.1)))
+    response = supervised.on_scan(scan(1.1, received=at(0.12)))
+    (planned,) = navigator.planned
+    assert planned.pose == latest and planned.time == 0.1
+    (notice,) = response.notices
+    assert notice.kind is NoticeKind.CLOCKS and notice.cause == "scan lead"
+    assert "1.000 s after the latest odometry" in notice.message
+    following = supervised.on_odometry(OdometryInput(0.15, latest, Velocity(1.0, 1.0), at(0.15)))
+    assert following.output is not None and following.output.state is not NavState.STALE
+    assert len(navigator.planned) == 1
 
 
 def test_no_plan_without_a_goal() -> None:
@@ -385,7 +453,7 @@ def test_no_plan_without_a_goal() -> None:
 
 def test_a_navigator_failing_on_a_scan_stops_the_robot_and_fails_the_goal() -> None:
     supervised = supervisor(navigator=PlanRaisingNavigator)
-    supervised.on_scan(scan(0.0))  # before its odometry: planned when that arrives
+    supervised.on_scan(scan(0.0))  # before any odometry: planned when the first arrives
     supervised.on_goal(goal(0.0))
     response = supervised.on_odometry(odometry(0.0))
     assert response.output is not None
@@ -398,3 +466,25 @@ def test_a_navigator_failing_on_a_scan_stops_the_robot_and_fails_the_goal() -> N
     response = supervised.on_scan(scan(0.1))  # after its odometry: planned on arrival
     assert response.output is not None and response.output.trigger is Trigger.SCAN
     assert response.output.command == STOP and response.output.state is NavState.FAILED
+
+
+def test_a_run_under_the_supervised_controller_is_the_navigators_own_bit_for_bit() -> None:
+    """SupervisedController gives each step's new scan with its odometry (the ROS-free loop
+    works the scan out at the step's pose), so with fresh inputs the run is the navigator's."""
+    world = world_from_dict(
+        {
+            "robot": {"x": 0.0, "y": 0.0, "yaw": 0.0, "radius": 0.2},
+            "goal": {"x": 4.0, "y": 0.5},
+            "laser": {"beams": 90, "fov": 6.28, "range_min": 0.05, "range_max": 5.0, "rate": 10.0},
+            "timeout": 30.0,
+            "obstacles": [{"type": "circle", "x": 2.0, "y": 0.3, "radius": 0.5}],
+        }
+    )
+    alone = run_episode(world, Navigator(CONFIG))
+    supervised = run_episode(world, SupervisedController(CONFIG, SupervisorTiming()))
+    assert alone.success and alone.path_length > 3.0
+    assert supervised.time == alone.time
+    for field in ("t", "x", "y", "yaw", "v", "w"):
+        np.testing.assert_array_equal(
+            getattr(supervised.trajectory, field), getattr(alone.trajectory, field)
+        )
