@@ -358,11 +358,16 @@ class ControllerNode(Node):
             return
         sequence = self._publish_command(output.command)
         self._show_state(output)
-        record = command_record.record_values(sequence, output)
-        if output.observation is not None and output.result is not None:
-            self._publish_views(output.observation, output.result, output.reason, record)
-        else:
-            self._publish_diagnostics(output.state, output.reason, record)
+        observation, result = output.observation, output.result
+        stepped = observation is not None and result is not None
+        if observation is not None and result is not None:
+            self._publish_views(observation, result)
+        if self._diagnostics_pub.get_subscription_count() == 0:
+            return  # the record and the values cost a lockstep loop: only for a listener
+        record: Mapping[str, float | str] = command_record.record_values(sequence, output)
+        if stepped and result is not None:
+            record = {**result.diagnostics, **record}
+        self._publish_diagnostics(output.state, output.reason, record)
 
     def _log(self, notice: Notice) -> None:
         cause_log = self._notice_logs.get(notice.kind)
@@ -402,24 +407,24 @@ class ControllerNode(Node):
     def _publish_state(self) -> None:
         self._state_pub.publish(String(data=self._supervisor.state.value))
 
-    def _publish_views(
-        self,
-        observation: Observation,
-        result: StepResult,
-        reason: str,
-        record: Mapping[str, float | str],
-    ) -> None:
-        """Plan, subgoal, histogram and diagnostics, each only when someone listens."""
+    def _publish_views(self, observation: Observation, result: StepResult) -> None:
+        """Plan, subgoal and histogram of a step, each only when someone listens."""
+        plan = self._plan_pub.get_subscription_count() > 0
+        subgoal = self._subgoal_pub.get_subscription_count() > 0 and observation.goal is not None
+        histogram = (
+            self._histogram_pub.get_subscription_count() > 0 and observation.scan is not None
+        )
+        if not (plan or subgoal or histogram):
+            return
         stamp = self.get_clock().now().to_msg()
         frame = self._settings.odom_frame
-        if self._plan_pub.get_subscription_count() > 0:
+        if plan:
             self._plan_pub.publish(conversions.plan_to_path(result.plan, stamp, frame))
-        if self._subgoal_pub.get_subscription_count() > 0 and observation.goal is not None:
+        if subgoal and observation.goal is not None:
             target = result.subgoal if result.subgoal is not None else observation.goal
             self._subgoal_pub.publish(conversions.goal_to_pose(target, stamp, frame))
-        if self._histogram_pub.get_subscription_count() > 0 and observation.scan is not None:
+        if histogram:
             self._histogram_pub.publish(self._histogram(observation, stamp))
-        self._publish_diagnostics(result.state, reason, {**result.diagnostics, **record})
 
     def _histogram(self, observation: Observation, stamp: Time) -> MarkerArray:
         """The polar histogram (51) of the scan's obstacles in the active region, as rays."""

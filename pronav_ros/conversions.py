@@ -368,6 +368,25 @@ def odometry_message(
     return message
 
 
+def refill_odometry(message: Odometry, pose: Pose2D, velocity: Velocity, stamp: Time) -> None:
+    """Write a new stamp, pose and velocity into an Odometry of odometry_message (frames kept):
+    a publisher of one message per step reuses it, since rclpy serializes it at publish and
+    building an Odometry costs more than filling one."""
+    message.header.stamp = stamp
+    position, orientation = message.pose.pose.position, message.pose.pose.orientation
+    position.x, position.y = pose.x, pose.y
+    orientation.z, orientation.w = math.sin(0.5 * pose.yaw), math.cos(0.5 * pose.yaw)
+    twist = message.twist.twist
+    twist.linear.x, twist.angular.z = velocity.v, velocity.w
+
+
+def refill_scan(message: LaserScan, scan: Scan, stamp: Time) -> None:
+    """Write a new stamp and ranges into a LaserScan of scan_message for the same laser (its
+    angles and limits kept), as refill_odometry does for odometry."""
+    message.header.stamp = stamp
+    message.ranges = array.array("f", np.ascontiguousarray(scan.ranges, dtype=np.float32).tobytes())
+
+
 def scan_message(scan: Scan, stamp: Time, frame: str, scan_time: float) -> LaserScan:
     """sensor_msgs/LaserScan with the engine's REP-117 ranges (+inf no return, -inf too close)."""
     ranges = np.ascontiguousarray(scan.ranges, dtype=np.float32)

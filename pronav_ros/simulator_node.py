@@ -19,8 +19,12 @@ lag, odometry noise) to the commands as they arrive, as in a ROS-free run.
 Timing: real_time_factor > 0 steps the engine at step_rate in sim time, real_time_factor sim
 seconds per wall second. real_time_factor 0 is lockstep: after publishing the odometry of a step
 the node waits until every robot's cmd_vel arrived (its answer), then steps at once; after
-lockstep_timeout wall seconds without an answer it steps anyway with the last commands. Pair it
-with a controller that answers every odometry message (control_frequency 0).
+lockstep_timeout wall seconds without an answer it steps anyway with the last commands, and
+waits for a robot that did not answer no more until it answers again (a controller without a
+goal sends nothing: one idle robot must not hold a fleet to a step per lockstep_timeout). Pair
+it with a controller that answers every odometry message (control_frequency 0).
+Each robot's odometry and scan messages are built once and refilled at every step (rclpy
+serializes a message when it is published).
 """
 
 from __future__ import annotations
@@ -66,6 +70,8 @@ from pronav_ros.conversions import (
     obstacle_markers,
     obstacle_states_message,
     odometry_message,
+    refill_odometry,
+    refill_scan,
     scan_message,
     seconds_to_time,
     twist_to_command,
@@ -188,9 +194,12 @@ class _RobotPorts:
     odom: Publisher
     scan: Publisher
     collision: Publisher
+    odometry: Odometry
     command: Command = STOP
     command_time: float = -math.inf  # sim time of the latest cmd_vel
     answered: bool = False
+    awaited: bool = True  # lockstep: its answer is waited for (not after one it missed)
+    laser: LaserScan | None = None  # built at the first scan, refilled after
 
 
 class SimulatorNode(Node):
@@ -235,12 +244,20 @@ class SimulatorNode(Node):
         self._robots: dict[str, _RobotPorts] = {}
         for spec in self._world.robots:
             prefix = f"{spec.name}/" if namespaced else ""
+            pose, velocity = self._engine.odometry(spec.name)
             ports = _RobotPorts(
                 name=spec.name,
                 prefix=prefix,
                 odom=self.create_publisher(Odometry, f"{prefix}odom", reliable),
                 scan=self.create_publisher(LaserScan, f"{prefix}scan", qos_profile_sensor_data),
                 collision=self.create_publisher(String, f"{prefix}collision", reliable),
+                odometry=odometry_message(
+                    pose,
+                    velocity,
+                    seconds_to_time(0.0),
+                    self._odom_frame,
+                    prefix + str(self._values["base_frame"]),
+                ),
             )
             self._robots[spec.name] = ports
             self.create_subscription(
@@ -260,6 +277,7 @@ class SimulatorNode(Node):
             if self._values["publish_clock"]
             else None
         )
+        self._clock_message = ClockMessage()
         self._markers_pub = self.create_publisher(MarkerArray, "obstacles", latched)
         self._states_pub = (
             self.create_publisher(String, "~/obstacle_states", reliable)
@@ -320,7 +338,11 @@ class SimulatorNode(Node):
             self._advance()
 
     def _lockstep_watchdog(self) -> None:
+        """Step after lockstep_timeout without every awaited answer; a robot that missed its
+        answer is not awaited until it answers again."""
         if self._wall_now() - self._waiting_since >= float(self._values["lockstep_timeout"]):
+            for ports in self._robots.values():
+                ports.awaited = ports.awaited and ports.answered
             self._advance()
 
     def _advance(self) -> None:
@@ -348,7 +370,8 @@ class SimulatorNode(Node):
         now = self._engine.time
         if self._clock_pub is not None:
             stamp = seconds_to_time(now)
-            self._clock_pub.publish(ClockMessage(clock=stamp))
+            self._clock_message.clock = stamp
+            self._clock_pub.publish(self._clock_message)
         else:
             stamp = self.get_clock().now().to_msg()
         scan_period = math.floor(now / self._laser_period + 1e-9)
@@ -357,21 +380,24 @@ class SimulatorNode(Node):
         if scan_due and self._world.moving_circles:
             self._publish_moving(stamp)
         scan_due = scan_due and self._world.laser.publishes(now)
-        base = str(self._values["base_frame"])
-        laser = str(self._values["laser_frame"])
         for name, ports in self._robots.items():
             ports.answered = False
             pose, velocity = self._engine.odometry(name)
-            ports.odom.publish(
-                odometry_message(pose, velocity, stamp, self._odom_frame, ports.prefix + base)
-            )
+            refill_odometry(ports.odometry, pose, velocity, stamp)
+            ports.odom.publish(ports.odometry)
             if scan_due:
-                ports.scan.publish(
-                    scan_message(
-                        self._engine.scan(name), stamp, ports.prefix + laser, self._laser_period
-                    )
-                )
+                ports.scan.publish(self._scan_message(ports, stamp))
         self._waiting_since = self._wall_now()
+
+    def _scan_message(self, ports: _RobotPorts, stamp: Time) -> LaserScan:
+        """The robot's scan now, in the message built at its first scan."""
+        scan = self._engine.scan(ports.name)
+        if ports.laser is None:
+            frame = ports.prefix + str(self._values["laser_frame"])
+            ports.laser = scan_message(scan, stamp, frame, self._laser_period)
+        else:
+            refill_scan(ports.laser, scan, stamp)
+        return ports.laser
 
     def _publish_markers(self) -> None:
         moving = self._engine.moving_obstacles()[0] if self._world.moving_circles else None
@@ -404,9 +430,9 @@ class SimulatorNode(Node):
             self._reject(f"cmd_vel {error.cause}", f"{ports.prefix}cmd_vel refused: {error}")
             return
         ports.command_time = self._engine.time
-        ports.answered = True
+        ports.answered = ports.awaited = True
         if float(self._values["real_time_factor"]) == 0.0 and all(
-            robot.answered for robot in self._robots.values()
+            robot.answered or not robot.awaited for robot in self._robots.values()
         ):
             self._advance()
 

@@ -9,19 +9,20 @@ Parts (each reports the median and the 99th percentile where it samples):
 - engine: one engine step plus a 1081-beam scan against 300 circles (sim_node.perf), and among
   25 moving circles (sim_node.perf.moving_world), measured in turn in the same run: the moving
   figure's median over the static one's is reported beside it;
-- latency: odometry-to-cmd_vel over DDS of the real `controller` node (control_frequency 0,
-  1081-beam scans arriving every other odometry, the clutter world's robot driven by its
-  commands, a new goal sent before each is reached) and, interleaved in the same run, of a bare
-  rclpy relay (pronav_ros.bench.relay); a probe publishes one odometry, waits for the answer,
-  then publishes the scan of that instant (a laser publishes at the end of its sweep, after the
-  odometry of its stamp) and idles to the next period of ODOMETRY_RATE; the ratio of the
-  medians;
-- lockstep: `simulator` (real_time_factor 0) and `controller` processes over DDS, the forest
-  world's goal sent on goal_pose, sim time over wall time from the goal to REACHED or FAILED,
-  LOCKSTEP_RUNS runs (the world reset before each): the median and the lowest;
+- latency: odometry-to-cmd_vel over DDS of the real `controller` node and, interleaved in the
+  same run, of a bare rclpy relay, 1081-beam scans on the laser's own clock
+  (pronav_ros.bench.latency), once per executor (pronav_ros.node_runner.EXECUTORS): medians,
+  99th percentiles and their ratios;
+- lockstep: `simulator` (real_time_factor 0) and `controller` processes over DDS on the forest
+  world, LOCKSTEP_RUNS runs per executor (pronav_ros.bench.loops.lockstep): the median and the
+  lowest real-time factor, the CPU of each process per sim second;
+- fleet: one simulator, ten robots and ten controller processes (worlds/fleet10.yaml) in
+  lockstep, a killed simulator, and at real time (pronav_ros.bench.loops.fleet), on the default
+  executor: real-time factor, STALE controllers, answers within a step, CPU per robot;
 - barn: wall time of the whole BARN suite (300 worlds) with the default controller and workers;
 - dynabarn: the same for the DynaBARN suite (60 worlds of moving cylinders).
 The DDS parts run on a private ROS_DOMAIN_ID (pronav_ros.cli.launcher), never on the user's.
+`pronav bench --soak HOURS` is apart (pronav_ros.bench.soak): a long run, not a speed.
 """
 
 from __future__ import annotations
@@ -30,11 +31,8 @@ import dataclasses
 import math
 import os
 import platform
-import sys
-import tempfile
 import time
-from collections.abc import Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -42,14 +40,13 @@ import numpy as np
 
 from pronav_core.controllers import DEFAULT_CONTROLLER, config_for_robot
 from pronav_core.navigation.navigator import Navigator
-from pronav_core.types import Command, FloatArray, Goal, Observation, StepResult
+from pronav_core.types import FloatArray, Goal, Observation, StepResult
 from pronav_ros.bench.runner import default_workers, robot_limits, run_bench
 from pronav_ros.bench.suites import Case, barn_suite, dynabarn_suite
 from sim_node import perf as engine_perf
-from sim_node.engine import Engine
 from sim_node.episode import run_episode
 
-PARTS = ("navigator", "engine", "latency", "lockstep", "barn", "dynabarn")
+PARTS = ("navigator", "engine", "latency", "lockstep", "fleet", "barn", "dynabarn")
 ENGINE_MOVING_CIRCLES = 25
 ENGINE_RUNS = 3  # static and moving measured in turn, each median the median of runs
 NAVIGATOR_BEAMS = (360, 1081, 2000)
@@ -57,19 +54,7 @@ NAVIGATOR_MODES = ("paper", "family")
 NAVIGATOR_GOALS = (Goal(-15.0, 0.0), Goal(14.0, 14.0), Goal(0.0, -15.0), Goal(-12.0, 12.0))
 NAVIGATOR_TIMEOUT = 30.0  # s of sim time per goal
 NAVIGATOR_RUNS = 3
-LATENCY_SAMPLES = 1000
-LATENCY_WARMUP = 50
-ODOMETRY_RATE = 100.0  # Hz of the probe's odometry (robots publish it at 20-100 Hz)
-ANSWER_TIMEOUT = 1.0  # s a probe waits for a cmd_vel before it counts a loss
-LOCKSTEP_WORLD = engine_perf.WORLDS_DIR / "forest.yaml"
-LOCKSTEP_WALL_LIMIT = 300.0  # s per run
-LOCKSTEP_RUNS = 5
-LOCKSTEP_POLL = 0.05  # wall seconds between two looks of the probe at the lockstep loop
-DRAIN_CALLS = 8
-
-
-class PerfError(RuntimeError):
-    """A DDS measurement could not run: a node did not start, discover or answer."""
+EXECUTORS = ("events", "single")  # pronav_ros.node_runner.EXECUTORS, the default first
 
 
 def machine() -> dict[str, Any]:
@@ -101,6 +86,27 @@ def stats(samples: FloatArray) -> dict[str, float]:
         "mean_ms": float(np.mean(ms)),
         "samples": int(ms.size),
     }
+
+
+def latency_figures() -> dict[str, Any]:
+    """The latency probe once per executor."""
+    from pronav_ros.bench.latency import latency
+
+    return {executor: latency(executor) for executor in EXECUTORS}
+
+
+def lockstep_figures() -> dict[str, Any]:
+    """The forest lockstep loop's runs once per executor."""
+    from pronav_ros.bench.loops import lockstep
+
+    return {executor: lockstep(executor) for executor in EXECUTORS}
+
+
+def fleet_figures() -> dict[str, Any]:
+    """The fleet on the default executor."""
+    from pronav_ros.bench.loops import fleet
+
+    return fleet(EXECUTORS[0])
 
 
 class _Timed:
@@ -156,302 +162,6 @@ def navigator_figures(runs: int = NAVIGATOR_RUNS) -> dict[str, dict[str, dict[st
             "run_medians_ms": run_medians,
         }
     return figures
-
-
-@contextmanager
-def _dds_session(env: Mapping[str, str], domain: int, name: str) -> Iterator[Any]:
-    """An rclpy context and node of this process on `domain`, discovery kept to this machine."""
-    import rclpy
-    from rclpy.context import Context
-    from rclpy.utilities import try_shutdown
-
-    saved = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE")
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = env["ROS_AUTOMATIC_DISCOVERY_RANGE"]
-    context = Context()
-    rclpy.init(context=context, domain_id=domain)
-    node = rclpy.create_node(name, context=context)
-    try:
-        yield node
-    finally:
-        node.destroy_node()
-        try_shutdown(context=context)
-        if saved is None:
-            os.environ.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
-        else:
-            os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = saved
-
-
-def _spin_until(executor: Any, done: Any, timeout: float) -> bool:
-    deadline = time.perf_counter() + timeout
-    while not done():
-        remaining = deadline - time.perf_counter()
-        if remaining <= 0.0:
-            return False
-        executor.spin_once(timeout_sec=min(remaining, 0.05))
-    return True
-
-
-def latency(samples: int = LATENCY_SAMPLES) -> dict[str, Any]:
-    """Odometry-to-cmd_vel latency of the controller node and of a bare relay, interleaved."""
-    from geometry_msgs.msg import PoseStamped, Twist
-    from nav_msgs.msg import Odometry
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.qos import (
-        DurabilityPolicy,
-        QoSProfile,
-        ReliabilityPolicy,
-        qos_profile_sensor_data,
-    )
-    from sensor_msgs.msg import LaserScan
-    from std_msgs.msg import String
-
-    from pronav_ros.cli import launcher
-    from pronav_ros.conversions import odometry_message, scan_message
-
-    world = engine_perf.clutter_world(beams=1081, circles=300)
-    goals = NAVIGATOR_GOALS
-    world = dataclasses.replace(world, robots=(dataclasses.replace(world.robot(), goal=goals[0]),))
-    engine = Engine(world)
-    parameters = launcher.controller_parameters_for(world)
-    parameters.update(use_sim_time=False, control_frequency=0.0)
-    reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-    latched = QoSProfile(
-        depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-    )
-    with launcher.private_domain() as domain, tempfile.TemporaryDirectory() as logs:
-        env = launcher.domain_environment(domain)
-        controller = launcher.start_node("controller", parameters, env, Path(logs))
-        relay = launcher.NodeProcess(
-            "relay",
-            [sys.executable, "-m", "pronav_ros.bench.relay", "--ros-args", "-r", "__ns:=/relay"],
-            env,
-            Path(logs) / "relay.log",
-        )
-        try:
-            with _dds_session(env, domain, "pronav_perf_probe") as node:
-                answers = {"controller": 0, "relay": 0}
-                last: dict[str, Command] = {}
-                states: list[str] = []
-
-                def on_command(key: str) -> Any:
-                    def callback(message: Twist) -> None:
-                        answers[key] += 1
-                        last[key] = Command(message.linear.x, message.angular.z)
-
-                    return callback
-
-                odom_pub = node.create_publisher(Odometry, "odom", reliable)
-                relay_pub = node.create_publisher(Odometry, "/relay/odom", reliable)
-                scan_pub = node.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
-                goal_pub = node.create_publisher(PoseStamped, "goal_pose", reliable)
-                node.create_subscription(Twist, "cmd_vel", on_command("controller"), reliable)
-                node.create_subscription(Twist, "/relay/cmd_vel", on_command("relay"), reliable)
-                node.create_subscription(
-                    String, "/pronav_controller/state", lambda m: states.append(m.data), latched
-                )
-                executor = SingleThreadedExecutor(context=node.context)
-                executor.add_node(node)
-
-                def discovered() -> bool:
-                    return bool(
-                        odom_pub.get_subscription_count() > 0
-                        and relay_pub.get_subscription_count() > 0
-                        and scan_pub.get_subscription_count() > 0
-                        and goal_pub.get_subscription_count() > 0
-                        and node.count_publishers("cmd_vel") > 0
-                        and node.count_publishers("/relay/cmd_vel") > 0
-                    )
-
-                if not _spin_until(executor, discovered, 30.0):
-                    raise PerfError(
-                        "controller or relay not discovered within 30 s:\n"
-                        + controller.log()[-2000:]
-                        + relay.log()[-2000:]
-                    )
-
-                def stamp() -> Any:
-                    return node.get_clock().now().to_msg()
-
-                pose_msg = PoseStamped()
-                pose_msg.header.frame_id = "odom"
-                pose_msg.pose.orientation.w = 1.0
-                goal_index = -1
-                timings: dict[str, list[float]] = {"controller": [], "relay": []}
-                losses = {"controller": 0, "relay": 0}
-                for index in range(samples + LATENCY_WARMUP):
-                    period_end = time.perf_counter() + 1.0 / ODOMETRY_RATE
-                    now = stamp()
-                    odometry = odometry_message(
-                        engine.pose(), engine.velocity(), now, "odom", "base_link"
-                    )
-                    order = ("controller", "relay") if index % 2 == 0 else ("relay", "controller")
-                    for key in order:
-                        publisher = odom_pub if key == "controller" else relay_pub
-                        before = answers[key]
-                        start = time.perf_counter()
-                        publisher.publish(odometry)
-                        answered = _spin_until(
-                            executor, lambda k=key, b=before: answers[k] > b, ANSWER_TIMEOUT
-                        )
-                        elapsed = time.perf_counter() - start
-                        if index >= LATENCY_WARMUP:
-                            if answered:
-                                timings[key].append(elapsed)
-                            else:
-                                losses[key] += 1
-                    if index % 2 == 0:
-                        scan_pub.publish(scan_message(engine.scan(), now, "base_link", 0.025))
-                    # The next goal before this one is reached, so every odometry is answered.
-                    pose = engine.pose()
-                    goal = goals[goal_index % len(goals)]
-                    if goal_index < 0 or math.hypot(goal.x - pose.x, goal.y - pose.y) < 3.0:
-                        goal_index += 1
-                        goal = goals[goal_index % len(goals)]
-                        pose_msg.header.stamp = now
-                        pose_msg.pose.position.x, pose_msg.pose.position.y = goal.x, goal.y
-                        goal_pub.publish(pose_msg)
-                    engine.step(
-                        {"robot": last.get("controller", Command(0.0, 0.0))}, 1.0 / ODOMETRY_RATE
-                    )
-                    _spin_until(executor, lambda: False, period_end - time.perf_counter())
-        finally:
-            controller_status = controller.stop()
-            relay.stop()
-    if not timings["controller"] or not timings["relay"]:
-        raise PerfError(f"no answers (losses {losses}); controller exit {controller_status}")
-    ctrl = stats(np.asarray(timings["controller"]))
-    bare = stats(np.asarray(timings["relay"]))
-    return {
-        "controller": ctrl,
-        "relay": bare,
-        "losses": losses,
-        "ratio_median": ctrl["median_ms"] / bare["median_ms"],
-        "ratio_p99": ctrl["p99_ms"] / bare["p99_ms"],
-        "controller_states": sorted(set(states)),
-        "beams": 1081,
-    }
-
-
-def lockstep(world_file: Path = LOCKSTEP_WORLD, runs: int = LOCKSTEP_RUNS) -> dict[str, Any]:
-    """Sim time over wall time of simulator + controller over DDS in lockstep, goal to the end.
-
-    `runs` runs of the world's goal, the world reset (~/reset) before each; the median and the
-    lowest factor. The probe keeps out of the loop's way: it reads the newest /clock (best
-    effort, depth 1) only every LOCKSTEP_POLL wall seconds instead of waking for each step, and
-    once more on seeing REACHED or FAILED, which the simulator follows with one more step (the
-    controller's final zero): the sim time counts at most that step too many.
-    """
-    from geometry_msgs.msg import PoseStamped
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    from rosgraph_msgs.msg import Clock
-    from std_msgs.msg import String
-    from std_srvs.srv import Empty
-
-    from pronav_ros.cli import launcher
-    from sim_node.world import load_world
-
-    world = load_world(world_file)
-    goal = world.robot().goal
-    if goal is None:
-        raise PerfError(f"{world_file}: the lockstep world needs a goal")
-    reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-    latched = QoSProfile(
-        depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-    )
-    newest = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-    results: list[dict[str, Any]] = []
-    with launcher.private_domain() as domain, tempfile.TemporaryDirectory() as logs:
-        env = launcher.domain_environment(domain)
-        simulator = launcher.start_node(
-            "simulator", launcher.simulator_parameters_for(world_file), env, Path(logs)
-        )
-        controller = launcher.start_node(
-            "controller", launcher.controller_parameters_for(world), env, Path(logs)
-        )
-        try:
-            with _dds_session(env, domain, "pronav_perf_lockstep") as node:
-                clock = {"sim": math.nan}
-                states: list[str] = []
-
-                def on_clock(message: Clock) -> None:
-                    clock["sim"] = message.clock.sec + 1e-9 * message.clock.nanosec
-
-                node.create_subscription(Clock, "/clock", on_clock, newest)
-                node.create_subscription(
-                    String, "/pronav_controller/state", lambda m: states.append(m.data), latched
-                )
-                goal_pub = node.create_publisher(PoseStamped, "goal_pose", reliable)
-                reset = node.create_client(Empty, "/pronav_simulator/reset")
-                executor = SingleThreadedExecutor(context=node.context)
-                executor.add_node(node)
-                ready = _spin_until(
-                    executor,
-                    lambda: (
-                        goal_pub.get_subscription_count() > 0
-                        and math.isfinite(clock["sim"])
-                        and reset.service_is_ready()
-                    ),
-                    30.0,
-                )
-                if not ready:
-                    raise PerfError(
-                        "simulator or controller not up within 30 s:\n"
-                        + simulator.log()[-2000:]
-                        + controller.log()[-2000:]
-                    )
-                message = PoseStamped()
-                message.header.frame_id = "odom"
-                message.pose.position.x, message.pose.position.y = goal.x, goal.y
-                message.pose.orientation.w = 1.0
-                for _ in range(runs):
-                    if not _spin_until(executor, reset.call_async(Empty.Request()).done, 10.0):
-                        raise PerfError("the simulator did not reset within 10 s")
-                    clock["sim"] = math.nan
-                    _spin_until(executor, lambda: clock["sim"] < 1.0, 10.0)
-                    seen = len(states)
-                    sim_start = clock["sim"]
-                    wall_start = time.perf_counter()
-                    goal_pub.publish(message)
-
-                    def ended(seen: int = seen) -> bool:
-                        return any(state in ("REACHED", "FAILED") for state in states[seen:])
-
-                    while not ended() and time.perf_counter() - wall_start < LOCKSTEP_WALL_LIMIT:
-                        time.sleep(LOCKSTEP_POLL)
-                        _drain(executor)
-                    wall = time.perf_counter() - wall_start
-                    _drain(executor)
-                    sim = clock["sim"] - sim_start
-                    results.append(
-                        {
-                            "final_state": states[-1] if ended() else "",
-                            "sim_time_s": sim,
-                            "wall_time_s": wall,
-                            "real_time_factor": sim / wall,
-                        }
-                    )
-        finally:
-            controller.stop()
-            simulator.stop()
-    factors = [run["real_time_factor"] for run in results]
-    return {
-        "world": str(world_file.name),
-        "runs": results,
-        "finished": all(run["final_state"] for run in results),
-        "final_state": ",".join(sorted({run["final_state"] for run in results})),
-        "sim_time_s": sum(run["sim_time_s"] for run in results),
-        "wall_time_s": sum(run["wall_time_s"] for run in results),
-        "real_time_factor": float(np.median(factors)),
-        "lowest_factor": min(factors),
-    }
-
-
-def _drain(executor: Any) -> None:
-    """Run the callbacks that are ready now, without waiting: the probe has two subscriptions
-    (the newest /clock, the state) and a service client, so DRAIN_CALLS spins cover them."""
-    for _ in range(DRAIN_CALLS):
-        executor.spin_once(timeout_sec=0.0)
 
 
 def engine_figures(runs: int = ENGINE_RUNS) -> dict[str, dict[str, Any]]:
@@ -520,9 +230,11 @@ def measure(
     if "engine" in parts:
         figures.update(engine_figures())
     if "latency" in parts:
-        figures["latency"] = latency()
+        figures["latency"] = latency_figures()
     if "lockstep" in parts:
-        figures["lockstep"] = lockstep()
+        figures["lockstep"] = lockstep_figures()
+    if "fleet" in parts:
+        figures["fleet"] = fleet_figures()
     if "barn" in parts:
         figures["barn_suite"] = barn_wall_time(workers, progress)
     if "dynabarn" in parts:
@@ -568,32 +280,11 @@ def markdown(figures: Mapping[str, Any]) -> str:
             )
         lines.append("")
     if "latency" in figures:
-        s = figures["latency"]
-        lines += [
-            "| odom -> cmd_vel over DDS | median (ms) | p99 (ms) | samples | lost |",
-            "|---|---|---|---|---|",
-        ]
-        for key in ("controller", "relay"):
-            lines.append(
-                f"| {key} | {s[key]['median_ms']:.3f} | {s[key]['p99_ms']:.3f} | "
-                f"{s[key]['samples']} | {s['losses'][key]} |"
-            )
-        lines += [
-            f"| ratio controller / relay | {s['ratio_median']:.2f} | {s['ratio_p99']:.2f} | | |",
-            "",
-        ]
+        lines += latency_table(figures["latency"])
     if "lockstep" in figures:
-        s = figures["lockstep"]
-        factors = ", ".join(f"{run['real_time_factor']:.1f}" for run in s["runs"])
-        lines += [
-            "| lockstep closed loop over DDS | runs | sim time (s) | wall time (s) | "
-            "real-time factor: median (lowest) | per run | end |",
-            "|---|---|---|---|---|---|---|",
-            f"| {s['world']} | {len(s['runs'])} | {s['sim_time_s']:.1f} | "
-            f"{s['wall_time_s']:.1f} | {s['real_time_factor']:.1f} "
-            f"({s['lowest_factor']:.1f}) | {factors} | {s['final_state']} |",
-            "",
-        ]
+        lines += lockstep_table(figures["lockstep"])
+    if "fleet" in figures:
+        lines += fleet_table(figures["fleet"])
     for key, title in (("barn_suite", "BARN suite"), ("dynabarn_suite", "DynaBARN suite")):
         if key not in figures:
             continue
@@ -606,3 +297,70 @@ def markdown(figures: Mapping[str, Any]) -> str:
             "",
         ]
     return "\n".join(lines)
+
+
+def latency_table(by_executor: Mapping[str, Any]) -> list[str]:
+    """The latency figures of each executor: controller, relay and their ratios."""
+    lines = [
+        "| odom -> cmd_vel over DDS, scans on their own clock | executor | median (ms) | "
+        "p99 (ms) | samples | lost |",
+        "|---|---|---|---|---|---|",
+    ]
+    for executor, s in by_executor.items():
+        for key in ("controller", "relay"):
+            lines.append(
+                f"| {key} | {executor} | {s[key]['median_ms']:.3f} | {s[key]['p99_ms']:.3f} | "
+                f"{s[key]['samples']} | {s['losses'][key]} |"
+            )
+        lines.append(
+            f"| ratio controller / relay | {executor} | {s['ratio_median']:.2f} | "
+            f"{s['ratio_p99']:.2f} | | |"
+        )
+    return [*lines, ""]
+
+
+def lockstep_table(by_executor: Mapping[str, Any]) -> list[str]:
+    """The lockstep loop's figures of each executor."""
+    lines = [
+        "| lockstep closed loop over DDS | executor | runs | sim time (s) | wall time (s) | "
+        "real-time factor: median (lowest) | per run | CPU ms per sim s: simulator, "
+        "controller | end |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for executor, s in by_executor.items():
+        factors = ", ".join(f"{run['real_time_factor']:.1f}" for run in s["runs"])
+        lines.append(
+            f"| {s['world']} | {executor} | {len(s['runs'])} | {s['sim_time_s']:.1f} | "
+            f"{s['wall_time_s']:.1f} | {s['real_time_factor']:.1f} ({s['lowest_factor']:.1f}) | "
+            f"{factors} | {s['simulator_cpu_ms_per_sim_s']:.1f}, "
+            f"{s['controller_cpu_ms_per_sim_s']:.1f} | {s['final_state']} |"
+        )
+    return [*lines, ""]
+
+
+def fleet_table(s: Mapping[str, Any]) -> list[str]:
+    """The fleet's figures: lockstep, the killed simulator, real time, the cost per robot."""
+    lock, killed, real = s["lockstep"], s["killed_simulator"], s["real_time"]
+    ended = ", ".join(sorted(set(lock["final_states"].values())))
+    answers = real["answers"]
+    return [
+        f"| fleet: {s['robots']} robots, {s['world']} ({s['executor']} executor) | figure |",
+        "|---|---|",
+        f"| lockstep: real-time factor | {lock['real_time_factor']:.2f} x "
+        f"({lock['sim_time_s']:.1f} s sim in {lock['wall_time_s']:.1f} s wall; ends {ended}) |",
+        f"| lockstep: controllers that went STALE | {lock['stale_controllers']} |",
+        f"| simulator killed: controllers STALE | {killed['stale']} of {killed['driving']} "
+        f"driving, within {killed['stale_after_s_max']:.2f} s |",
+        f"| real time: odometry -> cmd_vel at the probe, median / p99 (ms) | "
+        f"{answers.get('median_ms', math.nan):.1f} / {answers.get('p99_ms', math.nan):.1f} "
+        f"(worst robot's p99 {real['worst_robot_p99_ms']:.1f}; "
+        f"{real['unanswered_before_next_odometry']} of {answers.get('samples', 0)} answered "
+        "after the next odometry) |",
+        f"| CPU per robot and sim second, lockstep: controller, simulator (ms) | "
+        f"{lock['controller_cpu_ms_per_sim_s']:.1f}, "
+        f"{lock['simulator_cpu_ms_per_sim_s_per_robot']:.1f} |",
+        f"| CPU per robot and sim second, real time: controller, simulator (ms) | "
+        f"{real['controller_cpu_ms_per_sim_s']:.1f}, "
+        f"{real['simulator_cpu_ms_per_sim_s_per_robot']:.1f} |",
+        "",
+    ]

@@ -4,6 +4,8 @@
     pronav bench --suite random --workers 2
     pronav bench --suite path/to/worlds/        # every *.yaml of the folder
     pronav bench --perf --json perf.json
+    pronav bench --perf --parts latency,lockstep,fleet --json perf.json --merge
+    pronav bench --soak 2 --json soak.json --out docs/bench
 
 Suites: paper (Section 7 worlds of worlds/), barn (the 300 BARN worlds of worlds/barn), random
 (seeded forests and clutter of three densities), dynabarn (the 60 DynaBARN worlds of moving
@@ -16,6 +18,11 @@ the reference, minimum clearance and mean |w| of the successful runs; BARN score
 and the pre-2026 4 OT clips; for dynabarn collisions at fault and not, and a table per level;
 for fleet success and robot-robot collisions per robot, and a table per kind of world.
 --out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png.
+--perf measures speed (pronav_ros.bench.perf: navigator, engine, latency, lockstep and fleet over
+DDS with each executor, the BARN and DynaBARN suites' wall time); --merge keeps the parts of an
+existing --json file that this run does not measure. --soak HOURS runs the simulator and the
+controller in lockstep for HOURS of sim time with a new random goal whenever one ends
+(pronav_ros.bench.soak); --out DIR writes soak_rss.png.
 """
 
 from __future__ import annotations
@@ -39,6 +46,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     mode = parser.add_mutually_exclusive_group(required=True)
     mode.add_argument("--suite", help=f"{', '.join(NAMED_SUITES)} or a folder of world files")
     mode.add_argument("--perf", action="store_true", help="performance figures (see --parts)")
+    mode.add_argument(
+        "--soak", type=float, metavar="HOURS", help="a long lockstep run of HOURS of sim time"
+    )
     parser.add_argument(
         "--controller",
         nargs="+",
@@ -59,9 +69,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument(
         "--parts",
-        default="navigator,engine,latency,lockstep,barn,dynabarn",
+        default="navigator,engine,latency,lockstep,fleet,barn,dynabarn",
         help="with --perf: comma-separated parts to measure "
-        "(navigator, engine, latency, lockstep, barn, dynabarn)",
+        "(navigator, engine, latency, lockstep, fleet, barn, dynabarn)",
+    )
+    parser.add_argument(
+        "--merge",
+        action="store_true",
+        help="with --perf --json FILE: keep FILE's figures of the parts not measured now",
     )
     parser.set_defaults(func=main)
 
@@ -145,11 +160,41 @@ def run_perf(args: argparse.Namespace) -> int:
         )
         return 2
     figures = perf.measure(parts, workers=args.workers, progress=not args.no_progress)
+    if args.merge and args.json and Path(args.json).is_file():
+        kept = json.loads(Path(args.json).read_text())
+        figures = {**kept, **figures}
     print(perf.markdown(figures))
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=1) + "\n")
     return 0
 
 
+def run_soak(args: argparse.Namespace) -> int:
+    from pronav_ros.bench import soak
+    from pronav_ros.node_runner import ExecutorChoiceError, executor_name
+
+    if not args.soak > 0.0:
+        print(f"pronav bench: --soak {args.soak} must be > 0 hours", file=sys.stderr)
+        return 2
+    try:
+        executor = executor_name()
+    except ExecutorChoiceError as error:
+        print(f"pronav bench: {error}", file=sys.stderr)
+        return 2
+    result = soak.soak(args.soak, executor, progress=not args.no_progress)
+    print(soak.markdown(result))
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1) + "\n")
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        soak.plot_rss(result, out / "soak_rss.png")
+    return 0 if all(result["bars"].values()) else 1
+
+
 def main(args: argparse.Namespace) -> int:
-    return run_perf(args) if args.perf else run_suite(args)
+    if args.perf:
+        return run_perf(args)
+    if args.soak is not None:
+        return run_soak(args)
+    return run_suite(args)

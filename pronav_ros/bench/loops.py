@@ -1,0 +1,407 @@
+"""Closed loops over DDS: the `simulator` and `controller` processes, one robot or a fleet.
+
+- lockstep: the simulator in lockstep (real_time_factor 0) and one controller on the forest
+  world, its goal sent on goal_pose, sim time over wall time from the goal to REACHED or FAILED,
+  LOCKSTEP_RUNS runs (the world reset before each), and the CPU each process used per sim
+  second. The probe keeps out of the loop's way: it reads the newest /clock (best effort, depth
+  1) only every POLL wall seconds instead of waking for each step, and once more on seeing
+  REACHED or FAILED, which the simulator follows with one more step (the controller's final
+  zero): the sim time counts at most that step too many.
+- fleet: one simulator with the ten robots of worlds/fleet10.yaml and ten controller processes
+  (namespaced /r1 ... /r10, sim time, control_frequency 0). In lockstep: the real-time factor
+  from the goals until every robot ended, the controllers that went STALE meanwhile (a slow loop
+  must not make any), then each robot sent back to its start and the simulator killed: every
+  controller must go STALE (a dead simulator is still caught). At real time (a new simulator,
+  real_time_factor 1): each odometry message's answer, the first cmd_vel of its robot after it
+  at the probe (one not answered before the next odometry counts as later than a step). Both
+  phases give the CPU per robot and sim second of the simulator and of a controller.
+The nodes run on the executor chosen (PRONAV_EXECUTOR, pronav_ros.node_runner).
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import tempfile
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import Odometry
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
+from std_srvs.srv import Empty
+
+from pronav_core.types import Goal
+from pronav_ros.bench.dds import PerfError, Probe, cpu_seconds, probe_session, with_executor
+from pronav_ros.bench.perf import stats
+from pronav_ros.cli import launcher
+from pronav_ros.parameters import ParameterValue
+from sim_node import perf as engine_perf
+from sim_node.world import World, load_world
+
+LOCKSTEP_WORLD = engine_perf.WORLDS_DIR / "forest.yaml"
+LOCKSTEP_RUNS = 5
+LOCKSTEP_WALL_LIMIT = 300.0  # s per run
+FLEET_WORLD = engine_perf.WORLDS_DIR / "fleet10.yaml"
+FLEET_WALL_LIMIT = 300.0  # s of the lockstep phase
+FLEET_REAL_TIME = 20.0  # s of sim (and wall) time of the real-time phase
+FLEET_KILL_WAIT = 10.0  # wall s the probe waits for every controller to see a killed simulator
+POLL = 0.05  # wall seconds between two looks of the probe at a lockstep loop
+ENDED = ("REACHED", "FAILED")
+DRIVING = ("ALIGNING", "TRACKING", "AVOIDING")  # states in which every odometry is answered
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
+NEWEST = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+def goal_message(goal: Goal) -> PoseStamped:
+    """A goal in the odometry frame, as RViz's "2D Goal Pose" sends it."""
+    message = PoseStamped()
+    message.header.frame_id = "odom"
+    message.pose.position.x, message.pose.position.y = goal.x, goal.y
+    message.pose.orientation.w = 1.0
+    return message
+
+
+@dataclass
+class RobotWatch:
+    """What the probe sees of one robot: its controller's states (and when), its goal topic."""
+
+    name: str
+    prefix: str  # "" for a lone robot, "/<name>" in a fleet
+    states: list[tuple[float, str]] = field(default_factory=list)
+    odometry_times: list[float] = field(default_factory=list)
+    answers: list[float] = field(default_factory=list)  # s from an odometry to its cmd_vel
+    late: int = 0  # odometry not answered before the next one
+    _answered: bool = True
+
+    def on_state(self, message: String) -> None:
+        self.states.append((time.perf_counter(), message.data))
+
+    def on_odometry(self, message: Odometry) -> None:
+        del message
+        if not self._answered and self.state() in DRIVING:
+            self.late += 1
+        self.odometry_times.append(time.perf_counter())
+        self._answered = False
+
+    def on_command(self, message: Twist) -> None:
+        del message
+        if not self._answered and self.odometry_times:
+            self.answers.append(time.perf_counter() - self.odometry_times[-1])
+            self._answered = True
+
+    def state(self) -> str:
+        return self.states[-1][1] if self.states else ""
+
+    def ended_since(self, mark: int) -> bool:
+        return any(state in ENDED for _, state in self.states[mark:])
+
+    def stale_since(self, mark: int) -> list[float]:
+        return [when for when, state in self.states[mark:] if state == "STALE"]
+
+
+class LoopProbe:
+    """The probe of a closed loop: the newest /clock, each robot's states and goal publisher,
+    and (on request) each robot's odometry and commands."""
+
+    def __init__(self, probe: Probe, world: World, fleet: bool) -> None:
+        self.probe = probe
+        node = probe.node
+        self.clock = math.nan
+        node.create_subscription(Clock, "/clock", self._on_clock, NEWEST)
+        self.robots: dict[str, RobotWatch] = {}
+        self.goals = {}
+        for spec in world.robots:
+            prefix = f"/{spec.name}" if fleet else ""
+            watch = RobotWatch(spec.name, prefix)
+            self.robots[spec.name] = watch
+            node.create_subscription(
+                String, f"{prefix}/pronav_controller/state", watch.on_state, LATCHED
+            )
+            self.goals[spec.name] = node.create_publisher(
+                PoseStamped, f"{prefix}/goal_pose", RELIABLE
+            )
+        self.reset = node.create_client(Empty, "/pronav_simulator/reset")
+
+    def _on_clock(self, message: Clock) -> None:
+        self.clock = message.clock.sec + 1e-9 * message.clock.nanosec
+
+    def watch_commands(self) -> None:
+        """Subscribe to every robot's odometry and cmd_vel (the real-time phase's answers)."""
+        for watch in self.robots.values():
+            self.probe.node.create_subscription(
+                Odometry, f"{watch.prefix}/odom", watch.on_odometry, RELIABLE
+            )
+            self.probe.node.create_subscription(
+                Twist, f"{watch.prefix}/cmd_vel", watch.on_command, RELIABLE
+            )
+
+    def ready(self) -> bool:
+        return math.isfinite(self.clock) and all(
+            publisher.get_subscription_count() > 0 for publisher in self.goals.values()
+        )
+
+    def send_goals(self, goals: Mapping[str, Goal]) -> None:
+        for name, goal in goals.items():
+            self.goals[name].publish(goal_message(goal))
+
+    def marks(self) -> dict[str, int]:
+        return {name: len(watch.states) for name, watch in self.robots.items()}
+
+    def all_ended(self, marks: Mapping[str, int]) -> bool:
+        return all(watch.ended_since(marks[name]) for name, watch in self.robots.items())
+
+    def run_until_ended(self, marks: Mapping[str, int], wall_limit: float) -> tuple[float, float]:
+        """Look every POLL s until every robot ended (or `wall_limit`): (sim s, wall s)."""
+        sim_start, wall_start = self.clock, time.perf_counter()
+        while not self.all_ended(marks) and time.perf_counter() - wall_start < wall_limit:
+            time.sleep(POLL)
+            self.probe.drain()
+        wall = time.perf_counter() - wall_start
+        self.probe.drain()
+        return self.clock - sim_start, wall
+
+
+@dataclass
+class Nodes:
+    """The loop's processes: the simulator and a controller per robot."""
+
+    simulator: launcher.NodeProcess
+    controllers: dict[str, launcher.NodeProcess]
+
+    def cpu(self) -> tuple[float, float]:
+        """CPU seconds used so far: the simulator's, all controllers' together."""
+        return cpu_seconds(self.simulator.process.pid), sum(
+            cpu_seconds(process.process.pid) for process in self.controllers.values()
+        )
+
+    def logs(self) -> str:
+        return "".join(
+            process.log()[-1500:] for process in (self.simulator, *self.controllers.values())
+        )
+
+    def stop(self) -> None:
+        for process in self.controllers.values():
+            process.stop()
+        self.simulator.stop()
+
+
+def start_simulator(
+    world_file: Path, env: Mapping[str, str], logs: Path, **overrides: ParameterValue
+) -> launcher.NodeProcess:
+    return launcher.start_node(
+        "simulator", {**launcher.simulator_parameters_for(world_file), **overrides}, env, logs
+    )
+
+
+def start_nodes(
+    world_file: Path, world: World, env: Mapping[str, str], logs: Path, fleet: bool
+) -> Nodes:
+    """The simulator (lockstep) and one controller per robot, namespaced in a fleet."""
+    simulator = start_simulator(world_file, env, logs)
+    controllers = {
+        spec.name: launcher.start_node(
+            "controller",
+            launcher.controller_parameters_for(world, robot=spec.name),
+            env,
+            logs,
+            namespace=f"/{spec.name}" if fleet else "",
+        )
+        for spec in world.robots
+    }
+    return Nodes(simulator, controllers)
+
+
+def cpu_per_sim_second(
+    before: tuple[float, float], after: tuple[float, float], sim: float, robots: int
+) -> dict[str, float]:
+    """CPU ms per sim second and robot of the simulator and of a controller between two reads."""
+    simulator, controllers = (b - a for a, b in zip(before, after, strict=True))
+    scale = 1e3 / (max(sim, 1e-9) * robots)
+    return {
+        "simulator_cpu_ms_per_sim_s_per_robot": simulator * scale,
+        "controller_cpu_ms_per_sim_s": controllers * scale,
+    }
+
+
+# ------------------------------------------------------------------ one robot, lockstep
+def lockstep(
+    executor: str, world_file: Path = LOCKSTEP_WORLD, runs: int = LOCKSTEP_RUNS
+) -> dict[str, Any]:
+    """Sim time over wall time of simulator + controller in lockstep (module doc)."""
+    world = load_world(world_file)
+    goal = world.robot().goal
+    if goal is None:
+        raise PerfError(f"{world_file}: the lockstep world needs a goal")
+    results: list[dict[str, Any]] = []
+    with launcher.private_domain() as domain, tempfile.TemporaryDirectory() as logs:
+        env = with_executor(launcher.domain_environment(domain), executor)
+        nodes = start_nodes(world_file, world, env, Path(logs), fleet=False)
+        try:
+            with probe_session(env, domain, "pronav_perf_lockstep") as probe:
+                loop = LoopProbe(probe, world, fleet=False)
+                if not probe.spin_until(
+                    lambda: loop.ready() and loop.reset.service_is_ready(), 30.0
+                ):
+                    raise PerfError("simulator or controller not up within 30 s:\n" + nodes.logs())
+                for _ in range(runs):
+                    results.append(_lockstep_run(loop, nodes, goal))
+        finally:
+            nodes.stop()
+    factors = [run["real_time_factor"] for run in results]
+    sim = sum(run["sim_time_s"] for run in results)
+    return {
+        "executor": executor,
+        "world": str(world_file.name),
+        "runs": results,
+        "finished": all(run["final_state"] for run in results),
+        "final_state": ",".join(sorted({run["final_state"] for run in results})),
+        "sim_time_s": sim,
+        "wall_time_s": sum(run["wall_time_s"] for run in results),
+        "real_time_factor": float(np.median(factors)),
+        "lowest_factor": min(factors),
+        "simulator_cpu_ms_per_sim_s": float(
+            np.sum([run["simulator_cpu_s"] for run in results]) * 1e3 / sim
+        ),
+        "controller_cpu_ms_per_sim_s": float(
+            np.sum([run["controller_cpu_s"] for run in results]) * 1e3 / sim
+        ),
+    }
+
+
+def _lockstep_run(loop: LoopProbe, nodes: Nodes, goal: Goal) -> dict[str, Any]:
+    """One run: reset, the goal, until REACHED or FAILED."""
+    probe = loop.probe
+    if not probe.spin_until(loop.reset.call_async(Empty.Request()).done, 10.0):
+        raise PerfError("the simulator did not reset within 10 s")
+    loop.clock = math.nan
+    probe.spin_until(lambda: loop.clock < 1.0, 10.0)
+    marks = loop.marks()
+    before = nodes.cpu()
+    (name,) = loop.robots
+    loop.send_goals({name: goal})
+    sim, wall = loop.run_until_ended(marks, LOCKSTEP_WALL_LIMIT)
+    after = nodes.cpu()
+    watch = loop.robots[name]
+    return {
+        "final_state": watch.state() if watch.ended_since(marks[name]) else "",
+        "sim_time_s": sim,
+        "wall_time_s": wall,
+        "real_time_factor": sim / wall,
+        "simulator_cpu_s": after[0] - before[0],
+        "controller_cpu_s": after[1] - before[1],
+    }
+
+
+# ------------------------------------------------------------------ a fleet
+def fleet(executor: str, world_file: Path = FLEET_WORLD) -> dict[str, Any]:
+    """A fleet in lockstep, a killed simulator, then at real time (module doc)."""
+    world = load_world(world_file)
+    goals = {spec.name: spec.goal for spec in world.robots if spec.goal is not None}
+    starts = {spec.name: Goal(spec.pose.x, spec.pose.y) for spec in world.robots}
+    with launcher.private_domain() as domain, tempfile.TemporaryDirectory() as folder:
+        logs = Path(folder)
+        env = with_executor(launcher.domain_environment(domain), executor)
+        nodes = start_nodes(world_file, world, env, logs, fleet=True)
+        try:
+            with probe_session(env, domain, "pronav_perf_fleet") as probe:
+                loop = LoopProbe(probe, world, fleet=True)
+                if not probe.spin_until(loop.ready, 60.0):
+                    raise PerfError("fleet not up within 60 s:\n" + nodes.logs())
+                figures = {"executor": executor, "world": world_file.name, "robots": len(goals)}
+                figures["lockstep"] = _fleet_lockstep(loop, nodes, goals)
+                figures["killed_simulator"] = _fleet_kill(loop, nodes, starts)
+                nodes.simulator = start_simulator(
+                    world_file, env, logs, real_time_factor=1.0, lockstep_timeout=0.1
+                )
+                figures["real_time"] = _fleet_real_time(loop, nodes, goals)
+        finally:
+            nodes.stop()
+    return figures
+
+
+def _fleet_lockstep(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) -> dict[str, Any]:
+    marks = loop.marks()
+    before = nodes.cpu()
+    loop.send_goals(goals)
+    sim, wall = loop.run_until_ended(marks, FLEET_WALL_LIMIT)
+    after = nodes.cpu()
+    stale = {name: len(w.stale_since(marks[name])) for name, w in loop.robots.items()}
+    return {
+        "sim_time_s": sim,
+        "wall_time_s": wall,
+        "real_time_factor": sim / wall,
+        "final_states": {name: w.state() for name, w in loop.robots.items()},
+        "stale_controllers": sum(count > 0 for count in stale.values()),
+        **cpu_per_sim_second(before, after, sim, len(goals)),
+    }
+
+
+def _fleet_kill(loop: LoopProbe, nodes: Nodes, starts: Mapping[str, Goal]) -> dict[str, Any]:
+    """Every robot back toward its start, then the simulator killed: who goes STALE, when."""
+    marks = loop.marks()
+    loop.send_goals(starts)
+    loop.probe.spin_for(2.0)
+    driving = [name for name, w in loop.robots.items() if w.state() not in ENDED]
+    killed_at = time.perf_counter()
+    nodes.simulator.process.send_signal(signal.SIGKILL)
+    nodes.simulator.process.wait()
+    nodes.simulator.stop()
+
+    def all_stale() -> bool:
+        return all(loop.robots[name].stale_since(marks[name]) for name in driving)
+
+    loop.probe.spin_until(all_stale, FLEET_KILL_WAIT)
+    delays = [
+        loop.robots[name].stale_since(marks[name])[0] - killed_at
+        for name in driving
+        if loop.robots[name].stale_since(marks[name])
+    ]
+    return {
+        "driving": len(driving),
+        "stale": len(delays),
+        "stale_after_s_max": max(delays, default=math.nan),
+    }
+
+
+def _fleet_real_time(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) -> dict[str, Any]:
+    """The fleet at real time: every odometry's answer at the probe, CPU per sim second."""
+    probe = loop.probe
+    loop.clock = math.nan
+    probe.spin_until(lambda: math.isfinite(loop.clock), 30.0)
+    loop.watch_commands()
+    probe.spin_for(2.0)  # the goals of the kill phase end at once (the robots are at them)
+    for watch in loop.robots.values():
+        watch.answers.clear()
+        watch.late = 0
+    marks = loop.marks()
+    before, sim_start = nodes.cpu(), loop.clock
+    loop.send_goals(goals)
+    wall_start = time.perf_counter()
+    while time.perf_counter() - wall_start < FLEET_REAL_TIME and not loop.all_ended(marks):
+        probe.spin_for(0.1)
+    after, sim = nodes.cpu(), loop.clock - sim_start
+    answers = [a for w in loop.robots.values() for a in w.answers]
+    late = sum(w.late for w in loop.robots.values())
+    per_robot_p99 = {
+        name: float(np.percentile(w.answers, 99)) * 1e3
+        for name, w in loop.robots.items()
+        if w.answers
+    }
+    return {
+        "sim_time_s": sim,
+        "answers": stats(np.asarray(answers)) if answers else {},
+        "unanswered_before_next_odometry": late,
+        "worst_robot_p99_ms": max(per_robot_p99.values(), default=math.nan),
+        "final_states": {name: w.state() for name, w in loop.robots.items()},
+        **cpu_per_sim_second(before, after, sim, len(goals)),
+    }

@@ -1,0 +1,246 @@
+"""`pronav bench --soak HOURS`: the controller and the simulator in lockstep for HOURS of sim time.
+
+The world is worlds/soak.yaml: a walled arena with still posts and circles that loop through
+their keyframes. Whenever the controller's state is REACHED or FAILED the probe sends a new goal,
+drawn (seeded) in the arena away from the posts. Every SAMPLE_PERIOD of sim time it notes the
+sim and wall time, the resident memory of both processes and the goals so far. At the end it
+reads both logs: the lines per sim hour (a log flood shows), and any traceback or exception.
+Bars: no exception, at most LOG_LINES_PER_HOUR lines per sim hour, the controller's resident
+memory at most RSS_GROWTH_LIMIT_MB above its value after the first sim minute. The figures go to
+--json, the memory curve to --out DIR/soak_rss.png (docs/reliability.md shows both).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
+from tqdm import tqdm
+
+from pronav_core.types import Goal
+from pronav_ros.bench.dds import PerfError, Probe, probe_session, resident_mb, with_executor
+from pronav_ros.bench.loops import goal_message, start_nodes
+from pronav_ros.cli import launcher
+from sim_node import perf as engine_perf
+from sim_node.world import World, load_world
+
+SOAK_WORLD = engine_perf.WORLDS_DIR / "soak.yaml"
+SAMPLE_PERIOD = 60.0  # s of sim time between two samples
+ARENA = 6.5  # m: goals are drawn in [-ARENA, ARENA]^2
+GOAL_CLEARANCE = 1.0  # m between a goal and a still post's edge
+RSS_GROWTH_LIMIT_MB = 10.0
+LOG_LINES_PER_HOUR = 200
+SEED = 14
+POLL = 0.05
+ERROR_PATTERN = re.compile(r"Traceback|Exception|exception|Error:")
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
+NEWEST = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+@dataclass
+class SoakProbe:
+    """The probe: the newest /clock, the controller's state, the goals sent and how they ended."""
+
+    probe: Probe
+    world: World
+    clock: float = math.nan
+    state: str = ""
+    states_seen: int = 0
+    outcomes: dict[str, int] = field(default_factory=lambda: {"REACHED": 0, "FAILED": 0})
+    goals_sent: int = 0
+
+    def __post_init__(self) -> None:
+        node = self.probe.node
+        node.create_subscription(Clock, "/clock", self._on_clock, NEWEST)
+        node.create_subscription(String, "/pronav_controller/state", self._on_state, LATCHED)
+        self.goal = node.create_publisher(PoseStamped, "goal_pose", RELIABLE)
+        self._rng = np.random.default_rng(SEED)
+        self._waiting = True  # for the first goal, or after an end
+
+    def _on_clock(self, message: Clock) -> None:
+        self.clock = message.clock.sec + 1e-9 * message.clock.nanosec
+
+    def _on_state(self, message: String) -> None:
+        self.state = message.data
+        self.states_seen += 1
+        if message.data in self.outcomes and not self._waiting:
+            self.outcomes[message.data] += 1
+            self._waiting = True
+
+    def ready(self) -> bool:
+        return math.isfinite(self.clock) and self.goal.get_subscription_count() > 0
+
+    def random_goal(self) -> Goal:
+        """A point of the arena at least GOAL_CLEARANCE from every still post."""
+        circles = self.world.circles
+        while True:
+            x, y = self._rng.uniform(-ARENA, ARENA, size=2)
+            if circles.shape[0] == 0 or np.all(
+                np.hypot(circles[:, 0] - x, circles[:, 1] - y) - circles[:, 2] > GOAL_CLEARANCE
+            ):
+                return Goal(float(x), float(y))
+
+    def next_goal_if_ended(self) -> None:
+        if self._waiting:
+            self.goal.publish(goal_message(self.random_goal()))
+            self.goals_sent += 1
+            self._waiting = False
+
+
+def soak(hours: float, executor: str, progress: bool = True) -> dict[str, Any]:
+    """The soak run (module doc); its figures and the memory curve."""
+    world = load_world(SOAK_WORLD)
+    target = hours * 3600.0
+    samples: list[dict[str, float]] = []
+    with launcher.private_domain() as domain, tempfile.TemporaryDirectory() as folder:
+        logs = Path(folder)
+        env = with_executor(launcher.domain_environment(domain), executor)
+        nodes = start_nodes(SOAK_WORLD, world, env, logs, fleet=False)
+        controller = nodes.controllers[world.robot().name]
+        try:
+            with probe_session(env, domain, "pronav_soak") as probe:
+                watch = SoakProbe(probe, world)
+                if not probe.spin_until(watch.ready, 30.0):
+                    raise PerfError("simulator or controller not up within 30 s:\n" + nodes.logs())
+                wall_start, sim_start = time.perf_counter(), watch.clock
+                bar = tqdm(total=round(target), unit="sim s", disable=not progress)
+                next_sample = sim_start
+                while watch.clock - sim_start < target:
+                    watch.next_goal_if_ended()
+                    time.sleep(POLL)
+                    probe.drain()
+                    if not (nodes.simulator.running() and controller.running()):
+                        raise PerfError("a node died during the soak:\n" + nodes.logs())
+                    if watch.clock >= next_sample:
+                        samples.append(
+                            {
+                                "sim_time_s": watch.clock - sim_start,
+                                "wall_time_s": time.perf_counter() - wall_start,
+                                "controller_rss_mb": resident_mb(controller.process.pid),
+                                "simulator_rss_mb": resident_mb(nodes.simulator.process.pid),
+                                "goals": watch.goals_sent,
+                            }
+                        )
+                        next_sample += SAMPLE_PERIOD
+                    bar.n = min(round(watch.clock - sim_start), bar.total)
+                    bar.refresh()
+                bar.close()
+                wall = time.perf_counter() - wall_start
+                sim = watch.clock - sim_start
+        finally:
+            nodes.stop()
+        controller_log, simulator_log = controller.log(), nodes.simulator.log()
+    return figures(hours, executor, sim, wall, samples, watch, controller_log, simulator_log)
+
+
+def figures(
+    hours: float,
+    executor: str,
+    sim: float,
+    wall: float,
+    samples: list[dict[str, float]],
+    watch: SoakProbe,
+    controller_log: str,
+    simulator_log: str,
+) -> dict[str, Any]:
+    """The soak's figures and bars from its samples and logs."""
+    after_first = [s["controller_rss_mb"] for s in samples if s["sim_time_s"] >= SAMPLE_PERIOD]
+    growth = max(after_first) - after_first[0] if after_first else math.nan
+    lines = {
+        "controller": len(controller_log.splitlines()),
+        "simulator": len(simulator_log.splitlines()),
+    }
+    errors = [
+        line for line in (controller_log + simulator_log).splitlines() if ERROR_PATTERN.search(line)
+    ]
+    per_hour = {name: count / max(sim / 3600.0, 1e-9) for name, count in lines.items()}
+    return {
+        "hours": hours,
+        "executor": executor,
+        "world": SOAK_WORLD.name,
+        "sim_time_s": sim,
+        "wall_time_s": wall,
+        "real_time_factor": sim / wall,
+        "goals_sent": watch.goals_sent,
+        "outcomes": watch.outcomes,
+        "log_lines": lines,
+        "log_lines_per_sim_hour": per_hour,
+        "error_lines": errors[:20],
+        "controller_rss_growth_mb": growth,
+        "bars": {
+            "no exception": not errors,
+            f"log <= {LOG_LINES_PER_HOUR} lines per sim hour": all(
+                rate <= LOG_LINES_PER_HOUR for rate in per_hour.values()
+            ),
+            f"controller RSS growth after the first minute <= {RSS_GROWTH_LIMIT_MB:g} MB": bool(
+                growth <= RSS_GROWTH_LIMIT_MB
+            ),
+        },
+        "samples": samples,
+    }
+
+
+def plot_rss(result: dict[str, Any], path: Path) -> None:
+    """The resident memory of both processes over sim time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    samples = result["samples"]
+    hours = [s["sim_time_s"] / 3600.0 for s in samples]
+    figure, axis = plt.subplots(figsize=(8, 4))
+    axis.plot(hours, [s["controller_rss_mb"] for s in samples], label="controller")
+    axis.plot(hours, [s["simulator_rss_mb"] for s in samples], label="simulator")
+    axis.set_xlabel("sim time (h)")
+    axis.set_ylabel("resident memory (MB)")
+    axis.set_title(
+        f"soak: {result['sim_time_s'] / 3600.0:.2f} h of sim time in "
+        f"{result['wall_time_s'] / 60.0:.1f} min, {result['goals_sent']} goals; controller "
+        f"+{result['controller_rss_growth_mb']:.1f} MB after the first minute",
+        fontsize=9,
+    )
+    axis.grid(True, alpha=0.3)
+    axis.legend()
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+
+
+def markdown(result: dict[str, Any]) -> str:
+    """The soak's figures as a markdown table, bars marked met or not met."""
+    lines = [
+        f"Soak on `{result['world']}` ({result['executor']} executor): "
+        f"{result['sim_time_s'] / 3600.0:.2f} h of sim time in "
+        f"{result['wall_time_s'] / 60.0:.1f} min of wall time "
+        f"({result['real_time_factor']:.1f} x real time), {result['goals_sent']} goals "
+        f"({result['outcomes']['REACHED']} reached, {result['outcomes']['FAILED']} failed).",
+        "",
+        "| bar | measured | |",
+        "|---|---|---|",
+    ]
+    measured = {
+        "no exception": f"{len(result['error_lines'])} error lines",
+        "log": ", ".join(
+            f"{name} {rate:.0f}" for name, rate in result["log_lines_per_sim_hour"].items()
+        )
+        + " lines per sim hour",
+        "controller RSS": f"+{result['controller_rss_growth_mb']:.2f} MB",
+    }
+    for bar, met in result["bars"].items():
+        key = next(k for k in measured if bar.startswith(k) or k in bar)
+        lines.append(f"| {bar} | {measured[key]} | {'met' if met else '**not met**'} |")
+    return "\n".join(lines) + "\n"
