@@ -176,35 +176,7 @@ def bars(folder: Path) -> list[str]:
                 )
     figures = _load(folder / "perf.json")
     if figures is not None:
-        default_mode = NavigatorConfig().avoidance_mode
-        step = figures.get("navigator_step", {}).get(default_mode, {}).get("1081")
-        if step is not None:
-            rows.append(
-                (
-                    f"navigator step, 1081 beams, {default_mode} mode: median <= 1 ms",
-                    f"{step['median_ms']:.3f} ms",
-                    _verdict(step["median_ms"] <= 1.0),
-                )
-            )
-        if "latency" in figures:
-            ratio = figures["latency"]["ratio_median"]
-            rows.append(
-                (
-                    "latency ratio controller / bare relay <= 1.5 (medians)",
-                    f"{ratio:.2f} (p99s: {figures['latency']['ratio_p99']:.2f})",
-                    _verdict(ratio <= 1.5),
-                )
-            )
-        if "lockstep" in figures:
-            lockstep = figures["lockstep"]
-            factor = lockstep["real_time_factor"]
-            rows.append(
-                (
-                    "lockstep closed loop >= 20 x real time (median of runs)",
-                    f"{factor:.1f} x (lowest {lockstep['lowest_factor']:.1f} x)",
-                    _verdict(factor >= 20.0),
-                )
-            )
+        rows += performance_bars(figures)
         if "barn_suite" in figures:
             wall = figures["barn_suite"]["wall_time_s"]
             rows.append(
@@ -239,6 +211,89 @@ def bars(folder: Path) -> list[str]:
     lines = ["## The bars of the benchmark issue", "", "| bar | measured | |", "|---|---|---|"]
     lines += [f"| {bar} | {value} | {verdict} |" for bar, value, verdict in rows]
     return [*lines, ""]
+
+
+def performance_bars(figures: Mapping[str, Any]) -> list[tuple[str, str, str]]:
+    """The bars of the performance issue (14) that perf.json holds figures for."""
+    rows: list[tuple[str, str, str]] = []
+    default_mode = NavigatorConfig().avoidance_mode
+    step = figures.get("navigator_step", {}).get(default_mode, {}).get("1081")
+    if step is not None:
+        rows.append(
+            (
+                f"navigator step, 1081 beams, {default_mode} mode: median <= 0.4 ms",
+                f"{step['median_ms']:.3f} ms (p99 {step['p99_ms']:.3f} ms)",
+                _verdict(step["median_ms"] <= 0.4),
+            )
+        )
+        engine = figures.get("engine_step")
+        if engine is not None:
+            ratio = step["median_ms"] / engine["median_ms"]
+            rows.append(
+                (
+                    "navigator step / engine step (1081 beams), medians: <= 3.5",
+                    f"{ratio:.2f} ({step['median_ms']:.3f} / {engine['median_ms']:.3f} ms)",
+                    _verdict(ratio <= 3.5),
+                )
+            )
+    latency = perf.by_executor(figures.get("latency"))
+    for executor, s in latency.items():
+        rows.append(
+            (
+                f"latency controller / bare relay, scans on their own clock ({executor} "
+                "executor): medians <= 1.2",
+                f"{s['ratio_median']:.2f} ({s['controller']['median_ms']:.3f} / "
+                f"{s['relay']['median_ms']:.3f} ms)",
+                _verdict(s["ratio_median"] <= 1.2),
+            )
+        )
+        rows.append(
+            (
+                f"latency controller / bare relay, scans on their own clock ({executor} "
+                "executor): p99s <= 1.5",
+                f"{s['ratio_p99']:.2f} ({s['controller']['p99_ms']:.3f} / "
+                f"{s['relay']['p99_ms']:.3f} ms)",
+                _verdict(s["ratio_p99"] <= 1.5),
+            )
+        )
+    for executor, s in perf.by_executor(figures.get("lockstep")).items():
+        rows.append(
+            (
+                f"lockstep closed loop ({executor} executor) >= 50 x real time (median of "
+                f"{len(s['runs'])} runs)",
+                f"{s['real_time_factor']:.1f} x (lowest {s['lowest_factor']:.1f} x)",
+                _verdict(s["real_time_factor"] >= 50.0),
+            )
+        )
+    fleet = figures.get("fleet")
+    if fleet is not None:
+        lock, killed, real = fleet["lockstep"], fleet["killed_simulator"], fleet["real_time"]
+        rows += [
+            (
+                f"fleet of {fleet['robots']} in lockstep on "
+                f"{figures['machine']['usable_cores']} cores >= 2 x real time",
+                f"{lock['real_time_factor']:.2f} x",
+                _verdict(lock["real_time_factor"] >= 2.0),
+            ),
+            (
+                "fleet in lockstep: no controller STALE",
+                f"{lock['stale_controllers']} STALE",
+                _verdict(lock["stale_controllers"] == 0),
+            ),
+            (
+                "fleet, simulator killed: every driving controller STALE",
+                f"{killed['stale']} of {killed['driving']} "
+                f"(within {killed['stale_after_s_max']:.2f} s)",
+                _verdict(killed["driving"] > 0 and killed["stale"] == killed["driving"]),
+            ),
+            (
+                "fleet at real time: every robot's command within 50 ms of its odometry (p99)",
+                f"worst robot's p99 {real['worst_robot_p99_ms']:.1f} ms (all robots "
+                f"{real['answers'].get('p99_ms', float('nan')):.1f} ms)",
+                _verdict(real["worst_robot_p99_ms"] <= 50.0),
+            ),
+        ]
+    return rows
 
 
 def page(folder: Path, page_dir: Path) -> str:
@@ -304,14 +359,26 @@ def page(folder: Path, page_dir: Path) -> str:
 PERF_METHODS = (
     "How (`pronav_ros/bench/perf.py`): the navigator step is its work per control step, the "
     "plan of the step's new scan plus the step, in closed loop through a clutter of 300 "
-    "circles. The latency probe publishes one odometry message to the `controller` process "
-    "and one to a bare rclpy relay (spun by the same loop, `pronav_ros.node_runner`), "
-    "interleaved, each answered before the next, at 100 Hz; "
-    "after each answer it publishes the scan of that instant (every other period), as a laser "
-    "driver publishes at the end of its sweep, so the controller works out the scan between "
-    "two odometry messages and answers odometry with the law alone. The lockstep loop is the "
-    "`simulator` and `controller` processes in lockstep on the forest world, five runs, the "
-    "probe looking at /clock every 50 ms only."
+    "circles. The latency probe (`pronav_ros/bench/latency.py`) publishes one odometry message "
+    "to the `controller` process and one to a bare rclpy relay (spun by the same loop, "
+    "`pronav_ros.node_runner`), interleaved, each answered before the next, at 100 Hz; the "
+    "laser is on its own clock: 1081-beam scans at about 40 Hz (40.5 Hz, so the phase drifts), "
+    "stamped with their own times and published when due, as a laser driver or Gazebo does; "
+    "the controller works each scan out as it arrives, placed forward from the latest odometry "
+    "along its arc. Both processes run on the executor named (`PRONAV_EXECUTOR`: `events` is "
+    "rclpy's EventsExecutor, the default; `single` the SingleThreadedExecutor). The lockstep "
+    "loop (`pronav_ros/bench/loops.py`) is the `simulator` and `controller` processes in "
+    "lockstep on the forest world, five runs per executor, the probe looking at /clock every "
+    "50 ms only; the CPU columns are each process's user + system time over the sim time. "
+    "The fleet is one simulator with the ten robots of `worlds/fleet10.yaml` and ten "
+    "controller processes (`-r __ns:=/rK`, sim time, control_frequency 0): in lockstep until "
+    "every robot ended; then every robot sent back toward its start and the simulator killed "
+    "(SIGKILL); then a new simulator at real time for 20 s, each odometry's answer being the "
+    "robot's first cmd_vel after it at the probe. CPU per robot: the controllers' CPU over "
+    "the sim time and the robots (a controller's cost), the simulator's likewise; a machine "
+    "runs N robots at real time on about N x (controller + simulator) ms of CPU per second. "
+    "Figures taken on a machine shared with other work vary from run to run; the ratios in "
+    "one run (controller / relay) move least."
 )
 
 

@@ -336,12 +336,21 @@ def _fleet_lockstep(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) ->
     sim, wall = loop.run_until_ended(marks, FLEET_WALL_LIMIT)
     after = nodes.cpu()
     stale = {name: len(w.stale_since(marks[name])) for name, w in loop.robots.items()}
+    reasons = sorted(
+        {
+            line.split("STALE: ", 1)[1][:80]
+            for process in nodes.controllers.values()
+            for line in process.log().splitlines()
+            if "STALE: " in line
+        }
+    )
     return {
         "sim_time_s": sim,
         "wall_time_s": wall,
         "real_time_factor": sim / wall,
         "final_states": {name: w.state() for name, w in loop.robots.items()},
         "stale_controllers": sum(count > 0 for count in stale.values()),
+        "stale_reasons": reasons,
         **cpu_per_sim_second(before, after, sim, len(goals)),
     }
 

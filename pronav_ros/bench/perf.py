@@ -88,6 +88,16 @@ def stats(samples: FloatArray) -> dict[str, float]:
     }
 
 
+def by_executor(section: Mapping[str, Any] | None) -> dict[str, Any]:
+    """A per-executor section of the figures ({executor: figures}); a file written before
+    executors were measured holds one executor's figures, the single-threaded one's."""
+    if section is None:
+        return {}
+    if "runs" in section or "controller" in section:
+        return {"single": dict(section)}
+    return dict(section)
+
+
 def latency_figures() -> dict[str, Any]:
     """The latency probe once per executor."""
     from pronav_ros.bench.latency import latency
@@ -280,9 +290,9 @@ def markdown(figures: Mapping[str, Any]) -> str:
             )
         lines.append("")
     if "latency" in figures:
-        lines += latency_table(figures["latency"])
+        lines += latency_table(by_executor(figures["latency"]))
     if "lockstep" in figures:
-        lines += lockstep_table(figures["lockstep"])
+        lines += lockstep_table(by_executor(figures["lockstep"]))
     if "fleet" in figures:
         lines += fleet_table(figures["fleet"])
     for key, title in (("barn_suite", "BARN suite"), ("dynabarn_suite", "DynaBARN suite")):
@@ -332,8 +342,8 @@ def lockstep_table(by_executor: Mapping[str, Any]) -> list[str]:
         lines.append(
             f"| {s['world']} | {executor} | {len(s['runs'])} | {s['sim_time_s']:.1f} | "
             f"{s['wall_time_s']:.1f} | {s['real_time_factor']:.1f} ({s['lowest_factor']:.1f}) | "
-            f"{factors} | {s['simulator_cpu_ms_per_sim_s']:.1f}, "
-            f"{s['controller_cpu_ms_per_sim_s']:.1f} | {s['final_state']} |"
+            f"{factors} | {s.get('simulator_cpu_ms_per_sim_s', math.nan):.1f}, "
+            f"{s.get('controller_cpu_ms_per_sim_s', math.nan):.1f} | {s['final_state']} |"
         )
     return [*lines, ""]
 
