@@ -143,20 +143,29 @@ def soak(hours: float, executor: str, progress: bool = True) -> dict[str, Any]:
         finally:
             nodes.stop()
         controller_log, simulator_log = controller.log(), nodes.simulator.log()
-    return figures(hours, executor, sim, wall, samples, watch, controller_log, simulator_log)
+    return figures(
+        hours,
+        executor,
+        (sim, wall),
+        samples,
+        (watch.goals_sent, watch.outcomes),
+        (controller_log, simulator_log),
+    )
 
 
 def figures(
     hours: float,
     executor: str,
-    sim: float,
-    wall: float,
+    times: tuple[float, float],
     samples: list[dict[str, float]],
-    watch: SoakProbe,
-    controller_log: str,
-    simulator_log: str,
+    goals: tuple[int, dict[str, int]],
+    logs: tuple[str, str],
 ) -> dict[str, Any]:
-    """The soak's figures and bars from its samples and logs."""
+    """The soak's figures and bars from its (sim, wall) seconds, samples, goals (sent, how
+    they ended) and the (controller, simulator) logs."""
+    sim, wall = times
+    goals_sent, outcomes = goals
+    controller_log, simulator_log = logs
     after_first = [s["controller_rss_mb"] for s in samples if s["sim_time_s"] >= SAMPLE_PERIOD]
     growth = max(after_first) - after_first[0] if after_first else math.nan
     lines = {
@@ -174,8 +183,8 @@ def figures(
         "sim_time_s": sim,
         "wall_time_s": wall,
         "real_time_factor": sim / wall,
-        "goals_sent": watch.goals_sent,
-        "outcomes": watch.outcomes,
+        "goals_sent": goals_sent,
+        "outcomes": outcomes,
         "log_lines": lines,
         "log_lines_per_sim_hour": per_hour,
         "error_lines": errors[:20],

@@ -475,3 +475,37 @@ def test_each_command_names_in_the_diagnostics_the_inputs_it_answered(
     sent = [(twist.linear.x, twist.angular.z) for twist in commands]
     told = [(record.command.v, record.command.w) for record in answered[:10]]
     assert any(sent[start : start + len(told)] == told for start in range(len(sent)))
+
+
+@pytest.mark.parametrize("executor", ["single", "events"])
+def test_the_controller_drives_on_the_executor_pronav_executor_names(
+    probe: Probe, dds_env: dict[str, str], tmp_path: Path, executor: str
+) -> None:
+    commands = probe.record(Twist, "cmd_vel")
+    controller = NodeProcess(
+        "controller",
+        [executable("controller"), *ros_arguments({"control_frequency": 0.0})],
+        {**dds_env, "PRONAV_EXECUTOR": executor},
+        tmp_path / "controller.log",
+    )
+    try:
+        robot = StandingRobot(probe)
+        robot.send_goal(5.0, 0.0)
+        assert probe.spin_until(lambda: bool(commands) and commands[-1].linear.x > 0.0, WAIT)
+        assert f"spinning on the {executor} executor" in controller.log()
+    finally:
+        assert controller.stop(signal.SIGTERM) == 0, controller.log()
+
+
+def test_an_unknown_executor_stops_the_node_naming_the_variable_and_the_choices(
+    dds_env: dict[str, str], tmp_path: Path
+) -> None:
+    node = NodeProcess(
+        "controller",
+        [executable("controller")],
+        {**dds_env, "PRONAV_EXECUTOR": "multi"},
+        tmp_path / "bad.log",
+    )
+    node.process.wait(WAIT)
+    assert node.stop() == 2
+    assert "PRONAV_EXECUTOR = 'multi' must be one of events, single" in node.log()

@@ -217,6 +217,45 @@ def test_several_robots_have_their_own_namespaces_and_see_each_other(dds_env, pr
         assert simulator.stop() == 0, simulator.log()
 
 
+def test_lockstep_waits_no_more_for_a_robot_that_missed_its_answer_until_it_answers_again(
+    dds_env, probe, tmp_path
+):
+    world_file = Path(__file__).resolve().parents[2] / "worlds" / "two_robots.yaml"
+    simulator = start_simulator(
+        world_file, dds_env, tmp_path, real_time_factor=0.0, lockstep_timeout=5.0
+    )
+    try:
+        odometry = {name: probe.record(Odometry, f"/{name}/odom") for name in ("r1", "r2")}
+        commands = {name: probe.publisher(Twist, f"/{name}/cmd_vel") for name in ("r1", "r2")}
+        assert probe.wait_for_subscribers(commands.values()), simulator.log()
+        reset = probe.node.create_client(Empty, "/pronav_simulator/reset")
+        assert reset.wait_for_service(timeout_sec=20.0)
+        assert probe.spin_until(reset.call_async(Empty.Request()).done, 10.0)
+        assert probe.spin_until(lambda: bool(odometry["r1"]), 10.0)
+
+        def stamp() -> float:
+            return stamp_to_seconds(odometry["r1"][-1].header.stamp)
+
+        # r2 (a controller without a goal, say) never answers: one step after lockstep_timeout
+        commands["r1"].publish(twist(0.5))
+        assert probe.spin_until(lambda: stamp() == pytest.approx(0.05), 15.0)
+        # from then on r1's answer alone steps, well within lockstep_timeout (5 s)
+        for step in (2, 3, 4):
+            commands["r1"].publish(twist(0.5))
+            assert probe.spin_until(lambda s=step: stamp() == pytest.approx(0.05 * s), 2.5)
+        # r2 answers again: it is waited for again, r1's answer alone no longer steps
+        commands["r2"].publish(twist(0.0))
+        commands["r1"].publish(twist(0.5))
+        assert probe.spin_until(lambda: stamp() == pytest.approx(0.25), 2.5)
+        commands["r1"].publish(twist(0.5))
+        probe.spin_for(0.5)
+        assert stamp() == pytest.approx(0.25)
+        commands["r2"].publish(twist(0.0))
+        assert probe.spin_until(lambda: stamp() == pytest.approx(0.30), 2.5)
+    finally:
+        assert simulator.stop() == 0, simulator.log()
+
+
 MOVING_WORLD = """\
 robot: {x: 0.0, y: 0.0, yaw: 0.0, radius: 0.25}
 goal: {x: 6.0, y: 0.0}

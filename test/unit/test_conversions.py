@@ -15,7 +15,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import Marker
 
-from pronav_core.types import Command, Goal, NavState, Pose2D
+from pronav_core.types import Command, Goal, NavState, Pose2D, Scan, Velocity
 from pronav_ros import conversions, diagnostics
 from pronav_ros.conversions import ConversionError
 from sim_node.engine import CollisionEvent
@@ -331,3 +331,29 @@ def test_moving_circles_become_markers_of_their_own_and_a_json_of_true_states():
     }
     event = CollisionEvent(1.5, 0.0, 0.0, "moving circle 0", "robot", robot_at_fault=False)
     assert json.loads(conversions.collision_message(event).data)["robot_at_fault"] is False
+
+
+def test_a_refilled_odometry_message_equals_a_new_one_of_the_same_state() -> None:
+    message = conversions.odometry_message(
+        Pose2D(1.0, 2.0, 0.5), Velocity(0.3, -0.1), conversions.seconds_to_time(1.0), "odom", "r1"
+    )
+    pose, velocity, stamp = Pose2D(-3.0, 4.5, -2.9), Velocity(0.8, 1.2), 7.25
+    conversions.refill_odometry(message, pose, velocity, conversions.seconds_to_time(stamp))
+    fresh = conversions.odometry_message(
+        pose, velocity, conversions.seconds_to_time(stamp), "odom", "r1"
+    )
+    assert message == fresh
+    assert conversions.odometry_to_state(message, "odom") == (pose, velocity)
+
+
+def test_a_refilled_scan_message_equals_a_new_one_of_the_same_laser() -> None:
+    angles = dict(angle_min=-math.pi, angle_increment=math.pi / 4, range_min=0.1, range_max=5.0)
+    first = Scan(
+        ranges=np.array([1.0, math.inf, 2.0, -math.inf, 0.5, 3.0, math.nan, 4.0]), **angles
+    )
+    second = Scan(ranges=np.array([4.0, 3.0, math.inf, 0.2, 0.3, -math.inf, 1.0, 2.0]), **angles)
+    message = conversions.scan_message(first, conversions.seconds_to_time(1.0), "laser", 0.05)
+    conversions.refill_scan(message, second, conversions.seconds_to_time(2.0))
+    fresh = conversions.scan_message(second, conversions.seconds_to_time(2.0), "laser", 0.05)
+    assert message == fresh
+    np.testing.assert_array_equal(np.asarray(message.ranges), second.ranges.astype(np.float32))

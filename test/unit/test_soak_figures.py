@@ -1,0 +1,55 @@
+"""The soak's bars (pronav_ros.bench.soak.figures) from samples and logs: what each catches.
+The soak itself runs real nodes: `pronav bench --soak HOURS` (docs/reliability.md)."""
+
+from __future__ import annotations
+
+from pronav_ros.bench import soak
+
+QUIET_LOG = "[INFO] spinning on the events executor\n" + "[INFO] REACHED: at the goal\n" * 40
+
+
+def samples(controller_mb: list[float]) -> list[dict[str, float]]:
+    """One sample per SAMPLE_PERIOD of sim time, the controller's memory as given."""
+    return [
+        {
+            "sim_time_s": k * soak.SAMPLE_PERIOD,
+            "wall_time_s": k * 2.0,
+            "controller_rss_mb": mb,
+            "simulator_rss_mb": 80.0,
+            "goals": 4 * k,
+        }
+        for k, mb in enumerate(controller_mb)
+    ]
+
+
+def bars(controller_mb: list[float], controller_log: str = QUIET_LOG) -> dict[str, bool]:
+    result = soak.figures(
+        1.0,
+        "events",
+        (3600.0, 120.0),
+        samples(controller_mb),
+        (40, {"REACHED": 38, "FAILED": 2}),
+        (controller_log, "[INFO] spinning on the events executor\n"),
+    )
+    assert result["real_time_factor"] == 30.0
+    return dict(zip(("exception", "log", "memory"), result["bars"].values(), strict=True))
+
+
+def test_a_quiet_run_whose_memory_settles_after_the_first_minute_meets_every_bar() -> None:
+    # the first minute's growth (60 -> 90 MB) is start-up, not counted
+    assert bars([60.0, 90.0, 95.0, 99.5, 92.0]) == {"exception": True, "log": True, "memory": True}
+
+
+def test_memory_growing_more_than_the_limit_after_the_first_minute_fails_its_bar() -> None:
+    growth = soak.RSS_GROWTH_LIMIT_MB + 0.5
+    assert not bars([60.0, 90.0, 90.0 + growth / 2, 90.0 + growth])["memory"]
+
+
+def test_a_traceback_in_a_log_fails_the_exception_bar() -> None:
+    log = QUIET_LOG + "Traceback (most recent call last):\n  ValueError: boom\n"
+    assert bars([60.0, 90.0], log) == {"exception": False, "log": True, "memory": True}
+
+
+def test_a_line_per_step_fails_the_log_bar() -> None:
+    flood = QUIET_LOG + "[WARN] scan refused: len(ranges) = 100\n" * 72000  # 20 Hz for an hour
+    assert not bars([60.0, 90.0], flood)["log"]
