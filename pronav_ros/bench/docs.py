@@ -16,7 +16,7 @@ from typing import Any
 
 from pronav_core.controllers import BENCH_CONTROLLERS, DEFAULT_CONTROLLER
 from pronav_core.navigation.navigator import NavigatorConfig
-from pronav_ros.bench import perf
+from pronav_ros.bench import perf, perf_bars
 from pronav_ros.bench.report import TABLE_OPTIONS, Summary, group_table, markdown_table
 
 SUITES = (
@@ -176,7 +176,7 @@ def bars(folder: Path) -> list[str]:
                 )
     figures = _load(folder / "perf.json")
     if figures is not None:
-        rows += performance_bars(figures)
+        rows += perf_bars.performance_bars(figures)
         if "barn_suite" in figures:
             wall = figures["barn_suite"]["wall_time_s"]
             rows.append(
@@ -211,89 +211,6 @@ def bars(folder: Path) -> list[str]:
     lines = ["## The bars of the benchmark issue", "", "| bar | measured | |", "|---|---|---|"]
     lines += [f"| {bar} | {value} | {verdict} |" for bar, value, verdict in rows]
     return [*lines, ""]
-
-
-def performance_bars(figures: Mapping[str, Any]) -> list[tuple[str, str, str]]:
-    """The bars of the performance issue (14) that perf.json holds figures for."""
-    rows: list[tuple[str, str, str]] = []
-    default_mode = NavigatorConfig().avoidance_mode
-    step = figures.get("navigator_step", {}).get(default_mode, {}).get("1081")
-    if step is not None:
-        rows.append(
-            (
-                f"navigator step, 1081 beams, {default_mode} mode: median <= 0.4 ms",
-                f"{step['median_ms']:.3f} ms (p99 {step['p99_ms']:.3f} ms)",
-                _verdict(step["median_ms"] <= 0.4),
-            )
-        )
-        engine = figures.get("engine_step")
-        if engine is not None:
-            ratio = step["median_ms"] / engine["median_ms"]
-            rows.append(
-                (
-                    "navigator step / engine step (1081 beams), medians: <= 3.5",
-                    f"{ratio:.2f} ({step['median_ms']:.3f} / {engine['median_ms']:.3f} ms)",
-                    _verdict(ratio <= 3.5),
-                )
-            )
-    latency = perf.by_executor(figures.get("latency"))
-    for executor, s in latency.items():
-        rows.append(
-            (
-                f"latency controller / bare relay, scans on their own clock ({executor} "
-                "executor): medians <= 1.2",
-                f"{s['ratio_median']:.2f} ({s['controller']['median_ms']:.3f} / "
-                f"{s['relay']['median_ms']:.3f} ms)",
-                _verdict(s["ratio_median"] <= 1.2),
-            )
-        )
-        rows.append(
-            (
-                f"latency controller / bare relay, scans on their own clock ({executor} "
-                "executor): p99s <= 1.5",
-                f"{s['ratio_p99']:.2f} ({s['controller']['p99_ms']:.3f} / "
-                f"{s['relay']['p99_ms']:.3f} ms)",
-                _verdict(s["ratio_p99"] <= 1.5),
-            )
-        )
-    for executor, s in perf.by_executor(figures.get("lockstep")).items():
-        rows.append(
-            (
-                f"lockstep closed loop ({executor} executor) >= 50 x real time (median of "
-                f"{len(s['runs'])} runs)",
-                f"{s['real_time_factor']:.1f} x (lowest {s['lowest_factor']:.1f} x)",
-                _verdict(s["real_time_factor"] >= 50.0),
-            )
-        )
-    fleet = figures.get("fleet")
-    if fleet is not None:
-        lock, killed, real = fleet["lockstep"], fleet["killed_simulator"], fleet["real_time"]
-        rows += [
-            (
-                f"fleet of {fleet['robots']} in lockstep on "
-                f"{figures['machine']['usable_cores']} cores >= 2 x real time",
-                f"{lock['real_time_factor']:.2f} x",
-                _verdict(lock["real_time_factor"] >= 2.0),
-            ),
-            (
-                "fleet in lockstep: no controller STALE",
-                f"{lock['stale_controllers']} STALE",
-                _verdict(lock["stale_controllers"] == 0),
-            ),
-            (
-                "fleet, simulator killed: every driving controller STALE",
-                f"{killed['stale']} of {killed['driving']} "
-                f"(within {killed['stale_after_s_max']:.2f} s)",
-                _verdict(killed["driving"] > 0 and killed["stale"] == killed["driving"]),
-            ),
-            (
-                "fleet at real time: every robot's command within 50 ms of its odometry (p99)",
-                f"worst robot's p99 {real['worst_robot_p99_ms']:.1f} ms (all robots "
-                f"{real['answers'].get('p99_ms', float('nan')):.1f} ms)",
-                _verdict(real["worst_robot_p99_ms"] <= 50.0),
-            ),
-        ]
-    return rows
 
 
 def page(folder: Path, page_dir: Path) -> str:
@@ -334,7 +251,7 @@ def page(folder: Path, page_dir: Path) -> str:
             "",
             PERF_METHODS,
             "",
-            perf.markdown(json.loads(perf_path.read_text())),
+            perf.markdown(json.loads(perf_path.read_text()), with_bars=False),
             "",
         ]
     else:

@@ -9,12 +9,13 @@
   zero): the sim time counts at most that step too many.
 - fleet: one simulator with the ten robots of worlds/fleet10.yaml and ten controller processes
   (namespaced /r1 ... /r10, sim time, control_frequency 0). In lockstep: the real-time factor
-  from the goals until every robot ended, the controllers that went STALE meanwhile (a slow loop
-  must not make any), then each robot sent back to its start and the simulator killed: every
-  controller must go STALE (a dead simulator is still caught). At real time (a new simulator,
-  real_time_factor 1): each odometry message's answer, the first cmd_vel of its robot after it
-  at the probe (one not answered before the next odometry counts as later than a step). Both
-  phases give the CPU per robot and sim second of the simulator and of a controller.
+  from the goals until every robot ended (sent once every controller had odometry), the
+  controllers that went STALE meanwhile (a slow loop must not make any), then each robot sent
+  back to its start and the simulator killed: every controller must go STALE (a dead simulator
+  is still caught). At real time (a new simulator, real_time_factor 1): each odometry
+  message's answer, the first cmd_vel of its robot after it at the probe (one not answered
+  before the next odometry counts as later than a step). Both phases give the CPU per robot
+  and sim second of the simulator and of a controller.
 The nodes run on the executor chosen (PRONAV_EXECUTOR, pronav_ros.node_runner).
 """
 
@@ -52,6 +53,7 @@ FLEET_WORLD = engine_perf.WORLDS_DIR / "fleet10.yaml"
 FLEET_WALL_LIMIT = 300.0  # s of the lockstep phase
 FLEET_REAL_TIME = 20.0  # s of sim (and wall) time of the real-time phase
 FLEET_KILL_WAIT = 10.0  # wall s the probe waits for every controller to see a killed simulator
+SETTLE_SIM_TIME = 0.1  # s: two steps at 20 Hz before the first goals
 POLL = 0.05  # wall seconds between two looks of the probe at a lockstep loop
 ENDED = ("REACHED", "FAILED")
 DRIVING = ("ALIGNING", "TRACKING", "AVOIDING")  # states in which every odometry is answered
@@ -149,6 +151,13 @@ class LoopProbe:
         return math.isfinite(self.clock) and all(
             publisher.get_subscription_count() > 0 for publisher in self.goals.values()
         )
+
+    def settle(self, timeout: float) -> bool:
+        """Wait until the sim clock moved SETTLE_SIM_TIME past the probe's first look: every
+        controller then had odometry (one without a goal does not answer, so a lockstep
+        simulator steps once per lockstep_timeout), and a goal finds none without it."""
+        start = self.clock
+        return self.probe.spin_until(lambda: self.clock >= start + SETTLE_SIM_TIME, timeout)
 
     def send_goals(self, goals: Mapping[str, Goal]) -> None:
         for name, goal in goals.items():
@@ -315,7 +324,7 @@ def fleet(executor: str, world_file: Path = FLEET_WORLD) -> dict[str, Any]:
         try:
             with probe_session(env, domain, "pronav_perf_fleet") as probe:
                 loop = LoopProbe(probe, world, fleet=True)
-                if not probe.spin_until(loop.ready, 60.0):
+                if not probe.spin_until(loop.ready, 60.0) or not loop.settle(60.0):
                     raise PerfError("fleet not up within 60 s:\n" + nodes.logs())
                 figures = {"executor": executor, "world": world_file.name, "robots": len(goals)}
                 figures["lockstep"] = _fleet_lockstep(loop, nodes, goals)

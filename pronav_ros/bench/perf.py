@@ -41,6 +41,8 @@ import numpy as np
 from pronav_core.controllers import DEFAULT_CONTROLLER, config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import FloatArray, Goal, Observation, StepResult
+from pronav_ros.bench.perf_bars import by_executor, performance_bars
+from pronav_ros.bench.perf_bars import markdown as bars_markdown
 from pronav_ros.bench.runner import default_workers, robot_limits, run_bench
 from pronav_ros.bench.suites import Case, barn_suite, dynabarn_suite
 from sim_node import perf as engine_perf
@@ -86,16 +88,6 @@ def stats(samples: FloatArray) -> dict[str, float]:
         "mean_ms": float(np.mean(ms)),
         "samples": int(ms.size),
     }
-
-
-def by_executor(section: Mapping[str, Any] | None) -> dict[str, Any]:
-    """A per-executor section of the figures ({executor: figures}); a file written before
-    executors were measured holds one executor's figures, the single-threaded one's."""
-    if section is None:
-        return {}
-    if "runs" in section or "controller" in section:
-        return {"single": dict(section)}
-    return dict(section)
 
 
 def latency_figures() -> dict[str, Any]:
@@ -252,8 +244,9 @@ def measure(
     return figures
 
 
-def markdown(figures: Mapping[str, Any]) -> str:
-    """The figures as markdown: the machine, then one table per part measured."""
+def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
+    """The figures as markdown: the machine, one table per part measured, then (`with_bars`)
+    the issue's bars met or not (pronav_ros.bench.perf_bars)."""
     m = figures["machine"]
     lines = [
         f"Machine: {m['cpu']}, {m['cores']} cores ({m['usable_cores']} usable), "
@@ -306,6 +299,8 @@ def markdown(figures: Mapping[str, Any]) -> str:
             f"{s['wall_time_s']:.1f} | {100 * s['success_rate']:.1f} % |",
             "",
         ]
+    if with_bars:
+        lines += bars_markdown(performance_bars(figures))
     return "\n".join(lines)
 
 

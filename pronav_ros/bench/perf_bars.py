@@ -1,0 +1,167 @@
+"""The bars of the performance issue (14) against the figures of `pronav bench --perf`.
+
+Each row is (bar, measured figure with the ratio of the same run beside it, verdict). Printed
+at the end of `pronav bench --perf` and on docs/benchmarks.md (pronav_ros.bench.docs); a part
+not measured gives no row.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from pronav_core.navigation.navigator import NavigatorConfig
+
+Row = tuple[str, str, str]
+LATENCY_MEDIAN_RATIO = 1.2  # controller / bare relay, medians
+LATENCY_P99_RATIO = 1.5  # controller / bare relay, 99th percentiles
+LOCKSTEP_FACTOR = 50.0  # x real time, median of the runs
+FLEET_FACTOR = 2.0  # x real time, ten robots in lockstep on 2 cores
+FLEET_ANSWER_MS = 50.0  # p99 of every robot's odometry -> cmd_vel at real time
+NAVIGATOR_STEP_MS = 0.4  # median, 1081 beams, default mode
+NAVIGATOR_ENGINE_RATIO = 3.5  # navigator step / engine step, medians
+
+
+def verdict(ok: bool) -> str:
+    """`met` or a bold `not met`."""
+    return "met" if ok else "**not met**"
+
+
+def by_executor(section: Mapping[str, Any] | None) -> dict[str, Any]:
+    """A per-executor section of the figures ({executor: figures}); a file written before
+    executors were measured holds one executor's figures, the single-threaded one's."""
+    if section is None:
+        return {}
+    if "runs" in section or "controller" in section:
+        return {"single": dict(section)}
+    return dict(section)
+
+
+def performance_bars(figures: Mapping[str, Any]) -> list[Row]:
+    """The rows of every part `figures` (perf.json) holds."""
+    return [
+        *navigator_bars(figures),
+        *latency_bars(figures),
+        *lockstep_bars(figures),
+        *fleet_bars(figures),
+    ]
+
+
+def navigator_bars(figures: Mapping[str, Any]) -> list[Row]:
+    """The navigator step, 1081 beams, default mode, and its ratio to the engine step."""
+    default_mode = NavigatorConfig().avoidance_mode
+    step = figures.get("navigator_step", {}).get(default_mode, {}).get("1081")
+    if step is None:
+        return []
+    rows = [
+        (
+            f"navigator step, 1081 beams, {default_mode} mode: median <= {NAVIGATOR_STEP_MS:g} ms",
+            f"{step['median_ms']:.3f} ms (p99 {step['p99_ms']:.3f} ms)",
+            verdict(step["median_ms"] <= NAVIGATOR_STEP_MS),
+        )
+    ]
+    engine = figures.get("engine_step")
+    if engine is not None:
+        ratio = step["median_ms"] / engine["median_ms"]
+        rows.append(
+            (
+                f"navigator step / engine step (1081 beams), medians: <= "
+                f"{NAVIGATOR_ENGINE_RATIO:g}",
+                f"{ratio:.2f} ({step['median_ms']:.3f} / {engine['median_ms']:.3f} ms)",
+                verdict(ratio <= NAVIGATOR_ENGINE_RATIO),
+            )
+        )
+    return rows
+
+
+def latency_bars(figures: Mapping[str, Any]) -> list[Row]:
+    """Controller over bare relay, medians and p99s, per executor."""
+    rows: list[Row] = []
+    for executor, s in by_executor(figures.get("latency")).items():
+        for key, name, limit in (
+            ("median", "medians", LATENCY_MEDIAN_RATIO),
+            ("p99", "p99s", LATENCY_P99_RATIO),
+        ):
+            ratio = s[f"ratio_{key}"]
+            rows.append(
+                (
+                    f"odom -> cmd_vel, controller / bare relay, scans on their own clock "
+                    f"({executor} executor), {name}: <= {limit:g}",
+                    f"{ratio:.2f} ({s['controller'][f'{key}_ms']:.3f} / "
+                    f"{s['relay'][f'{key}_ms']:.3f} ms)",
+                    verdict(ratio <= limit),
+                )
+            )
+    return rows
+
+
+def lockstep_bars(figures: Mapping[str, Any]) -> list[Row]:
+    """The lockstep loop per executor, with the executors' ratio of the same run."""
+    sections = by_executor(figures.get("lockstep"))
+    rows: list[Row] = []
+    single = sections.get("single")
+    for executor, s in sections.items():
+        versus = ""
+        if single is not None and executor != "single":
+            versus = f"; {s['real_time_factor'] / single['real_time_factor']:.2f} x single's"
+        rows.append(
+            (
+                f"lockstep closed loop ({executor} executor), median of "
+                f"{len(s['runs'])} runs: >= {LOCKSTEP_FACTOR:g} x real time",
+                f"{s['real_time_factor']:.1f} x (lowest {s['lowest_factor']:.1f} x{versus})",
+                verdict(s["real_time_factor"] >= LOCKSTEP_FACTOR),
+            )
+        )
+    return rows
+
+
+def fleet_bars(figures: Mapping[str, Any]) -> list[Row]:
+    """The fleet: lockstep factor, no STALE in lockstep, a killed simulator caught, answers."""
+    fleet = figures.get("fleet")
+    if fleet is None:
+        return []
+    lock, killed, real = fleet["lockstep"], fleet["killed_simulator"], fleet["real_time"]
+    cores = figures["machine"]["usable_cores"]
+    answers = real["answers"]
+    return [
+        (
+            f"fleet of {fleet['robots']} in lockstep on {cores} cores: >= {FLEET_FACTOR:g} x "
+            "real time",
+            f"{lock['real_time_factor']:.2f} x ({lock['sim_time_s']:.1f} s sim in "
+            f"{lock['wall_time_s']:.1f} s wall)",
+            verdict(lock["real_time_factor"] >= FLEET_FACTOR),
+        ),
+        (
+            "fleet in lockstep: no controller STALE",
+            f"{lock['stale_controllers']} of {fleet['robots']} STALE",
+            verdict(lock["stale_controllers"] == 0),
+        ),
+        (
+            "fleet, simulator killed: every driving controller STALE",
+            f"{killed['stale']} of {killed['driving']} "
+            f"(the last {killed['stale_after_s_max']:.2f} s after the kill)",
+            verdict(killed["driving"] > 0 and killed["stale"] == killed["driving"]),
+        ),
+        (
+            f"fleet at real time: every robot's command within {FLEET_ANSWER_MS:g} ms of its "
+            "odometry (p99)",
+            f"worst robot's p99 {real['worst_robot_p99_ms']:.1f} ms (all robots: median "
+            f"{answers.get('median_ms', math.nan):.1f}, p99 "
+            f"{answers.get('p99_ms', math.nan):.1f} ms; p99 / step period "
+            f"{answers.get('p99_ms', math.nan) / FLEET_ANSWER_MS:.2f})",
+            verdict(real["worst_robot_p99_ms"] <= FLEET_ANSWER_MS),
+        ),
+    ]
+
+
+def markdown(rows: list[Row]) -> list[str]:
+    """The rows as a markdown table (nothing when there are none)."""
+    if not rows:
+        return []
+    return [
+        "| bar | measured | |",
+        "|---|---|---|",
+        *(f"| {bar} | {value} | {ok} |" for bar, value, ok in rows),
+        "",
+    ]
