@@ -3,11 +3,12 @@
 The world is worlds/soak.yaml: a walled arena with still posts and circles that loop through
 their keyframes. Whenever the controller's state is REACHED or FAILED the probe sends a new goal,
 drawn (seeded) in the arena away from the posts. Every SAMPLE_PERIOD of sim time it notes the
-sim and wall time, the resident memory of both processes and the goals so far. At the end it
-reads both logs: the lines per sim hour (a log flood shows), and any traceback or exception.
-Bars: no exception, at most LOG_LINES_PER_HOUR lines per sim hour, the controller's resident
-memory at most RSS_GROWTH_LIMIT_MB above its value after the first sim minute. The figures go to
---json, the memory curve to --out DIR/soak_rss.png (docs/reliability.md shows both).
+sim and wall time, the resident memory of both processes, the goals so far and the length of
+both logs; at the end it reads the logs for any traceback or exception. Bars: no exception; at
+most LOG_LINES_PER_GOAL lines per goal in each log after the first sim minute (a REACHED line
+per goal is normal, a flood grows with the steps); the controller's resident memory at most
+RSS_GROWTH_LIMIT_MB above its value after the first sim minute. The figures go to --json, the
+memory curve to --out DIR/soak_rss.png (docs/reliability.md shows both).
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ SAMPLE_PERIOD = 60.0  # s of sim time between two samples
 ARENA = 6.5  # m: goals are drawn in [-ARENA, ARENA]^2
 GOAL_CLEARANCE = 1.0  # m between a goal and a still post's edge
 RSS_GROWTH_LIMIT_MB = 10.0
-LOG_LINES_PER_HOUR = 200
+LOG_LINES_PER_GOAL = 3.0  # each log, after the first sim minute
 SEED = 14
 POLL = 0.05
 ERROR_PATTERN = re.compile(r"Traceback|Exception|exception|Error:")
@@ -132,6 +133,8 @@ def soak(hours: float, executor: str, progress: bool = True) -> dict[str, Any]:
                                 "controller_rss_mb": resident_mb(controller.process.pid),
                                 "simulator_rss_mb": resident_mb(nodes.simulator.process.pid),
                                 "goals": watch.goals_sent,
+                                "controller_log_lines": len(controller.log().splitlines()),
+                                "simulator_log_lines": len(nodes.simulator.log().splitlines()),
                             }
                         )
                         next_sample += SAMPLE_PERIOD
@@ -166,16 +169,20 @@ def figures(
     sim, wall = times
     goals_sent, outcomes = goals
     controller_log, simulator_log = logs
-    after_first = [s["controller_rss_mb"] for s in samples if s["sim_time_s"] >= SAMPLE_PERIOD]
-    growth = max(after_first) - after_first[0] if after_first else math.nan
-    lines = {
-        "controller": len(controller_log.splitlines()),
-        "simulator": len(simulator_log.splitlines()),
-    }
+    after_first = [s for s in samples if s["sim_time_s"] >= SAMPLE_PERIOD]
+    memory = [s["controller_rss_mb"] for s in after_first]
+    growth = max(memory) - memory[0] if memory else math.nan
+    logs_now = {"controller": controller_log, "simulator": simulator_log}
+    lines = {name: len(log.splitlines()) for name, log in logs_now.items()}
     errors = [
         line for line in (controller_log + simulator_log).splitlines() if ERROR_PATTERN.search(line)
     ]
     per_hour = {name: count / max(sim / 3600.0, 1e-9) for name, count in lines.items()}
+    per_goal = math.nan
+    if after_first:
+        first = after_first[0]
+        goals_after = max(goals_sent - first["goals"], 1)
+        per_goal = max((lines[name] - first[f"{name}_log_lines"]) / goals_after for name in lines)
     return {
         "hours": hours,
         "executor": executor,
@@ -187,12 +194,13 @@ def figures(
         "outcomes": outcomes,
         "log_lines": lines,
         "log_lines_per_sim_hour": per_hour,
+        "log_lines_per_goal_after_first_minute": per_goal,
         "error_lines": errors[:20],
         "controller_rss_growth_mb": growth,
         "bars": {
             "no exception": not errors,
-            f"log <= {LOG_LINES_PER_HOUR} lines per sim hour": all(
-                rate <= LOG_LINES_PER_HOUR for rate in per_hour.values()
+            f"log <= {LOG_LINES_PER_GOAL:g} lines per goal after the first minute": bool(
+                per_goal <= LOG_LINES_PER_GOAL
             ),
             f"controller RSS growth after the first minute <= {RSS_GROWTH_LIMIT_MB:g} MB": bool(
                 growth <= RSS_GROWTH_LIMIT_MB
@@ -243,9 +251,9 @@ def markdown(result: dict[str, Any]) -> str:
     ]
     measured = {
         "no exception": f"{len(result['error_lines'])} error lines",
-        "log": ", ".join(
-            f"{name} {rate:.0f}" for name, rate in result["log_lines_per_sim_hour"].items()
-        )
+        "log": f"{result['log_lines_per_goal_after_first_minute']:.2f} lines per goal (the "
+        "busier log); "
+        + ", ".join(f"{name} {rate:.0f}" for name, rate in result["log_lines_per_sim_hour"].items())
         + " lines per sim hour",
         "controller RSS": f"+{result['controller_rss_growth_mb']:.2f} MB",
     }

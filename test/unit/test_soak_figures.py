@@ -5,18 +5,23 @@ from __future__ import annotations
 
 from pronav_ros.bench import soak
 
-QUIET_LOG = "[INFO] spinning on the events executor\n" + "[INFO] REACHED: at the goal\n" * 40
+START_LOG = "[INFO] spinning on the events executor\n[INFO] parameters: ...\n" * 5
+QUIET_LOG = START_LOG + "[INFO] REACHED: at the goal\n" * 40  # a line per goal
 
 
 def samples(controller_mb: list[float]) -> list[dict[str, float]]:
-    """One sample per SAMPLE_PERIOD of sim time, the controller's memory as given."""
+    """One sample per SAMPLE_PERIOD of sim time, the controller's memory as given, the goals
+    and the log lines of a quiet run (the start-up lines, then one per goal)."""
+    goals = [min(4 * k, 40) for k in range(len(controller_mb))]
     return [
         {
             "sim_time_s": k * soak.SAMPLE_PERIOD,
             "wall_time_s": k * 2.0,
             "controller_rss_mb": mb,
             "simulator_rss_mb": 80.0,
-            "goals": 4 * k,
+            "goals": goals[k],
+            "controller_log_lines": 10 + goals[k],
+            "simulator_log_lines": 4,
         }
         for k, mb in enumerate(controller_mb)
     ]
@@ -29,7 +34,7 @@ def bars(controller_mb: list[float], controller_log: str = QUIET_LOG) -> dict[st
         (3600.0, 120.0),
         samples(controller_mb),
         (40, {"REACHED": 38, "FAILED": 2}),
-        (controller_log, "[INFO] spinning on the events executor\n"),
+        (controller_log, "[INFO] spinning on the events executor\n" * 4),
     )
     assert result["real_time_factor"] == 30.0
     return dict(zip(("exception", "log", "memory"), result["bars"].values(), strict=True))
@@ -50,6 +55,8 @@ def test_a_traceback_in_a_log_fails_the_exception_bar() -> None:
     assert bars([60.0, 90.0], log) == {"exception": False, "log": True, "memory": True}
 
 
-def test_a_line_per_step_fails_the_log_bar() -> None:
+def test_a_line_per_step_fails_the_log_bar_where_a_line_per_goal_does_not() -> None:
     flood = QUIET_LOG + "[WARN] scan refused: len(ranges) = 100\n" * 72000  # 20 Hz for an hour
     assert not bars([60.0, 90.0], flood)["log"]
+    lines = QUIET_LOG + "[WARN] FAILED: no way through; robot stopped\n" * 40  # two per goal
+    assert bars([60.0, 90.0], lines)["log"]

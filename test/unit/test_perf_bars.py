@@ -1,0 +1,71 @@
+"""The performance issue's bars (pronav_ros.bench.perf_bars): a verdict that follows each figure,
+no row for a part not measured, old single-executor files still read."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pronav_ros.bench import perf_bars
+
+
+def latency(controller_ms: float, relay_ms: float) -> dict[str, Any]:
+    return {
+        "controller": {"median_ms": controller_ms, "p99_ms": 4 * controller_ms},
+        "relay": {"median_ms": relay_ms, "p99_ms": 4 * relay_ms},
+        "ratio_median": controller_ms / relay_ms,
+        "ratio_p99": controller_ms / relay_ms,
+    }
+
+
+def lockstep(factor: float) -> dict[str, Any]:
+    return {"runs": [{}] * 5, "real_time_factor": factor, "lowest_factor": factor - 1.0}
+
+
+def verdicts(rows: list[perf_bars.Row]) -> list[str]:
+    return [ok for _, _, ok in rows]
+
+
+def test_a_part_not_measured_gives_no_row() -> None:
+    assert perf_bars.performance_bars({"machine": {"usable_cores": 2}}) == []
+    assert perf_bars.markdown([]) == []
+
+
+def test_each_executor_gets_its_latency_bars_met_or_not_by_its_own_ratios() -> None:
+    rows = perf_bars.latency_bars(
+        {"latency": {"events": latency(1.1, 1.0), "single": latency(1.6, 1.0)}}
+    )
+    assert [bar.split("(")[1].split(")")[0] for bar, _, _ in rows] == [
+        "events executor",
+        "events executor",
+        "single executor",
+        "single executor",
+    ]
+    assert verdicts(rows) == ["met", "met", "**not met**", "**not met**"]
+
+
+def test_lockstep_bars_give_each_executor_against_the_single_one_of_the_same_run() -> None:
+    rows = perf_bars.lockstep_bars(
+        {"lockstep": {"events": lockstep(60.0), "single": lockstep(30.0)}}
+    )
+    assert verdicts(rows) == ["met", "**not met**"]
+    assert "2.00 x single's" in rows[0][1]
+
+
+def test_a_file_of_one_executor_is_read_as_the_single_threaded_one() -> None:
+    assert list(perf_bars.by_executor(lockstep(21.0))) == ["single"]
+    assert list(perf_bars.by_executor(latency(2.0, 1.0))) == ["single"]
+
+
+def test_a_fleet_is_met_only_without_stale_in_lockstep_and_with_every_dead_simulator_seen() -> None:
+    fleet = {
+        "robots": 10,
+        "lockstep": {"real_time_factor": 2.5, "sim_time_s": 25.0, "wall_time_s": 10.0},
+        "killed_simulator": {"driving": 10, "stale": 10, "stale_after_s_max": 2.1},
+        "real_time": {"worst_robot_p99_ms": 30.0, "answers": {"median_ms": 3.0, "p99_ms": 20.0}},
+    }
+    figures = {"machine": {"usable_cores": 2}, "fleet": fleet}
+    fleet["lockstep"]["stale_controllers"] = 0
+    assert verdicts(perf_bars.fleet_bars(figures)) == ["met"] * 4
+    fleet["lockstep"]["stale_controllers"] = 1
+    fleet["killed_simulator"]["stale"] = 9
+    assert verdicts(perf_bars.fleet_bars(figures)) == ["met", "**not met**", "**not met**", "met"]
