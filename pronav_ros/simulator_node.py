@@ -20,8 +20,10 @@ Timing: real_time_factor > 0 steps the engine at step_rate in sim time, real_tim
 seconds per wall second. real_time_factor 0 is lockstep: after publishing the odometry of a step
 the node waits until every robot's cmd_vel arrived (its answer), then steps at once; after
 lockstep_timeout wall seconds without an answer it steps anyway with the last commands, and
-waits for a robot that did not answer no more until it answers again (a controller without a
-goal sends nothing: one idle robot must not hold a fleet to a step per lockstep_timeout). Pair
+waits no more for a robot that did not answer while its last command was a stop, until it
+answers again (a controller without a goal sends nothing: one idle robot must not hold a fleet
+to a step per lockstep_timeout); a robot told to move is always waited for, so a slow
+controller holds the loop rather than fall behind it. Pair
 it with a controller that answers every odometry message (control_frequency 0).
 Each robot's odometry and scan messages are built once and refilled at every step (rclpy
 serializes a message when it is published).
@@ -339,20 +341,22 @@ class SimulatorNode(Node):
 
     def _lockstep_watchdog(self) -> None:
         """Step after lockstep_timeout without every awaited answer; a robot that missed its
-        answer is not awaited until it answers again."""
+        answer while told to stand still (its controller idle, ended, or gone for cmd_timeout)
+        is not awaited until it answers again; a driving one stays awaited however slow."""
         if self._wall_now() - self._waiting_since >= float(self._values["lockstep_timeout"]):
             for ports in self._robots.values():
-                ports.awaited = ports.awaited and ports.answered
+                ports.awaited = ports.awaited and (ports.answered or self._command(ports) != STOP)
             self._advance()
+
+    def _command(self, ports: _RobotPorts) -> Command:
+        """The robot's command now: its last cmd_vel, or STOP once that is cmd_timeout old."""
+        timeout = float(self._values["cmd_timeout"])
+        fresh = timeout == 0.0 or self._engine.time - ports.command_time <= timeout
+        return ports.command if fresh else STOP
 
     def _advance(self) -> None:
         """One engine step with the robots' current commands, then publish the new state."""
-        now = self._engine.time
-        timeout = float(self._values["cmd_timeout"])
-        commands = {
-            name: ports.command if timeout == 0.0 or now - ports.command_time <= timeout else STOP
-            for name, ports in self._robots.items()
-        }
+        commands = {name: self._command(ports) for name, ports in self._robots.items()}
         for event in self._engine.step(commands, self._dt):
             self.get_logger().warning(
                 f"collision: robot {event.robot} touched {event.obstacle} at "
@@ -453,6 +457,7 @@ class SimulatorNode(Node):
         self._last_scan_period = -1
         for ports in self._robots.values():
             ports.command, ports.command_time = STOP, -math.inf
+            ports.awaited = True  # a new start: every robot's answer is waited for again
         self.get_logger().info("world reset: sim time 0, robots at their start poses")
         self._restart()
         return response

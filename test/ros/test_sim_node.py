@@ -217,7 +217,7 @@ def test_several_robots_have_their_own_namespaces_and_see_each_other(dds_env, pr
         assert simulator.stop() == 0, simulator.log()
 
 
-def test_lockstep_waits_no_more_for_a_robot_that_missed_its_answer_until_it_answers_again(
+def test_lockstep_waits_no_more_for_a_standing_robot_that_missed_its_answer_but_for_a_moving_one(
     dds_env, probe, tmp_path
 ):
     world_file = Path(__file__).resolve().parents[2] / "worlds" / "two_robots.yaml"
@@ -236,7 +236,8 @@ def test_lockstep_waits_no_more_for_a_robot_that_missed_its_answer_until_it_answ
         def stamp() -> float:
             return stamp_to_seconds(odometry["r1"][-1].header.stamp)
 
-        # r2 (a controller without a goal, say) never answers: one step after lockstep_timeout
+        # r2 (told nothing: a controller without a goal, say) never answers: one step after
+        # lockstep_timeout
         commands["r1"].publish(twist(0.5))
         assert probe.spin_until(lambda: stamp() == pytest.approx(0.05), 15.0)
         # from then on r1's answer alone steps, well within lockstep_timeout (5 s)
@@ -252,6 +253,13 @@ def test_lockstep_waits_no_more_for_a_robot_that_missed_its_answer_until_it_answ
         assert stamp() == pytest.approx(0.25)
         commands["r2"].publish(twist(0.0))
         assert probe.spin_until(lambda: stamp() == pytest.approx(0.30), 2.5)
+        # r1, told to move, now misses its answer: a step after lockstep_timeout, and still
+        # r1 is waited for (a slow controller holds the loop), r2's answers alone do not step
+        commands["r2"].publish(twist(0.0))
+        assert probe.spin_until(lambda: stamp() == pytest.approx(0.35), 15.0)
+        commands["r2"].publish(twist(0.0))
+        probe.spin_for(2.5)
+        assert stamp() == pytest.approx(0.35)
     finally:
         assert simulator.stop() == 0, simulator.log()
 
