@@ -347,8 +347,8 @@ def _fleet_lockstep(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) ->
     stale = {name: len(w.stale_since(marks[name])) for name, w in loop.robots.items()}
     reasons = sorted(
         {
-            line.split("STALE: ", 1)[1][:80]
-            for process in nodes.controllers.values()
+            f"{name}: {line.split('STALE: ', 1)[1][:80]}"
+            for name, process in nodes.controllers.items()
             for line in process.log().splitlines()
             if "STALE: " in line
         }
@@ -365,11 +365,12 @@ def _fleet_lockstep(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) ->
 
 
 def _fleet_kill(loop: LoopProbe, nodes: Nodes, starts: Mapping[str, Goal]) -> dict[str, Any]:
-    """Every robot back toward its start, then the simulator killed: who goes STALE, when."""
-    marks = loop.marks()
+    """Every robot back toward its start, then the simulator killed: of the robots driving
+    then, which go STALE after the kill, and when."""
     loop.send_goals(starts)
     loop.probe.spin_for(2.0)
-    driving = [name for name, w in loop.robots.items() if w.state() not in ENDED]
+    driving = [name for name, w in loop.robots.items() if w.state() in DRIVING]
+    marks = loop.marks()
     killed_at = time.perf_counter()
     nodes.simulator.process.send_signal(signal.SIGKILL)
     nodes.simulator.process.wait()
@@ -395,7 +396,8 @@ def _fleet_real_time(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) -
     """The fleet at real time: every odometry's answer at the probe, CPU per sim second."""
     probe = loop.probe
     loop.clock = math.nan
-    probe.spin_until(lambda: math.isfinite(loop.clock), 30.0)
+    if not probe.spin_until(lambda: math.isfinite(loop.clock), 60.0):
+        raise PerfError("the real-time simulator sent no /clock within 60 s:\n" + nodes.logs())
     loop.watch_commands()
     probe.spin_for(2.0)  # the goals of the kill phase end at once (the robots are at them)
     for watch in loop.robots.values():
