@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -42,6 +43,7 @@ from pronav_core.types import Goal
 from pronav_ros.bench.dds import PerfError, Probe, cpu_seconds, probe_session, with_executor
 from pronav_ros.bench.perf import stats
 from pronav_ros.cli import launcher
+from pronav_ros.diagnostics import diagnostics_values, inputs_fresh
 from pronav_ros.parameters import ParameterValue
 from sim_node import perf as engine_perf
 from sim_node.world import World, load_world
@@ -53,7 +55,7 @@ FLEET_WORLD = engine_perf.WORLDS_DIR / "fleet10.yaml"
 FLEET_WALL_LIMIT = 300.0  # s of the lockstep phase
 FLEET_REAL_TIME = 20.0  # s of sim (and wall) time of the real-time phase
 FLEET_KILL_WAIT = 10.0  # wall s the probe waits for every controller to see a killed simulator
-SETTLE_SIM_TIME = 0.1  # s: two steps at 20 Hz before the first goals
+SETTLE_AGE = 0.5  # s of node (sim) time: inputs this fresh at every controller before goals
 POLL = 0.05  # wall seconds between two looks of the probe at a lockstep loop
 ENDED = ("REACHED", "FAILED")
 DRIVING = ("ALIGNING", "TRACKING", "AVOIDING")  # states in which every odometry is answered
@@ -83,10 +85,14 @@ class RobotWatch:
     odometry_times: list[float] = field(default_factory=list)
     answers: list[float] = field(default_factory=list)  # s from an odometry to its cmd_vel
     late: int = 0  # odometry not answered before the next one
+    inputs: dict[str, str] = field(default_factory=dict)  # the latest diagnostics' values
     _answered: bool = True
 
     def on_state(self, message: String) -> None:
         self.states.append((time.perf_counter(), message.data))
+
+    def on_diagnostics(self, message: DiagnosticArray) -> None:
+        self.inputs = diagnostics_values(message)
 
     def on_odometry(self, message: Odometry) -> None:
         del message
@@ -129,6 +135,12 @@ class LoopProbe:
             node.create_subscription(
                 String, f"{prefix}/pronav_controller/state", watch.on_state, LATCHED
             )
+            node.create_subscription(
+                DiagnosticArray,
+                f"{prefix}/pronav_controller/diagnostics",
+                watch.on_diagnostics,
+                RELIABLE,
+            )
             self.goals[spec.name] = node.create_publisher(
                 PoseStamped, f"{prefix}/goal_pose", RELIABLE
             )
@@ -153,11 +165,13 @@ class LoopProbe:
         )
 
     def settle(self, timeout: float) -> bool:
-        """Wait until the sim clock moved SETTLE_SIM_TIME past the probe's first look: every
-        controller then had odometry (one without a goal does not answer, so a lockstep
-        simulator steps once per lockstep_timeout), and a goal finds none without it."""
-        start = self.clock
-        return self.probe.spin_until(lambda: self.clock >= start + SETTLE_SIM_TIME, timeout)
+        """Wait until every controller's diagnostics (each second without a goal) show an
+        odometry message and a scan younger than SETTLE_AGE: a goal then finds none without
+        them (STALE: no scan received yet)."""
+        return self.probe.spin_until(
+            lambda: all(inputs_fresh(w.inputs, SETTLE_AGE) for w in self.robots.values()),
+            timeout,
+        )
 
     def send_goals(self, goals: Mapping[str, Goal]) -> None:
         for name, goal in goals.items():
