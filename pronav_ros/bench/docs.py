@@ -16,7 +16,7 @@ from typing import Any
 
 from pronav_core.controllers import BENCH_CONTROLLERS, DEFAULT_CONTROLLER
 from pronav_core.navigation.navigator import NavigatorConfig
-from pronav_ros.bench import perf
+from pronav_ros.bench import perf, perf_bars
 from pronav_ros.bench.report import TABLE_OPTIONS, Summary, group_table, markdown_table
 
 SUITES = (
@@ -179,35 +179,7 @@ def bars(folder: Path) -> list[str]:
                 )
     figures = _load(folder / "perf.json")
     if figures is not None:
-        default_mode = NavigatorConfig().avoidance_mode
-        step = figures.get("navigator_step", {}).get(default_mode, {}).get("1081")
-        if step is not None:
-            rows.append(
-                (
-                    f"navigator step, 1081 beams, {default_mode} mode: median <= 1 ms",
-                    f"{step['median_ms']:.3f} ms",
-                    _verdict(step["median_ms"] <= 1.0),
-                )
-            )
-        if "latency" in figures:
-            ratio = figures["latency"]["ratio_median"]
-            rows.append(
-                (
-                    "latency ratio controller / bare relay <= 1.5 (medians)",
-                    f"{ratio:.2f} (p99s: {figures['latency']['ratio_p99']:.2f})",
-                    _verdict(ratio <= 1.5),
-                )
-            )
-        if "lockstep" in figures:
-            lockstep = figures["lockstep"]
-            factor = lockstep["real_time_factor"]
-            rows.append(
-                (
-                    "lockstep closed loop >= 20 x real time (median of runs)",
-                    f"{factor:.1f} x (lowest {lockstep['lowest_factor']:.1f} x)",
-                    _verdict(factor >= 20.0),
-                )
-            )
+        rows += perf_bars.performance_bars(figures)
         if "barn_suite" in figures:
             wall = figures["barn_suite"]["wall_time_s"]
             rows.append(
@@ -282,7 +254,7 @@ def page(folder: Path, page_dir: Path) -> str:
             "",
             PERF_METHODS,
             "",
-            perf.markdown(json.loads(perf_path.read_text())),
+            perf.markdown(json.loads(perf_path.read_text()), with_bars=False),
             "",
         ]
     else:
@@ -308,14 +280,27 @@ def page(folder: Path, page_dir: Path) -> str:
 PERF_METHODS = (
     "How (`pronav_ros/bench/perf.py`): the navigator step is its work per control step, the "
     "plan of the step's new scan plus the step, in closed loop through a clutter of 300 "
-    "circles. The latency probe publishes one odometry message to the `controller` process "
-    "and one to a bare rclpy relay (spun by the same loop, `pronav_ros.node_runner`), "
-    "interleaved, each answered before the next, at 100 Hz; "
-    "after each answer it publishes the scan of that instant (every other period), as a laser "
-    "driver publishes at the end of its sweep, so the controller works out the scan between "
-    "two odometry messages and answers odometry with the law alone. The lockstep loop is the "
-    "`simulator` and `controller` processes in lockstep on the forest world, five runs, the "
-    "probe looking at /clock every 50 ms only."
+    "circles. The latency probe (`pronav_ros/bench/latency.py`) publishes one odometry message "
+    "to the `controller` process and one to a bare rclpy relay (spun by the same loop, "
+    "`pronav_ros.node_runner`), interleaved, each answered before the next, at 100 Hz; the "
+    "laser is on its own clock: 1081-beam scans at about 40 Hz (40.5 Hz, so the phase drifts), "
+    "stamped with their own times and published when due, as a laser driver or Gazebo does; "
+    "the controller works each scan out as it arrives, placed forward from the latest odometry "
+    "along its arc. Both processes run on the executor named (`PRONAV_EXECUTOR`: `events` is "
+    "rclpy's EventsExecutor, the default; `single` the SingleThreadedExecutor). The lockstep "
+    "loop (`pronav_ros/bench/loops.py`) is the `simulator` and `controller` processes in "
+    "lockstep on the forest world, five runs per executor, the probe looking at /clock every "
+    "50 ms only; the CPU columns are each process's user + system time over the sim time. "
+    "The fleet is one simulator with the ten robots of `worlds/fleet10.yaml` and ten "
+    "controller processes (`-r __ns:=/rK`, sim time, control_frequency 0): in lockstep until "
+    "every robot ended (goals sent once every controller had odometry); then every robot sent "
+    "back toward its start and the simulator killed (SIGKILL), each robot driving then to go "
+    "STALE; then a new simulator at real time for 20 s, each odometry's answer being the "
+    "robot's first cmd_vel after it at the probe. CPU per robot: the controllers' CPU over "
+    "the sim time and the robots (a controller's cost), the simulator's likewise; a machine "
+    "runs N robots at real time on about N x (controller + simulator) ms of CPU per second. "
+    "Figures taken on a machine shared with other work vary from run to run; the ratios in "
+    "one run (controller / relay) move least."
 )
 
 
