@@ -25,12 +25,16 @@ format: venv
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
 
+# The ROS-free tests on every core, then the DDS tests one at a time: their bounds are on
+# the wall clock, and two closed loops at once would share the cores they are timed on.
+TEST_WORKERS ?= auto
 test: lint
-	$(BIN)/python -m pytest $(PYTEST_ARGS)
+	$(BIN)/python -m pytest test/unit -n $(TEST_WORKERS) $(PYTEST_ARGS)
+	$(BIN)/python -m pytest test/ros $(PYTEST_ARGS)
 
 # The edit-test loop: the ROS-free tests only (test/unit), no DDS, no lint.
 test-fast: venv
-	$(BIN)/python -m pytest test/unit -q $(PYTEST_ARGS)
+	$(BIN)/python -m pytest test/unit -n $(TEST_WORKERS) -q $(PYTEST_ARGS)
 
 demo: venv
 	$(BIN)/pronav demo $(WORLD)

@@ -313,8 +313,10 @@ class _Player:
         make_controller: Callable[[NavigatorConfig], Controller],
         tolerance: float,
         stop_at_mismatch: bool,
+        scans_apart: bool = False,
     ) -> None:
         self.bag = bag
+        self.scans_apart = scans_apart
         self.make_controller = make_controller
         self.tolerance = tolerance
         self.stop_at_mismatch = stop_at_mismatch
@@ -447,8 +449,8 @@ class _Player:
             raise _MismatchError
 
     def in_bag_order(self) -> None:
-        """Inputs fed as they come, a scan with the odometry after it; each command the last
-        one given since the previous."""
+        """Inputs fed as they come, a scan with the odometry after it (on its own before it
+        with scans_apart); each command the last one given since the previous."""
         given: ControlOutput | None = None
         held: BagMessage | None = None  # a scan waiting for the odometry of its step
         for message in self.bag.messages:
@@ -458,6 +460,9 @@ class _Player:
                 if held is not None:  # two scans in one step: the first on its own
                     self.feed(held, Instant.on_one_clock(held.time))
                 held = message
+                if self.scans_apart:
+                    self.feed(held, Instant.on_one_clock(held.time))
+                    held = None
             elif message.topic in INPUT_TOPICS:
                 together = held if message.topic == topics.ODOM else None
                 held = None if together is not None else held
@@ -520,13 +525,18 @@ def replay(
     make_controller: Callable[[NavigatorConfig], Controller] = Navigator,
     *,
     stop_at_mismatch: bool = False,
+    scans_apart: bool = False,
 ) -> Replay:
     """Replay the bag through a fresh supervisor, as the node would, and compare the commands.
 
     stop_at_mismatch: end at the first command beyond `tolerance` (a quick verdict on whether
     a controller reproduces the bag; the comparison then holds the commands up to that one).
+    scans_apart (bags without command records): each scan given on its own as it comes, as a
+    node takes a scan published before the odometry of its instant: placed forward from the
+    previous odometry instead of at the pose of its step, as a ROS-free run observed it (the
+    recorded commands then differ from the replayed ones by that placement).
     """
-    player = _Player(bag, make_controller, tolerance, stop_at_mismatch)
+    player = _Player(bag, make_controller, tolerance, stop_at_mismatch, scans_apart)
     stored = bag.on(topics.CONTROLLER_PARAMETERS)
     if not stored:
         raise BagError(

@@ -3,7 +3,8 @@
 Parts (each reports the median and the 99th percentile where it samples):
 - navigator: the navigator's work per control step (observing the step's new scan plus the
   step), both avoidance modes, scans of 360, 1081 and 2000 beams, closed loop in a seeded
-  clutter of 300 circles (sim_node.perf.clutter_world), four goals; NAVIGATOR_RUNS runs of
+  clutter of 300 circles (sim_node.perf.clutter_world), and with 1081 beams among 25 moving
+  circles (sim_node.perf.moving_world), four goals; NAVIGATOR_RUNS runs of
   every case, taken in turn: the median is the median of the runs' medians (a burst of a busy
   host moves one run, not the figure), the 99th percentile is over all samples;
 - engine: one engine step plus a 1081-beam scan against 300 circles (sim_node.perf), and among
@@ -48,7 +49,7 @@ from pronav_ros.bench.suites import Case, barn_suite, dynabarn_suite
 from sim_node import perf as engine_perf
 from sim_node.episode import run_episode
 
-PARTS = ("navigator", "engine", "latency", "lockstep", "fleet", "barn", "dynabarn")
+PARTS = ("navigator", "profile", "engine", "latency", "lockstep", "fleet", "barn", "dynabarn")
 ENGINE_MOVING_CIRCLES = 25
 ENGINE_RUNS = 3  # static and moving measured in turn, each median the median of runs
 NAVIGATOR_BEAMS = (360, 1081, 2000)
@@ -56,6 +57,7 @@ NAVIGATOR_MODES = ("paper", "family")
 NAVIGATOR_GOALS = (Goal(-15.0, 0.0), Goal(14.0, 14.0), Goal(0.0, -15.0), Goal(-12.0, 12.0))
 NAVIGATOR_TIMEOUT = 30.0  # s of sim time per goal
 NAVIGATOR_RUNS = 3
+NAVIGATOR_MOVING_CIRCLES = 25  # the moving case: 1081 beams among this many moving circles
 EXECUTORS = ("events", "single")  # pronav_ros.node_runner.EXECUTORS, the default first
 
 
@@ -136,9 +138,13 @@ class _Timed:
         return result
 
 
-def navigator_step(beams: int, mode: str) -> FloatArray:
-    """Seconds per navigator step over closed-loop runs to NAVIGATOR_GOALS in the clutter world."""
-    world = engine_perf.clutter_world(beams=beams, circles=300)
+def navigator_step(beams: int, mode: str, moving: int = 0) -> FloatArray:
+    """Seconds per navigator step over closed-loop runs to NAVIGATOR_GOALS in the clutter world,
+    or among `moving` moving circles (sim_node.perf.moving_world) if moving > 0."""
+    if moving:
+        world = engine_perf.moving_world(beams=beams, circles=moving)
+    else:
+        world = engine_perf.clutter_world(beams=beams, circles=300)
     limits = world.robot_limits()
     timed = _Timed(Navigator(config_for_robot(limits, mode)))
     for goal in NAVIGATOR_GOALS:
@@ -150,20 +156,62 @@ def navigator_step(beams: int, mode: str) -> FloatArray:
 def navigator_figures(runs: int = NAVIGATOR_RUNS) -> dict[str, dict[str, dict[str, Any]]]:
     """Per mode and beam count: stats over all samples of `runs` runs of navigator_step, with
     the median of the runs' medians as median_ms (module doc) and the runs' medians."""
-    cases = [(mode, beams) for mode in NAVIGATOR_MODES for beams in NAVIGATOR_BEAMS]
-    samples: dict[tuple[str, int], list[FloatArray]] = {case: [] for case in cases}
+    cases = [(mode, beams, 0) for mode in NAVIGATOR_MODES for beams in NAVIGATOR_BEAMS]
+    cases += [(mode, 1081, NAVIGATOR_MOVING_CIRCLES) for mode in NAVIGATOR_MODES]
+    samples: dict[tuple[str, int, int], list[FloatArray]] = {case: [] for case in cases}
     for _ in range(runs):  # each case's runs spread over the whole measurement
-        for mode, beams in cases:
-            samples[mode, beams].append(navigator_step(beams, mode))
+        for mode, beams, moving in cases:
+            samples[mode, beams, moving].append(navigator_step(beams, mode, moving))
     figures: dict[str, dict[str, dict[str, Any]]] = {mode: {} for mode in NAVIGATOR_MODES}
-    for (mode, beams), run_samples in samples.items():
+    for (mode, beams, moving), run_samples in samples.items():
         run_medians = [float(np.median(run)) * 1e3 for run in run_samples]
-        figures[mode][str(beams)] = {
+        figures[mode][f"{beams}, {moving} moving" if moving else str(beams)] = {
             **stats(np.concatenate(run_samples)),
             "median_ms": float(np.median(run_medians)),
             "run_medians_ms": run_medians,
         }
     return figures
+
+
+# Where a family-mode step's time goes: the stages' functions (module, name), their cumulative
+# time under cProfile; the navigator's own total is observe_scan plus step.
+PROFILE_STAGES = (
+    ("obstacle tracker", "tracking.py", "update"),
+    ("scan to obstacles (clusters, circles)", "scan_processing.py", "scan_obstacles"),
+    ("navigation function", "family.py", "_cost_to_go"),
+    ("candidate paths: targets, clearance, cost", "family.py", "_targets"),
+    ("candidate paths: targets, clearance, cost", "family.py", "_candidates"),
+    ("candidate paths: targets, clearance, cost", "family.py", "_clearance"),
+    ("candidate paths: targets, clearance, cost", "family.py", "_cost"),
+    ("candidate paths: targets, clearance, cost", "family.py", "_free_reach"),
+    ("moving obstacles: the timed stage", "family.py", "_timed"),
+    ("safety layer", "safety.py", "safe_command"),
+)
+PROFILE_TOTAL = (("navigator.py", "observe_scan"), ("navigator.py", "step"))
+
+
+def navigator_profile(beams: int = 1081, moving: int = 0) -> dict[str, Any]:
+    """Shares of a family-mode navigator step's time per stage (PROFILE_STAGES), from cProfile
+    over navigator_step's closed loop (the clutter world, or `moving` moving circles); the
+    profiler's overhead inflates every stage, so only the shares are reported."""
+    import cProfile
+    import pstats
+
+    profiler = cProfile.Profile()
+    profiler.enable()
+    navigator_step(beams, "family", moving)
+    profiler.disable()
+    stats = pstats.Stats(profiler).stats  # type: ignore[attr-defined]
+    cumulative: dict[tuple[str, str], float] = {}
+    for (path, _, name), (_, _, _, total, _) in stats.items():
+        key = (Path(path).name, name)
+        cumulative[key] = cumulative.get(key, 0.0) + total
+    whole = sum(cumulative.get(key, 0.0) for key in PROFILE_TOTAL)
+    shares: dict[str, float] = {}
+    for stage, module, name in PROFILE_STAGES:
+        shares[stage] = shares.get(stage, 0.0) + cumulative.get((module, name), 0.0) / whole
+    shares["the rest (law, guidance, bookkeeping)"] = 1.0 - sum(shares.values())
+    return {"beams": beams, "moving_circles": moving, "shares": shares}
 
 
 def engine_figures(runs: int = ENGINE_RUNS) -> dict[str, dict[str, Any]]:
@@ -229,6 +277,8 @@ def measure(
     figures: dict[str, Any] = {"machine": machine()}
     if "navigator" in parts:
         figures["navigator_step"] = navigator_figures()
+    if "profile" in parts:
+        figures["navigator_profile"] = [navigator_profile(), navigator_profile(moving=25)]
     if "engine" in parts:
         figures.update(engine_figures())
     if "latency" in parts:
@@ -265,6 +315,24 @@ def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
                     f"| {mode} | {beams} | {s['median_ms']:.3f} | {runs} | "
                     f"{s['p99_ms']:.3f} | {s['samples']} |"
                 )
+        lines.append("")
+    if "navigator_profile" in figures:
+        profiles = figures["navigator_profile"]
+        header = [
+            f"{p['beams']} beams, {p['moving_circles']} moving"
+            if p["moving_circles"]
+            else f"{p['beams']} beams, still clutter"
+            for p in profiles
+        ]
+        lines += [
+            "| where a family-mode step's time goes (cProfile shares) | "
+            + " | ".join(header)
+            + " |",
+            "|---|" + "---|" * len(profiles),
+        ]
+        for stage in profiles[0]["shares"]:
+            cells = " | ".join(f"{100.0 * p['shares'][stage]:.0f} %" for p in profiles)
+            lines.append(f"| {stage} | {cells} |")
         lines.append("")
     if "engine_step" in figures:
         s = figures["engine_step"]

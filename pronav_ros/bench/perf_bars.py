@@ -21,6 +21,8 @@ FLEET_FACTOR = 2.0  # x real time, ten robots in lockstep on 2 cores
 FLEET_ANSWER_MS = 50.0  # p99 of every robot's odometry -> cmd_vel at real time
 NAVIGATOR_STEP_MS = 0.4  # median, 1081 beams, default mode
 NAVIGATOR_ENGINE_RATIO = 3.5  # navigator step / engine step, medians
+NAVIGATOR_MOVING_RATIO = 1.5  # among 25 moving circles / the still clutter (issue 11)
+NAVIGATOR_MOVING_KEY = "1081, 25 moving"
 
 
 def verdict(ok: bool) -> str:
@@ -70,6 +72,17 @@ def navigator_bars(figures: Mapping[str, Any]) -> list[Row]:
                 f"{NAVIGATOR_ENGINE_RATIO:g}",
                 f"{ratio:.2f} ({step['median_ms']:.3f} / {engine['median_ms']:.3f} ms)",
                 verdict(ratio <= NAVIGATOR_ENGINE_RATIO),
+            )
+        )
+    moving = figures["navigator_step"][default_mode].get(NAVIGATOR_MOVING_KEY)
+    if moving is not None:
+        ratio = moving["median_ms"] / step["median_ms"]
+        rows.append(
+            (
+                f"navigator step among 25 moving circles / in the still clutter (1081 beams), "
+                f"medians: <= {NAVIGATOR_MOVING_RATIO:g}",
+                f"{ratio:.2f} ({moving['median_ms']:.3f} / {step['median_ms']:.3f} ms)",
+                verdict(ratio <= NAVIGATOR_MOVING_RATIO),
             )
         )
     return rows

@@ -5,8 +5,10 @@ part by part). Each is nudged (a float by 1 %, an integer by 10 % and at least o
 another choice, a tuple in its first entry) and the reference bags (bags/reference/) are
 replayed with the nudged navigator until a command or a navigator value recorded with it (N, a,
 cost, clearance, ...) differs. A tunable that no reference run can notice is listed in UNPINNED
-with the reason, and the test checks that it is indeed unnoticed, so the list stays true when
-reference runs are added.
+with the reason, and the test checks that they are indeed unnoticed, nudged together part by
+part (a replay of the bags per part of the tunables instead of one per name), so the list stays
+true when reference runs are added. Two thresholds of one comparison (ALONE) are nudged each on
+its own: together they move the comparison twice as far.
 """
 
 from __future__ import annotations
@@ -45,11 +47,45 @@ UNPINNED = {
     "family.memory_time": "no reference run lasts long enough for a return to be forgotten",
     "paper.subgoal_reached": "a threshold: no intermediary goal of a reference run comes within "
     "1 % of it",
-    "safety.arc_samples": "the safety layer never acts in a reference run (the family mode keeps "
-    "its margins); its behaviour is tested in test_navigator.py",
-    "safety.braking_buffer": "as safety.arc_samples",
-    "safety.contact_margin": "as safety.arc_samples",
-    "safety.creep_speed": "as safety.arc_samples",
+    "safety.contact_margin": "a 1 % change flips no verdict of the safety layer in a reference "
+    "run (the family mode keeps its margins); the layer is tested in test_safety.py",
+    "safety.creep_speed": "as safety.contact_margin",
+    "safety.substep": "as safety.contact_margin: the braking sweep's sampling",
+    "safety.prediction_sigmas": "as safety.contact_margin",
+    "safety.freest_directions": "as safety.contact_margin",
+    "safety.min_period": "the reference runs step at 20 Hz, far above this bound's period",
+    "family.moving_sigmas": "the people of the crossing run pass clear of the chosen paths: a "
+    "1 % change of the timed stage's margins flips no choice and no wait; the stage is tested "
+    "in test_moving_avoidance.py",
+    "family.moving_margin": "as family.moving_sigmas",
+    "family.time_weight": "every chosen path of a reference run is timed at the full speed, "
+    "where the time cost is 0",
+    "family.keep_right_cost": "no reference run has an oncoming moving obstacle on a chosen "
+    "path (the two robots' and the corridor's are in test_moving_avoidance.py)",
+    "family.encounter_distance": "as family.keep_right_cost",
+    "fast_track_speed": "a threshold: no track of a reference run is within 1 % of it",
+    "fast_track_sigmas": "as fast_track_speed",
+    **{
+        f"tracking.{name}": "the tracker's thresholds and noise models reach the recorded values "
+        "only through a track's class and a path's choice, which a 1 % change flips in no "
+        "reference run; the tracker is tested on scans of known motion in test_tracking.py"
+        for name in (
+            "segment_gap",
+            "max_object_size",
+            "min_radius",
+            "fit_tolerance",
+            "occlusion_margin",
+            "range_margin",
+            "fallback_noise",
+            "initial_speed_sigma",
+            "gate",
+            "max_unseen_time",
+            "partial_radius_tolerance",
+            "moving_time",
+            "radius_smoothing",
+            "mask_margin",
+        )
+    },
     "singular_margin": "no reference run starts a law that heads away from its target",
 }
 
@@ -90,20 +126,24 @@ def _with_constant(tunables: Any, dotted: str) -> Any:
     return dataclasses.replace(tunables, **{head: new})
 
 
-def nudged_navigator(name: str) -> Callable[[NavigatorConfig], Controller]:
-    """A factory of navigators with tunable `name` nudged (the replay passes the bag's config)."""
-    if name in PARAMETERS:
-        choices = next(f for f in dataclasses.fields(NavigatorConfig) if f.name == name).metadata[
-            "choices"
-        ]
+def nudged_navigator(*names: str) -> Callable[[NavigatorConfig], Controller]:
+    """A factory of navigators with every tunable of `names` nudged (the replay passes the
+    bag's config)."""
+    fields = {item.name: item for item in dataclasses.fields(NavigatorConfig)}
+    parameters = [name for name in names if name in PARAMETERS]
+    tunables = NavigatorTunables()
+    for name in names:
+        if name not in PARAMETERS:
+            tunables = _with_constant(tunables, name)
 
-        def with_parameter(config: NavigatorConfig) -> Controller:
-            nudged = _nudged(getattr(config, name), choices)
-            return Navigator(dataclasses.replace(config, **{name: nudged}))
+    def with_nudges(config: NavigatorConfig) -> Controller:
+        nudged = {
+            name: _nudged(getattr(config, name), fields[name].metadata["choices"])
+            for name in parameters
+        }
+        return Navigator(dataclasses.replace(config, **nudged), tunables)
 
-        return with_parameter
-    tunables = _with_constant(NavigatorTunables(), name)
-    return lambda config: Navigator(config, tunables)
+    return with_nudges
 
 
 @functools.cache
@@ -111,9 +151,9 @@ def reference_bag(path: Path) -> Bag:
     return read_bag(path)
 
 
-def noticed(name: str) -> bool:
-    """Whether some reference bag no longer replays with `name` nudged."""
-    make = nudged_navigator(name)
+def noticed(*names: str) -> bool:
+    """Whether some reference bag no longer replays with the tunables `names` nudged."""
+    make = nudged_navigator(*names)
     return any(
         not replay(
             reference_bag(path), make_controller=make, stop_at_mismatch=True
@@ -126,9 +166,28 @@ def test_every_unpinned_name_is_a_tunable() -> None:
     assert set(UNPINNED) <= set(PARAMETERS) | set(CONSTANTS)
 
 
-@pytest.mark.parametrize("name", PARAMETERS + CONSTANTS)
+@pytest.mark.parametrize("name", [name for name in PARAMETERS + CONSTANTS if name not in UNPINNED])
 def test_a_small_change_of_a_tunable_shows_up_in_a_reference_run(name: str) -> None:
-    if name in UNPINNED:
-        assert not noticed(name), f"{name} is pinned now: take it off UNPINNED"
-    else:
-        assert noticed(name), f"no reference run notices a change of {name}"
+    assert noticed(name), f"no reference run notices a change of {name}"
+
+
+ALONE = ("fast_track_speed", "fast_track_sigmas")  # a track is fast when speed - k sigma > v
+
+
+def _unpinned_groups() -> dict[str, tuple[str, ...]]:
+    groups: dict[str, list[str]] = {name: [name] for name in ALONE if name in UNPINNED}
+    for name in UNPINNED:
+        if name not in ALONE:
+            groups.setdefault(name.partition(".")[0] if "." in name else "navigator", []).append(
+                name
+            )
+    return {key: tuple(names) for key, names in groups.items()}
+
+
+@pytest.mark.parametrize("group", list(_unpinned_groups().values()), ids=list(_unpinned_groups()))
+def test_no_reference_run_notices_the_unpinned_tunables_nudged_together(
+    group: tuple[str, ...],
+) -> None:
+    assert not noticed(*group), (
+        f"a reference run notices one of {group} now: find it and take it off UNPINNED"
+    )
