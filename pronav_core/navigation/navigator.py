@@ -88,7 +88,12 @@ from pronav_core.navigation.avoidance import (
 from pronav_core.navigation.family import FamilyAvoidance, FamilyTunables
 from pronav_core.navigation.guidance import LawParameters, los_rate, predicted_path, wrap
 from pronav_core.navigation.moving import MovingObstacles
-from pronav_core.navigation.safety import SafetyTunables, SafetyVerdict, safe_command
+from pronav_core.navigation.safety import (
+    SafetyTunables,
+    SafetyVerdict,
+    plausible,
+    safe_command,
+)
 from pronav_core.navigation.scan_processing import ScanObstacles, scan_obstacles
 from pronav_core.navigation.tracking import ObstacleTracker, TrackedObstacles, TrackerConfig
 from pronav_core.navigation.tunables import tunable
@@ -490,6 +495,8 @@ class Navigator:
         """One control step: the command, the state, the predicted path (42) and diagnostics."""
         if not _finite(observation):
             return self._stopped(self._state, event="non-finite observation")
+        measured = plausible(Command(observation.velocity.v, observation.velocity.w), self.config)
+        observation = replace(observation, velocity=Velocity(measured.v, measured.w))
         dt = self._control_period(observation.time)
         self._now = observation.time
         if observation.goal is None:

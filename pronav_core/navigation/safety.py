@@ -96,6 +96,21 @@ def _ramp(start: FloatArray, target: FloatArray, rate: float, times: FloatArray)
     return result
 
 
+OVERSPEED_BOUND = 2.0  # measured speeds beyond this many times the limits are a faulty twist
+
+
+def plausible(measured: Command, config: SafetyLimits) -> Command:
+    """The measured (v, w) within OVERSPEED_BOUND times the limits: a base may overshoot its
+    limits a little, but an odometry twist far beyond them is a fault, and a stop from it
+    would be swept over an unbounded time."""
+    v_bound = OVERSPEED_BOUND * config.linear_speed
+    w_bound = OVERSPEED_BOUND * config.max_angular_speed
+    return Command(
+        float(np.clip(measured.v, -v_bound, v_bound)),
+        float(np.clip(measured.w, -w_bound, w_bound)),
+    )
+
+
 def stopping_motions(
     v0: float,
     w0: float,

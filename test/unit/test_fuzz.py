@@ -175,6 +175,8 @@ def _field_strategy(item: dataclasses.Field[Any]) -> st.SearchStrategy[Any]:
     if metadata["choices"]:
         return st.sampled_from(metadata["choices"])
     default = item.default
+    if isinstance(default, bool):
+        return st.booleans()
     low, high = metadata["minimum"], metadata["maximum"]
     if isinstance(default, int) and not isinstance(default, bool):
         return st.integers(int(low), int(high))
