@@ -173,16 +173,22 @@ class Loop:
         stamps = [odometry_time(item.message) for item in self.odometry.items if item.time <= wall]
         return stamps[-1] if stamps else 0.0
 
+    def answered_odometry(self, state: str | None = None) -> list[float]:
+        """The stamps (sim time) of the odometry the controller's command records answered, in
+        order; only those of records in `state` if given."""
+        stamps = []
+        for item in self.diagnostics.items:
+            values = diagnostics_values(item.message)
+            record = parse_record(values)
+            if record is None or record.answered.odometry is None:
+                continue
+            if state is None or values.get("state") == state:
+                stamps.append(record.answered.odometry)
+        return stamps
+
     def last_answered_odometry(self) -> float:
         """The stamp (sim time) of the odometry the controller's last command record answered."""
-        records = (
-            parse_record(diagnostics_values(item.message)) for item in self.diagnostics.items
-        )
-        stamps = [
-            record.answered.odometry
-            for record in records
-            if record is not None and record.answered.odometry is not None
-        ]
+        stamps = self.answered_odometry()
         assert stamps, "no command records from the controller"
         return stamps[-1]
 
@@ -464,7 +470,10 @@ def test_an_enclosed_goal_fails_within_progress_timeout_stopped_and_without_coll
     loop.send_goal(*goal)
     assert probe.spin_until(lambda: loop.state in ("FAILED", "REACHED"), WAIT), loop.describe()
     assert loop.state == "FAILED", loop.describe()
-    failed_at = loop.sim_time_at(loop.states.items[-1].time)
+    # the odometry the first FAILED command answered: the probe's own receipt of the state can
+    # lag the loop by a few steps on a loaded machine
+    assert probe.spin_until(lambda: loop.answered_odometry("FAILED"), WAIT), loop.describe()
+    failed_at = loop.answered_odometry("FAILED")[0]
     assert probe.spin_until(lambda: is_zero(loop.commands.items[-1].message), WAIT)
     assert probe.spin_until(
         lambda: (
