@@ -21,8 +21,10 @@ it a robot needs rules that no single observation can tell, and they live here, 
   than the robot can (REP-105: odom is continuous) restarts the navigator, so that neither its
   progress timer nor its law spans the break;
 - goals: a new goal preempts the old one, a goal moved by at most goal_jump_distance is the same
-  goal moving (the navigator intercepts it); REACHED and FAILED drop the goal; a navigator that
-  raises or commands a non-finite value fails the goal (FAILED) instead of killing the node;
+  goal moving (the navigator intercepts it); REACHED and FAILED drop the goal, and the next goal
+  starts from IDLE, so that every goal's outcome is a change of state (one already reached
+  announces REACHED again); a navigator that raises or commands a non-finite value fails the
+  goal (FAILED) instead of killing the node;
 - commands: zero in REACHED, FAILED and STALE; none at all while there is no goal;
 - scans: the navigator works out what a scan says (`observe_scan`) as the scan arrives, at
   the pose the robot had at the scan's stamp, from the latest odometry moved along its arc
@@ -380,6 +382,10 @@ class ControlSupervisor:
         odometry unanswered (no goal was active), a step answering it now."""
         previous = self.goal
         self._goal = goal
+        if previous is None and self._state in FINAL_STATES:
+            # a new goal starts from IDLE: its outcome is a change of state even when it is
+            # the last goal's (a goal reached at once announces REACHED again)
+            self._state = NavState.IDLE
         notices = self._goal_notices(previous, goal.goal)
         if self._timing.control_frequency != 0.0 or self._answered:
             return Response(None, notices)

@@ -2,9 +2,11 @@
 
 The world is worlds/soak.yaml: a walled arena with still posts and circles that loop through
 their keyframes. Whenever the controller's state is REACHED or FAILED the probe sends a new goal,
-drawn (seeded) in the arena away from the posts. Every SAMPLE_PERIOD of sim time it notes the
+drawn (seeded) in the arena away from the posts; a goal without either within OUTCOME_TIMEOUT
+of sim time counts as unended and the next one is sent. Every SAMPLE_PERIOD of sim time it notes the
 sim and wall time, the resident memory of both processes, the goals so far and the length of
-both logs; at the end it reads the logs for any traceback or exception. Bars: no exception; at
+both logs; at the end it reads the logs for any traceback or exception. Bars: every goal ends
+(REACHED or FAILED is announced); no exception; at
 most LOG_LINES_PER_GOAL lines per goal in each log after the first sim minute (a REACHED line
 per goal is normal, a flood grows with the steps); the controller's resident memory at most
 RSS_GROWTH_LIMIT_MB above its value after the first sim minute. The figures go to --json, the
@@ -41,6 +43,7 @@ ARENA = 6.5  # m: goals are drawn in [-ARENA, ARENA]^2
 GOAL_CLEARANCE = 1.0  # m between a goal and a still post's edge
 RSS_GROWTH_LIMIT_MB = 10.0
 LOG_LINES_PER_GOAL = 3.0  # each log, after the first sim minute
+OUTCOME_TIMEOUT = 300.0  # s of sim time: far beyond the navigator's progress_timeout
 SEED = 14
 POLL = 0.05
 ERROR_PATTERN = re.compile(r"Traceback|Exception|exception|Error:")
@@ -60,8 +63,11 @@ class SoakProbe:
     clock: float = math.nan
     state: str = ""
     states_seen: int = 0
-    outcomes: dict[str, int] = field(default_factory=lambda: {"REACHED": 0, "FAILED": 0})
+    outcomes: dict[str, int] = field(
+        default_factory=lambda: {"REACHED": 0, "FAILED": 0, "unended": 0}
+    )
     goals_sent: int = 0
+    sent_at: float = math.nan  # the sim time of the newest goal
 
     def __post_init__(self) -> None:
         node = self.probe.node
@@ -95,7 +101,11 @@ class SoakProbe:
                 return Goal(float(x), float(y))
 
     def next_goal_if_ended(self) -> None:
+        if not self._waiting and self.clock - self.sent_at > OUTCOME_TIMEOUT:
+            self.outcomes["unended"] += 1
+            self._waiting = True
         if self._waiting:
+            self.sent_at = self.clock
             self.goal.publish(goal_message(self.random_goal()))
             self.goals_sent += 1
             self._waiting = False
@@ -198,6 +208,7 @@ def figures(
         "error_lines": errors[:20],
         "controller_rss_growth_mb": growth,
         "bars": {
+            "every goal ends": outcomes.get("unended", 0) == 0,
             "no exception": not errors,
             f"log <= {LOG_LINES_PER_GOAL:g} lines per goal after the first minute": bool(
                 per_goal <= LOG_LINES_PER_GOAL
@@ -244,12 +255,14 @@ def markdown(result: dict[str, Any]) -> str:
         f"{result['sim_time_s'] / 3600.0:.2f} h of sim time in "
         f"{result['wall_time_s'] / 60.0:.1f} min of wall time "
         f"({result['real_time_factor']:.1f} x real time), {result['goals_sent']} goals "
-        f"({result['outcomes']['REACHED']} reached, {result['outcomes']['FAILED']} failed).",
+        f"({result['outcomes']['REACHED']} reached, {result['outcomes']['FAILED']} failed, "
+        f"{result['outcomes'].get('unended', 0)} unended).",
         "",
         "| bar | measured | |",
         "|---|---|---|",
     ]
     measured = {
+        "every goal ends": f"{result['outcomes'].get('unended', 0)} unended",
         "no exception": f"{len(result['error_lines'])} error lines",
         "log": f"{result['log_lines_per_goal_after_first_minute']:.2f} lines per goal (the "
         "busier log); "

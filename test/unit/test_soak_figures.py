@@ -27,22 +27,27 @@ def samples(controller_mb: list[float]) -> list[dict[str, float]]:
     ]
 
 
-def bars(controller_mb: list[float], controller_log: str = QUIET_LOG) -> dict[str, bool]:
+def bars(
+    controller_mb: list[float], controller_log: str = QUIET_LOG, unended: int = 0
+) -> dict[str, bool]:
     result = soak.figures(
         1.0,
         "events",
         (3600.0, 120.0),
         samples(controller_mb),
-        (40, {"REACHED": 38, "FAILED": 2}),
+        (40, {"REACHED": 38 - unended, "FAILED": 2, "unended": unended}),
         (controller_log, "[INFO] spinning on the events executor\n" * 4),
     )
     assert result["real_time_factor"] == 30.0
-    return dict(zip(("exception", "log", "memory"), result["bars"].values(), strict=True))
+    names = ("ends", "exception", "log", "memory")
+    return dict(zip(names, result["bars"].values(), strict=True))
 
 
 def test_a_quiet_run_whose_memory_settles_after_the_first_minute_meets_every_bar() -> None:
     # the first minute's growth (60 -> 90 MB) is start-up, not counted
-    assert bars([60.0, 90.0, 95.0, 99.5, 92.0]) == {"exception": True, "log": True, "memory": True}
+    assert bars([60.0, 90.0, 95.0, 99.5, 92.0]) == {
+        "ends": True, "exception": True, "log": True, "memory": True
+    }  # fmt: skip
 
 
 def test_memory_growing_more_than_the_limit_after_the_first_minute_fails_its_bar() -> None:
@@ -52,7 +57,13 @@ def test_memory_growing_more_than_the_limit_after_the_first_minute_fails_its_bar
 
 def test_a_traceback_in_a_log_fails_the_exception_bar() -> None:
     log = QUIET_LOG + "Traceback (most recent call last):\n  ValueError: boom\n"
-    assert bars([60.0, 90.0], log) == {"exception": False, "log": True, "memory": True}
+    assert bars([60.0, 90.0], log) == {
+        "ends": True, "exception": False, "log": True, "memory": True
+    }  # fmt: skip
+
+
+def test_a_goal_whose_outcome_never_comes_fails_the_ends_bar() -> None:
+    assert not bars([60.0, 90.0], unended=1)["ends"]
 
 
 def test_a_line_per_step_fails_the_log_bar_where_a_line_per_goal_does_not() -> None:

@@ -298,6 +298,21 @@ def test_reaching_the_goal_commands_zero_drops_the_goal_and_restarts_the_navigat
     assert causes(supervised.on_goal(goal(0.1))) == ["new"]
 
 
+def test_a_new_goal_reached_at_once_announces_its_outcome_again() -> None:
+    """After REACHED, a next goal within goal_tolerance is reached at its first step: a
+    listener waiting for the state of each goal must still hear REACHED (the soak's probe
+    waited for ever)."""
+    supervised = supervisor()
+    supervised.on_scan(scan(0.0))
+    supervised.on_goal(goal(0.0, Goal(0.1, 0.0)))
+    first = supervised.on_odometry(odometry(0.0)).output
+    assert first is not None and first.state is NavState.REACHED and first.state_changed
+    supervised.on_odometry(odometry(0.05))  # no goal: unanswered, so the goal is answered at once
+    again = supervised.on_goal(goal(0.1, Goal(0.0, 0.1))).output
+    assert again is not None and again.state is NavState.REACHED and again.state_changed
+    assert supervised.goal is None
+
+
 @pytest.mark.parametrize(
     ("navigator", "cause"),
     [(RaisingNavigator, "ZeroDivisionError"), (NanNavigator, "non-finite command")],
