@@ -15,6 +15,7 @@ memory curve to --out DIR/soak_rss.png (docs/reliability.md shows both).
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import tempfile
@@ -68,11 +69,13 @@ class SoakProbe:
     )
     goals_sent: int = 0
     sent_at: float = math.nan  # the sim time of the newest goal
+    collisions: dict[str, int] = field(default_factory=lambda: {"all": 0, "at fault": 0})
 
     def __post_init__(self) -> None:
         node = self.probe.node
         node.create_subscription(Clock, "/clock", self._on_clock, NEWEST)
         node.create_subscription(String, "/pronav_controller/state", self._on_state, LATCHED)
+        node.create_subscription(String, "collision", self._on_collision, RELIABLE)
         self.goal = node.create_publisher(PoseStamped, "goal_pose", RELIABLE)
         self._rng = np.random.default_rng(SEED)
         self._waiting = True  # for the first goal, or after an end
@@ -86,6 +89,10 @@ class SoakProbe:
         if message.data in self.outcomes and not self._waiting:
             self.outcomes[message.data] += 1
             self._waiting = True
+
+    def _on_collision(self, message: String) -> None:
+        self.collisions["all"] += 1
+        self.collisions["at fault"] += bool(json.loads(message.data)["robot_at_fault"])
 
     def ready(self) -> bool:
         return math.isfinite(self.clock) and self.goal.get_subscription_count() > 0
@@ -162,6 +169,7 @@ def soak(hours: float, executor: str, progress: bool = True) -> dict[str, Any]:
         (sim, wall),
         samples,
         (watch.goals_sent, watch.outcomes),
+        watch.collisions,
         (controller_log, simulator_log),
     )
 
@@ -172,10 +180,11 @@ def figures(
     times: tuple[float, float],
     samples: list[dict[str, float]],
     goals: tuple[int, dict[str, int]],
+    collisions: dict[str, int],
     logs: tuple[str, str],
 ) -> dict[str, Any]:
     """The soak's figures and bars from its (sim, wall) seconds, samples, goals (sent, how
-    they ended) and the (controller, simulator) logs."""
+    they ended), the collisions the simulator announced and the (controller, simulator) logs."""
     sim, wall = times
     goals_sent, outcomes = goals
     controller_log, simulator_log = logs
@@ -202,6 +211,7 @@ def figures(
         "real_time_factor": sim / wall,
         "goals_sent": goals_sent,
         "outcomes": outcomes,
+        "collisions": collisions,
         "log_lines": lines,
         "log_lines_per_sim_hour": per_hour,
         "log_lines_per_goal_after_first_minute": per_goal,
@@ -256,7 +266,9 @@ def markdown(result: dict[str, Any]) -> str:
         f"{result['wall_time_s'] / 60.0:.1f} min of wall time "
         f"({result['real_time_factor']:.1f} x real time), {result['goals_sent']} goals "
         f"({result['outcomes']['REACHED']} reached, {result['outcomes']['FAILED']} failed, "
-        f"{result['outcomes'].get('unended', 0)} unended).",
+        f"{result['outcomes'].get('unended', 0)} unended); {result['collisions']['all']} "
+        f"collisions in the simulator, {result['collisions']['at fault']} with the robot at "
+        "fault (moving toward what it touched).",
         "",
         "| bar | measured | |",
         "|---|---|---|",

@@ -36,6 +36,7 @@ def bars(
         (3600.0, 120.0),
         samples(controller_mb),
         (40, {"REACHED": 38 - unended, "FAILED": 2, "unended": unended}),
+        {"all": 3, "at fault": 1},
         (controller_log, "[INFO] spinning on the events executor\n" * 4),
     )
     assert result["real_time_factor"] == 30.0
