@@ -603,6 +603,10 @@ class SupervisedController:
     STALE with a zero command after scan_timeout, and the goal resumes from a restarted
     controller when scans return. With fresh inputs the answers are the controller's own, bit
     for bit.
+
+    scans_apart: each scan goes to on_scan on its own before the step's odometry, as a node's
+    callbacks give it (placed from the previous odometry, moved along its arc), instead of
+    together with the odometry.
     """
 
     def __init__(
@@ -610,9 +614,11 @@ class SupervisedController:
         config: NavigatorConfig,
         timing: SupervisorTiming,
         make_controller: Callable[[NavigatorConfig], Controller] = Navigator,
+        scans_apart: bool = False,
     ) -> None:
         self.config = config
         self.timing = timing
+        self.scans_apart = scans_apart
         self._make_controller = make_controller
         self.reset()
 
@@ -636,6 +642,9 @@ class SupervisedController:
             stamp, taken = self._scan
             scan = ScanInput(stamp, taken, Instant.on_one_clock(stamp))
             self._scan = None
+        if scan is not None and self.scans_apart:
+            self._supervisor.on_scan(scan)
+            scan = None
         response = self._supervisor.on_odometry(
             OdometryInput(observation.time, observation.pose, observation.velocity, now), scan
         )

@@ -57,17 +57,6 @@ class Arrivals(Generic[Message]):
         return [item.message for item in self.items[mark:]]
 
 
-def is_zero(twist: Twist) -> bool:
-    return (
-        twist.linear.x,
-        twist.linear.y,
-        twist.linear.z,
-        twist.angular.x,
-        twist.angular.y,
-        twist.angular.z,
-    ) == (0.0,) * 6
-
-
 def unsafe_commands(
     commands: list[Twist], linear_speed: float, max_angular_speed: float
 ) -> list[str]:

@@ -12,11 +12,14 @@ from rclpy.qos import qos_profile_sensor_data
 from ros_probe import Probe
 from sensor_msgs.msg import LaserScan
 
+from pronav_ros.conversions import stamp_to_seconds
+
 __all__ = ["StandingRobot", "is_zero"]
 
 
 class StandingRobot:
-    """Publishes odometry and scans of a robot at rest at (x, y) every `period` seconds."""
+    """Publishes odometry and scans of a robot at rest at (x, y) every `period` seconds; each
+    stream can be stopped on its own (a driver that dies), and what was sent is noted."""
 
     def __init__(
         self, probe: Probe, x: float = 0.0, y: float = 0.0, period: float = 0.02, prefix: str = ""
@@ -40,25 +43,33 @@ class StandingRobot:
             ranges=[math.inf] * 360,
         )
         self.scan.header.frame_id = "base_link"
-        self.sending = True
+        self.sending_odometry = True
+        self.sending_scans = True
+        self.published = 0  # odometry messages
+        self.stamps: set[float] = set()  # header stamps (s) of the odometry and scans sent
+        self.goal_stamps: list[float] = []
         probe.node.create_timer(period, self._publish)
+        assert probe.wait_for_subscribers([self.odom_pub, self.scan_pub, self.goal_pub])
 
     def _publish(self) -> None:
-        if not self.sending:
-            return
         stamp = self.probe.node.get_clock().now().to_msg()
-        self.odometry.header.stamp = stamp
-        self.odom_pub.publish(self.odometry)
-        self.scan.header.stamp = stamp
-        self.scan_pub.publish(self.scan)
+        self.stamps.add(stamp_to_seconds(stamp))
+        if self.sending_odometry:
+            self.odometry.header.stamp = stamp
+            self.odom_pub.publish(self.odometry)
+            self.published += 1
+        if self.sending_scans:
+            self.scan.header.stamp = stamp
+            self.scan_pub.publish(self.scan)
 
-    def send_goal(self, x: float, y: float) -> None:
+    def send_goal(self, x: float, y: float, frame: str = "odom") -> None:
         goal = PoseStamped()
-        goal.header.frame_id = "odom"
+        goal.header.frame_id = frame
         goal.header.stamp = self.probe.node.get_clock().now().to_msg()
         goal.pose.position.x = x
         goal.pose.position.y = y
         goal.pose.orientation.w = 1.0
+        self.goal_stamps.append(stamp_to_seconds(goal.header.stamp))
         self.goal_pub.publish(goal)
 
 

@@ -15,17 +15,16 @@ from pathlib import Path
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
-from rclpy.qos import qos_profile_sensor_data
 from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
 from sensor_msgs.msg import LaserScan
+from standing_robot import StandingRobot, is_zero
 from std_msgs.msg import String
 
 from pronav_core.navigation.supervisor import Trigger
 from pronav_ros.command_record import CommandRecord, parse_record
 from pronav_ros.controller_params import NODE_NAME, controller_parameter_specs
-from pronav_ros.conversions import stamp_to_seconds
 from pronav_ros.diagnostics import diagnostics_values
 from pronav_ros.parameters import ParameterSpec, ParameterValue
 
@@ -63,70 +62,6 @@ def start_controller(
     yield start
     for node in started:
         node.stop()
-
-
-class StandingRobot:
-    """Odometry (at a fixed pose) and an empty 360-beam scan at 50 Hz from the probe."""
-
-    def __init__(self, probe: Probe, x: float = 0.0, y: float = 0.0, period: float = 0.02) -> None:
-        self.probe = probe
-        self.odom_pub = probe.publisher(Odometry, "odom")
-        self.scan_pub = probe.publisher(LaserScan, "scan", qos_profile_sensor_data)
-        self.goal_pub = probe.publisher(PoseStamped, "goal_pose")
-        self.odometry = Odometry()
-        self.odometry.header.frame_id = "odom"
-        self.odometry.child_frame_id = "base_link"
-        self.odometry.pose.pose.position.x = x
-        self.odometry.pose.pose.position.y = y
-        self.odometry.pose.pose.orientation.w = 1.0
-        self.scan = LaserScan(
-            angle_min=-math.pi,
-            angle_max=math.pi - math.pi / 180,
-            angle_increment=math.pi / 180,
-            range_min=0.05,
-            range_max=10.0,
-            ranges=[math.inf] * 360,
-        )
-        self.scan.header.frame_id = "base_link"
-        self.sending_odometry = True
-        self.sending_scans = True
-        self.published = 0
-        self.stamps: set[float] = set()  # header stamps (s) of the odometry and scans sent
-        self.goal_stamps: list[float] = []
-        probe.node.create_timer(period, self._publish)
-        assert probe.wait_for_subscribers([self.odom_pub, self.scan_pub, self.goal_pub])
-
-    def _publish(self) -> None:
-        stamp = self.probe.node.get_clock().now().to_msg()
-        self.stamps.add(stamp_to_seconds(stamp))
-        if self.sending_odometry:
-            self.odometry.header.stamp = stamp
-            self.odom_pub.publish(self.odometry)
-            self.published += 1
-        if self.sending_scans:
-            self.scan.header.stamp = stamp
-            self.scan_pub.publish(self.scan)
-
-    def send_goal(self, x: float, y: float, frame: str = "odom") -> None:
-        goal = PoseStamped()
-        goal.header.frame_id = frame
-        goal.header.stamp = self.probe.node.get_clock().now().to_msg()
-        goal.pose.position.x = x
-        goal.pose.position.y = y
-        goal.pose.orientation.w = 1.0
-        self.goal_stamps.append(stamp_to_seconds(goal.header.stamp))
-        self.goal_pub.publish(goal)
-
-
-def is_zero(twist: Twist) -> bool:
-    return (
-        twist.linear.x,
-        twist.linear.y,
-        twist.linear.z,
-        twist.angular.x,
-        twist.angular.y,
-        twist.angular.z,
-    ) == (0.0,) * 6
 
 
 def last_state(states: list[String]) -> str | None:

@@ -29,11 +29,11 @@ from reliability_rig import (
     Arrivals,
     Child,
     first_index,
-    is_zero,
     odometry_time,
 )
 from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
 from sensor_msgs.msg import LaserScan
+from standing_robot import is_zero
 from std_msgs.msg import String
 
 from pronav_core.navigation.navigator import NavigatorConfig

@@ -34,9 +34,10 @@ from rcl_interfaces.msg import ParameterType
 from rcl_interfaces.msg import ParameterValue as ParameterValueMsg
 from rcl_interfaces.srv import SetParameters
 from rclpy.qos import qos_profile_sensor_data
-from reliability_rig import DRIVING, Arrivals, is_zero, log_count, unsafe_commands
+from reliability_rig import DRIVING, Arrivals, log_count, unsafe_commands
 from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
 from sensor_msgs.msg import LaserScan
+from standing_robot import is_zero
 from std_msgs.msg import String
 
 from pronav_core.navigation.navigator import NavigatorConfig

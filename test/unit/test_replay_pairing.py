@@ -24,15 +24,12 @@ from pronav_core.navigation.navigator import NavigatorConfig
 from pronav_core.navigation.supervisor import (
     AnsweredInputs,
     ControlOutput,
-    ControlSupervisor,
-    GoalInput,
     Instant,
-    OdometryInput,
-    ScanInput,
+    SupervisedController,
     SupervisorTiming,
     Trigger,
 )
-from pronav_core.types import STOP, Command, Goal, NavState, Observation, Scan, StepResult
+from pronav_core.types import Command, NavState
 from pronav_ros import command_record, conversions
 from pronav_ros.bags import topics
 from pronav_ros.bags.episode import EpisodeBagWriter
@@ -53,39 +50,10 @@ WORLD = {
 INPUTS = (topics.ODOM, topics.SCAN, topics.GOAL)
 
 
-class NodeOrdered:
-    """The navigator under the node's rules (a ControlSupervisor), each step's inputs given as
-    the node's callbacks give them: a new goal, the new scan (on_scan: placed from the previous
-    odometry, moved forward along its arc), then the odometry, answered by a step."""
-
-    def __init__(self, config: NavigatorConfig) -> None:
-        self.config = config
-        self.reset()
-
-    def reset(self) -> None:
-        self._supervisor = ControlSupervisor(self.config, SupervisorTiming())
-        self._goal: Goal | None = None
-        self._scan: tuple[float, Scan] | None = None
-
-    def observe_scan(self, observation: Observation) -> None:
-        if observation.scan is not None:
-            self._scan = (observation.time, observation.scan)
-
-    def step(self, observation: Observation) -> StepResult:
-        now = Instant.on_one_clock(observation.time)
-        if observation.goal is not None and observation.goal != self._goal:
-            self._goal = observation.goal
-            self._supervisor.on_goal(GoalInput(observation.time, observation.goal, now))
-        if self._scan is not None:
-            stamp, scan = self._scan
-            self._supervisor.on_scan(ScanInput(stamp, scan, Instant.on_one_clock(stamp)))
-            self._scan = None
-        output = self._supervisor.on_odometry(
-            OdometryInput(observation.time, observation.pose, observation.velocity, now)
-        ).output
-        if output is None or output.result is None:
-            return StepResult(STOP, self._supervisor.state)
-        return output.result
+def node_ordered(config: NavigatorConfig) -> SupervisedController:
+    """The navigator under the node's rules, each step's inputs given as the node's callbacks
+    give them: a new goal, the new scan on its own, then the odometry, answered by a step."""
+    return SupervisedController(config, SupervisorTiming(), scans_apart=True)
 
 
 @pytest.fixture(scope="module")
@@ -94,7 +62,7 @@ def cause_order_bag(tmp_path_factory: pytest.TempPathFactory) -> Bag:
     config = NavigatorConfig()
     with EpisodeBagWriter(path, config) as writer:
         result = run_episode(
-            world_from_dict(WORLD), writer.wrap(NodeOrdered(config)), on_step=writer.on_step
+            world_from_dict(WORLD), writer.wrap(node_ordered(config)), on_step=writer.on_step
         )
     assert result.success
     return read_bag(path)
