@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from moving_scenes import known_obstacles
 
 from pronav_core.navigation.moving import (
     MovingObstacles,
@@ -18,23 +19,6 @@ from pronav_core.navigation.moving import (
 )
 from pronav_core.paper.obstacles import Circles, on_collision_course, tangent_cones
 from pronav_core.types import Pose2D
-
-
-def obstacles(
-    centres: list[tuple[float, float]],
-    velocities: list[tuple[float, float]],
-    radius: float = 0.5,
-    time: float = 0.0,
-) -> MovingObstacles:
-    count = len(centres)
-    return MovingObstacles(
-        time,
-        np.array(centres, dtype=float).reshape(-1, 2),
-        np.array(velocities, dtype=float).reshape(-1, 2),
-        np.full(count, radius),
-        np.zeros(count),
-        np.zeros(count),
-    )
 
 
 def test_a_circle_moving_into_a_robot_at_rest_touches_it_when_the_gap_is_closed() -> None:
@@ -68,11 +52,11 @@ def test_the_relative_cone_worked_by_hand() -> None:
     robot = np.zeros(2)
     heading = np.array([0.0])
     on_course = on_relative_collision_course(
-        robot, heading, 1.0, obstacles([(4.0, -4.0)], [(0.0, 1.0)], radius=0.25), 0.25
+        robot, heading, 1.0, known_obstacles([(4.0, -4.0)], [(0.0, 1.0)], radius=0.25), 0.25
     )
     assert float(on_course[0, 0]) == pytest.approx((8.0 - math.sqrt(0.5)) / 2.0)
     off_course = on_relative_collision_course(
-        robot, heading, 1.0, obstacles([(4.0, -3.0)], [(0.0, 1.0)], radius=0.25), 0.25
+        robot, heading, 1.0, known_obstacles([(4.0, -3.0)], [(0.0, 1.0)], radius=0.25), 0.25
     )
     assert off_course[0, 0] == math.inf
     beta = math.degrees(math.asin(0.5 / 5.0))
@@ -92,7 +76,7 @@ def test_at_rest_the_relative_cone_is_the_papers_cone_47(
         return
     centre = np.array([[x, y]])
     times = on_relative_collision_course(
-        np.zeros(2), np.array([heading]), 1.0, obstacles([(x, y)], [(0.0, 0.0)], 0.3), 0.2
+        np.zeros(2), np.array([heading]), 1.0, known_obstacles([(x, y)], [(0.0, 0.0)], 0.3), 0.2
     )
     low, high = tangent_cones(np.zeros(2), Circles(centre, np.array([0.5])))
     static = bool(on_collision_course(heading, low, high)[0])
@@ -114,7 +98,7 @@ def test_arrival_times_follow_the_acceleration_then_the_cruise() -> None:
 def test_timed_clearance_sees_each_obstacle_where_it_will_be_at_each_point() -> None:
     """An obstacle crossing at x = 2, reaching y = 0 at t = 2: a path that gets there at t = 2
     meets it, the same path one second later clears it by its speed times one second."""
-    crossing = obstacles([(2.0, -2.0)], [(0.0, 1.0)], radius=0.3)
+    crossing = known_obstacles([(2.0, -2.0)], [(0.0, 1.0)], radius=0.3)
     path = np.array([[[2.0, 0.0]]])
     on_time = timed_clearance(path, np.array([[2.0]]), crossing, kappa=0.0)
     late = timed_clearance(path, np.array([[3.0]]), crossing, kappa=0.0)
@@ -129,7 +113,7 @@ def test_timed_clearance_sees_each_obstacle_where_it_will_be_at_each_point() -> 
 
 
 def test_seen_from_a_pose_turns_positions_and_velocities_into_the_robot_frame() -> None:
-    world = obstacles([(2.0, 1.0)], [(0.0, 1.0)])
+    world = known_obstacles([(2.0, 1.0)], [(0.0, 1.0)])
     local = world.seen_from(Pose2D(1.0, 1.0, math.pi / 2))
     assert local.centres[0] == pytest.approx([0.0, -1.0])  # straight to the robot's right
     assert local.velocities[0] == pytest.approx([1.0, 0.0])  # moving the way the robot looks

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+from moving_scenes import known_obstacles
 
 from pronav_core.navigation.avoidance import AvoidanceContext, Guidance, PaperAvoidance
 from pronav_core.navigation.guidance import LawParameters
@@ -113,14 +114,7 @@ def test_the_papers_mode_takes_the_cone_in_the_moving_obstacles_frame() -> None:
     pose = Pose2D(0.0, 0.0, 0.0)
     law = LawParameters(N=3.0, a=0.0, target=Goal(10.0, 0.0), sigma=0.0)
     empty = Scan(-math.pi, 2.0 * math.pi / 360, 0.05, 10.0, np.full(360, np.inf))
-    walker = MovingObstacles(
-        0.0,
-        np.array([[3.0, -2.0]]),
-        np.array([[0.0, 1.0]]),
-        np.array([0.5]),
-        np.zeros(1),
-        np.zeros(1),
-    )
+    walker = known_obstacles([(3.0, -2.0)], [(0.0, 1.0)], radius=0.5)
     config = dataclasses.replace(CONFIG, avoidance_mode="paper")
 
     def guide(moving: MovingObstacles) -> Guidance:
