@@ -227,14 +227,19 @@ def start_simulator(
 
 
 def start_nodes(
-    world_file: Path, world: World, env: Mapping[str, str], logs: Path, fleet: bool
+    world_file: Path,
+    world: World,
+    env: Mapping[str, str],
+    logs: Path,
+    fleet: bool,
+    avoidance_mode: str | None = None,
 ) -> Nodes:
     """The simulator (lockstep) and one controller per robot, namespaced in a fleet."""
     simulator = start_simulator(world_file, env, logs)
     controllers = {
         spec.name: launcher.start_node(
             "controller",
-            launcher.controller_parameters_for(world, robot=spec.name),
+            launcher.controller_parameters_for(world, avoidance_mode, robot=spec.name),
             env,
             logs,
             namespace=f"/{spec.name}" if fleet else "",

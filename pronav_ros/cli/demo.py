@@ -7,7 +7,8 @@ message). The demo sends the world's goal on `goal_pose` as RViz's "2D Goal Pose
 every node with SIGINT (the controller sends its zero Twist, the recorder closes its bag), prints
 what happened and draws it. With --foxglove the viewer node serves the run to Foxglove
 (ws://127.0.0.1:PORT, layout config/foxglove_layout.json) and the simulator runs at real time, so
-that the run can be watched.
+that the run can be watched. A world of several robots (worlds/two_robots.yaml,
+worlds/fleet10.yaml) runs a namespaced controller per robot instead (pronav_ros.cli.fleet_demo).
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ from std_msgs.msg import String
 from pronav_core.navigation.navigator import AVOIDANCE_MODES
 from pronav_core.types import NavState, Pose2D
 from pronav_ros import conversions, diagnostics
+from pronav_ros.cli.fleet_demo import FleetDemoError, print_fleet, run_fleet_demo
 from pronav_ros.cli.launcher import (
     CONTROLLER_NODE,
     LauncherError,
@@ -475,7 +477,8 @@ def register(subparsers: Any) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    """Exit status 0 when the goal is REACHED, 1 otherwise, 2 when the demo could not run."""
+    """Exit status 0 when the goal is REACHED (every robot's in a world of several), 1
+    otherwise, 2 when the demo could not run."""
     port = args.port if args.foxglove else None
     if port is not None:
         print(
@@ -484,10 +487,19 @@ def main(args: argparse.Namespace) -> int:
             flush=True,
         )
     try:
+        world = load_world(args.world)
+        if len(world.robots) > 1:
+            if port is not None:
+                raise DemoError("--foxglove shows one robot: a world of several has no view yet")
+            fleet = run_fleet_demo(args.world, world, args.mode, args.output, args.timeout)
+            print_fleet(fleet, str(args.world))
+            return (
+                0 if all(state == NavState.REACHED.value for state in fleet.states.values()) else 1
+            )
         result, observed, world = run_demo(
             args.world, args.mode, args.output, args.timeout, foxglove_port=port
         )
-    except (WorldFileError, DemoError, LauncherError) as error:
+    except (WorldFileError, DemoError, FleetDemoError, LauncherError) as error:
         print(f"pronav demo: {error}")
         return 2
     mode = args.mode or str(controller_parameters_for(world)["avoidance_mode"])

@@ -92,3 +92,28 @@ def test_demo_with_a_world_without_goal_says_so(tmp_path: Path) -> None:
     )
     assert finished.returncode == 2
     assert "the world has no goal to send" in finished.stdout
+
+
+@pytest.mark.dds
+@pytest.mark.slow
+def test_demo_of_two_robots_runs_a_controller_each_and_both_reach_their_goals(
+    tmp_path: Path,
+) -> None:
+    """worlds/two_robots.yaml: their straight paths cross; a namespaced controller per robot."""
+    pronav = Path(sys.executable).parent / "pronav"
+    finished = subprocess.run(
+        [str(pronav), "demo", "worlds/two_robots.yaml", "--output", str(tmp_path)],
+        cwd=ROOT,
+        env=dict(os.environ, PYTHONUNBUFFERED="1"),
+        capture_output=True,
+        text=True,
+        timeout=240,
+    )
+    output = finished.stdout
+    assert finished.returncode == 0, output + finished.stderr
+    for robot in ("r1", "r2"):
+        line = summary_field(output, robot)
+        assert line.startswith("REACHED") and line.endswith("no collision"), line
+        assert float(line.split("path ")[1].split(" m")[0]) > 11.0  # start to goal: 11.7 m
+    assert Path(summary_field(output, "figure")).read_bytes()[:8] == PNG_MAGIC
+    assert len(list(tmp_path.glob("*/logs/*_controller.log"))) == 2

@@ -1,0 +1,186 @@
+"""`pronav demo` of a world with several robots: one simulator, a namespaced controller each.
+
+The simulator serves robot K under /K (odom, scan, cmd_vel, goal_pose, collision); a `controller`
+process per robot runs in that namespace (`-r __ns:=/K`, sim time, control_frequency 0), all in
+lockstep on a private DDS domain (pronav_ros.bench.loops.start_nodes, as `pronav bench --perf`
+measures a fleet). Every robot's goal is sent once every controller sees fresh inputs; the demo
+waits until each robot has ended (REACHED or FAILED), or the world's timeout of sim time, prints a
+line per robot and draws every path. No bag is recorded: the recorder records one robot's topics.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+from nav_msgs.msg import Odometry
+from std_msgs.msg import String
+
+from pronav_ros.bench.dds import probe_session
+from pronav_ros.bench.loops import ENDED, RELIABLE, LoopProbe, Nodes, start_nodes
+from pronav_ros.cli import launcher
+from sim_node.world import World
+
+STARTUP_TIMEOUT = 60.0  # wall s for every node to come up and every controller to see inputs
+
+
+class FleetDemoError(RuntimeError):
+    """The fleet demo could not run: a node did not come up or died, a robot has no goal."""
+
+
+@dataclass
+class RobotRun:
+    """What the demo saw of one robot: its odometry path and the collisions it was part of."""
+
+    xy: list[tuple[float, float]] = field(default_factory=list)
+    collisions: list[str] = field(default_factory=list)
+
+    def on_odometry(self, message: Odometry) -> None:
+        position = message.pose.pose.position
+        self.xy.append((position.x, position.y))
+
+    def on_collision(self, message: String) -> None:
+        event = json.loads(message.data)
+        self.collisions.append(f"{event['obstacle']} at t = {event['time']:.2f} s")
+
+    def path_length(self) -> float:
+        xy = np.asarray(self.xy, dtype=np.float64).reshape(-1, 2)
+        return float(np.hypot(*np.diff(xy, axis=0).T).sum()) if xy.shape[0] > 1 else 0.0
+
+
+@dataclass(frozen=True)
+class FleetResult:
+    """Each robot's final state and run, the sim and wall time from the goals to the end."""
+
+    states: dict[str, str]
+    runs: dict[str, RobotRun]
+    sim_time: float
+    wall_time: float
+    figure: Path
+    logs: Path
+
+
+def run_fleet_demo(
+    world_path: Path, world: World, mode: str | None, output: Path, timeout: float | None
+) -> FleetResult:
+    """Every robot of the world to its goal over DDS (module doc)."""
+    goals = {spec.name: spec.goal for spec in world.robots}
+    missing = [name for name, goal in goals.items() if goal is None]
+    if missing:
+        raise FleetDemoError(f"{world_path}: robots without a goal: {', '.join(missing)}")
+    run_dir = output / f"{world_path.stem}_{datetime.now().strftime('%Y%m%d_%H%M%S')}"
+    logs = run_dir / "logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    wall_limit = timeout if timeout is not None else max(120.0, 2.0 * world.timeout)
+    with launcher.private_domain() as domain:
+        env = launcher.domain_environment(domain)
+        nodes = start_nodes(world_path, world, env, logs, fleet=True, avoidance_mode=mode)
+        try:
+            with probe_session(env, domain, "pronav_fleet_demo") as probe:
+                loop = LoopProbe(probe, world, fleet=True)
+                runs = {name: RobotRun() for name in goals}
+                for name, run in runs.items():
+                    probe.node.create_subscription(
+                        Odometry, f"/{name}/odom", run.on_odometry, RELIABLE
+                    )
+                    probe.node.create_subscription(
+                        String, f"/{name}/collision", run.on_collision, RELIABLE
+                    )
+                if not (
+                    probe.spin_until(loop.ready, STARTUP_TIMEOUT) and loop.settle(STARTUP_TIMEOUT)
+                ):
+                    _check_alive(nodes)
+                    raise FleetDemoError(
+                        f"the nodes did not come up within {STARTUP_TIMEOUT:g} s; logs in {logs}"
+                    )
+                marks = loop.marks()
+                sim_start, wall_start = loop.clock, time.perf_counter()
+                loop.send_goals({name: goal for name, goal in goals.items() if goal is not None})
+                while not (
+                    loop.all_ended(marks)
+                    or loop.clock - sim_start > world.timeout
+                    or time.perf_counter() - wall_start > wall_limit
+                ):
+                    probe.spin_for(0.1)
+                    _check_alive(nodes)
+                sim_time, wall_time = loop.clock - sim_start, time.perf_counter() - wall_start
+                states = {
+                    name: next((s for _, s in watch.states[marks[name] :] if s in ENDED), "TIMEOUT")
+                    for name, watch in loop.robots.items()
+                }
+        finally:
+            nodes.stop()
+    result = FleetResult(
+        states, runs, sim_time, wall_time, run_dir / f"{world_path.stem}.png", logs
+    )
+    draw_fleet(world, result, str(world_path), mode)
+    return result
+
+
+def _check_alive(nodes: Nodes) -> None:
+    for name, process in {"simulator": nodes.simulator, **nodes.controllers}.items():
+        if not process.running():
+            raise FleetDemoError(
+                f"{name} exited with status {process.process.returncode}:\n"
+                + "\n".join(process.log().splitlines()[-15:])
+            )
+
+
+def draw_fleet(world: World, result: FleetResult, world_name: str, mode: str | None) -> Path:
+    """PNG: obstacles, each robot's start, goal and path in a colour of its own."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Circle, Polygon
+
+    figure = Figure(figsize=(8.0, 7.0), layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.add_subplot()
+    for x, y, radius in np.asarray(world.circles).reshape(-1, 3).tolist():
+        axes.add_patch(Circle((x, y), radius, color="0.35"))
+    for polygon in world.polygons:
+        axes.add_patch(Polygon(np.asarray(polygon), closed=True, color="0.35"))
+    colours = [f"C{index % 10}" for index in range(len(world.robots))]
+    for spec, colour in zip(world.robots, colours, strict=True):
+        axes.add_patch(Circle((spec.pose.x, spec.pose.y), spec.radius, fill=False, color=colour))
+        if spec.goal is not None:
+            axes.plot([spec.goal.x], [spec.goal.y], "*", color=colour, markersize=12)
+        xy = np.asarray(result.runs[spec.name].xy, dtype=np.float64).reshape(-1, 2)
+        state = result.states[spec.name]
+        axes.plot(xy[:, 0], xy[:, 1], color=colour, linewidth=1.8, label=f"{spec.name}: {state}")
+    axes.legend(loc="best", fontsize="small")
+    axes.set_aspect("equal", adjustable="datalim")
+    axes.autoscale_view()
+    axes.grid(True, linewidth=0.5)
+    axes.set_axisbelow(True)
+    axes.set_xlabel("x (m, odom)")
+    axes.set_ylabel("y (m, odom)")
+    reached = sum(state == "REACHED" for state in result.states.values())
+    collisions = sum(len(run.collisions) for run in result.runs.values())
+    axes.set_title(
+        f"pronav demo: {world_name} ({mode or 'default mode'}): {reached} of "
+        f"{len(result.states)} robots reached in {result.sim_time:.1f} s, {collisions} collisions",
+        fontsize=10,
+    )
+    result.figure.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(result.figure, dpi=110)
+    return result.figure
+
+
+def print_fleet(result: FleetResult, world_name: str) -> None:
+    speedup = result.sim_time / result.wall_time if result.wall_time > 0 else math.nan
+    print(f"pronav demo: {world_name}, {len(result.states)} robots")
+    print(
+        f"  time           {result.sim_time:.2f} s sim time, goals to the last end "
+        f"({result.wall_time:.1f} s wall: {speedup:.1f}x real time)"
+    )
+    for name, state in result.states.items():
+        run = result.runs[name]
+        collisions = "; ".join(run.collisions) if run.collisions else "no collision"
+        print(f"  {name:<14} {state}, path {run.path_length():.2f} m, {collisions}")
+    print(f"  figure         {result.figure}")
+    print(f"  logs           {result.logs}")
