@@ -62,7 +62,7 @@ def clutter_world(
         ring_gap = np.abs(np.hypot(centres[:, 0], centres[:, 1]) - PERF_PATH_RADIUS)
         keep = ring_gap > radii + 0.25 + 0.3
         accepted.append(np.column_stack((centres, radii))[keep])
-    obstacles = np.concatenate(accepted)[:circles]
+    obstacles = np.concatenate(accepted)[:circles] if accepted else np.empty((0, 3))
     robot = RobotSpec(pose=Pose2D(PERF_PATH_RADIUS, 0.0, math.pi / 2.0))
     laser = LaserSpec(beams=beams, fov=math.radians(270.0), range_max=range_max, rate=20.0)
     return World(robots=(robot,), laser=laser, circles=obstacles, source="<perf clutter>")

@@ -7,6 +7,10 @@ Parts (each reports the median and the 99th percentile where it samples):
   circles (sim_node.perf.moving_world), four goals; NAVIGATOR_RUNS runs of
   every case, taken in turn: the median is the median of the runs' medians (a burst of a busy
   host moves one run, not the figure), the 99th percentile is over all samples;
+- profile: where a family-mode step's time goes (cProfile shares per stage, the clutter and
+  the moving case), and its floor: the step with FLOOR_BEAMS beams and no obstacle in sight
+  beside the 1081-beam clutter's, in turn in the same run (how much of the step no beam and no
+  obstacle causes);
 - engine: one engine step plus a 1081-beam scan against 300 circles (sim_node.perf), and among
   25 moving circles (sim_node.perf.moving_world), measured in turn in the same run: the moving
   figure's median over the static one's is reported beside it;
@@ -58,6 +62,7 @@ NAVIGATOR_GOALS = (Goal(-15.0, 0.0), Goal(14.0, 14.0), Goal(0.0, -15.0), Goal(-1
 NAVIGATOR_TIMEOUT = 30.0  # s of sim time per goal
 NAVIGATOR_RUNS = 3
 NAVIGATOR_MOVING_CIRCLES = 25  # the moving case: 1081 beams among this many moving circles
+FLOOR_BEAMS = 90  # the navigator's floor: a step with this few beams and nothing in sight
 EXECUTORS = ("events", "single")  # pronav_ros.node_runner.EXECUTORS, the default first
 
 
@@ -138,13 +143,14 @@ class _Timed:
         return result
 
 
-def navigator_step(beams: int, mode: str, moving: int = 0) -> FloatArray:
-    """Seconds per navigator step over closed-loop runs to NAVIGATOR_GOALS in the clutter world,
-    or among `moving` moving circles (sim_node.perf.moving_world) if moving > 0."""
+def navigator_step(beams: int, mode: str, moving: int = 0, circles: int = 300) -> FloatArray:
+    """Seconds per navigator step over closed-loop runs to NAVIGATOR_GOALS in the clutter world
+    of `circles` circles, or among `moving` moving circles (sim_node.perf.moving_world) if
+    moving > 0."""
     if moving:
         world = engine_perf.moving_world(beams=beams, circles=moving)
     else:
-        world = engine_perf.clutter_world(beams=beams, circles=300)
+        world = engine_perf.clutter_world(beams=beams, circles=circles)
     limits = world.robot_limits()
     timed = _Timed(Navigator(config_for_robot(limits, mode)))
     for goal in NAVIGATOR_GOALS:
@@ -214,6 +220,25 @@ def navigator_profile(beams: int = 1081, moving: int = 0) -> dict[str, Any]:
     return {"beams": beams, "moving_circles": moving, "shares": shares}
 
 
+def navigator_floor(runs: int = NAVIGATOR_RUNS) -> dict[str, Any]:
+    """What a family-mode step costs whatever it sees: with FLOOR_BEAMS beams and no obstacle,
+    beside the 1081-beam clutter of 300 circles, `runs` runs of each in turn; medians of the
+    runs' medians and their ratio in the same run."""
+    cases = {"open": (FLOOR_BEAMS, 0), "clutter": (1081, 300)}
+    medians: dict[str, list[float]] = {name: [] for name in cases}
+    for _ in range(runs):
+        for name, (beams, circles) in cases.items():
+            step = navigator_step(beams, "family", circles=circles)
+            medians[name].append(float(np.median(step)) * 1e3)
+    figure: dict[str, Any] = {
+        "open_beams": FLOOR_BEAMS,
+        **{f"{name}_median_ms": float(np.median(values)) for name, values in medians.items()},
+        **{f"{name}_run_medians_ms": values for name, values in medians.items()},
+    }
+    figure["ratio"] = figure["open_median_ms"] / figure["clutter_median_ms"]
+    return figure
+
+
 def engine_figures(runs: int = ENGINE_RUNS) -> dict[str, dict[str, Any]]:
     """The engine step plus a 1081-beam scan among 300 still circles and among 25 moving ones,
     `runs` runs of each in turn; the moving median over the static one in the same run."""
@@ -279,6 +304,7 @@ def measure(
         figures["navigator_step"] = navigator_figures()
     if "profile" in parts:
         figures["navigator_profile"] = [navigator_profile(), navigator_profile(moving=25)]
+        figures["navigator_floor"] = navigator_floor()
     if "engine" in parts:
         figures.update(engine_figures())
     if "latency" in parts:
@@ -334,6 +360,20 @@ def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
             cells = " | ".join(f"{100.0 * p['shares'][stage]:.0f} %" for p in profiles)
             lines.append(f"| {stage} | {cells} |")
         lines.append("")
+    if "navigator_floor" in figures:
+        f = figures["navigator_floor"]
+        lines += [
+            "| a family-mode step whatever it sees | median (ms) | runs' medians (ms) |",
+            "|---|---|---|",
+            f"| {f['open_beams']} beams, no obstacle | {f['open_median_ms']:.3f} "
+            f"({f['ratio']:.2f} x the clutter) | "
+            + ", ".join(f"{m:.3f}" for m in f["open_run_medians_ms"])
+            + " |",
+            f"| 1081 beams, 300 circles | {f['clutter_median_ms']:.3f} | "
+            + ", ".join(f"{m:.3f}" for m in f["clutter_run_medians_ms"])
+            + " |",
+            "",
+        ]
     if "engine_step" in figures:
         s = figures["engine_step"]
         lines += [

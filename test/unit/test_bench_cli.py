@@ -195,3 +195,16 @@ def test_perf_navigator_and_engine_parts_report_what_they_measured(
     table = capsys.readouterr().out
     assert "| family | 90 |" in table and "engine step + scan" in table
     assert "25 moving circles" in table
+
+
+def test_the_navigators_floor_is_a_step_with_few_beams_and_nothing_in_sight(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(perf, "NAVIGATOR_GOALS", perf.NAVIGATOR_GOALS[:1])
+    monkeypatch.setattr(perf, "NAVIGATOR_TIMEOUT", 2.0)
+    floor = perf.navigator_floor(runs=2)
+    assert floor["open_beams"] == perf.FLOOR_BEAMS
+    assert len(floor["open_run_medians_ms"]) == len(floor["clutter_run_medians_ms"]) == 2
+    assert floor["ratio"] == floor["open_median_ms"] / floor["clutter_median_ms"] > 0.0
+    table = perf.markdown({"machine": perf.machine(), "navigator_floor": floor}, with_bars=False)
+    assert f"| {perf.FLOOR_BEAMS} beams, no obstacle |" in table
