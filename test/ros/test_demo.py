@@ -117,3 +117,22 @@ def test_demo_of_two_robots_runs_a_controller_each_and_both_reach_their_goals(
         assert float(line.split("path ")[1].split(" m")[0]) > 11.0  # start to goal: 11.7 m
     assert Path(summary_field(output, "figure")).read_bytes()[:8] == PNG_MAGIC
     assert len(list(tmp_path.glob("*/logs/*_controller.log"))) == 2
+
+
+def test_demo_of_robots_one_without_a_goal_says_which(tmp_path: Path) -> None:
+    world = tmp_path / "two.yaml"
+    world.write_text(
+        "robots:\n"
+        "  - {name: r1, x: 0.0, y: 0.0, yaw: 0.0, goal: {x: 3.0, y: 0.0}}\n"
+        "  - {name: r2, x: 0.0, y: 2.0, yaw: 0.0}\n"
+    )
+    pronav = Path(sys.executable).parent / "pronav"
+    finished = subprocess.run(
+        [str(pronav), "demo", str(world), "--output", str(tmp_path)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert finished.returncode == 2
+    assert "robots without a goal: r2" in finished.stdout
