@@ -29,7 +29,7 @@ format: venv
 # the wall clock, and two closed loops at once would share the cores they are timed on.
 TEST_WORKERS ?= auto
 test: lint
-	$(BIN)/python -m pytest test/unit -n $(TEST_WORKERS) $(PYTEST_ARGS)
+	$(BIN)/python -m pytest test/unit -n $(TEST_WORKERS) --dist worksteal $(PYTEST_ARGS)
 	$(BIN)/python -m pytest test/ros $(PYTEST_ARGS)
 
 # The edit-test loop: the ROS-free tests only (test/unit), no DDS, no lint.

@@ -19,10 +19,18 @@ __all__ = ["StandingRobot", "is_zero"]
 
 class StandingRobot:
     """Publishes odometry and scans of a robot at rest at (x, y) every `period` seconds; each
-    stream can be stopped on its own (a driver that dies), and what was sent is noted."""
+    stream can be stopped on its own (a driver that dies), and what was sent is noted. It
+    starts once a controller subscribes to all its topics, unless `wait` is False (a managed
+    controller subscribes only once configured)."""
 
     def __init__(
-        self, probe: Probe, x: float = 0.0, y: float = 0.0, period: float = 0.02, prefix: str = ""
+        self,
+        probe: Probe,
+        x: float = 0.0,
+        y: float = 0.0,
+        period: float = 0.02,
+        prefix: str = "",
+        wait: bool = True,
     ) -> None:
         self.probe = probe
         self.odom_pub = probe.publisher(Odometry, f"{prefix}odom")
@@ -49,7 +57,8 @@ class StandingRobot:
         self.stamps: set[float] = set()  # header stamps (s) of the odometry and scans sent
         self.goal_stamps: list[float] = []
         probe.node.create_timer(period, self._publish)
-        assert probe.wait_for_subscribers([self.odom_pub, self.scan_pub, self.goal_pub])
+        if wait:
+            assert probe.wait_for_subscribers([self.odom_pub, self.scan_pub, self.goal_pub])
 
     def _publish(self) -> None:
         stamp = self.probe.node.get_clock().now().to_msg()

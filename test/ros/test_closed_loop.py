@@ -36,13 +36,10 @@ from sim_node.world import load_world
 
 pytestmark = pytest.mark.dds
 ROOT = Path(__file__).resolve().parents[2]
-PAPER_WORLDS = (
-    "fig07_goals",
-    "fig08_left",
-    "fig09_right",
-    "fig11_rectangle",
-    "fig14_multi_obstacle",
-)
+# fig14_multi_obstacle is left out: 150 s of sim time per mode (a quarter of this file's time)
+# over the same nodes as the others; its runs in both modes are the paper suite's
+# (test_paper_page.py checks their records)
+PAPER_WORLDS = ("fig07_goals", "fig08_left", "fig09_right", "fig11_rectangle")
 SHIPPED_WORLDS = ("demo", "corridor", "forest", "u_trap")
 FINAL = ("REACHED", "FAILED")
 STARTUP = 60.0  # wall seconds: bounds on waits, never asserted on

@@ -73,7 +73,7 @@ def test_a_lifecycle_manager_brings_it_up_and_only_the_active_node_drives(
     commands = probe.record(Twist, "cmd_vel")
     states = probe.record(String, STATE_TOPIC, LATCHED)
     node = start_managed()
-    robot = StandingRobot(probe)
+    robot = StandingRobot(probe, wait=False)
     manager = LifecycleClient(probe, NODE_NAME)
     graph = probe.node
     assert manager.state() == "unconfigured"
@@ -152,7 +152,7 @@ def test_sigterm_while_active_sends_a_zero_twist_and_exits_cleanly(
 ) -> None:
     commands = probe.record(Twist, "cmd_vel")
     node = start_managed()
-    robot = StandingRobot(probe)
+    robot = StandingRobot(probe, wait=False)
     manager = LifecycleClient(probe, NODE_NAME)
     assert manager.change(Transition.TRANSITION_CONFIGURE)
     assert manager.change(Transition.TRANSITION_ACTIVATE)

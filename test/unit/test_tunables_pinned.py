@@ -5,10 +5,10 @@ part by part). Each is nudged (a float by 1 %, an integer by 10 % and at least o
 another choice, a tuple in its first entry) and the reference bags (bags/reference/) are
 replayed with the nudged navigator until a command or a navigator value recorded with it (N, a,
 cost, clearance, ...) differs. A tunable that no reference run can notice is listed in UNPINNED
-with the reason, and the test checks that they are indeed unnoticed, nudged together part by
-part (a replay of the bags per part of the tunables instead of one per name), so the list stays
-true when reference runs are added. Two thresholds of one comparison (ALONE) are nudged each on
-its own: together they move the comparison twice as far.
+with the reason, and the test checks that they are indeed unnoticed, all nudged together (one
+replay of the bags instead of one per name; a notice then names them all, to be bisected), so
+the list stays true when reference runs are added. Two thresholds of one comparison (ALONE) are
+nudged each on its own: together they move the comparison twice as far.
 """
 
 from __future__ import annotations
@@ -152,13 +152,16 @@ def reference_bag(path: Path) -> Bag:
 
 
 def noticed(*names: str) -> bool:
-    """Whether some reference bag no longer replays with the tunables `names` nudged."""
+    """Whether some reference bag no longer replays with the tunables `names` nudged; the
+    paper mode's bags first for its constants (paper.*), which no other bag can notice."""
     make = nudged_navigator(*names)
+    paper_first = all(name.startswith("paper.") for name in names)
+    bags = sorted(REFERENCE_BAGS, key=lambda path: not path.name.endswith("-paper"))
     return any(
         not replay(
             reference_bag(path), make_controller=make, stop_at_mismatch=True
         ).comparison.passed
-        for path in REFERENCE_BAGS
+        for path in (bags if paper_first else REFERENCE_BAGS)
     )
 
 
@@ -175,13 +178,9 @@ ALONE = ("fast_track_speed", "fast_track_sigmas")  # a track is fast when speed 
 
 
 def _unpinned_groups() -> dict[str, tuple[str, ...]]:
-    groups: dict[str, list[str]] = {name: [name] for name in ALONE if name in UNPINNED}
-    for name in UNPINNED:
-        if name not in ALONE:
-            groups.setdefault(name.partition(".")[0] if "." in name else "navigator", []).append(
-                name
-            )
-    return {key: tuple(names) for key, names in groups.items()}
+    groups = {name: (name,) for name in ALONE if name in UNPINNED}
+    groups["together"] = tuple(name for name in UNPINNED if name not in ALONE)
+    return groups
 
 
 @pytest.mark.parametrize("group", list(_unpinned_groups().values()), ids=list(_unpinned_groups()))
