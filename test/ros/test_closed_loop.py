@@ -37,8 +37,7 @@ from sim_node.world import load_world
 pytestmark = pytest.mark.dds
 ROOT = Path(__file__).resolve().parents[2]
 # fig14_multi_obstacle is left out: 150 s of sim time per mode (a quarter of this file's time)
-# over the same nodes as the others; its runs in both modes are the paper suite's
-# (test_paper_page.py checks their records)
+# over the same nodes as the others; it runs ROS-free in both modes in test_navigator.py
 PAPER_WORLDS = ("fig07_goals", "fig08_left", "fig09_right", "fig11_rectangle")
 SHIPPED_WORLDS = ("demo", "corridor", "forest", "u_trap")
 FINAL = ("REACHED", "FAILED")

@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from pronav_core.controllers import config_for_robot
 from pronav_core.navigation.avoidance import AvoidanceContext, PaperAvoidance
 from pronav_core.navigation.family import FamilyAvoidance, surface_clearance
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, los_rate
@@ -30,7 +32,7 @@ from pronav_core.types import (
 )
 from sim_node.engine import Engine
 from sim_node.episode import run_episode
-from sim_node.world import World, world_from_dict
+from sim_node.world import World, load_world, world_from_dict
 
 CONFIG = NavigatorConfig(
     linear_speed=1.0,
@@ -524,3 +526,13 @@ def test_command_is_always_finite_and_within_limits(
         assert 0.0 <= command.v <= CONFIG.linear_speed
         assert abs(command.w) <= CONFIG.max_angular_speed
         assert all(math.isfinite(value) for value in result.plan.ravel())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", ["family", "paper"])
+def test_the_papers_figure_14_is_crossed_to_its_goal_in_both_modes(mode: str) -> None:
+    """The paper's longest run (Fig. 14: 145 m among many obstacles), ROS-free: the DDS closed
+    loops leave it out for its length (test/ros/test_closed_loop.py)."""
+    world = load_world(Path(__file__).resolve().parents[2] / "worlds/fig14_multi_obstacle.yaml")
+    result = run_episode(world, Navigator(config_for_robot(world.robot_limits(), mode)))
+    assert result.success and not result.collision, result.final_state
