@@ -300,7 +300,12 @@ PERF_METHODS = (
     "the sim time and the robots (a controller's cost), the simulator's likewise; a machine "
     "runs N robots at real time on about N x (controller + simulator) ms of CPU per second. "
     "Figures taken on a machine shared with other work vary from run to run; the ratios in "
-    "one run (controller / relay) move least."
+    "one run (controller / relay) move least. The floor (part profile) is a family step with "
+    "90 beams and no obstacle in sight beside the 1081-beam clutter's, in turn: about half of "
+    "a step costs the same whatever the laser sees. That half is the per-call cost of many "
+    "small numpy operations (a few dozen candidate paths of 16 points, a few tracks), not "
+    "arithmetic on beams; more vectorization cannot remove it, a compiled kernel of the whole "
+    "step could (the issue's bar is 3.5 x the engine step)."
 )
 
 

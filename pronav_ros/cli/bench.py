@@ -82,9 +82,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument(
         "--parts",
-        default="navigator,engine,latency,lockstep,fleet,barn,dynabarn",
-        help="with --perf: comma-separated parts to measure "
-        "(navigator, engine, latency, lockstep, fleet, barn, dynabarn)",
+        default=None,
+        help="with --perf: comma-separated parts to measure (default: every part, "
+        "pronav_ros.bench.perf.PARTS: navigator, profile, engine, latency, lockstep, fleet, "
+        "barn, dynabarn)",
     )
     parser.add_argument(
         "--merge",
@@ -186,7 +187,11 @@ def run_perf(args: argparse.Namespace) -> int:
     if args.dask:
         print("pronav bench: --dask runs suites (--suite), not --perf", file=sys.stderr)
         return 2
-    parts = [part.strip() for part in args.parts.split(",") if part.strip()]
+    parts = (
+        list(perf.PARTS)
+        if args.parts is None
+        else [part.strip() for part in args.parts.split(",") if part.strip()]
+    )
     unknown = [part for part in parts if part not in perf.PARTS]
     if unknown:
         print(
