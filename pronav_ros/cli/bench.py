@@ -21,8 +21,9 @@ for fleet success and robot-robot collisions per robot, and a table per kind of 
 --out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png. --dask ADDRESS sends the runs to a
 Dask scheduler (`dask scheduler`, `dask worker ADDRESS` on each machine), --dask local to a
 LocalCluster of --workers processes: the same records as the local pool, but wall_time.
---perf measures speed (pronav_ros.bench.perf: navigator, engine, latency, lockstep and fleet over
-DDS with each executor, the BARN and DynaBARN suites' wall time); --merge keeps the parts of an
+--perf measures speed (pronav_ros.bench.perf: navigator, where its time goes and its floor,
+engine, latency, lockstep and fleet over DDS with each executor, the BARN and DynaBARN suites'
+wall time; --parts picks some); --merge keeps the parts of an
 existing --json file that this run does not measure. --soak HOURS runs the simulator and the
 controller in lockstep for HOURS of sim time with a new random goal whenever one ends
 (pronav_ros.bench.soak); --out DIR writes soak_rss.png.

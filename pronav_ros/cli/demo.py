@@ -230,18 +230,12 @@ def draw_run(
     world: World, observed: Observed, result: DemoResult, world_name: str, mode: str
 ) -> Path:
     """PNG: obstacles, start, goal region, the path coloured by state, intermediary goals."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Circle, Polygon
+    from matplotlib.patches import Circle
 
-    figure = Figure(figsize=(8.0, 6.0), layout="constrained")
-    FigureCanvasAgg(figure)
-    axes = figure.add_subplot()
-    for x, y, radius in np.asarray(world.circles).reshape(-1, 3).tolist():
-        axes.add_patch(Circle((x, y), radius, color="0.35"))
-    for polygon in world.polygons:
-        axes.add_patch(Polygon(np.asarray(polygon), closed=True, color="0.35"))
+    from pronav_ros.cli.path_figure import save_world_figure, world_axes
+
+    figure, axes = world_axes(world, (8.0, 6.0))
     spec = world.robot()
     axes.add_patch(Circle((spec.pose.x, spec.pose.y), spec.radius, fill=False, color="black"))
     if spec.goal is not None:
@@ -272,20 +266,13 @@ def draw_run(
     )
     handles.append(Line2D([], [], color="tab:green", marker="*", linestyle="none", label="goal"))
     axes.legend(handles=handles, loc="best", fontsize="small")
-    axes.set_aspect("equal", adjustable="datalim")
-    axes.autoscale_view()
-    axes.grid(True, linewidth=0.5)
-    axes.set_axisbelow(True)
-    axes.set_xlabel("x (m, odom)")
-    axes.set_ylabel("y (m, odom)")
-    axes.set_title(
+    return save_world_figure(
+        figure,
+        axes,
         f"pronav demo: {world_name} ({mode}): {result.result} in {result.time:.1f} s, "
         f"path {result.path_length:.1f} m, clearance {result.min_clearance:.2f} m",
-        fontsize=10,
+        result.figure,
     )
-    result.figure.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(result.figure, dpi=110)
-    return result.figure
 
 
 class Nodes:

@@ -133,17 +133,11 @@ def _check_alive(nodes: Nodes) -> None:
 
 def draw_fleet(world: World, result: FleetResult, world_name: str, mode: str | None) -> Path:
     """PNG: obstacles, each robot's start, goal and path in a colour of its own."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from matplotlib.patches import Circle, Polygon
+    from matplotlib.patches import Circle
 
-    figure = Figure(figsize=(8.0, 7.0), layout="constrained")
-    FigureCanvasAgg(figure)
-    axes = figure.add_subplot()
-    for x, y, radius in np.asarray(world.circles).reshape(-1, 3).tolist():
-        axes.add_patch(Circle((x, y), radius, color="0.35"))
-    for polygon in world.polygons:
-        axes.add_patch(Polygon(np.asarray(polygon), closed=True, color="0.35"))
+    from pronav_ros.cli.path_figure import save_world_figure, world_axes
+
+    figure, axes = world_axes(world, (8.0, 7.0))
     colours = [f"C{index % 10}" for index in range(len(world.robots))]
     for spec, colour in zip(world.robots, colours, strict=True):
         axes.add_patch(Circle((spec.pose.x, spec.pose.y), spec.radius, fill=False, color=colour))
@@ -153,22 +147,15 @@ def draw_fleet(world: World, result: FleetResult, world_name: str, mode: str | N
         state = result.states[spec.name]
         axes.plot(xy[:, 0], xy[:, 1], color=colour, linewidth=1.8, label=f"{spec.name}: {state}")
     axes.legend(loc="best", fontsize="small")
-    axes.set_aspect("equal", adjustable="datalim")
-    axes.autoscale_view()
-    axes.grid(True, linewidth=0.5)
-    axes.set_axisbelow(True)
-    axes.set_xlabel("x (m, odom)")
-    axes.set_ylabel("y (m, odom)")
     reached = sum(state == "REACHED" for state in result.states.values())
     collisions = sum(len(run.collisions) for run in result.runs.values())
-    axes.set_title(
+    return save_world_figure(
+        figure,
+        axes,
         f"pronav demo: {world_name} ({mode or 'default mode'}): {reached} of "
         f"{len(result.states)} robots reached in {result.sim_time:.1f} s, {collisions} collisions",
-        fontsize=10,
+        result.figure,
     )
-    result.figure.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(result.figure, dpi=110)
-    return result.figure
 
 
 def print_fleet(result: FleetResult, world_name: str) -> None:

@@ -79,19 +79,24 @@ def test_demo_reaches_the_goal_and_leaves_a_summary_a_figure_and_a_bag(tmp_path:
     assert json.loads(replayed.stdout)["paired_commands"] > 100
 
 
-def test_demo_with_a_world_without_goal_says_so(tmp_path: Path) -> None:
-    world = tmp_path / "no_goal.yaml"
-    world.write_text("robot: {x: 0.0, y: 0.0, yaw: 0.0}\n")
-    pronav = Path(sys.executable).parent / "pronav"
+def refused_demo(world_text: str, folder: Path) -> str:
+    """`pronav demo` of a world it cannot run: exit status 2; what it printed."""
+    world = folder / "world.yaml"
+    world.write_text(world_text)
     finished = subprocess.run(
-        [str(pronav), "demo", str(world), "--output", str(tmp_path)],
+        [str(Path(sys.executable).parent / "pronav"), "demo", str(world), "--output", str(folder)],
         cwd=ROOT,
         capture_output=True,
         text=True,
         timeout=60,
     )
-    assert finished.returncode == 2
-    assert "the world has no goal to send" in finished.stdout
+    assert finished.returncode == 2, finished.stdout + finished.stderr
+    return finished.stdout
+
+
+def test_demo_with_a_world_without_goal_says_so(tmp_path: Path) -> None:
+    output = refused_demo("robot: {x: 0.0, y: 0.0, yaw: 0.0}\n", tmp_path)
+    assert "the world has no goal to send" in output
 
 
 @pytest.mark.dds
@@ -120,19 +125,10 @@ def test_demo_of_two_robots_runs_a_controller_each_and_both_reach_their_goals(
 
 
 def test_demo_of_robots_one_without_a_goal_says_which(tmp_path: Path) -> None:
-    world = tmp_path / "two.yaml"
-    world.write_text(
+    output = refused_demo(
         "robots:\n"
         "  - {name: r1, x: 0.0, y: 0.0, yaw: 0.0, goal: {x: 3.0, y: 0.0}}\n"
-        "  - {name: r2, x: 0.0, y: 2.0, yaw: 0.0}\n"
+        "  - {name: r2, x: 0.0, y: 2.0, yaw: 0.0}\n",
+        tmp_path,
     )
-    pronav = Path(sys.executable).parent / "pronav"
-    finished = subprocess.run(
-        [str(pronav), "demo", str(world), "--output", str(tmp_path)],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert finished.returncode == 2
-    assert "robots without a goal: r2" in finished.stdout
+    assert "robots without a goal: r2" in output
