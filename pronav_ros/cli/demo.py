@@ -39,7 +39,6 @@ from std_msgs.msg import String
 from pronav_core.navigation.navigator import AVOIDANCE_MODES
 from pronav_core.types import NavState, Pose2D
 from pronav_ros import conversions, diagnostics
-from pronav_ros.cli.fleet_demo import FleetDemoError, print_fleet, run_fleet_demo
 from pronav_ros.cli.launcher import (
     CONTROLLER_NODE,
     LauncherError,
@@ -478,6 +477,9 @@ def main(args: argparse.Namespace) -> int:
         if len(world.robots) > 1:
             if port is not None:
                 raise DemoError("--foxglove shows one robot: a world of several has no view yet")
+            # the fleet's probe (pronav_ros.bench) is imported only for a fleet
+            from pronav_ros.cli.fleet_demo import print_fleet, run_fleet_demo
+
             fleet = run_fleet_demo(args.world, world, args.mode, args.output, args.timeout)
             print_fleet(fleet, str(args.world))
             return (
@@ -486,7 +488,7 @@ def main(args: argparse.Namespace) -> int:
         result, observed, world = run_demo(
             args.world, args.mode, args.output, args.timeout, foxglove_port=port
         )
-    except (WorldFileError, DemoError, FleetDemoError, LauncherError) as error:
+    except (WorldFileError, DemoError, LauncherError) as error:
         print(f"pronav demo: {error}")
         return 2
     mode = args.mode or str(controller_parameters_for(world)["avoidance_mode"])

@@ -24,13 +24,10 @@ from std_msgs.msg import String
 from pronav_ros.bench.dds import probe_session
 from pronav_ros.bench.loops import ENDED, RELIABLE, LoopProbe, Nodes, start_nodes
 from pronav_ros.cli import launcher
+from pronav_ros.cli.demo import DemoError, path_length
 from sim_node.world import World
 
 STARTUP_TIMEOUT = 60.0  # wall s for every node to come up and every controller to see inputs
-
-
-class FleetDemoError(RuntimeError):
-    """The fleet demo could not run: a node did not come up or died, a robot has no goal."""
 
 
 @dataclass
@@ -49,8 +46,7 @@ class RobotRun:
         self.collisions.append(f"{event['obstacle']} at t = {event['time']:.2f} s")
 
     def path_length(self) -> float:
-        xy = np.asarray(self.xy, dtype=np.float64).reshape(-1, 2)
-        return float(np.hypot(*np.diff(xy, axis=0).T).sum()) if xy.shape[0] > 1 else 0.0
+        return path_length(np.asarray(self.xy, dtype=np.float64).reshape(-1, 2))
 
 
 @dataclass(frozen=True)
@@ -72,7 +68,7 @@ def run_fleet_demo(
     goals = {spec.name: spec.goal for spec in world.robots}
     missing = [name for name, goal in goals.items() if goal is None]
     if missing:
-        raise FleetDemoError(f"{world_path}: robots without a goal: {', '.join(missing)}")
+        raise DemoError(f"{world_path}: robots without a goal: {', '.join(missing)}")
     run_dir = output / f"{world_path.stem}_{datetime.now().strftime('%Y%m%d_%H%M%S')}"
     logs = run_dir / "logs"
     logs.mkdir(parents=True, exist_ok=True)
@@ -95,7 +91,7 @@ def run_fleet_demo(
                     probe.spin_until(loop.ready, STARTUP_TIMEOUT) and loop.settle(STARTUP_TIMEOUT)
                 ):
                     _check_alive(nodes)
-                    raise FleetDemoError(
+                    raise DemoError(
                         f"the nodes did not come up within {STARTUP_TIMEOUT:g} s; logs in {logs}"
                     )
                 marks = loop.marks()
@@ -125,7 +121,7 @@ def run_fleet_demo(
 def _check_alive(nodes: Nodes) -> None:
     for name, process in {"simulator": nodes.simulator, **nodes.controllers}.items():
         if not process.running():
-            raise FleetDemoError(
+            raise DemoError(
                 f"{name} exited with status {process.process.returncode}:\n"
                 + "\n".join(process.log().splitlines()[-15:])
             )
