@@ -105,10 +105,8 @@ def plausible(measured: Command, config: SafetyLimits) -> Command:
     would be swept over an unbounded time."""
     v_bound = OVERSPEED_BOUND * config.linear_speed
     w_bound = OVERSPEED_BOUND * config.max_angular_speed
-    return Command(
-        float(np.clip(measured.v, -v_bound, v_bound)),
-        float(np.clip(measured.w, -w_bound, w_bound)),
-    )
+    # plain floats: this runs in every odometry's answer, where np.clip's call costs more
+    return Command(min(max(measured.v, -v_bound), v_bound), min(max(measured.w, -w_bound), w_bound))
 
 
 def stopping_motions(
