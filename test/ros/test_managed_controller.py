@@ -159,7 +159,7 @@ def test_sigterm_while_active_sends_a_zero_twist_and_exits_cleanly(
     assert probe.spin_until(lambda: probe.node.count_subscribers("/goal_pose") == 1, WAIT)
     robot.send_goal(5.0, 0.0)
     assert probe.spin_until(lambda: bool(commands) and commands[-1].linear.x > 0.0, WAIT)
-    robot.sending = False  # no more control steps: the last command is the shutdown's
+    robot.sending_odometry = robot.sending_scans = False  # the last command: the shutdown's
     probe.spin_for(0.1)
     driving = len(commands)
     assert node.stop(signal.SIGTERM) == 0
