@@ -30,9 +30,10 @@ from typing import Protocol
 
 import numpy as np
 
+from pronav_core.compiled import kernel
 from pronav_core.navigation.moving import MovingObstacles, timed_clearance
 from pronav_core.navigation.tunables import tunable
-from pronav_core.types import Command, FloatArray
+from pronav_core.types import BoolArray, Command, FloatArray
 
 
 @dataclass(frozen=True)
@@ -89,13 +90,6 @@ class SafetyVerdict:
     stopped: bool
 
 
-def _ramp(start: FloatArray, target: FloatArray, rate: float, times: FloatArray) -> FloatArray:
-    """Values (c, k) moving from start (c,) toward target (c,) at `rate` per second."""
-    step = np.clip((target - start)[:, None], -rate * times[None, :], rate * times[None, :])
-    result: FloatArray = start[:, None] + step
-    return result
-
-
 OVERSPEED_BOUND = 2.0  # measured speeds beyond this many times the limits are a faulty twist
 
 
@@ -124,36 +118,103 @@ def stopping_motions(
     Returns the sample times (k,) from 0 and the poses (c, k, 3) there: positions integrated
     exactly along each substep's arc at its middle's velocities (second order in the substep).
     """
-    v_cmd, w_cmd = commands[:, 0], commands[:, 1]
-    v_held = v0 + np.clip(v_cmd - v0, -accel * period, accel * period)
-    w_held = w0 + np.clip(w_cmd - w0, -angular_accel * period, angular_accel * period)
-    stop = period + np.maximum(np.abs(v_held) / accel, np.abs(w_held) / angular_accel)
-    count = max(2, math.ceil(float(stop.max()) / substep) + 1)
-    times = np.linspace(0.0, float(stop.max()), count)
-    middles = 0.5 * (times[:-1] + times[1:])
-    start_v, start_w = np.full_like(v_cmd, v0), np.full_like(w_cmd, w0)
-    holding = middles[None, :] <= period
-    after = np.maximum(middles - period, 0.0)[None, :]
-    v = np.where(
-        holding,
-        _ramp(start_v, v_cmd, accel, middles),
-        np.sign(v_held)[:, None] * np.maximum(np.abs(v_held)[:, None] - accel * after, 0.0),
+    return _stopping_motions(
+        float(v0),
+        float(w0),
+        np.ascontiguousarray(commands, dtype=np.float64),
+        float(period),
+        float(accel),
+        float(angular_accel),
+        float(substep),
     )
-    w = np.where(
-        holding,
-        _ramp(start_w, w_cmd, angular_accel, middles),
-        np.sign(w_held)[:, None] * np.maximum(np.abs(w_held)[:, None] - angular_accel * after, 0.0),
-    )
-    h = np.diff(times)[None, :]
-    turn = w * h
-    headings = np.concatenate((np.zeros((commands.shape[0], 1)), np.cumsum(turn, axis=1)), axis=1)
-    chord = v * h * np.sinc(turn / (2.0 * math.pi))
-    middle = headings[:, :-1] + 0.5 * turn
-    poses = np.zeros((commands.shape[0], count, 3))
-    poses[:, 1:, 0] = np.cumsum(chord * np.cos(middle), axis=1)
-    poses[:, 1:, 1] = np.cumsum(chord * np.sin(middle), axis=1)
-    poses[:, :, 2] = headings
+
+
+@kernel
+def _reached(start: float, target: float, rate: float, elapsed: float) -> float:
+    """A value moving from start toward target at `rate` per second, `elapsed` s later."""
+    return start + min(max(target - start, -rate * elapsed), rate * elapsed)
+
+
+@kernel
+def _braked(held: float, rate: float, elapsed: float) -> float:
+    """A value braked from `held` toward 0 at `rate` per second, `elapsed` s later."""
+    return math.copysign(max(abs(held) - rate * elapsed, 0.0), held)
+
+
+@kernel
+def _stopping_motions(
+    v0: float,
+    w0: float,
+    commands: FloatArray,
+    period: float,
+    accel: float,
+    angular_accel: float,
+    substep: float,
+) -> tuple[FloatArray, FloatArray]:
+    """stopping_motions' loop over commands and substeps (compiled: a few dozen samples)."""
+    count_commands = commands.shape[0]
+    v_held = np.empty(count_commands)
+    w_held = np.empty(count_commands)
+    stop = 0.0
+    for c in range(count_commands):
+        v_held[c] = _reached(v0, commands[c, 0], accel, period)
+        w_held[c] = _reached(w0, commands[c, 1], angular_accel, period)
+        stop = max(stop, period + max(abs(v_held[c]) / accel, abs(w_held[c]) / angular_accel))
+    count = max(2, math.ceil(stop / substep) + 1)
+    times = np.empty(count)
+    for k in range(count):
+        times[k] = k * (stop / (count - 1))
+    times[-1] = stop
+    poses = np.zeros((count_commands, count, 3))
+    for c in range(count_commands):
+        x = y = heading = 0.0
+        for k in range(count - 1):
+            h = times[k + 1] - times[k]
+            middle = 0.5 * (times[k] + times[k + 1])
+            if middle <= period:
+                v = _reached(v0, commands[c, 0], accel, middle)
+                w = _reached(w0, commands[c, 1], angular_accel, middle)
+            else:
+                v = _braked(v_held[c], accel, middle - period)
+                w = _braked(w_held[c], angular_accel, middle - period)
+            turn = w * h
+            half = 0.5 * turn
+            chord = v * h * (math.sin(half) / half if half != 0.0 else 1.0)
+            x += chord * math.cos(heading + half)
+            y += chord * math.sin(heading + half)
+            heading += turn
+            poses[c, k + 1, 0] = x
+            poses[c, k + 1, 1] = y
+            poses[c, k + 1, 2] = heading
     return times, poses
+
+
+@kernel
+def _touching(positions: FloatArray, points: FloatArray, radius: float) -> BoolArray:
+    """Which motions (c,) of positions (c, k, 2) bring the disc within `radius` of a point
+    (p, 2) closer than it is at their start (compiled: only the points within reach count)."""
+    count_motions, count_samples = positions.shape[0], positions.shape[1]
+    reach = 0.0
+    for c in range(count_motions):
+        for k in range(count_samples):
+            reach = max(reach, abs(positions[c, k, 0]), abs(positions[c, k, 1]))
+    reach += radius
+    touching = np.zeros(count_motions, dtype=np.bool_)
+    for p in range(points.shape[0]):
+        px, py = points[p, 0], points[p, 1]
+        if max(abs(px), abs(py)) >= reach:
+            continue
+        for c in range(count_motions):
+            if touching[c]:
+                continue
+            dx, dy = positions[c, 0, 0] - px, positions[c, 0, 1] - py
+            limit = min(radius, math.sqrt(dx * dx + dy * dy) - 1e-6)
+            for k in range(count_samples):
+                dx, dy = positions[c, k, 0] - px, positions[c, k, 1] - py
+                if math.sqrt(dx * dx + dy * dy) < limit:
+                    touching[c] = True
+                    break
+    return touching
 
 
 def blocked_motions(
@@ -164,19 +225,11 @@ def blocked_motions(
     now: float,
     radius: float,
     tunables: SafetyTunables,
-) -> np.ndarray:
+) -> BoolArray:
     """Which motions (c,) bring the disc within `radius` of a return (robot frame) closer than
     it is at their start, or of a moving obstacle where it is predicted then."""
-    positions = poses[..., :2]
-    count = positions.shape[0]
-    blocked = np.zeros(count, dtype=bool)
-    reach = float(np.abs(positions).max()) + radius
-    nearby = points[np.abs(points).max(axis=1) < reach] if points.shape[0] else points
-    if nearby.shape[0]:
-        offsets = positions[:, :, None, :] - nearby[None, None, :, :]
-        distances = np.sqrt((offsets * offsets).sum(axis=-1))  # (c, k, p)
-        closer = distances < np.minimum(radius, distances[:, :1, :] - 1e-6)
-        blocked |= closer.any(axis=(1, 2))
+    positions = np.ascontiguousarray(poses[..., :2])
+    blocked = _touching(positions, np.ascontiguousarray(points, dtype=np.float64), float(radius))
     if len(moving):
         moving_at = np.broadcast_to(now + times, positions.shape[:2])
         clearance = timed_clearance(positions, moving_at, moving, tunables.prediction_sigmas)
