@@ -48,6 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pronav_core.angles import wrap_to_pi
+from pronav_core.compiled import kernel
 from pronav_core.navigation.avoidance import (
     AvoidanceContext,
     AvoidanceSettings,
@@ -621,22 +622,14 @@ class FamilyAvoidance:
         its closest approach within encounter_distance) with the obstacle on the robot's right,
         against the rule that both keep right (so that two robots, each applying it, turn apart
         instead of into each other)."""
-        centres = moving.at(now + ahead)  # (m, s, n, k, 2)
-        relative = centres - points[None, None, :, :, :]
-        distance = np.hypot(relative[..., 0], relative[..., 1])
-        nearest = distance.argmin(axis=-1)  # (m, s, n)
-        closest = np.take_along_axis(distance, nearest[..., None], axis=-1)[..., 0]
-        where = np.take_along_axis(relative, nearest[..., None, None], axis=-2)[..., 0, :]
-        moves = np.diff(points, axis=1)
-        direction = moves[
-            np.arange(points.shape[0])[None, None, :], np.minimum(nearest, moves.shape[1] - 1)
-        ]  # (m, s, n, 2)
-        right = direction[..., 0] * where[..., 1] - direction[..., 1] * where[..., 0] < 0.0
-        start = moving.centres  # robot frame, the robot at the origin
-        oncoming = (start * moving.velocities).sum(axis=1) < 0.0  # closing on the robot
-        encounter = (closest < self.tunables.encounter_distance) & oncoming[:, None, None]
-        result: FloatArray = (encounter & right).any(axis=0).astype(np.float64)
-        return result
+        return _meets_on_the_right(
+            np.ascontiguousarray(points),
+            np.ascontiguousarray(now + ahead),
+            moving.time,
+            np.ascontiguousarray(moving.centres),
+            np.ascontiguousarray(moving.velocities),
+            self.tunables.encounter_distance,
+        )
 
     def _here(self, frame: _RobotFrame, ctg: CostToGo) -> float:
         """The cost-to-go from where the robot is."""
@@ -828,6 +821,46 @@ class FamilyAvoidance:
             realign=True,
             diagnostics={**diagnostics, "event": "no free path"},
         )
+
+
+@kernel
+def _meets_on_the_right(
+    points: FloatArray,
+    times: FloatArray,
+    seen_at: float,
+    centres: FloatArray,
+    velocities: FloatArray,
+    encounter_distance: float,
+) -> FloatArray:
+    """FamilyAvoidance._wrong_side over paths (n, k, 2) timed (s, n, k), the obstacles in the
+    robot frame (compiled: per obstacle, share and path, the path's point nearest to the
+    obstacle then, the first of them, NaN first as numpy's argmin takes it)."""
+    shares, paths, samples = times.shape
+    wrong = np.zeros((shares, paths))
+    for m in range(centres.shape[0]):
+        if centres[m, 0] * velocities[m, 0] + centres[m, 1] * velocities[m, 1] >= 0.0:
+            continue  # not closing on the robot: no encounter
+        for s in range(shares):
+            for n in range(paths):
+                nearest, closest = 0, np.inf
+                where_x = where_y = 0.0
+                for k in range(samples):
+                    ahead = times[s, n, k] - seen_at
+                    dx = centres[m, 0] + ahead * velocities[m, 0] - points[n, k, 0]
+                    dy = centres[m, 1] + ahead * velocities[m, 1] - points[n, k, 1]
+                    distance = math.hypot(dx, dy)
+                    if distance < closest or math.isnan(distance):
+                        nearest, closest, where_x, where_y = k, distance, dx, dy
+                        if math.isnan(distance):
+                            break
+                if not closest < encounter_distance:
+                    continue
+                j = min(nearest, samples - 2)
+                move_x = points[n, j + 1, 0] - points[n, j, 0]
+                move_y = points[n, j + 1, 1] - points[n, j, 1]
+                if move_x * where_y - move_y * where_x < 0.0:
+                    wrong[s, n] = 1.0
+    return wrong
 
 
 __all__ = [

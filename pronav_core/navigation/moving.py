@@ -41,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pronav_core.compiled import kernel
 from pronav_core.navigation.tracking import TrackedObstacles, confidently_faster, worst_variance
 from pronav_core.types import FloatArray, Pose2D
 
@@ -187,15 +188,55 @@ def timed_clearance(
     """(V4): the distance (..., k) from each path point (..., k, 2) to the nearest moving
     obstacle's disc where it is predicted at that point's time (..., k), its uncertainty
     grown by kappa sigmas; inf without obstacles. Points and obstacles in one frame."""
+    times = np.asarray(times, dtype=np.float64)
+    shape = np.broadcast_shapes(points.shape[:-1], times.shape)
     if len(obstacles) == 0:
-        return np.full(points.shape[:-1], np.inf)
-    centres = obstacles.at(times)  # (m, ..., k, 2)
-    offsets = points[None, ...] - centres
-    distances = np.hypot(offsets[..., 0], offsets[..., 1])
-    shape = (len(obstacles),) + (1,) * times.ndim
-    clearance = distances - obstacles.radii.reshape(shape) - kappa * obstacles.sigmas(times)
-    result: FloatArray = clearance.min(axis=0)
-    return result
+        return np.full(shape, np.inf)
+    flat_points = np.ascontiguousarray(np.broadcast_to(points, (*shape, 2))).reshape(-1, 2)
+    flat_times = np.ascontiguousarray(np.broadcast_to(times, shape)).reshape(-1)
+    clearance = _nearest_disc_clearance(
+        flat_points,
+        flat_times,
+        obstacles.time,
+        np.ascontiguousarray(obstacles.centres),
+        np.ascontiguousarray(obstacles.velocities),
+        obstacles.radii,
+        obstacles.position_sigmas,
+        obstacles.velocity_sigmas,
+        float(kappa),
+    )
+    return clearance.reshape(shape)
+
+
+@kernel
+def _nearest_disc_clearance(
+    points: FloatArray,
+    times: FloatArray,
+    seen_at: float,
+    centres: FloatArray,
+    velocities: FloatArray,
+    radii: FloatArray,
+    position_sigmas: FloatArray,
+    velocity_sigmas: FloatArray,
+    kappa: float,
+) -> FloatArray:
+    """timed_clearance over points (q, 2) at times (q,) (compiled: one pass, no (m, q) array);
+    NaN where a point is NaN, as numpy's minimum keeps it."""
+    clearance = np.empty(points.shape[0])
+    for q in range(points.shape[0]):
+        ahead = times[q] - seen_at
+        nearest = np.inf
+        for m in range(radii.shape[0]):
+            dx = points[q, 0] - (centres[m, 0] + ahead * velocities[m, 0])
+            dy = points[q, 1] - (centres[m, 1] + ahead * velocities[m, 1])
+            sigma = position_sigmas[m] + max(ahead, 0.0) * velocity_sigmas[m]
+            value = math.hypot(dx, dy) - radii[m] - kappa * sigma
+            if value < nearest or math.isnan(value):
+                nearest = value
+                if math.isnan(value):
+                    break
+        clearance[q] = nearest
+    return clearance
 
 
 __all__ = [
