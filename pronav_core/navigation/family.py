@@ -623,11 +623,11 @@ class FamilyAvoidance:
         against the rule that both keep right (so that two robots, each applying it, turn apart
         instead of into each other)."""
         return _meets_on_the_right(
-            np.ascontiguousarray(points),
-            np.ascontiguousarray(now + ahead),
+            points,
+            now + ahead,
             moving.time,
-            np.ascontiguousarray(moving.centres),
-            np.ascontiguousarray(moving.velocities),
+            moving.centres,
+            moving.velocities,
             self.tunables.encounter_distance,
         )
 
@@ -823,7 +823,7 @@ class FamilyAvoidance:
         )
 
 
-@kernel
+@kernel("(float64[:, :, :], float64[:, :, :], float64, float64[:, :], float64[:, :], float64)")
 def _meets_on_the_right(
     points: FloatArray,
     times: FloatArray,

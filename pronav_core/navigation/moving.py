@@ -192,14 +192,14 @@ def timed_clearance(
     shape = np.broadcast_shapes(points.shape[:-1], times.shape)
     if len(obstacles) == 0:
         return np.full(shape, np.inf)
-    flat_points = np.ascontiguousarray(np.broadcast_to(points, (*shape, 2))).reshape(-1, 2)
-    flat_times = np.ascontiguousarray(np.broadcast_to(times, shape)).reshape(-1)
+    flat_points, flat_times = np.empty((*shape, 2)), np.empty(shape)
+    flat_points[...], flat_times[...] = points, times  # broadcast, writable as the kernel's types
     clearance = _nearest_disc_clearance(
-        flat_points,
-        flat_times,
+        flat_points.reshape(-1, 2),
+        flat_times.reshape(-1),
         obstacles.time,
-        np.ascontiguousarray(obstacles.centres),
-        np.ascontiguousarray(obstacles.velocities),
+        obstacles.centres,
+        obstacles.velocities,
         obstacles.radii,
         obstacles.position_sigmas,
         obstacles.velocity_sigmas,
@@ -208,7 +208,10 @@ def timed_clearance(
     return clearance.reshape(shape)
 
 
-@kernel
+@kernel(
+    "(float64[:, :], float64[:], float64, float64[:, :], float64[:, :],"
+    " float64[:], float64[:], float64[:], float64)"
+)
 def _nearest_disc_clearance(
     points: FloatArray,
     times: FloatArray,

@@ -121,7 +121,7 @@ def stopping_motions(
     return _stopping_motions(
         float(v0),
         float(w0),
-        np.ascontiguousarray(commands, dtype=np.float64),
+        np.asarray(commands, dtype=np.float64),
         float(period),
         float(accel),
         float(angular_accel),
@@ -129,19 +129,19 @@ def stopping_motions(
     )
 
 
-@kernel
+@kernel("(float64, float64, float64, float64)")
 def _reached(start: float, target: float, rate: float, elapsed: float) -> float:
     """A value moving from start toward target at `rate` per second, `elapsed` s later."""
     return start + min(max(target - start, -rate * elapsed), rate * elapsed)
 
 
-@kernel
+@kernel("(float64, float64, float64)")
 def _braked(held: float, rate: float, elapsed: float) -> float:
     """A value braked from `held` toward 0 at `rate` per second, `elapsed` s later."""
     return math.copysign(max(abs(held) - rate * elapsed, 0.0), held)
 
 
-@kernel
+@kernel("(float64, float64, float64[:, :], float64, float64, float64, float64)")
 def _stopping_motions(
     v0: float,
     w0: float,
@@ -189,7 +189,7 @@ def _stopping_motions(
     return times, poses
 
 
-@kernel
+@kernel("(float64[:, :, :], float64[:, :], float64)")
 def _touching(positions: FloatArray, points: FloatArray, radius: float) -> BoolArray:
     """Which motions (c,) of positions (c, k, 2) bring the disc within `radius` of a point
     (p, 2) closer than it is at their start (compiled: only the points within reach count)."""
@@ -228,8 +228,8 @@ def blocked_motions(
 ) -> BoolArray:
     """Which motions (c,) bring the disc within `radius` of a return (robot frame) closer than
     it is at their start, or of a moving obstacle where it is predicted then."""
-    positions = np.ascontiguousarray(poses[..., :2])
-    blocked = _touching(positions, np.ascontiguousarray(points, dtype=np.float64), float(radius))
+    positions = poses[..., :2]
+    blocked = _touching(positions, np.asarray(points, dtype=np.float64), float(radius))
     if len(moving):
         moving_at = np.broadcast_to(now + times, positions.shape[:2])
         clearance = timed_clearance(positions, moving_at, moving, tunables.prediction_sigmas)
