@@ -304,8 +304,11 @@ PERF_METHODS = (
     "90 beams and no obstacle in sight beside the 1081-beam clutter's, in turn: about half of "
     "a step costs the same whatever the laser sees. That half is the per-call cost of many "
     "small numpy operations (a few dozen candidate paths of 16 points, a few tracks), not "
-    "arithmetic on beams; more vectorization cannot remove it, a compiled kernel of the whole "
-    "step could (the issue's bar is 3.5 x the engine step)."
+    "arithmetic on beams; more vectorization cannot remove it, compiled loops can. Compiled "
+    "so far (numba, `pronav_core/compiled.py`, cached on disk, bit for bit the numpy results): "
+    "the safety layer's stop check, which every odometry's answer runs, and the timed stage "
+    "among moving obstacles; the tracker, the scan's clusters and the candidates' clearance "
+    "are still numpy (the issue's bar is 3.5 x the engine step)."
 )
 
 
