@@ -13,6 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
+from pronav_core.compiled import kernel
 from pronav_core.types import LASER_AT_ORIGIN, BoolArray, FloatArray, Pose2D, Scan
 
 
@@ -117,22 +118,40 @@ def scan_points(scan: Scan) -> FloatArray:
 def cluster_starts(
     points: FloatArray, beam_index: np.ndarray, gap: float, size: float
 ) -> np.ndarray:
-    """Indices where a new cluster begins, for points in beam order.
+    """Indices where a new cluster begins, for points (k, 2) in beam order.
 
     A cluster ends where two consecutive returns are farther apart than `gap` or an invalid
     beam lies between them; a cluster whose chain of points grows longer than `size` is cut
     into pieces of at most `size` so that its enclosing circle stays tight.
     """
-    if points.shape[0] == 0:
-        return np.empty(0, dtype=np.intp)
-    steps = np.hypot(*np.diff(points, axis=0).T)
-    breaks = (steps > gap) | (np.diff(beam_index) > 1)
-    starts = np.flatnonzero(np.concatenate(([True], breaks)))
-    chain = np.concatenate(([0.0], np.cumsum(np.where(breaks, 0.0, steps))))
-    cluster = np.cumsum(np.concatenate(([True], breaks))) - 1
-    piece = np.floor((chain - chain[starts][cluster]) / size).astype(np.intp)
-    new_piece = np.concatenate(([True], (np.diff(piece) != 0) | breaks))
-    return np.flatnonzero(new_piece)
+    return _cluster_starts(points, np.asarray(beam_index, dtype=np.int64), float(gap), float(size))
+
+
+@kernel("(float64[:, :], int64[:], float64, float64)")
+def _cluster_starts(
+    points: FloatArray, beam_index: np.ndarray, gap: float, size: float
+) -> np.ndarray:
+    """cluster_starts in one pass along the beams (compiled)."""
+    count = points.shape[0]
+    starts = np.empty(count, dtype=np.int64)
+    found = 0
+    chain = cluster_chain = 0.0
+    piece = 0.0
+    for i in range(count):
+        if i == 0:
+            broken = True
+        else:
+            step = math.hypot(points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1])
+            broken = step > gap or beam_index[i] - beam_index[i - 1] > 1
+            if not broken:
+                chain += step  # the chain's length from the scan's first return, as a cumsum
+        if broken:
+            cluster_chain = chain
+        previous, piece = piece, math.floor((chain - cluster_chain) / size)
+        if broken or piece != previous:
+            starts[found] = i
+            found += 1
+    return starts[:found]
 
 
 def enclosing_circles(points: FloatArray, starts: np.ndarray) -> tuple[FloatArray, FloatArray]:
@@ -141,12 +160,31 @@ def enclosing_circles(points: FloatArray, starts: np.ndarray) -> tuple[FloatArra
     Not the minimal circle, but it encloses every point, and for the short clusters made by
     `cluster_starts` it is within a few per cent of it.
     """
-    lower = np.minimum.reduceat(points, starts, axis=0)
-    upper = np.maximum.reduceat(points, starts, axis=0)
-    centres = 0.5 * (lower + upper)
-    counts = np.diff(np.append(starts, points.shape[0]))
-    distances = np.hypot(*(points - np.repeat(centres, counts, axis=0)).T)
-    return centres, np.maximum.reduceat(distances, starts)
+    return _enclosing_circles(points, np.asarray(starts, dtype=np.int64))
+
+
+@kernel("(float64[:, :], int64[:])")
+def _enclosing_circles(points: FloatArray, starts: np.ndarray) -> tuple[FloatArray, FloatArray]:
+    """enclosing_circles, cluster by cluster (compiled)."""
+    clusters = starts.size
+    centres = np.empty((clusters, 2))
+    radii = np.empty(clusters)
+    for c in range(clusters):
+        first = starts[c]
+        last = starts[c + 1] if c + 1 < clusters else points.shape[0]
+        low_x, low_y = points[first, 0], points[first, 1]
+        high_x, high_y = low_x, low_y
+        for i in range(first + 1, last):
+            low_x, high_x = min(low_x, points[i, 0]), max(high_x, points[i, 0])
+            low_y, high_y = min(low_y, points[i, 1]), max(high_y, points[i, 1])
+        centres[c, 0], centres[c, 1] = 0.5 * (low_x + high_x), 0.5 * (low_y + high_y)
+        radius = 0.0
+        for i in range(first, last):
+            radius = max(
+                radius, math.hypot(points[i, 0] - centres[c, 0], points[i, 1] - centres[c, 1])
+            )
+        radii[c] = radius
+    return centres, radii
 
 
 def scan_obstacles(
