@@ -1,20 +1,21 @@
 """Compiled kernels: the few inner loops where numpy's per-call cost outweighs the arithmetic.
 
-A navigator step works on arrays of a few dozen elements (five speed shares, a dozen samples
-of a stop, a few hundred nearby returns), where each numpy call costs a few microseconds
-whatever its size; a loop of a hundred such calls then costs more than the numbers it moves
-(docs/benchmarks.md, where the step's time goes). `kernel` compiles such a loop with numba
-(nopython, no Python objects inside) for the argument types it names, when its module is
-imported, and caches the machine code on disk: beside the module, or in numba's user cache
-where the package is installed read-only. A process then pays the load (about a second, once,
-before a node is ready) rather than the compilation, never at its first step; its results are
-those of the same loop in IEEE double precision. Arrays of any layout are accepted
-("float64[:, :]") if writable, and an argument of another type (a read-only array is one) is
-a TypeError, not a new compilation.
+A navigator step works on small arrays (five speed shares, a dozen samples of a stop, a few
+hundred nearby returns), where each numpy call costs microseconds whatever its size, or builds
+large temporaries for one minimum (obstacles x shares x paths x samples). `kernel` compiles such
+a loop with numba (nopython: no Python object inside) for the argument types it names, when its
+module is imported. The machine code is cached on disk, beside the module or, where the package
+is installed read-only, in numba's user cache; with neither writable it is compiled at every
+start, with a warning. A process thus pays the load once, before a node is ready (a fraction of
+a second), never at its first step. The results are those of the same arithmetic in IEEE double
+precision: each kernel keeps numpy's order of operations, so the commands do not change. Arrays
+of any layout are accepted ("float64[:, :]") if writable; an argument of another type (a
+read-only array is one) is a TypeError, not a new compilation.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from typing import Any, TypeVar, cast
 
@@ -28,7 +29,14 @@ def kernel(signature: str) -> Callable[[KernelFunction], KernelFunction]:
     "(float64, float64[:, :])") in nopython mode, cached on disk, releasing the GIL."""
 
     def compiled(function: KernelFunction) -> KernelFunction:
-        return cast(KernelFunction, numba.njit(signature, cache=True, nogil=True)(function))
+        try:
+            dispatcher = numba.njit(signature, cache=True, nogil=True)(function)
+        except RuntimeError as error:  # numba finds no writable folder for its cache
+            warnings.warn(
+                f"{function.__qualname__}: {error}; compiled without a cache", stacklevel=2
+            )
+            dispatcher = numba.njit(signature, nogil=True)(function)
+        return cast(KernelFunction, dispatcher)
 
     return compiled
 
