@@ -103,6 +103,19 @@ def plausible(measured: Command, config: SafetyLimits) -> Command:
     return Command(min(max(measured.v, -v_bound), v_bound), min(max(measured.w, -w_bound), w_bound))
 
 
+@kernel("(float64, float64, float64, float64)")
+def _reached(start: float, target: float, rate: float, elapsed: float) -> float:
+    """A value moving from start toward target at `rate` per second, `elapsed` s later."""
+    return start + min(max(target - start, -rate * elapsed), rate * elapsed)
+
+
+@kernel("(float64, float64, float64)")
+def _braked(held: float, rate: float, elapsed: float) -> float:
+    """A value braked from `held` toward 0 at `rate` per second, `elapsed` s later."""
+    return math.copysign(max(abs(held) - rate * elapsed, 0.0), held)
+
+
+@kernel("(float64, float64, float64[:, :], float64, float64, float64, float64)")
 def stopping_motions(
     v0: float,
     w0: float,
@@ -117,41 +130,8 @@ def stopping_motions(
 
     Returns the sample times (k,) from 0 and the poses (c, k, 3) there: positions integrated
     exactly along each substep's arc at its middle's velocities (second order in the substep).
+    Compiled: a loop over a few dozen samples.
     """
-    return _stopping_motions(
-        float(v0),
-        float(w0),
-        np.asarray(commands, dtype=np.float64),
-        float(period),
-        float(accel),
-        float(angular_accel),
-        float(substep),
-    )
-
-
-@kernel("(float64, float64, float64, float64)")
-def _reached(start: float, target: float, rate: float, elapsed: float) -> float:
-    """A value moving from start toward target at `rate` per second, `elapsed` s later."""
-    return start + min(max(target - start, -rate * elapsed), rate * elapsed)
-
-
-@kernel("(float64, float64, float64)")
-def _braked(held: float, rate: float, elapsed: float) -> float:
-    """A value braked from `held` toward 0 at `rate` per second, `elapsed` s later."""
-    return math.copysign(max(abs(held) - rate * elapsed, 0.0), held)
-
-
-@kernel("(float64, float64, float64[:, :], float64, float64, float64, float64)")
-def _stopping_motions(
-    v0: float,
-    w0: float,
-    commands: FloatArray,
-    period: float,
-    accel: float,
-    angular_accel: float,
-    substep: float,
-) -> tuple[FloatArray, FloatArray]:
-    """stopping_motions' loop over commands and substeps (compiled: a few dozen samples)."""
     count_commands = commands.shape[0]
     v_held = np.empty(count_commands)
     w_held = np.empty(count_commands)
