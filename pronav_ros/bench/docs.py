@@ -305,10 +305,14 @@ PERF_METHODS = (
     "a step costs the same whatever the laser sees. That half is the per-call cost of many "
     "small numpy operations (a few dozen candidate paths of 16 points, a few tracks), not "
     "arithmetic on beams; more vectorization cannot remove it, compiled loops can. Compiled "
-    "so far (numba, `pronav_core/compiled.py`, cached on disk, bit for bit the numpy results): "
-    "the safety layer's stop check, which every odometry's answer runs, and the timed stage "
-    "among moving obstacles; the tracker, the scan's clusters and the candidates' clearance "
-    "are still numpy (the issue's bar is 3.5 x the engine step)."
+    "so far (numba, `pronav_core/compiled.py`, cached on disk, the same commands bit for bit): "
+    "the safety layer's stop check, which every odometry's answer runs, the timed stage among "
+    "moving obstacles and the scan's clusters and their circles. Before them (the numpy step "
+    "of 2026-12-17, still clutter / 25 moving) the safety layer took 10 % / 8 % of a step, the "
+    "timed stage 0 % / 27 %, scan to obstacles 11 % / 6 %; the tracker, the navigation "
+    "function and the candidates' clearance are still numpy, where numba's sin, arcsin and "
+    "powers would not give numpy's results to the last bit (the issue's bar is 3.5 x the "
+    "engine step)."
 )
 
 
