@@ -103,24 +103,6 @@ class MovingObstacles:
             self.velocity_sigmas,
         )
 
-    def at(self, times: FloatArray) -> FloatArray:
-        """Centres (m, *times.shape, 2) predicted at absolute `times` (s), constant velocity."""
-        ahead = np.asarray(times, dtype=np.float64) - self.time
-        shape = (len(self),) + (1,) * ahead.ndim + (2,)
-        result: FloatArray = self.centres.reshape(shape) + ahead[
-            None, ..., None
-        ] * self.velocities.reshape(shape)
-        return result
-
-    def sigmas(self, times: FloatArray) -> FloatArray:
-        """The bound (V3) on their position uncertainty (m, *times.shape) at absolute `times`."""
-        ahead = np.maximum(np.asarray(times, dtype=np.float64) - self.time, 0.0)
-        shape = (len(self),) + (1,) * ahead.ndim
-        result: FloatArray = self.position_sigmas.reshape(shape) + ahead[
-            None, ...
-        ] * self.velocity_sigmas.reshape(shape)
-        return result
-
 
 def contact_time(relative: FloatArray, closing: FloatArray, reach: FloatArray) -> FloatArray:
     """(V2): the first time t >= 0 at which |relative - closing t| = reach, inf if never.
@@ -223,8 +205,9 @@ def _nearest_disc_clearance(
     velocity_sigmas: FloatArray,
     kappa: float,
 ) -> FloatArray:
-    """timed_clearance over points (q, 2) at times (q,) (compiled: one pass, no (m, q) array);
-    NaN where a point is NaN, as numpy's minimum keeps it."""
+    """timed_clearance over points (q, 2) at times (q,): each obstacle predicted at constant
+    velocity, its uncertainty bounded by (V3) (compiled: one pass, no (m, q) array); NaN where
+    a point is NaN, as numpy's minimum keeps it."""
     clearance = np.empty(points.shape[0])
     for q in range(points.shape[0]):
         ahead = times[q] - seen_at
