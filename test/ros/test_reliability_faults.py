@@ -421,15 +421,20 @@ def test_lost_scans_are_driven_through_and_a_gap_longer_than_scan_timeout_stops_
         WAIT,
     )
     stopped_at = odometry_time(loop.odometry.last)
+    assert probe.spin_until(lambda: loop.answered_odometry("STALE"), WAIT), loop.describe()
+    # exact: the odometry the first STALE command answered (the probe's own view of the sim
+    # time lags by a step or more when the lockstep runs many times faster than real time)
+    braking_from = loop.answered_odometry("STALE")[0]
     print(
         f"scans lost: STALE {stale_at - last_scan:.3f} s (sim) after the last scan, robot "
-        f"stopped {stopped_at - last_scan:.3f} s after (scan_timeout {scan_timeout:g} s)"
+        f"stopped {stopped_at - braking_from:.3f} s after its first STALE command "
+        f"(scan_timeout {scan_timeout:g} s)"
     )
     # slack: the relay's hop and the steps in which the controller has the scan, sees it
     # stale and publishes the zero
     assert stale_at - last_scan <= scan_timeout + 4 * STEP + EPS
     # then the simulator brakes at a_max = 2 m/s² from at most v_max = 1 m/s
-    assert stopped_at - stale_at <= 1.0 / 2.0 + 2 * STEP + EPS
+    assert stopped_at - braking_from <= 1.0 / 2.0 + 2 * STEP + EPS
     assert [s.data for s in loop.states.since(blackout)] == ["STALE"]
     assert "STALE: scan" in loop.controller.log()
 
