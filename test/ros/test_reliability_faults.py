@@ -245,9 +245,15 @@ def assert_reached(loop: Loop, goal: tuple[float, float]) -> None:
     assert loop.probe.spin_until(lambda: loop.state in ("REACHED", "FAILED"), WAIT), loop.describe()
     assert loop.state == "REACHED", loop.describe()
     assert loop.collisions.items == [], loop.describe()
+    assert loop.probe.spin_until(lambda: is_zero(loop.commands.items[-1].message), WAIT)
+    # where the robot came to rest: the probe's odometry may lag the state by a few steps of
+    # a lockstep loop running many times faster than real time
+    assert loop.probe.spin_until(
+        lambda: loop.odometry.last is not None and loop.odometry.last.twist.twist.linear.x == 0.0,
+        WAIT,
+    ), loop.describe()
     x, y = loop.position
     assert math.hypot(x - goal[0], y - goal[1]) <= loop.world.goal_tolerance + 0.05
-    assert loop.probe.spin_until(lambda: is_zero(loop.commands.items[-1].message), WAIT)
 
 
 # ---------------------------------------------------------------------- simulator dies
