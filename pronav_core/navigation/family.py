@@ -79,6 +79,7 @@ def sector_minima(values: FloatArray, sectors: int) -> np.ndarray:
     return finite
 
 
+@kernel("(float64[:, :], float64[:, :], float64[:], float64, float64)")
 def free_ray_lengths(
     units: FloatArray,
     centres: FloatArray,
@@ -87,42 +88,114 @@ def free_ray_lengths(
     inside_clearance: float,
 ) -> FloatArray:
     """Distance along each direction (unit vectors (n, 2)) from the origin before entering a
-    circle (robot frame).
+    circle (robot frame), in [0, limit] (compiled).
 
     A circle that contains the origin is shrunk to pass `inside_clearance` beside it: from inside
     an inflated circle the robot may still move sideways or away, only not deeper.
     """
-    if centres.shape[0] == 0:
-        return np.full(units.shape[0], limit)
-    along = units[:, 0, None] * centres[None, :, 0] + units[:, 1, None] * centres[None, :, 1]
-    distance2 = centres[:, 0] ** 2 + centres[:, 1] ** 2
-    radius = np.minimum(radii, np.sqrt(distance2) - inside_clearance)
-    depth2 = radius[None, :] ** 2 - (distance2[None, :] - along**2)
-    entry = np.where((along > 0.0) & (depth2 > 0.0), along - np.sqrt(np.abs(depth2)), limit)
-    free: FloatArray = np.clip(entry.min(axis=1), 0.0, limit)
+    free = np.full(units.shape[0], limit)
+    for circle in range(centres.shape[0]):
+        cx, cy = centres[circle, 0], centres[circle, 1]
+        distance2 = cx * cx + cy * cy
+        radius = min(radii[circle], math.sqrt(distance2) - inside_clearance)
+        for ray in range(units.shape[0]):
+            along = units[ray, 0] * cx + units[ray, 1] * cy
+            depth2 = radius * radius - (distance2 - along * along)
+            if along > 0.0 and depth2 > 0.0:
+                free[ray] = min(free[ray], along - math.sqrt(depth2))
+    for ray in range(units.shape[0]):
+        free[ray] = min(max(free[ray], 0.0), limit)
     return free
 
 
+@kernel("(float64[:, :, :], float64[:, :], float64[:])")
 def surface_clearance(points: FloatArray, centres: FloatArray, raw_radii: FloatArray) -> FloatArray:
-    """Distance (m) from each point (n, k, 2) to the nearest enclosing circle's edge.
+    """Distance (m) from each point (n, k, 2) to the nearest enclosing circle's edge (compiled).
 
-    inf without circles; NaN points give NaN. The squared distances come from one matrix
-    product, |p|^2 + |c|^2 - 2 p.c, in float32: a thousand points and a hundred circles cheaply.
+    inf without circles; NaN points give NaN.
     """
+    rows, samples = points.shape[0], points.shape[1]
+    clearance = np.full((rows, samples), np.inf)
     if centres.shape[0] == 0:
-        return np.full(points.shape[:2], np.inf)
-    flat = points.reshape(-1, 2).astype(np.float32)
-    centres32 = centres.astype(np.float32)
-    squared = (
-        (flat * flat).sum(axis=1)[:, None]
-        + (centres32 * centres32).sum(axis=1)[None, :]
-        - 2.0 * (flat @ centres32.T)
-    )
-    np.maximum(squared, 0.0, out=squared)
-    np.sqrt(squared, out=squared)
-    squared -= raw_radii.astype(np.float32)
-    clearance: FloatArray = squared.min(axis=1).astype(np.float64)
-    return clearance.reshape(points.shape[:2])
+        return clearance
+    for row in range(rows):
+        for k in range(samples):
+            x, y = points[row, k, 0], points[row, k, 1]
+            if math.isnan(x) or math.isnan(y):
+                clearance[row, k] = np.nan
+                continue
+            nearest = np.inf
+            for circle in range(centres.shape[0]):
+                dx, dy = x - centres[circle, 0], y - centres[circle, 1]
+                nearest = min(nearest, math.sqrt(dx * dx + dy * dy) - raw_radii[circle])
+            clearance[row, k] = nearest
+    return clearance
+
+
+@kernel(
+    "(float64[:, :, :], float64[:, :], float64, float64, float64, float64, float64, float64,"
+    " float64)"
+)
+def _path_measures(
+    points: FloatArray,
+    surface: FloatArray,
+    contact: float,
+    fov_low: float,
+    fov_high: float,
+    unseen_radius: float,
+    margin: float,
+    comfortable: float,
+    heading: float,
+) -> tuple[FloatArray, FloatArray, np.ndarray, FloatArray, FloatArray]:
+    """Per path of points (n, k, 2) and their clearance (n, k): step lengths (n, k - 1), the
+    turning (rad: every change of direction, and the first from `heading`), whether it is free,
+    and the shares of points nearer than `margin` and than `comfortable` (compiled).
+
+    A path is not free where the disc comes within `contact` of a circle while closing in on it,
+    or where a point beyond `unseen_radius` lies out of the field of view [fov_low, fov_high],
+    or where it has a NaN point (a singular start). Between two samples L apart the chord passes
+    nearer an obstacle than both ends: a point obstacle at sqrt(c^2 + L^2 / 4) from the ends is
+    at c from the chord's middle, so contact is judged at that distance.
+    """
+    rows, samples = points.shape[0], points.shape[1]
+    steps = np.zeros((rows, max(samples - 1, 0)))
+    turning = np.zeros(rows)
+    feasible = np.ones(rows, dtype=np.bool_)
+    within = np.zeros(rows)
+    uncomfortable = np.zeros(rows)
+    for row in range(rows):
+        direction = heading
+        for k in range(samples - 1):
+            dx = points[row, k + 1, 0] - points[row, k, 0]
+            dy = points[row, k + 1, 1] - points[row, k, 1]
+            steps[row, k] = math.sqrt(dx * dx + dy * dy)
+            along = math.atan2(dy, dx)
+            turning[row] += abs(math.pi - (math.pi - (along - direction)) % (2.0 * math.pi))
+            direction = along
+        start = surface[row, 0]
+        for k in range(samples):
+            x, y, clear = points[row, k, 0], points[row, k, 1], surface[row, k]
+            if not math.isfinite(x):
+                feasible[row] = False
+            before = steps[row, k - 1] if k > 0 else 0.0
+            after = steps[row, k] if k < samples - 1 else 0.0
+            half_step = 0.5 * max(before, after)
+            if (
+                clear < math.sqrt(contact * contact + half_step * half_step)
+                and clear < start - 1e-3
+            ):
+                feasible[row] = False
+            # what the laser does not see (behind a 270 deg scanner) is not known to be free
+            bearing = math.atan2(y, x)
+            if (bearing < fov_low or bearing > fov_high) and math.sqrt(
+                x * x + y * y
+            ) > unseen_radius:
+                feasible[row] = False
+            within[row] += clear < margin
+            uncomfortable[row] += clear < comfortable
+        within[row] /= samples
+        uncomfortable[row] /= samples
+    return steps, turning, feasible, within, uncomfortable
 
 
 @dataclass(frozen=True)
@@ -279,15 +352,16 @@ class _Candidates:
 
 @dataclass(frozen=True)
 class _Clearance:
-    """What the scan says of each path: the disc's distance to the circles at every point, the
-    step lengths, and whether the path is free, within the safety margin, comfortable."""
+    """What the scan says of each path (n, k samples): the disc's distance to the circles at
+    every point (n, k), the step lengths (n, k - 1), how much it turns (rad), whether it is free,
+    and the shares of its points within the safety margin and closer than comfortable."""
 
     surface: FloatArray
     steps: FloatArray
-    moves: FloatArray
+    turning: FloatArray
     feasible: np.ndarray
-    within_margin: np.ndarray
-    uncomfortable: np.ndarray
+    within_margin: FloatArray
+    uncomfortable: FloatArray
 
 
 @dataclass(frozen=True)
@@ -351,7 +425,7 @@ class FamilyAvoidance:
         reach = self._free_reach(units, near, horizon)
         targets = self._targets(context, frame, ctg, reach, units, horizon)
         candidates = self._candidates(context, targets, horizon)
-        clearance = self._clearance(candidates.points, near, obstacles.fov)
+        clearance = self._clearance(candidates.points, near, obstacles.fov, candidates.heading)
         cost = self._cost(frame, ctg, targets, candidates, clearance)
         diagnostics: dict[str, float | str] = {
             "candidates": float(cost.size),
@@ -477,9 +551,10 @@ class FamilyAvoidance:
         return _Candidates(N, index, realign, sigma, points, heading, anchored)
 
     def _clearance(
-        self, points: FloatArray, near: _NearCircles, fov: tuple[float, float]
+        self, points: FloatArray, near: _NearCircles, fov: tuple[float, float], heading: float
     ) -> _Clearance:
-        """The disc's clearance along every path: contact rejects a path, margins cost."""
+        """The disc's clearance along every path: contact rejects a path, margins cost; and how
+        much each turns, from the `heading` it leaves at."""
         config, tunables = self.config, self.tunables
         box = (
             np.nanmax(np.abs(points))
@@ -489,31 +564,19 @@ class FamilyAvoidance:
         )
         close = np.abs(near.centres).max(axis=1) - near.raw < box
         surface = surface_clearance(points, near.centres[close], near.raw[close])
-        moves = np.diff(points, axis=1)
-        steps = np.hypot(moves[..., 0], moves[..., 1])
-        # between two samples L apart the chord passes nearer an obstacle than both ends: a
-        # point obstacle at sqrt(c^2 + L^2 / 4) from the ends is at c from the chord's middle
-        contact = config.robot_radius + tunables.contact_margin
-        half_step = np.empty_like(surface)
-        half_step[:, 0], half_step[:, -1] = steps[:, 0], steps[:, -1]
-        np.maximum(steps[:, :-1], steps[:, 1:], out=half_step[:, 1:-1])
-        half_step *= 0.5
-        blocked = (surface < np.sqrt(contact * contact + half_step * half_step)) & (
-            surface < surface[:, :1] - 1e-3
+        margin = config.robot_radius + config.safety_margin
+        steps, turning, feasible, within_margin, uncomfortable = _path_measures(
+            points,
+            surface,
+            config.robot_radius + tunables.contact_margin,
+            fov[0],
+            fov[1],
+            tunables.unseen_radius,
+            margin,
+            margin + tunables.clearance_preference,
+            heading,
         )
-        # what the laser does not see (behind a 270 deg scanner) is not known to be free
-        bearing = np.arctan2(points[..., 1], points[..., 0])
-        unseen = ((bearing < fov[0]) | (bearing > fov[1])) & (
-            np.hypot(points[..., 0], points[..., 1]) > tunables.unseen_radius
-        )
-        feasible = np.asarray(
-            ~(blocked | unseen).any(axis=1) & np.isfinite(points[:, :, 0]).all(axis=1)
-        )
-        within_margin = surface < config.robot_radius + config.safety_margin
-        uncomfortable = surface < (
-            config.robot_radius + config.safety_margin + tunables.clearance_preference
-        )
-        return _Clearance(surface, steps, moves, feasible, within_margin, uncomfortable)
+        return _Clearance(surface, steps, turning, feasible, within_margin, uncomfortable)
 
     def _cost(
         self,
@@ -527,18 +590,14 @@ class FamilyAvoidance:
         turning, margins, stopping to turn, changing target; less the goal preference."""
         config, tunables = self.config, self.tunables
         heading, N, index = candidates.heading, candidates.N, candidates.index
-        along = np.arctan2(clearance.moves[..., 1], clearance.moves[..., 0])
-        turning = np.abs(wrap_to_pi(np.diff(along, axis=1))).sum(axis=1) + np.abs(
-            wrap_to_pi(along[:, 0] - heading)
-        )
         turn = np.abs(wrap_to_pi(candidates.sigma - heading))
         seconds_to_metres = config.linear_speed / config.max_angular_speed
         cost = (
             clearance.steps.sum(axis=1)
             + ctg.at(frame.to_odom(candidates.points[:, -1]))
-            + tunables.turn_weight * turning * seconds_to_metres
-            + tunables.margin_weight * clearance.within_margin.mean(axis=1)
-            + tunables.soft_weight * clearance.uncomfortable.mean(axis=1)
+            + tunables.turn_weight * clearance.turning * seconds_to_metres
+            + tunables.margin_weight * clearance.within_margin
+            + tunables.soft_weight * clearance.uncomfortable
             + np.where(candidates.realign, tunables.realign_cost + turn * seconds_to_metres, 0.0)
         )
         if self._choice is not None:

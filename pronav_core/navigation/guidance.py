@@ -7,13 +7,13 @@ non-integer N, so the branch chosen at the law's start is kept for the whole law
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from pronav_core.angles import TWO_PI
+from pronav_core.compiled import kernel
 from pronav_core.paper.closed_form import singular_start
 from pronav_core.paper.law import continuity_deviation, pn_heading
 from pronav_core.types import FloatArray, Goal
@@ -76,15 +76,6 @@ def los_rate(
     return (across - v * math.sin(yaw - sigma)) / r
 
 
-@functools.lru_cache(maxsize=64)
-def even_steps(start: float, stop: float, count: int) -> FloatArray:
-    """np.linspace(start, stop, count), made once per arguments (read-only): the candidates'
-    sample positions are the same every step, and linspace costs more than the rest of a row."""
-    steps = np.linspace(start, stop, count)
-    steps.flags.writeable = False
-    return steps
-
-
 def candidate_paths(
     r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatArray, horizon: float, samples: int
 ) -> FloatArray:
@@ -100,43 +91,70 @@ def candidate_paths(
     evenly in range on the spiral sigma = sigma0 + tan(a) ln(r / r0). NaN rows where the law
     does not reach the target (a singular start).
     """
-    M = N - 1.0
-    pursuit = M < 1e-9
-    safe_M = np.where(pursuit, 1.0, M)
-    kept = np.maximum(1.0 - horizon / np.maximum(r0, 1e-9), 0.0)  # range ratio at the cut
-    x0 = M * sigma0 + a
-    x_eq = (2.0 * np.pi) * np.floor((x0 + np.pi) / (2.0 * np.pi))
-    u0 = np.abs(x0 - x_eq)
-    side = np.where(x0 >= x_eq, 1.0, -1.0)
-    sin_u0 = np.sin(u0)
-    u_cut = np.arcsin(np.minimum(sin_u0 * kept**safe_M, 1.0))
+    # the kernel takes only writable float64 arrays: the others are copied
+    r0, sigma0, N, a = (np.require(values, np.float64, ["W"]) for values in (r0, sigma0, N, a))
+    return _candidate_paths(r0, sigma0, N, a, float(horizon), int(samples))
+
+
+@kernel("(int64, int64)")
+def _falling(index: int, count: int) -> float:
+    """The index-th of `count` values falling evenly from 1 to 0 (np.linspace(1, 0, count))."""
+    return 1.0 if count == 1 else 1.0 - index / (count - 1)
+
+
+@kernel("(float64[:], float64[:], float64[:], float64[:], float64, int64)")
+def _candidate_paths(
+    r0: FloatArray, sigma0: FloatArray, N: FloatArray, a: FloatArray, horizon: float, samples: int
+) -> FloatArray:
+    """candidate_paths, one candidate at a time (compiled): the two runs of u, each falling
+    from u0 to the cut, are merged in falling order."""
+    count = r0.size
     half = samples // 2
-    even = even_steps(1.0, 0.0, samples - half)
-    t = even_steps(1.0, 0.0, half)[None, :] ** safe_M[:, None]
-    u = np.concatenate(
-        (u_cut[:, None] + (u0 - u_cut)[:, None] * even, u_cut[:, None] + (u0 - u_cut)[:, None] * t),
-        axis=1,
-    )
-    u = -np.sort(-u, axis=1)
-    line = sin_u0 < 1e-9
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.sin(u) / np.where(line, 1.0, sin_u0)[:, None]
-        r_law = r0[:, None] * np.maximum(ratio, 0.0) ** (1.0 / safe_M)[:, None]
-    r, sigma = r_law, sigma0[:, None] + side[:, None] * (u - u0[:, None]) / safe_M[:, None]
-    simple = pursuit | line
-    if simple.any():  # straight lines and pursuit spirals: evenly in range
-        fall = even_steps(0.0, 1.0, samples)[None, :] * (1.0 - kept)[:, None]
-        with np.errstate(divide="ignore"):
-            spiral = np.tan(np.where(pursuit, a, 0.0))[:, None] * np.log(
-                np.maximum(1.0 - fall, 1e-6)
-            )
-        r = np.where(simple[:, None], r0[:, None] * (1.0 - fall), r)
-        sigma = np.where(simple[:, None], sigma0[:, None] + spiral, sigma)
-    points = np.empty((*r.shape, 2))
-    np.multiply(-r, np.cos(sigma), out=points[..., 0])
-    np.multiply(-r, np.sin(sigma), out=points[..., 1])
-    singular = ~pursuit & (np.abs(u0 - np.pi) < 1e-9)
-    points[singular] = np.nan
+    points = np.empty((count, samples, 2))
+    u = np.empty(samples)
+    for row in range(count):
+        M = N[row] - 1.0
+        pursuit = M < 1e-9
+        safe_M = 1.0 if pursuit else M
+        kept = max(1.0 - horizon / max(r0[row], 1e-9), 0.0)  # range ratio at the cut
+        x0 = M * sigma0[row] + a[row]
+        x_eq = 2.0 * math.pi * math.floor((x0 + math.pi) / (2.0 * math.pi))
+        u0 = abs(x0 - x_eq)
+        side = 1.0 if x0 >= x_eq else -1.0
+        sin_u0 = math.sin(u0)
+        line = sin_u0 < 1e-9
+        if pursuit or line:  # straight lines and pursuit spirals: evenly in range
+            slope = math.tan(a[row]) if pursuit else 0.0
+            for k in range(samples):
+                fall = (k / (samples - 1) if samples > 1 else 0.0) * (1.0 - kept)
+                r = r0[row] * (1.0 - fall)
+                sigma = sigma0[row] + slope * math.log(max(1.0 - fall, 1e-6))
+                points[row, k, 0] = -r * math.cos(sigma)
+                points[row, k, 1] = -r * math.sin(sigma)
+        else:
+            u_cut = math.asin(min(sin_u0 * kept**safe_M, 1.0))
+            span = u0 - u_cut
+            evenly, powered = 0, 0
+            for k in range(samples):  # both runs fall from u0: take the larger head
+                even, power = -1.0, -1.0
+                if evenly < samples - half:
+                    even = u_cut + span * _falling(evenly, samples - half)
+                if powered < half:
+                    power = u_cut + span * _falling(powered, half) ** safe_M
+                if even >= power:
+                    u[k] = even
+                    evenly += 1
+                else:
+                    u[k] = power
+                    powered += 1
+            for k in range(samples):
+                ratio = math.sin(u[k]) / sin_u0
+                r = r0[row] * max(ratio, 0.0) ** (1.0 / safe_M)
+                sigma = sigma0[row] + side * (u[k] - u0) / safe_M
+                points[row, k, 0] = -r * math.cos(sigma)
+                points[row, k, 1] = -r * math.sin(sigma)
+        if not pursuit and abs(u0 - math.pi) < 1e-9:
+            points[row, :, :] = np.nan
     return points
 
 

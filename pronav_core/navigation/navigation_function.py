@@ -8,41 +8,60 @@ a scan return. Beyond the grid the way is taken straight to the goal (each bound
 at its distance to the goal), so a goal far away still pulls the right way. Unseen cells are
 free: the function is optimistic about what the laser has not seen.
 
-One Dijkstra run (scipy.sparse.csgraph) on a grid of a few hundred cells; the navigator refreshes
-it a few times per second, not at every control step.
+One Dijkstra run (compiled) on a grid of a few thousand cells; the navigator refreshes it a few
+times per second, not at every control step.
 """
 
 from __future__ import annotations
 
-import functools
+import heapq
 import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
+from pronav_core.compiled import kernel
 from pronav_core.types import FloatArray
 
-_NEIGHBOURS = ((0, 1, 1.0), (1, 0, 1.0), (1, 1, math.sqrt(2.0)), (1, -1, math.sqrt(2.0)))
+_DIAGONAL = math.sqrt(2.0)
 
 
-@functools.lru_cache(maxsize=4)
-def _grid_edges(size: int) -> tuple[np.ndarray, np.ndarray, FloatArray]:
-    """(from, to, length in cells) of every 8-connected pair of a size x size grid, once."""
-    index = np.arange(size * size).reshape(size, size)
-    sources, targets, lengths = [], [], []
-    for d_row, d_col, length in _NEIGHBOURS:
-        rows = slice(0, size - d_row)
-        cols = slice(max(0, -d_col), size - max(0, d_col))
-        shifted_cols = slice(max(0, d_col), size + min(0, d_col))
-        a = index[rows, cols]
-        b = index[d_row:, shifted_cols]
-        sources.append(a.ravel())
-        targets.append(b.ravel())
-        lengths.append(np.full(a.size, length))
-    return np.concatenate(sources), np.concatenate(targets), np.concatenate(lengths)
+@kernel("(boolean[:, :], float64[:, :], int64[:], float64[:])")
+def _grid_distances(
+    free: np.ndarray, weight: FloatArray, entry: np.ndarray, entry_cost: FloatArray
+) -> FloatArray:
+    """Dijkstra on the 8-connected grid of `free` cells (compiled): the shortest way (in cells)
+    from any entry cell (flat indices, each entered at its entry_cost) to every cell, inf where
+    none. A step costs its length (1 or sqrt 2) times the mean `weight` of its two cells."""
+    rows, columns = free.shape
+    distance = np.full((rows, columns), np.inf)
+    queue = [(0.0, 0)]  # (distance, flat index): a binary heap, popped nearest first
+    queue.pop()
+    for k in range(entry.size):
+        index, cost = entry[k], entry_cost[k]
+        i, j = index // columns, index % columns
+        if cost < distance[i, j]:
+            distance[i, j] = cost
+            heapq.heappush(queue, (cost, index))
+    while queue:
+        here, index = heapq.heappop(queue)
+        i, j = index // columns, index % columns
+        if here > distance[i, j]:
+            continue  # an older, longer entry of a cell already settled
+        for d_i in range(-1, 2):
+            for d_j in range(-1, 2):
+                n_i, n_j = i + d_i, j + d_j
+                if (d_i == 0 and d_j == 0) or not (0 <= n_i < rows and 0 <= n_j < columns):
+                    continue
+                if not free[n_i, n_j]:
+                    continue
+                length = _DIAGONAL if d_i != 0 and d_j != 0 else 1.0
+                there = here + length * (0.5 * (weight[i, j] + weight[n_i, n_j]))
+                if there < distance[n_i, n_j]:
+                    distance[n_i, n_j] = there
+                    heapq.heappush(queue, (there, n_i * columns + n_j))
+    return distance
 
 
 @dataclass(frozen=True)
@@ -217,39 +236,25 @@ def cost_to_go(
         else np.full((size, size), np.inf)
     )
     blocked = clearance < inflation
-    free = ~blocked.ravel()
+    free = ~blocked
     # cells within `caution` of a return cost more to cross: narrow gaps are a last resort
-    weight = np.where(clearance < caution, 1.0 + caution_cost, 1.0).ravel()
-    sources, targets, lengths = _grid_edges(size)
-    usable = free[sources] & free[targets]
-    lengths = lengths * 0.5 * (weight[sources] + weight[targets])
-    # the source node (index size^2) enters the grid where the way to the goal starts
-    cells_x = origin[0] + cell * np.arange(size)
-    cells_y = origin[1] + cell * np.arange(size)
+    weight = np.where(clearance < caution, 1.0 + caution_cost, 1.0)
+    # the way enters the grid where the way to the goal starts
     goal_i = round((goal[0] - origin[0]) / cell)
     goal_j = round((goal[1] - origin[1]) / cell)
-    virtual = size * size
-    if 0 <= goal_i < size and 0 <= goal_j < size and free[goal_i * size + goal_j]:
+    if 0 <= goal_i < size and 0 <= goal_j < size and free[goal_i, goal_j]:
         entry = np.array([goal_i * size + goal_j])
         entry_cost = np.zeros(1)
     else:
         border = np.zeros((size, size), dtype=bool)
         border[[0, -1], :] = True
         border[:, [0, -1]] = True
-        entry = np.flatnonzero(border.ravel() & free)
+        entry = np.flatnonzero(border & free)
+        cells_x = origin[0] + cell * np.arange(size)
+        cells_y = origin[1] + cell * np.arange(size)
         gx, gy = np.meshgrid(cells_x, cells_y, indexing="ij")
         entry_cost = np.hypot(gx.ravel()[entry] - goal[0], gy.ravel()[entry] - goal[1]) / cell
-    graph = coo_matrix(
-        (
-            np.concatenate((lengths[usable], entry_cost + 1e-9)),
-            (
-                np.concatenate((sources[usable], np.full(entry.size, virtual))),
-                np.concatenate((targets[usable], entry)),
-            ),
-        ),
-        shape=(virtual + 1, virtual + 1),
-    ).tocsr()
-    distance = dijkstra(graph, directed=False, indices=virtual)[:virtual].reshape(size, size)
+    distance = _grid_distances(free, weight, entry.astype(np.int64), entry_cost)
     values = distance * cell
     if blocked.any():
         nearest_free = ndimage.minimum_filter(np.where(blocked, np.inf, values), size=3) + cell

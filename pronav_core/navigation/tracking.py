@@ -75,6 +75,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from pronav_core.compiled import kernel
 from pronav_core.navigation.scan_objects import IntArray, ScanSegments, full_circle, scan_segments
 from pronav_core.navigation.tunables import tunable
 from pronav_core.types import BoolArray, FloatArray, Pose2D, Scan
@@ -176,90 +177,92 @@ class TrackerConfig:
 
 
 # ----------------------------------------------------------------------------- Kalman filter
-def transition(dt: float) -> FloatArray:
-    """F of (T1): the constant-velocity model over dt (p += dt v, v unchanged)."""
-    matrix = np.eye(4)
-    matrix[0, 2] = matrix[1, 3] = dt
-    return matrix
-
-
-def process_noise(dt: float, acceleration_noise: float) -> FloatArray:
-    """Q of (T1) over dt for white acceleration of spectral density q (m^2/s^3)."""
-    q = acceleration_noise
-    a, b, c = q * dt**3 / 3.0, q * dt**2 / 2.0, q * dt
-    return np.array([[a, 0.0, b, 0.0], [0.0, a, 0.0, b], [b, 0.0, c, 0.0], [0.0, b, 0.0, c]])
-
-
-# F = I + dt E, so F kron F = I + dt (I kron E + E kron I) + dt^2 E kron E; with P flattened
-# row by row, vec(F P F^T) = (F kron F) vec(P): the covariance prediction is one product
-_E = transition(1.0) - np.eye(4)
-_KRON_MAPS = tuple(
-    matrix.T.copy()
-    for matrix in (np.eye(16), np.kron(np.eye(4), _E) + np.kron(_E, np.eye(4)), np.kron(_E, _E))
-)
-
-
+@kernel("(float64[:, :], float64[:, :, :], float64, float64)")
 def kalman_predict(
     states: FloatArray, covariances: FloatArray, dt: float, acceleration_noise: float
 ) -> tuple[FloatArray, FloatArray]:
-    """Predict states (n, 4) and covariances (n, 4, 4) over dt (T1); F P F^T as one product
-    with F kron F."""
-    same, once, twice = _KRON_MAPS
-    spread = covariances.reshape(-1, 16) @ (same + dt * (once + dt * twice))
-    spread += process_noise(dt, acceleration_noise).reshape(16)
-    predicted: FloatArray = states @ transition(dt).T
-    return predicted, spread.reshape(-1, 4, 4)
+    """Predict states (n, 4) and covariances (n, 4, 4) over dt (T1): x = F x, P = F P F^T + Q
+    (compiled; F = I + dt E adds dt times a velocity to its position)."""
+    q = acceleration_noise
+    noise_pp, noise_pv, noise_vv = q * dt**3 / 3.0, q * dt**2 / 2.0, q * dt
+    predicted = states.copy()
+    spread = np.empty_like(covariances)
+    for track in range(states.shape[0]):
+        predicted[track, 0] += dt * states[track, 2]
+        predicted[track, 1] += dt * states[track, 3]
+        P = covariances[track]
+        for i in range(4):
+            for j in range(4):
+                # (F P F^T)_ij, F_ik = 1 (k = i), dt (k = i + 2, for a position i < 2)
+                value = P[i, j]
+                if i < 2:
+                    value += dt * P[i + 2, j]
+                if j < 2:
+                    value += dt * P[i, j + 2]
+                    if i < 2:
+                        value += dt * dt * P[i + 2, j + 2]
+                spread[track, i, j] = value
+        for axis in range(2):
+            spread[track, axis, axis] += noise_pp
+            spread[track, axis, axis + 2] += noise_pv
+            spread[track, axis + 2, axis] += noise_pv
+            spread[track, axis + 2, axis + 2] += noise_vv
+    return predicted, spread
 
 
-def _inverse2(
-    a: FloatArray, b: FloatArray, c: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Entries (a', b', c') of the inverses of symmetric 2x2 matrices [[a, b], [b, c]]."""
-    det = a * c - b * b
-    return c / det, -b / det, a / det
-
-
+@kernel("(float64[:, :], float64[:, :, :], float64[:, :], float64[:])")
 def mahalanobis_squared(
     states: FloatArray, covariances: FloatArray, measurements: FloatArray, variances: FloatArray
 ) -> FloatArray:
-    """d^2 of (T2) for n tracks x m measurements (n, m); inf where it is not a finite number.
+    """d^2 of (T2) for n tracks x m measurements (n, m); inf where it is not a finite number
+    (compiled).
 
     states (n, 4) and covariances (n, 4, 4) predicted to the measurements' time; measurements
-    (m, 2) positions with noise variances (m,) per axis. Degenerate inputs may raise numpy's
-    floating-point warnings (the tracker ignores them).
+    (m, 2) positions with noise variances (m,) per axis.
     """
-    nu_x = measurements[:, 0] - states[:, 0, None]
-    nu_y = measurements[:, 1] - states[:, 1, None]
-    a = covariances[:, 0, 0, None] + variances
-    c = covariances[:, 1, 1, None] + variances
-    b = covariances[:, 0, 1, None]
-    d2 = (c * nu_x * nu_x - 2.0 * b * nu_x * nu_y + a * nu_y * nu_y) / (a * c - b * b)
-    d2[~(d2 >= 0.0)] = np.inf  # NaN too
-    return d2
+    distances = np.empty((states.shape[0], measurements.shape[0]))
+    for track in range(states.shape[0]):
+        b = covariances[track, 0, 1]
+        for column in range(measurements.shape[0]):
+            nu_x = measurements[column, 0] - states[track, 0]
+            nu_y = measurements[column, 1] - states[track, 1]
+            a = covariances[track, 0, 0] + variances[column]
+            c = covariances[track, 1, 1] + variances[column]
+            d2 = (c * nu_x * nu_x - 2.0 * b * nu_x * nu_y + a * nu_y * nu_y) / (a * c - b * b)
+            distances[track, column] = d2 if d2 >= 0.0 else np.inf  # NaN too
+    return distances
 
 
+@kernel("(float64[:, :], float64[:, :, :], float64[:, :], float64[:])")
 def kalman_update(
     states: FloatArray, covariances: FloatArray, measurements: FloatArray, variances: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """Update states (n, 4) and covariances (n, 4, 4) with positions (n, 2) of noise variances
-    (n,) per axis (T3).
+    (n,) per axis (T3; compiled).
 
     With M = P- H^T (the first two columns of P-), K = M S^-1 and, for this optimal gain, the
     Joseph form equals P- - K M^T, computed as such and symmetrized against rounding.
-    Degenerate inputs may raise numpy's floating-point warnings (the tracker ignores them).
     """
-    m_x, m_y = covariances[:, :, 0], covariances[:, :, 1]
-    ia, ib, ic = _inverse2(
-        covariances[:, 0, 0] + variances, covariances[:, 0, 1], covariances[:, 1, 1] + variances
-    )
-    k_x = ia[:, None] * m_x + ib[:, None] * m_y
-    k_y = ib[:, None] * m_x + ic[:, None] * m_y
-    nu = measurements - states[:, :2]
-    updated = states + k_x * nu[:, 0, None] + k_y * nu[:, 1, None]
-    spread = covariances - k_x[:, :, None] * m_x[:, None, :]
-    spread -= k_y[:, :, None] * m_y[:, None, :]
-    spread += spread.transpose(0, 2, 1)
-    spread *= 0.5
+    updated = np.empty_like(states)
+    spread = np.empty_like(covariances)
+    gain = np.empty((4, 2))
+    for track in range(states.shape[0]):
+        P = covariances[track]
+        a, b, c = P[0, 0] + variances[track], P[0, 1], P[1, 1] + variances[track]
+        det = a * c - b * b
+        inverse_a, inverse_b, inverse_c = c / det, -b / det, a / det
+        for i in range(4):
+            gain[i, 0] = inverse_a * P[i, 0] + inverse_b * P[i, 1]
+            gain[i, 1] = inverse_b * P[i, 0] + inverse_c * P[i, 1]
+        nu_x = measurements[track, 0] - states[track, 0]
+        nu_y = measurements[track, 1] - states[track, 1]
+        for i in range(4):
+            updated[track, i] = states[track, i] + gain[i, 0] * nu_x + gain[i, 1] * nu_y
+        for i in range(4):
+            for j in range(i + 1):
+                below = P[i, j] - gain[i, 0] * P[j, 0] - gain[i, 1] * P[j, 1]
+                above = P[j, i] - gain[j, 0] * P[i, 0] - gain[j, 1] * P[i, 1]
+                spread[track, i, j] = spread[track, j, i] = 0.5 * (below + above)
     return updated, spread
 
 
@@ -270,19 +273,24 @@ def worst_variance(blocks: FloatArray) -> FloatArray:
     return result
 
 
+@kernel("(float64[:, :], float64[:, :, :], float64, float64)")
 def confidently_faster(
     velocities: FloatArray, covariances: FloatArray, speed: float, sigmas: float
 ) -> BoolArray:
     """Whether each track's speed s = |v| clears `speed` by `sigmas` of its standard deviation
     s_sigma = sqrt(v^T P_vv v) / s (T4): s - sigmas s_sigma > speed, tested without a division
-    as s > speed and (s - speed)^2 s^2 > sigmas^2 v^T P_vv v.
+    as s > speed and (s - speed)^2 s^2 > sigmas^2 v^T P_vv v (compiled).
 
     velocities (n, 2), covariances (n, 4, 4) of the full state.
     """
-    squared = np.einsum("ni,ni->n", velocities, velocities)
-    along = np.einsum("ni,nij,nj->n", velocities, covariances[:, 2:, 2:], velocities)
-    margin = np.sqrt(squared) - speed
-    result: BoolArray = (margin > 0.0) & (margin * margin * squared > sigmas * sigmas * along)
+    result = np.zeros(velocities.shape[0], dtype=np.bool_)
+    for track in range(velocities.shape[0]):
+        v_x, v_y = velocities[track, 0], velocities[track, 1]
+        squared = v_x * v_x + v_y * v_y
+        P = covariances[track]
+        along = v_x * (P[2, 2] * v_x + P[2, 3] * v_y) + v_y * (P[3, 2] * v_x + P[3, 3] * v_y)
+        margin = math.sqrt(squared) - speed
+        result[track] = margin > 0.0 and margin * margin * squared > sigmas * sigmas * along
     return result
 
 

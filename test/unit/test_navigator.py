@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from pronav_core.controllers import config_for_robot
 from pronav_core.navigation.avoidance import AvoidanceContext, PaperAvoidance
-from pronav_core.navigation.family import FamilyAvoidance, surface_clearance
+from pronav_core.navigation.family import FamilyAvoidance, free_ray_lengths, surface_clearance
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, los_rate
 from pronav_core.navigation.navigation_function import ObstacleMemory, cost_to_go
 from pronav_core.navigation.navigator import Navigator, NavigatorConfig, NavigatorConfigError
@@ -410,6 +410,32 @@ def test_family_mode_rejects_every_path_through_a_wall() -> None:
     assert feasible.any()
     assert (surface[feasible] >= CONFIG.robot_radius).all()
     assert (surface[~feasible].min(axis=1) < CONFIG.robot_radius + 0.1).all()
+
+
+def test_free_rays_and_surface_clearance_agree_with_marching_and_direct_distances() -> None:
+    rng = np.random.default_rng(11)
+    angles = np.linspace(-2.5, 2.5, 51)
+    units = np.stack((np.cos(angles), np.sin(angles)), axis=1)
+    centres = rng.uniform(-4.0, 4.0, (12, 2))
+    radii = rng.uniform(0.2, 0.8, 12)
+    centres[0], radii[0] = (0.3, 0.0), 0.5  # one contains the origin
+    free = free_ray_lengths(units, centres, radii, 3.0, 0.1)
+    shrunk = np.minimum(radii, np.hypot(*centres.T) - 0.1)
+    for unit, length in zip(units, free, strict=True):
+        march = np.linspace(0.0, 3.0, 3001)[:, None] * unit  # 1 mm steps
+        depth = shrunk - np.hypot(*(march[:, None, :] - centres[None]).transpose(2, 0, 1))
+        entering = (depth > 0.0) & (np.gradient(depth, axis=0) > 0.0)  # going deeper
+        expected = march[np.argmax(entering.any(axis=1))] if entering.any() else march[-1]
+        assert abs(length - np.hypot(*expected)) < 2e-3
+    points = rng.uniform(-5.0, 5.0, (7, 9, 2))
+    points[3, 4] = np.nan
+    direct = (
+        np.hypot(*(points[:, :, None, :] - centres[None, None]).transpose(3, 0, 1, 2)) - radii
+    ).min(axis=2)
+    clearance = surface_clearance(points, centres, radii)
+    np.testing.assert_allclose(clearance, direct, rtol=0.0, atol=1e-12)
+    assert np.isnan(clearance[3, 4])
+    assert np.isinf(surface_clearance(points, np.empty((0, 2)), np.empty(0))).all()
 
 
 def test_navigation_function_goes_round_a_wall() -> None:

@@ -30,7 +30,6 @@ from pronav_core.navigation.tracking import (
     points_near,
     position_sigmas,
     predict_positions,
-    process_noise,
 )
 from pronav_core.types import LASER_AT_ORIGIN, FloatArray, Pose2D, Scan
 from sim_node.geometry import PolygonSet
@@ -510,10 +509,11 @@ def test_prediction_and_update_match_the_equations_worked_by_hand() -> None:
     )
 
 
-def test_process_noise_is_the_white_acceleration_model() -> None:
-    # q = 3, dt = 1: q dt^3 / 3 = 1, q dt^2 / 2 = 1.5, q dt = 3
+def test_the_prediction_adds_the_white_acceleration_noise() -> None:
+    # q = 3, dt = 1: q dt^3 / 3 = 1, q dt^2 / 2 = 1.5, q dt = 3, added to F P F^T = 0
+    _, spread = kalman_predict(np.zeros((1, 4)), np.zeros((1, 4, 4)), 1.0, 3.0)
     np.testing.assert_allclose(
-        process_noise(1.0, 3.0),
+        spread[0],
         [[1.0, 0.0, 1.5, 0.0], [0.0, 1.0, 0.0, 1.5], [1.5, 0.0, 3.0, 0.0], [0.0, 1.5, 0.0, 3.0]],
     )
 

@@ -7,7 +7,7 @@ rosbag2_bagfile_information:
     nanoseconds: 24200000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 2535
+  message_count: 2538
   topics_with_message_count:
   - topic_metadata:
       name: /pronav_controller/parameters
@@ -228,7 +228,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-    message_count: 48
+    message_count: 51
   - topic_metadata:
       name: /pronav_controller/diagnostics
       offered_qos_profiles:
@@ -256,16 +256,16 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 24200000000
-    message_count: 2535
+    message_count: 2538
     path: corridor_0.mcap
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
     pronav.outcome: '{"collision": false, "collision_at_fault": false, "collision_with":
-      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.04321190097961277,
-      "min_clearance": 0.20309558078711581, "path_length": 21.879896813298696, "robots":
-      [{"collision": false, "min_clearance": 0.20309558078711581, "name": "robot",
-      "path_length": 21.879896813298696, "robot_collision": false, "success": true,
+      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.043211900971467855,
+      "min_clearance": 0.20309558120805288, "path_length": 21.87989680604108, "robots":
+      [{"collision": false, "min_clearance": 0.20309558120805288, "name": "robot",
+      "path_length": 21.87989680604108, "robot_collision": false, "success": true,
       "time": 24.25}], "success": true, "time": 24.25, "timeout": false, "world":
       "worlds/corridor.yaml"}'
   ros_distro: rosbags

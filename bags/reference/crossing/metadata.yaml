@@ -7,7 +7,7 @@ rosbag2_bagfile_information:
     nanoseconds: 15400000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 1612
+  message_count: 1611
   topics_with_message_count:
   - topic_metadata:
       name: /pronav_controller/parameters
@@ -228,7 +228,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-    message_count: 24
+    message_count: 23
   - topic_metadata:
       name: /pronav_controller/diagnostics
       offered_qos_profiles:
@@ -256,16 +256,16 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 15400000000
-    message_count: 1612
+    message_count: 1611
     path: crossing_0.mcap
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
     pronav.outcome: '{"collision": false, "collision_at_fault": false, "collision_with":
-      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.17930933571758392,
-      "min_clearance": 0.29758173418531464, "path_length": 12.015005915091216, "robots":
-      [{"collision": false, "min_clearance": 0.29758173418531464, "name": "robot",
-      "path_length": 12.015005915091216, "robot_collision": false, "success": true,
+      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.17930930004789866,
+      "min_clearance": 0.29758175611953286, "path_length": 12.015005931416296, "robots":
+      [{"collision": false, "min_clearance": 0.29758175611953286, "name": "robot",
+      "path_length": 12.015005931416296, "robot_collision": false, "success": true,
       "time": 15.450000000000001}], "success": true, "time": 15.450000000000001, "timeout":
       false, "world": "worlds/crossing.yaml"}'
   ros_distro: rosbags

@@ -7,7 +7,7 @@ rosbag2_bagfile_information:
     nanoseconds: 22750000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 2443
+  message_count: 2449
   topics_with_message_count:
   - topic_metadata:
       name: /pronav_controller/parameters
@@ -228,7 +228,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-    message_count: 102
+    message_count: 108
   - topic_metadata:
       name: /pronav_controller/diagnostics
       offered_qos_profiles:
@@ -256,15 +256,15 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 22750000000
-    message_count: 2443
+    message_count: 2449
     path: demo_0.mcap
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
     pronav.outcome: '{"collision": false, "collision_at_fault": false, "collision_with":
-      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.15104545658599636,
-      "min_clearance": 0.08292187009283464, "path_length": 19.51136513519594, "robots":
-      [{"collision": false, "min_clearance": 0.08292187009283464, "name": "robot",
-      "path_length": 19.51136513519594, "robot_collision": false, "success": true,
+      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.15104545053810434,
+      "min_clearance": 0.08292178752766899, "path_length": 19.511365326195097, "robots":
+      [{"collision": false, "min_clearance": 0.08292178752766899, "name": "robot",
+      "path_length": 19.511365326195097, "robot_collision": false, "success": true,
       "time": 22.8}], "success": true, "time": 22.8, "timeout": false, "world": "worlds/demo.yaml"}'
   ros_distro: rosbags

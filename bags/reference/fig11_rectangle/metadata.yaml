@@ -7,7 +7,7 @@ rosbag2_bagfile_information:
     nanoseconds: 13750000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 1482
+  message_count: 1487
   topics_with_message_count:
   - topic_metadata:
       name: /pronav_controller/parameters
@@ -228,7 +228,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-    message_count: 61
+    message_count: 66
   - topic_metadata:
       name: /pronav_controller/diagnostics
       offered_qos_profiles:
@@ -256,15 +256,15 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 13750000000
-    message_count: 1482
+    message_count: 1487
     path: fig11_rectangle_0.mcap
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
     pronav.outcome: '{"collision": false, "collision_at_fault": false, "collision_with":
-      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.21291583709683423,
-      "min_clearance": 0.05089110658506096, "path_length": 11.622544645413575, "robots":
-      [{"collision": false, "min_clearance": 0.05089110658506096, "name": "robot",
-      "path_length": 11.622544645413575, "robot_collision": false, "success": true,
+      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.21291583952678994,
+      "min_clearance": 0.050891074861803776, "path_length": 11.622544658676794, "robots":
+      [{"collision": false, "min_clearance": 0.050891074861803776, "name": "robot",
+      "path_length": 11.622544658676794, "robot_collision": false, "success": true,
       "time": 13.8}], "success": true, "time": 13.8, "timeout": false, "world": "worlds/fig11_rectangle.yaml"}'
   ros_distro: rosbags

@@ -7,7 +7,7 @@ rosbag2_bagfile_information:
     nanoseconds: 14600000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 1918
+  message_count: 1914
   topics_with_message_count:
   - topic_metadata:
       name: /pronav_controller/parameters
@@ -228,7 +228,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-    message_count: 82
+    message_count: 78
   - topic_metadata:
       name: /pronav_controller/diagnostics
       offered_qos_profiles:
@@ -256,16 +256,16 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 14600000000
-    message_count: 1918
+    message_count: 1914
     path: moving_goal_0.mcap
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
     pronav.outcome: '{"collision": false, "collision_at_fault": false, "collision_with":
-      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.34261513131951005,
-      "min_clearance": 0.06386728083549692, "path_length": 10.994019054410737, "robots":
-      [{"collision": false, "min_clearance": 0.06386728083549692, "name": "robot",
-      "path_length": 10.994019054410737, "robot_collision": false, "success": true,
+      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.3426150766674284,
+      "min_clearance": 0.06386721614989394, "path_length": 10.994018749926768, "robots":
+      [{"collision": false, "min_clearance": 0.06386721614989394, "name": "robot",
+      "path_length": 10.994018749926768, "robot_collision": false, "success": true,
       "time": 14.65}], "success": true, "time": 14.65, "timeout": false, "world":
       "worlds/moving_goal.yaml"}'
   ros_distro: rosbags

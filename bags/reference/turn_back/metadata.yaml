@@ -7,7 +7,7 @@ rosbag2_bagfile_information:
     nanoseconds: 12900000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 1422
+  message_count: 1424
   topics_with_message_count:
   - topic_metadata:
       name: /pronav_controller/parameters
@@ -228,7 +228,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-    message_count: 88
+    message_count: 90
   - topic_metadata:
       name: /pronav_controller/diagnostics
       offered_qos_profiles:
@@ -256,16 +256,16 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 12900000000
-    message_count: 1422
+    message_count: 1424
     path: turn_back_0.mcap
     starting_time:
       nanoseconds_since_epoch: 0
   custom_data:
     pronav.outcome: '{"collision": false, "collision_at_fault": false, "collision_with":
-      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.40927025602200434,
-      "min_clearance": 0.06950715010511105, "path_length": 8.94919423671143, "robots":
-      [{"collision": false, "min_clearance": 0.06950715010511105, "name": "robot",
-      "path_length": 8.94919423671143, "robot_collision": false, "success": true,
+      null, "controller": "pronav", "final_state": "TRACKING", "mean_abs_w": 0.40927025251493115,
+      "min_clearance": 0.0695071875735726, "path_length": 8.949194255595717, "robots":
+      [{"collision": false, "min_clearance": 0.0695071875735726, "name": "robot",
+      "path_length": 8.949194255595717, "robot_collision": false, "success": true,
       "time": 12.950000000000001}], "success": true, "time": 12.950000000000001, "timeout":
       false, "world": "worlds/turn_back.yaml"}'
   ros_distro: rosbags
