@@ -316,6 +316,11 @@ def _view(case: Case, paths: Sequence[np.ndarray]) -> tuple[float, float, float,
     return float(low[0]), float(high[0]), float(low[1]), float(high[1])
 
 
+def plotted_cases(cases: Sequence[Case], max_worlds: int = 12) -> list[Case]:
+    """The worlds `plot_paths` shows: at most `max_worlds`, evenly picked."""
+    return [cases[int(i)] for i in np.unique(np.linspace(0, len(cases) - 1, max_worlds).round())]
+
+
 def plot_paths(
     cases: Sequence[Case],
     records: Sequence[RunRecord],
@@ -327,7 +332,7 @@ def plot_paths(
 
     A cross marks a collision, a square a run that timed out or failed where it stopped.
     """
-    picked = [cases[int(i)] for i in np.unique(np.linspace(0, len(cases) - 1, max_worlds).round())]
+    picked = plotted_cases(cases, max_worlds)
     by_key = {(r.world, r.controller): r for r in records}
     x0, x1, y0, y1 = _view(picked[0], [])
     aspect = min(max((x1 - x0) / (y1 - y0), 0.3), 2.0)  # panel width over height

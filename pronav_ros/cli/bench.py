@@ -1,6 +1,7 @@
 """`pronav bench`: controllers side by side on a suite of worlds, or performance figures.
 
     pronav bench --suite barn --controller pronav dwa --json barn.json --out docs/bench
+    pronav bench --suite barn --controller pronav --json barn.json --out docs/bench --merge
     pronav bench --suite random --workers 2
     pronav bench --suite barn --dask tcp://scheduler:8786   # runs on a Dask cluster
     pronav bench --suite path/to/worlds/        # every *.yaml of the folder
@@ -23,8 +24,9 @@ Dask scheduler (`dask scheduler`, `dask worker ADDRESS` on each machine), --dask
 LocalCluster of --workers processes: the same records as the local pool, but wall_time.
 --perf measures speed (pronav_ros.bench.perf: navigator, where its time goes and its floor,
 engine, latency, lockstep and fleet over DDS with each executor, the BARN and DynaBARN suites'
-wall time; --parts picks some); --merge keeps the parts of an
-existing --json file that this run does not measure. --soak HOURS runs the simulator and the
+wall time; --parts picks some). --merge keeps what an existing --json file holds and this run
+does not measure: the perf parts not picked, or the suite runs of the other controllers (run
+again on the plotted worlds only, for their paths). --soak HOURS runs the simulator and the
 controller in lockstep for HOURS of sim time with a new random goal whenever one ends
 (pronav_ros.bench.soak); --out DIR writes soak_rss.png.
 """
@@ -32,12 +34,20 @@ controller in lockstep for HOURS of sim time with a new random goal whenever one
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import math
 import sys
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from pronav_core.controllers import BENCH_CONTROLLERS, CONTROLLERS
 from pronav_ros.bench.suites import NAMED_SUITES, SuiteError, load_suite
+
+if TYPE_CHECKING:
+    from pronav_ros.bench.runner import RunRecord
+    from pronav_ros.bench.suites import Case
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -91,7 +101,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--merge",
         action="store_true",
-        help="with --perf --json FILE: keep FILE's figures of the parts not measured now",
+        help="with --json FILE: keep FILE's figures of the --perf parts, or the --suite runs of "
+        "the controllers, not measured now",
     )
     parser.set_defaults(func=main)
 
@@ -145,6 +156,14 @@ def run_suite(args: argparse.Namespace) -> int:
     else:
         workers = args.workers or default_workers()
         records = run_bench(cases, controllers, workers=workers, progress=not args.no_progress)
+    if args.merge and args.json and Path(args.json).is_file():
+        try:
+            records, controllers = _merged(
+                Path(args.json), label, cases, records, controllers, workers, args
+            )
+        except (KeyError, TypeError, ValueError) as error:
+            print(f"pronav bench: --merge {args.json}: {error}", file=sys.stderr)
+            return 2
     summaries = report.summarize(records, controllers)
     options = report.TABLE_OPTIONS.get(label, {})
     table = report.markdown_table(summaries, **options)
@@ -180,6 +199,70 @@ def run_suite(args: argparse.Namespace) -> int:
             summaries, out / f"{label}_rates.png", f"{label}: {len(cases)} worlds", **options
         )
     return 0
+
+
+def _merged(
+    existing: Path,
+    label: str,
+    cases: Sequence[Case],
+    records: list[RunRecord],
+    controllers: list[str],
+    workers: int,
+    args: argparse.Namespace,
+) -> tuple[list[RunRecord], list[str]]:
+    """The runs of this bench with those of the other controllers in `existing` (the JSON of
+    the same suite, worlds and seed): after a change of one controller, its rows are measured
+    again and the others kept. The JSON holds no paths: for the paths plot (--out), the kept
+    controllers run again on the plot's worlds."""
+    from pronav_ros.bench import report
+    from pronav_ros.bench.runner import RunRecord, run_bench
+
+    document = json.loads(existing.read_text())
+    seed = args.seed if args.suite in ("random", "fleet") else None
+    theirs = (document["suite"], document["worlds"], document["seed"])
+    if theirs != (label, len(cases), seed):
+        raise ValueError(
+            f"holds suite {theirs[0]}, {theirs[1]} worlds, seed {theirs[2]}; this bench is "
+            f"{label}, {len(cases)} worlds, seed {seed}"
+        )
+    kept = [name for name in document["controllers"] if name not in controllers]
+    fields = RunRecord.__dataclass_fields__
+    kept_records = []
+    for run in document["runs"]:
+        if run["controller"] in kept:
+            values: dict[str, Any] = {key: run[key] for key in run if key in fields}
+            values["robots"] = tuple(_unbounded(robot) for robot in values.get("robots", ()))
+            kept_records.append(RunRecord(**_unbounded(values)))
+    if args.out and kept:
+        shown = {case.name for case in report.plotted_cases(cases)}
+        again = run_bench(
+            [case for case in cases if case.name in shown],
+            kept,
+            workers=workers,
+            progress=not args.no_progress,
+        )
+        paths = {(record.world, record.controller): record for record in again}
+        kept_records = [
+            dataclasses.replace(
+                record, path=rerun.path, robot_paths=rerun.robot_paths
+            )  # the outcome stays the JSON's
+            if (rerun := paths.get((record.world, record.controller)))
+            else record
+            for record in kept_records
+        ]
+    order = [*document["controllers"], *(name for name in controllers if name not in kept)]
+    merged = list(dict.fromkeys(name for name in order if name in kept or name in controllers))
+    rank = {name: position for position, name in enumerate(merged)}
+    return sorted([*kept_records, *records], key=lambda r: rank[r.controller]), merged
+
+
+def _unbounded(values: dict[str, Any]) -> dict[str, Any]:
+    """A run read back from JSON, where an infinite clearance (nothing in sight) was written
+    as null (`report.json_ready`), with its clearances infinite again."""
+    return {
+        key: math.inf if key == "min_clearance" and value is None else value
+        for key, value in values.items()
+    }
 
 
 def run_perf(args: argparse.Namespace) -> int:

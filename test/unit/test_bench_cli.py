@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -126,6 +127,32 @@ def test_bench_on_a_folder_writes_table_json_and_plots(
     assert (out / "worlds.md").read_text().startswith("| controller |")
     for name in ("worlds_paths.png", "worlds_rates.png"):
         assert (out / name).read_bytes()[:8] == PNG_MAGIC
+
+
+def test_bench_merge_measures_one_controller_again_and_keeps_the_others(
+    tiny_suite: Path, tmp_path: Path
+) -> None:
+    result = tmp_path / "bench.json"
+    common = ["bench", "--suite", str(tiny_suite), "--json", str(result), "--no-progress"]
+    assert main([*common, "--controller", "pure-pursuit", "dwa", "--workers", "1"]) == 0
+    before = json.loads(result.read_text())
+    out = tmp_path / "out"
+    merge = [*common, "--controller", "dwa", "--merge", "--out", str(out), "--workers", "1"]
+    assert main(merge) == 0
+    after = json.loads(result.read_text())
+    assert after["controllers"] == ["pure-pursuit", "dwa"]
+
+    def outcomes(document: dict[str, Any]) -> list[dict[str, Any]]:
+        return [{**row, "mean_wall_time": None} for row in document["summary"]]
+
+    assert outcomes(after) == outcomes(before)  # dwa again from the same seeds, pursuit kept
+    kept = [run for run in after["runs"] if run["controller"] == "pure-pursuit"]
+    assert kept == [run for run in before["runs"] if run["controller"] == "pure-pursuit"]
+    assert (out / "worlds_paths.png").read_bytes()[:8] == PNG_MAGIC
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps({**before, "worlds": 3}))
+    refused = ["bench", "--suite", str(tiny_suite), "--json", str(other), "--merge"]
+    assert main([*refused, "--controller", "dwa", "--no-progress", "--workers", "1"]) == 2
 
 
 def test_bench_refuses_an_unknown_suite_and_controller(
