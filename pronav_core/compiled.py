@@ -8,7 +8,9 @@ module is imported. The machine code is cached on disk, beside the module or, wh
 is installed read-only, in numba's user cache; with neither writable it is compiled at every
 start, with a warning. A process thus pays the load once, before a node is ready (a fraction of
 a second), never at its first step. The results are those of the same arithmetic in IEEE double
-precision: each kernel keeps numpy's order of operations, so the commands do not change. Arrays
+precision, in numpy's order of operations where a kernel replaced numpy code; sin, arcsin or a
+power may still differ from numpy's in the last bit (LLVM's math library, not numpy's SIMD
+kernels), which is why the reference bags are made from the compiled code. Arrays
 of any layout are accepted ("float64[:, :]") if writable; an argument of another type (a
 read-only array is one) is a TypeError, not a new compilation.
 """

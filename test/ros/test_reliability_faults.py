@@ -168,11 +168,6 @@ class Loop:
         assert last is not None
         return last.pose.pose.position.x, last.pose.pose.position.y
 
-    def sim_time_at(self, wall: float) -> float:
-        """Sim time (the last odometry stamp the probe had) at wall time `wall`."""
-        stamps = [odometry_time(item.message) for item in self.odometry.items if item.time <= wall]
-        return stamps[-1] if stamps else 0.0
-
     def answered_odometry(self, state: str | None = None) -> list[float]:
         """The stamps (sim time) of the odometry the controller's command records answered, in
         order; only those of records in `state` if given."""
@@ -419,28 +414,28 @@ def test_lost_scans_are_driven_through_and_a_gap_longer_than_scan_timeout_stops_
 
     blackout = len(loop.states)
     relay.blackout = True
-    last_scan = loop.sim_time_at(relay.relayed[-1][1])  # sim time when the controller had it
     assert probe.spin_until(lambda: loop.state == "STALE", WAIT), loop.describe()
-    stale_at = loop.sim_time_at(loop.states.items[-1].time)
+    last_scan = relay.relayed[-1][0]  # its stamp
     assert probe.spin_until(
         lambda: loop.odometry.last is not None and loop.odometry.last.twist.twist.linear.x == 0.0,
         WAIT,
     )
     stopped_at = odometry_time(loop.odometry.last)
     assert probe.spin_until(lambda: loop.answered_odometry("STALE"), WAIT), loop.describe()
-    # exact: the odometry the first STALE command answered (the probe's own view of the sim
-    # time lags by a step or more when the lockstep runs many times faster than real time)
-    braking_from = loop.answered_odometry("STALE")[0]
+    # exact sim times: the last scan's stamp and the odometry the first STALE command answered
+    # (the probe's own view of the sim time lags by a step or more when the lockstep runs many
+    # times faster than real time)
+    stale_at = loop.answered_odometry("STALE")[0]
     print(
         f"scans lost: STALE {stale_at - last_scan:.3f} s (sim) after the last scan, robot "
-        f"stopped {stopped_at - braking_from:.3f} s after its first STALE command "
+        f"stopped {stopped_at - stale_at:.3f} s after its first STALE command "
         f"(scan_timeout {scan_timeout:g} s)"
     )
     # slack: the relay's hop and the steps in which the controller has the scan, sees it
     # stale and publishes the zero
     assert stale_at - last_scan <= scan_timeout + 4 * STEP + EPS
     # then the simulator brakes at a_max = 2 m/s² from at most v_max = 1 m/s
-    assert stopped_at - braking_from <= 1.0 / 2.0 + 2 * STEP + EPS
+    assert stopped_at - stale_at <= 1.0 / 2.0 + 2 * STEP + EPS
     assert [s.data for s in loop.states.since(blackout)] == ["STALE"]
     assert "STALE: scan" in loop.controller.log()
 
