@@ -431,9 +431,10 @@ def test_lost_scans_are_driven_through_and_a_gap_longer_than_scan_timeout_stops_
         f"stopped {stopped_at - stale_at:.3f} s after its first STALE command "
         f"(scan_timeout {scan_timeout:g} s)"
     )
-    # slack: the relay's hop and the steps in which the controller has the scan, sees it
-    # stale and publishes the zero
-    assert stale_at - last_scan <= scan_timeout + 4 * STEP + EPS
+    # slack: the relay's hop (the scan's age counts from when the controller has it; the loop,
+    # about 7x real time, runs on meanwhile: 0.5-0.65 s measured) and the steps in which the
+    # controller sees it stale and publishes the zero
+    assert stale_at - last_scan <= scan_timeout + 5 * STEP + EPS
     # then the simulator brakes at a_max = 2 m/s² from at most v_max = 1 m/s
     assert stopped_at - stale_at <= 1.0 / 2.0 + 2 * STEP + EPS
     assert [s.data for s in loop.states.since(blackout)] == ["STALE"]
