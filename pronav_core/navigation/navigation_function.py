@@ -36,7 +36,8 @@ def _grid_distances(
     none. A step costs its length (1 or sqrt 2) times the mean `weight` of its two cells."""
     rows, columns = free.shape
     distance = np.full((rows, columns), np.inf)
-    queue = [(0.0, 0)]  # (distance, flat index): a binary heap, popped nearest first
+    # a binary heap of (distance, flat index), nearest first; numba types it by a first item
+    queue = [(0.0, 0)]
     queue.pop()
     for k in range(entry.size):
         index, cost = entry[k], entry_cost[k]
