@@ -36,8 +36,9 @@ The winner becomes the law: (54) switches the deviation so that N1 sigma_G1 + a1
 heading (or (35)(i) restarts it at the actual heading when the two have drifted apart). The
 clearance along the first speed_horizon seconds of the chosen path, and the share it was timed
 at, scale the speed.
-Everything is vectorized over directions, circles, moving obstacles and candidates; the
-navigation function is refreshed every nf_period seconds.
+Everything runs over all directions, circles, moving obstacles and candidates at once, in numpy or
+in compiled loops (`pronav_core.compiled`); the navigation function is refreshed every nf_period
+seconds.
 """
 
 from __future__ import annotations

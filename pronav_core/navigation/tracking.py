@@ -62,7 +62,8 @@ have ended) resets the tracker first. A scan with a non-finite pose or time, or 
 geometry (non-finite angles, zero increment, not 0 <= range_min < range_max), is refused and
 changes nothing. Tracks whose numbers stop being finite end.
 
-Vectorized over beams, candidates and track-candidate pairs; no Python loop over beams or tracks.
+Vectorized over beams, candidates and track-candidate pairs, the Kalman filter compiled
+(`pronav_core.compiled`); no Python loop over beams or tracks.
 """
 
 from __future__ import annotations
