@@ -12,7 +12,8 @@ pronav_recorder:
     # Bag directory to create; empty = bags/<YYYYmmdd_HHMMSS> under the working directory.
     output: ""
     # Length (s, steady clock) of each part of the bag: a SIGKILL loses at most the last
-    # split_seconds + 0.1 s of messages. Range: [0.1, 3600].
+    # split_seconds + 0.1 s of messages, plus those that arrive while a part closes.
+    # Range: [0.1, 3600].
     split_seconds: 5.0
     # Seconds between looks at the graph for publishers of topics not yet subscribed.
     # Range: [0.01, 60].

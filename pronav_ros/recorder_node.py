@@ -11,7 +11,7 @@ does), and records each topic's offered QoS in the bag. The parameters of each n
 The bag is closed properly on Ctrl-C (SIGINT), SIGTERM and shutdown. A SIGKILL cannot be
 caught: the bag is written in parts of `split_seconds` (steady clock), each readable once
 closed, so a SIGKILL loses at most the messages received in the last `split_seconds` plus
-SPLIT_CHECK_PERIOD (see pronav_ros.bags.writer).
+SPLIT_CHECK_PERIOD and the time a part takes to close (see pronav_ros.bags.writer).
 """
 
 from __future__ import annotations
@@ -109,7 +109,7 @@ RECORDER_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
         "split_seconds",
         5.0,
         "Length (s, steady clock) of each part of the bag: a SIGKILL loses at most the last "
-        "split_seconds + 0.1 s of messages",
+        "split_seconds + 0.1 s of messages, plus those that arrive while a part closes",
         minimum=0.1,
         maximum=3600.0,
         read_only=True,

@@ -7,8 +7,9 @@ BagWriter therefore opens and closes explicitly, and splits a recording into par
 its own, and once closed its `<bag>_<k>.mcap` file moves into the bag directory and the bag's
 `metadata.yaml` is rewritten (atomically) to list every closed part, as rosbag2 lays out a split
 bag. The bag is thus a valid rosbag2 bag after every split: a SIGKILL loses the open part only,
-that is the messages received in the last `split_seconds` (plus the recorder's split check
-period). Its unfinished file stays in `<bag>/<bag>_<k>/` and the reader reports it.
+that is the messages received in the last `split_seconds`, plus the recorder's split check
+period and the time a part takes to close (tens of ms: a kill during a close loses that part
+too). Its unfinished file stays in `<bag>/<bag>_<k>/` and the reader reports it.
 """
 
 from __future__ import annotations
@@ -37,6 +38,10 @@ from rosbags.typesys.store import Typestore
 from pronav_ros.bags.errors import BagError
 
 METADATA_FILE = "metadata.yaml"
+# libyaml's safe loader and dumper where PyYAML has them: a part closes while messages queue, and
+# the pure-Python ones take most of that time.
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+SAFE_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 BAG_VERSION: Final = 9  # rosbag2 metadata version of ROS 2 Jazzy
 NEVER = 2**63 - 1  # rosbags' starting time of a bag without messages
 
@@ -220,16 +225,18 @@ class BagWriter:
 
 def _load_metadata(path: Path) -> dict[str, Any]:
     with (path / METADATA_FILE).open(encoding="utf-8") as stream:
-        information: dict[str, Any] = yaml.safe_load(stream)["rosbag2_bagfile_information"]
+        loaded = yaml.load(stream, Loader=SAFE_LOADER)
+    information: dict[str, Any] = loaded["rosbag2_bagfile_information"]
     return information
 
 
 def _write_metadata(path: Path, information: Mapping[str, Any]) -> None:
     temporary = path / f"{METADATA_FILE}.tmp"
     with temporary.open("w", encoding="utf-8") as stream:
-        yaml.safe_dump(
+        yaml.dump(
             {"rosbag2_bagfile_information": dict(information)},
             stream,
+            Dumper=SAFE_DUMPER,
             sort_keys=False,
             default_flow_style=False,
         )

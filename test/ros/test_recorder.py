@@ -30,6 +30,10 @@ TALKER = [
 ]
 SPLIT_SECONDS = 1.0
 DELIVERY_MARGIN = 0.25  # seconds from a publish to the recorder's callback, generous
+# Seconds a part takes to close (rosbags writes its metadata): 0.06 s on an idle 2-core machine,
+# allowed three times that under load. A kill during a close loses that part too, and the
+# messages queued meanwhile start the next part that much after they were sent.
+PART_CLOSE = 0.2
 TIMEOUT = 30.0
 
 
@@ -163,7 +167,7 @@ def test_a_sigkill_loses_no_more_than_the_last_split_seconds(
     assert recorded == list(range(len(recorded))) and len(recorded) >= 100
     assert len(bag.unfinished_parts) == 1
     lost_seconds = killed_at - sent[len(recorded)]
-    bound = SPLIT_SECONDS + SPLIT_CHECK_PERIOD
+    bound = SPLIT_SECONDS + SPLIT_CHECK_PERIOD + 2 * PART_CLOSE
     print(
         f"SIGKILL after {killed_at - sent[0]:.2f} s of recording: lost the last "
         f"{lost_seconds:.2f} s (bound {bound:g} s + delivery)"
