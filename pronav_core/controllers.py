@@ -7,7 +7,6 @@ Controller.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Mapping
 from types import MappingProxyType
 
@@ -20,7 +19,8 @@ from pronav_core.baselines import (
     PurePursuitConfig,
     RobotLimits,
 )
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.config import config_for_robot
+from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import Controller
 
 ControllerFactory = Callable[[RobotLimits], Controller]
@@ -31,24 +31,6 @@ class UnknownControllerError(KeyError):
 
     def __str__(self) -> str:
         return str(self.args[0])
-
-
-def config_for_robot(limits: RobotLimits, avoidance_mode: str | None = None) -> NavigatorConfig:
-    """The navigator's defaults with a robot's limits and its base's delay (`avoidance_mode`
-    None: the default)."""
-    config = dataclasses.replace(
-        NavigatorConfig(),
-        linear_speed=limits.v_max,
-        max_angular_speed=limits.w_max,
-        max_linear_accel=limits.a_max,
-        max_angular_accel=limits.alpha_max,
-        robot_radius=limits.radius,
-        goal_tolerance=limits.goal_tolerance,
-        command_latency=limits.latency,
-    )
-    if avoidance_mode is None:
-        return config
-    return dataclasses.replace(config, avoidance_mode=avoidance_mode)
 
 
 def _pronav(avoidance_mode: str | None) -> ControllerFactory:

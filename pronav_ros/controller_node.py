@@ -29,17 +29,16 @@ publish a zero Twist. An input older than its timeout, on the node clock or on t
 clock (a simulator that died stops /clock too), makes the state STALE and stops the robot; the
 goal resumes when the inputs return.
 A rejected message is logged once per cause, then at most every REJECTION_LOG_PERIOD seconds
-with a count; the previous good value stays in use until it grows stale. Odometry that does not
-continue the last one (time back or ahead, a pose jump) restarts the navigator from it, logged
-the same way.
+with a count (cause_log); the previous good value stays in use until it grows stale. Odometry
+that does not continue the last one (time back or ahead, a pose jump) restarts the navigator
+from it, logged the same way.
 """
 
 from __future__ import annotations
 
 import math
 import sys
-import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -61,7 +60,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
-from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.navigation.scan_processing import scan_obstacles
 from pronav_core.navigation.supervisor import (
     STOPPED_STATES,
@@ -80,6 +79,7 @@ from pronav_core.paper.histogram import sector_histogram
 from pronav_core.paper.obstacles import Circles
 from pronav_core.types import STOP, Command, NavState, Observation, StepResult
 from pronav_ros import command_record, conversions, diagnostics
+from pronav_ros.cause_log import CauseLog
 from pronav_ros.controller_params import (
     NODE_NAME,
     NodeSettings,
@@ -88,8 +88,6 @@ from pronav_ros.controller_params import (
 from pronav_ros.node_runner import spin_until_stopped, stop_on_signals
 from pronav_ros.parameters import ParameterValue, check_updates, declare_parameters
 
-REJECTION_LOG_PERIOD = 10.0
-"""Seconds between two log lines about the same cause of rejected input."""
 DIAGNOSTICS_PERIOD = 1.0
 """Seconds (steady clock) between two diagnostics messages while no goal is active (with a
 goal, every control step publishes them)."""
@@ -103,27 +101,6 @@ SHUTDOWN_ACK_TIMEOUT = 0.5
 
 class ControllerStartupError(RuntimeError):
     """The node cannot start: a parameter from YAML or the command line is unknown or invalid."""
-
-
-class CauseLog:
-    """Logs each cause once, then at most once per `period` seconds with the count in between."""
-
-    def __init__(self, log: Callable[[str], object], period: float = REJECTION_LOG_PERIOD) -> None:
-        self._log = log
-        self._period = period
-        self._seen: dict[str, tuple[float, int]] = {}
-
-    def report(self, cause: str, message: str) -> None:
-        now = time.monotonic()
-        seen = self._seen.get(cause)
-        if seen is None:
-            self._log(message)
-            self._seen[cause] = (now, 0)
-        elif now - seen[0] >= self._period:
-            self._log(f"{message} (and {seen[1]} more times since)" if seen[1] else message)
-            self._seen[cause] = (now, 0)
-        else:
-            self._seen[cause] = (seen[0], seen[1] + 1)
 
 
 class ControllerNode(Node):

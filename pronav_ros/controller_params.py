@@ -12,7 +12,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_ros.conversions import DEFAULT_LASER, LaserMount
 from pronav_ros.parameters import ParameterSpec, ParameterValue
 

@@ -37,14 +37,10 @@ from rclpy.subscription import Subscription
 from rclpy.timer import Timer
 from rclpy.utilities import try_shutdown
 
-from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.navigation.supervisor import ControlSupervisor, SupervisorTiming
-from pronav_ros.controller_node import (
-    WATCHDOG_PERIOD,
-    CauseLog,
-    ControllerNode,
-    ControllerStartupError,
-)
+from pronav_ros.cause_log import CauseLog
+from pronav_ros.controller_node import WATCHDOG_PERIOD, ControllerNode, ControllerStartupError
 from pronav_ros.controller_params import NODE_NAME, NodeSettings
 from pronav_ros.node_runner import spin_until_stopped, stop_on_signals
 

@@ -47,7 +47,7 @@ from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from pronav_ros import foxglove_views as views
-from pronav_ros.controller_node import CauseLog
+from pronav_ros.cause_log import CauseLog
 from pronav_ros.controller_params import NODE_NAME as CONTROLLER
 from pronav_ros.node_runner import spin_until_stopped, stop_on_signals
 from pronav_ros.parameters import ParameterSpec, declare_parameters

@@ -52,7 +52,8 @@ import traceback
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
+from pronav_core.navigation.navigator import Navigator
 from pronav_core.paper.kinematics import integrate_unicycle
 from pronav_core.types import (
     STOP,

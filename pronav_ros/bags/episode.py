@@ -30,7 +30,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.types import Controller, Goal, NavState, Observation, Scan, StepResult
 from pronav_ros import conversions
 from pronav_ros.bags import convert, topics

@@ -42,7 +42,8 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
+from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.supervisor import (
     ControlOutput,
     ControlSupervisor,

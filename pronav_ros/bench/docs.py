@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from pronav_core.controllers import BENCH_CONTROLLERS, DEFAULT_CONTROLLER
-from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_ros.bench import perf, perf_bars
 from pronav_ros.bench.report import TABLE_OPTIONS, Summary, group_table, markdown_table
 

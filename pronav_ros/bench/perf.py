@@ -43,7 +43,8 @@ from typing import Any
 
 import numpy as np
 
-from pronav_core.controllers import DEFAULT_CONTROLLER, config_for_robot
+from pronav_core.controllers import DEFAULT_CONTROLLER
+from pronav_core.navigation.config import config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import FloatArray, Goal, Observation, StepResult
 from pronav_ros.bench.perf_bars import by_executor, performance_bars

@@ -11,7 +11,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
 
 Row = tuple[str, str, str]
 LATENCY_MEDIAN_RATIO = 1.2  # controller / bare relay, medians

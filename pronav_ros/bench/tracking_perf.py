@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from pronav_core.controllers import config_for_robot
+from pronav_core.navigation.config import config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.tracking import ObstacleTracker, TrackedObstacles
 from pronav_core.types import FloatArray, Observation, Pose2D, Scan, StepResult

@@ -36,7 +36,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import try_shutdown
 from std_msgs.msg import String
 
-from pronav_core.navigation.navigator import AVOIDANCE_MODES
+from pronav_core.navigation.config import AVOIDANCE_MODES
 from pronav_core.types import NavState, Pose2D
 from pronav_ros import conversions, diagnostics
 from pronav_ros.cli.launcher import (

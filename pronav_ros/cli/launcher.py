@@ -24,7 +24,7 @@ from pathlib import Path
 
 import yaml
 
-from pronav_core.controllers import config_for_robot
+from pronav_core.navigation.config import config_for_robot
 from pronav_ros.controller_params import NODE_NAME as CONTROLLER_NODE
 from pronav_ros.parameters import ParameterValue
 from sim_node.world import World

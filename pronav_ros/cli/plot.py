@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
 
 from pronav_core.navigation.avoidance import polar_histogram, tangent_cones
-from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.navigation.scan_processing import scan_obstacles, scan_points
 from pronav_ros.bags import topics
 from pronav_ros.bags.errors import BagError

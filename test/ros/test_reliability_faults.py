@@ -36,7 +36,7 @@ from sensor_msgs.msg import LaserScan
 from standing_robot import is_zero
 from std_msgs.msg import String
 
-from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_ros.bags import topics
 from pronav_ros.bags.reader import read_bag
 from pronav_ros.cli.launcher import (

@@ -40,7 +40,7 @@ from sensor_msgs.msg import LaserScan
 from standing_robot import is_zero
 from std_msgs.msg import String
 
-from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_ros.controller_node import GOAL_LOG_PERIOD
 from pronav_ros.controller_params import NODE_NAME, controller_parameter_specs
 from pronav_ros.conversions import MAX_COORDINATE, MAX_SCAN_BEAMS

@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 from rosbags.highlevel import AnyReader
 
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
+from pronav_core.navigation.navigator import Navigator
 from pronav_ros.bags import topics
 from pronav_ros.bags.episode import EpisodeBagWriter
 from pronav_ros.bags.errors import BagError

@@ -23,9 +23,9 @@ from pronav_core.controllers import (
     BENCH_CONTROLLERS,
     CONTROLLERS,
     UnknownControllerError,
-    config_for_robot,
     make_controller,
 )
+from pronav_core.navigation.config import config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import Controller, Goal, NavState, Observation, Pose2D, Scan, Velocity
 from sim_node.episode import run_episode

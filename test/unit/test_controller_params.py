@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_ros import controller_docs
 from pronav_ros.controller_params import (
     NODE_NAME,

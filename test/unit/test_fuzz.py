@@ -20,7 +20,8 @@ from hypothesis import strategies as st
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
+from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import (
     LASER_AT_ORIGIN,
     STOP,

@@ -15,9 +15,10 @@ import pytest
 from moving_scenes import known_obstacles
 
 from pronav_core.navigation.avoidance import AvoidanceContext, Guidance, PaperAvoidance
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.navigation.guidance import LawParameters
 from pronav_core.navigation.moving import MovingObstacles, on_relative_collision_course
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.scan_processing import scan_obstacles
 from pronav_core.types import Goal, Observation, Pose2D, Scan, StepResult, Velocity
 from sim_node.engine import Engine

@@ -12,12 +12,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pronav_core.controllers import config_for_robot
 from pronav_core.navigation.avoidance import AvoidanceContext, PaperAvoidance
+from pronav_core.navigation.config import NavigatorConfig, NavigatorConfigError, config_for_robot
 from pronav_core.navigation.family import FamilyAvoidance, free_ray_lengths, surface_clearance
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, los_rate
 from pronav_core.navigation.navigation_function import ObstacleMemory, cost_to_go
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig, NavigatorConfigError
+from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.scan_processing import scan_obstacles, valid_beams
 from pronav_core.paper.closed_form import closed_form_paths
 from pronav_core.types import (

@@ -20,7 +20,7 @@ from typing import Any
 
 import pytest
 
-from pronav_core.navigation.navigator import NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.navigation.supervisor import (
     AnsweredInputs,
     ControlOutput,

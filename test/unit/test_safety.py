@@ -16,8 +16,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from moving_scenes import known_obstacles
 
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.navigation.moving import MovingObstacles
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.safety import (
     SafetyTunables,
     SafetyVerdict,

@@ -11,7 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.navigation.config import NavigatorConfig
+from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.supervisor import (
     ControlSupervisor,
     GoalInput,

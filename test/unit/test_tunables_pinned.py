@@ -21,7 +21,8 @@ from typing import Any
 
 import pytest
 
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig, NavigatorTunables
+from pronav_core.navigation.config import NavigatorConfig
+from pronav_core.navigation.navigator import Navigator, NavigatorTunables
 from pronav_core.types import Controller
 from pronav_ros.bags.reader import Bag, read_bag
 from pronav_ros.bags.replay import replay

@@ -19,8 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from pronav_core.controllers import config_for_robot, make_controller
-from pronav_core.navigation.navigator import Navigator, NavigatorConfig
+from pronav_core.controllers import make_controller
+from pronav_core.navigation.config import NavigatorConfig, config_for_robot
+from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.scan_processing import scan_obstacles
 from pronav_core.paper.closed_form import closed_form_paths
 from pronav_core.paper.histogram import SectorHistogram, sector_histogram
