@@ -6,13 +6,16 @@ large temporaries for one minimum (obstacles x shares x paths x samples). `kerne
 a loop with numba (nopython: no Python object inside) for the argument types it names, when its
 module is imported. The machine code is cached on disk, beside the module or, where the package
 is installed read-only, in numba's user cache; with neither writable it is compiled at every
-start, with a warning. A process thus pays the load once, before a node is ready (a fraction of
-a second), never at its first step. The results are those of the same arithmetic in IEEE double
-precision, in numpy's order of operations where a kernel replaced numpy code; sin, arcsin or a
-power may still differ from numpy's in the last bit (LLVM's math library, not numpy's SIMD
-kernels), which is why the reference bags are made from the compiled code. Arrays
-of any layout are accepted ("float64[:, :]") if writable; an argument of another type (a
-read-only array is one) is a TypeError, not a new compilation.
+start, with a warning. A process thus pays the load once, before a node is ready, never at its
+first step: 1.4 to 1.8 s on a 2-core development machine, numba's import (0.5 s) and the set-up
+of its compiler, which even cached code needs. What does not step the navigator (the simulator,
+the recorder, the viewer, the launchers) does not import the kernels (test/unit/test_startup.py).
+The results are those of the same arithmetic in IEEE double precision, in numpy's order of
+operations where a kernel replaced numpy code; sin, arcsin or a power may still differ from
+numpy's in the last bit (LLVM's math library, not numpy's SIMD kernels), which is why the
+reference bags are made from the compiled code. Arrays of any layout are accepted
+("float64[:, :]") if writable; an argument of another type (a read-only array is one) is a
+TypeError, not a new compilation.
 """
 
 from __future__ import annotations
