@@ -75,11 +75,11 @@ SETTLING_STEPS = 2
 FRESH = 0.5
 """Inputs younger than this (s) on the controller's diagnostics: the loop is closed."""
 STARTUP_TIMEOUT = 60.0
+"""Wall seconds for every node to come up (imports, discovery) before the demo gives up."""
 FOXGLOVE_PORT = 8765
 """Default port of the viewer's Foxglove WebSocket server (--foxglove)."""
 WATCHED_REAL_TIME_FACTOR = 1.0
 """The simulator's real_time_factor with --foxglove: a lockstep run is over in seconds."""
-"""Wall seconds for every node to come up (imports, discovery) before the demo gives up."""
 STATE_COLOURS = {
     "ALIGNING": "tab:purple",
     "TRACKING": "tab:blue",
