@@ -3,10 +3,12 @@
 - lockstep: the simulator in lockstep (real_time_factor 0) and one controller on the forest
   world, its goal sent on goal_pose, sim time over wall time from the goal to REACHED or FAILED,
   LOCKSTEP_RUNS runs (the world reset before each), and the CPU each process used per sim
-  second. The probe keeps out of the loop's way: it reads the newest /clock (best effort, depth
-  1) only every POLL wall seconds instead of waking for each step, and once more on seeing
-  REACHED or FAILED, which the simulator follows with one more step (the controller's final
-  zero): the sim time counts at most that step too many.
+  second. The probe keeps out of the loop's way: it listens to no controller's diagnostics once
+  the loop is up (a listener makes a controller publish them at every step, the recorder's
+  case), and it reads the newest /clock (best effort, depth 1) only every POLL wall seconds
+  instead of waking for each step, and once more on seeing REACHED or FAILED, which the
+  simulator follows with one more step (the controller's final zero): the sim time counts at
+  most that step too many.
 - fleet: one simulator with the ten robots of worlds/fleet10.yaml and ten controller processes
   (namespaced /r1 ... /r10, sim time, control_frequency 0). In lockstep: the real-time factor
   from the goals until every robot ended (sent once every controller had odometry), the
@@ -119,7 +121,8 @@ class RobotWatch:
 
 class LoopProbe:
     """The probe of a closed loop: the newest /clock, each robot's states and goal publisher,
-    and (on request) each robot's odometry and commands."""
+    and (on request) each robot's odometry and commands; each controller's diagnostics only
+    while settling."""
 
     def __init__(self, probe: Probe, world: World, fleet: bool) -> None:
         self.probe = probe
@@ -134,12 +137,6 @@ class LoopProbe:
             self.robots[spec.name] = watch
             node.create_subscription(
                 String, f"{prefix}/pronav_controller/state", watch.on_state, LATCHED
-            )
-            node.create_subscription(
-                DiagnosticArray,
-                f"{prefix}/pronav_controller/diagnostics",
-                watch.on_diagnostics,
-                RELIABLE,
             )
             self.goals[spec.name] = node.create_publisher(
                 PoseStamped, f"{prefix}/goal_pose", RELIABLE
@@ -167,11 +164,27 @@ class LoopProbe:
     def settle(self, timeout: float) -> bool:
         """Wait until every controller's diagnostics (each second without a goal) show an
         odometry message and a scan younger than SETTLE_AGE: a goal then finds none without
-        them (STALE: no scan received yet)."""
-        return self.probe.spin_until(
-            lambda: all(inputs_fresh(w.inputs, SETTLE_AGE) for w in self.robots.values()),
-            timeout,
-        )
+        them (STALE: no scan received yet). The probe listens to the diagnostics meanwhile
+        only: with a goal and a listener a controller publishes them at every step (the
+        recorder's case), work that is not the loop's."""
+        node = self.probe.node
+        subscriptions = [
+            node.create_subscription(
+                DiagnosticArray,
+                f"{watch.prefix}/pronav_controller/diagnostics",
+                watch.on_diagnostics,
+                RELIABLE,
+            )
+            for watch in self.robots.values()
+        ]
+        try:
+            return self.probe.spin_until(
+                lambda: all(inputs_fresh(w.inputs, SETTLE_AGE) for w in self.robots.values()),
+                timeout,
+            )
+        finally:
+            for subscription in subscriptions:
+                node.destroy_subscription(subscription)
 
     def send_goals(self, goals: Mapping[str, Goal]) -> None:
         for name, goal in goals.items():
