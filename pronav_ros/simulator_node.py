@@ -366,11 +366,12 @@ class SimulatorNode(Node):
         self._publish_state()
 
     def _publish_state(self) -> None:
-        """Publish /clock, then every robot's odometry and scan (when due).
+        """Publish /clock, then every robot's odometry, then their scans (when due).
 
         The scan after the odometry of its instant, as a laser driver publishes at the end of
         its sweep: a controller answers the odometry with what it knows, and works out the scan
-        while the simulator steps (in lockstep the two overlap)."""
+        while the simulator steps (in lockstep the two overlap). Every odometry goes out before
+        the first scan is cast, so that no robot's answer waits for the others' lasers."""
         now = self._engine.time
         if self._clock_pub is not None:
             stamp = seconds_to_time(now)
@@ -389,7 +390,8 @@ class SimulatorNode(Node):
             pose, velocity = self._engine.odometry(name)
             refill_odometry(ports.odometry, pose, velocity, stamp)
             ports.odom.publish(ports.odometry)
-            if scan_due:
+        if scan_due:
+            for ports in self._robots.values():
                 ports.scan.publish(self._scan_message(ports, stamp))
         self._waiting_since = self._wall_now()
 
