@@ -11,13 +11,14 @@
   most that step too many.
 - fleet: one simulator with the ten robots of worlds/fleet10.yaml and ten controller processes
   (namespaced /r1 ... /r10, sim time, control_frequency 0). In lockstep: the real-time factor
-  from the goals until every robot ended (sent once every controller had odometry), the
-  controllers that went STALE meanwhile (a slow loop must not make any), then each robot sent
-  back to its start and the simulator killed: every controller must go STALE (a dead simulator
-  is still caught). At real time (a new simulator, real_time_factor 1): each odometry
-  message's answer, the first cmd_vel of its robot after it at the probe (one not answered
-  before the next odometry counts as later than a step). Both phases give the CPU per robot
-  and sim second of the simulator and of a controller.
+  from the goals until every robot ended (sent once every controller had odometry), the median
+  of FLEET_LOCKSTEP_RUNS runs from the start, the controllers that went STALE meanwhile (a slow
+  loop must not make any), then each robot sent back to its start and the simulator killed:
+  every controller must go STALE (a dead simulator is still caught). At real time (a new
+  simulator, real_time_factor 1): each odometry message's answer, the first cmd_vel of its robot
+  after it at the probe (one not answered before the next odometry counts as later than a
+  step). Both phases give the CPU per robot and sim second of the simulator and of a
+  controller.
 The nodes run on the executor chosen (PRONAV_EXECUTOR, pronav_ros.node_runner).
 """
 
@@ -54,7 +55,8 @@ LOCKSTEP_WORLD = engine_perf.WORLDS_DIR / "forest.yaml"
 LOCKSTEP_RUNS = 5
 LOCKSTEP_WALL_LIMIT = 300.0  # s per run
 FLEET_WORLD = engine_perf.WORLDS_DIR / "fleet10.yaml"
-FLEET_WALL_LIMIT = 300.0  # s of the lockstep phase
+FLEET_WALL_LIMIT = 300.0  # s of a lockstep run
+FLEET_LOCKSTEP_RUNS = 3
 FLEET_REAL_TIME = 20.0  # s of sim (and wall) time of the real-time phase
 FLEET_KILL_WAIT = 10.0  # wall s the probe waits for every controller to see a killed simulator
 SETTLE_AGE = 0.5  # s of node (sim) time: inputs this fresh at every controller before goals
@@ -319,13 +321,18 @@ def lockstep(
     }
 
 
-def _lockstep_run(loop: LoopProbe, nodes: Nodes, goal: Goal) -> dict[str, Any]:
-    """One run: reset, the goal, until REACHED or FAILED."""
+def _reset(loop: LoopProbe) -> None:
+    """The simulator back to the world's start; returns once its clock has restarted."""
     probe = loop.probe
     if not probe.spin_until(loop.reset.call_async(Empty.Request()).done, 10.0):
         raise PerfError("the simulator did not reset within 10 s")
     loop.clock = math.nan
     probe.spin_until(lambda: loop.clock < 1.0, 10.0)
+
+
+def _lockstep_run(loop: LoopProbe, nodes: Nodes, goal: Goal) -> dict[str, Any]:
+    """One run: reset, the goal, until REACHED or FAILED."""
+    _reset(loop)
     marks = loop.marks()
     before = nodes.cpu()
     (name,) = loop.robots
@@ -371,12 +378,14 @@ def fleet(executor: str, world_file: Path = FLEET_WORLD) -> dict[str, Any]:
 
 
 def _fleet_lockstep(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) -> dict[str, Any]:
-    marks = loop.marks()
-    before = nodes.cpu()
-    loop.send_goals(goals)
-    sim, wall = loop.run_until_ended(marks, FLEET_WALL_LIMIT)
-    after = nodes.cpu()
-    stale = {name: len(w.stale_since(marks[name])) for name, w in loop.robots.items()}
+    """FLEET_LOCKSTEP_RUNS runs from the world's start: the median real-time factor (a 2-core
+    host's speed varies by half from one run to the next), the controllers that went STALE in
+    any, the CPU over all of them."""
+    runs = []
+    for _ in range(FLEET_LOCKSTEP_RUNS):
+        _reset(loop)
+        runs.append(_fleet_lockstep_run(loop, nodes, goals))
+    stale = {name for run in runs for name in run["stale"]}
     reasons = sorted(
         {
             f"{name}: {line.split('STALE: ', 1)[1][:80]}"
@@ -385,14 +394,37 @@ def _fleet_lockstep(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) ->
             if "STALE: " in line
         }
     )
+    sim = sum(run["sim_time_s"] for run in runs)
+    factors = [run["real_time_factor"] for run in runs]
+    used = tuple(sum(run[key] for run in runs) for key in ("simulator_cpu_s", "controllers_cpu_s"))
+    return {
+        "runs": [{key: value for key, value in run.items() if key != "stale"} for run in runs],
+        "sim_time_s": sim,
+        "wall_time_s": sum(run["wall_time_s"] for run in runs),
+        "real_time_factor": float(np.median(factors)),
+        "lowest_factor": min(factors),
+        "final_states": runs[-1]["final_states"],
+        "stale_controllers": len(stale),
+        "stale_reasons": reasons,
+        **cpu_per_sim_second((0.0, 0.0), (used[0], used[1]), sim, len(goals)),
+    }
+
+
+def _fleet_lockstep_run(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) -> dict[str, Any]:
+    """The goals sent at once, until every robot ended."""
+    marks = loop.marks()
+    before = nodes.cpu()
+    loop.send_goals(goals)
+    sim, wall = loop.run_until_ended(marks, FLEET_WALL_LIMIT)
+    after = nodes.cpu()
     return {
         "sim_time_s": sim,
         "wall_time_s": wall,
         "real_time_factor": sim / wall,
         "final_states": {name: w.state() for name, w in loop.robots.items()},
-        "stale_controllers": sum(count > 0 for count in stale.values()),
-        "stale_reasons": reasons,
-        **cpu_per_sim_second(before, after, sim, len(goals)),
+        "stale": [name for name, w in loop.robots.items() if w.stale_since(marks[name])],
+        "simulator_cpu_s": after[0] - before[0],
+        "controllers_cpu_s": after[1] - before[1],
     }
 
 

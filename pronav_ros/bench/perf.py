@@ -460,8 +460,9 @@ def fleet_table(s: Mapping[str, Any]) -> list[str]:
     return [
         f"| fleet: {s['robots']} robots, {s['world']} ({s['executor']} executor) | figure |",
         "|---|---|",
-        f"| lockstep: real-time factor | {lock['real_time_factor']:.2f} x "
-        f"({lock['sim_time_s']:.1f} s sim in {lock['wall_time_s']:.1f} s wall; ends {ended}) |",
+        f"| lockstep: real-time factor, median of {len(lock['runs'])} runs (lowest) | "
+        f"{lock['real_time_factor']:.2f} x ({lock['lowest_factor']:.2f} x; "
+        f"{lock['sim_time_s']:.1f} s sim in {lock['wall_time_s']:.1f} s wall; ends {ended}) |",
         f"| lockstep: controllers that went STALE | {lock['stale_controllers']} |",
         f"| simulator killed: controllers STALE | {killed['stale']} of {killed['driving']} "
         f"driving, within {killed['stale_after_s_max']:.2f} s |",

@@ -139,10 +139,10 @@ def fleet_bars(figures: Mapping[str, Any]) -> list[Row]:
     answers = real["answers"]
     return [
         (
-            f"fleet of {fleet['robots']} in lockstep on {cores} cores: >= {FLEET_FACTOR:g} x "
-            "real time",
-            f"{lock['real_time_factor']:.2f} x ({lock['sim_time_s']:.1f} s sim in "
-            f"{lock['wall_time_s']:.1f} s wall)",
+            f"fleet of {fleet['robots']} in lockstep on {cores} cores, median of "
+            f"{len(lock['runs'])} runs: >= {FLEET_FACTOR:g} x real time",
+            f"{lock['real_time_factor']:.2f} x (lowest {lock['lowest_factor']:.2f} x; "
+            f"{lock['sim_time_s']:.1f} s sim in {lock['wall_time_s']:.1f} s wall)",
             verdict(lock["real_time_factor"] >= FLEET_FACTOR),
         ),
         (

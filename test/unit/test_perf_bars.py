@@ -59,7 +59,13 @@ def test_a_file_of_one_executor_is_read_as_the_single_threaded_one() -> None:
 def test_a_fleet_is_met_only_without_stale_in_lockstep_and_with_every_dead_simulator_seen() -> None:
     fleet = {
         "robots": 10,
-        "lockstep": {"real_time_factor": 2.5, "sim_time_s": 25.0, "wall_time_s": 10.0},
+        "lockstep": {
+            "runs": [{}, {}, {}],
+            "real_time_factor": 2.5,
+            "lowest_factor": 2.1,
+            "sim_time_s": 25.0,
+            "wall_time_s": 10.0,
+        },
         "killed_simulator": {"driving": 10, "stale": 10, "stale_after_s_max": 2.1},
         "real_time": {"worst_robot_p99_ms": 30.0, "answers": {"median_ms": 3.0, "p99_ms": 20.0}},
     }
