@@ -27,6 +27,8 @@ from pronav_ros.cli.launcher import NodeProcess, find_executable, ros_arguments
 
 __all__ = ["LATCHED", "NodeProcess", "Probe", "executable", "ros_arguments"]
 
+RETRY_PERIOD = 2.0
+"""Seconds the probe waits for a service's reply before it asks again (Probe._call)."""
 LATCHED = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
@@ -92,26 +94,35 @@ class Probe:
         """Set each value through the node's ~/set_parameters service, one result per value
         (rclpy sets them one by one, in order)."""
         pairs = list(values.items()) if isinstance(values, Mapping) else values
-        client = self.node.create_client(SetParameters, f"/{node}/set_parameters")
-        assert client.wait_for_service(timeout_sec=timeout), f"no /{node}/set_parameters"
         request = SetParameters.Request(
             parameters=[
                 ParameterMsg(name=name, value=Parameter(name, value=value).get_parameter_value())
                 for name, value in pairs
             ]
         )
-        future = client.call_async(request)
-        assert self.spin_until(future.done, timeout), "set_parameters did not answer"
-        self.node.destroy_client(client)
-        return list(future.result().results)
+        response = self._call(SetParameters, f"/{node}/set_parameters", request, timeout)
+        return list(response.results)
 
     def get_parameters(self, node: str, names: list[str], timeout: float = 10.0) -> list[Any]:
-        client = self.node.create_client(GetParameters, f"/{node}/get_parameters")
-        assert client.wait_for_service(timeout_sec=timeout), f"no /{node}/get_parameters"
-        future = client.call_async(GetParameters.Request(names=names))
-        assert self.spin_until(future.done, timeout), "get_parameters did not answer"
-        self.node.destroy_client(client)
+        request = GetParameters.Request(names=names)
+        response = self._call(GetParameters, f"/{node}/get_parameters", request, timeout)
         return [
             Parameter.from_parameter_msg(ParameterMsg(name=name, value=value)).value
-            for name, value in zip(names, future.result().values, strict=True)
+            for name, value in zip(names, response.values, strict=True)
         ]
+
+    def _call(self, service_type: Any, service: str, request: Any, timeout: float) -> Any:
+        """The response to an idempotent request, asked again every RETRY_PERIOD: a reply is
+        lost when the server answers before its reply writer has matched this client's reader,
+        which wait_for_service, seeing the request side only, does not wait for."""
+        client = self.node.create_client(service_type, service)
+        try:
+            assert client.wait_for_service(timeout_sec=timeout), f"no {service}"
+            deadline = time.monotonic() + timeout
+            while time.monotonic() < deadline:
+                future = client.call_async(request)
+                if self.spin_until(future.done, min(RETRY_PERIOD, deadline - time.monotonic())):
+                    return future.result()
+            raise AssertionError(f"{service} did not answer within {timeout:g} s")
+        finally:
+            self.node.destroy_client(client)
