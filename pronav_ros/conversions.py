@@ -258,32 +258,38 @@ def command_to_twist_stamped(command: Command, stamp: Time, frame: str) -> Twist
     return TwistStamped(header=Header(stamp=stamp, frame_id=frame), twist=command_to_twist(command))
 
 
-def plan_to_path(plan: FloatArray, stamp: Time, frame: str) -> Path:
-    """A predicted path (k, 2) in the odometry frame as nav_msgs/Path, each pose facing along it.
+def path_message(frame: str) -> Path:
+    """An empty nav_msgs/Path in `frame`, for refill_path."""
+    return Path(header=Header(frame_id=frame))
 
-    Fields are assigned in place (message constructors cost more than the path's geometry)."""
-    header = Header(stamp=stamp, frame_id=frame)
-    path = Path()
-    path.header = header
+
+def refill_path(message: Path, plan: FloatArray, stamp: Time) -> None:
+    """Write a new stamp and a predicted path (k, 2) of the odometry frame into a Path of
+    path_message, each pose facing along it, as refill_odometry does for odometry: its poses are
+    reused (they share the path's header), new ones made only as the path grows, since building
+    a PoseStamped costs far more than filling one (16 poses: 0.5 ms built, 0.09 ms refilled)."""
+    header = message.header
+    header.stamp = stamp
     points = np.asarray(plan, dtype=np.float64).reshape(-1, 2)
-    if points.shape[0] == 0:
-        return path
+    poses = message.poses
+    while len(poses) < points.shape[0]:
+        poses.append(PoseStamped(header=header))
+    del poses[points.shape[0] :]
+    if not poses:
+        return
     steps = np.diff(points, axis=0)
     yaws = np.arctan2(steps[:, 1], steps[:, 0]) if steps.size else np.zeros(1)
     yaws = np.append(yaws, yaws[-1]) if steps.size else yaws
-    poses = []
-    for (x, y), z, w in zip(
-        points.tolist(), np.sin(0.5 * yaws).tolist(), np.cos(0.5 * yaws).tolist(), strict=True
+    for pose, (x, y), z, w in zip(
+        poses,
+        points.tolist(),
+        np.sin(0.5 * yaws).tolist(),
+        np.cos(0.5 * yaws).tolist(),
+        strict=True,
     ):
-        pose = PoseStamped()
-        pose.header = header
-        pose.pose.position.x = x
-        pose.pose.position.y = y
-        pose.pose.orientation.z = z
-        pose.pose.orientation.w = w
-        poses.append(pose)
-    path.poses = poses
-    return path
+        position, orientation = pose.pose.position, pose.pose.orientation
+        position.x, position.y = x, y
+        orientation.z, orientation.w = z, w
 
 
 def goal_to_pose(goal: Goal, stamp: Time, frame: str) -> PoseStamped:

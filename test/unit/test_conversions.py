@@ -11,7 +11,8 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Quaternion
 from hypothesis import given
 from hypothesis import strategies as st
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import Odometry, Path
+from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import Marker
 
@@ -196,14 +197,25 @@ def test_command_becomes_forward_speed_and_yaw_rate() -> None:
     assert stamped.header.frame_id == "base_link" and stamped.twist.angular.z == -0.7
 
 
-def test_plan_becomes_a_path_whose_poses_face_along_it() -> None:
-    plan = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
-    path = conversions.plan_to_path(plan, odometry().header.stamp, "odom")
-    assert path.header.frame_id == "odom"
-    assert [[p.pose.position.x, p.pose.position.y] for p in path.poses] == plan.tolist()
-    yaws = [conversions.yaw_from_quaternion(p.pose.orientation) for p in path.poses]
-    assert yaws == pytest.approx([0.0, math.pi / 2, math.pi / 2])
-    assert conversions.plan_to_path(np.empty((0, 2)), odometry().header.stamp, "odom").poses == []
+def test_plan_becomes_a_path_whose_poses_face_along_it_refilled_as_it_grows_and_shrinks() -> None:
+    path = conversions.path_message("odom")
+    stamp = odometry().header.stamp
+    for plan in (
+        np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]),
+        np.array([[2.0, 2.0], [2.0, 3.0], [1.0, 3.0], [1.0, 2.0], [0.5, 2.0]]),
+        np.array([[0.0, 0.0], [0.0, -1.0]]),
+    ):
+        conversions.refill_path(path, plan, stamp)
+        sent = deserialize_message(serialize_message(path), Path)
+        assert sent.header.frame_id == "odom" and sent.header.stamp == stamp
+        assert [[p.pose.position.x, p.pose.position.y] for p in sent.poses] == plan.tolist()
+        assert all(p.header == sent.header for p in sent.poses)
+        steps = np.diff(plan, axis=0)
+        yaws = [*np.arctan2(steps[:, 1], steps[:, 0]), math.atan2(steps[-1, 1], steps[-1, 0])]
+        faced = [conversions.yaw_from_quaternion(p.pose.orientation) for p in sent.poses]
+        assert faced == pytest.approx(yaws)
+    conversions.refill_path(path, np.empty((0, 2)), stamp)
+    assert path.poses == []
 
 
 def test_histogram_rays_are_red_where_blocked_and_green_where_free() -> None:
