@@ -23,7 +23,7 @@ from rosbags.rosbag2 import ReaderError
 
 from pronav_ros.bags.errors import BagError
 from pronav_ros.bags.topics import PARAMETERS_SUFFIX, parse_parameters_json
-from pronav_ros.bags.writer import METADATA_FILE, typestore
+from pronav_ros.bags.writer import METADATA_FILE, SAFE_LOADER, typestore
 
 
 @dataclass(frozen=True)
@@ -177,7 +177,7 @@ def read_bag(path: str | Path, topics: Collection[str] | None = None) -> Bag:
 def _custom_data(path: Path) -> dict[str, str]:
     try:
         with (path / METADATA_FILE).open(encoding="utf-8") as stream:
-            information = yaml.safe_load(stream)["rosbag2_bagfile_information"]
+            information = yaml.load(stream, Loader=SAFE_LOADER)["rosbag2_bagfile_information"]
     except (OSError, yaml.YAMLError, KeyError, TypeError) as error:
         raise BagError(f"{path}: broken {METADATA_FILE}: {error}") from None
     custom = information.get("custom_data") or {}
