@@ -10,9 +10,11 @@ PYTEST_ARGS ?=
 
 venv: $(STAMP)
 
+# --no-compile: Python compiles a module's bytecode when it is first imported; compiling every
+# file of every wheel at install (most are never imported) took 32 s of 115 s on 2 cores.
 $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(BIN)/pip install --quiet --disable-pip-version-check --no-compile -r requirements.txt
 	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 

@@ -14,6 +14,7 @@ logs the one it runs on at start-up.
 
 from __future__ import annotations
 
+import gc
 import os
 import signal
 import threading
@@ -88,6 +89,12 @@ def spin_until_stopped(
     executor = make_executor(name, node.context)
     executor.add_node(node)
     node.get_logger().info(f"spinning on the {name} executor")
+    # What start-up built (rclpy, numba's compiler and the kernels: 140 000 objects in the
+    # controller) lives as long as the process. Frozen out of the collector's sight, it is
+    # walked by no full collection (0.11 s in the controller: two control periods) and not at
+    # the exit (the controller's exit on SIGINT took 0.6 s, now 0.26 s).
+    gc.collect()
+    gc.freeze()
     try:
         while not stop.is_set():
             executor.spin_once(timeout_sec=period)

@@ -2,8 +2,10 @@
 
 The probe is a real rclpy node in the test process, in its own Context on the test's domain:
 it publishes inputs (odometry, scans, goals), records what the node under test publishes and
-calls its parameter services. Waiting is bounded (`spin_until` returns False on timeout); tests
-assert on what arrived, never on how long it took.
+calls its parameter services. It spins on rclpy's EventsExecutor, as the nodes do by default:
+it shares the cores with the loop it watches, and a callback costs less there. Waiting is
+bounded (`spin_until` returns False on timeout); tests assert on what arrived, never on how
+long it took.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import SetParametersResult
 from rcl_interfaces.srv import GetParameters, SetParameters
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
@@ -49,7 +51,7 @@ class Probe:
         self.context = Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = Node(name, context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = EventsExecutor(context=self.context)
         self.executor.add_node(self.node)
 
     def close(self) -> None:
