@@ -17,7 +17,6 @@ EXIT_BAD_BAG = 2
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "bag-info",
-        help="topics, types, counts, duration and outcome of a bag",
         description="Read a bag whole (counts checked against its metadata) and summarize it. "
         f"Exit status {EXIT_BAD_BAG} on a missing, truncated or corrupt bag.",
     )

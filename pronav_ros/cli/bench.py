@@ -53,7 +53,6 @@ if TYPE_CHECKING:
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = subparsers.add_parser(
         "bench",
-        help="controllers side by side on a suite of worlds, or --perf figures",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

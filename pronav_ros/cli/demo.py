@@ -419,7 +419,6 @@ def run_demo(
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "demo",
-        help="simulator + controller + recorder over DDS: one goal, a summary and a PNG",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -34,7 +34,6 @@ PLOT_SAMPLES = 400
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = subparsers.add_parser(
         "plan",
-        help="N whose path from start to goal passes through a point (50)",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -36,7 +36,6 @@ MAX_SCAN_POINTS = 20_000
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "plot",
-        help="plot a recorded run: path, LOS angle and range, polar histograms",
         description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
     )
     parser.add_argument("bag", help="bag directory (with metadata.yaml)")

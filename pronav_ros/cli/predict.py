@@ -36,7 +36,6 @@ PLOT_SAMPLES = 400
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = subparsers.add_parser(
         "predict",
-        help="closed-form path of the law from a start: reach, final LOS, length",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -22,7 +22,6 @@ EXIT_BAD_BAG = 2
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "replay",
-        help="replay a bag through the core navigator and compare the commands",
         description="Feed the bag's odom, scan and goal_pose to the controller's supervisor "
         "and core navigator with the parameters stored in the bag, each recorded "
         "command the inputs it answered (named in the controller's diagnostics; "

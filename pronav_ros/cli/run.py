@@ -28,7 +28,6 @@ from sim_node.world import World, WorldFileError, load_world
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = subparsers.add_parser(
         "run",
-        help="one ROS-free closed-loop run of a controller in a world",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

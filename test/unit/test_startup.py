@@ -1,6 +1,6 @@
 """What does not step the navigator starts without its compiled kernels: numba's import and the
 set-up of its compiler cost a node 1.4 to 1.8 s (pronav_core.compiled), which the simulator, the
-recorder, the viewer and the `pronav` launchers do not need."""
+recorder, the viewer, the `pronav` launchers and `pronav --help` do not need."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ import subprocess
 import sys
 
 import pytest
+
+from pronav_ros.cli import SUBCOMMANDS, build_parser
 
 LIGHT_MODULES = (
     "pronav_ros.simulator_node",
@@ -40,6 +42,26 @@ def test_a_pronav_subcommand_imports_only_its_own_module() -> None:
         "build_parser('bag-info').parse_args(['bag-info', 'some_bag'])"
     )
     assert imported_after(code) == set()
+
+
+def test_pronav_help_lists_every_subcommand_importing_none() -> None:
+    code = (
+        "import contextlib, io\n"
+        "from pronav_ros.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
+        "    main(['--help'])"
+    )
+    assert imported_after(code) == set()
+
+
+@pytest.mark.parametrize("name", list(SUBCOMMANDS))
+def test_each_subcommand_listed_is_registered_by_its_module_under_its_name(
+    name: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as exit_status:
+        build_parser(name).parse_args([name, "--help"])
+    assert exit_status.value.code == 0
+    assert capsys.readouterr().out.startswith(f"usage: pronav {name} ")
 
 
 def test_the_controller_imports_the_kernels_before_it_is_ready() -> None:
