@@ -151,7 +151,6 @@ class ControllerNode(Node):
         self._cmd_pub = self.create_publisher(command_type, "cmd_vel", reliable)
         self._state_pub = self.create_publisher(String, "~/state", latched)
         self._plan_pub = self.create_publisher(Path, "~/plan", reliable)
-        self._plan_message = conversions.path_message(self._settings.odom_frame)
         self._subgoal_pub = self.create_publisher(PoseStamped, "~/subgoal", reliable)
         self._histogram_pub = self.create_publisher(MarkerArray, "~/histogram", reliable)
         self._obstacles_pub = self.create_publisher(MarkerArray, "~/obstacles", reliable)
@@ -401,8 +400,7 @@ class ControllerNode(Node):
         stamp = self.get_clock().now().to_msg()
         frame = self._settings.odom_frame
         if plan:
-            conversions.refill_path(self._plan_message, result.plan, stamp)
-            self._plan_pub.publish(self._plan_message)
+            self._plan_pub.publish(conversions.serialized_path(result.plan, stamp, frame))
         if subgoal and observation.goal is not None:
             target = result.subgoal if result.subgoal is not None else observation.goal
             self._subgoal_pub.publish(conversions.goal_to_pose(target, stamp, frame))

@@ -17,6 +17,7 @@ import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
+from nav_msgs.msg import Path as NavPath
 from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
 from sensor_msgs.msg import LaserScan
 from standing_robot import StandingRobot, is_zero
@@ -417,6 +418,7 @@ def test_the_controller_drives_on_the_executor_pronav_executor_names(
     probe: Probe, dds_env: dict[str, str], tmp_path: Path, executor: str
 ) -> None:
     commands = probe.record(Twist, "cmd_vel")
+    plans = probe.record(NavPath, f"/{NODE_NAME}/plan")  # sent as CDR packed by the node
     controller = NodeProcess(
         "controller",
         [executable("controller"), *ros_arguments({"control_frequency": 0.0})],
@@ -424,10 +426,19 @@ def test_the_controller_drives_on_the_executor_pronav_executor_names(
         tmp_path / "controller.log",
     )
     try:
-        robot = StandingRobot(probe)
-        robot.send_goal(5.0, 0.0)
+        robot = StandingRobot(probe, x=1.0, y=2.0)
+        robot.send_goal(5.0, 2.0)
         assert probe.spin_until(lambda: bool(commands) and commands[-1].linear.x > 0.0, WAIT)
         assert f"spinning on the {executor} executor" in controller.log()
+        assert probe.spin_until(lambda: bool(plans), WAIT)
+        plan = plans[-1]
+        assert plan.header.frame_id == "odom" and len(plan.poses) > 2
+        assert all(pose.header == plan.header for pose in plan.poses)
+        start, end = plan.poses[0].pose, plan.poses[-1].pose
+        assert (start.position.x, start.position.y) == pytest.approx((1.0, 2.0), abs=0.05)
+        assert end.position.x > start.position.x + 0.5  # toward the goal, straight ahead
+        assert end.position.y == pytest.approx(2.0, abs=0.05)
+        assert start.orientation.w == pytest.approx(1.0, abs=1e-3)  # facing +x, along it
     finally:
         assert controller.stop(signal.SIGTERM) == 0, controller.log()
 
