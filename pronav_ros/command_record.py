@@ -47,7 +47,7 @@ class CommandRecord:
 def record_values(sequence: int, output: ControlOutput) -> dict[str, float | str]:
     """The diagnostics values of a published command (see CommandRecord), so that a replay can
     pair each recorded cmd_vel with the inputs it answered, whatever order a recorder received
-    the topics in. Floats are written exactly (diagnostics_to_array uses repr)."""
+    the topics in. Floats are written exactly (diagnostics.value_text uses repr)."""
     values: dict[str, float | str] = {
         COMMAND_SEQUENCE: str(sequence),
         "command_trigger": output.trigger.value,

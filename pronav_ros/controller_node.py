@@ -78,7 +78,7 @@ from pronav_core.navigation.supervisor import (
 from pronav_core.paper.histogram import sector_histogram
 from pronav_core.paper.obstacles import Circles
 from pronav_core.types import STOP, Command, NavState, Observation, StepResult
-from pronav_ros import command_record, conversions, diagnostics
+from pronav_ros import cdr, command_record, conversions, diagnostics
 from pronav_ros.cause_log import CauseLog
 from pronav_ros.controller_params import (
     NODE_NAME,
@@ -400,7 +400,7 @@ class ControllerNode(Node):
         stamp = self.get_clock().now().to_msg()
         frame = self._settings.odom_frame
         if plan:
-            self._plan_pub.publish(conversions.serialized_path(result.plan, stamp, frame))
+            self._plan_pub.publish(cdr.path(result.plan, stamp, frame))
         if subgoal and observation.goal is not None:
             target = result.subgoal if result.subgoal is not None else observation.goal
             self._subgoal_pub.publish(conversions.goal_to_pose(target, stamp, frame))
@@ -440,7 +440,7 @@ class ControllerNode(Node):
             return
         odometry_age, scan_age = self._supervisor.input_ages(self._now())
         self._diagnostics_pub.publish(
-            diagnostics.diagnostics_to_array(
+            diagnostics.serialized_diagnostics(
                 f"{self.get_fully_qualified_name()}: navigation",
                 state,
                 f"{state.value}: {reason}",

@@ -10,10 +10,8 @@ obstacle markers, and its inputs (cmd_vel, initialpose) become engine values.
 from __future__ import annotations
 
 import array
-import functools
 import json
 import math
-import struct
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -258,56 +256,6 @@ def command_to_twist(command: Command) -> Twist:
 def command_to_twist_stamped(command: Command, stamp: Time, frame: str) -> TwistStamped:
     """The unicycle command (1) as geometry_msgs/TwistStamped in the robot frame."""
     return TwistStamped(header=Header(stamp=stamp, frame_id=frame), twist=command_to_twist(command))
-
-
-CDR_LITTLE_ENDIAN = b"\x00\x01\x00\x00"
-"""The encapsulation header rmw puts before a message's CDR (XCDR1, little-endian)."""
-
-
-@functools.lru_cache(maxsize=8)
-def _path_layout(frame_length: int, poses: int) -> struct.Struct:
-    """The packing of a nav_msgs/Path of `poses` poses whose frame_id, like each pose's, has
-    `frame_length` bytes: CDR puts a value at a multiple of its size from the data's start (after
-    the 4-byte encapsulation), so the padding before each pose's doubles depends on where it
-    begins; the first pose may begin 4 bytes off the others."""
-    string = f"I{frame_length + 1}s"  # length with the NUL, the bytes, the NUL
-    fields, offset = ["<4s", "iI", string], 12 + frame_length + 1
-
-    def pad(alignment: int) -> None:
-        nonlocal offset
-        fields.append(f"{-offset % alignment}x")
-        offset += -offset % alignment
-
-    pad(4)
-    fields.append("I")  # the number of poses
-    offset += 4
-    for _ in range(poses):
-        pad(4)
-        fields += ["iI", string]
-        offset += 12 + frame_length + 1
-        pad(8)
-        fields.append("7d")  # position x, y, z, orientation x, y, z, w
-        offset += 56
-    return struct.Struct("".join(fields))
-
-
-def serialized_path(plan: FloatArray, stamp: Time, frame: str) -> bytes:
-    """A predicted path (k, 2) of the odometry frame as the CDR of a nav_msgs/Path stamped
-    `stamp` in `frame`, each pose sharing its header and facing along the path, which a
-    publisher of Path sends as they are: what rclpy's serialize_message gives but the padding
-    bytes, which CDR leaves undefined (test_conversions.py). rclpy takes 0.25 ms to serialize
-    16 poses, converting every nested message; this takes 0.03 ms, at every step RViz or the
-    recorder listens to ~/plan."""
-    points = np.asarray(plan, dtype=np.float64).reshape(-1, 2).tolist()
-    name = frame.encode()
-    header = (stamp.sec, stamp.nanosec, len(name) + 1, name)
-    values: list[object] = [CDR_LITTLE_ENDIAN, *header, len(points)]
-    yaw = 0.0  # a pose faces its next one; the last, as the one before it
-    for index, (x, y) in enumerate(points):
-        if index + 1 < len(points):
-            yaw = math.atan2(points[index + 1][1] - y, points[index + 1][0] - x)
-        values += [*header, x, y, 0.0, 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)]
-    return _path_layout(len(name), len(points)).pack(*values)
 
 
 def goal_to_pose(goal: Goal, stamp: Time, frame: str) -> PoseStamped:

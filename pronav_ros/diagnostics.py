@@ -10,10 +10,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from std_msgs.msg import Header
+from diagnostic_msgs.msg import DiagnosticArray
 
 from pronav_core.types import NavState
+from pronav_ros import cdr
 
 STATE_LEVELS: Mapping[NavState, int] = {
     NavState.IDLE: 0,
@@ -37,23 +37,19 @@ def diagnostic_pairs(state: NavState, values: Mapping[str, float | str]) -> list
     return [("state", state.value), *((key, value_text(value)) for key, value in values.items())]
 
 
-def diagnostics_to_array(
+def serialized_diagnostics(
     name: str,
     state: NavState,
     message: str,
     values: Mapping[str, float | str],
     stamp: Time,
-) -> DiagnosticArray:
-    """The navigator's diagnostics (N, a, range, LOS angle, mode, ...) as one DiagnosticStatus,
-    its level from the state (STATE_LEVELS)."""
-    status = DiagnosticStatus(
-        level=bytes([STATE_LEVELS[state]]),
-        name=name,
-        message=message,
-        hardware_id=name,
-        values=[KeyValue(key=key, value=text) for key, text in diagnostic_pairs(state, values)],
+) -> bytes:
+    """The navigator's diagnostics (N, a, range, LOS angle, mode, ...) as the CDR of a
+    DiagnosticArray of one DiagnosticStatus, its level from the state (STATE_LEVELS), which a
+    publisher sends as they are (pronav_ros.cdr: a fifth of what rclpy takes)."""
+    return cdr.diagnostic_array(
+        stamp, STATE_LEVELS[state], name, message, diagnostic_pairs(state, values)
     )
-    return DiagnosticArray(header=Header(stamp=stamp), status=[status])
 
 
 def diagnostics_values(array: DiagnosticArray) -> dict[str, str]:

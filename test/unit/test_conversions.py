@@ -7,14 +7,13 @@ import math
 
 import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Quaternion
 from hypothesis import given
 from hypothesis import strategies as st
-from nav_msgs.msg import Odometry, Path
-from rclpy.serialization import deserialize_message, serialize_message
+from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import LaserScan
-from std_msgs.msg import Header
 from visualization_msgs.msg import Marker
 
 from pronav_core.types import Command, Goal, NavState, Pose2D, Scan, Velocity
@@ -198,34 +197,6 @@ def test_command_becomes_forward_speed_and_yaw_rate() -> None:
     assert stamped.header.frame_id == "base_link" and stamped.twist.angular.z == -0.7
 
 
-@pytest.mark.parametrize("frame", ["odom", "map", "o", "abc", "robot_12/odom"])
-def test_plan_becomes_the_cdr_of_a_path_whose_poses_face_along_it(frame: str) -> None:
-    """Serialized by hand, read back by rclpy: what a Path built and serialized by rclpy reads
-    (frames of every length modulo 8 move the padding; 0 and 1 poses are the edge cases)."""
-    stamp = odometry().header.stamp
-    for plan in (
-        np.empty((0, 2)),
-        np.array([[1.5, -2.0]]),
-        np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]),
-        np.random.default_rng(7).normal(size=(17, 2)),
-    ):
-        data = conversions.serialized_path(plan, stamp, frame)
-        built = Path(header=Header(stamp=stamp, frame_id=frame))
-        built.poses = [PoseStamped(header=built.header) for _ in plan]
-        for pose, (x, y) in zip(built.poses, plan.tolist(), strict=True):
-            pose.pose.position.x, pose.pose.position.y = x, y
-        assert len(data) == len(serialize_message(built))
-        sent = deserialize_message(data, Path)
-        assert sent.header == built.header and len(sent.poses) == len(plan)
-        assert all(p.header == built.header for p in sent.poses)
-        assert [p.pose.position for p in sent.poses] == [p.pose.position for p in built.poses]
-        steps = np.arctan2(*np.diff(plan, axis=0)[:, ::-1].T).tolist()
-        expected = [*steps, steps[-1]] if steps else [0.0] * len(plan)
-        faced = [conversions.yaw_from_quaternion(p.pose.orientation) for p in sent.poses]
-        assert faced == pytest.approx(expected, abs=1e-12)
-        assert all(p.pose.orientation.x == p.pose.orientation.y == 0.0 for p in sent.poses)
-
-
 def test_histogram_rays_are_red_where_blocked_and_green_where_free() -> None:
     markers = conversions.histogram_to_markers(
         np.array([0.0, math.pi / 2]),
@@ -248,14 +219,21 @@ def test_histogram_rays_are_red_where_blocked_and_green_where_free() -> None:
 
 
 def test_diagnostics_carry_state_level_and_values_exactly() -> None:
-    array = diagnostics.diagnostics_to_array(
+    data = diagnostics.serialized_diagnostics(
         "ctl",
         NavState.FAILED,
         "FAILED: no progress",
         {"N": 3.0, "a": 0.1, "mode": "paper"},
         odometry().header.stamp,
     )
+    array = deserialize_message(data, DiagnosticArray)
+    assert array.header.stamp == odometry().header.stamp
     (status,) = array.status
+    assert (status.name, status.hardware_id, status.message) == (
+        "ctl",
+        "ctl",
+        "FAILED: no progress",
+    )
     assert status.level == DiagnosticStatus.ERROR
     values = {kv.key: kv.value for kv in status.values}
     assert values == {"state": "FAILED", "N": "3.0", "a": "0.1", "mode": "paper"}

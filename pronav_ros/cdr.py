@@ -1,0 +1,117 @@
+"""The CDR of the two messages the controller sends at every step to whoever listens, packed here.
+
+rclpy serializes a message by converting each nested message and string from Python first: a
+nav_msgs/Path of 16 poses took 0.25 ms, building and serializing the diagnostics' 30 key/value
+pairs 0.25 ms, at every step RViz or the recorder listens to ~/plan or ~/diagnostics. Packed
+here they take 0.03 and 0.05 ms (in the same run), and a publisher sends the bytes as they are
+(`Publisher.publish(bytes)`). The bytes are XCDR1 little-endian, what rmw's serializer writes
+but for the padding bytes, which CDR leaves undefined: rclpy reads them back to the messages
+built from the same values (test_cdr.py).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import struct
+from collections.abc import Sequence
+
+import numpy as np
+from builtin_interfaces.msg import Time
+
+from pronav_core.types import FloatArray
+
+ENCAPSULATION = b"\x00\x01\x00\x00"
+"""The 4 bytes before a message's data: CDR, little-endian (the data's offsets count after it)."""
+_UINT32 = struct.Struct("<I")
+
+
+def _encoded(text: str) -> bytes:
+    """A string's UTF-8 bytes up to its first NUL, as rclpy sends it (a C string)."""
+    return text.encode().partition(b"\x00")[0]
+
+
+def _string(text: str) -> bytes:
+    """A CDR string that starts at a multiple of 4 (from the data's start): its length with the
+    NUL (a uint32), its bytes (`_encoded`), the NUL, then the padding that brings the next value
+    to a multiple of 4 again (the last value of a message has none: `_unpadded`)."""
+    encoded = _encoded(text)
+    length = len(encoded) + 1
+    return _UINT32.pack(length) + encoded + b"\x00" * (1 + -length % 4)
+
+
+_key = functools.lru_cache(maxsize=256)(_string)
+"""_string of a diagnostics key: the same few dozen at every step."""
+
+
+def _unpadded(chunks: list[bytes], last: str) -> bytes:
+    """The chunks joined, without the padding after `last`, the message's last string."""
+    data = b"".join(chunks)
+    return data[: len(data) - (-(len(_encoded(last)) + 1) % 4)]
+
+
+def diagnostic_array(
+    stamp: Time, level: int, name: str, message: str, pairs: Sequence[tuple[str, str]]
+) -> bytes:
+    """A diagnostic_msgs/DiagnosticArray (empty frame_id) of one DiagnosticStatus: its level
+    (0 OK, 1 WARN, 2 ERROR, 3 STALE), name, message, hardware_id (the name) and key/value
+    pairs."""
+    chunks = [
+        ENCAPSULATION,
+        struct.pack("<iI", stamp.sec, stamp.nanosec),
+        _string(""),  # header.frame_id
+        struct.pack("<IB3x", 1, level),  # one status; its level, an octet, then padding
+        _string(name),
+        _string(message),
+        _string(name),  # hardware_id
+        _UINT32.pack(len(pairs)),
+    ]
+    for key, value in pairs:
+        chunks += (_key(key), _string(value))
+    return _unpadded(chunks, pairs[-1][1]) if pairs else b"".join(chunks)
+
+
+@functools.lru_cache(maxsize=8)
+def _path_layout(frame_length: int, poses: int) -> struct.Struct:
+    """The packing of a nav_msgs/Path of `poses` poses whose frame_id, like each pose's, has
+    `frame_length` bytes: a value sits at a multiple of its size from the data's start, so the
+    padding before each pose's doubles depends on where it begins; the first pose may begin 4
+    bytes off the others."""
+    string = f"I{frame_length + 1}s"  # the length with the NUL, the bytes and the NUL
+    fields, offset = ["<4s", "iI", string], 12 + frame_length + 1
+
+    def pad(alignment: int) -> None:
+        nonlocal offset
+        fields.append(f"{-offset % alignment}x")
+        offset += -offset % alignment
+
+    pad(4)
+    fields.append("I")  # the number of poses
+    offset += 4
+    for _ in range(poses):
+        pad(4)
+        fields += ["iI", string]
+        offset += 12 + frame_length + 1
+        pad(8)
+        fields.append("7d")  # position x, y, z, orientation x, y, z, w
+        offset += 56
+    return struct.Struct("".join(fields))
+
+
+def path(plan: FloatArray, stamp: Time, frame: str) -> bytes:
+    """A predicted path (k, 2) of the odometry frame as a nav_msgs/Path stamped `stamp` in
+    `frame`, each pose sharing its header and facing along the path (the last as the one
+    before it; a single pose along +x)."""
+    points = np.asarray(plan, dtype=np.float64).reshape(-1, 2).tolist()
+    name = _encoded(frame)
+    header = (stamp.sec, stamp.nanosec, len(name) + 1, name)
+    values: list[object] = [ENCAPSULATION, *header, len(points)]
+    yaw = 0.0
+    for index, (x, y) in enumerate(points):
+        if index + 1 < len(points):
+            yaw = math.atan2(points[index + 1][1] - y, points[index + 1][0] - x)
+        values += [*header, x, y, 0.0, 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)]
+    return _path_layout(len(name), len(points)).pack(*values)
+
+
+__all__ = ["ENCAPSULATION", "diagnostic_array", "path"]

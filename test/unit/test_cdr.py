@@ -1,0 +1,82 @@
+"""The CDR packed by pronav_ros.cdr reads back, through rclpy's own deserializer, to the message
+built from the same values, and is as long as rclpy's serialization of it (the padding bytes
+alone may differ: CDR leaves them undefined, and rmw writes whatever memory held)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped
+from hypothesis import given
+from hypothesis import strategies as st
+from nav_msgs.msg import Path
+from rclpy.serialization import deserialize_message, serialize_message
+from std_msgs.msg import Header
+
+from pronav_ros import cdr
+from pronav_ros.conversions import yaw_from_quaternion
+
+STAMP = Time(sec=1_797_000_000, nanosec=123_456_789)
+texts = st.text(max_size=12)  # non-ASCII (UTF-8 bytes) and NUL (the end of a C string) included
+
+
+@pytest.mark.parametrize("frame", ["odom", "map", "o", "abc", "robot_12/odom"])
+def test_a_plan_packs_to_a_path_whose_poses_share_its_header_and_face_along_it(
+    frame: str,
+) -> None:
+    """Frames of every length modulo 8 move the padding; 0 and 1 poses are the edge cases."""
+    for plan in (
+        np.empty((0, 2)),
+        np.array([[1.5, -2.0]]),
+        np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]),
+        np.random.default_rng(7).normal(size=(17, 2)),
+    ):
+        data = cdr.path(plan, STAMP, frame)
+        built = Path(header=Header(stamp=STAMP, frame_id=frame))
+        built.poses = [PoseStamped(header=built.header) for _ in plan]
+        for pose, (x, y) in zip(built.poses, plan.tolist(), strict=True):
+            pose.pose.position.x, pose.pose.position.y = x, y
+        assert len(data) == len(serialize_message(built))
+        sent = deserialize_message(data, Path)
+        assert sent.header == built.header and len(sent.poses) == len(plan)
+        assert all(p.header == built.header for p in sent.poses)
+        assert [p.pose.position for p in sent.poses] == [p.pose.position for p in built.poses]
+        steps = np.arctan2(*np.diff(plan, axis=0)[:, ::-1].T).tolist()
+        expected = [*steps, steps[-1]] if steps else [0.0] * len(plan)
+        faced = [yaw_from_quaternion(p.pose.orientation) for p in sent.poses]
+        assert faced == pytest.approx(expected, abs=1e-12)
+        assert all(p.pose.orientation.x == p.pose.orientation.y == 0.0 for p in sent.poses)
+        assert all(
+            math.isclose(p.pose.orientation.w, math.cos(0.5 * yaw))
+            for p, yaw in zip(sent.poses, expected, strict=True)
+        )
+
+
+@given(
+    st.integers(0, 3),
+    texts,
+    texts,
+    st.lists(st.tuples(texts, texts), max_size=40),
+    st.integers(0, 2**31 - 1),
+    st.integers(0, 999_999_999),
+)
+def test_diagnostics_pack_to_the_array_of_one_status_built_from_them(
+    level: int, name: str, message: str, pairs: list[tuple[str, str]], sec: int, nanosec: int
+) -> None:
+    stamp = Time(sec=sec, nanosec=nanosec)
+    data = cdr.diagnostic_array(stamp, level, name, message, pairs)
+    status = DiagnosticStatus(
+        level=bytes([level]),
+        name=name,
+        message=message,
+        hardware_id=name,
+        values=[KeyValue(key=key, value=value) for key, value in pairs],
+    )
+    built = DiagnosticArray(header=Header(stamp=stamp), status=[status])
+    sent = serialize_message(built)  # a string ends at its first NUL, as rclpy sends it
+    assert len(data) == len(sent)
+    assert deserialize_message(data, DiagnosticArray) == deserialize_message(sent, DiagnosticArray)
