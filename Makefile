@@ -10,11 +10,12 @@ PYTEST_ARGS ?=
 
 venv: $(STAMP)
 
-# --no-compile: Python compiles a module's bytecode when it is first imported; compiling every
-# file of every wheel at install (most are never imported) took 32 s of 115 s on 2 cores.
+# Bytecode is compiled at install (pip's default), not left to the first import: where
+# PYTHONDONTWRITEBYTECODE is set (it is on the development machine) nothing compiled at an
+# import is kept, and every node would compile numpy, scipy and numba again: 5 s per start.
 $(STAMP): requirements.txt setup.py setup.cfg package.xml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --disable-pip-version-check --no-compile -r requirements.txt
+	$(BIN)/pip install --quiet --disable-pip-version-check -r requirements.txt
 	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 

@@ -41,6 +41,7 @@ NODE_PARAMETERS = {item.name for item in dataclasses.fields(NavigatorConfig)} | 
 }
 SETTLE_TIME = 1.0  # s after matching: until the node's best-effort scan reader matched us too
 ANSWER_TIMEOUT = 10.0
+STARTUP = 60.0  # wall seconds for the node to start and match: a bound on a wait, not a figure
 
 
 def recorded_steps(bag: Bag) -> list[tuple[list[BagMessage], Command]]:
@@ -120,7 +121,7 @@ def test_reference_bag_replays_through_the_live_controller_node(
         topics.GOAL: node.create_publisher(PoseStamped, "goal_pose", QoSProfile(depth=10)),
     }
     try:
-        deadline = time.monotonic() + ANSWER_TIMEOUT
+        deadline = time.monotonic() + STARTUP
         while (
             min(p.get_subscription_count() for p in publishers.values()) == 0
             or node.count_publishers("cmd_vel") == 0
