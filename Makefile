@@ -30,10 +30,11 @@ format: venv
 
 # The ROS-free tests on every core, then the DDS tests one at a time: their bounds are on
 # the wall clock, and two closed loops at once would share the cores they are timed on.
+# Each run lists its 15 slowest tests: where the suite's time goes, on the machine that ran it.
 TEST_WORKERS ?= auto
 test: lint
-	$(BIN)/python -m pytest test/unit -n $(TEST_WORKERS) --dist worksteal $(PYTEST_ARGS)
-	$(BIN)/python -m pytest test/ros $(PYTEST_ARGS)
+	$(BIN)/python -m pytest test/unit -n $(TEST_WORKERS) --dist worksteal --durations=15 $(PYTEST_ARGS)
+	$(BIN)/python -m pytest test/ros --durations=15 $(PYTEST_ARGS)
 
 # The edit-test loop: the ROS-free tests only (test/unit), no DDS, no lint.
 test-fast: venv

@@ -46,7 +46,7 @@ def serialized_diagnostics(
 ) -> bytes:
     """The navigator's diagnostics (N, a, range, LOS angle, mode, ...) as the CDR of a
     DiagnosticArray of one DiagnosticStatus, its level from the state (STATE_LEVELS), which a
-    publisher sends as they are (pronav_ros.cdr: a fifth of what rclpy takes)."""
+    publisher sends as they are (pronav_ros.cdr: less than half of what rclpy takes)."""
     return cdr.diagnostic_array(
         stamp, STATE_LEVELS[state], name, message, diagnostic_pairs(state, values)
     )
