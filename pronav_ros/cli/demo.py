@@ -294,6 +294,11 @@ class Nodes:
         return {name: self.processes[name].stop() for name in order if name in self.processes}
 
 
+def progress(message: str) -> None:
+    """A line of `pronav demo`'s progress, printed at once."""
+    print(f"pronav demo: {message}", flush=True)
+
+
 def _tail(text: str, lines: int = 15) -> str:
     return "\n".join(text.splitlines()[-lines:])
 
@@ -316,6 +321,7 @@ def run_demo(
     logs = run_dir / "logs"
     logs.mkdir(parents=True, exist_ok=True)
     bag = run_dir / "bag"
+    started = time.monotonic()
     with private_domain() as domain_id:
         env = domain_environment(domain_id)
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
@@ -338,6 +344,7 @@ def run_demo(
                 )
                 simulator["real_time_factor"] = WATCHED_REAL_TIME_FACTOR
             nodes.processes["simulator"] = start_node("simulator", simulator, env, logs)
+            progress(f"starting {', '.join(nodes.processes)} on ROS_DOMAIN_ID {domain_id}")
             observed = monitor.observed
             recorders = 1 if recording else 0
             graph = monitor.node
@@ -372,6 +379,10 @@ def run_demo(
             start_time = observed.times[-1]
             wall_start = time.monotonic()
             monitor.send_goal(spec.goal.x, spec.goal.y)
+            progress(
+                f"nodes up in {wall_start - started:.1f} s; goal ({spec.goal.x:g}, "
+                f"{spec.goal.y:g}) sent"
+            )
             sim_timeout = world.timeout
             wall_timeout = timeout if timeout is not None else max(120.0, 2.0 * sim_timeout)
             final = {NavState.REACHED.value, NavState.FAILED.value}
@@ -395,6 +406,7 @@ def run_demo(
             collisions = list(monitor.collisions)
             end_time = observed.times[-1]
             wall_time = time.monotonic() - wall_start
+            progress(f"{outcome} after {wall_time:.1f} s; stopping the nodes")
         finally:
             statuses = nodes.stop()
             monitor.close()
@@ -491,6 +503,7 @@ def main(args: argparse.Namespace) -> int:
         print(f"pronav demo: {error}")
         return 2
     mode = args.mode or str(controller_parameters_for(world)["avoidance_mode"])
+    progress(f"nodes stopped; drawing {result.figure.name}")
     draw_run(world, observed, result, str(args.world), mode)
     bag = str(result.bag) if result.bag is not None else "none (recorder not installed)"
     speedup = result.time / result.wall_time if result.wall_time > 0 else math.nan

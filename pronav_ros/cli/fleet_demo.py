@@ -24,7 +24,7 @@ from std_msgs.msg import String
 from pronav_ros.bench.dds import probe_session
 from pronav_ros.bench.loops import ENDED, RELIABLE, LoopProbe, Nodes, start_nodes
 from pronav_ros.cli import launcher
-from pronav_ros.cli.demo import DemoError, path_length
+from pronav_ros.cli.demo import DemoError, path_length, progress
 from sim_node.world import World
 
 STARTUP_TIMEOUT = 60.0  # wall s for every node to come up and every controller to see inputs
@@ -73,8 +73,12 @@ def run_fleet_demo(
     logs = run_dir / "logs"
     logs.mkdir(parents=True, exist_ok=True)
     wall_limit = timeout if timeout is not None else max(120.0, 2.0 * world.timeout)
+    started = time.perf_counter()
     with launcher.private_domain() as domain:
         env = launcher.domain_environment(domain)
+        progress(
+            f"starting the simulator and {len(world.robots)} controllers on ROS_DOMAIN_ID {domain}"
+        )
         nodes = start_nodes(world_path, world, env, logs, fleet=True, avoidance_mode=mode)
         try:
             with probe_session(env, domain, "pronav_fleet_demo") as probe:
@@ -97,6 +101,7 @@ def run_fleet_demo(
                 marks = loop.marks()
                 sim_start, wall_start = loop.clock, time.perf_counter()
                 loop.send_goals({name: goal for name, goal in goals.items() if goal is not None})
+                progress(f"nodes up in {wall_start - started:.1f} s; {len(goals)} goals sent")
                 while not (
                     loop.all_ended(marks)
                     or loop.clock - sim_start > world.timeout
@@ -105,6 +110,7 @@ def run_fleet_demo(
                     probe.spin_for(0.1)
                     _check_alive(nodes)
                 sim_time, wall_time = loop.clock - sim_start, time.perf_counter() - wall_start
+                progress(f"robots ended after {wall_time:.1f} s; stopping the nodes")
                 states = {
                     name: next((s for _, s in watch.states[marks[name] :] if s in ENDED), "TIMEOUT")
                     for name, watch in loop.robots.items()
@@ -114,6 +120,7 @@ def run_fleet_demo(
     result = FleetResult(
         states, runs, sim_time, wall_time, run_dir / f"{world_path.stem}.png", logs
     )
+    progress(f"nodes stopped; drawing {result.figure.name}")
     draw_fleet(world, result, str(world_path), mode)
     return result
 

@@ -25,6 +25,17 @@ def summary_field(output: str, name: str) -> str:
     return line.strip()[len(name) :].strip()
 
 
+def assert_progress_before_the_summary(output: str, goal_sent: str) -> None:
+    """The demo tells each phase as it comes: nodes starting, up and the goal sent, the goal's
+    end and the nodes stopping, the figure drawn; then the summary."""
+    lines = [line for line in output.splitlines() if line.startswith("pronav demo: ")]
+    phases = ("starting ", f"; {goal_sent}", " s; stopping the nodes", "nodes stopped; drawing")
+    assert len(lines) == len(phases) + 1, output
+    for line, phase in zip(lines, phases, strict=False):
+        assert phase in line, output
+    assert "nodes up in " in lines[1], output
+
+
 @pytest.mark.dds
 @pytest.mark.slow
 def test_demo_reaches_the_goal_and_leaves_a_summary_a_figure_and_a_bag(tmp_path: Path) -> None:
@@ -40,6 +51,7 @@ def test_demo_reaches_the_goal_and_leaves_a_summary_a_figure_and_a_bag(tmp_path:
     )
     output = finished.stdout
     assert finished.returncode == 0, output + finished.stderr
+    assert_progress_before_the_summary(output, "goal (18, 0) sent")
     assert summary_field(output, "result") == "REACHED"
     assert summary_field(output, "collisions") == "none"
     assert float(summary_field(output, "path length").split()[0]) > 18.0  # start to goal: 18 m
@@ -116,6 +128,7 @@ def test_demo_of_two_robots_runs_a_controller_each_and_both_reach_their_goals(
     )
     output = finished.stdout
     assert finished.returncode == 0, output + finished.stderr
+    assert_progress_before_the_summary(output, "2 goals sent")
     for robot in ("r1", "r2"):
         line = summary_field(output, robot)
         assert line.startswith("REACHED") and line.endswith("no collision"), line
