@@ -28,13 +28,18 @@ format: venv
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
 
-# The ROS-free tests on every core, then the DDS tests one at a time: their bounds are on
-# the wall clock, and two closed loops at once would share the cores they are timed on.
+# The ROS-free tests on every core; then the DDS tests, DDS_TEST_WORKERS at a time (each on a
+# ROS_DOMAIN_ID of its own, a test file per worker so that its module fixtures are built once:
+# most of a DDS test is waiting for nodes and messages, 0.9 cores on average run alone); last,
+# one at a time, those whose bounds are on the wall clock (marker wall_clock), which another
+# test's processes would otherwise share the cores with.
 # Each run lists its 15 slowest tests: where the suite's time goes, on the machine that ran it.
 TEST_WORKERS ?= auto
+DDS_TEST_WORKERS ?= 2
 test: lint
 	$(BIN)/python -m pytest test/unit -n $(TEST_WORKERS) --dist worksteal --durations=15 $(PYTEST_ARGS)
-	$(BIN)/python -m pytest test/ros --durations=15 $(PYTEST_ARGS)
+	$(BIN)/python -m pytest test/ros -m "not wall_clock" -n $(DDS_TEST_WORKERS) --dist loadfile --durations=15 $(PYTEST_ARGS)
+	$(BIN)/python -m pytest test/ros -m wall_clock --durations=15 $(PYTEST_ARGS)
 
 # The edit-test loop: the ROS-free tests only (test/unit), no DDS, no lint.
 test-fast: venv

@@ -20,7 +20,7 @@ from pronav_ros.bags import topics
 from pronav_ros.bags.reader import Bag, read_bag
 from pronav_ros.recorder_node import SPLIT_CHECK_PERIOD
 
-pytestmark = pytest.mark.dds
+pytestmark = [pytest.mark.dds, pytest.mark.wall_clock]
 
 TALKER = [
     sys.executable,

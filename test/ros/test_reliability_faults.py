@@ -252,6 +252,7 @@ def assert_reached(loop: Loop, goal: tuple[float, float]) -> None:
 
 
 # ---------------------------------------------------------------------- simulator dies
+@pytest.mark.wall_clock
 def test_a_killed_simulator_makes_the_controller_stale_and_a_restarted_one_resumes_the_goal(
     probe: Probe, dds_env: dict[str, str], tmp_path: Path, loops: list[Loop]
 ) -> None:
@@ -551,6 +552,7 @@ def recorded_sequences(bag_path: Path) -> tuple[list[int], list[int]]:
 
 
 @pytest.mark.slow
+@pytest.mark.wall_clock
 def test_the_recorder_keeps_every_message_of_a_30_s_load_and_a_sigkill_loses_at_most_a_part(
     dds_env: dict[str, str], tmp_path: Path
 ) -> None:

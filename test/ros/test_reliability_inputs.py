@@ -570,6 +570,7 @@ def test_odometry_time_going_back_and_pose_jumps_restart_the_law_once(bench: Ben
 
 
 # --------------------------------------------------------------------------------- goals
+@pytest.mark.wall_clock
 def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(bench: Bench) -> None:
     probe = bench.probe
     with bench.case("a NaN goal, 300 times in 0.6 s") as mark:
