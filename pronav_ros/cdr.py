@@ -1,10 +1,12 @@
-"""The CDR of the two messages the controller sends at every step to whoever listens, packed here.
+"""The CDR of the messages the controller sends at every step, packed here.
 
 rclpy serializes a message by converting each nested message and string from Python first: a
 nav_msgs/Path of 16 poses took 0.25 ms, building and serializing the diagnostics' 30 key/value
 pairs 0.25 ms, at every step RViz or the recorder listens to ~/plan or ~/diagnostics. Packed
 here they take 0.03 and 0.05 ms (in the same run), and a publisher sends the bytes as they are
-(`Publisher.publish(bytes)`). The bytes are XCDR1 little-endian, what rmw's serializer writes
+(`Publisher.publish(bytes)`). The command itself, in every odometry's answer: publishing a
+Twist built by rclpy took 0.08 ms, its bytes packed here 0.02 to 0.04 ms (in the same run, a
+subscriber in another process). The bytes are XCDR1 little-endian, what rmw's serializer writes
 but for the padding bytes, which CDR leaves undefined: rclpy reads them back to the messages
 built from the same values (test_cdr.py).
 """
@@ -114,4 +116,27 @@ def path(plan: FloatArray, stamp: Time, frame: str) -> bytes:
     return _path_layout(len(name), len(points)).pack(*values)
 
 
-__all__ = ["ENCAPSULATION", "diagnostic_array", "path"]
+_TWIST = struct.Struct("<4s6d")
+
+
+def twist(v: float, w: float) -> bytes:
+    """The unicycle command (1) as geometry_msgs/Twist: linear.x = v, angular.z = w."""
+    return _TWIST.pack(ENCAPSULATION, v, 0.0, 0.0, 0.0, 0.0, w)
+
+
+@functools.lru_cache(maxsize=8)
+def _twist_stamped_layout(frame_length: int) -> struct.Struct:
+    """The packing of a geometry_msgs/TwistStamped whose frame_id has `frame_length` bytes: the
+    header, then the padding that brings the doubles to a multiple of 8."""
+    return struct.Struct(f"<4siII{frame_length + 1}s{-(13 + frame_length) % 8}x6d")
+
+
+def twist_stamped(v: float, w: float, stamp: Time, frame: str) -> bytes:
+    """The unicycle command (1) as geometry_msgs/TwistStamped stamped `stamp` in `frame`."""
+    name = _encoded(frame)
+    return _twist_stamped_layout(len(name)).pack(
+        ENCAPSULATION, stamp.sec, stamp.nanosec, len(name) + 1, name, v, 0.0, 0.0, 0.0, 0.0, w
+    )
+
+
+__all__ = ["ENCAPSULATION", "diagnostic_array", "path", "twist", "twist_stamped"]

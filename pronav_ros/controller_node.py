@@ -359,14 +359,12 @@ class ControllerNode(Node):
     def _publish_command(self, command: Command) -> int:
         """Publish a command; its number (1 for the first this node sends)."""
         self._commands_sent += 1
+        v, w = float(command.v), float(command.w)
         if self._settings.use_stamped_cmd_vel:
-            self._cmd_pub.publish(
-                conversions.command_to_twist_stamped(
-                    command, self.get_clock().now().to_msg(), self._settings.base_frame
-                )
-            )
+            stamp = self.get_clock().now().to_msg()
+            self._cmd_pub.publish(cdr.twist_stamped(v, w, stamp, self._settings.base_frame))
         else:
-            self._cmd_pub.publish(conversions.command_to_twist(command))
+            self._cmd_pub.publish(cdr.twist(v, w))
         return self._commands_sent
 
     def _show_state(self, output: ControlOutput) -> None:

@@ -245,19 +245,6 @@ def goal_from_pose(msg: PoseStamped, odometry_frame: str) -> Goal:
     )
 
 
-def command_to_twist(command: Command) -> Twist:
-    """The unicycle command (1) as geometry_msgs/Twist: linear.x = v, angular.z = w."""
-    twist = Twist()
-    twist.linear.x = float(command.v)
-    twist.angular.z = float(command.w)
-    return twist
-
-
-def command_to_twist_stamped(command: Command, stamp: Time, frame: str) -> TwistStamped:
-    """The unicycle command (1) as geometry_msgs/TwistStamped in the robot frame."""
-    return TwistStamped(header=Header(stamp=stamp, frame_id=frame), twist=command_to_twist(command))
-
-
 def goal_to_pose(goal: Goal, stamp: Time, frame: str) -> PoseStamped:
     """A goal (the navigator's intermediary goal) as geometry_msgs/PoseStamped."""
     pose = PoseStamped(header=Header(stamp=stamp, frame_id=frame))

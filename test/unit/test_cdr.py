@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from hypothesis import given
 from hypothesis import strategies as st
 from nav_msgs.msg import Path
@@ -80,3 +80,18 @@ def test_diagnostics_pack_to_the_array_of_one_status_built_from_them(
     sent = serialize_message(built)  # a string ends at its first NUL, as rclpy sends it
     assert len(data) == len(sent)
     assert deserialize_message(data, DiagnosticArray) == deserialize_message(sent, DiagnosticArray)
+
+
+@pytest.mark.parametrize("frame", ["base_link", "b", "ab", "abc", "robot_12/base_link", ""])
+def test_a_command_packs_to_forward_speed_and_yaw_rate(frame: str) -> None:
+    """Frames of every length modulo 8 move the padding before the stamped twist's doubles."""
+    for v, w in ((0.3, -0.7), (0.0, 0.0), (-0.0, 1e-300), (1.0, math.pi)):
+        built = Twist()
+        built.linear.x, built.angular.z = v, w
+        data = cdr.twist(v, w)
+        assert len(data) == len(serialize_message(built))
+        assert deserialize_message(data, Twist) == built
+        stamped = TwistStamped(header=Header(stamp=STAMP, frame_id=frame), twist=built)
+        data = cdr.twist_stamped(v, w, STAMP, frame)
+        assert len(data) == len(serialize_message(stamped))
+        assert deserialize_message(data, TwistStamped) == stamped

@@ -16,7 +16,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import Marker
 
-from pronav_core.types import Command, Goal, NavState, Pose2D, Scan, Velocity
+from pronav_core.types import Goal, NavState, Pose2D, Scan, Velocity
 from pronav_ros import conversions, diagnostics
 from pronav_ros.conversions import ConversionError
 from sim_node.engine import CollisionEvent
@@ -185,16 +185,6 @@ def test_goal_in_another_frame_is_refused_saying_which_frame_is_expected() -> No
 def test_goal_that_is_not_a_place_is_refused(x: float, y: float) -> None:
     with pytest.raises(ConversionError, match=r"pose\.position"):
         conversions.goal_from_pose(goal_pose(x, y), "odom")
-
-
-def test_command_becomes_forward_speed_and_yaw_rate() -> None:
-    twist = conversions.command_to_twist(Command(0.3, -0.7))
-    assert (twist.linear.x, twist.angular.z) == (0.3, -0.7)
-    assert (twist.linear.y, twist.linear.z, twist.angular.x, twist.angular.y) == (0, 0, 0, 0)
-    stamped = conversions.command_to_twist_stamped(
-        Command(0.3, -0.7), odometry().header.stamp, "base_link"
-    )
-    assert stamped.header.frame_id == "base_link" and stamped.twist.angular.z == -0.7
 
 
 def test_histogram_rays_are_red_where_blocked_and_green_where_free() -> None:
