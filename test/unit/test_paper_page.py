@@ -31,7 +31,7 @@ from pronav_ros.bench.paper.glossary import (
     uncovered,
 )
 from pronav_ros.bench.paper.integration import distance_to_polyline, integrate_law
-from pronav_ros.bench.paper.page import RECORDS_FILE, render_page
+from pronav_ros.bench.paper.page import RECORDS_FILE, ROUND_OFF, render_page
 from pronav_ros.bench.report import json_ready
 
 REPO = Path(__file__).resolve().parents[2]
@@ -189,8 +189,17 @@ def test_the_figures_verdicts_hold(facts: ClosedFormFacts, records: dict[str, An
 def test_the_records_of_the_obstacle_free_runs_are_current(
     facts: ClosedFormFacts, records: dict[str, Any]
 ) -> None:
-    """Figs. 8 and 9 re-run in closed loop (two short runs) give the committed records."""
+    """Figs. 8 and 9 re-run in closed loop (two short runs) give the committed records: the
+    same on one machine, within round-off on another (numpy's and numba's math differ in the last
+    bits between CPUs with AVX-512 and without, and a symmetry gap is round-off itself)."""
     _, rerun = closed_loop.fig8_runs(facts.fig8)
     fresh = json.loads(json.dumps(json_ready(rerun)))
     for key, record in fresh.items():
-        assert record == records[key], key  # the engine and the navigator are deterministic
+        committed = records[key]
+        assert record.keys() == committed.keys(), key
+        for name, value in record.items():
+            expected = committed[name]
+            if isinstance(value, float) and isinstance(expected, float):
+                assert value == pytest.approx(expected, rel=1e-9, abs=ROUND_OFF), (key, name)
+            else:
+                assert value == expected, (key, name)

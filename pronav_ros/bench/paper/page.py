@@ -44,6 +44,17 @@ def _e(value: float) -> str:
     return f"{value:.1e}"
 
 
+ROUND_OFF = 1e-6
+"""Below this a miss or a gap is the integrator's and libm's round-off: its digits change with
+the CPU (numpy's and numba's math differ in the last bits between an Intel Xeon with AVX-512
+and an AMD EPYC without), so the page states the bound, not them."""
+
+
+def _round_off(value: float) -> str:
+    """A miss or gap that should be 0: "< 1e-06" below ROUND_OFF, else as _e prints it."""
+    return f"< {ROUND_OFF:.0e}" if value < ROUND_OFF else _e(value)
+
+
 def _both(first: float, second: float, digits: int, unit: str = "") -> str:
     """Two numbers: "34.00 s each" when they print alike, else "33.90 s and 34.00 s"."""
     a, b = _f(first, digits), _f(second, digits)
@@ -119,7 +130,7 @@ def _table_section(rows: Sequence[tables.RecomputedRow], image: str) -> list[str
             f"| {printed.table} | {printed.point} | ({printed.xy[0]:.0f}, {printed.xy[1]:.0f}) "
             f"| {printed.r_gb} / {_f(row.r_gb, 2)}{r_mark} "
             f"| {printed.sigma_gb_deg}° / {_f(row.sigma_gb_deg, 2)}°{s_mark} "
-            f"| {n_printed} | {_f(row.N, 5)} | {row.side} | {_e(row.miss)} |"
+            f"| {n_printed} | {_f(row.N, 5)} | {row.side} | {_round_off(row.miss)} |"
         )
     b0, b1, b5 = by_point["B0"], by_point["B1"], by_point["B5"]
     extra = ", ".join(
@@ -133,7 +144,7 @@ def _table_section(rows: Sequence[tables.RecomputedRow], image: str) -> list[str
         "",
         f"- B0's N is missing: Table 1's text prints two values for three points; they are "
         f"the N that (50) gives for B2 and B4, so B0's is the lost one. (50) gives "
-        f"{_f(b0.N, 4)}; its integrated path passes {_e(b0.miss)} from B0.",
+        f"{_f(b0.N, 4)}; its integrated path passes {_round_off(b0.miss)} from B0.",
         f"- σ_GB of B0 and B1: printed {b0.printed.sigma_gb_deg}° and "
         f"{b1.printed.sigma_gb_deg}°, but the coordinates give {_f(b0.sigma_gb_deg, 2)}° and "
         f"{_f(b1.sigma_gb_deg, 2)}° (r_GB agrees). The printed N were computed from the "
@@ -145,8 +156,8 @@ def _table_section(rows: Sequence[tables.RecomputedRow], image: str) -> list[str
         f"{_f(b5.printed_closest[1] if b5.printed_closest else None, 2)})) and crosses "
         f"y = 25 at x = {_f(b5.printed_y_crossing, 2)}: it is no path through B5 (closed form "
         f"and integration agree; Fig. 13 below draws it dashed). The one N through B5 is "
-        f"{_f(b5.N, 5)}; its integrated path passes {_e(b5.miss)} from B5. The printed value "
-        f"shares its decimals with B4's {by_point['B4'].printed.N}: perhaps a slip, the text "
+        f"{_f(b5.N, 5)}; its integrated path passes {_round_off(b5.miss)} from B5. The printed "
+        f"value shares its decimals with B4's {by_point['B4'].printed.N}: perhaps a slip, the text "
         "does not say.",
         f"- (50) has further roots whose paths also pass through B, with wider turns ({extra}); "
         "the tables list the smallest N, as we do.",
@@ -227,8 +238,8 @@ def _fig8_section(
         f"- Integrated: final LOS {_deg(left.integrated_final_los_deg, 6)} and "
         f"{_deg(right.integrated_final_los_deg, 6)}; the paths stay within "
         f"{_e(max(left.integrated_gap, right.integrated_gap))} of the closed form (its "
-        "sampling); σ_left(t) + σ_right(t) = 180° within "
-        f"{_e(facts.symmetry_gap_deg)}° at all times.",
+        "sampling); σ_left(t) + σ_right(t) − 180° is "
+        f"{_round_off(facts.symmetry_gap_deg)}° at all times.",
         "- Closed loop (`worlds/fig08_left.yaml`, `worlds/fig09_right.yaml`, start heading "
         f"N σ0 + a as (35) asks; navigator N = 3, a = ∓π/3): they reach the goal in "
         f"{_both(run_left['time'], run_right['time'], 2, ' s')}, within "
@@ -239,7 +250,7 @@ def _fig8_section(
             f"exactly 0 at every one of the {symmetry['samples']} control steps (the simulator "
             "is mirror symmetric to the last bit)."
             if symmetry["symmetry_gap_deg"] == 0.0
-            else f"{_e(symmetry['symmetry_gap_deg'])}° at worst over the "
+            else f"{_round_off(symmetry['symmetry_gap_deg'])}° at worst over the "
             f"{symmetry['samples']} control steps."
         ),
         "",
