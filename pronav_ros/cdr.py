@@ -1,4 +1,5 @@
-"""The CDR of the messages the controller sends at every step, packed here.
+"""The CDR of the messages the controller sends at every step, packed here, and of the odometry
+it answers, read here.
 
 rclpy serializes a message by converting each nested message and string from Python first: a
 nav_msgs/Path of 16 poses took 0.25 ms, building and serializing the diagnostics' 30 key/value
@@ -8,7 +9,9 @@ here they take 0.03 and 0.05 ms (in the same run), and a publisher sends the byt
 Twist built by rclpy took 0.08 ms, its bytes packed here 0.02 to 0.04 ms (in the same run, a
 subscriber in another process). The bytes are XCDR1 little-endian, what rmw's serializer writes
 but for the padding bytes, which CDR leaves undefined: rclpy reads them back to the messages
-built from the same values (test_cdr.py).
+built from the same values (test_cdr.py). Odometry: rclpy took 0.085 ms to build each
+nav_msgs/Odometry from its bytes, in every odometry's answer; `read_odometry` takes only the
+fields the navigator reads.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import numpy as np
 from builtin_interfaces.msg import Time
 
 from pronav_core.types import FloatArray
+from pronav_ros.conversions import ConversionError, OdometryFields, seconds
 
 ENCAPSULATION = b"\x00\x01\x00\x00"
 """The 4 bytes before a message's data: CDR, little-endian (the data's offsets count after it)."""
@@ -139,4 +143,61 @@ def twist_stamped(v: float, w: float, stamp: Time, frame: str) -> bytes:
     )
 
 
-__all__ = ["ENCAPSULATION", "diagnostic_array", "path", "twist", "twist_stamped"]
+_ODOMETRY_HEAD = struct.Struct("<iII")  # header.stamp, the length of header.frame_id
+_ODOMETRY_DOUBLES_LAYOUT = struct.Struct("<7d288x6d")  # pose, its covariance skipped, twist
+_ODOMETRY_DOUBLES = 85 * 8
+"""The bytes of an Odometry's doubles: pose 7, covariance 36, twist 6, covariance 36."""
+
+
+def read_odometry(data: bytes) -> OdometryFields:
+    """The fields the navigator reads of a nav_msgs/Odometry's CDR bytes (a raw subscription's:
+    rclpy builds no message, 0.085 ms per Odometry); ConversionError when they are no such
+    message."""
+    if data[:2] != ENCAPSULATION[:2]:
+        # a big-endian host's rmw would send 00 00; none of ROS 2's tier-1 platforms is one
+        raise ConversionError(
+            "encapsulation", bytes(data[:4]).hex(), "not little-endian XCDR1 (00 01) data"
+        )
+    try:
+        sec, nanosec, frame_length = _ODOMETRY_HEAD.unpack_from(data, 4)
+        frame_id, offset = _read_string(data, 16, frame_length)
+        offset += -(offset - 4) % 4
+        (child_length,) = _UINT32.unpack_from(data, offset)
+        _, offset = _read_string(data, offset + 4, child_length)
+        offset += -(offset - 4) % 8  # the doubles sit at multiples of 8 from the data's start
+        if len(data) < offset + _ODOMETRY_DOUBLES:
+            raise struct.error(
+                f"{len(data)} bytes, the doubles end at {offset + _ODOMETRY_DOUBLES}"
+            )
+        x, y, _, qx, qy, qz, qw, v, _, _, _, _, w = _ODOMETRY_DOUBLES_LAYOUT.unpack_from(
+            data, offset
+        )
+    except struct.error as error:
+        raise ConversionError(
+            "cdr", len(data), f"no nav_msgs/Odometry: {error}", cause="truncated"
+        ) from None
+    return OdometryFields(seconds(sec, nanosec), frame_id, x, y, (qx, qy, qz, qw), v, w)
+
+
+def _read_string(data: bytes, start: int, length: int) -> tuple[str, int]:
+    """The string of `length` bytes with its NUL (0: an empty one) at `start`; where it ends."""
+    end = start + length
+    if len(data) < end:
+        raise struct.error(f"a string of {length} bytes runs past the {len(data)} bytes")
+    text = bytes(data[start : max(end - 1, start)])
+    try:
+        return text.decode(), end
+    except UnicodeDecodeError as error:
+        raise ConversionError(
+            "cdr", text, f"a string that is not UTF-8: {error}", cause="not UTF-8"
+        ) from None
+
+
+__all__ = [
+    "ENCAPSULATION",
+    "diagnostic_array",
+    "path",
+    "read_odometry",
+    "twist",
+    "twist_stamped",
+]

@@ -159,7 +159,8 @@ class ControllerNode(Node):
     def _open_inputs(self) -> None:
         """Create the subscriptions, the control timer and the watchdog; publish the state."""
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        self.create_subscription(Odometry, "odom", self._on_odometry, reliable)
+        # raw: the bytes, read by cdr.read_odometry (rclpy builds no message in the answer)
+        self.create_subscription(Odometry, "odom", self._on_odometry, reliable, raw=True)
         self.create_subscription(LaserScan, "scan", self._on_scan, qos_profile_sensor_data)
         self.create_subscription(PoseStamped, "goal_pose", self._on_goal, reliable)
         self._restart_control_timer()
@@ -276,18 +277,15 @@ class ControllerNode(Node):
     def _reject(self, topic: str, error: conversions.ConversionError) -> None:
         self._rejections.report(f"{topic} {error.cause}", f"{topic} message refused: {error}")
 
-    def _on_odometry(self, msg: Odometry) -> None:
+    def _on_odometry(self, data: bytes) -> None:
         try:
-            pose, velocity = conversions.odometry_to_state(msg, self._settings.odom_frame)
+            odometry = cdr.read_odometry(data)
+            pose, velocity = conversions.fields_to_state(odometry, self._settings.odom_frame)
         except conversions.ConversionError as error:
             self._reject("odom", error)
             return
         self._respond(
-            self._supervisor.on_odometry(
-                OdometryInput(
-                    conversions.stamp_to_seconds(msg.header.stamp), pose, velocity, self._now()
-                )
-            )
+            self._supervisor.on_odometry(OdometryInput(odometry.stamp, pose, velocity, self._now()))
         )
 
     def _on_scan(self, msg: LaserScan) -> None:

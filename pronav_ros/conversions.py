@@ -14,6 +14,7 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
@@ -68,7 +69,12 @@ class ConversionError(ValueError):
 
 def stamp_to_seconds(stamp: Time) -> float:
     """A builtin_interfaces/Time as seconds."""
-    return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
+    return seconds(stamp.sec, stamp.nanosec)
+
+
+def seconds(sec: int, nanosec: int) -> float:
+    """A builtin_interfaces/Time's fields as seconds."""
+    return float(sec) + 1e-9 * float(nanosec)
 
 
 def _finite(field: str, value: float) -> float:
@@ -89,7 +95,11 @@ def yaw_from_quaternion(q: Quaternion, field: str = "orientation") -> float:
     Refuses non-finite components and a norm away from 1 by more than QUATERNION_NORM_TOLERANCE
     (a zero quaternion is no rotation at all; a norm of 2 is a broken source, not a rotation).
     """
-    components = (q.x, q.y, q.z, q.w)
+    return _yaw((q.x, q.y, q.z, q.w), field)
+
+
+def _yaw(components: tuple[float, float, float, float], field: str) -> float:
+    """yaw_from_quaternion of the components (x, y, z, w)."""
     if not all(math.isfinite(c) for c in components):
         raise ConversionError(field, components, "quaternion with a non-finite component")
     norm = math.sqrt(sum(c * c for c in components))
@@ -103,33 +113,61 @@ def yaw_from_quaternion(q: Quaternion, field: str = "orientation") -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def odometry_to_pose(msg: Odometry) -> Pose2D:
-    """The planar pose (x, y, yaw) of nav_msgs/Odometry, in msg.header.frame_id."""
-    position = msg.pose.pose.position
-    return Pose2D(
-        x=_coordinate("pose.position.x", position.x),
-        y=_coordinate("pose.position.y", position.y),
-        yaw=yaw_from_quaternion(msg.pose.pose.orientation, "pose.orientation"),
-    )
+class OdometryFields(NamedTuple):
+    """What the navigator reads of a nav_msgs/Odometry, however it was read: from a message
+    (`odometry_fields`: rclpy's or a bag's) or from its CDR bytes (`cdr.read_odometry`)."""
+
+    stamp: float
+    """header.stamp, s."""
+    frame_id: str
+    """header.frame_id: the frame of the pose."""
+    x: float
+    y: float
+    """pose.pose.position.x and .y."""
+    orientation: tuple[float, float, float, float]
+    """pose.pose.orientation as (x, y, z, w)."""
+    v: float
+    w: float
+    """twist.twist.linear.x and .angular.z (the child frame's)."""
 
 
-def odometry_to_velocity(msg: Odometry) -> Velocity:
-    """The body velocity (forward v, yaw rate w) of nav_msgs/Odometry (twist in child frame)."""
-    return Velocity(
-        v=_finite("twist.linear.x", msg.twist.twist.linear.x),
-        w=_finite("twist.angular.z", msg.twist.twist.angular.z),
+def odometry_fields(msg: Odometry) -> OdometryFields:
+    """The fields the navigator reads of nav_msgs/Odometry."""
+    pose, twist = msg.pose.pose, msg.twist.twist
+    q = pose.orientation
+    return OdometryFields(
+        stamp_to_seconds(msg.header.stamp),
+        msg.header.frame_id,
+        pose.position.x,
+        pose.position.y,
+        (q.x, q.y, q.z, q.w),
+        twist.linear.x,
+        twist.angular.z,
     )
 
 
 def odometry_to_state(msg: Odometry, odometry_frame: str) -> tuple[Pose2D, Velocity]:
     """Pose and velocity of nav_msgs/Odometry, refused unless it is in `odometry_frame`."""
-    if msg.header.frame_id != odometry_frame:
+    return fields_to_state(odometry_fields(msg), odometry_frame)
+
+
+def fields_to_state(odometry: OdometryFields, odometry_frame: str) -> tuple[Pose2D, Velocity]:
+    """The planar pose (x, y, yaw) and the body velocity (forward v, yaw rate w) of odometry,
+    refused unless it is in `odometry_frame`."""
+    if odometry.frame_id != odometry_frame:
         raise ConversionError(
             "header.frame_id",
-            msg.header.frame_id,
+            odometry.frame_id,
             f"odometry must be in odom_frame '{odometry_frame}'",
         )
-    return odometry_to_pose(msg), odometry_to_velocity(msg)
+    pose = Pose2D(
+        x=_coordinate("pose.position.x", odometry.x),
+        y=_coordinate("pose.position.y", odometry.y),
+        yaw=_yaw(odometry.orientation, "pose.orientation"),
+    )
+    return pose, Velocity(
+        v=_finite("twist.linear.x", odometry.v), w=_finite("twist.angular.z", odometry.w)
+    )
 
 
 @dataclass(frozen=True)

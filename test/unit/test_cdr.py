@@ -1,6 +1,7 @@
 """The CDR packed by pronav_ros.cdr reads back, through rclpy's own deserializer, to the message
 built from the same values, and is as long as rclpy's serialization of it (the padding bytes
-alone may differ: CDR leaves them undefined, and rmw writes whatever memory held)."""
+alone may differ: CDR leaves them undefined, and rmw writes whatever memory held); the odometry
+it reads is what rclpy's deserializer gives."""
 
 from __future__ import annotations
 
@@ -13,12 +14,12 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from hypothesis import given
 from hypothesis import strategies as st
-from nav_msgs.msg import Path
+from nav_msgs.msg import Odometry, Path
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Header
 
 from pronav_ros import cdr
-from pronav_ros.conversions import yaw_from_quaternion
+from pronav_ros.conversions import ConversionError, odometry_fields, yaw_from_quaternion
 
 STAMP = Time(sec=1_797_000_000, nanosec=123_456_789)
 texts = st.text(max_size=12)  # non-ASCII (UTF-8 bytes) and NUL (the end of a C string) included
@@ -95,3 +96,54 @@ def test_a_command_packs_to_forward_speed_and_yaw_rate(frame: str) -> None:
         data = cdr.twist_stamped(v, w, STAMP, frame)
         assert len(data) == len(serialize_message(stamped))
         assert deserialize_message(data, TwistStamped) == stamped
+
+
+finite = st.floats(allow_nan=False, width=64)
+
+
+@given(
+    frame=texts,
+    child_frame=texts,
+    stamp=st.tuples(st.integers(-(2**31), 2**31 - 1), st.integers(0, 2**32 - 1)),
+    values=st.lists(finite, min_size=85, max_size=85),
+)
+def test_odometry_reads_to_the_fields_of_the_message_rclpy_builds_from_its_bytes(
+    frame: str, child_frame: str, stamp: tuple[int, int], values: list[float]
+) -> None:
+    """Frames of any length (the padding before the doubles), NUL and non-ASCII included, and
+    any finite values, covariances too: the fields read are those of rclpy's message."""
+    pose, pose_covariance, twist, twist_covariance = (
+        values[:7],
+        values[7:43],
+        values[43:49],
+        values[49:],
+    )
+    message = Odometry(header=Header(stamp=Time(sec=stamp[0], nanosec=stamp[1]), frame_id=frame))
+    message.child_frame_id = child_frame
+    position, orientation = message.pose.pose.position, message.pose.pose.orientation
+    position.x, position.y, position.z = pose[:3]
+    orientation.x, orientation.y, orientation.z, orientation.w = pose[3:]
+    message.pose.covariance = pose_covariance
+    linear, angular = message.twist.twist.linear, message.twist.twist.angular
+    linear.x, linear.y, linear.z, angular.x, angular.y, angular.z = twist
+    message.twist.covariance = twist_covariance
+    data = serialize_message(message)
+    assert cdr.read_odometry(data) == odometry_fields(deserialize_message(data, Odometry))
+
+
+def test_bytes_that_are_no_odometry_are_refused_with_a_conversion_error() -> None:
+    """Every truncation, another encapsulation and a frame that is not UTF-8: a ConversionError
+    (the node logs the rejection), never another exception."""
+    message = Odometry(header=Header(stamp=STAMP, frame_id="odom"))
+    message.child_frame_id = "base_link"
+    data = serialize_message(message)
+    for end in range(len(data)):
+        with pytest.raises(ConversionError):
+            cdr.read_odometry(data[:end])
+    for encapsulation in (b"\x00\x00\x00\x00", b"\x00\x07\x00\x00", b"\x01\x00\x00\x00"):
+        with pytest.raises(ConversionError, match="not little-endian XCDR1"):
+            cdr.read_odometry(encapsulation + data[4:])
+    not_utf8 = data.replace(b"odom", b"od\xffm")
+    with pytest.raises(ConversionError, match="not UTF-8"):
+        cdr.read_odometry(not_utf8)
+    assert cdr.read_odometry(data).frame_id == "odom"
