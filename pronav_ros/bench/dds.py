@@ -57,8 +57,11 @@ class Probe:
 
 
 @contextmanager
-def probe_session(env: Mapping[str, str], domain: int, name: str) -> Iterator[Probe]:
-    """A probe node of this process on `domain`, discovery kept to this machine as in `env`."""
+def probe_session(
+    env: Mapping[str, str], domain: int, name: str, executor_name: str = PROBE_EXECUTOR
+) -> Iterator[Probe]:
+    """A probe node of this process on `domain`, discovery kept to this machine as in `env`,
+    spun by the executor named (pronav_ros.node_runner.make_executor)."""
     import rclpy
     from rclpy.context import Context
     from rclpy.utilities import try_shutdown
@@ -68,7 +71,7 @@ def probe_session(env: Mapping[str, str], domain: int, name: str) -> Iterator[Pr
     context = Context()
     rclpy.init(context=context, domain_id=domain)
     node = rclpy.create_node(name, context=context)
-    executor = make_executor(PROBE_EXECUTOR, context)
+    executor = make_executor(executor_name, context)
     executor.add_node(node)
     try:
         yield Probe(node, executor)

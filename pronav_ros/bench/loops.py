@@ -15,10 +15,12 @@
   of FLEET_LOCKSTEP_RUNS runs from the start, the controllers that went STALE meanwhile (a slow
   loop must not make any), then each robot sent back to its start and the simulator killed:
   every controller must go STALE (a dead simulator is still caught). At real time (a new
-  simulator, real_time_factor 1): each odometry message's answer, the first cmd_vel of its robot
-  after it at the probe (one not answered before the next odometry counts as later than a
-  step). Both phases give the CPU per robot and sim second of the simulator and of a
-  controller.
+  simulator, real_time_factor 1): each odometry message's answer while its robot drives, the
+  first cmd_vel of its robot sent after it, both timed by their DDS source timestamps (when the
+  simulator and the controller published them, on this machine's clock), so the probe's own
+  delays and the order in which it takes two topics' messages do not count (one not answered
+  before the next odometry was sent counts as later than a step). Both phases give the CPU per
+  robot and sim second of the simulator and of a controller.
 The nodes run on the executor chosen (PRONAV_EXECUTOR, pronav_ros.node_runner).
 """
 
@@ -31,7 +33,7 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -79,6 +81,19 @@ def goal_message(goal: Goal) -> PoseStamped:
     return message
 
 
+class MessageInfo(TypedDict):
+    """What rclpy passes a subscription callback of two arguments besides the message (the
+    nanoseconds on the system clock)."""
+
+    source_timestamp: int
+    received_timestamp: int
+
+
+WATCH_EXECUTOR = "single"
+"""The fleet probe's executor: rclpy's EventsExecutor passes no message info (a callback of two
+arguments fails), and the answers are timed by their source timestamps."""
+
+
 @dataclass
 class RobotWatch:
     """What the probe sees of one robot: its controller's states (and when), its goal topic."""
@@ -86,11 +101,9 @@ class RobotWatch:
     name: str
     prefix: str  # "" for a lone robot, "/<name>" in a fleet
     states: list[tuple[float, str]] = field(default_factory=list)
-    odometry_times: list[float] = field(default_factory=list)
-    answers: list[float] = field(default_factory=list)  # s from an odometry to its cmd_vel
-    late: int = 0  # odometry not answered before the next one
+    odometry_sent: list[tuple[int, bool]] = field(default_factory=list)  # ns, robot driving
+    commands_sent: list[int] = field(default_factory=list)  # ns
     inputs: dict[str, str] = field(default_factory=dict)  # the latest diagnostics' values
-    _answered: bool = True
 
     def on_state(self, message: String) -> None:
         self.states.append((time.perf_counter(), message.data))
@@ -98,18 +111,30 @@ class RobotWatch:
     def on_diagnostics(self, message: DiagnosticArray) -> None:
         self.inputs = diagnostics_values(message)
 
-    def on_odometry(self, message: Odometry) -> None:
+    def on_odometry(self, message: Odometry, info: MessageInfo) -> None:
         del message
-        if not self._answered and self.state() in DRIVING:
-            self.late += 1
-        self.odometry_times.append(time.perf_counter())
-        self._answered = False
+        self.odometry_sent.append((info["source_timestamp"], self.state() in DRIVING))
 
-    def on_command(self, message: Twist) -> None:
+    def on_command(self, message: Twist, info: MessageInfo) -> None:
         del message
-        if not self._answered and self.odometry_times:
-            self.answers.append(time.perf_counter() - self.odometry_times[-1])
-            self._answered = True
+        self.commands_sent.append(info["source_timestamp"])
+
+    def answers(self) -> tuple[list[float], int]:
+        """The seconds from each odometry sent while driving to its robot's first command sent
+        after it, and how many odometry messages had none before the next was sent."""
+        odometry = sorted(self.odometry_sent)
+        commands = np.sort(np.asarray(self.commands_sent, dtype=np.int64))
+        answers, late = [], 0
+        for index, (sent, driving) in enumerate(odometry):
+            if not driving:
+                continue
+            following = odometry[index + 1][0] if index + 1 < len(odometry) else math.inf
+            first = int(np.searchsorted(commands, sent, side="right"))
+            if first < commands.size and commands[first] < following:
+                answers.append(1e-9 * float(commands[first] - sent))
+            else:
+                late += 1
+        return answers, late
 
     def state(self) -> str:
         return self.states[-1][1] if self.states else ""
@@ -149,13 +174,23 @@ class LoopProbe:
         self.clock = message.clock.sec + 1e-9 * message.clock.nanosec
 
     def watch_commands(self) -> None:
-        """Subscribe to every robot's odometry and cmd_vel (the real-time phase's answers)."""
+        """Subscribe to every robot's odometry and cmd_vel (the real-time phase's answers).
+
+        rclpy passes the message info to a callback of two arguments; its annotation names the
+        one-argument form only, hence the ignores."""
+        node = self.probe.node
         for watch in self.robots.values():
-            self.probe.node.create_subscription(
-                Odometry, f"{watch.prefix}/odom", watch.on_odometry, RELIABLE
+            node.create_subscription(
+                Odometry,
+                f"{watch.prefix}/odom",
+                watch.on_odometry,  # type: ignore[arg-type]
+                RELIABLE,
             )
-            self.probe.node.create_subscription(
-                Twist, f"{watch.prefix}/cmd_vel", watch.on_command, RELIABLE
+            node.create_subscription(
+                Twist,
+                f"{watch.prefix}/cmd_vel",
+                watch.on_command,  # type: ignore[arg-type]
+                RELIABLE,
             )
 
     def ready(self) -> bool:
@@ -361,7 +396,7 @@ def fleet(executor: str, world_file: Path = FLEET_WORLD) -> dict[str, Any]:
         env = with_executor(launcher.domain_environment(domain), executor)
         nodes = start_nodes(world_file, world, env, logs, fleet=True)
         try:
-            with probe_session(env, domain, "pronav_perf_fleet") as probe:
+            with probe_session(env, domain, "pronav_perf_fleet", WATCH_EXECUTOR) as probe:
                 loop = LoopProbe(probe, world, fleet=True)
                 if not probe.spin_until(loop.ready, 60.0) or not loop.settle(60.0):
                     raise PerfError("fleet not up within 60 s:\n" + nodes.logs())
@@ -465,8 +500,8 @@ def _fleet_real_time(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) -
     loop.watch_commands()
     probe.spin_for(2.0)  # the goals of the kill phase end at once (the robots are at them)
     for watch in loop.robots.values():
-        watch.answers.clear()
-        watch.late = 0
+        watch.odometry_sent.clear()
+        watch.commands_sent.clear()
     marks = loop.marks()
     before, sim_start = nodes.cpu(), loop.clock
     loop.send_goals(goals)
@@ -474,12 +509,14 @@ def _fleet_real_time(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) -
     while time.perf_counter() - wall_start < FLEET_REAL_TIME and not loop.all_ended(marks):
         probe.spin_for(0.1)
     after, sim = nodes.cpu(), loop.clock - sim_start
-    answers = [a for w in loop.robots.values() for a in w.answers]
-    late = sum(w.late for w in loop.robots.values())
+    probe.drain()  # what was sent before the end is counted
+    by_robot = {name: watch.answers() for name, watch in loop.robots.items()}
+    answers = [a for robot_answers, _ in by_robot.values() for a in robot_answers]
+    late = sum(robot_late for _, robot_late in by_robot.values())
     per_robot_p99 = {
-        name: float(np.percentile(w.answers, 99)) * 1e3
-        for name, w in loop.robots.items()
-        if w.answers
+        name: float(np.percentile(robot_answers, 99)) * 1e3
+        for name, (robot_answers, _) in by_robot.items()
+        if robot_answers
     }
     return {
         "sim_time_s": sim,

@@ -466,11 +466,12 @@ def fleet_table(s: Mapping[str, Any]) -> list[str]:
         f"| lockstep: controllers that went STALE | {lock['stale_controllers']} |",
         f"| simulator killed: controllers STALE | {killed['stale']} of {killed['driving']} "
         f"driving, within {killed['stale_after_s_max']:.2f} s |",
-        f"| real time: odometry -> cmd_vel at the probe, median / p99 (ms) | "
-        f"{answers.get('median_ms', math.nan):.1f} / {answers.get('p99_ms', math.nan):.1f} "
-        f"(worst robot's p99 {real['worst_robot_p99_ms']:.1f}; "
-        f"{real['unanswered_before_next_odometry']} of {answers.get('samples', 0)} answered "
-        "after the next odometry) |",
+        f"| real time: odometry sent -> its cmd_vel sent (DDS source timestamps), median / p99 "
+        f"(ms) | {answers.get('median_ms', math.nan):.1f} / "
+        f"{answers.get('p99_ms', math.nan):.1f} (worst robot's p99 "
+        f"{real['worst_robot_p99_ms']:.1f}; {answers.get('samples', 0)} answers, "
+        f"{real['unanswered_before_next_odometry']} odometry messages not answered before the "
+        "next was sent) |",
         f"| CPU per robot and sim second, lockstep: controller, simulator (ms) | "
         f"{lock['controller_cpu_ms_per_sim_s']:.1f}, "
         f"{lock['simulator_cpu_ms_per_sim_s_per_robot']:.1f} |",
