@@ -144,9 +144,8 @@ def twist_stamped(v: float, w: float, stamp: Time, frame: str) -> bytes:
 
 
 _ODOMETRY_HEAD = struct.Struct("<iII")  # header.stamp, the length of header.frame_id
-_ODOMETRY_DOUBLES_LAYOUT = struct.Struct("<7d288x6d")  # pose, its covariance skipped, twist
-_ODOMETRY_DOUBLES = 85 * 8
-"""The bytes of an Odometry's doubles: pose 7, covariance 36, twist 6, covariance 36."""
+_ODOMETRY_DOUBLES = struct.Struct("<7d288x6d288x")
+"""An Odometry's doubles: the pose, its covariance (36, skipped), the twist, its covariance."""
 
 
 def read_odometry(data: bytes) -> OdometryFields:
@@ -165,13 +164,7 @@ def read_odometry(data: bytes) -> OdometryFields:
         (child_length,) = _UINT32.unpack_from(data, offset)
         _, offset = _read_string(data, offset + 4, child_length)
         offset += -(offset - 4) % 8  # the doubles sit at multiples of 8 from the data's start
-        if len(data) < offset + _ODOMETRY_DOUBLES:
-            raise struct.error(
-                f"{len(data)} bytes, the doubles end at {offset + _ODOMETRY_DOUBLES}"
-            )
-        x, y, _, qx, qy, qz, qw, v, _, _, _, _, w = _ODOMETRY_DOUBLES_LAYOUT.unpack_from(
-            data, offset
-        )
+        x, y, _, qx, qy, qz, qw, v, _, _, _, _, w = _ODOMETRY_DOUBLES.unpack_from(data, offset)
     except struct.error as error:
         raise ConversionError(
             "cdr", len(data), f"no nav_msgs/Odometry: {error}", cause="truncated"
