@@ -14,8 +14,9 @@ The results are those of the same arithmetic in IEEE double precision, in numpy'
 operations where a kernel replaced numpy code; sin, arcsin or a power may still differ from
 numpy's in the last bit (LLVM's math library, not numpy's SIMD kernels), which is why the
 reference bags are made from the compiled code. Arrays of any layout are accepted
-("float64[:, :]") if writable; an argument of another type (a read-only array is one) is a
-TypeError, not a new compilation.
+("float64[:, :]") if writable, read-only ones where the signature says so (`read_only`); an
+argument of another type (a read-only array for a writable one) is a TypeError, not a new
+compilation.
 """
 
 from __future__ import annotations
@@ -46,4 +47,10 @@ def kernel(signature: str) -> Callable[[KernelFunction], KernelFunction]:
     return compiled
 
 
-__all__ = ["kernel"]
+def read_only(dtype: str, dimensions: int = 1) -> str:
+    """numba's type, for a signature, of a read-only array of any layout (a table cached by the
+    caller, a message's buffer): 'Array(float64, 1, "A", readonly=True)' for "float64"."""
+    return f'Array({dtype}, {dimensions}, "A", readonly=True)'
+
+
+__all__ = ["kernel", "read_only"]

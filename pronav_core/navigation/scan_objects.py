@@ -43,12 +43,11 @@ partial view: its fit still places the centre well when it finds the object's ra
 tracker checks against the track's own), so the tracker may use it to follow a known object
 that is partly hidden, never to start one.
 
-Vectorized over returns and segments: no Python loop.
+Compiled (`pronav_core.compiled`): passes along the returns and the segments.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 from typing import Protocol
@@ -56,6 +55,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from pronav_core.compiled import kernel, read_only
+from pronav_core.navigation.scan_processing import beam_directions
 from pronav_core.types import BoolArray, FloatArray, Scan
 
 IntArray = NDArray[np.intp]
@@ -153,180 +154,157 @@ def full_circle(scan: Scan) -> bool:
     return increment * scan.ranges.size >= TWO_PI - 0.5 * increment
 
 
-@functools.lru_cache(maxsize=8)
-def beam_directions(
-    angle_min: float, angle_increment: float, beams: int
-) -> tuple[FloatArray, FloatArray]:
-    """cos and sin of every beam's angle in the laser frame (read-only, kept per geometry)."""
-    angles = angle_min + angle_increment * np.arange(beams, dtype=np.float64)
-    cos_beam, sin_beam = np.cos(angles), np.sin(angles)
-    cos_beam.flags.writeable = sin_beam.flags.writeable = False
-    return cos_beam, sin_beam
-
-
-def returns(scan: Scan) -> BoolArray:
-    """Mask of the beams that show an object: scan_processing.valid_beams' rule (REP-117,
-    range_min <= r <= range_max, or -inf), in three comparisons for a finite range_max."""
-    ranges = scan.ranges
-    shown: BoolArray = ((ranges >= scan.range_min) & (ranges <= scan.range_max)) | (
-        ranges == -np.inf
-    )
-    return shown
-
-
-def segment_starts(
-    points: FloatArray, beam: IntArray, gap: float, circle: int
-) -> tuple[IntArray, int]:
-    """Indices of the returns (points (2, k) in beam order) that start a segment, and a shift.
-
-    A segment starts where the previous return is farther than `gap` or not on the previous
-    beam. On a full circle of `circle` beams (0: the fan is not one) the first return may
-    continue the last one's segment: the shift (> 0) is then the index of the first true start,
-    and the returns must be rolled by it (the starts are given after the roll).
-    """
-    steps = points[:, 1:] - points[:, :-1]
-    steps *= steps
-    inner = (steps[0] + steps[1] > gap * gap) | (beam[1:] - beam[:-1] != 1)
-    breaks = inner.nonzero()[0]
-    starts = np.empty(breaks.size + 1, dtype=np.intp)
-    starts[0] = 0
-    np.add(breaks, 1, out=starts[1:])
-    if circle and breaks.size and beam[0] == 0 and beam[-1] == circle - 1:
-        seam_x, seam_y = points[:, 0] - points[:, -1]
-        if seam_x * seam_x + seam_y * seam_y <= gap * gap:
-            shift = int(starts[1])
-            starts[1:-1] = starts[2:] - shift
-            return starts[:-1], shift
-    return starts, 0
-
-
-def _open_ends(
-    scan: Scan, valid: BoolArray, ranges: FloatArray, beam: IntArray, ends: IntArray,
-    config: ObjectGeometry,
-) -> BoolArray:  # fmt: skip
-    """Per segment, whether the beam just beyond either end may hide more of it (module doc).
-
-    ends (2 m): the first returns of the m segments, then their last returns. An end is closed
-    when the beam beyond it is in the fan and either returns no closer than the end (less
-    occlusion_margin) or has no return while the end is not at the edge of the range.
-    """
-    beams = scan.ranges.size
-    half = ends.size // 2
-    outward = beam[ends]
-    outward[:half] -= 1
-    outward[half:] += 1
-    end_ranges = ranges[ends]
-    inside = None
-    if full_circle(scan):
-        outward %= beams
-    else:
-        inside = (outward >= 0) & (outward < beams)
-        np.maximum(outward, 0, out=outward)
-        np.minimum(outward, beams - 1, out=outward)
-    beyond = scan.ranges[outward]
-    closed = valid[outward] & (
-        np.maximum(beyond, scan.range_min) >= end_ranges - config.occlusion_margin
-    )
-    closed |= (beyond == np.inf) & (end_ranges <= scan.range_max - config.range_margin)
-    if inside is not None:
-        closed &= inside
-    result: BoolArray = ~(closed[:half] & closed[half:])
-    return result
-
-
 def scan_segments(scan: Scan, config: ObjectGeometry) -> ScanSegments:
     """Cut a scan into segments, fit each one's circle and say which may be objects (module doc).
 
     The ranges are REP-117 (-inf, too close, read as range_min, as scan_processing does); the
     returns, centres and radii come out in the laser frame.
     """
-    valid = returns(scan)
-    beam = valid.nonzero()[0]
-    count = beam.size
-    if count == 0:
-        return ScanSegments.empty()
-    ranges = np.maximum(scan.ranges[beam], scan.range_min)  # -inf -> range_min
-    cos_beam, sin_beam = beam_directions(scan.angle_min, scan.angle_increment, scan.ranges.size)
-    points = np.empty((2, count))
-    np.multiply(ranges, cos_beam[beam], out=points[0])
-    np.multiply(ranges, sin_beam[beam], out=points[1])
-    circle = scan.ranges.size if full_circle(scan) else 0
-    starts, shift = segment_starts(points, beam, config.segment_gap, circle)
-    if shift:
-        points = np.roll(points, -shift, axis=1)
-        beam, ranges = np.roll(beam, -shift), np.roll(ranges, -shift)
-    ends = np.empty(2 * starts.size, dtype=np.intp)
-    half = starts.size
-    ends[:half] = starts
-    ends[half:-1] = starts[1:] - 1
-    ends[-1] = count - 1
-    counts = ends[half:] - starts + 1
-    low = np.minimum.reduceat(points, starts, axis=1)
-    high = np.maximum.reduceat(points, starts, axis=1)
-    size = high - low
-    size *= size
-    extents = np.sqrt(size[0] + size[1])
-    open_ends = _open_ends(scan, valid, ranges, beam, ends, config)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        centres, radii, roughness, fitted = _circles(points, starts, counts, config)
-        boxes = ~fitted
-        if boxes.any():
-            low += high
-            low *= 0.5
-            np.copyto(centres, low, where=boxes)
-            np.copyto(radii, 0.5 * extents, where=boxes)
-        np.maximum(radii, config.min_radius, out=radii)
-        np.minimum(radii, config.max_radius, out=radii)
-        round_enough = fitted & (roughness <= config.fit_tolerance)
-        usable = (counts >= config.min_points) & (extents <= config.max_object_size)
-        candidate = usable & ~open_ends & ((counts < config.fit_min_points) | round_enough)
-        partial = usable & open_ends & round_enough
+    ranges = np.require(scan.ranges, np.float64)
+    cos_beam, sin_beam = beam_directions(scan.angle_min, scan.angle_increment, ranges.size)
     return ScanSegments(
-        points, beam, starts, counts, extents, open_ends, centres.T, radii, fitted,
-        roughness, candidate, partial,
+        *_segments(
+            ranges, cos_beam, sin_beam, float(scan.range_min), float(scan.range_max),
+            full_circle(scan), float(config.segment_gap), float(config.occlusion_margin),
+            float(config.range_margin), int(config.min_points), float(config.max_object_size),
+            float(config.min_radius), float(config.max_radius), int(config.fit_min_points),
+            float(config.fit_tolerance),
+        )
     )  # fmt: skip
 
 
-def _circles(
-    points: FloatArray, starts: IntArray, counts: IntArray, config: ObjectGeometry
-) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:
-    """Circle (K) per segment of the returns (2, k): centres (2, m), radii, roughness, and
-    whether the fit holds (fit_min_points, a radius in [min_radius, max_radius], the centre
-    behind the arc).
+_FLOATS = read_only("float64")
 
-    Degenerate segments (one return, collinear returns) give non-finite values; the caller
-    ignores floating-point warnings.
-    """
-    means = np.add.reduceat(points, starts, axis=1) / counts
-    u, v = points - np.repeat(means, counts, axis=1)
-    products = np.empty((6, points.shape[1]))
-    uu, uv, vv, uz, vz, zz = products
-    np.multiply(u, u, out=uu)
-    np.multiply(u, v, out=uv)
-    np.multiply(v, v, out=vv)
-    z = uu + vv
-    np.multiply(u, z, out=uz)
-    np.multiply(v, z, out=vz)
-    np.multiply(z, z, out=zz)
-    suu, suv, svv, suz, svz, szz = np.add.reduceat(products, starts, axis=1)
-    sz = suu + svv
-    det = 2.0 * (suu * svv - suv * suv)
-    a = (svv * suz - suv * svz) / det
-    b = (suu * svz - suv * suz) / det
-    c = sz / counts
-    offset = a * a + b * b
-    radii = np.sqrt(offset + c)
-    residual = szz - c * sz - 2.0 * (a * suz + b * svz)
-    roughness = np.sqrt(np.maximum(residual, 0.0) / counts) / (2.0 * radii)
-    # |centroid + (a, b)| > |centroid|: the centre lies behind the arc, seen from the laser
-    behind = 2.0 * (means[0] * a + means[1] * b) + offset > 0.0
-    fitted = (
-        (counts >= config.fit_min_points)
-        & (radii >= config.min_radius)
-        & (radii <= config.max_radius)
-        & behind
-    )
-    centres = np.empty((2, starts.size))
-    np.add(means[0], a, out=centres[0])
-    np.add(means[1], b, out=centres[1])
-    return centres, radii, roughness, fitted
+
+@kernel(
+    f"({_FLOATS}, {_FLOATS}, {_FLOATS}, float64, float64, boolean, float64, float64, float64,"
+    " int64, float64, float64, float64, int64, float64)"
+)
+def _segments(
+    scan_ranges: FloatArray, cos_beam: FloatArray, sin_beam: FloatArray, range_min: float,
+    range_max: float, full: bool, gap: float, occlusion_margin: float, range_margin: float,
+    min_points: int, max_object_size: float, min_radius: float, max_radius: float,
+    fit_min_points: int, fit_tolerance: float,
+) -> tuple[
+    FloatArray, IntArray, IntArray, IntArray, FloatArray, BoolArray, FloatArray, FloatArray,
+    BoolArray, FloatArray, BoolArray, BoolArray,
+]:  # fmt: skip
+    """scan_segments in passes along the returns and the segments (compiled): the returns
+    (rolled so that a full circle's seam joins its segment), the segments' starts, then per
+    segment its box, its open ends (module doc) and its circle (K)."""
+    beams = scan_ranges.size
+    valid = np.empty(beams, dtype=np.bool_)
+    for i in range(beams):
+        r = scan_ranges[i]
+        valid[i] = (r >= range_min and r <= range_max) or r == -np.inf
+    found = np.flatnonzero(valid)
+    count = found.size
+    along = np.empty(count)  # the returns' ranges, -inf read as range_min
+    x, y = np.empty(count), np.empty(count)
+    for i in range(count):
+        along[i] = max(scan_ranges[found[i]], range_min)
+        x[i], y[i] = along[i] * cos_beam[found[i]], along[i] * sin_beam[found[i]]
+    # a segment starts where the previous return is farther than gap or not on the beam before
+    breaks = np.zeros(count, dtype=np.bool_)
+    for i in range(1, count):
+        step_x, step_y = x[i] - x[i - 1], y[i] - y[i - 1]
+        breaks[i] = step_x * step_x + step_y * step_y > gap * gap or found[i] - found[i - 1] != 1
+    shift = 0  # on a full circle, the first return may continue the last one's segment
+    if full and count > 1 and found[0] == 0 and found[-1] == beams - 1 and breaks.any():
+        seam_x, seam_y = x[0] - x[-1], y[0] - y[-1]
+        if seam_x * seam_x + seam_y * seam_y <= gap * gap:
+            shift = np.flatnonzero(breaks)[0]  # the first true start comes first
+    points = np.empty((2, count))
+    beam = np.empty(count, dtype=np.intp)
+    ranges = np.empty(count)
+    is_start = np.empty(count, dtype=np.bool_)
+    for j in range(count):
+        i = (j + shift) % count
+        beam[j], ranges[j], points[0, j], points[1, j] = found[i], along[i], x[i], y[i]
+        is_start[j] = j == 0 or breaks[i]
+    starts = np.flatnonzero(is_start)
+    segments = starts.size
+    counts = np.empty(segments, dtype=np.intp)
+    extents = np.empty(segments)
+    open_ends = np.empty(segments, dtype=np.bool_)
+    centres = np.empty((segments, 2))
+    radii = np.empty(segments)
+    fitted = np.empty(segments, dtype=np.bool_)
+    roughness = np.empty(segments)
+    candidate = np.empty(segments, dtype=np.bool_)
+    partial = np.empty(segments, dtype=np.bool_)
+    for s in range(segments):
+        first = starts[s]
+        end = starts[s + 1] if s + 1 < segments else count
+        n = end - first
+        counts[s] = n
+        low_x = high_x = points[0, first]
+        low_y = high_y = points[1, first]
+        sum_x = sum_y = 0.0
+        for k in range(first, end):
+            px, py = points[0, k], points[1, k]
+            low_x, high_x = min(low_x, px), max(high_x, px)
+            low_y, high_y = min(low_y, py), max(high_y, py)
+            sum_x += px
+            sum_y += py
+        extents[s] = math.sqrt((high_x - low_x) ** 2 + (high_y - low_y) ** 2)
+        # an end is closed when the beam beyond it is in the fan and returns no closer than the
+        # end (less occlusion_margin), or nothing while the end is not at the edge of the range
+        closed = True
+        for k, outward in ((first, beam[first] - 1), (end - 1, beam[end - 1] + 1)):
+            if full:
+                outward %= beams
+            elif outward < 0 or outward >= beams:
+                closed = False
+                continue
+            beyond = scan_ranges[outward]
+            closed = closed and (
+                (valid[outward] and max(beyond, range_min) >= ranges[k] - occlusion_margin)
+                or (beyond == np.inf and ranges[k] <= range_max - range_margin)
+            )
+        open_ends[s] = not closed
+        # the circle fit (K) about the centroid, its sums in one pass
+        mean_x, mean_y = sum_x / n, sum_y / n
+        suu = suv = svv = suz = svz = szz = 0.0
+        for k in range(first, end):
+            u, v = points[0, k] - mean_x, points[1, k] - mean_y
+            z = u * u + v * v
+            suu += u * u
+            suv += u * v
+            svv += v * v
+            suz += u * z
+            svz += v * z
+            szz += z * z
+        sz = suu + svv
+        det = 2.0 * (suu * svv - suv * suv)
+        fit = False
+        radius = rough = math.nan
+        a = b = 0.0
+        if det != 0.0:  # one return, or collinear returns: no circle
+            a = (svv * suz - suv * svz) / det
+            b = (suu * svz - suv * suz) / det
+            c = sz / n
+            offset = a * a + b * b
+            radius = math.sqrt(offset + c)
+            residual = szz - c * sz - 2.0 * (a * suz + b * svz)
+            if radius > 0.0:
+                rough = math.sqrt(max(residual, 0.0) / n) / (2.0 * radius)
+            # |centroid + (a, b)| > |centroid|: the centre lies behind the arc, seen from the laser
+            behind = 2.0 * (mean_x * a + mean_y * b) + offset > 0.0
+            fit = n >= fit_min_points and min_radius <= radius <= max_radius and behind
+        if fit:
+            centres[s, 0], centres[s, 1] = mean_x + a, mean_y + b
+        else:  # the enclosing circle of the bounding box
+            centres[s, 0], centres[s, 1] = 0.5 * (low_x + high_x), 0.5 * (low_y + high_y)
+            radius = 0.5 * extents[s]
+        radii[s] = min(max(radius, min_radius), max_radius)
+        fitted[s] = fit
+        roughness[s] = rough
+        round_enough = fit and rough <= fit_tolerance
+        usable = n >= min_points and extents[s] <= max_object_size
+        candidate[s] = usable and closed and (n < fit_min_points or round_enough)
+        partial[s] = usable and not closed and round_enough
+    return (
+        points, beam, starts, counts, extents, open_ends, centres, radii, fitted, roughness,
+        candidate, partial,
+    )  # fmt: skip

@@ -1,19 +1,20 @@
 """Laser scan to obstacles (Section 6.1): valid beams -> points -> clusters -> inflated circles.
 
-Vectorized over beams: no Python loop over beams or clusters. A scan is in the robot frame
-(REP-117 ranges); the circles come out in the odometry frame, inflated by
+Compiled (`pronav_core.compiled`): one pass along the beams, then one along the clusters. A scan
+is in the robot frame (REP-117 ranges); the circles come out in the odometry frame, inflated by
 robot_radius + safety_margin so that the robot is a point vehicle for (45)-(48).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
 
-from pronav_core.compiled import kernel
+from pronav_core.compiled import kernel, read_only
 from pronav_core.types import LASER_AT_ORIGIN, BoolArray, FloatArray, Pose2D, Scan
 
 
@@ -197,34 +198,15 @@ def scan_obstacles(
     out of the points and circles, which hold what stands still, but the space before them
     still counts as seen free (free_ranges).
     """
-    valid = valid_beams(scan)
-    mask = valid if moving_beams is None else valid & ~moving_beams
-    beam_index = np.flatnonzero(mask)
-    angles = scan.angle_min + scan.angle_increment * beam_index
-    every_range = beam_ranges(scan)
-    ranges = every_range[mask]
-    points = scan.points(ranges, angles)
-    fov = scan.fov
-    free_ranges = np.zeros(scan.ranges.size)
-    free_ranges[valid] = every_range[valid]
-    free_ranges[np.isposinf(scan.ranges)] = scan.range_max
-    if points.shape[0] == 0:
-        empty = np.empty(0)
-        return ScanObstacles(
-            pose,
-            points,
-            np.empty((0, 2)),
-            np.empty((0, 2)),
-            empty,
-            empty,
-            fov,
-            scan.range_max,
-            scan.angle_increment,
-            free_ranges,
-            scan.mount,
-        )
-    starts = cluster_starts(points, beam_index, config.cluster_gap, config.cluster_size)
-    centres, radii = enclosing_circles(points, starts)
+    mount = scan.mount
+    cos_beam, sin_beam = beam_directions(scan.angle_min, scan.angle_increment, scan.ranges.size)
+    points, centres, raw_radii, free_ranges = _obstacles(
+        np.require(scan.ranges, np.float64),
+        np.zeros(0, dtype=bool) if moving_beams is None else np.require(moving_beams, bool),
+        cos_beam, sin_beam, float(scan.range_min), float(scan.range_max),
+        mount != LASER_AT_ORIGIN, float(mount.x), float(mount.y), math.cos(mount.yaw),
+        math.sin(mount.yaw), float(config.cluster_gap), float(config.cluster_size),
+    )  # fmt: skip
     cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
     odom = np.empty_like(centres)
     odom[:, 0] = pose.x + cos_yaw * centres[:, 0] - sin_yaw * centres[:, 1]
@@ -234,11 +216,78 @@ def scan_obstacles(
         points,
         odom,
         centres,
-        radii + config.inflation,
-        radii,
-        fov,
+        raw_radii + config.inflation,
+        raw_radii,
+        scan.fov,
         scan.range_max,
         scan.angle_increment,
         free_ranges,
-        scan.mount,
+        mount,
     )
+
+
+@functools.lru_cache(maxsize=8)
+def beam_directions(
+    angle_min: float, angle_increment: float, beams: int
+) -> tuple[FloatArray, FloatArray]:
+    """cos and sin of every beam's angle in the laser frame (read-only, kept per geometry): the
+    values Scan.points computes for those angles."""
+    angles = angle_min + angle_increment * np.arange(beams, dtype=np.float64)
+    cos_beam, sin_beam = np.cos(angles), np.sin(angles)
+    cos_beam.flags.writeable = sin_beam.flags.writeable = False
+    return cos_beam, sin_beam
+
+
+_FLOATS = read_only("float64")
+
+
+@kernel(
+    f"({_FLOATS}, {read_only('boolean')}, {_FLOATS}, {_FLOATS}, float64, float64, boolean,"
+    " float64, float64, float64, float64, float64, float64)"
+)
+def _obstacles(
+    scan_ranges: FloatArray,
+    moving_beams: BoolArray,
+    cos_beam: FloatArray,
+    sin_beam: FloatArray,
+    range_min: float,
+    range_max: float,
+    mounted: bool,
+    mount_x: float,
+    mount_y: float,
+    mount_cos: float,
+    mount_sin: float,
+    gap: float,
+    size: float,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """scan_obstacles' returns (robot frame), clusters and their circles (laser returns ->
+    cluster_starts -> enclosing_circles) and free ranges, in one pass along the beams
+    (compiled; moving_beams empty: none)."""
+    beams = scan_ranges.size
+    free_ranges = np.zeros(beams)
+    kept = np.empty(beams, dtype=np.int64)
+    count = 0
+    for i in range(beams):
+        r = scan_ranges[i]
+        if r == -np.inf:
+            r = range_min
+        if math.isfinite(r) and range_min <= r <= range_max:
+            free_ranges[i] = r
+            if moving_beams.size == 0 or not moving_beams[i]:
+                kept[count] = i
+                count += 1
+        elif r == np.inf:
+            free_ranges[i] = range_max
+    points = np.empty((count, 2))
+    for j in range(count):
+        i = kept[j]
+        r = max(scan_ranges[i], range_min)
+        x, y = r * cos_beam[i], r * sin_beam[i]
+        if mounted:
+            x, y = mount_x + mount_cos * x - mount_sin * y, mount_y + mount_sin * x + mount_cos * y
+        points[j, 0], points[j, 1] = x, y
+    if count == 0:
+        return points, np.empty((0, 2)), np.empty(0), free_ranges
+    starts = _cluster_starts(points, kept[:count], gap, size)
+    centres, radii = _enclosing_circles(points, starts)
+    return points, centres, radii, free_ranges

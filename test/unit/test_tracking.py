@@ -15,7 +15,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pronav_core.navigation.scan_objects import returns, scan_segments
+from pronav_core.navigation.scan_objects import scan_segments
 from pronav_core.navigation.scan_processing import valid_beams
 from pronav_core.navigation.tracking import (
     ObstacleTracker,
@@ -479,7 +479,51 @@ def test_the_returns_are_the_beams_scan_processing_calls_valid(
     values: list[float], limits: tuple[float, float]
 ) -> None:
     scan = Scan(0.0, 0.01, limits[0], limits[1], np.array(values, dtype=np.float64))
-    np.testing.assert_array_equal(returns(scan), valid_beams(scan))
+    segments = scan_segments(scan, CONFIG)
+    np.testing.assert_array_equal(np.sort(segments.beam), np.flatnonzero(valid_beams(scan)))
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.integers(1, 30),
+    st.booleans(),
+)
+def test_segments_cut_the_returns_where_the_module_says_and_fit_their_circles_by_least_squares(
+    seed: int, circles: int, full: bool
+) -> None:
+    rng = np.random.default_rng(seed)
+    beams = 720 if full else BEAMS
+    increment = 2.0 * math.pi / beams if full else INCREMENT
+    angle_min = -math.pi if full else ANGLE_MIN
+    world = np.column_stack((rng.uniform(-6.0, 6.0, (circles, 2)), rng.uniform(0.05, 1.0, circles)))
+    ranges = cast_circles(np.zeros(2), angle_min, increment, beams, world, RANGE_MAX)
+    ranges = ranges + rng.normal(0.0, NOISE, beams)
+    ranges[rng.random(beams) < 0.02] = np.nan
+    ranges[ranges > RANGE_MAX] = np.inf
+    scan = Scan(angle_min, increment, RANGE_MIN, RANGE_MAX, ranges)
+    segments = scan_segments(scan, CONFIG)
+    # every return once, each segment's returns on consecutive beams (across the seam of a full
+    # circle) and within segment_gap of each other, and no two segments that should be one
+    np.testing.assert_array_equal(np.sort(segments.beam), np.flatnonzero(valid_beams(scan)))
+    assert segments.counts.sum() == segments.beam.size
+    steps = np.hypot(*np.diff(segments.points, axis=1))
+    joined = (steps <= CONFIG.segment_gap) & (np.diff(segments.beam) % beams == 1)
+    cut = np.zeros(segments.beam.size, dtype=bool)
+    cut[segments.starts] = True
+    np.testing.assert_array_equal(cut[1:], ~joined)
+    # each fitted circle is the least-squares solution of (K)
+    for index in np.flatnonzero(segments.fitted):
+        first, count = segments.starts[index], segments.counts[index]
+        x, y = segments.points[:, first : first + count]
+        design = np.column_stack((2.0 * x, 2.0 * y, np.ones(count)))
+        (a, b, c), *_ = np.linalg.lstsq(design, x * x + y * y, rcond=None)
+        radius = math.sqrt(c + a * a + b * b)
+        np.testing.assert_allclose(segments.centres[index], [a, b], atol=1e-8)
+        assert segments.radii[index] == pytest.approx(radius, abs=1e-8)
+        residuals = design @ [a, b, c] - (x * x + y * y)
+        roughness = math.sqrt(np.mean(residuals**2)) / (2.0 * radius)
+        assert segments.roughness[index] == pytest.approx(roughness, abs=1e-6)
 
 
 # ----------------------------------------------------------------------------- the filter by hand
