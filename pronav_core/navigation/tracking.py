@@ -62,8 +62,9 @@ have ended) resets the tracker first. A scan with a non-finite pose or time, or 
 geometry (non-finite angles, zero increment, not 0 <= range_min < range_max), is refused and
 changes nothing. Tracks whose numbers stop being finite end.
 
-Vectorized over beams, candidates and track-candidate pairs, the Kalman filter compiled
-(`pronav_core.compiled`); no Python loop over beams or tracks.
+Compiled (`pronav_core.compiled`): the segmentation, the measurements, the prediction and the
+gate, the hits and misses and the survival each run as one loop over their tracks and
+measurements; the assignment is scipy's.
 """
 
 from __future__ import annotations
@@ -76,7 +77,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from pronav_core.compiled import kernel
+from pronav_core.compiled import kernel, read_only
 from pronav_core.navigation.scan_objects import IntArray, ScanSegments, full_circle, scan_segments
 from pronav_core.navigation.tunables import tunable
 from pronav_core.types import BoolArray, FloatArray, Pose2D, Scan
@@ -424,13 +425,186 @@ class TrackedObstacles:
         return position_sigmas(self.covariances[self.moving], self.time, np.asarray(times))
 
 
-# ----------------------------------------------------------------------------- the tracker
 # Columns of the per-track table: radius (m, smoothed), hits, consecutive misses, time of birth
 # and of the last hit, moving (0 or 1), the measurement and time that anchor the current
 # confident streak (NaN time: no streak), since when the speed has been below moving_speed
 # (NaN: it is not).
 RADIUS, HITS, MISSES, BORN, LAST_HIT, MOVING, ANCHOR_X, ANCHOR_Y, ANCHORED, SLOW_SINCE = range(10)
 _COLUMNS = 10
+
+
+# ----------------------------------------------------------------------------- one scan's stages
+@kernel(
+    "(float64[:, :], float64[:], boolean[:], boolean[:], boolean[:], float64, float64, float64,"
+    " float64, float64)"
+)
+def _measurements(
+    centres: FloatArray, radii: FloatArray, fitted: BoolArray, candidate: BoolArray,
+    partial: BoolArray, laser_x: float, laser_y: float, laser_yaw: float,
+    fallback_variance: float, precise_variance: float,
+) -> tuple[IntArray, FloatArray, FloatArray, FloatArray, BoolArray]:  # fmt: skip
+    """Stage 1's measurements (compiled): the segments that may be measured (candidates and
+    partial views), their centres in the odometry frame (the laser at `laser_*`), their noise
+    variances (a fitted full view's precise, the others' the fallback), radii, and whether each
+    is a partial view."""
+    chosen = np.flatnonzero(candidate | partial)
+    count = chosen.size
+    measurements = np.empty((count, 2))
+    variances = np.empty(count)
+    cos_yaw, sin_yaw = math.cos(laser_yaw), math.sin(laser_yaw)
+    for j in range(count):
+        x, y = centres[chosen[j], 0], centres[chosen[j], 1]
+        measurements[j, 0] = laser_x + (cos_yaw * x - sin_yaw * y)
+        measurements[j, 1] = laser_y + (sin_yaw * x + cos_yaw * y)
+        precise = fitted[chosen[j]] and not partial[chosen[j]]
+        variances[j] = precise_variance if precise else fallback_variance
+    return chosen, measurements, variances, radii[chosen], partial[chosen]
+
+
+@kernel(
+    "(float64[:, :], float64[:, :, :], float64[:, :], float64[:, :], float64[:], float64[:],"
+    " boolean[:], float64, float64, float64, float64, int64)"
+)
+def _gate(
+    states: FloatArray, covariances: FloatArray, table: FloatArray, measurements: FloatArray,
+    variances: FloatArray, radii: FloatArray, partial: BoolArray, dt: float,
+    acceleration_noise: float, gate: float, partial_radius_tolerance: float, birth_hits: int,
+) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:  # fmt: skip
+    """Stages 2 and 3 up to the assignment (compiled): the tracks predicted over dt (T1); the
+    assignment's cost per track and measurement, d^2 (T2) within the gate and _IMPOSSIBLE
+    outside it or for a partial view that the track may not take (a tentative track, or one
+    whose radius it does not find within partial_radius_tolerance); and the measurements in no
+    track's gate that are full views (they may start a track)."""
+    predicted, spread = kalman_predict(states, covariances, dt, acceleration_noise)
+    cost = mahalanobis_squared(predicted, spread, measurements, variances)
+    free = ~partial
+    for track in range(cost.shape[0]):
+        tentative = table[track, HITS] < birth_hits
+        for column in range(cost.shape[1]):
+            barred = partial[column] and (
+                tentative or abs(radii[column] - table[track, RADIUS]) > partial_radius_tolerance
+            )
+            if not barred and cost[track, column] <= gate:
+                free[column] = False
+            else:
+                cost[track, column] = _IMPOSSIBLE
+    return predicted, spread, cost, free
+
+
+def _assignment(cost: FloatArray) -> tuple[IntArray, IntArray]:
+    """Track and measurement indices of the gated assignment of least total d^2 (stage 3)."""
+    if cost.size == 0:
+        none = np.empty(0, dtype=np.intp)
+        return none, none
+    rows, columns = linear_sum_assignment(cost)
+    kept = cost[rows, columns] < _IMPOSSIBLE
+    return rows[kept].astype(np.intp), columns[kept].astype(np.intp)
+
+
+@kernel(
+    "(float64[:, :], float64[:, :, :], float64[:, :], int64[:], float64[:, :], float64[:],"
+    " float64[:], boolean[:], float64, float64, float64, float64, float64, float64, float64,"
+    f" {read_only('float64')}, float64, float64, boolean, float64, float64, float64, float64,"
+    " float64)"
+)
+def _hit_and_miss(
+    states: FloatArray, covariances: FloatArray, table: FloatArray, rows: IntArray,
+    measurements: FloatArray, variances: FloatArray, radii: FloatArray, full: BoolArray,
+    time: float, radius_smoothing: float, moving_speed: float, moving_sigmas: float,
+    moving_time: float, static_time: float, anchor_noise: float, ranges: FloatArray,
+    angle_min: float, angle_increment: float, full_circle: bool, range_max: float,
+    laser_x: float, laser_y: float, laser_yaw: float, occlusion_margin: float,
+) -> None:  # fmt: skip
+    """Stages 4, 5 and 7 in place (compiled). The tracks `rows` hit by the measurements: the
+    Kalman update (T3), their counts, and for full views the radius and static or moving (T4),
+    a partial view ending a confident streak (anchor_noise: moving_sigmas sqrt(2)
+    measurement_noise). Every other track: a miss when seen absent or out of view.
+
+    The beam toward an unmatched track's centre decides: it is out of the fan, or the disc is
+    beyond range_max (out of view); it returns farther than the centre by occlusion_margin, or
+    nothing (absent); otherwise (nearer, or NaN) the track is hidden and coasts.
+    """
+    hits = rows.size
+    updated, spread = kalman_update(states[rows], covariances[rows], measurements, variances)
+    confident = confidently_faster(updated[:, 2:], spread, moving_speed, moving_sigmas)
+    judged = False  # a batch of tracks neither moving, nor on a streak, nor confident stays
+    for j in range(hits):
+        row = table[rows[j]]
+        states[rows[j]], covariances[rows[j]] = updated[j], spread[j]
+        row[HITS] += 1.0
+        row[MISSES] = 0.0
+        row[LAST_HIT] = time
+        row[RADIUS] += (radius_smoothing * full[j]) * (radii[j] - row[RADIUS])
+        confident[j] = full[j] and confident[j]
+        judged = judged or confident[j] or row[MOVING] > 0.0 or row[ANCHORED] == row[ANCHORED]
+    for j in range(hits if judged else 0):
+        row = table[rows[j]]
+        if confident[j] and math.isnan(row[ANCHORED]):  # a streak starts here
+            row[ANCHOR_X], row[ANCHOR_Y] = measurements[j, 0], measurements[j, 1]
+            row[ANCHORED] = time
+        elif not confident[j]:
+            row[ANCHORED] = np.nan
+        elapsed = time - row[ANCHORED]
+        moved_x = measurements[j, 0] - row[ANCHOR_X]
+        moved_y = measurements[j, 1] - row[ANCHOR_Y]
+        reach = moving_speed * elapsed + anchor_noise
+        if elapsed >= moving_time and moved_x * moved_x + moved_y * moved_y > reach * reach:
+            row[MOVING] = 1.0
+        slow_since = time if math.isnan(row[SLOW_SINCE]) else min(row[SLOW_SINCE], time)
+        if updated[j, 2] * updated[j, 2] + updated[j, 3] * updated[j, 3] >= moving_speed**2:
+            slow_since = np.nan
+        row[SLOW_SINCE] = slow_since
+        if time - slow_since >= static_time:
+            row[MOVING] = 0.0
+    matched = np.zeros(states.shape[0], dtype=np.bool_)
+    matched[rows] = True
+    beams = ranges.size
+    increment = abs(angle_increment)
+    direction = math.copysign(1.0, angle_increment)
+    for track in range(states.shape[0]):
+        if matched[track]:
+            continue
+        if beams == 0:  # a scan of no beam sees nothing
+            table[track, MISSES] += 1.0
+            continue
+        dx, dy = states[track, 0] - laser_x, states[track, 1] - laser_y
+        distance = math.sqrt(dx * dx + dy * dy)
+        bearing = (math.atan2(dy, dx) - (laser_yaw + angle_min)) * direction
+        beam = np.rint((bearing % TWO_PI) / increment)
+        if full_circle:
+            beam %= beams
+        in_fan = beam <= beams - 1  # NaN compares False
+        seen = ranges[int(beam)] if in_fan else ranges[0]
+        absent = seen > distance + occlusion_margin
+        beyond = distance - table[track, RADIUS] > range_max
+        if not in_fan or beyond or absent:
+            table[track, MISSES] += 1.0
+
+
+@kernel("(float64[:, :], float64[:, :, :], float64[:, :], float64, int64, float64, int64, float64)")
+def _alive(
+    states: FloatArray, covariances: FloatArray, table: FloatArray, time: float,
+    death_misses: int, max_unseen_time: float, birth_hits: int, max_position_variance: float,
+) -> BoolArray:  # fmt: skip
+    """Which tracks live on (stage 5, compiled): a tentative one only from hit to hit; a
+    confirmed one while missed fewer than death_misses times in a row, seen within
+    max_unseen_time and known within max_position_variance; none whose numbers are not
+    finite."""
+    count = states.shape[0]
+    alive = np.empty(count, dtype=np.bool_)
+    for track in range(count):
+        row = table[track]
+        alive[track] = (
+            row[MISSES] < death_misses
+            and time - row[LAST_HIT] <= max_unseen_time
+            and (row[HITS] >= birth_hits or row[LAST_HIT] == time)
+            and covariances[track, 0, 0] + covariances[track, 1, 1] <= max_position_variance
+            and np.isfinite(states[track].sum() + covariances[track].sum())
+        )
+    return alive
+
+
+# ----------------------------------------------------------------------------- the tracker
 
 
 @dataclass
@@ -466,14 +640,6 @@ def laser_pose(pose: Pose2D, mount: Pose2D) -> Pose2D:
         pose.y + sin_yaw * mount.x + cos_yaw * mount.y,
         pose.yaw + mount.yaw,
     )
-
-
-def _to_odometry(local: FloatArray, frame: Pose2D) -> FloatArray:
-    """Points (k, 2) of the frame at `frame` (odometry frame) in the odometry frame."""
-    cos_yaw, sin_yaw = math.cos(frame.yaw), math.sin(frame.yaw)
-    rotation = np.array([[cos_yaw, sin_yaw], [-sin_yaw, cos_yaw]])
-    result: FloatArray = local @ rotation + np.array([frame.x, frame.y])
-    return result
 
 
 def _to_frame(odometry: FloatArray, frame: Pose2D) -> FloatArray:
@@ -547,160 +713,46 @@ class ObstacleTracker:
     ) -> None:
         """Stages 2-7 for one scan; marks in `owned` the segments assigned to moving tracks."""
         config = self.config
-        chosen = (segments.candidate | segments.partial).nonzero()[0]
-        partial = segments.partial[chosen]
-        measurements = _to_odometry(segments.centres[chosen], laser)
-        fallback = config.fallback_noise**2
-        precise = segments.fitted[chosen] & ~partial
-        variances = np.asarray(
-            fallback + (config.measurement_noise**2 - fallback) * precise, dtype=np.float64
-        )
-        radii = segments.radii[chosen]
+        chosen, measurements, variances, radii, partial = _measurements(
+            segments.centres, segments.radii, segments.fitted, segments.candidate,
+            segments.partial, laser.x, laser.y, laser.yaw, config.fallback_noise**2,
+            config.measurement_noise**2,
+        )  # fmt: skip
         tracks = self._tracks
         if tracks.ids.size == 0:
-            self._bear(measurements[~partial], variances[~partial], radii[~partial], time)
+            whole = ~partial
+            self._bear(measurements[whole], variances[whole], radii[whole], time)
             return
-        tracks.states, tracks.covariances = kalman_predict(
-            tracks.states, tracks.covariances, dt, config.acceleration_noise
-        )
-        distances = mahalanobis_squared(tracks.states, tracks.covariances, measurements, variances)
-        if partial.any():
-            self._restrict_partial_views(distances, partial, radii)
-        rows, columns = self._associate(distances)
-        if rows.size:
-            self._hit(
-                rows, measurements[columns], variances[columns], radii[columns],
-                ~partial[columns], time,
-            )  # fmt: skip
-        unmatched = np.ones(tracks.ids.size, dtype=bool)
-        unmatched[rows] = False
-        if unmatched.any():
-            self._count_misses(unmatched.nonzero()[0], scan, laser)
-        # a candidate near a track, but not its pick, starts no duplicate track
-        free: BoolArray = ~((distances <= config.gate).any(axis=0) | partial)
+        tracks.states, tracks.covariances, cost, free = _gate(
+            tracks.states, tracks.covariances, tracks.table, measurements, variances, radii,
+            partial, dt, config.acceleration_noise, config.gate,
+            config.partial_radius_tolerance, config.birth_hits,
+        )  # fmt: skip
+        rows, columns = _assignment(cost)
         free[columns] = False
+        _hit_and_miss(
+            tracks.states, tracks.covariances, tracks.table, rows, measurements[columns],
+            variances[columns], radii[columns], ~partial[columns], time, config.radius_smoothing,
+            config.moving_speed, config.moving_sigmas, config.moving_time, config.static_time,
+            config.moving_sigmas * math.sqrt(2.0) * config.measurement_noise,
+            np.require(scan.ranges, np.float64), scan.angle_min, scan.angle_increment,
+            full_circle(scan), scan.range_max, laser.x, laser.y, laser.yaw,
+            config.occlusion_margin,
+        )  # fmt: skip
         if free.any():
             self._bear(measurements[free], variances[free], radii[free], time)
-        alive = self._alive(time)
-        table = self._tracks.table
+        tracks = self._tracks
+        alive = _alive(
+            tracks.states, tracks.covariances, tracks.table, time, config.death_misses,
+            config.max_unseen_time, config.birth_hits, config.max_position_sigma**2,
+        )  # fmt: skip
+        table = tracks.table
         moving = (
             alive[rows] & (table[rows, MOVING] > 0.0) & (table[rows, HITS] >= config.birth_hits)
         )
         owned[chosen[columns[moving]]] = True
         if not alive.all():
-            self._tracks = self._tracks.keep(alive)
-
-    def _restrict_partial_views(
-        self, distances: FloatArray, partial: BoolArray, radii: FloatArray
-    ) -> None:
-        """Make partial views impossible measurements (d^2 = inf) for tentative tracks and for
-        tracks whose radius they do not find within partial_radius_tolerance."""
-        table = self._tracks.table
-        barred = np.abs(radii - table[:, RADIUS, None]) > self.config.partial_radius_tolerance
-        barred |= table[:, HITS, None] < self.config.birth_hits
-        barred &= partial
-        distances[barred] = np.inf
-
-    def _associate(self, distances: FloatArray) -> tuple[IntArray, IntArray]:
-        """Track and candidate indices of the gated assignment of least total d^2 (stage 3)."""
-        if distances.size == 0:
-            none = np.empty(0, dtype=np.intp)
-            return none, none
-        gated = distances <= self.config.gate
-        cost = distances.copy()
-        cost[~gated] = _IMPOSSIBLE
-        rows, columns = linear_sum_assignment(cost)
-        kept = gated[rows, columns]
-        return rows[kept].astype(np.intp), columns[kept].astype(np.intp)
-
-    def _hit(
-        self,
-        rows: IntArray,
-        measurements: FloatArray,
-        variances: FloatArray,
-        radii: FloatArray,
-        full: BoolArray,
-        time: float,
-    ) -> None:
-        """The tracks hit by a measurement: Kalman update (T3), counts, and for full views the
-        radius and static or moving (T4, stage 7); a partial view ends a confident streak."""
-        tracks = self._tracks
-        config = self.config
-        states, covariances = kalman_update(
-            tracks.states[rows], tracks.covariances[rows], measurements, variances
-        )
-        tracks.states[rows], tracks.covariances[rows] = states, covariances
-        row = tracks.table[rows]
-        row[:, HITS] += 1.0
-        row[:, MISSES] = 0.0
-        row[:, LAST_HIT] = time
-        row[:, RADIUS] += (config.radius_smoothing * full) * (radii - row[:, RADIUS])
-        velocities = states[:, 2:]
-        confident = full & confidently_faster(
-            velocities, covariances, config.moving_speed, config.moving_sigmas
-        )
-        # a track neither moving, nor on a streak, nor confident now stays as it is
-        if (confident | (row[:, MOVING] > 0.0) | (row[:, ANCHORED] == row[:, ANCHORED])).any():
-            self._judge(row, measurements, velocities, confident, time)
-        tracks.table[rows] = row
-
-    def _judge(
-        self,
-        row: FloatArray,
-        measurements: FloatArray,
-        velocities: FloatArray,
-        confident: BoolArray,
-        time: float,
-    ) -> None:
-        """Static or moving (T4) in the table rows of tracks hit by a measurement (stage 7)."""
-        config = self.config
-        starts = confident & np.isnan(row[:, ANCHORED])
-        row[starts, ANCHOR_X : ANCHOR_Y + 1] = measurements[starts]
-        row[starts, ANCHORED] = time
-        row[~confident, ANCHORED] = np.nan
-        elapsed = time - row[:, ANCHORED]
-        moved = measurements - row[:, ANCHOR_X : ANCHOR_Y + 1]
-        moved *= moved
-        reach = config.moving_speed * elapsed + (
-            config.moving_sigmas * math.sqrt(2.0) * config.measurement_noise
-        )
-        becomes_moving = (elapsed >= config.moving_time) & (
-            moved[:, 0] + moved[:, 1] > reach * reach
-        )
-        slow_since = np.fmin(row[:, SLOW_SINCE], time)
-        slow_since[np.einsum("ni,ni->n", velocities, velocities) >= config.moving_speed**2] = np.nan
-        row[:, SLOW_SINCE] = slow_since
-        row[becomes_moving, MOVING] = 1.0
-        row[time - slow_since >= config.static_time, MOVING] = 0.0
-
-    def _count_misses(self, rows: IntArray, scan: Scan, laser: Pose2D) -> None:
-        """A miss for each unmatched track seen absent or out of view (stage 5).
-
-        The beam toward the track's centre decides: it is out of the fan, or the disc is beyond
-        range_max (out of view); it returns farther than the centre by occlusion_margin, or
-        nothing (absent); otherwise (nearer, or NaN) the track is hidden and coasts.
-        """
-        tracks = self._tracks
-        beams = scan.ranges.size
-        if beams == 0:  # a scan of no beam sees nothing
-            tracks.table[rows, MISSES] += 1.0
-            return
-        dx = tracks.states[rows, 0] - laser.x
-        dy = tracks.states[rows, 1] - laser.y
-        distance = np.sqrt(dx * dx + dy * dy)
-        increment = abs(scan.angle_increment)
-        bearing = (np.arctan2(dy, dx) - (laser.yaw + scan.angle_min)) * math.copysign(
-            1.0, scan.angle_increment
-        )
-        beam = np.rint(np.mod(bearing, TWO_PI) / increment)
-        if full_circle(scan):
-            beam %= beams
-        in_fan = beam <= beams - 1  # NaN compares False
-        seen = scan.ranges[np.where(in_fan, beam, 0).astype(np.intp)]
-        absent = seen > distance + self.config.occlusion_margin
-        beyond = distance - tracks.table[rows, RADIUS] > scan.range_max
-        missed = ~in_fan | beyond | absent
-        tracks.table[rows[missed], MISSES] += 1.0
+            self._tracks = tracks.keep(alive)
 
     def _bear(
         self, measurements: FloatArray, variances: FloatArray, radii: FloatArray, time: float
@@ -723,24 +775,6 @@ class ObstacleTracker:
         self._next_id += count
         born = _Tracks(ids, states, covariances, table)
         self._tracks = self._tracks.extend(born) if self._tracks.ids.size else born
-
-    def _alive(self, time: float) -> BoolArray:
-        """Which tracks live on (stage 5): a tentative one only from hit to hit; a confirmed one
-        while missed fewer than death_misses times in a row, seen within max_unseen_time and
-        known within max_position_sigma; none whose numbers are not finite."""
-        tracks = self._tracks
-        config = self.config
-        table = tracks.table
-        position_variance = tracks.covariances[:, 0, 0] + tracks.covariances[:, 1, 1]
-        finite = np.isfinite(tracks.states.sum(axis=1) + tracks.covariances.sum(axis=(1, 2)))
-        alive: BoolArray = (
-            (table[:, MISSES] < config.death_misses)
-            & (time - table[:, LAST_HIT] <= config.max_unseen_time)
-            & ((table[:, HITS] >= config.birth_hits) | (table[:, LAST_HIT] == time))
-            & (position_variance <= config.max_position_sigma**2)
-            & finite
-        )
-        return alive
 
     def _moving_beams(
         self, scan: Scan, segments: ScanSegments, laser: Pose2D, owned: BoolArray
