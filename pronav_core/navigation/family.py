@@ -70,14 +70,25 @@ from pronav_core.paper.law import continuity_deviation, deviation_for_constant, 
 from pronav_core.types import FloatArray, Goal, Pose2D
 
 
+@kernel("(float64[:], int64)")
 def sector_minima(values: FloatArray, sectors: int) -> np.ndarray:
-    """Index of the smallest finite value in each of `sectors` equal runs of `values`."""
+    """Index of the smallest finite value in each of `sectors` equal runs of `values` (compiled;
+    a run holding a NaN has none, as numpy's argmin takes the NaN)."""
     width = -(-values.size // sectors)
-    padded = np.full(width * sectors, np.inf)
-    padded[: values.size] = values
-    best = padded.reshape(sectors, width).argmin(axis=1) + width * np.arange(sectors)
-    finite: np.ndarray = best[np.isfinite(padded[best])]
-    return finite
+    best = np.empty(sectors, dtype=np.int64)
+    found = 0
+    for sector in range(sectors):
+        index, lowest = -1, np.inf
+        for k in range(sector * width, min((sector + 1) * width, values.size)):
+            if math.isnan(values[k]):
+                index, lowest = k, np.nan
+                break
+            if index < 0 or values[k] < lowest:
+                index, lowest = k, values[k]
+        if index >= 0 and math.isfinite(lowest):
+            best[found] = index
+            found += 1
+    return best[:found]
 
 
 @kernel("(float64[:, :], float64[:, :], float64[:], float64, float64)")
@@ -724,7 +735,7 @@ class FamilyAvoidance:
         N, realign = float(candidates.N[best]), bool(candidates.realign[best])
         chosen = int(candidates.index[best])
         target = goal if chosen == 0 else Goal(*frame.to_odom(targets.points[chosen]).tolist())
-        turn = abs(float(wrap_to_pi(candidates.sigma[best] - candidates.heading)))
+        turn = abs(wrap(float(candidates.sigma[best]) - candidates.heading))
         self._choice = (target, N)
         self._turning = realign and turn > 0.5 * config.heading_tolerance
         new_law = self._adopt(context, target, N, realign, candidates.anchored)
@@ -734,14 +745,8 @@ class FamilyAvoidance:
         clearance_ahead = float(clearance.surface[best][ahead].min()) - config.robot_radius
         diagnostics["clearance"] = clearance_ahead - config.safety_margin
         diagnostics["cost"] = float(cost[best])
-        speed = float(
-            np.clip(
-                0.5
-                + clearance_ahead / (2.0 * (tunables.clearance_preference + config.safety_margin)),
-                0.5,
-                1.0,
-            )
-        )
+        comfortable = 2.0 * (tunables.clearance_preference + config.safety_margin)
+        speed = min(max(0.5 + clearance_ahead / comfortable, 0.5), 1.0)
         return Guidance(
             new_law,
             avoiding=chosen != 0,

@@ -15,7 +15,7 @@ import numpy as np
 from pronav_core.angles import TWO_PI
 from pronav_core.compiled import kernel
 from pronav_core.paper.closed_form import singular_start
-from pronav_core.paper.law import continuity_deviation, pn_heading
+from pronav_core.paper.law import continuity_deviation
 from pronav_core.types import FloatArray, Goal
 
 
@@ -40,8 +40,9 @@ class LawParameters:
         return self.sigma
 
     def heading(self) -> float:
-        """The law's heading N sigma + a (19) at the last tracked sigma (unwrapped)."""
-        return float(pn_heading(self.sigma, self.N, self.a))
+        """The law's heading N sigma + a (19) at the last tracked sigma (unwrapped):
+        law.pn_heading's arithmetic on floats, as every control step asks for it."""
+        return self.N * self.sigma + self.a
 
     def switched(self, target: Goal, N: float, x: float, y: float) -> LawParameters:
         """The law toward a new target with the deviation of the continuity condition (54).

@@ -80,13 +80,10 @@ class CostToGo:
 
     def at(self, points: FloatArray) -> FloatArray:
         """Cost-to-go at points (..., 2) of the odometry frame; straight to the goal off-grid."""
-        size = self.values.shape[0]
-        i = np.rint((points[..., 0] - self.origin[0]) / self.cell)
-        j = np.rint((points[..., 1] - self.origin[1]) / self.cell)
-        inside = (i >= 0) & (i < size) & (j >= 0) & (j < size)  # False for NaN too
-        flat = np.where(inside, i * size + j, 0).astype(np.intp)
-        straight = np.hypot(points[..., 0] - self.goal[0], points[..., 1] - self.goal[1])
-        value: FloatArray = np.where(inside, self.values.ravel()[flat], straight)
+        flat = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        value: FloatArray = _cost_at(
+            self.values, self.origin[0], self.origin[1], self.cell, *self.goal, flat
+        ).reshape(np.shape(points)[:-1])
         return value
 
     def descend(self, start: tuple[float, float], distance: float) -> tuple[float, float]:
@@ -94,15 +91,53 @@ class CostToGo:
         size = self.values.shape[0]
         i = min(max(round((start[0] - self.origin[0]) / self.cell), 0), size - 1)
         j = min(max(round((start[1] - self.origin[1]) / self.cell), 0), size - 1)
-        padded = np.pad(self.values, 1, constant_values=np.inf)
-        for _ in range(max(1, round(distance / self.cell))):
-            window = padded[i : i + 3, j : j + 3]
-            best = int(np.argmin(window))
-            d_i, d_j = divmod(best, 3)
-            if window[d_i, d_j] >= padded[i + 1, j + 1]:
-                break  # at the goal or in a minimum
-            i, j = i + d_i - 1, j + d_j - 1
+        i, j = _descend(self.values, i, j, max(1, round(distance / self.cell)))
         return self.origin[0] + self.cell * i, self.origin[1] + self.cell * j
+
+
+@kernel("(float64[:, :], float64, float64, float64, float64, float64, float64[:, :])")
+def _cost_at(
+    values: FloatArray,
+    origin_x: float,
+    origin_y: float,
+    cell: float,
+    goal_x: float,
+    goal_y: float,
+    points: FloatArray,
+) -> FloatArray:
+    """CostToGo.at for points (k, 2) (compiled): the value of the cell nearest each point, the
+    straight distance to the goal off the grid (and for NaN points)."""
+    rows, columns = values.shape
+    value = np.empty(points.shape[0])
+    for k in range(points.shape[0]):
+        x, y = points[k, 0], points[k, 1]
+        i = np.rint((x - origin_x) / cell)
+        j = np.rint((y - origin_y) / cell)
+        if 0 <= i < rows and 0 <= j < columns:  # False for NaN too
+            value[k] = values[int(i), int(j)]
+        else:
+            value[k] = math.hypot(x - goal_x, y - goal_y)
+    return value
+
+
+@kernel("(float64[:, :], int64, int64, int64)")
+def _descend(values: FloatArray, i: int, j: int, steps: int) -> tuple[int, int]:
+    """CostToGo.descend's cells (compiled): up to `steps` moves to the lowest of the 3 x 3
+    cells around (i, j) (the first in row order among equals; off the grid counts as inf),
+    stopping where none is lower than the cell itself."""
+    rows, columns = values.shape
+    for _ in range(steps):
+        best_i, best_j, lowest = i, j, np.inf
+        for d_i in range(-1, 2):
+            for d_j in range(-1, 2):
+                n_i, n_j = i + d_i, j + d_j
+                value = values[n_i, n_j] if 0 <= n_i < rows and 0 <= n_j < columns else np.inf
+                if value < lowest:
+                    best_i, best_j, lowest = n_i, n_j, value
+        if not lowest < values[i, j]:
+            break  # at the goal or in a minimum
+        i, j = best_i, best_j
+    return i, j
 
 
 class ObstacleMemory:
