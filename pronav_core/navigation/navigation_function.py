@@ -19,9 +19,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
-from pronav_core.compiled import kernel
+from pronav_core.compiled import kernel, read_only
 from pronav_core.types import FloatArray
 
 _DIAGONAL = math.sqrt(2.0)
@@ -194,16 +193,10 @@ class ObstacleMemory:
         x, y, yaw = robot
         self._recentre(x, y)
         assert self._origin is not None
-        centres_x = self._origin[0] + self.cell * np.arange(self.size)
-        centres_y = self._origin[1] + self.cell * np.arange(self.size)
-        dx = centres_x[:, None] - x
-        dy = centres_y[None, :] - y
-        beam = np.rint((np.arctan2(dy, dx) - yaw - beams[0]) / beams[1]) % (2 * math.pi / beams[1])
-        beam = beam.astype(np.intp)
-        free_range = np.where(
-            beam < beams[2].size, beams[2][np.minimum(beam, beams[2].size - 1)], 0.0
-        )
-        self._seen[np.hypot(dx, dy) < free_range - self.cell] = -np.inf
+        _forget_seen_through(
+            self._seen, *self._origin, self.cell, x, y, yaw, beams[0], beams[1],
+            np.require(beams[2], np.float64),
+        )  # fmt: skip
         i = np.rint((points[:, 0] - self._origin[0]) / self.cell).astype(np.intp)
         j = np.rint((points[:, 1] - self._origin[1]) / self.cell).astype(np.intp)
         keep = (i >= 0) & (i < self.size) & (j >= 0) & (j < self.size)
@@ -223,6 +216,31 @@ class ObstacleMemory:
         if src_i.stop > src_i.start and src_j.stop > src_j.start:
             out[dst_i, dst_j] = time - self._seen[src_i, src_j] < self.memory
         return out
+
+
+@kernel(
+    "(float64[:, :], float64, float64, float64, float64, float64, float64, float64, float64,"
+    f" {read_only('float64')})"
+)
+def _forget_seen_through(
+    seen: FloatArray, origin_x: float, origin_y: float, cell: float, x: float, y: float,
+    yaw: float, angle_min: float, angle_increment: float, free_ranges: FloatArray,
+) -> None:  # fmt: skip
+    """ObstacleMemory.update's forgetting (compiled): each remembered cell nearer the laser (at
+    x, y, yaw) than its beam's free range, less a cell, is forgotten (-inf); cells not
+    remembered are left as they are."""
+    beams = free_ranges.size
+    period = 2 * math.pi / angle_increment  # a full turn, in beams
+    for i in range(seen.shape[0]):
+        for j in range(seen.shape[1]):
+            if seen[i, j] == -np.inf:
+                continue
+            dx = origin_x + cell * i - x
+            dy = origin_y + cell * j - y
+            beam = int(np.rint((math.atan2(dy, dx) - yaw - angle_min) / angle_increment) % period)
+            free = free_ranges[beam] if beam < beams else 0.0
+            if math.hypot(dx, dy) < free - cell:
+                seen[i, j] = -np.inf
 
 
 def cost_to_go(
@@ -266,15 +284,8 @@ def cost_to_go(
         j = np.rint((points[:, 1] - origin[1]) / cell).astype(np.intp)
         keep = (i >= 0) & (i < size) & (j >= 0) & (j < size)
         occupied[i[keep], j[keep]] = True
-    clearance = (
-        ndimage.distance_transform_edt(~occupied) * cell
-        if occupied.any()
-        else np.full((size, size), np.inf)
-    )
-    blocked = clearance < inflation
+    blocked, weight = _near_returns(occupied, cell, inflation, caution, caution_cost)
     free = ~blocked
-    # cells within `caution` of a return cost more to cross: narrow gaps are a last resort
-    weight = np.where(clearance < caution, 1.0 + caution_cost, 1.0)
     # the way enters the grid where the way to the goal starts
     goal_i = round((goal[0] - origin[0]) / cell)
     goal_j = round((goal[1] - origin[1]) / cell)
@@ -286,13 +297,57 @@ def cost_to_go(
         border[[0, -1], :] = True
         border[:, [0, -1]] = True
         entry = np.flatnonzero(border & free)
-        cells_x = origin[0] + cell * np.arange(size)
-        cells_y = origin[1] + cell * np.arange(size)
-        gx, gy = np.meshgrid(cells_x, cells_y, indexing="ij")
-        entry_cost = np.hypot(gx.ravel()[entry] - goal[0], gy.ravel()[entry] - goal[1]) / cell
+        entry_x = origin[0] + cell * np.arange(size)[entry // size]
+        entry_y = origin[1] + cell * np.arange(size)[entry % size]
+        entry_cost = np.hypot(entry_x - goal[0], entry_y - goal[1]) / cell
     distance = _grid_distances(free, weight, entry.astype(np.int64), entry_cost)
-    values = distance * cell
-    if blocked.any():
-        nearest_free = ndimage.minimum_filter(np.where(blocked, np.inf, values), size=3) + cell
-        values = np.where(blocked, nearest_free, values)
+    values = _enter_blocked(distance * cell, blocked, cell)
     return CostToGo(origin, cell, values, goal)
+
+
+@kernel("(boolean[:, :], float64, float64, float64, float64)")
+def _near_returns(
+    occupied: np.ndarray, cell: float, inflation: float, caution: float, caution_cost: float
+) -> tuple[np.ndarray, FloatArray]:
+    """cost_to_go's blocked cells (nearer an occupied cell than `inflation`, m, centre to
+    centre) and the weight of each cell (1 + caution_cost nearer one than `caution`, else 1)
+    (compiled): the Euclidean distance transform's values, taken only within reach of the
+    occupied cells, which is all these thresholds need."""
+    rows, columns = occupied.shape
+    reach = math.ceil(max(inflation, caution) / cell)
+    nearest = np.full((rows, columns), np.inf)  # squared distance (cells) to an occupied cell
+    for i in range(rows):
+        for j in range(columns):
+            if not occupied[i, j]:
+                continue
+            for n_i in range(max(i - reach, 0), min(i + reach + 1, rows)):
+                for n_j in range(max(j - reach, 0), min(j + reach + 1, columns)):
+                    squared = float((n_i - i) ** 2 + (n_j - j) ** 2)
+                    nearest[n_i, n_j] = min(nearest[n_i, n_j], squared)
+    blocked = np.empty((rows, columns), dtype=np.bool_)
+    weight = np.empty((rows, columns))
+    for i in range(rows):
+        for j in range(columns):
+            clearance = math.sqrt(nearest[i, j]) * cell
+            blocked[i, j] = clearance < inflation
+            weight[i, j] = 1.0 + caution_cost if clearance < caution else 1.0
+    return blocked, weight
+
+
+@kernel("(float64[:, :], boolean[:, :], float64)")
+def _enter_blocked(values: FloatArray, blocked: np.ndarray, cell: float) -> FloatArray:
+    """The values with each blocked cell's replaced by its best free neighbour's (3 x 3) plus
+    one cell (compiled): a point just inside the inflation still has a finite, larger cost."""
+    rows, columns = values.shape
+    entered = values.copy()
+    for i in range(rows):
+        for j in range(columns):
+            if not blocked[i, j]:
+                continue
+            best = np.inf
+            for n_i in range(max(i - 1, 0), min(i + 2, rows)):
+                for n_j in range(max(j - 1, 0), min(j + 2, columns)):
+                    if not blocked[n_i, n_j]:
+                        best = min(best, values[n_i, n_j])
+            entered[i, j] = best + cell
+    return entered
