@@ -131,17 +131,44 @@ def surface_clearance(points: FloatArray, centres: FloatArray, raw_radii: FloatA
     if centres.shape[0] == 0:
         return clearance
     for row in range(rows):
+        first = 0  # the previous point's nearest circle, tried first: most others are then skipped
         for k in range(samples):
             x, y = points[row, k, 0], points[row, k, 1]
             if math.isnan(x) or math.isnan(y):
                 clearance[row, k] = np.nan
                 continue
-            nearest = np.inf
+            dx, dy = x - centres[first, 0], y - centres[first, 1]
+            nearest = math.sqrt(dx * dx + dy * dy) - raw_radii[first]
             for circle in range(centres.shape[0]):
                 dx, dy = x - centres[circle, 0], y - centres[circle, 1]
-                nearest = min(nearest, math.sqrt(dx * dx + dy * dy) - raw_radii[circle])
+                # the distance is at least the larger offset: past the nearest, no need of it
+                if max(abs(dx), abs(dy)) - raw_radii[circle] > nearest + 1e-9:
+                    continue
+                distance = math.sqrt(dx * dx + dy * dy) - raw_radii[circle]
+                if distance < nearest:
+                    nearest, first = distance, circle
             clearance[row, k] = nearest
     return clearance
+
+
+@kernel("(float64[:, :, :], float64[:, :], float64[:], float64)")
+def _within_box(
+    points: FloatArray, centres: FloatArray, raw_radii: FloatArray, margin: float
+) -> np.ndarray:
+    """Which circles reach into the square around the origin that holds every point (n, k, 2)
+    grown by `margin` (compiled): the others are too far to matter to any path's clearance."""
+    box = margin
+    extent = 0.0
+    for row in range(points.shape[0]):
+        for k in range(points.shape[1]):
+            extent = max(extent, abs(points[row, k, 0]), abs(points[row, k, 1]))  # NaN skipped
+    box += extent
+    close = np.empty(centres.shape[0], dtype=np.bool_)
+    for circle in range(centres.shape[0]):
+        close[circle] = (
+            max(abs(centres[circle, 0]), abs(centres[circle, 1])) - raw_radii[circle] < box
+        )
+    return close
 
 
 @kernel(
@@ -323,10 +350,20 @@ class _RobotFrame:
         )
 
     def to_odom(self, points: FloatArray) -> FloatArray:
-        odom = np.empty_like(points)
-        odom[..., 0] = self.pose.x + self.cos_yaw * points[..., 0] - self.sin_yaw * points[..., 1]
-        odom[..., 1] = self.pose.y + self.sin_yaw * points[..., 0] + self.cos_yaw * points[..., 1]
-        return odom
+        flat = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        odom: FloatArray = _to_odom(flat, self.pose.x, self.pose.y, self.cos_yaw, self.sin_yaw)
+        return odom.reshape(np.shape(points))
+
+
+@kernel("(float64[:, :], float64, float64, float64, float64)")
+def _to_odom(points: FloatArray, x: float, y: float, cos_yaw: float, sin_yaw: float) -> FloatArray:
+    """Robot-frame points (k, 2) of the robot at (x, y) heading (cos_yaw, sin_yaw) in the
+    odometry frame (compiled)."""
+    odom = np.empty_like(points)
+    for k in range(points.shape[0]):
+        odom[k, 0] = x + cos_yaw * points[k, 0] - sin_yaw * points[k, 1]
+        odom[k, 1] = y + sin_yaw * points[k, 0] + cos_yaw * points[k, 1]
+    return odom
 
 
 @dataclass(frozen=True)
@@ -349,14 +386,16 @@ class _Targets:
 
 @dataclass(frozen=True)
 class _Candidates:
-    """The family: per path its N, target index, whether it turns first, its LOS angle and its
-    points (n, samples, 2); heading: the direction they leave in (robot frame); anchored: the
-    law's heading had drifted from the actual one, so they leave at the actual one."""
+    """The family: per path its N, target index, whether it turns first, its LOS angle, how far
+    (rad) its target lies from the heading, and its points (n, samples, 2); heading: the
+    direction they leave in (robot frame); anchored: the law's heading had drifted from the
+    actual one, so they leave at the actual one."""
 
     N: FloatArray
     index: np.ndarray
     realign: np.ndarray
     sigma: FloatArray
+    turn: FloatArray
     points: FloatArray
     heading: float
     anchored: bool
@@ -560,7 +599,8 @@ class FamilyAvoidance:
             candidate_paths(targets.ranges[index], sigma, N, a, horizon, config.path_samples)
             + targets.points[index][:, None, :]
         )
-        return _Candidates(N, index, realign, sigma, points, heading, anchored)
+        turn = np.abs(wrap_to_pi(sigma - heading))
+        return _Candidates(N, index, realign, sigma, turn, points, heading, anchored)
 
     def _clearance(
         self, points: FloatArray, near: _NearCircles, fov: tuple[float, float], heading: float
@@ -568,13 +608,12 @@ class FamilyAvoidance:
         """The disc's clearance along every path: contact rejects a path, margins cost; and how
         much each turns, from the `heading` it leaves at."""
         config, tunables = self.config, self.tunables
-        box = (
-            np.nanmax(np.abs(points))
-            + config.robot_radius
-            + config.safety_margin
-            + (tunables.clearance_preference)
+        close = _within_box(
+            points,
+            near.centres,
+            near.raw,
+            config.robot_radius + config.safety_margin + tunables.clearance_preference,
         )
-        close = np.abs(near.centres).max(axis=1) - near.raw < box
         surface = surface_clearance(points, near.centres[close], near.raw[close])
         margin = config.robot_radius + config.safety_margin
         steps, turning, feasible, within_margin, uncomfortable = _path_measures(
@@ -601,8 +640,7 @@ class FamilyAvoidance:
         """Cost in metres of every path (inf: not free): length, cost-to-go from its end,
         turning, margins, stopping to turn, changing target; less the goal preference."""
         config, tunables = self.config, self.tunables
-        heading, N, index = candidates.heading, candidates.N, candidates.index
-        turn = np.abs(wrap_to_pi(candidates.sigma - heading))
+        N, index, turn = candidates.N, candidates.index, candidates.turn
         seconds_to_metres = config.linear_speed / config.max_angular_speed
         cost = (
             clearance.steps.sum(axis=1)
@@ -735,7 +773,7 @@ class FamilyAvoidance:
         N, realign = float(candidates.N[best]), bool(candidates.realign[best])
         chosen = int(candidates.index[best])
         target = goal if chosen == 0 else Goal(*frame.to_odom(targets.points[chosen]).tolist())
-        turn = abs(wrap(float(candidates.sigma[best]) - candidates.heading))
+        turn = float(candidates.turn[best])
         self._choice = (target, N)
         self._turning = realign and turn > 0.5 * config.heading_tolerance
         new_law = self._adopt(context, target, N, realign, candidates.anchored)

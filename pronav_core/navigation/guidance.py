@@ -14,7 +14,7 @@ import numpy as np
 
 from pronav_core.angles import TWO_PI
 from pronav_core.compiled import kernel
-from pronav_core.paper.closed_form import singular_start
+from pronav_core.errors import NavigationConstantError
 from pronav_core.paper.law import continuity_deviation
 from pronav_core.types import FloatArray, Goal
 
@@ -57,8 +57,11 @@ class LawParameters:
 
     def is_singular(self, margin: float) -> bool:
         """Whether the law heads (nearly) straight away from its target: x within `margin` of
-        pi (44)."""
-        return bool(singular_start(self.sigma, self.N, self.a, margin))
+        pi (44); closed_form.singular_start's test on floats, as every scan's step asks."""
+        M = self.N - 1.0
+        if not M >= 0.0:
+            raise NavigationConstantError(self.N)
+        return M > 0.0 and abs(wrap(M * self.sigma + self.a - math.pi)) <= margin
 
 
 def los_rate(

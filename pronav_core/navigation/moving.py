@@ -74,6 +74,8 @@ class MovingObstacles:
         uncertainty on its worst axis (V3)."""
         fast = confidently_faster(tracked.velocities, tracked.covariances, fast_speed, sigmas)
         moving = tracked.moving | fast
+        if not moving.any():  # the common case among still things: nothing to select
+            return cls.none(tracked.time)
         covariances = tracked.covariances[moving]
         return cls(
             tracked.time,

@@ -19,7 +19,8 @@ from pronav_core.navigation.guidance import LawParameters, candidate_paths, los_
 from pronav_core.navigation.navigation_function import ObstacleMemory, cost_to_go
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.scan_processing import scan_obstacles, valid_beams
-from pronav_core.paper.closed_form import closed_form_paths
+from pronav_core.paper.closed_form import closed_form_paths, singular_start
+from pronav_core.paper.law import pn_heading
 from pronav_core.types import (
     Command,
     Goal,
@@ -562,3 +563,21 @@ def test_the_papers_figure_14_is_crossed_to_its_goal_in_both_modes(mode: str) ->
     world = load_world(Path(__file__).resolve().parents[2] / "worlds/fig14_multi_obstacle.yaml")
     result = run_episode(world, Navigator(config_for_robot(world.robot_limits(), mode)))
     assert result.success and not result.collision, result.final_state
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.floats(1.0, 10.0),
+    st.floats(-20.0, 20.0),
+    st.floats(-20.0, 20.0),
+    st.sampled_from([1e-9, 1e-3, 0.1]),
+    st.booleans(),
+)
+def test_the_laws_heading_and_singular_start_are_the_papers_on_floats(
+    N: float, sigma: float, a: float, margin: float, aimed: bool
+) -> None:
+    if aimed:  # right at (or near) the singular start x = pi (44)
+        a = math.pi - (N - 1.0) * sigma + 0.5 * margin
+    law = LawParameters(N=N, a=a, target=Goal(1.0, 0.0), sigma=sigma)
+    assert law.heading() == float(pn_heading(sigma, N, a))
+    assert law.is_singular(margin) == bool(singular_start(sigma, N, a, margin))
