@@ -144,6 +144,10 @@ class NavigatorTunables:
     fast_track_sigmas: float = tunable(2.0, "Standard deviations of that margin.")
 
 
+_NO_TRACKS = np.empty((0, 6))
+_NO_TRACKS.flags.writeable = False
+
+
 @dataclass(frozen=True)
 class _ScanView:
     """A scan's share of the work: what stands still (its obstacles), what moves (the moving
@@ -155,6 +159,8 @@ class _ScanView:
     moving: MovingObstacles
     tracks: TrackedObstacles | None
     guidance: Guidance | None
+    track_rows: FloatArray = field(default_factory=lambda: _NO_TRACKS)
+    """The tracks as StepResult.obstacles rows (read-only: every step of this scan shares them)."""
 
 
 @dataclass
@@ -202,28 +208,29 @@ def _drive(
     return x, y, yaw, v, w
 
 
-def _track_rows(tracks: TrackedObstacles | None) -> FloatArray:
-    """The tracks as StepResult.obstacles rows: x, y, vx, vy, radius, moving (1 or 0)."""
-    if tracks is None:
-        return np.empty((0, 6))
-    return np.column_stack(
+def _track_rows(tracks: TrackedObstacles) -> FloatArray:
+    """The tracks as StepResult.obstacles rows: x, y, vx, vy, radius, moving (1 or 0);
+    read-only."""
+    rows = np.column_stack(
         (tracks.positions, tracks.velocities, tracks.radii, tracks.moving.astype(np.float64))
     )
+    rows.flags.writeable = False
+    return rows
 
 
 def _finite(observation: Observation) -> bool:
     """Whether pose, velocity and goal are all finite numbers."""
-    values = [
-        observation.time,
-        observation.pose.x,
-        observation.pose.y,
-        observation.pose.yaw,
-        observation.velocity.v,
-        observation.velocity.w,
-    ]
-    if observation.goal is not None:
-        values += [observation.goal.x, observation.goal.y]
-    return all(math.isfinite(value) for value in values)
+    pose, velocity, goal = observation.pose, observation.velocity, observation.goal
+    isfinite = math.isfinite
+    return (
+        isfinite(observation.time)
+        and isfinite(pose.x)
+        and isfinite(pose.y)
+        and isfinite(pose.yaw)
+        and isfinite(velocity.v)
+        and isfinite(velocity.w)
+        and (goal is None or (isfinite(goal.x) and isfinite(goal.y)))
+    )
 
 
 class Navigator:
@@ -290,15 +297,17 @@ class Navigator:
         moving = MovingObstacles.of_tracks(
             tracks, self.tunables.fast_track_speed, self.tunables.fast_track_sigmas
         )
-        return _ScanView(scan, obstacles, moving, tracks, None)
+        return _ScanView(scan, obstacles, moving, tracks, None, _track_rows(tracks))
 
     # ------------------------------------------------------------------ step
     def step(self, observation: Observation) -> StepResult:
         """One control step: the command, the state, the predicted path (42) and diagnostics."""
         if not _finite(observation):
             return self._stopped(self._state, event="non-finite observation")
-        measured = plausible(Command(observation.velocity.v, observation.velocity.w), self.config)
-        observation = replace(observation, velocity=Velocity(measured.v, measured.w))
+        velocity = observation.velocity
+        measured = plausible(Command(velocity.v, velocity.w), self.config)
+        if (measured.v, measured.w) != (velocity.v, velocity.w):
+            observation = replace(observation, velocity=Velocity(measured.v, measured.w))
         dt = self._control_period(observation.time)
         self._now = observation.time
         if observation.goal is None:
@@ -586,6 +595,7 @@ class Navigator:
         config, law, pose = self.config, guidance.law, observation.pose
         target_range = math.hypot(law.target.x - pose.x, law.target.y - pose.y)
         tracks = None if view is None else view.tracks
+        rows = _NO_TRACKS if view is None else view.track_rows
         diagnostics: dict[str, float | str] = {
             "N": law.N,
             "a": law.a,
@@ -605,9 +615,7 @@ class Navigator:
             else predicted_path(pose.x, pose.y, law, config.path_samples)
         )
         subgoal = law.target if guidance.avoiding else None
-        return StepResult(
-            verdict.command, self._state, plan, subgoal, diagnostics, _track_rows(tracks)
-        )
+        return StepResult(verdict.command, self._state, plan, subgoal, diagnostics, rows)
 
     def _record(self, command: Command) -> None:
         """Keep what was sent when, for the latency's prediction (a command sent at the

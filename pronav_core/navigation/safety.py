@@ -259,14 +259,14 @@ def safe_command(
         return SafetyVerdict(wanted, False, False)  # turning in place sweeps no new area
     radius = config.robot_radius + tunables.contact_margin
     accel, angular_accel = config.max_linear_accel, config.max_angular_accel
-    shares = np.array(tunables.speed_shares) if wanted.v > 0.0 else np.ones(1)
-    commands = np.stack((wanted.v * shares, wanted.w * shares), axis=-1)
+    shares = tunables.speed_shares if wanted.v > 0.0 else (1.0,)
+    commands = np.array([(wanted.v * share, wanted.w * share) for share in shares])
     times, poses = stopping_motions(
         measured.v, measured.w, commands, period, accel, angular_accel, tunables.substep
     )
-    blocked = blocked_motions(poses, times, points, moving, now, radius, tunables)
-    if not blocked.all():
-        first = int(np.argmin(blocked))
+    blocked = blocked_motions(poses, times, points, moving, now, radius, tunables).tolist()
+    if not all(blocked):
+        first = blocked.index(False)
         command = Command(float(commands[first, 0]), float(commands[first, 1]))
         return SafetyVerdict(command, first > 0, False)
     if measured.v > tunables.creep_speed:  # brake along the stop the last command kept

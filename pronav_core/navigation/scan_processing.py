@@ -75,26 +75,31 @@ class ScanObstacles:
         cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
         dx, dy = self.origin.x - pose.x, self.origin.y - pose.y
         turn = self.origin.yaw - pose.yaw
-        cos_turn, sin_turn = math.cos(turn), math.sin(turn)
-        moved = np.empty_like(self.points)
-        moved[:, 0] = (
-            cos_yaw * dx
-            + sin_yaw * dy
-            + cos_turn * self.points[:, 0]
-            - sin_turn * self.points[:, 1]
+        return _moved(
+            self.points,
+            cos_yaw * dx + sin_yaw * dy,
+            -sin_yaw * dx + cos_yaw * dy,
+            math.cos(turn),
+            math.sin(turn),
         )
-        moved[:, 1] = (
-            -sin_yaw * dx
-            + cos_yaw * dy
-            + sin_turn * self.points[:, 0]
-            + cos_turn * self.points[:, 1]
-        )
-        return moved
 
     def fov_from(self, pose: Pose2D) -> tuple[float, float]:
         """The field of view (rad) in the robot frame at `pose`."""
         turn = self.origin.yaw - pose.yaw
         return (self.fov[0] + turn, self.fov[1] + turn)
+
+
+@kernel("(float64[:, :], float64, float64, float64, float64)")
+def _moved(
+    points: FloatArray, shift_x: float, shift_y: float, cos_turn: float, sin_turn: float
+) -> FloatArray:
+    """Points (k, 2) turned by the angle of (cos_turn, sin_turn), then shifted (compiled)."""
+    moved = np.empty_like(points)
+    for k in range(points.shape[0]):
+        x, y = points[k, 0], points[k, 1]
+        moved[k, 0] = shift_x + cos_turn * x - sin_turn * y
+        moved[k, 1] = shift_y + sin_turn * x + cos_turn * y
+    return moved
 
 
 def beam_ranges(scan: Scan) -> FloatArray:
