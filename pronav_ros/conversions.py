@@ -100,16 +100,18 @@ def yaw_from_quaternion(q: Quaternion, field: str = "orientation") -> float:
 
 def _yaw(components: tuple[float, float, float, float], field: str) -> float:
     """yaw_from_quaternion of the components (x, y, z, w)."""
-    if not all(math.isfinite(c) for c in components):
+    x, y, z, w = components
+    isfinite = math.isfinite  # plain arithmetic: this runs in every odometry's answer
+    if not (isfinite(x) and isfinite(y) and isfinite(z) and isfinite(w)):
         raise ConversionError(field, components, "quaternion with a non-finite component")
-    norm = math.sqrt(sum(c * c for c in components))
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
     if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
         # the cause leaves the norm out: a drifting norm is logged once, not once per message
         kind = "zero" if norm <= QUATERNION_NORM_TOLERANCE else "non-unit"
         raise ConversionError(
             field, components, f"quaternion norm {norm:.6g} is not 1", cause=f"{kind} quaternion"
         )
-    x, y, z, w = (c / norm for c in components)
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
