@@ -11,7 +11,8 @@ subscriber in another process). The bytes are XCDR1 little-endian, what rmw's se
 but for the padding bytes, which CDR leaves undefined: rclpy reads them back to the messages
 built from the same values (test_cdr.py). Odometry: rclpy took 0.085 ms to build each
 nav_msgs/Odometry from its bytes, in every odometry's answer; `read_odometry` takes only the
-fields the navigator reads.
+fields the navigator reads. Scans: rclpy built a LaserScan in 0.04 ms and its ranges' array
+took 0.03 ms more; `read_scan` reads the ranges where they lie.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ import numpy as np
 from builtin_interfaces.msg import Time
 
 from pronav_core.types import FloatArray
-from pronav_ros.conversions import ConversionError, OdometryFields, seconds
+from pronav_ros.conversions import ConversionError, OdometryFields, ScanFields, seconds
 
 ENCAPSULATION = b"\x00\x01\x00\x00"
 """The 4 bytes before a message's data: CDR, little-endian (the data's offsets count after it)."""
@@ -143,7 +144,7 @@ def twist_stamped(v: float, w: float, stamp: Time, frame: str) -> bytes:
     )
 
 
-_ODOMETRY_HEAD = struct.Struct("<iII")  # header.stamp, the length of header.frame_id
+_HEADER = struct.Struct("<iII")  # header.stamp, the length of header.frame_id
 _ODOMETRY_DOUBLES = struct.Struct("<7d288x6d288x")
 """An Odometry's doubles: the pose, its covariance (36, skipped), the twist, its covariance."""
 
@@ -158,7 +159,7 @@ def read_odometry(data: bytes) -> OdometryFields:
             "encapsulation", bytes(data[:4]).hex(), "not little-endian XCDR1 (00 01) data"
         )
     try:
-        sec, nanosec, frame_length = _ODOMETRY_HEAD.unpack_from(data, 4)
+        sec, nanosec, frame_length = _HEADER.unpack_from(data, 4)
         frame_id, offset = _read_string(data, 16, frame_length)
         offset += -(offset - 4) % 4
         (child_length,) = _UINT32.unpack_from(data, offset)
@@ -170,6 +171,41 @@ def read_odometry(data: bytes) -> OdometryFields:
             "cdr", len(data), f"no nav_msgs/Odometry: {error}", cause="truncated"
         ) from None
     return OdometryFields(seconds(sec, nanosec), frame_id, x, y, (qx, qy, qz, qw), v, w)
+
+
+_SCAN_FLOATS = struct.Struct("<7fI")
+"""A LaserScan's angles, times and ranges' limits, then the count of its ranges."""
+
+
+def read_scan(data: bytes) -> ScanFields:
+    """The fields the navigator reads of a sensor_msgs/LaserScan's CDR bytes (a raw
+    subscription's: rclpy builds no message and no list of ranges; the ranges are read where
+    they lie); ConversionError when they are no such message."""
+    if data[:2] != ENCAPSULATION[:2]:
+        raise ConversionError(
+            "encapsulation", bytes(data[:4]).hex(), "not little-endian XCDR1 (00 01) data"
+        )
+    try:
+        sec, nanosec, frame_length = _HEADER.unpack_from(data, 4)
+        frame_id, offset = _read_string(data, 16, frame_length)
+        offset += -(offset - 4) % 4
+        (angle_min, angle_max, increment, _, _, range_min, range_max, count) = (
+            _SCAN_FLOATS.unpack_from(data, offset)
+        )
+        offset += _SCAN_FLOATS.size
+        intensities = offset + 4 * count
+        (intensity_count,) = _UINT32.unpack_from(data, intensities)
+        if len(data) < intensities + 4 + 4 * intensity_count:
+            raise struct.error(f"{intensity_count} intensities run past the {len(data)} bytes")
+    except struct.error as error:
+        raise ConversionError(
+            "cdr", len(data), f"no sensor_msgs/LaserScan: {error}", cause="truncated"
+        ) from None
+    ranges = np.frombuffer(data, "<f4", count, offset)
+    return ScanFields(
+        seconds(sec, nanosec), frame_id, angle_min, angle_max, increment, range_min, range_max,
+        ranges,
+    )  # fmt: skip
 
 
 def _read_string(data: bytes, start: int, length: int) -> tuple[str, int]:
@@ -191,6 +227,7 @@ __all__ = [
     "diagnostic_array",
     "path",
     "read_odometry",
+    "read_scan",
     "twist",
     "twist_stamped",
 ]

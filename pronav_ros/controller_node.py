@@ -161,7 +161,9 @@ class ControllerNode(Node):
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         # raw: the bytes, read by cdr.read_odometry (rclpy builds no message in the answer)
         self.create_subscription(Odometry, "odom", self._on_odometry, reliable, raw=True)
-        self.create_subscription(LaserScan, "scan", self._on_scan, qos_profile_sensor_data)
+        self.create_subscription(
+            LaserScan, "scan", self._on_scan, qos_profile_sensor_data, raw=True
+        )
         self.create_subscription(PoseStamped, "goal_pose", self._on_goal, reliable)
         self._restart_control_timer()
         self.create_timer(WATCHDOG_PERIOD, self._watchdog, clock=self._steady)
@@ -288,17 +290,14 @@ class ControllerNode(Node):
             self._supervisor.on_odometry(OdometryInput(odometry.stamp, pose, velocity, self._now()))
         )
 
-    def _on_scan(self, msg: LaserScan) -> None:
+    def _on_scan(self, data: bytes) -> None:
         try:
-            scan = conversions.scan_to_core(msg, self._settings.laser)
+            fields = cdr.read_scan(data)
+            scan = conversions.fields_to_scan(fields, self._settings.laser)
         except conversions.ConversionError as error:
             self._reject("scan", error)
             return
-        self._respond(
-            self._supervisor.on_scan(
-                ScanInput(conversions.stamp_to_seconds(msg.header.stamp), scan, self._now())
-            )
-        )
+        self._respond(self._supervisor.on_scan(ScanInput(fields.stamp, scan, self._now())))
 
     def _on_goal(self, msg: PoseStamped) -> None:
         try:

@@ -12,9 +12,9 @@ from __future__ import annotations
 import array
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
@@ -27,7 +27,7 @@ from geometry_msgs.msg import (
     TwistStamped,
 )
 from nav_msgs.msg import Odometry
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import ColorRGBA, Header, String
 from visualization_msgs.msg import Marker, MarkerArray
@@ -204,8 +204,43 @@ DEFAULT_LASER = LaserMount("base_link", Pose2D(0.0, 0.0, 0.0))
 """The node's defaults: scans in base_link, the laser at its origin."""
 
 
+class ScanFields(NamedTuple):
+    """What the navigator reads of a sensor_msgs/LaserScan, however it was read: from a message
+    (`scan_fields`: rclpy's or a bag's) or from its CDR bytes (`cdr.read_scan`)."""
+
+    stamp: float
+    """header.stamp, s."""
+    frame_id: str
+    angle_min: float
+    angle_max: float
+    angle_increment: float
+    range_min: float
+    range_max: float
+    ranges: NDArray[np.floating[Any]] | Sequence[float]
+    """The ranges as sent (float32)."""
+
+
+def scan_fields(msg: LaserScan) -> ScanFields:
+    """The fields the navigator reads of sensor_msgs/LaserScan."""
+    return ScanFields(
+        stamp_to_seconds(msg.header.stamp),
+        msg.header.frame_id,
+        msg.angle_min,
+        msg.angle_max,
+        msg.angle_increment,
+        msg.range_min,
+        msg.range_max,
+        msg.ranges,
+    )
+
+
 def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
-    """sensor_msgs/LaserScan as a core Scan, its ranges kept as REP-117 defines them.
+    """sensor_msgs/LaserScan as a core Scan (`fields_to_scan`)."""
+    return fields_to_scan(scan_fields(msg), mount)
+
+
+def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
+    """A laser scan's fields as a core Scan, its ranges kept as REP-117 defines them.
 
     With a mount, a scan in any frame other than mount.frame is refused, and the Scan carries
     the mount's pose; without one (a ROS-free run's own messages) the laser sits at the robot's
@@ -218,17 +253,17 @@ def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
     beams only. A scan without a single usable beam (every range NaN or a finite value outside
     [range_min, range_max]) says nothing about the surroundings and is refused.
     """
-    if mount is not None and msg.header.frame_id != mount.frame:
+    if mount is not None and fields.frame_id != mount.frame:
         raise ConversionError(
-            "header.frame_id", msg.header.frame_id, f"scans must be in laser_frame '{mount.frame}'"
+            "header.frame_id", fields.frame_id, f"scans must be in laser_frame '{mount.frame}'"
         )
-    angle_min = _finite("angle_min", msg.angle_min)
-    angle_max = _finite("angle_max", msg.angle_max)
-    increment = _finite("angle_increment", msg.angle_increment)
+    angle_min = _finite("angle_min", fields.angle_min)
+    angle_max = _finite("angle_max", fields.angle_max)
+    increment = _finite("angle_increment", fields.angle_increment)
     if increment <= 0.0:
         raise ConversionError("angle_increment", increment, "must be > 0")
-    range_min = _finite("range_min", msg.range_min)
-    range_max = _finite("range_max", msg.range_max)
+    range_min = _finite("range_min", fields.range_min)
+    range_max = _finite("range_max", fields.range_max)
     if range_min < 0.0:
         raise ConversionError("range_min", range_min, "must be >= 0")
     if range_max <= range_min:
@@ -238,7 +273,7 @@ def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
             f"must be > range_min = {range_min:.7g}",
             cause="range_max <= range_min",
         )
-    count = len(msg.ranges)
+    count = len(fields.ranges)
     if count == 0:
         raise ConversionError("ranges", "[]", "empty scan")
     if count > MAX_SCAN_BEAMS:
@@ -252,7 +287,7 @@ def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
             f"span {spanned:.1f} beams",
             cause="ranges and angles disagree in length",
         )
-    ranges = np.array(msg.ranges, dtype=np.float64)
+    ranges = np.array(fields.ranges, dtype=np.float64)
     with np.errstate(invalid="ignore"):
         usable = np.isinf(ranges) | ((ranges >= range_min) & (ranges <= range_max))
     if not usable.any():

@@ -1,7 +1,7 @@
 """The CDR packed by pronav_ros.cdr reads back, through rclpy's own deserializer, to the message
 built from the same values, and is as long as rclpy's serialization of it (the padding bytes
 alone may differ: CDR leaves them undefined, and rmw writes whatever memory held); the odometry
-it reads is what rclpy's deserializer gives."""
+and the scans it reads are what rclpy's deserializer gives."""
 
 from __future__ import annotations
 
@@ -16,10 +16,16 @@ from hypothesis import given
 from hypothesis import strategies as st
 from nav_msgs.msg import Odometry, Path
 from rclpy.serialization import deserialize_message, serialize_message
+from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
 
 from pronav_ros import cdr
-from pronav_ros.conversions import ConversionError, odometry_fields, yaw_from_quaternion
+from pronav_ros.conversions import (
+    ConversionError,
+    odometry_fields,
+    scan_fields,
+    yaw_from_quaternion,
+)
 
 STAMP = Time(sec=1_797_000_000, nanosec=123_456_789)
 texts = st.text(max_size=12)  # non-ASCII (UTF-8 bytes) and NUL (the end of a C string) included
@@ -147,3 +153,55 @@ def test_bytes_that_are_no_odometry_are_refused_with_a_conversion_error() -> Non
     with pytest.raises(ConversionError, match="not UTF-8"):
         cdr.read_odometry(not_utf8)
     assert cdr.read_odometry(data).frame_id == "odom"
+
+
+float32s = st.floats(width=32)  # NaN and +-inf included: REP-117 ranges
+
+
+@given(
+    frame=texts,
+    stamp=st.tuples(st.integers(-(2**31), 2**31 - 1), st.integers(0, 2**32 - 1)),
+    numbers=st.lists(float32s, min_size=7, max_size=7),
+    ranges=st.lists(float32s, max_size=40),
+    intensities=st.lists(float32s, max_size=40),
+)
+def test_a_scan_reads_to_the_fields_of_the_message_rclpy_builds_from_its_bytes(
+    frame: str,
+    stamp: tuple[int, int],
+    numbers: list[float],
+    ranges: list[float],
+    intensities: list[float],
+) -> None:
+    """Frames of any length (the padding before the floats), any values and any lengths of
+    ranges and intensities: the fields read are those of rclpy's message, the ranges equal to
+    the bit (NaN where it is NaN)."""
+    message = LaserScan(header=Header(stamp=Time(sec=stamp[0], nanosec=stamp[1]), frame_id=frame))
+    (
+        message.angle_min, message.angle_max, message.angle_increment, message.time_increment,
+        message.scan_time, message.range_min, message.range_max,
+    ) = numbers  # fmt: skip
+    message.ranges, message.intensities = ranges, intensities
+    data = serialize_message(message)
+    read = cdr.read_scan(data)
+    built = scan_fields(deserialize_message(data, LaserScan))
+    np.testing.assert_array_equal(np.asarray(read.ranges), np.asarray(built.ranges))
+    assert read.stamp == built.stamp and read.frame_id == built.frame_id
+    np.testing.assert_array_equal(read[2:7], built[2:7])  # NaN equal to NaN
+
+
+def test_bytes_that_are_no_scan_are_refused_with_a_conversion_error() -> None:
+    """Every truncation (the intensities' too), another encapsulation and a frame that is not
+    UTF-8: a ConversionError, never another exception."""
+    message = LaserScan(header=Header(stamp=STAMP, frame_id="laser"))
+    message.ranges, message.intensities = [1.0, 2.0, math.inf], [0.5, 0.5, 0.5]
+    data = serialize_message(message)
+    for end in range(len(data)):
+        with pytest.raises(ConversionError):
+            cdr.read_scan(data[:end])
+    for encapsulation in (b"\x00\x00\x00\x00", b"\x00\x07\x00\x00", b"\x01\x00\x00\x00"):
+        with pytest.raises(ConversionError, match="not little-endian XCDR1"):
+            cdr.read_scan(encapsulation + data[4:])
+    with pytest.raises(ConversionError, match="not UTF-8"):
+        cdr.read_scan(data.replace(b"laser", b"la\xffer"))
+    read = cdr.read_scan(data)
+    assert read.frame_id == "laser" and list(read.ranges) == [1.0, 2.0, math.inf]
