@@ -91,6 +91,18 @@ def sector_minima(values: FloatArray, sectors: int) -> np.ndarray:
     return best[:found]
 
 
+@kernel("(float64[:, :], float64[:], float64[:], float64)")
+def _near(
+    centres: FloatArray, radii: FloatArray, raw_radii: FloatArray, reach: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The circles (robot frame) whose inflated edge lies within `reach` of the robot: their
+    centres, inflated and raw radii (compiled)."""
+    near = np.empty(radii.size, dtype=np.bool_)
+    for circle in range(radii.size):
+        near[circle] = math.hypot(centres[circle, 0], centres[circle, 1]) - radii[circle] < reach
+    return centres[near], radii[near], raw_radii[near]
+
+
 @kernel("(float64[:, :], float64[:, :], float64[:], float64, float64)")
 def free_ray_lengths(
     units: FloatArray,
@@ -349,6 +361,10 @@ class _RobotFrame:
             [self.cos_yaw * dx + self.sin_yaw * dy, -self.sin_yaw * dx + self.cos_yaw * dy]
         )
 
+    def cost_to_go(self, ctg: CostToGo, points: FloatArray) -> FloatArray:
+        """The cost-to-go at robot-frame points (..., 2)."""
+        return ctg.at_local(points, self.pose.x, self.pose.y, self.cos_yaw, self.sin_yaw)
+
     def to_odom(self, points: FloatArray) -> FloatArray:
         flat = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
         odom: FloatArray = _to_odom(flat, self.pose.x, self.pose.y, self.cos_yaw, self.sin_yaw)
@@ -532,12 +548,14 @@ class FamilyAvoidance:
 
     def _near_circles(self, obstacles: ScanObstacles, horizon: float) -> _NearCircles:
         """The circles whose inflated edge lies within the horizon (and the comfort margin)."""
-        local, radii, raw = obstacles.local_centres, obstacles.radii, obstacles.raw_radii
-        near = (
-            np.hypot(local[:, 0], local[:, 1]) - radii
-            < horizon + self.tunables.clearance_preference
+        return _NearCircles(
+            *_near(
+                obstacles.local_centres,
+                obstacles.radii,
+                obstacles.raw_radii,
+                horizon + self.tunables.clearance_preference,
+            )
         )
-        return _NearCircles(local[near], radii[near], raw[near])
 
     def _free_reach(self, units: FloatArray, near: _NearCircles, horizon: float) -> FloatArray:
         """Per direction, how far the free ray goes before the disc would touch a circle (the
@@ -565,7 +583,7 @@ class FamilyAvoidance:
         ends = reach[:, None] * units
         per = len(tunables.n_values) + 1
         estimate = np.where(
-            reach >= tunables.min_subgoal_range, reach + ctg.at(frame.to_odom(ends)), np.inf
+            reach >= tunables.min_subgoal_range, reach + frame.cost_to_go(ctg, ends), np.inf
         )
         ends = ends[sector_minima(estimate, max(self.config.family_candidates // per - 3, 1))]
         way = frame.to_local(*self._way(ctg, pose.x, pose.y, horizon))
@@ -644,7 +662,7 @@ class FamilyAvoidance:
         seconds_to_metres = config.linear_speed / config.max_angular_speed
         cost = (
             clearance.steps.sum(axis=1)
-            + ctg.at(frame.to_odom(candidates.points[:, -1]))
+            + frame.cost_to_go(ctg, candidates.points[:, -1])
             + tunables.turn_weight * clearance.turning * seconds_to_metres
             + tunables.margin_weight * clearance.within_margin
             + tunables.soft_weight * clearance.uncomfortable
@@ -742,7 +760,7 @@ class FamilyAvoidance:
 
     def _here(self, frame: _RobotFrame, ctg: CostToGo) -> float:
         """The cost-to-go from where the robot is."""
-        return float(ctg.at(frame.to_odom(np.zeros((1, 2))))[0])
+        return float(frame.cost_to_go(ctg, np.zeros((1, 2)))[0])
 
     def _wait(self, context: AvoidanceContext, diagnostics: dict[str, float | str]) -> Guidance:
         """Stop here and let the moving obstacles pass: the law kept, no speed."""

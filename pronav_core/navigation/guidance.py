@@ -15,7 +15,6 @@ import numpy as np
 from pronav_core.angles import TWO_PI
 from pronav_core.compiled import kernel
 from pronav_core.errors import NavigationConstantError
-from pronav_core.paper.law import continuity_deviation
 from pronav_core.types import FloatArray, Goal
 
 
@@ -52,7 +51,7 @@ class LawParameters:
         """
         raw = math.atan2(target.y - y, target.x - x)
         sigma1 = self.sigma + wrap(raw - self.sigma)
-        a1 = float(continuity_deviation(self.N, self.sigma, self.a, N, sigma1))
+        a1 = self.N * self.sigma + self.a - N * sigma1  # law.continuity_deviation, on floats
         return LawParameters(N=N, a=a1, target=target, sigma=sigma1)
 
     def is_singular(self, margin: float) -> bool:

@@ -79,10 +79,18 @@ class CostToGo:
 
     def at(self, points: FloatArray) -> FloatArray:
         """Cost-to-go at points (..., 2) of the odometry frame; straight to the goal off-grid."""
+        return self.at_local(points, 0.0, 0.0, 1.0, 0.0)
+
+    def at_local(
+        self, points: FloatArray, x: float, y: float, cos_yaw: float, sin_yaw: float
+    ) -> FloatArray:
+        """Cost-to-go at points (..., 2) of the frame of a robot at (x, y) heading (cos_yaw,
+        sin_yaw) in the odometry frame."""
         flat = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
         value: FloatArray = _cost_at(
-            self.values, self.origin[0], self.origin[1], self.cell, *self.goal, flat
-        ).reshape(np.shape(points)[:-1])
+            self.values, self.origin[0], self.origin[1], self.cell, *self.goal, flat,
+            x, y, cos_yaw, sin_yaw,
+        ).reshape(np.shape(points)[:-1])  # fmt: skip
         return value
 
     def descend(self, start: tuple[float, float], distance: float) -> tuple[float, float]:
@@ -94,7 +102,10 @@ class CostToGo:
         return self.origin[0] + self.cell * i, self.origin[1] + self.cell * j
 
 
-@kernel("(float64[:, :], float64, float64, float64, float64, float64, float64[:, :])")
+@kernel(
+    "(float64[:, :], float64, float64, float64, float64, float64, float64[:, :], float64,"
+    " float64, float64, float64)"
+)
 def _cost_at(
     values: FloatArray,
     origin_x: float,
@@ -103,13 +114,24 @@ def _cost_at(
     goal_x: float,
     goal_y: float,
     points: FloatArray,
+    frame_x: float,
+    frame_y: float,
+    cos_yaw: float,
+    sin_yaw: float,
 ) -> FloatArray:
-    """CostToGo.at for points (k, 2) (compiled): the value of the cell nearest each point, the
-    straight distance to the goal off the grid (and for NaN points)."""
+    """CostToGo.at_local for points (k, 2) (compiled): the value of the cell nearest each point
+    (in the odometry frame), the straight distance to the goal off the grid (and for NaN
+    points)."""
     rows, columns = values.shape
     value = np.empty(points.shape[0])
+    at_origin = frame_x == 0.0 and frame_y == 0.0 and cos_yaw == 1.0 and sin_yaw == 0.0
     for k in range(points.shape[0]):
         x, y = points[k, 0], points[k, 1]
+        if not at_origin:  # the frame change of family._to_odom, to the same bits
+            x, y = (
+                frame_x + cos_yaw * points[k, 0] - sin_yaw * points[k, 1],
+                frame_y + sin_yaw * points[k, 0] + cos_yaw * points[k, 1],
+            )
         i = np.rint((x - origin_x) / cell)
         j = np.rint((y - origin_y) / cell)
         if 0 <= i < rows and 0 <= j < columns:  # False for NaN too

@@ -162,6 +162,13 @@ class _ScanView:
     track_rows: FloatArray = field(default_factory=lambda: _NO_TRACKS)
     """The tracks as StepResult.obstacles rows (read-only: every step of this scan shares them)."""
 
+    def guided(self, guidance: Guidance) -> _ScanView:
+        """This view with the avoidance's guidance from it (built directly: dataclasses.replace
+        costs more than the step's law)."""
+        return _ScanView(
+            self.scan, self.obstacles, self.moving, self.tracks, guidance, self.track_rows
+        )
+
 
 @dataclass
 class _GoalTrack:
@@ -279,7 +286,7 @@ class Navigator:
             if self._law_to_goal:
                 law.target = track.goal
             guidance = self._guide(observation, law, track.goal, view.obstacles, view.moving)
-            view = replace(view, guidance=guidance)
+            view = view.guided(guidance)
         self._scan_view = view
 
     def _see(self, scan: Scan, pose: Pose2D, time: float) -> _ScanView:
@@ -396,7 +403,7 @@ class Navigator:
         if view is None or view.scan is not observation.scan:
             view = self._see(observation.scan, pose, observation.time)
         guidance = self._guide(observation, law, goal, view.obstacles, view.moving)
-        self._scan_view = view = replace(view, guidance=guidance)
+        self._scan_view = view = view.guided(guidance)
         return guidance, view
 
     def _guide(

@@ -469,35 +469,45 @@ def _gate(
     states: FloatArray, covariances: FloatArray, table: FloatArray, measurements: FloatArray,
     variances: FloatArray, radii: FloatArray, partial: BoolArray, dt: float,
     acceleration_noise: float, gate: float, partial_radius_tolerance: float, birth_hits: int,
-) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:  # fmt: skip
+) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray, bool]:  # fmt: skip
     """Stages 2 and 3 up to the assignment (compiled): the tracks predicted over dt (T1); the
     assignment's cost per track and measurement, d^2 (T2) within the gate and _IMPOSSIBLE
     outside it or for a partial view that the track may not take (a tentative track, or one
-    whose radius it does not find within partial_radius_tolerance); and the measurements in no
-    track's gate that are full views (they may start a track)."""
+    whose radius it does not find within partial_radius_tolerance); the measurements in no
+    track's gate that are full views (they may start a track); and whether two gated pairs
+    share a track or a measurement (`_assignment`)."""
     predicted, spread = kalman_predict(states, covariances, dt, acceleration_noise)
     cost = mahalanobis_squared(predicted, spread, measurements, variances)
     free = ~partial
+    taken = np.zeros(cost.shape[1], dtype=np.bool_)  # in some track's gate
+    shared = False  # two gated pairs share a track or a measurement
     for track in range(cost.shape[0]):
         tentative = table[track, HITS] < birth_hits
+        in_gate = False
         for column in range(cost.shape[1]):
             barred = partial[column] and (
                 tentative or abs(radii[column] - table[track, RADIUS]) > partial_radius_tolerance
             )
             if not barred and cost[track, column] <= gate:
+                shared = shared or in_gate or taken[column]
+                in_gate = taken[column] = True
                 free[column] = False
             else:
                 cost[track, column] = _IMPOSSIBLE
-    return predicted, spread, cost, free
+    return predicted, spread, cost, free, shared
 
 
-def _assignment(cost: FloatArray) -> tuple[IntArray, IntArray]:
-    """Track and measurement indices of the gated assignment of least total d^2 (stage 3)."""
-    if cost.size == 0:
-        none = np.empty(0, dtype=np.intp)
-        return none, none
+def _assignment(cost: FloatArray, shared: bool) -> tuple[IntArray, IntArray]:
+    """Track and measurement indices of the gated assignment of least total d^2 (stage 3), in
+    the order of the tracks. Where no two gated pairs share a track or a measurement (`shared`
+    false: most scans), it is every gated pair, as any other would give one of them up for an
+    _IMPOSSIBLE pair; otherwise scipy solves it."""
+    gated = cost < _IMPOSSIBLE
+    if not shared:
+        rows, columns = gated.nonzero()
+        return rows.astype(np.intp), columns.astype(np.intp)
     rows, columns = linear_sum_assignment(cost)
-    kept = cost[rows, columns] < _IMPOSSIBLE
+    kept = gated[rows, columns]
     return rows[kept].astype(np.intp), columns[kept].astype(np.intp)
 
 
@@ -723,12 +733,12 @@ class ObstacleTracker:
             whole = ~partial
             self._bear(measurements[whole], variances[whole], radii[whole], time)
             return
-        tracks.states, tracks.covariances, cost, free = _gate(
+        tracks.states, tracks.covariances, cost, free, shared = _gate(
             tracks.states, tracks.covariances, tracks.table, measurements, variances, radii,
             partial, dt, config.acceleration_noise, config.gate,
             config.partial_radius_tolerance, config.birth_hits,
         )  # fmt: skip
-        rows, columns = _assignment(cost)
+        rows, columns = _assignment(cost, shared)
         free[columns] = False
         _hit_and_miss(
             tracks.states, tracks.covariances, tracks.table, rows, measurements[columns],

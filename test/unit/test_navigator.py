@@ -20,7 +20,7 @@ from pronav_core.navigation.navigation_function import ObstacleMemory, cost_to_g
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.scan_processing import scan_obstacles, valid_beams
 from pronav_core.paper.closed_form import closed_form_paths, singular_start
-from pronav_core.paper.law import pn_heading
+from pronav_core.paper.law import continuity_deviation, pn_heading
 from pronav_core.types import (
     Command,
     Goal,
@@ -573,7 +573,7 @@ def test_the_papers_figure_14_is_crossed_to_its_goal_in_both_modes(mode: str) ->
     st.sampled_from([1e-9, 1e-3, 0.1]),
     st.booleans(),
 )
-def test_the_laws_heading_and_singular_start_are_the_papers_on_floats(
+def test_the_laws_heading_singular_start_and_switch_are_the_papers_on_floats(
     N: float, sigma: float, a: float, margin: float, aimed: bool
 ) -> None:
     if aimed:  # right at (or near) the singular start x = pi (44)
@@ -581,3 +581,5 @@ def test_the_laws_heading_and_singular_start_are_the_papers_on_floats(
     law = LawParameters(N=N, a=a, target=Goal(1.0, 0.0), sigma=sigma)
     assert law.heading() == float(pn_heading(sigma, N, a))
     assert law.is_singular(margin) == bool(singular_start(sigma, N, a, margin))
+    switched = law.switched(Goal(-2.0, 3.0), N + 1.0, 0.5, -0.5)
+    assert switched.a == float(continuity_deviation(N, sigma, a, N + 1.0, switched.sigma))

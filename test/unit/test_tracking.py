@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from pronav_core.navigation.scan_objects import scan_segments
 from pronav_core.navigation.scan_processing import valid_beams
 from pronav_core.navigation.tracking import (
+    _IMPOSSIBLE,
     ObstacleTracker,
     TrackedObstacles,
     TrackerConfig,
@@ -31,6 +32,7 @@ from pronav_core.navigation.tracking import (
     position_sigmas,
     predict_positions,
 )
+from pronav_core.navigation.tracking import _assignment as assignment
 from pronav_core.types import LASER_AT_ORIGIN, FloatArray, Pose2D, Scan
 from sim_node.geometry import PolygonSet
 from sim_node.raycast import cast_circles, cast_segments
@@ -818,3 +820,23 @@ def test_tracks_among_moving_circles_stay_sane_whatever_the_clock_does(
         pose = Pose2D(0.3 * time, 0.0, 0.2 * time)
         scan = cast_scan(pose, world, rng=rng)
         assert_sane(tracker.update(scan, pose, time), scan)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(0, 12), st.integers(0, 12), st.integers(0, 2**32 - 1))
+def test_an_assignment_without_shared_gates_is_every_gated_pair_as_scipy_finds(
+    tracks: int, measurements: int, seed: int
+) -> None:
+    """The shortcut of stage 3: where no gated pairs share a track or a measurement, the gated
+    pairs are what the optimal assignment keeps."""
+    rng = np.random.default_rng(seed)
+    cost = np.full((tracks, measurements), _IMPOSSIBLE)
+    columns = rng.permutation(measurements)[: min(tracks, measurements)]
+    for row, column in enumerate(columns):
+        if rng.random() < 0.7:
+            cost[row, column] = rng.uniform(0.0, CONFIG.gate)
+    rows = rng.permutation(tracks)
+    cost = cost[rows]  # the gated pairs in any order of the tracks
+    shortcut, solved = assignment(cost, False), assignment(cost, True)
+    np.testing.assert_array_equal(shortcut[0], solved[0])
+    np.testing.assert_array_equal(shortcut[1], solved[1])
