@@ -205,23 +205,21 @@ def scan_obstacles(
     """
     mount = scan.mount
     cos_beam, sin_beam = beam_directions(scan.angle_min, scan.angle_increment, scan.ranges.size)
-    points, centres, raw_radii, free_ranges = _obstacles(
+    points, odom, centres, radii, raw_radii, free_ranges = _obstacles(
         np.require(scan.ranges, np.float64),
         np.zeros(0, dtype=bool) if moving_beams is None else np.require(moving_beams, bool),
         cos_beam, sin_beam, float(scan.range_min), float(scan.range_max),
         mount != LASER_AT_ORIGIN, float(mount.x), float(mount.y), math.cos(mount.yaw),
         math.sin(mount.yaw), float(config.cluster_gap), float(config.cluster_size),
+        float(config.inflation), float(pose.x), float(pose.y), math.cos(pose.yaw),
+        math.sin(pose.yaw),
     )  # fmt: skip
-    cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
-    odom = np.empty_like(centres)
-    odom[:, 0] = pose.x + cos_yaw * centres[:, 0] - sin_yaw * centres[:, 1]
-    odom[:, 1] = pose.y + sin_yaw * centres[:, 0] + cos_yaw * centres[:, 1]
     return ScanObstacles(
         pose,
         points,
         odom,
         centres,
-        raw_radii + config.inflation,
+        radii,
         raw_radii,
         scan.fov,
         scan.range_max,
@@ -248,26 +246,19 @@ _FLOATS = read_only("float64")
 
 @kernel(
     f"({_FLOATS}, {read_only('boolean')}, {_FLOATS}, {_FLOATS}, float64, float64, boolean,"
-    " float64, float64, float64, float64, float64, float64)"
+    " float64, float64, float64, float64, float64, float64, float64, float64, float64, float64,"
+    " float64)"
 )
 def _obstacles(
-    scan_ranges: FloatArray,
-    moving_beams: BoolArray,
-    cos_beam: FloatArray,
-    sin_beam: FloatArray,
-    range_min: float,
-    range_max: float,
-    mounted: bool,
-    mount_x: float,
-    mount_y: float,
-    mount_cos: float,
-    mount_sin: float,
-    gap: float,
-    size: float,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    scan_ranges: FloatArray, moving_beams: BoolArray, cos_beam: FloatArray, sin_beam: FloatArray,
+    range_min: float, range_max: float, mounted: bool, mount_x: float, mount_y: float,
+    mount_cos: float, mount_sin: float, gap: float, size: float, inflation: float,
+    pose_x: float, pose_y: float, cos_yaw: float, sin_yaw: float,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:  # fmt: skip
     """scan_obstacles' returns (robot frame), clusters and their circles (laser returns ->
-    cluster_starts -> enclosing_circles) and free ranges, in one pass along the beams
-    (compiled; moving_beams empty: none)."""
+    cluster_starts -> enclosing_circles: centres in the odometry frame of the robot at
+    (pose_x, pose_y) heading (cos_yaw, sin_yaw) and in the robot frame, radii inflated and
+    raw) and free ranges, in one pass along the beams (compiled; moving_beams empty: none)."""
     beams = scan_ranges.size
     free_ranges = np.zeros(beams)
     kept = np.empty(beams, dtype=np.int64)
@@ -292,7 +283,11 @@ def _obstacles(
             x, y = mount_x + mount_cos * x - mount_sin * y, mount_y + mount_sin * x + mount_cos * y
         points[j, 0], points[j, 1] = x, y
     if count == 0:
-        return points, np.empty((0, 2)), np.empty(0), free_ranges
+        return points, np.empty((0, 2)), np.empty((0, 2)), np.empty(0), np.empty(0), free_ranges
     starts = _cluster_starts(points, kept[:count], gap, size)
-    centres, radii = _enclosing_circles(points, starts)
-    return points, centres, radii, free_ranges
+    centres, raw_radii = _enclosing_circles(points, starts)
+    odom = np.empty_like(centres)
+    for c in range(centres.shape[0]):
+        odom[c, 0] = pose_x + cos_yaw * centres[c, 0] - sin_yaw * centres[c, 1]
+        odom[c, 1] = pose_y + sin_yaw * centres[c, 0] + cos_yaw * centres[c, 1]
+    return points, odom, centres, raw_radii + inflation, raw_radii, free_ranges

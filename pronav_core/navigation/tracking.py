@@ -808,20 +808,39 @@ class ObstacleTracker:
     def _report(self, status: TrackingStatus, moving_beams: BoolArray) -> TrackedObstacles:
         """The confirmed tracks, as TrackedObstacles at the last scan's time."""
         tracks = self._tracks
-        shown = tracks.table[:, HITS] >= self.config.birth_hits
-        table = tracks.table[shown]
-        states = tracks.states[shown]
         stamp = self._time if self._time is not None else 0.0
-        return TrackedObstacles(
-            stamp,
-            status,
-            tracks.ids[shown],
-            states[:, :2],
-            states[:, 2:],
-            tracks.covariances[shown],
-            table[:, RADIUS],
-            table[:, MOVING] > 0.0,
-            stamp - table[:, BORN],
-            table[:, HITS].astype(np.intp),
-            moving_beams,
-        )
+        confirmed = _confirmed(
+            tracks.ids, tracks.states, tracks.covariances, tracks.table,
+            self.config.birth_hits, stamp,
+        )  # fmt: skip
+        return TrackedObstacles(stamp, status, *confirmed, moving_beams)
+
+
+@kernel("(intp[:], float64[:, :], float64[:, :, :], float64[:, :], int64, float64)")
+def _confirmed(
+    ids: IntArray,
+    states: FloatArray,
+    covariances: FloatArray,
+    table: FloatArray,
+    birth_hits: int,
+    stamp: float,
+) -> tuple[
+    IntArray, FloatArray, FloatArray, FloatArray, FloatArray, BoolArray, FloatArray, IntArray
+]:
+    """The confirmed tracks' ids, positions, velocities, covariances, radii, moving flags, ages
+    at `stamp` and hits, in the order of the tracks (compiled; fresh arrays)."""
+    shown = np.flatnonzero(table[:, HITS] >= birth_hits)
+    count = shown.size
+    positions, velocities = np.empty((count, 2)), np.empty((count, 2))
+    radii, ages = np.empty(count), np.empty(count)
+    moving = np.empty(count, dtype=np.bool_)
+    hits = np.empty(count, dtype=np.intp)
+    for k in range(count):
+        track = shown[k]
+        positions[k, 0], positions[k, 1] = states[track, 0], states[track, 1]
+        velocities[k, 0], velocities[k, 1] = states[track, 2], states[track, 3]
+        radii[k] = table[track, RADIUS]
+        moving[k] = table[track, MOVING] > 0.0
+        ages[k] = stamp - table[track, BORN]
+        hits[k] = int(table[track, HITS])
+    return ids[shown], positions, velocities, covariances[shown], radii, moving, ages, hits
