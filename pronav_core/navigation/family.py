@@ -719,7 +719,6 @@ class FamilyAvoidance:
         timed = timed_clearance(
             points[None, :, :, :], context.time + ahead, moving, tunables.moving_sigmas
         )
-        within = ahead <= config.prediction_horizon
         contact = config.robot_radius + tunables.contact_margin + tunables.moving_margin
         # standing here: free until the first instant a moving obstacle comes within contact
         still = np.linspace(0.0, config.prediction_horizon, 2 * points.shape[1])
@@ -728,18 +727,22 @@ class FamilyAvoidance:
         )
         reached = at_rest < contact
         free_until = float(still[int(np.argmax(reached))]) if reached.any() else math.inf
-        blocked = np.asarray(
-            ((timed < contact) & within).any(axis=2) | (turns > free_until)[None, :]
-        )
         margin = config.robot_radius + config.safety_margin
+        touching, within_margin, uncomfortable, closest = _timed_measures(
+            timed,
+            ahead,
+            config.prediction_horizon,
+            contact,
+            margin,
+            margin + tunables.clearance_preference,
+        )
+        blocked = touching | (turns > free_until)[None, :]
         cost = (
-            tunables.margin_weight * ((timed < margin) & within).mean(axis=2)
-            + tunables.soft_weight
-            * ((timed < margin + tunables.clearance_preference) & within).mean(axis=2)
+            tunables.margin_weight * within_margin
+            + tunables.soft_weight * uncomfortable
             + tunables.time_weight * config.linear_speed * (ahead[:, :, -1] - ahead[:1, :, -1])
             + tunables.keep_right_cost * self._wrong_side(points, ahead, moving, context.time)
         )
-        closest = np.where(within, timed, np.inf).min(axis=2)
         return _Timed(shares, blocked, cost, closest, not reached.any(), tunables.wait_cost)
 
     def _wrong_side(
@@ -942,6 +945,43 @@ class FamilyAvoidance:
             realign=True,
             diagnostics={**diagnostics, "event": "no free path"},
         )
+
+
+@kernel("(float64[:, :, :], float64[:, :, :], float64, float64, float64, float64)")
+def _timed_measures(
+    timed: FloatArray,
+    ahead: FloatArray,
+    horizon: float,
+    contact: float,
+    margin: float,
+    comfortable: float,
+) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
+    """FamilyAvoidance._timed's measures per share and path (s, n) of the clearances to the
+    moving obstacles at the points (s, n, k) reached within `horizon` (ahead: when, s): whether
+    one comes within `contact`, the shares of the points within `margin` and within
+    `comfortable`, and the closest (NaN as numpy's min keeps it) (compiled)."""
+    shares, paths, samples = timed.shape
+    touching = np.zeros((shares, paths), dtype=np.bool_)
+    within_margin = np.empty((shares, paths))
+    uncomfortable = np.empty((shares, paths))
+    closest = np.empty((shares, paths))
+    for s in range(shares):
+        for n in range(paths):
+            near = close = 0
+            lowest = np.inf
+            for k in range(samples):
+                if not ahead[s, n, k] <= horizon:
+                    continue
+                clearance = timed[s, n, k]
+                touching[s, n] = touching[s, n] or clearance < contact
+                near += clearance < margin
+                close += clearance < comfortable
+                if not (math.isnan(lowest) or clearance >= lowest):  # smaller, or NaN
+                    lowest = clearance
+            within_margin[s, n] = near / samples
+            uncomfortable[s, n] = close / samples
+            closest[s, n] = lowest
+    return touching, within_margin, uncomfortable, closest
 
 
 @kernel("(float64[:, :, :], float64[:, :, :], float64, float64[:, :], float64[:, :], float64)")

@@ -211,16 +211,23 @@ def _nearest_disc_clearance(
     velocity, its uncertainty bounded by (V3) (compiled: one pass, no (m, q) array); NaN where
     a point is NaN, as numpy's minimum keeps it."""
     clearance = np.empty(points.shape[0])
+    first = 0  # the previous point's nearest obstacle, tried first: most others are then skipped
     for q in range(points.shape[0]):
         ahead = times[q] - seen_at
         nearest = np.inf
-        for m in range(radii.shape[0]):
+        start = first
+        for k in range(radii.shape[0]):
+            m = start if k == 0 else k - 1 if k <= start else k
             dx = points[q, 0] - (centres[m, 0] + ahead * velocities[m, 0])
             dy = points[q, 1] - (centres[m, 1] + ahead * velocities[m, 1])
-            sigma = position_sigmas[m] + max(ahead, 0.0) * velocity_sigmas[m]
-            value = math.hypot(dx, dy) - radii[m] - kappa * sigma
+            grown = kappa * (position_sigmas[m] + max(ahead, 0.0) * velocity_sigmas[m])
+            # the distance is at least either offset: past the nearest, no need of it (a NaN
+            # offset compares false and is worked out)
+            if abs(dx) - radii[m] - grown > nearest or abs(dy) - radii[m] - grown > nearest:
+                continue
+            value = math.hypot(dx, dy) - radii[m] - grown
             if value < nearest or math.isnan(value):
-                nearest = value
+                nearest, first = value, m
                 if math.isnan(value):
                     break
         clearance[q] = nearest

@@ -112,6 +112,33 @@ def test_timed_clearance_sees_each_obstacle_where_it_will_be_at_each_point() -> 
     )
 
 
+@given(st.integers(0, 2**32 - 1), st.integers(1, 12))
+def test_timed_clearance_is_the_nearest_predicted_disc_of_them_all(seed: int, count: int) -> None:
+    """(V4) worked out directly over every point and obstacle (the kernel skips the obstacles
+    it can tell are farther): the same values, NaN where a point is NaN."""
+    rng = np.random.default_rng(seed)
+    obstacles = MovingObstacles(
+        0.5,
+        rng.uniform(-6.0, 6.0, (count, 2)),
+        rng.uniform(-1.5, 1.5, (count, 2)),
+        rng.uniform(0.1, 0.6, count),
+        rng.uniform(0.0, 0.2, count),
+        rng.uniform(0.0, 0.3, count),
+    )
+    points = np.cumsum(rng.normal(0.0, 0.3, (3, 5, 16, 2)), axis=2)  # paths of 16 points
+    points[1, 2, 7] = np.nan
+    times = 0.5 + np.cumsum(rng.uniform(0.0, 0.2, (3, 5, 16)), axis=2) - 0.2
+    ahead = (times - obstacles.time)[..., None]
+    where = obstacles.centres + ahead[..., None] * obstacles.velocities  # (3, 5, 16, m, 2)
+    sigma = obstacles.position_sigmas + np.maximum(ahead, 0.0) * obstacles.velocity_sigmas
+    direct = (
+        np.hypot(*np.moveaxis(points[..., None, :] - where, -1, 0)) - obstacles.radii - 1.5 * sigma
+    ).min(axis=-1)
+    clearance = timed_clearance(points, times, obstacles, kappa=1.5)
+    np.testing.assert_allclose(clearance, direct, rtol=0.0, atol=1e-12)
+    assert np.isnan(clearance[1, 2, 7]) and np.isfinite(clearance[0]).all()
+
+
 def test_seen_from_a_pose_turns_positions_and_velocities_into_the_robot_frame() -> None:
     world = known_obstacles([(2.0, 1.0)], [(0.0, 1.0)])
     local = world.seen_from(Pose2D(1.0, 1.0, math.pi / 2))

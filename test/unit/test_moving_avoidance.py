@@ -16,6 +16,7 @@ from moving_scenes import known_obstacles
 
 from pronav_core.navigation.avoidance import AvoidanceContext, Guidance, PaperAvoidance
 from pronav_core.navigation.config import NavigatorConfig
+from pronav_core.navigation.family import _timed_measures as timed_measures
 from pronav_core.navigation.guidance import LawParameters
 from pronav_core.navigation.moving import MovingObstacles, on_relative_collision_course
 from pronav_core.navigation.navigator import Navigator
@@ -173,3 +174,21 @@ def test_static_worlds_see_no_moving_obstacle(heading: float) -> None:
     )
     assert result.success
     assert max(moving) == 0.0
+
+
+def test_the_timed_measures_are_numpys_over_the_points_reached_in_time() -> None:
+    """FamilyAvoidance._timed's measures per share and path, compiled: contact, the shares of
+    points within the margins, the closest point (NaN kept, as numpy's min keeps it)."""
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        shape = (int(rng.integers(1, 4)), int(rng.integers(1, 40)), int(rng.integers(2, 20)))
+        timed = rng.normal(0.5, 0.5, shape)
+        timed[rng.random(shape) < 0.05] = np.nan
+        timed[rng.random(shape) < 0.05] = np.inf
+        ahead = rng.uniform(0.0, 4.0, shape)
+        within = ahead <= 3.0
+        touching, margin, comfort, closest = timed_measures(timed, ahead, 3.0, 0.28, 0.4, 0.7)
+        np.testing.assert_array_equal(touching, ((timed < 0.28) & within).any(axis=2))
+        np.testing.assert_array_equal(margin, ((timed < 0.4) & within).mean(axis=2))
+        np.testing.assert_array_equal(comfort, ((timed < 0.7) & within).mean(axis=2))
+        np.testing.assert_array_equal(closest, np.where(within, timed, np.inf).min(axis=2))

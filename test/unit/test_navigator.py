@@ -11,12 +11,14 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy import ndimage
 
 from pronav_core.navigation.avoidance import AvoidanceContext, PaperAvoidance
 from pronav_core.navigation.config import NavigatorConfig, NavigatorConfigError, config_for_robot
 from pronav_core.navigation.family import FamilyAvoidance, free_ray_lengths, surface_clearance
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, los_rate
 from pronav_core.navigation.navigation_function import ObstacleMemory, cost_to_go
+from pronav_core.navigation.navigation_function import _near_returns as near_returns
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.scan_processing import scan_obstacles, valid_beams
 from pronav_core.paper.closed_form import closed_form_paths, singular_start
@@ -583,3 +585,22 @@ def test_the_laws_heading_singular_start_and_switch_are_the_papers_on_floats(
     assert law.is_singular(margin) == bool(singular_start(sigma, N, a, margin))
     switched = law.switched(Goal(-2.0, 3.0), N + 1.0, 0.5, -0.5)
     assert switched.a == float(continuity_deviation(N, sigma, a, N + 1.0, switched.sigma))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(0.05, 1.0), st.floats(0.05, 1.2))
+def test_the_grids_blocked_cells_and_weights_are_the_distance_transforms(
+    seed: int, inflation: float, caution: float
+) -> None:
+    """cost_to_go's cells near the returns, worked out within reach of them only: those of the
+    Euclidean distance transform of the whole grid (scipy's)."""
+    rng = np.random.default_rng(seed)
+    occupied = rng.random((49, 49)) < rng.uniform(0.0, 0.05)
+    clearance = (
+        ndimage.distance_transform_edt(~occupied) * 0.25
+        if occupied.any()
+        else np.full(occupied.shape, np.inf)
+    )
+    blocked, weight = near_returns(occupied, 0.25, inflation, caution, 2.0)
+    np.testing.assert_array_equal(blocked, clearance < inflation)
+    np.testing.assert_array_equal(weight, np.where(clearance < caution, 3.0, 1.0))
