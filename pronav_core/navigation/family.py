@@ -43,6 +43,7 @@ seconds.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -59,9 +60,8 @@ from pronav_core.navigation.avoidance import (
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, wrap
 from pronav_core.navigation.moving import (
     MovingObstacles,
-    arrival_times,
+    path_arrivals,
     timed_clearance,
-    turning_time,
 )
 from pronav_core.navigation.navigation_function import CostToGo, ObstacleMemory, cost_to_go
 from pronav_core.navigation.scan_processing import ScanObstacles
@@ -696,32 +696,23 @@ class FamilyAvoidance:
         config, tunables = self.config, self.tunables
         moving = context.moving.seen_from(context.pose)
         points = candidates.points  # (n, k, 2)
-        lengths = np.concatenate(
-            (np.zeros((points.shape[0], 1)), np.cumsum(clearance.steps, axis=1)), axis=1
-        )
-        turns = np.where(
-            candidates.realign,
-            turning_time(
-                np.abs(wrap_to_pi(candidates.sigma)),
-                config.max_angular_speed,
-                config.max_angular_accel,
-            ),
-            0.0,
-        )
         shares = np.asarray(tunables.speed_shares, dtype=np.float64)
-        start = np.where(candidates.realign, 0.0, context.velocity.v)[None, :, None]
-        ahead = turns[None, :, None] + arrival_times(
-            lengths[None, :, :],
-            start,
-            shares[:, None] * config.linear_speed,
+        ahead, turns = path_arrivals(
+            clearance.steps,
+            candidates.realign,
+            np.abs(wrap_to_pi(candidates.sigma)),
+            context.velocity.v,
+            shares * config.linear_speed,
             config.max_linear_accel,
+            config.max_angular_speed,
+            config.max_angular_accel,
         )  # (s, n, k), from now
         timed = timed_clearance(
             points[None, :, :, :], context.time + ahead, moving, tunables.moving_sigmas
         )
         contact = config.robot_radius + tunables.contact_margin + tunables.moving_margin
         # standing here: free until the first instant a moving obstacle comes within contact
-        still = np.linspace(0.0, config.prediction_horizon, 2 * points.shape[1])
+        still = _instants(config.prediction_horizon, 2 * points.shape[1])
         at_rest = timed_clearance(
             np.zeros((still.size, 2)), context.time + still, moving, tunables.moving_sigmas
         )
@@ -945,6 +936,14 @@ class FamilyAvoidance:
             realign=True,
             diagnostics={**diagnostics, "event": "no free path"},
         )
+
+
+@functools.lru_cache(maxsize=8)
+def _instants(horizon: float, count: int) -> FloatArray:
+    """`count` instants from now to `horizon` (s), evenly (read-only, kept per count)."""
+    instants = np.linspace(0.0, horizon, count)
+    instants.flags.writeable = False
+    return instants
 
 
 @kernel("(float64[:, :, :], float64[:, :, :], float64, float64, float64, float64)")

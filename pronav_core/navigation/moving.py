@@ -41,9 +41,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pronav_core.compiled import kernel
+from pronav_core.compiled import kernel, read_only
 from pronav_core.navigation.tracking import TrackedObstacles, confidently_faster, worst_variance
-from pronav_core.types import FloatArray, Pose2D
+from pronav_core.types import BoolArray, FloatArray, Pose2D
 
 
 @dataclass(frozen=True)
@@ -141,29 +141,58 @@ def on_relative_collision_course(
     )
 
 
-def arrival_times(
-    lengths: FloatArray, v0: FloatArray | float, cruise: FloatArray, accel: float
-) -> FloatArray:
-    """Times (s) at which the robot reaches arc lengths `lengths` (..., k) along a path, from
-    speed v0 (..., 1 or a number) accelerating at `accel` to `cruise` (...,) and holding it
-    (a start above the cruise speed is taken at the cruise speed)."""
-    cruise_ = np.maximum(np.asarray(cruise, dtype=np.float64), 1e-3)[..., None]
-    start = np.minimum(np.maximum(np.asarray(v0, dtype=np.float64), 0.0), cruise_)
-    ramp = (cruise_ * cruise_ - start * start) / (2.0 * accel)  # metres to reach cruise
-    during = (np.sqrt(start * start + 2.0 * accel * np.minimum(lengths, ramp)) - start) / accel
-    after = np.maximum(lengths - ramp, 0.0) / cruise_
-    result: FloatArray = during + after
-    return result
+@kernel("(float64, float64, float64, float64)")
+def arrival_time(length: float, v0: float, cruise: float, accel: float) -> float:
+    """Time (s) at which the robot reaches arc length `length` along a path, from speed v0
+    accelerating at `accel` to `cruise` and holding it (a start above the cruise speed is taken
+    at the cruise speed; compiled)."""
+    cruise = max(cruise, 1e-3)
+    start = min(max(v0, 0.0), cruise)
+    ramp = (cruise * cruise - start * start) / (2.0 * accel)  # metres to reach cruise
+    during = (math.sqrt(start * start + 2.0 * accel * min(length, ramp)) - start) / accel
+    return during + max(length - ramp, 0.0) / cruise
 
 
-def turning_time(angles: FloatArray, rate: float, accel: float) -> FloatArray:
-    """Time (s) to turn in place by `angles` (rad, >= 0) from rest to rest, at most `rate`
-    (rad/s), speeding up and slowing down at `accel` (rad/s^2)."""
+@kernel("(float64, float64, float64)")
+def turning_time(angle: float, rate: float, accel: float) -> float:
+    """Time (s) to turn in place by `angle` (rad, >= 0) from rest to rest, at most `rate`
+    (rad/s), speeding up and slowing down at `accel` (rad/s^2; compiled)."""
     peak = rate * rate / accel  # the angle turned while reaching the rate and leaving it
-    result: FloatArray = np.where(
-        angles >= peak, angles / rate + rate / accel, 2.0 * np.sqrt(angles / accel)
-    )
-    return result
+    return angle / rate + rate / accel if angle >= peak else 2.0 * math.sqrt(angle / accel)
+
+
+@kernel(
+    f"(float64[:, :], {read_only('boolean')}, float64[:], float64, float64[:], float64, float64,"
+    " float64)"
+)
+def path_arrivals(
+    steps: FloatArray,
+    realign: BoolArray,
+    turns: FloatArray,
+    v0: float,
+    cruise: FloatArray,
+    accel: float,
+    rate: float,
+    angular_accel: float,
+) -> tuple[FloatArray, FloatArray]:
+    """When (s from now) each point of n paths (their steps, (n, k - 1)) is reached at each
+    cruise speed (c,): (c, n, k); and the time spent turning first (n,). A path that realigns
+    first turns in place by its `turns` (rad, at `rate` and `angular_accel`) then leaves from
+    rest; the others leave at v0 (compiled)."""
+    paths, samples = steps.shape[0], steps.shape[1] + 1
+    ahead = np.empty((cruise.size, paths, samples))
+    turned = np.zeros(paths)
+    for n in range(paths):
+        if realign[n]:
+            turned[n] = turning_time(turns[n], rate, angular_accel)
+        start = 0.0 if realign[n] else v0
+        for c in range(cruise.size):
+            length = 0.0  # the arc length so far: the steps' running sum, as numpy's cumsum
+            for k in range(samples):
+                if k > 0:
+                    length += steps[n, k - 1]
+                ahead[c, n, k] = turned[n] + arrival_time(length, start, cruise[c], accel)
+    return ahead, turned
 
 
 def timed_clearance(
@@ -173,11 +202,17 @@ def timed_clearance(
     obstacle's disc where it is predicted at that point's time (..., k), its uncertainty
     grown by kappa sigmas; inf without obstacles. Points and obstacles in one frame."""
     times = np.asarray(times, dtype=np.float64)
-    shape = np.broadcast_shapes(points.shape[:-1], times.shape)
+    shape = points.shape[:-1]
+    if times.shape != shape:
+        shape = np.broadcast_shapes(shape, times.shape)
     if len(obstacles) == 0:
         return np.full(shape, np.inf)
-    flat_points, flat_times = np.empty((*shape, 2)), np.empty(shape)
-    flat_points[...], flat_times[...] = points, times  # broadcast, writable as the kernel's types
+    if times.shape == points.shape[:-1]:  # the kernel's types: writable, float64, contiguous
+        flat_points = np.require(points, np.float64, ["C", "W"])
+        flat_times = np.require(times, np.float64, ["C", "W"])
+    else:
+        flat_points, flat_times = np.empty((*shape, 2)), np.empty(shape)
+        flat_points[...], flat_times[...] = points, times  # broadcast
     clearance = _nearest_disc_clearance(
         flat_points.reshape(-1, 2),
         flat_times.reshape(-1),
@@ -236,9 +271,10 @@ def _nearest_disc_clearance(
 
 __all__ = [
     "MovingObstacles",
-    "arrival_times",
+    "arrival_time",
     "contact_time",
     "on_relative_collision_course",
+    "path_arrivals",
     "timed_clearance",
     "turning_time",
 ]

@@ -12,10 +12,12 @@ from moving_scenes import known_obstacles
 
 from pronav_core.navigation.moving import (
     MovingObstacles,
-    arrival_times,
+    arrival_time,
     contact_time,
     on_relative_collision_course,
+    path_arrivals,
     timed_clearance,
+    turning_time,
 )
 from pronav_core.paper.obstacles import Circles, on_collision_course, tangent_cones
 from pronav_core.types import Pose2D
@@ -89,10 +91,28 @@ def test_at_rest_the_relative_cone_is_the_papers_cone_47(
 
 def test_arrival_times_follow_the_acceleration_then_the_cruise() -> None:
     # from rest at 1 m/s^2 to 1 m/s: 0.5 m in 1 s, then 1 m more in 1 s
-    times = arrival_times(np.array([0.0, 0.125, 0.5, 1.5]), 0.0, np.array(1.0), 1.0)
+    times = [arrival_time(length, 0.0, 1.0, 1.0) for length in (0.0, 0.125, 0.5, 1.5)]
     assert times == pytest.approx([0.0, 0.5, 1.0, 2.0])
-    slower = arrival_times(np.array([[1.5], [1.5]]), 0.0, np.array([1.0, 0.5]), 1.0)
-    assert slower[:, 0] == pytest.approx([2.0, 0.5 + 1.375 / 0.5])  # 0.125 m to reach 0.5 m/s
+    assert arrival_time(1.5, 0.0, 0.5, 1.0) == pytest.approx(0.5 + 1.375 / 0.5)  # 0.125 m to 0.5
+    assert arrival_time(1.0, 3.0, 1.0, 1.0) == pytest.approx(1.0)  # too fast: at the cruise speed
+
+
+def test_paths_are_reached_point_by_point_after_turning_to_face_their_target() -> None:
+    """Two paths of steps 0.5 m at 1 m/s and 0.5 m/s from rest at 1 m/s^2: the second turns by
+    pi / 2 first, at 1 rad/s and 1 rad/s^2 (1 rad while reaching and leaving the rate, the
+    rest at it: pi / 2 + 1 s)."""
+    steps = np.full((2, 3), 0.5)
+    ahead, turns = path_arrivals(
+        steps, np.array([False, True]), np.array([0.0, math.pi / 2]), 0.0,
+        np.array([1.0, 0.5]), 1.0, 1.0, 1.0,
+    )  # fmt: skip
+    assert turns == pytest.approx([0.0, math.pi / 2 + 1.0])
+    assert ahead[0, 0] == pytest.approx([0.0, 1.0, 1.5, 2.0])
+    assert ahead[1, 0] == pytest.approx(
+        [0.0, 0.5 + 0.375 / 0.5, 0.5 + 0.875 / 0.5, 0.5 + 1.375 / 0.5]
+    )
+    assert ahead[:, 1] == pytest.approx(ahead[:, 0] + turns[1])
+    assert turning_time(0.25, 1.0, 1.0) == pytest.approx(1.0)  # below the peak: 2 sqrt(a / accel)
 
 
 def test_timed_clearance_sees_each_obstacle_where_it_will_be_at_each_point() -> None:
