@@ -1000,8 +1000,20 @@ def _meets_on_the_right(
     for m in range(centres.shape[0]):
         if centres[m, 0] * velocities[m, 0] + centres[m, 1] * velocities[m, 1] >= 0.0:
             continue  # not closing on the robot: no encounter
-        for s in range(shares):
-            for n in range(paths):
+        speed = math.hypot(velocities[m, 0], velocities[m, 1])
+        for n in range(paths):
+            # no share's encounter where the path stays farther from where the obstacle is
+            # seen than the obstacle can come in the path's time (with a margin for rounding)
+            apart = longest = 0.0
+            for k in range(samples):
+                gap_x, gap_y = centres[m, 0] - points[n, k, 0], centres[m, 1] - points[n, k, 1]
+                gap = math.hypot(gap_x, gap_y)
+                apart = gap if k == 0 else min(apart, gap)
+                for s in range(shares):
+                    longest = max(longest, abs(times[s, n, k] - seen_at))
+            if apart - longest * speed > encounter_distance + 1e-6:
+                continue
+            for s in range(shares):
                 nearest, closest = 0, np.inf
                 where_x = where_y = 0.0
                 for k in range(samples):

@@ -16,6 +16,7 @@ from moving_scenes import known_obstacles
 
 from pronav_core.navigation.avoidance import AvoidanceContext, Guidance, PaperAvoidance
 from pronav_core.navigation.config import NavigatorConfig
+from pronav_core.navigation.family import _meets_on_the_right as meets_on_the_right
 from pronav_core.navigation.family import _timed_measures as timed_measures
 from pronav_core.navigation.guidance import LawParameters
 from pronav_core.navigation.moving import MovingObstacles, on_relative_collision_course
@@ -192,3 +193,33 @@ def test_the_timed_measures_are_numpys_over_the_points_reached_in_time() -> None
         np.testing.assert_array_equal(margin, ((timed < 0.4) & within).mean(axis=2))
         np.testing.assert_array_equal(comfort, ((timed < 0.7) & within).mean(axis=2))
         np.testing.assert_array_equal(closest, np.where(within, timed, np.inf).min(axis=2))
+
+
+def test_the_keep_right_rule_skips_only_obstacles_too_far_to_meet_a_path() -> None:
+    """_meets_on_the_right against the rule worked out over every obstacle, share, path and
+    point with numpy (the kernel skips the obstacle-path pairs it can tell never come within
+    encounter_distance): the same verdicts, NaN paths included."""
+    rng = np.random.default_rng(8)
+    for _ in range(200):
+        shares, paths, samples, count = 3, int(rng.integers(1, 30)), 16, int(rng.integers(1, 12))
+        points = np.cumsum(rng.normal(0.0, 0.25, (paths, samples, 2)), axis=1)
+        points[rng.random(paths) < 0.1, 5] = np.nan
+        times = np.cumsum(rng.uniform(0.0, 0.3, (shares, paths, samples)), axis=2)
+        centres = rng.uniform(-8.0, 8.0, (count, 2))
+        velocities = rng.uniform(-2.0, 2.0, (count, 2))
+        expected = np.zeros((shares, paths))
+        for m in range(count):
+            if centres[m] @ velocities[m] >= 0.0:
+                continue
+            offset = centres[m] + (times - 0.1)[..., None] * velocities[m] - points[None]
+            distance = np.hypot(offset[..., 0], offset[..., 1])
+            nearest = np.argmin(distance, axis=2)  # the first NaN, as the kernel takes it
+            closest = np.take_along_axis(distance, nearest[..., None], axis=2)[..., 0]
+            at = np.take_along_axis(offset, nearest[..., None, None], axis=2)[:, :, 0]
+            j = np.minimum(nearest, samples - 2)
+            rows = np.arange(paths)[None, :]
+            move = points[rows, j + 1] - points[rows, j]
+            cross = move[..., 0] * at[..., 1] - move[..., 1] * at[..., 0]
+            expected[(closest < 1.5) & (cross < 0.0)] = 1.0
+        verdict = meets_on_the_right(points, times, 0.1, centres, velocities, 1.5)
+        np.testing.assert_array_equal(verdict, expected)
