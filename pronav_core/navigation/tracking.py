@@ -319,19 +319,18 @@ def position_sigmas(covariances: FloatArray, stamp: float, times: FloatArray) ->
     return result
 
 
+@kernel("(float64[:, :], float64[:, :], float64[:])")
 def points_near(points: FloatArray, centres: FloatArray, reach: FloatArray) -> BoolArray:
-    """Mask (k,) of the points (2, k) within `reach` (n,) of any of the centres (n, 2).
-
-    |p - c|^2 <= reach^2 is tested as 2 p.c - |p|^2 >= |c|^2 - reach^2, whose k x n cross
-    terms are one matrix product.
-    """
+    """Mask (k,) of the points (2, k) within `reach` (n,) of any of the centres (n, 2), by the
+    squared distance (compiled: each point stops at the first centre it is near)."""
     count = points.shape[1]
-    if centres.shape[0] == 0 or count == 0:
-        return np.zeros(count, dtype=bool)
-    cross = points.T @ (2.0 * centres.T)
-    cross -= (points * points).sum(axis=0)[:, None]
-    bound = (centres * centres).sum(axis=1) - reach * reach
-    near: BoolArray = np.logical_or.reduce(cross >= bound[None, :], axis=1)
+    near = np.zeros(count, dtype=np.bool_)
+    for k in range(count):
+        for centre in range(centres.shape[0]):
+            dx, dy = points[0, k] - centres[centre, 0], points[1, k] - centres[centre, 1]
+            if dx * dx + dy * dy <= reach[centre] * reach[centre]:
+                near[k] = True
+                break
     return near
 
 
