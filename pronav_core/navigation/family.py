@@ -997,23 +997,24 @@ def _meets_on_the_right(
     obstacle then, the first of them, NaN first as numpy's argmin takes it)."""
     shares, paths, samples = times.shape
     wrong = np.zeros((shares, paths))
+    gaps = np.empty(samples)  # each point's distance to where the obstacle is seen
     for m in range(centres.shape[0]):
         if centres[m, 0] * velocities[m, 0] + centres[m, 1] * velocities[m, 1] >= 0.0:
             continue  # not closing on the robot: no encounter
         speed = math.hypot(velocities[m, 0], velocities[m, 1])
         for n in range(paths):
-            # no share's encounter where the path stays farther from where the obstacle is
-            # seen than the obstacle can come in the path's time (with a margin for rounding)
-            apart = longest = 0.0
             for k in range(samples):
                 gap_x, gap_y = centres[m, 0] - points[n, k, 0], centres[m, 1] - points[n, k, 1]
-                gap = math.hypot(gap_x, gap_y)
-                apart = gap if k == 0 else min(apart, gap)
-                for s in range(shares):
-                    longest = max(longest, abs(times[s, n, k] - seen_at))
-            if apart - longest * speed > encounter_distance + 1e-6:
-                continue
+                gaps[k] = math.hypot(gap_x, gap_y)
             for s in range(shares):
+                # no encounter where every point stays farther from where the obstacle is seen
+                # than the obstacle can come by the time the robot is there (with a margin for
+                # rounding; NaN compares false and is worked out)
+                apart = np.inf
+                for k in range(samples):
+                    apart = min(apart, gaps[k] - abs(times[s, n, k] - seen_at) * speed)
+                if apart > encounter_distance + 1e-6:
+                    continue
                 nearest, closest = 0, np.inf
                 where_x = where_y = 0.0
                 for k in range(samples):

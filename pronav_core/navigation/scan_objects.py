@@ -142,11 +142,6 @@ class ScanSegments:
         row: FloatArray = self.points[1]
         return row
 
-    def per_return(self, flags: BoolArray) -> BoolArray:
-        """Per-segment flags (m,) spread over the segments' returns (k,)."""
-        spread: BoolArray = np.repeat(flags, self.counts)
-        return spread
-
 
 def full_circle(scan: Scan) -> bool:
     """Whether the fan closes on itself: the beam after the last one is the first."""

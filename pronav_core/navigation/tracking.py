@@ -334,6 +334,27 @@ def points_near(points: FloatArray, centres: FloatArray, reach: FloatArray) -> B
     return near
 
 
+@kernel("(boolean[:], float64[:, :], intp[:], intp[:], boolean[:], float64[:, :], float64[:])")
+def _mark_moving(
+    mask: BoolArray,
+    points: FloatArray,
+    beam: IntArray,
+    counts: IntArray,
+    owned: BoolArray,
+    centres: FloatArray,
+    reach: FloatArray,
+) -> None:
+    """Mark in `mask` (per beam) the returns (2, k, in their segments' order: `counts` per
+    segment) of the `owned` segments and those within `reach` of the centres (compiled)."""
+    near = points_near(points, centres, reach)
+    k = 0
+    for segment in range(counts.size):
+        for _ in range(counts[segment]):
+            if owned[segment] or near[k]:
+                mask[beam[k]] = True
+            k += 1
+
+
 # ----------------------------------------------------------------------------- outputs
 @dataclass(frozen=True)
 class Track:
@@ -799,9 +820,7 @@ class ObstacleTracker:
             return mask
         centres = _to_frame(tracks.states[moving, :2], laser)
         reach = table[moving, RADIUS] + self.config.mask_margin
-        near = points_near(segments.points, centres, reach)
-        near |= segments.per_return(owned)
-        mask[segments.beam[near]] = True
+        _mark_moving(mask, segments.points, segments.beam, segments.counts, owned, centres, reach)
         return mask
 
     def _report(self, status: TrackingStatus, moving_beams: BoolArray) -> TrackedObstacles:
