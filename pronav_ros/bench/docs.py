@@ -280,7 +280,11 @@ def page(folder: Path, page_dir: Path) -> str:
 PERF_METHODS = (
     "How (`pronav_ros/bench/perf.py`): the navigator step is its work per control step, the "
     "plan of the step's new scan plus the step, in closed loop through a clutter of 300 "
-    "circles. The latency probe (`pronav_ros/bench/latency.py`) publishes one odometry message "
+    "circles; each of its three runs takes every case in turn, then the engine step, and a "
+    "ratio of the bars (to the engine step, among moving circles to the still clutter) is the "
+    "median of the three runs' ratios: this host's speed moved by a third from one part of a "
+    "run to the next (the engine step took 0.35 ms in one run's engine part and 0.21 ms in "
+    "another's). The latency probe (`pronav_ros/bench/latency.py`) publishes one odometry message "
     "to the `controller` process and one to a bare rclpy relay (spun by the same loop, "
     "`pronav_ros.node_runner`), interleaved, each answered before the next, at 100 Hz; the "
     "laser is on its own clock: 1081-beam scans at about 40 Hz (40.5 Hz, so the phase drifts), "

@@ -5,8 +5,10 @@ Parts (each reports the median and the 99th percentile where it samples):
   step), both avoidance modes, scans of 360, 1081 and 2000 beams, closed loop in a seeded
   clutter of 300 circles (sim_node.perf.clutter_world), and with 1081 beams among 25 moving
   circles (sim_node.perf.moving_world), four goals; NAVIGATOR_RUNS runs of
-  every case, taken in turn: the median is the median of the runs' medians (a burst of a busy
-  host moves one run, not the figure), the 99th percentile is over all samples;
+  every case, taken in turn, each run ending with an engine step's measure: the median is the
+  median of the runs' medians (a burst of a busy host moves one run, not the figure), the 99th
+  percentile is over all samples, and a ratio (to the engine step, among moving circles to the
+  still clutter) is the median of the runs' ratios;
 - profile: where a family-mode step's time goes (cProfile shares per stage, the clutter and
   the moving case), and its floor: the step with FLOOR_BEAMS beams and no obstacle in sight
   beside the 1081-beam clutter's, in turn in the same run (how much of the step no beam and no
@@ -160,15 +162,23 @@ def navigator_step(beams: int, mode: str, moving: int = 0, circles: int = 300) -
     return np.asarray(timed.samples)
 
 
-def navigator_figures(runs: int = NAVIGATOR_RUNS) -> dict[str, dict[str, dict[str, Any]]]:
+def navigator_figures(
+    runs: int = NAVIGATOR_RUNS,
+) -> tuple[dict[str, dict[str, dict[str, Any]]], dict[str, Any]]:
     """Per mode and beam count: stats over all samples of `runs` runs of navigator_step, with
-    the median of the runs' medians as median_ms (module doc) and the runs' medians."""
+    the median of the runs' medians as median_ms (module doc) and the runs' medians; and the
+    engine step (1081 beams, 300 circles) measured in each run after its cases, so that a
+    navigator / engine ratio compares medians of the same run (a shared host's speed moves
+    from one minute to the next)."""
     cases = [(mode, beams, 0) for mode in NAVIGATOR_MODES for beams in NAVIGATOR_BEAMS]
     cases += [(mode, 1081, NAVIGATOR_MOVING_CIRCLES) for mode in NAVIGATOR_MODES]
     samples: dict[tuple[str, int, int], list[FloatArray]] = {case: [] for case in cases}
+    engine_medians: list[float] = []
     for _ in range(runs):  # each case's runs spread over the whole measurement
         for mode, beams, moving in cases:
             samples[mode, beams, moving].append(navigator_step(beams, mode, moving))
+        engine_medians.append(float(np.median(engine_perf.measure_engine_step(1081, 300))) * 1e3)
+    engine = {"run_medians_ms": engine_medians, "median_ms": float(np.median(engine_medians))}
     figures: dict[str, dict[str, dict[str, Any]]] = {mode: {} for mode in NAVIGATOR_MODES}
     for (mode, beams, moving), run_samples in samples.items():
         run_medians = [float(np.median(run)) * 1e3 for run in run_samples]
@@ -177,7 +187,7 @@ def navigator_figures(runs: int = NAVIGATOR_RUNS) -> dict[str, dict[str, dict[st
             "median_ms": float(np.median(run_medians)),
             "run_medians_ms": run_medians,
         }
-    return figures
+    return figures, engine
 
 
 # Where a family-mode step's time goes: the stages' functions (module, name), their cumulative
@@ -302,7 +312,7 @@ def measure(
     """The figures of the given PARTS, with the machine."""
     figures: dict[str, Any] = {"machine": machine()}
     if "navigator" in parts:
-        figures["navigator_step"] = navigator_figures()
+        figures["navigator_step"], figures["navigator_engine_step"] = navigator_figures()
     if "profile" in parts:
         figures["navigator_profile"] = [navigator_profile(), navigator_profile(moving=25)]
         figures["navigator_floor"] = navigator_floor()
@@ -342,6 +352,12 @@ def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
                     f"| {mode} | {beams} | {s['median_ms']:.3f} | {runs} | "
                     f"{s['p99_ms']:.3f} | {s['samples']} |"
                 )
+        if "navigator_engine_step" in figures:
+            s = figures["navigator_engine_step"]
+            runs = ", ".join(f"{median:.3f}" for median in s["run_medians_ms"])
+            lines.append(
+                f"| engine step, in the same runs | 1081 | {s['median_ms']:.3f} | {runs} | | |"
+            )
         lines.append("")
     if "navigator_profile" in figures:
         profiles = figures["navigator_profile"]

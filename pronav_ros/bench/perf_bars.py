@@ -8,6 +8,7 @@ not measured gives no row.
 from __future__ import annotations
 
 import math
+import statistics
 from collections.abc import Mapping
 from typing import Any
 
@@ -51,9 +52,11 @@ def performance_bars(figures: Mapping[str, Any]) -> list[Row]:
 
 
 def navigator_bars(figures: Mapping[str, Any]) -> list[Row]:
-    """The navigator step, 1081 beams, default mode, and its ratio to the engine step."""
+    """The navigator step, 1081 beams, default mode, its ratio to the engine step and its ratio
+    among moving circles, each ratio the median of the ratios of the same runs (perf.py)."""
     default_mode = NavigatorConfig().avoidance_mode
-    step = figures.get("navigator_step", {}).get(default_mode, {}).get("1081")
+    steps = figures.get("navigator_step", {}).get(default_mode, {})
+    step = steps.get("1081")
     if step is None:
         return []
     rows = [
@@ -63,29 +66,39 @@ def navigator_bars(figures: Mapping[str, Any]) -> list[Row]:
             verdict(step["median_ms"] <= NAVIGATOR_STEP_MS),
         )
     ]
-    engine = figures.get("engine_step")
+    engine = figures.get("navigator_engine_step")
     if engine is not None:
-        ratio = step["median_ms"] / engine["median_ms"]
+        ratio = same_run_ratio(step, engine)
         rows.append(
             (
-                f"navigator step / engine step (1081 beams), medians: <= "
+                f"navigator step / engine step (1081 beams), medians of the same runs: <= "
                 f"{NAVIGATOR_ENGINE_RATIO:g}",
                 f"{ratio:.2f} ({step['median_ms']:.3f} / {engine['median_ms']:.3f} ms)",
                 verdict(ratio <= NAVIGATOR_ENGINE_RATIO),
             )
         )
-    moving = figures["navigator_step"][default_mode].get(NAVIGATOR_MOVING_KEY)
+    moving = steps.get(NAVIGATOR_MOVING_KEY)
     if moving is not None:
-        ratio = moving["median_ms"] / step["median_ms"]
+        ratio = same_run_ratio(moving, step)
         rows.append(
             (
                 f"navigator step among 25 moving circles / in the still clutter (1081 beams), "
-                f"medians: <= {NAVIGATOR_MOVING_RATIO:g}",
+                f"medians of the same runs: <= {NAVIGATOR_MOVING_RATIO:g}",
                 f"{ratio:.2f} ({moving['median_ms']:.3f} / {step['median_ms']:.3f} ms)",
                 verdict(ratio <= NAVIGATOR_MOVING_RATIO),
             )
         )
     return rows
+
+
+def same_run_ratio(numerator: Mapping[str, Any], denominator: Mapping[str, Any]) -> float:
+    """The median over runs of the ratio of two figures' medians in each run (their
+    run_medians_ms, in the order of the runs)."""
+    ratios = [
+        a / b
+        for a, b in zip(numerator["run_medians_ms"], denominator["run_medians_ms"], strict=True)
+    ]
+    return float(statistics.median(ratios))
 
 
 def latency_bars(figures: Mapping[str, Any]) -> list[Row]:

@@ -208,7 +208,16 @@ def test_perf_navigator_and_engine_parts_report_what_they_measured(
         == 0
     )
     figures = json.loads(figures_file.read_text())
-    assert set(figures) == {"machine", "navigator_step", "engine_step", "engine_moving_step"}
+    assert set(figures) == {
+        "machine",
+        "navigator_step",
+        "navigator_engine_step",
+        "engine_step",
+        "engine_moving_step",
+    }
+    in_runs = figures["navigator_engine_step"]  # the engine measured in each navigator run
+    assert len(in_runs["run_medians_ms"]) == perf.NAVIGATOR_RUNS
+    assert in_runs["median_ms"] == float(np.median(in_runs["run_medians_ms"])) > 0.0
     for mode in perf.NAVIGATOR_MODES:
         case = figures["navigator_step"][mode]["90"]
         assert len(case["run_medians_ms"]) == perf.NAVIGATOR_RUNS
@@ -221,6 +230,7 @@ def test_perf_navigator_and_engine_parts_report_what_they_measured(
     assert moving["ratio_to_static"] == moving["median_ms"] / figures["engine_step"]["median_ms"]
     table = capsys.readouterr().out
     assert "| family | 90 |" in table and "engine step + scan" in table
+    assert "| engine step, in the same runs | 1081 |" in table
     assert "25 moving circles" in table
 
 

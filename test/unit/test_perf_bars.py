@@ -75,3 +75,20 @@ def test_a_fleet_is_met_only_without_stale_in_lockstep_and_with_every_dead_simul
     fleet["lockstep"]["stale_controllers"] = 1
     fleet["killed_simulator"]["stale"] = 9
     assert verdicts(perf_bars.fleet_bars(figures)) == ["met", "**not met**", "**not met**", "met"]
+
+
+def test_the_navigators_ratios_are_the_medians_of_the_ratios_of_the_same_runs() -> None:
+    """A host that slows down between the runs moves every figure of a run together: the
+    ratio of each run counts, not the ratio of medians taken from different runs."""
+    step = {"median_ms": 0.8, "p99_ms": 2.0, "run_medians_ms": [0.7, 0.8, 1.2]}
+    moving = {"median_ms": 1.1, "run_medians_ms": [1.0, 1.1, 1.9]}
+    engine = {"median_ms": 0.22, "run_medians_ms": [0.2, 0.22, 0.4]}
+    figures = {
+        "navigator_step": {"family": {"1081": step, "1081, 25 moving": moving}},
+        "navigator_engine_step": engine,
+    }
+    rows = perf_bars.navigator_bars(figures)
+    assert [row[1].split(" ")[0] for row in rows[1:]] == ["3.50", "1.43"]  # 0.7 / 0.2, 1.1 / 0.8
+    assert verdicts(rows) == ["**not met**", "met", "met"]
+    engine["run_medians_ms"] = [0.2, 0.2, 0.2]
+    assert verdicts(perf_bars.navigator_bars(figures))[1] == "**not met**"  # 3.5, 4.0, 6.0
