@@ -759,7 +759,6 @@ class ObstacleTracker:
             config.partial_radius_tolerance, config.birth_hits,
         )  # fmt: skip
         rows, columns = _assignment(cost, shared)
-        free[columns] = False
         _hit_and_miss(
             tracks.states, tracks.covariances, tracks.table, rows, measurements[columns],
             variances[columns], radii[columns], ~partial[columns], time, config.radius_smoothing,
