@@ -334,7 +334,12 @@ def test_a_killed_controller_leaves_the_robot_stopped_by_the_simulator_within_cm
     ), loop.describe()
     loop.controller.process.kill()
     loop.controller.process.wait()
-    probe.spin_for(2.0)
+    # 2 s of sim time after the kill, however long the wall takes: with another test beside
+    # it, the probe once received no odometry for the 2 s of wall time it used to wait
+    killed = odometry_time(loop.odometry.last)
+    assert probe.spin_until(lambda: odometry_time(loop.odometry.last) >= killed + 2.0, WAIT), (
+        loop.describe()
+    )
     commanded = loop.last_answered_odometry()  # exact: the sim time the controller answered
     after = [
         item.message for item in loop.odometry.items if odometry_time(item.message) >= commanded
