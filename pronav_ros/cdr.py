@@ -17,10 +17,11 @@ took 0.03 ms more; `read_scan` reads the ranges where they lie.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 import struct
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -153,24 +154,13 @@ def read_odometry(data: bytes) -> OdometryFields:
     """The fields the navigator reads of a nav_msgs/Odometry's CDR bytes (a raw subscription's:
     rclpy builds no message, 0.085 ms per Odometry); ConversionError when they are no such
     message."""
-    if data[:2] != ENCAPSULATION[:2]:
-        # a big-endian host's rmw would send 00 00; none of ROS 2's tier-1 platforms is one
-        raise ConversionError(
-            "encapsulation", bytes(data[:4]).hex(), "not little-endian XCDR1 (00 01) data"
-        )
-    try:
-        sec, nanosec, frame_length = _HEADER.unpack_from(data, 4)
-        frame_id, offset = _read_string(data, 16, frame_length)
-        offset += -(offset - 4) % 4
+    with _truncation("nav_msgs/Odometry", data):
+        stamp, frame_id, offset = _read_header(data)
         (child_length,) = _UINT32.unpack_from(data, offset)
         _, offset = _read_string(data, offset + 4, child_length)
         offset += -(offset - 4) % 8  # the doubles sit at multiples of 8 from the data's start
         x, y, _, qx, qy, qz, qw, v, _, _, _, _, w = _ODOMETRY_DOUBLES.unpack_from(data, offset)
-    except struct.error as error:
-        raise ConversionError(
-            "cdr", len(data), f"no nav_msgs/Odometry: {error}", cause="truncated"
-        ) from None
-    return OdometryFields(seconds(sec, nanosec), frame_id, x, y, (qx, qy, qz, qw), v, w)
+    return OdometryFields(stamp, frame_id, x, y, (qx, qy, qz, qw), v, w)
 
 
 _SCAN_FLOATS = struct.Struct("<7fI")
@@ -181,14 +171,8 @@ def read_scan(data: bytes) -> ScanFields:
     """The fields the navigator reads of a sensor_msgs/LaserScan's CDR bytes (a raw
     subscription's: rclpy builds no message and no list of ranges; the ranges are read where
     they lie); ConversionError when they are no such message."""
-    if data[:2] != ENCAPSULATION[:2]:
-        raise ConversionError(
-            "encapsulation", bytes(data[:4]).hex(), "not little-endian XCDR1 (00 01) data"
-        )
-    try:
-        sec, nanosec, frame_length = _HEADER.unpack_from(data, 4)
-        frame_id, offset = _read_string(data, 16, frame_length)
-        offset += -(offset - 4) % 4
+    with _truncation("sensor_msgs/LaserScan", data):
+        stamp, frame_id, offset = _read_header(data)
         (angle_min, angle_max, increment, _, _, range_min, range_max, count) = (
             _SCAN_FLOATS.unpack_from(data, offset)
         )
@@ -197,15 +181,35 @@ def read_scan(data: bytes) -> ScanFields:
         (intensity_count,) = _UINT32.unpack_from(data, intensities)
         if len(data) < intensities + 4 + 4 * intensity_count:
             raise struct.error(f"{intensity_count} intensities run past the {len(data)} bytes")
-    except struct.error as error:
-        raise ConversionError(
-            "cdr", len(data), f"no sensor_msgs/LaserScan: {error}", cause="truncated"
-        ) from None
     ranges = np.frombuffer(data, "<f4", count, offset)
     return ScanFields(
-        seconds(sec, nanosec), frame_id, angle_min, angle_max, increment, range_min, range_max,
-        ranges,
-    )  # fmt: skip
+        stamp, frame_id, angle_min, angle_max, increment, range_min, range_max, ranges
+    )
+
+
+@contextlib.contextmanager
+def _truncation(message: str, data: bytes) -> Iterator[None]:
+    """Bytes that end before the `message` they should hold: a ConversionError (truncated)."""
+    try:
+        yield
+    except struct.error as error:
+        raise ConversionError(
+            "cdr", len(data), f"no {message}: {error}", cause="truncated"
+        ) from None
+
+
+def _read_header(data: bytes) -> tuple[float, str, int]:
+    """A message's std_msgs/Header at the start of its data: the stamp (s), the frame, and the
+    offset (a multiple of 4 from the data's start) of what follows; ConversionError for another
+    encapsulation, struct.error when the bytes end first."""
+    if data[:2] != ENCAPSULATION[:2]:
+        # a big-endian host's rmw would send 00 00; none of ROS 2's tier-1 platforms is one
+        raise ConversionError(
+            "encapsulation", bytes(data[:4]).hex(), "not little-endian XCDR1 (00 01) data"
+        )
+    sec, nanosec, frame_length = _HEADER.unpack_from(data, 4)
+    frame_id, offset = _read_string(data, 16, frame_length)
+    return seconds(sec, nanosec), frame_id, offset + -(offset - 4) % 4
 
 
 def _read_string(data: bytes, start: int, length: int) -> tuple[str, int]:
