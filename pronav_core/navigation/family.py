@@ -60,6 +60,7 @@ from pronav_core.navigation.avoidance import (
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, wrap
 from pronav_core.navigation.moving import (
     MovingObstacles,
+    disc_clearances,
     path_arrivals,
     timed_clearance,
 )
@@ -435,12 +436,14 @@ class _Clearance:
 class _Timed:
     """The paths timed against the moving obstacles, per share of the cruise speed (s, n):
     blocked where the disc meets one where it will be, the extra cost (margins, time,
-    keeping right); wait: whether stopping here stays free, and its extra cost."""
+    keeping right), when each point is reached (s, n, k) and the obstacles (robot frame);
+    wait: whether stopping here stays free, and its extra cost."""
 
     shares: FloatArray
     blocked: np.ndarray
     cost: FloatArray
-    closest: FloatArray
+    ahead: FloatArray
+    moving: MovingObstacles
     wait_free: bool
     wait_cost: float
 
@@ -516,7 +519,8 @@ class FamilyAvoidance:
             if np.isfinite(options[row, best]) or not np.isfinite(cost).any():
                 cost = options[row]
             else:  # nothing stays clear of them all: the free path keeping farthest from them
-                escape = np.where(np.isfinite(cost)[None, :], timed.closest, -np.inf)
+                closest = self._closest(context, candidates.points, timed)
+                escape = np.where(np.isfinite(cost)[None, :], closest, -np.inf)
                 row, best = divmod(int(np.argmax(escape)), cost.size)
                 diagnostics["event"] = "escaping"
             share = float(timed.shares[row])
@@ -707,9 +711,6 @@ class FamilyAvoidance:
             config.max_angular_speed,
             config.max_angular_accel,
         )  # (s, n, k), from now
-        timed = timed_clearance(
-            points[None, :, :, :], context.time + ahead, moving, tunables.moving_sigmas
-        )
         contact = config.robot_radius + tunables.contact_margin + tunables.moving_margin
         # standing here: free until the first instant a moving obstacle comes within contact
         still = _instants(config.prediction_horizon, 2 * points.shape[1])
@@ -719,9 +720,17 @@ class FamilyAvoidance:
         reached = at_rest < contact
         free_until = float(still[int(np.argmax(reached))]) if reached.any() else math.inf
         margin = config.robot_radius + config.safety_margin
-        touching, within_margin, uncomfortable, closest = _timed_measures(
-            timed,
+        touching, within_margin, uncomfortable = _timed_measures(
+            points,
             ahead,
+            context.time,
+            moving.time,
+            moving.centres,
+            moving.velocities,
+            moving.radii,
+            moving.position_sigmas,
+            moving.velocity_sigmas,
+            float(tunables.moving_sigmas),
             config.prediction_horizon,
             contact,
             margin,
@@ -734,7 +743,25 @@ class FamilyAvoidance:
             + tunables.time_weight * config.linear_speed * (ahead[:, :, -1] - ahead[:1, :, -1])
             + tunables.keep_right_cost * self._wrong_side(points, ahead, moving, context.time)
         )
-        return _Timed(shares, blocked, cost, closest, not reached.any(), tunables.wait_cost)
+        return _Timed(shares, blocked, cost, ahead, moving, not reached.any(), tunables.wait_cost)
+
+    def _closest(self, context: AvoidanceContext, points: FloatArray, timed: _Timed) -> FloatArray:
+        """Per share and path (s, n), the closest the moving obstacles come to it (only an
+        escape needs it)."""
+        moving = timed.moving
+        return _timed_closest(
+            points,
+            timed.ahead,
+            context.time,
+            moving.time,
+            moving.centres,
+            moving.velocities,
+            moving.radii,
+            moving.position_sigmas,
+            moving.velocity_sigmas,
+            float(self.tunables.moving_sigmas),
+            self.config.prediction_horizon,
+        )
 
     def _wrong_side(
         self, points: FloatArray, ahead: FloatArray, moving: MovingObstacles, now: float
@@ -946,41 +973,170 @@ def _instants(horizon: float, count: int) -> FloatArray:
     return instants
 
 
-@kernel("(float64[:, :, :], float64[:, :, :], float64, float64, float64, float64)")
+_OBSTACLES = "float64[:, :], float64[:, :], float64[:], float64[:], float64[:], float64"
+
+
+@kernel("(float64[:, :, :], float64[:, :, :], float64, float64, float64)")
+def _reached_in_time(
+    points: FloatArray, ahead: FloatArray, now: float, seen_at: float, horizon: float
+) -> tuple[FloatArray, FloatArray, np.ndarray]:
+    """Per share and path (s, n), its points (n, k, 2) reached within `horizon` (ahead: when,
+    s from `now`), first (s, n, k, 2), how long after `seen_at` (s, n, k), and how many
+    (compiled)."""
+    shares, paths, samples = ahead.shape
+    reached = np.empty((shares, paths, samples, 2))
+    after = np.empty((shares, paths, samples))
+    counts = np.zeros((shares, paths), dtype=np.int64)
+    for s in range(shares):
+        for n in range(paths):
+            count = 0
+            for k in range(samples):
+                if ahead[s, n, k] <= horizon:  # NaN: not reached
+                    reached[s, n, count, 0] = points[n, k, 0]
+                    reached[s, n, count, 1] = points[n, k, 1]
+                    after[s, n, count] = (now + ahead[s, n, k]) - seen_at
+                    count += 1
+            counts[s, n] = count
+    return reached, after, counts
+
+
+@kernel(
+    "(float64[:, :, :], float64[:, :, :], float64, float64, " + _OBSTACLES + ", float64, float64,"
+    " float64, float64)"
+)
 def _timed_measures(
-    timed: FloatArray,
+    points: FloatArray,
     ahead: FloatArray,
+    now: float,
+    seen_at: float,
+    centres: FloatArray,
+    velocities: FloatArray,
+    radii: FloatArray,
+    position_sigmas: FloatArray,
+    velocity_sigmas: FloatArray,
+    kappa: float,
     horizon: float,
     contact: float,
     margin: float,
     comfortable: float,
-) -> tuple[np.ndarray, FloatArray, FloatArray, FloatArray]:
-    """FamilyAvoidance._timed's measures per share and path (s, n) of the clearances to the
-    moving obstacles at the points (s, n, k) reached within `horizon` (ahead: when, s): whether
-    one comes within `contact`, the shares of the points within `margin` and within
-    `comfortable`, and the closest (NaN as numpy's min keeps it) (compiled)."""
-    shares, paths, samples = timed.shape
+) -> tuple[np.ndarray, FloatArray, FloatArray]:
+    """FamilyAvoidance._timed's measures per share and path (s, n) of the clearances (V4,
+    timed_clearance) to the moving obstacles at the points (n, k, 2) reached within `horizon`
+    (ahead: when, s from `now`): whether one comes within `contact`, and the shares of the
+    points within `margin` and within `comfortable` (compiled: per path, only the obstacles
+    that can come within the widest of these anywhere along it are measured, up to there)."""
+    shares, paths, samples = ahead.shape
     touching = np.zeros((shares, paths), dtype=np.bool_)
-    within_margin = np.empty((shares, paths))
-    uncomfortable = np.empty((shares, paths))
-    closest = np.empty((shares, paths))
+    within_margin = np.zeros((shares, paths))
+    uncomfortable = np.zeros((shares, paths))
+    widest = max(contact, margin, comfortable)
+    reached, after, counts = _reached_in_time(points, ahead, now, seen_at, horizon)
+    # the obstacles measured for a path, gathered
+    kept_centres, kept_velocities = np.empty((radii.size, 2)), np.empty((radii.size, 2))
+    kept_radii, kept_position_sigmas = np.empty(radii.size), np.empty(radii.size)
+    kept_velocity_sigmas = np.empty(radii.size)
     for s in range(shares):
         for n in range(paths):
-            near = close = 0
-            lowest = np.inf
-            for k in range(samples):
-                if not ahead[s, n, k] <= horizon:
+            count = counts[s, n]
+            # the box holding them and the span of their times (a NaN point is left out: its
+            # clearance is NaN and counts nowhere)
+            low_x = low_y = low_t = np.inf
+            high_x = high_y = high_t = -np.inf
+            for q in range(count):
+                x, y, t = reached[s, n, q, 0], reached[s, n, q, 1], after[s, n, q]
+                if math.isnan(x) or math.isnan(y):
                     continue
-                clearance = timed[s, n, k]
-                touching[s, n] = touching[s, n] or clearance < contact
-                near += clearance < margin
-                close += clearance < comfortable
-                if not (math.isnan(lowest) or clearance >= lowest):  # smaller, or NaN
-                    lowest = clearance
+                low_x, high_x = min(x, low_x), max(x, high_x)
+                low_y, high_y = min(y, low_y), max(y, high_y)
+                low_t, high_t = min(t, low_t), max(t, high_t)
+            if not low_t <= high_t:
+                continue  # no point reached in time (or no finite time): nothing counts
+            nearby = 0
+            for m in range(radii.size):
+                # the obstacle's centre over the span (linear in time, so between its ends),
+                # grown the most at one end: past widest from the box, no point counts it
+                start_x = centres[m, 0] + low_t * velocities[m, 0]
+                end_x = centres[m, 0] + high_t * velocities[m, 0]
+                start_y = centres[m, 1] + low_t * velocities[m, 1]
+                end_y = centres[m, 1] + high_t * velocities[m, 1]
+                gap_x = max(low_x - max(start_x, end_x), min(start_x, end_x) - high_x, 0.0)
+                gap_y = max(low_y - max(start_y, end_y), min(start_y, end_y) - high_y, 0.0)
+                grown = kappa * max(
+                    position_sigmas[m] + max(low_t, 0.0) * velocity_sigmas[m],
+                    position_sigmas[m] + max(high_t, 0.0) * velocity_sigmas[m],
+                )
+                # a margin for rounding; NaN compares false and is measured
+                if not math.hypot(gap_x, gap_y) - radii[m] - grown > widest + 1e-9:
+                    for axis in range(2):
+                        kept_centres[nearby, axis] = centres[m, axis]
+                        kept_velocities[nearby, axis] = velocities[m, axis]
+                    kept_radii[nearby] = radii[m]
+                    kept_position_sigmas[nearby] = position_sigmas[m]
+                    kept_velocity_sigmas[nearby] = velocity_sigmas[m]
+                    nearby += 1
+            if nearby == 0:
+                continue
+            clearance = disc_clearances(
+                reached[s, n, :count],
+                after[s, n, :count],
+                widest,
+                kept_centres[:nearby],
+                kept_velocities[:nearby],
+                kept_radii[:nearby],
+                kept_position_sigmas[:nearby],
+                kept_velocity_sigmas[:nearby],
+                kappa,
+            )
+            near = close = 0
+            for q in range(count):
+                touching[s, n] = touching[s, n] or clearance[q] < contact
+                near += clearance[q] < margin
+                close += clearance[q] < comfortable
             within_margin[s, n] = near / samples
             uncomfortable[s, n] = close / samples
-            closest[s, n] = lowest
-    return touching, within_margin, uncomfortable, closest
+    return touching, within_margin, uncomfortable
+
+
+@kernel("(float64[:, :, :], float64[:, :, :], float64, float64, " + _OBSTACLES + ", float64)")
+def _timed_closest(
+    points: FloatArray,
+    ahead: FloatArray,
+    now: float,
+    seen_at: float,
+    centres: FloatArray,
+    velocities: FloatArray,
+    radii: FloatArray,
+    position_sigmas: FloatArray,
+    velocity_sigmas: FloatArray,
+    kappa: float,
+    horizon: float,
+) -> FloatArray:
+    """Per share and path (s, n), the closest the moving obstacles come (V4, timed_clearance)
+    to its points (n, k, 2) reached within `horizon` (ahead: when, s from `now`), inf if none
+    is, NaN as numpy's min keeps it (compiled)."""
+    shares, paths, samples = ahead.shape
+    closest = np.full((shares, paths), np.inf)
+    reached, after, counts = _reached_in_time(points, ahead, now, seen_at, horizon)
+    for s in range(shares):
+        for n in range(paths):
+            count = counts[s, n]
+            clearance = disc_clearances(
+                reached[s, n, :count],
+                after[s, n, :count],
+                np.inf,
+                centres,
+                velocities,
+                radii,
+                position_sigmas,
+                velocity_sigmas,
+                kappa,
+            )
+            for q in range(count):
+                if not clearance[q] >= closest[s, n]:  # smaller, or NaN (which stays)
+                    closest[s, n] = clearance[q]
+                    if math.isnan(clearance[q]):
+                        break
+    return closest
 
 
 @kernel("(float64[:, :, :], float64[:, :, :], float64, float64[:, :], float64[:, :], float64)")

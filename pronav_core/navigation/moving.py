@@ -209,14 +209,13 @@ def timed_clearance(
         return np.full(shape, np.inf)
     if times.shape == points.shape[:-1]:  # the kernel's types: writable, float64, contiguous
         flat_points = np.require(points, np.float64, ["C", "W"])
-        flat_times = np.require(times, np.float64, ["C", "W"])
     else:
-        flat_points, flat_times = np.empty((*shape, 2)), np.empty(shape)
-        flat_points[...], flat_times[...] = points, times  # broadcast
-    clearance = _nearest_disc_clearance(
+        flat_points, times = np.empty((*shape, 2)), np.broadcast_to(times, shape)
+        flat_points[...] = points  # broadcast
+    clearance = disc_clearances(
         flat_points.reshape(-1, 2),
-        flat_times.reshape(-1),
-        obstacles.time,
+        times.reshape(-1) - obstacles.time,
+        np.inf,
         obstacles.centres,
         obstacles.velocities,
         obstacles.radii,
@@ -228,13 +227,13 @@ def timed_clearance(
 
 
 @kernel(
-    "(float64[:, :], float64[:], float64, float64[:, :], float64[:, :],"
-    " float64[:], float64[:], float64[:], float64)"
+    "(float64[:, :], float64[:], float64, float64[:, :], float64[:, :], float64[:], float64[:],"
+    " float64[:], float64)"
 )
-def _nearest_disc_clearance(
+def disc_clearances(
     points: FloatArray,
-    times: FloatArray,
-    seen_at: float,
+    ahead: FloatArray,
+    bound: float,
     centres: FloatArray,
     velocities: FloatArray,
     radii: FloatArray,
@@ -242,20 +241,21 @@ def _nearest_disc_clearance(
     velocity_sigmas: FloatArray,
     kappa: float,
 ) -> FloatArray:
-    """timed_clearance over points (q, 2) at times (q,): each obstacle predicted at constant
-    velocity, its uncertainty bounded by (V3) (compiled: one pass, no (m, q) array); NaN where
-    a point is NaN, as numpy's minimum keeps it."""
+    """(V4) at points (q, 2), each `ahead` (q,) seconds after the obstacles were seen: the
+    clearance to the nearest disc, each obstacle predicted at constant velocity, its
+    uncertainty bounded by (V3); `bound` where none comes nearer (a caller that needs no more
+    skips the rest); NaN where a point is NaN, as numpy's minimum keeps it (compiled: one
+    pass, no (m, q) array)."""
     clearance = np.empty(points.shape[0])
     first = 0  # the previous point's nearest obstacle, tried first: most others are then skipped
     for q in range(points.shape[0]):
-        ahead = times[q] - seen_at
-        nearest = np.inf
-        start = first
+        x, y, after = points[q, 0], points[q, 1], ahead[q]
+        nearest, start = bound, first
         for k in range(radii.shape[0]):
             m = start if k == 0 else k - 1 if k <= start else k
-            dx = points[q, 0] - (centres[m, 0] + ahead * velocities[m, 0])
-            dy = points[q, 1] - (centres[m, 1] + ahead * velocities[m, 1])
-            grown = kappa * (position_sigmas[m] + max(ahead, 0.0) * velocity_sigmas[m])
+            dx = x - (centres[m, 0] + after * velocities[m, 0])
+            dy = y - (centres[m, 1] + after * velocities[m, 1])
+            grown = kappa * (position_sigmas[m] + max(after, 0.0) * velocity_sigmas[m])
             # the distance is at least either offset: past the nearest, no need of it (a NaN
             # offset compares false and is worked out)
             if abs(dx) - radii[m] - grown > nearest or abs(dy) - radii[m] - grown > nearest:
@@ -273,6 +273,7 @@ __all__ = [
     "MovingObstacles",
     "arrival_time",
     "contact_time",
+    "disc_clearances",
     "on_relative_collision_course",
     "path_arrivals",
     "timed_clearance",

@@ -17,9 +17,14 @@ from moving_scenes import known_obstacles
 from pronav_core.navigation.avoidance import AvoidanceContext, Guidance, PaperAvoidance
 from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.navigation.family import _meets_on_the_right as meets_on_the_right
+from pronav_core.navigation.family import _timed_closest as timed_closest
 from pronav_core.navigation.family import _timed_measures as timed_measures
 from pronav_core.navigation.guidance import LawParameters
-from pronav_core.navigation.moving import MovingObstacles, on_relative_collision_course
+from pronav_core.navigation.moving import (
+    MovingObstacles,
+    on_relative_collision_course,
+    timed_clearance,
+)
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.scan_processing import scan_obstacles
 from pronav_core.types import Goal, Observation, Pose2D, Scan, StepResult, Velocity
@@ -178,21 +183,47 @@ def test_static_worlds_see_no_moving_obstacle(heading: float) -> None:
 
 
 def test_the_timed_measures_are_numpys_over_the_points_reached_in_time() -> None:
-    """FamilyAvoidance._timed's measures per share and path, compiled: contact, the shares of
-    points within the margins, the closest point (NaN kept, as numpy's min keeps it)."""
+    """FamilyAvoidance._timed's measures per share and path, compiled, against timed_clearance
+    at every point and numpy (the kernels measure only the obstacles that can come within the
+    widest margin of a path, and only up to there): contact, the shares of points within the
+    margins, the closest point (NaN kept, as numpy's min keeps it), the same bits."""
     rng = np.random.default_rng(5)
+    touched = untouched = 0
     for _ in range(300):
-        shape = (int(rng.integers(1, 4)), int(rng.integers(1, 40)), int(rng.integers(2, 20)))
-        timed = rng.normal(0.5, 0.5, shape)
-        timed[rng.random(shape) < 0.05] = np.nan
-        timed[rng.random(shape) < 0.05] = np.inf
-        ahead = rng.uniform(0.0, 4.0, shape)
-        within = ahead <= 3.0
-        touching, margin, comfort, closest = timed_measures(timed, ahead, 3.0, 0.28, 0.4, 0.7)
-        np.testing.assert_array_equal(touching, ((timed < 0.28) & within).any(axis=2))
-        np.testing.assert_array_equal(margin, ((timed < 0.4) & within).mean(axis=2))
-        np.testing.assert_array_equal(comfort, ((timed < 0.7) & within).mean(axis=2))
+        shares, paths, samples = (int(rng.integers(1, 4)), int(rng.integers(1, 40)), 16)
+        count = int(rng.integers(1, 12))
+        obstacles = MovingObstacles(
+            0.4,
+            rng.uniform(-5.0, 5.0, (count, 2)),
+            rng.uniform(-1.5, 1.5, (count, 2)),
+            rng.uniform(0.1, 0.6, count),
+            rng.uniform(0.0, 0.1, count),
+            rng.uniform(0.0, 0.4, count),
+        )
+        points = np.cumsum(rng.normal(0.0, 0.25, (paths, samples, 2)), axis=1)
+        points[rng.random((paths, samples)) < 0.03] = np.nan
+        ahead = np.cumsum(rng.uniform(0.0, 0.4, (shares, paths, samples)), axis=2)
+        ahead[rng.random(ahead.shape) < 0.02] = np.nan
+        now, horizon, kappa = 0.5, 3.0, 1.5
+        timed = timed_clearance(points[None], now + ahead, obstacles, kappa)
+        within = ahead <= horizon
+        arrays = (
+            obstacles.centres,
+            obstacles.velocities,
+            obstacles.radii,
+            obstacles.position_sigmas,
+            obstacles.velocity_sigmas,
+        )
+        touching, margin, comfort = timed_measures(
+            points, ahead, now, obstacles.time, *arrays, kappa, horizon, 0.38, 0.35, 0.65
+        )
+        np.testing.assert_array_equal(touching, ((timed < 0.38) & within).any(axis=2))
+        np.testing.assert_array_equal(margin, ((timed < 0.35) & within).mean(axis=2))
+        np.testing.assert_array_equal(comfort, ((timed < 0.65) & within).mean(axis=2))
+        closest = timed_closest(points, ahead, now, obstacles.time, *arrays, kappa, horizon)
         np.testing.assert_array_equal(closest, np.where(within, timed, np.inf).min(axis=2))
+        touched, untouched = touched + touching.sum(), untouched + (~touching).sum()
+    assert touched > 1000 and untouched > 1000
 
 
 def test_the_keep_right_rule_skips_only_obstacles_too_far_to_meet_a_path() -> None:
