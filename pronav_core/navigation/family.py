@@ -49,15 +49,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pronav_core.angles import wrap_to_pi
-from pronav_core.compiled import kernel
+from pronav_core.angles import TWO_PI, wrap_to_pi
+from pronav_core.compiled import kernel, read_only
 from pronav_core.navigation.avoidance import (
     AvoidanceContext,
     AvoidanceSettings,
     Guidance,
     back_to_goal,
 )
-from pronav_core.navigation.guidance import LawParameters, candidate_paths, wrap
+from pronav_core.navigation.guidance import LawParameters, _candidate_paths, wrap
 from pronav_core.navigation.moving import (
     MovingObstacles,
     disc_clearances,
@@ -67,7 +67,7 @@ from pronav_core.navigation.moving import (
 from pronav_core.navigation.navigation_function import CostToGo, ObstacleMemory, cost_to_go
 from pronav_core.navigation.scan_processing import ScanObstacles
 from pronav_core.navigation.tunables import tunable
-from pronav_core.paper.law import continuity_deviation, deviation_for_constant, facing_deviation
+from pronav_core.paper.law import deviation_for_constant, facing_deviation
 from pronav_core.types import FloatArray, Goal, Pose2D
 
 
@@ -613,15 +613,17 @@ class FamilyAvoidance:
         if anchored:
             heading = 0.0
         N, index, realign = self._layout(targets.points.shape[0])
-        sigma = targets.sigma[index]
-        a = np.where(
-            realign, facing_deviation(sigma, N), continuity_deviation(1.0, heading, 0.0, N, sigma)
+        sigma, turn, points = _family_paths(
+            targets.points,
+            targets.ranges,
+            targets.sigma,
+            N,
+            index,
+            realign,
+            heading,
+            horizon,
+            config.path_samples,
         )
-        points = (
-            candidate_paths(targets.ranges[index], sigma, N, a, horizon, config.path_samples)
-            + targets.points[index][:, None, :]
-        )
-        turn = np.abs(wrap_to_pi(sigma - heading))
         return _Candidates(N, index, realign, sigma, turn, points, heading, anchored)
 
     def _clearance(
@@ -965,6 +967,45 @@ class FamilyAvoidance:
         )
 
 
+@kernel(
+    f"(float64[:, :], float64[:], float64[:], {read_only('float64')}, {read_only('int64')},"
+    f" {read_only('boolean')}, float64, float64, int64)"
+)
+def _family_paths(
+    targets: FloatArray,
+    ranges: FloatArray,
+    sigmas: FloatArray,
+    N: FloatArray,
+    index: np.ndarray,
+    realign: np.ndarray,
+    heading: float,
+    horizon: float,
+    samples: int,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """FamilyAvoidance._candidates' paths, per candidate (N, its target's index, whether it
+    turns first): its LOS angle, how far (rad, wrapped as angles.wrap_to_pi) it lies from
+    `heading`, and its points (n, samples, 2, robot frame): candidate_paths (42) from a of
+    (35)(i) facing the target, or else of (54) keeping the heading (law.facing_deviation,
+    law.continuity_deviation; compiled, in numpy's order of operations)."""
+    count = index.size
+    sigma, turn = np.empty(count), np.empty(count)
+    r0, n_values, a = np.empty(count), np.empty(count), np.empty(count)
+    for c in range(count):
+        sigma[c], r0[c], n_values[c] = sigmas[index[c]], ranges[index[c]], N[c]
+        if realign[c]:
+            a[c] = -(N[c] - 1.0) * sigma[c]
+        else:
+            a[c] = 1.0 * heading + 0.0 - N[c] * sigma[c]
+        wrapped = (math.pi - (sigma[c] - heading)) % TWO_PI
+        turn[c] = abs(math.pi - (0.0 if wrapped >= TWO_PI else wrapped))
+    points = _candidate_paths(r0, sigma, n_values, a, horizon, samples)
+    for c in range(count):
+        for k in range(samples):
+            points[c, k, 0] += targets[index[c], 0]
+            points[c, k, 1] += targets[index[c], 1]
+    return sigma, turn, points
+
+
 @functools.lru_cache(maxsize=8)
 def _instants(horizon: float, count: int) -> FloatArray:
     """`count` instants from now to `horizon` (s), evenly (read-only, kept per count)."""
@@ -1114,7 +1155,7 @@ def _timed_closest(
     """Per share and path (s, n), the closest the moving obstacles come (V4, timed_clearance)
     to its points (n, k, 2) reached within `horizon` (ahead: when, s from `now`), inf if none
     is, NaN as numpy's min keeps it (compiled)."""
-    shares, paths, samples = ahead.shape
+    shares, paths = ahead.shape[:2]
     closest = np.full((shares, paths), np.inf)
     reached, after, counts = _reached_in_time(points, ahead, now, seen_at, horizon)
     for s in range(shares):

@@ -13,16 +13,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
 
+from pronav_core.angles import wrap_to_pi
 from pronav_core.navigation.avoidance import AvoidanceContext, PaperAvoidance
 from pronav_core.navigation.config import NavigatorConfig, NavigatorConfigError, config_for_robot
 from pronav_core.navigation.family import FamilyAvoidance, free_ray_lengths, surface_clearance
+from pronav_core.navigation.family import _family_paths as family_paths
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, los_rate
 from pronav_core.navigation.navigation_function import ObstacleMemory, cost_to_go
 from pronav_core.navigation.navigation_function import _near_returns as near_returns
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.scan_processing import scan_obstacles, valid_beams
 from pronav_core.paper.closed_form import closed_form_paths, singular_start
-from pronav_core.paper.law import continuity_deviation, pn_heading
+from pronav_core.paper.law import continuity_deviation, facing_deviation, pn_heading
 from pronav_core.types import (
     Command,
     Goal,
@@ -192,6 +194,39 @@ def test_candidate_paths_lie_on_the_closed_form_paths() -> None:
             continue
         distance = np.hypot(*(ours[:, None, :] - reference[None, :, :]).transpose(2, 0, 1))
         assert distance.min(axis=1).max() < 0.01 * r0
+
+
+def test_the_familys_paths_are_the_laws_formulas_to_the_bit() -> None:
+    """The compiled family (_family_paths) against the numpy composition it replaced: a of
+    (35)(i) or (54), candidate_paths (42) moved to each target, and the wrapped turn."""
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        targets = rng.uniform(-6.0, 6.0, (int(rng.integers(1, 12)), 2))
+        targets[rng.random(targets.shape[0]) < 0.1] = 0.0  # a target at the robot
+        ranges, sigmas = np.hypot(*targets.T), np.arctan2(targets[:, 1], targets[:, 0])
+        per = 4
+        N = np.tile([2.0, 4.0, 7.0, 1.0 + rng.uniform(0.0, 3.0)], targets.shape[0])
+        index = np.repeat(np.arange(targets.shape[0]), per)
+        realign = np.tile(np.arange(per) == per - 1, targets.shape[0])
+        heading = float(rng.choice([0.0, -0.0, rng.uniform(-math.pi, math.pi)]))
+        for array in (N, index, realign):
+            array.flags.writeable = False
+        sigma, turn, points = family_paths(
+            targets, ranges, sigmas, N, index, realign, heading, 4.0, 16
+        )
+        expected_sigma = sigmas[index]
+        a = np.where(
+            realign,
+            facing_deviation(expected_sigma, N),
+            continuity_deviation(1.0, heading, 0.0, N, expected_sigma),
+        )
+        expected = (
+            candidate_paths(ranges[index], expected_sigma, N, a, 4.0, 16)
+            + targets[index][:, None, :]
+        )
+        np.testing.assert_array_equal(sigma, expected_sigma)
+        np.testing.assert_array_equal(turn, np.abs(wrap_to_pi(expected_sigma - heading)))
+        np.testing.assert_array_equal(points, expected)
 
 
 # ---------------------------------------------------------------- speeds and limits
