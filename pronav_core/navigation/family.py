@@ -664,33 +664,34 @@ class FamilyAvoidance:
         """Cost in metres of every path (inf: not free): length, cost-to-go from its end,
         turning, margins, stopping to turn, changing target; less the goal preference."""
         config, tunables = self.config, self.tunables
-        N, index, turn = candidates.N, candidates.index, candidates.turn
-        seconds_to_metres = config.linear_speed / config.max_angular_speed
-        cost = (
-            clearance.steps.sum(axis=1)
-            + frame.cost_to_go(ctg, candidates.points[:, -1])
-            + tunables.turn_weight * clearance.turning * seconds_to_metres
-            + tunables.margin_weight * clearance.within_margin
-            + tunables.soft_weight * clearance.uncomfortable
-            + np.where(candidates.realign, tunables.realign_cost + turn * seconds_to_metres, 0.0)
+        choice = self._choice
+        previous = frame.to_local(choice[0].x, choice[0].y) if choice is not None else (0.0, 0.0)
+        return _path_costs(
+            clearance.steps.sum(axis=1),
+            frame.cost_to_go(ctg, candidates.points[:, -1]),
+            clearance.turning,
+            clearance.within_margin,
+            clearance.uncomfortable,
+            candidates.turn,
+            candidates.realign,
+            clearance.feasible,
+            candidates.index,
+            candidates.N,
+            targets.points,
+            choice is not None,
+            float(previous[0]),
+            float(previous[1]),
+            choice[1] if choice is not None else 0.0,
+            config.linear_speed / config.max_angular_speed,
+            tunables.turn_weight,
+            tunables.margin_weight,
+            tunables.soft_weight,
+            tunables.realign_cost,
+            tunables.same_target,
+            tunables.n_change_cost,
+            tunables.switch_cost,
+            tunables.goal_preference,
         )
-        if self._choice is not None:
-            # a target near the previous one (the navigation function's way moves with the
-            # robot) is the same choice: hysteresis against dithering between two ways
-            previous = frame.to_local(self._choice[0].x, self._choice[0].y)
-            points = targets.points
-            same = (
-                np.hypot(points[:, 0] - previous[0], points[:, 1] - previous[1])
-                < tunables.same_target
-            )
-            same[0] = True  # back to the goal is never a change to be paid for
-            cost += np.where(
-                same[index],
-                tunables.n_change_cost * np.abs(N - self._choice[1]),
-                tunables.switch_cost,
-            )
-        cost[index == 0] -= tunables.goal_preference
-        return np.where(clearance.feasible, cost, np.inf)
 
     def _timed(
         self, context: AvoidanceContext, candidates: _Candidates, clearance: _Clearance
@@ -1004,6 +1005,67 @@ def _family_paths(
             points[c, k, 0] += targets[index[c], 0]
             points[c, k, 1] += targets[index[c], 1]
     return sigma, turn, points
+
+
+@kernel(
+    "(float64[:], float64[:], float64[:], float64[:], float64[:], float64[:],"
+    f" {read_only('boolean')}, boolean[:], {read_only('int64')}, {read_only('float64')},"
+    " float64[:, :], boolean, float64, float64, float64, float64, float64, float64, float64,"
+    " float64, float64, float64, float64, float64)"
+)
+def _path_costs(
+    length: FloatArray,
+    to_go: FloatArray,
+    turning: FloatArray,
+    within_margin: FloatArray,
+    uncomfortable: FloatArray,
+    turn: FloatArray,
+    realign: np.ndarray,
+    feasible: np.ndarray,
+    index: np.ndarray,
+    N: FloatArray,
+    targets: FloatArray,
+    has_previous: bool,
+    previous_x: float,
+    previous_y: float,
+    previous_N: float,
+    seconds_to_metres: float,
+    turn_weight: float,
+    margin_weight: float,
+    soft_weight: float,
+    realign_cost: float,
+    same_target: float,
+    n_change_cost: float,
+    switch_cost: float,
+    goal_preference: float,
+) -> FloatArray:
+    """Cost in metres per path (inf: not free): length, cost-to-go from its end, turning,
+    margins, stopping to turn; with a previous choice, changing target (a target within
+    same_target of it, or the goal, is the same: hysteresis against dithering between two ways
+    as the navigation function's way moves with the robot) or its N; less the goal
+    preference (compiled, in numpy's order of operations)."""
+    same = np.zeros(targets.shape[0], dtype=np.bool_)
+    if has_previous:
+        for t in range(targets.shape[0]):
+            gap = math.hypot(targets[t, 0] - previous_x, targets[t, 1] - previous_y)
+            same[t] = t == 0 or gap < same_target
+    cost = np.empty(length.size)
+    for c in range(length.size):
+        value = (
+            length[c]
+            + to_go[c]
+            + turn_weight * turning[c] * seconds_to_metres
+            + margin_weight * within_margin[c]
+            + soft_weight * uncomfortable[c]
+            + (realign_cost + turn[c] * seconds_to_metres if realign[c] else 0.0)
+        )
+        if has_previous:
+            change = n_change_cost * abs(N[c] - previous_N) if same[index[c]] else switch_cost
+            value = value + change
+        if index[c] == 0:
+            value = value - goal_preference
+        cost[c] = value if feasible[c] else np.inf
+    return cost
 
 
 @functools.lru_cache(maxsize=8)

@@ -18,6 +18,7 @@ from pronav_core.navigation.avoidance import AvoidanceContext, PaperAvoidance
 from pronav_core.navigation.config import NavigatorConfig, NavigatorConfigError, config_for_robot
 from pronav_core.navigation.family import FamilyAvoidance, free_ray_lengths, surface_clearance
 from pronav_core.navigation.family import _family_paths as family_paths
+from pronav_core.navigation.family import _path_costs as path_costs
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, los_rate
 from pronav_core.navigation.navigation_function import ObstacleMemory, cost_to_go
 from pronav_core.navigation.navigation_function import _near_returns as near_returns
@@ -227,6 +228,47 @@ def test_the_familys_paths_are_the_laws_formulas_to_the_bit() -> None:
         np.testing.assert_array_equal(sigma, expected_sigma)
         np.testing.assert_array_equal(turn, np.abs(wrap_to_pi(expected_sigma - heading)))
         np.testing.assert_array_equal(points, expected)
+
+
+def test_the_familys_costs_are_the_weighted_sum_to_the_bit() -> None:
+    """The compiled cost per path (_path_costs) against its terms summed with numpy: length,
+    cost-to-go, turning, margins, realigning, the change of target or N, the goal preference,
+    inf where not free."""
+    rng = np.random.default_rng(12)
+    weights = rng.uniform(0.1, 3.0, 8)
+    for _ in range(200):
+        targets = rng.uniform(-4.0, 4.0, (int(rng.integers(1, 10)), 2))
+        index = np.repeat(np.arange(targets.shape[0]), 4)
+        count = index.size
+        N = rng.choice([2.0, 4.0, 7.0], count)
+        realign = rng.random(count) < 0.25
+        feasible = rng.random(count) < 0.8
+        terms = [rng.uniform(0.0, 5.0, count) for _ in range(6)]
+        length, to_go, turning, within, uncomfortable, turn = terms
+        previous = rng.uniform(-4.0, 4.0, 2) if rng.random() < 0.7 else None
+        previous_N, s2m = float(rng.choice([2.0, 4.0])), 0.4
+        for array in (N, index, realign):
+            array.flags.writeable = False
+        cost = path_costs(
+            length, to_go, turning, within, uncomfortable, turn, realign, feasible, index, N,
+            targets, previous is not None, *(previous if previous is not None else (0.0, 0.0)),
+            previous_N, s2m, *weights,
+        )  # fmt: skip
+        turn_w, margin_w, soft_w, realign_cost, same_target, n_cost, switch, preference = weights
+        expected = (
+            length
+            + to_go
+            + turn_w * turning * s2m
+            + margin_w * within
+            + soft_w * uncomfortable
+            + np.where(realign, realign_cost + turn * s2m, 0.0)
+        )
+        if previous is not None:
+            same = np.hypot(*(targets - previous).T) < same_target
+            same[0] = True
+            expected += np.where(same[index], n_cost * np.abs(N - previous_N), switch)
+        expected[index == 0] -= preference
+        np.testing.assert_array_equal(cost, np.where(feasible, expected, np.inf))
 
 
 # ---------------------------------------------------------------- speeds and limits
