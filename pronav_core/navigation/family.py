@@ -210,6 +210,8 @@ def _path_measures(
     at c from the chord's middle, so contact is judged at that distance.
     """
     rows, samples = points.shape[0], points.shape[1]
+    # a point ahead (x > 0) has a bearing within (-pi/2, pi/2): seen, if the field is wider
+    ahead_seen = fov_low < -0.5 * math.pi and fov_high > 0.5 * math.pi
     steps = np.zeros((rows, max(samples - 1, 0)))
     turning = np.zeros(rows)
     feasible = np.ones(rows, dtype=np.bool_)
@@ -238,11 +240,13 @@ def _path_measures(
             ):
                 feasible[row] = False
             # what the laser does not see (behind a 270 deg scanner) is not known to be free
-            bearing = math.atan2(y, x)
-            if (bearing < fov_low or bearing > fov_high) and math.sqrt(
-                x * x + y * y
-            ) > unseen_radius:
-                feasible[row] = False
+            # (a path already not free needs no bearing)
+            if feasible[row] and not (ahead_seen and x > 0.0):
+                bearing = math.atan2(y, x)
+                if (bearing < fov_low or bearing > fov_high) and math.sqrt(
+                    x * x + y * y
+                ) > unseen_radius:
+                    feasible[row] = False
             within[row] += clear < margin
             uncomfortable[row] += clear < comfortable
         within[row] /= samples
