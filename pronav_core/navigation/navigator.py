@@ -218,8 +218,12 @@ def _drive(
 def _track_rows(tracks: TrackedObstacles) -> FloatArray:
     """The tracks as StepResult.obstacles rows: x, y, vx, vy, radius, moving (1 or 0);
     read-only."""
-    rows = np.column_stack(
-        (tracks.positions, tracks.velocities, tracks.radii, tracks.moving.astype(np.float64))
+    rows = np.empty((tracks.radii.size, 6))
+    rows[:, :2], rows[:, 2:4], rows[:, 4], rows[:, 5] = (
+        tracks.positions,
+        tracks.velocities,
+        tracks.radii,
+        tracks.moving,
     )
     rows.flags.writeable = False
     return rows

@@ -517,17 +517,33 @@ def _gate(
     return predicted, spread, cost, free, shared
 
 
+@kernel("(float64[:, :],)")
+def _gated_pairs(cost: FloatArray) -> tuple[IntArray, IntArray]:
+    """Track and measurement indices of every gated pair (cost < _IMPOSSIBLE), in the order of
+    the tracks, then of the measurements (numpy's nonzero; compiled)."""
+    count = 0
+    for track in range(cost.shape[0]):
+        for column in range(cost.shape[1]):
+            count += cost[track, column] < _IMPOSSIBLE
+    rows, columns = np.empty(count, dtype=np.intp), np.empty(count, dtype=np.intp)
+    pair = 0
+    for track in range(cost.shape[0]):
+        for column in range(cost.shape[1]):
+            if cost[track, column] < _IMPOSSIBLE:
+                rows[pair], columns[pair] = track, column
+                pair += 1
+    return rows, columns
+
+
 def _assignment(cost: FloatArray, shared: bool) -> tuple[IntArray, IntArray]:
     """Track and measurement indices of the gated assignment of least total d^2 (stage 3), in
     the order of the tracks. Where no two gated pairs share a track or a measurement (`shared`
     false: most scans), it is every gated pair, as any other would give one of them up for an
     _IMPOSSIBLE pair; otherwise scipy solves it."""
-    gated = cost < _IMPOSSIBLE
     if not shared:
-        rows, columns = gated.nonzero()
-        return rows.astype(np.intp), columns.astype(np.intp)
+        return _gated_pairs(cost)
     rows, columns = linear_sum_assignment(cost)
-    kept = gated[rows, columns]
+    kept = cost[rows, columns] < _IMPOSSIBLE
     return rows[kept].astype(np.intp), columns[kept].astype(np.intp)
 
 
@@ -632,6 +648,24 @@ def _alive(
             and np.isfinite(states[track].sum() + covariances[track].sum())
         )
     return alive
+
+
+@kernel("(boolean[:], int64[:], intp[:], intp[:], boolean[:], float64[:, :], int64)")
+def _own_moving(
+    owned: BoolArray,
+    chosen: IntArray,
+    rows: IntArray,
+    columns: IntArray,
+    alive: BoolArray,
+    table: FloatArray,
+    birth_hits: int,
+) -> None:
+    """Mark in `owned` the segments (`chosen`, per measurement) whose measurement the tracks
+    `rows` took (`columns`) where such a track lives on, moving and confirmed (compiled)."""
+    for j in range(rows.size):
+        track = rows[j]
+        if alive[track] and table[track, MOVING] > 0.0 and table[track, HITS] >= birth_hits:
+            owned[chosen[columns[j]]] = True
 
 
 # ----------------------------------------------------------------------------- the tracker
@@ -775,11 +809,7 @@ class ObstacleTracker:
             tracks.states, tracks.covariances, tracks.table, time, config.death_misses,
             config.max_unseen_time, config.birth_hits, config.max_position_sigma**2,
         )  # fmt: skip
-        table = tracks.table
-        moving = (
-            alive[rows] & (table[rows, MOVING] > 0.0) & (table[rows, HITS] >= config.birth_hits)
-        )
-        owned[chosen[columns[moving]]] = True
+        _own_moving(owned, chosen, rows, columns, alive, tracks.table, config.birth_hits)
         if not alive.all():
             self._tracks = tracks.keep(alive)
 
