@@ -49,7 +49,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pronav_core.angles import TWO_PI, wrap_to_pi
+from pronav_core.angles import TWO_PI
 from pronav_core.compiled import kernel, read_only
 from pronav_core.navigation.avoidance import (
     AvoidanceContext,
@@ -62,7 +62,6 @@ from pronav_core.navigation.moving import (
     MovingObstacles,
     disc_clearances,
     path_arrivals,
-    timed_clearance,
 )
 from pronav_core.navigation.navigation_function import CostToGo, ObstacleMemory, cost_to_go
 from pronav_core.navigation.scan_processing import ScanObstacles
@@ -407,16 +406,16 @@ class _Targets:
 
 @dataclass(frozen=True)
 class _Candidates:
-    """The family: per path its N, target index, whether it turns first, its LOS angle, how far
-    (rad) its target lies from the heading, and its points (n, samples, 2); heading: the
-    direction they leave in (robot frame); anchored: the law's heading had drifted from the
-    actual one, so they leave at the actual one."""
+    """The family: per path its N, target index, whether it turns first, how far (rad) its
+    target lies from the heading and from the robot's yaw, and its points (n, samples, 2);
+    heading: the direction they leave in (robot frame); anchored: the law's heading had drifted
+    from the actual one, so they leave at the actual one."""
 
     N: FloatArray
     index: np.ndarray
     realign: np.ndarray
-    sigma: FloatArray
     turn: FloatArray
+    to_face: FloatArray
     points: FloatArray
     heading: float
     anchored: bool
@@ -617,7 +616,7 @@ class FamilyAvoidance:
         if anchored:
             heading = 0.0
         N, index, realign = self._layout(targets.points.shape[0])
-        sigma, turn, points = _family_paths(
+        turn, to_face, points = _family_paths(
             targets.points,
             targets.ranges,
             targets.sigma,
@@ -628,7 +627,7 @@ class FamilyAvoidance:
             horizon,
             config.path_samples,
         )
-        return _Candidates(N, index, realign, sigma, turn, points, heading, anchored)
+        return _Candidates(N, index, realign, turn, to_face, points, heading, anchored)
 
     def _clearance(
         self, points: FloatArray, near: _NearCircles, fov: tuple[float, float], heading: float
@@ -711,7 +710,7 @@ class FamilyAvoidance:
         ahead, turns = path_arrivals(
             clearance.steps,
             candidates.realign,
-            np.abs(wrap_to_pi(candidates.sigma)),
+            candidates.to_face,
             context.velocity.v,
             shares * config.linear_speed,
             config.max_linear_accel,
@@ -720,12 +719,18 @@ class FamilyAvoidance:
         )  # (s, n, k), from now
         contact = config.robot_radius + tunables.contact_margin + tunables.moving_margin
         # standing here: free until the first instant a moving obstacle comes within contact
-        still = _instants(config.prediction_horizon, 2 * points.shape[1])
-        at_rest = timed_clearance(
-            np.zeros((still.size, 2)), context.time + still, moving, tunables.moving_sigmas
+        free_until = _free_until(
+            _instants(config.prediction_horizon, 2 * points.shape[1]),
+            context.time,
+            moving.time,
+            moving.centres,
+            moving.velocities,
+            moving.radii,
+            moving.position_sigmas,
+            moving.velocity_sigmas,
+            float(tunables.moving_sigmas),
+            contact,
         )
-        reached = at_rest < contact
-        free_until = float(still[int(np.argmax(reached))]) if reached.any() else math.inf
         margin = config.robot_radius + config.safety_margin
         touching, within_margin, uncomfortable = _timed_measures(
             points,
@@ -750,7 +755,9 @@ class FamilyAvoidance:
             + tunables.time_weight * config.linear_speed * (ahead[:, :, -1] - ahead[:1, :, -1])
             + tunables.keep_right_cost * self._wrong_side(points, ahead, moving, context.time)
         )
-        return _Timed(shares, blocked, cost, ahead, moving, not reached.any(), tunables.wait_cost)
+        return _Timed(
+            shares, blocked, cost, ahead, moving, free_until == math.inf, tunables.wait_cost
+        )
 
     def _closest(self, context: AvoidanceContext, points: FloatArray, timed: _Timed) -> FloatArray:
         """Per share and path (s, n), the closest the moving obstacles come to it (only an
@@ -972,6 +979,13 @@ class FamilyAvoidance:
         )
 
 
+@kernel("(float64,)")
+def _angle_off(angle: float) -> float:
+    """|angles.wrap_to_pi(angle)| (compiled, in its order of operations)."""
+    wrapped = (math.pi - angle) % TWO_PI
+    return abs(math.pi - (0.0 if wrapped >= TWO_PI else wrapped))
+
+
 @kernel(
     f"(float64[:, :], float64[:], float64[:], {read_only('float64')}, {read_only('int64')},"
     f" {read_only('boolean')}, float64, float64, int64)"
@@ -988,12 +1002,13 @@ def _family_paths(
     samples: int,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """FamilyAvoidance._candidates' paths, per candidate (N, its target's index, whether it
-    turns first): its LOS angle, how far (rad, wrapped as angles.wrap_to_pi) it lies from
-    `heading`, and its points (n, samples, 2, robot frame): candidate_paths (42) from a of
-    (35)(i) facing the target, or else of (54) keeping the heading (law.facing_deviation,
-    law.continuity_deviation; compiled, in numpy's order of operations)."""
+    turns first): how far (rad, wrapped as angles.wrap_to_pi) its target lies from `heading`
+    and from the robot's yaw, and its points (n, samples, 2, robot frame): candidate_paths
+    (42) from a of (35)(i) facing the target, or else of (54) keeping the heading
+    (law.facing_deviation, law.continuity_deviation; compiled, in numpy's order of
+    operations)."""
     count = index.size
-    sigma, turn = np.empty(count), np.empty(count)
+    sigma, turn, to_face = np.empty(count), np.empty(count), np.empty(count)
     r0, n_values, a = np.empty(count), np.empty(count), np.empty(count)
     for c in range(count):
         sigma[c], r0[c], n_values[c] = sigmas[index[c]], ranges[index[c]], N[c]
@@ -1001,14 +1016,13 @@ def _family_paths(
             a[c] = -(N[c] - 1.0) * sigma[c]
         else:
             a[c] = 1.0 * heading + 0.0 - N[c] * sigma[c]
-        wrapped = (math.pi - (sigma[c] - heading)) % TWO_PI
-        turn[c] = abs(math.pi - (0.0 if wrapped >= TWO_PI else wrapped))
+        turn[c], to_face[c] = _angle_off(sigma[c] - heading), _angle_off(sigma[c])
     points = _candidate_paths(r0, sigma, n_values, a, horizon, samples)
     for c in range(count):
         for k in range(samples):
             points[c, k, 0] += targets[index[c], 0]
             points[c, k, 1] += targets[index[c], 1]
-    return sigma, turn, points
+    return turn, to_face, points
 
 
 @kernel(
@@ -1105,6 +1119,35 @@ def _reached_in_time(
                     count += 1
             counts[s, n] = count
     return reached, after, counts
+
+
+@kernel(f"({read_only('float64')}, float64, float64, " + _OBSTACLES + ", float64)")
+def _free_until(
+    instants: FloatArray,
+    now: float,
+    seen_at: float,
+    centres: FloatArray,
+    velocities: FloatArray,
+    radii: FloatArray,
+    position_sigmas: FloatArray,
+    velocity_sigmas: FloatArray,
+    kappa: float,
+    contact: float,
+) -> float:
+    """The first of the `instants` (s from `now`) when a moving obstacle comes within `contact`
+    of the robot standing where it is (V4, timed_clearance at the origin), inf if none does
+    (compiled)."""
+    after = np.empty(instants.size)
+    for i in range(instants.size):
+        after[i] = (now + instants[i]) - seen_at
+    clearance = disc_clearances(
+        np.zeros((instants.size, 2)), after, contact, centres, velocities, radii,
+        position_sigmas, velocity_sigmas, kappa,
+    )  # fmt: skip
+    for i in range(instants.size):
+        if clearance[i] < contact:
+            return float(instants[i])
+    return np.inf
 
 
 @kernel(

@@ -16,6 +16,7 @@ from moving_scenes import known_obstacles
 
 from pronav_core.navigation.avoidance import AvoidanceContext, Guidance, PaperAvoidance
 from pronav_core.navigation.config import NavigatorConfig
+from pronav_core.navigation.family import _free_until as timed_free_until
 from pronav_core.navigation.family import _meets_on_the_right as meets_on_the_right
 from pronav_core.navigation.family import _timed_closest as timed_closest
 from pronav_core.navigation.family import _timed_measures as timed_measures
@@ -186,9 +187,10 @@ def test_the_timed_measures_are_numpys_over_the_points_reached_in_time() -> None
     """FamilyAvoidance._timed's measures per share and path, compiled, against timed_clearance
     at every point and numpy (the kernels measure only the obstacles that can come within the
     widest margin of a path, and only up to there): contact, the shares of points within the
-    margins, the closest point (NaN kept, as numpy's min keeps it), the same bits."""
+    margins, the closest point (NaN kept, as numpy's min keeps it), the same bits; and how
+    long standing still stays free."""
     rng = np.random.default_rng(5)
-    touched = untouched = 0
+    touched = untouched = waits = 0
     for _ in range(300):
         shares, paths, samples = (int(rng.integers(1, 4)), int(rng.integers(1, 40)), 16)
         count = int(rng.integers(1, 12))
@@ -223,7 +225,14 @@ def test_the_timed_measures_are_numpys_over_the_points_reached_in_time() -> None
         closest = timed_closest(points, ahead, now, obstacles.time, *arrays, kappa, horizon)
         np.testing.assert_array_equal(closest, np.where(within, timed, np.inf).min(axis=2))
         touched, untouched = touched + touching.sum(), untouched + (~touching).sum()
+        instants = np.linspace(0.0, horizon, 32)
+        instants.flags.writeable = False
+        free_until = timed_free_until(instants, now, obstacles.time, *arrays, kappa, 0.38)
+        at_rest = timed_clearance(np.zeros((32, 2)), now + instants, obstacles, kappa) < 0.38
+        assert free_until == (instants[np.argmax(at_rest)] if at_rest.any() else math.inf)
+        waits += free_until == math.inf
     assert touched > 1000 and untouched > 1000
+    assert 0 < waits < 300
 
 
 def test_the_keep_right_rule_skips_only_obstacles_too_far_to_meet_a_path() -> None:

@@ -199,7 +199,7 @@ def test_candidate_paths_lie_on_the_closed_form_paths() -> None:
 
 def test_the_familys_paths_are_the_laws_formulas_to_the_bit() -> None:
     """The compiled family (_family_paths) against the numpy composition it replaced: a of
-    (35)(i) or (54), candidate_paths (42) moved to each target, and the wrapped turn."""
+    (35)(i) or (54), candidate_paths (42) moved to each target, and the wrapped turns."""
     rng = np.random.default_rng(11)
     for _ in range(200):
         targets = rng.uniform(-6.0, 6.0, (int(rng.integers(1, 12)), 2))
@@ -212,7 +212,7 @@ def test_the_familys_paths_are_the_laws_formulas_to_the_bit() -> None:
         heading = float(rng.choice([0.0, -0.0, rng.uniform(-math.pi, math.pi)]))
         for array in (N, index, realign):
             array.flags.writeable = False
-        sigma, turn, points = family_paths(
+        turn, to_face, points = family_paths(
             targets, ranges, sigmas, N, index, realign, heading, 4.0, 16
         )
         expected_sigma = sigmas[index]
@@ -225,8 +225,8 @@ def test_the_familys_paths_are_the_laws_formulas_to_the_bit() -> None:
             candidate_paths(ranges[index], expected_sigma, N, a, 4.0, 16)
             + targets[index][:, None, :]
         )
-        np.testing.assert_array_equal(sigma, expected_sigma)
         np.testing.assert_array_equal(turn, np.abs(wrap_to_pi(expected_sigma - heading)))
+        np.testing.assert_array_equal(to_face, np.abs(wrap_to_pi(expected_sigma)))
         np.testing.assert_array_equal(points, expected)
 
 
