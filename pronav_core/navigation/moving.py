@@ -59,6 +59,19 @@ class MovingObstacles:
     position_sigmas: FloatArray
     velocity_sigmas: FloatArray
 
+    def kernel_arguments(
+        self,
+    ) -> tuple[float, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The fields in their order, for a compiled kernel that takes them one by one."""
+        return (
+            self.time,
+            self.centres,
+            self.velocities,
+            self.radii,
+            self.position_sigmas,
+            self.velocity_sigmas,
+        )
+
     @classmethod
     def none(cls, time: float = 0.0) -> MovingObstacles:
         empty = np.empty(0)
