@@ -300,9 +300,12 @@ def test_a_killed_simulator_makes_the_controller_stale_and_a_restarted_one_resum
     restarted_at, restarted_commands = len(loop.odometry), len(loop.commands)
     loop.simulator = loop.start_simulator()
     assert probe.spin_until(lambda: len(loop.odometry) > restarted_at, WAIT), loop.describe()
-    assert probe.spin_until(lambda: "odometry time went back" in loop.controller.log(), WAIT), (
-        "the controller did not see the simulator start afresh"
-    )
+    # the new simulator's time starts at 0 (time went back); when discovery is slow (a loaded
+    # machine: 2.5 s once) its time has passed the old one's by its first odometry the
+    # controller takes, and the robot's pose jumped back to the start instead: both restart
+    assert probe.spin_until(
+        lambda: "the navigator restarts from the current pose" in loop.controller.log(), WAIT
+    ), f"the controller did not see the simulator start afresh: {loop.describe()}"
     # what follows the restart is judged from the recorded states and commands, not by looks
     assert probe.spin_until(
         lambda: any(command.linear.x > 0.0 for command in loop.commands.since(restarted_commands)),
