@@ -85,7 +85,7 @@ from pronav_ros.controller_params import (
     NodeSettings,
     controller_parameter_specs,
 )
-from pronav_ros.node_runner import spin_until_stopped, stop_on_signals
+from pronav_ros.node_runner import PUBLISHER_EVENTS, spin_until_stopped, stop_on_signals
 from pronav_ros.parameters import ParameterValue, check_updates, declare_parameters
 
 DIAGNOSTICS_PERIOD = 1.0
@@ -148,13 +148,27 @@ class ControllerNode(Node):
             durability=DurabilityPolicy.TRANSIENT_LOCAL,
         )
         command_type = TwistStamped if self._settings.use_stamped_cmd_vel else Twist
-        self._cmd_pub = self.create_publisher(command_type, "cmd_vel", reliable)
-        self._state_pub = self.create_publisher(String, "~/state", latched)
-        self._plan_pub = self.create_publisher(Path, "~/plan", reliable)
-        self._subgoal_pub = self.create_publisher(PoseStamped, "~/subgoal", reliable)
-        self._histogram_pub = self.create_publisher(MarkerArray, "~/histogram", reliable)
-        self._obstacles_pub = self.create_publisher(MarkerArray, "~/obstacles", reliable)
-        self._diagnostics_pub = self.create_publisher(DiagnosticArray, "~/diagnostics", reliable)
+        self._cmd_pub = self.create_publisher(
+            command_type, "cmd_vel", reliable, event_callbacks=PUBLISHER_EVENTS
+        )
+        self._state_pub = self.create_publisher(
+            String, "~/state", latched, event_callbacks=PUBLISHER_EVENTS
+        )
+        self._plan_pub = self.create_publisher(
+            Path, "~/plan", reliable, event_callbacks=PUBLISHER_EVENTS
+        )
+        self._subgoal_pub = self.create_publisher(
+            PoseStamped, "~/subgoal", reliable, event_callbacks=PUBLISHER_EVENTS
+        )
+        self._histogram_pub = self.create_publisher(
+            MarkerArray, "~/histogram", reliable, event_callbacks=PUBLISHER_EVENTS
+        )
+        self._obstacles_pub = self.create_publisher(
+            MarkerArray, "~/obstacles", reliable, event_callbacks=PUBLISHER_EVENTS
+        )
+        self._diagnostics_pub = self.create_publisher(
+            DiagnosticArray, "~/diagnostics", reliable, event_callbacks=PUBLISHER_EVENTS
+        )
 
     def _open_inputs(self) -> None:
         """Create the subscriptions, the control timer and the watchdog; publish the state."""

@@ -22,6 +22,7 @@ from collections.abc import Callable, Mapping
 from types import FrameType
 
 from rclpy.context import Context
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.node import Node
@@ -32,6 +33,13 @@ EXECUTOR_VARIABLE = "PRONAV_EXECUTOR"
 EXECUTORS = ("events", "single")
 """`events`: rclpy.experimental.EventsExecutor; `single`: rclpy's SingleThreadedExecutor."""
 DEFAULT_EXECUTOR = "events"
+
+PUBLISHER_EVENTS = PublisherEventCallbacks(use_default_callbacks=False)
+"""The nodes' publishers' event callbacks: none. rclpy's defaults (a warning on a subscriber of
+incompatible QoS or type) are two waitables per publisher that SingleThreadedExecutor's wait set
+visits at every wake (14 of the controller's 22: about 0.1 ms of each odometry answer there,
+docs/benchmarks.md); the subscriber's end warns of the same incompatibility by default (rclpy,
+rclcpp, RViz), and the nodes' subscriptions keep their own."""
 
 
 class ExecutorChoiceError(ValueError):

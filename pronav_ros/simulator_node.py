@@ -78,7 +78,7 @@ from pronav_ros.conversions import (
     seconds_to_time,
     twist_to_command,
 )
-from pronav_ros.node_runner import spin_until_stopped, stop_on_signals
+from pronav_ros.node_runner import PUBLISHER_EVENTS, spin_until_stopped, stop_on_signals
 from pronav_ros.parameters import ParameterSpec, ParameterValue, check_updates, declare_parameters
 from sim_node.engine import Engine
 from sim_node.world import World, WorldFileError, load_world
@@ -250,9 +250,18 @@ class SimulatorNode(Node):
             ports = _RobotPorts(
                 name=spec.name,
                 prefix=prefix,
-                odom=self.create_publisher(Odometry, f"{prefix}odom", reliable),
-                scan=self.create_publisher(LaserScan, f"{prefix}scan", qos_profile_sensor_data),
-                collision=self.create_publisher(String, f"{prefix}collision", reliable),
+                odom=self.create_publisher(
+                    Odometry, f"{prefix}odom", reliable, event_callbacks=PUBLISHER_EVENTS
+                ),
+                scan=self.create_publisher(
+                    LaserScan,
+                    f"{prefix}scan",
+                    qos_profile_sensor_data,
+                    event_callbacks=PUBLISHER_EVENTS,
+                ),
+                collision=self.create_publisher(
+                    String, f"{prefix}collision", reliable, event_callbacks=PUBLISHER_EVENTS
+                ),
                 odometry=odometry_message(
                     pose,
                     velocity,
@@ -275,14 +284,20 @@ class SimulatorNode(Node):
                 reliable,
             )
         self._clock_pub = (
-            self.create_publisher(ClockMessage, "/clock", reliable)
+            self.create_publisher(
+                ClockMessage, "/clock", reliable, event_callbacks=PUBLISHER_EVENTS
+            )
             if self._values["publish_clock"]
             else None
         )
         self._clock_message = ClockMessage()
-        self._markers_pub = self.create_publisher(MarkerArray, "obstacles", latched)
+        self._markers_pub = self.create_publisher(
+            MarkerArray, "obstacles", latched, event_callbacks=PUBLISHER_EVENTS
+        )
         self._states_pub = (
-            self.create_publisher(String, "~/obstacle_states", reliable)
+            self.create_publisher(
+                String, "~/obstacle_states", reliable, event_callbacks=PUBLISHER_EVENTS
+            )
             if self._world.moving_circles
             else None
         )

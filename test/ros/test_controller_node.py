@@ -18,6 +18,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as NavPath
+from rclpy.event_handler import QoSRequestedIncompatibleQoSInfo, SubscriptionEventCallbacks
+from rclpy.qos import DurabilityPolicy, QoSPolicyKind, QoSProfile, qos_profile_sensor_data
 from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
 from sensor_msgs.msg import LaserScan
 from standing_robot import StandingRobot, is_zero
@@ -441,6 +443,32 @@ def test_the_controller_drives_on_the_executor_pronav_executor_names(
         assert start.orientation.w == pytest.approx(1.0, abs=1e-3)  # facing +x, along it
     finally:
         assert controller.stop(signal.SIGTERM) == 0, controller.log()
+
+
+def test_an_incompatible_qos_is_told_by_the_subscribing_end_the_controllers_inputs_too(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    # the controller's publishers have no event callbacks (node_runner.PUBLISHER_EVENTS): the
+    # subscriber hears of an incompatible QoS, here a probe asking cmd_vel for the past
+    told: list[QoSRequestedIncompatibleQoSInfo] = []
+    probe.node.create_subscription(
+        Twist,
+        "cmd_vel",
+        lambda message: None,
+        QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL),
+        event_callbacks=SubscriptionEventCallbacks(incompatible_qos=told.append),
+    )
+    # and the controller's subscriptions keep theirs: best-effort odometry cannot reach it
+    odometry = probe.publisher(Odometry, "odom", qos_profile_sensor_data)
+    controller = start_controller()
+    warning = "New publisher discovered on topic 'odom', offering incompatible QoS"
+    assert probe.spin_until(lambda: bool(told) and warning in controller.log(), WAIT), (
+        controller.log()
+    )
+    assert told[0].last_policy_kind == QoSPolicyKind.DURABILITY
+    assert "Last incompatible policy: RELIABILITY" in controller.log()
+    assert odometry.get_subscription_count() == 0
+    assert "New subscription discovered" not in controller.log()  # cmd_vel's is the probe's
 
 
 def test_an_unknown_executor_stops_the_node_naming_the_variable_and_the_choices(
