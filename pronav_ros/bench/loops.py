@@ -12,9 +12,10 @@
 - fleet: one simulator with the ten robots of worlds/fleet10.yaml and ten controller processes
   (namespaced /r1 ... /r10, sim time, control_frequency 0). In lockstep: the real-time factor
   from the goals until every robot ended (sent once every controller had odometry), the median
-  of FLEET_LOCKSTEP_RUNS runs from the start, the controllers that went STALE meanwhile (a slow
-  loop must not make any), then each robot sent back to its start and the simulator killed:
-  every controller must go STALE (a dead simulator is still caught). At real time (a new
+  of FLEET_LOCKSTEP_RUNS runs from the start, the robots the simulator reported touching
+  something, the controllers that went STALE meanwhile (a slow loop must not make any), then
+  each robot sent back to its start and the simulator killed: every controller must go STALE
+  (a dead simulator is still caught). At real time (a new
   simulator, real_time_factor 1): each odometry message's answer while its robot drives, the
   first cmd_vel of its robot sent after it, both timed by their DDS source timestamps (when the
   simulator and the controller published them, on this machine's clock), so the probe's own
@@ -104,9 +105,13 @@ class RobotWatch:
     odometry_sent: list[tuple[int, bool]] = field(default_factory=list)  # ns, robot driving
     commands_sent: list[int] = field(default_factory=list)  # ns
     inputs: dict[str, str] = field(default_factory=dict)  # the latest diagnostics' values
+    collisions: list[str] = field(default_factory=list)  # the simulator's reports, in order
 
     def on_state(self, message: String) -> None:
         self.states.append((time.perf_counter(), message.data))
+
+    def on_collision(self, message: String) -> None:
+        self.collisions.append(message.data)
 
     def on_diagnostics(self, message: DiagnosticArray) -> None:
         self.inputs = diagnostics_values(message)
@@ -165,6 +170,7 @@ class LoopProbe:
             node.create_subscription(
                 String, f"{prefix}/pronav_controller/state", watch.on_state, LATCHED
             )
+            node.create_subscription(String, f"{prefix}/collision", watch.on_collision, RELIABLE)
             self.goals[spec.name] = node.create_publisher(
                 PoseStamped, f"{prefix}/goal_pose", RELIABLE
             )
@@ -229,6 +235,13 @@ class LoopProbe:
 
     def marks(self) -> dict[str, int]:
         return {name: len(watch.states) for name, watch in self.robots.items()}
+
+    def collided_since(self, marks: Mapping[str, int]) -> list[str]:
+        """The robots the simulator reported touching something since `marks` (collision_marks)."""
+        return [name for name, watch in self.robots.items() if watch.collisions[marks[name] :]]
+
+    def collision_marks(self) -> dict[str, int]:
+        return {name: len(watch.collisions) for name, watch in self.robots.items()}
 
     def all_ended(self, marks: Mapping[str, int]) -> bool:
         return all(watch.ended_since(marks[name]) for name, watch in self.robots.items())
@@ -439,6 +452,7 @@ def _fleet_lockstep(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) ->
         "real_time_factor": float(np.median(factors)),
         "lowest_factor": min(factors),
         "final_states": runs[-1]["final_states"],
+        "collided_robots": sum(len(run["collided"]) for run in runs),
         "stale_controllers": len(stale),
         "stale_reasons": reasons,
         **cpu_per_sim_second((0.0, 0.0), (used[0], used[1]), sim, len(goals)),
@@ -447,7 +461,7 @@ def _fleet_lockstep(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) ->
 
 def _fleet_lockstep_run(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]) -> dict[str, Any]:
     """The goals sent at once, until every robot ended."""
-    marks = loop.marks()
+    marks, collision_marks = loop.marks(), loop.collision_marks()
     before = nodes.cpu()
     loop.send_goals(goals)
     sim, wall = loop.run_until_ended(marks, FLEET_WALL_LIMIT)
@@ -457,6 +471,7 @@ def _fleet_lockstep_run(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]
         "wall_time_s": wall,
         "real_time_factor": sim / wall,
         "final_states": {name: w.state() for name, w in loop.robots.items()},
+        "collided": loop.collided_since(collision_marks),
         "stale": [name for name, w in loop.robots.items() if w.stale_since(marks[name])],
         "simulator_cpu_s": after[0] - before[0],
         "controllers_cpu_s": after[1] - before[1],

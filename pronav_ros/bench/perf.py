@@ -479,6 +479,8 @@ def fleet_table(s: Mapping[str, Any]) -> list[str]:
         f"| lockstep: real-time factor, median of {len(lock['runs'])} runs (lowest) | "
         f"{lock['real_time_factor']:.2f} x ({lock['lowest_factor']:.2f} x; "
         f"{lock['sim_time_s']:.1f} s sim in {lock['wall_time_s']:.1f} s wall; ends {ended}) |",
+        f"| lockstep: robots that touched a robot or an obstacle, all runs | "
+        f"{lock['collided_robots']} |",
         f"| lockstep: controllers that went STALE | {lock['stale_controllers']} |",
         f"| simulator killed: controllers STALE | {killed['stale']} of {killed['driving']} "
         f"driving, within {killed['stale_after_s_max']:.2f} s |",

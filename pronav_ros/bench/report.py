@@ -64,6 +64,7 @@ class Summary:
     robot_success_rate: float | None = None  # over the driven robots
     robot_any_collision_rate: float | None = None  # driven robots that collided
     robot_collision_rate: float | None = None  # driven robots that drove into another robot
+    robot_timeout_rate: float | None = None  # driven robots that neither arrived nor collided
     robot_mean_min_clearance: float | None = None  # m, over the successful robots
 
     def as_json(self) -> dict[str, object]:
@@ -145,6 +146,9 @@ def _robot_rates(runs: Sequence[RunRecord]) -> dict[str, Any]:
         "robot_success_rate": share("success"),
         "robot_any_collision_rate": share("collision"),
         "robot_collision_rate": share("robot_collision"),
+        "robot_timeout_rate": (
+            sum(not (r["success"] or r["collision"]) for r in robots) / count if count else None
+        ),
         "robot_mean_min_clearance": _mean(clearances) if clearances else None,
     }
 
@@ -195,16 +199,14 @@ def _columns(fault: bool, fleet: bool, score: bool, pre_2026: bool) -> list[str]
 
 def _row(s: Summary, fault: bool, fleet: bool, score: bool, pre_2026: bool) -> list[str]:
     if fleet:
-        success, collided = s.robot_success_rate, s.robot_any_collision_rate
-        timeouts = None if success is None or collided is None else 1.0 - success - collided
         return [
             str(s.runs),
             "-" if s.robots is None else str(s.robots),
             _cell(s.all_robots_success_rate, 1, True),
-            _cell(success, 1, True),
-            _cell(collided, 1, True),
+            _cell(s.robot_success_rate, 1, True),
+            _cell(s.robot_any_collision_rate, 1, True),
             _cell(s.robot_collision_rate, 1, True),
-            _cell(timeouts, 1, True),
+            _cell(s.robot_timeout_rate, 1, True),
             _cell(s.robot_mean_min_clearance, 3),
         ]
     row = [str(s.runs), _cell(s.success_rate, 1, True), _cell(s.collision_rate, 1, True)]
@@ -417,11 +419,7 @@ def plot_rates(
         stacks = [
             ("robots at goal", success, "tab:green"),
             ("robot collisions", collided, "tab:red"),
-            (
-                "robot timeouts",
-                [1.0 - a - b for a, b in zip(success, collided, strict=True)],
-                "tab:gray",
-            ),
+            ("robot timeouts", [s.robot_timeout_rate or 0.0 for s in summaries], "tab:gray"),
         ]
     else:
         stacks = [("success", success, "tab:green")]

@@ -3,6 +3,7 @@ the per-robot JSON, the at-fault split and the per-group tables."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -12,7 +13,7 @@ import pytest
 import yaml
 
 from pronav_ros.bench import docs, report
-from pronav_ros.bench.runner import run_bench
+from pronav_ros.bench.runner import RunRecord, run_bench
 from pronav_ros.bench.suites import (
     FLEET_SIZES,
     REAL_DYNAMICS,
@@ -157,6 +158,24 @@ def test_a_fleet_run_drives_every_robot_and_counts_them(tmp_path: Path) -> None:
     assert "| swap 4 | pure-pursuit | 1 | 4 |" in report.group_table(groups, fleet=True)
     report.plot_paths(cases, records, ["pure-pursuit"], tmp_path / "fleet.png")
     assert (tmp_path / "fleet.png").stat().st_size > 0
+
+
+def test_a_fleets_robot_timeouts_are_counted_not_what_the_other_rates_leave() -> None:
+    # 37 of 40 robots arrived, 3 collided: 1 - 37/40 - 3/40 is -4e-17, once printed "-0.0 %"
+    robots = [
+        {"success": k < 37, "collision": k >= 37, "robot_collision": k >= 37, "min_clearance": 0.2}
+        for k in range(40)
+    ]
+    record = RunRecord("swap8", "pronav", False, True, False, 0.0, 0.0, 0.0, 0.0, "", 0.0)
+    [summary] = report.summarize(
+        [dataclasses.replace(record, robots=tuple(robots[k : k + 8])) for k in range(0, 40, 8)],
+        ["pronav"],
+    )
+    assert summary.robot_timeout_rate == 0.0
+    assert "| 92.5 % | 7.5 % | 7.5 % | 0.0 % |" in report.markdown_table([summary], fleet=True)
+    waiting = [{**robots[0], "success": False}, *robots[1:8]]  # neither arrived nor collided
+    [summary] = report.summarize([dataclasses.replace(record, robots=tuple(waiting))], ["pronav"])
+    assert summary.robot_timeout_rate == 1 / 8
 
 
 def test_the_fault_split_and_the_levels_table(tmp_path: Path) -> None:
