@@ -10,17 +10,21 @@ clock, as a laser driver or Gazebo publishes: scans at SCAN_RATE, stamped with t
 published when they fall due whatever the odometry does (the two phases drift, so a scan falls
 anywhere between two odometry messages and leads the latest one by up to an odometry period).
 A new goal is sent before each is reached, so every odometry is answered. Both processes run
-on the executor chosen (PRONAV_EXECUTOR); the figures are medians and 99th percentiles of
-both, and their ratios, in the same run.
+on the executor chosen (PRONAV_EXECUTOR). RUNS runs, each with processes of its own: the
+figures are the medians and 99th percentiles of both over every run, and a ratio is the median
+of the runs' ratios (a 2-core host's speed moves from one run to the next, the ratio of one run
+least).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import statistics
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -43,6 +47,7 @@ from sim_node import perf as engine_perf
 from sim_node.engine import Engine
 
 SAMPLES = 1000
+RUNS = 3
 WARMUP = 50
 ODOMETRY_RATE = 100.0  # Hz of the probe's odometry (robots publish it at 20-100 Hz)
 SCAN_RATE = 40.0 * 1.013  # Hz of its laser: about 40 Hz, off a round ratio so the phase drifts
@@ -191,9 +196,17 @@ class LatencyProbe:
         return samples
 
 
-def latency(executor: str, samples: int = SAMPLES) -> dict[str, Any]:
-    """Odometry-to-cmd_vel latency of the controller and a bare relay on `executor`, interleaved
-    (module doc): stats of each, their ratios, the losses and the controller's states."""
+def latency(executor: str, samples: int = SAMPLES, runs: int = RUNS) -> dict[str, Any]:
+    """Odometry-to-cmd_vel latency of the controller and a bare relay on `executor`, interleaved,
+    `runs` times (module doc): stats of each, their ratios, the losses and the controller's
+    states."""
+    measured = [_run(executor, samples) for _ in range(runs)]
+    states = sorted({state for _, run_states in measured for state in run_states})
+    return summary([result for result, _ in measured], executor, states)
+
+
+def _run(executor: str, samples: int) -> tuple[_Samples, list[str]]:
+    """One run with processes of its own: the samples and the states the controller took."""
     parameters = launcher.controller_parameters_for(engine_perf.clutter_world(beams=BEAMS))
     parameters.update(use_sim_time=False, control_frequency=0.0)
     with launcher.private_domain() as domain, tempfile.TemporaryDirectory() as logs:
@@ -221,20 +234,34 @@ def latency(executor: str, samples: int = SAMPLES) -> dict[str, Any]:
             relay.stop()
     if not all(result.times.values()):
         raise PerfError(f"no answers (losses {result.losses}); controller exit {controller_status}")
-    return summary(result, executor, states)
+    return result, states
 
 
-def summary(result: _Samples, executor: str, states: list[str]) -> dict[str, Any]:
-    """The figures of a run: each process's stats, the ratios of medians and of p99s."""
-    ctrl = stats(np.asarray(result.times["controller"]))
-    bare = stats(np.asarray(result.times["relay"]))
+def summary(results: Sequence[_Samples], executor: str, states: list[str]) -> dict[str, Any]:
+    """The figures of the runs: each process's stats over all of them with each run's median
+    and p99, and the median over the runs of each run's ratio of medians and of p99s."""
+    figures: dict[str, Any] = {}
+    for key in KEYS:
+        runs = [stats(np.asarray(result.times[key])) for result in results]
+        figures[key] = {
+            **stats(np.concatenate([result.times[key] for result in results])),
+            "run_medians_ms": [run["median_ms"] for run in runs],
+            "run_p99s_ms": [run["p99_ms"] for run in runs],
+        }
+    ctrl, bare = figures["controller"], figures["relay"]
+    ratios = {
+        kind: [a / b for a, b in zip(ctrl[f"run_{kind}s_ms"], bare[f"run_{kind}s_ms"], strict=True)]
+        for kind in ("median", "p99")
+    }
     return {
         "executor": executor,
         "controller": ctrl,
         "relay": bare,
-        "losses": result.losses,
-        "ratio_median": ctrl["median_ms"] / bare["median_ms"],
-        "ratio_p99": ctrl["p99_ms"] / bare["p99_ms"],
+        "losses": {key: sum(result.losses[key] for result in results) for key in KEYS},
+        "ratio_median": statistics.median(ratios["median"]),
+        "ratio_p99": statistics.median(ratios["p99"]),
+        "run_ratios_median": ratios["median"],
+        "run_ratios_p99": ratios["p99"],
         "controller_states": states,
         "beams": BEAMS,
         "odometry_rate_hz": ODOMETRY_RATE,

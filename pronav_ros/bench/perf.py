@@ -18,8 +18,8 @@ Parts (each reports the median and the 99th percentile where it samples):
   figure's median over the static one's is reported beside it;
 - latency: odometry-to-cmd_vel over DDS of the real `controller` node and, interleaved in the
   same run, of a bare rclpy relay, 1081-beam scans on the laser's own clock
-  (pronav_ros.bench.latency), once per executor (pronav_ros.node_runner.EXECUTORS): medians,
-  99th percentiles and their ratios;
+  (pronav_ros.bench.latency), three runs per executor (pronav_ros.node_runner.EXECUTORS):
+  medians, 99th percentiles and the median of the runs' ratios;
 - lockstep: `simulator` (real_time_factor 0) and `controller` processes over DDS on the forest
   world, LOCKSTEP_RUNS runs per executor (pronav_ros.bench.loops.lockstep): the median and the
   lowest real-time factor, the CPU of each process per sim second;
@@ -101,7 +101,7 @@ def stats(samples: FloatArray) -> dict[str, float]:
 
 
 def latency_figures() -> dict[str, Any]:
-    """The latency probe once per executor."""
+    """The latency probe's runs once per executor."""
     from pronav_ros.bench.latency import latency
 
     return {executor: latency(executor) for executor in EXECUTORS}
@@ -442,9 +442,14 @@ def latency_table(by_executor: Mapping[str, Any]) -> list[str]:
                 f"| {key} | {executor} | {s[key]['median_ms']:.3f} | {s[key]['p99_ms']:.3f} | "
                 f"{s[key]['samples']} | {s['losses'][key]} |"
             )
+        runs = {
+            key: ", ".join(f"{r:.2f}" for r in s.get(f"run_ratios_{key}", []))
+            for key in ("median", "p99")
+        }
         lines.append(
-            f"| ratio controller / relay | {executor} | {s['ratio_median']:.2f} | "
-            f"{s['ratio_p99']:.2f} | | |"
+            f"| ratio controller / relay, median of the runs' (each run's) | {executor} | "
+            f"{s['ratio_median']:.2f} ({runs['median']}) | {s['ratio_p99']:.2f} ({runs['p99']}) "
+            "| | |"
         )
     return [*lines, ""]
 

@@ -102,20 +102,24 @@ def same_run_ratio(numerator: Mapping[str, Any], denominator: Mapping[str, Any])
 
 
 def latency_bars(figures: Mapping[str, Any]) -> list[Row]:
-    """Controller over bare relay, medians and p99s, per executor."""
+    """Controller over bare relay, medians and p99s, per executor: the median of the runs'
+    ratios (latency.py), beside the figures over all runs and each run's ratio."""
     rows: list[Row] = []
     for executor, s in by_executor(figures.get("latency")).items():
+        runs = len(s.get("run_ratios_median", [None]))
         for key, name, limit in (
             ("median", "medians", LATENCY_MEDIAN_RATIO),
             ("p99", "p99s", LATENCY_P99_RATIO),
         ):
             ratio = s[f"ratio_{key}"]
+            each = ", ".join(f"{r:.2f}" for r in s.get(f"run_ratios_{key}", []))
             rows.append(
                 (
                     f"odom -> cmd_vel, controller / bare relay, scans on their own clock "
-                    f"({executor} executor), {name}: <= {limit:g}",
+                    f"({executor} executor), {name}"
+                    f"{f', median of {runs} runs' if runs > 1 else ''}: <= {limit:g}",
                     f"{ratio:.2f} ({s['controller'][f'{key}_ms']:.3f} / "
-                    f"{s['relay'][f'{key}_ms']:.3f} ms)",
+                    f"{s['relay'][f'{key}_ms']:.3f} ms{f'; runs {each}' if runs > 1 else ''})",
                     verdict(ratio <= limit),
                 )
             )

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import pytest
+
 from pronav_ros.bench import perf_bars
 
 
@@ -92,3 +94,24 @@ def test_the_navigators_ratios_are_the_medians_of_the_ratios_of_the_same_runs() 
     assert verdicts(rows) == ["**not met**", "met", "met"]
     engine["run_medians_ms"] = [0.2, 0.2, 0.2]
     assert verdicts(perf_bars.navigator_bars(figures))[1] == "**not met**"  # 3.5, 4.0, 6.0
+
+
+def test_a_latency_ratio_is_the_median_of_the_runs_ratios_beside_every_runs() -> None:
+    from pronav_ros.bench.latency import _Samples, summary
+
+    runs = []
+    for controller_ms, relay_ms in ((1.3, 1.0), (2.2, 2.0), (3.6, 3.0)):  # ratios 1.3, 1.1, 1.2
+        run = _Samples()
+        for k in range(100):
+            run.record("controller", True, 1e-3 * controller_ms * (1.0 + 0.0001 * k))
+            run.record("relay", True, 1e-3 * relay_ms * (1.0 + 0.0001 * k))
+        run.record("relay", False, 1.0)
+        runs.append(run)
+    figures = summary(runs, "events", ["TRACKING"])
+    assert figures["run_ratios_median"] == pytest.approx([1.3, 1.1, 1.2])
+    assert figures["ratio_median"] == pytest.approx(1.2)  # not 2.2 / 2.0 of the pooled medians
+    assert figures["controller"]["samples"] == 300 and figures["losses"]["relay"] == 3
+    assert figures["relay"]["median_ms"] == pytest.approx(2.0, rel=0.01)
+    [median, p99] = perf_bars.latency_bars({"latency": {"events": figures}})
+    assert "medians, median of 3 runs: <= 1.2" in median[0] and "runs 1.30, 1.10, 1.20" in median[1]
+    assert median[2] == "met" and p99[2] == "met"
