@@ -90,7 +90,11 @@ SUITES = (
         "(`pronav bench --suite fleet --seed K`) the default mode has every robot arrive in "
         "93.8 % of the worlds and 98.0 % of the robots, against 97.5 % and 99.3 % just "
         "before that change, whose seeds 1 and 2 show the same contacts (two robots squeezed "
-        "head-on in the crowd at the centre).",
+        "head-on in the crowd at the centre); over seeds 4 to 7, 97.5 % and 99.2 %. A wider "
+        "margin kept from moving obstacles where they will be (`family.moving_margin` 0.2 or "
+        "0.25 m instead of 0.1 m) had every robot arrive on seeds 0 to 3, but fewer on seeds 4 "
+        "to 7 (95.0 % of the worlds) and cost DynaBARN 5 to 8 points (robots hit while they "
+        "wait): not taken.",
     ),
 )
 
