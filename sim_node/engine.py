@@ -61,6 +61,10 @@ COMMAND_TIME_TOLERANCE = (
 )
 _EMPTY: FloatArray = np.empty(0)
 
+AT_REST_SPEED = 0.01
+"""m/s: a robot closing on a moving circle no faster than this is at rest for the fault (a
+base's first-order lag leaves a braked robot creeping at a fraction of a millimetre a second)."""
+
 ObstacleKey = tuple[str, int | str]
 """What a robot touched: ("circle", i), ("moving", j), ("polygon", k) or ("robot", name)."""
 
@@ -70,8 +74,8 @@ class CollisionEvent:
     """A robot's disc touched an obstacle at sim `time`; (x, y) is the robot centre then.
 
     robot_at_fault: the robot's velocity had a component toward the obstacle at the contact
-    (always so for a still obstacle; a robot at rest, or moving away, hit by a moving circle is
-    not at fault).
+    of more than AT_REST_SPEED (always so for a still obstacle; a robot at rest, or moving away,
+    hit by a moving circle is not at fault).
     """
 
     time: float
@@ -142,6 +146,13 @@ class _Contact:
     key: ObstacleKey | None
     touched: set[ObstacleKey]
     at_fault: bool = True
+
+
+def _at_fault(offset: FloatArray, velocity: FloatArray) -> bool:
+    """Whether a robot of `velocity` closes on what lies at `offset` faster than AT_REST_SPEED."""
+    distance = math.hypot(float(offset[0]), float(offset[1]))
+    closing = float(offset @ velocity) / distance if distance > 0.0 else math.inf
+    return closing > AT_REST_SPEED
 
 
 def _wrap(angle: float) -> float:
@@ -572,7 +583,7 @@ class Engine:
             if at_once.any():
                 first = int(np.argmax(at_once & new)) if (at_once & new).any() else None
                 hit = first if first is not None else int(np.argmax(at_once))
-                return _Contact(0.0, ("moving", hit), touched, bool(toward[hit]))
+                return _Contact(0.0, ("moving", hit), touched, _at_fault(offsets[hit], heading))
         reach_limit = (abs(motion.v) + tracks.max_speed) * motion.duration + CONTACT_TOLERANCE
         candidates = np.flatnonzero(
             ~touching & ((gaps <= reach_limit) | tracks.jumps_within(start, motion.duration))
@@ -596,11 +607,9 @@ class Engine:
         time = float(times[hit])
         robot_x, robot_y, yaw = motion.at(time)
         obstacle = centres[hit] + piece_velocities[hit] * (time - window_start[hit])
-        toward_obstacle = motion.v * (
-            math.cos(yaw) * float(obstacle[0] - robot_x)
-            + math.sin(yaw) * float(obstacle[1] - robot_y)
-        )
-        return _Contact(time, ("moving", int(rows[hit])), touched, toward_obstacle > 0.0)
+        offset = np.array([float(obstacle[0] - robot_x), float(obstacle[1] - robot_y)])
+        velocity = motion.v * np.array([math.cos(yaw), math.sin(yaw)])
+        return _Contact(time, ("moving", int(rows[hit])), touched, _at_fault(offset, velocity))
 
     def _pieces(
         self, rows: np.ndarray, start: float, duration: float

@@ -161,12 +161,21 @@ class _ScanView:
     guidance: Guidance | None
     track_rows: FloatArray = field(default_factory=lambda: _NO_TRACKS)
     """The tracks as StepResult.obstacles rows (read-only: every step of this scan shares them)."""
+    guarded: MovingObstacles | None = None
+    """What the safety layer predicts: the moving tracks and those that may move (None: the
+    moving ones)."""
 
     def guided(self, guidance: Guidance) -> _ScanView:
         """This view with the avoidance's guidance from it (built directly: dataclasses.replace
         costs more than the step's law)."""
         return _ScanView(
-            self.scan, self.obstacles, self.moving, self.tracks, guidance, self.track_rows
+            self.scan,
+            self.obstacles,
+            self.moving,
+            self.tracks,
+            guidance,
+            self.track_rows,
+            self.guarded,
         )
 
 
@@ -308,7 +317,9 @@ class Navigator:
         moving = MovingObstacles.of_tracks(
             tracks, self.tunables.fast_track_speed, self.tunables.fast_track_sigmas
         )
-        return _ScanView(scan, obstacles, moving, tracks, None, _track_rows(tracks))
+        safety = self.tunables.safety
+        guarded = MovingObstacles.of_tracks(tracks, safety.track_speed, safety.track_sigmas)
+        return _ScanView(scan, obstacles, moving, tracks, None, _track_rows(tracks), guarded)
 
     # ------------------------------------------------------------------ step
     def step(self, observation: Observation) -> StepResult:
@@ -548,7 +559,7 @@ class Navigator:
             obstacles.points_from(pose),
             obstacles.fov_from(pose),
             obstacles.range_max,
-            view.moving.seen_from(pose),
+            (view.moving if view.guarded is None else view.guarded).seen_from(pose),
             observation.time,
             self.config,
             dt,

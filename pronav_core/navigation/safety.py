@@ -52,6 +52,17 @@ class SafetyTunables:
     prediction_sigmas: float = tunable(
         1.0, "Standard deviations of a moving obstacle's predicted position added to its radius."
     )
+    obstacle_accel: float = tunable(
+        1.0,
+        "m/s^2: a moving obstacle may change its velocity this fast (stop, turn back); its "
+        "predicted disc grows by half this times the time ahead squared.",
+    )
+    track_speed: float = tunable(
+        0.2,
+        "m/s: a track not classified moving is still predicted when faster than this by "
+        "track_sigmas of its speed's uncertainty.",
+    )
+    track_sigmas: float = tunable(1.0, "Standard deviations of that margin.")
     freest_directions: int = tunable(
         37, "Directions over the field of view among which a stopped robot looks for the freest."
     )
@@ -207,13 +218,16 @@ def blocked_motions(
     tunables: SafetyTunables,
 ) -> BoolArray:
     """Which motions (c,) bring the disc within `radius` of a return (robot frame) closer than
-    it is at their start, or of a moving obstacle where it is predicted then."""
+    it is at their start, or of a moving obstacle where it may be then: its predicted disc
+    grown by its uncertainty and by what obstacle_accel lets it change in the time ahead."""
     positions = poses[..., :2]
     blocked = _touching(positions, np.asarray(points, dtype=np.float64), float(radius))
     if len(moving):
         moving_at = np.broadcast_to(now + times, positions.shape[:2])
         clearance = timed_clearance(positions, moving_at, moving, tunables.prediction_sigmas)
-        blocked |= (clearance < radius).any(axis=1)
+        ahead = np.maximum(now + times - moving.time, 0.0)
+        manoeuvre = 0.5 * tunables.obstacle_accel * ahead * ahead
+        blocked |= (clearance < radius + manoeuvre).any(axis=1)
     return blocked
 
 

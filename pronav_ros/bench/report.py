@@ -6,7 +6,7 @@ over all worlds (a failed run scores 0), with the current (2 OT) and pre-2026 (4
 Among moving obstacles collisions split into at fault (the robot moved toward what it touched)
 and not; with several robots per world, success and robot-robot collisions are also counted per
 robot (over every driven robot of every run). Suites with groups (DynaBARN's levels, the fleets'
-kinds) get a table per group too.
+and the crowds' kinds) get a table per group too.
 """
 
 from __future__ import annotations
@@ -165,6 +165,8 @@ def summarize_groups(
 
 TABLE_OPTIONS: dict[str, dict[str, bool]] = {
     "dynabarn": {"fault": True, "pre_2026": False},
+    "crowd": {"fault": True},
+    "crowd-tune": {"fault": True},
     "fleet": {"fleet": True},
 }
 """Columns of a suite's table beyond the common ones (markdown_table's options)."""

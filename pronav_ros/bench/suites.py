@@ -1,5 +1,6 @@
 """Suites of worlds for `pronav bench`: the paper's Section 7, BARN, seeded random worlds,
-DynaBARN's moving cylinders, BARN on a real robot, fleets of robots, or a folder.
+DynaBARN's moving cylinders, BARN on a real robot, fleets of robots, crowds of people (a tuning
+half and a held-out half), or a folder.
 
 A Case is one world with its reference: for BARN the challenge's reference path length and
 optimal time OT (the score needs OT), for DynaBARN its task's (20 m, OT = 10 s); elsewhere the
@@ -20,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from pronav_core.types import FloatArray, Goal, Pose2D
+from pronav_ros.bench import crowd
 from pronav_ros.bench.reference import shortest_path
 from sim_node import barn, dynabarn
 from sim_node.perf import PAPER_WORLDS, WORLDS_DIR
@@ -33,7 +35,16 @@ from sim_node.world import (
     load_world,
 )
 
-NAMED_SUITES = ("paper", "barn", "random", "dynabarn", "barn-real", "fleet")
+NAMED_SUITES = (
+    "paper",
+    "barn",
+    "random",
+    "dynabarn",
+    "barn-real",
+    "fleet",
+    "crowd-tune",
+    "crowd",
+)
 WORLD_SUFFIXES = (".yaml", ".yml")
 
 
@@ -340,6 +351,27 @@ def fleet_suite(seed: int = 0, per_kind: int = FLEET_PER_KIND) -> list[Case]:
     return cases
 
 
+def crowd_suite(half: str, per_kind: int = crowd.PER_KIND) -> list[Case]:
+    """`per_kind` seeded crowd worlds of every kind (pronav_ros.bench.crowd) of `half`:
+    "crowd-tune" to tune on, "crowd" held out; grouped by kind, each run's noise seeded by its
+    world's seed, with the grid reference."""
+    cases = []
+    open_hall: Case | None = None  # the reference of the hall without walls or pillars inside
+    for kind in crowd.KINDS:
+        for index in range(per_kind):
+            seed = crowd.world_seed(half, kind, index)
+            world = crowd.crowd_world(kind, seed)
+            name = f"{kind}_{index:02d}"
+            if kind in crowd.OPEN_HALL_KINDS and open_hall is not None:
+                case = dataclasses.replace(open_hall, name=name, world=world)
+            else:
+                case = _with_grid_reference(name, world)
+                if kind in crowd.OPEN_HALL_KINDS:
+                    open_hall = case
+            cases.append(dataclasses.replace(case, group=kind, seed=seed))
+    return cases
+
+
 def load_suite(name: str, *, seed: int = 0) -> list[Case]:
     """The suite `name` (NAMED_SUITES) or every world file of the folder `name`."""
     if name == "paper":
@@ -354,6 +386,8 @@ def load_suite(name: str, *, seed: int = 0) -> list[Case]:
         return barn_real_suite()
     if name == "fleet":
         return fleet_suite(seed)
+    if name in crowd.HALVES:
+        return crowd_suite(name)
     try:
         return folder_suite(name)
     except WorldFileError as error:

@@ -271,3 +271,87 @@ def late_base_at_a_wall(latency: float) -> float:
 def test_a_base_that_answers_late_stays_clear_when_the_navigator_knows_its_latency() -> None:
     assert late_base_at_a_wall(0.25) > 0.0
     assert late_base_at_a_wall(0.25) > late_base_at_a_wall(0.0)
+
+
+people = st.lists(
+    st.tuples(
+        st.floats(-3.0, 3.0),
+        st.floats(-3.0, 3.0),
+        st.floats(-1.5, 1.5),
+        st.floats(-1.5, 1.5),
+        st.floats(0.2, 0.35),
+        st.floats(0.0, 0.2),
+        st.floats(0.0, 0.5),
+    ),
+    min_size=1,
+    max_size=6,
+)
+
+
+def _may_be_touched(
+    poses: np.ndarray, times: np.ndarray, moving: MovingObstacles, radius: float
+) -> bool:
+    """Whether the disc on a motion (k, 3) comes, before it is at rest, within `radius` of where a
+    person may be: its predicted disc grown by its sigmas and by what obstacle_accel lets it
+    change (worked out here without the safety layer's kernels)."""
+    kappa, accel = SAFETY.prediction_sigmas, SAFETY.obstacle_accel
+    for k, t in enumerate(times):
+        centres = moving.centres + t * moving.velocities
+        grown = moving.radii + kappa * (moving.position_sigmas + t * moving.velocity_sigmas)
+        grown = grown + 0.5 * accel * t * t
+        gaps = np.hypot(*(poses[k, :2] - centres).T) - grown
+        if np.any(gaps < radius - 1e-9):
+            return True
+    return False
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    crowd=people,
+    v0=st.floats(0.0, 1.5),
+    w0=st.floats(-2.0, 2.0),
+    wanted_v=st.floats(0.0, 1.5),
+    wanted_w=st.floats(-2.0, 2.0),
+    accel=st.floats(0.5, 3.0),
+)
+def test_among_moving_people_the_robot_keeps_a_stop_that_none_of_them_may_reach(
+    crowd: list[tuple[float, float, float, float, float, float, float]],
+    v0: float,
+    w0: float,
+    wanted_v: float,
+    wanted_w: float,
+    accel: float,
+) -> None:
+    """Passive safety with moving tracks: any people (position, velocity, radius, uncertainty)
+    and speeds: if braking now keeps out of every place a person may be before the robot is at
+    rest, so does the stop kept by the command sent. A contact can then only come once the
+    robot stands still."""
+    config = NavigatorConfig(
+        linear_speed=1.5,
+        max_angular_speed=2.0,
+        max_linear_accel=accel,
+        max_angular_accel=4.0,
+        robot_radius=0.25,
+    )
+    rows = np.array(crowd, dtype=float)
+    moving = MovingObstacles(0.0, rows[:, 0:2], rows[:, 2:4], rows[:, 4], rows[:, 5], rows[:, 6])
+    measured = Command(v0, w0)
+    braking = Command(
+        max(v0 - accel * 0.05, 0.0),
+        math.copysign(max(abs(w0) - 4.0 * 0.05, 0.0), w0),
+    )
+    result = verdict(np.empty((0, 2)), Command(wanted_v, wanted_w), measured, moving, config)
+    radius = config.robot_radius + SAFETY.contact_margin
+
+    def stop_of(command: Command) -> tuple[np.ndarray, np.ndarray]:
+        times, poses = stopping_motions(
+            v0, w0, np.array([[command.v, command.w]]), 0.05, accel, 4.0, SAFETY.substep
+        )
+        return times, poses[0]
+
+    if v0 <= SAFETY.creep_speed and result.command.v == 0.0:
+        return  # turning in place: a disc that turns sweeps no new area
+    braking_times, braking_poses = stop_of(braking)
+    if not _may_be_touched(braking_poses, braking_times, moving, radius):
+        times, poses = stop_of(result.command)
+        assert not _may_be_touched(poses, times, moving, radius)

@@ -15,6 +15,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from pronav_core.navigation.moving import MovingObstacles
+from pronav_core.navigation.safety import SafetyTunables
 from pronav_core.navigation.scan_objects import scan_segments
 from pronav_core.navigation.scan_processing import valid_beams
 from pronav_core.navigation.tracking import (
@@ -840,3 +842,89 @@ def test_an_assignment_without_shared_gates_is_every_gated_pair_as_scipy_finds(
     shortcut, solved = assignment(cost, False), assignment(cost, True)
     np.testing.assert_array_equal(shortcut[0], solved[0])
     np.testing.assert_array_equal(shortcut[1], solved[1])
+
+
+def _side_by_side_then_crossing(time: float) -> FloatArray:
+    """Two people of 0.25 m walking side by side (0.1 m apart) away from the laser at 1 m/s,
+    who at 1.5 s turn toward each other, cross at 2 s and part (each 1 m/s, 37 deg off their
+    old way)."""
+    turn = 1.5
+    walked = min(time, turn)
+    after = max(time - turn, 0.0)
+    x = 3.0 + walked + 0.8 * after
+    return np.array([(x, -0.3 + 0.6 * after, 0.25), (x, 0.3 - 0.6 * after, 0.25)])
+
+
+PARTED_AT = 2.0 + 0.7 / 1.2  # s: their discs 0.2 m apart again (centres 0.7 m)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_two_people_side_by_side_who_cross_and_part_are_two_tracks_soon_after(seed: int) -> None:
+    """Side by side and crossing they may be one segment for a while; 0.5 s after they part,
+    each is a track of its own whose velocity is right within 0.3 m/s."""
+    frames = record(PARTED_AT + 1.0, _side_by_side_then_crossing, seed=seed)
+    results = track(frames)
+    velocities = (np.array([0.8, 0.6]), np.array([0.8, -0.6]))
+    checked = 0
+    for frame, result in zip(frames, results, strict=True):
+        if frame.time < PARTED_AT + 0.5:
+            continue
+        found = [nearest(result, frame.circles[which], within=0.2) for which in (0, 1)]
+        assert None not in found, f"a person without a track at t = {frame.time:.2f}"
+        assert found[0] != found[1]
+        for which, index in enumerate(found):
+            error = math.hypot(*(result.velocities[index] - velocities[which]))
+            assert error <= 0.3, f"velocity error {error:.2f} m/s at t = {frame.time:.2f}"
+        checked += 1
+    assert checked >= 0.4 * RATE
+
+
+TURN_START, TURN_RATE = 1.5, 0.8  # s, m/s^2: slower than the safety layer's obstacle_accel
+
+
+def _turning_back_offset(time: float) -> float:
+    """How far along y a person walking at 1 m/s has come at `time`: from TURN_START it slows
+    at TURN_RATE, stops and walks back, at 1 m/s again once turned."""
+    if time <= TURN_START:
+        return time
+    turning = min(time - TURN_START, 2.0 / TURN_RATE)
+    offset = TURN_START + turning - 0.5 * TURN_RATE * turning**2
+    return offset - max(time - TURN_START - 2.0 / TURN_RATE, 0.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_a_person_who_turns_back_stays_within_the_uncertainty_the_safety_layer_predicts(
+    seed: int,
+) -> None:
+    """Over the next second from every scan, the person's true centre lies within the track's
+    prediction grown as the safety layer grows it: its sigmas and half obstacle_accel t^2."""
+    safety = SafetyTunables()
+    frames = record(
+        5.0,
+        lambda time: np.array([4.0, -2.0 + _turning_back_offset(time), 0.3]),
+        seed=seed,
+    )
+    tracker = ObstacleTracker(CONFIG)
+    checked = 0
+    for frame in frames:
+        result = tracker.update(frame.scan, frame.pose, frame.time)
+        if frame.time < 0.5:
+            continue
+        moving = MovingObstacles.of_tracks(result, safety.track_speed, safety.track_sigmas)
+        index = nearest(result, frame.circles[0], within=0.3)
+        assert index is not None
+        if len(moving) == 0:
+            continue  # standing still at the turn: predicted where it stands
+        which = int(np.argmin(np.hypot(*(moving.centres - frame.circles[0, :2]).T)))
+        for ahead in np.linspace(0.1, 1.0, 10):
+            true = np.array([4.0, -2.0 + _turning_back_offset(frame.time + ahead)])
+            predicted = moving.centres[which] + ahead * moving.velocities[which]
+            grown = (
+                safety.prediction_sigmas
+                * (moving.position_sigmas[which] + ahead * moving.velocity_sigmas[which])
+                + 0.5 * safety.obstacle_accel * ahead**2
+            )
+            error = math.dist(true, predicted)
+            assert error <= grown + 0.05, f"{error:.2f} m > {grown:.2f} m at t = {frame.time:.2f}"
+        checked += 1
+    assert checked > 0.5 * len(frames)
