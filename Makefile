@@ -67,12 +67,12 @@ bags: venv
 	du -sh bags/reference
 
 # docs/benchmarks.md and its plots (docs/bench/): the paper, random, BARN, DynaBARN, BARN on a
-# real robot and fleet suites with every controller, then the performance figures; about an
+# real robot, fleet and crowd suites with every controller, then the performance figures; about an
 # hour on 2 cores.
 BENCH_DIR := docs/bench
 bench: venv
 	mkdir -p $(BENCH_DIR)
-	for suite in paper random barn dynabarn barn-real fleet; do \
+	for suite in paper random barn dynabarn barn-real fleet crowd-tune crowd; do \
 		$(BIN)/pronav bench --suite $$suite --json $(BENCH_DIR)/$$suite.json \
 			--out $(BENCH_DIR) || exit 1; \
 	done

@@ -1,25 +1,28 @@
 """The last word: a command the base can obey whose way to rest touches nothing the robot saw.
 
 Passive safety (inevitable collision states, Fraichard and Asama 2004). Before a command is
-sent, the motion it starts is checked together with the stop that must be able to follow it:
-the base reaches the command from its measured (v, w) at max_linear_accel and
-max_angular_accel, holds it for one control period, then brakes to rest at the same limits, v
-and w ramping down together (the arc it really drives while braking, not the commanded one).
-That motion is swept by the robot's disc against the scan's returns (static) and against the
-moving obstacles where they are predicted at each instant ((V3)(V4) of
-`pronav_core.navigation.moving`). A command whose motion and stop are free is safe. The wanted
-command is tried first, then the same curvature at lower speeds; when none is free the robot
-brakes at its limits, which continues the stop that the previous step found free, and once
-(nearly) at rest turns in place toward the freest direction (a disc turning in place sweeps no
-new area). A motion never counts as blocked by a return it moves away from, so a robot that
-already touches something may leave it.
+sent, the motion it starts is checked together with the stop that must be able to follow it: the
+base reaches the command from its measured (v, w) at max_linear_accel and max_angular_accel,
+holds it for one control period, then brakes to rest at the same limits, v and w ramping down
+together (the arc it really drives while braking, not the commanded one). That motion is swept
+by the robot's disc against the scan's returns (static) and against the moving obstacles where
+they may be at each instant: predicted ((V3)(V4) of `pronav_core.navigation.moving`), grown by
+half obstacle_accel times the time ahead squared (a person who slows, stops or turns back), the
+tracks not yet classified moving included once they are faster than track_speed (the navigator's
+choice). A command whose motion and stop are free is safe. The wanted command is tried first,
+then the same curvature at lower speeds; when none is free the robot brakes at its limits, which
+continues the stop that the previous step found free, and once (nearly) at rest turns in place
+toward the freest direction (a disc turning in place sweeps no new area). A motion never counts
+as blocked by a return it moves away from, so a robot that already touches something may leave
+it.
 
 The guarantee (tested as a property: any scan, speed and limits): while the robot moves, every
 command keeps a stop at its own limits that reaches no return of the scan, so it never enters a
 state from which a collision with a static obstacle it has seen is inevitable; with a moving
-one, as long as that keeps to its predicted course. A robot at rest may still be hit. The
-command_latency of the base is the navigator's: it moves the pose forward along the current arc
-before the command is chosen (`pronav_core.navigation.navigator`).
+one, as long as it keeps within its prediction so grown (passive motion safety: a contact then
+finds the robot at rest). A robot at rest may still be hit. The command_latency of the base is
+the navigator's: it moves the pose forward along the current arc before the command is chosen
+(`pronav_core.navigation.navigator`).
 """
 
 from __future__ import annotations

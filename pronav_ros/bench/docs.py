@@ -99,6 +99,61 @@ SUITES = (
 )
 
 
+CROWD_TEXT = (
+    "Seeded halls of 14 m x 8 m (`pronav_ros/bench/crowd.py`) that the robot (disc of radius "
+    "0.25 m, v <= 1.2 m/s, |w| <= 2.5 rad/s, a_max 1.5 m/s^2, 270 deg 1081-beam 10 m laser) "
+    "crosses from (1, 4) to (13, 4) (success within 0.3 m in 60 s), among people: discs of "
+    "radius 0.2-0.35 m walking at 0.4-1.3 m/s through their waypoints and back, looping, who "
+    "ignore the robot. Six kinds of scene, 20 worlds each: *crossing* (4-10 people across the "
+    "robot's way), *counterflow* (a corridor of 2.4-3.2 m, most people coming toward the "
+    "robot), *groups* (pairs and threes side by side, across or along, some parting half-way), "
+    "*stop-go* (people who stop 0.5-4 s, start again and turn back before the end of their "
+    "walk), *pillars* (3-6 pillars hiding people who cross behind them), *doorway* (a wall "
+    "across the hall with a door of 1.2-1.8 m, people passing it both ways). The base as in "
+    "barn-real but drawn per world: command latency and lag 0.05-0.1 s each, odometry twist "
+    "noise 0.02, laser noise 0.01-0.03 m at 15 or 20 Hz; the navigator is told the delay. "
+    "Collisions split as DynaBARN's, a robot closing on a person at no more than 0.01 m/s "
+    "being at rest (`sim_node.engine.AT_REST_SPEED`). People walk into a robot that stands "
+    "still: such contacts are not the robot's fault, and no world was removed for them."
+)
+
+CROWD_HALVES = (
+    ("crowd-tune", "Crowds, the tuning half", CROWD_TEXT + " The tuning half: the seeds the "
+     "navigator's crowd changes were tuned on."),
+    ("crowd", "Crowds, the held-out half", CROWD_TEXT + " The held-out half: the same kinds "
+     "from seeds that nothing was tuned on."),
+)  # fmt: skip
+
+
+def crowd_halves(folder: Path) -> list[str]:
+    """The two crowd halves side by side per controller, with their difference."""
+    documents = {name: _load(folder / f"{name}.json") for name, _, _ in CROWD_HALVES}
+    tune, held = documents["crowd-tune"], documents["crowd"]
+    if tune is None or held is None:
+        return []
+    tuned = {row["controller"]: row for row in tune["summary"]}
+    lines = [
+        "## Crowds: the two halves side by side",
+        "",
+        "Success and collisions at fault, tuning half against held-out half (a gap says the "
+        "tuning fits the worlds, not the problem):",
+        "",
+        "| controller | success, tune | success, held out | difference | at fault, tune "
+        "| at fault, held out | difference |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for row in held["summary"]:
+        other = tuned.get(row["controller"])
+        if other is None:
+            continue
+        cells = [row["controller"]]
+        for key in ("success_rate", "collision_at_fault_rate"):
+            a, b = other[key], row[key]
+            cells += [f"{100 * a:.1f} %", f"{100 * b:.1f} %", f"{100 * (b - a):+.1f} points"]
+        lines.append("| " + " | ".join(cells) + " |")
+    return [*lines, ""]
+
+
 def _summaries(document: Mapping[str, Any]) -> list[Summary]:
     return [Summary(**row) for row in document["summary"]]
 
@@ -257,6 +312,9 @@ def page(folder: Path, page_dir: Path) -> str:
     lines += bars(folder)
     for name, title, text in SUITES:
         lines += _suite_section(folder, page_dir, name, title, text)
+    for name, title, text in CROWD_HALVES:
+        lines += _suite_section(folder, page_dir, name, title, text)
+    lines += crowd_halves(folder)
     perf_path = folder / "perf.json"
     lines += ["## Performance", ""]
     if perf_path.is_file():
