@@ -53,6 +53,10 @@ UNPINNED = {
     "safety.creep_speed": "as safety.contact_margin",
     "safety.substep": "as safety.contact_margin: the braking sweep's sampling",
     "safety.prediction_sigmas": "as safety.contact_margin",
+    "safety.obstacle_accel": "as safety.contact_margin: the crowd suites and test_safety.py's "
+    "property among moving people test it",
+    "safety.track_speed": "as safety.obstacle_accel: a threshold no reference track lies near",
+    "safety.track_sigmas": "as safety.track_speed",
     "safety.freest_directions": "as safety.contact_margin",
     "safety.min_period": "the reference runs step at 20 Hz, far above this bound's period",
     "family.moving_sigmas": "the people of the crossing run pass clear of the chosen paths: a "
