@@ -8,6 +8,11 @@ does), and records each topic's offered QoS in the bag. The parameters of each n
 `pronav_ros.bags.topics`), fetched when the node appears and again after each of its
 /parameter_events, so that a bag replays with the parameters the run had.
 
+A message published before the recorder subscribed to its topic is not in the bag, unless its
+publisher is transient local (latched), as the goals of `pronav demo` are. The bag's custom_data
+says when each topic's subscription began (topics.SUBSCRIBED_KEY) and which topics received
+nothing (topics.EMPTY_TOPICS_KEY); the recorder logs a warning for each of those when it closes.
+
 The bag is closed properly on Ctrl-C (SIGINT), SIGTERM and shutdown. A SIGKILL cannot be
 caught: the bag is written in parts of `split_seconds` (steady clock), each readable once
 closed, so a SIGKILL loses at most the messages received in the last `split_seconds` plus
@@ -18,6 +23,7 @@ from __future__ import annotations
 
 import functools
 import importlib
+import json
 import sys
 import time
 from collections.abc import Sequence
@@ -236,6 +242,8 @@ class RecorderNode(Node):
         )
         self._bag.open()
         self._recording: dict[str, Any] = {}
+        self._subscribed_at: dict[str, int] = {}
+        self._received: dict[str, int] = dict.fromkeys(self._wanted, 0)
         self._sources = {
             node: _ParameterSource(self, node) for node in _names(str(values["parameter_nodes"]))
         }
@@ -279,12 +287,15 @@ class RecorderNode(Node):
                 subscription_qos(publishers),
                 raw=True,
             )
+            self._subscribed_at[topic] = self.get_clock().now().nanoseconds
+            self._bag.set_custom_data(topics.SUBSCRIBED_KEY, json.dumps(self._subscribed_at))
             self.get_logger().info(f"recording {topic} ({msgtype})")
         for source in self._sources.values():
             source.poll()
 
     def _record(self, topic: str, data: bytes) -> None:
         self._bag.write(topic, self.get_clock().now().nanoseconds, data)
+        self._received[topic] += 1
 
     def _on_event(self, event: ParameterEvent) -> None:
         source = self._sources.get(event.node)
@@ -304,7 +315,23 @@ class RecorderNode(Node):
         )
 
     def close(self) -> None:
-        """Close the bag (idempotent): every message received so far is in it."""
+        """Close the bag (idempotent): every message received so far is in it.
+
+        Each asked-for topic that received nothing is logged and listed in the bag's metadata."""
+        if self._bag.finished:
+            return
+        empty = [topic for topic, count in self._received.items() if count == 0]
+        if empty:
+            self._bag.set_custom_data(topics.EMPTY_TOPICS_KEY, json.dumps(empty))
+        for topic in empty:
+            if topic in self._subscribed_at:
+                since = self._subscribed_at[topic] / 1e9
+                why = (
+                    f"subscribed at t = {since:.3f} s; anything published before is not in the bag"
+                )
+            else:
+                why = "no publisher appeared"
+            self.get_logger().warning(f"nothing recorded on {topic}: {why}")
         self._bag.close()
         self.get_logger().info(
             f"closed {self._bag.path}: {self._bag.messages_written} messages in "

@@ -31,12 +31,17 @@ step's scan out at the step's pose before the step), and a recorded command is t
 supervisor gave since the previous cmd_vel; with none, a watchdog check (control timer tick with
 control_frequency > 0) at its time, or else the node's own zero.
 The first mismatching commands are listed as a readable diff.
+
+Before it compares, the replay checks that the bag holds what it needs (`check_replayable`): the
+controller's parameters, a goal, odometry, scans and recorded commands, and, in a recorder's bag,
+the command records. A bag without one is refused with IncompleteBagError naming it.
 """
 
 from __future__ import annotations
 
 import bisect
 import dataclasses
+import json
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -58,7 +63,7 @@ from pronav_core.navigation.supervisor import (
 from pronav_core.types import STOP, Command, Controller
 from pronav_ros import command_record, conversions, diagnostics
 from pronav_ros.bags import topics
-from pronav_ros.bags.errors import BagError
+from pronav_ros.bags.errors import BagError, IncompleteBagError
 from pronav_ros.bags.reader import Bag, BagMessage
 
 DEFAULT_TOLERANCE = 1e-6
@@ -260,6 +265,66 @@ def command_records(bag: Bag) -> dict[int, command_record.CommandRecord]:
         ):
             best = paired
     return best
+
+
+REQUIRED_TOPICS = (
+    (topics.CONTROLLER_PARAMETERS, "the controller's parameters"),
+    (topics.GOAL, "the goal"),
+    (topics.ODOM, "odometry"),
+    (topics.SCAN, "scans"),
+    (topics.CMD_VEL, "the recorded commands"),
+)
+"""What every replay needs, with the words the refusal uses."""
+
+
+def check_replayable(bag: Bag) -> None:
+    """Raise IncompleteBagError naming every input or record the replay needs and the bag lacks.
+
+    A recorder's bag (its custom_data says when each subscription began) must also hold the
+    controller's command records: without them its commands cannot be paired with their inputs."""
+    subscribed = _subscribed_at(bag)
+    counts = {topic: summary.count for topic, summary in bag.topics.items()}
+    missing = [
+        (topic, f"no {topic} message ({what}){_late(topic, subscribed)}")
+        for topic, what in REQUIRED_TOPICS
+        if not counts.get(topic)
+    ]
+    if subscribed is not None and counts.get(topics.CMD_VEL) and not command_records(bag):
+        missing.append(
+            (
+                topics.DIAGNOSTICS,
+                f"no command records on {topics.DIAGNOSTICS}: the recorded commands cannot be "
+                f"paired with the inputs they answered{_late(topics.DIAGNOSTICS, subscribed)}",
+            )
+        )
+    if missing:
+        reasons = "; ".join(reason for _, reason in missing)
+        raise IncompleteBagError(
+            f"{bag.path}: cannot replay: {reasons}", tuple(topic for topic, _ in missing)
+        )
+
+
+def _subscribed_at(bag: Bag) -> dict[str, int] | None:
+    """When the recorder subscribed to each topic (ns), None for a bag not from the recorder."""
+    text = bag.custom_data.get(topics.SUBSCRIBED_KEY)
+    if text is None:
+        return None
+    try:
+        return {str(topic): int(ns) for topic, ns in json.loads(text).items()}
+    except (ValueError, AttributeError, TypeError):
+        raise BagError(f"{bag.path}: custom_data {topics.SUBSCRIBED_KEY} = {text[:80]!r}") from None
+
+
+def _late(topic: str, subscribed: Mapping[str, int] | None) -> str:
+    """What the recorder's metadata tells of a topic it has no message of."""
+    if subscribed is None:
+        return ""
+    if topic not in subscribed:
+        return ": the recorder never subscribed to it (no publisher appeared while it ran)"
+    return (
+        f": the recorder subscribed to it at t = {subscribed[topic] / 1e9:.3f} s; anything "
+        "published before that is not in the bag"
+    )
 
 
 def _stamp(message: BagMessage) -> float:
@@ -537,14 +602,10 @@ def replay(
     previous odometry instead of at the pose of its step, as a ROS-free run observed it (the
     recorded commands then differ from the replayed ones by that placement).
     """
+    check_replayable(bag)
     player = _Player(bag, make_controller, tolerance, stop_at_mismatch, scans_apart)
-    stored = bag.on(topics.CONTROLLER_PARAMETERS)
-    if not stored:
-        raise BagError(
-            f"{bag.path}: no {topics.CONTROLLER_PARAMETERS}: not recorded from the "
-            "pronav navigator, nothing to replay"
-        )
-    player.on_parameters(stored[0])  # in force from the start, also if recorded late
+    # in force from the start, also if recorded late
+    player.on_parameters(bag.on(topics.CONTROLLER_PARAMETERS)[0])
     records = command_records(bag)
     first_command = None
     try:
@@ -562,8 +623,6 @@ def replay(
         ]
         position, record = min(records.items(), key=lambda item: item[1].sequence)
         first_command = record.sequence - commands.index(position)
-    if not player.compared:
-        raise BagError(f"{bag.path}: no {topics.CMD_VEL} messages to compare")
     defaulted = tuple(name for name in NAVIGATOR_FIELDS if name not in player.parameters)
     return Replay(
         Comparison(

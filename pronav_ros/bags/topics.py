@@ -53,6 +53,12 @@ STRING_TYPE = "std_msgs/msg/String"
 PATH_TYPE = "nav_msgs/msg/Path"
 DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
 
+SUBSCRIBED_KEY = "pronav_recorder.subscribed"
+"""custom_data key of a recorder's bag: JSON {topic: node-clock ns when its subscription began}.
+A message published on a topic before then is not in the bag."""
+EMPTY_TOPICS_KEY = "pronav_recorder.empty_topics"
+"""custom_data key of a recorder's bag: JSON list of the topics it was asked for that got none."""
+
 PARAMETER_NODES: tuple[str, ...] = (CONTROLLER_NODE, SIMULATOR_NODE)
 """Nodes whose parameters the recorder stores by default, as `<node>/parameters`."""
 

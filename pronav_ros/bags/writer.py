@@ -127,6 +127,11 @@ class BagWriter:
         self._publish_closed_parts()
         self._finished = True
 
+    @property
+    def finished(self) -> bool:
+        """close() has run: the bag is final."""
+        return self._finished
+
     # -- writing ----------------------------------------------------------------------------
 
     def add_topic(self, topic: str, msgtype: str, offered_qos: Sequence[Qos] = ()) -> None:

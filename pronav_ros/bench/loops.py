@@ -171,8 +171,9 @@ class LoopProbe:
                 String, f"{prefix}/pronav_controller/state", watch.on_state, LATCHED
             )
             node.create_subscription(String, f"{prefix}/collision", watch.on_collision, RELIABLE)
+            # latched, as every goal pronav's tools send: a late subscriber still gets it
             self.goals[spec.name] = node.create_publisher(
-                PoseStamped, f"{prefix}/goal_pose", RELIABLE
+                PoseStamped, f"{prefix}/goal_pose", LATCHED
             )
         self.reset = node.create_client(Empty, "/pronav_simulator/reset")
 

@@ -17,7 +17,7 @@ import argparse
 import math
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
@@ -51,6 +51,8 @@ from pronav_ros.cli.launcher import (
     start_node,
     write_parameters_file,
 )
+from pronav_ros.recorder_node import NODE_NAME as RECORDER_NODE
+from pronav_ros.simulator_node import NODE_NAME as SIMULATOR_NODE
 from sim_node.engine import Engine
 from sim_node.world import World, WorldFileError, load_world
 
@@ -59,17 +61,16 @@ DEFAULT_OUTPUT = Path("bags/demo")
 STATE_TOPIC = f"/{CONTROLLER_NODE}/state"
 SUBGOAL_TOPIC = f"/{CONTROLLER_NODE}/subgoal"
 DIAGNOSTICS_TOPIC = f"/{CONTROLLER_NODE}/diagnostics"
-SUBSCRIBERS_BESIDES_THE_RECORDER = {
-    "/goal_pose": 1,
-    "/odom": 2,
-    "/scan": 1,
-    "/cmd_vel": 1,
-    DIAGNOSTICS_TOPIC: 1,
-    f"/{CONTROLLER_NODE}/plan": 0,
+SUBSCRIBERS = {
+    "/goal_pose": (CONTROLLER_NODE,),
+    "/odom": (CONTROLLER_NODE,),
+    "/scan": (CONTROLLER_NODE,),
+    "/cmd_vel": (SIMULATOR_NODE,),
 }
-"""Subscribers of recorded topics other than the recorder (controller, simulator, the demo's
-own node): the goal is sent once the recorder is on every one, so the bag holds the whole run
-and replays from its start (a recorder that subscribed late misses the first commands)."""
+"""The nodes that must subscribe to a topic before the goal is sent."""
+RECORDED_TOPICS = ("/goal_pose", "/odom", "/scan", "/cmd_vel", DIAGNOSTICS_TOPIC)
+"""Topics the recorder must be on before the goal is sent, so the bag replays from its start
+(a recorder that subscribed late misses the goal or the first commands)."""
 SETTLING_STEPS = 2
 """Simulator steps to wait, once every subscription is in the graph, before the goal is sent."""
 FRESH = 0.5
@@ -145,7 +146,8 @@ class DemoMonitor:
             reliability=ReliabilityPolicy.RELIABLE,
             durability=DurabilityPolicy.TRANSIENT_LOCAL,
         )
-        self.goal_pub = self.node.create_publisher(PoseStamped, "goal_pose", 10)
+        # latched: a subscriber that matches late (a recorder, a viewer) still gets the goal
+        self.goal_pub = self.node.create_publisher(PoseStamped, "goal_pose", latched)
         self.node.create_subscription(Odometry, "odom", self._on_odometry, 100)
         self.node.create_subscription(String, STATE_TOPIC, self._on_state, latched)
         self.node.create_subscription(PoseStamped, SUBGOAL_TOPIC, self._on_subgoal, 10)
@@ -206,6 +208,22 @@ class DemoMonitor:
         goal.pose.position.y = y
         goal.pose.orientation.w = 1.0
         self.goal_pub.publish(goal)
+
+
+def subscribed(graph: Node, topic: str, names: Collection[str]) -> bool:
+    """Every node of `names` has a subscription to `topic` in the graph."""
+    present = {info.node_name for info in graph.get_subscriptions_info_by_topic(topic)}
+    return set(names) <= present
+
+
+def goal_matched(monitor: DemoMonitor) -> bool:
+    """The goal's publisher has matched every subscription to goal_pose in the graph.
+
+    A subscription is in the graph before the publisher has matched it: a goal sent then
+    is lost to that subscriber (unless it is transient local and gets the latched goal)."""
+    topic = monitor.goal_pub.topic_name
+    expected = len(monitor.node.get_subscriptions_info_by_topic(topic))
+    return monitor.goal_pub.get_subscription_count() >= expected > 0
 
 
 def path_length(xy: np.ndarray) -> float:
@@ -346,17 +364,20 @@ def run_demo(
             nodes.processes["simulator"] = start_node("simulator", simulator, env, logs)
             progress(f"starting {', '.join(nodes.processes)} on ROS_DOMAIN_ID {domain_id}")
             observed = monitor.observed
-            recorders = 1 if recording else 0
             graph = monitor.node
             ready = monitor.spin_until(
                 lambda: (
                     bool(observed.times)
                     and observed.state is not None
                     and diagnostics.inputs_fresh(monitor.diagnostics, FRESH)
-                    and all(
-                        graph.count_subscribers(topic) >= others + recorders
-                        for topic, others in SUBSCRIBERS_BESIDES_THE_RECORDER.items()
+                    and all(subscribed(graph, topic, names) for topic, names in SUBSCRIBERS.items())
+                    and (
+                        not recording
+                        or all(
+                            subscribed(graph, topic, (RECORDER_NODE,)) for topic in RECORDED_TOPICS
+                        )
                     )
+                    and goal_matched(monitor)
                 ),
                 STARTUP_TIMEOUT,
                 nodes.check_alive,

@@ -1,7 +1,8 @@
 """`pronav replay BAG`: the bag's inputs through the controller's rules and the core navigator.
 
-Exit status: 0 within tolerance, 1 above it, 2 when the bag cannot be replayed (missing,
-truncated or corrupt, or without the navigator's parameters).
+Exit status: 0 within tolerance, 1 above it (the controller changed), 2 when the bag cannot be
+read (missing, truncated or corrupt), 3 when it lacks what the replay needs (the controller's
+parameters, a goal, odometry, scans, recorded commands, a recorder's command records).
 """
 
 from __future__ import annotations
@@ -11,12 +12,13 @@ import json
 import sys
 from typing import Any
 
-from pronav_ros.bags.errors import BagError
+from pronav_ros.bags.errors import BagError, IncompleteBagError
 from pronav_ros.bags.reader import read_bag
 from pronav_ros.bags.replay import DEFAULT_TOLERANCE, replay
 
 EXIT_ABOVE_TOLERANCE = 1
 EXIT_BAD_BAG = 2
+EXIT_INCOMPLETE_BAG = 3
 
 
 def register(subparsers: Any) -> None:
@@ -27,7 +29,8 @@ def register(subparsers: Any) -> None:
         "command the inputs it answered (named in the controller's diagnostics; "
         "time order without them), and compare its commands with the recorded "
         "cmd_vel. Exit 0 within tolerance, 1 above, 2 on a bag that cannot be "
-        "replayed (missing, truncated, corrupt, no parameters).",
+        "read (missing, truncated, corrupt), 3 on a bag that lacks what the replay "
+        "needs (parameters, goal, odometry, scans, commands, command records).",
     )
     parser.add_argument("bag", help="bag directory (with metadata.yaml)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of text")
@@ -45,8 +48,11 @@ def main(args: argparse.Namespace) -> int:
     try:
         outcome = replay(read_bag(args.bag), tolerance=args.tolerance)
     except BagError as error:
+        missing = error.missing if isinstance(error, IncompleteBagError) else ()
         print(f"pronav replay: error: {error}", file=sys.stderr)
-        return EXIT_BAD_BAG
+        if args.json:
+            print(json.dumps({"bag": args.bag, "error": str(error), "missing": list(missing)}))
+        return EXIT_INCOMPLETE_BAG if isinstance(error, IncompleteBagError) else EXIT_BAD_BAG
     comparison = outcome.comparison
     status = 0 if comparison.passed else EXIT_ABOVE_TOLERANCE
     if args.json:

@@ -3,17 +3,15 @@ a SIGKILL losing no more than the documented bound."""
 
 from __future__ import annotations
 
-import queue
 import signal
-import subprocess
 import sys
-import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
+from child_process import Child
 from rosbags.highlevel import AnyReader
 
 from pronav_ros.bags import topics
@@ -34,52 +32,6 @@ DELIVERY_MARGIN = 0.25  # seconds from a publish to the recorder's callback, gen
 # allowed three times that under load. A kill during a close loses that part too, and the
 # messages queued meanwhile start the next part that much after they were sent.
 PART_CLOSE = 0.2
-TIMEOUT = 30.0
-
-
-class Child:
-    """A child process whose output lines (stdout and stderr) are collected as they come."""
-
-    def __init__(self, command: list[str], env: dict[str, str]) -> None:
-        self.process = subprocess.Popen(
-            command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
-        )
-        self.lines: list[str] = []
-        self._queue: queue.Queue[str] = queue.Queue()
-        threading.Thread(target=self._read, daemon=True).start()
-
-    def _read(self) -> None:
-        assert self.process.stdout is not None
-        for line in self.process.stdout:
-            self._queue.put(line.rstrip("\n"))
-
-    def wait_for(self, accept: Callable[[str], bool]) -> str:
-        deadline = time.monotonic() + TIMEOUT
-        while time.monotonic() < deadline:
-            try:
-                line = self._queue.get(timeout=0.1)
-            except queue.Empty:
-                if self.process.poll() is not None and self._queue.empty():
-                    break
-                continue
-            self.lines.append(line)
-            if accept(line):
-                return line
-        raise AssertionError("expected line never came; output:\n" + "\n".join(self.lines))
-
-    def drain(self) -> list[str]:
-        while not self._queue.empty():
-            self.lines.append(self._queue.get())
-        return self.lines
-
-    def stop(self) -> None:
-        if self.process.poll() is None:
-            self.process.send_signal(signal.SIGINT)
-            try:
-                self.process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
 
 
 @contextmanager
