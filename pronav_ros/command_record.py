@@ -2,8 +2,8 @@
 replays in cause order.
 
 With every command the node adds to its `~/diagnostics` values the command's number, its
-trigger and value, when it answered, and the header stamps and receipts of the odometry, scan
-and goal it answered (`record_values`); `pronav replay` reads them back
+trigger and value, when it answered, the header stamps and receipts of the odometry, scan
+and goal it answered, and how many messages of each it has taken (`record_values`); `pronav replay` reads them back
 (`command_record`) and feeds each recorded command exactly those inputs at those instants.
 Floats are written exactly (`pronav_ros.diagnostics` uses repr).
 """
@@ -23,6 +23,10 @@ ANSWERED_STAMP_KEYS = {"odometry": "odometry_stamp", "scan": "scan_stamp", "goal
 """Diagnostics keys of the header stamps (s) of the inputs a command answered."""
 RECEIVED_KEYS = {"odometry": "odometry_received", "scan": "scan_received", "goal": "goal_received"}
 """Diagnostics keys of when the node received the inputs a command answered (instant_text)."""
+RECEIVED_COUNT_KEYS = {"odometry": "odometry_count", "scan": "scan_count", "goal": "goal_count"}
+"""Diagnostics keys of how many messages of each input the node had taken by the command. A
+node that falls behind drops the oldest messages of a full queue, which a recorder still has:
+a replay feeds only as many as the node took."""
 COMMAND_TIME = "command_time"
 """Diagnostics key of when the node answered (instant_text): with the receipts, what decided
 the inputs' ages, which a recorder's own receipt times do not tell (it may lag, or batch)."""
@@ -42,12 +46,18 @@ class CommandRecord:
     answered: AnsweredInputs
     values: Mapping[str, str]
     """Every value published with the command (the navigator's diagnostics among them)."""
+    taken: Mapping[str, int] | None = None
+    """How many messages of each input ("odometry", "scan", "goal") the node had taken."""
 
 
-def record_values(sequence: int, output: ControlOutput) -> dict[str, float | str]:
-    """The diagnostics values of a published command (see CommandRecord), so that a replay can
-    pair each recorded cmd_vel with the inputs it answered, whatever order a recorder received
-    the topics in. Floats are written exactly (diagnostics.value_text uses repr)."""
+def record_values(
+    sequence: int, output: ControlOutput, taken: Mapping[str, int] | None = None
+) -> dict[str, float | str]:
+    """The diagnostics values of a published command (see CommandRecord).
+
+    A replay pairs each recorded cmd_vel with the inputs it answered by them, whatever order a
+    recorder received the topics in. `taken`: the node's count of each input's messages.
+    Floats are written exactly (diagnostics.value_text uses repr)."""
     values: dict[str, float | str] = {
         COMMAND_SEQUENCE: str(sequence),
         "command_trigger": output.trigger.value,
@@ -60,6 +70,8 @@ def record_values(sequence: int, output: ControlOutput) -> dict[str, float | str
         if stamp is not None:
             values[key] = float(stamp)
             values[RECEIVED_KEYS[name]] = instant_text(getattr(output.answered, f"{name}_received"))
+    for name, count in (taken or {}).items():
+        values[RECEIVED_COUNT_KEYS[name]] = str(count)
     return values
 
 
@@ -98,6 +110,12 @@ def parse_record(values: Mapping[str, str]) -> CommandRecord | None:
             stamps[name] = float(values[key]) if key in values else None
             key = RECEIVED_KEYS[name]
             receipts[key] = None if stamps[name] is None else instant_of_text(values[key])
+        taken: dict[str, int] | None = None
+        if all(key in values for key in RECEIVED_COUNT_KEYS.values()):
+            taken = {}
+            for name, count_key in RECEIVED_COUNT_KEYS.items():
+                key = count_key
+                taken[name] = int(values[key])
     except (KeyError, ValueError) as error:
         raise ConversionError(
             key, values.get(key), f"not a command record: {error!r}", cause="broken command record"
@@ -110,4 +128,4 @@ def parse_record(values: Mapping[str, str]) -> CommandRecord | None:
         receipts["scan_received"],
         receipts["goal_received"],
     )
-    return CommandRecord(sequence, trigger, command, state, time, answered, dict(values))
+    return CommandRecord(sequence, trigger, command, state, time, answered, dict(values), taken)

@@ -133,6 +133,7 @@ class ControllerNode(Node):
         }
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._commands_sent = 0
+        self._taken = {"odometry": 0, "scan": 0, "goal": 0}  # messages of each input taken
         self._diagnostics_time = -math.inf
         self._control_timer: Timer | None = None
         if not managed:
@@ -294,6 +295,7 @@ class ControllerNode(Node):
         self._rejections.report(f"{topic} {error.cause}", f"{topic} message refused: {error}")
 
     def _on_odometry(self, data: bytes) -> None:
+        self._taken["odometry"] += 1
         try:
             odometry = cdr.read_odometry(data)
             pose, velocity = conversions.fields_to_state(odometry, self._settings.odom_frame)
@@ -305,6 +307,7 @@ class ControllerNode(Node):
         )
 
     def _on_scan(self, data: bytes) -> None:
+        self._taken["scan"] += 1
         try:
             fields = cdr.read_scan(data)
             scan = conversions.fields_to_scan(fields, self._settings.laser)
@@ -314,6 +317,7 @@ class ControllerNode(Node):
         self._respond(self._supervisor.on_scan(ScanInput(fields.stamp, scan, self._now())))
 
     def _on_goal(self, msg: PoseStamped) -> None:
+        self._taken["goal"] += 1
         try:
             goal = conversions.goal_from_pose(msg, self._settings.odom_frame)
         except conversions.ConversionError as error:
@@ -354,7 +358,9 @@ class ControllerNode(Node):
             self._publish_views(observation, result)
         if self._diagnostics_pub.get_subscription_count() == 0:
             return  # the record and the values cost a lockstep loop: only for a listener
-        record: Mapping[str, float | str] = command_record.record_values(sequence, output)
+        record: Mapping[str, float | str] = command_record.record_values(
+            sequence, output, self._taken
+        )
         if stepped and result is not None:
             record = {**result.diagnostics, **record}
         self._publish_diagnostics(output.state, output.reason, record)

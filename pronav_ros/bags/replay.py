@@ -76,6 +76,8 @@ TRIGGER_TOPICS = {
     Trigger.GOAL: topics.GOAL,
 }
 """The input whose arrival made the node step, for the triggers that are an input."""
+TAKEN_NAMES = {topics.ODOM: "odometry", topics.SCAN: "scan", topics.GOAL: "goal"}
+"""The names of a command record's input counts (CommandRecord.taken), by topic."""
 
 
 @dataclass(frozen=True)
@@ -216,6 +218,7 @@ class Replay:
     defaulted_parameters: tuple[str, ...]
     paired_commands: int = 0
     first_command: int | None = None
+    untaken_inputs: int = 0  # inputs in the bag the node never took (dropped from its queue)
 
 
 def command_of(message: BagMessage) -> Command:
@@ -396,6 +399,8 @@ class _Player:
         self.values_compared = 0
         self.value_mismatches: list[ValueDifference] = []
         self._last_output: ControlOutput | None = None
+        self._taken: Mapping[str, int] | None = None
+        self.untaken = 0
 
     @property
     def frame(self) -> str:
@@ -571,6 +576,7 @@ class _Player:
             topics.SCAN: inputs[topics.SCAN].up_to(answered.scan),
             topics.GOAL: inputs[topics.GOAL].up_to(answered.goal),
         }
+        self._keep_taken(named, record.taken)
         received = {
             topics.ODOM: answered.odometry_received,
             topics.SCAN: answered.scan_received,
@@ -583,6 +589,20 @@ class _Player:
         if trigger is not None:
             return self.feed(trigger[1], _receipt(received, trigger[1].topic))
         return self.between_steps(record.time, record.trigger)
+
+    def _keep_taken(
+        self, named: dict[str, list[tuple[int, BagMessage]]], taken: Mapping[str, int] | None
+    ) -> None:
+        """Drop from `named` the messages the node never took, by its counts since the last
+        record: a node behind its inputs loses the oldest of a full queue, the recorder not."""
+        if taken is not None and self._taken is not None:
+            for topic, name in TAKEN_NAMES.items():
+                arrived = taken[name] - self._taken[name]
+                surplus = len(named[topic]) - arrived
+                if arrived >= 0 and surplus > 0:
+                    self.untaken += surplus
+                    del named[topic][:surplus]
+        self._taken = taken
 
 
 def replay(
@@ -637,6 +657,7 @@ def replay(
         defaulted,
         len(records),
         first_command,
+        player.untaken,
     )
 
 

@@ -65,6 +65,7 @@ def main(args: argparse.Namespace) -> int:
                     "node_commands": outcome.node_commands,
                     "paired_commands": outcome.paired_commands,
                     "first_command": outcome.first_command,
+                    "untaken_inputs": outcome.untaken_inputs,
                     "refused_inputs": list(outcome.refused_inputs),
                     "defaulted_parameters": list(outcome.defaulted_parameters),
                 },
@@ -89,6 +90,12 @@ def main(args: argparse.Namespace) -> int:
             f"warning: the recording starts at the controller's command "
             f"{outcome.first_command}: the run began before the recorder subscribed, so the "
             "first commands answer a history the bag does not hold"
+        )
+    if outcome.untaken_inputs:
+        print(
+            f"{outcome.untaken_inputs} inputs in the bag never reached the navigator (the node "
+            "fell behind and its queues dropped them; its command records count what it took): "
+            "not fed"
         )
     if comparison.values_compared:
         print(

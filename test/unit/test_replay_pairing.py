@@ -14,6 +14,7 @@ fresh: the records' receipts keep the replay exact.
 
 from __future__ import annotations
 
+import copy
 import math
 from pathlib import Path
 from typing import Any
@@ -91,18 +92,35 @@ def stamp(message: BagMessage) -> float:
     return conversions.stamp_to_seconds(message.message.header.stamp)
 
 
+def untaken_odometry(before: BagMessage, after: BagMessage) -> tuple[int, str, Any]:
+    """An odometry message between two, 5 cm off the path, that the node never took."""
+    message = copy.deepcopy(after.message)
+    middle_ns = (before.timestamp + after.timestamp) // 2
+    seconds = (stamp(before) + stamp(after)) / 2.0
+    message.header.stamp.sec = math.floor(seconds)
+    message.header.stamp.nanosec = round((seconds - math.floor(seconds)) * 1e9)
+    message.pose.pose.position.y += 0.05
+    return (middle_ns, topics.ODOM, message)
+
+
 def received_out_of_order(
     bag: Bag,
     path: Path,
     with_records: bool,
     odometry_lag: float = 0.0,
     stale_after: float | None = None,
+    untaken_every: int = 0,
 ) -> Bag:
     """`bag` written again as a live recorder can receive it (see the module doc); with
     `odometry_lag` (s) the recorder receives odometry that much later than the node did, with
-    `stale_after` (s) the run had that odom_timeout and scan_timeout."""
+    `stale_after` (s) the run had that odom_timeout and scan_timeout. With `untaken_every` K,
+    before every K-th odometry the recorder also has one the node never took (its queue full),
+    half a step earlier and 5 cm off; the records count only what the node took."""
     latest: dict[str, float] = {}
     receipts: dict[str, Instant] = {}
+    taken = {"odometry": 0, "scan": 0, "goal": 0}
+    names = {topics.ODOM: "odometry", topics.SCAN: "scan", topics.GOAL: "goal"}
+    previous_odometry: BagMessage | None = None
     steps: list[list[tuple[int, str, Any]]] = [[]]
     sequence = 0
     # the navigator's values the ROS-free run recorded after each command: the node publishes
@@ -117,6 +135,11 @@ def received_out_of_order(
         if message.topic in INPUTS:
             latest[message.topic] = stamp(message)
             receipts[message.topic] = Instant.on_one_clock(message.time)
+            taken[names[message.topic]] += 1
+        if message.topic == topics.ODOM and untaken_every:
+            if previous_odometry is not None and taken["odometry"] % untaken_every == 0:
+                steps[-1].append(untaken_odometry(previous_odometry, message))
+            previous_odometry = message
         if message.topic == topics.ODOM:
             entry = (message.timestamp + round(odometry_lag * 1e9), message.topic, message.message)
         if message.topic == topics.CONTROLLER_PARAMETERS and stale_after is not None:
@@ -153,7 +176,7 @@ def received_out_of_order(
             )
             values: dict[str, float | str] = {
                 **navigator_values[sequence - 1],
-                **command_record.record_values(sequence, output),
+                **command_record.record_values(sequence, output, taken),
             }
             if with_records:
                 steps[-1].append(
@@ -238,6 +261,48 @@ def test_receipts_in_the_records_keep_a_replay_exact_when_the_recorder_received_
     assert "TRACKING" in states and "STALE" not in states
 
 
+def test_inputs_the_node_never_took_are_not_fed_by_its_counts(
+    cause_order_bag: Bag, tmp_path: Path
+) -> None:
+    # a node behind its inputs loses the oldest messages of a full queue; the recorder has them
+    dropped = received_out_of_order(
+        cause_order_bag, tmp_path / "dropped", with_records=True, untaken_every=4
+    )
+    extra = len(dropped.on(topics.ODOM)) - len(cause_order_bag.on(topics.ODOM))
+    assert extra > 10
+    outcome = replay(dropped)
+    assert outcome.untaken_inputs == extra
+    assert outcome.comparison.max_difference == 0.0, outcome.comparison.diff_table()
+    assert outcome.navigator_steps == len(dropped.on(topics.CMD_VEL))
+
+
+def test_without_counts_the_inputs_the_node_never_took_change_the_replay(
+    cause_order_bag: Bag, tmp_path: Path
+) -> None:
+    dropped = received_out_of_order(
+        cause_order_bag, tmp_path / "dropped", with_records=True, untaken_every=4
+    )
+    path = tmp_path / "uncounted"
+    writer = BagWriter(path)
+    writer.open()
+    for summary in dropped.topics.values():
+        writer.add_topic(summary.name, summary.msgtype, list(summary.offered_qos))
+    for message in dropped.messages:
+        body = message.message
+        if message.topic == topics.DIAGNOSTICS:
+            values = {
+                key: value
+                for key, value in diagnostics_values(body).items()
+                if key not in command_record.RECEIVED_COUNT_KEYS.values()
+            }
+            body = diagnostics(message.timestamp, values)
+        writer.write(message.topic, message.timestamp, serialize(body, message.msgtype))
+    writer.close()
+    outcome = replay(read_bag(path))
+    assert outcome.untaken_inputs == 0
+    assert outcome.comparison.max_difference > 0.0
+
+
 def test_a_command_record_reads_back_as_written() -> None:
     output = ControlOutput(
         Command(0.25, -1.0 / 3.0),
@@ -250,14 +315,21 @@ def test_a_command_record_reads_back_as_written() -> None:
             12.05, 11.95, None, Instant(12.06, 1011.8125), Instant(0.1 + 0.2, 1011.7), None
         ),
     )
-    values = command_record.record_values(7, output)
+    values = command_record.record_values(7, output, {"odometry": 40, "scan": 21, "goal": 1})
     written = {
         key: repr(value) if isinstance(value, float) else value for key, value in values.items()
     }
     published = {"state": "STALE", **written}
     record = command_record.parse_record(published)
     assert record == command_record.CommandRecord(
-        7, Trigger.WATCHDOG, output.command, "STALE", output.time, output.answered, published
+        7,
+        Trigger.WATCHDOG,
+        output.command,
+        "STALE",
+        output.time,
+        output.answered,
+        published,
+        {"odometry": 40, "scan": 21, "goal": 1},
     )
     assert command_record.parse_record({"state": "IDLE", "odometry_age": "0.1"}) is None
     with pytest.raises(conversions.ConversionError, match="command_v"):
