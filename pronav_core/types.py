@@ -39,10 +39,14 @@ class Velocity:
 
 @dataclass(frozen=True)
 class Goal:
-    """A goal position in the odometry frame."""
+    """A goal in the odometry frame: a position and, optionally, the heading (rad) to end with.
+
+    yaw None: any heading will do (the position only).
+    """
 
     x: float
     y: float
+    yaw: float | None = None
 
 
 LASER_AT_ORIGIN = Pose2D(0.0, 0.0, 0.0)

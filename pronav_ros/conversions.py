@@ -306,7 +306,9 @@ def goal_from_pose(msg: PoseStamped, odometry_frame: str) -> Goal:
     """geometry_msgs/PoseStamped (RViz's "2D Goal Pose") as a Goal in the odometry frame.
 
     There is no transform here: a goal in any frame other than `odometry_frame` is refused. The
-    orientation is ignored (the law steers to a position, not a final heading).
+    orientation's yaw is the heading to end with (the navigator turns to it when its
+    goal_yaw_tolerance is below pi); an all-zero quaternion means no heading, one that is not
+    a rotation (non-finite, norm not 1) is refused.
     """
     if msg.header.frame_id != odometry_frame:
         raise ConversionError(
@@ -314,9 +316,12 @@ def goal_from_pose(msg: PoseStamped, odometry_frame: str) -> Goal:
             msg.header.frame_id,
             f"goals must be in the odometry frame '{odometry_frame}' (no transforms here)",
         )
+    q = msg.pose.orientation
+    unset = q.x == 0.0 and q.y == 0.0 and q.z == 0.0 and q.w == 0.0
     return Goal(
         x=_coordinate("pose.position.x", msg.pose.position.x),
         y=_coordinate("pose.position.y", msg.pose.position.y),
+        yaw=None if unset else yaw_from_quaternion(q, "pose.orientation"),
     )
 
 
@@ -325,7 +330,7 @@ def goal_to_pose(goal: Goal, stamp: Time, frame: str) -> PoseStamped:
     pose = PoseStamped(header=Header(stamp=stamp, frame_id=frame))
     pose.pose.position.x = float(goal.x)
     pose.pose.position.y = float(goal.y)
-    pose.pose.orientation.w = 1.0
+    pose.pose.orientation = yaw_to_quaternion(0.0 if goal.yaw is None else goal.yaw)
     return pose
 
 

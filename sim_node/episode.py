@@ -12,7 +12,8 @@ Which robots are driven: a single controller drives one robot (`robot`, default 
 others stand still; a mapping name -> controller drives the robots it names; a factory
 (RobotSpec -> Controller) drives every robot of the world that has a goal, each with its own
 controller. Before each control step a driven robot ends with success when its true centre is
-within goal_tolerance of its goal (where the goal is then), and with timeout when the sim time
+within goal_tolerance of its goal (where the goal is then), its true heading within
+goal_yaw_tolerance of the goal's yaw if the goal has one, and with timeout when the sim time
 reaches the world's timeout; a collision ends it at once. A robot that has ended stops (zero
 command) and stays in the world, an obstacle for the others. The run ends when every driven
 robot has ended.
@@ -52,9 +53,10 @@ class Trajectory:
 class RobotResult:
     """Outcome and measures of one driven robot.
 
-    success: reached goal_tolerance with no collision before the timeout; time: sim time at its
-    end (s); path_length: length driven (m); min_clearance: smallest distance from the disc edge
-    to an obstacle over the control instants (m); mean_abs_w: mean |w| over control steps (rad/s).
+    success: reached goal_tolerance (and the goal's heading) with no collision before the
+    timeout; time: sim time at its end (s); path_length: length driven (m); min_clearance:
+    smallest distance from the disc edge to an obstacle over the control instants (m);
+    mean_abs_w: mean |w| over control steps (rad/s).
     """
 
     robot: str
@@ -213,7 +215,11 @@ def run_episode(
         for drive in running:
             drive.sample(engine, now)
             pose, target = engine.pose(drive.spec.name), drive.goal_at(now)
-            if math.hypot(target.x - pose.x, target.y - pose.y) <= world.goal_tolerance:
+            if math.hypot(target.x - pose.x, target.y - pose.y) <= world.goal_tolerance and (
+                target.yaw is None
+                or abs(math.remainder(target.yaw - pose.yaw, 2.0 * math.pi))
+                <= world.goal_yaw_tolerance
+            ):
                 drive.success = drive.ended = True
         running = [drive for drive in running if not drive.ended]
         if not running or step == steps_limit:

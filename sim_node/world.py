@@ -4,12 +4,14 @@ One YAML schema serves the node and the command line (every key optional, defaul
 
     robot: {name: robot, x: 0.0, y: 0.0, yaw: 0.0, radius: 0.25}  # or robots: [{name: r1, ...}]
     goal: {x: 10.0, y: 0.0}          # optional; with robots:, each robot has its own goal: key
+                                     # yaw: 1.57 (optional, rad) = the heading to end with
     laser: {beams: 360, fov: 6.283185307179586, range_min: 0.05, range_max: 10.0, rate: 20.0,
             noise_std: 0.0, sweep_time: 0.0, dropouts: []}
     limits: {v_max: 1.0, w_max: 2.0, a_max: 2.0, alpha_max: 4.0}
     dynamics: {command_latency: 0.0, response_time: 0.0, odometry_noise: {v: 0.0, w: 0.0}}
     timeout: 100.0                   # seconds of sim time for a run
     goal_tolerance: 0.25             # metres: success radius of a run
+    goal_yaw_tolerance: 0.25         # rad: heading error of success, for goals with a yaw
     obstacles:                       # default: none
       - {type: circle, x: 5.0, y: 0.0, radius: 1.0}
       - {type: circle, x: 5.0, y: 3.0, radius: 0.3, velocity: [0.0, -1.0]}
@@ -41,6 +43,7 @@ from sim_node.geometry import PolygonSet, distance_to_circles
 from sim_node.motion import Track
 
 DEFAULT_ROBOT_NAME = "robot"
+DEFAULT_GOAL_YAW_TOLERANCE = 0.25  # rad, Nav2's yaw_goal_tolerance: only goals with a yaw use it
 FULL_CIRCLE = 2.0 * math.pi
 FULL_CIRCLE_TOLERANCE = 1e-3  # rad: a fov this close to 2 pi (as 6.2832 is) is a full circle
 ROBOT_NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
@@ -174,6 +177,8 @@ class World:
     source: str = "<world>"
     moving_circles: tuple[MovingCircle, ...] = ()
     dynamics: Dynamics = Dynamics()
+    goal_yaw_tolerance: float = DEFAULT_GOAL_YAW_TOLERANCE
+    """rad: a goal with a yaw is reached with the heading within this of it."""
 
     def robot(self, name: str | None = None) -> RobotSpec:
         """The robot called `name`; the first robot when name is None."""
@@ -197,6 +202,7 @@ class World:
             radius=(spec or self.robot()).radius,
             goal_tolerance=self.goal_tolerance,
             latency=dynamics.command_latency + dynamics.response_time,
+            goal_yaw_tolerance=self.goal_yaw_tolerance,
         )
 
 
@@ -232,6 +238,7 @@ def world_from_dict(data: object, source: str = "<world>") -> World:
             "dynamics",
             "timeout",
             "goal_tolerance",
+            "goal_yaw_tolerance",
             "obstacles",
         },
     )
@@ -240,6 +247,11 @@ def world_from_dict(data: object, source: str = "<world>") -> World:
     dynamics = _dynamics(reader, top.get("dynamics", {}))
     timeout = reader.number(top, "", "timeout", 100.0, positive=True)
     goal_tolerance = reader.number(top, "", "goal_tolerance", 0.25, positive=True)
+    goal_yaw_tolerance = reader.number(
+        top, "", "goal_yaw_tolerance", DEFAULT_GOAL_YAW_TOLERANCE, positive=True
+    )
+    if goal_yaw_tolerance > math.pi:
+        raise reader.fail("goal_yaw_tolerance", f"= {goal_yaw_tolerance} must be <= pi")
     robots = _robots(reader, top)
     circles, moving, polygons = _obstacles(reader, top.get("obstacles", []))
     world = World(
@@ -253,6 +265,7 @@ def world_from_dict(data: object, source: str = "<world>") -> World:
         source=source,
         moving_circles=tuple(moving),
         dynamics=dynamics,
+        goal_yaw_tolerance=goal_yaw_tolerance,
     )
     _check_start_poses(reader, world, "robots" if "robots" in top else "robot")
     return world
@@ -455,9 +468,13 @@ def _dynamics(reader: _Reader, value: object) -> Dynamics:
 def _goal(reader: _Reader, value: object, key: str) -> tuple[Goal, Track | None]:
     """A goal and, if it moves, its track (same keys as a moving circle)."""
     data = reader.mapping(value, key)
-    reader.no_unknown_keys(data, key, {"x", "y", "velocity", "keyframes", "loop"})
+    reader.no_unknown_keys(data, key, {"x", "y", "yaw", "velocity", "keyframes", "loop"})
     if "keyframes" not in data and "velocity" not in data and "loop" not in data:
-        return Goal(reader.number(data, key, "x", None), reader.number(data, key, "y", None)), None
+        yaw = reader.number(data, key, "yaw", None) if "yaw" in data else None
+        x, y = reader.number(data, key, "x", None), reader.number(data, key, "y", None)
+        return Goal(x, y, yaw), None
+    if "yaw" in data:
+        raise reader.fail(_join(key, "yaw"), "is for a fixed goal: a moving goal has no heading")
     track = reader.track(data, key)
     return Goal(*track.at(0.0)), track
 

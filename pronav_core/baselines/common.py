@@ -39,9 +39,9 @@ def require(
 
 @dataclass(frozen=True)
 class RobotLimits:
-    """The robot a controller is built for: speed and acceleration limits, radius, tolerance,
-    and its base's delay (s) from a command to its answer, the lag included (0: at once), which
-    a controller that predicts may use."""
+    """The robot a controller is built for: speed and acceleration limits, radius, tolerances
+    (position, and heading where a goal has one), and its base's delay (s) from a command to
+    its answer, the lag included (0: at once), which a controller that predicts may use."""
 
     v_max: float = 1.0
     w_max: float = 2.0
@@ -50,12 +50,14 @@ class RobotLimits:
     radius: float = 0.25
     goal_tolerance: float = 0.25
     latency: float = 0.0
+    goal_yaw_tolerance: float = math.pi  # rad; pi: the position only
 
     def __post_init__(self) -> None:
         require(
             self, ("v_max", "w_max", "a_max", "alpha_max", "radius", "goal_tolerance"), above=0.0
         )
         require(self, ("latency",), at_least=0.0)
+        require(self, ("goal_yaw_tolerance",), above=0.0)
 
 
 class StepsOnly:

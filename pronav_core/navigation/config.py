@@ -95,6 +95,13 @@ class NavigatorConfig:
     goal_tolerance: float = _parameter(
         0.25, "distance (m) to the goal at which it is REACHED", minimum=0.01, maximum=10.0
     )
+    goal_yaw_tolerance: float = _parameter(
+        math.pi,
+        "heading error (rad) from a goal's orientation within which it is REACHED; pi (the "
+        "default) = position only, any heading will do (Nav2's yaw_goal_tolerance is 0.25)",
+        minimum=0.01,
+        maximum=math.pi,
+    )
     goal_jump_distance: float = _parameter(
         1.0,
         "a goal displaced by more than this (m) between two observations is a new goal "
@@ -205,6 +212,11 @@ class NavigatorConfig:
         return cls(**arguments)
 
     @property
+    def uses_goal_heading(self) -> bool:
+        """Whether a goal's heading is to be reached (goal_yaw_tolerance below pi)."""
+        return self.goal_yaw_tolerance < math.pi
+
+    @property
     def inflation(self) -> float:
         """Radius (m) added to every obstacle circle: robot_radius + safety_margin (6.1)."""
         return self.robot_radius + self.safety_margin
@@ -227,6 +239,8 @@ class RobotLimitsLike(Protocol):
     @property
     def goal_tolerance(self) -> float: ...
     @property
+    def goal_yaw_tolerance(self) -> float: ...
+    @property
     def latency(self) -> float: ...
 
 
@@ -241,6 +255,7 @@ def config_for_robot(limits: RobotLimitsLike, avoidance_mode: str | None = None)
         max_angular_accel=limits.alpha_max,
         robot_radius=limits.radius,
         goal_tolerance=limits.goal_tolerance,
+        goal_yaw_tolerance=limits.goal_yaw_tolerance,
         command_latency=limits.latency,
     )
     if avoidance_mode is None:

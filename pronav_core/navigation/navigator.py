@@ -76,6 +76,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from pronav_core.angles import TWO_PI
 from pronav_core.navigation.avoidance import (
     Avoidance,
     AvoidanceContext,
@@ -96,6 +97,7 @@ from pronav_core.navigation.safety import (
 from pronav_core.navigation.scan_processing import ScanObstacles, scan_obstacles
 from pronav_core.navigation.tracking import ObstacleTracker, TrackedObstacles, TrackerConfig
 from pronav_core.navigation.tunables import tunable
+from pronav_core.paper.closed_form import arrival_constant, path_length
 from pronav_core.paper.kinematics import integrate_unicycle
 from pronav_core.paper.law import facing_deviation
 from pronav_core.types import (
@@ -142,6 +144,13 @@ class NavigatorTunables:
         "than this by fast_track_sigmas of its speed's uncertainty.",
     )
     fast_track_sigmas: float = tunable(2.0, "Standard deviations of that margin.")
+    arrival_max_constant: float = tunable(
+        6.0, "Largest N of a law chosen so that its path (42) arrives with the goal's heading."
+    )
+    arrival_max_offset: float = tunable(
+        0.5 * math.pi,
+        "rad: largest |theta - sigma| of such a law; beyond pi / 2 its path first moves away.",
+    )
 
 
 _NO_TRACKS = np.empty((0, 6))
@@ -179,6 +188,8 @@ class _GoalTrack:
     changed_at: float = 0.0
     best_range: float = math.inf
     progress_at: float = 0.0
+    arrived: bool = False
+    """Within goal_tolerance (kept within twice it): only the goal's heading is left."""
 
 
 def make_avoidance(config: NavigatorConfig, tunables: NavigatorTunables) -> Avoidance:
@@ -187,6 +198,12 @@ def make_avoidance(config: NavigatorConfig, tunables: NavigatorTunables) -> Avoi
         return PaperAvoidance(config, tunables.paper)
     return FamilyAvoidance(config, tunables.family)
 
+
+ARRIVAL_EVENT = "arriving with the goal's heading"
+"""The diagnostics' event while the law in force arrives with the goal's heading."""
+
+FINAL_HEADING_EVENT = "turning to the goal's heading"
+"""The diagnostics' event while the robot turns in place to the goal's heading."""
 
 DRIVE_SUBSTEP = 0.02
 """s: the pieces in which the latency's prediction integrates the base's ramps."""
@@ -240,7 +257,10 @@ def _finite(observation: Observation) -> bool:
         and isfinite(pose.yaw)
         and isfinite(velocity.v)
         and isfinite(velocity.w)
-        and (goal is None or (isfinite(goal.x) and isfinite(goal.y)))
+        and (
+            goal is None
+            or (isfinite(goal.x) and isfinite(goal.y) and (goal.yaw is None or isfinite(goal.yaw)))
+        )
     )
 
 
@@ -329,6 +349,10 @@ class Navigator:
         pose = observation.pose
         goal_range = math.hypot(track.goal.x - pose.x, track.goal.y - pose.y)
         ended = self._goal_ended(track, goal_range, observation.time)
+        if ended is NavState.REACHED:
+            heading_error = self._goal_heading_error(track.goal, pose.yaw)
+            if heading_error is not None:
+                return self._turn_to_goal_heading(observation, heading_error, goal_range, dt)
         if ended is not None:
             return self._stopped(ended, goal_range)
         started = self._law is None
@@ -363,14 +387,17 @@ class Navigator:
 
     def _goal_ended(self, track: _GoalTrack, goal_range: float, time: float) -> NavState | None:
         """REACHED (within goal_tolerance; kept within twice it), FAILED (no progress within
-        progress_timeout, or failed before), or None while the goal is pursued."""
+        progress_timeout, or failed before), or None while the goal is pursued. REACHED here is
+        the position's: the goal's heading may still be to turn to (`step`)."""
         config = self.config
         if self._state is NavState.FAILED:
             return NavState.FAILED
         if goal_range <= config.goal_tolerance:
+            track.arrived = True
             return NavState.REACHED
-        if self._state is NavState.REACHED and goal_range <= 2.0 * config.goal_tolerance:
+        if track.arrived and goal_range <= 2.0 * config.goal_tolerance:
             return NavState.REACHED
+        track.arrived = False
         if goal_range < track.best_range - config.progress_distance or not math.isfinite(
             track.best_range
         ):
@@ -379,6 +406,93 @@ class Navigator:
         elif time - track.progress_at > config.progress_timeout:
             return NavState.FAILED
         return None
+
+    def _goal_heading_error(self, goal: Goal, yaw: float) -> float | None:
+        """wrap(goal heading - yaw) while it is to be turned to: beyond goal_yaw_tolerance (twice
+        it once REACHED), None without a heading to reach."""
+        config = self.config
+        if goal.yaw is None or not config.uses_goal_heading:
+            return None
+        error = wrap(goal.yaw - yaw)
+        limit = config.goal_yaw_tolerance
+        if self._state is NavState.REACHED:
+            limit = min(2.0 * limit, math.pi)
+        return error if abs(error) > limit else None
+
+    def _turn_to_goal_heading(
+        self, observation: Observation, heading_error: float, goal_range: float, dt: float
+    ) -> StepResult:
+        """At the goal's position, the turn in place to its heading (ALIGNING): as fast as it can
+        stop on the heading within max_angular_accel, at least 0.3 max_angular_speed; the speed
+        brakes within the limits, the safety layer has the last word."""
+        config = self.config
+        stopping = math.sqrt(2.0 * config.max_angular_accel * abs(heading_error))
+        turn = min(
+            config.max_angular_speed,
+            stopping,
+            max(config.heading_gain * abs(heading_error), 0.3 * config.max_angular_speed),
+        )
+        wanted = Command(0.0, math.copysign(turn, heading_error))
+        view = self._scan_view
+        verdict = self._safe(observation, self._limited(wanted, dt), view, dt)
+        self._last_command = verdict.command
+        self._record(verdict.command)
+        self._aligning = False
+        self._law = None  # a law that starts again (the goal moved off) starts from here
+        self._state = NavState.ALIGNING
+        diagnostics: dict[str, float | str] = {
+            "range": goal_range,
+            "goal_heading_error": heading_error,
+            "mode": config.avoidance_mode,
+            "event": FINAL_HEADING_EVENT,
+            "safety": "stop" if verdict.stopped else "limit" if verdict.limited else "",
+        }
+        rows = _NO_TRACKS if view is None else view.track_rows
+        return StepResult(verdict.command, self._state, np.empty((0, 2)), None, diagnostics, rows)
+
+    def _arrival(self, law: LawParameters, pose: Pose2D, offset: float | None) -> bool:
+        """Make `law` toward the goal arrive with the goal's heading, where the closed form
+        allows (Section 5: the heading at the goal is the final LOS angle): an N within
+        [2, arrival_max_constant], |theta - sigma| within arrival_max_offset, and its path (42)
+        no slower (at linear_speed, turns at max_angular_speed) than the straight line to the
+        goal with turns in place to it and, there, to the heading.
+
+        offset None keeps the law's heading (54); a number is the robot's theta - sigma, the
+        law's taken as near it as those bounds allow (at the law's start, the robot turning
+        first). Returns whether (N, a) changed.
+        """
+        goal, config, tunables = law.target, self.config, self.tunables
+        if goal.yaw is None or not config.uses_goal_heading:
+            return False
+        sigma = law.track_sigma(pose.x, pose.y)
+        if self._arrives_with_heading(law):
+            return False
+        turn = wrap(goal.yaw - sigma)
+        if abs(turn) < 1e-6:
+            return False
+        highest = min(
+            tunables.arrival_max_offset, (tunables.arrival_max_constant - 1.0) * abs(turn)
+        )
+        lowest = abs(turn)  # M >= 1: the turn rate N sigma' stays bounded at the goal
+        if lowest > highest:
+            return False
+        current = wrap(law.heading() - sigma) if offset is None else offset
+        size = min(max(-math.copysign(1.0, turn) * current, lowest), highest)
+        chosen = -math.copysign(size, turn)
+        if offset is None and chosen != current:
+            return False  # (54): the heading stays
+        N = float(arrival_constant(sigma, chosen, goal.yaw))
+        if not math.isfinite(N):
+            return False
+        a = chosen - (N - 1.0) * sigma
+        # no slower than the straight line with a turn in place at either end
+        r = math.hypot(goal.x - pose.x, goal.y - pose.y)
+        v, w = config.linear_speed, config.max_angular_speed
+        arc = float(path_length(r, sigma, N, a)) / v + abs(chosen - current) / w
+        if arc > r / v + (abs(current) + abs(turn)) / w:
+            return False
+        law.N, law.a = N, a
+        return True
 
     def _step_guidance(
         self, observation: Observation, goal: Goal
@@ -391,6 +505,7 @@ class Navigator:
         started = law is None
         if law is None:
             law = self._start_law(pose.x, pose.y, goal)
+            self._arrival(law, pose, wrap(pose.yaw - law.sigma))
         elif self._law_to_goal:
             law.target = goal
         view = self._scan_view
@@ -421,9 +536,20 @@ class Navigator:
         """The avoidance's guidance at the observation's pose; its law becomes the law in force.
 
         A law that would head away from its target (a singular start of (44)) is replaced by
-        the one facing it, and the guidance's predicted path with it."""
+        the one facing it, and the guidance's predicted path with it. Toward a goal with a
+        heading, a law whose path (42) arrives with it is kept while that path is clear of the
+        scan's circles and nothing moves; the avoidance's law to the goal is made to arrive
+        with it where (54) allows (`_arrival`)."""
         pose = observation.pose
         law.track_sigma(pose.x, pose.y)
+        if (
+            law.target == goal
+            and not len(moving)
+            and self._arrives_with_heading(law)
+            and self._clear(law, pose, obstacles)
+        ):
+            self._law, self._law_to_goal = law, True
+            return Guidance(law, avoiding=False, diagnostics={"event": ARRIVAL_EVENT})
         guidance = self._avoidance.guide(
             AvoidanceContext(
                 pose=pose,
@@ -438,9 +564,36 @@ class Navigator:
         if guidance.law.is_singular(self.tunables.singular_margin):
             facing = self._start_law(pose.x, pose.y, guidance.law.target, facing=True)
             guidance = replace(guidance, law=facing, plan=None)
+        if not guidance.avoiding and guidance.law.target == goal and goal.yaw is not None:
+            arriving = replace(guidance.law)
+            if self._arrival(arriving, pose, None) and self._clear(arriving, pose, obstacles):
+                diagnostics = {**guidance.diagnostics, "event": ARRIVAL_EVENT}
+                guidance = replace(guidance, law=arriving, plan=None, diagnostics=diagnostics)
         self._law = guidance.law
         self._law_to_goal = not guidance.avoiding
         return guidance
+
+    def _arrives_with_heading(self, law: LawParameters) -> bool:
+        """Whether the law's path (42) from its last sigma arrives within half the
+        goal_yaw_tolerance of its target's heading (N > 1; the heading at the goal is the final
+        LOS angle, Section 5)."""
+        goal, config = law.target, self.config
+        M = law.N - 1.0
+        if goal.yaw is None or not config.uses_goal_heading or M <= 0.0:
+            return False
+        n = math.floor((M * law.sigma + law.a + math.pi) / TWO_PI)
+        final = (TWO_PI * n - law.a) / M  # closed_form.final_los_angle on floats
+        return abs(wrap(final - goal.yaw)) <= 0.5 * config.goal_yaw_tolerance
+
+    def _clear(self, law: LawParameters, pose: Pose2D, obstacles: ScanObstacles | None) -> bool:
+        """Whether the law's path (42) from here stays out of the scan's inflated circles."""
+        path = predicted_path(pose.x, pose.y, law, self.config.path_samples)
+        if path.size == 0:
+            return False
+        if obstacles is None or obstacles.radii.size == 0:
+            return True
+        gaps = np.hypot(*(path[:, None, :] - obstacles.centres[None, :, :]).transpose(2, 0, 1))
+        return bool(np.all(gaps > obstacles.radii[None, :]))
 
     # ------------------------------------------------------------- internals
     def _control_period(self, time: float) -> float:
@@ -474,6 +627,7 @@ class Navigator:
                 )
             track.goal = goal
             track.changed_at = observation.time
+            track.arrived = False
             if self._state is NavState.REACHED:
                 self._state = NavState.TRACKING
         elif observation.time - track.changed_at > self.tunables.goal_velocity_memory:
@@ -671,6 +825,8 @@ class Navigator:
 
 
 __all__ = [
+    "ARRIVAL_EVENT",
+    "FINAL_HEADING_EVENT",
     "Navigator",
     "NavigatorTunables",
     "make_avoidance",

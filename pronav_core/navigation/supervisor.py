@@ -250,9 +250,16 @@ def clock_standstill(received: Instant, now: Instant) -> float:
 
 
 def result_reason(result: StepResult) -> str:
-    """The reason shown with a navigator step: the range to the goal, or the state."""
+    """The reason shown with a navigator step: the range to the goal (and the heading left to
+    turn to at the goal), or the state."""
     goal_range = result.diagnostics.get("range")
+    heading_error = result.diagnostics.get("goal_heading_error")
     if isinstance(goal_range, float) and math.isfinite(goal_range):
+        if isinstance(heading_error, float):
+            return (
+                f"{goal_range:.3f} m to the goal, turning to its heading "
+                f"({heading_error:+.3f} rad to go)"
+            )
         return f"{goal_range:.3f} m to the goal"
     return result.state.value.lower()
 

@@ -1,5 +1,6 @@
-"""The path under the law in closed form (42), its final LOS angle (Section 5), its length and
-time, and whether it reaches the goal (Propositions 1-3, (28), (29)).
+"""The path under the law in closed form (42), its final LOS angle and heading (Section 5), the
+law that arrives with a given heading, its length and time, and whether it reaches the goal
+(Propositions 1-3, (28), (29)).
 
 Frame: the goal-centred polar frame of the paper. r is the robot-goal range and sigma the
 (unwrapped) angle of the LOS from the robot to the goal, so the robot sits at
@@ -124,6 +125,33 @@ def final_los_angle(
     final = np.where(M > 0.0, pn_final, pursuit_final)
     final_los: FloatArray = np.where(singular_start(sigma0, N, a, tolerance), np.nan, final)
     return final_los
+
+
+def final_heading(sigma0: ArrayLike, N: ArrayLike, a: ArrayLike) -> FloatArray:
+    """Heading at the goal, wrapped to (-pi, pi]: the final LOS angle (Section 5, Figs. 8, 9).
+
+    At the goal x = theta - sigma reaches 2 pi n, so the robot arrives along the LOS:
+    theta(tf) = sigma(tf) mod 2 pi. NaN where `final_los_angle` is.
+    """
+    heading: FloatArray = wrap_to_pi(final_los_angle(sigma0, N, a))
+    return heading
+
+
+def arrival_constant(sigma0: ArrayLike, x0: ArrayLike, heading: ArrayLike) -> FloatArray:
+    """N of the law whose path (42) from LOS angle sigma0 with x0 = theta0 - sigma0 arrives
+    with `heading`; then a = x0 - (N - 1) sigma0 (43).
+
+    For x0 in (-pi, pi), sigma(tf) = sigma0 - x0 / M (Section 5), so M = -x0 / d with
+    d = wrap(heading - sigma0) the LOS's turn. NaN where no M > 0 gives it: x0 = 0, d = 0, x0
+    and d of one sign, or |x0| >= pi.
+    """
+    x0_ = np.asarray(x0, dtype=np.float64)
+    turn = wrap_to_pi(np.asarray(heading, dtype=np.float64) - np.asarray(sigma0, dtype=np.float64))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        M = -x0_ / turn
+    valid = (M > 0.0) & np.isfinite(M) & (np.abs(x0_) < math.pi)
+    constant: FloatArray = np.where(valid, 1.0 + M, np.nan)
+    return constant
 
 
 def closed_form_range(

@@ -172,7 +172,35 @@ def goal_pose(x: float, y: float, frame: str = "odom") -> PoseStamped:
 
 
 def test_goal_in_the_odometry_frame_is_accepted() -> None:
-    assert conversions.goal_from_pose(goal_pose(3.0, -4.0), "odom") == Goal(3.0, -4.0)
+    assert conversions.goal_from_pose(goal_pose(3.0, -4.0), "odom") == Goal(3.0, -4.0, 0.0)
+
+
+def test_a_goal_orientation_becomes_the_goal_heading() -> None:
+    message = goal_pose(1.0, 2.0)
+    message.pose.orientation = conversions.yaw_to_quaternion(2.5)
+    goal = conversions.goal_from_pose(message, "odom")
+    assert goal.yaw == pytest.approx(2.5, abs=1e-12)
+    message.pose.orientation = conversions.yaw_to_quaternion(-3.0)
+    assert conversions.goal_from_pose(message, "odom").yaw == pytest.approx(-3.0, abs=1e-12)
+
+
+def test_a_goal_with_an_all_zero_orientation_has_no_heading() -> None:
+    message = goal_pose(1.0, 2.0)
+    message.pose.orientation.w = 0.0
+    assert conversions.goal_from_pose(message, "odom") == Goal(1.0, 2.0, None)
+
+
+@pytest.mark.parametrize("w", [2.0, math.nan])
+def test_a_goal_whose_orientation_is_no_rotation_is_refused(w: float) -> None:
+    message = goal_pose(1.0, 2.0)
+    message.pose.orientation.w = w
+    with pytest.raises(ConversionError, match=r"pose\.orientation"):
+        conversions.goal_from_pose(message, "odom")
+
+
+def test_a_subgoal_is_published_with_its_heading() -> None:
+    pose = conversions.goal_to_pose(Goal(1.0, 2.0, 1.0), conversions.seconds_to_time(0.0), "odom")
+    assert conversions.yaw_from_quaternion(pose.pose.orientation) == pytest.approx(1.0)
 
 
 def test_goal_in_another_frame_is_refused_saying_which_frame_is_expected() -> None:

@@ -34,6 +34,10 @@ UNPINNED = {
     "test_navigator.py and test_supervisor.py",
     "progress_distance": "as progress_timeout: it only decides when a goal without progress fails",
     "goal_jump_distance": "no reference run moves or replaces its goal",
+    "goal_yaw_tolerance": "no reference goal has a heading to reach (the default pi is position "
+    "only); the heading is tested in test_goal_heading.py",
+    "arrival_max_constant": "as goal_yaw_tolerance",
+    "arrival_max_offset": "as goal_yaw_tolerance",
     "min_linear_speed": "it binds only within half a goal_tolerance (plus the braking distance) "
     "of a goal whose tolerance is below about 0.1 m: the reference goals have 0.25 m",
     "goal_velocity_memory": "no reference run moves its goal",
