@@ -35,9 +35,9 @@ pronav_controller:
     heading_tolerance: 0.35
     # Distance (m) to the goal at which it is REACHED. Range: [0.01, 10].
     goal_tolerance: 0.25
-    # Heading error (rad) from a goal's orientation within which it is REACHED; pi (the default) =
-    # position only, any heading will do (Nav2's yaw_goal_tolerance is 0.25). Range: [0.01,
-    # 3.14159].
+    # Heading error (rad) from a goal's orientation within which it is REACHED; pi or more (the
+    # default pi) = position only, any heading will do (Nav2's yaw_goal_tolerance is 0.25). Range:
+    # [0.01, 6.28319].
     goal_yaw_tolerance: 3.141592653589793
     # A goal displaced by more than this (m) between two observations is a new goal (preemption);
     # less is the same goal moving (interception). Range: [0, 100].

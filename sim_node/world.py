@@ -191,18 +191,21 @@ class World:
 
     def robot_limits(self, spec: RobotSpec | None = None) -> RobotLimits:
         """What a controller of robot `spec` (default the first) is built with: the world's
-        limits, the robot's radius, the goal tolerance and the base's delay, its latency plus
-        its lag's time constant (what an owner measures from a command to the answer)."""
+        limits, the robot's radius, the goal tolerance (and goal_yaw_tolerance if its goal has a
+        yaw, else pi: position only) and the base's delay, its latency plus its lag's time
+        constant (what an owner measures from a command to the answer)."""
         limits, dynamics = self.limits, self.dynamics
+        spec = spec or self.robot()
+        headed = spec.goal is not None and spec.goal.yaw is not None
         return RobotLimits(
             v_max=limits.v_max,
             w_max=limits.w_max,
             a_max=limits.a_max,
             alpha_max=limits.alpha_max,
-            radius=(spec or self.robot()).radius,
+            radius=spec.radius,
             goal_tolerance=self.goal_tolerance,
             latency=dynamics.command_latency + dynamics.response_time,
-            goal_yaw_tolerance=self.goal_yaw_tolerance,
+            goal_yaw_tolerance=self.goal_yaw_tolerance if headed else math.pi,
         )
 
 

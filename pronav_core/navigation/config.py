@@ -97,10 +97,11 @@ class NavigatorConfig:
     )
     goal_yaw_tolerance: float = _parameter(
         math.pi,
-        "heading error (rad) from a goal's orientation within which it is REACHED; pi (the "
-        "default) = position only, any heading will do (Nav2's yaw_goal_tolerance is 0.25)",
+        "heading error (rad) from a goal's orientation within which it is REACHED; pi or more "
+        "(the default pi) = position only, any heading will do (Nav2's yaw_goal_tolerance is "
+        "0.25)",
         minimum=0.01,
-        maximum=math.pi,
+        maximum=2.0 * math.pi,
     )
     goal_jump_distance: float = _parameter(
         1.0,

@@ -27,6 +27,17 @@ SUITES = (
         "Reference: the shortest grid path of the robot's disc (`pronav_ros/bench/reference.py`).",
     ),
     (
+        "paper-heading",
+        "The paper's scenarios with goal headings",
+        "Each paper world four times, its goal asked with a heading drawn uniformly from "
+        "[-pi, pi) (seed 0); a run succeeds when the robot is within the goal tolerance *and* "
+        "its heading within 0.25 rad of the goal's (`goal_yaw_tolerance`, Nav2's default), "
+        "which the navigator is given. It arrives with the heading along a law (N, a) whose "
+        "path (42) ends on that final LOS angle where that is no slower than the straight line "
+        "and a turn, else it turns in place at the goal (docs/controller.md). Only `pronav`: "
+        "the baselines know no heading.",
+    ),
+    (
         "random",
         "Random forests and clutter",
         "60 seeded worlds (seed 0): forests of circles and clutter of circles and boxes covering "
@@ -44,6 +55,16 @@ SUITES = (
         "pre-2026 clip at 4 OT (best 0.25). The challenge's own DWA runs in Gazebo with a real "
         "Jackal (`worlds/barn/dwa_reference_runs.txt`: success 0.85, collision 0.056, timeout "
         "0.094 over 50 worlds x 10 trials) are harsher than a kinematic disc: indicative only.",
+    ),
+    (
+        "barn-heading",
+        "BARN with goal headings",
+        "The 300 BARN worlds, each goal asked with a heading drawn uniformly from [-pi, pi) "
+        "(seed 0, `pronav bench --suite barn-heading --seed K`); success within 1 m *and* "
+        "0.25 rad of the heading (`goal_yaw_tolerance`), reference, OT and score as BARN's. "
+        "Beside plain BARN above (the same controller is `pronav-family` there: 97.7 %, "
+        "7.65 s, score 0.4806): the same 293 worlds succeed, each run 0.76 s longer on "
+        "average (the turn to the heading at the goal), score 0.4792.",
     ),
     (
         "dynabarn",

@@ -1,5 +1,6 @@
 """Suites of worlds for `pronav bench`: the paper's Section 7, BARN, seeded random worlds,
-DynaBARN's moving cylinders, BARN on a real robot, fleets of robots, or a folder.
+DynaBARN's moving cylinders, BARN on a real robot, fleets of robots, or a folder; the paper's
+and BARN's worlds again with seeded goal headings.
 
 A Case is one world with its reference: for BARN the challenge's reference path length and
 optimal time OT (the score needs OT), for DynaBARN its task's (20 m, OT = 10 s); elsewhere the
@@ -33,7 +34,18 @@ from sim_node.world import (
     load_world,
 )
 
-NAMED_SUITES = ("paper", "barn", "random", "dynabarn", "barn-real", "fleet")
+NAMED_SUITES = (
+    "paper",
+    "paper-heading",
+    "barn",
+    "barn-heading",
+    "random",
+    "dynabarn",
+    "barn-real",
+    "fleet",
+)
+SEEDED_SUITES = ("random", "fleet", "paper-heading", "barn-heading")
+"""The suites whose worlds (or goals) are drawn from --seed."""
 WORLD_SUFFIXES = (".yaml", ".yml")
 
 
@@ -102,6 +114,54 @@ def barn_suite(indices: Sequence[int] | None = None) -> list[Case]:
             )
         )
     return cases
+
+
+HEADING_TOLERANCE = 0.25
+"""rad: the heading suites' goal_yaw_tolerance (Nav2's yaw_goal_tolerance default)."""
+PAPER_HEADINGS = 4
+"""Goal headings drawn per paper world."""
+
+
+def with_goal_heading(case: Case, yaw: float, name: str) -> Case:
+    """The case with its robot's goal asked at heading `yaw` (rad), success counted with it
+    within HEADING_TOLERANCE (the navigator is built with that tolerance too)."""
+    world = case.world
+    spec = world.robots[0]
+    assert spec.goal is not None and spec.goal_track is None, "a fixed goal to turn"
+    goal = dataclasses.replace(spec.goal, yaw=yaw)
+    robots = (dataclasses.replace(spec, goal=goal), *world.robots[1:])
+    headed = dataclasses.replace(
+        world, robots=robots, goal_yaw_tolerance=HEADING_TOLERANCE, source=f"{world.source} {name}"
+    )
+    return dataclasses.replace(case, name=name, world=headed)
+
+
+def _headings(seed: int, count: int) -> FloatArray:
+    """`count` goal headings uniform in [-pi, pi), drawn from `seed`."""
+    headings: FloatArray = np.random.default_rng(seed).uniform(-math.pi, math.pi, size=count)
+    return headings
+
+
+def paper_heading_suite(seed: int = 0, per_world: int = PAPER_HEADINGS) -> list[Case]:
+    """Every paper world `per_world` times, each with a goal heading drawn from `seed`."""
+    cases = paper_suite()
+    headings = _headings(seed, len(cases) * per_world).reshape(len(cases), per_world)
+    return [
+        with_goal_heading(case, float(yaw), f"{case.name}_yaw{index}")
+        for case, row in zip(cases, headings, strict=True)
+        for index, yaw in enumerate(row)
+    ]
+
+
+def barn_heading_suite(seed: int = 0, indices: Sequence[int] | None = None) -> list[Case]:
+    """The BARN worlds, each goal with a heading drawn from `seed` (BARN's reference and OT)."""
+    cases = barn_suite(indices)
+    headings = _headings(seed, barn.WORLD_COUNT)
+    chosen = range(barn.WORLD_COUNT) if indices is None else indices
+    return [
+        with_goal_heading(case, float(headings[index]), case.name)
+        for index, case in zip(chosen, cases, strict=True)
+    ]
 
 
 # Random worlds: (kind, obstacle area fraction) and how many of each.
@@ -344,8 +404,12 @@ def load_suite(name: str, *, seed: int = 0) -> list[Case]:
     """The suite `name` (NAMED_SUITES) or every world file of the folder `name`."""
     if name == "paper":
         return paper_suite()
+    if name == "paper-heading":
+        return paper_heading_suite(seed)
     if name == "barn":
         return barn_suite()
+    if name == "barn-heading":
+        return barn_heading_suite(seed)
     if name == "random":
         return random_suite(seed)
     if name == "dynabarn":

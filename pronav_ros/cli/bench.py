@@ -13,8 +13,9 @@ Suites: paper (Section 7 worlds of worlds/), barn (the 300 BARN worlds of worlds
 (seeded forests and clutter of three densities), dynabarn (the 60 DynaBARN worlds of moving
 cylinders, worlds/dynabarn), barn-real (the BARN worlds on a robot with latency, motor lag,
 braking limits and sensor noise), fleet (seeded worlds of 2, 4 and 8 robots swapping places and
-two streams crossing a corridor, every robot driven), or a folder. Every controller runs every
-world through the same engine, laser and limits (ROS-free), in worker processes. Prints a
+two streams crossing a corridor, every robot driven), paper-heading and barn-heading (the
+paper's and BARN's worlds with seeded goal headings, success counted with the heading), or a
+folder. Every controller runs every world through the same engine, laser and limits (ROS-free), in worker processes. Prints a
 markdown table per controller: success, collision and timeout rates; mean time, path length over
 the reference, minimum clearance and mean |w| of the successful runs; BARN score with the 2 OT
 and the pre-2026 4 OT clips; for dynabarn collisions at fault and not, and a table per level;
@@ -43,7 +44,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from pronav_core.controllers import BENCH_CONTROLLERS, CONTROLLERS
-from pronav_ros.bench.suites import NAMED_SUITES, SuiteError, load_suite
+from pronav_ros.bench.suites import NAMED_SUITES, SEEDED_SUITES, SuiteError, load_suite
 
 if TYPE_CHECKING:
     from pronav_ros.bench.runner import RunRecord
@@ -85,7 +86,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument("--json", metavar="FILE", help="write summaries and runs as JSON")
     parser.add_argument("--out", metavar="DIR", help="write the table and PNG plots here")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random and fleet suites")
+    parser.add_argument(
+        "--seed", type=int, default=0, help="seed of the random, fleet and heading suites"
+    )
     parser.add_argument(
         "--limit", type=int, default=None, help="run only the first LIMIT worlds of the suite"
     )
@@ -177,7 +180,7 @@ def run_suite(args: argparse.Namespace) -> int:
             "worlds": len(cases),
             "controllers": controllers,
             "workers": workers,
-            "seed": args.seed if args.suite in ("random", "fleet") else None,
+            "seed": args.seed if args.suite in SEEDED_SUITES else None,
             "summary": [s.as_json() for s in summaries],
             **(
                 {"groups": {g: [s.as_json() for s in rows] for g, rows in groups.items()}}
@@ -217,7 +220,7 @@ def _merged(
     from pronav_ros.bench.runner import RunRecord, run_bench
 
     document = json.loads(existing.read_text())
-    seed = args.seed if args.suite in ("random", "fleet") else None
+    seed = args.seed if args.suite in SEEDED_SUITES else None
     theirs = (document["suite"], document["worlds"], document["seed"])
     if theirs != (label, len(cases), seed):
         raise ValueError(

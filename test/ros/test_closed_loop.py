@@ -95,7 +95,7 @@ class Robot:
     def time(self) -> float:
         return conversions.stamp_to_seconds(self.odometry[-1].header.stamp)
 
-    def send_goal(self, x: float, y: float, mark: bool = True) -> None:
+    def send_goal(self, x: float, y: float, mark: bool = True, yaw: float = 0.0) -> None:
         """A goal as RViz's "2D Goal Pose" sends it; `mark`: states from now on count."""
         if mark:
             self.goal_mark = len(self.states)
@@ -103,8 +103,12 @@ class Robot:
         goal.header.frame_id = "odom"
         goal.pose.position.x = x
         goal.pose.position.y = y
-        goal.pose.orientation.w = 1.0
+        goal.pose.orientation = conversions.yaw_to_quaternion(yaw)
         self.goal_pub.publish(goal)
+
+    @property
+    def yaw(self) -> float:
+        return conversions.yaw_from_quaternion(self.odometry[-1].pose.pose.orientation)
 
     def states_since_goal(self) -> list[str]:
         return [state.data for state in self.states[self.goal_mark :]]
@@ -349,6 +353,21 @@ def open_world(tmp_path: Path) -> Path:
         )
     )
     return path
+
+
+@pytest.mark.parametrize("yaw", [2.5, -1.2])
+def test_a_goal_with_a_heading_ends_within_goal_yaw_tolerance_of_it(
+    closed_loop: Callable[..., ClosedLoop], probe: Probe, yaw: float
+) -> None:
+    loop = closed_loop(ROOT / "worlds" / "fig11_rectangle.yaml", goal_yaw_tolerance=0.25)
+    robot = loop.robot
+    robot.send_goal(0.0, 0.0, yaw=yaw)
+    loop.run_to_final()
+    assert_reached_and_stopped(loop, robot, (0.0, 0.0))
+    error = abs(math.remainder(robot.yaw - yaw, 2.0 * math.pi))
+    assert error <= 0.25, robot.describe()
+    # it was not there by chance: the position was reached first, then the heading turned to
+    assert "ALIGNING" in robot.states_since_goal(), robot.describe()
 
 
 def test_new_goal_preempts_the_current_one(

@@ -147,7 +147,9 @@ def _world(goal: dict[str, float], tolerance: float | None = None):
 
 
 def test_a_world_goal_has_an_optional_yaw() -> None:
-    assert _world({"x": 6.0, "y": 0.0}).robots[0].goal == Goal(6.0, 0.0)
+    plain = _world({"x": 6.0, "y": 0.0})
+    assert plain.robots[0].goal == Goal(6.0, 0.0)
+    assert plain.robot_limits().goal_yaw_tolerance == math.pi  # position only, as before
     world = _world({"x": 6.0, "y": 0.0, "yaw": 1.5}, tolerance=0.1)
     assert world.robots[0].goal == Goal(6.0, 0.0, 1.5)
     assert world.robot_limits().goal_yaw_tolerance == 0.1
