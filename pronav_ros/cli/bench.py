@@ -11,15 +11,15 @@
 
 Suites: paper (Section 7 worlds of worlds/), barn (the 300 BARN worlds of worlds/barn), random
 (seeded forests and clutter of three densities), dynabarn (the 60 DynaBARN worlds of moving
-cylinders, worlds/dynabarn), barn-real (the BARN worlds on a robot with latency, motor lag,
-braking limits and sensor noise), fleet (seeded worlds of 2, 4 and 8 robots swapping places and
-two streams crossing a corridor, every robot driven), paper-heading and barn-heading (the
-paper's and BARN's worlds with seeded goal headings, success counted with the heading), or a
-folder. Every controller runs every world through the same engine, laser and limits
-(ROS-free), in worker processes. Prints a markdown table per controller: success, collision and timeout rates; mean time, path length over
-the reference, minimum clearance and mean |w| of the successful runs; BARN score with the 2 OT
-and the pre-2026 4 OT clips; for dynabarn collisions at fault and not, and a table per level;
-for fleet success and robot-robot collisions per robot, and a table per kind of world.
+cylinders, worlds/dynabarn), barn-real (the BARN worlds on a robot with latency, motor lag, braking
+limits and sensor noise), fleet (seeded worlds of 2, 4 and 8 robots swapping places and two streams
+crossing a corridor, every robot driven), paper-heading and barn-heading (the paper's and BARN's
+worlds with seeded goal headings, success counted with the heading), or a folder. Every controller
+runs every world through the same engine, laser and limits (ROS-free), in worker processes. Prints a
+markdown table per controller: success, collision and timeout rates; mean time, path length over the
+reference, minimum clearance and mean |w| of the successful runs; BARN score with the 2 OT and the
+pre-2026 4 OT clips; for dynabarn collisions at fault and not, and a table per level; for fleet
+success and robot-robot collisions per robot, and a table per kind of world.
 --out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png. --dask ADDRESS sends the runs to a
 Dask scheduler (`dask scheduler`, `dask worker ADDRESS` on each machine), --dask local to a
 LocalCluster of --workers processes: the same records as the local pool, but wall_time.
