@@ -34,8 +34,9 @@ SUITES = (
         "its heading within 0.25 rad of the goal's (`goal_yaw_tolerance`, Nav2's default), "
         "which the navigator is given. It arrives with the heading along a law (N, a) whose "
         "path (42) ends on that final LOS angle where that is no slower than the straight line "
-        "and a turn, else it turns in place at the goal (docs/controller.md). Only `pronav`: "
-        "the baselines know no heading.",
+        "and a turn, else it turns in place at the goal (docs/controller.md): 2 of these 20 "
+        "runs arrive along such a law, 17 turn in place, 1 arrives within the tolerance as it "
+        "is. Only `pronav`: the baselines know no heading.",
     ),
     (
         "random",
@@ -64,7 +65,8 @@ SUITES = (
         "0.25 rad of the heading (`goal_yaw_tolerance`), reference, OT and score as BARN's. "
         "Beside plain BARN above (the same controller is `pronav-family` there: 97.7 %, "
         "7.65 s, score 0.4806): the same 293 worlds succeed, each run 0.76 s longer on "
-        "average (the turn to the heading at the goal), score 0.4792.",
+        "average (the turn to the heading at the goal), score 0.4792. Of every tenth world, 2 "
+        "of 30 arrive along a law chosen for the heading, 28 turn in place at the goal.",
     ),
     (
         "dynabarn",

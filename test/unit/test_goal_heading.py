@@ -188,3 +188,33 @@ def test_a_run_counts_success_only_with_the_goal_heading() -> None:
     assert result.timeout and not result.collision
     end = result.trajectory
     assert math.hypot(end.x[-1] - 6.0, end.y[-1]) <= world.goal_tolerance
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    yaw=st.floats(-math.pi, math.pi),
+    heading=st.floats(-math.pi, math.pi),
+    bearing=st.floats(-math.pi, math.pi),
+    distance=st.floats(0.5, 20.0),
+)
+def test_a_law_chosen_to_arrive_with_the_heading_does_so_and_else_none_is_claimed(
+    yaw: float, heading: float, bearing: float, distance: float
+) -> None:
+    goal = Goal(distance * math.cos(bearing), distance * math.sin(bearing), heading)
+    navigator = Navigator(HEADING)
+    result = navigator.step(Observation(0.0, Pose2D(0.0, 0.0, yaw), Velocity(0.0, 0.0), goal, None))
+    N, a = float(result.diagnostics["N"]), float(result.diagnostics["a"])
+    sigma = float(result.diagnostics["los_angle"])
+    arrives = abs(_wrap(float(final_heading(sigma, N, a)) - heading))
+    if result.diagnostics.get("event") == ARRIVAL_EVENT:
+        assert 2.0 - 1e-9 <= N <= navigator.tunables.arrival_max_constant + 1e-9
+        assert abs(_wrap(N * sigma + a - sigma)) <= navigator.tunables.arrival_max_offset + 1e-9
+        assert arrives <= 0.5 * HEADING.goal_yaw_tolerance
+        path = closed_form_path([0.0, 0.0], [goal.x, goal.y], N, a, sigma0=sigma, samples=400)
+        end = path[-1] - path[-2]
+        assert (
+            abs(_wrap(math.atan2(end[1], end[0]) - heading))
+            < 0.05 + 0.5 * HEADING.goal_yaw_tolerance
+        )
+    else:
+        assert HEADING.navigation_constant == N
