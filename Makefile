@@ -67,13 +67,17 @@ bags: venv
 	du -sh bags/reference
 
 # docs/benchmarks.md and its plots (docs/bench/): the paper, random, BARN, DynaBARN, BARN on a
-# real robot and fleet suites with every controller, then the performance figures; about an
-# hour on 2 cores.
+# real robot and fleet suites with every controller, the paper and BARN with goal headings with
+# pronav (the others know no heading), then the performance figures; about an hour on 2 cores.
 BENCH_DIR := docs/bench
 bench: venv
 	mkdir -p $(BENCH_DIR)
 	for suite in paper random barn dynabarn barn-real fleet; do \
 		$(BIN)/pronav bench --suite $$suite --json $(BENCH_DIR)/$$suite.json \
+			--out $(BENCH_DIR) || exit 1; \
+	done
+	for suite in paper-heading barn-heading; do \
+		$(BIN)/pronav bench --suite $$suite --controller pronav --json $(BENCH_DIR)/$$suite.json \
 			--out $(BENCH_DIR) || exit 1; \
 	done
 	$(BIN)/pronav bench --perf --json $(BENCH_DIR)/perf.json
