@@ -21,11 +21,24 @@ compilation.
 
 from __future__ import annotations
 
+import importlib
 import warnings
 from collections.abc import Callable
 from typing import Any, TypeVar, cast
 
 import numba
+
+KERNEL_MODULES = (
+    "pronav_core.navigation.family",
+    "pronav_core.navigation.guidance",
+    "pronav_core.navigation.moving",
+    "pronav_core.navigation.navigation_function",
+    "pronav_core.navigation.safety",
+    "pronav_core.navigation.scan_objects",
+    "pronav_core.navigation.scan_processing",
+    "pronav_core.navigation.tracking",
+)
+"""The modules that define kernels (test/unit/test_compiled.py checks the list is complete)."""
 
 KernelFunction = TypeVar("KernelFunction", bound=Callable[..., Any])
 
@@ -53,4 +66,11 @@ def read_only(dtype: str, dimensions: int = 1) -> str:
     return f'Array({dtype}, {dimensions}, "A", readonly=True)'
 
 
-__all__ = ["kernel", "read_only"]
+def compile_all() -> list[str]:
+    """Import every module of KERNEL_MODULES, so that each kernel is compiled and cached (or
+    loaded from its cache); the modules' files. setup.py's install runs it on the installed
+    package."""
+    return [str(importlib.import_module(name).__file__) for name in KERNEL_MODULES]
+
+
+__all__ = ["KERNEL_MODULES", "compile_all", "kernel", "read_only"]

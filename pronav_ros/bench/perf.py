@@ -56,7 +56,17 @@ from pronav_ros.bench.suites import Case, barn_suite, dynabarn_suite
 from sim_node import perf as engine_perf
 from sim_node.episode import run_episode
 
-PARTS = ("navigator", "profile", "engine", "latency", "lockstep", "fleet", "barn", "dynabarn")
+PARTS = (
+    "navigator",
+    "profile",
+    "engine",
+    "latency",
+    "lockstep",
+    "fleet",
+    "barn",
+    "dynabarn",
+    "startup",
+)
 ENGINE_MOVING_CIRCLES = 25
 ENGINE_RUNS = 3  # static and moving measured in turn, each median the median of runs
 NAVIGATOR_BEAMS = (360, 1081, 2000)
@@ -328,6 +338,10 @@ def measure(
         figures["barn_suite"] = barn_wall_time(workers, progress)
     if "dynabarn" in parts:
         figures["dynabarn_suite"] = dynabarn_wall_time(workers, progress)
+    if "startup" in parts:
+        from pronav_ros.bench.startup import first_start
+
+        figures["startup"] = first_start()
     return figures
 
 
@@ -424,6 +438,10 @@ def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
             f"{s['wall_time_s']:.1f} | {100 * s['success_rate']:.1f} % |",
             "",
         ]
+    if "startup" in figures:
+        from pronav_ros.bench.startup import markdown as startup_markdown
+
+        lines += startup_markdown(figures["startup"])
     if with_bars:
         lines += bars_markdown(performance_bars(figures))
     return "\n".join(lines)

@@ -24,6 +24,8 @@ NAVIGATOR_STEP_MS = 0.4  # median, 1081 beams, default mode
 NAVIGATOR_ENGINE_RATIO = 3.5  # navigator step / engine step, medians
 NAVIGATOR_MOVING_RATIO = 1.5  # among 25 moving circles / the still clutter (issue 11)
 NAVIGATOR_MOVING_KEY = "1081, 25 moving"
+FIRST_START_S = 5.0  # exec -> first command, first start after a fresh colcon build (issue 27)
+SECOND_START_S = 2.5  # the same, second start
 
 
 def verdict(ok: bool) -> str:
@@ -48,6 +50,7 @@ def performance_bars(figures: Mapping[str, Any]) -> list[Row]:
         *latency_bars(figures),
         *lockstep_bars(figures),
         *fleet_bars(figures),
+        *startup_bars(figures),
     ]
 
 
@@ -195,3 +198,26 @@ def markdown(rows: list[Row]) -> list[str]:
         *(f"| {bar} | {value} | {ok} |" for bar, value, ok in rows),
         "",
     ]
+
+
+def startup_bars(figures: Mapping[str, Any]) -> list[Row]:
+    """The controller's first and second start after a fresh colcon build (bench.startup)."""
+    startup = figures.get("startup")
+    if startup is None:
+        return []
+    rows = []
+    for run, ratio, bar, name in zip(
+        startup["starts"],
+        startup["ratios"],
+        (FIRST_START_S, SECOND_START_S),
+        ("first", "second"),
+        strict=False,
+    ):
+        rows.append(
+            (
+                f"fresh colcon build, {name} start: exec -> first command <= {bar:g} s",
+                f"{run['first_command_s']:.2f} s ({ratio:.2f} x a bare rclpy node's answer)",
+                verdict(run["first_command_s"] <= bar),
+            )
+        )
+    return rows

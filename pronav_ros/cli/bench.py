@@ -95,7 +95,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         default=None,
         help="with --perf: comma-separated parts to measure (default: every part, "
         "pronav_ros.bench.perf.PARTS: navigator, profile, engine, latency, lockstep, fleet, "
-        "barn, dynabarn)",
+        "barn, dynabarn, startup: a fresh colcon build, the controller's first two starts)",
     )
     parser.add_argument(
         "--merge",

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from pronav_core.compiled import kernel
+from pronav_core.compiled import KERNEL_MODULES, kernel
 from pronav_core.navigation.moving import MovingObstacles, timed_clearance
 from pronav_core.navigation.scan_processing import cluster_starts
 
@@ -46,3 +48,15 @@ def test_read_only_inputs_of_a_kernel_wrapper_are_taken() -> None:
     times = np.broadcast_to(np.array([0.0, 1.0, 2.0]), (1, 3))
     clearance = timed_clearance(points, times, obstacles, kappa=0.0)
     np.testing.assert_allclose(clearance, [[1.5, 0.5, -0.5]])
+
+
+def test_kernel_modules_lists_every_module_that_defines_kernels() -> None:
+    """setup.py compiles the kernels of KERNEL_MODULES at install; one left out would be
+    compiled at the first start."""
+    root = Path(__file__).resolve().parents[2]
+    defining = {
+        ".".join(path.relative_to(root).with_suffix("").parts)
+        for path in (root / "pronav_core").rglob("*.py")
+        if "\n@kernel(" in path.read_text()
+    }
+    assert defining == set(KERNEL_MODULES)
