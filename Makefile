@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 WORLD ?= worlds/demo.yaml
 PYTEST_ARGS ?=
 
-.PHONY: venv test test-fast lint format demo bags bench tune paper clean
+.PHONY: venv test test-fast test-os lint format demo bags bench tune paper clean
 
 venv: $(STAMP)
 
@@ -45,6 +45,21 @@ test: lint
 test-fast: venv
 	$(BIN)/python -m pytest test/unit -n $(TEST_WORKERS) -q $(PYTEST_ARGS)
 
+# The ROS-free tests with Ubuntu 24.04's numpy, scipy, numba, matplotlib and PyYAML in a second
+# environment (requirements-os.txt), numba's cache in it: beside the sources, the two numba
+# versions would replace each other's cache at every switch.
+VENV_OS := .venv-os
+OS_STAMP := $(VENV_OS)/.installed
+$(OS_STAMP): requirements-os.txt setup.py setup.cfg package.xml
+	test -x $(VENV_OS)/bin/python || $(PYTHON) -m venv $(VENV_OS)
+	$(VENV_OS)/bin/pip install --quiet --disable-pip-version-check -r requirements-os.txt
+	$(VENV_OS)/bin/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	touch $(OS_STAMP)
+
+test-os: $(OS_STAMP)
+	NUMBA_CACHE_DIR=$(CURDIR)/$(VENV_OS)/numba-cache $(VENV_OS)/bin/python -m pytest test/unit \
+		-n $(TEST_WORKERS) --dist worksteal --durations=15 $(PYTEST_ARGS)
+
 demo: venv
 	$(BIN)/pronav demo $(WORLD)
 
@@ -62,7 +77,7 @@ bags: venv
 		else name=$$world-$${controller#pronav-}; fi; \
 		$(BIN)/pronav run worlds/$$world.yaml --controller $$controller \
 			--bag bags/reference/$$name || exit 1; \
-		$(BIN)/pronav replay bags/reference/$$name || exit 1; \
+		$(BIN)/pronav replay --exact bags/reference/$$name || exit 1; \
 	done
 	du -sh bags/reference
 
@@ -95,4 +110,4 @@ paper: venv
 	$(BIN)/python -m pronav_ros.bench.paper docs/paper.md docs/paper/
 
 clean:
-	rm -rf $(VENV) build install log .mypy_cache .ruff_cache .pytest_cache
+	rm -rf $(VENV) $(VENV_OS) build install log .mypy_cache .ruff_cache .pytest_cache

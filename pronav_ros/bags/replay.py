@@ -31,6 +31,15 @@ step's scan out at the step's pose before the step), and a recorded command is t
 supervisor gave since the previous cmd_vel; with none, a watchdog check (control timer tick with
 control_frequency > 0) at its time, or else the node's own zero.
 The first mismatching commands are listed as a readable diff.
+
+What a replay promises. On any supported library version (requirements.txt's and Ubuntu
+24.04's, both in CI), each replayed command is within `tolerance` of the recorded one. The
+navigator's values recorded with a command (N, a, the feasible paths, costs, ...) are compared
+too. One that differs where the command agrees is a near tie: a decision that went the other
+way on the last bits of an input, since another numpy, numba or LLVM rounds a sine otherwise.
+It is reported as a near tie, with the margin (the largest command difference at such steps),
+and does not fail the replay. `strict`: every value must agree as well, within `tolerance`.
+That is the same-environment check; with tolerance 0 it is exact (`pronav replay --exact`).
 """
 
 from __future__ import annotations
@@ -90,12 +99,14 @@ class StepDifference:
 @dataclass(frozen=True)
 class ValueDifference:
     """A diagnostics value (the navigator's, published with a command) that differs: its time,
-    its key and both values as text ("" when the replay has none)."""
+    its key, both values as text ("" when the replay has none) and the index of the command it
+    came with in Comparison.steps."""
 
     time: float
     key: str
     recorded: str
     replayed: str
+    step: int = -1
 
 
 def same_value(recorded: str, replayed: str, tolerance: float) -> bool:
@@ -116,6 +127,7 @@ class Comparison:
     tolerance: float
     values_compared: int = 0
     value_mismatches: tuple[ValueDifference, ...] = ()
+    strict: bool = False
 
     @property
     def max_dv(self) -> float:
@@ -138,8 +150,26 @@ class Comparison:
         return tuple(s for s in self.steps if not s.difference <= self.tolerance)
 
     @property
+    def near_ties(self) -> tuple[ValueDifference, ...]:
+        """The values that differ where the command they came with agrees within tolerance."""
+        return tuple(
+            value
+            for value in self.value_mismatches
+            if 0 <= value.step < len(self.steps)
+            and self.steps[value.step].difference <= self.tolerance
+        )
+
+    @property
+    def near_tie_margin(self) -> float:
+        """The largest command difference at the steps of the near ties (0.0 without any)."""
+        return max((self.steps[value.step].difference for value in self.near_ties), default=0.0)
+
+    @property
     def passed(self) -> bool:
-        return bool(self.steps) and not self.mismatches and not self.value_mismatches
+        """Every command within tolerance; `strict`: every recorded value agreeing too."""
+        return (
+            bool(self.steps) and not self.mismatches and not (self.strict and self.value_mismatches)
+        )
 
     def diff_table(self, limit: int = 10) -> str:
         """The first `limit` mismatching commands, one line each, for people."""
@@ -191,6 +221,9 @@ class Comparison:
                 {"time": v.time, "key": v.key, "recorded": v.recorded, "replayed": v.replayed}
                 for v in self.value_mismatches[:10]
             ],
+            "strict": self.strict,
+            "near_ties": len(self.near_ties),
+            "near_tie_margin": self.near_tie_margin,
             "passed": self.passed,
         }
 
@@ -315,8 +348,10 @@ class _Player:
         tolerance: float,
         stop_at_mismatch: bool,
         scans_apart: bool = False,
+        strict: bool = False,
     ) -> None:
         self.bag = bag
+        self.strict = strict
         self.scans_apart = scans_apart
         self.make_controller = make_controller
         self.tolerance = tolerance
@@ -443,10 +478,16 @@ class _Player:
             self.values_compared += 1
             if not same_value(recorded.get(key, ""), text, tolerance):
                 self.value_mismatches.append(
-                    ValueDifference(time - self.bag.start, key, recorded.get(key, ""), text)
+                    ValueDifference(
+                        time - self.bag.start,
+                        key,
+                        recorded.get(key, ""),
+                        text,
+                        len(self.compared) - 1,
+                    )
                 )
                 mismatched = True
-        if mismatched and self.stop_at_mismatch:
+        if mismatched and self.strict and self.stop_at_mismatch:
             raise _MismatchError
 
     def in_bag_order(self) -> None:
@@ -527,17 +568,20 @@ def replay(
     *,
     stop_at_mismatch: bool = False,
     scans_apart: bool = False,
+    strict: bool = False,
 ) -> Replay:
     """Replay the bag through a fresh supervisor, as the node would, and compare the commands.
 
-    stop_at_mismatch: end at the first command beyond `tolerance` (a quick verdict on whether
-    a controller reproduces the bag; the comparison then holds the commands up to that one).
+    strict: the navigator's recorded values must agree too (see the module doc's promise).
+    stop_at_mismatch: end at the first command beyond `tolerance` (strict: or value that
+    differs), a quick verdict on whether a controller reproduces the bag; the comparison then
+    holds the commands up to that one.
     scans_apart (bags without command records): each scan given on its own as it comes, as a
     node takes a scan published before the odometry of its instant: placed forward from the
     previous odometry instead of at the pose of its step, as a ROS-free run observed it (the
     recorded commands then differ from the replayed ones by that placement).
     """
-    player = _Player(bag, make_controller, tolerance, stop_at_mismatch, scans_apart)
+    player = _Player(bag, make_controller, tolerance, stop_at_mismatch, scans_apart, strict)
     stored = bag.on(topics.CONTROLLER_PARAMETERS)
     if not stored:
         raise BagError(
@@ -571,6 +615,7 @@ def replay(
             tolerance,
             player.values_compared,
             tuple(player.value_mismatches),
+            strict,
         ),
         player.steps,
         player.node_commands,

@@ -1,7 +1,10 @@
 """`pronav replay BAG`: the bag's inputs through the controller's rules and the core navigator.
 
 Exit status: 0 within tolerance, 1 above it, 2 when the bag cannot be replayed (missing,
-truncated or corrupt, or without the navigator's parameters).
+truncated or corrupt, or without the navigator's parameters). By default the commands decide
+and a navigator value that differs where its command agrees is reported as a near tie
+(pronav_ros.bags.replay: the promise across library versions); --exact asks every command
+and value to be identical, the check for a bag recorded in the same environment.
 """
 
 from __future__ import annotations
@@ -38,12 +41,23 @@ def register(subparsers: Any) -> None:
         metavar="T",
         help=f"largest |dv| (m/s) or |dw| (rad/s) accepted (default {DEFAULT_TOLERANCE:g})",
     )
+    parser.add_argument(
+        "--exact",
+        action="store_true",
+        help="every command and every navigator value identical (tolerance 0): for a bag "
+        "recorded with the same library versions; by default a value that differs where the "
+        "command agrees is a near tie, reported",
+    )
     parser.set_defaults(func=main)
 
 
 def main(args: argparse.Namespace) -> int:
     try:
-        outcome = replay(read_bag(args.bag), tolerance=args.tolerance)
+        outcome = replay(
+            read_bag(args.bag),
+            tolerance=0.0 if args.exact else args.tolerance,
+            strict=args.exact,
+        )
     except BagError as error:
         print(f"pronav replay: error: {error}", file=sys.stderr)
         return EXIT_BAD_BAG
@@ -89,6 +103,14 @@ def main(args: argparse.Namespace) -> int:
             f"navigator values: {comparison.values_compared} compared (N, a, costs, clearances, "
             f"...), {len(comparison.value_mismatches)} differ"
         )
+    ties = comparison.near_ties
+    if ties and not comparison.strict:
+        steps = len({value.step for value in ties})
+        print(
+            f"near ties: {len(ties)} values at {steps} commands decided otherwise while the "
+            f"command agrees (margin: commands within {comparison.near_tie_margin:.3g} there); "
+            "not a changed controller (--exact to fail on them)"
+        )
     where = f" at t = {worst.time:.3f} s" if worst is not None else ""
     print(
         f"largest difference: {comparison.max_difference:.3g} "
@@ -99,6 +121,6 @@ def main(args: argparse.Namespace) -> int:
         print(
             "parameters not in the bag (defaults used): " + ", ".join(outcome.defaulted_parameters)
         )
-    if status:
+    if status or ties:
         print(comparison.diff_table())
     return status

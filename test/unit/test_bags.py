@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import importlib.metadata
 import json
 import subprocess
 import sys
@@ -13,6 +14,7 @@ from rosbags.highlevel import AnyReader
 
 from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.navigation.navigator import Navigator
+from pronav_core.types import Observation, StepResult
 from pronav_ros.bags import topics
 from pronav_ros.bags.episode import EpisodeBagWriter
 from pronav_ros.bags.errors import BagError
@@ -23,7 +25,22 @@ from pronav_ros.cli import main as pronav
 from sim_node.episode import run_episode
 from sim_node.world import world_from_dict
 
-REFERENCE_BAGS = sorted(Path(__file__).resolve().parents[2].glob("bags/reference/*/"))
+REPO = Path(__file__).resolve().parents[2]
+REFERENCE_BAGS = sorted(REPO.glob("bags/reference/*/"))
+LAST_BITS = ("numpy", "scipy", "numba", "llvmlite")
+"""The libraries whose rounding the navigator's last bits depend on."""
+
+
+def pinned_environment() -> bool:
+    """Whether LAST_BITS are installed at requirements.txt's versions, the reference bags'."""
+    pins = dict(
+        line.split("==")
+        for line in (REPO / "requirements.txt").read_text().splitlines()
+        if "==" in line and not line.startswith("#")
+    )
+    return all(importlib.metadata.version(name) == pins[name] for name in LAST_BITS)
+
+
 WORLD = {
     "robot": {"x": 0.0, "y": 0.0, "yaw": 0.0, "radius": 0.2},
     "goal": {"x": 6.0, "y": 0.5},
@@ -167,6 +184,59 @@ def test_replay_fails_with_a_diff_when_the_controller_behaves_otherwise(episode_
     assert len(table) == 10 and table[-1].endswith("more values")
 
 
+class _OneCountOtherwise(Navigator):
+    """A navigator whose count of feasible paths is one less at its 20th step, the command
+    untouched: what a near tie decided the other way on another library version looks like."""
+
+    steps = 0
+
+    def step(self, observation: Observation) -> StepResult:
+        result = super().step(observation)
+        self.steps += 1
+        if self.steps != 20:
+            return result
+        feasible = float(result.diagnostics["feasible"])
+        return dataclasses.replace(
+            result, diagnostics={**result.diagnostics, "feasible": feasible - 1.0}
+        )
+
+
+@pytest.fixture(scope="module")
+def near_tie_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The run of episode_bag recorded with _OneCountOtherwise: as if on another version."""
+    path = tmp_path_factory.mktemp("near_tie") / "run"
+    config = NavigatorConfig()
+    with EpisodeBagWriter(path, config, world_file="worlds/none.yaml") as writer:
+        run_episode(
+            world_from_dict(WORLD),
+            writer.wrap(_OneCountOtherwise(config)),
+            on_step=writer.on_step,
+        )
+    return path
+
+
+def test_a_value_decided_otherwise_where_the_command_agrees_is_a_near_tie_not_a_failure(
+    near_tie_bag: Path,
+) -> None:
+    bag = read_bag(near_tie_bag)
+    comparison = replay(bag).comparison
+    assert comparison.passed
+    [tie] = comparison.near_ties
+    assert tie.key == "feasible" and float(tie.replayed) == float(tie.recorded) + 1.0
+    assert comparison.near_tie_margin == 0.0  # the commands agree exactly there
+    assert comparison.as_dict()["near_ties"] == 1
+    strict = replay(bag, strict=True).comparison
+    assert not strict.passed and strict.value_mismatches == (tie,)
+
+
+def test_replay_exact_fails_on_a_value_the_default_reports_as_a_near_tie(
+    near_tie_bag: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert pronav(["replay", str(near_tie_bag)]) == 0
+    assert "near ties: 1 values at 1 commands" in capsys.readouterr().out
+    assert pronav(["replay", str(near_tie_bag), "--exact"]) == 1
+
+
 def test_bag_info_names_topics_counts_and_outcome(
     episode_bag: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -194,8 +264,12 @@ def test_there_are_reference_bags() -> None:
 def test_reference_bag_replays_within_tolerance_through_the_core(
     bag: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    status = pronav(["replay", str(bag), "--json"])
+    """Exactly with the libraries the bags were made with; elsewhere (`make test-os`) within
+    tolerance, the near ties printed."""
+    exact = pinned_environment()
+    status = pronav(["replay", str(bag), "--json", *(["--exact"] if exact else [])])
     result = json.loads(capsys.readouterr().out)
+    print(f"{bag.name}: exact {exact}, near ties {result['near_ties']}")
     assert status == 0, f"{bag.name}: the controller changed; if intended, run `make bags`"
-    assert result["max_difference"] <= DEFAULT_TOLERANCE
+    assert result["max_difference"] <= (0.0 if exact else DEFAULT_TOLERANCE)
     assert result["navigator_steps"] > 100

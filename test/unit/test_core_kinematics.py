@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.integrate import trapezoid
 
 from pronav_core.angles import LosTracker, wrap_to_2pi, wrap_to_pi
 from pronav_core.errors import DegenerateGeometryError, NavigationConstantError
@@ -105,8 +106,8 @@ def test_integrate_unicycle_is_the_exact_solution_of_1(
     fine = np.linspace(0.0, dt, 20001)
     headings = theta + w * fine
     xdot, ydot, _ = unicycle_rates(headings, v, w)
-    assert float(x) == pytest.approx(1.0 + np.trapezoid(xdot, fine), abs=1e-7)
-    assert float(y) == pytest.approx(2.0 + np.trapezoid(ydot, fine), abs=1e-7)
+    assert float(x) == pytest.approx(1.0 + trapezoid(xdot, fine), abs=1e-7)
+    assert float(y) == pytest.approx(2.0 + trapezoid(ydot, fine), abs=1e-7)
     assert float(heading) == pytest.approx(theta + w * dt)
 
 

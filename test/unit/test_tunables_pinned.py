@@ -9,12 +9,17 @@ with the reason, and the test checks that they are indeed unnoticed, all nudged 
 replay of the bags instead of one per name; a notice then names them all, to be bisected), so
 the list stays true when reference runs are added. Two thresholds of one comparison (ALONE) are
 nudged each on its own: together they move the comparison twice as far.
+
+A reference bag that does not replay exactly here (other library versions, `make test-os`: a
+near tie decided otherwise, docs/bags.md) is replaced by its run made again here, which does:
+what a nudge changes is then told from what the libraries change.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import functools
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -26,8 +31,11 @@ from pronav_core.navigation.navigator import Navigator, NavigatorTunables
 from pronav_core.types import Controller
 from pronav_ros.bags.reader import Bag, read_bag
 from pronav_ros.bags.replay import replay
+from pronav_ros.cli import main as pronav
 
-REFERENCE_BAGS = sorted(Path(__file__).resolve().parents[2].glob("bags/reference/*/"))
+REPO = Path(__file__).resolve().parents[2]
+REFERENCE_BAGS = sorted(REPO.glob("bags/reference/*/"))
+RUNS_AGAIN = tempfile.TemporaryDirectory(prefix="pronav_reference_runs_")
 
 UNPINNED = {
     "progress_timeout": "every reference run makes progress; the FAILED rule is tested in "
@@ -149,7 +157,17 @@ def nudged_navigator(*names: str) -> Callable[[NavigatorConfig], Controller]:
 
 @functools.cache
 def reference_bag(path: Path) -> Bag:
-    return read_bag(path)
+    """The reference bag at `path`, or its run made again here where it does not replay
+    exactly (`make bags` names a bag WORLD or WORLD-MODE, run with controller pronav-MODE)."""
+    bag = read_bag(path)
+    if replay(bag, tolerance=0.0, strict=True, stop_at_mismatch=True).comparison.passed:
+        return bag
+    world, _, mode = path.name.partition("-")
+    again = Path(RUNS_AGAIN.name) / path.name
+    controller = f"pronav-{mode}" if mode else "pronav"
+    arguments = [str(REPO / "worlds" / f"{world}.yaml"), "--controller", controller]
+    assert pronav(["run", *arguments, "--bag", str(again)]) == 0
+    return read_bag(again)
 
 
 def noticed(*names: str) -> bool:
@@ -160,7 +178,7 @@ def noticed(*names: str) -> bool:
     bags = sorted(REFERENCE_BAGS, key=lambda path: not path.name.endswith("-paper"))
     return any(
         not replay(
-            reference_bag(path), make_controller=make, stop_at_mismatch=True
+            reference_bag(path), make_controller=make, stop_at_mismatch=True, strict=True
         ).comparison.passed
         for path in (bags if paper_first else REFERENCE_BAGS)
     )
