@@ -378,7 +378,14 @@ PERF_METHODS = (
     "candidates 26 % / 17 %, the timed stage 0 % / 18 %, the safety layer 3 % / 5 %, the rest "
     "19 % / 19 %; before the second, the tracker 25 % / 24 %, the navigation function "
     "15 % / 11 %, the candidates 33 % / 22 %; before the first, the safety layer 10 % / 8 %, "
-    "the timed stage 0 % / 27 %, scan to obstacles 11 % / 6 %."
+    "the timed stage 0 % / 27 %, scan to obstacles 11 % / 6 %. "
+    "The first start (part startup, `pronav_ros/bench/startup.py`): a fresh `colcon build` of "
+    "the package into a temporary workspace, then its `controller` started twice as `ros2 run` "
+    "starts it, each between two starts of a bare rclpy node (a subscription and a publisher "
+    "that answers odometry); a probe plays a robot at rest and sends a goal once the process "
+    "subscribes; the time is from the exec to the first cmd_vel that is not zero, the ratio to "
+    "the bare node's mean in the same run, and the CPU column the process's user + system "
+    "time by then, the figure a loaded machine moves least (docs/controller.md, First start)."
 )
 
 

@@ -29,8 +29,8 @@ from pronav_ros.cli.launcher import domain_environment, private_domain
 PACKAGE = "pronav_ros"
 SOURCE = Path(__file__).resolve().parents[2]
 """The package's source tree (setup.py, package.xml), the one this module was imported from."""
-BUILD_TIMEOUT = 600.0
-START_TIMEOUT = 120.0
+BUILD_TIMEOUT = 1800.0
+START_TIMEOUT = 300.0
 GOAL = (3.0, 1.0)
 BARE_NODE = """
 import rclpy
@@ -143,14 +143,11 @@ def time_to_first_command(
         )
         scan.header.frame_id = "base_link"
         commands: list[tuple[float, float, float]] = []  # (time, v, w)
-        node.create_subscription(
-            Twist,
-            "cmd_vel",
-            lambda message: commands.append(
-                (time.perf_counter(), message.linear.x, message.angular.z)
-            ),
-            10,
-        )
+
+        def on_command(message: Twist) -> None:
+            commands.append((time.perf_counter(), message.linear.x, message.angular.z))
+
+        node.create_subscription(Twist, "cmd_vel", on_command, 10)
 
         def publish() -> None:
             stamp = node.get_clock().now().to_msg()

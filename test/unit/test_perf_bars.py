@@ -115,3 +115,16 @@ def test_a_latency_ratio_is_the_median_of_the_runs_ratios_beside_every_runs() ->
     [median, p99] = perf_bars.latency_bars({"latency": {"events": figures}})
     assert "medians, median of 3 runs: <= 1.2" in median[0] and "runs 1.30, 1.10, 1.20" in median[1]
     assert median[2] == "met" and p99[2] == "met"
+
+
+def test_the_first_and_the_second_start_each_meet_their_own_bar() -> None:
+    def start(seconds: float) -> dict[str, Any]:
+        return {"first_command_s": seconds}
+
+    startup = {"starts": [start(4.0), start(2.6)], "ratios": [4.0, 2.6]}
+    rows = perf_bars.startup_bars({"startup": startup})
+    assert [bar.split(":")[0] for bar, _, _ in rows] == [
+        "fresh colcon build, first start",
+        "fresh colcon build, second start",
+    ]
+    assert verdicts(rows) == ["met", "**not met**"]  # 4.0 <= 5 s, 2.6 > 2.5 s
