@@ -82,7 +82,7 @@ def workspace(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Workspace]:
         cwd=root,
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=900,  # the install step compiles the kernels (docs/controller.md)
         check=False,
     )
     assert build.returncode == 0, build.stdout + build.stderr
