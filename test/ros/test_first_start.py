@@ -28,8 +28,8 @@ REPO = Path(__file__).resolve().parents[2]
 pytestmark = [pytest.mark.dds, pytest.mark.slow, pytest.mark.wall_clock]
 
 GENEROUS_BOUND_S = 20.0
-"""Exec -> first command on a loaded CI machine (the first start took 27 to 29 s idle, before
-the kernels were compiled at install)."""
+"""Exec -> first command on a loaded CI machine: below what a start that compiles the kernels
+takes (docs/controller.md, First start)."""
 
 
 @dataclass(frozen=True)
