@@ -6,8 +6,10 @@ controller per robot of the world (namespaced by the robot's name when there are
 configured for that robot's limits, radius and goal tolerance, answering every odometry message;
 the recorder with `record:=true`, the Foxglove viewer with `foxglove:=true`. `params_file` is a
 controller YAML applied over the world's values; `avoidance_mode` (if given) over both. Send a
-goal with RViz's "2D Goal Pose" (fixed frame odom) or on /goal_pose. docs/launch.md lists the
-arguments.
+goal with RViz's "2D Goal Pose" (fixed frame odom) or on /goal_pose. `robot:=NAME` runs a robot
+preset instead of `world`: its world worlds/robots/NAME.yaml, the controller with
+config/robots/NAME.yaml (the laser where the simulator has it) and the simulator naming the
+preset's frames. docs/launch.md lists the arguments.
 """
 
 from __future__ import annotations
@@ -23,8 +25,11 @@ from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
 
 from pronav_ros.cli.launcher import (
+    LauncherError,
     controller_parameters_for,
     parameters_in_file,
+    preset_in_simulator,
+    robot_preset,
     simulator_parameters_for,
 )
 from sim_node.world import load_world
@@ -39,7 +44,16 @@ def truth(text: str) -> bool:
 
 def robot_nodes(context: LaunchContext) -> list[Action]:
     """The simulator and one controller per robot, for the world the arguments name."""
-    world_path = Path(LaunchConfiguration("world").perform(context))
+    robot = LaunchConfiguration("robot").perform(context)
+    world_text = LaunchConfiguration("world").perform(context)
+    preset = None
+    if robot and world_text:
+        raise LauncherError(f"give robot:={robot} or world:={world_text}, not both")
+    if robot:
+        preset, world_path = robot_preset(Path(FindPackageShare(PACKAGE).perform(context)), robot)
+    else:
+        demo = PathJoinSubstitution([FindPackageShare(PACKAGE), "worlds", "demo.yaml"])
+        world_path = Path(world_text or demo.perform(context))
     mode = LaunchConfiguration("avoidance_mode").perform(context) or None
     use_sim_time = truth(LaunchConfiguration("use_sim_time").perform(context))
     params_file = LaunchConfiguration("params_file").perform(context)
@@ -48,9 +62,16 @@ def robot_nodes(context: LaunchContext) -> list[Action]:
         "real_time_factor": float(LaunchConfiguration("real_time_factor").perform(context)),
         "publish_clock": use_sim_time,
     }
-    actions: list[Action] = [Node(package=PACKAGE, executable="simulator", parameters=[simulator])]
+    preset_values, frames = preset_in_simulator(preset, world) if preset else (None, {})
+    actions: list[Action] = [
+        Node(package=PACKAGE, executable="simulator", parameters=[simulator | frames])
+    ]
     for spec in world.robots:
-        values = controller_parameters_for(world, mode, spec.name)
+        values = (
+            dict(preset_values)
+            if preset_values is not None
+            else controller_parameters_for(world, mode, spec.name)
+        )
         if params_file:
             values |= parameters_in_file(Path(params_file), "pronav_controller")
         if mode is not None:
@@ -74,10 +95,14 @@ def generate_launch_description() -> LaunchDescription:
         [
             DeclareLaunchArgument(
                 "world",
-                default_value=PathJoinSubstitution(
-                    [FindPackageShare(PACKAGE), "worlds", "demo.yaml"]
-                ),
-                description="World file (sim_node.world schema)",
+                default_value="",
+                description="World file (sim_node.world schema); empty: worlds/demo.yaml",
+            ),
+            DeclareLaunchArgument(
+                "robot",
+                default_value="",
+                description="Robot preset (config/robots/NAME.yaml) in its world "
+                "worlds/robots/NAME.yaml instead of world; empty: none",
             ),
             DeclareLaunchArgument(
                 "avoidance_mode",

@@ -142,6 +142,40 @@ def controller_parameters_for(
     return values
 
 
+ROBOT_PRESETS = Path("config") / "robots"
+"""Folder of the robot presets (controller parameter files) in the package's share."""
+ROBOT_WORLDS = Path("worlds") / "robots"
+"""Folder of the presets' robots in the simulator (world files) in the package's share."""
+SIMULATOR_FRAMES = ("odom_frame", "base_frame", "laser_frame")
+
+
+def robot_preset(share: Path, name: str) -> tuple[Path, Path]:
+    """The controller parameters (config/robots/NAME.yaml) and the simulator's world
+    (worlds/robots/NAME.yaml) of the robot preset `name` in the package's `share` folder;
+    LauncherError naming the presets there for any other name."""
+    known = sorted(path.stem for path in (share / ROBOT_PRESETS).glob("*.yaml"))
+    if name not in known:
+        raise LauncherError(
+            f"robot {name!r} has no preset in {share / ROBOT_PRESETS} "
+            f"(known: {', '.join(known) or 'none'})"
+        )
+    return share / ROBOT_PRESETS / f"{name}.yaml", share / ROBOT_WORLDS / f"{name}.yaml"
+
+
+def preset_in_simulator(
+    preset: Path, world: World
+) -> tuple[dict[str, ParameterValue], dict[str, ParameterValue]]:
+    """A robot preset's controller parameters for a lockstep run of its world, and the
+    simulator's frame parameters: the preset's values over the world's
+    (controller_parameters_for), the laser at the robot's centre where the simulator puts
+    it, and the simulator naming the frames as the preset does."""
+    values = controller_parameters_for(world) | parameters_in_file(preset, CONTROLLER_NODE)
+    values.update(use_sim_time=True, control_frequency=0.0, laser_x=0.0, laser_y=0.0)
+    values["laser_yaw"] = 0.0
+    frames = {name: values[name] for name in SIMULATOR_FRAMES}
+    return values, frames
+
+
 def simulator_parameters_for(world_file: Path) -> dict[str, ParameterValue]:
     """The simulator's parameters for a lockstep run of `world_file` that publishes /clock.
 

@@ -1,0 +1,74 @@
+# Controller preset: ROBOTIS TurtleBot3 Waffle Pi with its LDS-01 (LDS-02: same frame and rate,
+# 0.16-8 m).
+#   ros2 launch pronav_ros controller.launch.py robot:=turtlebot3_waffle_pi
+#   ros2 launch pronav_ros sim.launch.py robot:=turtlebot3_waffle_pi
+# Laser: LDS-01 (e-manual, LDS-01 spec; hls_lfcd_lds_driver): 360 beams, 1 deg, 5 Hz (300 rpm),
+# 0.12-3.5 m.
+# Every parameter of the node (docs/controller.md) is set; each robot value names its source
+# ("estimate" where no maker's figure exists), the others are the node's defaults. The
+# simulator's robot is worlds/robots/turtlebot3_waffle_pi.yaml; a test checks that they agree.
+pronav_controller:
+  ros__parameters:
+
+    # --- this robot ---
+    # maximum translational velocity 0.26 m/s (TurtleBot3 e-manual, Specifications, Waffle Pi).
+    linear_speed: 0.26
+    # maximum rotational velocity 1.82 rad/s (104.27 deg/s; e-manual, Specifications, Waffle
+    # Pi).
+    max_angular_speed: 1.82
+    # acc_lim_x / decel_lim_x 2.5 m/s^2 (turtlebot3_navigation2 param/waffle_pi.yaml); the
+    # e-manual gives none.
+    max_linear_accel: 2.5
+    # acc_lim_theta 3.2 rad/s^2 (turtlebot3_navigation2 param/waffle_pi.yaml).
+    max_angular_accel: 3.2
+    # xy_goal_tolerance 0.25 m (turtlebot3_navigation2 param/waffle_pi.yaml).
+    goal_tolerance: 0.25
+    # robot_radius 0.22 m of the costmaps (turtlebot3_navigation2 param/waffle_pi.yaml); the
+    # base is 281 x 306 mm (e-manual).
+    robot_radius: 0.22
+    # the node's default.
+    safety_margin: 0.1
+    # the node's default, within the LDS-01's 3.5 m range.
+    active_region: 3.0
+    # estimate: OpenCR's motor loop and the serial link, about 0.1 s from cmd_vel to the wheels.
+    command_latency: 0.1
+    # estimate: 3.5 periods of the 5 Hz LDS-01, so that one late scan does not stop the robot.
+    scan_timeout: 0.7
+    # estimate: a 5 Hz scan's stamp (its first beam) lags its arrival by one period, 0.2 s, and
+    # more.
+    scan_lag_limit: 0.4
+    # turtlebot3_node's odometry frame_id (turtlebot3_bringup param/waffle_pi.yaml).
+    odom_frame: "odom"
+    # turtlebot3_node's odometry child_frame_id base_footprint.
+    base_frame: "base_footprint"
+    # hls_lfcd_lds_driver frame_id base_scan (turtlebot3_bringup launch/robot.launch.py).
+    laser_frame: "base_scan"
+    # scan_joint origin x -0.064 m from base_link (turtlebot3_description
+    # urdf/turtlebot3_waffle_pi.urdf).
+    laser_x: -0.064
+    # scan_joint origin y 0 (turtlebot3_waffle_pi.urdf).
+    laser_y: 0.0
+    # scan_joint origin yaw 0 (turtlebot3_waffle_pi.urdf).
+    laser_yaw: 0.0
+
+    # --- the node's defaults (docs/controller.md) ---
+    navigation_constant: 3.0
+    deviation_angle: 0.0
+    los_reference: "start"
+    min_linear_speed: 0.05
+    heading_gain: 2.0
+    heading_tolerance: 0.35
+    goal_jump_distance: 1.0
+    avoidance_mode: "family"
+    progress_timeout: 30.0
+    progress_distance: 0.2
+    cluster_gap: 0.3
+    cluster_size: 0.15
+    family_candidates: 36
+    path_samples: 16
+    moving_obstacles: true
+    prediction_horizon: 3.0
+    control_frequency: 20.0
+    odom_timeout: 0.5
+    clock_timeout: 2.0
+    use_stamped_cmd_vel: false
