@@ -173,7 +173,7 @@ def read_scan(data: bytes) -> ScanFields:
     they lie); ConversionError when they are no such message."""
     with _truncation("sensor_msgs/LaserScan", data):
         stamp, frame_id, offset = _read_header(data)
-        (angle_min, angle_max, increment, _, _, range_min, range_max, count) = (
+        (angle_min, angle_max, increment, time_increment, _, range_min, range_max, count) = (
             _SCAN_FLOATS.unpack_from(data, offset)
         )
         offset += _SCAN_FLOATS.size
@@ -183,8 +183,9 @@ def read_scan(data: bytes) -> ScanFields:
             raise struct.error(f"{intensity_count} intensities run past the {len(data)} bytes")
     ranges = np.frombuffer(data, "<f4", count, offset)
     return ScanFields(
-        stamp, frame_id, angle_min, angle_max, increment, range_min, range_max, ranges
-    )
+        stamp, frame_id, angle_min, angle_max, increment, range_min, range_max, ranges,
+        time_increment,
+    )  # fmt: skip
 
 
 @contextlib.contextmanager

@@ -308,10 +308,11 @@ class ControllerNode(Node):
         try:
             fields = cdr.read_scan(data)
             scan = conversions.fields_to_scan(fields, self._settings.laser)
+            taken = conversions.scan_time_of(fields)
         except conversions.ConversionError as error:
             self._reject("scan", error)
             return
-        self._respond(self._supervisor.on_scan(ScanInput(fields.stamp, scan, self._now())))
+        self._respond(self._supervisor.on_scan(ScanInput(taken, scan, self._now())))
 
     def _on_goal(self, msg: PoseStamped) -> None:
         try:

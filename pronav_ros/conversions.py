@@ -218,6 +218,13 @@ class ScanFields(NamedTuple):
     range_max: float
     ranges: NDArray[np.floating[Any]] | Sequence[float]
     """The ranges as sent (float32)."""
+    time_increment: float = 0.0
+    """s between two beams (0: not given)."""
+
+
+MAX_SWEEP = 1.0
+"""Longest time (s) a scan's beams may span (time_increment times the beams less one); real
+lasers sweep in 0.01 to 0.2 s."""
 
 
 def scan_fields(msg: LaserScan) -> ScanFields:
@@ -231,7 +238,24 @@ def scan_fields(msg: LaserScan) -> ScanFields:
         msg.range_min,
         msg.range_max,
         msg.ranges,
+        msg.time_increment,
     )
+
+
+def scan_time_of(fields: ScanFields) -> float:
+    """When the scan was taken (s): its middle beam's time, header.stamp being its first beam's
+    (sensor_msgs/LaserScan) and time_increment the time from beam to beam (the stamp itself
+    when time_increment is 0); ConversionError when the beams would span more than MAX_SWEEP."""
+    increment = _finite("time_increment", fields.time_increment)
+    sweep = increment * (len(fields.ranges) - 1)
+    if abs(sweep) > MAX_SWEEP:
+        raise ConversionError(
+            "time_increment",
+            increment,
+            f"its {len(fields.ranges)} beams would span {sweep:.3g} s (more than {MAX_SWEEP} s)",
+            cause="time_increment too long",
+        )
+    return fields.stamp + 0.5 * sweep
 
 
 def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
@@ -246,12 +270,15 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     the mount's pose; without one (a ROS-free run's own messages) the laser sits at the robot's
     origin and the frame is not checked.
 
-    The geometry must be consistent: finite angles, angle_increment > 0, 0 <= range_min <
+    The geometry must be consistent: finite angles, angle_increment != 0, 0 <= range_min <
     range_max, between 1 and MAX_SCAN_BEAMS ranges, and as many ranges as the angles span
     (angle_max - angle_min) / angle_increment + 1, give or take one beam (drivers differ on
-    whether angle_max is included). NaN and +-inf ranges are kept: the navigator uses valid
-    beams only. A scan without a single usable beam (every range NaN or a finite value outside
-    [range_min, range_max]) says nothing about the surroundings and is refused.
+    whether angle_max is included). A negative angle_increment (a clockwise laser) is turned
+    into the same beams counter-clockwise. Drivers' habits are read as REP-117's: a range of 0
+    or less (no return, for many drivers) is NaN, one equal to range_max (no return, for
+    others) +inf. NaN and +-inf ranges are kept: the navigator uses valid beams only. A scan
+    without a single usable beam (every range NaN or a finite value outside [range_min,
+    range_max]) says nothing about the surroundings and is refused.
     """
     if mount is not None and fields.frame_id != mount.frame:
         raise ConversionError(
@@ -260,8 +287,8 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     angle_min = _finite("angle_min", fields.angle_min)
     angle_max = _finite("angle_max", fields.angle_max)
     increment = _finite("angle_increment", fields.angle_increment)
-    if increment <= 0.0:
-        raise ConversionError("angle_increment", increment, "must be > 0")
+    if increment == 0.0:
+        raise ConversionError("angle_increment", increment, "must not be 0")
     range_min = _finite("range_min", fields.range_min)
     range_max = _finite("range_max", fields.range_max)
     if range_min < 0.0:
@@ -279,7 +306,8 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     if count > MAX_SCAN_BEAMS:
         raise ConversionError("len(ranges)", count, f"more than {MAX_SCAN_BEAMS} beams")
     spanned = (angle_max - angle_min) / increment + 1.0
-    if abs(count - spanned) > 1.0 + 1e-6:
+    # float32 angles: 2 pi / (2 pi / 360) + 1 is 361.000004 (hls_lfcd_lds_driver's LDS-01)
+    if abs(count - spanned) > 1.0 + 1e-3 + 1e-6 * count:
         raise ConversionError(
             "len(ranges)",
             count,
@@ -287,8 +315,12 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
             f"span {spanned:.1f} beams",
             cause="ranges and angles disagree in length",
         )
-    ranges = np.array(fields.ranges, dtype=np.float64)
+    sent = np.asarray(fields.ranges, dtype=np.float32)
+    ranges = sent.astype(np.float64)
     with np.errstate(invalid="ignore"):
+        # no return (LDS-01 and many drivers send 0), never an object at the laser; -inf stays
+        ranges[np.isfinite(sent) & (sent <= 0.0)] = np.nan
+        ranges[sent == np.float32(range_max)] = np.inf  # no return, clamped to range_max
         usable = np.isinf(ranges) | ((ranges >= range_min) & (ranges <= range_max))
     if not usable.any():
         raise ConversionError(
@@ -296,10 +328,33 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
             f"{count} beams",
             "no usable beam: every range is NaN or outside [range_min, range_max]",
         )
+    if increment < 0.0:  # the same beams, counter-clockwise from the last one
+        angle_min, increment, ranges = angle_min + increment * (count - 1), -increment, ranges[::-1]
+    if count * increment >= FULL_TURN - FULL_TURN_TOLERANCE:
+        angle_min, ranges = _seam_behind(angle_min, increment, ranges, mount)
+    ranges = np.ascontiguousarray(ranges)
     ranges.setflags(write=False)
     if mount is None:
         return Scan(angle_min, increment, range_min, range_max, ranges)
     return Scan(angle_min, increment, range_min, range_max, ranges, mount.pose)
+
+
+FULL_TURN = 2.0 * math.pi
+FULL_TURN_TOLERANCE = 1e-4
+"""rad: a scan whose beams cover a full turn less this is a full circle (float32 falls short)."""
+
+
+def _seam_behind(
+    angle_min: float, increment: float, ranges: FloatArray, mount: LaserMount | None
+) -> tuple[float, FloatArray]:
+    """A full circle's beams turned to start behind the robot, as the simulator's do: the
+    scan's first and last beams are neighbours, and an object across them is split in two
+    (the obstacles' clusters, the tracker's segments), harmless behind, not ahead."""
+    behind = -math.pi - (mount.pose.yaw if mount is not None else 0.0)  # laser frame
+    shift = round((behind - angle_min) / increment) % ranges.size
+    start = angle_min + shift * increment
+    start -= FULL_TURN * math.floor((start - behind) / FULL_TURN + 0.5)
+    return start, np.roll(ranges, -shift)
 
 
 def goal_from_pose(msg: PoseStamped, odometry_frame: str) -> Goal:

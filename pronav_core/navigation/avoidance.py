@@ -29,7 +29,7 @@ import numpy as np
 
 from pronav_core.navigation.guidance import LawParameters, candidate_paths
 from pronav_core.navigation.moving import MovingObstacles, on_relative_collision_course
-from pronav_core.navigation.scan_processing import ScanObstacles
+from pronav_core.navigation.scan_processing import WRAP_TOLERANCE, ScanObstacles
 from pronav_core.navigation.tunables import tunable
 from pronav_core.paper.histogram import free_directions, sector_histogram
 from pronav_core.paper.obstacles import Circles, on_collision_course, path_clearance
@@ -260,7 +260,12 @@ class PaperAvoidance:
         histogram = sector_histogram(robot, circles, self.tunables.sectors)
         directions = free_directions(histogram)
         relative = (directions - pose.yaw + math.pi) % (2.0 * math.pi) - math.pi
-        directions = directions[(relative >= obstacles.fov[0]) & (relative <= obstacles.fov[1])]
+        first, last = obstacles.fov
+        if first < -math.pi - WRAP_TOLERANCE or last > math.pi + WRAP_TOLERANCE:  # modulo 2 pi
+            seen = (relative - first) % (2.0 * math.pi) <= last - first
+        else:
+            seen = (relative >= first) & (relative <= last)
+        directions = directions[seen]
         directions = directions[self._moving_contact(context, directions) >= self._moving_horizon()]
         if directions.size == 0:
             return Guidance(

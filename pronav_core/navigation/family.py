@@ -64,7 +64,7 @@ from pronav_core.navigation.moving import (
     path_arrivals,
 )
 from pronav_core.navigation.navigation_function import CostToGo, ObstacleMemory, cost_to_go
-from pronav_core.navigation.scan_processing import ScanObstacles
+from pronav_core.navigation.scan_processing import WRAP_TOLERANCE, ScanObstacles
 from pronav_core.navigation.tunables import tunable
 from pronav_core.paper.law import deviation_for_constant, facing_deviation
 from pronav_core.types import FloatArray, Goal, Pose2D
@@ -203,14 +203,22 @@ def _path_measures(
     and the shares of points nearer than `margin` and than `comfortable` (compiled).
 
     A path is not free where the disc comes within `contact` of a circle while closing in on it,
-    or where a point beyond `unseen_radius` lies out of the field of view [fov_low, fov_high],
+    or where a point beyond `unseen_radius` lies out of the field of view [fov_low, fov_high]
+    (modulo 2 pi where it reaches past +-pi),
     or where it has a NaN point (a singular start). Between two samples L apart the chord passes
     nearer an obstacle than both ends: a point obstacle at sqrt(c^2 + L^2 / 4) from the ends is
     at c from the chord's middle, so contact is judged at that distance.
     """
     rows, samples = points.shape[0], points.shape[1]
-    # a point ahead (x > 0) has a bearing within (-pi/2, pi/2): seen, if the field is wider
-    ahead_seen = fov_low < -0.5 * math.pi and fov_high > 0.5 * math.pi
+    # a point ahead (x > 0) has a bearing within (-pi/2, pi/2): seen, if the field is wider;
+    # a field past +-pi (a laser turned on its mount) is read modulo 2 pi
+    span = fov_high - fov_low
+    wrapped = fov_low < -math.pi - WRAP_TOLERANCE or fov_high > math.pi + WRAP_TOLERANCE
+    right = (-0.5 * math.pi - fov_low) % (2.0 * math.pi)  # from the field's first beam
+    if wrapped:
+        ahead_seen = right > 0.0 and right + math.pi < span
+    else:
+        ahead_seen = fov_low < -0.5 * math.pi and fov_high > 0.5 * math.pi
     steps = np.zeros((rows, max(samples - 1, 0)))
     turning = np.zeros(rows)
     feasible = np.ones(rows, dtype=np.bool_)
@@ -242,9 +250,11 @@ def _path_measures(
             # (a path already not free needs no bearing)
             if feasible[row] and not (ahead_seen and x > 0.0):
                 bearing = math.atan2(y, x)
-                if (bearing < fov_low or bearing > fov_high) and math.sqrt(
-                    x * x + y * y
-                ) > unseen_radius:
+                if wrapped:
+                    unseen = (bearing - fov_low) % (2.0 * math.pi) > span
+                else:
+                    unseen = bearing < fov_low or bearing > fov_high
+                if unseen and math.sqrt(x * x + y * y) > unseen_radius:
                     feasible[row] = False
             within[row] += clear < margin
             uncomfortable[row] += clear < comfortable

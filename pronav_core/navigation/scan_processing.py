@@ -17,6 +17,10 @@ import numpy as np
 from pronav_core.compiled import kernel, read_only
 from pronav_core.types import LASER_AT_ORIGIN, BoolArray, FloatArray, Pose2D, Scan
 
+WRAP_TOLERANCE = 1e-6
+"""rad: a field of view this far past +-pi is read as within it (float32's -pi is below -pi);
+one farther (a laser turned on its mount) is read modulo 2 pi."""
+
 
 class ScanGeometry(Protocol):
     """The configuration values the scan processing reads (NavigatorConfig has them)."""

@@ -266,6 +266,17 @@ def _stamp(message: BagMessage) -> float:
     return conversions.stamp_to_seconds(message.message.header.stamp)
 
 
+def _answered_stamp(message: BagMessage) -> float:
+    """The stamp a command record names for an input message: a scan's time as the controller
+    took it (conversions.scan_time_of), any other message's header stamp."""
+    if message.topic != topics.SCAN:
+        return _stamp(message)
+    try:
+        return conversions.scan_time_of(conversions.scan_fields(message.message))
+    except conversions.ConversionError:
+        return _stamp(message)
+
+
 class _Inputs:
     """One input topic of the bag (messages with their positions in bag.messages), each fed
     once, in bag order, up to a named message."""
@@ -279,7 +290,7 @@ class _Inputs:
         self.next = 0
         self._by_stamp: dict[float, list[int]] = {}
         for index, (_, message) in enumerate(self.messages):
-            self._by_stamp.setdefault(_stamp(message), []).append(index)
+            self._by_stamp.setdefault(_answered_stamp(message), []).append(index)
 
     def up_to(self, stamp: float | None) -> list[tuple[int, BagMessage]]:
         """The messages not fed yet up to the first one with header stamp `stamp`, that one
@@ -392,11 +403,13 @@ class _Player:
     def _scan_input(self, message: BagMessage, received: Instant) -> ScanInput | None:
         """A scan message as the supervisor's input; None (and noted) when it is refused."""
         try:
-            scan = conversions.scan_to_core(message.message, self.laser)
+            fields = conversions.scan_fields(message.message)
+            scan = conversions.fields_to_scan(fields, self.laser)
+            taken = conversions.scan_time_of(fields)
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
             return None
-        return ScanInput(_stamp(message), scan, received)
+        return ScanInput(taken, scan, received)
 
     def between_steps(self, now: Instant, trigger: Trigger | None = None) -> ControlOutput | None:
         """The command at `now` that no input triggered: a control timer tick (`trigger`

@@ -215,8 +215,7 @@ def test_bad_parameter_file_stops_the_node_with_the_reason(
 
 
 def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
-    """(logged cause, message) for each way a scan can be inconsistent; the two bad
-    increments are one cause, logged once (for the first)."""
+    """(logged cause, message) for each way a scan can be inconsistent."""
 
     def changed(**fields: object) -> LaserScan:
         msg = copy.deepcopy(good)
@@ -229,8 +228,8 @@ def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
     return [
         ("header.frame_id = 'laser': scans must be in laser_frame 'base_link'", other_frame),
         ("len(ranges) = 100", changed(ranges=[1.0] * 100)),
-        ("angle_increment = 0.0: must be > 0", changed(angle_increment=0.0)),
-        ("angle_increment = 0.0: must be > 0", changed(angle_increment=-0.5)),
+        ("angle_increment = 0.0: must not be 0", changed(angle_increment=0.0)),
+        ("time_increment = 0.01: its 360 beams would span", changed(time_increment=0.01)),
         ("ranges = '[]': empty scan", changed(ranges=[])),
         ("range_max = 0.01: must be > range_min", changed(range_max=0.01)),
         (
@@ -483,3 +482,86 @@ def test_an_unknown_executor_stops_the_node_naming_the_variable_and_the_choices(
     node.process.wait(WAIT)
     assert node.stop() == 2
     assert "PRONAV_EXECUTOR = 'multi' must be one of events, single" in node.log()
+
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def preset_scan(preset: str, laser_frame: str) -> tuple[LaserScan, float]:
+    """A scan as the preset's laser driver sends it, of a wall 1.5 m behind the robot and no
+    return elsewhere, and the driver's rate (Hz)."""
+    if preset.startswith("turtlebot3"):  # hls_lfcd_lds_driver: from the heading, 0 = no return
+        ranges = [0.0] * 360
+        ranges[170:190] = [1.5] * 20
+        scan = LaserScan(
+            angle_min=0.0, angle_max=2.0 * math.pi, angle_increment=2.0 * math.pi / 360,
+            time_increment=1.0 / 1800, scan_time=0.2, range_min=0.12, range_max=3.5,
+            ranges=ranges, intensities=[200.0] * 360,
+        )  # fmt: skip
+        rate = 5.0
+    elif preset == "turtlebot4":  # clockwise from behind, range_max = no return, no intensities
+        ranges = [12.0] * 720
+        ranges[0:20] = ranges[700:720] = [1.5] * 20
+        scan = LaserScan(
+            angle_min=math.pi, angle_max=math.pi - 2.0 * math.pi * 719 / 720,
+            angle_increment=-2.0 * math.pi / 720, time_increment=1.0 / (5.5 * 720),
+            scan_time=1.0 / 5.5, range_min=0.15, range_max=12.0, ranges=ranges,
+        )  # fmt: skip
+        rate = 5.5
+    else:  # urg_node: 270 deg, +inf for no return, runs of NaN
+        ranges = [math.inf] * 1081
+        ranges[500:520] = [math.nan] * 20
+        scan = LaserScan(
+            angle_min=-0.75 * math.pi, angle_max=0.75 * math.pi,
+            angle_increment=1.5 * math.pi / 1080, time_increment=1.0 / (40.0 * 1440),
+            scan_time=0.025, range_min=0.06, range_max=10.0, ranges=ranges,
+        )  # fmt: skip
+        rate = 40.0
+    scan.header.frame_id = laser_frame
+    return scan, rate
+
+
+@pytest.mark.parametrize(
+    "preset", ["turtlebot3_burger", "turtlebot3_waffle_pi", "turtlebot4", "jackal"]
+)
+def test_a_robot_preset_drives_the_node_on_its_lasers_scans_with_nothing_refused(
+    probe: Probe, dds_env: dict[str, str], tmp_path: Path, preset: str
+) -> None:
+    """The preset file as the node's only parameters, its frames on the inputs, its laser's
+    habits and rate on the scans: the robot drives toward the goal, never STALE."""
+    path = ROOT / "config" / "robots" / f"{preset}.yaml"
+    values = yaml.safe_load(path.read_text())[NODE_NAME]["ros__parameters"]
+    commands = probe.record(Twist, "cmd_vel")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = NodeProcess(
+        "controller",
+        [executable("controller"), "--ros-args", "--params-file", str(path)],
+        dds_env,
+        tmp_path / "controller.log",
+    )
+    try:
+        robot = StandingRobot(probe)
+        robot.odometry.child_frame_id = values["base_frame"]
+        robot.sending_scans = False
+        scan, rate = preset_scan(preset, values["laser_frame"])
+
+        def publish_scan() -> None:
+            scan.header.stamp = probe.node.get_clock().now().to_msg()
+            robot.scan_pub.publish(scan)
+
+        probe.node.create_timer(1.0 / rate, publish_scan)
+        robot.send_goal(3.0, 0.0)
+        assert probe.spin_until(
+            lambda: (
+                bool(commands) and commands[-1].linear.x > 0.0 and last_state(states) == "TRACKING"
+            ),
+            WAIT,
+        ), controller.log()
+        probe.spin_for(3.0)
+        assert commands[-1].linear.x > 0.0
+        assert max(command.linear.x for command in commands) <= values["linear_speed"] + 1e-9
+        seen = [state.data for state in states]
+        assert "STALE" not in seen[seen.index("TRACKING") :]  # a 5 Hz laser is never late
+        assert "refused" not in controller.log()
+    finally:
+        assert controller.stop(signal.SIGTERM) == 0, controller.log()

@@ -187,6 +187,7 @@ def test_a_scan_reads_to_the_fields_of_the_message_rclpy_builds_from_its_bytes(
     np.testing.assert_array_equal(np.asarray(read.ranges), np.asarray(built.ranges))
     assert read.stamp == built.stamp and read.frame_id == built.frame_id
     np.testing.assert_array_equal(read[2:7], built[2:7])  # NaN equal to NaN
+    np.testing.assert_array_equal(read.time_increment, built.time_increment)
 
 
 def test_bytes_that_are_no_scan_are_refused_with_a_conversion_error() -> None:

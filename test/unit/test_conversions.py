@@ -142,7 +142,7 @@ def _with(msg: LaserScan, **changes: object) -> LaserScan:
     ("msg", "field"),
     [
         (_with(laser_scan(), angle_increment=0.0), "angle_increment"),
-        (_with(laser_scan(), angle_increment=-0.5), "angle_increment"),
+        (_with(laser_scan(), angle_increment=math.inf), "angle_increment"),
         (_with(laser_scan(), angle_min=math.nan), "angle_min"),
         (_with(laser_scan(), range_max=0.05), "range_max"),
         (_with(laser_scan(), range_min=-1.0), "range_min"),
