@@ -67,8 +67,8 @@ bags: venv
 	du -sh bags/reference
 
 # docs/benchmarks.md and its plots (docs/bench/): the paper, random, BARN, DynaBARN, BARN on a
-# real robot and fleet suites with every controller, then the performance figures; about an
-# hour on 2 cores.
+# real robot and fleet suites with every controller, the robot presets' suite with the
+# navigator, then the performance figures; about an hour and a quarter on 2 cores.
 BENCH_DIR := docs/bench
 bench: venv
 	mkdir -p $(BENCH_DIR)
@@ -76,6 +76,8 @@ bench: venv
 		$(BIN)/pronav bench --suite $$suite --json $(BENCH_DIR)/$$suite.json \
 			--out $(BENCH_DIR) || exit 1; \
 	done
+	$(BIN)/pronav bench --suite robots --controller pronav --json $(BENCH_DIR)/robots.json \
+		--out $(BENCH_DIR)
 	$(BIN)/pronav bench --perf --json $(BENCH_DIR)/perf.json
 	$(BIN)/python -m pronav_ros.bench.docs $(BENCH_DIR) docs/benchmarks.md
 

@@ -19,6 +19,25 @@ from pronav_core.navigation.config import NavigatorConfig
 from pronav_ros.bench import perf, perf_bars
 from pronav_ros.bench.report import TABLE_OPTIONS, Summary, group_table, markdown_table
 
+ROBOTS_TEXT = (
+    'Each robot preset (`config/robots/`, docs/controller.md "Robot presets") as its world '
+    "`worlds/robots/NAME.yaml` gives it: its disc, speed and acceleration limits, its laser "
+    "(TurtleBot3: LDS-01, 360 beams at 5 Hz, 0.12-3.5 m, noise 0.015 m; TurtleBot 4: 720 "
+    "beams at 5.5 Hz, 0.15-12 m; Jackal: 270 deg, 1081 beams at 40 Hz, 0.06-10 m, noise "
+    "0.02 m) and a base that acts on a command 0.1 s after it is sent, the navigator built "
+    "for it as the preset is (a test checks that they agree). *Fields*: 20 BARN worlds "
+    "(0, 15, ..., 285) scaled by the preset's inflated disc (radius + safety_margin 0.1 m) "
+    "over BARN's Jackal's (0.35 m): cylinders, start and goal, so that the gaps are as "
+    "narrow for each robot as BARN's are for the Jackal; success within 0.25 m (the "
+    "presets' goal tolerance, not BARN's 1 m). Reference: BARN's path, scaled. *People*: "
+    "10 seeded halls of 12 m x 5 m inside walls, six people (discs of 0.2-0.35 m walking "
+    "to and fro at 0.4-1.3 m/s in straight lines, three across the hall and three along "
+    "it, none giving way) while the robot crosses 10 m of it; a contact is a collision "
+    "whoever moved into whom, *at fault* when the robot was moving toward the person. "
+    "Timeout: 60 s plus six times the run at full speed."
+)
+
+
 SUITES = (
     (
         "paper",
@@ -96,6 +115,7 @@ SUITES = (
         "to 7 (95.0 % of the worlds) and cost DynaBARN 5 to 8 points (robots hit while they "
         "wait): not taken.",
     ),
+    ("robots", "The robot presets: fields and people", ROBOTS_TEXT),
 )
 
 
@@ -133,7 +153,11 @@ def _suite_section(folder: Path, page_dir: Path, name: str, title: str, text: st
             group_table(by_group, **TABLE_OPTIONS.get(name, {})).rstrip(),
             "",
         ]
-    for suffix, caption in (("rates", "rates per controller"), ("paths", "paths")):
+    for suffix, caption in (
+        ("rates", "rates per controller"),
+        ("groups", "rates per group"),
+        ("paths", "paths"),
+    ):
         image = folder / f"{name}_{suffix}.png"
         if image.is_file():
             link = os.path.relpath(image, page_dir)
@@ -147,6 +171,32 @@ def _load(path: Path) -> dict[str, Any] | None:
 
 def _verdict(ok: bool) -> str:
     return "met" if ok else "**not met**"
+
+
+def robots_bars(document: Mapping[str, Any]) -> list[tuple[str, str, str]]:
+    """The presets' bars: success >= 95 % on the fields, no collision at fault among people."""
+    rows = []
+    for group, entries in document.get("groups", {}).items():
+        row = entries[0]
+        name, kind = group.rsplit(" ", 1)
+        if kind == "fields":
+            rows.append(
+                (
+                    f"{name}: success on the fields >= 95 %",
+                    f"{100 * row['success_rate']:.1f} %",
+                    _verdict(row["success_rate"] >= 0.95),
+                )
+            )
+        else:
+            at_fault = row.get("collision_at_fault_rate") or 0.0
+            rows.append(
+                (
+                    f"{name}: no collision at fault among people",
+                    f"{100 * at_fault:.1f} % at fault ({100 * row['success_rate']:.1f} % success)",
+                    _verdict(at_fault == 0.0),
+                )
+            )
+    return rows
 
 
 def bars(folder: Path) -> list[str]:
@@ -188,6 +238,9 @@ def bars(folder: Path) -> list[str]:
                         _verdict(pronav["score"] > dwa["score"]),
                     )
                 )
+    robots = _load(folder / "robots.json")
+    if robots is not None:
+        rows += robots_bars(robots)
     figures = _load(folder / "perf.json")
     if figures is not None:
         rows += perf_bars.performance_bars(figures)

@@ -11,6 +11,7 @@ kinds) get a table per group too.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -166,6 +167,7 @@ def summarize_groups(
 TABLE_OPTIONS: dict[str, dict[str, bool]] = {
     "dynabarn": {"fault": True, "pre_2026": False},
     "fleet": {"fleet": True},
+    "robots": {"fault": True},
 }
 """Columns of a suite's table beyond the common ones (markdown_table's options)."""
 
@@ -392,6 +394,20 @@ def plot_paths(
     plt.close(figure)
 
 
+def plot_group_rates(
+    groups: Mapping[str, Sequence[Summary]], path: Path, label: str, **options: bool
+) -> None:
+    """plot_rates with a bar per group and controller (`group`, or `group: controller` when
+    the groups have several), side by side."""
+    several = any(len(rows) > 1 for rows in groups.values())
+    bars = [
+        dataclasses.replace(row, controller=f"{group}: {row.controller}" if several else group)
+        for group, rows in groups.items()
+        for row in rows
+    ]
+    plot_rates(bars, path, f"{label}: per group", **options)
+
+
 def plot_rates(
     summaries: Sequence[Summary],
     path: Path,
@@ -449,7 +465,7 @@ def plot_rates(
             fontsize=8,
             color="white",
         )
-    axes.set_xticks(x, names, rotation=20, fontsize=8)
+    axes.set_xticks(x, names, rotation=20 if len(names) <= 5 else 35, fontsize=8, ha="right")
     axes.set_ylim(0.0, 1.0)
     axes.set_ylabel("fraction of robots" if fleet else "fraction of runs")
     axes.set_title(title)
@@ -472,7 +488,7 @@ def plot_rates(
                 label="score, 4 OT clip (best 0.25)",
                 color="tab:purple",
             )
-        axes.set_xticks(x, names, rotation=20, fontsize=8)
+        axes.set_xticks(x, names, rotation=20 if len(names) <= 5 else 35, fontsize=8, ha="right")
         axes.set_ylabel("mean BARN score")
         axes.set_title("BARN score")
         axes.legend(fontsize=8)

@@ -1,5 +1,6 @@
 """Suites of worlds for `pronav bench`: the paper's Section 7, BARN, seeded random worlds,
-DynaBARN's moving cylinders, BARN on a real robot, fleets of robots, or a folder.
+DynaBARN's moving cylinders, BARN on a real robot, fleets of robots, the robot presets in fields
+and halls of their size, or a folder.
 
 A Case is one world with its reference: for BARN the challenge's reference path length and
 optimal time OT (the score needs OT), for DynaBARN its task's (20 m, OT = 10 s); elsewhere the
@@ -19,21 +20,24 @@ from pathlib import Path
 
 import numpy as np
 
+from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.types import FloatArray, Goal, Pose2D
 from pronav_ros.bench.reference import shortest_path
 from sim_node import barn, dynabarn
+from sim_node.motion import Track
 from sim_node.perf import PAPER_WORLDS, WORLDS_DIR
 from sim_node.world import (
     Dynamics,
     LaserSpec,
     Limits,
+    MovingCircle,
     RobotSpec,
     World,
     WorldFileError,
     load_world,
 )
 
-NAMED_SUITES = ("paper", "barn", "random", "dynabarn", "barn-real", "fleet")
+NAMED_SUITES = ("paper", "barn", "random", "dynabarn", "barn-real", "fleet", "robots")
 WORLD_SUFFIXES = (".yaml", ".yml")
 
 
@@ -340,6 +344,154 @@ def fleet_suite(seed: int = 0, per_kind: int = FLEET_PER_KIND) -> list[Case]:
     return cases
 
 
+# The robot presets (config/robots/, their robots in worlds/robots/): BARN fields scaled to
+# each robot's disc, and a hall of walking people.
+ROBOT_PRESETS = ("turtlebot3_burger", "turtlebot3_waffle_pi", "turtlebot4", "jackal")
+ROBOT_WORLDS = WORLDS_DIR / "robots"
+ROBOT_FIELDS = tuple(range(0, barn.WORLD_COUNT, 15))  # 20 BARN worlds of every difficulty
+ROBOT_HALLS = 10  # seeded halls per robot
+HALL_HALF_LENGTH = 6.0  # m: the hall is 12 m x 5 m inside, the robot crosses 10 m of it
+HALL_HALF_WIDTH = 2.5
+HALL_WALL = 0.2
+HALL_PEOPLE = 6
+PERSON_RADII = (0.2, 0.35)  # m: a person's disc
+PERSON_SPEEDS = (0.4, 1.3)  # m/s: walking
+HALL_CLEAR = 1.0  # m kept free of people around the robot's start at t = 0, beyond its radius
+
+
+def preset_robot(name: str) -> World:
+    """The robot of preset `name` as its world worlds/robots/NAME.yaml gives it."""
+    return load_world(ROBOT_WORLDS / f"{name}.yaml")
+
+
+def _robot_timeout(length: float, robot: World) -> float:
+    """Sim seconds for a run of `length` metres: six times the time at full speed, and 60 s."""
+    return 60.0 + 6.0 * length / robot.limits.v_max
+
+
+def field_scale(robot: World) -> float:
+    """How much smaller than BARN's a preset's fields are: its inflated disc over BARN's."""
+    margin = NavigatorConfig().safety_margin
+    return (robot.robot().radius + margin) / (barn.ROBOT_RADIUS + margin)
+
+
+def robot_field(name: str, index: int) -> World:
+    """BARN world `index` scaled by the preset's disc as the navigator inflates it (radius +
+    safety_margin) over BARN's Jackal's (cylinders, start and goal: the gaps keep their size
+    relative to the inflated disc), driven by the preset's robot."""
+    robot = preset_robot(name)
+    spec = robot.robot()
+    scale = field_scale(robot)
+    field = barn.barn_world(index)
+    start, goal = barn.START, barn.GOAL
+    return dataclasses.replace(
+        robot,
+        robots=(
+            RobotSpec(
+                name=spec.name,
+                pose=Pose2D(scale * start.x, scale * start.y, start.yaw),
+                radius=spec.radius,
+                goal=Goal(scale * goal.x, scale * goal.y),
+            ),
+        ),
+        circles=scale * field.circles,
+        polygons=(),
+        moving_circles=(),
+        timeout=_robot_timeout(scale * math.hypot(goal.x - start.x, goal.y - start.y), robot),
+        source=f"robots/{name}/barn_{index:03d}",
+    )
+
+
+def _walk(rng: np.random.Generator, across: bool) -> Track:
+    """A person walking to and fro in a straight line across the hall or along it, forever,
+    from a seeded point of the line toward a seeded end."""
+    speed = rng.uniform(*PERSON_SPEEDS)
+    if across:
+        x = rng.uniform(-HALL_HALF_LENGTH + 1.5, HALL_HALF_LENGTH - 1.5)
+        a, b = np.array([x, -HALL_HALF_WIDTH + 0.4]), np.array([x, HALL_HALF_WIDTH - 0.4])
+    else:
+        y = rng.uniform(-HALL_HALF_WIDTH + 0.5, HALL_HALF_WIDTH - 0.5)
+        a, b = np.array([-HALL_HALF_LENGTH + 0.5, y]), np.array([HALL_HALF_LENGTH - 0.5, y])
+    if rng.random() < 0.5:
+        a, b = b, a
+    here = a + rng.uniform(0.0, 1.0) * (b - a)
+    points = np.array([here, b, a, here])
+    legs = np.linalg.norm(np.diff(points, axis=0), axis=1) / speed
+    return Track(np.concatenate(([0.0], np.cumsum(np.maximum(legs, 1e-3)))), points, "loop")
+
+
+def robot_hall(name: str, seed: int) -> World:
+    """A closed hall (12 m x 5 m) with HALL_PEOPLE people walking to and fro, half across it
+    and half along it (discs of PERSON_RADII at PERSON_SPEEDS, seeded); the preset's robot
+    crosses 10 m of it from one end to the other. People do not give way to the robot."""
+    robot = preset_robot(name)
+    spec = robot.robot()
+    rng = np.random.default_rng(seed)
+    start = np.array([-HALL_HALF_LENGTH + 1.0, 0.0])
+    people: list[MovingCircle] = []
+    while len(people) < HALL_PEOPLE:
+        track = _walk(rng, across=len(people) % 2 == 0)
+        radius = float(rng.uniform(*PERSON_RADII))
+        if math.dist(track.at(0.0), start) < spec.radius + radius + HALL_CLEAR:
+            continue
+        people.append(MovingCircle(radius, track))
+    length, width, wall = HALL_HALF_LENGTH, HALL_HALF_WIDTH, HALL_WALL
+    walls = (
+        _rectangle(-length - wall, length + wall, width, width + wall),
+        _rectangle(-length - wall, length + wall, -width - wall, -width),
+        _rectangle(length, length + wall, -width, width),
+        _rectangle(-length - wall, -length, -width, width),
+    )
+    return dataclasses.replace(
+        robot,
+        robots=(
+            RobotSpec(
+                name=spec.name,
+                pose=Pose2D(float(start[0]), 0.0, 0.0),
+                radius=spec.radius,
+                goal=Goal(HALL_HALF_LENGTH - 1.0, 0.0),
+            ),
+        ),
+        circles=np.empty((0, 3)),
+        polygons=walls,
+        moving_circles=tuple(people),
+        timeout=_robot_timeout(2.0 * HALL_HALF_LENGTH - 2.0, robot),
+        source=f"robots/{name}/hall seed {seed}",
+    )
+
+
+def robots_suite(seed: int = 0) -> list[Case]:
+    """Every preset's robot on ROBOT_FIELDS (BARN's reference scaled) and in ROBOT_HALLS halls
+    (seeded from `seed`), grouped by robot and kind; each run's noise seeded by its case."""
+    cases = []
+    for number, name in enumerate(ROBOT_PRESETS):
+        for index in ROBOT_FIELDS:
+            world = robot_field(name, index)
+            scale = field_scale(world)
+            ref = barn.reference(index)
+            cases.append(
+                Case(
+                    f"{name}_barn_{index:03d}",
+                    world,
+                    reference_length=scale * ref.path_length,
+                    reference_path=scale * ref.path,
+                    group=f"{name} fields",
+                    seed=index,
+                )
+            )
+        for hall in range(ROBOT_HALLS):
+            case_seed = seed * 1_000_003 + number * 10_007 + hall
+            world = robot_hall(name, case_seed)
+            cases.append(
+                dataclasses.replace(
+                    _with_grid_reference(f"{name}_hall_{hall:02d}", world),
+                    group=f"{name} people",
+                    seed=case_seed,
+                )
+            )
+    return cases
+
+
 def load_suite(name: str, *, seed: int = 0) -> list[Case]:
     """The suite `name` (NAMED_SUITES) or every world file of the folder `name`."""
     if name == "paper":
@@ -354,6 +506,8 @@ def load_suite(name: str, *, seed: int = 0) -> list[Case]:
         return barn_real_suite()
     if name == "fleet":
         return fleet_suite(seed)
+    if name == "robots":
+        return robots_suite(seed)
     try:
         return folder_suite(name)
     except WorldFileError as error:

@@ -197,6 +197,8 @@ def run_suite(args: argparse.Namespace) -> int:
         report.plot_rates(
             summaries, out / f"{label}_rates.png", f"{label}: {len(cases)} worlds", **options
         )
+        if groups:
+            report.plot_group_rates(groups, out / f"{label}_groups.png", label, **options)
     return 0
 
 

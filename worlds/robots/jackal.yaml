@@ -11,7 +11,7 @@ laser:  # Hokuyo UST-10LX: 270 deg, 1081 beams, 40 Hz, 0.06-10 m, +-40 mm
   rate: 40.0
   noise_std: 0.02
 limits: {v_max: 2.0, w_max: 4.0, a_max: 2.0, alpha_max: 6.0}  # spec sheet, jackal_control; estimate
-dynamics: {command_latency: 0.05, response_time: 0.05}  # estimate: 0.1 s from cmd_vel to wheels
+dynamics: {command_latency: 0.1}  # estimate: 0.1 s from cmd_vel to the wheels
 goal_tolerance: 0.25
 timeout: 60.0
 obstacles:

@@ -12,7 +12,7 @@ laser:  # LDS-01: 360 beams at 5 Hz, 0.12-3.5 m; +-15 mm to 0.5 m, +-5 % beyond 
   rate: 5.0
   noise_std: 0.015
 limits: {v_max: 0.22, w_max: 2.84, a_max: 2.5, alpha_max: 3.2}  # e-manual; Nav2 params
-dynamics: {command_latency: 0.05, response_time: 0.05}  # estimate: 0.1 s from cmd_vel to wheels
+dynamics: {command_latency: 0.1}  # estimate: 0.1 s from cmd_vel to the wheels
 goal_tolerance: 0.25
 timeout: 90.0
 obstacles:

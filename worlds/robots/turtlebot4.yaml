@@ -11,7 +11,7 @@ laser:  # RPLIDAR A1M8: 360 deg at 5.5 Hz, 0.15-12 m, 720 beams (estimate); nois
   rate: 5.5
   noise_std: 0.01
 limits: {v_max: 0.31, w_max: 1.9, a_max: 1.0, alpha_max: 3.2}  # user manual; estimate; Nav2
-dynamics: {command_latency: 0.05, response_time: 0.05}  # estimate: 0.1 s from cmd_vel to wheels
+dynamics: {command_latency: 0.1}  # estimate: 0.1 s from cmd_vel to the wheels
 goal_tolerance: 0.25
 timeout: 90.0
 obstacles:
