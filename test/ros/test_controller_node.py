@@ -12,6 +12,7 @@ import signal
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
@@ -540,9 +541,10 @@ def test_a_robot_preset_drives_the_node_on_its_lasers_scans_with_nothing_refused
         tmp_path / "controller.log",
     )
     try:
-        robot = StandingRobot(probe)
+        robot = StandingRobot(probe, wait=False)  # no scan of its own in base_link
         robot.odometry.child_frame_id = values["base_frame"]
         robot.sending_scans = False
+        assert probe.wait_for_subscribers([robot.odom_pub, robot.scan_pub, robot.goal_pub])
         scan, rate = preset_scan(preset, values["laser_frame"])
 
         def publish_scan() -> None:
@@ -565,3 +567,25 @@ def test_a_robot_preset_drives_the_node_on_its_lasers_scans_with_nothing_refused
         assert "refused" not in controller.log()
     finally:
         assert controller.stop(signal.SIGTERM) == 0, controller.log()
+
+
+def test_a_scan_stamped_at_its_first_beam_is_taken_at_its_middle_beam(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    """With time_increment set, the scan a command answered is named by its middle beam's
+    time (the stamp the replay looks it up by), half a sweep after its header stamp."""
+    diagnostics = probe.record(DiagnosticArray, f"/{NODE_NAME}/diagnostics", 100)
+    start_controller()
+    robot = StandingRobot(probe)
+    robot.scan.time_increment = 1e-4  # 360 beams: 35.9 ms of sweep
+    robot.send_goal(5.0, 0.0)
+    half_sweep = 0.5 * 359 * float(np.float32(1e-4))
+
+    def scan_stamps() -> list[float]:
+        found = (parse_record(diagnostics_values(array)) for array in diagnostics)
+        return [r.answered.scan for r in found if r is not None and r.answered.scan is not None]
+
+    assert probe.spin_until(lambda: len(scan_stamps()) >= 10, WAIT)
+    for stamp in scan_stamps():
+        assert any(abs(stamp - (sent + half_sweep)) < 1e-6 for sent in robot.stamps), stamp
+        assert stamp not in robot.stamps
