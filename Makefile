@@ -83,7 +83,8 @@ bags: venv
 
 # docs/benchmarks.md and its plots (docs/bench/): the paper, random, BARN, DynaBARN, BARN on a
 # real robot and fleet suites with every controller, the paper and BARN with goal headings with
-# pronav (the others know no heading), then the performance figures; about an hour on 2 cores.
+# pronav (the others know no heading), the robot presets' suite with the navigator, then the
+# performance figures; about an hour and a half on 2 cores.
 BENCH_DIR := docs/bench
 bench: venv
 	mkdir -p $(BENCH_DIR)
@@ -91,7 +92,7 @@ bench: venv
 		$(BIN)/pronav bench --suite $$suite --json $(BENCH_DIR)/$$suite.json \
 			--out $(BENCH_DIR) || exit 1; \
 	done
-	for suite in paper-heading barn-heading; do \
+	for suite in paper-heading barn-heading robots; do \
 		$(BIN)/pronav bench --suite $$suite --controller pronav --json $(BENCH_DIR)/$$suite.json \
 			--out $(BENCH_DIR) || exit 1; \
 	done
