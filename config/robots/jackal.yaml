@@ -24,7 +24,6 @@ pronav_controller:
     # the node's default (jackal_navigation: xy_goal_tolerance 0.2 m).
     goal_tolerance: 0.25
     # the heading of RViz's 2D Goal Pose arrow is reached within this: Nav2's default
-
     # yaw_goal_tolerance, 0.25 rad (estimate: no maker's figure checked).
     goal_yaw_tolerance: 0.25
     # the BARN Challenge's Jackal disc, 0.25 m (jackal_navigation's footprint 0.42 x 0.33 m has

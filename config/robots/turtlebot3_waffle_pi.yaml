@@ -24,7 +24,6 @@ pronav_controller:
     # xy_goal_tolerance 0.25 m (turtlebot3_navigation2 param/waffle_pi.yaml).
     goal_tolerance: 0.25
     # the heading of RViz's 2D Goal Pose arrow is reached within this: Nav2's default
-
     # yaw_goal_tolerance, 0.25 rad (estimate: no maker's figure checked).
     goal_yaw_tolerance: 0.25
     # robot_radius 0.22 m of the costmaps (turtlebot3_navigation2 param/waffle_pi.yaml); the

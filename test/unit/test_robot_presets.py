@@ -89,9 +89,13 @@ def test_a_presets_world_has_the_same_disc_limits_delay_and_tolerance(name: str)
     assert math.isclose(float(values["command_latency"]), limits.latency)
     # the bench's robots suite runs the navigator built from the world: the preset's own
     navigator = {field.name for field in dataclasses.fields(NavigatorConfig)}
-    assert NavigatorConfig.from_parameters(
+    # but the heading's tolerance, which a goal without a heading (the suite's) leaves unused
+    preset = NavigatorConfig.from_parameters(
         {key: value for key, value in values.items() if key in navigator}
-    ) == config_for_robot(limits)
+    )
+    assert preset.goal_yaw_tolerance == 0.25
+    built = config_for_robot(limits)
+    assert dataclasses.replace(preset, goal_yaw_tolerance=built.goal_yaw_tolerance) == built
 
 
 @pytest.mark.parametrize("name", PRESETS)
