@@ -67,6 +67,7 @@ from pronav_core.navigation.supervisor import (
     ControlOutput,
     ControlSupervisor,
     GoalInput,
+    InputKind,
     Instant,
     Notice,
     NoticeKind,
@@ -290,15 +291,16 @@ class ControllerNode(Node):
             self.get_clock().now().nanoseconds * 1e-9, self._steady.now().nanoseconds * 1e-9
         )
 
-    def _reject(self, topic: str, error: conversions.ConversionError) -> None:
+    def _reject(self, topic: str, kind: InputKind, error: conversions.ConversionError) -> None:
         self._rejections.report(f"{topic} {error.cause}", f"{topic} message refused: {error}")
+        self._supervisor.on_refused(kind, str(error), self._now())
 
     def _on_odometry(self, data: bytes) -> None:
         try:
             odometry = cdr.read_odometry(data)
             pose, velocity = conversions.fields_to_state(odometry, self._settings.odom_frame)
         except conversions.ConversionError as error:
-            self._reject("odom", error)
+            self._reject("odom", InputKind.ODOMETRY, error)
             return
         self._respond(
             self._supervisor.on_odometry(OdometryInput(odometry.stamp, pose, velocity, self._now()))
@@ -309,7 +311,7 @@ class ControllerNode(Node):
             fields = cdr.read_scan(data)
             scan = conversions.fields_to_scan(fields, self._settings.laser)
         except conversions.ConversionError as error:
-            self._reject("scan", error)
+            self._reject("scan", InputKind.SCAN, error)
             return
         self._respond(self._supervisor.on_scan(ScanInput(fields.stamp, scan, self._now())))
 
@@ -317,7 +319,7 @@ class ControllerNode(Node):
         try:
             goal = conversions.goal_from_pose(msg, self._settings.odom_frame)
         except conversions.ConversionError as error:
-            self._reject("goal_pose", error)
+            self._reject("goal_pose", InputKind.GOAL, error)
             return
         self._respond(
             self._supervisor.on_goal(

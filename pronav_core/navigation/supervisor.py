@@ -158,6 +158,23 @@ class GoalInput:
     received: Instant
 
 
+class InputKind(enum.Enum):
+    """An input that can go stale, and the word a reason names it by."""
+
+    ODOMETRY = "odometry"
+    SCAN = "scans"
+    GOAL = "goals"
+
+
+@dataclass(frozen=True)
+class Refusal:
+    """Why the latest message of an input was refused (its frame, stamp, size, transform) and
+    when: kept until the input is accepted again, so that a STALE reason can name it."""
+
+    cause: str
+    received: Instant
+
+
 class Trigger(enum.Enum):
     """What made the supervisor answer with a command."""
 
@@ -279,6 +296,7 @@ class ControlSupervisor:
         self._answered = True  # nothing is waiting for an answer before the first odometry
         self._scan_observed = True  # the held scan was observed (or needs no observing)
         self._lead = 0.0  # furthest (s) an odometry stamp led the node clock (module doc)
+        self._refusals: dict[InputKind, Refusal] = {}
 
     # ------------------------------------------------------------ configuration
     @property
@@ -318,14 +336,22 @@ class ControlSupervisor:
             math.inf if self._scan is None else input_age(self._scan.received, now),
         )
 
+    def refusal(self, kind: InputKind) -> Refusal | None:
+        """The refusal of `kind` since it was last accepted (None: none)."""
+        return self._refusals.get(kind)
+
     def stale_reason(self, now: Instant) -> str | None:
-        """Why the inputs cannot be used at `now` (none yet, or too old); None when fresh."""
+        """Why the inputs cannot be used at `now` (none yet, or too old); None when fresh. An
+        input refused since it was last accepted is named with the refusal's cause."""
         timing = self._timing
         if self._odometry is None:
-            return "no odometry received yet"
+            return self._with_refusal(InputKind.ODOMETRY, "no odometry received yet")
         age = input_age(self._odometry.received, now)
         if age > timing.odom_timeout:
-            return f"odometry {age:.2f} s old (odom_timeout {timing.odom_timeout:g} s)"
+            return self._with_refusal(
+                InputKind.ODOMETRY,
+                f"odometry {age:.2f} s old (odom_timeout {timing.odom_timeout:g} s)",
+            )
         standstill = clock_standstill(self._odometry.received, now)
         if standstill > timing.clock_timeout:
             return (
@@ -333,13 +359,27 @@ class ControlSupervisor:
                 f"(clock_timeout {timing.clock_timeout:g} s): is the clock source alive?"
             )
         if self._scan is None:
-            return "no scan received yet"
+            return self._with_refusal(InputKind.SCAN, "no scan received yet")
         age = input_age(self._scan.received, now)
         if age > timing.scan_timeout:
-            return f"scan {age:.2f} s old (scan_timeout {timing.scan_timeout:g} s)"
+            return self._with_refusal(
+                InputKind.SCAN, f"scan {age:.2f} s old (scan_timeout {timing.scan_timeout:g} s)"
+            )
         return None
 
+    def _with_refusal(self, kind: InputKind, reason: str) -> str:
+        """`reason`, led by the cause of the refusals that kept `kind` from arriving."""
+        refusal = self._refusals.get(kind)
+        if refusal is None:
+            return reason
+        return f"{kind.value} refused: {refusal.cause} ({reason})"
+
     # ------------------------------------------------------------------ inputs
+    def on_refused(self, kind: InputKind, cause: str, now: Instant) -> None:
+        """A message of `kind` was refused for `cause` (frame, stamp, size, a missing
+        transform): no step, but a STALE reason names it until `kind` is accepted again."""
+        self._refusals[kind] = Refusal(cause, now)
+
     def on_odometry(self, odometry: OdometryInput, scan: ScanInput | None = None) -> Response:
         """New odometry; with control_frequency 0, a step answering it.
 
@@ -349,6 +389,7 @@ class ControlSupervisor:
         if scan is not None:
             self._scan = scan
             self._scan_observed = False
+            self._refusals.pop(InputKind.SCAN, None)
         notices: tuple[Notice, ...] = ()
         previous = self._odometry
         lead = odometry.stamp - odometry.received.node
@@ -360,6 +401,7 @@ class ControlSupervisor:
             self._lead = lead
         self._lead = max(self._lead, lead)
         self._odometry = odometry
+        self._refusals.pop(InputKind.ODOMETRY, None)
         self._answered = False
         observed = self._observe_scan(Trigger.ODOMETRY, odometry.received)
         notices += observed.notices
@@ -376,6 +418,7 @@ class ControlSupervisor:
         observing it failed: the robot is stopped."""
         self._scan = scan
         self._scan_observed = False
+        self._refusals.pop(InputKind.SCAN, None)
         return self._observe_scan(Trigger.SCAN, scan.received)
 
     def on_goal(self, goal: GoalInput) -> Response:
@@ -383,6 +426,7 @@ class ControlSupervisor:
         odometry unanswered (no goal was active), a step answering it now."""
         previous = self.goal
         self._goal = goal
+        self._refusals.pop(InputKind.GOAL, None)
         if previous is None and self._state in FINAL_STATES:
             # a new goal starts from IDLE: its outcome is a change of state even when it is
             # the last goal's (a goal reached at once announces REACHED again)

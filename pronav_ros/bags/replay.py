@@ -48,6 +48,7 @@ from pronav_core.navigation.supervisor import (
     ControlOutput,
     ControlSupervisor,
     GoalInput,
+    InputKind,
     Instant,
     OdometryInput,
     Response,
@@ -387,6 +388,8 @@ class _Player:
             return self._counted(supervisor.on_goal(GoalInput(_stamp(message), goal, received)))
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
+            kind = InputKind.ODOMETRY if message.topic == topics.ODOM else InputKind.GOAL
+            supervisor.on_refused(kind, str(error), received)
             return None if scan is None else self.feed(scan, received)  # the scan on its own
 
     def _scan_input(self, message: BagMessage, received: Instant) -> ScanInput | None:
@@ -395,6 +398,7 @@ class _Player:
             scan = conversions.scan_to_core(message.message, self.laser)
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
+            self._supervisor().on_refused(InputKind.SCAN, str(error), received)
             return None
         return ScanInput(_stamp(message), scan, received)
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist, TwistStamped
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as NavPath
 from rclpy.event_handler import QoSRequestedIncompatibleQoSInfo, SubscriptionEventCallbacks
@@ -32,6 +32,7 @@ from pronav_ros.diagnostics import diagnostics_values
 from pronav_ros.parameters import ParameterSpec, ParameterValue
 
 pytestmark = pytest.mark.dds
+ROOT = Path(__file__).resolve().parents[2]
 STATE_TOPIC = f"/{NODE_NAME}/state"
 WAIT = 20.0  # seconds: bound on every wait, never asserted on
 
@@ -483,3 +484,46 @@ def test_an_unknown_executor_stops_the_node_naming_the_variable_and_the_choices(
     node.process.wait(WAIT)
     assert node.stop() == 2
     assert "PRONAV_EXECUTOR = 'multi' must be one of events, single" in node.log()
+
+
+def test_the_readme_turtlebot_frames_beside_the_simulator_are_stale_naming_the_refused_frame(
+    probe: Probe,
+    start_controller: Callable[..., NodeProcess],
+    dds_env: dict[str, str],
+    tmp_path: Path,
+) -> None:
+    """README's TurtleBot example (`-p laser_frame:=base_scan -p laser_x:=-0.032`) beside the
+    simulator, whose scans are in base_link: every scan is refused, and the STALE reason says
+    which frame came and which was expected, in the log and in the diagnostics."""
+    diagnostics: list[DiagnosticArray] = probe.record(DiagnosticArray, f"/{NODE_NAME}/diagnostics")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    simulator = NodeProcess(
+        "simulator",
+        [
+            executable("simulator"),
+            *ros_arguments({"world_file": str(ROOT / "worlds" / "demo.yaml")}),
+        ],
+        dds_env,
+        tmp_path / "simulator.log",
+    )
+    try:
+        controller = start_controller(laser_frame="base_scan", laser_x=-0.032, use_sim_time=True)
+        goal = probe.publisher(PoseStamped, "goal_pose")
+        assert probe.wait_for_subscribers([goal])
+        assert probe.spin_until(lambda: "scan message refused" in controller.log(), WAIT)
+        refused = (
+            "scans refused: header.frame_id = 'base_link': scans must be in laser_frame 'base_scan'"
+        )
+        message = PoseStamped()
+        message.header.frame_id = "odom"
+        message.pose.position.x = 18.0
+        message.pose.orientation.w = 1.0
+        goal.publish(message)
+        assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
+        assert wait_for_log(probe, controller, f"STALE: {refused}")
+        assert probe.spin_until(
+            lambda: any(refused in status.message for d in diagnostics for status in d.status),
+            WAIT,
+        )
+    finally:
+        simulator.stop()

@@ -16,6 +16,7 @@ from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.supervisor import (
     ControlSupervisor,
     GoalInput,
+    InputKind,
     Instant,
     NoticeKind,
     OdometryInput,
@@ -213,6 +214,33 @@ def test_a_stale_scan_stops_the_robot_at_the_step() -> None:
     output = supervised.on_odometry(odometry(0.6)).output
     assert output is not None and output.state is NavState.STALE and output.command == STOP
     assert output.trigger is Trigger.ODOMETRY and output.reason.startswith("scan 0.60 s old")
+
+
+def test_a_stale_reason_names_the_refusal_that_kept_the_scans_out_until_one_is_accepted() -> None:
+    supervised = supervisor()
+    supervised.on_goal(goal(0.0))
+    frame = "header.frame_id = 'base_link': scans must be in laser_frame 'base_scan'"
+    supervised.on_refused(InputKind.SCAN, frame, at(0.0))
+    output = supervised.on_odometry(odometry(0.0)).output
+    assert output is not None and output.state is NavState.STALE
+    assert output.reason == f"scans refused: {frame} (no scan received yet)"
+    supervised.on_scan(scan(0.05))
+    assert supervised.refusal(InputKind.SCAN) is None
+    moving = supervised.on_odometry(odometry(0.05)).output
+    assert moving is not None and moving.state is not NavState.STALE
+    supervised.on_refused(InputKind.SCAN, "ranges: empty scan", at(0.3))
+    late = supervised.on_odometry(odometry(0.6)).output
+    assert late is not None and late.state is NavState.STALE
+    assert late.reason == "scans refused: ranges: empty scan (scan 0.55 s old (scan_timeout 0.5 s))"
+
+
+def test_refused_odometry_is_named_in_the_stale_reason_of_the_watchdog() -> None:
+    supervised, _ = driving()
+    cause = "header.frame_id = 'map': odometry must be in odom_frame 'odom'"
+    supervised.on_refused(InputKind.ODOMETRY, cause, at(0.3))
+    stopped = supervised.on_watchdog(at(0.6)).output
+    assert stopped is not None and stopped.state is NavState.STALE
+    assert stopped.reason.startswith(f"odometry refused: {cause} (odometry 0.60 s old")
 
 
 def test_inputs_age_on_the_node_clock_and_without_end_when_the_node_clock_went_back() -> None:
