@@ -5,6 +5,10 @@ Each subcommand module has `register(subparsers)`, which adds its parser and set
 bring the navigator's compiled kernels, scipy and matplotlib, seconds of start-up that
 `pronav demo` or `pronav bag-info` does not need. `pronav --help`, or a command not known, lists
 the subcommands from SUBCOMMANDS and imports none of them.
+
+A user's mistake is one line on stderr and exit status 2, never a traceback: a bad argument
+(argparse's error, without the usage), a file that is missing or cannot be written (OSError), or
+one of the errors the subcommand's module lists in USER_ERRORS (a bad world file, bag, ...).
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NoReturn
 
 
 @dataclass(frozen=True)
@@ -45,10 +50,23 @@ SUBCOMMANDS: dict[str, Subcommand] = {
 """Subcommand name -> where it lives and what it does."""
 
 
+USAGE_ERROR = 2
+"""Exit status of a user's mistake: a bad argument, a missing file, a bad world file or bag."""
+INTERRUPTED = 130
+"""Exit status on Ctrl-C (128 + SIGINT), as a shell reports it."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose error is one line on stderr (the usage is a --help away)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(USAGE_ERROR, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser of `command` (a name in SUBCOMMANDS), its module imported; with None, the
     parser that lists every subcommand (for help and for a name not known), importing none."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="pronav", description="Proportional navigation for wheeled robots: tools."
     )
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -61,11 +79,33 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def user_errors(command: str) -> tuple[type[BaseException], ...]:
+    """The exceptions that are a user's mistake in `command`: OSError and its module's
+    USER_ERRORS."""
+    module = importlib.import_module(f"pronav_ros.cli.{SUBCOMMANDS[command].module}")
+    return (OSError, *getattr(module, "USER_ERRORS", ()))
+
+
+def user_message(error: BaseException) -> str:
+    """The line that tells a user's mistake: an OSError as `path: reason`, others as they say."""
+    if isinstance(error, OSError) and error.filename is not None and error.strerror:
+        return f"{error.filename}: {error.strerror}"
+    return str(error)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     arguments = list(sys.argv[1:] if argv is None else argv)
     command = arguments[0] if arguments and arguments[0] in SUBCOMMANDS else None
     args = build_parser(command).parse_args(arguments)
-    status: int = args.func(args)
+    assert command is not None  # parse_args exits without a known subcommand
+    try:
+        status: int = args.func(args)
+    except user_errors(command) as error:
+        print(f"pronav {command}: {user_message(error)}", file=sys.stderr)
+        return USAGE_ERROR
+    except KeyboardInterrupt:
+        print(f"pronav {command}: interrupted", file=sys.stderr)
+        return INTERRUPTED
     return status
 
 

@@ -11,6 +11,9 @@ from pronav_ros.bags.errors import BagError
 from pronav_ros.bags.reader import Bag, read_bag
 from pronav_ros.bags.run_data import RecordedRun
 
+USER_ERRORS = (BagError,)
+"""A bag that is missing, truncated or does not decode."""
+
 EXIT_BAD_BAG = 2
 
 

@@ -49,6 +49,9 @@ if TYPE_CHECKING:
     from pronav_ros.bench.runner import RunRecord
     from pronav_ros.bench.suites import Case
 
+USER_ERRORS = (SuiteError,)
+"""A suite or a results file that cannot be read."""
+
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     parser = subparsers.add_parser(

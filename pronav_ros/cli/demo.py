@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -428,6 +429,10 @@ def run_demo(
     return result, observed, world
 
 
+USER_ERRORS = (WorldFileError, DemoError, LauncherError)
+"""A bad world file, nodes that did not start or stop."""
+
+
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "demo",
@@ -493,14 +498,14 @@ def main(args: argparse.Namespace) -> int:
 
             fleet = run_fleet_demo(args.world, world, args.mode, args.output, args.timeout)
             print_fleet(fleet, str(args.world))
-            return (
-                0 if all(state == NavState.REACHED.value for state in fleet.states.values()) else 1
-            )
+            if fleet.collided:
+                print(f"pronav demo: collision: {', '.join(fleet.collided)}", file=sys.stderr)
+            return 0 if fleet.succeeded else 1
         result, observed, world = run_demo(
             args.world, args.mode, args.output, args.timeout, foxglove_port=port
         )
     except (WorldFileError, DemoError, LauncherError) as error:
-        print(f"pronav demo: {error}")
+        print(f"pronav demo: {error}", file=sys.stderr)
         return 2
     mode = args.mode or str(controller_parameters_for(world)["avoidance_mode"])
     progress(f"nodes stopped; drawing {result.figure.name}")

@@ -26,6 +26,9 @@ from pronav_core.paper.predetermined import (
     constants_through_point,
 )
 
+USER_ERRORS = (PronavError,)
+"""Values the law or its closed form does not accept."""
+
 EXIT_NO_PATH = 1
 EXIT_BAD_INPUT = 2
 PLOT_SAMPLES = 400

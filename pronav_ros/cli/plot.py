@@ -28,6 +28,9 @@ from pronav_ros.bags.errors import BagError
 from pronav_ros.bags.reader import Bag, read_bag
 from pronav_ros.bags.run_data import RecordedRun, StampedScan
 
+USER_ERRORS = (BagError,)
+"""A bag that is missing, truncated or does not decode."""
+
 EXIT_BAD_BAG = 2
 HISTOGRAM_DIRECTIONS = 360
 MAX_SCAN_POINTS = 20_000

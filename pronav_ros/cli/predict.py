@@ -29,6 +29,9 @@ from pronav_core.paper.closed_form import (
 )
 from pronav_core.paper.law import pn_heading
 
+USER_ERRORS = (PronavError,)
+"""Values the law or its closed form does not accept."""
+
 EXIT_BAD_INPUT = 2
 PLOT_SAMPLES = 400
 

@@ -15,6 +15,9 @@ from pronav_ros.bags.errors import BagError
 from pronav_ros.bags.reader import read_bag
 from pronav_ros.bags.replay import DEFAULT_TOLERANCE, replay
 
+USER_ERRORS = (BagError,)
+"""A bag that is missing, truncated or cannot be replayed."""
+
 EXIT_ABOVE_TOLERANCE = 1
 EXIT_BAD_BAG = 2
 

@@ -5,14 +5,16 @@
 Every robot of the world that has a goal is driven, each by its own controller. Prints the
 outcome of the first (success, collision, timeout, time, path length, clearance, smoothness) and
 of every driven robot (`robots` in --json); --plot draws the first robot's path, --bag records
-the first robot's run as the recorder node records a live one. Exit status 0 when every driven
-robot succeeded, 1 when one failed, 2 on a bad world file or controller name.
+the first robot's run as the recorder node records a live one; a bag that exists already is
+refused (exit status 2) unless --force replaces it. Exit status 0 when every driven robot
+succeeded, 1 when one failed, 2 on a bad world file, controller name or bag folder.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import sys
 from pathlib import Path
 from typing import Any
@@ -20,6 +22,7 @@ from typing import Any
 from pronav_core.controllers import CONTROLLERS, DEFAULT_CONTROLLER, make_controller
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import Controller
+from pronav_ros.bags.errors import BagError
 from pronav_ros.bench.runner import robot_results
 from sim_node.episode import EpisodeError, EpisodeResult, run_episode
 from sim_node.world import World, WorldFileError, load_world
@@ -47,7 +50,28 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--json", action="store_true", help="print the outcome as JSON")
     parser.add_argument("--plot", metavar="FILE.png", help="draw the path into this PNG")
     parser.add_argument("--bag", metavar="DIR", help="record the run as a rosbag2 bag (MCAP)")
+    parser.add_argument(
+        "--force", action="store_true", help="replace the bag at --bag DIR if there is one"
+    )
     parser.set_defaults(func=main)
+
+
+USER_ERRORS = (WorldFileError, EpisodeError, BagError)
+"""A bad world file, a run the engine refuses, a bag folder that cannot be written."""
+
+
+def clear_bag_folder(folder: Path, force: bool) -> None:
+    """Make way for a new bag at `folder`: nothing there, or with `force` a bag (a folder with a
+    metadata.yaml, or an empty one) removed; anything else is a BagError."""
+    if not folder.exists():
+        return
+    if not force:
+        raise BagError(f"{folder}: exists already (--force replaces it)")
+    if not folder.is_dir() or not (
+        (folder / "metadata.yaml").is_file() or not any(folder.iterdir())
+    ):
+        raise BagError(f"{folder}: not a bag (no metadata.yaml): not replacing it")
+    shutil.rmtree(folder)
 
 
 def outcome(result: EpisodeResult, controller: str, world: str) -> dict[str, Any]:
@@ -84,6 +108,7 @@ def _run(
 ) -> EpisodeResult:
     if not args.bag:
         return run_episode(world, controllers, control_rate=args.control_rate)
+    clear_bag_folder(Path(args.bag), args.force)
     from pronav_ros.bags.episode import EpisodeBagWriter  # rosbags only when a bag is asked for
 
     first = next(iter(controllers))
