@@ -6,6 +6,8 @@ lockstep on a private DDS domain (pronav_ros.bench.loops.start_nodes, as `pronav
 measures a fleet). Every robot's goal is sent once every controller sees fresh inputs; the demo
 waits until each robot has ended (REACHED or FAILED), or the world's timeout of sim time, prints a
 line per robot and draws every path. No bag is recorded: the recorder records one robot's topics.
+A robot that touched anything (an obstacle, another robot) is a COLLISION, whatever its controller
+says after: in the summary, the figure and the exit status.
 """
 
 from __future__ import annotations
@@ -60,6 +62,20 @@ class FleetResult:
     figure: Path
     logs: Path
 
+    def outcome(self, name: str) -> str:
+        """COLLISION when the robot touched anything, else its controller's final state."""
+        return "COLLISION" if self.runs[name].collisions else self.states[name]
+
+    @property
+    def collided(self) -> list[str]:
+        """The robots that touched anything, in world order."""
+        return [name for name in self.states if self.runs[name].collisions]
+
+    @property
+    def succeeded(self) -> bool:
+        """Every robot reached its goal without touching anything."""
+        return all(self.outcome(name) == "REACHED" for name in self.states)
+
 
 def run_fleet_demo(
     world_path: Path, world: World, mode: str | None, output: Path, timeout: float | None
@@ -103,7 +119,10 @@ def run_fleet_demo(
                 loop.send_goals({name: goal for name, goal in goals.items() if goal is not None})
                 progress(f"nodes up in {wall_start - started:.1f} s; {len(goals)} goals sent")
                 while not (
-                    loop.all_ended(marks)
+                    all(
+                        runs[name].collisions or watch.ended_since(marks[name])
+                        for name, watch in loop.robots.items()
+                    )
                     or loop.clock - sim_start > world.timeout
                     or time.perf_counter() - wall_start > wall_limit
                 ):
@@ -147,16 +166,17 @@ def draw_fleet(world: World, result: FleetResult, world_name: str, mode: str | N
         if spec.goal is not None:
             axes.plot([spec.goal.x], [spec.goal.y], "*", color=colour, markersize=12)
         xy = np.asarray(result.runs[spec.name].xy, dtype=np.float64).reshape(-1, 2)
-        state = result.states[spec.name]
+        state = result.outcome(spec.name)
         axes.plot(xy[:, 0], xy[:, 1], color=colour, linewidth=1.8, label=f"{spec.name}: {state}")
     axes.legend(loc="best", fontsize="small")
-    reached = sum(state == "REACHED" for state in result.states.values())
-    collisions = sum(len(run.collisions) for run in result.runs.values())
+    reached = sum(result.outcome(name) == "REACHED" for name in result.states)
+    collided = result.collided
+    touching = f"{len(collided)} collided ({', '.join(collided)})" if collided else "no collision"
     return save_world_figure(
         figure,
         axes,
         f"pronav demo: {world_name} ({mode or 'default mode'}): {reached} of "
-        f"{len(result.states)} robots reached in {result.sim_time:.1f} s, {collisions} collisions",
+        f"{len(result.states)} robots reached in {result.sim_time:.1f} s, {touching}",
         result.figure,
     )
 
@@ -170,7 +190,12 @@ def print_fleet(result: FleetResult, world_name: str) -> None:
     )
     for name, state in result.states.items():
         run = result.runs[name]
-        collisions = "; ".join(run.collisions) if run.collisions else "no collision"
-        print(f"  {name:<14} {state}, path {run.path_length():.2f} m, {collisions}")
+        if run.collisions:
+            touched = f"{'; '.join(run.collisions)} (controller: {state})"
+            print(f"  {name:<14} COLLISION, path {run.path_length():.2f} m, {touched}")
+        else:
+            print(f"  {name:<14} {state}, path {run.path_length():.2f} m, no collision")
+    collided = result.collided
+    print(f"  collisions     {', '.join(collided) + ' touched' if collided else 'none'}")
     print(f"  figure         {result.figure}")
     print(f"  logs           {result.logs}")

@@ -103,7 +103,8 @@ def refused_demo(world_text: str, folder: Path) -> str:
         timeout=60,
     )
     assert finished.returncode == 2, finished.stdout + finished.stderr
-    return finished.stdout
+    assert "Traceback" not in finished.stderr and len(finished.stderr.splitlines()) == 1
+    return finished.stderr
 
 
 def test_demo_with_a_world_without_goal_says_so(tmp_path: Path) -> None:
@@ -135,6 +136,42 @@ def test_demo_of_two_robots_runs_a_controller_each_and_both_reach_their_goals(
         assert float(line.split("path ")[1].split(" m")[0]) > 11.0  # start to goal: 11.7 m
     assert Path(summary_field(output, "figure")).read_bytes()[:8] == PNG_MAGIC
     assert len(list(tmp_path.glob("*/logs/*_controller.log"))) == 2
+
+
+OVERTAKEN_FLEET = """\
+# r1 is overtaken from behind by a circle of 1.5 m at 4 m/s (no robot outruns or dodges it: a
+# contact not at fault), then drives on to REACHED; r2 drives far away, untouched.
+robots:
+  - {name: r1, x: 0.0, y: 0.0, yaw: 0.0, goal: {x: 8.0, y: 0.0}}
+  - {name: r2, x: 0.0, y: 30.0, yaw: 0.0, goal: {x: 4.0, y: 30.0}}
+timeout: 30.0
+obstacles:
+  - {type: circle, radius: 1.5, keyframes: [[0, -5.0, 0.0], [4, 11.0, 0.0]]}
+"""
+
+
+@pytest.mark.dds
+@pytest.mark.slow
+def test_a_fleet_robot_that_touched_anything_is_a_collision_and_the_demo_fails_naming_it(
+    tmp_path: Path,
+) -> None:
+    world = tmp_path / "overtaken.yaml"
+    world.write_text(OVERTAKEN_FLEET)
+    pronav = str(Path(sys.executable).parent / "pronav")
+    finished = subprocess.run(
+        [pronav, "demo", str(world), "--output", str(tmp_path)],
+        cwd=ROOT,
+        env=dict(os.environ, PYTHONUNBUFFERED="1"),
+        capture_output=True,
+        text=True,
+        timeout=240,
+    )
+    output = finished.stdout
+    assert finished.returncode == 1, output + finished.stderr
+    assert summary_field(output, "r1").startswith("COLLISION"), output
+    assert summary_field(output, "r2").startswith("REACHED"), output
+    assert summary_field(output, "collisions") == "r1 touched"
+    assert finished.stderr.strip().splitlines()[-1] == "pronav demo: collision: r1"
 
 
 def test_demo_of_robots_one_without_a_goal_says_which(tmp_path: Path) -> None:
