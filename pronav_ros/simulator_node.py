@@ -23,7 +23,8 @@ lockstep_timeout wall seconds without an answer it steps anyway with the last co
 waits no more for a robot that did not answer while its last command was a stop, until it
 answers again (a controller without a goal sends nothing: one idle robot must not hold a fleet
 to a step per lockstep_timeout); a robot told to move is always waited for, so a slow
-controller holds the loop rather than fall behind it. Pair
+controller holds the loop rather than fall behind it. When no robot is waited for (every
+controller idle, or none), the world runs at real time, a step per dt of wall time. Pair
 it with a controller that answers every odometry message (control_frequency 0).
 Each robot's odometry and scan messages are built once and refilled at every step (rclpy
 serializes a message when it is published).
@@ -357,11 +358,17 @@ class SimulatorNode(Node):
     def _lockstep_watchdog(self) -> None:
         """Step after lockstep_timeout without every awaited answer; a robot that missed its
         answer while told to stand still (its controller idle, ended, or gone for cmd_timeout)
-        is not awaited until it answers again; a driving one stays awaited however slow."""
-        if self._wall_now() - self._waiting_since >= float(self._values["lockstep_timeout"]):
+        is not awaited until it answers again; a driving one stays awaited however slow. With
+        no robot awaited, step every dt of wall time: an idle world runs at real time."""
+        waited = self._wall_now() - self._waiting_since
+        if waited >= float(self._values["lockstep_timeout"]):
             for ports in self._robots.values():
                 ports.awaited = ports.awaited and (ports.answered or self._command(ports) != STOP)
             self._advance()
+        elif not any(ports.awaited for ports in self._robots.values()):
+            # no robot to wait for (every controller idle): the steps of the wall time waited
+            for _ in range(min(round(waited / self._dt), MAX_CATCH_UP_STEPS)):
+                self._advance()
 
     def _command(self, ports: _RobotPorts) -> Command:
         """The robot's command now: its last cmd_vel, or STOP once that is cmd_timeout old."""

@@ -264,6 +264,36 @@ def test_lockstep_waits_no_more_for_a_standing_robot_that_missed_its_answer_but_
         assert simulator.stop() == 0, simulator.log()
 
 
+def test_lockstep_beside_an_idle_controller_runs_at_real_time_until_a_goal_comes(
+    dds_env, probe, tmp_path
+):
+    """sim.launch.py's pair before a goal: the controller, idle, answers nothing. After the
+    first lockstep_timeout (1 s) no robot is waited for, and the world steps at real time
+    (it crawled at a step per lockstep_timeout: 0.55 s of sim time in 12 s)."""
+    world_file = Path(__file__).resolve().parents[2] / "worlds" / "demo.yaml"
+    simulator = start_simulator(world_file, dds_env, tmp_path, real_time_factor=0.0)
+    controller = NodeProcess(
+        "controller",
+        [
+            executable("controller"),
+            *ros_arguments({"use_sim_time": True, "control_frequency": 0.0}),
+        ],
+        dds_env,
+        tmp_path / "controller.log",
+    )
+    try:
+        clocks = probe.record(Clock, "/clock", qos_profile_sensor_data)
+        assert probe.spin_until(lambda: "ready" in controller.log() and bool(clocks), 60.0)
+        probe.spin_for(2.0)  # past the first lockstep_timeout
+        start = clocks[-1].clock.sec + clocks[-1].clock.nanosec * 1e-9
+        probe.spin_for(5.0)
+        advanced = clocks[-1].clock.sec + clocks[-1].clock.nanosec * 1e-9 - start
+        assert 2.0 < advanced < 6.0, advanced  # 5 s of wall time; a loaded machine steps later
+    finally:
+        assert controller.stop() == 0, controller.log()
+        assert simulator.stop() == 0, simulator.log()
+
+
 MOVING_WORLD = """\
 robot: {x: 0.0, y: 0.0, yaw: 0.0, radius: 0.25}
 goal: {x: 6.0, y: 0.0}
