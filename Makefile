@@ -48,7 +48,7 @@ test-fast: venv
 demo: venv
 	$(BIN)/pronav demo $(WORLD)
 
-# Reference bags (bags/reference/, about 2 MB): ROS-free closed-loop runs of shipped worlds, each
+# Reference bags (bags/reference/, docs/bags.md names each): ROS-free closed-loop runs of shipped worlds, each
 # checked to replay exactly; together they exercise every mechanism of the navigator (the test
 # test/unit/test_tunables_pinned.py says which tunable each pins). An entry is WORLD or
 # WORLD:CONTROLLER (bag WORLD-MODE). Regenerate after an intended change of the controller.
@@ -67,8 +67,8 @@ bags: venv
 	du -sh bags/reference
 
 # docs/benchmarks.md and its plots (docs/bench/): the paper, random, BARN, DynaBARN, BARN on a
-# real robot and fleet suites with every controller, then the performance figures; about an
-# hour on 2 cores.
+# real robot and fleet suites with every controller, then the performance figures (the time
+# each took is on docs/benchmarks.md).
 BENCH_DIR := docs/bench
 bench: venv
 	mkdir -p $(BENCH_DIR)
@@ -80,7 +80,7 @@ bench: venv
 	$(BIN)/python -m pronav_ros.bench.docs $(BENCH_DIR) docs/benchmarks.md
 
 # The baselines' sweeps on a random suite of seed 100 (docs/bench/tuning_*.json, shown on the
-# benchmarks page); their winners are the baselines' defaults. About an hour on 2 cores.
+# benchmarks page); their winners are the baselines' defaults.
 tune: venv
 	mkdir -p $(BENCH_DIR)
 	for controller in dwa potential-field; do \
