@@ -7,7 +7,8 @@ reader sees them, say how it is run:
 - `[not run: REASON]`: not run, for the reason given (on a line of its own at the top of a
   block, `# [not run: REASON]`, for every command of the block);
 - `[exit: N]`: the documented exit status is N (otherwise 0);
-- `[runs until Ctrl-C]`: started, given UNTIL_CTRL_C_SECONDS, then sent SIGINT; it must stop
+- `[runs until Ctrl-C]`: started; once it printed a line (it is up) and UNTIL_CTRL_C_SECONDS more,
+  sent SIGINT; it must stop
   cleanly (CTRL_C_STATUSES).
 A command with a placeholder (a word in capitals such as WORLD.yaml, tcp://HOST:8786) is a
 synopsis: `PROGRAM [SUBCOMMAND] --help` runs instead and must list every `--option` of the line.
@@ -26,6 +27,7 @@ import re
 import shlex
 import signal
 import subprocess
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,7 +44,10 @@ LIVE = re.compile(r"^(make demo|pronav demo|\.venv/bin/(simulator|controller|rec
 NOT_RUN = re.compile(r"\[not run: ([^\]]+)\]")
 EXIT = re.compile(r"\[exit: (\d+)\]")
 UNTIL_CTRL_C = "[runs until Ctrl-C]"
-UNTIL_CTRL_C_SECONDS = 8.0
+UNTIL_CTRL_C_STARTUP = 60.0
+"""Wall seconds for a `[runs until Ctrl-C]` command to print its first line (it is up)."""
+UNTIL_CTRL_C_SECONDS = 2.0
+"""Wall seconds it runs after its first line before Ctrl-C."""
 CTRL_C_STATUSES = {0, 130, -signal.SIGINT}
 """A clean stop on Ctrl-C: 0, or the status of SIGINT (a program that lets the signal end it)."""
 PLACEHOLDER = re.compile(r"(?<![-\w])[A-Z][A-Z0-9_]+\b")
@@ -229,16 +234,25 @@ def run_command(doc: DocCommand, cwd: Path) -> str:
         text=True,
         start_new_session=True,
     )
+    lines: list[str] = []
+    assert process.stdout is not None
+    reader = threading.Thread(target=lambda: lines.extend(process.stdout or ()), daemon=True)
+    reader.start()
     try:
         if doc.until_ctrl_c:
-            time.sleep(UNTIL_CTRL_C_SECONDS)
-            assert process.poll() is None, f"{doc}: ended before Ctrl-C"
+            deadline = time.monotonic() + UNTIL_CTRL_C_STARTUP
+            while not lines and process.poll() is None and time.monotonic() < deadline:
+                time.sleep(0.1)
+            time.sleep(UNTIL_CTRL_C_SECONDS)  # up: it said something; now let it run a while
+            assert process.poll() is None, f"{doc}: ended before Ctrl-C\n{''.join(lines)}"
             os.killpg(process.pid, signal.SIGINT)
-        output, _ = process.communicate(timeout=COMMAND_TIMEOUT)
+        process.wait(timeout=COMMAND_TIMEOUT)
     finally:
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)
             process.wait()
+        reader.join(timeout=10.0)
+    output = "".join(lines)
     shown = f"{doc}\n{output[-3000:]}"
     assert TRACEBACK not in output, shown
     expected = CTRL_C_STATUSES if doc.until_ctrl_c else {doc.exit_status}

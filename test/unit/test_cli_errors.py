@@ -31,10 +31,6 @@ CASES = {
         ["run", "worlds/demo.yaml", "--bag", REFERENCE_BAG],
         "exists already (--force replaces it)",
     ),
-    "run, --force on a folder that is not a bag": (
-        ["run", "worlds/demo.yaml", "--bag", "worlds", "--force"],
-        "not a bag",
-    ),
     "bench, a missing suite": (["bench", "--suite", "no/such/suite"], "no/such/suite"),
     "bench, a bad argument": (["bench", "--suite", "paper", "--workers", "x"], "--workers"),
     "replay, a missing bag": (["replay", "bags/nope"], "bags/nope"),
@@ -90,3 +86,17 @@ def test_run_with_force_replaces_its_own_bag_and_the_bag_replays(tmp_path: Path)
         assert main(["run", str(world), "--bag", str(bag), "--force"]) == 0
     assert (bag / "metadata.yaml").is_file() and not (bag / "run").exists()
     assert main(["replay", str(bag)]) == 0
+
+
+def test_run_with_force_replaces_no_folder_that_is_not_a_bag(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = tmp_path / "notes"
+    folder.mkdir()
+    (folder / "keep.txt").write_text("mine")
+    assert main(["run", str(ROOT / "worlds" / "demo.yaml"), "--bag", str(folder), "--force"]) == 2
+    assert (
+        capsys.readouterr().err
+        == f"pronav run: {folder}: not a bag (no metadata.yaml): not replacing it\n"
+    )
+    assert (folder / "keep.txt").read_text() == "mine"
