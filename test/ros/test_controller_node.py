@@ -293,7 +293,11 @@ def test_bad_scans_and_odometry_are_refused_once_per_cause_and_the_robot_stops(
         assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
         for cause in {cause for cause, _ in bad}:
             assert wait_for_log(probe, controller, cause), cause
-            assert controller.log().count(cause) == 1, cause
+            refusals = [line for line in controller.log().splitlines() if "message refused" in line]
+            assert sum(cause in line for line in refusals) == 1, cause
+        # the STALE reason names the last refusal (docs/controller.md)
+        stale = [line for line in controller.log().splitlines() if "STALE:" in line][-1]
+        assert "refused: " in stale and any(cause in stale for cause, _ in bad), stale
         setattr(robot, good, True)
         assert probe.spin_until(
             lambda: last_state(states) == "TRACKING" and commands[-1].linear.x > 0.0, WAIT
