@@ -273,7 +273,8 @@ class Bench:
 
     # -- expectations
     def refusals_since(self, mark: Mark, fragment: str) -> list[str]:
-        return [line for line in self.log_since(mark) if fragment in line]
+        """Refusal lines with `fragment` (not the STALE line, whose reason names the refusal)."""
+        return [line for line in self.log_since(mark) if fragment in line and "STALE:" not in line]
 
     def expect_refused_then_stale(self, mark: Mark, fragment: str, new_cause: bool = True) -> None:
         """The input is refused with `fragment` in one log line (none when the previous case
@@ -294,9 +295,15 @@ class Bench:
         assert self.state == "STALE", f"{name}: state {self.state} with the input still bad"
         lines = self.refusals_since(mark, fragment)
         assert len(lines) == int(new_cause), f"{name}: {fragment!r} logged {lines}"
-        assert log_count(self.controller, fragment) == 1, f"{name}: {fragment!r} logged again"
         stale_lines = [line for line in self.log_since(mark) if "STALE:" in line]
         assert len(stale_lines) == 1, f"{name}: STALE logged {stale_lines}"
+        # the refusal is logged once; the STALE lines name the refusal too (their reason)
+        refusals = [
+            line
+            for line in self.controller.log().splitlines()
+            if fragment in line and "STALE:" not in line
+        ]
+        assert len(refusals) == 1, f"{name}: {fragment!r} logged again: {refusals}"
 
     def expect_keeps_driving(self, mark: Mark, unrefused: bool = True) -> None:
         """The input is taken as valid: the robot keeps driving, never STALE."""
@@ -524,7 +531,8 @@ def test_odometry_that_cannot_be_trusted_is_refused_once_and_stops_the_robot(ben
         bench.odometry_source = frame_alternates
         bench.expect_keeps_driving(mark, unrefused=False)
         frame_lines = log_count(bench.controller, "odometry must be in odom_frame 'odom'")
-        assert frame_lines == 1, f"{mark.name}: {bench.log_tail()}"
+        named_by_stale = log_count(bench.controller, "STALE: odometry refused: header.frame_id")
+        assert frame_lines - named_by_stale == 1, f"{mark.name}: {bench.log_tail()}"
 
 
 def test_odometry_time_going_back_and_pose_jumps_restart_the_law_once(bench: Bench) -> None:
