@@ -15,12 +15,14 @@ synopsis: `PROGRAM [SUBCOMMAND] --help` runs instead and must list every `--opti
 Otherwise the optional parts `[...]` are dropped and the rest runs, its bracketed options checked
 against --help the same way. Every command of a page runs in order in one scratch folder (the
 repository's files linked into it, `bags/` a fresh folder with the reference bags), with .venv/bin
-first on PATH; any run fails on a traceback or an exit status other than the documented one.
+first on PATH; any run fails on a traceback or an exit status other than the documented one,
+or when a number of the output shown under the command (in its block) is not one it printed.
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import os
 import re
@@ -56,6 +58,7 @@ OPTION = re.compile(r"(?<![\w-])--[a-z][a-z0-9-]*")
 COMMAND_TIMEOUT = 240.0
 """Wall seconds a command may take (a `pronav demo` at real time takes about 40)."""
 TRACEBACK = "Traceback (most recent call last)"
+NUMBER = re.compile(r"-?\d+(?:\.\d+)?")
 
 
 @dataclass(frozen=True)
@@ -69,6 +72,7 @@ class DocCommand:
     skip: str | None  # the reason it is not run
     exit_status: int
     until_ctrl_c: bool
+    shown: tuple[str, ...] = ()  # the output the page shows under it, in the same block
 
     @property
     def synopsis(self) -> bool:
@@ -138,9 +142,13 @@ def page_commands(page: str) -> list[DocCommand]:
     for block in code_blocks(page):
         first = block[0][1].strip()
         block_skip = NOT_RUN.search(first) if first.startswith("#") else None
+        in_block = len(commands)
         for number, text in block:
             stripped = text.strip()
             if not _is_command(stripped):
+                if len(commands) > in_block and stripped and not stripped.startswith("#"):
+                    last = commands[-1]
+                    commands[-1] = dataclasses.replace(last, shown=(*last.shown, stripped))
                 continue
             skip = NOT_RUN.search(stripped) or block_skip
             status = EXIT.search(stripped)
@@ -257,13 +265,27 @@ def run_command(doc: DocCommand, cwd: Path) -> str:
     assert TRACEBACK not in output, shown
     expected = CTRL_C_STATUSES if doc.until_ctrl_c else {doc.exit_status}
     assert process.returncode in expected, f"exit status {process.returncode}: {shown}"
+    check_shown_output(doc, output)
     return output
+
+
+def check_shown_output(doc: DocCommand, output: str) -> None:
+    """Every number of the output the page shows under the command is one the command prints
+    (rounded as the page rounds it): a changed result fails until the page says it."""
+    printed = NUMBER.findall(output)
+    for line in doc.shown:
+        for number in NUMBER.findall(line):
+            decimals = len(number.partition(".")[2])
+            assert any(f"{float(value):.{decimals}f}" == number for value in printed), (
+                f"{doc}: the page shows {number} ({line!r}), the command printed:\n{output}"
+            )
 
 
 __all__ = [
     "PAGES",
     "DocCommand",
     "check_options",
+    "check_shown_output",
     "code_blocks",
     "page_commands",
     "run_command",

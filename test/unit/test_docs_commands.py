@@ -6,11 +6,19 @@ The pages whose commands start nodes over DDS run in test/ros/test_docs_commands
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import re
 from pathlib import Path
 
 import pytest
-from docs_commands import PAGES, ROOT, page_commands, run_command, scratch_folder
+from docs_commands import (
+    PAGES,
+    ROOT,
+    check_shown_output,
+    page_commands,
+    run_command,
+    scratch_folder,
+)
 
 from pronav_ros.cli import SUBCOMMANDS, build_parser
 
@@ -104,3 +112,12 @@ def test_every_world_file_is_named_on_the_simulator_page_and_every_reference_bag
     ]
     assert [name for name in names if f"`{name}`" not in bags] == []
     assert {path.name for path in (ROOT / "bags" / "reference").iterdir()} == set(names)
+
+
+def test_an_output_shown_under_a_command_must_be_what_it_prints() -> None:
+    predict = next(doc for doc in page_commands("docs/cli.md") if doc.shown)
+    printed = '{"path_length": 33.93736754107378, "x0": 2.094392653589793}'
+    wrong = dataclasses.replace(predict, shown=('"path_length": 33.937, "x0": 2.0945',))
+    check_shown_output(dataclasses.replace(predict, shown=('"path_length": 33.937',)), printed)
+    with pytest.raises(AssertionError, match=r"the page shows 2\.0945"):
+        check_shown_output(wrong, printed)
