@@ -130,8 +130,12 @@ def run_fleet_demo(
                     _check_alive(nodes)
                 sim_time, wall_time = loop.clock - sim_start, time.perf_counter() - wall_start
                 progress(f"robots ended after {wall_time:.1f} s; stopping the nodes")
+                # a robot that collided and has not ended: the state its controller is in
                 states = {
-                    name: next((s for _, s in watch.states[marks[name] :] if s in ENDED), "TIMEOUT")
+                    name: next(
+                        (s for _, s in watch.states[marks[name] :] if s in ENDED),
+                        watch.state() if runs[name].collisions else "TIMEOUT",
+                    )
                     for name, watch in loop.robots.items()
                 }
         finally:
