@@ -24,7 +24,8 @@ waits no more for a robot that did not answer while its last command was a stop,
 answers again (a controller without a goal sends nothing: one idle robot must not hold a fleet
 to a step per lockstep_timeout); a robot told to move is always waited for, so a slow
 controller holds the loop rather than fall behind it. When no robot is waited for (every
-controller idle, or none), the world runs at real time, a step per dt of wall time. Pair
+controller idle, or none), the world runs at real time, a step per dt of wall time; a robot's
+first answer after that does not step (it may answer an older odometry), its next one does. Pair
 it with a controller that answers every odometry message (control_frequency 0).
 Each robot's odometry and scan messages are built once and refilled at every step (rclpy
 serializes a message when it is published).
@@ -202,6 +203,7 @@ class _RobotPorts:
     command_time: float = -math.inf  # sim time of the latest cmd_vel
     answered: bool = False
     awaited: bool = True  # lockstep: its answer is waited for (not after one it missed)
+    stepped_alone: bool = False  # lockstep: stepped at real time since its last answer
     laser: LaserScan | None = None  # built at the first scan, refilled after
 
 
@@ -369,6 +371,8 @@ class SimulatorNode(Node):
             # no robot to wait for (every controller idle): the steps of the wall time waited
             for _ in range(min(round(waited / self._dt), MAX_CATCH_UP_STEPS)):
                 self._advance()
+            for ports in self._robots.values():
+                ports.stepped_alone = True
 
     def _command(self, ports: _RobotPorts) -> Command:
         """The robot's command now: its last cmd_vel, or STOP once that is cmd_timeout old."""
@@ -458,7 +462,11 @@ class SimulatorNode(Node):
             self._reject(f"cmd_vel {error.cause}", f"{ports.prefix}cmd_vel refused: {error}")
             return
         ports.command_time = self._engine.time
-        ports.answered = ports.awaited = True
+        # after steps of its own the simulator may be a step ahead of this first answer (it
+        # answers an older odometry): it does not step, the answer to the newest one does (or
+        # lockstep_timeout), so that the loop does not run a step out of phase for good
+        ports.answered, ports.awaited = not ports.stepped_alone, True
+        ports.stepped_alone = False
         if float(self._values["real_time_factor"]) == 0.0 and all(
             robot.answered or not robot.awaited for robot in self._robots.values()
         ):
