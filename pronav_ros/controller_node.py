@@ -67,6 +67,7 @@ from pronav_core.navigation.supervisor import (
     ControlOutput,
     ControlSupervisor,
     GoalInput,
+    InputKind,
     Instant,
     Notice,
     NoticeKind,
@@ -291,8 +292,9 @@ class ControllerNode(Node):
             self.get_clock().now().nanoseconds * 1e-9, self._steady.now().nanoseconds * 1e-9
         )
 
-    def _reject(self, topic: str, error: conversions.ConversionError) -> None:
+    def _reject(self, topic: str, kind: InputKind, error: conversions.ConversionError) -> None:
         self._rejections.report(f"{topic} {error.cause}", f"{topic} message refused: {error}")
+        self._supervisor.on_refused(kind, str(error), self._now())
 
     def _on_odometry(self, data: bytes) -> None:
         self._taken["odometry"] += 1
@@ -300,7 +302,7 @@ class ControllerNode(Node):
             odometry = cdr.read_odometry(data)
             pose, velocity = conversions.fields_to_state(odometry, self._settings.odom_frame)
         except conversions.ConversionError as error:
-            self._reject("odom", error)
+            self._reject("odom", InputKind.ODOMETRY, error)
             return
         self._respond(
             self._supervisor.on_odometry(OdometryInput(odometry.stamp, pose, velocity, self._now()))
@@ -313,7 +315,7 @@ class ControllerNode(Node):
             scan = conversions.fields_to_scan(fields, self._settings.laser)
             taken = conversions.scan_time_of(fields)
         except conversions.ConversionError as error:
-            self._reject("scan", error)
+            self._reject("scan", InputKind.SCAN, error)
             return
         self._respond(self._supervisor.on_scan(ScanInput(taken, scan, self._now())))
 
@@ -322,7 +324,7 @@ class ControllerNode(Node):
         try:
             goal = conversions.goal_from_pose(msg, self._settings.odom_frame)
         except conversions.ConversionError as error:
-            self._reject("goal_pose", error)
+            self._reject("goal_pose", InputKind.GOAL, error)
             return
         self._respond(
             self._supervisor.on_goal(

@@ -62,6 +62,7 @@ from pronav_core.navigation.supervisor import (
     ControlOutput,
     ControlSupervisor,
     GoalInput,
+    InputKind,
     Instant,
     OdometryInput,
     Response,
@@ -503,6 +504,8 @@ class _Player:
             return self._counted(supervisor.on_goal(GoalInput(_stamp(message), goal, received)))
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
+            kind = InputKind.ODOMETRY if message.topic == topics.ODOM else InputKind.GOAL
+            supervisor.on_refused(kind, str(error), received)
             return None if scan is None else self.feed(scan, received)  # the scan on its own
 
     def _scan_input(self, message: BagMessage, received: Instant) -> ScanInput | None:
@@ -513,6 +516,7 @@ class _Player:
             taken = conversions.scan_time_of(fields)
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
+            self._supervisor().on_refused(InputKind.SCAN, str(error), received)
             return None
         return ScanInput(taken, scan, received)
 
