@@ -2,9 +2,10 @@
 replays in cause order.
 
 With every command the node adds to its `~/diagnostics` values the command's number, its
-trigger and value, when it answered, the header stamps and receipts of the odometry, scan
-and goal it answered, and how many messages of each it has taken (`record_values`); `pronav replay` reads them back
-(`command_record`) and feeds each recorded command exactly those inputs at those instants.
+trigger and value, when it answered, the header stamps and receipts of the odometry, scan and
+goal it answered, and how many messages of each it has taken (`record_values`). `pronav replay`
+reads them back (`command_record`) and feeds each recorded command exactly those inputs at
+those instants.
 Floats are written exactly (`pronav_ros.diagnostics` uses repr).
 """
 
