@@ -1,4 +1,5 @@
-# Set-up and checks. `make demo` and `make test` build .venv themselves from requirements.txt.
+# Set-up and checks. `make demo` and `make test` build .venv themselves from requirements.txt
+# (and tf2 and launch from ../shared/vendor where the OS has none: tools/build_ros_sources.py).
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -13,9 +14,11 @@ venv: $(STAMP)
 # Bytecode is compiled at install (pip's default), not left to the first import: where
 # PYTHONDONTWRITEBYTECODE is set (it is on the development machine) nothing compiled at an
 # import is kept, and every node would compile numpy, scipy and numba again: 5 s per start.
-$(STAMP): requirements.txt setup.py setup.cfg package.xml
+ROS_SOURCES := requirements-build.txt tools/build_ros_sources.py $(wildcard ../shared/vendor/*.tar.gz)
+$(STAMP): requirements.txt setup.py setup.cfg package.xml $(ROS_SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(BIN)/python tools/build_ros_sources.py $(VENV)
 	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
