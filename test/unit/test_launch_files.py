@@ -1,20 +1,23 @@
-"""The launch files, checked without ROS 2's `launch` (not on the package index used here).
+"""The launch files, loaded by ROS 2's `launch` and read as source.
 
-Each file of launch/ is read as Python source (ast): it must parse, start only executables that
-setup.py installs, name only package files that setup.py installs, import from this package
-only names that exist, and declare exactly the arguments (with their defaults) that its table
-in docs/launch.md lists. docs/launch.md also says how the files were run for real.
+Each file of launch/ is loaded as `ros2 launch` loads it (its imports run, its description is
+built) and must declare exactly the arguments, with their defaults, that its table in
+docs/launch.md lists. Its source (ast) must start only executables that setup.py installs and
+name only package files that setup.py installs, on every branch, the optional nodes too.
+test/ros/test_launch.py runs sim.launch.py with its nodes.
 """
 
 from __future__ import annotations
 
 import ast
 import glob
-import importlib
 import re
 from pathlib import Path
 
 import pytest
+from launch import LaunchContext
+from launch.launch_description_sources import get_launch_description_from_python_launch_file
+from launch.utilities import perform_substitutions
 
 from pronav_ros.cli.launcher import LauncherError, parameters_in_file
 from pronav_ros.controller_params import controller_parameter_specs
@@ -151,33 +154,6 @@ class LaunchFile:
     def share_files(self) -> set[str]:
         return {path for call in self.calls if (path := self.share_path(call)) is not None}
 
-    def arguments(self) -> dict[str, str]:
-        """Declared argument -> default as docs/launch.md writes it (<share>/... for a file
-        of the package)."""
-        declared = {}
-        for call in self.calls:
-            if call_name(call) != "DeclareLaunchArgument":
-                continue
-            name = text_of(call.args[0], self.constants)
-            default = keyword(call, "default_value")
-            assert default is not None, f"{name} has no default"
-            share = self.share_path(default) if isinstance(default, ast.Call) else None
-            declared[name] = (
-                f"<share>/{share}" if share is not None else text_of(default, self.constants)
-            )
-        return declared
-
-    def own_imports(self) -> list[tuple[str, str]]:
-        """(module, name) of every `from pronav_ros... / sim_node... import name`."""
-        return [
-            (node.module, alias.name)
-            for node in ast.walk(self.tree)
-            if isinstance(node, ast.ImportFrom)
-            and node.module
-            and node.module.split(".")[0] in ("pronav_ros", "pronav_core", "sim_node")
-            for alias in node.names
-        ]
-
 
 def documented_arguments(file_name: str) -> dict[str, str]:
     text = (ROOT / "docs" / "launch.md").read_text()
@@ -210,15 +186,35 @@ def test_a_launch_file_names_only_files_the_package_installs(path: Path) -> None
     assert files <= installed_share_files()
 
 
-@pytest.mark.parametrize("path", LAUNCH_FILES, ids=lambda path: path.name)
-def test_a_launch_file_imports_from_the_package_only_names_that_exist(path: Path) -> None:
-    for module, name in LaunchFile(path).own_imports():
-        assert hasattr(importlib.import_module(module), name), f"{module}.{name}"
+@pytest.fixture
+def share(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """The package's share folder in an ament index of its own (FindPackageShare finds it)."""
+    marker = tmp_path / "share" / "ament_index" / "resource_index" / "packages" / PACKAGE
+    marker.parent.mkdir(parents=True)
+    marker.touch()
+    (tmp_path / SHARE).mkdir()
+    monkeypatch.setenv("AMENT_PREFIX_PATH", str(tmp_path))
+    return tmp_path / SHARE
+
+
+def declared_arguments(path: Path, share: Path) -> dict[str, str]:
+    """Argument -> default as docs/launch.md writes it (<share>/... for a package file), from
+    the description `launch` builds from the file."""
+    description = get_launch_description_from_python_launch_file(str(path))
+    context = LaunchContext()
+    declared = {}
+    for argument in description.get_launch_arguments():
+        assert argument.default_value is not None, f"{argument.name} has no default"
+        default = perform_substitutions(context, argument.default_value)
+        declared[argument.name] = default.replace(str(share), "<share>")
+    return declared
 
 
 @pytest.mark.parametrize("path", LAUNCH_FILES, ids=lambda path: path.name)
-def test_a_launch_file_declares_exactly_the_arguments_docs_launch_md_lists(path: Path) -> None:
-    assert LaunchFile(path).arguments() == documented_arguments(path.name)
+def test_a_launch_file_declares_exactly_the_arguments_docs_launch_md_lists(
+    path: Path, share: Path
+) -> None:
+    assert declared_arguments(path, share) == documented_arguments(path.name)
 
 
 def test_parameters_in_file_takes_the_node_under_any_namespace_and_the_wildcard(
