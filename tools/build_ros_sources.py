@@ -1,6 +1,7 @@
 """Build ROS 2 Jazzy's tf2 and launch from ../shared/vendor into a virtual environment.
 
-Usage: `VENV/bin/python tools/build_ros_sources.py VENV` (the Makefile's `venv` target runs it).
+Usage: `python tools/build_ros_sources.py VENV [--requirements FILE]` (the Makefile's `venv`
+target runs it; FILE: the pinned requirements VENV was made from, requirements.txt by default).
 
 Where the OS already gives tf2_ros, launch and launch_ros (ROS 2 Jazzy's setup.bash sourced on a
 robot), nothing is done. Otherwise tf2, tf2_msgs, tf2_py, tf2_ros_py and composition_interfaces
@@ -62,11 +63,11 @@ def from_the_os(venv: Path) -> list[str]:
     return found
 
 
-def stamp_key() -> str:
+def stamp_key(requirements: Path) -> str:
     """A hash of the tarballs and the pinned requirements (the wheels built against)."""
     digest = hashlib.sha256()
     files = [VENDOR / name for name in TARBALLS]
-    files += [REQUIREMENTS, ROOT / "requirements.txt"]
+    files += [REQUIREMENTS, requirements]
     for path in files:
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
@@ -159,18 +160,29 @@ def build(venv: Path, work: Path) -> None:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("venv", type=Path, help="the virtual environment to install into")
-    venv = parser.parse_args().venv.absolute()
+    parser.add_argument(
+        "--requirements",
+        type=Path,
+        default=ROOT / "requirements.txt",
+        help="the pinned requirements the venv was made from (part of the stamp's key)",
+    )
+    arguments = parser.parse_args()
+    venv = arguments.venv.absolute()
     python = venv / "bin" / "python"
     if Path(sys.prefix).resolve() != venv.resolve():
         # the venv's own interpreter tells what it can import, and builds against its headers
-        os.execv(python, [str(python), __file__, str(venv)])
+        os.execv(python, [str(python), *sys.argv])
     os_modules = from_the_os(venv)
     if len(os_modules) == len(MODULES):
         print("build_ros_sources: tf2_ros and launch come from the OS; nothing to build")
         return 0
     stamp = venv / ".ros-sources"
     missing = missing_tools()
-    key = "" if any(not (VENDOR / name).is_file() for name in TARBALLS) else stamp_key()
+    key = (
+        ""
+        if any(not (VENDOR / name).is_file() for name in TARBALLS)
+        else stamp_key(arguments.requirements)
+    )
     if key and stamp.is_file() and stamp.read_text().strip() == key:
         return 0
     if missing:
