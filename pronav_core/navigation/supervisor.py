@@ -26,6 +26,11 @@ it a robot needs rules that no single observation can tell, and they live here, 
   announces REACHED again); a navigator that raises or commands a non-finite value fails the
   goal (FAILED) instead of killing the node;
 - commands: zero in REACHED, FAILED and STALE; none at all while there is no goal;
+- transforms: the node places goals and scans through TF and tells the supervisor which
+  transform it lacks (`on_transform`); one missing for transform_timeout, or one a refused
+  scan needs once scans are stale, makes the robot STALE with the frame pair named. A goal
+  the node cannot place yet (its frame's transform not there) preempts the last one and holds
+  the robot still, IDLE, until it is placed or its transform is missing too long;
 - scans: the navigator works out what a scan says (`observe_scan`) as the scan arrives, at
   the pose the robot had at the scan's stamp, from the latest odometry moved along its arc
   (its twist is known): back to a scan that lags it, forward to a scan that leads it (a laser
@@ -101,6 +106,7 @@ class SupervisorTiming:
     is taken for clocks out of step, and the scan is placed at the latest pose (with a Notice).
     clock_timeout: steady seconds the node clock may stand still (fall behind the steady clock)
     since the latest odometry before the inputs are stale: a stopped clock, not a slow one.
+    transform_timeout: age (s, node clock) beyond which a transform missing since is stale.
     """
 
     control_frequency: float = 0.0
@@ -108,6 +114,7 @@ class SupervisorTiming:
     scan_timeout: float = math.inf
     scan_lag_limit: float = 0.3
     clock_timeout: float = math.inf
+    transform_timeout: float = math.inf
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, object]) -> SupervisorTiming:
@@ -127,6 +134,7 @@ class SupervisorTiming:
             scan_timeout=number("scan_timeout", defaults.scan_timeout),
             scan_lag_limit=number("scan_lag_limit", defaults.scan_lag_limit),
             clock_timeout=number("clock_timeout", defaults.clock_timeout),
+            transform_timeout=number("transform_timeout", defaults.transform_timeout),
         )
 
 
@@ -151,11 +159,24 @@ class ScanInput:
 
 @dataclass(frozen=True)
 class GoalInput:
-    """A goal (already in the odometry frame) with its header stamp (s) and receipt."""
+    """A goal in the odometry frame with its header stamp (s) and receipt; goal None: a goal
+    the node cannot place in the odometry frame yet (its transform is missing)."""
 
     stamp: float
-    goal: Goal
+    goal: Goal | None
     received: Instant
+
+
+@dataclass(frozen=True)
+class MissingTransform:
+    """A transform the node needs and TF cannot give: the frame pair ("odom <- map"), why
+    (naming the pair: "no transform odom <- map: ..."), since when (node clock), and whether
+    the goal waits for it."""
+
+    pair: str
+    reason: str
+    since: Instant
+    holds_goal: bool = False
 
 
 class Trigger(enum.Enum):
@@ -279,6 +300,7 @@ class ControlSupervisor:
         self._answered = True  # nothing is waiting for an answer before the first odometry
         self._scan_observed = True  # the held scan was observed (or needs no observing)
         self._lead = 0.0  # furthest (s) an odometry stamp led the node clock (module doc)
+        self._missing: dict[str, MissingTransform] = {}
 
     # ------------------------------------------------------------ configuration
     @property
@@ -308,8 +330,14 @@ class ControlSupervisor:
 
     @property
     def goal(self) -> Goal | None:
-        """The goal pursued; None before the first and after REACHED or FAILED."""
+        """The goal pursued; None before the first, after REACHED or FAILED, and while the
+        goal waits for its transform."""
         return None if self._goal is None else self._goal.goal
+
+    @property
+    def has_goal(self) -> bool:
+        """Whether a goal is held, placed in the odometry frame or waiting for its transform."""
+        return self._goal is not None
 
     def input_ages(self, now: Instant) -> tuple[float, float]:
         """Ages (s, node clock) of the last odometry and scan (inf: none yet)."""
@@ -332,11 +360,24 @@ class ControlSupervisor:
                 f"node clock stood still {standstill:.2f} s since the last odometry "
                 f"(clock_timeout {timing.clock_timeout:g} s): is the clock source alive?"
             )
+        for missing in self._missing.values():
+            if input_age(missing.since, now) > timing.transform_timeout:
+                return missing.reason
         if self._scan is None:
-            return "no scan received yet"
+            return self._missing_text() or "no scan received yet"
         age = input_age(self._scan.received, now)
         if age > timing.scan_timeout:
-            return f"scan {age:.2f} s old (scan_timeout {timing.scan_timeout:g} s)"
+            return (
+                self._missing_text()
+                or f"scan {age:.2f} s old (scan_timeout {timing.scan_timeout:g} s)"
+            )
+        return None
+
+    def _missing_text(self) -> str | None:
+        """The first missing transform's text (None: none), named when scans are stale: a
+        scan that cannot be placed on the robot is refused."""
+        for missing in self._missing.values():
+            return missing.reason
         return None
 
     # ------------------------------------------------------------------ inputs
@@ -383,6 +424,8 @@ class ControlSupervisor:
         odometry unanswered (no goal was active), a step answering it now."""
         previous = self.goal
         self._goal = goal
+        if goal.goal is None and previous is not None:
+            self._controller.reset()  # the old goal is preempted by one not yet placed
         if previous is None and self._state in FINAL_STATES:
             # a new goal starts from IDLE: its outcome is a change of state even when it is
             # the last goal's (a goal reached at once announces REACHED again)
@@ -392,6 +435,24 @@ class ControlSupervisor:
             return Response(None, notices)
         response = self._step(goal.received, Trigger.GOAL)
         return Response(response.output, notices + response.notices)
+
+    def on_goal_relocated(self, goal: Goal) -> None:
+        """The goal, given in a frame that moves against the odometry frame (map), is somewhere
+        else in it now (a localization correction): pursued there, its stamp and receipt kept."""
+        if self._goal is not None:
+            self._goal = GoalInput(self._goal.stamp, goal, self._goal.received)
+
+    def on_transform(
+        self, pair: str, reason: str | None, now: Instant, holds_goal: bool = False
+    ) -> None:
+        """A transform the node needs (`pair`, "odom <- map") is missing for `reason` (kept with
+        the time it first went missing), or is there again (reason None)."""
+        if reason is None:
+            self._missing.pop(pair, None)
+            return
+        previous = self._missing.get(pair)
+        since = now if previous is None else previous.since
+        self._missing[pair] = MissingTransform(pair, reason, since, holds_goal)
 
     def on_timer(self, now: Instant) -> Response:
         """A tick of the control timer (control_frequency > 0): a step, if a goal is active."""
@@ -441,7 +502,9 @@ class ControlSupervisor:
             )
         return None
 
-    def _goal_notices(self, previous: Goal | None, goal: Goal) -> tuple[Notice, ...]:
+    def _goal_notices(self, previous: Goal | None, goal: Goal | None) -> tuple[Notice, ...]:
+        if goal is None:
+            return ()
         if previous is None:
             return (Notice(NoticeKind.GOAL, "new", f"goal ({goal.x:.3f}, {goal.y:.3f}) accepted"),)
         if goal == previous:
@@ -469,7 +532,7 @@ class ControlSupervisor:
         if self._scan_observed or scan is None or odometry is None:
             return NO_RESPONSE
         self._scan_observed = True
-        if goal is None or self._state is NavState.STALE:
+        if goal is None or goal.goal is None or self._state is NavState.STALE:
             return NO_RESPONSE  # no goal to observe for; a stale robot's navigator restarts
         pose, notices = self._scan_pose(scan.stamp, odometry)
         time = scan.stamp if not notices else odometry.stamp
@@ -520,6 +583,8 @@ class ControlSupervisor:
         reason = self.stale_reason(now)
         if reason is not None:
             return Response(self._output(STOP, NavState.STALE, reason, trigger, now))
+        if goal.goal is None:  # waiting for its transform: held still
+            return Response(self._output(STOP, NavState.IDLE, self._waiting_text(), trigger, now))
         odometry, scan = self._odometry, self._scan
         assert odometry is not None and scan is not None
         notices: tuple[Notice, ...] = ()
@@ -554,6 +619,12 @@ class ControlSupervisor:
         if result.state in FINAL_STATES:
             self._drop_goal()
         return Response(output, notices)
+
+    def _waiting_text(self) -> str:
+        for missing in self._missing.values():
+            if missing.holds_goal:
+                return f"goal waits for transform {missing.pair}"
+        return "goal waits for its transform"
 
     def _fault(
         self, cause: str, message: str, trigger: Trigger, now: Instant, notices: tuple[Notice, ...]

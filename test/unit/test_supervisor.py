@@ -504,3 +504,78 @@ def test_a_run_under_the_supervised_controller_is_the_navigators_own_bit_for_bit
         np.testing.assert_array_equal(
             getattr(supervised.trajectory, field), getattr(alone.trajectory, field)
         )
+
+
+TF_TIMING = SupervisorTiming(
+    control_frequency=0.0, odom_timeout=0.5, scan_timeout=0.5, transform_timeout=0.3
+)
+
+
+def test_a_transform_missing_beyond_its_timeout_stops_the_robot_naming_the_pair() -> None:
+    supervised = supervisor(TF_TIMING)
+    supervised.on_scan(scan(0.0))
+    supervised.on_goal(goal(0.0))
+    supervised.on_odometry(odometry(0.0))
+    reason = "no transform odom <- map: frame map does not exist"
+    supervised.on_transform("odom <- map", reason, at(0.1))
+    supervised.on_scan(scan(0.2))
+    still = supervised.on_odometry(odometry(0.2)).output
+    assert still is not None and still.state is not NavState.STALE  # within transform_timeout
+    supervised.on_transform("odom <- map", reason, at(0.3))  # the first time it went missing counts
+    supervised.on_scan(scan(0.45))
+    stopped = supervised.on_odometry(odometry(0.45)).output
+    assert stopped is not None and stopped.state is NavState.STALE and stopped.command == STOP
+    assert stopped.reason == reason
+    supervised.on_transform("odom <- map", None, at(0.5))
+    supervised.on_scan(scan(0.5))
+    resumed = supervised.on_odometry(odometry(0.5))
+    assert causes(resumed) == ["resumed"]
+    assert resumed.output is not None and resumed.output.state is not NavState.STALE
+
+
+def test_stale_scans_name_the_mount_transform_that_refused_them() -> None:
+    supervised = supervisor(TF_TIMING)
+    supervised.on_scan(scan(0.0))
+    supervised.on_goal(goal(0.0))
+    supervised.on_odometry(odometry(0.0))
+    reason = "transform base_link <- laser refused: laser tilted 0.300 rad"
+    supervised.on_transform("base_link <- laser", reason, at(0.25))  # scans refused from here
+    stopped = supervised.on_odometry(odometry(0.52)).output
+    assert stopped is not None and stopped.state is NavState.STALE
+    assert stopped.reason == reason  # not "scan 0.52 s old": why it is old
+
+
+def test_a_goal_waiting_for_its_transform_preempts_holds_the_robot_and_is_pursued_once_placed() -> (
+    None
+):
+    supervised, navigator = counted(TF_TIMING)
+    supervised.on_scan(scan(0.0))
+    supervised.on_goal(goal(0.0))
+    supervised.on_odometry(odometry(0.0))
+    waiting = GoalInput(0.1, None, at(0.1))
+    supervised.on_transform("odom <- map", "no transform odom <- map: not yet", at(0.1), True)
+    held = supervised.on_goal(waiting)
+    assert navigator.resets == 1 and supervised.goal is None and supervised.has_goal
+    supervised.on_scan(scan(0.2))
+    output = supervised.on_odometry(odometry(0.2)).output
+    assert output is not None and output.command == STOP and output.state is NavState.IDLE
+    assert output.reason == "goal waits for transform odom <- map" and held.output is None
+    supervised.on_scan(scan(0.5))
+    stale = supervised.on_odometry(odometry(0.5)).output
+    assert stale is not None and stale.state is NavState.STALE
+    assert stale.reason == "no transform odom <- map: not yet"
+    supervised.on_transform("odom <- map", None, at(0.55))
+    placed = supervised.on_goal(GoalInput(0.1, Goal(3.0, 1.0), at(0.55)))
+    assert causes(placed) == ["new"]
+    driven = supervised.on_odometry(odometry(0.6))
+    assert causes(driven) == ["resumed"] and driven.output is not None
+    assert driven.output.state is not NavState.STALE and supervised.goal == Goal(3.0, 1.0)
+
+
+def test_a_relocated_goal_is_pursued_where_it_is_now_without_a_goal_notice() -> None:
+    supervised, _ = driving()
+    supervised.on_goal_relocated(Goal(5.0, 0.2))
+    assert supervised.goal == Goal(5.0, 0.2)
+    response = supervised.on_odometry(odometry(0.1))
+    assert causes(response) == [] and response.output is not None
+    assert response.output.answered.goal == 0.0  # the goal message it answers is the same
