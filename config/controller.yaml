@@ -96,20 +96,21 @@ pronav_controller:
     # Publish cmd_vel as geometry_msgs/TwistStamped instead of Twist (Nav2's
     # enable_stamped_cmd_vel). Range: read-only (start-up only).
     use_stamped_cmd_vel: false
-    # Frame of the odometry pose; odometry and goals in any other frame are refused. Range: read-
-    # only (start-up only).
+    # Frame of the odometry pose, in which the robot is steered; odometry in any other frame is
+    # refused, goals in another frame are transformed into it through TF. Range: read-only (start-up
+    # only).
     odom_frame: "odom"
-    # Robot frame: frame of the stamped command and of the laser's pose. Range: read-only (start-up
-    # only).
+    # Robot frame: frame of the stamped command; the laser's mount is TF's base_frame <- the scans'
+    # frame (none needed for scans in base_frame). Range: read-only (start-up only).
     base_frame: "base_link"
-    # Frame of the scans; scans in any other frame are refused (no tf: the laser's pose in
-    # base_frame is laser_x, laser_y, laser_yaw). Range: read-only (start-up only).
-    laser_frame: "base_link"
-    # Laser position ahead of the base_frame origin (m). Range: [-10, 10]; read-only (start-up
-    # only).
-    laser_x: 0.0
-    # Laser position left of the base_frame origin (m). Range: [-10, 10]; read-only (start-up only).
-    laser_y: 0.0
-    # Laser yaw in base_frame (rad; pi for a laser mounted backwards). Range: [-3.14159, 3.14159];
-    # read-only (start-up only).
-    laser_yaw: 0.0
+    # A transform the controller needs (the goal's frame to odom_frame, the scans' frame to
+    # base_frame) that TF cannot give for this long, or whose latest is this old (s, node clock),
+    # stops the robot: state STALE naming the frame pair, until it comes back. Range: [0.01, 60].
+    transform_timeout: 1.0
+    # Largest tilt (rad) of the laser's scan plane from the robot's plane, upright or upside down
+    # (an upside-down laser's scan is mirrored); scans of a laser tilted more are refused. Range:
+    # [0, 1]; read-only (start-up only).
+    max_laser_tilt: 0.1
+    # A change of the goal frame's transform (a localization correction of map -> odom) that moves
+    # the goal in odom_frame by more than this (m) at once is logged as a jump. Range: [0, 100].
+    localization_jump_distance: 0.5

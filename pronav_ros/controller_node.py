@@ -46,7 +46,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.clock import Clock
+from rclpy.clock import Clock, JumpThreshold
 from rclpy.clock_type import ClockType
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
@@ -58,6 +58,7 @@ from rclpy.timer import Timer
 from rclpy.utilities import ok, try_shutdown
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
+from tf2_ros import Buffer, TransformListener
 from visualization_msgs.msg import MarkerArray
 
 from pronav_core.navigation.config import NavigatorConfig
@@ -66,7 +67,6 @@ from pronav_core.navigation.supervisor import (
     STOPPED_STATES,
     ControlOutput,
     ControlSupervisor,
-    GoalInput,
     Instant,
     Notice,
     NoticeKind,
@@ -84,6 +84,13 @@ from pronav_ros.controller_params import (
     NODE_NAME,
     NodeSettings,
     controller_parameter_specs,
+)
+from pronav_ros.frames import (
+    Frames,
+    GoalPlacement,
+    MissingTransformError,
+    ScanPlacement,
+    apply_placement,
 )
 from pronav_ros.node_runner import PUBLISHER_EVENTS, spin_until_stopped, stop_on_signals
 from pronav_ros.parameters import ParameterValue, check_updates, declare_parameters
@@ -132,6 +139,28 @@ class ControllerNode(Node):
             NoticeKind.FAULT: CauseLog(logger.get_child("navigator").error),
         }
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        # TF: filled by a listener on this node (its callbacks never wait: lookups are
+        # immediate and retried), kept across a managed node's deactivation
+        self._tf_buffer = Buffer()
+        self._tf_listener: TransformListener | None = None
+        # a node clock that goes back (a simulation reset) leaves transforms of a timeline
+        # that is gone: tf2 would ignore the new ones as old data (static ones stay)
+        self._clock_jump = self.get_clock().create_jump_callback(
+            JumpThreshold(min_forward=None, min_backward=Duration(seconds=-1.0)),
+            post_callback=lambda jump: self._tf_buffer.clear(),
+        )
+        self._frames = Frames(
+            self._tf_buffer,
+            self._settings.odom_frame,
+            self._settings.base_frame,
+            self._settings.max_laser_tilt,
+        )
+        self._goals = GoalPlacement(
+            self._frames,
+            self._settings.localization_jump_distance,
+            self._settings.transform_timeout,
+        )
+        self._scans = ScanPlacement(self._frames)
         self._commands_sent = 0
         self._diagnostics_time = -math.inf
         self._control_timer: Timer | None = None
@@ -179,6 +208,7 @@ class ControllerNode(Node):
             LaserScan, "scan", self._on_scan, qos_profile_sensor_data, raw=True
         )
         self.create_subscription(PoseStamped, "goal_pose", self._on_goal, reliable)
+        self._tf_listener = TransformListener(self._tf_buffer, self)
         self._restart_control_timer()
         self.create_timer(WATCHDOG_PERIOD, self._watchdog, clock=self._steady)
         self._publish_state()
@@ -255,6 +285,8 @@ class ControllerNode(Node):
             NavigatorConfig.from_parameters(self._values),
             SupervisorTiming.from_parameters(self._values),
         )
+        self._goals.jump_distance = self._settings.localization_jump_distance
+        self._goals.timeout = self._settings.transform_timeout
         if self._settings.control_frequency != control_frequency:
             self._restart_control_timer()
         self.get_logger().info(
@@ -305,25 +337,40 @@ class ControllerNode(Node):
         )
 
     def _on_scan(self, data: bytes) -> None:
+        now = self._now()
         try:
             fields = cdr.read_scan(data)
-            scan = conversions.fields_to_scan(fields, self._settings.laser)
+            mount = self._scans.mount(self._supervisor, fields.frame_id, fields.stamp, now)
+            scan = conversions.fields_to_scan(fields, mount)
         except conversions.ConversionError as error:
             self._reject("scan", error)
             return
-        self._respond(self._supervisor.on_scan(ScanInput(fields.stamp, scan, self._now())))
+        except MissingTransformError as missing:
+            self._rejections.report(
+                f"scan {missing.pair}", f"scan message refused: {missing.reason}"
+            )
+            return
+        self._respond(self._supervisor.on_scan(ScanInput(fields.stamp, scan, now)))
+        if self._supervisor.has_goal:  # a goal in map follows map -> odom
+            self._respond(
+                apply_placement(self._supervisor, self._goals, self._goals.refresh(now.node), now)
+            )
 
     def _on_goal(self, msg: PoseStamped) -> None:
+        now = self._now()
         try:
-            goal = conversions.goal_from_pose(msg, self._settings.odom_frame)
+            placement = self._goals.receive(msg)
         except conversions.ConversionError as error:
             self._reject("goal_pose", error)
             return
-        self._respond(
-            self._supervisor.on_goal(
-                GoalInput(conversions.stamp_to_seconds(msg.header.stamp), goal, self._now())
+        if placement.missing is not None:
+            self._rejections.report(
+                f"goal_pose {placement.missing.pair}",
+                f"goal_pose in '{msg.header.frame_id}' waits for its transform (up to "
+                f"transform_timeout {self._settings.transform_timeout:g} s): "
+                f"{placement.missing.reason}",
             )
-        )
+        self._respond(apply_placement(self._supervisor, self._goals, placement, now, msg))
 
     # --------------------------------------------------------------- control
     def _control_step(self) -> None:
@@ -332,7 +379,17 @@ class ControllerNode(Node):
     def _watchdog(self) -> None:
         """Stop the robot when inputs grow stale even if no control step runs (no odometry);
         without a goal, publish the diagnostics (input ages) every DIAGNOSTICS_PERIOD."""
-        if self._supervisor.goal is None:
+        if self._supervisor.has_goal and self._supervisor.goal is None:
+            now_instant = self._now()  # a goal waiting for its transform: try again
+            self._respond(
+                apply_placement(
+                    self._supervisor,
+                    self._goals,
+                    self._goals.refresh(now_instant.node),
+                    now_instant,
+                )
+            )
+        if not self._supervisor.has_goal:
             now = self._steady.now().nanoseconds * 1e-9
             if now - self._diagnostics_time >= DIAGNOSTICS_PERIOD:
                 self._publish_diagnostics(self._supervisor.state, self._supervisor.reason, {})

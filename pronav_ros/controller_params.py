@@ -8,12 +8,10 @@ config/controller.yaml and the table of docs/controller.md are checked against t
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 from pronav_core.navigation.config import NavigatorConfig
-from pronav_ros.conversions import DEFAULT_LASER, LaserMount
 from pronav_ros.parameters import ParameterSpec, ParameterValue
 
 NODE_NAME = "pronav_controller"
@@ -95,45 +93,43 @@ NODE_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
         "odom_frame",
         "odom",
-        "Frame of the odometry pose; odometry and goals in any other frame are refused",
+        "Frame of the odometry pose, in which the robot is steered; odometry in any other frame "
+        "is refused, goals in another frame are transformed into it through TF",
         read_only=True,
     ),
     ParameterSpec(
         "base_frame",
         "base_link",
-        "Robot frame: frame of the stamped command and of the laser's pose",
+        "Robot frame: frame of the stamped command; the laser's mount is TF's base_frame <- "
+        "the scans' frame (none needed for scans in base_frame)",
         read_only=True,
     ),
     ParameterSpec(
-        "laser_frame",
-        DEFAULT_LASER.frame,
-        "Frame of the scans; scans in any other frame are refused (no tf: the laser's pose in "
-        "base_frame is laser_x, laser_y, laser_yaw)",
+        "transform_timeout",
+        1.0,
+        "A transform the controller needs (the goal's frame to odom_frame, the scans' frame to "
+        "base_frame) that TF cannot give for this long, or whose latest is this old (s, node "
+        "clock), stops the robot: state STALE naming the frame pair, until it comes back",
+        minimum=0.01,
+        maximum=60.0,
+    ),
+    ParameterSpec(
+        "max_laser_tilt",
+        0.1,
+        "Largest tilt (rad) of the laser's scan plane from the robot's plane, upright or upside "
+        "down (an upside-down laser's scan is mirrored); scans of a laser tilted more are "
+        "refused",
+        minimum=0.0,
+        maximum=1.0,
         read_only=True,
     ),
     ParameterSpec(
-        "laser_x",
-        DEFAULT_LASER.pose.x,
-        "Laser position ahead of the base_frame origin (m)",
-        minimum=-10.0,
-        maximum=10.0,
-        read_only=True,
-    ),
-    ParameterSpec(
-        "laser_y",
-        DEFAULT_LASER.pose.y,
-        "Laser position left of the base_frame origin (m)",
-        minimum=-10.0,
-        maximum=10.0,
-        read_only=True,
-    ),
-    ParameterSpec(
-        "laser_yaw",
-        DEFAULT_LASER.pose.yaw,
-        "Laser yaw in base_frame (rad; pi for a laser mounted backwards)",
-        minimum=-math.pi,
-        maximum=math.pi,
-        read_only=True,
+        "localization_jump_distance",
+        0.5,
+        "A change of the goal frame's transform (a localization correction of map -> odom) "
+        "that moves the goal in odom_frame by more than this (m) at once is logged as a jump",
+        minimum=0.0,
+        maximum=100.0,
     ),
 )
 
@@ -153,7 +149,9 @@ class NodeSettings:
     use_stamped_cmd_vel: bool
     odom_frame: str
     base_frame: str
-    laser: LaserMount
+    transform_timeout: float
+    max_laser_tilt: float
+    localization_jump_distance: float
 
     @classmethod
     def from_values(cls, values: Mapping[str, ParameterValue]) -> NodeSettings:
@@ -164,5 +162,7 @@ class NodeSettings:
             use_stamped_cmd_vel=bool(values["use_stamped_cmd_vel"]),
             odom_frame=str(values["odom_frame"]),
             base_frame=str(values["base_frame"]),
-            laser=LaserMount.from_parameters(values),
+            transform_timeout=float(values["transform_timeout"]),
+            max_laser_tilt=float(values["max_laser_tilt"]),
+            localization_jump_distance=float(values["localization_jump_distance"]),
         )

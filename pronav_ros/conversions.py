@@ -12,7 +12,7 @@ from __future__ import annotations
 import array
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -32,6 +32,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import ColorRGBA, Header, String
 from visualization_msgs.msg import Marker, MarkerArray
 
+from pronav_core.transforms import Transform
 from pronav_core.types import Command, FloatArray, Goal, Pose2D, Scan, Velocity
 from sim_node.engine import CollisionEvent
 from sim_node.world import World
@@ -174,34 +175,13 @@ def fields_to_state(odometry: OdometryFields, odometry_frame: str) -> tuple[Pose
 
 @dataclass(frozen=True)
 class LaserMount:
-    """Where the scans come from: their frame and the laser's pose in the robot frame (there is
-    no tf here: the node's laser_frame, laser_x, laser_y and laser_yaw parameters)."""
+    """Where the scans come from: their frame and the laser's planar mount in the robot frame
+    (`pronav_core.transforms.planar_mount` of TF's robot frame <- scan frame); mirrored: the
+    laser is upside down, its beam at angle a points at -a from its heading."""
 
     frame: str
     pose: Pose2D
-
-    @classmethod
-    def from_parameters(cls, values: Mapping[str, object]) -> LaserMount:
-        """The mount of the node's parameter values; a name that is missing (a bag recorded
-        before these parameters existed) keeps its default, DEFAULT_LASER."""
-
-        def number(name: str, default: float) -> float:
-            value = values.get(name, default)
-            if not isinstance(value, int | float):
-                raise TypeError(f"{name} = {value!r} is not a number")
-            return float(value)
-
-        pose = DEFAULT_LASER.pose
-        return cls(
-            str(values.get("laser_frame", DEFAULT_LASER.frame)),
-            Pose2D(
-                number("laser_x", pose.x), number("laser_y", pose.y), number("laser_yaw", pose.yaw)
-            ),
-        )
-
-
-DEFAULT_LASER = LaserMount("base_link", Pose2D(0.0, 0.0, 0.0))
-"""The node's defaults: scans in base_link, the laser at its origin."""
+    mirrored: bool = False
 
 
 class ScanFields(NamedTuple):
@@ -243,8 +223,10 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     """A laser scan's fields as a core Scan, its ranges kept as REP-117 defines them.
 
     With a mount, a scan in any frame other than mount.frame is refused, and the Scan carries
-    the mount's pose; without one (a ROS-free run's own messages) the laser sits at the robot's
-    origin and the frame is not checked.
+    the mount's pose; a mirrored mount's scan becomes the scan of an upright laser at that pose
+    (its beams in reverse order, angle_min the negated last angle), so that the core sees every
+    return where it is. Without a mount (a ROS-free run's own messages) the laser sits at the
+    robot's origin and the frame is not checked.
 
     The geometry must be consistent: finite angles, angle_increment > 0, 0 <= range_min <
     range_max, between 1 and MAX_SCAN_BEAMS ranges, and as many ranges as the angles span
@@ -255,7 +237,7 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     """
     if mount is not None and fields.frame_id != mount.frame:
         raise ConversionError(
-            "header.frame_id", fields.frame_id, f"scans must be in laser_frame '{mount.frame}'"
+            "header.frame_id", fields.frame_id, f"scans must be in frame '{mount.frame}'"
         )
     angle_min = _finite("angle_min", fields.angle_min)
     angle_max = _finite("angle_max", fields.angle_max)
@@ -296,27 +278,41 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
             f"{count} beams",
             "no usable beam: every range is NaN or outside [range_min, range_max]",
         )
-    ranges.setflags(write=False)
     if mount is None:
+        ranges.setflags(write=False)
         return Scan(angle_min, increment, range_min, range_max, ranges)
+    if mount.mirrored:
+        ranges = ranges[::-1].copy()
+        angle_min = -(angle_min + increment * (count - 1))
+    ranges.setflags(write=False)
     return Scan(angle_min, increment, range_min, range_max, ranges, mount.pose)
 
 
-def goal_from_pose(msg: PoseStamped, odometry_frame: str) -> Goal:
+def goal_from_pose(
+    msg: PoseStamped, odometry_frame: str, to_odometry: Transform | None = None
+) -> Goal:
     """geometry_msgs/PoseStamped (RViz's "2D Goal Pose") as a Goal in the odometry frame.
 
-    There is no transform here: a goal in any frame other than `odometry_frame` is refused. The
-    orientation is ignored (the law steers to a position, not a final heading).
+    A goal in `odometry_frame` is taken as it is; one in another frame needs `to_odometry`,
+    the transform odometry frame <- the goal's frame (TF's, looked up by the node), and is
+    refused without it. The orientation is ignored (the law steers to a position).
     """
-    if msg.header.frame_id != odometry_frame:
+    x = _coordinate("pose.position.x", msg.pose.position.x)
+    y = _coordinate("pose.position.y", msg.pose.position.y)
+    frame = msg.header.frame_id
+    if frame == odometry_frame:
+        return Goal(x=x, y=y)
+    if to_odometry is None:
         raise ConversionError(
             "header.frame_id",
-            msg.header.frame_id,
-            f"goals must be in the odometry frame '{odometry_frame}' (no transforms here)",
+            frame,
+            f"goals must be in the odometry frame '{odometry_frame}' or one TF transforms to it",
         )
+    z = _finite("pose.position.z", msg.pose.position.z)
+    gx, gy, _ = to_odometry.apply((x, y, z))
     return Goal(
-        x=_coordinate("pose.position.x", msg.pose.position.x),
-        y=_coordinate("pose.position.y", msg.pose.position.y),
+        x=_coordinate(f"pose.position.x in '{odometry_frame}'", gx),
+        y=_coordinate(f"pose.position.y in '{odometry_frame}'", gy),
     )
 
 

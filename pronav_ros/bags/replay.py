@@ -9,6 +9,11 @@ the goal's lifecycle, control timing) and with the node's own conversions
   run's, never grows stale); a change starts a new navigator, as in the node;
 - odom, scan and goal_pose become its inputs; a refused message leaves the previous good value
   in use;
+- /tf and /tf_static fill a tf2 buffer, each message before any input recorded after it, and
+  goals and scans are placed through it as the node places them (`pronav_ros.frames`): the
+  goal in the odometry frame, the laser's mount. Static transforms replay exactly; a moving
+  one (map -> odom) is looked up as the bag's order has it, which may differ from the order
+  in which the node had it;
 - each recorded cmd_vel is compared with the supervisor's command for it.
 
 Which inputs a command answered. A recorder receives topics in its own order, not in the order
@@ -47,7 +52,6 @@ from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.supervisor import (
     ControlOutput,
     ControlSupervisor,
-    GoalInput,
     Instant,
     OdometryInput,
     Response,
@@ -60,11 +64,30 @@ from pronav_ros import command_record, conversions, diagnostics
 from pronav_ros.bags import topics
 from pronav_ros.bags.errors import BagError
 from pronav_ros.bags.reader import Bag, BagMessage
+from pronav_ros.frames import (
+    Frames,
+    GoalPlacement,
+    MissingTransformError,
+    ScanPlacement,
+    apply_placement,
+    tf2_module,
+    transform_message,
+)
 
 DEFAULT_TOLERANCE = 1e-6
 """Largest |dv| (m/s) or |dw| (rad/s) accepted between a replayed and a recorded command."""
 NAVIGATOR_FIELDS = tuple(item.name for item in dataclasses.fields(NavigatorConfig))
 INPUT_TOPICS = (topics.ODOM, topics.SCAN, topics.GOAL)
+TF_TOPICS = (topics.TF, topics.TF_STATIC)
+FRAME_DEFAULTS: dict[str, Any] = {
+    "odom_frame": "odom",
+    "base_frame": "base_link",
+    "max_laser_tilt": 0.1,
+    "localization_jump_distance": 0.5,
+    "transform_timeout": math.inf,
+}
+"""The node's TF parameters where a bag has none (a ROS-free run's, or one recorded before
+they existed): the node's defaults, but a transform never grows old, as inputs never do."""
 TRIGGER_TOPICS = {
     Trigger.ODOMETRY: topics.ODOM,
     Trigger.SCAN: topics.SCAN,
@@ -322,7 +345,17 @@ class _Player:
         self.tolerance = tolerance
         self.stop_at_mismatch = stop_at_mismatch
         self.parameters: dict[str, Any] = {}
-        self.laser = conversions.DEFAULT_LASER
+        self.buffer: Any = None  # a tf2_py.BufferCore, made at the bag's first transform
+        self.frames = Frames(None, "odom", "base_link", 0.0)
+        self.goals = GoalPlacement(self.frames, 0.0, math.inf)
+        self.scans = ScanPlacement(self.frames)
+        self._positions = {id(message): position for position, message in enumerate(bag.messages)}
+        self._transforms = [
+            (position, message)
+            for position, message in enumerate(bag.messages)
+            if message.topic in TF_TOPICS
+        ]
+        self._transforms_fed = 0
         self.supervisor: ControlSupervisor | None = None
         self.refused: list[str] = []
         self.steps = 0
@@ -335,6 +368,34 @@ class _Player:
     @property
     def frame(self) -> str:
         return str(self.parameters.get("odom_frame", "odom"))
+
+    def _setting(self, name: str) -> Any:
+        """A TF parameter of the bag, or FRAME_DEFAULTS'."""
+        return self.parameters.get(name, FRAME_DEFAULTS[name])
+
+    def _transforms_before(self, message: BagMessage) -> None:
+        """Every /tf and /tf_static message recorded before `message` into the buffer."""
+        position = self._positions[id(message)]
+        while (
+            self._transforms_fed < len(self._transforms)
+            and self._transforms[self._transforms_fed][0] < position
+        ):
+            recorded = self._transforms[self._transforms_fed][1]
+            self._transforms_fed += 1
+            tf2 = tf2_module()
+            if self.buffer is None:
+                self.buffer = tf2.BufferCore()
+                self.frames.buffer = self.buffer
+            static = recorded.topic == topics.TF_STATIC
+            for recorded_transform in recorded.message.transforms:
+                transform = transform_message(recorded_transform)
+                try:
+                    if static:
+                        self.buffer.set_transform_static(transform, "bag")
+                    else:
+                        self.buffer.set_transform(transform, "bag")
+                except tf2.TransformException as error:
+                    self.refused.append(f"{recorded.topic} at {recorded.time:.3f} s: {error}")
 
     def _supervisor(self) -> ControlSupervisor:
         assert self.supervisor is not None, "replay() sets the parameters first"
@@ -357,7 +418,12 @@ class _Player:
                 f"{self.bag.path}: stored navigator parameters are invalid: {error}"
             ) from None
         self.parameters = parameters
-        self.laser = conversions.LaserMount.from_parameters(parameters)
+        self.frames.odom_frame = str(self._setting("odom_frame"))
+        self.frames.base_frame = str(self._setting("base_frame"))
+        self.frames.max_tilt = float(self._setting("max_laser_tilt"))
+        self.goals.jump_distance = float(self._setting("localization_jump_distance"))
+        self.goals.timeout = float(self._setting("transform_timeout"))
+        self.scans.reframe()
         if self.supervisor is None:
             self.supervisor = ControlSupervisor(config, timing, self.make_controller)
         else:
@@ -371,30 +437,52 @@ class _Player:
         (ControlSupervisor.on_odometry), received at the same instant."""
         supervisor = self._supervisor()
         msg = message.message
+        self._transforms_before(message if scan is None else scan)
         try:
             if message.topic == topics.ODOM:
                 pose, velocity = conversions.odometry_to_state(msg, self.frame)
                 together = None if scan is None else self._scan_input(scan, received)
-                return self._counted(
+                output = self._counted(
                     supervisor.on_odometry(
                         OdometryInput(_stamp(message), pose, velocity, received), together
                     )
                 )
+                return self._refreshed(output, received) if together is not None else output
             if message.topic == topics.SCAN:
                 scan_input = self._scan_input(message, received)
-                return None if scan_input is None else self._counted(supervisor.on_scan(scan_input))
-            goal = conversions.goal_from_pose(msg, self.frame)
-            return self._counted(supervisor.on_goal(GoalInput(_stamp(message), goal, received)))
+                if scan_input is None:
+                    return None
+                return self._refreshed(self._counted(supervisor.on_scan(scan_input)), received)
+            placement = self.goals.receive(msg)
+            return self._counted(apply_placement(supervisor, self.goals, placement, received, msg))
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
             return None if scan is None else self.feed(scan, received)  # the scan on its own
 
+    def _refreshed(self, output: ControlOutput | None, now: Instant) -> ControlOutput | None:
+        """After a scan, as the node: a goal in a frame that moves against odom placed anew."""
+        supervisor = self._supervisor()
+        if not supervisor.has_goal:
+            return output
+        refreshed = self._counted(
+            apply_placement(supervisor, self.goals, self.goals.refresh(now.node), now)
+        )
+        return output if refreshed is None else refreshed
+
     def _scan_input(self, message: BagMessage, received: Instant) -> ScanInput | None:
-        """A scan message as the supervisor's input; None (and noted) when it is refused."""
+        """A scan message as the supervisor's input, placed on the robot through the bag's TF;
+        None (and noted) when it is refused."""
+        msg = message.message
         try:
-            scan = conversions.scan_to_core(message.message, self.laser)
+            mount = self.scans.mount(
+                self._supervisor(), msg.header.frame_id, _stamp(message), received
+            )
+            scan = conversions.scan_to_core(msg, mount)
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
+            return None
+        except MissingTransformError as missing:
+            self.refused.append(f"{message.topic} at {message.time:.3f} s: {missing.reason}")
             return None
         return ScanInput(_stamp(message), scan, received)
 
@@ -406,6 +494,12 @@ class _Player:
             trigger is None and supervisor.timing.control_frequency > 0.0
         ):
             return self._counted(supervisor.on_timer(now))
+        if supervisor.has_goal and supervisor.goal is None:  # as the node's watchdog
+            placed = self._counted(
+                apply_placement(supervisor, self.goals, self.goals.refresh(now.node), now)
+            )
+            if placed is not None:
+                return placed
         return self._counted(supervisor.on_watchdog(now))
 
     def _counted(self, response: Response) -> ControlOutput | None:

@@ -138,7 +138,7 @@ def controller_parameters_for(
     values.update(use_sim_time=True, control_frequency=0.0)
     if len(world.robots) > 1:  # the simulator (robot_namespaces auto) prefixes their frames
         frame = f"{spec.name}/base_link"
-        values.update(base_frame=frame, laser_frame=frame)
+        values.update(base_frame=frame)  # its scans are in it: no transform needed
     return values
 
 

@@ -105,31 +105,6 @@ def test_stale_odometry_stops_the_robot_and_the_goal_resumes_when_it_returns(
     assert controller.running()
 
 
-def test_goal_in_another_frame_is_refused_once_with_the_reason(
-    probe: Probe, start_controller: Callable[..., NodeProcess]
-) -> None:
-    commands = probe.record(Twist, "cmd_vel")
-    states = probe.record(String, STATE_TOPIC, LATCHED)
-    controller = start_controller()
-    robot = StandingRobot(probe)
-    for _ in range(20):
-        robot.send_goal(5.0, 0.0, frame="map")
-    refusal = (
-        "[pronav_controller.inputs]: goal_pose message refused: header.frame_id = "
-        "'map': goals must be in the odometry frame 'odom'"
-    )
-    assert wait_for_log(probe, controller, refusal)
-    assert probe.spin_until(lambda: last_state(states) is not None, WAIT)
-    probe.spin_for(0.3)
-    assert commands == []
-    assert last_state(states) == "IDLE"
-    assert controller.log().count("goal_pose message refused") == 1
-
-    robot.send_goal(5.0, 0.0)
-    assert probe.spin_until(lambda: last_state(states) == "TRACKING", WAIT)
-    assert controller.running()
-
-
 def refused_values(spec: ParameterSpec) -> list[object]:
     """A value of the wrong type and every out-of-range or unknown value for `spec`."""
     default = spec.default
@@ -227,7 +202,7 @@ def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
     other_frame = changed()
     other_frame.header.frame_id = "laser"
     return [
-        ("header.frame_id = 'laser': scans must be in laser_frame 'base_link'", other_frame),
+        ("scan message refused: no transform base_link <- laser", other_frame),
         ("len(ranges) = 100", changed(ranges=[1.0] * 100)),
         ("angle_increment = 0.0: must be > 0", changed(angle_increment=0.0)),
         ("angle_increment = 0.0: must be > 0", changed(angle_increment=-0.5)),

@@ -34,7 +34,7 @@ from rcl_interfaces.msg import ParameterType
 from rcl_interfaces.msg import ParameterValue as ParameterValueMsg
 from rcl_interfaces.srv import SetParameters
 from rclpy.qos import qos_profile_sensor_data
-from reliability_rig import DRIVING, Arrivals, log_count, unsafe_commands
+from reliability_rig import DRIVING, Arrivals, first_index, log_count, unsafe_commands
 from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
 from sensor_msgs.msg import LaserScan
 from standing_robot import is_zero
@@ -397,9 +397,9 @@ def geometry_cases() -> list[tuple[str, LaserScan, str, bool]]:
             False,
         ),
         (
-            "in frame 'laser', laser_frame 'base_link'",
+            "in frame 'laser', which TF does not know",
             in_frame(laser_scan(clear), "laser"),
-            "scans must be in laser_frame 'base_link'",
+            "scan message refused: no transform base_link <- laser",
             True,
         ),
     ]
@@ -570,6 +570,22 @@ def test_odometry_time_going_back_and_pose_jumps_restart_the_law_once(bench: Ben
 
 
 # --------------------------------------------------------------------------------- goals
+def expect_held_then_stale_for_map(bench: Bench, mark: Mark) -> None:
+    """A goal TF cannot place: zero Twist from its arrival (the goal before it preempted), STALE
+    after transform_timeout naming the frame pair, logged once."""
+    probe = bench.probe
+    assert probe.spin_until(
+        lambda: bench.state == "STALE" and is_zero(bench.commands.items[-1].message), WAIT
+    ), f"{mark.name}: state {bench.state}\n{bench.log_tail()}"
+    probe.spin_for(LINGER)
+    since = bench.commands.since(mark.commands)
+    held = first_index(since, is_zero)  # commands answered before the goal came may drive
+    assert held is not None and all(is_zero(c) for c in since[held:]), f"{mark.name}: drove on"
+    stale = [line for line in bench.log_since(mark) if "STALE:" in line]
+    assert len(stale) == 1 and "no transform odom <- map" in stale[0], stale
+    assert bench.state == "STALE"
+
+
 @pytest.mark.wall_clock
 def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(bench: Bench) -> None:
     probe = bench.probe
@@ -591,7 +607,6 @@ def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(bench
             (2 * MAX_COORDINATE, 0.0, "odom"),
             f"beyond {MAX_COORDINATE:g} m",
         ),
-        ("a goal in another frame", (*GOAL, "map"), "header.frame_id = 'map'"),
     ]
     for name, (x, y, frame), cause in refused:
         with bench.case(name) as mark:
@@ -604,16 +619,21 @@ def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(bench
             assert bench.state == "IDLE", f"{name}: state {bench.state}"
             assert bench.commands.since(mark.commands) == [], f"{name}: commands sent"
 
+    waiting = "goal_pose in 'map' waits for its transform"
+    with bench.case("a goal in 'map' with no map -> odom (no localization)") as mark:
+        bench.send_goal(*GOAL, "map")
+        expect_held_then_stale_for_map(bench, mark)
+        assert log_count(bench.controller, waiting) == 1, bench.log_tail()
+
     far = 0.9 * MAX_COORDINATE
     with bench.case(f"a goal {far:g} m away") as mark:
         bench.send_goal(far, 0.0)
         bench.wait_driving(mark.name)
         bench.expect_keeps_driving(mark)
-    with bench.case("a goal in another frame while driving (same cause: not logged again)") as mark:
+    with bench.case("a goal in 'map' while driving (same cause: not logged again)") as mark:
         bench.send_goal(*GOAL, "map")
-        bench.expect_keeps_driving(mark, unrefused=False)
-        assert log_count(bench.controller, "header.frame_id = 'map'") == 1
-        assert bench.pursues(far, 0.0), f"{mark.name}: the goal changed"
+        expect_held_then_stale_for_map(bench, mark)
+        assert log_count(bench.controller, waiting) == 1, bench.log_tail()
 
     with bench.case("a goal at the robot") as mark:
         bench.send_goal(0.0, 0.0)

@@ -14,8 +14,10 @@ from hypothesis import strategies as st
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import LaserScan
+from std_msgs.msg import Header
 from visualization_msgs.msg import Marker
 
+from pronav_core.transforms import Transform, planar_mount
 from pronav_core.types import Goal, NavState, Pose2D, Scan, Velocity
 from pronav_ros import conversions, diagnostics
 from pronav_ros.conversions import ConversionError
@@ -111,7 +113,7 @@ def test_scan_in_another_frame_than_the_lasers_is_refused_and_carries_the_mount(
     mount = conversions.LaserMount("base_scan", Pose2D(0.2, 0.0, math.pi))  # looking backwards
     msg = laser_scan()
     msg.header.frame_id = "base_link"
-    with pytest.raises(ConversionError, match="scans must be in laser_frame 'base_scan'"):
+    with pytest.raises(ConversionError, match="scans must be in frame 'base_scan'"):
         conversions.scan_to_core(msg, mount)
     msg.header.frame_id = "base_scan"
     scan = conversions.scan_to_core(msg, mount)
@@ -124,6 +126,66 @@ def test_scan_in_another_frame_than_the_lasers_is_refused_and_carries_the_mount(
     )
     assert scan.fov == pytest.approx((-1.0 + math.pi, 1.0 + math.pi))
     assert conversions.scan_to_core(msg).mount == Pose2D(0.0, 0.0, 0.0)  # no mount, no check
+
+
+def _one_return(angle: float, count: int = 360) -> LaserScan:
+    """A full-turn scan from -pi with a single return, 1 m away along `angle` (laser frame)."""
+    increment = 2.0 * math.pi / count
+    ranges = [math.inf] * count
+    ranges[round((angle + math.pi) / increment)] = 1.0
+    return LaserScan(
+        header=Header(frame_id="laser"),
+        angle_min=-math.pi,
+        angle_max=-math.pi + increment * (count - 1),
+        angle_increment=increment,
+        range_min=0.1,
+        range_max=10.0,
+        ranges=ranges,
+    )
+
+
+def _return_points(scan: Scan) -> np.ndarray:
+    returns = np.isfinite(scan.ranges)
+    return scan.points(scan.ranges[returns], scan.angles[returns])
+
+
+def test_an_obstacle_on_the_left_seen_by_an_upside_down_laser_stays_on_the_left() -> None:
+    # roll pi: the laser's y axis points to the robot's right, so it sees the robot's left
+    # at -pi/2; taken as an upright laser's, the obstacle would be on the right
+    transform = Transform((0.1, 0.0, 0.3), (1.0, 0.0, 0.0, 0.0))
+    planar = planar_mount(transform, 0.1)
+    mount = conversions.LaserMount("laser", planar.pose, planar.mirrored)
+    scan = conversions.scan_to_core(_one_return(-0.5 * math.pi), mount)
+    np.testing.assert_allclose(_return_points(scan), [[0.1, 1.0]], atol=1e-9)
+    assert scan.angle_increment > 0.0 and scan.ranges.size == 360
+    upright = conversions.LaserMount("laser", planar.pose)
+    upright_points = _return_points(conversions.scan_to_core(_one_return(-0.5 * math.pi), upright))
+    np.testing.assert_allclose(upright_points, [[0.1, -1.0]], atol=1e-9)
+
+
+def test_an_upside_down_laser_facing_backwards_sees_ahead_left_where_it_is() -> None:
+    # pitch pi: x backwards, y left, z down; ahead-left of the robot (+x, +y) is the laser's
+    # (-x, +y): its angle 3 pi / 4
+    planar = planar_mount(Transform((-0.2, 0.05, 0.2), (0.0, 1.0, 0.0, 0.0)), 0.1)
+    mount = conversions.LaserMount("laser", planar.pose, planar.mirrored)
+    scan = conversions.scan_to_core(_one_return(0.75 * math.pi), mount)
+    ((x, y),) = _return_points(scan)
+    assert x == pytest.approx(-0.2 - math.cos(0.75 * math.pi), abs=1e-9)
+    assert y == pytest.approx(0.05 + math.sin(0.75 * math.pi), abs=1e-9)
+    assert x > 0.0 and y > 0.0
+    # the laser's last beam (pi - increment) points at pi - (pi - increment) on the robot
+    assert math.remainder(scan.fov[0], 2.0 * math.pi) == pytest.approx(2.0 * math.pi / 360)
+
+
+def test_a_goal_in_another_frame_is_placed_by_the_transform_to_the_odometry_frame() -> None:
+    map_to_odom = Transform(
+        (1.0, -2.0, 0.0), (0.0, 0.0, math.sin(0.25 * math.pi), math.cos(0.25 * math.pi))
+    )
+    goal = conversions.goal_from_pose(goal_pose(3.0, 0.0, frame="map"), "odom", map_to_odom)
+    assert goal.x == pytest.approx(1.0) and goal.y == pytest.approx(1.0)
+    far = Transform((9.9e5, 0.0, 0.0))
+    with pytest.raises(ConversionError, match=r"pose\.position\.x in 'odom'.*beyond"):
+        conversions.goal_from_pose(goal_pose(2e4, 0.0, frame="map"), "odom", far)
 
 
 def test_scan_whose_angle_max_excludes_the_last_beam_is_accepted() -> None:
@@ -176,7 +238,7 @@ def test_goal_in_the_odometry_frame_is_accepted() -> None:
 
 
 def test_goal_in_another_frame_is_refused_saying_which_frame_is_expected() -> None:
-    with pytest.raises(ConversionError, match=r"'map'.*'odom'") as raised:
+    with pytest.raises(ConversionError, match=r"'map'.*'odom' or one TF transforms") as raised:
         conversions.goal_from_pose(goal_pose(3.0, -4.0, frame="map"), "odom")
     assert raised.value.cause == raised.value.field + ": " + raised.value.reason
 
