@@ -244,6 +244,7 @@ class GoalPlacement:
         self._follow = False
         self._used: Transform | None = None
         self._goal: Goal | None = None
+        self._missing = False  # the last placement said the transform was missing
 
     def receive(self, message: PoseStamped) -> Placement:
         """A new goal message; ConversionError when its values cannot be a goal."""
@@ -252,10 +253,12 @@ class GoalPlacement:
             goal = goal_from_pose(message, odom)  # refused values raise before any state
             self.replaced_pair, self.pair = self.pair, None
             self.message, self._follow, self._used, self._goal = message, False, None, goal
+            self._missing = False
             return Placement(goal)
         goal_from_pose(message, odom, Transform())  # the message's own values checked first
         self.replaced_pair, self.pair = self.pair, frame_pair(odom, frame)
         self.message, self._follow, self._used, self._goal = message, False, None, None
+        self._missing = False
         placement = self._place(stamp_to_seconds(message.header.stamp), None)
         assert placement is not None  # a goal not placed before is always a new placement
         return placement
@@ -277,6 +280,7 @@ class GoalPlacement:
         try:
             found = self.frames.lookup(self.frames.odom_frame, frame, stamp)
         except MissingTransformError as missing:
+            self._missing = True
             return Placement(self._goal, missing)
         if (
             stamp is None
@@ -285,6 +289,7 @@ class GoalPlacement:
             and now - found.stamp > self.timeout
         ):
             # the goal stays where the last transform put it; the supervisor stops the robot
+            self._missing = True
             return Placement(
                 self._goal,
                 MissingTransformError(
@@ -295,7 +300,11 @@ class GoalPlacement:
                 ),
             )
         if self._goal is not None and found.transform == self._used:
-            return None
+            if not self._missing:
+                return None
+            self._missing = False  # fresh again, unchanged: the supervisor is told so
+            return Placement(self._goal)
+        self._missing = False
         goal = goal_from_pose(self.message, self.frames.odom_frame, found.transform)
         notes: tuple[str, ...] = () if found.note is None else (found.note,)
         previous = self._goal
@@ -330,8 +339,11 @@ def apply_placement(
     one, a refresh of the goal held; its missing transform reported, its notes as Notices."""
     if placement is None:
         return NO_RESPONSE
+    # one cause per kind of note: a localization jumping at every scan is not a log line each
     notices = tuple(
-        Notice(NoticeKind.GOAL if "not held" in note else NoticeKind.DISCONTINUITY, note, note)
+        Notice(NoticeKind.GOAL, "goal stamp not held", note)
+        if "not held" in note
+        else Notice(NoticeKind.DISCONTINUITY, f"transform {goals.pair} jumped", note)
         for note in placement.notes
     )
     pair = goals.pair

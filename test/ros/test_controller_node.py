@@ -317,6 +317,7 @@ def test_stamped_commands_come_in_the_robot_frame(
     commands = probe.record(TwistStamped, "cmd_vel")
     start_controller(use_stamped_cmd_vel=True, base_frame="robot_base")
     robot = StandingRobot(probe)
+    robot.scan.header.frame_id = "robot_base"  # the laser at the robot's origin: no TF needed
     robot.send_goal(5.0, 0.0)
     assert probe.spin_until(lambda: bool(commands) and commands[-1].twist.linear.x > 0.0, WAIT)
     assert commands[-1].header.frame_id == "robot_base"

@@ -9,6 +9,7 @@ The robot is the project's simulator in lockstep sim time, or the probe standing
 from __future__ import annotations
 
 import math
+import signal
 import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -234,5 +235,52 @@ def test_the_laser_mount_comes_from_tf_and_a_tilted_laser_is_refused_naming_the_
     robot.scan.header.frame_id = "laser"
     assert probe.spin_until(
         lambda: last_state(states) == "TRACKING" and commands[-1].linear.x > 0.0, WAIT
+    ), controller.log()
+    assert controller.running()
+
+
+def test_a_goal_in_map_whose_transform_stops_coming_stops_the_robot_until_it_comes_back(
+    probe: Probe, processes: Callable[..., NodeProcess]
+) -> None:
+    commands = probe.record(Twist, "cmd_vel", 1000)
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = processes(
+        "controller",
+        [
+            executable("controller"),
+            # inputs may pause while the probe waits for a process: only the transform ages
+            *ros_arguments(
+                {
+                    "control_frequency": 0.0,
+                    "transform_timeout": 0.3,
+                    "odom_timeout": 3.0,
+                    "scan_timeout": 3.0,
+                }
+            ),
+        ],
+    )
+    localization = ["--moving", "map", "odom", "-1.0", "0.0", "0.0"]  # on /tf at 20 Hz
+    publisher = processes("tf_publisher", [sys.executable, str(TF_PUBLISHER), *localization])
+    robot = StandingRobot(probe)
+    robot.send_goal(3.0, 0.0, frame="map")  # (4, 0) in odom
+    assert probe.spin_until(
+        lambda: bool(commands) and commands[-1].linear.x > 0.0 and last_state(states) == "TRACKING",
+        WAIT,
+    ), controller.log()
+    assert "goal (4.000, 0.000) accepted" in controller.log()
+    # (a goal sent before the node had the first /tf may have waited for it: STALE, resumed)
+    lines = len(controller.log().splitlines())
+
+    publisher.stop(signal.SIGKILL)  # the localization dies: its latest map -> odom grows old
+    assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT), controller.log()
+    assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
+    stale = [line for line in controller.log().splitlines()[lines:] if "STALE:" in line]
+    assert len(stale) == 1 and "transform odom <- map is " in stale[0], stale
+    assert "s old (transform_timeout 0.3 s)" in stale[0], stale
+
+    processes("tf_publisher", [sys.executable, str(TF_PUBLISHER), *localization])
+    assert probe.spin_until(
+        lambda: last_state(states) in ("TRACKING", "ALIGNING") and commands[-1].linear.x > 0.0,
+        WAIT,
     ), controller.log()
     assert controller.running()

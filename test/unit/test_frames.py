@@ -107,6 +107,10 @@ def test_a_goal_in_map_follows_map_to_odom_and_a_jump_is_noted(buffer: tf2.Buffe
     assert old is not None and old.missing is not None and old.goal == jumped.goal
     assert old.missing.reason == "transform odom <- map is 1.30 s old (transform_timeout 1 s)"
     assert old.missing.since == pytest.approx(10.2)
+    buffer.set_transform(stamped("odom", "map", 1.1, 0.0, 0.0, stamp=11.6), "test")
+    back = goals.refresh(11.6)  # the same transform, fresh again: said, so the robot goes on
+    assert back is not None and back.missing is None and back.goal == jumped.goal
+    assert goals.refresh(11.65) is None
 
 
 def test_a_goal_ahead_of_the_robot_is_placed_once_at_its_stamp(buffer: tf2.BufferCore) -> None:

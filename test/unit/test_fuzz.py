@@ -209,7 +209,7 @@ def core_scans(draw: st.DrawFn) -> Scan:
     mount = draw(
         mostly(
             st.just(LASER_AT_ORIGIN),
-            st.builds(  # the node's laser_* ranges
+            st.builds(  # a mount anywhere within 10 m of the robot, facing anywhere
                 Pose2D, st.floats(-10.0, 10.0), st.floats(-10.0, 10.0), st.floats(-math.pi, math.pi)
             ),
         )
