@@ -19,6 +19,10 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
+  <!-- the controller's TF: tf2_ros's Buffer and TransformListener, tf2_py's BufferCore -->
+  <exec_depend>tf2_ros_py</exec_depend>
+  <exec_depend>tf2_py</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-numba</exec_depend>

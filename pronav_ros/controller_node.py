@@ -8,7 +8,9 @@ the log.
 
 Topics (relative names, so a namespace puts a robot's controller beside its simulator):
   subscribes  odom (nav_msgs/Odometry), goal_pose (geometry_msgs/PoseStamped, as RViz's
-              "2D Goal Pose"), scan (sensor_msgs/LaserScan, sensor-data QoS)
+              "2D Goal Pose", in any frame TF joins to odom_frame), scan (sensor_msgs/LaserScan,
+              sensor-data QoS, placed on the robot by TF), /tf and /tf_static (tf2_ros's
+              TransformListener; `pronav_ros.frames` places goals and scans)
   publishes   cmd_vel (Twist, or TwistStamped with use_stamped_cmd_vel), ~/state
               (std_msgs/String, transient local: the NavState name), ~/plan (nav_msgs/Path, the
               predicted path (42)), ~/subgoal (PoseStamped: the point steered to now),
