@@ -23,13 +23,19 @@ queue; a command that takes effect inside a step splits the step there); respons
 makes v and w follow the delayed command through a first-order lag on top of the acceleration
 limits, per piece of length h: v += clip((v_cmd - v)(1 - exp(-h / tau)), -a_max h, a_max h),
 held over the piece; odometry_noise adds seeded Gaussian noise (one draw per step) to the
-reported twist, and the odometry pose (`odometry`) integrates the noisy twist along each piece
-the robot drove. The true pose (`pose`) is used for contacts and the laser.
+reported twist, and odometry_drift scales it and turns it by a heading error per metre driven
+(a deterministic drift); the odometry pose (`odometry`) integrates the reported twist along each
+piece the robot drove. The true pose (`pose`) is used for contacts and the laser.
+
+The laser sits at the world's laser mount: beams start there and, for a laser mounted upside
+down, beam angle a looks along heading - a (`laser_scan`, what its driver reports); `scan` gives
+the same returns as an upright scan at the mount's planar pose, what a navigator reads.
 """
 
 from __future__ import annotations
 
 import collections
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -44,6 +50,7 @@ from sim_node.geometry import (
     distance_to_segments,
     nearest_points_on_segments,
 )
+from sim_node.localization import map_to_odom
 from sim_node.motion import TrackSet
 from sim_node.raycast import cast_circles, cast_rays, cast_segments
 from sim_node.sweep import (
@@ -100,13 +107,13 @@ class _RobotState:
     reported: set[ObstacleKey] = field(default_factory=set)  # touched, already reported
     command: Command = STOP  # in effect (with command_latency)
     queue: collections.deque[tuple[float, Command]] = field(default_factory=collections.deque)
-    odometry: tuple[float, float, float, float, float] | None = None  # x, y, yaw, v, w if noisy
+    odometry: tuple[float, float, float, float, float] | None = None  # x, y, yaw, v, w if inexact
     history: list[tuple[float, Motion, float]] = field(default_factory=list)  # for sweep_time
 
     @classmethod
-    def start(cls, spec: RobotSpec, noisy_odometry: bool) -> _RobotState:
+    def start(cls, spec: RobotSpec, exact_odometry: bool) -> _RobotState:
         pose = spec.pose
-        odometry = (pose.x, pose.y, pose.yaw, 0.0, 0.0) if noisy_odometry else None
+        odometry = None if exact_odometry else (pose.x, pose.y, pose.yaw, 0.0, 0.0)
         return cls(spec, pose.x, pose.y, pose.yaw, odometry=odometry)
 
 
@@ -158,8 +165,21 @@ class Engine:
     def __init__(self, world: World, seed: int = 0) -> None:
         self.world = world
         self._polygons = PolygonSet(world.polygons)
-        self._angle_min = world.laser.angle_min
-        self._angle_increment = world.laser.angle_increment
+        laser = world.laser
+        mount = laser.mount
+        self._angle_min = laser.angle_min
+        self._angle_increment = laser.angle_increment
+        self._mount = mount.planar
+        self._mirrored = mount.upside_down
+        self._offset = (mount.x, mount.y) if (mount.x, mount.y) != (0.0, 0.0) else None
+        # the laser's beams in the robot frame: beam i along beam_start + i beam_step
+        sign = -1.0 if self._mirrored else 1.0
+        self._beam_start = mount.heading + sign * laser.angle_min
+        self._beam_step = sign * laser.angle_increment
+        # the same beams as an upright fan (increasing angles) from fan_start, reversed if mirrored
+        self._fan_start = self._beam_start + (
+            self._beam_step * (laser.beams - 1) if self._mirrored else 0.0
+        )
         self._tracks = TrackSet([circle.track for circle in world.moving_circles])
         self._moving_radii = np.array([c.radius for c in world.moving_circles], dtype=np.float64)
         self._seed = seed
@@ -171,8 +191,8 @@ class Engine:
             self._seed = seed
         self._rng = np.random.default_rng(self._seed)
         self._odometry_rng = np.random.default_rng([self._seed, 1])
-        noisy = self.world.dynamics.noisy_odometry
-        self._robots = {spec.name: _RobotState.start(spec, noisy) for spec in self.world.robots}
+        exact = self.world.dynamics.exact_odometry
+        self._robots = {spec.name: _RobotState.start(spec, exact) for spec in self.world.robots}
         self._time = 0.0
         self._generation = 0
         self._cache: dict[str, tuple[int, _Surroundings]] = {}
@@ -203,14 +223,19 @@ class Engine:
         return Velocity(state.v, state.w)
 
     def odometry(self, name: str = DEFAULT_ROBOT_NAME) -> tuple[Pose2D, Velocity]:
-        """What the robot reports: the twist with its noise and the pose integrated from it.
+        """What the robot reports: the twist with its drift and noise, the pose integrated from it.
 
-        Without odometry noise it is the true pose and velocity."""
+        Without odometry noise and drift it is the true pose and velocity."""
         state = self._state(name)
         if state.odometry is None:
             return Pose2D(state.x, state.y, state.yaw), Velocity(state.v, state.w)
         x, y, yaw, v, w = state.odometry
         return Pose2D(x, y, yaw), Velocity(v, w)
+
+    def map_to_odom(self, name: str = DEFAULT_ROBOT_NAME) -> Pose2D:
+        """The correction map -> odom that puts the robot's odometry pose on its true pose (the
+        world's frame is map; sim_node.localization)."""
+        return map_to_odom(self.pose(name), self.odometry(name)[0])
 
     def distance_travelled(self, name: str = DEFAULT_ROBOT_NAME) -> float:
         """Length (m) of the path the robot's centre has driven since the last reset."""
@@ -450,17 +475,25 @@ class Engine:
     def _integrate_odometry(
         self, state: _RobotState, driven: list[tuple[float, Motion, float]]
     ) -> None:
-        """The odometry pose moved by the noisy twist (one noise draw per step) along each
-        piece the robot drove, for as long as it drove it."""
+        """The odometry pose moved by the reported twist (the drifting twist plus one noise
+        draw per step) along each piece the robot drove, for as long as it drove it."""
         assert state.odometry is not None
         dynamics = self.world.dynamics
-        noise_v = float(self._odometry_rng.normal(0.0, dynamics.odometry_noise_v))
-        noise_w = float(self._odometry_rng.normal(0.0, dynamics.odometry_noise_w))
+        noise_v, noise_w = 0.0, 0.0
+        if dynamics.noisy_odometry:
+            noise_v = float(self._odometry_rng.normal(0.0, dynamics.odometry_noise_v))
+            noise_w = float(self._odometry_rng.normal(0.0, dynamics.odometry_noise_w))
+
+        def reported(v: float, w: float) -> tuple[float, float]:
+            v_scale, w_scale = 1.0 + dynamics.odometry_drift_v, 1.0 + dynamics.odometry_drift_w
+            turn = dynamics.odometry_drift_yaw * abs(v)
+            return v * v_scale + noise_v, w * w_scale + turn + noise_w
+
         x, y, yaw, _, _ = state.odometry
         for _, motion, duration in driven:
-            reported = Motion(x, y, yaw, motion.v + noise_v, motion.w + noise_w, duration, 0.0)
-            x, y, yaw = reported.at(duration)
-        state.odometry = (x, y, _wrap(yaw), state.v + noise_v, state.w + noise_w)
+            v, w = reported(motion.v, motion.w)
+            x, y, yaw = Motion(x, y, yaw, v, w, duration, 0.0).at(duration)
+        state.odometry = (x, y, _wrap(yaw), *reported(state.v, state.w))
 
     def _remember(self, state: _RobotState, driven: list[tuple[float, Motion, float]]) -> None:
         """Keep the pieces driven within the last sweep_time (a scan's beams look back)."""
@@ -648,11 +681,13 @@ class Engine:
         return f"{kind} {index}"
 
     # ------------------------------------------------------------------ sensing
-    def scan(self, name: str = DEFAULT_ROBOT_NAME) -> Scan:
-        """A laser scan from the robot's current pose (REP-117 values, robot frame).
+    def laser_scan(self, name: str = DEFAULT_ROBOT_NAME) -> Scan:
+        """A laser scan from the robot's current pose as the laser reports it (REP-117 values,
+        laser frame: beam i at the laser's angle_min + i angle_increment, mirrored in the robot
+        frame when the laser is upside down; mount left at the origin, /tf_static says it).
 
         Every obstacle is where it is at the scan's instant; with laser.sweep_time > 0 each beam
-        is taken at its own instant of the sweep (swept_ranges)."""
+        is taken at its own instant of the sweep (swept_ranges). Each call draws new noise."""
         laser = self.world.laser
         swept = laser.sweep_time > 0.0
         ranges = self._swept_ranges(name) if swept else self._instant_ranges(name)
@@ -664,12 +699,43 @@ class Engine:
             self._angle_min, self._angle_increment, laser.range_min, laser.range_max, ranges
         )
 
+    def scan(self, name: str = DEFAULT_ROBOT_NAME) -> Scan:
+        """The returns of a new `laser_scan` as a navigator reads them: an upright scan at the
+        laser's planar pose (Scan.mount). An upside-down laser's ranges come reversed, beam j
+        at -(angle_max) + j angle_increment, so that each looks where it looked."""
+        measured = self.laser_scan(name)
+        if not self._mirrored:
+            return dataclasses.replace(measured, mount=self._mount)
+        last = measured.angle_min + measured.angle_increment * (measured.ranges.size - 1)
+        return dataclasses.replace(
+            measured, angle_min=-last, ranges=measured.ranges[::-1].copy(), mount=self._mount
+        )
+
+    def _laser_origin(self, x: FloatArray, y: FloatArray, yaw: FloatArray) -> FloatArray:
+        """Where the laser is, (k, 2), for robot poses (x, y, yaw) given as arrays (k,)."""
+        if self._offset is None:
+            return np.column_stack((x, y))
+        mount_x, mount_y = self._offset
+        cos_yaw, sin_yaw = np.cos(yaw), np.sin(yaw)
+        return np.column_stack(
+            (x + cos_yaw * mount_x - sin_yaw * mount_y, y + sin_yaw * mount_x + cos_yaw * mount_y)
+        )
+
     def _instant_ranges(self, name: str) -> FloatArray:
+        """The laser's ranges now, in the laser's beam order."""
         state = self._state(name)
         laser = self.world.laser
-        origin = np.array([state.x, state.y])
-        angle_min = state.yaw + self._angle_min
         around = self._surroundings(name)
+        circle_gaps: FloatArray | None = around.circle_distances
+        edge_distances: FloatArray | None = around.edge_distances
+        if self._offset is None:
+            origin = np.array([state.x, state.y])
+        else:  # the distances from the robot centre do not serve
+            origin = self._laser_origin(
+                np.array([state.x]), np.array([state.y]), np.array([state.yaw])
+            )[0]
+            circle_gaps = edge_distances = None
+        angle_min = state.yaw + self._fan_start
         ranges = cast_circles(
             origin,
             angle_min,
@@ -677,7 +743,7 @@ class Engine:
             laser.beams,
             around.circles,
             laser.range_max,
-            around.circle_distances,
+            circle_gaps,
         )
         if self._polygons.edge_count:
             ranges = np.minimum(
@@ -690,10 +756,10 @@ class Engine:
                     self._polygons.starts,
                     self._polygons.ends,
                     laser.range_max,
-                    around.edge_distances,
+                    edge_distances,
                 ),
             )
-        return ranges
+        return ranges[::-1].copy() if self._mirrored else ranges
 
     def _poses_at(self, name: str, times: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The robot's true (x, y, yaw) at past `times` (sorted), from the pieces it drove."""
@@ -719,15 +785,16 @@ class Engine:
         )
 
     def _swept_ranges(self, name: str) -> FloatArray:
-        """Beam i taken at t - sweep_time + i sweep_time / (beams - 1), from the robot's true
-        pose then, against every obstacle (other robots and moving circles) where it was then."""
+        """Beam i taken at t - sweep_time + i sweep_time / (beams - 1), from the laser where the
+        robot's true pose put it then, against every obstacle (other robots and moving circles)
+        where it was then."""
         laser = self.world.laser
         sweep = laser.sweep_time
         beams = laser.beams
         times = self._time - sweep + sweep * np.arange(beams) / max(beams - 1, 1)
         x, y, yaw = self._poses_at(name, times)
-        origins = np.column_stack((x, y))
-        angles = yaw + self._angle_min + self._angle_increment * np.arange(beams)
+        origins = self._laser_origin(x, y, yaw)
+        angles = yaw + self._beam_start + self._beam_step * np.arange(beams)
         per_beam: list[FloatArray] = []
         for other in self._robots:
             if other != name:

@@ -5,8 +5,11 @@ laser period (1 / laser.rate) has elapsed since the last one, at a control insta
 laser is in one of its dropouts; a controller always sees its robot's newest scan (None before
 the first); a new scan goes to the controller's `observe_scan` first, taken where the robot is at
 that instant, as the controller node passes it on arrival. A controller is given the robot's
-odometry (pose and twist as the robot reports them: with the world's odometry noise, drifting
-from the truth) and the goal where it is at that instant (goals may move).
+odometry (pose and twist as the robot reports them: with the world's odometry noise and drift,
+drifting from the truth) and the goal where it is at that instant (goals may move). In a world
+with a `localization:` block the goal is given in map and the controller gets it in odom,
+through the latest correction map -> odom released (sim_node.localization; before the first,
+odom is map: they coincide at the start), as a controller node transforms it through TF.
 
 Which robots are driven: a single controller drives one robot (`robot`, default the first), the
 others stand still; a mapping name -> controller drives the robots it names; a factory
@@ -27,8 +30,17 @@ from typing import cast
 
 import numpy as np
 
-from pronav_core.types import Controller, FloatArray, Goal, Observation, Scan, StepResult
+from pronav_core.types import (
+    Controller,
+    FloatArray,
+    Goal,
+    Observation,
+    Pose2D,
+    Scan,
+    StepResult,
+)
 from sim_node.engine import CollisionEvent, Engine
+from sim_node.localization import Localization, goal_in_odom
 from sim_node.world import DEFAULT_ROBOT_NAME, RobotSpec, World
 
 StepHook = Callable[[Observation, StepResult], None]
@@ -180,6 +192,10 @@ def _drives(
     return drives
 
 
+def _corrections(engine: Engine) -> dict[str, Pose2D]:
+    return {name: engine.map_to_odom(name) for name in engine.robot_names}
+
+
 def run_episode(
     world: World,
     controller: Controllers,
@@ -207,6 +223,8 @@ def run_episode(
     laser_period = 1.0 / world.laser.rate
     steps_limit = math.ceil(world.timeout * control_rate - 1e-9)
     last_scan_period = -1
+    localization = Localization(world.localization) if world.localization else None
+    corrections: dict[str, Pose2D] = {}  # each robot's latest map -> odom released
     for step in range(steps_limit + 1):
         now = step * dt  # exact instants: no drift from summing dt
         running = [drive for drive in drives if not drive.ended]
@@ -221,13 +239,19 @@ def run_episode(
         scan_period = math.floor(now / laser_period + 1e-9)
         new_scan = scan_period != last_scan_period and world.laser.publishes(now)
         last_scan_period = scan_period
+        if localization is not None:
+            for correction in localization.update(now, lambda: _corrections(engine)):
+                corrections.update(correction.transforms)
         commands = {}
         for drive in running:
             name = drive.spec.name
             if new_scan:
                 drive.scan = engine.scan(name)
             pose, velocity = engine.odometry(name)
-            observation = Observation(now, pose, velocity, drive.goal_at(now), drive.scan)
+            goal = drive.goal_at(now)
+            if name in corrections:
+                goal = goal_in_odom(goal, corrections[name])
+            observation = Observation(now, pose, velocity, goal, drive.scan)
             if new_scan:
                 drive.controller.observe_scan(observation)
             result = drive.controller.step(observation)

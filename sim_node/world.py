@@ -5,9 +5,12 @@ One YAML schema serves the node and the command line (every key optional, defaul
     robot: {name: robot, x: 0.0, y: 0.0, yaw: 0.0, radius: 0.25}  # or robots: [{name: r1, ...}]
     goal: {x: 10.0, y: 0.0}          # optional; with robots:, each robot has its own goal: key
     laser: {beams: 360, fov: 6.283185307179586, range_min: 0.05, range_max: 10.0, rate: 20.0,
-            noise_std: 0.0, sweep_time: 0.0, dropouts: []}
+            noise_std: 0.0, sweep_time: 0.0, dropouts: [],
+            mount: {x: 0.0, y: 0.0, z: 0.0, roll: 0.0, pitch: 0.0, yaw: 0.0}}
     limits: {v_max: 1.0, w_max: 2.0, a_max: 2.0, alpha_max: 4.0}
-    dynamics: {command_latency: 0.0, response_time: 0.0, odometry_noise: {v: 0.0, w: 0.0}}
+    dynamics: {command_latency: 0.0, response_time: 0.0, odometry_noise: {v: 0.0, w: 0.0},
+               odometry_drift: {v: 0.0, w: 0.0, yaw_per_metre: 0.0}}
+    localization: {rate: 2.0, delay: 0.1}   # optional: the simulator publishes map -> odom
     timeout: 100.0                   # seconds of sim time for a run
     goal_tolerance: 0.25             # metres: success radius of a run
     obstacles:                       # default: none
@@ -19,8 +22,9 @@ One YAML schema serves the node and the command line (every key optional, defaul
 A goal may move with the same keys as a circle: {x, y, velocity: [vx, vy]} or
 {keyframes: [[t, x, y], ...], loop: false} (sim_node.motion). Obstacle keys have no defaults.
 A world without `robot` and `robots` has one robot named "robot" at the origin. An unknown key,
-a wrong type, a value out of range or a robot whose disc overlaps an obstacle or another robot
-at t = 0 raises WorldFileError naming the file, the key and the value.
+a wrong type, a value out of range, a laser mount that tilts the scan plane or a robot whose
+disc overlaps an obstacle or another robot at t = 0 raises WorldFileError naming the file, the
+key and the value.
 """
 
 from __future__ import annotations
@@ -44,6 +48,7 @@ DEFAULT_ROBOT_NAME = "robot"
 FULL_CIRCLE = 2.0 * math.pi
 FULL_CIRCLE_TOLERANCE = 1e-3  # rad: a fov this close to 2 pi (as 6.2832 is) is a full circle
 ROBOT_NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+LEVEL_TOLERANCE = 1e-3  # rad: a laser tilted less than this scans the plane (level or upside down)
 
 
 class WorldFileError(ValueError):
@@ -71,8 +76,61 @@ class RobotSpec:
 
 
 @dataclass(frozen=True)
+class LaserMountSpec:
+    """The laser's pose in the robot frame: position (m) and roll, pitch, yaw (rad, ROS order:
+    R = Rz(yaw) Ry(pitch) Rx(roll)).
+
+    The world file refuses a mount that tilts the scan plane: roll and pitch give a laser whose
+    z axis points up (level) or down (upside down, its beams mirrored), within LEVEL_TOLERANCE.
+    z is published but changes no range (obstacles are walls of any height).
+    """
+
+    x: float = 0.0
+    y: float = 0.0
+    z: float = 0.0
+    roll: float = 0.0
+    pitch: float = 0.0
+    yaw: float = 0.0
+
+    @property
+    def up(self) -> float:
+        """The z component of the laser's z axis in the robot frame: 1 level, -1 upside down."""
+        return math.cos(self.pitch) * math.cos(self.roll)
+
+    @property
+    def upside_down(self) -> bool:
+        """Whether the laser's z axis points down: beam angle a looks along heading - a."""
+        return self.up < 0.0
+
+    @property
+    def heading(self) -> float:
+        """Direction (rad, robot frame) of the laser's x axis, its beam at angle 0."""
+        return math.atan2(
+            math.sin(self.yaw) * math.cos(self.pitch), math.cos(self.yaw) * math.cos(self.pitch)
+        )
+
+    @property
+    def planar(self) -> Pose2D:
+        """Where the laser is and looks in the robot's plane: (x, y, heading)."""
+        return Pose2D(self.x, self.y, self.heading)
+
+    def quaternion(self) -> tuple[float, float, float, float]:
+        """The rotation as a quaternion (x, y, z, w)."""
+        half_roll, half_pitch, half_yaw = 0.5 * self.roll, 0.5 * self.pitch, 0.5 * self.yaw
+        cr, sr = math.cos(half_roll), math.sin(half_roll)
+        cp, sp = math.cos(half_pitch), math.sin(half_pitch)
+        cy, sy = math.cos(half_yaw), math.sin(half_yaw)
+        return (
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy,
+        )
+
+
+@dataclass(frozen=True)
 class LaserSpec:
-    """A planar laser at the robot centre, beams spread symmetrically about the heading.
+    """A planar laser at `mount` on the robot, beams spread symmetrically about its heading.
 
     A full circle (fov = 2 pi) has beams spaced 2 pi / beams from -pi (no duplicate beam);
     a smaller field of view has beams spaced fov / (beams - 1), both edges included.
@@ -89,6 +147,7 @@ class LaserSpec:
     noise_std: float = 0.0
     sweep_time: float = 0.0
     dropouts: tuple[tuple[float, float], ...] = ()
+    mount: LaserMountSpec = LaserMountSpec()
 
     def publishes(self, time: float) -> bool:
         """Whether the laser publishes a scan at sim `time` (not within a dropout [start, end))."""
@@ -96,7 +155,7 @@ class LaserSpec:
 
     @property
     def angle_min(self) -> float:
-        """Angle of the first beam in the robot frame (rad)."""
+        """Angle of the first beam in the laser frame (rad)."""
         return -math.pi if self.full_circle else -0.5 * self.fov
 
     @property
@@ -113,7 +172,7 @@ class LaserSpec:
 
     @property
     def angles(self) -> FloatArray:
-        """Beam angles in the robot frame (rad), shape (beams,)."""
+        """Beam angles in the laser frame (rad), shape (beams,)."""
         return self.angle_min + self.angle_increment * np.arange(self.beams, dtype=np.float64)
 
 
@@ -135,16 +194,39 @@ class Dynamics:
     time constant of the first-order lag of v and w toward the command, on top of the
     acceleration limits; odometry_noise_v (m/s), odometry_noise_w (rad/s): standard deviations of
     the Gaussian noise on the reported twist, whose integral is the odometry pose.
+    odometry_drift_v, odometry_drift_w: relative errors of the reported speeds (v reported as
+    (1 + odometry_drift_v) v); odometry_drift_yaw: rad of heading the odometry gains per metre
+    driven (a wheel radius off on one side). Noise adds to the drifting twist.
     """
 
     command_latency: float = 0.0
     response_time: float = 0.0
     odometry_noise_v: float = 0.0
     odometry_noise_w: float = 0.0
+    odometry_drift_v: float = 0.0
+    odometry_drift_w: float = 0.0
+    odometry_drift_yaw: float = 0.0
 
     @property
     def noisy_odometry(self) -> bool:
+        """Whether the odometry has noise (a random stream of its own)."""
         return self.odometry_noise_v > 0.0 or self.odometry_noise_w > 0.0
+
+    @property
+    def exact_odometry(self) -> bool:
+        """Whether the odometry reports the truth (no noise, no drift)."""
+        drift = (self.odometry_drift_v, self.odometry_drift_w, self.odometry_drift_yaw)
+        return not self.noisy_odometry and not any(drift)
+
+
+@dataclass(frozen=True)
+class LocalizationSpec:
+    """A localization such as AMCL: it publishes map -> odom, the correction that puts the
+    drifting odometry on the truth, sampled every 1 / rate s of sim time and published `delay` s
+    after the instant it describes (stamped with that instant)."""
+
+    rate: float = 2.0
+    delay: float = 0.1
 
 
 @dataclass(frozen=True)
@@ -174,6 +256,7 @@ class World:
     source: str = "<world>"
     moving_circles: tuple[MovingCircle, ...] = ()
     dynamics: Dynamics = Dynamics()
+    localization: LocalizationSpec | None = None
 
     def robot(self, name: str | None = None) -> RobotSpec:
         """The robot called `name`; the first robot when name is None."""
@@ -233,6 +316,7 @@ def world_from_dict(data: object, source: str = "<world>") -> World:
             "timeout",
             "goal_tolerance",
             "obstacles",
+            "localization",
         },
     )
     laser = _laser(reader, top.get("laser", {}))
@@ -242,6 +326,7 @@ def world_from_dict(data: object, source: str = "<world>") -> World:
     goal_tolerance = reader.number(top, "", "goal_tolerance", 0.25, positive=True)
     robots = _robots(reader, top)
     circles, moving, polygons = _obstacles(reader, top.get("obstacles", []))
+    localization = _localization(reader, top["localization"]) if "localization" in top else None
     world = World(
         robots=robots,
         laser=laser,
@@ -253,6 +338,7 @@ def world_from_dict(data: object, source: str = "<world>") -> World:
         source=source,
         moving_circles=tuple(moving),
         dynamics=dynamics,
+        localization=localization,
     )
     _check_start_poses(reader, world, "robots" if "robots" in top else "robot")
     return world
@@ -388,6 +474,7 @@ def _laser(reader: _Reader, value: object) -> LaserSpec:
             "noise_std",
             "sweep_time",
             "dropouts",
+            "mount",
         },
     )
     laser = LaserSpec(
@@ -401,6 +488,7 @@ def _laser(reader: _Reader, value: object) -> LaserSpec:
             data, "laser", "sweep_time", defaults.sweep_time, non_negative=True
         ),
         dropouts=_dropouts(reader, data.get("dropouts", [])),
+        mount=_mount(reader, data.get("mount", {})),
     )
     if laser.fov > FULL_CIRCLE + FULL_CIRCLE_TOLERANCE:
         raise reader.fail("laser.fov", f"= {laser.fov} must be <= 2 pi")
@@ -409,6 +497,34 @@ def _laser(reader: _Reader, value: object) -> LaserSpec:
             "laser.range_max", f"= {laser.range_max} must be > range_min = {laser.range_min}"
         )
     return laser
+
+
+def _mount(reader: _Reader, value: object) -> LaserMountSpec:
+    key = "laser.mount"
+    data = reader.mapping(value, key)
+    names = ("x", "y", "z", "roll", "pitch", "yaw")
+    reader.no_unknown_keys(data, key, set(names))
+    mount = LaserMountSpec(*(reader.number(data, key, name, 0.0) for name in names))
+    tilt = math.acos(min(abs(mount.up), 1.0))
+    if tilt > LEVEL_TOLERANCE:
+        raise reader.fail(
+            key,
+            f"roll = {mount.roll}, pitch = {mount.pitch} tilt the scan plane by {tilt:.3f} rad: "
+            f"the simulator casts level scans only (roll and pitch 0 or pi, within "
+            f"{LEVEL_TOLERANCE} rad)",
+        )
+    return mount
+
+
+def _localization(reader: _Reader, value: object) -> LocalizationSpec:
+    key = "localization"
+    data = reader.mapping(value, key)
+    reader.no_unknown_keys(data, key, {"rate", "delay"})
+    defaults = LocalizationSpec()
+    return LocalizationSpec(
+        rate=reader.number(data, key, "rate", defaults.rate, positive=True),
+        delay=reader.number(data, key, "delay", defaults.delay, non_negative=True),
+    )
 
 
 def _limits(reader: _Reader, value: object) -> Limits:
@@ -437,9 +553,20 @@ def _dropouts(reader: _Reader, value: object) -> tuple[tuple[float, float], ...]
 
 def _dynamics(reader: _Reader, value: object) -> Dynamics:
     data = reader.mapping(value, "dynamics")
-    reader.no_unknown_keys(data, "dynamics", {"command_latency", "response_time", "odometry_noise"})
+    reader.no_unknown_keys(
+        data,
+        "dynamics",
+        {"command_latency", "response_time", "odometry_noise", "odometry_drift"},
+    )
     noise = reader.mapping(data.get("odometry_noise", {}), "dynamics.odometry_noise")
     reader.no_unknown_keys(noise, "dynamics.odometry_noise", {"v", "w"})
+    drift_key = "dynamics.odometry_drift"
+    drift = reader.mapping(data.get("odometry_drift", {}), drift_key)
+    reader.no_unknown_keys(drift, drift_key, {"v", "w", "yaw_per_metre"})
+    scales = {name: reader.number(drift, drift_key, name, 0.0) for name in ("v", "w")}
+    for name, scale in scales.items():
+        if not -1.0 < scale < 1.0:
+            raise reader.fail(f"{drift_key}.{name}", f"= {scale} must be > -1 and < 1")
     return Dynamics(
         command_latency=reader.number(data, "dynamics", "command_latency", 0.0, non_negative=True),
         response_time=reader.number(data, "dynamics", "response_time", 0.0, non_negative=True),
@@ -449,6 +576,9 @@ def _dynamics(reader: _Reader, value: object) -> Dynamics:
         odometry_noise_w=reader.number(
             noise, "dynamics.odometry_noise", "w", 0.0, non_negative=True
         ),
+        odometry_drift_v=scales["v"],
+        odometry_drift_w=scales["w"],
+        odometry_drift_yaw=reader.number(drift, drift_key, "yaw_per_metre", 0.0),
     )
 
 
