@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from pronav_core.controllers import make_controller
 from pronav_core.types import Command, Pose2D
 from sim_node.engine import Engine
-from sim_node.world import LaserMountSpec, WorldFileError, world_from_dict
+from sim_node.episode import run_episode
+from sim_node.world import LaserMountSpec, WorldFileError, load_world, world_from_dict
 
 # a pillar on the robot's left and a smaller one ahead, so that a mirror is not a symmetry
 OBSTACLES = [
@@ -133,3 +136,13 @@ def test_the_mount_quaternion_follows_ros_roll_pitch_yaw():
     assert axis == pytest.approx(
         (math.cos(-1.0) * math.cos(0.2), math.sin(-1.0) * math.cos(0.2), -math.sin(0.2))
     )
+
+
+def test_the_upside_down_world_is_driven_around_its_pillar_on_the_free_side():
+    world = load_world(Path(__file__).resolve().parents[2] / "worlds" / "upside_down_laser.yaml")
+    assert world.laser.mount.upside_down
+    result = run_episode(world, make_controller("pronav", world.robot_limits()))
+    assert result.success and not result.collision
+    path = result.trajectory
+    beside = int(np.argmin(np.abs(path.x - 5.0)))  # abreast of the pillar at (5, 0.4)
+    assert path.y[beside] < -0.5  # passed on its right, away from the side it stands on
