@@ -5,7 +5,7 @@
 pronav_recorder:
   ros__parameters:
     # Comma-separated topics to record; relative names resolve in the recorder's namespace.
-    topics: "odom,scan,goal_pose,cmd_vel,/clock,/pronav_controller/state,/pronav_controller/plan,/pronav_controller/subgoal,/pronav_controller/diagnostics"
+    topics: "odom,scan,goal_pose,cmd_vel,/clock,/tf,/tf_static,/pronav_controller/state,/pronav_controller/plan,/pronav_controller/subgoal,/pronav_controller/diagnostics"
     # Comma-separated nodes whose parameters are stored as <node>/parameters (std_msgs/String,
     # JSON), so that a bag replays with the parameters of the run.
     parameter_nodes: "/pronav_controller,/pronav_simulator"

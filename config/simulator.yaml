@@ -23,12 +23,17 @@ pronav_simulator:
     # Publish /clock and stamp messages with sim time; false stamps them with the wall clock (for
     # real_time_factor 1) (start-up only).
     publish_clock: true
-    # Frame of odometry poses and obstacle markers (start-up only).
+    # Frame of odometry poses (and of obstacle markers without a localization) (start-up only).
     odom_frame: "odom"
-    # Child frame of the odometry (the robot) (start-up only).
+    # Child frame of the odometry and of odom_frame -> base_frame on /tf (the robot) (start-up
+    # only).
     base_frame: "base_link"
-    # Frame of the scans (the laser sits at the robot centre) (start-up only).
+    # Frame of the scans; another than base_frame gets the world's laser mount as base_frame ->
+    # laser_frame on /tf_static (a mount off the robot centre needs one) (start-up only).
     laser_frame: "base_link"
+    # World frame in a world with a localization block: map_frame -> odom_frame on /tf, obstacle
+    # markers and initial poses in it (start-up only).
+    map_frame: "map"
     # Subscribe cmd_vel as TwistStamped instead of Twist (start-up only).
     use_stamped_cmd_vel: false
     # Auto: topics under /<robot name>/ when the world has several robots; always: also for a single

@@ -23,6 +23,7 @@ from geometry_msgs.msg import (
     PoseStamped,
     PoseWithCovarianceStamped,
     Quaternion,
+    TransformStamped,
     Twist,
     TwistStamped,
 )
@@ -34,7 +35,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from pronav_core.types import Command, FloatArray, Goal, Pose2D, Scan, Velocity
 from sim_node.engine import CollisionEvent
-from sim_node.world import World
+from sim_node.world import LaserMountSpec, World
 
 QUATERNION_NORM_TOLERANCE = 1e-2
 """|q| may differ from 1 by this much (float32 rounding in drivers); more is a broken source."""
@@ -462,6 +463,37 @@ def refill_odometry(message: Odometry, pose: Pose2D, velocity: Velocity, stamp: 
     twist.linear.x, twist.angular.z = velocity.v, velocity.w
 
 
+def transform_message(parent: str, child: str, stamp: Time, pose: Pose2D) -> TransformStamped:
+    """geometry_msgs/TransformStamped parent -> child: the child frame at `pose` in the parent."""
+    message = TransformStamped()
+    message.header = Header(stamp=stamp, frame_id=parent)
+    message.child_frame_id = child
+    refill_transform(message, pose, stamp)
+    return message
+
+
+def refill_transform(message: TransformStamped, pose: Pose2D, stamp: Time) -> None:
+    """Write a new stamp and pose into a TransformStamped of transform_message (frames kept), as
+    refill_odometry does for odometry."""
+    message.header.stamp = stamp
+    translation, rotation = message.transform.translation, message.transform.rotation
+    translation.x, translation.y = pose.x, pose.y
+    rotation.z, rotation.w = math.sin(0.5 * pose.yaw), math.cos(0.5 * pose.yaw)
+
+
+def mount_transform(
+    parent: str, child: str, stamp: Time, mount: LaserMountSpec
+) -> TransformStamped:
+    """The laser's mount as the transform robot frame -> laser frame, in 3-D (roll, pitch too)."""
+    message = TransformStamped()
+    message.header = Header(stamp=stamp, frame_id=parent)
+    message.child_frame_id = child
+    translation, rotation = message.transform.translation, message.transform.rotation
+    translation.x, translation.y, translation.z = mount.x, mount.y, mount.z
+    rotation.x, rotation.y, rotation.z, rotation.w = mount.quaternion()
+    return message
+
+
 def refill_scan(message: LaserScan, scan: Scan, stamp: Time) -> None:
     """Write a new stamp and ranges into a LaserScan of scan_message for the same laser (its
     angles and limits kept), as refill_odometry does for odometry."""
@@ -532,7 +564,7 @@ def initial_pose_to_pose(message: PoseWithCovarianceStamped, frame: str) -> Pose
         raise ConversionError(
             "header.frame_id",
             message.header.frame_id,
-            f"initial poses must be in the odometry frame '{frame}'",
+            f"initial poses must be in the world frame '{frame}'",
         )
     pose = message.pose.pose
     for name, value in (("pose.position.x", pose.position.x), ("pose.position.y", pose.position.y)):

@@ -1,8 +1,8 @@
 """ROS messages of a run as Foxglove messages (foxglove-sdk's `foxglove.messages`), for the viewer.
 
 One function per message kind, each a pure conversion: LaserScan -> LaserScan, Odometry -> the
-robot's PoseInFrame and the FrameTransform odom -> base_link (there is no tf here, and
-Foxglove's 3D panel needs the transform to place the scan), Path -> PosesInFrame, PoseStamped
+robot's PoseInFrame, TFMessage (/tf, /tf_static) -> FrameTransforms, as they are (Foxglove's 3D
+panel places the scan through them), Path -> PosesInFrame, PoseStamped
 -> PoseInFrame, MarkerArray -> SceneUpdate (the marker types our nodes publish: cylinders,
 cubes, spheres, line strips and lists, texts; DELETE and DELETEALL become deletions), and the
 small messages (state, command, diagnostics) -> JSON objects for Foxglove's plot and state
@@ -23,6 +23,7 @@ from geometry_msgs.msg import Pose, PoseStamped, Twist
 from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import ColorRGBA, String
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
 LINE_TYPES = {
@@ -73,20 +74,29 @@ def odometry_pose(msg: Odometry) -> fm.PoseInFrame:
     )
 
 
-def odometry_transform(msg: Odometry) -> fm.FrameTransforms:
-    """The transform odometry frame -> robot frame that the odometry states."""
-    p, q = msg.pose.pose.position, msg.pose.pose.orientation
-    return fm.FrameTransforms(
-        transforms=[
+def frame_transforms(msg: TFMessage) -> fm.FrameTransforms:
+    """The transforms of /tf or /tf_static, each parent -> child at its own stamp."""
+    transforms = []
+    for stamped in msg.transforms:
+        t, q = stamped.transform.translation, stamped.transform.rotation
+        transforms.append(
             fm.FrameTransform(
-                timestamp=timestamp(msg.header.stamp),
-                parent_frame_id=msg.header.frame_id,
-                child_frame_id=msg.child_frame_id,
-                translation=fm.Vector3(x=p.x, y=p.y, z=p.z),
+                timestamp=timestamp(stamped.header.stamp),
+                parent_frame_id=stamped.header.frame_id,
+                child_frame_id=stamped.child_frame_id,
+                translation=fm.Vector3(x=t.x, y=t.y, z=t.z),
                 rotation=fm.Quaternion(x=q.x, y=q.y, z=q.z, w=q.w),
             )
-        ]
-    )
+        )
+    return fm.FrameTransforms(transforms=transforms)
+
+
+def merged_transforms(kept: TFMessage | None, new: TFMessage) -> TFMessage:
+    """Every static transform heard so far, one per child frame, the newest kept (several
+    publishers of /tf_static each latch only their own)."""
+    by_child = {t.child_frame_id: t for t in (kept.transforms if kept is not None else [])}
+    by_child.update((t.child_frame_id, t) for t in new.transforms)
+    return TFMessage(transforms=list(by_child.values()))
 
 
 def path(msg: Path) -> fm.PosesInFrame:

@@ -76,6 +76,8 @@ DEFAULT_TOPICS = (
     "goal_pose",
     "cmd_vel",
     topics.CLOCK,
+    topics.TF,
+    topics.TF_STATIC,
     topics.STATE,
     topics.PLAN,
     topics.SUBGOAL,
@@ -83,7 +85,8 @@ DEFAULT_TOPICS = (
 )
 """What the recorder subscribes to by default: what EpisodeBagWriter writes, the robot's own
 topics relative (a namespace applies to them); the parameters topics come on top. The
-controller's diagnostics say which inputs each command answered: `pronav replay` pairs them."""
+controller's diagnostics say which inputs each command answered: `pronav replay` pairs them.
+/tf_static is latched: its offered QoS (transient local) is recorded, so a player offers it so."""
 
 
 RECORDER_PARAMETER_SPECS: tuple[ParameterSpec, ...] = (

@@ -8,7 +8,12 @@ every step: what the robot reports, with the world's odometry noise), `scan`
 and `collision` (std_msgs/String, JSON {robot, time, x, y, obstacle, robot_at_fault}, once per
 contact). With several robots, or robot_namespaces "always", these live under /<robot name>/ and
 the robot frames are prefixed "<name>/"; every robot's odometry is in the one world frame
-`odom_frame`. The node publishes `/clock` (rosgraph_msgs/Clock) when publish_clock is set,
+`odom_frame`. On /tf (tf2_msgs/TFMessage) it publishes odom_frame -> base_frame of every robot
+with each odometry (the same stamp and pose), on /tf_static (transient local) base_frame ->
+laser_frame from the world's laser mount (none when the two frames are one), and in a world with
+a `localization:` block map_frame -> each robot's odometry frame (then "<name>/" + odom_frame
+with a prefix), the correction of sim_node.localization at its rate and delay.
+The node publishes `/clock` (rosgraph_msgs/Clock) when publish_clock is set,
 `obstacles` (MarkerArray, latched; with moving circles republished at the laser's rate) and, in
 a world with moving circles, their true states on `~/obstacle_states` (std_msgs/String, JSON
 {time, obstacles: [{id, x, y, vx, vy, radius}]}, at the laser's rate: for evaluation, a
@@ -40,11 +45,12 @@ from pathlib import Path
 
 import rclpy
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock
 from rclpy.clock_type import ClockType
+from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -56,37 +62,49 @@ from rclpy.qos import (
     qos_profile_sensor_data,
 )
 from rclpy.signals import SignalHandlerOptions
+from rclpy.time import Time as RosTime
 from rclpy.timer import Timer
 from rclpy.utilities import remove_ros_args, try_shutdown
 from rosgraph_msgs.msg import Clock as ClockMessage
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 from std_srvs.srv import Empty
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
-from pronav_core.types import STOP, Command
+from pronav_core.types import STOP, Command, Pose2D
 from pronav_ros.conversions import (
     ConversionError,
     collision_message,
     initial_pose_to_pose,
+    mount_transform,
     obstacle_markers,
     obstacle_states_message,
     odometry_message,
     refill_odometry,
     refill_scan,
+    refill_transform,
     scan_message,
     seconds_to_time,
+    transform_message,
     twist_to_command,
 )
 from pronav_ros.node_runner import PUBLISHER_EVENTS, spin_until_stopped, stop_on_signals
 from pronav_ros.parameters import ParameterSpec, ParameterValue, check_updates, declare_parameters
 from sim_node.engine import Engine
-from sim_node.world import World, WorldFileError, load_world
+from sim_node.localization import Correction, Localization
+from sim_node.world import LaserMountSpec, World, WorldFileError, load_world
 
 NODE_NAME = "pronav_simulator"
 DEFAULT_WORLD = "demo.yaml"
 MAX_CATCH_UP_STEPS = 50  # real time: more steps due at once than this and the node falls behind
 SPIN_PERIOD = 0.05  # wall seconds between checks of the stop request
+TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+"""/tf as tf2_ros's TransformBroadcaster offers it."""
+TF_STATIC_QOS = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
+"""/tf_static as tf2_ros's StaticTransformBroadcaster offers it: a late subscriber gets it."""
 
 SIMULATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
@@ -134,15 +152,29 @@ SIMULATOR_PARAMETERS: tuple[ParameterSpec, ...] = (
         read_only=True,
     ),
     ParameterSpec(
-        "odom_frame", "odom", "Frame of odometry poses and obstacle markers", read_only=True
+        "odom_frame",
+        "odom",
+        "Frame of odometry poses (and of obstacle markers without a localization)",
+        read_only=True,
     ),
     ParameterSpec(
-        "base_frame", "base_link", "Child frame of the odometry (the robot)", read_only=True
+        "base_frame",
+        "base_link",
+        "Child frame of the odometry and of odom_frame -> base_frame on /tf (the robot)",
+        read_only=True,
     ),
     ParameterSpec(
         "laser_frame",
         "base_link",
-        "Frame of the scans (the laser sits at the robot centre)",
+        "Frame of the scans; another than base_frame gets the world's laser mount as "
+        "base_frame -> laser_frame on /tf_static (a mount off the robot centre needs one)",
+        read_only=True,
+    ),
+    ParameterSpec(
+        "map_frame",
+        "map",
+        "World frame in a world with a localization block: map_frame -> odom_frame on /tf, "
+        "obstacle markers and initial poses in it",
         read_only=True,
     ),
     ParameterSpec(
@@ -197,6 +229,8 @@ class _RobotPorts:
     scan: Publisher
     collision: Publisher
     odometry: Odometry
+    transform: TransformStamped  # odom -> base_link, refilled with each odometry
+    odom_frame: str
     command: Command = STOP
     command_time: float = -math.inf  # sim time of the latest cmd_vel
     answered: bool = False
@@ -233,7 +267,19 @@ class SimulatorNode(Node):
         self._laser_period = 1.0 / self._world.laser.rate
         self._last_scan_period = -1
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._odom_frame = str(self._values["odom_frame"])
+        self._localization = (
+            Localization(self._world.localization) if self._world.localization else None
+        )
+        odom_frame = str(self._values["odom_frame"])
+        self._world_frame = str(self._values["map_frame"]) if self._localization else odom_frame
+        base_frame, laser_frame = str(self._values["base_frame"]), str(self._values["laser_frame"])
+        mount = self._world.laser.mount
+        if laser_frame == base_frame and mount != LaserMountSpec():
+            raise SimulatorStartupError(
+                f"{world_file}: the laser is mounted off the robot centre ({mount}): give "
+                f"laser_frame a name other than base_frame '{base_frame}' (e.g. "
+                "-p laser_frame:=laser) so that /tf_static can say where it is"
+            )
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         latched = QoSProfile(
@@ -244,8 +290,10 @@ class SimulatorNode(Node):
         namespaced = len(self._world.robots) > 1 or self._values["robot_namespaces"] == "always"
         command_type = TwistStamped if self._values["use_stamped_cmd_vel"] else Twist
         self._robots: dict[str, _RobotPorts] = {}
+        start = seconds_to_time(0.0)
         for spec in self._world.robots:
             prefix = f"{spec.name}/" if namespaced else ""
+            robot_odom = prefix + odom_frame if self._localization else odom_frame
             pose, velocity = self._engine.odometry(spec.name)
             ports = _RobotPorts(
                 name=spec.name,
@@ -262,13 +310,9 @@ class SimulatorNode(Node):
                 collision=self.create_publisher(
                     String, f"{prefix}collision", reliable, event_callbacks=PUBLISHER_EVENTS
                 ),
-                odometry=odometry_message(
-                    pose,
-                    velocity,
-                    seconds_to_time(0.0),
-                    self._odom_frame,
-                    prefix + str(self._values["base_frame"]),
-                ),
+                odometry=odometry_message(pose, velocity, start, robot_odom, prefix + base_frame),
+                transform=transform_message(robot_odom, prefix + base_frame, start, pose),
+                odom_frame=robot_odom,
             )
             self._robots[spec.name] = ports
             self.create_subscription(
@@ -291,6 +335,26 @@ class SimulatorNode(Node):
             else None
         )
         self._clock_message = ClockMessage()
+        self._tf_pub = self.create_publisher(
+            TFMessage, "/tf", TF_QOS, event_callbacks=PUBLISHER_EVENTS
+        )
+        self._tf_message = TFMessage(
+            transforms=[ports.transform for ports in self._robots.values()]
+        )
+        self._tf_static_pub = self.create_publisher(
+            TFMessage, "/tf_static", TF_STATIC_QOS, event_callbacks=PUBLISHER_EVENTS
+        )
+        if laser_frame != base_frame:
+            self._tf_static_pub.publish(
+                TFMessage(
+                    transforms=[
+                        mount_transform(
+                            ports.prefix + base_frame, ports.prefix + laser_frame, start, mount
+                        )
+                        for ports in self._robots.values()
+                    ]
+                )
+            )
         self._markers_pub = self.create_publisher(
             MarkerArray, "obstacles", latched, event_callbacks=PUBLISHER_EVENTS
         )
@@ -404,15 +468,38 @@ class SimulatorNode(Node):
             ports.answered = False
             pose, velocity = self._engine.odometry(name)
             refill_odometry(ports.odometry, pose, velocity, stamp)
+            refill_transform(ports.transform, pose, stamp)
             ports.odom.publish(ports.odometry)
+        self._tf_pub.publish(self._tf_message)
+        if self._localization is not None:
+            for correction in self._localization.update(now, self._corrections):
+                self._tf_pub.publish(self._correction_message(correction, stamp))
         if scan_due:
             for ports in self._robots.values():
                 ports.scan.publish(self._scan_message(ports, stamp))
         self._waiting_since = self._wall_now()
 
+    def _corrections(self) -> dict[str, Pose2D]:
+        return {name: self._engine.map_to_odom(name) for name in self._robots}
+
+    def _correction_message(self, correction: Correction, now: Time) -> TFMessage:
+        """map -> odom of every robot, stamped with the instant the correction describes."""
+        if self._clock_pub is not None:
+            stamp = seconds_to_time(correction.stamp)
+        else:  # wall-clock stamps (real_time_factor 1): as long before now as in sim time
+            late = Duration(seconds=self._engine.time - correction.stamp)
+            stamp = (RosTime.from_msg(now) - late).to_msg()
+        map_frame = str(self._values["map_frame"])
+        return TFMessage(
+            transforms=[
+                transform_message(map_frame, self._robots[name].odom_frame, stamp, pose)
+                for name, pose in correction.transforms.items()
+            ]
+        )
+
     def _scan_message(self, ports: _RobotPorts, stamp: Time) -> LaserScan:
         """The robot's scan now, in the message built at its first scan."""
-        scan = self._engine.scan(ports.name)
+        scan = self._engine.laser_scan(ports.name)
         if ports.laser is None:
             frame = ports.prefix + str(self._values["laser_frame"])
             ports.laser = scan_message(scan, stamp, frame, self._laser_period)
@@ -424,14 +511,14 @@ class SimulatorNode(Node):
         moving = self._engine.moving_obstacles()[0] if self._world.moving_circles else None
         self._markers_pub.publish(
             obstacle_markers(
-                self._world, self._odom_frame, seconds_to_time(self._engine.time), moving
+                self._world, self._world_frame, seconds_to_time(self._engine.time), moving
             )
         )
 
     def _publish_moving(self, stamp: Time) -> None:
         """The moving circles where they are now: the markers and their true states."""
         circles, velocities = self._engine.moving_obstacles()
-        self._markers_pub.publish(obstacle_markers(self._world, self._odom_frame, stamp, circles))
+        self._markers_pub.publish(obstacle_markers(self._world, self._world_frame, stamp, circles))
         if self._states_pub is not None:
             self._states_pub.publish(
                 obstacle_states_message(self._engine.time, circles, velocities)
@@ -459,11 +546,13 @@ class SimulatorNode(Node):
 
     def _on_initial_pose(self, ports: _RobotPorts, message: PoseWithCovarianceStamped) -> None:
         try:
-            pose = initial_pose_to_pose(message, self._odom_frame)
+            pose = initial_pose_to_pose(message, self._world_frame)
             self._engine.set_pose(ports.name, pose)
         except ValueError as error:
             self.get_logger().warning(f"{ports.prefix}initialpose refused: {error}")
             return
+        if self._localization is not None:
+            self._localization.forget(ports.name)  # its odometry starts there again
         self.get_logger().info(
             f"robot {ports.name} placed at ({pose.x:.3f}, {pose.y:.3f}, {pose.yaw:.3f})"
         )
@@ -471,6 +560,8 @@ class SimulatorNode(Node):
     def _on_reset(self, request: Empty.Request, response: Empty.Response) -> Empty.Response:
         del request
         self._engine.reset()
+        if self._localization is not None:
+            self._localization.reset()
         self._last_scan_period = -1
         for ports in self._robots.values():
             ports.command, ports.command_time = STOP, -math.inf

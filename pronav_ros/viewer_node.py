@@ -5,8 +5,9 @@ message, converted by `foxglove_views`, on a typed foxglove-sdk channel of the s
 served by foxglove-sdk's WebSocket server (subprotocol `foxglove.sdk.v1`) on ws://host:port:
 
   scan                           LaserScan        the laser
-  odom                           PoseInFrame      the robot's pose; and on `tf` the
-                                                  FrameTransforms odom -> base_link (no tf here)
+  odom                           PoseInFrame      the robot's pose
+  /tf, /tf_static                FrameTransforms  the transforms as published (the scan's
+                                                  frame placed through them)
   goal_pose                      PoseInFrame      the goal sent
   cmd_vel                        JSON             {linear, angular}
   pronav_controller/state        JSON             {data}: IDLE, TRACKING, ...
@@ -18,8 +19,8 @@ served by foxglove-sdk's WebSocket server (subprotocol `foxglove.sdk.v1`) on ws:
   obstacles                      SceneUpdate      the simulator's world
 A message that cannot be converted is not served, its cause logged once (throttled).
 A live server keeps nothing for clients that come later, so the last message of the latched
-topics (the controller's state, the simulator's world, each published once) is logged again
-every RELOG_PERIOD seconds.
+topics (the controller's state, the simulator's world, each published once; for /tf_static every
+transform heard, one per child frame) is logged again every RELOG_PERIOD seconds.
 Open Foxglove, "Open connection", Foxglove WebSocket, ws://127.0.0.1:8765, and import the layout
 config/foxglove_layout.json (docs/views.md).
 """
@@ -44,6 +45,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import try_shutdown
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
 from pronav_ros import foxglove_views as views
@@ -84,6 +86,8 @@ WORLD = QoSProfile(
 )
 """The simulator's obstacles: transient local, so the world published once arrives too (the
 controller's marker arrays are volatile: a transient local subscription would not match)."""
+TF = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+"""/tf as tf2_ros's TransformListener subscribes to it."""
 
 
 @dataclass(frozen=True)
@@ -100,6 +104,9 @@ class Served:
     convert: Callable[[Any], Any]
     latched: bool = False
     """Published once (the state, the world): the last message is logged again periodically."""
+    accumulate: Callable[[Any, Any], Any] | None = None
+    """How a latched topic's messages add up, (kept or None, new) -> kept, before conversion;
+    None: the last one stands."""
 
 
 def _served(
@@ -110,15 +117,23 @@ def _served(
     convert: Callable[[Any], Any],
     latched: bool = False,
     channel: str | None = None,
+    accumulate: Callable[[Any, Any], Any] | None = None,
 ) -> Served:
-    return Served(topic, msg_type, qos, channel or topic, kind, convert, latched)
+    return Served(topic, msg_type, qos, channel or topic, kind, convert, latched, accumulate)
 
 
 SERVED: tuple[Served, ...] = (
     _served("scan", LaserScan, qos_profile_sensor_data, "LaserScanChannel", views.laser_scan),
     _served("odom", Odometry, RELIABLE, "PoseInFrameChannel", views.odometry_pose),
+    _served("/tf", TFMessage, TF, "FrameTransformsChannel", views.frame_transforms),
     _served(
-        "odom", Odometry, RELIABLE, "FrameTransformsChannel", views.odometry_transform, channel="tf"
+        "/tf_static",
+        TFMessage,
+        LATCHED,
+        "FrameTransformsChannel",
+        views.frame_transforms,
+        latched=True,
+        accumulate=views.merged_transforms,
     ),
     _served("goal_pose", PoseStamped, RELIABLE, "PoseInFrameChannel", views.pose_stamped),
     _served("cmd_vel", Twist, RELIABLE, "json:command", views.twist),
@@ -159,6 +174,8 @@ class ViewerNode(Node):
         self.host, self.port = str(values["host"]), int(values["port"])
         self._latched: dict[str, tuple[Any, Any]] = {}
         """Channel topic -> (channel, last message logged) of the latched topics."""
+        self._heard: dict[str, Any] = {}
+        """Channel topic -> what its messages added up to (Served.accumulate)."""
         self._skipped = CauseLog(self.get_logger().get_child("markers").warning)
         self._refused = CauseLog(self.get_logger().get_child("inputs").warning)
         for served in SERVED:
@@ -184,6 +201,8 @@ class ViewerNode(Node):
             channel = getattr(channels, served.kind)(name)
 
         def show(msg: Any) -> None:
+            if served.accumulate is not None:
+                msg = self._heard[name] = served.accumulate(self._heard.get(name), msg)
             try:
                 message = served.convert(msg)
             except (ValueError, TypeError, OverflowError) as error:

@@ -27,13 +27,15 @@ import yaml
 from pronav_core.navigation.config import config_for_robot
 from pronav_ros.controller_params import NODE_NAME as CONTROLLER_NODE
 from pronav_ros.parameters import ParameterValue
-from sim_node.world import World
+from sim_node.world import LaserMountSpec, World, load_world
 
 DOMAIN_IDS = range(1, 102)
 """ROS_DOMAIN_ID values safe on any machine (ros-notes); the tests draw from the same pool."""
 DOMAIN_LOCK_DIR = Path(tempfile.gettempdir()) / "pronav_dds_domains"
 LOCKSTEP_TIMEOUT = 0.1
 """Wall seconds the lockstep simulator waits for an answer before it steps anyway."""
+MOUNTED_LASER_FRAME = "laser"
+"""The simulator's laser_frame for a world whose laser is off the robot centre."""
 STOP_TIMEOUT = 10.0
 """Seconds a node gets to exit after SIGINT before it is killed."""
 
@@ -146,13 +148,17 @@ def simulator_parameters_for(world_file: Path) -> dict[str, ParameterValue]:
     """The simulator's parameters for a lockstep run of `world_file` that publishes /clock.
 
     A short lockstep_timeout keeps the sim clock moving (slowly) while the controller is idle,
-    so that its inputs never look stale when the goal comes."""
-    return {
+    so that its inputs never look stale when the goal comes. A world whose laser is mounted off
+    the robot centre gets laser_frame "laser", whose mount /tf_static then gives."""
+    values: dict[str, ParameterValue] = {
         "world_file": str(world_file.resolve()),
         "real_time_factor": 0.0,
         "lockstep_timeout": LOCKSTEP_TIMEOUT,
         "publish_clock": True,
     }
+    if load_world(world_file).laser.mount != LaserMountSpec():
+        values["laser_frame"] = MOUNTED_LASER_FRAME
+    return values
 
 
 _RUNNING: weakref.WeakSet[NodeProcess] = weakref.WeakSet()

@@ -45,6 +45,7 @@ SCHEMAS = {
     "/scan": "foxglove.LaserScan",
     "/odom": "foxglove.PoseInFrame",
     "/tf": "foxglove.FrameTransforms",
+    "/tf_static": "foxglove.FrameTransforms",
     "/goal_pose": "foxglove.PoseInFrame",
     "/cmd_vel": "pronav.Command",
     f"/{NODE_NAME}/state": "pronav.State",
@@ -179,7 +180,7 @@ def test_the_viewer_serves_the_run_to_a_foxglove_client_that_decodes_it(
             assert list(served.ranges) == pytest.approx(list(scan.ranges))
         assert any(math.isfinite(value) for value in matched[-1][0].ranges)
 
-        # the transform odom -> base_link follows the odometry
+        # the simulator's /tf as published: odom -> base_link, following the odometry
         poses = {seconds(item.header.stamp): item.pose.pose.position for item in odometry}
         transforms = [item.transforms[0] for item in session.of("/tf")]
         assert {(t.parent_frame_id, t.child_frame_id) for t in transforms} == {

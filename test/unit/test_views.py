@@ -20,9 +20,9 @@ import pytest
 import yaml
 from builtin_interfaces.msg import Duration, Time
 from foxglove_client import decoded
-from geometry_msgs.msg import Point
-from nav_msgs.msg import Odometry
+from geometry_msgs.msg import Point, TransformStamped
 from sensor_msgs.msg import LaserScan
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
 from pronav_ros import foxglove_layout, foxglove_views
@@ -207,15 +207,39 @@ def test_a_scan_keeps_its_beams_and_ends_at_its_last_beam() -> None:
     assert served.ranges[:3] == [1.0, math.inf, 2.5] and len(served.ranges) == 360
 
 
-def test_the_odometry_becomes_the_transform_from_its_frame_to_the_robot() -> None:
-    odometry = Odometry()
-    odometry.header.frame_id, odometry.child_frame_id = "odom", "base_link"
-    odometry.pose.pose.position.x, odometry.pose.pose.position.y = 1.5, -2.0
-    odometry.pose.pose.orientation.z, odometry.pose.pose.orientation.w = 0.6, 0.8
-    [transform] = decoded(foxglove_views.odometry_transform(odometry)).transforms
-    assert (transform.parent_frame_id, transform.child_frame_id) == ("odom", "base_link")
-    assert (transform.translation.x, transform.translation.y) == (1.5, -2.0)
-    assert (transform.rotation.z, transform.rotation.w) == (0.6, 0.8)
+def transform(parent: str, child: str, x: float, stamp: Time) -> TransformStamped:
+    message = TransformStamped(child_frame_id=child)
+    message.header.frame_id, message.header.stamp = parent, stamp
+    message.transform.translation.x, message.transform.translation.z = x, 0.15
+    message.transform.rotation.x, message.transform.rotation.w = 1.0, 0.0
+    return message
+
+
+def test_tf_messages_become_frame_transforms_as_published() -> None:
+    message = TFMessage(
+        transforms=[
+            transform("odom", "base_link", 1.5, Time(sec=2, nanosec=7)),
+            transform("base_link", "laser", 0.1, Time(sec=0)),
+        ]
+    )
+    first, second = decoded(foxglove_views.frame_transforms(message)).transforms
+    assert (first.parent_frame_id, first.child_frame_id) == ("odom", "base_link")
+    assert (first.timestamp.seconds, first.timestamp.nanos) == (2, 7)
+    assert (first.translation.x, first.translation.z) == (1.5, 0.15)
+    assert (first.rotation.x, first.rotation.w) == (1.0, 0.0)  # upside down, kept as sent
+    assert (second.parent_frame_id, second.child_frame_id) == ("base_link", "laser")
+
+
+def test_static_transforms_from_several_publishers_are_all_kept_the_newest_per_frame() -> None:
+    laser = TFMessage(transforms=[transform("base_link", "laser", 0.1, Time())])
+    camera = TFMessage(transforms=[transform("base_link", "camera", 0.2, Time())])
+    moved = TFMessage(transforms=[transform("base_link", "laser", 0.3, Time())])
+    kept = foxglove_views.merged_transforms(foxglove_views.merged_transforms(None, laser), camera)
+    kept = foxglove_views.merged_transforms(kept, moved)
+    served = decoded(foxglove_views.frame_transforms(kept)).transforms
+    assert {t.child_frame_id: t.translation.x for t in served} == {"laser": 0.3, "camera": 0.2}
+    static = next(entry for entry in SERVED if entry.topic == "/tf_static")
+    assert static.latched and static.accumulate is foxglove_views.merged_transforms
 
 
 def marker(kind: int, action: int = Marker.ADD, ns: str = "m", index: int = 0) -> Marker:
