@@ -99,6 +99,7 @@ NODE_NAME = "pronav_simulator"
 DEFAULT_WORLD = "demo.yaml"
 MAX_CATCH_UP_STEPS = 50  # real time: more steps due at once than this and the node falls behind
 SPIN_PERIOD = 0.05  # wall seconds between checks of the stop request
+MOUNT_KEYS = ("x", "y", "z", "roll", "pitch", "yaw")
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 """/tf as tf2_ros's TransformBroadcaster offers it."""
 TF_STATIC_QOS = QoSProfile(
@@ -275,8 +276,9 @@ class SimulatorNode(Node):
         base_frame, laser_frame = str(self._values["base_frame"]), str(self._values["laser_frame"])
         mount = self._world.laser.mount
         if laser_frame == base_frame and mount != LaserMountSpec():
+            pose = ", ".join(f"{name} {getattr(mount, name):g}" for name in MOUNT_KEYS)
             raise SimulatorStartupError(
-                f"{world_file}: the laser is mounted off the robot centre ({mount}): give "
+                f"{world_file}: the laser is mounted off the robot centre ({pose}): give "
                 f"laser_frame a name other than base_frame '{base_frame}' (e.g. "
                 "-p laser_frame:=laser) so that /tf_static can say where it is"
             )

@@ -378,6 +378,11 @@ def test_a_moving_world_with_a_late_base_steps_exactly_as_the_ros_free_engine(
             "dynamics: {odometry_noise: {w: -0.1}}\n",
             "dynamics.odometry_noise.w = -0.1 must be >= 0",
         ),
+        ("laser: {mount: {pitch: 0.3}}\n", "laser.mount roll = 0.0, pitch = 0.3 tilt the scan"),
+        (  # the scans in base_link could not say where the laser is: refused at start
+            "laser: {mount: {x: 0.1, roll: 3.141592653589793}}\n",
+            "the laser is mounted off the robot centre",
+        ),
     ],
 )
 def test_a_bad_world_file_stops_the_node_with_a_clear_error(content, expected, dds_env, tmp_path):
