@@ -1,5 +1,5 @@
 """The CDR of the messages the controller sends at every step, packed here, and of the odometry
-it answers, read here.
+it answers, read here; and the simulator's /tf of every step.
 
 rclpy serializes a message by converting each nested message and string from Python first: a
 nav_msgs/Path of 16 poses took 0.25 ms, building and serializing the diagnostics' 30 key/value
@@ -120,6 +120,45 @@ def path(plan: FloatArray, stamp: Time, frame: str) -> bytes:
             yaw = math.atan2(points[index + 1][1] - y, points[index + 1][0] - x)
         values += [*header, x, y, 0.0, 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)]
     return _path_layout(len(name), len(points)).pack(*values)
+
+
+@functools.lru_cache(maxsize=8)
+def _transforms_layout(lengths: tuple[tuple[int, int], ...]) -> struct.Struct:
+    """The packing of a tf2_msgs/TFMessage of transforms whose frame_id and child_frame_id have
+    these byte lengths: each header and child frame at a multiple of 4, each transform's doubles
+    at a multiple of 8 (from the data's start), so the padding depends on the names."""
+    fields, offset = ["<4sI"], 4  # the encapsulation, the number of transforms
+
+    def pad(alignment: int) -> None:
+        nonlocal offset
+        fields.append(f"{-offset % alignment}x")
+        offset += -offset % alignment
+
+    for parent, child in lengths:
+        pad(4)
+        fields += ["iI", f"I{parent + 1}s"]
+        offset += 12 + parent + 1
+        pad(4)
+        fields.append(f"I{child + 1}s")
+        offset += 4 + child + 1
+        pad(8)
+        fields.append("7d")  # translation x, y, z, rotation x, y, z, w
+        offset += 56
+    return struct.Struct("".join(fields))
+
+
+def planar_transforms(
+    stamp: Time, frames: Sequence[tuple[str, str]], poses: Sequence[tuple[float, float, float]]
+) -> bytes:
+    """A tf2_msgs/TFMessage of the transforms parent -> child of `frames`, each the planar pose
+    (x, y, yaw) of the child in its parent at `stamp` (the simulator's odom -> base_link)."""
+    names = [(_encoded(parent), _encoded(child)) for parent, child in frames]
+    values: list[object] = [ENCAPSULATION, len(names)]
+    for (parent, child), (x, y, yaw) in zip(names, poses, strict=True):
+        values += [stamp.sec, stamp.nanosec, len(parent) + 1, parent, len(child) + 1, child]
+        values += [x, y, 0.0, 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)]
+    lengths = tuple((len(parent), len(child)) for parent, child in names)
+    return _transforms_layout(lengths).pack(*values)
 
 
 _TWIST = struct.Struct("<4s6d")

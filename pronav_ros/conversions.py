@@ -468,17 +468,9 @@ def transform_message(parent: str, child: str, stamp: Time, pose: Pose2D) -> Tra
     message = TransformStamped()
     message.header = Header(stamp=stamp, frame_id=parent)
     message.child_frame_id = child
-    refill_transform(message, pose, stamp)
+    message.transform.translation.x, message.transform.translation.y = pose.x, pose.y
+    message.transform.rotation = yaw_to_quaternion(pose.yaw)
     return message
-
-
-def refill_transform(message: TransformStamped, pose: Pose2D, stamp: Time) -> None:
-    """Write a new stamp and pose into a TransformStamped of transform_message (frames kept), as
-    refill_odometry does for odometry."""
-    message.header.stamp = stamp
-    translation, rotation = message.transform.translation, message.transform.rotation
-    translation.x, translation.y = pose.x, pose.y
-    rotation.z, rotation.w = math.sin(0.5 * pose.yaw), math.cos(0.5 * pose.yaw)
 
 
 def mount_transform(

@@ -45,7 +45,7 @@ from pathlib import Path
 
 import rclpy
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped, Twist, TwistStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock
@@ -73,6 +73,7 @@ from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
 from pronav_core.types import STOP, Command, Pose2D
+from pronav_ros import cdr
 from pronav_ros.conversions import (
     ConversionError,
     collision_message,
@@ -83,7 +84,6 @@ from pronav_ros.conversions import (
     odometry_message,
     refill_odometry,
     refill_scan,
-    refill_transform,
     scan_message,
     seconds_to_time,
     transform_message,
@@ -230,7 +230,6 @@ class _RobotPorts:
     scan: Publisher
     collision: Publisher
     odometry: Odometry
-    transform: TransformStamped  # odom -> base_link, refilled with each odometry
     odom_frame: str
     command: Command = STOP
     command_time: float = -math.inf  # sim time of the latest cmd_vel
@@ -276,9 +275,9 @@ class SimulatorNode(Node):
         base_frame, laser_frame = str(self._values["base_frame"]), str(self._values["laser_frame"])
         mount = self._world.laser.mount
         if laser_frame == base_frame and mount != LaserMountSpec():
-            pose = ", ".join(f"{name} {getattr(mount, name):g}" for name in MOUNT_KEYS)
+            where = ", ".join(f"{name} {getattr(mount, name):g}" for name in MOUNT_KEYS)
             raise SimulatorStartupError(
-                f"{world_file}: the laser is mounted off the robot centre ({pose}): give "
+                f"{world_file}: the laser is mounted off the robot centre ({where}): give "
                 f"laser_frame a name other than base_frame '{base_frame}' (e.g. "
                 "-p laser_frame:=laser) so that /tf_static can say where it is"
             )
@@ -313,7 +312,6 @@ class SimulatorNode(Node):
                     String, f"{prefix}collision", reliable, event_callbacks=PUBLISHER_EVENTS
                 ),
                 odometry=odometry_message(pose, velocity, start, robot_odom, prefix + base_frame),
-                transform=transform_message(robot_odom, prefix + base_frame, start, pose),
                 odom_frame=robot_odom,
             )
             self._robots[spec.name] = ports
@@ -340,9 +338,9 @@ class SimulatorNode(Node):
         self._tf_pub = self.create_publisher(
             TFMessage, "/tf", TF_QOS, event_callbacks=PUBLISHER_EVENTS
         )
-        self._tf_message = TFMessage(
-            transforms=[ports.transform for ports in self._robots.values()]
-        )
+        self._tf_frames = [
+            (ports.odom_frame, ports.odometry.child_frame_id) for ports in self._robots.values()
+        ]
         self._tf_static_pub = self.create_publisher(
             TFMessage, "/tf_static", TF_STATIC_QOS, event_callbacks=PUBLISHER_EVENTS
         )
@@ -466,13 +464,14 @@ class SimulatorNode(Node):
         if scan_due and self._world.moving_circles:
             self._publish_moving(stamp)
         scan_due = scan_due and self._world.laser.publishes(now)
+        poses = []
         for name, ports in self._robots.items():
             ports.answered = False
             pose, velocity = self._engine.odometry(name)
             refill_odometry(ports.odometry, pose, velocity, stamp)
-            refill_transform(ports.transform, pose, stamp)
             ports.odom.publish(ports.odometry)
-        self._tf_pub.publish(self._tf_message)
+            poses.append((pose.x, pose.y, pose.yaw))
+        self._tf_pub.publish(cdr.planar_transforms(stamp, self._tf_frames, poses))
         if self._localization is not None:
             for correction in self._localization.update(now, self._corrections):
                 self._tf_pub.publish(self._correction_message(correction, stamp))

@@ -18,12 +18,15 @@ from nav_msgs.msg import Odometry, Path
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
+from tf2_msgs.msg import TFMessage
 
+from pronav_core.types import Pose2D
 from pronav_ros import cdr
 from pronav_ros.conversions import (
     ConversionError,
     odometry_fields,
     scan_fields,
+    transform_message,
     yaw_from_quaternion,
 )
 
@@ -105,6 +108,28 @@ def test_a_command_packs_to_forward_speed_and_yaw_rate(frame: str) -> None:
 
 
 finite = st.floats(allow_nan=False, width=64)
+
+
+@given(
+    frames=st.lists(st.tuples(texts, texts), max_size=4),
+    data=st.data(),
+)
+def test_planar_transforms_pack_to_a_tf_message_of_each_childs_pose(frames, data) -> None:
+    """Frame names of every length (non-ASCII, NUL) move the padding before each transform."""
+    poses = [
+        data.draw(st.tuples(finite, finite, st.floats(-10.0, 10.0))) for _ in range(len(frames))
+    ]
+    packed = cdr.planar_transforms(STAMP, frames, poses)
+    built = TFMessage(
+        transforms=[
+            transform_message(parent, child, STAMP, Pose2D(x, y, yaw))
+            for (parent, child), (x, y, yaw) in zip(frames, poses, strict=True)
+        ]
+    )
+    assert len(packed) == len(serialize_message(built))
+    assert deserialize_message(packed, TFMessage) == deserialize_message(
+        serialize_message(built), TFMessage
+    )
 
 
 @given(
