@@ -1,6 +1,7 @@
 """The simulator's /tf and /tf_static over real DDS: a tf2_ros listener in another process looks
 them up and finds the odometry, the laser's mount and the localization's correction; the
-recorder keeps /tf_static latched in its bag."""
+recorder keeps /tf_static latched in its bag; the controller, through TF, reaches a goal in map
+in the true world while the odometry drifts."""
 
 from __future__ import annotations
 
@@ -8,17 +9,27 @@ import math
 from pathlib import Path
 
 import pytest
-from geometry_msgs.msg import Twist
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.time import Time
 from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
+from std_msgs.msg import String
 from std_srvs.srv import Empty
 from tf2_msgs.msg import TFMessage
 from tf2_ros import Buffer, TransformListener
 
 from pronav_core.types import Command
+from pronav_ros import diagnostics
 from pronav_ros.bags import topics
 from pronav_ros.bags.reader import read_bag
+from pronav_ros.cli.launcher import (
+    controller_parameters_for,
+    simulator_parameters_for,
+    start_node,
+    write_parameters_file,
+)
+from pronav_ros.controller_params import NODE_NAME as CONTROLLER
 from pronav_ros.conversions import stamp_to_seconds, yaw_from_quaternion
 from sim_node.engine import Engine
 from sim_node.world import load_world
@@ -37,6 +48,7 @@ localization: {rate: 4.0, delay: 0.1}
 obstacles:
   - {type: circle, x: 1.0, y: 2.0, radius: 0.5}
 """
+ROOT = Path(__file__).resolve().parents[2]
 STEP = 0.05
 WAIT = 20.0  # wall seconds: bounds on waits, never asserted on
 
@@ -68,6 +80,13 @@ def twist(command: Command) -> Twist:
     message = Twist()
     message.linear.x, message.angular.z = command.v, command.w
     return message
+
+
+def latest(buffer: Buffer, parent: str, child: str) -> int:
+    """The stamp (ns) of the latest transform parent <- child the buffer holds; -1 if none."""
+    if not buffer.can_transform(parent, child, Time()):
+        return -1
+    return Time.from_msg(buffer.lookup_transform(parent, child, Time()).header.stamp).nanoseconds
 
 
 def yaw_of(transform) -> float:
@@ -217,3 +236,64 @@ def test_a_late_recorder_keeps_tf_static_latched_and_records_tf_with_the_odometr
             position.x,
             position.y,
         )
+
+
+def test_a_goal_in_map_is_reached_in_the_true_world_while_the_odometry_drifts_5_percent(
+    dds_env, probe, tmp_path
+):
+    """worlds/drift_localization.yaml in lockstep: the controller follows the goal in map
+    through the simulator's map -> odom corrections; at rest, a correction made after the stop
+    puts map <- base_link on the truth, which ends within goal tolerance of the goal."""
+    world_file = ROOT / "worlds" / "drift_localization.yaml"
+    world = load_world(world_file)
+    assert world.dynamics.odometry_drift_v == 0.05 and world.localization is not None
+    goal = world.robot().goal
+    assert goal is not None
+    odometry = probe.record(Odometry, "/odom", 1000)
+    states = probe.record(String, f"/{CONTROLLER}/state", LATCHED)
+    fresh: list[DiagnosticArray] = []
+    probe.node.create_subscription(DiagnosticArray, f"/{CONTROLLER}/diagnostics", fresh.append, 10)
+    goal_pub = probe.publisher(PoseStamped, "/goal_pose")
+    buffer = Buffer()
+    TransformListener(buffer, probe.node)
+    params = write_parameters_file(
+        tmp_path / "controller.yaml", CONTROLLER, controller_parameters_for(world)
+    )
+    nodes = [
+        start_node("controller", {}, dds_env, tmp_path, params),
+        start_node("simulator", simulator_parameters_for(world_file), dds_env, tmp_path),
+    ]
+    logs = lambda: "\n".join(node.log()[-1500:] for node in nodes)  # noqa: E731
+    try:
+        assert probe.spin_until(
+            lambda: (
+                bool(odometry)
+                and bool(fresh)
+                and goal_pub.get_subscription_count() > 0
+                and diagnostics.inputs_fresh(diagnostics.diagnostics_values(fresh[-1]), 0.5)
+            ),
+            2 * WAIT,
+        ), logs()
+        message = PoseStamped()
+        message.header.frame_id = "map"  # stamp 0: the latest transform, as RViz sends it
+        message.pose.position.x, message.pose.position.y = goal.x, goal.y
+        message.pose.orientation.w = 1.0
+        mark = len(states)
+        goal_pub.publish(message)
+        assert probe.spin_until(
+            lambda: any(s.data in ("REACHED", "FAILED") for s in states[mark:]), 6 * WAIT
+        ), logs()
+        assert [s.data for s in states[mark:]][-1] == "REACHED", logs()
+        stopped = odometry[-1].header.stamp
+        # a correction sampled after the stop (4 per s, 0.1 s late): the truth at rest
+        after = Time.from_msg(stopped).nanoseconds + 10**8
+        assert probe.spin_until(lambda: latest(buffer, "map", "odom") > after, 2 * WAIT), logs()
+        true = buffer.lookup_transform("map", "base_link", Time()).transform.translation
+        miss = math.hypot(true.x - goal.x, true.y - goal.y)
+        reported = odometry[-1].pose.pose.position  # the drifting odometry, read as if map
+        drifted = math.hypot(reported.x - goal.x, reported.y - goal.y)
+        assert miss <= world.goal_tolerance
+        assert drifted > 0.4  # the odometry alone is that far off: the corrections placed it
+    finally:
+        for node in nodes:
+            node.stop()
