@@ -6,14 +6,18 @@ in the true world while the odometry drifts."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
+from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
+from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 from std_srvs.srv import Empty
 from tf2_msgs.msg import TFMessage
@@ -238,15 +242,14 @@ def test_a_late_recorder_keeps_tf_static_latched_and_records_tf_with_the_odometr
         )
 
 
-def test_a_goal_in_map_is_reached_in_the_true_world_while_the_odometry_drifts_5_percent(
-    dds_env, probe, tmp_path
-):
-    """worlds/drift_localization.yaml in lockstep: the controller follows the goal in map
-    through the simulator's map -> odom corrections; at rest, a correction made after the stop
-    puts map <- base_link on the truth, which ends within goal tolerance of the goal."""
-    world_file = ROOT / "worlds" / "drift_localization.yaml"
+@contextmanager
+def closed_loop(
+    world_file: Path, probe: Probe, dds_env: dict[str, str], tmp_path: Path, frame: str
+) -> Iterator[tuple[Callable[[], str], list[Odometry]]]:
+    """Controller and simulator (lockstep) on `world_file`, the world's goal sent in `frame`
+    once the controller's inputs are fresh, waited for until REACHED; gives the nodes' logs and
+    the odometry received, then stops the nodes."""
     world = load_world(world_file)
-    assert world.dynamics.odometry_drift_v == 0.05 and world.localization is not None
     goal = world.robot().goal
     assert goal is not None
     odometry = probe.record(Odometry, "/odom", 1000)
@@ -254,8 +257,6 @@ def test_a_goal_in_map_is_reached_in_the_true_world_while_the_odometry_drifts_5_
     fresh: list[DiagnosticArray] = []
     probe.node.create_subscription(DiagnosticArray, f"/{CONTROLLER}/diagnostics", fresh.append, 10)
     goal_pub = probe.publisher(PoseStamped, "/goal_pose")
-    buffer = Buffer()
-    TransformListener(buffer, probe.node)
     params = write_parameters_file(
         tmp_path / "controller.yaml", CONTROLLER, controller_parameters_for(world)
     )
@@ -275,7 +276,7 @@ def test_a_goal_in_map_is_reached_in_the_true_world_while_the_odometry_drifts_5_
             2 * WAIT,
         ), logs()
         message = PoseStamped()
-        message.header.frame_id = "map"  # stamp 0: the latest transform, as RViz sends it
+        message.header.frame_id = frame  # stamp 0: the latest transform, as RViz sends it
         message.pose.position.x, message.pose.position.y = goal.x, goal.y
         message.pose.orientation.w = 1.0
         mark = len(states)
@@ -284,8 +285,28 @@ def test_a_goal_in_map_is_reached_in_the_true_world_while_the_odometry_drifts_5_
             lambda: any(s.data in ("REACHED", "FAILED") for s in states[mark:]), 6 * WAIT
         ), logs()
         assert [s.data for s in states[mark:]][-1] == "REACHED", logs()
+        yield logs, odometry
+    finally:
+        for node in nodes:
+            node.stop()
+
+
+def test_a_goal_in_map_is_reached_in_the_true_world_while_the_odometry_drifts_5_percent(
+    dds_env, probe, tmp_path
+):
+    """worlds/drift_localization.yaml in lockstep: the controller follows the goal in map
+    through the simulator's map -> odom corrections; at rest, a correction made after the stop
+    puts map <- base_link on the truth, which ends within goal tolerance of the goal."""
+    world_file = ROOT / "worlds" / "drift_localization.yaml"
+    world = load_world(world_file)
+    assert world.dynamics.odometry_drift_v == 0.05 and world.localization is not None
+    goal = world.robot().goal
+    assert goal is not None
+    buffer = Buffer()
+    TransformListener(buffer, probe.node)
+    with closed_loop(world_file, probe, dds_env, tmp_path, "map") as (logs, odometry):
         stopped = odometry[-1].header.stamp
-        # a correction sampled after the stop (4 per s, 0.1 s late): the truth at rest
+        # a correction sampled after the stop (2 per s, 0.1 s late): the truth at rest
         after = Time.from_msg(stopped).nanoseconds + 10**8
         assert probe.spin_until(lambda: latest(buffer, "map", "odom") > after, 2 * WAIT), logs()
         true = buffer.lookup_transform("map", "base_link", Time()).transform.translation
@@ -294,6 +315,18 @@ def test_a_goal_in_map_is_reached_in_the_true_world_while_the_odometry_drifts_5_
         drifted = math.hypot(reported.x - goal.x, reported.y - goal.y)
         assert miss <= world.goal_tolerance
         assert drifted > 0.4  # the odometry alone is that far off: the corrections placed it
-    finally:
-        for node in nodes:
-            node.stop()
+
+
+def test_an_upside_down_laser_steers_the_robot_around_its_pillar_on_the_free_side(
+    dds_env, probe, tmp_path
+):
+    """worlds/upside_down_laser.yaml in lockstep: the scans come mirrored in frame laser
+    (roll pi on /tf_static); the pillar stands left of the line, the robot passes it right."""
+    world_file = ROOT / "worlds" / "upside_down_laser.yaml"
+    scans = probe.record(LaserScan, "/scan", qos_profile_sensor_data)
+    with closed_loop(world_file, probe, dds_env, tmp_path, "odom") as (_, odometry):
+        assert scans and scans[-1].header.frame_id == "laser"
+        path = [(m.pose.pose.position.x, m.pose.pose.position.y) for m in odometry]
+        beside = min(path, key=lambda point: abs(point[0] - 5.0))  # abreast of (5, 0.4)
+        assert beside[1] < -0.5
+        assert math.hypot(path[-1][0] - 10.0, path[-1][1]) <= 0.25
