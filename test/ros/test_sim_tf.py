@@ -330,3 +330,36 @@ def test_an_upside_down_laser_steers_the_robot_around_its_pillar_on_the_free_sid
         beside = min(path, key=lambda point: abs(point[0] - 5.0))  # abreast of (5, 0.4)
         assert beside[1] < -0.5
         assert math.hypot(path[-1][0] - 10.0, path[-1][1]) <= 0.25
+
+
+def test_each_robot_of_a_localized_fleet_has_its_own_odometry_frame_under_one_map(
+    dds_env, probe, tmp_path
+):
+    world_file = tmp_path / "fleet.yaml"
+    world_file.write_text(
+        "robots:\n  - {name: r1, x: 0.0}\n  - {name: r2, x: 2.0}\n"
+        "laser: {beams: 36, mount: {x: 0.1}}\n"
+        "dynamics: {odometry_drift: {v: 0.05}}\n"
+        "localization: {rate: 5.0, delay: 0.0}\n"
+    )
+    simulator = start(
+        "simulator", simulator_command(world_file, real_time_factor=1.0), dds_env, tmp_path
+    )
+    try:
+        static = probe.record(TFMessage, "/tf_static", LATCHED)
+        dynamic = probe.record(TFMessage, "/tf", 100)
+        odometry = probe.record(Odometry, "/r2/odom")
+
+        def pairs(messages):
+            return {(t.header.frame_id, t.child_frame_id) for m in messages for t in m.transforms}
+
+        expected = {("r1/odom", "r1/base_link"), ("r2/odom", "r2/base_link")}
+        expected |= {("map", "r1/odom"), ("map", "r2/odom")}
+        assert probe.spin_until(lambda: static and odometry and pairs(dynamic) >= expected, WAIT), (
+            simulator.log()
+        )
+        assert pairs(dynamic) == expected
+        assert pairs(static) == {("r1/base_link", "r1/laser"), ("r2/base_link", "r2/laser")}
+        assert odometry[-1].header.frame_id == "r2/odom"
+    finally:
+        assert simulator.stop() == 0, simulator.log()
