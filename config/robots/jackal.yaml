@@ -44,15 +44,8 @@ pronav_controller:
     odom_frame: "odom"
     # jackal_control base_frame_id base_link.
     base_frame: "base_link"
-    # jackal_description's laser accessory frame front_laser (JACKAL_LASER=1).
-    laser_frame: "front_laser"
-    # estimate: jackal_description's front_mount at x 0.12 m (JACKAL_LASER_OFFSET 0 0 0); check
-    # with `ros2 run tf2_ros tf2_echo base_link front_laser`.
-    laser_x: 0.12
-    # jackal_description: on the centre line.
-    laser_y: 0.0
-    # jackal_description: facing forward (JACKAL_LASER_RPY 0 0 0).
-    laser_yaw: 0.0
+    # The laser's mount comes from TF (the robot's description, robot_state_publisher): its
+    # driver's frame front_laser, at x 0.12 m and yaw 0.0 rad on the robot.
 
     # --- the node's defaults (docs/controller.md) ---
     navigation_constant: 3.0

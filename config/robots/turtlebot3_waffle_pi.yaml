@@ -44,15 +44,8 @@ pronav_controller:
     odom_frame: "odom"
     # turtlebot3_node's odometry child_frame_id base_footprint.
     base_frame: "base_footprint"
-    # hls_lfcd_lds_driver frame_id base_scan (turtlebot3_bringup launch/robot.launch.py).
-    laser_frame: "base_scan"
-    # scan_joint origin x -0.064 m from base_link (turtlebot3_description
-    # urdf/turtlebot3_waffle_pi.urdf).
-    laser_x: -0.064
-    # scan_joint origin y 0 (turtlebot3_waffle_pi.urdf).
-    laser_y: 0.0
-    # scan_joint origin yaw 0 (turtlebot3_waffle_pi.urdf).
-    laser_yaw: 0.0
+    # The laser's mount comes from TF (the robot's description, robot_state_publisher): its
+    # driver's frame base_scan, at x -0.064 m and yaw 0.0 rad on the robot.
 
     # --- the node's defaults (docs/controller.md) ---
     navigation_constant: 3.0

@@ -43,17 +43,8 @@ pronav_controller:
     odom_frame: "odom"
     # the Create 3's odometry child_frame_id base_link.
     base_frame: "base_link"
-    # rplidar_ros frame_id rplidar_link (turtlebot4_bringup config/turtlebot4.yaml /
-    # launch/rplidar.launch.py).
-    laser_frame: "rplidar_link"
-    # estimate from turtlebot4_description (rplidar_link 0.04 m behind the centre of
-    # shell_link): check with `ros2 run tf2_ros tf2_echo base_link rplidar_link`.
-    laser_x: -0.04
-    # turtlebot4_description: on the centre line.
-    laser_y: 0.0
-    # turtlebot4_description mounts the RPLIDAR turned by pi/2 (its cable to the back): check
-    # with tf2_echo as above.
-    laser_yaw: 1.5708
+    # The laser's mount comes from TF (the robot's description, robot_state_publisher): its
+    # driver's frame rplidar_link, at x -0.04 m and yaw 1.5708 rad on the robot.
 
     # --- the node's defaults (docs/controller.md) ---
     navigation_constant: 3.0

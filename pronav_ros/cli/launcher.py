@@ -148,7 +148,7 @@ ROBOT_PRESETS = Path("config") / "robots"
 """Folder of the robot presets (controller parameter files) in the package's share."""
 ROBOT_WORLDS = Path("worlds") / "robots"
 """Folder of the presets' robots in the simulator (world files) in the package's share."""
-SIMULATOR_FRAMES = ("odom_frame", "base_frame", "laser_frame")
+SIMULATOR_FRAMES = ("odom_frame", "base_frame")
 
 
 def robot_preset(share: Path, name: str) -> tuple[Path, Path]:
@@ -169,11 +169,10 @@ def preset_in_simulator(
 ) -> tuple[dict[str, ParameterValue], dict[str, ParameterValue]]:
     """A robot preset's controller parameters for a lockstep run of its world, and the
     simulator's frame parameters: the preset's values over the world's
-    (controller_parameters_for), the laser at the robot's centre where the simulator puts
-    it, and the simulator naming the frames as the preset does."""
+    (controller_parameters_for), and the simulator naming the frames as the preset does (the
+    laser's mount reaches the controller through the simulator's /tf_static)."""
     values = controller_parameters_for(world) | parameters_in_file(preset, CONTROLLER_NODE)
-    values.update(use_sim_time=True, control_frequency=0.0, laser_x=0.0, laser_y=0.0)
-    values["laser_yaw"] = 0.0
+    values.update(use_sim_time=True, control_frequency=0.0)
     frames = {name: values[name] for name in SIMULATOR_FRAMES}
     return values, frames
 

@@ -523,7 +523,7 @@ def test_a_robot_preset_drives_the_node_on_its_lasers_scans_with_nothing_refused
         robot.odometry.child_frame_id = values["base_frame"]
         robot.sending_scans = False
         assert probe.wait_for_subscribers([robot.odom_pub, robot.scan_pub, robot.goal_pub])
-        scan, rate = preset_scan(preset, values["laser_frame"])
+        scan, rate = preset_scan(preset, values["base_frame"])  # no TF here: the mount is 0
 
         def publish_scan() -> None:
             scan.header.stamp = probe.node.get_clock().now().to_msg()
@@ -569,15 +569,15 @@ def test_a_scan_stamped_at_its_first_beam_is_taken_at_its_middle_beam(
         assert stamp not in robot.stamps
 
 
-def test_the_readme_turtlebot_frames_beside_the_simulator_are_stale_naming_the_refused_frame(
+def test_a_preset_frame_beside_the_simulator_is_stale_naming_the_missing_transform(
     probe: Probe,
     start_controller: Callable[..., NodeProcess],
     dds_env: dict[str, str],
     tmp_path: Path,
 ) -> None:
-    """README's TurtleBot example (`-p laser_frame:=base_scan -p laser_x:=-0.032`) beside the
-    simulator, whose scans are in base_link: every scan is refused, and the STALE reason says
-    which frame came and which was expected, in the log and in the diagnostics."""
+    """A TurtleBot's `base_frame:=base_footprint` beside the simulator, whose scans are in
+    base_link and which publishes no base_footprint: every scan is refused, and the STALE
+    reason names the transform it lacks, in the log and in the diagnostics."""
     diagnostics: list[DiagnosticArray] = probe.record(DiagnosticArray, f"/{NODE_NAME}/diagnostics")
     states = probe.record(String, STATE_TOPIC, LATCHED)
     simulator = NodeProcess(
@@ -590,22 +590,20 @@ def test_the_readme_turtlebot_frames_beside_the_simulator_are_stale_naming_the_r
         tmp_path / "simulator.log",
     )
     try:
-        controller = start_controller(laser_frame="base_scan", laser_x=-0.032, use_sim_time=True)
+        controller = start_controller(base_frame="base_footprint", use_sim_time=True)
         goal = probe.publisher(PoseStamped, "goal_pose")
         assert probe.wait_for_subscribers([goal])
         assert probe.spin_until(lambda: "scan message refused" in controller.log(), WAIT)
-        refused = (
-            "scans refused: header.frame_id = 'base_link': scans must be in laser_frame 'base_scan'"
-        )
+        missing = "no transform base_footprint <- base_link"
         message = PoseStamped()
         message.header.frame_id = "odom"
         message.pose.position.x = 18.0
         message.pose.orientation.w = 1.0
         goal.publish(message)
         assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
-        assert wait_for_log(probe, controller, f"STALE: {refused}")
+        assert wait_for_log(probe, controller, f"STALE: {missing}")
         assert probe.spin_until(
-            lambda: any(refused in status.message for d in diagnostics for status in d.status),
+            lambda: any(missing in status.message for d in diagnostics for status in d.status),
             WAIT,
         )
     finally:

@@ -107,18 +107,17 @@ def test_a_preset_waits_more_than_two_scan_periods_before_it_calls_the_laser_sta
 
 
 @pytest.mark.parametrize(
-    ("name", "base_frame", "laser_frame", "beams", "rate", "range_min", "range_max", "fov"),
+    ("name", "base_frame", "beams", "rate", "range_min", "range_max", "fov"),
     [
-        ("turtlebot3_burger", "base_footprint", "base_scan", 360, 5.0, 0.12, 3.5, 360.0),
-        ("turtlebot3_waffle_pi", "base_footprint", "base_scan", 360, 5.0, 0.12, 3.5, 360.0),
-        ("turtlebot4", "base_link", "rplidar_link", 720, 5.5, 0.15, 12.0, 360.0),
-        ("jackal", "base_link", "front_laser", 1081, 40.0, 0.06, 10.0, 270.0),
+        ("turtlebot3_burger", "base_footprint", 360, 5.0, 0.12, 3.5, 360.0),
+        ("turtlebot3_waffle_pi", "base_footprint", 360, 5.0, 0.12, 3.5, 360.0),
+        ("turtlebot4", "base_link", 720, 5.5, 0.15, 12.0, 360.0),
+        ("jackal", "base_link", 1081, 40.0, 0.06, 10.0, 270.0),
     ],
 )
 def test_a_preset_has_its_robots_frames_and_laser(
     name: str,
     base_frame: str,
-    laser_frame: str,
     beams: int,
     rate: float,
     range_min: float,
@@ -126,11 +125,7 @@ def test_a_preset_has_its_robots_frames_and_laser(
     fov: float,
 ) -> None:
     values = preset_values(name)
-    assert (values["odom_frame"], values["base_frame"], values["laser_frame"]) == (
-        "odom",
-        base_frame,
-        laser_frame,
-    )
+    assert (values["odom_frame"], values["base_frame"]) == ("odom", base_frame)
     laser = load_world(ROOT / "worlds" / "robots" / f"{name}.yaml").laser
     assert (laser.beams, laser.rate, laser.range_min, laser.range_max) == (
         beams,
@@ -152,13 +147,12 @@ def test_robot_preset_finds_the_files_of_a_preset_and_refuses_another_name() -> 
 
 
 @pytest.mark.parametrize("name", PRESETS)
-def test_a_preset_in_the_simulator_has_its_frames_and_the_laser_at_the_centre(name: str) -> None:
+def test_a_preset_in_the_simulator_has_its_frames(name: str) -> None:
     config, world_file = robot_preset(ROOT, name)
     values, frames = preset_in_simulator(config, load_world(world_file))
     preset = preset_values(name)
-    assert frames == {key: preset[key] for key in ("odom_frame", "base_frame", "laser_frame")}
-    assert (values["laser_x"], values["laser_y"], values["laser_yaw"]) == (0.0, 0.0, 0.0)
+    assert frames == {key: preset[key] for key in ("odom_frame", "base_frame")}
     assert values["use_sim_time"] is True
     assert values["control_frequency"] == 0.0
-    for key in ("robot_radius", "linear_speed", "scan_timeout", "laser_frame"):
+    for key in ("robot_radius", "linear_speed", "scan_timeout", "base_frame"):
         assert values[key] == preset[key]

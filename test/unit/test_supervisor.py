@@ -219,7 +219,7 @@ def test_a_stale_scan_stops_the_robot_at_the_step() -> None:
 def test_a_stale_reason_names_the_refusal_that_kept_the_scans_out_until_one_is_accepted() -> None:
     supervised = supervisor()
     supervised.on_goal(goal(0.0))
-    frame = "header.frame_id = 'base_link': scans must be in laser_frame 'base_scan'"
+    frame = "angle_increment = 0.0: must not be 0"
     supervised.on_refused(InputKind.SCAN, frame, at(0.0))
     output = supervised.on_odometry(odometry(0.0)).output
     assert output is not None and output.state is NavState.STALE
