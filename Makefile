@@ -1,4 +1,5 @@
-# Set-up and checks. `make demo` and `make test` build .venv themselves from requirements.txt.
+# Set-up and checks. `make demo` and `make test` build .venv themselves from requirements.txt
+# (and tf2 and launch from ../shared/vendor where the OS has none: tools/build_ros_sources.py).
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -6,16 +7,18 @@ STAMP := $(VENV)/.installed
 WORLD ?= worlds/demo.yaml
 PYTEST_ARGS ?=
 
-.PHONY: venv test test-fast lint format demo bags bench tune paper clean
+.PHONY: venv test test-fast test-os lint format demo bags bench tune paper clean
 
 venv: $(STAMP)
 
 # Bytecode is compiled at install (pip's default), not left to the first import: where
 # PYTHONDONTWRITEBYTECODE is set (it is on the development machine) nothing compiled at an
 # import is kept, and every node would compile numpy, scipy and numba again: 5 s per start.
-$(STAMP): requirements.txt setup.py setup.cfg package.xml
+ROS_SOURCES := requirements-build.txt tools/build_ros_sources.py $(wildcard ../shared/vendor/*.tar.gz)
+$(STAMP): requirements.txt setup.py setup.cfg package.xml $(ROS_SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(BIN)/python tools/build_ros_sources.py $(VENV)
 	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
@@ -45,10 +48,25 @@ test: lint
 test-fast: venv
 	$(BIN)/python -m pytest test/unit -n $(TEST_WORKERS) -q $(PYTEST_ARGS)
 
+# The ROS-free tests with Ubuntu 24.04's numpy, scipy, numba, matplotlib and PyYAML in a second
+# environment (requirements-os.txt), numba's cache in it: beside the sources, the two numba
+# versions would replace each other's cache at every switch.
+VENV_OS := .venv-os
+OS_STAMP := $(VENV_OS)/.installed
+$(OS_STAMP): requirements-os.txt setup.py setup.cfg package.xml
+	test -x $(VENV_OS)/bin/python || $(PYTHON) -m venv $(VENV_OS)
+	$(VENV_OS)/bin/pip install --quiet --disable-pip-version-check -r requirements-os.txt
+	$(VENV_OS)/bin/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	touch $(OS_STAMP)
+
+test-os: $(OS_STAMP)
+	NUMBA_CACHE_DIR=$(CURDIR)/$(VENV_OS)/numba-cache $(VENV_OS)/bin/python -m pytest test/unit \
+		-n $(TEST_WORKERS) --dist worksteal --durations=15 $(PYTEST_ARGS)
+
 demo: venv
 	$(BIN)/pronav demo $(WORLD)
 
-# Reference bags (bags/reference/, about 2 MB): ROS-free closed-loop runs of shipped worlds, each
+# Reference bags (bags/reference/, docs/bags.md names each): ROS-free closed-loop runs of shipped worlds, each
 # checked to replay exactly; together they exercise every mechanism of the navigator (the test
 # test/unit/test_tunables_pinned.py says which tunable each pins). An entry is WORLD or
 # WORLD:CONTROLLER (bag WORLD-MODE). Regenerate after an intended change of the controller.
@@ -62,13 +80,14 @@ bags: venv
 		else name=$$world-$${controller#pronav-}; fi; \
 		$(BIN)/pronav run worlds/$$world.yaml --controller $$controller \
 			--bag bags/reference/$$name || exit 1; \
-		$(BIN)/pronav replay bags/reference/$$name || exit 1; \
+		$(BIN)/pronav replay --exact bags/reference/$$name || exit 1; \
 	done
 	du -sh bags/reference
 
 # docs/benchmarks.md and its plots (docs/bench/): the paper, random, BARN, DynaBARN, BARN on a
-# real robot, fleet and crowd suites with every controller, then the performance figures; about an
-# hour on 2 cores.
+# real robot, fleet and crowd suites with every controller, the paper and BARN with goal
+# headings and the robot presets' suite with the navigator, then the performance figures (the
+# time each took is on docs/benchmarks.md).
 BENCH_DIR := docs/bench
 bench: venv
 	mkdir -p $(BENCH_DIR)
@@ -76,11 +95,15 @@ bench: venv
 		$(BIN)/pronav bench --suite $$suite --json $(BENCH_DIR)/$$suite.json \
 			--out $(BENCH_DIR) || exit 1; \
 	done
+	for suite in paper-heading barn-heading robots; do \
+		$(BIN)/pronav bench --suite $$suite --controller pronav --json $(BENCH_DIR)/$$suite.json \
+			--out $(BENCH_DIR) || exit 1; \
+	done
 	$(BIN)/pronav bench --perf --json $(BENCH_DIR)/perf.json
 	$(BIN)/python -m pronav_ros.bench.docs $(BENCH_DIR) docs/benchmarks.md
 
 # The baselines' sweeps on a random suite of seed 100 (docs/bench/tuning_*.json, shown on the
-# benchmarks page); their winners are the baselines' defaults. About an hour on 2 cores.
+# benchmarks page); their winners are the baselines' defaults.
 tune: venv
 	mkdir -p $(BENCH_DIR)
 	for controller in dwa potential-field; do \
@@ -95,4 +118,4 @@ paper: venv
 	$(BIN)/python -m pronav_ros.bench.paper docs/paper.md docs/paper/
 
 clean:
-	rm -rf $(VENV) build install log .mypy_cache .ruff_cache .pytest_cache
+	rm -rf $(VENV) $(VENV_OS) build install log .mypy_cache .ruff_cache .pytest_cache

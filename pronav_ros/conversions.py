@@ -12,7 +12,7 @@ from __future__ import annotations
 import array
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -23,6 +23,7 @@ from geometry_msgs.msg import (
     PoseStamped,
     PoseWithCovarianceStamped,
     Quaternion,
+    TransformStamped,
     Twist,
     TwistStamped,
 )
@@ -32,9 +33,10 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import ColorRGBA, Header, String
 from visualization_msgs.msg import Marker, MarkerArray
 
+from pronav_core.transforms import Transform, heading, multiply, normalized
 from pronav_core.types import Command, FloatArray, Goal, Pose2D, Scan, Velocity
 from sim_node.engine import CollisionEvent
-from sim_node.world import World
+from sim_node.world import LaserMountSpec, World
 
 QUATERNION_NORM_TOLERANCE = 1e-2
 """|q| may differ from 1 by this much (float32 rounding in drivers); more is a broken source."""
@@ -174,34 +176,13 @@ def fields_to_state(odometry: OdometryFields, odometry_frame: str) -> tuple[Pose
 
 @dataclass(frozen=True)
 class LaserMount:
-    """Where the scans come from: their frame and the laser's pose in the robot frame (there is
-    no tf here: the node's laser_frame, laser_x, laser_y and laser_yaw parameters)."""
+    """Where the scans come from: their frame and the laser's planar mount in the robot frame
+    (`pronav_core.transforms.planar_mount` of TF's robot frame <- scan frame); mirrored: the
+    laser is upside down, its beam at angle a points at -a from its heading."""
 
     frame: str
     pose: Pose2D
-
-    @classmethod
-    def from_parameters(cls, values: Mapping[str, object]) -> LaserMount:
-        """The mount of the node's parameter values; a name that is missing (a bag recorded
-        before these parameters existed) keeps its default, DEFAULT_LASER."""
-
-        def number(name: str, default: float) -> float:
-            value = values.get(name, default)
-            if not isinstance(value, int | float):
-                raise TypeError(f"{name} = {value!r} is not a number")
-            return float(value)
-
-        pose = DEFAULT_LASER.pose
-        return cls(
-            str(values.get("laser_frame", DEFAULT_LASER.frame)),
-            Pose2D(
-                number("laser_x", pose.x), number("laser_y", pose.y), number("laser_yaw", pose.yaw)
-            ),
-        )
-
-
-DEFAULT_LASER = LaserMount("base_link", Pose2D(0.0, 0.0, 0.0))
-"""The node's defaults: scans in base_link, the laser at its origin."""
+    mirrored: bool = False
 
 
 class ScanFields(NamedTuple):
@@ -218,6 +199,13 @@ class ScanFields(NamedTuple):
     range_max: float
     ranges: NDArray[np.floating[Any]] | Sequence[float]
     """The ranges as sent (float32)."""
+    time_increment: float = 0.0
+    """s between two beams (0: not given)."""
+
+
+MAX_SWEEP = 1.0
+"""Longest time (s) a scan's beams may span (time_increment times the beams less one); real
+lasers sweep in 0.01 to 0.2 s."""
 
 
 def scan_fields(msg: LaserScan) -> ScanFields:
@@ -231,7 +219,24 @@ def scan_fields(msg: LaserScan) -> ScanFields:
         msg.range_min,
         msg.range_max,
         msg.ranges,
+        msg.time_increment,
     )
+
+
+def scan_time_of(fields: ScanFields) -> float:
+    """When the scan was taken (s): its middle beam's time, header.stamp being its first beam's
+    (sensor_msgs/LaserScan) and time_increment the time from beam to beam (the stamp itself
+    when time_increment is 0); ConversionError when the beams would span more than MAX_SWEEP."""
+    increment = _finite("time_increment", fields.time_increment)
+    sweep = increment * (len(fields.ranges) - 1)
+    if abs(sweep) > MAX_SWEEP:
+        raise ConversionError(
+            "time_increment",
+            increment,
+            f"its {len(fields.ranges)} beams would span {sweep:.3g} s (more than {MAX_SWEEP} s)",
+            cause="time_increment too long",
+        )
+    return fields.stamp + 0.5 * sweep
 
 
 def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
@@ -243,25 +248,30 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     """A laser scan's fields as a core Scan, its ranges kept as REP-117 defines them.
 
     With a mount, a scan in any frame other than mount.frame is refused, and the Scan carries
-    the mount's pose; without one (a ROS-free run's own messages) the laser sits at the robot's
-    origin and the frame is not checked.
+    the mount's pose; a mirrored mount's scan becomes the scan of an upright laser at that pose
+    (its beams in reverse order, angle_min the negated last angle), so that the core sees every
+    return where it is. Without a mount (a ROS-free run's own messages) the laser sits at the
+    robot's origin and the frame is not checked.
 
-    The geometry must be consistent: finite angles, angle_increment > 0, 0 <= range_min <
+    The geometry must be consistent: finite angles, angle_increment != 0, 0 <= range_min <
     range_max, between 1 and MAX_SCAN_BEAMS ranges, and as many ranges as the angles span
     (angle_max - angle_min) / angle_increment + 1, give or take one beam (drivers differ on
-    whether angle_max is included). NaN and +-inf ranges are kept: the navigator uses valid
-    beams only. A scan without a single usable beam (every range NaN or a finite value outside
-    [range_min, range_max]) says nothing about the surroundings and is refused.
+    whether angle_max is included). A negative angle_increment (a clockwise laser) is turned
+    into the same beams counter-clockwise. Drivers' habits are read as REP-117's: a range of 0
+    or less (no return, for many drivers) is NaN, one equal to range_max (no return, for
+    others) +inf. NaN and +-inf ranges are kept: the navigator uses valid beams only. A scan
+    without a single usable beam (every range NaN or a finite value outside [range_min,
+    range_max]) says nothing about the surroundings and is refused.
     """
     if mount is not None and fields.frame_id != mount.frame:
         raise ConversionError(
-            "header.frame_id", fields.frame_id, f"scans must be in laser_frame '{mount.frame}'"
+            "header.frame_id", fields.frame_id, f"scans must be in frame '{mount.frame}'"
         )
     angle_min = _finite("angle_min", fields.angle_min)
     angle_max = _finite("angle_max", fields.angle_max)
     increment = _finite("angle_increment", fields.angle_increment)
-    if increment <= 0.0:
-        raise ConversionError("angle_increment", increment, "must be > 0")
+    if increment == 0.0:
+        raise ConversionError("angle_increment", increment, "must not be 0")
     range_min = _finite("range_min", fields.range_min)
     range_max = _finite("range_max", fields.range_max)
     if range_min < 0.0:
@@ -279,7 +289,8 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     if count > MAX_SCAN_BEAMS:
         raise ConversionError("len(ranges)", count, f"more than {MAX_SCAN_BEAMS} beams")
     spanned = (angle_max - angle_min) / increment + 1.0
-    if abs(count - spanned) > 1.0 + 1e-6:
+    # float32 angles: 2 pi / (2 pi / 360) + 1 is 361.000004 (hls_lfcd_lds_driver's LDS-01)
+    if abs(count - spanned) > 1.0 + 1e-3 + 1e-6 * count:
         raise ConversionError(
             "len(ranges)",
             count,
@@ -287,8 +298,12 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
             f"span {spanned:.1f} beams",
             cause="ranges and angles disagree in length",
         )
-    ranges = np.array(fields.ranges, dtype=np.float64)
+    sent = np.asarray(fields.ranges, dtype=np.float32)
+    ranges = sent.astype(np.float64)
     with np.errstate(invalid="ignore"):
+        # no return (LDS-01 and many drivers send 0), never an object at the laser; -inf stays
+        ranges[np.isfinite(sent) & (sent <= 0.0)] = np.nan
+        ranges[sent == np.float32(range_max)] = np.inf  # no return, clamped to range_max
         usable = np.isinf(ranges) | ((ranges >= range_min) & (ranges <= range_max))
     if not usable.any():
         raise ConversionError(
@@ -296,27 +311,76 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
             f"{count} beams",
             "no usable beam: every range is NaN or outside [range_min, range_max]",
         )
+    if increment < 0.0:  # the same beams, counter-clockwise from the last one
+        angle_min, increment, ranges = angle_min + increment * (count - 1), -increment, ranges[::-1]
+    if mount is not None and mount.mirrored:  # an upright laser's beams at the mount's pose
+        angle_min, ranges = -(angle_min + increment * (count - 1)), ranges[::-1]
+    if count * increment >= FULL_TURN - FULL_TURN_TOLERANCE:
+        angle_min, ranges = _seam_behind(angle_min, increment, ranges, mount)
+    ranges = np.ascontiguousarray(ranges)
     ranges.setflags(write=False)
     if mount is None:
+        ranges.setflags(write=False)
         return Scan(angle_min, increment, range_min, range_max, ranges)
+    if mount.mirrored:
+        ranges = ranges[::-1].copy()
+        angle_min = -(angle_min + increment * (count - 1))
+    ranges.setflags(write=False)
     return Scan(angle_min, increment, range_min, range_max, ranges, mount.pose)
 
 
-def goal_from_pose(msg: PoseStamped, odometry_frame: str) -> Goal:
+FULL_TURN = 2.0 * math.pi
+FULL_TURN_TOLERANCE = 1e-4
+"""rad: a scan whose beams cover a full turn less this is a full circle (float32 falls short)."""
+
+
+def _seam_behind(
+    angle_min: float, increment: float, ranges: FloatArray, mount: LaserMount | None
+) -> tuple[float, FloatArray]:
+    """A full circle's beams turned to start behind the robot, as the simulator's do: the
+    scan's first and last beams are neighbours, and an object across them is split in two
+    (the obstacles' clusters, the tracker's segments), harmless behind, not ahead."""
+    behind = -math.pi - (mount.pose.yaw if mount is not None else 0.0)  # laser frame
+    shift = round((behind - angle_min) / increment) % ranges.size
+    start = angle_min + shift * increment
+    start -= FULL_TURN * math.floor((start - behind) / FULL_TURN + 0.5)
+    return start, np.roll(ranges, -shift)
+
+
+def goal_from_pose(
+    msg: PoseStamped, odometry_frame: str, to_odometry: Transform | None = None
+) -> Goal:
     """geometry_msgs/PoseStamped (RViz's "2D Goal Pose") as a Goal in the odometry frame.
 
-    There is no transform here: a goal in any frame other than `odometry_frame` is refused. The
-    orientation is ignored (the law steers to a position, not a final heading).
+    A goal in `odometry_frame` is taken as it is; one in another frame needs `to_odometry`,
+    the transform odometry frame <- the goal's frame (TF's, looked up by the node), and is
+    refused without it. The orientation's yaw is the heading to end with (the navigator turns
+    to it when its goal_yaw_tolerance is below pi), turned into the odometry frame with the
+    position; an all-zero quaternion means no heading, one that is not a rotation (non-finite,
+    norm not 1) is refused.
     """
-    if msg.header.frame_id != odometry_frame:
+    x = _coordinate("pose.position.x", msg.pose.position.x)
+    y = _coordinate("pose.position.y", msg.pose.position.y)
+    q = msg.pose.orientation
+    unset = q.x == 0.0 and q.y == 0.0 and q.z == 0.0 and q.w == 0.0
+    yaw = None if unset else yaw_from_quaternion(q, "pose.orientation")
+    frame = msg.header.frame_id
+    if frame == odometry_frame:
+        return Goal(x=x, y=y, yaw=yaw)
+    if to_odometry is None:
         raise ConversionError(
             "header.frame_id",
-            msg.header.frame_id,
-            f"goals must be in the odometry frame '{odometry_frame}' (no transforms here)",
+            frame,
+            f"goals must be in the odometry frame '{odometry_frame}' or one TF transforms to it",
         )
+    z = _finite("pose.position.z", msg.pose.position.z)
+    gx, gy, _ = to_odometry.apply((x, y, z))
+    if yaw is not None:
+        yaw = heading(multiply(to_odometry.rotation, normalized((q.x, q.y, q.z, q.w))))
     return Goal(
-        x=_coordinate("pose.position.x", msg.pose.position.x),
-        y=_coordinate("pose.position.y", msg.pose.position.y),
+        x=_coordinate(f"pose.position.x in '{odometry_frame}'", gx),
+        y=_coordinate(f"pose.position.y in '{odometry_frame}'", gy),
+        yaw=yaw,
     )
 
 
@@ -325,7 +389,7 @@ def goal_to_pose(goal: Goal, stamp: Time, frame: str) -> PoseStamped:
     pose = PoseStamped(header=Header(stamp=stamp, frame_id=frame))
     pose.pose.position.x = float(goal.x)
     pose.pose.position.y = float(goal.y)
-    pose.pose.orientation.w = 1.0
+    pose.pose.orientation = yaw_to_quaternion(0.0 if goal.yaw is None else goal.yaw)
     return pose
 
 
@@ -462,6 +526,29 @@ def refill_odometry(message: Odometry, pose: Pose2D, velocity: Velocity, stamp: 
     twist.linear.x, twist.angular.z = velocity.v, velocity.w
 
 
+def transform_message(parent: str, child: str, stamp: Time, pose: Pose2D) -> TransformStamped:
+    """geometry_msgs/TransformStamped parent -> child: the child frame at `pose` in the parent."""
+    message = TransformStamped()
+    message.header = Header(stamp=stamp, frame_id=parent)
+    message.child_frame_id = child
+    message.transform.translation.x, message.transform.translation.y = pose.x, pose.y
+    message.transform.rotation = yaw_to_quaternion(pose.yaw)
+    return message
+
+
+def mount_transform(
+    parent: str, child: str, stamp: Time, mount: LaserMountSpec
+) -> TransformStamped:
+    """The laser's mount as the transform robot frame -> laser frame, in 3-D (roll, pitch too)."""
+    message = TransformStamped()
+    message.header = Header(stamp=stamp, frame_id=parent)
+    message.child_frame_id = child
+    translation, rotation = message.transform.translation, message.transform.rotation
+    translation.x, translation.y, translation.z = mount.x, mount.y, mount.z
+    rotation.x, rotation.y, rotation.z, rotation.w = mount.quaternion()
+    return message
+
+
 def refill_scan(message: LaserScan, scan: Scan, stamp: Time) -> None:
     """Write a new stamp and ranges into a LaserScan of scan_message for the same laser (its
     angles and limits kept), as refill_odometry does for odometry."""
@@ -532,7 +619,7 @@ def initial_pose_to_pose(message: PoseWithCovarianceStamped, frame: str) -> Pose
         raise ConversionError(
             "header.frame_id",
             message.header.frame_id,
-            f"initial poses must be in the odometry frame '{frame}'",
+            f"initial poses must be in the world frame '{frame}'",
         )
     pose = message.pose.pose
     for name, value in (("pose.position.x", pose.position.x), ("pose.position.y", pose.position.y)):

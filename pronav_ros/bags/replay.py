@@ -9,6 +9,11 @@ the goal's lifecycle, control timing) and with the node's own conversions
   run's, never grows stale); a change starts a new navigator, as in the node;
 - odom, scan and goal_pose become its inputs; a refused message leaves the previous good value
   in use;
+- /tf and /tf_static fill a tf2 buffer, each message before any input recorded after it, and
+  goals and scans are placed through it as the node places them (`pronav_ros.frames`): the
+  goal in the odometry frame, the laser's mount. Static transforms replay exactly; a moving
+  one (map -> odom) is looked up as the bag's order has it, which may differ from the order
+  in which the node had it;
 - each recorded cmd_vel is compared with the supervisor's command for it.
 
 Which inputs a command answered. A recorder receives topics in its own order, not in the order
@@ -31,12 +36,26 @@ step's scan out at the step's pose before the step), and a recorded command is t
 supervisor gave since the previous cmd_vel; with none, a watchdog check (control timer tick with
 control_frequency > 0) at its time, or else the node's own zero.
 The first mismatching commands are listed as a readable diff.
+
+What a replay promises. On any supported library version (requirements.txt's and Ubuntu
+24.04's, both in CI), each replayed command is within `tolerance` of the recorded one. The
+navigator's values recorded with a command (N, a, the feasible paths, costs, ...) are compared
+too. One that differs where the command agrees is a near tie: a decision that went the other
+way on the last bits of an input, since another numpy, numba or LLVM rounds a sine otherwise.
+It is reported as a near tie, with the margin (the largest command difference at such steps),
+and does not fail the replay. `strict`: every value must agree as well, within `tolerance`.
+That is the same-environment check; with tolerance 0 it is exact (`pronav replay --exact`).
+
+Before it compares, the replay checks that the bag holds what it needs (`check_replayable`): the
+controller's parameters, a goal, odometry, scans and recorded commands, and, in a recorder's bag,
+the command records. A bag without one is refused with IncompleteBagError naming it.
 """
 
 from __future__ import annotations
 
 import bisect
 import dataclasses
+import json
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -47,7 +66,7 @@ from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.supervisor import (
     ControlOutput,
     ControlSupervisor,
-    GoalInput,
+    InputKind,
     Instant,
     OdometryInput,
     Response,
@@ -58,19 +77,40 @@ from pronav_core.navigation.supervisor import (
 from pronav_core.types import STOP, Command, Controller
 from pronav_ros import command_record, conversions, diagnostics
 from pronav_ros.bags import topics
-from pronav_ros.bags.errors import BagError
+from pronav_ros.bags.errors import BagError, IncompleteBagError
 from pronav_ros.bags.reader import Bag, BagMessage
+from pronav_ros.frames import (
+    Frames,
+    GoalPlacement,
+    MissingTransformError,
+    ScanPlacement,
+    apply_placement,
+    tf2_module,
+    transform_message,
+)
 
 DEFAULT_TOLERANCE = 1e-6
 """Largest |dv| (m/s) or |dw| (rad/s) accepted between a replayed and a recorded command."""
 NAVIGATOR_FIELDS = tuple(item.name for item in dataclasses.fields(NavigatorConfig))
 INPUT_TOPICS = (topics.ODOM, topics.SCAN, topics.GOAL)
+TF_TOPICS = (topics.TF, topics.TF_STATIC)
+FRAME_DEFAULTS: dict[str, Any] = {
+    "odom_frame": "odom",
+    "base_frame": "base_link",
+    "max_laser_tilt": 0.1,
+    "localization_jump_distance": 0.5,
+    "transform_timeout": math.inf,
+}
+"""The node's TF parameters where a bag has none (a ROS-free run's, or one recorded before
+they existed): the node's defaults, but a transform never grows old, as inputs never do."""
 TRIGGER_TOPICS = {
     Trigger.ODOMETRY: topics.ODOM,
     Trigger.SCAN: topics.SCAN,
     Trigger.GOAL: topics.GOAL,
 }
 """The input whose arrival made the node step, for the triggers that are an input."""
+TAKEN_NAMES = {topics.ODOM: "odometry", topics.SCAN: "scan", topics.GOAL: "goal"}
+"""The names of a command record's input counts (CommandRecord.taken), by topic."""
 
 
 @dataclass(frozen=True)
@@ -90,12 +130,14 @@ class StepDifference:
 @dataclass(frozen=True)
 class ValueDifference:
     """A diagnostics value (the navigator's, published with a command) that differs: its time,
-    its key and both values as text ("" when the replay has none)."""
+    its key, both values as text ("" when the replay has none) and the index of the command it
+    came with in Comparison.steps."""
 
     time: float
     key: str
     recorded: str
     replayed: str
+    step: int = -1
 
 
 def same_value(recorded: str, replayed: str, tolerance: float) -> bool:
@@ -116,6 +158,7 @@ class Comparison:
     tolerance: float
     values_compared: int = 0
     value_mismatches: tuple[ValueDifference, ...] = ()
+    strict: bool = False
 
     @property
     def max_dv(self) -> float:
@@ -138,8 +181,26 @@ class Comparison:
         return tuple(s for s in self.steps if not s.difference <= self.tolerance)
 
     @property
+    def near_ties(self) -> tuple[ValueDifference, ...]:
+        """The values that differ where the command they came with agrees within tolerance."""
+        return tuple(
+            value
+            for value in self.value_mismatches
+            if 0 <= value.step < len(self.steps)
+            and self.steps[value.step].difference <= self.tolerance
+        )
+
+    @property
+    def near_tie_margin(self) -> float:
+        """The largest command difference at the steps of the near ties (0.0 without any)."""
+        return max((self.steps[value.step].difference for value in self.near_ties), default=0.0)
+
+    @property
     def passed(self) -> bool:
-        return bool(self.steps) and not self.mismatches and not self.value_mismatches
+        """Every command within tolerance; `strict`: every recorded value agreeing too."""
+        return (
+            bool(self.steps) and not self.mismatches and not (self.strict and self.value_mismatches)
+        )
 
     def diff_table(self, limit: int = 10) -> str:
         """The first `limit` mismatching commands, one line each, for people."""
@@ -191,6 +252,9 @@ class Comparison:
                 {"time": v.time, "key": v.key, "recorded": v.recorded, "replayed": v.replayed}
                 for v in self.value_mismatches[:10]
             ],
+            "strict": self.strict,
+            "near_ties": len(self.near_ties),
+            "near_tie_margin": self.near_tie_margin,
             "passed": self.passed,
         }
 
@@ -211,6 +275,7 @@ class Replay:
     defaulted_parameters: tuple[str, ...]
     paired_commands: int = 0
     first_command: int | None = None
+    untaken_inputs: int = 0  # inputs in the bag the node never took (dropped from its queue)
 
 
 def command_of(message: BagMessage) -> Command:
@@ -262,8 +327,79 @@ def command_records(bag: Bag) -> dict[int, command_record.CommandRecord]:
     return best
 
 
+REQUIRED_TOPICS = (
+    (topics.CONTROLLER_PARAMETERS, "the controller's parameters"),
+    (topics.GOAL, "the goal"),
+    (topics.ODOM, "odometry"),
+    (topics.SCAN, "scans"),
+    (topics.CMD_VEL, "the recorded commands"),
+)
+"""What every replay needs, with the words the refusal uses."""
+
+
+def check_replayable(bag: Bag) -> None:
+    """Raise IncompleteBagError naming every input or record the replay needs and the bag lacks.
+
+    A recorder's bag (its custom_data says when each subscription began) must also hold the
+    controller's command records: without them its commands cannot be paired with their inputs."""
+    subscribed = _subscribed_at(bag)
+    counts = {topic: summary.count for topic, summary in bag.topics.items()}
+    missing = [
+        (topic, f"no {topic} message ({what}){_late(topic, subscribed)}")
+        for topic, what in REQUIRED_TOPICS
+        if not counts.get(topic)
+    ]
+    if subscribed is not None and counts.get(topics.CMD_VEL) and not command_records(bag):
+        missing.append(
+            (
+                topics.DIAGNOSTICS,
+                f"no command records on {topics.DIAGNOSTICS}: the recorded commands cannot be "
+                f"paired with the inputs they answered{_late(topics.DIAGNOSTICS, subscribed)}",
+            )
+        )
+    if missing:
+        reasons = "; ".join(reason for _, reason in missing)
+        raise IncompleteBagError(
+            f"{bag.path}: cannot replay: {reasons}", tuple(topic for topic, _ in missing)
+        )
+
+
+def _subscribed_at(bag: Bag) -> dict[str, int] | None:
+    """When the recorder subscribed to each topic (ns), None for a bag not from the recorder."""
+    text = bag.custom_data.get(topics.SUBSCRIBED_KEY)
+    if text is None:
+        return None
+    try:
+        return {str(topic): int(ns) for topic, ns in json.loads(text).items()}
+    except (ValueError, AttributeError, TypeError):
+        raise BagError(f"{bag.path}: custom_data {topics.SUBSCRIBED_KEY} = {text[:80]!r}") from None
+
+
+def _late(topic: str, subscribed: Mapping[str, int] | None) -> str:
+    """What the recorder's metadata tells of a topic it has no message of."""
+    if subscribed is None:
+        return ""
+    if topic not in subscribed:
+        return ": the recorder never subscribed to it (no publisher appeared while it ran)"
+    return (
+        f": the recorder subscribed to it at t = {subscribed[topic] / 1e9:.3f} s; anything "
+        "published before that is not in the bag"
+    )
+
+
 def _stamp(message: BagMessage) -> float:
     return conversions.stamp_to_seconds(message.message.header.stamp)
+
+
+def _answered_stamp(message: BagMessage) -> float:
+    """The stamp a command record names for an input message: a scan's time as the controller
+    took it (conversions.scan_time_of), any other message's header stamp."""
+    if message.topic != topics.SCAN:
+        return _stamp(message)
+    try:
+        return conversions.scan_time_of(conversions.scan_fields(message.message))
+    except conversions.ConversionError:
+        return _stamp(message)
 
 
 class _Inputs:
@@ -279,7 +415,7 @@ class _Inputs:
         self.next = 0
         self._by_stamp: dict[float, list[int]] = {}
         for index, (_, message) in enumerate(self.messages):
-            self._by_stamp.setdefault(_stamp(message), []).append(index)
+            self._by_stamp.setdefault(_answered_stamp(message), []).append(index)
 
     def up_to(self, stamp: float | None) -> list[tuple[int, BagMessage]]:
         """The messages not fed yet up to the first one with header stamp `stamp`, that one
@@ -315,14 +451,26 @@ class _Player:
         tolerance: float,
         stop_at_mismatch: bool,
         scans_apart: bool = False,
+        strict: bool = False,
     ) -> None:
         self.bag = bag
+        self.strict = strict
         self.scans_apart = scans_apart
         self.make_controller = make_controller
         self.tolerance = tolerance
         self.stop_at_mismatch = stop_at_mismatch
         self.parameters: dict[str, Any] = {}
-        self.laser = conversions.DEFAULT_LASER
+        self.buffer: Any = None  # a tf2_py.BufferCore, made at the bag's first transform
+        self.frames = Frames(None, "odom", "base_link", 0.0)
+        self.goals = GoalPlacement(self.frames, 0.0, math.inf)
+        self.scans = ScanPlacement(self.frames)
+        self._positions = {id(message): position for position, message in enumerate(bag.messages)}
+        self._transforms = [
+            (position, message)
+            for position, message in enumerate(bag.messages)
+            if message.topic in TF_TOPICS
+        ]
+        self._transforms_fed = 0
         self.supervisor: ControlSupervisor | None = None
         self.refused: list[str] = []
         self.steps = 0
@@ -331,10 +479,40 @@ class _Player:
         self.values_compared = 0
         self.value_mismatches: list[ValueDifference] = []
         self._last_output: ControlOutput | None = None
+        self._taken: Mapping[str, int] | None = None
+        self.untaken = 0
 
     @property
     def frame(self) -> str:
         return str(self.parameters.get("odom_frame", "odom"))
+
+    def _setting(self, name: str) -> Any:
+        """A TF parameter of the bag, or FRAME_DEFAULTS'."""
+        return self.parameters.get(name, FRAME_DEFAULTS[name])
+
+    def _transforms_before(self, message: BagMessage) -> None:
+        """Every /tf and /tf_static message recorded before `message` into the buffer."""
+        position = self._positions[id(message)]
+        while (
+            self._transforms_fed < len(self._transforms)
+            and self._transforms[self._transforms_fed][0] < position
+        ):
+            recorded = self._transforms[self._transforms_fed][1]
+            self._transforms_fed += 1
+            tf2 = tf2_module()
+            if self.buffer is None:
+                self.buffer = tf2.BufferCore()
+                self.frames.buffer = self.buffer
+            static = recorded.topic == topics.TF_STATIC
+            for recorded_transform in recorded.message.transforms:
+                transform = transform_message(recorded_transform)
+                try:
+                    if static:
+                        self.buffer.set_transform_static(transform, "bag")
+                    else:
+                        self.buffer.set_transform(transform, "bag")
+                except tf2.TransformException as error:
+                    self.refused.append(f"{recorded.topic} at {recorded.time:.3f} s: {error}")
 
     def _supervisor(self) -> ControlSupervisor:
         assert self.supervisor is not None, "replay() sets the parameters first"
@@ -357,7 +535,12 @@ class _Player:
                 f"{self.bag.path}: stored navigator parameters are invalid: {error}"
             ) from None
         self.parameters = parameters
-        self.laser = conversions.LaserMount.from_parameters(parameters)
+        self.frames.odom_frame = str(self._setting("odom_frame"))
+        self.frames.base_frame = str(self._setting("base_frame"))
+        self.frames.max_tilt = float(self._setting("max_laser_tilt"))
+        self.goals.jump_distance = float(self._setting("localization_jump_distance"))
+        self.goals.timeout = float(self._setting("transform_timeout"))
+        self.scans.reframe()
         if self.supervisor is None:
             self.supervisor = ControlSupervisor(config, timing, self.make_controller)
         else:
@@ -371,32 +554,59 @@ class _Player:
         (ControlSupervisor.on_odometry), received at the same instant."""
         supervisor = self._supervisor()
         msg = message.message
+        self._transforms_before(message if scan is None else scan)
         try:
             if message.topic == topics.ODOM:
                 pose, velocity = conversions.odometry_to_state(msg, self.frame)
                 together = None if scan is None else self._scan_input(scan, received)
-                return self._counted(
+                output = self._counted(
                     supervisor.on_odometry(
                         OdometryInput(_stamp(message), pose, velocity, received), together
                     )
                 )
+                return self._refreshed(output, received) if together is not None else output
             if message.topic == topics.SCAN:
                 scan_input = self._scan_input(message, received)
-                return None if scan_input is None else self._counted(supervisor.on_scan(scan_input))
-            goal = conversions.goal_from_pose(msg, self.frame)
-            return self._counted(supervisor.on_goal(GoalInput(_stamp(message), goal, received)))
+                if scan_input is None:
+                    return None
+                return self._refreshed(self._counted(supervisor.on_scan(scan_input)), received)
+            placement = self.goals.receive(msg)
+            return self._counted(apply_placement(supervisor, self.goals, placement, received, msg))
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
+            kind = InputKind.ODOMETRY if message.topic == topics.ODOM else InputKind.GOAL
+            supervisor.on_refused(kind, str(error), received)
             return None if scan is None else self.feed(scan, received)  # the scan on its own
 
+    def _refreshed(self, output: ControlOutput | None, now: Instant) -> ControlOutput | None:
+        """After a scan, as the node: a goal in a frame that moves against odom placed anew."""
+        supervisor = self._supervisor()
+        if not supervisor.has_goal:
+            return output
+        refreshed = self._counted(
+            apply_placement(supervisor, self.goals, self.goals.refresh(now.node), now)
+        )
+        return output if refreshed is None else refreshed
+
     def _scan_input(self, message: BagMessage, received: Instant) -> ScanInput | None:
-        """A scan message as the supervisor's input; None (and noted) when it is refused."""
+        """A scan message as the supervisor's input, placed on the robot through the bag's TF;
+        None (and noted) when it is refused."""
+        msg = message.message
         try:
-            scan = conversions.scan_to_core(message.message, self.laser)
+            fields = conversions.scan_fields(msg)
+            mount = self.scans.mount(
+                self._supervisor(), msg.header.frame_id, _stamp(message), received
+            )
+            scan = conversions.fields_to_scan(fields, mount)
+            scan_time = conversions.scan_time_of(fields)
         except conversions.ConversionError as error:
             self.refused.append(f"{message.topic} at {message.time:.3f} s: {error}")
+            self._supervisor().on_refused(InputKind.SCAN, str(error), received)
             return None
-        return ScanInput(_stamp(message), scan, received)
+        except MissingTransformError as missing:
+            self.refused.append(f"{message.topic} at {message.time:.3f} s: {missing.reason}")
+            return None
+        return ScanInput(scan_time, scan, received)
 
     def between_steps(self, now: Instant, trigger: Trigger | None = None) -> ControlOutput | None:
         """The command at `now` that no input triggered: a control timer tick (`trigger`
@@ -406,6 +616,12 @@ class _Player:
             trigger is None and supervisor.timing.control_frequency > 0.0
         ):
             return self._counted(supervisor.on_timer(now))
+        if supervisor.has_goal and supervisor.goal is None:  # as the node's watchdog
+            placed = self._counted(
+                apply_placement(supervisor, self.goals, self.goals.refresh(now.node), now)
+            )
+            if placed is not None:
+                return placed
         return self._counted(supervisor.on_watchdog(now))
 
     def _counted(self, response: Response) -> ControlOutput | None:
@@ -443,10 +659,16 @@ class _Player:
             self.values_compared += 1
             if not same_value(recorded.get(key, ""), text, tolerance):
                 self.value_mismatches.append(
-                    ValueDifference(time - self.bag.start, key, recorded.get(key, ""), text)
+                    ValueDifference(
+                        time - self.bag.start,
+                        key,
+                        recorded.get(key, ""),
+                        text,
+                        len(self.compared) - 1,
+                    )
                 )
                 mismatched = True
-        if mismatched and self.stop_at_mismatch:
+        if mismatched and self.strict and self.stop_at_mismatch:
             raise _MismatchError
 
     def in_bag_order(self) -> None:
@@ -506,6 +728,7 @@ class _Player:
             topics.SCAN: inputs[topics.SCAN].up_to(answered.scan),
             topics.GOAL: inputs[topics.GOAL].up_to(answered.goal),
         }
+        self._keep_taken(named, record.taken)
         received = {
             topics.ODOM: answered.odometry_received,
             topics.SCAN: answered.scan_received,
@@ -519,6 +742,20 @@ class _Player:
             return self.feed(trigger[1], _receipt(received, trigger[1].topic))
         return self.between_steps(record.time, record.trigger)
 
+    def _keep_taken(
+        self, named: dict[str, list[tuple[int, BagMessage]]], taken: Mapping[str, int] | None
+    ) -> None:
+        """Drop from `named` the messages the node never took, by its counts since the last
+        record: a node behind its inputs loses the oldest of a full queue, the recorder not."""
+        if taken is not None and self._taken is not None:
+            for topic, name in TAKEN_NAMES.items():
+                arrived = taken[name] - self._taken[name]
+                surplus = len(named[topic]) - arrived
+                if arrived >= 0 and surplus > 0:
+                    self.untaken += surplus
+                    del named[topic][:surplus]
+        self._taken = taken
+
 
 def replay(
     bag: Bag,
@@ -527,24 +764,23 @@ def replay(
     *,
     stop_at_mismatch: bool = False,
     scans_apart: bool = False,
+    strict: bool = False,
 ) -> Replay:
     """Replay the bag through a fresh supervisor, as the node would, and compare the commands.
 
-    stop_at_mismatch: end at the first command beyond `tolerance` (a quick verdict on whether
-    a controller reproduces the bag; the comparison then holds the commands up to that one).
+    strict: the navigator's recorded values must agree too (see the module doc's promise).
+    stop_at_mismatch: end at the first command beyond `tolerance` (strict: or value that
+    differs), a quick verdict on whether a controller reproduces the bag; the comparison then
+    holds the commands up to that one.
     scans_apart (bags without command records): each scan given on its own as it comes, as a
     node takes a scan published before the odometry of its instant: placed forward from the
     previous odometry instead of at the pose of its step, as a ROS-free run observed it (the
     recorded commands then differ from the replayed ones by that placement).
     """
-    player = _Player(bag, make_controller, tolerance, stop_at_mismatch, scans_apart)
-    stored = bag.on(topics.CONTROLLER_PARAMETERS)
-    if not stored:
-        raise BagError(
-            f"{bag.path}: no {topics.CONTROLLER_PARAMETERS}: not recorded from the "
-            "pronav navigator, nothing to replay"
-        )
-    player.on_parameters(stored[0])  # in force from the start, also if recorded late
+    check_replayable(bag)
+    player = _Player(bag, make_controller, tolerance, stop_at_mismatch, scans_apart, strict)
+    # in force from the start, also if recorded late
+    player.on_parameters(bag.on(topics.CONTROLLER_PARAMETERS)[0])
     records = command_records(bag)
     first_command = None
     try:
@@ -562,8 +798,6 @@ def replay(
         ]
         position, record = min(records.items(), key=lambda item: item[1].sequence)
         first_command = record.sequence - commands.index(position)
-    if not player.compared:
-        raise BagError(f"{bag.path}: no {topics.CMD_VEL} messages to compare")
     defaulted = tuple(name for name in NAVIGATOR_FIELDS if name not in player.parameters)
     return Replay(
         Comparison(
@@ -571,6 +805,7 @@ def replay(
             tolerance,
             player.values_compared,
             tuple(player.value_mismatches),
+            strict,
         ),
         player.steps,
         player.node_commands,
@@ -578,6 +813,7 @@ def replay(
         defaulted,
         len(records),
         first_command,
+        player.untaken,
     )
 
 

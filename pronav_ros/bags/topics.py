@@ -35,6 +35,8 @@ SCAN = "/scan"
 GOAL = "/goal_pose"
 CMD_VEL = "/cmd_vel"
 CLOCK = "/clock"
+TF = "/tf"
+TF_STATIC = "/tf_static"
 STATE = f"{CONTROLLER_NODE}/state"
 PLAN = f"{CONTROLLER_NODE}/plan"
 SUBGOAL = f"{CONTROLLER_NODE}/subgoal"
@@ -52,6 +54,13 @@ CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
 STRING_TYPE = "std_msgs/msg/String"
 PATH_TYPE = "nav_msgs/msg/Path"
 DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
+TF_TYPE = "tf2_msgs/msg/TFMessage"
+
+SUBSCRIBED_KEY = "pronav_recorder.subscribed"
+"""custom_data key of a recorder's bag: JSON {topic: node-clock ns when its subscription began}.
+A message published on a topic before then is not in the bag."""
+EMPTY_TOPICS_KEY = "pronav_recorder.empty_topics"
+"""custom_data key of a recorder's bag: JSON list of the topics it was asked for that got none."""
 
 PARAMETER_NODES: tuple[str, ...] = (CONTROLLER_NODE, SIMULATOR_NODE)
 """Nodes whose parameters the recorder stores by default, as `<node>/parameters`."""

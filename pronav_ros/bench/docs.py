@@ -19,12 +19,43 @@ from pronav_core.navigation.config import NavigatorConfig
 from pronav_ros.bench import perf, perf_bars
 from pronav_ros.bench.report import TABLE_OPTIONS, Summary, group_table, markdown_table
 
+ROBOTS_TEXT = (
+    'Each robot preset (`config/robots/`, docs/controller.md "Robot presets") as its world '
+    "`worlds/robots/NAME.yaml` gives it: its disc, speed and acceleration limits, its laser "
+    "(TurtleBot3: LDS-01, 360 beams at 5 Hz, 0.12-3.5 m, noise 0.015 m; TurtleBot 4: 720 "
+    "beams at 5.5 Hz, 0.15-12 m; Jackal: 270 deg, 1081 beams at 40 Hz, 0.06-10 m, noise "
+    "0.02 m) and a base that acts on a command 0.1 s after it is sent, the navigator built "
+    "for it as the preset is (a test checks that they agree). *Fields*: 20 BARN worlds "
+    "(0, 15, ..., 285) scaled by the preset's inflated disc (radius + safety_margin 0.1 m) "
+    "over BARN's Jackal's (0.35 m): cylinders, start and goal, so that the gaps are as "
+    "narrow for each robot as BARN's are for the Jackal; success within 0.25 m (the "
+    "presets' goal tolerance, not BARN's 1 m). Reference: BARN's path, scaled. *People*: "
+    "10 seeded halls of 12 m x 5 m inside walls, six people (discs of 0.2-0.35 m walking "
+    "to and fro at 0.4-1.3 m/s in straight lines, three across the hall and three along "
+    "it, none giving way) while the robot crosses 10 m of it; a contact is a collision "
+    "whoever moved into whom, *at fault* when the robot was moving toward the person. "
+    "Timeout: 60 s plus six times the run at full speed."
+)
+
+
 SUITES = (
     (
         "paper",
         "The paper's Section 7 scenarios",
         "The worlds of `worlds/fig*.yaml` (Figs. 7, 8, 9, 11, 14 of Belkhouche & Belkhouche 2007). "
         "Reference: the shortest grid path of the robot's disc (`pronav_ros/bench/reference.py`).",
+    ),
+    (
+        "paper-heading",
+        "The paper's scenarios with goal headings",
+        "Each paper world four times, its goal asked with a heading drawn uniformly from "
+        "[-pi, pi) (seed 0); a run succeeds when the robot is within the goal tolerance *and* "
+        "its heading within 0.25 rad of the goal's (`goal_yaw_tolerance`, Nav2's default), "
+        "which the navigator is given. It arrives with the heading along a law (N, a) whose "
+        "path (42) ends on that final LOS angle where that is no slower than the straight line "
+        "and a turn, else it turns in place at the goal (docs/controller.md): 2 of these 20 "
+        "runs arrive along such a law, 17 turn in place, 1 arrives within the tolerance as it "
+        "is. Only `pronav`: the baselines know no heading.",
     ),
     (
         "random",
@@ -44,6 +75,17 @@ SUITES = (
         "pre-2026 clip at 4 OT (best 0.25). The challenge's own DWA runs in Gazebo with a real "
         "Jackal (`worlds/barn/dwa_reference_runs.txt`: success 0.85, collision 0.056, timeout "
         "0.094 over 50 worlds x 10 trials) are harsher than a kinematic disc: indicative only.",
+    ),
+    (
+        "barn-heading",
+        "BARN with goal headings",
+        "The 300 BARN worlds, each goal asked with a heading drawn uniformly from [-pi, pi) "
+        "(seed 0, `pronav bench --suite barn-heading --seed K`); success within 1 m *and* "
+        "0.25 rad of the heading (`goal_yaw_tolerance`), reference, OT and score as BARN's. "
+        "Beside plain BARN above (the same controller is `pronav-family` there: 97.7 %, "
+        "7.65 s, score 0.4806): the same 293 worlds succeed, each run 0.76 s longer on "
+        "average (the turn to the heading at the goal), score 0.4792. Of every tenth world, 2 "
+        "of 30 arrive along a law chosen for the heading, 28 turn in place at the goal.",
     ),
     (
         "dynabarn",
@@ -96,6 +138,7 @@ SUITES = (
         "to 7 (95.0 % of the worlds) and cost DynaBARN 5 to 8 points (robots hit while they "
         "wait): not taken.",
     ),
+    ("robots", "The robot presets: fields and people", ROBOTS_TEXT),
 )
 
 
@@ -188,7 +231,11 @@ def _suite_section(folder: Path, page_dir: Path, name: str, title: str, text: st
             group_table(by_group, **TABLE_OPTIONS.get(name, {})).rstrip(),
             "",
         ]
-    for suffix, caption in (("rates", "rates per controller"), ("paths", "paths")):
+    for suffix, caption in (
+        ("rates", "rates per controller"),
+        ("groups", "rates per group"),
+        ("paths", "paths"),
+    ):
         image = folder / f"{name}_{suffix}.png"
         if image.is_file():
             link = os.path.relpath(image, page_dir)
@@ -202,6 +249,32 @@ def _load(path: Path) -> dict[str, Any] | None:
 
 def _verdict(ok: bool) -> str:
     return "met" if ok else "**not met**"
+
+
+def robots_bars(document: Mapping[str, Any]) -> list[tuple[str, str, str]]:
+    """The presets' bars: success >= 95 % on the fields, no collision at fault among people."""
+    rows = []
+    for group, entries in document.get("groups", {}).items():
+        row = entries[0]
+        name, kind = group.rsplit(" ", 1)
+        if kind == "fields":
+            rows.append(
+                (
+                    f"{name}: success on the fields >= 95 %",
+                    f"{100 * row['success_rate']:.1f} %",
+                    _verdict(row["success_rate"] >= 0.95),
+                )
+            )
+        else:
+            at_fault = row.get("collision_at_fault_rate") or 0.0
+            rows.append(
+                (
+                    f"{name}: no collision at fault among people",
+                    f"{100 * at_fault:.1f} % at fault ({100 * row['success_rate']:.1f} % success)",
+                    _verdict(at_fault == 0.0),
+                )
+            )
+    return rows
 
 
 def bars(folder: Path) -> list[str]:
@@ -243,6 +316,9 @@ def bars(folder: Path) -> list[str]:
                         _verdict(pronav["score"] > dwa["score"]),
                     )
                 )
+    robots = _load(folder / "robots.json")
+    if robots is not None:
+        rows += robots_bars(robots)
     figures = _load(folder / "perf.json")
     if figures is not None:
         rows += perf_bars.performance_bars(figures)
@@ -282,13 +358,28 @@ def bars(folder: Path) -> list[str]:
     return [*lines, ""]
 
 
+def bench_duration(folder: Path) -> str:
+    """How long the suites of the JSON files in `folder` ran: their runs' wall time over the
+    workers that shared them (the performance figures come on top)."""
+    minutes, workers = 0.0, set()
+    for name, _, _ in SUITES:
+        document = _load(folder / f"{name}.json")
+        if document is None:
+            continue
+        share = max(int(document.get("workers", 1)), 1)
+        workers.add(share)
+        minutes += sum(float(run.get("wall_time", 0.0)) for run in document["runs"]) / share / 60
+    shared = " or ".join(str(count) for count in sorted(workers)) or "?"
+    return f"the committed suites' runs took {minutes:.0f} min on {shared} workers, then --perf"
+
+
 def page(folder: Path, page_dir: Path) -> str:
     """The markdown of docs/benchmarks.md (in `page_dir`) from the JSON files in `folder`."""
     default_mode = NavigatorConfig().avoidance_mode
     lines = [
         "# Benchmarks",
         "",
-        "Regenerated by `make bench` (about an hour on 2 cores): it runs the suites "
+        f"Regenerated by `make bench` ({bench_duration(folder)}): it runs the suites "
         "and the performance figures below and rewrites this page "
         "(`python -m pronav_ros.bench.docs docs/bench docs/benchmarks.md`).",
         "",
@@ -436,7 +527,14 @@ PERF_METHODS = (
     "candidates 26 % / 17 %, the timed stage 0 % / 18 %, the safety layer 3 % / 5 %, the rest "
     "19 % / 19 %; before the second, the tracker 25 % / 24 %, the navigation function "
     "15 % / 11 %, the candidates 33 % / 22 %; before the first, the safety layer 10 % / 8 %, "
-    "the timed stage 0 % / 27 %, scan to obstacles 11 % / 6 %."
+    "the timed stage 0 % / 27 %, scan to obstacles 11 % / 6 %. "
+    "The first start (part startup, `pronav_ros/bench/startup.py`): a fresh `colcon build` of "
+    "the package into a temporary workspace, then its `controller` started twice as `ros2 run` "
+    "starts it, each between two starts of a bare rclpy node (a subscription and a publisher "
+    "that answers odometry); a probe plays a robot at rest and sends a goal once the process "
+    "subscribes; the time is from the exec to the first cmd_vel that is not zero, the ratio to "
+    "the bare node's mean in the same run, and the CPU column the process's user + system "
+    "time by then, the figure a loaded machine moves least (docs/controller.md, First start)."
 )
 
 
@@ -453,6 +551,7 @@ DASK_SECTION = [
     "On every machine, client and workers, install this checkout: its pinned requirements "
     "(`dask` and `distributed` among them) and the package, in a virtual environment:",
     "",
+    "    # [not run: sets up another machine; make venv builds this checkout's]",
     "    python3 -m venv .venv",
     "    .venv/bin/pip install -r requirements.txt",
     "    .venv/bin/pip install --no-deps -e .        # or: make venv",
@@ -461,7 +560,7 @@ DASK_SECTION = [
     "dashboard needs `bokeh`, which is not pinned), then on every machine that works one "
     "single-threaded worker process per core (a run is one Python thread):",
     "",
-    "    .venv/bin/dask scheduler --port 8786 --no-dashboard",
+    "    .venv/bin/dask scheduler --port 8786 --no-dashboard          # [runs until Ctrl-C]",
     "    .venv/bin/dask worker tcp://HOST:8786 --nworkers $(nproc) --nthreads 1",
     "",
     "and send the sweep from the client (`--dask local` starts a LocalCluster of `--workers` "

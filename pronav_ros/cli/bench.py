@@ -15,13 +15,15 @@ cylinders, worlds/dynabarn), barn-real (the BARN worlds on a robot with latency,
 limits and sensor noise), fleet (seeded worlds of 2, 4 and 8 robots swapping places and two streams
 crossing a corridor, every robot driven), crowd-tune and crowd (seeded halls of people crossing,
 meeting, walking in groups, stopping and turning back, around pillars and through a doorway, on a
-late and noisy base: a half to tune on and a held-out half, a table per kind of scene), or a folder.
-Every controller runs every world through the same engine, laser and limits (ROS-free), in worker
-processes. Prints a markdown table per controller: success, collision and timeout rates; mean time,
-path length over the reference, minimum clearance and mean |w| of the successful runs; BARN score
-with the 2 OT and the pre-2026 4 OT clips; for dynabarn and the crowds collisions at fault and not,
-and a table per level or kind; for fleet success and robot-robot collisions per robot, and a table
-per kind of world.
+late and noisy base: a half to tune on and a held-out half, a table per kind of scene),
+paper-heading and barn-heading (the paper's and BARN's worlds with seeded goal headings, success
+counted with the heading), robots (each robot preset in BARN fields scaled to it and a hall of
+people), or a folder. Every controller runs every world through the same engine, laser and limits
+(ROS-free), in worker processes. Prints a markdown table per controller: success, collision and
+timeout rates; mean time, path length over the reference, minimum clearance and mean |w| of the
+successful runs; BARN score with the 2 OT and the pre-2026 4 OT clips; for dynabarn and the crowds
+collisions at fault and not, and a table per level or kind; for fleet success and robot-robot
+collisions per robot, and a table per kind of world.
 --out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png. --dask ADDRESS sends the runs to a
 Dask scheduler (`dask scheduler`, `dask worker ADDRESS` on each machine), --dask local to a
 LocalCluster of --workers processes: the same records as the local pool, but wall_time.
@@ -46,11 +48,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from pronav_core.controllers import BENCH_CONTROLLERS, CONTROLLERS
-from pronav_ros.bench.suites import NAMED_SUITES, SuiteError, load_suite
+from pronav_ros.bench.suites import NAMED_SUITES, SEEDED_SUITES, SuiteError, load_suite
 
 if TYPE_CHECKING:
     from pronav_ros.bench.runner import RunRecord
     from pronav_ros.bench.suites import Case
+
+USER_ERRORS = (SuiteError,)
+"""A suite or a results file that cannot be read."""
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -88,7 +93,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument("--json", metavar="FILE", help="write summaries and runs as JSON")
     parser.add_argument("--out", metavar="DIR", help="write the table and PNG plots here")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random and fleet suites")
+    parser.add_argument(
+        "--seed", type=int, default=0, help="seed of the random, fleet and heading suites"
+    )
     parser.add_argument(
         "--limit", type=int, default=None, help="run only the first LIMIT worlds of the suite"
     )
@@ -98,7 +105,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         default=None,
         help="with --perf: comma-separated parts to measure (default: every part, "
         "pronav_ros.bench.perf.PARTS: navigator, profile, engine, latency, lockstep, fleet, "
-        "barn, dynabarn)",
+        "barn, dynabarn, startup: a fresh colcon build, the controller's first two starts)",
     )
     parser.add_argument(
         "--merge",
@@ -180,7 +187,7 @@ def run_suite(args: argparse.Namespace) -> int:
             "worlds": len(cases),
             "controllers": controllers,
             "workers": workers,
-            "seed": args.seed if args.suite in ("random", "fleet") else None,
+            "seed": args.seed if args.suite in SEEDED_SUITES else None,
             "summary": [s.as_json() for s in summaries],
             **(
                 {"groups": {g: [s.as_json() for s in rows] for g, rows in groups.items()}}
@@ -200,6 +207,8 @@ def run_suite(args: argparse.Namespace) -> int:
         report.plot_rates(
             summaries, out / f"{label}_rates.png", f"{label}: {len(cases)} worlds", **options
         )
+        if groups:
+            report.plot_group_rates(groups, out / f"{label}_groups.png", label, **options)
     return 0
 
 
@@ -220,7 +229,7 @@ def _merged(
     from pronav_ros.bench.runner import RunRecord, run_bench
 
     document = json.loads(existing.read_text())
-    seed = args.seed if args.suite in ("random", "fleet") else None
+    seed = args.seed if args.suite in SEEDED_SUITES else None
     theirs = (document["suite"], document["worlds"], document["seed"])
     if theirs != (label, len(cases), seed):
         raise ValueError(

@@ -27,13 +27,15 @@ import yaml
 from pronav_core.navigation.config import config_for_robot
 from pronav_ros.controller_params import NODE_NAME as CONTROLLER_NODE
 from pronav_ros.parameters import ParameterValue
-from sim_node.world import World
+from sim_node.world import LaserMountSpec, World, load_world
 
 DOMAIN_IDS = range(1, 102)
 """ROS_DOMAIN_ID values safe on any machine (ros-notes); the tests draw from the same pool."""
 DOMAIN_LOCK_DIR = Path(tempfile.gettempdir()) / "pronav_dds_domains"
 LOCKSTEP_TIMEOUT = 0.1
 """Wall seconds the lockstep simulator waits for an answer before it steps anyway."""
+MOUNTED_LASER_FRAME = "laser"
+"""The simulator's laser_frame for a world whose laser is off the robot centre."""
 STOP_TIMEOUT = 10.0
 """Seconds a node gets to exit after SIGINT before it is killed."""
 
@@ -138,21 +140,58 @@ def controller_parameters_for(
     values.update(use_sim_time=True, control_frequency=0.0)
     if len(world.robots) > 1:  # the simulator (robot_namespaces auto) prefixes their frames
         frame = f"{spec.name}/base_link"
-        values.update(base_frame=frame, laser_frame=frame)
+        values.update(base_frame=frame)  # its scans are in it: no transform needed
     return values
+
+
+ROBOT_PRESETS = Path("config") / "robots"
+"""Folder of the robot presets (controller parameter files) in the package's share."""
+ROBOT_WORLDS = Path("worlds") / "robots"
+"""Folder of the presets' robots in the simulator (world files) in the package's share."""
+SIMULATOR_FRAMES = ("odom_frame", "base_frame")
+
+
+def robot_preset(share: Path, name: str) -> tuple[Path, Path]:
+    """The controller parameters (config/robots/NAME.yaml) and the simulator's world
+    (worlds/robots/NAME.yaml) of the robot preset `name` in the package's `share` folder;
+    LauncherError naming the presets there for any other name."""
+    known = sorted(path.stem for path in (share / ROBOT_PRESETS).glob("*.yaml"))
+    if name not in known:
+        raise LauncherError(
+            f"robot {name!r} has no preset in {share / ROBOT_PRESETS} "
+            f"(known: {', '.join(known) or 'none'})"
+        )
+    return share / ROBOT_PRESETS / f"{name}.yaml", share / ROBOT_WORLDS / f"{name}.yaml"
+
+
+def preset_in_simulator(
+    preset: Path, world: World
+) -> tuple[dict[str, ParameterValue], dict[str, ParameterValue]]:
+    """A robot preset's controller parameters for a lockstep run of its world, and the
+    simulator's frame parameters: the preset's values over the world's
+    (controller_parameters_for), and the simulator naming the frames as the preset does (the
+    laser's mount reaches the controller through the simulator's /tf_static)."""
+    values = controller_parameters_for(world) | parameters_in_file(preset, CONTROLLER_NODE)
+    values.update(use_sim_time=True, control_frequency=0.0)
+    frames = {name: values[name] for name in SIMULATOR_FRAMES}
+    return values, frames
 
 
 def simulator_parameters_for(world_file: Path) -> dict[str, ParameterValue]:
     """The simulator's parameters for a lockstep run of `world_file` that publishes /clock.
 
     A short lockstep_timeout keeps the sim clock moving (slowly) while the controller is idle,
-    so that its inputs never look stale when the goal comes."""
-    return {
+    so that its inputs never look stale when the goal comes. A world whose laser is mounted off
+    the robot centre gets laser_frame "laser", whose mount /tf_static then gives."""
+    values: dict[str, ParameterValue] = {
         "world_file": str(world_file.resolve()),
         "real_time_factor": 0.0,
         "lockstep_timeout": LOCKSTEP_TIMEOUT,
         "publish_clock": True,
     }
+    if load_world(world_file).laser.mount != LaserMountSpec():
+        values["laser_frame"] = MOUNTED_LASER_FRAME
+    return values
 
 
 _RUNNING: weakref.WeakSet[NodeProcess] = weakref.WeakSet()

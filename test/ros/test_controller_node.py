@@ -12,10 +12,11 @@ import signal
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist, TwistStamped
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as NavPath
 from rclpy.event_handler import QoSRequestedIncompatibleQoSInfo, SubscriptionEventCallbacks
@@ -32,6 +33,7 @@ from pronav_ros.diagnostics import diagnostics_values
 from pronav_ros.parameters import ParameterSpec, ParameterValue
 
 pytestmark = pytest.mark.dds
+ROOT = Path(__file__).resolve().parents[2]
 STATE_TOPIC = f"/{NODE_NAME}/state"
 WAIT = 20.0  # seconds: bound on every wait, never asserted on
 
@@ -102,31 +104,6 @@ def test_stale_odometry_stops_the_robot_and_the_goal_resumes_when_it_returns(
     assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
     assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
     assert "STALE: scan" in controller.log()
-    assert controller.running()
-
-
-def test_goal_in_another_frame_is_refused_once_with_the_reason(
-    probe: Probe, start_controller: Callable[..., NodeProcess]
-) -> None:
-    commands = probe.record(Twist, "cmd_vel")
-    states = probe.record(String, STATE_TOPIC, LATCHED)
-    controller = start_controller()
-    robot = StandingRobot(probe)
-    for _ in range(20):
-        robot.send_goal(5.0, 0.0, frame="map")
-    refusal = (
-        "[pronav_controller.inputs]: goal_pose message refused: header.frame_id = "
-        "'map': goals must be in the odometry frame 'odom'"
-    )
-    assert wait_for_log(probe, controller, refusal)
-    assert probe.spin_until(lambda: last_state(states) is not None, WAIT)
-    probe.spin_for(0.3)
-    assert commands == []
-    assert last_state(states) == "IDLE"
-    assert controller.log().count("goal_pose message refused") == 1
-
-    robot.send_goal(5.0, 0.0)
-    assert probe.spin_until(lambda: last_state(states) == "TRACKING", WAIT)
     assert controller.running()
 
 
@@ -215,8 +192,7 @@ def test_bad_parameter_file_stops_the_node_with_the_reason(
 
 
 def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
-    """(logged cause, message) for each way a scan can be inconsistent; the two bad
-    increments are one cause, logged once (for the first)."""
+    """(logged cause, message) for each way a scan can be inconsistent."""
 
     def changed(**fields: object) -> LaserScan:
         msg = copy.deepcopy(good)
@@ -227,10 +203,10 @@ def bad_scans(good: LaserScan) -> list[tuple[str, LaserScan]]:
     other_frame = changed()
     other_frame.header.frame_id = "laser"
     return [
-        ("header.frame_id = 'laser': scans must be in laser_frame 'base_link'", other_frame),
+        ("scan message refused: no transform base_link <- laser", other_frame),
         ("len(ranges) = 100", changed(ranges=[1.0] * 100)),
-        ("angle_increment = 0.0: must be > 0", changed(angle_increment=0.0)),
-        ("angle_increment = 0.0: must be > 0", changed(angle_increment=-0.5)),
+        ("angle_increment = 0.0: must not be 0", changed(angle_increment=0.0)),
+        ("time_increment = 0.01: its 360 beams would span", changed(time_increment=0.01)),
         ("ranges = '[]': empty scan", changed(ranges=[])),
         ("range_max = 0.01: must be > range_min", changed(range_max=0.01)),
         (
@@ -292,7 +268,11 @@ def test_bad_scans_and_odometry_are_refused_once_per_cause_and_the_robot_stops(
         assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
         for cause in {cause for cause, _ in bad}:
             assert wait_for_log(probe, controller, cause), cause
-            assert controller.log().count(cause) == 1, cause
+            refusals = [line for line in controller.log().splitlines() if "message refused" in line]
+            assert sum(cause in line for line in refusals) == 1, cause
+        # the STALE reason names the last refusal (docs/controller.md)
+        stale = [line for line in controller.log().splitlines() if "STALE:" in line][-1]
+        assert "refused: " in stale and any(cause in stale for cause, _ in bad), stale
         setattr(robot, good, True)
         assert probe.spin_until(
             lambda: last_state(states) == "TRACKING" and commands[-1].linear.x > 0.0, WAIT
@@ -342,6 +322,7 @@ def test_stamped_commands_come_in_the_robot_frame(
     commands = probe.record(TwistStamped, "cmd_vel")
     start_controller(use_stamped_cmd_vel=True, base_frame="robot_base")
     robot = StandingRobot(probe)
+    robot.scan.header.frame_id = "robot_base"  # the laser at the robot's origin: no TF needed
     robot.send_goal(5.0, 0.0)
     assert probe.spin_until(lambda: bool(commands) and commands[-1].twist.linear.x > 0.0, WAIT)
     assert commands[-1].header.frame_id == "robot_base"
@@ -483,3 +464,147 @@ def test_an_unknown_executor_stops_the_node_naming_the_variable_and_the_choices(
     node.process.wait(WAIT)
     assert node.stop() == 2
     assert "PRONAV_EXECUTOR = 'multi' must be one of events, single" in node.log()
+
+
+def preset_scan(preset: str, laser_frame: str) -> tuple[LaserScan, float]:
+    """A scan as the preset's laser driver sends it, of a wall 1.5 m behind the robot and no
+    return elsewhere, and the driver's rate (Hz)."""
+    if preset.startswith("turtlebot3"):  # hls_lfcd_lds_driver: from the heading, 0 = no return
+        ranges = [0.0] * 360
+        ranges[170:190] = [1.5] * 20
+        scan = LaserScan(
+            angle_min=0.0, angle_max=2.0 * math.pi, angle_increment=2.0 * math.pi / 360,
+            time_increment=1.0 / 1800, scan_time=0.2, range_min=0.12, range_max=3.5,
+            ranges=ranges, intensities=[200.0] * 360,
+        )  # fmt: skip
+        rate = 5.0
+    elif preset == "turtlebot4":  # clockwise from behind, range_max = no return, no intensities
+        ranges = [12.0] * 720
+        ranges[0:20] = ranges[700:720] = [1.5] * 20
+        scan = LaserScan(
+            angle_min=math.pi, angle_max=math.pi - 2.0 * math.pi * 719 / 720,
+            angle_increment=-2.0 * math.pi / 720, time_increment=1.0 / (5.5 * 720),
+            scan_time=1.0 / 5.5, range_min=0.15, range_max=12.0, ranges=ranges,
+        )  # fmt: skip
+        rate = 5.5
+    else:  # urg_node: 270 deg, +inf for no return, runs of NaN
+        ranges = [math.inf] * 1081
+        ranges[500:520] = [math.nan] * 20
+        scan = LaserScan(
+            angle_min=-0.75 * math.pi, angle_max=0.75 * math.pi,
+            angle_increment=1.5 * math.pi / 1080, time_increment=1.0 / (40.0 * 1440),
+            scan_time=0.025, range_min=0.06, range_max=10.0, ranges=ranges,
+        )  # fmt: skip
+        rate = 40.0
+    scan.header.frame_id = laser_frame
+    return scan, rate
+
+
+@pytest.mark.parametrize(
+    "preset", ["turtlebot3_burger", "turtlebot3_waffle_pi", "turtlebot4", "jackal"]
+)
+def test_a_robot_preset_drives_the_node_on_its_lasers_scans_with_nothing_refused(
+    probe: Probe, dds_env: dict[str, str], tmp_path: Path, preset: str
+) -> None:
+    """The preset file as the node's only parameters, its frames on the inputs, its laser's
+    habits and rate on the scans: the robot drives toward the goal, never STALE."""
+    path = ROOT / "config" / "robots" / f"{preset}.yaml"
+    values = yaml.safe_load(path.read_text())[NODE_NAME]["ros__parameters"]
+    commands = probe.record(Twist, "cmd_vel")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    controller = NodeProcess(
+        "controller",
+        [executable("controller"), "--ros-args", "--params-file", str(path)],
+        dds_env,
+        tmp_path / "controller.log",
+    )
+    try:
+        robot = StandingRobot(probe, wait=False)  # no scan of its own in base_link
+        robot.odometry.child_frame_id = values["base_frame"]
+        robot.sending_scans = False
+        assert probe.wait_for_subscribers([robot.odom_pub, robot.scan_pub, robot.goal_pub])
+        scan, rate = preset_scan(preset, values["base_frame"])  # no TF here: the mount is 0
+
+        def publish_scan() -> None:
+            scan.header.stamp = probe.node.get_clock().now().to_msg()
+            robot.scan_pub.publish(scan)
+
+        probe.node.create_timer(1.0 / rate, publish_scan)
+        robot.send_goal(3.0, 0.0)
+        assert probe.spin_until(
+            lambda: (
+                bool(commands) and commands[-1].linear.x > 0.0 and last_state(states) == "TRACKING"
+            ),
+            WAIT,
+        ), controller.log()
+        probe.spin_for(3.0)
+        assert commands[-1].linear.x > 0.0
+        assert max(command.linear.x for command in commands) <= values["linear_speed"] + 1e-9
+        seen = [state.data for state in states]
+        assert "STALE" not in seen[seen.index("TRACKING") :]  # a 5 Hz laser is never late
+        assert "refused" not in controller.log()
+    finally:
+        assert controller.stop(signal.SIGTERM) == 0, controller.log()
+
+
+def test_a_scan_stamped_at_its_first_beam_is_taken_at_its_middle_beam(
+    probe: Probe, start_controller: Callable[..., NodeProcess]
+) -> None:
+    """With time_increment set, the scan a command answered is named by its middle beam's
+    time (the stamp the replay looks it up by), half a sweep after its header stamp."""
+    diagnostics = probe.record(DiagnosticArray, f"/{NODE_NAME}/diagnostics", 100)
+    start_controller()
+    robot = StandingRobot(probe)
+    robot.scan.time_increment = 1e-4  # 360 beams: 35.9 ms of sweep
+    robot.send_goal(5.0, 0.0)
+    half_sweep = 0.5 * 359 * float(np.float32(1e-4))
+
+    def scan_stamps() -> list[float]:
+        found = (parse_record(diagnostics_values(array)) for array in diagnostics)
+        return [r.answered.scan for r in found if r is not None and r.answered.scan is not None]
+
+    assert probe.spin_until(lambda: len(scan_stamps()) >= 10, WAIT)
+    for stamp in scan_stamps():
+        assert any(abs(stamp - (sent + half_sweep)) < 1e-6 for sent in robot.stamps), stamp
+        assert stamp not in robot.stamps
+
+
+def test_a_preset_frame_beside_the_simulator_is_stale_naming_the_missing_transform(
+    probe: Probe,
+    start_controller: Callable[..., NodeProcess],
+    dds_env: dict[str, str],
+    tmp_path: Path,
+) -> None:
+    """A TurtleBot's `base_frame:=base_footprint` beside the simulator, whose scans are in
+    base_link and which publishes no base_footprint: every scan is refused, and the STALE
+    reason names the transform it lacks, in the log and in the diagnostics."""
+    diagnostics: list[DiagnosticArray] = probe.record(DiagnosticArray, f"/{NODE_NAME}/diagnostics")
+    states = probe.record(String, STATE_TOPIC, LATCHED)
+    simulator = NodeProcess(
+        "simulator",
+        [
+            executable("simulator"),
+            *ros_arguments({"world_file": str(ROOT / "worlds" / "demo.yaml")}),
+        ],
+        dds_env,
+        tmp_path / "simulator.log",
+    )
+    try:
+        controller = start_controller(base_frame="base_footprint", use_sim_time=True)
+        goal = probe.publisher(PoseStamped, "goal_pose")
+        assert probe.wait_for_subscribers([goal])
+        assert probe.spin_until(lambda: "scan message refused" in controller.log(), WAIT)
+        missing = "no transform base_footprint <- base_link"
+        message = PoseStamped()
+        message.header.frame_id = "odom"
+        message.pose.position.x = 18.0
+        message.pose.orientation.w = 1.0
+        goal.publish(message)
+        assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
+        assert wait_for_log(probe, controller, f"STALE: {missing}")
+        assert probe.spin_until(
+            lambda: any(missing in status.message for d in diagnostics for status in d.status),
+            WAIT,
+        )
+    finally:
+        simulator.stop()

@@ -34,7 +34,7 @@ from rcl_interfaces.msg import ParameterType
 from rcl_interfaces.msg import ParameterValue as ParameterValueMsg
 from rcl_interfaces.srv import SetParameters
 from rclpy.qos import qos_profile_sensor_data
-from reliability_rig import DRIVING, Arrivals, log_count, unsafe_commands
+from reliability_rig import DRIVING, Arrivals, first_index, log_count, unsafe_commands
 from ros_probe import LATCHED, NodeProcess, Probe, executable, ros_arguments
 from sensor_msgs.msg import LaserScan
 from standing_robot import is_zero
@@ -273,7 +273,8 @@ class Bench:
 
     # -- expectations
     def refusals_since(self, mark: Mark, fragment: str) -> list[str]:
-        return [line for line in self.log_since(mark) if fragment in line]
+        """Refusal lines with `fragment` (not the STALE line, whose reason names the refusal)."""
+        return [line for line in self.log_since(mark) if fragment in line and "STALE:" not in line]
 
     def expect_refused_then_stale(self, mark: Mark, fragment: str, new_cause: bool = True) -> None:
         """The input is refused with `fragment` in one log line (none when the previous case
@@ -294,9 +295,15 @@ class Bench:
         assert self.state == "STALE", f"{name}: state {self.state} with the input still bad"
         lines = self.refusals_since(mark, fragment)
         assert len(lines) == int(new_cause), f"{name}: {fragment!r} logged {lines}"
-        assert log_count(self.controller, fragment) == 1, f"{name}: {fragment!r} logged again"
         stale_lines = [line for line in self.log_since(mark) if "STALE:" in line]
         assert len(stale_lines) == 1, f"{name}: STALE logged {stale_lines}"
+        # the refusal is logged once; the STALE lines name the refusal too (their reason)
+        refusals = [
+            line
+            for line in self.controller.log().splitlines()
+            if fragment in line and "STALE:" not in line
+        ]
+        assert len(refusals) == 1, f"{name}: {fragment!r} logged again: {refusals}"
 
     def expect_keeps_driving(self, mark: Mark, unrefused: bool = True) -> None:
         """The input is taken as valid: the robot keeps driving, never STALE."""
@@ -397,9 +404,9 @@ def geometry_cases() -> list[tuple[str, LaserScan, str, bool]]:
             False,
         ),
         (
-            "in frame 'laser', laser_frame 'base_link'",
+            "in frame 'laser', which TF does not know",
             in_frame(laser_scan(clear), "laser"),
-            "scans must be in laser_frame 'base_link'",
+            "scan message refused: no transform base_link <- laser",
             True,
         ),
     ]
@@ -524,7 +531,8 @@ def test_odometry_that_cannot_be_trusted_is_refused_once_and_stops_the_robot(ben
         bench.odometry_source = frame_alternates
         bench.expect_keeps_driving(mark, unrefused=False)
         frame_lines = log_count(bench.controller, "odometry must be in odom_frame 'odom'")
-        assert frame_lines == 1, f"{mark.name}: {bench.log_tail()}"
+        named_by_stale = log_count(bench.controller, "STALE: odometry refused: header.frame_id")
+        assert frame_lines - named_by_stale == 1, f"{mark.name}: {bench.log_tail()}"
 
 
 def test_odometry_time_going_back_and_pose_jumps_restart_the_law_once(bench: Bench) -> None:
@@ -570,6 +578,22 @@ def test_odometry_time_going_back_and_pose_jumps_restart_the_law_once(bench: Ben
 
 
 # --------------------------------------------------------------------------------- goals
+def expect_held_then_stale_for_map(bench: Bench, mark: Mark) -> None:
+    """A goal TF cannot place: zero Twist from its arrival (the goal before it preempted), STALE
+    after transform_timeout naming the frame pair, logged once."""
+    probe = bench.probe
+    assert probe.spin_until(
+        lambda: bench.state == "STALE" and is_zero(bench.commands.items[-1].message), WAIT
+    ), f"{mark.name}: state {bench.state}\n{bench.log_tail()}"
+    probe.spin_for(LINGER)
+    since = bench.commands.since(mark.commands)
+    held = first_index(since, is_zero)  # commands answered before the goal came may drive
+    assert held is not None and all(is_zero(c) for c in since[held:]), f"{mark.name}: drove on"
+    stale = [line for line in bench.log_since(mark) if "STALE:" in line]
+    assert len(stale) == 1 and "no transform odom <- map" in stale[0], stale
+    assert bench.state == "STALE"
+
+
 @pytest.mark.wall_clock
 def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(bench: Bench) -> None:
     probe = bench.probe
@@ -591,7 +615,6 @@ def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(bench
             (2 * MAX_COORDINATE, 0.0, "odom"),
             f"beyond {MAX_COORDINATE:g} m",
         ),
-        ("a goal in another frame", (*GOAL, "map"), "header.frame_id = 'map'"),
     ]
     for name, (x, y, frame), cause in refused:
         with bench.case(name) as mark:
@@ -604,16 +627,21 @@ def test_goals_that_cannot_be_pursued_are_refused_and_odd_goals_end_safely(bench
             assert bench.state == "IDLE", f"{name}: state {bench.state}"
             assert bench.commands.since(mark.commands) == [], f"{name}: commands sent"
 
+    waiting = "goal_pose in 'map' waits for its transform"
+    with bench.case("a goal in 'map' with no map -> odom (no localization)") as mark:
+        bench.send_goal(*GOAL, "map")
+        expect_held_then_stale_for_map(bench, mark)
+        assert log_count(bench.controller, waiting) == 1, bench.log_tail()
+
     far = 0.9 * MAX_COORDINATE
     with bench.case(f"a goal {far:g} m away") as mark:
         bench.send_goal(far, 0.0)
         bench.wait_driving(mark.name)
         bench.expect_keeps_driving(mark)
-    with bench.case("a goal in another frame while driving (same cause: not logged again)") as mark:
+    with bench.case("a goal in 'map' while driving (same cause: not logged again)") as mark:
         bench.send_goal(*GOAL, "map")
-        bench.expect_keeps_driving(mark, unrefused=False)
-        assert log_count(bench.controller, "header.frame_id = 'map'") == 1
-        assert bench.pursues(far, 0.0), f"{mark.name}: the goal changed"
+        expect_held_then_stale_for_map(bench, mark)
+        assert log_count(bench.controller, waiting) == 1, bench.log_tail()
 
     with bench.case("a goal at the robot") as mark:
         bench.send_goal(0.0, 0.0)

@@ -18,12 +18,15 @@ from nav_msgs.msg import Odometry, Path
 from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
+from tf2_msgs.msg import TFMessage
 
+from pronav_core.types import Pose2D
 from pronav_ros import cdr
 from pronav_ros.conversions import (
     ConversionError,
     odometry_fields,
     scan_fields,
+    transform_message,
     yaw_from_quaternion,
 )
 
@@ -108,6 +111,28 @@ finite = st.floats(allow_nan=False, width=64)
 
 
 @given(
+    frames=st.lists(st.tuples(texts, texts), max_size=4),
+    data=st.data(),
+)
+def test_planar_transforms_pack_to_a_tf_message_of_each_childs_pose(frames, data) -> None:
+    """Frame names of every length (non-ASCII, NUL) move the padding before each transform."""
+    poses = [
+        data.draw(st.tuples(finite, finite, st.floats(-10.0, 10.0))) for _ in range(len(frames))
+    ]
+    packed = cdr.planar_transforms(STAMP, frames, poses)
+    built = TFMessage(
+        transforms=[
+            transform_message(parent, child, STAMP, Pose2D(x, y, yaw))
+            for (parent, child), (x, y, yaw) in zip(frames, poses, strict=True)
+        ]
+    )
+    assert len(packed) == len(serialize_message(built))
+    assert deserialize_message(packed, TFMessage) == deserialize_message(
+        serialize_message(built), TFMessage
+    )
+
+
+@given(
     frame=texts,
     child_frame=texts,
     stamp=st.tuples(st.integers(-(2**31), 2**31 - 1), st.integers(0, 2**32 - 1)),
@@ -187,6 +212,7 @@ def test_a_scan_reads_to_the_fields_of_the_message_rclpy_builds_from_its_bytes(
     np.testing.assert_array_equal(np.asarray(read.ranges), np.asarray(built.ranges))
     assert read.stamp == built.stamp and read.frame_id == built.frame_id
     np.testing.assert_array_equal(read[2:7], built[2:7])  # NaN equal to NaN
+    np.testing.assert_array_equal(read.time_increment, built.time_increment)
 
 
 def test_bytes_that_are_no_scan_are_refused_with_a_conversion_error() -> None:
