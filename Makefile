@@ -53,9 +53,10 @@ test-fast: venv
 # versions would replace each other's cache at every switch.
 VENV_OS := .venv-os
 OS_STAMP := $(VENV_OS)/.installed
-$(OS_STAMP): requirements-os.txt setup.py setup.cfg package.xml
+$(OS_STAMP): requirements-os.txt setup.py setup.cfg package.xml $(ROS_SOURCES)
 	test -x $(VENV_OS)/bin/python || $(PYTHON) -m venv $(VENV_OS)
 	$(VENV_OS)/bin/pip install --quiet --disable-pip-version-check -r requirements-os.txt
+	$(VENV_OS)/bin/python tools/build_ros_sources.py $(VENV_OS) --requirements requirements-os.txt
 	$(VENV_OS)/bin/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	touch $(OS_STAMP)
 

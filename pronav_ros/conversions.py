@@ -320,12 +320,7 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     ranges = np.ascontiguousarray(ranges)
     ranges.setflags(write=False)
     if mount is None:
-        ranges.setflags(write=False)
         return Scan(angle_min, increment, range_min, range_max, ranges)
-    if mount.mirrored:
-        ranges = ranges[::-1].copy()
-        angle_min = -(angle_min + increment * (count - 1))
-    ranges.setflags(write=False)
     return Scan(angle_min, increment, range_min, range_max, ranges, mount.pose)
 
 

@@ -68,3 +68,6 @@ pronav_controller:
     odom_timeout: 0.5
     clock_timeout: 2.0
     use_stamped_cmd_vel: false
+    transform_timeout: 1.0
+    max_laser_tilt: 0.1
+    localization_jump_distance: 0.5

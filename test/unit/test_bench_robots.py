@@ -87,6 +87,7 @@ def test_the_robots_section_shows_each_presets_groups_and_bars(
         "controllers": ["pure-pursuit"],
         "workers": 1,
         "seed": None,
+        "runs": [],  # bench_duration reads the runs' wall times
         "summary": [s.__dict__ for s in report.summarize(records, ["pure-pursuit"])],
         "groups": {group: [s.__dict__ for s in rows] for group, rows in groups.items()},
     }

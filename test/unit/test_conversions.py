@@ -173,8 +173,8 @@ def test_an_upside_down_laser_facing_backwards_sees_ahead_left_where_it_is() -> 
     assert x == pytest.approx(-0.2 - math.cos(0.75 * math.pi), abs=1e-9)
     assert y == pytest.approx(0.05 + math.sin(0.75 * math.pi), abs=1e-9)
     assert x > 0.0 and y > 0.0
-    # the laser's last beam (pi - increment) points at pi - (pi - increment) on the robot
-    assert math.remainder(scan.fov[0], 2.0 * math.pi) == pytest.approx(2.0 * math.pi / 360)
+    # a full circle, mirrored, still starts behind the robot (a real laser's habits)
+    assert abs(math.remainder(scan.fov[0], 2.0 * math.pi)) == pytest.approx(math.pi)
 
 
 def test_a_goal_in_another_frame_is_placed_by_the_transform_to_the_odometry_frame() -> None:

@@ -62,7 +62,7 @@ def frames(buffer: tf2.BufferCore | None) -> Frames:
 
 def test_a_goal_in_odom_needs_no_transform_and_no_buffer() -> None:
     placement = GoalPlacement(frames(None), 0.5, 1.0).receive(goal_message(3.0, 4.0, "odom"))
-    assert placement.goal == Goal(3.0, 4.0) and placement.missing is None
+    assert placement.goal == Goal(3.0, 4.0, 0.0) and placement.missing is None
 
 
 def test_a_goal_in_map_is_placed_by_the_static_map_to_odom(buffer: tf2.BufferCore) -> None:
@@ -83,7 +83,7 @@ def test_a_goal_whose_frame_tf_lacks_waits_naming_the_pair(buffer: tf2.BufferCor
     assert again is not None and again.goal is None and again.missing is not None
     buffer.set_transform_static(stamped("odom", "map", 1.0), "test")
     placed = goals.refresh(0.2)
-    assert placed is not None and placed.first and placed.goal == Goal(2.0, 0.0)
+    assert placed is not None and placed.first and placed.goal == Goal(2.0, 0.0, 0.0)
     assert goals.refresh(0.3) is None  # a static transform does not change
 
 
@@ -92,7 +92,7 @@ def test_a_goal_in_map_follows_map_to_odom_and_a_jump_is_noted(buffer: tf2.Buffe
     buffer.set_transform(stamped("odom", "base_link", 0.0, 0.0, 0.0, stamp=10.0), "test")
     goals = GoalPlacement(frames(buffer), 0.5, 1.0)
     first = goals.receive(goal_message(4.0, 0.0, "map", stamp=10.0))
-    assert first.goal == Goal(4.0, 0.0)
+    assert first.goal == Goal(4.0, 0.0, 0.0)
     assert goals.refresh(10.05) is None  # the same transform: nothing to do
     buffer.set_transform(stamped("odom", "map", 0.1, 0.0, 0.0, stamp=10.1), "test")
     corrected = goals.refresh(10.1)
@@ -133,7 +133,7 @@ def test_a_stamp_the_buffer_does_not_hold_takes_the_latest_with_a_note(
     placement = GoalPlacement(frames(buffer), 0.5, 1.0).receive(
         goal_message(1.0, 0.0, "map", stamp=9.0)
     )
-    assert placement.goal == Goal(2.0, 0.0)
+    assert placement.goal == Goal(2.0, 0.0, 0.0)
     assert len(placement.notes) == 1 and "at 9.000 s is not held" in placement.notes[0]
 
 
@@ -180,4 +180,4 @@ def test_a_placement_reaches_the_supervisor_as_the_goal_it_places(
     later = Instant.on_one_clock(1.1)
     response = apply_placement(supervisor, goals, goals.refresh(1.1), later)
     assert [notice.cause for notice in response.notices] == ["new"]
-    assert supervisor.goal == Goal(2.0, 0.0)
+    assert supervisor.goal == Goal(2.0, 0.0, 0.0)

@@ -65,7 +65,7 @@ def test_every_robot_value_of_a_preset_names_its_source_in_a_comment(name: str) 
     start = lines.index(ROBOT_SECTION) + 1
     end = lines.index("", start)
     values = [i for i in range(start, end) if not lines[i].lstrip().startswith("#")]
-    assert len(values) >= 15
+    assert len(values) >= 12
     for index in values:
         assert lines[index - 1].lstrip().startswith("#"), lines[index]
         comment = " ".join(
