@@ -601,7 +601,7 @@ def test_a_preset_frame_beside_the_simulator_is_stale_naming_the_missing_transfo
         message.pose.orientation.w = 1.0
         goal.publish(message)
         assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT)
-        assert wait_for_log(probe, controller, f"STALE: {missing}")
+        assert wait_for_log(probe, controller, f"STALE: {missing}"), controller.log()
         assert probe.spin_until(
             lambda: any(missing in status.message for d in diagnostics for status in d.status),
             WAIT,

@@ -165,10 +165,11 @@ def test_a_missing_transform_stops_the_robot_naming_the_pair_and_it_drives_once_
         WAIT,
     ), controller.log()
 
+    lines = len(controller.log().splitlines())
     robot.send_goal(1.0, -1.0, frame="map")  # no localization yet: no map -> odom
     assert probe.spin_until(lambda: last_state(states) == "STALE", WAIT), controller.log()
     assert probe.spin_until(lambda: is_zero(commands[-1]), WAIT)
-    stale = [line for line in controller.log().splitlines() if "STALE:" in line]
+    stale = [line for line in controller.log().splitlines()[lines:] if "STALE:" in line]
     assert len(stale) == 1 and "no transform odom <- map" in stale[0], stale
     assert "IDLE" in [s.data for s in states]  # held still while it waited for transform_timeout
     mark = len(commands)

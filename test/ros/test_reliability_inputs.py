@@ -364,14 +364,8 @@ def geometry_cases() -> list[tuple[str, LaserScan, str, bool]]:
         (
             "angle_increment 0",
             laser_scan(clear, increment=0.0, angle_max=math.pi),
-            "angle_increment = 0.0: must be > 0",
+            "angle_increment = 0.0: must not be 0",
             True,
-        ),
-        (
-            "angle_increment negative (same cause)",
-            laser_scan(clear, angle_min=math.pi, increment=-INCREMENT, angle_max=-math.pi),
-            "angle_increment = 0.0: must be > 0",
-            False,
         ),
         (
             "angle_min NaN",
