@@ -300,7 +300,7 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
         )
     sent = np.asarray(fields.ranges, dtype=np.float32)
     ranges = sent.astype(np.float64)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):  # a range_max beyond float32: no clamp
         # no return (LDS-01 and many drivers send 0), never an object at the laser; -inf stays
         ranges[np.isfinite(sent) & (sent <= 0.0)] = np.nan
         ranges[sent == np.float32(range_max)] = np.inf  # no return, clamped to range_max
