@@ -580,6 +580,7 @@ def test_a_preset_frame_beside_the_simulator_is_stale_naming_the_missing_transfo
     reason names the transform it lacks, in the log and in the diagnostics."""
     diagnostics: list[DiagnosticArray] = probe.record(DiagnosticArray, f"/{NODE_NAME}/diagnostics")
     states = probe.record(String, STATE_TOPIC, LATCHED)
+    odometry = probe.record(Odometry, "odom")
     simulator = NodeProcess(
         "simulator",
         [
@@ -594,6 +595,8 @@ def test_a_preset_frame_beside_the_simulator_is_stale_naming_the_missing_transfo
         goal = probe.publisher(PoseStamped, "goal_pose")
         assert probe.wait_for_subscribers([goal])
         assert probe.spin_until(lambda: "scan message refused" in controller.log(), WAIT)
+        # odometry flowing first: a goal before it is STALE for the odometry, then stays STALE
+        assert probe.spin_until(lambda: len(odometry) >= 5, WAIT)
         missing = "no transform base_footprint <- base_link"
         message = PoseStamped()
         message.header.frame_id = "odom"
