@@ -139,14 +139,14 @@ def test_demo_of_two_robots_runs_a_controller_each_and_both_reach_their_goals(
 
 
 OVERTAKEN_FLEET = """\
-# r1 is overtaken from behind by a circle of 1.5 m at 4 m/s (no robot outruns or dodges it: a
-# contact not at fault), then drives on to REACHED; r2 drives far away, untouched.
+# r1 is overtaken from behind, again and again, by a circle of 1.5 m at 4 m/s (no robot outruns
+# or dodges it: a contact not at fault) whenever the goals are sent; r2 drives far away, untouched.
 robots:
   - {name: r1, x: 0.0, y: 0.0, yaw: 0.0, goal: {x: 8.0, y: 0.0}}
   - {name: r2, x: 0.0, y: 30.0, yaw: 0.0, goal: {x: 4.0, y: 30.0}}
 timeout: 30.0
 obstacles:
-  - {type: circle, radius: 1.5, keyframes: [[0, -5.0, 0.0], [4, 11.0, 0.0]]}
+  - {type: circle, radius: 1.5, keyframes: [[0, -5.0, 0.0], [4, 11.0, 0.0]], loop: true}
 """
 
 
