@@ -28,7 +28,9 @@ from std_msgs.msg import String
 from pronav_ros import diagnostics
 from pronav_ros.controller_params import NODE_NAME
 
-pytestmark = [pytest.mark.dds, pytest.mark.slow]
+# wall_clock: alone, after the parallel DDS tests. Once in three fresh-clone runs beside them
+# the launch took SIGINT after REACHED and no process ended within 60 s (open: docs/launch.md).
+pytestmark = [pytest.mark.dds, pytest.mark.slow, pytest.mark.wall_clock]
 REPO = Path(__file__).resolve().parents[2]
 HELPERS = REPO / "test" / "helpers"
 PACKAGE = "pronav_ros"
@@ -100,6 +102,7 @@ def test_sim_launch_reaches_a_goal_and_stops_cleanly_on_sigint(
             cwd=tmp_path,
             stdout=log_file,
             stderr=subprocess.STDOUT,
+            start_new_session=True,  # its nodes in its process group: none outlives the test
         )
     try:
         ready = probe.spin_until(
@@ -130,7 +133,8 @@ def test_sim_launch_reaches_a_goal_and_stops_cleanly_on_sigint(
             code = launch.wait(timeout=60)
         finally:
             if launch.poll() is None:
-                launch.kill()
+                os.killpg(launch.pid, signal.SIGKILL)  # the runner and every node it started
+                launch.wait()
     log = log_path.read_text()
     assert code == 0, log
     pids = started_pids(log)
