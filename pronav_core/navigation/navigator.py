@@ -85,6 +85,7 @@ from pronav_core.navigation.avoidance import (
     PaperTunables,
 )
 from pronav_core.navigation.config import NavigatorConfig
+from pronav_core.navigation.evasion import EvasionTunables, evade
 from pronav_core.navigation.family import FamilyAvoidance, FamilyTunables
 from pronav_core.navigation.guidance import LawParameters, los_rate, predicted_path, wrap
 from pronav_core.navigation.moving import MovingObstacles
@@ -126,6 +127,7 @@ class NavigatorTunables:
     family: FamilyTunables = field(default_factory=FamilyTunables)
     paper: PaperTunables = field(default_factory=PaperTunables)
     safety: SafetyTunables = field(default_factory=SafetyTunables)
+    evasion: EvasionTunables = field(default_factory=EvasionTunables)
     tracking: TrackerConfig = field(default_factory=TrackerConfig)
     goal_velocity_memory: float = tunable(
         0.5, "s: a moving goal's velocity estimate older than this is dropped (the goal stopped)."
@@ -297,6 +299,7 @@ class Navigator:
         self._sent: deque[tuple[float, Command]] = deque()
         self._now: float | None = None
         self._scan_view: _ScanView | None = None
+        self._evasive: float | None = None  # the heading the last step evaded to (odometry)
         self._avoidance.reset()
         self._tracker.reset()
 
@@ -456,7 +459,7 @@ class Navigator:
             "goal_heading_error": heading_error,
             "mode": config.avoidance_mode,
             "event": FINAL_HEADING_EVENT,
-            "safety": "stop" if verdict.stopped else "limit" if verdict.limited else "",
+            "safety": self._safety_event(verdict),
         }
         rows = _NO_TRACKS if view is None else view.track_rows
         return StepResult(verdict.command, self._state, np.empty((0, 2)), None, diagnostics, rows)
@@ -702,23 +705,55 @@ class Navigator:
     def _safe(
         self, observation: Observation, command: Command, view: _ScanView | None, dt: float
     ) -> SafetyVerdict:
-        """The safety layer on the scan's still returns and moving obstacles, seen from here."""
+        """The safety layer on the scan's still returns and moving obstacles, seen from here,
+        and active evasion after it (`pronav_core.navigation.evasion`)."""
+        previous, self._evasive = self._evasive, None
         if view is None:
             return SafetyVerdict(command, False, False)
         pose, obstacles = observation.pose, view.obstacles
         velocity = observation.velocity
-        return safe_command(
+        points, fov = obstacles.points_from(pose), obstacles.fov_from(pose)
+        moving = (view.moving if view.guarded is None else view.guarded).seen_from(pose)
+        measured = Command(velocity.v, velocity.w)
+        verdict = safe_command(
             command,
-            Command(velocity.v, velocity.w),
-            obstacles.points_from(pose),
-            obstacles.fov_from(pose),
+            measured,
+            points,
+            fov,
             obstacles.range_max,
-            (view.moving if view.guarded is None else view.guarded).seen_from(pose),
+            moving,
             observation.time,
             self.config,
             dt,
             self.tunables.safety,
         )
+        if len(moving) == 0:
+            return verdict
+        goal = observation.goal
+        toward = 0.0 if goal is None else math.atan2(goal.y - pose.y, goal.x - pose.x) - pose.yaw
+        evasion = evade(
+            verdict,
+            measured,
+            points,
+            moving,
+            observation.time,
+            self.config,
+            dt,
+            fov,
+            toward,
+            self.tunables.safety,
+            self.tunables.evasion,
+            None if previous is None else wrap(previous - pose.yaw),
+        )
+        if evasion.direction is not None:
+            self._evasive = pose.yaw + evasion.direction
+        return evasion.verdict
+
+    def _safety_event(self, verdict: SafetyVerdict) -> str:
+        """The safety layer's word on this step: evade, stop, limit or nothing."""
+        if self._evasive is not None:
+            return "evade"
+        return "stop" if verdict.stopped else "limit" if verdict.limited else ""
 
     def _update_aligning(self, heading_error: float, law_started: bool) -> None:
         """Regulation (35)(ii): turn in place once the heading is off the law's by more than
@@ -780,7 +815,7 @@ class Navigator:
             "los_angle": law.sigma,
             "heading_error": heading_error,
             "mode": config.avoidance_mode,
-            "safety": "stop" if verdict.stopped else "limit" if verdict.limited else "",
+            "safety": self._safety_event(verdict),
             "tracks": float(0 if tracks is None else tracks.ids.size),
             "moving": float(0 if view is None else len(view.moving)),
             **guidance.diagnostics,

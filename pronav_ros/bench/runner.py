@@ -130,10 +130,14 @@ def run_case(
     factory = factories[controller_name]
     world = case.world
     start = time.perf_counter()
+    # a bench-only controller (pronav_ros.bench.oracle) is built from the world itself
+    for_world = getattr(factory, "for_world", None)
     try:
         result = run_episode(
             world,
-            lambda spec: factory(world.robot_limits(spec)),
+            (lambda spec: for_world(world, spec))
+            if for_world is not None
+            else (lambda spec: factory(world.robot_limits(spec))),
             control_rate=control_rate,
             seed=case.seed,
         )

@@ -47,7 +47,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from pronav_core.controllers import BENCH_CONTROLLERS, CONTROLLERS
+from pronav_core.controllers import BENCH_CONTROLLERS, CONTROLLERS, ControllerFactory
 from pronav_ros.bench.suites import NAMED_SUITES, SEEDED_SUITES, SuiteError, load_suite
 
 if TYPE_CHECKING:
@@ -76,7 +76,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         action="extend",
         metavar="NAME",
         help=f"controllers to compare (default: {' '.join(BENCH_CONTROLLERS)}; "
-        f"known: {', '.join(CONTROLLERS)})",
+        f"known: {', '.join(CONTROLLERS)}; the bench's own: oracle, pronav_ros.bench.oracle)",
     )
     parser.add_argument(
         "--workers",
@@ -116,6 +116,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.set_defaults(func=main)
 
 
+def _factories() -> dict[str, ControllerFactory]:
+    """The registry's controllers and the bench's own (the oracle), by name."""
+    from pronav_ros.bench.oracle import BENCH_ONLY
+
+    return {**CONTROLLERS, **BENCH_ONLY}
+
+
 def _suite_label(name: str) -> str:
     return name if name in NAMED_SUITES else Path(name).resolve().name
 
@@ -125,11 +132,12 @@ def run_suite(args: argparse.Namespace) -> int:
     from pronav_ros.bench.runner import default_workers, run_bench
 
     controllers = list(dict.fromkeys(args.controller or BENCH_CONTROLLERS))
-    unknown = [name for name in controllers if name not in CONTROLLERS]
+    factories = _factories()
+    unknown = [name for name in controllers if name not in factories]
     if unknown:
         print(
             f"pronav bench: unknown controller {', '.join(unknown)} "
-            f"(known: {', '.join(CONTROLLERS)})",
+            f"(known: {', '.join(factories)})",
             file=sys.stderr,
         )
         return 2
@@ -157,14 +165,20 @@ def run_suite(args: argparse.Namespace) -> int:
             with cluster.connect(args.dask, args.workers) as client:
                 workers = cluster.thread_count(client)
                 records = run_bench(
-                    cases, controllers, client=client, progress=not args.no_progress
+                    cases,
+                    controllers,
+                    client=client,
+                    progress=not args.no_progress,
+                    factories=factories,
                 )
         except cluster.ClusterError as error:
             print(f"pronav bench: {error}", file=sys.stderr)
             return 1
     else:
         workers = args.workers or default_workers()
-        records = run_bench(cases, controllers, workers=workers, progress=not args.no_progress)
+        records = run_bench(
+            cases, controllers, workers=workers, progress=not args.no_progress, factories=factories
+        )
     if args.merge and args.json and Path(args.json).is_file():
         try:
             records, controllers = _merged(
@@ -251,6 +265,7 @@ def _merged(
             kept,
             workers=workers,
             progress=not args.no_progress,
+            factories=_factories(),
         )
         paths = {(record.world, record.controller): record for record in again}
         kept_records = [
