@@ -25,7 +25,7 @@ NAVIGATOR_ENGINE_RATIO = 3.5  # navigator step / engine step, medians
 NAVIGATOR_MOVING_RATIO = 1.5  # among 25 moving circles / the still clutter (issue 11)
 NAVIGATOR_MOVING_KEY = "1081, 25 moving"
 FIRST_START_S = 5.0  # exec -> first command, first start after a fresh colcon build (issue 27)
-SECOND_START_S = 2.5  # the same, second start
+SECOND_START_S = 2.5  # the same, median of the later starts
 
 
 def verdict(ok: bool) -> str:
@@ -201,23 +201,34 @@ def markdown(rows: list[Row]) -> list[str]:
 
 
 def startup_bars(figures: Mapping[str, Any]) -> list[Row]:
-    """The controller's first and second start after a fresh colcon build (bench.startup)."""
+    """The controller's first start after a fresh colcon build, and the median of the later ones.
+
+    A start's time moves with DDS discovery from run to run: the later starts' bar is on their
+    median, each of them listed beside it.
+    """
     startup = figures.get("startup")
     if startup is None:
         return []
-    rows = []
-    for run, ratio, bar, name in zip(
-        startup["starts"],
-        startup["ratios"],
-        (FIRST_START_S, SECOND_START_S),
-        ("first", "second"),
-        strict=False,
-    ):
+    first, *later = startup["starts"]
+    first_ratio, *later_ratios = startup["ratios"]
+    rows = [
+        (
+            f"fresh colcon build, first start: exec -> first command <= {FIRST_START_S:g} s",
+            f"{first['first_command_s']:.2f} s ({first_ratio:.2f} x a bare rclpy node's answer)",
+            verdict(first["first_command_s"] <= FIRST_START_S),
+        )
+    ]
+    if later:
+        seconds = [run["first_command_s"] for run in later]
+        median = statistics.median(seconds)
+        each = ", ".join(f"{value:.2f}" for value in seconds)
         rows.append(
             (
-                f"fresh colcon build, {name} start: exec -> first command <= {bar:g} s",
-                f"{run['first_command_s']:.2f} s ({ratio:.2f} x a bare rclpy node's answer)",
-                verdict(run["first_command_s"] <= bar),
+                f"fresh colcon build, later starts (median of {len(later)}): "
+                f"exec -> first command <= {SECOND_START_S:g} s",
+                f"{median:.2f} s ({statistics.median(later_ratios):.2f} x a bare rclpy node's "
+                f"answer; each: {each} s)",
+                verdict(median <= SECOND_START_S),
             )
         )
     return rows

@@ -212,9 +212,11 @@ def time_to_first_command(
         }
 
 
-def first_start(starts: int = 2) -> dict[str, Any]:
-    """A fresh colcon build, then `starts` starts of its controller, each between two starts of
-    the bare node (their mean is the ratio's denominator)."""
+def first_start(starts: int = 5) -> dict[str, Any]:
+    """A fresh colcon build, then `starts` starts of its controller, each between two bare nodes.
+
+    The bare nodes' mean is the ratios' denominator.
+    """
     with tempfile.TemporaryDirectory(prefix="pronav_first_start_") as folder:
         root = Path(folder)
         install, build_s = colcon_build(root)

@@ -117,14 +117,17 @@ def test_a_latency_ratio_is_the_median_of_the_runs_ratios_beside_every_runs() ->
     assert median[2] == "met" and p99[2] == "met"
 
 
-def test_the_first_and_the_second_start_each_meet_their_own_bar() -> None:
+def test_the_first_start_and_the_median_of_the_later_ones_each_meet_their_own_bar() -> None:
     def start(seconds: float) -> dict[str, Any]:
         return {"first_command_s": seconds}
 
-    startup = {"starts": [start(4.0), start(2.6)], "ratios": [4.0, 2.6]}
+    startup = {"starts": [start(4.0), start(2.4), start(3.9), start(2.6)], "ratios": [4, 2, 3, 2]}
     rows = perf_bars.startup_bars({"startup": startup})
     assert [bar.split(":")[0] for bar, _, _ in rows] == [
         "fresh colcon build, first start",
-        "fresh colcon build, second start",
+        "fresh colcon build, later starts (median of 3)",
     ]
-    assert verdicts(rows) == ["met", "**not met**"]  # 4.0 <= 5 s, 2.6 > 2.5 s
+    assert verdicts(rows) == ["met", "**not met**"]  # 4.0 <= 5 s; median 2.6 > 2.5 s
+    assert "each: 2.40, 3.90, 2.60 s" in rows[1][1]
+    faster = {"starts": [start(4.0), start(2.4), start(3.9), start(2.0)], "ratios": [4, 2, 3, 2]}
+    assert verdicts(perf_bars.startup_bars({"startup": faster})) == ["met", "met"]
