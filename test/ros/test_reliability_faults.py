@@ -429,12 +429,17 @@ def test_lost_scans_are_driven_through_and_a_gap_longer_than_scan_timeout_stops_
         lambda: loop.odometry.last is not None and loop.odometry.last.twist.twist.linear.x == 0.0,
         WAIT,
     )
-    stopped_at = odometry_time(loop.odometry.last)
     assert probe.spin_until(lambda: loop.answered_odometry("STALE"), WAIT), loop.describe()
-    # exact sim times: the last scan's stamp and the odometry the first STALE command answered
-    # (the probe's own view of the sim time lags by a step or more when the lockstep runs many
-    # times faster than real time)
+    # exact sim times: the last scan's stamp, the odometry the first STALE command answered and
+    # the first odometry at rest after it (the probe's own view of the sim time lags by a step or
+    # more when the lockstep runs many times faster than real time: its latest odometry, when it
+    # looks, can be seconds of sim time after the robot stopped)
     stale_at = loop.answered_odometry("STALE")[0]
+    stopped_at = min(
+        odometry_time(item.message)
+        for item in loop.odometry.items
+        if item.message.twist.twist.linear.x == 0.0 and odometry_time(item.message) >= stale_at
+    )
     print(
         f"scans lost: STALE {stale_at - last_scan:.3f} s (sim) after the last scan, robot "
         f"stopped {stopped_at - stale_at:.3f} s after its first STALE command "
