@@ -14,12 +14,14 @@ venv: $(STAMP)
 # Bytecode is compiled at install (pip's default), not left to the first import: where
 # PYTHONDONTWRITEBYTECODE is set (it is on the development machine) nothing compiled at an
 # import is kept, and every node would compile numpy, scipy and numba again: 5 s per start.
+# pronav_bench (benchmarks, pages, `pronav run`, `demo`, `bench`) is a distribution of its own,
+# installed editable beside pronav_ros: the robot's colcon install (setup.py) leaves it out.
 ROS_SOURCES := requirements-build.txt tools/build_ros_sources.py $(wildcard ../shared/vendor/*.tar.gz)
-$(STAMP): requirements.txt setup.py setup.cfg package.xml $(ROS_SOURCES)
+$(STAMP): requirements.txt setup.py setup.cfg package.xml pronav_bench/pyproject.toml $(ROS_SOURCES)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --disable-pip-version-check -r requirements.txt
 	$(BIN)/python tools/build_ros_sources.py $(VENV)
-	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e . -e pronav_bench
 	touch $(STAMP)
 
 lint: venv
@@ -53,11 +55,11 @@ test-fast: venv
 # versions would replace each other's cache at every switch.
 VENV_OS := .venv-os
 OS_STAMP := $(VENV_OS)/.installed
-$(OS_STAMP): requirements-os.txt setup.py setup.cfg package.xml $(ROS_SOURCES)
+$(OS_STAMP): requirements-os.txt setup.py setup.cfg package.xml pronav_bench/pyproject.toml $(ROS_SOURCES)
 	test -x $(VENV_OS)/bin/python || $(PYTHON) -m venv $(VENV_OS)
 	$(VENV_OS)/bin/pip install --quiet --disable-pip-version-check -r requirements-os.txt
 	$(VENV_OS)/bin/python tools/build_ros_sources.py $(VENV_OS) --requirements requirements-os.txt
-	$(VENV_OS)/bin/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	$(VENV_OS)/bin/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e . -e pronav_bench
 	touch $(OS_STAMP)
 
 test-os: $(OS_STAMP)
@@ -101,14 +103,14 @@ bench: venv
 			--out $(BENCH_DIR) || exit 1; \
 	done
 	$(BIN)/pronav bench --perf --json $(BENCH_DIR)/perf.json
-	$(BIN)/python -m pronav_ros.bench.docs $(BENCH_DIR) docs/benchmarks.md
+	$(BIN)/python -m pronav_bench.docs $(BENCH_DIR) docs/benchmarks.md
 
 # The baselines' sweeps on a random suite of seed 100 (docs/bench/tuning_*.json, shown on the
 # benchmarks page); their winners are the baselines' defaults.
 tune: venv
 	mkdir -p $(BENCH_DIR)
 	for controller in dwa potential-field; do \
-		$(BIN)/python -m pronav_ros.bench.tuning --controller $$controller \
+		$(BIN)/python -m pronav_bench.tuning --controller $$controller \
 			--json $(BENCH_DIR)/tuning_$$controller.json || exit 1; \
 	done
 
@@ -116,7 +118,7 @@ tune: venv
 # to 15 recomputed from the closed form, an integration of the law and closed-loop runs; about a
 # minute. test/unit/test_paper_page.py fails when the committed page is out of date.
 paper: venv
-	$(BIN)/python -m pronav_ros.bench.paper docs/paper.md docs/paper/
+	$(BIN)/python -m pronav_bench.paper docs/paper.md docs/paper/
 
 clean:
 	rm -rf $(VENV) $(VENV_OS) build install log .mypy_cache .ruff_cache .pytest_cache

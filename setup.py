@@ -1,4 +1,8 @@
-"""ament_python package pronav_ros: nodes, numerics (pronav_core) and simulator (sim_node)."""
+"""ament_python package pronav_ros: nodes, numerics (pronav_core) and simulator (sim_node).
+
+What a robot runs, and nothing more: the benchmarks, their BARN and DynaBARN data and the pages
+are the development package pronav_bench (its own pyproject.toml), which this leaves out.
+"""
 
 import os
 import subprocess
@@ -77,8 +81,6 @@ setup(
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
         (f"share/{PACKAGE}/worlds", glob("worlds/*.yaml")),
         (f"share/{PACKAGE}/worlds/robots", glob("worlds/robots/*.yaml")),
-        (f"share/{PACKAGE}/worlds/barn", glob("worlds/barn/*")),
-        (f"share/{PACKAGE}/worlds/dynabarn", glob("worlds/dynabarn/*")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

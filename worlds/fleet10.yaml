@@ -1,5 +1,5 @@
 # Ten robots evenly round a circle of radius 4 m, each bound for the point opposite its start:
-# the fleet suite's swap world of ten robots (pronav_ros.bench.suites.swap_world(10, 0), written
+# the fleet suite's swap world of ten robots (pronav_bench.suites.swap_world(10, 0), written
 # out to 4 decimals). `pronav bench --perf --parts fleet` runs it with one simulator and ten
 # controller processes; `ros2 launch pronav_ros sim.launch.py world:=.../worlds/fleet10.yaml`
 # starts the same fleet (one controller per robot, namespaced /r1 ... /r10).

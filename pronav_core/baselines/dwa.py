@@ -47,7 +47,7 @@ class DwaConfig:
 
     limits: RobotLimits = field(default_factory=RobotLimits)
     # alpha, beta, gamma of the DWA paper (which used 2, 0.2, 0.2): the best of a sweep on the
-    # random suite of seed 100 (pronav_ros/bench/tuning.py, docs/benchmarks.md)
+    # random suite of seed 100 (pronav_bench/tuning.py, docs/benchmarks.md)
     heading_weight: float = 0.5
     clearance_weight: float = 0.5
     velocity_weight: float = 0.6

@@ -32,7 +32,7 @@ class PotentialFieldConfig:
 
     limits: RobotLimits = field(default_factory=RobotLimits)
     # Gain and influence: the best of a sweep on the random suite of seed 100
-    # (pronav_ros/bench/tuning.py, docs/benchmarks.md).
+    # (pronav_bench/tuning.py, docs/benchmarks.md).
     repulsive_gain: float = 0.03  # scales the FIRAS gradient against the unit attraction
     influence: float = 1.5  # m from the disc's edge beyond which a point does not repel
     heading_gain: float = 3.0  # w = heading_gain * angle of the force

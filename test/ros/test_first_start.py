@@ -1,6 +1,6 @@
 """The controller's first start after a fresh `colcon build`: its kernels come compiled.
 
-A workspace of its own is built with colcon (pronav_ros.bench.startup, as `pronav bench --perf
+A workspace of its own is built with colcon (pronav_bench.startup, as `pronav bench --perf
 startup` builds one); the installed controller, started as `ros2 run` starts it, answers a goal.
 The bar (5 s to the first command, 2.5 s on the second start) is the benchmark's, on an idle
 machine (docs/benchmarks.md); here the bound is generous, the times are printed, and what makes
@@ -16,13 +16,13 @@ from pathlib import Path
 
 import pytest
 
-from pronav_core.compiled import KERNEL_MODULES
-from pronav_ros.bench.startup import (
+from pronav_bench.startup import (
     colcon_build,
     ros2_run_path,
     sourced_environment,
     time_to_first_command,
 )
+from pronav_core.compiled import KERNEL_MODULES
 
 REPO = Path(__file__).resolve().parents[2]
 pytestmark = [pytest.mark.dds, pytest.mark.slow, pytest.mark.wall_clock]
@@ -62,6 +62,19 @@ def test_colcon_build_leaves_every_kernel_compiled_in_the_install(built: Built) 
     )
     indexes = [path for path in kernel_cache(built.install) if path.suffix == ".nbi"]
     assert len(indexes) == declared
+
+
+def test_the_install_holds_the_robots_packages_and_none_of_the_development_one(
+    built: Built,
+) -> None:
+    [site] = built.install.glob("pronav_ros/lib/python3*/site-packages")
+    installed = {path.name for path in site.iterdir() if (path / "__init__.py").is_file()}
+    assert installed == {"pronav_core", "pronav_ros", "sim_node"}
+    share = built.install / "pronav_ros" / "share" / "pronav_ros"
+    assert (share / "worlds" / "demo.yaml").is_file()
+    assert not (share / "worlds" / "barn").exists() and not (share / "worlds" / "dynabarn").exists()
+    sources = [path.name for path in site.rglob("*.py")]
+    assert "runner.py" not in sources and "page.py" not in sources
 
 
 def test_first_and_second_start_answer_a_goal_without_compiling(

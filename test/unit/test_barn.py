@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from sim_node import barn
+from pronav_bench import barn
 
 
 def test_barn_world_has_the_challenge_task_robot_and_laser() -> None:

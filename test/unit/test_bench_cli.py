@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 import yaml
 
-from pronav_ros.bench import perf
-from pronav_ros.bench.suites import RANDOM_DENSITIES, load_suite, random_suite, random_world
+from pronav_bench import perf
+from pronav_bench.suites import RANDOM_DENSITIES, load_suite, random_suite, random_world
 from pronav_ros.cli import main
 
 RUN_KEYS = {"success", "collision", "timeout", "time", "path_length", "min_clearance", "mean_abs_w"}

@@ -23,9 +23,10 @@ import pytest
 from distributed import Client
 
 import sim_node
-from pronav_ros.bench.cluster import ClusterError
-from pronav_ros.bench.runner import RunRecord, run_bench
-from pronav_ros.bench.suites import (
+from pronav_bench import barn
+from pronav_bench.cluster import ClusterError
+from pronav_bench.runner import RunRecord, run_bench
+from pronav_bench.suites import (
     Case,
     barn_suite,
     dynabarn_suite,
@@ -33,9 +34,8 @@ from pronav_ros.bench.suites import (
     paper_suite,
     random_world,
 )
-from pronav_ros.bench.tuning import candidates
+from pronav_bench.tuning import candidates
 from pronav_ros.cli import main
-from sim_node import barn
 from sim_node.perf import WORLDS_DIR
 
 GUARD = Path(__file__).resolve().parents[1] / "helpers" / "dask_guard.py"

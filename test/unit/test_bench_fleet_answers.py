@@ -1,4 +1,4 @@
-"""The fleet probe's answer times (pronav_ros.bench.loops.RobotWatch.answers): each odometry sent
+"""The fleet probe's answer times (pronav_bench.loops.RobotWatch.answers): each odometry sent
 while the robot drives, paired with its robot's first command sent after it, by the DDS source
 timestamps, whatever order the probe took the two topics' messages in."""
 
@@ -9,7 +9,7 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
-from pronav_ros.bench.loops import MessageInfo, RobotWatch
+from pronav_bench.loops import MessageInfo, RobotWatch
 
 MS = 1_000_000  # ns
 

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 import yaml
 
-from pronav_ros.bench import docs, report
-from pronav_ros.bench.runner import RunRecord, run_bench
-from pronav_ros.bench.suites import (
+from pronav_bench import barn, docs, dynabarn, report
+from pronav_bench.runner import RunRecord, run_bench
+from pronav_bench.suites import (
     FLEET_SIZES,
     REAL_DYNAMICS,
     barn_real_suite,
@@ -25,7 +25,6 @@ from pronav_ros.bench.suites import (
     swap_world,
 )
 from pronav_ros.cli import main
-from sim_node import barn, dynabarn
 
 ROBOT_KEYS = {"name", "success", "collision", "robot_collision", "time", "path_length"}
 

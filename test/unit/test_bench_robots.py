@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pronav_ros.bench import docs, report
-from pronav_ros.bench.runner import run_bench
-from pronav_ros.bench.suites import (
+from pronav_bench import barn, docs, report
+from pronav_bench.runner import run_bench
+from pronav_bench.suites import (
     PERSON_RADII,
     PERSON_SPEEDS,
     ROBOT_FIELDS,
@@ -25,7 +25,6 @@ from pronav_ros.bench.suites import (
     robot_field,
     robot_hall,
 )
-from sim_node import barn
 from sim_node.geometry import PolygonSet
 
 

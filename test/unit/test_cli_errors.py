@@ -100,3 +100,41 @@ def test_run_with_force_replaces_no_folder_that_is_not_a_bag(
         == f"pronav run: {folder}: not a bag (no metadata.yaml): not replacing it\n"
     )
     assert (folder / "keep.txt").read_text() == "mine"
+
+
+WITHOUT_DEVELOPMENT = """
+import sys
+sys.modules["pronav_bench"] = None  # as on a robot: colcon installs pronav_ros alone
+from pronav_ros.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+@pytest.mark.parametrize("command", ["bench", "run", "demo"])
+def test_a_development_subcommand_without_the_development_package_says_what_to_install(
+    command: str,
+) -> None:
+    finished = subprocess.run(
+        [sys.executable, "-c", WITHOUT_DEVELOPMENT, command, "--help"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert finished.returncode == 2 and finished.stdout == ""
+    assert finished.stderr.splitlines() == [
+        f"pronav {command}: it is in the development package pronav_bench, which this install "
+        "has not: run `make venv` in the source tree, or `pip install -e pronav_bench` there"
+    ]
+
+
+def test_the_robots_subcommands_run_without_the_development_package() -> None:
+    finished = subprocess.run(
+        [sys.executable, "-c", WITHOUT_DEVELOPMENT, "bag-info", REFERENCE_BAG],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert finished.returncode == 0, finished.stderr
+    assert "outcome:   success" in finished.stdout

@@ -11,9 +11,9 @@ import math
 import numpy as np
 import pytest
 
+from pronav_bench import crowd
+from pronav_bench.suites import NAMED_SUITES
 from pronav_core.controllers import CONTROLLERS
-from pronav_ros.bench import crowd
-from pronav_ros.bench.suites import NAMED_SUITES
 from sim_node.episode import run_episode
 from sim_node.world import World, world_from_dict
 

@@ -65,7 +65,7 @@ def _rounds_to(shown: str, numbers: set[str]) -> bool:
 
 def test_the_readme_figures_are_those_of_the_generated_benchmarks_page() -> None:
     """README's Figures quote docs/benchmarks.md (written from docs/bench/*.json by
-    pronav_ros.bench.docs) and the soak's table in docs/reliability.md: a new run that changes
+    pronav_bench.docs) and the soak's table in docs/reliability.md: a new run that changes
     a figure fails here until the README says it too."""
     readme = (ROOT / "README.md").read_text()
     figures = readme[readme.index("## Figures") : readme.index("## Documentation")]

@@ -19,10 +19,9 @@ import numpy as np
 import pytest
 from pn_integration import integrate_law as reference_integration
 
-from pronav_core.paper.closed_form import path_length
-from pronav_ros.bench.paper import closed_loop, figures, tables
-from pronav_ros.bench.paper.figures import ClosedFormFacts, closed_form_facts
-from pronav_ros.bench.paper.glossary import (
+from pronav_bench.paper import closed_loop, figures, tables
+from pronav_bench.paper.figures import ClosedFormFacts, closed_form_facts
+from pronav_bench.paper.glossary import (
     EQUATIONS,
     Reference,
     code_citations,
@@ -30,9 +29,10 @@ from pronav_ros.bench.paper.glossary import (
     resolve,
     uncovered,
 )
-from pronav_ros.bench.paper.integration import distance_to_polyline, integrate_law
-from pronav_ros.bench.paper.page import RECORDS_FILE, ROUND_OFF, render_page
-from pronav_ros.bench.report import json_ready
+from pronav_bench.paper.integration import distance_to_polyline, integrate_law
+from pronav_bench.paper.page import RECORDS_FILE, ROUND_OFF, render_page
+from pronav_bench.report import json_ready
+from pronav_core.paper.closed_form import path_length
 
 REPO = Path(__file__).resolve().parents[2]
 PAGE = REPO / "docs" / "paper.md"
@@ -71,8 +71,8 @@ def test_every_equation_the_code_cites_has_a_glossary_entry() -> None:
         f"{c.path.relative_to(REPO)}:{c.line} cites {c.reference.label}"
         for c in uncovered(citations)
     ]
-    assert not missing, (
-        "no entry in pronav_ros/bench/paper/glossary.py EQUATIONS for: " + "; ".join(missing)
+    assert not missing, "no entry in pronav_bench/paper/glossary.py EQUATIONS for: " + "; ".join(
+        missing
     )
 
 

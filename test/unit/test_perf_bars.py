@@ -1,4 +1,4 @@
-"""The performance issue's bars (pronav_ros.bench.perf_bars): a verdict that follows each figure,
+"""The performance issue's bars (pronav_bench.perf_bars): a verdict that follows each figure,
 no row for a part not measured, old single-executor files still read."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ from typing import Any
 
 import pytest
 
-from pronav_ros.bench import perf_bars
+from pronav_bench import perf_bars
 
 
 def latency(controller_ms: float, relay_ms: float) -> dict[str, Any]:
@@ -97,7 +97,7 @@ def test_the_navigators_ratios_are_the_medians_of_the_ratios_of_the_same_runs() 
 
 
 def test_a_latency_ratio_is_the_median_of_the_runs_ratios_beside_every_runs() -> None:
-    from pronav_ros.bench.latency import _Samples, summary
+    from pronav_bench.latency import _Samples, summary
 
     runs = []
     for controller_ms, relay_ms in ((1.3, 1.0), (2.2, 2.0), (3.6, 3.0)):  # ratios 1.3, 1.1, 1.2

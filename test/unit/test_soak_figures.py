@@ -1,9 +1,9 @@
-"""The soak's bars (pronav_ros.bench.soak.figures) from samples and logs: what each catches.
+"""The soak's bars (pronav_bench.soak.figures) from samples and logs: what each catches.
 The soak itself runs real nodes: `pronav bench --soak HOURS` (docs/reliability.md)."""
 
 from __future__ import annotations
 
-from pronav_ros.bench import soak
+from pronav_bench import soak
 
 START_LOG = "[INFO] spinning on the events executor\n[INFO] parameters: ...\n" * 5
 QUIET_LOG = START_LOG + "[INFO] REACHED: at the goal\n" * 40  # a line per goal

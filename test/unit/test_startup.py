@@ -16,7 +16,7 @@ LIGHT_MODULES = (
     "pronav_ros.recorder_node",
     "pronav_ros.viewer_node",
     "pronav_ros.cli.launcher",
-    "pronav_ros.cli.demo",
+    "pronav_bench.cli.demo",
     "pronav_ros.controller_params",
 )
 HEAVY = ("numba", "scipy", "matplotlib")

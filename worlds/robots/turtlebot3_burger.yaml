@@ -1,7 +1,7 @@
 # The TurtleBot3 Burger in the simulator: the robot of config/robots/turtlebot3_burger.yaml
 # (disc, limits, laser; a test checks that they agree), in a small room with a few boxes.
 #   ros2 launch pronav_ros sim.launch.py robot:=turtlebot3_burger
-# The bench's robots suite (pronav_ros/bench/suites.py) puts this robot in its own fields.
+# The bench's robots suite (pronav_bench/suites.py) puts this robot in its own fields.
 robot: {name: robot, x: 0.0, y: 0.0, yaw: 0.0, radius: 0.105}  # costmap robot_radius (Nav2 params)
 goal: {x: 4.0, y: 0.0}
 laser:  # LDS-01: 360 beams at 5 Hz, 0.12-3.5 m; +-15 mm to 0.5 m, +-5 % beyond (noise: estimate)

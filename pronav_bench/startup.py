@@ -23,11 +23,11 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from pronav_ros.bench.dds import PerfError, cpu_seconds, probe_session
+from pronav_bench.dds import PerfError, cpu_seconds, probe_session
 from pronav_ros.cli.launcher import domain_environment, private_domain
 
 PACKAGE = "pronav_ros"
-SOURCE = Path(__file__).resolve().parents[2]
+SOURCE = Path(__file__).resolve().parents[1]
 """The package's source tree (setup.py, package.xml), the one this module was imported from."""
 BUILD_TIMEOUT = 1800.0
 START_TIMEOUT = 300.0

@@ -8,7 +8,7 @@ every node with SIGINT (the controller sends its zero Twist, the recorder closes
 what happened and draws it. With --foxglove the viewer node serves the run to Foxglove
 (ws://127.0.0.1:PORT, layout config/foxglove_layout.json) and the simulator runs at real time, so
 that the run can be watched. A world of several robots (worlds/two_robots.yaml,
-worlds/fleet10.yaml) runs a namespaced controller per robot instead (pronav_ros.cli.fleet_demo).
+worlds/fleet10.yaml) runs a namespaced controller per robot instead (pronav_bench.cli.fleet_demo).
 """
 
 from __future__ import annotations
@@ -514,8 +514,8 @@ def main(args: argparse.Namespace) -> int:
         if len(world.robots) > 1:
             if port is not None:
                 raise DemoError("--foxglove shows one robot: a world of several has no view yet")
-            # the fleet's probe (pronav_ros.bench) is imported only for a fleet
-            from pronav_ros.cli.fleet_demo import print_fleet, run_fleet_demo
+            # the fleet's probe (pronav_bench) is imported only for a fleet
+            from pronav_bench.cli.fleet_demo import print_fleet, run_fleet_demo
 
             fleet = run_fleet_demo(args.world, world, args.mode, args.output, args.timeout)
             print_fleet(fleet, str(args.world))

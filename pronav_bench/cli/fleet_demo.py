@@ -2,7 +2,7 @@
 
 The simulator serves robot K under /K (odom, scan, cmd_vel, goal_pose, collision); a `controller`
 process per robot runs in that namespace (`-r __ns:=/K`, sim time, control_frequency 0), all in
-lockstep on a private DDS domain (pronav_ros.bench.loops.start_nodes, as `pronav bench --perf`
+lockstep on a private DDS domain (pronav_bench.loops.start_nodes, as `pronav bench --perf`
 measures a fleet). Every robot's goal is sent once every controller sees fresh inputs; the demo
 waits until each robot has ended (REACHED or FAILED), or the world's timeout of sim time, prints a
 line per robot and draws every path. No bag is recorded: the recorder records one robot's topics.
@@ -23,10 +23,10 @@ import numpy as np
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
-from pronav_ros.bench.dds import probe_session
-from pronav_ros.bench.loops import ENDED, RELIABLE, LoopProbe, Nodes, start_nodes
+from pronav_bench.cli.demo import DemoError, path_length, progress
+from pronav_bench.dds import probe_session
+from pronav_bench.loops import ENDED, RELIABLE, LoopProbe, Nodes, start_nodes
 from pronav_ros.cli import launcher
-from pronav_ros.cli.demo import DemoError, path_length, progress
 from sim_node.world import World
 
 STARTUP_TIMEOUT = 60.0  # wall s for every node to come up and every controller to see inputs

@@ -1,7 +1,7 @@
 """The bars of the performance issue (14) against the figures of `pronav bench --perf`.
 
 Each row is (bar, measured figure with the ratio of the same run beside it, verdict). Printed
-at the end of `pronav bench --perf` and on docs/benchmarks.md (pronav_ros.bench.docs); a part
+at the end of `pronav bench --perf` and on docs/benchmarks.md (pronav_bench.docs); a part
 not measured gives no row.
 """
 

@@ -5,7 +5,7 @@ one for every robot of the world that has a goal: the same engine, laser and lim
 controller. A controller that raises is recorded as a failed run with its error, so that one bad
 step does not lose the whole bench. A record's single-robot fields are the first robot's;
 `robots` has every driven robot's outcome. The runs go to a local pool of forked processes, or
-to a Dask cluster (pronav_ros.bench.cluster), which calls the same `run_case`.
+to a Dask cluster (pronav_bench.cluster), which calls the same `run_case`.
 """
 
 from __future__ import annotations
@@ -22,10 +22,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from tqdm import tqdm
 
+from pronav_bench import barn
+from pronav_bench.suites import Case
 from pronav_core.controllers import CONTROLLERS, ControllerFactory, UnknownControllerError
 from pronav_core.types import FloatArray
-from pronav_ros.bench.suites import Case
-from sim_node import barn
 from sim_node.episode import EpisodeResult, run_episode
 
 if TYPE_CHECKING:
@@ -236,7 +236,7 @@ def run_bench(
 
     try:
         if client is not None:
-            from pronav_ros.bench.cluster import cluster_results
+            from pronav_bench.cluster import cluster_results
 
             finished(cluster_results(client, cases, tasks, factories))
         elif count <= 1:

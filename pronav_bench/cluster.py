@@ -27,10 +27,10 @@ from distributed import Client, Future, LocalCluster, as_completed
 
 import pronav_core
 import sim_node
+from pronav_bench import barn, dynabarn, runner
+from pronav_bench.runner import RunRecord
+from pronav_bench.suites import Case
 from pronav_core.controllers import ControllerFactory
-from pronav_ros.bench import runner
-from pronav_ros.bench.runner import RunRecord
-from pronav_ros.bench.suites import Case
 
 LOCAL = "local"  # `--dask local`: a LocalCluster on this machine
 RETRIES = 2  # reruns of a task that raised (a dead worker's runs are rerun anyway)
@@ -49,11 +49,13 @@ class WorkerCodeError(RuntimeError):
 @functools.cache
 def fingerprint() -> str:
     """Digest of what a run's record depends on: the Python and numpy, scipy versions, the
-    sources of pronav_core, sim_node and the runner."""
+    sources of pronav_core, sim_node, the runner and the BARN and DynaBARN worlds."""
     versions = f"{platform.python_version()} {np.__version__} {scipy.__version__}"
     digest = hashlib.sha256(versions.encode())
-    runner_file = Path(runner.__file__)
-    files = [(runner_file.name, runner_file)]
+    files = []
+    for module in (runner, barn, dynabarn):
+        path = Path(str(module.__file__))
+        files.append((path.name, path))
     for package in (pronav_core, sim_node):
         root = Path(package.__path__[0])
         files += sorted((str(p.relative_to(root.parent)), p) for p in root.rglob("*.py"))

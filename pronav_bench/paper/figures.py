@@ -13,6 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pronav_bench.paper import tables
+from pronav_bench.paper.integration import (
+    LawRun,
+    distance_to_polyline,
+    integrate_law,
+    polyline_gap,
+)
 from pronav_core.paper.closed_form import (
     closed_form_path,
     final_los_angle,
@@ -22,13 +29,6 @@ from pronav_core.paper.closed_form import (
 )
 from pronav_core.paper.predetermined import detour_side
 from pronav_core.types import FloatArray
-from pronav_ros.bench.paper import tables
-from pronav_ros.bench.paper.integration import (
-    LawRun,
-    distance_to_polyline,
-    integrate_law,
-    polyline_gap,
-)
 
 CLOSED_SAMPLES = 4000
 """Points of a closed-form path drawn or measured."""

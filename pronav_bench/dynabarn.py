@@ -3,7 +3,7 @@
 The data lives in `worlds/dynabarn/` (see its README for source, licence and conversion). The
 task: start (11, 0, 3.14), goal (-9, 0), success within 1.0 m in 100 s, OT = 10 s; three walls
 (polygons); every obstacle a circle of radius 0.5 m looping through its keyframes in straight
-lines; robot and laser as BARN's (sim_node.barn). Score: BARN's with OT = 10 s.
+lines; robot and laser as BARN's (pronav_bench.barn). Score: BARN's with OT = 10 s.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from pronav_bench import barn
 from pronav_core.types import FloatArray, Goal, Pose2D
-from sim_node import barn
 from sim_node.motion import Track
 from sim_node.world import Limits, MovingCircle, RobotSpec, World
 
@@ -29,18 +29,11 @@ class DynaBarnDataError(ValueError):
 
 
 def data_dir() -> Path:
-    """The folder holding dynabarn.json: `worlds/dynabarn` of the source tree or the install."""
-    here = Path(__file__).resolve()
-    candidates = [here.parents[1] / "worlds" / "dynabarn"]
-    candidates += [
-        parent / "share" / "pronav_ros" / "worlds" / "dynabarn" for parent in here.parents
-    ]
-    for candidate in candidates:
-        if (candidate / "dynabarn.json").is_file():
-            return candidate
-    raise DynaBarnDataError(
-        f"DynaBARN data not found; looked in {', '.join(map(str, candidates[:3]))}"
-    )
+    """The folder holding dynabarn.json: `worlds/dynabarn` of the source tree (not installed)."""
+    folder = Path(__file__).resolve().parents[1] / "worlds" / "dynabarn"
+    if (folder / "dynabarn.json").is_file():
+        return folder
+    raise DynaBarnDataError(f"DynaBARN data not found; looked in {folder}")
 
 
 @functools.cache

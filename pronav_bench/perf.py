@@ -18,18 +18,18 @@ Parts (each reports the median and the 99th percentile where it samples):
   figure's median over the static one's is reported beside it;
 - latency: odometry-to-cmd_vel over DDS of the real `controller` node and, interleaved in the
   same run, of a bare rclpy relay, 1081-beam scans on the laser's own clock
-  (pronav_ros.bench.latency), three runs per executor (pronav_ros.node_runner.EXECUTORS):
+  (pronav_bench.latency), three runs per executor (pronav_ros.node_runner.EXECUTORS):
   medians, 99th percentiles and the median of the runs' ratios;
 - lockstep: `simulator` (real_time_factor 0) and `controller` processes over DDS on the forest
-  world, LOCKSTEP_RUNS runs per executor (pronav_ros.bench.loops.lockstep): the median and the
+  world, LOCKSTEP_RUNS runs per executor (pronav_bench.loops.lockstep): the median and the
   lowest real-time factor, the CPU of each process per sim second;
 - fleet: one simulator, ten robots and ten controller processes (worlds/fleet10.yaml) in
-  lockstep, a killed simulator, and at real time (pronav_ros.bench.loops.fleet), on the default
+  lockstep, a killed simulator, and at real time (pronav_bench.loops.fleet), on the default
   executor: real-time factor, STALE controllers, answers within a step, CPU per robot;
 - barn: wall time of the whole BARN suite (300 worlds) with the default controller and workers;
 - dynabarn: the same for the DynaBARN suite (60 worlds of moving cylinders).
 The DDS parts run on a private ROS_DOMAIN_ID (pronav_ros.cli.launcher), never on the user's.
-`pronav bench --soak HOURS` is apart (pronav_ros.bench.soak): a long run, not a speed.
+`pronav bench --soak HOURS` is apart (pronav_bench.soak): a long run, not a speed.
 """
 
 from __future__ import annotations
@@ -45,14 +45,14 @@ from typing import Any
 
 import numpy as np
 
+from pronav_bench.perf_bars import by_executor, performance_bars
+from pronav_bench.perf_bars import markdown as bars_markdown
+from pronav_bench.runner import default_workers, run_bench
+from pronav_bench.suites import Case, barn_suite, dynabarn_suite
 from pronav_core.controllers import DEFAULT_CONTROLLER
 from pronav_core.navigation.config import config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import FloatArray, Goal, Observation, StepResult
-from pronav_ros.bench.perf_bars import by_executor, performance_bars
-from pronav_ros.bench.perf_bars import markdown as bars_markdown
-from pronav_ros.bench.runner import default_workers, run_bench
-from pronav_ros.bench.suites import Case, barn_suite, dynabarn_suite
 from sim_node import perf as engine_perf
 from sim_node.episode import run_episode
 
@@ -112,21 +112,21 @@ def stats(samples: FloatArray) -> dict[str, float]:
 
 def latency_figures() -> dict[str, Any]:
     """The latency probe's runs once per executor."""
-    from pronav_ros.bench.latency import latency
+    from pronav_bench.latency import latency
 
     return {executor: latency(executor) for executor in EXECUTORS}
 
 
 def lockstep_figures() -> dict[str, Any]:
     """The forest lockstep loop's runs once per executor."""
-    from pronav_ros.bench.loops import lockstep
+    from pronav_bench.loops import lockstep
 
     return {executor: lockstep(executor) for executor in EXECUTORS}
 
 
 def fleet_figures() -> dict[str, Any]:
     """The fleet on the default executor."""
-    from pronav_ros.bench.loops import fleet
+    from pronav_bench.loops import fleet
 
     return fleet(EXECUTORS[0])
 
@@ -339,7 +339,7 @@ def measure(
     if "dynabarn" in parts:
         figures["dynabarn_suite"] = dynabarn_wall_time(workers, progress)
     if "startup" in parts:
-        from pronav_ros.bench.startup import first_start
+        from pronav_bench.startup import first_start
 
         figures["startup"] = first_start()
     return figures
@@ -347,7 +347,7 @@ def measure(
 
 def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
     """The figures as markdown: the machine, one table per part measured, then (`with_bars`)
-    the issue's bars met or not (pronav_ros.bench.perf_bars)."""
+    the issue's bars met or not (pronav_bench.perf_bars)."""
     m = figures["machine"]
     lines = [
         f"Machine: {m['cpu']}, {m['cores']} cores ({m['usable_cores']} usable), "
@@ -439,7 +439,7 @@ def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
             "",
         ]
     if "startup" in figures:
-        from pronav_ros.bench.startup import markdown as startup_markdown
+        from pronav_bench.startup import markdown as startup_markdown
 
         lines += startup_markdown(figures["startup"])
     if with_bars:

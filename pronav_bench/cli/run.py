@@ -19,11 +19,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from pronav_bench.runner import robot_results
 from pronav_core.controllers import CONTROLLERS, DEFAULT_CONTROLLER, make_controller
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import Controller
 from pronav_ros.bags.errors import BagError
-from pronav_ros.bench.runner import robot_results
 from sim_node.episode import EpisodeError, EpisodeResult, run_episode
 from sim_node.world import World, WorldFileError, load_world
 
@@ -126,7 +126,7 @@ def _run(
 
 
 def _plot(world: World, result: EpisodeResult, title: str, path: str) -> None:
-    from pronav_ros.bench.report import plot_run  # matplotlib only when a plot is asked for
+    from pronav_bench.report import plot_run  # matplotlib only when a plot is asked for
 
     plot_run(world, result, title, Path(path))
 

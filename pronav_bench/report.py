@@ -26,9 +26,9 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.patches import Circle, Polygon
 
-from pronav_ros.bench.runner import RunRecord
-from pronav_ros.bench.suites import Case
-from sim_node import barn
+from pronav_bench import barn
+from pronav_bench.runner import RunRecord
+from pronav_bench.suites import Case
 from sim_node.episode import EpisodeResult
 from sim_node.world import World
 

@@ -12,15 +12,15 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from pronav_ros.bench.paper import closed_loop, figures, tables
-from pronav_ros.bench.paper.figures import ClosedFormFacts
-from pronav_ros.bench.paper.glossary import EQUATIONS, Equation, UnknownImplementerError, resolve
+from pronav_bench.paper import closed_loop, figures, tables
+from pronav_bench.paper.figures import ClosedFormFacts
+from pronav_bench.paper.glossary import EQUATIONS, Equation, UnknownImplementerError, resolve
 
 PAPER = (
     'F. Belkhouche and B. Belkhouche, "Wheeled mobile robot navigation using proportional '
     'navigation", Advanced Robotics 21(3-4), 2007'
 )
-COMMAND = "python -m pronav_ros.bench.paper docs/paper.md docs/paper/"
+COMMAND = "python -m pronav_bench.paper docs/paper.md docs/paper/"
 RECORDS_FILE = "closed_loop.json"
 
 
@@ -81,7 +81,7 @@ def glossary_section(page_dir: Path, equations: Sequence[Equation] = EQUATIONS) 
         "",
         'Every equation of the paper by its number, as the code cites it ("(42)", '
         '"(35)(ii)", "(45)-(49)"), with where it is computed. The entries are '
-        "`pronav_ros/bench/paper/glossary.py`'s `EQUATIONS`; `test/unit/test_paper_page.py` "
+        "`pronav_bench/paper/glossary.py`'s `EQUATIONS`; `test/unit/test_paper_page.py` "
         "fails when a comment or docstring under `pronav_core`, `sim_node` or `pronav_ros` "
         "cites a number (or part) missing there, or when an entry names code that does not "
         "exist. To add one, add an `Equation(...)` line there and run `make paper`.",
@@ -562,7 +562,7 @@ def render_page(
         "start's LOS angle σ0 = atan2 taken in [0, 2π) as the paper does, unless said;",
         "- **integrated**: the unicycle (1) driven by w = N σ' (23), σ' from the positions, "
         "from the start heading, with scipy's DOP853 (rtol 1e-11), restarted at every tenfold "
-        "fall of the range (`pronav_ros/bench/paper/integration.py`, checked against the "
+        "fall of the range (`pronav_bench/paper/integration.py`, checked against the "
         "tests' reference `test/helpers/pn_integration.py`). Nothing of (42) is used: where "
         "it agrees with the closed form it confirms it, and where the paper differs from "
         "both, it is the judge;",

@@ -1,7 +1,7 @@
 """Fair tuning of the baselines: a sweep of their weights on the random suite (never on BARN).
 
-    python -m pronav_ros.bench.tuning --controller dwa --seed 100 --json dwa_sweep.json
-    python -m pronav_ros.bench.tuning --controller dwa --dask tcp://scheduler:8786
+    python -m pronav_bench.tuning --controller dwa --seed 100 --json dwa_sweep.json
+    python -m pronav_bench.tuning --controller dwa --dask tcp://scheduler:8786
 
 Every candidate configuration runs the whole random suite of `seed` (100 by default, so that
 the suite the bench reports, seed 0, is not the one tuned on). Candidates are ranked by success
@@ -19,6 +19,9 @@ import sys
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
+from pronav_bench.report import Summary, json_ready, markdown_table, summarize
+from pronav_bench.runner import run_bench
+from pronav_bench.suites import random_suite
 from pronav_core.baselines import (
     DwaConfig,
     DynamicWindow,
@@ -28,9 +31,6 @@ from pronav_core.baselines import (
 )
 from pronav_core.controllers import ControllerFactory
 from pronav_core.types import Controller
-from pronav_ros.bench.report import Summary, json_ready, markdown_table, summarize
-from pronav_ros.bench.runner import run_bench
-from pronav_ros.bench.suites import random_suite
 
 # A first sweep (heading 1, 2 x clearance 0.2, 0.5, 1 x velocity 0.1, 0.3) put its best at the
 # edge (heading 1, clearance 1, velocity 0.3, 90 % success); this grid surrounds that point.
@@ -111,7 +111,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     factories = candidates(args.controller, fixed)
     names = list(factories)
     if args.dask:
-        from pronav_ros.bench import cluster
+        from pronav_bench import cluster
 
         try:
             with cluster.connect(args.dask, args.workers) as client:

@@ -3,7 +3,7 @@
 A probe drives the clutter world's robot (sim_node.perf.clutter_world: 300 circles, a 1081-beam
 laser) by the controller's commands and talks to two processes, the real `controller`
 (control_frequency 0: it answers every odometry message) and a bare rclpy relay
-(pronav_ros.bench.relay: a zero Twist per odometry, the floor of Python and DDS). Each odometry
+(pronav_bench.relay: a zero Twist per odometry, the floor of Python and DDS). Each odometry
 instant (ODOMETRY_RATE) the probe publishes the odometry to both, in turn (which first alternates),
 each answered before the next: the time to the answer is the sample. The laser is on its own
 clock, as a laser driver or Gazebo publishes: scans at SCAN_RATE, stamped with their own times,
@@ -38,9 +38,9 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profi
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
+from pronav_bench.dds import PerfError, Probe, probe_session, with_executor
+from pronav_bench.perf import stats
 from pronav_core.types import STOP, Command, Goal
-from pronav_ros.bench.dds import PerfError, Probe, probe_session, with_executor
-from pronav_ros.bench.perf import stats
 from pronav_ros.cli import launcher
 from pronav_ros.conversions import odometry_message, scan_message
 from sim_node import perf as engine_perf
@@ -214,7 +214,7 @@ def _run(executor: str, samples: int) -> tuple[_Samples, list[str]]:
         controller = launcher.start_node("controller", parameters, env, Path(logs))
         relay = launcher.NodeProcess(
             "relay",
-            [sys.executable, "-m", "pronav_ros.bench.relay", "--ros-args", "-r", "__ns:=/relay"],
+            [sys.executable, "-m", "pronav_bench.relay", "--ros-args", "-r", "__ns:=/relay"],
             env,
             Path(logs) / "relay.log",
         )

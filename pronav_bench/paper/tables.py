@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pronav_bench.paper.integration import distance_to_polyline, integrate_law
 from pronav_core.paper.kinematics import line_of_sight
 from pronav_core.paper.predetermined import constants_through_point
-from pronav_ros.bench.paper.integration import distance_to_polyline, integrate_law
 
 START = (50.0, 0.0)
 GOAL = (50.0, 50.0)

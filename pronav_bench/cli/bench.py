@@ -27,13 +27,13 @@ collisions per robot, and a table per kind of world.
 --out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png. --dask ADDRESS sends the runs to a
 Dask scheduler (`dask scheduler`, `dask worker ADDRESS` on each machine), --dask local to a
 LocalCluster of --workers processes: the same records as the local pool, but wall_time.
---perf measures speed (pronav_ros.bench.perf: navigator, where its time goes and its floor,
+--perf measures speed (pronav_bench.perf: navigator, where its time goes and its floor,
 engine, latency, lockstep and fleet over DDS with each executor, the BARN and DynaBARN suites'
 wall time; --parts picks some). --merge keeps what an existing --json file holds and this run
 does not measure: the perf parts not picked, or the suite runs of the other controllers (run
 again on the plotted worlds only, for their paths). --soak HOURS runs the simulator and the
 controller in lockstep for HOURS of sim time with a new random goal whenever one ends
-(pronav_ros.bench.soak); --out DIR writes soak_rss.png.
+(pronav_bench.soak); --out DIR writes soak_rss.png.
 """
 
 from __future__ import annotations
@@ -47,12 +47,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from pronav_bench.suites import NAMED_SUITES, SEEDED_SUITES, SuiteError, load_suite
 from pronav_core.controllers import BENCH_CONTROLLERS, CONTROLLERS
-from pronav_ros.bench.suites import NAMED_SUITES, SEEDED_SUITES, SuiteError, load_suite
 
 if TYPE_CHECKING:
-    from pronav_ros.bench.runner import RunRecord
-    from pronav_ros.bench.suites import Case
+    from pronav_bench.runner import RunRecord
+    from pronav_bench.suites import Case
 
 USER_ERRORS = (SuiteError,)
 """A suite or a results file that cannot be read."""
@@ -104,7 +104,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--parts",
         default=None,
         help="with --perf: comma-separated parts to measure (default: every part, "
-        "pronav_ros.bench.perf.PARTS: navigator, profile, engine, latency, lockstep, fleet, "
+        "pronav_bench.perf.PARTS: navigator, profile, engine, latency, lockstep, fleet, "
         "barn, dynabarn, startup: a fresh colcon build, the controller's first two starts)",
     )
     parser.add_argument(
@@ -121,8 +121,8 @@ def _suite_label(name: str) -> str:
 
 
 def run_suite(args: argparse.Namespace) -> int:
-    from pronav_ros.bench import report
-    from pronav_ros.bench.runner import default_workers, run_bench
+    from pronav_bench import report
+    from pronav_bench.runner import default_workers, run_bench
 
     controllers = list(dict.fromkeys(args.controller or BENCH_CONTROLLERS))
     unknown = [name for name in controllers if name not in CONTROLLERS]
@@ -151,7 +151,7 @@ def run_suite(args: argparse.Namespace) -> int:
         cases = cases[: max(args.limit, 0)]
     label = _suite_label(args.suite)
     if args.dask:
-        from pronav_ros.bench import cluster
+        from pronav_bench import cluster
 
         try:
             with cluster.connect(args.dask, args.workers) as client:
@@ -225,8 +225,8 @@ def _merged(
     the same suite, worlds and seed): after a change of one controller, its rows are measured
     again and the others kept. The JSON holds no paths: for the paths plot (--out), the kept
     controllers run again on the plot's worlds."""
-    from pronav_ros.bench import report
-    from pronav_ros.bench.runner import RunRecord, run_bench
+    from pronav_bench import report
+    from pronav_bench.runner import RunRecord, run_bench
 
     document = json.loads(existing.read_text())
     seed = args.seed if args.suite in SEEDED_SUITES else None
@@ -277,7 +277,7 @@ def _unbounded(values: dict[str, Any]) -> dict[str, Any]:
 
 
 def run_perf(args: argparse.Namespace) -> int:
-    import pronav_ros.bench.perf as perf
+    import pronav_bench.perf as perf
 
     if args.dask:
         print("pronav bench: --dask runs suites (--suite), not --perf", file=sys.stderr)
@@ -305,7 +305,7 @@ def run_perf(args: argparse.Namespace) -> int:
 
 
 def run_soak(args: argparse.Namespace) -> int:
-    from pronav_ros.bench import soak
+    from pronav_bench import soak
     from pronav_ros.node_runner import ExecutorChoiceError, executor_name
 
     if not args.soak > 0.0:

@@ -45,9 +45,9 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from std_srvs.srv import Empty
 
+from pronav_bench.dds import PerfError, Probe, cpu_seconds, probe_session, with_executor
+from pronav_bench.perf import stats
 from pronav_core.types import Goal
-from pronav_ros.bench.dds import PerfError, Probe, cpu_seconds, probe_session, with_executor
-from pronav_ros.bench.perf import stats
 from pronav_ros.cli import launcher
 from pronav_ros.diagnostics import diagnostics_values, inputs_fresh
 from pronav_ros.parameters import ParameterValue

@@ -16,10 +16,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon, Rectangle
 
+from pronav_bench.paper import closed_loop, figures, tables
+from pronav_bench.paper.closed_loop import Run
+from pronav_bench.paper.figures import ClosedFormFacts
 from pronav_core.types import FloatArray
-from pronav_ros.bench.paper import closed_loop, figures, tables
-from pronav_ros.bench.paper.closed_loop import Run
-from pronav_ros.bench.paper.figures import ClosedFormFacts
 from sim_node.world import World
 
 DPI = 100

@@ -1,6 +1,6 @@
 """Write docs/paper.md, its figures and the closed-loop records: `make paper`.
 
-    python -m pronav_ros.bench.paper docs/paper.md docs/paper/
+    python -m pronav_bench.paper docs/paper.md docs/paper/
 
 About a minute on one core: the closed-form facts take seconds, the closed-loop runs the rest.
 """
@@ -12,11 +12,11 @@ import json
 import sys
 from pathlib import Path
 
-from pronav_ros.bench.paper.closed_loop import closed_loop
-from pronav_ros.bench.paper.figures import closed_form_facts
-from pronav_ros.bench.paper.page import RECORDS_FILE, render_page
-from pronav_ros.bench.paper.plots import write_plots
-from pronav_ros.bench.report import json_ready
+from pronav_bench.paper.closed_loop import closed_loop
+from pronav_bench.paper.figures import closed_form_facts
+from pronav_bench.paper.page import RECORDS_FILE, render_page
+from pronav_bench.paper.plots import write_plots
+from pronav_bench.report import json_ready
 
 
 def records_text(records: dict[str, object]) -> str:
@@ -26,7 +26,7 @@ def records_text(records: dict[str, object]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog="python -m pronav_ros.bench.paper",
+        prog="python -m pronav_bench.paper",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

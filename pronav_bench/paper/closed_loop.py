@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from pronav_bench.paper import figures, tables
+from pronav_bench.paper.integration import distance_to_polyline, polyline_gap
 from pronav_core.controllers import make_controller
 from pronav_core.navigation.config import NavigatorConfig, config_for_robot
 from pronav_core.navigation.navigator import Navigator
@@ -35,8 +37,6 @@ from pronav_core.types import (
     Pose2D,
     StepResult,
 )
-from pronav_ros.bench.paper import figures, tables
-from pronav_ros.bench.paper.integration import distance_to_polyline, polyline_gap
 from sim_node.episode import EpisodeResult, run_episode
 from sim_node.geometry import PolygonSet, distance_to_circles
 from sim_node.perf import WORLDS_DIR

@@ -59,14 +59,11 @@ class BarnReference:
 
 
 def data_dir() -> Path:
-    """The folder holding the BARN files: `worlds/barn` of the source tree or of the install."""
-    here = Path(__file__).resolve()
-    candidates = [here.parents[1] / "worlds" / "barn"]
-    candidates += [parent / "share" / "pronav_ros" / "worlds" / "barn" for parent in here.parents]
-    for candidate in candidates:
-        if (candidate / "cylinders.npz").is_file():
-            return candidate
-    raise BarnDataError(f"BARN data not found; looked in {', '.join(map(str, candidates[:3]))}")
+    """The folder holding the BARN files: `worlds/barn` of the source tree (not installed)."""
+    folder = Path(__file__).resolve().parents[1] / "worlds" / "barn"
+    if (folder / "cylinders.npz").is_file():
+        return folder
+    raise BarnDataError(f"BARN data not found; looked in {folder}")
 
 
 @functools.cache

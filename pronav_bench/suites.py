@@ -21,11 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
+from pronav_bench import barn, crowd, dynabarn
+from pronav_bench.reference import shortest_path
 from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.types import FloatArray, Goal, Pose2D
-from pronav_ros.bench import crowd
-from pronav_ros.bench.reference import shortest_path
-from sim_node import barn, dynabarn
 from sim_node.motion import Track
 from sim_node.perf import PAPER_WORLDS, WORLDS_DIR
 from sim_node.world import (
@@ -409,7 +408,7 @@ def fleet_suite(seed: int = 0, per_kind: int = FLEET_PER_KIND) -> list[Case]:
 
 
 def crowd_suite(half: str, per_kind: int = crowd.PER_KIND) -> list[Case]:
-    """`per_kind` seeded crowd worlds of every kind (pronav_ros.bench.crowd) of `half`:
+    """`per_kind` seeded crowd worlds of every kind (pronav_bench.crowd) of `half`:
     "crowd-tune" to tune on, "crowd" held out; grouped by kind, each run's noise seeded by its
     world's seed, with the grid reference."""
     cases = []

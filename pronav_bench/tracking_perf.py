@@ -1,4 +1,4 @@
-"""`python -m pronav_ros.bench.tracking_perf`: the obstacle tracker's cost per scan, beside the
+"""`python -m pronav_bench.tracking_perf`: the obstacle tracker's cost per scan, beside the
 navigator's step measured in the same run (a benchmark that prints figures, not a test).
 
 The tracker's scans are recorded first: SCAN_COUNT scans at 40 Hz, 1081 beams over 270 deg, 10 m,
@@ -26,11 +26,11 @@ from typing import Any
 
 import numpy as np
 
+from pronav_bench.perf import NAVIGATOR_GOALS, NAVIGATOR_TIMEOUT, machine, stats
 from pronav_core.navigation.config import config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.tracking import ObstacleTracker, TrackedObstacles
 from pronav_core.types import FloatArray, Observation, Pose2D, Scan, StepResult
-from pronav_ros.bench.perf import NAVIGATOR_GOALS, NAVIGATOR_TIMEOUT, machine, stats
 from sim_node import perf as engine_perf
 from sim_node.episode import run_episode
 from sim_node.raycast import cast_circles, cast_segments

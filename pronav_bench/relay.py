@@ -2,7 +2,7 @@
 
 The floor that `pronav bench --perf` compares the controller node's odometry-to-cmd_vel latency
 with: the same middleware, QoS and Python, and no navigation. Run as
-`python -m pronav_ros.bench.relay --ros-args -r __ns:=/relay`.
+`python -m pronav_bench.relay --ros-args -r __ns:=/relay`.
 """
 
 from __future__ import annotations

@@ -1,0 +1,1 @@
+"""The development package's `pronav` subcommands (`run`, `demo`, `bench`): see pronav_ros.cli."""
