@@ -27,6 +27,7 @@ from collections.abc import Callable
 from typing import Any, TypeVar, cast
 
 import numba
+import numpy as np
 
 KERNEL_MODULES = (
     "pronav_core.navigation.family",
@@ -43,21 +44,45 @@ KERNEL_MODULES = (
 KernelFunction = TypeVar("KernelFunction", bound=Callable[..., Any])
 
 
-def kernel(signature: str) -> Callable[[KernelFunction], KernelFunction]:
-    """The decorator compiling a function for `signature` (numba's argument types, as
-    "(float64, float64[:, :])") in nopython mode, cached on disk, releasing the GIL."""
+def kernel(signature: str, **records: np.dtype[Any]) -> Callable[[KernelFunction], KernelFunction]:
+    """The decorator compiling a function for `signature` in nopython mode, cached on disk.
+
+    `signature` lists numba's argument types, as "(float64, float64[:, :])". Each keyword names
+    a structured dtype; in the signature, that name is an array of its records (any layout).
+    The compiled function releases the GIL.
+    """
+    types = _argument_types(signature, records)
 
     def compiled(function: KernelFunction) -> KernelFunction:
         try:
-            dispatcher = numba.njit(signature, cache=True, nogil=True)(function)
+            dispatcher = numba.njit(types, cache=True, nogil=True)(function)
         except RuntimeError as error:  # numba finds no writable folder for its cache
             warnings.warn(
                 f"{function.__qualname__}: {error}; compiled without a cache", stacklevel=2
             )
-            dispatcher = numba.njit(signature, nogil=True)(function)
+            dispatcher = numba.njit(types, nogil=True)(function)
         return cast(KernelFunction, dispatcher)
 
     return compiled
+
+
+def _argument_types(signature: str, records: dict[str, np.dtype[Any]]) -> Any:
+    """numba's argument types of `signature`, the names of `records` read as record arrays."""
+    if not records:
+        return signature
+    names = {name: numba.from_dtype(dtype)[:] for name, dtype in records.items()}
+    return eval(signature, {"__builtins__": {}}, {**vars(numba.types), **names})
+
+
+def record(dtype: np.dtype[Any], **values: Any) -> np.ndarray:
+    """A structured array of one record of `dtype`, every field given by name.
+
+    Kernels take their settings so: numba passes a record array as fast as a float, and its
+    fields read by name.
+    """
+    if set(values) != set(dtype.names or ()):
+        raise TypeError(f"fields {sorted(values)} are not those of {dtype}")
+    return np.array([tuple(values[name] for name in dtype.names or ())], dtype)
 
 
 def read_only(dtype: str, dimensions: int = 1) -> str:
@@ -73,4 +98,4 @@ def compile_all() -> list[str]:
     return [str(importlib.import_module(name).__file__) for name in KERNEL_MODULES]
 
 
-__all__ = ["KERNEL_MODULES", "compile_all", "kernel", "read_only"]
+__all__ = ["KERNEL_MODULES", "compile_all", "kernel", "read_only", "record"]

@@ -55,7 +55,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from pronav_core.compiled import kernel, read_only
+from pronav_core.compiled import kernel, read_only, record
 from pronav_core.navigation.scan_processing import beam_directions
 from pronav_core.types import BoolArray, FloatArray, Scan
 
@@ -157,57 +157,110 @@ def scan_segments(scan: Scan, config: ObjectGeometry) -> ScanSegments:
     """
     ranges = np.require(scan.ranges, np.float64)
     cos_beam, sin_beam = beam_directions(scan.angle_min, scan.angle_increment, ranges.size)
+    limits = record(
+        _SEGMENT_LIMITS,
+        range_min=scan.range_min,
+        range_max=scan.range_max,
+        full_circle=full_circle(scan),
+        segment_gap=config.segment_gap,
+        occlusion_margin=config.occlusion_margin,
+        range_margin=config.range_margin,
+        min_points=config.min_points,
+        max_object_size=config.max_object_size,
+        min_radius=config.min_radius,
+        max_radius=config.max_radius,
+        fit_min_points=config.fit_min_points,
+        fit_tolerance=config.fit_tolerance,
+    )
+    points, beam, along, starts = _returns(ranges, cos_beam, sin_beam, limits)
     return ScanSegments(
-        *_segments(
-            ranges, cos_beam, sin_beam, float(scan.range_min), float(scan.range_max),
-            full_circle(scan), float(config.segment_gap), float(config.occlusion_margin),
-            float(config.range_margin), int(config.min_points), float(config.max_object_size),
-            float(config.min_radius), float(config.max_radius), int(config.fit_min_points),
-            float(config.fit_tolerance),
-        )
-    )  # fmt: skip
+        points, beam, starts, *_segment_circles(ranges, points, beam, along, starts, limits)
+    )
 
 
 _FLOATS = read_only("float64")
 
-
-@kernel(
-    f"({_FLOATS}, {_FLOATS}, {_FLOATS}, float64, float64, boolean, float64, float64, float64,"
-    " int64, float64, float64, float64, int64, float64)"
+_SEGMENT_LIMITS = np.dtype(
+    [
+        ("range_min", np.float64),
+        ("range_max", np.float64),
+        ("full_circle", np.bool_),
+        ("segment_gap", np.float64),
+        ("occlusion_margin", np.float64),
+        ("range_margin", np.float64),
+        ("min_points", np.int64),
+        ("max_object_size", np.float64),
+        ("min_radius", np.float64),
+        ("max_radius", np.float64),
+        ("fit_min_points", np.int64),
+        ("fit_tolerance", np.float64),
+    ]
 )
-def _segments(
-    scan_ranges: FloatArray, cos_beam: FloatArray, sin_beam: FloatArray, range_min: float,
-    range_max: float, full: bool, gap: float, occlusion_margin: float, range_margin: float,
-    min_points: int, max_object_size: float, min_radius: float, max_radius: float,
-    fit_min_points: int, fit_tolerance: float,
-) -> tuple[
-    FloatArray, IntArray, IntArray, IntArray, FloatArray, BoolArray, FloatArray, FloatArray,
-    BoolArray, FloatArray, BoolArray, BoolArray,
-]:  # fmt: skip
-    """scan_segments in passes along the returns and the segments (compiled): the returns
-    (rolled so that a full circle's seam joins its segment), the segments' starts, then per
-    segment its box, its open ends (module doc) and its circle (K)."""
+"""The scan's range limits, whether its fan is a full circle, and the ObjectGeometry values."""
+
+
+@kernel("(float64, float64, float64)")
+def _is_valid(r: float, range_min: float, range_max: float) -> bool:
+    """Whether a beam's range is a return: within the range limits, or -inf (too close)."""
+    return (r >= range_min and r <= range_max) or r == -np.inf
+
+
+@kernel(f"({_FLOATS}, {_FLOATS}, {_FLOATS}, float64, float64)")
+def _valid_returns(
+    scan_ranges: FloatArray,
+    cos_beam: FloatArray,
+    sin_beam: FloatArray,
+    range_min: float,
+    range_max: float,
+) -> tuple[IntArray, FloatArray, FloatArray, FloatArray]:
+    """The beams of the valid returns, their ranges (-inf read as range_min) and their points'
+    x and y (compiled)."""
     beams = scan_ranges.size
     valid = np.empty(beams, dtype=np.bool_)
     for i in range(beams):
-        r = scan_ranges[i]
-        valid[i] = (r >= range_min and r <= range_max) or r == -np.inf
+        valid[i] = _is_valid(scan_ranges[i], range_min, range_max)
     found = np.flatnonzero(valid)
     count = found.size
-    along = np.empty(count)  # the returns' ranges, -inf read as range_min
+    along = np.empty(count)
     x, y = np.empty(count), np.empty(count)
     for i in range(count):
         along[i] = max(scan_ranges[found[i]], range_min)
         x[i], y[i] = along[i] * cos_beam[found[i]], along[i] * sin_beam[found[i]]
-    # a segment starts where the previous return is farther than gap or not on the beam before
+    return found, along, x, y
+
+
+@kernel("(int64[:], float64[:], float64[:], float64)")
+def _breaks(found: IntArray, x: FloatArray, y: FloatArray, gap: float) -> BoolArray:
+    """Where a segment starts: the previous return is farther than `gap` or not on the beam
+    before (compiled; the first return is left to the caller)."""
+    count = found.size
     breaks = np.zeros(count, dtype=np.bool_)
     for i in range(1, count):
         step_x, step_y = x[i] - x[i - 1], y[i] - y[i - 1]
         breaks[i] = step_x * step_x + step_y * step_y > gap * gap or found[i] - found[i - 1] != 1
+    return breaks
+
+
+@kernel(f"({_FLOATS}, {_FLOATS}, {_FLOATS}, Limits)", Limits=_SEGMENT_LIMITS)
+def _returns(
+    scan_ranges: FloatArray, cos_beam: FloatArray, sin_beam: FloatArray, limits: np.ndarray
+) -> tuple[FloatArray, IntArray, FloatArray, IntArray]:
+    """The valid returns in segment order: points (2, k), beams and ranges; and the segments'
+    starts (compiled: a full circle is rolled so that its seam joins its segment)."""
+    limit = limits[0]
+    found, along, x, y = _valid_returns(
+        scan_ranges, cos_beam, sin_beam, limit.range_min, limit.range_max
+    )
+    count = found.size
+    breaks = _breaks(found, x, y, limit.segment_gap)
     shift = 0  # on a full circle, the first return may continue the last one's segment
-    if full and count > 1 and found[0] == 0 and found[-1] == beams - 1 and breaks.any():
+    beams = scan_ranges.size
+    if limit.full_circle and count > 1 and found[0] == 0 and found[-1] == beams - 1:
         seam_x, seam_y = x[0] - x[-1], y[0] - y[-1]
-        if seam_x * seam_x + seam_y * seam_y <= gap * gap:
+        if (
+            breaks.any()
+            and seam_x * seam_x + seam_y * seam_y <= limit.segment_gap * limit.segment_gap
+        ):
             shift = np.flatnonzero(breaks)[0]  # the first true start comes first
     points = np.empty((2, count))
     beam = np.empty(count, dtype=np.intp)
@@ -217,89 +270,146 @@ def _segments(
         i = (j + shift) % count
         beam[j], ranges[j], points[0, j], points[1, j] = found[i], along[i], x[i], y[i]
         is_start[j] = j == 0 or breaks[i]
-    starts = np.flatnonzero(is_start)
-    segments = starts.size
+    return points, beam, ranges, np.flatnonzero(is_start)
+
+
+@kernel("(float64[:, :], intp, intp)")
+def _box(
+    points: FloatArray, first: int, end: int
+) -> tuple[float, float, float, float, float, float]:
+    """The bounding box (low x, high x, low y, high y) of the returns first to end - 1 (points
+    (2, k)) and the sums of their x and y (compiled)."""
+    low_x = high_x = points[0, first]
+    low_y = high_y = points[1, first]
+    sum_x = sum_y = 0.0
+    for k in range(first, end):
+        px, py = points[0, k], points[1, k]
+        low_x, high_x = min(low_x, px), max(high_x, px)
+        low_y, high_y = min(low_y, py), max(high_y, py)
+        sum_x += px
+        sum_y += py
+    return low_x, high_x, low_y, high_y, sum_x, sum_y
+
+
+@kernel(f"({_FLOATS}, intp[:], float64[:], intp, intp, Limits)", Limits=_SEGMENT_LIMITS)
+def _closed(
+    scan_ranges: FloatArray,
+    beam: IntArray,
+    ranges: FloatArray,
+    first: int,
+    end: int,
+    limits: np.ndarray,
+) -> bool:
+    """Whether both ends of the segment of returns first to end - 1 are closed (module doc).
+
+    An end is closed when the beam beyond it is in the fan and returns no closer than the end
+    (less occlusion_margin), or nothing while the end is not at the edge of the range
+    (compiled).
+    """
+    limit = limits[0]
+    beams = scan_ranges.size
+    closed = True
+    for k, outward in ((first, beam[first] - 1), (end - 1, beam[end - 1] + 1)):
+        if limit.full_circle:
+            outward %= beams
+        elif outward < 0 or outward >= beams:
+            closed = False
+            continue
+        beyond = scan_ranges[outward]
+        valid = _is_valid(beyond, limit.range_min, limit.range_max)
+        closed = closed and (
+            (valid and max(beyond, limit.range_min) >= ranges[k] - limit.occlusion_margin)
+            or (beyond == np.inf and ranges[k] <= limit.range_max - limit.range_margin)
+        )
+    return closed
+
+
+@kernel("(float64[:, :], intp, intp, float64, float64)")
+def _kasa_fit(
+    points: FloatArray, first: int, end: int, mean_x: float, mean_y: float
+) -> tuple[float, float, float, float, bool]:
+    """The circle fit (K) of the returns first to end - 1 about their centroid (mean_x, mean_y).
+
+    Returns the centre's offset (a, b) from the centroid, the radius, the roughness and whether
+    the centre lies behind the arc, seen from the laser. Without a circle (one return, or
+    collinear returns) the radius and roughness are NaN (compiled).
+    """
+    n = end - first
+    suu = suv = svv = suz = svz = szz = 0.0
+    for k in range(first, end):
+        u, v = points[0, k] - mean_x, points[1, k] - mean_y
+        z = u * u + v * v
+        suu += u * u
+        suv += u * v
+        svv += v * v
+        suz += u * z
+        svz += v * z
+        szz += z * z
+    sz = suu + svv
+    det = 2.0 * (suu * svv - suv * suv)
+    radius = rough = math.nan
+    a = b = 0.0
+    behind = False
+    if det != 0.0:
+        a = (svv * suz - suv * svz) / det
+        b = (suu * svz - suv * suz) / det
+        c = sz / n
+        offset = a * a + b * b
+        radius = math.sqrt(offset + c)
+        residual = szz - c * sz - 2.0 * (a * suz + b * svz)
+        if radius > 0.0:
+            rough = math.sqrt(max(residual, 0.0) / n) / (2.0 * radius)
+        # |centroid + (a, b)| > |centroid|: the centre lies behind the arc, seen from the laser
+        behind = 2.0 * (mean_x * a + mean_y * b) + offset > 0.0
+    return a, b, radius, rough, behind
+
+
+@kernel(f"({_FLOATS}, float64[:, :], intp[:], float64[:], intp[:], Limits)", Limits=_SEGMENT_LIMITS)
+def _segment_circles(
+    scan_ranges: FloatArray,
+    points: FloatArray,
+    beam: IntArray,
+    ranges: FloatArray,
+    starts: IntArray,
+    limits: np.ndarray,
+) -> tuple[
+    IntArray, FloatArray, BoolArray, FloatArray, FloatArray, BoolArray, FloatArray, BoolArray,
+    BoolArray,
+]:  # fmt: skip
+    """Per segment its ScanSegments fields from counts to partial: its box, its open ends and
+    its circle (K), and whether it may be an object (compiled)."""
+    limit = limits[0]
+    segments, count = starts.size, points.shape[1]
     counts = np.empty(segments, dtype=np.intp)
-    extents = np.empty(segments)
-    open_ends = np.empty(segments, dtype=np.bool_)
+    extents, radii, roughness = np.empty(segments), np.empty(segments), np.empty(segments)
     centres = np.empty((segments, 2))
-    radii = np.empty(segments)
-    fitted = np.empty(segments, dtype=np.bool_)
-    roughness = np.empty(segments)
-    candidate = np.empty(segments, dtype=np.bool_)
-    partial = np.empty(segments, dtype=np.bool_)
+    open_ends, fitted = np.empty(segments, dtype=np.bool_), np.empty(segments, dtype=np.bool_)
+    candidate, partial = np.empty(segments, dtype=np.bool_), np.empty(segments, dtype=np.bool_)
     for s in range(segments):
         first = starts[s]
         end = starts[s + 1] if s + 1 < segments else count
         n = end - first
         counts[s] = n
-        low_x = high_x = points[0, first]
-        low_y = high_y = points[1, first]
-        sum_x = sum_y = 0.0
-        for k in range(first, end):
-            px, py = points[0, k], points[1, k]
-            low_x, high_x = min(low_x, px), max(high_x, px)
-            low_y, high_y = min(low_y, py), max(high_y, py)
-            sum_x += px
-            sum_y += py
+        low_x, high_x, low_y, high_y, sum_x, sum_y = _box(points, first, end)
         extents[s] = math.sqrt((high_x - low_x) ** 2 + (high_y - low_y) ** 2)
-        # an end is closed when the beam beyond it is in the fan and returns no closer than the
-        # end (less occlusion_margin), or nothing while the end is not at the edge of the range
-        closed = True
-        for k, outward in ((first, beam[first] - 1), (end - 1, beam[end - 1] + 1)):
-            if full:
-                outward %= beams
-            elif outward < 0 or outward >= beams:
-                closed = False
-                continue
-            beyond = scan_ranges[outward]
-            closed = closed and (
-                (valid[outward] and max(beyond, range_min) >= ranges[k] - occlusion_margin)
-                or (beyond == np.inf and ranges[k] <= range_max - range_margin)
-            )
+        closed = _closed(scan_ranges, beam, ranges, first, end, limits)
         open_ends[s] = not closed
-        # the circle fit (K) about the centroid, its sums in one pass
         mean_x, mean_y = sum_x / n, sum_y / n
-        suu = suv = svv = suz = svz = szz = 0.0
-        for k in range(first, end):
-            u, v = points[0, k] - mean_x, points[1, k] - mean_y
-            z = u * u + v * v
-            suu += u * u
-            suv += u * v
-            svv += v * v
-            suz += u * z
-            svz += v * z
-            szz += z * z
-        sz = suu + svv
-        det = 2.0 * (suu * svv - suv * suv)
-        fit = False
-        radius = rough = math.nan
-        a = b = 0.0
-        if det != 0.0:  # one return, or collinear returns: no circle
-            a = (svv * suz - suv * svz) / det
-            b = (suu * svz - suv * suz) / det
-            c = sz / n
-            offset = a * a + b * b
-            radius = math.sqrt(offset + c)
-            residual = szz - c * sz - 2.0 * (a * suz + b * svz)
-            if radius > 0.0:
-                rough = math.sqrt(max(residual, 0.0) / n) / (2.0 * radius)
-            # |centroid + (a, b)| > |centroid|: the centre lies behind the arc, seen from the laser
-            behind = 2.0 * (mean_x * a + mean_y * b) + offset > 0.0
-            fit = n >= fit_min_points and min_radius <= radius <= max_radius and behind
+        a, b, radius, rough, behind = _kasa_fit(points, first, end, mean_x, mean_y)
+        fit = n >= limit.fit_min_points and limit.min_radius <= radius <= limit.max_radius
+        fit = fit and behind
         if fit:
             centres[s, 0], centres[s, 1] = mean_x + a, mean_y + b
         else:  # the enclosing circle of the bounding box
             centres[s, 0], centres[s, 1] = 0.5 * (low_x + high_x), 0.5 * (low_y + high_y)
             radius = 0.5 * extents[s]
-        radii[s] = min(max(radius, min_radius), max_radius)
+        radii[s] = min(max(radius, limit.min_radius), limit.max_radius)
         fitted[s] = fit
         roughness[s] = rough
-        round_enough = fit and rough <= fit_tolerance
-        usable = n >= min_points and extents[s] <= max_object_size
-        candidate[s] = usable and closed and (n < fit_min_points or round_enough)
+        round_enough = fit and rough <= limit.fit_tolerance
+        usable = n >= limit.min_points and extents[s] <= limit.max_object_size
+        candidate[s] = usable and closed and (n < limit.fit_min_points or round_enough)
         partial[s] = usable and not closed and round_enough
     return (
-        points, beam, starts, counts, extents, open_ends, centres, radii, fitted, roughness,
-        candidate, partial,
+        counts, extents, open_ends, centres, radii, fitted, roughness, candidate, partial,
     )  # fmt: skip

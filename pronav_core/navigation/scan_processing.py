@@ -14,7 +14,7 @@ from typing import Protocol
 
 import numpy as np
 
-from pronav_core.compiled import kernel, read_only
+from pronav_core.compiled import kernel, read_only, record
 from pronav_core.types import LASER_AT_ORIGIN, BoolArray, FloatArray, Pose2D, Scan
 
 WRAP_TOLERANCE = 1e-6
@@ -212,12 +212,26 @@ def scan_obstacles(
     points, odom, centres, radii, raw_radii, free_ranges = _obstacles(
         np.require(scan.ranges, np.float64),
         np.zeros(0, dtype=bool) if moving_beams is None else np.require(moving_beams, bool),
-        cos_beam, sin_beam, float(scan.range_min), float(scan.range_max),
-        mount != LASER_AT_ORIGIN, float(mount.x), float(mount.y), math.cos(mount.yaw),
-        math.sin(mount.yaw), float(config.cluster_gap), float(config.cluster_size),
-        float(config.inflation), float(pose.x), float(pose.y), math.cos(pose.yaw),
-        math.sin(pose.yaw),
-    )  # fmt: skip
+        cos_beam,
+        sin_beam,
+        record(
+            _OBSTACLE_FRAMES,
+            range_min=scan.range_min,
+            range_max=scan.range_max,
+            mounted=mount != LASER_AT_ORIGIN,
+            mount_x=mount.x,
+            mount_y=mount.y,
+            mount_cos=math.cos(mount.yaw),
+            mount_sin=math.sin(mount.yaw),
+            cluster_gap=config.cluster_gap,
+            cluster_size=config.cluster_size,
+            inflation=config.inflation,
+            pose_x=pose.x,
+            pose_y=pose.y,
+            pose_cos=math.cos(pose.yaw),
+            pose_sin=math.sin(pose.yaw),
+        ),
+    )
     return ScanObstacles(
         pose,
         points,
@@ -247,22 +261,34 @@ def beam_directions(
 
 _FLOATS = read_only("float64")
 
-
-@kernel(
-    f"({_FLOATS}, {read_only('boolean')}, {_FLOATS}, {_FLOATS}, float64, float64, boolean,"
-    " float64, float64, float64, float64, float64, float64, float64, float64, float64, float64,"
-    " float64)"
+_OBSTACLE_FRAMES = np.dtype(
+    [
+        ("range_min", np.float64),
+        ("range_max", np.float64),
+        ("mounted", np.bool_),
+        ("mount_x", np.float64),
+        ("mount_y", np.float64),
+        ("mount_cos", np.float64),
+        ("mount_sin", np.float64),
+        ("cluster_gap", np.float64),
+        ("cluster_size", np.float64),
+        ("inflation", np.float64),
+        ("pose_x", np.float64),
+        ("pose_y", np.float64),
+        ("pose_cos", np.float64),
+        ("pose_sin", np.float64),
+    ]
 )
-def _obstacles(
-    scan_ranges: FloatArray, moving_beams: BoolArray, cos_beam: FloatArray, sin_beam: FloatArray,
-    range_min: float, range_max: float, mounted: bool, mount_x: float, mount_y: float,
-    mount_cos: float, mount_sin: float, gap: float, size: float, inflation: float,
-    pose_x: float, pose_y: float, cos_yaw: float, sin_yaw: float,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:  # fmt: skip
-    """scan_obstacles' returns (robot frame), clusters and their circles (laser returns ->
-    cluster_starts -> enclosing_circles: centres in the odometry frame of the robot at
-    (pose_x, pose_y) heading (cos_yaw, sin_yaw) and in the robot frame, radii inflated and
-    raw) and free ranges, in one pass along the beams (compiled; moving_beams empty: none)."""
+"""What `_obstacles` reads besides the beams: the scan's range limits, the laser's mount on the
+robot, the clusters' gap and size, the inflation and the robot's pose (cos and sin of yaws)."""
+
+
+@kernel(f"({_FLOATS}, {read_only('boolean')}, float64, float64)")
+def _free_ranges(
+    scan_ranges: FloatArray, moving_beams: BoolArray, range_min: float, range_max: float
+) -> tuple[FloatArray, np.ndarray, int]:
+    """Per beam how far it saw free space (ScanObstacles.free_ranges), and the beams whose
+    returns are kept (valid, not moving): an array and how many of it hold them (compiled)."""
     beams = scan_ranges.size
     free_ranges = np.zeros(beams)
     kept = np.empty(beams, dtype=np.int64)
@@ -278,20 +304,60 @@ def _obstacles(
                 count += 1
         elif r == np.inf:
             free_ranges[i] = range_max
-    points = np.empty((count, 2))
-    for j in range(count):
+    return free_ranges, kept, count
+
+
+@kernel(f"({_FLOATS}, int64[:], {_FLOATS}, {_FLOATS}, Frames)", Frames=_OBSTACLE_FRAMES)
+def _robot_frame_points(
+    scan_ranges: FloatArray,
+    kept: np.ndarray,
+    cos_beam: FloatArray,
+    sin_beam: FloatArray,
+    frames: np.ndarray,
+) -> FloatArray:
+    """The returns of the `kept` beams (-inf at range_min) in the robot frame (compiled)."""
+    frame = frames[0]
+    points = np.empty((kept.size, 2))
+    for j in range(kept.size):
         i = kept[j]
-        r = max(scan_ranges[i], range_min)
+        r = max(scan_ranges[i], frame.range_min)
         x, y = r * cos_beam[i], r * sin_beam[i]
-        if mounted:
-            x, y = mount_x + mount_cos * x - mount_sin * y, mount_y + mount_sin * x + mount_cos * y
+        if frame.mounted:
+            x, y = (
+                frame.mount_x + frame.mount_cos * x - frame.mount_sin * y,
+                frame.mount_y + frame.mount_sin * x + frame.mount_cos * y,
+            )
         points[j, 0], points[j, 1] = x, y
+    return points
+
+
+@kernel(
+    f"({_FLOATS}, {read_only('boolean')}, {_FLOATS}, {_FLOATS}, Frames)", Frames=_OBSTACLE_FRAMES
+)
+def _obstacles(
+    scan_ranges: FloatArray,
+    moving_beams: BoolArray,
+    cos_beam: FloatArray,
+    sin_beam: FloatArray,
+    frames: np.ndarray,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """scan_obstacles' returns, clusters, circles and free ranges, in one pass along the beams.
+
+    Returns the points (robot frame), the circles' centres in the odometry frame and in the
+    robot frame, their inflated and raw radii, and the free ranges (compiled; moving_beams
+    empty: none).
+    """
+    frame = frames[0]
+    free_ranges, kept, count = _free_ranges(
+        scan_ranges, moving_beams, frame.range_min, frame.range_max
+    )
+    points = _robot_frame_points(scan_ranges, kept[:count], cos_beam, sin_beam, frames)
     if count == 0:
         return points, np.empty((0, 2)), np.empty((0, 2)), np.empty(0), np.empty(0), free_ranges
-    starts = _cluster_starts(points, kept[:count], gap, size)
+    starts = _cluster_starts(points, kept[:count], frame.cluster_gap, frame.cluster_size)
     centres, raw_radii = _enclosing_circles(points, starts)
     odom = np.empty_like(centres)
     for c in range(centres.shape[0]):
-        odom[c, 0] = pose_x + cos_yaw * centres[c, 0] - sin_yaw * centres[c, 1]
-        odom[c, 1] = pose_y + sin_yaw * centres[c, 0] + cos_yaw * centres[c, 1]
-    return points, odom, centres, raw_radii + inflation, raw_radii, free_ranges
+        odom[c, 0] = frame.pose_x + frame.pose_cos * centres[c, 0] - frame.pose_sin * centres[c, 1]
+        odom[c, 1] = frame.pose_y + frame.pose_sin * centres[c, 0] + frame.pose_cos * centres[c, 1]
+    return points, odom, centres, raw_radii + frame.inflation, raw_radii, free_ranges

@@ -77,7 +77,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from pronav_core.compiled import kernel, read_only
+from pronav_core.compiled import kernel, read_only, record
 from pronav_core.navigation.scan_objects import IntArray, ScanSegments, full_circle, scan_segments
 from pronav_core.navigation.tunables import tunable
 from pronav_core.types import BoolArray, FloatArray, Pose2D, Scan
@@ -445,70 +445,189 @@ class TrackedObstacles:
         return position_sigmas(self.covariances[self.moving], self.time, np.asarray(times))
 
 
-# Columns of the per-track table: radius (m, smoothed), hits, consecutive misses, time of birth
-# and of the last hit, moving (0 or 1), the measurement and time that anchor the current
-# confident streak (NaN time: no streak), since when the speed has been below moving_speed
-# (NaN: it is not).
-RADIUS, HITS, MISSES, BORN, LAST_HIT, MOVING, ANCHOR_X, ANCHOR_Y, ANCHORED, SLOW_SINCE = range(10)
-_COLUMNS = 10
+_TRACK = np.dtype(
+    [
+        ("radius", np.float64),
+        ("hits", np.int64),
+        ("misses", np.int64),
+        ("born", np.float64),
+        ("last_hit", np.float64),
+        ("moving", np.bool_),
+        ("anchor_x", np.float64),
+        ("anchor_y", np.float64),
+        ("anchor_time", np.float64),
+        ("slow_since", np.float64),
+    ]
+)
+"""A track's record besides its filter: its smoothed radius (m), hits and consecutive misses,
+the times of its birth and last hit, and whether it is moving (stage 7).
+
+The anchor is the measurement z0 and time t0 of (T4) that start the current confident streak
+(anchor_time NaN: no streak). slow_since: since when the speed is below moving_speed (NaN: it
+is not).
+"""
+
+_MEASUREMENT = np.dtype(
+    [
+        ("segment", np.intp),
+        ("x", np.float64),
+        ("y", np.float64),
+        ("variance", np.float64),
+        ("radius", np.float64),
+        ("partial", np.bool_),
+    ]
+)
+"""A measurement of stage 1: its segment, its centre (odometry frame), the noise variance per
+axis, its radius and whether it is a partial view."""
+
+_SCAN_VIEW = np.dtype(
+    [
+        ("time", np.float64),
+        ("angle_min", np.float64),
+        ("angle_increment", np.float64),
+        ("range_max", np.float64),
+        ("full_circle", np.bool_),
+        ("laser_x", np.float64),
+        ("laser_y", np.float64),
+        ("laser_yaw", np.float64),
+    ]
+)
+"""How a scan sees: its time, its beams' geometry and the laser's pose in the odometry frame."""
+
+_LIMITS = np.dtype(
+    [
+        ("fallback_variance", np.float64),
+        ("precise_variance", np.float64),
+        ("acceleration_noise", np.float64),
+        ("gate", np.float64),
+        ("partial_radius_tolerance", np.float64),
+        ("birth_hits", np.int64),
+        ("radius_smoothing", np.float64),
+        ("moving_speed", np.float64),
+        ("moving_sigmas", np.float64),
+        ("moving_time", np.float64),
+        ("static_time", np.float64),
+        ("anchor_noise", np.float64),
+        ("occlusion_margin", np.float64),
+        ("death_misses", np.int64),
+        ("max_unseen_time", np.float64),
+        ("max_position_variance", np.float64),
+    ]
+)
+"""The TrackerConfig values the stages read, as the kernels take them.
+
+anchor_noise is the noise bar of (T4), moving_sigmas sqrt(2) measurement_noise; the variances
+are the squares of the noises and of max_position_sigma.
+"""
+
+
+def _limits(config: TrackerConfig) -> np.ndarray:
+    """The one record of _LIMITS that `config` sets."""
+    return record(
+        _LIMITS,
+        fallback_variance=config.fallback_noise**2,
+        precise_variance=config.measurement_noise**2,
+        acceleration_noise=config.acceleration_noise,
+        gate=config.gate,
+        partial_radius_tolerance=config.partial_radius_tolerance,
+        birth_hits=config.birth_hits,
+        radius_smoothing=config.radius_smoothing,
+        moving_speed=config.moving_speed,
+        moving_sigmas=config.moving_sigmas,
+        moving_time=config.moving_time,
+        static_time=config.static_time,
+        anchor_noise=config.moving_sigmas * math.sqrt(2.0) * config.measurement_noise,
+        occlusion_margin=config.occlusion_margin,
+        death_misses=config.death_misses,
+        max_unseen_time=config.max_unseen_time,
+        max_position_variance=config.max_position_sigma**2,
+    )
+
+
+_RECORDS = {"Tracks": _TRACK, "Measurements": _MEASUREMENT, "View": _SCAN_VIEW, "Limits": _LIMITS}
 
 
 # ----------------------------------------------------------------------------- one scan's stages
-@kernel(
-    "(float64[:, :], float64[:], boolean[:], boolean[:], boolean[:], float64, float64, float64,"
-    " float64, float64)"
-)
+@kernel("(float64[:, :], float64[:], boolean[:], boolean[:], boolean[:], View, Limits)", **_RECORDS)
 def _measurements(
-    centres: FloatArray, radii: FloatArray, fitted: BoolArray, candidate: BoolArray,
-    partial: BoolArray, laser_x: float, laser_y: float, laser_yaw: float,
-    fallback_variance: float, precise_variance: float,
-) -> tuple[IntArray, FloatArray, FloatArray, FloatArray, BoolArray]:  # fmt: skip
-    """Stage 1's measurements (compiled): the segments that may be measured (candidates and
-    partial views), their centres in the odometry frame (the laser at `laser_*`), their noise
-    variances (a fitted full view's precise, the others' the fallback), radii, and whether each
-    is a partial view."""
+    centres: FloatArray,
+    radii: FloatArray,
+    fitted: BoolArray,
+    candidate: BoolArray,
+    partial: BoolArray,
+    view: np.ndarray,
+    limits: np.ndarray,
+) -> np.ndarray:
+    """Stage 1's measurements, one per candidate or partial view (compiled).
+
+    The centres go to the odometry frame; a fitted full view has the precise variance, the
+    others the fallback one.
+    """
+    laser, limit = view[0], limits[0]
     chosen = np.flatnonzero(candidate | partial)
-    count = chosen.size
-    measurements = np.empty((count, 2))
-    variances = np.empty(count)
-    cos_yaw, sin_yaw = math.cos(laser_yaw), math.sin(laser_yaw)
-    for j in range(count):
-        x, y = centres[chosen[j], 0], centres[chosen[j], 1]
-        measurements[j, 0] = laser_x + (cos_yaw * x - sin_yaw * y)
-        measurements[j, 1] = laser_y + (sin_yaw * x + cos_yaw * y)
-        precise = fitted[chosen[j]] and not partial[chosen[j]]
-        variances[j] = precise_variance if precise else fallback_variance
-    return chosen, measurements, variances, radii[chosen], partial[chosen]
+    measured = np.empty(chosen.size, dtype=_MEASUREMENT)
+    cos_yaw, sin_yaw = math.cos(laser.laser_yaw), math.sin(laser.laser_yaw)
+    for j in range(chosen.size):
+        segment = chosen[j]
+        x, y = centres[segment, 0], centres[segment, 1]
+        measured[j].segment = segment
+        measured[j].x = laser.laser_x + (cos_yaw * x - sin_yaw * y)
+        measured[j].y = laser.laser_y + (sin_yaw * x + cos_yaw * y)
+        precise = fitted[segment] and not partial[segment]
+        measured[j].variance = limit.precise_variance if precise else limit.fallback_variance
+        measured[j].radius = radii[segment]
+        measured[j].partial = partial[segment]
+    return measured
 
 
-@kernel(
-    "(float64[:, :], float64[:, :, :], float64[:, :], float64[:, :], float64[:], float64[:],"
-    " boolean[:], float64, float64, float64, float64, int64)"
-)
+@kernel("(Measurements,)", **_RECORDS)
+def _positions(measured: np.ndarray) -> tuple[FloatArray, FloatArray]:
+    """The measurements' centres (m, 2) and variances (m,), as the Kalman kernels take them."""
+    positions = np.empty((measured.size, 2))
+    variances = np.empty(measured.size)
+    for j in range(measured.size):
+        positions[j, 0], positions[j, 1] = measured[j].x, measured[j].y
+        variances[j] = measured[j].variance
+    return positions, variances
+
+
+@kernel("(float64[:, :], float64[:, :, :], Tracks, Measurements, float64, Limits)", **_RECORDS)
 def _gate(
-    states: FloatArray, covariances: FloatArray, table: FloatArray, measurements: FloatArray,
-    variances: FloatArray, radii: FloatArray, partial: BoolArray, dt: float,
-    acceleration_noise: float, gate: float, partial_radius_tolerance: float, birth_hits: int,
-) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray, bool]:  # fmt: skip
-    """Stages 2 and 3 up to the assignment (compiled): the tracks predicted over dt (T1); the
-    assignment's cost per track and measurement, d^2 (T2) within the gate and _IMPOSSIBLE
-    outside it or for a partial view that the track may not take (a tentative track, or one
-    whose radius it does not find within partial_radius_tolerance); the measurements in no
-    track's gate that are full views (they may start a track); and whether two gated pairs
-    share a track or a measurement (`_assignment`)."""
-    predicted, spread = kalman_predict(states, covariances, dt, acceleration_noise)
-    cost = mahalanobis_squared(predicted, spread, measurements, variances)
-    free = ~partial
+    states: FloatArray,
+    covariances: FloatArray,
+    tracks: np.ndarray,
+    measured: np.ndarray,
+    dt: float,
+    limits: np.ndarray,
+) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray, bool]:
+    """Stages 2 and 3 up to the assignment (compiled).
+
+    Returns the tracks predicted over dt (T1); the assignment's cost per track and
+    measurement; the measurements in no track's gate that are full views (they may start a
+    track); and whether two gated pairs share a track or a measurement (`_assignment`). The
+    cost is d^2 (T2) within the gate, _IMPOSSIBLE outside it. It is _IMPOSSIBLE too for a
+    partial view that the track may not take: a tentative track, or one whose radius the view
+    does not find within partial_radius_tolerance.
+    """
+    limit = limits[0]
+    predicted, spread = kalman_predict(states, covariances, dt, limit.acceleration_noise)
+    positions, variances = _positions(measured)
+    cost = mahalanobis_squared(predicted, spread, positions, variances)
+    free = np.empty(measured.size, dtype=np.bool_)
+    for column in range(measured.size):
+        free[column] = not measured[column].partial
     taken = np.zeros(cost.shape[1], dtype=np.bool_)  # in some track's gate
     shared = False  # two gated pairs share a track or a measurement
     for track in range(cost.shape[0]):
-        tentative = table[track, HITS] < birth_hits
+        tentative = tracks[track].hits < limit.birth_hits
         in_gate = False
         for column in range(cost.shape[1]):
-            barred = partial[column] and (
-                tentative or abs(radii[column] - table[track, RADIUS]) > partial_radius_tolerance
+            barred = measured[column].partial and (
+                tentative
+                or abs(measured[column].radius - tracks[track].radius)
+                > limit.partial_radius_tolerance
             )
-            if not barred and cost[track, column] <= gate:
+            if not barred and cost[track, column] <= limit.gate:
                 shared = shared or in_gate or taken[column]
                 in_gate = taken[column] = True
                 free[column] = False
@@ -547,125 +666,165 @@ def _assignment(cost: FloatArray, shared: bool) -> tuple[IntArray, IntArray]:
     return rows[kept].astype(np.intp), columns[kept].astype(np.intp)
 
 
-@kernel(
-    "(float64[:, :], float64[:, :, :], float64[:, :], int64[:], float64[:, :], float64[:],"
-    " float64[:], boolean[:], float64, float64, float64, float64, float64, float64, float64,"
-    f" {read_only('float64')}, float64, float64, boolean, float64, float64, float64, float64,"
-    " float64)"
-)
-def _hit_and_miss(
-    states: FloatArray, covariances: FloatArray, table: FloatArray, rows: IntArray,
-    measurements: FloatArray, variances: FloatArray, radii: FloatArray, full: BoolArray,
-    time: float, radius_smoothing: float, moving_speed: float, moving_sigmas: float,
-    moving_time: float, static_time: float, anchor_noise: float, ranges: FloatArray,
-    angle_min: float, angle_increment: float, full_circle: bool, range_max: float,
-    laser_x: float, laser_y: float, laser_yaw: float, occlusion_margin: float,
-) -> None:  # fmt: skip
-    """Stages 4, 5 and 7 in place (compiled). The tracks `rows` hit by the measurements: the
-    Kalman update (T3), their counts, and for full views the radius and static or moving (T4),
-    a partial view ending a confident streak (anchor_noise: moving_sigmas sqrt(2)
-    measurement_noise). Every other track: a miss when seen absent or out of view.
+@kernel("(Tracks, int64, float64, float64, float64, float64, boolean, Limits)", **_RECORDS)
+def _judge_motion(
+    tracks: np.ndarray,
+    track: int,
+    time: float,
+    x: float,
+    y: float,
+    squared_speed: float,
+    confident: bool,
+    limits: np.ndarray,
+) -> None:
+    """Stage 7 for a track hit at `time` by a measurement at (x, y), its updated speed squared
+    and whether it is confidently faster: the streak, (T4) and the way back to static
+    (compiled)."""
+    row, limit = tracks[track], limits[0]
+    if confident and math.isnan(row.anchor_time):  # a streak starts here
+        row.anchor_x, row.anchor_y = x, y
+        row.anchor_time = time
+    elif not confident:
+        row.anchor_time = np.nan
+    elapsed = time - row.anchor_time
+    moved_x = x - row.anchor_x
+    moved_y = y - row.anchor_y
+    reach = limit.moving_speed * elapsed + limit.anchor_noise
+    if elapsed >= limit.moving_time and moved_x * moved_x + moved_y * moved_y > reach * reach:
+        row.moving = True
+    slow_since = time if math.isnan(row.slow_since) else min(row.slow_since, time)
+    if squared_speed >= limit.moving_speed**2:
+        slow_since = np.nan
+    row.slow_since = slow_since
+    if time - slow_since >= limit.static_time:
+        row.moving = False
 
-    The beam toward an unmatched track's centre decides: it is out of the fan, or the disc is
-    beyond range_max (out of view); it returns farther than the centre by occlusion_margin, or
+
+@kernel(
+    "(float64[:, :], float64[:, :, :], Tracks, int64[:], Measurements, float64, Limits)",
+    **_RECORDS,
+)
+def _hits(
+    states: FloatArray,
+    covariances: FloatArray,
+    tracks: np.ndarray,
+    rows: IntArray,
+    hits: np.ndarray,
+    time: float,
+    limits: np.ndarray,
+) -> None:
+    """Stages 4 and 7 in place for the tracks `rows` hit by the measurements `hits` (compiled).
+
+    The Kalman update (T3) and the counts; for full views the radius and static or moving
+    (T4), while a partial view ends a confident streak.
+    """
+    limit = limits[0]
+    measurements, variances = _positions(hits)
+    updated, spread = kalman_update(states[rows], covariances[rows], measurements, variances)
+    confident = confidently_faster(updated[:, 2:], spread, limit.moving_speed, limit.moving_sigmas)
+    judged = False  # a batch of tracks neither moving, nor on a streak, nor confident stays
+    for j in range(rows.size):
+        row, full = tracks[rows[j]], not hits[j].partial
+        states[rows[j]], covariances[rows[j]] = updated[j], spread[j]
+        row.hits += 1
+        row.misses = 0
+        row.last_hit = time
+        row.radius += (limit.radius_smoothing * full) * (hits[j].radius - row.radius)
+        confident[j] = full and confident[j]
+        judged = judged or confident[j] or row.moving or row.anchor_time == row.anchor_time
+    for j in range(rows.size if judged else 0):
+        squared_speed = updated[j, 2] * updated[j, 2] + updated[j, 3] * updated[j, 3]
+        _judge_motion(
+            tracks, rows[j], time, hits[j].x, hits[j].y, squared_speed, confident[j], limits
+        )
+
+
+@kernel(f"(float64[:, :], Tracks, int64[:], {read_only('float64')}, View, Limits)", **_RECORDS)
+def _misses(
+    states: FloatArray,
+    tracks: np.ndarray,
+    rows: IntArray,
+    ranges: FloatArray,
+    view: np.ndarray,
+    limits: np.ndarray,
+) -> None:
+    """Stage 5 in place: a miss for each track not in `rows` that is seen absent or out of view
+    (compiled).
+
+    The beam toward the track's centre decides: it is out of the fan, or the disc is beyond
+    range_max (out of view); it returns farther than the centre by occlusion_margin, or
     nothing (absent); otherwise (nearer, or NaN) the track is hidden and coasts.
     """
-    hits = rows.size
-    updated, spread = kalman_update(states[rows], covariances[rows], measurements, variances)
-    confident = confidently_faster(updated[:, 2:], spread, moving_speed, moving_sigmas)
-    judged = False  # a batch of tracks neither moving, nor on a streak, nor confident stays
-    for j in range(hits):
-        row = table[rows[j]]
-        states[rows[j]], covariances[rows[j]] = updated[j], spread[j]
-        row[HITS] += 1.0
-        row[MISSES] = 0.0
-        row[LAST_HIT] = time
-        row[RADIUS] += (radius_smoothing * full[j]) * (radii[j] - row[RADIUS])
-        confident[j] = full[j] and confident[j]
-        judged = judged or confident[j] or row[MOVING] > 0.0 or row[ANCHORED] == row[ANCHORED]
-    for j in range(hits if judged else 0):
-        row = table[rows[j]]
-        if confident[j] and math.isnan(row[ANCHORED]):  # a streak starts here
-            row[ANCHOR_X], row[ANCHOR_Y] = measurements[j, 0], measurements[j, 1]
-            row[ANCHORED] = time
-        elif not confident[j]:
-            row[ANCHORED] = np.nan
-        elapsed = time - row[ANCHORED]
-        moved_x = measurements[j, 0] - row[ANCHOR_X]
-        moved_y = measurements[j, 1] - row[ANCHOR_Y]
-        reach = moving_speed * elapsed + anchor_noise
-        if elapsed >= moving_time and moved_x * moved_x + moved_y * moved_y > reach * reach:
-            row[MOVING] = 1.0
-        slow_since = time if math.isnan(row[SLOW_SINCE]) else min(row[SLOW_SINCE], time)
-        if updated[j, 2] * updated[j, 2] + updated[j, 3] * updated[j, 3] >= moving_speed**2:
-            slow_since = np.nan
-        row[SLOW_SINCE] = slow_since
-        if time - slow_since >= static_time:
-            row[MOVING] = 0.0
+    laser, limit = view[0], limits[0]
     matched = np.zeros(states.shape[0], dtype=np.bool_)
     matched[rows] = True
     beams = ranges.size
-    increment = abs(angle_increment)
-    direction = math.copysign(1.0, angle_increment)
+    increment = abs(laser.angle_increment)
+    direction = math.copysign(1.0, laser.angle_increment)
     for track in range(states.shape[0]):
         if matched[track]:
             continue
         if beams == 0:  # a scan of no beam sees nothing
-            table[track, MISSES] += 1.0
+            tracks[track].misses += 1
             continue
-        dx, dy = states[track, 0] - laser_x, states[track, 1] - laser_y
+        dx, dy = states[track, 0] - laser.laser_x, states[track, 1] - laser.laser_y
         distance = math.sqrt(dx * dx + dy * dy)
-        bearing = (math.atan2(dy, dx) - (laser_yaw + angle_min)) * direction
+        bearing = (math.atan2(dy, dx) - (laser.laser_yaw + laser.angle_min)) * direction
         beam = np.rint((bearing % TWO_PI) / increment)
-        if full_circle:
+        if laser.full_circle:
             beam %= beams
         in_fan = beam <= beams - 1  # NaN compares False
         seen = ranges[int(beam)] if in_fan else ranges[0]
-        absent = seen > distance + occlusion_margin
-        beyond = distance - table[track, RADIUS] > range_max
+        absent = seen > distance + limit.occlusion_margin
+        beyond = distance - tracks[track].radius > laser.range_max
         if not in_fan or beyond or absent:
-            table[track, MISSES] += 1.0
+            tracks[track].misses += 1
 
 
-@kernel("(float64[:, :], float64[:, :, :], float64[:, :], float64, int64, float64, int64, float64)")
+@kernel("(float64[:, :], float64[:, :, :], Tracks, float64, Limits)", **_RECORDS)
 def _alive(
-    states: FloatArray, covariances: FloatArray, table: FloatArray, time: float,
-    death_misses: int, max_unseen_time: float, birth_hits: int, max_position_variance: float,
-) -> BoolArray:  # fmt: skip
-    """Which tracks live on (stage 5, compiled): a tentative one only from hit to hit; a
-    confirmed one while missed fewer than death_misses times in a row, seen within
-    max_unseen_time and known within max_position_variance; none whose numbers are not
-    finite."""
+    states: FloatArray,
+    covariances: FloatArray,
+    tracks: np.ndarray,
+    time: float,
+    limits: np.ndarray,
+) -> BoolArray:
+    """Which tracks live on (stage 5, compiled).
+
+    A tentative one only from hit to hit; a confirmed one while missed fewer than death_misses
+    times in a row, seen within max_unseen_time and known within max_position_variance; none
+    whose numbers are not finite.
+    """
+    limit = limits[0]
     count = states.shape[0]
     alive = np.empty(count, dtype=np.bool_)
     for track in range(count):
-        row = table[track]
+        row = tracks[track]
         alive[track] = (
-            row[MISSES] < death_misses
-            and time - row[LAST_HIT] <= max_unseen_time
-            and (row[HITS] >= birth_hits or row[LAST_HIT] == time)
-            and covariances[track, 0, 0] + covariances[track, 1, 1] <= max_position_variance
+            row.misses < limit.death_misses
+            and time - row.last_hit <= limit.max_unseen_time
+            and (row.hits >= limit.birth_hits or row.last_hit == time)
+            and covariances[track, 0, 0] + covariances[track, 1, 1] <= limit.max_position_variance
             and np.isfinite(states[track].sum() + covariances[track].sum())
         )
     return alive
 
 
-@kernel("(boolean[:], int64[:], intp[:], intp[:], boolean[:], float64[:, :], int64)")
+@kernel("(boolean[:], Measurements, int64[:], boolean[:], Tracks, Limits)", **_RECORDS)
 def _own_moving(
     owned: BoolArray,
-    chosen: IntArray,
+    hits: np.ndarray,
     rows: IntArray,
-    columns: IntArray,
     alive: BoolArray,
-    table: FloatArray,
-    birth_hits: int,
+    tracks: np.ndarray,
+    limits: np.ndarray,
 ) -> None:
-    """Mark in `owned` the segments (`chosen`, per measurement) whose measurement the tracks
-    `rows` took (`columns`) where such a track lives on, moving and confirmed (compiled)."""
+    """Mark in `owned` the segments of the measurements `hits` that the tracks `rows` took,
+    where such a track lives on, moving and confirmed (compiled)."""
     for j in range(rows.size):
         track = rows[j]
-        if alive[track] and table[track, MOVING] > 0.0 and table[track, HITS] >= birth_hits:
-            owned[chosen[columns[j]]] = True
+        if alive[track] and tracks[track].moving and tracks[track].hits >= limits[0].birth_hits:
+            owned[hits[j].segment] = True
 
 
 # ----------------------------------------------------------------------------- the tracker
@@ -673,17 +832,19 @@ def _own_moving(
 
 @dataclass
 class _Tracks:
-    """Every track, tentative ones included: ids (n,), states (n, 4), covariances (n, 4, 4)
-    and the table (n, _COLUMNS) of the rest, one row per track."""
+    """Every track, tentative ones included: ids (n,), the filters' states (n, 4) and
+    covariances (n, 4, 4), and a _TRACK record each (n,)."""
 
     ids: IntArray = field(default_factory=lambda: np.empty(0, dtype=np.intp))
     states: FloatArray = field(default_factory=lambda: np.empty((0, 4)))
     covariances: FloatArray = field(default_factory=lambda: np.empty((0, 4, 4)))
-    table: FloatArray = field(default_factory=lambda: np.empty((0, _COLUMNS)))
+    records: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=_TRACK))
 
     def keep(self, mask: BoolArray) -> _Tracks:
         """The tracks where mask holds."""
-        return _Tracks(self.ids[mask], self.states[mask], self.covariances[mask], self.table[mask])
+        return _Tracks(
+            self.ids[mask], self.states[mask], self.covariances[mask], self.records[mask]
+        )
 
     def extend(self, other: _Tracks) -> _Tracks:
         """These tracks, then the other's."""
@@ -691,7 +852,7 @@ class _Tracks:
             np.concatenate((self.ids, other.ids)),
             np.concatenate((self.states, other.states)),
             np.concatenate((self.covariances, other.covariances)),
-            np.concatenate((self.table, other.table)),
+            np.concatenate((self.records, other.records)),
         )
 
 
@@ -734,6 +895,7 @@ class ObstacleTracker:
 
     def __init__(self, config: TrackerConfig | None = None) -> None:
         self.config = config if config is not None else TrackerConfig()
+        self._limits = _limits(self.config)
         self._tracks = _Tracks()
         self._time: float | None = None
         self._next_id = 1
@@ -776,63 +938,60 @@ class ObstacleTracker:
         owned: BoolArray,
     ) -> None:
         """Stages 2-7 for one scan; marks in `owned` the segments assigned to moving tracks."""
-        config = self.config
-        chosen, measurements, variances, radii, partial = _measurements(
+        limits = self._limits
+        view = record(
+            _SCAN_VIEW,
+            time=time,
+            angle_min=scan.angle_min,
+            angle_increment=scan.angle_increment,
+            range_max=scan.range_max,
+            full_circle=full_circle(scan),
+            laser_x=laser.x,
+            laser_y=laser.y,
+            laser_yaw=laser.yaw,
+        )
+        measured = _measurements(
             segments.centres, segments.radii, segments.fitted, segments.candidate,
-            segments.partial, laser.x, laser.y, laser.yaw, config.fallback_noise**2,
-            config.measurement_noise**2,
+            segments.partial, view, limits,
         )  # fmt: skip
         tracks = self._tracks
         if tracks.ids.size == 0:
-            whole = ~partial
-            self._bear(measurements[whole], variances[whole], radii[whole], time)
+            self._bear(measured[~measured["partial"]], time)
             return
         tracks.states, tracks.covariances, cost, free, shared = _gate(
-            tracks.states, tracks.covariances, tracks.table, measurements, variances, radii,
-            partial, dt, config.acceleration_noise, config.gate,
-            config.partial_radius_tolerance, config.birth_hits,
-        )  # fmt: skip
+            tracks.states, tracks.covariances, tracks.records, measured, dt, limits
+        )
         rows, columns = _assignment(cost, shared)
-        _hit_and_miss(
-            tracks.states, tracks.covariances, tracks.table, rows, measurements[columns],
-            variances[columns], radii[columns], ~partial[columns], time, config.radius_smoothing,
-            config.moving_speed, config.moving_sigmas, config.moving_time, config.static_time,
-            config.moving_sigmas * math.sqrt(2.0) * config.measurement_noise,
-            np.require(scan.ranges, np.float64), scan.angle_min, scan.angle_increment,
-            full_circle(scan), scan.range_max, laser.x, laser.y, laser.yaw,
-            config.occlusion_margin,
-        )  # fmt: skip
+        hits = measured[columns]
+        _hits(tracks.states, tracks.covariances, tracks.records, rows, hits, time, limits)
+        ranges = np.require(scan.ranges, np.float64)
+        _misses(tracks.states, tracks.records, rows, ranges, view, limits)
         if free.any():
-            self._bear(measurements[free], variances[free], radii[free], time)
+            self._bear(measured[free], time)
         tracks = self._tracks
-        alive = _alive(
-            tracks.states, tracks.covariances, tracks.table, time, config.death_misses,
-            config.max_unseen_time, config.birth_hits, config.max_position_sigma**2,
-        )  # fmt: skip
-        _own_moving(owned, chosen, rows, columns, alive, tracks.table, config.birth_hits)
+        alive = _alive(tracks.states, tracks.covariances, tracks.records, time, limits)
+        _own_moving(owned, hits, rows, alive, tracks.records, limits)
         if not alive.all():
             self._tracks = tracks.keep(alive)
 
-    def _bear(
-        self, measurements: FloatArray, variances: FloatArray, radii: FloatArray, time: float
-    ) -> None:
+    def _bear(self, measured: np.ndarray, time: float) -> None:
         """A tentative track at rest at each measurement (stage 6)."""
-        count = measurements.shape[0]
+        count = measured.size
         if count == 0:
             return
         states = np.zeros((count, 4))
-        states[:, :2] = measurements
+        states[:, 0], states[:, 1] = measured["x"], measured["y"]
         covariances = np.zeros((count, 4, 4))
-        covariances[:, 0, 0] = covariances[:, 1, 1] = variances
+        covariances[:, 0, 0] = covariances[:, 1, 1] = measured["variance"]
         covariances[:, 2, 2] = covariances[:, 3, 3] = self.config.initial_speed_sigma**2
-        table = np.zeros((count, _COLUMNS))
-        table[:, RADIUS] = radii
-        table[:, HITS] = 1.0
-        table[:, BORN] = table[:, LAST_HIT] = time
-        table[:, ANCHORED] = table[:, SLOW_SINCE] = np.nan
+        records = np.zeros(count, dtype=_TRACK)
+        records["radius"] = measured["radius"]
+        records["hits"] = 1
+        records["born"] = records["last_hit"] = time
+        records["anchor_time"] = records["slow_since"] = np.nan
         ids = np.arange(self._next_id, self._next_id + count, dtype=np.intp)
         self._next_id += count
-        born = _Tracks(ids, states, covariances, table)
+        born = _Tracks(ids, states, covariances, records)
         self._tracks = self._tracks.extend(born) if self._tracks.ids.size else born
 
     def _moving_beams(
@@ -843,12 +1002,12 @@ class ObstacleTracker:
         mask_margin."""
         mask = np.zeros(scan.ranges.size, dtype=bool)
         tracks = self._tracks
-        table = tracks.table
-        moving = (table[:, MOVING] > 0.0) & (table[:, HITS] >= self.config.birth_hits)
+        records = tracks.records
+        moving = records["moving"] & (records["hits"] >= self.config.birth_hits)
         if not moving.any() or segments.beam.size == 0:
             return mask
         centres = _to_frame(tracks.states[moving, :2], laser)
-        reach = table[moving, RADIUS] + self.config.mask_margin
+        reach = records["radius"][moving] + self.config.mask_margin
         _mark_moving(mask, segments.points, segments.beam, segments.counts, owned, centres, reach)
         return mask
 
@@ -857,18 +1016,18 @@ class ObstacleTracker:
         tracks = self._tracks
         stamp = self._time if self._time is not None else 0.0
         confirmed = _confirmed(
-            tracks.ids, tracks.states, tracks.covariances, tracks.table,
+            tracks.ids, tracks.states, tracks.covariances, tracks.records,
             self.config.birth_hits, stamp,
         )  # fmt: skip
         return TrackedObstacles(stamp, status, *confirmed, moving_beams)
 
 
-@kernel("(intp[:], float64[:, :], float64[:, :, :], float64[:, :], int64, float64)")
+@kernel("(intp[:], float64[:, :], float64[:, :, :], Tracks, int64, float64)", **_RECORDS)
 def _confirmed(
     ids: IntArray,
     states: FloatArray,
     covariances: FloatArray,
-    table: FloatArray,
+    tracks: np.ndarray,
     birth_hits: int,
     stamp: float,
 ) -> tuple[
@@ -876,8 +1035,15 @@ def _confirmed(
 ]:
     """The confirmed tracks' ids, positions, velocities, covariances, radii, moving flags, ages
     at `stamp` and hits, in the order of the tracks (compiled; fresh arrays)."""
-    shown = np.flatnonzero(table[:, HITS] >= birth_hits)
-    count = shown.size
+    count = 0
+    for track in range(tracks.size):
+        count += tracks[track].hits >= birth_hits
+    shown = np.empty(count, dtype=np.intp)
+    k = 0
+    for track in range(tracks.size):
+        if tracks[track].hits >= birth_hits:
+            shown[k] = track
+            k += 1
     positions, velocities = np.empty((count, 2)), np.empty((count, 2))
     radii, ages = np.empty(count), np.empty(count)
     moving = np.empty(count, dtype=np.bool_)
@@ -886,8 +1052,8 @@ def _confirmed(
         track = shown[k]
         positions[k, 0], positions[k, 1] = states[track, 0], states[track, 1]
         velocities[k, 0], velocities[k, 1] = states[track, 2], states[track, 3]
-        radii[k] = table[track, RADIUS]
-        moving[k] = table[track, MOVING] > 0.0
-        ages[k] = stamp - table[track, BORN]
-        hits[k] = int(table[track, HITS])
+        radii[k] = tracks[track].radius
+        moving[k] = tracks[track].moving
+        ages[k] = stamp - tracks[track].born
+        hits[k] = tracks[track].hits
     return ids[shown], positions, velocities, covariances[shown], radii, moving, ages, hits
