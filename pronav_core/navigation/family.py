@@ -50,7 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pronav_core.angles import TWO_PI
-from pronav_core.compiled import kernel, read_only
+from pronav_core.compiled import kernel, read_only, record
 from pronav_core.navigation.avoidance import (
     AvoidanceContext,
     AvoidanceSettings,
@@ -59,6 +59,7 @@ from pronav_core.navigation.avoidance import (
 )
 from pronav_core.navigation.guidance import LawParameters, _candidate_paths, wrap
 from pronav_core.navigation.moving import (
+    MOVING_DISC,
     MovingObstacles,
     disc_clearances,
     path_arrivals,
@@ -729,24 +730,20 @@ class FamilyAvoidance:
         )  # (s, n, k), from now
         contact = config.robot_radius + tunables.contact_margin + tunables.moving_margin
         # standing here: free until the first instant a moving obstacle comes within contact
-        free_until = _free_until(
-            _instants(config.prediction_horizon, 2 * points.shape[1]),
-            context.time,
-            *moving.kernel_arguments(),
-            float(tunables.moving_sigmas),
-            contact,
+        timing = _timing(
+            context.time, moving.time, config.prediction_horizon, float(tunables.moving_sigmas)
         )
+        instants = _instants(config.prediction_horizon, 2 * points.shape[1])
+        free_until = _free_until(instants, moving.discs, timing, contact)
         margin = config.robot_radius + config.safety_margin
+        bands = record(
+            _BANDS,
+            contact=contact,
+            margin=margin,
+            comfortable=margin + tunables.clearance_preference,
+        )
         touching, within_margin, uncomfortable = _timed_measures(
-            points,
-            ahead,
-            context.time,
-            *moving.kernel_arguments(),
-            float(tunables.moving_sigmas),
-            config.prediction_horizon,
-            contact,
-            margin,
-            margin + tunables.clearance_preference,
+            points, ahead, moving.discs, timing, bands
         )
         blocked = touching | (turns > free_until)[None, :]
         cost = (
@@ -763,14 +760,13 @@ class FamilyAvoidance:
         """Per share and path (s, n), the closest the moving obstacles come to it (only an
         escape needs it)."""
         moving = timed.moving
-        return _timed_closest(
-            points,
-            timed.ahead,
+        timing = _timing(
             context.time,
-            *moving.kernel_arguments(),
-            float(self.tunables.moving_sigmas),
+            moving.time,
             self.config.prediction_horizon,
+            float(self.tunables.moving_sigmas),
         )
+        return _timed_closest(points, timed.ahead, moving.discs, timing)
 
     def _wrong_side(
         self, points: FloatArray, ahead: FloatArray, moving: MovingObstacles, now: float
@@ -1089,16 +1085,36 @@ def _instants(horizon: float, count: int) -> FloatArray:
     return instants
 
 
-_OBSTACLES = "float64[:, :], float64[:, :], float64[:], float64[:], float64[:], float64"
+_TIMING = np.dtype(
+    [
+        ("now", np.float64),
+        ("seen_at", np.float64),
+        ("horizon", np.float64),
+        ("kappa", np.float64),
+    ]
+)
+"""How the timed kernels see the moving obstacles: the time now, when the obstacles were seen,
+the prediction horizon (s from now) and kappa of (V4)."""
+
+_BANDS = np.dtype([("contact", np.float64), ("margin", np.float64), ("comfortable", np.float64)])
+"""The clearances (m) a timed path is judged by: contact rejects it, the others cost."""
+
+_TIMED = {"Discs": MOVING_DISC, "Timing": _TIMING, "Bands": _BANDS}
 
 
-@kernel("(float64[:, :, :], float64[:, :, :], float64, float64, float64)")
+def _timing(now: float, seen_at: float, horizon: float, kappa: float) -> np.ndarray:
+    """The one _TIMING record of these values."""
+    return record(_TIMING, now=now, seen_at=seen_at, horizon=horizon, kappa=kappa)
+
+
+@kernel("(float64[:, :, :], float64[:, :, :], Timing)", **_TIMED)
 def _reached_in_time(
-    points: FloatArray, ahead: FloatArray, now: float, seen_at: float, horizon: float
+    points: FloatArray, ahead: FloatArray, timing: np.ndarray
 ) -> tuple[FloatArray, FloatArray, np.ndarray]:
-    """Per share and path (s, n), its points (n, k, 2) reached within `horizon` (ahead: when,
-    s from `now`), first (s, n, k, 2), how long after `seen_at` (s, n, k), and how many
-    (compiled)."""
+    """Per share and path (s, n), its points (n, k, 2) reached within the horizon (ahead: when,
+    s from now), first (s, n, k, 2), how long after the obstacles were seen (s, n, k), and how
+    many (compiled)."""
+    now, seen_at, horizon = timing[0].now, timing[0].seen_at, timing[0].horizon
     shares, paths, samples = ahead.shape
     reached = np.empty((shares, paths, samples, 2))
     after = np.empty((shares, paths, samples))
@@ -1116,165 +1132,138 @@ def _reached_in_time(
     return reached, after, counts
 
 
-@kernel(f"({read_only('float64')}, float64, float64, " + _OBSTACLES + ", float64)")
+@kernel(f"({read_only('float64')}, Discs, Timing, float64)", **_TIMED)
 def _free_until(
-    instants: FloatArray,
-    now: float,
-    seen_at: float,
-    centres: FloatArray,
-    velocities: FloatArray,
-    radii: FloatArray,
-    position_sigmas: FloatArray,
-    velocity_sigmas: FloatArray,
-    kappa: float,
-    contact: float,
+    instants: FloatArray, discs: np.ndarray, timing: np.ndarray, contact: float
 ) -> float:
-    """The first of the `instants` (s from `now`) when a moving obstacle comes within `contact`
+    """The first of the `instants` (s from now) when a moving obstacle comes within `contact`
     of the robot standing where it is (V4, timed_clearance at the origin), inf if none does
     (compiled)."""
     after = np.empty(instants.size)
     for i in range(instants.size):
-        after[i] = (now + instants[i]) - seen_at
+        after[i] = (timing[0].now + instants[i]) - timing[0].seen_at
     clearance = disc_clearances(
-        np.zeros((instants.size, 2)), after, contact, centres, velocities, radii,
-        position_sigmas, velocity_sigmas, kappa,
-    )  # fmt: skip
+        np.zeros((instants.size, 2)), after, contact, discs, timing[0].kappa
+    )
     for i in range(instants.size):
         if clearance[i] < contact:
             return float(instants[i])
     return np.inf
 
 
-@kernel(
-    "(float64[:, :, :], float64[:, :, :], float64, float64, " + _OBSTACLES + ", float64, float64,"
-    " float64, float64)"
-)
+@kernel("(float64[:, :], float64[:], int64)")
+def _span(
+    reached: FloatArray, after: FloatArray, count: int
+) -> tuple[float, float, float, float, float, float]:
+    """The box (low x, high x, low y, high y) holding the first `count` points reached and the
+    span of their times (low, high), NaN points left out (compiled: their clearance is NaN and
+    counts nowhere)."""
+    low_x = low_y = low_t = np.inf
+    high_x = high_y = high_t = -np.inf
+    for q in range(count):
+        x, y, t = reached[q, 0], reached[q, 1], after[q]
+        if math.isnan(x) or math.isnan(y):
+            continue
+        low_x, high_x = min(x, low_x), max(x, high_x)
+        low_y, high_y = min(y, low_y), max(y, high_y)
+        low_t, high_t = min(t, low_t), max(t, high_t)
+    return low_x, high_x, low_y, high_y, low_t, high_t
+
+
+@kernel("(float64[:, :], float64[:], int64, Discs, float64, float64)", **_TIMED)
+def _nearby_discs(
+    reached: FloatArray,
+    after: FloatArray,
+    count: int,
+    discs: np.ndarray,
+    kappa: float,
+    widest: float,
+) -> np.ndarray:
+    """The obstacles that can come within `widest` of the first `count` points reached, at the
+    times they are reached (compiled; none where no point is reached at a finite time)."""
+    low_x, high_x, low_y, high_y, low_t, high_t = _span(reached, after, count)
+    kept = np.empty(discs.size, dtype=np.int64)
+    nearby = 0
+    if not low_t <= high_t:
+        return kept[:0]  # no point reached in time (or no finite time): nothing counts
+    for m in range(discs.size):
+        disc = discs[m]
+        # the obstacle's centre over the span (linear in time, so between its ends), grown the
+        # most at one end: past widest from the box, no point counts it
+        start_x, end_x = disc.x + low_t * disc.vx, disc.x + high_t * disc.vx
+        start_y, end_y = disc.y + low_t * disc.vy, disc.y + high_t * disc.vy
+        gap_x = max(low_x - max(start_x, end_x), min(start_x, end_x) - high_x, 0.0)
+        gap_y = max(low_y - max(start_y, end_y), min(start_y, end_y) - high_y, 0.0)
+        grown = kappa * max(
+            disc.position_sigma + max(low_t, 0.0) * disc.velocity_sigma,
+            disc.position_sigma + max(high_t, 0.0) * disc.velocity_sigma,
+        )
+        # a margin for rounding; NaN compares false and is measured
+        if not math.hypot(gap_x, gap_y) - disc.radius - grown > widest + 1e-9:
+            kept[nearby] = m
+            nearby += 1
+    return kept[:nearby]
+
+
+@kernel("(float64[:, :, :], float64[:, :, :], Discs, Timing, Bands)", **_TIMED)
 def _timed_measures(
     points: FloatArray,
     ahead: FloatArray,
-    now: float,
-    seen_at: float,
-    centres: FloatArray,
-    velocities: FloatArray,
-    radii: FloatArray,
-    position_sigmas: FloatArray,
-    velocity_sigmas: FloatArray,
-    kappa: float,
-    horizon: float,
-    contact: float,
-    margin: float,
-    comfortable: float,
+    discs: np.ndarray,
+    timing: np.ndarray,
+    bands: np.ndarray,
 ) -> tuple[np.ndarray, FloatArray, FloatArray]:
-    """FamilyAvoidance._timed's measures per share and path (s, n) of the clearances (V4,
-    timed_clearance) to the moving obstacles at the points (n, k, 2) reached within `horizon`
-    (ahead: when, s from `now`): whether one comes within `contact`, and the shares of the
-    points within `margin` and within `comfortable` (compiled: per path, only the obstacles
-    that can come within the widest of these anywhere along it are measured, up to there)."""
+    """FamilyAvoidance._timed's measures per share and path (s, n), from the clearances (V4)
+    to the moving obstacles at the points (n, k, 2) reached within the horizon (compiled).
+
+    ahead (s, n, k) says when each point is reached, s from now. The measures are whether an
+    obstacle comes within contact, and the shares of the points within margin and within
+    comfortable. Per path, only the obstacles that can come within the widest of these
+    anywhere along it are measured, up to there.
+    """
+    band = bands[0]
     shares, paths, samples = ahead.shape
     touching = np.zeros((shares, paths), dtype=np.bool_)
     within_margin = np.zeros((shares, paths))
     uncomfortable = np.zeros((shares, paths))
-    widest = max(contact, margin, comfortable)
-    reached, after, counts = _reached_in_time(points, ahead, now, seen_at, horizon)
-    # the obstacles measured for a path, gathered
-    kept_centres, kept_velocities = np.empty((radii.size, 2)), np.empty((radii.size, 2))
-    kept_radii, kept_position_sigmas = np.empty(radii.size), np.empty(radii.size)
-    kept_velocity_sigmas = np.empty(radii.size)
+    widest = max(band.contact, band.margin, band.comfortable)
+    reached, after, counts = _reached_in_time(points, ahead, timing)
     for s in range(shares):
         for n in range(paths):
             count = counts[s, n]
-            # the box holding them and the span of their times (a NaN point is left out: its
-            # clearance is NaN and counts nowhere)
-            low_x = low_y = low_t = np.inf
-            high_x = high_y = high_t = -np.inf
-            for q in range(count):
-                x, y, t = reached[s, n, q, 0], reached[s, n, q, 1], after[s, n, q]
-                if math.isnan(x) or math.isnan(y):
-                    continue
-                low_x, high_x = min(x, low_x), max(x, high_x)
-                low_y, high_y = min(y, low_y), max(y, high_y)
-                low_t, high_t = min(t, low_t), max(t, high_t)
-            if not low_t <= high_t:
-                continue  # no point reached in time (or no finite time): nothing counts
-            nearby = 0
-            for m in range(radii.size):
-                # the obstacle's centre over the span (linear in time, so between its ends),
-                # grown the most at one end: past widest from the box, no point counts it
-                start_x = centres[m, 0] + low_t * velocities[m, 0]
-                end_x = centres[m, 0] + high_t * velocities[m, 0]
-                start_y = centres[m, 1] + low_t * velocities[m, 1]
-                end_y = centres[m, 1] + high_t * velocities[m, 1]
-                gap_x = max(low_x - max(start_x, end_x), min(start_x, end_x) - high_x, 0.0)
-                gap_y = max(low_y - max(start_y, end_y), min(start_y, end_y) - high_y, 0.0)
-                grown = kappa * max(
-                    position_sigmas[m] + max(low_t, 0.0) * velocity_sigmas[m],
-                    position_sigmas[m] + max(high_t, 0.0) * velocity_sigmas[m],
-                )
-                # a margin for rounding; NaN compares false and is measured
-                if not math.hypot(gap_x, gap_y) - radii[m] - grown > widest + 1e-9:
-                    for axis in range(2):
-                        kept_centres[nearby, axis] = centres[m, axis]
-                        kept_velocities[nearby, axis] = velocities[m, axis]
-                    kept_radii[nearby] = radii[m]
-                    kept_position_sigmas[nearby] = position_sigmas[m]
-                    kept_velocity_sigmas[nearby] = velocity_sigmas[m]
-                    nearby += 1
-            if nearby == 0:
+            nearby = _nearby_discs(
+                reached[s, n], after[s, n], count, discs, timing[0].kappa, widest
+            )
+            if nearby.size == 0:
                 continue
             clearance = disc_clearances(
-                reached[s, n, :count],
-                after[s, n, :count],
-                widest,
-                kept_centres[:nearby],
-                kept_velocities[:nearby],
-                kept_radii[:nearby],
-                kept_position_sigmas[:nearby],
-                kept_velocity_sigmas[:nearby],
-                kappa,
+                reached[s, n, :count], after[s, n, :count], widest, discs[nearby], timing[0].kappa
             )
             near = close = 0
             for q in range(count):
-                touching[s, n] = touching[s, n] or clearance[q] < contact
-                near += clearance[q] < margin
-                close += clearance[q] < comfortable
+                touching[s, n] = touching[s, n] or clearance[q] < band.contact
+                near += clearance[q] < band.margin
+                close += clearance[q] < band.comfortable
             within_margin[s, n] = near / samples
             uncomfortable[s, n] = close / samples
     return touching, within_margin, uncomfortable
 
 
-@kernel("(float64[:, :, :], float64[:, :, :], float64, float64, " + _OBSTACLES + ", float64)")
+@kernel("(float64[:, :, :], float64[:, :, :], Discs, Timing)", **_TIMED)
 def _timed_closest(
-    points: FloatArray,
-    ahead: FloatArray,
-    now: float,
-    seen_at: float,
-    centres: FloatArray,
-    velocities: FloatArray,
-    radii: FloatArray,
-    position_sigmas: FloatArray,
-    velocity_sigmas: FloatArray,
-    kappa: float,
-    horizon: float,
+    points: FloatArray, ahead: FloatArray, discs: np.ndarray, timing: np.ndarray
 ) -> FloatArray:
     """Per share and path (s, n), the closest the moving obstacles come (V4, timed_clearance)
-    to its points (n, k, 2) reached within `horizon` (ahead: when, s from `now`), inf if none
+    to its points (n, k, 2) reached within the horizon (ahead: when, s from now), inf if none
     is, NaN as numpy's min keeps it (compiled)."""
     shares, paths = ahead.shape[:2]
     closest = np.full((shares, paths), np.inf)
-    reached, after, counts = _reached_in_time(points, ahead, now, seen_at, horizon)
+    reached, after, counts = _reached_in_time(points, ahead, timing)
     for s in range(shares):
         for n in range(paths):
             count = counts[s, n]
             clearance = disc_clearances(
-                reached[s, n, :count],
-                after[s, n, :count],
-                np.inf,
-                centres,
-                velocities,
-                radii,
-                position_sigmas,
-                velocity_sigmas,
-                kappa,
+                reached[s, n, :count], after[s, n, :count], np.inf, discs, timing[0].kappa
             )
             for q in range(count):
                 if not clearance[q] >= closest[s, n]:  # smaller, or NaN (which stays)

@@ -36,6 +36,7 @@ where d_i is the obstacle's own radius: the robot's is compared by the caller.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -44,6 +45,20 @@ import numpy as np
 from pronav_core.compiled import kernel, read_only
 from pronav_core.navigation.tracking import TrackedObstacles, confidently_faster, worst_variance
 from pronav_core.types import BoolArray, FloatArray, Pose2D
+
+MOVING_DISC = np.dtype(
+    [
+        ("x", np.float64),
+        ("y", np.float64),
+        ("vx", np.float64),
+        ("vy", np.float64),
+        ("radius", np.float64),
+        ("position_sigma", np.float64),
+        ("velocity_sigma", np.float64),
+    ]
+)
+"""A moving obstacle as the kernels take it: centre, velocity, radius, and the standard
+deviations s_p and s_v of (V3)."""
 
 
 @dataclass(frozen=True)
@@ -59,18 +74,16 @@ class MovingObstacles:
     position_sigmas: FloatArray
     velocity_sigmas: FloatArray
 
-    def kernel_arguments(
-        self,
-    ) -> tuple[float, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-        """The fields in their order, for a compiled kernel that takes them one by one."""
-        return (
-            self.time,
-            self.centres,
-            self.velocities,
-            self.radii,
-            self.position_sigmas,
-            self.velocity_sigmas,
-        )
+    @functools.cached_property
+    def discs(self) -> np.ndarray:
+        """The obstacles as MOVING_DISC records, as the kernels take them."""
+        discs = np.empty(self.radii.size, dtype=MOVING_DISC)
+        discs["x"], discs["y"] = self.centres[:, 0], self.centres[:, 1]
+        discs["vx"], discs["vy"] = self.velocities[:, 0], self.velocities[:, 1]
+        discs["radius"] = self.radii
+        discs["position_sigma"] = self.position_sigmas
+        discs["velocity_sigma"] = self.velocity_sigmas
+        return discs
 
     @classmethod
     def none(cls, time: float = 0.0) -> MovingObstacles:
@@ -229,51 +242,39 @@ def timed_clearance(
         flat_points.reshape(-1, 2),
         times.reshape(-1) - obstacles.time,
         np.inf,
-        obstacles.centres,
-        obstacles.velocities,
-        obstacles.radii,
-        obstacles.position_sigmas,
-        obstacles.velocity_sigmas,
+        obstacles.discs,
         float(kappa),
     )
     return clearance.reshape(shape)
 
 
-@kernel(
-    "(float64[:, :], float64[:], float64, float64[:, :], float64[:, :], float64[:], float64[:],"
-    " float64[:], float64)"
-)
+@kernel("(float64[:, :], float64[:], float64, Discs, float64)", Discs=MOVING_DISC)
 def disc_clearances(
-    points: FloatArray,
-    ahead: FloatArray,
-    bound: float,
-    centres: FloatArray,
-    velocities: FloatArray,
-    radii: FloatArray,
-    position_sigmas: FloatArray,
-    velocity_sigmas: FloatArray,
-    kappa: float,
+    points: FloatArray, ahead: FloatArray, bound: float, discs: np.ndarray, kappa: float
 ) -> FloatArray:
-    """(V4) at points (q, 2), each `ahead` (q,) seconds after the obstacles were seen: the
-    clearance to the nearest disc, each obstacle predicted at constant velocity, its
-    uncertainty bounded by (V3); `bound` where none comes nearer (a caller that needs no more
-    skips the rest); NaN where a point is NaN, as numpy's minimum keeps it (compiled: one
-    pass, no (m, q) array)."""
+    """(V4) at points (q, 2), each `ahead` (q,) seconds after the obstacles `discs` were seen:
+    the clearance to the nearest disc (compiled: one pass, no (m, q) array).
+
+    Each obstacle is predicted at constant velocity, its uncertainty bounded by (V3). The
+    clearance is `bound` where none comes nearer (a caller that needs no more skips the rest),
+    and NaN where a point is NaN, as numpy's minimum keeps it.
+    """
     clearance = np.empty(points.shape[0])
     first = 0  # the previous point's nearest obstacle, tried first: most others are then skipped
     for q in range(points.shape[0]):
         x, y, after = points[q, 0], points[q, 1], ahead[q]
         nearest, start = bound, first
-        for k in range(radii.shape[0]):
+        for k in range(discs.size):
             m = start if k == 0 else k - 1 if k <= start else k
-            dx = x - (centres[m, 0] + after * velocities[m, 0])
-            dy = y - (centres[m, 1] + after * velocities[m, 1])
-            grown = kappa * (position_sigmas[m] + max(after, 0.0) * velocity_sigmas[m])
+            disc = discs[m]
+            dx = x - (disc.x + after * disc.vx)
+            dy = y - (disc.y + after * disc.vy)
+            grown = kappa * (disc.position_sigma + max(after, 0.0) * disc.velocity_sigma)
             # the distance is at least either offset: past the nearest, no need of it (a NaN
             # offset compares false and is worked out)
-            if abs(dx) - radii[m] - grown > nearest or abs(dy) - radii[m] - grown > nearest:
+            if abs(dx) - disc.radius - grown > nearest or abs(dy) - disc.radius - grown > nearest:
                 continue
-            value = math.hypot(dx, dy) - radii[m] - grown
+            value = math.hypot(dx, dy) - disc.radius - grown
             if value < nearest or math.isnan(value):
                 nearest, first = value, m
                 if math.isnan(value):
@@ -283,6 +284,7 @@ def disc_clearances(
 
 
 __all__ = [
+    "MOVING_DISC",
     "MovingObstacles",
     "arrival_time",
     "contact_time",

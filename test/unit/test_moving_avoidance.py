@@ -14,8 +14,10 @@ import numpy as np
 import pytest
 from moving_scenes import known_obstacles
 
+from pronav_core.compiled import record
 from pronav_core.navigation.avoidance import AvoidanceContext, Guidance, PaperAvoidance
 from pronav_core.navigation.config import NavigatorConfig
+from pronav_core.navigation.family import _BANDS, _TIMING
 from pronav_core.navigation.family import _free_until as timed_free_until
 from pronav_core.navigation.family import _meets_on_the_right as meets_on_the_right
 from pronav_core.navigation.family import _timed_closest as timed_closest
@@ -209,25 +211,18 @@ def test_the_timed_measures_are_numpys_over_the_points_reached_in_time() -> None
         now, horizon, kappa = 0.5, 3.0, 1.5
         timed = timed_clearance(points[None], now + ahead, obstacles, kappa)
         within = ahead <= horizon
-        arrays = (
-            obstacles.centres,
-            obstacles.velocities,
-            obstacles.radii,
-            obstacles.position_sigmas,
-            obstacles.velocity_sigmas,
-        )
-        touching, margin, comfort = timed_measures(
-            points, ahead, now, obstacles.time, *arrays, kappa, horizon, 0.38, 0.35, 0.65
-        )
+        timing = record(_TIMING, now=now, seen_at=obstacles.time, horizon=horizon, kappa=kappa)
+        bands = record(_BANDS, contact=0.38, margin=0.35, comfortable=0.65)
+        touching, margin, comfort = timed_measures(points, ahead, obstacles.discs, timing, bands)
         np.testing.assert_array_equal(touching, ((timed < 0.38) & within).any(axis=2))
         np.testing.assert_array_equal(margin, ((timed < 0.35) & within).mean(axis=2))
         np.testing.assert_array_equal(comfort, ((timed < 0.65) & within).mean(axis=2))
-        closest = timed_closest(points, ahead, now, obstacles.time, *arrays, kappa, horizon)
+        closest = timed_closest(points, ahead, obstacles.discs, timing)
         np.testing.assert_array_equal(closest, np.where(within, timed, np.inf).min(axis=2))
         touched, untouched = touched + touching.sum(), untouched + (~touching).sum()
         instants = np.linspace(0.0, horizon, 32)
         instants.flags.writeable = False
-        free_until = timed_free_until(instants, now, obstacles.time, *arrays, kappa, 0.38)
+        free_until = timed_free_until(instants, obstacles.discs, timing, 0.38)
         at_rest = timed_clearance(np.zeros((32, 2)), now + instants, obstacles, kappa) < 0.38
         assert free_until == (instants[np.argmax(at_rest)] if at_rest.any() else math.inf)
         waits += free_until == math.inf
