@@ -48,7 +48,8 @@ def kernel(signature: str, **records: np.dtype[Any]) -> Callable[[KernelFunction
     """The decorator compiling a function for `signature` in nopython mode, cached on disk.
 
     `signature` lists numba's argument types, as "(float64, float64[:, :])". Each keyword names
-    a structured dtype; in the signature, that name is an array of its records (any layout).
+    a structured dtype; in the signature, that name is an array of its records (any layout),
+    readonly(name) a read-only one.
     The compiled function releases the GIL.
     """
     types = _argument_types(signature, records)
@@ -71,7 +72,14 @@ def _argument_types(signature: str, records: dict[str, np.dtype[Any]]) -> Any:
     if not records:
         return signature
     names = {name: numba.from_dtype(dtype)[:] for name, dtype in records.items()}
-    return eval(signature, {"__builtins__": {}}, {**vars(numba.types), **names})
+    return eval(
+        signature, {"__builtins__": {}}, {**vars(numba.types), **names, "readonly": _readonly}
+    )
+
+
+def _readonly(array: Any) -> Any:
+    """The read-only form of a numba array type, for a signature."""
+    return numba.types.Array(array.dtype, array.ndim, "A", readonly=True)
 
 
 def record(dtype: np.dtype[Any], **values: Any) -> np.ndarray:

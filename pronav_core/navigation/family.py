@@ -184,35 +184,51 @@ def _within_box(
     return close
 
 
-@kernel(
-    "(float64[:, :, :], float64[:, :], float64, float64, float64, float64, float64, float64,"
-    " float64)"
+_PATH_LIMITS = np.dtype(
+    [
+        ("contact", np.float64),
+        ("fov_low", np.float64),
+        ("fov_high", np.float64),
+        ("unseen_radius", np.float64),
+        ("margin", np.float64),
+        ("comfortable", np.float64),
+        ("heading", np.float64),
+    ]
 )
-def _path_measures(
-    points: FloatArray,
-    surface: FloatArray,
-    contact: float,
-    fov_low: float,
-    fov_high: float,
-    unseen_radius: float,
-    margin: float,
-    comfortable: float,
-    heading: float,
-) -> tuple[FloatArray, FloatArray, np.ndarray, FloatArray, FloatArray]:
-    """Per path of points (n, k, 2) and their clearance (n, k): step lengths (n, k - 1), the
-    turning (rad: every change of direction, and the first from `heading`), whether it is free,
-    and the shares of points nearer than `margin` and than `comfortable` (compiled).
+"""What `_path_measures` judges paths by: the contact and margin clearances (m), the field of
+view (rad, robot frame), the radius within which unseen points are allowed, and the heading
+the paths leave at."""
 
-    A path is not free where the disc comes within `contact` of a circle while closing in on it,
-    or where a point beyond `unseen_radius` lies out of the field of view [fov_low, fov_high]
-    (modulo 2 pi where it reaches past +-pi),
-    or where it has a NaN point (a singular start). Between two samples L apart the chord passes
-    nearer an obstacle than both ends: a point obstacle at sqrt(c^2 + L^2 / 4) from the ends is
-    at c from the chord's middle, so contact is judged at that distance.
-    """
-    rows, samples = points.shape[0], points.shape[1]
-    # a point ahead (x > 0) has a bearing within (-pi/2, pi/2): seen, if the field is wider;
-    # a field past +-pi (a laser turned on its mount) is read modulo 2 pi
+_PATH_MEASURES = np.dtype(
+    [
+        ("turning", np.float64),
+        ("feasible", np.bool_),
+        ("within_margin", np.float64),
+        ("uncomfortable", np.float64),
+    ]
+)
+"""What the scan says of a path: how much it turns (rad), whether it is free, and the shares
+of its points within the safety margin and closer than comfortable."""
+
+_CANDIDATE = np.dtype(
+    [
+        ("N", np.float64),
+        ("target", np.int64),
+        ("realign", np.bool_),
+        ("turn", np.float64),
+        ("to_face", np.float64),
+    ]
+)
+"""A candidate path: its N, its target's index, whether it turns to face the target first, and
+how far (rad) its target lies from the heading and from the robot's yaw."""
+
+_PATHS = {"Limits": _PATH_LIMITS, "Measures": _PATH_MEASURES, "Candidates": _CANDIDATE}
+
+
+@kernel("(float64, float64)")
+def _field_of_view(fov_low: float, fov_high: float) -> tuple[bool, bool]:
+    """Whether the field of view [fov_low, fov_high] reaches past +-pi (then read modulo 2 pi),
+    and whether it sees every point ahead (x > 0) (compiled)."""
     span = fov_high - fov_low
     wrapped = fov_low < -math.pi - WRAP_TOLERANCE or fov_high > math.pi + WRAP_TOLERANCE
     right = (-0.5 * math.pi - fov_low) % (2.0 * math.pi)  # from the field's first beam
@@ -220,48 +236,74 @@ def _path_measures(
         ahead_seen = right > 0.0 and right + math.pi < span
     else:
         ahead_seen = fov_low < -0.5 * math.pi and fov_high > 0.5 * math.pi
+    return wrapped, ahead_seen
+
+
+@kernel("(float64[:, :], float64[:], float64)")
+def _steps_and_turning(points: FloatArray, steps: FloatArray, heading: float) -> float:
+    """Fill `steps` with the step lengths of a path's points (k, 2); the path's turning (rad:
+    every change of direction, and the first from `heading`) (compiled)."""
+    direction = heading
+    turning = 0.0
+    for k in range(points.shape[0] - 1):
+        dx = points[k + 1, 0] - points[k, 0]
+        dy = points[k + 1, 1] - points[k, 1]
+        steps[k] = math.sqrt(dx * dx + dy * dy)
+        along = math.atan2(dy, dx)
+        turning += abs(math.pi - (math.pi - (along - direction)) % (2.0 * math.pi))
+        direction = along
+    return turning
+
+
+@kernel("(float64[:, :, :], float64[:, :], Limits)", **_PATHS)
+def _path_measures(
+    points: FloatArray, surface: FloatArray, limits: np.ndarray
+) -> tuple[FloatArray, np.ndarray]:
+    """Per path of points (n, k, 2) and their clearance (n, k): step lengths (n, k - 1) and
+    its _PATH_MEASURES (compiled).
+
+    A path is not free where the disc comes within contact of a circle while closing in on
+    it. Nor is it where a point beyond unseen_radius lies out of the field of view, or where
+    it has a NaN point (a singular start). Between two samples L apart the chord passes
+    nearer an obstacle than both ends. A point obstacle at sqrt(c^2 + L^2 / 4) from the ends
+    is at c from the chord's middle, so contact is judged at that distance.
+    """
+    limit = limits[0]
+    rows, samples = points.shape[0], points.shape[1]
+    span = limit.fov_high - limit.fov_low
+    wrapped, ahead_seen = _field_of_view(limit.fov_low, limit.fov_high)
     steps = np.zeros((rows, max(samples - 1, 0)))
-    turning = np.zeros(rows)
-    feasible = np.ones(rows, dtype=np.bool_)
-    within = np.zeros(rows)
-    uncomfortable = np.zeros(rows)
+    measures = np.zeros(rows, dtype=_PATH_MEASURES)
     for row in range(rows):
-        direction = heading
-        for k in range(samples - 1):
-            dx = points[row, k + 1, 0] - points[row, k, 0]
-            dy = points[row, k + 1, 1] - points[row, k, 1]
-            steps[row, k] = math.sqrt(dx * dx + dy * dy)
-            along = math.atan2(dy, dx)
-            turning[row] += abs(math.pi - (math.pi - (along - direction)) % (2.0 * math.pi))
-            direction = along
+        measure = measures[row]
+        measure.turning = _steps_and_turning(points[row], steps[row], limit.heading)
+        measure.feasible = True
         start = surface[row, 0]
         for k in range(samples):
             x, y, clear = points[row, k, 0], points[row, k, 1], surface[row, k]
             if not math.isfinite(x):
-                feasible[row] = False
+                measure.feasible = False
             before = steps[row, k - 1] if k > 0 else 0.0
             after = steps[row, k] if k < samples - 1 else 0.0
             half_step = 0.5 * max(before, after)
-            if (
-                clear < math.sqrt(contact * contact + half_step * half_step)
-                and clear < start - 1e-3
-            ):
-                feasible[row] = False
+            reach = math.sqrt(limit.contact * limit.contact + half_step * half_step)
+            if clear < reach and clear < start - 1e-3:
+                measure.feasible = False
             # what the laser does not see (behind a 270 deg scanner) is not known to be free
             # (a path already not free needs no bearing)
-            if feasible[row] and not (ahead_seen and x > 0.0):
+            if measure.feasible and not (ahead_seen and x > 0.0):
                 bearing = math.atan2(y, x)
                 if wrapped:
-                    unseen = (bearing - fov_low) % (2.0 * math.pi) > span
+                    unseen = (bearing - limit.fov_low) % (2.0 * math.pi) > span
                 else:
-                    unseen = bearing < fov_low or bearing > fov_high
-                if unseen and math.sqrt(x * x + y * y) > unseen_radius:
-                    feasible[row] = False
-            within[row] += clear < margin
-            uncomfortable[row] += clear < comfortable
-        within[row] /= samples
-        uncomfortable[row] /= samples
-    return steps, turning, feasible, within, uncomfortable
+                    unseen = bearing < limit.fov_low or bearing > limit.fov_high
+                if unseen and math.sqrt(x * x + y * y) > limit.unseen_radius:
+                    measure.feasible = False
+            measure.within_margin += clear < limit.margin
+            measure.uncomfortable += clear < limit.comfortable
+        measure.within_margin /= samples
+        measure.uncomfortable /= samples
+    return steps, measures
 
 
 @dataclass(frozen=True)
@@ -417,33 +459,40 @@ class _Targets:
 
 @dataclass(frozen=True)
 class _Candidates:
-    """The family: per path its N, target index, whether it turns first, how far (rad) its
-    target lies from the heading and from the robot's yaw, and its points (n, samples, 2);
-    heading: the direction they leave in (robot frame); anchored: the law's heading had drifted
-    from the actual one, so they leave at the actual one."""
+    """The family of one step, its paths in the order of the targets.
 
-    N: FloatArray
-    index: np.ndarray
-    realign: np.ndarray
-    turn: FloatArray
-    to_face: FloatArray
+    paths: a _CANDIDATE record per path. points: the paths' points (n, samples, 2, robot frame).
+    heading: the direction they leave in (robot frame). anchored: the law's heading had
+    drifted from the actual one, so they leave at the actual one.
+    """
+
+    paths: np.ndarray
     points: FloatArray
     heading: float
     anchored: bool
 
+    def family(self, cost: FloatArray) -> CandidateFamily:
+        """These paths with their `cost`, as the step's CandidateFamily."""
+        paths = self.paths
+        return CandidateFamily(self.points, cost, paths["target"], paths["N"], paths["realign"])
+
 
 @dataclass(frozen=True)
 class _Clearance:
-    """What the scan says of each path (n, k samples): the disc's distance to the circles at
-    every point (n, k), the step lengths (n, k - 1), how much it turns (rad), whether it is free,
-    and the shares of its points within the safety margin and closer than comfortable."""
+    """What the scan says of each path of n, k samples each.
+
+    surface: the disc's distance to the circles at every point (n, k). steps: the step lengths
+    (n, k - 1). measures: a _PATH_MEASURES record per path.
+    """
 
     surface: FloatArray
     steps: FloatArray
-    turning: FloatArray
-    feasible: np.ndarray
-    within_margin: FloatArray
-    uncomfortable: FloatArray
+    measures: np.ndarray
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """Whether each path is free."""
+        return self.measures["feasible"]
 
 
 @dataclass(frozen=True)
@@ -475,7 +524,8 @@ class FamilyAvoidance:
         self.tunables = tunables if tunables is not None else FamilyTunables()
         self._fov: tuple[float, float] | None = None
         self._directions = (np.empty(0), np.empty((0, 2)))
-        self._layouts: dict[int, tuple[FloatArray, np.ndarray, np.ndarray]] = {}
+        self._layouts: dict[int, np.ndarray] = {}
+        self._weights = _cost_weights(config, self.tunables)
         self.reset()
 
     def reset(self) -> None:
@@ -522,13 +572,7 @@ class FamilyAvoidance:
             row, best = divmod(int(np.argmin(options)), cost.size)
             diagnostics["feasible"] = float(np.isfinite(options).any(axis=0).sum())
             if timed.wait_free and timed.wait_cost + self._here(frame, ctg) < options[row, best]:
-                self.last_family = CandidateFamily(
-                    candidates.points,
-                    options[row],
-                    candidates.index,
-                    candidates.N,
-                    candidates.realign,
-                )
+                self.last_family = candidates.family(options[row])
                 return self._wait(context, diagnostics)
             if np.isfinite(options[row, best]) or not np.isfinite(cost).any():
                 cost = options[row]
@@ -541,9 +585,7 @@ class FamilyAvoidance:
             diagnostics["speed_share"] = share
         else:
             best = int(np.argmin(cost))
-        self.last_family = CandidateFamily(
-            candidates.points, cost, candidates.index, candidates.N, candidates.realign
-        )
+        self.last_family = candidates.family(cost)
         if not np.isfinite(cost[best]):
             return self._turn_to_free(context, directions, reach, diagnostics)
         return self._follow(
@@ -626,19 +668,16 @@ class FamilyAvoidance:
         anchored = abs(heading) > config.heading_tolerance
         if anchored:
             heading = 0.0
-        N, index, realign = self._layout(targets.points.shape[0])
-        turn, to_face, points = _family_paths(
+        paths, points = _family_paths(
             targets.points,
             targets.ranges,
             targets.sigma,
-            N,
-            index,
-            realign,
+            self._layout(targets.points.shape[0]),
             heading,
             horizon,
             config.path_samples,
         )
-        return _Candidates(N, index, realign, turn, to_face, points, heading, anchored)
+        return _Candidates(paths, points, heading, anchored)
 
     def _clearance(
         self, points: FloatArray, near: _NearCircles, fov: tuple[float, float], heading: float
@@ -654,18 +693,18 @@ class FamilyAvoidance:
         )
         surface = surface_clearance(points, near.centres[close], near.raw[close])
         margin = config.robot_radius + config.safety_margin
-        steps, turning, feasible, within_margin, uncomfortable = _path_measures(
-            points,
-            surface,
-            config.robot_radius + tunables.contact_margin,
-            fov[0],
-            fov[1],
-            tunables.unseen_radius,
-            margin,
-            margin + tunables.clearance_preference,
-            heading,
+        limits = record(
+            _PATH_LIMITS,
+            contact=config.robot_radius + tunables.contact_margin,
+            fov_low=fov[0],
+            fov_high=fov[1],
+            unseen_radius=tunables.unseen_radius,
+            margin=margin,
+            comfortable=margin + tunables.clearance_preference,
+            heading=heading,
         )
-        return _Clearance(surface, steps, turning, feasible, within_margin, uncomfortable)
+        steps, measures = _path_measures(points, surface, limits)
+        return _Clearance(surface, steps, measures)
 
     def _cost(
         self,
@@ -677,34 +716,23 @@ class FamilyAvoidance:
     ) -> FloatArray:
         """Cost in metres of every path (inf: not free): length, cost-to-go from its end,
         turning, margins, stopping to turn, changing target; less the goal preference."""
-        config, tunables = self.config, self.tunables
         choice = self._choice
         previous = frame.to_local(choice[0].x, choice[0].y) if choice is not None else (0.0, 0.0)
+        previous_choice = record(
+            _PREVIOUS_CHOICE,
+            chosen=choice is not None,
+            x=float(previous[0]),
+            y=float(previous[1]),
+            N=choice[1] if choice is not None else 0.0,
+        )
         return _path_costs(
+            candidates.paths,
+            clearance.measures,
             clearance.steps.sum(axis=1),
             frame.cost_to_go(ctg, candidates.points[:, -1]),
-            clearance.turning,
-            clearance.within_margin,
-            clearance.uncomfortable,
-            candidates.turn,
-            candidates.realign,
-            clearance.feasible,
-            candidates.index,
-            candidates.N,
             targets.points,
-            choice is not None,
-            float(previous[0]),
-            float(previous[1]),
-            choice[1] if choice is not None else 0.0,
-            config.linear_speed / config.max_angular_speed,
-            tunables.turn_weight,
-            tunables.margin_weight,
-            tunables.soft_weight,
-            tunables.realign_cost,
-            tunables.same_target,
-            tunables.n_change_cost,
-            tunables.switch_cost,
-            tunables.goal_preference,
+            previous_choice,
+            self._weights,
         )
 
     def _timed(
@@ -720,8 +748,8 @@ class FamilyAvoidance:
         shares = np.asarray(tunables.speed_shares, dtype=np.float64)
         ahead, turns = path_arrivals(
             clearance.steps,
-            candidates.realign,
-            candidates.to_face,
+            candidates.paths["realign"],
+            candidates.paths["to_face"],
             context.velocity.v,
             shares * config.linear_speed,
             config.max_linear_accel,
@@ -814,10 +842,10 @@ class FamilyAvoidance:
         cruise speed it was timed at against the moving obstacles), its plan."""
         config, tunables = self.config, self.tunables
         goal, points = context.goal, candidates.points
-        N, realign = float(candidates.N[best]), bool(candidates.realign[best])
-        chosen = int(candidates.index[best])
+        path = candidates.paths[best]
+        N, realign, chosen = float(path["N"]), bool(path["realign"]), int(path["target"])
         target = goal if chosen == 0 else Goal(*frame.to_odom(targets.points[chosen]).tolist())
-        turn = float(candidates.turn[best])
+        turn = float(path["turn"])
         self._choice = (target, N)
         self._turning = realign and turn > 0.5 * config.heading_tolerance
         new_law = self._adopt(context, target, N, realign, candidates.anchored)
@@ -917,21 +945,21 @@ class FamilyAvoidance:
         return cached[2]
 
     # ------------------------------------------------------------------ layouts
-    def _layout(self, targets: int) -> tuple[FloatArray, np.ndarray, np.ndarray]:
-        """Per candidate its N, its target's index and whether it turns to face the target
-        first: for each target a path per n_values, then the navigation constant's after
-        turning (made once per number of targets; read-only)."""
+    def _layout(self, targets: int) -> np.ndarray:
+        """The _CANDIDATE records of a family of `targets` targets, turns left at 0.
+
+        For each target a path per n_values, then the navigation constant's after turning
+        (made once per number of targets; read-only).
+        """
         layout = self._layouts.get(targets)
         if layout is None:
             n_values = self.tunables.n_values
-            per = len(n_values) + 1
-            layout = (
-                np.tile(np.array([*n_values, self.config.navigation_constant]), targets),
-                np.repeat(np.arange(targets), per),
-                np.tile(np.arange(per) == per - 1, targets),
-            )
-            for array in layout:
-                array.flags.writeable = False
+            per_target = len(n_values) + 1
+            layout = np.zeros(targets * per_target, dtype=_CANDIDATE)
+            layout["N"] = np.tile(np.array([*n_values, self.config.navigation_constant]), targets)
+            layout["target"] = np.repeat(np.arange(targets), per_target)
+            layout["realign"] = np.tile(np.arange(per_target) == per_target - 1, targets)
+            layout.flags.writeable = False
             self._layouts[targets] = layout
         return layout
 
@@ -978,102 +1006,140 @@ def _angle_off(angle: float) -> float:
 
 
 @kernel(
-    f"(float64[:, :], float64[:], float64[:], {read_only('float64')}, {read_only('int64')},"
-    f" {read_only('boolean')}, float64, float64, int64)"
+    "(float64[:, :], float64[:], float64[:], readonly(Candidates), float64, float64, int64)",
+    **_PATHS,
 )
 def _family_paths(
     targets: FloatArray,
     ranges: FloatArray,
     sigmas: FloatArray,
-    N: FloatArray,
-    index: np.ndarray,
-    realign: np.ndarray,
+    layout: np.ndarray,
     heading: float,
     horizon: float,
     samples: int,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """FamilyAvoidance._candidates' paths, per candidate (N, its target's index, whether it
-    turns first): how far (rad, wrapped as angles.wrap_to_pi) its target lies from `heading`
-    and from the robot's yaw, and its points (n, samples, 2, robot frame): candidate_paths
-    (42) from a of (35)(i) facing the target, or else of (54) keeping the heading
-    (law.facing_deviation, law.continuity_deviation; compiled, in numpy's order of
-    operations)."""
-    count = index.size
-    sigma, turn, to_face = np.empty(count), np.empty(count), np.empty(count)
-    r0, n_values, a = np.empty(count), np.empty(count), np.empty(count)
+) -> tuple[np.ndarray, FloatArray]:
+    """FamilyAvoidance._candidates' paths for a `layout` of _CANDIDATE records (compiled).
+
+    Returns the records with their turns (rad, wrapped as angles.wrap_to_pi) filled in, and
+    the points (n, samples, 2, robot frame). Each path is candidate_paths (42) from a of (35)(i)
+    facing the target, or else of (54) keeping the heading (law.facing_deviation,
+    law.continuity_deviation), in numpy's order of operations.
+    """
+    paths = layout.copy()
+    count = paths.size
+    sigma, r0 = np.empty(count), np.empty(count)
+    n_values, a = np.empty(count), np.empty(count)
     for c in range(count):
-        sigma[c], r0[c], n_values[c] = sigmas[index[c]], ranges[index[c]], N[c]
-        if realign[c]:
-            a[c] = -(N[c] - 1.0) * sigma[c]
+        path = paths[c]
+        sigma[c], r0[c], n_values[c] = sigmas[path.target], ranges[path.target], path.N
+        if path.realign:
+            a[c] = -(path.N - 1.0) * sigma[c]
         else:
-            a[c] = 1.0 * heading + 0.0 - N[c] * sigma[c]
-        turn[c], to_face[c] = _angle_off(sigma[c] - heading), _angle_off(sigma[c])
+            a[c] = 1.0 * heading + 0.0 - path.N * sigma[c]
+        path.turn, path.to_face = _angle_off(sigma[c] - heading), _angle_off(sigma[c])
     points = _candidate_paths(r0, sigma, n_values, a, horizon, samples)
     for c in range(count):
         for k in range(samples):
-            points[c, k, 0] += targets[index[c], 0]
-            points[c, k, 1] += targets[index[c], 1]
-    return turn, to_face, points
+            points[c, k, 0] += targets[paths[c].target, 0]
+            points[c, k, 1] += targets[paths[c].target, 1]
+    return paths, points
+
+
+_PREVIOUS_CHOICE = np.dtype(
+    [("chosen", np.bool_), ("x", np.float64), ("y", np.float64), ("N", np.float64)]
+)
+"""The previous step's choice, if any (chosen): its target (robot frame) and its N."""
+
+_COST_WEIGHTS = np.dtype(
+    [
+        ("seconds_to_metres", np.float64),
+        ("turn_weight", np.float64),
+        ("margin_weight", np.float64),
+        ("soft_weight", np.float64),
+        ("realign_cost", np.float64),
+        ("same_target", np.float64),
+        ("n_change_cost", np.float64),
+        ("switch_cost", np.float64),
+        ("goal_preference", np.float64),
+    ]
+)
+"""FamilyTunables' cost weights, and the metres a second of turning is worth (cruise speed over
+the turn rate)."""
+
+
+def _cost_weights(config: AvoidanceSettings, tunables: FamilyTunables) -> np.ndarray:
+    """The one _COST_WEIGHTS record of this configuration."""
+    return record(
+        _COST_WEIGHTS,
+        seconds_to_metres=config.linear_speed / config.max_angular_speed,
+        turn_weight=tunables.turn_weight,
+        margin_weight=tunables.margin_weight,
+        soft_weight=tunables.soft_weight,
+        realign_cost=tunables.realign_cost,
+        same_target=tunables.same_target,
+        n_change_cost=tunables.n_change_cost,
+        switch_cost=tunables.switch_cost,
+        goal_preference=tunables.goal_preference,
+    )
+
+
+_COSTS = {**_PATHS, "Previous": _PREVIOUS_CHOICE, "Weights": _COST_WEIGHTS}
+
+
+@kernel("(Previous, float64[:, :], float64)", **_COSTS)
+def _same_targets(previous: np.ndarray, targets: FloatArray, same_target: float) -> np.ndarray:
+    """Per target whether it is the previous choice's (the goal, or within same_target of the
+    previous target: hysteresis against dithering as the navigation function's way moves with
+    the robot); none without a previous choice (compiled)."""
+    choice = previous[0]
+    same = np.zeros(targets.shape[0], dtype=np.bool_)
+    if choice.chosen:
+        for t in range(targets.shape[0]):
+            gap = math.hypot(targets[t, 0] - choice.x, targets[t, 1] - choice.y)
+            same[t] = t == 0 or gap < same_target
+    return same
 
 
 @kernel(
-    "(float64[:], float64[:], float64[:], float64[:], float64[:], float64[:],"
-    f" {read_only('boolean')}, boolean[:], {read_only('int64')}, {read_only('float64')},"
-    " float64[:, :], boolean, float64, float64, float64, float64, float64, float64, float64,"
-    " float64, float64, float64, float64, float64)"
+    "(readonly(Candidates), Measures, float64[:], float64[:], float64[:, :], Previous, Weights)",
+    **_COSTS,
 )
 def _path_costs(
+    paths: np.ndarray,
+    measures: np.ndarray,
     length: FloatArray,
     to_go: FloatArray,
-    turning: FloatArray,
-    within_margin: FloatArray,
-    uncomfortable: FloatArray,
-    turn: FloatArray,
-    realign: np.ndarray,
-    feasible: np.ndarray,
-    index: np.ndarray,
-    N: FloatArray,
     targets: FloatArray,
-    has_previous: bool,
-    previous_x: float,
-    previous_y: float,
-    previous_N: float,
-    seconds_to_metres: float,
-    turn_weight: float,
-    margin_weight: float,
-    soft_weight: float,
-    realign_cost: float,
-    same_target: float,
-    n_change_cost: float,
-    switch_cost: float,
-    goal_preference: float,
+    previous: np.ndarray,
+    weights: np.ndarray,
 ) -> FloatArray:
-    """Cost in metres per path (inf: not free): length, cost-to-go from its end, turning,
-    margins, stopping to turn; with a previous choice, changing target (a target within
-    same_target of it, or the goal, is the same: hysteresis against dithering between two ways
-    as the navigation function's way moves with the robot) or its N; less the goal
-    preference (compiled, in numpy's order of operations)."""
-    same = np.zeros(targets.shape[0], dtype=np.bool_)
-    if has_previous:
-        for t in range(targets.shape[0]):
-            gap = math.hypot(targets[t, 0] - previous_x, targets[t, 1] - previous_y)
-            same[t] = t == 0 or gap < same_target
+    """Cost in metres per path, inf where it is not free (compiled, in numpy's order of
+    operations).
+
+    The terms: its length, the cost-to-go from its end, its turning, its margins, stopping to
+    turn; with a previous choice, changing target or N; less the goal preference.
+    """
+    weight, choice = weights[0], previous[0]
+    same = _same_targets(previous, targets, weight.same_target)
     cost = np.empty(length.size)
     for c in range(length.size):
-        value = (
-            length[c]
-            + to_go[c]
-            + turn_weight * turning[c] * seconds_to_metres
-            + margin_weight * within_margin[c]
-            + soft_weight * uncomfortable[c]
-            + (realign_cost + turn[c] * seconds_to_metres if realign[c] else 0.0)
-        )
-        if has_previous:
-            change = n_change_cost * abs(N[c] - previous_N) if same[index[c]] else switch_cost
-            value = value + change
-        if index[c] == 0:
-            value = value - goal_preference
-        cost[c] = value if feasible[c] else np.inf
+        path, measure = paths[c], measures[c]
+        turning_cost = weight.turn_weight * measure.turning * weight.seconds_to_metres
+        margin_cost = weight.margin_weight * measure.within_margin
+        comfort_cost = weight.soft_weight * measure.uncomfortable
+        realign_cost = 0.0
+        if path.realign:
+            realign_cost = weight.realign_cost + path.turn * weight.seconds_to_metres
+        value = length[c] + to_go[c] + turning_cost + margin_cost + comfort_cost + realign_cost
+        if choice.chosen:
+            if same[path.target]:
+                change_cost = weight.n_change_cost * abs(path.N - choice.N)
+            else:
+                change_cost = weight.switch_cost
+            value = value + change_cost
+        if path.target == 0:
+            value = value - weight.goal_preference
+        cost[c] = value if measure.feasible else np.inf
     return cost
 
 

@@ -17,7 +17,9 @@ import pytest
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import LaserScan
 
+from pronav_core.compiled import record
 from pronav_core.navigation.config import config_for_robot
+from pronav_core.navigation.family import _PATH_LIMITS
 from pronav_core.navigation.family import _path_measures as path_measures
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.scan_processing import scan_obstacles
@@ -174,15 +176,20 @@ def test_a_path_behind_the_robot_is_judged_alike_whichever_beam_the_scan_starts_
     points = np.stack((3.0 * np.cos(angles), 3.0 * np.sin(angles)), axis=-1)[:, None, :]
     points = np.repeat(points, 2, axis=1) * np.array([[[0.5], [1.0]]])  # two samples outward
     clear = np.full(points.shape[:2], 5.0)
-    arguments = (0.0, 0.2, 0.05, 0.3, 0.0)  # contact, unseen radius, margins, heading
-    fov_pi = (-math.pi, math.pi - LDS_INCREMENT)
-    fov_zero = (0.0, 2.0 * math.pi - LDS_INCREMENT)
-    from_pi = path_measures(points, clear, arguments[0], *fov_pi, *arguments[1:])[2]
-    from_zero = path_measures(points, clear, arguments[0], *fov_zero, *arguments[1:])[2]
+
+    def feasible(fov_low: float, fov_high: float) -> np.ndarray:
+        limits = record(
+            _PATH_LIMITS, contact=0.0, fov_low=fov_low, fov_high=fov_high, unseen_radius=0.2,
+            margin=0.05, comfortable=0.3, heading=0.0,
+        )  # fmt: skip
+        return path_measures(points, clear, limits)[1]["feasible"]
+
+    from_pi = feasible(-math.pi, math.pi - LDS_INCREMENT)
+    from_zero = feasible(0.0, 2.0 * math.pi - LDS_INCREMENT)
     assert from_pi.all()
     np.testing.assert_array_equal(from_zero, from_pi)
     # a 270 deg laser mounted backwards (laser_yaw pi) sees behind, not ahead
-    back = path_measures(points, clear, 0.0, math.pi / 4, 7 * math.pi / 4, *arguments[1:])[2]
+    back = feasible(math.pi / 4, 7 * math.pi / 4)
     ahead = np.abs(angles) < math.pi / 4 - 0.05
     assert not back[ahead].any() and back[np.abs(angles) > math.pi / 4 + 0.05].all()
 

@@ -14,9 +14,18 @@ from hypothesis import strategies as st
 from scipy import ndimage
 
 from pronav_core.angles import wrap_to_pi
+from pronav_core.compiled import record
 from pronav_core.navigation.avoidance import AvoidanceContext, PaperAvoidance
 from pronav_core.navigation.config import NavigatorConfig, NavigatorConfigError, config_for_robot
-from pronav_core.navigation.family import FamilyAvoidance, free_ray_lengths, surface_clearance
+from pronav_core.navigation.family import (
+    _CANDIDATE,
+    _COST_WEIGHTS,
+    _PATH_MEASURES,
+    _PREVIOUS_CHOICE,
+    FamilyAvoidance,
+    free_ray_lengths,
+    surface_clearance,
+)
 from pronav_core.navigation.family import _family_paths as family_paths
 from pronav_core.navigation.family import _path_costs as path_costs
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, los_rate
@@ -210,11 +219,11 @@ def test_the_familys_paths_are_the_laws_formulas_to_the_bit() -> None:
         index = np.repeat(np.arange(targets.shape[0]), per)
         realign = np.tile(np.arange(per) == per - 1, targets.shape[0])
         heading = float(rng.choice([0.0, -0.0, rng.uniform(-math.pi, math.pi)]))
-        for array in (N, index, realign):
-            array.flags.writeable = False
-        turn, to_face, points = family_paths(
-            targets, ranges, sigmas, N, index, realign, heading, 4.0, 16
-        )
+        layout = np.zeros(index.size, dtype=_CANDIDATE)
+        layout["N"], layout["target"], layout["realign"] = N, index, realign
+        layout.flags.writeable = False
+        paths, points = family_paths(targets, ranges, sigmas, layout, heading, 4.0, 16)
+        turn, to_face = paths["turn"], paths["to_face"]
         expected_sigma = sigmas[index]
         a = np.where(
             realign,
@@ -247,14 +256,33 @@ def test_the_familys_costs_are_the_weighted_sum_to_the_bit() -> None:
         length, to_go, turning, within, uncomfortable, turn = terms
         previous = rng.uniform(-4.0, 4.0, 2) if rng.random() < 0.7 else None
         previous_N, s2m = float(rng.choice([2.0, 4.0])), 0.4
-        for array in (N, index, realign):
-            array.flags.writeable = False
-        cost = path_costs(
-            length, to_go, turning, within, uncomfortable, turn, realign, feasible, index, N,
-            targets, previous is not None, *(previous if previous is not None else (0.0, 0.0)),
-            previous_N, s2m, *weights,
-        )  # fmt: skip
+        paths = np.zeros(count, dtype=_CANDIDATE)
+        paths["N"], paths["target"], paths["realign"], paths["turn"] = N, index, realign, turn
+        paths.flags.writeable = False
+        measures = np.zeros(count, dtype=_PATH_MEASURES)
+        measures["turning"], measures["feasible"] = turning, feasible
+        measures["within_margin"], measures["uncomfortable"] = within, uncomfortable
         turn_w, margin_w, soft_w, realign_cost, same_target, n_cost, switch, preference = weights
+        choice = record(
+            _PREVIOUS_CHOICE,
+            chosen=previous is not None,
+            x=previous[0] if previous is not None else 0.0,
+            y=previous[1] if previous is not None else 0.0,
+            N=previous_N,
+        )
+        cost_weights = record(
+            _COST_WEIGHTS,
+            seconds_to_metres=s2m,
+            turn_weight=turn_w,
+            margin_weight=margin_w,
+            soft_weight=soft_w,
+            realign_cost=realign_cost,
+            same_target=same_target,
+            n_change_cost=n_cost,
+            switch_cost=switch,
+            goal_preference=preference,
+        )
+        cost = path_costs(paths, measures, length, to_go, targets, choice, cost_weights)
         expected = (
             length
             + to_go
