@@ -64,7 +64,12 @@ from pronav_core.navigation.moving import (
     disc_clearances,
     path_arrivals,
 )
-from pronav_core.navigation.navigation_function import CostToGo, ObstacleMemory, cost_to_go
+from pronav_core.navigation.navigation_function import (
+    CostToGo,
+    GridSettings,
+    ObstacleMemory,
+    cost_to_go,
+)
 from pronav_core.navigation.scan_processing import WRAP_TOLERANCE, ScanObstacles
 from pronav_core.navigation.tunables import tunable
 from pronav_core.paper.law import deviation_for_constant, facing_deviation
@@ -405,6 +410,18 @@ class CandidateFamily:
     realign: np.ndarray
 
 
+def _grid_settings(config: AvoidanceSettings, tunables: FamilyTunables) -> GridSettings:
+    """The navigation function's grid, from the nf_ tunables and the robot's radius."""
+    return GridSettings(
+        cell=tunables.nf_cell,
+        half_width=tunables.nf_half_width,
+        inflation=tunables.nf_inflation * config.robot_radius,
+        depth=tunables.nf_depth,
+        caution=tunables.nf_caution * config.robot_radius,
+        caution_cost=tunables.nf_caution_cost,
+    )
+
+
 class _RobotFrame:
     """The robot frame at one pose: odometry-frame points in and out."""
 
@@ -526,6 +543,7 @@ class FamilyAvoidance:
         self._directions = (np.empty(0), np.empty((0, 2)))
         self._layouts: dict[int, np.ndarray] = {}
         self._weights = _cost_weights(config, self.tunables)
+        self._grid = _grid_settings(config, self.tunables)
         self.reset()
 
     def reset(self) -> None:
@@ -920,17 +938,7 @@ class FamilyAvoidance:
                 ),
             )
             ctg = cost_to_go(
-                odom,
-                (pose.x, pose.y),
-                (goal.x, goal.y),
-                cell=tunables.nf_cell,
-                half_width=tunables.nf_half_width,
-                inflation=tunables.nf_inflation * self.config.robot_radius,
-                depth=tunables.nf_depth,
-                caution=tunables.nf_caution * self.config.robot_radius,
-                caution_cost=tunables.nf_caution_cost,
-                remembered=self._memory,
-                time=context.time,
+                odom, (pose.x, pose.y), (goal.x, goal.y), self._grid, self._memory, context.time
             )
             self._ctg, self._ctg_time = ctg, context.time
         return ctg

@@ -14,13 +14,14 @@ times per second, not at every control step.
 
 from __future__ import annotations
 
+import functools
 import heapq
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from pronav_core.compiled import kernel, read_only
+from pronav_core.compiled import kernel, read_only, record
 from pronav_core.types import FloatArray
 
 _DIAGONAL = math.sqrt(2.0)
@@ -87,11 +88,20 @@ class CostToGo:
         """Cost-to-go at points (..., 2) of the frame of a robot at (x, y) heading (cos_yaw,
         sin_yaw) in the odometry frame."""
         flat = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
-        value: FloatArray = _cost_at(
-            self.values, self.origin[0], self.origin[1], self.cell, *self.goal, flat,
-            x, y, cos_yaw, sin_yaw,
-        ).reshape(np.shape(points)[:-1])  # fmt: skip
-        return value
+        value: FloatArray = _cost_at(self.values, self.grid, flat, x, y, cos_yaw, sin_yaw)
+        return value.reshape(np.shape(points)[:-1])
+
+    @functools.cached_property
+    def grid(self) -> np.ndarray:
+        """The grid's origin and cell and the goal, as a _GRID record for the kernels."""
+        return record(
+            _GRID,
+            origin_x=self.origin[0],
+            origin_y=self.origin[1],
+            cell=self.cell,
+            goal_x=self.goal[0],
+            goal_y=self.goal[1],
+        )
 
     def descend(self, start: tuple[float, float], distance: float) -> tuple[float, float]:
         """The point reached from `start` by `distance` (m) of steepest descent on the grid."""
@@ -102,17 +112,22 @@ class CostToGo:
         return self.origin[0] + self.cell * i, self.origin[1] + self.cell * j
 
 
-@kernel(
-    "(float64[:, :], float64, float64, float64, float64, float64, float64[:, :], float64,"
-    " float64, float64, float64)"
+_GRID = np.dtype(
+    [
+        ("origin_x", np.float64),
+        ("origin_y", np.float64),
+        ("cell", np.float64),
+        ("goal_x", np.float64),
+        ("goal_y", np.float64),
+    ]
 )
+"""A CostToGo's grid as `_cost_at` takes it: the centre of cell (0, 0), the cell (m), the goal."""
+
+
+@kernel("(float64[:, :], Grid, float64[:, :], float64, float64, float64, float64)", Grid=_GRID)
 def _cost_at(
     values: FloatArray,
-    origin_x: float,
-    origin_y: float,
-    cell: float,
-    goal_x: float,
-    goal_y: float,
+    grids: np.ndarray,
     points: FloatArray,
     frame_x: float,
     frame_y: float,
@@ -122,6 +137,9 @@ def _cost_at(
     """CostToGo.at_local for points (k, 2) (compiled): the value of the cell nearest each point
     (in the odometry frame), the straight distance to the goal off the grid (and for NaN
     points)."""
+    grid = grids[0]
+    origin_x, origin_y, cell = grid.origin_x, grid.origin_y, grid.cell
+    goal_x, goal_y = grid.goal_x, grid.goal_y
     rows, columns = values.shape
     value = np.empty(points.shape[0])
     at_origin = frame_x == 0.0 and frame_y == 0.0 and cos_yaw == 1.0 and sin_yaw == 0.0
@@ -215,10 +233,12 @@ class ObstacleMemory:
         x, y, yaw = robot
         self._recentre(x, y)
         assert self._origin is not None
+        laser = record(
+            _LASER_BEAMS, x=x, y=y, yaw=yaw, angle_min=beams[0], angle_increment=beams[1]
+        )
         _forget_seen_through(
-            self._seen, *self._origin, self.cell, x, y, yaw, beams[0], beams[1],
-            np.require(beams[2], np.float64),
-        )  # fmt: skip
+            self._seen, *self._origin, self.cell, laser, np.require(beams[2], np.float64)
+        )
         i = np.rint((points[:, 0] - self._origin[0]) / self.cell).astype(np.intp)
         j = np.rint((points[:, 1] - self._origin[1]) / self.cell).astype(np.intp)
         keep = (i >= 0) & (i < self.size) & (j >= 0) & (j < self.size)
@@ -240,17 +260,36 @@ class ObstacleMemory:
         return out
 
 
+_LASER_BEAMS = np.dtype(
+    [
+        ("x", np.float64),
+        ("y", np.float64),
+        ("yaw", np.float64),
+        ("angle_min", np.float64),
+        ("angle_increment", np.float64),
+    ]
+)
+"""The laser's pose (odometry frame) and its beams' angles (laser frame)."""
+
+
 @kernel(
-    "(float64[:, :], float64, float64, float64, float64, float64, float64, float64, float64,"
-    f" {read_only('float64')})"
+    f"(float64[:, :], float64, float64, float64, Laser, {read_only('float64')})",
+    Laser=_LASER_BEAMS,
 )
 def _forget_seen_through(
-    seen: FloatArray, origin_x: float, origin_y: float, cell: float, x: float, y: float,
-    yaw: float, angle_min: float, angle_increment: float, free_ranges: FloatArray,
-) -> None:  # fmt: skip
-    """ObstacleMemory.update's forgetting (compiled): each remembered cell nearer the laser (at
-    x, y, yaw) than its beam's free range, less a cell, is forgotten (-inf); cells not
-    remembered are left as they are."""
+    seen: FloatArray,
+    origin_x: float,
+    origin_y: float,
+    cell: float,
+    lasers: np.ndarray,
+    free_ranges: FloatArray,
+) -> None:
+    """ObstacleMemory.update's forgetting (compiled): each remembered cell nearer the laser
+    than its beam's free range, less a cell, is forgotten (-inf); cells not remembered are
+    left as they are."""
+    laser = lasers[0]
+    x, y, yaw = laser.x, laser.y, laser.yaw
+    angle_min, angle_increment = laser.angle_min, laser.angle_increment
     beams = free_ranges.size
     period = 2 * math.pi / angle_increment  # a full turn, in beams
     for i in range(seen.shape[0]):
@@ -265,66 +304,102 @@ def _forget_seen_through(
                 seen[i, j] = -np.inf
 
 
+@dataclass(frozen=True)
+class GridSettings:
+    """How `cost_to_go` builds its grid, in metres.
+
+    cell: the grid's cell; half_width: the grid spans the robot +- this. Cells within
+    `inflation` of a return are blocked, and so are those up to `depth` behind it. Crossing a
+    cell within `caution` of a return costs (1 + caution_cost) times its length.
+    """
+
+    cell: float
+    half_width: float
+    inflation: float
+    depth: float = 0.0
+    caution: float = 0.0
+    caution_cost: float = 0.0
+
+
 def cost_to_go(
     points: FloatArray,
     robot: tuple[float, float],
     goal: tuple[float, float],
-    *,
-    cell: float,
-    half_width: float,
-    inflation: float,
-    depth: float = 0.0,
-    caution: float = 0.0,
-    caution_cost: float = 0.0,
+    settings: GridSettings,
     remembered: ObstacleMemory | None = None,
     time: float = 0.0,
 ) -> CostToGo:
     """The navigation function around `robot` for scan returns `points` (k, 2), odometry frame.
 
-    Cells within `inflation` (m) of a return (or of a remembered one) are blocked, and so are
-    those up to `depth` (m) behind each return along its beam: the laser sees only the near face
-    of an obstacle, which has some thickness (a wall seen from one side must not look like a
-    line the way can cross just behind). Crossing a cell within `caution` (m) of a return costs
-    (1 + caution_cost) times its length, so the way prefers wide passages. A blocked cell takes
-    the value of its best free neighbour plus one cell, so that a point just inside the
-    inflation still has a finite, larger cost instead of none.
+    Cells near a return (or a remembered one) are blocked, and so are those just behind each
+    return along its beam. The laser sees only the near face of an obstacle, which has some
+    thickness: a wall seen from one side must not look like a line the way can cross just
+    behind. Cells near a return cost more to cross, so the way prefers wide passages. A
+    blocked cell takes the value of its best free neighbour plus one cell, so that a point
+    just inside the inflation still has a finite, larger cost.
     """
-    size = 2 * math.ceil(half_width / cell) + 1
+    cell = settings.cell
+    size = 2 * math.ceil(settings.half_width / cell) + 1
     origin = (robot[0] - cell * (size // 2), robot[1] - cell * (size // 2))
     occupied = (
         np.zeros((size, size), dtype=bool)
         if remembered is None
         else remembered.occupied(time, origin, size)
     )
-    if points.shape[0] and depth > 0.0:
-        away = points - np.array(robot)
-        away /= np.maximum(np.hypot(away[:, 0], away[:, 1]), 1e-9)[:, None]
-        steps = np.arange(1, math.ceil(depth / cell) + 1) * cell
-        points = np.concatenate([points, *(points + step * away for step in steps)])
-    if points.shape[0]:
-        i = np.rint((points[:, 0] - origin[0]) / cell).astype(np.intp)
-        j = np.rint((points[:, 1] - origin[1]) / cell).astype(np.intp)
-        keep = (i >= 0) & (i < size) & (j >= 0) & (j < size)
-        occupied[i[keep], j[keep]] = True
-    blocked, weight = _near_returns(occupied, cell, inflation, caution, caution_cost)
+    _occupy(occupied, _with_far_sides(points, robot, settings), origin, cell)
+    blocked, weight = _near_returns(
+        occupied, cell, settings.inflation, settings.caution, settings.caution_cost
+    )
     free = ~blocked
-    # the way enters the grid where the way to the goal starts
-    goal_i = round((goal[0] - origin[0]) / cell)
-    goal_j = round((goal[1] - origin[1]) / cell)
-    if 0 <= goal_i < size and 0 <= goal_j < size and free[goal_i, goal_j]:
-        entry = np.array([goal_i * size + goal_j])
-        entry_cost = np.zeros(1)
-    else:
-        border = np.zeros((size, size), dtype=bool)
-        border[[0, -1], :] = True
-        border[:, [0, -1]] = True
-        entry = np.flatnonzero(border & free)
-        entry_x = origin[0] + cell * np.arange(size)[entry // size]
-        entry_y = origin[1] + cell * np.arange(size)[entry % size]
-        entry_cost = np.hypot(entry_x - goal[0], entry_y - goal[1]) / cell
+    entry, entry_cost = _entries(free, origin, goal, cell)
     distance = _grid_distances(free, weight, entry.astype(np.int64), entry_cost)
     values = _enter_blocked(distance * cell, blocked, cell)
     return CostToGo(origin, cell, values, goal)
+
+
+def _with_far_sides(
+    points: FloatArray, robot: tuple[float, float], settings: GridSettings
+) -> FloatArray:
+    """The returns (k, 2) and, up to `depth` behind each along its beam, a point per cell."""
+    if not (points.shape[0] and settings.depth > 0.0):
+        return points
+    cell = settings.cell
+    away = points - np.array(robot)
+    away /= np.maximum(np.hypot(away[:, 0], away[:, 1]), 1e-9)[:, None]
+    steps = np.arange(1, math.ceil(settings.depth / cell) + 1) * cell
+    return np.concatenate([points, *(points + step * away for step in steps)])
+
+
+def _occupy(
+    occupied: np.ndarray, points: FloatArray, origin: tuple[float, float], cell: float
+) -> None:
+    """Mark in `occupied` (size x size, from `origin`) the cells of the points on the grid."""
+    if not points.shape[0]:
+        return
+    size = occupied.shape[0]
+    i = np.rint((points[:, 0] - origin[0]) / cell).astype(np.intp)
+    j = np.rint((points[:, 1] - origin[1]) / cell).astype(np.intp)
+    keep = (i >= 0) & (i < size) & (j >= 0) & (j < size)
+    occupied[i[keep], j[keep]] = True
+
+
+def _entries(
+    free: np.ndarray, origin: tuple[float, float], goal: tuple[float, float], cell: float
+) -> tuple[np.ndarray, FloatArray]:
+    """Where the way enters the grid (flat indices) and at what cost (cells): the goal's cell
+    if it is on the grid and free, else every free border cell at its distance to the goal."""
+    size = free.shape[0]
+    goal_i = round((goal[0] - origin[0]) / cell)
+    goal_j = round((goal[1] - origin[1]) / cell)
+    if 0 <= goal_i < size and 0 <= goal_j < size and free[goal_i, goal_j]:
+        return np.array([goal_i * size + goal_j]), np.zeros(1)
+    border = np.zeros((size, size), dtype=bool)
+    border[[0, -1], :] = True
+    border[:, [0, -1]] = True
+    entry = np.flatnonzero(border & free)
+    entry_x = origin[0] + cell * np.arange(size)[entry // size]
+    entry_y = origin[1] + cell * np.arange(size)[entry % size]
+    return entry, np.hypot(entry_x - goal[0], entry_y - goal[1]) / cell
 
 
 @kernel("(boolean[:, :], float64, float64, float64, float64)")

@@ -91,6 +91,7 @@ from pronav_core.navigation.moving import MovingObstacles
 from pronav_core.navigation.safety import (
     SafetyTunables,
     SafetyVerdict,
+    Surroundings,
     plausible,
     safe_command,
 )
@@ -707,14 +708,17 @@ class Navigator:
             return SafetyVerdict(command, False, False)
         pose, obstacles = observation.pose, view.obstacles
         velocity = observation.velocity
-        return safe_command(
-            command,
-            Command(velocity.v, velocity.w),
+        surroundings = Surroundings(
             obstacles.points_from(pose),
             obstacles.fov_from(pose),
             obstacles.range_max,
             (view.moving if view.guarded is None else view.guarded).seen_from(pose),
             observation.time,
+        )
+        return safe_command(
+            command,
+            Command(velocity.v, velocity.w),
+            surroundings,
             self.config,
             dt,
             self.tunables.safety,

@@ -253,14 +253,27 @@ def freest_direction(
     return float(directions[int(np.argmax(room - 0.1 * np.abs(directions)))])
 
 
+@dataclass(frozen=True)
+class Surroundings:
+    """What the safety layer checks a command against, in the robot frame at the pose the
+    command is chosen for.
+
+    points: the scan's returns (k, 2); fov: the directions (rad) of its first and last beam;
+    range_max: its range. moving: the moving obstacles, predicted from their time; now: the
+    time of that pose.
+    """
+
+    points: FloatArray
+    fov: tuple[float, float]
+    range_max: float
+    moving: MovingObstacles
+    now: float
+
+
 def safe_command(
     wanted: Command,
     measured: Command,
-    points: FloatArray,
-    fov: tuple[float, float],
-    range_max: float,
-    moving: MovingObstacles,
-    now: float,
+    surroundings: Surroundings,
     config: SafetyLimits,
     period: float,
     tunables: SafetyTunables,
@@ -268,10 +281,10 @@ def safe_command(
     """The wanted command, or the fastest share of it whose motion and stop are free, or a
     stop at the limits (module doc).
 
-    measured: the base's (v, w) now; points: the scan's returns in the robot frame at the pose
-    the command is chosen for; moving: the moving obstacles in that frame, predicted from their
-    time; now: the time of that pose; period: the control period (s) the command is held.
+    measured: the base's (v, w) now; period: the control period (s) the command is held.
     """
+    points, moving, now = surroundings.points, surroundings.moving, surroundings.now
+    fov, range_max = surroundings.fov, surroundings.range_max
     if wanted.v <= 0.0 and measured.v <= tunables.creep_speed:
         return SafetyVerdict(wanted, False, False)  # turning in place sweeps no new area
     radius = config.robot_radius + tunables.contact_margin
@@ -303,6 +316,7 @@ def safe_command(
 __all__ = [
     "SafetyTunables",
     "SafetyVerdict",
+    "Surroundings",
     "blocked_motions",
     "freest_direction",
     "safe_command",

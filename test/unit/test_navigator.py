@@ -29,7 +29,7 @@ from pronav_core.navigation.family import (
 from pronav_core.navigation.family import _family_paths as family_paths
 from pronav_core.navigation.family import _path_costs as path_costs
 from pronav_core.navigation.guidance import LawParameters, candidate_paths, los_rate
-from pronav_core.navigation.navigation_function import ObstacleMemory, cost_to_go
+from pronav_core.navigation.navigation_function import GridSettings, ObstacleMemory, cost_to_go
 from pronav_core.navigation.navigation_function import _near_returns as near_returns
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.scan_processing import scan_obstacles, valid_beams
@@ -548,9 +548,8 @@ def test_free_rays_and_surface_clearance_agree_with_marching_and_direct_distance
 
 def test_navigation_function_goes_round_a_wall() -> None:
     wall = np.stack((np.full(41, 3.0), np.linspace(-2.0, 2.0, 41)), axis=-1)
-    field = cost_to_go(
-        wall, (0.0, 0.0), (6.0, 0.0), cell=0.25, half_width=5.0, inflation=0.2, depth=0.5
-    )
+    settings = GridSettings(cell=0.25, half_width=5.0, inflation=0.2, depth=0.5)
+    field = cost_to_go(wall, (0.0, 0.0), (6.0, 0.0), settings)
     here = field.at(np.array([[0.0, 0.0]]))[0]
     assert here > 6.0 + 1.0  # longer than the straight line through the wall
     way = field.descend((0.0, 0.0), 2.5)

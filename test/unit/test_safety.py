@@ -22,6 +22,7 @@ from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.safety import (
     SafetyTunables,
     SafetyVerdict,
+    Surroundings,
     blocked_motions,
     safe_command,
     stopping_motions,
@@ -55,7 +56,8 @@ def verdict(
     moving: MovingObstacles = NONE,
     config: NavigatorConfig = CONFIG,
 ) -> SafetyVerdict:
-    return safe_command(wanted, measured, points, FOV, 10.0, moving, 0.0, config, 0.05, SAFETY)
+    surroundings = Surroundings(points, FOV, 10.0, moving, 0.0)
+    return safe_command(wanted, measured, surroundings, config, 0.05, SAFETY)
 
 
 def stop_is_free(
