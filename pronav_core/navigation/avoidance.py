@@ -252,21 +252,9 @@ class PaperAvoidance:
         goal_range: float,
     ) -> Guidance:
         """G1 in the free direction nearest the goal's LOS, (N1, a1) by (54)."""
-        config = self.config
         pose, law, goal = context.pose, context.law, context.goal
-        obstacles = context.obstacles
-        assert obstacles is not None
         robot = np.array([pose.x, pose.y])
-        histogram = sector_histogram(robot, circles, self.tunables.sectors)
-        directions = free_directions(histogram)
-        relative = (directions - pose.yaw + math.pi) % (2.0 * math.pi) - math.pi
-        first, last = obstacles.fov
-        if first < -math.pi - WRAP_TOLERANCE or last > math.pi + WRAP_TOLERANCE:  # modulo 2 pi
-            seen = (relative - first) % (2.0 * math.pi) <= last - first
-        else:
-            seen = (relative >= first) & (relative <= last)
-        directions = directions[seen]
-        directions = directions[self._moving_contact(context, directions) >= self._moving_horizon()]
+        directions = self._seen_free_directions(context, circles)
         if directions.size == 0:
             return Guidance(
                 law, avoiding=self._subgoal is not None, diagnostics={"event": "no free direction"}
@@ -285,8 +273,39 @@ class PaperAvoidance:
         )
         subgoal = Goal(pose.x + reach * math.cos(direction), pose.y + reach * math.sin(direction))
         self._subgoal = subgoal
-        # (54) with N1 = N; a sharper N when the path (42) to G1 would cut an obstacle
-        N = config.navigation_constant
+        return Guidance(
+            law.switched(
+                subgoal, self._subgoal_constant(context, circles, subgoal, reach), pose.x, pose.y
+            ),
+            avoiding=True,
+            diagnostics={"event": "subgoal", "free_directions": float(directions.size)},
+        )
+
+    def _seen_free_directions(self, context: AvoidanceContext, circles: Circles) -> FloatArray:
+        """The free directions (odometry frame) of the sector histogram that the laser sees and
+        no moving obstacle closes within the horizon."""
+        pose, obstacles = context.pose, context.obstacles
+        assert obstacles is not None
+        robot = np.array([pose.x, pose.y])
+        histogram = sector_histogram(robot, circles, self.tunables.sectors)
+        directions = free_directions(histogram)
+        relative = (directions - pose.yaw + math.pi) % (2.0 * math.pi) - math.pi
+        first, last = obstacles.fov
+        if first < -math.pi - WRAP_TOLERANCE or last > math.pi + WRAP_TOLERANCE:  # modulo 2 pi
+            seen = (relative - first) % (2.0 * math.pi) <= last - first
+        else:
+            seen = (relative >= first) & (relative <= last)
+        directions = directions[seen]
+        result: FloatArray = directions[
+            self._moving_contact(context, directions) >= self._moving_horizon()
+        ]
+        return result
+
+    def _subgoal_constant(
+        self, context: AvoidanceContext, circles: Circles, subgoal: Goal, reach: float
+    ) -> float:
+        """N1 of (54): N, or a sharper one when the path (42) to G1 would cut an obstacle."""
+        config, pose, law = self.config, context.pose, context.law
         for factor in self.tunables.n_steps:
             new_law = law.switched(subgoal, factor * config.navigation_constant, pose.x, pose.y)
             path = candidate_paths(
@@ -298,13 +317,8 @@ class PaperAvoidance:
                 config.path_samples,
             ) + np.array([subgoal.x, subgoal.y])
             if path_clearance(path, circles)[0] > 0.0:
-                N = new_law.N
-                break
-        return Guidance(
-            law.switched(subgoal, N, pose.x, pose.y),
-            avoiding=True,
-            diagnostics={"event": "subgoal", "free_directions": float(directions.size)},
-        )
+                return new_law.N
+        return config.navigation_constant
 
 
 __all__ = [

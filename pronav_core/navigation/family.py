@@ -435,9 +435,11 @@ class _RobotFrame:
             [self.cos_yaw * dx + self.sin_yaw * dy, -self.sin_yaw * dx + self.cos_yaw * dy]
         )
 
-    def cost_to_go(self, ctg: CostToGo, points: FloatArray) -> FloatArray:
+    def cost_to_go(self, navigation_function: CostToGo, points: FloatArray) -> FloatArray:
         """The cost-to-go at robot-frame points (..., 2)."""
-        return ctg.at_local(points, self.pose.x, self.pose.y, self.cos_yaw, self.sin_yaw)
+        return navigation_function.at_local(
+            points, self.pose.x, self.pose.y, self.cos_yaw, self.sin_yaw
+        )
 
     def to_odom(self, points: FloatArray) -> FloatArray:
         flat = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
@@ -550,9 +552,11 @@ class FamilyAvoidance:
         tunables = self.tunables
         self._choice: tuple[Goal, float] | None = None  # the last target (odom) and its N
         self._turning = False  # turning in place toward the chosen target
-        self._ctg: CostToGo | None = None
-        self._ctg_time = -math.inf
-        self._way_cache: tuple[CostToGo, tuple[int, int, float], tuple[float, float]] | None = None
+        self._navigation_function: CostToGo | None = None
+        self._navigation_function_time = -math.inf
+        self._way_point_cache: (
+            tuple[CostToGo, tuple[int, int, float], tuple[float, float]] | None
+        ) = None
         self._memory = ObstacleMemory(
             tunables.nf_cell, tunables.memory_half_width, tunables.memory_time
         )
@@ -571,14 +575,14 @@ class FamilyAvoidance:
                 return turning
         frame = _RobotFrame(context.pose)
         horizon = min(self.config.active_region, obstacles.range_max)
-        ctg = self._cost_to_go(context, obstacles)
+        navigation_function = self._cost_to_go(context, obstacles)
         near = self._near_circles(obstacles, horizon)
         directions, units = self._directions_for(obstacles.fov)
         reach = self._free_reach(units, near, horizon)
-        targets = self._targets(context, frame, ctg, reach, units, horizon)
+        targets = self._targets(context, frame, navigation_function, reach, units, horizon)
         candidates = self._candidates(context, targets, horizon)
         clearance = self._clearance(candidates.points, near, obstacles.fov, candidates.heading)
-        cost = self._cost(frame, ctg, targets, candidates, clearance)
+        cost = self._cost(frame, navigation_function, targets, candidates, clearance)
         diagnostics: dict[str, float | str] = {
             "candidates": float(cost.size),
             "feasible": float(clearance.feasible.sum()),
@@ -589,7 +593,11 @@ class FamilyAvoidance:
             options = np.where(timed.blocked, np.inf, cost[None, :] + timed.cost)
             row, best = divmod(int(np.argmin(options)), cost.size)
             diagnostics["feasible"] = float(np.isfinite(options).any(axis=0).sum())
-            if timed.wait_free and timed.wait_cost + self._here(frame, ctg) < options[row, best]:
+            if (
+                timed.wait_free
+                and timed.wait_cost + self._cost_to_go_here(frame, navigation_function)
+                < options[row, best]
+            ):
                 self.last_family = candidates.family(options[row])
                 return self._wait(context, diagnostics)
             if np.isfinite(options[row, best]) or not np.isfinite(cost).any():
@@ -606,9 +614,7 @@ class FamilyAvoidance:
         self.last_family = candidates.family(cost)
         if not np.isfinite(cost[best]):
             return self._turn_to_free(context, directions, reach, diagnostics)
-        return self._follow(
-            context, frame, targets, candidates, clearance, cost, best, share, diagnostics
-        )
+        return self._follow(context, targets, candidates, clearance, cost, best, share, diagnostics)
 
     # ------------------------------------------------------------------ stages
     def _continue_turn(self, context: AvoidanceContext) -> Guidance | None:
@@ -650,7 +656,7 @@ class FamilyAvoidance:
         self,
         context: AvoidanceContext,
         frame: _RobotFrame,
-        ctg: CostToGo,
+        navigation_function: CostToGo,
         reach: FloatArray,
         units: FloatArray,
         horizon: float,
@@ -659,12 +665,16 @@ class FamilyAvoidance:
         least cost-to-go, and the previous target while it is not reached (robot frame)."""
         tunables, goal, pose = self.tunables, context.goal, context.pose
         ends = reach[:, None] * units
-        per = len(tunables.n_values) + 1
+        paths_per_target = len(tunables.n_values) + 1
         estimate = np.where(
-            reach >= tunables.min_subgoal_range, reach + frame.cost_to_go(ctg, ends), np.inf
+            reach >= tunables.min_subgoal_range,
+            reach + frame.cost_to_go(navigation_function, ends),
+            np.inf,
         )
-        ends = ends[sector_minima(estimate, max(self.config.family_candidates // per - 3, 1))]
-        way = frame.to_local(*self._way(ctg, pose.x, pose.y, horizon))
+        ends = ends[
+            sector_minima(estimate, max(self.config.family_candidates // paths_per_target - 3, 1))
+        ]
+        way = frame.to_local(*self._way_point(navigation_function, pose.x, pose.y, horizon))
         rows = [frame.to_local(goal.x, goal.y)[None, :], way[None, :], ends]
         if self._choice is not None and self._choice[0] != goal:
             previous = frame.to_local(self._choice[0].x, self._choice[0].y)
@@ -727,7 +737,7 @@ class FamilyAvoidance:
     def _cost(
         self,
         frame: _RobotFrame,
-        ctg: CostToGo,
+        navigation_function: CostToGo,
         targets: _Targets,
         candidates: _Candidates,
         clearance: _Clearance,
@@ -747,7 +757,7 @@ class FamilyAvoidance:
             candidates.paths,
             clearance.measures,
             clearance.steps.sum(axis=1),
-            frame.cost_to_go(ctg, candidates.points[:, -1]),
+            frame.cost_to_go(navigation_function, candidates.points[:, -1]),
             targets.points,
             previous_choice,
             self._weights,
@@ -830,9 +840,9 @@ class FamilyAvoidance:
             self.tunables.encounter_distance,
         )
 
-    def _here(self, frame: _RobotFrame, ctg: CostToGo) -> float:
+    def _cost_to_go_here(self, frame: _RobotFrame, navigation_function: CostToGo) -> float:
         """The cost-to-go from where the robot is."""
-        return float(frame.cost_to_go(ctg, np.zeros((1, 2)))[0])
+        return float(frame.cost_to_go(navigation_function, np.zeros((1, 2)))[0])
 
     def _wait(self, context: AvoidanceContext, diagnostics: dict[str, float | str]) -> Guidance:
         """Stop here and let the moving obstacles pass: the law kept, no speed."""
@@ -847,7 +857,6 @@ class FamilyAvoidance:
     def _follow(
         self,
         context: AvoidanceContext,
-        frame: _RobotFrame,
         targets: _Targets,
         candidates: _Candidates,
         clearance: _Clearance,
@@ -859,6 +868,7 @@ class FamilyAvoidance:
         """The chosen path's law, its speed from the clearance ahead (and the share of the
         cruise speed it was timed at against the moving obstacles), its plan."""
         config, tunables = self.config, self.tunables
+        frame = _RobotFrame(context.pose)
         goal, points = context.goal, candidates.points
         path = candidates.paths[best]
         N, realign, chosen = float(path["N"]), bool(path["realign"]), int(path["target"])
@@ -908,13 +918,19 @@ class FamilyAvoidance:
     def _cost_to_go(self, context: AvoidanceContext, obstacles: ScanObstacles) -> CostToGo:
         """The navigation function, refreshed every nf_period or when the goal or robot moved."""
         tunables, pose, goal = self.tunables, context.pose, context.goal
-        ctg = self._ctg
+        navigation_function = self._navigation_function
         centre = tunables.nf_cell * math.ceil(tunables.nf_half_width / tunables.nf_cell)
         if (
-            ctg is None
-            or not 0.0 <= context.time - self._ctg_time < tunables.nf_period
-            or math.hypot(goal.x - ctg.goal[0], goal.y - ctg.goal[1]) > tunables.nf_cell
-            or max(abs(pose.x - ctg.origin[0] - centre), abs(pose.y - ctg.origin[1] - centre))
+            navigation_function is None
+            or not 0.0 <= context.time - self._navigation_function_time < tunables.nf_period
+            or math.hypot(
+                goal.x - navigation_function.goal[0], goal.y - navigation_function.goal[1]
+            )
+            > tunables.nf_cell
+            or max(
+                abs(pose.x - navigation_function.origin[0] - centre),
+                abs(pose.y - navigation_function.origin[1] - centre),
+            )
             > 0.5 * tunables.nf_half_width
         ):
             cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
@@ -937,19 +953,28 @@ class FamilyAvoidance:
                     obstacles.free_ranges,
                 ),
             )
-            ctg = cost_to_go(
+            navigation_function = cost_to_go(
                 odom, (pose.x, pose.y), (goal.x, goal.y), self._grid, self._memory, context.time
             )
-            self._ctg, self._ctg_time = ctg, context.time
-        return ctg
+            self._navigation_function, self._navigation_function_time = (
+                navigation_function,
+                context.time,
+            )
+        return navigation_function
 
-    def _way(self, ctg: CostToGo, x: float, y: float, horizon: float) -> tuple[float, float]:
+    def _way_point(
+        self, navigation_function: CostToGo, x: float, y: float, horizon: float
+    ) -> tuple[float, float]:
         """The navigation function's way point, computed once per grid and robot cell."""
         cell = self.tunables.nf_cell
         key = (round(x / cell), round(y / cell), horizon)
-        cached = self._way_cache
-        if cached is None or cached[0] is not ctg or cached[1] != key:
-            cached = self._way_cache = (ctg, key, ctg.descend((x, y), horizon))
+        cached = self._way_point_cache
+        if cached is None or cached[0] is not navigation_function or cached[1] != key:
+            cached = self._way_point_cache = (
+                navigation_function,
+                key,
+                navigation_function.descend((x, y), horizon),
+            )
         return cached[2]
 
     # ------------------------------------------------------------------ layouts
