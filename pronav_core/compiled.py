@@ -1,22 +1,16 @@
-"""Compiled kernels: the few inner loops where numpy's per-call cost outweighs the arithmetic.
+"""Compiled kernels: the inner loops where numpy's per-call cost outweighs the arithmetic.
 
-A navigator step works on small arrays (five speed shares, a dozen samples of a stop, a few
-hundred nearby returns), where each numpy call costs microseconds whatever its size, or builds
-large temporaries for one minimum (obstacles x shares x paths x samples). `kernel` compiles such
-a loop with numba (nopython: no Python object inside) for the argument types it names, when its
-module is imported. The machine code is cached on disk, beside the module or, where the package
-is installed read-only, in numba's user cache; with neither writable it is compiled at every
-start, with a warning. A process thus pays the load once, before a node is ready, never at its
-first step: 1.4 to 1.8 s on a 2-core development machine, numba's import (0.5 s) and the set-up
-of its compiler, which even cached code needs. What does not step the navigator (the simulator,
-the recorder, the viewer, the launchers) does not import the kernels (test/unit/test_startup.py).
-The results are those of the same arithmetic in IEEE double precision, in numpy's order of
-operations where a kernel replaced numpy code; sin, arcsin or a power may still differ from
-numpy's in the last bit (LLVM's math library, not numpy's SIMD kernels), which is why the
-reference bags are made from the compiled code. Arrays of any layout are accepted
-("float64[:, :]") if writable, read-only ones where the signature says so (`read_only`); an
-argument of another type (a read-only array for a writable one) is a TypeError, not a new
-compilation.
+`kernel` compiles a function with numba (nopython: no Python object inside) for the argument
+types it names, when its module is imported. The machine code is cached on disk; where and
+when is told in docs/controller.md, "First start".
+
+A kernel gives the results of the same arithmetic in IEEE double precision, in numpy's order of
+operations where it replaced numpy code. sin, arcsin or a power may still differ from numpy's
+in the last bit, which is why the reference bags are made from the compiled code.
+
+Arrays of any layout are accepted ("float64[:, :]") if writable, read-only ones where the
+signature says so (`read_only`). An argument of another type is a TypeError, not a new
+compilation. Settings go in as structured arrays of one record (`record`), read by name.
 """
 
 from __future__ import annotations
@@ -94,15 +88,20 @@ def record(dtype: np.dtype[Any], **values: Any) -> np.ndarray:
 
 
 def read_only(dtype: str, dimensions: int = 1) -> str:
-    """numba's type, for a signature, of a read-only array of any layout (a table cached by the
-    caller, a message's buffer): 'Array(float64, 1, "A", readonly=True)' for "float64"."""
+    """numba's type, for a signature, of a read-only array of any layout.
+
+    Such are a table cached by the caller or a message's buffer. For "float64" it is
+    'Array(float64, 1, "A", readonly=True)'.
+    """
     return f'Array({dtype}, {dimensions}, "A", readonly=True)'
 
 
 def compile_all() -> list[str]:
-    """Import every module of KERNEL_MODULES, so that each kernel is compiled and cached (or
-    loaded from its cache); the modules' files. setup.py's install runs it on the installed
-    package."""
+    """Import every module of KERNEL_MODULES, so that each kernel is compiled and cached.
+
+    A kernel already cached is loaded instead. Returns the modules' files. setup.py's install
+    runs it on the installed package.
+    """
     return [str(importlib.import_module(name).__file__) for name in KERNEL_MODULES]
 
 
