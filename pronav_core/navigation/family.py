@@ -7,30 +7,31 @@ such paths in the robot frame and follows the cheapest collision-free one:
 - Targets: the goal; the point the navigation function (`navigation_function`) leads to
   within the horizon; per angular sector, the end of the free ray (before the
   inflated circles of Section 6.1) that leaves the least cost-to-go; the previous target.
-- Per target, one path per N in n_values leaving at the current law heading (a from the
-  continuity switch (54), so the heading does not jump), and one straight path after turning
-  in place to face the target ((35)(ii); the navigator regulates the heading first).
-- A path is rejected when the robot's disc would touch a scanned obstacle on it (the enclosing
-  circles of the clusters, robot_radius + contact_margin) deeper than it does now; the safety
+- Per target, one path per N in n_values leaving at the current law heading. Its a comes
+  from the continuity switch (54), so the heading does not jump. And one straight path after
+  turning in place to face the target ((35)(ii); the navigator regulates the heading first).
+- A path is rejected when the robot's disc would touch a scanned obstacle on it deeper than it
+  does now (the enclosing circles of the clusters, robot_radius + contact_margin). The safety
   margin is a cost, not a wall, so that narrow passages stay passable.
-- Cost in metres: path length + cost-to-go from its end + the time spent turning (as distance
-  at cruise speed) + the share of the path within the safety margin and within the comfortable
-  clearance + stopping to turn + changing target (hysteresis), less a small preference for
-  the goal itself (so that free space is TRACKING, not AVOIDING).
+- Cost in metres, the sum of named terms (`_path_costs`). They are the path's length, the
+  cost-to-go from its end and the time spent turning (as distance at cruise speed). Then the
+  shares of the path within the safety margin and within the comfortable clearance, stopping
+  to turn, and changing target (hysteresis). A small preference for the goal itself is taken
+  off, so that free space is TRACKING, not AVOIDING.
 
 - Moving obstacles ((V3)(V4) of `pronav_core.navigation.moving`): every path is timed at each
-  share of the cruise speed (speed_shares), from the current speed at max_linear_accel and,
-  for a path that turns in place first, after the turn, and is rejected where the disc meets a
-  moving obstacle where it will be then (within prediction_horizon); margins to them cost as
-  the static ones do, a slower share costs its lost time. Waiting where the robot stands is an
-  option too while no moving obstacle will reach it; when nothing stays clear of them all, the
-  free path that keeps farthest from them is taken (escaping).
+  share of the cruise speed (speed_shares), from the current speed at max_linear_accel. A
+  path that turns in place first leaves after the turn. It is rejected where the disc meets a
+  moving obstacle where it will be then (within prediction_horizon). Margins to them cost as
+  the static ones do, and a slower share costs its lost time. Waiting where the robot stands
+  is an option too while no moving obstacle will reach it. When nothing stays clear of them
+  all, the free path that keeps farthest from them is taken (escaping).
 - Reciprocity. Two robots that each avoid the other's predicted path can dodge the same way
   forever. A rule both follow breaks the tie: keep right. A path that meets an oncoming moving
-  obstacle (closing on the robot, its closest approach within encounter_distance) with the
-  obstacle on the robot's right costs keep_right_cost, so each of two oncoming robots passes
-  the other on its left and their turns do not mirror each other (a convention, as the sea's
-  rule of the road; a moving person is given the same courtesy).
+  obstacle with the obstacle on the robot's right costs keep_right_cost. Oncoming means
+  closing on the robot, its closest approach within encounter_distance. So each of two
+  oncoming robots passes the other on its left, and their turns do not mirror each other (a
+  convention, as the sea's rule of the road; a moving person is given the same courtesy).
 
 The winner becomes the law: (54) switches the deviation so that N1 sigma_G1 + a1 equals the
 heading (or (35)(i) restarts it at the actual heading when the two have drifted apart). The
@@ -516,10 +517,12 @@ class _Clearance:
 
 @dataclass(frozen=True)
 class _Timed:
-    """The paths timed against the moving obstacles, per share of the cruise speed (s, n):
-    blocked where the disc meets one where it will be, the extra cost (margins, time,
-    keeping right), when each point is reached (s, n, k) and the obstacles (robot frame);
-    wait: whether stopping here stays free, and its extra cost."""
+    """The paths timed against the moving obstacles, per share of the cruise speed (s, n).
+
+    blocked: the disc meets one where it will be. cost: the extra cost (margins, time, keeping
+    right). ahead: when each point is reached (s, n, k). moving: the obstacles (robot frame).
+    wait_free, wait_cost: whether stopping here stays free, and its extra cost.
+    """
 
     shares: FloatArray
     blocked: np.ndarray
@@ -688,9 +691,13 @@ class FamilyAvoidance:
     def _candidates(
         self, context: AvoidanceContext, targets: _Targets, horizon: float
     ) -> _Candidates:
-        """Per target a path (42) per N leaving at the law's heading, a from (54) so that the
-        heading does not jump, and a straight one after turning to face it ((35)(i) with
-        theta0 = sigma0); they leave at the actual heading when the law's drifted away."""
+        """Per target a path (42) per N leaving at the law's heading, and a straight one after
+        turning to face it.
+
+        a comes from (54), so that the heading does not jump, or from (35)(i) with theta0 =
+        sigma0 for the straight one. The paths leave at the actual heading when the law's
+        drifted away.
+        """
         config = self.config
         heading = wrap(context.law.heading() - context.pose.yaw)
         anchored = abs(heading) > config.heading_tolerance
@@ -766,10 +773,12 @@ class FamilyAvoidance:
     def _timed(
         self, context: AvoidanceContext, candidates: _Candidates, clearance: _Clearance
     ) -> _Timed:
-        """Every path timed at each share of the cruise speed, from the current speed at
-        max_linear_accel (after turning in place, for those that turn first), against the moving
-        obstacles where they will be then (V4); the margin, time and keep-right costs; and
-        whether waiting here stays free (module doc)."""
+        """Every path timed at each share of the cruise speed, against the moving obstacles
+        where they will be then (V4), with its margin, time and keep-right costs.
+
+        The robot speeds up from its current speed at max_linear_accel, after turning in place
+        for the paths that turn first. Also whether waiting here stays free (module doc).
+        """
         config, tunables = self.config, self.tunables
         moving = context.moving.seen_from(context.pose)
         points = candidates.points  # (n, k, 2)
@@ -827,10 +836,13 @@ class FamilyAvoidance:
     def _wrong_side(
         self, points: FloatArray, ahead: FloatArray, moving: MovingObstacles, now: float
     ) -> FloatArray:
-        """Per share and path (s, n): whether it meets an oncoming moving obstacle (closing,
-        its closest approach within encounter_distance) with the obstacle on the robot's right,
-        against the rule that both keep right (so that two robots, each applying it, turn apart
-        instead of into each other)."""
+        """Per share and path (s, n): whether it meets an oncoming moving obstacle with the
+        obstacle on the robot's right.
+
+        Oncoming: closing, its closest approach within encounter_distance. That breaks the rule
+        that both keep right, by which two robots, each applying it, turn apart instead of into
+        each other.
+        """
         return _meets_on_the_right(
             points,
             now + ahead,
@@ -1382,8 +1394,11 @@ def _meets_on_the_right(
     encounter_distance: float,
 ) -> FloatArray:
     """FamilyAvoidance._wrong_side over paths (n, k, 2) timed (s, n, k), the obstacles in the
-    robot frame (compiled: per obstacle, share and path, the path's point nearest to the
-    obstacle then, the first of them, NaN first as numpy's argmin takes it)."""
+    robot frame (compiled).
+
+    Per obstacle, share and path, the encounter is at the path's point nearest to the obstacle
+    then: the first of them, NaN first as numpy's argmin takes it.
+    """
     shares, paths, samples = times.shape
     wrong = np.zeros((shares, paths))
     gaps = np.empty(samples)  # each point's distance to where the obstacle is seen
