@@ -7,40 +7,40 @@ cyclically, so an object across the seam stays whole). Unlike `scan_processing`,
 into short pieces for the avoidance, a segment here is never cut by length: a 1 m cylinder is one
 segment, a wall is one long segment.
 
-Open ends. A segment is open at an end when the beam beyond that end may hide more of it: that
-beam lies outside the fan, says nothing (NaN, or a finite value outside the valid range), or
-returns closer than the end by more than `occlusion_margin` (an occluder in front), or it has no
-return while the end lies within `range_margin` of range_max (the object may go on beyond the
-range). An open segment is a partial view: a piece of wall seen between two pillars, a cylinder
-half behind another or cut by the edge of the fan. Its centre would slide as the view changes, so
-it is never a measurement.
+Open ends (`_closed`). A segment is open at an end when the beam beyond that end may hide more
+of it. That beam lies outside the fan, or says nothing (NaN, or a finite value outside the valid
+range). Or it returns closer than the end by more than `occlusion_margin` (an occluder in
+front). Or it has no return while the end lies within `range_margin` of range_max (the object
+may go on beyond the range). An open segment is a partial view: a piece of wall seen between two
+pillars, a cylinder half behind another or cut by the edge of the fan. Its centre would slide as
+the view changes, so it is never a measurement.
 
-Circle of a segment. The centroid of the visible arc lies in front of the true centre; a circle
-fit does not have that bias. The algebraic (Kasa) fit of the returns, centred on their centroid
-(u_i, v_i, z_i = u_i^2 + v_i^2), minimizes sum (z_i - 2 a u_i - 2 b v_i - c)^2, whose normal
-equations are
+Circle of a segment (`_kasa_fit`). The centroid of the visible arc lies in front of the true
+centre; a circle fit does not have that bias. The algebraic (Kasa) fit of the returns, centred
+on their centroid (u_i, v_i, z_i = u_i^2 + v_i^2), minimizes sum (z_i - 2 a u_i - 2 b v_i - c)^2,
+whose normal equations are
 
     [S_uu S_uv] [a]   1 [S_uz]
     [S_uv S_vv] [b] = - [S_vz],   c = S_z / n,   r^2 = a^2 + b^2 + c,                  (K)
                       2
 
 with S the sums over the segment: the centre is the centroid plus (a, b). Its roughness is the
-RMS of the algebraic residuals e_i = z_i - 2 a u_i - 2 b v_i - c divided by 2 r (for small
-residuals, e_i / (2 r) is the distance of return i from the circle). As the residuals of a least
-squares solution are orthogonal to u, v and 1, sum e_i^2 = S_zz - c S_z - 2 (a S_uz + b S_vz):
-the same sums give it, without a second pass over the returns.
+RMS of the algebraic residuals e_i = z_i - 2 a u_i - 2 b v_i - c divided by 2 r. For small
+residuals, e_i / (2 r) is the distance of return i from the circle. The residuals of a least
+squares solution are orthogonal to u, v and 1, so sum e_i^2 = S_zz - c S_z - 2 (a S_uz + b S_vz).
+The same sums give it, without a second pass over the returns.
 
 Candidates. A segment may be an object when it has at least `min_points` returns, a bounding-box
-diagonal of at most `max_object_size`, no open end, and looks round: with `fit_min_points`
+diagonal of at most `max_object_size`, no open end, and looks round. With `fit_min_points`
 returns or more, its fit must give a radius within [min_radius, max_radius], a centre behind the
-arc (farther from the laser than the centroid) and a roughness within `fit_tolerance`; shorter
+arc (farther from the laser than the centroid) and a roughness within `fit_tolerance`. Shorter
 segments (small or far objects) take the enclosing circle of their bounding box. Walls, boxes and
 objects merged with a neighbour are therefore not candidates: they are static by nature for the
 tracker, and their pieces never make tracks that slide along them.
 
 Partial views. An open segment that would otherwise be a candidate and has a circle fit is a
-partial view: its fit still places the centre well when it finds the object's radius (which the
-tracker checks against the track's own), so the tracker may use it to follow a known object
+partial view. Its fit still places the centre well when it finds the object's radius, which the
+tracker checks against the track's own. So the tracker may use it to follow a known object
 that is partly hidden, never to start one.
 
 Compiled (`pronav_core.compiled`): passes along the returns and the segments.
@@ -100,10 +100,10 @@ class ScanSegments:
 
     Per valid return (k, in beam order from the first return of a segment): points (2, k) its
     position (rows x and y) and beam its beam index. Per segment (m): starts (index of its
-    first return), counts, extents (bounding-box diagonal, m), open_ends, centres (m, 2) and
-    radii of its circle (the fit's where fitted, else the bounding box's), fitted, roughness
-    (NaN where no fit exists), candidate (may be an object: module doc), partial (a partial
-    view: module doc).
+    first return), counts, extents (bounding-box diagonal, m) and open_ends. Then centres
+    (m, 2) and radii of its circle (the fit's where fitted, else the bounding box's), fitted,
+    and roughness (NaN where no fit exists). Last, candidate (may be an object) and partial
+    (a partial view), as the module doc tells.
     """
 
     points: FloatArray

@@ -131,8 +131,8 @@ def cluster_starts(
     """Indices where a new cluster begins, for points (k, 2) in beam order.
 
     A cluster ends where two consecutive returns are farther apart than `gap` or an invalid
-    beam lies between them; a cluster whose chain of points grows longer than `size` is cut
-    into pieces of at most `size` so that its enclosing circle stays tight.
+    beam lies between them. A cluster whose chain of points grows longer than `size` is cut
+    into pieces of at most `size`, so that its enclosing circle stays tight.
     """
     return _cluster_starts(points, np.asarray(beam_index, dtype=np.int64), float(gap), float(size))
 

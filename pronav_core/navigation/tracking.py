@@ -3,28 +3,30 @@
 One `ObstacleTracker.update(scan, pose, time)` per scan, in stages:
 
 1. Objects (`scan_objects.scan_segments`, laser frame, then the odometry frame by `pose` and
-   the scan's mount): the candidates are the segments of the scan that may be one round
-   object, each with the centre and radius of a circle fit of its visible arc; walls and
+   the scan's mount). The candidates are the segments of the scan that may be one round
+   object, each with the centre and radius of a circle fit of its visible arc. Walls and
    non-round segments are never measurements. A fitted centre has noise `measurement_noise` per
    axis, an enclosing circle's (a short segment) `fallback_noise`. Partial views (open segments
-   with a good fit) have `fallback_noise` too and may only update a confirmed track whose radius
-   they find within `partial_radius_tolerance`; they start no track, change no radius and do
-   not count toward moving (stage 7).
-2. Prediction to the scan's time. State x = (p_x, p_y, v_x, v_y) in the odometry frame,
-   constant velocity driven by white acceleration of spectral density q (`acceleration_noise`):
+   with a good fit) have `fallback_noise` too. They may only update a confirmed track whose
+   radius they find within `partial_radius_tolerance`. They start no track, change no radius
+   and do not count toward moving (stage 7).
+2. Prediction to the scan's time (`kalman_predict`). State x = (p_x, p_y, v_x, v_y) in the
+   odometry frame, constant velocity driven by white acceleration of spectral density q
+   (`acceleration_noise`):
 
        x- = F x,   P- = F P F^T + Q,   F = [I  dt I],   Q = q [dt^3/3 I  dt^2/2 I]       (T1)
                                            [0     I ]         [dt^2/2 I  dt     I ]
 
-3. Gating and association. A candidate z with noise R = s^2 I against a track: innovation
-   nu = z - H x-, H = [I 0], S = H P- H^T + R, squared Mahalanobis distance
+3. Gating and association (`mahalanobis_squared`, `_gate`, `_assignment`). A candidate z with
+   noise R = s^2 I against a track: innovation nu = z - H x-, H = [I 0], S = H P- H^T + R,
+   squared Mahalanobis distance
 
        d^2 = nu^T S^-1 nu;                                                               (T2)
 
    pairs with d^2 > `gate` are impossible, and the assignment problem
    (scipy.optimize.linear_sum_assignment) picks the pairs of least total d^2.
-4. Update (for this optimal gain the Joseph form (I - K H) P- (I - K H)^T + K R K^T equals
-   P- - K S K^T = P- - K H P-):
+4. Update (`kalman_update`; for this optimal gain the Joseph form
+   (I - K H) P- (I - K H)^T + K R K^T equals P- - K S K^T = P- - K H P-):
 
        K = P- H^T S^-1,   x = x- + K nu,   P = P- - K H P-   (then symmetrized).         (T3)
 
@@ -34,16 +36,16 @@ One `ObstacleTracker.update(scan, pose, time)` per scan, in stages:
    miss too (an object that leaves the field of view ends). Otherwise something hides it, or it
    merged with a neighbour into a segment that is no candidate: it coasts on its prediction,
    no miss (occlusion-tolerant). A tentative track (fewer than `birth_hits` hits) ends at its
-   first scan without a hit; a confirmed one after `death_misses` consecutive misses, after
-   `max_unseen_time` without a hit, or once its position uncertainty sqrt(P_xx + P_yy) exceeds
-   `max_position_sigma` (it could take a neighbour's measurements).
+   first scan without a hit. A confirmed one ends after `death_misses` consecutive misses, or
+   after `max_unseen_time` without a hit. It ends too once its position uncertainty
+   sqrt(P_xx + P_yy) exceeds `max_position_sigma` (it could take a neighbour's measurements).
 6. Births: a candidate in no track's gate starts a tentative track at rest, its velocity's
    standard deviation `initial_speed_sigma` per axis; it is reported once confirmed.
-7. Static or moving, judged at each hit by a full view. Speed s = |v|, its standard deviation
-   s_sigma = sqrt(v^T P_vv v) / s. A streak starts when s - `moving_sigmas` s_sigma exceeds
-   `moving_speed`, anchored at that scan's measurement z0 and time t0; the track becomes moving
-   once the streak has lasted `moving_time` and the measurement z has moved away from z0 faster
-   than `moving_speed`, beyond the noise of that displacement:
+7. Static or moving (`_judge_motion`), judged at each hit by a full view. Speed s = |v|, its
+   standard deviation s_sigma = sqrt(v^T P_vv v) / s. A streak starts when s - `moving_sigmas`
+   s_sigma exceeds `moving_speed`, anchored at that scan's measurement z0 and time t0. The track
+   becomes moving once the streak has lasted `moving_time` and the measurement z has moved away
+   from z0 faster than `moving_speed`, beyond the noise of that displacement:
 
        |z - z0| > moving_speed (t - t0) + moving_sigmas sqrt(2) measurement_noise;       (T4)
 
@@ -51,10 +53,10 @@ One `ObstacleTracker.update(scan, pose, time)` per scan, in stages:
    the view-dependent bias of a static object's fitted centre, stay below these bars; a jump of
    a centre (a neighbour's segment taken for this one) is not a lasting displacement.
 
-Outputs (`TrackedObstacles`): the confirmed tracks, as arrays and as frozen `Track`s; the
-predicted positions of the moving ones at future times; and which beams of the scan belong to
-moving tracks (the beams of the segments assigned to them, and the returns within their radius
-plus `mask_margin`), which the navigator keeps out of its static obstacle memory.
+Outputs (`TrackedObstacles`): the confirmed tracks, as arrays and as frozen `Track`s, and the
+predicted positions of the moving ones at future times. And which beams of the scan belong to
+moving tracks, which the navigator keeps out of its static obstacle memory. They are the beams
+of the segments assigned to them, and the returns within their radius plus `mask_margin`.
 
 Time. A scan at the time of the previous one (time stalls) changes no track. A scan earlier than
 the previous one (time went back) or more than `max_unseen_time` after it (every track would
@@ -280,8 +282,10 @@ def confidently_faster(
     velocities: FloatArray, covariances: FloatArray, speed: float, sigmas: float
 ) -> BoolArray:
     """Whether each track's speed s = |v| clears `speed` by `sigmas` of its standard deviation
-    s_sigma = sqrt(v^T P_vv v) / s (T4): s - sigmas s_sigma > speed, tested without a division
-    as s > speed and (s - speed)^2 s^2 > sigmas^2 v^T P_vv v (compiled).
+    s_sigma = sqrt(v^T P_vv v) / s (T4), compiled.
+
+    That is s - sigmas s_sigma > speed, tested without a division as s > speed and
+    (s - speed)^2 s^2 > sigmas^2 v^T P_vv v.
 
     velocities (n, 2), covariances (n, 4, 4) of the full state.
     """
@@ -602,9 +606,9 @@ def _gate(
 ) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray, bool]:
     """Stages 2 and 3 up to the assignment (compiled).
 
-    Returns the tracks predicted over dt (T1); the assignment's cost per track and
-    measurement; the measurements in no track's gate that are full views (they may start a
-    track); and whether two gated pairs share a track or a measurement (`_assignment`). The
+    Returns the tracks predicted over dt (T1) and the assignment's cost per track and
+    measurement. Then the measurements in no track's gate that are full views (they may start
+    a track), and whether two gated pairs share a track or a measurement (`_assignment`). The
     cost is d^2 (T2) within the gate, _IMPOSSIBLE outside it. It is _IMPOSSIBLE too for a
     partial view that the track may not take: a tentative track, or one whose radius the view
     does not find within partial_radius_tolerance.
@@ -751,9 +755,9 @@ def _misses(
     """Stage 5 in place: a miss for each track not in `rows` that is seen absent or out of view
     (compiled).
 
-    The beam toward the track's centre decides: it is out of the fan, or the disc is beyond
-    range_max (out of view); it returns farther than the centre by occlusion_margin, or
-    nothing (absent); otherwise (nearer, or NaN) the track is hidden and coasts.
+    The beam toward the track's centre decides. It is out of the fan, or the disc is beyond
+    range_max (out of view). It returns farther than the centre by occlusion_margin, or
+    nothing (absent). Otherwise (nearer, or NaN) the track is hidden and coasts.
     """
     laser, limit = view[0], limits[0]
     matched = np.zeros(states.shape[0], dtype=np.bool_)
