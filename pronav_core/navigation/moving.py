@@ -1,11 +1,11 @@
 """Moving obstacles for the navigator: predicted discs, the relative-velocity cone, timed paths.
 
-The paper's cone of collision (45)-(49) takes an obstacle at rest: the robot at p_A with heading
+The paper's cone of collision (45)-(49) takes an obstacle at rest. The robot at p_A with heading
 theta is on a collision course with the circle F_i (centre p_i, radius d_i, grown by the robot's
-own radius) when theta lies in [sigma_i - beta_i, sigma_i + beta_i], beta_i = asin(d_i / r_i),
-r_i = |p_i - p_A| (46)(47). For an obstacle that moves at v_i the same cone holds in the
-obstacle's frame, for the velocity of the robot relative to it (a velocity obstacle, Fiorini and
-Shiller 1998):
+own radius) when theta lies in [sigma_i - beta_i, sigma_i + beta_i]. There beta_i =
+asin(d_i / r_i) and r_i = |p_i - p_A| (46)(47). For an obstacle that moves at v_i the same cone
+holds in the obstacle's frame, for the velocity of the robot relative to it (a velocity
+obstacle, Fiorini and Shiller 1998):
 
     u = v_A - v_i,    v_A = v (cos theta, sin theta)                                       (V1)
     collision course  <=>  angle(u) in [sigma_i - beta_i, sigma_i + beta_i]  and  r_i > d_i
@@ -94,10 +94,12 @@ class MovingObstacles:
     def of_tracks(
         cls, tracked: TrackedObstacles, fast_speed: float, sigmas: float
     ) -> MovingObstacles:
-        """The tracks classified moving, and those not (yet) classified whose speed exceeds
-        `fast_speed` by `sigmas` of its uncertainty (an obstacle that just appeared and comes
-        fast is avoided where it will be before the tracker is sure it moves), with their
-        uncertainty on its worst axis (V3)."""
+        """The tracks classified moving, and those whose speed exceeds `fast_speed` by `sigmas`
+        of its uncertainty, with their uncertainty on its worst axis (V3).
+
+        An obstacle that just appeared and comes fast is so avoided where it will be before the
+        tracker is sure it moves.
+        """
         fast = confidently_faster(tracked.velocities, tracked.covariances, fast_speed, sigmas)
         moving = tracked.moving | fast
         if not moving.any():  # the common case among still things: nothing to select

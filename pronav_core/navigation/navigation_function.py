@@ -2,8 +2,8 @@
 
 The family mode of the navigator ranks the ends of its candidate paths (42) by the distance
 that is left from there to the goal. A straight line ignores the obstacles in between and leads
-into pockets; this module gives instead the length of the shortest 8-connected way on a coarse
-grid (odometry frame, centred on the robot) whose blocked cells are those within `inflation` of
+into pockets. This module gives instead the length of the shortest 8-connected way on a coarse
+grid (odometry frame, centred on the robot). Its blocked cells are those within `inflation` of
 a scan return. Beyond the grid the way is taken straight to the goal (each boundary cell starts
 at its distance to the goal), so a goal far away still pulls the right way. Unseen cells are
 free: the function is optimistic about what the laser has not seen.
@@ -162,8 +162,10 @@ def _cost_at(
 @kernel("(float64[:, :], int64, int64, int64)")
 def _descend(values: FloatArray, i: int, j: int, steps: int) -> tuple[int, int]:
     """CostToGo.descend's cells (compiled): up to `steps` moves to the lowest of the 3 x 3
-    cells around (i, j) (the first in row order among equals; off the grid counts as inf),
-    stopping where none is lower than the cell itself."""
+    cells around (i, j), stopping where none is lower than the cell itself.
+
+    Among equals the first in row order wins; off the grid counts as inf.
+    """
     rows, columns = values.shape
     for _ in range(steps):
         best_i, best_j, lowest = i, j, np.inf
@@ -406,10 +408,13 @@ def _entries(
 def _near_returns(
     occupied: np.ndarray, cell: float, inflation: float, caution: float, caution_cost: float
 ) -> tuple[np.ndarray, FloatArray]:
-    """cost_to_go's blocked cells (nearer an occupied cell than `inflation`, m, centre to
-    centre) and the weight of each cell (1 + caution_cost nearer one than `caution`, else 1)
-    (compiled): the Euclidean distance transform's values, taken only within reach of the
-    occupied cells, which is all these thresholds need."""
+    """cost_to_go's blocked cells and the weight of each cell (compiled).
+
+    A cell is blocked nearer an occupied cell than `inflation` (m, centre to centre). Its
+    weight is 1 + caution_cost nearer one than `caution`, else 1. These are the Euclidean
+    distance transform's values, taken only within reach of the occupied cells, which is all
+    these thresholds need.
+    """
     rows, columns = occupied.shape
     reach = math.ceil(max(inflation, caution) / cell)
     nearest = np.full((rows, columns), np.inf)  # squared distance (cells) to an occupied cell

@@ -1,28 +1,31 @@
 """The last word: a command the base can obey whose way to rest touches nothing the robot saw.
 
 Passive safety (inevitable collision states, Fraichard and Asama 2004). Before a command is
-sent, the motion it starts is checked together with the stop that must be able to follow it: the
-base reaches the command from its measured (v, w) at max_linear_accel and max_angular_accel,
-holds it for one control period, then brakes to rest at the same limits, v and w ramping down
-together (the arc it really drives while braking, not the commanded one). That motion is swept
-by the robot's disc against the scan's returns (static) and against the moving obstacles where
-they may be at each instant: predicted ((V3)(V4) of `pronav_core.navigation.moving`), grown by
-half obstacle_accel times the time ahead squared (a person who slows, stops or turns back), the
-tracks not yet classified moving included once they are faster than track_speed (the navigator's
-choice). A command whose motion and stop are free is safe. The wanted command is tried first,
-then the same curvature at lower speeds; when none is free the robot brakes at its limits, which
-continues the stop that the previous step found free, and once (nearly) at rest turns in place
+sent, the motion it starts is checked together with the stop that must be able to follow it. The
+base reaches the command from its measured (v, w) at max_linear_accel and max_angular_accel and
+holds it for one control period. Then it brakes to rest at the same limits, v and w ramping down
+together (the arc it really drives while braking, not the commanded one).
+
+That motion is swept by the robot's disc against the scan's returns (static) and against the
+moving obstacles where they may be at each instant. Those are predicted ((V3)(V4) of
+`pronav_core.navigation.moving`) and grown by half obstacle_accel times the time ahead squared
+(a person who slows, stops or turns back). The tracks not yet classified moving are included
+once they are faster than track_speed (the navigator's choice).
+
+A command whose motion and stop are free is safe. The wanted command is tried first, then the
+same curvature at lower speeds. When none is free the robot brakes at its limits, which
+continues the stop that the previous step found free. Once (nearly) at rest it turns in place
 toward the freest direction (a disc turning in place sweeps no new area). A motion never counts
 as blocked by a return it moves away from, so a robot that already touches something may leave
 it.
 
-The guarantee (tested as a property: any scan, speed and limits): while the robot moves, every
-command keeps a stop at its own limits that reaches no return of the scan, so it never enters a
-state from which a collision with a static obstacle it has seen is inevitable; with a moving
-one, as long as it keeps within its prediction so grown (passive motion safety: a contact then
-finds the robot at rest). A robot at rest may still be hit. The command_latency of the base is
-the navigator's: it moves the pose forward along the current arc before the command is chosen
-(`pronav_core.navigation.navigator`).
+The guarantee is tested as a property, for any scan, speed and limits. While the robot moves,
+every command keeps a stop at its own limits that reaches no return of the scan. So it never
+enters a state from which a collision with a static obstacle it has seen is inevitable. With a
+moving one it holds as long as the obstacle keeps within its prediction so grown (passive
+motion safety: a contact then finds the robot at rest). A robot at rest may still be hit. The
+command_latency of the base is the navigator's: it moves the pose forward along the current arc
+before the command is chosen (`pronav_core.navigation.navigator`).
 """
 
 from __future__ import annotations
@@ -220,9 +223,12 @@ def blocked_motions(
     radius: float,
     tunables: SafetyTunables,
 ) -> BoolArray:
-    """Which motions (c,) bring the disc within `radius` of a return (robot frame) closer than
-    it is at their start, or of a moving obstacle where it may be then: its predicted disc
-    grown by its uncertainty and by what obstacle_accel lets it change in the time ahead."""
+    """Which motions (c,) bring the disc within `radius` of a return or of a moving obstacle.
+
+    A return (robot frame) counts where the disc comes closer than it is at the motion's
+    start. A moving obstacle counts where it may be then: its predicted disc grown by its
+    uncertainty and by what obstacle_accel lets it change in the time ahead.
+    """
     positions = poses[..., :2]
     blocked = _touching(positions, np.asarray(points, dtype=np.float64), float(radius))
     if len(moving):
