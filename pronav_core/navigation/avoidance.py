@@ -3,14 +3,14 @@
 Two modes (parameter `avoidance_mode`):
 
 - `paper` (this module): Section 6.3 as written. The polar histogram (51) of the obstacles in the
-  active region says whether the law's heading N sigma + a lies in a cone of collision (45)-(48);
-  for a moving obstacle the cone is taken in its frame, on the robot's velocity relative to it at
+  active region says whether the law's heading N sigma + a lies in a cone of collision (45)-(48).
+  For a moving obstacle the cone is taken in its frame, on the robot's velocity relative to it at
   cruise speed ((V1)(V2) of `pronav_core.navigation.moving`), the active region r0 becoming the
   time r0 / v. When it does and the obstacle's edge is within `active_region` (r_i - d < r0), an
-  intermediary goal G1 is placed in the free direction of the histogram nearest the goal's LOS, at
-  the far edge of the blocking obstacle, and steered to with (N1, a1) from the continuity switch
-  (54). Back to the goal, again by (54), when its LOS and the heading are free, or when G1 is
-  reached.
+  intermediary goal G1 is placed (`_new_subgoal`). It lies in the free direction of the
+  histogram nearest the goal's LOS, at the far edge of the blocking obstacle, and is steered to
+  with (N1, a1) from the continuity switch (54). Back to the goal, again by (54), when its LOS
+  and the heading are free, or when G1 is reached.
 - `family` (`pronav_core.navigation.family`): our step beyond the paper, choosing among predicted
   closed-form paths (42).
 
@@ -102,8 +102,8 @@ class AvoidanceContext:
 class Guidance:
     """The law to follow now; avoiding is True while it targets an intermediary goal.
 
-    speed_factor in (0, 1] scales the cruise speed (clearance-aware speed); realign asks the
-    navigator to turn in place to the law's heading first ((35)(ii)); plan, when given, is the
+    speed_factor in (0, 1] scales the cruise speed (clearance-aware speed). realign asks the
+    navigator to turn in place to the law's heading first ((35)(ii)). plan, when given, is the
     law's path (42) from here in the odometry frame, already predicted (k, 2).
     """
 

@@ -1,8 +1,8 @@
 """The law's running state for the navigator: (N, a), the target and the tracked LOS angle.
 
 Angles are in the odometry frame. sigma is unwrapped continuously (the paper's "periodic
-aspect", (24)): theta = N sigma + a is not invariant under sigma -> sigma + 2 pi for a
-non-integer N, so the branch chosen at the law's start is kept for the whole law.
+aspect", (24)). For a non-integer N, theta = N sigma + a is not invariant under sigma -> sigma +
+2 pi, so the branch chosen at the law's start is kept for the whole law.
 """
 
 from __future__ import annotations
@@ -87,10 +87,10 @@ def candidate_paths(
     Each candidate has its own start (range r0, LOS angle sigma0 to its own target) and its own
     (N, a): a multi-start form of `closed_form.closed_form_paths`, cut where the range has
     fallen by `horizon` (the part a scan can judge). Returns points (n, samples, 2) relative to
-    each target, the robot first. For M > 0, with u = |x - 2 pi n| the distance of
-    x = M sigma + a from its stable equilibrium (44), r = r0 (sin u / sin u0)^(1/M): half the
-    points are evenly spaced in u and half in u0 t^M (t even), which is even in range near the
-    target where r falls steeply, so that no segment jumps across an obstacle. N = 1 (pursuit):
+    each target, the robot first. For M > 0, let u = |x - 2 pi n| be the distance of
+    x = M sigma + a from its stable equilibrium (44); then r = r0 (sin u / sin u0)^(1/M). Half
+    the points are evenly spaced in u and half in u0 t^M (t even). That is even in range near
+    the target, where r falls steeply, so that no segment jumps across an obstacle. N = 1 (pursuit):
     evenly in range on the spiral sigma = sigma0 + tan(a) ln(r / r0). NaN rows where the law
     does not reach the target (a singular start).
     """

@@ -1,7 +1,7 @@
 """Design constants as dataclass fields that carry their meaning: one way to declare them.
 
 The navigator's second tier of values (`NavigatorTunables` and its parts, the tracker's
-`TrackerConfig`) are not ROS parameters but are documented like them: each field says what it
+`TrackerConfig`) are not ROS parameters but are documented like them. Each field says what it
 means (and, where it is checked, its range), and docs/controller.md is written from that.
 """
 
