@@ -5,64 +5,67 @@ One object with a pure step (the Controller protocol of `pronav_core.types`): an
 state, predicted plan, subgoal, diagnostics). The controller node, the bag replay and the
 benchmarks all drive this very object.
 
-Scan rate and control rate. What a scan says (its obstacles, and the avoidance's choice of target
-and (N, a) from them) is worked out once per scan, by `observe_scan` as the scan arrives, at the
-pose it was taken from; the steps that follow only apply the law and the safety layer, which sees
-the scan's points from the robot's pose at the step. So an odometry message is answered without the
-avoidance's work in its way, and no step reads an old scan as if it were taken where the robot is
-now. A step whose scan was not observed observes it first, at its own pose.
+Scan rate and control rate. What a scan says is worked out once per scan, by `observe_scan` as
+the scan arrives, at the pose it was taken from: its obstacles, and the avoidance's choice of
+target and (N, a) from them. The steps that follow only apply the law and the safety layer,
+which sees the scan's points from the robot's pose at the step. So an odometry message is
+answered without the avoidance's work in its way, and no step reads an old scan as if it were
+taken where the robot is now. A step whose scan was not observed observes it first, at its own
+pose.
 
 The law. With sigma the line-of-sight (LOS) angle robot -> target, tracked continuously, the
 robot holds theta = N sigma + a (19) by turning at
 
     w = N sigma' + k_theta * wrap(N sigma + a - theta)                                 (23)+
 
-where sigma' comes from (18), r sigma' = vG_perp - v sin(theta - sigma), with the *measured*
+where sigma' comes from (18), r sigma' = vG_perp - v sin(theta - sigma). It takes the *measured*
 speed v and, for a moving goal, the estimated goal velocity across the LOS (so a goal that moves
-is intercepted, as PN was made for). The second term is our feedback: (23) alone only keeps
+is intercepted, as PN was made for). The second term is our feedback. (23) alone only keeps
 theta - N sigma constant, so slip, saturation of w and acceleration limits would leave a
-permanent offset; the feedback pulls the heading back to the law at rate k_theta
+permanent offset. The feedback pulls the heading back to the law at rate k_theta
 (`heading_gain`). With k_theta = 0 it is the paper's law exactly.
 
 The deviation angle. In the paper sigma is measured in a fixed frame, so the same (N, a) bends
-differently depending on where the goal lies in that frame, and N = 3, a = 0 with the goal at
-90 deg makes the robot head straight away from it. With `los_reference = "start"` (default) the
-angles are measured from the LOS at the moment the law starts: the robot then starts at heading
-sigma0 + a (a is the initial deviation from the LOS; a = 0 is a straight path for every N) and
+differently depending on where the goal lies in that frame. N = 3, a = 0 with the goal at 90 deg
+makes the robot head straight away from it. With `los_reference = "start"` (default) the angles
+are measured from the LOS at the moment the law starts. The robot then starts at heading
+sigma0 + a (a is the initial deviation from the LOS; a = 0 is a straight path for every N), and
 the paper's deviation angle is a - (N - 1) sigma0. `los_reference = "odom"` uses the paper's
 convention literally (the odometry x axis), which reproduces the paper's figures.
 
 Heading regulation (35)(ii). The law is applied only once theta = N sigma + a holds within
-`heading_tolerance`; before (at a new goal, after the safety layer turned the robot, or when
-the heading has drifted by more than twice the tolerance) the robot turns in place (ALIGNING)
-until the error is below half the tolerance. A singular start, where the law's heading points
-away from the goal (M sigma0 + a = pi, the unstable equilibrium of (44)), is replaced by the
-heading straight at the target ((35)(i) with a = -(N - 1) sigma0).
+`heading_tolerance`. Before, the robot turns in place (ALIGNING) until the error is below half
+the tolerance: at a new goal, after the safety layer turned the robot, or when the heading has
+drifted by more than twice the tolerance. A singular start, where the law's heading points away
+from the goal (M sigma0 + a = pi, the unstable equilibrium of (44)), is replaced by the heading
+straight at the target ((35)(i) with a = -(N - 1) sigma0).
 
-Speeds. v = linear_speed, slowed (i) near the goal so that it can stop there
-(v <= sqrt(2 a_max (r - tol / 2))), (ii) when w saturates (v scaled by w_max / |w| so the
-curvature, and therefore the path (42), is kept), (iii) by the clearance ahead and the share of
+Speeds. v = linear_speed, slowed in three ways. (i) Near the goal, so that it can stop there
+(v <= sqrt(2 a_max (r - tol / 2))). (ii) When w saturates: v is scaled by w_max / |w| so the
+curvature, and therefore the path (42), is kept. (iii) By the clearance ahead and the share of
 the cruise speed the avoidance chose against moving obstacles. v and w are then limited in
 magnitude and in acceleration.
 
 Obstacles. A scan's round objects are followed from scan to scan (`tracking`: constant-velocity
-Kalman tracks, static or moving; with `moving_obstacles`); what moves (the moving tracks, and
-the fast ones not yet classified) is avoided where it will be ((V1)-(V4) of `moving`), what
-stands still is the scan without the moving tracks' returns (`scan_processing`: valid beams ->
-points -> clusters -> enclosing circles inflated by robot_radius + safety_margin, Section 6.1),
-so moving obstacles leave no trail in the navigation function's memory. Avoidance
-(`avoidance_mode`): `paper` (`avoidance`) is Section 6.3 as written, its cone of collision taken
-in a moving obstacle's frame; `family` (`family`) predicts closed-form paths (42) toward many
-targets, times them against the moving obstacles and picks the cheapest free one (or waits),
-ranked by a navigation function of the scans; both switch continuously by (54). A safety layer
-(`safety`) has the last word: a command is sent only if the base, reaching it within its limits
-and then braking at them, stops short of every return and of the moving obstacles where they
-will be (passive safety); otherwise it brakes at its limits, and at rest turns toward free
-space.
+Kalman tracks, static or moving; with `moving_obstacles`). What moves (the moving tracks, and
+the fast ones not yet classified) is avoided where it will be ((V1)-(V4) of `moving`). What
+stands still is the scan without the moving tracks' returns, so moving obstacles leave no trail
+in the navigation function's memory. `scan_processing` turns it into circles: valid beams ->
+points -> clusters -> enclosing circles inflated by robot_radius + safety_margin (Section 6.1).
 
-A base that answers late (`command_latency`): the pose, and the speed, the base will have when
-it acts on the command chosen now are predicted from the commands already sent, and the whole
-step (law, avoidance, safety) is worked out for them.
+Avoidance (`avoidance_mode`): `paper` (`avoidance`) is Section 6.3 as written, its cone of
+collision taken in a moving obstacle's frame. `family` (`family`) predicts closed-form paths (42)
+toward many targets, times them against the moving obstacles and picks the cheapest free one
+(or waits), ranked by a navigation function of the scans. Both switch continuously by (54).
+
+A safety layer (`safety`) has the last word (passive safety). A command is sent only if the
+base, reaching it within its limits and then braking at them, stops short of every return and
+of the moving obstacles where they will be. Otherwise it brakes at its limits, and at rest
+turns toward free space.
+
+A base that answers late (`command_latency`): the pose and the speed the base will have when it
+acts on the command chosen now are predicted from the commands already sent. The whole step
+(law, avoidance, safety) is worked out for them.
 
 States: IDLE (no goal), ALIGNING, TRACKING, AVOIDING, REACHED, FAILED (no progress within
 `progress_timeout`; the robot is stopped until a new goal). STALE belongs to the node.
@@ -374,10 +377,13 @@ class Navigator:
 
     def _ahead(self, observation: Observation) -> Observation:
         """The observation command_latency later: where the base will be, and how fast, when it
-        acts on the command chosen now. Until then it drives the commands already sent (the
-        one it follows now, then each queued one from its own time; the measured velocity while
-        none is known), reaching each within the acceleration limits from the measured
-        velocity; the unicycle (1) along each piece."""
+        acts on the command chosen now.
+
+        Until then it drives the commands already sent: the one it follows now, then each
+        queued one from its own time (the measured velocity while none is known). It reaches
+        each within the acceleration limits from the measured velocity, the unicycle (1) along
+        each piece.
+        """
         config = self.config
         latency, now = config.command_latency, observation.time
         if latency <= 0.0:
@@ -464,10 +470,12 @@ class Navigator:
 
     def _arrival(self, law: LawParameters, pose: Pose2D, offset: float | None) -> bool:
         """Make `law` toward the goal arrive with the goal's heading, where the closed form
-        allows (Section 5: the heading at the goal is the final LOS angle): an N within
-        [2, arrival_max_constant], |theta - sigma| within arrival_max_offset, and its path (42)
-        no slower (at linear_speed, turns at max_angular_speed) than the straight line to the
-        goal with turns in place to it and, there, to the heading.
+        allows (Section 5: the heading at the goal is the final LOS angle).
+
+        It allows an N within [2, arrival_max_constant] and |theta - sigma| within
+        arrival_max_offset. Its path (42) must be no slower (at linear_speed, turns at
+        max_angular_speed) than the straight line to the goal with turns in place to it and,
+        there, to the heading.
 
         offset None keeps the law's heading (54); a number is the robot's theta - sigma, the
         law's taken as near it as those bounds allow (at the law's start, the robot turning
@@ -550,8 +558,9 @@ class Navigator:
         A law that would head away from its target (a singular start of (44)) is replaced by
         the one facing it, and the guidance's predicted path with it. Toward a goal with a
         heading, a law whose path (42) arrives with it is kept while that path is clear of the
-        scan's circles and nothing moves; the avoidance's law to the goal is made to arrive
-        with it where (54) allows (`_arrival`)."""
+        scan's circles and nothing moves. The avoidance's law to the goal is made to arrive
+        with it where (54) allows (`_arrival`).
+        """
         pose = observation.pose
         law.track_sigma(pose.x, pose.y)
         if (
@@ -743,9 +752,11 @@ class Navigator:
     def _law_command(
         self, observation: Observation, guidance: Guidance, heading_error: float, goal_range: float
     ) -> Command:
-        """(23) with the heading feedback, w = N sigma' + k_theta (N sigma + a - theta), at the
-        cruise speed scaled by the guidance, slowed to stop at the goal and to keep the
-        curvature when w saturates (module doc)."""
+        """(23) with the heading feedback, w = N sigma' + k_theta (N sigma + a - theta).
+
+        The speed is the cruise speed scaled by the guidance, slowed to stop at the goal and to
+        keep the curvature when w saturates (module doc).
+        """
         config, law = self.config, guidance.law
         pose, velocity = observation.pose, observation.velocity
         moving = self._track.velocity if self._track and not guidance.avoiding else (0.0, 0.0)
