@@ -2,51 +2,52 @@
 
 The navigator (`pronav_core.navigation.navigator`) answers one Observation at a time. Around
 it a robot needs rules that no single observation can tell, and they live here, once:
-- timing: with control_frequency 0 the navigator steps on every odometry message, and on a goal
-  that comes while the last odometry is still unanswered (a lockstep simulator waits for that
-  answer); otherwise on the ticks of a control timer (`on_timer`);
-- staleness: an odometry or a scan older than odom_timeout / scan_timeout on the node clock,
-  or a node clock that stood still for clock_timeout on the steady clock, stops the robot
-  (state STALE, zero command) at the next step or watchdog check; when the inputs are fresh
+- timing: with control_frequency 0 the navigator steps on every odometry message. It steps too
+  on a goal that comes while the last odometry is still unanswered (a lockstep simulator waits
+  for that answer). Otherwise it steps on the ticks of a control timer (`on_timer`).
+- staleness: an odometry or a scan older than odom_timeout / scan_timeout on the node clock
+  stops the robot (state STALE, zero command) at the next step or watchdog check. So does a
+  node clock that stood still for clock_timeout on the steady clock. When the inputs are fresh
   again the goal resumes with a restarted navigator. Ages count on the node clock because the
-  robot lives on it: on sim time nothing moves while the sim clock stands still, and a
-  lockstep simulator holds its clock until the slowest robot has answered, so an input is not
-  old because the loop is slow. The steady clock only tells a clock that stopped (a dead
-  simulator): the wall time since the latest odometry came that the node clock did not follow
-  (steady age minus node age) beyond clock_timeout; on the wall clock the two ages agree;
-- continuity: odometry whose time goes back (a simulation reset), jumps ahead (its stamp
-  leads the node clock at receipt by more than odom_timeout beyond the furthest it has led
-  since the last break, or since the start and at least 0: a node held up by a busy CPU takes
-  its queued messages together, stamps apart, and is not fooled), or whose pose moves farther
-  than the robot can (REP-105: odom is continuous) restarts the navigator, so that neither its
-  progress timer nor its law spans the break;
-- goals: a new goal preempts the old one, a goal moved by at most goal_jump_distance is the same
-  goal moving (the navigator intercepts it); REACHED and FAILED drop the goal, and the next goal
-  starts from IDLE, so that every goal's outcome is a change of state (one already reached
-  announces REACHED again); a navigator that raises or commands a non-finite value fails the
-  goal (FAILED) instead of killing the node;
-- commands: zero in REACHED, FAILED and STALE; none at all while there is no goal;
+  robot lives on it. On sim time nothing moves while the sim clock stands still. A lockstep
+  simulator holds its clock until the slowest robot has answered, so an input is not old
+  because the loop is slow. The steady clock only tells a clock that stopped (a dead
+  simulator). That is the wall time since the latest odometry came that the node clock did not
+  follow (steady age minus node age), beyond clock_timeout. On the wall clock the two ages
+  agree.
+- continuity: odometry that does not continue the last one restarts the navigator, so that
+  neither its progress timer nor its law spans the break. Its time goes back (a simulation
+  reset), or its pose moves farther than the robot can (REP-105: odom is continuous). Or it
+  jumps ahead: its stamp leads the node clock at receipt by more than odom_timeout beyond the
+  furthest it has led since the last break (or since the start, and at least 0). A node held
+  up by a busy CPU takes its queued messages together, stamps apart, and is not fooled.
+- goals: a new goal preempts the old one. A goal moved by at most goal_jump_distance is the
+  same goal moving (the navigator intercepts it). REACHED and FAILED drop the goal, and the
+  next goal starts from IDLE. So every goal's outcome is a change of state (one already reached
+  announces REACHED again). A navigator that raises or commands a non-finite value fails the
+  goal (FAILED) instead of killing the node.
+- commands: zero in REACHED, FAILED and STALE; none at all while there is no goal.
 - transforms: the node places goals and scans through TF and tells the supervisor which
-  transform it lacks (`on_transform`); one missing for transform_timeout, or one a refused
-  scan needs once scans are stale, makes the robot STALE with the frame pair named. A goal
+  transform it lacks (`on_transform`). One missing for transform_timeout makes the robot STALE
+  with the frame pair named; so does one a refused scan needs once scans are stale. A goal
   the node cannot place yet (its frame's transform not there) preempts the last one and holds
-  the robot still, IDLE, until it is placed or its transform is missing too long;
-- scans: the navigator works out what a scan says (`observe_scan`) as the scan arrives, at
-  the pose the robot had at the scan's stamp, from the latest odometry moved along its arc
-  (its twist is known): back to a scan that lags it, forward to a scan that leads it (a laser
-  and an odometry on their own clocks: a scan stamped after the latest odometry is not held
-  for the next one, so its work never delays the answer to an odometry). At most
+  the robot still, IDLE, until it is placed or its transform is missing too long.
+- scans: the navigator works out what a scan says (`observe_scan`) as the scan arrives. It does
+  so at the pose the robot had at the scan's stamp, from the latest odometry moved along its
+  arc (its twist is known): back to a scan that lags it, forward to a scan that leads it. A
+  laser and an odometry run on their own clocks. A scan stamped after the latest odometry is
+  not held for the next one, so its work never delays the answer to an odometry. At most
   scan_lag_limit either way: a longer lag or lead means clocks out of step, and the scan is
   placed at the latest pose, with a Notice. A scan that comes before any odometry waits for
   the first one. The choice depends on stamps and on the order of arrival only, so a replay
   that feeds the same inputs in the same order observes the same scans.
 
 It is ROS-free: inputs come in as core types with their header stamps and the Instant they were
-received, and every call returns a Response: what to publish (a ControlOutput: command, state,
-reason, the navigator's StepResult and the stamps of the inputs it answered) and what to log
-(Notices, each with a cause, so that a node logs each cause once). The controller node
-(`pronav_ros.controller_node`) makes these calls from messages and publishes the results;
-`pronav replay` makes the very same calls from a bag.
+received. Every call returns a Response: what to publish and what to log. What to publish is a
+ControlOutput: command, state, reason, the navigator's StepResult and the stamps of the inputs
+it answered. What to log are Notices, each with a cause, so that a node logs each cause once.
+The controller node (`pronav_ros.controller_node`) makes these calls from messages and
+publishes the results; `pronav replay` makes the very same calls from a bag.
 """
 
 from __future__ import annotations
@@ -102,7 +103,7 @@ class SupervisorTiming:
     control_frequency: 0 = a step on every odometry message (Hz otherwise: the caller's timer).
     odom_timeout, scan_timeout: age (s, node clock) beyond which an input is stale.
     scan_lag_limit: the longest lag or lead (s) of a scan's stamp from the latest odometry's
-    that is bridged by moving the pose along the odometry's arc, back or forward; a longer one
+    that is bridged by moving the pose along the odometry's arc, back or forward. A longer one
     is taken for clocks out of step, and the scan is placed at the latest pose (with a Notice).
     clock_timeout: steady seconds the node clock may stand still (fall behind the steady clock)
     since the latest odometry before the inputs are stale: a stopped clock, not a slow one.
@@ -282,8 +283,11 @@ def input_age(received: Instant, now: Instant) -> float:
 
 def clock_standstill(received: Instant, now: Instant) -> float:
     """Steady seconds since `received` that the node clock did not follow: its steady age minus
-    its node age (about 0 on the wall clock, negative on a sim clock faster than the wall, the
-    wall time since it stopped on a sim clock that stopped)."""
+    its node age.
+
+    That is about 0 on the wall clock and negative on a sim clock faster than the wall. On a sim
+    clock that stopped, it is the wall time since it stopped.
+    """
     return (now.steady - received.steady) - (now.node - received.node)
 
 
@@ -521,9 +525,11 @@ class ControlSupervisor:
     def _discontinuity(
         self, previous: OdometryInput, odometry: OdometryInput, lead: float
     ) -> Notice | None:
-        """A Notice when odometry does not continue the last one: its time went back, jumped
-        ahead of the node clock (its stamp `lead`s it: module doc), or its pose moved farther
-        than the robot can in the time between the two."""
+        """A Notice when odometry does not continue the last one.
+
+        Its time went back, or jumped ahead of the node clock (its stamp `lead`s it: module
+        doc). Or its pose moved farther than the robot can in the time between the two.
+        """
         restart = "the navigator restarts from the current pose"
         stamp, pose = odometry.stamp, odometry.pose
         elapsed = stamp - previous.stamp
@@ -717,11 +723,11 @@ class ControlSupervisor:
 class SupervisedController:
     """A controller under the node's rules, for ROS-free runs: the Controller protocol.
 
-    Each control step's observation becomes the inputs the node would receive (a new or moved
-    goal, then the odometry with the step's new scan given together, as the ROS-free loop works
-    the scan out at the step's pose), each stamped and received at the observation's time on one
-    clock; the supervisor's answer to the odometry is the step's. So a ROS-free run
-    (`sim_node.episode`) sees what the node does: a laser that stops publishing leaves the robot
+    Each control step's observation becomes the inputs the node would receive: a new or moved
+    goal, then the odometry with the step's new scan given together (the ROS-free loop works
+    the scan out at the step's pose). Each is stamped and received at the observation's time on
+    one clock, and the supervisor's answer to the odometry is the step's. So a ROS-free run
+    (`sim_node.episode`) sees what the node does. A laser that stops publishing leaves the robot
     STALE with a zero command after scan_timeout, and the goal resumes from a restarted
     controller when scans return. With fresh inputs the answers are the controller's own, bit
     for bit.
