@@ -7,30 +7,31 @@ such paths in the robot frame and follows the cheapest collision-free one:
 - Targets: the goal; the point the navigation function (`navigation_function`) leads to
   within the horizon; per angular sector, the end of the free ray (before the
   inflated circles of Section 6.1) that leaves the least cost-to-go; the previous target.
-- Per target, one path per N in n_values leaving at the current law heading (a from the
-  continuity switch (54), so the heading does not jump), and one straight path after turning
-  in place to face the target ((35)(ii); the navigator regulates the heading first).
-- A path is rejected when the robot's disc would touch a scanned obstacle on it (the enclosing
-  circles of the clusters, robot_radius + contact_margin) deeper than it does now; the safety
+- Per target, one path per N in n_values leaving at the current law heading. Its a comes
+  from the continuity switch (54), so the heading does not jump. And one straight path after
+  turning in place to face the target ((35)(ii); the navigator regulates the heading first).
+- A path is rejected when the robot's disc would touch a scanned obstacle on it deeper than it
+  does now (the enclosing circles of the clusters, robot_radius + contact_margin). The safety
   margin is a cost, not a wall, so that narrow passages stay passable.
-- Cost in metres: path length + cost-to-go from its end + the time spent turning (as distance
-  at cruise speed) + the share of the path within the safety margin and within the comfortable
-  clearance + stopping to turn + changing target (hysteresis), less a small preference for
-  the goal itself (so that free space is TRACKING, not AVOIDING).
+- Cost in metres, the sum of named terms (`_path_costs`). They are the path's length, the
+  cost-to-go from its end and the time spent turning (as distance at cruise speed). Then the
+  shares of the path within the safety margin and within the comfortable clearance, stopping
+  to turn, and changing target (hysteresis). A small preference for the goal itself is taken
+  off, so that free space is TRACKING, not AVOIDING.
 
 - Moving obstacles ((V3)(V4) of `pronav_core.navigation.moving`): every path is timed at each
-  share of the cruise speed (speed_shares), from the current speed at max_linear_accel and,
-  for a path that turns in place first, after the turn, and is rejected where the disc meets a
-  moving obstacle where it will be then (within prediction_horizon); margins to them cost as
-  the static ones do, a slower share costs its lost time. Waiting where the robot stands is an
-  option too while no moving obstacle will reach it; when nothing stays clear of them all, the
-  free path that keeps farthest from them is taken (escaping).
+  share of the cruise speed (speed_shares), from the current speed at max_linear_accel. A
+  path that turns in place first leaves after the turn. It is rejected where the disc meets a
+  moving obstacle where it will be then (within prediction_horizon). Margins to them cost as
+  the static ones do, and a slower share costs its lost time. Waiting where the robot stands
+  is an option too while no moving obstacle will reach it. When nothing stays clear of them
+  all, the free path that keeps farthest from them is taken (escaping).
 - Reciprocity. Two robots that each avoid the other's predicted path can dodge the same way
   forever. A rule both follow breaks the tie: keep right. A path that meets an oncoming moving
-  obstacle (closing on the robot, its closest approach within encounter_distance) with the
-  obstacle on the robot's right costs keep_right_cost, so each of two oncoming robots passes
-  the other on its left and their turns do not mirror each other (a convention, as the sea's
-  rule of the road; a moving person is given the same courtesy).
+  obstacle with the obstacle on the robot's right costs keep_right_cost. Oncoming means
+  closing on the robot, its closest approach within encounter_distance. So each of two
+  oncoming robots passes the other on its left, and their turns do not mirror each other (a
+  convention, as the sea's rule of the road; a moving person is given the same courtesy).
 
 The winner becomes the law: (54) switches the deviation so that N1 sigma_G1 + a1 equals the
 heading (or (35)(i) restarts it at the actual heading when the two have drifted apart). The
@@ -50,7 +51,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pronav_core.angles import TWO_PI
-from pronav_core.compiled import kernel, read_only
+from pronav_core.compiled import kernel, read_only, record
 from pronav_core.navigation.avoidance import (
     AvoidanceContext,
     AvoidanceSettings,
@@ -59,11 +60,17 @@ from pronav_core.navigation.avoidance import (
 )
 from pronav_core.navigation.guidance import LawParameters, _candidate_paths, wrap
 from pronav_core.navigation.moving import (
+    MOVING_DISC,
     MovingObstacles,
     disc_clearances,
     path_arrivals,
 )
-from pronav_core.navigation.navigation_function import CostToGo, ObstacleMemory, cost_to_go
+from pronav_core.navigation.navigation_function import (
+    CostToGo,
+    GridSettings,
+    ObstacleMemory,
+    cost_to_go,
+)
 from pronav_core.navigation.scan_processing import WRAP_TOLERANCE, ScanObstacles
 from pronav_core.navigation.tunables import tunable
 from pronav_core.paper.law import deviation_for_constant, facing_deviation
@@ -183,35 +190,51 @@ def _within_box(
     return close
 
 
-@kernel(
-    "(float64[:, :, :], float64[:, :], float64, float64, float64, float64, float64, float64,"
-    " float64)"
+_PATH_LIMITS = np.dtype(
+    [
+        ("contact", np.float64),
+        ("fov_low", np.float64),
+        ("fov_high", np.float64),
+        ("unseen_radius", np.float64),
+        ("margin", np.float64),
+        ("comfortable", np.float64),
+        ("heading", np.float64),
+    ]
 )
-def _path_measures(
-    points: FloatArray,
-    surface: FloatArray,
-    contact: float,
-    fov_low: float,
-    fov_high: float,
-    unseen_radius: float,
-    margin: float,
-    comfortable: float,
-    heading: float,
-) -> tuple[FloatArray, FloatArray, np.ndarray, FloatArray, FloatArray]:
-    """Per path of points (n, k, 2) and their clearance (n, k): step lengths (n, k - 1), the
-    turning (rad: every change of direction, and the first from `heading`), whether it is free,
-    and the shares of points nearer than `margin` and than `comfortable` (compiled).
+"""What `_path_measures` judges paths by: the contact and margin clearances (m), the field of
+view (rad, robot frame), the radius within which unseen points are allowed, and the heading
+the paths leave at."""
 
-    A path is not free where the disc comes within `contact` of a circle while closing in on it,
-    or where a point beyond `unseen_radius` lies out of the field of view [fov_low, fov_high]
-    (modulo 2 pi where it reaches past +-pi),
-    or where it has a NaN point (a singular start). Between two samples L apart the chord passes
-    nearer an obstacle than both ends: a point obstacle at sqrt(c^2 + L^2 / 4) from the ends is
-    at c from the chord's middle, so contact is judged at that distance.
-    """
-    rows, samples = points.shape[0], points.shape[1]
-    # a point ahead (x > 0) has a bearing within (-pi/2, pi/2): seen, if the field is wider;
-    # a field past +-pi (a laser turned on its mount) is read modulo 2 pi
+_PATH_MEASURES = np.dtype(
+    [
+        ("turning", np.float64),
+        ("feasible", np.bool_),
+        ("within_margin", np.float64),
+        ("uncomfortable", np.float64),
+    ]
+)
+"""What the scan says of a path: how much it turns (rad), whether it is free, and the shares
+of its points within the safety margin and closer than comfortable."""
+
+_CANDIDATE = np.dtype(
+    [
+        ("N", np.float64),
+        ("target", np.int64),
+        ("realign", np.bool_),
+        ("turn", np.float64),
+        ("to_face", np.float64),
+    ]
+)
+"""A candidate path: its N, its target's index, whether it turns to face the target first, and
+how far (rad) its target lies from the heading and from the robot's yaw."""
+
+_PATHS = {"Limits": _PATH_LIMITS, "Measures": _PATH_MEASURES, "Candidates": _CANDIDATE}
+
+
+@kernel("(float64, float64)")
+def _field_of_view(fov_low: float, fov_high: float) -> tuple[bool, bool]:
+    """Whether the field of view [fov_low, fov_high] reaches past +-pi (then read modulo 2 pi),
+    and whether it sees every point ahead (x > 0) (compiled)."""
     span = fov_high - fov_low
     wrapped = fov_low < -math.pi - WRAP_TOLERANCE or fov_high > math.pi + WRAP_TOLERANCE
     right = (-0.5 * math.pi - fov_low) % (2.0 * math.pi)  # from the field's first beam
@@ -219,48 +242,74 @@ def _path_measures(
         ahead_seen = right > 0.0 and right + math.pi < span
     else:
         ahead_seen = fov_low < -0.5 * math.pi and fov_high > 0.5 * math.pi
+    return wrapped, ahead_seen
+
+
+@kernel("(float64[:, :], float64[:], float64)")
+def _steps_and_turning(points: FloatArray, steps: FloatArray, heading: float) -> float:
+    """Fill `steps` with the step lengths of a path's points (k, 2); the path's turning (rad:
+    every change of direction, and the first from `heading`) (compiled)."""
+    direction = heading
+    turning = 0.0
+    for k in range(points.shape[0] - 1):
+        dx = points[k + 1, 0] - points[k, 0]
+        dy = points[k + 1, 1] - points[k, 1]
+        steps[k] = math.sqrt(dx * dx + dy * dy)
+        along = math.atan2(dy, dx)
+        turning += abs(math.pi - (math.pi - (along - direction)) % (2.0 * math.pi))
+        direction = along
+    return turning
+
+
+@kernel("(float64[:, :, :], float64[:, :], Limits)", **_PATHS)
+def _path_measures(
+    points: FloatArray, surface: FloatArray, limits: np.ndarray
+) -> tuple[FloatArray, np.ndarray]:
+    """Per path of points (n, k, 2) and their clearance (n, k): step lengths (n, k - 1) and
+    its _PATH_MEASURES (compiled).
+
+    A path is not free where the disc comes within contact of a circle while closing in on
+    it. Nor is it where a point beyond unseen_radius lies out of the field of view, or where
+    it has a NaN point (a singular start). Between two samples L apart the chord passes
+    nearer an obstacle than both ends. A point obstacle at sqrt(c^2 + L^2 / 4) from the ends
+    is at c from the chord's middle, so contact is judged at that distance.
+    """
+    limit = limits[0]
+    rows, samples = points.shape[0], points.shape[1]
+    span = limit.fov_high - limit.fov_low
+    wrapped, ahead_seen = _field_of_view(limit.fov_low, limit.fov_high)
     steps = np.zeros((rows, max(samples - 1, 0)))
-    turning = np.zeros(rows)
-    feasible = np.ones(rows, dtype=np.bool_)
-    within = np.zeros(rows)
-    uncomfortable = np.zeros(rows)
+    measures = np.zeros(rows, dtype=_PATH_MEASURES)
     for row in range(rows):
-        direction = heading
-        for k in range(samples - 1):
-            dx = points[row, k + 1, 0] - points[row, k, 0]
-            dy = points[row, k + 1, 1] - points[row, k, 1]
-            steps[row, k] = math.sqrt(dx * dx + dy * dy)
-            along = math.atan2(dy, dx)
-            turning[row] += abs(math.pi - (math.pi - (along - direction)) % (2.0 * math.pi))
-            direction = along
+        measure = measures[row]
+        measure.turning = _steps_and_turning(points[row], steps[row], limit.heading)
+        measure.feasible = True
         start = surface[row, 0]
         for k in range(samples):
             x, y, clear = points[row, k, 0], points[row, k, 1], surface[row, k]
             if not math.isfinite(x):
-                feasible[row] = False
+                measure.feasible = False
             before = steps[row, k - 1] if k > 0 else 0.0
             after = steps[row, k] if k < samples - 1 else 0.0
             half_step = 0.5 * max(before, after)
-            if (
-                clear < math.sqrt(contact * contact + half_step * half_step)
-                and clear < start - 1e-3
-            ):
-                feasible[row] = False
+            reach = math.sqrt(limit.contact * limit.contact + half_step * half_step)
+            if clear < reach and clear < start - 1e-3:
+                measure.feasible = False
             # what the laser does not see (behind a 270 deg scanner) is not known to be free
             # (a path already not free needs no bearing)
-            if feasible[row] and not (ahead_seen and x > 0.0):
+            if measure.feasible and not (ahead_seen and x > 0.0):
                 bearing = math.atan2(y, x)
                 if wrapped:
-                    unseen = (bearing - fov_low) % (2.0 * math.pi) > span
+                    unseen = (bearing - limit.fov_low) % (2.0 * math.pi) > span
                 else:
-                    unseen = bearing < fov_low or bearing > fov_high
-                if unseen and math.sqrt(x * x + y * y) > unseen_radius:
-                    feasible[row] = False
-            within[row] += clear < margin
-            uncomfortable[row] += clear < comfortable
-        within[row] /= samples
-        uncomfortable[row] /= samples
-    return steps, turning, feasible, within, uncomfortable
+                    unseen = bearing < limit.fov_low or bearing > limit.fov_high
+                if unseen and math.sqrt(x * x + y * y) > limit.unseen_radius:
+                    measure.feasible = False
+            measure.within_margin += clear < limit.margin
+            measure.uncomfortable += clear < limit.comfortable
+        measure.within_margin /= samples
+        measure.uncomfortable /= samples
+    return steps, measures
 
 
 @dataclass(frozen=True)
@@ -362,6 +411,18 @@ class CandidateFamily:
     realign: np.ndarray
 
 
+def _grid_settings(config: AvoidanceSettings, tunables: FamilyTunables) -> GridSettings:
+    """The navigation function's grid, from the nf_ tunables and the robot's radius."""
+    return GridSettings(
+        cell=tunables.nf_cell,
+        half_width=tunables.nf_half_width,
+        inflation=tunables.nf_inflation * config.robot_radius,
+        depth=tunables.nf_depth,
+        caution=tunables.nf_caution * config.robot_radius,
+        caution_cost=tunables.nf_caution_cost,
+    )
+
+
 class _RobotFrame:
     """The robot frame at one pose: odometry-frame points in and out."""
 
@@ -375,9 +436,11 @@ class _RobotFrame:
             [self.cos_yaw * dx + self.sin_yaw * dy, -self.sin_yaw * dx + self.cos_yaw * dy]
         )
 
-    def cost_to_go(self, ctg: CostToGo, points: FloatArray) -> FloatArray:
+    def cost_to_go(self, navigation_function: CostToGo, points: FloatArray) -> FloatArray:
         """The cost-to-go at robot-frame points (..., 2)."""
-        return ctg.at_local(points, self.pose.x, self.pose.y, self.cos_yaw, self.sin_yaw)
+        return navigation_function.at_local(
+            points, self.pose.x, self.pose.y, self.cos_yaw, self.sin_yaw
+        )
 
     def to_odom(self, points: FloatArray) -> FloatArray:
         flat = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
@@ -416,41 +479,50 @@ class _Targets:
 
 @dataclass(frozen=True)
 class _Candidates:
-    """The family: per path its N, target index, whether it turns first, how far (rad) its
-    target lies from the heading and from the robot's yaw, and its points (n, samples, 2);
-    heading: the direction they leave in (robot frame); anchored: the law's heading had drifted
-    from the actual one, so they leave at the actual one."""
+    """The family of one step, its paths in the order of the targets.
 
-    N: FloatArray
-    index: np.ndarray
-    realign: np.ndarray
-    turn: FloatArray
-    to_face: FloatArray
+    paths: a _CANDIDATE record per path. points: the paths' points (n, samples, 2, robot frame).
+    heading: the direction they leave in (robot frame). anchored: the law's heading had
+    drifted from the actual one, so they leave at the actual one.
+    """
+
+    paths: np.ndarray
     points: FloatArray
     heading: float
     anchored: bool
 
+    def family(self, cost: FloatArray) -> CandidateFamily:
+        """These paths with their `cost`, as the step's CandidateFamily."""
+        paths = self.paths
+        return CandidateFamily(self.points, cost, paths["target"], paths["N"], paths["realign"])
+
 
 @dataclass(frozen=True)
 class _Clearance:
-    """What the scan says of each path (n, k samples): the disc's distance to the circles at
-    every point (n, k), the step lengths (n, k - 1), how much it turns (rad), whether it is free,
-    and the shares of its points within the safety margin and closer than comfortable."""
+    """What the scan says of each path of n, k samples each.
+
+    surface: the disc's distance to the circles at every point (n, k). steps: the step lengths
+    (n, k - 1). measures: a _PATH_MEASURES record per path.
+    """
 
     surface: FloatArray
     steps: FloatArray
-    turning: FloatArray
-    feasible: np.ndarray
-    within_margin: FloatArray
-    uncomfortable: FloatArray
+    measures: np.ndarray
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """Whether each path is free."""
+        return self.measures["feasible"]
 
 
 @dataclass(frozen=True)
 class _Timed:
-    """The paths timed against the moving obstacles, per share of the cruise speed (s, n):
-    blocked where the disc meets one where it will be, the extra cost (margins, time,
-    keeping right), when each point is reached (s, n, k) and the obstacles (robot frame);
-    wait: whether stopping here stays free, and its extra cost."""
+    """The paths timed against the moving obstacles, per share of the cruise speed (s, n).
+
+    blocked: the disc meets one where it will be. cost: the extra cost (margins, time, keeping
+    right). ahead: when each point is reached (s, n, k). moving: the obstacles (robot frame).
+    wait_free, wait_cost: whether stopping here stays free, and its extra cost.
+    """
 
     shares: FloatArray
     blocked: np.ndarray
@@ -474,16 +546,20 @@ class FamilyAvoidance:
         self.tunables = tunables if tunables is not None else FamilyTunables()
         self._fov: tuple[float, float] | None = None
         self._directions = (np.empty(0), np.empty((0, 2)))
-        self._layouts: dict[int, tuple[FloatArray, np.ndarray, np.ndarray]] = {}
+        self._layouts: dict[int, np.ndarray] = {}
+        self._weights = _cost_weights(config, self.tunables)
+        self._grid = _grid_settings(config, self.tunables)
         self.reset()
 
     def reset(self) -> None:
         tunables = self.tunables
         self._choice: tuple[Goal, float] | None = None  # the last target (odom) and its N
         self._turning = False  # turning in place toward the chosen target
-        self._ctg: CostToGo | None = None
-        self._ctg_time = -math.inf
-        self._way_cache: tuple[CostToGo, tuple[int, int, float], tuple[float, float]] | None = None
+        self._navigation_function: CostToGo | None = None
+        self._navigation_function_time = -math.inf
+        self._way_point_cache: (
+            tuple[CostToGo, tuple[int, int, float], tuple[float, float]] | None
+        ) = None
         self._memory = ObstacleMemory(
             tunables.nf_cell, tunables.memory_half_width, tunables.memory_time
         )
@@ -502,14 +578,14 @@ class FamilyAvoidance:
                 return turning
         frame = _RobotFrame(context.pose)
         horizon = min(self.config.active_region, obstacles.range_max)
-        ctg = self._cost_to_go(context, obstacles)
+        navigation_function = self._cost_to_go(context, obstacles)
         near = self._near_circles(obstacles, horizon)
         directions, units = self._directions_for(obstacles.fov)
         reach = self._free_reach(units, near, horizon)
-        targets = self._targets(context, frame, ctg, reach, units, horizon)
+        targets = self._targets(context, frame, navigation_function, reach, units, horizon)
         candidates = self._candidates(context, targets, horizon)
         clearance = self._clearance(candidates.points, near, obstacles.fov, candidates.heading)
-        cost = self._cost(frame, ctg, targets, candidates, clearance)
+        cost = self._cost(frame, navigation_function, targets, candidates, clearance)
         diagnostics: dict[str, float | str] = {
             "candidates": float(cost.size),
             "feasible": float(clearance.feasible.sum()),
@@ -520,14 +596,12 @@ class FamilyAvoidance:
             options = np.where(timed.blocked, np.inf, cost[None, :] + timed.cost)
             row, best = divmod(int(np.argmin(options)), cost.size)
             diagnostics["feasible"] = float(np.isfinite(options).any(axis=0).sum())
-            if timed.wait_free and timed.wait_cost + self._here(frame, ctg) < options[row, best]:
-                self.last_family = CandidateFamily(
-                    candidates.points,
-                    options[row],
-                    candidates.index,
-                    candidates.N,
-                    candidates.realign,
-                )
+            if (
+                timed.wait_free
+                and timed.wait_cost + self._cost_to_go_here(frame, navigation_function)
+                < options[row, best]
+            ):
+                self.last_family = candidates.family(options[row])
                 return self._wait(context, diagnostics)
             if np.isfinite(options[row, best]) or not np.isfinite(cost).any():
                 cost = options[row]
@@ -540,14 +614,10 @@ class FamilyAvoidance:
             diagnostics["speed_share"] = share
         else:
             best = int(np.argmin(cost))
-        self.last_family = CandidateFamily(
-            candidates.points, cost, candidates.index, candidates.N, candidates.realign
-        )
+        self.last_family = candidates.family(cost)
         if not np.isfinite(cost[best]):
             return self._turn_to_free(context, directions, reach, diagnostics)
-        return self._follow(
-            context, frame, targets, candidates, clearance, cost, best, share, diagnostics
-        )
+        return self._follow(context, targets, candidates, clearance, cost, best, share, diagnostics)
 
     # ------------------------------------------------------------------ stages
     def _continue_turn(self, context: AvoidanceContext) -> Guidance | None:
@@ -589,7 +659,7 @@ class FamilyAvoidance:
         self,
         context: AvoidanceContext,
         frame: _RobotFrame,
-        ctg: CostToGo,
+        navigation_function: CostToGo,
         reach: FloatArray,
         units: FloatArray,
         horizon: float,
@@ -598,12 +668,16 @@ class FamilyAvoidance:
         least cost-to-go, and the previous target while it is not reached (robot frame)."""
         tunables, goal, pose = self.tunables, context.goal, context.pose
         ends = reach[:, None] * units
-        per = len(tunables.n_values) + 1
+        paths_per_target = len(tunables.n_values) + 1
         estimate = np.where(
-            reach >= tunables.min_subgoal_range, reach + frame.cost_to_go(ctg, ends), np.inf
+            reach >= tunables.min_subgoal_range,
+            reach + frame.cost_to_go(navigation_function, ends),
+            np.inf,
         )
-        ends = ends[sector_minima(estimate, max(self.config.family_candidates // per - 3, 1))]
-        way = frame.to_local(*self._way(ctg, pose.x, pose.y, horizon))
+        ends = ends[
+            sector_minima(estimate, max(self.config.family_candidates // paths_per_target - 3, 1))
+        ]
+        way = frame.to_local(*self._way_point(navigation_function, pose.x, pose.y, horizon))
         rows = [frame.to_local(goal.x, goal.y)[None, :], way[None, :], ends]
         if self._choice is not None and self._choice[0] != goal:
             previous = frame.to_local(self._choice[0].x, self._choice[0].y)
@@ -617,27 +691,28 @@ class FamilyAvoidance:
     def _candidates(
         self, context: AvoidanceContext, targets: _Targets, horizon: float
     ) -> _Candidates:
-        """Per target a path (42) per N leaving at the law's heading, a from (54) so that the
-        heading does not jump, and a straight one after turning to face it ((35)(i) with
-        theta0 = sigma0); they leave at the actual heading when the law's drifted away."""
+        """Per target a path (42) per N leaving at the law's heading, and a straight one after
+        turning to face it.
+
+        a comes from (54), so that the heading does not jump, or from (35)(i) with theta0 =
+        sigma0 for the straight one. The paths leave at the actual heading when the law's
+        drifted away.
+        """
         config = self.config
         heading = wrap(context.law.heading() - context.pose.yaw)
         anchored = abs(heading) > config.heading_tolerance
         if anchored:
             heading = 0.0
-        N, index, realign = self._layout(targets.points.shape[0])
-        turn, to_face, points = _family_paths(
+        paths, points = _family_paths(
             targets.points,
             targets.ranges,
             targets.sigma,
-            N,
-            index,
-            realign,
+            self._layout(targets.points.shape[0]),
             heading,
             horizon,
             config.path_samples,
         )
-        return _Candidates(N, index, realign, turn, to_face, points, heading, anchored)
+        return _Candidates(paths, points, heading, anchored)
 
     def _clearance(
         self, points: FloatArray, near: _NearCircles, fov: tuple[float, float], heading: float
@@ -653,74 +728,65 @@ class FamilyAvoidance:
         )
         surface = surface_clearance(points, near.centres[close], near.raw[close])
         margin = config.robot_radius + config.safety_margin
-        steps, turning, feasible, within_margin, uncomfortable = _path_measures(
-            points,
-            surface,
-            config.robot_radius + tunables.contact_margin,
-            fov[0],
-            fov[1],
-            tunables.unseen_radius,
-            margin,
-            margin + tunables.clearance_preference,
-            heading,
+        limits = record(
+            _PATH_LIMITS,
+            contact=config.robot_radius + tunables.contact_margin,
+            fov_low=fov[0],
+            fov_high=fov[1],
+            unseen_radius=tunables.unseen_radius,
+            margin=margin,
+            comfortable=margin + tunables.clearance_preference,
+            heading=heading,
         )
-        return _Clearance(surface, steps, turning, feasible, within_margin, uncomfortable)
+        steps, measures = _path_measures(points, surface, limits)
+        return _Clearance(surface, steps, measures)
 
     def _cost(
         self,
         frame: _RobotFrame,
-        ctg: CostToGo,
+        navigation_function: CostToGo,
         targets: _Targets,
         candidates: _Candidates,
         clearance: _Clearance,
     ) -> FloatArray:
         """Cost in metres of every path (inf: not free): length, cost-to-go from its end,
         turning, margins, stopping to turn, changing target; less the goal preference."""
-        config, tunables = self.config, self.tunables
         choice = self._choice
         previous = frame.to_local(choice[0].x, choice[0].y) if choice is not None else (0.0, 0.0)
+        previous_choice = record(
+            _PREVIOUS_CHOICE,
+            chosen=choice is not None,
+            x=float(previous[0]),
+            y=float(previous[1]),
+            N=choice[1] if choice is not None else 0.0,
+        )
         return _path_costs(
+            candidates.paths,
+            clearance.measures,
             clearance.steps.sum(axis=1),
-            frame.cost_to_go(ctg, candidates.points[:, -1]),
-            clearance.turning,
-            clearance.within_margin,
-            clearance.uncomfortable,
-            candidates.turn,
-            candidates.realign,
-            clearance.feasible,
-            candidates.index,
-            candidates.N,
+            frame.cost_to_go(navigation_function, candidates.points[:, -1]),
             targets.points,
-            choice is not None,
-            float(previous[0]),
-            float(previous[1]),
-            choice[1] if choice is not None else 0.0,
-            config.linear_speed / config.max_angular_speed,
-            tunables.turn_weight,
-            tunables.margin_weight,
-            tunables.soft_weight,
-            tunables.realign_cost,
-            tunables.same_target,
-            tunables.n_change_cost,
-            tunables.switch_cost,
-            tunables.goal_preference,
+            previous_choice,
+            self._weights,
         )
 
     def _timed(
         self, context: AvoidanceContext, candidates: _Candidates, clearance: _Clearance
     ) -> _Timed:
-        """Every path timed at each share of the cruise speed, from the current speed at
-        max_linear_accel (after turning in place, for those that turn first), against the moving
-        obstacles where they will be then (V4); the margin, time and keep-right costs; and
-        whether waiting here stays free (module doc)."""
+        """Every path timed at each share of the cruise speed, against the moving obstacles
+        where they will be then (V4), with its margin, time and keep-right costs.
+
+        The robot speeds up from its current speed at max_linear_accel, after turning in place
+        for the paths that turn first. Also whether waiting here stays free (module doc).
+        """
         config, tunables = self.config, self.tunables
         moving = context.moving.seen_from(context.pose)
         points = candidates.points  # (n, k, 2)
         shares = np.asarray(tunables.speed_shares, dtype=np.float64)
         ahead, turns = path_arrivals(
             clearance.steps,
-            candidates.realign,
-            candidates.to_face,
+            candidates.paths["realign"],
+            candidates.paths["to_face"],
             context.velocity.v,
             shares * config.linear_speed,
             config.max_linear_accel,
@@ -729,24 +795,20 @@ class FamilyAvoidance:
         )  # (s, n, k), from now
         contact = config.robot_radius + tunables.contact_margin + tunables.moving_margin
         # standing here: free until the first instant a moving obstacle comes within contact
-        free_until = _free_until(
-            _instants(config.prediction_horizon, 2 * points.shape[1]),
-            context.time,
-            *moving.kernel_arguments(),
-            float(tunables.moving_sigmas),
-            contact,
+        timing = _timing(
+            context.time, moving.time, config.prediction_horizon, float(tunables.moving_sigmas)
         )
+        instants = _instants(config.prediction_horizon, 2 * points.shape[1])
+        free_until = _free_until(instants, moving.discs, timing, contact)
         margin = config.robot_radius + config.safety_margin
+        bands = record(
+            _BANDS,
+            contact=contact,
+            margin=margin,
+            comfortable=margin + tunables.clearance_preference,
+        )
         touching, within_margin, uncomfortable = _timed_measures(
-            points,
-            ahead,
-            context.time,
-            *moving.kernel_arguments(),
-            float(tunables.moving_sigmas),
-            config.prediction_horizon,
-            contact,
-            margin,
-            margin + tunables.clearance_preference,
+            points, ahead, moving.discs, timing, bands
         )
         blocked = touching | (turns > free_until)[None, :]
         cost = (
@@ -763,22 +825,24 @@ class FamilyAvoidance:
         """Per share and path (s, n), the closest the moving obstacles come to it (only an
         escape needs it)."""
         moving = timed.moving
-        return _timed_closest(
-            points,
-            timed.ahead,
+        timing = _timing(
             context.time,
-            *moving.kernel_arguments(),
-            float(self.tunables.moving_sigmas),
+            moving.time,
             self.config.prediction_horizon,
+            float(self.tunables.moving_sigmas),
         )
+        return _timed_closest(points, timed.ahead, moving.discs, timing)
 
     def _wrong_side(
         self, points: FloatArray, ahead: FloatArray, moving: MovingObstacles, now: float
     ) -> FloatArray:
-        """Per share and path (s, n): whether it meets an oncoming moving obstacle (closing,
-        its closest approach within encounter_distance) with the obstacle on the robot's right,
-        against the rule that both keep right (so that two robots, each applying it, turn apart
-        instead of into each other)."""
+        """Per share and path (s, n): whether it meets an oncoming moving obstacle with the
+        obstacle on the robot's right.
+
+        Oncoming: closing, its closest approach within encounter_distance. That breaks the rule
+        that both keep right, by which two robots, each applying it, turn apart instead of into
+        each other.
+        """
         return _meets_on_the_right(
             points,
             now + ahead,
@@ -788,9 +852,9 @@ class FamilyAvoidance:
             self.tunables.encounter_distance,
         )
 
-    def _here(self, frame: _RobotFrame, ctg: CostToGo) -> float:
+    def _cost_to_go_here(self, frame: _RobotFrame, navigation_function: CostToGo) -> float:
         """The cost-to-go from where the robot is."""
-        return float(frame.cost_to_go(ctg, np.zeros((1, 2)))[0])
+        return float(frame.cost_to_go(navigation_function, np.zeros((1, 2)))[0])
 
     def _wait(self, context: AvoidanceContext, diagnostics: dict[str, float | str]) -> Guidance:
         """Stop here and let the moving obstacles pass: the law kept, no speed."""
@@ -805,7 +869,6 @@ class FamilyAvoidance:
     def _follow(
         self,
         context: AvoidanceContext,
-        frame: _RobotFrame,
         targets: _Targets,
         candidates: _Candidates,
         clearance: _Clearance,
@@ -817,11 +880,12 @@ class FamilyAvoidance:
         """The chosen path's law, its speed from the clearance ahead (and the share of the
         cruise speed it was timed at against the moving obstacles), its plan."""
         config, tunables = self.config, self.tunables
+        frame = _RobotFrame(context.pose)
         goal, points = context.goal, candidates.points
-        N, realign = float(candidates.N[best]), bool(candidates.realign[best])
-        chosen = int(candidates.index[best])
+        path = candidates.paths[best]
+        N, realign, chosen = float(path["N"]), bool(path["realign"]), int(path["target"])
         target = goal if chosen == 0 else Goal(*frame.to_odom(targets.points[chosen]).tolist())
-        turn = float(candidates.turn[best])
+        turn = float(path["turn"])
         self._choice = (target, N)
         self._turning = realign and turn > 0.5 * config.heading_tolerance
         new_law = self._adopt(context, target, N, realign, candidates.anchored)
@@ -866,13 +930,19 @@ class FamilyAvoidance:
     def _cost_to_go(self, context: AvoidanceContext, obstacles: ScanObstacles) -> CostToGo:
         """The navigation function, refreshed every nf_period or when the goal or robot moved."""
         tunables, pose, goal = self.tunables, context.pose, context.goal
-        ctg = self._ctg
+        navigation_function = self._navigation_function
         centre = tunables.nf_cell * math.ceil(tunables.nf_half_width / tunables.nf_cell)
         if (
-            ctg is None
-            or not 0.0 <= context.time - self._ctg_time < tunables.nf_period
-            or math.hypot(goal.x - ctg.goal[0], goal.y - ctg.goal[1]) > tunables.nf_cell
-            or max(abs(pose.x - ctg.origin[0] - centre), abs(pose.y - ctg.origin[1] - centre))
+            navigation_function is None
+            or not 0.0 <= context.time - self._navigation_function_time < tunables.nf_period
+            or math.hypot(
+                goal.x - navigation_function.goal[0], goal.y - navigation_function.goal[1]
+            )
+            > tunables.nf_cell
+            or max(
+                abs(pose.x - navigation_function.origin[0] - centre),
+                abs(pose.y - navigation_function.origin[1] - centre),
+            )
             > 0.5 * tunables.nf_half_width
         ):
             cos_yaw, sin_yaw = math.cos(pose.yaw), math.sin(pose.yaw)
@@ -895,47 +965,46 @@ class FamilyAvoidance:
                     obstacles.free_ranges,
                 ),
             )
-            ctg = cost_to_go(
-                odom,
-                (pose.x, pose.y),
-                (goal.x, goal.y),
-                cell=tunables.nf_cell,
-                half_width=tunables.nf_half_width,
-                inflation=tunables.nf_inflation * self.config.robot_radius,
-                depth=tunables.nf_depth,
-                caution=tunables.nf_caution * self.config.robot_radius,
-                caution_cost=tunables.nf_caution_cost,
-                remembered=self._memory,
-                time=context.time,
+            navigation_function = cost_to_go(
+                odom, (pose.x, pose.y), (goal.x, goal.y), self._grid, self._memory, context.time
             )
-            self._ctg, self._ctg_time = ctg, context.time
-        return ctg
+            self._navigation_function, self._navigation_function_time = (
+                navigation_function,
+                context.time,
+            )
+        return navigation_function
 
-    def _way(self, ctg: CostToGo, x: float, y: float, horizon: float) -> tuple[float, float]:
+    def _way_point(
+        self, navigation_function: CostToGo, x: float, y: float, horizon: float
+    ) -> tuple[float, float]:
         """The navigation function's way point, computed once per grid and robot cell."""
         cell = self.tunables.nf_cell
         key = (round(x / cell), round(y / cell), horizon)
-        cached = self._way_cache
-        if cached is None or cached[0] is not ctg or cached[1] != key:
-            cached = self._way_cache = (ctg, key, ctg.descend((x, y), horizon))
+        cached = self._way_point_cache
+        if cached is None or cached[0] is not navigation_function or cached[1] != key:
+            cached = self._way_point_cache = (
+                navigation_function,
+                key,
+                navigation_function.descend((x, y), horizon),
+            )
         return cached[2]
 
     # ------------------------------------------------------------------ layouts
-    def _layout(self, targets: int) -> tuple[FloatArray, np.ndarray, np.ndarray]:
-        """Per candidate its N, its target's index and whether it turns to face the target
-        first: for each target a path per n_values, then the navigation constant's after
-        turning (made once per number of targets; read-only)."""
+    def _layout(self, targets: int) -> np.ndarray:
+        """The _CANDIDATE records of a family of `targets` targets, turns left at 0.
+
+        For each target a path per n_values, then the navigation constant's after turning
+        (made once per number of targets; read-only).
+        """
         layout = self._layouts.get(targets)
         if layout is None:
             n_values = self.tunables.n_values
-            per = len(n_values) + 1
-            layout = (
-                np.tile(np.array([*n_values, self.config.navigation_constant]), targets),
-                np.repeat(np.arange(targets), per),
-                np.tile(np.arange(per) == per - 1, targets),
-            )
-            for array in layout:
-                array.flags.writeable = False
+            per_target = len(n_values) + 1
+            layout = np.zeros(targets * per_target, dtype=_CANDIDATE)
+            layout["N"] = np.tile(np.array([*n_values, self.config.navigation_constant]), targets)
+            layout["target"] = np.repeat(np.arange(targets), per_target)
+            layout["realign"] = np.tile(np.arange(per_target) == per_target - 1, targets)
+            layout.flags.writeable = False
             self._layouts[targets] = layout
         return layout
 
@@ -982,102 +1051,140 @@ def _angle_off(angle: float) -> float:
 
 
 @kernel(
-    f"(float64[:, :], float64[:], float64[:], {read_only('float64')}, {read_only('int64')},"
-    f" {read_only('boolean')}, float64, float64, int64)"
+    "(float64[:, :], float64[:], float64[:], readonly(Candidates), float64, float64, int64)",
+    **_PATHS,
 )
 def _family_paths(
     targets: FloatArray,
     ranges: FloatArray,
     sigmas: FloatArray,
-    N: FloatArray,
-    index: np.ndarray,
-    realign: np.ndarray,
+    layout: np.ndarray,
     heading: float,
     horizon: float,
     samples: int,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """FamilyAvoidance._candidates' paths, per candidate (N, its target's index, whether it
-    turns first): how far (rad, wrapped as angles.wrap_to_pi) its target lies from `heading`
-    and from the robot's yaw, and its points (n, samples, 2, robot frame): candidate_paths
-    (42) from a of (35)(i) facing the target, or else of (54) keeping the heading
-    (law.facing_deviation, law.continuity_deviation; compiled, in numpy's order of
-    operations)."""
-    count = index.size
-    sigma, turn, to_face = np.empty(count), np.empty(count), np.empty(count)
-    r0, n_values, a = np.empty(count), np.empty(count), np.empty(count)
+) -> tuple[np.ndarray, FloatArray]:
+    """FamilyAvoidance._candidates' paths for a `layout` of _CANDIDATE records (compiled).
+
+    Returns the records with their turns (rad, wrapped as angles.wrap_to_pi) filled in, and
+    the points (n, samples, 2, robot frame). Each path is candidate_paths (42) from a of (35)(i)
+    facing the target, or else of (54) keeping the heading (law.facing_deviation,
+    law.continuity_deviation), in numpy's order of operations.
+    """
+    paths = layout.copy()
+    count = paths.size
+    sigma, r0 = np.empty(count), np.empty(count)
+    n_values, a = np.empty(count), np.empty(count)
     for c in range(count):
-        sigma[c], r0[c], n_values[c] = sigmas[index[c]], ranges[index[c]], N[c]
-        if realign[c]:
-            a[c] = -(N[c] - 1.0) * sigma[c]
+        path = paths[c]
+        sigma[c], r0[c], n_values[c] = sigmas[path.target], ranges[path.target], path.N
+        if path.realign:
+            a[c] = -(path.N - 1.0) * sigma[c]
         else:
-            a[c] = 1.0 * heading + 0.0 - N[c] * sigma[c]
-        turn[c], to_face[c] = _angle_off(sigma[c] - heading), _angle_off(sigma[c])
+            a[c] = 1.0 * heading + 0.0 - path.N * sigma[c]
+        path.turn, path.to_face = _angle_off(sigma[c] - heading), _angle_off(sigma[c])
     points = _candidate_paths(r0, sigma, n_values, a, horizon, samples)
     for c in range(count):
         for k in range(samples):
-            points[c, k, 0] += targets[index[c], 0]
-            points[c, k, 1] += targets[index[c], 1]
-    return turn, to_face, points
+            points[c, k, 0] += targets[paths[c].target, 0]
+            points[c, k, 1] += targets[paths[c].target, 1]
+    return paths, points
+
+
+_PREVIOUS_CHOICE = np.dtype(
+    [("chosen", np.bool_), ("x", np.float64), ("y", np.float64), ("N", np.float64)]
+)
+"""The previous step's choice, if any (chosen): its target (robot frame) and its N."""
+
+_COST_WEIGHTS = np.dtype(
+    [
+        ("seconds_to_metres", np.float64),
+        ("turn_weight", np.float64),
+        ("margin_weight", np.float64),
+        ("soft_weight", np.float64),
+        ("realign_cost", np.float64),
+        ("same_target", np.float64),
+        ("n_change_cost", np.float64),
+        ("switch_cost", np.float64),
+        ("goal_preference", np.float64),
+    ]
+)
+"""FamilyTunables' cost weights, and the metres a second of turning is worth (cruise speed over
+the turn rate)."""
+
+
+def _cost_weights(config: AvoidanceSettings, tunables: FamilyTunables) -> np.ndarray:
+    """The one _COST_WEIGHTS record of this configuration."""
+    return record(
+        _COST_WEIGHTS,
+        seconds_to_metres=config.linear_speed / config.max_angular_speed,
+        turn_weight=tunables.turn_weight,
+        margin_weight=tunables.margin_weight,
+        soft_weight=tunables.soft_weight,
+        realign_cost=tunables.realign_cost,
+        same_target=tunables.same_target,
+        n_change_cost=tunables.n_change_cost,
+        switch_cost=tunables.switch_cost,
+        goal_preference=tunables.goal_preference,
+    )
+
+
+_COSTS = {**_PATHS, "Previous": _PREVIOUS_CHOICE, "Weights": _COST_WEIGHTS}
+
+
+@kernel("(Previous, float64[:, :], float64)", **_COSTS)
+def _same_targets(previous: np.ndarray, targets: FloatArray, same_target: float) -> np.ndarray:
+    """Per target whether it is the previous choice's (the goal, or within same_target of the
+    previous target: hysteresis against dithering as the navigation function's way moves with
+    the robot); none without a previous choice (compiled)."""
+    choice = previous[0]
+    same = np.zeros(targets.shape[0], dtype=np.bool_)
+    if choice.chosen:
+        for t in range(targets.shape[0]):
+            gap = math.hypot(targets[t, 0] - choice.x, targets[t, 1] - choice.y)
+            same[t] = t == 0 or gap < same_target
+    return same
 
 
 @kernel(
-    "(float64[:], float64[:], float64[:], float64[:], float64[:], float64[:],"
-    f" {read_only('boolean')}, boolean[:], {read_only('int64')}, {read_only('float64')},"
-    " float64[:, :], boolean, float64, float64, float64, float64, float64, float64, float64,"
-    " float64, float64, float64, float64, float64)"
+    "(readonly(Candidates), Measures, float64[:], float64[:], float64[:, :], Previous, Weights)",
+    **_COSTS,
 )
 def _path_costs(
+    paths: np.ndarray,
+    measures: np.ndarray,
     length: FloatArray,
     to_go: FloatArray,
-    turning: FloatArray,
-    within_margin: FloatArray,
-    uncomfortable: FloatArray,
-    turn: FloatArray,
-    realign: np.ndarray,
-    feasible: np.ndarray,
-    index: np.ndarray,
-    N: FloatArray,
     targets: FloatArray,
-    has_previous: bool,
-    previous_x: float,
-    previous_y: float,
-    previous_N: float,
-    seconds_to_metres: float,
-    turn_weight: float,
-    margin_weight: float,
-    soft_weight: float,
-    realign_cost: float,
-    same_target: float,
-    n_change_cost: float,
-    switch_cost: float,
-    goal_preference: float,
+    previous: np.ndarray,
+    weights: np.ndarray,
 ) -> FloatArray:
-    """Cost in metres per path (inf: not free): length, cost-to-go from its end, turning,
-    margins, stopping to turn; with a previous choice, changing target (a target within
-    same_target of it, or the goal, is the same: hysteresis against dithering between two ways
-    as the navigation function's way moves with the robot) or its N; less the goal
-    preference (compiled, in numpy's order of operations)."""
-    same = np.zeros(targets.shape[0], dtype=np.bool_)
-    if has_previous:
-        for t in range(targets.shape[0]):
-            gap = math.hypot(targets[t, 0] - previous_x, targets[t, 1] - previous_y)
-            same[t] = t == 0 or gap < same_target
+    """Cost in metres per path, inf where it is not free (compiled, in numpy's order of
+    operations).
+
+    The terms: its length, the cost-to-go from its end, its turning, its margins, stopping to
+    turn; with a previous choice, changing target or N; less the goal preference.
+    """
+    weight, choice = weights[0], previous[0]
+    same = _same_targets(previous, targets, weight.same_target)
     cost = np.empty(length.size)
     for c in range(length.size):
-        value = (
-            length[c]
-            + to_go[c]
-            + turn_weight * turning[c] * seconds_to_metres
-            + margin_weight * within_margin[c]
-            + soft_weight * uncomfortable[c]
-            + (realign_cost + turn[c] * seconds_to_metres if realign[c] else 0.0)
-        )
-        if has_previous:
-            change = n_change_cost * abs(N[c] - previous_N) if same[index[c]] else switch_cost
-            value = value + change
-        if index[c] == 0:
-            value = value - goal_preference
-        cost[c] = value if feasible[c] else np.inf
+        path, measure = paths[c], measures[c]
+        turning_cost = weight.turn_weight * measure.turning * weight.seconds_to_metres
+        margin_cost = weight.margin_weight * measure.within_margin
+        comfort_cost = weight.soft_weight * measure.uncomfortable
+        realign_cost = 0.0
+        if path.realign:
+            realign_cost = weight.realign_cost + path.turn * weight.seconds_to_metres
+        value = length[c] + to_go[c] + turning_cost + margin_cost + comfort_cost + realign_cost
+        if choice.chosen:
+            if same[path.target]:
+                change_cost = weight.n_change_cost * abs(path.N - choice.N)
+            else:
+                change_cost = weight.switch_cost
+            value = value + change_cost
+        if path.target == 0:
+            value = value - weight.goal_preference
+        cost[c] = value if measure.feasible else np.inf
     return cost
 
 
@@ -1089,16 +1196,36 @@ def _instants(horizon: float, count: int) -> FloatArray:
     return instants
 
 
-_OBSTACLES = "float64[:, :], float64[:, :], float64[:], float64[:], float64[:], float64"
+_TIMING = np.dtype(
+    [
+        ("now", np.float64),
+        ("seen_at", np.float64),
+        ("horizon", np.float64),
+        ("kappa", np.float64),
+    ]
+)
+"""How the timed kernels see the moving obstacles: the time now, when the obstacles were seen,
+the prediction horizon (s from now) and kappa of (V4)."""
+
+_BANDS = np.dtype([("contact", np.float64), ("margin", np.float64), ("comfortable", np.float64)])
+"""The clearances (m) a timed path is judged by: contact rejects it, the others cost."""
+
+_TIMED = {"Discs": MOVING_DISC, "Timing": _TIMING, "Bands": _BANDS}
 
 
-@kernel("(float64[:, :, :], float64[:, :, :], float64, float64, float64)")
+def _timing(now: float, seen_at: float, horizon: float, kappa: float) -> np.ndarray:
+    """The one _TIMING record of these values."""
+    return record(_TIMING, now=now, seen_at=seen_at, horizon=horizon, kappa=kappa)
+
+
+@kernel("(float64[:, :, :], float64[:, :, :], Timing)", **_TIMED)
 def _reached_in_time(
-    points: FloatArray, ahead: FloatArray, now: float, seen_at: float, horizon: float
+    points: FloatArray, ahead: FloatArray, timing: np.ndarray
 ) -> tuple[FloatArray, FloatArray, np.ndarray]:
-    """Per share and path (s, n), its points (n, k, 2) reached within `horizon` (ahead: when,
-    s from `now`), first (s, n, k, 2), how long after `seen_at` (s, n, k), and how many
-    (compiled)."""
+    """Per share and path (s, n), its points (n, k, 2) reached within the horizon (ahead: when,
+    s from now), first (s, n, k, 2), how long after the obstacles were seen (s, n, k), and how
+    many (compiled)."""
+    now, seen_at, horizon = timing[0].now, timing[0].seen_at, timing[0].horizon
     shares, paths, samples = ahead.shape
     reached = np.empty((shares, paths, samples, 2))
     after = np.empty((shares, paths, samples))
@@ -1116,165 +1243,138 @@ def _reached_in_time(
     return reached, after, counts
 
 
-@kernel(f"({read_only('float64')}, float64, float64, " + _OBSTACLES + ", float64)")
+@kernel(f"({read_only('float64')}, Discs, Timing, float64)", **_TIMED)
 def _free_until(
-    instants: FloatArray,
-    now: float,
-    seen_at: float,
-    centres: FloatArray,
-    velocities: FloatArray,
-    radii: FloatArray,
-    position_sigmas: FloatArray,
-    velocity_sigmas: FloatArray,
-    kappa: float,
-    contact: float,
+    instants: FloatArray, discs: np.ndarray, timing: np.ndarray, contact: float
 ) -> float:
-    """The first of the `instants` (s from `now`) when a moving obstacle comes within `contact`
+    """The first of the `instants` (s from now) when a moving obstacle comes within `contact`
     of the robot standing where it is (V4, timed_clearance at the origin), inf if none does
     (compiled)."""
     after = np.empty(instants.size)
     for i in range(instants.size):
-        after[i] = (now + instants[i]) - seen_at
+        after[i] = (timing[0].now + instants[i]) - timing[0].seen_at
     clearance = disc_clearances(
-        np.zeros((instants.size, 2)), after, contact, centres, velocities, radii,
-        position_sigmas, velocity_sigmas, kappa,
-    )  # fmt: skip
+        np.zeros((instants.size, 2)), after, contact, discs, timing[0].kappa
+    )
     for i in range(instants.size):
         if clearance[i] < contact:
             return float(instants[i])
     return np.inf
 
 
-@kernel(
-    "(float64[:, :, :], float64[:, :, :], float64, float64, " + _OBSTACLES + ", float64, float64,"
-    " float64, float64)"
-)
+@kernel("(float64[:, :], float64[:], int64)")
+def _span(
+    reached: FloatArray, after: FloatArray, count: int
+) -> tuple[float, float, float, float, float, float]:
+    """The box (low x, high x, low y, high y) holding the first `count` points reached and the
+    span of their times (low, high), NaN points left out (compiled: their clearance is NaN and
+    counts nowhere)."""
+    low_x = low_y = low_t = np.inf
+    high_x = high_y = high_t = -np.inf
+    for q in range(count):
+        x, y, t = reached[q, 0], reached[q, 1], after[q]
+        if math.isnan(x) or math.isnan(y):
+            continue
+        low_x, high_x = min(x, low_x), max(x, high_x)
+        low_y, high_y = min(y, low_y), max(y, high_y)
+        low_t, high_t = min(t, low_t), max(t, high_t)
+    return low_x, high_x, low_y, high_y, low_t, high_t
+
+
+@kernel("(float64[:, :], float64[:], int64, Discs, float64, float64)", **_TIMED)
+def _nearby_discs(
+    reached: FloatArray,
+    after: FloatArray,
+    count: int,
+    discs: np.ndarray,
+    kappa: float,
+    widest: float,
+) -> np.ndarray:
+    """The obstacles that can come within `widest` of the first `count` points reached, at the
+    times they are reached (compiled; none where no point is reached at a finite time)."""
+    low_x, high_x, low_y, high_y, low_t, high_t = _span(reached, after, count)
+    kept = np.empty(discs.size, dtype=np.int64)
+    nearby = 0
+    if not low_t <= high_t:
+        return kept[:0]  # no point reached in time (or no finite time): nothing counts
+    for m in range(discs.size):
+        disc = discs[m]
+        # the obstacle's centre over the span (linear in time, so between its ends), grown the
+        # most at one end: past widest from the box, no point counts it
+        start_x, end_x = disc.x + low_t * disc.vx, disc.x + high_t * disc.vx
+        start_y, end_y = disc.y + low_t * disc.vy, disc.y + high_t * disc.vy
+        gap_x = max(low_x - max(start_x, end_x), min(start_x, end_x) - high_x, 0.0)
+        gap_y = max(low_y - max(start_y, end_y), min(start_y, end_y) - high_y, 0.0)
+        grown = kappa * max(
+            disc.position_sigma + max(low_t, 0.0) * disc.velocity_sigma,
+            disc.position_sigma + max(high_t, 0.0) * disc.velocity_sigma,
+        )
+        # a margin for rounding; NaN compares false and is measured
+        if not math.hypot(gap_x, gap_y) - disc.radius - grown > widest + 1e-9:
+            kept[nearby] = m
+            nearby += 1
+    return kept[:nearby]
+
+
+@kernel("(float64[:, :, :], float64[:, :, :], Discs, Timing, Bands)", **_TIMED)
 def _timed_measures(
     points: FloatArray,
     ahead: FloatArray,
-    now: float,
-    seen_at: float,
-    centres: FloatArray,
-    velocities: FloatArray,
-    radii: FloatArray,
-    position_sigmas: FloatArray,
-    velocity_sigmas: FloatArray,
-    kappa: float,
-    horizon: float,
-    contact: float,
-    margin: float,
-    comfortable: float,
+    discs: np.ndarray,
+    timing: np.ndarray,
+    bands: np.ndarray,
 ) -> tuple[np.ndarray, FloatArray, FloatArray]:
-    """FamilyAvoidance._timed's measures per share and path (s, n) of the clearances (V4,
-    timed_clearance) to the moving obstacles at the points (n, k, 2) reached within `horizon`
-    (ahead: when, s from `now`): whether one comes within `contact`, and the shares of the
-    points within `margin` and within `comfortable` (compiled: per path, only the obstacles
-    that can come within the widest of these anywhere along it are measured, up to there)."""
+    """FamilyAvoidance._timed's measures per share and path (s, n), from the clearances (V4)
+    to the moving obstacles at the points (n, k, 2) reached within the horizon (compiled).
+
+    ahead (s, n, k) says when each point is reached, s from now. The measures are whether an
+    obstacle comes within contact, and the shares of the points within margin and within
+    comfortable. Per path, only the obstacles that can come within the widest of these
+    anywhere along it are measured, up to there.
+    """
+    band = bands[0]
     shares, paths, samples = ahead.shape
     touching = np.zeros((shares, paths), dtype=np.bool_)
     within_margin = np.zeros((shares, paths))
     uncomfortable = np.zeros((shares, paths))
-    widest = max(contact, margin, comfortable)
-    reached, after, counts = _reached_in_time(points, ahead, now, seen_at, horizon)
-    # the obstacles measured for a path, gathered
-    kept_centres, kept_velocities = np.empty((radii.size, 2)), np.empty((radii.size, 2))
-    kept_radii, kept_position_sigmas = np.empty(radii.size), np.empty(radii.size)
-    kept_velocity_sigmas = np.empty(radii.size)
+    widest = max(band.contact, band.margin, band.comfortable)
+    reached, after, counts = _reached_in_time(points, ahead, timing)
     for s in range(shares):
         for n in range(paths):
             count = counts[s, n]
-            # the box holding them and the span of their times (a NaN point is left out: its
-            # clearance is NaN and counts nowhere)
-            low_x = low_y = low_t = np.inf
-            high_x = high_y = high_t = -np.inf
-            for q in range(count):
-                x, y, t = reached[s, n, q, 0], reached[s, n, q, 1], after[s, n, q]
-                if math.isnan(x) or math.isnan(y):
-                    continue
-                low_x, high_x = min(x, low_x), max(x, high_x)
-                low_y, high_y = min(y, low_y), max(y, high_y)
-                low_t, high_t = min(t, low_t), max(t, high_t)
-            if not low_t <= high_t:
-                continue  # no point reached in time (or no finite time): nothing counts
-            nearby = 0
-            for m in range(radii.size):
-                # the obstacle's centre over the span (linear in time, so between its ends),
-                # grown the most at one end: past widest from the box, no point counts it
-                start_x = centres[m, 0] + low_t * velocities[m, 0]
-                end_x = centres[m, 0] + high_t * velocities[m, 0]
-                start_y = centres[m, 1] + low_t * velocities[m, 1]
-                end_y = centres[m, 1] + high_t * velocities[m, 1]
-                gap_x = max(low_x - max(start_x, end_x), min(start_x, end_x) - high_x, 0.0)
-                gap_y = max(low_y - max(start_y, end_y), min(start_y, end_y) - high_y, 0.0)
-                grown = kappa * max(
-                    position_sigmas[m] + max(low_t, 0.0) * velocity_sigmas[m],
-                    position_sigmas[m] + max(high_t, 0.0) * velocity_sigmas[m],
-                )
-                # a margin for rounding; NaN compares false and is measured
-                if not math.hypot(gap_x, gap_y) - radii[m] - grown > widest + 1e-9:
-                    for axis in range(2):
-                        kept_centres[nearby, axis] = centres[m, axis]
-                        kept_velocities[nearby, axis] = velocities[m, axis]
-                    kept_radii[nearby] = radii[m]
-                    kept_position_sigmas[nearby] = position_sigmas[m]
-                    kept_velocity_sigmas[nearby] = velocity_sigmas[m]
-                    nearby += 1
-            if nearby == 0:
+            nearby = _nearby_discs(
+                reached[s, n], after[s, n], count, discs, timing[0].kappa, widest
+            )
+            if nearby.size == 0:
                 continue
             clearance = disc_clearances(
-                reached[s, n, :count],
-                after[s, n, :count],
-                widest,
-                kept_centres[:nearby],
-                kept_velocities[:nearby],
-                kept_radii[:nearby],
-                kept_position_sigmas[:nearby],
-                kept_velocity_sigmas[:nearby],
-                kappa,
+                reached[s, n, :count], after[s, n, :count], widest, discs[nearby], timing[0].kappa
             )
             near = close = 0
             for q in range(count):
-                touching[s, n] = touching[s, n] or clearance[q] < contact
-                near += clearance[q] < margin
-                close += clearance[q] < comfortable
+                touching[s, n] = touching[s, n] or clearance[q] < band.contact
+                near += clearance[q] < band.margin
+                close += clearance[q] < band.comfortable
             within_margin[s, n] = near / samples
             uncomfortable[s, n] = close / samples
     return touching, within_margin, uncomfortable
 
 
-@kernel("(float64[:, :, :], float64[:, :, :], float64, float64, " + _OBSTACLES + ", float64)")
+@kernel("(float64[:, :, :], float64[:, :, :], Discs, Timing)", **_TIMED)
 def _timed_closest(
-    points: FloatArray,
-    ahead: FloatArray,
-    now: float,
-    seen_at: float,
-    centres: FloatArray,
-    velocities: FloatArray,
-    radii: FloatArray,
-    position_sigmas: FloatArray,
-    velocity_sigmas: FloatArray,
-    kappa: float,
-    horizon: float,
+    points: FloatArray, ahead: FloatArray, discs: np.ndarray, timing: np.ndarray
 ) -> FloatArray:
     """Per share and path (s, n), the closest the moving obstacles come (V4, timed_clearance)
-    to its points (n, k, 2) reached within `horizon` (ahead: when, s from `now`), inf if none
+    to its points (n, k, 2) reached within the horizon (ahead: when, s from now), inf if none
     is, NaN as numpy's min keeps it (compiled)."""
     shares, paths = ahead.shape[:2]
     closest = np.full((shares, paths), np.inf)
-    reached, after, counts = _reached_in_time(points, ahead, now, seen_at, horizon)
+    reached, after, counts = _reached_in_time(points, ahead, timing)
     for s in range(shares):
         for n in range(paths):
             count = counts[s, n]
             clearance = disc_clearances(
-                reached[s, n, :count],
-                after[s, n, :count],
-                np.inf,
-                centres,
-                velocities,
-                radii,
-                position_sigmas,
-                velocity_sigmas,
-                kappa,
+                reached[s, n, :count], after[s, n, :count], np.inf, discs, timing[0].kappa
             )
             for q in range(count):
                 if not clearance[q] >= closest[s, n]:  # smaller, or NaN (which stays)
@@ -1294,8 +1394,11 @@ def _meets_on_the_right(
     encounter_distance: float,
 ) -> FloatArray:
     """FamilyAvoidance._wrong_side over paths (n, k, 2) timed (s, n, k), the obstacles in the
-    robot frame (compiled: per obstacle, share and path, the path's point nearest to the
-    obstacle then, the first of them, NaN first as numpy's argmin takes it)."""
+    robot frame (compiled).
+
+    Per obstacle, share and path, the encounter is at the path's point nearest to the obstacle
+    then: the first of them, NaN first as numpy's argmin takes it.
+    """
     shares, paths, samples = times.shape
     wrong = np.zeros((shares, paths))
     gaps = np.empty(samples)  # each point's distance to where the obstacle is seen
