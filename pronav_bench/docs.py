@@ -170,80 +170,92 @@ def robots_bars(document: Mapping[str, Any]) -> list[tuple[str, str, str]]:
     return rows
 
 
+Bar = tuple[str, str, str]
+"""A bar of the benchmark issue: what it asks, the measured figure, and met or not."""
+
+
+def barn_bars(document: Mapping[str, Any]) -> list[Bar]:
+    """BARN's bars: the default mode's success and collisions, and beating DWA's."""
+    by_name = {row["controller"]: row for row in document["summary"]}
+    pronav = by_name.get(f"pronav-{NavigatorConfig().avoidance_mode}") or by_name.get("pronav")
+    dwa = by_name.get("dwa")
+    if pronav is None:
+        return []
+    rows = [
+        (
+            "BARN success >= 90 %",
+            f"{100 * pronav['success_rate']:.1f} %",
+            _verdict(pronav["success_rate"] >= 0.9),
+        ),
+        (
+            "BARN collisions <= 2 %",
+            f"{100 * pronav['collision_rate']:.1f} %",
+            _verdict(pronav["collision_rate"] <= 0.02),
+        ),
+    ]
+    if dwa is not None:
+        rows += [
+            (
+                "BARN success above DWA's",
+                f"{100 * pronav['success_rate']:.1f} % vs {100 * dwa['success_rate']:.1f} %",
+                _verdict(pronav["success_rate"] > dwa["success_rate"]),
+            ),
+            (
+                "BARN score above DWA's (2 OT)",
+                f"{pronav['score']:.4f} vs {dwa['score']:.4f}",
+                _verdict(pronav["score"] > dwa["score"]),
+            ),
+        ]
+    return rows
+
+
+def suite_time_bars(figures: Mapping[str, Any]) -> list[Bar]:
+    """The wall-time bars of BARN and DynaBARN, and the engine step among moving circles."""
+    rows = []
+    if "barn_suite" in figures:
+        wall = figures["barn_suite"]["wall_time_s"]
+        rows.append(
+            (
+                "BARN suite (default controller, default workers) < 5 min",
+                f"{wall / 60.0:.1f} min",
+                _verdict(wall < 300.0),
+            )
+        )
+    if "engine_moving_step" in figures:
+        moving = figures["engine_moving_step"]
+        rows.append(
+            (
+                "engine step, 25 moving circles + 1081-beam scan: median <= 0.3 ms",
+                f"{moving['median_ms']:.3f} ms ({moving['ratio_to_static']:.2f} x the "
+                "300 still circles in the same run)",
+                _verdict(moving["median_ms"] <= 0.3),
+            )
+        )
+    if "dynabarn_suite" in figures:
+        suite = figures["dynabarn_suite"]
+        rows.append(
+            (
+                "DynaBARN suite (default controller, 2 cores) < 3 min",
+                f"{suite['wall_time_s'] / 60.0:.1f} min ({suite['workers']} workers)",
+                _verdict(suite["wall_time_s"] < 180.0),
+            )
+        )
+    return rows
+
+
 def bars(folder: Path) -> list[str]:
     """The issue's bars, each with the measured figure and whether it is met."""
-    rows: list[tuple[str, str, str]] = []
+    rows: list[Bar] = []
     barn = _load(folder / "barn.json")
     if barn is not None:
-        by_name = {row["controller"]: row for row in barn["summary"]}
-        pronav = by_name.get(f"pronav-{NavigatorConfig().avoidance_mode}") or by_name.get("pronav")
-        dwa = by_name.get("dwa")
-        if pronav is not None:
-            rows.append(
-                (
-                    "BARN success >= 90 %",
-                    f"{100 * pronav['success_rate']:.1f} %",
-                    _verdict(pronav["success_rate"] >= 0.9),
-                )
-            )
-            rows.append(
-                (
-                    "BARN collisions <= 2 %",
-                    f"{100 * pronav['collision_rate']:.1f} %",
-                    _verdict(pronav["collision_rate"] <= 0.02),
-                )
-            )
-            if dwa is not None:
-                rows.append(
-                    (
-                        "BARN success above DWA's",
-                        f"{100 * pronav['success_rate']:.1f} % vs "
-                        f"{100 * dwa['success_rate']:.1f} %",
-                        _verdict(pronav["success_rate"] > dwa["success_rate"]),
-                    )
-                )
-                rows.append(
-                    (
-                        "BARN score above DWA's (2 OT)",
-                        f"{pronav['score']:.4f} vs {dwa['score']:.4f}",
-                        _verdict(pronav["score"] > dwa["score"]),
-                    )
-                )
+        rows += barn_bars(barn)
     robots = _load(folder / "robots.json")
     if robots is not None:
         rows += robots_bars(robots)
     figures = _load(folder / "perf.json")
     if figures is not None:
         rows += perf_bars.performance_bars(figures)
-        if "barn_suite" in figures:
-            wall = figures["barn_suite"]["wall_time_s"]
-            rows.append(
-                (
-                    "BARN suite (default controller, default workers) < 5 min",
-                    f"{wall / 60.0:.1f} min",
-                    _verdict(wall < 300.0),
-                )
-            )
-        if "engine_moving_step" in figures:
-            moving = figures["engine_moving_step"]
-            rows.append(
-                (
-                    "engine step, 25 moving circles + 1081-beam scan: median <= 0.3 ms",
-                    f"{moving['median_ms']:.3f} ms ({moving['ratio_to_static']:.2f} x the "
-                    "300 still circles in the same run)",
-                    _verdict(moving["median_ms"] <= 0.3),
-                )
-            )
-        if "dynabarn_suite" in figures:
-            suite = figures["dynabarn_suite"]
-            wall = suite["wall_time_s"]
-            rows.append(
-                (
-                    "DynaBARN suite (default controller, 2 cores) < 3 min",
-                    f"{wall / 60.0:.1f} min ({suite['workers']} workers)",
-                    _verdict(wall < 180.0),
-                )
-            )
+        rows += suite_time_bars(figures)
     if not rows:
         return []
     lines = ["## The bars of the benchmark issue", "", "| bar | measured | |", "|---|---|---|"]

@@ -345,9 +345,97 @@ def measure(
     return figures
 
 
+def navigator_step_table(figures: Mapping[str, Any]) -> list[str]:
+    """The navigator step per mode and beams, and the engine step of the same runs."""
+    lines = [
+        "| navigator step | beams | median (ms) | runs' medians (ms) | p99 (ms) | samples |",
+        "|---|---|---|---|---|---|",
+    ]
+    for mode, by_beams in figures["navigator_step"].items():
+        for beams, s in by_beams.items():
+            runs = ", ".join(f"{median:.3f}" for median in s["run_medians_ms"])
+            lines.append(
+                f"| {mode} | {beams} | {s['median_ms']:.3f} | {runs} | "
+                f"{s['p99_ms']:.3f} | {s['samples']} |"
+            )
+    if "navigator_engine_step" in figures:
+        s = figures["navigator_engine_step"]
+        runs = ", ".join(f"{median:.3f}" for median in s["run_medians_ms"])
+        lines.append(
+            f"| engine step, in the same runs | 1081 | {s['median_ms']:.3f} | {runs} | | |"
+        )
+    return [*lines, ""]
+
+
+def profile_table(profiles: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Where a family-mode step's time goes, a column per profile."""
+    header = [
+        f"{p['beams']} beams, {p['moving_circles']} moving"
+        if p["moving_circles"]
+        else f"{p['beams']} beams, still clutter"
+        for p in profiles
+    ]
+    lines = [
+        "| where a family-mode step's time goes (cProfile shares) | " + " | ".join(header) + " |",
+        "|---|" + "---|" * len(profiles),
+    ]
+    for stage in profiles[0]["shares"]:
+        cells = " | ".join(f"{100.0 * p['shares'][stage]:.0f} %" for p in profiles)
+        lines.append(f"| {stage} | {cells} |")
+    return [*lines, ""]
+
+
+def floor_table(f: Mapping[str, Any]) -> list[str]:
+    """A family-mode step with no obstacle in sight beside the clutter's."""
+    return [
+        "| a family-mode step whatever it sees | median (ms) | runs' medians (ms) |",
+        "|---|---|---|",
+        f"| {f['open_beams']} beams, no obstacle | {f['open_median_ms']:.3f} "
+        f"({f['ratio']:.2f} x the clutter) | "
+        + ", ".join(f"{m:.3f}" for m in f["open_run_medians_ms"])
+        + " |",
+        f"| 1081 beams, 300 circles | {f['clutter_median_ms']:.3f} | "
+        + ", ".join(f"{m:.3f}" for m in f["clutter_run_medians_ms"])
+        + " |",
+        "",
+    ]
+
+
+def engine_table(figures: Mapping[str, Any]) -> list[str]:
+    """The engine step with its scan, among still circles and among moving ones."""
+    s = figures["engine_step"]
+    lines = [
+        "| engine step + scan | median (ms) | p99 (ms) | samples |",
+        "|---|---|---|---|",
+        f"| {s['beams']} beams, {s['circles']} circles | {s['median_ms']:.3f} | "
+        f"{s['p99_ms']:.3f} | {s['samples']} |",
+    ]
+    if "engine_moving_step" in figures:
+        m = figures["engine_moving_step"]
+        lines.append(
+            f"| {m['beams']} beams, {m['moving_circles']} moving circles | "
+            f"{m['median_ms']:.3f} ({m['ratio_to_static']:.2f} x the still clutter) | "
+            f"{m['p99_ms']:.3f} | {m['samples']} |"
+        )
+    return [*lines, ""]
+
+
+def suite_time_table(title: str, s: Mapping[str, Any]) -> list[str]:
+    """A suite's wall time with its workers and success rate."""
+    return [
+        f"| {title} | worlds | workers | wall time (s) | success |",
+        "|---|---|---|---|---|",
+        f"| {s['controller']} | {s['worlds']} | {s['workers']} | "
+        f"{s['wall_time_s']:.1f} | {100 * s['success_rate']:.1f} % |",
+        "",
+    ]
+
+
 def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
-    """The figures as markdown: the machine, one table per part measured, then (`with_bars`)
-    the issue's bars met or not (pronav_bench.perf_bars)."""
+    """The figures as markdown: the machine, then one table per part measured.
+
+    With `with_bars`, the issue's bars follow, met or not (pronav_bench.perf_bars).
+    """
     m = figures["machine"]
     lines = [
         f"Machine: {m['cpu']}, {m['cores']} cores ({m['usable_cores']} usable), "
@@ -355,72 +443,13 @@ def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
         "",
     ]
     if "navigator_step" in figures:
-        lines += [
-            "| navigator step | beams | median (ms) | runs' medians (ms) | p99 (ms) | samples |",
-            "|---|---|---|---|---|---|",
-        ]
-        for mode, by_beams in figures["navigator_step"].items():
-            for beams, s in by_beams.items():
-                runs = ", ".join(f"{median:.3f}" for median in s["run_medians_ms"])
-                lines.append(
-                    f"| {mode} | {beams} | {s['median_ms']:.3f} | {runs} | "
-                    f"{s['p99_ms']:.3f} | {s['samples']} |"
-                )
-        if "navigator_engine_step" in figures:
-            s = figures["navigator_engine_step"]
-            runs = ", ".join(f"{median:.3f}" for median in s["run_medians_ms"])
-            lines.append(
-                f"| engine step, in the same runs | 1081 | {s['median_ms']:.3f} | {runs} | | |"
-            )
-        lines.append("")
+        lines += navigator_step_table(figures)
     if "navigator_profile" in figures:
-        profiles = figures["navigator_profile"]
-        header = [
-            f"{p['beams']} beams, {p['moving_circles']} moving"
-            if p["moving_circles"]
-            else f"{p['beams']} beams, still clutter"
-            for p in profiles
-        ]
-        lines += [
-            "| where a family-mode step's time goes (cProfile shares) | "
-            + " | ".join(header)
-            + " |",
-            "|---|" + "---|" * len(profiles),
-        ]
-        for stage in profiles[0]["shares"]:
-            cells = " | ".join(f"{100.0 * p['shares'][stage]:.0f} %" for p in profiles)
-            lines.append(f"| {stage} | {cells} |")
-        lines.append("")
+        lines += profile_table(figures["navigator_profile"])
     if "navigator_floor" in figures:
-        f = figures["navigator_floor"]
-        lines += [
-            "| a family-mode step whatever it sees | median (ms) | runs' medians (ms) |",
-            "|---|---|---|",
-            f"| {f['open_beams']} beams, no obstacle | {f['open_median_ms']:.3f} "
-            f"({f['ratio']:.2f} x the clutter) | "
-            + ", ".join(f"{m:.3f}" for m in f["open_run_medians_ms"])
-            + " |",
-            f"| 1081 beams, 300 circles | {f['clutter_median_ms']:.3f} | "
-            + ", ".join(f"{m:.3f}" for m in f["clutter_run_medians_ms"])
-            + " |",
-            "",
-        ]
+        lines += floor_table(figures["navigator_floor"])
     if "engine_step" in figures:
-        s = figures["engine_step"]
-        lines += [
-            "| engine step + scan | median (ms) | p99 (ms) | samples |",
-            "|---|---|---|---|",
-            f"| {s['beams']} beams, {s['circles']} circles | {s['median_ms']:.3f} | "
-            f"{s['p99_ms']:.3f} | {s['samples']} |",
-        ]
-        if "engine_moving_step" in figures:
-            m = figures["engine_moving_step"]
-            lines.append(
-                f"| {m['beams']} beams, {m['moving_circles']} moving circles | "
-                f"{m['median_ms']:.3f} ({m['ratio_to_static']:.2f} x the still clutter) | "
-                f"{m['p99_ms']:.3f} | {m['samples']} |"
-            )
-        lines.append("")
+        lines += engine_table(figures)
     if "latency" in figures:
         lines += latency_table(by_executor(figures["latency"]))
     if "lockstep" in figures:
@@ -428,16 +457,8 @@ def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
     if "fleet" in figures:
         lines += fleet_table(figures["fleet"])
     for key, title in (("barn_suite", "BARN suite"), ("dynabarn_suite", "DynaBARN suite")):
-        if key not in figures:
-            continue
-        s = figures[key]
-        lines += [
-            f"| {title} | worlds | workers | wall time (s) | success |",
-            "|---|---|---|---|---|",
-            f"| {s['controller']} | {s['worlds']} | {s['workers']} | "
-            f"{s['wall_time_s']:.1f} | {100 * s['success_rate']:.1f} % |",
-            "",
-        ]
+        if key in figures:
+            lines += suite_time_table(title, figures[key])
     if "startup" in figures:
         from pronav_bench.startup import markdown as startup_markdown
 

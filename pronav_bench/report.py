@@ -327,6 +327,34 @@ def plotted_cases(cases: Sequence[Case], max_worlds: int = 12) -> list[Case]:
     return [cases[int(i)] for i in np.unique(np.linspace(0, len(cases) - 1, max_worlds).round())]
 
 
+def _draw_record(axes: Axes, record: RunRecord) -> None:
+    """A run's paths, one per robot; a cross where one collided, a square where one stopped."""
+    colour = COLOURS.get(record.controller)
+    outcomes = [(bool(robot["success"]), bool(robot["collision"])) for robot in record.robots] or [
+        (record.success, record.collision)
+    ]
+    paths = record.robot_paths or (record.path,)
+    for index, (robot_path, (success, collision)) in enumerate(zip(paths, outcomes, strict=False)):
+        if robot_path.size == 0:
+            continue
+        (line,) = axes.plot(
+            robot_path[:, 0],
+            robot_path[:, 1],
+            color=colour,
+            linewidth=1.2,
+            label=record.controller if index == 0 else None,
+        )
+        if not success:
+            axes.plot(
+                robot_path[-1, 0],
+                robot_path[-1, 1],
+                "x" if collision else "s",
+                color=line.get_color(),
+                markersize=7,
+                markerfacecolor="none",
+            )
+
+
 def plot_paths(
     cases: Sequence[Case],
     records: Sequence[RunRecord],
@@ -352,32 +380,7 @@ def plot_paths(
         _draw_world(axes, case)
         shown = [by_key[(case.name, c)] for c in controllers if (case.name, c) in by_key]
         for record in shown:
-            colour = COLOURS.get(record.controller)
-            outcomes = [
-                (bool(robot["success"]), bool(robot["collision"])) for robot in record.robots
-            ] or [(record.success, record.collision)]
-            paths = record.robot_paths or (record.path,)
-            for index, (robot_path, (success, collision)) in enumerate(
-                zip(paths, outcomes, strict=False)
-            ):
-                if robot_path.size == 0:
-                    continue
-                (line,) = axes.plot(
-                    robot_path[:, 0],
-                    robot_path[:, 1],
-                    color=colour,
-                    linewidth=1.2,
-                    label=record.controller if index == 0 else None,
-                )
-                if not success:
-                    axes.plot(
-                        robot_path[-1, 0],
-                        robot_path[-1, 1],
-                        "x" if collision else "s",
-                        color=line.get_color(),
-                        markersize=7,
-                        markerfacecolor="none",
-                    )
+            _draw_record(axes, record)
         x0, x1, y0, y1 = _view(
             case, [path for record in shown for path in (record.robot_paths or (record.path,))]
         )
@@ -410,6 +413,82 @@ def plot_group_rates(
     plot_rates(bars, path, f"{label}: per group", **options)
 
 
+Stack = tuple[str, list[float], str]
+"""One layer of a stacked bar: label, a rate per controller, colour."""
+
+
+def _rate_stacks(summaries: Sequence[Summary], fault: bool, fleet: bool) -> list[Stack]:
+    """The layers of plot_rates' bars, success first (over every robot in a fleet)."""
+    if fleet:
+        return [
+            ("robots at goal", [s.robot_success_rate or 0.0 for s in summaries], "tab:green"),
+            ("robot collisions", [s.robot_any_collision_rate or 0.0 for s in summaries], "tab:red"),
+            ("robot timeouts", [s.robot_timeout_rate or 0.0 for s in summaries], "tab:gray"),
+        ]
+    stacks: list[Stack] = [("success", [s.success_rate for s in summaries], "tab:green")]
+    if fault:
+        at_fault = [s.collision_at_fault_rate or 0.0 for s in summaries]
+        stacks += [
+            ("collision, at fault", at_fault, "tab:red"),
+            (
+                "collision, not at fault",
+                [s.collision_rate - a for s, a in zip(summaries, at_fault, strict=True)],
+                "lightcoral",
+            ),
+        ]
+    else:
+        stacks.append(("collision", [s.collision_rate for s in summaries], "tab:red"))
+    stacks.append(("timeout / stuck", [s.timeout_rate for s in summaries], "tab:gray"))
+    return stacks
+
+
+def _plot_stacks(axes: Axes, names: Sequence[str], stacks: Sequence[Stack]) -> None:
+    """Stacked bars, the first layer's rate written inside it."""
+    x = np.arange(len(names))
+    bottom = np.zeros(len(names))
+    for label, values, colour in stacks:
+        axes.bar(x, values, bottom=bottom, color=colour, label=label)
+        bottom += np.asarray(values)
+    for index, rate in enumerate(stacks[0][1]):
+        axes.text(
+            float(index),
+            rate / 2.0,
+            f"{100 * rate:.0f}%",
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="white",
+        )
+    axes.set_xticks(x, names, rotation=20 if len(names) <= 5 else 35, fontsize=8, ha="right")
+    axes.set_ylim(0.0, 1.0)
+
+
+def _plot_scores(axes: Axes, summaries: Sequence[Summary], pre_2026: bool) -> None:
+    """The mean BARN score per controller, beside it the 4 OT score with `pre_2026`."""
+    names = [s.controller for s in summaries]
+    x = np.arange(len(names))
+    width = 0.38 if pre_2026 else 0.6
+    axes.bar(
+        x - width / 2 if pre_2026 else x,
+        [s.score or 0.0 for s in summaries],
+        width,
+        label="score, 2 OT clip (best 0.5)",
+        color="tab:blue",
+    )
+    if pre_2026:
+        axes.bar(
+            x + width / 2,
+            [s.score_pre_2026 or 0.0 for s in summaries],
+            width,
+            label="score, 4 OT clip (best 0.25)",
+            color="tab:purple",
+        )
+    axes.set_xticks(x, names, rotation=20 if len(names) <= 5 else 35, fontsize=8, ha="right")
+    axes.set_ylabel("mean BARN score")
+    axes.set_title("BARN score")
+    axes.legend(fontsize=8)
+
+
 def plot_rates(
     summaries: Sequence[Summary],
     path: Path,
@@ -422,78 +501,19 @@ def plot_rates(
     """Stacked bars of success, collision and timeout rates per controller (and BARN score).
 
     Options as markdown_table's: fault splits the collisions into at fault and not; fleet
-    stacks the rates over every driven robot; pre_2026 adds the 4 OT score bars."""
+    stacks the rates over every driven robot; pre_2026 adds the 4 OT score bars.
+    """
     with_score = any(s.score is not None for s in summaries)
     figure, axes_list = plt.subplots(
         1, 2 if with_score else 1, figsize=(13 if with_score else 7.5, 4.0), squeeze=False
     )
     axes = axes_list[0, 0]
-    names = [s.controller for s in summaries]
-    x = np.arange(len(names))
-    bottom = np.zeros(len(names))
-    success = [(s.robot_success_rate or 0.0) if fleet else s.success_rate for s in summaries]
-    if fleet:
-        collided = [s.robot_any_collision_rate or 0.0 for s in summaries]
-        stacks = [
-            ("robots at goal", success, "tab:green"),
-            ("robot collisions", collided, "tab:red"),
-            ("robot timeouts", [s.robot_timeout_rate or 0.0 for s in summaries], "tab:gray"),
-        ]
-    else:
-        stacks = [("success", success, "tab:green")]
-        if fault:
-            at_fault = [s.collision_at_fault_rate or 0.0 for s in summaries]
-            stacks += [
-                ("collision, at fault", at_fault, "tab:red"),
-                (
-                    "collision, not at fault",
-                    [s.collision_rate - a for s, a in zip(summaries, at_fault, strict=True)],
-                    "lightcoral",
-                ),
-            ]
-        else:
-            stacks.append(("collision", [s.collision_rate for s in summaries], "tab:red"))
-        stacks.append(("timeout / stuck", [s.timeout_rate for s in summaries], "tab:gray"))
-    for label, values, colour in stacks:
-        axes.bar(x, values, bottom=bottom, color=colour, label=label)
-        bottom += np.asarray(values)
-    for xi, rate in zip(x, success, strict=True):
-        axes.text(
-            xi,
-            rate / 2.0,
-            f"{100 * rate:.0f}%",
-            ha="center",
-            va="center",
-            fontsize=8,
-            color="white",
-        )
-    axes.set_xticks(x, names, rotation=20 if len(names) <= 5 else 35, fontsize=8, ha="right")
-    axes.set_ylim(0.0, 1.0)
+    _plot_stacks(axes, [s.controller for s in summaries], _rate_stacks(summaries, fault, fleet))
     axes.set_ylabel("fraction of robots" if fleet else "fraction of runs")
     axes.set_title(title)
     axes.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     if with_score:
-        axes = axes_list[0, 1]
-        width = 0.38 if pre_2026 else 0.6
-        axes.bar(
-            x - width / 2 if pre_2026 else x,
-            [s.score or 0.0 for s in summaries],
-            width,
-            label="score, 2 OT clip (best 0.5)",
-            color="tab:blue",
-        )
-        if pre_2026:
-            axes.bar(
-                x + width / 2,
-                [s.score_pre_2026 or 0.0 for s in summaries],
-                width,
-                label="score, 4 OT clip (best 0.25)",
-                color="tab:purple",
-            )
-        axes.set_xticks(x, names, rotation=20 if len(names) <= 5 else 35, fontsize=8, ha="right")
-        axes.set_ylabel("mean BARN score")
-        axes.set_title("BARN score")
-        axes.legend(fontsize=8)
+        _plot_scores(axes_list[0, 1], summaries, pre_2026)
     figure.tight_layout()
     figure.savefig(path, dpi=90)
     plt.close(figure)

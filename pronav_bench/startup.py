@@ -107,33 +107,25 @@ def ros2_run_path(env: Mapping[str, str], executable: str) -> Path:
     return Path(prefix) / "lib" / PACKAGE / executable
 
 
-def time_to_first_command(
-    command: Sequence[str], env: Mapping[str, str], domain: int, goal: bool = True
-) -> dict[str, Any]:
-    """Start `command` on `domain` and time (s after the exec) its subscription to odometry and
-    its first cmd_vel that is not zero; the CPU time it had used then (`cpu_s`, the measure a
-    loaded machine distorts least); the commands it published before the goal was sent
-    (`before_goal`) and the stops between the goal and that command (`stops_before`: a
-    controller whose inputs are not all in yet answers STALE with a zero).
-    `goal`: a goal is sent once the process subscribes to goal_pose (a controller); without it,
-    the odometry alone is to be answered (the bare node)."""
-    from geometry_msgs.msg import PoseStamped, Twist
-    from nav_msgs.msg import Odometry
-    from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-    from sensor_msgs.msg import LaserScan
+class _RestingRobot:
+    """A probe's robot at rest: odometry and an empty scan every 20 ms, and a goal on demand."""
 
-    with probe_session(env, domain, "startup_probe") as probe:
-        node = probe.node
-        odom_pub = node.create_publisher(Odometry, "odom", 10)
-        scan_pub = node.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
-        goal_pub = node.create_publisher(
-            PoseStamped, "goal_pose", QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        )
-        odometry = Odometry()
-        odometry.header.frame_id = "odom"
-        odometry.child_frame_id = "base_link"
-        odometry.pose.pose.orientation.w = 1.0
-        scan = LaserScan(
+    def __init__(self, node: Any) -> None:
+        from geometry_msgs.msg import PoseStamped, Twist
+        from nav_msgs.msg import Odometry
+        from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+        from sensor_msgs.msg import LaserScan
+
+        self.node = node
+        self.odom_pub = node.create_publisher(Odometry, "odom", 10)
+        self.scan_pub = node.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.goal_pub = node.create_publisher(PoseStamped, "goal_pose", reliable)
+        self.odometry = Odometry()
+        self.odometry.header.frame_id = "odom"
+        self.odometry.child_frame_id = "base_link"
+        self.odometry.pose.pose.orientation.w = 1.0
+        self.scan = LaserScan(
             angle_min=-math.pi,
             angle_max=math.pi - math.pi / 180,
             angle_increment=math.pi / 180,
@@ -141,22 +133,62 @@ def time_to_first_command(
             range_max=10.0,
             ranges=[math.inf] * 360,
         )
-        scan.header.frame_id = "base_link"
-        commands: list[tuple[float, float, float]] = []  # (time, v, w)
+        self.scan.header.frame_id = "base_link"
+        self.commands: list[tuple[float, float, float]] = []  # (time, v, w)
+        node.create_subscription(Twist, "cmd_vel", self._on_command, 10)
+        node.create_timer(0.02, self._publish)
 
-        def on_command(message: Twist) -> None:
-            commands.append((time.perf_counter(), message.linear.x, message.angular.z))
+    def _on_command(self, message: Any) -> None:
+        self.commands.append((time.perf_counter(), message.linear.x, message.angular.z))
 
-        node.create_subscription(Twist, "cmd_vel", on_command, 10)
+    def _publish(self) -> None:
+        stamp = self.node.get_clock().now().to_msg()
+        self.odometry.header.stamp = stamp
+        self.scan.header.stamp = stamp
+        self.odom_pub.publish(self.odometry)
+        self.scan_pub.publish(self.scan)
 
-        def publish() -> None:
-            stamp = node.get_clock().now().to_msg()
-            odometry.header.stamp = stamp
-            scan.header.stamp = stamp
-            odom_pub.publish(odometry)
-            scan_pub.publish(scan)
+    def send_goal(self) -> None:
+        from geometry_msgs.msg import PoseStamped
 
-        node.create_timer(0.02, publish)
+        message = PoseStamped()
+        message.header.frame_id = "odom"
+        message.header.stamp = self.node.get_clock().now().to_msg()
+        message.pose.position.x, message.pose.position.y = GOAL
+        message.pose.orientation.w = 1.0
+        self.goal_pub.publish(message)
+
+    def first_moving(self) -> tuple[float, float, float] | None:
+        """The first command that is not zero: (time, v, w)."""
+        return next(((at, v, w) for at, v, w in self.commands if v != 0.0 or w != 0.0), None)
+
+
+def _stop(process: subprocess.Popen[str]) -> str:
+    """Terminate `process` (killed if it lingers 30 s); its output."""
+    process.terminate()
+    try:
+        output, _ = process.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        output, _ = process.communicate()
+    return output
+
+
+def time_to_first_command(
+    command: Sequence[str], env: Mapping[str, str], domain: int, goal: bool = True
+) -> dict[str, Any]:
+    """Start `command` on `domain`; time its subscription to odometry and its first command.
+
+    Times are in seconds after the exec; the first command is the first cmd_vel that is not
+    zero. Also the CPU time used by then (`cpu_s`, the measure a loaded machine distorts
+    least), the commands published before the goal was sent (`before_goal`), and the stops
+    between the goal and that command (`stops_before`). A controller whose inputs are not
+    all in yet answers STALE with a zero. With `goal`, a goal is sent once the process
+    subscribes to goal_pose (a controller); without it, the odometry alone is answered (the
+    bare node).
+    """
+    with probe_session(env, domain, "startup_probe") as probe:
+        robot = _RestingRobot(probe.node)
         began = time.perf_counter()
         process = subprocess.Popen(
             list(command),
@@ -172,43 +204,32 @@ def time_to_first_command(
                 nonlocal subscribed, goal_sent
                 if process.poll() is not None:
                     return True
-                if math.isnan(subscribed) and odom_pub.get_subscription_count() > 0:
+                if math.isnan(subscribed) and robot.odom_pub.get_subscription_count() > 0:
                     subscribed = time.perf_counter() - began
-                if goal and math.isnan(goal_sent) and goal_pub.get_subscription_count() > 0:
-                    message = PoseStamped()
-                    message.header.frame_id = "odom"
-                    message.header.stamp = node.get_clock().now().to_msg()
-                    message.pose.position.x, message.pose.position.y = GOAL
-                    message.pose.orientation.w = 1.0
-                    goal_pub.publish(message)
+                if goal and math.isnan(goal_sent) and robot.goal_pub.get_subscription_count() > 0:
+                    robot.send_goal()
                     goal_sent = time.perf_counter() - began
-                return any(v != 0.0 or w != 0.0 for _, v, w in commands)
+                return robot.first_moving() is not None
 
             probe.spin_until(answered, START_TIMEOUT)
             cpu = cpu_seconds(process.pid)
         finally:
-            process.terminate()
-            try:
-                output, _ = process.communicate(timeout=30)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                output, _ = process.communicate()
-        first = next(((at, v, w) for at, v, w in commands if v != 0.0 or w != 0.0), None)
+            output = _stop(process)
+        first = robot.first_moving()
         if first is None:
             raise PerfError(
                 f"{command[0]} gave no command within {START_TIMEOUT:.0f} s "
                 f"(exit {process.returncode}):\n{output[-2000:]}"
             )
+        times = [at - began for at, _, _ in robot.commands]
         return {
             "subscribed_s": subscribed,
             "goal_sent_s": goal_sent,
             "first_command_s": first[0] - began,
             "cpu_s": cpu,
             "first_command": [first[1], first[2]],
-            "before_goal": sum(1 for at, _, _ in commands if at - began < goal_sent),
-            "stops_before": sum(
-                1 for at, _, _ in commands if goal_sent <= at - began < first[0] - began
-            ),
+            "before_goal": sum(1 for at in times if at < goal_sent),
+            "stops_before": sum(1 for at in times if goal_sent <= at < first[0] - began),
         }
 
 

@@ -120,59 +120,57 @@ def _suite_label(name: str) -> str:
     return name if name in NAMED_SUITES else Path(name).resolve().name
 
 
-def run_suite(args: argparse.Namespace) -> int:
-    from pronav_bench import report
-    from pronav_bench.runner import default_workers, run_bench
+class ClusterFailedError(RuntimeError):
+    """The --dask cluster could not be reached or used; the message says why."""
 
-    controllers = list(dict.fromkeys(args.controller or BENCH_CONTROLLERS))
+
+def _argument_error(args: argparse.Namespace, controllers: Sequence[str]) -> str | None:
+    """What is wrong with the controllers, --workers and --dask together, or None."""
     unknown = [name for name in controllers if name not in CONTROLLERS]
     if unknown:
-        print(
-            f"pronav bench: unknown controller {', '.join(unknown)} "
-            f"(known: {', '.join(CONTROLLERS)})",
-            file=sys.stderr,
-        )
-        return 2
+        return f"unknown controller {', '.join(unknown)} (known: {', '.join(CONTROLLERS)})"
     if args.workers is not None and args.workers < 1:
-        print(f"pronav bench: --workers {args.workers} must be >= 1", file=sys.stderr)
-        return 2
+        return f"--workers {args.workers} must be >= 1"
     if args.dask not in (None, "local") and args.workers is not None:
-        print(
-            f"pronav bench: --workers with --dask {args.dask}: the cluster's workers run",
-            file=sys.stderr,
-        )
-        return 2
-    try:
-        cases = load_suite(args.suite, seed=args.seed)
-    except (SuiteError, OSError) as error:
-        print(f"pronav bench: {error}", file=sys.stderr)
-        return 2
-    if args.limit is not None:
-        cases = cases[: max(args.limit, 0)]
-    label = _suite_label(args.suite)
-    if args.dask:
-        from pronav_bench import cluster
+        return f"--workers with --dask {args.dask}: the cluster's workers run"
+    return None
 
-        try:
-            with cluster.connect(args.dask, args.workers) as client:
-                workers = cluster.thread_count(client)
-                records = run_bench(
-                    cases, controllers, client=client, progress=not args.no_progress
-                )
-        except cluster.ClusterError as error:
-            print(f"pronav bench: {error}", file=sys.stderr)
-            return 1
-    else:
+
+def _run_runs(
+    args: argparse.Namespace, cases: Sequence[Case], controllers: Sequence[str]
+) -> tuple[list[RunRecord], int]:
+    """Every controller on every case, locally or on the --dask cluster; records and workers.
+
+    Raises ClusterFailedError when the cluster cannot be used.
+    """
+    from pronav_bench.runner import default_workers, run_bench
+
+    if not args.dask:
         workers = args.workers or default_workers()
         records = run_bench(cases, controllers, workers=workers, progress=not args.no_progress)
-    if args.merge and args.json and Path(args.json).is_file():
-        try:
-            records, controllers = _merged(
-                Path(args.json), label, cases, records, controllers, workers, args
-            )
-        except (KeyError, TypeError, ValueError) as error:
-            print(f"pronav bench: --merge {args.json}: {error}", file=sys.stderr)
-            return 2
+        return records, workers
+    from pronav_bench import cluster  # dask only with --dask
+
+    try:
+        with cluster.connect(args.dask, args.workers) as client:
+            workers = cluster.thread_count(client)
+            records = run_bench(cases, controllers, client=client, progress=not args.no_progress)
+    except cluster.ClusterError as error:
+        raise ClusterFailedError(str(error)) from error
+    return records, workers
+
+
+def _write_outputs(
+    args: argparse.Namespace,
+    label: str,
+    cases: Sequence[Case],
+    records: Sequence[RunRecord],
+    controllers: list[str],
+    workers: int,
+) -> None:
+    """Print the tables; write the --json document and the --out tables and plots."""
+    from pronav_bench import report
+
     summaries = report.summarize(records, controllers)
     options = report.TABLE_OPTIONS.get(label, {})
     table = report.markdown_table(summaries, **options)
@@ -209,6 +207,37 @@ def run_suite(args: argparse.Namespace) -> int:
         )
         if groups:
             report.plot_group_rates(groups, out / f"{label}_groups.png", label, **options)
+
+
+def run_suite(args: argparse.Namespace) -> int:
+    """`pronav bench --suite`: run, print and write; 2 for a bad argument, 1 for the cluster."""
+    controllers = list(dict.fromkeys(args.controller or BENCH_CONTROLLERS))
+    problem = _argument_error(args, controllers)
+    if problem is not None:
+        print(f"pronav bench: {problem}", file=sys.stderr)
+        return 2
+    try:
+        cases = load_suite(args.suite, seed=args.seed)
+    except (SuiteError, OSError) as error:
+        print(f"pronav bench: {error}", file=sys.stderr)
+        return 2
+    if args.limit is not None:
+        cases = cases[: max(args.limit, 0)]
+    label = _suite_label(args.suite)
+    try:
+        records, workers = _run_runs(args, cases, controllers)
+    except ClusterFailedError as error:
+        print(f"pronav bench: {error}", file=sys.stderr)
+        return 1
+    if args.merge and args.json and Path(args.json).is_file():
+        try:
+            records, controllers = _merged(
+                Path(args.json), label, cases, records, controllers, workers, args
+            )
+        except (KeyError, TypeError, ValueError) as error:
+            print(f"pronav bench: --merge {args.json}: {error}", file=sys.stderr)
+            return 2
+    _write_outputs(args, label, cases, records, controllers, workers)
     return 0
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
@@ -24,7 +25,7 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
 from pronav_bench.cli.demo import DemoError, path_length, progress
-from pronav_bench.dds import probe_session
+from pronav_bench.dds import Probe, probe_session
 from pronav_bench.loops import ENDED, RELIABLE, LoopProbe, Nodes, start_nodes
 from pronav_ros.cli import launcher
 from sim_node.world import World
@@ -77,12 +78,62 @@ class FleetResult:
         return all(self.outcome(name) == "REACHED" for name in self.states)
 
 
+def _watch_robots(probe: Probe, names: Sequence[str]) -> dict[str, RobotRun]:
+    """A RobotRun per robot, fed by its odometry and collision topics."""
+    runs = {name: RobotRun() for name in names}
+    for name, run in runs.items():
+        probe.node.create_subscription(Odometry, f"/{name}/odom", run.on_odometry, RELIABLE)
+        probe.node.create_subscription(String, f"/{name}/collision", run.on_collision, RELIABLE)
+    return runs
+
+
+def _drive_all(
+    probe: Probe,
+    loop: LoopProbe,
+    nodes: Nodes,
+    runs: Mapping[str, RobotRun],
+    world: World,
+    limits: tuple[float, float],
+) -> tuple[dict[str, str], float, float]:
+    """Send every goal; spin until each robot ended or collided, or a timeout.
+
+    `limits` are when the demo started (perf_counter) and its wall-time limit. Returns each
+    robot's final state, the sim time and the wall time taken.
+    """
+    started, wall_limit = limits
+    marks = loop.marks()
+    sim_start, wall_start = loop.clock, time.perf_counter()
+    goals = {spec.name: spec.goal for spec in world.robots if spec.goal is not None}
+    loop.send_goals(goals)
+    progress(f"nodes up in {wall_start - started:.1f} s; {len(goals)} goals sent")
+    while not (
+        all(
+            runs[name].collisions or watch.ended_since(marks[name])
+            for name, watch in loop.robots.items()
+        )
+        or loop.clock - sim_start > world.timeout
+        or time.perf_counter() - wall_start > wall_limit
+    ):
+        probe.spin_for(0.1)
+        _check_alive(nodes)
+    sim_time, wall_time = loop.clock - sim_start, time.perf_counter() - wall_start
+    progress(f"robots ended after {wall_time:.1f} s; stopping the nodes")
+    # a robot that collided and has not ended: the state its controller is in
+    states = {
+        name: next(
+            (s for _, s in watch.states[marks[name] :] if s in ENDED),
+            watch.state() if runs[name].collisions else "TIMEOUT",
+        )
+        for name, watch in loop.robots.items()
+    }
+    return states, sim_time, wall_time
+
+
 def run_fleet_demo(
     world_path: Path, world: World, mode: str | None, output: Path, timeout: float | None
 ) -> FleetResult:
     """Every robot of the world to its goal over DDS (module doc)."""
-    goals = {spec.name: spec.goal for spec in world.robots}
-    missing = [name for name, goal in goals.items() if goal is None]
+    missing = [spec.name for spec in world.robots if spec.goal is None]
     if missing:
         raise DemoError(f"{world_path}: robots without a goal: {', '.join(missing)}")
     run_dir = output / f"{world_path.stem}_{datetime.now().strftime('%Y%m%d_%H%M%S')}"
@@ -99,14 +150,7 @@ def run_fleet_demo(
         try:
             with probe_session(env, domain, "pronav_fleet_demo") as probe:
                 loop = LoopProbe(probe, world, fleet=True)
-                runs = {name: RobotRun() for name in goals}
-                for name, run in runs.items():
-                    probe.node.create_subscription(
-                        Odometry, f"/{name}/odom", run.on_odometry, RELIABLE
-                    )
-                    probe.node.create_subscription(
-                        String, f"/{name}/collision", run.on_collision, RELIABLE
-                    )
+                runs = _watch_robots(probe, [spec.name for spec in world.robots])
                 if not (
                     probe.spin_until(loop.ready, STARTUP_TIMEOUT) and loop.settle(STARTUP_TIMEOUT)
                 ):
@@ -114,30 +158,9 @@ def run_fleet_demo(
                     raise DemoError(
                         f"the nodes did not come up within {STARTUP_TIMEOUT:g} s; logs in {logs}"
                     )
-                marks = loop.marks()
-                sim_start, wall_start = loop.clock, time.perf_counter()
-                loop.send_goals({name: goal for name, goal in goals.items() if goal is not None})
-                progress(f"nodes up in {wall_start - started:.1f} s; {len(goals)} goals sent")
-                while not (
-                    all(
-                        runs[name].collisions or watch.ended_since(marks[name])
-                        for name, watch in loop.robots.items()
-                    )
-                    or loop.clock - sim_start > world.timeout
-                    or time.perf_counter() - wall_start > wall_limit
-                ):
-                    probe.spin_for(0.1)
-                    _check_alive(nodes)
-                sim_time, wall_time = loop.clock - sim_start, time.perf_counter() - wall_start
-                progress(f"robots ended after {wall_time:.1f} s; stopping the nodes")
-                # a robot that collided and has not ended: the state its controller is in
-                states = {
-                    name: next(
-                        (s for _, s in watch.states[marks[name] :] if s in ENDED),
-                        watch.state() if runs[name].collisions else "TIMEOUT",
-                    )
-                    for name, watch in loop.robots.items()
-                }
+                states, sim_time, wall_time = _drive_all(
+                    probe, loop, nodes, runs, world, (started, wall_limit)
+                )
         finally:
             nodes.stop()
     result = FleetResult(
