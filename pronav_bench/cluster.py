@@ -1,14 +1,17 @@
 """Runs of a sweep on a Dask cluster (`pronav bench --dask ADDRESS`): the local pool's runs.
 
-Each task carries what its run needs: the Case (its World built in the client, so that no
-worker reads worlds/ or the BARN and DynaBARN data files), the controller's name and factory
-(the registry's or a tuning candidate, pickled by Dask), and the client's fingerprint of the
-code that makes a result. A worker checks the fingerprint (every worker is asked before the
-sweep, one that joins later at each task) and calls the same
-`runner.run_case` as the local pool, so a record is the one a local run gives (but wall_time).
-A worker that dies has its runs given to another by the scheduler (up to its
-`distributed.scheduler.allowed-failures`, 3 by default); a task that raises is retried RETRIES
-times.
+Each task carries what its run needs:
+
+- the Case, its World built in the client, so that no worker reads worlds/ or the BARN and
+  DynaBARN data files;
+- the controller's name and factory (the registry's or a tuning candidate, pickled by Dask);
+- the client's fingerprint of the code that makes a result.
+
+A worker checks the fingerprint (every worker is asked before the sweep, one that joins later
+at each task). It calls the same `runner.run_case` as the local pool, so a record is the one a
+local run gives (but wall_time). A worker that dies has its runs given to another by the
+scheduler (up to its `distributed.scheduler.allowed-failures`, 3 by default). A task that
+raises is retried RETRIES times.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@ in a hall, around pillars and through a doorway, with a late and noisy base.
 
 A hall of HALL_SIZE (walls 0.2 m thick) is crossed by the robot from ROBOT_START to ROBOT_GOAL.
 Every person is a disc of radius PERSON_RADII walking at PERSON_SPEEDS through waypoints (with
-pauses) and back to where it started, looping: it turns back at the end of every walk, and
+pauses) and back to where it started, looping. It turns back at the end of every walk, and
 ignores the robot (the "invisible robot" setting, the harder and fairer one). Kinds of scene:
 
 - crossing: people walking across the robot's way, each on its own line;

@@ -1,19 +1,21 @@
 """Odometry-to-cmd_vel latency over DDS: the `controller` node beside a bare rclpy relay.
 
 A probe drives the clutter world's robot (sim_node.perf.clutter_world: 300 circles, a 1081-beam
-laser) by the controller's commands and talks to two processes, the real `controller`
+laser) by the controller's commands. It talks to two processes: the real `controller`
 (control_frequency 0: it answers every odometry message) and a bare rclpy relay
-(pronav_bench.relay: a zero Twist per odometry, the floor of Python and DDS). Each odometry
-instant (ODOMETRY_RATE) the probe publishes the odometry to both, in turn (which first alternates),
-each answered before the next: the time to the answer is the sample. The laser is on its own
-clock, as a laser driver or Gazebo publishes: scans at SCAN_RATE, stamped with their own times,
-published when they fall due whatever the odometry does (the two phases drift, so a scan falls
-anywhere between two odometry messages and leads the latest one by up to an odometry period).
-A new goal is sent before each is reached, so every odometry is answered. Both processes run
-on the executor chosen (PRONAV_EXECUTOR). RUNS runs, each with processes of its own: the
-figures are the medians and 99th percentiles of both over every run, and a ratio is the median
-of the runs' ratios (a 2-core host's speed moves from one run to the next, the ratio of one run
-least).
+(pronav_bench.relay: a zero Twist per odometry, the floor of Python and DDS). At each odometry
+instant (ODOMETRY_RATE) the probe publishes the odometry to both, in turn (which first
+alternates), each answered before the next: the time to the answer is the sample.
+
+The laser is on its own clock, as a laser driver or Gazebo publishes: scans at SCAN_RATE,
+stamped with their own times, published when they fall due whatever the odometry does. The two
+phases drift, so a scan falls anywhere between two odometry messages and leads the latest one
+by up to an odometry period. A new goal is sent before each is reached, so every odometry is
+answered. Both processes run on the executor chosen (PRONAV_EXECUTOR).
+
+RUNS runs, each with processes of its own. The figures are the medians and 99th percentiles of
+both over every run. A ratio is the median of the runs' ratios: a 2-core host's speed moves
+from one run to the next, the ratio of one run least.
 """
 
 from __future__ import annotations

@@ -1,27 +1,28 @@
 """Closed loops over DDS: the `simulator` and `controller` processes, one robot or a fleet.
 
 - lockstep: the simulator in lockstep (real_time_factor 0) and one controller on the forest
-  world, its goal sent on goal_pose, sim time over wall time from the goal to REACHED or FAILED,
-  LOCKSTEP_RUNS runs (the world reset before each), and the CPU each process used per sim
-  second. The probe keeps out of the loop's way: it listens to no controller's diagnostics once
-  the loop is up (a listener makes a controller publish them at every step, the recorder's
-  case), and it reads the newest /clock (best effort, depth 1) only every POLL wall seconds
-  instead of waking for each step, and once more on seeing REACHED or FAILED, which the
-  simulator follows with one more step (the controller's final zero): the sim time counts at
-  most that step too many.
+  world, its goal sent on goal_pose. It gives sim time over wall time from the goal to REACHED
+  or FAILED, over LOCKSTEP_RUNS runs (the world reset before each), and the CPU each process
+  used per sim second.
+  The probe keeps out of the loop's way. It listens to no controller's diagnostics once the
+  loop is up: a listener makes a controller publish them at every step (the recorder's case).
+  It reads the newest /clock (best effort, depth 1) only every POLL wall seconds, not at each
+  step, and once more on seeing REACHED or FAILED. The simulator follows that with one more
+  step (the controller's final zero), so the sim time counts at most that step too many.
 - fleet: one simulator with the ten robots of worlds/fleet10.yaml and ten controller processes
-  (namespaced /r1 ... /r10, sim time, control_frequency 0). In lockstep: the real-time factor
-  from the goals until every robot ended (sent once every controller had odometry), the median
-  of FLEET_LOCKSTEP_RUNS runs from the start, the robots the simulator reported touching
-  something, the controllers that went STALE meanwhile (a slow loop must not make any), then
-  each robot sent back to its start and the simulator killed: every controller must go STALE
-  (a dead simulator is still caught). At real time (a new
-  simulator, real_time_factor 1): each odometry message's answer while its robot drives, the
-  first cmd_vel of its robot sent after it, both timed by their DDS source timestamps (when the
-  simulator and the controller published them, on this machine's clock), so the probe's own
-  delays and the order in which it takes two topics' messages do not count (one not answered
-  before the next odometry was sent counts as later than a step). Both phases give the CPU per
-  robot and sim second of the simulator and of a controller.
+  (namespaced /r1 ... /r10, sim time, control_frequency 0).
+  In lockstep it gives the real-time factor from the goals until every robot ended (sent once
+  every controller had odometry), the median of FLEET_LOCKSTEP_RUNS runs from the start. It
+  lists the robots the simulator reported touching something and the controllers that went
+  STALE meanwhile (a slow loop must not make any). Then each robot is sent back to its start
+  and the simulator killed: every controller must go STALE (a dead simulator is still caught).
+  At real time (a new simulator, real_time_factor 1) a sample is each odometry message's answer
+  while its robot drives: the first cmd_vel of its robot sent after it. Both are timed by their
+  DDS source timestamps (when the simulator and the controller published them, on this
+  machine's clock). So the probe's own delays and the order in which it takes two topics'
+  messages do not count; one not answered before the next odometry counts as later than a step.
+  Both phases give the CPU per robot and sim second of the simulator and of a controller.
+
 The nodes run on the executor chosen (PRONAV_EXECUTOR, pronav_ros.node_runner).
 """
 

@@ -1,33 +1,35 @@
 """`pronav bench --perf`: how fast the navigator, the engine and the nodes are, machine noted.
 
 Parts (each reports the median and the 99th percentile where it samples):
+
 - navigator: the navigator's work per control step (observing the step's new scan plus the
-  step), both avoidance modes, scans of 360, 1081 and 2000 beams, closed loop in a seeded
+  step). Both avoidance modes, scans of 360, 1081 and 2000 beams, closed loop in a seeded
   clutter of 300 circles (sim_node.perf.clutter_world), and with 1081 beams among 25 moving
-  circles (sim_node.perf.moving_world), four goals; NAVIGATOR_RUNS runs of
-  every case, taken in turn, each run ending with an engine step's measure: the median is the
-  median of the runs' medians (a burst of a busy host moves one run, not the figure), the 99th
-  percentile is over all samples, and a ratio (to the engine step, among moving circles to the
-  still clutter) is the median of the runs' ratios;
+  circles (sim_node.perf.moving_world), four goals.
+  NAVIGATOR_RUNS runs of every case, taken in turn, each run ending with an engine step's
+  measure. The median is the median of the runs' medians: a burst of a busy host moves one
+  run, not the figure. The 99th percentile is over all samples. A ratio (to the engine step,
+  among moving circles to the still clutter) is the median of the runs' ratios.
 - profile: where a family-mode step's time goes (cProfile shares per stage, the clutter and
-  the moving case), and its floor: the step with FLOOR_BEAMS beams and no obstacle in sight
+  the moving case). Also its floor: the step with FLOOR_BEAMS beams and no obstacle in sight
   beside the 1081-beam clutter's, in turn in the same run (how much of the step no beam and no
-  obstacle causes);
+  obstacle causes).
 - engine: one engine step plus a 1081-beam scan against 300 circles (sim_node.perf), and among
-  25 moving circles (sim_node.perf.moving_world), measured in turn in the same run: the moving
-  figure's median over the static one's is reported beside it;
+  25 moving circles (sim_node.perf.moving_world), measured in turn in the same run. The moving
+  figure's median over the static one's is reported beside it.
 - latency: odometry-to-cmd_vel over DDS of the real `controller` node and, interleaved in the
   same run, of a bare rclpy relay, 1081-beam scans on the laser's own clock
-  (pronav_bench.latency), three runs per executor (pronav_ros.node_runner.EXECUTORS):
-  medians, 99th percentiles and the median of the runs' ratios;
+  (pronav_bench.latency). Three runs per executor (pronav_ros.node_runner.EXECUTORS):
+  medians, 99th percentiles and the median of the runs' ratios.
 - lockstep: `simulator` (real_time_factor 0) and `controller` processes over DDS on the forest
   world, LOCKSTEP_RUNS runs per executor (pronav_bench.loops.lockstep): the median and the
-  lowest real-time factor, the CPU of each process per sim second;
+  lowest real-time factor, the CPU of each process per sim second.
 - fleet: one simulator, ten robots and ten controller processes (worlds/fleet10.yaml) in
   lockstep, a killed simulator, and at real time (pronav_bench.loops.fleet), on the default
-  executor: real-time factor, STALE controllers, answers within a step, CPU per robot;
-- barn: wall time of the whole BARN suite (300 worlds) with the default controller and workers;
+  executor: real-time factor, STALE controllers, answers within a step, CPU per robot.
+- barn: wall time of the whole BARN suite (300 worlds) with the default controller and workers.
 - dynabarn: the same for the DynaBARN suite (60 worlds of moving cylinders).
+
 The DDS parts run on a private ROS_DOMAIN_ID (pronav_ros.cli.launcher), never on the user's.
 `pronav bench --soak HOURS` is apart (pronav_bench.soak): a long run, not a speed.
 """
@@ -175,11 +177,13 @@ def navigator_step(beams: int, mode: str, moving: int = 0, circles: int = 300) -
 def navigator_figures(
     runs: int = NAVIGATOR_RUNS,
 ) -> tuple[dict[str, dict[str, dict[str, Any]]], dict[str, Any]]:
-    """Per mode and beam count: stats over all samples of `runs` runs of navigator_step, with
-    the median of the runs' medians as median_ms (module doc) and the runs' medians; and the
-    engine step (1081 beams, 300 circles) measured in each run after its cases, so that a
-    navigator / engine ratio compares medians of the same run (a shared host's speed moves
-    from one minute to the next)."""
+    """The navigator step's stats per mode and beam count, and the engine step of the same runs.
+
+    The stats are over all samples of `runs` runs of navigator_step, with the median of the
+    runs' medians as median_ms (module doc) and the runs' medians. The engine step (1081 beams,
+    300 circles) is measured in each run after its cases. So a navigator / engine ratio
+    compares medians of the same run: a shared host's speed moves from one minute to the next.
+    """
     cases = [(mode, beams, 0) for mode in NAVIGATOR_MODES for beams in NAVIGATOR_BEAMS]
     cases += [(mode, 1081, NAVIGATOR_MOVING_CIRCLES) for mode in NAVIGATOR_MODES]
     samples: dict[tuple[str, int, int], list[FloatArray]] = {case: [] for case in cases}

@@ -1,10 +1,10 @@
 """Reference path of a world: the shortest collision-free path of the robot's centre on a grid.
 
 Obstacles (circles and polygons) are inflated by the robot's radius and rasterized on a grid
-around start, goal and obstacles; the shortest 8-connected path between the start cell and the
-goal cell (Dijkstra), shortened by pulling the string (each vertex joined to the farthest later
-vertex it sees through free cells), is the reference: within a cell or so of the true shortest
-path, so a relative path length near 1 is as good as it gets.
+around start, goal and obstacles. The shortest 8-connected path between the start cell and the
+goal cell (Dijkstra) is shortened by pulling the string: each vertex is joined to the farthest
+later vertex it sees through free cells. That is the reference, within a cell or so of the true
+shortest path, so a relative path length near 1 is as good as it gets.
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
 """Summaries of bench runs per controller: a markdown table, JSON, and PNG plots.
 
-Rates are over all runs of a controller; time, path ratio, clearance and smoothness are means
-over its successful runs (a failed run has no traversal time to compare); BARN scores are means
+Rates are over all runs of a controller. Time, path ratio, clearance and smoothness are means
+over its successful runs (a failed run has no traversal time to compare). BARN scores are means
 over all worlds (a failed run scores 0), with the current (2 OT) and pre-2026 (4 OT) clips.
 Among moving obstacles collisions split into at fault (the robot moved toward what it touched)
-and not; with several robots per world, success and robot-robot collisions are also counted per
+and not. With several robots per world, success and robot-robot collisions are also counted per
 robot (over every driven robot of every run). Suites with groups (DynaBARN's levels, the fleets'
 and the crowds' kinds) get a table per group too.
 """
@@ -239,10 +239,12 @@ def markdown_table(
 ) -> str:
     """The summaries as a markdown table (BARN score columns only when the suite has OT).
 
-    fault: collisions split into at fault and not; fleet: the rates over every driven robot
-    (runs in which all reached their goals, success, collisions, robot-robot collisions,
-    timeouts, mean minimum clearance of the robots that succeeded) in place of the first
-    robot's; pre_2026: the score with the 4 OT clip beside the 2 OT one."""
+    - fault: collisions split into at fault and not.
+    - fleet: the rates over every driven robot in place of the first robot's: runs in which all
+      reached their goals, success, collisions, robot-robot collisions, timeouts, mean minimum
+      clearance of the robots that succeeded.
+    - pre_2026: the score with the 4 OT clip beside the 2 OT one.
+    """
     score = any(s.score is not None for s in summaries)
     header = ["controller", *_columns(fault, fleet, score, pre_2026)]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]

@@ -2,15 +2,22 @@
 
 The world is worlds/soak.yaml: a walled arena with still posts and circles that loop through
 their keyframes. Whenever the controller's state is REACHED or FAILED the probe sends a new goal,
-drawn (seeded) in the arena away from the posts; a goal without either within OUTCOME_TIMEOUT
-of sim time counts as unended and the next one is sent. Every SAMPLE_PERIOD of sim time it notes the
-sim and wall time, the resident memory of both processes, the goals so far and the length of
-both logs; at the end it reads the logs for any traceback or exception. Bars: every goal ends
-(REACHED or FAILED is announced); no exception; at
-most LOG_LINES_PER_GOAL lines per goal in each log after the first sim minute (a REACHED line
-per goal is normal, a flood grows with the steps); the controller's resident memory at most
-RSS_GROWTH_LIMIT_MB above its value after the first sim minute. The figures go to --json, the
-memory curve to --out DIR/soak_rss.png (docs/reliability.md shows both).
+drawn (seeded) in the arena away from the posts. A goal without either within OUTCOME_TIMEOUT
+of sim time counts as unended, and the next one is sent. Every SAMPLE_PERIOD of sim time the
+probe notes the sim and wall time, the resident memory of both processes, the goals so far and
+the length of both logs. At the end it reads the logs for any traceback or exception.
+
+Bars:
+
+- every goal ends (REACHED or FAILED is announced);
+- no exception;
+- at most LOG_LINES_PER_GOAL lines per goal in each log after the first sim minute (a REACHED
+  line per goal is normal, a flood grows with the steps);
+- the controller's resident memory at most RSS_GROWTH_LIMIT_MB above its value after the first
+  sim minute.
+
+The figures go to --json, the memory curve to --out DIR/soak_rss.png (docs/reliability.md shows
+both).
 """
 
 from __future__ import annotations

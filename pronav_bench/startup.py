@@ -1,14 +1,16 @@
 """The controller's first start: from exec to its first command computed from a goal.
 
-A fresh `colcon build` of this package (a workspace of its own in a temporary folder), then the
-installed `controller` started as `ros2 run pronav_ros controller` starts it (the environment of
-install/setup.bash, the executable from the ament index's prefix) twice: the first start after
-the build and the second. A probe node of this process plays a robot at rest (odometry and an
-empty scan at 50 Hz) and sends a goal once the controller subscribes; the time is from the exec
-to the first cmd_vel that is not zero. In the same run, a bare rclpy node (a subscription and a
-publisher, nothing imported beyond rclpy and the messages) is timed from its exec to its first
-answer to odometry: the floor of any Python node, against which the controller's start is
-given as a ratio. `pronav bench --perf startup`; the test test/ros/test_first_start.py.
+A fresh `colcon build` of this package goes into a workspace of its own in a temporary folder.
+The installed `controller` is then started twice as `ros2 run pronav_ros controller` starts it
+(the environment of install/setup.bash, the executable from the ament index's prefix): the first
+start after the build and the second. A probe node of this process plays a robot at rest
+(odometry and an empty scan at 50 Hz) and sends a goal once the controller subscribes. The time
+is from the exec to the first cmd_vel that is not zero.
+
+In the same run, a bare rclpy node (a subscription and a publisher, nothing imported beyond
+rclpy and the messages) is timed from its exec to its first answer to odometry. That is the
+floor of any Python node, against which the controller's start is given as a ratio.
+`pronav bench --perf startup`; the test test/ros/test_first_start.py.
 """
 
 from __future__ import annotations
@@ -108,7 +110,7 @@ def ros2_run_path(env: Mapping[str, str], executable: str) -> Path:
 
 
 class _RestingRobot:
-    """A probe's robot at rest: odometry and an empty scan every 20 ms, and a goal on demand."""
+    """A probe's robot at rest: odometry and an empty scan at 50 Hz, and a goal on demand."""
 
     def __init__(self, node: Any) -> None:
         from geometry_msgs.msg import PoseStamped, Twist

@@ -1,13 +1,17 @@
-"""Suites of worlds for `pronav bench`: the paper's Section 7, BARN, seeded random worlds,
-DynaBARN's moving cylinders, BARN on a real robot, fleets of robots, crowds of people (a tuning
-half and a held-out half), the robot presets in fields and halls of their size, or a folder; the
-paper's and BARN's worlds again with seeded goal headings.
+"""Suites of worlds for `pronav bench`, by name (SUITES), or a folder of world files.
 
-A Case is one world with its reference: for BARN the challenge's reference path length and
-optimal time OT (the score needs OT), for DynaBARN its task's (20 m, OT = 10 s); elsewhere the
-shortest grid path of the robot's disc (reference.py) to the goal region (less the goal
-tolerance, where a run ends), so every suite reports a path length relative to a reference
-(the fleets have none: every robot's path is its own). A case may belong to a group (DynaBARN's
+The named ones:
+
+- the paper's Section 7, BARN, seeded random worlds and DynaBARN's moving cylinders;
+- BARN on a real robot, fleets of robots, crowds of people (a tuning half and a held-out half);
+- the robot presets in fields and halls of their size;
+- the paper's and BARN's worlds again, with seeded goal headings.
+
+A Case is one world with its reference. For BARN that is the challenge's reference path length
+and optimal time OT (the score needs OT), for DynaBARN its task's (20 m, OT = 10 s). Elsewhere
+it is the shortest grid path of the robot's disc (reference.py) to the goal region, less the
+goal tolerance where a run ends. So every suite reports a path length relative to a reference;
+the fleets have none, every robot's path is its own. A case may belong to a group (DynaBARN's
 levels, the fleets' kinds), reported apart, and carries the seed of its run's noise.
 """
 
@@ -505,9 +509,12 @@ def _walk(rng: np.random.Generator, across: bool) -> Track:
 
 
 def robot_hall(name: str, seed: int) -> World:
-    """A closed hall (12 m x 5 m) with HALL_PEOPLE people walking to and fro, half across it
-    and half along it (discs of PERSON_RADII at PERSON_SPEEDS, seeded); the preset's robot
-    crosses 10 m of it from one end to the other. People do not give way to the robot."""
+    """A closed hall (12 m x 5 m) with HALL_PEOPLE people walking to and fro, and a preset's robot.
+
+    Half walk across the hall and half along it (discs of PERSON_RADII at PERSON_SPEEDS,
+    seeded). The preset's robot crosses 10 m of it from one end to the other. People do not
+    give way to the robot.
+    """
     robot = preset_robot(name)
     spec = robot.robot()
     rng = np.random.default_rng(seed)

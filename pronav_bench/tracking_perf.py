@@ -1,17 +1,17 @@
 """`python -m pronav_bench.tracking_perf`: the obstacle tracker's cost per scan, beside the
 navigator's step measured in the same run (a benchmark that prints figures, not a test).
 
-The tracker's scans are recorded first: SCAN_COUNT scans at 40 Hz, 1081 beams over 270 deg, 10 m,
-range noise 0.02 m (seeded), cast by the simulator's exact ray caster (sim_node.raycast) from a
-robot driving a circle at 1 m/s among OBJECTS circles of radius 0.25-0.5 m, MOVING of them at
-0.5-1.9 m/s (bouncing off the walls of a 20 m arena, which are in the scans too).
+The tracker's scans are recorded first: SCAN_COUNT scans at 40 Hz, 1081 beams over 270 deg,
+10 m, range noise 0.02 m (seeded). The simulator's exact ray caster (sim_node.raycast) casts
+them from a robot driving a circle at 1 m/s among OBJECTS circles of radius 0.25-0.5 m. MOVING
+of them move at 0.5-1.9 m/s, bouncing off the walls of a 20 m arena, which are in the scans too.
 
-The timing interleaves the two, one to one: the navigator drives the clutter world of
-`pronav bench --perf` (perf.navigator_step: 1081 beams, family mode, 300 circles, four goals),
-and after each of its control steps (observing a new scan plus the step, timed as perf does) one
+The timing interleaves the two, one to one. The navigator drives the clutter world of
+`pronav bench --perf` (perf.navigator_step: 1081 beams, family mode, 300 circles, four goals).
+After each of its control steps (observing a new scan plus the step, timed as perf does) one
 tracker update on the next recorded scan is timed. So both see the same load, and the ratio of
 their medians is the figure to compare across machines; the medians are this machine's. RUNS
-runs are made; as both sequences repeat exactly, each sample's best over the runs is reported
+runs are made. As both sequences repeat exactly, each sample's best over the runs is reported
 too (its median, and the ratio of those), the figure least moved by a busy host.
 """
 
@@ -141,8 +141,8 @@ def _interleaved_run(
 def measure(seed: int = 0, runs: int = RUNS) -> dict[str, Any]:
     """Tracker and navigator figures of `runs` interleaved runs (module doc).
 
-    Both sequences are deterministic (the same steps and scans in the same order every run),
-    so besides the medians over all samples the figures give the median of each sample's best
+    Both sequences are deterministic: the same steps and scans in the same order every run. So
+    besides the medians over all samples, the figures give the median of each sample's best
     time over the runs: a burst of a busy host inflates one run's sample, rarely all of them.
     """
     scans = moving_world_scans(seed)

@@ -9,31 +9,37 @@
     pronav bench --perf --parts latency,lockstep,fleet --json perf.json --merge
     pronav bench --soak 2 --json soak.json --out docs/bench
 
-Suites: paper (Section 7 worlds of worlds/), barn (the 300 BARN worlds of worlds/barn), random
-(seeded forests and clutter of three densities), dynabarn (the 60 DynaBARN worlds of moving
-cylinders, worlds/dynabarn), barn-real (the BARN worlds on a robot with latency, motor lag, braking
-limits and sensor noise), fleet (seeded worlds of 2, 4 and 8 robots swapping places and two streams
-crossing a corridor, every robot driven), crowd-tune and crowd (seeded halls of people crossing,
-meeting, walking in groups, stopping and turning back, around pillars and through a doorway, on a
-late and noisy base: a half to tune on and a held-out half, a table per kind of scene),
-paper-heading and barn-heading (the paper's and BARN's worlds with seeded goal headings, success
-counted with the heading), robots (each robot preset in BARN fields scaled to it and a hall of
-people), or a folder. Every controller runs every world through the same engine, laser and limits
-(ROS-free), in worker processes. Prints a markdown table per controller: success, collision and
-timeout rates; mean time, path length over the reference, minimum clearance and mean |w| of the
-successful runs; BARN score with the 2 OT and the pre-2026 4 OT clips; for dynabarn and the crowds
-collisions at fault and not, and a table per level or kind; for fleet success and robot-robot
-collisions per robot, and a table per kind of world.
---out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png. --dask ADDRESS sends the runs to a
-Dask scheduler (`dask scheduler`, `dask worker ADDRESS` on each machine), --dask local to a
-LocalCluster of --workers processes: the same records as the local pool, but wall_time.
---perf measures speed (pronav_bench.perf: navigator, where its time goes and its floor,
-engine, latency, lockstep and fleet over DDS with each executor, the BARN and DynaBARN suites'
-wall time; --parts picks some). --merge keeps what an existing --json file holds and this run
-does not measure: the perf parts not picked, or the suite runs of the other controllers (run
-again on the plotted worlds only, for their paths). --soak HOURS runs the simulator and the
-controller in lockstep for HOURS of sim time with a new random goal whenever one ends
-(pronav_bench.soak); --out DIR writes soak_rss.png.
+Suites (pronav_bench.suites), or a folder of worlds:
+
+- paper: the Section 7 worlds of worlds/; paper-heading: the same with seeded goal headings;
+- barn: the 300 BARN worlds of worlds/barn; barn-heading: with seeded goal headings;
+- barn-real: the BARN worlds on a robot with latency, motor lag, braking limits and noise;
+- random: seeded forests and clutter of three densities;
+- dynabarn: the 60 DynaBARN worlds of moving cylinders, worlds/dynabarn;
+- fleet: seeded swaps of 2, 4 and 8 robots and two streams crossing a corridor;
+- crowd-tune and crowd: seeded halls of people on a late and noisy base, a half to tune on
+  and a held-out half;
+- robots: each robot preset in BARN fields scaled to it and in a hall of people.
+
+Every controller runs every world through the same engine, laser and limits (ROS-free), in
+worker processes. A markdown table per controller is printed: success, collision and timeout
+rates, then the mean time, path length over the reference, minimum clearance and mean |w| of
+the successful runs. BARN suites add the score with the 2 OT and the pre-2026 4 OT clips.
+DynaBARN and the crowds split the collisions into at fault and not, with a table per level or
+kind. The fleet counts success and robot-robot collisions per robot, with a table per kind.
+
+- --out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png.
+- --dask ADDRESS sends the runs to a Dask scheduler (`dask scheduler`, `dask worker ADDRESS` on
+  each machine); --dask local to a LocalCluster of --workers processes. The records are the
+  local pool's, but wall_time.
+- --perf measures speed (pronav_bench.perf: the navigator, where its time goes and its floor,
+  the engine, latency, lockstep and fleet over DDS with each executor, the BARN and DynaBARN
+  suites' wall time); --parts picks some.
+- --merge keeps what an existing --json file holds and this run does not measure: the perf
+  parts not picked, or the suite runs of the other controllers (run again on the plotted
+  worlds only, for their paths).
+- --soak HOURS runs the simulator and the controller in lockstep for HOURS of sim time, with a
+  new random goal whenever one ends (pronav_bench.soak); --out DIR writes soak_rss.png.
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """`pronav demo` of a world with several robots: one simulator, a namespaced controller each.
 
-The simulator serves robot K under /K (odom, scan, cmd_vel, goal_pose, collision); a `controller`
-process per robot runs in that namespace (`-r __ns:=/K`, sim time, control_frequency 0), all in
-lockstep on a private DDS domain (pronav_bench.loops.start_nodes, as `pronav bench --perf`
+The simulator serves robot K under /K (odom, scan, cmd_vel, goal_pose, collision). A `controller`
+process per robot runs in that namespace (`-r __ns:=/K`, sim time, control_frequency 0). All run
+in lockstep on a private DDS domain (pronav_bench.loops.start_nodes, as `pronav bench --perf`
 measures a fleet). Every robot's goal is sent once every controller sees fresh inputs; the demo
 waits until each robot has ended (REACHED or FAILED), or the world's timeout of sim time, prints a
 line per robot and draws every path. No bag is recorded: the recorder records one robot's topics.

@@ -2,10 +2,16 @@
 
     python -m pronav_bench.paper docs/paper.md docs/paper/
 
-One module per concern: `glossary` (every equation number of the paper, its meaning and the code
-that implements it; also the parser that finds equation numbers cited in the code), `integration`
-(the law integrated numerically, the evidence where the paper and the closed form disagree),
-`tables` (Tables 1 and 2 recomputed), `figures` (Figs. 7 to 15 from the closed form),
-`closed_loop` (the same scenarios driven by the navigator in the simulator), `plots` (the PNGs)
-and `page` (the Markdown). `test/unit/test_paper_page.py` recomputes the page and compares.
+One module per concern:
+
+- `glossary`: every equation number of the paper, its meaning and the code that implements
+  it; also the parser that finds equation numbers cited in the code;
+- `integration`: the law integrated numerically, the evidence where the paper and the closed
+  form disagree;
+- `tables`: Tables 1 and 2 recomputed;
+- `figures`: Figs. 7 to 15 from the closed form;
+- `closed_loop`: the same scenarios driven by the navigator in the simulator;
+- `plots`: the PNGs; `page`: the Markdown, from templates/paper.md.j2.
+
+`test/unit/test_paper_page.py` recomputes the page and compares.
 """

@@ -4,8 +4,8 @@ Every run goes through `sim_node.episode.run_episode` (control at 20 Hz, the wor
 limits: v <= 1, |w| <= 2, the disc of radius 0.25) with a controller of
 `pronav_core.controllers`. Where the paper fixes (N, a), the navigator runs with them in the
 paper's own angle convention (`los_reference = "odom"`: sigma from the x axis, sigma0 in
-[0, 2 pi)) and Section 6.3's avoidance (`avoidance_mode = "paper"`), every other parameter at
-its default (so the heading feedback k_theta and the limits act, as on a robot). A run's
+[0, 2 pi)). It uses Section 6.3's avoidance (`avoidance_mode = "paper"`), every other parameter
+at its default, so the heading feedback k_theta and the limits act, as on a robot. A run's
 figures go to a JSON record (docs/paper/closed_loop.json), which the page is written from.
 """
 

@@ -1,9 +1,10 @@
 """Every equation number of the paper: its meaning and the code that implements it.
 
 The code cites the paper by equation number, "(42)", "(35)(ii)", "(45)-(49)"; docs/paper.md turns
-this table into the glossary those numbers point to, and test/unit/test_paper_page.py fails when
-a comment or docstring under pronav_core, sim_node or pronav_ros cites a number (or a part such
-as "(35)(ii)") that has no entry here, or when an entry names code that does not exist.
+this table into the glossary those numbers point to. test/unit/test_paper_page.py fails when a
+comment or docstring under pronav_core, sim_node or pronav_ros cites a number (or a part such
+as "(35)(ii)") that has no entry here. It fails too when an entry names code that does not
+exist.
 
 To add an entry, or a place that implements one, edit EQUATIONS: one `Equation(number, meaning,
 implemented_by)` per number (and per part, `part="ii"`), implementers as dotted names of a

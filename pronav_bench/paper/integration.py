@@ -1,11 +1,11 @@
 """The law integrated numerically: the page's evidence where the paper and the closed form differ.
 
 The unicycle (1) at constant speed is integrated with the law in its differential form,
-theta' = N sigma' (23), sigma' taken from the Cartesian positions, from a given start heading
-theta0 (which need not satisfy (35): the run then follows the law with a = theta0 - N sigma0).
-Nothing of (17)-(18), (22) or (42) is used, so a path that agrees with the closed form confirms
-it. The same method as test/helpers/pn_integration.py, the tests' reference, which checks this
-module (test/unit/test_paper_page.py).
+theta' = N sigma' (23), sigma' taken from the Cartesian positions. It starts from a given
+heading theta0, which need not satisfy (35): the run then follows the law with
+a = theta0 - N sigma0. Nothing of (17)-(18), (22) or (42) is used, so a path that agrees with
+the closed form confirms it. The method is that of test/helpers/pn_integration.py, the tests'
+reference, which checks this module (test/unit/test_paper_page.py).
 """
 
 from __future__ import annotations

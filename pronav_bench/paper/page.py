@@ -46,9 +46,11 @@ def _e(value: float) -> str:
 
 
 ROUND_OFF = 1e-6
-"""Below this a miss or a gap is the integrator's and libm's round-off: its digits change with
-the CPU (numpy's and numba's math differ in the last bits between an Intel Xeon with AVX-512
-and an AMD EPYC without), so the page states the bound, not them."""
+"""Below this a miss or a gap is round-off (the integrator's, libm's): the page states the bound.
+
+Its digits change with the CPU: numpy's and numba's math differ in the last bits between an
+Intel Xeon with AVX-512 and an AMD EPYC without.
+"""
 
 
 def _round_off(value: float) -> str:

@@ -1,7 +1,7 @@
 """Tables 1 and 2 of the paper recomputed: the N of (50) whose path passes through B_i.
 
-Section 7.4: start (50, 0), goal (50, 50), a = 0, the law satisfied at the start (35); Table 1
-lists points B0, B2, B4 of a left detour, Table 2 points B1, B3, B5 of a right detour, each with
+Section 7.4: start (50, 0), goal (50, 50), a = 0, the law satisfied at the start (35). Table 1
+lists points B0, B2, B4 of a left detour, Table 2 points B1, B3, B5 of a right detour. Each has
 its range r_GB and LOS angle sigma_GB from B to the goal and the N found from (50). Every printed
 value is recomputed (`pronav_core.paper.predetermined.constants_through_point`), and each N is
 checked by integrating the law (`integration`): the path must pass through B.
