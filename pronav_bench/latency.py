@@ -1,6 +1,6 @@
 """Odometry-to-cmd_vel latency over DDS: the `controller` node beside a bare rclpy relay.
 
-A probe drives the clutter world's robot (sim_node.perf.clutter_world: 300 circles, a 1081-beam
+A probe drives the clutter world's robot (engine_perf.clutter_world: 300 circles, a 1081-beam
 laser) by the controller's commands. It talks to two processes: the real `controller`
 (control_frequency 0: it answers every odometry message) and a bare rclpy relay
 (pronav_bench.relay: a zero Twist per odometry, the floor of Python and DDS). At each odometry
@@ -40,12 +40,12 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profi
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
 
+from pronav_bench import engine_perf
 from pronav_bench.dds import PerfError, Probe, probe_session, with_executor
 from pronav_bench.perf import stats
 from pronav_core.types import STOP, Command, Goal
 from pronav_ros.cli import launcher
 from pronav_ros.conversions import odometry_message, scan_message
-from sim_node import perf as engine_perf
 from sim_node.engine import Engine
 
 SAMPLES = 1000

@@ -46,13 +46,13 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from std_srvs.srv import Empty
 
+from pronav_bench import engine_perf
 from pronav_bench.dds import PerfError, Probe, cpu_seconds, probe_session, with_executor
 from pronav_bench.perf import stats
 from pronav_core.types import Goal
 from pronav_ros.cli import launcher
 from pronav_ros.diagnostics import diagnostics_values, inputs_fresh
 from pronav_ros.parameters import ParameterValue
-from sim_node import perf as engine_perf
 from sim_node.world import World, load_world
 
 LOCKSTEP_WORLD = engine_perf.WORLDS_DIR / "forest.yaml"

@@ -4,8 +4,8 @@ Parts (each reports the median and the 99th percentile where it samples):
 
 - navigator: the navigator's work per control step (observing the step's new scan plus the
   step). Both avoidance modes, scans of 360, 1081 and 2000 beams, closed loop in a seeded
-  clutter of 300 circles (sim_node.perf.clutter_world), and with 1081 beams among 25 moving
-  circles (sim_node.perf.moving_world), four goals.
+  clutter of 300 circles (engine_perf.clutter_world), and with 1081 beams among 25 moving
+  circles (engine_perf.moving_world), four goals.
   NAVIGATOR_RUNS runs of every case, taken in turn, each run ending with an engine step's
   measure. The median is the median of the runs' medians: a burst of a busy host moves one
   run, not the figure. The 99th percentile is over all samples. A ratio (to the engine step,
@@ -14,8 +14,8 @@ Parts (each reports the median and the 99th percentile where it samples):
   the moving case). Also its floor: the step with FLOOR_BEAMS beams and no obstacle in sight
   beside the 1081-beam clutter's, in turn in the same run (how much of the step no beam and no
   obstacle causes).
-- engine: one engine step plus a 1081-beam scan against 300 circles (sim_node.perf), and among
-  25 moving circles (sim_node.perf.moving_world), measured in turn in the same run. The moving
+- engine: one engine step plus a 1081-beam scan against 300 circles (engine_perf), and among
+  25 moving circles (engine_perf.moving_world), measured in turn in the same run. The moving
   figure's median over the static one's is reported beside it.
 - latency: odometry-to-cmd_vel over DDS of the real `controller` node and, interleaved in the
   same run, of a bare rclpy relay, 1081-beam scans on the laser's own clock
@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from pronav_bench import engine_perf
 from pronav_bench.perf_bars import by_executor, performance_bars
 from pronav_bench.perf_bars import markdown as bars_markdown
 from pronav_bench.runner import default_workers, run_bench
@@ -55,7 +56,6 @@ from pronav_core.controllers import DEFAULT_CONTROLLER
 from pronav_core.navigation.config import config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import FloatArray, Goal, Observation, StepResult
-from sim_node import perf as engine_perf
 from sim_node.episode import run_episode
 
 PARTS = (
@@ -160,7 +160,7 @@ class _Timed:
 
 def navigator_step(beams: int, mode: str, moving: int = 0, circles: int = 300) -> FloatArray:
     """Seconds per navigator step over closed-loop runs to NAVIGATOR_GOALS in the clutter world
-    of `circles` circles, or among `moving` moving circles (sim_node.perf.moving_world) if
+    of `circles` circles, or among `moving` moving circles (engine_perf.moving_world) if
     moving > 0."""
     if moving:
         world = engine_perf.moving_world(beams=beams, circles=moving)

@@ -38,11 +38,11 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from tqdm import tqdm
 
+from pronav_bench import engine_perf
 from pronav_bench.dds import PerfError, Probe, probe_session, resident_mb, with_executor
 from pronav_bench.loops import goal_message, start_nodes
 from pronav_core.types import Goal
 from pronav_ros.cli import launcher
-from sim_node import perf as engine_perf
 from sim_node.world import World, load_world
 
 SOAK_WORLD = engine_perf.WORLDS_DIR / "soak.yaml"

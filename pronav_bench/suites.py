@@ -26,11 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from pronav_bench import barn, crowd, dynabarn
+from pronav_bench.engine_perf import PAPER_WORLDS, WORLDS_DIR
 from pronav_bench.reference import shortest_path
 from pronav_core.navigation.config import NavigatorConfig
 from pronav_core.types import FloatArray, Goal, Pose2D
 from sim_node.motion import Track
-from sim_node.perf import PAPER_WORLDS, WORLDS_DIR
 from sim_node.world import (
     Dynamics,
     LaserSpec,

@@ -26,12 +26,12 @@ from typing import Any
 
 import numpy as np
 
+from pronav_bench import engine_perf
 from pronav_bench.perf import NAVIGATOR_GOALS, NAVIGATOR_TIMEOUT, machine, stats
 from pronav_core.navigation.config import config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.navigation.tracking import ObstacleTracker, TrackedObstacles
 from pronav_core.types import FloatArray, Observation, Pose2D, Scan, StepResult
-from sim_node import perf as engine_perf
 from sim_node.episode import run_episode
 from sim_node.raycast import cast_circles, cast_segments
 

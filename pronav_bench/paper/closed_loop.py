@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from pronav_bench.engine_perf import WORLDS_DIR
 from pronav_bench.paper import figures, tables
 from pronav_bench.paper.integration import distance_to_polyline, polyline_gap
 from pronav_core.controllers import make_controller
@@ -39,7 +40,6 @@ from pronav_core.types import (
 )
 from sim_node.episode import EpisodeResult, run_episode
 from sim_node.geometry import PolygonSet, distance_to_circles
-from sim_node.perf import WORLDS_DIR
 from sim_node.world import RobotSpec, World, load_world
 
 CONTROL_RATE = 20.0

@@ -25,6 +25,7 @@ from distributed import Client
 import sim_node
 from pronav_bench import barn
 from pronav_bench.cluster import ClusterError
+from pronav_bench.engine_perf import WORLDS_DIR
 from pronav_bench.runner import RunRecord, run_bench
 from pronav_bench.suites import (
     Case,
@@ -36,7 +37,6 @@ from pronav_bench.suites import (
 )
 from pronav_bench.tuning import candidates
 from pronav_ros.cli import main
-from sim_node.perf import WORLDS_DIR
 
 GUARD = Path(__file__).resolve().parents[1] / "helpers" / "dask_guard.py"
 START_TIMEOUT = 60.0  # s for the scheduler and workers to come up

@@ -226,7 +226,7 @@ def measure_paper_realtime_factor(
 
 
 def main() -> int:
-    """`python -m sim_node.perf`: print the simulator's figures."""
+    """`python -m pronav_bench.engine_perf`: print the simulator's figures."""
     import platform
 
     print(
