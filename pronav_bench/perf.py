@@ -1,33 +1,35 @@
 """`pronav bench --perf`: how fast the navigator, the engine and the nodes are, machine noted.
 
 Parts (each reports the median and the 99th percentile where it samples):
+
 - navigator: the navigator's work per control step (observing the step's new scan plus the
-  step), both avoidance modes, scans of 360, 1081 and 2000 beams, closed loop in a seeded
-  clutter of 300 circles (sim_node.perf.clutter_world), and with 1081 beams among 25 moving
-  circles (sim_node.perf.moving_world), four goals; NAVIGATOR_RUNS runs of
-  every case, taken in turn, each run ending with an engine step's measure: the median is the
-  median of the runs' medians (a burst of a busy host moves one run, not the figure), the 99th
-  percentile is over all samples, and a ratio (to the engine step, among moving circles to the
-  still clutter) is the median of the runs' ratios;
+  step). Both avoidance modes, scans of 360, 1081 and 2000 beams, closed loop in a seeded
+  clutter of 300 circles (engine_perf.clutter_world), and with 1081 beams among 25 moving
+  circles (engine_perf.moving_world), four goals.
+  NAVIGATOR_RUNS runs of every case, taken in turn, each run ending with an engine step's
+  measure. The median is the median of the runs' medians: a burst of a busy host moves one
+  run, not the figure. The 99th percentile is over all samples. A ratio (to the engine step,
+  among moving circles to the still clutter) is the median of the runs' ratios.
 - profile: where a family-mode step's time goes (cProfile shares per stage, the clutter and
-  the moving case), and its floor: the step with FLOOR_BEAMS beams and no obstacle in sight
+  the moving case). Also its floor: the step with FLOOR_BEAMS beams and no obstacle in sight
   beside the 1081-beam clutter's, in turn in the same run (how much of the step no beam and no
-  obstacle causes);
-- engine: one engine step plus a 1081-beam scan against 300 circles (sim_node.perf), and among
-  25 moving circles (sim_node.perf.moving_world), measured in turn in the same run: the moving
-  figure's median over the static one's is reported beside it;
+  obstacle causes).
+- engine: one engine step plus a 1081-beam scan against 300 circles (engine_perf), and among
+  25 moving circles (engine_perf.moving_world), measured in turn in the same run. The moving
+  figure's median over the static one's is reported beside it.
 - latency: odometry-to-cmd_vel over DDS of the real `controller` node and, interleaved in the
   same run, of a bare rclpy relay, 1081-beam scans on the laser's own clock
-  (pronav_bench.latency), three runs per executor (pronav_ros.node_runner.EXECUTORS):
-  medians, 99th percentiles and the median of the runs' ratios;
+  (pronav_bench.latency). Three runs per executor (pronav_ros.node_runner.EXECUTORS):
+  medians, 99th percentiles and the median of the runs' ratios.
 - lockstep: `simulator` (real_time_factor 0) and `controller` processes over DDS on the forest
   world, LOCKSTEP_RUNS runs per executor (pronav_bench.loops.lockstep): the median and the
-  lowest real-time factor, the CPU of each process per sim second;
+  lowest real-time factor, the CPU of each process per sim second.
 - fleet: one simulator, ten robots and ten controller processes (worlds/fleet10.yaml) in
   lockstep, a killed simulator, and at real time (pronav_bench.loops.fleet), on the default
-  executor: real-time factor, STALE controllers, answers within a step, CPU per robot;
-- barn: wall time of the whole BARN suite (300 worlds) with the default controller and workers;
+  executor: real-time factor, STALE controllers, answers within a step, CPU per robot.
+- barn: wall time of the whole BARN suite (300 worlds) with the default controller and workers.
 - dynabarn: the same for the DynaBARN suite (60 worlds of moving cylinders).
+
 The DDS parts run on a private ROS_DOMAIN_ID (pronav_ros.cli.launcher), never on the user's.
 `pronav bench --soak HOURS` is apart (pronav_bench.soak): a long run, not a speed.
 """
@@ -45,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from pronav_bench import engine_perf
 from pronav_bench.perf_bars import by_executor, performance_bars
 from pronav_bench.perf_bars import markdown as bars_markdown
 from pronav_bench.runner import default_workers, run_bench
@@ -53,7 +56,6 @@ from pronav_core.controllers import DEFAULT_CONTROLLER
 from pronav_core.navigation.config import config_for_robot
 from pronav_core.navigation.navigator import Navigator
 from pronav_core.types import FloatArray, Goal, Observation, StepResult
-from sim_node import perf as engine_perf
 from sim_node.episode import run_episode
 
 PARTS = (
@@ -158,7 +160,7 @@ class _Timed:
 
 def navigator_step(beams: int, mode: str, moving: int = 0, circles: int = 300) -> FloatArray:
     """Seconds per navigator step over closed-loop runs to NAVIGATOR_GOALS in the clutter world
-    of `circles` circles, or among `moving` moving circles (sim_node.perf.moving_world) if
+    of `circles` circles, or among `moving` moving circles (engine_perf.moving_world) if
     moving > 0."""
     if moving:
         world = engine_perf.moving_world(beams=beams, circles=moving)
@@ -175,11 +177,13 @@ def navigator_step(beams: int, mode: str, moving: int = 0, circles: int = 300) -
 def navigator_figures(
     runs: int = NAVIGATOR_RUNS,
 ) -> tuple[dict[str, dict[str, dict[str, Any]]], dict[str, Any]]:
-    """Per mode and beam count: stats over all samples of `runs` runs of navigator_step, with
-    the median of the runs' medians as median_ms (module doc) and the runs' medians; and the
-    engine step (1081 beams, 300 circles) measured in each run after its cases, so that a
-    navigator / engine ratio compares medians of the same run (a shared host's speed moves
-    from one minute to the next)."""
+    """The navigator step's stats per mode and beam count, and the engine step of the same runs.
+
+    The stats are over all samples of `runs` runs of navigator_step, with the median of the
+    runs' medians as median_ms (module doc) and the runs' medians. The engine step (1081 beams,
+    300 circles) is measured in each run after its cases. So a navigator / engine ratio
+    compares medians of the same run: a shared host's speed moves from one minute to the next.
+    """
     cases = [(mode, beams, 0) for mode in NAVIGATOR_MODES for beams in NAVIGATOR_BEAMS]
     cases += [(mode, 1081, NAVIGATOR_MOVING_CIRCLES) for mode in NAVIGATOR_MODES]
     samples: dict[tuple[str, int, int], list[FloatArray]] = {case: [] for case in cases}
@@ -345,9 +349,97 @@ def measure(
     return figures
 
 
+def navigator_step_table(figures: Mapping[str, Any]) -> list[str]:
+    """The navigator step per mode and beams, and the engine step of the same runs."""
+    lines = [
+        "| navigator step | beams | median (ms) | runs' medians (ms) | p99 (ms) | samples |",
+        "|---|---|---|---|---|---|",
+    ]
+    for mode, by_beams in figures["navigator_step"].items():
+        for beams, s in by_beams.items():
+            runs = ", ".join(f"{median:.3f}" for median in s["run_medians_ms"])
+            lines.append(
+                f"| {mode} | {beams} | {s['median_ms']:.3f} | {runs} | "
+                f"{s['p99_ms']:.3f} | {s['samples']} |"
+            )
+    if "navigator_engine_step" in figures:
+        s = figures["navigator_engine_step"]
+        runs = ", ".join(f"{median:.3f}" for median in s["run_medians_ms"])
+        lines.append(
+            f"| engine step, in the same runs | 1081 | {s['median_ms']:.3f} | {runs} | | |"
+        )
+    return [*lines, ""]
+
+
+def profile_table(profiles: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Where a family-mode step's time goes, a column per profile."""
+    header = [
+        f"{p['beams']} beams, {p['moving_circles']} moving"
+        if p["moving_circles"]
+        else f"{p['beams']} beams, still clutter"
+        for p in profiles
+    ]
+    lines = [
+        "| where a family-mode step's time goes (cProfile shares) | " + " | ".join(header) + " |",
+        "|---|" + "---|" * len(profiles),
+    ]
+    for stage in profiles[0]["shares"]:
+        cells = " | ".join(f"{100.0 * p['shares'][stage]:.0f} %" for p in profiles)
+        lines.append(f"| {stage} | {cells} |")
+    return [*lines, ""]
+
+
+def floor_table(f: Mapping[str, Any]) -> list[str]:
+    """A family-mode step with no obstacle in sight beside the clutter's."""
+    return [
+        "| a family-mode step whatever it sees | median (ms) | runs' medians (ms) |",
+        "|---|---|---|",
+        f"| {f['open_beams']} beams, no obstacle | {f['open_median_ms']:.3f} "
+        f"({f['ratio']:.2f} x the clutter) | "
+        + ", ".join(f"{m:.3f}" for m in f["open_run_medians_ms"])
+        + " |",
+        f"| 1081 beams, 300 circles | {f['clutter_median_ms']:.3f} | "
+        + ", ".join(f"{m:.3f}" for m in f["clutter_run_medians_ms"])
+        + " |",
+        "",
+    ]
+
+
+def engine_table(figures: Mapping[str, Any]) -> list[str]:
+    """The engine step with its scan, among still circles and among moving ones."""
+    s = figures["engine_step"]
+    lines = [
+        "| engine step + scan | median (ms) | p99 (ms) | samples |",
+        "|---|---|---|---|",
+        f"| {s['beams']} beams, {s['circles']} circles | {s['median_ms']:.3f} | "
+        f"{s['p99_ms']:.3f} | {s['samples']} |",
+    ]
+    if "engine_moving_step" in figures:
+        m = figures["engine_moving_step"]
+        lines.append(
+            f"| {m['beams']} beams, {m['moving_circles']} moving circles | "
+            f"{m['median_ms']:.3f} ({m['ratio_to_static']:.2f} x the still clutter) | "
+            f"{m['p99_ms']:.3f} | {m['samples']} |"
+        )
+    return [*lines, ""]
+
+
+def suite_time_table(title: str, s: Mapping[str, Any]) -> list[str]:
+    """A suite's wall time with its workers and success rate."""
+    return [
+        f"| {title} | worlds | workers | wall time (s) | success |",
+        "|---|---|---|---|---|",
+        f"| {s['controller']} | {s['worlds']} | {s['workers']} | "
+        f"{s['wall_time_s']:.1f} | {100 * s['success_rate']:.1f} % |",
+        "",
+    ]
+
+
 def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
-    """The figures as markdown: the machine, one table per part measured, then (`with_bars`)
-    the issue's bars met or not (pronav_bench.perf_bars)."""
+    """The figures as markdown: the machine, then one table per part measured.
+
+    With `with_bars`, the issue's bars follow, met or not (pronav_bench.perf_bars).
+    """
     m = figures["machine"]
     lines = [
         f"Machine: {m['cpu']}, {m['cores']} cores ({m['usable_cores']} usable), "
@@ -355,72 +447,13 @@ def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
         "",
     ]
     if "navigator_step" in figures:
-        lines += [
-            "| navigator step | beams | median (ms) | runs' medians (ms) | p99 (ms) | samples |",
-            "|---|---|---|---|---|---|",
-        ]
-        for mode, by_beams in figures["navigator_step"].items():
-            for beams, s in by_beams.items():
-                runs = ", ".join(f"{median:.3f}" for median in s["run_medians_ms"])
-                lines.append(
-                    f"| {mode} | {beams} | {s['median_ms']:.3f} | {runs} | "
-                    f"{s['p99_ms']:.3f} | {s['samples']} |"
-                )
-        if "navigator_engine_step" in figures:
-            s = figures["navigator_engine_step"]
-            runs = ", ".join(f"{median:.3f}" for median in s["run_medians_ms"])
-            lines.append(
-                f"| engine step, in the same runs | 1081 | {s['median_ms']:.3f} | {runs} | | |"
-            )
-        lines.append("")
+        lines += navigator_step_table(figures)
     if "navigator_profile" in figures:
-        profiles = figures["navigator_profile"]
-        header = [
-            f"{p['beams']} beams, {p['moving_circles']} moving"
-            if p["moving_circles"]
-            else f"{p['beams']} beams, still clutter"
-            for p in profiles
-        ]
-        lines += [
-            "| where a family-mode step's time goes (cProfile shares) | "
-            + " | ".join(header)
-            + " |",
-            "|---|" + "---|" * len(profiles),
-        ]
-        for stage in profiles[0]["shares"]:
-            cells = " | ".join(f"{100.0 * p['shares'][stage]:.0f} %" for p in profiles)
-            lines.append(f"| {stage} | {cells} |")
-        lines.append("")
+        lines += profile_table(figures["navigator_profile"])
     if "navigator_floor" in figures:
-        f = figures["navigator_floor"]
-        lines += [
-            "| a family-mode step whatever it sees | median (ms) | runs' medians (ms) |",
-            "|---|---|---|",
-            f"| {f['open_beams']} beams, no obstacle | {f['open_median_ms']:.3f} "
-            f"({f['ratio']:.2f} x the clutter) | "
-            + ", ".join(f"{m:.3f}" for m in f["open_run_medians_ms"])
-            + " |",
-            f"| 1081 beams, 300 circles | {f['clutter_median_ms']:.3f} | "
-            + ", ".join(f"{m:.3f}" for m in f["clutter_run_medians_ms"])
-            + " |",
-            "",
-        ]
+        lines += floor_table(figures["navigator_floor"])
     if "engine_step" in figures:
-        s = figures["engine_step"]
-        lines += [
-            "| engine step + scan | median (ms) | p99 (ms) | samples |",
-            "|---|---|---|---|",
-            f"| {s['beams']} beams, {s['circles']} circles | {s['median_ms']:.3f} | "
-            f"{s['p99_ms']:.3f} | {s['samples']} |",
-        ]
-        if "engine_moving_step" in figures:
-            m = figures["engine_moving_step"]
-            lines.append(
-                f"| {m['beams']} beams, {m['moving_circles']} moving circles | "
-                f"{m['median_ms']:.3f} ({m['ratio_to_static']:.2f} x the still clutter) | "
-                f"{m['p99_ms']:.3f} | {m['samples']} |"
-            )
-        lines.append("")
+        lines += engine_table(figures)
     if "latency" in figures:
         lines += latency_table(by_executor(figures["latency"]))
     if "lockstep" in figures:
@@ -428,16 +461,8 @@ def markdown(figures: Mapping[str, Any], with_bars: bool = True) -> str:
     if "fleet" in figures:
         lines += fleet_table(figures["fleet"])
     for key, title in (("barn_suite", "BARN suite"), ("dynabarn_suite", "DynaBARN suite")):
-        if key not in figures:
-            continue
-        s = figures[key]
-        lines += [
-            f"| {title} | worlds | workers | wall time (s) | success |",
-            "|---|---|---|---|---|",
-            f"| {s['controller']} | {s['worlds']} | {s['workers']} | "
-            f"{s['wall_time_s']:.1f} | {100 * s['success_rate']:.1f} % |",
-            "",
-        ]
+        if key in figures:
+            lines += suite_time_table(title, figures[key])
     if "startup" in figures:
         from pronav_bench.startup import markdown as startup_markdown
 

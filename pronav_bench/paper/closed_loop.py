@@ -4,8 +4,8 @@ Every run goes through `sim_node.episode.run_episode` (control at 20 Hz, the wor
 limits: v <= 1, |w| <= 2, the disc of radius 0.25) with a controller of
 `pronav_core.controllers`. Where the paper fixes (N, a), the navigator runs with them in the
 paper's own angle convention (`los_reference = "odom"`: sigma from the x axis, sigma0 in
-[0, 2 pi)) and Section 6.3's avoidance (`avoidance_mode = "paper"`), every other parameter at
-its default (so the heading feedback k_theta and the limits act, as on a robot). A run's
+[0, 2 pi)). It uses Section 6.3's avoidance (`avoidance_mode = "paper"`), every other parameter
+at its default, so the heading feedback k_theta and the limits act, as on a robot. A run's
 figures go to a JSON record (docs/paper/closed_loop.json), which the page is written from.
 """
 
@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from pronav_bench.engine_perf import WORLDS_DIR
 from pronav_bench.paper import figures, tables
 from pronav_bench.paper.integration import distance_to_polyline, polyline_gap
 from pronav_core.controllers import make_controller
@@ -39,7 +40,6 @@ from pronav_core.types import (
 )
 from sim_node.episode import EpisodeResult, run_episode
 from sim_node.geometry import PolygonSet, distance_to_circles
-from sim_node.perf import WORLDS_DIR
 from sim_node.world import RobotSpec, World, load_world
 
 CONTROL_RATE = 20.0
