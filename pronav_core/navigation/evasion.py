@@ -32,6 +32,7 @@ from pronav_core.navigation.safety import (
     SafetyLimits,
     SafetyTunables,
     SafetyVerdict,
+    Surroundings,
     blocked_motions,
     stopping_motions,
 )
@@ -199,12 +200,9 @@ class Evasion:
 def evade(
     verdict: SafetyVerdict,
     measured: Command,
-    points: FloatArray,
-    moving: MovingObstacles,
-    now: float,
+    surroundings: Surroundings,
     config: SafetyLimits,
     period: float,
-    fov: tuple[float, float],
     toward: float,
     safety: SafetyTunables,
     tunables: EvasionTunables,
@@ -213,10 +211,12 @@ def evade(
     """The safety layer's `verdict`, or, when a grown prediction will reach the robot on the
     verdict's way, the allowed motion that keeps clear the longest (module doc).
 
-    Frames as `safe_command`'s: points, moving and the field of view `fov` seen from the pose
-    the command is for; `toward`: the goal's direction (rad, robot frame); `previous`: the
-    direction (robot frame) the step before evaded to, if it did.
+    `surroundings` as `safe_command`'s (robot frame at the pose the command is for); `toward`:
+    the goal's direction (rad, robot frame); `previous`: the direction (robot frame) the step
+    before evaded to, if it did.
     """
+    points, moving, now = surroundings.points, surroundings.moving, surroundings.now
+    fov = surroundings.fov
     kept = Evasion(verdict)
     if len(moving) == 0:
         return kept

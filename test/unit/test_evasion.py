@@ -26,6 +26,7 @@ from pronav_core.navigation.navigator import Navigator, NavigatorTunables
 from pronav_core.navigation.safety import (
     SafetyTunables,
     SafetyVerdict,
+    Surroundings,
     blocked_motions,
     stopping_motions,
 )
@@ -61,6 +62,11 @@ def person(x: float, y: float, vx: float, vy: float, radius: float = 0.3) -> Mov
     )
 
 
+def around(points: np.ndarray, moving: MovingObstacles) -> Surroundings:
+    """What the safety layer sees at time 0: the returns and the tracks, robot frame."""
+    return Surroundings(points, FOV, 10.0, moving, 0.0)
+
+
 def evaded(
     moving: MovingObstacles,
     points: np.ndarray = NO_POINTS,
@@ -68,7 +74,7 @@ def evaded(
     measured: Command = AT_REST,
 ) -> SafetyVerdict:
     """The evasion's verdict for a robot at the origin facing +x, the goal straight ahead."""
-    evasion = evade(verdict, measured, points, moving, 0.0, CONFIG, 0.05, FOV, 0.0, SAFETY, EVASION)
+    evasion = evade(verdict, measured, around(points, moving), CONFIG, 0.05, 0.0, SAFETY, EVASION)
     if evasion.verdict is verdict:
         assert evasion.direction is None
     return evasion.verdict
@@ -77,7 +83,7 @@ def evaded(
 def test_a_robot_at_rest_moves_out_of_the_way_of_a_person_walking_at_it() -> None:
     coming = person(3.0, 0.0, -1.0, 0.0)
     evasion = evade(
-        STANDING, AT_REST, NO_POINTS, coming, 0.0, CONFIG, 0.05, FOV, 0.0, SAFETY, EVASION
+        STANDING, AT_REST, around(NO_POINTS, coming), CONFIG, 0.05, 0.0, SAFETY, EVASION
     )
     assert evasion.direction is not None and evasion.verdict.command != AT_REST
     assert abs(evasion.direction) >= math.radians(30.0)  # out of the person's line

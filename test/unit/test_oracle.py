@@ -7,11 +7,11 @@ import pytest
 from test_crowd import REDUCED_CASE
 from test_evasion import head_on
 
+from pronav_bench.oracle import BENCH_ONLY, Oracle
+from pronav_bench.runner import run_case
+from pronav_bench.suites import Case
 from pronav_core.baselines import RobotLimits
 from pronav_core.controllers import BENCH_CONTROLLERS, CONTROLLERS, DEFAULT_CONTROLLER
-from pronav_ros.bench.oracle import BENCH_ONLY, Oracle
-from pronav_ros.bench.runner import run_case
-from pronav_ros.bench.suites import Case
 from sim_node.episode import run_episode
 from sim_node.world import World, world_from_dict
 
