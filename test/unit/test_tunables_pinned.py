@@ -71,6 +71,13 @@ UNPINNED = {
     "safety.track_sigmas": "as safety.track_speed",
     "safety.freest_directions": "as safety.contact_margin",
     "safety.min_period": "the reference runs step at 20 Hz, far above this bound's period",
+    "evasion.horizon": "no reference run has a person walk into the robot's way close enough "
+    "to evade: evasion is tested in test_evasion.py and measured on the crowd suites",
+    "evasion.urgency": "as evasion.horizon",
+    "evasion.growth_share": "as evasion.horizon",
+    "evasion.preview": "as evasion.horizon",
+    "evasion.gain": "as evasion.horizon",
+    "evasion.directions": "as evasion.horizon",
     "family.moving_sigmas": "the people of the crossing run pass clear of the chosen paths: a "
     "1 % change of the timed stage's margins flips no choice and no wait; the stage is tested "
     "in test_moving_avoidance.py",
