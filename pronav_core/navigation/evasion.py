@@ -12,12 +12,15 @@ one wins when it beats the verdict's own by `gain` s. Ties go to the direction n
 goal's, then to the slower. An evasion under way counts `gain` s more, so that it is not dropped
 for a nearly equal one.
 
-The braking guarantee stays: a motion is tried only when its first command, held one control
-period and braked at the limits, reaches no still return it does not move away from and at every
-instant either keeps clear of the predictions grown by the whole obstacle_accel or stays as far
-from them as the verdict's own stop (moving away from a person who walks into the robot is never
-moving into that person). Its whole preview must keep off the still returns and within the
-field of view: the laser does not see behind it, so evasion never backs up.
+Only the tracks sure to move are evaded (the navigator's moving set: classified moving, or
+fast): a still thing's noisy track in a static field must not make the robot dodge. The braking
+guarantee stays, against every track the safety layer predicts: a motion is tried only when its
+first command, held one control period and braked at the limits, reaches no still return it does
+not move away from and at every instant either keeps clear of the predictions grown by the
+whole obstacle_accel or stays as far from them as the verdict's own stop (moving away from a
+person who walks into the robot is never moving into that person). Its whole preview must keep
+off the still returns and within the field of view: the laser does not see behind it, so
+evasion never backs up.
 """
 
 from __future__ import annotations
@@ -207,18 +210,21 @@ def evade(
     safety: SafetyTunables,
     tunables: EvasionTunables,
     previous: float | None = None,
+    threats: MovingObstacles | None = None,
 ) -> Evasion:
     """The safety layer's `verdict`, or, when a grown prediction will reach the robot on the
     verdict's way, the allowed motion that keeps clear the longest (module doc).
 
     `surroundings` as `safe_command`'s (robot frame at the pose the command is for); `toward`:
     the goal's direction (rad, robot frame); `previous`: the direction (robot frame) the step
-    before evaded to, if it did.
+    before evaded to, if it did; `threats`: the tracks to evade (default: all of surroundings'
+    moving ones, which the braking guarantee keeps to in any case).
     """
     points, moving, now = surroundings.points, surroundings.moving, surroundings.now
     fov = surroundings.fov
     kept = Evasion(verdict)
-    if len(moving) == 0:
+    threats = moving if threats is None else threats
+    if len(threats) == 0:
         return kept
     radius = config.robot_radius + safety.contact_margin
     accel, angular_accel = config.max_linear_accel, config.max_angular_accel
@@ -229,7 +235,7 @@ def evade(
     times, poses = stopping_motions(
         measured.v, measured.w, own, preview, accel, angular_accel, safety.substep
     )
-    threat = contact_times(poses, times, moving, now, radius, tunables.horizon, growth, safety)[0]
+    threat = contact_times(poses, times, threats, now, radius, tunables.horizon, growth, safety)[0]
     if threat >= (tunables.horizon if stands(verdict, safety) else tunables.urgency):
         return kept
     low, high = fov
@@ -254,7 +260,7 @@ def evade(
     if not allowed.any():
         return kept
     contact = contact_times(
-        previews, preview_times, moving, now, radius, tunables.horizon, growth, safety
+        previews, preview_times, threats, now, radius, tunables.horizon, growth, safety
     )
     contact = np.where(allowed, np.minimum(contact, tunables.horizon), -np.inf)
     if previous is not None:  # an evasion under way goes on unless another is clearly better

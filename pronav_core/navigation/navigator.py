@@ -747,6 +747,7 @@ class Navigator:
             self.tunables.safety,
             self.tunables.evasion,
             None if previous is None else wrap(previous - pose.yaw),
+            view.moving.seen_from(pose),  # the tracks sure to move: not a still one's noise
         )
         if evasion.direction is not None:
             self._evasive = pose.yaw + evasion.direction
