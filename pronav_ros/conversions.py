@@ -247,26 +247,45 @@ def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
 def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     """A laser scan's fields as a core Scan, its ranges kept as REP-117 defines them.
 
-    With a mount, a scan in any frame other than mount.frame is refused, and the Scan carries
-    the mount's pose; a mirrored mount's scan becomes the scan of an upright laser at that pose
-    (its beams in reverse order, angle_min the negated last angle), so that the core sees every
-    return where it is. Without a mount (a ROS-free run's own messages) the laser sits at the
-    robot's origin and the frame is not checked.
+    With a mount, a scan in any frame other than mount.frame is refused. The Scan then carries
+    the mount's pose. A mirrored mount's scan becomes the scan of an upright laser at that pose:
+    its beams in reverse order, angle_min the negated last angle. The core thus sees every return
+    where it is. Without a mount (a ROS-free run's own messages) the laser sits at the robot's
+    origin and the frame is not checked.
 
-    The geometry must be consistent: finite angles, angle_increment != 0, 0 <= range_min <
-    range_max, between 1 and MAX_SCAN_BEAMS ranges, and as many ranges as the angles span
-    (angle_max - angle_min) / angle_increment + 1, give or take one beam (drivers differ on
-    whether angle_max is included). A negative angle_increment (a clockwise laser) is turned
-    into the same beams counter-clockwise. Drivers' habits are read as REP-117's: a range of 0
-    or less (no return, for many drivers) is NaN, one equal to range_max (no return, for
-    others) +inf. NaN and +-inf ranges are kept: the navigator uses valid beams only. A scan
-    without a single usable beam (every range NaN or a finite value outside [range_min,
-    range_max]) says nothing about the surroundings and is refused.
+    The geometry must be consistent (`_checked_geometry`). A negative angle_increment (a
+    clockwise laser) is turned into the same beams counter-clockwise. Drivers' habits are read
+    as REP-117's (`_rep117_ranges`). A scan without a single usable beam says nothing about the
+    surroundings and is refused.
     """
     if mount is not None and fields.frame_id != mount.frame:
         raise ConversionError(
             "header.frame_id", fields.frame_id, f"scans must be in frame '{mount.frame}'"
         )
+    angle_min, increment, range_min, range_max = _checked_geometry(fields)
+    count = len(fields.ranges)
+    ranges = _rep117_ranges(fields, range_min, range_max)
+    if increment < 0.0:  # the same beams, counter-clockwise from the last one
+        angle_min, increment, ranges = angle_min + increment * (count - 1), -increment, ranges[::-1]
+    if mount is not None and mount.mirrored:  # an upright laser's beams at the mount's pose
+        angle_min, ranges = -(angle_min + increment * (count - 1)), ranges[::-1]
+    if count * increment >= FULL_TURN - FULL_TURN_TOLERANCE:
+        angle_min, ranges = _seam_behind(angle_min, increment, ranges, mount)
+    ranges = np.ascontiguousarray(ranges)
+    ranges.setflags(write=False)
+    if mount is None:
+        return Scan(angle_min, increment, range_min, range_max, ranges)
+    return Scan(angle_min, increment, range_min, range_max, ranges, mount.pose)
+
+
+def _checked_geometry(fields: ScanFields) -> tuple[float, float, float, float]:
+    """(angle_min, angle_increment, range_min, range_max), or a ConversionError.
+
+    Angles must be finite, angle_increment != 0 and 0 <= range_min < range_max. There must be
+    between 1 and MAX_SCAN_BEAMS ranges. Their count must be the angles' span
+    (angle_max - angle_min) / angle_increment + 1, give or take one beam. Drivers differ on
+    whether angle_max is included.
+    """
     angle_min = _finite("angle_min", fields.angle_min)
     angle_max = _finite("angle_max", fields.angle_max)
     increment = _finite("angle_increment", fields.angle_increment)
@@ -298,6 +317,16 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
             f"span {spanned:.1f} beams",
             cause="ranges and angles disagree in length",
         )
+    return angle_min, increment, range_min, range_max
+
+
+def _rep117_ranges(fields: ScanFields, range_min: float, range_max: float) -> FloatArray:
+    """The ranges in float64 as REP-117 reads them; a ConversionError if none is usable.
+
+    A range of 0 or less (no return, for many drivers) is NaN. One equal to range_max (no
+    return, for others) is +inf. NaN and +-inf ranges are kept: the navigator uses valid beams
+    only. A usable beam is +-inf or a finite value within [range_min, range_max].
+    """
     sent = np.asarray(fields.ranges, dtype=np.float32)
     ranges = sent.astype(np.float64)
     with np.errstate(invalid="ignore", over="ignore"):  # a range_max beyond float32: no clamp
@@ -308,20 +337,10 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     if not usable.any():
         raise ConversionError(
             "ranges",
-            f"{count} beams",
+            f"{len(fields.ranges)} beams",
             "no usable beam: every range is NaN or outside [range_min, range_max]",
         )
-    if increment < 0.0:  # the same beams, counter-clockwise from the last one
-        angle_min, increment, ranges = angle_min + increment * (count - 1), -increment, ranges[::-1]
-    if mount is not None and mount.mirrored:  # an upright laser's beams at the mount's pose
-        angle_min, ranges = -(angle_min + increment * (count - 1)), ranges[::-1]
-    if count * increment >= FULL_TURN - FULL_TURN_TOLERANCE:
-        angle_min, ranges = _seam_behind(angle_min, increment, ranges, mount)
-    ranges = np.ascontiguousarray(ranges)
-    ranges.setflags(write=False)
-    if mount is None:
-        return Scan(angle_min, increment, range_min, range_max, ranges)
-    return Scan(angle_min, increment, range_min, range_max, ranges, mount.pose)
+    return ranges
 
 
 FULL_TURN = 2.0 * math.pi

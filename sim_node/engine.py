@@ -540,56 +540,76 @@ class Engine:
         reach_limit = abs(motion.v) * motion.duration + CONTACT_TOLERANCE
         if around.nearest - motion.radius > reach_limit:
             return _Contact(math.inf, None, touched)  # nothing within reach of this step
-        centre = np.array([motion.x, motion.y])
-        heading = np.array([math.cos(motion.yaw), math.sin(motion.yaw)]) * motion.v
-        circles, other_names = around.circles[: around.swept], around.other_robots
-        best_time, best_obstacle = math.inf, None
-        if circles.shape[0]:
-            gaps = around.circle_distances[: around.swept] - motion.radius
-            touching = gaps <= CONTACT_TOLERANCE
-            if touching.any():
-                touched.update(
-                    self._circle_key(int(i), other_names) for i in np.flatnonzero(touching)
-                )
-                approaching = touching & ((centre - circles[:, :2]) @ heading < 0.0)
-                if approaching.any():
-                    obstacle = self._circle_key(int(np.argmax(approaching)), other_names)
-                    return _Contact(0.0, obstacle, touched)
-            candidates = np.flatnonzero((gaps <= reach_limit) & ~touching)
-            if candidates.size:
-                times = point_contact_times(
-                    motion, circles[candidates, :2], circles[candidates, 2] + motion.radius
-                )
-                hit = int(np.argmin(times))
-                if np.isfinite(times[hit]):
-                    best_time = float(times[hit])
-                    best_obstacle = self._circle_key(int(candidates[hit]), other_names)
+        time, obstacle, blocked = self._circle_contact(name, motion, reach_limit, touched)
+        if blocked:
+            return _Contact(0.0, obstacle, touched)
         if self._polygons.edge_count:
-            starts, ends = self._polygons.starts, self._polygons.ends
-            gaps = around.edge_distances - motion.radius
-            touching = gaps <= CONTACT_TOLERANCE
-            if touching.any():
-                touching_edges = np.flatnonzero(touching)
-                touched.update(
-                    ("polygon", int(owner)) for owner in self._polygons.owner[touching_edges]
-                )
-                nearest = nearest_points_on_segments(centre, starts[touching], ends[touching])
-                towards = (centre - nearest) @ heading < 0.0
-                if towards.any():
-                    owner = int(self._polygons.owner[touching_edges[np.argmax(towards)]])
-                    return _Contact(0.0, ("polygon", owner), touched)
-            candidates = np.flatnonzero((gaps <= reach_limit) & ~touching)
-            if candidates.size:
-                edge_times = edge_contact_times(motion, starts[candidates], ends[candidates])
-                vertex_times = point_contact_times(
-                    motion, starts[candidates], np.full(candidates.size, motion.radius)
-                )
-                times = np.minimum(edge_times, vertex_times)
-                hit = int(np.argmin(times))
-                if times[hit] < best_time:
-                    best_time = float(times[hit])
-                    best_obstacle = ("polygon", int(self._polygons.owner[candidates[hit]]))
-        return _Contact(best_time, best_obstacle, touched)
+            edge_time, edge_obstacle, blocked = self._polygon_contact(
+                name, motion, reach_limit, touched
+            )
+            if blocked:
+                return _Contact(0.0, edge_obstacle, touched)
+            if edge_time < time:
+                time, obstacle = edge_time, edge_obstacle
+        return _Contact(time, obstacle, touched)
+
+    def _circle_contact(
+        self, name: str, motion: Motion, reach_limit: float, touched: set[ObstacleKey]
+    ) -> tuple[float, ObstacleKey | None, bool]:
+        """(time, circle, blocked at once) of the first contact with a still circle; the
+        circles touched at the start are added to `touched`."""
+        around = self._surroundings(name)
+        circles, other_names = around.circles[: around.swept], around.other_robots
+        if not circles.shape[0]:
+            return math.inf, None, False
+        centre, heading = _centre_and_heading(motion)
+        gaps = around.circle_distances[: around.swept] - motion.radius
+        touching = gaps <= CONTACT_TOLERANCE
+        if touching.any():
+            touched.update(self._circle_key(int(i), other_names) for i in np.flatnonzero(touching))
+            approaching = touching & ((centre - circles[:, :2]) @ heading < 0.0)
+            if approaching.any():
+                return 0.0, self._circle_key(int(np.argmax(approaching)), other_names), True
+        candidates = np.flatnonzero((gaps <= reach_limit) & ~touching)
+        if candidates.size:
+            times = point_contact_times(
+                motion, circles[candidates, :2], circles[candidates, 2] + motion.radius
+            )
+            hit = int(np.argmin(times))
+            if np.isfinite(times[hit]):
+                return float(times[hit]), self._circle_key(int(candidates[hit]), other_names), False
+        return math.inf, None, False
+
+    def _polygon_contact(
+        self, name: str, motion: Motion, reach_limit: float, touched: set[ObstacleKey]
+    ) -> tuple[float, ObstacleKey | None, bool]:
+        """(time, polygon, blocked at once) of the first contact with a polygon's edge or
+        vertex; the polygons touched at the start are added to `touched`."""
+        around = self._surroundings(name)
+        centre, heading = _centre_and_heading(motion)
+        starts, ends = self._polygons.starts, self._polygons.ends
+        gaps = around.edge_distances - motion.radius
+        touching = gaps <= CONTACT_TOLERANCE
+        if touching.any():
+            touching_edges = np.flatnonzero(touching)
+            touched.update(
+                ("polygon", int(owner)) for owner in self._polygons.owner[touching_edges]
+            )
+            nearest = nearest_points_on_segments(centre, starts[touching], ends[touching])
+            towards = (centre - nearest) @ heading < 0.0
+            if towards.any():
+                owner = int(self._polygons.owner[touching_edges[np.argmax(towards)]])
+                return 0.0, ("polygon", owner), True
+        candidates = np.flatnonzero((gaps <= reach_limit) & ~touching)
+        if not candidates.size:
+            return math.inf, None, False
+        edge_times = edge_contact_times(motion, starts[candidates], ends[candidates])
+        vertex_times = point_contact_times(
+            motion, starts[candidates], np.full(candidates.size, motion.radius)
+        )
+        times = np.minimum(edge_times, vertex_times)
+        hit = int(np.argmin(times))
+        return float(times[hit]), ("polygon", int(self._polygons.owner[candidates[hit]])), False
 
     def _first_moving_contact(self, state: _RobotState, motion: Motion, start: float) -> _Contact:
         """The first contact with a moving circle in [start, start + motion.duration].
@@ -836,3 +856,9 @@ class Engine:
         (negative while a moving circle passes over the robot).
         """
         return self._surroundings(name).nearest - self._state(name).spec.radius
+
+
+def _centre_and_heading(motion: Motion) -> tuple[FloatArray, FloatArray]:
+    """The disc's centre at the motion's start and its velocity vector."""
+    centre = np.array([motion.x, motion.y])
+    return centre, np.array([math.cos(motion.yaw), math.sin(motion.yaw)]) * motion.v

@@ -147,6 +147,27 @@ class _Drive:
         self.samples.append((time, pose.x, pose.y, pose.yaw, velocity.v, velocity.w))
         self.clearances.append(engine.clearance(self.spec.name))
 
+    def control(
+        self, engine: Engine, now: float, new_scan: bool, correction: Pose2D | None
+    ) -> tuple[Observation, StepResult]:
+        """One control step: the robot's observation (with a new scan) and its controller's answer.
+
+        `correction` is the robot's latest map -> odom released: the goal is given in odom.
+        """
+        name = self.spec.name
+        if new_scan:
+            self.scan = engine.scan(name)
+        pose, velocity = engine.odometry(name)
+        goal = self.goal_at(now)
+        if correction is not None:
+            goal = goal_in_odom(goal, correction)
+        observation = Observation(now, pose, velocity, goal, self.scan)
+        if new_scan:
+            self.controller.observe_scan(observation)
+        result = self.controller.step(observation)
+        self.final_state = result.state.value
+        return observation, result
+
     def result(self, engine: Engine) -> RobotResult:
         columns = np.array(self.samples, dtype=np.float64).T
         trajectory = Trajectory(*columns)
@@ -229,17 +250,7 @@ def run_episode(
     corrections: dict[str, Pose2D] = {}  # each robot's latest map -> odom released
     for step in range(steps_limit + 1):
         now = step * dt  # exact instants: no drift from summing dt
-        running = [drive for drive in drives if not drive.ended]
-        for drive in running:
-            drive.sample(engine, now)
-            pose, target = engine.pose(drive.spec.name), drive.goal_at(now)
-            if math.hypot(target.x - pose.x, target.y - pose.y) <= world.goal_tolerance and (
-                target.yaw is None
-                or abs(math.remainder(target.yaw - pose.yaw, 2.0 * math.pi))
-                <= world.goal_yaw_tolerance
-            ):
-                drive.success = drive.ended = True
-        running = [drive for drive in running if not drive.ended]
+        running = _not_arrived(world, engine, drives, now)
         if not running or step == steps_limit:
             break
         scan_period = math.floor(now / laser_period + 1e-9)
@@ -250,30 +261,44 @@ def run_episode(
                 corrections.update(correction.transforms)
         commands = {}
         for drive in running:
-            name = drive.spec.name
-            if new_scan:
-                drive.scan = engine.scan(name)
-            pose, velocity = engine.odometry(name)
-            goal = drive.goal_at(now)
-            if name in corrections:
-                goal = goal_in_odom(goal, corrections[name])
-            observation = Observation(now, pose, velocity, goal, drive.scan)
-            if new_scan:
-                drive.controller.observe_scan(observation)
-            result = drive.controller.step(observation)
-            drive.final_state = result.state.value
+            observation, result = drive.control(
+                engine, now, new_scan, corrections.get(drive.spec.name)
+            )
             if on_step is not None and drive is first:
                 on_step(observation, result)
-            commands[name] = result.command
-        for event in engine.step(commands, dt):
-            hit = next((d for d in running if d.spec.name == event.robot), None)
-            if hit is None or hit.ended:
-                continue  # a robot standing still, or ended already in this step
-            hit.event, hit.ended = event, True
-            pose, velocity = engine.pose(event.robot), engine.velocity(event.robot)
-            hit.samples.append((event.time, pose.x, pose.y, pose.yaw, velocity.v, velocity.w))
-            hit.clearances.append(engine.clearance(event.robot))
-    results = [drive.result(engine) for drive in drives]
+            commands[drive.spec.name] = result.command
+        _end_collided(engine, running, engine.step(commands, dt))
+    return _episode_result(world, [drive.result(engine) for drive in drives])
+
+
+def _not_arrived(world: World, engine: Engine, drives: list[_Drive], now: float) -> list[_Drive]:
+    """Sample every running drive at `now`; those that are not at their goal keep running."""
+    running = [drive for drive in drives if not drive.ended]
+    for drive in running:
+        drive.sample(engine, now)
+        pose, target = engine.pose(drive.spec.name), drive.goal_at(now)
+        if math.hypot(target.x - pose.x, target.y - pose.y) <= world.goal_tolerance and (
+            target.yaw is None
+            or abs(math.remainder(target.yaw - pose.yaw, 2.0 * math.pi)) <= world.goal_yaw_tolerance
+        ):
+            drive.success = drive.ended = True
+    return [drive for drive in running if not drive.ended]
+
+
+def _end_collided(engine: Engine, running: list[_Drive], events: list[CollisionEvent]) -> None:
+    """End each running drive that one of a step's collision events names, sampled there."""
+    for event in events:
+        hit = next((d for d in running if d.spec.name == event.robot), None)
+        if hit is None or hit.ended:
+            continue  # a robot standing still, or ended already in this step
+        hit.event, hit.ended = event, True
+        pose, velocity = engine.pose(event.robot), engine.velocity(event.robot)
+        hit.samples.append((event.time, pose.x, pose.y, pose.yaw, velocity.v, velocity.w))
+        hit.clearances.append(engine.clearance(event.robot))
+
+
+def _episode_result(world: World, results: list[RobotResult]) -> EpisodeResult:
+    """The first driven robot's result, with every robot's in the world's order."""
     main = results[0]
     order = {spec.name: index for index, spec in enumerate(world.robots)}
     return EpisodeResult(

@@ -103,6 +103,25 @@ def _straight_through(
     ]
 
 
+def _brackets(
+    n_min: float, n_max: float, log_ratio: float, start_sigma: float, base: float, a: float
+) -> tuple[FloatArray, FloatArray, BoolArray]:
+    """The grid of M = N - 1, the branches base + 2 pi k the LOS could sweep, and where (50)'s
+    residual changes sign between neighbours of the grid (branches, grid - 1)."""
+    M_grid = np.linspace(max(n_min - 1.0, 1e-6), n_max - 1.0, _GRID_POINTS)
+    sweep = math.pi / M_grid[0]
+    k = np.arange(
+        math.floor((start_sigma - sweep - base) / TWO_PI),
+        math.ceil((start_sigma + sweep - base) / TWO_PI) + 1,
+    )
+    branches = base + TWO_PI * k
+    M_mesh, sigma_mesh = np.meshgrid(M_grid, branches)
+    residual = _residual(M_mesh, sigma_mesh, log_ratio, start_sigma, a)
+    valid = _sweeps(M_mesh, sigma_mesh, start_sigma, a) & np.isfinite(residual)
+    bracket = valid[:, :-1] & valid[:, 1:] & (np.sign(residual[:, :-1]) != np.sign(residual[:, 1:]))
+    return M_grid, branches, bracket
+
+
 def constants_through_point(
     start_xy: ArrayLike,
     goal_xy: ArrayLike,
@@ -130,19 +149,9 @@ def constants_through_point(
     if start_sigma == 0.0 and math.sin(a) == 0.0 and math.cos(a) > 0.0:
         return _straight_through(r0, float(r_b), float(sigma_b_atan), a, n_min)
     log_ratio = float(np.log(r_b / r0))
-    M_grid = np.linspace(max(n_min - 1.0, 1e-6), n_max - 1.0, _GRID_POINTS)
-    sweep = math.pi / M_grid[0]
-    base = float(sigma_b_atan)
-    k = np.arange(
-        math.floor((start_sigma - sweep - base) / TWO_PI),
-        math.ceil((start_sigma + sweep - base) / TWO_PI) + 1,
+    M_grid, branches, bracket = _brackets(
+        n_min, n_max, log_ratio, start_sigma, float(sigma_b_atan), a
     )
-    branches = base + TWO_PI * k
-    M_mesh, sigma_mesh = np.meshgrid(M_grid, branches)
-    residual = _residual(M_mesh, sigma_mesh, log_ratio, start_sigma, a)
-    valid = _sweeps(M_mesh, sigma_mesh, start_sigma, a) & np.isfinite(residual)
-    bracket = valid[:, :-1] & valid[:, 1:] & (np.sign(residual[:, :-1]) != np.sign(residual[:, 1:]))
-
     roots: list[PathThroughPoint] = []
     for row, column in zip(*np.nonzero(bracket), strict=True):
         sigma_b = float(branches[row])

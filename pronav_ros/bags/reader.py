@@ -122,32 +122,8 @@ def read_bag(path: str | Path, topics: Collection[str] | None = None) -> Bag:
             expected = Counter[str]()
             for connection in connections:
                 expected[connection.topic] += connection.msgcount
-            summaries = {
-                topic: TopicSummary(
-                    topic,
-                    info.msgtype or "",
-                    info.msgcount,
-                    tuple(
-                        itertools.chain.from_iterable(
-                            getattr(c.ext, "offered_qos_profiles", ()) for c in info.connections
-                        )
-                    ),
-                )
-                for topic, info in reader.topics.items()
-                if topics is None or topic in topics
-            }
-            messages: list[BagMessage] = []
-            for connection, timestamp, raw in reader.messages(connections=connections):
-                try:
-                    message = reader.deserialize(raw, connection.msgtype)
-                except Exception as error:  # any decoding failure is corruption
-                    raise BagError(
-                        f"{path}: message {len(messages)} on {connection.topic} at "
-                        f"{timestamp} ns does not decode as {connection.msgtype}: {error}"
-                    ) from None
-                messages.append(
-                    BagMessage(connection.topic, connection.msgtype, timestamp, message)
-                )
+            summaries = _summaries(reader, topics)
+            messages = _decoded(reader, connections, path)
             total = reader.message_count
     except BagError:
         raise
@@ -157,13 +133,7 @@ def read_bag(path: str | Path, topics: Collection[str] | None = None) -> Bag:
         raise BagError(f"{path}: unreadable (corrupt?): {type(error).__name__}: {error}") from None
     if topics is None and len(messages) != total:
         raise BagError(f"{path}: read {len(messages)} of the {total} messages the bag holds")
-    read = Counter(message.topic for message in messages)
-    short = {topic: count for topic, count in expected.items() if read[topic] != count}
-    if short:
-        detail = ", ".join(
-            f"{topic} {read[topic]} of {count}" for topic, count in sorted(short.items())
-        )
-        raise BagError(f"{path}: read fewer messages than the bag holds (corrupt?): {detail}")
+    _check_counts(path, expected, messages)
     order = sorted(range(len(messages)), key=lambda index: (messages[index].timestamp, index))
     return Bag(
         path=path,
@@ -172,6 +142,49 @@ def read_bag(path: str | Path, topics: Collection[str] | None = None) -> Bag:
         custom_data=custom_data,
         unfinished_parts=unfinished_parts(path),
     )
+
+
+def _summaries(reader: AnyReader, topics: Collection[str] | None) -> dict[str, TopicSummary]:
+    return {
+        topic: TopicSummary(
+            topic,
+            info.msgtype or "",
+            info.msgcount,
+            tuple(
+                itertools.chain.from_iterable(
+                    getattr(c.ext, "offered_qos_profiles", ()) for c in info.connections
+                )
+            ),
+        )
+        for topic, info in reader.topics.items()
+        if topics is None or topic in topics
+    }
+
+
+def _decoded(reader: AnyReader, connections: list[Any], path: Path) -> list[BagMessage]:
+    """Every message of `connections` decoded, in storage order; BagError on one that does not."""
+    messages: list[BagMessage] = []
+    for connection, timestamp, raw in reader.messages(connections=connections):
+        try:
+            message = reader.deserialize(raw, connection.msgtype)
+        except Exception as error:  # any decoding failure is corruption
+            raise BagError(
+                f"{path}: message {len(messages)} on {connection.topic} at "
+                f"{timestamp} ns does not decode as {connection.msgtype}: {error}"
+            ) from None
+        messages.append(BagMessage(connection.topic, connection.msgtype, timestamp, message))
+    return messages
+
+
+def _check_counts(path: Path, expected: Counter[str], messages: list[BagMessage]) -> None:
+    """BagError when fewer messages were read on a topic than the metadata counts."""
+    read = Counter(message.topic for message in messages)
+    short = {topic: count for topic, count in expected.items() if read[topic] != count}
+    if short:
+        detail = ", ".join(
+            f"{topic} {read[topic]} of {count}" for topic, count in sorted(short.items())
+        )
+        raise BagError(f"{path}: read fewer messages than the bag holds (corrupt?): {detail}")
 
 
 def _custom_data(path: Path) -> dict[str, str]:

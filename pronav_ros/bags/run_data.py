@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -70,49 +71,15 @@ class RecordedRun:
         def seconds(message: BagMessage) -> float:
             return (message.timestamp - start) * 1e-9
 
-        odom = bag.on(topics.ODOM)
-        poses = np.array(
-            [
-                (
-                    m.message.pose.pose.position.x,
-                    m.message.pose.pose.position.y,
-                    _yaw(m.message.pose.pose.orientation),
-                )
-                for m in odom
-            ],
-            dtype=np.float64,
-        ).reshape(-1, 3)
-        odom_time = np.array([seconds(m) for m in odom], dtype=np.float64)
-        goals = bag.on(topics.GOAL)
-        goal_time = np.array([seconds(m) for m in goals], dtype=np.float64)
-        goal_xy = np.array(
-            [(m.message.pose.position.x, m.message.pose.position.y) for m in goals],
-            dtype=np.float64,
-        ).reshape(-1, 2)
-        index = np.searchsorted(goal_time, odom_time, side="right") - 1
-        padded = np.vstack((goal_xy, [[math.nan, math.nan]]))
-        in_force = padded[np.where(index >= 0, index, -1)]
+        odom_time, poses = _odometry(bag, seconds)
+        in_force = _goals_in_force(bag, seconds, odom_time)
         commands = bag.on(topics.CMD_VEL)
         twists = [
             m.message.twist if m.msgtype == topics.TWIST_STAMPED_TYPE else m.message
             for m in commands
         ]
-        scans = []
-        for message in bag.on(topics.SCAN):
-            at = int(np.searchsorted(odom_time, seconds(message), side="right")) - 1
-            if at >= 0:
-                pose = Pose2D(*(float(value) for value in poses[at]))
-                scans.append(StampedScan(seconds(message), pose, _scan(message.message)))
-        plans = tuple(
-            (
-                seconds(m),
-                np.array(
-                    [(p.pose.position.x, p.pose.position.y) for p in m.message.poses],
-                    dtype=np.float64,
-                ).reshape(-1, 2),
-            )
-            for m in bag.on(topics.PLAN)
-        )
+        scans = _placed_scans(bag, seconds, odom_time, poses)
+        plans = _plans(bag, seconds)
         simulator = bag.parameters(topics.SIMULATOR_NODE) or {}
         outcome = bag.custom_data.get(OUTCOME_KEY)
         return cls(
@@ -165,3 +132,65 @@ class RecordedRun:
             )
         final = self.final_state()
         return f"last controller state {final}" if final else "unknown (no controller state)"
+
+
+Seconds = Callable[[BagMessage], float]
+"""A message's time in seconds from the bag's first message."""
+
+
+def _odometry(bag: Bag, seconds: Seconds) -> tuple[FloatArray, FloatArray]:
+    """The odometry's times (n,) and poses (n, 3): x, y, yaw."""
+    odom = bag.on(topics.ODOM)
+    poses = np.array(
+        [
+            (
+                m.message.pose.pose.position.x,
+                m.message.pose.pose.position.y,
+                _yaw(m.message.pose.pose.orientation),
+            )
+            for m in odom
+        ],
+        dtype=np.float64,
+    ).reshape(-1, 3)
+    return np.array([seconds(m) for m in odom], dtype=np.float64), poses
+
+
+def _goals_in_force(bag: Bag, seconds: Seconds, odom_time: FloatArray) -> FloatArray:
+    """The goal (x, y) in force at each odometry message (n, 2); NaN before the first goal."""
+    goals = bag.on(topics.GOAL)
+    goal_time = np.array([seconds(m) for m in goals], dtype=np.float64)
+    goal_xy = np.array(
+        [(m.message.pose.position.x, m.message.pose.position.y) for m in goals],
+        dtype=np.float64,
+    ).reshape(-1, 2)
+    index = np.searchsorted(goal_time, odom_time, side="right") - 1
+    padded = np.vstack((goal_xy, [[math.nan, math.nan]]))
+    result: FloatArray = padded[np.where(index >= 0, index, -1)]
+    return result
+
+
+def _placed_scans(
+    bag: Bag, seconds: Seconds, odom_time: FloatArray, poses: FloatArray
+) -> list[StampedScan]:
+    """Each scan after the first odometry, at the pose of the odometry before it."""
+    scans = []
+    for message in bag.on(topics.SCAN):
+        at = int(np.searchsorted(odom_time, seconds(message), side="right")) - 1
+        if at >= 0:
+            pose = Pose2D(*(float(value) for value in poses[at]))
+            scans.append(StampedScan(seconds(message), pose, _scan(message.message)))
+    return scans
+
+
+def _plans(bag: Bag, seconds: Seconds) -> tuple[tuple[float, FloatArray], ...]:
+    """Each predicted path (k, 2) with its time."""
+    return tuple(
+        (
+            seconds(m),
+            np.array(
+                [(p.pose.position.x, p.pose.position.y) for p in m.message.poses],
+                dtype=np.float64,
+            ).reshape(-1, 2),
+        )
+        for m in bag.on(topics.PLAN)
+    )

@@ -38,7 +38,7 @@ from rclpy.utilities import try_shutdown
 from std_msgs.msg import String
 
 from pronav_core.navigation.config import AVOIDANCE_MODES
-from pronav_core.types import NavState, Pose2D
+from pronav_core.types import Goal, NavState, Pose2D
 from pronav_ros import conversions, diagnostics
 from pronav_ros.cli.launcher import (
     CONTROLLER_NODE,
@@ -333,8 +333,8 @@ def run_demo(
 
     With `foxglove_port` the viewer serves the run there and the simulator runs at real time."""
     world = load_world(world_path)
-    spec = world.robot()
-    if spec.goal is None:
+    goal = world.robot().goal
+    if goal is None:
         raise DemoError(f"{world_path}: the world has no goal to send")
     run_dir = output / f"{world_path.stem}_{datetime.now().strftime('%Y%m%d_%H%M%S')}"
     logs = run_dir / "logs"
@@ -347,107 +347,140 @@ def run_demo(
         nodes = Nodes()
         monitor = DemoMonitor(domain_id)
         try:
-            params_file = write_parameters_file(
-                logs / "controller.yaml", CONTROLLER_NODE, controller_parameters_for(world, mode)
-            )
-            recording = find_executable("recorder") is not None
-            if recording:
-                nodes.processes["recorder"] = start_node(
-                    "recorder", {"use_sim_time": True, "output": str(bag)}, env, logs
-                )
-            nodes.processes["controller"] = start_node("controller", {}, env, logs, params_file)
-            simulator = simulator_parameters_for(world_path)
-            if foxglove_port is not None:
-                nodes.processes["viewer"] = start_node(
-                    "viewer", {"use_sim_time": True, "port": foxglove_port}, env, logs
-                )
-                simulator["real_time_factor"] = WATCHED_REAL_TIME_FACTOR
-            nodes.processes["simulator"] = start_node("simulator", simulator, env, logs)
+            recording = _start_nodes(nodes, world, world_path, mode, foxglove_port, env, run_dir)
             progress(f"starting {', '.join(nodes.processes)} on ROS_DOMAIN_ID {domain_id}")
-            observed = monitor.observed
-            graph = monitor.node
-            ready = monitor.spin_until(
-                lambda: (
-                    bool(observed.times)
-                    and observed.state is not None
-                    and diagnostics.inputs_fresh(monitor.diagnostics, FRESH)
-                    and all(subscribed(graph, topic, names) for topic, names in SUBSCRIBERS.items())
-                    and (
-                        not recording
-                        or all(
-                            subscribed(graph, topic, (RECORDER_NODE,)) for topic in RECORDED_TOPICS
-                        )
-                    )
-                    and goal_matched(monitor)
-                ),
-                STARTUP_TIMEOUT,
-                nodes.check_alive,
-            )
-            # a subscription is in the graph before its publishers have matched it: a few more
-            # (idle, lockstep_timeout apart) simulator steps, and the recorder has every message
-            seen = len(observed.times)
-            ready = ready and monitor.spin_until(
-                lambda: len(observed.times) >= seen + SETTLING_STEPS,
-                STARTUP_TIMEOUT,
-                nodes.check_alive,
-            )
-            if not ready:
-                raise DemoError(
-                    f"the nodes did not come up within {STARTUP_TIMEOUT:g} s; logs in {logs}"
-                )
-            # with a goal the controller publishes diagnostics at every step: not needed here
-            monitor.node.destroy_subscription(monitor.diagnostics_subscription)
-            states_before = len(observed.states)
-            start_time = observed.times[-1]
-            wall_start = time.monotonic()
-            monitor.send_goal(spec.goal.x, spec.goal.y)
-            progress(
-                f"nodes up in {wall_start - started:.1f} s; goal ({spec.goal.x:g}, "
-                f"{spec.goal.y:g}) sent"
-            )
-            sim_timeout = world.timeout
-            wall_timeout = timeout if timeout is not None else max(120.0, 2.0 * sim_timeout)
-            final = {NavState.REACHED.value, NavState.FAILED.value}
-            monitor.spin_until(
-                lambda: (
-                    any(state in final for state in observed.states[states_before:])
-                    or bool(monitor.collisions)
-                    or observed.times[-1] - start_time > sim_timeout
-                ),
-                wall_timeout,
-                nodes.check_alive,
-            )
-            outcome = (
-                "COLLISION"
-                if monitor.collisions
-                else next(
-                    (state for state in observed.states[states_before:] if state in final),
-                    "TIMEOUT",
-                )
-            )
-            collisions = list(monitor.collisions)
-            end_time = observed.times[-1]
-            wall_time = time.monotonic() - wall_start
-            progress(f"{outcome} after {wall_time:.1f} s; stopping the nodes")
+            _wait_until_ready(monitor, nodes, recording, logs)
+            drive = _drive_to_goal(monitor, nodes, goal, world.timeout, timeout, started)
         finally:
             statuses = nodes.stop()
             monitor.close()
+    observed = monitor.observed
     xy = np.asarray(observed.xy, dtype=np.float64).reshape(-1, 2)
     result = DemoResult(
-        result=outcome,
-        time=end_time - start_time,
+        result=drive.outcome,
+        time=drive.end_time - drive.start_time,
         path_length=path_length(xy),
         min_clearance=min_clearance(world, xy),
-        collisions=collisions,
+        collisions=drive.collisions,
         bag=bag if recording and bag.exists() else None,
         figure=run_dir / f"{world_path.stem}.png",
         logs=logs,
-        wall_time=wall_time,
+        wall_time=drive.wall_time,
     )
     failed = {name: status for name, status in statuses.items() if status != 0}
     if failed:
         raise DemoError(f"nodes did not stop cleanly: {failed}; logs in {logs}")
     return result, observed, world
+
+
+def _start_nodes(
+    nodes: Nodes,
+    world: World,
+    world_path: Path,
+    mode: str | None,
+    foxglove_port: int | None,
+    env: dict[str, str],
+    run_dir: Path,
+) -> bool:
+    """Start the recorder (where installed), controller, viewer and simulator; whether recording."""
+    logs = run_dir / "logs"
+    params_file = write_parameters_file(
+        logs / "controller.yaml", CONTROLLER_NODE, controller_parameters_for(world, mode)
+    )
+    recording = find_executable("recorder") is not None
+    if recording:
+        nodes.processes["recorder"] = start_node(
+            "recorder", {"use_sim_time": True, "output": str(run_dir / "bag")}, env, logs
+        )
+    nodes.processes["controller"] = start_node("controller", {}, env, logs, params_file)
+    simulator = simulator_parameters_for(world_path)
+    if foxglove_port is not None:
+        nodes.processes["viewer"] = start_node(
+            "viewer", {"use_sim_time": True, "port": foxglove_port}, env, logs
+        )
+        simulator["real_time_factor"] = WATCHED_REAL_TIME_FACTOR
+    nodes.processes["simulator"] = start_node("simulator", simulator, env, logs)
+    return recording
+
+
+def _wait_until_ready(monitor: DemoMonitor, nodes: Nodes, recording: bool, logs: Path) -> None:
+    """Wait until every node is up and subscribed, and the goal's subscriber matched."""
+    observed = monitor.observed
+    graph = monitor.node
+    ready = monitor.spin_until(
+        lambda: (
+            bool(observed.times)
+            and observed.state is not None
+            and diagnostics.inputs_fresh(monitor.diagnostics, FRESH)
+            and all(subscribed(graph, topic, names) for topic, names in SUBSCRIBERS.items())
+            and (
+                not recording
+                or all(subscribed(graph, topic, (RECORDER_NODE,)) for topic in RECORDED_TOPICS)
+            )
+            and goal_matched(monitor)
+        ),
+        STARTUP_TIMEOUT,
+        nodes.check_alive,
+    )
+    # a subscription is in the graph before its publishers have matched it: a few more
+    # (idle, lockstep_timeout apart) simulator steps, and the recorder has every message
+    seen = len(observed.times)
+    ready = ready and monitor.spin_until(
+        lambda: len(observed.times) >= seen + SETTLING_STEPS,
+        STARTUP_TIMEOUT,
+        nodes.check_alive,
+    )
+    if not ready:
+        raise DemoError(f"the nodes did not come up within {STARTUP_TIMEOUT:g} s; logs in {logs}")
+    # with a goal the controller publishes diagnostics at every step: not needed here
+    monitor.node.destroy_subscription(monitor.diagnostics_subscription)
+
+
+@dataclass(frozen=True)
+class _Drive:
+    """How the drive to the goal ended, in sim time and wall time."""
+
+    outcome: str
+    collisions: list[str]
+    start_time: float
+    end_time: float
+    wall_time: float
+
+
+def _drive_to_goal(
+    monitor: DemoMonitor,
+    nodes: Nodes,
+    goal: Goal,
+    sim_timeout: float,
+    timeout: float | None,
+    started: float,
+) -> _Drive:
+    """Send the goal; wait until it is reached or failed, a collision, or the world's timeout."""
+    observed = monitor.observed
+    states_before = len(observed.states)
+    start_time = observed.times[-1]
+    wall_start = time.monotonic()
+    monitor.send_goal(goal.x, goal.y)
+    progress(f"nodes up in {wall_start - started:.1f} s; goal ({goal.x:g}, {goal.y:g}) sent")
+    wall_timeout = timeout if timeout is not None else max(120.0, 2.0 * sim_timeout)
+    final = {NavState.REACHED.value, NavState.FAILED.value}
+    monitor.spin_until(
+        lambda: (
+            any(state in final for state in observed.states[states_before:])
+            or bool(monitor.collisions)
+            or observed.times[-1] - start_time > sim_timeout
+        ),
+        wall_timeout,
+        nodes.check_alive,
+    )
+    outcome = (
+        "COLLISION"
+        if monitor.collisions
+        else next((state for state in observed.states[states_before:] if state in final), "TIMEOUT")
+    )
+    wall_time = time.monotonic() - wall_start
+    progress(f"{outcome} after {wall_time:.1f} s; stopping the nodes")
+    return _Drive(outcome, list(monitor.collisions), start_time, observed.times[-1], wall_time)
 
 
 USER_ERRORS = (WorldFileError, DemoError, LauncherError)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
@@ -23,7 +24,7 @@ import numpy as np
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String
 
-from pronav_ros.bench.dds import probe_session
+from pronav_ros.bench.dds import Probe, probe_session
 from pronav_ros.bench.loops import ENDED, RELIABLE, LoopProbe, Nodes, start_nodes
 from pronav_ros.cli import launcher
 from pronav_ros.cli.demo import DemoError, path_length, progress
@@ -99,14 +100,7 @@ def run_fleet_demo(
         try:
             with probe_session(env, domain, "pronav_fleet_demo") as probe:
                 loop = LoopProbe(probe, world, fleet=True)
-                runs = {name: RobotRun() for name in goals}
-                for name, run in runs.items():
-                    probe.node.create_subscription(
-                        Odometry, f"/{name}/odom", run.on_odometry, RELIABLE
-                    )
-                    probe.node.create_subscription(
-                        String, f"/{name}/collision", run.on_collision, RELIABLE
-                    )
+                runs = _watch_robots(probe, goals)
                 if not (
                     probe.spin_until(loop.ready, STARTUP_TIMEOUT) and loop.settle(STARTUP_TIMEOUT)
                 ):
@@ -118,16 +112,15 @@ def run_fleet_demo(
                 sim_start, wall_start = loop.clock, time.perf_counter()
                 loop.send_goals({name: goal for name, goal in goals.items() if goal is not None})
                 progress(f"nodes up in {wall_start - started:.1f} s; {len(goals)} goals sent")
-                while not (
-                    all(
-                        runs[name].collisions or watch.ended_since(marks[name])
-                        for name, watch in loop.robots.items()
-                    )
-                    or loop.clock - sim_start > world.timeout
-                    or time.perf_counter() - wall_start > wall_limit
-                ):
-                    probe.spin_for(0.1)
-                    _check_alive(nodes)
+                _wait_until_ended(
+                    probe,
+                    loop,
+                    nodes,
+                    runs,
+                    marks,
+                    (sim_start, wall_start),
+                    (world.timeout, wall_limit),
+                )
                 sim_time, wall_time = loop.clock - sim_start, time.perf_counter() - wall_start
                 progress(f"robots ended after {wall_time:.1f} s; stopping the nodes")
                 # a robot that collided and has not ended: the state its controller is in
@@ -146,6 +139,39 @@ def run_fleet_demo(
     progress(f"nodes stopped; drawing {result.figure.name}")
     draw_fleet(world, result, str(world_path), mode)
     return result
+
+
+def _watch_robots(probe: Probe, goals: Mapping[str, object]) -> dict[str, RobotRun]:
+    """A RobotRun per robot, fed by its odometry and its collisions."""
+    runs = {name: RobotRun() for name in goals}
+    for name, run in runs.items():
+        probe.node.create_subscription(Odometry, f"/{name}/odom", run.on_odometry, RELIABLE)
+        probe.node.create_subscription(String, f"/{name}/collision", run.on_collision, RELIABLE)
+    return runs
+
+
+def _wait_until_ended(
+    probe: Probe,
+    loop: LoopProbe,
+    nodes: Nodes,
+    runs: Mapping[str, RobotRun],
+    marks: Mapping[str, int],
+    start: tuple[float, float],
+    limits: tuple[float, float],
+) -> None:
+    """Spin until every robot ended or collided, or the (sim, wall) time since `start` passed
+    `limits`."""
+    (sim_start, wall_start), (sim_limit, wall_limit) = start, limits
+    while not (
+        all(
+            runs[name].collisions or watch.ended_since(marks[name])
+            for name, watch in loop.robots.items()
+        )
+        or loop.clock - sim_start > sim_limit
+        or time.perf_counter() - wall_start > wall_limit
+    ):
+        probe.spin_for(0.1)
+        _check_alive(nodes)
 
 
 def _check_alive(nodes: Nodes) -> None:

@@ -18,7 +18,7 @@ from typing import Any
 
 from pronav_ros.bags.errors import BagError, IncompleteBagError
 from pronav_ros.bags.reader import read_bag
-from pronav_ros.bags.replay import DEFAULT_TOLERANCE, replay
+from pronav_ros.bags.replay import DEFAULT_TOLERANCE, Replay, replay
 
 USER_ERRORS = (BagError,)
 """A bag that is missing, truncated or cannot be replayed."""
@@ -71,29 +71,33 @@ def main(args: argparse.Namespace) -> int:
         if args.json:
             print(json.dumps({"bag": args.bag, "error": str(error), "missing": list(missing)}))
         return EXIT_INCOMPLETE_BAG if isinstance(error, IncompleteBagError) else EXIT_BAD_BAG
-    comparison = outcome.comparison
-    status = 0 if comparison.passed else EXIT_ABOVE_TOLERANCE
+    status = 0 if outcome.comparison.passed else EXIT_ABOVE_TOLERANCE
     if args.json:
-        print(
-            json.dumps(
-                {
-                    "bag": args.bag,
-                    **comparison.as_dict(),
-                    "navigator_steps": outcome.navigator_steps,
-                    "node_commands": outcome.node_commands,
-                    "paired_commands": outcome.paired_commands,
-                    "first_command": outcome.first_command,
-                    "untaken_inputs": outcome.untaken_inputs,
-                    "refused_inputs": list(outcome.refused_inputs),
-                    "defaulted_parameters": list(outcome.defaulted_parameters),
-                },
-                indent=2,
-            )
-        )
+        print(json.dumps(_as_json(args.bag, outcome), indent=2))
         return status
-    worst = comparison.worst
+    _print_inputs(args.bag, outcome)
+    _print_comparison(outcome, status)
+    return status
+
+
+def _as_json(bag: str, outcome: Replay) -> dict[str, object]:
+    return {
+        "bag": bag,
+        **outcome.comparison.as_dict(),
+        "navigator_steps": outcome.navigator_steps,
+        "node_commands": outcome.node_commands,
+        "paired_commands": outcome.paired_commands,
+        "first_command": outcome.first_command,
+        "untaken_inputs": outcome.untaken_inputs,
+        "refused_inputs": list(outcome.refused_inputs),
+        "defaulted_parameters": list(outcome.defaulted_parameters),
+    }
+
+
+def _print_inputs(bag: str, outcome: Replay) -> None:
+    """What was replayed: commands, pairing, and the inputs the navigator never had."""
     print(
-        f"{args.bag}: {len(comparison.steps)} recorded commands: {outcome.navigator_steps} "
+        f"{bag}: {len(outcome.comparison.steps)} recorded commands: {outcome.navigator_steps} "
         f"navigator steps replayed, {outcome.node_commands} zeros of the node itself, "
         f"{len(outcome.refused_inputs)} inputs refused"
     )
@@ -115,6 +119,11 @@ def main(args: argparse.Namespace) -> int:
             "fell behind and its queues dropped them; its command records count what it took): "
             "not fed"
         )
+
+
+def _print_comparison(outcome: Replay, status: int) -> None:
+    """How the replayed commands and values compare with the recorded ones."""
+    comparison = outcome.comparison
     if comparison.values_compared:
         print(
             f"navigator values: {comparison.values_compared} compared (N, a, costs, clearances, "
@@ -128,6 +137,7 @@ def main(args: argparse.Namespace) -> int:
             f"command agrees (margin: commands within {comparison.near_tie_margin:.3g} there); "
             "not a changed controller (--exact to fail on them)"
         )
+    worst = comparison.worst
     where = f" at t = {worst.time:.3f} s" if worst is not None else ""
     print(
         f"largest difference: {comparison.max_difference:.3g} "
@@ -140,4 +150,3 @@ def main(args: argparse.Namespace) -> int:
         )
     if status or ties:
         print(comparison.diff_table())
-    return status
