@@ -96,7 +96,12 @@ from pronav_ros.frames import (
     apply_placement,
 )
 from pronav_ros.node_runner import PUBLISHER_EVENTS, spin_until_stopped, stop_on_signals
-from pronav_ros.parameters import ParameterValue, check_updates, declare_parameters
+from pronav_ros.parameters import (
+    ParameterValue,
+    check_updates,
+    declare_parameters,
+    unknown_parameters,
+)
 
 DIAGNOSTICS_PERIOD = 1.0
 """Seconds (steady clock) between two diagnostics messages while no goal is active (with a
@@ -119,7 +124,7 @@ class ControllerNode(Node):
     def __init__(self, *, managed: bool = False) -> None:
         """Declare the parameters and build the supervisor; then open the topics and timers,
         unless `managed` (the lifecycle node opens them on configure and activate)."""
-        super().__init__(NODE_NAME)
+        super().__init__(NODE_NAME, automatically_declare_parameters_from_overrides=True)
         self._specs = {spec.name: spec for spec in controller_parameter_specs()}
         self._values = self._declare_parameters()
         self._settings = NodeSettings.from_values(self._values)
@@ -224,11 +229,7 @@ class ControllerNode(Node):
     # ------------------------------------------------------------ parameters
     def _declare_parameters(self) -> dict[str, ParameterValue]:
         """Declare the table; an unknown, mistyped or out-of-range start-up value stops the node."""
-        unknown = sorted(
-            name
-            for name in self._parameter_overrides
-            if name not in self._specs and not self.has_parameter(name)
-        )
+        unknown = unknown_parameters(self, list(self._specs.values()))
         if unknown:
             raise ControllerStartupError(
                 f"unknown parameter(s) {', '.join(unknown)}; "

@@ -21,6 +21,9 @@ from rclpy.parameter import Parameter
 
 ParameterValue = bool | int | float | str
 
+RCLPY_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
+"""The parameters rclpy declares on every node itself: an override of one is not unknown."""
+
 
 @dataclass(frozen=True)
 class ParameterSpec:
@@ -87,14 +90,30 @@ class ParameterSpec:
         return None
 
 
+def unknown_parameters(node: Node, specs: Sequence[ParameterSpec]) -> list[str]:
+    """The names given to `node` at start-up that no spec and not rclpy declares, sorted.
+
+    Build the node with `automatically_declare_parameters_from_overrides=True`. rclpy then
+    declares every override (a params file, `-p`, the constructor's list). `list_parameters` is
+    its one public view of them.
+    """
+    known = {spec.name for spec in specs} | RCLPY_PARAMETERS
+    declared = node.list_parameters([], 0).names  # depth 0: every name, dotted ones too
+    return sorted(name for name in declared if name not in known)
+
+
 def declare_parameters(node: Node, specs: Sequence[ParameterSpec]) -> dict[str, ParameterValue]:
     """Declare every parameter of `specs` on `node` and return their start-up values.
 
     A start-up value that fails its check raises ValueError naming the parameter and the reason,
-    so a bad YAML file stops the node with a clear message instead of running with it.
+    so a bad YAML file stops the node with a clear message instead of running with it. A
+    parameter rclpy declared from an override (`unknown_parameters`) is declared again with its
+    descriptor; the override stays its value.
     """
     values: dict[str, ParameterValue] = {}
     for spec in specs:
+        if node.has_parameter(spec.name):
+            node.undeclare_parameter(spec.name)
         value = node.declare_parameter(spec.name, spec.default, spec.descriptor()).value
         reason = spec.check(value)
         if reason is not None:

@@ -1,6 +1,7 @@
 """The `simulator` node (`pronav_simulator`): the engine behind odom, scan, /clock and cmd_vel.
 
-A thin adapter: the engine (sim_node.engine) does the physics, messages.py the conversions.
+A thin adapter: the engine (sim_node.engine) does the physics, pronav_ros.conversions the
+messages.
 Per robot it subscribes `cmd_vel` (Twist, or TwistStamped with use_stamped_cmd_vel) and
 `initialpose` (geometry_msgs/PoseWithCovarianceStamped), and publishes `odom` (nav_msgs/Odometry,
 every step: what the robot reports, with the world's odometry noise), `scan`
@@ -44,6 +45,7 @@ import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -92,7 +94,13 @@ from pronav_ros.conversions import (
     twist_to_command,
 )
 from pronav_ros.node_runner import PUBLISHER_EVENTS, spin_until_stopped, stop_on_signals
-from pronav_ros.parameters import ParameterSpec, ParameterValue, check_updates, declare_parameters
+from pronav_ros.parameters import (
+    ParameterSpec,
+    ParameterValue,
+    check_updates,
+    declare_parameters,
+    unknown_parameters,
+)
 from sim_node.engine import Engine
 from sim_node.localization import Correction, Localization
 from sim_node.world import LaserMountSpec, World, WorldFileError, load_world
@@ -241,30 +249,24 @@ class _RobotPorts:
     laser: LaserScan | None = None  # built at the first scan, refilled after
 
 
+_RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+_LATCHED = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
+
+
 class SimulatorNode(Node):
     """The `pronav_simulator` node."""
 
     def __init__(self, parameter_overrides: Sequence[Parameter] = ()) -> None:
-        super().__init__(NODE_NAME, parameter_overrides=list(parameter_overrides))
-        self._specs = {spec.name: spec for spec in SIMULATOR_PARAMETERS}
-        unknown = sorted(
-            name
-            for name in self._parameter_overrides
-            if name not in self._specs and not self.has_parameter(name)
+        super().__init__(
+            NODE_NAME,
+            parameter_overrides=list(parameter_overrides),
+            automatically_declare_parameters_from_overrides=True,
         )
-        if unknown:
-            raise SimulatorStartupError(
-                f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(self._specs)}"
-            )
-        try:
-            self._values = declare_parameters(self, SIMULATOR_PARAMETERS)
-        except (ValueError, ParameterException) as error:
-            raise SimulatorStartupError(f"parameter {error}") from None
+        self._values = self._declare_parameters()
         world_file = str(self._values["world_file"]) or str(shipped_world())
-        try:
-            self._world: World = load_world(world_file)
-        except WorldFileError as error:
-            raise SimulatorStartupError(str(error)) from None
+        self._world = self._load_world(world_file)
         self._engine = Engine(self._world, seed=int(self._values["seed"]))
         self._dt = 1.0 / float(self._values["step_rate"])
         self._laser_period = 1.0 / self._world.laser.rate
@@ -275,100 +277,9 @@ class SimulatorNode(Node):
         )
         odom_frame = str(self._values["odom_frame"])
         self._world_frame = str(self._values["map_frame"]) if self._localization else odom_frame
-        base_frame, laser_frame = str(self._values["base_frame"]), str(self._values["laser_frame"])
-        mount = self._world.laser.mount
-        if laser_frame == base_frame and mount != LaserMountSpec():
-            where = ", ".join(f"{name} {getattr(mount, name):g}" for name in MOUNT_KEYS)
-            raise SimulatorStartupError(
-                f"{world_file}: the laser is mounted off the robot centre ({where}): give "
-                f"laser_frame a name other than base_frame '{base_frame}' (e.g. "
-                "-p laser_frame:=laser) so that /tf_static can say where it is"
-            )
-
-        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        latched = QoSProfile(
-            depth=1,
-            reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL,
-        )
-        namespaced = len(self._world.robots) > 1 or self._values["robot_namespaces"] == "always"
-        command_type = TwistStamped if self._values["use_stamped_cmd_vel"] else Twist
-        self._robots: dict[str, _RobotPorts] = {}
-        start = seconds_to_time(0.0)
-        for spec in self._world.robots:
-            prefix = f"{spec.name}/" if namespaced else ""
-            robot_odom = prefix + odom_frame if self._localization else odom_frame
-            pose, velocity = self._engine.odometry(spec.name)
-            ports = _RobotPorts(
-                name=spec.name,
-                prefix=prefix,
-                odom=self.create_publisher(
-                    Odometry, f"{prefix}odom", reliable, event_callbacks=PUBLISHER_EVENTS
-                ),
-                scan=self.create_publisher(
-                    LaserScan,
-                    f"{prefix}scan",
-                    qos_profile_sensor_data,
-                    event_callbacks=PUBLISHER_EVENTS,
-                ),
-                collision=self.create_publisher(
-                    String, f"{prefix}collision", reliable, event_callbacks=PUBLISHER_EVENTS
-                ),
-                odometry=odometry_message(pose, velocity, start, robot_odom, prefix + base_frame),
-                odom_frame=robot_odom,
-            )
-            self._robots[spec.name] = ports
-            self.create_subscription(
-                command_type,
-                f"{prefix}cmd_vel",
-                functools.partial(self._on_command, ports),
-                reliable,
-            )
-            self.create_subscription(
-                PoseWithCovarianceStamped,
-                f"{prefix}initialpose",
-                functools.partial(self._on_initial_pose, ports),
-                reliable,
-            )
-        self._clock_pub = (
-            self.create_publisher(
-                ClockMessage, "/clock", reliable, event_callbacks=PUBLISHER_EVENTS
-            )
-            if self._values["publish_clock"]
-            else None
-        )
-        self._clock_message = ClockMessage()
-        self._tf_pub = self.create_publisher(
-            TFMessage, "/tf", TF_QOS, event_callbacks=PUBLISHER_EVENTS
-        )
-        self._tf_frames = [
-            (ports.odom_frame, ports.odometry.child_frame_id) for ports in self._robots.values()
-        ]
-        self._tf_static_pub = self.create_publisher(
-            TFMessage, "/tf_static", TF_STATIC_QOS, event_callbacks=PUBLISHER_EVENTS
-        )
-        if laser_frame != base_frame:
-            self._tf_static_pub.publish(
-                TFMessage(
-                    transforms=[
-                        mount_transform(
-                            ports.prefix + base_frame, ports.prefix + laser_frame, start, mount
-                        )
-                        for ports in self._robots.values()
-                    ]
-                )
-            )
-        self._markers_pub = self.create_publisher(
-            MarkerArray, "obstacles", latched, event_callbacks=PUBLISHER_EVENTS
-        )
-        self._states_pub = (
-            self.create_publisher(
-                String, "~/obstacle_states", reliable, event_callbacks=PUBLISHER_EVENTS
-            )
-            if self._world.moving_circles
-            else None
-        )
-        self.create_service(Empty, "~/reset", self._on_reset)
+        self._robots = self._open_robots()
+        self._open_clock_and_transforms()
+        self._open_world_views()
         self._rejections: set[str] = set()
         self._timer: Timer | None = None
         self.add_on_set_parameters_callback(self._check_parameters)
@@ -381,6 +292,115 @@ class SimulatorNode(Node):
             f"{len(self._world.polygons)} polygon(s); "
             f"{self._describe_timing()}"
         )
+
+    # ------------------------------------------------------------ start-up
+    def _declare_parameters(self) -> dict[str, ParameterValue]:
+        """Declare the table; an unknown or invalid start-up value stops the node."""
+        self._specs = {spec.name: spec for spec in SIMULATOR_PARAMETERS}
+        unknown = unknown_parameters(self, SIMULATOR_PARAMETERS)
+        if unknown:
+            raise SimulatorStartupError(
+                f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(self._specs)}"
+            )
+        try:
+            return declare_parameters(self, SIMULATOR_PARAMETERS)
+        except (ValueError, ParameterException) as error:
+            raise SimulatorStartupError(f"parameter {error}") from None
+
+    def _load_world(self, world_file: str) -> World:
+        """The world of `world_file`, refused where /tf_static could not place its laser."""
+        try:
+            world = load_world(world_file)
+        except WorldFileError as error:
+            raise SimulatorStartupError(str(error)) from None
+        base_frame, laser_frame = str(self._values["base_frame"]), str(self._values["laser_frame"])
+        mount = world.laser.mount
+        if laser_frame == base_frame and mount != LaserMountSpec():
+            where = ", ".join(f"{name} {getattr(mount, name):g}" for name in MOUNT_KEYS)
+            raise SimulatorStartupError(
+                f"{world_file}: the laser is mounted off the robot centre ({where}): give "
+                f"laser_frame a name other than base_frame '{base_frame}' (e.g. "
+                "-p laser_frame:=laser) so that /tf_static can say where it is"
+            )
+        return world
+
+    def _open_robots(self) -> dict[str, _RobotPorts]:
+        """Each robot's publishers and subscriptions, under /<name>/ where namespaced."""
+        namespaced = len(self._world.robots) > 1 or self._values["robot_namespaces"] == "always"
+        odom_frame, base_frame = str(self._values["odom_frame"]), str(self._values["base_frame"])
+        start = seconds_to_time(0.0)
+        robots: dict[str, _RobotPorts] = {}
+        for spec in self._world.robots:
+            prefix = f"{spec.name}/" if namespaced else ""
+            robot_odom = prefix + odom_frame if self._localization else odom_frame
+            pose, velocity = self._engine.odometry(spec.name)
+            ports = _RobotPorts(
+                name=spec.name,
+                prefix=prefix,
+                odom=self._publisher(Odometry, f"{prefix}odom", _RELIABLE),
+                scan=self._publisher(LaserScan, f"{prefix}scan", qos_profile_sensor_data),
+                collision=self._publisher(String, f"{prefix}collision", _RELIABLE),
+                odometry=odometry_message(pose, velocity, start, robot_odom, prefix + base_frame),
+                odom_frame=robot_odom,
+            )
+            robots[spec.name] = ports
+            self._subscribe_robot(ports)
+        return robots
+
+    def _subscribe_robot(self, ports: _RobotPorts) -> None:
+        command_type = TwistStamped if self._values["use_stamped_cmd_vel"] else Twist
+        self.create_subscription(
+            command_type,
+            f"{ports.prefix}cmd_vel",
+            functools.partial(self._on_command, ports),
+            _RELIABLE,
+        )
+        self.create_subscription(
+            PoseWithCovarianceStamped,
+            f"{ports.prefix}initialpose",
+            functools.partial(self._on_initial_pose, ports),
+            _RELIABLE,
+        )
+
+    def _publisher(self, kind: Any, topic: str, qos: QoSProfile) -> Publisher:
+        return self.create_publisher(kind, topic, qos, event_callbacks=PUBLISHER_EVENTS)
+
+    def _open_clock_and_transforms(self) -> None:
+        """/clock (with publish_clock), /tf, and /tf_static with every robot's laser mount."""
+        self._clock_pub = (
+            self._publisher(ClockMessage, "/clock", _RELIABLE)
+            if self._values["publish_clock"]
+            else None
+        )
+        self._clock_message = ClockMessage()
+        self._tf_pub = self._publisher(TFMessage, "/tf", TF_QOS)
+        self._tf_frames = [
+            (ports.odom_frame, ports.odometry.child_frame_id) for ports in self._robots.values()
+        ]
+        self._tf_static_pub = self._publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
+        base_frame, laser_frame = str(self._values["base_frame"]), str(self._values["laser_frame"])
+        if laser_frame != base_frame:
+            start, mount = seconds_to_time(0.0), self._world.laser.mount
+            self._tf_static_pub.publish(
+                TFMessage(
+                    transforms=[
+                        mount_transform(
+                            ports.prefix + base_frame, ports.prefix + laser_frame, start, mount
+                        )
+                        for ports in self._robots.values()
+                    ]
+                )
+            )
+
+    def _open_world_views(self) -> None:
+        """The obstacle markers (latched), the moving obstacles' states and ~/reset."""
+        self._markers_pub = self._publisher(MarkerArray, "obstacles", _LATCHED)
+        self._states_pub = (
+            self._publisher(String, "~/obstacle_states", _RELIABLE)
+            if self._world.moving_circles
+            else None
+        )
+        self.create_service(Empty, "~/reset", self._on_reset)
 
     # ------------------------------------------------------------ timing
     def _describe_timing(self) -> str:

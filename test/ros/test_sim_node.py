@@ -428,3 +428,38 @@ def test_a_bad_world_file_stops_the_node_with_a_clear_error(content, expected, d
     assert result.returncode == 2
     assert f"{world_file}: {expected}" in result.stderr
     assert "Traceback" not in result.stderr + result.stdout
+
+
+def test_an_unknown_parameter_stops_the_node_with_the_known_ones(world_file, dds_env, tmp_path):
+    result = subprocess.run(
+        [
+            executable("simulator"),
+            str(world_file),
+            *ros_arguments({"step_rat": 20.0, "use_sim_time": False}),
+        ],  # type: ignore[dict-item]
+        env=dds_env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == 2
+    assert "unknown parameter(s) step_rat; known: world_file, " in result.stderr
+    assert "Traceback" not in result.stderr + result.stdout
+
+
+def test_start_up_values_keep_their_table_descriptor_read_only_and_ranged(
+    world_file, dds_env, probe, tmp_path
+):
+    """A value given at start-up is declared from the table: read-only stays read-only."""
+    simulator = start_simulator(world_file, dds_env, tmp_path, seed=3, real_time_factor=1.0)
+    try:
+        assert probe.spin_until(lambda: "world " in simulator.log(), 20.0), simulator.log()
+        refused = probe.set_parameters("pronav_simulator", [("seed", 4), ("step_rate", -1.0)])
+        assert [result.successful for result in refused] == [False, False]
+        assert probe.get_parameters("pronav_simulator", ["seed", "step_rate", "world_file"]) == [
+            3,
+            20.0,
+            str(world_file),
+        ]
+    finally:
+        assert simulator.stop() == 0, simulator.log()
