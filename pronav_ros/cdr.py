@@ -253,10 +253,20 @@ def _read_header(data: bytes) -> tuple[float, str, int]:
 
 
 def _read_string(data: bytes, start: int, length: int) -> tuple[str, int]:
-    """The string of `length` bytes with its NUL (0: an empty one) at `start`; where it ends."""
+    """The string of `length` bytes with its NUL (0: an empty one) at `start`; where it ends.
+
+    A string whose last byte is not the NUL is refused with a ConversionError.
+    """
     end = start + length
     if len(data) < end:
         raise struct.error(f"a string of {length} bytes runs past the {len(data)} bytes")
+    if length and data[end - 1] != 0:
+        raise ConversionError(
+            "cdr",
+            bytes(data[start:end]),
+            f"a string of {length} bytes whose last is {data[end - 1]:#04x}, not the NUL",
+            cause="string without its NUL",
+        )
     text = bytes(data[start : max(end - 1, start)])
     try:
         return text.decode(), end

@@ -180,6 +180,24 @@ def test_bytes_that_are_no_odometry_are_refused_with_a_conversion_error() -> Non
     assert cdr.read_odometry(data).frame_id == "odom"
 
 
+def test_a_string_whose_last_byte_is_not_the_nul_is_refused() -> None:
+    """The frame's length counts its NUL: a string whose counted last byte is another is no
+    CDR string (rosbags refuses it too), in odometry and scans alike."""
+    odometry = Odometry(header=Header(stamp=STAMP, frame_id="odom"))
+    odometry.child_frame_id = "base_link"
+    scan = LaserScan(header=Header(stamp=STAMP, frame_id="laser"))
+    for read, data, frame in (
+        (cdr.read_odometry, serialize_message(odometry), b"odom"),
+        (cdr.read_odometry, serialize_message(odometry), b"base_link"),
+        (cdr.read_scan, serialize_message(scan), b"laser"),
+    ):
+        unterminated = data.replace(frame + b"\x00", frame + b"!", 1)
+        assert len(unterminated) == len(data)
+        with pytest.raises(ConversionError, match="not the NUL"):
+            read(unterminated)
+        read(data)
+
+
 float32s = st.floats(width=32)  # NaN and +-inf included: REP-117 ranges
 
 
