@@ -1,18 +1,15 @@
-"""The CDR of the messages the controller sends at every step, packed here, and of the odometry
-it answers, read here; and the simulator's /tf of every step.
+"""CDR bytes of the controller's outputs, packed here; its odometry and scans, read here.
 
-rclpy serializes a message by converting each nested message and string from Python first: a
-nav_msgs/Path of 16 poses took 0.25 ms, building and serializing the diagnostics' 30 key/value
-pairs 0.25 ms, at every step RViz or the recorder listens to ~/plan or ~/diagnostics. Packed
-here they take 0.03 and 0.05 ms (in the same run), and a publisher sends the bytes as they are
-(`Publisher.publish(bytes)`). The command itself, in every odometry's answer: publishing a
-Twist built by rclpy took 0.08 ms, its bytes packed here 0.02 to 0.04 ms (in the same run, a
-subscriber in another process). The bytes are XCDR1 little-endian, what rmw's serializer writes
-but for the padding bytes, which CDR leaves undefined: rclpy reads them back to the messages
-built from the same values (test_cdr.py). Odometry: rclpy took 0.085 ms to build each
-nav_msgs/Odometry from its bytes, in every odometry's answer; `read_odometry` takes only the
-fields the navigator reads. Scans: rclpy built a LaserScan in 0.04 ms and its ranges' array
-took 0.03 ms more; `read_scan` reads the ranges where they lie.
+Also the simulator's /tf of every step. rclpy builds a message from Python objects before it
+serializes it, nested messages and strings one by one. These functions pack the bytes
+directly, and a publisher sends them as they are (`Publisher.publish(bytes)`). A raw
+subscription hands over the bytes of odometry and scans; `read_odometry` and `read_scan` take
+only the fields the navigator reads. docs/controller.md ("Reading odometry and scans") says
+what that saves against rclpy and rosbags.
+
+The bytes are XCDR1 little-endian, what rmw's serializer writes. Only the padding bytes may
+differ: CDR leaves them undefined. rclpy reads the bytes back to the messages built from the
+same values (test_cdr.py).
 """
 
 from __future__ import annotations
@@ -40,9 +37,12 @@ def _encoded(text: str) -> bytes:
 
 
 def _string(text: str) -> bytes:
-    """A CDR string that starts at a multiple of 4 (from the data's start): its length with the
-    NUL (a uint32), its bytes (`_encoded`), the NUL, then the padding that brings the next value
-    to a multiple of 4 again (the last value of a message has none: `_unpadded`)."""
+    """A CDR string that starts at a multiple of 4 from the data's start.
+
+    Its length with the NUL (a uint32), its bytes (`_encoded`), the NUL, then the padding that
+    brings the next value to a multiple of 4 again. The last value of a message has none
+    (`_unpadded`).
+    """
     encoded = _encoded(text)
     length = len(encoded) + 1
     return _UINT32.pack(length) + encoded + b"\x00" * (1 + -length % 4)
@@ -81,10 +81,12 @@ def diagnostic_array(
 
 @functools.lru_cache(maxsize=8)
 def _path_layout(frame_length: int, poses: int) -> struct.Struct:
-    """The packing of a nav_msgs/Path of `poses` poses whose frame_id, like each pose's, has
-    `frame_length` bytes: a value sits at a multiple of its size from the data's start, so the
-    padding before each pose's doubles depends on where it begins; the first pose may begin 4
-    bytes off the others."""
+    """The packing of a nav_msgs/Path of `poses` poses, each frame_id of `frame_length` bytes.
+
+    A value sits at a multiple of its size from the data's start. The padding before each
+    pose's doubles thus depends on where the pose begins; the first may begin 4 bytes off the
+    others.
+    """
     string = f"I{frame_length + 1}s"  # the length with the NUL, the bytes and the NUL
     fields, offset = ["<4s", "iI", string], 12 + frame_length + 1
 
@@ -124,9 +126,11 @@ def path(plan: FloatArray, stamp: Time, frame: str) -> bytes:
 
 @functools.lru_cache(maxsize=8)
 def _transforms_layout(lengths: tuple[tuple[int, int], ...]) -> struct.Struct:
-    """The packing of a tf2_msgs/TFMessage of transforms whose frame_id and child_frame_id have
-    these byte lengths: each header and child frame at a multiple of 4, each transform's doubles
-    at a multiple of 8 (from the data's start), so the padding depends on the names."""
+    """The packing of a tf2_msgs/TFMessage whose frame_ids and child_frame_ids have these lengths.
+
+    Each header and child frame sits at a multiple of 4 from the data's start, each transform's
+    doubles at a multiple of 8. The padding thus depends on the names.
+    """
     fields, offset = ["<4sI"], 4  # the encapsulation, the number of transforms
 
     def pad(alignment: int) -> None:
@@ -190,9 +194,11 @@ _ODOMETRY_DOUBLES = struct.Struct("<7d288x6d288x")
 
 
 def read_odometry(data: bytes) -> OdometryFields:
-    """The fields the navigator reads of a nav_msgs/Odometry's CDR bytes (a raw subscription's:
-    rclpy builds no message, 0.085 ms per Odometry); ConversionError when they are no such
-    message."""
+    """The fields the navigator reads of a nav_msgs/Odometry's CDR bytes.
+
+    The bytes are a raw subscription's: rclpy builds no message. ConversionError when they are
+    no such message.
+    """
     with _truncation("nav_msgs/Odometry", data):
         stamp, frame_id, offset = _read_header(data)
         (child_length,) = _UINT32.unpack_from(data, offset)
@@ -207,9 +213,11 @@ _SCAN_FLOATS = struct.Struct("<7fI")
 
 
 def read_scan(data: bytes) -> ScanFields:
-    """The fields the navigator reads of a sensor_msgs/LaserScan's CDR bytes (a raw
-    subscription's: rclpy builds no message and no list of ranges; the ranges are read where
-    they lie); ConversionError when they are no such message."""
+    """The fields the navigator reads of a sensor_msgs/LaserScan's CDR bytes.
+
+    The bytes are a raw subscription's: rclpy builds no message and no list of ranges. The
+    ranges are read where they lie. ConversionError when the bytes are no such message.
+    """
     with _truncation("sensor_msgs/LaserScan", data):
         stamp, frame_id, offset = _read_header(data)
         (angle_min, angle_max, increment, time_increment, _, range_min, range_max, count) = (
