@@ -1,12 +1,11 @@
 """The command-record protocol: what the controller publishes with each command, so that a bag
 replays in cause order.
 
-With every command the node adds to its `~/diagnostics` values the command's number, its
-trigger and value, when it answered, the header stamps and receipts of the odometry, scan and
-goal it answered, and how many messages of each it has taken (`record_values`). `pronav replay`
-reads them back (`command_record`) and feeds each recorded command exactly those inputs at
-those instants.
-Floats are written exactly (`pronav_ros.diagnostics` uses repr).
+With every command the node adds to its `~/diagnostics` values (`record_values`): the command's
+number, its trigger and value, and when it answered. Also the header stamps and receipts of the
+odometry, scan and goal it answered, and how many messages of each it has taken. `pronav replay`
+reads them back (`command_record`) and feeds each recorded command exactly those inputs at those
+instants. Floats are written exactly (`pronav_ros.diagnostics` uses repr).
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
 """Message <-> core conversions of both nodes: pure functions, no node, no state.
 
-Controller side: incoming messages become `pronav_core.types` values or raise `ConversionError`,
-which names the field, the bad value and why it is refused, so the node can log each cause once
-and keep running; outgoing core results become messages for RViz and the robot base.
-Simulator side: the engine's state (`sim_node`) becomes odometry, scans, collision reports and
-obstacle markers, and its inputs (cmd_vel, initialpose) become engine values.
+Controller side: incoming messages become `pronav_core.types` values or raise `ConversionError`.
+The error names the field, the bad value and why it is refused, so the node can log each cause once
+and keep running. Outgoing core results become messages for RViz and the robot base. Simulator
+side: the engine's state (`sim_node`) becomes odometry, scans, collision reports and obstacle
+markers, and its inputs (cmd_vel, initialpose) become engine values.
 """
 
 from __future__ import annotations
@@ -351,9 +351,9 @@ FULL_TURN_TOLERANCE = 1e-4
 def _seam_behind(
     angle_min: float, increment: float, ranges: FloatArray, mount: LaserMount | None
 ) -> tuple[float, FloatArray]:
-    """A full circle's beams turned to start behind the robot, as the simulator's do: the
-    scan's first and last beams are neighbours, and an object across them is split in two
-    (the obstacles' clusters, the tracker's segments), harmless behind, not ahead."""
+    """A full circle's beams turned to start behind the robot, as the simulator's do. The scan's
+    first and last beams are neighbours: an object across them is split in two (the obstacles'
+    clusters, the tracker's segments). That is harmless behind, not ahead."""
     behind = -math.pi - (mount.pose.yaw if mount is not None else 0.0)  # laser frame
     shift = round((behind - angle_min) / increment) % ranges.size
     start = angle_min + shift * increment
@@ -368,11 +368,10 @@ def goal_from_pose(
 
     A goal in `odometry_frame` is taken as it is; one in another frame needs `to_odometry`,
     the transform odometry frame <- the goal's frame (TF's, looked up by the node), and is
-    refused without it. The orientation's yaw is the heading to end with (the navigator turns
-    to it when its goal_yaw_tolerance is below pi), turned into the odometry frame with the
-    position; an all-zero quaternion means no heading, one that is not a rotation (non-finite,
-    norm not 1) is refused.
-    """
+    refused without it. The orientation's yaw is the heading to end with; the navigator turns to
+    it when its goal_yaw_tolerance is below pi. It is turned into the odometry frame with the
+    position. An all-zero quaternion means no heading; one that is not a rotation (non-finite,
+    norm not 1) is refused."""
     x = _coordinate("pose.position.x", msg.pose.position.x)
     y = _coordinate("pose.position.y", msg.pose.position.y)
     q = msg.pose.orientation
@@ -454,9 +453,9 @@ TRACK_HEIGHT = 0.1  # metres: how tall RViz draws a tracked disc
 
 
 def tracks_to_markers(tracks: FloatArray, stamp: Time, frame: str) -> MarkerArray:
-    """The obstacles the controller tracks (StepResult.obstacles rows: x, y, vx, vy, radius,
-    moving) as RViz markers: a disc each (orange when it moves, blue when it stands still) and,
-    for the moving ones, an arrow of the distance it covers in one second.
+    """The obstacles the controller tracks as RViz markers (StepResult.obstacles rows: x, y, vx,
+    vy, radius, moving). A disc each, orange when it moves, blue when it stands still. The moving
+    ones also get an arrow of the distance they cover in one second.
 
     The first marker (DELETEALL) clears the previous step's, so tracks that ended vanish."""
     header = Header(stamp=stamp, frame_id=frame)

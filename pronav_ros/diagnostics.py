@@ -1,8 +1,8 @@
 """The controller's diagnostics: its values as one diagnostic_msgs/DiagnosticArray, and back.
 
-The level follows the state (OK while navigating or done, WARN when STALE, ERROR when FAILED);
-floats are written with repr precision, so that a recorded run can be read back exactly (the
-command records of `pronav_ros.command_record` travel in these values).
+The level follows the state: OK while navigating or done, WARN when STALE, ERROR when FAILED.
+Floats are written with repr precision, so that a recorded run can be read back exactly: the
+command records of `pronav_ros.command_record` travel in these values.
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
 """The Foxglove layout shipped as config/foxglove_layout.json, built with foxglove.layouts.
 
-A 3D panel in the fixed frame `odom` with every scene the viewer serves (the scan, the robot's
-pose, the goal, the plan, the subgoal, the histogram, the tracked and the simulated obstacles),
-beside the controller's state over time, a plot of the commands and the raw diagnostics.
-`python -m pronav_ros.foxglove_layout` rewrites the file; a test checks that it agrees with
-this module and names only channels the viewer serves.
+A 3D panel in the fixed frame `odom` with every scene the viewer serves: the scan, the robot's
+pose, the goal, the plan, the subgoal, the histogram, the tracked and the simulated obstacles.
+Beside it the controller's state over time, a plot of the commands and the raw diagnostics. `python
+-m pronav_ros.foxglove_layout` rewrites the file; a test checks that it agrees with this module and
+names only channels the viewer serves.
 """
 
 from __future__ import annotations

@@ -1,12 +1,14 @@
 """ROS messages of a run as Foxglove messages (foxglove-sdk's `foxglove.messages`), for the viewer.
 
-One function per message kind, each a pure conversion: LaserScan -> LaserScan, Odometry -> the
-robot's PoseInFrame, TFMessage (/tf, /tf_static) -> FrameTransforms, as they are (Foxglove's 3D
-panel places the scan through them), Path -> PosesInFrame, PoseStamped
--> PoseInFrame, MarkerArray -> SceneUpdate (the marker types our nodes publish: cylinders,
-cubes, spheres, line strips and lists, texts; DELETE and DELETEALL become deletions), and the
-small messages (state, command, diagnostics) -> JSON objects for Foxglove's plot and state
-panels.
+One function per message kind, each a pure conversion:
+- LaserScan -> LaserScan, Odometry -> the robot's PoseInFrame;
+- TFMessage (/tf, /tf_static) -> FrameTransforms, as they are (Foxglove's 3D panel places the
+  scan through them);
+- Path -> PosesInFrame, PoseStamped -> PoseInFrame;
+- MarkerArray -> SceneUpdate: the marker types our nodes publish (cylinders, cubes, spheres,
+  line strips and lists, texts); DELETE and DELETEALL become deletions;
+- the small messages (state, command, diagnostics) -> JSON objects for Foxglove's plot and
+  state panels.
 """
 
 from __future__ import annotations

@@ -227,9 +227,9 @@ class GoalPlacement:
 
     A goal in the odometry frame needs no lookup. One in another frame is transformed at its
     stamp (the latest for stamp 0, or when the stamp is no longer held). A frame that moves
-    against the odometry frame without the robot (map) is followed: `refresh` looks the latest
-    transform up and moves the goal when it changed, noting a correction that moved it by more
-    than `jump_distance`, and calls the transform missing when its latest is older than
+    against the odometry frame without the robot (map) is followed. `refresh` looks the latest
+    transform up and moves the goal when it changed. It notes a correction that moved the goal
+    by more than `jump_distance`. It calls the transform missing when its latest is older than
     `timeout` on the node clock. A frame that moves with the robot (base_link: "2 m ahead of
     me") is placed once. A goal TF cannot place yet is retried at each refresh."""
 

@@ -4,12 +4,12 @@ rclpy's own signal handlers shut the context down at once, so a node could not s
 message (the controller's zero Twist). Nodes started through this module init rclpy with
 `SignalHandlerOptions.NO`, and the loop below leaves the spin itself on a signal.
 
-The executor: rclpy's `EventsExecutor` (`rclpy.experimental`, written in C++: a callback costs
-a fraction of what `SingleThreadedExecutor`'s Python wait-set loop costs; see the executor
-figures of docs/benchmarks.md) unless the environment variable PRONAV_EXECUTOR says `single`,
-the fallback should the experimental executor misbehave somewhere. Every node spun here takes
-it (controller, managed controller, simulator, recorder, viewer, the benchmarks' relay); each
-logs the one it runs on at start-up.
+The executor is rclpy's `EventsExecutor` (`rclpy.experimental`), written in C++. A callback costs a
+fraction of what `SingleThreadedExecutor`'s Python wait-set loop costs (docs/benchmarks.md,
+executor figures). The environment variable PRONAV_EXECUTOR=single picks the latter, the fallback
+should the experimental executor misbehave somewhere. Every node spun here takes it (controller,
+managed controller, simulator, recorder, viewer, the benchmarks' relay); each logs the one it runs
+on at start-up.
 """
 
 from __future__ import annotations
@@ -36,10 +36,10 @@ DEFAULT_EXECUTOR = "events"
 
 PUBLISHER_EVENTS = PublisherEventCallbacks(use_default_callbacks=False)
 """The nodes' publishers' event callbacks: none. rclpy's defaults (a warning on a subscriber of
-incompatible QoS or type) are two waitables per publisher that SingleThreadedExecutor's wait set
-visits at every wake (14 of the controller's 22: about 0.1 ms of each odometry answer there,
-docs/benchmarks.md); the subscriber's end warns of the same incompatibility by default (rclpy,
-rclcpp, RViz), and the nodes' subscriptions keep their own."""
+incompatible QoS or type) are two waitables per publisher. SingleThreadedExecutor's wait set visits
+them at every wake: 14 of the controller's 22 (their cost: docs/benchmarks.md). The subscriber's
+end warns of the same incompatibility by default (rclpy, rclcpp, RViz), and the nodes'
+subscriptions keep their own."""
 
 
 class ExecutorChoiceError(ValueError):

@@ -1,22 +1,22 @@
 """Node `recorder` (pronav_recorder): topics and node parameters to a rosbag2 bag (MCAP, v9).
 
-Subscribes raw (serialized CDR, never deserialized) to each topic of `topics` once a publisher
-of it appears in the graph (polled every `discovery_period`), with a QoS that the publishers'
-offered QoS satisfies (reliable only if they all are, transient local likewise, as rosbag2
-does), and records each topic's offered QoS in the bag. The parameters of each node of
-`parameter_nodes` are stored as `<node>/parameters` (std_msgs/String, JSON; see
-`pronav_ros.bags.topics`), fetched when the node appears and again after each of its
-/parameter_events, so that a bag replays with the parameters the run had.
+Subscribes raw (serialized CDR, never deserialized) to each topic of `topics` once a publisher of
+it appears in the graph (polled every `discovery_period`). The QoS is one the publishers' offered
+QoS satisfies: reliable only if they all are, transient local likewise, as rosbag2 does. Each
+topic's offered QoS is recorded in the bag. The parameters of each node of `parameter_nodes` are
+stored as `<node>/parameters` (std_msgs/String, JSON; see `pronav_ros.bags.topics`), fetched when
+the node appears and again after each of its /parameter_events, so that a bag replays with the
+parameters the run had.
 
 A message published before the recorder subscribed to its topic is not in the bag, unless its
 publisher is transient local (latched), as the goals of `pronav demo` are. The bag's custom_data
 says when each topic's subscription began (topics.SUBSCRIBED_KEY) and which topics received
 nothing (topics.EMPTY_TOPICS_KEY); the recorder logs a warning for each of those when it closes.
 
-The bag is closed properly on Ctrl-C (SIGINT), SIGTERM and shutdown. A SIGKILL cannot be
-caught: the bag is written in parts of `split_seconds` (steady clock), each readable once
-closed, so a SIGKILL loses at most the messages received in the last `split_seconds` plus
-SPLIT_CHECK_PERIOD and the time a part takes to close (see pronav_ros.bags.writer).
+The bag is closed properly on Ctrl-C (SIGINT), SIGTERM and shutdown. A SIGKILL cannot be caught:
+the bag is written in parts of `split_seconds` (steady clock), each readable once closed. A SIGKILL
+thus loses at most the messages of the last `split_seconds`, plus SPLIT_CHECK_PERIOD and the time a
+part takes to close (pronav_ros.bags.writer).
 """
 
 from __future__ import annotations
@@ -72,8 +72,8 @@ SPIN_PERIOD = 0.05
 """Wall seconds between checks of the stop request (Ctrl-C, SIGTERM)."""
 SUBSCRIPTION_DEPTH = 10_000
 """Queue of each raw subscription: a recorder held up (a busy CPU, a part being closed) loses
-nothing for seconds at 1000 messages per second (test_reliability_faults: with 100, a loaded
-2-core machine lost 3% of a 1200 msg/s load)."""
+nothing for seconds at 1000 messages per second. With 100, test_reliability_faults lost 3% of a
+1200 msg/s load on a loaded machine."""
 
 
 DEFAULT_TOPICS = (

@@ -2,37 +2,50 @@
 
 A thin adapter: the engine (sim_node.engine) does the physics, pronav_ros.conversions the
 messages.
+
 Per robot it subscribes `cmd_vel` (Twist, or TwistStamped with use_stamped_cmd_vel) and
-`initialpose` (geometry_msgs/PoseWithCovarianceStamped), and publishes `odom` (nav_msgs/Odometry,
-every step: what the robot reports, with the world's odometry noise), `scan`
-(sensor_msgs/LaserScan, sensor-data QoS, at the laser's rate, none during the laser's dropouts)
-and `collision` (std_msgs/String, JSON {robot, time, x, y, obstacle, robot_at_fault}, once per
-contact). With several robots, or robot_namespaces "always", these live under /<robot name>/ and
-the robot frames are prefixed "<name>/"; every robot's odometry is in the one world frame
-`odom_frame`. On /tf (tf2_msgs/TFMessage) it publishes odom_frame -> base_frame of every robot
-with each odometry (the same stamp and pose), on /tf_static (transient local) base_frame ->
-laser_frame from the world's laser mount (none when the two frames are one), and in a world with
-a `localization:` block map_frame -> each robot's odometry frame (then "<name>/" + odom_frame
-with a prefix), the correction of sim_node.localization at its rate and delay.
-The node publishes `/clock` (rosgraph_msgs/Clock) when publish_clock is set,
-`obstacles` (MarkerArray, latched; with moving circles republished at the laser's rate) and, in
-a world with moving circles, their true states on `~/obstacle_states` (std_msgs/String, JSON
-{time, obstacles: [{id, x, y, vx, vy, radius}]}, at the laser's rate: for evaluation, a
-controller must never read it); it serves `~/reset` (std_srvs/Empty: the world back to its
-start, sim time back to 0). The engine applies the world's dynamics (command latency, motor
-lag, odometry noise) to the commands as they arrive, as in a ROS-free run.
+`initialpose` (geometry_msgs/PoseWithCovarianceStamped). It publishes:
+- `odom` (nav_msgs/Odometry) at every step: what the robot reports, with the world's odometry
+  noise;
+- `scan` (sensor_msgs/LaserScan, sensor-data QoS) at the laser's rate, none during the laser's
+  dropouts;
+- `collision` (std_msgs/String, JSON {robot, time, x, y, obstacle, robot_at_fault}), once per
+  contact.
+With several robots, or robot_namespaces "always", these live under /<robot name>/ and the
+robot frames are prefixed "<name>/". Every robot's odometry is in the one world frame
+`odom_frame`.
+
+Transforms:
+- /tf (tf2_msgs/TFMessage): odom_frame -> base_frame of every robot, with each odometry (the
+  same stamp and pose);
+- /tf_static (transient local): base_frame -> laser_frame from the world's laser mount, none
+  when the two frames are one;
+- in a world with a `localization:` block, map_frame -> each robot's odometry frame, the
+  correction of sim_node.localization at its rate and delay. The odometry frame is then
+  "<name>/" + odom_frame with a prefix.
+
+The node publishes `/clock` (rosgraph_msgs/Clock) when publish_clock is set. `obstacles`
+(MarkerArray, latched) shows the world; with moving circles it is republished at the laser's
+rate. In a world with moving circles their true states go on `~/obstacle_states`
+(std_msgs/String, JSON {time, obstacles: [{id, x, y, vx, vy, radius}]}) at the laser's rate. They
+are for evaluation: a controller must never read them. `~/reset` (std_srvs/Empty) puts the world
+back to its start and sim time back to 0. The engine applies the world's dynamics (command
+latency, motor lag, odometry noise) to the commands as they arrive, as in a ROS-free run.
 
 Timing: real_time_factor > 0 steps the engine at step_rate in sim time, real_time_factor sim
-seconds per wall second. real_time_factor 0 is lockstep: after publishing the odometry of a step
-the node waits until every robot's cmd_vel arrived (its answer), then steps at once; after
-lockstep_timeout wall seconds without an answer it steps anyway with the last commands, and
-waits no more for a robot that did not answer while its last command was a stop, until it
-answers again (a controller without a goal sends nothing: one idle robot must not hold a fleet
-to a step per lockstep_timeout); a robot told to move is always waited for, so a slow
-controller holds the loop rather than fall behind it. When no robot is waited for (every
-controller idle, or none), the world runs at real time, a step per dt of wall time; a robot's
-first answer after that does not step (it may answer an older odometry), its next one does. Pair
-it with a controller that answers every odometry message (control_frequency 0).
+seconds per wall second. real_time_factor 0 is lockstep:
+- After publishing the odometry of a step the node waits until every robot's cmd_vel (its
+  answer) arrived, then steps at once.
+- After lockstep_timeout wall seconds without an answer it steps anyway with the last commands.
+  It then waits no more for a robot that did not answer while its last command was a stop, until
+  it answers again. A controller without a goal sends nothing: one idle robot must not hold a
+  fleet to a step per lockstep_timeout.
+- A robot told to move is always waited for: a slow controller holds the loop rather than fall
+  behind it.
+- When no robot is waited for (every controller idle, or none), the world runs at real time, a
+  step per dt of wall time. A robot's first answer after that does not step (it may answer an
+  older odometry); its next one does.
+Pair it with a controller that answers every odometry message (control_frequency 0).
 Each robot's odometry and scan messages are built once and refilled at every step (rclpy
 serializes a message when it is published).
 """
@@ -45,7 +58,6 @@ import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -337,9 +349,18 @@ class SimulatorNode(Node):
             ports = _RobotPorts(
                 name=spec.name,
                 prefix=prefix,
-                odom=self._publisher(Odometry, f"{prefix}odom", _RELIABLE),
-                scan=self._publisher(LaserScan, f"{prefix}scan", qos_profile_sensor_data),
-                collision=self._publisher(String, f"{prefix}collision", _RELIABLE),
+                odom=self.create_publisher(
+                    Odometry, f"{prefix}odom", _RELIABLE, event_callbacks=PUBLISHER_EVENTS
+                ),
+                scan=self.create_publisher(
+                    LaserScan,
+                    f"{prefix}scan",
+                    qos_profile_sensor_data,
+                    event_callbacks=PUBLISHER_EVENTS,
+                ),
+                collision=self.create_publisher(
+                    String, f"{prefix}collision", _RELIABLE, event_callbacks=PUBLISHER_EVENTS
+                ),
                 odometry=odometry_message(pose, velocity, start, robot_odom, prefix + base_frame),
                 odom_frame=robot_odom,
             )
@@ -362,22 +383,25 @@ class SimulatorNode(Node):
             _RELIABLE,
         )
 
-    def _publisher(self, kind: Any, topic: str, qos: QoSProfile) -> Publisher:
-        return self.create_publisher(kind, topic, qos, event_callbacks=PUBLISHER_EVENTS)
-
     def _open_clock_and_transforms(self) -> None:
         """/clock (with publish_clock), /tf, and /tf_static with every robot's laser mount."""
         self._clock_pub = (
-            self._publisher(ClockMessage, "/clock", _RELIABLE)
+            self.create_publisher(
+                ClockMessage, "/clock", _RELIABLE, event_callbacks=PUBLISHER_EVENTS
+            )
             if self._values["publish_clock"]
             else None
         )
         self._clock_message = ClockMessage()
-        self._tf_pub = self._publisher(TFMessage, "/tf", TF_QOS)
+        self._tf_pub = self.create_publisher(
+            TFMessage, "/tf", TF_QOS, event_callbacks=PUBLISHER_EVENTS
+        )
         self._tf_frames = [
             (ports.odom_frame, ports.odometry.child_frame_id) for ports in self._robots.values()
         ]
-        self._tf_static_pub = self._publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
+        self._tf_static_pub = self.create_publisher(
+            TFMessage, "/tf_static", TF_STATIC_QOS, event_callbacks=PUBLISHER_EVENTS
+        )
         base_frame, laser_frame = str(self._values["base_frame"]), str(self._values["laser_frame"])
         if laser_frame != base_frame:
             start, mount = seconds_to_time(0.0), self._world.laser.mount
@@ -394,9 +418,13 @@ class SimulatorNode(Node):
 
     def _open_world_views(self) -> None:
         """The obstacle markers (latched), the moving obstacles' states and ~/reset."""
-        self._markers_pub = self._publisher(MarkerArray, "obstacles", _LATCHED)
+        self._markers_pub = self.create_publisher(
+            MarkerArray, "obstacles", _LATCHED, event_callbacks=PUBLISHER_EVENTS
+        )
         self._states_pub = (
-            self._publisher(String, "~/obstacle_states", _RELIABLE)
+            self.create_publisher(
+                String, "~/obstacle_states", _RELIABLE, event_callbacks=PUBLISHER_EVENTS
+            )
             if self._world.moving_circles
             else None
         )
@@ -478,10 +506,10 @@ class SimulatorNode(Node):
     def _publish_state(self) -> None:
         """Publish /clock, then every robot's odometry, then their scans (when due).
 
-        The scan after the odometry of its instant, as a laser driver publishes at the end of
-        its sweep: a controller answers the odometry with what it knows, and works out the scan
-        while the simulator steps (in lockstep the two overlap). Every odometry goes out before
-        the first scan is cast, so that no robot's answer waits for the others' lasers."""
+        The scan comes after the odometry of its instant, as a laser driver publishes at the end
+        of its sweep. A controller answers the odometry with what it knows, and works out the
+        scan while the simulator steps (in lockstep the two overlap). Every odometry goes out
+        before the first scan is cast, so that no robot's answer waits for the others' lasers."""
         now = self._engine.time
         if self._clock_pub is not None:
             stamp = seconds_to_time(now)

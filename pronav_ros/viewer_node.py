@@ -18,10 +18,10 @@ served by foxglove-sdk's WebSocket server (subprotocol `foxglove.sdk.v1`) on ws:
   pronav_controller/diagnostics  JSON             {name, level, message, values}
   obstacles                      SceneUpdate      the simulator's world
 A message that cannot be converted is not served, its cause logged once (throttled).
-A live server keeps nothing for clients that come later, so the last message of the latched
-topics (the controller's state, the simulator's world, each published once; for /tf_static every
-transform heard, one per child frame) is logged again every RELOG_PERIOD seconds.
-Open Foxglove, "Open connection", Foxglove WebSocket, ws://127.0.0.1:8765, and import the layout
+A live server keeps nothing for clients that come later. The last message of each latched topic is
+thus logged again every RELOG_PERIOD seconds: the controller's state and the simulator's world,
+each published once, and for /tf_static every transform heard, one per child frame. Open Foxglove,
+"Open connection", Foxglove WebSocket, ws://127.0.0.1:8765, and import the layout
 config/foxglove_layout.json (docs/views.md).
 """
 

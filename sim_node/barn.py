@@ -1,9 +1,9 @@
 """The 300 static BARN worlds (Perille et al. 2020) as simulator Worlds, with reference and score.
 
 The data lives in `worlds/barn/` (see its README for source, licence and conversion). The task
-follows the BARN Challenge: start (-2.25, 3.0, pi/2), goal (-2.25, 13.0), success within 1.0 m
-in 100 s, a disc robot of radius 0.25 m with v <= 2 m/s and |w| <= 3 rad/s, a 270 deg
-1081-beam 10 m laser at 40 Hz; every cylinder is a circle of radius 0.075 m.
+follows the BARN Challenge: start (-2.25, 3.0, pi/2), goal (-2.25, 13.0), success within 1.0 m in
+100 s. The robot is a disc of radius 0.25 m with v <= 2 m/s and |w| <= 3 rad/s, its laser a 270 deg
+1081-beam 10 m laser at 40 Hz. Every cylinder is a circle of radius 0.075 m.
 """
 
 from __future__ import annotations

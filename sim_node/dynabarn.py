@@ -1,9 +1,9 @@
 """The 60 DynaBARN worlds (Nair, Xiao et al. 2022) of moving cylinders as simulator Worlds.
 
-The data lives in `worlds/dynabarn/` (see its README for source, licence and conversion). The
-task: start (11, 0, 3.14), goal (-9, 0), success within 1.0 m in 100 s, OT = 10 s; three walls
-(polygons); every obstacle a circle of radius 0.5 m looping through its keyframes in straight
-lines; robot and laser as BARN's (sim_node.barn). Score: BARN's with OT = 10 s.
+The data lives in `worlds/dynabarn/` (see its README for source, licence and conversion). The task:
+start (11, 0, 3.14), goal (-9, 0), success within 1.0 m in 100 s, OT = 10 s. Three walls are
+polygons. Every obstacle is a circle of radius 0.5 m looping through its keyframes in straight
+lines. Robot and laser are BARN's (sim_node.barn). Score: BARN's with OT = 10 s.
 """
 
 from __future__ import annotations

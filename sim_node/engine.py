@@ -1,35 +1,38 @@
 """The simulator engine: disc unicycles moved exactly, collisions found, laser scans cast.
 
-Each step applies every robot's command within the limits: |v| <= v_max, |w| <= w_max, and the
-velocity moves toward the command by at most a_max dt and alpha_max dt; the resulting (v, w) is
-held over the step and integrated exactly along its arc (unicycle (1)). The swept disc is checked
-in closed form (sweep.py) against circles, polygon edges and vertices and the other robots; at the
-first contact the robot stops there and a CollisionEvent is reported (once per contact: pushing on
-into an obstacle already touched is blocked without a new event; moving away is free).
-Robots move one after the other in world order, each against the others' current positions.
-A robot missing from the commands of a step is commanded to stop.
+Each step applies every robot's command within the limits: |v| <= v_max, |w| <= w_max. The velocity
+moves toward the command by at most a_max dt and alpha_max dt. The resulting (v, w) is held over
+the step and integrated exactly along its arc (unicycle (1)). The swept disc is checked in closed
+form (sweep.py) against circles, polygon edges and vertices and the other robots. At the first
+contact the robot stops there and a CollisionEvent is reported. That is once per contact: pushing
+on into an obstacle already touched is blocked without a new event; moving away is free. Robots
+move one after the other in world order, each against the others' current positions. A robot
+missing from the commands of a step is commanded to stop.
 
 Moving circles (sim_node.motion) are exact functions of sim time. Within a step each is cut into
-pieces of constant velocity (where its keyframe segment changes, or it jumps back in a loop);
-the contact of the robot's disc with a piece is closed-form when the relative motion is linear
-(robot at rest or w = 0) and found by conservative advancement to 1e-9 m on an arc
-(sweep.moving_point_contact_times), so that the first contact is never skipped. Whoever moves
-into whom, a contact is a collision; `robot_at_fault` says whether the robot's velocity had a
-component toward the obstacle then. The robot stops at the contact; the obstacle is no rigid body
-and may pass over it (a robot at rest is still checked against the other moving circles).
+pieces of constant velocity: where its keyframe segment changes, or where it jumps back in a loop.
+The contact of the robot's disc with a piece is closed-form when the relative motion is linear
+(robot at rest or w = 0). On an arc it is found by conservative advancement to 1e-9 m
+(sweep.moving_point_contact_times), so that the first contact is never skipped. Whoever moves into
+whom, a contact is a collision; `robot_at_fault` says whether the robot's velocity had a component
+toward the obstacle then. The robot stops at the contact; the obstacle is no rigid body and may
+pass over it (a robot at rest is still checked against the other moving circles).
 
-Dynamics (world.dynamics, all 0 = the above exactly): command_latency delays each command (a
-queue; a command that takes effect inside a step splits the step there); response_time tau
-makes v and w follow the delayed command through a first-order lag on top of the acceleration
-limits, per piece of length h: v += clip((v_cmd - v)(1 - exp(-h / tau)), -a_max h, a_max h),
-held over the piece; odometry_noise adds seeded Gaussian noise (one draw per step) to the
-reported twist, and odometry_drift scales it and turns it by a heading error per metre driven
-(a deterministic drift); the odometry pose (`odometry`) integrates the reported twist along each
-piece the robot drove. The true pose (`pose`) is used for contacts and the laser.
+Dynamics (world.dynamics, all 0 = the above exactly):
+- command_latency delays each command (a queue). A command that takes effect inside a step
+  splits the step there.
+- response_time tau makes v and w follow the delayed command through a first-order lag, on top
+  of the acceleration limits. Per piece of length h:
+  v += clip((v_cmd - v)(1 - exp(-h / tau)), -a_max h, a_max h), held over the piece.
+- odometry_noise adds seeded Gaussian noise (one draw per step) to the reported twist.
+- odometry_drift scales the reported twist and turns it by a heading error per metre driven
+  (a deterministic drift).
+- The odometry pose (`odometry`) integrates the reported twist along each piece the robot
+  drove. The true pose (`pose`) is used for contacts and the laser.
 
-The laser sits at the world's laser mount: beams start there and, for a laser mounted upside
-down, beam angle a looks along heading - a (`laser_scan`, what its driver reports); `scan` gives
-the same returns as an upright scan at the mount's planar pose, what a navigator reads.
+The laser sits at the world's laser mount: beams start there. For a laser mounted upside down, beam
+angle a looks along heading - a (`laser_scan`, what its driver reports). `scan` gives the same
+returns as an upright scan at the mount's planar pose, what a navigator reads.
 """
 
 from __future__ import annotations
@@ -123,10 +126,10 @@ class _RobotState:
 
 @dataclass(frozen=True)
 class _Surroundings:
-    """Obstacles around one robot: circles (the world's static ones, the other robots' discs,
-    then the moving circles where they are now; the sweep uses the first `swept` of them) and
-    distances from the robot centre to each circle's boundary and to each polygon edge;
-    nearest is the smallest of them (inf if there is nothing)."""
+    """Obstacles around one robot, and their distances. The circles are the world's static ones,
+    the other robots' discs, then the moving circles where they are now; the sweep uses the
+    first `swept` of them. The distances run from the robot centre to each circle's boundary and
+    to each polygon edge. nearest is the smallest of them (inf if there is nothing)."""
 
     circles: FloatArray
     other_robots: list[str]
@@ -614,11 +617,10 @@ class Engine:
     def _first_moving_contact(self, state: _RobotState, motion: Motion, start: float) -> _Contact:
         """The first contact with a moving circle in [start, start + motion.duration].
 
-        At the start, a touching circle (gap <= CONTACT_TOLERANCE) is a contact at once when
-        the robot moves toward its centre (blocked, as by a still obstacle), or when it is new
-        (not yet reported) and closing in or overlapping; touching ones are left out of the
-        sweep. The others are cut into pieces of constant velocity (piece_windows) and swept.
-        """
+        At the start, a touching circle (gap <= CONTACT_TOLERANCE) is a contact at once in two
+        cases. The robot moves toward its centre (blocked, as by a still obstacle). Or it is new
+        (not yet reported) and closing in or overlapping. Touching ones are left out of the
+        sweep. The others are cut into pieces of constant velocity (piece_windows) and swept."""
         tracks = self._tracks
         positions, velocities = tracks.state(start)
         reach = self._moving_radii + motion.radius
@@ -711,9 +713,10 @@ class Engine:
 
     # ------------------------------------------------------------------ sensing
     def laser_scan(self, name: str = DEFAULT_ROBOT_NAME) -> Scan:
-        """A laser scan from the robot's current pose as the laser reports it (REP-117 values,
-        laser frame: beam i at the laser's angle_min + i angle_increment, mirrored in the robot
-        frame when the laser is upside down; mount left at the origin, /tf_static says it).
+        """A laser scan from the robot's current pose as the laser reports it: REP-117 values in
+        the laser frame. Beam i is at the laser's angle_min + i angle_increment, mirrored in the
+        robot frame when the laser is upside down. The mount is left at the origin: /tf_static says
+        it.
 
         Every obstacle is where it is at the scan's instant; with laser.sweep_time > 0 each beam
         is taken at its own instant of the sweep (swept_ranges). Each call draws new noise."""

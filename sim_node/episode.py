@@ -1,25 +1,24 @@
 """One closed-loop run of controllers in the engine, ROS-free: the benchmarks' and bags' unit.
 
-The controllers run every 1 / control_rate seconds of sim time. A new scan is cast whenever a
-laser period (1 / laser.rate) has elapsed since the last one, at a control instant, unless the
-laser is in one of its dropouts; a controller always sees its robot's newest scan (None before
-the first); a new scan goes to the controller's `observe_scan` first, taken where the robot is at
-that instant, as the controller node passes it on arrival. A controller is given the robot's
-odometry (pose and twist as the robot reports them: with the world's odometry noise and drift,
-drifting from the truth) and the goal where it is at that instant (goals may move). In a world
-with a `localization:` block the goal is given in map and the controller gets it in odom,
-through the latest correction map -> odom released (sim_node.localization; before the first,
-odom is map: they coincide at the start), as a controller node transforms it through TF.
+The controllers run every 1 / control_rate seconds of sim time. A new scan is cast at a control
+instant whenever a laser period (1 / laser.rate) has elapsed since the last one, unless the laser
+is in one of its dropouts. A controller always sees its robot's newest scan (None before the
+first). A new scan goes to the controller's `observe_scan` first, taken where the robot is at that
+instant, as the controller node passes it on arrival. A controller is given the robot's odometry
+(pose and twist as the robot reports them: with the world's odometry noise and drift, drifting from
+the truth) and the goal where it is at that instant (goals may move). In a world with a
+`localization:` block the goal is given in map. The controller gets it in odom, as a controller
+node transforms it through TF: through the latest correction map -> odom released
+(sim_node.localization). Before the first, odom is map: they coincide at the start.
 
-Which robots are driven: a single controller drives one robot (`robot`, default the first), the
-others stand still; a mapping name -> controller drives the robots it names; a factory
-(RobotSpec -> Controller) drives every robot of the world that has a goal, each with its own
-controller. Before each control step a driven robot ends with success when its true centre is
-within goal_tolerance of its goal (where the goal is then), its true heading within
-goal_yaw_tolerance of the goal's yaw if the goal has one, and with timeout when the sim time
-reaches the world's timeout; a collision ends it at once. A robot that has ended stops (zero
-command) and stays in the world, an obstacle for the others. The run ends when every driven
-robot has ended.
+Which robots are driven: a single controller drives one robot (`robot`, default the first), and the
+others stand still. A mapping name -> controller drives the robots it names. A factory (RobotSpec
+-> Controller) drives every robot of the world that has a goal, each with its own controller.
+Before each control step a driven robot ends with success when its true centre is within
+goal_tolerance of its goal (where the goal is then). If the goal has a yaw, its true heading must
+be within goal_yaw_tolerance of it too. It ends with timeout when the sim time reaches the world's
+timeout. A collision ends it at once. A robot that has ended stops (zero command) and stays in the
+world, an obstacle for the others. The run ends when every driven robot has ended.
 """
 
 from __future__ import annotations
@@ -65,10 +64,12 @@ class Trajectory:
 class RobotResult:
     """Outcome and measures of one driven robot.
 
-    success: reached goal_tolerance (and the goal's heading) with no collision before the
-    timeout; time: sim time at its end (s); path_length: length driven (m); min_clearance:
-    smallest distance from the disc edge to an obstacle over the control instants (m);
-    mean_abs_w: mean |w| over control steps (rad/s).
+    - success: reached goal_tolerance (and the goal's heading) with no collision before the
+      timeout;
+    - time: sim time at its end (s); path_length: length driven (m);
+    - min_clearance: smallest distance from the disc edge to an obstacle over the control
+      instants (m);
+    - mean_abs_w: mean |w| over control steps (rad/s).
     """
 
     robot: str

@@ -1,10 +1,10 @@
 """Performance figures of the engine, called by `pronav bench --perf` (a benchmark, not a test).
 
-measure_engine_step: wall time of one engine step plus one laser scan (what the simulator node
-does per laser period) in a seeded clutter of circles, or among seeded moving circles
-(moving_world); measure_paper_realtime_factor: sim time
-over wall time of ROS-free closed-loop runs of the paper's Section 7 worlds, for the simulator
-alone and with the controller in the loop.
+- measure_engine_step: wall time of one engine step plus one laser scan (what the simulator
+  node does per laser period). In a seeded clutter of circles, or among seeded moving circles
+  (moving_world).
+- measure_paper_realtime_factor: sim time over wall time of ROS-free closed-loop runs of the
+  paper's Section 7 worlds, for the simulator alone and with the controller in the loop.
 """
 
 from __future__ import annotations
@@ -70,8 +70,9 @@ def clutter_world(
 
 def moving_world(beams: int = 1081, circles: int = 25, seed: int = 0) -> World:
     """`circles` seeded moving circles (radius 0.2-0.5 m, 0.5-1.9 m/s, looping) about the ring
-    the robot drives, none crossing it: half go back and forth along a ray between 4.5 m and
-    12 m from the origin, half round a 12-gon of radius 5-12 m; a 270 deg laser of `beams`."""
+    the robot drives, none crossing it. Half go back and forth along a ray between 4.5 m and 12
+    m from the origin, half round a 12-gon of radius 5-12 m. The laser spans 270 deg with
+    `beams` beams."""
     rng = np.random.default_rng(seed)
     moving = []
     for index in range(circles):
@@ -135,10 +136,10 @@ def default_controller(world: World) -> Controller:
 
 @dataclass(frozen=True)
 class RealtimeFactors:
-    """Sim time over wall time of the paper runs: of the simulator alone (the engine and the
-    episode loop replaying the controller's recorded commands) and of the closed loop; the *_cpu
-    figures divide by this process's CPU time instead, which other load on the machine does not
-    inflate."""
+    """Sim time over wall time of the paper runs: of the simulator alone and of the closed loop.
+    The simulator alone is the engine and the episode loop replaying the controller's recorded
+    commands. The *_cpu figures divide by this process's CPU time instead, which other load on
+    the machine does not inflate."""
 
     simulator: float
     simulator_cpu: float

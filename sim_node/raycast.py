@@ -2,9 +2,9 @@
 
 A fan is `beams` rays from `origin` at world angles angle_min + i * angle_increment. Each function
 returns, per beam, the distance to the nearest intersection not farther than max_range, or +inf.
-Circles are culled by distance and, when many are near, by angle: a beam outside the tangent cone
-of a circle (bearing -+ asin(r / d), as in the paper's (45)(46)) cannot hit it, so only the
-(beam, circle) pairs inside each cone are intersected. The result is exact either way, the work
+Circles are culled by distance and, when many are near, by angle. A beam outside the tangent cone
+of a circle (bearing -+ asin(r / d), as in the paper's (45)(46)) cannot hit it. Only the (beam,
+circle) pairs inside each cone are intersected. The result is exact either way, the work
 proportional to the pairs.
 """
 
@@ -163,9 +163,9 @@ def cast_rays(
     max_range: float,
 ) -> FloatArray:
     """Range along each ray i, from its own origin (b, 2) at its own world angle (b,), to the
-    nearest of the circles (n, 3, the same for every ray), of the ray's own circles
-    beam_circles[i] (b, k, 3; None for none) and of the segments starts -> ends (m, 2); +inf if
-    none within max_range.
+    nearest obstacle. The obstacles are the circles (n, 3, the same for every ray), the ray's own
+    circles beam_circles[i] (b, k, 3; None for none) and the segments starts -> ends (m, 2). +inf
+    if none is within max_range.
 
     Every (ray, obstacle) pair is intersected (the beams of a laser sweeping while it moves);
     circles and segments farther than max_range from every origin are left out first.

@@ -1,13 +1,13 @@
 """Exact first contact of a disc moving along a unicycle arc with circles and segments.
 
 Over one step the unicycle (1) with constant (v, w) moves its centre, in the robot's start frame,
-by d(s) = (sin s, 1 - cos s) / kappa after the signed arc length l = v t, where kappa = w / v is
-the curvature and s = kappa l the turn. With the half-angle substitution u = 2 tan(s / 2) / kappa
-(u -> l as kappa -> 0), contact with a point feature (a circle grown by the robot radius, or a
-polygon vertex) and with the offset lines of a polygon edge are quadratics in u, solved in a
-cancellation-free form; l = 2 atan(kappa u / 2) / kappa. The same formulas cover the straight
-line (kappa = 0) and every curvature without a switch. Features are in world coordinates; a sweep
-must turn less than pi (the engine sweeps at most pi / 2 at a time).
+by d(s) = (sin s, 1 - cos s) / kappa. Here l = v t is the signed arc length, kappa = w / v the
+curvature and s = kappa l the turn. The half-angle substitution is u = 2 tan(s / 2) / kappa (u -> l
+as kappa -> 0). Contact with a point feature (a circle grown by the robot radius, or a polygon
+vertex) is then a quadratic in u, and so is contact with the offset lines of a polygon edge. Each
+is solved in a cancellation-free form; l = 2 atan(kappa u / 2) / kappa. The same formulas cover the
+straight line (kappa = 0) and every curvature without a switch. Features are in world coordinates;
+a sweep must turn less than pi (the engine sweeps at most pi / 2 at a time).
 """
 
 from __future__ import annotations

@@ -23,10 +23,10 @@ One YAML schema serves the node and the command line (every key optional, defaul
 
 A goal may move with the same keys as a circle: {x, y, velocity: [vx, vy]} or
 {keyframes: [[t, x, y], ...], loop: false} (sim_node.motion). Obstacle keys have no defaults.
-A world without `robot` and `robots` has one robot named "robot" at the origin. An unknown key,
-a wrong type, a value out of range, a laser mount that tilts the scan plane or a robot whose
-disc overlaps an obstacle or another robot at t = 0 raises WorldFileError naming the file, the
-key and the value.
+A world without `robot` and `robots` has one robot named "robot" at the origin. WorldFileError
+names the file, the key and the value of what is refused: an unknown key, a wrong type, a value out
+of range, a laser mount that tilts the scan plane. A robot whose disc overlaps an obstacle or
+another robot at t = 0 is refused too.
 """
 
 from __future__ import annotations
@@ -193,13 +193,16 @@ class Limits:
 class Dynamics:
     """How the robot's base answers (all 0: at once and exactly, the ideal unicycle).
 
-    command_latency (s): a command takes effect this long after it was sent; response_time (s):
-    time constant of the first-order lag of v and w toward the command, on top of the
-    acceleration limits; odometry_noise_v (m/s), odometry_noise_w (rad/s): standard deviations of
-    the Gaussian noise on the reported twist, whose integral is the odometry pose.
-    odometry_drift_v, odometry_drift_w: relative errors of the reported speeds (v reported as
-    (1 + odometry_drift_v) v); odometry_drift_yaw: rad of heading the odometry gains per metre
-    driven (a wheel radius off on one side). Noise adds to the drifting twist.
+    - command_latency (s): a command takes effect this long after it was sent.
+    - response_time (s): time constant of the first-order lag of v and w toward the command,
+      on top of the acceleration limits.
+    - odometry_noise_v (m/s), odometry_noise_w (rad/s): standard deviations of the Gaussian
+      noise on the reported twist, whose integral is the odometry pose.
+    - odometry_drift_v, odometry_drift_w: relative errors of the reported speeds (v reported as
+      (1 + odometry_drift_v) v).
+    - odometry_drift_yaw: rad of heading the odometry gains per metre driven (a wheel radius off
+      on one side).
+    Noise adds to the drifting twist.
     """
 
     command_latency: float = 0.0
@@ -273,10 +276,10 @@ class World:
         raise KeyError(f"{self.source}: no robot named {name!r}")
 
     def robot_limits(self, spec: RobotSpec | None = None) -> RobotLimits:
-        """What a controller of robot `spec` (default the first) is built with: the world's
-        limits, the robot's radius, the goal tolerance (and goal_yaw_tolerance if its goal has a
-        yaw, else pi: position only) and the base's delay, its latency plus its lag's time
-        constant (what an owner measures from a command to the answer)."""
+        """What a controller of robot `spec` (default the first) is built with. The world's
+        limits, the robot's radius and the goal tolerance. goal_yaw_tolerance if its goal has a
+        yaw, else pi (position only). The base's delay: its latency plus its lag's time
+        constant, what an owner measures from a command to the answer."""
         limits, dynamics = self.limits, self.dynamics
         spec = spec or self.robot()
         headed = spec.goal is not None and spec.goal.yaw is not None

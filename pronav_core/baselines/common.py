@@ -40,7 +40,7 @@ def require(
 @dataclass(frozen=True)
 class RobotLimits:
     """The robot a controller is built for: speed and acceleration limits, radius, tolerances
-    (position, and heading where a goal has one), and its base's delay (s) from a command to
+    (position, and heading where a goal has one). Also its base's delay (s) from a command to
     its answer, the lag included (0: at once), which a controller that predicts may use."""
 
     v_max: float = 1.0

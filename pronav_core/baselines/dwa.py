@@ -5,19 +5,20 @@ Search space (Section 4 of the DWA paper), for the measured velocity (v_c, w_c):
   when v = 0), driven for one window interval;
 - dynamic window V_d: v in [v_c - a dt, v_c + a dt], w in [w_c - alpha dt, w_c + alpha dt],
   intersected with V_s = [0, v_max] x [-w_max, w_max];
-- admissible velocities V_a: v <= sqrt(2 dist(v, w) a) and |w| <= sqrt(2 dist(v, w) alpha),
-  dist(v, w) the arc length to the first scan point the disc meets along the arc (exact for a
-  disc, `arc_distances`); here the
-  braking distance also counts the distance driven during one reaction time (the control
-  period), v t_r + v^2 / (2 a) <= dist, so that the robot can still stop after the next command.
+- admissible velocities V_a: v <= sqrt(2 dist(v, w) a) and |w| <= sqrt(2 dist(v, w) alpha).
+  dist(v, w) is the arc length to the first scan point the disc meets along the arc (exact for
+  a disc, `arc_distances`). Here the braking distance also counts the distance driven during
+  one reaction time (the control period): v t_r + v^2 / (2 a) <= dist. The robot can thus
+  still stop after the next command.
 Moving candidates (v > 0) are preferred; standing still or turning in place is the recovery
 when none is admissible, as in ROS's DWA local planner.
 Objective over V_d and V_a: G = alpha_h heading + beta dist + gamma velocity, each term in [0, 1]:
-heading = 1 - |angle to the goal| / pi at the pose reached after the interval and a full brake
-(as Fox et al.), dist = min(dist', clearance_cap) / clearance_cap with dist' measured for the
-disc inflated by `safety_margin` (admissibility uses the smaller `collision_margin`, and never
-more than the present clearance, so that a robot inside the margin can drive out),
-velocity = v / v_max.
+- heading = 1 - |angle to the goal| / pi at the pose reached after the interval and a full
+  brake (as Fox et al.);
+- dist = min(dist', clearance_cap) / clearance_cap, with dist' measured for the disc inflated
+  by `safety_margin`. Admissibility uses the smaller `collision_margin`, and never more than
+  the present clearance, so that a robot inside the margin can drive out;
+- velocity = v / v_max.
 Recovery: turn in place at w_max, toward the goal first, then keeping that direction until a
 moving candidate is admissible again.
 """
@@ -83,13 +84,12 @@ def arc_distances(
     """dist(v, w): arc length the disc drives along each circular arc before it meets a point.
 
     v, w: (n,) candidate velocities (v >= 0); points (m, 2) in the robot frame (x forward);
-    radius: the disc's (inflated) radius. Exact for a disc: on an arc of radius R about
-    c = (0, 1/k), k = w / v, the centre is within `radius` of a point p at distance rho from c
-    while its angle about c is within arccos((R^2 + rho^2 - radius^2) / (2 R rho)) of p's; the
-    distance is R times the angle turned until that zone begins (0 when the disc overlaps p
-    now). Straight lines (|k| tiny) use x - sqrt(radius^2 - y^2). Distances are capped at
-    `cap`; a turn in place (v = 0) drives nowhere and gets `cap`.
-    """
+    radius: the disc's (inflated) radius. Exact for a disc. On an arc of radius R about c = (0,
+    1/k), k = w / v, the centre passes within `radius` of a point p at distance rho from c. It
+    does so while its angle about c is within arccos((R^2 + rho^2 - radius^2) / (2 R rho)) of
+    p's. The distance is R times the angle turned until that zone begins (0 when the disc
+    overlaps p now). Straight lines (|k| tiny) use x - sqrt(radius^2 - y^2). Distances are
+    capped at `cap`; a turn in place (v = 0) drives nowhere and gets `cap`."""
     n = v.shape[0]
     dist = np.full(n, cap)
     if points.shape[0] == 0:

@@ -1,12 +1,12 @@
 """Artificial potential field (Khatib 1986) on the laser scan, as a unicycle controller.
 
-Force in the robot frame: an attractive unit pull toward the goal, plus a repulsion from every
-scan point closer than `influence` to the disc's edge, of magnitude
-gain * (1/d - 1/influence) / d^2 (the gradient of Khatib's FIRAS potential), away from the point,
-integrated over the beams' angle (each weighted by the angular step it covers), so the
-scan's resolution does not change it. The robot steers to the force's
-direction (w = k * angle) with v = v_max * cos(angle) reduced by the clearance. The field has
-the local minima the paper's Fig. 11 points out; that is the point of the baseline.
+Force in the robot frame: an attractive unit pull toward the goal, plus a repulsion from every scan
+point closer than `influence` to the disc's edge. The repulsion has magnitude gain * (1/d -
+1/influence) / d^2 (the gradient of Khatib's FIRAS potential), away from the point. It is
+integrated over the beams' angle, each beam weighted by the angular step it covers, so the scan's
+resolution does not change it. The robot steers to the force's direction (w = k * angle) with v =
+v_max * cos(angle) reduced by the clearance. The field has the local minima the paper's Fig. 11
+points out; that is the point of the baseline.
 """
 
 from __future__ import annotations

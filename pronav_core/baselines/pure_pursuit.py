@@ -1,9 +1,9 @@
 """Pure pursuit with stop: the law (19) with N = 1, a = 0, and an emergency stop.
 
-The robot turns in place while its heading is far from the LOS angle sigma (2), then drives
-along the LOS (w = k (sigma - theta) holds theta = sigma), slowing near the goal, and stops
-before a scanned obstacle in its corridor. It never goes around anything: what a user gets from
-the simplest goal follower with a bumper.
+The robot turns in place while its heading is far from the LOS angle sigma (2). It then drives
+along the LOS (w = k (sigma - theta) holds theta = sigma), slowing near the goal. It stops before a
+scanned obstacle in its corridor. It never goes around anything: what a user gets from the simplest
+goal follower with a bumper.
 """
 
 from __future__ import annotations

@@ -6,9 +6,9 @@ Frame: the goal-centred polar frame of the paper. r is the robot-goal range and 
 (unwrapped) angle of the LOS from the robot to the goal, so the robot sits at
 goal - r (cos sigma, sin sigma). The start is (r0, sigma0); the law (19) is assumed to hold at
 the start, theta0 = N sigma0 + a (35). With M = N - 1 and x = M sigma + a = theta - sigma (43),
-(44) reads alpha x' = -sin x with alpha = r / (M v) > 0: x runs monotonically from x0 to the
-stable equilibrium 2 pi n of its basin ((2n - 1) pi, (2n + 1) pi) and never reaches it before
-the goal. Everything broadcasts over numpy arrays of sigma0, N and a.
+(44) reads alpha x' = -sin x with alpha = r / (M v) > 0. x runs monotonically from x0 to the stable
+equilibrium 2 pi n of its basin ((2n - 1) pi, (2n + 1) pi). It never reaches it before the goal.
+Everything broadcasts over numpy arrays of sigma0, N and a.
 """
 
 from __future__ import annotations
@@ -199,11 +199,10 @@ def peak_range_ratio(sigma0: ArrayLike, N: ArrayLike, a: ArrayLike) -> FloatArra
 def path_length(r0: ArrayLike, sigma0: ArrayLike, N: ArrayLike, a: ArrayLike) -> FloatArray:
     """Length of the path (42) from the start to the goal; inf where the goal is not reached.
 
-    The arc length ds = r dsigma / |sin x| integrates in closed form. With u0 = |x0 - 2 pi n|,
-    s = sin u0, p = 1 / M and F = 2F1(p/2, 1/2; p/2 + 1; s^2):
-    L = r0 F for u0 <= pi/2, and L = r0 (B(p/2, 1/2) / (M s^p) - F) for u0 > pi/2 (the path first
-    swings out, then comes back). N = 1: L = r0 / cos a (the path behind (28), (29)).
-    """
+    The arc length ds = r dsigma / |sin x| integrates in closed form. Let u0 = |x0 - 2 pi n|, s
+    = sin u0, p = 1 / M and F = 2F1(p/2, 1/2; p/2 + 1; s^2). Then L = r0 F for u0 <= pi/2. For
+    u0 > pi/2 the path first swings out, then comes back: L = r0 (B(p/2, 1/2) / (M s^p) - F). N
+    = 1: L = r0 / cos a (the path behind (28), (29))."""
     M = navigation_offset(N)
     r0_ = np.asarray(r0, dtype=np.float64)
     a_ = np.asarray(a, dtype=np.float64)
@@ -296,10 +295,9 @@ def closed_form_paths(
     Points are robot positions relative to the goal, -r (cos sigma, sin sigma), from the start
     (row 0) to the goal (last row, exactly (0, 0)); rows of candidates that do not reach the goal
     are NaN. Half the samples are evenly spaced in range travelled (r swings out and back when
-    u0 > pi/2) and half evenly spaced in LOS angle, merged in order along the path, so that no
-    segment is long in range or in angle. N = 1: the straight line (a = 0) or the logarithmic
-    spiral of deviated pursuit; N > 1 with x0 = 2 pi n: the straight line.
-    """
+    u0 > pi/2), half evenly spaced in LOS angle. They are merged in order along the path, so
+    that no segment is long in range or in angle. N = 1: the straight line (a = 0) or the
+    logarithmic spiral of deviated pursuit; N > 1 with x0 = 2 pi n: the straight line."""
     if samples < 4:
         raise ValueError(f"samples = {samples} must be >= 4")
     N_, a_ = np.broadcast_arrays(

@@ -2,12 +2,12 @@
 the continuity switch (54).
 
 theta = N sigma + a (19) with sigma the LOS angle robot -> goal; w = N sigma' (23) is its time
-derivative. The law needs theta(t0) = N sigma(t0) + a (35): either (N, a) are chosen so that it
-holds at the start (approach (i)), or the heading is regulated first to the value (38) at the
-point where the law takes over (approach (ii)). At a switch to an intermediary goal G1, (54)
-picks the new deviation so that the heading does not jump. Headings and LOS angles are in the
-plane frame, radians; sigma is unwrapped (the law is not 2 pi periodic in sigma unless N is an
-integer, see (24)). Every function broadcasts over numpy arrays.
+derivative. The law needs theta(t0) = N sigma(t0) + a (35). Either (N, a) are chosen so that it
+holds at the start (approach (i)). Or the heading is regulated first to the value (38) at the point
+where the law takes over (approach (ii)). At a switch to an intermediary goal G1, (54) picks the
+new deviation so that the heading does not jump. Headings and LOS angles are in the plane frame,
+radians; sigma is unwrapped (the law is not 2 pi periodic in sigma unless N is an integer, see
+(24)). Every function broadcasts over numpy arrays.
 """
 
 from __future__ import annotations

@@ -6,9 +6,9 @@ r_GB and LOS angle sigma_GB from the goal is on the path (42) from (r_GR0, sigma
     M ln(r_GB / r_GR0) = ln( sin(M sigma_GB + a) / sin(M sigma_GR0 + a) )        (50)
 
 for a branch sigma_GB + 2 pi k that the LOS angle really sweeps on its way from sigma_GR0 to the
-final LOS angle: x = M sigma + a moves monotonically to its equilibrium and sin x keeps its sign,
-so that is the condition. (50) has other roots (wrong branch, or past the final LOS angle);
-they are discarded.
+final LOS angle. On that way x = M sigma + a moves monotonically to its equilibrium and sin x keeps
+its sign, so that is the condition. (50) has other roots (wrong branch, or past the final LOS
+angle); they are discarded.
 """
 
 from __future__ import annotations

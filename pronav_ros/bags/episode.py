@@ -5,14 +5,17 @@
         result = run_episode(world, writer.wrap(Navigator(config)), on_step=writer.on_step)
         writer.set_outcome({"success": result.success, ...})
 
-Each control step writes, at the step's time (sim time, from 0): /clock; goal_pose when the goal
-changes; scan when a new scan arrived; odom (header stamp = observation time); cmd_vel; the
-controller's state when it changes; its subgoal when it changes; its plan when the state changes
-and at least every `plan_period`; its diagnostics (the values of the step's result, as the node
-publishes them on ~/diagnostics, without a command record), which `pronav replay` compares too. The
-navigator's parameters go to /pronav_controller/parameters (with control_frequency 0: one step per
-odometry message, as the ROS-free loop does), the world file to /pronav_simulator/parameters
-(world_file), so `pronav replay` and `pronav plot` find both as in a live bag.
+Each control step writes, at the step's time (sim time, from 0):
+- /clock; goal_pose when the goal changes; scan when a new scan arrived;
+- odom (header stamp = observation time); cmd_vel;
+- the controller's state and its subgoal, each when it changes;
+- its plan when the state changes and at least every `plan_period`;
+- its diagnostics: the values of the step's result, as the node publishes them on
+  ~/diagnostics, without a command record. `pronav replay` compares them too.
+The navigator's parameters go to /pronav_controller/parameters (with control_frequency 0: one
+step per odometry message, as the ROS-free loop does). The world file goes to
+/pronav_simulator/parameters (world_file). `pronav replay` and `pronav plot` thus find both as
+in a live bag.
 
 Bit for bit. A live controller sees its inputs after the trip through messages: ranges and
 angles as float32, times as integer nanoseconds, the yaw from a quaternion. `wrap(controller)`

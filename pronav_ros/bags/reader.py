@@ -1,10 +1,10 @@
 """Every message of a bag, or a BagError: never a silently short read.
 
 rosbags raises ReaderError on a truncated sqlite3 or MCAP file, but an MCAP file damaged in the
-middle can read back short without a word. read_bag therefore counts what it read, topic by
-topic, against the counts of the bag's own metadata, and turns every failure (missing or broken
-metadata, unreadable storage, a message that does not decode, a count that differs) into a
-BagError naming the bag and the reason.
+middle can read back short without a word. read_bag therefore counts what it read, topic by topic,
+against the counts of the bag's own metadata. Every failure becomes a BagError naming the bag and
+the reason: missing or broken metadata, unreadable storage, a message that does not decode, a count
+that differs.
 """
 
 from __future__ import annotations

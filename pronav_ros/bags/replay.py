@@ -20,21 +20,21 @@ Which inputs a command answered. A recorder receives topics in its own order, no
 the controller did (a lockstep simulator's next scan can reach it before the command that
 answered the previous one). The node therefore publishes with each command, on ~/diagnostics,
 its number, its trigger and the header stamps of the odometry, scan and goal it answered
-(`command_record.record_values`). When the bag holds these records, each recorded cmd_vel
-is paired with its record and fed exactly the inputs it answered: every input up to the named
-ones, in bag order, the one that triggered the step last; then the call that triggered it is
-made (that odometry or goal message, a timer tick, a watchdog check). The record also says
-when the node received the named inputs and when it answered, on its node and steady clocks:
-the replay uses these instants (an input fed before a named one of its topic takes that one's
-receipt), so that staleness is decided on the node's clocks and not on the recorder's, which
-may lag or batch on a busy machine. A command without a record (the zero the node sends at
-shutdown) is the node's own zero.
-Without records (a ROS-free run, whose EpisodeBagWriter writes each step's inputs before its
-command: bag order is cause order, bag time is sim time) inputs are fed in bag order, received
-at their bag time, a scan together with the odometry that follows it (the ROS-free loop works a
-step's scan out at the step's pose before the step), and a recorded command is the last one the
-supervisor gave since the previous cmd_vel; with none, a watchdog check (control timer tick with
-control_frequency > 0) at its time, or else the node's own zero.
+(`command_record.record_values`).
+With these records in the bag, each recorded cmd_vel is paired with its record and fed exactly
+the inputs it answered. Those are every input up to the named ones, in bag order, the one that
+triggered the step last. Then the call that triggered it is made: that odometry or goal
+message, a timer tick, a watchdog check. The record also says when the node received the named
+inputs and when it answered, on its node and steady clocks. The replay uses these instants: an
+input fed before a named one of its topic takes that one's receipt. Staleness is thus decided
+on the node's clocks, not on the recorder's, which may lag or batch on a busy machine. A
+command without a record (the zero the node sends at shutdown) is the node's own zero.
+Without records, bag order is cause order and bag time is sim time: a ROS-free run's
+EpisodeBagWriter writes each step's inputs before its command. Inputs are then fed in bag
+order, received at their bag time. A scan goes together with the odometry that follows it: the
+ROS-free loop works a step's scan out at the step's pose before the step. A recorded command is
+the last one the supervisor gave since the previous cmd_vel. With none, it is a watchdog check
+(control timer tick with control_frequency > 0) at its time, or else the node's own zero.
 The first mismatching commands are listed as a readable diff.
 
 What a replay promises. On any supported library version (requirements.txt's and Ubuntu
@@ -772,11 +772,10 @@ def replay(
     stop_at_mismatch: end at the first command beyond `tolerance` (strict: or value that
     differs), a quick verdict on whether a controller reproduces the bag; the comparison then
     holds the commands up to that one.
-    scans_apart (bags without command records): each scan given on its own as it comes, as a
-    node takes a scan published before the odometry of its instant: placed forward from the
-    previous odometry instead of at the pose of its step, as a ROS-free run observed it (the
-    recorded commands then differ from the replayed ones by that placement).
-    """
+    scans_apart (bags without command records): each scan is given on its own as it comes, as a
+    node takes a scan published before the odometry of its instant. It is placed forward from
+    the previous odometry instead of at the pose of its step, as a ROS-free run observed it. The
+    recorded commands then differ from the replayed ones by that placement."""
     check_replayable(bag)
     player = _Player(bag, make_controller, tolerance, stop_at_mismatch, scans_apart, strict)
     # in force from the start, also if recorded late

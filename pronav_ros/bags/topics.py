@@ -4,10 +4,10 @@ A live run (the recorder node) and a ROS-free run (`pronav run --bag`, EpisodeBa
 the same topics with the same types, so both kinds of bag replay and plot the same way. Topic
 names are absolute (a recorder in a namespace resolves its relative names first).
 
-Parameters are stored as topics too: `<node>/parameters` (std_msgs/String) holds the JSON
-`{"node": "/pronav_controller", "parameters": {name: value, ...}}` with every parameter of that
-node, written when recording starts and again after every change, so a replay uses the values
-the run had at each instant (see PARAMETERS_SUFFIX).
+Parameters are stored as topics too (PARAMETERS_SUFFIX). `<node>/parameters` (std_msgs/String)
+holds the JSON `{"node": "/pronav_controller", "parameters": {name: value, ...}}` with every
+parameter of that node. It is written when recording starts and again after every change, so a
+replay uses the values the run had at each instant.
 """
 
 from __future__ import annotations

@@ -2,14 +2,14 @@
 
 rosbags' Writer keeps an MCAP file readable only after `close()` (footer and summary come last)
 and its context manager aborts, losing the bag, on any exception, KeyboardInterrupt included.
-BagWriter therefore opens and closes explicitly, and splits a recording into parts of
-`split_seconds` (measured on the steady clock while writing): part k is written by a Writer of
-its own, and once closed its `<bag>_<k>.mcap` file moves into the bag directory and the bag's
+BagWriter therefore opens and closes explicitly. It splits a recording into parts of
+`split_seconds`, measured on the steady clock while writing. Part k is written by a Writer of its
+own. Once closed, its `<bag>_<k>.mcap` file moves into the bag directory and the bag's
 `metadata.yaml` is rewritten (atomically) to list every closed part, as rosbag2 lays out a split
-bag. The bag is thus a valid rosbag2 bag after every split: a SIGKILL loses the open part only,
-that is the messages received in the last `split_seconds`, plus the recorder's split check
-period and the time a part takes to close (tens of ms: a kill during a close loses that part
-too). Its unfinished file stays in `<bag>/<bag>_<k>/` and the reader reports it.
+bag. The bag is thus a valid rosbag2 bag after every split. A SIGKILL loses the open part only: the
+messages received in the last `split_seconds`, plus the recorder's split check period and the time
+a part takes to close. A kill during a close loses that part too. Its unfinished file stays in
+`<bag>/<bag>_<k>/` and the reader reports it.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ bring the navigator's compiled kernels, scipy and matplotlib, seconds of start-u
 `pronav demo` or `pronav bag-info` does not need. `pronav --help`, or a command not known, lists
 the subcommands from SUBCOMMANDS and imports none of them.
 
-A user's mistake is one line on stderr and exit status 2, never a traceback: a bad argument
+A user's mistake is one line on stderr and exit status 2, never a traceback. It is a bad argument
 (argparse's error, without the usage), a file that is missing or cannot be written (OSError), or
 one of the errors the subcommand's module lists in USER_ERRORS (a bad world file, bag, ...).
 """

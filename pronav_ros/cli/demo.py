@@ -2,10 +2,10 @@
 
 The three nodes run as separate processes on a private DDS domain (pronav_ros.cli.launcher), in
 lockstep sim time (the simulator's real_time_factor 0, the controller answering every odometry
-message). The demo sends the world's goal on `goal_pose` as RViz's "2D Goal Pose" does
-(PoseStamped in frame odom), waits for REACHED or FAILED on the controller's ~/state, stops
-every node with SIGINT (the controller sends its zero Twist, the recorder closes its bag), prints
-what happened and draws it. With --foxglove the viewer node serves the run to Foxglove
+message). The demo sends the world's goal on `goal_pose` as RViz's "2D Goal Pose" does (PoseStamped
+in frame odom). It waits for REACHED or FAILED on the controller's ~/state. It stops every node
+with SIGINT: the controller sends its zero Twist, the recorder closes its bag. Then it prints what
+happened and draws it. With --foxglove the viewer node serves the run to Foxglove
 (ws://127.0.0.1:PORT, layout config/foxglove_layout.json) and the simulator runs at real time, so
 that the run can be watched. A world of several robots (worlds/two_robots.yaml,
 worlds/fleet10.yaml) runs a namespaced controller per robot instead (pronav_ros.cli.fleet_demo).

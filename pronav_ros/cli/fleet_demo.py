@@ -1,12 +1,12 @@
 """`pronav demo` of a world with several robots: one simulator, a namespaced controller each.
 
-The simulator serves robot K under /K (odom, scan, cmd_vel, goal_pose, collision); a `controller`
-process per robot runs in that namespace (`-r __ns:=/K`, sim time, control_frequency 0), all in
+The simulator serves robot K under /K (odom, scan, cmd_vel, goal_pose, collision). A `controller`
+process per robot runs in that namespace (`-r __ns:=/K`, sim time, control_frequency 0). All run in
 lockstep on a private DDS domain (pronav_ros.bench.loops.start_nodes, as `pronav bench --perf`
 measures a fleet). Every robot's goal is sent once every controller sees fresh inputs; the demo
 waits until each robot has ended (REACHED or FAILED), or the world's timeout of sim time, prints a
-line per robot and draws every path. No bag is recorded: the recorder records one robot's topics.
-A robot that touched anything (an obstacle, another robot) is a COLLISION, whatever its controller
+line per robot and draws every path. No bag is recorded: the recorder records one robot's topics. A
+robot that touched anything (an obstacle, another robot) is a COLLISION, whatever its controller
 says after: in the summary, the figure and the exit status.
 """
 
@@ -123,14 +123,7 @@ def run_fleet_demo(
                 )
                 sim_time, wall_time = loop.clock - sim_start, time.perf_counter() - wall_start
                 progress(f"robots ended after {wall_time:.1f} s; stopping the nodes")
-                # a robot that collided and has not ended: the state its controller is in
-                states = {
-                    name: next(
-                        (s for _, s in watch.states[marks[name] :] if s in ENDED),
-                        watch.state() if runs[name].collisions else "TIMEOUT",
-                    )
-                    for name, watch in loop.robots.items()
-                }
+                states = _final_states(loop, runs, marks)
         finally:
             nodes.stop()
     result = FleetResult(
@@ -172,6 +165,20 @@ def _wait_until_ended(
     ):
         probe.spin_for(0.1)
         _check_alive(nodes)
+
+
+def _final_states(
+    loop: LoopProbe, runs: Mapping[str, RobotRun], marks: Mapping[str, int]
+) -> dict[str, str]:
+    """Each robot's end: its first REACHED or FAILED since `marks`, else TIMEOUT."""
+    # a robot that collided and has not ended: the state its controller is in
+    return {
+        name: next(
+            (s for _, s in watch.states[marks[name] :] if s in ENDED),
+            watch.state() if runs[name].collisions else "TIMEOUT",
+        )
+        for name, watch in loop.robots.items()
+    }
 
 
 def _check_alive(nodes: Nodes) -> None:

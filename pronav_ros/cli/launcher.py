@@ -1,8 +1,8 @@
 """Nodes as separate processes on a private DDS domain: what `pronav demo` and the tests use.
 
 There is no `ros2 launch` in a PyPI install of ROS 2, and the demo must not disturb (or hear)
-anything else on the machine, so this module reserves a ROS_DOMAIN_ID with an OS file lock
-(the same pool as the tests' `dds_domain` fixture), keeps discovery on this machine, finds the
+anything else on the machine. This module reserves a ROS_DOMAIN_ID with an OS file lock (the same
+pool as the tests' `dds_domain` fixture) and keeps discovery on this machine. It finds the
 package's executables, starts them and stops them with a signal, as `ros2 launch` would.
 """
 
@@ -168,9 +168,9 @@ def preset_in_simulator(
     preset: Path, world: World
 ) -> tuple[dict[str, ParameterValue], dict[str, ParameterValue]]:
     """A robot preset's controller parameters for a lockstep run of its world, and the
-    simulator's frame parameters: the preset's values over the world's
-    (controller_parameters_for), and the simulator naming the frames as the preset does (the
-    laser's mount reaches the controller through the simulator's /tf_static)."""
+    simulator's frame parameters. The preset's values go over the world's
+    (controller_parameters_for). The simulator names the frames as the preset does: the laser's
+    mount reaches the controller through the simulator's /tf_static."""
     values = controller_parameters_for(world) | parameters_in_file(preset, CONTROLLER_NODE)
     values.update(use_sim_time=True, control_frequency=0.0)
     frames = {name: values[name] for name in SIMULATOR_FRAMES}

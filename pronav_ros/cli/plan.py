@@ -2,11 +2,11 @@
 
     pronav plan --start 50 0 --goal 50 50 --through 60 25 --json
 
-Solves (50) for N in [--n-min, --n-max] with the given deviation angle a, keeps only the roots
-whose path really passes through the point, and prints the smallest such N with its side
-(left/right detour), final LOS angle and path length; "alternatives" lists the other roots.
-sigma0 defaults to atan2 taken in [0, 2 pi), the paper's convention. Angles in radians.
-Exit status 0, 1 when no N passes through the point, 2 on invalid input.
+Solves (50) for N in [--n-min, --n-max] with the given deviation angle a. It keeps only the roots
+whose path really passes through the point. It prints the smallest such N with its side (left/right
+detour), final LOS angle and path length; "alternatives" lists the other roots. sigma0 defaults to
+atan2 taken in [0, 2 pi), the paper's convention. Angles in radians. Exit status 0, 1 when no N
+passes through the point, 2 on invalid input.
 """
 
 from __future__ import annotations

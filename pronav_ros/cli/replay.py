@@ -1,12 +1,11 @@
 """`pronav replay BAG`: the bag's inputs through the controller's rules and the core navigator.
 
-Exit status: 0 within tolerance, 1 above it (the controller changed), 2 when the bag cannot be
-read (missing, truncated or corrupt), 3 when it lacks what the replay needs (the controller's
-parameters, a goal, odometry, scans, recorded commands, a recorder's command records). By
-default the commands decide and a navigator value that differs where its command agrees is
-reported as a near tie (pronav_ros.bags.replay: the promise across library versions); --exact
-asks every command and value to be identical, the check for a bag recorded in the same
-environment.
+Exit status: 0 within tolerance, 1 above it (the controller changed), 2 when the bag cannot be read
+(missing, truncated or corrupt). 3 when it lacks what the replay needs: the controller's
+parameters, a goal, odometry, scans, recorded commands, a recorder's command records. By default
+the commands decide. A navigator value that differs where its command agrees is reported as a near
+tie (pronav_ros.bags.replay: the promise across library versions). --exact asks every command and
+value to be identical, the check for a bag recorded in the same environment.
 """
 
 from __future__ import annotations

@@ -2,12 +2,12 @@
 
     pronav run worlds/fig11_rectangle.yaml --controller dwa --json --plot run.png --bag bags/run
 
-Every robot of the world that has a goal is driven, each by its own controller. Prints the
-outcome of the first (success, collision, timeout, time, path length, clearance, smoothness) and
-of every driven robot (`robots` in --json); --plot draws the first robot's path, --bag records
-the first robot's run as the recorder node records a live one; a bag that exists already is
-refused (exit status 2) unless --force replaces it. Exit status 0 when every driven robot
-succeeded, 1 when one failed, 2 on a bad world file, controller name or bag folder.
+Every robot of the world that has a goal is driven, each by its own controller. Prints the outcome
+of the first and of every driven robot (`robots` in --json): success, collision, timeout, time,
+path length, clearance, smoothness. --plot draws the first robot's path. --bag records the first
+robot's run as the recorder node records a live one. A bag that exists already is refused (exit
+status 2) unless --force replaces it. Exit status 0 when every driven robot succeeded, 1 when one
+failed, 2 on a bad world file, controller name or bag folder.
 """
 
 from __future__ import annotations

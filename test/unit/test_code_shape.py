@@ -9,10 +9,12 @@ What is counted:
   lines included; decorators are left out. At most `MAX_FUNCTION_LINES`.
 - A docstring is a module's, a class's or a function's, and the string right after a
   module-level or class-level assignment (an attribute's docstring). Its sentences end at `.`,
-  `!` or `?` before a space, at a blank line and at the start of a list item; a few
-  abbreviations (`e.g.`, `i.e.`, `vs.`) do not end one. Code (an indented block after `::`,
-  `>>>` lines, fenced blocks) and table rows (lines starting with `|`) are not prose and are
-  left out. A word is a whitespace-separated token with a letter or digit in it.
+  `!` or `?` before a space, at a blank line and at the start of a list item (`- `, `1. `). A
+  few abbreviations (`e.g.`, `i.e.`, `vs.`) and an initial (`F.`) end none. Code and tables
+  are not prose and are left out: indented lines that do not continue a list item (a block
+  after `::`, a usage example, a column-aligned table), `>>>` lines, fenced blocks, lines
+  starting with `|` and lines with a gap of three spaces between words (table rows). A word is
+  a whitespace-separated token with a letter or digit in it.
 - A timing figure is a measured duration, which goes stale with the next machine (it belongs in
   docs/benchmarks.md). `TIMING` matches: a number with a sub-second unit (`0.9 ms`, `40 µs`;
   parameters here are in seconds, so these only come from a measurement); a number of seconds
@@ -52,6 +54,7 @@ TIMING = re.compile(
 
 _SENTENCE_END = re.compile(r"(?<=[.!?])[\"')\]]*\s+")
 _ABBREVIATIONS = ("e.g.", "i.e.", "vs.", "cf.", "etc.", "approx.", "eq.", "fig.", "no.")
+_INITIAL = re.compile(r"(?:^|\s)[A-Z]\.$")  # "Belkhouche F." ends no sentence
 _LIST_ITEM = re.compile(r"^\s*(?:[-*+]|\d+[.)])\s+")
 _HEADING_RULE = re.compile(r"^\s*(?:-{3,}|={3,})\s*$")
 _TABLE_GAP = re.compile(r"\S {3,}\S")
@@ -124,7 +127,8 @@ def prose_units(text: str) -> Iterator[str]:
             yield " ".join(unit)
             unit, item_indent = [], None
             continue
-        if not stripped or item:
+        ends_item = item_indent is not None and stripped and not continues_item
+        if not stripped or item or ends_item:  # a line back at the margin ends a list item
             yield " ".join(unit)
             unit, item_indent = [], None
         if item:
@@ -153,7 +157,7 @@ def sentences(text: str) -> Iterator[str]:
         sentence = ""
         for piece in pieces:
             sentence = f"{sentence} {piece}".strip()
-            if not sentence.lower().endswith(_ABBREVIATIONS):
+            if not sentence.lower().endswith(_ABBREVIATIONS) and not _INITIAL.search(sentence):
                 if sentence:
                     yield sentence
                 sentence = ""
@@ -228,15 +232,17 @@ def test_timing_pattern_flags_measurements_and_not_units(text: str, timed: bool)
 def test_sentences_split_at_ends_lists_and_paragraphs_but_not_in_code() -> None:
     text = (
         "One line says what.\n\nThen the detail, e.g. this one. And another!\n"
-        "- a list item\n- another item\n\nAn example::\n\n    code is not prose. at all\n\n"
+        "- a list item\n  continued\n- another item\nback at the margin\n\n"
+        "An example::\n\n    code is not prose. at all\n\n"
         "| a | table |\nAfter."
     )
     assert list(sentences(text)) == [
         "One line says what.",
         "Then the detail, e.g. this one.",
         "And another!",
-        "a list item",
+        "a list item continued",
         "another item",
+        "back at the margin",
         "An example::",
         "After.",
     ]
