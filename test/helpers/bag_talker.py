@@ -16,11 +16,10 @@ import time
 
 import rclpy
 from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import String
+from talker import spin_until_stopped, talker_node
 
 NAVIGATION_CONSTANT = 4.0
 
@@ -30,15 +29,13 @@ def main() -> int:
     parser.add_argument("--rate", type=float, default=100.0)
     parser.add_argument("--count", type=int, default=0)
     args = parser.parse_args()
-    rclpy.init()
-    node = Node("pronav_controller")
-    node.declare_parameter("navigation_constant", NAVIGATION_CONSTANT)
-    odom = node.create_publisher(Odometry, "odom", 10)
-    scan = node.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
-    state = node.create_publisher(
-        String, "~/state", QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    )
-    try:
+    with talker_node("pronav_controller") as node:
+        node.declare_parameter("navigation_constant", NAVIGATION_CONSTANT)
+        odom = node.create_publisher(Odometry, "odom", 10)
+        scan = node.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
+        state = node.create_publisher(
+            String, "~/state", QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        )
         while min(p.get_subscription_count() for p in (odom, scan, state)) == 0:
             rclpy.spin_once(node, timeout_sec=0.05)
         state.publish(String(data="TRACKING"))
@@ -62,13 +59,7 @@ def main() -> int:
             rclpy.spin_once(node, timeout_sec=0.0)  # answers the recorder's parameter requests
             time.sleep(max(0.0, next_time - time.monotonic()))
         print("done", flush=True)
-        while True:
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+        spin_until_stopped(node)
     return 0
 
 

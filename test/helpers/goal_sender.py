@@ -12,11 +12,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-import rclpy
 from geometry_msgs.msg import PoseStamped
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from talker import spin_until_stopped, talker_node
 
 GOAL_X, GOAL_Y = 3.0, -1.0
 
@@ -25,25 +23,18 @@ def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--latched", action="store_true")
     args = parser.parse_args()
-    rclpy.init()
-    node = Node("goal_sender")
-    durability = DurabilityPolicy.TRANSIENT_LOCAL if args.latched else DurabilityPolicy.VOLATILE
-    qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=durability)
-    publisher = node.create_publisher(PoseStamped, "goal_pose", qos)
-    goal = PoseStamped()
-    goal.header.frame_id = "odom"
-    goal.header.stamp = node.get_clock().now().to_msg()
-    goal.pose.position.x, goal.pose.position.y = GOAL_X, GOAL_Y
-    goal.pose.orientation.w = 1.0
-    publisher.publish(goal)
-    print("sent", flush=True)
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    with talker_node("goal_sender") as node:
+        durability = DurabilityPolicy.TRANSIENT_LOCAL if args.latched else DurabilityPolicy.VOLATILE
+        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=durability)
+        publisher = node.create_publisher(PoseStamped, "goal_pose", qos)
+        goal = PoseStamped()
+        goal.header.frame_id = "odom"
+        goal.header.stamp = node.get_clock().now().to_msg()
+        goal.pose.position.x, goal.pose.position.y = GOAL_X, GOAL_Y
+        goal.pose.orientation.w = 1.0
+        publisher.publish(goal)
+        print("sent", flush=True)
+        spin_until_stopped(node)
     return 0
 
 

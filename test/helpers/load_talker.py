@@ -18,9 +18,8 @@ import time
 import rclpy
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from talker import spin_until_stopped, talker_node
 
 BATCH_PERIOD = 0.01
 
@@ -32,17 +31,15 @@ def main() -> int:
     parser.add_argument("--seconds", type=float, default=30.0)
     parser.add_argument("--subscribers", type=int, default=1)
     args = parser.parse_args()
-    rclpy.init()
-    node = Node("load_talker")
-    depth = max(args.odom_rate, args.cmd_rate)  # one second of messages kept for resending
-    qos = QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE)
-    odom = node.create_publisher(Odometry, "odom", qos)
-    cmd = node.create_publisher(Twist, "cmd_vel", qos)
-    odometry = Odometry()
-    odometry.header.frame_id = "odom"
-    odometry.pose.pose.orientation.w = 1.0
-    twist = Twist()
-    try:
+    with talker_node("load_talker") as node:
+        depth = max(args.odom_rate, args.cmd_rate)  # one second of messages kept for resending
+        qos = QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE)
+        odom = node.create_publisher(Odometry, "odom", qos)
+        cmd = node.create_publisher(Twist, "cmd_vel", qos)
+        odometry = Odometry()
+        odometry.header.frame_id = "odom"
+        odometry.pose.pose.orientation.w = 1.0
+        twist = Twist()
         while min(odom.get_subscription_count(), cmd.get_subscription_count()) < (args.subscribers):
             rclpy.spin_once(node, timeout_sec=0.05)
         print("ready", flush=True)
@@ -61,13 +58,7 @@ def main() -> int:
             print(f"tick {time.monotonic():.6f} {sent_odom} {sent_cmd}", flush=True)
             time.sleep(max(0.0, start + batch * BATCH_PERIOD - time.monotonic()))
         print(f"done {sent_odom} {sent_cmd}", flush=True)
-        while True:
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+        spin_until_stopped(node)
     return 0
 
 
