@@ -2,10 +2,10 @@
 
 The three nodes run as separate processes on a private DDS domain (pronav_ros.cli.launcher), in
 lockstep sim time (the simulator's real_time_factor 0, the controller answering every odometry
-message). The demo sends the world's goal on `goal_pose` as RViz's "2D Goal Pose" does (PoseStamped
-in frame odom). It waits for REACHED or FAILED on the controller's ~/state. It stops every node
-with SIGINT: the controller sends its zero Twist, the recorder closes its bag. Then it prints what
-happened and draws it. With --foxglove the viewer node serves the run to Foxglove
+message). The demo sends the world's goal on `goal_pose` as RViz's "2D Goal Pose" does
+(PoseStamped in frame odom) and waits for REACHED or FAILED on the controller's ~/state. Then it
+stops every node with SIGINT (the controller sends its zero Twist, the recorder closes its bag),
+prints what happened and draws it. With --foxglove the viewer node serves the run to Foxglove
 (ws://127.0.0.1:PORT, layout config/foxglove_layout.json) and the simulator runs at real time, so
 that the run can be watched. A world of several robots (worlds/two_robots.yaml,
 worlds/fleet10.yaml) runs a namespaced controller per robot instead (pronav_bench.cli.fleet_demo).
@@ -38,7 +38,7 @@ from rclpy.utilities import try_shutdown
 from std_msgs.msg import String
 
 from pronav_core.navigation.config import AVOIDANCE_MODES
-from pronav_core.types import Goal, NavState, Pose2D
+from pronav_core.types import NavState, Pose2D
 from pronav_ros import conversions, diagnostics
 from pronav_ros.cli.launcher import (
     CONTROLLER_NODE,
@@ -322,55 +322,15 @@ def _tail(text: str, lines: int = 15) -> str:
     return "\n".join(text.splitlines()[-lines:])
 
 
-def run_demo(
-    world_path: Path,
-    mode: str | None,
-    output: Path,
-    timeout: float | None,
-    foxglove_port: int | None = None,
-) -> tuple[DemoResult, Observed, World]:
-    """Run the world's robot to its goal over DDS; the result, what was seen and the world.
+@dataclass
+class _Drive:
+    """How the drive to the goal ended: outcome, contacts, its sim times and wall time."""
 
-    With `foxglove_port` the viewer serves the run there and the simulator runs at real time."""
-    world = load_world(world_path)
-    goal = world.robot().goal
-    if goal is None:
-        raise DemoError(f"{world_path}: the world has no goal to send")
-    run_dir = output / f"{world_path.stem}_{datetime.now().strftime('%Y%m%d_%H%M%S')}"
-    logs = run_dir / "logs"
-    logs.mkdir(parents=True, exist_ok=True)
-    bag = run_dir / "bag"
-    started = time.monotonic()
-    with private_domain() as domain_id:
-        env = domain_environment(domain_id)
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        nodes = Nodes()
-        monitor = DemoMonitor(domain_id)
-        try:
-            recording = _start_nodes(nodes, world, world_path, mode, foxglove_port, env, run_dir)
-            progress(f"starting {', '.join(nodes.processes)} on ROS_DOMAIN_ID {domain_id}")
-            _wait_until_ready(monitor, nodes, recording, logs)
-            drive = _drive_to_goal(monitor, nodes, goal, world.timeout, timeout, started)
-        finally:
-            statuses = nodes.stop()
-            monitor.close()
-    observed = monitor.observed
-    xy = np.asarray(observed.xy, dtype=np.float64).reshape(-1, 2)
-    result = DemoResult(
-        result=drive.outcome,
-        time=drive.end_time - drive.start_time,
-        path_length=path_length(xy),
-        min_clearance=min_clearance(world, xy),
-        collisions=drive.collisions,
-        bag=bag if recording and bag.exists() else None,
-        figure=run_dir / f"{world_path.stem}.png",
-        logs=logs,
-        wall_time=drive.wall_time,
-    )
-    failed = {name: status for name, status in statuses.items() if status != 0}
-    if failed:
-        raise DemoError(f"nodes did not stop cleanly: {failed}; logs in {logs}")
-    return result, observed, world
+    outcome: str
+    collisions: list[str]
+    start_time: float
+    end_time: float
+    wall_time: float
 
 
 def _start_nodes(
@@ -378,11 +338,14 @@ def _start_nodes(
     world: World,
     world_path: Path,
     mode: str | None,
-    foxglove_port: int | None,
-    env: dict[str, str],
     run_dir: Path,
+    env: dict[str, str],
+    foxglove_port: int | None,
 ) -> bool:
-    """Start the recorder (where installed), controller, viewer and simulator; whether recording."""
+    """Start the recorder (if installed), controller, viewer (with a port) and simulator.
+
+    Returns whether the recorder runs.
+    """
     logs = run_dir / "logs"
     params_file = write_parameters_file(
         logs / "controller.yaml", CONTROLLER_NODE, controller_parameters_for(world, mode)
@@ -404,9 +367,8 @@ def _start_nodes(
 
 
 def _wait_until_ready(monitor: DemoMonitor, nodes: Nodes, recording: bool, logs: Path) -> None:
-    """Wait until every node is up and subscribed, and the goal's subscriber matched."""
-    observed = monitor.observed
-    graph = monitor.node
+    """Spin until the nodes publish, subscribe and match the goal; DemoError if they do not."""
+    observed, graph = monitor.observed, monitor.node
     ready = monitor.spin_until(
         lambda: (
             bool(observed.times)
@@ -432,55 +394,87 @@ def _wait_until_ready(monitor: DemoMonitor, nodes: Nodes, recording: bool, logs:
     )
     if not ready:
         raise DemoError(f"the nodes did not come up within {STARTUP_TIMEOUT:g} s; logs in {logs}")
+
+
+def _drive(
+    monitor: DemoMonitor, nodes: Nodes, world: World, timeout: float | None, started: float
+) -> _Drive:
+    """Send the world's goal and spin until REACHED, FAILED, a collision or the timeout."""
+    observed, goal = monitor.observed, world.robot().goal
+    assert goal is not None  # run_demo refuses a world without one
     # with a goal the controller publishes diagnostics at every step: not needed here
     monitor.node.destroy_subscription(monitor.diagnostics_subscription)
-
-
-@dataclass(frozen=True)
-class _Drive:
-    """How the drive to the goal ended, in sim time and wall time."""
-
-    outcome: str
-    collisions: list[str]
-    start_time: float
-    end_time: float
-    wall_time: float
-
-
-def _drive_to_goal(
-    monitor: DemoMonitor,
-    nodes: Nodes,
-    goal: Goal,
-    sim_timeout: float,
-    timeout: float | None,
-    started: float,
-) -> _Drive:
-    """Send the goal; wait until it is reached or failed, a collision, or the world's timeout."""
-    observed = monitor.observed
     states_before = len(observed.states)
     start_time = observed.times[-1]
     wall_start = time.monotonic()
     monitor.send_goal(goal.x, goal.y)
     progress(f"nodes up in {wall_start - started:.1f} s; goal ({goal.x:g}, {goal.y:g}) sent")
-    wall_timeout = timeout if timeout is not None else max(120.0, 2.0 * sim_timeout)
+    wall_timeout = timeout if timeout is not None else max(120.0, 2.0 * world.timeout)
     final = {NavState.REACHED.value, NavState.FAILED.value}
     monitor.spin_until(
         lambda: (
             any(state in final for state in observed.states[states_before:])
             or bool(monitor.collisions)
-            or observed.times[-1] - start_time > sim_timeout
+            or observed.times[-1] - start_time > world.timeout
         ),
         wall_timeout,
         nodes.check_alive,
     )
-    outcome = (
-        "COLLISION"
-        if monitor.collisions
-        else next((state for state in observed.states[states_before:] if state in final), "TIMEOUT")
-    )
+    reached = (state for state in observed.states[states_before:] if state in final)
+    outcome = "COLLISION" if monitor.collisions else next(reached, "TIMEOUT")
     wall_time = time.monotonic() - wall_start
     progress(f"{outcome} after {wall_time:.1f} s; stopping the nodes")
     return _Drive(outcome, list(monitor.collisions), start_time, observed.times[-1], wall_time)
+
+
+def run_demo(
+    world_path: Path,
+    mode: str | None,
+    output: Path,
+    timeout: float | None,
+    foxglove_port: int | None = None,
+) -> tuple[DemoResult, Observed, World]:
+    """Run the world's robot to its goal over DDS; the result, what was seen and the world.
+
+    With `foxglove_port` the viewer serves the run there and the simulator runs at real time.
+    """
+    world = load_world(world_path)
+    if world.robot().goal is None:
+        raise DemoError(f"{world_path}: the world has no goal to send")
+    run_dir = output / f"{world_path.stem}_{datetime.now().strftime('%Y%m%d_%H%M%S')}"
+    logs = run_dir / "logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    started = time.monotonic()
+    with private_domain() as domain_id:
+        env = domain_environment(domain_id)
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        nodes = Nodes()
+        monitor = DemoMonitor(domain_id)
+        try:
+            recording = _start_nodes(nodes, world, world_path, mode, run_dir, env, foxglove_port)
+            progress(f"starting {', '.join(nodes.processes)} on ROS_DOMAIN_ID {domain_id}")
+            _wait_until_ready(monitor, nodes, recording, logs)
+            drive = _drive(monitor, nodes, world, timeout, started)
+        finally:
+            statuses = nodes.stop()
+            monitor.close()
+    observed, bag = monitor.observed, run_dir / "bag"
+    xy = np.asarray(observed.xy, dtype=np.float64).reshape(-1, 2)
+    result = DemoResult(
+        result=drive.outcome,
+        time=drive.end_time - drive.start_time,
+        path_length=path_length(xy),
+        min_clearance=min_clearance(world, xy),
+        collisions=drive.collisions,
+        bag=bag if recording and bag.exists() else None,
+        figure=run_dir / f"{world_path.stem}.png",
+        logs=logs,
+        wall_time=drive.wall_time,
+    )
+    failed = {name: status for name, status in statuses.items() if status != 0}
+    if failed:
+        raise DemoError(f"nodes did not stop cleanly: {failed}; logs in {logs}")
+    return result, observed, world
 
 
 USER_ERRORS = (WorldFileError, DemoError, LauncherError)
