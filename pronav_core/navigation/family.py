@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -349,6 +349,26 @@ class FamilyTunables:
     encounter_distance: float = tunable(
         1.5, "m: a moving obstacle whose closest approach to a path is nearer is an encounter."
     )
+    reference_disc: float = tunable(
+        0.3,
+        "m: a robot whose inflated disc (robot_radius + safety_margin) is smaller has nf_cell, "
+        "nf_depth, same_target and switch_cost scaled down with it: its gaps and targets lie "
+        "closer together.",
+    )
+
+    def scaled_to(self, inflation: float) -> FamilyTunables:
+        """These constants for a robot whose disc inflated by the safety margin is `inflation`
+        (m): the grid's and the targets' lengths shrink with a disc below reference_disc."""
+        scale = inflation / self.reference_disc
+        if scale >= 1.0:
+            return self
+        return replace(
+            self,
+            nf_cell=scale * self.nf_cell,
+            nf_depth=scale * self.nf_depth,
+            same_target=scale * self.same_target,
+            switch_cost=scale * self.switch_cost,
+        )
 
 
 @dataclass(frozen=True)
@@ -471,7 +491,8 @@ class FamilyAvoidance:
 
     def __init__(self, config: AvoidanceSettings, tunables: FamilyTunables | None = None) -> None:
         self.config = config
-        self.tunables = tunables if tunables is not None else FamilyTunables()
+        tunables = tunables if tunables is not None else FamilyTunables()
+        self.tunables = tunables.scaled_to(config.robot_radius + config.safety_margin)
         self._fov: tuple[float, float] | None = None
         self._directions = (np.empty(0), np.empty((0, 2)))
         self._layouts: dict[int, tuple[FloatArray, np.ndarray, np.ndarray]] = {}

@@ -3,6 +3,7 @@ walking people, and its section and bars on the benchmarks page."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -10,6 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pronav_core.controllers import CONTROLLERS
+from pronav_core.navigation.config import config_for_robot
+from pronav_core.navigation.family import FamilyAvoidance, FamilyTunables
 from pronav_ros.bench import docs, report
 from pronav_ros.bench.runner import run_bench
 from pronav_ros.bench.suites import (
@@ -26,7 +30,9 @@ from pronav_ros.bench.suites import (
     robot_hall,
 )
 from sim_node import barn
+from sim_node.episode import EpisodeResult, run_episode
 from sim_node.geometry import PolygonSet
+from sim_node.world import World
 
 
 @pytest.fixture(scope="module")
@@ -101,3 +107,46 @@ def test_the_robots_section_shows_each_presets_groups_and_bars(
     assert "at fault" in section
     assert "jackal: success on the fields >= 95 %" in page
     assert "jackal: no collision at fault among people" in page
+
+
+def _pronav_run(world: World, seed: int = 0) -> EpisodeResult:
+    factory = CONTROLLERS["pronav"]
+    return run_episode(world, lambda spec: factory(world.robot_limits(spec)), seed=seed)
+
+
+def test_a_small_robots_grid_and_targets_shrink_with_its_disc_a_large_ones_do_not() -> None:
+    base = FamilyTunables()
+    robot = preset_robot("turtlebot3_burger")
+    avoidance = FamilyAvoidance(config_for_robot(robot.robot_limits(robot.robot())), base)
+    scale = (0.105 + 0.1) / base.reference_disc
+    for name in ("nf_cell", "nf_depth", "same_target", "switch_cost"):
+        assert math.isclose(getattr(avoidance.tunables, name), scale * getattr(base, name))
+    assert avoidance.tunables.nf_half_width == base.nf_half_width
+    assert base.scaled_to(0.35) is base  # BARN's Jackal, the reference runs' robot
+    assert base.scaled_to(0.2 + 0.1) is base  # the default robot
+
+
+def test_a_burger_at_a_fields_entrance_finds_its_way_into_the_field_and_through() -> None:
+    # BARN world 165 scaled to the Burger: the way in is a gap of about 0.4 m, which a grid of
+    # BARN's 0.25 m cells closed (the robot turned at the entrance: "no free path", FAILED)
+    world = robot_field("turtlebot3_burger", 165)
+    result = _pronav_run(world, seed=165)
+    assert result.success, result.final_state
+    assert not result.collision
+    assert result.trajectory.y.max() > world.circles[:, 1].max()  # it crossed the whole field
+
+
+@pytest.mark.parametrize(
+    ("name", "seed"),
+    [("turtlebot3_waffle_pi", 10_010), ("turtlebot4", 20_020), ("jackal", 30_028)],
+)
+def test_a_presets_robot_among_people_walking_into_its_way_is_not_at_fault(
+    name: str, seed: int
+) -> None:
+    # halls of the robots suite (seed 0) where a person crossing the hall met the robot within
+    # its first 12 s, at fault before the safety layer grew people's discs by their manoeuvres
+    world = dataclasses.replace(robot_hall(name, seed), timeout=12.0)
+    result = _pronav_run(world, seed=seed)
+    assert result.path_length > 0.5  # it went its way among them, not standing at the start
+    if result.collision:
+        assert not result.collision_at_fault, result.collision_event

@@ -58,6 +58,8 @@ UNPINNED = {
     "family.nf_caution": "as family.nf_inflation",
     "family.memory_half_width": "the reference worlds fit inside the memory's grid",
     "family.memory_time": "no reference run lasts long enough for a return to be forgotten",
+    "family.reference_disc": "every reference robot's inflated disc (0.35 m) is larger: nothing "
+    "is scaled; test_bench_robots.py checks a small robot's scaling and its runs",
     "paper.subgoal_reached": "a threshold: no intermediary goal of a reference run comes within "
     "1 % of it",
     "safety.contact_margin": "a 1 % change flips no verdict of the safety layer in a reference "
