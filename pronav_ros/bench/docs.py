@@ -34,7 +34,12 @@ ROBOTS_TEXT = (
     "to and fro at 0.4-1.3 m/s in straight lines, three across the hall and three along "
     "it, none giving way) while the robot crosses 10 m of it; a contact is a collision "
     "whoever moved into whom, *at fault* when the robot was moving toward the person. "
-    "Timeout: 60 s plus six times the run at full speed."
+    "Timeout: 60 s plus six times the run at full speed. Before (2026-12-25): the Burger "
+    "reached 55 % of its fields, stopping at the entrance of 9 where the navigation "
+    "function's 0.25 m cells closed its gaps (now scaled with its disc, docs/controller.md "
+    '"Robot presets"); at fault among people: Burger 0 %, Waffle Pi 20 %, TurtleBot 4 20 %, '
+    "Jackal 30 %, each moving into a person walking across its way, before the safety layer "
+    "grew the discs of tracks that may move by their manoeuvres."
 )
 
 
