@@ -11,12 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pronav_core.controllers import CONTROLLERS
-from pronav_core.navigation.config import config_for_robot
-from pronav_core.navigation.family import FamilyAvoidance, FamilyTunables
-from pronav_ros.bench import docs, report
-from pronav_ros.bench.runner import run_bench
-from pronav_ros.bench.suites import (
+from pronav_bench import barn, docs, report
+from pronav_bench.runner import run_bench
+from pronav_bench.suites import (
     PERSON_RADII,
     PERSON_SPEEDS,
     ROBOT_FIELDS,
@@ -29,7 +26,9 @@ from pronav_ros.bench.suites import (
     robot_field,
     robot_hall,
 )
-from sim_node import barn
+from pronav_core.controllers import CONTROLLERS
+from pronav_core.navigation.config import config_for_robot
+from pronav_core.navigation.family import FamilyAvoidance, FamilyTunables
 from sim_node.episode import EpisodeResult, run_episode
 from sim_node.geometry import PolygonSet
 from sim_node.world import World
