@@ -9,31 +9,37 @@
     pronav bench --perf --parts latency,lockstep,fleet --json perf.json --merge
     pronav bench --soak 2 --json soak.json --out docs/bench
 
-Suites: paper (Section 7 worlds of worlds/), barn (the 300 BARN worlds of worlds/barn), random
-(seeded forests and clutter of three densities), dynabarn (the 60 DynaBARN worlds of moving
-cylinders, worlds/dynabarn), barn-real (the BARN worlds on a robot with latency, motor lag, braking
-limits and sensor noise), fleet (seeded worlds of 2, 4 and 8 robots swapping places and two streams
-crossing a corridor, every robot driven), crowd-tune and crowd (seeded halls of people crossing,
-meeting, walking in groups, stopping and turning back, around pillars and through a doorway, on a
-late and noisy base: a half to tune on and a held-out half, a table per kind of scene),
-paper-heading and barn-heading (the paper's and BARN's worlds with seeded goal headings, success
-counted with the heading), robots (each robot preset in BARN fields scaled to it and a hall of
-people), or a folder. Every controller runs every world through the same engine, laser and limits
-(ROS-free), in worker processes. Prints a markdown table per controller: success, collision and
-timeout rates; mean time, path length over the reference, minimum clearance and mean |w| of the
-successful runs; BARN score with the 2 OT and the pre-2026 4 OT clips; for dynabarn and the crowds
-collisions at fault and not, and a table per level or kind; for fleet success and robot-robot
-collisions per robot, and a table per kind of world.
---out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png. --dask ADDRESS sends the runs to a
-Dask scheduler (`dask scheduler`, `dask worker ADDRESS` on each machine), --dask local to a
-LocalCluster of --workers processes: the same records as the local pool, but wall_time.
---perf measures speed (pronav_bench.perf: navigator, where its time goes and its floor,
-engine, latency, lockstep and fleet over DDS with each executor, the BARN and DynaBARN suites'
-wall time; --parts picks some). --merge keeps what an existing --json file holds and this run
-does not measure: the perf parts not picked, or the suite runs of the other controllers (run
-again on the plotted worlds only, for their paths). --soak HOURS runs the simulator and the
-controller in lockstep for HOURS of sim time with a new random goal whenever one ends
-(pronav_bench.soak); --out DIR writes soak_rss.png.
+Suites (pronav_bench.suites), or a folder of worlds:
+
+- paper: the Section 7 worlds of worlds/; paper-heading: the same with seeded goal headings;
+- barn: the 300 BARN worlds of worlds/barn; barn-heading: with seeded goal headings;
+- barn-real: the BARN worlds on a robot with latency, motor lag, braking limits and noise;
+- random: seeded forests and clutter of three densities;
+- dynabarn: the 60 DynaBARN worlds of moving cylinders, worlds/dynabarn;
+- fleet: seeded swaps of 2, 4 and 8 robots and two streams crossing a corridor;
+- crowd-tune and crowd: seeded halls of people on a late and noisy base, a half to tune on
+  and a held-out half;
+- robots: each robot preset in BARN fields scaled to it and in a hall of people.
+
+Every controller runs every world through the same engine, laser and limits (ROS-free), in
+worker processes. A markdown table per controller is printed: success, collision and timeout
+rates, then the mean time, path length over the reference, minimum clearance and mean |w| of
+the successful runs. BARN suites add the score with the 2 OT and the pre-2026 4 OT clips.
+DynaBARN and the crowds split the collisions into at fault and not, with a table per level or
+kind. The fleet counts success and robot-robot collisions per robot, with a table per kind.
+
+- --out DIR writes SUITE.md, SUITE_paths.png and SUITE_rates.png.
+- --dask ADDRESS sends the runs to a Dask scheduler (`dask scheduler`, `dask worker ADDRESS` on
+  each machine); --dask local to a LocalCluster of --workers processes. The records are the
+  local pool's, but wall_time.
+- --perf measures speed (pronav_bench.perf: the navigator, where its time goes and its floor,
+  the engine, latency, lockstep and fleet over DDS with each executor, the BARN and DynaBARN
+  suites' wall time); --parts picks some.
+- --merge keeps what an existing --json file holds and this run does not measure: the perf
+  parts not picked, or the suite runs of the other controllers (run again on the plotted
+  worlds only, for their paths).
+- --soak HOURS runs the simulator and the controller in lockstep for HOURS of sim time, with a
+  new random goal whenever one ends (pronav_bench.soak); --out DIR writes soak_rss.png.
 """
 
 from __future__ import annotations
@@ -120,59 +126,57 @@ def _suite_label(name: str) -> str:
     return name if name in NAMED_SUITES else Path(name).resolve().name
 
 
-def run_suite(args: argparse.Namespace) -> int:
-    from pronav_bench import report
-    from pronav_bench.runner import default_workers, run_bench
+class ClusterFailedError(RuntimeError):
+    """The --dask cluster could not be reached or used; the message says why."""
 
-    controllers = list(dict.fromkeys(args.controller or BENCH_CONTROLLERS))
+
+def _argument_error(args: argparse.Namespace, controllers: Sequence[str]) -> str | None:
+    """What is wrong with the controllers, --workers and --dask together, or None."""
     unknown = [name for name in controllers if name not in CONTROLLERS]
     if unknown:
-        print(
-            f"pronav bench: unknown controller {', '.join(unknown)} "
-            f"(known: {', '.join(CONTROLLERS)})",
-            file=sys.stderr,
-        )
-        return 2
+        return f"unknown controller {', '.join(unknown)} (known: {', '.join(CONTROLLERS)})"
     if args.workers is not None and args.workers < 1:
-        print(f"pronav bench: --workers {args.workers} must be >= 1", file=sys.stderr)
-        return 2
+        return f"--workers {args.workers} must be >= 1"
     if args.dask not in (None, "local") and args.workers is not None:
-        print(
-            f"pronav bench: --workers with --dask {args.dask}: the cluster's workers run",
-            file=sys.stderr,
-        )
-        return 2
-    try:
-        cases = load_suite(args.suite, seed=args.seed)
-    except (SuiteError, OSError) as error:
-        print(f"pronav bench: {error}", file=sys.stderr)
-        return 2
-    if args.limit is not None:
-        cases = cases[: max(args.limit, 0)]
-    label = _suite_label(args.suite)
-    if args.dask:
-        from pronav_bench import cluster
+        return f"--workers with --dask {args.dask}: the cluster's workers run"
+    return None
 
-        try:
-            with cluster.connect(args.dask, args.workers) as client:
-                workers = cluster.thread_count(client)
-                records = run_bench(
-                    cases, controllers, client=client, progress=not args.no_progress
-                )
-        except cluster.ClusterError as error:
-            print(f"pronav bench: {error}", file=sys.stderr)
-            return 1
-    else:
+
+def _run_runs(
+    args: argparse.Namespace, cases: Sequence[Case], controllers: Sequence[str]
+) -> tuple[list[RunRecord], int]:
+    """Every controller on every case, locally or on the --dask cluster; records and workers.
+
+    Raises ClusterFailedError when the cluster cannot be used.
+    """
+    from pronav_bench.runner import default_workers, run_bench
+
+    if not args.dask:
         workers = args.workers or default_workers()
         records = run_bench(cases, controllers, workers=workers, progress=not args.no_progress)
-    if args.merge and args.json and Path(args.json).is_file():
-        try:
-            records, controllers = _merged(
-                Path(args.json), label, cases, records, controllers, workers, args
-            )
-        except (KeyError, TypeError, ValueError) as error:
-            print(f"pronav bench: --merge {args.json}: {error}", file=sys.stderr)
-            return 2
+        return records, workers
+    from pronav_bench import cluster  # dask only with --dask
+
+    try:
+        with cluster.connect(args.dask, args.workers) as client:
+            workers = cluster.thread_count(client)
+            records = run_bench(cases, controllers, client=client, progress=not args.no_progress)
+    except cluster.ClusterError as error:
+        raise ClusterFailedError(str(error)) from error
+    return records, workers
+
+
+def _write_outputs(
+    args: argparse.Namespace,
+    label: str,
+    cases: Sequence[Case],
+    records: Sequence[RunRecord],
+    controllers: list[str],
+    workers: int,
+) -> None:
+    """Print the tables; write the --json document and the --out tables and plots."""
+    from pronav_bench import report
+
     summaries = report.summarize(records, controllers)
     options = report.TABLE_OPTIONS.get(label, {})
     table = report.markdown_table(summaries, **options)
@@ -209,6 +213,37 @@ def run_suite(args: argparse.Namespace) -> int:
         )
         if groups:
             report.plot_group_rates(groups, out / f"{label}_groups.png", label, **options)
+
+
+def run_suite(args: argparse.Namespace) -> int:
+    """`pronav bench --suite`: run, print and write; 2 for a bad argument, 1 for the cluster."""
+    controllers = list(dict.fromkeys(args.controller or BENCH_CONTROLLERS))
+    problem = _argument_error(args, controllers)
+    if problem is not None:
+        print(f"pronav bench: {problem}", file=sys.stderr)
+        return 2
+    try:
+        cases = load_suite(args.suite, seed=args.seed)
+    except (SuiteError, OSError) as error:
+        print(f"pronav bench: {error}", file=sys.stderr)
+        return 2
+    if args.limit is not None:
+        cases = cases[: max(args.limit, 0)]
+    label = _suite_label(args.suite)
+    try:
+        records, workers = _run_runs(args, cases, controllers)
+    except ClusterFailedError as error:
+        print(f"pronav bench: {error}", file=sys.stderr)
+        return 1
+    if args.merge and args.json and Path(args.json).is_file():
+        try:
+            records, controllers = _merged(
+                Path(args.json), label, cases, records, controllers, workers, args
+            )
+        except (KeyError, TypeError, ValueError) as error:
+            print(f"pronav bench: --merge {args.json}: {error}", file=sys.stderr)
+            return 2
+    _write_outputs(args, label, cases, records, controllers, workers)
     return 0
 
 
