@@ -15,10 +15,12 @@ compilation. Settings go in as structured arrays of one record (`record`), read 
 
 from __future__ import annotations
 
+import functools
 import importlib
+import struct
 import warnings
 from collections.abc import Callable
-from typing import Any, TypeVar, cast
+from typing import Any, Literal, TypeVar, cast
 
 import numba
 import numpy as np
@@ -43,19 +45,32 @@ def kernel(signature: str, **records: np.dtype[Any]) -> Callable[[KernelFunction
 
     `signature` lists numba's argument types, as "(float64, float64[:, :])". Each keyword names
     a structured dtype; in the signature, that name is an array of its records (any layout),
-    readonly(name) a read-only one.
-    The compiled function releases the GIL.
+    readonly(name) a read-only one. The compiled function releases the GIL.
     """
-    types = _argument_types(signature, records)
+    return _compiler(_argument_types(signature, records), "never")
+
+
+def kernel_step(
+    signature: str, **records: np.dtype[Any]
+) -> Callable[[KernelFunction], KernelFunction]:
+    """`kernel` for a step of a larger kernel: inlined where another kernel calls it, so that
+    splitting a kernel into named steps costs no call."""
+    return _compiler(_argument_types(signature, records), "always")
+
+
+def _compiler(
+    types: Any, inline: Literal["always", "never"]
+) -> Callable[[KernelFunction], KernelFunction]:
+    """The decorator of `kernel` and `kernel_step`, for numba's argument types."""
 
     def compiled(function: KernelFunction) -> KernelFunction:
         try:
-            dispatcher = numba.njit(types, cache=True, nogil=True)(function)
+            dispatcher = numba.njit(types, cache=True, nogil=True, inline=inline)(function)
         except RuntimeError as error:  # numba finds no writable folder for its cache
             warnings.warn(
-                f"{function.__qualname__}: {error}; compiled without a cache", stacklevel=2
+                f"{function.__qualname__}: {error}; compiled without a cache", stacklevel=3
             )
-            dispatcher = numba.njit(types, nogil=True)(function)
+            dispatcher = numba.njit(types, nogil=True, inline=inline)(function)
         return cast(KernelFunction, dispatcher)
 
     return compiled
@@ -77,14 +92,28 @@ def _readonly(array: Any) -> Any:
 
 
 def record(dtype: np.dtype[Any], **values: Any) -> np.ndarray:
-    """A structured array of one record of `dtype`, every field given by name.
+    """A structured array of one record of `dtype`, every field given by name, in its order.
 
     Kernels take their settings so: numba passes a record array as fast as a float, and its
     fields read by name.
     """
-    if set(values) != set(dtype.names or ()):
-        raise TypeError(f"fields {sorted(values)} are not those of {dtype}")
-    return np.array([tuple(values[name] for name in dtype.names or ())], dtype)
+    if tuple(values) != dtype.names:
+        raise TypeError(f"fields {tuple(values)} are not those of {dtype}, in its order")
+    packed = bytearray(_packing(dtype).pack(*values.values()))
+    return np.frombuffer(packed, dtype)
+
+
+_FIELD_CODES = {"f8": "d", "i8": "q", "b1": "?"}
+
+
+@functools.lru_cache(maxsize=64)
+def _packing(dtype: np.dtype[Any]) -> struct.Struct:
+    """The struct layout of a packed, native dtype of float64, int64 and bool fields."""
+    codes = [_FIELD_CODES[dtype[name].str[1:]] for name in dtype.names or ()]
+    packing = struct.Struct("=" + "".join(codes))
+    if packing.size != dtype.itemsize:
+        raise TypeError(f"{dtype} is not packed")
+    return packing
 
 
 def read_only(dtype: str, dimensions: int = 1) -> str:
@@ -105,4 +134,4 @@ def compile_all() -> list[str]:
     return [str(importlib.import_module(name).__file__) for name in KERNEL_MODULES]
 
 
-__all__ = ["KERNEL_MODULES", "compile_all", "kernel", "read_only", "record"]
+__all__ = ["KERNEL_MODULES", "compile_all", "kernel", "kernel_step", "read_only", "record"]

@@ -51,7 +51,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pronav_core.angles import TWO_PI
-from pronav_core.compiled import kernel, read_only, record
+from pronav_core.compiled import kernel, kernel_step, read_only, record
 from pronav_core.navigation.avoidance import (
     AvoidanceContext,
     AvoidanceSettings,
@@ -231,7 +231,7 @@ how far (rad) its target lies from the heading and from the robot's yaw."""
 _PATHS = {"Limits": _PATH_LIMITS, "Measures": _PATH_MEASURES, "Candidates": _CANDIDATE}
 
 
-@kernel("(float64, float64)")
+@kernel_step("(float64, float64)")
 def _field_of_view(fov_low: float, fov_high: float) -> tuple[bool, bool]:
     """Whether the field of view [fov_low, fov_high] reaches past +-pi (then read modulo 2 pi),
     and whether it sees every point ahead (x > 0) (compiled)."""
@@ -245,7 +245,7 @@ def _field_of_view(fov_low: float, fov_high: float) -> tuple[bool, bool]:
     return wrapped, ahead_seen
 
 
-@kernel("(float64[:, :], float64[:], float64)")
+@kernel_step("(float64[:, :], float64[:], float64)")
 def _steps_and_turning(points: FloatArray, steps: FloatArray, heading: float) -> float:
     """Fill `steps` with the step lengths of a path's points (k, 2); the path's turning (rad:
     every change of direction, and the first from `heading`) (compiled)."""
@@ -1131,7 +1131,7 @@ def _cost_weights(config: AvoidanceSettings, tunables: FamilyTunables) -> np.nda
 _COSTS = {**_PATHS, "Previous": _PREVIOUS_CHOICE, "Weights": _COST_WEIGHTS}
 
 
-@kernel("(Previous, float64[:, :], float64)", **_COSTS)
+@kernel_step("(Previous, float64[:, :], float64)", **_COSTS)
 def _same_targets(previous: np.ndarray, targets: FloatArray, same_target: float) -> np.ndarray:
     """Per target whether it is the previous choice's (the goal, or within same_target of the
     previous target: hysteresis against dithering as the navigation function's way moves with
@@ -1262,7 +1262,7 @@ def _free_until(
     return np.inf
 
 
-@kernel("(float64[:, :], float64[:], int64)")
+@kernel_step("(float64[:, :], float64[:], int64)")
 def _span(
     reached: FloatArray, after: FloatArray, count: int
 ) -> tuple[float, float, float, float, float, float]:
@@ -1281,7 +1281,7 @@ def _span(
     return low_x, high_x, low_y, high_y, low_t, high_t
 
 
-@kernel("(float64[:, :], float64[:], int64, Discs, float64, float64)", **_TIMED)
+@kernel_step("(float64[:, :], float64[:], int64, Discs, float64, float64, Discs)", **_TIMED)
 def _nearby_discs(
     reached: FloatArray,
     after: FloatArray,
@@ -1289,14 +1289,17 @@ def _nearby_discs(
     discs: np.ndarray,
     kappa: float,
     widest: float,
-) -> np.ndarray:
-    """The obstacles that can come within `widest` of the first `count` points reached, at the
-    times they are reached (compiled; none where no point is reached at a finite time)."""
+    kept: np.ndarray,
+) -> int:
+    """Copy into `kept` the obstacles that can come within `widest` of the first `count` points
+    reached, at the times they are reached; how many (compiled).
+
+    None is kept where no point is reached at a finite time.
+    """
     low_x, high_x, low_y, high_y, low_t, high_t = _span(reached, after, count)
-    kept = np.empty(discs.size, dtype=np.int64)
     nearby = 0
     if not low_t <= high_t:
-        return kept[:0]  # no point reached in time (or no finite time): nothing counts
+        return 0  # no point reached in time (or no finite time): nothing counts
     for m in range(discs.size):
         disc = discs[m]
         # the obstacle's centre over the span (linear in time, so between its ends), grown the
@@ -1311,9 +1314,12 @@ def _nearby_discs(
         )
         # a margin for rounding; NaN compares false and is measured
         if not math.hypot(gap_x, gap_y) - disc.radius - grown > widest + 1e-9:
-            kept[nearby] = m
+            copy = kept[nearby]
+            copy.x, copy.y, copy.vx, copy.vy = disc.x, disc.y, disc.vx, disc.vy
+            copy.radius = disc.radius
+            copy.position_sigma, copy.velocity_sigma = disc.position_sigma, disc.velocity_sigma
             nearby += 1
-    return kept[:nearby]
+    return nearby
 
 
 @kernel("(float64[:, :, :], float64[:, :, :], Discs, Timing, Bands)", **_TIMED)
@@ -1339,16 +1345,17 @@ def _timed_measures(
     uncomfortable = np.zeros((shares, paths))
     widest = max(band.contact, band.margin, band.comfortable)
     reached, after, counts = _reached_in_time(points, ahead, timing)
+    kept = np.empty(discs.size, dtype=MOVING_DISC)  # the obstacles measured for a path
     for s in range(shares):
         for n in range(paths):
             count = counts[s, n]
             nearby = _nearby_discs(
-                reached[s, n], after[s, n], count, discs, timing[0].kappa, widest
+                reached[s, n], after[s, n], count, discs, timing[0].kappa, widest, kept
             )
-            if nearby.size == 0:
+            if nearby == 0:
                 continue
             clearance = disc_clearances(
-                reached[s, n, :count], after[s, n, :count], widest, discs[nearby], timing[0].kappa
+                reached[s, n, :count], after[s, n, :count], widest, kept[:nearby], timing[0].kappa
             )
             near = close = 0
             for q in range(count):

@@ -55,7 +55,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from pronav_core.compiled import kernel, read_only, record
+from pronav_core.compiled import kernel, kernel_step, read_only, record
 from pronav_core.navigation.scan_processing import beam_directions
 from pronav_core.types import BoolArray, FloatArray, Scan
 
@@ -155,13 +155,13 @@ def scan_segments(scan: Scan, config: ObjectGeometry) -> ScanSegments:
     The ranges are REP-117 (-inf, too close, read as range_min, as scan_processing does); the
     returns, centres and radii come out in the laser frame.
     """
-    ranges = np.require(scan.ranges, np.float64)
-    cos_beam, sin_beam = beam_directions(scan.angle_min, scan.angle_increment, ranges.size)
-    limits = record(
+    return segments_of(scan, segment_limits(config))
+
+
+def segment_limits(config: ObjectGeometry) -> np.ndarray:
+    """The one _SEGMENT_LIMITS record of `config`, for `segments_of`."""
+    return record(
         _SEGMENT_LIMITS,
-        range_min=scan.range_min,
-        range_max=scan.range_max,
-        full_circle=full_circle(scan),
         segment_gap=config.segment_gap,
         occlusion_margin=config.occlusion_margin,
         range_margin=config.range_margin,
@@ -172,19 +172,30 @@ def scan_segments(scan: Scan, config: ObjectGeometry) -> ScanSegments:
         fit_min_points=config.fit_min_points,
         fit_tolerance=config.fit_tolerance,
     )
-    points, beam, along, starts = _returns(ranges, cos_beam, sin_beam, limits)
-    return ScanSegments(
-        points, beam, starts, *_segment_circles(ranges, points, beam, along, starts, limits)
+
+
+def segments_of(scan: Scan, limits: np.ndarray) -> ScanSegments:
+    """scan_segments for the `limits` of a configuration (`segment_limits`)."""
+    ranges = np.require(scan.ranges, np.float64)
+    cos_beam, sin_beam = beam_directions(scan.angle_min, scan.angle_increment, ranges.size)
+    view = record(
+        _SCAN_RANGE,
+        range_min=scan.range_min,
+        range_max=scan.range_max,
+        full_circle=full_circle(scan),
     )
+    return ScanSegments(*_segments(ranges, cos_beam, sin_beam, view, limits))
 
 
 _FLOATS = read_only("float64")
 
+_SCAN_RANGE = np.dtype(
+    [("range_min", np.float64), ("range_max", np.float64), ("full_circle", np.bool_)]
+)
+"""The scan's range limits, and whether its fan is a full circle."""
+
 _SEGMENT_LIMITS = np.dtype(
     [
-        ("range_min", np.float64),
-        ("range_max", np.float64),
-        ("full_circle", np.bool_),
         ("segment_gap", np.float64),
         ("occlusion_margin", np.float64),
         ("range_margin", np.float64),
@@ -196,16 +207,18 @@ _SEGMENT_LIMITS = np.dtype(
         ("fit_tolerance", np.float64),
     ]
 )
-"""The scan's range limits, whether its fan is a full circle, and the ObjectGeometry values."""
+"""The ObjectGeometry values, as the kernels take them."""
+
+_SEGMENTS = {"Range": _SCAN_RANGE, "Limits": _SEGMENT_LIMITS}
 
 
-@kernel("(float64, float64, float64)")
+@kernel_step("(float64, float64, float64)")
 def _is_valid(r: float, range_min: float, range_max: float) -> bool:
     """Whether a beam's range is a return: within the range limits, or -inf (too close)."""
     return (r >= range_min and r <= range_max) or r == -np.inf
 
 
-@kernel(f"({_FLOATS}, {_FLOATS}, {_FLOATS}, float64, float64)")
+@kernel_step(f"({_FLOATS}, {_FLOATS}, {_FLOATS}, float64, float64)")
 def _valid_returns(
     scan_ranges: FloatArray,
     cos_beam: FloatArray,
@@ -229,7 +242,7 @@ def _valid_returns(
     return found, along, x, y
 
 
-@kernel("(int64[:], float64[:], float64[:], float64)")
+@kernel_step("(int64[:], float64[:], float64[:], float64)")
 def _breaks(found: IntArray, x: FloatArray, y: FloatArray, gap: float) -> BoolArray:
     """Where a segment starts: the previous return is farther than `gap` or not on the beam
     before (compiled; the first return is left to the caller)."""
@@ -241,21 +254,25 @@ def _breaks(found: IntArray, x: FloatArray, y: FloatArray, gap: float) -> BoolAr
     return breaks
 
 
-@kernel(f"({_FLOATS}, {_FLOATS}, {_FLOATS}, Limits)", Limits=_SEGMENT_LIMITS)
+@kernel_step(f"({_FLOATS}, {_FLOATS}, {_FLOATS}, Range, Limits)", **_SEGMENTS)
 def _returns(
-    scan_ranges: FloatArray, cos_beam: FloatArray, sin_beam: FloatArray, limits: np.ndarray
+    scan_ranges: FloatArray,
+    cos_beam: FloatArray,
+    sin_beam: FloatArray,
+    view: np.ndarray,
+    limits: np.ndarray,
 ) -> tuple[FloatArray, IntArray, FloatArray, IntArray]:
     """The valid returns in segment order: points (2, k), beams and ranges; and the segments'
     starts (compiled: a full circle is rolled so that its seam joins its segment)."""
-    limit = limits[0]
+    scan, limit = view[0], limits[0]
     found, along, x, y = _valid_returns(
-        scan_ranges, cos_beam, sin_beam, limit.range_min, limit.range_max
+        scan_ranges, cos_beam, sin_beam, scan.range_min, scan.range_max
     )
     count = found.size
     breaks = _breaks(found, x, y, limit.segment_gap)
     shift = 0  # on a full circle, the first return may continue the last one's segment
     beams = scan_ranges.size
-    if limit.full_circle and count > 1 and found[0] == 0 and found[-1] == beams - 1:
+    if scan.full_circle and count > 1 and found[0] == 0 and found[-1] == beams - 1:
         seam_x, seam_y = x[0] - x[-1], y[0] - y[-1]
         if (
             breaks.any()
@@ -273,7 +290,7 @@ def _returns(
     return points, beam, ranges, np.flatnonzero(is_start)
 
 
-@kernel("(float64[:, :], intp, intp)")
+@kernel_step("(float64[:, :], intp, intp)")
 def _box(
     points: FloatArray, first: int, end: int
 ) -> tuple[float, float, float, float, float, float]:
@@ -291,13 +308,14 @@ def _box(
     return low_x, high_x, low_y, high_y, sum_x, sum_y
 
 
-@kernel(f"({_FLOATS}, intp[:], float64[:], intp, intp, Limits)", Limits=_SEGMENT_LIMITS)
+@kernel_step(f"({_FLOATS}, intp[:], float64[:], intp, intp, Range, Limits)", **_SEGMENTS)
 def _closed(
     scan_ranges: FloatArray,
     beam: IntArray,
     ranges: FloatArray,
     first: int,
     end: int,
+    view: np.ndarray,
     limits: np.ndarray,
 ) -> bool:
     """Whether both ends of the segment of returns first to end - 1 are closed (module doc).
@@ -306,25 +324,25 @@ def _closed(
     (less occlusion_margin), or nothing while the end is not at the edge of the range
     (compiled).
     """
-    limit = limits[0]
+    scan, limit = view[0], limits[0]
     beams = scan_ranges.size
     closed = True
     for k, outward in ((first, beam[first] - 1), (end - 1, beam[end - 1] + 1)):
-        if limit.full_circle:
+        if scan.full_circle:
             outward %= beams
         elif outward < 0 or outward >= beams:
             closed = False
             continue
         beyond = scan_ranges[outward]
-        valid = _is_valid(beyond, limit.range_min, limit.range_max)
+        valid = _is_valid(beyond, scan.range_min, scan.range_max)
         closed = closed and (
-            (valid and max(beyond, limit.range_min) >= ranges[k] - limit.occlusion_margin)
-            or (beyond == np.inf and ranges[k] <= limit.range_max - limit.range_margin)
+            (valid and max(beyond, scan.range_min) >= ranges[k] - limit.occlusion_margin)
+            or (beyond == np.inf and ranges[k] <= scan.range_max - limit.range_margin)
         )
     return closed
 
 
-@kernel("(float64[:, :], intp, intp, float64, float64)")
+@kernel_step("(float64[:, :], intp, intp, float64, float64)")
 def _kasa_fit(
     points: FloatArray, first: int, end: int, mean_x: float, mean_y: float
 ) -> tuple[float, float, float, float, bool]:
@@ -364,13 +382,16 @@ def _kasa_fit(
     return a, b, radius, rough, behind
 
 
-@kernel(f"({_FLOATS}, float64[:, :], intp[:], float64[:], intp[:], Limits)", Limits=_SEGMENT_LIMITS)
+@kernel_step(
+    f"({_FLOATS}, float64[:, :], intp[:], float64[:], intp[:], Range, Limits)", **_SEGMENTS
+)
 def _segment_circles(
     scan_ranges: FloatArray,
     points: FloatArray,
     beam: IntArray,
     ranges: FloatArray,
     starts: IntArray,
+    view: np.ndarray,
     limits: np.ndarray,
 ) -> tuple[
     IntArray, FloatArray, BoolArray, FloatArray, FloatArray, BoolArray, FloatArray, BoolArray,
@@ -392,7 +413,7 @@ def _segment_circles(
         counts[s] = n
         low_x, high_x, low_y, high_y, sum_x, sum_y = _box(points, first, end)
         extents[s] = math.sqrt((high_x - low_x) ** 2 + (high_y - low_y) ** 2)
-        closed = _closed(scan_ranges, beam, ranges, first, end, limits)
+        closed = _closed(scan_ranges, beam, ranges, first, end, view, limits)
         open_ends[s] = not closed
         mean_x, mean_y = sum_x / n, sum_y / n
         a, b, radius, rough, behind = _kasa_fit(points, first, end, mean_x, mean_y)
@@ -412,4 +433,26 @@ def _segment_circles(
         partial[s] = usable and not closed and round_enough
     return (
         counts, extents, open_ends, centres, radii, fitted, roughness, candidate, partial,
+    )  # fmt: skip
+
+
+@kernel(f"({_FLOATS}, {_FLOATS}, {_FLOATS}, Range, Limits)", **_SEGMENTS)
+def _segments(
+    scan_ranges: FloatArray,
+    cos_beam: FloatArray,
+    sin_beam: FloatArray,
+    view: np.ndarray,
+    limits: np.ndarray,
+) -> tuple[
+    FloatArray, IntArray, IntArray, IntArray, FloatArray, BoolArray, FloatArray, FloatArray,
+    BoolArray, FloatArray, BoolArray, BoolArray,
+]:  # fmt: skip
+    """The fields of ScanSegments, in their order: the returns, then the segments (compiled)."""
+    points, beam, along, starts = _returns(scan_ranges, cos_beam, sin_beam, view, limits)
+    counts, extents, open_ends, centres, radii, fitted, roughness, candidate, partial = (
+        _segment_circles(scan_ranges, points, beam, along, starts, view, limits)
+    )
+    return (
+        points, beam, starts, counts, extents, open_ends, centres, radii, fitted, roughness,
+        candidate, partial,
     )  # fmt: skip

@@ -14,7 +14,7 @@ from typing import Protocol
 
 import numpy as np
 
-from pronav_core.compiled import kernel, read_only, record
+from pronav_core.compiled import kernel, kernel_step, read_only, record
 from pronav_core.types import LASER_AT_ORIGIN, BoolArray, FloatArray, Pose2D, Scan
 
 WRAP_TOLERANCE = 1e-6
@@ -283,7 +283,7 @@ _OBSTACLE_FRAMES = np.dtype(
 robot, the clusters' gap and size, the inflation and the robot's pose (cos and sin of yaws)."""
 
 
-@kernel(f"({_FLOATS}, {read_only('boolean')}, float64, float64)")
+@kernel_step(f"({_FLOATS}, {read_only('boolean')}, float64, float64)")
 def _free_ranges(
     scan_ranges: FloatArray, moving_beams: BoolArray, range_min: float, range_max: float
 ) -> tuple[FloatArray, np.ndarray, int]:
@@ -307,7 +307,7 @@ def _free_ranges(
     return free_ranges, kept, count
 
 
-@kernel(f"({_FLOATS}, int64[:], {_FLOATS}, {_FLOATS}, Frames)", Frames=_OBSTACLE_FRAMES)
+@kernel_step(f"({_FLOATS}, int64[:], {_FLOATS}, {_FLOATS}, Frames)", Frames=_OBSTACLE_FRAMES)
 def _robot_frame_points(
     scan_ranges: FloatArray,
     kept: np.ndarray,

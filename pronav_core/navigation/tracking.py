@@ -79,8 +79,14 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from pronav_core.compiled import kernel, read_only, record
-from pronav_core.navigation.scan_objects import IntArray, ScanSegments, full_circle, scan_segments
+from pronav_core.compiled import kernel, kernel_step, read_only, record
+from pronav_core.navigation.scan_objects import (
+    IntArray,
+    ScanSegments,
+    full_circle,
+    segment_limits,
+    segments_of,
+)
 from pronav_core.navigation.tunables import tunable
 from pronav_core.types import BoolArray, FloatArray, Pose2D, Scan
 
@@ -584,7 +590,7 @@ def _measurements(
     return measured
 
 
-@kernel("(Measurements,)", **_RECORDS)
+@kernel_step("(Measurements,)", **_RECORDS)
 def _positions(measured: np.ndarray) -> tuple[FloatArray, FloatArray]:
     """The measurements' centres (m, 2) and variances (m,), as the Kalman kernels take them."""
     positions = np.empty((measured.size, 2))
@@ -670,7 +676,7 @@ def _assignment(cost: FloatArray, shared: bool) -> tuple[IntArray, IntArray]:
     return rows[kept].astype(np.intp), columns[kept].astype(np.intp)
 
 
-@kernel("(Tracks, int64, float64, float64, float64, float64, boolean, Limits)", **_RECORDS)
+@kernel_step("(Tracks, int64, float64, float64, float64, float64, boolean, Limits)", **_RECORDS)
 def _judge_motion(
     tracks: np.ndarray,
     track: int,
@@ -704,9 +710,8 @@ def _judge_motion(
         row.moving = False
 
 
-@kernel(
-    "(float64[:, :], float64[:, :, :], Tracks, int64[:], Measurements, float64, Limits)",
-    **_RECORDS,
+@kernel_step(
+    "(float64[:, :], float64[:, :, :], Tracks, int64[:], Measurements, float64, Limits)", **_RECORDS
 )
 def _hits(
     states: FloatArray,
@@ -743,7 +748,7 @@ def _hits(
         )
 
 
-@kernel(f"(float64[:, :], Tracks, int64[:], {read_only('float64')}, View, Limits)", **_RECORDS)
+@kernel_step(f"(float64[:, :], Tracks, int64[:], {read_only('float64')}, View, Limits)", **_RECORDS)
 def _misses(
     states: FloatArray,
     tracks: np.ndarray,
@@ -783,6 +788,26 @@ def _misses(
         beyond = distance - tracks[track].radius > laser.range_max
         if not in_fan or beyond or absent:
             tracks[track].misses += 1
+
+
+@kernel(
+    f"(float64[:, :], float64[:, :, :], Tracks, int64[:], Measurements, {read_only('float64')},"
+    " View, Limits)",
+    **_RECORDS,
+)
+def _hit_and_miss(
+    states: FloatArray,
+    covariances: FloatArray,
+    tracks: np.ndarray,
+    rows: IntArray,
+    hits: np.ndarray,
+    ranges: FloatArray,
+    view: np.ndarray,
+    limits: np.ndarray,
+) -> None:
+    """Stages 4, 5 and 7 in place: `_hits` for the tracks `rows`, then `_misses` (compiled)."""
+    _hits(states, covariances, tracks, rows, hits, view[0].time, limits)
+    _misses(states, tracks, rows, ranges, view, limits)
 
 
 @kernel("(float64[:, :], float64[:, :, :], Tracks, float64, Limits)", **_RECORDS)
@@ -900,6 +925,7 @@ class ObstacleTracker:
     def __init__(self, config: TrackerConfig | None = None) -> None:
         self.config = config if config is not None else TrackerConfig()
         self._limits = _limits(self.config)
+        self._segment_limits = segment_limits(self.config)
         self._tracks = _Tracks()
         self._time: float | None = None
         self._next_id = 1
@@ -913,7 +939,7 @@ class ObstacleTracker:
         """Track the objects of a scan taken at `pose` (odometry frame) at `time` (s)."""
         if not _acceptable(scan, pose, time):
             return self._report(TrackingStatus.REFUSED, np.zeros(scan.ranges.size, dtype=bool))
-        segments = scan_segments(scan, self.config)
+        segments = segments_of(scan, self._segment_limits)
         laser = laser_pose(pose, scan.mount)
         owned = np.zeros(segments.counts.size, dtype=bool)
         with np.errstate(all="ignore"):  # tracks whose numbers are not finite are dropped
@@ -967,9 +993,10 @@ class ObstacleTracker:
         )
         rows, columns = _assignment(cost, shared)
         hits = measured[columns]
-        _hits(tracks.states, tracks.covariances, tracks.records, rows, hits, time, limits)
         ranges = np.require(scan.ranges, np.float64)
-        _misses(tracks.states, tracks.records, rows, ranges, view, limits)
+        _hit_and_miss(
+            tracks.states, tracks.covariances, tracks.records, rows, hits, ranges, view, limits
+        )
         if free.any():
             self._bear(measured[free], time)
         tracks = self._tracks
