@@ -1,4 +1,4 @@
-"""The performance issue's bars (pronav_ros.bench.perf_bars): a verdict that follows each figure,
+"""The performance issue's bars (pronav_bench.perf_bars): a verdict that follows each figure,
 no row for a part not measured, old single-executor files still read."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ from typing import Any
 
 import pytest
 
-from pronav_ros.bench import perf_bars
+from pronav_bench import perf_bars
 
 
 def latency(controller_ms: float, relay_ms: float) -> dict[str, Any]:
@@ -97,7 +97,7 @@ def test_the_navigators_ratios_are_the_medians_of_the_ratios_of_the_same_runs() 
 
 
 def test_a_latency_ratio_is_the_median_of_the_runs_ratios_beside_every_runs() -> None:
-    from pronav_ros.bench.latency import _Samples, summary
+    from pronav_bench.latency import _Samples, summary
 
     runs = []
     for controller_ms, relay_ms in ((1.3, 1.0), (2.2, 2.0), (3.6, 3.0)):  # ratios 1.3, 1.1, 1.2
@@ -117,14 +117,17 @@ def test_a_latency_ratio_is_the_median_of_the_runs_ratios_beside_every_runs() ->
     assert median[2] == "met" and p99[2] == "met"
 
 
-def test_the_first_and_the_second_start_each_meet_their_own_bar() -> None:
+def test_the_first_start_and_the_median_of_the_later_ones_each_meet_their_own_bar() -> None:
     def start(seconds: float) -> dict[str, Any]:
         return {"first_command_s": seconds}
 
-    startup = {"starts": [start(4.0), start(2.6)], "ratios": [4.0, 2.6]}
+    startup = {"starts": [start(4.0), start(2.4), start(3.9), start(2.6)], "ratios": [4, 2, 3, 2]}
     rows = perf_bars.startup_bars({"startup": startup})
     assert [bar.split(":")[0] for bar, _, _ in rows] == [
         "fresh colcon build, first start",
-        "fresh colcon build, second start",
+        "fresh colcon build, later starts (median of 3)",
     ]
-    assert verdicts(rows) == ["met", "**not met**"]  # 4.0 <= 5 s, 2.6 > 2.5 s
+    assert verdicts(rows) == ["met", "**not met**"]  # 4.0 <= 5 s; median 2.6 > 2.5 s
+    assert "each: 2.40, 3.90, 2.60 s" in rows[1][1]
+    faster = {"starts": [start(4.0), start(2.4), start(3.9), start(2.0)], "ratios": [4, 2, 3, 2]}
+    assert verdicts(perf_bars.startup_bars({"startup": faster})) == ["met", "met"]
