@@ -1,10 +1,10 @@
 """Message <-> core conversions of both nodes: pure functions, no node, no state.
 
-Controller side: incoming messages become `pronav_core.types` values or raise `ConversionError`,
-which names the field, the bad value and why it is refused, so the node can log each cause once
-and keep running; outgoing core results become messages for RViz and the robot base.
-Simulator side: the engine's state (`sim_node`) becomes odometry, scans, collision reports and
-obstacle markers, and its inputs (cmd_vel, initialpose) become engine values.
+Controller side: incoming messages become `pronav_core.types` values or raise `ConversionError`.
+The error names the field, the bad value and why it is refused, so the node can log each cause once
+and keep running. Outgoing core results become messages for RViz and the robot base. Simulator
+side: the engine's state (`sim_node`) becomes odometry, scans, collision reports and obstacle
+markers, and its inputs (cmd_vel, initialpose) become engine values.
 """
 
 from __future__ import annotations
@@ -247,26 +247,45 @@ def scan_to_core(msg: LaserScan, mount: LaserMount | None = None) -> Scan:
 def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     """A laser scan's fields as a core Scan, its ranges kept as REP-117 defines them.
 
-    With a mount, a scan in any frame other than mount.frame is refused, and the Scan carries
-    the mount's pose; a mirrored mount's scan becomes the scan of an upright laser at that pose
-    (its beams in reverse order, angle_min the negated last angle), so that the core sees every
-    return where it is. Without a mount (a ROS-free run's own messages) the laser sits at the
-    robot's origin and the frame is not checked.
+    With a mount, a scan in any frame other than mount.frame is refused. The Scan then carries
+    the mount's pose. A mirrored mount's scan becomes the scan of an upright laser at that pose:
+    its beams in reverse order, angle_min the negated last angle. The core thus sees every return
+    where it is. Without a mount (a ROS-free run's own messages) the laser sits at the robot's
+    origin and the frame is not checked.
 
-    The geometry must be consistent: finite angles, angle_increment != 0, 0 <= range_min <
-    range_max, between 1 and MAX_SCAN_BEAMS ranges, and as many ranges as the angles span
-    (angle_max - angle_min) / angle_increment + 1, give or take one beam (drivers differ on
-    whether angle_max is included). A negative angle_increment (a clockwise laser) is turned
-    into the same beams counter-clockwise. Drivers' habits are read as REP-117's: a range of 0
-    or less (no return, for many drivers) is NaN, one equal to range_max (no return, for
-    others) +inf. NaN and +-inf ranges are kept: the navigator uses valid beams only. A scan
-    without a single usable beam (every range NaN or a finite value outside [range_min,
-    range_max]) says nothing about the surroundings and is refused.
+    The geometry must be consistent (`_checked_geometry`). A negative angle_increment (a
+    clockwise laser) is turned into the same beams counter-clockwise. Drivers' habits are read
+    as REP-117's (`_rep117_ranges`). A scan without a single usable beam says nothing about the
+    surroundings and is refused.
     """
     if mount is not None and fields.frame_id != mount.frame:
         raise ConversionError(
             "header.frame_id", fields.frame_id, f"scans must be in frame '{mount.frame}'"
         )
+    angle_min, increment, range_min, range_max = _checked_geometry(fields)
+    count = len(fields.ranges)
+    ranges = _rep117_ranges(fields, range_min, range_max)
+    if increment < 0.0:  # the same beams, counter-clockwise from the last one
+        angle_min, increment, ranges = angle_min + increment * (count - 1), -increment, ranges[::-1]
+    if mount is not None and mount.mirrored:  # an upright laser's beams at the mount's pose
+        angle_min, ranges = -(angle_min + increment * (count - 1)), ranges[::-1]
+    if count * increment >= FULL_TURN - FULL_TURN_TOLERANCE:
+        angle_min, ranges = _seam_behind(angle_min, increment, ranges, mount)
+    ranges = np.ascontiguousarray(ranges)
+    ranges.setflags(write=False)
+    if mount is None:
+        return Scan(angle_min, increment, range_min, range_max, ranges)
+    return Scan(angle_min, increment, range_min, range_max, ranges, mount.pose)
+
+
+def _checked_geometry(fields: ScanFields) -> tuple[float, float, float, float]:
+    """(angle_min, angle_increment, range_min, range_max), or a ConversionError.
+
+    Angles must be finite, angle_increment != 0 and 0 <= range_min < range_max. There must be
+    between 1 and MAX_SCAN_BEAMS ranges. Their count must be the angles' span
+    (angle_max - angle_min) / angle_increment + 1, give or take one beam. Drivers differ on
+    whether angle_max is included.
+    """
     angle_min = _finite("angle_min", fields.angle_min)
     angle_max = _finite("angle_max", fields.angle_max)
     increment = _finite("angle_increment", fields.angle_increment)
@@ -298,6 +317,16 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
             f"span {spanned:.1f} beams",
             cause="ranges and angles disagree in length",
         )
+    return angle_min, increment, range_min, range_max
+
+
+def _rep117_ranges(fields: ScanFields, range_min: float, range_max: float) -> FloatArray:
+    """The ranges in float64 as REP-117 reads them; a ConversionError if none is usable.
+
+    A range of 0 or less (no return, for many drivers) is NaN. One equal to range_max (no
+    return, for others) is +inf. NaN and +-inf ranges are kept: the navigator uses valid beams
+    only. A usable beam is +-inf or a finite value within [range_min, range_max].
+    """
     sent = np.asarray(fields.ranges, dtype=np.float32)
     ranges = sent.astype(np.float64)
     with np.errstate(invalid="ignore", over="ignore"):  # a range_max beyond float32: no clamp
@@ -308,20 +337,10 @@ def fields_to_scan(fields: ScanFields, mount: LaserMount | None = None) -> Scan:
     if not usable.any():
         raise ConversionError(
             "ranges",
-            f"{count} beams",
+            f"{len(fields.ranges)} beams",
             "no usable beam: every range is NaN or outside [range_min, range_max]",
         )
-    if increment < 0.0:  # the same beams, counter-clockwise from the last one
-        angle_min, increment, ranges = angle_min + increment * (count - 1), -increment, ranges[::-1]
-    if mount is not None and mount.mirrored:  # an upright laser's beams at the mount's pose
-        angle_min, ranges = -(angle_min + increment * (count - 1)), ranges[::-1]
-    if count * increment >= FULL_TURN - FULL_TURN_TOLERANCE:
-        angle_min, ranges = _seam_behind(angle_min, increment, ranges, mount)
-    ranges = np.ascontiguousarray(ranges)
-    ranges.setflags(write=False)
-    if mount is None:
-        return Scan(angle_min, increment, range_min, range_max, ranges)
-    return Scan(angle_min, increment, range_min, range_max, ranges, mount.pose)
+    return ranges
 
 
 FULL_TURN = 2.0 * math.pi
@@ -332,9 +351,9 @@ FULL_TURN_TOLERANCE = 1e-4
 def _seam_behind(
     angle_min: float, increment: float, ranges: FloatArray, mount: LaserMount | None
 ) -> tuple[float, FloatArray]:
-    """A full circle's beams turned to start behind the robot, as the simulator's do: the
-    scan's first and last beams are neighbours, and an object across them is split in two
-    (the obstacles' clusters, the tracker's segments), harmless behind, not ahead."""
+    """A full circle's beams turned to start behind the robot, as the simulator's do. The scan's
+    first and last beams are neighbours: an object across them is split in two (the obstacles'
+    clusters, the tracker's segments). That is harmless behind, not ahead."""
     behind = -math.pi - (mount.pose.yaw if mount is not None else 0.0)  # laser frame
     shift = round((behind - angle_min) / increment) % ranges.size
     start = angle_min + shift * increment
@@ -349,11 +368,10 @@ def goal_from_pose(
 
     A goal in `odometry_frame` is taken as it is; one in another frame needs `to_odometry`,
     the transform odometry frame <- the goal's frame (TF's, looked up by the node), and is
-    refused without it. The orientation's yaw is the heading to end with (the navigator turns
-    to it when its goal_yaw_tolerance is below pi), turned into the odometry frame with the
-    position; an all-zero quaternion means no heading, one that is not a rotation (non-finite,
-    norm not 1) is refused.
-    """
+    refused without it. The orientation's yaw is the heading to end with; the navigator turns to
+    it when its goal_yaw_tolerance is below pi. It is turned into the odometry frame with the
+    position. An all-zero quaternion means no heading; one that is not a rotation (non-finite,
+    norm not 1) is refused."""
     x = _coordinate("pose.position.x", msg.pose.position.x)
     y = _coordinate("pose.position.y", msg.pose.position.y)
     q = msg.pose.orientation
@@ -435,9 +453,9 @@ TRACK_HEIGHT = 0.1  # metres: how tall RViz draws a tracked disc
 
 
 def tracks_to_markers(tracks: FloatArray, stamp: Time, frame: str) -> MarkerArray:
-    """The obstacles the controller tracks (StepResult.obstacles rows: x, y, vx, vy, radius,
-    moving) as RViz markers: a disc each (orange when it moves, blue when it stands still) and,
-    for the moving ones, an arrow of the distance it covers in one second.
+    """The obstacles the controller tracks as RViz markers (StepResult.obstacles rows: x, y, vx,
+    vy, radius, moving). A disc each, orange when it moves, blue when it stands still. The moving
+    ones also get an arrow of the distance they cover in one second.
 
     The first marker (DELETEALL) clears the previous step's, so tracks that ended vanish."""
     header = Header(stamp=stamp, frame_id=frame)

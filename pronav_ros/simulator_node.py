@@ -1,37 +1,51 @@
 """The `simulator` node (`pronav_simulator`): the engine behind odom, scan, /clock and cmd_vel.
 
-A thin adapter: the engine (sim_node.engine) does the physics, messages.py the conversions.
+A thin adapter: the engine (sim_node.engine) does the physics, pronav_ros.conversions the
+messages.
+
 Per robot it subscribes `cmd_vel` (Twist, or TwistStamped with use_stamped_cmd_vel) and
-`initialpose` (geometry_msgs/PoseWithCovarianceStamped), and publishes `odom` (nav_msgs/Odometry,
-every step: what the robot reports, with the world's odometry noise), `scan`
-(sensor_msgs/LaserScan, sensor-data QoS, at the laser's rate, none during the laser's dropouts)
-and `collision` (std_msgs/String, JSON {robot, time, x, y, obstacle, robot_at_fault}, once per
-contact). With several robots, or robot_namespaces "always", these live under /<robot name>/ and
-the robot frames are prefixed "<name>/"; every robot's odometry is in the one world frame
-`odom_frame`. On /tf (tf2_msgs/TFMessage) it publishes odom_frame -> base_frame of every robot
-with each odometry (the same stamp and pose), on /tf_static (transient local) base_frame ->
-laser_frame from the world's laser mount (none when the two frames are one), and in a world with
-a `localization:` block map_frame -> each robot's odometry frame (then "<name>/" + odom_frame
-with a prefix), the correction of sim_node.localization at its rate and delay.
-The node publishes `/clock` (rosgraph_msgs/Clock) when publish_clock is set,
-`obstacles` (MarkerArray, latched; with moving circles republished at the laser's rate) and, in
-a world with moving circles, their true states on `~/obstacle_states` (std_msgs/String, JSON
-{time, obstacles: [{id, x, y, vx, vy, radius}]}, at the laser's rate: for evaluation, a
-controller must never read it); it serves `~/reset` (std_srvs/Empty: the world back to its
-start, sim time back to 0). The engine applies the world's dynamics (command latency, motor
-lag, odometry noise) to the commands as they arrive, as in a ROS-free run.
+`initialpose` (geometry_msgs/PoseWithCovarianceStamped). It publishes:
+- `odom` (nav_msgs/Odometry) at every step: what the robot reports, with the world's odometry
+  noise;
+- `scan` (sensor_msgs/LaserScan, sensor-data QoS) at the laser's rate, none during the laser's
+  dropouts;
+- `collision` (std_msgs/String, JSON {robot, time, x, y, obstacle, robot_at_fault}), once per
+  contact.
+With several robots, or robot_namespaces "always", these live under /<robot name>/ and the
+robot frames are prefixed "<name>/". Every robot's odometry is in the one world frame
+`odom_frame`.
+
+Transforms:
+- /tf (tf2_msgs/TFMessage): odom_frame -> base_frame of every robot, with each odometry (the
+  same stamp and pose);
+- /tf_static (transient local): base_frame -> laser_frame from the world's laser mount, none
+  when the two frames are one;
+- in a world with a `localization:` block, map_frame -> each robot's odometry frame, the
+  correction of sim_node.localization at its rate and delay. The odometry frame is then
+  "<name>/" + odom_frame with a prefix.
+
+The node publishes `/clock` (rosgraph_msgs/Clock) when publish_clock is set. `obstacles`
+(MarkerArray, latched) shows the world; with moving circles it is republished at the laser's
+rate. In a world with moving circles their true states go on `~/obstacle_states`
+(std_msgs/String, JSON {time, obstacles: [{id, x, y, vx, vy, radius}]}) at the laser's rate. They
+are for evaluation: a controller must never read them. `~/reset` (std_srvs/Empty) puts the world
+back to its start and sim time back to 0. The engine applies the world's dynamics (command
+latency, motor lag, odometry noise) to the commands as they arrive, as in a ROS-free run.
 
 Timing: real_time_factor > 0 steps the engine at step_rate in sim time, real_time_factor sim
-seconds per wall second. real_time_factor 0 is lockstep: after publishing the odometry of a step
-the node waits until every robot's cmd_vel arrived (its answer), then steps at once; after
-lockstep_timeout wall seconds without an answer it steps anyway with the last commands, and
-waits no more for a robot that did not answer while its last command was a stop, until it
-answers again (a controller without a goal sends nothing: one idle robot must not hold a fleet
-to a step per lockstep_timeout); a robot told to move is always waited for, so a slow
-controller holds the loop rather than fall behind it. When no robot is waited for (every
-controller idle, or none), the world runs at real time, a step per dt of wall time; a robot's
-first answer after that does not step (it may answer an older odometry), its next one does. Pair
-it with a controller that answers every odometry message (control_frequency 0).
+seconds per wall second. real_time_factor 0 is lockstep:
+- After publishing the odometry of a step the node waits until every robot's cmd_vel (its
+  answer) arrived, then steps at once.
+- After lockstep_timeout wall seconds without an answer it steps anyway with the last commands.
+  It then waits no more for a robot that did not answer while its last command was a stop, until
+  it answers again. A controller without a goal sends nothing: one idle robot must not hold a
+  fleet to a step per lockstep_timeout.
+- A robot told to move is always waited for: a slow controller holds the loop rather than fall
+  behind it.
+- When no robot is waited for (every controller idle, or none), the world runs at real time, a
+  step per dt of wall time. A robot's first answer after that does not step (it may answer an
+  older odometry); its next one does.
+Pair it with a controller that answers every odometry message (control_frequency 0).
 Each robot's odometry and scan messages are built once and refilled at every step (rclpy
 serializes a message when it is published).
 """
@@ -92,7 +106,13 @@ from pronav_ros.conversions import (
     twist_to_command,
 )
 from pronav_ros.node_runner import PUBLISHER_EVENTS, spin_until_stopped, stop_on_signals
-from pronav_ros.parameters import ParameterSpec, ParameterValue, check_updates, declare_parameters
+from pronav_ros.parameters import (
+    ParameterSpec,
+    ParameterValue,
+    check_updates,
+    declare_parameters,
+    unknown_parameters,
+)
 from sim_node.engine import Engine
 from sim_node.localization import Correction, Localization
 from sim_node.world import LaserMountSpec, World, WorldFileError, load_world
@@ -241,30 +261,24 @@ class _RobotPorts:
     laser: LaserScan | None = None  # built at the first scan, refilled after
 
 
+_RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+_LATCHED = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
+
+
 class SimulatorNode(Node):
     """The `pronav_simulator` node."""
 
     def __init__(self, parameter_overrides: Sequence[Parameter] = ()) -> None:
-        super().__init__(NODE_NAME, parameter_overrides=list(parameter_overrides))
-        self._specs = {spec.name: spec for spec in SIMULATOR_PARAMETERS}
-        unknown = sorted(
-            name
-            for name in self._parameter_overrides
-            if name not in self._specs and not self.has_parameter(name)
+        super().__init__(
+            NODE_NAME,
+            parameter_overrides=list(parameter_overrides),
+            automatically_declare_parameters_from_overrides=True,
         )
-        if unknown:
-            raise SimulatorStartupError(
-                f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(self._specs)}"
-            )
-        try:
-            self._values = declare_parameters(self, SIMULATOR_PARAMETERS)
-        except (ValueError, ParameterException) as error:
-            raise SimulatorStartupError(f"parameter {error}") from None
+        self._values = self._declare_parameters()
         world_file = str(self._values["world_file"]) or str(shipped_world())
-        try:
-            self._world: World = load_world(world_file)
-        except WorldFileError as error:
-            raise SimulatorStartupError(str(error)) from None
+        self._world = self._load_world(world_file)
         self._engine = Engine(self._world, seed=int(self._values["seed"]))
         self._dt = 1.0 / float(self._values["step_rate"])
         self._laser_period = 1.0 / self._world.laser.rate
@@ -275,8 +289,44 @@ class SimulatorNode(Node):
         )
         odom_frame = str(self._values["odom_frame"])
         self._world_frame = str(self._values["map_frame"]) if self._localization else odom_frame
+        self._robots = self._open_robots()
+        self._open_clock_and_transforms()
+        self._open_world_views()
+        self._rejections: set[str] = set()
+        self._timer: Timer | None = None
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+        self._restart()
+        self.get_logger().info(
+            f"world {world_file}: {len(self._world.robots)} robot(s), "
+            f"{len(self._world.circles)} circle(s), "
+            f"{len(self._world.moving_circles)} moving circle(s), "
+            f"{len(self._world.polygons)} polygon(s); "
+            f"{self._describe_timing()}"
+        )
+
+    # ------------------------------------------------------------ start-up
+    def _declare_parameters(self) -> dict[str, ParameterValue]:
+        """Declare the table; an unknown or invalid start-up value stops the node."""
+        self._specs = {spec.name: spec for spec in SIMULATOR_PARAMETERS}
+        unknown = unknown_parameters(self, SIMULATOR_PARAMETERS)
+        if unknown:
+            raise SimulatorStartupError(
+                f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(self._specs)}"
+            )
+        try:
+            return declare_parameters(self, SIMULATOR_PARAMETERS)
+        except (ValueError, ParameterException) as error:
+            raise SimulatorStartupError(f"parameter {error}") from None
+
+    def _load_world(self, world_file: str) -> World:
+        """The world of `world_file`, refused where /tf_static could not place its laser."""
+        try:
+            world = load_world(world_file)
+        except WorldFileError as error:
+            raise SimulatorStartupError(str(error)) from None
         base_frame, laser_frame = str(self._values["base_frame"]), str(self._values["laser_frame"])
-        mount = self._world.laser.mount
+        mount = world.laser.mount
         if laser_frame == base_frame and mount != LaserMountSpec():
             where = ", ".join(f"{name} {getattr(mount, name):g}" for name in MOUNT_KEYS)
             raise SimulatorStartupError(
@@ -284,17 +334,14 @@ class SimulatorNode(Node):
                 f"laser_frame a name other than base_frame '{base_frame}' (e.g. "
                 "-p laser_frame:=laser) so that /tf_static can say where it is"
             )
+        return world
 
-        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        latched = QoSProfile(
-            depth=1,
-            reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL,
-        )
+    def _open_robots(self) -> dict[str, _RobotPorts]:
+        """Each robot's publishers and subscriptions, under /<name>/ where namespaced."""
         namespaced = len(self._world.robots) > 1 or self._values["robot_namespaces"] == "always"
-        command_type = TwistStamped if self._values["use_stamped_cmd_vel"] else Twist
-        self._robots: dict[str, _RobotPorts] = {}
+        odom_frame, base_frame = str(self._values["odom_frame"]), str(self._values["base_frame"])
         start = seconds_to_time(0.0)
+        robots: dict[str, _RobotPorts] = {}
         for spec in self._world.robots:
             prefix = f"{spec.name}/" if namespaced else ""
             robot_odom = prefix + odom_frame if self._localization else odom_frame
@@ -303,7 +350,7 @@ class SimulatorNode(Node):
                 name=spec.name,
                 prefix=prefix,
                 odom=self.create_publisher(
-                    Odometry, f"{prefix}odom", reliable, event_callbacks=PUBLISHER_EVENTS
+                    Odometry, f"{prefix}odom", _RELIABLE, event_callbacks=PUBLISHER_EVENTS
                 ),
                 scan=self.create_publisher(
                     LaserScan,
@@ -312,27 +359,35 @@ class SimulatorNode(Node):
                     event_callbacks=PUBLISHER_EVENTS,
                 ),
                 collision=self.create_publisher(
-                    String, f"{prefix}collision", reliable, event_callbacks=PUBLISHER_EVENTS
+                    String, f"{prefix}collision", _RELIABLE, event_callbacks=PUBLISHER_EVENTS
                 ),
                 odometry=odometry_message(pose, velocity, start, robot_odom, prefix + base_frame),
                 odom_frame=robot_odom,
             )
-            self._robots[spec.name] = ports
-            self.create_subscription(
-                command_type,
-                f"{prefix}cmd_vel",
-                functools.partial(self._on_command, ports),
-                reliable,
-            )
-            self.create_subscription(
-                PoseWithCovarianceStamped,
-                f"{prefix}initialpose",
-                functools.partial(self._on_initial_pose, ports),
-                reliable,
-            )
+            robots[spec.name] = ports
+            self._subscribe_robot(ports)
+        return robots
+
+    def _subscribe_robot(self, ports: _RobotPorts) -> None:
+        command_type = TwistStamped if self._values["use_stamped_cmd_vel"] else Twist
+        self.create_subscription(
+            command_type,
+            f"{ports.prefix}cmd_vel",
+            functools.partial(self._on_command, ports),
+            _RELIABLE,
+        )
+        self.create_subscription(
+            PoseWithCovarianceStamped,
+            f"{ports.prefix}initialpose",
+            functools.partial(self._on_initial_pose, ports),
+            _RELIABLE,
+        )
+
+    def _open_clock_and_transforms(self) -> None:
+        """/clock (with publish_clock), /tf, and /tf_static with every robot's laser mount."""
         self._clock_pub = (
             self.create_publisher(
-                ClockMessage, "/clock", reliable, event_callbacks=PUBLISHER_EVENTS
+                ClockMessage, "/clock", _RELIABLE, event_callbacks=PUBLISHER_EVENTS
             )
             if self._values["publish_clock"]
             else None
@@ -347,7 +402,9 @@ class SimulatorNode(Node):
         self._tf_static_pub = self.create_publisher(
             TFMessage, "/tf_static", TF_STATIC_QOS, event_callbacks=PUBLISHER_EVENTS
         )
+        base_frame, laser_frame = str(self._values["base_frame"]), str(self._values["laser_frame"])
         if laser_frame != base_frame:
+            start, mount = seconds_to_time(0.0), self._world.laser.mount
             self._tf_static_pub.publish(
                 TFMessage(
                     transforms=[
@@ -358,29 +415,20 @@ class SimulatorNode(Node):
                     ]
                 )
             )
+
+    def _open_world_views(self) -> None:
+        """The obstacle markers (latched), the moving obstacles' states and ~/reset."""
         self._markers_pub = self.create_publisher(
-            MarkerArray, "obstacles", latched, event_callbacks=PUBLISHER_EVENTS
+            MarkerArray, "obstacles", _LATCHED, event_callbacks=PUBLISHER_EVENTS
         )
         self._states_pub = (
             self.create_publisher(
-                String, "~/obstacle_states", reliable, event_callbacks=PUBLISHER_EVENTS
+                String, "~/obstacle_states", _RELIABLE, event_callbacks=PUBLISHER_EVENTS
             )
             if self._world.moving_circles
             else None
         )
         self.create_service(Empty, "~/reset", self._on_reset)
-        self._rejections: set[str] = set()
-        self._timer: Timer | None = None
-        self.add_on_set_parameters_callback(self._check_parameters)
-        self.add_post_set_parameters_callback(self._apply_parameters)
-        self._restart()
-        self.get_logger().info(
-            f"world {world_file}: {len(self._world.robots)} robot(s), "
-            f"{len(self._world.circles)} circle(s), "
-            f"{len(self._world.moving_circles)} moving circle(s), "
-            f"{len(self._world.polygons)} polygon(s); "
-            f"{self._describe_timing()}"
-        )
 
     # ------------------------------------------------------------ timing
     def _describe_timing(self) -> str:
@@ -458,10 +506,10 @@ class SimulatorNode(Node):
     def _publish_state(self) -> None:
         """Publish /clock, then every robot's odometry, then their scans (when due).
 
-        The scan after the odometry of its instant, as a laser driver publishes at the end of
-        its sweep: a controller answers the odometry with what it knows, and works out the scan
-        while the simulator steps (in lockstep the two overlap). Every odometry goes out before
-        the first scan is cast, so that no robot's answer waits for the others' lasers."""
+        The scan comes after the odometry of its instant, as a laser driver publishes at the end
+        of its sweep. A controller answers the odometry with what it knows, and works out the
+        scan while the simulator steps (in lockstep the two overlap). Every odometry goes out
+        before the first scan is cast, so that no robot's answer waits for the others' lasers."""
         now = self._engine.time
         if self._clock_pub is not None:
             stamp = seconds_to_time(now)
