@@ -1,13 +1,14 @@
 """The oracle: a bench-only controller that knows the world file, every person's future included.
 
 It measures how many worlds can be survived at all, not a way to navigate: no robot knows where
-people will be. At every step it rolls out the robot's reachable motions over HORIZON s (a first
-command held FIRST_HOLD s, then a second one, both reached through the world's latency, lag and
-acceleration limits, reversing allowed) against the true futures of the moving circles and the
-static obstacles, and sends the first command of the best rollout: one that touches nothing in
-the horizon and reaches the goal first, or ends nearest it along a grid's navigation function,
-or else the one whose first contact comes latest. It plans from the odometry pose, which drifts
-from the truth (MARGIN covers some of it), so a rare contact may still be its own.
+people will be. At every step it rolls out the robot's reachable motions over HORIZON s against
+the true futures of the moving circles and the static obstacles. A rollout is a first command
+held FIRST_HOLD s, then a second one, both reached through the world's latency, lag and
+acceleration limits, reversing allowed. It sends the first command of the best rollout. The best
+touches nothing in the horizon and reaches the goal first, or ends nearest it along a grid's
+navigation function; failing that, it is the one whose first contact comes latest. It plans from
+the odometry pose, which drifts from the truth (MARGIN covers some of it), so a rare contact may
+still be its own.
 """
 
 from __future__ import annotations

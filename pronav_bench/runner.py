@@ -25,8 +25,9 @@ from tqdm import tqdm
 from pronav_bench import barn
 from pronav_bench.suites import Case
 from pronav_core.controllers import CONTROLLERS, ControllerFactory, UnknownControllerError
-from pronav_core.types import FloatArray
+from pronav_core.types import Controller, FloatArray
 from sim_node.episode import EpisodeResult, run_episode
+from sim_node.world import RobotSpec, World
 
 if TYPE_CHECKING:
     from distributed import Client
@@ -119,6 +120,14 @@ def _thin(x: FloatArray, y: FloatArray) -> FloatArray:
     return np.column_stack((x[keep], y[keep]))
 
 
+def _builder(factory: ControllerFactory, world: World) -> Callable[[RobotSpec], Controller]:
+    """How `run_episode` builds a robot's controller from `factory` in `world`."""
+    for_world = getattr(factory, "for_world", None)
+    if for_world is not None:  # a bench-only controller (pronav_bench.oracle) reads the world
+        return lambda spec: for_world(world, spec)
+    return lambda spec: factory(world.robot_limits(spec))
+
+
 def run_case(
     case: Case,
     controller_name: str,
@@ -127,17 +136,12 @@ def run_case(
 ) -> RunRecord:
     """One closed-loop run of fresh `controller_name`s (from `factories`) on `case`, one for
     every robot with a goal."""
-    factory = factories[controller_name]
     world = case.world
     start = time.perf_counter()
-    # a bench-only controller (pronav_bench.oracle) is built from the world itself
-    for_world = getattr(factory, "for_world", None)
     try:
         result = run_episode(
             world,
-            (lambda spec: for_world(world, spec))
-            if for_world is not None
-            else (lambda spec: factory(world.robot_limits(spec))),
+            _builder(factories[controller_name], world),
             control_rate=control_rate,
             seed=case.seed,
         )

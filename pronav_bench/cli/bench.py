@@ -82,7 +82,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         action="extend",
         metavar="NAME",
         help=f"controllers to compare (default: {' '.join(BENCH_CONTROLLERS)}; "
-        f"known: {', '.join(CONTROLLERS)}; the bench's own: oracle, pronav_bench.oracle)",
+        f"known: {', '.join(CONTROLLERS)}; the bench's own: oracle, pronav_bench.oracle; "
+        "pronav-evasion, pronav_bench.trials)",
     )
     parser.add_argument(
         "--workers",
@@ -123,10 +124,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def _factories() -> dict[str, ControllerFactory]:
-    """The registry's controllers and the bench's own (the oracle), by name."""
+    """The registry's controllers and the bench's own (the oracle, the trials), by name."""
     from pronav_bench.oracle import BENCH_ONLY
+    from pronav_bench.trials import TRIALS
 
-    return {**CONTROLLERS, **BENCH_ONLY}
+    return {**CONTROLLERS, **BENCH_ONLY, **TRIALS}
 
 
 def _suite_label(name: str) -> str:

@@ -1,26 +1,28 @@
 """Active evasion: a robot that a person will walk into moves out of the way.
 
-People who ignore the robot walk into it where it stands: braking keeps such a contact not the
-robot's fault, but it is still a contact. Evasion looks at the safety layer's verdict and, when a
-moving obstacle's prediction will reach the robot on the verdict's way (within `horizon` while
-the verdict leaves it standing: braking or turning in place; within `urgency` while it drives
-on), tries motions within the limits: turning toward one of `directions` over the field of view
-(a disc robot turns in place), driving there at half or full linear_speed for `preview` s, then
-braking to rest and waiting. Each one's time to contact is the first instant its disc meets a
-prediction grown by half growth_share * obstacle_accel times the time ahead squared; the latest
-one wins when it beats the verdict's own by `gain` s. Ties go to the direction nearest the
-goal's, then to the slower. An evasion under way counts `gain` s more, so that it is not dropped
-for a nearly equal one.
+People who ignore the robot walk into it where it stands. Braking keeps such a contact not the
+robot's fault, but it is still a contact. Evasion looks at the safety layer's verdict. It acts
+when a moving obstacle's prediction will reach the robot on the verdict's way: within `horizon`
+while the verdict leaves it standing (braking or turning in place), within `urgency` while it
+drives on. It then tries motions within the limits: turning toward one of `directions` over the
+field of view (a disc robot turns in place), driving there at half or full linear_speed for
+`preview` s, then braking to rest and waiting. Each one's time to contact is the first instant
+its disc meets a prediction grown by half growth_share * obstacle_accel times the time ahead
+squared. The latest one wins when it beats the verdict's own by `gain` s. Ties go to the
+direction nearest the goal's, then to the slower. An evasion under way counts `gain` s more, so
+that it is not dropped for a nearly equal one.
 
 Only the tracks sure to move are evaded (the navigator's moving set: classified moving, or
 fast): a still thing's noisy track in a static field must not make the robot dodge. The braking
-guarantee stays, against every track the safety layer predicts: a motion is tried only when its
-first command, held one control period and braked at the limits, reaches no still return it does
-not move away from and at every instant either keeps clear of the predictions grown by the
-whole obstacle_accel or stays as far from them as the verdict's own stop (moving away from a
-person who walks into the robot is never moving into that person). Its whole preview must keep
-off the still returns and within the field of view: the laser does not see behind it, so
+guarantee stays, against every track the safety layer predicts. A motion is tried only when its
+first command, held one control period and braked at the limits, reaches no still return it
+does not move away from. At every instant it must also keep clear of the predictions grown by
+the whole obstacle_accel, or stay as far from them as the verdict's own stop. Moving away from a
+person who walks into the robot is never moving into that person. Its whole preview must keep
+off the still returns and within the field of view. The laser does not see behind the robot, so
 evasion never backs up.
+
+Off by default (`EvasionTunables.enabled`): docs/benchmarks.md, Crowds, says why.
 """
 
 from __future__ import annotations
@@ -47,6 +49,11 @@ from pronav_core.types import BoolArray, Command, FloatArray
 class EvasionTunables:
     """Active evasion's design constants (not ROS parameters; docs/controller.md)."""
 
+    enabled: bool = tunable(
+        False,
+        "Evade at all. Off: on the held-out crowds and DynaBARN it made more contacts the "
+        "robot's fault (docs/benchmarks.md, Crowds).",
+    )
     horizon: float = tunable(
         3.0, "s ahead within which a prediction reaching a standing robot is a threat to evade."
     )
@@ -123,11 +130,13 @@ def no_closer(
     radius: float,
     safety: SafetyTunables,
 ) -> BoolArray:
-    """Which motions (c,) of stops (c + 1, k, 3), the last one the safety layer's own, keep the
-    braking guarantee: they reach no still return they do not move away from, and at every
-    instant either keep clear of the grown predictions or stay at least as far from them as
-    the safety layer's own stop (a motion away from a person who walks into the robot is not
-    one into that person)."""
+    """Which motions (c,) of stops (c + 1, k, 3) keep the braking guarantee.
+
+    The last of the stops is the safety layer's own. A motion keeps the guarantee when it
+    reaches no still return it does not move away from. At every instant it must also keep
+    clear of the grown predictions, or stay at least as far from them as the safety layer's own
+    stop. A motion away from a person who walks into the robot is not one into that person.
+    """
     static = ~blocked_motions(
         stops[:-1], times, points, MovingObstacles.none(now), now, radius, safety
     )
@@ -150,9 +159,11 @@ def steered_motions(
     config: SafetyLimits,
     substep: float,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """The motions of turning toward each robot-frame direction (c,) while driving at its speed
-    (c,) once within a quarter turn of it, for `preview` s, then braking to rest; v and w reach
-    their targets at the limits from (v0, w0), the turn slowing to stop on the direction.
+    """The motions of steering toward each robot-frame direction (c,) for `preview` s, then
+    braking to rest.
+
+    Each drives at its speed (c,) once within a quarter turn of its direction. From (v0, w0), v
+    and w reach their targets at the limits, the turn slowing to stop on the direction.
 
     Returns the sample times (k,), the poses (c, k, 3) and the first commands (c, 2) of (v, w).
     """
@@ -212,35 +223,80 @@ def evade(
     previous: float | None = None,
     threats: MovingObstacles | None = None,
 ) -> Evasion:
-    """The safety layer's `verdict`, or, when a grown prediction will reach the robot on the
-    verdict's way, the allowed motion that keeps clear the longest (module doc).
+    """The safety layer's `verdict`, or the allowed motion that keeps clear the longest.
 
-    `surroundings` as `safe_command`'s (robot frame at the pose the command is for); `toward`:
-    the goal's direction (rad, robot frame); `previous`: the direction (robot frame) the step
-    before evaded to, if it did; `threats`: the tracks to evade (default: all of surroundings'
-    moving ones, which the braking guarantee keeps to in any case).
+    It evades when a grown prediction will reach the robot on the verdict's way (module doc).
+    `surroundings` as `safe_command`'s (robot frame at the pose the command is for).
+    `toward`: the goal's direction (rad, robot frame).
+    `previous`: the direction (robot frame) the step before evaded to, if it did.
+    `threats`: the tracks to evade (default: all of surroundings' moving ones).
+    The braking guarantee holds against all of surroundings' moving ones in any case.
     """
-    points, moving, now = surroundings.points, surroundings.moving, surroundings.now
-    fov = surroundings.fov
     kept = Evasion(verdict)
-    threats = moving if threats is None else threats
+    threats = surroundings.moving if threats is None else threats
     if len(threats) == 0:
         return kept
     radius = config.robot_radius + safety.contact_margin
-    accel, angular_accel = config.max_linear_accel, config.max_angular_accel
     growth = tunables.growth_share * safety.obstacle_accel
     own = np.array([[verdict.command.v, verdict.command.w]])
     hold = max(period, safety.min_period)
     preview = max(tunables.preview, hold)
     times, poses = stopping_motions(
-        measured.v, measured.w, own, preview, accel, angular_accel, safety.substep
+        measured.v,
+        measured.w,
+        own,
+        preview,
+        config.max_linear_accel,
+        config.max_angular_accel,
+        safety.substep,
     )
+    now = surroundings.now
     threat = contact_times(poses, times, threats, now, radius, tunables.horizon, growth, safety)[0]
     if threat >= (tunables.horizon if stands(verdict, safety) else tunables.urgency):
         return kept
-    low, high = fov
+    motions = _evasive_motions(measured, own, surroundings, config, safety, tunables, hold)
+    if not motions.allowed.any():
+        return kept
+    contact = contact_times(
+        motions.poses, motions.times, threats, now, radius, tunables.horizon, growth, safety
+    )
+    contact = np.where(motions.allowed, np.minimum(contact, tunables.horizon), -np.inf)
+    chosen = _latest_contact(motions, contact, threat, toward, previous, surroundings.fov, tunables)
+    if chosen is None:
+        return kept
+    command = Command(float(motions.commands[chosen, 0]), float(motions.commands[chosen, 1]))
+    return Evasion(SafetyVerdict(command, True, True), float(motions.directions[chosen]))
+
+
+@dataclass(frozen=True)
+class _Motions:
+    """Evasion's candidate motions: where each steers, how fast, its preview and if allowed."""
+
+    directions: FloatArray  # (c,) robot-frame directions
+    speeds: FloatArray  # (c,) m/s
+    times: FloatArray  # (k,) the previews' sample times
+    poses: FloatArray  # (c, k, 3) the previews
+    commands: FloatArray  # (c, 2) the first commands (v, w)
+    allowed: BoolArray  # (c,) keeping the braking guarantee, off still returns, in sight
+
+
+def _evasive_motions(
+    measured: Command,
+    own: FloatArray,
+    surroundings: Surroundings,
+    config: SafetyLimits,
+    safety: SafetyTunables,
+    tunables: EvasionTunables,
+    hold: float,
+) -> _Motions:
+    """The motions evasion may choose from, each with whether it is allowed (module doc)."""
+    points, moving, now = surroundings.points, surroundings.moving, surroundings.now
+    radius = config.robot_radius + safety.contact_margin
+    accel, angular_accel = config.max_linear_accel, config.max_angular_accel
+    low, high = surroundings.fov
     directions = np.tile(np.linspace(low, high, tunables.directions), 2)
     speeds = np.repeat(config.linear_speed * np.array([0.5, 1.0]), tunables.directions)
+    preview = max(tunables.preview, hold)
     preview_times, previews, commands = steered_motions(
         measured.v, measured.w, directions, speeds, preview, config, safety.substep
     )
@@ -256,25 +312,36 @@ def evade(
     allowed = no_closer(stops, stop_times, points, moving, now, radius, safety)
     allowed &= ~blocked_motions(
         previews, preview_times, points, MovingObstacles.none(now), now, radius, safety
-    ) & in_sight(previews, fov, config.robot_radius)
-    if not allowed.any():
-        return kept
-    contact = contact_times(
-        previews, preview_times, threats, now, radius, tunables.horizon, growth, safety
-    )
-    contact = np.where(allowed, np.minimum(contact, tunables.horizon), -np.inf)
+    ) & in_sight(previews, surroundings.fov, config.robot_radius)
+    return _Motions(directions, speeds, preview_times, previews, commands, allowed)
+
+
+def _latest_contact(
+    motions: _Motions,
+    contact: FloatArray,
+    threat: float,
+    toward: float,
+    previous: float | None,
+    fov: tuple[float, float],
+    tunables: EvasionTunables,
+) -> int | None:
+    """The motion whose contact comes latest, if it beats the verdict's `threat` by `gain`.
+
+    Ties go to the direction nearest `toward`, then to the slower.
+    """
+    directions, speeds = motions.directions, motions.speeds
     if previous is not None:  # an evasion under way goes on unless another is clearly better
+        low, high = fov
         spacing = (high - low) / max(tunables.directions - 1, 1)
         going_on = np.abs(np.remainder(directions - previous + math.pi, 2.0 * math.pi) - math.pi)
-        contact = np.where((going_on <= 0.5 * spacing) & allowed, contact + tunables.gain, contact)
+        going_on_allowed = (going_on <= 0.5 * spacing) & motions.allowed
+        contact = np.where(going_on_allowed, contact + tunables.gain, contact)
     best = float(contact.max())
     if best < threat + tunables.gain:
-        return kept
+        return None
     near = np.flatnonzero(contact >= best - 0.5 * tunables.gain)
     off = np.abs(np.remainder(directions[near] - toward + math.pi, 2.0 * math.pi) - math.pi)
-    chosen = int(near[np.lexsort((speeds[near], np.round(off, 1)))[0]])
-    command = Command(float(commands[chosen, 0]), float(commands[chosen, 1]))
-    return Evasion(SafetyVerdict(command, True, True), float(directions[chosen]))
+    return int(near[np.lexsort((speeds[near], np.round(off, 1)))[0]])
 
 
 __all__ = [

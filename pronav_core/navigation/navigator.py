@@ -733,7 +733,7 @@ class Navigator:
         verdict = safe_command(
             command, measured, surroundings, self.config, dt, self.tunables.safety
         )
-        if len(surroundings.moving) == 0:
+        if len(surroundings.moving) == 0 or not self.tunables.evasion.enabled:
             return verdict
         goal = observation.goal
         toward = 0.0 if goal is None else math.atan2(goal.y - pose.y, goal.x - pose.x) - pose.yaw

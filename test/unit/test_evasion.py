@@ -202,6 +202,9 @@ HEAD_ON = [(9.0, 1.2), (8.0, 1.0), (10.0, 1.3)]
 SLOW_HEAD_ON = (7.5, 0.8)
 
 
+EVADING = NavigatorTunables(evasion=EvasionTunables(enabled=True))
+
+
 def _run(world: World, tunables: NavigatorTunables):  # type: ignore[no-untyped-def]
     return run_episode(
         world,
@@ -214,14 +217,14 @@ def _run(world: World, tunables: NavigatorTunables):  # type: ignore[no-untyped-
 def test_a_person_walking_straight_at_the_robot_is_stepped_around(
     start: float, speed: float
 ) -> None:
-    result = _run(head_on(start, speed), NavigatorTunables())
+    result = _run(head_on(start, speed), EVADING)
     assert result.success and not result.collision, result.collision_event
 
 
 def test_without_evasion_the_robot_waits_and_is_walked_into() -> None:
     """The scenes above are the ones evasion decides: braking alone, most end in a contact,
     none of them the robot's fault."""
-    braking = NavigatorTunables(evasion=EvasionTunables(horizon=0.0))
+    braking = NavigatorTunables()  # evasion is off by default
     results = [_run(head_on(start, speed), braking) for start, speed in [*HEAD_ON, SLOW_HEAD_ON]]
     assert sum(result.collision for result in results) >= 2
     assert not any(result.collision_at_fault for result in results)

@@ -75,6 +75,7 @@ UNPINNED = {
     "safety.min_period": "the reference runs step at 20 Hz, far above this bound's period",
     "evasion.horizon": "no reference run has a person walk into the robot's way close enough "
     "to evade: evasion is tested in test_evasion.py and measured on the crowd suites",
+    "evasion.enabled": "as evasion.horizon (off by default)",
     "evasion.urgency": "as evasion.horizon",
     "evasion.growth_share": "as evasion.horizon",
     "evasion.preview": "as evasion.horizon",
