@@ -56,10 +56,9 @@ def kernel_cache(install: Path) -> dict[Path, int]:
 
 
 def test_colcon_build_leaves_every_kernel_compiled_in_the_install(built: Built) -> None:
-    declared = sum(
-        (REPO / f"{name.replace('.', '/')}.py").read_text().count("\n@kernel(")
-        for name in KERNEL_MODULES
-    )
+    sources = [(REPO / f"{name.replace('.', '/')}.py").read_text() for name in KERNEL_MODULES]
+    # a kernel's steps are compiled (and cached) on their own as well as inlined into it
+    declared = sum(text.count("\n@kernel(") + text.count("\n@kernel_step(") for text in sources)
     indexes = [path for path in kernel_cache(built.install) if path.suffix == ".nbi"]
     assert len(indexes) == declared
 
