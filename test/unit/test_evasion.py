@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_crowd import REDUCED_CASE
 
 from pronav_core.navigation.config import NavigatorConfig, config_for_robot
 from pronav_core.navigation.evasion import (
@@ -170,20 +171,10 @@ def head_on(start: float, speed: float) -> World:
     straight at it along its line at `speed`, on through where it stood."""
     return world_from_dict(
         {
+            **REDUCED_CASE,  # the crowd suite's robot, laser and base
             "robot": {"x": 5.0, "y": 4.0, "yaw": 0.0, "radius": 0.25},
             "goal": {"x": 10.0, "y": 4.0},
-            "laser": {
-                "beams": 1081,
-                "fov": 4.712389,
-                "range_min": 0.05,
-                "range_max": 10.0,
-                "rate": 20.0,
-                "noise_std": 0.01,
-            },
-            "limits": {"v_max": 1.2, "w_max": 2.5, "a_max": 1.5, "alpha_max": 4.0},
-            "dynamics": {"command_latency": 0.05, "response_time": 0.05},
             "timeout": 30.0,
-            "goal_tolerance": 0.3,
             "obstacles": [
                 {
                     "type": "circle",
