@@ -145,6 +145,7 @@ class ControllerNode(Node):
             NoticeKind.CLOCKS: self._rejections,
             NoticeKind.GOAL: CauseLog(logger.get_child("goals").info, GOAL_LOG_PERIOD),
             NoticeKind.FAULT: CauseLog(logger.get_child("navigator").error),
+            NoticeKind.STALE: CauseLog(logger.warning),
         }
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         # TF: filled by a listener on this node (its callbacks never wait: lookups are

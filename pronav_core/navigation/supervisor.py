@@ -186,6 +186,15 @@ class Refusal:
 
 
 @dataclass(frozen=True)
+class Staleness:
+    """Which input is stale (its cause: "odometry", "clock", "scan", "transform odom <- map")
+    and why, in words."""
+
+    cause: str
+    reason: str
+
+
+@dataclass(frozen=True)
 class MissingTransform:
     """A transform the node needs and TF cannot give: the frame pair ("odom <- map"), why
     (naming the pair: "no transform odom <- map: ..."), since when (node clock), and whether
@@ -215,6 +224,7 @@ class NoticeKind(enum.Enum):
     FAULT = "fault"  # the navigator raised or commanded a non-finite value (an error)
     RESUMED = "resumed"  # inputs fresh again after STALE (information)
     CLOCKS = "clocks"  # scan stamps lag or lead odometry beyond scan_lag_limit (a warning)
+    STALE = "stale"  # still STALE, for another input than the one named (a warning)
 
 
 @dataclass(frozen=True)
@@ -325,6 +335,7 @@ class ControlSupervisor:
         self._goal: GoalInput | None = None
         self._state = NavState.IDLE
         self._reason = "no goal"
+        self._stale_cause = ""  # the cause of the last STALE (Staleness.cause)
         self._answered = True  # nothing is waiting for an answer before the first odometry
         self._scan_observed = True  # the held scan was observed (or needs no observing)
         self._lead = 0.0  # furthest (s) an odometry stamp led the node clock (module doc)
@@ -382,41 +393,49 @@ class ControlSupervisor:
     def stale_reason(self, now: Instant) -> str | None:
         """Why the inputs cannot be used at `now` (none yet, or too old); None when fresh. An
         input refused since it was last accepted is named with the refusal's cause."""
+        stale = self._staleness(now)
+        return None if stale is None else stale.reason
+
+    def _staleness(self, now: Instant) -> Staleness | None:
+        """The stale input at `now` and why (None: all fresh)."""
         timing = self._timing
         if self._odometry is None:
-            return self._with_refusal(InputKind.ODOMETRY, "no odometry received yet")
+            return Staleness(
+                "odometry", self._with_refusal(InputKind.ODOMETRY, "no odometry received yet")
+            )
         age = input_age(self._odometry.received, now)
         if age > timing.odom_timeout:
-            return self._with_refusal(
-                InputKind.ODOMETRY,
-                f"odometry {age:.2f} s old (odom_timeout {timing.odom_timeout:g} s)",
+            return Staleness(
+                "odometry",
+                self._with_refusal(
+                    InputKind.ODOMETRY,
+                    f"odometry {age:.2f} s old (odom_timeout {timing.odom_timeout:g} s)",
+                ),
             )
         standstill = clock_standstill(self._odometry.received, now)
         if standstill > timing.clock_timeout:
-            return (
+            return Staleness(
+                "clock",
                 f"node clock stood still {standstill:.2f} s since the last odometry "
-                f"(clock_timeout {timing.clock_timeout:g} s): is the clock source alive?"
+                f"(clock_timeout {timing.clock_timeout:g} s): is the clock source alive?",
             )
         for missing in self._missing.values():
             if input_age(missing.since, now) > timing.transform_timeout:
-                return missing.reason
+                return Staleness(f"transform {missing.pair}", missing.reason)
         if self._scan is None:
-            return self._missing_text() or self._with_refusal(
-                InputKind.SCAN, "no scan received yet"
-            )
+            return self._stale_scan("no scan received yet")
         age = input_age(self._scan.received, now)
         if age > timing.scan_timeout:
-            return self._missing_text() or self._with_refusal(
-                InputKind.SCAN, f"scan {age:.2f} s old (scan_timeout {timing.scan_timeout:g} s)"
+            return self._stale_scan(
+                f"scan {age:.2f} s old (scan_timeout {timing.scan_timeout:g} s)"
             )
         return None
 
-    def _missing_text(self) -> str | None:
-        """The first missing transform's text (None: none), named when scans are stale: a
-        scan that cannot be placed on the robot is refused."""
+    def _stale_scan(self, reason: str) -> Staleness:
+        """Stale scans, named by the missing transform that keeps them out, if any."""
         for missing in self._missing.values():
-            return missing.reason
-        return None
+            return Staleness(f"transform {missing.pair}", missing.reason)
+        return Staleness("scan", self._with_refusal(InputKind.SCAN, reason))
 
     def _with_refusal(self, kind: InputKind, reason: str) -> str:
         """`reason`, led by the cause of the refusals that kept `kind` from arriving."""
@@ -516,10 +535,10 @@ class ControlSupervisor:
         """A check between steps: with a goal, inputs grown stale stop the robot (once)."""
         if self._goal is None or self._state is NavState.STALE:
             return NO_RESPONSE
-        reason = self.stale_reason(now)
-        if reason is None:
+        stale = self._staleness(now)
+        if stale is None:
             return NO_RESPONSE
-        return Response(self._output(STOP, NavState.STALE, reason, Trigger.WATCHDOG, now))
+        return self._stop_stale(stale, Trigger.WATCHDOG, now)
 
     # ---------------------------------------------------------------- internals
     def _discontinuity(
@@ -636,9 +655,9 @@ class ControlSupervisor:
         goal = self._goal
         if goal is None:
             return NO_RESPONSE
-        reason = self.stale_reason(now)
-        if reason is not None:
-            return Response(self._output(STOP, NavState.STALE, reason, trigger, now))
+        stale = self._staleness(now)
+        if stale is not None:
+            return self._stop_stale(stale, trigger, now)
         if goal.goal is None:  # waiting for its transform: held still
             return Response(self._output(STOP, NavState.IDLE, self._waiting_text(), trigger, now))
         odometry, scan = self._odometry, self._scan
@@ -675,6 +694,18 @@ class ControlSupervisor:
         if result.state in FINAL_STATES:
             self._drop_goal()
         return Response(output, notices)
+
+    def _stop_stale(self, stale: Staleness, trigger: Trigger, now: Instant) -> Response:
+        """Robot stopped, state STALE; a Notice when it was STALE already for another cause."""
+        restated = self._state is NavState.STALE and stale.cause != self._stale_cause
+        self._stale_cause = stale.cause
+        output = self._output(STOP, NavState.STALE, stale.reason, trigger, now)
+        if not restated:
+            return Response(output)
+        return Response(
+            output,
+            (Notice(NoticeKind.STALE, stale.cause, f"STALE: {stale.reason}; robot still stopped"),),
+        )
 
     def _waiting_text(self) -> str:
         for missing in self._missing.values():

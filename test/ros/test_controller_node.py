@@ -595,7 +595,8 @@ def test_a_preset_frame_beside_the_simulator_is_stale_naming_the_missing_transfo
         goal = probe.publisher(PoseStamped, "goal_pose")
         assert probe.wait_for_subscribers([goal])
         assert probe.spin_until(lambda: "scan message refused" in controller.log(), WAIT)
-        # odometry flowing first: a goal before it is STALE for the odometry, then stays STALE
+        # the probe's odometry does not prove the controller's: a goal before the controller
+        # has odometry is STALE for it first, then says the missing transform
         assert probe.spin_until(lambda: len(odometry) >= 5, WAIT)
         missing = "no transform base_footprint <- base_link"
         message = PoseStamped()

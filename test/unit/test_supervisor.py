@@ -573,6 +573,23 @@ def test_stale_scans_name_the_mount_transform_that_refused_them() -> None:
     assert stopped.reason == reason  # not "scan 0.52 s old": why it is old
 
 
+def test_a_robot_stale_for_one_input_then_another_says_the_new_cause_once() -> None:
+    supervised = supervisor(TF_TIMING)
+    supervised.on_goal(goal(0.0))
+    first = supervised.on_timer(at(0.05)).output
+    assert first is not None and first.reason == "no odometry received yet"
+    reason = "no transform base_footprint <- base_link: frame base_footprint does not exist"
+    supervised.on_transform("base_footprint <- base_link", reason, at(0.1))
+    supervised.on_refused(InputKind.SCAN, reason, at(0.1))
+    moved = supervised.on_odometry(odometry(0.5))
+    assert moved.output is not None and moved.output.state is NavState.STALE
+    assert not moved.output.state_changed and moved.output.reason == reason
+    assert [(n.kind, n.message) for n in moved.notices] == [
+        (NoticeKind.STALE, f"STALE: {reason}; robot still stopped")
+    ]
+    assert supervised.on_odometry(odometry(0.6)).notices == ()  # the same cause: said once
+
+
 def test_a_goal_waiting_for_its_transform_preempts_holds_the_robot_and_is_pursued_once_placed() -> (
     None
 ):
