@@ -3,12 +3,15 @@
 - lockstep: the simulator in lockstep (real_time_factor 0) and one controller on the forest
   world, its goal sent on goal_pose. It gives sim time over wall time from the goal to REACHED
   or FAILED, over LOCKSTEP_RUNS runs (the world reset before each), and the CPU each process
-  used per sim second.
+  used per sim second. A first run warms the nodes up (the kernels' first calls, the first
+  goal's allocations) and is kept in the figures apart, not counted.
   The probe keeps out of the loop's way. It listens to no controller's diagnostics once the
   loop is up: a listener makes a controller publish them at every step (the recorder's case).
   It reads the newest /clock (best effort, depth 1) only every POLL wall seconds, not at each
-  step, and once more on seeing REACHED or FAILED. The simulator follows that with one more
-  step (the controller's final zero), so the sim time counts at most that step too many.
+  step, and once more on seeing REACHED or FAILED. The wall time ends at the source timestamp
+  of that state (when the controller published it), so the probe's POLL does not count. An
+  idle controller leaves the simulator at real time, so the sim time counts at most POLL too
+  many sim seconds.
 - fleet: one simulator with the ten robots of worlds/fleet10.yaml and ten controller processes
   (namespaced /r1 ... /r10, sim time, control_frequency 0).
   In lockstep it gives the real-time factor from the goals until every robot ended (sent once
@@ -92,8 +95,8 @@ class MessageInfo(TypedDict):
 
 
 WATCH_EXECUTOR = "single"
-"""The fleet probe's executor: rclpy's EventsExecutor passes no message info (a callback of two
-arguments fails), and the answers are timed by their source timestamps."""
+"""A LoopProbe's executor: rclpy's EventsExecutor passes no message info (a callback of two
+arguments fails), and states and answers are timed by their source timestamps."""
 
 
 @dataclass
@@ -102,14 +105,14 @@ class RobotWatch:
 
     name: str
     prefix: str  # "" for a lone robot, "/<name>" in a fleet
-    states: list[tuple[float, str]] = field(default_factory=list)
+    states: list[tuple[float, str]] = field(default_factory=list)  # published at (s, time.time)
     odometry_sent: list[tuple[int, bool]] = field(default_factory=list)  # ns, robot driving
     commands_sent: list[int] = field(default_factory=list)  # ns
     inputs: dict[str, str] = field(default_factory=dict)  # the latest diagnostics' values
     collisions: list[str] = field(default_factory=list)  # the simulator's reports, in order
 
-    def on_state(self, message: String) -> None:
-        self.states.append((time.perf_counter(), message.data))
+    def on_state(self, message: String, info: MessageInfo) -> None:
+        self.states.append((1e-9 * info["source_timestamp"], message.data))
 
     def on_collision(self, message: String) -> None:
         self.collisions.append(message.data)
@@ -146,7 +149,11 @@ class RobotWatch:
         return self.states[-1][1] if self.states else ""
 
     def ended_since(self, mark: int) -> bool:
-        return any(state in ENDED for _, state in self.states[mark:])
+        return self.ended_at(mark) is not None
+
+    def ended_at(self, mark: int) -> float | None:
+        """When the first REACHED or FAILED since `mark` was published (None: not yet)."""
+        return next((when for when, state in self.states[mark:] if state in ENDED), None)
 
     def stale_since(self, mark: int) -> list[float]:
         return [when for when, state in self.states[mark:] if state == "STALE"]
@@ -169,7 +176,10 @@ class LoopProbe:
             watch = RobotWatch(spec.name, prefix)
             self.robots[spec.name] = watch
             node.create_subscription(
-                String, f"{prefix}/pronav_controller/state", watch.on_state, LATCHED
+                String,
+                f"{prefix}/pronav_controller/state",
+                watch.on_state,  # type: ignore[arg-type]
+                LATCHED,
             )
             node.create_subscription(String, f"{prefix}/collision", watch.on_collision, RELIABLE)
             # latched, as every goal pronav's tools send: a late subscriber still gets it
@@ -231,9 +241,12 @@ class LoopProbe:
             for subscription in subscriptions:
                 node.destroy_subscription(subscription)
 
-    def send_goals(self, goals: Mapping[str, Goal]) -> None:
+    def send_goals(self, goals: Mapping[str, Goal]) -> float:
+        """Publish each robot's goal; when the first went out (s, time.time)."""
+        sent = time.time()
         for name, goal in goals.items():
             self.goals[name].publish(goal_message(goal))
+        return sent
 
     def marks(self) -> dict[str, int]:
         return {name: len(watch.states) for name, watch in self.robots.items()}
@@ -248,14 +261,21 @@ class LoopProbe:
     def all_ended(self, marks: Mapping[str, int]) -> bool:
         return all(watch.ended_since(marks[name]) for name, watch in self.robots.items())
 
-    def run_until_ended(self, marks: Mapping[str, int], wall_limit: float) -> tuple[float, float]:
-        """Look every POLL s until every robot ended (or `wall_limit`): (sim s, wall s)."""
-        sim_start, wall_start = self.clock, time.perf_counter()
-        while not self.all_ended(marks) and time.perf_counter() - wall_start < wall_limit:
+    def run_until_ended(
+        self, marks: Mapping[str, int], sent: float, wall_limit: float
+    ) -> tuple[float, float]:
+        """Look every POLL s until every robot ended (or `wall_limit`): (sim s, wall s).
+
+        The wall time runs from `sent` (send_goals) to the last robot's end as its controller
+        published it, not to when the probe looked."""
+        sim_start = self.clock
+        while not self.all_ended(marks) and time.time() - sent < wall_limit:
             time.sleep(POLL)
             self.probe.drain()
-        wall = time.perf_counter() - wall_start
         self.probe.drain()
+        ends = [watch.ended_at(marks[name]) for name, watch in self.robots.items()]
+        known = [end for end in ends if end is not None]
+        wall = max(known) - sent if len(known) == len(ends) else time.time() - sent
         return self.clock - sim_start, wall
 
 
@@ -340,12 +360,13 @@ def lockstep(
         env = with_executor(launcher.domain_environment(domain), executor)
         nodes = start_nodes(world_file, world, env, Path(logs), fleet=False)
         try:
-            with probe_session(env, domain, "pronav_perf_lockstep") as probe:
+            with probe_session(env, domain, "pronav_perf_lockstep", WATCH_EXECUTOR) as probe:
                 loop = LoopProbe(probe, world, fleet=False)
                 if not probe.spin_until(
                     lambda: loop.ready() and loop.reset.service_is_ready(), 30.0
                 ):
                     raise PerfError("simulator or controller not up within 30 s:\n" + nodes.logs())
+                warmup = _lockstep_run(loop, nodes, goal)
                 for _ in range(runs):
                     results.append(_lockstep_run(loop, nodes, goal))
         finally:
@@ -355,6 +376,7 @@ def lockstep(
     return {
         "executor": executor,
         "world": str(world_file.name),
+        "warmup_run": warmup,
         "runs": results,
         "finished": all(run["final_state"] for run in results),
         "final_state": ",".join(sorted({run["final_state"] for run in results})),
@@ -386,8 +408,8 @@ def _lockstep_run(loop: LoopProbe, nodes: Nodes, goal: Goal) -> dict[str, Any]:
     marks = loop.marks()
     before = nodes.cpu()
     (name,) = loop.robots
-    loop.send_goals({name: goal})
-    sim, wall = loop.run_until_ended(marks, LOCKSTEP_WALL_LIMIT)
+    sent = loop.send_goals({name: goal})
+    sim, wall = loop.run_until_ended(marks, sent, LOCKSTEP_WALL_LIMIT)
     after = nodes.cpu()
     watch = loop.robots[name]
     return {
@@ -465,8 +487,8 @@ def _fleet_lockstep_run(loop: LoopProbe, nodes: Nodes, goals: Mapping[str, Goal]
     """The goals sent at once, until every robot ended."""
     marks, collision_marks = loop.marks(), loop.collision_marks()
     before = nodes.cpu()
-    loop.send_goals(goals)
-    sim, wall = loop.run_until_ended(marks, FLEET_WALL_LIMIT)
+    sent = loop.send_goals(goals)
+    sim, wall = loop.run_until_ended(marks, sent, FLEET_WALL_LIMIT)
     after = nodes.cpu()
     return {
         "sim_time_s": sim,
@@ -487,7 +509,7 @@ def _fleet_kill(loop: LoopProbe, nodes: Nodes, starts: Mapping[str, Goal]) -> di
     loop.probe.spin_for(2.0)
     driving = [name for name, w in loop.robots.items() if w.state() in DRIVING]
     marks = loop.marks()
-    killed_at = time.perf_counter()
+    killed_at = time.time()
     nodes.simulator.process.send_signal(signal.SIGKILL)
     nodes.simulator.process.wait()
     nodes.simulator.stop()

@@ -26,7 +26,7 @@ from std_msgs.msg import String
 
 from pronav_bench.cli.demo import DemoError, path_length, progress
 from pronav_bench.dds import Probe, probe_session
-from pronav_bench.loops import ENDED, RELIABLE, LoopProbe, Nodes, start_nodes
+from pronav_bench.loops import ENDED, RELIABLE, WATCH_EXECUTOR, LoopProbe, Nodes, start_nodes
 from pronav_ros.cli import launcher
 from sim_node.world import World
 
@@ -148,7 +148,7 @@ def run_fleet_demo(
         )
         nodes = start_nodes(world_path, world, env, logs, fleet=True, avoidance_mode=mode)
         try:
-            with probe_session(env, domain, "pronav_fleet_demo") as probe:
+            with probe_session(env, domain, "pronav_fleet_demo", WATCH_EXECUTOR) as probe:
                 loop = LoopProbe(probe, world, fleet=True)
                 runs = _watch_robots(probe, [spec.name for spec in world.robots])
                 if not (

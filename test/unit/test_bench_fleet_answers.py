@@ -1,6 +1,7 @@
 """The fleet probe's answer times (pronav_bench.loops.RobotWatch.answers): each odometry sent
 while the robot drives, paired with its robot's first command sent after it, by the DDS source
-timestamps, whatever order the probe took the two topics' messages in."""
+timestamps, whatever order the probe took the two topics' messages in; and the end of a run
+(RobotWatch.ended_at) at the source timestamp of its controller's REACHED or FAILED."""
 
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ def info(sent_ms: float) -> MessageInfo:
 
 def test_each_odometry_pairs_with_the_first_command_sent_after_it_in_any_order_taken() -> None:
     watch = RobotWatch("r1", "/r1")
-    watch.on_state(String(data="TRACKING"))
+    watch.on_state(String(data="TRACKING"), info(0.0))
     # taken by the probe in this order: a command before the odometry it answers, then
     # the rest; sent: odometry at 0, 50, 100, 150 ms, commands at 2, 95 (the answer to 50,
     # later than it would be at once), 104; none for 150 before the end
@@ -39,7 +40,7 @@ def test_each_odometry_pairs_with_the_first_command_sent_after_it_in_any_order_t
 
 def test_an_odometry_not_answered_before_the_next_is_late_and_its_answer_not_counted() -> None:
     watch = RobotWatch("r1", "/r1")
-    watch.on_state(String(data="AVOIDING"))
+    watch.on_state(String(data="AVOIDING"), info(0.0))
     for sent in (0.0, 50.0, 100.0):
         watch.on_odometry(Odometry(), info(sent))
     watch.on_command(Twist(), info(60.0))  # after the second odometry: its answer, not the first's
@@ -50,10 +51,21 @@ def test_an_odometry_not_answered_before_the_next_is_late_and_its_answer_not_cou
 
 def test_odometry_while_the_robot_does_not_drive_counts_neither_way() -> None:
     watch = RobotWatch("r1", "/r1")
-    watch.on_state(String(data="REACHED"))
+    watch.on_state(String(data="REACHED"), info(0.0))
     watch.on_odometry(Odometry(), info(0.0))
     watch.on_odometry(Odometry(), info(50.0))
-    watch.on_state(String(data="TRACKING"))
+    watch.on_state(String(data="TRACKING"), info(90.0))
     watch.on_odometry(Odometry(), info(100.0))
     watch.on_command(Twist(), info(103.0))
     assert watch.answers() == (pytest.approx([0.003]), 0)
+
+
+def test_a_run_ends_when_its_controller_published_the_end_not_when_the_probe_took_it() -> None:
+    watch = RobotWatch("r1", "/r1")
+    watch.on_state(String(data="REACHED"), info(10.0))
+    mark = len(watch.states)
+    watch.on_state(String(data="TRACKING"), info(20.0))
+    assert watch.ended_at(mark) is None and not watch.ended_since(mark)
+    watch.on_state(String(data="FAILED"), info(630.0))
+    watch.on_state(String(data="IDLE"), info(640.0))
+    assert watch.ended_at(mark) == pytest.approx(0.63)
