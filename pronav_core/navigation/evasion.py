@@ -14,13 +14,13 @@ that it is not dropped for a nearly equal one.
 
 Only the tracks sure to move are evaded (the navigator's moving set: classified moving, or
 fast): a still thing's noisy track in a static field must not make the robot dodge. The braking
-guarantee stays, against every track the safety layer predicts. A motion is tried only when its
-first command, held one control period and braked at the limits, reaches no still return it
-does not move away from. At every instant it must also keep clear of the predictions grown by
-the whole obstacle_accel, or stay as far from them as the verdict's own stop. Moving away from a
-person who walks into the robot is never moving into that person. Its whole preview must keep
-off the still returns and within the field of view. The laser does not see behind the robot, so
-evasion never backs up.
+guarantee stays, against every track, still ones too: a person standing may walk on. A motion
+is tried only when its first command, held one control period and braked at the limits,
+reaches no still return it does not move away from. At every instant it must also keep clear of
+each track's prediction grown by the whole obstacle_accel, or stay as far from that track as the
+verdict's own stop. Moving away from a person who walks into the robot is never moving into
+that person, nor into another one. Its whole preview must keep off the still returns and within
+the field of view. The laser does not see behind the robot, so evasion never backs up.
 
 Off by default (`EvasionTunables.enabled`): docs/benchmarks.md, Crowds, says why.
 """
@@ -41,6 +41,7 @@ from pronav_core.navigation.safety import (
     blocked_motions,
     stopping_motions,
 )
+from pronav_core.navigation.tracking import TrackedObstacles, worst_variance
 from pronav_core.navigation.tunables import tunable
 from pronav_core.types import BoolArray, Command, FloatArray
 
@@ -71,6 +72,19 @@ class EvasionTunables:
     )
     directions: int = tunable(
         13, "Directions tried over the field of view, each at half and at full linear_speed."
+    )
+
+
+def every_track(tracked: TrackedObstacles) -> MovingObstacles:
+    """Every track, still ones too, as moving obstacles: a person standing may walk on."""
+    covariances = tracked.covariances
+    return MovingObstacles(
+        tracked.time,
+        tracked.positions,
+        tracked.velocities,
+        tracked.radii,
+        np.sqrt(np.maximum(worst_variance(covariances[:, :2, :2]), 0.0)),
+        np.sqrt(np.maximum(worst_variance(covariances[:, 2:, 2:]), 0.0)),
     )
 
 
@@ -134,20 +148,39 @@ def no_closer(
 
     The last of the stops is the safety layer's own. A motion keeps the guarantee when it
     reaches no still return it does not move away from. At every instant it must also keep
-    clear of the grown predictions, or stay at least as far from them as the safety layer's own
-    stop. A motion away from a person who walks into the robot is not one into that person.
+    clear of each obstacle's grown prediction, or stay at least as far from that obstacle as the
+    safety layer's own stop. A motion away from a person who walks into the robot is then one
+    into neither that person nor another.
     """
-    static = ~blocked_motions(
+    kept = ~blocked_motions(
         stops[:-1], times, points, MovingObstacles.none(now), now, radius, safety
     )
     at = np.broadcast_to(now + times, stops.shape[:2])
-    clearance = timed_clearance(
-        np.ascontiguousarray(stops[..., :2]), at, moving, safety.prediction_sigmas
+    positions = np.ascontiguousarray(stops[..., :2])
+    reach = radius + 0.5 * safety.obstacle_accel * np.square(
+        np.maximum(now + times - moving.time, 0.0)
     )
-    ahead = np.maximum(now + times - moving.time, 0.0)
-    clear = clearance[:-1] >= radius + 0.5 * safety.obstacle_accel * ahead * ahead
-    farther = clearance[:-1] >= clearance[-1:] - 1e-9
-    return np.asarray(static & (clear | farther).all(axis=1))
+    for track in _each(moving):  # each on its own: the nearest may change along the way
+        clearance = timed_clearance(positions, at, track, safety.prediction_sigmas)
+        clear = clearance[:-1] >= reach
+        farther = clearance[:-1] >= clearance[-1:] - 1e-9
+        kept &= (clear | farther).all(axis=1)
+    return np.asarray(kept)
+
+
+def _each(moving: MovingObstacles) -> list[MovingObstacles]:
+    """Every obstacle of `moving` on its own."""
+    return [
+        MovingObstacles(
+            moving.time,
+            moving.centres[m : m + 1],
+            moving.velocities[m : m + 1],
+            moving.radii[m : m + 1],
+            moving.position_sigmas[m : m + 1],
+            moving.velocity_sigmas[m : m + 1],
+        )
+        for m in range(len(moving))
+    ]
 
 
 def steered_motions(
@@ -349,6 +382,7 @@ __all__ = [
     "EvasionTunables",
     "contact_times",
     "evade",
+    "every_track",
     "in_sight",
     "no_closer",
     "stands",

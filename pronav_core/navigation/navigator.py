@@ -88,7 +88,7 @@ from pronav_core.navigation.avoidance import (
     PaperTunables,
 )
 from pronav_core.navigation.config import NavigatorConfig
-from pronav_core.navigation.evasion import EvasionTunables, evade
+from pronav_core.navigation.evasion import EvasionTunables, evade, every_track
 from pronav_core.navigation.family import FamilyAvoidance, FamilyTunables
 from pronav_core.navigation.guidance import LawParameters, los_rate, predicted_path, wrap
 from pronav_core.navigation.moving import MovingObstacles
@@ -737,6 +737,8 @@ class Navigator:
             return verdict
         goal = observation.goal
         toward = 0.0 if goal is None else math.atan2(goal.y - pose.y, goal.x - pose.x) - pose.yaw
+        if view.tracks is not None:  # evading, it comes no closer to a person standing either
+            surroundings = replace(surroundings, moving=every_track(view.tracks).seen_from(pose))
         evasion = evade(
             verdict,
             measured,

@@ -19,7 +19,9 @@ from pronav_core.navigation.evasion import (
     EvasionTunables,
     contact_times,
     evade,
+    every_track,
     in_sight,
+    no_closer,
     steered_motions,
 )
 from pronav_core.navigation.moving import MovingObstacles, timed_clearance
@@ -31,6 +33,7 @@ from pronav_core.navigation.safety import (
     blocked_motions,
     stopping_motions,
 )
+from pronav_core.navigation.tracking import TrackedObstacles, TrackingStatus
 from pronav_core.types import Command
 from sim_node.episode import run_episode
 from sim_node.world import World, world_from_dict
@@ -164,6 +167,92 @@ def test_an_evasion_keeps_the_braking_guarantee(
     clearance = timed_clearance(poses[..., :2], times[None, :], coming, SAFETY.prediction_sigmas)
     grown = RADIUS + 0.5 * SAFETY.obstacle_accel * times**2
     assert np.all((clearance[0] >= grown) | (clearance[0] >= clearance[1] - 1e-9))
+
+
+def people(*each: MovingObstacles) -> MovingObstacles:
+    """Several tracked people together."""
+    return MovingObstacles(
+        0.0,
+        np.vstack([one.centres for one in each]),
+        np.vstack([one.velocities for one in each]),
+        np.concatenate([one.radii for one in each]),
+        np.concatenate([one.position_sigmas for one in each]),
+        np.concatenate([one.velocity_sigmas for one in each]),
+    )
+
+
+def test_moving_away_from_one_person_may_not_bring_the_robot_into_another() -> None:
+    """Sidestepping a person who walks at the robot, toward one who stands: farther from the
+    nearest all along, but nearer the one standing than braking would leave it."""
+    times = np.linspace(0.0, 1.2, 31)
+    sidestep = np.zeros((2, times.size, 3))  # the motion, then the safety layer's own stop
+    sidestep[0, :, 1] = -0.5 * times  # to the right at 0.5 m/s
+    coming = person(1.2, 0.0, -1.0, 0.0)
+    standing = person(0.0, -1.1, 0.0, 0.0)
+    alone = no_closer(sidestep, times, NO_POINTS, coming, 0.0, RADIUS, SAFETY)
+    assert alone[0]  # away from the one coming: allowed
+    assert not no_closer(sidestep, times, NO_POINTS, people(coming, standing), 0.0, RADIUS, SAFETY)[
+        0
+    ]
+
+
+def test_a_robot_evading_at_speed_turns_away_from_a_person_standing_beside_its_way() -> None:
+    """At 1.1 m/s, a person walking at the robot and one standing ahead on its right: the
+    evasion keeps its stop no nearer the standing one than braking, so it turns left."""
+    rolling = Command(1.1, 0.0)
+    braking = SafetyVerdict(Command(1.025, 0.0), True, True)
+    coming, standing = person(2.5, 0.0, -1.2, 0.0), person(0.6, -0.6, 0.0, 0.0)
+    unseen = evade(braking, rolling, around(NO_POINTS, coming), CONFIG, 0.05, 0.0, SAFETY, EVASION)
+    assert unseen.direction is not None and unseen.direction < 0.0  # right, into the standing one
+    evasion = evade(
+        braking,
+        rolling,
+        around(NO_POINTS, people(coming, standing)),
+        CONFIG,
+        0.05,
+        0.0,
+        SAFETY,
+        EVASION,
+        threats=coming,
+    )
+    assert evasion.direction is not None and evasion.direction > 0.0
+    command = evasion.verdict.command
+    commands = np.array([[command.v, command.w], [braking.command.v, braking.command.w]])
+    times, poses = stopping_motions(
+        rolling.v,
+        0.0,
+        commands,
+        0.05,
+        CONFIG.max_linear_accel,
+        CONFIG.max_angular_accel,
+        SAFETY.substep,
+    )
+    clearance = timed_clearance(poses[..., :2], times[None, :], standing, SAFETY.prediction_sigmas)
+    grown = RADIUS + 0.5 * SAFETY.obstacle_accel * times**2
+    assert np.all((clearance[0] >= grown) | (clearance[0] >= clearance[1] - 1e-9))
+
+
+def test_evasion_keeps_its_stop_from_every_track_still_ones_too() -> None:
+    """The navigator's moving set leaves out a person standing; evasion's guarantee does not."""
+    covariance = np.diag([0.01, 0.01, 0.04, 0.04])
+    tracked = TrackedObstacles(
+        0.0,
+        TrackingStatus.UPDATED,
+        np.array([1, 2]),
+        np.array([[3.0, 0.0], [0.6, -0.6]]),
+        np.array([[-1.2, 0.0], [0.0, 0.0]]),
+        np.stack([covariance, covariance]),
+        np.array([0.3, 0.3]),
+        np.array([True, False]),
+        np.array([2.0, 2.0]),
+        np.array([20, 20]),
+        np.zeros(0, dtype=bool),
+    )
+    assert len(MovingObstacles.of_tracks(tracked, 0.6, 2.0)) == 1
+    every = every_track(tracked)
+    assert len(every) == 2
+    assert np.allclose(every.centres[1], [0.6, -0.6]) and np.allclose(every.velocities[1], 0.0)
+    assert np.allclose(every.position_sigmas, 0.1) and np.allclose(every.velocity_sigmas, 0.2)
 
 
 def head_on(start: float, speed: float) -> World:
