@@ -1,12 +1,15 @@
 """What `ros2 launch PACKAGE FILE name:=value ...` does (ros2cli is not installed): the file
 found in the package's share folder through the ament index, included with the arguments, run
-by a `launch.LaunchService` until SIGINT; exits with the service's status.
+by a `launch.LaunchService` until SIGINT; exits with the service's status. SIGINT is a user's
+Ctrl-C even when the runner's parent left it ignored (a job started in the background of a
+script without job control): launch only listens for a signal Python is not ignoring.
 
 Usage: launch_runner.py PACKAGE FILE [name:=value ...]
 """
 
 from __future__ import annotations
 
+import signal
 import sys
 from pathlib import Path
 
@@ -17,6 +20,7 @@ from launch.launch_description_sources import AnyLaunchDescriptionSource
 
 
 def main() -> int:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     package, file_name, *arguments = sys.argv[1:]
     path = Path(get_package_share_directory(package)) / "launch" / file_name
     pairs = [argument.split(":=", 1) for argument in arguments]
