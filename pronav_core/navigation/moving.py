@@ -65,7 +65,11 @@ deviations s_p and s_v of (V3)."""
 class MovingObstacles:
     """Moving obstacles at `time` (s): centres (m, 2) and velocities (m, 2) in one frame (the
     odometry frame, or a robot frame after `seen_from`), radii (m,), and the standard deviations
-    of position and velocity (m,) of (V3)."""
+    of position and velocity (m,) of (V3).
+
+    unseen: per obstacle, how long (s) before `time` it was last seen (None: all at `time`);
+    its centre is then predicted to `time`, its uncertainty is not (the safety layer grows it).
+    """
 
     time: float
     centres: FloatArray
@@ -73,6 +77,7 @@ class MovingObstacles:
     radii: FloatArray
     position_sigmas: FloatArray
     velocity_sigmas: FloatArray
+    unseen: FloatArray | None = None
 
     @functools.cached_property
     def discs(self) -> np.ndarray:
@@ -131,6 +136,7 @@ class MovingObstacles:
             self.radii,
             self.position_sigmas,
             self.velocity_sigmas,
+            self.unseen,
         )
 
 

@@ -96,6 +96,7 @@ from pronav_core.navigation.safety import (
     SafetyTunables,
     SafetyVerdict,
     Surroundings,
+    TrackGuard,
     plausible,
     safe_command,
 )
@@ -289,6 +290,7 @@ class Navigator:
         self.tunables = tunables if tunables is not None else NavigatorTunables()
         self._avoidance = make_avoidance(self.config, self.tunables)
         self._tracker = ObstacleTracker(self.tunables.tracking)
+        self._guard = TrackGuard(self.tunables.safety)
         self.reset()
 
     def reset(self) -> None:
@@ -306,6 +308,7 @@ class Navigator:
         self._evasive: float | None = None  # the heading the last step evaded to (odometry)
         self._avoidance.reset()
         self._tracker.reset()
+        self._guard.reset()
 
     # ------------------------------------------------------------------ observe_scan
     def observe_scan(self, observation: Observation) -> None:
@@ -344,8 +347,7 @@ class Navigator:
         moving = MovingObstacles.of_tracks(
             tracks, self.tunables.fast_track_speed, self.tunables.fast_track_sigmas
         )
-        safety = self.tunables.safety
-        guarded = MovingObstacles.of_tracks(tracks, safety.track_speed, safety.track_sigmas)
+        guarded = self._guard.update(tracks)
         return _ScanView(scan, obstacles, moving, tracks, None, _track_rows(tracks), guarded)
 
     # ------------------------------------------------------------------ step

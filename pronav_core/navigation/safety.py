@@ -37,7 +37,8 @@ from typing import Protocol
 import numpy as np
 
 from pronav_core.compiled import kernel
-from pronav_core.navigation.moving import MovingObstacles, timed_clearance
+from pronav_core.navigation.moving import MovingObstacles
+from pronav_core.navigation.tracking import TrackedObstacles, confidently_faster, worst_variance
 from pronav_core.navigation.tunables import tunable
 from pronav_core.types import BoolArray, Command, FloatArray
 
@@ -60,8 +61,16 @@ class SafetyTunables:
     )
     obstacle_accel: float = tunable(
         1.0,
-        "m/s^2: a moving obstacle may change its velocity this fast (stop, turn back); its "
-        "predicted disc grows by half this times the time ahead squared.",
+        "m/s^2: a moving obstacle may swerve this fast; its predicted disc grows by half this "
+        "times the time ahead squared.",
+    )
+    start_speed: float = tunable(
+        1.0,
+        "m/s: a track seen moving may start or turn at once up to this speed; one slower than "
+        "this grows by the difference times the time ahead.",
+    )
+    lost_time: float = tunable(
+        0.5, "s: a track seen moving that the tracker lost is still predicted this long."
     )
     track_speed: float = tunable(
         0.2,
@@ -214,6 +223,64 @@ def _touching(positions: FloatArray, points: FloatArray, radius: float) -> BoolA
     return touching
 
 
+@kernel(
+    "(float64[:, :, :], float64[:], float64[:, :], float64[:, :], float64[:], float64[:],"
+    " float64[:], float64[:], float64, float64, float64, float64, boolean)"
+)
+def reach_blocked(
+    positions: FloatArray,
+    ahead: FloatArray,
+    centres: FloatArray,
+    velocities: FloatArray,
+    radii: FloatArray,
+    position_sigmas: FloatArray,
+    velocity_sigmas: FloatArray,
+    unseen: FloatArray,
+    kappa: float,
+    accel: float,
+    start_speed: float,
+    radius: float,
+    brake: bool,
+) -> BoolArray:
+    """Which motions (c,) of positions (c, k, 2), sampled `ahead` (k,) s after the obstacles'
+    time, come within `radius` of where an obstacle may have reached by then (R1; compiled).
+
+    Obstacle i, last seen unseen_i before its time at p_i - v_i unseen_i, is t = ahead +
+    unseen_i later on the segment from there back or forth by |v_i| t (it went on, stopped or
+    turned back at once). Its disc is grown by kappa (s_p + s_v t), by half accel t^2 and,
+    slower than start_speed, by the difference times t. With `brake`, the last motion is the
+    stop: another counts only where it comes closer to an obstacle's reach than the stop does.
+    """
+    count, samples = positions.shape[0], positions.shape[1]
+    blocked = np.zeros(count, dtype=np.bool_)
+    stop = np.empty(samples)
+    for m in range(radii.size):
+        vx, vy = velocities[m, 0], velocities[m, 1]
+        speed = math.hypot(vx, vy)
+        ux, uy = (vx / speed, vy / speed) if speed > 0.0 else (1.0, 0.0)
+        ox = centres[m, 0] - vx * unseen[m]
+        oy = centres[m, 1] - vy * unseen[m]
+        slow = max(start_speed - speed, 0.0)
+        for c in range(count - 1, -1, -1):  # the stop first: the others are compared with it
+            if blocked[c] and not (brake and c == count - 1):
+                continue
+            for k in range(samples):
+                t = max(ahead[k], 0.0) + unseen[m]
+                dx, dy = positions[c, k, 0] - ox, positions[c, k, 1] - oy
+                past = max(abs(dx * ux + dy * uy) - speed * t, 0.0)
+                lateral = dx * uy - dy * ux
+                grown = kappa * (position_sigmas[m] + t * velocity_sigmas[m])
+                grown += 0.5 * accel * t * t + slow * t
+                value = math.sqrt(past * past + lateral * lateral) - radii[m] - grown
+                if brake and c == count - 1:
+                    stop[k] = value
+                    blocked[c] = blocked[c] or value < radius
+                elif value < radius and not (brake and value >= stop[k] - 1e-6):
+                    blocked[c] = True
+                    break
+    return blocked
+
+
 def blocked_motions(
     poses: FloatArray,
     times: FloatArray,
@@ -222,22 +289,90 @@ def blocked_motions(
     now: float,
     radius: float,
     tunables: SafetyTunables,
+    brake: bool = False,
 ) -> BoolArray:
     """Which motions (c,) bring the disc within `radius` of a return or of a moving obstacle.
 
     A return (robot frame) counts where the disc comes closer than it is at the motion's
-    start. A moving obstacle counts where it may be then: its predicted disc grown by its
-    uncertainty and by what obstacle_accel lets it change in the time ahead.
+    start. A moving obstacle counts wherever it may have reached then (R1): going on, stopping
+    or turning back at once, starting up to start_speed, swerving at obstacle_accel. With
+    `brake`, the last motion is the stop at the limits: a motion then counts as blocked by a
+    moving obstacle only where it comes closer to its reach than that stop does (a robot
+    already within reach may still leave it).
     """
     positions = poses[..., :2]
     blocked = _touching(positions, np.asarray(points, dtype=np.float64), float(radius))
     if len(moving):
-        moving_at = np.broadcast_to(now + times, positions.shape[:2])
-        clearance = timed_clearance(positions, moving_at, moving, tunables.prediction_sigmas)
-        ahead = np.maximum(now + times - moving.time, 0.0)
-        manoeuvre = 0.5 * tunables.obstacle_accel * ahead * ahead
-        blocked |= (clearance < radius + manoeuvre).any(axis=1)
+        unseen = moving.unseen if moving.unseen is not None else np.zeros(len(moving))
+        blocked |= reach_blocked(
+            np.ascontiguousarray(positions, dtype=np.float64),
+            np.array(now + times - moving.time, dtype=np.float64),
+            np.ascontiguousarray(moving.centres, dtype=np.float64),
+            np.ascontiguousarray(moving.velocities, dtype=np.float64),
+            np.ascontiguousarray(moving.radii, dtype=np.float64),
+            np.ascontiguousarray(moving.position_sigmas, dtype=np.float64),
+            np.ascontiguousarray(moving.velocity_sigmas, dtype=np.float64),
+            np.ascontiguousarray(unseen, dtype=np.float64),
+            float(tunables.prediction_sigmas),
+            float(tunables.obstacle_accel),
+            float(tunables.start_speed),
+            float(radius),
+            brake,
+        )
     return blocked
+
+
+class TrackGuard:
+    """The tracks the safety layer predicts, scan after scan: those classified moving or
+    faster than track_speed, those once so (they may start again), and those lost within
+    lost_time (they may be hidden)."""
+
+    def __init__(self, tunables: SafetyTunables) -> None:
+        self.tunables = tunables
+        self._seen: dict[int, tuple[float, FloatArray]] = {}  # id -> (time, MOVED row)
+        self._time = -math.inf
+
+    def reset(self) -> None:
+        """Forget every track."""
+        self._seen = {}
+        self._time = -math.inf
+
+    def update(self, tracked: TrackedObstacles) -> MovingObstacles:
+        """The obstacles to predict after this scan's tracks (odometry frame)."""
+        tunables, time = self.tunables, tracked.time
+        if time < self._time:  # time went back: the tracks are another run's
+            self._seen = {}
+        self._time = time
+        guarded = tracked.moving | confidently_faster(
+            tracked.velocities, tracked.covariances, tunables.track_speed, tunables.track_sigmas
+        )
+        seen = self._seen
+        ids = tracked.ids.tolist()
+        if seen:
+            guarded |= np.fromiter((i in seen for i in ids), dtype=bool, count=len(ids))
+        if not guarded.any() and not seen:
+            return MovingObstacles.none(time)
+        rows = np.empty((int(guarded.sum()), 7))
+        rows[:, :2], rows[:, 2:4] = tracked.positions[guarded], tracked.velocities[guarded]
+        rows[:, 4] = tracked.radii[guarded]
+        covariances = tracked.covariances[guarded]
+        rows[:, 5] = np.sqrt(np.maximum(worst_variance(covariances[:, :2, :2]), 0.0))
+        rows[:, 6] = np.sqrt(np.maximum(worst_variance(covariances[:, 2:, 2:]), 0.0))
+        kept = {i: (time, row) for i, row in zip(np.asarray(ids)[guarded].tolist(), rows)}
+        present, lost = set(ids), []
+        for i, (last, row) in seen.items():
+            if i not in present and time - last <= tunables.lost_time:
+                kept[i] = (last, row)
+                lost.append((time - last, row))
+        self._seen = kept
+        unseen = np.zeros(rows.shape[0] + len(lost))
+        if lost:
+            unseen[rows.shape[0] :] = [age for age, _ in lost]
+            rows = np.vstack([rows, *(row[None] for _, row in lost)])
+        centres = rows[:, :2] + rows[:, 2:4] * unseen[:, None]  # predicted to `time`
+        return MovingObstacles(
+            time, centres, rows[:, 2:4], rows[:, 4], rows[:, 5], rows[:, 6], unseen
+        )
 
 
 def freest_direction(
@@ -296,11 +431,13 @@ def safe_command(
     radius = config.robot_radius + tunables.contact_margin
     accel, angular_accel = config.max_linear_accel, config.max_angular_accel
     shares = tunables.speed_shares if wanted.v > 0.0 else (1.0,)
-    commands = np.array([(wanted.v * share, wanted.w * share) for share in shares])
+    commands = np.array([(wanted.v * share, wanted.w * share) for share in shares] + [(0.0, 0.0)])
     times, poses = stopping_motions(
         measured.v, measured.w, commands, period, accel, angular_accel, tunables.substep
     )
-    blocked = blocked_motions(poses, times, points, moving, now, radius, tunables).tolist()
+    blocked = blocked_motions(
+        poses, times, points, moving, now, radius, tunables, brake=True
+    ).tolist()[:-1]
     if not all(blocked):
         first = blocked.index(False)
         command = Command(float(commands[first, 0]), float(commands[first, 1]))
@@ -323,8 +460,10 @@ __all__ = [
     "SafetyTunables",
     "SafetyVerdict",
     "Surroundings",
+    "TrackGuard",
     "blocked_motions",
     "freest_direction",
+    "reach_blocked",
     "safe_command",
     "stopping_motions",
 ]

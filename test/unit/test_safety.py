@@ -141,10 +141,10 @@ def test_a_robot_touching_a_wall_may_drive_away_from_it_but_not_into_it() -> Non
 
 
 def test_a_moving_obstacle_crossing_the_stop_slows_the_robot_and_one_going_away_does_not() -> None:
-    """A person 1 m ahead stepping into the robot's lane at 1 m/s meets the stop; the same
-    person stepping out of it does not."""
+    """A person 1 m ahead stepping into the robot's lane at 1 m/s meets the stop; one walking
+    away from it 1.4 m to the side does not, even if it turns back at once."""
     crossing = known_obstacles([(0.8, -0.6)], [(0.0, 1.0)], radius=0.3)
-    leaving = known_obstacles([(0.8, -0.6)], [(0.0, -1.0)], radius=0.3)
+    leaving = known_obstacles([(0.8, -1.4)], [(0.0, -1.0)], radius=0.3)
     empty = np.empty((0, 2))
     into = verdict(empty, Command(1.0, 0.0), Command(1.0, 0.0), crossing)
     assert into.limited or into.stopped
