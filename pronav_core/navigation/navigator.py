@@ -347,7 +347,7 @@ class Navigator:
         moving = MovingObstacles.of_tracks(
             tracks, self.tunables.fast_track_speed, self.tunables.fast_track_sigmas
         )
-        guarded = self._guard.update(tracks)
+        guarded = self._guard.update(tracks, scan, pose)
         return _ScanView(scan, obstacles, moving, tracks, None, _track_rows(tracks), guarded)
 
     # ------------------------------------------------------------------ step

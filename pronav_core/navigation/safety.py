@@ -38,9 +38,15 @@ import numpy as np
 
 from pronav_core.compiled import kernel
 from pronav_core.navigation.moving import MovingObstacles
-from pronav_core.navigation.tracking import TrackedObstacles, confidently_faster, worst_variance
+from pronav_core.navigation.scan_objects import full_circle
+from pronav_core.navigation.tracking import (
+    TrackedObstacles,
+    confidently_faster,
+    laser_pose,
+    worst_variance,
+)
 from pronav_core.navigation.tunables import tunable
-from pronav_core.types import BoolArray, Command, FloatArray
+from pronav_core.types import BoolArray, Command, FloatArray, Pose2D, Scan
 
 
 @dataclass(frozen=True)
@@ -72,6 +78,15 @@ class SafetyTunables:
     lost_time: float = tunable(
         0.5, "s: a track seen moving that the tracker lost is still predicted this long."
     )
+    crowd_time: float = tunable(
+        10.0, "s: this long after a track was seen moving, the fan's edges are watched."
+    )
+    edge_angle: float = tunable(
+        0.1,
+        "rad: while watched, the nearest return within this of an edge of the laser's fan may "
+        "be a person coming out of the blind side, predicted as one that may start.",
+    )
+    edge_range: float = tunable(1.5, "m: only such a return this close to the laser counts.")
     track_speed: float = tunable(
         0.2,
         "m/s: a track not classified moving is still predicted when faster than this by "
@@ -331,26 +346,32 @@ class TrackGuard:
         self.tunables = tunables
         self._seen: dict[int, tuple[float, FloatArray]] = {}  # id -> (time, MOVED row)
         self._time = -math.inf
+        self._crowd = -math.inf  # when a track was last seen moving
 
     def reset(self) -> None:
         """Forget every track."""
         self._seen = {}
         self._time = -math.inf
+        self._crowd = -math.inf
 
-    def update(self, tracked: TrackedObstacles) -> MovingObstacles:
-        """The obstacles to predict after this scan's tracks (odometry frame)."""
+    def update(self, tracked: TrackedObstacles, scan: Scan, pose: Pose2D) -> MovingObstacles:
+        """The obstacles to predict after this scan (taken at `pose`) and its tracks (odometry
+        frame)."""
         tunables, time = self.tunables, tracked.time
         if time < self._time:  # time went back: the tracks are another run's
-            self._seen = {}
+            self._seen, self._crowd = {}, -math.inf
         self._time = time
         guarded = tracked.moving | confidently_faster(
             tracked.velocities, tracked.covariances, tunables.track_speed, tunables.track_sigmas
         )
+        if guarded.any():
+            self._crowd = time
         seen = self._seen
         ids = tracked.ids.tolist()
         if seen:
             guarded |= np.fromiter((i in seen for i in ids), dtype=bool, count=len(ids))
-        if not guarded.any() and not seen:
+        edges = self._edges(scan, pose) if time - self._crowd <= tunables.crowd_time else []
+        if not guarded.any() and not seen and not edges:
             return MovingObstacles.none(time)
         rows = np.empty((int(guarded.sum()), 7))
         rows[:, :2], rows[:, 2:4] = tracked.positions[guarded], tracked.velocities[guarded]
@@ -358,21 +379,45 @@ class TrackGuard:
         covariances = tracked.covariances[guarded]
         rows[:, 5] = np.sqrt(np.maximum(worst_variance(covariances[:, :2, :2]), 0.0))
         rows[:, 6] = np.sqrt(np.maximum(worst_variance(covariances[:, 2:, 2:]), 0.0))
-        kept = {i: (time, row) for i, row in zip(np.asarray(ids)[guarded].tolist(), rows)}
+        kept = {
+            i: (time, row) for i, row in zip(np.asarray(ids)[guarded].tolist(), rows, strict=True)
+        }
         present, lost = set(ids), []
         for i, (last, row) in seen.items():
             if i not in present and time - last <= tunables.lost_time:
                 kept[i] = (last, row)
                 lost.append((time - last, row))
         self._seen = kept
-        unseen = np.zeros(rows.shape[0] + len(lost))
+        unseen = np.zeros(rows.shape[0] + len(lost) + len(edges))
         if lost:
-            unseen[rows.shape[0] :] = [age for age, _ in lost]
-            rows = np.vstack([rows, *(row[None] for _, row in lost)])
+            unseen[rows.shape[0] : rows.shape[0] + len(lost)] = [age for age, _ in lost]
+        if lost or edges:
+            rows = np.vstack([rows, *(row[None] for _, row in lost), *edges])
         centres = rows[:, :2] + rows[:, 2:4] * unseen[:, None]  # predicted to `time`
         return MovingObstacles(
             time, centres, rows[:, 2:4], rows[:, 4], rows[:, 5], rows[:, 6], unseen
         )
+
+    def _edges(self, scan: Scan, pose: Pose2D) -> list[FloatArray]:
+        """A row (1, 7) at rest for the nearest return near each edge of the fan, if close."""
+        tunables, ranges = self.tunables, scan.ranges
+        if full_circle(scan) or ranges.size == 0:
+            return []
+        beams = min(max(int(tunables.edge_angle / abs(scan.angle_increment)), 1), ranges.size)
+        laser = laser_pose(pose, scan.mount)
+        rows = []
+        for first in (0, ranges.size - beams):
+            near = ranges[first : first + beams]
+            valid = (near >= scan.range_min) & (near <= min(scan.range_max, tunables.edge_range))
+            if not valid.any():
+                continue
+            beam = first + int(np.argmin(np.where(valid, near, np.inf)))
+            angle = laser.yaw + scan.angle_min + scan.angle_increment * beam
+            row = np.zeros((1, 7))
+            row[0, 0] = laser.x + ranges[beam] * math.cos(angle)
+            row[0, 1] = laser.y + ranges[beam] * math.sin(angle)
+            rows.append(row)
+        return rows
 
 
 def freest_direction(

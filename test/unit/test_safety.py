@@ -23,11 +23,13 @@ from pronav_core.navigation.safety import (
     SafetyTunables,
     SafetyVerdict,
     Surroundings,
+    TrackGuard,
     blocked_motions,
     safe_command,
     stopping_motions,
 )
-from pronav_core.types import Command, Goal, Observation, Pose2D, Velocity
+from pronav_core.navigation.tracking import TrackedObstacles, TrackingStatus
+from pronav_core.types import Command, Goal, Observation, Pose2D, Scan, Velocity
 from sim_node.episode import run_episode
 from sim_node.world import world_from_dict
 
@@ -294,15 +296,19 @@ def _may_be_touched(
     poses: np.ndarray, times: np.ndarray, moving: MovingObstacles, radius: float
 ) -> bool:
     """Whether the disc on a motion (k, 3) comes, before it is at rest, within `radius` of where a
-    person may be: its predicted disc grown by its sigmas and by what obstacle_accel lets it
-    change (worked out here without the safety layer's kernels)."""
+    person may be (R1): anywhere between going on and turning back at once along its way, grown
+    by its sigmas, by what obstacle_accel lets it swerve and, slower than start_speed, by a
+    start (worked out here without the safety layer's kernels)."""
     kappa, accel = SAFETY.prediction_sigmas, SAFETY.obstacle_accel
+    speeds = np.hypot(*moving.velocities.T)
     for k, t in enumerate(times):
-        centres = moving.centres + t * moving.velocities
         grown = moving.radii + kappa * (moving.position_sigmas + t * moving.velocity_sigmas)
-        grown = grown + 0.5 * accel * t * t
-        gaps = np.hypot(*(poses[k, :2] - centres).T) - grown
-        if np.any(gaps < radius - 1e-9):
+        grown = grown + 0.5 * accel * t * t + np.maximum(SAFETY.start_speed - speeds, 0.0) * t
+        # the nearest point of the segment from p - v t to p + v t
+        share = np.linspace(-1.0, 1.0, 401)[:, None, None]
+        way = moving.centres[None] + share * t * moving.velocities[None]
+        gaps = np.hypot(*(poses[k, :2] - way).transpose(2, 0, 1)).min(axis=0) - grown
+        if np.any(gaps < radius - 1e-3):
             return True
     return False
 
@@ -354,6 +360,116 @@ def test_among_moving_people_the_robot_keeps_a_stop_that_none_of_them_may_reach(
     if v0 <= SAFETY.creep_speed and result.command.v == 0.0:
         return  # turning in place: a disc that turns sweeps no new area
     braking_times, braking_poses = stop_of(braking)
-    if not _may_be_touched(braking_poses, braking_times, moving, radius):
+    if not _may_be_touched(braking_poses, braking_times, moving, radius - 1e-3):
         times, poses = stop_of(result.command)
-        assert not _may_be_touched(poses, times, moving, radius)
+        assert not _may_be_touched(poses, times, moving, radius + 1e-3)
+
+
+def _at_rest(position: tuple[float, float], times: np.ndarray) -> np.ndarray:
+    """A motion (1, k, 3) standing at `position` (robot frame) at every sample."""
+    poses = np.zeros((1, times.size, 3))
+    poses[0, :, 0], poses[0, :, 1] = position
+    return poses
+
+
+def test_a_person_who_stops_or_turns_back_at_once_is_within_the_predicted_reach() -> None:
+    """A person at 1 m/s may be anywhere between where it started and where it goes: 0.5 s on,
+    a disc standing 0.5 m behind it is in its reach, as one where it started; one 1.5 m behind
+    it is not."""
+    person = known_obstacles([(0.0, 0.0)], [(1.0, 0.0)], radius=0.3)
+    times = np.linspace(0.0, 0.5, 6)
+    behind = _at_rest((-0.5 - 0.3 - RADIUS + 0.05, 0.0), times)
+    assert blocked_motions(behind, times, np.empty((0, 2)), person, 0.0, RADIUS, SAFETY)[0]
+    far = _at_rest((-1.5 - 0.3 - RADIUS, 0.0), times)
+    assert not blocked_motions(far, times, np.empty((0, 2)), person, 0.0, RADIUS, SAFETY)[0]
+
+
+def test_a_person_standing_still_may_start_toward_the_robot() -> None:
+    """A track at rest grows by start_speed times the time ahead: 0.5 s on, it may have come
+    start_speed * 0.5 m closer."""
+    person = known_obstacles([(0.0, 0.0)], [(0.0, 0.0)], radius=0.3)
+    times = np.linspace(0.0, 0.5, 6)
+    reach = 0.3 + SAFETY.start_speed * 0.5 + 0.5 * SAFETY.obstacle_accel * 0.25
+    near = _at_rest((reach + RADIUS - 0.05, 0.0), times)
+    assert blocked_motions(near, times, np.empty((0, 2)), person, 0.0, RADIUS, SAFETY)[0]
+    clear = _at_rest((reach + RADIUS + 0.05, 0.0), times)
+    assert not blocked_motions(clear, times, np.empty((0, 2)), person, 0.0, RADIUS, SAFETY)[0]
+
+
+def test_a_robot_already_within_a_persons_reach_may_leave_it_but_not_come_closer() -> None:
+    """At rest, a person 0.65 m ahead whose reach covers the robot: driving away (it faces away)
+    is no worse than standing, so it is allowed; driving toward the person is not."""
+    ahead = known_obstacles([(0.65, 0.0)], [(0.0, 0.0)], radius=0.3)
+    behind = known_obstacles([(-0.65, 0.0)], [(0.0, 0.0)], radius=0.3)
+    empty = np.empty((0, 2))
+    assert verdict(empty, Command(0.5, 0.0), Command(0.0, 0.0), ahead).stopped
+    leaving = verdict(empty, Command(0.5, 0.0), Command(0.0, 0.0), behind)
+    assert not leaving.stopped and leaving.command.v > 0.0
+
+
+def _tracked(
+    time: float, ids: list[int], positions: list[tuple[float, float]], speeds: list[float]
+) -> TrackedObstacles:
+    """Confirmed tracks moving along x at `speeds`, well known (small covariances)."""
+    count = len(ids)
+    covariances = np.tile(np.diag([1e-4, 1e-4, 1e-4, 1e-4]), (count, 1, 1))
+    velocities = np.column_stack((speeds, np.zeros(count))).reshape(-1, 2)
+    return TrackedObstacles(
+        time,
+        TrackingStatus.UPDATED,
+        np.array(ids, dtype=np.intp),
+        np.array(positions, dtype=float).reshape(-1, 2),
+        velocities,
+        covariances,
+        np.full(count, 0.3),
+        np.zeros(count, dtype=bool),
+        np.zeros(count),
+        np.full(count, 10, dtype=np.intp),
+        np.zeros(0, dtype=bool),
+    )
+
+
+def _no_returns() -> Scan:
+    return Scan(-2.0, 4.0 / 100, 0.05, 10.0, np.full(101, np.inf))
+
+
+def test_a_track_once_seen_moving_is_still_predicted_when_it_stands_still() -> None:
+    """A person who walked, then stopped, may start again: the guard keeps it, and not a
+    track that never moved."""
+    guard = TrackGuard(SAFETY)
+    pose = Pose2D(0.0, 0.0, 0.0)
+    assert len(guard.update(_tracked(0.0, [1, 2], [(2.0, 0.0), (3.0, 1.0)], [1.0, 0.0]),
+                            _no_returns(), pose)) == 1  # fmt: skip
+    later = guard.update(_tracked(0.1, [1, 2], [(2.1, 0.0), (3.0, 1.0)], [0.0, 0.0]),
+                         _no_returns(), pose)  # fmt: skip
+    assert len(later) == 1
+    assert later.centres[0].tolist() == [2.1, 0.0]
+
+
+def test_a_lost_track_is_predicted_where_it_went_for_lost_time_then_forgotten() -> None:
+    """A person walking at 1 m/s whom the tracker loses (hidden) is still predicted, from where
+    it was last seen at its velocity, until lost_time has passed."""
+    guard = TrackGuard(SAFETY)
+    pose = Pose2D(0.0, 0.0, 0.0)
+    guard.update(_tracked(0.0, [7], [(2.0, 0.0)], [1.0]), _no_returns(), pose)
+    hidden = guard.update(_tracked(0.2, [], [], []), _no_returns(), pose)
+    assert len(hidden) == 1
+    assert hidden.centres[0] == pytest.approx([2.2, 0.0])
+    assert hidden.unseen is not None and hidden.unseen[0] == pytest.approx(0.2)
+    gone = guard.update(_tracked(0.2 + SAFETY.lost_time + 0.05, [], [], []), _no_returns(), pose)
+    assert len(gone) == 0
+
+
+def test_in_a_crowd_a_near_return_at_the_edge_of_the_fan_may_be_a_person_coming_out() -> None:
+    """After a track was seen moving, the nearest return close to either edge of the fan is
+    predicted as a person who may start; before any, and far from the edges, nothing is."""
+    ranges = np.full(101, np.inf)
+    ranges[0], ranges[50] = 0.8, 0.8  # at the first beam, and straight ahead
+    scan = Scan(-2.0, 4.0 / 100, 0.05, 10.0, ranges)
+    pose = Pose2D(1.0, 0.0, 0.0)
+    guard = TrackGuard(SAFETY)
+    assert len(guard.update(_tracked(0.0, [1], [(5.0, 0.0)], [0.0]), scan, pose)) == 0
+    watched = guard.update(_tracked(0.1, [1], [(5.0, 0.0)], [1.0]), scan, pose)
+    assert len(watched) == 2  # the walking track and the return at the edge
+    edge = watched.centres[1]
+    assert edge == pytest.approx([1.0 + 0.8 * math.cos(-2.0), 0.8 * math.sin(-2.0)])
