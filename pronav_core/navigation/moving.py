@@ -69,6 +69,7 @@ class MovingObstacles:
 
     unseen: per obstacle, how long (s) before `time` it was last seen (None: all at `time`);
     its centre is then predicted to `time`, its uncertainty is not (the safety layer grows it).
+    starts: per obstacle, whether it may start at once (None: none; the safety layer's).
     """
 
     time: float
@@ -78,6 +79,7 @@ class MovingObstacles:
     position_sigmas: FloatArray
     velocity_sigmas: FloatArray
     unseen: FloatArray | None = None
+    starts: BoolArray | None = None
 
     @functools.cached_property
     def discs(self) -> np.ndarray:
@@ -137,6 +139,7 @@ class MovingObstacles:
             self.position_sigmas,
             self.velocity_sigmas,
             self.unseen,
+            self.starts,
         )
 
 

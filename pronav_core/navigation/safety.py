@@ -7,10 +7,22 @@ holds it for one control period. Then it brakes to rest at the same limits, v an
 together (the arc it really drives while braking, not the commanded one).
 
 That motion is swept by the robot's disc against the scan's returns (static) and against the
-moving obstacles where they may be at each instant. Those are predicted ((V3)(V4) of
-`pronav_core.navigation.moving`) and grown by half obstacle_accel times the time ahead squared
-(a person who slows, stops or turns back). The tracks not yet classified moving are included
-once they are faster than track_speed (the navigator's choice).
+moving obstacles wherever they may have reached at each instant. People change speed at once:
+they stop, turn back or start. A track seen at p with velocity v, t seconds ahead, may be
+anywhere on the segment from p - v t to p + v t. Its disc is grown by its uncertainty (V3 of
+`pronav_core.navigation.moving`), by half obstacle_accel t^2 (a swerve) and, for a track seen
+moving (b_i = 1) that is slower than start_speed, by the difference times t (a start):
+
+    reach_i(t) = { x : dist(x, [p_i - v_i t, p_i + v_i t]) <= d_i + kappa s_i(t)
+                       + accel t^2 / 2 + b_i max(start_speed - |v_i|, 0) t }              (R1)
+
+`TrackGuard` picks the tracks so predicted, scan after scan: those classified moving or faster
+than track_speed. A track is seen moving once classified moving, or once it went seen_distance
+while faster than track_speed all along (a still object's centre slides less). From then on it
+is predicted even at rest (a person who stopped may start again). A predicted track that the
+tracker lost is predicted for lost_time more, from where it was last seen (it may be hidden).
+For crowd_time after a track was seen moving, the nearest return near either edge of the
+laser's fan is one too, seen moving and at rest (a person may come out of the blind side).
 
 A command whose motion and stop are free is safe. The wanted command is tried first, then the
 same curvature at lower speeds. When none is free the robot brakes at its limits, which
@@ -19,11 +31,15 @@ toward the freest direction (a disc turning in place sweeps no new area). A moti
 as blocked by a return it moves away from, so a robot that already touches something may leave
 it.
 
+A robot already within a track's reach (a person came close) would find every motion blocked
+and freeze. So a motion counts as blocked by a track only where it comes closer to the track's
+reach than the stop at the limits does: the robot may still leave.
+
 The guarantee is tested as a property, for any scan, speed and limits. While the robot moves,
 every command keeps a stop at its own limits that reaches no return of the scan. So it never
 enters a state from which a collision with a static obstacle it has seen is inevitable. With a
-moving one it holds as long as the obstacle keeps within its prediction so grown (passive
-motion safety: a contact then finds the robot at rest). A robot at rest may still be hit. The
+moving one it holds as long as the obstacle keeps within its reach (R1) (passive motion
+safety: a contact then finds the robot at rest). A robot at rest may still be hit. The
 command_latency of the base is the navigator's: it moves the pose forward along the current arc
 before the command is chosen (`pronav_core.navigation.navigator`).
 """
@@ -72,11 +88,16 @@ class SafetyTunables:
     )
     start_speed: float = tunable(
         1.0,
-        "m/s: a track seen moving may start or turn at once up to this speed; one slower than "
-        "this grows by the difference times the time ahead.",
+        "m/s: a track seen moving (seen_distance) may start at once up to this speed; one slower "
+        "than this grows by the difference times the time ahead.",
+    )
+    seen_distance: float = tunable(
+        0.5,
+        "m: a track is seen moving once classified moving, or once it went this far while "
+        "faster than track_speed; from then on it may start (start_speed).",
     )
     lost_time: float = tunable(
-        0.5, "s: a track seen moving that the tracker lost is still predicted this long."
+        0.5, "s: a predicted track that the tracker lost is still predicted this long."
     )
     crowd_time: float = tunable(
         10.0, "s: this long after a track was seen moving, the fan's edges are watched."
@@ -240,7 +261,7 @@ def _touching(positions: FloatArray, points: FloatArray, radius: float) -> BoolA
 
 @kernel(
     "(float64[:, :, :], float64[:], float64[:, :], float64[:, :], float64[:], float64[:],"
-    " float64[:], float64[:], float64, float64, float64, float64, boolean)"
+    " float64[:], float64[:], boolean[:], float64, float64, float64, float64, boolean)"
 )
 def reach_blocked(
     positions: FloatArray,
@@ -251,6 +272,7 @@ def reach_blocked(
     position_sigmas: FloatArray,
     velocity_sigmas: FloatArray,
     unseen: FloatArray,
+    starts: BoolArray,
     kappa: float,
     accel: float,
     start_speed: float,
@@ -262,9 +284,10 @@ def reach_blocked(
 
     Obstacle i, last seen unseen_i before its time at p_i - v_i unseen_i, is t = ahead +
     unseen_i later on the segment from there back or forth by |v_i| t (it went on, stopped or
-    turned back at once). Its disc is grown by kappa (s_p + s_v t), by half accel t^2 and,
-    slower than start_speed, by the difference times t. With `brake`, the last motion is the
-    stop: another counts only where it comes closer to an obstacle's reach than the stop does.
+    turned back at once). Its disc is grown by kappa (s_p + s_v t), by half accel t^2 and, where
+    it starts_i and is slower than start_speed, by the difference times t. With `brake`, the
+    last motion is the stop: another counts only where it comes closer to an obstacle's reach
+    than the stop does.
     """
     count, samples = positions.shape[0], positions.shape[1]
     blocked = np.zeros(count, dtype=np.bool_)
@@ -275,7 +298,7 @@ def reach_blocked(
         ux, uy = (vx / speed, vy / speed) if speed > 0.0 else (1.0, 0.0)
         ox = centres[m, 0] - vx * unseen[m]
         oy = centres[m, 1] - vy * unseen[m]
-        slow = max(start_speed - speed, 0.0)
+        slow = max(start_speed - speed, 0.0) if starts[m] else 0.0
         for c in range(count - 1, -1, -1):  # the stop first: the others are compared with it
             if blocked[c] and not (brake and c == count - 1):
                 continue
@@ -310,7 +333,8 @@ def blocked_motions(
 
     A return (robot frame) counts where the disc comes closer than it is at the motion's
     start. A moving obstacle counts wherever it may have reached then (R1): going on, stopping
-    or turning back at once, starting up to start_speed, swerving at obstacle_accel. With
+    or turning back at once, swerving at obstacle_accel and, where it `starts`, starting up to
+    start_speed. With
     `brake`, the last motion is the stop at the limits: a motion then counts as blocked by a
     moving obstacle only where it comes closer to its reach than that stop does (a robot
     already within reach may still leave it).
@@ -319,6 +343,7 @@ def blocked_motions(
     blocked = _touching(positions, np.asarray(points, dtype=np.float64), float(radius))
     if len(moving):
         unseen = moving.unseen if moving.unseen is not None else np.zeros(len(moving))
+        starts = moving.starts if moving.starts is not None else np.zeros(len(moving), bool)
         blocked |= reach_blocked(
             np.ascontiguousarray(positions, dtype=np.float64),
             np.array(now + times - moving.time, dtype=np.float64),
@@ -328,6 +353,7 @@ def blocked_motions(
             np.ascontiguousarray(moving.position_sigmas, dtype=np.float64),
             np.ascontiguousarray(moving.velocity_sigmas, dtype=np.float64),
             np.ascontiguousarray(unseen, dtype=np.float64),
+            np.ascontiguousarray(starts, dtype=np.bool_),
             float(tunables.prediction_sigmas),
             float(tunables.obstacle_accel),
             float(tunables.start_speed),
@@ -338,40 +364,63 @@ def blocked_motions(
 
 
 class TrackGuard:
-    """The tracks the safety layer predicts, scan after scan: those classified moving or
-    faster than track_speed, those once so (they may start again), and those lost within
-    lost_time (they may be hidden)."""
+    """The tracks the safety layer predicts, scan after scan (module doc): those classified
+    moving or faster than track_speed; those seen moving, which may start again; those lost
+    within lost_time; and, in a crowd, the returns at the fan's edges."""
 
     def __init__(self, tunables: SafetyTunables) -> None:
         self.tunables = tunables
-        self._seen: dict[int, tuple[float, FloatArray]] = {}  # id -> (time, MOVED row)
-        self._time = -math.inf
-        self._crowd = -math.inf  # when a track was last seen moving
+        self.reset()
 
     def reset(self) -> None:
         """Forget every track."""
-        self._seen = {}
-        self._time = -math.inf
-        self._crowd = -math.inf
+        # id -> where its streak faster than track_speed began
+        self._fast_since: dict[int, tuple[float, float]] = {}
+        self._seen_moving: set[int] = set()
+        # the last prediction's tracks: ids, rows (x, y, vx, vy, radius, s_p, s_v), whether each
+        # may start, and when each was last seen
+        self._ids: list[int] = []
+        self._rows = np.empty((0, 7))
+        self._starts = np.empty(0, dtype=bool)
+        self._seen = np.empty(0)
+        self._time = self._crowd = -math.inf  # the last scan's; when a track was seen moving
 
     def update(self, tracked: TrackedObstacles, scan: Scan, pose: Pose2D) -> MovingObstacles:
         """The obstacles to predict after this scan (taken at `pose`) and its tracks (odometry
         frame)."""
         tunables, time = self.tunables, tracked.time
         if time < self._time:  # time went back: the tracks are another run's
-            self._seen, self._crowd = {}, -math.inf
+            self.reset()
         self._time = time
-        guarded = tracked.moving | confidently_faster(
+        fast = confidently_faster(
             tracked.velocities, tracked.covariances, tunables.track_speed, tunables.track_sigmas
         )
-        if guarded.any():
-            self._crowd = time
-        seen = self._seen
         ids = tracked.ids.tolist()
-        if seen:
-            guarded |= np.fromiter((i in seen for i in ids), dtype=bool, count=len(ids))
+        since, streaks, seen_moving = self._fast_since, {}, self._seen_moving
+        moved = tracked.moving.tolist()  # seen moving: classified so, or far while fast
+        reach = tunables.seen_distance**2
+        for k, (i, quick) in enumerate(zip(ids, fast.tolist(), strict=True)):
+            if quick:
+                x, y = tracked.positions[k]
+                streaks[i] = x0, y0 = since.get(i, (x, y))
+                moved[k] = moved[k] or (x - x0) ** 2 + (y - y0) ** 2 >= reach
+            moved[k] = moved[k] or i in seen_moving
+        self._fast_since = streaks
+        starts = np.array(moved, dtype=bool)
+        self._seen_moving = {i for i, m in zip(ids, moved, strict=True) if m}
+        if starts.any():
+            self._crowd = time
+        guarded = fast | starts
+        present = set(ids)
+        lost = [
+            k
+            for k, i in enumerate(self._ids)
+            if i not in present and time - self._seen[k] <= tunables.lost_time
+        ]
         edges = self._edges(scan, pose) if time - self._crowd <= tunables.crowd_time else []
-        if not guarded.any() and not seen and not edges:
+        if not guarded.any() and not lost and not edges:
+            self._ids, self._rows = [], np.empty((0, 7))
+            self._starts, self._seen = np.empty(0, dtype=bool), np.empty(0)
             return MovingObstacles.none(time)
         rows = np.empty((int(guarded.sum()), 7))
         rows[:, :2], rows[:, 2:4] = tracked.positions[guarded], tracked.velocities[guarded]
@@ -379,23 +428,22 @@ class TrackGuard:
         covariances = tracked.covariances[guarded]
         rows[:, 5] = np.sqrt(np.maximum(worst_variance(covariances[:, :2, :2]), 0.0))
         rows[:, 6] = np.sqrt(np.maximum(worst_variance(covariances[:, 2:, 2:]), 0.0))
-        kept = {
-            i: (time, row) for i, row in zip(np.asarray(ids)[guarded].tolist(), rows, strict=True)
-        }
-        present, lost = set(ids), []
-        for i, (last, row) in seen.items():
-            if i not in present and time - last <= tunables.lost_time:
-                kept[i] = (last, row)
-                lost.append((time - last, row))
-        self._seen = kept
-        unseen = np.zeros(rows.shape[0] + len(lost) + len(edges))
-        if lost:
-            unseen[rows.shape[0] : rows.shape[0] + len(lost)] = [age for age, _ in lost]
-        if lost or edges:
-            rows = np.vstack([rows, *(row[None] for _, row in lost), *edges])
+        starts, seen = starts[guarded], np.full(rows.shape[0], time)
+        kept = [i for i, g in zip(ids, guarded.tolist(), strict=True) if g]
+        if lost:  # predicted on from where they were last seen
+            kept += [self._ids[k] for k in lost]
+            rows = np.concatenate((rows, self._rows[lost]))
+            starts = np.concatenate((starts, self._starts[lost]))
+            seen = np.concatenate((seen, self._seen[lost]))
+        self._ids, self._rows, self._starts, self._seen = kept, rows, starts, seen
+        if edges:
+            rows = np.concatenate((rows, *edges))
+            starts = np.concatenate((starts, np.ones(len(edges), dtype=bool)))
+            seen = np.concatenate((seen, np.full(len(edges), time)))
+        unseen = time - seen
         centres = rows[:, :2] + rows[:, 2:4] * unseen[:, None]  # predicted to `time`
         return MovingObstacles(
-            time, centres, rows[:, 2:4], rows[:, 4], rows[:, 5], rows[:, 6], unseen
+            time, centres, rows[:, 2:4], rows[:, 4], rows[:, 5], rows[:, 6], unseen, starts
         )
 
     def _edges(self, scan: Scan, pose: Pose2D) -> list[FloatArray]:

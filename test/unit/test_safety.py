@@ -286,6 +286,7 @@ people = st.lists(
         st.floats(0.2, 0.35),
         st.floats(0.0, 0.2),
         st.floats(0.0, 0.5),
+        st.booleans(),
     ),
     min_size=1,
     max_size=6,
@@ -297,13 +298,15 @@ def _may_be_touched(
 ) -> bool:
     """Whether the disc on a motion (k, 3) comes, before it is at rest, within `radius` of where a
     person may be (R1): anywhere between going on and turning back at once along its way, grown
-    by its sigmas, by what obstacle_accel lets it swerve and, slower than start_speed, by a
-    start (worked out here without the safety layer's kernels)."""
+    by its sigmas, by what obstacle_accel lets it swerve and, for one that starts and is slower
+    than start_speed, by a start (worked out here without the safety layer's kernels)."""
     kappa, accel = SAFETY.prediction_sigmas, SAFETY.obstacle_accel
     speeds = np.hypot(*moving.velocities.T)
+    starts = np.zeros(len(moving)) if moving.starts is None else moving.starts
     for k, t in enumerate(times):
         grown = moving.radii + kappa * (moving.position_sigmas + t * moving.velocity_sigmas)
-        grown = grown + 0.5 * accel * t * t + np.maximum(SAFETY.start_speed - speeds, 0.0) * t
+        slow = starts * np.maximum(SAFETY.start_speed - speeds, 0.0)
+        grown = grown + 0.5 * accel * t * t + slow * t
         # the nearest point of the segment from p - v t to p + v t
         share = np.linspace(-1.0, 1.0, 401)[:, None, None]
         way = moving.centres[None] + share * t * moving.velocities[None]
@@ -323,7 +326,7 @@ def _may_be_touched(
     accel=st.floats(0.5, 3.0),
 )
 def test_among_moving_people_the_robot_keeps_a_stop_that_none_of_them_may_reach(
-    crowd: list[tuple[float, float, float, float, float, float, float]],
+    crowd: list[tuple[float, float, float, float, float, float, float, bool]],
     v0: float,
     w0: float,
     wanted_v: float,
@@ -342,7 +345,9 @@ def test_among_moving_people_the_robot_keeps_a_stop_that_none_of_them_may_reach(
         robot_radius=0.25,
     )
     rows = np.array(crowd, dtype=float)
-    moving = MovingObstacles(0.0, rows[:, 0:2], rows[:, 2:4], rows[:, 4], rows[:, 5], rows[:, 6])
+    moving = MovingObstacles(
+        0.0, rows[:, 0:2], rows[:, 2:4], rows[:, 4], rows[:, 5], rows[:, 6], None, rows[:, 7] > 0
+    )
     measured = Command(v0, w0)
     braking = Command(
         max(v0 - accel * 0.05, 0.0),
@@ -384,23 +389,26 @@ def test_a_person_who_stops_or_turns_back_at_once_is_within_the_predicted_reach(
     assert not blocked_motions(far, times, np.empty((0, 2)), person, 0.0, RADIUS, SAFETY)[0]
 
 
-def test_a_person_standing_still_may_start_toward_the_robot() -> None:
-    """A track at rest grows by start_speed times the time ahead: 0.5 s on, it may have come
-    start_speed * 0.5 m closer."""
-    person = known_obstacles([(0.0, 0.0)], [(0.0, 0.0)], radius=0.3)
+def test_a_person_seen_moving_who_stands_still_may_start_toward_the_robot() -> None:
+    """A track seen moving, at rest, grows by start_speed times the time ahead: 0.5 s on, it
+    may have come start_speed * 0.5 m closer. One never seen moving does not."""
+    still = known_obstacles([(0.0, 0.0)], [(0.0, 0.0)], radius=0.3)
+    person = dataclasses.replace(still, starts=np.array([True]))
     times = np.linspace(0.0, 0.5, 6)
     reach = 0.3 + SAFETY.start_speed * 0.5 + 0.5 * SAFETY.obstacle_accel * 0.25
     near = _at_rest((reach + RADIUS - 0.05, 0.0), times)
     assert blocked_motions(near, times, np.empty((0, 2)), person, 0.0, RADIUS, SAFETY)[0]
     clear = _at_rest((reach + RADIUS + 0.05, 0.0), times)
     assert not blocked_motions(clear, times, np.empty((0, 2)), person, 0.0, RADIUS, SAFETY)[0]
+    assert not blocked_motions(near, times, np.empty((0, 2)), still, 0.0, RADIUS, SAFETY)[0]
 
 
 def test_a_robot_already_within_a_persons_reach_may_leave_it_but_not_come_closer() -> None:
     """At rest, a person 0.65 m ahead whose reach covers the robot: driving away (it faces away)
     is no worse than standing, so it is allowed; driving toward the person is not."""
-    ahead = known_obstacles([(0.65, 0.0)], [(0.0, 0.0)], radius=0.3)
-    behind = known_obstacles([(-0.65, 0.0)], [(0.0, 0.0)], radius=0.3)
+    starting = {"starts": np.array([True])}
+    ahead = dataclasses.replace(known_obstacles([(0.65, 0.0)], [(0.0, 0.0)], 0.3), **starting)
+    behind = dataclasses.replace(known_obstacles([(-0.65, 0.0)], [(0.0, 0.0)], 0.3), **starting)
     empty = np.empty((0, 2))
     assert verdict(empty, Command(0.5, 0.0), Command(0.0, 0.0), ahead).stopped
     leaving = verdict(empty, Command(0.5, 0.0), Command(0.0, 0.0), behind)
@@ -433,17 +441,30 @@ def _no_returns() -> Scan:
     return Scan(-2.0, 4.0 / 100, 0.05, 10.0, np.full(101, np.inf))
 
 
-def test_a_track_once_seen_moving_is_still_predicted_when_it_stands_still() -> None:
-    """A person who walked, then stopped, may start again: the guard keeps it, and not a
-    track that never moved."""
+def _walk(
+    guard: TrackGuard, ids: list[int], speeds: list[float], until: float, start: float = 0.0
+) -> None:
+    """Tracks walking along x at `speeds` from x = 2 m, a scan every 0.05 s from `start` to
+    `until`."""
+    for time in np.arange(start, until + 1e-9, 0.05):
+        positions = [(2.0 + speed * time, float(i)) for i, speed in zip(ids, speeds, strict=True)]
+        guard.update(_tracked(time, ids, positions, speeds), _no_returns(), Pose2D(0.0, 0.0, 0.0))
+
+
+def test_a_track_seen_moving_is_still_predicted_and_may_start_when_it_stands_still() -> None:
+    """A person who walked 1 m, then stopped, may start again: the guard keeps it,
+    able to start; not one fast for a short way only (a still object's noise), nor one at rest."""
     guard = TrackGuard(SAFETY)
-    pose = Pose2D(0.0, 0.0, 0.0)
-    assert len(guard.update(_tracked(0.0, [1, 2], [(2.0, 0.0), (3.0, 1.0)], [1.0, 0.0]),
-                            _no_returns(), pose)) == 1  # fmt: skip
-    later = guard.update(_tracked(0.1, [1, 2], [(2.1, 0.0), (3.0, 1.0)], [0.0, 0.0]),
-                         _no_returns(), pose)  # fmt: skip
-    assert len(later) == 1
-    assert later.centres[0].tolist() == [2.1, 0.0]
+    _walk(guard, [1, 2, 3], [1.0, 0.0, 0.0], 1.0)
+    _walk(guard, [1, 2, 3], [0.0, 0.0, 1.0], 1.2, 1.05)
+    stopped = guard.update(
+        _tracked(10.0, [1, 2, 3], [(3.0, 1.0), (2.0, 2.0), (2.2, 3.0)], [0.0] * 3),
+        _no_returns(),
+        Pose2D(0.0, 0.0, 0.0),
+    )
+    assert len(stopped) == 1
+    assert stopped.centres[0].tolist() == [3.0, 1.0]
+    assert stopped.starts is not None and stopped.starts.tolist() == [True]
 
 
 def test_a_lost_track_is_predicted_where_it_went_for_lost_time_then_forgotten() -> None:
@@ -451,13 +472,14 @@ def test_a_lost_track_is_predicted_where_it_went_for_lost_time_then_forgotten() 
     it was last seen at its velocity, until lost_time has passed."""
     guard = TrackGuard(SAFETY)
     pose = Pose2D(0.0, 0.0, 0.0)
-    guard.update(_tracked(0.0, [7], [(2.0, 0.0)], [1.0]), _no_returns(), pose)
-    hidden = guard.update(_tracked(0.2, [], [], []), _no_returns(), pose)
+    _walk(guard, [7], [1.0], 1.0)
+    last = 1.0
+    hidden = guard.update(_tracked(last + 0.2, [], [], []), _no_returns(), pose)
     assert len(hidden) == 1
-    assert hidden.centres[0] == pytest.approx([2.2, 0.0])
+    assert hidden.centres[0] == pytest.approx([2.0 + last + 0.2, 7.0])
     assert hidden.unseen is not None and hidden.unseen[0] == pytest.approx(0.2)
-    gone = guard.update(_tracked(0.2 + SAFETY.lost_time + 0.05, [], [], []), _no_returns(), pose)
-    assert len(gone) == 0
+    later = last + SAFETY.lost_time + 0.05
+    assert len(guard.update(_tracked(later, [], [], []), _no_returns(), pose)) == 0
 
 
 def test_in_a_crowd_a_near_return_at_the_edge_of_the_fan_may_be_a_person_coming_out() -> None:
@@ -469,7 +491,19 @@ def test_in_a_crowd_a_near_return_at_the_edge_of_the_fan_may_be_a_person_coming_
     pose = Pose2D(1.0, 0.0, 0.0)
     guard = TrackGuard(SAFETY)
     assert len(guard.update(_tracked(0.0, [1], [(5.0, 0.0)], [0.0]), scan, pose)) == 0
-    watched = guard.update(_tracked(0.1, [1], [(5.0, 0.0)], [1.0]), scan, pose)
+    _walk(guard, [1], [1.0], 1.0)
+    watched = guard.update(_tracked(10.0, [1], [(5.0, 0.0)], [1.0]), scan, pose)
     assert len(watched) == 2  # the walking track and the return at the edge
     edge = watched.centres[1]
     assert edge == pytest.approx([1.0 + 0.8 * math.cos(-2.0), 0.8 * math.sin(-2.0)])
+
+
+def test_a_lost_track_fast_for_a_moment_is_predicted_on_but_may_not_start() -> None:
+    """A track fast for one scan only (a still object's noise, or a person just seen) that the
+    tracker then loses is predicted on for lost_time, as it was: not as one that may start."""
+    guard = TrackGuard(SAFETY)
+    pose = Pose2D(0.0, 0.0, 0.0)
+    guard.update(_tracked(0.0, [4], [(2.0, 0.0)], [1.0]), _no_returns(), pose)
+    hidden = guard.update(_tracked(0.1, [], [], []), _no_returns(), pose)
+    assert len(hidden) == 1
+    assert hidden.starts is not None and not hidden.starts[0]
