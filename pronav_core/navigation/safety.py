@@ -398,10 +398,14 @@ class TrackGuard:
         ids = tracked.ids.tolist()
         since, streaks, seen_moving = self._fast_since, {}, self._seen_moving
         moved = tracked.moving.tolist()  # seen moving: classified so, or far while fast
-        reach = tunables.seen_distance**2
-        for k, (i, quick) in enumerate(zip(ids, fast.tolist(), strict=True)):
-            if quick:
-                x, y = tracked.positions[k]
+        reach, quick, positions = (
+            tunables.seen_distance**2,
+            fast.tolist(),
+            tracked.positions.tolist(),
+        )
+        for k, i in enumerate(ids):  # plain lists: a numpy scalar per track costs more
+            if quick[k]:
+                x, y = positions[k]
                 streaks[i] = x0, y0 = since.get(i, (x, y))
                 moved[k] = moved[k] or (x - x0) ** 2 + (y - y0) ** 2 >= reach
             moved[k] = moved[k] or i in seen_moving
