@@ -70,6 +70,15 @@ UNPINNED = {
     "safety.obstacle_accel": "as safety.contact_margin: the crowd suites and test_safety.py's "
     "property among moving people test it",
     "safety.track_speed": "as safety.obstacle_accel: a threshold no reference track lies near",
+    "safety.start_speed": "as safety.obstacle_accel: no reference person seen moving stands "
+    "near the robot's stop; test_safety.py's cases and property test it",
+    "safety.seen_distance": "as safety.track_speed",
+    "safety.lost_time": "no reference track is lost near the robot's stop; test_safety.py "
+    "tests it",
+    "safety.crowd_time": "as safety.lost_time: no return at the fan's edges comes near the "
+    "robot's stop",
+    "safety.edge_angle": "as safety.crowd_time",
+    "safety.edge_range": "as safety.crowd_time",
     "safety.track_sigmas": "as safety.track_speed",
     "safety.freest_directions": "as safety.contact_margin",
     "safety.min_period": "the reference runs step at 20 Hz, far above this bound's period",
