@@ -18,11 +18,12 @@ moving (b_i = 1) that is slower than start_speed, by the difference times t (a s
 
 `TrackGuard` picks the tracks so predicted, scan after scan: those classified moving or faster
 than track_speed. A track is seen moving once classified moving, or once it went seen_distance
-while faster than track_speed all along (a still object's centre slides less). From then on it
-is predicted even at rest (a person who stopped may start again). A predicted track that the
-tracker lost is predicted for lost_time more, from where it was last seen (it may be hidden).
-For crowd_time after a track was seen moving, the nearest return near either edge of the
-laser's fan is one too, seen moving and at rest (a person may come out of the blind side).
+in at least seen_time while faster than track_speed all along (a still object's centre slides
+less, or jumps to a neighbour quicker). From then on it is predicted even at rest (a person
+who stopped may start again). A predicted track that the tracker lost is predicted for
+lost_time more, from where it was last seen (it may be hidden). For crowd_time after a track
+was seen moving, the nearest return near either edge of the laser's fan is one too, seen moving
+and at rest (a person may come out of the blind side).
 
 A command whose motion and stop are free is safe. The wanted command is tried first, then the
 same curvature at lower speeds. When none is free the robot brakes at its limits, which
@@ -93,8 +94,11 @@ class SafetyTunables:
     )
     seen_distance: float = tunable(
         0.5,
-        "m: a track is seen moving once classified moving, or once it went this far while "
-        "faster than track_speed; from then on it may start (start_speed).",
+        "m: a track is seen moving once classified moving, or once it went this far in at "
+        "least seen_time while faster than track_speed; from then on it may start.",
+    )
+    seen_time: float = tunable(
+        1.0, "s: that least time (a still object's track that jumps to a neighbour is quicker)."
     )
     lost_time: float = tunable(
         0.5, "s: a predicted track that the tracker lost is still predicted this long."
@@ -374,8 +378,8 @@ class TrackGuard:
 
     def reset(self) -> None:
         """Forget every track."""
-        # id -> where its streak faster than track_speed began
-        self._fast_since: dict[int, tuple[float, float]] = {}
+        # id -> where and when its streak faster than track_speed began
+        self._fast_since: dict[int, tuple[float, float, float]] = {}
         self._seen_moving: set[int] = set()
         # the last prediction's tracks: ids, rows (x, y, vx, vy, radius, s_p, s_v), whether each
         # may start, and when each was last seen
@@ -398,16 +402,14 @@ class TrackGuard:
         ids = tracked.ids.tolist()
         since, streaks, seen_moving = self._fast_since, {}, self._seen_moving
         moved = tracked.moving.tolist()  # seen moving: classified so, or far while fast
-        reach, quick, positions = (
-            tunables.seen_distance**2,
-            fast.tolist(),
-            tracked.positions.tolist(),
-        )
+        reach, quick = tunables.seen_distance**2, fast.tolist()
+        positions = tracked.positions.tolist()
         for k, i in enumerate(ids):  # plain lists: a numpy scalar per track costs more
             if quick[k]:
                 x, y = positions[k]
-                streaks[i] = x0, y0 = since.get(i, (x, y))
-                moved[k] = moved[k] or (x - x0) ** 2 + (y - y0) ** 2 >= reach
+                streaks[i] = x0, y0, t0 = since.get(i, (x, y, time))
+                far = (x - x0) ** 2 + (y - y0) ** 2 >= reach
+                moved[k] = moved[k] or (far and time - t0 >= tunables.seen_time)
             moved[k] = moved[k] or i in seen_moving
         self._fast_since = streaks
         starts = np.array(moved, dtype=bool)

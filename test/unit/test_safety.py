@@ -507,3 +507,14 @@ def test_a_lost_track_fast_for_a_moment_is_predicted_on_but_may_not_start() -> N
     hidden = guard.update(_tracked(0.1, [], [], []), _no_returns(), pose)
     assert len(hidden) == 1
     assert hidden.starts is not None and not hidden.starts[0]
+
+
+def test_a_still_objects_track_that_jumps_to_a_neighbour_is_not_seen_moving() -> None:
+    """A track fast over 1 m but within less than seen_time (it took a neighbour's returns) may
+    not start once it stands: it is not predicted then."""
+    guard = TrackGuard(SAFETY)
+    _walk(guard, [5], [4.0], 0.25)
+    standing = guard.update(
+        _tracked(1.0, [5], [(3.0, 5.0)], [0.0]), _no_returns(), Pose2D(0.0, 0.0, 0.0)
+    )
+    assert len(standing) == 0
