@@ -32,9 +32,9 @@ toward the freest direction (a disc turning in place sweeps no new area). A moti
 as blocked by a return it moves away from, so a robot that already touches something may leave
 it.
 
-A robot already within a track's reach (a person came close) would find every motion blocked
-and freeze. So a motion counts as blocked by a track only where it comes closer to the track's
-reach than the stop at the limits does: the robot may still leave.
+A robot already within the reach of a track seen moving (a person came close) would find every
+motion blocked and freeze. So a motion counts as blocked by such a track only where it comes
+closer to its reach than the stop at the limits does: the robot may still leave.
 
 The guarantee is tested as a property, for any scan, speed and limits. While the robot moves,
 every command keeps a stop at its own limits that reaches no return of the scan. So it never
@@ -290,8 +290,8 @@ def reach_blocked(
     unseen_i later on the segment from there back or forth by |v_i| t (it went on, stopped or
     turned back at once). Its disc is grown by kappa (s_p + s_v t), by half accel t^2 and, where
     it starts_i and is slower than start_speed, by the difference times t. With `brake`, the
-    last motion is the stop: another counts only where it comes closer to an obstacle's reach
-    than the stop does.
+    last motion is the stop: another counts only where it comes closer to the reach of an
+    obstacle that starts than the stop does.
     """
     count, samples = positions.shape[0], positions.shape[1]
     blocked = np.zeros(count, dtype=np.bool_)
@@ -317,7 +317,7 @@ def reach_blocked(
                 if brake and c == count - 1:
                     stop[k] = value
                     blocked[c] = blocked[c] or value < radius
-                elif value < radius and not (brake and value >= stop[k] - 1e-6):
+                elif value < radius and not (brake and starts[m] and value >= stop[k] - 1e-6):
                     blocked[c] = True
                     break
     return blocked
@@ -338,10 +338,9 @@ def blocked_motions(
     A return (robot frame) counts where the disc comes closer than it is at the motion's
     start. A moving obstacle counts wherever it may have reached then (R1): going on, stopping
     or turning back at once, swerving at obstacle_accel and, where it `starts`, starting up to
-    start_speed. With
-    `brake`, the last motion is the stop at the limits: a motion then counts as blocked by a
-    moving obstacle only where it comes closer to its reach than that stop does (a robot
-    already within reach may still leave it).
+    start_speed. With `brake`, the last motion is the stop at the limits: a motion then counts
+    as blocked by an obstacle that starts only where it comes closer to its reach than that
+    stop does (a robot already within reach may still leave it).
     """
     positions = poses[..., :2]
     blocked = _touching(positions, np.asarray(points, dtype=np.float64), float(radius))

@@ -404,8 +404,8 @@ def test_a_person_seen_moving_who_stands_still_may_start_toward_the_robot() -> N
 
 
 def test_a_robot_already_within_a_persons_reach_may_leave_it_but_not_come_closer() -> None:
-    """At rest, a person 0.65 m ahead whose reach covers the robot: driving away (it faces away)
-    is no worse than standing, so it is allowed; driving toward the person is not."""
+    """At rest, a person seen moving 0.65 m ahead whose reach covers the robot: driving away
+    (it faces away) is no worse than standing, so it is allowed; driving toward it is not."""
     starting = {"starts": np.array([True])}
     ahead = dataclasses.replace(known_obstacles([(0.65, 0.0)], [(0.0, 0.0)], 0.3), **starting)
     behind = dataclasses.replace(known_obstacles([(-0.65, 0.0)], [(0.0, 0.0)], 0.3), **starting)
@@ -413,6 +413,10 @@ def test_a_robot_already_within_a_persons_reach_may_leave_it_but_not_come_closer
     assert verdict(empty, Command(0.5, 0.0), Command(0.0, 0.0), ahead).stopped
     leaving = verdict(empty, Command(0.5, 0.0), Command(0.0, 0.0), behind)
     assert not leaving.stopped and leaving.command.v > 0.0
+    # a track never seen moving (a still object's noise, as in BARN) is not left so: the robot
+    # stands until its disc no longer covers it
+    touching = known_obstacles([(-0.55, 0.0)], [(0.0, 0.0)], 0.3)
+    assert verdict(empty, Command(0.5, 0.0), Command(0.0, 0.0), touching).stopped
 
 
 def _tracked(
