@@ -74,8 +74,7 @@ UNPINNED = {
     "near the robot's stop; test_safety.py's cases and property test it",
     "safety.seen_distance": "as safety.track_speed",
     "safety.seen_time": "as safety.track_speed",
-    "safety.lost_time": "no reference track is lost near the robot's stop; test_safety.py "
-    "tests it",
+    "safety.lost_time": "no reference track is lost near the robot's stop; test_safety.py tests it",
     "safety.crowd_time": "as safety.lost_time: no return at the fan's edges comes near the "
     "robot's stop",
     "safety.edge_angle": "as safety.crowd_time",
