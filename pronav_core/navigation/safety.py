@@ -338,9 +338,9 @@ def blocked_motions(
     A return (robot frame) counts where the disc comes closer than it is at the motion's
     start. A moving obstacle counts wherever it may have reached then (R1): going on, stopping
     or turning back at once, swerving at obstacle_accel and, where it `starts`, starting up to
-    start_speed. With `brake`, the last motion is the stop at the limits: a motion then counts
+    start_speed. With `brake`, the last motion is the stop at the limits. A motion then counts
     as blocked by an obstacle that starts only where it comes closer to its reach than that
-    stop does (a robot already within reach may still leave it).
+    stop does: a robot already within reach may still leave it.
     """
     positions = poses[..., :2]
     blocked = _touching(positions, np.asarray(points, dtype=np.float64), float(radius))
@@ -399,20 +399,7 @@ class TrackGuard:
             tracked.velocities, tracked.covariances, tunables.track_speed, tunables.track_sigmas
         )
         ids = tracked.ids.tolist()
-        since, streaks, seen_moving = self._fast_since, {}, self._seen_moving
-        moved = tracked.moving.tolist()  # seen moving: classified so, or far while fast
-        reach, quick = tunables.seen_distance**2, fast.tolist()
-        positions = tracked.positions.tolist()
-        for k, i in enumerate(ids):  # plain lists: a numpy scalar per track costs more
-            if quick[k]:
-                x, y = positions[k]
-                streaks[i] = x0, y0, t0 = since.get(i, (x, y, time))
-                far = (x - x0) ** 2 + (y - y0) ** 2 >= reach
-                moved[k] = moved[k] or (far and time - t0 >= tunables.seen_time)
-            moved[k] = moved[k] or i in seen_moving
-        self._fast_since = streaks
-        starts = np.array(moved, dtype=bool)
-        self._seen_moving = {i for i, m in zip(ids, moved, strict=True) if m}
+        starts = self._seen_moving_now(tracked, ids, fast)
         if starts.any():
             self._crowd = time
         guarded = fast | starts
@@ -450,6 +437,26 @@ class TrackGuard:
         return MovingObstacles(
             time, centres, rows[:, 2:4], rows[:, 4], rows[:, 5], rows[:, 6], unseen, starts
         )
+
+    def _seen_moving_now(
+        self, tracked: TrackedObstacles, ids: list[int], fast: BoolArray
+    ) -> BoolArray:
+        """Which tracks were ever seen moving: classified so, or far while fast for seen_time."""
+        tunables, time = self.tunables, tracked.time
+        since, streaks, seen_moving = self._fast_since, {}, self._seen_moving
+        moved = tracked.moving.tolist()
+        reach, quick = tunables.seen_distance**2, fast.tolist()
+        positions = tracked.positions.tolist()
+        for k, i in enumerate(ids):  # plain lists: a numpy scalar per track costs more
+            if quick[k]:
+                x, y = positions[k]
+                streaks[i] = x0, y0, t0 = since.get(i, (x, y, time))
+                far = (x - x0) ** 2 + (y - y0) ** 2 >= reach
+                moved[k] = moved[k] or (far and time - t0 >= tunables.seen_time)
+            moved[k] = moved[k] or i in seen_moving
+        self._fast_since = streaks
+        self._seen_moving = {i for i, m in zip(ids, moved, strict=True) if m}
+        return np.array(moved, dtype=bool)
 
     def _edges(self, scan: Scan, pose: Pose2D) -> list[FloatArray]:
         """A row (1, 7) at rest for the nearest return near each edge of the fan, if close."""
