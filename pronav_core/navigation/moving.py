@@ -69,7 +69,8 @@ class MovingObstacles:
 
     unseen: per obstacle, how long (s) before `time` it was last seen (None: all at `time`);
     its centre is then predicted to `time`, its uncertainty is not (the safety layer grows it).
-    starts: per obstacle, whether it may start at once (None: none; the safety layer's).
+    starts: per obstacle, whether it was seen moving: it may stop, turn back or start at once
+    (None: none; the safety layer's).
     """
 
     time: float

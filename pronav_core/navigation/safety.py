@@ -8,19 +8,22 @@ together (the arc it really drives while braking, not the commanded one).
 
 That motion is swept by the robot's disc against the scan's returns (static) and against the
 moving obstacles wherever they may have reached at each instant. People change speed at once:
-they stop, turn back or start. A track seen at p with velocity v, t seconds ahead, may be
-anywhere on the segment from p - v t to p + v t. Its disc is grown by its uncertainty (V3 of
+they stop, turn back or start. A track seen moving (b_i = 1, below) at p with velocity v, t
+seconds ahead, may be anywhere on the segment from p - v t to p + v t; another track is
+predicted at p + v t. Its disc is grown by its uncertainty (V3 of
 `pronav_core.navigation.moving`), by half obstacle_accel t^2 (a swerve) and, for a track seen
-moving (b_i = 1) that is slower than start_speed, by the difference times t (a start):
+moving that is slower than start_speed, by the difference times t (a start):
 
-    reach_i(t) = { x : dist(x, [p_i - v_i t, p_i + v_i t]) <= d_i + kappa s_i(t)
+    reach_i(t) = { x : dist(x, [p_i - b_i v_i t, p_i + v_i t]) <= d_i + kappa s_i(t)
                        + accel t^2 / 2 + b_i max(start_speed - |v_i|, 0) t }              (R1)
 
 `TrackGuard` picks the tracks so predicted, scan after scan: those classified moving or faster
-than track_speed. A track is seen moving once classified moving, or once it went seen_distance
-in at least seen_time while faster than track_speed all along (a still object's centre slides
-less, or jumps to a neighbour quicker). From then on it is predicted even at rest (a person
-who stopped may start again). A predicted track that the tracker lost is predicted for
+than track_speed. A track is seen moving once it went seen_distance in at least seen_time
+while faster than track_speed all along, from a place that the scan then sees empty. A still
+post's track that slides over its surface or jumps to a neighbour is classified moving and may
+be fast for a while, but the post is still where the track began. From then on a track seen
+moving is predicted even at rest (a person who stopped may start again). A predicted track
+that the tracker lost is predicted for
 lost_time more, from where it was last seen (it may be hidden). For crowd_time after a track
 was seen moving, the nearest return near either edge of the laser's fan is one too, seen moving
 and at rest (a person may come out of the blind side).
@@ -94,12 +97,10 @@ class SafetyTunables:
     )
     seen_distance: float = tunable(
         0.5,
-        "m: a track is seen moving once classified moving, or once it went this far in at "
-        "least seen_time while faster than track_speed; from then on it may start.",
+        "m: a track is seen moving once it went this far in at least seen_time while faster "
+        "than track_speed, from a place the scan then sees empty; from then on it may start.",
     )
-    seen_time: float = tunable(
-        1.0, "s: that least time (a still object's track that jumps to a neighbour is quicker)."
-    )
+    seen_time: float = tunable(1.0, "s: that least time (a still object's noise is quicker).")
     lost_time: float = tunable(
         0.5, "s: a predicted track that the tracker lost is still predicted this long."
     )
@@ -286,12 +287,13 @@ def reach_blocked(
     """Which motions (c,) of positions (c, k, 2), sampled `ahead` (k,) s after the obstacles'
     time, come within `radius` of where an obstacle may have reached by then (R1; compiled).
 
-    Obstacle i, last seen unseen_i before its time at p_i - v_i unseen_i, is t = ahead +
-    unseen_i later on the segment from there back or forth by |v_i| t (it went on, stopped or
-    turned back at once). Its disc is grown by kappa (s_p + s_v t), by half accel t^2 and, where
-    it starts_i and is slower than start_speed, by the difference times t. With `brake`, the
-    last motion is the stop: another counts only where it comes closer to the reach of an
-    obstacle that starts than the stop does.
+    Obstacle i was last seen unseen_i before its time, at o_i = p_i - v_i unseen_i. It is
+    t = ahead + unseen_i later at o_i + v_i t or, where it starts_i (seen moving), on the
+    segment from o_i back or forth by |v_i| t (it went on, stopped or turned back at once). Its
+    disc is grown by kappa (s_p + s_v t), by half accel t^2 and, where it starts_i and is slower
+    than start_speed, by the difference times t. With `brake`, the last motion is the stop:
+    another counts only where it comes closer to the reach of an obstacle that starts than the
+    stop does.
     """
     count, samples = positions.shape[0], positions.shape[1]
     blocked = np.zeros(count, dtype=np.bool_)
@@ -309,7 +311,8 @@ def reach_blocked(
             for k in range(samples):
                 t = max(ahead[k], 0.0) + unseen[m]
                 dx, dy = positions[c, k, 0] - ox, positions[c, k, 1] - oy
-                past = max(abs(dx * ux + dy * uy) - speed * t, 0.0)
+                along = dx * ux + dy * uy
+                past = max(abs(along) - speed * t, 0.0) if starts[m] else along - speed * t
                 lateral = dx * uy - dy * ux
                 grown = kappa * (position_sigmas[m] + t * velocity_sigmas[m])
                 grown += 0.5 * accel * t * t + slow * t
@@ -399,10 +402,10 @@ class TrackGuard:
             tracked.velocities, tracked.covariances, tunables.track_speed, tunables.track_sigmas
         )
         ids = tracked.ids.tolist()
-        starts = self._seen_moving_now(tracked, ids, fast)
+        starts = self._seen_moving_now(tracked, ids, fast, scan, pose)
         if starts.any():
             self._crowd = time
-        guarded = fast | starts
+        guarded = fast | tracked.moving | starts
         present = set(ids)
         lost = [
             k
@@ -439,20 +442,25 @@ class TrackGuard:
         )
 
     def _seen_moving_now(
-        self, tracked: TrackedObstacles, ids: list[int], fast: BoolArray
+        self, tracked: TrackedObstacles, ids: list[int], fast: BoolArray, scan: Scan, pose: Pose2D
     ) -> BoolArray:
-        """Which tracks were ever seen moving: classified so, or far while fast for seen_time."""
+        """Which tracks were ever seen moving: far while fast for seen_time, from a place the
+        scan now sees empty. The tracker's class is not enough: a still post's track that slides
+        or jumps to a neighbour is classified so, and the post stays where it was."""
         tunables, time = self.tunables, tracked.time
         since, streaks, seen_moving = self._fast_since, {}, self._seen_moving
-        moved = tracked.moving.tolist()
+        moved = [False] * len(ids)
         reach, quick = tunables.seen_distance**2, fast.tolist()
-        positions = tracked.positions.tolist()
+        positions, radii = tracked.positions.tolist(), tracked.radii.tolist()
         for k, i in enumerate(ids):  # plain lists: a numpy scalar per track costs more
-            if quick[k]:
+            if quick[k] and i not in seen_moving:
                 x, y = positions[k]
                 streaks[i] = x0, y0, t0 = since.get(i, (x, y, time))
-                far = (x - x0) ** 2 + (y - y0) ** 2 >= reach
-                moved[k] = moved[k] or (far and time - t0 >= tunables.seen_time)
+                if (x - x0) ** 2 + (y - y0) ** 2 >= reach and time - t0 >= tunables.seen_time:
+                    left = _left_empty(scan, pose, x0, y0, radii[k])
+                    moved[k] = left is True
+                    if left is False:  # a jump from something still there: start again here
+                        streaks[i] = (x, y, time)
             moved[k] = moved[k] or i in seen_moving
         self._fast_since = streaks
         self._seen_moving = {i for i, m in zip(ids, moved, strict=True) if m}
@@ -478,6 +486,36 @@ class TrackGuard:
             row[0, 1] = laser.y + ranges[beam] * math.sin(angle)
             rows.append(row)
         return rows
+
+
+def _left_empty(scan: Scan, pose: Pose2D, x: float, y: float, radius: float) -> bool | None:
+    """Whether the scan taken at `pose` sees the disc at (x, y) (odometry frame) empty.
+
+    True where its beams go past the disc, False where one ends on it, None where it is out of
+    the fan or hidden behind something nearer.
+    """
+    laser = laser_pose(pose, scan.mount)
+    dx, dy = x - laser.x, y - laser.y
+    distance = math.hypot(dx, dy)
+    if distance <= radius:
+        return None
+    step, size = abs(scan.angle_increment), scan.ranges.size
+    turn = math.atan2(dy, dx) - laser.yaw - scan.angle_min
+    beam = (turn if scan.angle_increment > 0.0 else -turn) % math.tau / step
+    half = math.asin(radius / distance) / step
+    beams = np.arange(math.ceil(beam - half), math.floor(beam + half) + 1)
+    if full_circle(scan):
+        beams %= size
+    elif beams.size == 0 or beams[0] < 0 or beams[-1] >= size:  # not all in the fan
+        return None
+    if beams.size == 0:
+        return None
+    ranges = scan.ranges[beams]
+    valid = (ranges >= scan.range_min) & (ranges <= scan.range_max)
+    nearest = float(ranges[valid].min()) if valid.any() else math.inf  # no return: nothing there
+    if nearest > distance + radius:
+        return True
+    return False if nearest >= distance - radius - 0.1 else None
 
 
 def freest_direction(

@@ -378,15 +378,17 @@ def _at_rest(position: tuple[float, float], times: np.ndarray) -> np.ndarray:
 
 
 def test_a_person_who_stops_or_turns_back_at_once_is_within_the_predicted_reach() -> None:
-    """A person at 1 m/s may be anywhere between where it started and where it goes: 0.5 s on,
-    a disc standing 0.5 m behind it is in its reach, as one where it started; one 1.5 m behind
-    it is not."""
-    person = known_obstacles([(0.0, 0.0)], [(1.0, 0.0)], radius=0.3)
+    """A person seen moving at 1 m/s may be anywhere between where it started and where it
+    goes: 0.5 s on, a disc standing 0.5 m behind it is in its reach, as one where it started;
+    one 1.5 m behind it is not. A track not seen moving is predicted ahead only."""
+    fast = known_obstacles([(0.0, 0.0)], [(1.0, 0.0)], radius=0.3)
+    person = dataclasses.replace(fast, starts=np.array([True]))
     times = np.linspace(0.0, 0.5, 6)
     behind = _at_rest((-0.5 - 0.3 - RADIUS + 0.05, 0.0), times)
     assert blocked_motions(behind, times, np.empty((0, 2)), person, 0.0, RADIUS, SAFETY)[0]
     far = _at_rest((-1.5 - 0.3 - RADIUS, 0.0), times)
     assert not blocked_motions(far, times, np.empty((0, 2)), person, 0.0, RADIUS, SAFETY)[0]
+    assert not blocked_motions(behind, times, np.empty((0, 2)), fast, 0.0, RADIUS, SAFETY)[0]
 
 
 def test_a_person_seen_moving_who_stands_still_may_start_toward_the_robot() -> None:
@@ -420,9 +422,14 @@ def test_a_robot_already_within_a_persons_reach_may_leave_it_but_not_come_closer
 
 
 def _tracked(
-    time: float, ids: list[int], positions: list[tuple[float, float]], speeds: list[float]
+    time: float,
+    ids: list[int],
+    positions: list[tuple[float, float]],
+    speeds: list[float],
+    classified: bool = False,
 ) -> TrackedObstacles:
-    """Confirmed tracks moving along x at `speeds`, well known (small covariances)."""
+    """Confirmed tracks moving along x at `speeds`, well known (small covariances), all
+    classified moving or none."""
     count = len(ids)
     covariances = np.tile(np.diag([1e-4, 1e-4, 1e-4, 1e-4]), (count, 1, 1))
     velocities = np.column_stack((speeds, np.zeros(count))).reshape(-1, 2)
@@ -434,7 +441,7 @@ def _tracked(
         velocities,
         covariances,
         np.full(count, 0.3),
-        np.zeros(count, dtype=bool),
+        np.full(count, classified),
         np.zeros(count),
         np.full(count, 10, dtype=np.intp),
         np.zeros(0, dtype=bool),
@@ -446,13 +453,19 @@ def _no_returns() -> Scan:
 
 
 def _walk(
-    guard: TrackGuard, ids: list[int], speeds: list[float], until: float, start: float = 0.0
+    guard: TrackGuard,
+    ids: list[int],
+    speeds: list[float],
+    until: float,
+    start: float = 0.0,
+    scan: Scan | None = None,
 ) -> None:
-    """Tracks walking along x at `speeds` from x = 2 m, a scan every 0.05 s from `start` to
-    `until`."""
+    """Tracks walking along x at `speeds` from x = 2 m, y = id, a scan every 0.05 s from
+    `start` to `until` (no returns unless `scan`), the robot at the origin."""
     for time in np.arange(start, until + 1e-9, 0.05):
         positions = [(2.0 + speed * time, float(i)) for i, speed in zip(ids, speeds, strict=True)]
-        guard.update(_tracked(time, ids, positions, speeds), _no_returns(), Pose2D(0.0, 0.0, 0.0))
+        tracked = _tracked(time, ids, positions, speeds)
+        guard.update(tracked, scan or _no_returns(), Pose2D(0.0, 0.0, 0.0))
 
 
 def test_a_track_seen_moving_is_still_predicted_and_may_start_when_it_stands_still() -> None:
@@ -522,3 +535,60 @@ def test_a_still_objects_track_that_jumps_to_a_neighbour_is_not_seen_moving() ->
         _tracked(1.0, [5], [(3.0, 5.0)], [0.0]), _no_returns(), Pose2D(0.0, 0.0, 0.0)
     )
     assert len(standing) == 0
+
+
+def _standing(guard: TrackGuard, track: int, y: float) -> MovingObstacles:
+    """What the guard predicts of track `track` once it stands at (3, y), with no returns."""
+    tracked = _tracked(10.0, [track], [(3.0, y)], [0.0])
+    return guard.update(tracked, _no_returns(), Pose2D(0.0, 0.0, 0.0))
+
+
+def test_a_track_the_tracker_classifies_moving_is_predicted_but_may_not_start_for_that() -> None:
+    """The tracker's class alone (a still post's track that slides is classified so) makes a
+    track predicted, not one that may start: at rest it is predicted as it is."""
+    guard = TrackGuard(SAFETY)
+    pose = Pose2D(0.0, 0.0, 0.0)
+    classified = guard.update(_tracked(0.0, [6], [(3.0, 0.0)], [0.0], True), _no_returns(), pose)
+    assert len(classified) == 1
+    assert classified.starts is not None and not classified.starts[0]
+    assert len(_standing(guard, 6, 0.0)) == 0
+
+
+def test_a_track_leaving_a_place_where_a_still_object_stays_is_not_seen_moving() -> None:
+    """A track fast for seen_time and 1 m from where a post still stands (its return is still
+    there: the track took a neighbour's returns) may not start once it stands; the same walk
+    from a place the scan sees empty may."""
+    # the laser at the origin looks along x: the first beams (from -2 rad) pass the post at
+    # (2, 0)...(2, 3); beam 50 (0 rad) ends on the post at (2, 0)
+    ranges = np.full(101, np.inf)
+    ranges[50] = 2.0 - 0.3
+    post = Scan(-2.0, 4.0 / 100, 0.05, 10.0, ranges)
+    guard = TrackGuard(SAFETY)
+    _walk(guard, [0], [1.0], 1.0, scan=post)
+    assert len(_standing(guard, 0, 0.0)) == 0
+    walker = TrackGuard(SAFETY)
+    _walk(walker, [0], [1.0], 1.0)
+    standing = _standing(walker, 0, 0.0)
+    assert standing.starts is not None and standing.starts.tolist() == [True]
+
+
+def test_a_place_out_of_the_fan_or_hidden_is_not_seen_empty() -> None:
+    """Where the scan cannot see the place a track left (behind the robot, or behind a nearer
+    return), the track is not yet seen moving; once it sees the place empty, it is."""
+    ranges = np.full(101, np.inf)
+    ranges[50] = 0.5  # something near, straight ahead, hides (2, 0)
+    hidden = Scan(-2.0, 4.0 / 100, 0.05, 10.0, ranges)
+    guard = TrackGuard(SAFETY)
+    _walk(guard, [0], [1.0], 1.0, scan=hidden)
+    assert len(_standing(guard, 0, 0.0)) == 0
+    behind = TrackGuard(SAFETY)
+    for time in np.arange(0.0, 1.0 + 1e-9, 0.05):  # walks from (-2, 0) behind the fan's edges
+        tracked = _tracked(time, [0], [(-2.0 - time, 0.0)], [-1.0])
+        behind.update(tracked, _no_returns(), Pose2D(0.0, 0.0, 0.0))
+    tracked = _tracked(10.0, [0], [(-3.0, 0.0)], [0.0])
+    assert len(behind.update(tracked, _no_returns(), Pose2D(0.0, 0.0, 0.0))) == 0
+    seen = TrackGuard(SAFETY)
+    _walk(seen, [0], [1.0], 1.0, scan=hidden)
+    _walk(seen, [0], [1.0], 1.1, start=1.05)  # the near thing went: (2, 0) is seen empty
+    standing = _standing(seen, 0, 0.0)
+    assert standing.starts is not None and standing.starts.tolist() == [True]
