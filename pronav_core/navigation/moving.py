@@ -65,7 +65,13 @@ deviations s_p and s_v of (V3)."""
 class MovingObstacles:
     """Moving obstacles at `time` (s): centres (m, 2) and velocities (m, 2) in one frame (the
     odometry frame, or a robot frame after `seen_from`), radii (m,), and the standard deviations
-    of position and velocity (m,) of (V3)."""
+    of position and velocity (m,) of (V3).
+
+    unseen: per obstacle, how long (s) before `time` it was last seen (None: all at `time`);
+    its centre is then predicted to `time`, its uncertainty is not (the safety layer grows it).
+    starts: per obstacle, whether it was seen moving: it may stop, turn back or start at once
+    (None: none; the safety layer's).
+    """
 
     time: float
     centres: FloatArray
@@ -73,6 +79,8 @@ class MovingObstacles:
     radii: FloatArray
     position_sigmas: FloatArray
     velocity_sigmas: FloatArray
+    unseen: FloatArray | None = None
+    starts: BoolArray | None = None
 
     @functools.cached_property
     def discs(self) -> np.ndarray:
@@ -131,6 +139,8 @@ class MovingObstacles:
             self.radii,
             self.position_sigmas,
             self.velocity_sigmas,
+            self.unseen,
+            self.starts,
         )
 
 

@@ -7,10 +7,26 @@ holds it for one control period. Then it brakes to rest at the same limits, v an
 together (the arc it really drives while braking, not the commanded one).
 
 That motion is swept by the robot's disc against the scan's returns (static) and against the
-moving obstacles where they may be at each instant. Those are predicted ((V3)(V4) of
-`pronav_core.navigation.moving`) and grown by half obstacle_accel times the time ahead squared
-(a person who slows, stops or turns back). The tracks not yet classified moving are included
-once they are faster than track_speed (the navigator's choice).
+moving obstacles wherever they may have reached at each instant. People change speed at once:
+they stop, turn back or start. A track seen moving (b_i = 1, below) at p with velocity v, t
+seconds ahead, may be anywhere on the segment from p - v t to p + v t; another track is
+predicted at p + v t. Its disc is grown by its uncertainty (V3 of
+`pronav_core.navigation.moving`), by half obstacle_accel t^2 (a swerve) and, for a track seen
+moving that is slower than start_speed, by the difference times t (a start):
+
+    reach_i(t) = { x : dist(x, [p_i - b_i v_i t, p_i + v_i t]) <= d_i + kappa s_i(t)
+                       + accel t^2 / 2 + b_i max(start_speed - |v_i|, 0) t }              (R1)
+
+`TrackGuard` picks the tracks so predicted, scan after scan: those classified moving or faster
+than track_speed. A track is seen moving once it went seen_distance in at least seen_time
+while faster than track_speed all along, from a place that the scan then sees empty. A still
+post's track that slides over its surface or jumps to a neighbour is classified moving and may
+be fast for a while, but the post is still where the track began. From then on a track seen
+moving is predicted even at rest (a person who stopped may start again). A predicted track
+that the tracker lost is predicted for
+lost_time more, from where it was last seen (it may be hidden). For crowd_time after a track
+was seen moving, the nearest return near either edge of the laser's fan is one too, seen moving
+and at rest (a person may come out of the blind side).
 
 A command whose motion and stop are free is safe. The wanted command is tried first, then the
 same curvature at lower speeds. When none is free the robot brakes at its limits, which
@@ -19,11 +35,15 @@ toward the freest direction (a disc turning in place sweeps no new area). A moti
 as blocked by a return it moves away from, so a robot that already touches something may leave
 it.
 
+A robot already within the reach of a track seen moving (a person came close) would find every
+motion blocked and freeze. So a motion counts as blocked by such a track only where it comes
+closer to its reach than the stop at the limits does: the robot may still leave.
+
 The guarantee is tested as a property, for any scan, speed and limits. While the robot moves,
 every command keeps a stop at its own limits that reaches no return of the scan. So it never
 enters a state from which a collision with a static obstacle it has seen is inevitable. With a
-moving one it holds as long as the obstacle keeps within its prediction so grown (passive
-motion safety: a contact then finds the robot at rest). A robot at rest may still be hit. The
+moving one it holds as long as the obstacle keeps within its reach (R1) (passive motion
+safety: a contact then finds the robot at rest). A robot at rest may still be hit. The
 command_latency of the base is the navigator's: it moves the pose forward along the current arc
 before the command is chosen (`pronav_core.navigation.navigator`).
 """
@@ -37,9 +57,16 @@ from typing import Protocol
 import numpy as np
 
 from pronav_core.compiled import kernel
-from pronav_core.navigation.moving import MovingObstacles, timed_clearance
+from pronav_core.navigation.moving import MovingObstacles
+from pronav_core.navigation.scan_objects import full_circle
+from pronav_core.navigation.tracking import (
+    TrackedObstacles,
+    confidently_faster,
+    laser_pose,
+    worst_variance,
+)
 from pronav_core.navigation.tunables import tunable
-from pronav_core.types import BoolArray, Command, FloatArray
+from pronav_core.types import BoolArray, Command, FloatArray, Pose2D, Scan
 
 
 @dataclass(frozen=True)
@@ -60,9 +87,32 @@ class SafetyTunables:
     )
     obstacle_accel: float = tunable(
         1.0,
-        "m/s^2: a moving obstacle may change its velocity this fast (stop, turn back); its "
-        "predicted disc grows by half this times the time ahead squared.",
+        "m/s^2: a moving obstacle may swerve this fast; its predicted disc grows by half this "
+        "times the time ahead squared.",
     )
+    start_speed: float = tunable(
+        1.0,
+        "m/s: a track seen moving (seen_distance) may start at once up to this speed; one slower "
+        "than this grows by the difference times the time ahead.",
+    )
+    seen_distance: float = tunable(
+        0.5,
+        "m: a track is seen moving once it went this far in at least seen_time while faster "
+        "than track_speed, from a place the scan then sees empty; from then on it may start.",
+    )
+    seen_time: float = tunable(1.0, "s: that least time (a still object's noise is quicker).")
+    lost_time: float = tunable(
+        0.5, "s: a predicted track that the tracker lost is still predicted this long."
+    )
+    crowd_time: float = tunable(
+        10.0, "s: this long after a track was seen moving, the fan's edges are watched."
+    )
+    edge_angle: float = tunable(
+        0.1,
+        "rad: while watched, the nearest return within this of an edge of the laser's fan may "
+        "be a person coming out of the blind side, predicted as one that may start.",
+    )
+    edge_range: float = tunable(1.5, "m: only such a return this close to the laser counts.")
     track_speed: float = tunable(
         0.2,
         "m/s: a track not classified moving is still predicted when faster than this by "
@@ -214,6 +264,68 @@ def _touching(positions: FloatArray, points: FloatArray, radius: float) -> BoolA
     return touching
 
 
+@kernel(
+    "(float64[:, :, :], float64[:], float64[:, :], float64[:, :], float64[:], float64[:],"
+    " float64[:], float64[:], boolean[:], float64, float64, float64, float64, boolean)"
+)
+def reach_blocked(
+    positions: FloatArray,
+    ahead: FloatArray,
+    centres: FloatArray,
+    velocities: FloatArray,
+    radii: FloatArray,
+    position_sigmas: FloatArray,
+    velocity_sigmas: FloatArray,
+    unseen: FloatArray,
+    starts: BoolArray,
+    kappa: float,
+    accel: float,
+    start_speed: float,
+    radius: float,
+    brake: bool,
+) -> BoolArray:
+    """Which motions (c,) of positions (c, k, 2), sampled `ahead` (k,) s after the obstacles'
+    time, come within `radius` of where an obstacle may have reached by then (R1; compiled).
+
+    Obstacle i was last seen unseen_i before its time, at o_i = p_i - v_i unseen_i. It is
+    t = ahead + unseen_i later at o_i + v_i t or, where it starts_i (seen moving), on the
+    segment from o_i back or forth by |v_i| t (it went on, stopped or turned back at once). Its
+    disc is grown by kappa (s_p + s_v t), by half accel t^2 and, where it starts_i and is slower
+    than start_speed, by the difference times t. With `brake`, the last motion is the stop:
+    another counts only where it comes closer to the reach of an obstacle that starts than the
+    stop does.
+    """
+    count, samples = positions.shape[0], positions.shape[1]
+    blocked = np.zeros(count, dtype=np.bool_)
+    stop = np.empty(samples)
+    for m in range(radii.size):
+        vx, vy = velocities[m, 0], velocities[m, 1]
+        speed = math.hypot(vx, vy)
+        ux, uy = (vx / speed, vy / speed) if speed > 0.0 else (1.0, 0.0)
+        ox = centres[m, 0] - vx * unseen[m]
+        oy = centres[m, 1] - vy * unseen[m]
+        slow = max(start_speed - speed, 0.0) if starts[m] else 0.0
+        for c in range(count - 1, -1, -1):  # the stop first: the others are compared with it
+            if blocked[c] and not (brake and c == count - 1):
+                continue
+            for k in range(samples):
+                t = max(ahead[k], 0.0) + unseen[m]
+                dx, dy = positions[c, k, 0] - ox, positions[c, k, 1] - oy
+                along = dx * ux + dy * uy
+                past = max(abs(along) - speed * t, 0.0) if starts[m] else along - speed * t
+                lateral = dx * uy - dy * ux
+                grown = kappa * (position_sigmas[m] + t * velocity_sigmas[m])
+                grown += 0.5 * accel * t * t + slow * t
+                value = math.sqrt(past * past + lateral * lateral) - radii[m] - grown
+                if brake and c == count - 1:
+                    stop[k] = value
+                    blocked[c] = blocked[c] or value < radius
+                elif value < radius and not (brake and starts[m] and value >= stop[k] - 1e-6):
+                    blocked[c] = True
+                    break
+    return blocked
+
+
 def blocked_motions(
     poses: FloatArray,
     times: FloatArray,
@@ -222,22 +334,188 @@ def blocked_motions(
     now: float,
     radius: float,
     tunables: SafetyTunables,
+    brake: bool = False,
 ) -> BoolArray:
     """Which motions (c,) bring the disc within `radius` of a return or of a moving obstacle.
 
     A return (robot frame) counts where the disc comes closer than it is at the motion's
-    start. A moving obstacle counts where it may be then: its predicted disc grown by its
-    uncertainty and by what obstacle_accel lets it change in the time ahead.
+    start. A moving obstacle counts wherever it may have reached then (R1): going on, stopping
+    or turning back at once, swerving at obstacle_accel and, where it `starts`, starting up to
+    start_speed. With `brake`, the last motion is the stop at the limits. A motion then counts
+    as blocked by an obstacle that starts only where it comes closer to its reach than that
+    stop does: a robot already within reach may still leave it.
     """
     positions = poses[..., :2]
     blocked = _touching(positions, np.asarray(points, dtype=np.float64), float(radius))
     if len(moving):
-        moving_at = np.broadcast_to(now + times, positions.shape[:2])
-        clearance = timed_clearance(positions, moving_at, moving, tunables.prediction_sigmas)
-        ahead = np.maximum(now + times - moving.time, 0.0)
-        manoeuvre = 0.5 * tunables.obstacle_accel * ahead * ahead
-        blocked |= (clearance < radius + manoeuvre).any(axis=1)
+        unseen = moving.unseen if moving.unseen is not None else np.zeros(len(moving))
+        starts = moving.starts if moving.starts is not None else np.zeros(len(moving), bool)
+        blocked |= reach_blocked(
+            np.ascontiguousarray(positions, dtype=np.float64),
+            np.array(now + times - moving.time, dtype=np.float64),
+            np.ascontiguousarray(moving.centres, dtype=np.float64),
+            np.ascontiguousarray(moving.velocities, dtype=np.float64),
+            np.ascontiguousarray(moving.radii, dtype=np.float64),
+            np.ascontiguousarray(moving.position_sigmas, dtype=np.float64),
+            np.ascontiguousarray(moving.velocity_sigmas, dtype=np.float64),
+            np.ascontiguousarray(unseen, dtype=np.float64),
+            np.ascontiguousarray(starts, dtype=np.bool_),
+            float(tunables.prediction_sigmas),
+            float(tunables.obstacle_accel),
+            float(tunables.start_speed),
+            float(radius),
+            brake,
+        )
     return blocked
+
+
+class TrackGuard:
+    """The tracks the safety layer predicts, scan after scan (module doc): those classified
+    moving or faster than track_speed; those seen moving, which may start again; those lost
+    within lost_time; and, in a crowd, the returns at the fan's edges."""
+
+    def __init__(self, tunables: SafetyTunables) -> None:
+        self.tunables = tunables
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every track."""
+        # id -> where and when its streak faster than track_speed began
+        self._fast_since: dict[int, tuple[float, float, float]] = {}
+        self._seen_moving: set[int] = set()
+        # the last prediction's tracks: ids, rows (x, y, vx, vy, radius, s_p, s_v), whether each
+        # may start, and when each was last seen
+        self._ids: list[int] = []
+        self._rows = np.empty((0, 7))
+        self._starts = np.empty(0, dtype=bool)
+        self._seen = np.empty(0)
+        self._time = self._crowd = -math.inf  # the last scan's; when a track was seen moving
+
+    def update(self, tracked: TrackedObstacles, scan: Scan, pose: Pose2D) -> MovingObstacles:
+        """The obstacles to predict after this scan (taken at `pose`) and its tracks (odometry
+        frame)."""
+        tunables, time = self.tunables, tracked.time
+        if time < self._time:  # time went back: the tracks are another run's
+            self.reset()
+        self._time = time
+        fast = confidently_faster(
+            tracked.velocities, tracked.covariances, tunables.track_speed, tunables.track_sigmas
+        )
+        ids = tracked.ids.tolist()
+        starts = self._seen_moving_now(tracked, ids, fast, scan, pose)
+        if starts.any():
+            self._crowd = time
+        guarded = fast | tracked.moving | starts
+        present = set(ids)
+        lost = [
+            k
+            for k, i in enumerate(self._ids)
+            if i not in present and time - self._seen[k] <= tunables.lost_time
+        ]
+        edges = self._edges(scan, pose) if time - self._crowd <= tunables.crowd_time else []
+        if not guarded.any() and not lost and not edges:
+            self._ids, self._rows = [], np.empty((0, 7))
+            self._starts, self._seen = np.empty(0, dtype=bool), np.empty(0)
+            return MovingObstacles.none(time)
+        rows = np.empty((int(guarded.sum()), 7))
+        rows[:, :2], rows[:, 2:4] = tracked.positions[guarded], tracked.velocities[guarded]
+        rows[:, 4] = tracked.radii[guarded]
+        covariances = tracked.covariances[guarded]
+        rows[:, 5] = np.sqrt(np.maximum(worst_variance(covariances[:, :2, :2]), 0.0))
+        rows[:, 6] = np.sqrt(np.maximum(worst_variance(covariances[:, 2:, 2:]), 0.0))
+        starts, seen = starts[guarded], np.full(rows.shape[0], time)
+        kept = [i for i, g in zip(ids, guarded.tolist(), strict=True) if g]
+        if lost:  # predicted on from where they were last seen
+            kept += [self._ids[k] for k in lost]
+            rows = np.concatenate((rows, self._rows[lost]))
+            starts = np.concatenate((starts, self._starts[lost]))
+            seen = np.concatenate((seen, self._seen[lost]))
+        self._ids, self._rows, self._starts, self._seen = kept, rows, starts, seen
+        if edges:
+            rows = np.concatenate((rows, *edges))
+            starts = np.concatenate((starts, np.ones(len(edges), dtype=bool)))
+            seen = np.concatenate((seen, np.full(len(edges), time)))
+        unseen = time - seen
+        centres = rows[:, :2] + rows[:, 2:4] * unseen[:, None]  # predicted to `time`
+        return MovingObstacles(
+            time, centres, rows[:, 2:4], rows[:, 4], rows[:, 5], rows[:, 6], unseen, starts
+        )
+
+    def _seen_moving_now(
+        self, tracked: TrackedObstacles, ids: list[int], fast: BoolArray, scan: Scan, pose: Pose2D
+    ) -> BoolArray:
+        """Which tracks were ever seen moving: far while fast for seen_time, from a place the
+        scan now sees empty. The tracker's class is not enough: a still post's track that slides
+        or jumps to a neighbour is classified so, and the post stays where it was."""
+        tunables, time = self.tunables, tracked.time
+        since, streaks, seen_moving = self._fast_since, {}, self._seen_moving
+        moved = [False] * len(ids)
+        reach, quick = tunables.seen_distance**2, fast.tolist()
+        positions, radii = tracked.positions.tolist(), tracked.radii.tolist()
+        for k, i in enumerate(ids):  # plain lists: a numpy scalar per track costs more
+            if quick[k] and i not in seen_moving:
+                x, y = positions[k]
+                streaks[i] = x0, y0, t0 = since.get(i, (x, y, time))
+                if (x - x0) ** 2 + (y - y0) ** 2 >= reach and time - t0 >= tunables.seen_time:
+                    left = _left_empty(scan, pose, x0, y0, radii[k])
+                    moved[k] = left is True
+                    if left is False:  # a jump from something still there: start again here
+                        streaks[i] = (x, y, time)
+            moved[k] = moved[k] or i in seen_moving
+        self._fast_since = streaks
+        self._seen_moving = {i for i, m in zip(ids, moved, strict=True) if m}
+        return np.array(moved, dtype=bool)
+
+    def _edges(self, scan: Scan, pose: Pose2D) -> list[FloatArray]:
+        """A row (1, 7) at rest for the nearest return near each edge of the fan, if close."""
+        tunables, ranges = self.tunables, scan.ranges
+        if full_circle(scan) or ranges.size == 0:
+            return []
+        beams = min(max(int(tunables.edge_angle / abs(scan.angle_increment)), 1), ranges.size)
+        laser = laser_pose(pose, scan.mount)
+        rows = []
+        for first in (0, ranges.size - beams):
+            near = ranges[first : first + beams]
+            valid = (near >= scan.range_min) & (near <= min(scan.range_max, tunables.edge_range))
+            if not valid.any():
+                continue
+            beam = first + int(np.argmin(np.where(valid, near, np.inf)))
+            angle = laser.yaw + scan.angle_min + scan.angle_increment * beam
+            row = np.zeros((1, 7))
+            row[0, 0] = laser.x + ranges[beam] * math.cos(angle)
+            row[0, 1] = laser.y + ranges[beam] * math.sin(angle)
+            rows.append(row)
+        return rows
+
+
+def _left_empty(scan: Scan, pose: Pose2D, x: float, y: float, radius: float) -> bool | None:
+    """Whether the scan taken at `pose` sees the disc at (x, y) (odometry frame) empty.
+
+    True where its beams go past the disc, False where one ends on it, None where it is out of
+    the fan or hidden behind something nearer.
+    """
+    laser = laser_pose(pose, scan.mount)
+    dx, dy = x - laser.x, y - laser.y
+    distance = math.hypot(dx, dy)
+    if distance <= radius:
+        return None
+    step, size = abs(scan.angle_increment), scan.ranges.size
+    turn = math.atan2(dy, dx) - laser.yaw - scan.angle_min
+    beam = (turn if scan.angle_increment > 0.0 else -turn) % math.tau / step
+    half = math.asin(radius / distance) / step
+    beams = np.arange(math.ceil(beam - half), math.floor(beam + half) + 1)
+    if full_circle(scan):
+        beams %= size
+    elif beams.size == 0 or beams[0] < 0 or beams[-1] >= size:  # not all in the fan
+        return None
+    if beams.size == 0:
+        return None
+    ranges = scan.ranges[beams]
+    valid = (ranges >= scan.range_min) & (ranges <= scan.range_max)
+    nearest = float(ranges[valid].min()) if valid.any() else math.inf  # no return: nothing there
+    if nearest > distance + radius:
+        return True
+    return False if nearest >= distance - radius - 0.1 else None
 
 
 def freest_direction(
@@ -296,11 +574,13 @@ def safe_command(
     radius = config.robot_radius + tunables.contact_margin
     accel, angular_accel = config.max_linear_accel, config.max_angular_accel
     shares = tunables.speed_shares if wanted.v > 0.0 else (1.0,)
-    commands = np.array([(wanted.v * share, wanted.w * share) for share in shares])
+    commands = np.array([(wanted.v * share, wanted.w * share) for share in shares] + [(0.0, 0.0)])
     times, poses = stopping_motions(
         measured.v, measured.w, commands, period, accel, angular_accel, tunables.substep
     )
-    blocked = blocked_motions(poses, times, points, moving, now, radius, tunables).tolist()
+    blocked = blocked_motions(
+        poses, times, points, moving, now, radius, tunables, brake=True
+    ).tolist()[:-1]
     if not all(blocked):
         first = blocked.index(False)
         command = Command(float(commands[first, 0]), float(commands[first, 1]))
@@ -323,8 +603,10 @@ __all__ = [
     "SafetyTunables",
     "SafetyVerdict",
     "Surroundings",
+    "TrackGuard",
     "blocked_motions",
     "freest_direction",
+    "reach_blocked",
     "safe_command",
     "stopping_motions",
 ]
