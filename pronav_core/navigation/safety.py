@@ -63,7 +63,6 @@ from pronav_core.navigation.tracking import (
     TrackedObstacles,
     confidently_faster,
     laser_pose,
-    worst_variance,
 )
 from pronav_core.navigation.tunables import tunable
 from pronav_core.types import BoolArray, Command, FloatArray, Pose2D, Scan
@@ -369,6 +368,34 @@ def blocked_motions(
     return blocked
 
 
+@kernel("(boolean[:], float64[:, :], float64[:, :], float64[:], float64[:, :, :])")
+def _track_rows(
+    picked: BoolArray,
+    positions: FloatArray,
+    velocities: FloatArray,
+    radii: FloatArray,
+    covariances: FloatArray,
+) -> FloatArray:
+    """Rows (x, y, vx, vy, radius, s_p, s_v) of the `picked` tracks, s_p and s_v the standard
+    deviations of position and velocity on their worst axes (V3; compiled)."""
+    rows = np.empty((int(picked.sum()), 7))
+    row = 0
+    for track in range(picked.size):
+        if not picked[track]:
+            continue
+        rows[row, 0], rows[row, 1] = positions[track, 0], positions[track, 1]
+        rows[row, 2], rows[row, 3] = velocities[track, 0], velocities[track, 1]
+        rows[row, 4] = radii[track]
+        for column, first in ((5, 0), (6, 2)):  # the position block, then the velocity block
+            a = covariances[track, first, first]
+            b = covariances[track, first, first + 1]
+            c = covariances[track, first + 1, first + 1]
+            worst = 0.5 * (a + c) + math.sqrt(max(0.25 * (a - c) ** 2 + b * b, 0.0))
+            rows[row, column] = math.sqrt(max(worst, 0.0))
+        row += 1
+    return rows
+
+
 class TrackGuard:
     """The tracks the safety layer predicts, scan after scan (module doc): those classified
     moving or faster than track_speed; those seen moving, which may start again; those lost
@@ -417,12 +444,9 @@ class TrackGuard:
             self._ids, self._rows = [], np.empty((0, 7))
             self._starts, self._seen = np.empty(0, dtype=bool), np.empty(0)
             return MovingObstacles.none(time)
-        rows = np.empty((int(guarded.sum()), 7))
-        rows[:, :2], rows[:, 2:4] = tracked.positions[guarded], tracked.velocities[guarded]
-        rows[:, 4] = tracked.radii[guarded]
-        covariances = tracked.covariances[guarded]
-        rows[:, 5] = np.sqrt(np.maximum(worst_variance(covariances[:, :2, :2]), 0.0))
-        rows[:, 6] = np.sqrt(np.maximum(worst_variance(covariances[:, 2:, 2:]), 0.0))
+        rows = _track_rows(
+            guarded, tracked.positions, tracked.velocities, tracked.radii, tracked.covariances
+        )
         starts, seen = starts[guarded], np.full(rows.shape[0], time)
         kept = [i for i, g in zip(ids, guarded.tolist(), strict=True) if g]
         if lost:  # predicted on from where they were last seen
@@ -473,19 +497,26 @@ class TrackGuard:
             return []
         beams = min(max(int(tunables.edge_angle / abs(scan.angle_increment)), 1), ranges.size)
         laser = laser_pose(pose, scan.mount)
+        low, high = scan.range_min, min(scan.range_max, tunables.edge_range)
         rows = []
         for first in (0, ranges.size - beams):
-            near = ranges[first : first + beams]
-            valid = (near >= scan.range_min) & (near <= min(scan.range_max, tunables.edge_range))
-            if not valid.any():
+            near = [
+                (r, b)
+                for b, r in enumerate(ranges[first : first + beams].tolist())
+                if low <= r <= high
+            ]
+            if not near:
                 continue
-            beam = first + int(np.argmin(np.where(valid, near, np.inf)))
+            beam = first + min(near)[1]
             angle = laser.yaw + scan.angle_min + scan.angle_increment * beam
             row = np.zeros((1, 7))
             row[0, 0] = laser.x + ranges[beam] * math.cos(angle)
             row[0, 1] = laser.y + ranges[beam] * math.sin(angle)
             rows.append(row)
         return rows
+
+
+SURFACE_TOLERANCE = 0.1  # m: a return this much nearer than a disc's edge still ends on it
 
 
 def _left_empty(scan: Scan, pose: Pose2D, x: float, y: float, radius: float) -> bool | None:
@@ -497,25 +528,26 @@ def _left_empty(scan: Scan, pose: Pose2D, x: float, y: float, radius: float) -> 
     laser = laser_pose(pose, scan.mount)
     dx, dy = x - laser.x, y - laser.y
     distance = math.hypot(dx, dy)
-    if distance <= radius:
-        return None
+    if distance <= radius or distance + radius > scan.range_max:
+        return None  # the laser is on it, or would not see it there
     step, size = abs(scan.angle_increment), scan.ranges.size
     turn = math.atan2(dy, dx) - laser.yaw - scan.angle_min
     beam = (turn if scan.angle_increment > 0.0 else -turn) % math.tau / step
     half = math.asin(radius / distance) / step
-    beams = np.arange(math.ceil(beam - half), math.floor(beam + half) + 1)
+    nearest_beam = round(beam)  # a far disc may fall between two beams
+    beams = np.arange(
+        min(math.ceil(beam - half), nearest_beam), max(math.floor(beam + half), nearest_beam) + 1
+    )
     if full_circle(scan):
         beams %= size
-    elif beams.size == 0 or beams[0] < 0 or beams[-1] >= size:  # not all in the fan
-        return None
-    if beams.size == 0:
+    elif beams[0] < 0 or beams[-1] >= size:  # not all in the fan
         return None
     ranges = scan.ranges[beams]
     valid = (ranges >= scan.range_min) & (ranges <= scan.range_max)
     nearest = float(ranges[valid].min()) if valid.any() else math.inf  # no return: nothing there
     if nearest > distance + radius:
         return True
-    return False if nearest >= distance - radius - 0.1 else None
+    return False if nearest >= distance - radius - SURFACE_TOLERANCE else None
 
 
 def freest_direction(

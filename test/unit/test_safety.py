@@ -573,8 +573,9 @@ def test_a_track_leaving_a_place_where_a_still_object_stays_is_not_seen_moving()
 
 
 def test_a_place_out_of_the_fan_or_hidden_is_not_seen_empty() -> None:
-    """Where the scan cannot see the place a track left (behind the robot, or behind a nearer
-    return), the track is not yet seen moving; once it sees the place empty, it is."""
+    """Where the scan cannot see the place a track left (behind the robot, behind a nearer
+    return, or beyond its range), the track is not yet seen moving; once it sees the place
+    empty, it is."""
     ranges = np.full(101, np.inf)
     ranges[50] = 0.5  # something near, straight ahead, hides (2, 0)
     hidden = Scan(-2.0, 4.0 / 100, 0.05, 10.0, ranges)
@@ -587,6 +588,10 @@ def test_a_place_out_of_the_fan_or_hidden_is_not_seen_empty() -> None:
         behind.update(tracked, _no_returns(), Pose2D(0.0, 0.0, 0.0))
     tracked = _tracked(10.0, [0], [(-3.0, 0.0)], [0.0])
     assert len(behind.update(tracked, _no_returns(), Pose2D(0.0, 0.0, 0.0))) == 0
+    short = Scan(-2.0, 4.0 / 100, 0.05, 2.0, np.full(101, np.inf))  # (2, 0) is 2 m away
+    beyond = TrackGuard(SAFETY)
+    _walk(beyond, [0], [1.0], 1.0, scan=short)
+    assert len(_standing(beyond, 0, 0.0)) == 0
     seen = TrackGuard(SAFETY)
     _walk(seen, [0], [1.0], 1.0, scan=hidden)
     _walk(seen, [0], [1.0], 1.1, start=1.05)  # the near thing went: (2, 0) is seen empty
