@@ -14,7 +14,9 @@ Bars:
 - at most LOG_LINES_PER_GOAL lines per goal in each log after the first sim minute (a REACHED
   line per goal is normal, a flood grows with the steps);
 - the controller's resident memory at most RSS_GROWTH_LIMIT_MB above its value after the first
-  sim minute.
+  sim minute;
+- at most one collision with the robot at fault (moving toward what it touched) per
+  GOALS_PER_FAULT goals.
 
 The figures go to --json, the memory curve to --out DIR/soak_rss.png (docs/reliability.md shows
 both).
@@ -51,6 +53,7 @@ ARENA = 6.5  # m: goals are drawn in [-ARENA, ARENA]^2
 GOAL_CLEARANCE = 1.0  # m between a goal and a still post's edge
 RSS_GROWTH_LIMIT_MB = 10.0
 LOG_LINES_PER_GOAL = 3.0  # each log, after the first sim minute
+GOALS_PER_FAULT = 500  # at most one collision with the robot at fault per this many goals
 OUTCOME_TIMEOUT = 300.0  # s of sim time: far beyond the navigator's progress_timeout
 SEED = 14
 POLL = 0.05
@@ -233,6 +236,9 @@ def figures(
             f"controller RSS growth after the first minute <= {RSS_GROWTH_LIMIT_MB:g} MB": bool(
                 growth <= RSS_GROWTH_LIMIT_MB
             ),
+            f"at fault <= 1 collision per {GOALS_PER_FAULT} goals": bool(
+                collisions["at fault"] * GOALS_PER_FAULT <= goals_sent
+            ),
         },
         "samples": samples,
     }
@@ -288,6 +294,7 @@ def markdown(result: dict[str, Any]) -> str:
         + ", ".join(f"{name} {rate:.0f}" for name, rate in result["log_lines_per_sim_hour"].items())
         + " lines per sim hour",
         "controller RSS": f"+{result['controller_rss_growth_mb']:.2f} MB",
+        "at fault": f"{result['collisions']['at fault']} in {result['goals_sent']} goals",
     }
     for bar, met in result["bars"].items():
         key = next(k for k in measured if bar.startswith(k) or k in bar)

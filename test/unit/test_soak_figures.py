@@ -28,26 +28,30 @@ def samples(controller_mb: list[float]) -> list[dict[str, float]]:
 
 
 def bars(
-    controller_mb: list[float], controller_log: str = QUIET_LOG, unended: int = 0
+    controller_mb: list[float],
+    controller_log: str = QUIET_LOG,
+    unended: int = 0,
+    goals: int = 40,
+    at_fault: int = 0,
 ) -> dict[str, bool]:
     result = soak.figures(
         1.0,
         "events",
         (3600.0, 120.0),
         samples(controller_mb),
-        (40, {"REACHED": 38 - unended, "FAILED": 2, "unended": unended}),
-        {"all": 3, "at fault": 1},
+        (goals, {"REACHED": goals - 2 - unended, "FAILED": 2, "unended": unended}),
+        {"all": 3, "at fault": at_fault},
         (controller_log, "[INFO] spinning on the events executor\n" * 4),
     )
     assert result["real_time_factor"] == 30.0
-    names = ("ends", "exception", "log", "memory")
+    names = ("ends", "exception", "log", "memory", "fault")
     return dict(zip(names, result["bars"].values(), strict=True))
 
 
 def test_a_quiet_run_whose_memory_settles_after_the_first_minute_meets_every_bar() -> None:
     # the first minute's growth (60 -> 90 MB) is start-up, not counted
     assert bars([60.0, 90.0, 95.0, 99.5, 92.0]) == {
-        "ends": True, "exception": True, "log": True, "memory": True
+        "ends": True, "exception": True, "log": True, "memory": True, "fault": True
     }  # fmt: skip
 
 
@@ -59,7 +63,7 @@ def test_memory_growing_more_than_the_limit_after_the_first_minute_fails_its_bar
 def test_a_traceback_in_a_log_fails_the_exception_bar() -> None:
     log = QUIET_LOG + "Traceback (most recent call last):\n  ValueError: boom\n"
     assert bars([60.0, 90.0], log) == {
-        "ends": True, "exception": False, "log": True, "memory": True
+        "ends": True, "exception": False, "log": True, "memory": True, "fault": True
     }  # fmt: skip
 
 
@@ -72,3 +76,10 @@ def test_a_line_per_step_fails_the_log_bar_where_a_line_per_goal_does_not() -> N
     assert not bars([60.0, 90.0], flood)["log"]
     lines = QUIET_LOG + "[WARN] FAILED: no way through; robot stopped\n" * 40  # two per goal
     assert bars([60.0, 90.0], lines)["log"]
+
+
+def test_more_than_one_collision_at_fault_per_goals_per_fault_goals_fails_its_bar() -> None:
+    per = soak.GOALS_PER_FAULT
+    assert bars([60.0, 90.0], goals=per, at_fault=1)["fault"]
+    assert not bars([60.0, 90.0], goals=per - 1, at_fault=1)["fault"]
+    assert not bars([60.0, 90.0], goals=2 * per, at_fault=3)["fault"]
