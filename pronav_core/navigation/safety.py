@@ -23,10 +23,9 @@ while faster than track_speed all along, from a place that the scan then sees em
 post's track that slides over its surface or jumps to a neighbour is classified moving and may
 be fast for a while, but the post is still where the track began. From then on a track seen
 moving is predicted even at rest (a person who stopped may start again). A predicted track
-that the tracker lost is predicted for
-lost_time more, from where it was last seen (it may be hidden). For crowd_time after a track
-was seen moving, the nearest return near either edge of the laser's fan is one too, seen moving
-and at rest (a person may come out of the blind side).
+that the tracker lost is predicted for lost_time more, from where it was last seen (it may be
+hidden). For crowd_time after a track was seen moving, the nearest return near either edge of
+the laser's fan is one too, seen moving and at rest (a person may come out of the blind side).
 
 A command whose motion and stop are free is safe. The wanted command is tried first, then the
 same curvature at lower speeds. When none is free the robot brakes at its limits, which
@@ -369,7 +368,7 @@ def blocked_motions(
 
 
 @kernel("(boolean[:], float64[:, :], float64[:, :], float64[:], float64[:, :, :])")
-def _track_rows(
+def _guarded_rows(
     picked: BoolArray,
     positions: FloatArray,
     velocities: FloatArray,
@@ -444,7 +443,7 @@ class TrackGuard:
             self._ids, self._rows = [], np.empty((0, 7))
             self._starts, self._seen = np.empty(0, dtype=bool), np.empty(0)
             return MovingObstacles.none(time)
-        rows = _track_rows(
+        rows = _guarded_rows(
             guarded, tracked.positions, tracked.velocities, tracked.radii, tracked.covariances
         )
         starts, seen = starts[guarded], np.full(rows.shape[0], time)
