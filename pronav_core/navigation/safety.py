@@ -24,8 +24,10 @@ post's track that slides over its surface or jumps to a neighbour is classified 
 be fast for a while, but the post is still where the track began. From then on a track seen
 moving is predicted even at rest (a person who stopped may start again). A predicted track
 that the tracker lost is predicted for lost_time more, from where it was last seen (it may be
-hidden). For crowd_time after a track was seen moving, the nearest return near either edge of
-the laser's fan is one too, seen moving and at rest (a person may come out of the blind side).
+hidden). One that turns slow is predicted for slow_time more, as it is now: a person who brakes
+may go on, and two people close together merge into one slow track. For crowd_time after a
+track was seen moving, the nearest return near either edge of the laser's fan is one too, seen
+moving and at rest (a person may come out of the blind side).
 
 A command whose motion and stop are free is safe. The wanted command is tried first, then the
 same curvature at lower speeds. When none is free the robot brakes at its limits, which
@@ -101,6 +103,11 @@ class SafetyTunables:
     seen_time: float = tunable(1.0, "s: that least time (a still object's noise is quicker).")
     lost_time: float = tunable(
         0.5, "s: a predicted track that the tracker lost is still predicted this long."
+    )
+    slow_time: float = tunable(
+        0.5,
+        "s: a predicted track that turns slower than track_speed (it brakes, or merges with a "
+        "neighbour) is still predicted this long.",
     )
     crowd_time: float = tunable(
         10.0, "s: this long after a track was seen moving, the fan's edges are watched."
@@ -396,9 +403,12 @@ def _guarded_rows(
 
 
 class TrackGuard:
-    """The tracks the safety layer predicts, scan after scan (module doc): those classified
-    moving or faster than track_speed; those seen moving, which may start again; those lost
-    within lost_time; and, in a crowd, the returns at the fan's edges."""
+    """The tracks the safety layer predicts, scan after scan (module doc).
+
+    Those classified moving or faster than track_speed, and for slow_time after; those seen
+    moving, which may start again; those lost within lost_time; in a crowd, the returns at the
+    fan's edges.
+    """
 
     def __init__(self, tunables: SafetyTunables) -> None:
         self.tunables = tunables
@@ -409,6 +419,7 @@ class TrackGuard:
         # id -> where and when its streak faster than track_speed began
         self._fast_since: dict[int, tuple[float, float, float]] = {}
         self._seen_moving: set[int] = set()
+        self._last_moving: dict[int, float] = {}  # id -> when it was last predicted for a cause
         # the last prediction's tracks: ids, rows (x, y, vx, vy, radius, s_p, s_v), whether each
         # may start, and when each was last seen
         self._ids: list[int] = []
@@ -431,7 +442,15 @@ class TrackGuard:
         starts = self._seen_moving_now(tracked, ids, fast, scan, pose)
         if starts.any():
             self._crowd = time
-        guarded = fast | tracked.moving | starts
+        moving = fast | tracked.moving | starts
+        last_moving = {i: time for i, m in zip(ids, moving.tolist(), strict=True) if m}
+        last_moving |= {
+            i: since
+            for i, since in self._last_moving.items()
+            if i not in last_moving and time - since <= tunables.slow_time
+        }
+        self._last_moving = last_moving
+        guarded = np.array([i in last_moving for i in ids], dtype=bool)
         present = set(ids)
         lost = [
             k

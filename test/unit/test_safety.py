@@ -526,6 +526,20 @@ def test_a_lost_track_fast_for_a_moment_is_predicted_on_but_may_not_start() -> N
     assert hidden.starts is not None and not hidden.starts[0]
 
 
+def test_a_predicted_track_that_slows_down_is_predicted_on_for_slow_time() -> None:
+    """A person who brakes (or merges with a neighbour into a slow track) is still predicted,
+    as it is now, for slow_time after it was last fast; then no more."""
+    guard = TrackGuard(SAFETY)
+    pose = Pose2D(0.0, 0.0, 0.0)
+    _walk(guard, [7], [1.0], 0.5)  # fast for 0.5 m: predicted, not seen moving
+    slowed = guard.update(_tracked(0.55, [7], [(2.55, 7.0)], [0.1]), _no_returns(), pose)
+    assert len(slowed) == 1
+    assert slowed.velocities[0] == pytest.approx([0.1, 0.0])
+    assert slowed.starts is not None and not slowed.starts[0]
+    late = 0.5 + SAFETY.slow_time + 0.05
+    assert len(guard.update(_tracked(late, [7], [(2.6, 7.0)], [0.1]), _no_returns(), pose)) == 0
+
+
 def test_a_still_objects_track_that_jumps_to_a_neighbour_is_not_seen_moving() -> None:
     """A track fast over 1 m but within less than seen_time (it took a neighbour's returns) may
     not start once it stands: it is not predicted then."""

@@ -75,6 +75,8 @@ UNPINNED = {
     "safety.seen_distance": "as safety.track_speed",
     "safety.seen_time": "as safety.track_speed",
     "safety.lost_time": "no reference track is lost near the robot's stop; test_safety.py tests it",
+    "safety.slow_time": "as safety.lost_time: no reference track slows down near the robot's "
+    "stop; test_safety.py tests it",
     "safety.crowd_time": "as safety.lost_time: no return at the fan's edges comes near the "
     "robot's stop",
     "safety.edge_angle": "as safety.crowd_time",
